@@ -1,0 +1,23 @@
+//! PacFlyer autopilot core.
+//!
+//! A `no_std`, heap-free, sans-IO state machine (in the manner of smoltcp): it owns no clock,
+//! socket, UART or thread. Time comes in as an argument ([`time::Micros`] since boot), sensor
+//! samples, RC input and MAVLink messages come in as values, and actuator commands and MAVLink
+//! messages to send come out as values. The SITL process, the AVR firmware and the in-process
+//! test harness are thin shells around it.
+//!
+//! Table of contents (data path first):
+//! - [`time`]: the core's clock type.
+//! - [`sensors`]: sensor sample types handed to the core.
+//! - [`actuators`]: the actuator output vector and its wire order.
+//! - [`params`]: the one static parameter table and the parameter store.
+//! - [`storage`]: the persistence trait (file in SITL, EEPROM on the board, RAM in tests).
+//! - [`modes`]: flight modes with ArduPlane numbering.
+#![cfg_attr(not(feature = "std"), no_std)]
+
+pub mod actuators;
+pub mod modes;
+pub mod params;
+pub mod sensors;
+pub mod storage;
+pub mod time;

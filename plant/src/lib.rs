@@ -1,0 +1,1 @@
+//! Simulated PacFlyer (placeholder: filled by the plant issue).

@@ -1,0 +1,26 @@
+#!/usr/bin/env bash
+# Runs every test of the project on a fresh machine, installing what it needs first.
+# Called by .ci/run; README.md documents it. Each stage prints a banner; any failure stops it.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+export CARGO_TERM_COLOR=never
+
+stage() { printf '\n===== %s =====\n' "$*"; }
+
+stage "setup"
+bash tests/setup.sh
+
+stage "format and lint"
+cargo fmt --all -- --check
+cargo clippy --workspace --all-targets -- -D warnings
+
+stage "unit, in-process flight and end-to-end tests (cargo)"
+cargo test --workspace 2>&1 | tee /tmp/pacflyer-cargo-test.log
+# One closing line for the CI reader: totals across all test binaries.
+awk '/^test result:/ {p+=$4; f+=$6} END {printf "cargo tests: %d passed, %d failed\n", p, f}' /tmp/pacflyer-cargo-test.log
+
+stage "autopilot core for the ATmega2560 (avr-none)"
+(cd autopilot && RUSTFLAGS="-C target-cpu=atmega2560" cargo +nightly build --release --lib \
+    --no-default-features --target avr-none -Z build-std=core)
+
+stage "all done"

@@ -1,0 +1,17 @@
+#!/usr/bin/env bash
+# Installs everything the tests need on a fresh machine (idempotent; quick when done already).
+set -euo pipefail
+need_apt=()
+command -v avr-gcc >/dev/null || need_apt+=(gcc-avr avr-libc binutils-avr)
+command -v qemu-system-avr >/dev/null || need_apt+=(qemu-system-misc)
+command -v simavr >/dev/null || need_apt+=(simavr)
+if [ ${#need_apt[@]} -gt 0 ]; then
+    export DEBIAN_FRONTEND=noninteractive
+    apt-get update -qq
+    apt-get install -y -qq --no-install-recommends "${need_apt[@]}"
+fi
+rustup component list --toolchain nightly --installed 2>/dev/null | grep -q '^rust-src' \
+    || rustup component add rust-src --toolchain nightly
+rustup component list --installed | grep -q '^clippy' || rustup component add clippy
+rustup component list --installed | grep -q '^rustfmt' || rustup component add rustfmt
+python3 -m pip install -q --disable-pip-version-check -r gcs-scripts/requirements.txt
