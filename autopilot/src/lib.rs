@@ -12,10 +12,12 @@
 //! - [`actuators`]: the actuator output vector and its wire order.
 //! - [`params`]: the one static parameter table and the parameter store.
 //! - [`storage`]: the persistence trait (file in SITL, EEPROM on the board, RAM in tests).
+//! - [`mission_item`]: one stored mission item (as `MISSION_ITEM_INT`).
 //! - [`modes`]: flight modes with ArduPlane numbering.
 #![cfg_attr(not(feature = "std"), no_std)]
 
 pub mod actuators;
+pub mod mission_item;
 pub mod modes;
 pub mod params;
 pub mod sensors;
