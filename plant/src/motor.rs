@@ -1,0 +1,135 @@
+//! Brushless motor + ESC + propeller speed dynamics (thesis eq. 3.1.3).
+//!
+//! dw/dt = (1/J) [ (U_a - w/kV) k_tau/R_i - (I0 k_tau + tau_load(w)) ], with kV in rad/s/V and
+//! k_tau = 1/kV (SI). The ESC applies U_a = V_batt * cmd^exponent, capped so the steady speed
+//! never exceeds the table 3.2 saturation (max_rpm). The load is the propeller drag torque
+//! d w^2 = k_drag * b * w^2.
+
+use crate::airframe::{EscParams, PropulsionParams};
+
+const RPM_PER_RAD_S: f64 = 60.0 / (2.0 * std::f64::consts::PI);
+
+/// One motor/propeller assembly with its constants in SI units.
+#[derive(Clone, Debug)]
+pub struct Motor {
+    /// Speed constant, rad/s per volt.
+    pub kv_rad_s_v: f64,
+    /// Torque constant, N m per ampere (= 1/kV).
+    pub k_tau_nm_a: f64,
+    pub ri_ohm: f64,
+    pub i0_a: f64,
+    pub b_n_s2: f64,
+    /// Drag torque coefficient d (N m s^2).
+    pub d_nm_s2: f64,
+    pub inertia_kg_m2: f64,
+    pub max_w_rad_s: f64,
+    pub throttle_exponent: f64,
+}
+
+impl Motor {
+    pub fn new(p: &PropulsionParams, esc: &EscParams) -> Motor {
+        let kv = p.kv_rpm_v / RPM_PER_RAD_S;
+        Motor {
+            kv_rad_s_v: kv,
+            k_tau_nm_a: 1.0 / kv,
+            ri_ohm: p.ri_ohm,
+            i0_a: p.i0_a,
+            b_n_s2: p.b_n_s2,
+            d_nm_s2: p.k_drag_m * p.b_n_s2,
+            inertia_kg_m2: p.inertia_kg_m2,
+            max_w_rad_s: p.max_rpm / RPM_PER_RAD_S,
+            throttle_exponent: esc.throttle_exponent,
+        }
+    }
+
+    /// Voltage at which the unloaded-by-inflow steady speed is exactly the saturation speed.
+    pub fn cap_voltage_v(&self) -> f64 {
+        let w = self.max_w_rad_s;
+        w / self.kv_rad_s_v + self.ri_ohm * (self.i0_a + self.d_nm_s2 * w * w / self.k_tau_nm_a)
+    }
+
+    /// Voltage the ESC applies to the motor for command `cmd` (0..1) at battery voltage `v_batt`.
+    pub fn applied_voltage_v(&self, cmd: f64, v_batt: f64) -> f64 {
+        let c = cmd.clamp(0.0, 1.0);
+        (v_batt.max(0.0) * c.powf(self.throttle_exponent)).min(self.cap_voltage_v())
+    }
+
+    /// Winding current at speed `w` and applied voltage `u`. The ESC does not regenerate: the
+    /// current never goes negative (a freewheeling motor just coasts down).
+    pub fn current_a(&self, w_rad_s: f64, u_v: f64) -> f64 {
+        ((u_v - w_rad_s / self.kv_rad_s_v) / self.ri_ohm).max(0.0)
+    }
+
+    /// Eq. 3.1.3: rotor acceleration for speed `w`, applied voltage `u` and aerodynamic load torque.
+    pub fn acceleration_rad_s2(&self, w_rad_s: f64, u_v: f64, load_nm: f64) -> f64 {
+        let i = self.current_a(w_rad_s, u_v);
+        let drive = i * self.k_tau_nm_a;
+        let mut resist = load_nm;
+        if w_rad_s > 0.0 {
+            resist += self.i0_a * self.k_tau_nm_a;
+        }
+        let acc = (drive - resist) / self.inertia_kg_m2;
+        if w_rad_s <= 0.0 && acc < 0.0 {
+            0.0 // a stopped propeller does not spin backwards
+        } else {
+            acc
+        }
+    }
+
+    /// Propeller drag torque at zero inflow, d w^2.
+    pub fn drag_torque_nm(&self, w_rad_s: f64) -> f64 {
+        self.d_nm_s2 * w_rad_s * w_rad_s
+    }
+
+    /// Steady state for command `cmd` at battery voltage `v_batt` with no axial inflow:
+    /// (rpm, thrust N, motor current A). Solves d w^2 + k_tau/(kV Ri) w + I0 k_tau - U k_tau/Ri = 0.
+    pub fn steady_state(&self, cmd: f64, v_batt: f64) -> (f64, f64, f64) {
+        let u = self.applied_voltage_v(cmd, v_batt);
+        let w = self.steady_speed_rad_s(u);
+        let i = if w > 0.0 { self.current_a(w, u) } else { 0.0 };
+        (w * RPM_PER_RAD_S, self.b_n_s2 * w * w, i)
+    }
+
+    /// Steady speed at applied voltage `u` (zero inflow).
+    pub fn steady_speed_rad_s(&self, u_v: f64) -> f64 {
+        let a = self.d_nm_s2;
+        let b = self.k_tau_nm_a / (self.kv_rad_s_v * self.ri_ohm);
+        let c = self.i0_a * self.k_tau_nm_a - u_v * self.k_tau_nm_a / self.ri_ohm;
+        if c >= 0.0 {
+            return 0.0;
+        }
+        (-b + (b * b - 4.0 * a * c).sqrt()) / (2.0 * a)
+    }
+
+    /// Applied voltage that holds speed `w` steady at zero inflow.
+    pub fn voltage_for_speed_v(&self, w_rad_s: f64) -> f64 {
+        w_rad_s / self.kv_rad_s_v
+            + self.ri_ohm * (self.i0_a + self.drag_torque_nm(w_rad_s) / self.k_tau_nm_a)
+    }
+
+    /// Command that holds speed `w` steady at battery voltage `v_batt` (inverse of the ESC map).
+    pub fn command_for_speed(&self, w_rad_s: f64, v_batt: f64) -> f64 {
+        if w_rad_s <= 0.0 {
+            return 0.0;
+        }
+        let u = self.voltage_for_speed_v(w_rad_s);
+        (u / v_batt).clamp(0.0, 1.0).powf(1.0 / self.throttle_exponent)
+    }
+
+    /// Small-signal time constant of the speed loop around speed `w` (s):
+    /// tau = J / (k_tau/(kV Ri) + 2 d w).
+    pub fn time_constant_s(&self, w_rad_s: f64) -> f64 {
+        self.inertia_kg_m2
+            / (self.k_tau_nm_a / (self.kv_rad_s_v * self.ri_ohm) + 2.0 * self.d_nm_s2 * w_rad_s)
+    }
+
+    /// Speed from rpm.
+    pub fn rad_s(rpm: f64) -> f64 {
+        rpm / RPM_PER_RAD_S
+    }
+
+    /// Rpm from speed.
+    pub fn rpm(w_rad_s: f64) -> f64 {
+        w_rad_s * RPM_PER_RAD_S
+    }
+}
