@@ -1,0 +1,16 @@
+//! Board support for the ArduPilot Mega 2.5 (ATmega2560, 16 MHz): the shell around the
+//! PacFlyer autopilot core. The core owns no clock, UART or storage; this crate provides them.
+//!
+//! - [`clock`]: microseconds since boot (Timer1).
+//! - [`critical`]: interrupt-free sections that QEMU handles right.
+//! - [`usart0`]: the telemetry/USB UART with interrupt-driven rings.
+//! - [`ring`]: the interrupt-safe byte ring the UART uses.
+//! - [`eeprom`]: the 4 KB EEPROM as the core's `Storage`.
+#![no_std]
+#![feature(abi_avr_interrupt)]
+
+pub mod clock;
+pub mod critical;
+pub mod eeprom;
+pub mod ring;
+pub mod usart0;

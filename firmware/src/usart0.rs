@@ -1,0 +1,144 @@
+//! USART0 driver: interrupt-driven receive and transmit rings, 8N1.
+//!
+//! On the APM 2.5, USART0 is the USB port and, through a multiplexer, the telemetry port
+//! (platform-notes.md). [`BAUD`] is 57600, the rate of the usual SiK telemetry radios; the
+//! 16 MHz clock gives 57142 baud with U2X (-0.8 %), well inside the receivers' tolerance
+//! (115200 would be 117647, +2.1 %).
+//!
+//! The receive interrupt moves each byte from UDR0 into [`Ring`] `RX`; the main loop drains it.
+//! The main loop fills `TX`; the data-register-empty interrupt sends from it, so a frame never
+//! blocks the loop for its airtime (a 37-byte PARAM_VALUE is 6.4 ms at 57600 baud).
+
+use crate::clock::CPU_HZ;
+use crate::ring::Ring;
+use avr_device::atmega2560::USART0;
+use core::sync::atomic::{AtomicU8, Ordering};
+
+pub const BAUD: u32 = 57_600;
+/// Double-speed mode (U2X0): divisor 8 instead of 16, for a smaller baud error.
+const UBRR: u16 = ((CPU_HZ + 4 * BAUD) / (8 * BAUD) - 1) as u16;
+
+/// Ring sizes: 128 bytes each way = 22 ms of line time at 57600 baud, longer than one
+/// 10 ms fast-loop iteration.
+pub const RX_LEN: usize = 128;
+pub const TX_LEN: usize = 128;
+
+static RX: Ring<RX_LEN> = Ring::new();
+static TX: Ring<TX_LEN> = Ring::new();
+/// Received bytes dropped because `RX` was full, or lost in hardware (data overrun), saturating.
+static RX_DROPPED: AtomicU8 = AtomicU8::new(0);
+
+// UCSR0A / UCSR0B / UCSR0C bits (ATmega2560 datasheet, section 22.10).
+const U2X0: u8 = 1 << 1;
+const DOR0: u8 = 1 << 3;
+const RXCIE0: u8 = 1 << 7;
+const UDRIE0: u8 = 1 << 5;
+const RXEN0: u8 = 1 << 4;
+const TXEN0: u8 = 1 << 3;
+/// Asynchronous, no parity, 1 stop bit, 8 data bits (UCSZ01:0 = 11).
+const MODE_8N1: u8 = 0b0000_0110;
+
+/// Configure USART0 for [`BAUD`] 8N1 with the receive interrupt on.
+pub fn init(usart: &USART0) {
+    usart.ubrr0().write(|w| unsafe { w.bits(UBRR) });
+    usart.ucsr0a().write(|w| unsafe { w.bits(U2X0) });
+    usart.ucsr0c().write(|w| unsafe { w.bits(MODE_8N1) });
+    usart.ucsr0b().write(|w| unsafe { w.bits(RXCIE0 | RXEN0 | TXEN0) });
+}
+
+fn regs() -> &'static avr_device::atmega2560::usart0::RegisterBlock {
+    // SAFETY: USART0 is owned by this module after `init`; the ISRs and the main loop touch
+    // disjoint bits, and UCSR0B is modified only with interrupts off (see `kick_tx`).
+    unsafe { &*USART0::ptr() }
+}
+
+/// Copy received bytes into `buf`; returns how many.
+pub fn read(buf: &mut [u8]) -> usize {
+    let mut n = 0;
+    while n < buf.len() {
+        match RX.pop() {
+            Some(b) => {
+                buf[n] = b;
+                n += 1;
+            }
+            None => break,
+        }
+    }
+    n
+}
+
+/// Free space in the transmit ring.
+pub fn tx_free() -> usize {
+    TX.free()
+}
+
+/// Queue as much of `data` as fits; returns how many bytes were queued.
+pub fn write(data: &[u8]) -> usize {
+    let mut n = 0;
+    for &b in data {
+        if !TX.push(b) {
+            break;
+        }
+        n += 1;
+    }
+    if n > 0 {
+        kick_tx();
+    }
+    n
+}
+
+/// Queue all of `data`, waiting for room (for short text output such as benchmark reports).
+pub fn write_all(mut data: &[u8]) {
+    while !data.is_empty() {
+        let n = write(data);
+        data = &data[n..];
+    }
+}
+
+/// Wait until the transmit ring is empty (the last byte may still be in the shift register).
+pub fn flush() {
+    while !TX.is_empty() {}
+}
+
+/// Received bytes lost so far (saturates at 255).
+pub fn rx_dropped() -> u8 {
+    RX_DROPPED.load(Ordering::Relaxed)
+}
+
+fn note_drop() {
+    let d = RX_DROPPED.load(Ordering::Relaxed);
+    RX_DROPPED.store(d.saturating_add(1), Ordering::Relaxed);
+}
+
+/// Enable the data-register-empty interrupt; it sends until `TX` is empty.
+fn kick_tx() {
+    crate::critical::free(|_| {
+        regs().ucsr0b().modify(|r, w| unsafe { w.bits(r.bits() | UDRIE0) });
+    });
+}
+
+#[avr_device::interrupt(atmega2560)]
+fn USART0_RX() {
+    let u = regs();
+    let overrun = u.ucsr0a().read().bits() & DOR0 != 0;
+    let byte = u.udr0().read().bits();
+    if overrun {
+        note_drop();
+    }
+    if !RX.push(byte) {
+        note_drop();
+    }
+}
+
+#[avr_device::interrupt(atmega2560)]
+fn USART0_UDRE() {
+    let u = regs();
+    match TX.pop() {
+        Some(b) => {
+            u.udr0().write(|w| unsafe { w.bits(b) });
+        }
+        None => {
+            u.ucsr0b().modify(|r, w| unsafe { w.bits(r.bits() & !UDRIE0) });
+        }
+    }
+}
