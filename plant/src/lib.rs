@@ -7,6 +7,8 @@
 pub mod airframe;
 pub mod motor;
 pub mod sim;
+// The plant process (UDP, the only I/O); owned by the plant-process work.
+pub mod server;
 
 pub use airframe::Airframe;
 pub use sim::{

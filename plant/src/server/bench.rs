@@ -1,0 +1,171 @@
+//! `pacflyer-plant bench`: plant speed in process and as UDP lockstep round trips.
+//!
+//! Figures are simulated seconds per wall-clock second (the real-time factor): above 1 the
+//! plant is faster than the real aircraft.
+
+use std::net::{SocketAddr, UdpSocket};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::{Duration, Instant};
+
+use clap::Args;
+use mavlink::dialects::common::{MavMessage, HIL_ACTUATOR_CONTROLS_DATA};
+use mavlink::MavHeader;
+
+use super::link::{decode_datagram, encode_frame};
+use super::{Options, Server};
+use crate::{Airframe, SimConfig, Simulation};
+
+/// Mid-range motor commands that keep the motor and aerodynamic models busy; the exact values
+/// do not matter for speed.
+const BENCH_CONTROLS: [f32; 8] = [0.6, 0.6, 0.5, 0.0, 0.0, 0.0, 0.0, 0.0];
+
+#[derive(Clone, Debug, Args)]
+pub struct BenchOptions {
+    /// Simulated seconds per measurement
+    #[arg(long, value_name = "S", default_value_t = 60.0)]
+    pub seconds: f64,
+    /// Step rate, Hz
+    #[arg(long = "rate", value_name = "HZ", default_value_t = 100.0)]
+    pub rate_hz: f64,
+}
+
+/// One measurement.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Figure {
+    pub steps: u64,
+    pub wall_s: f64,
+    pub sim_s: f64,
+}
+
+impl Figure {
+    pub fn steps_per_s(&self) -> f64 {
+        self.steps as f64 / self.wall_s
+    }
+
+    /// Simulated seconds per wall second.
+    pub fn realtime_factor(&self) -> f64 {
+        self.sim_s / self.wall_s
+    }
+}
+
+fn steps_for(opts: &BenchOptions) -> u64 {
+    (opts.seconds * opts.rate_hz).round().max(1.0) as u64
+}
+
+/// `Simulation::step` alone.
+pub fn in_process(opts: &BenchOptions) -> Figure {
+    let dt_s = 1.0 / opts.rate_hz;
+    let mut sim = Simulation::new(Airframe::pacflyer(), SimConfig::default());
+    let n = steps_for(opts);
+    let t0 = Instant::now();
+    for _ in 0..n {
+        std::hint::black_box(sim.step(&BENCH_CONTROLS, dt_s));
+    }
+    Figure { steps: n, wall_s: t0.elapsed().as_secs_f64(), sim_s: sim.time_us() as f64 * 1e-6 }
+}
+
+/// Send one HIL_ACTUATOR_CONTROLS and wait for the step's HIL_SENSOR; returns its time_usec.
+pub fn round_trip(
+    sock: &UdpSocket,
+    plant: SocketAddr,
+    seq: u8,
+    buf: &mut Vec<u8>,
+) -> std::io::Result<u64> {
+    let mut d = HIL_ACTUATOR_CONTROLS_DATA::default();
+    d.controls[..8].copy_from_slice(&BENCH_CONTROLS);
+    let header = MavHeader { system_id: 1, component_id: 1, sequence: seq };
+    encode_frame(buf, header, &MavMessage::HIL_ACTUATOR_CONTROLS(d));
+    sock.send_to(buf, plant)?;
+    let mut rx = [0u8; 2048];
+    loop {
+        let n = sock.recv(&mut rx)?;
+        for (_, m) in decode_datagram(&rx[..n]).messages {
+            if let MavMessage::HIL_SENSOR(s) = m {
+                return Ok(s.time_usec);
+            }
+        }
+    }
+}
+
+/// Lockstep through a real server on a loopback socket (server in a thread).
+pub fn udp_lockstep(opts: &BenchOptions) -> Result<Figure, String> {
+    let server_opts = Options {
+        bind: "127.0.0.1:0".parse().expect("literal address"),
+        rate_hz: opts.rate_hz,
+        summary_interval_s: 0.0,
+        ..Options::default()
+    };
+    let server = Server::new(&server_opts).map_err(|e| e.to_string())?;
+    let addr = server.local_addr();
+    let stop = AtomicBool::new(false);
+    let n = steps_for(opts);
+    std::thread::scope(|scope| {
+        let handle = scope.spawn(|| server.serve(&stop));
+        let result = (|| {
+            let sock = UdpSocket::bind("127.0.0.1:0").map_err(|e| e.to_string())?;
+            sock.set_read_timeout(Some(Duration::from_secs(5))).map_err(|e| e.to_string())?;
+            let mut buf = Vec::new();
+            let t0 = Instant::now();
+            let mut last_us = 0;
+            for i in 0..n {
+                last_us = round_trip(&sock, addr, i as u8, &mut buf)
+                    .map_err(|e| format!("round trip {i}: {e}"))?;
+            }
+            Ok(Figure {
+                steps: n,
+                wall_s: t0.elapsed().as_secs_f64(),
+                sim_s: last_us as f64 * 1e-6,
+            })
+        })();
+        stop.store(true, Ordering::Relaxed);
+        let served = handle.join().map_err(|_| "server thread panicked".to_string())?;
+        served.map_err(|e| e.to_string())?;
+        result
+    })
+}
+
+/// The `bench` subcommand's report.
+pub fn run(opts: &BenchOptions) -> Result<String, String> {
+    if !(opts.seconds > 0.0
+        && opts.rate_hz > 0.0
+        && opts.seconds.is_finite()
+        && opts.rate_hz.is_finite())
+    {
+        return Err("--seconds and --rate must be > 0".into());
+    }
+    let a = in_process(opts);
+    let b = udp_lockstep(opts)?;
+    let line = |name: &str, f: &Figure| {
+        format!(
+            "{name:<22} {:>9} steps {:>8.3} s wall {:>12.0} steps/s {:>10.1} x realtime\n",
+            f.steps,
+            f.wall_s,
+            f.steps_per_s(),
+            f.realtime_factor()
+        )
+    };
+    Ok(format!(
+        "plant benchmark at {} Hz, {} simulated s each\n{}{}",
+        opts.rate_hz,
+        opts.seconds,
+        line("in process (step)", &a),
+        line("UDP lockstep", &b)
+    ))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn smoke_run_counts_steps_and_time() {
+        let opts = BenchOptions { seconds: 0.5, rate_hz: 100.0 };
+        let a = in_process(&opts);
+        assert_eq!(a.steps, 50);
+        assert!((a.sim_s - 0.5).abs() < 1e-9);
+        let b = udp_lockstep(&opts).unwrap();
+        assert_eq!(b.steps, 50);
+        assert!((b.sim_s - 0.5).abs() < 1e-9, "last HIL_SENSOR at {} s", b.sim_s);
+        assert!(b.realtime_factor() > 0.0);
+    }
+}

@@ -1,0 +1,257 @@
+//! The UDP end of the plant: MAVLink frames in datagrams, one peer, counters.
+//!
+//! The peer is whoever last sent a valid `HIL_ACTUATOR_CONTROLS` (the pattern of ArduPilot's
+//! JSON physics back-end): garbage or other messages from a new address do not steal the link.
+
+use std::io;
+use std::net::{SocketAddr, UdpSocket};
+use std::time::Duration;
+
+use mavlink::dialects::common::{MavMessage, HIL_ACTUATOR_CONTROLS_DATA};
+use mavlink::error::MessageReadError;
+use mavlink::{MavHeader, MavlinkReader, Message};
+
+/// The plant's MAVLink system id: the same vehicle as the autopilot it simulates.
+pub const PLANT_SYSTEM_ID: u8 = 1;
+/// The plant's component id: `MAV_COMP_ID_IMU` (200), a sensor source, not component 1, so an
+/// autopilot that ignores its own id as loop-back still hears the plant.
+pub const PLANT_COMPONENT_ID: u8 = 200;
+
+/// Largest UDP payload; a bigger datagram cannot exist.
+const MAX_DATAGRAM: usize = 65_536;
+
+/// Counters of everything that came in or failed to go out.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct LinkStats {
+    pub datagrams: u64,
+    /// Valid `HIL_ACTUATOR_CONTROLS` messages.
+    pub actuator_msgs: u64,
+    /// Valid MAVLink messages of any other type (ignored).
+    pub ignored_msgs: u64,
+    /// Datagrams that held no valid frame at all (random bytes, truncated, bad CRC, unknown id).
+    pub bad_datagrams: u64,
+    /// Frames with a good CRC whose payload did not decode.
+    pub parse_errors: u64,
+    pub send_errors: u64,
+    /// Times the peer moved to a new address.
+    pub peer_changes: u64,
+}
+
+/// What one datagram held.
+#[derive(Debug, Default)]
+pub struct Decoded {
+    pub messages: Vec<(MavHeader, MavMessage)>,
+    pub parse_errors: u32,
+}
+
+/// Decode every MAVLink 1 or 2 frame in `bytes`; bytes that are not a CRC-valid frame of the
+/// common dialect are skipped (the decoder re-synchronises on the next start byte).
+pub fn decode_datagram(bytes: &[u8]) -> Decoded {
+    let mut reader = MavlinkReader::with_capacity(bytes.len(), bytes);
+    let mut out = Decoded::default();
+    loop {
+        match reader.read_any_message::<MavMessage>() {
+            Ok(m) => out.messages.push(m),
+            Err(MessageReadError::Parse(_)) => out.parse_errors += 1,
+            // End of the datagram (a slice reader has no other I/O error).
+            Err(MessageReadError::Io(_)) => break,
+        }
+    }
+    out
+}
+
+/// Serialize `msg` as one MAVLink 2 frame into `buf` (cleared first).
+pub fn encode_frame(buf: &mut Vec<u8>, header: MavHeader, msg: &MavMessage) {
+    buf.clear();
+    // Writing into a Vec cannot fail.
+    let _ = mavlink::write_v2_msg(buf, header, msg);
+}
+
+/// The bound socket, the current peer and the counters.
+pub struct Link {
+    socket: UdpSocket,
+    peer: Option<SocketAddr>,
+    sequence: u8,
+    timeout: Option<Duration>,
+    rx: Vec<u8>,
+    tx: Vec<u8>,
+    pub stats: LinkStats,
+}
+
+impl Link {
+    pub fn bind(addr: SocketAddr) -> io::Result<Link> {
+        let socket = UdpSocket::bind(addr)?;
+        Ok(Link {
+            socket,
+            peer: None,
+            sequence: 0,
+            timeout: None,
+            rx: vec![0; MAX_DATAGRAM],
+            tx: Vec::with_capacity(300),
+            stats: LinkStats::default(),
+        })
+    }
+
+    pub fn local_addr(&self) -> io::Result<SocketAddr> {
+        self.socket.local_addr()
+    }
+
+    /// The address replies go to, once anyone has sent actuator commands.
+    pub fn peer(&self) -> Option<SocketAddr> {
+        self.peer
+    }
+
+    /// Wait up to `timeout` for one datagram and append its `HIL_ACTUATOR_CONTROLS` to `out`.
+    /// Returns false on timeout (or a signal interrupting the wait).
+    pub fn recv(
+        &mut self,
+        timeout: Duration,
+        out: &mut Vec<HIL_ACTUATOR_CONTROLS_DATA>,
+    ) -> io::Result<bool> {
+        // A zero timeout means "block for ever" to the OS; keep a small floor.
+        let timeout = timeout.max(Duration::from_micros(100));
+        if self.timeout != Some(timeout) {
+            self.socket.set_read_timeout(Some(timeout))?;
+            self.timeout = Some(timeout);
+        }
+        let (n, from) = match self.socket.recv_from(&mut self.rx) {
+            Ok(r) => r,
+            Err(e)
+                if matches!(
+                    e.kind(),
+                    io::ErrorKind::WouldBlock
+                        | io::ErrorKind::TimedOut
+                        | io::ErrorKind::Interrupted
+                ) =>
+            {
+                return Ok(false)
+            }
+            // An ICMP port-unreachable from an earlier send to a peer that went away shows up
+            // here on Linux; it is not a reason to stop.
+            Err(e) if e.kind() == io::ErrorKind::ConnectionRefused => return Ok(false),
+            Err(e) => return Err(e),
+        };
+        self.stats.datagrams += 1;
+        let decoded = decode_datagram(&self.rx[..n]);
+        self.stats.parse_errors += u64::from(decoded.parse_errors);
+        if decoded.messages.is_empty() {
+            self.stats.bad_datagrams += 1;
+            tracing::debug!(%from, bytes = n, "datagram without a valid MAVLink frame");
+        }
+        let before = out.len();
+        for (_, msg) in decoded.messages {
+            match msg {
+                MavMessage::HIL_ACTUATOR_CONTROLS(data) => {
+                    self.stats.actuator_msgs += 1;
+                    out.push(data);
+                }
+                other => {
+                    self.stats.ignored_msgs += 1;
+                    tracing::trace!(%from, id = other.message_id(), "ignored message");
+                }
+            }
+        }
+        if out.len() > before && self.peer != Some(from) {
+            match self.peer {
+                None => tracing::info!(peer = %from, "autopilot connected"),
+                Some(old) => {
+                    self.stats.peer_changes += 1;
+                    tracing::info!(old = %old, new = %from, "autopilot moved to a new address; following it");
+                }
+            }
+            self.peer = Some(from);
+        }
+        Ok(true)
+    }
+
+    /// Send `msg` to the peer (nothing happens before there is one).
+    pub fn send(&mut self, msg: &MavMessage) {
+        let Some(peer) = self.peer else { return };
+        let header = MavHeader {
+            system_id: PLANT_SYSTEM_ID.into(),
+            component_id: PLANT_COMPONENT_ID,
+            sequence: self.sequence,
+        };
+        self.sequence = self.sequence.wrapping_add(1);
+        encode_frame(&mut self.tx, header, msg);
+        if let Err(e) = self.socket.send_to(&self.tx, peer) {
+            self.stats.send_errors += 1;
+            tracing::debug!(%peer, error = %e, "send failed");
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use mavlink::dialects::common::HEARTBEAT_DATA;
+
+    fn frame(msg: &MavMessage) -> Vec<u8> {
+        let mut v = Vec::new();
+        let h = MavHeader { system_id: 1, component_id: 1, sequence: 7 };
+        encode_frame(&mut v, h, msg);
+        v
+    }
+
+    fn controls(x: f32) -> MavMessage {
+        let mut d = HIL_ACTUATOR_CONTROLS_DATA::default();
+        d.controls[0] = x;
+        MavMessage::HIL_ACTUATOR_CONTROLS(d)
+    }
+
+    #[test]
+    fn several_frames_and_junk_in_one_datagram() {
+        let mut bytes = vec![0x55, 0xfd, 0x01];
+        bytes.extend(frame(&controls(0.25)));
+        bytes.extend([0xde, 0xad, 0xbe, 0xef]);
+        bytes.extend(frame(&MavMessage::HEARTBEAT(HEARTBEAT_DATA::default())));
+        bytes.extend(frame(&controls(0.5)));
+        let d = decode_datagram(&bytes);
+        let ids: Vec<u32> = d.messages.iter().map(|(_, m)| m.message_id()).collect();
+        assert_eq!(ids, vec![93, 0, 93]);
+    }
+
+    #[test]
+    fn truncated_and_corrupted_frames_yield_nothing() {
+        let good = frame(&controls(0.25));
+        assert_eq!(decode_datagram(&good).messages.len(), 1);
+        assert!(decode_datagram(&good[..good.len() - 1]).messages.is_empty());
+        let mut bad_crc = good.clone();
+        let last = bad_crc.len() - 1;
+        bad_crc[last] ^= 0x5a;
+        assert!(decode_datagram(&bad_crc).messages.is_empty());
+        let mut bad_payload = good.clone();
+        bad_payload[12] ^= 0x01;
+        assert!(decode_datagram(&bad_payload).messages.is_empty());
+        assert!(decode_datagram(&[]).messages.is_empty());
+    }
+
+    #[test]
+    fn peer_follows_the_newest_actuator_sender_only() {
+        let mut link = Link::bind("127.0.0.1:0".parse().unwrap()).unwrap();
+        let addr = link.local_addr().unwrap();
+        let a = UdpSocket::bind("127.0.0.1:0").unwrap();
+        let b = UdpSocket::bind("127.0.0.1:0").unwrap();
+        let mut got = Vec::new();
+        let wait = Duration::from_secs(2);
+        a.send_to(&frame(&controls(0.1)), addr).unwrap();
+        assert!(link.recv(wait, &mut got).unwrap());
+        assert_eq!(link.peer(), Some(a.local_addr().unwrap()));
+        // Garbage and a heartbeat from b do not move the peer.
+        b.send_to(&[1, 2, 3, 4, 5], addr).unwrap();
+        assert!(link.recv(wait, &mut got).unwrap());
+        b.send_to(&frame(&MavMessage::HEARTBEAT(HEARTBEAT_DATA::default())), addr).unwrap();
+        assert!(link.recv(wait, &mut got).unwrap());
+        assert_eq!(link.peer(), Some(a.local_addr().unwrap()));
+        b.send_to(&frame(&controls(0.2)), addr).unwrap();
+        assert!(link.recv(wait, &mut got).unwrap());
+        assert_eq!(link.peer(), Some(b.local_addr().unwrap()));
+        assert_eq!(got.len(), 2);
+        assert_eq!(got[1].controls[0], 0.2);
+        let s = link.stats;
+        assert_eq!((s.datagrams, s.actuator_msgs, s.ignored_msgs, s.bad_datagrams), (4, 2, 1, 1));
+        assert_eq!(s.peer_changes, 1);
+        // Nothing more: a timeout, not an error.
+        assert!(!link.recv(Duration::from_millis(20), &mut got).unwrap());
+    }
+}

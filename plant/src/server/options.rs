@@ -1,0 +1,396 @@
+//! Command-line options of the plant process (clap derive, reusable by other binaries).
+
+use std::net::SocketAddr;
+use std::path::{Path, PathBuf};
+
+use clap::{Args, ValueEnum};
+use serde::Deserialize;
+
+use crate::{Airframe, Disturbance, GeoOrigin, InitialState, SimConfig, Turbulence, Wind};
+
+/// Where the flight starts.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum Start {
+    /// At rest on the landing gear at --lat/--lon/--alt.
+    Ground,
+    /// In the air --altitude above the origin at --heading and --airspeed (0 = hovering).
+    Air,
+}
+
+/// Options of the plant server (`pacflyer-plant [OPTIONS]`).
+#[derive(Clone, Debug, Args)]
+pub struct Options {
+    /// Airframe TOML file [default: the built-in PacFlyer, plant/airframes/pacflyer.toml]
+    #[arg(long, value_name = "FILE")]
+    pub airframe: Option<PathBuf>,
+    /// Step rate: each HIL_ACTUATOR_CONTROLS advances the simulation by 1/HZ seconds (lockstep);
+    /// in realtime mode the plant steps at this rate on the wall clock times --speedup
+    #[arg(long = "rate", value_name = "HZ", default_value_t = 100.0)]
+    pub rate_hz: f64,
+    /// Internal integration rate; must be a whole multiple of --rate [default: the library's, 1000]
+    #[arg(long = "physics-rate", value_name = "HZ")]
+    pub physics_rate_hz: Option<f64>,
+    /// Seed of every random source (sensor noise, turbulence): same seed, same flight
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Steady wind, the velocity of the air in m/s north, east, down
+    #[arg(long, value_name = "N,E,D", value_parser = parse_vec3, default_value = "0,0,0")]
+    pub wind: [f64; 3],
+    /// Turbulence RMS gust speed in m/s and optionally its length scale in m [default scale: 100]
+    #[arg(long, value_name = "INTENSITY[,SCALE]", value_parser = parse_turbulence)]
+    pub turbulence: Option<Turbulence>,
+    /// TOML file of scripted force/torque pulses: [[disturbance]] start_s, duration_s,
+    /// torque_body_nm = [x, y, z], force_body_n = [x, y, z]
+    #[arg(long = "disturbance-script", value_name = "FILE")]
+    pub disturbance_script: Option<PathBuf>,
+    /// UDP address to listen on; replies go to whoever sends HIL_ACTUATOR_CONTROLS
+    #[arg(long, value_name = "ADDR", default_value = "127.0.0.1:4560")]
+    pub bind: SocketAddr,
+    /// Pace to the wall clock and keep flying on the last command instead of lockstep
+    #[arg(long)]
+    pub realtime: bool,
+    /// Realtime speed-up factor (simulated seconds per wall second)
+    #[arg(long, value_name = "X", default_value_t = 1.0, requires = "realtime")]
+    pub speedup: f64,
+    /// Initial state
+    #[arg(long, value_enum, default_value_t = Start::Ground)]
+    pub start: Start,
+    /// Latitude of the origin (take-off point), degrees [default: 47.3977, ETH Zurich]
+    #[arg(long = "lat", value_name = "DEG", allow_negative_numbers = true)]
+    pub lat_deg: Option<f64>,
+    /// Longitude of the origin, degrees [default: 8.5456]
+    #[arg(long = "lon", value_name = "DEG", allow_negative_numbers = true)]
+    pub lon_deg: Option<f64>,
+    /// Ground altitude of the origin above mean sea level, m [default: 488]
+    #[arg(long = "alt", value_name = "M", allow_negative_numbers = true)]
+    pub alt_msl_m: Option<f64>,
+    /// With --start air: height above the origin, m
+    #[arg(long = "altitude", value_name = "M", default_value_t = 100.0)]
+    pub altitude_m: f64,
+    /// Initial heading, degrees from north
+    #[arg(
+        long = "heading",
+        value_name = "DEG",
+        default_value_t = 0.0,
+        allow_negative_numbers = true
+    )]
+    pub heading_deg: f64,
+    /// With --start air: airspeed, m/s (20 = cruise, airframe.md; 0 = hover)
+    #[arg(long = "airspeed", value_name = "M_S", default_value_t = 20.0)]
+    pub airspeed_m_s: f64,
+    /// Ideal sensors: no noise, no bias
+    #[arg(long)]
+    pub no_noise: bool,
+    /// Write the ground truth of every step to this CSV file
+    #[arg(long = "truth-log", value_name = "FILE")]
+    pub truth_log: Option<PathBuf>,
+    /// Seconds (wall clock) between the periodic log summaries; 0 = none
+    #[arg(long = "summary-interval", value_name = "S", default_value_t = 10.0)]
+    pub summary_interval_s: f64,
+}
+
+impl Default for Options {
+    fn default() -> Self {
+        Options {
+            airframe: None,
+            rate_hz: 100.0,
+            physics_rate_hz: None,
+            seed: 1,
+            wind: [0.0; 3],
+            turbulence: None,
+            disturbance_script: None,
+            bind: SocketAddr::from(([127, 0, 0, 1], 4560)),
+            realtime: false,
+            speedup: 1.0,
+            start: Start::Ground,
+            lat_deg: None,
+            lon_deg: None,
+            alt_msl_m: None,
+            altitude_m: 100.0,
+            heading_deg: 0.0,
+            airspeed_m_s: 20.0,
+            no_noise: false,
+            truth_log: None,
+            summary_interval_s: 10.0,
+        }
+    }
+}
+
+/// Default turbulence length scale, m (Dryden low-altitude scale order; *assumed*).
+pub const DEFAULT_TURBULENCE_SCALE_M: f64 = 100.0;
+
+fn parse_vec3(s: &str) -> Result<[f64; 3], String> {
+    let parts: Vec<&str> = s.split(',').map(str::trim).collect();
+    if parts.len() != 3 {
+        return Err(format!("expected three comma-separated numbers N,E,D, got {s:?}"));
+    }
+    let mut v = [0.0; 3];
+    for (o, p) in v.iter_mut().zip(parts) {
+        *o = finite(p)?;
+    }
+    Ok(v)
+}
+
+fn finite(p: &str) -> Result<f64, String> {
+    match p.parse::<f64>() {
+        Ok(x) if x.is_finite() => Ok(x),
+        _ => Err(format!("{p:?} is not a finite number")),
+    }
+}
+
+fn parse_turbulence(s: &str) -> Result<Turbulence, String> {
+    let parts: Vec<&str> = s.split(',').map(str::trim).collect();
+    let (intensity_m_s, scale_m) = match parts.as_slice() {
+        [i] => (finite(i)?, DEFAULT_TURBULENCE_SCALE_M),
+        [i, l] => (finite(i)?, finite(l)?),
+        _ => return Err(format!("expected INTENSITY or INTENSITY,SCALE, got {s:?}")),
+    };
+    if intensity_m_s < 0.0 || scale_m <= 0.0 {
+        return Err("turbulence intensity must be >= 0 and scale > 0".into());
+    }
+    Ok(Turbulence { intensity_m_s, scale_m })
+}
+
+/// One `[[disturbance]]` entry of a disturbance script.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct DisturbanceEntry {
+    start_s: f64,
+    duration_s: f64,
+    #[serde(default)]
+    torque_body_nm: [f64; 3],
+    #[serde(default)]
+    force_body_n: [f64; 3],
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct DisturbanceScript {
+    #[serde(default)]
+    disturbance: Vec<DisturbanceEntry>,
+}
+
+/// Parse a disturbance script (see `--disturbance-script`).
+pub fn parse_disturbance_script(text: &str) -> Result<Vec<Disturbance>, String> {
+    let script: DisturbanceScript = toml::from_str(text).map_err(|e| e.to_string())?;
+    script
+        .disturbance
+        .into_iter()
+        .enumerate()
+        .map(|(i, d)| {
+            let all =
+                [d.start_s, d.duration_s].into_iter().chain(d.torque_body_nm).chain(d.force_body_n);
+            if all.into_iter().any(|x| !x.is_finite()) || d.start_s < 0.0 || d.duration_s < 0.0 {
+                return Err(format!(
+                    "disturbance {}: times must be >= 0 and all values finite",
+                    i + 1
+                ));
+            }
+            Ok(Disturbance {
+                start_s: d.start_s,
+                duration_s: d.duration_s,
+                torque_body_nm: d.torque_body_nm,
+                force_body_n: d.force_body_n,
+            })
+        })
+        .collect()
+}
+
+fn load_disturbances(path: &Path) -> Result<Vec<Disturbance>, String> {
+    let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    parse_disturbance_script(&text).map_err(|e| format!("{}: {e}", path.display()))
+}
+
+impl Options {
+    /// Step length in seconds.
+    pub fn dt_s(&self) -> f64 {
+        1.0 / self.rate_hz
+    }
+
+    /// The airframe this run flies.
+    pub fn load_airframe(&self) -> Result<Airframe, String> {
+        match &self.airframe {
+            Some(path) => Airframe::load(path).map_err(|e| format!("{}: {e}", path.display())),
+            None => Ok(Airframe::pacflyer()),
+        }
+    }
+
+    /// Check the numbers and build the library's configuration (reads the disturbance script).
+    pub fn sim_config(&self) -> Result<SimConfig, String> {
+        let defaults = SimConfig::default();
+        let physics_rate_hz = self.physics_rate_hz.unwrap_or(defaults.physics_rate_hz);
+        if !(self.rate_hz.is_finite() && self.rate_hz > 0.0) {
+            return Err(format!("--rate must be > 0, got {}", self.rate_hz));
+        }
+        if !(physics_rate_hz.is_finite() && physics_rate_hz >= self.rate_hz) {
+            return Err(format!(
+                "--physics-rate {physics_rate_hz} must be >= --rate {}",
+                self.rate_hz
+            ));
+        }
+        let ratio = physics_rate_hz / self.rate_hz;
+        if (ratio - ratio.round()).abs() > 1e-9 * ratio {
+            return Err(format!(
+                "--physics-rate {physics_rate_hz} must be a whole multiple of --rate {} (else steps drift)",
+                self.rate_hz
+            ));
+        }
+        if !(self.speedup.is_finite() && self.speedup > 0.0) {
+            return Err(format!("--speedup must be > 0, got {}", self.speedup));
+        }
+        for (name, x) in [
+            ("--altitude", self.altitude_m),
+            ("--heading", self.heading_deg),
+            ("--airspeed", self.airspeed_m_s),
+        ] {
+            if !x.is_finite() {
+                return Err(format!("{name} must be finite"));
+            }
+        }
+        if self.start == Start::Air && (self.altitude_m <= 0.0 || self.airspeed_m_s < 0.0) {
+            return Err("--start air needs --altitude > 0 and --airspeed >= 0".into());
+        }
+        let d = defaults.origin;
+        let origin = GeoOrigin {
+            lat_deg: self.lat_deg.unwrap_or(d.lat_deg),
+            lon_deg: self.lon_deg.unwrap_or(d.lon_deg),
+            alt_msl_m: self.alt_msl_m.unwrap_or(d.alt_msl_m),
+        };
+        if !(origin.lat_deg.abs() < 90.0
+            && origin.lon_deg.abs() <= 180.0
+            && origin.alt_msl_m.is_finite())
+        {
+            return Err("--lat must be within +-90 (exclusive), --lon within +-180".into());
+        }
+        let initial = match self.start {
+            Start::Ground => InitialState::Ground { heading_deg: self.heading_deg },
+            Start::Air => InitialState::Air {
+                altitude_m: self.altitude_m,
+                heading_deg: self.heading_deg,
+                airspeed_m_s: self.airspeed_m_s,
+            },
+        };
+        let disturbances = match &self.disturbance_script {
+            Some(p) => load_disturbances(p)?,
+            None => Vec::new(),
+        };
+        Ok(SimConfig {
+            seed: self.seed,
+            physics_rate_hz,
+            origin,
+            initial,
+            wind: Wind { steady_ned_m_s: self.wind },
+            turbulence: self.turbulence,
+            disturbances,
+            sensor_noise: !self.no_noise,
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use clap::Parser;
+
+    #[derive(Parser)]
+    struct Cli {
+        #[command(flatten)]
+        opts: Options,
+    }
+
+    fn parse(args: &[&str]) -> Result<Options, clap::Error> {
+        Cli::try_parse_from(std::iter::once("plant").chain(args.iter().copied())).map(|c| c.opts)
+    }
+
+    #[test]
+    fn defaults_match_the_default_impl() {
+        let o = parse(&[]).unwrap();
+        let d = Options::default();
+        assert_eq!((o.rate_hz, o.seed, o.bind, o.wind), (d.rate_hz, d.seed, d.bind, d.wind));
+        assert_eq!(o.sim_config().unwrap(), d.sim_config().unwrap());
+        assert_eq!(o.sim_config().unwrap().origin, GeoOrigin::default());
+    }
+
+    #[test]
+    fn full_command_line_builds_the_config() {
+        let o = parse(&[
+            "--rate",
+            "200",
+            "--physics-rate",
+            "2000",
+            "--seed",
+            "42",
+            "--wind",
+            "3,-1.5,0",
+            "--turbulence",
+            "1.5,50",
+            "--start",
+            "air",
+            "--altitude",
+            "180",
+            "--heading",
+            "-60",
+            "--airspeed",
+            "20",
+            "--lat",
+            "-33.9",
+            "--lon",
+            "151.2",
+            "--alt",
+            "10",
+            "--no-noise",
+            "--bind",
+            "127.0.0.1:0",
+        ])
+        .unwrap();
+        let c = o.sim_config().unwrap();
+        assert_eq!((c.seed, c.physics_rate_hz, c.sensor_noise), (42, 2000.0, false));
+        assert_eq!(c.wind.steady_ned_m_s, [3.0, -1.5, 0.0]);
+        assert_eq!(c.turbulence, Some(Turbulence { intensity_m_s: 1.5, scale_m: 50.0 }));
+        assert_eq!(
+            c.initial,
+            InitialState::Air { altitude_m: 180.0, heading_deg: -60.0, airspeed_m_s: 20.0 }
+        );
+        assert_eq!(c.origin, GeoOrigin { lat_deg: -33.9, lon_deg: 151.2, alt_msl_m: 10.0 });
+        assert_eq!(o.dt_s(), 0.005);
+    }
+
+    #[test]
+    fn bad_values_are_rejected() {
+        assert!(parse(&["--wind", "1,2"]).is_err());
+        assert!(parse(&["--wind", "1,nan,2"]).is_err());
+        assert!(parse(&["--turbulence", "-1"]).is_err());
+        assert!(parse(&["--speedup", "2"]).is_err(), "--speedup needs --realtime");
+        assert!(parse(&["--bind", "nowhere"]).is_err());
+        assert_eq!(parse(&["--turbulence", "2"]).unwrap().turbulence.unwrap().scale_m, 100.0);
+        let bad = |a: &[&str]| parse(a).unwrap().sim_config().is_err();
+        assert!(bad(&["--rate", "0"]));
+        assert!(bad(&["--rate", "300"]), "1000 Hz physics is not a multiple of 300 Hz");
+        assert!(bad(&["--physics-rate", "50"]));
+        assert!(bad(&["--realtime", "--speedup", "0"]));
+        assert!(bad(&["--start", "air", "--altitude", "0"]));
+        assert!(bad(&["--lat", "91"]));
+    }
+
+    #[test]
+    fn disturbance_script_parses_and_checks() {
+        let d = parse_disturbance_script(
+            "[[disturbance]]\nstart_s = 5.0\nduration_s = 2.0\ntorque_body_nm = [5.0, 0.0, 0.0]\n\n\
+             [[disturbance]]\nstart_s = 12.0\nduration_s = 2.0\nforce_body_n = [0.0, 3.0, 0.0]\n",
+        )
+        .unwrap();
+        assert_eq!(d.len(), 2);
+        assert_eq!(d[0].torque_body_nm, [5.0, 0.0, 0.0]);
+        assert_eq!(
+            (d[1].start_s, d[1].force_body_n, d[1].torque_body_nm),
+            (12.0, [0.0, 3.0, 0.0], [0.0; 3])
+        );
+        assert!(parse_disturbance_script("[[disturbance]]\nstart_s = 1.0\n").is_err());
+        assert!(parse_disturbance_script("[[disturbance]]\nstart_s = -1.0\nduration_s = 1.0\n")
+            .is_err());
+        assert!(
+            parse_disturbance_script("[[disturbance]]\nstart = 1.0\nduration_s = 1.0\n").is_err()
+        );
+        assert!(parse_disturbance_script("").unwrap().is_empty());
+    }
+}
