@@ -14,12 +14,24 @@
 //! - [`storage`]: the persistence trait (file in SITL, EEPROM on the board, RAM in tests).
 //! - [`mission_item`]: one stored mission item (as `MISSION_ITEM_INT`).
 //! - [`modes`]: flight modes with ArduPlane numbering.
+//! - [`math`]: small f32 vectors and quaternions.
+//! - [`estimation`]: attitude, position, altitude, airspeed and sensor health from the sensors.
+//! - [`control`]: PID, hover attitude cascade, decoupling mixer, hover position control.
+//! - [`vehicle`]: the flight state machine (modes, arming, landing, failsafes).
+//! - [`scheduler`]: the 100/50/10/1 Hz task table.
+//! - [`autopilot`]: the top-level [`Autopilot`](autopilot::Autopilot) a shell drives.
 #![cfg_attr(not(feature = "std"), no_std)]
 
 pub mod actuators;
+pub mod autopilot;
+pub mod control;
+pub mod estimation;
+pub mod math;
 pub mod mission_item;
 pub mod modes;
 pub mod params;
+pub mod scheduler;
 pub mod sensors;
 pub mod storage;
 pub mod time;
+pub mod vehicle;

@@ -52,6 +52,99 @@ macro_rules! param_table {
 param_table! {
     SCHED_FAST_HZ: 100.0, 50.0, 400.0, "Hz", "Fast loop rate: estimation, inner loops, mixer, outputs (thesis app. A)";
     SCHED_OUTER_HZ: 50.0, 10.0, 200.0, "Hz", "Outer loop rate: position and navigation (thesis ch. 6)";
+    SCHED_MED_HZ: 10.0, 1.0, 50.0, "Hz", "Medium task rate: pre-arm checks, land detector, failsafes (thesis app. A)";
+    SCHED_SLOW_HZ: 1.0, 0.1, 10.0, "Hz", "Slow task rate: derived-constant refresh, housekeeping (thesis app. A)";
+
+    // --- Airframe (airframe.md) used by the hover feed-forward and the mixer ---
+    AF_MASS: 5.035, 1.0, 20.0, "kg", "Take-off mass for the hover thrust feed-forward (thesis eq. 3.1.8)";
+    MIX_ARM_F: 0.34, 0.05, 2.0, "m", "Front rotors' longitudinal arm ahead of the CoG, L_f (airframe.md, derived)";
+    MIX_ARM_B: 1.08, 0.1, 3.0, "m", "Rear rotor's arm behind the CoG, L_b (airframe.md, derived)";
+    MIX_ARM_S: 0.45, 0.05, 2.0, "m", "Front rotors' lateral arm, L_s (airframe.md, assumed)";
+    MIX_K_F: 0.016, 0.0, 0.1, "m", "Front rotor drag torque per thrust d/b, k_front (thesis eq. 3.2.2; airframe.md)";
+    MIX_K_R: 0.012, 0.0, 0.1, "m", "Rear rotor drag torque per thrust d/b, k_rear (thesis eq. 3.2.2; airframe.md)";
+
+    // --- Identified actuator maps y = A*cmd + B (thesis §3.1.1), inverted by the mixer ---
+    MOT_FR_A: 27.0, 1.0, 100.0, "N", "Front-right thrust per unit throttle (linear fit, pacflyer-plant identify)";
+    MOT_FR_B: 0.0, -50.0, 50.0, "N", "Front-right thrust at zero throttle (linear fit offset)";
+    MOT_FL_A: 27.0, 1.0, 100.0, "N", "Front-left thrust per unit throttle (linear fit)";
+    MOT_FL_B: 0.0, -50.0, 50.0, "N", "Front-left thrust at zero throttle (linear fit offset)";
+    MOT_RR_A: 17.0, 1.0, 100.0, "N", "Rear thrust per unit throttle (linear fit)";
+    MOT_RR_B: 0.0, -50.0, 50.0, "N", "Rear thrust at zero throttle (linear fit offset)";
+    MOT_F_MAX: 27.0, 1.0, 100.0, "N", "Front rotor thrust limit used by the mixer (thesis table 3.2)";
+    MOT_R_MAX: 17.0, 1.0, 100.0, "N", "Rear rotor thrust limit used by the mixer (thesis table 3.2)";
+    TILT_R_A: 15.0, 1.0, 90.0, "deg", "Rear tilt angle per unit servo command (linear fit; +-15 deg travel, thesis table 3.2)";
+    TILT_R_B: 0.0, -15.0, 15.0, "deg", "Rear tilt angle at zero command (linear fit offset)";
+    TILT_R_MAX: 15.0, 1.0, 30.0, "deg", "Rear tilt limit used by the mixer (thesis table 3.2)";
+    Q_M_SPIN_ARM: 0.08, 0.0, 0.3, "", "Throttle of every motor when armed on the ground (ArduPlane Q_M_SPIN_ARM)";
+
+    // --- Hover attitude (thesis §3.2.1): P on angle -> PID on rate -> torque (N m) ---
+    Q_A_ANG_RLL_P: 6.0, 0.0, 20.0, "1/s", "Roll angle error to roll rate target";
+    Q_A_ANG_PIT_P: 6.0, 0.0, 20.0, "1/s", "Pitch angle error to pitch rate target";
+    Q_A_ANG_YAW_P: 2.0, 0.0, 20.0, "1/s", "Heading error to yaw rate target; 0 = yaw as a rate only (thesis §3.3)";
+    Q_A_RAT_RLL_P: 12.0, 0.0, 100.0, "N m s/rad", "Roll rate P: torque per rate error (physical, not ArduPlane's normalised units)";
+    Q_A_RAT_RLL_I: 12.0, 0.0, 200.0, "N m/rad", "Roll rate I";
+    Q_A_RAT_RLL_D: 0.3, 0.0, 10.0, "N m s2/rad", "Roll rate D on measurement (thesis ch. 6.2: keep small, gyro noise)";
+    Q_A_RAT_RLL_IMX: 4.0, 0.0, 20.0, "N m", "Roll rate integrator limit";
+    Q_A_RAT_RLL_FLTD: 20.0, 0.0, 100.0, "Hz", "Roll rate derivative low-pass cut-off";
+    Q_A_RAT_PIT_P: 8.0, 0.0, 100.0, "N m s/rad", "Pitch rate P";
+    Q_A_RAT_PIT_I: 8.0, 0.0, 200.0, "N m/rad", "Pitch rate I";
+    Q_A_RAT_PIT_D: 0.2, 0.0, 10.0, "N m s2/rad", "Pitch rate D on measurement";
+    Q_A_RAT_PIT_IMX: 4.0, 0.0, 20.0, "N m", "Pitch rate integrator limit";
+    Q_A_RAT_PIT_FLTD: 20.0, 0.0, 100.0, "Hz", "Pitch rate derivative low-pass cut-off";
+    Q_A_RAT_YAW_P: 8.0, 0.0, 100.0, "N m s/rad", "Yaw rate P";
+    Q_A_RAT_YAW_I: 2.0, 0.0, 200.0, "N m/rad", "Yaw rate I";
+    Q_A_RAT_YAW_D: 0.0, 0.0, 10.0, "N m s2/rad", "Yaw rate D on measurement";
+    Q_A_RAT_YAW_IMX: 2.0, 0.0, 20.0, "N m", "Yaw rate integrator limit";
+    Q_A_RAT_YAW_FLTD: 10.0, 0.0, 100.0, "Hz", "Yaw rate derivative low-pass cut-off";
+    Q_A_RATE_R_MAX: 90.0, 10.0, 720.0, "deg/s", "Roll rate target limit";
+    Q_A_RATE_P_MAX: 90.0, 10.0, 720.0, "deg/s", "Pitch rate target limit";
+    Q_A_RATE_Y_MAX: 45.0, 5.0, 360.0, "deg/s", "Yaw rate target limit (also full pilot yaw stick)";
+    Q_ANGLE_MAX: 30.0, 5.0, 60.0, "deg", "Tilt limit for pilot and position controller (ArduPlane uses cdeg)";
+
+    // --- Hover position (thesis §3.2.2): P on position -> PID on velocity -> thrust vector ---
+    Q_P_POSXY_P: 1.0, 0.0, 10.0, "1/s", "Horizontal position error to velocity target";
+    Q_P_VELXY_P: 2.0, 0.0, 20.0, "1/s", "Horizontal velocity error to acceleration";
+    Q_P_VELXY_I: 0.5, 0.0, 20.0, "1/s2", "Horizontal velocity integral (wind, trim)";
+    Q_P_VELXY_D: 0.0, 0.0, 5.0, "", "Horizontal velocity derivative on measurement";
+    Q_P_VELXY_IMAX: 2.0, 0.0, 10.0, "m/s2", "Horizontal velocity integrator limit";
+    Q_P_POSZ_P: 1.0, 0.0, 10.0, "1/s", "Altitude error to climb rate target";
+    Q_P_VELZ_P: 4.0, 0.0, 20.0, "1/s", "Climb rate error to vertical acceleration";
+    Q_P_VELZ_I: 2.0, 0.0, 20.0, "1/s2", "Climb rate integral (mass and thrust map errors)";
+    Q_P_VELZ_IMAX: 4.0, 0.0, 10.0, "m/s2", "Climb rate integrator limit";
+    Q_LOIT_SPEED: 5.0, 0.5, 20.0, "m/s", "Horizontal speed limit and full-stick speed in QLOITER (ArduPlane cm/s)";
+    Q_LOIT_ACC_MAX: 3.0, 0.5, 10.0, "m/s2", "Horizontal acceleration limit of the position controller";
+    Q_PILOT_SPD_UP: 2.5, 0.2, 10.0, "m/s", "Full-stick climb rate (ArduPlane Q_PILOT_SPD_UP in cm/s)";
+    Q_PILOT_SPD_DN: 1.5, 0.2, 10.0, "m/s", "Full-stick descent rate";
+    Q_WP_SPEED_UP: 2.0, 0.2, 10.0, "m/s", "Climb rate of a VTOL take-off";
+    Q_WP_SPEED_DN: 1.5, 0.2, 10.0, "m/s", "Descent rate of QLAND above Q_LAND_FINAL_ALT";
+    Q_LAND_SPEED: 0.5, 0.1, 3.0, "m/s", "Final descent rate of QLAND (ArduPlane cm/s)";
+    Q_LAND_FINAL_ALT: 6.0, 0.5, 50.0, "m", "Height above home where QLAND slows to Q_LAND_SPEED";
+    Q_THR_MID: 0.5, 0.2, 0.8, "", "Throttle stick that gives hover thrust in QSTABILIZE";
+    RC_DEADZONE: 0.05, 0.0, 0.3, "", "Stick dead zone about centre, fraction of half travel";
+
+    // --- Estimation ---
+    AHRS_RP_P: 0.3, 0.01, 5.0, "1/s", "Attitude filter: accelerometer correction gain (Mahony kp)";
+    AHRS_YAW_P: 0.3, 0.01, 5.0, "1/s", "Attitude filter: magnetometer heading correction gain";
+    AHRS_GYRO_KI: 0.02, 0.0, 1.0, "1/s2", "Attitude filter: gyro bias estimation gain (Mahony ki)";
+    COMPASS_DEC: 0.0, -3.1416, 3.1416, "rad", "Magnetic declination (earth field east of north)";
+    INAV_ACC_NSE: 0.35, 0.01, 10.0, "m/s2", "Position filter: acceleration process noise";
+    INAV_ABIAS_NSE: 0.005, 0.0, 1.0, "m/s3", "Position filter: accelerometer bias random walk";
+    INAV_GPS_P_NSE: 1.5, 0.1, 20.0, "m", "Position filter: GPS horizontal position noise";
+    INAV_GPS_V_NSE: 0.2, 0.01, 5.0, "m/s", "Position filter: GPS velocity noise";
+    INAV_BARO_NSE: 0.3, 0.01, 10.0, "m", "Position filter: barometric altitude noise";
+    GPS_DELAY_MS: 150.0, 0.0, 300.0, "ms", "GPS solution latency compensated by the position filter (ArduPilot GPS_DELAY_MS)";
+    GPS_MIN_SATS: 6.0, 4.0, 20.0, "", "Satellites needed for a healthy GPS";
+    GPS_MAX_HACC: 5.0, 0.5, 50.0, "m", "Horizontal accuracy needed for a healthy GPS";
+    ARSPD_RATIO: 1.9936, 0.5, 5.0, "m3/kg", "Airspeed^2 per differential pressure (2/rho; ArduPilot ARSPD_RATIO)";
+
+    // --- Arming, landing, failsafe ---
+    ARMING_CHECK: 1.0, 0.0, 255.0, "", "Pre-arm checks: 0 none, 1 all, else bits 2 baro, 4 compass, 8 GPS, 16 IMU/AHRS, 64 RC";
+    DISARM_DELAY: 10.0, 0.0, 127.0, "s", "Auto-disarm after this long armed and landed with throttle low (0 = never)";
+    LAND_DET_TIME: 1.5, 0.2, 10.0, "s", "Touchdown: how long the landed conditions must hold";
+    LAND_DET_VZ: 0.3, 0.05, 2.0, "m/s", "Touchdown: vertical speed below this";
+    FS_SHORT_TIMEOUT: 1.5, 0.1, 100.0, "s", "RC lost this long: failsafe warning (ArduPlane)";
+    FS_LONG_TIMEOUT: 5.0, 1.0, 300.0, "s", "RC lost this long: failsafe action, QLAND in hover modes (ArduPlane)";
+    THR_FS_VALUE: 950.0, 800.0, 1100.0, "us", "Throttle pulse below this means the receiver signals RC loss (ArduPlane)";
 }
 
 /// Why a parameter could not be set.

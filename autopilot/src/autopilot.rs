@@ -1,0 +1,166 @@
+//! The top-level core: parameters, the vehicle (estimation, control, flight state machine)
+//! and the scheduler, around a [`Storage`].
+//!
+//! Call order for a shell (SITL, firmware, in-process harness), all with a monotonic `now`:
+//! 1. `handle_imu` / `handle_baro` / `handle_mag` / `handle_gps` / `handle_airspeed` /
+//!    `handle_rc` as inputs arrive (cheap: they store or sum samples);
+//! 2. `update(now)` at least as often as [`poll_at`](Autopilot::poll_at) asks; it runs every
+//!    task that is due, each a bounded amount of work;
+//! 3. `actuators()` for the outputs, `vehicle_mut().poll_event()` for texts.
+
+use crate::actuators::ActuatorCommands;
+use crate::params::{ParamError, Params};
+use crate::scheduler::{Scheduler, Task};
+use crate::sensors::{AirspeedSample, BaroSample, GpsFix, ImuSample, MagSample, RcInput};
+use crate::storage::{Storage, StorageError};
+use crate::time::Micros;
+use crate::vehicle::Vehicle;
+
+/// Where the parameter block lives in storage.
+pub const PARAMS_OFFSET: usize = 0;
+
+pub struct Autopilot<S: Storage> {
+    storage: S,
+    params: Params,
+    vehicle: Vehicle,
+    scheduler: Scheduler,
+    /// Parameters loaded from storage at start (0: empty or foreign storage, defaults used).
+    loaded_params: usize,
+}
+
+impl<S: Storage> Autopilot<S> {
+    /// Load the parameters from `storage` (defaults for empty storage) and start the clock.
+    pub fn new(mut storage: S, now: Micros) -> Self {
+        let (params, loaded_params) = match Params::load(&mut storage, PARAMS_OFFSET) {
+            Ok(r) => r,
+            Err(_) => (Params::defaults(), 0),
+        };
+        let vehicle = Vehicle::new(&params);
+        let scheduler = Scheduler::new(&params, now);
+        Autopilot { storage, params, vehicle, scheduler, loaded_params }
+    }
+
+    pub fn handle_imu(&mut self, now: Micros, s: &ImuSample) {
+        self.vehicle.sensors().handle_imu(now, s);
+    }
+
+    pub fn handle_baro(&mut self, now: Micros, s: &BaroSample) {
+        self.vehicle.sensors().handle_baro(now, s, &self.params);
+    }
+
+    pub fn handle_mag(&mut self, now: Micros, s: &MagSample) {
+        self.vehicle.sensors().handle_mag(now, s, &self.params);
+    }
+
+    pub fn handle_gps(&mut self, now: Micros, fix: &GpsFix) {
+        let outer_s = self.vehicle.outer_period_s();
+        self.vehicle.sensors().handle_gps(now, fix, &self.params, outer_s);
+    }
+
+    pub fn handle_airspeed(&mut self, now: Micros, s: &AirspeedSample) {
+        self.vehicle.sensors().handle_airspeed(now, s, &self.params);
+    }
+
+    pub fn handle_rc(&mut self, now: Micros, rc: &RcInput) {
+        self.vehicle.handle_rc(now, rc, &self.params);
+    }
+
+    /// Run the due tasks, fastest first (the outer loop then sees this step's attitude).
+    pub fn update(&mut self, now: Micros) {
+        if self.scheduler.take_due(Task::Fast, now) {
+            self.vehicle.fast(now, &self.params);
+        }
+        if self.scheduler.take_due(Task::Outer, now) {
+            self.vehicle.outer(now, &self.params);
+        }
+        if self.scheduler.take_due(Task::Medium, now) {
+            self.vehicle.medium(now, &self.params);
+        }
+        if self.scheduler.take_due(Task::Slow, now) {
+            self.scheduler.refresh(&self.params);
+            self.vehicle.slow(now, &self.params);
+        }
+    }
+
+    /// The next deadline: call `update` at or after it.
+    pub fn poll_at(&self) -> Micros {
+        self.scheduler.poll_at()
+    }
+
+    /// Actuator commands in wire order.
+    pub fn actuators(&self) -> ActuatorCommands {
+        self.vehicle.actuators()
+    }
+
+    pub fn vehicle(&self) -> &Vehicle {
+        &self.vehicle
+    }
+
+    pub fn vehicle_mut(&mut self) -> &mut Vehicle {
+        &mut self.vehicle
+    }
+
+    pub fn params(&self) -> &Params {
+        &self.params
+    }
+
+    /// Change parameters without persisting them (tests, scenarios). Derived constants follow
+    /// within one medium-task period.
+    pub fn params_mut(&mut self) -> &mut Params {
+        &mut self.params
+    }
+
+    /// Set one parameter by index and persist it (PARAM_SET). Writes the whole block the first
+    /// time (empty storage), afterwards only the changed record.
+    pub fn set_param(&mut self, index: usize, value: f32) -> Result<(), ParamError> {
+        self.params.set_index(index, value)?;
+        let r = if self.loaded_params == 0 {
+            self.params.save(&mut self.storage, PARAMS_OFFSET)
+        } else {
+            self.params.save_one(&mut self.storage, PARAMS_OFFSET, index)
+        };
+        if r.is_ok() {
+            self.loaded_params = crate::params::COUNT;
+        }
+        Ok(())
+    }
+
+    /// Persist every parameter.
+    pub fn save_params(&mut self) -> Result<(), StorageError> {
+        self.params.save(&mut self.storage, PARAMS_OFFSET)?;
+        self.loaded_params = crate::params::COUNT;
+        Ok(())
+    }
+
+    /// How many parameters came from storage at start.
+    pub fn loaded_params(&self) -> usize {
+        self.loaded_params
+    }
+
+    pub fn storage(&self) -> &S {
+        &self.storage
+    }
+
+    pub fn storage_mut(&mut self) -> &mut S {
+        &mut self.storage
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::params::ParamId;
+    use crate::storage::RamStorage;
+
+    #[test]
+    fn parameters_persist_across_restart() {
+        let mut ap = Autopilot::new(RamStorage::<2048>::new(), Micros(0));
+        assert_eq!(ap.loaded_params(), 0);
+        ap.set_param(ParamId::Q_A_RAT_RLL_P as usize, 3.5).unwrap();
+        assert!(ap.set_param(ParamId::Q_A_RAT_RLL_P as usize, -1.0).is_err());
+        let storage = RamStorage { bytes: ap.storage().bytes };
+        let ap2 = Autopilot::new(storage, Micros(0));
+        assert_eq!(ap2.params().get(ParamId::Q_A_RAT_RLL_P), 3.5);
+        assert_eq!(ap2.loaded_params(), crate::params::COUNT);
+    }
+}

@@ -1,0 +1,261 @@
+//! The hover mixer: the thesis's decoupling transformation A^-1 (eq. 3.2.3/3.2.4) from the
+//! wanted upward thrust and body torques to the three rotor forces and the rear tilt, with
+//! saturation handling, then the inverse linear actuator maps (thesis §3.1.1) to commands.
+//!
+//! Eq. 3.2.3 (small rear tilt alpha, rotors front-right CW, front-left and rear CCW from above):
+//! ```text
+//! Fz = F_fr + F_fl + F_r
+//! tx = -L_s F_fr + L_s F_fl
+//! ty =  L_f F_fr + L_f F_fl - L_b F_r
+//! tz = -k_f F_fr + k_f F_fl + k_r F_r + L_b (F_r alpha)
+//! ```
+//! Solved in closed form (about 25 float operations, the divisions precomputed): the front sum
+//! from the pitch balance, the front split from roll, the tilt from yaw.
+//!
+//! Saturation, attitude before thrust: every rotor force is affine in Fz for fixed torques, so
+//! the feasible Fz is an interval; Fz is clamped into it (throttle limit flags). If the interval
+//! is empty the torques themselves cannot be met: rotors are clamped and the roll/pitch limit
+//! flags set. The flags feed the rate and climb integrators (anti-windup).
+
+use super::pid::Saturation;
+use crate::actuators::{
+    ActuatorCommands, FRONT_LEFT_MOTOR, FRONT_RIGHT_MOTOR, REAR_MOTOR, REAR_TILT,
+};
+use crate::math::{Vec3, DEG_TO_RAD};
+use crate::params::{ParamId as P, Params};
+
+/// Geometry and limits with the divisions done once (refreshed by the slow task).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct MixerGeometry {
+    pub l_f: f32,
+    pub l_b: f32,
+    pub l_s: f32,
+    pub k_f: f32,
+    pub k_r: f32,
+    pub f_max_front: f32,
+    pub f_max_rear: f32,
+    pub alpha_max_rad: f32,
+    inv_l_s: f32,
+    inv_l_fb: f32,
+    inv_l_b: f32,
+    /// dF_front_each/dFz and dF_rear/dFz at fixed torques.
+    slope_front: f32,
+    slope_rear: f32,
+    // Inverse actuator maps: cmd = (y - B) * inv_A.
+    fr_b: f32,
+    fr_inv_a: f32,
+    fl_b: f32,
+    fl_inv_a: f32,
+    rr_b: f32,
+    rr_inv_a: f32,
+    tilt_b_rad: f32,
+    tilt_inv_a: f32,
+}
+
+impl MixerGeometry {
+    pub fn from_params(p: &Params) -> Self {
+        let l_f = p.get(P::MIX_ARM_F);
+        let l_b = p.get(P::MIX_ARM_B);
+        let inv_l_fb = 1.0 / (l_f + l_b);
+        MixerGeometry {
+            l_f,
+            l_b,
+            l_s: p.get(P::MIX_ARM_S),
+            k_f: p.get(P::MIX_K_F),
+            k_r: p.get(P::MIX_K_R),
+            f_max_front: p.get(P::MOT_F_MAX),
+            f_max_rear: p.get(P::MOT_R_MAX),
+            alpha_max_rad: p.get(P::TILT_R_MAX) * DEG_TO_RAD,
+            inv_l_s: 1.0 / p.get(P::MIX_ARM_S),
+            inv_l_fb,
+            inv_l_b: 1.0 / l_b,
+            slope_front: 0.5 * l_b * inv_l_fb,
+            slope_rear: l_f * inv_l_fb,
+            fr_b: p.get(P::MOT_FR_B),
+            fr_inv_a: 1.0 / p.get(P::MOT_FR_A),
+            fl_b: p.get(P::MOT_FL_B),
+            fl_inv_a: 1.0 / p.get(P::MOT_FL_A),
+            rr_b: p.get(P::MOT_RR_B),
+            rr_inv_a: 1.0 / p.get(P::MOT_RR_A),
+            tilt_b_rad: p.get(P::TILT_R_B) * DEG_TO_RAD,
+            tilt_inv_a: 1.0 / (p.get(P::TILT_R_A) * DEG_TO_RAD),
+        }
+    }
+}
+
+/// Rotor forces (N, along each rotor's axis) and the rear tilt (rad, the thesis's alpha).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct RotorForces {
+    pub front_right_n: f32,
+    pub front_left_n: f32,
+    pub rear_n: f32,
+    pub rear_tilt_rad: f32,
+}
+
+/// What the mixer could not deliver, per axis (ArduPilot's `limit` flags).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct MixerLimits {
+    pub thrust: Saturation,
+    pub roll: Saturation,
+    pub pitch: Saturation,
+    pub yaw: Saturation,
+}
+
+/// Eq. 3.2.3: the thrust and torques the linear model predicts for given rotor forces.
+pub fn forward(g: &MixerGeometry, f: &RotorForces) -> (f32, Vec3) {
+    let fz = f.front_right_n + f.front_left_n + f.rear_n;
+    let tx = g.l_s * (f.front_left_n - f.front_right_n);
+    let ty = g.l_f * (f.front_right_n + f.front_left_n) - g.l_b * f.rear_n;
+    let tz = g.k_f * (f.front_left_n - f.front_right_n)
+        + g.k_r * f.rear_n
+        + g.l_b * f.rear_n * f.rear_tilt_rad;
+    (fz, Vec3::new(tx, ty, tz))
+}
+
+/// Eq. 3.2.4 without limits: the exact inverse of [`forward`].
+pub fn inverse(g: &MixerGeometry, fz_n: f32, torque_nm: Vec3) -> RotorForces {
+    let front = (torque_nm.y + g.l_b * fz_n) * g.inv_l_fb;
+    let rear = fz_n - front;
+    split(g, front, rear, torque_nm)
+}
+
+fn split(g: &MixerGeometry, front: f32, rear: f32, torque_nm: Vec3) -> RotorForces {
+    let diff = torque_nm.x * g.inv_l_s;
+    let fr = 0.5 * (front - diff);
+    let fl = 0.5 * (front + diff);
+    let tilt_force = (torque_nm.z + g.k_f * (fr - fl) - g.k_r * rear) * g.inv_l_b;
+    let alpha = if rear > 0.1 { tilt_force / rear } else { 0.0 };
+    RotorForces { front_right_n: fr, front_left_n: fl, rear_n: rear, rear_tilt_rad: alpha }
+}
+
+/// A^-1 with the saturation policy of the module docs.
+pub fn mix(g: &MixerGeometry, fz_n: f32, torque_nm: Vec3) -> (RotorForces, MixerLimits) {
+    let mut lim = MixerLimits::default();
+    // Forces at Fz = 0 (the constant part of each affine function of Fz).
+    let f0 = inverse(g, 0.0, torque_nm);
+    let (sf, sr) = (g.slope_front, g.slope_rear);
+    // Feasible Fz interval from each rotor's [0, max].
+    let lo = (-f0.front_right_n / sf).max(-f0.front_left_n / sf).max(-f0.rear_n / sr);
+    let hi = ((g.f_max_front - f0.front_right_n) / sf)
+        .min((g.f_max_front - f0.front_left_n) / sf)
+        .min((g.f_max_rear - f0.rear_n) / sr);
+    let mut fz = fz_n;
+    let mut out = if lo <= hi {
+        if fz > hi {
+            fz = hi;
+            lim.thrust.upper = true;
+        } else if fz < lo {
+            fz = lo;
+            lim.thrust.lower = true;
+        }
+        inverse(g, fz, torque_nm)
+    } else {
+        // Torques beyond authority: keep the thrust, clip rotors, tell roll and pitch loops.
+        let mut f = inverse(g, fz, torque_nm);
+        f.front_right_n = f.front_right_n.clamp(0.0, g.f_max_front);
+        f.front_left_n = f.front_left_n.clamp(0.0, g.f_max_front);
+        f.rear_n = f.rear_n.clamp(0.0, g.f_max_rear);
+        f.rear_tilt_rad =
+            split(g, f.front_right_n + f.front_left_n, f.rear_n, torque_nm).rear_tilt_rad;
+        lim.thrust = Saturation { upper: true, lower: true };
+        set_dir(&mut lim.roll, torque_nm.x);
+        set_dir(&mut lim.pitch, torque_nm.y);
+        f
+    };
+    if out.rear_tilt_rad > g.alpha_max_rad {
+        out.rear_tilt_rad = g.alpha_max_rad;
+        lim.yaw.upper = true;
+    } else if out.rear_tilt_rad < -g.alpha_max_rad {
+        out.rear_tilt_rad = -g.alpha_max_rad;
+        lim.yaw.lower = true;
+    }
+    (out, lim)
+}
+
+fn set_dir(s: &mut Saturation, wanted: f32) {
+    if wanted > 0.0 {
+        s.upper = true;
+    } else {
+        s.lower = true;
+    }
+}
+
+/// The inverse linear maps (thesis §3.1.1): rotor forces and tilt to normalised commands in
+/// the hover channels of `out` (the other channels are left as they are).
+pub fn to_commands(g: &MixerGeometry, f: &RotorForces, out: &mut ActuatorCommands) {
+    let c = &mut out.0;
+    c[FRONT_RIGHT_MOTOR] = ((f.front_right_n - g.fr_b) * g.fr_inv_a).clamp(0.0, 1.0);
+    c[FRONT_LEFT_MOTOR] = ((f.front_left_n - g.fl_b) * g.fl_inv_a).clamp(0.0, 1.0);
+    c[REAR_MOTOR] = ((f.rear_n - g.rr_b) * g.rr_inv_a).clamp(0.0, 1.0);
+    c[REAR_TILT] = ((f.rear_tilt_rad - g.tilt_b_rad) * g.tilt_inv_a).clamp(-1.0, 1.0);
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn geom() -> MixerGeometry {
+        MixerGeometry::from_params(&Params::defaults())
+    }
+
+    #[test]
+    fn inverse_inverts_forward() {
+        let g = geom();
+        for &(fz, t) in &[
+            (49.4, Vec3::new(0.0, 0.0, 0.0)),
+            (45.0, Vec3::new(2.0, -1.5, 1.0)),
+            (55.0, Vec3::new(-3.0, 2.0, -2.5)),
+        ] {
+            let f = inverse(&g, fz, t);
+            let (fz2, t2) = forward(&g, &f);
+            assert!((fz2 - fz).abs() < 1e-4 && (t2 - t).norm() < 1e-4, "{fz} {t:?} -> {f:?}");
+        }
+    }
+
+    #[test]
+    fn hover_split_matches_thesis_table_2_1() {
+        // Zero torque at the hover thrust: the thesis's 37.9 / 37.9 / 24 % split (table 2.1),
+        // up to the drag-torque yaw that the rear tilt absorbs.
+        let g = geom();
+        let fz = 5.035 * 9.80665;
+        let f = inverse(&g, fz, Vec3::ZERO);
+        assert!((f.front_right_n / fz - 0.379).abs() < 0.003, "{f:?}");
+        assert!((f.rear_n / fz - 0.240).abs() < 0.005, "{f:?}");
+        assert!(f.rear_tilt_rad.abs() < 0.05);
+    }
+
+    #[test]
+    fn saturation_keeps_attitude_and_sets_flags() {
+        let g = geom();
+        // Far more thrust than available: Fz is reduced, torques still delivered.
+        let t = Vec3::new(1.0, 0.5, 0.2);
+        let (f, lim) = mix(&g, 200.0, t);
+        assert!(lim.thrust.upper && !lim.roll.upper);
+        let (_, t2) = forward(&g, &f);
+        assert!((t2 - t).norm() < 1e-3, "{t2:?}");
+        assert!(f.front_right_n <= g.f_max_front + 1e-4 && f.rear_n <= g.f_max_rear + 1e-4);
+        // Impossible roll torque: flagged in its direction.
+        let (_, lim) = mix(&g, 49.0, Vec3::new(40.0, 0.0, 0.0));
+        assert!(lim.roll.upper && !lim.roll.lower);
+        // Tilt limit: yaw flagged.
+        let (f, lim) = mix(&g, 49.0, Vec3::new(0.0, 0.0, -20.0));
+        assert!(lim.yaw.lower && (f.rear_tilt_rad + g.alpha_max_rad).abs() < 1e-6);
+    }
+
+    #[test]
+    fn commands_invert_the_linear_maps() {
+        let g = geom();
+        let mut out = ActuatorCommands::SAFE;
+        let f = RotorForces {
+            front_right_n: 13.5,
+            front_left_n: 27.0,
+            rear_n: 8.5,
+            rear_tilt_rad: -7.5 * DEG_TO_RAD,
+        };
+        to_commands(&g, &f, &mut out);
+        assert!((out.0[FRONT_RIGHT_MOTOR] - 0.5).abs() < 1e-6);
+        assert!((out.0[FRONT_LEFT_MOTOR] - 1.0).abs() < 1e-6);
+        assert!((out.0[REAR_MOTOR] - 0.5).abs() < 1e-6);
+        assert!((out.0[REAR_TILT] + 0.5).abs() < 1e-6);
+    }
+}

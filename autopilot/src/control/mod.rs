@@ -1,0 +1,7 @@
+//! Hover control (thesis §3.2): the PID block, the attitude cascade, the decoupling mixer with
+//! its actuator maps, and the position controller.
+
+pub mod attitude;
+pub mod mixer;
+pub mod pid;
+pub mod position;

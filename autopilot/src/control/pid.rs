@@ -1,0 +1,142 @@
+//! The PID building block of every loop: derivative on the measurement (a set-point step gives
+//! no derivative kick), a first-order low-pass on the derivative (gyro noise, thesis ch. 6.2),
+//! a bounded integrator and anti-windup from the actuator's saturation flags (ArduPilot's
+//! `limit` style): while the output stage reports the output pinned in one direction, the
+//! integrator may only move the other way.
+//!
+//! Gains are not stored here: they are read from the parameter table on every call, so the
+//! state is three floats (SRAM) and a `PARAM_SET` takes effect on the next step.
+//! Cost: about 16 float operations per call.
+
+use crate::math::lpf_alpha;
+
+/// Gains and limits of one loop, as read from the parameter table.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct PidGains {
+    pub kp: f32,
+    pub ki: f32,
+    pub kd: f32,
+    /// Integrator contribution limit (output units).
+    pub i_max: f32,
+    /// Derivative low-pass cut-off, Hz (0 = unfiltered).
+    pub d_lpf_hz: f32,
+}
+
+/// Saturation reported by the stage after the controller (mixer or limiter).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Saturation {
+    /// Output could not go higher.
+    pub upper: bool,
+    /// Output could not go lower.
+    pub lower: bool,
+}
+
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Pid {
+    integrator: f32,
+    last_measurement: f32,
+    derivative: f32,
+    primed: bool,
+}
+
+impl Pid {
+    pub const fn new() -> Self {
+        Pid { integrator: 0.0, last_measurement: 0.0, derivative: 0.0, primed: false }
+    }
+
+    /// One step. `target` and `measurement` in the loop's input units, `dt_s` > 0. Returns the
+    /// unclamped output; `sat` says what the downstream stage did with the previous output.
+    pub fn update(
+        &mut self,
+        g: &PidGains,
+        target: f32,
+        measurement: f32,
+        dt_s: f32,
+        sat: Saturation,
+    ) -> f32 {
+        let error = target - measurement;
+        if self.primed && dt_s > 0.0 {
+            // d(error)/dt with a constant target = -d(measurement)/dt.
+            let raw = -(measurement - self.last_measurement) / dt_s;
+            self.derivative += lpf_alpha(g.d_lpf_hz, dt_s) * (raw - self.derivative);
+        }
+        self.last_measurement = measurement;
+        self.primed = true;
+
+        let di = g.ki * error * dt_s;
+        // Anti-windup: never integrate further into a saturated direction.
+        if !((di > 0.0 && sat.upper) || (di < 0.0 && sat.lower)) {
+            self.integrator = (self.integrator + di).clamp(-g.i_max, g.i_max);
+        }
+        g.kp * error + self.integrator + g.kd * self.derivative
+    }
+
+    /// Forget the integrator and derivative history (mode change, on the ground).
+    pub fn reset(&mut self) {
+        *self = Pid::new();
+    }
+
+    /// Decay the integrator towards zero (on the ground, so it does not carry trim into flight).
+    pub fn relax_integrator(&mut self, factor: f32) {
+        self.integrator *= factor;
+    }
+
+    pub fn integrator(&self) -> f32 {
+        self.integrator
+    }
+
+    /// Preload the integrator (e.g. with a hover trim), clamped to `i_max`.
+    pub fn set_integrator(&mut self, value: f32, i_max: f32) {
+        self.integrator = value.clamp(-i_max, i_max);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const G: PidGains = PidGains { kp: 2.0, ki: 1.0, kd: 0.5, i_max: 0.3, d_lpf_hz: 0.0 };
+    const FREE: Saturation = Saturation { upper: false, lower: false };
+
+    #[test]
+    fn derivative_acts_on_measurement_not_setpoint() {
+        let mut pid = Pid::new();
+        let g = PidGains { ki: 0.0, ..G };
+        pid.update(&g, 0.0, 0.0, 0.01, FREE);
+        // Set-point step: only P changes, no derivative kick.
+        let u = pid.update(&g, 1.0, 0.0, 0.01, FREE);
+        assert!((u - 2.0).abs() < 1e-6);
+        // Measurement rising at 1/s: derivative opposes it.
+        let u = pid.update(&g, 1.0, 0.01, 0.01, FREE);
+        assert!((u - (2.0 * 0.99 - 0.5)).abs() < 1e-4, "{u}");
+    }
+
+    #[test]
+    fn derivative_filter_smooths_a_spike() {
+        let mut pid = Pid::new();
+        let g = PidGains { kp: 0.0, ki: 0.0, kd: 1.0, i_max: 0.0, d_lpf_hz: 5.0 };
+        pid.update(&g, 0.0, 0.0, 0.01, FREE);
+        let u = pid.update(&g, 0.0, 0.01, 0.01, FREE);
+        // Unfiltered this would be -1.0; a 5 Hz filter at 100 Hz passes about a quarter.
+        assert!(u < -0.1 && u > -0.4, "{u}");
+    }
+
+    #[test]
+    fn integrator_is_bounded_and_frozen_when_saturated() {
+        let mut pid = Pid::new();
+        let g = PidGains { kp: 0.0, kd: 0.0, ..G };
+        for _ in 0..1000 {
+            pid.update(&g, 1.0, 0.0, 0.01, FREE);
+        }
+        assert!((pid.integrator() - 0.3).abs() < 1e-6, "i_max limits");
+        pid.reset();
+        for _ in 0..100 {
+            pid.update(&g, 1.0, 0.0, 0.01, Saturation { upper: true, lower: false });
+        }
+        assert_eq!(pid.integrator(), 0.0, "no wind-up into the upper limit");
+        // ... but it may unwind in the other direction.
+        pid.set_integrator(0.2, g.i_max);
+        pid.update(&g, -1.0, 0.0, 0.01, Saturation { upper: true, lower: false });
+        assert!(pid.integrator() < 0.2);
+    }
+}

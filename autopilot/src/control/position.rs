@@ -1,0 +1,258 @@
+//! Hover position control (thesis §3.2.2): position error -> velocity target (P) -> PID on
+//! velocity -> wanted acceleration -> thrust vector, turned into a desired roll and pitch by
+//! eq. 3.2.8 (with the yaw rotation) and a collective thrust T = |(Tx, Ty, Tz)|.
+//!
+//! The thesis wraps one PID around position; the cascade P(position) -> PID(velocity) used here
+//! is the same structure with the velocity (which the estimator measures well from GPS
+//! velocity) made explicit, so speed, acceleration and climb-rate limits are simple clamps.
+//! Limits: horizontal speed Q_LOIT_SPEED, acceleration Q_LOIT_ACC_MAX, tilt Q_ANGLE_MAX (the
+//! horizontal force is cut, never the vertical), climb Q_PILOT_SPD_UP / descent per target.
+//! Anti-windup: the velocity integrators stop when the tilt/acceleration clamp or the mixer's
+//! thrust flags say the demand was not delivered.
+//! Runs at the outer-loop rate (about 100 float operations plus an asin and an atan2).
+
+use super::mixer::MixerLimits;
+use super::pid::{Pid, PidGains, Saturation};
+use crate::math::{Vec3, DEG_TO_RAD, GRAVITY_M_S2};
+use crate::params::{ParamId as P, Params};
+
+/// Derivative filter of the velocity loops, Hz (assumed: well below the 5 Hz GPS-aided noise).
+const VEL_D_LPF_HZ: f32 = 2.0;
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum HorizontalTarget {
+    /// Hold or fly to a point, north/east metres from the origin.
+    Position { north_m: f32, east_m: f32 },
+    /// Fly a velocity over ground (pilot sticks in QLOITER), m/s NED.
+    Velocity { north_m_s: f32, east_m_s: f32 },
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum VerticalTarget {
+    /// Hold or go to a height (NED down, m) with climb/descent limits (m/s, positive).
+    Altitude { down_m: f32, max_up_m_s: f32, max_down_m_s: f32 },
+    /// Climb rate, m/s, up positive.
+    ClimbRate { up_m_s: f32 },
+}
+
+/// Result for the attitude loop and the mixer.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct PositionOutput {
+    pub roll_rad: f32,
+    pub pitch_rad: f32,
+    /// Collective thrust along body -z, N.
+    pub thrust_n: f32,
+    /// Wanted kinematic acceleration after limits, NED m/s^2.
+    pub accel_ned_m_s2: Vec3,
+    pub velocity_target_ned_m_s: Vec3,
+}
+
+/// Eq. 3.2.8: the roll and pitch that point the thrust along the force `f_ned` (N, the force
+/// the rotors must produce) at heading `yaw_rad`, and its magnitude T.
+/// (1/T) R_z(psi)^T (-f) = [sin(th) cos(ph), -sin(ph), cos(th) cos(ph)].
+pub fn thrust_vector_to_attitude(f_ned: Vec3, yaw_rad: f32) -> (f32, f32, f32) {
+    let t = f_ned.norm();
+    if t < 1e-3 {
+        return (0.0, 0.0, 0.0);
+    }
+    let (s, c) = libm::sincosf(yaw_rad);
+    // Body z axis wanted = -f / T, rotated into the heading frame.
+    let zx = -f_ned.x / t;
+    let zy = -f_ned.y / t;
+    let zz = -f_ned.z / t;
+    let hx = c * zx + s * zy;
+    let hy = -s * zx + c * zy;
+    let roll = libm::asinf((-hy).clamp(-1.0, 1.0));
+    let pitch = libm::atan2f(hx, zz);
+    (roll, pitch, t)
+}
+
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct PositionController {
+    vel_n: Pid,
+    vel_e: Pid,
+    vel_up: Pid,
+    sat_n: Saturation,
+    sat_e: Saturation,
+}
+
+impl PositionController {
+    pub const fn new() -> Self {
+        PositionController {
+            vel_n: Pid::new(),
+            vel_e: Pid::new(),
+            vel_up: Pid::new(),
+            sat_n: Saturation { upper: false, lower: false },
+            sat_e: Saturation { upper: false, lower: false },
+        }
+    }
+
+    pub fn reset(&mut self) {
+        *self = Self::new();
+    }
+
+    /// Vertical velocity integrator, m/s^2 (the learned hover-thrust error).
+    pub fn climb_integrator(&self) -> f32 {
+        self.vel_up.integrator()
+    }
+
+    /// The vertical loop alone (QHOVER, and the vertical half of [`update`](Self::update)):
+    /// returns the wanted upward acceleration (m/s^2) and the climb-rate target (m/s, up).
+    pub fn vertical(
+        &mut self,
+        p: &Params,
+        v: VerticalTarget,
+        down_m: f32,
+        vel_down_m_s: f32,
+        dt_s: f32,
+        mixer: &MixerLimits,
+    ) -> (f32, f32) {
+        let climb_t = match v {
+            VerticalTarget::Altitude { down_m: target, max_up_m_s, max_down_m_s } => {
+                (p.get(P::Q_P_POSZ_P) * (down_m - target)).clamp(-max_down_m_s, max_up_m_s)
+            }
+            VerticalTarget::ClimbRate { up_m_s } => up_m_s,
+        };
+        let gz = PidGains {
+            kp: p.get(P::Q_P_VELZ_P),
+            ki: p.get(P::Q_P_VELZ_I),
+            kd: 0.0,
+            i_max: p.get(P::Q_P_VELZ_IMAX),
+            d_lpf_hz: 0.0,
+        };
+        // Never ask for less than 20 % of hover thrust (keeps attitude authority).
+        let a_up = self
+            .vel_up
+            .update(&gz, climb_t, -vel_down_m_s, dt_s, mixer.thrust)
+            .max(-0.8 * GRAVITY_M_S2);
+        (a_up, climb_t)
+    }
+
+    /// One outer step. `pos`/`vel` are the estimate (NED), `yaw_rad` the current heading.
+    #[allow(clippy::too_many_arguments)]
+    pub fn update(
+        &mut self,
+        p: &Params,
+        h: HorizontalTarget,
+        v: VerticalTarget,
+        pos: Vec3,
+        vel: Vec3,
+        yaw_rad: f32,
+        dt_s: f32,
+        mixer: &MixerLimits,
+    ) -> PositionOutput {
+        let mass = p.get(P::AF_MASS);
+        let vmax = p.get(P::Q_LOIT_SPEED);
+        // Horizontal velocity target.
+        let (mut vt_n, mut vt_e) = match h {
+            HorizontalTarget::Position { north_m, east_m } => {
+                let k = p.get(P::Q_P_POSXY_P);
+                (k * (north_m - pos.x), k * (east_m - pos.y))
+            }
+            HorizontalTarget::Velocity { north_m_s, east_m_s } => (north_m_s, east_m_s),
+        };
+        let vh = libm::sqrtf(vt_n * vt_n + vt_e * vt_e);
+        if vh > vmax {
+            let k = vmax / vh;
+            vt_n *= k;
+            vt_e *= k;
+        }
+
+        let gxy = PidGains {
+            kp: p.get(P::Q_P_VELXY_P),
+            ki: p.get(P::Q_P_VELXY_I),
+            kd: p.get(P::Q_P_VELXY_D),
+            i_max: p.get(P::Q_P_VELXY_IMAX),
+            d_lpf_hz: VEL_D_LPF_HZ,
+        };
+        let mut a_n = self.vel_n.update(&gxy, vt_n, vel.x, dt_s, self.sat_n);
+        let mut a_e = self.vel_e.update(&gxy, vt_e, vel.y, dt_s, self.sat_e);
+        let (a_up, climb_t) = self.vertical(p, v, pos.z, vel.z, dt_s, mixer);
+
+        // Horizontal limits: acceleration, then tilt for the vertical force this step needs.
+        let a_max = p
+            .get(P::Q_LOIT_ACC_MAX)
+            .min((GRAVITY_M_S2 + a_up) * libm::tanf(p.get(P::Q_ANGLE_MAX) * DEG_TO_RAD));
+        let ah = libm::sqrtf(a_n * a_n + a_e * a_e);
+        self.sat_n = Saturation::default();
+        self.sat_e = Saturation::default();
+        if ah > a_max {
+            let k = a_max / ah;
+            self.sat_n = Saturation { upper: a_n > 0.0, lower: a_n < 0.0 };
+            self.sat_e = Saturation { upper: a_e > 0.0, lower: a_e < 0.0 };
+            a_n *= k;
+            a_e *= k;
+        }
+        let accel = Vec3::new(a_n, a_e, -a_up);
+        // Rotor force = m (a - g), g pointing down.
+        let f = Vec3::new(mass * a_n, mass * a_e, mass * (-a_up - GRAVITY_M_S2));
+        let (roll, pitch, thrust) = thrust_vector_to_attitude(f, yaw_rad);
+        PositionOutput {
+            roll_rad: roll,
+            pitch_rad: pitch,
+            thrust_n: thrust,
+            accel_ned_m_s2: accel,
+            velocity_target_ned_m_s: Vec3::new(vt_n, vt_e, -climb_t),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::math::Quat;
+
+    #[test]
+    fn eq_3_2_8_points_the_thrust_along_the_force() {
+        for &(f, yaw) in &[
+            (Vec3::new(0.0, 0.0, -49.0), 0.0),
+            (Vec3::new(5.0, 0.0, -49.0), 0.0),
+            (Vec3::new(0.0, -4.0, -49.0), 0.0),
+            (Vec3::new(3.0, 4.0, -45.0), 1.2),
+            (Vec3::new(-6.0, 2.0, -52.0), -2.5),
+        ] {
+            let (roll, pitch, t) = thrust_vector_to_attitude(f, yaw);
+            // The thrust of that attitude (along body -z) must equal f.
+            let q = Quat::from_euler(roll, pitch, yaw);
+            let thrust = q.rotate(Vec3::new(0.0, 0.0, -t));
+            assert!((thrust - f).norm() < 1e-3, "{f:?} yaw {yaw}: {thrust:?}");
+        }
+        // Forward force: nose down (thesis §3.2.2); force to the right: right wing down.
+        let (_, pitch, _) = thrust_vector_to_attitude(Vec3::new(5.0, 0.0, -49.0), 0.0);
+        assert!(pitch < 0.0);
+        let (roll, _, _) = thrust_vector_to_attitude(Vec3::new(0.0, 5.0, -49.0), 0.0);
+        assert!(roll > 0.0);
+    }
+
+    #[test]
+    fn tilt_and_speed_limits_hold_and_stop_the_integrator() {
+        let p = Params::defaults();
+        let mut c = PositionController::new();
+        let far = HorizontalTarget::Position { north_m: 1000.0, east_m: 0.0 };
+        let hold = VerticalTarget::Altitude { down_m: -10.0, max_up_m_s: 2.0, max_down_m_s: 1.0 };
+        let mut out = PositionOutput::default();
+        for _ in 0..500 {
+            out = c.update(
+                &p,
+                far,
+                hold,
+                Vec3::new(0.0, 0.0, -10.0),
+                Vec3::ZERO,
+                0.0,
+                0.02,
+                &MixerLimits::default(),
+            );
+        }
+        assert!((out.velocity_target_ned_m_s.x - p.get(P::Q_LOIT_SPEED)).abs() < 1e-4);
+        let tilt_max = p.get(P::Q_ANGLE_MAX) * DEG_TO_RAD;
+        assert!(out.pitch_rad < 0.0 && -out.pitch_rad <= tilt_max + 1e-4, "{out:?}");
+        // Only the first step (before the clamp reported saturation) integrated.
+        assert!(c.vel_n.integrator() <= 0.5 * 5.0 * 0.02 + 1e-6, "saturated: no wind-up");
+        // Climb rate limited by the target's limit.
+        let up = VerticalTarget::Altitude { down_m: -100.0, max_up_m_s: 2.0, max_down_m_s: 1.0 };
+        let here = HorizontalTarget::Position { north_m: 0.0, east_m: 0.0 };
+        let out =
+            c.update(&p, here, up, Vec3::ZERO, Vec3::ZERO, 0.0, 0.02, &MixerLimits::default());
+        assert!((out.velocity_target_ned_m_s.z + 2.0).abs() < 1e-5);
+    }
+}

@@ -1,0 +1,67 @@
+//! Indicated airspeed from the pitot's differential pressure (MPXV7002DP): v = sqrt(ratio *
+//! (dp - offset)), with the zero offset averaged at start-up (the aircraft is still then, as
+//! ArduPilot's airspeed calibration assumes) and a light low-pass (the sensor is noisy at low
+//! speed).
+
+/// Samples averaged for the zero offset.
+const CAL_SAMPLES: u16 = 50;
+/// Low-pass weight of a new sample (at 10-50 Hz: a time constant of about 0.1-0.5 s).
+const LPF: f32 = 0.2;
+
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct AirspeedEstimator {
+    offset_pa: f32,
+    sum_pa: f32,
+    count: u16,
+    speed_m_s: f32,
+}
+
+impl AirspeedEstimator {
+    pub const fn new() -> Self {
+        AirspeedEstimator { offset_pa: 0.0, sum_pa: 0.0, count: 0, speed_m_s: 0.0 }
+    }
+
+    pub fn calibrated(&self) -> bool {
+        self.count >= CAL_SAMPLES
+    }
+
+    pub fn airspeed_m_s(&self) -> f32 {
+        self.speed_m_s
+    }
+
+    /// One sample; `ratio` is ARSPD_RATIO (2 / air density).
+    pub fn update(&mut self, diff_pressure_pa: f32, ratio: f32) {
+        if !diff_pressure_pa.is_finite() {
+            return;
+        }
+        if self.count < CAL_SAMPLES {
+            self.sum_pa += diff_pressure_pa;
+            self.count += 1;
+            if self.count == CAL_SAMPLES {
+                self.offset_pa = self.sum_pa / CAL_SAMPLES as f32;
+            }
+            return;
+        }
+        let dp = (diff_pressure_pa - self.offset_pa).max(0.0);
+        let v = libm::sqrtf(dp * ratio);
+        self.speed_m_s += LPF * (v - self.speed_m_s);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn offset_removed_and_speed_from_dynamic_pressure() {
+        let mut a = AirspeedEstimator::new();
+        for _ in 0..CAL_SAMPLES {
+            a.update(3.0, 1.9936);
+        }
+        // q = 0.5 rho v^2 = 0.5 * 1.225 * 20^2 = 245 Pa.
+        for _ in 0..100 {
+            a.update(3.0 + 245.0, 2.0 / 1.225);
+        }
+        assert!((a.airspeed_m_s() - 20.0).abs() < 0.05, "{}", a.airspeed_m_s());
+    }
+}

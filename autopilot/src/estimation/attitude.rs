@@ -1,0 +1,207 @@
+//! Attitude: a Mahony-class complementary filter on the quaternion (gyro integration, corrected
+//! towards the accelerometer's gravity direction and the magnetometer's heading, with gyro
+//! bias estimation). Chosen over an EKF because its fast-loop cost (about 120 float operations,
+//! no square root, no division) fits the ATmega2560's 100 Hz budget.
+//!
+//! - Gravity: the estimated body "down" vector is turned towards the measured one
+//!   (`omega += kp * (d_meas x d_est)`), only while the specific force is near 1 g.
+//! - Heading: each magnetometer sample gives the yaw error of the estimate (one atan2 at the
+//!   magnetometer rate); the fast loop applies it about the earth's vertical, so the mag never
+//!   tilts the attitude.
+//! - Bias: both corrections feed an integrator that is the gyro bias estimate.
+//! - Start: aligned from the first accelerometer and magnetometer samples, then several times
+//!   the nominal gains for `BOOST_S` so a poor start converges quickly.
+
+use crate::math::{wrap_pi, Quat, Vec3, GRAVITY_M_S2};
+use crate::time::Micros;
+
+/// Seconds after alignment with boosted gains.
+const BOOST_S: f32 = 10.0;
+/// Gain multiplier during the boost (assumed: converges a 30 deg error in about 2 s).
+const BOOST_GAIN: f32 = 5.0;
+/// A magnetometer heading error older than this is no longer applied, us.
+const MAG_STALE_US: u64 = 500_000;
+/// Accelerometer use band: |f|^2 within these fractions of g^2 (rejects manoeuvres, free fall).
+const ACC_BAND_LO: f32 = 0.64;
+const ACC_BAND_HI: f32 = 1.44;
+/// Tilt error (rad, filtered) under which the attitude counts as converged (about 3 deg).
+const CONVERGED_RAD: f32 = 0.05;
+
+/// Filter gains (from AHRS_RP_P, AHRS_YAW_P, AHRS_GYRO_KI).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct AttitudeGains {
+    pub kp_tilt: f32,
+    pub kp_yaw: f32,
+    pub ki_bias: f32,
+}
+
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct AttitudeFilter {
+    q: Quat,
+    gyro_bias: Vec3,
+    /// Bias-corrected body rate of the last step.
+    rate: Vec3,
+    yaw_err_rad: f32,
+    yaw_err_at: Option<Micros>,
+    aligned: bool,
+    since_align_s: f32,
+    /// Low-passed tilt disagreement between accelerometer and estimate, rad.
+    tilt_err_lp: f32,
+}
+
+impl AttitudeFilter {
+    pub const fn new() -> Self {
+        AttitudeFilter {
+            q: Quat::IDENTITY,
+            gyro_bias: Vec3::ZERO,
+            rate: Vec3::ZERO,
+            yaw_err_rad: 0.0,
+            yaw_err_at: None,
+            aligned: false,
+            since_align_s: 0.0,
+            tilt_err_lp: 1.0,
+        }
+    }
+
+    pub fn attitude(&self) -> Quat {
+        self.q
+    }
+
+    pub fn rate_rad_s(&self) -> Vec3 {
+        self.rate
+    }
+
+    pub fn gyro_bias(&self) -> Vec3 {
+        self.gyro_bias
+    }
+
+    pub fn aligned(&self) -> bool {
+        self.aligned
+    }
+
+    /// True once aligned, past the start-up boost's first seconds and agreeing with gravity.
+    pub fn converged(&self) -> bool {
+        self.aligned && self.since_align_s > 2.0 && self.tilt_err_lp < CONVERGED_RAD
+    }
+
+    /// Align from one accelerometer sample (roll, pitch) and optionally the magnetometer (yaw).
+    pub fn align(&mut self, accel_m_s2: Vec3, mag_body: Option<Vec3>, declination_rad: f32) {
+        let f = accel_m_s2;
+        let roll = libm::atan2f(-f.y, -f.z);
+        let pitch = libm::atan2f(f.x, libm::sqrtf(f.y * f.y + f.z * f.z));
+        let level = Quat::from_euler(roll, pitch, 0.0);
+        let yaw = match mag_body {
+            Some(m) => {
+                let h = level.rotate(m);
+                libm::atan2f(-h.y, h.x) + declination_rad
+            }
+            None => 0.0,
+        };
+        self.set_attitude(Quat::from_euler(roll, pitch, wrap_pi(yaw)));
+    }
+
+    /// Force the attitude (tests start from a wrong one; a shell could restore one).
+    pub fn set_attitude(&mut self, q: Quat) {
+        self.q = q.normalized();
+        self.aligned = true;
+        self.since_align_s = 0.0;
+        self.tilt_err_lp = 1.0;
+    }
+
+    /// Heading error from one magnetometer sample (body frame, any units).
+    pub fn handle_mag(&mut self, now: Micros, mag_body: Vec3, declination_rad: f32) {
+        if !self.aligned {
+            return;
+        }
+        let h = self.q.rotate(mag_body);
+        if h.x * h.x + h.y * h.y < 1e-12 {
+            return;
+        }
+        // Estimate yawed too far by d puts the earth-frame field at (declination + d).
+        self.yaw_err_rad = wrap_pi(libm::atan2f(h.y, h.x) - declination_rad);
+        self.yaw_err_at = Some(now);
+    }
+
+    /// One fast-loop step with the IMU average over the step.
+    pub fn update(&mut self, now: Micros, gyro: Vec3, accel: Vec3, dt_s: f32, g: &AttitudeGains) {
+        if !self.aligned || dt_s <= 0.0 {
+            return;
+        }
+        let boost = if self.since_align_s < BOOST_S { BOOST_GAIN } else { 1.0 };
+        self.since_align_s += dt_s;
+        let d_est = self.q.earth_down_in_body();
+        let mut corr = Vec3::ZERO;
+        let mut bias_err = Vec3::ZERO;
+
+        let g2 = GRAVITY_M_S2 * GRAVITY_M_S2;
+        let f2 = accel.norm_sq();
+        if f2 > ACC_BAND_LO * g2 && f2 < ACC_BAND_HI * g2 {
+            // Measured down = -f / g (a division-free normalisation, good inside the band).
+            let d_meas = accel * (-1.0 / GRAVITY_M_S2);
+            let e = d_meas.cross(d_est);
+            corr += e * (g.kp_tilt * boost);
+            bias_err += e;
+            let e_mag = e.norm_sq();
+            // Filtered |e|^2 ~ sin^2(tilt error): cheap convergence monitor.
+            self.tilt_err_lp += 0.02 * (e_mag - self.tilt_err_lp);
+        }
+        if let Some(at) = self.yaw_err_at {
+            if now.since(at) < MAG_STALE_US {
+                let e = d_est * (-self.yaw_err_rad);
+                corr += e * (g.kp_yaw * boost);
+                bias_err += e;
+            }
+        }
+        self.gyro_bias -= bias_err * (g.ki_bias * dt_s);
+        self.rate = gyro - self.gyro_bias;
+        self.q = self.q.integrate(self.rate + corr, dt_s);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::math::DEG_TO_RAD;
+
+    const G: AttitudeGains = AttitudeGains { kp_tilt: 0.3, kp_yaw: 0.3, ki_bias: 0.02 };
+
+    /// Sensor readings of a stationary vehicle at `truth`, earth field pointing north and down.
+    fn readings(truth: Quat) -> (Vec3, Vec3) {
+        let accel = truth.rotate_inv(Vec3::new(0.0, 0.0, -GRAVITY_M_S2));
+        let mag = truth.rotate_inv(Vec3::new(0.21, 0.0, 0.43));
+        (accel, mag)
+    }
+
+    fn angle_between(a: Quat, b: Quat) -> f32 {
+        a.error_to(b).norm()
+    }
+
+    #[test]
+    fn align_recovers_attitude_from_accel_and_mag() {
+        let truth = Quat::from_euler(0.2, -0.3, 2.0);
+        let (a, m) = readings(truth);
+        let mut f = AttitudeFilter::new();
+        f.align(a, Some(m), 0.0);
+        assert!(angle_between(f.attitude(), truth) < 1e-3);
+    }
+
+    #[test]
+    fn converges_from_a_wrong_attitude_and_learns_gyro_bias() {
+        let truth = Quat::from_euler(5.0 * DEG_TO_RAD, -3.0 * DEG_TO_RAD, 1.0);
+        let (a, m) = readings(truth);
+        let bias = Vec3::new(0.01, -0.02, 0.015);
+        let mut f = AttitudeFilter::new();
+        // 40 deg off in roll and 60 deg off in yaw.
+        f.set_attitude(Quat::from_euler(45.0 * DEG_TO_RAD, -3.0 * DEG_TO_RAD, 2.0));
+        let mut t = Micros(0);
+        for _ in 0..(60 * 100) {
+            t = t.plus_us(10_000);
+            f.handle_mag(t, m, 0.0);
+            f.update(t, bias, a, 0.01, &G);
+        }
+        let err = angle_between(f.attitude(), truth);
+        assert!(err < 1.0 * DEG_TO_RAD, "attitude error {} deg", err / DEG_TO_RAD);
+        assert!((f.gyro_bias() - bias).norm() < 0.003, "bias {:?}", f.gyro_bias());
+        assert!(f.converged());
+    }
+}

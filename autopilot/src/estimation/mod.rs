@@ -1,0 +1,364 @@
+//! State estimation from the sensors only (never ground truth): attitude and rates, position
+//! and velocity, altitude, airspeed, and the health of each sensor and estimate.
+//!
+//! Call order: `handle_*` as samples arrive (cheap: IMU samples are only summed); `fast` once
+//! per fast-loop step (attitude); `outer` once per outer step (position prediction, Euler
+//! angles, geodetic position for the GCS).
+
+pub mod airspeed;
+pub mod attitude;
+pub mod baro;
+pub mod kf3;
+pub mod position;
+
+use crate::math::{Quat, Vec3, GRAVITY_M_S2};
+use crate::params::{ParamId as P, Params};
+use crate::sensors::{AirspeedSample, BaroSample, GpsFix, GpsFixType, ImuSample, MagSample};
+use crate::time::Micros;
+use airspeed::AirspeedEstimator;
+use attitude::{AttitudeFilter, AttitudeGains};
+use baro::BaroAltitude;
+use kf3::ProcessNoise;
+use position::{NavNoise, Origin, PositionFilter};
+
+/// Sensor timeouts, us.
+const IMU_TIMEOUT_US: u64 = 50_000;
+const MAG_TIMEOUT_US: u64 = 500_000;
+const BARO_TIMEOUT_US: u64 = 500_000;
+const GPS_TIMEOUT_US: u64 = 1_000_000;
+const AIRSPEED_TIMEOUT_US: u64 = 1_000_000;
+/// MPU-6000 full scale: 2000 deg/s and 16 g.
+const GYRO_FULL_SCALE_RAD_S: f32 = 34.9;
+const ACCEL_FULL_SCALE_M_S2: f32 = 16.0 * GRAVITY_M_S2;
+
+/// Health bits of [`NavEstimate::health`] (also mapped to SYS_STATUS sensor bits by the GCS).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Health(pub u16);
+
+impl Health {
+    pub const GYRO: u16 = 1 << 0;
+    pub const ACCEL: u16 = 1 << 1;
+    pub const MAG: u16 = 1 << 2;
+    pub const BARO: u16 = 1 << 3;
+    pub const GPS: u16 = 1 << 4;
+    pub const AIRSPEED: u16 = 1 << 5;
+    /// Attitude aligned and agreeing with gravity.
+    pub const ATTITUDE: u16 = 1 << 6;
+    /// Horizontal position valid (origin set, GPS recent).
+    pub const HORIZ_POS: u16 = 1 << 7;
+    /// Altitude valid (baro calibrated and recent).
+    pub const VERT_POS: u16 = 1 << 8;
+    /// Sensor present at all (ever received).
+    pub const MAG_PRESENT: u16 = 1 << 9;
+    pub const GPS_PRESENT: u16 = 1 << 10;
+    pub const AIRSPEED_PRESENT: u16 = 1 << 11;
+    pub const BARO_PRESENT: u16 = 1 << 12;
+    pub const IMU_PRESENT: u16 = 1 << 13;
+
+    #[inline]
+    pub fn has(self, bits: u16) -> bool {
+        self.0 & bits == bits
+    }
+}
+
+/// The navigation solution as the rest of the core and the GCS see it.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct NavEstimate {
+    /// Body to NED.
+    pub attitude: Quat,
+    /// (roll, pitch, yaw), rad; refreshed at the outer-loop rate.
+    pub euler_rad: Vec3,
+    /// Bias-corrected body rates, rad/s.
+    pub rate_rad_s: Vec3,
+    /// NED from the origin, m (horizontal meaningful only with `Health::HORIZ_POS`).
+    pub pos_ned_m: Vec3,
+    pub vel_ned_m_s: Vec3,
+    pub lat_e7: i32,
+    pub lon_e7: i32,
+    pub alt_msl_m: f32,
+    /// Height above home (or above the origin before home is set), m.
+    pub alt_rel_m: f32,
+    pub airspeed_m_s: f32,
+    pub health: Health,
+}
+
+/// The last GPS receiver status, for pre-arm messages and GPS_RAW_INT.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct GpsStatus {
+    pub fix: GpsFixType,
+    pub satellites: u8,
+    pub h_acc_m: f32,
+    pub last: Option<Micros>,
+    pub raw: GpsFix,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct Estimator {
+    att: AttitudeFilter,
+    pos: PositionFilter,
+    baro: BaroAltitude,
+    airspeed: AirspeedEstimator,
+    gyro_sum: Vec3,
+    accel_sum: Vec3,
+    imu_count: u16,
+    nav_accel_sum: Vec3,
+    nav_count: u16,
+    last_accel: Vec3,
+    last_mag: Option<Vec3>,
+    imu_at: Option<Micros>,
+    mag_at: Option<Micros>,
+    baro_at: Option<Micros>,
+    airspeed_at: Option<Micros>,
+    gps: GpsStatus,
+    /// Down position of home (for `alt_rel_m`), m.
+    home_down_m: f32,
+    est: NavEstimate,
+}
+
+impl Default for Estimator {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+fn noise(p: &Params) -> NavNoise {
+    NavNoise {
+        process: ProcessNoise { accel: p.get(P::INAV_ACC_NSE), bias: p.get(P::INAV_ABIAS_NSE) },
+        gps_pos_m: p.get(P::INAV_GPS_P_NSE),
+        gps_vel_m_s: p.get(P::INAV_GPS_V_NSE),
+        baro_m: p.get(P::INAV_BARO_NSE),
+    }
+}
+
+impl Estimator {
+    pub fn new() -> Self {
+        Estimator {
+            att: AttitudeFilter::new(),
+            pos: PositionFilter::new(),
+            baro: BaroAltitude::new(),
+            airspeed: AirspeedEstimator::new(),
+            gyro_sum: Vec3::ZERO,
+            accel_sum: Vec3::ZERO,
+            imu_count: 0,
+            nav_accel_sum: Vec3::ZERO,
+            nav_count: 0,
+            last_accel: Vec3::ZERO,
+            last_mag: None,
+            imu_at: None,
+            mag_at: None,
+            baro_at: None,
+            airspeed_at: None,
+            gps: GpsStatus::default(),
+            home_down_m: 0.0,
+            est: NavEstimate::default(),
+        }
+    }
+
+    pub fn estimate(&self) -> &NavEstimate {
+        &self.est
+    }
+
+    pub fn attitude_filter(&self) -> &AttitudeFilter {
+        &self.att
+    }
+
+    /// Mutable attitude filter (tests force a wrong start attitude).
+    pub fn attitude_filter_mut(&mut self) -> &mut AttitudeFilter {
+        &mut self.att
+    }
+
+    pub fn position_filter(&self) -> &PositionFilter {
+        &self.pos
+    }
+
+    pub fn origin(&self) -> Option<&Origin> {
+        self.pos.origin()
+    }
+
+    pub fn gps_status(&self) -> &GpsStatus {
+        &self.gps
+    }
+
+    /// Set the down position of home (alt_rel_m becomes height above it).
+    pub fn set_home_down(&mut self, down_m: f32) {
+        self.home_down_m = down_m;
+    }
+
+    pub fn handle_imu(&mut self, now: Micros, s: &ImuSample) {
+        let g = Vec3::from_array(s.gyro_rad_s);
+        let a = Vec3::from_array(s.accel_m_s2);
+        if !(g.is_finite() && a.is_finite()) {
+            return;
+        }
+        self.gyro_sum += g;
+        self.accel_sum += a;
+        self.imu_count = self.imu_count.saturating_add(1);
+        self.last_accel = a;
+        self.imu_at = Some(now);
+    }
+
+    pub fn handle_mag(&mut self, now: Micros, s: &MagSample, p: &Params) {
+        let m = Vec3::from_array(s.field_gauss);
+        if !m.is_finite() || m.norm_sq() < 1e-6 {
+            return;
+        }
+        self.last_mag = Some(m);
+        self.mag_at = Some(now);
+        self.att.handle_mag(now, m, p.get(P::COMPASS_DEC));
+    }
+
+    pub fn handle_baro(&mut self, now: Micros, s: &BaroSample, p: &Params) {
+        if let Some(alt) = self.baro.update(s.pressure_pa) {
+            self.pos.handle_baro(alt, &noise(p));
+            self.baro_at = Some(now);
+        }
+    }
+
+    pub fn handle_airspeed(&mut self, now: Micros, s: &AirspeedSample, p: &Params) {
+        self.airspeed.update(s.diff_pressure_pa, p.get(P::ARSPD_RATIO));
+        if self.airspeed.calibrated() {
+            self.airspeed_at = Some(now);
+        }
+    }
+
+    /// `outer_dt_s` is the outer-loop period (the position filter's history step).
+    pub fn handle_gps(&mut self, now: Micros, fix: &GpsFix, p: &Params, outer_dt_s: f32) {
+        self.gps = GpsStatus {
+            fix: fix.fix,
+            satellites: fix.satellites,
+            h_acc_m: fix.h_acc_m,
+            last: Some(now),
+            raw: *fix,
+        };
+        let vel = Vec3::from_array(fix.vel_ned_m_s);
+        if !self.gps_quality_ok(p) || !vel.is_finite() || !self.pos.vertical_valid() {
+            return;
+        }
+        self.pos.handle_gps(
+            fix.lat_e7,
+            fix.lon_e7,
+            fix.alt_msl_mm as f32 * 1e-3,
+            vel,
+            p.get(P::GPS_DELAY_MS) * 1e-3,
+            outer_dt_s,
+            &noise(p),
+        );
+    }
+
+    fn gps_quality_ok(&self, p: &Params) -> bool {
+        self.gps.fix == GpsFixType::Fix3d
+            && self.gps.satellites as f32 >= p.get(P::GPS_MIN_SATS)
+            && self.gps.h_acc_m <= p.get(P::GPS_MAX_HACC)
+    }
+
+    /// Fast-loop step: attitude from the IMU samples summed since the last step.
+    pub fn fast(&mut self, now: Micros, dt_s: f32, p: &Params) {
+        if self.imu_count == 0 {
+            return;
+        }
+        let inv = 1.0 / self.imu_count as f32;
+        let gyro = self.gyro_sum * inv;
+        let accel = self.accel_sum * inv;
+        self.gyro_sum = Vec3::ZERO;
+        self.accel_sum = Vec3::ZERO;
+        self.imu_count = 0;
+        if !self.att.aligned() {
+            // Wait briefly for a magnetometer sample so the heading starts right.
+            if self.last_mag.is_some() || now.0 > 2_000_000 {
+                self.att.align(accel, self.last_mag, p.get(P::COMPASS_DEC));
+            }
+            return;
+        }
+        let gains = AttitudeGains {
+            kp_tilt: p.get(P::AHRS_RP_P),
+            kp_yaw: p.get(P::AHRS_YAW_P),
+            ki_bias: p.get(P::AHRS_GYRO_KI),
+        };
+        self.att.update(now, gyro, accel, dt_s, &gains);
+        self.nav_accel_sum += accel;
+        self.nav_count = self.nav_count.saturating_add(1);
+        self.est.attitude = self.att.attitude();
+        self.est.rate_rad_s = self.att.rate_rad_s();
+    }
+
+    /// Outer-loop step: position prediction with the mean specific force since the last step,
+    /// then the derived outputs and health.
+    pub fn outer(&mut self, now: Micros, dt_s: f32, p: &Params) {
+        if self.nav_count > 0 && self.att.aligned() {
+            let f_body = self.nav_accel_sum * (1.0 / self.nav_count as f32);
+            let a_ned = self.att.attitude().rotate(f_body) + Vec3::new(0.0, 0.0, GRAVITY_M_S2);
+            self.pos.predict(a_ned, dt_s, &noise(p));
+        }
+        self.nav_accel_sum = Vec3::ZERO;
+        self.nav_count = 0;
+        self.refresh(now, p);
+    }
+
+    fn refresh(&mut self, now: Micros, p: &Params) {
+        let gps_quality = self.gps_quality_ok(p);
+        let e = &mut self.est;
+        e.euler_rad = e.attitude.to_euler();
+        e.pos_ned_m = self.pos.position_ned_m();
+        e.vel_ned_m_s = self.pos.velocity_ned_m_s();
+        e.alt_rel_m = self.home_down_m - e.pos_ned_m.z;
+        if let Some(o) = self.pos.origin() {
+            let (lat, lon) = o.to_lat_lon(e.pos_ned_m.x, e.pos_ned_m.y);
+            e.lat_e7 = lat;
+            e.lon_e7 = lon;
+            e.alt_msl_m = o.alt_msl_m - e.pos_ned_m.z;
+        }
+        e.airspeed_m_s = self.airspeed.airspeed_m_s();
+
+        let recent = |at: Option<Micros>, timeout: u64| at.is_some_and(|t| now.since(t) < timeout);
+        let mut h = 0u16;
+        if self.imu_at.is_some() {
+            h |= Health::IMU_PRESENT;
+        }
+        if recent(self.imu_at, IMU_TIMEOUT_US) {
+            if e.rate_rad_s.x.abs() < GYRO_FULL_SCALE_RAD_S
+                && e.rate_rad_s.y.abs() < GYRO_FULL_SCALE_RAD_S
+                && e.rate_rad_s.z.abs() < GYRO_FULL_SCALE_RAD_S
+            {
+                h |= Health::GYRO;
+            }
+            if self.last_accel.norm_sq() < ACCEL_FULL_SCALE_M_S2 * ACCEL_FULL_SCALE_M_S2 {
+                h |= Health::ACCEL;
+            }
+        }
+        if self.mag_at.is_some() {
+            h |= Health::MAG_PRESENT;
+        }
+        if recent(self.mag_at, MAG_TIMEOUT_US) {
+            h |= Health::MAG;
+        }
+        if self.baro_at.is_some() {
+            h |= Health::BARO_PRESENT;
+        }
+        if recent(self.baro_at, BARO_TIMEOUT_US) {
+            h |= Health::BARO;
+            if self.pos.vertical_valid() {
+                h |= Health::VERT_POS;
+            }
+        }
+        if self.gps.last.is_some() {
+            h |= Health::GPS_PRESENT;
+        }
+        let gps_ok = recent(self.gps.last, GPS_TIMEOUT_US) && gps_quality;
+        if gps_ok {
+            h |= Health::GPS;
+            if self.pos.horizontal_valid() {
+                h |= Health::HORIZ_POS;
+            }
+        }
+        if self.airspeed_at.is_some() {
+            h |= Health::AIRSPEED_PRESENT;
+        }
+        if recent(self.airspeed_at, AIRSPEED_TIMEOUT_US) {
+            h |= Health::AIRSPEED;
+        }
+        if self.att.converged() && h & Health::GYRO != 0 {
+            h |= Health::ATTITUDE;
+        }
+        e.health = Health(h);
+    }
+}

@@ -1,0 +1,61 @@
+//! Small fixed-size math: three-vectors, quaternions, scalar helpers. f32 only (the AVR has no
+//! FPU and no reliable f64); every function states or implies its float-operation count.
+
+pub mod quat;
+pub mod vec3;
+
+pub use quat::Quat;
+pub use vec3::Vec3;
+
+/// Standard gravity, m/s^2.
+pub const GRAVITY_M_S2: f32 = 9.80665;
+pub const DEG_TO_RAD: f32 = core::f32::consts::PI / 180.0;
+pub const RAD_TO_DEG: f32 = 180.0 / core::f32::consts::PI;
+
+/// Wrap an angle to (-pi, pi].
+pub fn wrap_pi(a: f32) -> f32 {
+    use core::f32::consts::PI;
+    let mut a = a;
+    while a > PI {
+        a -= 2.0 * PI;
+    }
+    while a <= -PI {
+        a += 2.0 * PI;
+    }
+    a
+}
+
+/// First-order low-pass coefficient for cutoff `hz` at step `dt_s` (0 disables filtering: 1).
+pub fn lpf_alpha(hz: f32, dt_s: f32) -> f32 {
+    if hz <= 0.0 {
+        return 1.0;
+    }
+    let rc = 1.0 / (2.0 * core::f32::consts::PI * hz);
+    dt_s / (dt_s + rc)
+}
+
+/// Map an RC pulse (us) to -1..1 about `trim` with a centre dead zone (fraction of half range).
+pub fn rc_to_unit(us: u16, dead_zone: f32) -> f32 {
+    let v = ((us as f32 - 1500.0) / 500.0).clamp(-1.0, 1.0);
+    if v.abs() <= dead_zone {
+        0.0
+    } else if v > 0.0 {
+        (v - dead_zone) / (1.0 - dead_zone)
+    } else {
+        (v + dead_zone) / (1.0 - dead_zone)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn wrap_and_rc_map() {
+        assert!((wrap_pi(3.0 * core::f32::consts::PI) - core::f32::consts::PI).abs() < 1e-5);
+        assert_eq!(rc_to_unit(1500, 0.05), 0.0);
+        assert_eq!(rc_to_unit(2000, 0.05), 1.0);
+        assert_eq!(rc_to_unit(900, 0.05), -1.0);
+        assert!(rc_to_unit(1520, 0.05) == 0.0 && rc_to_unit(1600, 0.05) > 0.1);
+    }
+}

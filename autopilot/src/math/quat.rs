@@ -1,0 +1,186 @@
+//! Unit quaternion attitude: Hamilton convention, `q` rotates body-frame (FRD) vectors into the
+//! earth frame (NED). Euler angles are the thesis's ZYX Tait-Bryan roll, pitch, yaw (§2.3).
+
+use super::vec3::Vec3;
+use core::ops::Mul;
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Quat {
+    pub w: f32,
+    pub x: f32,
+    pub y: f32,
+    pub z: f32,
+}
+
+impl Default for Quat {
+    fn default() -> Self {
+        Self::IDENTITY
+    }
+}
+
+impl Quat {
+    pub const IDENTITY: Quat = Quat { w: 1.0, x: 0.0, y: 0.0, z: 0.0 };
+
+    pub const fn new(w: f32, x: f32, y: f32, z: f32) -> Self {
+        Self { w, x, y, z }
+    }
+
+    /// From ZYX Euler angles (6 trig calls: outer-loop rate only on the AVR).
+    pub fn from_euler(roll_rad: f32, pitch_rad: f32, yaw_rad: f32) -> Self {
+        let (sr, cr) = libm::sincosf(0.5 * roll_rad);
+        let (sp, cp) = libm::sincosf(0.5 * pitch_rad);
+        let (sy, cy) = libm::sincosf(0.5 * yaw_rad);
+        Quat::new(
+            cr * cp * cy + sr * sp * sy,
+            sr * cp * cy - cr * sp * sy,
+            cr * sp * cy + sr * cp * sy,
+            cr * cp * sy - sr * sp * cy,
+        )
+    }
+
+    /// Rotation of `angle_rad` about the unit `axis`.
+    pub fn from_axis_angle(axis: Vec3, angle_rad: f32) -> Self {
+        let (s, c) = libm::sincosf(0.5 * angle_rad);
+        Quat::new(c, axis.x * s, axis.y * s, axis.z * s)
+    }
+
+    /// (roll, pitch, yaw) in radians; yaw in (-pi, pi].
+    pub fn to_euler(self) -> Vec3 {
+        let Quat { w, x, y, z } = self;
+        let roll = libm::atan2f(2.0 * (w * x + y * z), 1.0 - 2.0 * (x * x + y * y));
+        let sinp = (2.0 * (w * y - z * x)).clamp(-1.0, 1.0);
+        let pitch = libm::asinf(sinp);
+        let yaw = libm::atan2f(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z));
+        Vec3::new(roll, pitch, yaw)
+    }
+
+    /// Yaw alone (one atan2).
+    pub fn yaw(self) -> f32 {
+        let Quat { w, x, y, z } = self;
+        libm::atan2f(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
+    }
+
+    #[inline]
+    pub fn conj(self) -> Self {
+        Quat::new(self.w, -self.x, -self.y, -self.z)
+    }
+
+    #[inline]
+    pub fn vec(self) -> Vec3 {
+        Vec3::new(self.x, self.y, self.z)
+    }
+
+    /// Body vector to earth frame (about 30 operations).
+    pub fn rotate(self, v: Vec3) -> Vec3 {
+        let u = self.vec();
+        let t = u.cross(v) * 2.0;
+        v + t * self.w + u.cross(t)
+    }
+
+    /// Earth vector to body frame.
+    pub fn rotate_inv(self, v: Vec3) -> Vec3 {
+        self.conj().rotate(v)
+    }
+
+    /// The earth "down" unit vector seen in the body frame (third row of the rotation matrix):
+    /// what a level accelerometer's gravity direction should read (12 mul, 6 add).
+    #[inline]
+    pub fn earth_down_in_body(self) -> Vec3 {
+        let Quat { w, x, y, z } = self;
+        Vec3::new(2.0 * (x * z - w * y), 2.0 * (w * x + y * z), w * w - x * x - y * y + z * z)
+    }
+
+    /// The body z axis (down through the belly) in the earth frame (third matrix column).
+    #[inline]
+    pub fn body_z_in_earth(self) -> Vec3 {
+        let Quat { w, x, y, z } = self;
+        Vec3::new(2.0 * (x * z + w * y), 2.0 * (y * z - w * x), w * w - x * x - y * y + z * z)
+    }
+
+    /// Integrate a body angular rate over `dt_s` (first order: exact enough at 100 Hz for the
+    /// rates a hovering aircraft sees; renormalised without a square root).
+    pub fn integrate(self, rate_rad_s: Vec3, dt_s: f32) -> Self {
+        let h = 0.5 * dt_s;
+        let d = self * Quat::new(0.0, rate_rad_s.x * h, rate_rad_s.y * h, rate_rad_s.z * h);
+        Quat::new(self.w + d.w, self.x + d.x, self.y + d.y, self.z + d.z).renormalized()
+    }
+
+    /// Normalise by one Newton step of 1/sqrt (no sqrt, no division): valid when the norm is
+    /// already close to one, as after a small integration step.
+    #[inline]
+    pub fn renormalized(self) -> Self {
+        let n2 = self.w * self.w + self.x * self.x + self.y * self.y + self.z * self.z;
+        let k = 1.5 - 0.5 * n2;
+        Quat::new(self.w * k, self.x * k, self.y * k, self.z * k)
+    }
+
+    /// Exact normalisation (one sqrt, one division).
+    pub fn normalized(self) -> Self {
+        let n = libm::sqrtf(self.w * self.w + self.x * self.x + self.y * self.y + self.z * self.z);
+        if n <= 0.0 || !n.is_finite() {
+            return Quat::IDENTITY;
+        }
+        let k = 1.0 / n;
+        Quat::new(self.w * k, self.x * k, self.y * k, self.z * k)
+    }
+
+    /// Small-angle rotation vector taking `self` to `target`, in the body frame of `self`:
+    /// 2 * vec(self^-1 * target), sign chosen for the short way round (about 20 operations).
+    pub fn error_to(self, target: Quat) -> Vec3 {
+        let e = self.conj() * target;
+        let s = if e.w < 0.0 { -2.0 } else { 2.0 };
+        e.vec() * s
+    }
+}
+
+impl Mul for Quat {
+    type Output = Quat;
+    /// Hamilton product (16 mul, 12 add).
+    fn mul(self, o: Quat) -> Quat {
+        Quat::new(
+            self.w * o.w - self.x * o.x - self.y * o.y - self.z * o.z,
+            self.w * o.x + self.x * o.w + self.y * o.z - self.z * o.y,
+            self.w * o.y - self.x * o.z + self.y * o.w + self.z * o.x,
+            self.w * o.z + self.x * o.y - self.y * o.x + self.z * o.w,
+        )
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn close(a: Vec3, b: Vec3, tol: f32) -> bool {
+        (a - b).norm() < tol
+    }
+
+    #[test]
+    fn euler_round_trip() {
+        let e = Vec3::new(0.3, -0.4, 2.5);
+        assert!(close(Quat::from_euler(e.x, e.y, e.z).to_euler(), e, 1e-5));
+    }
+
+    #[test]
+    fn positive_pitch_points_nose_up() {
+        let q = Quat::from_euler(0.0, 0.5, 0.0);
+        let nose = q.rotate(Vec3::new(1.0, 0.0, 0.0));
+        assert!(nose.z < -0.4, "nose should point up (negative down) {nose:?}");
+        // Down vectors agree with the full rotation.
+        let q = Quat::from_euler(0.2, -0.3, 1.0);
+        assert!(close(q.earth_down_in_body(), q.rotate_inv(Vec3::new(0.0, 0.0, 1.0)), 1e-6));
+        assert!(close(q.body_z_in_earth(), q.rotate(Vec3::new(0.0, 0.0, 1.0)), 1e-6));
+    }
+
+    #[test]
+    fn integrate_matches_axis_angle() {
+        let mut q = Quat::IDENTITY;
+        for _ in 0..100 {
+            q = q.integrate(Vec3::new(0.0, 0.0, 1.0), 0.01);
+        }
+        assert!((q.yaw() - 1.0).abs() < 1e-3);
+        let r = Quat::from_euler(0.1, 0.2, 0.3);
+        let t = Quat::from_euler(0.1, 0.25, 0.3);
+        let e = r.error_to(t);
+        assert!(e.y > 0.045 && e.y < 0.055 && e.x.abs() < 0.01);
+    }
+}

@@ -1,0 +1,69 @@
+//! Touchdown detection for the hover modes: the controller asks to descend (or to hold while
+//! the throttle stick is down), yet the vehicle does not move vertically and the thrust demand
+//! is well below hover: the ground carries the weight. All three for LAND_DET_TIME (as
+//! ArduCopter's land detector, without a range finder).
+
+use crate::params::{ParamId as P, Params};
+
+/// Thrust below this fraction of the hover thrust counts as "ground carries the weight"
+/// (assumed; ArduCopter uses a similar throttle-below-hover test).
+const THRUST_FRACTION: f32 = 0.8;
+
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct LandDetector {
+    timer_s: f32,
+}
+
+impl LandDetector {
+    pub fn reset(&mut self) {
+        self.timer_s = 0.0;
+    }
+
+    /// One medium-rate step. Returns true when touchdown is confirmed.
+    pub fn update(
+        &mut self,
+        p: &Params,
+        descent_commanded: bool,
+        vel_down_m_s: f32,
+        thrust_n: f32,
+        hover_thrust_n: f32,
+        dt_s: f32,
+    ) -> bool {
+        let still = vel_down_m_s.abs() < p.get(P::LAND_DET_VZ);
+        let light = thrust_n < THRUST_FRACTION * hover_thrust_n;
+        if descent_commanded && still && light {
+            self.timer_s += dt_s;
+        } else {
+            self.timer_s = 0.0;
+        }
+        self.timer_s >= p.get(P::LAND_DET_TIME)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn needs_all_conditions_for_the_whole_time() {
+        let p = Params::defaults();
+        let mut d = LandDetector::default();
+        let hover = 49.4;
+        // Descending normally: never.
+        for _ in 0..100 {
+            assert!(!d.update(&p, true, 0.5, hover, hover, 0.1));
+        }
+        // Stopped but still at hover thrust (holding in the air): never.
+        for _ in 0..100 {
+            assert!(!d.update(&p, true, 0.0, hover, hover, 0.1));
+        }
+        // On the ground: after LAND_DET_TIME.
+        let steps = (p.get(P::LAND_DET_TIME) / 0.1) as usize;
+        for _ in 0..steps - 1 {
+            assert!(!d.update(&p, true, 0.0, 20.0, hover, 0.1));
+        }
+        assert!(
+            d.update(&p, true, 0.05, 20.0, hover, 0.1) || d.update(&p, true, 0.0, 20.0, hover, 0.1)
+        );
+    }
+}

@@ -1,0 +1,128 @@
+//! Value types the vehicle reports and the errors its requests return.
+
+use super::arming::PreArmFailures;
+use crate::estimation::Health;
+use crate::modes::FlightMode;
+
+/// MAVLink `MAV_LANDED_STATE` numbering.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[repr(u8)]
+pub enum LandedState {
+    #[default]
+    Undefined = 0,
+    OnGround = 1,
+    InAir = 2,
+    Takeoff = 3,
+    Landing = 4,
+}
+
+/// MAVLink `MAV_VTOL_STATE` numbering (EXTENDED_SYS_STATE).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[repr(u8)]
+pub enum VtolState {
+    #[default]
+    Undefined = 0,
+    TransitionToFw = 1,
+    TransitionToMc = 2,
+    Mc = 3,
+    Fw = 4,
+}
+
+/// The home location (ArduPilot: set on arming unless the GCS set it).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Home {
+    pub lat_e7: i32,
+    pub lon_e7: i32,
+    pub alt_msl_m: f32,
+}
+
+/// Battery state, when a battery monitor exists (none on the simulated sensor set yet).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BatteryStatus {
+    pub voltage_v: f32,
+    pub current_a: f32,
+    pub remaining_pct: i8,
+}
+
+/// Navigation errors as NAV_CONTROLLER_OUTPUT reports them.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct NavStatus {
+    pub nav_roll_rad: f32,
+    pub nav_pitch_rad: f32,
+    /// Bearing to the horizontal target, rad from north.
+    pub target_bearing_rad: f32,
+    /// Distance to the horizontal target, m.
+    pub wp_dist_m: f32,
+    /// Target altitude minus current altitude, m.
+    pub alt_error_m: f32,
+}
+
+/// A snapshot for SYS_STATUS, HEARTBEAT, EXTENDED_SYS_STATE, VFR_HUD and friends.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct VehicleStatus {
+    pub mode: FlightMode,
+    pub armed: bool,
+    pub landed: LandedState,
+    pub vtol: VtolState,
+    pub prearm_ok: bool,
+    pub prearm_failures: PreArmFailures,
+    pub health: Health,
+    pub battery: Option<BatteryStatus>,
+    pub nav: NavStatus,
+    /// Mean hover-motor command, 0..1.
+    pub throttle: f32,
+    /// RC lost (short failsafe and beyond).
+    pub rc_failsafe: bool,
+}
+
+/// Why a mode change was refused.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ModeError {
+    /// The mode exists in the numbering but is not flown by this build yet (cruise modes).
+    NotImplemented(FlightMode),
+    /// The mode holds position: needs a horizontal position estimate.
+    NeedsPosition,
+    /// The mode holds altitude: needs an altitude estimate.
+    NeedsAltitude,
+    /// The mode needs a home location.
+    NeedsHome,
+}
+
+impl core::fmt::Display for ModeError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            ModeError::NotImplemented(m) => {
+                f.write_str("Mode not implemented: ")?;
+                f.write_str(m.name())
+            }
+            ModeError::NeedsPosition => f.write_str("Mode change failed: requires position"),
+            ModeError::NeedsAltitude => f.write_str("Mode change failed: requires altitude"),
+            ModeError::NeedsHome => f.write_str("Mode change failed: home not set"),
+        }
+    }
+}
+
+/// Why a command (take-off, land, RTL) was refused.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum CommandError {
+    NotArmed,
+    /// Take-off needs GUIDED, QLOITER or QHOVER.
+    WrongMode,
+    /// Take-off needs to be on the ground.
+    AlreadyFlying,
+    /// Altitude out of range (0.5 .. 500 m).
+    BadAltitude,
+    Mode(ModeError),
+}
+
+impl core::fmt::Display for CommandError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            CommandError::NotArmed => f.write_str("Command refused: not armed"),
+            CommandError::WrongMode => f.write_str("Command refused: wrong mode"),
+            CommandError::AlreadyFlying => f.write_str("Command refused: already flying"),
+            CommandError::BadAltitude => f.write_str("Command refused: bad altitude"),
+            CommandError::Mode(e) => e.fmt(f),
+        }
+    }
+}
