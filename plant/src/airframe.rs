@@ -71,8 +71,10 @@ pub struct PropulsionParams {
 /// Electronic speed controller.
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
 pub struct EscParams {
-    /// Applied voltage U_a = V_batt * cmd^exponent.
+    /// Applied voltage U_a = cmd^exponent * V_batt * U_cap / calibration_voltage (see `motor`).
     pub throttle_exponent: f64,
+    /// Pack voltage at which full command gives the saturation speed.
+    pub calibration_voltage_v: f64,
 }
 
 /// LiPo pack.
@@ -271,6 +273,7 @@ impl Airframe {
             ("rear_propulsion.ri_ohm", self.rear_propulsion.ri_ohm),
             ("rear_propulsion.inertia_kg_m2", self.rear_propulsion.inertia_kg_m2),
             ("battery.capacity_mah", self.battery.capacity_mah),
+            ("esc.calibration_voltage_v", self.esc.calibration_voltage_v),
             ("wing.span_m", self.wing.span_m),
             ("wing.chord_m", self.wing.chord_m),
             ("ground.stiffness_n_m", self.ground.stiffness_n_m),
@@ -307,7 +310,7 @@ mod tests {
         let af = Airframe::pacflyer();
         assert_eq!(af.mass.mass_kg, 5.035);
         assert_eq!(af.mass.ixz_kg_m2, 0.006);
-        assert_eq!(af.ground.contacts_m.len(), 3);
+        assert!(af.ground.contacts_m.len() >= 3);
     }
 
     #[test]

@@ -4,16 +4,32 @@
 //! `autopilot/src/actuators.rs`; the building blocks live in modules with one job each.
 //! Conventions: body FRD, earth NED, quaternions w,x,y,z body -> NED. See `plant/README.md`.
 
+// Per-rotor / per-axis loops index several parallel arrays at once; iterators obscure that.
+#![allow(clippy::needless_range_loop)]
+
+pub mod aero;
 pub mod airframe;
+pub mod battery;
+pub mod environment;
+pub mod geo;
+pub mod ground;
+pub mod model;
 pub mod motor;
+pub mod rigid_body;
+pub mod rng;
+pub mod rotor;
+pub mod sensors;
+pub mod servo;
 pub mod sim;
+pub mod tilt;
+pub mod trim;
 // The plant process (UDP, the only I/O); owned by the plant-process work.
 pub mod server;
 
 pub use airframe::Airframe;
 pub use sim::{
     AirspeedOut, BaroOut, Disturbance, GeoOrigin, GpsOut, ImuOut, InitialState, MagOut, SimConfig,
-    Simulation, StepOutput, Turbulence, TruthState, Wind,
+    Simulation, StepOutput, TruthState, Turbulence, Wind,
 };
 
 /// Body-frame force and torque about the CoG of the three rotors, exact for any tilt (the
@@ -30,50 +46,6 @@ pub fn rotor_forces_and_torques(
     front_tilt_rad: f64,
     rear_tilt_rad: f64,
 ) -> ([f64; 3], [f64; 3]) {
-    let g = &airframe.geometry;
-    let (st, ct) = front_tilt_rad.sin_cos();
-    let (sa, ca) = rear_tilt_rad.sin_cos();
-    // Thrust directions (unit, body frame).
-    let n_front = [st, 0.0, -ct];
-    let n_rear = [0.0, -sa, -ca];
-    // Hub positions relative to the CoG.
-    let pos = [
-        [g.l_f_m, g.l_s_m, g.rotor_dz_m],
-        [g.l_f_m, -g.l_s_m, g.rotor_dz_m],
-        [-g.l_b_m, 0.0, g.rotor_dz_m],
-    ];
-    let dirs = [n_front, n_front, n_rear];
-    // Body reaction to the drag torque: +k T n for a CW rotor, -k T n for CCW (seen from above).
-    let spin_sign = rotor_reaction_signs(airframe);
-    let k = [
-        airframe.front_propulsion.k_drag_m,
-        airframe.front_propulsion.k_drag_m,
-        airframe.rear_propulsion.k_drag_m,
-    ];
-    let mut f = [0.0; 3];
-    let mut tq = [0.0; 3];
-    for i in 0..3 {
-        let t = thrust_n[i];
-        let fi = [t * dirs[i][0], t * dirs[i][1], t * dirs[i][2]];
-        let r = pos[i];
-        let m = [
-            r[1] * fi[2] - r[2] * fi[1],
-            r[2] * fi[0] - r[0] * fi[2],
-            r[0] * fi[1] - r[1] * fi[0],
-        ];
-        for a in 0..3 {
-            f[a] += fi[a];
-            tq[a] += m[a] + spin_sign[i] * k[i] * t * dirs[i][a];
-        }
-    }
-    (f, tq)
-}
-
-/// Sign of each rotor's drag-torque reaction along its thrust axis: +1 for CW seen from above,
-/// -1 for CCW. The front-left rotor mirrors the front-right one.
-pub fn rotor_reaction_signs(airframe: &Airframe) -> [f64; 3] {
-    use airframe::Rotation;
-    let s = |r: Rotation| if r == Rotation::Cw { 1.0 } else { -1.0 };
-    let fr = s(airframe.front_propulsion.rotation);
-    [fr, -fr, s(airframe.rear_propulsion.rotation)]
+    let (f, t) = rotor::forces_and_torques(airframe, thrust_n, front_tilt_rad, rear_tilt_rad);
+    ([f.x, f.y, f.z], [t.x, t.y, t.z])
 }

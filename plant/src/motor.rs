@@ -1,9 +1,11 @@
 //! Brushless motor + ESC + propeller speed dynamics (thesis eq. 3.1.3).
 //!
 //! dw/dt = (1/J) [ (U_a - w/kV) k_tau/R_i - (I0 k_tau + tau_load(w)) ], with kV in rad/s/V and
-//! k_tau = 1/kV (SI). The ESC applies U_a = V_batt * cmd^exponent, capped so the steady speed
-//! never exceeds the table 3.2 saturation (max_rpm). The load is the propeller drag torque
-//! d w^2 = k_drag * b * w^2.
+//! k_tau = 1/kV (SI). The ESC applies U_a = cmd^exponent * V_batt * U_cap / V_cal, at most
+//! U_cap: U_cap is the voltage whose steady speed is the table 3.2 saturation (max_rpm), and
+//! V_cal the pack voltage at which the throttle end point was calibrated (full command =
+//! saturation on a full pack; less thrust as the pack sags). The load is the propeller drag
+//! torque d w^2 = k_drag * b * w^2.
 
 use crate::airframe::{EscParams, PropulsionParams};
 
@@ -24,6 +26,8 @@ pub struct Motor {
     pub inertia_kg_m2: f64,
     pub max_w_rad_s: f64,
     pub throttle_exponent: f64,
+    /// Pack voltage at which full command reaches the saturation speed.
+    pub calibration_voltage_v: f64,
 }
 
 impl Motor {
@@ -39,6 +43,7 @@ impl Motor {
             inertia_kg_m2: p.inertia_kg_m2,
             max_w_rad_s: p.max_rpm / RPM_PER_RAD_S,
             throttle_exponent: esc.throttle_exponent,
+            calibration_voltage_v: esc.calibration_voltage_v,
         }
     }
 
@@ -51,13 +56,16 @@ impl Motor {
     /// Voltage the ESC applies to the motor for command `cmd` (0..1) at battery voltage `v_batt`.
     pub fn applied_voltage_v(&self, cmd: f64, v_batt: f64) -> f64 {
         let c = cmd.clamp(0.0, 1.0);
-        (v_batt.max(0.0) * c.powf(self.throttle_exponent)).min(self.cap_voltage_v())
+        let cap = self.cap_voltage_v();
+        (v_batt.max(0.0) * c.powf(self.throttle_exponent) * cap / self.calibration_voltage_v)
+            .min(cap)
     }
 
-    /// Winding current at speed `w` and applied voltage `u`. The ESC does not regenerate: the
-    /// current never goes negative (a freewheeling motor just coasts down).
+    /// Winding current at speed `w` and applied voltage `u`, (U_a - w/kV)/Ri as eq. 3.1.3 has
+    /// it. It goes negative when the command drops below the speed (the ESC's synchronous
+    /// rectification brakes the propeller), so spin-down is as quick as spin-up.
     pub fn current_a(&self, w_rad_s: f64, u_v: f64) -> f64 {
-        ((u_v - w_rad_s / self.kv_rad_s_v) / self.ri_ohm).max(0.0)
+        (u_v - w_rad_s / self.kv_rad_s_v) / self.ri_ohm
     }
 
     /// Eq. 3.1.3: rotor acceleration for speed `w`, applied voltage `u` and aerodynamic load torque.
@@ -113,7 +121,8 @@ impl Motor {
             return 0.0;
         }
         let u = self.voltage_for_speed_v(w_rad_s);
-        (u / v_batt).clamp(0.0, 1.0).powf(1.0 / self.throttle_exponent)
+        let full = v_batt * self.cap_voltage_v() / self.calibration_voltage_v;
+        (u / full).clamp(0.0, 1.0).powf(1.0 / self.throttle_exponent)
     }
 
     /// Small-signal time constant of the speed loop around speed `w` (s):

@@ -1,6 +1,21 @@
-//! The simulation: configuration, state stepping and sensor outputs.
+//! The simulation: configuration, state stepping (RK4 at `physics_rate_hz`) and sensor outputs.
+//!
+//! One `step` holds the eight wire-order commands for a whole number of physics steps. Servo
+//! and tilt positions, battery voltage, wind and gusts are updated between physics steps and
+//! held within one; the rigid body and the three motor speeds are integrated together.
 
+use crate::aero::Surfaces;
 use crate::airframe::Airframe;
+use crate::battery::Battery;
+use crate::environment::{atmosphere, disturbance_at, Gusts};
+use crate::geo::ned_to_geodetic;
+use crate::model::{Aux, Inputs, Model, StateVec};
+use crate::rigid_body::{euler_rad, BodyState, BODY_STATES};
+use crate::sensors::{SensorTruth, Sensors};
+use crate::servo::Servo;
+use crate::tilt::Tilts;
+use crate::trim::{self, Trim};
+use nalgebra::{UnitQuaternion, Vector3};
 
 /// Geodetic position of the NED origin (the take-off point, on the ground).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -162,76 +177,339 @@ pub struct StepOutput {
     pub gps: Option<GpsOut>,
 }
 
-/// The simulated aircraft (crude first version: vertical point mass).
+/// Wire channel ranges (autopilot/src/actuators.rs) and the value a NaN is replaced with.
+const CHANNEL_RANGE: [(f64, f64); 8] = [
+    (0.0, 1.0),
+    (0.0, 1.0),
+    (0.0, 1.0),
+    (-1.0, 1.0),
+    (0.0, 1.0),
+    (-1.0, 1.0),
+    (-1.0, 1.0),
+    (-1.0, 1.0),
+];
+/// NaN -> the SAFE command of actuators.rs (motors off, rotors up, surfaces neutral).
+const NAN_VALUE: f64 = 0.0;
+/// Settling time on the gear before t = 0 for a ground start.
+const GROUND_SETTLE_S: f64 = 2.0;
+/// Below this initial airspeed an air start hovers instead of flying trimmed.
+const HOVER_START_MAX_AIRSPEED_M_S: f64 = 0.5;
+
+/// The simulated aircraft.
 pub struct Simulation {
     airframe: Airframe,
     config: SimConfig,
-    time_us: u64,
+    model: Model,
+    x: StateVec,
+    tilts: Tilts,
+    aileron: Servo,
+    elevator: Servo,
+    rudder: Servo,
+    battery: Battery,
+    gusts: Gusts,
+    sensors: Sensors,
+    physics_steps: u64,
     bad_controls: u64,
-    pos: [f64; 3],
-    vel: [f64; 3],
+    aux: Aux,
+    applied_v: [f64; 3],
 }
 
 impl Simulation {
     pub fn new(airframe: Airframe, config: SimConfig) -> Simulation {
-        let pos = match config.initial {
-            InitialState::Ground { .. } => [0.0; 3],
-            InitialState::Air { altitude_m, .. } => [0.0, 0.0, -altitude_m],
+        let model = Model::new(&airframe);
+        let mut sim = Simulation {
+            tilts: Tilts::new(&airframe.servos),
+            aileron: Servo::new(&airframe.servos.aileron),
+            elevator: Servo::new(&airframe.servos.elevator),
+            rudder: Servo::new(&airframe.servos.rudder),
+            battery: Battery::new(&airframe.battery),
+            gusts: Gusts::new(config.turbulence, config.seed),
+            sensors: Sensors::new(
+                &airframe.sensors,
+                &airframe.environment,
+                config.origin,
+                config.seed,
+                config.sensor_noise,
+            ),
+            model,
+            x: StateVec::zeros(),
+            physics_steps: 0,
+            bad_controls: 0,
+            aux: Aux::default(),
+            applied_v: [0.0; 3],
+            airframe,
+            config,
         };
-        Simulation { airframe, config, time_us: 0, bad_controls: 0, pos, vel: [0.0; 3] }
+        sim.place_initial();
+        sim
     }
 
-    /// Advance by `dt_s` (rounded to whole physics steps) holding `controls` (wire order).
-    pub fn step(&mut self, controls: &[f32; 8], dt_s: f64) -> StepOutput {
-        let mut c = [0.0f64; 8];
-        for (i, v) in controls.iter().enumerate() {
-            let (lo, hi) = if i < 3 || i == 4 { (0.0, 1.0) } else { (-1.0, 1.0) };
-            if v.is_nan() || (*v as f64) < lo || (*v as f64) > hi {
+    fn place_initial(&mut self) {
+        let wind = Vector3::from(self.config.wind.steady_ned_m_s);
+        match self.config.initial {
+            InitialState::Ground { heading_deg } => {
+                let q = UnitQuaternion::from_euler_angles(0.0, 0.0, heading_deg.to_radians());
+                let lowest =
+                    self.model.ground.points_m().iter().map(|r| (q * r).z).fold(f64::MIN, f64::max);
+                BodyState::at_rest(Vector3::new(0.0, 0.0, -lowest), q).pack(&mut self.x);
+                let n = (GROUND_SETTLE_S * self.config.physics_rate_hz).round() as u64;
+                for _ in 0..n {
+                    self.physics_step(&[0.0; 8], 0.0);
+                }
+            }
+            InitialState::Air { altitude_m, heading_deg, airspeed_m_s } => {
+                let yaw = heading_deg.to_radians();
+                if airspeed_m_s <= HOVER_START_MAX_AIRSPEED_M_S {
+                    let q = UnitQuaternion::from_euler_angles(0.0, 0.0, yaw);
+                    BodyState::at_rest(Vector3::new(0.0, 0.0, -altitude_m), q).pack(&mut self.x);
+                    let w = self.hover_speeds_rad_s();
+                    for (i, wi) in w.iter().enumerate() {
+                        self.x[BODY_STATES + i] = *wi;
+                    }
+                    self.tilts.rear.set_angle_rad(hover_yaw_balance_tilt_rad(&self.airframe));
+                } else {
+                    let rho = self.air_density(altitude_m);
+                    let t = trim::level(&self.model, airspeed_m_s, rho)
+                        .or_else(|_| trim::glide(&self.model, airspeed_m_s, rho))
+                        .unwrap_or(Trim {
+                            airspeed_m_s,
+                            alpha_rad: 0.0,
+                            gamma_rad: 0.0,
+                            pitch_rad: 0.0,
+                            elevator_rad: 0.0,
+                            front_motor_rad_s: 0.0,
+                            front_thrust_n: 0.0,
+                            glide_ratio: 0.0,
+                        });
+                    self.x[2] = -altitude_m;
+                    self.set_trim_heading(&t, yaw, wind);
+                }
+            }
+        }
+        self.physics_steps = 0;
+    }
+
+    fn air_density(&self, altitude_m: f64) -> f64 {
+        atmosphere(&self.airframe.environment, self.config.origin.alt_msl_m + altitude_m)
+            .density_kg_m3
+    }
+
+    /// Rotor thrusts of the exact hover equilibrium (`hover_equilibrium`): the thesis's split
+    /// (table 2.1) within 0.1 %, carrying the weight with zero torque.
+    pub fn hover_thrusts_n(&self) -> [f64; 3] {
+        hover_equilibrium(&self.airframe).0
+    }
+
+    /// Motor speeds that give `hover_thrusts_n` in still air.
+    pub fn hover_speeds_rad_s(&self) -> [f64; 3] {
+        let t = self.hover_thrusts_n();
+        let mut out = [0.0; 3];
+        for i in 0..3 {
+            out[i] = (t[i] / self.model.motors[i].b_n_s2).sqrt();
+        }
+        out
+    }
+
+    /// Wire commands that hold the hover split at the present battery voltage, with the rear
+    /// tilt that cancels the net rotor drag torque in yaw (open-loop hover trim).
+    pub fn hover_commands(&self) -> [f32; 8] {
+        let w = self.hover_speeds_rad_s();
+        let v = self.battery.voltage_v();
+        let mut c = [0.0f32; 8];
+        for i in 0..3 {
+            c[i] = self.model.motors[i].command_for_speed(w[i], v) as f32;
+        }
+        let alpha = hover_yaw_balance_tilt_rad(&self.airframe);
+        c[3] = self.tilts.rear.command_for_rad(alpha) as f32;
+        c
+    }
+
+    /// Put the aircraft into a trimmed wings-level condition at its present position,
+    /// heading north (glide or level flight from `trim`), servos and motors at the trim values.
+    pub fn set_trim(&mut self, t: &Trim) {
+        let wind = Vector3::from(self.config.wind.steady_ned_m_s);
+        self.set_trim_heading(t, 0.0, wind);
+    }
+
+    fn set_trim_heading(&mut self, t: &Trim, yaw: f64, wind: Vector3<f64>) {
+        let q = UnitQuaternion::from_euler_angles(0.0, t.pitch_rad, yaw);
+        let v_air = UnitQuaternion::from_euler_angles(0.0, 0.0, yaw)
+            * Vector3::new(
+                t.airspeed_m_s * t.gamma_rad.cos(),
+                0.0,
+                -t.airspeed_m_s * t.gamma_rad.sin(),
+            );
+        let pos = Vector3::new(self.x[0], self.x[1], self.x[2]);
+        let body = BodyState {
+            pos_ned_m: pos,
+            vel_ned_m_s: v_air + wind,
+            quat: *q.quaternion(),
+            rates_body_rad_s: Vector3::zeros(),
+        };
+        body.pack(&mut self.x);
+        self.x[BODY_STATES] = t.front_motor_rad_s;
+        self.x[BODY_STATES + 1] = t.front_motor_rad_s;
+        self.x[BODY_STATES + 2] = 0.0;
+        self.tilts.front.set_angle_rad(std::f64::consts::FRAC_PI_2);
+        self.tilts.rear.set_angle_rad(0.0);
+        self.elevator.set_angle_rad(t.elevator_rad);
+        self.aileron.set_angle_rad(0.0);
+        self.rudder.set_angle_rad(0.0);
+    }
+
+    /// Wire commands that hold trim `t` (motors, front tilt forward, elevator).
+    pub fn trim_commands(&self, t: &Trim) -> [f32; 8] {
+        let mut c = [0.0f32; 8];
+        if t.front_motor_rad_s > 0.0 {
+            let v = self.battery.voltage_v();
+            let cmd = self.model.motors[0].command_for_speed(t.front_motor_rad_s, v) as f32;
+            c[0] = cmd;
+            c[1] = cmd;
+        }
+        c[4] = 1.0;
+        c[6] = self.elevator.command_for_rad(t.elevator_rad) as f32;
+        c
+    }
+
+    /// Sanitise the wire commands: clamp to range, NaN -> safe value; count the bad ones.
+    fn sanitize(&mut self, controls: &[f32; 8]) -> [f64; 8] {
+        let mut c = [0.0; 8];
+        for i in 0..8 {
+            let v = controls[i] as f64;
+            let (lo, hi) = CHANNEL_RANGE[i];
+            if !v.is_finite() || v < lo || v > hi {
                 self.bad_controls += 1;
             }
-            c[i] = if v.is_nan() { 0.0 } else { (*v as f64).clamp(lo, hi) };
+            c[i] = if v.is_nan() { NAN_VALUE } else { v.clamp(lo, hi) };
         }
-        let h = 1.0 / self.config.physics_rate_hz;
-        let n = ((dt_s / h).round() as u64).max(1);
-        let g = self.airframe.environment.gravity_m_s2;
-        let m = self.airframe.mass.total_kg();
-        let thrust = 27.0 * (c[0] + c[1]) + 17.0 * c[2];
-        for _ in 0..n {
-            let az = g - thrust / m;
-            self.vel[2] += az * h;
-            self.pos[2] += self.vel[2] * h;
-            if self.pos[2] > 0.0 {
-                self.pos[2] = 0.0;
-                self.vel[2] = self.vel[2].min(0.0);
-            }
-            self.time_us += (h * 1e6).round() as u64;
-        }
-        StepOutput {
-            imu: ImuOut { accel_m_s2: [0.0, 0.0, -thrust / m], gyro_rad_s: [0.0; 3] },
-            ..Default::default()
-        }
+        c
     }
 
+    fn physics_dt_s(&self) -> f64 {
+        1.0 / self.config.physics_rate_hz
+    }
+
+    /// One physics step with sanitised commands; returns the step's specific force and rates.
+    fn physics_step(&mut self, c: &[f64; 8], t_s: f64) -> (Vector3<f64>, Vector3<f64>) {
+        let h = self.physics_dt_s();
+        self.tilts.update(c[4], c[3], h);
+        self.aileron.update(c[5], h);
+        self.elevator.update(c[6], h);
+        self.rudder.update(c[7], h);
+        let v_batt = self.battery.voltage_v();
+        for i in 0..3 {
+            self.applied_v[i] = self.model.motors[i].applied_voltage_v(c[i], v_batt);
+        }
+        let body = BodyState::unpack(&self.x);
+        let q = body.attitude();
+        let wind = Vector3::from(self.config.wind.steady_ned_m_s) + q * self.gusts.body_m_s();
+        let (f_ext, m_ext) = disturbance_at(&self.config.disturbances, t_s);
+        let inputs = Inputs {
+            applied_v: self.applied_v,
+            front_tilt_rad: self.tilts.front_rad(),
+            rear_tilt_rad: self.tilts.rear_rad(),
+            surfaces: Surfaces {
+                aileron_rad: self.aileron.angle_rad(),
+                elevator_rad: self.elevator.angle_rad(),
+                rudder_rad: self.rudder.angle_rad(),
+            },
+            wind_ned_m_s: wind,
+            ext_force_body_n: f_ext,
+            ext_torque_body_nm: m_ext,
+            rho_kg_m3: self.air_density(-body.pos_ned_m.z),
+        };
+        let m = &self.model;
+        let (k1, aux) = m.derivative(&self.x, &inputs);
+        let k2 = m.derivative(&(self.x + k1 * (h / 2.0)), &inputs).0;
+        let k3 = m.derivative(&(self.x + k2 * (h / 2.0)), &inputs).0;
+        let k4 = m.derivative(&(self.x + k3 * h), &inputs).0;
+        self.x += (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (h / 6.0);
+        let mut b = BodyState::unpack(&self.x);
+        b.normalize();
+        b.pack(&mut self.x);
+        for i in 0..3 {
+            self.x[BODY_STATES + i] = self.x[BODY_STATES + i].max(0.0);
+        }
+        // ESC power balance: battery current = sum of motor current x duty (U_a / V_batt).
+        let batt_current: f64 = if v_batt > 0.0 {
+            (0..3).map(|i| aux.motor_current_a[i] * self.applied_v[i] / v_batt).sum()
+        } else {
+            0.0
+        };
+        self.battery.draw(batt_current, h);
+        self.gusts.update(h, aux.v_air_body_m_s.norm());
+        self.aux = aux;
+        self.physics_steps += 1;
+        (aux.specific_force_body_m_s2, b.rates_body_rad_s)
+    }
+
+    /// Advance by `dt_s` (rounded to whole physics steps, at least one) holding `controls`
+    /// (wire order). Out-of-range and NaN commands are clamped and counted.
+    pub fn step(&mut self, controls: &[f32; 8], dt_s: f64) -> StepOutput {
+        let c = self.sanitize(controls);
+        let h = self.physics_dt_s();
+        let n = ((dt_s / h).round() as u64).max(1);
+        let mut acc = Vector3::zeros();
+        let mut gyro = Vector3::zeros();
+        for _ in 0..n {
+            let t_s = self.physics_steps as f64 * h;
+            let (a, w) = self.physics_step(&c, t_s);
+            acc += a;
+            gyro += w;
+        }
+        let body = BodyState::unpack(&self.x);
+        let truth = SensorTruth {
+            time_us: self.time_us(),
+            accel_body_m_s2: acc / n as f64,
+            gyro_body_rad_s: gyro / n as f64,
+            pos_ned_m: body.pos_ned_m,
+            vel_ned_m_s: body.vel_ned_m_s,
+            attitude: body.attitude(),
+            v_air_body_m_s: self.aux.v_air_body_m_s,
+        };
+        let (imu, baro, mag, airspeed, gps) = self.sensors.sample(&truth);
+        StepOutput { imu, baro, mag, airspeed, gps }
+    }
+
+    /// Simulated time since the start (microseconds).
     pub fn time_us(&self) -> u64 {
-        self.time_us
+        (self.physics_steps as f64 * 1e6 / self.config.physics_rate_hz).round() as u64
     }
 
     pub fn truth(&self) -> TruthState {
+        let b = BodyState::unpack(&self.x);
+        let q = b.attitude();
+        let (lat, lon, alt) = ned_to_geodetic(&self.config.origin, b.pos_ned_m.into());
+        let va = self.aux.v_air_body_m_s;
+        let mut rpm = [0.0; 3];
+        for (i, r) in rpm.iter_mut().enumerate() {
+            *r = crate::motor::Motor::rpm(self.x[BODY_STATES + i]);
+        }
         TruthState {
-            time_us: self.time_us,
-            position_ned_m: self.pos,
-            velocity_ned_m_s: self.vel,
-            attitude_quat: [1.0, 0.0, 0.0, 0.0],
-            lat_deg: self.config.origin.lat_deg,
-            lon_deg: self.config.origin.lon_deg,
-            alt_msl_m: self.config.origin.alt_msl_m - self.pos[2],
-            on_ground: self.pos[2] >= 0.0,
-            battery_voltage_v: 16.8,
-            battery_remaining: 1.0,
-            ..Default::default()
+            time_us: self.time_us(),
+            position_ned_m: b.pos_ned_m.into(),
+            velocity_ned_m_s: b.vel_ned_m_s.into(),
+            attitude_quat: [q.w, q.i, q.j, q.k],
+            euler_rad: euler_rad(&q),
+            rates_body_rad_s: b.rates_body_rad_s.into(),
+            accel_body_m_s2: self.aux.specific_force_body_m_s2.into(),
+            lat_deg: lat,
+            lon_deg: lon,
+            alt_msl_m: alt,
+            airspeed_m_s: va.norm(),
+            alpha_rad: va.z.atan2(va.x),
+            on_ground: self.aux.on_ground,
+            motor_rpm: rpm,
+            motor_current_a: self.aux.motor_current_a,
+            battery_voltage_v: self.battery.voltage_v(),
+            battery_remaining: self.battery.remaining(),
+            front_tilt_rad: self.tilts.front_rad(),
+            rear_tilt_rad: self.tilts.rear_rad(),
+            thrust_n: self.aux.thrust_n,
         }
     }
 
+    /// Number of command values that were out of range or NaN so far.
     pub fn bad_controls(&self) -> u64 {
         self.bad_controls
     }
@@ -243,4 +521,75 @@ impl Simulation {
     pub fn config(&self) -> &SimConfig {
         &self.config
     }
+
+    /// The assembled equations of motion (for trim and checks).
+    pub fn model(&self) -> &Model {
+        &self.model
+    }
+
+    /// Angular acceleration (body) at the present state under the last step's inputs is not
+    /// stored; this evaluates the model at the present state with `controls` applied to the
+    /// present servo positions (for equilibrium checks).
+    pub fn accelerations(&self, controls: &[f32; 8]) -> (Vector3<f64>, Vector3<f64>) {
+        let v_batt = self.battery.voltage_v();
+        let mut applied = [0.0; 3];
+        for i in 0..3 {
+            let c = (controls[i] as f64).clamp(0.0, 1.0);
+            applied[i] = self.model.motors[i].applied_voltage_v(c, v_batt);
+        }
+        let body = BodyState::unpack(&self.x);
+        let inputs = Inputs {
+            applied_v: applied,
+            front_tilt_rad: self.tilts.front_rad(),
+            rear_tilt_rad: self.tilts.rear.target_rad(controls[3] as f64),
+            surfaces: Surfaces {
+                aileron_rad: self.aileron.angle_rad(),
+                elevator_rad: self.elevator.angle_rad(),
+                rudder_rad: self.rudder.angle_rad(),
+            },
+            wind_ned_m_s: Vector3::from(self.config.wind.steady_ned_m_s),
+            rho_kg_m3: self.air_density(-body.pos_ned_m.z),
+            ..Inputs::default()
+        };
+        let (dx, _) = self.model.derivative(&self.x, &inputs);
+        (Vector3::new(dx[3], dx[4], dx[5]), Vector3::new(dx[10], dx[11], dx[12]))
+    }
+}
+
+/// Exact hover equilibrium of the rotors (rotors up): front thrust (each), rear thrust and rear
+/// tilt alpha such that the rotors carry the weight with zero torque about the CoG, found by
+/// Newton iteration from the thesis's split (table 2.1) and alpha = 0. The result differs from
+/// the split only by the tilt's cosine and the rear drag torque's pitch component (< 0.1 %).
+pub fn hover_equilibrium(af: &Airframe) -> ([f64; 3], f64) {
+    let w = af.mass.total_kg() * af.environment.gravity_m_s2;
+    let g = &af.geometry;
+    let sum = 2.0 * g.hover_share_front + g.hover_share_rear;
+    let mut z =
+        nalgebra::Vector3::new(g.hover_share_front / sum * w, g.hover_share_rear / sum * w, 0.0);
+    let residual = |z: &nalgebra::Vector3<f64>| {
+        let (f, m) = crate::rotor::forces_and_torques(af, [z[0], z[0], z[1]], 0.0, z[2]);
+        nalgebra::Vector3::new(f.z + w, m.y, m.z)
+    };
+    for _ in 0..20 {
+        let r = residual(&z);
+        if r.norm() < 1e-12 {
+            break;
+        }
+        let mut jac = nalgebra::Matrix3::zeros();
+        for k in 0..3 {
+            let mut zp = z;
+            zp[k] += 1e-7;
+            jac.set_column(k, &((residual(&zp) - r) / 1e-7));
+        }
+        match jac.try_inverse() {
+            Some(inv) => z -= inv * r,
+            None => break,
+        }
+    }
+    ([z[0], z[0], z[1]], z[2])
+}
+
+/// Rear tilt alpha of the exact hover equilibrium (see `hover_equilibrium`).
+pub fn hover_yaw_balance_tilt_rad(af: &Airframe) -> f64 {
+    hover_equilibrium(af).1
 }

@@ -1,0 +1,355 @@
+//! Aerodynamics over the whole angle-of-attack range: wing (strips), horizontal and vertical
+//! tail with their control surfaces, and fuselage drag.
+//!
+//! Each lifting surface uses one section model (`Section::coefficients`):
+//! - attached flow: CL = CL0 + a (alpha) + a tau delta, CD = CD0 + CL^2 / (pi e AR), Cm = Cm0,
+//!   with the finite-wing lift slope a = 2 pi AR / (2 + sqrt(AR^2 + 4));
+//! - post-stall flat plate: CL = (CD90/2) sin 2alpha, CD = CD0 + CD90 sin^2 alpha, centre of
+//!   pressure at half chord (Cm = -0.25 CN about the quarter chord);
+//! - the two blend with the sigmoid of Beard & McLain (Small Unmanned Aircraft, eq. 4.10)
+//!   around +-alpha_stall, so the model is continuous over -180..180 deg.
+//!
+//! Rate damping and the aileron/rudder/elevator moments come out of the geometry: every strip
+//! sees its own local air velocity v + w x r. Downwash at the tail: eps = k * CL_wing.
+
+use crate::airframe::Airframe;
+use nalgebra::Vector3;
+
+/// Section model of one lifting surface.
+#[derive(Clone, Debug)]
+pub struct Section {
+    pub cl0: f64,
+    pub lift_slope_per_rad: f64,
+    pub cd0: f64,
+    pub induced_k: f64,
+    pub cm0: f64,
+    pub alpha_stall_rad: f64,
+    pub blend_per_rad: f64,
+    pub cd90: f64,
+}
+
+/// Finite-wing lift-curve slope (Helmbold).
+pub fn lift_slope_per_rad(aspect_ratio: f64) -> f64 {
+    2.0 * std::f64::consts::PI * aspect_ratio / (2.0 + (aspect_ratio * aspect_ratio + 4.0).sqrt())
+}
+
+impl Section {
+    /// Blending weight of the flat-plate model (0 attached .. 1 fully separated).
+    pub fn separation(&self, alpha: f64) -> f64 {
+        let m = self.blend_per_rad;
+        let a0 = self.alpha_stall_rad;
+        let e1 = (-m * (alpha - a0)).exp();
+        let e2 = (m * (alpha + a0)).exp();
+        ((1.0 + e1 + e2) / ((1.0 + e1) * (1.0 + e2))).clamp(0.0, 1.0)
+    }
+
+    /// (CL, CD, Cm about the quarter chord) at angle of attack `alpha` (any value) with a
+    /// control deflection `delta_rad` (trailing edge towards the surface normal, i.e. down for
+    /// the wing) of effectiveness `tau`.
+    pub fn coefficients(&self, alpha: f64, delta_rad: f64, tau: f64) -> (f64, f64, f64) {
+        let alpha = wrap_pi(alpha);
+        let sigma = self.separation(alpha);
+        let cl_att = self.cl0 + self.lift_slope_per_rad * (alpha + tau * delta_rad);
+        let cd_att = self.cd0 + self.induced_k * cl_att * cl_att;
+        let (s, c) = alpha.sin_cos();
+        let cl_fp = 0.5 * self.cd90 * 2.0 * s * c;
+        let cd_fp = self.cd0 + self.cd90 * s * s;
+        let cn_fp = cl_fp * c + cd_fp * s;
+        let cm_fp = -0.25 * cn_fp;
+        (
+            (1.0 - sigma) * cl_att + sigma * cl_fp,
+            (1.0 - sigma) * cd_att + sigma * cd_fp,
+            (1.0 - sigma) * self.cm0 + sigma * cm_fp,
+        )
+    }
+}
+
+fn wrap_pi(a: f64) -> f64 {
+    let two_pi = 2.0 * std::f64::consts::PI;
+    let mut x = (a + std::f64::consts::PI).rem_euclid(two_pi) - std::f64::consts::PI;
+    if x <= -std::f64::consts::PI {
+        x += two_pi;
+    }
+    x
+}
+
+/// Which control surface moves a strip, and with which sign.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Control {
+    None,
+    /// Sign of the aileron's trailing-edge-down deflection per positive aileron angle.
+    Aileron(f64),
+    Elevator,
+    Rudder,
+}
+
+/// One strip / surface: quarter-chord point relative to the CoG, axes, area, chord.
+#[derive(Clone, Debug)]
+struct Strip {
+    pos_m: Vector3<f64>,
+    chord_dir: Vector3<f64>,
+    normal: Vector3<f64>,
+    span_dir: Vector3<f64>,
+    area_m2: f64,
+    chord_m: f64,
+    section: usize,
+    control: Control,
+    tau: f64,
+    downwash: bool,
+}
+
+/// Surface deflections in the actuator sign convention of `autopilot/src/actuators.rs`:
+/// aileron positive = right trailing edge up; elevator positive = trailing edge up;
+/// rudder positive = trailing edge right.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Surfaces {
+    pub aileron_rad: f64,
+    pub elevator_rad: f64,
+    pub rudder_rad: f64,
+}
+
+/// Aerodynamic loads about the CoG in body axes, with diagnostics.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct AeroLoads {
+    pub force_body_n: Vector3<f64>,
+    pub torque_body_nm: Vector3<f64>,
+    /// Wing lift coefficient (area-weighted over the strips).
+    pub cl_wing: f64,
+}
+
+/// The assembled aerodynamic model of an airframe.
+#[derive(Clone, Debug)]
+pub struct Aero {
+    sections: Vec<Section>,
+    strips: Vec<Strip>,
+    downwash_per_cl: f64,
+    wing_area_m2: f64,
+    fuselage_drag_area_m2: Vector3<f64>,
+}
+
+impl Aero {
+    pub fn new(af: &Airframe) -> Aero {
+        let w = &af.wing;
+        let cog = Vector3::from(af.mass.cog_m);
+        let ar = w.aspect_ratio();
+        let wing = Section {
+            cl0: w.cl0,
+            lift_slope_per_rad: lift_slope_per_rad(ar),
+            cd0: w.cd0,
+            induced_k: 1.0 / (std::f64::consts::PI * w.oswald * ar),
+            cm0: w.cm0,
+            alpha_stall_rad: w.alpha_stall_deg.to_radians(),
+            blend_per_rad: w.stall_blend_per_rad,
+            cd90: w.cd90,
+        };
+        let ht = &af.htail;
+        let htail = Section {
+            cl0: 0.0,
+            lift_slope_per_rad: lift_slope_per_rad(ht.aspect_ratio),
+            cd0: ht.cd0,
+            induced_k: 1.0 / (std::f64::consts::PI * 0.8 * ht.aspect_ratio),
+            cm0: 0.0,
+            alpha_stall_rad: ht.alpha_stall_deg.to_radians(),
+            blend_per_rad: w.stall_blend_per_rad,
+            cd90: ht.cd90,
+        };
+        let vt = &af.vtail;
+        let vtail = Section {
+            cl0: 0.0,
+            lift_slope_per_rad: lift_slope_per_rad(vt.aspect_ratio),
+            cd0: vt.cd0,
+            induced_k: 1.0 / (std::f64::consts::PI * 0.8 * vt.aspect_ratio),
+            cm0: 0.0,
+            alpha_stall_rad: vt.alpha_stall_deg.to_radians(),
+            blend_per_rad: w.stall_blend_per_rad,
+            cd90: vt.cd90,
+        };
+        let mut strips = Vec::new();
+        let n = w.strips_per_side;
+        let semi = 0.5 * w.span_m;
+        let (sg, cg) = w.dihedral_deg.to_radians().sin_cos();
+        let (si, ci) = w.incidence_deg.to_radians().sin_cos();
+        let chord_dir = Vector3::new(ci, 0.0, -si);
+        for side in [1.0, -1.0] {
+            // Normal (down-ish) tilted by dihedral; span_dir = normal x chord points to +y.
+            let normal = Vector3::new(si * cg, side * sg, ci * cg).normalize();
+            let span_dir = normal.cross(&chord_dir).normalize();
+            for k in 0..n {
+                let eta = (k as f64 + 0.5) / n as f64;
+                let y = side * eta * semi * cg;
+                let z = -eta * semi * sg;
+                let control = if eta >= w.aileron_span_start {
+                    // Positive aileron = right trailing edge up = right wing TE-down negative.
+                    Control::Aileron(-side)
+                } else {
+                    Control::None
+                };
+                strips.push(Strip {
+                    pos_m: Vector3::new(0.0, y, z) - cog,
+                    chord_dir,
+                    normal,
+                    span_dir,
+                    area_m2: w.chord_m * semi / n as f64,
+                    chord_m: w.chord_m,
+                    section: 0,
+                    control,
+                    tau: w.flap_effectiveness,
+                    downwash: false,
+                });
+            }
+        }
+        let (sit, cit) = ht.incidence_deg.to_radians().sin_cos();
+        let ht_chord = (ht.area_m2 / ht.aspect_ratio).sqrt();
+        let ht_chord_dir = Vector3::new(cit, 0.0, -sit);
+        let ht_normal = Vector3::new(sit, 0.0, cit);
+        strips.push(Strip {
+            pos_m: Vector3::new(-ht.arm_m, 0.0, ht.dz_m),
+            chord_dir: ht_chord_dir,
+            normal: ht_normal,
+            span_dir: ht_normal.cross(&ht_chord_dir),
+            area_m2: ht.area_m2,
+            chord_m: ht_chord,
+            section: 1,
+            control: Control::Elevator,
+            tau: ht.elevator_effectiveness,
+            downwash: true,
+        });
+        let vt_normal = Vector3::new(0.0, 1.0, 0.0);
+        let vt_chord_dir = Vector3::new(1.0, 0.0, 0.0);
+        strips.push(Strip {
+            pos_m: Vector3::new(-vt.arm_m, 0.0, vt.dz_m),
+            chord_dir: vt_chord_dir,
+            normal: vt_normal,
+            span_dir: vt_normal.cross(&vt_chord_dir),
+            area_m2: vt.area_m2,
+            chord_m: (vt.area_m2 / vt.aspect_ratio).sqrt(),
+            section: 2,
+            control: Control::Rudder,
+            tau: vt.rudder_effectiveness,
+            downwash: false,
+        });
+        let f = &af.fuselage;
+        Aero {
+            sections: vec![wing, htail, vtail],
+            strips,
+            downwash_per_cl: ht.downwash_per_cl,
+            wing_area_m2: w.area_m2(),
+            fuselage_drag_area_m2: Vector3::new(
+                f.drag_area_x_m2,
+                f.drag_area_y_m2,
+                f.drag_area_z_m2,
+            ),
+        }
+    }
+
+    /// The wing's section model (for checks such as CL_max).
+    pub fn wing_section(&self) -> &Section {
+        &self.sections[0]
+    }
+
+    /// Loads for the CoG's velocity relative to the air `v_air_body` (body axes), body rates,
+    /// surface deflections and air density.
+    pub fn loads(
+        &self,
+        v_air_body: &Vector3<f64>,
+        rates_body: &Vector3<f64>,
+        surf: &Surfaces,
+        rho_kg_m3: f64,
+    ) -> AeroLoads {
+        let mut out = AeroLoads::default();
+        if rho_kg_m3 <= 0.0 {
+            return out;
+        }
+        let mut cl_area = 0.0;
+        let mut wing_area = 0.0;
+        for s in &self.strips {
+            let delta = match s.control {
+                Control::None => 0.0,
+                Control::Aileron(sign) => sign * surf.aileron_rad,
+                // Trailing edge up = away from the (downward) normal.
+                Control::Elevator => -surf.elevator_rad,
+                // Trailing edge right = towards the (+y) normal.
+                Control::Rudder => surf.rudder_rad,
+            };
+            let eps = if s.downwash && wing_area > 0.0 {
+                self.downwash_per_cl * cl_area / wing_area
+            } else {
+                0.0
+            };
+            if let Some((f, m, cl)) =
+                self.strip_loads(s, v_air_body, rates_body, delta, eps, rho_kg_m3)
+            {
+                out.force_body_n += f;
+                out.torque_body_nm += s.pos_m.cross(&f) + m;
+                if s.section == 0 {
+                    cl_area += cl * s.area_m2;
+                    wing_area += s.area_m2;
+                }
+            } else if s.section == 0 {
+                wing_area += s.area_m2;
+            }
+        }
+        out.cl_wing = if wing_area > 0.0 { cl_area / wing_area } else { 0.0 };
+        // Fuselage, booms, gear, stopped props: quadratic drag per body axis at the CoG.
+        let speed = v_air_body.norm();
+        let fus = -0.5 * rho_kg_m3 * speed * self.fuselage_drag_area_m2.component_mul(v_air_body);
+        out.force_body_n += fus;
+        out
+    }
+
+    /// Force, moment and CL of one strip, or None in still air.
+    fn strip_loads(
+        &self,
+        s: &Strip,
+        v_air_body: &Vector3<f64>,
+        rates_body: &Vector3<f64>,
+        delta: f64,
+        eps: f64,
+        rho: f64,
+    ) -> Option<(Vector3<f64>, Vector3<f64>, f64)> {
+        let v = v_air_body + rates_body.cross(&s.pos_m);
+        let vp = v - s.span_dir * v.dot(&s.span_dir);
+        let speed = vp.norm();
+        if speed < 1e-6 {
+            return None;
+        }
+        let alpha = vp.dot(&s.normal).atan2(vp.dot(&s.chord_dir)) - eps;
+        let (cl, cd, cm) = self.sections[s.section].coefficients(alpha, delta, s.tau);
+        let q_area = 0.5 * rho * speed * speed * s.area_m2;
+        let dir = vp / speed;
+        let lift_dir = s.span_dir.cross(&dir);
+        let force = lift_dir * (q_area * cl) - dir * (q_area * cd);
+        let moment = s.span_dir * (q_area * s.chord_m * cm);
+        Some((force, moment, cl))
+    }
+
+    /// Wing reference area (for coefficients in checks).
+    pub fn wing_area_m2(&self) -> f64 {
+        self.wing_area_m2
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn wing_section_cl_max_near_airframe_value() {
+        let aero = Aero::new(&Airframe::pacflyer());
+        let sec = aero.wing_section();
+        let (mut best, mut at) = (f64::MIN, 0.0);
+        for i in 0..3600 {
+            let a = (-180.0 + 0.1 * i as f64).to_radians();
+            let (cl, _, _) = sec.coefficients(a, 0.0, 0.0);
+            if cl > best {
+                best = cl;
+                at = a;
+            }
+        }
+        println!("wing CL_max {best:.3} at {:.1} deg", at.to_degrees());
+        assert!((best - 1.2).abs() < 0.05, "CL_max {best}");
+        // Post-stall: flat plate at 90 deg gives no lift and drag CD0 + CD90.
+        let (cl90, cd90, _) = sec.coefficients(std::f64::consts::FRAC_PI_2, 0.0, 0.0);
+        assert!(cl90.abs() < 0.01 && (cd90 - 1.99).abs() < 0.01);
+    }
+}

@@ -1,0 +1,144 @@
+//! The assembled equations of motion: rigid body + three motor speeds, with rotor, aero,
+//! ground, gravity and disturbance loads. `Simulation` integrates it; `trim` solves it.
+
+use crate::aero::{Aero, Surfaces};
+use crate::airframe::Airframe;
+use crate::ground::Ground;
+use crate::motor::Motor;
+use crate::rigid_body::{self, BodyState, MassModel, BODY_STATES};
+use crate::rotor;
+use nalgebra::{SVector, Vector3};
+
+/// Rigid body (13) + motor speeds (3).
+pub const STATES: usize = BODY_STATES + 3;
+pub type StateVec = SVector<f64, STATES>;
+
+/// Inputs held constant over one physics step.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Inputs {
+    /// Voltage each ESC applies to its motor.
+    pub applied_v: [f64; 3],
+    pub front_tilt_rad: f64,
+    pub rear_tilt_rad: f64,
+    pub surfaces: Surfaces,
+    /// Velocity of the air (steady wind + gusts), NED.
+    pub wind_ned_m_s: Vector3<f64>,
+    pub ext_force_body_n: Vector3<f64>,
+    pub ext_torque_body_nm: Vector3<f64>,
+    pub rho_kg_m3: f64,
+}
+
+/// Quantities computed along with the derivative.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Aux {
+    /// Non-gravitational force / mass, body axes.
+    pub specific_force_body_m_s2: Vector3<f64>,
+    pub thrust_n: [f64; 3],
+    pub motor_current_a: [f64; 3],
+    pub on_ground: bool,
+    pub v_air_body_m_s: Vector3<f64>,
+    pub cl_wing: f64,
+    pub torque_body_nm: Vector3<f64>,
+}
+
+#[derive(Clone, Debug)]
+pub struct Model {
+    pub mass: MassModel,
+    pub motors: [Motor; 3],
+    pub aero: Aero,
+    pub ground: Ground,
+    hubs_m: [Vector3<f64>; 3],
+    signs: [f64; 3],
+    /// Zero-thrust advance per revolution of each propeller.
+    pub advance_m: [f64; 3],
+    gravity_m_s2: f64,
+}
+
+impl Model {
+    pub fn new(af: &Airframe) -> Model {
+        let m = &af.mass;
+        let front = Motor::new(&af.front_propulsion, &af.esc);
+        let rear = Motor::new(&af.rear_propulsion, &af.esc);
+        Model {
+            mass: MassModel::new(m.total_kg(), m.ixx_kg_m2, m.iyy_kg_m2, m.izz_kg_m2, m.ixz_kg_m2),
+            motors: [front.clone(), front, rear],
+            aero: Aero::new(af),
+            ground: Ground::new(&af.ground, af.mass.cog_m),
+            hubs_m: rotor::hub_positions_m(af),
+            signs: rotor::reaction_signs(af),
+            advance_m: [
+                af.front_propulsion.zero_thrust_advance_m,
+                af.front_propulsion.zero_thrust_advance_m,
+                af.rear_propulsion.zero_thrust_advance_m,
+            ],
+            gravity_m_s2: af.environment.gravity_m_s2,
+        }
+    }
+
+    pub fn gravity_m_s2(&self) -> f64 {
+        self.gravity_m_s2
+    }
+
+    /// dx/dt and the auxiliary outputs at state `x` under inputs `u`.
+    pub fn derivative(&self, x: &StateVec, u: &Inputs) -> (StateVec, Aux) {
+        let body = BodyState::unpack(x);
+        let q = body.attitude();
+        let w = body.rates_body_rad_s;
+        let v_air_body = q.inverse() * (body.vel_ned_m_s - u.wind_ned_m_s);
+        let aero = self.aero.loads(&v_air_body, &w, &u.surfaces, u.rho_kg_m3);
+        let mut force = aero.force_body_n + u.ext_force_body_n;
+        let mut torque = aero.torque_body_nm + u.ext_torque_body_nm;
+
+        let axes = rotor::thrust_axes(u.front_tilt_rad, u.rear_tilt_rad);
+        let mut dmotor = [0.0; 3];
+        let mut aux = Aux { v_air_body_m_s: v_air_body, cl_wing: aero.cl_wing, ..Aux::default() };
+        let mut h_rotors = Vector3::zeros();
+        for i in 0..3 {
+            let motor = &self.motors[i];
+            let speed = x[BODY_STATES + i].max(0.0);
+            let v_hub = v_air_body + w.cross(&self.hubs_m[i]);
+            let thrust = if u.rho_kg_m3 > 0.0 {
+                rotor::thrust_n(motor.b_n_s2, speed, v_hub.dot(&axes[i]), self.advance_m[i])
+            } else {
+                0.0
+            };
+            let load = motor.drag_torque_nm(speed);
+            let acc = motor.acceleration_rad_s2(speed, u.applied_v[i], load);
+            dmotor[i] = acc;
+            // Body reacts to the motor torque J w' + load along the spin axis (-sign * axis).
+            let reaction = motor.inertia_kg_m2 * acc + load;
+            let fi = axes[i] * thrust;
+            force += fi;
+            torque += self.hubs_m[i].cross(&fi) + axes[i] * (self.signs[i] * reaction);
+            h_rotors += axes[i] * (-self.signs[i] * motor.inertia_kg_m2 * speed);
+            aux.thrust_n[i] = thrust;
+            aux.motor_current_a[i] = if speed > 0.0 || u.applied_v[i] > 0.0 {
+                motor.current_a(speed, u.applied_v[i])
+            } else {
+                0.0
+            };
+        }
+
+        let contact = self.ground.loads(&body.pos_ned_m, &body.vel_ned_m_s, &q, &w);
+        force += contact.force_body_n;
+        torque += contact.torque_body_nm;
+        aux.on_ground = contact.in_contact;
+        aux.specific_force_body_m_s2 = force / self.mass.mass_kg;
+        aux.torque_body_nm = torque;
+
+        let d = rigid_body::derivative(
+            &body,
+            &self.mass,
+            &force,
+            &torque,
+            &h_rotors,
+            self.gravity_m_s2,
+        );
+        let mut dx = StateVec::zeros();
+        d.pack(&mut dx);
+        for i in 0..3 {
+            dx[BODY_STATES + i] = dmotor[i];
+        }
+        (dx, aux)
+    }
+}

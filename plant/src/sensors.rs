@@ -1,0 +1,209 @@
+//! Sensor models (airframe.md "Sensors"): IMU every step, barometer, magnetometer and airspeed
+//! at their rates, GPS at 5 Hz with latency and a correlated position error.
+//!
+//! Noise figures come from `[sensors]` in the airframe file. Biases are drawn once per seed.
+//! With `noise == false` every output is the ideal value (tests, identification).
+
+use crate::airframe::{EnvironmentParams, SensorParams};
+use crate::environment::{atmosphere, pressure_altitude_m};
+use crate::geo::ned_to_geodetic;
+use crate::rng::Pcg32;
+use crate::sim::{AirspeedOut, BaroOut, GeoOrigin, GpsOut, ImuOut, MagOut};
+use nalgebra::{UnitQuaternion, Vector3};
+use std::collections::VecDeque;
+
+const KELVIN_0C: f64 = 273.15;
+
+/// What the sensors see at the end of a step (truth).
+#[derive(Clone, Copy, Debug)]
+pub struct SensorTruth {
+    pub time_us: u64,
+    /// Step-averaged specific force and angular rate (the IMU's anti-alias filter).
+    pub accel_body_m_s2: Vector3<f64>,
+    pub gyro_body_rad_s: Vector3<f64>,
+    pub pos_ned_m: Vector3<f64>,
+    pub vel_ned_m_s: Vector3<f64>,
+    pub attitude: UnitQuaternion<f64>,
+    /// Air-relative velocity, body axes.
+    pub v_air_body_m_s: Vector3<f64>,
+}
+
+/// A due-time schedule for a periodic sensor.
+#[derive(Clone, Debug)]
+struct Schedule {
+    period_us: u64,
+    next_us: u64,
+}
+
+impl Schedule {
+    fn new(rate_hz: f64) -> Schedule {
+        Schedule { period_us: (1e6 / rate_hz).round().max(1.0) as u64, next_us: 0 }
+    }
+
+    fn due(&mut self, now_us: u64) -> bool {
+        if now_us < self.next_us {
+            return false;
+        }
+        while self.next_us <= now_us {
+            self.next_us += self.period_us;
+        }
+        true
+    }
+}
+
+#[derive(Clone, Debug)]
+pub struct Sensors {
+    p: SensorParams,
+    env: EnvironmentParams,
+    origin: GeoOrigin,
+    noise: bool,
+    rng: Pcg32,
+    gyro_bias: Vector3<f64>,
+    accel_bias: Vector3<f64>,
+    airspeed_offset_pa: f64,
+    gps_error_m: Vector3<f64>,
+    baro: Schedule,
+    mag: Schedule,
+    airspeed: Schedule,
+    gps: Schedule,
+    /// (time, position, velocity) history for the GPS latency.
+    history: VecDeque<(u64, Vector3<f64>, Vector3<f64>)>,
+}
+
+impl Sensors {
+    pub fn new(
+        p: &SensorParams,
+        env: &EnvironmentParams,
+        origin: GeoOrigin,
+        seed: u64,
+        noise: bool,
+    ) -> Sensors {
+        let mut rng = Pcg32::new(seed, 0x7365_6e73);
+        let (gyro_bias, accel_bias, offset, gps0) = if noise {
+            (
+                Vector3::from(rng.normal3(p.imu_gyro_bias_deg_s.to_radians())),
+                Vector3::from(rng.normal3(p.imu_accel_bias_m_s2)),
+                p.airspeed_offset_pa * rng.normal(),
+                Vector3::new(
+                    p.gps_horizontal_sigma_m * rng.normal(),
+                    p.gps_horizontal_sigma_m * rng.normal(),
+                    p.gps_vertical_sigma_m * rng.normal(),
+                ),
+            )
+        } else {
+            (Vector3::zeros(), Vector3::zeros(), 0.0, Vector3::zeros())
+        };
+        Sensors {
+            p: p.clone(),
+            env: env.clone(),
+            origin,
+            noise,
+            rng,
+            gyro_bias,
+            accel_bias,
+            airspeed_offset_pa: offset,
+            gps_error_m: gps0,
+            baro: Schedule::new(p.baro_rate_hz),
+            mag: Schedule::new(p.mag_rate_hz),
+            airspeed: Schedule::new(p.airspeed_rate_hz),
+            gps: Schedule::new(p.gps_rate_hz),
+            history: VecDeque::new(),
+        }
+    }
+
+    fn gauss(&mut self, sigma: f64) -> f64 {
+        if self.noise {
+            sigma * self.rng.normal()
+        } else {
+            0.0
+        }
+    }
+
+    fn gauss3(&mut self, sigma: f64) -> Vector3<f64> {
+        Vector3::new(self.gauss(sigma), self.gauss(sigma), self.gauss(sigma))
+    }
+
+    /// IMU: gyro white noise 0.05 deg/s RMS + bias; accel density 400 ug/sqrt(Hz) over the
+    /// DLPF bandwidth + bias.
+    pub fn imu(&mut self, t: &SensorTruth) -> ImuOut {
+        let gyro_sigma = self.p.imu_gyro_noise_deg_s.to_radians();
+        let accel_sigma = self.p.imu_accel_noise_ug_rthz
+            * 1e-6
+            * self.env.gravity_m_s2
+            * self.p.imu_accel_bandwidth_hz.sqrt();
+        let g = t.gyro_body_rad_s + self.gyro_bias + self.gauss3(gyro_sigma);
+        let a = t.accel_body_m_s2 + self.accel_bias + self.gauss3(accel_sigma);
+        ImuOut { accel_m_s2: a.into(), gyro_rad_s: g.into() }
+    }
+
+    /// All sensors due at `t.time_us` (the IMU always).
+    pub fn sample(
+        &mut self,
+        t: &SensorTruth,
+    ) -> (ImuOut, Option<BaroOut>, Option<MagOut>, Option<AirspeedOut>, Option<GpsOut>) {
+        let imu = self.imu(t);
+        let alt_msl = self.origin.alt_msl_m - t.pos_ned_m.z;
+        let air = atmosphere(&self.env, alt_msl);
+        let temp_c = air.temperature_k - KELVIN_0C;
+        let baro = if self.baro.due(t.time_us) {
+            // Noise specified in metres, applied as pressure through dp/dh = -rho g.
+            let rho_true = air.pressure_pa / (287.053 * air.temperature_k);
+            let dp = self.gauss(self.p.baro_noise_m) * rho_true * self.env.gravity_m_s2;
+            let pressure = air.pressure_pa - dp;
+            Some(BaroOut {
+                pressure_pa: pressure,
+                temperature_c: temp_c,
+                pressure_alt_m: pressure_altitude_m(&self.env, pressure),
+            })
+        } else {
+            None
+        };
+        let mag = if self.mag.due(t.time_us) {
+            let field = t.attitude.inverse() * Vector3::from(self.p.mag_field_ned_gauss);
+            let noisy = field + self.gauss3(self.p.mag_noise_gauss);
+            Some(MagOut { field_gauss: noisy.into() })
+        } else {
+            None
+        };
+        let airspeed = if self.airspeed.due(t.time_us) {
+            // Pitot along body x: dynamic pressure of the axial component (real air density).
+            let rho_true = air.pressure_pa / (287.053 * air.temperature_k);
+            let u = t.v_air_body_m_s.x.max(0.0);
+            let q = 0.5 * rho_true * u * u
+                + self.airspeed_offset_pa
+                + self.gauss(self.p.airspeed_noise_pa);
+            Some(AirspeedOut { diff_pressure_pa: q, temperature_c: temp_c })
+        } else {
+            None
+        };
+        self.history.push_back((t.time_us, t.pos_ned_m, t.vel_ned_m_s));
+        let latency_us = (self.p.gps_latency_s * 1e6) as u64;
+        while self.history.len() > 1 && self.history[1].0 + latency_us <= t.time_us {
+            self.history.pop_front();
+        }
+        let gps = if self.gps.due(t.time_us) {
+            let dt = 1.0 / self.p.gps_rate_hz;
+            let a = (-dt / self.p.gps_error_time_constant_s).exp();
+            let s = (1.0 - a * a).sqrt();
+            let (h, v) = (self.p.gps_horizontal_sigma_m, self.p.gps_vertical_sigma_m);
+            let drive = Vector3::new(self.gauss(h * s), self.gauss(h * s), self.gauss(v * s));
+            self.gps_error_m = self.gps_error_m * a + drive;
+            let (_, pos, vel) = self.history[0];
+            let (lat, lon, alt) = ned_to_geodetic(&self.origin, (pos + self.gps_error_m).into());
+            let vel_noisy = vel + self.gauss3(self.p.gps_velocity_sigma_m_s);
+            Some(GpsOut {
+                fix_type: 3,
+                lat_deg: lat,
+                lon_deg: lon,
+                alt_msl_m: alt,
+                vel_ned_m_s: vel_noisy.into(),
+                eph_m: self.p.gps_horizontal_sigma_m,
+                epv_m: self.p.gps_vertical_sigma_m,
+                satellites: self.p.gps_satellites,
+            })
+        } else {
+            None
+        };
+        (imu, baro, mag, airspeed, gps)
+    }
+}
