@@ -3,6 +3,7 @@
 //! Exit codes: 0 after SIGINT/SIGTERM or a finished subcommand, 1 on a runtime error,
 //! 2 on a bad command line.
 
+use std::io::IsTerminal;
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
@@ -35,6 +36,7 @@ fn main() -> ExitCode {
             EnvFilter::try_from_default_env().unwrap_or_else(|_| EnvFilter::new("info")),
         )
         .with_writer(std::io::stderr)
+        .with_ansi(std::io::stderr().is_terminal())
         .init();
     let result = match &cli.command {
         None => server::run(&cli.serve).map(|_| ()).map_err(|e| e.to_string()),
