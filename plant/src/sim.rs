@@ -527,25 +527,34 @@ impl Simulation {
         &self.model
     }
 
-    /// Angular acceleration (body) at the present state under the last step's inputs is not
-    /// stored; this evaluates the model at the present state with `controls` applied to the
-    /// present servo positions (for equilibrium checks).
+    /// (NED linear, body angular) acceleration at the present state if `controls` were applied
+    /// with every servo already at its commanded angle and the ESCs at their commanded voltage
+    /// (for equilibrium and control-sign checks; does not advance anything).
     pub fn accelerations(&self, controls: &[f32; 8]) -> (Vector3<f64>, Vector3<f64>) {
+        let c: Vec<f64> = (0..8)
+            .map(|i| {
+                let v = controls[i] as f64;
+                if v.is_nan() {
+                    NAN_VALUE
+                } else {
+                    v.clamp(CHANNEL_RANGE[i].0, CHANNEL_RANGE[i].1)
+                }
+            })
+            .collect();
         let v_batt = self.battery.voltage_v();
         let mut applied = [0.0; 3];
         for i in 0..3 {
-            let c = (controls[i] as f64).clamp(0.0, 1.0);
-            applied[i] = self.model.motors[i].applied_voltage_v(c, v_batt);
+            applied[i] = self.model.motors[i].applied_voltage_v(c[i], v_batt);
         }
         let body = BodyState::unpack(&self.x);
         let inputs = Inputs {
             applied_v: applied,
-            front_tilt_rad: self.tilts.front_rad(),
-            rear_tilt_rad: self.tilts.rear.target_rad(controls[3] as f64),
+            front_tilt_rad: self.tilts.front.target_rad(c[4]),
+            rear_tilt_rad: self.tilts.rear.target_rad(c[3]),
             surfaces: Surfaces {
-                aileron_rad: self.aileron.angle_rad(),
-                elevator_rad: self.elevator.angle_rad(),
-                rudder_rad: self.rudder.angle_rad(),
+                aileron_rad: self.aileron.target_rad(c[5]),
+                elevator_rad: self.elevator.target_rad(c[6]),
+                rudder_rad: self.rudder.target_rad(c[7]),
             },
             wind_ned_m_s: Vector3::from(self.config.wind.steady_ned_m_s),
             rho_kg_m3: self.air_density(-body.pos_ned_m.z),

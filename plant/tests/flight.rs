@@ -287,3 +287,79 @@ fn gps_latency_in_flight() {
     }
     assert!(checked >= 3);
 }
+
+/// Control and stability signs in trimmed flight at 18 m/s, as `autopilot/src/actuators.rs`
+/// documents them: +aileron rolls right, +elevator pitches up, +rudder yaws right, +rear tilt
+/// yaws right in hover; roll rate is damped; sideslip is weathervane-stable.
+#[test]
+fn control_surface_and_stability_signs() {
+    let cfg = ideal(InitialState::Air { altitude_m: 100.0, heading_deg: 0.0, airspeed_m_s: 18.0 });
+    let sim = Simulation::new(Airframe::pacflyer(), cfg);
+    let rho = atmosphere(&sim.airframe().environment, 588.0).density_kg_m3;
+    let base = sim.trim_commands(&trim::level(sim.model(), 18.0, rho).unwrap());
+    let (_, a0) = sim.accelerations(&base);
+    assert!(a0.norm() < 1e-6, "trim is an equilibrium: {a0:?}");
+    let with = |i: usize, v: f32| {
+        let mut c = base;
+        c[i] = v;
+        sim.accelerations(&c).1
+    };
+    let ail = with(5, 0.5);
+    let ele = with(6, 0.5);
+    let rud = with(7, 0.5);
+    println!("d(rates)/dt: aileron {ail:?} elevator {ele:?} rudder {rud:?}");
+    assert!(ail.x > 1.0, "aileron roll {ail:?}");
+    assert!(ele.y > 0.5, "elevator pitch {ele:?}");
+    assert!(rud.z > 0.2, "rudder yaw {rud:?}");
+    // Rear tilt in hover: positive command -> positive yaw acceleration.
+    let hover = Simulation::new(
+        Airframe::pacflyer(),
+        ideal(InitialState::Air { altitude_m: 20.0, heading_deg: 0.0, airspeed_m_s: 0.0 }),
+    );
+    let mut h = hover.hover_commands();
+    h[3] = 0.5;
+    assert!(hover.accelerations(&h).1.z > 1.0);
+}
+
+/// Roll damping and weathervane stability: a roll rate decays and a sideslip yaws the nose
+/// into the relative wind.
+#[test]
+fn roll_damping_and_weathervane() {
+    let cfg = ideal(InitialState::Air { altitude_m: 100.0, heading_deg: 0.0, airspeed_m_s: 18.0 });
+    let mut sim = Simulation::new(Airframe::pacflyer(), cfg.clone());
+    let rho = atmosphere(&sim.airframe().environment, 588.0).density_kg_m3;
+    let t = trim::level(sim.model(), 18.0, rho).unwrap();
+    let cmd = sim.trim_commands(&t);
+    // A disturbance torque spins up roll, then the wing damps it.
+    let mut c2 = cfg;
+    c2.disturbances = vec![Disturbance {
+        start_s: 0.0,
+        duration_s: 0.1,
+        torque_body_nm: [20.0, 0.0, 0.0],
+        force_body_n: [0.0; 3],
+    }];
+    let mut d = Simulation::new(Airframe::pacflyer(), c2);
+    let mut peak: f64 = 0.0;
+    for _ in 0..60 {
+        d.step(&cmd, 0.01);
+        peak = peak.max(d.truth().rates_body_rad_s[0]);
+    }
+    let p_end = d.truth().rates_body_rad_s[0];
+    println!("roll rate peak {peak:.3} rad/s, 0.5 s later {p_end:.3}");
+    assert!(peak > 0.3 && p_end.abs() < 0.3 * peak);
+    // A side push to the right gives sideslip (air from the right): the fin yaws the nose right.
+    let mut c3 = d.config().clone();
+    c3.disturbances = vec![Disturbance {
+        start_s: 0.0,
+        duration_s: 0.2,
+        torque_body_nm: [0.0; 3],
+        force_body_n: [0.0, 30.0, 0.0],
+    }];
+    sim = Simulation::new(Airframe::pacflyer(), c3);
+    for _ in 0..30 {
+        sim.step(&cmd, 0.01);
+    }
+    let r = sim.truth().rates_body_rad_s[2];
+    println!("yaw rate after a side push {r:.3} rad/s");
+    assert!(r > 0.02, "weathervane yaw {r}");
+}
