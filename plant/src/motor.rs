@@ -4,7 +4,7 @@
 //! k_tau = 1/kV (SI). The ESC applies U_a = cmd^exponent * V_batt * U_cap / V_cal, at most
 //! U_cap: U_cap is the voltage whose steady speed is the table 3.2 saturation (max_rpm), and
 //! V_cal the pack voltage at which the throttle end point was calibrated (full command =
-//! saturation on a full pack; less thrust as the pack sags). The load is the propeller drag
+//! saturation at that voltage; more slope on a fuller pack, less thrust as the pack sags). The load is the propeller drag
 //! torque d w^2 = k_drag * b * w^2.
 
 use crate::airframe::{EscParams, PropulsionParams};

@@ -192,6 +192,8 @@ const CHANNEL_RANGE: [(f64, f64); 8] = [
 const NAN_VALUE: f64 = 0.0;
 /// Settling time on the gear before t = 0 for a ground start.
 const GROUND_SETTLE_S: f64 = 2.0;
+/// Slowest physics rate accepted (RK4 stays stable on the gear friction and the motors).
+pub const MIN_PHYSICS_RATE_HZ: f64 = 500.0;
 /// Below this initial airspeed an air start hovers instead of flying trimmed.
 const HOVER_START_MAX_AIRSPEED_M_S: f64 = 0.5;
 
@@ -215,7 +217,12 @@ pub struct Simulation {
 }
 
 impl Simulation {
-    pub fn new(airframe: Airframe, config: SimConfig) -> Simulation {
+    /// A simulation of `airframe` under `config`. A physics rate that is not a finite number
+    /// of at least `MIN_PHYSICS_RATE_HZ` is replaced by the 1 kHz default (see `config()`).
+    pub fn new(airframe: Airframe, mut config: SimConfig) -> Simulation {
+        if !(config.physics_rate_hz.is_finite() && config.physics_rate_hz >= MIN_PHYSICS_RATE_HZ) {
+            config.physics_rate_hz = SimConfig::default().physics_rate_hz;
+        }
         let model = Model::new(&airframe);
         let mut sim = Simulation {
             tilts: Tilts::new(&airframe.servos),

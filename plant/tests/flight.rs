@@ -96,10 +96,13 @@ fn rests_on_ground_without_drift() {
         Simulation::new(Airframe::pacflyer(), ideal(InitialState::Ground { heading_deg: 45.0 }));
     let p0 = sim.truth().position_ned_m;
     let mut out = None;
+    let wall = std::time::Instant::now();
     for _ in 0..1000 {
         out = Some(sim.step(&[0.0; 8], 0.01));
         assert!(sim.truth().on_ground);
     }
+    let rate = 10_000.0 / wall.elapsed().as_secs_f64();
+    println!("physics steps per second (1 kHz, sensors every 10 ms): {rate:.0}");
     let p1 = sim.truth().position_ned_m;
     for i in 0..3 {
         assert!((p1[i] - p0[i]).abs() < 1e-3, "drift on axis {i}: {} -> {}", p0[i], p1[i]);
@@ -362,4 +365,48 @@ fn roll_damping_and_weathervane() {
     let r = sim.truth().rates_body_rad_s[2];
     println!("yaw rate after a side push {r:.3} rad/s");
     assert!(r > 0.02, "weathervane yaw {r}");
+}
+
+/// Robustness: 30 s of random commands (seeded) from a hover start, including crashes and
+/// tumbling on the ground: the state stays finite and nothing sinks far into the ground.
+#[test]
+fn random_commands_never_break_the_state() {
+    let cfg = SimConfig {
+        initial: InitialState::Air { altitude_m: 15.0, heading_deg: 0.0, airspeed_m_s: 0.0 },
+        turbulence: Some(Turbulence { intensity_m_s: 2.0, scale_m: 20.0 }),
+        wind: pacflyer_plant::Wind { steady_ned_m_s: [3.0, -2.0, 0.0] },
+        ..SimConfig::default()
+    };
+    let mut sim = Simulation::new(Airframe::pacflyer(), cfg);
+    let mut rng = pacflyer_plant::rng::Pcg32::new(99, 3);
+    let mut cmd = sim.hover_commands();
+    let (mut ground_steps, mut max_alt, mut max_rate) = (0, 0.0f64, 0.0f64);
+    for k in 0..3000 {
+        if k % 50 == 0 {
+            for (i, c) in cmd.iter_mut().enumerate() {
+                let u = rng.uniform() as f32;
+                *c = if i < 3 || i == 4 { u } else { 2.0 * u - 1.0 };
+            }
+        }
+        let out = sim.step(&cmd, 0.01);
+        let tr = sim.truth();
+        let finite = tr
+            .position_ned_m
+            .iter()
+            .chain(&tr.velocity_ned_m_s)
+            .chain(&tr.attitude_quat)
+            .chain(&out.imu.accel_m_s2)
+            .all(|v| v.is_finite());
+        assert!(finite, "non-finite state at step {k}: {tr:?}");
+        assert!(
+            tr.position_ned_m[2] < 0.05,
+            "CoG {} m below ground at step {k}",
+            tr.position_ned_m[2]
+        );
+        ground_steps += tr.on_ground as u32;
+        max_alt = max_alt.max(-tr.position_ned_m[2]);
+        max_rate = max_rate.max(Vector3::from(tr.rates_body_rad_s).norm());
+    }
+    println!("random flight: {ground_steps} steps on the ground, max altitude {max_alt:.1} m, max rate {max_rate:.1} rad/s");
+    assert!(ground_steps > 0, "the random flight should have hit the ground at least once");
 }

@@ -142,7 +142,7 @@ fn motor_step_response_and_steady_state() {
         let v = 14.8;
         let (rpm, thrust, current) = m.steady_state(0.6, v);
         let w = Motor::rad_s(rpm);
-        let u = v * 0.6f64.sqrt() * m.cap_voltage_v() / 16.8;
+        let u = v * 0.6f64.sqrt() * m.cap_voltage_v() / af.esc.calibration_voltage_v;
         // Closed form: torque balance I k_tau = I0 k_tau + d w^2 and Ohm's law U = w/kV + I Ri.
         let i_expect = p.i0_a + p.k_drag_m * p.b_n_s2 * w * w * kv;
         assert!((current - i_expect).abs() < 1e-9, "current {current} vs {i_expect}");
@@ -170,8 +170,9 @@ fn motor_step_response_and_steady_state() {
         }
         println!("motor kV {}: tau measured {:.4} s, linearised {:.4} s", p.kv_rpm_v, t, tau);
         assert!((t - tau).abs() / tau < 0.03, "time constant {t} vs {tau}");
-        // Full throttle on a full pack is the table 3.2 saturation; a sagged pack gives less.
-        assert!(m.steady_state(1.0, 14.8).1 < 0.8 * m.steady_state(1.0, 16.8).1);
+        // Full throttle at or above the nominal pack voltage is the table 3.2 saturation; a
+        // nearly empty pack (3.3 V per cell) gives less, about (13.2 / 14.8)^2.
+        assert!(m.steady_state(1.0, 13.2).1 < 0.85 * m.steady_state(1.0, 16.8).1);
         let (rpm_max, t_max, _) = m.steady_state(1.0, 16.8);
         assert!((rpm_max - p.max_rpm).abs() < 1e-6, "rpm cap {rpm_max}");
         assert!((t_max - p.b_n_s2 * Motor::rad_s(p.max_rpm).powi(2)).abs() < 1e-9);
