@@ -410,3 +410,61 @@ fn random_commands_never_break_the_state() {
     println!("random flight: {ground_steps} steps on the ground, max altitude {max_alt:.1} m, max rate {max_rate:.1} rad/s");
     assert!(ground_steps > 0, "the random flight should have hit the ground at least once");
 }
+
+/// Steady wind: a level start at 20 m/s airspeed into a 5 m/s headwind flies 15 m/s over the
+/// ground, and the pitot reads the airspeed (q = rho V^2 / 2 within 1 %); a hovering aircraft
+/// is pushed downwind.
+#[test]
+fn steady_wind_is_air_relative() {
+    let cfg = SimConfig {
+        wind: pacflyer_plant::Wind { steady_ned_m_s: [-5.0, 0.0, 0.0] },
+        ..ideal(InitialState::Air { altitude_m: 100.0, heading_deg: 0.0, airspeed_m_s: 20.0 })
+    };
+    let mut sim = Simulation::new(Airframe::pacflyer(), cfg.clone());
+    let rho = atmosphere(&sim.airframe().environment, 588.0).density_kg_m3;
+    let cmd = sim.trim_commands(&trim::level(sim.model(), 20.0, rho).unwrap());
+    let out = sim.step(&cmd, 0.01);
+    let tr = sim.truth();
+    assert!(
+        (tr.velocity_ned_m_s[0] - 15.0).abs() < 0.05,
+        "ground speed {}",
+        tr.velocity_ned_m_s[0]
+    );
+    assert!((tr.airspeed_m_s - 20.0).abs() < 0.05);
+    let q = out.airspeed.expect("airspeed sample on the first step").diff_pressure_pa;
+    let u = tr.airspeed_m_s * tr.alpha_rad.cos();
+    assert!((q - 0.5 * rho * u * u).abs() / q < 0.01, "pitot {q} Pa");
+    let hover_cfg = SimConfig {
+        initial: InitialState::Air { altitude_m: 30.0, heading_deg: 0.0, airspeed_m_s: 0.0 },
+        ..cfg
+    };
+    let mut h = Simulation::new(Airframe::pacflyer(), hover_cfg);
+    for _ in 0..200 {
+        h.step(&h.hover_commands(), 0.01);
+    }
+    assert!(
+        h.truth().velocity_ned_m_s[0] < -0.3,
+        "hover drifts downwind: {:?}",
+        h.truth().velocity_ned_m_s
+    );
+}
+
+/// Battery: hovering draws tens of amps (front 2 x about 16 A at about 12 V plus the rear),
+/// the pack sags and discharges at the rate the current implies; endurance is minutes.
+#[test]
+fn hover_battery_drain() {
+    let cfg = ideal(InitialState::Air { altitude_m: 30.0, heading_deg: 0.0, airspeed_m_s: 0.0 });
+    let mut sim = Simulation::new(Airframe::pacflyer(), cfg);
+    let v0 = sim.truth().battery_voltage_v;
+    for _ in 0..1000 {
+        sim.step(&sim.hover_commands(), 0.01);
+    }
+    let tr = sim.truth();
+    let used = 1.0 - tr.battery_remaining;
+    let endurance_min = 10.0 / used / 60.0;
+    let currents = tr.motor_current_a;
+    println!("hover: motor currents {currents:?} A, pack {v0:.2} -> {:.2} V, endurance about {endurance_min:.1} min", tr.battery_voltage_v);
+    assert!(currents[0] > 10.0 && currents[0] < 25.0);
+    assert!(tr.battery_voltage_v < v0);
+    assert!((5.0..20.0).contains(&endurance_min), "endurance {endurance_min} min");
+}
