@@ -46,6 +46,14 @@ pub fn init(tc1: &TC1) {
 /// Interrupts stay enabled: a loop that spends its idle time here must not hold the overflow
 /// interrupt off (QEMU 7.2 then drops most overflow interrupts and the clock runs slow).
 pub fn now() -> Micros {
+    Micros(ticks() >> TICK_SHIFT)
+}
+
+/// CPU cycles per [`ticks`] tick (the prescaler).
+pub const CYCLES_PER_TICK: u32 = 8;
+
+/// Timer ticks (0.5 us = 8 CPU cycles) since [`init`]; for cycle measurements.
+pub fn ticks() -> u64 {
     // SAFETY: read-only register access; TC1 is owned by this module after `init`.
     let tc1 = unsafe { &*TC1::ptr() };
     loop {
@@ -62,8 +70,7 @@ pub fn now() -> Micros {
         if pending && count < 0x8000 {
             overflows = overflows.wrapping_add(1);
         }
-        let ticks = (u64::from(overflows) << 16) | u64::from(count);
-        return Micros(ticks >> TICK_SHIFT);
+        return (u64::from(overflows) << 16) | u64::from(count);
     }
 }
 

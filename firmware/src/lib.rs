@@ -6,6 +6,9 @@
 //! - [`usart0`]: the telemetry/USB UART with interrupt-driven rings.
 //! - [`ring`]: the interrupt-safe byte ring the UART uses.
 //! - [`eeprom`]: the 4 KB EEPROM as the core's `Storage`.
+//! - [`stack`]: stack high-water mark (paint at boot, measure later).
+//! - [`text`]: decimal text output for reports.
+//! - [`watchdog`]: off at boot; deliberate reset for tests.
 #![no_std]
 #![feature(abi_avr_interrupt)]
 
@@ -13,4 +16,7 @@ pub mod clock;
 pub mod critical;
 pub mod eeprom;
 pub mod ring;
+pub mod stack;
+pub mod text;
 pub mod usart0;
+pub mod watchdog;

@@ -1,0 +1,90 @@
+#!/usr/bin/env python3
+"""Cycle count of the core's loop on the ATmega2560, measured in simavr (cycle accurate).
+
+Usage: firmware/bench.py [--json] [ELF]   (builds the release firmware first unless ELF is given)
+
+Runs src/bin/bench.rs under `simavr -m atmega2560 -f 16000000`, which times each loop iteration
+with Timer1 (clk/8, so to 8 cycles) and reports on USART0 (simavr prints it as text). Prints the
+cycles per iteration and their share of the 10 ms fast-loop budget at 16 MHz, the cost of the
+math routines the core uses (`libm` crate against avr-libc), and the stack's measured peak.
+"""
+import json
+import pathlib
+import re
+import subprocess
+import sys
+
+HERE = pathlib.Path(__file__).resolve().parent
+DEFAULT_ELF = HERE / "target/avr-none/release/bench.elf"
+TIMEOUT_S = 120
+
+
+def run(elf):
+    """The bench's `key=value` report as a dict of ints."""
+    proc = subprocess.run(
+        ["simavr", "-m", "atmega2560", "-f", "16000000", str(elf)],
+        capture_output=True,
+        timeout=TIMEOUT_S,
+    )
+    # simavr prints each UART line in colour, ending it with '.' instead of the newline.
+    out = re.sub(rb"\x1b\[[0-9;]*m", b"", proc.stdout + proc.stderr).decode("ascii", "replace")
+    if "done" not in out:
+        raise RuntimeError(f"bench did not finish (simavr exit {proc.returncode}):\n{out}")
+    return {k: int(v) for k, v in re.findall(r"^(\w+)=(\d+)\.?$", out, re.M)}
+
+
+def summary(r):
+    budget = r["cpu_hz"] * r["fast_period_us"] // 1_000_000
+    pct = lambda c: 100.0 * c / budget  # noqa: E731
+    lines = [
+        f"loop iteration on the ATmega2560 at {r['cpu_hz'] / 1e6:.0f} MHz, simavr, "
+        f"{r['iterations']} iterations of {r['fast_period_us'] / 1000:.0f} ms "
+        f"(budget {budget} cycles):",
+    ]
+    for key, what in (
+        ("odd", "fast (100 Hz) task only"),
+        ("even", "fast + outer (50 Hz) task, every 10th also the 10 Hz task"),
+        ("all", "all iterations"),
+    ):
+        lines.append(
+            f"  {what}: mean {r[key + '_mean_cycles']} cycles ({pct(r[key + '_mean_cycles']):.1f} %), "
+            f"min {r[key + '_min_cycles']}, max {r[key + '_max_cycles']} "
+            f"({pct(r[key + '_max_cycles']):.1f} %)"
+        )
+    lines.append(f"  average CPU load of the core: {pct(r['all_mean_cycles']):.1f} %")
+    lines.append(f"Autopilot::new: {r['new_cycles']} cycles; Autopilot struct {r['autopilot_bytes']} B")
+    overhead = r["math_loop_overhead_cycles"]
+    lines.append(f"math, cycles per call (loop overhead {overhead} subtracted):")
+    for name, a, b in (
+        ("sqrt", "libm_sqrtf", "avrlibc_sqrt"),
+        ("sin", "libm_sinf", "avrlibc_sin"),
+        ("atan2", "libm_atan2f", "avrlibc_atan2"),
+        ("asin", "libm_asinf", "avrlibc_asin"),
+    ):
+        ca = r[f"math_{a}_cycles"] - overhead
+        cb = r[f"math_{b}_cycles"] - overhead
+        lines.append(f"  {name:6s} libm crate {ca:6d}   avr-libc {cb:6d}")
+    lines.append(
+        f"  f32 mul {r['math_mul_cycles'] - overhead}, div {r['math_div_cycles'] - overhead} "
+        "(avr-libc)"
+    )
+    lines.append(
+        f"stack: peak {r['stack_peak_bytes']} B, "
+        f"{r['stack_headroom_bytes']} B of SRAM never touched"
+    )
+    return "\n".join(lines)
+
+
+def main():
+    args = [a for a in sys.argv[1:] if a != "--json"]
+    if args:
+        elf = pathlib.Path(args[0])
+    else:
+        subprocess.run(["cargo", "build", "--release", "--quiet", "--bin", "bench"], cwd=HERE, check=True)
+        elf = DEFAULT_ELF
+    r = run(elf)
+    print(json.dumps(r) if "--json" in sys.argv else summary(r))
+
+
+if __name__ == "__main__":
+    main()

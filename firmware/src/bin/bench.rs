@@ -1,0 +1,205 @@
+//! Cycle benchmark of the core's loop on the ATmega2560, for simavr (cycle accurate):
+//! `simavr -m atmega2560 -f 16000000 bench.elf` (firmware/bench.py runs and parses it).
+//!
+//! Feeds the core a steady synthetic sensor stream (level, at rest: IMU every iteration, baro
+//! and magnetometer at 50 Hz, GPS at 5 Hz, so the estimator takes its full path rather than
+//! the sensor-missing shortcut) and steps its clock by exactly one fast-loop period (10 ms)
+//! per iteration. Timer1 (clk/8) times each iteration (`handle_*` + `update`) to 8 cycles.
+//! Iterations alternate between "fast task only" and "fast + 50 Hz outer task"; every tenth
+//! adds the 10 Hz task. Prints `key=value` lines on USART0, then halts (simavr exits).
+#![no_std]
+#![no_main]
+
+use pacflyer_autopilot::autopilot::Autopilot;
+use pacflyer_autopilot::sensors::{BaroSample, GpsFix, GpsFixType, ImuSample, MagSample};
+use pacflyer_autopilot::time::Micros;
+use pacflyer_firmware::{clock, eeprom::Eeprom, stack, text, usart0};
+
+/// Fast-loop period at the default SCHED_FAST_HZ = 100 (thesis app. A).
+const FAST_PERIOD_US: u64 = 10_000;
+/// Iterations before measuring (estimator start-up, first GPS fix).
+const WARMUP: u32 = 100;
+/// Measured iterations (2 s of flight time).
+const MEASURED: u32 = 200;
+
+#[avr_device::entry]
+fn main() -> ! {
+    stack::paint();
+    let dp = match avr_device::atmega2560::Peripherals::take() {
+        Some(dp) => dp,
+        None => halt(),
+    };
+    clock::init(&dp.TC1);
+    usart0::init(&dp.USART0);
+    // SAFETY: drivers initialised.
+    unsafe { avr_device::interrupt::enable() };
+
+    let t_new = clock::ticks();
+    let mut ap = make(Eeprom::new(dp.EEPROM));
+    let new_ticks = clock::ticks() - t_new;
+
+    // Level and at rest, FRD body axes: the accelerometer reads -g on z.
+    let imu = ImuSample { accel_m_s2: [0.0, 0.0, -9.806_65], gyro_rad_s: [0.0; 3] };
+    // Earth field at Zurich, roughly: 0.21 G north, 0.43 G down (assumed, typical).
+    let mag = MagSample { field_gauss: [0.21, 0.0, 0.43] };
+    let baro = BaroSample { pressure_pa: 95_500.0, temperature_c: 15.0 };
+    let gps = GpsFix {
+        fix: GpsFixType::Fix3d,
+        lat_e7: 473_977_420,
+        lon_e7: 85_455_940,
+        alt_msl_mm: 488_000,
+        vel_ned_m_s: [0.0; 3],
+        h_acc_m: 1.0,
+        v_acc_m: 1.5,
+        satellites: 10,
+    };
+
+    let inputs = Inputs { imu, baro, mag, gps };
+    let mut stats = [Stats::new(), Stats::new()]; // [odd iterations, even iterations]
+    let mut all = Stats::new();
+    for i in 0..WARMUP + MEASURED {
+        let now = Micros(u64::from(i) * FAST_PERIOD_US);
+        let t0 = clock::ticks();
+        step(&mut ap, now, i, &inputs);
+        let cycles = (clock::ticks() - t0) as u32 * clock::CYCLES_PER_TICK;
+        if i >= WARMUP {
+            stats[(i % 2) as usize].add(cycles);
+            all.add(cycles);
+        }
+    }
+
+    text::put_u32("cpu_hz=", clock::CPU_HZ);
+    text::put_u32("\nfast_period_us=", FAST_PERIOD_US as u32);
+    text::put_u32("\niterations=", MEASURED);
+    text::put_u32("\nnew_cycles=", new_ticks as u32 * clock::CYCLES_PER_TICK);
+    stats[1].print("odd");
+    stats[0].print("even");
+    all.print("all");
+    text::put_u32("\nautopilot_bytes=", core::mem::size_of::<Autopilot<Eeprom>>() as u32);
+    math_costs();
+    text::put_u32("\nstack_peak_bytes=", stack::peak_bytes() as u32);
+    text::put_u32("\nstack_headroom_bytes=", stack::headroom_bytes() as u32);
+    text::put("\ndone\n");
+    usart0::flush();
+    halt()
+}
+
+// avr-libc's float math (`double` is 32-bit on AVR), for comparison with the `libm` crate the
+// core uses.
+extern "C" {
+    fn sqrt(x: f32) -> f32;
+    fn sin(x: f32) -> f32;
+    fn atan2(y: f32, x: f32) -> f32;
+    fn asin(x: f32) -> f32;
+}
+
+/// Cycles of one call of each math routine the core uses, `libm` crate vs avr-libc.
+fn math_costs() {
+    fn time(name: &str, f: impl Fn(f32) -> f32) -> u32 {
+        let mut sink = 0.0;
+        let t0 = clock::ticks();
+        for i in 0..16 {
+            // black_box: the argument must not be constant-folded.
+            sink += f(core::hint::black_box(0.1 + i as f32 * 0.05));
+        }
+        let cycles = (clock::ticks() - t0) as u32 * clock::CYCLES_PER_TICK / 16;
+        core::hint::black_box(sink);
+        if !name.is_empty() {
+            text::put("\nmath_");
+            text::put(name);
+            text::put_u32("_cycles=", cycles);
+        }
+        cycles
+    }
+    // The loop, the argument and the sum cost the same for every routine: printed once.
+    text::put_u32("\nmath_loop_overhead_cycles=", time("", |x| x));
+    // Per call, including the loop overhead above.
+    time("libm_sqrtf", libm::sqrtf);
+    time("avrlibc_sqrt", |x| unsafe { sqrt(x) });
+    time("libm_sinf", libm::sinf);
+    time("avrlibc_sin", |x| unsafe { sin(x) });
+    time("libm_atan2f", |x| libm::atan2f(x, 0.7));
+    time("avrlibc_atan2", |x| unsafe { atan2(x, 0.7) });
+    time("libm_asinf", libm::asinf);
+    time("avrlibc_asin", |x| unsafe { asin(x) });
+    time("mul", |x| x * 1.0001);
+    time("div", |x| 1.0 / x);
+}
+
+/// Kept out of line (as `step`): inlined into `main`, the temporaries of `new` and of `update`
+/// would all get their own slots in main's stack frame.
+#[inline(never)]
+fn make(storage: Eeprom) -> Autopilot<Eeprom> {
+    Autopilot::new(storage, Micros(0))
+}
+
+/// The synthetic sensor samples.
+struct Inputs {
+    imu: ImuSample,
+    baro: BaroSample,
+    mag: MagSample,
+    gps: GpsFix,
+}
+
+/// One loop iteration: this iteration's sensor samples, then the due tasks.
+///
+/// At most 18 bytes of arguments (all in registers r8-r25): rustc nightly 1.97's AVR backend
+/// reads stack-passed arguments one byte too low on the ATmega2560 (3-byte return address),
+/// which crashed this function when it took seven arguments.
+#[inline(never)]
+fn step(ap: &mut Autopilot<Eeprom>, now: Micros, i: u32, inputs: &Inputs) {
+    ap.handle_imu(now, &inputs.imu);
+    if i.is_multiple_of(2) {
+        ap.handle_baro(now, &inputs.baro);
+        ap.handle_mag(now, &inputs.mag);
+    }
+    if i.is_multiple_of(20) {
+        ap.handle_gps(now, &inputs.gps);
+    }
+    ap.update(now);
+}
+
+struct Stats {
+    n: u32,
+    sum: u32,
+    min: u32,
+    max: u32,
+}
+
+impl Stats {
+    const fn new() -> Self {
+        Stats { n: 0, sum: 0, min: u32::MAX, max: 0 }
+    }
+    fn add(&mut self, c: u32) {
+        self.n += 1;
+        self.sum = self.sum.saturating_add(c);
+        self.min = self.min.min(c);
+        self.max = self.max.max(c);
+    }
+    fn print(&self, name: &str) {
+        text::put("\n");
+        text::put(name);
+        text::put_u32("_mean_cycles=", self.sum / self.n.max(1));
+        text::put("\n");
+        text::put(name);
+        text::put_u32("_min_cycles=", self.min);
+        text::put("\n");
+        text::put(name);
+        text::put_u32("_max_cycles=", self.max);
+    }
+}
+
+/// Interrupts off and sleep: simavr ends the simulation here.
+fn halt() -> ! {
+    avr_device::interrupt::disable();
+    loop {
+        avr_device::asm::sleep();
+    }
+}
+
+#[panic_handler]
+fn panic(_: &core::panic::PanicInfo) -> ! {
+    text::put("\npanic\n");
+    usart0::flush();
+    halt()
+}

@@ -1,0 +1,93 @@
+//! Parameter persistence across a reset, on the real EEPROM driver, for simavr (which emulates
+//! the EEPROM; QEMU does not): `simavr -m atmega2560 -f 16000000 persist.elf`.
+//!
+//! Boot 1 (erased EEPROM): the core finds no parameter block; set one parameter in range (the
+//! PARAM_SET path, which persists it), check an out-of-range value is refused, then reset the
+//! chip through the watchdog. Boot 2: a new core loads every parameter from the EEPROM and
+//! the changed value must be there. Prints `key=value` lines and `PASS` or `FAIL`, then halts.
+//! gcs-scripts/tests/test_firmware_simavr.py runs it.
+#![no_std]
+#![no_main]
+
+use pacflyer_autopilot::autopilot::Autopilot;
+use pacflyer_autopilot::params::{COUNT, TABLE};
+use pacflyer_firmware::{clock, eeprom::Eeprom, text, usart0, watchdog};
+
+#[avr_device::entry]
+fn main() -> ! {
+    let dp = match avr_device::atmega2560::Peripherals::take() {
+        Some(dp) => dp,
+        None => halt(),
+    };
+    let flags = watchdog::take_reset_flags(&dp.CPU);
+    watchdog::disable(&dp.WDT);
+    clock::init(&dp.TC1);
+    usart0::init(&dp.USART0);
+    // SAFETY: drivers initialised.
+    unsafe { avr_device::interrupt::enable() };
+
+    let mut ap = Autopilot::new(Eeprom::new(dp.EEPROM), clock::now());
+    let (index, value) = probe();
+    text::put_u32("boot reset_flags=", u32::from(flags));
+    text::put_u32(" loaded=", ap.loaded_params() as u32);
+    text::put_u32(" count=", COUNT as u32);
+    text::put("\n");
+
+    if !watchdog::was_watchdog_reset(flags) {
+        if ap.loaded_params() != 0 {
+            finish(false, "EEPROM not erased at first boot");
+        }
+        if ap.set_param(index, value).is_err() {
+            finish(false, "in-range set refused");
+        }
+        let max = TABLE[index].max;
+        if ap.set_param(index, max + 1.0 + max.abs()).is_ok() {
+            finish(false, "out-of-range set accepted");
+        }
+        text::put("set, resetting\n");
+        usart0::flush();
+        watchdog::reset(&dp.WDT)
+    }
+    if ap.loaded_params() != COUNT {
+        finish(false, "parameters not loaded after reset");
+    }
+    let got = ap.params().get_index(index).unwrap_or(f32::NAN);
+    text::put_u32("param_index=", index as u32);
+    text::put_u32(" value_x1000=", (got * 1000.0) as u32);
+    text::put("\n");
+    finish(got == value, "value after reset differs")
+}
+
+/// The parameter to change (the first with room above its default) and its new value.
+fn probe() -> (usize, f32) {
+    for (i, d) in TABLE.iter().enumerate() {
+        if d.max > d.default {
+            return (i, d.default + 0.25 * (d.max - d.default));
+        }
+    }
+    (0, TABLE[0].default)
+}
+
+fn finish(ok: bool, why: &str) -> ! {
+    if ok {
+        text::put("PASS\n");
+    } else {
+        text::put("FAIL ");
+        text::put(why);
+        text::put("\n");
+    }
+    usart0::flush();
+    halt()
+}
+
+fn halt() -> ! {
+    avr_device::interrupt::disable();
+    loop {
+        avr_device::asm::sleep();
+    }
+}
+
+#[panic_handler]
+fn panic(_: &core::panic::PanicInfo) -> ! {
+    finish(false, "panic")
+}
