@@ -1,0 +1,56 @@
+"""MAVSDK-Python 4 (the ctypes API over libcmavsdk: ``mavsdk.asyncio``) against the real SITL on
+``udpin://0.0.0.0:14540``: connects, reports GPS and home ok and armable, arms, takes off, lands.
+
+MAVSDK listens on 14540, where the SITL's second UDP output sends (as PX4 SITL's does)."""
+
+import asyncio
+
+import pytest
+
+MAVSDK_PORT = 14540
+
+
+async def first(gen, cond, timeout):
+    async def run():
+        async for x in gen:
+            if cond(x):
+                return x
+    return await asyncio.wait_for(run(), timeout)
+
+
+async def fly(sitl):
+    from mavsdk.asyncio import ComponentType, Configuration, Mavsdk
+    from mavsdk.asyncio.plugins.action import ActionAsync
+    from mavsdk.asyncio.plugins.telemetry import TelemetryAsync
+    from mavsdk.plugins.telemetry import LandedState
+
+    cfg = Configuration.create_with_component_type(ComponentType.GROUND_STATION)
+    async with Mavsdk(cfg) as m:
+        await m.add_any_connection(f"udpin://0.0.0.0:{MAVSDK_PORT}")
+        system = await m.first_autopilot(timeout_s=30)
+        assert system is not None, "no autopilot seen on 14540"
+        tel, act = TelemetryAsync(system), ActionAsync(system)
+        health = await first(tel.subscribe_health(),
+                             lambda h: h.is_global_position_ok and h.is_home_position_ok
+                             and h.is_armable, 90)
+        assert health.is_local_position_ok
+        gps = await first(tel.subscribe_gps_info(), lambda g: g.num_satellites > 0, 10)
+        assert gps.num_satellites >= 6
+        home = await first(tel.subscribe_home(), lambda h: h.latitude_deg != 0, 10)
+        assert abs(home.latitude_deg - 47.3977) < 0.01
+        await act.set_takeoff_altitude(20.0)
+        await act.arm()
+        await first(tel.subscribe_armed(), lambda a: a, 10)
+        await act.takeoff()
+        pos = await first(tel.subscribe_position(), lambda p: p.relative_altitude_m > 18.0, 120)
+        assert pos.relative_altitude_m < 25.0
+        await act.land()
+        await first(tel.subscribe_landed_state(), lambda s: s == LandedState.ON_GROUND, 120)
+        await first(tel.subscribe_armed(), lambda a: not a, 60)
+
+
+@pytest.mark.timeout(300)
+def test_mavsdk_connects_arms_takes_off_and_lands(sitl_factory):
+    sitl = sitl_factory(mavsdk_port=MAVSDK_PORT).start()
+    asyncio.run(fly(sitl))
+    assert sitl.proc.poll() is None
