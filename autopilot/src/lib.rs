@@ -20,13 +20,19 @@
 //! - [`vehicle`]: the flight state machine (modes, arming, landing, failsafes).
 //! - [`scheduler`]: the 100/50/10/1 Hz task table.
 //! - [`autopilot`]: the top-level [`Autopilot`](autopilot::Autopilot) a shell drives.
+//! - [`mavlink`]: the MAVLink message set (subset of `common`) and framing.
+//! - [`gcs`]: the ground protocols (heartbeat, streams, parameters, commands, missions).
+//! - [`mission`]: the stored mission, its validation and transfer protocol.
 #![cfg_attr(not(feature = "std"), no_std)]
 
 pub mod actuators;
 pub mod autopilot;
 pub mod control;
 pub mod estimation;
+pub mod gcs;
 pub mod math;
+pub mod mavlink;
+pub mod mission;
 pub mod mission_item;
 pub mod modes;
 pub mod params;

@@ -111,6 +111,9 @@ pub fn gps(time_us: u64, g: &GpsOut) -> HIL_GPS_DATA {
         cog: if ground_speed_m_s > 0.0 { cog_cdeg(vn, ve) } else { UNKNOWN_U16 },
         fix_type: g.fix_type,
         satellites_visible: g.satellites,
+        // Extension fields (id, yaw) exist when mavlink-bindgen has `mav2-message-extensions`,
+        // which the autopilot's build-dependency switches on for the whole workspace.
+        ..HIL_GPS_DATA::DEFAULT
     }
 }
 

@@ -1,0 +1,250 @@
+//! The seam between the ground protocols and the rest of the core.
+//!
+//! The protocol state machines in this module never touch the vehicle directly: they talk to a
+//! [`GcsHost`], which the `Autopilot` implements over its vehicle, parameters and storage
+//! (`host_impl.rs`), and which unit tests implement with a small fake. Everything crossing the
+//! seam is a plain value in MAVLink units.
+
+use crate::modes::FlightMode;
+use crate::params::{ParamError, Params};
+use crate::sensors::RcInput;
+use crate::storage::Storage;
+use crate::time::Micros;
+
+use super::text::Text;
+
+/// A request from the ground, already decoded from COMMAND_LONG/COMMAND_INT or a message.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum VehicleCommand {
+    Arm {
+        force: bool,
+    },
+    Disarm {
+        force: bool,
+    },
+    SetMode(FlightMode),
+    /// NAV_TAKEOFF / NAV_VTOL_TAKEOFF: climb to `alt_m` above home.
+    Takeoff {
+        alt_m: f32,
+        vtol: bool,
+    },
+    /// NAV_LAND / NAV_VTOL_LAND where the vehicle is.
+    Land,
+    ReturnToLaunch,
+    /// MISSION_START: fly the mission from `first` (AUTO).
+    MissionStart {
+        first: u16,
+    },
+    /// MISSION_SET_CURRENT / DO_SET_MISSION_CURRENT.
+    MissionSetCurrent {
+        seq: u16,
+    },
+    /// DO_SET_HOME: `None` = here.
+    SetHome(Option<Position>),
+    /// DO_VTOL_TRANSITION to fixed-wing (`true`) or multicopter (`false`).
+    Transition {
+        to_fixed_wing: bool,
+    },
+    /// DO_CHANGE_SPEED: `airspeed` or ground speed, m/s.
+    ChangeSpeed {
+        airspeed: bool,
+        speed_m_s: f32,
+    },
+    /// DO_REPOSITION: go to and hold (GUIDED). `alt_m` above home if `alt_relative`, else AMSL.
+    Reposition {
+        lat_e7: i32,
+        lon_e7: i32,
+        alt_m: f32,
+        alt_relative: bool,
+    },
+}
+
+/// A global position as MAVLink carries it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Position {
+    pub lat_e7: i32,
+    pub lon_e7: i32,
+    pub alt_msl_m: f32,
+}
+
+/// Why a command was not carried out: the COMMAND_ACK result and an optional STATUSTEXT.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Refusal {
+    /// `MAV_RESULT` (never ACCEPTED).
+    pub result: u8,
+    pub text: Option<Text>,
+}
+
+impl Refusal {
+    pub fn new(result: u8) -> Self {
+        Refusal { result, text: None }
+    }
+
+    /// With the `Display` of `why` as the STATUSTEXT (truncated to 50 characters).
+    pub fn with_text(result: u8, why: &dyn core::fmt::Display) -> Self {
+        Refusal { result, text: Some(Text::display(why)) }
+    }
+}
+
+/// Why a PARAM_SET did not fully succeed.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum SetParamError {
+    /// Not set: unknown or out of range (the value in force is unchanged).
+    Rejected(ParamError),
+    /// Set in RAM, but writing it to storage failed (lost at the next restart).
+    NotSaved,
+}
+
+/// Raw GPS receiver state (GPS_RAW_INT).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct GpsRaw {
+    /// `GPS_FIX_TYPE` (0 = no GPS connected).
+    pub fix_type: u8,
+    pub lat_e7: i32,
+    pub lon_e7: i32,
+    pub alt_msl_mm: i32,
+    pub h_acc_m: f32,
+    pub v_acc_m: f32,
+    pub ground_speed_m_s: f32,
+    /// Course over ground, rad from north.
+    pub course_rad: f32,
+    pub satellites: u8,
+}
+
+/// Navigation controller state (NAV_CONTROLLER_OUTPUT).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct NavOutput {
+    pub nav_roll_rad: f32,
+    pub nav_pitch_rad: f32,
+    pub nav_bearing_rad: f32,
+    pub target_bearing_rad: f32,
+    pub wp_dist_m: f32,
+    pub alt_error_m: f32,
+    pub xtrack_error_m: f32,
+}
+
+/// Everything the telemetry streams report, in one snapshot taken when a stream is due.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Telemetry {
+    pub mode: FlightMode,
+    pub armed: bool,
+    /// `MAV_STATE` for HEARTBEAT.
+    pub system_status: u8,
+    pub euler_rad: [f32; 3],
+    pub rate_rad_s: [f32; 3],
+    /// Local position valid (origin set).
+    pub local_valid: bool,
+    pub pos_ned_m: [f32; 3],
+    pub vel_ned_m_s: [f32; 3],
+    /// Global position valid.
+    pub global_valid: bool,
+    pub lat_e7: i32,
+    pub lon_e7: i32,
+    pub alt_msl_m: f32,
+    pub alt_rel_m: f32,
+    pub airspeed_m_s: f32,
+    /// Mean motor command, 0..1.
+    pub throttle: f32,
+    pub gps: GpsRaw,
+    /// `MAV_SYS_STATUS_SENSOR` bit sets.
+    pub sensors_present: u32,
+    pub sensors_enabled: u32,
+    pub sensors_health: u32,
+    /// Main-loop load in 0.1 % (SYS_STATUS `load`).
+    pub load_permille: u16,
+    /// Battery voltage, current, remaining percent (`None`: no monitor).
+    pub battery: Option<(f32, f32, i8)>,
+    /// `MAV_LANDED_STATE` and `MAV_VTOL_STATE`.
+    pub landed_state: u8,
+    pub vtol_state: u8,
+    pub nav: NavOutput,
+    /// Current mission item (MISSION_CURRENT).
+    pub mission_current: u16,
+    pub home: Option<Position>,
+    /// Actuator outputs in microseconds, actuator wire order (SERVO_OUTPUT_RAW).
+    pub servo_pwm_us: [u16; 8],
+    /// Last RC input and its receive time (RC_CHANNELS).
+    pub rc: Option<RcInput>,
+}
+
+impl Telemetry {
+    /// Before the first snapshot: disarmed, nothing valid.
+    pub const fn initial() -> Self {
+        Telemetry {
+            mode: FlightMode::QStabilize,
+            armed: false,
+            system_status: crate::mavlink::consts::mav_state::BOOT,
+            euler_rad: [0.0; 3],
+            rate_rad_s: [0.0; 3],
+            local_valid: false,
+            pos_ned_m: [0.0; 3],
+            vel_ned_m_s: [0.0; 3],
+            global_valid: false,
+            lat_e7: 0,
+            lon_e7: 0,
+            alt_msl_m: 0.0,
+            alt_rel_m: 0.0,
+            airspeed_m_s: 0.0,
+            throttle: 0.0,
+            gps: GpsRaw {
+                fix_type: 0,
+                lat_e7: 0,
+                lon_e7: 0,
+                alt_msl_mm: 0,
+                h_acc_m: 0.0,
+                v_acc_m: 0.0,
+                ground_speed_m_s: 0.0,
+                course_rad: 0.0,
+                satellites: 0,
+            },
+            sensors_present: 0,
+            sensors_enabled: 0,
+            sensors_health: 0,
+            load_permille: 0,
+            battery: None,
+            landed_state: 0,
+            vtol_state: 0,
+            nav: NavOutput {
+                nav_roll_rad: 0.0,
+                nav_pitch_rad: 0.0,
+                nav_bearing_rad: 0.0,
+                target_bearing_rad: 0.0,
+                wp_dist_m: 0.0,
+                alt_error_m: 0.0,
+                xtrack_error_m: 0.0,
+            },
+            mission_current: 0,
+            home: None,
+            servo_pwm_us: [0; 8],
+            rc: None,
+        }
+    }
+}
+
+/// What the ground side needs from the rest of the core. Implementations MUST:
+/// - never panic for any argument value (they receive ground input, range-checked only for
+///   MAVLink-level validity);
+/// - persist a successful [`set_param`](GcsHost::set_param) before returning (or report the
+///   storage error as `Err`), and leave the value unchanged when returning `Err`;
+/// - do a bounded amount of work per call.
+pub trait GcsHost {
+    fn params(&self) -> &Params;
+    /// Set parameter `index` (bounds-checked by [`Params::set_index`]) and persist it.
+    fn set_param(&mut self, now: Micros, index: usize, value: f32) -> Result<(), SetParamError>;
+    /// Carry out a ground command; `Err` says which COMMAND_ACK result and why.
+    fn command(&mut self, now: Micros, cmd: VehicleCommand) -> Result<(), Refusal>;
+    /// Pilot input from RC_CHANNELS_OVERRIDE / MANUAL_CONTROL.
+    fn handle_rc(&mut self, now: Micros, rc: &RcInput);
+    /// A snapshot for the telemetry streams.
+    fn telemetry(&self, now: Micros) -> Telemetry;
+    /// The next vehicle text for STATUSTEXT: (`MAV_SEVERITY`, text).
+    fn poll_text(&mut self) -> Option<(u8, &'static str)>;
+    /// The next mission item the executor reached (MISSION_ITEM_REACHED).
+    fn poll_mission_reached(&mut self) -> Option<u16> {
+        None
+    }
+    /// The store that holds the mission (after the parameter block).
+    fn storage(&mut self) -> &mut dyn Storage;
+    /// The stored mission was replaced or cleared (the executor re-reads it).
+    fn mission_changed(&mut self, now: Micros);
+}

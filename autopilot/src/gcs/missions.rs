@@ -1,0 +1,122 @@
+//! Mission messages from the ground, handed to the mission transfer state machine
+//! (`crate::mission::transfer`) and its answers queued on the link they came from.
+
+use crate::mavlink::messages::{MavMessage, MISSION_ITEM_DATA, MISSION_ITEM_INT_DATA};
+use crate::mission::transfer::Outcome;
+use crate::mission_item::MissionItem;
+use crate::time::Micros;
+
+use super::host::{GcsHost, VehicleCommand};
+use super::link::LinkId;
+use super::reply::{Peer, Reply};
+use super::Gcs;
+
+fn item_from_int(m: &MISSION_ITEM_INT_DATA) -> MissionItem {
+    MissionItem {
+        seq: m.seq,
+        frame: m.frame,
+        command: m.command,
+        current: m.current != 0,
+        autocontinue: m.autocontinue != 0,
+        param1: m.param1,
+        param2: m.param2,
+        param3: m.param3,
+        param4: m.param4,
+        x: m.x,
+        y: m.y,
+        z: m.z,
+    }
+}
+
+/// Legacy MISSION_ITEM: x/y in degrees as f32 (about 1 m resolution: why MISSION_ITEM_INT
+/// exists). Converted in f32 (f64 is unreliable on the AVR); saturating, NaN -> 0.
+fn item_from_float(m: &MISSION_ITEM_DATA) -> MissionItem {
+    MissionItem {
+        seq: m.seq,
+        frame: m.frame,
+        command: m.command,
+        current: m.current != 0,
+        autocontinue: m.autocontinue != 0,
+        param1: m.param1,
+        param2: m.param2,
+        param3: m.param3,
+        param4: m.param4,
+        x: (m.x * 1e7) as i32,
+        y: (m.y * 1e7) as i32,
+        z: m.z,
+    }
+}
+
+impl Gcs {
+    pub(super) fn handle_mission_message<H: GcsHost>(
+        &mut self,
+        now: Micros,
+        link: LinkId,
+        from: Peer,
+        msg: &MavMessage,
+        host: &mut H,
+    ) {
+        use MavMessage as M;
+        let t = &mut self.transfer;
+        let store = &mut self.mission;
+        let out: Outcome = match msg {
+            M::MISSION_COUNT(m) if for_us(self.system_id, m.target_system, m.target_component) => {
+                t.handle_count(now, link, from, m.count, m.mission_type, store, host.storage())
+            }
+            M::MISSION_ITEM_INT(m)
+                if for_us(self.system_id, m.target_system, m.target_component) =>
+            {
+                let item = item_from_int(m);
+                t.handle_item(now, link, from, &item, m.mission_type, true, store, host.storage())
+            }
+            M::MISSION_ITEM(m) if for_us(self.system_id, m.target_system, m.target_component) => {
+                let item = item_from_float(m);
+                t.handle_item(now, link, from, &item, m.mission_type, false, store, host.storage())
+            }
+            M::MISSION_REQUEST_LIST(m)
+                if for_us(self.system_id, m.target_system, m.target_component) =>
+            {
+                t.handle_request_list(from, m.mission_type, store)
+            }
+            M::MISSION_REQUEST_INT(m)
+                if for_us(self.system_id, m.target_system, m.target_component) =>
+            {
+                t.handle_request(from, m.seq, m.mission_type, true, store)
+            }
+            M::MISSION_REQUEST(m)
+                if for_us(self.system_id, m.target_system, m.target_component) =>
+            {
+                t.handle_request(from, m.seq, m.mission_type, false, store)
+            }
+            M::MISSION_CLEAR_ALL(m)
+                if for_us(self.system_id, m.target_system, m.target_component) =>
+            {
+                t.handle_clear(from, m.mission_type, store, host.storage())
+            }
+            M::MISSION_SET_CURRENT(m)
+                if for_us(self.system_id, m.target_system, m.target_component) =>
+            {
+                // Legacy: answered with MISSION_CURRENT (no ACK exists for it).
+                let total = crate::mission::transfer::reported_count(&self.mission);
+                if m.seq < total
+                    && host.command(now, VehicleCommand::MissionSetCurrent { seq: m.seq }).is_ok()
+                {
+                    self.telemetry = host.telemetry(now);
+                }
+                Outcome { reply: Some(Reply::MissionCurrent), changed: false }
+            }
+            // MISSION_ACK ends a download (nothing to do); anything else is not for us.
+            _ => Outcome::default(),
+        };
+        if let Some(r) = out.reply {
+            self.links[link as usize].queue.push(r);
+        }
+        if out.changed {
+            host.mission_changed(now);
+        }
+    }
+}
+
+fn for_us(system_id: u8, system: u8, component: u8) -> bool {
+    (system == 0 || system == system_id) && (component == 0 || component == super::COMPONENT_ID)
+}

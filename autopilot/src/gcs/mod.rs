@@ -1,0 +1,352 @@
+//! The ground side: MAVLink protocols as state machines on the core's clock.
+//!
+//! [`Gcs`] owns one [`Link`] per ground link (own parser, sequence numbers, stream rates and
+//! queues) plus the state shared by all links (STATUSTEXT ring, mission upload, the cached
+//! telemetry snapshot). It talks to the rest of the core only through [`GcsHost`].
+//!
+//! Call order (all on the core's clock, `now` monotonic):
+//! 1. [`Gcs::handle_link_bytes`] with whatever bytes arrived on a link (any chunking);
+//! 2. [`Gcs::update`] once per core update: vehicle texts, mission re-requests and timeouts,
+//!    the telemetry snapshot when a stream is due;
+//! 3. [`Gcs::poll_link_bytes`] per link until it returns `None`: each call writes one frame.
+//!
+//! # No-panic contract
+//!
+//! No byte sequence on any link, no message content and no call order can make these
+//! functions panic; memory is fixed (no heap) and each call does a bounded amount of work.
+//! `tests/gcs_fuzz.rs` and the proptests in `tests.rs` hold the code to this.
+
+// The legacy messages (MISSION_ITEM, MISSION_REQUEST, SET_MODE, REQUEST_DATA_STREAM...) are
+// deprecated in the XML but still sent by MAVProxy, Mission Planner and older scripts.
+#![allow(deprecated)]
+
+pub mod commands;
+pub mod host;
+pub mod link;
+mod missions;
+mod params_proto;
+pub mod render;
+pub mod reply;
+pub mod streams;
+pub mod text;
+
+#[cfg(test)]
+mod tests;
+
+pub use host::{
+    GcsHost, GpsRaw, NavOutput, Position, Refusal, SetParamError, Telemetry, VehicleCommand,
+};
+pub use link::{Link, LinkId, LinkStats};
+pub use reply::{Peer, Reply};
+pub use text::Text;
+
+use crate::mavlink::consts::{mav_type, severity};
+use crate::mavlink::frame::{serialize, Header};
+use crate::mavlink::messages::MavMessage;
+use crate::mavlink::MIN_SERIALIZE_BUF;
+use crate::mission::{MissionStore, MissionTransfer};
+use crate::params::Params;
+use crate::time::Micros;
+use text::TextRing;
+
+/// Ground links: 4 on the host (SITL serves UDP 14550, UDP 14540 and TCP 5760), 1 on the
+/// board (USART0), where each link costs about 480 bytes of SRAM.
+pub const MAX_LINKS: usize = if cfg!(feature = "std") { 4 } else { 1 };
+
+/// Our component id (MAV_COMP_ID_AUTOPILOT1).
+pub const COMPONENT_ID: u8 = 1;
+/// System id when the parameter table has no SYSID_THISMAV.
+pub const DEFAULT_SYSTEM_ID: u8 = 1;
+
+/// The MAVLink ground interface of the core.
+pub struct Gcs {
+    links: [Link; MAX_LINKS],
+    texts: TextRing,
+    transfer: MissionTransfer,
+    mission: MissionStore,
+    telemetry: Telemetry,
+    now: Micros,
+    system_id: u8,
+    sysid_param: Option<usize>,
+}
+
+impl Gcs {
+    /// `mission` is the store loaded at start-up (`MissionStore::load(storage,
+    /// Params::storage_size())`); `params` gives SYSID_THISMAV.
+    pub fn new(params: &Params, mission: MissionStore) -> Self {
+        let sysid_param = Params::find("SYSID_THISMAV");
+        let mut g = Gcs {
+            links: core::array::from_fn(|_| Link::new()),
+            texts: TextRing::new(),
+            transfer: MissionTransfer::new(),
+            mission,
+            telemetry: Telemetry::initial(),
+            now: Micros::ZERO,
+            system_id: DEFAULT_SYSTEM_ID,
+            sysid_param,
+        };
+        g.refresh_system_id(params);
+        g
+    }
+
+    /// Our MAVLink system id (SYSID_THISMAV).
+    pub fn system_id(&self) -> u8 {
+        self.system_id
+    }
+
+    /// The stored mission (the executor reads its items with `MissionStore::read`).
+    pub fn mission(&self) -> &MissionStore {
+        &self.mission
+    }
+
+    /// When the last HEARTBEAT of a ground station (MAV_TYPE_GCS) arrived on any link; the
+    /// GCS failsafe compares it with FS_GCS_TIMEOUT.
+    pub fn last_gcs_heartbeat(&self) -> Option<Micros> {
+        self.links.iter().filter_map(|l| l.last_gcs_heartbeat).max()
+    }
+
+    /// Counters of link `link` (`None` for a link number >= [`MAX_LINKS`]).
+    pub fn link_stats(&self, link: LinkId) -> Option<LinkStats> {
+        self.links.get(link as usize).map(Link::stats)
+    }
+
+    /// Queues a text for STATUSTEXT on every link.
+    pub fn send_text(&mut self, severity: u8, text: &str) {
+        self.texts.push(severity, Text::new(text));
+    }
+
+    /// Feeds bytes received on `link` (any chunking; garbage is skipped and counted) and
+    /// handles every complete message. Bytes for a link >= [`MAX_LINKS`] are ignored.
+    pub fn handle_link_bytes<H: GcsHost>(
+        &mut self,
+        now: Micros,
+        link: LinkId,
+        mut bytes: &[u8],
+        host: &mut H,
+    ) {
+        let Some(l) = self.links.get_mut(link as usize) else { return };
+        // Take the parser out so the handler can borrow `self` (281 bytes moved: cheap).
+        let mut parser = core::mem::take(&mut l.parser);
+        while let Some((header, msg)) = parser.parse(&mut bytes) {
+            self.handle_message(now, link, &header, &msg, host);
+        }
+        self.links[link as usize].parser = parser;
+    }
+
+    /// Handles one decoded message from `link` (tests and shells with their own framing).
+    pub fn handle_message<H: GcsHost>(
+        &mut self,
+        now: Micros,
+        link: LinkId,
+        header: &Header,
+        msg: &MavMessage,
+        host: &mut H,
+    ) {
+        if link as usize >= MAX_LINKS {
+            return;
+        }
+        self.now = self.now.max(now);
+        let from = Peer { system_id: header.system_id, component_id: header.component_id };
+        let l = &mut self.links[link as usize];
+        l.last_rx = Some(now);
+        if header.system_id == self.system_id && header.component_id == COMPONENT_ID {
+            // Our own frames echoed back (a looped-back link): never act on them.
+            return;
+        }
+        use MavMessage as M;
+        match msg {
+            M::HEARTBEAT(hb) => {
+                if hb.mavtype == mav_type::GCS {
+                    l.gcs = Some(from);
+                    l.last_gcs_heartbeat = Some(now);
+                }
+            }
+            M::PARAM_REQUEST_LIST(m) if self.for_us(m.target_system, m.target_component) => {
+                self.links[link as usize].start_param_list(now);
+            }
+            M::PARAM_REQUEST_READ(m) if self.for_us(m.target_system, m.target_component) => {
+                self.handle_param_read(link, m);
+            }
+            M::PARAM_SET(m) if self.for_us(m.target_system, m.target_component) => {
+                self.handle_param_set(now, m, host);
+            }
+            M::COMMAND_LONG(m) if self.for_us(m.target_system, m.target_component) => {
+                let c = commands::CommandIn::from_long(m);
+                self.handle_command(now, link, from, &c, host);
+            }
+            M::COMMAND_INT(m) if self.for_us(m.target_system, m.target_component) => {
+                let c = commands::CommandIn::from_int(m);
+                self.handle_command(now, link, from, &c, host);
+            }
+            M::SET_MODE(m) if self.for_us(m.target_system, 0) => {
+                let c = commands::CommandIn::from_set_mode(m);
+                self.handle_command(now, link, from, &c, host);
+            }
+            M::REQUEST_DATA_STREAM(m) if self.for_us(m.target_system, m.target_component) => {
+                let rate = m.req_message_rate;
+                self.links[link as usize].schedule.set_group_rate(
+                    now,
+                    m.req_stream_id,
+                    rate,
+                    m.start_stop != 0,
+                );
+            }
+            M::RC_CHANNELS_OVERRIDE(m) if self.for_us(m.target_system, m.target_component) => {
+                host.handle_rc(now, &commands::rc_from_override(m));
+            }
+            M::MANUAL_CONTROL(m) if self.for_us(m.target, 0) => {
+                host.handle_rc(now, &commands::rc_from_manual(m));
+            }
+            _ => self.handle_mission_message(now, link, from, msg, host),
+        }
+    }
+
+    /// True if a message addressed to (`system`, `component`) is for us (0 = broadcast).
+    fn for_us(&self, system: u8, component: u8) -> bool {
+        (system == 0 || system == self.system_id) && (component == 0 || component == COMPONENT_ID)
+    }
+
+    fn refresh_system_id(&mut self, params: &Params) {
+        if let Some(v) = self.sysid_param.and_then(|i| params.get_index(i)) {
+            if (1.0..=255.0).contains(&v) {
+                self.system_id = v as u8;
+            }
+        }
+    }
+
+    /// Once per core update: drains vehicle texts and reached items, runs the mission
+    /// re-request/timeout timer and refreshes the telemetry snapshot when a stream is due.
+    pub fn update<H: GcsHost>(&mut self, now: Micros, host: &mut H) {
+        self.now = self.now.max(now);
+        // Bounded: a handful per update is all a queue of texts can hold.
+        for _ in 0..8 {
+            match host.poll_text() {
+                Some((sev, t)) => self.texts.push(sev, Text::new(t)),
+                None => break,
+            }
+        }
+        for _ in 0..4 {
+            match host.poll_mission_reached() {
+                Some(seq) => self.broadcast(Reply::MissionItemReached { seq }),
+                None => break,
+            }
+        }
+        if let Some((link, reply)) = self.transfer.update(now) {
+            if let Some(l) = self.links.get_mut(link as usize) {
+                if matches!(reply, Reply::MissionAck { .. }) {
+                    self.texts.push(severity::WARNING, Text::new("Mission upload timed out"));
+                }
+                l.queue.push(reply);
+            }
+        }
+        if self.links.iter().any(|l| l.schedule.any_due(now)) {
+            self.telemetry = host.telemetry(now);
+        }
+    }
+
+    /// The next instant at which [`update`](Self::update) or a poll has work (a stream or
+    /// parameter due, or a mission re-request). Queued replies are due immediately.
+    pub fn poll_at(&self) -> Option<Micros> {
+        let mut next = self.transfer.poll_at();
+        let mut at = |t: Micros| next = Some(next.map_or(t, |n: Micros| n.min(t)));
+        for l in &self.links {
+            if !l.queue.is_empty() {
+                at(self.now);
+            }
+            if l.param_cursor.is_some() {
+                at(l.param_next);
+            }
+            if let Some(ms) = l.schedule.ms_until_next(self.now) {
+                at(self.now.plus_us(ms as u64 * 1000));
+            }
+        }
+        next
+    }
+
+    /// Writes the next frame for `link` into `out` and returns its length, or `None` when
+    /// nothing is due on that link (or `out` is shorter than [`MIN_SERIALIZE_BUF`], or the
+    /// link number is >= [`MAX_LINKS`]). Order: replies, texts, parameter list, streams.
+    pub fn poll_link_bytes<H: GcsHost>(
+        &mut self,
+        link: LinkId,
+        out: &mut [u8],
+        host: &mut H,
+    ) -> Option<usize> {
+        if out.len() < MIN_SERIALIZE_BUF || link as usize >= MAX_LINKS {
+            return None;
+        }
+        let msg = self.next_message(link, host)?;
+        let sysid = self.system_id;
+        let l = &mut self.links[link as usize];
+        let n = serialize(l.tx_seq, sysid, COMPONENT_ID, &msg, out)?;
+        l.tx_seq = l.tx_seq.wrapping_add(1);
+        l.tx_frames = l.tx_frames.saturating_add(1);
+        Some(n)
+    }
+
+    /// The next message for `link`, as a value (for tests and shells with their own framing).
+    pub fn poll_message<H: GcsHost>(&mut self, link: LinkId, host: &mut H) -> Option<MavMessage> {
+        if link as usize >= MAX_LINKS {
+            return None;
+        }
+        self.next_message(link, host)
+    }
+
+    fn next_message<H: GcsHost>(&mut self, link: LinkId, host: &mut H) -> Option<MavMessage> {
+        let now = self.now;
+        let i = link as usize;
+        // Replies first: a reply that cannot be rendered (e.g. an item gone after a clear) is
+        // skipped, never retried forever.
+        while let Some(r) = self.links[i].queue.pop() {
+            if let Some(m) = self.render_reply(&r, host) {
+                return Some(m);
+            }
+        }
+        let mut cursor = self.links[i].text_cursor;
+        let text = self.texts.read(&mut cursor);
+        self.links[i].text_cursor = cursor;
+        if let Some((sev, t)) = text {
+            return Some(render::statustext(sev, &t));
+        }
+        let count = crate::params::COUNT;
+        if let Some(index) = self.links[i].take_param(now, count) {
+            return Some(render::param_value(host.params(), index));
+        }
+        while let Some(s) = self.links[i].schedule.take_due(now) {
+            if let Some(m) = self.render_stream(s) {
+                return Some(m);
+            }
+        }
+        None
+    }
+
+    /// Queues `r` on every link.
+    fn broadcast(&mut self, r: Reply) {
+        for l in &mut self.links {
+            l.queue.push(r);
+        }
+    }
+
+    fn render_stream(&self, s: streams::Stream) -> Option<MavMessage> {
+        let errors: u32 = self.links.iter().map(|l| l.stats().rx_errors).sum();
+        let total = crate::mission::transfer::reported_count(&self.mission);
+        render::stream(s, &self.telemetry, self.now, errors, total)
+    }
+
+    fn render_reply<H: GcsHost>(&self, r: &Reply, host: &mut H) -> Option<MavMessage> {
+        match *r {
+            Reply::ParamValue { index } => Some(render::param_value(host.params(), index)),
+            Reply::MissionItem { to, seq, int } => {
+                let item = if seq == 0 {
+                    render::home_item(self.telemetry.home, &self.mission, host.storage())
+                } else {
+                    self.mission.read(host.storage(), seq).ok()?
+                };
+                Some(render::mission_item(&item, to, int))
+            }
+            Reply::Stream(s) => self.render_stream(s),
+            Reply::MissionCurrent => self.render_stream(streams::Stream::MissionCurrent),
+            _ => render::reply(r, self.system_id),
+        }
+    }
+}

@@ -1,0 +1,83 @@
+//! The MAVLink parameter protocol.
+//!
+//! - PARAM_REQUEST_LIST streams every PARAM_VALUE on the asking link, paced
+//!   (`link::PARAM_INTERVAL_US`), interleaved with replies and streams.
+//! - PARAM_REQUEST_READ by index (`param_index >= 0`) or by name; an unknown one gets no answer
+//!   (as ArduPilot; the client times out).
+//! - PARAM_SET is bounds-checked by the table; the answer is a PARAM_VALUE on every link with
+//!   the value now in force, i.e. the unchanged old value when the set was rejected, plus a
+//!   STATUSTEXT saying why. Accepted values are persisted by the host (`Params::save_one`).
+//!
+//! Names are compared exactly (MAVLink: at most 16 characters, NUL-padded when shorter).
+
+use crate::mavlink::consts::severity;
+use crate::mavlink::messages::{PARAM_REQUEST_READ_DATA, PARAM_SET_DATA};
+use crate::params::{ParamError, Params, TABLE};
+use crate::time::Micros;
+
+use super::host::{GcsHost, SetParamError};
+use super::link::LinkId;
+use super::reply::Reply;
+use super::text::Text;
+use super::Gcs;
+
+/// The name in a 16-byte `param_id` (up to the first NUL), if it is valid UTF-8.
+pub(crate) fn param_name(id: &[u8; 16]) -> Option<&str> {
+    let end = id.iter().position(|&b| b == 0).unwrap_or(16);
+    core::str::from_utf8(&id[..end]).ok()
+}
+
+/// Index of the parameter named in `id`.
+fn find(id: &[u8; 16]) -> Option<usize> {
+    param_name(id).and_then(Params::find)
+}
+
+impl Gcs {
+    pub(super) fn handle_param_read(&mut self, link: LinkId, m: &PARAM_REQUEST_READ_DATA) {
+        let index = if m.param_index >= 0 {
+            Some(m.param_index as usize).filter(|&i| i < TABLE.len())
+        } else {
+            find(&m.param_id)
+        };
+        if let Some(i) = index {
+            self.links[link as usize].queue.push(Reply::ParamValue { index: i as u16 });
+        }
+    }
+
+    pub(super) fn handle_param_set<H: GcsHost>(
+        &mut self,
+        now: Micros,
+        m: &PARAM_SET_DATA,
+        host: &mut H,
+    ) {
+        let Some(index) = find(&m.param_id) else {
+            let mut t = Text::new("Unknown parameter ");
+            let _ = core::fmt::Write::write_str(&mut t, param_name(&m.param_id).unwrap_or("?"));
+            self.texts.push(severity::WARNING, t);
+            return;
+        };
+        let name = TABLE[index].name;
+        match host.set_param(now, index, m.param_value) {
+            Ok(()) => {
+                if Some(index) == self.sysid_param {
+                    self.refresh_system_id(host.params());
+                }
+            }
+            Err(e) => {
+                // No float formatting: on the AVR it would cost kilobytes of flash.
+                let why = match e {
+                    SetParamError::Rejected(ParamError::Unknown) => " unknown",
+                    SetParamError::Rejected(ParamError::OutOfRange { .. }) => {
+                        " out of range, unchanged"
+                    }
+                    SetParamError::NotSaved => " set but not saved",
+                };
+                let mut t = Text::new(name);
+                let _ = core::fmt::Write::write_str(&mut t, why);
+                self.texts.push(severity::WARNING, t);
+            }
+        }
+        // Every link learns the value now in force (ArduPilot does the same).
+        self.broadcast(Reply::ParamValue { index: index as u16 });
+    }
+}

@@ -1,0 +1,263 @@
+//! Telemetry stream scheduling per link: which message is due when.
+//!
+//! Each streamable message has a slot with an interval; `REQUEST_DATA_STREAM` sets the
+//! intervals of a whole ArduPilot stream group (ArduPlane's `SRn_*` groups, restricted to the
+//! messages this autopilot has), `SET_MESSAGE_INTERVAL` sets one. Intervals are kept in
+//! milliseconds as `u16` (0 = off; at most 65.5 s) and due times as wrapping `u32`
+//! milliseconds: 6 bytes per slot, cheap on the AVR.
+
+use crate::mavlink::consts::data_stream as ds;
+use crate::time::Micros;
+
+/// The streamable messages, in the order they are sent when several are due at once.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[repr(u8)]
+pub enum Stream {
+    Heartbeat,
+    SysStatus,
+    ExtendedSysState,
+    Attitude,
+    GlobalPositionInt,
+    LocalPositionNed,
+    VfrHud,
+    GpsRawInt,
+    NavControllerOutput,
+    MissionCurrent,
+    ServoOutputRaw,
+    RcChannels,
+    BatteryStatus,
+    SystemTime,
+    HomePosition,
+}
+
+pub const STREAM_COUNT: usize = 15;
+
+impl Stream {
+    pub const ALL: [Stream; STREAM_COUNT] = [
+        Stream::Heartbeat,
+        Stream::SysStatus,
+        Stream::ExtendedSysState,
+        Stream::Attitude,
+        Stream::GlobalPositionInt,
+        Stream::LocalPositionNed,
+        Stream::VfrHud,
+        Stream::GpsRawInt,
+        Stream::NavControllerOutput,
+        Stream::MissionCurrent,
+        Stream::ServoOutputRaw,
+        Stream::RcChannels,
+        Stream::BatteryStatus,
+        Stream::SystemTime,
+        Stream::HomePosition,
+    ];
+
+    /// The MAVLink message id.
+    pub const fn message_id(self) -> u32 {
+        match self {
+            Stream::Heartbeat => 0,
+            Stream::SysStatus => 1,
+            Stream::SystemTime => 2,
+            Stream::GpsRawInt => 24,
+            Stream::Attitude => 30,
+            Stream::LocalPositionNed => 32,
+            Stream::GlobalPositionInt => 33,
+            Stream::ServoOutputRaw => 36,
+            Stream::MissionCurrent => 42,
+            Stream::NavControllerOutput => 62,
+            Stream::RcChannels => 65,
+            Stream::VfrHud => 74,
+            Stream::BatteryStatus => 147,
+            Stream::HomePosition => 242,
+            Stream::ExtendedSysState => 245,
+        }
+    }
+
+    pub fn from_message_id(id: u32) -> Option<Stream> {
+        Stream::ALL.iter().copied().find(|s| s.message_id() == id)
+    }
+
+    /// The ArduPlane stream group (`MAV_DATA_STREAM`), as in ArduPlane's GCS_Mavlink.cpp
+    /// stream tables; HEARTBEAT belongs to none (always 1 Hz).
+    pub const fn group(self) -> Option<u8> {
+        match self {
+            Stream::Heartbeat => None,
+            Stream::SysStatus
+            | Stream::ExtendedSysState
+            | Stream::GpsRawInt
+            | Stream::NavControllerOutput
+            | Stream::MissionCurrent => Some(ds::EXTENDED_STATUS),
+            Stream::GlobalPositionInt | Stream::LocalPositionNed => Some(ds::POSITION),
+            Stream::ServoOutputRaw | Stream::RcChannels => Some(ds::RC_CHANNELS),
+            Stream::Attitude => Some(ds::EXTRA1),
+            Stream::VfrHud => Some(ds::EXTRA2),
+            Stream::BatteryStatus | Stream::SystemTime | Stream::HomePosition => Some(ds::EXTRA3),
+        }
+    }
+
+    /// Interval before any request, ms (assumed: a useful picture for a ground station that
+    /// requests nothing, about 1 KB/s, well inside a 57600-baud telemetry radio).
+    pub const fn default_interval_ms(self) -> u16 {
+        match self {
+            Stream::Attitude => 250,
+            Stream::GlobalPositionInt | Stream::LocalPositionNed | Stream::VfrHud => 500,
+            Stream::SystemTime | Stream::HomePosition => 5000,
+            _ => 1000,
+        }
+    }
+}
+
+/// One link's schedule.
+#[derive(Clone, Debug)]
+pub struct Schedule {
+    interval_ms: [u16; STREAM_COUNT],
+    next_ms: [u32; STREAM_COUNT],
+}
+
+impl Default for Schedule {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl Schedule {
+    pub fn new() -> Self {
+        let mut interval_ms = [0; STREAM_COUNT];
+        for s in Stream::ALL {
+            interval_ms[s as usize] = s.default_interval_ms();
+        }
+        Schedule { interval_ms, next_ms: [0; STREAM_COUNT] }
+    }
+
+    /// The interval of `s` in microseconds (`None` when off).
+    pub fn interval_us(&self, s: Stream) -> Option<u32> {
+        match self.interval_ms[s as usize] {
+            0 => None,
+            ms => Some(ms as u32 * 1000),
+        }
+    }
+
+    /// `SET_MESSAGE_INTERVAL` semantics: -1 off, 0 default, otherwise the interval in us.
+    /// HEARTBEAT cannot be switched off (ground stations drop links without it).
+    pub fn set_interval_us(&mut self, now: Micros, s: Stream, interval_us: i64) {
+        let ms = match interval_us {
+            0 => s.default_interval_ms(),
+            i if i < 0 => 0,
+            // At least 1 ms; beyond 65.5 s clamp.
+            i => (i / 1000).clamp(1, u16::MAX as i64) as u16,
+        };
+        let ms = if s == Stream::Heartbeat && ms == 0 { 1000 } else { ms };
+        self.interval_ms[s as usize] = ms;
+        self.next_ms[s as usize] = now.as_boot_ms();
+    }
+
+    /// `REQUEST_DATA_STREAM`: every message of `group` (or all groups for `ALL`) at `rate_hz`,
+    /// or off when `start` is false or the rate is 0.
+    pub fn set_group_rate(&mut self, now: Micros, group: u8, rate_hz: u16, start: bool) {
+        for s in Stream::ALL {
+            let Some(g) = s.group() else { continue };
+            if group == ds::ALL || g == group {
+                let us = if start && rate_hz > 0 { 1_000_000 / rate_hz as i64 } else { -1 };
+                self.set_interval_us(now, s, us);
+            }
+        }
+    }
+
+    /// The first stream due at `now`, in [`Stream::ALL`] order; marks it sent. A slot that has
+    /// fallen behind by more than one interval skips ahead rather than bursting.
+    pub fn take_due(&mut self, now: Micros) -> Option<Stream> {
+        let now_ms = now.as_boot_ms();
+        for s in Stream::ALL {
+            let i = s as usize;
+            let ms = self.interval_ms[i];
+            if ms == 0 || !reached(now_ms, self.next_ms[i]) {
+                continue;
+            }
+            let next = self.next_ms[i].wrapping_add(ms as u32);
+            self.next_ms[i] =
+                if reached(now_ms, next) { now_ms.wrapping_add(ms as u32) } else { next };
+            return Some(s);
+        }
+        None
+    }
+
+    /// True if a stream is due at `now` (without taking it).
+    pub fn any_due(&self, now: Micros) -> bool {
+        let now_ms = now.as_boot_ms();
+        (0..STREAM_COUNT).any(|i| self.interval_ms[i] != 0 && reached(now_ms, self.next_ms[i]))
+    }
+
+    /// Milliseconds until the next stream is due (0 if one is due now); `None` if all are off.
+    pub fn ms_until_next(&self, now: Micros) -> Option<u32> {
+        let now_ms = now.as_boot_ms();
+        (0..STREAM_COUNT)
+            .filter(|&i| self.interval_ms[i] != 0)
+            .map(|i| {
+                if reached(now_ms, self.next_ms[i]) {
+                    0
+                } else {
+                    self.next_ms[i].wrapping_sub(now_ms)
+                }
+            })
+            .min()
+    }
+}
+
+/// `now` is at or after `due` on the wrapping millisecond clock.
+#[inline]
+fn reached(now_ms: u32, due_ms: u32) -> bool {
+    now_ms.wrapping_sub(due_ms) < 0x8000_0000
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn count_in(s: &mut Schedule, stream: Stream, from_ms: u64, to_ms: u64) -> usize {
+        let mut n = 0;
+        for ms in from_ms..to_ms {
+            while let Some(x) = s.take_due(Micros(ms * 1000)) {
+                if x == stream {
+                    n += 1;
+                }
+            }
+        }
+        n
+    }
+
+    #[test]
+    fn defaults_and_rate_changes() {
+        let mut s = Schedule::new();
+        assert_eq!(count_in(&mut s, Stream::Heartbeat, 0, 10_000), 10);
+        assert_eq!(count_in(&mut s, Stream::Attitude, 10_000, 20_000), 40);
+        s.set_group_rate(Micros(20_000_000), ds::EXTRA1, 10, true);
+        assert_eq!(count_in(&mut s, Stream::Attitude, 20_000, 30_000), 100);
+        s.set_group_rate(Micros(30_000_000), ds::ALL, 0, false);
+        assert_eq!(count_in(&mut s, Stream::Attitude, 30_000, 40_000), 0);
+        // Heartbeat survives "all off".
+        assert_eq!(count_in(&mut s, Stream::Heartbeat, 40_000, 45_000), 5);
+        s.set_interval_us(Micros(45_000_000), Stream::Attitude, 20_000);
+        assert_eq!(count_in(&mut s, Stream::Attitude, 45_000, 46_000), 50);
+        s.set_interval_us(Micros(46_000_000), Stream::Attitude, 0);
+        assert_eq!(s.interval_us(Stream::Attitude), Some(250_000));
+    }
+
+    #[test]
+    fn no_burst_after_a_gap() {
+        let mut s = Schedule::new();
+        let _ = count_in(&mut s, Stream::Heartbeat, 0, 10);
+        // 60 s without polling, then one poll: one heartbeat, not sixty.
+        let mut n = 0;
+        while let Some(x) = s.take_due(Micros(60_000_000)) {
+            n += (x == Stream::Heartbeat) as usize;
+        }
+        assert_eq!(n, 1);
+    }
+
+    #[test]
+    fn groups_match_ids() {
+        for st in Stream::ALL {
+            assert_eq!(Stream::from_message_id(st.message_id()), Some(st));
+        }
+        assert_eq!(Stream::from_message_id(148), None);
+    }
+}

@@ -1,0 +1,832 @@
+//! Protocol tests against a fake host, on a virtual clock, through real MAVLink bytes.
+
+use super::*;
+use crate::mavlink::consts::{cmd, mission_result as mr, result};
+use crate::mavlink::frame::{FrameParser, Version};
+use crate::mavlink::messages::*;
+use crate::mission::MissionStore;
+use crate::params::{ParamError, ParamId, Params, COUNT, TABLE};
+use crate::sensors::RcInput;
+use crate::storage::{RamStorage, Storage};
+use mavlink_core::types::CharArray;
+
+pub(crate) struct FakeHost {
+    pub params: Params,
+    pub storage: RamStorage<4096>,
+    pub telemetry: Telemetry,
+    pub commands: Vec<VehicleCommand>,
+    pub refuse: Option<Refusal>,
+    pub rc: Vec<RcInput>,
+    pub texts: Vec<(u8, &'static str)>,
+    pub mission_changes: usize,
+    pub saved: Vec<usize>,
+}
+
+impl FakeHost {
+    pub fn new() -> Self {
+        let mut t = Telemetry::initial();
+        t.system_status = crate::mavlink::consts::mav_state::STANDBY;
+        FakeHost {
+            params: Params::defaults(),
+            storage: RamStorage::new(),
+            telemetry: t,
+            commands: Vec::new(),
+            refuse: None,
+            rc: Vec::new(),
+            texts: Vec::new(),
+            mission_changes: 0,
+            saved: Vec::new(),
+        }
+    }
+}
+
+impl GcsHost for FakeHost {
+    fn params(&self) -> &Params {
+        &self.params
+    }
+    fn set_param(&mut self, _now: Micros, index: usize, value: f32) -> Result<(), SetParamError> {
+        self.params.set_index(index, value).map_err(SetParamError::Rejected)?;
+        self.params.save_one(&mut self.storage, 0, index).map_err(|_| SetParamError::NotSaved)?;
+        self.saved.push(index);
+        Ok(())
+    }
+    fn command(&mut self, _now: Micros, c: VehicleCommand) -> Result<(), Refusal> {
+        if let Some(r) = self.refuse.clone() {
+            return Err(r);
+        }
+        match c {
+            VehicleCommand::Arm { .. } => self.telemetry.armed = true,
+            VehicleCommand::Disarm { .. } => self.telemetry.armed = false,
+            VehicleCommand::SetMode(m) => self.telemetry.mode = m,
+            VehicleCommand::SetHome(Some(p)) => self.telemetry.home = Some(p),
+            VehicleCommand::MissionSetCurrent { seq } => self.telemetry.mission_current = seq,
+            _ => {}
+        }
+        self.commands.push(c);
+        Ok(())
+    }
+    fn handle_rc(&mut self, _now: Micros, rc: &RcInput) {
+        self.rc.push(*rc);
+        self.telemetry.rc = Some(*rc);
+    }
+    fn telemetry(&self, _now: Micros) -> Telemetry {
+        self.telemetry
+    }
+    fn poll_text(&mut self) -> Option<(u8, &'static str)> {
+        if self.texts.is_empty() {
+            None
+        } else {
+            Some(self.texts.remove(0))
+        }
+    }
+    fn storage(&mut self) -> &mut dyn Storage {
+        &mut self.storage
+    }
+    fn mission_changed(&mut self, _now: Micros) {
+        self.mission_changes += 1;
+    }
+}
+
+/// A scripted ground station: system 255, component 190 (MAVProxy's ids), speaking bytes.
+pub(crate) struct Station {
+    pub gcs: Gcs,
+    pub host: FakeHost,
+    pub now: Micros,
+    seq: u8,
+    parser: FrameParser,
+    pub link: LinkId,
+}
+
+impl Station {
+    pub fn new() -> Self {
+        let mut host = FakeHost::new();
+        let params = host.params.clone();
+        params.save(&mut host.storage, 0).unwrap();
+        let store = MissionStore::load(&mut host.storage, Params::storage_size());
+        Station {
+            gcs: Gcs::new(&params, store),
+            host,
+            now: Micros(1_000_000),
+            seq: 0,
+            parser: FrameParser::new(),
+            link: 0,
+        }
+    }
+
+    /// Sends `msg` as bytes on the current link.
+    pub fn send(&mut self, msg: MavMessage) {
+        let mut buf = [0u8; 300];
+        let n = crate::mavlink::frame::serialize(self.seq, 255, 190, &msg, &mut buf).unwrap();
+        self.seq = self.seq.wrapping_add(1);
+        self.gcs.handle_link_bytes(self.now, self.link, &buf[..n], &mut self.host);
+    }
+
+    /// Advances the clock by `ms` in 10 ms core updates, collecting everything sent on the
+    /// current link (decoded from the bytes).
+    pub fn run(&mut self, ms: u64) -> Vec<MavMessage> {
+        let mut out = Vec::new();
+        let end = self.now.plus_us(ms * 1000);
+        loop {
+            self.gcs.update(self.now, &mut self.host);
+            let mut buf = [0u8; 300];
+            while let Some(n) = self.gcs.poll_link_bytes(self.link, &mut buf, &mut self.host) {
+                let mut bytes = &buf[..n];
+                let (h, m) = self.parser.parse(&mut bytes).expect("own frame parses");
+                assert_eq!((h.system_id, h.component_id, h.version), (1, 1, Version::V2));
+                out.push(m);
+            }
+            if self.now >= end {
+                break;
+            }
+            self.now = self.now.plus_us(10_000);
+        }
+        out
+    }
+
+    /// Runs `ms` and returns the messages that are not periodic telemetry.
+    pub fn answers(&mut self, ms: u64) -> Vec<MavMessage> {
+        self.run(ms).into_iter().filter(|m| !is_stream(m)).collect()
+    }
+
+    pub fn command(&mut self, command: u16, p: [f32; 7]) -> Vec<MavMessage> {
+        self.send(MavMessage::COMMAND_LONG(COMMAND_LONG_DATA {
+            param1: p[0],
+            param2: p[1],
+            param3: p[2],
+            param4: p[3],
+            param5: p[4],
+            param6: p[5],
+            param7: p[6],
+            command,
+            target_system: 1,
+            target_component: 1,
+            confirmation: 0,
+        }));
+        self.run(20)
+    }
+}
+
+pub(crate) fn is_stream(m: &MavMessage) -> bool {
+    let id = mavlink_core::Message::message_id(m);
+    streams::Stream::from_message_id(id).is_some()
+}
+
+pub(crate) fn acks(msgs: &[MavMessage]) -> Vec<(u16, u8)> {
+    msgs.iter()
+        .filter_map(|m| match m {
+            MavMessage::COMMAND_ACK(a) => Some((a.command, a.result)),
+            _ => None,
+        })
+        .collect()
+}
+
+fn name16(s: &str) -> CharArray<16> {
+    let mut b = [0u8; 16];
+    b[..s.len()].copy_from_slice(s.as_bytes());
+    CharArray::new(b)
+}
+
+// ---------------------------------------------------------------- heartbeat and streams
+
+#[test]
+fn heartbeat_identifies_as_arduplane_vtol() {
+    let mut st = Station::new();
+    let msgs = st.run(3000);
+    let hbs: Vec<_> = msgs
+        .iter()
+        .filter_map(|m| match m {
+            MavMessage::HEARTBEAT(h) => Some(h.clone()),
+            _ => None,
+        })
+        .collect();
+    assert_eq!(hbs.len(), 4, "1 Hz over 3 s, first at t=0");
+    let h = &hbs[0];
+    assert_eq!((h.mavtype, h.autopilot, h.mavlink_version), (21, 3, 3));
+    assert_eq!(h.custom_mode, FlightMode::QStabilize.number());
+    assert_eq!(h.base_mode & 1, 1, "CUSTOM_MODE_ENABLED");
+    assert_eq!(h.base_mode & 128, 0, "disarmed");
+    assert_eq!(h.system_status, crate::mavlink::consts::mav_state::STANDBY);
+}
+
+use crate::modes::FlightMode;
+
+#[test]
+fn request_data_stream_and_message_interval_change_rates() {
+    let mut st = Station::new();
+    let count = |msgs: &[MavMessage], id: u32| {
+        msgs.iter().filter(|m| mavlink_core::Message::message_id(*m) == id).count()
+    };
+    let base = st.run(2000);
+    assert_eq!(count(&base, 30), 9, "ATTITUDE default 4 Hz over 2 s (+1 at t=0)");
+    st.send(MavMessage::REQUEST_DATA_STREAM(REQUEST_DATA_STREAM_DATA {
+        req_message_rate: 10,
+        target_system: 1,
+        target_component: 1,
+        req_stream_id: crate::mavlink::consts::data_stream::EXTRA1,
+        start_stop: 1,
+    }));
+    let _ = st.run(10);
+    assert_eq!(count(&st.run(1990), 30), 20);
+    // SET_MESSAGE_INTERVAL ATTITUDE 50 Hz, GET_MESSAGE_INTERVAL answers 20000 us.
+    let a = st.command(cmd::SET_MESSAGE_INTERVAL, [30.0, 20_000.0, 0.0, 0.0, 0.0, 0.0, 0.0]);
+    assert_eq!(acks(&a), vec![(cmd::SET_MESSAGE_INTERVAL, result::ACCEPTED)]);
+    assert_eq!(count(&st.run(1000), 30), 50);
+    let a = st.command(cmd::GET_MESSAGE_INTERVAL, [30.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]);
+    assert!(a.iter().any(|m| matches!(m,
+        MavMessage::MESSAGE_INTERVAL(i) if i.message_id == 30 && i.interval_us == 20_000)));
+    // Off, and an unknown message id is DENIED.
+    let a = st.command(cmd::SET_MESSAGE_INTERVAL, [30.0, -1.0, 0.0, 0.0, 0.0, 0.0, 0.0]);
+    assert_eq!(acks(&a), vec![(cmd::SET_MESSAGE_INTERVAL, result::ACCEPTED)]);
+    assert_eq!(count(&st.run(1000), 30), 0);
+    let a = st.command(cmd::SET_MESSAGE_INTERVAL, [27.0, 1000.0, 0.0, 0.0, 0.0, 0.0, 0.0]);
+    assert_eq!(acks(&a), vec![(cmd::SET_MESSAGE_INTERVAL, result::DENIED)]);
+    let a = st.command(cmd::GET_MESSAGE_INTERVAL, [30.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]);
+    assert!(a.iter().any(|m| matches!(m,
+        MavMessage::MESSAGE_INTERVAL(i) if i.message_id == 30 && i.interval_us == -1)));
+}
+
+#[test]
+fn links_are_independent() {
+    let mut st = Station::new();
+    st.link = 1;
+    st.send(MavMessage::REQUEST_DATA_STREAM(REQUEST_DATA_STREAM_DATA {
+        req_message_rate: 0,
+        target_system: 1,
+        target_component: 1,
+        req_stream_id: 0,
+        start_stop: 0,
+    }));
+    let on1 = st.run(2000);
+    st.link = 0;
+    let on0 = st.run(2000);
+    let att = |v: &[MavMessage]| v.iter().filter(|m| matches!(m, MavMessage::ATTITUDE(_))).count();
+    assert_eq!(att(&on1), 0);
+    assert!(att(&on0) >= 8);
+    // Separate sequence numbers: link 1 sent only heartbeats, link 0 much more.
+    let s0 = st.gcs.link_stats(0).unwrap().tx_frames;
+    let s1 = st.gcs.link_stats(1).unwrap().tx_frames;
+    assert!(s0 > s1 && s1 >= 2, "{s0} {s1}");
+}
+
+// ---------------------------------------------------------------- parameters
+
+fn param_values(msgs: &[MavMessage]) -> Vec<PARAM_VALUE_DATA> {
+    msgs.iter()
+        .filter_map(|m| match m {
+            MavMessage::PARAM_VALUE(p) => Some(p.clone()),
+            _ => None,
+        })
+        .collect()
+}
+
+#[test]
+fn param_list_streams_every_parameter_once() {
+    let mut st = Station::new();
+    st.send(MavMessage::PARAM_REQUEST_LIST(PARAM_REQUEST_LIST_DATA {
+        target_system: 1,
+        target_component: 1,
+    }));
+    let pv = param_values(&st.run(2000));
+    assert_eq!(pv.len(), COUNT);
+    for (i, p) in pv.iter().enumerate() {
+        assert_eq!(p.param_index as usize, i);
+        assert_eq!(p.param_count as usize, COUNT);
+        assert_eq!(p.param_id.to_str().unwrap(), TABLE[i].name);
+        assert_eq!(p.param_value, TABLE[i].default);
+        assert_eq!(p.param_type, 9);
+    }
+}
+
+#[test]
+fn param_read_by_name_and_index() {
+    let mut st = Station::new();
+    let name = TABLE[1].name;
+    st.send(MavMessage::PARAM_REQUEST_READ(PARAM_REQUEST_READ_DATA {
+        param_index: -1,
+        target_system: 1,
+        target_component: 1,
+        param_id: name16(name),
+    }));
+    st.send(MavMessage::PARAM_REQUEST_READ(PARAM_REQUEST_READ_DATA {
+        param_index: 0,
+        target_system: 1,
+        target_component: 1,
+        param_id: name16(""),
+    }));
+    // Unknown name and index: no answer.
+    st.send(MavMessage::PARAM_REQUEST_READ(PARAM_REQUEST_READ_DATA {
+        param_index: -1,
+        target_system: 1,
+        target_component: 1,
+        param_id: name16("NO_SUCH_PARAM"),
+    }));
+    st.send(MavMessage::PARAM_REQUEST_READ(PARAM_REQUEST_READ_DATA {
+        param_index: 30_000,
+        target_system: 1,
+        target_component: 1,
+        param_id: name16(""),
+    }));
+    let pv = param_values(&st.answers(50));
+    let got: Vec<_> = pv.iter().map(|p| p.param_index as usize).collect();
+    assert_eq!(got, vec![1, 0]);
+    assert_eq!(pv[0].param_id.to_str().unwrap(), name);
+}
+
+#[test]
+fn param_set_accepts_persists_and_rejects() {
+    let mut st = Station::new();
+    let id = ParamId::SCHED_OUTER_HZ;
+    let name = TABLE[id as usize].name;
+    let set = |st: &mut Station, v: f32| {
+        st.send(MavMessage::PARAM_SET(PARAM_SET_DATA {
+            param_value: v,
+            target_system: 1,
+            target_component: 1,
+            param_id: name16(name),
+            param_type: 9,
+        }));
+        st.answers(30)
+    };
+    let a = set(&mut st, 25.0);
+    let pv = param_values(&a);
+    assert_eq!(pv.len(), 1);
+    assert_eq!(pv[0].param_value, 25.0);
+    assert_eq!(st.host.params.get(id), 25.0);
+    // Persisted: a reload of the storage sees it.
+    let (loaded, _) = Params::load(&mut st.host.storage, 0).unwrap();
+    assert_eq!(loaded.get(id), 25.0);
+    // Out of range: unchanged value reported, plus a STATUSTEXT.
+    let a = set(&mut st, 1e9);
+    let pv = param_values(&a);
+    assert_eq!(pv.len(), 1);
+    assert_eq!(pv[0].param_value, 25.0);
+    assert_eq!(st.host.params.get(id), 25.0);
+    assert!(a.iter().any(|m| matches!(m, MavMessage::STATUSTEXT(t)
+        if t.text.to_str().unwrap().contains("out of range"))));
+    let a = set(&mut st, f32::NAN);
+    assert_eq!(param_values(&a)[0].param_value, 25.0);
+    assert!(matches!(st.host.params.set(id, f32::NAN), Err(ParamError::OutOfRange { .. })));
+}
+
+#[test]
+fn param_set_broadcasts_to_all_links() {
+    let mut st = Station::new();
+    st.send(MavMessage::PARAM_SET(PARAM_SET_DATA {
+        param_value: 30.0,
+        target_system: 1,
+        target_component: 1,
+        param_id: name16(TABLE[1].name),
+        param_type: 9,
+    }));
+    st.link = 2;
+    let other = st.answers(20);
+    assert_eq!(param_values(&other).len(), 1);
+}
+
+#[test]
+fn messages_for_other_systems_are_ignored() {
+    let mut st = Station::new();
+    st.send(MavMessage::PARAM_REQUEST_LIST(PARAM_REQUEST_LIST_DATA {
+        target_system: 7,
+        target_component: 1,
+    }));
+    st.send(MavMessage::COMMAND_LONG(COMMAND_LONG_DATA {
+        command: cmd::COMPONENT_ARM_DISARM,
+        param1: 1.0,
+        target_system: 7,
+        target_component: 1,
+        ..COMMAND_LONG_DATA::DEFAULT
+    }));
+    assert!(st.answers(500).is_empty());
+    assert!(st.host.commands.is_empty());
+}
+
+// ---------------------------------------------------------------- commands
+
+#[test]
+fn command_acks_carry_the_right_result() {
+    let mut st = Station::new();
+    let z = [0.0f32; 7];
+    let arm = [1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0];
+    assert_eq!(acks(&st.command(cmd::COMPONENT_ARM_DISARM, arm)), vec![(400, result::ACCEPTED)]);
+    assert_eq!(st.host.commands.last(), Some(&VehicleCommand::Arm { force: false }));
+    let force = [0.0, 21196.0, 0.0, 0.0, 0.0, 0.0, 0.0];
+    assert_eq!(acks(&st.command(cmd::COMPONENT_ARM_DISARM, force)), vec![(400, result::ACCEPTED)]);
+    assert_eq!(st.host.commands.last(), Some(&VehicleCommand::Disarm { force: true }));
+    // Out-of-range parameter: DENIED without reaching the vehicle.
+    let n = st.host.commands.len();
+    let bad = [2.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0];
+    assert_eq!(acks(&st.command(cmd::COMPONENT_ARM_DISARM, bad)), vec![(400, result::DENIED)]);
+    assert_eq!(st.host.commands.len(), n);
+    // Modes: known -> accepted, unknown number -> UNSUPPORTED, no custom flag -> DENIED.
+    let mode = |m: f32| [1.0, m, 0.0, 0.0, 0.0, 0.0, 0.0];
+    assert_eq!(acks(&st.command(cmd::DO_SET_MODE, mode(19.0))), vec![(176, result::ACCEPTED)]);
+    assert_eq!(st.host.telemetry.mode, FlightMode::QLoiter);
+    assert_eq!(acks(&st.command(cmd::DO_SET_MODE, mode(1.0))), vec![(176, result::UNSUPPORTED)]);
+    let no_flag = [0.0, 19.0, 0.0, 0.0, 0.0, 0.0, 0.0];
+    assert_eq!(acks(&st.command(cmd::DO_SET_MODE, no_flag)), vec![(176, result::DENIED)]);
+    // Take-off needs a positive altitude.
+    let to = |alt: f32| [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, alt];
+    assert_eq!(acks(&st.command(cmd::NAV_VTOL_TAKEOFF, to(20.0))), vec![(84, result::ACCEPTED)]);
+    assert_eq!(st.host.commands.last(), Some(&VehicleCommand::Takeoff { alt_m: 20.0, vtol: true }));
+    assert_eq!(acks(&st.command(cmd::NAV_TAKEOFF, to(-5.0))), vec![(22, result::DENIED)]);
+    assert_eq!(acks(&st.command(cmd::NAV_TAKEOFF, to(f32::NAN))), vec![(22, result::DENIED)]);
+    assert_eq!(acks(&st.command(cmd::NAV_VTOL_LAND, z)), vec![(85, result::ACCEPTED)]);
+    assert_eq!(acks(&st.command(cmd::NAV_RETURN_TO_LAUNCH, z)), vec![(20, result::ACCEPTED)]);
+    // Transition: 3 or 4 only.
+    let tr = |s: f32| [s, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0];
+    assert_eq!(acks(&st.command(cmd::DO_VTOL_TRANSITION, tr(4.0))), vec![(3000, 0)]);
+    assert_eq!(acks(&st.command(cmd::DO_VTOL_TRANSITION, tr(7.0))), vec![(3000, result::DENIED)]);
+    // Speed change: bounded.
+    let spd = |s: f32| [0.0, s, -1.0, 0.0, 0.0, 0.0, 0.0];
+    assert_eq!(acks(&st.command(cmd::DO_CHANGE_SPEED, spd(18.0))), vec![(178, 0)]);
+    assert_eq!(acks(&st.command(cmd::DO_CHANGE_SPEED, spd(900.0))), vec![(178, result::DENIED)]);
+    // Home: explicit position, or out of range.
+    let home = [0.0, 0.0, 0.0, 0.0, 47.397742, 8.545594, 488.0];
+    let a = st.command(cmd::DO_SET_HOME, home);
+    assert_eq!(acks(&a), vec![(179, result::ACCEPTED)]);
+    // COMMAND_LONG carries degrees as f32: about 1e-6 deg (0.1 m) resolution.
+    assert!(a.iter().any(|m| matches!(m, MavMessage::HOME_POSITION(h)
+        if (h.latitude - 473_977_420).abs() < 100)));
+    let bad_home = [0.0, 0.0, 0.0, 0.0, 147.0, 8.5, 488.0];
+    assert_eq!(acks(&st.command(cmd::DO_SET_HOME, bad_home)), vec![(179, result::DENIED)]);
+    // Unknown command: UNSUPPORTED.
+    assert_eq!(acks(&st.command(31_337, z)), vec![(31_337, result::UNSUPPORTED)]);
+    assert_eq!(acks(&st.command(cmd::NAV_LOITER_TURNS, z)), vec![(18, result::UNSUPPORTED)]);
+}
+
+#[test]
+fn vehicle_refusal_is_reported_with_its_text() {
+    let mut st = Station::new();
+    st.host.refuse = Some(Refusal::with_text(result::FAILED, &"PreArm: GPS not healthy"));
+    let a = st.command(cmd::COMPONENT_ARM_DISARM, [1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]);
+    assert_eq!(acks(&a), vec![(400, result::FAILED)]);
+    assert!(a.iter().any(|m| matches!(m, MavMessage::STATUSTEXT(t)
+        if t.text.to_str().unwrap() == "PreArm: GPS not healthy")));
+    st.host.refuse = Some(Refusal::new(result::TEMPORARILY_REJECTED));
+    let a = st.command(cmd::NAV_TAKEOFF, [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 10.0]);
+    assert_eq!(acks(&a), vec![(22, result::TEMPORARILY_REJECTED)]);
+}
+
+#[test]
+fn autopilot_version_and_request_message() {
+    let mut st = Station::new();
+    let a = st.command(cmd::REQUEST_AUTOPILOT_CAPABILITIES, [1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]);
+    assert_eq!(acks(&a), vec![(520, result::ACCEPTED)]);
+    let caps = a
+        .iter()
+        .find_map(|m| match m {
+            MavMessage::AUTOPILOT_VERSION(v) => Some(v.capabilities),
+            _ => None,
+        })
+        .expect("AUTOPILOT_VERSION follows the ACK");
+    for bit in [1u64, 2, 4, 8, 8192] {
+        assert_ne!(caps & bit, 0, "capability {bit}");
+    }
+    let a = st.command(cmd::REQUEST_MESSAGE, [148.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]);
+    assert!(a.iter().any(|m| matches!(m, MavMessage::AUTOPILOT_VERSION(_))));
+    let a = st.command(cmd::REQUEST_MESSAGE, [245.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]);
+    assert_eq!(acks(&a), vec![(512, result::ACCEPTED)]);
+    // HOME_POSITION before home is set: FAILED; an id we do not have: DENIED.
+    let a = st.command(cmd::REQUEST_MESSAGE, [242.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]);
+    assert_eq!(acks(&a), vec![(512, result::FAILED)]);
+    let a = st.command(cmd::REQUEST_MESSAGE, [27.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]);
+    assert_eq!(acks(&a), vec![(512, result::DENIED)]);
+}
+
+#[test]
+fn command_int_reposition_uses_its_frame() {
+    let mut st = Station::new();
+    st.send(MavMessage::COMMAND_INT(COMMAND_INT_DATA {
+        param1: -1.0,
+        x: 473_977_420,
+        y: 85_455_940,
+        z: 30.0,
+        command: cmd::DO_REPOSITION,
+        target_system: 1,
+        target_component: 1,
+        frame: crate::mavlink::consts::frame::GLOBAL_INT,
+        ..COMMAND_INT_DATA::DEFAULT
+    }));
+    assert_eq!(acks(&st.answers(20)), vec![(192, result::ACCEPTED)]);
+    assert_eq!(
+        st.host.commands.last(),
+        Some(&VehicleCommand::Reposition {
+            lat_e7: 473_977_420,
+            lon_e7: 85_455_940,
+            alt_m: 30.0,
+            alt_relative: false
+        })
+    );
+}
+
+#[test]
+fn rc_override_and_manual_control_reach_the_vehicle() {
+    let mut st = Station::new();
+    st.send(MavMessage::RC_CHANNELS_OVERRIDE(RC_CHANNELS_OVERRIDE_DATA {
+        chan1_raw: 1600,
+        chan2_raw: 1400,
+        chan3_raw: 1100,
+        chan4_raw: 1500,
+        chan5_raw: 0,
+        chan6_raw: 1900,
+        target_system: 1,
+        target_component: 1,
+        ..RC_CHANNELS_OVERRIDE_DATA::DEFAULT
+    }));
+    let rc = st.host.rc.last().copied().unwrap();
+    assert_eq!(&rc.channels_us[..6], &[1600, 1400, 1100, 1500, 0, 1900]);
+    assert_eq!(rc.count, 6);
+    st.send(MavMessage::MANUAL_CONTROL(MANUAL_CONTROL_DATA {
+        x: 1000,
+        y: -1000,
+        z: 500,
+        r: 0,
+        target: 1,
+        ..MANUAL_CONTROL_DATA::DEFAULT
+    }));
+    let rc = st.host.rc.last().copied().unwrap();
+    assert_eq!(&rc.channels_us[..4], &[1000, 1000, 1500, 1500]);
+    // RC_CHANNELS reports what arrived.
+    let msgs = st.run(1100);
+    assert!(msgs.iter().any(|m| matches!(m, MavMessage::RC_CHANNELS(c)
+        if c.chancount == 4 && c.chan3_raw == 1500)));
+}
+
+#[test]
+fn gcs_heartbeat_time_is_recorded() {
+    let mut st = Station::new();
+    assert_eq!(st.gcs.last_gcs_heartbeat(), None);
+    st.now = Micros(5_000_000);
+    st.send(MavMessage::HEARTBEAT(HEARTBEAT_DATA {
+        mavtype: crate::mavlink::consts::mav_type::GCS,
+        autopilot: crate::mavlink::consts::mav_autopilot::INVALID,
+        ..HEARTBEAT_DATA::DEFAULT
+    }));
+    assert_eq!(st.gcs.last_gcs_heartbeat(), Some(Micros(5_000_000)));
+}
+
+#[test]
+fn vehicle_texts_go_out_as_statustext_on_every_link() {
+    let mut st = Station::new();
+    st.host.texts.push((4, "Transition airspeed reached"));
+    let on0 = st.answers(20);
+    st.link = 3;
+    let on3 = st.answers(20);
+    for msgs in [on0, on3] {
+        assert!(msgs.iter().any(|m| matches!(m, MavMessage::STATUSTEXT(t)
+            if t.severity == 4 && t.text.to_str().unwrap() == "Transition airspeed reached")));
+    }
+}
+
+// ---------------------------------------------------------------- missions
+
+fn wp(seq: u16, lat_e7: i32) -> MISSION_ITEM_INT_DATA {
+    MISSION_ITEM_INT_DATA {
+        param1: 0.0,
+        param2: 2.0,
+        param3: 0.0,
+        param4: f32::NAN,
+        x: lat_e7,
+        y: 85_455_940,
+        z: 30.0 + seq as f32,
+        seq,
+        command: cmd::NAV_WAYPOINT,
+        target_system: 1,
+        target_component: 1,
+        frame: crate::mavlink::consts::frame::GLOBAL_RELATIVE_ALT_INT,
+        current: 0,
+        autocontinue: 1,
+        mission_type: 0,
+    }
+}
+
+fn mission(n: u16) -> Vec<MISSION_ITEM_INT_DATA> {
+    (0..n).map(|i| wp(i, 473_977_420 + 1000 * i as i32)).collect()
+}
+
+fn count_msg(n: u16) -> MavMessage {
+    MavMessage::MISSION_COUNT(MISSION_COUNT_DATA {
+        count: n,
+        target_system: 1,
+        target_component: 1,
+        mission_type: 0,
+        opaque_id: 0,
+    })
+}
+
+fn mission_acks(msgs: &[MavMessage]) -> Vec<u8> {
+    msgs.iter()
+        .filter_map(|m| match m {
+            MavMessage::MISSION_ACK(a) => Some(a.mavtype),
+            _ => None,
+        })
+        .collect()
+}
+
+fn requested(msgs: &[MavMessage]) -> Vec<u16> {
+    msgs.iter()
+        .filter_map(|m| match m {
+            MavMessage::MISSION_REQUEST_INT(r) => Some(r.seq),
+            MavMessage::MISSION_REQUEST(r) => Some(r.seq),
+            _ => None,
+        })
+        .collect()
+}
+
+/// Uploads `items` answering each request; returns the final MISSION_ACK result.
+fn upload(st: &mut Station, items: &[MISSION_ITEM_INT_DATA]) -> Vec<u8> {
+    st.send(count_msg(items.len() as u16));
+    let mut acks = Vec::new();
+    for _ in 0..=items.len() {
+        let a = st.answers(20);
+        acks.extend(mission_acks(&a));
+        match requested(&a).last() {
+            Some(&seq) => st.send(MavMessage::MISSION_ITEM_INT(items[seq as usize].clone())),
+            None => break,
+        }
+    }
+    acks
+}
+
+fn download(st: &mut Station) -> Vec<MISSION_ITEM_INT_DATA> {
+    st.send(MavMessage::MISSION_REQUEST_LIST(MISSION_REQUEST_LIST_DATA {
+        target_system: 1,
+        target_component: 1,
+        mission_type: 0,
+    }));
+    let a = st.answers(20);
+    let n = a
+        .iter()
+        .find_map(|m| match m {
+            MavMessage::MISSION_COUNT(c) => Some(c.count),
+            _ => None,
+        })
+        .expect("MISSION_COUNT");
+    let mut items = Vec::new();
+    for seq in 0..n {
+        st.send(MavMessage::MISSION_REQUEST_INT(MISSION_REQUEST_INT_DATA {
+            seq,
+            target_system: 1,
+            target_component: 1,
+            mission_type: 0,
+        }));
+        let a = st.answers(20);
+        items.extend(a.into_iter().filter_map(|m| match m {
+            MavMessage::MISSION_ITEM_INT(i) => Some(i),
+            _ => None,
+        }));
+    }
+    items
+}
+
+fn same_item(a: &MISSION_ITEM_INT_DATA, b: &MISSION_ITEM_INT_DATA) -> bool {
+    (a.seq, a.command, a.frame, a.x, a.y, a.z, a.autocontinue)
+        == (b.seq, b.command, b.frame, b.x, b.y, b.z, b.autocontinue)
+        && a.param4.is_nan() == b.param4.is_nan()
+}
+
+#[test]
+fn mission_upload_download_round_trip_and_restart() {
+    let mut st = Station::new();
+    let items = mission(5);
+    assert_eq!(upload(&mut st, &items), vec![mr::ACCEPTED]);
+    assert_eq!(st.host.mission_changes, 1);
+    let got = download(&mut st);
+    assert_eq!(got.len(), 5);
+    for (a, b) in got.iter().zip(&items).skip(1) {
+        assert!(same_item(a, b), "{a:?} != {b:?}");
+    }
+    // Item 0 is home once the vehicle has one.
+    st.host.telemetry.home = Some(Position { lat_e7: 1, lon_e7: 2, alt_msl_m: 400.0 });
+    let got = download(&mut st);
+    assert_eq!((got[0].x, got[0].y, got[0].z), (1, 2, 400.0));
+    // A restart: a new Gcs over the same storage has the same mission.
+    let store = MissionStore::load(&mut st.host.storage, Params::storage_size());
+    st.gcs = Gcs::new(&st.host.params, store);
+    let got = download(&mut st);
+    assert_eq!(got.len(), 5);
+    assert!(same_item(&got[4], &items[4]));
+}
+
+#[test]
+fn legacy_mission_item_upload_is_answered_with_legacy_requests() {
+    let mut st = Station::new();
+    st.send(count_msg(3));
+    for seq in 0..3u16 {
+        let a = st.answers(20);
+        assert_eq!(requested(&a), vec![seq]);
+        st.send(MavMessage::MISSION_ITEM(MISSION_ITEM_DATA {
+            x: 47.397742,
+            y: 8.545594,
+            z: 25.0,
+            seq,
+            command: cmd::NAV_WAYPOINT,
+            target_system: 1,
+            target_component: 1,
+            frame: 3,
+            autocontinue: 1,
+            ..MISSION_ITEM_DATA::DEFAULT
+        }));
+    }
+    let a = st.answers(20);
+    assert_eq!(mission_acks(&a), vec![mr::ACCEPTED]);
+    let item = st.gcs.mission().read(&mut st.host.storage, 2).unwrap();
+    assert!((item.x - 473_977_420).abs() < 100, "{}", item.x);
+}
+
+#[test]
+fn mission_rerequest_then_timeout_keeps_old_mission() {
+    let mut st = Station::new();
+    assert_eq!(upload(&mut st, &mission(3)), vec![mr::ACCEPTED]);
+    st.send(count_msg(4));
+    let first = st.answers(20);
+    assert_eq!(requested(&first), vec![0]);
+    st.send(MavMessage::MISSION_ITEM_INT(wp(0, 1)));
+    // Silence: re-requests of item 1 about every second, then a cancel after 8 s.
+    let a = st.answers(9000);
+    let re = requested(&a);
+    assert!((6..=9).contains(&re.len()), "{re:?}");
+    assert!(re.iter().all(|&s| s == 1));
+    assert_eq!(mission_acks(&a), vec![mr::OPERATION_CANCELLED]);
+    assert_eq!(st.gcs.mission().count(), 3, "the old mission survives");
+    assert_eq!(st.host.mission_changes, 1);
+}
+
+#[test]
+fn invalid_items_are_nacked_with_their_code() {
+    let mut st = Station::new();
+    let mut items = mission(3);
+    items[2].command = 31_000;
+    assert_eq!(upload(&mut st, &items), vec![mr::UNSUPPORTED]);
+    let mut items = mission(3);
+    items[1].frame = 1; // MAV_FRAME_LOCAL_NED
+    assert_eq!(upload(&mut st, &items), vec![mr::UNSUPPORTED_FRAME]);
+    let mut items = mission(3);
+    items[1].x = 910_000_000;
+    assert_eq!(upload(&mut st, &items), vec![mr::INVALID_PARAM5_X]);
+    let mut items = mission(3);
+    items[2].z = 50_000.0;
+    assert_eq!(upload(&mut st, &items), vec![mr::INVALID_PARAM7]);
+    let cap = st.gcs.mission().capacity();
+    st.send(count_msg(cap + 1));
+    assert_eq!(mission_acks(&st.answers(20)), vec![mr::NO_SPACE]);
+    // Fence uploads are not supported.
+    st.send(MavMessage::MISSION_COUNT(MISSION_COUNT_DATA {
+        count: 3,
+        target_system: 1,
+        target_component: 1,
+        mission_type: 1,
+        opaque_id: 0,
+    }));
+    assert_eq!(mission_acks(&st.answers(20)), vec![mr::UNSUPPORTED]);
+    assert_eq!(st.gcs.mission().count(), 0);
+    assert_eq!(st.host.mission_changes, 0);
+}
+
+#[test]
+fn out_of_order_items_are_rerequested_and_second_uploader_denied() {
+    let mut st = Station::new();
+    st.send(count_msg(3));
+    let _ = st.answers(20);
+    st.send(MavMessage::MISSION_ITEM_INT(wp(2, 1)));
+    assert_eq!(requested(&st.answers(20)), vec![0]);
+    // Another station on another link is denied while this upload runs.
+    st.link = 1;
+    st.send(count_msg(2));
+    assert_eq!(mission_acks(&st.answers(20)), vec![mr::DENIED]);
+    st.link = 0;
+    let items = mission(3);
+    for it in &items {
+        st.send(MavMessage::MISSION_ITEM_INT(it.clone()));
+    }
+    assert_eq!(mission_acks(&st.answers(20)), vec![mr::ACCEPTED]);
+}
+
+#[test]
+fn clear_set_current_and_bad_download_request() {
+    let mut st = Station::new();
+    assert_eq!(upload(&mut st, &mission(4)), vec![mr::ACCEPTED]);
+    let a = st.command(224, [2.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]);
+    assert_eq!(acks(&a), vec![(224, result::ACCEPTED)]);
+    assert!(a
+        .iter()
+        .any(|m| matches!(m, MavMessage::MISSION_CURRENT(c) if c.seq == 2 && c.total == 4)));
+    let a = st.command(224, [9.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]);
+    assert_eq!(acks(&a), vec![(224, result::DENIED)]);
+    st.send(MavMessage::MISSION_REQUEST_INT(MISSION_REQUEST_INT_DATA {
+        seq: 7,
+        target_system: 1,
+        target_component: 1,
+        mission_type: 0,
+    }));
+    assert_eq!(mission_acks(&st.answers(20)), vec![mr::INVALID_SEQUENCE]);
+    st.send(MavMessage::MISSION_CLEAR_ALL(MISSION_CLEAR_ALL_DATA {
+        target_system: 1,
+        target_component: 1,
+        mission_type: 0,
+    }));
+    assert_eq!(mission_acks(&st.answers(20)), vec![mr::ACCEPTED]);
+    assert_eq!(st.gcs.mission().count(), 0);
+    assert_eq!(download(&mut st).len(), 1, "home only");
+}

@@ -1,0 +1,582 @@
+//! MAVLink wire framing, sans-IO: bytes in, `(Header, MavMessage)` out, and back.
+//!
+//! # No-panic contract
+//!
+//! [`FrameParser::parse`] accepts any byte sequence, in chunks of any size (including empty),
+//! and never panics; it uses a fixed buffer of [`MAX_FRAME_LEN`] bytes and does a bounded
+//! amount of work per input byte. Every byte either becomes part of a returned frame or is
+//! counted in [`ParserStats`]. [`serialize`] never panics either: it returns `None` when
+//! `out` is shorter than [`MIN_SERIALIZE_BUF`]. `proptest` tests in this file and
+//! `autopilot/tests/link_fuzz.rs` hold the code to this.
+//!
+//! # Resynchronisation
+//!
+//! A candidate frame starts at an STX byte (0xFE for v1, 0xFD for v2). If the candidate fails
+//! (bad CRC, unknown message id, unsupported incompatibility flag, undecodable payload), only
+//! its first byte is dropped and the search restarts right after it, so a real frame hidden in
+//! the bytes of a false candidate (garbage that happened to contain an STX) is still found.
+//! Signed v2 frames are accepted; the signature is not checked (signing is not set up).
+
+use mavlink_core::{MavlinkVersion, Message};
+
+use super::messages::MavMessage;
+
+/// v1 start-of-frame marker.
+pub const STX_V1: u8 = 0xFE;
+/// v2 start-of-frame marker.
+pub const STX_V2: u8 = 0xFD;
+const V1_HEADER_LEN: usize = 6;
+const V2_HEADER_LEN: usize = 10;
+const CRC_LEN: usize = 2;
+const SIGNATURE_LEN: usize = 13;
+const IFLAG_SIGNED: u8 = 0x01;
+/// Largest frame on the wire: v2 header, 255 payload bytes, CRC, signature.
+pub const MAX_FRAME_LEN: usize = V2_HEADER_LEN + 255 + CRC_LEN + SIGNATURE_LEN;
+/// The smallest `out` buffer [`serialize`] accepts (an unsigned v2 frame of maximum payload).
+pub const MIN_SERIALIZE_BUF: usize = V2_HEADER_LEN + 255 + CRC_LEN;
+
+/// MAVLink protocol version of a frame.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Version {
+    V1,
+    V2,
+}
+
+/// The routing part of a frame.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Header {
+    pub version: Version,
+    pub sequence: u8,
+    pub system_id: u8,
+    pub component_id: u8,
+    pub message_id: u32,
+}
+
+/// Counters of everything the parser threw away (for SYS_STATUS `errors_comm` and tests).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct ParserStats {
+    /// Frames decoded and returned.
+    pub frames: u32,
+    /// Candidates with a known message id whose CRC did not match.
+    pub crc_errors: u32,
+    /// Candidates with a message id outside the PacFlyer message set (cannot be CRC-checked).
+    pub unknown_ids: u32,
+    /// Candidates whose payload did not decode, or with unknown v2 incompatibility flags.
+    pub bad_frames: u32,
+    /// Bytes skipped while looking for a start-of-frame marker.
+    pub bytes_skipped: u32,
+}
+
+/// Why a candidate frame was dropped (internal: the counters in [`ParserStats`] report it).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ParseError {
+    Crc,
+    UnknownId,
+    BadFrame,
+}
+
+/// Incremental frame parser for one link. 281 bytes of state.
+pub struct FrameParser {
+    buf: [u8; MAX_FRAME_LEN],
+    len: u16,
+    stats: ParserStats,
+}
+
+impl Default for FrameParser {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+enum Step {
+    /// A whole frame of this length starts at `buf[0]`.
+    Frame(Header, MavMessage, usize),
+    /// At least this many more bytes are needed.
+    Need(usize),
+    /// The candidate at `buf[0]` is not a frame.
+    Drop(ParseError),
+}
+
+impl FrameParser {
+    pub const fn new() -> Self {
+        Self {
+            buf: [0; MAX_FRAME_LEN],
+            len: 0,
+            stats: ParserStats {
+                frames: 0,
+                crc_errors: 0,
+                unknown_ids: 0,
+                bad_frames: 0,
+                bytes_skipped: 0,
+            },
+        }
+    }
+
+    pub fn stats(&self) -> ParserStats {
+        self.stats
+    }
+
+    /// Consumes bytes from the front of `input` until a frame is complete and returns it;
+    /// `None` once `input` is exhausted (a partial frame stays buffered for the next call).
+    /// Call in a loop: `while let Some((h, m)) = p.parse(&mut rest) { .. }`.
+    pub fn parse(&mut self, input: &mut &[u8]) -> Option<(Header, MavMessage)> {
+        loop {
+            let len = self.len as usize;
+            // Skip to the next start marker.
+            if len > 0 && !is_stx(self.buf[0]) {
+                let next = self.buf[1..len].iter().position(|&b| is_stx(b)).map_or(len, |p| p + 1);
+                self.stats.bytes_skipped = self.stats.bytes_skipped.saturating_add(next as u32);
+                self.consume(next);
+                continue;
+            }
+            if len == 0 {
+                // Fast path: skip garbage in the input without copying it.
+                let skip = input.iter().position(|&b| is_stx(b)).unwrap_or(input.len());
+                self.stats.bytes_skipped = self.stats.bytes_skipped.saturating_add(skip as u32);
+                *input = &input[skip..];
+                if input.is_empty() {
+                    return None;
+                }
+            }
+            match self.step() {
+                Step::Frame(header, msg, frame_len) => {
+                    self.consume(frame_len);
+                    self.stats.frames = self.stats.frames.saturating_add(1);
+                    return Some((header, msg));
+                }
+                Step::Drop(err) => {
+                    match err {
+                        ParseError::Crc => {
+                            self.stats.crc_errors = self.stats.crc_errors.saturating_add(1)
+                        }
+                        ParseError::UnknownId => {
+                            self.stats.unknown_ids = self.stats.unknown_ids.saturating_add(1)
+                        }
+                        ParseError::BadFrame => {
+                            self.stats.bad_frames = self.stats.bad_frames.saturating_add(1)
+                        }
+                    }
+                    self.consume(1);
+                }
+                Step::Need(n) => {
+                    if input.is_empty() {
+                        return None;
+                    }
+                    let take = n.min(input.len()).min(MAX_FRAME_LEN - self.len as usize);
+                    let start = self.len as usize;
+                    self.buf[start..start + take].copy_from_slice(&input[..take]);
+                    self.len += take as u16;
+                    *input = &input[take..];
+                }
+            }
+        }
+    }
+
+    /// Examines the candidate at `buf[0]` (an STX byte, or an empty buffer).
+    fn step(&self) -> Step {
+        let have = self.len as usize;
+        let buf = &self.buf[..have];
+        if have < 3 {
+            return Step::Need(3 - have);
+        }
+        let payload_len = buf[1] as usize;
+        let v2 = buf[0] == STX_V2;
+        let (header_len, trailer) = if v2 {
+            let signed = buf[2] & IFLAG_SIGNED != 0;
+            (V2_HEADER_LEN, CRC_LEN + if signed { SIGNATURE_LEN } else { 0 })
+        } else {
+            (V1_HEADER_LEN, CRC_LEN)
+        };
+        let frame_len = header_len + payload_len + trailer;
+        if have < frame_len {
+            return Step::Need(frame_len - have);
+        }
+        if v2 && buf[2] & !IFLAG_SIGNED != 0 {
+            return Step::Drop(ParseError::BadFrame);
+        }
+        let (header, version) = if v2 {
+            let id = u32::from_le_bytes([buf[7], buf[8], buf[9], 0]);
+            (
+                Header {
+                    version: Version::V2,
+                    sequence: buf[4],
+                    system_id: buf[5],
+                    component_id: buf[6],
+                    message_id: id,
+                },
+                MavlinkVersion::V2,
+            )
+        } else {
+            (
+                Header {
+                    version: Version::V1,
+                    sequence: buf[2],
+                    system_id: buf[3],
+                    component_id: buf[4],
+                    message_id: buf[5] as u32,
+                },
+                MavlinkVersion::V1,
+            )
+        };
+        let body_end = header_len + payload_len;
+        let extra = MavMessage::extra_crc(header.message_id);
+        let crc = crc_frame(&buf[1..body_end], extra);
+        if crc.to_le_bytes() != [buf[body_end], buf[body_end + 1]] {
+            // `extra_crc` is 0 for ids outside the set; tell those apart for the counters.
+            let unknown =
+                extra == 0 && MavMessage::default_message_from_id(header.message_id).is_none();
+            return Step::Drop(if unknown { ParseError::UnknownId } else { ParseError::Crc });
+        }
+        match MavMessage::parse(version, header.message_id, &buf[header_len..body_end]) {
+            Ok(msg) => Step::Frame(header, msg, frame_len),
+            Err(_) => Step::Drop(ParseError::BadFrame),
+        }
+    }
+
+    /// Drops the first `n` buffered bytes.
+    fn consume(&mut self, n: usize) {
+        let len = self.len as usize;
+        let n = n.min(len);
+        self.buf.copy_within(n..len, 0);
+        self.len = (len - n) as u16;
+    }
+}
+
+#[inline]
+fn is_stx(b: u8) -> bool {
+    b == STX_V1 || b == STX_V2
+}
+
+/// CRC-16/MCRF4XX (X.25) step, as MAVLink's `crc_accumulate`. Bitwise, without a lookup table:
+/// a 512-byte table would sit in the AVR's 8 KB SRAM.
+#[inline]
+pub fn crc_accumulate(byte: u8, crc: u16) -> u16 {
+    let mut tmp = byte ^ (crc as u8);
+    tmp ^= tmp << 4;
+    let tmp = tmp as u16;
+    (crc >> 8) ^ (tmp << 8) ^ (tmp << 3) ^ (tmp >> 4)
+}
+
+/// CRC of a frame: the bytes after STX up to the end of the payload, then CRC_EXTRA.
+pub fn crc_frame(bytes: &[u8], extra: u8) -> u16 {
+    let mut crc = 0xFFFF;
+    for &b in bytes {
+        crc = crc_accumulate(b, crc);
+    }
+    crc_accumulate(extra, crc)
+}
+
+/// Writes `msg` as an unsigned MAVLink v2 frame (payload trailing zeros truncated, as the
+/// standard requires) into `out`; returns its length, or `None` if `out` is shorter than
+/// [`MIN_SERIALIZE_BUF`].
+pub fn serialize(
+    sequence: u8,
+    system_id: u8,
+    component_id: u8,
+    msg: &MavMessage,
+    out: &mut [u8],
+) -> Option<usize> {
+    if out.len() < MIN_SERIALIZE_BUF {
+        return None;
+    }
+    let id = msg.message_id();
+    let payload_len = msg.ser(MavlinkVersion::V2, &mut out[V2_HEADER_LEN..V2_HEADER_LEN + 255]);
+    let id_bytes = id.to_le_bytes();
+    out[..V2_HEADER_LEN].copy_from_slice(&[
+        STX_V2,
+        payload_len as u8,
+        0,
+        0,
+        sequence,
+        system_id,
+        component_id,
+        id_bytes[0],
+        id_bytes[1],
+        id_bytes[2],
+    ]);
+    let body_end = V2_HEADER_LEN + payload_len;
+    let crc = crc_frame(&out[1..body_end], MavMessage::extra_crc(id));
+    out[body_end..body_end + CRC_LEN].copy_from_slice(&crc.to_le_bytes());
+    Some(body_end + CRC_LEN)
+}
+
+/// Writes `msg` as a MAVLink v1 frame (full payload, no extensions). `None` if `out` is
+/// shorter than [`MIN_SERIALIZE_BUF`] or the message id does not fit v1 (> 255).
+pub fn serialize_v1(
+    sequence: u8,
+    system_id: u8,
+    component_id: u8,
+    msg: &MavMessage,
+    out: &mut [u8],
+) -> Option<usize> {
+    let id = msg.message_id();
+    if out.len() < MIN_SERIALIZE_BUF || id > 255 {
+        return None;
+    }
+    let payload_len = msg.ser(MavlinkVersion::V1, &mut out[V1_HEADER_LEN..V1_HEADER_LEN + 255]);
+    out[..V1_HEADER_LEN].copy_from_slice(&[
+        STX_V1,
+        payload_len as u8,
+        sequence,
+        system_id,
+        component_id,
+        id as u8,
+    ]);
+    let body_end = V1_HEADER_LEN + payload_len;
+    let crc = crc_frame(&out[1..body_end], MavMessage::extra_crc(id));
+    out[body_end..body_end + CRC_LEN].copy_from_slice(&crc.to_le_bytes());
+    Some(body_end + CRC_LEN)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::mavlink::messages::*;
+    use proptest::prelude::*;
+
+    fn heartbeat() -> MavMessage {
+        MavMessage::HEARTBEAT(HEARTBEAT_DATA {
+            custom_mode: 19,
+            mavtype: 21,
+            autopilot: 3,
+            base_mode: 129,
+            system_status: 4,
+            mavlink_version: 3,
+        })
+    }
+
+    fn frame(msg: &MavMessage, seq: u8) -> Vec<u8> {
+        let mut out = [0u8; MAX_FRAME_LEN];
+        let n = serialize(seq, 1, 1, msg, &mut out).unwrap();
+        out[..n].to_vec()
+    }
+
+    fn parse_all(p: &mut FrameParser, mut bytes: &[u8]) -> Vec<(Header, MavMessage)> {
+        let mut v = Vec::new();
+        while let Some(f) = p.parse(&mut bytes) {
+            v.push(f);
+        }
+        v
+    }
+
+    /// A HEARTBEAT v2 frame as pymavlink 2.4.50 writes it (`MAVLink(None, 1, 1)` with
+    /// `heartbeat_encode(21, 3, 129, 19, 4)`, WIRE_PROTOCOL 2.0): pins CRC and CRC_EXTRA.
+    const PYMAVLINK_HEARTBEAT: [u8; 21] = [
+        0xfd, 0x09, 0x00, 0x00, 0x07, 0x01, 0x01, 0x00, 0x00, 0x00, 0x13, 0x00, 0x00, 0x00, 0x15,
+        0x03, 0x81, 0x04, 0x03, 0x86, 0xac,
+    ];
+
+    #[test]
+    fn matches_pymavlink_bytes() {
+        let mut p = FrameParser::new();
+        let got = parse_all(&mut p, &PYMAVLINK_HEARTBEAT);
+        assert_eq!(got.len(), 1, "{:?}", p.stats());
+        assert_eq!(got[0].1, heartbeat());
+        assert_eq!(got[0].0.sequence, 7);
+        assert_eq!(frame(&heartbeat(), 7), PYMAVLINK_HEARTBEAT.to_vec());
+    }
+
+    /// CRC_EXTRA of every message in the set equals pymavlink 2.4.50's `common` (id, crc_extra):
+    /// the subset's field lists are the standard ones.
+    #[test]
+    fn crc_extra_matches_pymavlink_common() {
+        const PYMAVLINK: [(u32, u8); 46] = [
+            (0, 50),
+            (1, 124),
+            (2, 137),
+            (11, 89),
+            (20, 214),
+            (21, 159),
+            (22, 220),
+            (23, 168),
+            (24, 24),
+            (30, 39),
+            (32, 185),
+            (33, 104),
+            (36, 222),
+            (39, 254),
+            (40, 230),
+            (41, 28),
+            (42, 28),
+            (43, 132),
+            (44, 221),
+            (45, 232),
+            (46, 11),
+            (47, 153),
+            (51, 196),
+            (62, 183),
+            (65, 118),
+            (66, 148),
+            (69, 243),
+            (70, 124),
+            (73, 38),
+            (74, 20),
+            (75, 158),
+            (76, 152),
+            (77, 143),
+            (92, 54),
+            (93, 47),
+            (107, 108),
+            (111, 34),
+            (113, 124),
+            (115, 4),
+            (147, 154),
+            (148, 178),
+            (242, 104),
+            (243, 85),
+            (244, 95),
+            (245, 130),
+            (253, 83),
+        ];
+        for (id, extra) in PYMAVLINK {
+            assert!(MavMessage::default_message_from_id(id).is_some(), "message {id} missing");
+            assert_eq!(MavMessage::extra_crc(id), extra, "CRC_EXTRA of message {id}");
+        }
+    }
+
+    #[test]
+    fn v1_round_trip() {
+        let mut out = [0u8; MAX_FRAME_LEN];
+        let msg = MavMessage::PARAM_REQUEST_LIST(PARAM_REQUEST_LIST_DATA {
+            target_system: 1,
+            target_component: 1,
+        });
+        let n = serialize_v1(3, 255, 190, &msg, &mut out).unwrap();
+        let mut p = FrameParser::new();
+        let got = parse_all(&mut p, &out[..n]);
+        assert_eq!(
+            got,
+            vec![(
+                Header {
+                    version: Version::V1,
+                    sequence: 3,
+                    system_id: 255,
+                    component_id: 190,
+                    message_id: 21
+                },
+                msg
+            )]
+        );
+    }
+
+    #[test]
+    fn bad_crc_dropped_and_counted_then_resync() {
+        let mut bytes = frame(&heartbeat(), 1);
+        let last = bytes.len() - 1;
+        bytes[last] ^= 0xFF;
+        bytes.extend(frame(&heartbeat(), 2));
+        let mut p = FrameParser::new();
+        let got = parse_all(&mut p, &bytes);
+        assert_eq!(got.len(), 1);
+        assert_eq!(got[0].0.sequence, 2);
+        assert_eq!(p.stats().crc_errors, 1);
+    }
+
+    #[test]
+    fn frame_hidden_in_false_candidate_is_found() {
+        // An STX with a long length field swallows the real frame behind it.
+        let mut bytes = vec![STX_V2, 200, 0];
+        bytes.extend(frame(&heartbeat(), 9));
+        bytes.extend([0u8; 250]);
+        let mut p = FrameParser::new();
+        let got = parse_all(&mut p, &bytes);
+        assert_eq!(got.len(), 1, "{:?}", p.stats());
+        assert_eq!(got[0].0.sequence, 9);
+    }
+
+    #[test]
+    fn byte_at_a_time_equals_whole() {
+        let mut bytes = frame(&heartbeat(), 1);
+        bytes.extend(frame(
+            &MavMessage::PARAM_REQUEST_LIST(PARAM_REQUEST_LIST_DATA {
+                target_system: 1,
+                target_component: 0,
+            }),
+            2,
+        ));
+        let mut p = FrameParser::new();
+        let mut got = Vec::new();
+        for b in &bytes {
+            got.extend(parse_all(&mut p, core::slice::from_ref(b)));
+        }
+        assert_eq!(got, parse_all(&mut FrameParser::new(), &bytes));
+        assert_eq!(got.len(), 2);
+    }
+
+    #[test]
+    fn unknown_id_counted() {
+        // RAW_IMU (27) is not in the set.
+        let mut bytes = vec![STX_V2, 1, 0, 0, 0, 1, 1, 27, 0, 0, 5];
+        let crc = crc_frame(&bytes[1..], 144);
+        bytes.extend(crc.to_le_bytes());
+        let mut p = FrameParser::new();
+        assert!(parse_all(&mut p, &bytes).is_empty());
+        assert_eq!(p.stats().unknown_ids, 1);
+    }
+
+    #[test]
+    fn signed_frame_accepted() {
+        let mut bytes = frame(&heartbeat(), 4);
+        bytes[2] = IFLAG_SIGNED;
+        let n = bytes.len();
+        let crc = crc_frame(&bytes[1..n - 2], 50);
+        bytes[n - 2..].copy_from_slice(&crc.to_le_bytes());
+        bytes.extend([0xAA; SIGNATURE_LEN]);
+        let got = parse_all(&mut FrameParser::new(), &bytes);
+        assert_eq!(got.len(), 1);
+    }
+
+    #[test]
+    fn short_buffer_is_none_not_panic() {
+        let mut out = [0u8; 100];
+        assert_eq!(serialize(0, 1, 1, &heartbeat(), &mut out), None);
+    }
+
+    proptest! {
+        /// No input panics; valid traffic after arbitrary garbage is still parsed.
+        #[test]
+        fn garbage_then_valid(garbage in proptest::collection::vec(any::<u8>(), 0..600), split in 0usize..700) {
+            let mut bytes = garbage.clone();
+            // A garbage STX near the end may legitimately swallow a later frame whole; three
+            // frames after a 280-byte gap always leave at least one intact frame to find.
+            bytes.extend([0u8; MAX_FRAME_LEN]);
+            for s in 0..3u8 {
+                bytes.extend(frame(&heartbeat(), 100 + s));
+            }
+            let split = split.min(bytes.len());
+            let mut p = FrameParser::new();
+            let mut got = parse_all(&mut p, &bytes[..split]);
+            got.extend(parse_all(&mut p, &bytes[split..]));
+            let ours: Vec<_> = got.iter().filter(|(h, _)| h.sequence >= 100 && h.system_id == 1).collect();
+            prop_assert!(ours.len() == 3, "found {} of 3, stats {:?}", ours.len(), p.stats());
+        }
+
+        /// Every frame survives truncation of a preceding frame and arbitrary chunking.
+        #[test]
+        fn truncated_frame_then_valid(cut in 1usize..20, chunks in proptest::collection::vec(1usize..40, 1..30)) {
+            let whole = frame(&heartbeat(), 1);
+            let mut bytes = whole[..cut.min(whole.len() - 1)].to_vec();
+            bytes.extend([0u8; MAX_FRAME_LEN]);
+            bytes.extend(frame(&heartbeat(), 2));
+            let mut p = FrameParser::new();
+            let mut got = Vec::new();
+            let mut rest: &[u8] = &bytes;
+            for c in chunks.iter().cycle() {
+                if rest.is_empty() { break; }
+                let (a, b) = rest.split_at((*c).min(rest.len()));
+                got.extend(parse_all(&mut p, a));
+                rest = b;
+            }
+            prop_assert!(got.iter().any(|(h, _)| h.sequence == 2));
+        }
+
+        /// Random bytes after an STX of each version never panic.
+        #[test]
+        fn random_candidates(v2 in any::<bool>(), body in proptest::collection::vec(any::<u8>(), 0..300)) {
+            let mut bytes = vec![if v2 { STX_V2 } else { STX_V1 }];
+            bytes.extend(body);
+            let mut p = FrameParser::new();
+            let _ = parse_all(&mut p, &bytes);
+        }
+    }
+}
