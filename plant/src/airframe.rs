@@ -89,6 +89,18 @@ pub struct BatteryParams {
     pub initial_charge: f64,
 }
 
+impl BatteryParams {
+    /// Nominal pack voltage (cells x nominal cell voltage), 14.8 V for the 4S pack.
+    pub fn nominal_v(&self) -> f64 {
+        self.cells as f64 * self.cell_nominal_v
+    }
+
+    /// Full pack voltage, 16.8 V for the 4S pack.
+    pub fn full_v(&self) -> f64 {
+        self.cells as f64 * self.cell_full_v
+    }
+}
+
 /// A servo: piecewise-linear command -> angle through (cmd_min, deg_at_min), (0, 0) and
 /// (cmd_max, deg_at_max); slew limited.
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]

@@ -126,6 +126,10 @@ pub struct TruthState {
     pub front_tilt_rad: f64,
     pub rear_tilt_rad: f64,
     pub thrust_n: [f64; 3],
+    /// Aileron, elevator, rudder angles, signs as in autopilot/src/actuators.rs.
+    pub surfaces_rad: [f64; 3],
+    /// Current drawn from the battery (ESC power balance).
+    pub battery_current_a: f64,
 }
 
 /// IMU sample: body FRD specific force and angular rate.
@@ -513,6 +517,12 @@ impl Simulation {
             front_tilt_rad: self.tilts.front_rad(),
             rear_tilt_rad: self.tilts.rear_rad(),
             thrust_n: self.aux.thrust_n,
+            surfaces_rad: [
+                self.aileron.angle_rad(),
+                self.elevator.angle_rad(),
+                self.rudder.angle_rad(),
+            ],
+            battery_current_a: self.battery.current_a(),
         }
     }
 

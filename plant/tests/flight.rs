@@ -432,6 +432,8 @@ fn steady_wind_is_air_relative() {
     );
     assert!((tr.airspeed_m_s - 20.0).abs() < 0.05);
     let q = out.airspeed.expect("airspeed sample on the first step").diff_pressure_pa;
+    let elevator = trim::level(sim.model(), 20.0, rho).unwrap().elevator_rad;
+    assert!((tr.surfaces_rad[1] - elevator).abs() < 1e-6, "truth carries the elevator angle");
     let u = tr.airspeed_m_s * tr.alpha_rad.cos();
     assert!((q - 0.5 * rho * u * u).abs() / q < 0.01, "pitot {q} Pa");
     let hover_cfg = SimConfig {
@@ -465,6 +467,8 @@ fn hover_battery_drain() {
     let currents = tr.motor_current_a;
     println!("hover: motor currents {currents:?} A, pack {v0:.2} -> {:.2} V, endurance about {endurance_min:.1} min", tr.battery_voltage_v);
     assert!(currents[0] > 10.0 && currents[0] < 25.0);
+    assert!(tr.battery_current_a > 20.0 && tr.battery_current_a < currents.iter().sum::<f64>());
+    assert_eq!(Airframe::pacflyer().battery.nominal_v(), 14.8);
     assert!(tr.battery_voltage_v < v0);
     assert!((5.0..20.0).contains(&endurance_min), "endurance {endurance_min} min");
 }
