@@ -60,6 +60,18 @@ impl Plant {
         self.log.lock().unwrap().iter().any(|l| l.contains(what))
     }
 
+    /// Whether `what` shows up in the log within `within` (logs arrive through a pipe).
+    fn logs_within(&self, what: &str, within: Duration) -> bool {
+        let t0 = Instant::now();
+        while !self.logged(what) {
+            if t0.elapsed() > within {
+                return false;
+            }
+            std::thread::sleep(Duration::from_millis(20));
+        }
+        true
+    }
+
     fn signal(&mut self, sig: &str) -> ExitStatus {
         let pid = self.child.id().to_string();
         assert!(Command::new("kill").args([sig, &pid]).status().unwrap().success());
@@ -272,11 +284,11 @@ fn malformed_input_never_breaks_it() {
     assert_eq!(r.state.time_usec, t + STEP_US);
     assert!(c.silent_for(Duration::from_millis(200)));
 
-    std::thread::sleep(Duration::from_millis(200));
-    assert!(plant.logged("bad actuator values"), "NaN controls are logged");
-    assert!(plant.logged("new address"), "address change is logged");
+    assert!(plant.logs_within("bad actuator values", Duration::from_secs(5)), "NaN is logged");
+    assert!(plant.logs_within("new address", Duration::from_secs(5)), "address change is logged");
     assert!(plant.signal("-TERM").success());
-    assert!(plant.logged("bad_datagrams=12"), "counted: {:?}", plant.log.lock().unwrap());
+    let counted = plant.logs_within("bad_datagrams=12", Duration::from_secs(5));
+    assert!(counted, "junk counted: {:?}", plant.log.lock().unwrap());
 }
 
 fn temp_path(name: &str) -> std::path::PathBuf {
@@ -322,8 +334,8 @@ fn a_quiet_sender_is_waited_for() {
     let mut c = Client::new(plant.addr);
     let t = c.step(&[0.0; 8]).state.time_usec;
     // The plant logs the silence once (after 3 s) and does not step on its own.
-    std::thread::sleep(Duration::from_millis(3500));
-    assert!(plant.logged("lockstep waits"));
+    std::thread::sleep(Duration::from_millis(3000));
+    assert!(plant.logs_within("lockstep waits", Duration::from_secs(5)));
     assert_eq!(c.step(&[0.0; 8]).state.time_usec, t + STEP_US);
     assert!(plant.signal("-TERM").success());
 }
