@@ -1,8 +1,8 @@
 //! Environment: ISA atmosphere, steady wind, Dryden-class turbulence, scripted disturbances.
 
 use crate::airframe::EnvironmentParams;
+use crate::config::{Disturbance, Turbulence};
 use crate::rng::Pcg32;
-use crate::sim::{Disturbance, Turbulence};
 use nalgebra::Vector3;
 
 /// Specific gas constant of dry air, J/(kg K).

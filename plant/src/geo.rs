@@ -3,7 +3,7 @@
 //! Local tangent-plane (flat-earth) mapping with the ellipsoid's meridian and prime-vertical
 //! radii at the origin: sub-centimetre over the few kilometres a SITL flight covers.
 
-use crate::sim::GeoOrigin;
+use crate::config::GeoOrigin;
 
 const WGS84_A_M: f64 = 6378137.0;
 const WGS84_E2: f64 = 6.694379990141316e-3;

@@ -10,11 +10,13 @@
 pub mod aero;
 pub mod airframe;
 pub mod battery;
+pub mod config;
 pub mod environment;
 pub mod geo;
 pub mod ground;
 pub mod model;
 pub mod motor;
+pub mod outputs;
 pub mod rigid_body;
 pub mod rng;
 pub mod rotor;

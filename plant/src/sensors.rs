@@ -5,10 +5,11 @@
 //! With `noise == false` every output is the ideal value (tests, identification).
 
 use crate::airframe::{EnvironmentParams, SensorParams};
+use crate::config::GeoOrigin;
 use crate::environment::{atmosphere, pressure_altitude_m};
 use crate::geo::ned_to_geodetic;
+use crate::outputs::{AirspeedOut, BaroOut, GpsOut, ImuOut, MagOut};
 use crate::rng::Pcg32;
-use crate::sim::{AirspeedOut, BaroOut, GeoOrigin, GpsOut, ImuOut, MagOut};
 use nalgebra::{UnitQuaternion, Vector3};
 use std::collections::VecDeque;
 

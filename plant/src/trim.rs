@@ -7,6 +7,7 @@
 //! branch: the lowest steady 1-g-ish glide the airframe can hold.
 
 use crate::aero::Surfaces;
+use crate::airframe::Airframe;
 use crate::model::{Inputs, Model, StateVec};
 use crate::rigid_body::{BodyState, BODY_STATES};
 use nalgebra::{Matrix3, UnitQuaternion, Vector3};
@@ -180,4 +181,42 @@ pub fn wing_cl_peak_alpha(model: &Model) -> f64 {
         }
     }
     best.1
+}
+
+/// Exact hover equilibrium of the rotors (rotors up): front thrust (each), rear thrust and rear
+/// tilt alpha such that the rotors carry the weight with zero torque about the CoG, found by
+/// Newton iteration from the thesis's split (table 2.1) and alpha = 0. The result differs from
+/// the split only by the tilt's cosine and the rear drag torque's pitch component (< 0.1 %).
+pub fn hover_equilibrium(af: &Airframe) -> ([f64; 3], f64) {
+    let w = af.mass.total_kg() * af.environment.gravity_m_s2;
+    let g = &af.geometry;
+    let sum = 2.0 * g.hover_share_front + g.hover_share_rear;
+    let mut z =
+        nalgebra::Vector3::new(g.hover_share_front / sum * w, g.hover_share_rear / sum * w, 0.0);
+    let residual = |z: &nalgebra::Vector3<f64>| {
+        let (f, m) = crate::rotor::forces_and_torques(af, [z[0], z[0], z[1]], 0.0, z[2]);
+        nalgebra::Vector3::new(f.z + w, m.y, m.z)
+    };
+    for _ in 0..20 {
+        let r = residual(&z);
+        if r.norm() < 1e-12 {
+            break;
+        }
+        let mut jac = nalgebra::Matrix3::zeros();
+        for k in 0..3 {
+            let mut zp = z;
+            zp[k] += 1e-7;
+            jac.set_column(k, &((residual(&zp) - r) / 1e-7));
+        }
+        match jac.try_inverse() {
+            Some(inv) => z -= inv * r,
+            None => break,
+        }
+    }
+    ([z[0], z[0], z[1]], z[2])
+}
+
+/// Rear tilt alpha of the exact hover equilibrium (see `hover_equilibrium`).
+pub fn hover_yaw_balance_tilt_rad(af: &Airframe) -> f64 {
+    hover_equilibrium(af).1
 }

@@ -1,0 +1,84 @@
+//! What a run is configured with (everything that is not the airframe): seed, rates, origin,
+//! initial state, wind, turbulence and scripted disturbances.
+
+/// Geodetic position of the NED origin (the take-off point, on the ground).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct GeoOrigin {
+    pub lat_deg: f64,
+    pub lon_deg: f64,
+    pub alt_msl_m: f64,
+}
+
+impl Default for GeoOrigin {
+    /// ETH Zurich (the thesis's lab), as PX4 SITL uses.
+    fn default() -> Self {
+        GeoOrigin { lat_deg: 47.3977, lon_deg: 8.5456, alt_msl_m: 488.0 }
+    }
+}
+
+/// Where the flight starts.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum InitialState {
+    /// At rest on the gear at the origin.
+    Ground { heading_deg: f64 },
+    /// In the air `altitude_m` above the origin. Airspeed 0: hovering with the rotors at hover
+    /// thrust; otherwise trimmed level flight, rotors tilted forward.
+    Air { altitude_m: f64, heading_deg: f64, airspeed_m_s: f64 },
+}
+
+impl Default for InitialState {
+    fn default() -> Self {
+        InitialState::Ground { heading_deg: 0.0 }
+    }
+}
+
+/// Steady wind (NED, the velocity of the air).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Wind {
+    pub steady_ned_m_s: [f64; 3],
+}
+
+/// Dryden-class turbulence: RMS gust speed and length scale.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Turbulence {
+    pub intensity_m_s: f64,
+    pub scale_m: f64,
+}
+
+/// A scripted force/torque pulse in body axes (replays the thesis's disturbance tests).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Disturbance {
+    pub start_s: f64,
+    pub duration_s: f64,
+    pub torque_body_nm: [f64; 3],
+    pub force_body_n: [f64; 3],
+}
+
+/// Everything about a run that is not the airframe.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SimConfig {
+    pub seed: u64,
+    pub physics_rate_hz: f64,
+    pub origin: GeoOrigin,
+    pub initial: InitialState,
+    pub wind: Wind,
+    pub turbulence: Option<Turbulence>,
+    pub disturbances: Vec<Disturbance>,
+    /// false gives ideal sensors (no noise, no bias) for tests.
+    pub sensor_noise: bool,
+}
+
+impl Default for SimConfig {
+    fn default() -> Self {
+        SimConfig {
+            seed: 1,
+            physics_rate_hz: 1000.0,
+            origin: GeoOrigin::default(),
+            initial: InitialState::default(),
+            wind: Wind::default(),
+            turbulence: None,
+            disturbances: Vec::new(),
+            sensor_noise: true,
+        }
+    }
+}
