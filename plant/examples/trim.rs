@@ -3,6 +3,7 @@
 
 use pacflyer_plant::environment::atmosphere;
 use pacflyer_plant::model::Model;
+use pacflyer_plant::motor::Motor;
 use pacflyer_plant::{trim, Airframe};
 
 fn main() {
@@ -41,4 +42,24 @@ fn main() {
     }
     let vs = trim::stall_speed(&model, rho, 0.05);
     println!("stall speed (lowest attached-flow glide trim): {vs:.2} m/s");
+    let (thrust, alpha) = trim::hover_equilibrium(&af);
+    println!(
+        "hover: thrusts {:.2} / {:.2} / {:.2} N, rear tilt {:.3} deg",
+        thrust[0],
+        thrust[1],
+        thrust[2],
+        alpha.to_degrees()
+    );
+    for v in [af.battery.full_v(), af.battery.nominal_v()] {
+        let c: Vec<String> = (0..3)
+            .map(|i| {
+                let w = (thrust[i] / model.motors[i].b_n_s2).sqrt();
+                format!("{:.3}", model.motors[i].command_for_speed(w, v))
+            })
+            .collect();
+        println!("hover motor commands at {v:.1} V: {}", c.join(" / "));
+    }
+    let front = Motor::new(&af.front_propulsion, &af.esc);
+    let tau = front.time_constant_s((thrust[0] / front.b_n_s2).sqrt());
+    println!("front motor time constant at hover: {:.1} ms", tau * 1e3);
 }
