@@ -207,17 +207,21 @@ fn full_throttle_lifts_off_and_messages_have_their_rates() {
     let mut c = Client::new(plant.addr);
     let ground = c.step(&[0.0; 8]);
     let mut gps_steps = Vec::new();
-    let mut last = ground.clone();
+    let mut replies = Vec::new();
     for i in 0..300 {
-        last = c.step(&[1.0, 1.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0]);
-        if last.gps.is_some() {
+        let r = c.step(&[1.0, 1.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0]);
+        if r.gps.is_some() {
             gps_steps.push(i);
         }
+        replies.push(r);
     }
-    let climb_m = f64::from(last.state.alt - ground.state.alt) / 1000.0;
-    assert!(climb_m > 2.0, "3 s at full throttle climbed only {climb_m} m");
-    assert!(last.state.vz < 0, "climbing means negative NED down speed");
-    assert!(last.sensor.abs_pressure < ground.sensor.abs_pressure, "baro sees the climb");
+    // Open loop, nobody keeps it level for long: judge the lift-off at 1.5 s.
+    let lifted = &replies[149];
+    let climb_m = f64::from(lifted.state.alt - ground.state.alt) / 1000.0;
+    assert!(climb_m > 1.0, "1.5 s at full throttle climbed only {climb_m} m");
+    assert!(lifted.state.vz < -100, "climbing faster than 1 m/s: vz {} cm/s", lifted.state.vz);
+    assert!(lifted.sensor.abs_pressure < ground.sensor.abs_pressure, "baro sees the climb");
+    let last = &replies[299];
     // GPS at its own rate (airframe: 5 Hz): about 15 fixes in 3 s, not one per step.
     let n = gps_steps.len();
     assert!((10..=20).contains(&n), "{n} GPS fixes in 300 steps");

@@ -93,6 +93,8 @@ impl SensorEncoder {
     }
 }
 
+// `..DEFAULT` is needless without the extension fields, needed with them.
+#[allow(clippy::needless_update)]
 pub fn gps(time_us: u64, g: &GpsOut) -> HIL_GPS_DATA {
     let [vn, ve, vd] = g.vel_ned_m_s;
     let ground_speed_m_s = vn.hypot(ve);

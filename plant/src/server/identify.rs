@@ -2,9 +2,8 @@
 //! aircraft, fitting y = a x + b by least squares for every actuator.
 //!
 //! Motors: steady thrust (a scale) and drag torque at each command, battery held at its
-//! nominal voltage (a bench supply). Tilt servos: the angle the simulated mechanism settles at
-//! (a digital angle gauge), read from the simulation's truth. Control surfaces: the truth does
-//! not carry their deflection, so their rows use the airframe's servo map directly.
+//! nominal voltage (a bench supply). Servos (tilts and control surfaces): the angle the
+//! simulated servo settles at (a digital angle gauge), read from the simulation's truth.
 //! x is the normalized wire command (0..1 or -1..1), as the autopilot's parameters use it.
 
 use clap::{Args, ValueEnum};
@@ -83,29 +82,13 @@ fn sweep(lo: f64, hi: f64, n: u32) -> Vec<f64> {
     (0..n).map(|i| lo + (hi - lo) * f64::from(i) / f64::from(n - 1)).collect()
 }
 
-/// The airframe's static command -> angle map of a servo (piecewise linear through zero).
-pub fn servo_map_deg(s: &ServoParams, cmd: f64) -> f64 {
-    let c = cmd.clamp(s.cmd_min, s.cmd_max);
-    if c >= 0.0 {
-        if s.cmd_max > 0.0 {
-            s.deg_at_max * c / s.cmd_max
-        } else {
-            0.0
-        }
-    } else if s.cmd_min < 0.0 {
-        s.deg_at_min * c / s.cmd_min
-    } else {
-        0.0
-    }
-}
-
 /// Reads one actuator angle (rad) from the truth state.
 type AngleOf = fn(&TruthState) -> f64;
 /// Names of the (a, b) parameters a row sets.
 type Params = Option<(&'static str, &'static str)>;
 
-/// Settle a tilt servo of the simulated aircraft at each command and read its angle.
-fn measure_tilt(af: &Airframe, channel: usize, cmds: &[f64], angle_rad: AngleOf) -> Vec<f64> {
+/// Settle a servo of the simulated aircraft at each command and read its angle.
+fn measure_servo(af: &Airframe, channel: usize, cmds: &[f64], angle_rad: AngleOf) -> Vec<f64> {
     let config = SimConfig {
         initial: InitialState::Ground { heading_deg: 0.0 },
         sensor_noise: false,
@@ -134,7 +117,7 @@ fn measure_tilt(af: &Airframe, channel: usize, cmds: &[f64], angle_rad: AngleOf)
 
 /// Run every sweep and fit.
 pub fn identify(af: &Airframe, opts: &IdentifyOptions) -> Vec<Row> {
-    let v = opts.voltage.unwrap_or(f64::from(af.battery.cells) * af.battery.cell_nominal_v);
+    let v = opts.voltage.unwrap_or(af.battery.nominal_v());
     let motor_cmds = sweep(opts.motor_min, opts.motor_max, opts.points);
     let front = Motor::new(&af.front_propulsion, &af.esc);
     let rear = Motor::new(&af.rear_propulsion, &af.esc);
@@ -165,30 +148,23 @@ pub fn identify(af: &Airframe, opts: &IdentifyOptions) -> Vec<Row> {
         });
     }
     let s = &af.servos;
-    let tilts: [(&str, usize, &ServoParams, AngleOf, Params); 2] = [
+    let servos: [(&str, usize, &ServoParams, AngleOf, Params); 5] = [
         ("rear tilt", 3, &s.rear_tilt, |t| t.rear_tilt_rad, Some(("TILT_R_A", "TILT_R_B"))),
         ("front tilt", 4, &s.front_tilt, |t| t.front_tilt_rad, None),
+        ("aileron", 5, &s.aileron, |t| t.surfaces_rad[0], None),
+        ("elevator", 6, &s.elevator, |t| t.surfaces_rad[1], None),
+        ("rudder", 7, &s.rudder, |t| t.surfaces_rad[2], None),
     ];
-    for (name, ch, sp, angle, params) in tilts {
+    for (name, ch, sp, angle, params) in servos {
         let cmds = sweep(sp.cmd_min, sp.cmd_max, opts.points);
-        let deg = measure_tilt(af, ch, &cmds, angle);
+        let deg = measure_servo(af, ch, &cmds, angle);
+        let fit = fit_linear(&cmds, &deg);
         rows.push(Row {
             actuator: name,
             quantity: "angle deg",
             x_range: (sp.cmd_min, sp.cmd_max),
-            fit: fit_linear(&cmds, &deg),
+            fit,
             params,
-        });
-    }
-    for (name, sp) in [("aileron", &s.aileron), ("elevator", &s.elevator), ("rudder", &s.rudder)] {
-        let cmds = sweep(sp.cmd_min, sp.cmd_max, opts.points);
-        let deg: Vec<f64> = cmds.iter().map(|&c| servo_map_deg(sp, c)).collect();
-        rows.push(Row {
-            actuator: name,
-            quantity: "angle deg*",
-            x_range: (sp.cmd_min, sp.cmd_max),
-            fit: fit_linear(&cmds, &deg),
-            params: None,
         });
     }
     rows
@@ -220,7 +196,6 @@ pub fn render(rows: &[Row], format: Format, voltage_v: f64) -> String {
                     r.fit.max_residual
                 );
             }
-            s += "* control surfaces: the airframe's servo map (the truth state has no surface angles)\n";
         }
         Format::Params => {
             for r in rows {
@@ -245,7 +220,7 @@ pub fn run(opts: &IdentifyOptions) -> Result<String, String> {
     {
         return Err("need 0 <= --motor-min < --motor-max <= 1".into());
     }
-    let v = opts.voltage.unwrap_or(f64::from(af.battery.cells) * af.battery.cell_nominal_v);
+    let v = opts.voltage.unwrap_or(af.battery.nominal_v());
     if !(v.is_finite() && v > 0.0) {
         return Err("--voltage must be > 0".into());
     }
@@ -263,21 +238,61 @@ mod tests {
         let f = fit_linear(&xs, &ys);
         assert!((f.a - 27.0).abs() < 1e-12 && (f.b + 1.5).abs() < 1e-12);
         assert!(f.rms_residual < 1e-12);
-        // y = x^2 on 0..1 at 3 points: fit a = 1, b = -1/6, residuals 1/6, -1/3 ... max 1/6.
+        // y = x^2 at 0, 0.5, 1: a = 1, b = -1/12, residuals 1/12, -1/6, 1/12.
         let f = fit_linear(&[0.0, 0.5, 1.0], &[0.0, 0.25, 1.0]);
         assert!((f.a - 1.0).abs() < 1e-12 && (f.b + 1.0 / 12.0).abs() < 1e-12, "{f:?}");
         assert!((f.max_residual - 1.0 / 6.0).abs() < 1e-12);
     }
 
+    /// The airframe's static command -> angle map of a servo (piecewise linear through zero).
+    fn servo_map_deg(s: &ServoParams, cmd: f64) -> f64 {
+        let c = cmd.clamp(s.cmd_min, s.cmd_max);
+        if c >= 0.0 {
+            if s.cmd_max > 0.0 {
+                s.deg_at_max * c / s.cmd_max
+            } else {
+                0.0
+            }
+        } else if s.cmd_min < 0.0 {
+            s.deg_at_min * c / s.cmd_min
+        } else {
+            0.0
+        }
+    }
+
     #[test]
-    fn servo_map_is_piecewise_linear_through_zero() {
+    fn servo_rows_measure_the_airframe_servo_maps() {
         let af = Airframe::pacflyer();
         let e = &af.servos.elevator;
-        assert_eq!(servo_map_deg(e, 1.0), e.deg_at_max);
-        assert_eq!(servo_map_deg(e, -1.0), e.deg_at_min);
-        assert_eq!(servo_map_deg(e, 0.0), 0.0);
-        assert_eq!(servo_map_deg(e, 2.0), e.deg_at_max, "clamped");
-        assert_eq!(servo_map_deg(&af.servos.front_tilt, 0.5), 45.0);
+        assert_eq!((servo_map_deg(e, 1.0), servo_map_deg(e, -1.0)), (e.deg_at_max, e.deg_at_min));
+        let opts = IdentifyOptions {
+            airframe: None,
+            points: 9,
+            motor_min: 0.1,
+            motor_max: 1.0,
+            voltage: None,
+            format: Format::Table,
+        };
+        let rows = identify(&af, &opts);
+        let s = &af.servos;
+        let maps = [&s.rear_tilt, &s.front_tilt, &s.aileron, &s.elevator, &s.rudder];
+        assert_eq!(rows.len(), 6 + maps.len());
+        for (row, sp) in rows[6..].iter().zip(maps) {
+            let xs = sweep(sp.cmd_min, sp.cmd_max, opts.points);
+            let ys: Vec<f64> = xs.iter().map(|&c| servo_map_deg(sp, c)).collect();
+            let want = fit_linear(&xs, &ys);
+            let close = |a: f64, b: f64| (a - b).abs() < 1e-3;
+            assert!(
+                close(row.fit.a, want.a) && close(row.fit.b, want.b),
+                "{}: {:?} vs {want:?}",
+                row.actuator,
+                row.fit
+            );
+        }
+        // The rear tilt is linear (+-15 deg, thesis table 3.2): TILT_R_A = 15 deg per unit.
+        assert!((rows[6].fit.a - 15.0).abs() < 1e-3 && rows[6].fit.rms_residual < 1e-3);
+        // The elevator is not (-6.5..+10 deg): the fit reports the residual.
+        assert!(rows[9].fit.max_residual > 0.5);
     }
 
     #[test]
@@ -295,7 +310,7 @@ mod tests {
         let fr = &rows[0];
         assert_eq!(fr.params, Some(("MOT_FR_A", "MOT_FR_B")));
         // The fit passes near the model's thrust at the ends of the sweep.
-        let v = f64::from(af.battery.cells) * af.battery.cell_nominal_v;
+        let v = af.battery.nominal_v();
         let m = Motor::new(&af.front_propulsion, &af.esc);
         let t_max = m.steady_state(1.0, v).1;
         assert!(fr.fit.a > 0.0);
