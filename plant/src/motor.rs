@@ -68,19 +68,17 @@ impl Motor {
         (u_v - w_rad_s / self.kv_rad_s_v) / self.ri_ohm
     }
 
-    /// Eq. 3.1.3: rotor acceleration for speed `w`, applied voltage `u` and aerodynamic load torque.
+    /// Eq. 3.1.3: rotor acceleration for speed `w`, applied voltage `u` and aerodynamic load
+    /// torque. The no-load friction I0 k_tau opposes the motion; at standstill it holds the
+    /// rotor until the drive torque exceeds it (no creeping start at tiny commands, no reverse
+    /// spin when braking).
     pub fn acceleration_rad_s2(&self, w_rad_s: f64, u_v: f64, load_nm: f64) -> f64 {
-        let i = self.current_a(w_rad_s, u_v);
-        let drive = i * self.k_tau_nm_a;
-        let mut resist = load_nm;
+        let drive = self.current_a(w_rad_s, u_v) * self.k_tau_nm_a;
+        let friction = self.i0_a * self.k_tau_nm_a;
         if w_rad_s > 0.0 {
-            resist += self.i0_a * self.k_tau_nm_a;
-        }
-        let acc = (drive - resist) / self.inertia_kg_m2;
-        if w_rad_s <= 0.0 && acc < 0.0 {
-            0.0 // a stopped propeller does not spin backwards
+            (drive - friction - load_nm) / self.inertia_kg_m2
         } else {
-            acc
+            (drive - friction - load_nm).max(0.0) / self.inertia_kg_m2
         }
     }
 

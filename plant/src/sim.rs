@@ -104,8 +104,9 @@ impl Simulation {
                     self.model.ground.points_m().iter().map(|r| (q * r).z).fold(f64::MIN, f64::max);
                 BodyState::at_rest(Vector3::new(0.0, 0.0, -lowest), q).pack(&mut self.x);
                 let n = (GROUND_SETTLE_S * self.config.physics_rate_hz).round() as u64;
+                // Before t = 0: no scripted disturbance applies yet.
                 for _ in 0..n {
-                    self.physics_step(&[0.0; 8], 0.0);
+                    self.physics_step(&[0.0; 8], f64::NEG_INFINITY);
                 }
             }
             InitialState::Air { altitude_m, heading_deg, airspeed_m_s } => {

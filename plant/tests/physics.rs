@@ -170,6 +170,9 @@ fn motor_step_response_and_steady_state() {
         }
         println!("motor kV {}: tau measured {:.4} s, linearised {:.4} s", p.kv_rpm_v, t, tau);
         assert!((t - tau).abs() / tau < 0.03, "time constant {t} vs {tau}");
+        // At standstill the no-load friction holds the rotor below U = I0 Ri.
+        assert_eq!(m.acceleration_rad_s2(0.0, 0.9 * p.i0_a * p.ri_ohm, 0.0), 0.0);
+        assert!(m.acceleration_rad_s2(0.0, 1.1 * p.i0_a * p.ri_ohm, 0.0) > 0.0);
         // Full throttle at or above the nominal pack voltage is the table 3.2 saturation; a
         // nearly empty pack (3.3 V per cell) gives less, about (13.2 / 14.8)^2.
         assert!(m.steady_state(1.0, 13.2).1 < 0.85 * m.steady_state(1.0, 16.8).1);
