@@ -404,3 +404,48 @@ fn command_line_errors_and_identify() {
         .unwrap();
     assert!(mot_fr_a > 5.0, "front thrust per unit command {mot_fr_a} N");
 }
+
+/// pymavlink (an independent MAVLink implementation) drives the plant: its frames decode here
+/// and ours decode there, CRC extras included.
+const PYMAVLINK_CLIENT: &str = r#"
+import sys
+from pymavlink import mavutil
+m = mavutil.mavlink_connection('udpout:' + sys.argv[1], source_system=1, source_component=1, dialect='common')
+seen = {}
+for i in range(100):
+    m.mav.hil_actuator_controls_send(0, [1.0, 1.0, 1.0] + [0.0] * 13, 0, 0)
+    while True:
+        msg = m.recv_match(blocking=True, timeout=5)
+        assert msg is not None, 'no reply to step %d' % i
+        seen[msg.get_type()] = seen.get(msg.get_type(), 0) + 1
+        if msg.get_type() == 'HIL_SENSOR':
+            assert msg.time_usec == (i + 1) * 10000, msg.time_usec
+            break
+print('HIL_SENSOR=%d HIL_STATE_QUATERNION=%d HIL_GPS=%d' % (
+    seen.get('HIL_SENSOR', 0), seen.get('HIL_STATE_QUATERNION', 0), seen.get('HIL_GPS', 0)))
+"#;
+
+#[test]
+fn pymavlink_can_drive_the_plant() {
+    let has_pymavlink = Command::new("python3")
+        .args(["-c", "import pymavlink"])
+        .stderr(Stdio::null())
+        .status()
+        .is_ok_and(|s| s.success());
+    if !has_pymavlink {
+        // tests/setup.sh installs it; CI must not skip.
+        assert!(std::env::var_os("CI").is_none(), "pymavlink missing on CI");
+        eprintln!("skipped: python3 with pymavlink not found");
+        return;
+    }
+    let mut plant = Plant::start(&[]);
+    let out = Command::new("python3")
+        .args(["-c", PYMAVLINK_CLIENT, &plant.addr.to_string()])
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(out.status.success(), "{stdout}{}", String::from_utf8_lossy(&out.stderr));
+    assert!(stdout.contains("HIL_SENSOR=100 HIL_STATE_QUATERNION=100"), "{stdout}");
+    assert!(!stdout.contains("HIL_GPS=0"), "{stdout}");
+    assert!(plant.signal("-TERM").success());
+}
