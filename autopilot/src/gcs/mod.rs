@@ -22,6 +22,7 @@
 
 pub mod commands;
 pub mod host;
+pub mod host_impl;
 pub mod link;
 mod missions;
 mod params_proto;

@@ -11,6 +11,8 @@ mod flight;
 pub mod land_detect;
 pub mod rc;
 pub mod status;
+#[cfg(test)]
+mod tests;
 
 pub use arming::{ArmError, PreArmFailures};
 pub use events::{Severity, VehicleEvent};
@@ -170,6 +172,11 @@ impl Vehicle {
 
     pub fn home(&self) -> Option<Home> {
         self.home.map(|h| h.home)
+    }
+
+    /// The last valid RC input, for RC_CHANNELS (gcs-core).
+    pub fn rc_input(&self) -> Option<RcInput> {
+        self.rc.last_input()
     }
 
     pub fn landed_state(&self) -> LandedState {

@@ -39,6 +39,11 @@ impl RcState {
         }
     }
 
+    /// The last valid RC input (gcs-core: RC_CHANNELS telemetry).
+    pub fn last_input(&self) -> Option<RcInput> {
+        self.last_valid_at.map(|_| self.last)
+    }
+
     /// Ever had valid RC.
     pub fn seen(&self) -> bool {
         self.last_valid_at.is_some()

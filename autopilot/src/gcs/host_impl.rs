@@ -1,0 +1,270 @@
+//! [`GcsHost`] over the real core: the vehicle, the parameters and the storage of an
+//! `Autopilot`, borrowed for the duration of one ground-side call.
+//!
+//! This is the one place that maps vehicle results to MAVLink: `ModeError`/`ArmError`/
+//! `CommandError` to `MAV_RESULT`, `Health` to `MAV_SYS_STATUS_SENSOR` bits.
+
+use crate::estimation::Health;
+use crate::mavlink::consts::{gps_fix, mav_state, result, sensor};
+use crate::params::{Params, COUNT};
+use crate::sensors::{GpsFixType, RcInput};
+use crate::storage::Storage;
+use crate::time::Micros;
+use crate::vehicle::{ArmError, CommandError, ModeError, Vehicle};
+
+use super::host::{
+    GcsHost, GpsRaw, NavOutput, Position, Refusal, SetParamError, Telemetry, VehicleCommand,
+};
+
+/// The pieces of an `Autopilot` the ground side works on.
+pub struct CoreHost<'a, S: Storage> {
+    pub vehicle: &'a mut Vehicle,
+    pub params: &'a mut Params,
+    pub storage: &'a mut S,
+    /// `Autopilot::loaded_params`: 0 until a full parameter block exists in storage.
+    pub loaded_params: &'a mut usize,
+    pub params_offset: usize,
+}
+
+fn mode_refusal(e: ModeError) -> Refusal {
+    let r = match e {
+        ModeError::NotImplemented(_) => result::UNSUPPORTED,
+        _ => result::FAILED,
+    };
+    Refusal::with_text(r, &e)
+}
+
+fn command_refusal(e: CommandError) -> Refusal {
+    match e {
+        CommandError::Mode(m) => mode_refusal(m),
+        CommandError::BadAltitude => Refusal::with_text(result::DENIED, &e),
+        _ => Refusal::with_text(result::FAILED, &e),
+    }
+}
+
+fn arm_refusal(e: ArmError) -> Refusal {
+    match e {
+        // The vehicle already queued one "PreArm: ..." text per failing check.
+        ArmError::PreArm(_) => Refusal::new(result::FAILED),
+        ArmError::Flying => Refusal::with_text(result::FAILED, &e),
+    }
+}
+
+impl<S: Storage> CoreHost<'_, S> {
+    fn sensor_bits(&self) -> (u32, u32, u32) {
+        let st = self.vehicle.status();
+        let h = st.health;
+        let mut present = sensor::AHRS
+            | sensor::ANGULAR_RATE_CONTROL
+            | sensor::ATTITUDE_STABILIZATION
+            | sensor::YAW_POSITION
+            | sensor::Z_ALTITUDE_CONTROL
+            | sensor::XY_POSITION_CONTROL
+            | sensor::MOTOR_OUTPUTS
+            | sensor::PREARM_CHECK;
+        let mut health = sensor::ANGULAR_RATE_CONTROL
+            | sensor::ATTITUDE_STABILIZATION
+            | sensor::YAW_POSITION
+            | sensor::Z_ALTITUDE_CONTROL
+            | sensor::XY_POSITION_CONTROL
+            | sensor::MOTOR_OUTPUTS;
+        let pairs = [
+            (Health::IMU_PRESENT, Health::GYRO, sensor::GYRO_3D),
+            (Health::IMU_PRESENT, Health::ACCEL, sensor::ACCEL_3D),
+            (Health::MAG_PRESENT, Health::MAG, sensor::MAG_3D),
+            (Health::BARO_PRESENT, Health::BARO, sensor::ABSOLUTE_PRESSURE),
+            (Health::AIRSPEED_PRESENT, Health::AIRSPEED, sensor::DIFFERENTIAL_PRESSURE),
+            (Health::GPS_PRESENT, Health::GPS, sensor::GPS),
+        ];
+        for (p, ok, bit) in pairs {
+            if h.has(p) {
+                present |= bit;
+                if h.has(ok) {
+                    health |= bit;
+                }
+            }
+        }
+        if h.has(Health::ATTITUDE) {
+            health |= sensor::AHRS;
+        }
+        if self.vehicle.rc_input().is_some() {
+            present |= sensor::RC_RECEIVER;
+            if !st.rc_failsafe {
+                health |= sensor::RC_RECEIVER;
+            }
+        }
+        if st.battery.is_some() {
+            present |= sensor::BATTERY;
+            health |= sensor::BATTERY;
+        }
+        if st.prearm_ok {
+            health |= sensor::PREARM_CHECK;
+        }
+        (present, present, health & present)
+    }
+}
+
+impl<S: Storage> GcsHost for CoreHost<'_, S> {
+    fn params(&self) -> &Params {
+        self.params
+    }
+
+    fn set_param(&mut self, _now: Micros, index: usize, value: f32) -> Result<(), SetParamError> {
+        self.params.set_index(index, value).map_err(SetParamError::Rejected)?;
+        // Empty storage: write the whole block first, so later single writes have a header.
+        let saved = if *self.loaded_params == 0 {
+            self.params.save(self.storage, self.params_offset)
+        } else {
+            self.params.save_one(self.storage, self.params_offset, index)
+        };
+        match saved {
+            Ok(()) => {
+                *self.loaded_params = COUNT;
+                Ok(())
+            }
+            Err(_) => Err(SetParamError::NotSaved),
+        }
+    }
+
+    fn command(&mut self, now: Micros, cmd: VehicleCommand) -> Result<(), Refusal> {
+        let v = &mut *self.vehicle;
+        match cmd {
+            VehicleCommand::Arm { force } => v.request_arm(now, force).map_err(arm_refusal),
+            VehicleCommand::Disarm { force } => v.request_disarm(now, force).map_err(arm_refusal),
+            VehicleCommand::SetMode(m) => v.request_mode(now, m).map_err(mode_refusal),
+            VehicleCommand::Takeoff { alt_m, .. } => {
+                v.request_takeoff(now, alt_m).map_err(command_refusal)
+            }
+            VehicleCommand::Land => v.request_land(now).map_err(command_refusal),
+            VehicleCommand::ReturnToLaunch => v.request_rtl(now).map_err(command_refusal),
+            VehicleCommand::MissionStart { .. } => {
+                v.request_mode(now, crate::modes::FlightMode::Auto).map_err(mode_refusal)
+            }
+            VehicleCommand::SetHome(Some(p)) => {
+                v.set_home(now, p.lat_e7, p.lon_e7, p.alt_msl_m);
+                Ok(())
+            }
+            VehicleCommand::SetHome(None) => {
+                let e = *v.estimate();
+                if !e.health.has(Health::HORIZ_POS | Health::VERT_POS) {
+                    return Err(Refusal::with_text(
+                        result::TEMPORARILY_REJECTED,
+                        &"Set home: no position yet",
+                    ));
+                }
+                v.set_home(now, e.lat_e7, e.lon_e7, e.alt_msl_m);
+                Ok(())
+            }
+            VehicleCommand::Transition { to_fixed_wing: false } => {
+                // This build flies hover only: already multicopter.
+                Ok(())
+            }
+            // Not in this build's vehicle yet (no cruise flight, no executor, no guided goto):
+            // refused honestly rather than acknowledged and ignored.
+            VehicleCommand::Transition { to_fixed_wing: true } => {
+                Err(Refusal::with_text(result::UNSUPPORTED, &"Transition: hover-only build"))
+            }
+            VehicleCommand::ChangeSpeed { .. }
+            | VehicleCommand::Reposition { .. }
+            | VehicleCommand::MissionSetCurrent { .. } => Err(Refusal::new(result::UNSUPPORTED)),
+        }
+    }
+
+    fn handle_rc(&mut self, now: Micros, rc: &RcInput) {
+        self.vehicle.handle_rc(now, rc, self.params);
+    }
+
+    fn telemetry(&self, _now: Micros) -> Telemetry {
+        let st = self.vehicle.status();
+        let e = self.vehicle.estimate();
+        let g = self.vehicle.estimator().gps_status();
+        let (present, enabled, health) = self.sensor_bits();
+        let system_status = if !e.health.has(Health::ATTITUDE) && !st.armed {
+            mav_state::BOOT
+        } else if st.armed && st.rc_failsafe {
+            mav_state::CRITICAL
+        } else if st.armed {
+            mav_state::ACTIVE
+        } else {
+            mav_state::STANDBY
+        };
+        let fix_type = match (g.last, g.fix) {
+            (None, _) => gps_fix::NO_GPS,
+            (Some(_), GpsFixType::NoFix) => gps_fix::NO_FIX,
+            (Some(_), GpsFixType::Fix2d) => gps_fix::FIX_2D,
+            (Some(_), GpsFixType::Fix3d) => gps_fix::FIX_3D,
+        };
+        let raw = &g.raw;
+        let [vn, ve, _] = raw.vel_ned_m_s;
+        let actuators = self.vehicle.actuators();
+        let mut servo_pwm_us = [0u16; 8];
+        for (i, p) in servo_pwm_us.iter_mut().enumerate() {
+            *p = actuators.pwm_us(i);
+        }
+        let v3 = |v: crate::math::Vec3| [v.x, v.y, v.z];
+        Telemetry {
+            mode: st.mode,
+            armed: st.armed,
+            system_status,
+            euler_rad: v3(e.euler_rad),
+            rate_rad_s: v3(e.rate_rad_s),
+            local_valid: e.health.has(Health::HORIZ_POS),
+            pos_ned_m: v3(e.pos_ned_m),
+            vel_ned_m_s: v3(e.vel_ned_m_s),
+            global_valid: e.health.has(Health::HORIZ_POS | Health::VERT_POS),
+            lat_e7: e.lat_e7,
+            lon_e7: e.lon_e7,
+            alt_msl_m: e.alt_msl_m,
+            alt_rel_m: e.alt_rel_m,
+            airspeed_m_s: e.airspeed_m_s,
+            throttle: st.throttle,
+            gps: GpsRaw {
+                fix_type,
+                lat_e7: raw.lat_e7,
+                lon_e7: raw.lon_e7,
+                alt_msl_mm: raw.alt_msl_mm,
+                h_acc_m: raw.h_acc_m,
+                v_acc_m: raw.v_acc_m,
+                ground_speed_m_s: libm::sqrtf(vn * vn + ve * ve),
+                course_rad: libm::atan2f(ve, vn),
+                satellites: raw.satellites,
+            },
+            sensors_present: present,
+            sensors_enabled: enabled,
+            sensors_health: health,
+            load_permille: 0,
+            battery: st.battery.map(|b| (b.voltage_v, b.current_a, b.remaining_pct)),
+            landed_state: st.landed as u8,
+            vtol_state: st.vtol as u8,
+            nav: NavOutput {
+                nav_roll_rad: st.nav.nav_roll_rad,
+                nav_pitch_rad: st.nav.nav_pitch_rad,
+                nav_bearing_rad: st.nav.target_bearing_rad,
+                target_bearing_rad: st.nav.target_bearing_rad,
+                wp_dist_m: st.nav.wp_dist_m,
+                alt_error_m: st.nav.alt_error_m,
+                xtrack_error_m: 0.0,
+            },
+            mission_current: 0,
+            home: self.vehicle.home().map(|h| Position {
+                lat_e7: h.lat_e7,
+                lon_e7: h.lon_e7,
+                alt_msl_m: h.alt_msl_m,
+            }),
+            servo_pwm_us,
+            rc: self.vehicle.rc_input(),
+        }
+    }
+
+    fn poll_text(&mut self) -> Option<(u8, &'static str)> {
+        self.vehicle.poll_event().map(|e| (e.severity as u8, e.text))
+    }
+
+    fn storage(&mut self) -> &mut dyn Storage {
+        self.storage
+    }
+
+    fn mission_changed(&mut self, _now: Micros) {
+        // No mission executor in the vehicle yet: nothing re-reads the mission.
+    }
+}

@@ -1,0 +1,225 @@
+//! A scripted ground station against the real `Autopilot` (vehicle, parameters, storage), on a
+//! virtual clock, through MAVLink bytes only: what a shell sees.
+
+use pacflyer_autopilot::autopilot::Autopilot;
+use pacflyer_autopilot::mavlink::consts::{cmd, mission_result as mr, result};
+use pacflyer_autopilot::mavlink::frame::{serialize, FrameParser};
+use pacflyer_autopilot::mavlink::messages::*;
+use pacflyer_autopilot::params::{Params, COUNT, TABLE};
+use pacflyer_autopilot::storage::RamStorage;
+use pacflyer_autopilot::time::Micros;
+
+type Store = RamStorage<4096>;
+
+struct Gs {
+    ap: Autopilot<Store>,
+    now: Micros,
+    seq: u8,
+    rx: FrameParser,
+}
+
+impl Gs {
+    fn new(storage: Store) -> Self {
+        Gs {
+            ap: Autopilot::new(storage, Micros(0)),
+            now: Micros(0),
+            seq: 0,
+            rx: FrameParser::new(),
+        }
+    }
+
+    fn send(&mut self, msg: MavMessage) {
+        let mut buf = [0u8; 300];
+        let n = serialize(self.seq, 255, 190, &msg, &mut buf).unwrap();
+        self.seq = self.seq.wrapping_add(1);
+        self.ap.handle_link_bytes(self.now, 0, &buf[..n]);
+    }
+
+    /// Runs the core at 100 Hz for `ms`, returning what link 0 sent.
+    fn run(&mut self, ms: u64) -> Vec<MavMessage> {
+        let mut out = Vec::new();
+        let end = self.now.plus_us(ms * 1000);
+        while self.now < end {
+            self.ap.update(self.now);
+            let mut buf = [0u8; 300];
+            while let Some(n) = self.ap.poll_link_bytes(0, &mut buf) {
+                let mut bytes = &buf[..n];
+                while let Some((_, m)) = self.rx.parse(&mut bytes) {
+                    out.push(m);
+                }
+            }
+            self.now = self.now.plus_us(10_000);
+        }
+        out
+    }
+
+    fn command(&mut self, command: u16, p: [f32; 7]) -> Vec<MavMessage> {
+        self.send(MavMessage::COMMAND_LONG(COMMAND_LONG_DATA {
+            param1: p[0],
+            param2: p[1],
+            param3: p[2],
+            param4: p[3],
+            param5: p[4],
+            param6: p[5],
+            param7: p[6],
+            command,
+            target_system: 1,
+            target_component: 1,
+            confirmation: 0,
+        }));
+        self.run(30)
+    }
+
+    fn restart(self) -> Gs {
+        let bytes = self.ap.storage().bytes;
+        Gs::new(RamStorage { bytes })
+    }
+}
+
+fn name16(s: &str) -> mavlink_core::types::CharArray<16> {
+    let mut b = [0u8; 16];
+    b[..s.len()].copy_from_slice(s.as_bytes());
+    mavlink_core::types::CharArray::new(b)
+}
+
+#[test]
+fn heartbeat_sys_status_and_arm_refusal() {
+    let mut gs = Gs::new(Store::new());
+    let msgs = gs.run(2500);
+    let hb = msgs
+        .iter()
+        .find_map(|m| match m {
+            MavMessage::HEARTBEAT(h) => Some(h.clone()),
+            _ => None,
+        })
+        .expect("heartbeat");
+    assert_eq!((hb.mavtype, hb.autopilot), (21, 3));
+    assert_eq!(hb.base_mode & 0x81, 0x01, "custom mode enabled, disarmed");
+    let ss = msgs
+        .iter()
+        .find_map(|m| match m {
+            MavMessage::SYS_STATUS(s) => Some(s.clone()),
+            _ => None,
+        })
+        .expect("SYS_STATUS");
+    let prearm = pacflyer_autopilot::mavlink::consts::sensor::PREARM_CHECK;
+    assert_ne!(ss.onboard_control_sensors_present & prearm, 0);
+    assert_eq!(ss.onboard_control_sensors_health & prearm, 0, "no sensors: pre-arm fails");
+    // Arming without sensors fails with the pre-arm reasons as STATUSTEXT.
+    let a = gs.command(cmd::COMPONENT_ARM_DISARM, [1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]);
+    assert!(a.iter().any(|m| matches!(m, MavMessage::COMMAND_ACK(c)
+        if c.command == 400 && c.result == result::FAILED)));
+    assert!(a.iter().any(|m| matches!(m, MavMessage::STATUSTEXT(t)
+        if t.text.to_str().unwrap().starts_with("PreArm: "))));
+    // An unknown command is UNSUPPORTED, a cruise mode this build does not fly too.
+    let a = gs.command(4242, [0.0; 7]);
+    assert!(a.iter().any(|m| matches!(m, MavMessage::COMMAND_ACK(c)
+        if c.command == 4242 && c.result == result::UNSUPPORTED)));
+}
+
+#[test]
+fn parameters_list_set_and_survive_restart() {
+    let mut gs = Gs::new(Store::new());
+    gs.send(MavMessage::PARAM_REQUEST_LIST(PARAM_REQUEST_LIST_DATA {
+        target_system: 1,
+        target_component: 0,
+    }));
+    let pv: Vec<_> = gs
+        .run(3000)
+        .into_iter()
+        .filter_map(|m| match m {
+            MavMessage::PARAM_VALUE(p) => Some(p),
+            _ => None,
+        })
+        .collect();
+    assert_eq!(pv.len(), COUNT);
+    // Set the last parameter to a value inside its range, not its default.
+    let i = COUNT - 1;
+    let def = TABLE[i];
+    let value = if def.default < def.max { def.max } else { def.min };
+    gs.send(MavMessage::PARAM_SET(PARAM_SET_DATA {
+        param_value: value,
+        target_system: 1,
+        target_component: 1,
+        param_id: name16(def.name),
+        param_type: 9,
+    }));
+    let a = gs.run(30);
+    assert!(a.iter().any(|m| matches!(m, MavMessage::PARAM_VALUE(p)
+        if p.param_index as usize == i && p.param_value == value)));
+    let mut gs = gs.restart();
+    assert_eq!(gs.ap.params().get_index(i), Some(value));
+    gs.send(MavMessage::PARAM_REQUEST_READ(PARAM_REQUEST_READ_DATA {
+        param_index: -1,
+        target_system: 1,
+        target_component: 1,
+        param_id: name16(def.name),
+    }));
+    let a = gs.run(30);
+    assert!(a.iter().any(|m| matches!(m, MavMessage::PARAM_VALUE(p) if p.param_value == value)));
+    let _ = Params::storage_size();
+}
+
+#[test]
+fn mission_survives_restart() {
+    let mut gs = Gs::new(Store::new());
+    let items: Vec<MISSION_ITEM_INT_DATA> = (0..4u16)
+        .map(|seq| MISSION_ITEM_INT_DATA {
+            param1: 0.0,
+            param2: 2.0,
+            param3: 0.0,
+            param4: 0.0,
+            x: 473_977_420 + seq as i32 * 500,
+            y: 85_455_940,
+            z: 20.0,
+            seq,
+            command: if seq == 1 { cmd::NAV_VTOL_TAKEOFF } else { cmd::NAV_WAYPOINT },
+            target_system: 1,
+            target_component: 1,
+            frame: 3,
+            current: 0,
+            autocontinue: 1,
+            mission_type: 0,
+        })
+        .collect();
+    gs.send(MavMessage::MISSION_COUNT(MISSION_COUNT_DATA {
+        count: 4,
+        target_system: 1,
+        target_component: 1,
+        mission_type: 0,
+        opaque_id: 0,
+    }));
+    let mut done = false;
+    for _ in 0..6 {
+        for m in gs.run(20) {
+            match m {
+                MavMessage::MISSION_REQUEST_INT(r) => {
+                    gs.send(MavMessage::MISSION_ITEM_INT(items[r.seq as usize].clone()))
+                }
+                MavMessage::MISSION_ACK(a) => {
+                    assert_eq!(a.mavtype, mr::ACCEPTED);
+                    done = true;
+                }
+                _ => {}
+            }
+        }
+    }
+    assert!(done);
+    let mut gs = gs.restart();
+    assert_eq!(gs.ap.gcs().mission().count(), 4);
+    gs.send(MavMessage::MISSION_REQUEST_INT(MISSION_REQUEST_INT_DATA {
+        seq: 3,
+        target_system: 1,
+        target_component: 1,
+        mission_type: 0,
+    }));
+    let got = gs
+        .run(30)
+        .into_iter()
+        .find_map(|m| match m {
+            MavMessage::MISSION_ITEM_INT(i) => Some(i),
+            _ => None,
+        })
+        .unwrap();
+    assert_eq!((got.x, got.y, got.z, got.command), (items[3].x, items[3].y, 20.0, 16));
+}
