@@ -20,6 +20,7 @@
 //! - [`vehicle`]: the flight state machine (modes, arming, landing, failsafes).
 //! - [`scheduler`]: the 100/50/10/1 Hz task table.
 //! - [`autopilot`]: the top-level [`Autopilot`](autopilot::Autopilot) a shell drives.
+//! - `sitl` (feature `sitl`): the tokio SITL shell around the core (host only).
 //! - [`mavlink`]: the MAVLink message set (subset of `common`) and framing.
 //! - [`gcs`]: the ground protocols (heartbeat, streams, parameters, commands, missions).
 //! - [`mission`]: the stored mission, its validation and transfer protocol.
@@ -38,6 +39,8 @@ pub mod modes;
 pub mod params;
 pub mod scheduler;
 pub mod sensors;
+#[cfg(feature = "sitl")]
+pub mod sitl;
 pub mod storage;
 pub mod time;
 pub mod vehicle;

@@ -1,0 +1,283 @@
+//! Command line of `pacflyer-sitl`, and its exit codes.
+
+use std::ffi::OsString;
+use std::net::SocketAddr;
+use std::path::PathBuf;
+
+use clap::{Parser, Subcommand};
+
+use super::links::LinkSpec;
+
+/// Exit codes: what a script calling `pacflyer-sitl` can rely on.
+pub mod exit {
+    /// Clean shutdown, or `--mission` flown successfully.
+    pub const OK: i32 = 0;
+    /// `--mission`: the flight failed (rejected upload, arming refused, failsafe, disarmed early).
+    pub const MISSION_FAILED: i32 = 1;
+    /// Bad command line or configuration (clap uses 2 as well).
+    pub const USAGE: i32 = 2;
+    /// `--mission`: the time limit passed before the mission ended.
+    pub const MISSION_TIMEOUT: i32 = 3;
+    /// The plant could not be started, or died during a `--mission` flight.
+    pub const PLANT_FAILED: i32 = 4;
+    /// A socket, storage or log file could not be opened.
+    pub const IO: i32 = 5;
+    /// Stopped by SIGINT (Ctrl-C) / SIGTERM: 128 + signal number, as shells report it.
+    pub const SIGINT: i32 = 130;
+    pub const SIGTERM: i32 = 143;
+}
+
+/// The speed-up factor: a number, or `max` for "as fast as the CPU allows" (lockstep).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Speedup {
+    Max,
+    Factor(f64),
+}
+
+impl std::str::FromStr for Speedup {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        if s.eq_ignore_ascii_case("max") || s == "0" {
+            return Ok(Speedup::Max);
+        }
+        match s.parse::<f64>() {
+            Ok(f) if f.is_finite() && f > 0.0 => Ok(Speedup::Factor(f)),
+            _ => Err(format!("{s:?}: expected a positive number or \"max\"")),
+        }
+    }
+}
+
+/// PacFlyer SITL: the autopilot core flying the simulated PacFlyer (a child process), with
+/// MAVLink ground links for QGroundControl, MAVProxy, Mission Planner, pymavlink and MAVSDK.
+#[derive(Parser, Debug)]
+#[command(name = "pacflyer-sitl", version, about, long_about = None)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Option<Command>,
+
+    /// Fly this mission (QGC .plan or "QGC WPL 110") unattended, then exit with a summary.
+    #[arg(long, value_name = "FILE")]
+    pub mission: Option<PathBuf>,
+
+    /// Time limit of a --mission flight, in simulated seconds.
+    #[arg(long, default_value_t = 1800.0, value_name = "S")]
+    pub mission_timeout: f64,
+
+    /// Simulated seconds per wall-clock second. Default 1 (real time) for flying with a
+    /// ground station; "max" runs lockstep as fast as the CPU allows (the default with
+    /// --mission).
+    #[arg(long, value_name = "X|max")]
+    pub speedup: Option<Speedup>,
+
+    /// Stop after this many simulated seconds (0 = run until Ctrl-C).
+    #[arg(long, default_value_t = 0.0, value_name = "S")]
+    pub duration: f64,
+
+    /// MAVLink UDP outputs (replying to whoever talks to them). Repeatable; default
+    /// 127.0.0.1:14550 (GCS) and 127.0.0.1:14540 (MAVSDK / offboard scripts).
+    #[arg(long = "udp-out", value_name = "ADDR")]
+    pub udp_out: Vec<SocketAddr>,
+
+    /// MAVLink TCP servers (several clients each). Repeatable; default 0.0.0.0:5760.
+    #[arg(long = "tcp", value_name = "ADDR")]
+    pub tcp: Vec<SocketAddr>,
+
+    /// No ground links besides those given explicitly (no default ports).
+    #[arg(long)]
+    pub no_default_links: bool,
+
+    /// MAVLink system id of the vehicle.
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u8).range(1..))]
+    pub sysid: u8,
+
+    /// MAVLink component id of the autopilot.
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u8).range(1..))]
+    pub compid: u8,
+
+    /// Directory for the storage file and logs (default $XDG_STATE_HOME/pacflyer-sitl or
+    /// ~/.local/state/pacflyer-sitl).
+    #[arg(long, value_name = "DIR")]
+    pub state_dir: Option<PathBuf>,
+
+    /// The "EEPROM" file: parameters and the mission survive restarts in it
+    /// (default STATE_DIR/pacflyer-sitl.eeprom).
+    #[arg(long, value_name = "FILE")]
+    pub storage: Option<PathBuf>,
+
+    /// Erase the storage file first (parameters back to defaults, no mission).
+    #[arg(long)]
+    pub wipe: bool,
+
+    /// Telemetry log of every ground-link frame (default STATE_DIR/logs/<UTC time>.tlog).
+    #[arg(long, value_name = "FILE")]
+    pub tlog: Option<PathBuf>,
+
+    /// Do not write a .tlog.
+    #[arg(long, conflicts_with = "tlog")]
+    pub no_tlog: bool,
+
+    /// Local UDP address of the plant link (0 = any free port).
+    #[arg(long, default_value = "127.0.0.1:0", value_name = "ADDR")]
+    pub hil_bind: SocketAddr,
+
+    /// Run this plant executable instead of our own `plant` subcommand.
+    #[arg(long, value_name = "PATH")]
+    pub plant_exe: Option<PathBuf>,
+
+    /// Extra argument for the plant process (repeatable), e.g. --plant-arg=--wind=3,0,0.
+    #[arg(long = "plant-arg", value_name = "ARG", allow_hyphen_values = true)]
+    pub plant_args: Vec<OsString>,
+
+    /// Seconds without an answer from the plant before it is declared lost.
+    #[arg(long, default_value_t = 2.0, value_name = "S")]
+    pub plant_timeout: f64,
+
+    /// Interval of the loop statistics log line, wall-clock seconds (0 = off).
+    #[arg(long, default_value_t = 10.0, value_name = "S")]
+    pub stats_interval: f64,
+}
+
+#[derive(Subcommand, Debug)]
+pub enum Command {
+    /// Run the plant process (started by pacflyer-sitl itself; arguments go to the plant).
+    #[command(hide = true, disable_help_flag = true)]
+    Plant {
+        #[arg(trailing_var_arg = true, allow_hyphen_values = true)]
+        args: Vec<OsString>,
+    },
+}
+
+/// Everything derived from the command line that the loop needs.
+#[derive(Clone, Debug)]
+pub struct Config {
+    pub links: Vec<LinkSpec>,
+    pub speedup: Speedup,
+    pub storage: PathBuf,
+    pub tlog: Option<PathBuf>,
+    pub duration_us: Option<u64>,
+}
+
+impl Cli {
+    pub fn state_dir(&self) -> PathBuf {
+        if let Some(d) = &self.state_dir {
+            return d.clone();
+        }
+        if let Some(x) = std::env::var_os("XDG_STATE_HOME").filter(|x| !x.is_empty()) {
+            return PathBuf::from(x).join("pacflyer-sitl");
+        }
+        match std::env::var_os("HOME") {
+            Some(h) => PathBuf::from(h).join(".local/state/pacflyer-sitl"),
+            None => PathBuf::from("pacflyer-sitl-state"),
+        }
+    }
+
+    pub fn config(&self) -> Config {
+        let mut links = Vec::new();
+        let udp: Vec<SocketAddr> = if self.udp_out.is_empty() && !self.no_default_links {
+            vec!["127.0.0.1:14550".parse().unwrap(), "127.0.0.1:14540".parse().unwrap()]
+        } else {
+            self.udp_out.clone()
+        };
+        let tcp: Vec<SocketAddr> = if self.tcp.is_empty() && !self.no_default_links {
+            vec!["0.0.0.0:5760".parse().unwrap()]
+        } else {
+            self.tcp.clone()
+        };
+        links.extend(udp.into_iter().map(LinkSpec::UdpOut));
+        links.extend(tcp.into_iter().map(LinkSpec::TcpServer));
+        let dir = self.state_dir();
+        let speedup = self.speedup.unwrap_or(if self.mission.is_some() {
+            Speedup::Max
+        } else {
+            Speedup::Factor(1.0)
+        });
+        let tlog = if self.no_tlog {
+            None
+        } else {
+            Some(
+                self.tlog
+                    .clone()
+                    .unwrap_or_else(|| dir.join("logs").join(format!("{}.tlog", utc_stamp()))),
+            )
+        };
+        Config {
+            links,
+            speedup,
+            storage: self.storage.clone().unwrap_or_else(|| dir.join("pacflyer-sitl.eeprom")),
+            tlog,
+            duration_us: (self.duration > 0.0).then_some((self.duration * 1e6) as u64),
+        }
+    }
+}
+
+/// `YYYYmmdd-HHMMSS` in UTC, for log file names (no date crate for one line).
+pub fn utc_stamp() -> String {
+    let secs = super::tlog::unix_now_us() / 1_000_000;
+    let (days, rem) = ((secs / 86_400) as i64, secs % 86_400);
+    // Civil from days (H. Hinnant's algorithm).
+    let z = days + 719_468;
+    let era = z.div_euclid(146_097);
+    let doe = z - era * 146_097;
+    let yoe = (doe - doe / 1460 + doe / 36_524 - doe / 146_096) / 365;
+    let doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
+    let mp = (5 * doy + 2) / 153;
+    let d = doy - (153 * mp + 2) / 5 + 1;
+    let m = if mp < 10 { mp + 3 } else { mp - 9 };
+    let y = yoe + era * 400 + i64::from(m <= 2);
+    format!("{y:04}{m:02}{d:02}-{:02}{:02}{:02}", rem / 3600, rem % 3600 / 60, rem % 60)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn defaults_are_the_ardupilot_ports_and_realtime() {
+        let cli = Cli::parse_from(["pacflyer-sitl", "--state-dir", "/tmp/x"]);
+        let c = cli.config();
+        assert_eq!(
+            c.links,
+            vec![
+                LinkSpec::UdpOut("127.0.0.1:14550".parse().unwrap()),
+                LinkSpec::UdpOut("127.0.0.1:14540".parse().unwrap()),
+                LinkSpec::TcpServer("0.0.0.0:5760".parse().unwrap()),
+            ]
+        );
+        assert_eq!(c.speedup, Speedup::Factor(1.0));
+        assert_eq!(c.storage, PathBuf::from("/tmp/x/pacflyer-sitl.eeprom"));
+        assert!(c.tlog.unwrap().starts_with("/tmp/x/logs"));
+    }
+
+    #[test]
+    fn mission_runs_flat_out_and_links_are_configurable() {
+        let cli = Cli::parse_from([
+            "pacflyer-sitl",
+            "--mission",
+            "m.plan",
+            "--no-default-links",
+            "--tcp",
+            "127.0.0.1:5770",
+            "--no-tlog",
+        ]);
+        let c = cli.config();
+        assert_eq!(c.speedup, Speedup::Max);
+        assert_eq!(c.links, vec![LinkSpec::TcpServer("127.0.0.1:5770".parse().unwrap())]);
+        assert!(c.tlog.is_none());
+        assert_eq!("2.5".parse::<Speedup>(), Ok(Speedup::Factor(2.5)));
+        assert!("-1".parse::<Speedup>().is_err());
+    }
+
+    #[test]
+    fn plant_subcommand_passes_arguments_through() {
+        let cli = Cli::parse_from(["pacflyer-sitl", "plant", "--bind", "127.0.0.1:9000", "--help"]);
+        let Some(Command::Plant { args }) = cli.command else { panic!() };
+        assert_eq!(args, vec![OsString::from("--bind"), "127.0.0.1:9000".into(), "--help".into()]);
+    }
+
+    #[test]
+    fn utc_stamp_has_the_right_shape() {
+        let s = utc_stamp();
+        assert_eq!(s.len(), 15);
+        assert!(s.starts_with("20"));
+    }
+}

@@ -1,0 +1,40 @@
+//! What the shell needs from the core, as a trait: the loop in [`super::run`] is written
+//! against it, [`super::core_adapter`] implements it for the real
+//! [`crate::autopilot::Autopilot`], and the loop's own tests drive it with a scripted core.
+
+use crate::actuators::ActuatorCommands;
+use crate::sensors::{GpsFix, RcInput};
+use crate::time::Micros;
+
+use super::hil::SensorSet;
+
+/// MAVLink `MAV_SEVERITY` values the shell uses in its own STATUSTEXTs.
+pub mod severity {
+    pub const CRITICAL: u8 = 2;
+    pub const ERROR: u8 = 3;
+    pub const WARNING: u8 = 4;
+    pub const INFO: u8 = 6;
+}
+
+/// The core as the SITL shell drives it. Call order per step: `handle_*` inputs (any order,
+/// non-decreasing `now`), then `update(now)`, then drain `poll_link_frame` for every link and
+/// read `actuators()`.
+pub trait SitlCore {
+    /// Number of ground links the core serves (the shell maps sockets to `0..link_count()`).
+    fn link_count(&self) -> usize;
+    fn handle_sensors(&mut self, now: Micros, sensors: &SensorSet);
+    fn handle_gps(&mut self, now: Micros, fix: &GpsFix);
+    fn handle_rc(&mut self, now: Micros, rc: &RcInput);
+    /// Raw bytes received on ground link `link` (any fragmentation).
+    fn handle_link_bytes(&mut self, now: Micros, link: usize, bytes: &[u8]);
+    /// Run whatever is due at `now`.
+    fn update(&mut self, now: Micros);
+    /// The next instant `update` has work to do, if the core knows it.
+    fn poll_at(&self) -> Option<Micros>;
+    fn actuators(&self) -> ActuatorCommands;
+    fn armed(&self) -> bool;
+    /// Move the next frame queued for `link` into `buf`; its length, or `None` when empty.
+    fn poll_link_frame(&mut self, link: usize, buf: &mut [u8]) -> Option<usize>;
+    /// Queue a STATUSTEXT from the shell (e.g. "plant lost") on every link.
+    fn send_statustext(&mut self, now: Micros, severity: u8, text: &str);
+}

@@ -1,0 +1,228 @@
+//! Ground links: sockets that move bytes between ground software and the core's MAVLink
+//! links. The shell never decodes these bytes (the core does); it only knows where they go.
+//!
+//! - UDP "client" outputs (ArduPilot's `udpclient`, PX4's 14540): send to a fixed address;
+//!   once someone sends to us, reply to whoever spoke last (so a GCS on another port or host
+//!   that talks first is answered).
+//! - TCP server (ArduPilot SITL's SERIAL0 on 5760): several clients share one core link. Their
+//!   bytes reach the core in whole frames (see [`super::framing`]) so two clients' frames never
+//!   interleave; everything the core sends on the link goes to every client.
+//!
+//! Sends never block the control loop: UDP uses `try_send_to`, TCP clients have a bounded
+//! queue each, and a full queue drops frames (counted) like a saturated radio would.
+
+use std::net::SocketAddr;
+use std::sync::Arc;
+
+use tokio::io::{AsyncReadExt, AsyncWriteExt};
+use tokio::net::{TcpListener, UdpSocket};
+use tokio::sync::mpsc;
+
+use super::framing::{common_crc_extra, Chunk, FrameSplitter};
+
+/// Where a link's bytes go.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum LinkSpec {
+    /// Send to this address, reply to the last sender.
+    UdpOut(SocketAddr),
+    /// Listen for TCP clients on this address.
+    TcpServer(SocketAddr),
+}
+
+impl std::fmt::Display for LinkSpec {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            LinkSpec::UdpOut(a) => write!(f, "udp out {a}"),
+            LinkSpec::TcpServer(a) => write!(f, "tcp server {a}"),
+        }
+    }
+}
+
+/// Events from the link tasks to the control loop.
+#[derive(Debug)]
+pub enum LinkEvent {
+    /// Bytes for core link `link`. `whole` = complete datagram or whole frames (TCP chunks).
+    Bytes {
+        link: usize,
+        bytes: Vec<u8>,
+        from: SocketAddr,
+    },
+    TcpConnected {
+        link: usize,
+        client: u64,
+        from: SocketAddr,
+        tx: mpsc::Sender<Vec<u8>>,
+    },
+    TcpClosed {
+        link: usize,
+        client: u64,
+    },
+}
+
+/// Frames queued per TCP client before frames are dropped (about 1 s of full telemetry).
+const TCP_CLIENT_QUEUE: usize = 512;
+
+/// The loop's handle on one link.
+pub enum LinkOut {
+    Udp { sock: Arc<UdpSocket>, dest: SocketAddr },
+    Tcp { clients: Vec<(u64, mpsc::Sender<Vec<u8>>)> },
+}
+
+/// Counters per link, for the stats log.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct LinkCounters {
+    pub frames_out: u64,
+    pub frames_dropped: u64,
+    pub bytes_in: u64,
+}
+
+pub struct Link {
+    pub spec: LinkSpec,
+    pub out: LinkOut,
+    pub counters: LinkCounters,
+}
+
+impl Link {
+    /// Send one frame; never blocks.
+    pub fn send(&mut self, frame: &[u8]) {
+        let ok = match &mut self.out {
+            LinkOut::Udp { sock, dest } => sock.try_send_to(frame, *dest).is_ok(),
+            LinkOut::Tcp { clients } => {
+                let mut all = true;
+                for (_, tx) in clients.iter() {
+                    all &= tx.try_send(frame.to_vec()).is_ok();
+                }
+                all
+            }
+        };
+        if ok {
+            self.counters.frames_out += 1;
+        } else {
+            self.counters.frames_dropped += 1;
+        }
+    }
+
+    /// Apply a link event that concerns this link's plumbing; returns the bytes for the core.
+    pub fn on_event(&mut self, ev: LinkEvent) -> Option<Vec<u8>> {
+        match (ev, &mut self.out) {
+            (LinkEvent::Bytes { bytes, from, .. }, out) => {
+                if let LinkOut::Udp { dest, .. } = out {
+                    if *dest != from {
+                        tracing::info!(link = %self.spec, peer = %from, "ground station talks from here; replying to it");
+                        *dest = from;
+                    }
+                }
+                self.counters.bytes_in += bytes.len() as u64;
+                Some(bytes)
+            }
+            (LinkEvent::TcpConnected { client, from, tx, .. }, LinkOut::Tcp { clients }) => {
+                tracing::info!(link = %self.spec, peer = %from, "TCP client connected");
+                clients.push((client, tx));
+                None
+            }
+            (LinkEvent::TcpClosed { client, .. }, LinkOut::Tcp { clients }) => {
+                tracing::info!(link = %self.spec, client, "TCP client disconnected");
+                clients.retain(|(c, _)| *c != client);
+                None
+            }
+            _ => None,
+        }
+    }
+}
+
+/// Bind every link and start its receive task; events arrive on the returned channel.
+pub async fn open(specs: &[LinkSpec]) -> std::io::Result<(Vec<Link>, mpsc::Receiver<LinkEvent>)> {
+    // Bounded: a flood on a link back-pressures that link's socket, not the loop's memory.
+    let (tx, rx) = mpsc::channel(1024);
+    let mut links = Vec::new();
+    for (i, spec) in specs.iter().enumerate() {
+        let out = match spec {
+            LinkSpec::UdpOut(dest) => {
+                let bind: SocketAddr =
+                    if dest.is_ipv4() { "0.0.0.0:0" } else { "[::]:0" }.parse().unwrap();
+                let sock = Arc::new(UdpSocket::bind(bind).await?);
+                tokio::spawn(udp_rx(i, sock.clone(), tx.clone()));
+                LinkOut::Udp { sock, dest: *dest }
+            }
+            LinkSpec::TcpServer(addr) => {
+                let listener = TcpListener::bind(addr)
+                    .await
+                    .map_err(|e| std::io::Error::new(e.kind(), format!("TCP {addr}: {e}")))?;
+                tokio::spawn(tcp_accept(i, listener, tx.clone()));
+                LinkOut::Tcp { clients: Vec::new() }
+            }
+        };
+        links.push(Link { spec: spec.clone(), out, counters: LinkCounters::default() });
+    }
+    Ok((links, rx))
+}
+
+async fn udp_rx(link: usize, sock: Arc<UdpSocket>, tx: mpsc::Sender<LinkEvent>) {
+    let mut buf = vec![0u8; 65_536];
+    loop {
+        match sock.recv_from(&mut buf).await {
+            Ok((n, from)) => {
+                let ev = LinkEvent::Bytes { link, bytes: buf[..n].to_vec(), from };
+                if tx.send(ev).await.is_err() {
+                    return;
+                }
+            }
+            // ICMP errors from an earlier send (nobody listening yet) are not fatal.
+            Err(e) if e.kind() == std::io::ErrorKind::ConnectionRefused => continue,
+            Err(e) => {
+                tracing::warn!(link, error = %e, "UDP receive failed; link closed");
+                return;
+            }
+        }
+    }
+}
+
+async fn tcp_accept(link: usize, listener: TcpListener, tx: mpsc::Sender<LinkEvent>) {
+    let mut next_client = 0u64;
+    loop {
+        let (stream, from) = match listener.accept().await {
+            Ok(x) => x,
+            Err(e) => {
+                tracing::warn!(link, error = %e, "TCP accept failed");
+                tokio::time::sleep(std::time::Duration::from_millis(100)).await;
+                continue;
+            }
+        };
+        let _ = stream.set_nodelay(true);
+        let client = next_client;
+        next_client += 1;
+        let (mut rd, mut wr) = stream.into_split();
+        let (out_tx, mut out_rx) = mpsc::channel::<Vec<u8>>(TCP_CLIENT_QUEUE);
+        if tx.send(LinkEvent::TcpConnected { link, client, from, tx: out_tx }).await.is_err() {
+            return;
+        }
+        tokio::spawn(async move {
+            while let Some(frame) = out_rx.recv().await {
+                if wr.write_all(&frame).await.is_err() {
+                    break;
+                }
+            }
+        });
+        let tx = tx.clone();
+        tokio::spawn(async move {
+            let mut splitter = FrameSplitter::new(common_crc_extra);
+            let mut buf = vec![0u8; 4096];
+            loop {
+                let n = match rd.read(&mut buf).await {
+                    Ok(0) | Err(_) => break,
+                    Ok(n) => n,
+                };
+                let mut chunks: Vec<u8> = Vec::new();
+                splitter.push(&buf[..n], &mut |c| match c {
+                    Chunk::Frame(b) | Chunk::Junk(b) => chunks.extend_from_slice(b),
+                });
+                if !chunks.is_empty()
+                    && tx.send(LinkEvent::Bytes { link, bytes: chunks, from }).await.is_err()
+                {
+                    return;
+                }
+            }
+            let _ = tx.send(LinkEvent::TcpClosed { link, client }).await;
+        });
+    }
+}

@@ -1,0 +1,396 @@
+//! The SITL control loop: plant steps, ground links, the mission runner, on one thread.
+//!
+//! Lockstep: send actuators -> wait for the plant's sensors (which carry the new time) ->
+//! feed the core -> `update` -> flush the core's frames to the links -> (realtime: sleep until
+//! the step's wall-clock deadline) -> repeat. Ground-link bytes are handed to the core as they
+//! arrive, at the current core time, but at most [`LINK_BUDGET_EVENTS`] datagrams/chunks per
+//! step: a flood on a link waits in the socket buffer (and is dropped by the kernel) instead of
+//! stretching a control step.
+//!
+//! If the plant dies or stops answering, the loop says so (log + STATUSTEXT), kills it, and
+//! keeps the core and the ground links running on the wall clock.
+
+use std::time::{Duration, Instant};
+
+use tokio::signal::unix::{signal, SignalKind};
+use tokio::sync::mpsc;
+use tokio::time::sleep_until;
+
+use super::cli::{exit, Speedup};
+use super::core_if::{severity, SitlCore};
+use super::hil::{PlantMsg, Truth};
+use super::links::{Link, LinkEvent};
+use super::mission_runner::{Event, MissionRunner, Outcome};
+use super::plant_child::PlantChild;
+use super::plant_link::PlantLink;
+use super::stats::LoopStats;
+use super::tlog::TlogWriter;
+use crate::mavlink::frame::{self, FrameParser};
+use crate::time::Micros;
+
+/// Ground-link datagrams/chunks handed to the core per control step (at 100 Hz: 6400/s per
+/// link set, far above any ground station's needs). Assumed.
+pub const LINK_BUDGET_EVENTS: u32 = 64;
+/// Realtime mode: further behind the wall clock than this, the loop stops trying to catch up.
+const MAX_LAG: Duration = Duration::from_millis(500);
+/// Without a plant, the core is updated at least this often (core time).
+const IDLE_TICK_US: u64 = 10_000;
+/// MAVLink ids of the internal mission runner (a ground station; MAV_COMP_ID_MISSIONPLANNER).
+const RUNNER_SYSID: u8 = 255;
+const RUNNER_COMPID: u8 = 190;
+
+/// Why the loop ended.
+#[derive(Debug)]
+pub enum End {
+    Signal(i32),
+    Duration,
+    Mission(Outcome),
+    /// `--mission` and the plant died.
+    PlantLost,
+}
+
+impl End {
+    pub fn exit_code(&self) -> i32 {
+        match self {
+            End::Signal(code) => *code,
+            End::Duration => exit::OK,
+            End::Mission(Outcome::Success) => exit::OK,
+            End::Mission(Outcome::Failed(_)) => exit::MISSION_FAILED,
+            End::Mission(Outcome::TimedOut) => exit::MISSION_TIMEOUT,
+            End::PlantLost => exit::PLANT_FAILED,
+        }
+    }
+}
+
+/// The internal ground station of `--mission`, on core link `link`.
+pub struct Runner {
+    pub link: usize,
+    pub mission: MissionRunner,
+    parser: FrameParser,
+    seq: u8,
+}
+
+impl Runner {
+    pub fn new(link: usize, mission: MissionRunner) -> Self {
+        Self { link, mission, parser: FrameParser::new(), seq: 0 }
+    }
+}
+
+pub struct Settings {
+    pub speedup: Speedup,
+    pub duration_us: Option<u64>,
+    pub plant_timeout: Duration,
+    pub stats_interval: Option<Duration>,
+    pub vehicle_sysid: u8,
+}
+
+pub struct Shell<C: SitlCore> {
+    pub core: C,
+    pub links: Vec<Link>,
+    pub link_rx: mpsc::Receiver<LinkEvent>,
+    pub tlog: Option<TlogWriter>,
+    pub runner: Option<Runner>,
+    pub now: Micros,
+    pub settings: Settings,
+    pub stats: LoopStats,
+    /// Last ground truth from the plant (for the summary).
+    pub truth: Option<Truth>,
+    /// Horizontal distance flown according to the truth, metres.
+    pub path_m: f64,
+    frame_buf: Vec<u8>,
+    plant_msgs: Vec<(u64, PlantMsg)>,
+    budget: u32,
+}
+
+impl<C: SitlCore> Shell<C> {
+    pub fn new(
+        core: C,
+        links: Vec<Link>,
+        link_rx: mpsc::Receiver<LinkEvent>,
+        now: Micros,
+        settings: Settings,
+    ) -> Self {
+        Self {
+            core,
+            links,
+            link_rx,
+            tlog: None,
+            runner: None,
+            now,
+            settings,
+            stats: LoopStats::new(now.0),
+            truth: None,
+            path_m: 0.0,
+            frame_buf: vec![0u8; frame::MIN_SERIALIZE_BUF.max(frame::MAX_FRAME_LEN)],
+            plant_msgs: Vec::new(),
+            budget: LINK_BUDGET_EVENTS,
+        }
+    }
+
+    /// Hand plant messages received before the loop started (the first contact) to the core.
+    pub fn push_plant_msgs(&mut self, msgs: Vec<(u64, PlantMsg)>) {
+        self.plant_msgs = msgs;
+        self.feed_plant();
+    }
+
+    /// Feed decoded plant messages to the core; true if a step completed (a HIL_SENSOR came).
+    fn feed_plant(&mut self) -> bool {
+        let mut stepped = false;
+        for (t, m) in core::mem::take(&mut self.plant_msgs) {
+            // The core's clock must never go backwards.
+            let t = Micros(t.max(self.now.0));
+            match m {
+                PlantMsg::Sensors(s) => {
+                    self.now = t;
+                    self.core.handle_sensors(t, &s);
+                    stepped = true;
+                }
+                PlantMsg::Gps(fix) => self.core.handle_gps(t, &fix),
+                PlantMsg::Rc(rc) => self.core.handle_rc(t, &rc),
+                PlantMsg::Truth(tr) => {
+                    if let Some(prev) = self.truth {
+                        self.path_m +=
+                            flat_distance_m(prev.lat_e7, prev.lon_e7, tr.lat_e7, tr.lon_e7);
+                    }
+                    self.truth = Some(tr);
+                }
+            }
+        }
+        stepped
+    }
+
+    fn on_link_event(&mut self, ev: LinkEvent) {
+        let link = match &ev {
+            LinkEvent::Bytes { link, .. }
+            | LinkEvent::TcpConnected { link, .. }
+            | LinkEvent::TcpClosed { link, .. } => *link,
+        };
+        let Some(l) = self.links.get_mut(link) else { return };
+        if let Some(bytes) = l.on_event(ev) {
+            self.stats.link_event(bytes.len());
+            let datagram = matches!(l.spec, super::links::LinkSpec::UdpOut(_));
+            if let Some(t) = &mut self.tlog {
+                if let Err(e) = t.record_inbound(self.now.0, link, &bytes, datagram) {
+                    tracing::warn!(error = %e, "tlog write failed; logging stopped");
+                    self.tlog = None;
+                }
+            }
+            self.core.handle_link_bytes(self.now, link, &bytes);
+            self.flush();
+        }
+    }
+
+    /// Move every frame the core queued to its link (and the tlog); run the mission runner.
+    pub fn flush(&mut self) {
+        let n = self.core.link_count();
+        let runner_link = self.runner.as_ref().map(|r| r.link);
+        for link in 0..n {
+            while let Some(len) = self.core.poll_link_frame(link, &mut self.frame_buf) {
+                let f = &self.frame_buf[..len];
+                if let Some(l) = self.links.get_mut(link) {
+                    l.send(f);
+                } else if Some(link) != runner_link {
+                    continue; // a core link with no socket: nobody listens
+                }
+                if let Some(t) = &mut self.tlog {
+                    let _ = t.record_outbound(self.now.0, f);
+                }
+                if Some(link) == runner_link {
+                    let r = self.runner.as_mut().unwrap();
+                    let mut rest = f;
+                    while let Some((h, msg)) = r.parser.parse(&mut rest) {
+                        if h.system_id == self.settings.vehicle_sysid {
+                            r.mission.handle(self.now.0, &msg);
+                        }
+                    }
+                }
+            }
+        }
+        self.poll_runner();
+    }
+
+    fn poll_runner(&mut self) {
+        let Some(r) = self.runner.as_mut() else { return };
+        let mut out = Vec::new();
+        r.mission.poll(self.now.0, &mut out);
+        for ev in r.mission.take_events() {
+            match ev {
+                Event::Progress(s) => tracing::info!(target: "mission", "{s}"),
+                Event::VehicleText(sev, s) => {
+                    tracing::info!(target: "vehicle", severity = sev, "{s}")
+                }
+            }
+        }
+        let link = r.link;
+        let mut frames = Vec::new();
+        for msg in &out {
+            let mut buf = [0u8; frame::MIN_SERIALIZE_BUF];
+            if let Some(n) = frame::serialize(r.seq, RUNNER_SYSID, RUNNER_COMPID, msg, &mut buf) {
+                r.seq = r.seq.wrapping_add(1);
+                frames.push(buf[..n].to_vec());
+            }
+        }
+        for f in frames {
+            if let Some(t) = &mut self.tlog {
+                let _ = t.record_inbound(self.now.0, link, &f, true);
+            }
+            self.core.handle_link_bytes(self.now, link, &f);
+        }
+    }
+
+    fn mission_end(&self) -> Option<End> {
+        self.runner.as_ref()?.mission.outcome().map(|o| End::Mission(o.clone()))
+    }
+
+    fn log_stats(&mut self) {
+        let r = self.stats.report(self.now.0);
+        let (mut out, mut dropped) = (0, 0);
+        for l in &self.links {
+            out += l.counters.frames_out;
+            dropped += l.counters.frames_dropped;
+        }
+        tracing::info!(target: "loop", frames_out = out, frames_dropped = dropped, "{r}");
+    }
+
+    /// Run with the plant until a signal, the duration, the mission's end or the plant's loss.
+    pub async fn run(&mut self, plant: &mut PlantLink, child: &mut PlantChild) -> End {
+        let mut sigint = signal(SignalKind::interrupt()).expect("SIGINT handler");
+        let mut sigterm = signal(SignalKind::terminate()).expect("SIGTERM handler");
+        let lockstep = true;
+        let mut pace = (Instant::now(), self.now);
+        let mut next_stats = self.settings.stats_interval.map(|d| Instant::now() + d);
+        let lost: String = 'steps: loop {
+            if let Some(end) = self.mission_end() {
+                return end;
+            }
+            if self.settings.duration_us.is_some_and(|d| self.now.0 >= d) {
+                return End::Duration;
+            }
+            let sent = Instant::now();
+            let act = self.core.actuators();
+            if let Err(e) =
+                plant.send_actuators(self.now.0, &act, self.core.armed(), lockstep).await
+            {
+                break 'steps format!("cannot send to the plant: {e}");
+            }
+            let deadline = tokio::time::Instant::from_std(sent + self.settings.plant_timeout);
+            self.budget = LINK_BUDGET_EVENTS;
+            // Wait for the step's sensors, serving the ground links meanwhile.
+            loop {
+                tokio::select! {
+                    biased;
+                    _ = sigint.recv() => return End::Signal(exit::SIGINT),
+                    _ = sigterm.recv() => return End::Signal(exit::SIGTERM),
+                    r = plant.recv(&mut self.plant_msgs) => {
+                        if let Err(e) = r {
+                            break 'steps format!("plant socket error: {e}");
+                        }
+                        if self.feed_plant() {
+                            self.stats.step(sent.elapsed());
+                            break;
+                        }
+                    }
+                    st = child.wait() => {
+                        break 'steps match st {
+                            Ok(s) => format!("plant process exited ({s})"),
+                            Err(e) => format!("plant process lost: {e}"),
+                        };
+                    }
+                    Some(ev) = self.link_rx.recv(), if self.budget > 0 => {
+                        self.budget -= 1;
+                        self.on_link_event(ev);
+                    }
+                    _ = sleep_until(deadline) => {
+                        break 'steps format!("no answer from the plant for {:?}", self.settings.plant_timeout);
+                    }
+                }
+            }
+            self.core.update(self.now);
+            self.flush();
+            if let Speedup::Factor(f) = self.settings.speedup {
+                let target =
+                    pace.0 + Duration::from_secs_f64(self.now.since(pace.1) as f64 * 1e-6 / f);
+                let wall = Instant::now();
+                if wall > target {
+                    self.stats.lateness(wall - target);
+                    if wall - target > MAX_LAG {
+                        self.stats.overruns += 1;
+                        pace = (wall, self.now);
+                    }
+                } else {
+                    self.stats.lateness(Duration::ZERO);
+                    let t = tokio::time::Instant::from_std(target);
+                    loop {
+                        tokio::select! {
+                            biased;
+                            _ = sigint.recv() => return End::Signal(exit::SIGINT),
+                            _ = sigterm.recv() => return End::Signal(exit::SIGTERM),
+                            Some(ev) = self.link_rx.recv(), if self.budget > 0 => {
+                                self.budget -= 1;
+                                self.on_link_event(ev);
+                            }
+                            _ = sleep_until(t) => break,
+                        }
+                    }
+                }
+            }
+            if let Some(t) = next_stats {
+                if Instant::now() >= t {
+                    self.log_stats();
+                    next_stats = self.settings.stats_interval.map(|d| Instant::now() + d);
+                }
+            }
+        };
+        tracing::error!("{lost}; the autopilot keeps running without it");
+        let _ = child.shutdown(Duration::from_secs(1)).await;
+        self.core.send_statustext(self.now, severity::CRITICAL, "SITL: plant lost, no sensor data");
+        self.flush();
+        if self.runner.is_some() && self.mission_end().is_none() {
+            return End::PlantLost;
+        }
+        self.run_without_plant(&mut sigint, &mut sigterm).await
+    }
+
+    /// The plant is gone: keep the core and the links alive on the wall clock.
+    async fn run_without_plant(
+        &mut self,
+        sigint: &mut tokio::signal::unix::Signal,
+        sigterm: &mut tokio::signal::unix::Signal,
+    ) -> End {
+        let factor = match self.settings.speedup {
+            Speedup::Factor(f) => f,
+            Speedup::Max => 1.0,
+        };
+        let (wall0, sim0) = (Instant::now(), self.now);
+        loop {
+            let next = self
+                .core
+                .poll_at()
+                .map_or(IDLE_TICK_US, |t| t.since(self.now).clamp(1, IDLE_TICK_US));
+            let wake =
+                tokio::time::Instant::now() + Duration::from_secs_f64(next as f64 * 1e-6 / factor);
+            tokio::select! {
+                biased;
+                _ = sigint.recv() => return End::Signal(exit::SIGINT),
+                _ = sigterm.recv() => return End::Signal(exit::SIGTERM),
+                Some(ev) = self.link_rx.recv() => self.on_link_event(ev),
+                _ = sleep_until(wake) => {}
+            }
+            let t = sim0.plus_us((wall0.elapsed().as_secs_f64() * factor * 1e6) as u64);
+            self.now = t.max(self.now);
+            self.core.update(self.now);
+            self.flush();
+            if self.settings.duration_us.is_some_and(|d| self.now.0 >= d) {
+                return End::Duration;
+            }
+        }
+    }
+}
+
+/// Horizontal distance between two lat/lon points (1e-7 deg), flat-earth (fine below km).
+pub fn flat_distance_m(lat1: i32, lon1: i32, lat2: i32, lon2: i32) -> f64 {
+    const M_PER_E7_DEG: f64 = 6_371_000.0 * core::f64::consts::PI / 180.0 * 1e-7;
+    let dn = (lat2 - lat1) as f64 * M_PER_E7_DEG;
+    let de = (lon2 - lon1) as f64 * M_PER_E7_DEG * (lat1 as f64 * 1e-7).to_radians().cos();
+    dn.hypot(de)
+}

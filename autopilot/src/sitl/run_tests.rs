@@ -1,0 +1,153 @@
+//! The control loop against a scripted core and a scripted plant over real UDP sockets:
+//! lockstep timing, ground bytes in and out, and life after the plant stops answering.
+
+use std::net::SocketAddr;
+use std::time::Duration;
+
+use ::mavlink::dialects::common::{HilSensorUpdatedFlags, MavMessage, HIL_SENSOR_DATA};
+use ::mavlink::{MavHeader, MavlinkVersion};
+use tokio::net::UdpSocket;
+
+use super::cli::Speedup;
+use super::core_if::SitlCore;
+use super::hil::{parse_frame, SensorSet};
+use super::links::{self, LinkOut, LinkSpec};
+use super::plant_child::PlantChild;
+use super::plant_link::PlantLink;
+use super::run::{End, Settings, Shell};
+use crate::actuators::ActuatorCommands;
+use crate::sensors::{GpsFix, RcInput};
+use crate::time::Micros;
+
+/// Echoes every ground chunk back on its link, prefixed with "ECHO"; records its inputs.
+#[derive(Default)]
+struct ScriptedCore {
+    sensor_times: Vec<u64>,
+    link_bytes: Vec<(u64, usize, Vec<u8>)>,
+    queues: [Vec<Vec<u8>>; 2],
+    updates: u64,
+}
+
+impl SitlCore for ScriptedCore {
+    fn link_count(&self) -> usize {
+        2
+    }
+    fn handle_sensors(&mut self, now: Micros, s: &SensorSet) {
+        assert!(s.imu.is_some());
+        self.sensor_times.push(now.0);
+    }
+    fn handle_gps(&mut self, _: Micros, _: &GpsFix) {}
+    fn handle_rc(&mut self, _: Micros, _: &RcInput) {}
+    fn handle_link_bytes(&mut self, now: Micros, link: usize, bytes: &[u8]) {
+        self.link_bytes.push((now.0, link, bytes.to_vec()));
+        let mut e = b"ECHO".to_vec();
+        e.extend_from_slice(bytes);
+        self.queues[link].push(e);
+    }
+    fn update(&mut self, _: Micros) {
+        self.updates += 1;
+    }
+    fn poll_at(&self) -> Option<Micros> {
+        None
+    }
+    fn actuators(&self) -> ActuatorCommands {
+        ActuatorCommands::SAFE
+    }
+    fn armed(&self) -> bool {
+        false
+    }
+    fn poll_link_frame(&mut self, link: usize, buf: &mut [u8]) -> Option<usize> {
+        let f = self.queues[link].pop()?;
+        buf[..f.len()].copy_from_slice(&f);
+        Some(f.len())
+    }
+    fn send_statustext(&mut self, _: Micros, _: u8, text: &str) {
+        for q in &mut self.queues {
+            q.push(text.as_bytes().to_vec());
+        }
+    }
+}
+
+/// Answers `steps` actuator messages with a HIL_SENSOR 10 ms later each, then goes silent.
+async fn scripted_plant(sock: UdpSocket, steps: u32) {
+    let mut buf = vec![0u8; 2048];
+    let mut t = 1_000_000u64;
+    for _ in 0..steps {
+        let (n, from) = sock.recv_from(&mut buf).await.unwrap();
+        assert!(matches!(parse_frame(&buf[..n]), Some(MavMessage::HIL_ACTUATOR_CONTROLS(_))));
+        t += 10_000;
+        let msg = MavMessage::HIL_SENSOR(HIL_SENSOR_DATA {
+            time_usec: t,
+            zacc: -9.81,
+            fields_updated: HilSensorUpdatedFlags::HIL_SENSOR_UPDATED_XACC,
+            ..Default::default()
+        });
+        let mut f = Vec::new();
+        ::mavlink::write_versioned_msg(&mut f, MavlinkVersion::V2, MavHeader::default(), &msg)
+            .unwrap();
+        sock.send_to(&f, from).await.unwrap();
+    }
+    // Keep the socket open but never answer again: a hung plant.
+    tokio::time::sleep(Duration::from_secs(30)).await;
+}
+
+#[tokio::test(flavor = "current_thread")]
+async fn lockstep_links_and_plant_loss() {
+    let plant_sock = UdpSocket::bind("127.0.0.1:0").await.unwrap();
+    let plant_addr = plant_sock.local_addr().unwrap();
+    let gcs = UdpSocket::bind("127.0.0.1:0").await.unwrap();
+    let gcs_addr: SocketAddr = gcs.local_addr().unwrap();
+    let (ground, rx) = links::open(&[LinkSpec::UdpOut(gcs_addr)]).await.unwrap();
+    let LinkOut::Udp { sock, .. } = &ground[0].out else { panic!() };
+    let link_addr = sock.local_addr().unwrap();
+    let mut plant =
+        PlantLink::bind("127.0.0.1:0".parse().unwrap(), plant_addr, 1, 1).await.unwrap();
+    // A stand-in child process: the loop must kill it when the plant stops answering.
+    let mut child = PlantChild::spawn(&"sleep".into(), &["30".into()]).unwrap();
+    let settings = Settings {
+        speedup: Speedup::Max,
+        duration_us: Some(1_000_000 + 1_500_000),
+        plant_timeout: Duration::from_millis(200),
+        stats_interval: None,
+        vehicle_sysid: 1,
+    };
+    let mut shell = Shell::new(ScriptedCore::default(), ground, rx, Micros(1_000_000), settings);
+    tokio::spawn(scripted_plant(plant_sock, 100));
+    let gcs_task = tokio::spawn(async move {
+        let mut got = Vec::new();
+        let mut buf = vec![0u8; 2048];
+        gcs.send_to(b"PING1", link_addr).await.unwrap();
+        // Wait well past the plant's end (0.2 s timeout) and ping again.
+        let deadline = tokio::time::Instant::now() + Duration::from_millis(900);
+        let mut pinged = false;
+        while let Ok(Ok((n, _))) = tokio::time::timeout_at(deadline, gcs.recv_from(&mut buf)).await
+        {
+            got.push(buf[..n].to_vec());
+            if !pinged && got.iter().any(|g| g.starts_with(b"SITL: plant lost")) {
+                gcs.send_to(b"PING2", link_addr).await.unwrap();
+                pinged = true;
+            }
+        }
+        got
+    });
+    let end = shell.run(&mut plant, &mut child).await;
+    assert!(matches!(end, End::Duration), "{end:?}");
+    let core = &shell.core;
+    assert_eq!(core.sensor_times.len(), 100);
+    for (i, t) in core.sensor_times.iter().enumerate() {
+        assert_eq!(*t, 1_000_000 + 10_000 * (i as u64 + 1), "the plant's time is the core's clock");
+    }
+    assert!(core.updates >= 100, "update runs every step and keeps running without the plant");
+    assert!(shell.now.0 >= 2_500_000, "time went on after the plant was lost");
+    assert!(child.try_wait().is_some(), "the hung plant was killed");
+    let got = gcs_task.await.unwrap();
+    assert!(
+        got.iter().any(|g| g == b"ECHOPING1"),
+        "ground bytes reach the core and answers go back"
+    );
+    assert!(got.iter().any(|g| g == b"ECHOPING2"), "links are served after the plant is gone");
+    let pings: Vec<_> = core.link_bytes.iter().filter(|(_, l, _)| *l == 0).collect();
+    assert_eq!(pings.len(), 2);
+    assert!(pings[0].0 < 2_000_000, "PING1 arrived during the lockstep phase");
+    assert!(pings[1].0 >= 2_000_000, "PING2 handled after the plant's last step");
+}

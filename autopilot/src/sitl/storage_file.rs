@@ -1,0 +1,104 @@
+//! [`Storage`] backed by a file: the SITL's "EEPROM", so parameters and the mission survive a
+//! restart of the process.
+//!
+//! The whole image is kept in memory and written through on every `write` (parameter and
+//! mission writes are rare and small; the image is a few KB). A missing or short file reads as
+//! erased (`0xFF`), exactly like a new board.
+
+use std::fs::{File, OpenOptions};
+use std::io::{self, Read, Seek, SeekFrom, Write};
+use std::path::{Path, PathBuf};
+
+use crate::storage::{Storage, StorageError};
+
+/// Default image size: the ATmega2560's 4 KB EEPROM, so SITL has the board's limits.
+pub const DEFAULT_CAPACITY: usize = 4096;
+
+pub struct FileStorage {
+    file: File,
+    path: PathBuf,
+    image: Vec<u8>,
+}
+
+impl FileStorage {
+    /// Open or create `path` with `capacity` bytes. An existing larger file is truncated to
+    /// `capacity` in memory only (the bytes beyond stay on disk untouched).
+    pub fn open(path: &Path, capacity: usize) -> io::Result<Self> {
+        if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+            std::fs::create_dir_all(dir)?;
+        }
+        let mut file =
+            OpenOptions::new().read(true).write(true).create(true).truncate(false).open(path)?;
+        let mut image = Vec::with_capacity(capacity);
+        (&mut file).take(capacity as u64).read_to_end(&mut image)?;
+        image.resize(capacity, 0xFF);
+        Ok(Self { file, path: path.to_path_buf(), image })
+    }
+
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+}
+
+impl Storage for FileStorage {
+    fn capacity(&self) -> usize {
+        self.image.len()
+    }
+
+    fn read(&mut self, offset: usize, buf: &mut [u8]) -> Result<(), StorageError> {
+        let end = offset.checked_add(buf.len()).ok_or(StorageError::OutOfRange)?;
+        buf.copy_from_slice(self.image.get(offset..end).ok_or(StorageError::OutOfRange)?);
+        Ok(())
+    }
+
+    fn write(&mut self, offset: usize, data: &[u8]) -> Result<(), StorageError> {
+        let end = offset.checked_add(data.len()).ok_or(StorageError::OutOfRange)?;
+        self.image.get_mut(offset..end).ok_or(StorageError::OutOfRange)?.copy_from_slice(data);
+        // Write through: the bytes before `offset` may not exist yet in a fresh file, so write
+        // the whole image prefix up to `end` when the file is short.
+        let io = (|| -> io::Result<()> {
+            let file_len = self.file.metadata()?.len() as usize;
+            let from = offset.min(file_len);
+            self.file.seek(SeekFrom::Start(from as u64))?;
+            self.file.write_all(&self.image[from..end])
+        })();
+        io.map_err(|_| StorageError::Io)
+    }
+
+    fn flush(&mut self) -> Result<(), StorageError> {
+        self.file.sync_data().map_err(|_| StorageError::Io)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn survives_reopen_and_reads_erased_elsewhere() {
+        let dir = std::env::temp_dir().join(format!("pacflyer-storage-{}", std::process::id()));
+        let path = dir.join("e.eeprom");
+        let _ = std::fs::remove_file(&path);
+        {
+            let mut s = FileStorage::open(&path, 64).unwrap();
+            assert_eq!(s.capacity(), 64);
+            s.write(10, &[1, 2, 3]).unwrap();
+            s.flush().unwrap();
+            assert_eq!(s.write(62, &[0; 3]), Err(StorageError::OutOfRange));
+        }
+        let mut s = FileStorage::open(&path, 64).unwrap();
+        let mut buf = [0u8; 5];
+        s.read(9, &mut buf).unwrap();
+        assert_eq!(buf, [0xFF, 1, 2, 3, 0xFF]);
+        assert_eq!(s.read(usize::MAX, &mut buf), Err(StorageError::OutOfRange));
+        s.write(0, &[7]).unwrap();
+        drop(s);
+        let mut s = FileStorage::open(&path, 64).unwrap();
+        let mut one = [0u8; 1];
+        s.read(0, &mut one).unwrap();
+        assert_eq!(one, [7]);
+        s.read(11, &mut one).unwrap();
+        assert_eq!(one, [2]);
+        std::fs::remove_dir_all(dir).unwrap();
+    }
+}
