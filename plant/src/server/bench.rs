@@ -1,7 +1,9 @@
 //! `pacflyer-plant bench`: plant speed in process and as UDP lockstep round trips.
 //!
 //! Figures are simulated seconds per wall-clock second (the real-time factor): above 1 the
-//! plant is faster than the real aircraft.
+//! plant is faster than the real aircraft. On a busy machine the wall clock says more about the
+//! other processes than about the plant, so the CPU time of the threads involved (Linux,
+//! `/proc/thread-self/schedstat`) is reported too.
 
 use std::net::{SocketAddr, UdpSocket};
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -35,6 +37,19 @@ pub struct Figure {
     pub steps: u64,
     pub wall_s: f64,
     pub sim_s: f64,
+    /// CPU time of the threads doing the work (plant and client), when the OS tells it.
+    pub cpu_s: Option<f64>,
+}
+
+/// CPU time of the calling thread so far, in seconds (Linux only).
+pub fn thread_cpu_s() -> Option<f64> {
+    let text = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
+    let ns: u64 = text.split_whitespace().next()?.parse().ok()?;
+    Some(ns as f64 * 1e-9)
+}
+
+fn delta(a: Option<f64>, b: Option<f64>) -> Option<f64> {
+    Some(b? - a?)
 }
 
 impl Figure {
@@ -57,11 +72,14 @@ pub fn in_process(opts: &BenchOptions) -> Figure {
     let dt_s = 1.0 / opts.rate_hz;
     let mut sim = Simulation::new(Airframe::pacflyer(), SimConfig::default());
     let n = steps_for(opts);
+    let c0 = thread_cpu_s();
     let t0 = Instant::now();
     for _ in 0..n {
         std::hint::black_box(sim.step(&BENCH_CONTROLS, dt_s));
     }
-    Figure { steps: n, wall_s: t0.elapsed().as_secs_f64(), sim_s: sim.time_us() as f64 * 1e-6 }
+    let wall_s = t0.elapsed().as_secs_f64();
+    let cpu_s = delta(c0, thread_cpu_s());
+    Figure { steps: n, wall_s, sim_s: sim.time_us() as f64 * 1e-6, cpu_s }
 }
 
 /// Send one HIL_ACTUATOR_CONTROLS and wait for the step's HIL_SENSOR; returns its time_usec.
@@ -100,27 +118,31 @@ pub fn udp_lockstep(opts: &BenchOptions) -> Result<Figure, String> {
     let stop = AtomicBool::new(false);
     let n = steps_for(opts);
     std::thread::scope(|scope| {
-        let handle = scope.spawn(|| server.serve(&stop));
+        let handle = scope.spawn(|| {
+            let c0 = thread_cpu_s();
+            let served = server.serve(&stop);
+            (served, delta(c0, thread_cpu_s()))
+        });
         let result = (|| {
             let sock = UdpSocket::bind("127.0.0.1:0").map_err(|e| e.to_string())?;
             sock.set_read_timeout(Some(Duration::from_secs(5))).map_err(|e| e.to_string())?;
             let mut buf = Vec::new();
+            let c0 = thread_cpu_s();
             let t0 = Instant::now();
             let mut last_us = 0;
             for i in 0..n {
                 last_us = round_trip(&sock, addr, i as u8, &mut buf)
                     .map_err(|e| format!("round trip {i}: {e}"))?;
             }
-            Ok(Figure {
-                steps: n,
-                wall_s: t0.elapsed().as_secs_f64(),
-                sim_s: last_us as f64 * 1e-6,
-            })
+            let wall_s = t0.elapsed().as_secs_f64();
+            let cpu_s = delta(c0, thread_cpu_s());
+            Ok(Figure { steps: n, wall_s, sim_s: last_us as f64 * 1e-6, cpu_s })
         })();
         stop.store(true, Ordering::Relaxed);
-        let served = handle.join().map_err(|_| "server thread panicked".to_string())?;
+        let (served, server_cpu_s) =
+            handle.join().map_err(|_| "server thread panicked".to_string())?;
         served.map_err(|e| e.to_string())?;
-        result
+        result.map(|f: Figure| Figure { cpu_s: f.cpu_s.zip(server_cpu_s).map(|(a, b)| a + b), ..f })
     })
 }
 
@@ -136,8 +158,12 @@ pub fn run(opts: &BenchOptions) -> Result<String, String> {
     let a = in_process(opts);
     let b = udp_lockstep(opts)?;
     let line = |name: &str, f: &Figure| {
+        let cpu = match f.cpu_s {
+            Some(c) => format!(" {c:>7.3} s CPU {:>8.1} x realtime per CPU s", f.sim_s / c),
+            None => String::new(),
+        };
         format!(
-            "{name:<22} {:>9} steps {:>8.3} s wall {:>12.0} steps/s {:>10.1} x realtime\n",
+            "{name:<18} {:>7} steps {:>7.3} s wall {:>8.0} steps/s {:>7.1} x realtime{cpu}\n",
             f.steps,
             f.wall_s,
             f.steps_per_s(),
@@ -167,5 +193,8 @@ mod tests {
         assert_eq!(b.steps, 50);
         assert!((b.sim_s - 0.5).abs() < 1e-9, "last HIL_SENSOR at {} s", b.sim_s);
         assert!(b.realtime_factor() > 0.0);
+        if let (Some(ca), Some(cb)) = (a.cpu_s, b.cpu_s) {
+            assert!(ca > 0.0 && cb > 0.0 && ca <= a.wall_s * 1.05, "{a:?} {b:?}");
+        }
     }
 }
