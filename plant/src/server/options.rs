@@ -305,9 +305,8 @@ mod tests {
     #[test]
     fn defaults_match_the_default_impl() {
         let o = parse(&[]).unwrap();
-        let d = Options::default();
-        assert_eq!((o.rate_hz, o.seed, o.bind, o.wind), (d.rate_hz, d.seed, d.bind, d.wind));
-        assert_eq!(o.sim_config().unwrap(), d.sim_config().unwrap());
+        // Every field, so `Default` cannot drift from the clap defaults.
+        assert_eq!(format!("{o:?}"), format!("{:?}", Options::default()));
         assert_eq!(o.sim_config().unwrap().origin, GeoOrigin::default());
     }
 
