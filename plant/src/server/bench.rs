@@ -41,7 +41,8 @@ pub struct Figure {
     pub cpu_s: Option<f64>,
 }
 
-/// CPU time of the calling thread so far, in seconds (Linux only).
+/// CPU time of the calling thread so far, in seconds (Linux only). The kernel brings it up to
+/// date at scheduler ticks, so it is good over tenths of a second, not over milliseconds.
 pub fn thread_cpu_s() -> Option<f64> {
     let text = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
     let ns: u64 = text.split_whitespace().next()?.parse().ok()?;
@@ -194,7 +195,8 @@ mod tests {
         assert!((b.sim_s - 0.5).abs() < 1e-9, "last HIL_SENSOR at {} s", b.sim_s);
         assert!(b.realtime_factor() > 0.0);
         if let (Some(ca), Some(cb)) = (a.cpu_s, b.cpu_s) {
-            assert!(ca > 0.0 && cb > 0.0 && ca <= a.wall_s * 1.05, "{a:?} {b:?}");
+            // The kernel updates the figure at scheduler ticks (ms): only bounds for 2 ms runs.
+            assert!(ca >= 0.0 && cb >= 0.0 && ca <= a.wall_s + 0.02, "{a:?} {b:?}");
         }
     }
 }
