@@ -2,7 +2,7 @@
 //!
 //! `Simulation` steps the aircraft with the actuator commands in the wire order of
 //! `autopilot/src/actuators.rs`; the building blocks live in modules with one job each.
-//! Conventions: body FRD, earth NED, quaternions w,x,y,z body -> NED. See `plant/README.md`.
+//! Conventions: body FRD, earth NED, quaternions w,x,y,z body -> NED. See `plant/MODEL.md`.
 
 // Per-rotor / per-axis loops index several parallel arrays at once; iterators obscure that.
 #![allow(clippy::needless_range_loop)]

@@ -49,6 +49,35 @@ fn trimmed_glide_speed_and_ratio() {
     assert!((sink - expect).abs() / expect < 0.05, "sink {sink} vs {expect}");
 }
 
+/// The hands-off glide: with the elevator neutral the airframe trims itself between stall and
+/// cruise (15-18 m/s), at a glide ratio above 14.
+#[test]
+fn neutral_elevator_glide_speed() {
+    let af = Airframe::pacflyer();
+    let sim = Simulation::new(af.clone(), ideal(AIR_START));
+    let rho = atmosphere(&af.environment, 488.0 + 300.0).density_kg_m3;
+    // Elevator trim falls with speed: bisect for zero.
+    let (mut lo, mut hi) = (13.5, 24.0);
+    for _ in 0..40 {
+        let mid = 0.5 * (lo + hi);
+        let e = trim::glide(sim.model(), mid, rho).unwrap().elevator_rad;
+        if e > 0.0 {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    let t = trim::glide(sim.model(), lo, rho).unwrap();
+    println!(
+        "neutral-elevator glide: {:.2} m/s, L/D {:.2}, sink {:.2} m/s",
+        lo,
+        t.glide_ratio,
+        -lo * t.gamma_rad.sin()
+    );
+    assert!(t.elevator_rad.abs() < 1e-3);
+    assert!((15.0..=18.0).contains(&lo) && t.glide_ratio > 14.0, "{lo} m/s, L/D {}", t.glide_ratio);
+}
+
 /// Stall near 13 m/s: the lowest trimmable glide on the attached-flow branch (airframe.md:
 /// CL_max 1.2, about 12.5 m/s for the wing alone; tail download adds a little).
 #[test]
