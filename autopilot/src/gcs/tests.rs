@@ -830,3 +830,23 @@ fn clear_set_current_and_bad_download_request() {
     assert_eq!(st.gcs.mission().count(), 0);
     assert_eq!(download(&mut st).len(), 1, "home only");
 }
+
+/// Memory of the ground side: fixed, and small enough for the AVR (one link there).
+#[test]
+fn memory_budget() {
+    use core::mem::size_of;
+    let link = size_of::<Link>();
+    let msg = size_of::<MavMessage>();
+    let gcs_one_link = size_of::<Gcs>() - (MAX_LINKS - 1) * link;
+    println!(
+        "Link {link} B, Gcs {} B ({MAX_LINKS} links; {gcs_one_link} B with 1), Telemetry {} B, \
+         MavMessage {msg} B, Reply {} B",
+        size_of::<Gcs>(),
+        size_of::<Telemetry>(),
+        size_of::<Reply>()
+    );
+    // On the host the reply queue is 48 deep; on the AVR 8 (about 40 x 12 B less).
+    assert!(link < 1100, "{link}");
+    assert!(msg <= 128, "{msg}");
+    assert!(size_of::<Reply>() <= 12);
+}
