@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """Flash and SRAM use of the firmware against the ATmega2560's 256 KB flash / 8 KB SRAM.
 
-Usage: firmware/size-report.py [ELF]   (builds the release firmware first unless ELF is given)
+Usage: firmware/size-report.py [--report-only] [ELF]
+(builds the release firmware first unless ELF is given)
 
 Prints the section totals (avr-size -A), the largest symbols (avr-nm --size-sort), checks that
 the fast avr-libc float routines were linked rather than compiler_builtins' weak ones, and
@@ -17,6 +18,7 @@ FLASH_BYTES = 256 * 1024  # ATmega2560
 BOOTLOADER_BYTES = 8 * 1024  # the APM 2.5's stk500v2 bootloader at the top of flash
 SRAM_BYTES = 8 * 1024
 MIN_STACK_BYTES = 1024  # keep at least this much SRAM free for the stack (peak: bench.py)
+STACK_MARGIN_BYTES = 128  # on top of the call-graph estimate: indirect calls, rounding
 HERE = pathlib.Path(__file__).resolve().parent
 DEFAULT_ELF = HERE / "target/avr-none/release/pacflyer-firmware.elf"
 
@@ -67,6 +69,164 @@ def symbols(elf):
     return syms
 
 
+def stack_argument_readers(elf):
+    """Functions that read stack-passed arguments (Y-relative accesses above their own frame).
+
+    rustc nightly's AVR backend gets those offsets wrong by one byte on the ATmega2560 (3-byte
+    return address; firmware/src/bin/abicheck.rs shows it), so any hit is a likely miscompile:
+    give the function at most 18 bytes of arguments (they then all travel in registers).
+
+    Scan of the disassembly: the prologue sets Y = SP - frame; within a basic block the
+    backend reaches far slots by moving Y (`adiw/sbiw`, `subi+sbci r28/r29`) around one access
+    and back, so the offset is tracked and reset to 0 at every branch target and after every
+    jump, return and epilogue (`out 0x3d, r28`)."""
+    out = subprocess.run(["avr-objdump", "-d", str(elf)], check=True, capture_output=True, text=True)
+    functions, current = [], None
+    for line in out.stdout.splitlines():
+        m = re.match(r"^[0-9a-f]+ <(.+)>:$", line)
+        if m:
+            current = (m.group(1), [])
+            functions.append(current)
+            continue
+        m = re.match(r"^\s+([0-9a-f]+):\s+(?:[0-9a-f]{2} )+\s*(\w+)\s*([^;]*)(?:;\s*(0x[0-9a-f]+))?", line)
+        if m and current:
+            current[1].append((int(m.group(1), 16), m.group(2), re.sub(r"\s", "", m.group(3)), m.group(4)))
+    hits = {}
+    for fn, insns in functions:
+        targets = {int(t, 16) for _, op, _, t in insns if t and (op.startswith("br") or op in ("rjmp", "jmp"))}
+        i = 0
+        while i < len(insns) and insns[i][1] == "push":
+            i += 1
+        if i >= len(insns) or (insns[i][1], insns[i][2]) != ("in", "r28,0x3d"):
+            continue
+        frame, pending, i = 0, None, i + 1
+        while i < len(insns):  # the frame allocation, up to the write of SP
+            _, op, args, _ = insns[i]
+            i += 1
+            if op == "subi" and args.startswith("r28,"):
+                pending = int(args.split(",")[1], 16)
+            elif op == "sbci" and args.startswith("r29,") and pending is not None:
+                frame = (pending | int(args.split(",")[1], 16) << 8) & 0xFFFF
+            elif op == "sbiw" and args.startswith("r28,"):
+                frame = int(args.split(",")[1], 16)
+            elif op == "out" and args == "0x3d,r28":
+                break
+            elif op in ("ldd", "std") or op.startswith("br") or op in ("rjmp", "ret", "call"):
+                i -= 1  # no frame of its own: Y = SP, every Y access is above the frame
+                break
+        delta, pending = 0, None
+        for addr, op, args, _ in insns[i:]:
+            if addr in targets:
+                delta, pending = 0, None
+            if op == "adiw" and args.startswith("r28,"):
+                delta += int(args.split(",")[1], 16)
+            elif op == "sbiw" and args.startswith("r28,"):
+                delta -= int(args.split(",")[1], 16)
+            elif op == "subi" and args.startswith("r28,"):
+                pending = int(args.split(",")[1], 16)
+            elif op == "sbci" and args.startswith("r29,") and pending is not None:
+                sub = (pending | int(args.split(",")[1], 16) << 8) & 0xFFFF
+                delta = ((delta - sub + 0x8000) & 0xFFFF) - 0x8000
+                pending = None
+            elif op in ("ldd", "std"):
+                q = re.search(r"Y\+(\d+)", args)
+                if q and delta + int(q.group(1)) > frame:
+                    hits[fn] = max(hits.get(fn, 0), delta + int(q.group(1)) - frame)
+            if (op == "out" and args == "0x3d,r28") or op in ("rjmp", "jmp", "ret", "reti"):
+                delta, pending = 0, None
+    return hits
+
+
+def stack_estimate(elf):
+    """Worst-case stack depth from the call graph: (bytes from `main`, bytes of the deepest
+    interrupt handler, list of the deepest path, notes).
+
+    Each function costs its pushes + its frame (`in r28,0x3d; subi/sbci` or `sbiw`) + 3 bytes
+    of return address (ATmega2560); `call`/`rcall` edges give the graph. Indirect calls
+    (`icall`/`eicall`) and recursion cannot be bounded this way and are listed in the notes."""
+    out = subprocess.run(["avr-objdump", "-d", str(elf)], check=True, capture_output=True, text=True)
+    funcs, addr_of, order, cur = {}, {}, [], None
+    for line in out.stdout.splitlines():
+        m = re.match(r"^([0-9a-f]+) <(.+)>:$", line)
+        if m:
+            cur = m.group(2)
+            addr_of[int(m.group(1), 16)] = cur
+            funcs[cur] = {"ops": [], "calls": set(), "indirect": False}
+            order.append(cur)
+            continue
+        m = re.match(
+            r"^\s+[0-9a-f]+:\s+(?:[0-9a-f]{2} )+\s*(\w+)\s*([^;]*)(?:;\s*(0x[0-9a-f]+))?", line
+        )
+        if m and cur:
+            op, args = m.group(1), re.sub(r"\s", "", m.group(2))
+            f = funcs[cur]
+            f["ops"].append((op, args))
+            if op in ("call", "rcall"):
+                target = args if args.startswith("0x") else m.group(3)
+                if target:
+                    f["calls"].add(int(target, 16))
+            elif op in ("icall", "eicall"):
+                f["indirect"] = True
+    cost = {}
+    for name, f in funcs.items():
+        ops, i, pushes, frame = f["ops"], 0, 0, 0
+        # Prologue: pushes, interleaved in interrupt handlers with saving SREG (`in r0, 0x3f`)
+        # and clearing r1.
+        while i < len(ops) and (ops[i][0] == "push" or ops[i] in (("in", "r0,0x3f"), ("eor", "r1,r1"))):
+            pushes, i = pushes + (ops[i][0] == "push"), i + 1
+        if i < len(ops) and ops[i] == ("in", "r28,0x3d"):
+            lo = None
+            for op, args in ops[i + 1 : i + 6]:
+                if op == "subi" and args.startswith("r28,"):
+                    lo = int(args.split(",")[1], 16)
+                elif op == "sbci" and args.startswith("r29,") and lo is not None:
+                    frame = (lo | int(args.split(",")[1], 16) << 8) & 0xFFFF
+                elif op == "sbiw" and args.startswith("r28,"):
+                    frame = int(args.split(",")[1], 16)
+        cost[name] = pushes + frame + 3
+    notes, memo = set(), {}
+
+    def depth(name, seen):
+        if name in memo:
+            return memo[name]
+        if name in seen:
+            notes.add(f"recursion through {demangle(name)}")
+            return (0, [])
+        f = funcs.get(name)
+        if f is None:
+            return (0, [])
+        if f["indirect"]:
+            notes.add(f"indirect call in {demangle(name)} (callee not counted)")
+        best = (0, [])
+        for a in f["calls"]:
+            callee = addr_of.get(a)
+            if callee:
+                d = depth(callee, seen | {name})
+                if d[0] > best[0]:
+                    best = d
+        memo[name] = (cost[name] + best[0], [name] + best[1])
+        return memo[name]
+
+    main_depth, path = depth("main", frozenset()) if "main" in funcs else (0, [])
+    isr = max((depth(n, frozenset())[0] for n in funcs if re.fullmatch(r"__vector_\d+", n)), default=0)
+    return main_depth, isr, [demangle(n) for n in path], sorted(notes)
+
+
+def sram(elf):
+    """(static SRAM bytes, bytes left for the stack) of `elf`."""
+    s = sections(elf)
+    static = s.get(".data", 0) + s.get(".bss", 0) + s.get(".noinit", 0)
+    return static, SRAM_BYTES - static
+
+
+def fits(elf):
+    """(True if the worst-case stack plus a margin fits the SRAM that `elf` leaves, why)."""
+    static, room = sram(elf)
+    main_depth, isr, _, _ = stack_estimate(elf)
+    need = max(main_depth + isr + STACK_MARGIN_BYTES, MIN_STACK_BYTES)
+    return room >= need, f"{static} B static SRAM leaves {room} B; the stack needs {need} B"
+
+
 def report(elf):
     s = sections(elf)
     text, data = s.get(".text", 0), s.get(".data", 0)
@@ -107,6 +267,25 @@ def report(elf):
     f64 = sorted(n for _, _, n in syms if n in ("__adddf3", "__muldf3", "__divdf3"))
     if f64:
         print(f"f64 arithmetic linked (slow and unreliable on AVR): {', '.join(f64)}")
+    main_depth, isr, path, notes = stack_estimate(elf)
+    peak = main_depth + isr
+    print(
+        f"stack (call graph): main {main_depth} B + deepest interrupt {isr} B = {peak} B; "
+        f"headroom {stack_room - peak} B"
+    )
+    print("  deepest path: " + " > ".join(p.split("::")[-1] for p in path))
+    for n in notes:
+        print(f"  note: {n}")
+    if peak > stack_room:
+        print(f"FAIL: the worst-case stack ({peak} B) does not fit the {stack_room} B left")
+        ok = False
+    readers = stack_argument_readers(elf)
+    for fn, depth in sorted(readers.items()):
+        print(f"FAIL: {demangle(fn)} reads stack-passed arguments (up to {depth} B above its frame):")
+        print("      miscompiled on the ATmega2560 by this toolchain; keep arguments <= 18 B")
+        ok = False
+    if not readers:
+        print("arguments: no function reads stack-passed arguments (toolchain bug avoided)")
     if flash > flash_avail:
         print("FAIL: flash does not fit")
         ok = False
@@ -117,12 +296,16 @@ def report(elf):
 
 
 def main():
-    if len(sys.argv) > 1:
-        elf = pathlib.Path(sys.argv[1])
+    # --report-only: print everything, exit 0 (CI prints the figures; the tests in
+    # firmware/tests decide what must pass).
+    args = [a for a in sys.argv[1:] if a != "--report-only"]
+    if args:
+        elf = pathlib.Path(args[0])
     else:
         subprocess.run(["cargo", "build", "--release", "--quiet"], cwd=HERE, check=True)
         elf = DEFAULT_ELF
-    sys.exit(0 if report(elf) else 1)
+    ok = report(elf)
+    sys.exit(0 if ok or "--report-only" in sys.argv else 1)
 
 
 if __name__ == "__main__":

@@ -18,10 +18,12 @@ pub const BAUD: u32 = 57_600;
 /// Double-speed mode (U2X0): divisor 8 instead of 16, for a smaller baud error.
 const UBRR: u16 = ((CPU_HZ + 4 * BAUD) / (8 * BAUD) - 1) as u16;
 
-/// Ring sizes: 128 bytes each way = 22 ms of line time at 57600 baud, longer than one
-/// 10 ms fast-loop iteration.
+/// Receive ring: 128 bytes = 22 ms of line time at 57600 baud, longer than the slowest loop
+/// iteration (about 7 ms with the 50 Hz task; an EEPROM write of a parameter is about 14 ms).
 pub const RX_LEN: usize = 128;
-pub const TX_LEN: usize = 128;
+/// Transmit ring: refilled on every pass of the main loop, so 64 bytes (11 ms of line time)
+/// keep the line busy; SRAM is scarce.
+pub const TX_LEN: usize = 64;
 
 static RX: Ring<RX_LEN> = Ring::new();
 static TX: Ring<TX_LEN> = Ring::new();

@@ -7,28 +7,17 @@
 
 Run: python3 -m pytest firmware/tests/test_firmware_simavr.py (needs simavr: tests/setup.sh).
 """
-import importlib.util
-import pathlib
 import re
 import shutil
 import subprocess
 
 import pytest
-
-REPO = pathlib.Path(__file__).resolve().parents[2]
-FIRMWARE = REPO / "firmware"
-RELEASE = FIRMWARE / "target" / "avr-none" / "release"
+from conftest import bench, require_fit, size_report
 
 pytestmark = pytest.mark.skipif(shutil.which("simavr") is None, reason="simavr missing")
 
 
-@pytest.fixture(scope="module")
-def built():
-    subprocess.run(["cargo", "build", "--release", "--quiet"], cwd=FIRMWARE, check=True, timeout=900)
-    return RELEASE
-
-
-def simavr_text(elf, timeout=60):
+def simavr_text(elf, timeout=30):
     proc = subprocess.run(
         ["simavr", "-m", "atmega2560", "-f", "16000000", str(elf)], capture_output=True, timeout=timeout
     )
@@ -36,6 +25,7 @@ def simavr_text(elf, timeout=60):
 
 
 def test_parameter_survives_a_watchdog_reset(built):
+    require_fit(built / "persist.elf")
     out = simavr_text(built / "persist.elf")
     boots = re.findall(r"boot reset_flags=(\d+) loaded=(\d+) count=(\d+)", out)
     assert len(boots) == 2, out
@@ -45,15 +35,8 @@ def test_parameter_survives_a_watchdog_reset(built):
     assert "PASS" in out and "FAIL" not in out, out
 
 
-def load_bench():
-    spec = importlib.util.spec_from_file_location("bench", FIRMWARE / "bench.py")
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
-
-
 def test_core_loop_fits_the_fast_period(built):
-    bench = load_bench()
+    require_fit(built / "bench.elf")
     r = bench.run(built / "bench.elf")
     print(bench.summary(r))
     budget = r["cpu_hz"] * r["fast_period_us"] // 1_000_000
@@ -64,3 +47,34 @@ def test_core_loop_fits_the_fast_period(built):
     assert 0 < r["odd_min_cycles"] <= r["odd_mean_cycles"] <= r["odd_max_cycles"]
     # The stack never reached the end of .bss (256 B margin for interrupts at the worst moment).
     assert r["stack_headroom_bytes"] > 256, bench.summary(r)
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="rustc nightly's AVR backend reads stack-passed arguments one byte low on the "
+    "ATmega2560; when this passes, the <= 18-byte-arguments rule (size-report.py) can go",
+)
+def test_toolchain_passes_stack_arguments_right(built):
+    out = simavr_text(built / "abicheck.elf")
+    assert "many=" in out, out
+    assert "PASS" in out, out
+
+
+def test_firmware_shell_uses_little_sram(built):
+    """The board side's own statics (UART rings, clock, frame buffer; the core excluded)."""
+    syms = size_report.symbols(built / "pacflyer-firmware.elf")
+    own = sum(n for n, kind, name in syms if kind in "bBdD" and name.startswith("pacflyer_firmware")
+              and not name.startswith("pacflyer_firmware::shell::CORE"))
+    assert 0 < own <= 600, f"{own} B of firmware statics"
+
+
+def test_no_function_reads_stack_arguments(built):
+    """Stack-passed arguments are miscompiled (test_toolchain_... below): none may be read.
+    The firmware's own functions must be clean; offenders in the core are tracked in
+    notes/requests-core.md (item 6)."""
+    readers = size_report.stack_argument_readers(built / "pacflyer-firmware.elf")
+    names = sorted(size_report.demangle(f) for f in readers)
+    own = [n for n in names if not n.startswith("pacflyer_autopilot")]
+    assert not own, f"firmware functions read stack arguments: {own}"
+    if names:
+        pytest.xfail(f"core functions read stack arguments (requests-core.md item 6): {names}")

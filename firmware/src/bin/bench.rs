@@ -10,9 +10,9 @@
 #![no_std]
 #![no_main]
 
-use pacflyer_autopilot::autopilot::Autopilot;
 use pacflyer_autopilot::sensors::{BaroSample, GpsFix, GpsFixType, ImuSample, MagSample};
 use pacflyer_autopilot::time::Micros;
+use pacflyer_firmware::shell::{self, Core};
 use pacflyer_firmware::{clock, eeprom::Eeprom, stack, text, usart0};
 
 /// Fast-loop period at the default SCHED_FAST_HZ = 100 (thesis app. A).
@@ -34,8 +34,12 @@ fn main() -> ! {
     // SAFETY: drivers initialised.
     unsafe { avr_device::interrupt::enable() };
 
+    // First, so a run that dies later (stack overflow) still tells the size.
+    text::put_u32("autopilot_bytes=", core::mem::size_of::<Core>() as u32);
+    text::put("\n");
     let t_new = clock::ticks();
-    let mut ap = make(Eeprom::new(dp.EEPROM));
+    // SAFETY: the only call.
+    let ap = unsafe { shell::start(Eeprom::new(dp.EEPROM), Micros(0)) };
     let new_ticks = clock::ticks() - t_new;
 
     // Level and at rest, FRD body axes: the accelerometer reads -g on z.
@@ -60,7 +64,7 @@ fn main() -> ! {
     for i in 0..WARMUP + MEASURED {
         let now = Micros(u64::from(i) * FAST_PERIOD_US);
         let t0 = clock::ticks();
-        step(&mut ap, now, i, &inputs);
+        step(ap, now, i, &inputs);
         let cycles = (clock::ticks() - t0) as u32 * clock::CYCLES_PER_TICK;
         if i >= WARMUP {
             stats[(i % 2) as usize].add(cycles);
@@ -75,7 +79,6 @@ fn main() -> ! {
     stats[1].print("odd");
     stats[0].print("even");
     all.print("all");
-    text::put_u32("\nautopilot_bytes=", core::mem::size_of::<Autopilot<Eeprom>>() as u32);
     math_costs();
     text::put_u32("\nstack_peak_bytes=", stack::peak_bytes() as u32);
     text::put_u32("\nstack_headroom_bytes=", stack::headroom_bytes() as u32);
@@ -126,13 +129,6 @@ fn math_costs() {
     time("div", |x| 1.0 / x);
 }
 
-/// Kept out of line (as `step`): inlined into `main`, the temporaries of `new` and of `update`
-/// would all get their own slots in main's stack frame.
-#[inline(never)]
-fn make(storage: Eeprom) -> Autopilot<Eeprom> {
-    Autopilot::new(storage, Micros(0))
-}
-
 /// The synthetic sensor samples.
 struct Inputs {
     imu: ImuSample,
@@ -147,7 +143,7 @@ struct Inputs {
 /// reads stack-passed arguments one byte too low on the ATmega2560 (3-byte return address),
 /// which crashed this function when it took seven arguments.
 #[inline(never)]
-fn step(ap: &mut Autopilot<Eeprom>, now: Micros, i: u32, inputs: &Inputs) {
+fn step(ap: &mut Core, now: Micros, i: u32, inputs: &Inputs) {
     ap.handle_imu(now, &inputs.imu);
     if i.is_multiple_of(2) {
         ap.handle_baro(now, &inputs.baro);
@@ -156,7 +152,7 @@ fn step(ap: &mut Autopilot<Eeprom>, now: Micros, i: u32, inputs: &Inputs) {
     if i.is_multiple_of(20) {
         ap.handle_gps(now, &inputs.gps);
     }
-    ap.update(now);
+    shell::tasks(ap, now);
 }
 
 struct Stats {

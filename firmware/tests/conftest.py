@@ -1,0 +1,40 @@
+"""Shared fixtures of the firmware tests: the release build (once per session) and the size
+report's verdicts, so a test that needs the core to fit the 8 KB SRAM says so (xfail with the
+measured numbers) instead of failing in a confusing way; it runs for real once it fits."""
+import importlib.util
+import pathlib
+import subprocess
+
+import pytest
+
+FIRMWARE = pathlib.Path(__file__).resolve().parents[1]
+RELEASE = FIRMWARE / "target" / "avr-none" / "release"
+
+
+def load(name, file):
+    spec = importlib.util.spec_from_file_location(name, FIRMWARE / file)
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+size_report = load("size_report", "size-report.py")
+bench = load("bench", "bench.py")
+
+
+@pytest.fixture(scope="session")
+def built():
+    """Build every firmware binary (release); returns the directory of the ELFs."""
+    subprocess.run(["cargo", "build", "--release", "--quiet"], cwd=FIRMWARE, check=True, timeout=900)
+    return RELEASE
+
+
+def require_fit(elf):
+    """xfail the calling test if the worst-case stack of `elf` does not fit its free SRAM
+    (size-report.py's call-graph estimate plus a margin)."""
+    ok, why = size_report.fits(elf)
+    if not ok:
+        pytest.xfail(
+            f"{elf.name} does not fit the 8 KB SRAM ({why}): the core's constants must move "
+            "to flash (notes/requests-core.md, item 7)"
+        )

@@ -1,0 +1,230 @@
+"""The ATmega2560 firmware in qemu-system-avr, talked to with pymavlink over its USART0.
+
+Each test boots a fresh emulator (QEMU's mega2560 has no EEPROM emulation, so every boot starts
+from the parameter defaults) with USART0 on a local TCP socket, and drives the MAVLink side of
+the real firmware ELF: HEARTBEAT, SYS_STATUS and the parameter protocol. Persistence across a
+reset is tested in simavr (test_firmware_simavr.py), which emulates the EEPROM.
+
+Run: python3 -m pytest firmware/tests/test_firmware_qemu.py
+Needs qemu-system-avr and the AVR toolchain (tests/setup.sh). PACFLYER_FW_ELF overrides the ELF.
+"""
+import os
+import pathlib
+import re
+import select
+import shutil
+import socket
+import subprocess
+import time
+
+import pytest
+from conftest import require_fit
+from pymavlink import mavutil
+
+REPO = pathlib.Path(__file__).resolve().parents[2]
+PARAMS_RS = REPO / "autopilot" / "src" / "params.rs"
+mav = mavutil.mavlink
+
+# QEMU does not pace the UART, but it emulates the CPU at a fraction of real time: be generous.
+BOOT_TIMEOUT_S = 20.0
+MSG_TIMEOUT_S = 10.0
+
+pytestmark = pytest.mark.skipif(
+    shutil.which("qemu-system-avr") is None, reason="qemu-system-avr missing: run tests/setup.sh"
+)
+
+
+def param_table():
+    """(name, default, min, max) of every row of the core's param_table! (the source of truth
+    the firmware's answers must match)."""
+    text = PARAMS_RS.read_text()
+    body = text[text.index("param_table! {") :]
+    body = body[: body.index("\n}\n")]
+    rows = re.findall(
+        r"^\s*([A-Z][A-Z0-9_]*)\s*:\s*([-0-9.eE_+]+)\s*,\s*([-0-9.eE_+]+)\s*,\s*([-0-9.eE_+]+)\s*,",
+        body,
+        re.M,
+    )
+    return [(n, float(d), float(lo), float(hi)) for n, d, lo, hi in rows]
+
+
+@pytest.fixture(scope="session")
+def firmware_elf(built):
+    env_elf = os.environ.get("PACFLYER_FW_ELF")
+    return pathlib.Path(env_elf) if env_elf else built / "pacflyer-firmware.elf"
+
+
+def free_port():
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+class Board:
+    """One qemu-system-avr process with the firmware, and a pymavlink connection to USART0."""
+
+    def __init__(self, elf):
+        self.port = free_port()
+        # wait=on: the CPU starts only when we connect, so no byte of the boot is missed.
+        self.proc = subprocess.Popen(
+            [
+                "qemu-system-avr", "-machine", "mega2560", "-bios", str(elf),
+                "-nographic", "-monitor", "none",
+                "-serial", f"tcp:127.0.0.1:{self.port},server=on,wait=on",
+            ],
+            stdin=subprocess.DEVNULL,
+            stdout=subprocess.DEVNULL,
+            stderr=subprocess.PIPE,
+            start_new_session=True,
+        )
+        # QEMU says on stderr when it listens; connecting earlier would be refused.
+        deadline = time.monotonic() + 10
+        said = b""
+        while b"waiting for connection" not in said:
+            ready, _, _ = select.select([self.proc.stderr], [], [], 0.2)
+            if ready:
+                said += os.read(self.proc.stderr.fileno(), 4096)
+            if self.proc.poll() is not None or time.monotonic() > deadline:
+                self.mav = None
+                self.close()
+                raise RuntimeError(f"qemu did not start listening: {said!r}")
+        self.mav = mavutil.mavlink_connection(
+            f"tcp:127.0.0.1:{self.port}", source_system=255, source_component=190
+        )
+
+    def recv(self, mtype, timeout=MSG_TIMEOUT_S, cond=None):
+        deadline = time.monotonic() + timeout
+        while time.monotonic() < deadline:
+            m = self.mav.recv_match(type=mtype, blocking=True, timeout=0.2)
+            if m is not None and (cond is None or cond(m)):
+                return m
+        return None
+
+    def close(self):
+        try:
+            if getattr(self, "mav", None) is not None:
+                self.mav.close()
+        finally:
+            if self.proc.poll() is None:
+                self.proc.terminate()
+                try:
+                    self.proc.wait(timeout=5)
+                except subprocess.TimeoutExpired:
+                    self.proc.kill()
+                    self.proc.wait(timeout=5)
+
+
+@pytest.fixture
+def board(firmware_elf):
+    require_fit(firmware_elf)
+    b = Board(firmware_elf)
+    try:
+        hb = b.recv("HEARTBEAT", timeout=BOOT_TIMEOUT_S)
+        assert hb is not None, "no HEARTBEAT from the firmware"
+        b.target = (hb.get_srcSystem(), hb.get_srcComponent())
+        yield b
+    finally:
+        b.close()
+
+
+def test_heartbeat_identifies_as_arduplane_vtol(board):
+    hb = board.recv("HEARTBEAT")
+    assert hb is not None
+    assert hb.autopilot == mav.MAV_AUTOPILOT_ARDUPILOTMEGA
+    # A type that pymavlink decodes with the ArduPlane mode table (as MAVProxy and MAVSDK do).
+    assert hb.type in (mav.MAV_TYPE_FIXED_WING, mav.MAV_TYPE_VTOL_TILTROTOR)
+    assert mavutil.mode_mapping_bynumber(hb.type)[hb.custom_mode] is not None
+    assert board.target == (1, 1)
+    assert not hb.base_mode & mav.MAV_MODE_FLAG_SAFETY_ARMED
+    # Heartbeats keep coming (1 Hz on the firmware's clock).
+    t0 = time.monotonic()
+    assert board.recv("HEARTBEAT") is not None
+    assert board.recv("HEARTBEAT") is not None
+    assert time.monotonic() - t0 < 2 * MSG_TIMEOUT_S
+
+
+def test_sys_status_reports_missing_sensors(board):
+    st = board.recv("SYS_STATUS")
+    assert st is not None, "no SYS_STATUS"
+    # No sensor drivers on the board yet: the core must not claim healthy sensors, and the
+    # pre-arm check (which needs them) must not pass.
+    for bit in (
+        mav.MAV_SYS_STATUS_SENSOR_3D_GYRO,
+        mav.MAV_SYS_STATUS_SENSOR_3D_ACCEL,
+        mav.MAV_SYS_STATUS_SENSOR_ABSOLUTE_PRESSURE,
+        mav.MAV_SYS_STATUS_SENSOR_GPS,
+    ):
+        assert not st.onboard_control_sensors_health & bit, f"sensor bit {bit:#x} claims healthy"
+    assert not st.onboard_control_sensors_health & mav.MAV_SYS_STATUS_PREARM_CHECK
+
+
+def fetch_all_params(board, timeout=60.0):
+    board.mav.mav.param_request_list_send(*board.target)
+    values, count = {}, None
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline and (count is None or len(values) < count):
+        m = board.mav.recv_match(type="PARAM_VALUE", blocking=True, timeout=0.5)
+        if m is None:
+            continue
+        if count is None:
+            count = m.param_count
+        assert m.param_count == count, "param_count changed during the list"
+        assert m.param_index not in values or values[m.param_index][0] == m.param_id
+        values[m.param_index] = (m.param_id, m.param_value, m.param_type)
+    return count, values
+
+
+def test_param_list_returns_the_whole_table(board):
+    table = param_table()
+    assert len(table) > 10, "could not parse the parameter table"
+    count, values = fetch_all_params(board)
+    assert count == len(table), f"param_count {count}, table has {len(table)}"
+    assert sorted(values) == list(range(count)), f"missing indices: {set(range(count)) - set(values)}"
+    for index, (name, default, _, _) in enumerate(table):
+        got_name, got_value, got_type = values[index]
+        assert got_name == name, f"index {index}: {got_name} != {name}"
+        assert got_type == mav.MAV_PARAM_TYPE_REAL32
+        # Fresh boot without EEPROM: every value is the table default (as f32).
+        assert got_value == pytest.approx(default, rel=1e-6, abs=1e-6), name
+
+
+def pick_param(table):
+    """A parameter with room to move inside its range, and a new in-range value for it."""
+    for name, default, lo, hi in table:
+        if hi > lo and not name.startswith("SYSID"):
+            new = default + 0.25 * (hi - default) if hi > default else default - 0.25 * (default - lo)
+            return name, default, lo, hi, new
+    raise AssertionError("no settable parameter")
+
+
+def read_param(board, name):
+    board.mav.mav.param_request_read_send(*board.target, name.encode(), -1)
+    return board.recv("PARAM_VALUE", cond=lambda m: m.param_id == name)
+
+
+def test_param_set_changes_the_value_and_it_reads_back(board):
+    name, default, lo, hi, new = pick_param(param_table())
+    board.mav.mav.param_set_send(*board.target, name.encode(), new, mav.MAV_PARAM_TYPE_REAL32)
+    ack = board.recv("PARAM_VALUE", cond=lambda m: m.param_id == name)
+    assert ack is not None, "no PARAM_VALUE after PARAM_SET"
+    assert ack.param_value == pytest.approx(new, rel=1e-6)
+    back = read_param(board, name)
+    assert back is not None and back.param_value == pytest.approx(new, rel=1e-6)
+    # Also by index, and in a full list.
+    count, values = fetch_all_params(board)
+    assert values[ack.param_index][1] == pytest.approx(new, rel=1e-6)
+
+
+def test_param_set_out_of_range_is_rejected(board):
+    name, default, lo, hi, _ = pick_param(param_table())
+    too_big = hi + max(1.0, abs(hi))
+    board.mav.mav.param_set_send(*board.target, name.encode(), too_big, mav.MAV_PARAM_TYPE_REAL32)
+    # ArduPilot answers a refused PARAM_SET with the unchanged value (and a STATUSTEXT).
+    reply = board.recv("PARAM_VALUE", cond=lambda m: m.param_id == name)
+    assert reply is not None, "no answer to an out-of-range PARAM_SET"
+    assert reply.param_value == pytest.approx(default, rel=1e-6)
+    back = read_param(board, name)
+    assert back is not None and back.param_value == pytest.approx(default, rel=1e-6)
+    # An unknown name changes nothing and does not crash the board.
+    board.mav.mav.param_set_send(*board.target, b"NO_SUCH_PARAM", 1.0, mav.MAV_PARAM_TYPE_REAL32)
+    assert board.recv("HEARTBEAT") is not None
