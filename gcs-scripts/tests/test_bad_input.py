@@ -16,16 +16,21 @@ import gcslib
 from gcslib import mavlink
 
 
+def fresh_system_time(m):
+    """The next SYSTEM_TIME after everything already queued on our socket (a stale one from
+    the socket buffer would make the vehicle's clock look slow)."""
+    while m.recv_match(blocking=False) is not None:
+        pass
+    msg = gcslib.wait_msg(m, "SYSTEM_TIME", 5)
+    return msg.time_boot_ms, time.time()
+
+
 def clock_ratio(m, wall_s):
-    """Vehicle seconds per wall second over ``wall_s``, from SYSTEM_TIME."""
-    a = gcslib.wait_msg(m, "SYSTEM_TIME", 5)
-    t0 = time.time()
+    """Vehicle seconds per wall second over ``wall_s``, from SYSTEM_TIME (10 Hz)."""
+    a, ta = fresh_system_time(m)
     time.sleep(wall_s)
-    while True:
-        b = gcslib.wait_msg(m, "SYSTEM_TIME", 5)
-        if b.time_boot_ms > a.time_boot_ms:
-            break
-    return (b.time_boot_ms - a.time_boot_ms) * 1e-3 / (time.time() - t0)
+    b, tb = fresh_system_time(m)
+    return (b - a) * 1e-3 / (tb - ta)
 
 
 def frame(m, msg):
@@ -89,7 +94,7 @@ def test_bad_input_gets_nacks_and_leaves_the_loop_alone(sitl_factory):
 
     def attack_udp():
         # From our own socket: a new source address would (rightly) take over the link's replies.
-        s, dest = m.port, m.last_address
+        s, dest = m.port, next(iter(m.clients))
         while not stop.is_set():
             kind = rng.randrange(4)
             if kind == 0:

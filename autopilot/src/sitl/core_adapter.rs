@@ -2,6 +2,7 @@
 
 use crate::actuators::ActuatorCommands;
 use crate::autopilot::Autopilot;
+use crate::gcs::{LinkId, MAX_LINKS};
 use crate::sensors::{GpsFix, RcInput};
 use crate::time::Micros;
 
@@ -27,7 +28,7 @@ impl CoreAdapter {
 
 impl SitlCore for CoreAdapter {
     fn link_count(&self) -> usize {
-        0
+        MAX_LINKS
     }
 
     fn handle_sensors(&mut self, now: Micros, s: &SensorSet) {
@@ -53,13 +54,15 @@ impl SitlCore for CoreAdapter {
         self.ap.handle_rc(now, rc);
     }
 
-    fn handle_link_bytes(&mut self, _now: Micros, _link: usize, _bytes: &[u8]) {}
+    fn handle_link_bytes(&mut self, now: Micros, link: usize, bytes: &[u8]) {
+        if let Ok(link) = LinkId::try_from(link) {
+            self.ap.handle_link_bytes(now, link, bytes);
+        }
+    }
 
     fn update(&mut self, now: Micros) {
+        // Vehicle events leave as STATUSTEXT through the ground side (the shell logs those).
         self.ap.update(now);
-        while let Some(ev) = self.ap.vehicle_mut().poll_event() {
-            tracing::info!(target: "vehicle", "{ev:?}");
-        }
     }
 
     fn poll_at(&self) -> Option<Micros> {
@@ -74,11 +77,11 @@ impl SitlCore for CoreAdapter {
         self.ap.vehicle().armed()
     }
 
-    fn poll_link_frame(&mut self, _link: usize, _buf: &mut [u8]) -> Option<usize> {
-        None
+    fn poll_link_frame(&mut self, link: usize, buf: &mut [u8]) -> Option<usize> {
+        self.ap.poll_link_bytes(LinkId::try_from(link).ok()?, buf)
     }
 
-    fn send_statustext(&mut self, _now: Micros, _severity: u8, text: &str) {
-        tracing::warn!(target: "vehicle", "{text}");
+    fn send_statustext(&mut self, _now: Micros, severity: u8, text: &str) {
+        self.ap.gcs_mut().send_text(severity, text);
     }
 }

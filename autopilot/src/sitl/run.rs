@@ -3,9 +3,9 @@
 //! Lockstep: send actuators -> wait for the plant's sensors (which carry the new time) ->
 //! feed the core -> `update` -> flush the core's frames to the links -> (realtime: sleep until
 //! the step's wall-clock deadline) -> repeat. Ground-link bytes are handed to the core as they
-//! arrive, at the current core time, but at most [`LINK_BUDGET_EVENTS`] datagrams/chunks per
-//! step: a flood on a link waits in the socket buffer (and is dropped by the kernel) instead of
-//! stretching a control step.
+//! arrive, at the current core time, but at most [`LINK_BUDGET_EVENTS`] datagrams/chunks and
+//! [`LINK_BUDGET_TIME`] of processing per step: a flood on a link waits in the socket buffer
+//! (and is dropped by the kernel) instead of stretching a control step.
 //!
 //! If the plant dies or stops answering, the loop says so (log + STATUSTEXT), kills it, and
 //! keeps the core and the ground links running on the wall clock.
@@ -31,6 +31,9 @@ use crate::time::Micros;
 /// Ground-link datagrams/chunks handed to the core per control step (at 100 Hz: 6400/s per
 /// link set, far above any ground station's needs). Assumed.
 pub const LINK_BUDGET_EVENTS: u32 = 64;
+/// Wall-clock time the core may spend on ground-link input per control step: a fifth of a
+/// 100 Hz step (thesis app. A fast loop), so a flood cannot make steps late. Assumed.
+pub const LINK_BUDGET_TIME: Duration = Duration::from_millis(2);
 /// Realtime mode: further behind the wall clock than this, the loop stops trying to catch up.
 const MAX_LAG: Duration = Duration::from_millis(500);
 /// Without a plant, the core is updated at least this often (core time).
@@ -100,6 +103,7 @@ pub struct Shell<C: SitlCore> {
     frame_buf: Vec<u8>,
     plant_msgs: Vec<(u64, PlantMsg)>,
     budget: u32,
+    budget_time: Duration,
 }
 
 impl<C: SitlCore> Shell<C> {
@@ -124,6 +128,7 @@ impl<C: SitlCore> Shell<C> {
             frame_buf: vec![0u8; frame::MIN_SERIALIZE_BUF.max(frame::MAX_FRAME_LEN)],
             plant_msgs: Vec::new(),
             budget: LINK_BUDGET_EVENTS,
+            budget_time: LINK_BUDGET_TIME,
         }
     }
 
@@ -157,6 +162,21 @@ impl<C: SitlCore> Shell<C> {
             }
         }
         stepped
+    }
+
+    fn has_budget(&self) -> bool {
+        self.budget > 0 && !self.budget_time.is_zero()
+    }
+
+    /// A link event inside this step's budget (counted in events and processing time).
+    fn budgeted_link_event(&mut self, ev: LinkEvent) {
+        let t = Instant::now();
+        self.budget = self.budget.saturating_sub(1);
+        self.on_link_event(ev);
+        self.budget_time = self.budget_time.saturating_sub(t.elapsed());
+        if !self.has_budget() && !self.link_rx.is_empty() {
+            self.stats.deferred();
+        }
     }
 
     fn on_link_event(&mut self, ev: LinkEvent) {
@@ -194,6 +214,9 @@ impl<C: SitlCore> Shell<C> {
                 }
                 if let Some(t) = &mut self.tlog {
                     let _ = t.record_outbound(self.now.0, f);
+                }
+                if link == 0 {
+                    log_statustext(f);
                 }
                 if Some(link) == runner_link {
                     let r = self.runner.as_mut().unwrap();
@@ -275,6 +298,7 @@ impl<C: SitlCore> Shell<C> {
             }
             let deadline = tokio::time::Instant::from_std(sent + self.settings.plant_timeout);
             self.budget = LINK_BUDGET_EVENTS;
+            self.budget_time = LINK_BUDGET_TIME;
             // Wait for the step's sensors, serving the ground links meanwhile.
             loop {
                 tokio::select! {
@@ -296,10 +320,7 @@ impl<C: SitlCore> Shell<C> {
                             Err(e) => format!("plant process lost: {e}"),
                         };
                     }
-                    Some(ev) = self.link_rx.recv(), if self.budget > 0 => {
-                        self.budget -= 1;
-                        self.on_link_event(ev);
-                    }
+                    Some(ev) = self.link_rx.recv(), if self.has_budget() => self.budgeted_link_event(ev),
                     _ = sleep_until(deadline) => {
                         break 'steps format!("no answer from the plant for {:?}", self.settings.plant_timeout);
                     }
@@ -325,10 +346,7 @@ impl<C: SitlCore> Shell<C> {
                             biased;
                             _ = sigint.recv() => return End::Signal(exit::SIGINT),
                             _ = sigterm.recv() => return End::Signal(exit::SIGTERM),
-                            Some(ev) = self.link_rx.recv(), if self.budget > 0 => {
-                                self.budget -= 1;
-                                self.on_link_event(ev);
-                            }
+                            Some(ev) = self.link_rx.recv(), if self.has_budget() => self.budgeted_link_event(ev),
                             _ = sleep_until(t) => break,
                         }
                     }
@@ -386,6 +404,26 @@ impl<C: SitlCore> Shell<C> {
         }
     }
 }
+
+/// Log a STATUSTEXT the vehicle sends (at the log level of its severity).
+fn log_statustext(f: &[u8]) {
+    if super::framing::message_id(f) != Some(STATUSTEXT_ID) {
+        return;
+    }
+    let mut p = FrameParser::new();
+    let mut rest = f;
+    if let Some((_, crate::mavlink::MavMessage::STATUSTEXT(t))) = p.parse(&mut rest) {
+        let text = t.text.to_str().unwrap_or("<not UTF-8>").trim_end_matches('\0');
+        match t.severity {
+            0..=3 => tracing::error!(target: "vehicle", "{text}"),
+            4 => tracing::warn!(target: "vehicle", "{text}"),
+            _ => tracing::info!(target: "vehicle", "{text}"),
+        }
+    }
+}
+
+/// MAVLink id of STATUSTEXT.
+const STATUSTEXT_ID: u32 = 253;
 
 /// Horizontal distance between two lat/lon points (1e-7 deg), flat-earth (fine below km).
 pub fn flat_distance_m(lat1: i32, lon1: i32, lat2: i32, lon2: i32) -> f64 {
