@@ -1,13 +1,16 @@
 #!/usr/bin/env python3
 """Cycle count of the core's loop on the ATmega2560, measured in simavr (cycle accurate).
 
-Usage: firmware/bench.py [--json] [ELF]   (builds the release firmware first unless ELF is given)
+Usage: firmware/bench.py [--json] [--if-fits] [ELF]
+(builds the release firmware first unless ELF is given; --if-fits: say so and exit 0 instead of
+running a build whose worst-case stack does not fit the SRAM, see size-report.py)
 
 Runs src/bin/bench.rs under `simavr -m atmega2560 -f 16000000`, which times each loop iteration
 with Timer1 (clk/8, so to 8 cycles) and reports on USART0 (simavr prints it as text). Prints the
 cycles per iteration and their share of the 10 ms fast-loop budget at 16 MHz, the cost of the
 math routines the core uses (`libm` crate against avr-libc), and the stack's measured peak.
 """
+import importlib.util
 import json
 import pathlib
 import re
@@ -16,7 +19,7 @@ import sys
 
 HERE = pathlib.Path(__file__).resolve().parent
 DEFAULT_ELF = HERE / "target/avr-none/release/bench.elf"
-TIMEOUT_S = 120
+TIMEOUT_S = 60
 
 
 def run(elf):
@@ -76,12 +79,20 @@ def summary(r):
 
 
 def main():
-    args = [a for a in sys.argv[1:] if a != "--json"]
+    args = [a for a in sys.argv[1:] if a not in ("--json", "--if-fits")]
     if args:
         elf = pathlib.Path(args[0])
     else:
         subprocess.run(["cargo", "build", "--release", "--quiet", "--bin", "bench"], cwd=HERE, check=True)
         elf = DEFAULT_ELF
+    if "--if-fits" in sys.argv:
+        spec = importlib.util.spec_from_file_location("size_report", HERE / "size-report.py")
+        size_report = importlib.util.module_from_spec(spec)
+        spec.loader.exec_module(size_report)
+        ok, why = size_report.fits(elf)
+        if not ok:
+            print(f"bench not run: {elf.name} does not fit the 8 KB SRAM ({why})")
+            return
     r = run(elf)
     print(json.dumps(r) if "--json" in sys.argv else summary(r))
 

@@ -137,7 +137,7 @@ def stack_argument_readers(elf):
     return hits
 
 
-def stack_estimate(elf):
+def stack_estimate(elf, parts=()):
     """Worst-case stack depth from the call graph: (bytes from `main`, bytes of the deepest
     interrupt handler, list of the deepest path, notes).
 
@@ -209,6 +209,12 @@ def stack_estimate(elf):
 
     main_depth, path = depth("main", frozenset()) if "main" in funcs else (0, [])
     isr = max((depth(n, frozenset())[0] for n in funcs if re.fullmatch(r"__vector_\d+", n)), default=0)
+    if parts:
+        # Depth below each function whose demangled name ends with one of `parts`.
+        return {
+            p: max((depth(n, frozenset())[0] for n in funcs if demangle(n).endswith(p)), default=0)
+            for p in parts
+        }
     return main_depth, isr, [demangle(n) for n in path], sorted(notes)
 
 
@@ -274,6 +280,9 @@ def report(elf):
         f"headroom {stack_room - peak} B"
     )
     print("  deepest path: " + " > ".join(p.split("::")[-1] for p in path))
+    parts = stack_estimate(elf, ("shell::start", "shell::receive", "shell::tasks", "shell::next_frame"))
+    if any(parts.values()):
+        print("  below: " + ", ".join(f"{p.split('::')[-1]} {d} B" for p, d in parts.items()))
     for n in notes:
         print(f"  note: {n}")
     if peak > stack_room:

@@ -23,4 +23,9 @@ stage "autopilot core for the ATmega2560 (avr-none)"
 (cd autopilot && RUSTFLAGS="-C target-cpu=atmega2560" cargo +nightly build --release --lib \
     --no-default-features --target avr-none -Z build-std=core)
 
+stage "firmware for the ArduPilot Mega 2.5 (ATmega2560): lint, build, size, cycles, QEMU/simavr tests"
+(cd firmware && cargo fmt -- --check && cargo clippy --release --all-targets -- -D warnings \
+    && cargo build --release && ./size-report.py --report-only && ./bench.py --if-fits)
+python3 -m pytest -q -rxX firmware/tests
+
 stage "all done"

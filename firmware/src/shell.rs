@@ -25,7 +25,11 @@ static mut CORE: MaybeUninit<Core> = MaybeUninit::uninit();
 #[inline(never)]
 pub unsafe fn start(storage: Eeprom, now: Micros) -> &'static mut Core {
     // SAFETY: single call (caller's contract); the static is written once before use.
-    unsafe { (*addr_of_mut!(CORE)).write(Autopilot::new(storage, now)) }
+    unsafe {
+        let slot = addr_of_mut!(CORE).cast::<Core>();
+        slot.write(Autopilot::new(storage, now));
+        &mut *slot
+    }
 }
 
 /// Bytes received on the UART.

@@ -36,5 +36,5 @@ def require_fit(elf):
     if not ok:
         pytest.xfail(
             f"{elf.name} does not fit the 8 KB SRAM ({why}): the core's constants must move "
-            "to flash (notes/requests-core.md, item 7)"
+            "to flash (notes/requests-core.md, item F5)"
         )

@@ -71,10 +71,10 @@ def test_firmware_shell_uses_little_sram(built):
 def test_no_function_reads_stack_arguments(built):
     """Stack-passed arguments are miscompiled (test_toolchain_... below): none may be read.
     The firmware's own functions must be clean; offenders in the core are tracked in
-    notes/requests-core.md (item 6)."""
+    notes/requests-core.md (item F4)."""
     readers = size_report.stack_argument_readers(built / "pacflyer-firmware.elf")
     names = sorted(size_report.demangle(f) for f in readers)
     own = [n for n in names if not n.startswith("pacflyer_autopilot")]
     assert not own, f"firmware functions read stack arguments: {own}"
     if names:
-        pytest.xfail(f"core functions read stack arguments (requests-core.md item 6): {names}")
+        pytest.xfail(f"core functions read stack arguments (requests-core.md item F4): {names}")
