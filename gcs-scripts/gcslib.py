@@ -110,14 +110,22 @@ def mode_name(m):
     return m.flightmode
 
 
-def set_mode(m, name, timeout=10.0):
-    """DO_SET_MODE ``name`` and wait for the HEARTBEAT to show it."""
+def set_mode(m, name, timeout=60.0):
+    """DO_SET_MODE ``name`` and wait for the HEARTBEAT to show it. A mode that needs a
+    position estimate is refused (FAILED) until the estimator has one: retried until
+    ``timeout``; DENIED / UNSUPPORTED end it at once."""
     num = mode_number(m, name)
-    r = command(m, mavlink.MAV_CMD_DO_SET_MODE,
-                [mavlink.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED, num])
-    if r != mavlink.MAV_RESULT_ACCEPTED:
-        raise GcsError(f"mode {name} refused: result {r}")
-    wait_msg(m, "HEARTBEAT", timeout, cond=lambda h: h.custom_mode == num)
+    deadline = time.time() + timeout
+    while True:
+        r = command(m, mavlink.MAV_CMD_DO_SET_MODE,
+                    [mavlink.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED, num])
+        if r == mavlink.MAV_RESULT_ACCEPTED:
+            break
+        if r not in (mavlink.MAV_RESULT_FAILED, mavlink.MAV_RESULT_TEMPORARILY_REJECTED) \
+                or time.time() > deadline:
+            raise GcsError(f"mode {name} refused: result {r}")
+        time.sleep(0.5)
+    wait_msg(m, "HEARTBEAT", 10, cond=lambda h: h.custom_mode == num)
 
 
 def is_armed(hb):

@@ -347,4 +347,23 @@ mod tests {
         let bad_jump = PLAN.replace("[2, 1, 0, 0, 0, 0, 0]", "[9, 1, 0, 0, 0, 0, 0]");
         assert!(matches!(parse(&bad_jump), Err(MissionFileError::Syntax { at: 3, .. })));
     }
+
+    #[test]
+    fn the_shipped_example_missions_parse() {
+        let files = [
+            include_str!("../../../gcs-scripts/missions/hover-box.plan"),
+            include_str!("../../../gcs-scripts/missions/hover-box.waypoints"),
+            include_str!("../../../gcs-scripts/missions/hover-10s.plan"),
+            include_str!("../../../gcs-scripts/missions/hover-5min.plan"),
+        ];
+        let parsed: Vec<_> = files.iter().map(|f| parse(f).unwrap()).collect();
+        // The .plan and the WPL file of the box are the same mission.
+        let (plan, wpl) = (&parsed[0], &parsed[1]);
+        assert_eq!(plan.len(), 7);
+        for (a, b) in plan.iter().zip(wpl.iter()).skip(1) {
+            assert_eq!((a.command, a.frame, a.x, a.y, a.z), (b.command, b.frame, b.x, b.y, b.z));
+        }
+        assert_eq!(parsed[3][2].command, 19, "loiter time");
+        assert_eq!(parsed[3][2].param1, 300.0, "5 minutes");
+    }
 }

@@ -27,6 +27,9 @@ const MAV_CMD_NAV_VTOL_LAND: u16 = 85;
 const MAV_CMD_DO_SET_MODE: u16 = 176;
 const MAV_CMD_COMPONENT_ARM_DISARM: u16 = 400;
 const MAV_MISSION_ACCEPTED: u8 = 0;
+/// COMMAND_ACK results that no retry can change (the vehicle cannot or will not, ever).
+const MAV_RESULT_DENIED: u8 = 2;
+const MAV_RESULT_UNSUPPORTED: u8 = 3;
 const MAV_MODE_FLAG_SAFETY_ARMED: u8 = 128;
 const MAV_MODE_FLAG_CUSTOM_MODE_ENABLED: u8 = 1;
 const MAV_LANDED_STATE_ON_GROUND: u8 = 1;
@@ -82,7 +85,6 @@ pub struct Telemetry {
 #[derive(Clone, Debug, PartialEq)]
 pub enum Event {
     Progress(String),
-    VehicleText(u8, String),
 }
 
 pub struct MissionRunner {
@@ -101,6 +103,8 @@ pub struct MissionRunner {
     pub telemetry: Telemetry,
     events: Vec<Event>,
     last_ack_result: Option<u8>,
+    /// The vehicle's last STATUSTEXT (quoted in failure reasons, e.g. a PreArm message).
+    last_text: Option<String>,
     /// Items the vehicle asked for, answered on the next `poll`.
     requested: Vec<u16>,
     next_heartbeat_us: u64,
@@ -135,6 +139,7 @@ impl MissionRunner {
             telemetry: Telemetry::default(),
             events: Vec::new(),
             last_ack_result: None,
+            last_text: None,
             requested: Vec::new(),
             next_heartbeat_us: 0,
         }
@@ -264,9 +269,8 @@ impl MissionRunner {
             MavMessage::NAV_CONTROLLER_OUTPUT(n) => self.telemetry.wp_dist_m = n.wp_dist,
             MavMessage::EXTENDED_SYS_STATE(e) => self.telemetry.landed_state = e.landed_state,
             MavMessage::STATUSTEXT(t) => {
-                let text =
-                    t.text.to_str().unwrap_or("<not UTF-8>").trim_end_matches('\0').to_string();
-                self.events.push(Event::VehicleText(t.severity, text));
+                let text = t.text.to_str().unwrap_or("<not UTF-8>").trim_end_matches('\0');
+                self.last_text = Some(text.to_string());
             }
             _ => {}
         }
@@ -334,16 +338,17 @@ impl MissionRunner {
                     }));
                 }
             }
+            Phase::Arm | Phase::SetAuto if self.final_refusal() => {
+                let what = if self.phase == Phase::Arm { "arming" } else { "AUTO" };
+                let why = self.refusal_reason();
+                self.finish(Outcome::Failed(format!("{what} refused ({why})")));
+            }
             Phase::Arm => {
                 if self.telemetry.armed {
                     self.enter(Phase::SetAuto, now_us);
                 } else if now_us.saturating_sub(self.phase_since_us) > ARM_WINDOW_US {
-                    let why = self
-                        .last_ack_result
-                        .map_or("no answer".into(), |r| format!("MAV_RESULT {r}"));
-                    self.finish(Outcome::Failed(format!(
-                        "arming refused ({why}); see the PreArm messages"
-                    )));
+                    let why = self.refusal_reason();
+                    self.finish(Outcome::Failed(format!("arming refused ({why})")));
                 } else if due {
                     self.last_request_us = now_us;
                     out.push(self.command(
@@ -359,9 +364,7 @@ impl MissionRunner {
                 } else if !self.telemetry.armed {
                     self.finish(Outcome::Failed("disarmed before AUTO was entered".into()));
                 } else if now_us.saturating_sub(self.phase_since_us) > 10 * RETRY_US {
-                    let why = self
-                        .last_ack_result
-                        .map_or("no answer".into(), |r| format!("MAV_RESULT {r}"));
+                    let why = self.refusal_reason();
                     self.finish(Outcome::Failed(format!("AUTO refused ({why})")));
                 } else if due {
                     self.last_request_us = now_us;
@@ -388,6 +391,20 @@ impl MissionRunner {
                 t.wp_dist_m
             )));
         }
+    }
+
+    /// The last answer to our command can not change by retrying.
+    fn final_refusal(&self) -> bool {
+        matches!(self.last_ack_result, Some(MAV_RESULT_DENIED | MAV_RESULT_UNSUPPORTED))
+    }
+
+    fn refusal_reason(&self) -> String {
+        let mut why =
+            self.last_ack_result.map_or("no answer".into(), |r| format!("MAV_RESULT {r}"));
+        if let Some(t) = &self.last_text {
+            why += &format!("; vehicle: \"{t}\"");
+        }
+        why
     }
 
     fn check_flight(&mut self, _now_us: u64) {

@@ -23,6 +23,8 @@ pub mod hil;
 pub mod links;
 pub mod mission_file;
 pub mod mission_runner;
+#[cfg(test)]
+mod mission_runner_tests;
 pub mod plant_child;
 pub mod plant_link;
 pub mod run;

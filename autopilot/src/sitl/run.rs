@@ -237,12 +237,9 @@ impl<C: SitlCore> Shell<C> {
         let mut out = Vec::new();
         r.mission.poll(self.now.0, &mut out);
         for ev in r.mission.take_events() {
-            match ev {
-                Event::Progress(s) => tracing::info!(target: "mission", "{s}"),
-                Event::VehicleText(sev, s) => {
-                    tracing::info!(target: "vehicle", severity = sev, "{s}")
-                }
-            }
+            // (The vehicle's own texts are logged from the outgoing frames, once.)
+            let Event::Progress(s) = ev;
+            tracing::info!(target: "mission", "{s}");
         }
         let link = r.link;
         let mut frames = Vec::new();

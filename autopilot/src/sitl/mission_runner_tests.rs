@@ -1,0 +1,202 @@
+//! The mission runner against a scripted vehicle: the message sequence of a good flight, and
+//! each way a flight fails.
+
+use super::mission_runner::{MissionRunner, Outcome};
+use crate::mavlink::messages::*;
+use crate::mission_item::MissionItem;
+use crate::modes::FlightMode;
+
+const S: u64 = 1_000_000;
+
+fn items() -> Vec<MissionItem> {
+    let mut v = vec![MissionItem { seq: 0, command: 16, ..Default::default() }];
+    for (seq, command) in [(1, 84), (2, 16), (3, 85)] {
+        v.push(MissionItem {
+            seq,
+            frame: 3,
+            command,
+            autocontinue: true,
+            x: 473_977_000,
+            y: 85_456_000,
+            z: 20.0,
+            ..Default::default()
+        });
+    }
+    v
+}
+
+fn heartbeat(mode: FlightMode, armed: bool) -> MavMessage {
+    MavMessage::HEARTBEAT(HEARTBEAT_DATA {
+        custom_mode: mode.number(),
+        mavtype: 21,
+        autopilot: 3,
+        base_mode: 1 | if armed { 128 } else { 0 },
+        system_status: 3,
+        mavlink_version: 3,
+    })
+}
+
+fn ack(command: u16, result: u8) -> MavMessage {
+    MavMessage::COMMAND_ACK(COMMAND_ACK_DATA { command, result, ..Default::default() })
+}
+
+fn poll(r: &mut MissionRunner, now: u64) -> Vec<MavMessage> {
+    let mut out = Vec::new();
+    r.poll(now, &mut out);
+    out
+}
+
+fn commands(out: &[MavMessage]) -> Vec<(u16, f32, f32)> {
+    out.iter()
+        .filter_map(|m| match m {
+            MavMessage::COMMAND_LONG(c) => Some((c.command, c.param1, c.param2)),
+            _ => None,
+        })
+        .collect()
+}
+
+/// Drive the runner through upload and arming into AUTO; returns the time reached.
+fn into_auto(r: &mut MissionRunner) -> u64 {
+    let mut t = S;
+    r.handle(t, &heartbeat(FlightMode::QStabilize, false));
+    let out = poll(r, t);
+    assert!(out.iter().any(|m| matches!(m, MavMessage::MISSION_COUNT(c) if c.count == 4)));
+    assert!(out.iter().any(|m| matches!(m, MavMessage::HEARTBEAT(h) if h.mavtype == 6)));
+    for seq in 0..4u16 {
+        t += 10_000;
+        let req = MissionRequestIntMsg::new(seq);
+        r.handle(t, &req);
+        let sent: Vec<_> = poll(r, t)
+            .into_iter()
+            .filter_map(|m| match m {
+                MavMessage::MISSION_ITEM_INT(i) => Some(i),
+                _ => None,
+            })
+            .collect();
+        assert_eq!(sent.len(), 1);
+        assert_eq!((sent[0].seq, sent[0].command), (seq, items()[seq as usize].command));
+        assert_eq!(
+            (sent[0].x, sent[0].z, sent[0].frame),
+            (items()[seq as usize].x, items()[seq as usize].z, items()[seq as usize].frame)
+        );
+    }
+    r.handle(t, &MavMessage::MISSION_ACK(MISSION_ACK_DATA { mavtype: 0, ..Default::default() }));
+    t += 10_000;
+    assert_eq!(commands(&poll(r, t)), vec![(400, 1.0, 0.0)], "arm");
+    r.handle(t, &ack(400, 0));
+    r.handle(t, &heartbeat(FlightMode::QStabilize, true));
+    t += 10_000;
+    poll(r, t);
+    t += 10_000;
+    assert_eq!(commands(&poll(r, t)), vec![(176, 1.0, 10.0)], "DO_SET_MODE AUTO");
+    r.handle(t, &ack(176, 0));
+    r.handle(t, &heartbeat(FlightMode::Auto, true));
+    t += 10_000;
+    poll(r, t);
+    assert!(r.outcome().is_none());
+    t
+}
+
+/// MISSION_REQUEST_INT as the vehicle sends it.
+struct MissionRequestIntMsg;
+impl MissionRequestIntMsg {
+    fn new(seq: u16) -> MavMessage {
+        MavMessage::MISSION_REQUEST_INT(MISSION_REQUEST_INT_DATA { seq, ..Default::default() })
+    }
+}
+
+#[test]
+fn a_good_flight_succeeds_after_landing_and_disarm() {
+    let mut r = MissionRunner::new(items(), 1, 1, 600 * S);
+    let mut t = into_auto(&mut r);
+    for seq in 1..=3 {
+        t += 5 * S;
+        r.handle(
+            t,
+            &MavMessage::MISSION_CURRENT(MISSION_CURRENT_DATA { seq, ..Default::default() }),
+        );
+        r.handle(t, &MavMessage::MISSION_ITEM_REACHED(MISSION_ITEM_REACHED_DATA { seq }));
+        poll(&mut r, t);
+    }
+    assert!(r.outcome().is_none(), "reached the end but still armed: not done");
+    r.handle(
+        t,
+        &MavMessage::EXTENDED_SYS_STATE(EXTENDED_SYS_STATE_DATA { vtol_state: 3, landed_state: 1 }),
+    );
+    r.handle(t, &heartbeat(FlightMode::Auto, false));
+    poll(&mut r, t + 10_000);
+    assert_eq!(r.outcome(), Some(&Outcome::Success));
+    assert_eq!(r.telemetry.reached, Some(3));
+    let log: Vec<_> = r.take_events().into_iter().map(|e| format!("{e:?}")).collect();
+    assert!(log.iter().any(|l| l.contains("reached item 3/3")), "{log:?}");
+    assert!(log.iter().any(|l| l.contains("mode AUTO")), "{log:?}");
+}
+
+#[test]
+fn a_rejected_upload_fails_with_the_result() {
+    let mut r = MissionRunner::new(items(), 1, 1, 600 * S);
+    r.handle(S, &heartbeat(FlightMode::QStabilize, false));
+    poll(&mut r, S);
+    r.handle(S, &MavMessage::MISSION_ACK(MISSION_ACK_DATA { mavtype: 13, ..Default::default() }));
+    let Some(Outcome::Failed(why)) = r.outcome() else { panic!("{:?}", r.outcome()) };
+    assert!(why.contains("13"), "{why}");
+}
+
+#[test]
+fn an_unanswered_upload_gives_up() {
+    let mut r = MissionRunner::new(items(), 1, 1, 600 * S);
+    r.handle(S, &heartbeat(FlightMode::QStabilize, false));
+    let mut counts = 0;
+    for k in 0..20 {
+        let out = poll(&mut r, S + k * S);
+        counts += out.iter().filter(|m| matches!(m, MavMessage::MISSION_COUNT(_))).count();
+    }
+    assert_eq!(counts, 5, "resent every 2 s, five times");
+    assert!(matches!(r.outcome(), Some(Outcome::Failed(w)) if w.contains("no answer")));
+}
+
+#[test]
+fn an_unsupported_mode_fails_at_once_with_the_vehicle_text() {
+    let mut r = MissionRunner::new(items(), 1, 1, 600 * S);
+    r.handle(S, &heartbeat(FlightMode::QStabilize, false));
+    poll(&mut r, S);
+    r.handle(S, &MavMessage::MISSION_ACK(MISSION_ACK_DATA { mavtype: 0, ..Default::default() }));
+    poll(&mut r, S);
+    r.handle(S, &heartbeat(FlightMode::QStabilize, true));
+    poll(&mut r, S + 10_000);
+    poll(&mut r, S + 20_000);
+    let text = STATUSTEXT_DATA {
+        severity: 4,
+        text: "Mode not implemented: AUTO".into(),
+        ..Default::default()
+    };
+    r.handle(S + 30_000, &MavMessage::STATUSTEXT(text));
+    r.handle(S + 30_000, &ack(176, 3));
+    poll(&mut r, S + 40_000);
+    let Some(Outcome::Failed(why)) = r.outcome() else { panic!("{:?}", r.outcome()) };
+    assert!(why.contains("AUTO refused") && why.contains("Mode not implemented"), "{why}");
+}
+
+#[test]
+fn leaving_auto_mid_mission_is_a_failure() {
+    let mut r = MissionRunner::new(items(), 1, 1, 600 * S);
+    let t = into_auto(&mut r);
+    r.handle(
+        t,
+        &MavMessage::MISSION_CURRENT(MISSION_CURRENT_DATA { seq: 2, ..Default::default() }),
+    );
+    r.handle(t, &heartbeat(FlightMode::QLand, true));
+    poll(&mut r, t + 10_000);
+    let Some(Outcome::Failed(why)) = r.outcome() else { panic!("{:?}", r.outcome()) };
+    assert!(why.contains("QLAND") && why.contains("2/3"), "{why}");
+}
+
+#[test]
+fn a_stuck_flight_times_out() {
+    let mut r = MissionRunner::new(items(), 1, 1, 60 * S);
+    let t = into_auto(&mut r);
+    for k in 0..70 {
+        poll(&mut r, t + k * S);
+    }
+    assert_eq!(r.outcome(), Some(&Outcome::TimedOut));
+}
