@@ -57,7 +57,7 @@ param_table! {
 
     // --- Airframe (airframe.md) used by the hover feed-forward and the mixer ---
     AF_MASS: 5.035, 1.0, 20.0, "kg", "Take-off mass for the hover thrust feed-forward (thesis eq. 3.1.8)";
-    MIX_ARM_F: 0.34, 0.05, 2.0, "m", "Front rotors' longitudinal arm ahead of the CoG, L_f (airframe.md, derived)";
+    MIX_ARM_F: 0.342, 0.05, 2.0, "m", "Front rotors' arm ahead of the CoG, L_f = 0.240 L_b / (2 * 0.379) (airframe.md rounds to 0.34)";
     MIX_ARM_B: 1.08, 0.1, 3.0, "m", "Rear rotor's arm behind the CoG, L_b (airframe.md, derived)";
     MIX_ARM_S: 0.45, 0.05, 2.0, "m", "Front rotors' lateral arm, L_s (airframe.md, assumed)";
     MIX_K_F: 0.016, 0.0, 0.1, "m", "Front rotor drag torque per thrust d/b, k_front (thesis eq. 3.2.2; airframe.md)";
@@ -126,7 +126,7 @@ param_table! {
     AHRS_RP_P: 0.3, 0.01, 5.0, "1/s", "Attitude filter: accelerometer correction gain (Mahony kp)";
     AHRS_YAW_P: 0.3, 0.01, 5.0, "1/s", "Attitude filter: magnetometer heading correction gain";
     AHRS_GYRO_KI: 0.02, 0.0, 1.0, "1/s2", "Attitude filter: gyro bias estimation gain (Mahony ki)";
-    COMPASS_DEC: 0.0, -3.1416, 3.1416, "rad", "Magnetic declination (earth field east of north)";
+    COMPASS_DEC: 0.0647, -core::f32::consts::PI, core::f32::consts::PI, "rad", "Magnetic declination, field east of north (default: the plant's Zurich field 0.216 N, 0.014 E G)";
     INAV_ACC_NSE: 0.35, 0.01, 10.0, "m/s2", "Position filter: acceleration process noise";
     INAV_ABIAS_NSE: 0.005, 0.0, 1.0, "m/s3", "Position filter: accelerometer bias random walk";
     INAV_GPS_P_NSE: 1.5, 0.1, 20.0, "m", "Position filter: GPS horizontal position noise";
@@ -145,6 +145,11 @@ param_table! {
     FS_SHORT_TIMEOUT: 1.5, 0.1, 100.0, "s", "RC lost this long: failsafe warning (ArduPlane)";
     FS_LONG_TIMEOUT: 5.0, 1.0, 300.0, "s", "RC lost this long: failsafe action, QLAND in hover modes (ArduPlane)";
     THR_FS_VALUE: 950.0, 800.0, 1100.0, "us", "Throttle pulse below this means the receiver signals RC loss (ArduPlane)";
+    // --- Ground link (requested by gcs-core) ---
+    SYSID_THISMAV: 1.0, 1.0, 255.0, "", "MAVLink system id of this vehicle (ArduPilot)";
+    SYSID_MYGCS: 255.0, 1.0, 255.0, "", "System id of the ground station whose heartbeat the GCS failsafe watches (ArduPilot)";
+    FS_GCS_ENABL: 0.0, 0.0, 1.0, "", "GCS heartbeat loss failsafe: 0 off, 1 on (ArduPlane)";
+    FS_GCS_TIMEOUT: 5.0, 1.0, 120.0, "s", "No GCS heartbeat this long: GCS failsafe (ArduPlane)";
 }
 
 /// Why a parameter could not be set.

@@ -12,6 +12,12 @@
 //! Solved in closed form (about 25 float operations, the divisions precomputed): the front sum
 //! from the pitch balance, the front split from roll, the tilt from yaw.
 //!
+//! Beyond the thesis: eq. 3.2.3 takes cos(alpha) = 1, so at 15 deg of tilt the rear rotor's
+//! vertical force is 3.4 % short (a 0.6 N m pitch error at full rear thrust, a 50 % relative
+//! error at 1 N m: see the mixer-error scenario). [`mix`] therefore applies a second-order
+//! tilt correction (thrust * (1 + a^2/2), angle * (1 - a^2/3): exact to O(a^4), five
+//! multiplications, no trigonometry); [`inverse`] stays the thesis's A^-1 for comparison.
+//!
 //! Saturation, attitude before thrust: every rotor force is affine in Fz for fixed torques, so
 //! the feasible Fz is an interval; Fz is clamped into it (throttle limit flags). If the interval
 //! is empty the torques themselves cannot be met: rotors are clamped and the roll/pitch limit
@@ -162,6 +168,13 @@ pub fn mix(g: &MixerGeometry, fz_n: f32, torque_nm: Vec3) -> (RotorForces, Mixer
         set_dir(&mut lim.pitch, torque_nm.y);
         f
     };
+    // Second-order tilt correction: vertical rear force F_r and lateral F_r a0 delivered by a
+    // thrust F_r (1 + a0^2/2) at the angle atan(a0) ~ a0 (1 - a0^2/3).
+    // (The series is monotonic only for |a0| < 1 rad; beyond, the limit below applies anyway.)
+    let a0 = out.rear_tilt_rad.clamp(-1.0, 1.0);
+    let a2 = a0 * a0;
+    out.rear_n = (out.rear_n * (1.0 + 0.5 * a2)).min(g.f_max_rear);
+    out.rear_tilt_rad = a0 * (1.0 - a2 * (1.0 / 3.0));
     if out.rear_tilt_rad > g.alpha_max_rad {
         out.rear_tilt_rad = g.alpha_max_rad;
         lim.yaw.upper = true;
@@ -227,12 +240,15 @@ mod tests {
     #[test]
     fn saturation_keeps_attitude_and_sets_flags() {
         let g = geom();
-        // Far more thrust than available: Fz is reduced, torques still delivered.
-        let t = Vec3::new(1.0, 0.5, 0.2);
+        // Far more thrust than available: Fz is reduced, torques still delivered (no yaw
+        // torque here, so the tilt correction does not enter).
+        let t = Vec3::new(1.0, 0.5, 0.0);
         let (f, lim) = mix(&g, 200.0, t);
         assert!(lim.thrust.upper && !lim.roll.upper);
         let (_, t2) = forward(&g, &f);
-        assert!((t2 - t).norm() < 1e-3, "{t2:?}");
+        // `forward` is the small-angle model; the tilt correction differs from it by
+        // O(alpha^2) of the rear force (a few 0.01 N m at the hover tilt).
+        assert!((t2 - t).norm() < 0.05, "{t2:?}");
         assert!(f.front_right_n <= g.f_max_front + 1e-4 && f.rear_n <= g.f_max_rear + 1e-4);
         // Impossible roll torque: flagged in its direction.
         let (_, lim) = mix(&g, 49.0, Vec3::new(40.0, 0.0, 0.0));

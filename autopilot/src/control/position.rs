@@ -11,6 +11,8 @@
 //! thrust flags say the demand was not delivered.
 //! Runs at the outer-loop rate (about 100 float operations plus an asin and an atan2).
 
+use crate::math::f;
+
 use super::mixer::MixerLimits;
 use super::pid::{Pid, PidGains, Saturation};
 use crate::math::{Vec3, DEG_TO_RAD, GRAVITY_M_S2};
@@ -35,6 +37,19 @@ pub enum VerticalTarget {
     ClimbRate { up_m_s: f32 },
 }
 
+/// One step's targets and estimate (a struct by reference: see the AVR argument note in
+/// estimation/attitude.rs).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PositionInput {
+    pub h: HorizontalTarget,
+    pub v: VerticalTarget,
+    /// Estimated position and velocity, NED.
+    pub pos: Vec3,
+    pub vel: Vec3,
+    pub yaw_rad: f32,
+    pub dt_s: f32,
+}
+
 /// Result for the attitude loop and the mixer.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct PositionOutput {
@@ -55,15 +70,15 @@ pub fn thrust_vector_to_attitude(f_ned: Vec3, yaw_rad: f32) -> (f32, f32, f32) {
     if t < 1e-3 {
         return (0.0, 0.0, 0.0);
     }
-    let (s, c) = libm::sincosf(yaw_rad);
+    let (s, c) = f::sincosf(yaw_rad);
     // Body z axis wanted = -f / T, rotated into the heading frame.
     let zx = -f_ned.x / t;
     let zy = -f_ned.y / t;
     let zz = -f_ned.z / t;
     let hx = c * zx + s * zy;
     let hy = -s * zx + c * zy;
-    let roll = libm::asinf((-hy).clamp(-1.0, 1.0));
-    let pitch = libm::atan2f(hx, zz);
+    let roll = f::asinf((-hy).clamp(-1.0, 1.0));
+    let pitch = f::atan2f(hx, zz);
     (roll, pitch, t)
 }
 
@@ -98,16 +113,15 @@ impl PositionController {
 
     /// The vertical loop alone (QHOVER, and the vertical half of [`update`](Self::update)):
     /// returns the wanted upward acceleration (m/s^2) and the climb-rate target (m/s, up).
+    /// Uses `input.v`, the down components of `input.pos`/`input.vel` and `input.dt_s`.
     pub fn vertical(
         &mut self,
         p: &Params,
-        v: VerticalTarget,
-        down_m: f32,
-        vel_down_m_s: f32,
-        dt_s: f32,
+        input: &PositionInput,
         mixer: &MixerLimits,
     ) -> (f32, f32) {
-        let climb_t = match v {
+        let (down_m, vel_down_m_s, dt_s) = (input.pos.z, input.vel.z, input.dt_s);
+        let climb_t = match input.v {
             VerticalTarget::Altitude { down_m: target, max_up_m_s, max_down_m_s } => {
                 (p.get(P::Q_P_POSZ_P) * (down_m - target)).clamp(-max_down_m_s, max_up_m_s)
             }
@@ -128,19 +142,14 @@ impl PositionController {
         (a_up, climb_t)
     }
 
-    /// One outer step. `pos`/`vel` are the estimate (NED), `yaw_rad` the current heading.
-    #[allow(clippy::too_many_arguments)]
+    /// One outer step.
     pub fn update(
         &mut self,
         p: &Params,
-        h: HorizontalTarget,
-        v: VerticalTarget,
-        pos: Vec3,
-        vel: Vec3,
-        yaw_rad: f32,
-        dt_s: f32,
+        input: &PositionInput,
         mixer: &MixerLimits,
     ) -> PositionOutput {
+        let PositionInput { h, pos, vel, yaw_rad, dt_s, .. } = *input;
         let mass = p.get(P::AF_MASS);
         let vmax = p.get(P::Q_LOIT_SPEED);
         // Horizontal velocity target.
@@ -151,7 +160,7 @@ impl PositionController {
             }
             HorizontalTarget::Velocity { north_m_s, east_m_s } => (north_m_s, east_m_s),
         };
-        let vh = libm::sqrtf(vt_n * vt_n + vt_e * vt_e);
+        let vh = f::sqrtf(vt_n * vt_n + vt_e * vt_e);
         if vh > vmax {
             let k = vmax / vh;
             vt_n *= k;
@@ -167,13 +176,13 @@ impl PositionController {
         };
         let mut a_n = self.vel_n.update(&gxy, vt_n, vel.x, dt_s, self.sat_n);
         let mut a_e = self.vel_e.update(&gxy, vt_e, vel.y, dt_s, self.sat_e);
-        let (a_up, climb_t) = self.vertical(p, v, pos.z, vel.z, dt_s, mixer);
+        let (a_up, climb_t) = self.vertical(p, input, mixer);
 
         // Horizontal limits: acceleration, then tilt for the vertical force this step needs.
         let a_max = p
             .get(P::Q_LOIT_ACC_MAX)
-            .min((GRAVITY_M_S2 + a_up) * libm::tanf(p.get(P::Q_ANGLE_MAX) * DEG_TO_RAD));
-        let ah = libm::sqrtf(a_n * a_n + a_e * a_e);
+            .min((GRAVITY_M_S2 + a_up) * f::tanf(p.get(P::Q_ANGLE_MAX) * DEG_TO_RAD));
+        let ah = f::sqrtf(a_n * a_n + a_e * a_e);
         self.sat_n = Saturation::default();
         self.sat_e = Saturation::default();
         if ah > a_max {
@@ -224,6 +233,23 @@ mod tests {
         assert!(roll > 0.0);
     }
 
+    impl PositionController {
+        #[allow(clippy::too_many_arguments)]
+        fn update_with(
+            &mut self,
+            p: &Params,
+            h: HorizontalTarget,
+            v: VerticalTarget,
+            pos: Vec3,
+            vel: Vec3,
+            yaw_rad: f32,
+            dt_s: f32,
+            mixer: &MixerLimits,
+        ) -> PositionOutput {
+            self.update(p, &PositionInput { h, v, pos, vel, yaw_rad, dt_s }, mixer)
+        }
+    }
+
     #[test]
     fn tilt_and_speed_limits_hold_and_stop_the_integrator() {
         let p = Params::defaults();
@@ -232,7 +258,7 @@ mod tests {
         let hold = VerticalTarget::Altitude { down_m: -10.0, max_up_m_s: 2.0, max_down_m_s: 1.0 };
         let mut out = PositionOutput::default();
         for _ in 0..500 {
-            out = c.update(
+            out = c.update_with(
                 &p,
                 far,
                 hold,
@@ -252,7 +278,7 @@ mod tests {
         let up = VerticalTarget::Altitude { down_m: -100.0, max_up_m_s: 2.0, max_down_m_s: 1.0 };
         let here = HorizontalTarget::Position { north_m: 0.0, east_m: 0.0 };
         let out =
-            c.update(&p, here, up, Vec3::ZERO, Vec3::ZERO, 0.0, 0.02, &MixerLimits::default());
+            c.update_with(&p, here, up, Vec3::ZERO, Vec3::ZERO, 0.0, 0.02, &MixerLimits::default());
         assert!((out.velocity_target_ned_m_s.z + 2.0).abs() < 1e-5);
     }
 }

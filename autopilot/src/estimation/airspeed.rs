@@ -3,6 +3,8 @@
 //! ArduPilot's airspeed calibration assumes) and a light low-pass (the sensor is noisy at low
 //! speed).
 
+use crate::math::f;
+
 /// Samples averaged for the zero offset.
 const CAL_SAMPLES: u16 = 50;
 /// Low-pass weight of a new sample (at 10-50 Hz: a time constant of about 0.1-0.5 s).
@@ -43,7 +45,7 @@ impl AirspeedEstimator {
             return;
         }
         let dp = (diff_pressure_pa - self.offset_pa).max(0.0);
-        let v = libm::sqrtf(dp * ratio);
+        let v = f::sqrtf(dp * ratio);
         self.speed_m_s += LPF * (v - self.speed_m_s);
     }
 }

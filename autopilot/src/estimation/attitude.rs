@@ -4,7 +4,11 @@
 //! no square root, no division) fits the ATmega2560's 100 Hz budget.
 //!
 //! - Gravity: the estimated body "down" vector is turned towards the measured one
-//!   (`omega += kp * (d_meas x d_est)`), only while the specific force is near 1 g.
+//!   (`omega += kp * (d_meas x d_est)`), only while the specific force is near 1 g. A hovering
+//!   multicopter's accelerometer reads the thrust direction, not gravity, whenever it
+//!   accelerates horizontally, so the reference is aided (as ArduPilot's DCM does): the caller
+//!   supplies the kinematic acceleration from GPS velocity and the reference becomes the
+//!   direction of (g - a) instead of g.
 //! - Heading: each magnetometer sample gives the yaw error of the estimate (one atan2 at the
 //!   magnetometer rate); the fast loop applies it about the earth's vertical, so the mag never
 //!   tilts the attitude.
@@ -12,11 +16,13 @@
 //! - Start: aligned from the first accelerometer and magnetometer samples, then several times
 //!   the nominal gains for `BOOST_S` so a poor start converges quickly.
 
+use crate::math::f;
+
 use crate::math::{wrap_pi, Quat, Vec3, GRAVITY_M_S2};
 use crate::time::Micros;
 
-/// Seconds after alignment with boosted gains.
-const BOOST_S: f32 = 10.0;
+/// Seconds after alignment with boosted gains (on the ground, before flight).
+const BOOST_S: f32 = 3.0;
 /// Gain multiplier during the boost (assumed: converges a 30 deg error in about 2 s).
 const BOOST_GAIN: f32 = 5.0;
 /// A magnetometer heading error older than this is no longer applied, us.
@@ -26,6 +32,16 @@ const ACC_BAND_LO: f32 = 0.64;
 const ACC_BAND_HI: f32 = 1.44;
 /// Tilt error (rad, filtered) under which the attitude counts as converged (about 3 deg).
 const CONVERGED_RAD: f32 = 0.05;
+
+/// One fast-loop step of IMU data: the mean of the samples since the last step.
+/// (Inputs travel in small structs by reference: the AVR backend mis-reads stack-passed
+/// arguments beyond 18 bytes, see the firmware notes.)
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ImuStep {
+    pub gyro_rad_s: Vec3,
+    pub accel_m_s2: Vec3,
+    pub dt_s: f32,
+}
 
 /// Filter gains (from AHRS_RP_P, AHRS_YAW_P, AHRS_GYRO_KI).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -47,6 +63,8 @@ pub struct AttitudeFilter {
     since_align_s: f32,
     /// Low-passed tilt disagreement between accelerometer and estimate, rad.
     tilt_err_lp: f32,
+    /// Earth-frame direction the accelerometer should read as "down": (g - a) / g.
+    down_ref_ned: Vec3,
 }
 
 impl AttitudeFilter {
@@ -60,7 +78,16 @@ impl AttitudeFilter {
             aligned: false,
             since_align_s: 0.0,
             tilt_err_lp: 1.0,
+            down_ref_ned: Vec3::new(0.0, 0.0, 1.0),
         }
+    }
+
+    /// The kinematic acceleration of the vehicle (NED, m/s^2, from GPS velocity), or zero
+    /// when unknown: the accelerometer then reads (g - a) rotated into the body.
+    pub fn set_kinematic_accel(&mut self, accel_ned_m_s2: Vec3) {
+        let k = 1.0 / GRAVITY_M_S2;
+        self.down_ref_ned =
+            Vec3::new(-accel_ned_m_s2.x * k, -accel_ned_m_s2.y * k, 1.0 - accel_ned_m_s2.z * k);
     }
 
     pub fn attitude(&self) -> Quat {
@@ -87,13 +114,13 @@ impl AttitudeFilter {
     /// Align from one accelerometer sample (roll, pitch) and optionally the magnetometer (yaw).
     pub fn align(&mut self, accel_m_s2: Vec3, mag_body: Option<Vec3>, declination_rad: f32) {
         let f = accel_m_s2;
-        let roll = libm::atan2f(-f.y, -f.z);
-        let pitch = libm::atan2f(f.x, libm::sqrtf(f.y * f.y + f.z * f.z));
+        let roll = f::atan2f(-f.y, -f.z);
+        let pitch = f::atan2f(f.x, f::sqrtf(f.y * f.y + f.z * f.z));
         let level = Quat::from_euler(roll, pitch, 0.0);
         let yaw = match mag_body {
             Some(m) => {
                 let h = level.rotate(m);
-                libm::atan2f(-h.y, h.x) + declination_rad
+                f::atan2f(-h.y, h.x) + declination_rad
             }
             None => 0.0,
         };
@@ -118,18 +145,20 @@ impl AttitudeFilter {
             return;
         }
         // Estimate yawed too far by d puts the earth-frame field at (declination + d).
-        self.yaw_err_rad = wrap_pi(libm::atan2f(h.y, h.x) - declination_rad);
+        self.yaw_err_rad = wrap_pi(f::atan2f(h.y, h.x) - declination_rad);
         self.yaw_err_at = Some(now);
     }
 
     /// One fast-loop step with the IMU average over the step.
-    pub fn update(&mut self, now: Micros, gyro: Vec3, accel: Vec3, dt_s: f32, g: &AttitudeGains) {
+    pub fn update(&mut self, now: Micros, s: &ImuStep, g: &AttitudeGains) {
+        let (gyro, accel, dt_s) = (s.gyro_rad_s, s.accel_m_s2, s.dt_s);
         if !self.aligned || dt_s <= 0.0 {
             return;
         }
         let boost = if self.since_align_s < BOOST_S { BOOST_GAIN } else { 1.0 };
         self.since_align_s += dt_s;
         let d_est = self.q.earth_down_in_body();
+        let d_ref = self.q.rotate_inv(self.down_ref_ned);
         let mut corr = Vec3::ZERO;
         let mut bias_err = Vec3::ZERO;
 
@@ -138,7 +167,7 @@ impl AttitudeFilter {
         if f2 > ACC_BAND_LO * g2 && f2 < ACC_BAND_HI * g2 {
             // Measured down = -f / g (a division-free normalisation, good inside the band).
             let d_meas = accel * (-1.0 / GRAVITY_M_S2);
-            let e = d_meas.cross(d_est);
+            let e = d_meas.cross(d_ref);
             corr += e * (g.kp_tilt * boost);
             bias_err += e;
             let e_mag = e.norm_sq();
@@ -197,7 +226,7 @@ mod tests {
         for _ in 0..(60 * 100) {
             t = t.plus_us(10_000);
             f.handle_mag(t, m, 0.0);
-            f.update(t, bias, a, 0.01, &G);
+            f.update(t, &ImuStep { gyro_rad_s: bias, accel_m_s2: a, dt_s: 0.01 }, &G);
         }
         let err = angle_between(f.attitude(), truth);
         assert!(err < 1.0 * DEG_TO_RAD, "attitude error {} deg", err / DEG_TO_RAD);

@@ -1,5 +1,7 @@
 //! Barometric altitude above the ground pressure measured at start-up (MS5611).
 
+use crate::math::f;
+
 /// Samples averaged for the ground pressure (at the 10-50 Hz baro rate: 0.5-2 s).
 const CAL_SAMPLES: u16 = 25;
 
@@ -38,7 +40,7 @@ impl BaroAltitude {
             }
             return None;
         }
-        Some(44_330.8 * (1.0 - libm::powf(pressure_pa / self.ground_pa, 0.190_263)))
+        Some(44_330.8 * (1.0 - f::powf(pressure_pa / self.ground_pa, 0.190_263)))
     }
 }
 

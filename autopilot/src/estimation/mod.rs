@@ -16,10 +16,10 @@ use crate::params::{ParamId as P, Params};
 use crate::sensors::{AirspeedSample, BaroSample, GpsFix, GpsFixType, ImuSample, MagSample};
 use crate::time::Micros;
 use airspeed::AirspeedEstimator;
-use attitude::{AttitudeFilter, AttitudeGains};
+use attitude::{AttitudeFilter, AttitudeGains, ImuStep};
 use baro::BaroAltitude;
 use kf3::ProcessNoise;
-use position::{NavNoise, Origin, PositionFilter};
+use position::{GpsMeasurement, NavNoise, Origin, PositionFilter};
 
 /// Sensor timeouts, us.
 const IMU_TIMEOUT_US: u64 = 50_000;
@@ -27,6 +27,8 @@ const MAG_TIMEOUT_US: u64 = 500_000;
 const BARO_TIMEOUT_US: u64 = 500_000;
 const GPS_TIMEOUT_US: u64 = 1_000_000;
 const AIRSPEED_TIMEOUT_US: u64 = 1_000_000;
+/// Low-pass weight of one GPS acceleration sample (at 5 Hz: about 0.6 s).
+const GPS_ACCEL_LPF: f32 = 0.3;
 /// MPU-6000 full scale: 2000 deg/s and 16 g.
 const GYRO_FULL_SCALE_RAD_S: f32 = 34.9;
 const ACCEL_FULL_SCALE_M_S2: f32 = 16.0 * GRAVITY_M_S2;
@@ -112,6 +114,10 @@ pub struct Estimator {
     gps: GpsStatus,
     /// Down position of home (for `alt_rel_m`), m.
     home_down_m: f32,
+    /// Previous GPS velocity and its time (for the kinematic acceleration).
+    gps_prev_vel: Option<(Micros, Vec3)>,
+    /// Low-passed kinematic acceleration from GPS velocity, NED m/s^2.
+    gps_accel_ned: Vec3,
     est: NavEstimate,
 }
 
@@ -150,6 +156,8 @@ impl Estimator {
             airspeed_at: None,
             gps: GpsStatus::default(),
             home_down_m: 0.0,
+            gps_prev_vel: None,
+            gps_accel_ned: Vec3::ZERO,
             est: NavEstimate::default(),
         }
     }
@@ -231,18 +239,34 @@ impl Estimator {
             raw: *fix,
         };
         let vel = Vec3::from_array(fix.vel_ned_m_s);
-        if !self.gps_quality_ok(p) || !vel.is_finite() || !self.pos.vertical_valid() {
+        if !self.gps_quality_ok(p) || !vel.is_finite() {
+            self.gps_prev_vel = None;
+            self.gps_accel_ned = Vec3::ZERO;
+            self.att.set_kinematic_accel(Vec3::ZERO);
             return;
         }
-        self.pos.handle_gps(
-            fix.lat_e7,
-            fix.lon_e7,
-            fix.alt_msl_mm as f32 * 1e-3,
-            vel,
-            p.get(P::GPS_DELAY_MS) * 1e-3,
-            outer_dt_s,
-            &noise(p),
-        );
+        // Kinematic acceleration for the attitude filter's gravity reference: GPS velocity
+        // differences (noisy: 0.1 m/s over 0.2 s), low-passed with about 0.6 s at 5 Hz.
+        if let Some((t, v)) = self.gps_prev_vel {
+            let dt = now.secs_since(t);
+            if dt > 0.05 && dt < 1.0 {
+                let a = (vel - v) * (1.0 / dt);
+                self.gps_accel_ned += (a - self.gps_accel_ned) * GPS_ACCEL_LPF;
+                self.att.set_kinematic_accel(self.gps_accel_ned);
+            }
+        }
+        self.gps_prev_vel = Some((now, vel));
+        if !self.pos.vertical_valid() {
+            return;
+        }
+        let m = GpsMeasurement {
+            lat_e7: fix.lat_e7,
+            lon_e7: fix.lon_e7,
+            alt_msl_m: fix.alt_msl_mm as f32 * 1e-3,
+            vel_ned_m_s: vel,
+            delay_s: p.get(P::GPS_DELAY_MS) * 1e-3,
+        };
+        self.pos.handle_gps(&m, outer_dt_s, &noise(p));
     }
 
     fn gps_quality_ok(&self, p: &Params) -> bool {
@@ -274,7 +298,7 @@ impl Estimator {
             kp_yaw: p.get(P::AHRS_YAW_P),
             ki_bias: p.get(P::AHRS_GYRO_KI),
         };
-        self.att.update(now, gyro, accel, dt_s, &gains);
+        self.att.update(now, &ImuStep { gyro_rad_s: gyro, accel_m_s2: accel, dt_s }, &gains);
         self.nav_accel_sum += accel;
         self.nav_count = self.nav_count.saturating_add(1);
         self.est.attitude = self.att.attitude();
@@ -344,6 +368,11 @@ impl Estimator {
             h |= Health::GPS_PRESENT;
         }
         let gps_ok = recent(self.gps.last, GPS_TIMEOUT_US) && gps_quality;
+        if !gps_ok && self.gps_prev_vel.is_some() {
+            self.gps_prev_vel = None;
+            self.gps_accel_ned = Vec3::ZERO;
+            self.att.set_kinematic_accel(Vec3::ZERO);
+        }
         if gps_ok {
             h |= Health::GPS;
             if self.pos.horizontal_valid() {

@@ -9,6 +9,8 @@
 //! The origin is the first healthy 3-D fix; positions are relative to it (as ArduPilot's EKF
 //! origin). The down axis is zeroed by the barometer's ground calibration.
 
+use crate::math::f;
+
 use super::kf3::{self, Cov3, ProcessNoise, POS, VEL};
 use crate::math::{Vec3, DEG_TO_RAD};
 
@@ -17,8 +19,11 @@ const HISTORY: usize = 8;
 /// Store one history slot every this many predictions (outer loop 50 Hz: 40 ms per slot,
 /// 320 ms of history).
 const HISTORY_DECIMATION: u8 = 2;
-/// Mean earth radius, m (WGS-84 equatorial would differ by 0.1 %: irrelevant over kilometres).
-const EARTH_RADIUS_M: f32 = 6_371_000.0;
+/// WGS-84 semi-major axis, m, and first eccentricity squared: the local radii of curvature
+/// at the origin make the flat-earth conversion exact to millimetres over a few kilometres
+/// (a mean radius would be off by up to 0.3 %, 0.6 m at 200 m).
+const WGS84_A_M: f32 = 6_378_137.0;
+const WGS84_E2: f32 = 6.694_38e-3;
 
 /// The geodetic origin and the metres per 1e-7 degree there.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -33,14 +38,17 @@ pub struct Origin {
 
 impl Origin {
     pub fn new(lat_e7: i32, lon_e7: i32, alt_msl_m: f32) -> Self {
-        let m_per_e7_north = EARTH_RADIUS_M * DEG_TO_RAD * 1e-7;
-        let cos_lat = libm::cosf(lat_e7 as f32 * 1e-7 * DEG_TO_RAD);
+        let (s, c) = f::sincosf(lat_e7 as f32 * 1e-7 * DEG_TO_RAD);
+        let w = 1.0 - WGS84_E2 * s * s;
+        let r_east = WGS84_A_M / f::sqrtf(w);
+        let r_north = r_east * (1.0 - WGS84_E2) / w;
+        let k = DEG_TO_RAD * 1e-7;
         Origin {
             lat_e7,
             lon_e7,
             alt_msl_m,
-            m_per_e7_north,
-            m_per_e7_east: m_per_e7_north * cos_lat,
+            m_per_e7_north: (r_north + alt_msl_m) * k,
+            m_per_e7_east: (r_east + alt_msl_m) * c * k,
         }
     }
 
@@ -53,14 +61,25 @@ impl Origin {
     }
 
     pub fn to_lat_lon(&self, north_m: f32, east_m: f32) -> (i32, i32) {
-        let lat = self.lat_e7.wrapping_add(libm::roundf(north_m / self.m_per_e7_north) as i32);
+        let lat = self.lat_e7.wrapping_add(f::roundf(north_m / self.m_per_e7_north) as i32);
         let lon = if self.m_per_e7_east > 0.0 {
-            self.lon_e7.wrapping_add(libm::roundf(east_m / self.m_per_e7_east) as i32)
+            self.lon_e7.wrapping_add(f::roundf(east_m / self.m_per_e7_east) as i32)
         } else {
             self.lon_e7
         };
         (lat, lon)
     }
+}
+
+/// One GPS solution for the filter.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct GpsMeasurement {
+    pub lat_e7: i32,
+    pub lon_e7: i32,
+    pub alt_msl_m: f32,
+    pub vel_ned_m_s: Vec3,
+    /// Age of the solution when it arrives (GPS_DELAY_MS), s.
+    pub delay_s: f32,
 }
 
 /// Measurement noise figures (from the INAV_* parameters).
@@ -143,7 +162,7 @@ impl PositionFilter {
 
     /// Horizontal position standard deviation, m.
     pub fn horizontal_sigma_m(&self) -> f32 {
-        libm::sqrtf(self.p_h[0][0].max(0.0))
+        f::sqrtf(self.p_h[0][0].max(0.0))
     }
 
     /// One prediction with the earth-frame kinematic acceleration (specific force rotated to
@@ -175,7 +194,7 @@ impl PositionFilter {
     /// The stored state closest to `delay_s` ago (the current state for no delay).
     fn delayed(&self, delay_s: f32, outer_dt_s: f32) -> Snapshot {
         let slot_s = outer_dt_s * HISTORY_DECIMATION as f32;
-        let back = if slot_s > 0.0 { libm::roundf(delay_s / slot_s) as usize } else { 0 };
+        let back = if slot_s > 0.0 { f::roundf(delay_s / slot_s) as usize } else { 0 };
         if back == 0 {
             return Snapshot {
                 north: [self.north[POS], self.north[VEL]],
@@ -189,16 +208,8 @@ impl PositionFilter {
 
     /// A healthy 3-D fix: sets the origin on the first, else corrects the filter.
     /// `outer_dt_s` is the prediction interval (to locate the delayed state).
-    pub fn handle_gps(
-        &mut self,
-        lat_e7: i32,
-        lon_e7: i32,
-        alt_msl_m: f32,
-        vel_ned_m_s: Vec3,
-        delay_s: f32,
-        outer_dt_s: f32,
-        noise: &NavNoise,
-    ) {
+    pub fn handle_gps(&mut self, m: &GpsMeasurement, outer_dt_s: f32, noise: &NavNoise) {
+        let GpsMeasurement { lat_e7, lon_e7, alt_msl_m, vel_ned_m_s, delay_s } = *m;
         let origin = match self.origin {
             Some(o) => o,
             None => {
@@ -266,7 +277,8 @@ mod tests {
     fn origin_round_trip() {
         let o = Origin::new(473_977_420, 85_455_940, 488.0);
         let (n, e) = o.to_ne(473_986_420, 85_445_940);
-        assert!((n - 100.07).abs() < 0.1 && (e + 75.3).abs() < 0.2, "{n} {e}");
+        // WGS-84 at 47.4 deg: about 111.18 km per degree north, 75.42 km per degree east.
+        assert!((n - 100.08).abs() < 0.1 && (e + 75.42).abs() < 0.1, "{n} {e}");
         assert_eq!(o.to_lat_lon(n, e), (473_986_420, 85_445_940));
     }
 
@@ -284,7 +296,14 @@ mod tests {
             if step % 10 == 0 {
                 let north = 5.0 * (t - delay);
                 let lat = o.lat_e7 + (north / o.m_per_e7_north) as i32;
-                f.handle_gps(lat, o.lon_e7, 400.0, Vec3::new(5.0, 0.0, 0.0), delay, dt, &NOISE);
+                let m = GpsMeasurement {
+                    lat_e7: lat,
+                    lon_e7: o.lon_e7,
+                    alt_msl_m: 400.0,
+                    vel_ned_m_s: Vec3::new(5.0, 0.0, 0.0),
+                    delay_s: delay,
+                };
+                f.handle_gps(&m, dt, &NOISE);
             }
         }
         // The filter's origin is the first fix, taken at true north -5 * delay.

@@ -1,6 +1,7 @@
 //! Small fixed-size math: three-vectors, quaternions, scalar helpers. f32 only (the AVR has no
 //! FPU and no reliable f64); every function states or implies its float-operation count.
 
+pub mod f;
 pub mod quat;
 pub mod vec3;
 

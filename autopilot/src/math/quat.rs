@@ -1,6 +1,8 @@
 //! Unit quaternion attitude: Hamilton convention, `q` rotates body-frame (FRD) vectors into the
 //! earth frame (NED). Euler angles are the thesis's ZYX Tait-Bryan roll, pitch, yaw (§2.3).
 
+use super::f;
+
 use super::vec3::Vec3;
 use core::ops::Mul;
 
@@ -27,9 +29,9 @@ impl Quat {
 
     /// From ZYX Euler angles (6 trig calls: outer-loop rate only on the AVR).
     pub fn from_euler(roll_rad: f32, pitch_rad: f32, yaw_rad: f32) -> Self {
-        let (sr, cr) = libm::sincosf(0.5 * roll_rad);
-        let (sp, cp) = libm::sincosf(0.5 * pitch_rad);
-        let (sy, cy) = libm::sincosf(0.5 * yaw_rad);
+        let (sr, cr) = f::sincosf(0.5 * roll_rad);
+        let (sp, cp) = f::sincosf(0.5 * pitch_rad);
+        let (sy, cy) = f::sincosf(0.5 * yaw_rad);
         Quat::new(
             cr * cp * cy + sr * sp * sy,
             sr * cp * cy - cr * sp * sy,
@@ -40,24 +42,24 @@ impl Quat {
 
     /// Rotation of `angle_rad` about the unit `axis`.
     pub fn from_axis_angle(axis: Vec3, angle_rad: f32) -> Self {
-        let (s, c) = libm::sincosf(0.5 * angle_rad);
+        let (s, c) = f::sincosf(0.5 * angle_rad);
         Quat::new(c, axis.x * s, axis.y * s, axis.z * s)
     }
 
     /// (roll, pitch, yaw) in radians; yaw in (-pi, pi].
     pub fn to_euler(self) -> Vec3 {
         let Quat { w, x, y, z } = self;
-        let roll = libm::atan2f(2.0 * (w * x + y * z), 1.0 - 2.0 * (x * x + y * y));
+        let roll = f::atan2f(2.0 * (w * x + y * z), 1.0 - 2.0 * (x * x + y * y));
         let sinp = (2.0 * (w * y - z * x)).clamp(-1.0, 1.0);
-        let pitch = libm::asinf(sinp);
-        let yaw = libm::atan2f(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z));
+        let pitch = f::asinf(sinp);
+        let yaw = f::atan2f(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z));
         Vec3::new(roll, pitch, yaw)
     }
 
     /// Yaw alone (one atan2).
     pub fn yaw(self) -> f32 {
         let Quat { w, x, y, z } = self;
-        libm::atan2f(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
+        f::atan2f(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
     }
 
     #[inline]
@@ -116,7 +118,7 @@ impl Quat {
 
     /// Exact normalisation (one sqrt, one division).
     pub fn normalized(self) -> Self {
-        let n = libm::sqrtf(self.w * self.w + self.x * self.x + self.y * self.y + self.z * self.z);
+        let n = f::sqrtf(self.w * self.w + self.x * self.x + self.y * self.y + self.z * self.z);
         if n <= 0.0 || !n.is_finite() {
             return Quat::IDENTITY;
         }

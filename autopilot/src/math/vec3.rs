@@ -3,6 +3,8 @@
 //! Our own type rather than nalgebra: a handful of operations, each one an obvious count of
 //! float operations (the AVR budget is counted in them, see platform-notes.md).
 
+use super::f;
+
 use core::ops::{Add, AddAssign, Mul, Neg, Sub, SubAssign};
 
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -53,7 +55,7 @@ impl Vec3 {
 
     #[inline]
     pub fn norm(self) -> f32 {
-        libm::sqrtf(self.norm_sq())
+        f::sqrtf(self.norm_sq())
     }
 
     /// Component-wise product.

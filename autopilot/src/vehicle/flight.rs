@@ -4,11 +4,14 @@
 //! - `medium` (10 Hz): failsafes, land detector, auto-disarm, derived constants;
 //! - `slow` (1 Hz): housekeeping.
 
+use crate::math::f;
+
+use super::land_detect::LandInputs;
 use super::{LandedState, Severity, Vehicle};
 use crate::actuators::{ActuatorCommands, FRONT_LEFT_MOTOR, FRONT_RIGHT_MOTOR, REAR_MOTOR};
 use crate::control::attitude::AttitudeTarget;
 use crate::control::mixer::{self, MixerGeometry};
-use crate::control::position::{HorizontalTarget, VerticalTarget};
+use crate::control::position::{HorizontalTarget, PositionInput, VerticalTarget};
 use crate::estimation::Health;
 use crate::math::{wrap_pi, Quat, Vec3, DEG_TO_RAD, GRAVITY_M_S2};
 use crate::modes::FlightMode;
@@ -123,9 +126,16 @@ impl Vehicle {
             }
             FlightMode::QHover => {
                 let v = self.vertical_target(p, sticks.climb, e.pos_ned_m.z, alt_ok);
-                let (a_up, climb) =
-                    self.pos_ctl.vertical(p, v, e.pos_ned_m.z, e.vel_ned_m_s.z, dt, &self.limits);
-                let tilt_cos = (libm::cosf(roll) * libm::cosf(pitch)).max(0.7);
+                let input = PositionInput {
+                    h: HorizontalTarget::Velocity { north_m_s: 0.0, east_m_s: 0.0 },
+                    v,
+                    pos: e.pos_ned_m,
+                    vel: e.vel_ned_m_s,
+                    yaw_rad: yaw_now,
+                    dt_s: dt,
+                };
+                let (a_up, climb) = self.pos_ctl.vertical(p, &input, &self.limits);
+                let tilt_cos = (f::cosf(roll) * f::cosf(pitch)).max(0.7);
                 self.thrust_n = p.get(P::AF_MASS) * (GRAVITY_M_S2 + a_up) / tilt_cos;
                 self.descending = climb < -0.05;
                 self.nav.alt_error_m = self.hold_down_m - e.pos_ned_m.z;
@@ -136,30 +146,22 @@ impl Vehicle {
                 if let VerticalTarget::ClimbRate { up_m_s } = v {
                     self.descending = up_m_s < -0.05;
                 }
+                let input = PositionInput {
+                    h,
+                    v,
+                    pos: e.pos_ned_m,
+                    vel: e.vel_ned_m_s,
+                    yaw_rad: yaw_now,
+                    dt_s: dt,
+                };
                 if pos_ok {
-                    let out = self.pos_ctl.update(
-                        p,
-                        h,
-                        v,
-                        e.pos_ned_m,
-                        e.vel_ned_m_s,
-                        yaw_now,
-                        dt,
-                        &self.limits,
-                    );
+                    let out = self.pos_ctl.update(p, &input, &self.limits);
                     roll = out.roll_rad;
                     pitch = out.pitch_rad;
                     self.thrust_n = out.thrust_n;
                 } else {
                     // No position: level attitude (or the pilot's), altitude loop only.
-                    let (a_up, _) = self.pos_ctl.vertical(
-                        p,
-                        v,
-                        e.pos_ned_m.z,
-                        e.vel_ned_m_s.z,
-                        dt,
-                        &self.limits,
-                    );
+                    let (a_up, _) = self.pos_ctl.vertical(p, &input, &self.limits);
                     self.thrust_n = p.get(P::AF_MASS) * (GRAVITY_M_S2 + a_up);
                 }
                 self.update_nav_status(&e, h);
@@ -250,7 +252,7 @@ impl Vehicle {
                 // Stick forward (pitch negative) flies forward.
                 let fwd = -sticks.pitch * v;
                 let right = sticks.roll * v;
-                let (s, c) = libm::sincosf(yaw);
+                let (s, c) = f::sincosf(yaw);
                 HorizontalTarget::Velocity {
                     north_m_s: c * fwd - s * right,
                     east_m_s: s * fwd + c * right,
@@ -283,8 +285,8 @@ impl Vehicle {
         if let HorizontalTarget::Position { north_m, east_m } = h {
             let dn = north_m - e.pos_ned_m.x;
             let de = east_m - e.pos_ned_m.y;
-            self.nav.wp_dist_m = libm::sqrtf(dn * dn + de * de);
-            self.nav.target_bearing_rad = libm::atan2f(de, dn);
+            self.nav.wp_dist_m = f::sqrtf(dn * dn + de * de);
+            self.nav.target_bearing_rad = f::atan2f(de, dn);
         } else {
             self.nav.wp_dist_m = 0.0;
         }
@@ -321,7 +323,14 @@ impl Vehicle {
             }
             let vd = self.est.estimate().vel_ned_m_s.z;
             let hover = Self::hover_thrust_n(p);
-            if self.land_det.update(p, self.descending, vd, self.thrust_n, hover, dt) {
+            let inputs = LandInputs {
+                descent_commanded: self.descending,
+                vel_down_m_s: vd,
+                thrust_n: self.thrust_n,
+                hover_thrust_n: hover,
+                dt_s: dt,
+            };
+            if self.land_det.update(p, &inputs) {
                 self.landed = LandedState::OnGround;
                 self.reset_controllers();
                 self.events.push(Severity::Info, "Land complete");

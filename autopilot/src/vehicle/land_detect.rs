@@ -9,6 +9,16 @@ use crate::params::{ParamId as P, Params};
 /// (assumed; ArduCopter uses a similar throttle-below-hover test).
 const THRUST_FRACTION: f32 = 0.8;
 
+/// What the detector looks at, each medium step.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LandInputs {
+    pub descent_commanded: bool,
+    pub vel_down_m_s: f32,
+    pub thrust_n: f32,
+    pub hover_thrust_n: f32,
+    pub dt_s: f32,
+}
+
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct LandDetector {
     timer_s: f32,
@@ -20,15 +30,8 @@ impl LandDetector {
     }
 
     /// One medium-rate step. Returns true when touchdown is confirmed.
-    pub fn update(
-        &mut self,
-        p: &Params,
-        descent_commanded: bool,
-        vel_down_m_s: f32,
-        thrust_n: f32,
-        hover_thrust_n: f32,
-        dt_s: f32,
-    ) -> bool {
+    pub fn update(&mut self, p: &Params, s: &LandInputs) -> bool {
+        let LandInputs { descent_commanded, vel_down_m_s, thrust_n, hover_thrust_n, dt_s } = *s;
         let still = vel_down_m_s.abs() < p.get(P::LAND_DET_VZ);
         let light = thrust_n < THRUST_FRACTION * hover_thrust_n;
         if descent_commanded && still && light {
@@ -49,21 +52,26 @@ mod tests {
         let p = Params::defaults();
         let mut d = LandDetector::default();
         let hover = 49.4;
+        let inp = |vd: f32, thrust: f32| LandInputs {
+            descent_commanded: true,
+            vel_down_m_s: vd,
+            thrust_n: thrust,
+            hover_thrust_n: hover,
+            dt_s: 0.1,
+        };
         // Descending normally: never.
         for _ in 0..100 {
-            assert!(!d.update(&p, true, 0.5, hover, hover, 0.1));
+            assert!(!d.update(&p, &inp(0.5, hover)));
         }
         // Stopped but still at hover thrust (holding in the air): never.
         for _ in 0..100 {
-            assert!(!d.update(&p, true, 0.0, hover, hover, 0.1));
+            assert!(!d.update(&p, &inp(0.0, hover)));
         }
         // On the ground: after LAND_DET_TIME.
         let steps = (p.get(P::LAND_DET_TIME) / 0.1) as usize;
         for _ in 0..steps - 1 {
-            assert!(!d.update(&p, true, 0.0, 20.0, hover, 0.1));
+            assert!(!d.update(&p, &inp(0.0, 20.0)));
         }
-        assert!(
-            d.update(&p, true, 0.05, 20.0, hover, 0.1) || d.update(&p, true, 0.0, 20.0, hover, 0.1)
-        );
+        assert!(d.update(&p, &inp(0.05, 20.0)) || d.update(&p, &inp(0.0, 20.0)));
     }
 }

@@ -339,16 +339,18 @@ impl Vehicle {
         self.request_mode(now, FlightMode::QRtl).map_err(CommandError::Mode)
     }
 
-    /// Set home (GCS `DO_SET_HOME`).
+    /// Set home (GCS `DO_SET_HOME`). Always inlined: 22 bytes of arguments would cross the
+    /// AVR backend's 18-byte stack-argument bug (firmware notes).
+    #[inline(always)]
     pub fn set_home(&mut self, now: Micros, lat_e7: i32, lon_e7: i32, alt_msl_m: f32) {
         let _ = now;
-        self.home = Some(HomeNed {
-            home: Home { lat_e7, lon_e7, alt_msl_m },
-            north_m: 0.0,
-            east_m: 0.0,
-            down_m: 0.0,
-            resolved: false,
-        });
+        self.set_home_to(&Home { lat_e7, lon_e7, alt_msl_m });
+    }
+
+    /// Set home from a [`Home`] value.
+    pub fn set_home_to(&mut self, home: &Home) {
+        self.home =
+            Some(HomeNed { home: *home, north_m: 0.0, east_m: 0.0, down_m: 0.0, resolved: false });
         self.resolve_home();
         self.events.push(Severity::Info, "Home set");
     }

@@ -1,0 +1,168 @@
+//! Mode and arming rules, driven through `Autopilot` with synthetic sensors of a vehicle
+//! standing level on the ground.
+
+use crate::autopilot::Autopilot;
+use crate::math::GRAVITY_M_S2;
+use crate::modes::FlightMode;
+use crate::params::ParamId;
+use crate::sensors::{BaroSample, GpsFix, GpsFixType, ImuSample, MagSample, RcInput};
+use crate::storage::RamStorage;
+use crate::time::Micros;
+use crate::vehicle::{ArmError, CommandError, LandedState, ModeError, PreArmFailures};
+
+type Ap = Autopilot<RamStorage<2048>>;
+
+struct Bench {
+    ap: Ap,
+    t: Micros,
+    gps: bool,
+    rc: Option<u16>,
+}
+
+impl Bench {
+    fn new() -> Self {
+        Bench {
+            ap: Autopilot::new(RamStorage::new(), Micros(0)),
+            t: Micros(0),
+            gps: true,
+            rc: None,
+        }
+    }
+
+    /// Feed `secs` of stationary sensors at 400 Hz IMU, 50 Hz baro/mag, 5 Hz GPS, 50 Hz RC.
+    fn run(&mut self, secs: f32) {
+        let steps = (secs * 400.0) as u32;
+        for _ in 0..steps {
+            self.t = self.t.plus_us(2_500);
+            let t = self.t;
+            let ap = &mut self.ap;
+            ap.handle_imu(
+                t,
+                &ImuSample { accel_m_s2: [0.0, 0.0, -GRAVITY_M_S2], gyro_rad_s: [0.0; 3] },
+            );
+            if t.0 % 20_000 == 0 {
+                ap.handle_baro(t, &BaroSample { pressure_pa: 95_000.0, temperature_c: 15.0 });
+                ap.handle_mag(t, &MagSample { field_gauss: [0.216, 0.014, 0.42] });
+                if let Some(thr) = self.rc {
+                    let mut rc = RcInput { channels_us: [1500; 16], count: 8 };
+                    rc.channels_us[2] = thr;
+                    ap.handle_rc(t, &rc);
+                }
+            }
+            if self.gps && t.0 % 200_000 == 0 {
+                ap.handle_gps(
+                    t,
+                    &GpsFix {
+                        fix: GpsFixType::Fix3d,
+                        lat_e7: 473_977_000,
+                        lon_e7: 85_456_000,
+                        alt_msl_mm: 488_000,
+                        vel_ned_m_s: [0.0; 3],
+                        h_acc_m: 1.5,
+                        v_acc_m: 2.5,
+                        satellites: 10,
+                    },
+                );
+            }
+            ap.update(t);
+        }
+    }
+}
+
+#[test]
+fn prearm_reports_every_missing_sensor_then_passes() {
+    let mut b = Bench::new();
+    let err = b.ap.vehicle_mut().request_arm(b.t, false).unwrap_err();
+    let ArmError::PreArm(f) = err else { panic!("{err:?}") };
+    for bit in
+        [PreArmFailures::GYRO, PreArmFailures::AHRS, PreArmFailures::BARO, PreArmFailures::COMPASS]
+    {
+        assert!(f.has(bit), "{f:?} lacks {bit}");
+    }
+    assert!(b.ap.vehicle_mut().poll_event().unwrap().text.starts_with("PreArm: "));
+    b.run(4.0);
+    assert!(b.ap.vehicle().status().prearm_ok, "{:?}", b.ap.vehicle().status().prearm_failures);
+    assert!(b.ap.vehicle_mut().request_arm(b.t, false).is_ok());
+    assert!(b.ap.vehicle().armed());
+    // Home is set where it armed.
+    assert_eq!(b.ap.vehicle().home().unwrap().lat_e7, 473_977_000);
+    assert!(b.ap.vehicle_mut().request_disarm(b.t, false).is_ok());
+}
+
+#[test]
+fn throttle_and_mode_rules() {
+    let mut b = Bench::new();
+    b.rc = Some(1600);
+    b.run(4.0);
+    let err = b.ap.vehicle_mut().request_arm(b.t, false).unwrap_err();
+    assert_eq!(err.to_string(), "PreArm: Throttle not low");
+    // Forced arming skips the checks.
+    b.rc = Some(1000);
+    b.run(0.1);
+    b.ap.vehicle_mut().request_mode(b.t, FlightMode::QLand).unwrap();
+    let err = b.ap.vehicle_mut().request_arm(b.t, false).unwrap_err();
+    assert_eq!(err, ArmError::PreArm(PreArmFailures(PreArmFailures::MODE)));
+    // Cruise modes are not flown yet.
+    assert_eq!(
+        b.ap.vehicle_mut().request_mode(b.t, FlightMode::Auto),
+        Err(ModeError::NotImplemented(FlightMode::Auto))
+    );
+    assert_eq!(b.ap.vehicle().mode(), FlightMode::QLand);
+    b.ap.vehicle_mut().request_mode(b.t, FlightMode::QLoiter).unwrap();
+    assert!(b.ap.vehicle_mut().request_arm(b.t, false).is_ok());
+}
+
+#[test]
+fn position_modes_need_gps_and_takeoff_needs_the_right_state() {
+    let mut b = Bench::new();
+    b.gps = false;
+    b.run(3.0);
+    assert_eq!(
+        b.ap.vehicle_mut().request_mode(b.t, FlightMode::QLoiter),
+        Err(ModeError::NeedsPosition)
+    );
+    assert!(b.ap.vehicle_mut().request_mode(b.t, FlightMode::QHover).is_ok());
+    assert_eq!(b.ap.vehicle_mut().request_takeoff(b.t, 10.0), Err(CommandError::NotArmed));
+    b.ap.vehicle_mut().request_mode(b.t, FlightMode::QStabilize).unwrap();
+    b.ap.vehicle_mut().request_arm(b.t, true).unwrap();
+    assert_eq!(b.ap.vehicle_mut().request_takeoff(b.t, 10.0), Err(CommandError::WrongMode));
+    b.ap.vehicle_mut().request_mode(b.t, FlightMode::QHover).unwrap();
+    assert_eq!(b.ap.vehicle_mut().request_takeoff(b.t, 0.1), Err(CommandError::BadAltitude));
+    assert!(b.ap.vehicle_mut().request_takeoff(b.t, 10.0).is_ok());
+    assert_eq!(b.ap.vehicle().landed_state(), LandedState::Takeoff);
+    assert_eq!(b.ap.vehicle_mut().request_takeoff(b.t, 10.0), Err(CommandError::AlreadyFlying));
+    // In the air: disarm needs force.
+    assert_eq!(b.ap.vehicle_mut().request_disarm(b.t, false), Err(ArmError::Flying));
+    assert!(b.ap.vehicle_mut().request_disarm(b.t, true).is_ok());
+}
+
+#[test]
+fn auto_disarm_on_the_ground_and_idle_outputs() {
+    let mut b = Bench::new();
+    b.run(3.0);
+    b.ap.params_mut().set(ParamId::DISARM_DELAY, 2.0).unwrap();
+    b.ap.vehicle_mut().request_arm(b.t, false).unwrap();
+    b.run(0.5);
+    let idle = b.ap.params().get(ParamId::Q_M_SPIN_ARM);
+    assert_eq!(b.ap.actuators().0[0], idle, "armed on the ground: idle spin");
+    b.run(2.0);
+    assert!(!b.ap.vehicle().armed(), "auto-disarmed after DISARM_DELAY");
+    assert_eq!(b.ap.actuators().0[0], 0.0);
+}
+
+#[test]
+fn rc_loss_in_the_air_lands() {
+    let mut b = Bench::new();
+    b.rc = Some(1000);
+    b.run(3.0);
+    b.ap.vehicle_mut().request_mode(b.t, FlightMode::QHover).unwrap();
+    b.ap.vehicle_mut().request_arm(b.t, false).unwrap();
+    // Climb stick: leaves the ground state.
+    b.rc = Some(1900);
+    b.run(0.5);
+    assert_eq!(b.ap.vehicle().landed_state(), LandedState::InAir);
+    b.rc = None;
+    b.run(6.0);
+    assert_eq!(b.ap.vehicle().mode(), FlightMode::QLand);
+    assert!(b.ap.vehicle().status().rc_failsafe);
+}

@@ -1,0 +1,67 @@
+//! Scenario runner: `scenario list`, `scenario run NAME [--csv FILE] [--seed N] [--verbose]`;
+//! `--gps-tau S` sets the plant GPS error's correlation time (default 30 s from the airframe
+//! file; 0.2 makes it white), `--judge-truth` judges hover-takeoff-land's 1 m in truth.
+//! The last line of output is one JSON object with the figures of merit and "pass"; the exit
+//! status is 0 on pass, 1 on fail, 2 on bad usage.
+
+use pacflyer_tests::scenarios::{self, Options, NAMES};
+
+fn usage() -> ! {
+    eprintln!("usage: scenario list | scenario run NAME [--csv FILE] [--seed N] [--gps-tau S] [--judge-truth] [--verbose]");
+    std::process::exit(2);
+}
+
+fn main() {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    match args.first().map(String::as_str) {
+        Some("list") => {
+            for n in NAMES {
+                println!("{n}");
+            }
+        }
+        Some("run") => {
+            let Some(name) = args.get(1) else { usage() };
+            let mut opts = Options::default();
+            let mut i = 2;
+            while i < args.len() {
+                match args[i].as_str() {
+                    "--csv" => {
+                        i += 1;
+                        opts.csv = Some(args.get(i).unwrap_or_else(|| usage()).into());
+                    }
+                    "--seed" => {
+                        i += 1;
+                        opts.seed = Some(
+                            args.get(i).and_then(|s| s.parse().ok()).unwrap_or_else(|| usage()),
+                        );
+                    }
+                    "--gps-tau" => {
+                        i += 1;
+                        opts.gps_error_tau_s = Some(
+                            args.get(i).and_then(|s| s.parse().ok()).unwrap_or_else(|| usage()),
+                        );
+                    }
+                    "--judge-truth" => opts.judge_truth = true,
+                    "--verbose" | "-v" => opts.verbose = true,
+                    _ => usage(),
+                }
+                i += 1;
+            }
+            let started = std::time::Instant::now();
+            let Some(report) = scenarios::run(name, &opts) else {
+                eprintln!("unknown scenario {name}; try `scenario list`");
+                std::process::exit(2);
+            };
+            for (k, v) in &report.figures {
+                println!("{k:>24} = {v:.4}");
+            }
+            for f in &report.failures {
+                println!("FAILED: {f}");
+            }
+            println!("{:>24} = {:.2}", "wall_time_s", started.elapsed().as_secs_f64());
+            println!("{}", report.to_json());
+            std::process::exit(if report.pass { 0 } else { 1 });
+        }
+        _ => usage(),
+    }
+}

@@ -1,0 +1,204 @@
+//! The in-process flight harness: the autopilot core flies the plant library in one process,
+//! deterministically (same seed, same flight) and as fast as the CPU allows.
+//!
+//! One `step`: the plant advances `step_s` holding the core's last actuator commands; its
+//! sensor outputs are converted to the core's sample types and handed in at the plant's time;
+//! then the core's due tasks run. The core never sees the truth; the harness reads it only to
+//! measure errors.
+
+use pacflyer_autopilot::autopilot::Autopilot;
+use pacflyer_autopilot::estimation::NavEstimate;
+use pacflyer_autopilot::math::{Quat, Vec3};
+use pacflyer_autopilot::sensors::{
+    AirspeedSample, BaroSample, GpsFix, GpsFixType, ImuSample, MagSample, RcInput,
+};
+use pacflyer_autopilot::storage::RamStorage;
+use pacflyer_autopilot::time::Micros;
+use pacflyer_plant::{Airframe, GpsOut, SimConfig, Simulation, StepOutput, TruthState};
+
+/// EEPROM-sized parameter storage (the ATmega2560 has 4 KB).
+pub type CoreStorage = RamStorage<4096>;
+pub type Core = Autopilot<CoreStorage>;
+
+/// Default harness step: 2 ms (500 Hz IMU samples, two 1 kHz physics steps each).
+pub const DEFAULT_STEP_S: f64 = 0.002;
+/// RC frames are sent at 50 Hz (a PPM receiver's frame rate).
+const RC_PERIOD_US: u64 = 20_000;
+
+/// Convert plant GPS output to the core's fix (degrees -> 1e-7 degrees, m -> mm).
+pub fn gps_fix(g: &GpsOut) -> GpsFix {
+    GpsFix {
+        fix: match g.fix_type {
+            3.. => GpsFixType::Fix3d,
+            2 => GpsFixType::Fix2d,
+            _ => GpsFixType::NoFix,
+        },
+        lat_e7: (g.lat_deg * 1e7).round() as i32,
+        lon_e7: (g.lon_deg * 1e7).round() as i32,
+        alt_msl_mm: (g.alt_msl_m * 1e3).round() as i32,
+        vel_ned_m_s: g.vel_ned_m_s.map(|v| v as f32),
+        h_acc_m: g.eph_m as f32,
+        v_acc_m: g.epv_m as f32,
+        satellites: g.satellites,
+    }
+}
+
+/// RC input with the four sticks (us) and the rest centred.
+pub fn rc_input(roll_us: u16, pitch_us: u16, throttle_us: u16, yaw_us: u16) -> RcInput {
+    let mut rc = RcInput { channels_us: [1500; 16], count: 8 };
+    rc.channels_us[..4].copy_from_slice(&[roll_us, pitch_us, throttle_us, yaw_us]);
+    rc
+}
+
+pub struct Harness {
+    pub sim: Simulation,
+    pub core: Core,
+    pub step_s: f64,
+    /// RC frames to send (None: no receiver at all).
+    pub rc: Option<RcInput>,
+    next_rc_us: u64,
+    last: StepOutput,
+}
+
+impl Harness {
+    /// The PacFlyer airframe with `config`; core parameters at their defaults.
+    pub fn new(config: SimConfig) -> Harness {
+        Self::with_airframe(Airframe::pacflyer(), config)
+    }
+
+    pub fn with_airframe(airframe: Airframe, config: SimConfig) -> Harness {
+        let sim = Simulation::new(airframe, config);
+        let core = Autopilot::new(CoreStorage::new(), Micros(sim.time_us()));
+        Harness {
+            sim,
+            core,
+            step_s: DEFAULT_STEP_S,
+            rc: None,
+            next_rc_us: 0,
+            last: StepOutput::default(),
+        }
+    }
+
+    pub fn now(&self) -> Micros {
+        Micros(self.sim.time_us())
+    }
+
+    pub fn time_s(&self) -> f64 {
+        self.sim.time_us() as f64 * 1e-6
+    }
+
+    /// One plant step with the core's commands, then the sensors into the core and its tasks.
+    pub fn step(&mut self) {
+        let cmd = self.core.actuators().0;
+        self.step_with(&cmd);
+    }
+
+    /// One plant step with the given commands (open-loop phases), the core still estimating.
+    pub fn step_with(&mut self, cmd: &[f32; 8]) {
+        let out = self.sim.step(cmd, self.step_s);
+        let now = self.now();
+        let c = &mut self.core;
+        c.handle_imu(
+            now,
+            &ImuSample {
+                accel_m_s2: out.imu.accel_m_s2.map(|v| v as f32),
+                gyro_rad_s: out.imu.gyro_rad_s.map(|v| v as f32),
+            },
+        );
+        if let Some(b) = out.baro {
+            c.handle_baro(
+                now,
+                &BaroSample {
+                    pressure_pa: b.pressure_pa as f32,
+                    temperature_c: b.temperature_c as f32,
+                },
+            );
+        }
+        if let Some(m) = out.mag {
+            c.handle_mag(now, &MagSample { field_gauss: m.field_gauss.map(|v| v as f32) });
+        }
+        if let Some(a) = out.airspeed {
+            c.handle_airspeed(
+                now,
+                &AirspeedSample {
+                    diff_pressure_pa: a.diff_pressure_pa as f32,
+                    temperature_c: a.temperature_c as f32,
+                },
+            );
+        }
+        if let Some(g) = out.gps {
+            c.handle_gps(now, &gps_fix(&g));
+        }
+        if let Some(rc) = self.rc {
+            if now.0 >= self.next_rc_us {
+                c.handle_rc(now, &rc);
+                self.next_rc_us = now.0 + RC_PERIOD_US;
+            }
+        }
+        c.update(now);
+        self.last = out;
+    }
+
+    /// The sensor outputs of the last step.
+    pub fn last_output(&self) -> &StepOutput {
+        &self.last
+    }
+
+    /// Run for `seconds`, calling `each` after every step.
+    pub fn run_for(&mut self, seconds: f64, mut each: impl FnMut(&mut Harness)) {
+        let end = self.time_s() + seconds;
+        while self.time_s() < end - 1e-9 {
+            self.step();
+            each(self);
+        }
+    }
+
+    /// Step until `done` or `timeout_s`; true if `done` happened.
+    pub fn run_until(
+        &mut self,
+        timeout_s: f64,
+        mut each: impl FnMut(&mut Harness),
+        mut done: impl FnMut(&Harness) -> bool,
+    ) -> bool {
+        let end = self.time_s() + timeout_s;
+        while self.time_s() < end {
+            self.step();
+            each(self);
+            if done(self) {
+                return true;
+            }
+        }
+        false
+    }
+
+    pub fn truth(&self) -> TruthState {
+        self.sim.truth()
+    }
+
+    pub fn estimate(&self) -> &NavEstimate {
+        self.core.vehicle().estimate()
+    }
+
+    /// Drain the core's status texts (printing them when `print`).
+    pub fn drain_events(&mut self, print: bool) -> Vec<&'static str> {
+        let mut v = Vec::new();
+        let t = self.time_s();
+        while let Some(e) = self.core.vehicle_mut().poll_event() {
+            if print {
+                eprintln!("[{t:7.2} s] {:?}: {}", e.severity, e.text);
+            }
+            v.push(e.text);
+        }
+        v
+    }
+}
+
+/// Truth attitude as the core's quaternion type.
+pub fn truth_quat(t: &TruthState) -> Quat {
+    let q = t.attitude_quat;
+    Quat::new(q[0] as f32, q[1] as f32, q[2] as f32, q[3] as f32)
+}
+
+pub fn truth_pos(t: &TruthState) -> Vec3 {
+    Vec3::new(t.position_ned_m[0] as f32, t.position_ned_m[1] as f32, t.position_ned_m[2] as f32)
+}
