@@ -7,8 +7,16 @@
 //! 2. `update(now)` at least as often as [`poll_at`](Autopilot::poll_at) asks; it runs every
 //!    task that is due, each a bounded amount of work;
 //! 3. `actuators()` for the outputs, `vehicle_mut().poll_event()` for texts.
+//!
+//! Ground links (gcs-core): `handle_link_bytes(now, link, bytes)` with bytes as they arrive
+//! on a link, and after `update`, `poll_link_bytes(link, buf)` until `None`, sending each
+//! frame. Vehicle texts then go out as STATUSTEXT (do not also drain `poll_event`).
 
 use crate::actuators::ActuatorCommands;
+use crate::gcs::host_impl::CoreHost;
+use crate::gcs::{Gcs, LinkId};
+use crate::mavlink::{Header, MavMessage};
+use crate::mission::MissionStore;
 use crate::params::{ParamError, Params};
 use crate::scheduler::{Scheduler, Task};
 use crate::sensors::{AirspeedSample, BaroSample, GpsFix, ImuSample, MagSample, RcInput};
@@ -19,6 +27,17 @@ use crate::vehicle::Vehicle;
 /// Where the parameter block lives in storage.
 pub const PARAMS_OFFSET: usize = 0;
 
+/// Bytes reserved for the parameter block (6 + 6 per parameter: room for 255 parameters), so
+/// a table that grows does not move the mission (gcs-core). The mission follows it.
+pub const PARAMS_RESERVED: usize = 1536;
+/// Where the mission lives in storage: after the parameter block and its headroom.
+pub const MISSION_OFFSET: usize = PARAMS_OFFSET
+    + if Params::storage_size() > PARAMS_RESERVED {
+        Params::storage_size()
+    } else {
+        PARAMS_RESERVED
+    };
+
 pub struct Autopilot<S: Storage> {
     storage: S,
     params: Params,
@@ -26,6 +45,8 @@ pub struct Autopilot<S: Storage> {
     scheduler: Scheduler,
     /// Parameters loaded from storage at start (0: empty or foreign storage, defaults used).
     loaded_params: usize,
+    /// The MAVLink ground side (gcs-core).
+    gcs: Gcs,
 }
 
 impl<S: Storage> Autopilot<S> {
@@ -35,7 +56,8 @@ impl<S: Storage> Autopilot<S> {
         let (params, loaded_params) = Params::load(&mut storage, PARAMS_OFFSET).unwrap_or_default();
         let vehicle = Vehicle::new(&params);
         let scheduler = Scheduler::new(&params, now);
-        Autopilot { storage, params, vehicle, scheduler, loaded_params }
+        let gcs = Gcs::new(&params, MissionStore::load(&mut storage, MISSION_OFFSET));
+        Autopilot { storage, params, vehicle, scheduler, loaded_params, gcs }
     }
 
     pub fn handle_imu(&mut self, now: Micros, s: &ImuSample) {
@@ -78,11 +100,60 @@ impl<S: Storage> Autopilot<S> {
             self.scheduler.refresh(&self.params);
             self.vehicle.slow(now, &self.params);
         }
+        let (gcs, mut host) = self.ground();
+        gcs.update(now, &mut host);
+    }
+
+    /// The ground side and the core pieces it works on, borrowed apart (gcs-core).
+    fn ground(&mut self) -> (&mut Gcs, CoreHost<'_, S>) {
+        let host = CoreHost {
+            vehicle: &mut self.vehicle,
+            params: &mut self.params,
+            storage: &mut self.storage,
+            loaded_params: &mut self.loaded_params,
+            params_offset: PARAMS_OFFSET,
+        };
+        (&mut self.gcs, host)
+    }
+
+    /// Bytes received on ground link `link` (any chunking; garbage is skipped). Never panics.
+    pub fn handle_link_bytes(&mut self, now: Micros, link: LinkId, bytes: &[u8]) {
+        let (gcs, mut host) = self.ground();
+        gcs.handle_link_bytes(now, link, bytes, &mut host);
+    }
+
+    /// One decoded MAVLink message from ground link `link` (tests, shells with own framing).
+    pub fn handle_mavlink(&mut self, now: Micros, link: LinkId, header: &Header, msg: &MavMessage) {
+        let (gcs, mut host) = self.ground();
+        gcs.handle_message(now, link, header, msg, &mut host);
+    }
+
+    /// The next frame for ground link `link` written into `out` (at least
+    /// `mavlink::MIN_SERIALIZE_BUF` = 267 bytes): its length, or `None` when nothing is due.
+    pub fn poll_link_bytes(&mut self, link: LinkId, out: &mut [u8]) -> Option<usize> {
+        let (gcs, mut host) = self.ground();
+        gcs.poll_link_bytes(link, out, &mut host)
+    }
+
+    /// The next message for ground link `link`, as a value.
+    pub fn poll_mavlink(&mut self, link: LinkId) -> Option<MavMessage> {
+        let (gcs, mut host) = self.ground();
+        gcs.poll_message(link, &mut host)
+    }
+
+    /// The ground side: link counters, GCS heartbeat time, the stored mission.
+    pub fn gcs(&self) -> &Gcs {
+        &self.gcs
+    }
+
+    pub fn gcs_mut(&mut self) -> &mut Gcs {
+        &mut self.gcs
     }
 
     /// The next deadline: call `update` at or after it.
     pub fn poll_at(&self) -> Micros {
-        self.scheduler.poll_at()
+        let ground = self.gcs.poll_at().unwrap_or(Micros(u64::MAX));
+        self.scheduler.poll_at().min(ground)
     }
 
     /// Actuator commands in wire order.
