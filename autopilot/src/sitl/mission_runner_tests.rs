@@ -64,7 +64,7 @@ fn into_auto(r: &mut MissionRunner) -> u64 {
     assert!(out.iter().any(|m| matches!(m, MavMessage::HEARTBEAT(h) if h.mavtype == 6)));
     for seq in 0..4u16 {
         t += 10_000;
-        let req = MissionRequestIntMsg::new(seq);
+        let req = mission_request_int(seq);
         r.handle(t, &req);
         let sent: Vec<_> = poll(r, t)
             .into_iter()
@@ -98,11 +98,8 @@ fn into_auto(r: &mut MissionRunner) -> u64 {
 }
 
 /// MISSION_REQUEST_INT as the vehicle sends it.
-struct MissionRequestIntMsg;
-impl MissionRequestIntMsg {
-    fn new(seq: u16) -> MavMessage {
-        MavMessage::MISSION_REQUEST_INT(MISSION_REQUEST_INT_DATA { seq, ..Default::default() })
-    }
+fn mission_request_int(seq: u16) -> MavMessage {
+    MavMessage::MISSION_REQUEST_INT(MISSION_REQUEST_INT_DATA { seq, ..Default::default() })
 }
 
 #[test]
