@@ -280,7 +280,7 @@ impl Gcs {
                             _ => None,
                         };
                         // The next HEARTBEAT/EXTENDED_SYS_STATE should show the change.
-                        self.telemetry = host.telemetry(now);
+                        self.telemetry_stale = true;
                         (result::ACCEPTED, follow)
                     }
                     Err(refusal) => {
@@ -314,7 +314,7 @@ impl Gcs {
                         (result::FAILED, None)
                     }
                     Some(s) => {
-                        self.telemetry = host.telemetry(now);
+                        self.telemetry_stale = true;
                         (result::ACCEPTED, Some(Reply::Stream(s)))
                     }
                     None => (result::DENIED, None),

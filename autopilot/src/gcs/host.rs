@@ -235,8 +235,9 @@ pub trait GcsHost {
     fn command(&mut self, now: Micros, cmd: VehicleCommand) -> Result<(), Refusal>;
     /// Pilot input from RC_CHANNELS_OVERRIDE / MANUAL_CONTROL.
     fn handle_rc(&mut self, now: Micros, rc: &RcInput);
-    /// A snapshot for the telemetry streams.
-    fn telemetry(&self, now: Micros) -> Telemetry;
+    /// A snapshot for the telemetry streams, written into `out` (an out-parameter: on the AVR
+    /// a returned 200-byte value costs another copy on the stack).
+    fn telemetry(&self, now: Micros, out: &mut Telemetry);
     /// The next vehicle text for STATUSTEXT: (`MAV_SEVERITY`, text).
     fn poll_text(&mut self) -> Option<(u8, &'static str)>;
     /// The next mission item the executor reached (MISSION_ITEM_REACHED).

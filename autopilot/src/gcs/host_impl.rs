@@ -174,7 +174,7 @@ impl<S: Storage> GcsHost for CoreHost<'_, S> {
         self.vehicle.handle_rc(now, rc, self.params);
     }
 
-    fn telemetry(&self, _now: Micros) -> Telemetry {
+    fn telemetry(&self, _now: Micros, out: &mut Telemetry) {
         let st = self.vehicle.status();
         let e = self.vehicle.estimate();
         let g = self.vehicle.estimator().gps_status();
@@ -202,7 +202,7 @@ impl<S: Storage> GcsHost for CoreHost<'_, S> {
             *p = actuators.pwm_us(i);
         }
         let v3 = |v: crate::math::Vec3| [v.x, v.y, v.z];
-        Telemetry {
+        *out = Telemetry {
             mode: st.mode,
             armed: st.armed,
             system_status,
@@ -253,7 +253,7 @@ impl<S: Storage> GcsHost for CoreHost<'_, S> {
             }),
             servo_pwm_us,
             rc: self.vehicle.rc_input(),
-        }
+        };
     }
 
     fn poll_text(&mut self) -> Option<(u8, &'static str)> {

@@ -4,7 +4,7 @@
 use crate::mavlink::FrameParser;
 use crate::time::Micros;
 
-use super::reply::{Peer, ReplyQueue};
+use super::reply::ReplyQueue;
 use super::streams::Schedule;
 
 /// Pacing of a PARAM_REQUEST_LIST answer: one PARAM_VALUE per this interval, with bursts of up
@@ -28,8 +28,7 @@ pub struct Link {
     pub(crate) param_next: Micros,
     /// Last frame received on this link.
     pub(crate) last_rx: Option<Micros>,
-    /// The ground station last heard on this link (HEARTBEAT with MAV_TYPE_GCS).
-    pub(crate) gcs: Option<Peer>,
+    /// When a ground station's HEARTBEAT (MAV_TYPE_GCS) last arrived on this link.
     pub(crate) last_gcs_heartbeat: Option<Micros>,
     /// Frames sent.
     pub(crate) tx_frames: u32,
@@ -52,7 +51,6 @@ impl Link {
             param_cursor: None,
             param_next: Micros::ZERO,
             last_rx: None,
-            gcs: None,
             last_gcs_heartbeat: None,
             tx_frames: 0,
         }

@@ -2,7 +2,7 @@
 //! (`crate::mission::transfer`) and its answers queued on the link they came from.
 
 use crate::mavlink::messages::{MavMessage, MISSION_ITEM_DATA, MISSION_ITEM_INT_DATA};
-use crate::mission::transfer::Outcome;
+use crate::mission::transfer::{Outcome, Request};
 use crate::mission_item::MissionItem;
 use crate::time::Micros;
 
@@ -61,17 +61,20 @@ impl Gcs {
         let store = &mut self.mission;
         let out: Outcome = match msg {
             M::MISSION_COUNT(m) if for_us(self.system_id, m.target_system, m.target_component) => {
-                t.handle_count(now, link, from, m.count, m.mission_type, store, host.storage())
+                let mut rq = Request { now, link, from, store, storage: host.storage() };
+                t.handle_count(&mut rq, m.count, m.mission_type)
             }
             M::MISSION_ITEM_INT(m)
                 if for_us(self.system_id, m.target_system, m.target_component) =>
             {
                 let item = item_from_int(m);
-                t.handle_item(now, link, from, &item, m.mission_type, true, store, host.storage())
+                let mut rq = Request { now, link, from, store, storage: host.storage() };
+                t.handle_item(&mut rq, &item, m.mission_type, true)
             }
             M::MISSION_ITEM(m) if for_us(self.system_id, m.target_system, m.target_component) => {
                 let item = item_from_float(m);
-                t.handle_item(now, link, from, &item, m.mission_type, false, store, host.storage())
+                let mut rq = Request { now, link, from, store, storage: host.storage() };
+                t.handle_item(&mut rq, &item, m.mission_type, false)
             }
             M::MISSION_REQUEST_LIST(m)
                 if for_us(self.system_id, m.target_system, m.target_component) =>
@@ -101,7 +104,7 @@ impl Gcs {
                 if m.seq < total
                     && host.command(now, VehicleCommand::MissionSetCurrent { seq: m.seq }).is_ok()
                 {
-                    self.telemetry = host.telemetry(now);
+                    self.telemetry_stale = true;
                 }
                 Outcome { reply: Some(Reply::MissionCurrent), changed: false }
             }

@@ -66,6 +66,8 @@ pub struct Gcs {
     transfer: MissionTransfer,
     mission: MissionStore,
     telemetry: Telemetry,
+    /// A command changed the vehicle: refresh the snapshot at the next update.
+    telemetry_stale: bool,
     now: Micros,
     system_id: u8,
     sysid_param: Option<usize>,
@@ -82,6 +84,7 @@ impl Gcs {
             transfer: MissionTransfer::new(),
             mission,
             telemetry: Telemetry::initial(),
+            telemetry_stale: true,
             now: Micros::ZERO,
             system_id: DEFAULT_SYSTEM_ID,
             sysid_param,
@@ -125,13 +128,14 @@ impl Gcs {
         mut bytes: &[u8],
         host: &mut H,
     ) {
-        let Some(l) = self.links.get_mut(link as usize) else { return };
-        // Take the parser out so the handler can borrow `self` (281 bytes moved: cheap).
-        let mut parser = core::mem::take(&mut l.parser);
-        while let Some((header, msg)) = parser.parse(&mut bytes) {
+        let i = link as usize;
+        if i >= MAX_LINKS {
+            return;
+        }
+        // One frame at a time: the parser's borrow ends before the handler runs.
+        while let Some((header, msg)) = self.links[i].parser.parse(&mut bytes) {
             self.handle_message(now, link, &header, &msg, host);
         }
-        self.links[link as usize].parser = parser;
     }
 
     /// Handles one decoded message from `link` (tests and shells with their own framing).
@@ -158,7 +162,6 @@ impl Gcs {
         match msg {
             M::HEARTBEAT(hb) => {
                 if hb.mavtype == mav_type::GCS {
-                    l.gcs = Some(from);
                     l.last_gcs_heartbeat = Some(now);
                 }
             }
@@ -240,8 +243,9 @@ impl Gcs {
                 l.queue.push(reply);
             }
         }
-        if self.links.iter().any(|l| l.schedule.any_due(now)) {
-            self.telemetry = host.telemetry(now);
+        if self.telemetry_stale || self.links.iter().any(|l| l.schedule.any_due(now)) {
+            host.telemetry(now, &mut self.telemetry);
+            self.telemetry_stale = false;
         }
     }
 

@@ -69,8 +69,8 @@ impl GcsHost for FakeHost {
         self.rc.push(*rc);
         self.telemetry.rc = Some(*rc);
     }
-    fn telemetry(&self, _now: Micros) -> Telemetry {
-        self.telemetry
+    fn telemetry(&self, _now: Micros, out: &mut Telemetry) {
+        *out = self.telemetry;
     }
     fn poll_text(&mut self) -> Option<(u8, &'static str)> {
         if self.texts.is_empty() {

@@ -119,6 +119,10 @@ impl FrameParser {
     /// Consumes bytes from the front of `input` until a frame is complete and returns it;
     /// `None` once `input` is exhausted (a partial frame stays buffered for the next call).
     /// Call in a loop: `while let Some((h, m)) = p.parse(&mut rest) { .. }`.
+    ///
+    /// Never inlined: its decode buffers then leave the stack before the caller handles the
+    /// message (on the AVR, inlined, they sat under every handler: hundreds of bytes).
+    #[inline(never)]
     pub fn parse(&mut self, input: &mut &[u8]) -> Option<(Header, MavMessage)> {
         loop {
             let len = self.len as usize;
@@ -224,7 +228,7 @@ impl FrameParser {
         if crc.to_le_bytes() != [buf[body_end], buf[body_end + 1]] {
             // `extra_crc` is 0 for ids outside the set; tell those apart for the counters.
             let unknown =
-                extra == 0 && MavMessage::default_message_from_id(header.message_id).is_none();
+                extra == 0 && MavMessage::parse(version, header.message_id, &[]).is_err();
             return Step::Drop(if unknown { ParseError::UnknownId } else { ParseError::Crc });
         }
         match MavMessage::parse(version, header.message_id, &buf[header_len..body_end]) {

@@ -40,6 +40,17 @@ struct Upload {
     last_request: Micros,
 }
 
+/// Who sent a mission message, when, and where the mission lives. Passed by reference: on the
+/// AVR more than 18 bytes of arguments go on the stack, which this toolchain miscompiles
+/// (firmware/size-report.py checks for it).
+pub struct Request<'a> {
+    pub now: Micros,
+    pub link: u8,
+    pub from: Peer,
+    pub store: &'a mut MissionStore,
+    pub storage: &'a mut dyn Storage,
+}
+
 /// What a mission message caused.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Outcome {
@@ -72,17 +83,9 @@ impl MissionTransfer {
     }
 
     /// MISSION_COUNT: start (or restart) an upload of `count` items.
-    #[allow(clippy::too_many_arguments)]
-    pub fn handle_count(
-        &mut self,
-        now: Micros,
-        link: u8,
-        from: Peer,
-        count: u16,
-        mtype: u8,
-        store: &mut MissionStore,
-        storage: &mut dyn Storage,
-    ) -> Outcome {
+    pub fn handle_count(&mut self, rq: &mut Request, count: u16, mtype: u8) -> Outcome {
+        let (now, link, from) = (rq.now, rq.link, rq.from);
+        let (store, storage) = (&mut *rq.store, &mut *rq.storage);
         let ack =
             |result| Outcome::reply(Reply::MissionAck { to: from, result, mission_type: mtype });
         if mtype != mission_type::MISSION {
@@ -118,18 +121,15 @@ impl MissionTransfer {
     }
 
     /// MISSION_ITEM_INT (`int`) or MISSION_ITEM, already converted to a [`MissionItem`].
-    #[allow(clippy::too_many_arguments)]
     pub fn handle_item(
         &mut self,
-        now: Micros,
-        link: u8,
-        from: Peer,
+        rq: &mut Request,
         item: &MissionItem,
         mtype: u8,
         int: bool,
-        store: &mut MissionStore,
-        storage: &mut dyn Storage,
     ) -> Outcome {
+        let (now, link, from) = (rq.now, rq.link, rq.from);
+        let (store, storage) = (&mut *rq.store, &mut *rq.storage);
         let Some(mut u) = self.upload else { return Outcome::default() };
         if (u.link, u.from) != (link, from) || mtype != mission_type::MISSION {
             // Not part of this upload: ignored (the owner of the upload is not disturbed).

@@ -82,7 +82,9 @@ pub fn validate(item: &MissionItem, count: u16) -> Result<(), u8> {
     }
     match item.command {
         cmd::NAV_TAKEOFF | cmd::NAV_VTOL_TAKEOFF if item.z <= 0.0 => Err(mr::INVALID_PARAM7),
-        cmd::NAV_LOITER_TIME | cmd::NAV_LOITER_TURNS if item.param1.is_nan() || item.param1 < 0.0 => {
+        cmd::NAV_LOITER_TIME | cmd::NAV_LOITER_TURNS
+            if item.param1.is_nan() || item.param1 < 0.0 =>
+        {
             Err(mr::INVALID_PARAM1)
         }
         cmd::DO_JUMP => {
