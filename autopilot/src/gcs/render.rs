@@ -1,6 +1,8 @@
 //! Messages built from core values: the telemetry streams from a [`Telemetry`] snapshot, and
 //! the protocol replies. Unit conversions to MAVLink's integer units happen here only, with
 //! saturating casts (`as` from f32 saturates and maps NaN to 0: no input can panic).
+//! Every field is written out (no `..X::DEFAULT`): on the AVR a `DEFAULT` constant used that
+//! way is copied from a template in SRAM (.data).
 
 use mavlink_core::types::CharArray;
 
@@ -125,7 +127,14 @@ pub fn stream(
                 current_battery: ca,
                 battery_remaining: pct,
                 errors_comm: rx_errors.min(u16::MAX as u32) as u16,
-                ..SYS_STATUS_DATA::DEFAULT
+                drop_rate_comm: 0,
+                errors_count1: 0,
+                errors_count2: 0,
+                errors_count3: 0,
+                errors_count4: 0,
+                onboard_control_sensors_present_extended: 0,
+                onboard_control_sensors_enabled_extended: 0,
+                onboard_control_sensors_health_extended: 0,
             })
         }
         Stream::ExtendedSysState => MavMessage::EXTENDED_SYS_STATE(EXTENDED_SYS_STATE_DATA {
@@ -201,7 +210,10 @@ pub fn stream(
                 satellites_visible: g.satellites,
                 h_acc: (g.h_acc_m * 1000.0) as u32,
                 v_acc: (g.v_acc_m * 1000.0) as u32,
-                ..GPS_RAW_INT_DATA::DEFAULT
+                alt_ellipsoid: 0,
+                vel_acc: 0,
+                hdg_acc: 0,
+                yaw: 0,
             })
         }
         Stream::NavControllerOutput => {
@@ -220,7 +232,11 @@ pub fn stream(
         Stream::MissionCurrent => MavMessage::MISSION_CURRENT(MISSION_CURRENT_DATA {
             seq: t.mission_current,
             total: mission_total,
-            ..MISSION_CURRENT_DATA::DEFAULT
+            mission_state: 0,
+            mission_mode: 0,
+            mission_id: 0,
+            fence_id: 0,
+            rally_points_id: 0,
         }),
         Stream::ServoOutputRaw => {
             let p = t.servo_pwm_us;
@@ -234,7 +250,15 @@ pub fn stream(
                 servo6_raw: p[5],
                 servo7_raw: p[6],
                 servo8_raw: p[7],
-                ..SERVO_OUTPUT_RAW_DATA::DEFAULT
+                port: 0,
+                servo9_raw: 0,
+                servo10_raw: 0,
+                servo11_raw: 0,
+                servo12_raw: 0,
+                servo13_raw: 0,
+                servo14_raw: 0,
+                servo15_raw: 0,
+                servo16_raw: 0,
             })
         }
         Stream::RcChannels => {
@@ -277,7 +301,12 @@ pub fn stream(
                 battery_function: MAV_BATTERY_FUNCTION_ALL,
                 mavtype: MAV_BATTERY_TYPE_LIPO,
                 battery_remaining: pct,
-                ..BATTERY_STATUS_DATA::DEFAULT
+                id: 0,
+                time_remaining: 0,
+                charge_state: 0,
+                voltages_ext: [0; 4],
+                mode: 0,
+                fault_bitmask: 0,
             })
         }
         Stream::SystemTime => MavMessage::SYSTEM_TIME(SYSTEM_TIME_DATA {
@@ -293,7 +322,12 @@ pub fn stream(
                 altitude: i32s(h.alt_msl_m * 1000.0),
                 q: [1.0, 0.0, 0.0, 0.0],
                 time_usec: now.0,
-                ..HOME_POSITION_DATA::DEFAULT
+                x: 0.0,
+                y: 0.0,
+                z: 0.0,
+                approach_x: 0.0,
+                approach_y: 0.0,
+                approach_z: 0.0,
             })
         }
     };
@@ -440,7 +474,15 @@ pub fn reply(r: &Reply, system_id: u8) -> Option<MavMessage> {
             capabilities: CAPABILITIES,
             flight_sw_version: flight_sw_version(),
             uid: system_id as u64,
-            ..AUTOPILOT_VERSION_DATA::DEFAULT
+            middleware_sw_version: 0,
+            os_sw_version: 0,
+            board_version: 0,
+            vendor_id: 0,
+            product_id: 0,
+            flight_custom_version: [0; 8],
+            middleware_custom_version: [0; 8],
+            os_custom_version: [0; 8],
+            uid2: [0; 18],
         }),
         // Rendered by the caller (they need the parameter table, storage or telemetry).
         Reply::ParamValue { .. }
