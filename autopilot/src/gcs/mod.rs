@@ -58,6 +58,9 @@ pub const MAX_LINKS: usize = if cfg!(feature = "std") { 4 } else { 1 };
 pub const COMPONENT_ID: u8 = 1;
 /// System id when the parameter table has no SYSID_THISMAV.
 pub const DEFAULT_SYSTEM_ID: u8 = 1;
+/// Ground station system id when the table has no SYSID_MYGCS (ArduPilot's default, 255:
+/// MAVProxy, QGroundControl, pymavlink; MAVSDK uses 245).
+pub const DEFAULT_MY_GCS: u8 = 255;
 
 /// The MAVLink ground interface of the core.
 pub struct Gcs {
@@ -71,6 +74,9 @@ pub struct Gcs {
     now: Micros,
     system_id: u8,
     sysid_param: Option<usize>,
+    /// SYSID_MYGCS: the ground station whose heartbeats the GCS failsafe counts.
+    my_gcs: u8,
+    mygcs_param: Option<usize>,
 }
 
 impl Gcs {
@@ -78,6 +84,7 @@ impl Gcs {
     /// Params::storage_size())`); `params` gives SYSID_THISMAV.
     pub fn new(params: &Params, mission: MissionStore) -> Self {
         let sysid_param = Params::find("SYSID_THISMAV");
+        let mygcs_param = Params::find("SYSID_MYGCS");
         let mut g = Gcs {
             links: core::array::from_fn(|_| Link::new()),
             texts: TextRing::new(),
@@ -88,6 +95,8 @@ impl Gcs {
             now: Micros::ZERO,
             system_id: DEFAULT_SYSTEM_ID,
             sysid_param,
+            my_gcs: DEFAULT_MY_GCS,
+            mygcs_param,
         };
         g.refresh_system_id(params);
         g
@@ -103,8 +112,9 @@ impl Gcs {
         &self.mission
     }
 
-    /// When the last HEARTBEAT of a ground station (MAV_TYPE_GCS) arrived on any link; the
-    /// GCS failsafe compares it with FS_GCS_TIMEOUT.
+    /// When the last HEARTBEAT of the ground station SYSID_MYGCS (MAV_TYPE_GCS) arrived on any
+    /// link; the GCS failsafe compares it with FS_GCS_TIMEOUT. As on ArduPilot, heartbeats of
+    /// other ground stations (e.g. MAVSDK's 245) do not count unless SYSID_MYGCS says so.
     pub fn last_gcs_heartbeat(&self) -> Option<Micros> {
         self.links.iter().filter_map(|l| l.last_gcs_heartbeat).max()
     }
@@ -161,7 +171,7 @@ impl Gcs {
         use MavMessage as M;
         match msg {
             M::HEARTBEAT(hb) => {
-                if hb.mavtype == mav_type::GCS {
+                if hb.mavtype == mav_type::GCS && header.system_id == self.my_gcs {
                     l.last_gcs_heartbeat = Some(now);
                 }
             }
@@ -210,12 +220,15 @@ impl Gcs {
         (system == 0 || system == self.system_id) && (component == 0 || component == COMPONENT_ID)
     }
 
+    /// Re-reads SYSID_THISMAV and SYSID_MYGCS (at start and after a PARAM_SET of either).
     fn refresh_system_id(&mut self, params: &Params) {
-        if let Some(v) = self.sysid_param.and_then(|i| params.get_index(i)) {
-            if (1.0..=255.0).contains(&v) {
-                self.system_id = v as u8;
-            }
-        }
+        let id = |i: Option<usize>| {
+            i.and_then(|i| params.get_index(i))
+                .filter(|v| (1.0..=255.0).contains(v))
+                .map(|v| v as u8)
+        };
+        self.system_id = id(self.sysid_param).unwrap_or(DEFAULT_SYSTEM_ID);
+        self.my_gcs = id(self.mygcs_param).unwrap_or(DEFAULT_MY_GCS);
     }
 
     /// Once per core update: drains vehicle texts and reached items, runs the mission

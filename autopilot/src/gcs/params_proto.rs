@@ -59,7 +59,7 @@ impl Gcs {
         let name = TABLE[index].name;
         match host.set_param(now, index, m.param_value) {
             Ok(()) => {
-                if Some(index) == self.sysid_param {
+                if Some(index) == self.sysid_param || Some(index) == self.mygcs_param {
                     self.refresh_system_id(host.params());
                 }
             }

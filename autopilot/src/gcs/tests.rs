@@ -567,6 +567,37 @@ fn gcs_heartbeat_time_is_recorded() {
 }
 
 #[test]
+fn only_sysid_mygcs_heartbeats_count_and_sysid_follows_its_param() {
+    let Some(mygcs) = Params::find("SYSID_MYGCS") else { return };
+    let Some(thismav) = Params::find("SYSID_THISMAV") else { return };
+    let mut st = Station::new();
+    // MAVSDK's heartbeat (system 245) does not feed the GCS failsafe by default.
+    let hb = MavMessage::HEARTBEAT(HEARTBEAT_DATA {
+        mavtype: crate::mavlink::consts::mav_type::GCS,
+        ..HEARTBEAT_DATA::DEFAULT
+    });
+    let mut buf = [0u8; 300];
+    let n = crate::mavlink::frame::serialize(0, 245, 190, &hb, &mut buf).unwrap();
+    st.gcs.handle_link_bytes(st.now, 0, &buf[..n], &mut st.host);
+    assert_eq!(st.gcs.last_gcs_heartbeat(), None);
+    let set = |st: &mut Station, index: usize, v: f32| {
+        st.send(MavMessage::PARAM_SET(PARAM_SET_DATA {
+            param_value: v,
+            target_system: 0,
+            target_component: 0,
+            param_id: name16(TABLE[index].name),
+            param_type: 9,
+        }));
+    };
+    set(&mut st, mygcs, 245.0);
+    st.gcs.handle_link_bytes(st.now, 0, &buf[..n], &mut st.host);
+    assert_eq!(st.gcs.last_gcs_heartbeat(), Some(st.now));
+    // SYSID_THISMAV 7: frames go out as system 7 and requests to system 1 are ignored.
+    set(&mut st, thismav, 7.0);
+    assert_eq!(st.gcs.system_id(), 7);
+}
+
+#[test]
 fn vehicle_texts_go_out_as_statustext_on_every_link() {
     let mut st = Station::new();
     st.host.texts.push((4, "Transition airspeed reached"));
