@@ -133,12 +133,14 @@ def test_bad_input_gets_nacks_and_leaves_the_loop_alone(sitl_factory):
         stop.set()
         for t in threads:
             t.join(10)
+    print(f"vehicle clock: {baseline:.3f}x real time before, {during:.3f}x under attack; sent {sent}")
     assert sent["udp"] > 1000 and sent["tcp"] > 10, sent
     assert abs(during - 1.0) < 0.05, f"vehicle clock ran at {during:.3f}x real time under attack"
     time.sleep(2.5)
     flood_stats = sitl.loop_stats()[stats_before:]
     assert flood_stats, sitl.log()[-2000:]
     for s in flood_stats:
+        print("loop under attack:", s)
         assert s["overruns"] == 0, s
         assert s["late_max_us"] < 20_000, f"a control step ran {s['late_max_us']} us late: {s}"
         assert 0.9 < s["speed"] < 1.1, s

@@ -13,7 +13,7 @@ use super::mission_file;
 use super::mission_runner::{MissionRunner, Outcome};
 use super::plant_child::PlantChild;
 use super::plant_link::{free_udp_port, PlantLink};
-use super::run::{End, Runner, Settings, Shell};
+use super::run::{End, Runner, Settings, Shell, Signals};
 use super::storage_file::{FileStorage, DEFAULT_CAPACITY};
 use super::tlog::TlogWriter;
 use crate::time::Micros;
@@ -31,6 +31,14 @@ where
     C: SitlCore,
     F: FnOnce(FileStorage, Micros) -> C,
 {
+    // First of all, so that Ctrl-C at any point stops the plant in order.
+    let mut signals = match Signals::install() {
+        Ok(s) => s,
+        Err(e) => {
+            tracing::error!("cannot install the SIGINT/SIGTERM handlers: {e}");
+            return exit::IO;
+        }
+    };
     let cfg = cli.config();
     let mission = match &cli.mission {
         None => None,
@@ -121,6 +129,7 @@ where
         link_rx,
         &mut plant,
         &mut child,
+        &mut signals,
         mission,
         make_core,
     )
@@ -143,6 +152,7 @@ async fn fly<C, F>(
     link_rx: tokio::sync::mpsc::Receiver<links::LinkEvent>,
     plant: &mut PlantLink,
     child: &mut PlantChild,
+    signals: &mut Signals,
     mission: Option<Vec<crate::mission_item::MissionItem>>,
     make_core: F,
 ) -> i32
@@ -167,7 +177,10 @@ where
             tracing::error!("cannot send to the plant: {e}");
             return exit::PLANT_FAILED;
         }
-        let got = tokio::time::timeout(PLANT_HELLO_INTERVAL, plant.recv(&mut msgs)).await;
+        let got = tokio::select! {
+            code = signals.recv() => return code,
+            got = tokio::time::timeout(PLANT_HELLO_INTERVAL, plant.recv(&mut msgs)) => got,
+        };
         if let Ok(Err(e)) = got {
             tracing::error!("plant socket: {e}");
             return exit::PLANT_FAILED;
@@ -224,7 +237,7 @@ where
         Speedup::Factor(f) => tracing::info!("lockstep, paced at {f}x real time"),
     }
     let wall_fly = Instant::now();
-    let end = shell.run(plant, child).await;
+    let end = shell.run(plant, child, signals).await;
     let wall_s = wall_fly.elapsed().as_secs_f64();
     let sim_s = shell.now.since(Micros(first_t)) as f64 * 1e-6;
     if let Some(t) = &mut shell.tlog {

@@ -12,7 +12,7 @@
 
 use std::time::{Duration, Instant};
 
-use tokio::signal::unix::{signal, SignalKind};
+use tokio::signal::unix::{signal, Signal, SignalKind};
 use tokio::sync::mpsc;
 use tokio::time::sleep_until;
 
@@ -41,6 +41,27 @@ const IDLE_TICK_US: u64 = 10_000;
 /// MAVLink ids of the internal mission runner (a ground station; MAV_COMP_ID_MISSIONPLANNER).
 const RUNNER_SYSID: u8 = 255;
 const RUNNER_COMPID: u8 = 190;
+
+/// SIGINT and SIGTERM, caught from the very start of the process (a signal before the
+/// handlers exist would kill it without stopping the plant in order).
+pub struct Signals {
+    int: Signal,
+    term: Signal,
+}
+
+impl Signals {
+    pub fn install() -> std::io::Result<Self> {
+        Ok(Self { int: signal(SignalKind::interrupt())?, term: signal(SignalKind::terminate())? })
+    }
+
+    /// Resolves at the next signal with the exit code it means. Cancel-safe.
+    pub async fn recv(&mut self) -> i32 {
+        tokio::select! {
+            _ = self.int.recv() => exit::SIGINT,
+            _ = self.term.recv() => exit::SIGTERM,
+        }
+    }
+}
 
 /// Why the loop ended.
 #[derive(Debug)]
@@ -273,9 +294,12 @@ impl<C: SitlCore> Shell<C> {
     }
 
     /// Run with the plant until a signal, the duration, the mission's end or the plant's loss.
-    pub async fn run(&mut self, plant: &mut PlantLink, child: &mut PlantChild) -> End {
-        let mut sigint = signal(SignalKind::interrupt()).expect("SIGINT handler");
-        let mut sigterm = signal(SignalKind::terminate()).expect("SIGTERM handler");
+    pub async fn run(
+        &mut self,
+        plant: &mut PlantLink,
+        child: &mut PlantChild,
+        signals: &mut Signals,
+    ) -> End {
         let lockstep = true;
         let mut pace = (Instant::now(), self.now);
         let mut next_stats = self.settings.stats_interval.map(|d| Instant::now() + d);
@@ -300,8 +324,7 @@ impl<C: SitlCore> Shell<C> {
             loop {
                 tokio::select! {
                     biased;
-                    _ = sigint.recv() => return End::Signal(exit::SIGINT),
-                    _ = sigterm.recv() => return End::Signal(exit::SIGTERM),
+                    code = signals.recv() => return End::Signal(code),
                     r = plant.recv(&mut self.plant_msgs) => {
                         if let Err(e) = r {
                             break 'steps format!("plant socket error: {e}");
@@ -341,8 +364,7 @@ impl<C: SitlCore> Shell<C> {
                     loop {
                         tokio::select! {
                             biased;
-                            _ = sigint.recv() => return End::Signal(exit::SIGINT),
-                            _ = sigterm.recv() => return End::Signal(exit::SIGTERM),
+                            code = signals.recv() => return End::Signal(code),
                             Some(ev) = self.link_rx.recv(), if self.has_budget() => self.budgeted_link_event(ev),
                             _ = sleep_until(t) => break,
                         }
@@ -363,15 +385,11 @@ impl<C: SitlCore> Shell<C> {
         if self.runner.is_some() && self.mission_end().is_none() {
             return End::PlantLost;
         }
-        self.run_without_plant(&mut sigint, &mut sigterm).await
+        self.run_without_plant(signals).await
     }
 
     /// The plant is gone: keep the core and the links alive on the wall clock.
-    async fn run_without_plant(
-        &mut self,
-        sigint: &mut tokio::signal::unix::Signal,
-        sigterm: &mut tokio::signal::unix::Signal,
-    ) -> End {
+    async fn run_without_plant(&mut self, signals: &mut Signals) -> End {
         let factor = match self.settings.speedup {
             Speedup::Factor(f) => f,
             Speedup::Max => 1.0,
@@ -386,8 +404,7 @@ impl<C: SitlCore> Shell<C> {
                 tokio::time::Instant::now() + Duration::from_secs_f64(next as f64 * 1e-6 / factor);
             tokio::select! {
                 biased;
-                _ = sigint.recv() => return End::Signal(exit::SIGINT),
-                _ = sigterm.recv() => return End::Signal(exit::SIGTERM),
+                code = signals.recv() => return End::Signal(code),
                 Some(ev) = self.link_rx.recv() => self.on_link_event(ev),
                 _ = sleep_until(wake) => {}
             }

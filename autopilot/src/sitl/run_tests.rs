@@ -14,7 +14,7 @@ use super::hil::{parse_frame, SensorSet};
 use super::links::{self, LinkOut, LinkSpec};
 use super::plant_child::PlantChild;
 use super::plant_link::PlantLink;
-use super::run::{End, Settings, Shell};
+use super::run::{End, Settings, Shell, Signals};
 use crate::actuators::ActuatorCommands;
 use crate::sensors::{GpsFix, RcInput};
 use crate::time::Micros;
@@ -130,7 +130,8 @@ async fn lockstep_links_and_plant_loss() {
         }
         got
     });
-    let end = shell.run(&mut plant, &mut child).await;
+    let mut signals = Signals::install().unwrap();
+    let end = shell.run(&mut plant, &mut child, &mut signals).await;
     assert!(matches!(end, End::Duration), "{end:?}");
     let core = &shell.core;
     assert_eq!(core.sensor_times.len(), 100);
