@@ -1,13 +1,17 @@
 #!/usr/bin/env python3
 """Benchmark: lockstep speed-up of a 5-minute hover through the real processes (autopilot +
-plant child, UDP HIL link), as simulated seconds per wall second.
+plant child over the UDP HIL link, a pymavlink ground station on UDP), in simulated seconds
+per wall second.
+
+The SITL runs with ``--speedup max``; the script arms in GUIDED, takes off to 20 m
+(NAV_VTOL_TAKEOFF), hovers for 300 s of simulated time and lands, timing the hover phase
+against the vehicle's clock (SYSTEM_TIME.time_boot_ms).
 
     cargo build --release --bin pacflyer-sitl
-    python3 gcs-scripts/bench_lockstep.py            # prints one line, exit 0 on success"""
+    python3 gcs-scripts/bench_lockstep.py [--hover-s 300]"""
 
 import argparse
-import re
-import subprocess
+import math
 import sys
 import tempfile
 import time
@@ -15,26 +19,39 @@ from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE / "tests"))
-from sitl import sitl_binary  # noqa: E402
+import gcslib  # noqa: E402
+from gcslib import mavlink  # noqa: E402
+from sitl import Sitl  # noqa: E402
 
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--mission", default=str(HERE / "missions" / "hover-5min.plan"))
+    ap.add_argument("--hover-s", type=float, default=300.0, help="simulated hover time")
     a = ap.parse_args()
     with tempfile.TemporaryDirectory() as d:
-        t0 = time.time()
-        r = subprocess.run([str(sitl_binary()), "--state-dir", d, "--no-default-links", "--no-tlog",
-                            "--mission", a.mission, "--speedup", "max", "--stats-interval", "0"],
-                           capture_output=True, text=True)
-        wall = time.time() - t0
-    mt = re.search(r"simulated ([\d.]+) s in ([\d.]+) s wall \(([\d.]+)x\)", r.stdout)
-    if r.returncode != 0 or not mt:
-        print(r.stderr[-3000:])
-        sys.exit(f"mission failed (exit {r.returncode})")
-    sim_s, loop_wall_s, speed = map(float, mt.groups())
-    print(f"lockstep hover: {sim_s:.0f} s simulated in {loop_wall_s:.1f} s wall = {speed:.1f}x "
-          f"real time ({wall:.1f} s including start-up); {r.stdout.strip()}")
+        s = Sitl(d, speedup="max", tlog=False).start()
+        try:
+            m = gcslib.connect(f"udpin:127.0.0.1:{s.udp}")
+            gcslib.request_streams(m, 2)
+            gcslib.set_mode(m, "GUIDED")
+            gcslib.arm(m)
+            r = gcslib.command(m, mavlink.MAV_CMD_NAV_VTOL_TAKEOFF, [0, 0, 0, math.nan, math.nan, math.nan, 20])
+            assert r == mavlink.MAV_RESULT_ACCEPTED, r
+            g = gcslib.wait_msg(m, "GLOBAL_POSITION_INT", 120, cond=lambda g: g.relative_alt > 19_000)
+            t0_sim, t0_wall = g.time_boot_ms, time.time()
+            worst = 0.0
+            while True:
+                g = gcslib.wait_msg(m, "GLOBAL_POSITION_INT", 60)
+                worst = max(worst, abs(g.relative_alt * 1e-3 - 20.0))
+                if g.time_boot_ms - t0_sim >= a.hover_s * 1000:
+                    break
+            sim_s, wall_s = (g.time_boot_ms - t0_sim) * 1e-3, time.time() - t0_wall
+            gcslib.command(m, mavlink.MAV_CMD_NAV_VTOL_LAND)
+            gcslib.wait_msg(m, "HEARTBEAT", 120, cond=lambda h: not gcslib.is_armed(h))
+        finally:
+            s.stop()
+    print(f"lockstep hover: {sim_s:.0f} s simulated in {wall_s:.1f} s wall = {sim_s / wall_s:.1f}x "
+          f"real time (altitude held within {worst:.2f} m of 20 m); landed and disarmed")
 
 
 if __name__ == "__main__":

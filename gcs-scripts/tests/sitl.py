@@ -46,7 +46,8 @@ class Sitl:
     its TCP server. The storage file lives in ``state_dir`` so a restart keeps parameters
     and the mission."""
 
-    def __init__(self, state_dir, speedup="4", udp=None, tcp=None, extra=(), mavsdk_port=None):
+    def __init__(self, state_dir, speedup="4", udp=None, tcp=None, extra=(), mavsdk_port=None,
+                 tlog=True):
         self.state_dir = Path(state_dir)
         self.state_dir.mkdir(parents=True, exist_ok=True)
         self.speedup = speedup
@@ -56,13 +57,14 @@ class Sitl:
         self.extra = list(extra)
         self.proc = None
         self.log_path = self.state_dir / "sitl.log"
-        self.tlog = self.state_dir / "flight.tlog"
+        self.tlog = self.state_dir / "flight.tlog" if tlog else None
         self.starts = 0
 
     def args(self):
         a = [str(sitl_binary()), "--state-dir", str(self.state_dir), "--no-default-links",
              "--udp-out", f"127.0.0.1:{self.udp}", "--tcp", f"127.0.0.1:{self.tcp}",
-             "--tlog", str(self.tlog), "--speedup", str(self.speedup), "--stats-interval", "2"]
+             "--speedup", str(self.speedup), "--stats-interval", "2"]
+        a += ["--tlog", str(self.tlog)] if self.tlog else ["--no-tlog"]
         if self.mavsdk_port:
             a += ["--udp-out", f"127.0.0.1:{self.mavsdk_port}"]
         return a + self.extra
