@@ -28,4 +28,9 @@ stage "firmware for the ArduPilot Mega 2.5 (ATmega2560): lint, build, size, cycl
     && cargo build --release && ./size-report.py --report-only && ./bench.py --if-fits)
 python3 -m pytest -q -rxX firmware/tests
 
+stage "SITL end-to-end: the real processes with pymavlink, MAVSDK 4 and MAVProxy"
+# The test profile (opt-level 2) reuses everything `cargo test` just compiled.
+cargo build --profile test --bin pacflyer-sitl
+PACFLYER_SITL="${CARGO_TARGET_DIR:-target}/debug/pacflyer-sitl" python3 -m pytest -q -rxX gcs-scripts/tests
+
 stage "all done"
