@@ -126,3 +126,16 @@ def test_arm_vtol_takeoff_hold_land_disarm(sitl):
             break
         gcslib.disarm(m)
     assert not gcslib.is_armed(hb)
+
+
+@pytest.mark.timeout(60)
+def test_two_tcp_clients_and_udp_at_once(sitl):
+    """Several ground stations: two on the TCP server, one on UDP, each answered."""
+    a = gcslib.connect(f"tcp:127.0.0.1:{sitl.tcp}", source_system=250)
+    b = gcslib.connect(f"tcp:127.0.0.1:{sitl.tcp}", source_system=251)
+    u = connect(sitl)
+    for m in (a, b, u):
+        assert gcslib.param_get(m, "SCHED_FAST_HZ") == 100.0
+    for m in (a, b):
+        m.close()
+    assert gcslib.wait_msg(u, "HEARTBEAT", 5), "UDP link unaffected by TCP clients leaving"
