@@ -881,3 +881,71 @@ fn memory_budget() {
     assert!(msg <= 128, "{msg}");
     assert!(size_of::<Reply>() <= 12);
 }
+
+#[test]
+fn mavlink1_requests_are_answered() {
+    let mut st = Station::new();
+    let mut buf = [0u8; 300];
+    let req = MavMessage::PARAM_REQUEST_READ(PARAM_REQUEST_READ_DATA {
+        param_index: 0,
+        target_system: 1,
+        target_component: 1,
+        param_id: name16(""),
+    });
+    let n = crate::mavlink::frame::serialize_v1(0, 255, 190, &req, &mut buf).unwrap();
+    assert_eq!(buf[0], 0xFE);
+    st.gcs.handle_link_bytes(st.now, 0, &buf[..n], &mut st.host);
+    assert_eq!(param_values(&st.answers(20)).len(), 1);
+}
+
+#[test]
+fn poll_at_names_the_next_deadline() {
+    let mut st = Station::new();
+    let _ = st.run(1500);
+    // poll_at covers every link: drain the others too.
+    let drain = |st: &mut Station| {
+        let mut buf = [0u8; 300];
+        for l in 0..MAX_LINKS as u8 {
+            while st.gcs.poll_link_bytes(l, &mut buf, &mut st.host).is_some() {}
+        }
+    };
+    drain(&mut st);
+    // Nothing queued: the next stream (at most a 250 ms interval away) is the deadline.
+    let at = st.gcs.poll_at().unwrap();
+    assert!(at > st.now && at <= st.now.plus_us(250_000), "{at:?} vs {:?}", st.now);
+    // A queued reply is due at once.
+    st.send(MavMessage::PARAM_REQUEST_READ(PARAM_REQUEST_READ_DATA {
+        param_index: 0,
+        target_system: 1,
+        target_component: 1,
+        param_id: name16(""),
+    }));
+    assert_eq!(st.gcs.poll_at(), Some(st.now));
+    // Every stream off (HEARTBEAT refuses to go off: it stays at 1 Hz) and an upload running:
+    // the deadline is at most the 1 s re-request away.
+    let a = st.command(cmd::SET_MESSAGE_INTERVAL, [0.0, -1.0, 0.0, 0.0, 0.0, 0.0, 0.0]);
+    assert_eq!(acks(&a), vec![(511, result::ACCEPTED)]);
+    st.send(MavMessage::REQUEST_DATA_STREAM(REQUEST_DATA_STREAM_DATA {
+        req_message_rate: 0,
+        target_system: 1,
+        target_component: 1,
+        req_stream_id: 0,
+        start_stop: 0,
+    }));
+    for l in 1..MAX_LINKS as u8 {
+        st.link = l;
+        st.send(MavMessage::REQUEST_DATA_STREAM(REQUEST_DATA_STREAM_DATA {
+            req_message_rate: 0,
+            target_system: 1,
+            target_component: 1,
+            req_stream_id: 0,
+            start_stop: 0,
+        }));
+    }
+    st.link = 0;
+    st.send(count_msg(3));
+    let _ = st.run(10);
+    drain(&mut st);
+    let at = st.gcs.poll_at().unwrap();
+    assert!(at <= st.now.plus_us(1_000_000), "{at:?}");
+}
