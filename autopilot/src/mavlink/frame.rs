@@ -227,8 +227,7 @@ impl FrameParser {
         let crc = crc_frame(&buf[1..body_end], extra);
         if crc.to_le_bytes() != [buf[body_end], buf[body_end + 1]] {
             // `extra_crc` is 0 for ids outside the set; tell those apart for the counters.
-            let unknown =
-                extra == 0 && MavMessage::parse(version, header.message_id, &[]).is_err();
+            let unknown = extra == 0 && MavMessage::parse(version, header.message_id, &[]).is_err();
             return Step::Drop(if unknown { ParseError::UnknownId } else { ParseError::Crc });
         }
         match MavMessage::parse(version, header.message_id, &buf[header_len..body_end]) {
