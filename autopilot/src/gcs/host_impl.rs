@@ -100,7 +100,9 @@ impl<S: Storage> CoreHost<'_, S> {
         if st.prearm_ok {
             health |= sensor::PREARM_CHECK;
         }
-        (present, present, health & present)
+        // GEOFENCE healthy = not breached, also without a fence (ArduPilot; MAVProxy otherwise
+        // announces "fence breach").
+        (present, present, (health & present) | sensor::GEOFENCE)
     }
 }
 
@@ -149,7 +151,7 @@ impl<S: Storage> GcsHost for CoreHost<'_, S> {
                 if !e.health.has(Health::HORIZ_POS | Health::VERT_POS) {
                     return Err(Refusal::with_text(
                         result::TEMPORARILY_REJECTED,
-                        &"Set home: no position yet",
+                        &"Home: no position yet",
                     ));
                 }
                 v.set_home(now, e.lat_e7, e.lon_e7, e.alt_msl_m);
@@ -162,7 +164,7 @@ impl<S: Storage> GcsHost for CoreHost<'_, S> {
             // Not in this build's vehicle yet (no cruise flight, no executor, no guided goto):
             // refused honestly rather than acknowledged and ignored.
             VehicleCommand::Transition { to_fixed_wing: true } => {
-                Err(Refusal::with_text(result::UNSUPPORTED, &"Transition: hover-only build"))
+                Err(Refusal::with_text(result::UNSUPPORTED, &"Transition: hover only"))
             }
             VehicleCommand::ChangeSpeed { .. }
             | VehicleCommand::Reposition { .. }

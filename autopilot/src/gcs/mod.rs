@@ -41,7 +41,7 @@ pub use link::{Link, LinkId, LinkStats};
 pub use reply::{Peer, Reply};
 pub use text::Text;
 
-use crate::mavlink::consts::{mav_type, severity};
+use crate::mavlink::consts::mav_type;
 use crate::mavlink::frame::{serialize, Header};
 use crate::mavlink::messages::MavMessage;
 use crate::mavlink::MIN_SERIALIZE_BUF;
@@ -249,10 +249,9 @@ impl Gcs {
             }
         }
         if let Some((link, reply)) = self.transfer.update(now) {
+            // A timeout is a MISSION_ACK OPERATION_CANCELLED: no extra text (its bytes would
+            // sit in the AVR's SRAM).
             if let Some(l) = self.links.get_mut(link as usize) {
-                if matches!(reply, Reply::MissionAck { .. }) {
-                    self.texts.push(severity::WARNING, Text::new("Mission upload timed out"));
-                }
                 l.queue.push(reply);
             }
         }

@@ -12,7 +12,7 @@
 
 use crate::mavlink::consts::severity;
 use crate::mavlink::messages::{PARAM_REQUEST_READ_DATA, PARAM_SET_DATA};
-use crate::params::{ParamError, Params, TABLE};
+use crate::params::{Params, TABLE};
 use crate::time::Micros;
 
 use super::host::{GcsHost, SetParamError};
@@ -50,12 +50,8 @@ impl Gcs {
         m: &PARAM_SET_DATA,
         host: &mut H,
     ) {
-        let Some(index) = find(&m.param_id) else {
-            let mut t = Text::new("Unknown parameter ");
-            let _ = core::fmt::Write::write_str(&mut t, param_name(&m.param_id).unwrap_or("?"));
-            self.texts.push(severity::WARNING, t);
-            return;
-        };
+        // An unknown name gets no answer, as on ArduPilot.
+        let Some(index) = find(&m.param_id) else { return };
         let name = TABLE[index].name;
         match host.set_param(now, index, m.param_value) {
             Ok(()) => {
@@ -66,11 +62,8 @@ impl Gcs {
             Err(e) => {
                 // No float formatting: on the AVR it would cost kilobytes of flash.
                 let why = match e {
-                    SetParamError::Rejected(ParamError::Unknown) => " unknown",
-                    SetParamError::Rejected(ParamError::OutOfRange { .. }) => {
-                        " out of range, unchanged"
-                    }
-                    SetParamError::NotSaved => " set but not saved",
+                    SetParamError::Rejected(_) => " out of range",
+                    SetParamError::NotSaved => " not saved",
                 };
                 let mut t = Text::new(name);
                 let _ = core::fmt::Write::write_str(&mut t, why);

@@ -48,6 +48,7 @@ pub mod sensor {
     pub const XY_POSITION_CONTROL: u32 = 16384;
     pub const MOTOR_OUTPUTS: u32 = 32768;
     pub const RC_RECEIVER: u32 = 65536;
+    pub const GEOFENCE: u32 = 1_048_576;
     pub const AHRS: u32 = 2_097_152;
     pub const BATTERY: u32 = 33_554_432;
     pub const PREARM_CHECK: u32 = 268_435_456;
