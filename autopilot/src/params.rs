@@ -64,15 +64,15 @@ param_table! {
     MIX_K_R: 0.012, 0.0, 0.1, "m", "Rear rotor drag torque per thrust d/b, k_rear (thesis eq. 3.2.2; airframe.md)";
 
     // --- Identified actuator maps y = A*cmd + B (thesis §3.1.1), inverted by the mixer ---
-    MOT_FR_A: 27.0, 1.0, 100.0, "N", "Front-right thrust per unit throttle (linear fit, pacflyer-plant identify)";
-    MOT_FR_B: 0.0, -50.0, 50.0, "N", "Front-right thrust at zero throttle (linear fit offset)";
-    MOT_FL_A: 27.0, 1.0, 100.0, "N", "Front-left thrust per unit throttle (linear fit)";
-    MOT_FL_B: 0.0, -50.0, 50.0, "N", "Front-left thrust at zero throttle (linear fit offset)";
-    MOT_RR_A: 17.0, 1.0, 100.0, "N", "Rear thrust per unit throttle (linear fit)";
-    MOT_RR_B: 0.0, -50.0, 50.0, "N", "Rear thrust at zero throttle (linear fit offset)";
+    MOT_FR_A: 26.625, 1.0, 100.0, "N", "Front-right thrust per unit throttle (pacflyer-plant identify: bench 14.8 V, cmd 0.1-1)";
+    MOT_FR_B: 0.649, -50.0, 50.0, "N", "Front-right thrust at zero throttle (linear fit offset, identify)";
+    MOT_FL_A: 26.625, 1.0, 100.0, "N", "Front-left thrust per unit throttle (identify, as MOT_FR_A)";
+    MOT_FL_B: 0.649, -50.0, 50.0, "N", "Front-left thrust at zero throttle (linear fit offset, identify)";
+    MOT_RR_A: 16.838, 1.0, 100.0, "N", "Rear thrust per unit throttle (identify: bench 14.8 V, cmd 0.1-1)";
+    MOT_RR_B: 0.305, -50.0, 50.0, "N", "Rear thrust at zero throttle (linear fit offset, identify)";
     MOT_F_MAX: 27.0, 1.0, 100.0, "N", "Front rotor thrust limit used by the mixer (thesis table 3.2)";
     MOT_R_MAX: 17.0, 1.0, 100.0, "N", "Rear rotor thrust limit used by the mixer (thesis table 3.2)";
-    TILT_R_A: 15.0, 1.0, 90.0, "deg", "Rear tilt angle per unit servo command (linear fit; +-15 deg travel, thesis table 3.2)";
+    TILT_R_A: 15.0, -90.0, 90.0, "deg", "Rear tilt angle per unit command (identify; +-15 deg travel, thesis table 3.2; sign = servo direction)";
     TILT_R_B: 0.0, -15.0, 15.0, "deg", "Rear tilt angle at zero command (linear fit offset)";
     TILT_R_MAX: 15.0, 1.0, 30.0, "deg", "Rear tilt limit used by the mixer (thesis table 3.2)";
     Q_M_SPIN_ARM: 0.08, 0.0, 0.3, "", "Throttle of every motor when armed on the ground (ArduPlane Q_M_SPIN_ARM)";

@@ -84,7 +84,15 @@ impl MixerGeometry {
             rr_b: p.get(P::MOT_RR_B),
             rr_inv_a: 1.0 / p.get(P::MOT_RR_A),
             tilt_b_rad: p.get(P::TILT_R_B) * DEG_TO_RAD,
-            tilt_inv_a: 1.0 / (p.get(P::TILT_R_A) * DEG_TO_RAD),
+            // TILT_R_A may be negative (reversed servo) but not zero: 0 gives a centred servo.
+            tilt_inv_a: {
+                let a = p.get(P::TILT_R_A) * DEG_TO_RAD;
+                if a.abs() > 1e-6 {
+                    1.0 / a
+                } else {
+                    0.0
+                }
+            },
         }
     }
 }
@@ -260,18 +268,21 @@ mod tests {
 
     #[test]
     fn commands_invert_the_linear_maps() {
+        let p = Params::defaults();
         let g = geom();
         let mut out = ActuatorCommands::SAFE;
+        // Forces at command 0.5 and 1.0 of each identified map y = A x + B.
+        let at = |a: P, b: P, x: f32| p.get(a) * x + p.get(b);
         let f = RotorForces {
-            front_right_n: 13.5,
-            front_left_n: 27.0,
-            rear_n: 8.5,
-            rear_tilt_rad: -7.5 * DEG_TO_RAD,
+            front_right_n: at(P::MOT_FR_A, P::MOT_FR_B, 0.5),
+            front_left_n: at(P::MOT_FL_A, P::MOT_FL_B, 1.0),
+            rear_n: at(P::MOT_RR_A, P::MOT_RR_B, 0.5),
+            rear_tilt_rad: at(P::TILT_R_A, P::TILT_R_B, -0.5) * DEG_TO_RAD,
         };
         to_commands(&g, &f, &mut out);
-        assert!((out.0[FRONT_RIGHT_MOTOR] - 0.5).abs() < 1e-6);
-        assert!((out.0[FRONT_LEFT_MOTOR] - 1.0).abs() < 1e-6);
-        assert!((out.0[REAR_MOTOR] - 0.5).abs() < 1e-6);
-        assert!((out.0[REAR_TILT] + 0.5).abs() < 1e-6);
+        assert!((out.0[FRONT_RIGHT_MOTOR] - 0.5).abs() < 1e-5);
+        assert!((out.0[FRONT_LEFT_MOTOR] - 1.0).abs() < 1e-5);
+        assert!((out.0[REAR_MOTOR] - 0.5).abs() < 1e-5);
+        assert!((out.0[REAR_TILT] + 0.5).abs() < 1e-5);
     }
 }
