@@ -235,6 +235,9 @@ pub fn decode(c: &CommandIn) -> Result<Action, u8> {
 }
 
 impl Gcs {
+    // Not inlined into the dispatcher: each handler's locals then share one stack slot
+    // range instead of adding up (AVR stack).
+    #[inline(never)]
     pub(super) fn handle_command<H: GcsHost>(
         &mut self,
         now: Micros,

@@ -48,6 +48,9 @@ fn item_from_float(m: &MISSION_ITEM_DATA) -> MissionItem {
 }
 
 impl Gcs {
+    // Not inlined into the dispatcher: each handler's locals then share one stack slot
+    // range instead of adding up (AVR stack).
+    #[inline(never)]
     pub(super) fn handle_mission_message<H: GcsHost>(
         &mut self,
         now: Micros,

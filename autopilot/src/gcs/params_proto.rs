@@ -44,6 +44,9 @@ impl Gcs {
         }
     }
 
+    // Not inlined into the dispatcher: each handler's locals then share one stack slot
+    // range instead of adding up (AVR stack).
+    #[inline(never)]
     pub(super) fn handle_param_set<H: GcsHost>(
         &mut self,
         now: Micros,
