@@ -346,7 +346,9 @@ impl Gcs {
 
     fn render_stream(&self, s: streams::Stream) -> Option<MavMessage> {
         let errors: u32 = self.links.iter().map(|l| l.stats().rx_errors).sum();
-        let total = crate::mission::transfer::reported_count(&self.mission);
+        // MISSION_CURRENT.total excludes a home stored as item 0 (MAVLink spec: on the last
+        // item, seq == total).
+        let total = crate::mission::transfer::reported_count(&self.mission) - 1;
         render::stream(s, &self.telemetry, self.now, errors, total)
     }
 

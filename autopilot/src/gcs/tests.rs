@@ -842,7 +842,7 @@ fn clear_set_current_and_bad_download_request() {
     assert_eq!(acks(&a), vec![(224, result::ACCEPTED)]);
     assert!(a
         .iter()
-        .any(|m| matches!(m, MavMessage::MISSION_CURRENT(c) if c.seq == 2 && c.total == 4)));
+        .any(|m| matches!(m, MavMessage::MISSION_CURRENT(c) if c.seq == 2 && c.total == 3)));
     let a = st.command(224, [9.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]);
     assert_eq!(acks(&a), vec![(224, result::DENIED)]);
     st.send(MavMessage::MISSION_REQUEST_INT(MISSION_REQUEST_INT_DATA {
