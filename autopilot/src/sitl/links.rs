@@ -41,7 +41,8 @@ impl std::fmt::Display for LinkSpec {
 /// Events from the link tasks to the control loop.
 #[derive(Debug)]
 pub enum LinkEvent {
-    /// Bytes for core link `link`. `whole` = complete datagram or whole frames (TCP chunks).
+    /// Bytes for core link `link`: one UDP datagram, or whole frames / junk from one TCP client
+    /// (never half a frame, so clients sharing the link cannot interleave inside a frame).
     Bytes {
         link: usize,
         bytes: Vec<u8>,
@@ -224,5 +225,69 @@ async fn tcp_accept(link: usize, listener: TcpListener, tx: mpsc::Sender<LinkEve
             }
             let _ = tx.send(LinkEvent::TcpClosed { link, client }).await;
         });
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use ::mavlink::dialects::common::{MavMessage, PARAM_REQUEST_LIST_DATA};
+    use ::mavlink::{MavHeader, MavlinkVersion};
+    use tokio::io::AsyncWriteExt;
+    use tokio::net::TcpStream;
+
+    fn frame(sysid: u8) -> Vec<u8> {
+        let mut v = Vec::new();
+        let h = MavHeader { system_id: sysid as u32, component_id: 190, sequence: 0 };
+        let m = MavMessage::PARAM_REQUEST_LIST(PARAM_REQUEST_LIST_DATA::default());
+        ::mavlink::write_versioned_msg(&mut v, MavlinkVersion::V2, h, &m).unwrap();
+        v
+    }
+
+    async fn next_bytes(rx: &mut mpsc::Receiver<LinkEvent>) -> Vec<u8> {
+        loop {
+            let ev = tokio::time::timeout(std::time::Duration::from_secs(5), rx.recv()).await;
+            if let LinkEvent::Bytes { bytes, .. } = ev.unwrap().unwrap() {
+                return bytes;
+            }
+        }
+    }
+
+    /// Two TCP clients send their frames in interleaved halves: the core still gets each
+    /// frame whole, and everything it sends reaches both clients.
+    #[tokio::test(flavor = "current_thread")]
+    async fn tcp_clients_share_a_link_frame_by_frame() {
+        let port = std::net::TcpListener::bind("127.0.0.1:0").unwrap().local_addr().unwrap().port();
+        let addr: SocketAddr = ([127, 0, 0, 1], port).into();
+        let (mut links, mut rx) = open(&[LinkSpec::TcpServer(addr)]).await.unwrap();
+        let mut a = TcpStream::connect(addr).await.unwrap();
+        let mut b = TcpStream::connect(addr).await.unwrap();
+        for _ in 0..2 {
+            let ev = rx.recv().await.unwrap();
+            assert!(matches!(ev, LinkEvent::TcpConnected { .. }));
+            links[0].on_event(ev);
+        }
+        let (fa, fb) = (frame(250), frame(251));
+        let (ha, hb) = (fa.len() / 2, fb.len() / 2);
+        a.write_all(&fa[..ha]).await.unwrap();
+        b.write_all(&fb[..hb]).await.unwrap();
+        tokio::time::sleep(std::time::Duration::from_millis(50)).await;
+        a.write_all(&fa[ha..]).await.unwrap();
+        b.write_all(&fb[hb..]).await.unwrap();
+        let mut got = vec![next_bytes(&mut rx).await, next_bytes(&mut rx).await];
+        got.sort();
+        let mut want = vec![fa.clone(), fb.clone()];
+        want.sort();
+        assert_eq!(got, want, "each client's frame arrives whole");
+        links[0].send(b"TELEMETRY");
+        for s in [&mut a, &mut b] {
+            let mut buf = [0u8; 9];
+            tokio::time::timeout(std::time::Duration::from_secs(5), s.read_exact(&mut buf))
+                .await
+                .unwrap()
+                .unwrap();
+            assert_eq!(&buf, b"TELEMETRY");
+        }
+        assert_eq!(links[0].counters.frames_out, 1);
     }
 }
