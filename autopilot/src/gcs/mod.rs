@@ -196,6 +196,21 @@ impl Gcs {
                 let c = commands::CommandIn::from_set_mode(m);
                 self.handle_command(now, link, from, &c, host);
             }
+            M::SET_HOME_POSITION(m) if self.for_us(m.target_system, 0) => {
+                // Legacy form of DO_SET_HOME: no ACK exists; HOME_POSITION follows on success.
+                let pos = Position {
+                    lat_e7: m.latitude,
+                    lon_e7: m.longitude,
+                    alt_msl_m: m.altitude as f32 / 1000.0,
+                };
+                let valid = (-900_000_000..=900_000_000).contains(&pos.lat_e7)
+                    && (-1_800_000_000..=1_800_000_000).contains(&pos.lon_e7);
+                if valid && host.command(now, VehicleCommand::SetHome(Some(pos))).is_ok() {
+                    self.telemetry_stale = true;
+                    let q = &mut self.links[link as usize].queue;
+                    q.push(Reply::Stream(streams::Stream::HomePosition));
+                }
+            }
             M::REQUEST_DATA_STREAM(m) if self.for_us(m.target_system, m.target_component) => {
                 let rate = m.req_message_rate;
                 self.links[link as usize].schedule.set_group_rate(

@@ -949,3 +949,34 @@ fn poll_at_names_the_next_deadline() {
     let at = st.gcs.poll_at().unwrap();
     assert!(at <= st.now.plus_us(1_000_000), "{at:?}");
 }
+
+#[test]
+fn set_home_position_message_sets_home() {
+    let mut st = Station::new();
+    st.send(MavMessage::SET_HOME_POSITION(SET_HOME_POSITION_DATA {
+        latitude: 473_977_420,
+        longitude: 85_455_940,
+        altitude: 488_000,
+        target_system: 1,
+        ..SET_HOME_POSITION_DATA::DEFAULT
+    }));
+    let out = st.run(20);
+    assert!(out.iter().any(|m| matches!(m, MavMessage::HOME_POSITION(h) if h.altitude == 488_000)));
+    assert_eq!(
+        st.host.commands.last(),
+        Some(&VehicleCommand::SetHome(Some(Position {
+            lat_e7: 473_977_420,
+            lon_e7: 85_455_940,
+            alt_msl_m: 488.0
+        })))
+    );
+    // Out of range: ignored.
+    st.send(MavMessage::SET_HOME_POSITION(SET_HOME_POSITION_DATA {
+        latitude: 999_999_999,
+        target_system: 1,
+        ..SET_HOME_POSITION_DATA::DEFAULT
+    }));
+    let n = st.host.commands.len();
+    let _ = st.run(20);
+    assert_eq!(st.host.commands.len(), n);
+}
