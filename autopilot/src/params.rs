@@ -150,6 +150,63 @@ param_table! {
     SYSID_MYGCS: 255.0, 1.0, 255.0, "", "System id of the ground station whose heartbeat the GCS failsafe watches (ArduPilot)";
     FS_GCS_ENABL: 0.0, 0.0, 1.0, "", "GCS heartbeat loss failsafe: 0 off, 1 on (ArduPlane)";
     FS_GCS_TIMEOUT: 5.0, 1.0, 120.0, "s", "No GCS heartbeat this long: GCS failsafe (ArduPlane)";
+
+    // --- Cruise attitude (thesis §4.2.2; helper cruise): surface command (-1..1) per rad ---
+    RLL2SRV_P: 1.2, 0.0, 10.0, "1/rad", "Roll angle error to aileron, times the speed scaler (ArduPlane name; tuned on the plant)";
+    RLL2SRV_I: 0.2, 0.0, 10.0, "1/(rad s)", "Roll integrator gain (not speed scaled, thesis §4.2.2)";
+    RLL2SRV_D: 0.15, 0.0, 5.0, "s/rad", "Roll rate damping on the gyro, times the speed scaler";
+    RLL2SRV_IMAX: 0.2, 0.0, 1.0, "", "Roll integrator limit, aileron command";
+    PTCH2SRV_P: 2.0, 0.0, 10.0, "1/rad", "Pitch angle error to elevator, times the speed scaler";
+    PTCH2SRV_I: 0.5, 0.0, 10.0, "1/(rad s)", "Pitch integrator gain (not speed scaled)";
+    PTCH2SRV_D: 0.5, 0.0, 5.0, "s/rad", "Pitch rate damping on the gyro, times the speed scaler";
+    PTCH2SRV_IMAX: 0.4, 0.0, 1.0, "", "Pitch integrator limit, elevator command";
+    YAW2SRV_DAMP: 0.5, 0.0, 5.0, "s/rad", "Rudder per rad/s of yaw-rate error against the coordinated-turn rate (ArduPlane)";
+    YAW2SRV_RLL: 1.0, 0.0, 3.0, "", "Turn coordination: share of g tan(roll)/V in the yaw-rate target (ArduPlane)";
+    YAW2SRV_INT: 0.2, 0.0, 5.0, "1/rad", "Yaw-rate error integrator gain (ArduPlane)";
+    YAW2SRV_IMAX: 0.2, 0.0, 1.0, "", "Yaw integrator limit, rudder command";
+    SCALING_SPEED: 20.0, 5.0, 50.0, "m/s", "Speed scaler numerator k: sigma = k/|v_x| (thesis §4.2.2; ArduPlane SCALING_SPEED; cruise speed, airframe.md)";
+    SCALER_MIN: 0.5, 0.1, 1.0, "", "Lower bound of the speed scaler (ArduPlane's fixed 0.5)";
+    SCALER_MAX: 2.0, 1.0, 5.0, "", "Upper bound of the speed scaler (ArduPlane's fixed 2.0)";
+    TRIM_ELEV_DEG: -14.8, -30.0, 30.0, "deg", "Elevator trim delta = A + B/V^2: A (fit of the plant's level trims 14-22 m/s)";
+    TRIM_ELEV_V2: 4130.0, 0.0, 20000.0, "deg m2/s2", "Elevator trim delta = A + B/V^2: B (fit of the plant's level trims)";
+    ELEV_UP_DEG: 10.0, 1.0, 45.0, "deg", "Elevator travel up at command +1 (thesis table 3.2)";
+    ELEV_DN_DEG: 6.5, 1.0, 45.0, "deg", "Elevator travel down at command -1 (thesis table 3.2)";
+
+    // --- Cruise navigation (thesis §4.2.2 bearing/altitude controller) ---
+    ROLL_LIMIT_DEG: 40.0, 5.0, 70.0, "deg", "Roll reference limit (ArduPlane ROLL_LIMIT_DEG, default 45)";
+    PTCH_LIM_MAX_DEG: 20.0, 0.0, 45.0, "deg", "Pitch reference upper limit (ArduPlane)";
+    PTCH_LIM_MIN_DEG: -15.0, -45.0, 0.0, "deg", "Pitch reference lower limit (ArduPlane)";
+    PTCH_TRIM_DEG: 2.2, -10.0, 15.0, "deg", "Pitch of level flight at AIRSPEED_CRUISE (plant trim alpha at 20 m/s; ArduPlane)";
+    NAVL1_PERIOD: 12.0, 1.0, 60.0, "s", "L1 guidance period (ArduPlane, default 17; shorter for this small glider)";
+    NAVL1_DAMPING: 0.75, 0.6, 1.0, "", "L1 guidance damping ratio (ArduPlane)";
+    WP_RADIUS: 30.0, 1.0, 500.0, "m", "Waypoint acceptance radius (ArduPlane, default 90)";
+    NAV_ALT_P: 0.5, 0.0, 5.0, "1/s", "Altitude error to climb-rate target (assumed)";
+    NAV_VZ_P: 0.05, 0.0, 1.0, "rad s/m", "Climb-rate error to pitch reference (assumed)";
+    NAV_VZ_I: 0.02, 0.0, 1.0, "rad/m", "Climb-rate error integrator (trim, assumed)";
+    NAV_VZ_IMAX: 0.1, 0.0, 0.5, "rad", "Climb-rate integrator limit";
+    TECS_CLMB_MAX: 4.0, 0.5, 20.0, "m/s", "Climb-rate target limit (ArduPlane name, no TECS)";
+    TECS_SINK_MAX: 4.0, 0.5, 20.0, "m/s", "Sink-rate target limit (ArduPlane name, no TECS)";
+    AIRSPEED_MIN: 14.0, 5.0, 50.0, "m/s", "Lowest cruise airspeed; forward transition ends its low-tilt phase here (stall 13 m/s, plant MODEL.md)";
+    AIRSPEED_MAX: 22.0, 5.0, 60.0, "m/s", "Highest cruise airspeed (elevator trim limit about 22 m/s, plant MODEL.md)";
+    AIRSPEED_CRUISE: 20.0, 5.0, 50.0, "m/s", "Cruise airspeed target (airframe.md)";
+    TRIM_THROTTLE: 0.45, 0.0, 1.0, "", "Front-motor throttle of level flight at AIRSPEED_CRUISE (plant trim 3.8 N, ArduPlane uses %)";
+    THR_MIN: 0.0, 0.0, 1.0, "", "Cruise throttle lower limit";
+    THR_MAX: 1.0, 0.0, 1.0, "", "Cruise throttle upper limit";
+    THR_SPD_P: 0.08, 0.0, 1.0, "s/m", "Airspeed error to throttle (assumed)";
+    THR_SPD_I: 0.04, 0.0, 1.0, "1/m", "Airspeed error integrator (assumed)";
+    THR_SPD_IMAX: 0.4, 0.0, 1.0, "", "Airspeed integrator limit, throttle";
+    THR_CLMB_FF: 0.06, 0.0, 1.0, "s/m", "Throttle per m/s of climb target (m g / V per unit thrust, assumed)";
+
+    // --- Transitions (thesis §5.2; ArduPlane tilt-rotor) ---
+    Q_TRANSITION_MS: 2000.0, 0.0, 30000.0, "ms", "Forward transition: time after the airspeed is reached until done (ArduPlane, default 5000)";
+    Q_TRANS_FAIL: 20.0, 0.0, 120.0, "s", "Forward transition without airspeed this long: back to hover (ArduPlane; 0 = never)";
+    Q_TILT_MAX: 20.0, 5.0, 60.0, "deg", "Front tilt until the airspeed is reached (thesis §5.2; ArduPlane Q_TILT_MAX)";
+    Q_TILT_RATE_DN: 40.0, 5.0, 180.0, "deg/s", "Front tilt rate forward (ArduPlane; servo 45 deg/s, airframe.md)";
+    Q_TILT_RATE_UP: 40.0, 5.0, 180.0, "deg/s", "Front tilt rate up (ArduPlane)";
+    Q_TRANS_W0_DEG: 20.0, 0.0, 90.0, "deg", "Hover weighting: w = 1 below this front tilt (thesis §5.2)";
+    Q_TRANS_W1_DEG: 40.0, 1.0, 90.0, "deg", "Hover weighting: w = 0 above this front tilt (thesis §5.2)";
+    Q_TRANS_DECEL: 2.0, 0.2, 10.0, "m/s2", "Back transition braking deceleration (ArduPlane)";
+    Q_BACKTRANS_MS: 1000.0, 0.0, 30000.0, "ms", "Back transition: time after the rotors are up until MC (ArduPlane)";
 }
 
 /// Why a parameter could not be set.

@@ -1,0 +1,335 @@
+//! Cruise (fixed-wing) attitude control (thesis §4.2.2, fig. 4.4): one PID per axis on the
+//! angle error, ailerons for roll, elevator for pitch, rudder for yaw damping and turn
+//! coordination. The cruise airframe is almost decoupled, so no mixer is needed.
+//!
+//! Speed scaler (thesis §4.2.2, from ArduPlane): a surface's moment grows with the dynamic
+//! pressure, so the P and D parts are multiplied by `sigma = SCALING_SPEED / |v_x|`, bounded to
+//! `[SCALER_MIN, SCALER_MAX]`; the integrator is not scaled (scaling it would change the trim it
+//! has learned when the speed changes, a static error the thesis warns about).
+//!
+//! Elevator trim: the plant's level trims (plant/MODEL.md, `cargo run -p pacflyer-plant
+//! --example trim`) follow `delta = TRIM_ELEV_DEG + TRIM_ELEV_V2 / V^2` within 0.3 deg from 14 to
+//! 22 m/s (the tail must balance a lift coefficient that goes as 1/V^2); that feed-forward
+//! carries the speed-dependent trim so the integrator only learns the residual.
+//!
+//! Anti-windup: the integrator is bounded (`*_IMAX`, surface-command units) and frozen while
+//! the surface is pinned at its travel limit in the direction the error pushes.
+//! All arguments of the public functions are references (AVR argument note, requests F3/F4).
+//! Cost: about 60 float operations per step, one division, no trigonometry except the
+//! coordination term's `tan` (a 3-term series, 0.7 % low at the 40 deg bank limit).
+
+use crate::math::{DEG_TO_RAD, GRAVITY_M_S2};
+use crate::params::{ParamId as P, Params};
+
+/// Lowest airspeed used in the divisions (speed scaler, turn coordination), m/s (assumed:
+/// below it the surfaces have no authority anyway and the airspeed sensor is noise).
+const MIN_DIV_SPEED_M_S: f32 = 5.0;
+
+/// Gains of one axis in surface-command units (the -1..1 wire range of actuators.rs).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct AxisGains {
+    /// Command per rad of angle error.
+    pub kp: f32,
+    /// Command per rad s of integrated error.
+    pub ki: f32,
+    /// Command per rad/s of body rate (damping; derivative on the measurement).
+    pub kd: f32,
+    /// Integrator limit, command units.
+    pub i_max: f32,
+}
+
+/// One axis: `u = sigma (kp e - kd rate) + I + feed-forward`, clamped to -1..1.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct AxisPid {
+    integrator: f32,
+    /// The last output was clamped high / low.
+    sat_upper: bool,
+    sat_lower: bool,
+}
+
+/// One step's inputs of an axis (bundled: AVR argument note).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct AxisInput {
+    pub error: f32,
+    pub rate: f32,
+    pub sigma: f32,
+    pub feed_forward: f32,
+    pub dt_s: f32,
+}
+
+impl AxisPid {
+    pub const fn new() -> Self {
+        AxisPid { integrator: 0.0, sat_upper: false, sat_lower: false }
+    }
+
+    pub fn update(&mut self, g: &AxisGains, i: &AxisInput) -> f32 {
+        let di = g.ki * i.error * i.dt_s;
+        if !((di > 0.0 && self.sat_upper) || (di < 0.0 && self.sat_lower)) {
+            self.integrator = (self.integrator + di).clamp(-g.i_max, g.i_max);
+        }
+        let u = i.sigma * (g.kp * i.error - g.kd * i.rate) + self.integrator + i.feed_forward;
+        self.sat_upper = u >= 1.0;
+        self.sat_lower = u <= -1.0;
+        u.clamp(-1.0, 1.0)
+    }
+
+    pub fn integrator(&self) -> f32 {
+        self.integrator
+    }
+
+    pub fn reset(&mut self) {
+        *self = Self::new();
+    }
+}
+
+/// The estimate the cruise loops need.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct CruiseState {
+    pub roll_rad: f32,
+    pub pitch_rad: f32,
+    /// Body rates p, q, r, rad/s.
+    pub rate_rad_s: [f32; 3],
+    /// Airspeed, m/s (the thesis's v_x: the body-x airspeed; the pitot measures it).
+    pub airspeed_m_s: f32,
+    pub dt_s: f32,
+}
+
+/// Attitude wanted by the navigation loop or the pilot.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct CruiseTarget {
+    pub roll_rad: f32,
+    pub pitch_rad: f32,
+    /// Pilot's rudder (-1..1), added to the coordination and damping output.
+    pub rudder_ff: f32,
+}
+
+/// Surface commands, -1..1 (actuators.rs signs: + = roll right, pitch up, yaw right).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct SurfaceCommands {
+    pub aileron: f32,
+    pub elevator: f32,
+    pub rudder: f32,
+}
+
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct CruiseAttitude {
+    roll: AxisPid,
+    pitch: AxisPid,
+    yaw: AxisPid,
+}
+
+/// Speed scaler (thesis §4.2.2): `SCALING_SPEED / v`, bounded.
+pub fn speed_scaler(p: &Params, airspeed_m_s: &f32) -> f32 {
+    let v = airspeed_m_s.abs().max(MIN_DIV_SPEED_M_S);
+    (p.get(P::SCALING_SPEED) / v).clamp(p.get(P::SCALER_MIN), p.get(P::SCALER_MAX))
+}
+
+/// Elevator trim feed-forward, surface-command units, for level flight at `airspeed_m_s`.
+pub fn elevator_trim(p: &Params, airspeed_m_s: &f32) -> f32 {
+    let v = airspeed_m_s.abs().max(p.get(P::AIRSPEED_MIN));
+    let deg = p.get(P::TRIM_ELEV_DEG) + p.get(P::TRIM_ELEV_V2) / (v * v);
+    elevator_deg_to_command(p, deg)
+}
+
+/// The elevator's asymmetric travel (airframe.md: +10 deg up = +1, -6.5 deg down = -1).
+pub fn elevator_deg_to_command(p: &Params, deg: f32) -> f32 {
+    if deg >= 0.0 {
+        deg / p.get(P::ELEV_UP_DEG)
+    } else {
+        deg / p.get(P::ELEV_DN_DEG)
+    }
+}
+
+/// tan(x) for |x| below the bank limit: x + x^3/3 + 2x^5/15 (0.7 % low at 40 deg).
+fn tan_small(x: f32) -> f32 {
+    let x2 = x * x;
+    x * (1.0 + x2 * (1.0 / 3.0 + x2 * (2.0 / 15.0)))
+}
+
+fn gains(p: &Params) -> [AxisGains; 3] {
+    [
+        AxisGains {
+            kp: p.get(P::RLL2SRV_P),
+            ki: p.get(P::RLL2SRV_I),
+            kd: p.get(P::RLL2SRV_D),
+            i_max: p.get(P::RLL2SRV_IMAX),
+        },
+        AxisGains {
+            kp: p.get(P::PTCH2SRV_P),
+            ki: p.get(P::PTCH2SRV_I),
+            kd: p.get(P::PTCH2SRV_D),
+            i_max: p.get(P::PTCH2SRV_IMAX),
+        },
+        // Yaw: a damper on the yaw-rate error against the coordinated-turn rate (ArduPlane's
+        // YAW2SRV_DAMP / YAW2SRV_INT); the "angle" error is that rate error.
+        AxisGains { kp: 0.0, ki: p.get(P::YAW2SRV_INT), kd: 0.0, i_max: p.get(P::YAW2SRV_IMAX) },
+    ]
+}
+
+impl CruiseAttitude {
+    pub const fn new() -> Self {
+        CruiseAttitude { roll: AxisPid::new(), pitch: AxisPid::new(), yaw: AxisPid::new() }
+    }
+
+    /// One fast-loop step.
+    pub fn update(&mut self, p: &Params, s: &CruiseState, t: &CruiseTarget) -> SurfaceCommands {
+        let g = gains(p);
+        let sigma = speed_scaler(p, &s.airspeed_m_s);
+        let [rp, rq, rr] = s.rate_rad_s;
+        let roll_max = p.get(P::ROLL_LIMIT_DEG) * DEG_TO_RAD;
+        let roll_t = t.roll_rad.clamp(-roll_max, roll_max);
+        let aileron = self.roll.update(
+            &g[0],
+            &AxisInput {
+                error: roll_t - s.roll_rad,
+                rate: rp,
+                sigma,
+                feed_forward: 0.0,
+                dt_s: s.dt_s,
+            },
+        );
+        let pitch_t = t.pitch_rad.clamp(
+            p.get(P::PTCH_LIM_MIN_DEG) * DEG_TO_RAD,
+            p.get(P::PTCH_LIM_MAX_DEG) * DEG_TO_RAD,
+        );
+        let elevator = self.pitch.update(
+            &g[1],
+            &AxisInput {
+                error: pitch_t - s.pitch_rad,
+                rate: rq,
+                sigma,
+                feed_forward: elevator_trim(p, &s.airspeed_m_s),
+                dt_s: s.dt_s,
+            },
+        );
+        // Coordinated turn: yaw rate g tan(phi) / V (about the vertical; in body axes
+        // r = that times cos(phi), ignored: 1 - cos 40 deg = 23 % is absorbed by the damper).
+        let v = s.airspeed_m_s.abs().max(MIN_DIV_SPEED_M_S);
+        let r_coord = p.get(P::YAW2SRV_RLL) * GRAVITY_M_S2 * tan_small(s.roll_rad) / v;
+        let r_err = r_coord - rr;
+        let damp = p.get(P::YAW2SRV_DAMP);
+        let rudder = self.yaw.update(
+            &g[2],
+            &AxisInput {
+                error: r_err,
+                rate: 0.0,
+                sigma: 1.0,
+                feed_forward: sigma * damp * r_err + t.rudder_ff,
+                dt_s: s.dt_s,
+            },
+        );
+        SurfaceCommands { aileron, elevator, rudder }
+    }
+
+    /// Clear the integrators (mode change, hover, disarm).
+    pub fn reset(&mut self) {
+        *self = Self::new();
+    }
+
+    /// (roll, pitch, yaw) integrators, command units.
+    pub fn integrators(&self) -> [f32; 3] {
+        [self.roll.integrator(), self.pitch.integrator(), self.yaw.integrator()]
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn state(roll: f32, pitch: f32, v: f32) -> CruiseState {
+        CruiseState {
+            roll_rad: roll,
+            pitch_rad: pitch,
+            rate_rad_s: [0.0; 3],
+            airspeed_m_s: v,
+            dt_s: 0.01,
+        }
+    }
+
+    #[test]
+    fn scaler_is_k_over_v_and_bounded() {
+        let p = Params::defaults();
+        let k = p.get(P::SCALING_SPEED);
+        assert!((speed_scaler(&p, &k) - 1.0).abs() < 1e-6);
+        assert!((speed_scaler(&p, &(k * 1.25)) - 0.8).abs() < 1e-5);
+        assert_eq!(speed_scaler(&p, &0.0), p.get(P::SCALER_MAX));
+        assert_eq!(speed_scaler(&p, &1e4), p.get(P::SCALER_MIN));
+    }
+
+    #[test]
+    fn elevator_trim_matches_the_plant_level_trims() {
+        // plant trim example: 20 m/s -4.49 deg, 15 m/s +3.54 deg, 18 m/s -2.13 deg.
+        let p = Params::defaults();
+        for (v, deg) in [(20.0f32, -4.49f32), (15.0, 3.54), (18.0, -2.13), (22.0, -6.21)] {
+            let want = elevator_deg_to_command(&p, deg);
+            let got = elevator_trim(&p, &v);
+            assert!((got - want).abs() < 0.05, "{v} m/s: {got} vs {want}");
+        }
+    }
+
+    #[test]
+    fn signs_follow_the_actuator_conventions() {
+        let p = Params::defaults();
+        let mut c = CruiseAttitude::new();
+        // Rolled left, target level: aileron right (+).
+        let u = c.update(&p, &state(-0.2, 0.0, 20.0), &CruiseTarget::default());
+        assert!(u.aileron > 0.1, "{u:?}");
+        // Nose low: more up elevator than the trim.
+        let trim = elevator_trim(&p, &20.0);
+        c.reset();
+        let u = c.update(&p, &state(0.0, -0.1, 20.0), &CruiseTarget::default());
+        assert!(u.elevator > trim + 0.05, "{u:?}");
+        // Banked right with no yaw rate: rudder right (+) to coordinate.
+        c.reset();
+        let u = c.update(
+            &p,
+            &state(0.5, 0.0, 20.0),
+            &CruiseTarget { roll_rad: 0.5, ..Default::default() },
+        );
+        assert!(u.rudder > 0.0 && u.aileron.abs() < 1e-6, "{u:?}");
+    }
+
+    #[test]
+    fn p_and_d_scale_with_speed_but_not_i() {
+        let p = Params::defaults();
+        let g = gains(&p)[0];
+        let mut slow = AxisPid::new();
+        let mut fast = AxisPid::new();
+        let inp = |sigma| AxisInput { error: 0.1, rate: 0.2, sigma, feed_forward: 0.0, dt_s: 0.01 };
+        let us = slow.update(&g, &inp(2.0));
+        let uf = fast.update(&g, &inp(1.0));
+        let i = g.ki * 0.1 * 0.01;
+        assert!((us - i - 2.0 * (uf - i)).abs() < 1e-5, "{us} {uf}");
+        assert_eq!(slow.integrator(), fast.integrator());
+    }
+
+    #[test]
+    fn integrator_is_bounded_and_frozen_at_the_stop() {
+        let g = AxisGains { kp: 20.0, ki: 1.0, kd: 0.0, i_max: 0.2 };
+        let mut a = AxisPid::new();
+        let inp = AxisInput { error: 0.1, rate: 0.0, sigma: 1.0, feed_forward: 0.0, dt_s: 0.01 };
+        // kp e = 2: pinned at +1 from the first step, so the integrator must not grow.
+        for _ in 0..500 {
+            assert_eq!(a.update(&g, &inp), 1.0);
+        }
+        assert!(a.integrator() <= 0.1 * 0.01 + 1e-7, "{}", a.integrator());
+        // Unpinned: it grows to the bound and stops there.
+        let g = AxisGains { kp: 0.0, ..g };
+        for _ in 0..5000 {
+            a.update(&g, &inp);
+        }
+        assert!((a.integrator() - 0.2).abs() < 1e-6);
+        // And it unwinds the other way at once.
+        a.update(&g, &AxisInput { error: -0.1, ..inp });
+        assert!(a.integrator() < 0.2);
+    }
+
+    #[test]
+    fn tan_series_is_close_over_the_bank_range() {
+        for deg in [0.0f32, 10.0, 25.0, 40.0] {
+            let x = deg * DEG_TO_RAD;
+            let t = libm::tanf(x);
+            assert!((tan_small(x) - t).abs() <= 0.008 * t.max(1e-3), "{deg}");
+        }
+    }
+}

@@ -1,0 +1,283 @@
+//! Cruise navigation (thesis §4.2.2, fig. 4.5, the ArduPilot bearing controller): the outer
+//! loop that turns a bearing or a waypoint leg, an altitude and an airspeed into the roll and
+//! pitch references of [`cruise`](super::cruise) and the front-motor throttle.
+//!
+//! - Lateral: ArduPlane's L1 law. The bearing error (to a bearing, or to the L1 point on the
+//!   leg from the previous to the next waypoint) gives a lateral acceleration
+//!   `a = 4 zeta^2 V^2 / L1 sin(eta)` with `L1 = zeta NAVL1_PERIOD V / pi`, so the turn
+//!   dynamics keep their damping at any speed; roll reference `atan(a / g)`, saturated at
+//!   `ROLL_LIMIT_DEG` (the thesis's saturated bearing-error -> roll reference).
+//! - Vertical: the altitude error gives a climb-rate target (`NAV_ALT_P`, limited to
+//!   `TECS_CLMB_MAX` / `TECS_SINK_MAX`), its flight-path angle `climb / V` plus `PTCH_TRIM_DEG`
+//!   is the pitch reference, corrected by a PI on the climb-rate error; saturated at the
+//!   `PTCH_LIM_*` limits (thesis: altitude error -> saturated pitch reference). No TECS.
+//! - Speed: PI on the airspeed error around `TRIM_THROTTLE`, with a climb feed-forward.
+//!
+//! Runs at the outer-loop rate: about 80 float operations, one atan2, one asin, one atan and a
+//! square root (avr-libc on the AVR through `math::f`).
+
+use crate::math::{f, wrap_pi, DEG_TO_RAD, GRAVITY_M_S2};
+use crate::params::{ParamId as P, Params};
+use core::f32::consts::{FRAC_PI_2, PI};
+
+/// Below this ground speed the course is meaningless and the yaw estimate is used, m/s
+/// (assumed: GPS velocity noise is 0.1 m/s, cruise is above 13 m/s).
+const MIN_COURSE_SPEED_M_S: f32 = 3.0;
+/// Lowest speed used in the L1 length (assumed, as ArduPlane's floor of its L1 distance).
+const MIN_L1_SPEED_M_S: f32 = 5.0;
+/// sin of the largest L1 intercept angle (ArduPlane: 45 deg).
+const MAX_INTERCEPT_SIN: f32 = 0.7071;
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Lateral {
+    /// Fly a course (rad from north).
+    Bearing { rad: f32 },
+    /// Fly the leg from `from` to `to` (north, east metres in the estimator's frame).
+    Leg { from_ne_m: [f32; 2], to_ne_m: [f32; 2] },
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct NavTarget {
+    pub lateral: Lateral,
+    /// Target altitude as NED down, m.
+    pub down_m: f32,
+    pub airspeed_m_s: f32,
+}
+
+/// Estimate and step, bundled (AVR argument note).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct NavInput {
+    pub pos_ned_m: [f32; 3],
+    pub vel_ned_m_s: [f32; 3],
+    pub yaw_rad: f32,
+    pub airspeed_m_s: f32,
+    pub dt_s: f32,
+}
+
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct NavOutput {
+    pub roll_rad: f32,
+    pub pitch_rad: f32,
+    pub throttle: f32,
+    /// Bearing to the target (NAV_CONTROLLER_OUTPUT.target_bearing), rad.
+    pub target_bearing_rad: f32,
+    /// Distance to the next waypoint, m (0 in bearing mode).
+    pub wp_dist_m: f32,
+    /// Cross-track error, m (right of the leg positive).
+    pub xtrack_m: f32,
+    /// Positive: too low.
+    pub alt_error_m: f32,
+    /// The leg's end is within WP_RADIUS or has been passed.
+    pub reached: bool,
+}
+
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Navigator {
+    climb_i: f32,
+    speed_i: f32,
+    pitch_sat: i8,
+    thr_sat: i8,
+}
+
+impl Navigator {
+    pub const fn new() -> Self {
+        Navigator { climb_i: 0.0, speed_i: 0.0, pitch_sat: 0, thr_sat: 0 }
+    }
+
+    pub fn reset(&mut self) {
+        *self = Self::new();
+    }
+
+    /// Seed the speed integrator (e.g. with the throttle at the end of a transition).
+    pub fn set_throttle_integrator(&mut self, p: &Params, value: &f32) {
+        let m = p.get(P::THR_SPD_IMAX);
+        self.speed_i = value.clamp(-m, m);
+    }
+
+    pub fn update(&mut self, p: &Params, t: &NavTarget, s: &NavInput) -> NavOutput {
+        let mut out = NavOutput::default();
+        let [vn, ve, vd] = s.vel_ned_m_s;
+        let gs = f::sqrtf(vn * vn + ve * ve);
+        let course = if gs > MIN_COURSE_SPEED_M_S { f::atan2f(ve, vn) } else { s.yaw_rad };
+        let v = gs.max(MIN_L1_SPEED_M_S);
+        let zeta = p.get(P::NAVL1_DAMPING);
+        let l1 = zeta * p.get(P::NAVL1_PERIOD) * v * (1.0 / PI);
+        // eta: angle from the velocity to the L1 reference direction, right positive.
+        let eta = match t.lateral {
+            Lateral::Bearing { rad } => {
+                out.target_bearing_rad = rad;
+                wrap_pi(rad - course)
+            }
+            Lateral::Leg { from_ne_m, to_ne_m } => {
+                let (tn, te) = (to_ne_m[0] - from_ne_m[0], to_ne_m[1] - from_ne_m[1]);
+                let len = f::sqrtf(tn * tn + te * te).max(1e-3);
+                let (un, ue) = (tn / len, te / len);
+                let (rn, re) = (s.pos_ned_m[0] - from_ne_m[0], s.pos_ned_m[1] - from_ne_m[1]);
+                // Right normal of the leg is (-ue, un).
+                let xt = -rn * ue + re * un;
+                let along = rn * un + re * ue;
+                let (dn, de) = (to_ne_m[0] - s.pos_ned_m[0], to_ne_m[1] - s.pos_ned_m[1]);
+                out.wp_dist_m = f::sqrtf(dn * dn + de * de);
+                out.target_bearing_rad = f::atan2f(de, dn);
+                out.xtrack_m = xt;
+                out.reached = out.wp_dist_m < p.get(P::WP_RADIUS) || along >= len;
+                let v_right = -vn * ue + ve * un;
+                let v_along = vn * un + ve * ue;
+                let nu2 = if gs > MIN_COURSE_SPEED_M_S { f::atan2f(v_right, v_along) } else { 0.0 };
+                let nu1 = f::asinf((-xt / l1).clamp(-MAX_INTERCEPT_SIN, MAX_INTERCEPT_SIN));
+                nu1 - nu2
+            }
+        };
+        let eta = eta.clamp(-FRAC_PI_2, FRAC_PI_2);
+        let a_lat = 4.0 * zeta * zeta * v * v / l1 * f::sinf(eta);
+        let roll_max = p.get(P::ROLL_LIMIT_DEG) * DEG_TO_RAD;
+        out.roll_rad = f::atan2f(a_lat, GRAVITY_M_S2).clamp(-roll_max, roll_max);
+
+        // Vertical: altitude error -> climb target -> flight-path angle + PI -> pitch.
+        let alt_err = s.pos_ned_m[2] - t.down_m;
+        out.alt_error_m = alt_err;
+        let climb_t = (p.get(P::NAV_ALT_P) * alt_err)
+            .clamp(-p.get(P::TECS_SINK_MAX), p.get(P::TECS_CLMB_MAX));
+        let climb = -vd;
+        let va = s.airspeed_m_s.max(p.get(P::AIRSPEED_MIN));
+        let gamma = f::asinf((climb_t / va).clamp(-0.5, 0.5));
+        let e_climb = climb_t - climb;
+        let di = p.get(P::NAV_VZ_I) * e_climb * s.dt_s;
+        if !((di > 0.0 && self.pitch_sat > 0) || (di < 0.0 && self.pitch_sat < 0)) {
+            let m = p.get(P::NAV_VZ_IMAX);
+            self.climb_i = (self.climb_i + di).clamp(-m, m);
+        }
+        let pitch = p.get(P::PTCH_TRIM_DEG) * DEG_TO_RAD
+            + gamma
+            + p.get(P::NAV_VZ_P) * e_climb
+            + self.climb_i;
+        let (pmin, pmax) =
+            (p.get(P::PTCH_LIM_MIN_DEG) * DEG_TO_RAD, p.get(P::PTCH_LIM_MAX_DEG) * DEG_TO_RAD);
+        self.pitch_sat = if pitch >= pmax {
+            1
+        } else if pitch <= pmin {
+            -1
+        } else {
+            0
+        };
+        out.pitch_rad = pitch.clamp(pmin, pmax);
+
+        // Speed: PI on the airspeed error around the trim throttle, climb feed-forward.
+        let v_t = t.airspeed_m_s.clamp(p.get(P::AIRSPEED_MIN), p.get(P::AIRSPEED_MAX));
+        let e_v = v_t - s.airspeed_m_s;
+        let di = p.get(P::THR_SPD_I) * e_v * s.dt_s;
+        if !((di > 0.0 && self.thr_sat > 0) || (di < 0.0 && self.thr_sat < 0)) {
+            let m = p.get(P::THR_SPD_IMAX);
+            self.speed_i = (self.speed_i + di).clamp(-m, m);
+        }
+        let thr = p.get(P::TRIM_THROTTLE)
+            + p.get(P::THR_SPD_P) * e_v
+            + self.speed_i
+            + p.get(P::THR_CLMB_FF) * climb_t;
+        let (tmin, tmax) = (p.get(P::THR_MIN), p.get(P::THR_MAX));
+        self.thr_sat = if thr >= tmax {
+            1
+        } else if thr <= tmin {
+            -1
+        } else {
+            0
+        };
+        out.throttle = thr.clamp(tmin, tmax);
+        out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn level(vn: f32, ve: f32) -> NavInput {
+        NavInput {
+            pos_ned_m: [0.0, 0.0, -200.0],
+            vel_ned_m_s: [vn, ve, 0.0],
+            yaw_rad: f::atan2f(ve, vn),
+            airspeed_m_s: 20.0,
+            dt_s: 0.02,
+        }
+    }
+
+    fn bearing(rad: f32, down_m: f32) -> NavTarget {
+        NavTarget { lateral: Lateral::Bearing { rad }, down_m, airspeed_m_s: 20.0 }
+    }
+
+    #[test]
+    fn bearing_error_banks_towards_the_target_and_saturates() {
+        let p = Params::defaults();
+        let mut n = Navigator::new();
+        // Flying north, target 30 deg right: bank right.
+        let o = n.update(&p, &bearing(0.5, -200.0), &level(20.0, 0.0));
+        assert!(o.roll_rad > 0.05, "{o:?}");
+        // Flying east (90 deg), target north: bank left, at the limit.
+        let o = n.update(&p, &bearing(0.0, -200.0), &level(0.0, 20.0));
+        assert!((o.roll_rad + p.get(P::ROLL_LIMIT_DEG) * DEG_TO_RAD).abs() < 1e-5, "{o:?}");
+        // On course: wings level.
+        let o = n.update(&p, &bearing(0.0, -200.0), &level(20.0, 0.0));
+        assert!(o.roll_rad.abs() < 1e-4);
+    }
+
+    #[test]
+    fn altitude_error_gives_a_saturated_pitch_up() {
+        let p = Params::defaults();
+        let mut n = Navigator::new();
+        let trim = n.update(&p, &bearing(0.0, -200.0), &level(20.0, 0.0)).pitch_rad;
+        assert!((trim - p.get(P::PTCH_TRIM_DEG) * DEG_TO_RAD).abs() < 1e-4);
+        let o = n.update(&p, &bearing(0.0, -220.0), &level(20.0, 0.0));
+        assert!(o.pitch_rad > trim + 0.05 && o.alt_error_m > 19.0, "{o:?}");
+        assert!(o.pitch_rad <= p.get(P::PTCH_LIM_MAX_DEG) * DEG_TO_RAD + 1e-6);
+        let o = n.update(&p, &bearing(0.0, 0.0), &level(20.0, 0.0));
+        assert!(o.pitch_rad < 0.0, "too high: nose down {o:?}");
+        assert!(o.pitch_rad >= p.get(P::PTCH_LIM_MIN_DEG) * DEG_TO_RAD - 1e-6);
+    }
+
+    #[test]
+    fn slow_means_more_throttle_and_windup_stops_at_the_limit() {
+        let p = Params::defaults();
+        let mut n = Navigator::new();
+        let mut s = level(20.0, 0.0);
+        let o = n.update(&p, &bearing(0.0, -200.0), &s);
+        assert!((o.throttle - p.get(P::TRIM_THROTTLE)).abs() < 1e-4);
+        s.airspeed_m_s = 14.0;
+        let o = n.update(&p, &bearing(0.0, -200.0), &s);
+        assert!(o.throttle > p.get(P::TRIM_THROTTLE) + 0.1, "{o:?}");
+        s.airspeed_m_s = 5.0;
+        for _ in 0..10_000 {
+            n.update(&p, &bearing(0.0, -200.0), &s);
+        }
+        // Pinned at THR_MAX: the integrator stopped growing long before its bound.
+        assert!(n.speed_i < p.get(P::THR_SPD_IMAX));
+    }
+
+    #[test]
+    fn leg_guidance_steers_back_onto_the_track_and_detects_arrival() {
+        let p = Params::defaults();
+        let mut n = Navigator::new();
+        let leg = NavTarget {
+            lateral: Lateral::Leg { from_ne_m: [0.0, 0.0], to_ne_m: [500.0, 0.0] },
+            down_m: -200.0,
+            airspeed_m_s: 20.0,
+        };
+        // 40 m right (east) of a northbound leg, flying north: bank left.
+        let mut s = level(20.0, 0.0);
+        s.pos_ned_m = [100.0, 40.0, -200.0];
+        let o = n.update(&p, &leg, &s);
+        assert!(o.roll_rad < -0.05 && (o.xtrack_m - 40.0).abs() < 1e-3, "{o:?}");
+        assert!(!o.reached && (o.wp_dist_m - 401.99).abs() < 0.1);
+        // Left of it: bank right.
+        s.pos_ned_m = [100.0, -40.0, -200.0];
+        assert!(n.update(&p, &leg, &s).roll_rad > 0.05);
+        // On the track, converging at 45 deg from the left: already turning back (lead).
+        s.pos_ned_m = [100.0, 0.0, -200.0];
+        s.vel_ned_m_s = [14.1, 14.1, 0.0];
+        assert!(n.update(&p, &leg, &s).roll_rad < -0.05);
+        // Inside the acceptance radius, or past the end.
+        s.pos_ned_m = [490.0, 0.0, -200.0];
+        assert!(n.update(&p, &leg, &s).reached);
+        s.pos_ned_m = [520.0, 300.0, -200.0];
+        assert!(n.update(&p, &leg, &s).reached);
+    }
+}

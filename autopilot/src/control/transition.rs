@@ -1,0 +1,372 @@
+//! Hover <-> cruise transitions (thesis §5.2, figs. 5.2/5.3) in ArduPlane's tilt-rotor shape
+//! (platform-notes.md): the transition is a state, not a mode, reported as
+//! EXTENDED_SYS_STATE.vtol_state (MC, TRANSITION_TO_FW, FW, TRANSITION_TO_MC).
+//!
+//! Forward: the front rotors tilt to `Q_TILT_MAX` (the thesis's 20 deg) with the hover and the
+//! cruise controllers both active until the airspeed reaches `AIRSPEED_MIN` ("Transition
+//! airspeed reached"); then they tilt fully forward at `Q_TILT_RATE_DN`, the hover controller
+//! fades out by the thesis's weighting, and after `Q_TRANSITION_MS` the transition is done
+//! ("Transition done"). No airspeed within `Q_TRANS_FAIL` s: failed, back to hover.
+//! Back: the cruise throttle is cut, the rotors tilt up at `Q_TILT_RATE_UP`, the hover
+//! controller fades in by the same weighting (with a velocity target that brakes at
+//! `Q_TRANS_DECEL`, see [`brake_speed`]), done `Q_BACKTRANS_MS` after the rotors are up.
+//!
+//! Hover weighting (thesis §5.2): `w = 1` below `Q_TRANS_W0_DEG` (20 deg) of front tilt,
+//! falling linearly to 0 at `Q_TRANS_W1_DEG` (40 deg); it scales the hover controller's
+//! rate targets and, in [`blend`], its share of the front motors, the rear motor and tilt.
+
+use crate::actuators::{
+    ActuatorCommands, AILERON, ELEVATOR, FRONT_LEFT_MOTOR, FRONT_RIGHT_MOTOR, FRONT_TILT,
+    REAR_MOTOR, REAR_TILT, RUDDER,
+};
+use crate::control::cruise::SurfaceCommands;
+use crate::params::{ParamId as P, Params};
+use crate::vehicle::VtolState;
+
+/// Full front tilt, deg (airframe.md: 0..90 deg, 0 = rotors up).
+const FRONT_TILT_RANGE_DEG: f32 = 90.0;
+
+/// What happened in a step (the vehicle turns these into STATUSTEXT).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum TransitionEvent {
+    AirspeedReached,
+    Done,
+    /// No airspeed within Q_TRANS_FAIL: back in hover.
+    Failed,
+    BackDone,
+}
+
+impl TransitionEvent {
+    /// ArduPlane's texts where it has one.
+    pub fn text(self) -> &'static str {
+        match self {
+            TransitionEvent::AirspeedReached => "Transition airspeed reached",
+            TransitionEvent::Done => "Transition done",
+            TransitionEvent::Failed => "Transition failed",
+            TransitionEvent::BackDone => "Back transition done",
+        }
+    }
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Transition {
+    state: VtolState,
+    /// Front tilt command, deg (slewed).
+    tilt_deg: f32,
+    /// Time in the current state, s.
+    elapsed_s: f32,
+    /// Time since the airspeed was reached (forward) or the rotors were up (back), s.
+    timer_s: Option<f32>,
+}
+
+impl Default for Transition {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+/// Thesis §5.2 weighting of the hover controller by the front tilt.
+pub fn hover_weight(p: &Params, tilt_deg: &f32) -> f32 {
+    let (w0, w1) = (p.get(P::Q_TRANS_W0_DEG), p.get(P::Q_TRANS_W1_DEG));
+    (1.0 - (*tilt_deg - w0) / (w1 - w0).max(1.0)).clamp(0.0, 1.0)
+}
+
+/// Back transition's brake: the horizontal speed target `elapsed_s` after it started at
+/// `start_m_s` (ArduPlane's Q_TRANS_DECEL), m/s.
+pub fn brake_speed(p: &Params, start_m_s: &f32, elapsed_s: &f32) -> f32 {
+    (*start_m_s - p.get(P::Q_TRANS_DECEL) * *elapsed_s).max(0.0)
+}
+
+/// Back transition's brake as a hover pitch reference (rad, nose up positive): the wanted
+/// deceleration `Q_TRANS_DECEL` (while the speed target is still ramping) plus
+/// `Q_P_VELXY_P` times the speed error along the track, as `atan(a / g)`, within Q_ANGLE_MAX.
+pub fn brake_pitch(p: &Params, along_m_s: &f32, target_m_s: &f32) -> f32 {
+    let ramp = if *target_m_s > 0.0 { p.get(P::Q_TRANS_DECEL) } else { 0.0 };
+    let a = ramp + p.get(P::Q_P_VELXY_P) * (*along_m_s - *target_m_s);
+    let max = p.get(P::Q_ANGLE_MAX) * crate::math::DEG_TO_RAD;
+    crate::math::f::atan2f(a, crate::math::GRAVITY_M_S2).clamp(-max, max)
+}
+
+impl Transition {
+    pub const fn new() -> Self {
+        Transition { state: VtolState::Mc, tilt_deg: 0.0, elapsed_s: 0.0, timer_s: None }
+    }
+
+    /// Already flying as an aeroplane (an air start in cruise, a test).
+    pub const fn fixed_wing() -> Self {
+        Transition {
+            state: VtolState::Fw,
+            tilt_deg: FRONT_TILT_RANGE_DEG,
+            elapsed_s: 0.0,
+            timer_s: None,
+        }
+    }
+
+    pub fn state(&self) -> VtolState {
+        self.state
+    }
+
+    /// Front tilt command, 0..1 (actuators.rs FRONT_TILT).
+    pub fn tilt_command(&self) -> f32 {
+        self.tilt_deg * (1.0 / FRONT_TILT_RANGE_DEG)
+    }
+
+    pub fn tilt_deg(&self) -> f32 {
+        self.tilt_deg
+    }
+
+    /// Time in the present state, s.
+    pub fn elapsed_s(&self) -> f32 {
+        self.elapsed_s
+    }
+
+    /// The hover controller's weight now.
+    pub fn hover_weight(&self, p: &Params) -> f32 {
+        hover_weight(p, &self.tilt_deg)
+    }
+
+    /// True while the cruise controller flies the surfaces (all states but MC).
+    pub fn cruise_active(&self) -> bool {
+        self.state != VtolState::Mc
+    }
+
+    /// Start the forward transition (from MC or an interrupted back transition).
+    pub fn start_forward(&mut self) {
+        if matches!(self.state, VtolState::Mc | VtolState::TransitionToMc | VtolState::Undefined) {
+            self.enter(VtolState::TransitionToFw);
+        }
+    }
+
+    /// Start the back transition (from FW or an interrupted forward transition).
+    pub fn start_back(&mut self) {
+        if matches!(self.state, VtolState::Fw | VtolState::TransitionToFw) {
+            self.enter(VtolState::TransitionToMc);
+        }
+    }
+
+    fn enter(&mut self, s: VtolState) {
+        self.state = s;
+        self.elapsed_s = 0.0;
+        self.timer_s = None;
+    }
+
+    fn slew(&mut self, target_deg: f32, rate_deg_s: f32, dt_s: f32) -> bool {
+        let step = rate_deg_s * dt_s;
+        self.tilt_deg += (target_deg - self.tilt_deg).clamp(-step, step);
+        (self.tilt_deg - target_deg).abs() < 1e-3
+    }
+
+    /// One step with the estimated airspeed (m/s) over `dt_s`.
+    pub fn update(
+        &mut self,
+        p: &Params,
+        airspeed_m_s: &f32,
+        dt_s: &f32,
+    ) -> Option<TransitionEvent> {
+        let dt = *dt_s;
+        self.elapsed_s += dt;
+        let (rate_dn, rate_up) = (p.get(P::Q_TILT_RATE_DN), p.get(P::Q_TILT_RATE_UP));
+        match self.state {
+            VtolState::Mc | VtolState::Undefined => {
+                self.slew(0.0, rate_up, dt);
+                None
+            }
+            VtolState::Fw => {
+                self.slew(FRONT_TILT_RANGE_DEG, rate_dn, dt);
+                None
+            }
+            VtolState::TransitionToFw => match self.timer_s {
+                None => {
+                    self.slew(p.get(P::Q_TILT_MAX), rate_dn, dt);
+                    if *airspeed_m_s >= p.get(P::AIRSPEED_MIN) {
+                        self.timer_s = Some(0.0);
+                        Some(TransitionEvent::AirspeedReached)
+                    } else if self.elapsed_s > p.get(P::Q_TRANS_FAIL)
+                        && p.get(P::Q_TRANS_FAIL) > 0.0
+                    {
+                        self.enter(VtolState::Mc);
+                        Some(TransitionEvent::Failed)
+                    } else {
+                        None
+                    }
+                }
+                Some(t) => {
+                    let up = self.slew(FRONT_TILT_RANGE_DEG, rate_dn, dt);
+                    let t = t + dt;
+                    self.timer_s = Some(t);
+                    if up && t * 1000.0 >= p.get(P::Q_TRANSITION_MS) {
+                        self.enter(VtolState::Fw);
+                        Some(TransitionEvent::Done)
+                    } else {
+                        None
+                    }
+                }
+            },
+            VtolState::TransitionToMc => {
+                let up = self.slew(0.0, rate_up, dt);
+                let t = match (up, self.timer_s) {
+                    (false, _) => return None,
+                    (true, None) => 0.0,
+                    (true, Some(t)) => t + dt,
+                };
+                self.timer_s = Some(t);
+                if t * 1000.0 >= p.get(P::Q_BACKTRANS_MS) {
+                    self.enter(VtolState::Mc);
+                    Some(TransitionEvent::BackDone)
+                } else {
+                    None
+                }
+            }
+        }
+    }
+}
+
+/// What the cruise side asks for: surfaces and the front-motor throttle (0..1).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct FixedWingCommands {
+    pub surfaces: SurfaceCommands,
+    pub throttle: f32,
+}
+
+/// Weight and tilt for [`blend`].
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct BlendInput {
+    /// Hover weight, 0..1.
+    pub w: f32,
+    /// Front tilt command, 0..1.
+    pub tilt: f32,
+    /// The cruise controller flies the surfaces (otherwise they stay neutral).
+    pub cruise: bool,
+}
+
+/// The actuator vector of a VTOL state: hover motors and rear tilt weighted by `w`, the front
+/// motors shared `w` hover / `1 - w` cruise throttle, the surfaces from the cruise side.
+pub fn blend(hover: &ActuatorCommands, fw: &FixedWingCommands, b: &BlendInput) -> ActuatorCommands {
+    let w = b.w.clamp(0.0, 1.0);
+    let h = &hover.0;
+    let mut c = [0.0f32; crate::actuators::CHANNELS];
+    let thr = (1.0 - w) * fw.throttle;
+    c[FRONT_RIGHT_MOTOR] = (w * h[FRONT_RIGHT_MOTOR] + thr).clamp(0.0, 1.0);
+    c[FRONT_LEFT_MOTOR] = (w * h[FRONT_LEFT_MOTOR] + thr).clamp(0.0, 1.0);
+    c[REAR_MOTOR] = (w * h[REAR_MOTOR]).clamp(0.0, 1.0);
+    c[REAR_TILT] = (w * h[REAR_TILT]).clamp(-1.0, 1.0);
+    c[FRONT_TILT] = b.tilt.clamp(0.0, 1.0);
+    if b.cruise {
+        c[AILERON] = fw.surfaces.aileron;
+        c[ELEVATOR] = fw.surfaces.elevator;
+        c[RUDDER] = fw.surfaces.rudder;
+    }
+    ActuatorCommands(c)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn run(t: &mut Transition, p: &Params, v: f32, secs: f32) -> Vec<TransitionEvent> {
+        let dt = 0.01;
+        let mut ev = Vec::new();
+        for _ in 0..(secs / dt) as usize {
+            if let Some(e) = t.update(p, &v, &dt) {
+                ev.push(e);
+            }
+        }
+        ev
+    }
+
+    #[test]
+    fn weighting_is_the_thesis_ramp() {
+        let p = Params::defaults();
+        assert_eq!(hover_weight(&p, &0.0), 1.0);
+        assert_eq!(hover_weight(&p, &20.0), 1.0);
+        assert!((hover_weight(&p, &30.0) - 0.5).abs() < 1e-6);
+        assert_eq!(hover_weight(&p, &40.0), 0.0);
+        assert_eq!(hover_weight(&p, &90.0), 0.0);
+    }
+
+    #[test]
+    fn forward_holds_the_small_tilt_until_airspeed_then_tilts_and_times_out() {
+        let p = Params::defaults();
+        let mut t = Transition::new();
+        t.start_forward();
+        assert_eq!(t.state(), VtolState::TransitionToFw);
+        assert!(run(&mut t, &p, 5.0, 3.0).is_empty());
+        assert!((t.tilt_deg() - p.get(P::Q_TILT_MAX)).abs() < 1e-3, "{}", t.tilt_deg());
+        assert_eq!(t.hover_weight(&p), 1.0);
+        let v = p.get(P::AIRSPEED_MIN) + 0.5;
+        assert_eq!(run(&mut t, &p, v, 0.01), vec![TransitionEvent::AirspeedReached]);
+        let tilt_time = (90.0 - p.get(P::Q_TILT_MAX)) / p.get(P::Q_TILT_RATE_DN);
+        let total = tilt_time.max(p.get(P::Q_TRANSITION_MS) / 1000.0);
+        assert!(run(&mut t, &p, v, total - 0.1).is_empty());
+        assert_eq!(t.state(), VtolState::TransitionToFw);
+        assert_eq!(run(&mut t, &p, v, 0.2), vec![TransitionEvent::Done]);
+        assert_eq!(t.state(), VtolState::Fw);
+        assert_eq!(t.tilt_command(), 1.0);
+        assert_eq!(t.hover_weight(&p), 0.0);
+    }
+
+    #[test]
+    fn forward_fails_without_airspeed() {
+        let p = Params::defaults();
+        let mut t = Transition::new();
+        t.start_forward();
+        let ev = run(&mut t, &p, 3.0, p.get(P::Q_TRANS_FAIL) + 1.0);
+        assert_eq!(ev, vec![TransitionEvent::Failed]);
+        assert_eq!(t.state(), VtolState::Mc);
+        run(&mut t, &p, 3.0, 2.0);
+        assert_eq!(t.tilt_command(), 0.0, "rotors back up");
+    }
+
+    #[test]
+    fn back_tilts_up_then_waits_and_ends_in_hover() {
+        let p = Params::defaults();
+        let mut t = Transition::fixed_wing();
+        assert!(t.cruise_active());
+        t.start_back();
+        assert_eq!(t.state(), VtolState::TransitionToMc);
+        let up = 90.0 / p.get(P::Q_TILT_RATE_UP);
+        let ev = run(&mut t, &p, 18.0, up + p.get(P::Q_BACKTRANS_MS) / 1000.0 + 0.1);
+        assert_eq!(ev, vec![TransitionEvent::BackDone]);
+        assert_eq!((t.state(), t.tilt_command()), (VtolState::Mc, 0.0));
+        assert!(!t.cruise_active());
+    }
+
+    #[test]
+    fn blend_shares_the_front_motors_and_fades_the_rear() {
+        let mut hover = ActuatorCommands::SAFE;
+        hover.0[FRONT_RIGHT_MOTOR] = 0.6;
+        hover.0[FRONT_LEFT_MOTOR] = 0.6;
+        hover.0[REAR_MOTOR] = 0.6;
+        hover.0[REAR_TILT] = -0.1;
+        let fw = FixedWingCommands {
+            surfaces: SurfaceCommands { aileron: 0.1, elevator: -0.2, rudder: 0.3 },
+            throttle: 0.4,
+        };
+        let c = blend(&hover, &fw, &BlendInput { w: 0.5, tilt: 0.3, cruise: true });
+        assert!((c.0[FRONT_RIGHT_MOTOR] - 0.5).abs() < 1e-6);
+        assert!((c.0[REAR_MOTOR] - 0.3).abs() < 1e-6 && (c.0[REAR_TILT] + 0.05).abs() < 1e-6);
+        assert_eq!((c.0[FRONT_TILT], c.0[ELEVATOR], c.0[RUDDER]), (0.3, -0.2, 0.3));
+        let c = blend(&hover, &fw, &BlendInput { w: 1.0, tilt: 0.0, cruise: false });
+        assert_eq!(c.0[AILERON], 0.0);
+        assert_eq!(c.0[FRONT_LEFT_MOTOR], 0.6);
+    }
+
+    #[test]
+    fn brake_pitch_is_nose_up_when_too_fast_and_bounded() {
+        let p = Params::defaults();
+        assert!(brake_pitch(&p, &18.0, &18.0) > 0.1, "the ramp's deceleration");
+        assert_eq!(brake_pitch(&p, &0.0, &0.0), 0.0);
+        assert!(brake_pitch(&p, &-2.0, &0.0) < 0.0, "drifting back: nose down");
+        let max = p.get(P::Q_ANGLE_MAX) * crate::math::DEG_TO_RAD;
+        assert!((brake_pitch(&p, &50.0, &0.0) - max).abs() < 1e-6);
+    }
+
+    #[test]
+    fn brake_speed_ramps_down_to_zero() {
+        let p = Params::defaults();
+        let d = p.get(P::Q_TRANS_DECEL);
+        assert_eq!(brake_speed(&p, &20.0, &0.0), 20.0);
+        assert!((brake_speed(&p, &20.0, &1.0) - (20.0 - d)).abs() < 1e-5);
+        assert_eq!(brake_speed(&p, &20.0, &100.0), 0.0);
+    }
+}
