@@ -44,9 +44,9 @@ pub struct MixerGeometry {
     inv_l_s: f32,
     inv_l_fb: f32,
     inv_l_b: f32,
-    /// dF_front_each/dFz and dF_rear/dFz at fixed torques.
-    slope_front: f32,
-    slope_rear: f32,
+    /// Reciprocals of dF_front_each/dFz and dF_rear/dFz at fixed torques.
+    inv_slope_front: f32,
+    inv_slope_rear: f32,
     // Inverse actuator maps: cmd = (y - B) * inv_A.
     fr_b: f32,
     fr_inv_a: f32,
@@ -75,8 +75,8 @@ impl MixerGeometry {
             inv_l_s: 1.0 / p.get(P::MIX_ARM_S),
             inv_l_fb,
             inv_l_b: 1.0 / l_b,
-            slope_front: 0.5 * l_b * inv_l_fb,
-            slope_rear: l_f * inv_l_fb,
+            inv_slope_front: 2.0 * (l_f + l_b) / l_b,
+            inv_slope_rear: (l_f + l_b) / l_f,
             fr_b: p.get(P::MOT_FR_B),
             fr_inv_a: 1.0 / p.get(P::MOT_FR_A),
             fl_b: p.get(P::MOT_FL_B),
@@ -147,12 +147,13 @@ pub fn mix(g: &MixerGeometry, fz_n: f32, torque_nm: Vec3) -> (RotorForces, Mixer
     let mut lim = MixerLimits::default();
     // Forces at Fz = 0 (the constant part of each affine function of Fz).
     let f0 = inverse(g, 0.0, torque_nm);
-    let (sf, sr) = (g.slope_front, g.slope_rear);
-    // Feasible Fz interval from each rotor's [0, max].
-    let lo = (-f0.front_right_n / sf).max(-f0.front_left_n / sf).max(-f0.rear_n / sr);
-    let hi = ((g.f_max_front - f0.front_right_n) / sf)
-        .min((g.f_max_front - f0.front_left_n) / sf)
-        .min((g.f_max_rear - f0.rear_n) / sr);
+    let (kf, kr) = (g.inv_slope_front, g.inv_slope_rear);
+    // Feasible Fz interval from each rotor's [0, max] (multiplications only: the AVR divides
+    // in about 550 cycles).
+    let lo = (-f0.front_right_n * kf).max(-f0.front_left_n * kf).max(-f0.rear_n * kr);
+    let hi = ((g.f_max_front - f0.front_right_n) * kf)
+        .min((g.f_max_front - f0.front_left_n) * kf)
+        .min((g.f_max_rear - f0.rear_n) * kr);
     let mut fz = fz_n;
     let mut out = if lo <= hi {
         if fz > hi {

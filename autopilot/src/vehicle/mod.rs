@@ -413,9 +413,20 @@ impl Vehicle {
     }
 
     fn enter_mode(&mut self, mode: FlightMode) {
+        let holds_point = |m: FlightMode| {
+            matches!(m, FlightMode::QLoiter | FlightMode::Guided | FlightMode::QLand)
+        };
+        // From one position-holding mode to another the held point stays (QLOITER -> QLAND
+        // lands on the loiter point, not wherever the last gust left the vehicle).
+        let keep = holds_point(self.mode) && holds_point(mode) && !self.stick_h_active;
+        let (n, e) = (self.hold_north_m, self.hold_east_m);
         self.mode = mode;
         // Hold where we are; modes refine their targets in the next outer step.
         self.latch_hold();
+        if keep {
+            self.hold_north_m = n;
+            self.hold_east_m = e;
+        }
         if mode != FlightMode::Guided && mode != FlightMode::QLoiter && mode != FlightMode::QHover {
             self.takeoff_down_m = None;
             if self.landed == LandedState::Takeoff {
