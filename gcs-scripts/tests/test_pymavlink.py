@@ -139,3 +139,16 @@ def test_two_tcp_clients_and_udp_at_once(sitl):
     for m in (a, b):
         m.close()
     assert gcslib.wait_msg(u, "HEARTBEAT", 5), "UDP link unaffected by TCP clients leaving"
+
+
+@pytest.mark.timeout(90)
+def test_sysid_option_sets_and_keeps_sysid_thismav(sitl_factory):
+    s = sitl_factory(extra=["--sysid", "7"]).start()
+    m = gcslib.connect(f"udpin:127.0.0.1:{s.udp}", sysid=7)
+    assert gcslib.param_get(m, "SYSID_THISMAV") == 7.0
+    m.close()
+    s.stop()
+    s.extra = []
+    s.start()
+    m = gcslib.connect(f"udpin:127.0.0.1:{s.udp}", sysid=7)
+    assert m.target_system == 7, "stored like any parameter: still 7 without --sysid"

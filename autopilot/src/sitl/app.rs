@@ -16,6 +16,7 @@ use super::plant_link::{free_udp_port, PlantLink};
 use super::run::{End, Runner, Settings, Shell, Signals};
 use super::storage_file::{FileStorage, DEFAULT_CAPACITY};
 use super::tlog::TlogWriter;
+use crate::gcs::COMPONENT_ID;
 use crate::time::Micros;
 
 /// How long the plant may take to answer its first actuator message (it loads the airframe
@@ -91,13 +92,15 @@ where
         }
     };
     let plant_addr = SocketAddr::from(([127, 0, 0, 1], plant_port));
-    let mut plant = match PlantLink::bind(cli.hil_bind, plant_addr, cli.sysid, cli.compid).await {
-        Ok(p) => p,
-        Err(e) => {
-            tracing::error!(addr = %cli.hil_bind, "cannot bind the plant link: {e}");
-            return exit::IO;
-        }
-    };
+    let mut plant =
+        match PlantLink::bind(cli.hil_bind, plant_addr, cli.sysid.unwrap_or(1), COMPONENT_ID).await
+        {
+            Ok(p) => p,
+            Err(e) => {
+                tracing::error!(addr = %cli.hil_bind, "cannot bind the plant link: {e}");
+                return exit::IO;
+            }
+        };
     let (program, mut args): (PathBuf, Vec<OsString>) = match &cli.plant_exe {
         Some(p) => (p.clone(), Vec::new()),
         None => match std::env::current_exe() {
@@ -194,7 +197,15 @@ where
     };
     tracing::info!(after_ms = wall0.elapsed().as_millis() as u64, "plant answered");
 
-    let core = make_core(storage, Micros(first_t));
+    let mut core = make_core(storage, Micros(first_t));
+    if let Some(id) = cli.sysid {
+        if let Err(e) = core.set_system_id(Micros(first_t), id) {
+            tracing::error!("--sysid {id}: {e}");
+            return exit::USAGE;
+        }
+    }
+    let sysid = core.system_id();
+    tracing::info!(sysid, compid = COMPONENT_ID, "vehicle MAVLink ids");
     let n_links = core.link_count();
     let runner_link = ground.len();
     let needed = ground.len() + usize::from(mission.is_some());
@@ -208,7 +219,7 @@ where
         plant_timeout: Duration::from_secs_f64(cli.plant_timeout.max(0.1)),
         stats_interval: (cli.stats_interval > 0.0)
             .then(|| Duration::from_secs_f64(cli.stats_interval)),
-        vehicle_sysid: cli.sysid,
+        vehicle_sysid: sysid,
     };
     let mut shell = Shell::new(core, ground, link_rx, Micros(first_t), settings);
     shell.push_plant_msgs(msgs);
@@ -229,7 +240,7 @@ where
         let timeout_us = (cli.mission_timeout.max(1.0) * 1e6) as u64;
         shell.runner = Some(Runner::new(
             runner_link,
-            MissionRunner::new(items, cli.sysid, cli.compid, timeout_us),
+            MissionRunner::new(items, sysid, COMPONENT_ID, timeout_us),
         ));
     }
     match speedup {

@@ -86,13 +86,11 @@ pub struct Cli {
     #[arg(long)]
     pub no_default_links: bool,
 
-    /// MAVLink system id of the vehicle.
-    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u8).range(1..))]
-    pub sysid: u8,
-
-    /// MAVLink component id of the autopilot.
-    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u8).range(1..))]
-    pub compid: u8,
+    /// MAVLink system id of the vehicle: sets and stores the parameter SYSID_THISMAV, as a
+    /// ground station would (without it, the stored SYSID_THISMAV stays, default 1). The
+    /// component id is the core's, 1 (MAV_COMP_ID_AUTOPILOT1).
+    #[arg(long, value_parser = clap::value_parser!(u8).range(1..))]
+    pub sysid: Option<u8>,
 
     /// Directory for the storage file and logs (default $XDG_STATE_HOME/pacflyer-sitl or
     /// ~/.local/state/pacflyer-sitl).

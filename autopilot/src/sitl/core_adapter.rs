@@ -2,7 +2,10 @@
 
 use crate::actuators::ActuatorCommands;
 use crate::autopilot::Autopilot;
-use crate::gcs::{LinkId, MAX_LINKS};
+use crate::gcs::{LinkId, COMPONENT_ID, MAX_LINKS};
+
+/// MAVLink MAV_PARAM_TYPE_REAL32.
+const MAV_PARAM_TYPE_REAL32: u8 = 9;
 use crate::sensors::{GpsFix, RcInput};
 use crate::time::Micros;
 
@@ -79,6 +82,43 @@ impl SitlCore for CoreAdapter {
 
     fn poll_link_frame(&mut self, link: usize, buf: &mut [u8]) -> Option<usize> {
         self.ap.poll_link_bytes(LinkId::try_from(link).ok()?, buf)
+    }
+
+    fn system_id(&self) -> u8 {
+        self.ap.gcs().system_id()
+    }
+
+    fn set_system_id(&mut self, now: Micros, id: u8) -> Result<(), String> {
+        use crate::mavlink::frame::{Header, Version};
+        use crate::mavlink::messages::{MavMessage, PARAM_SET_DATA};
+        if self.system_id() == id {
+            return Ok(());
+        }
+        // A PARAM_SET from a ground station (sysid 255) on link 0: the same path, bounds check
+        // and persistence as when a person sets it.
+        let msg = MavMessage::PARAM_SET(PARAM_SET_DATA {
+            param_value: id as f32,
+            target_system: self.system_id(),
+            target_component: COMPONENT_ID,
+            param_id: "SYSID_THISMAV".into(),
+            param_type: MAV_PARAM_TYPE_REAL32,
+        });
+        let h = Header {
+            version: Version::V2,
+            sequence: 0,
+            system_id: 255,
+            component_id: 190,
+            message_id: 23,
+        };
+        self.ap.handle_mavlink(now, 0, &h, &msg);
+        if self.system_id() == id {
+            Ok(())
+        } else {
+            Err(format!(
+                "the core kept system id {} (SYSID_THISMAV refused {id})",
+                self.system_id()
+            ))
+        }
     }
 
     fn send_statustext(&mut self, _now: Micros, severity: u8, text: &str) {

@@ -35,6 +35,10 @@ pub trait SitlCore {
     fn armed(&self) -> bool;
     /// Move the next frame queued for `link` into `buf`; its length, or `None` when empty.
     fn poll_link_frame(&mut self, link: usize, buf: &mut [u8]) -> Option<usize>;
+    /// The vehicle's MAVLink system id.
+    fn system_id(&self) -> u8;
+    /// Change (and persist) the system id, through the parameter protocol.
+    fn set_system_id(&mut self, now: Micros, id: u8) -> Result<(), String>;
     /// Queue a STATUSTEXT from the shell (e.g. "plant lost") on every link.
     fn send_statustext(&mut self, now: Micros, severity: u8, text: &str);
 }

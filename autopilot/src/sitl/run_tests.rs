@@ -61,6 +61,12 @@ impl SitlCore for ScriptedCore {
         buf[..f.len()].copy_from_slice(&f);
         Some(f.len())
     }
+    fn system_id(&self) -> u8 {
+        1
+    }
+    fn set_system_id(&mut self, _: Micros, id: u8) -> Result<(), String> {
+        Err(format!("scripted core keeps id 1, not {id}"))
+    }
     fn send_statustext(&mut self, _: Micros, _: u8, text: &str) {
         for q in &mut self.queues {
             q.push(text.as_bytes().to_vec());
