@@ -139,11 +139,15 @@ def test_bad_input_gets_nacks_and_leaves_the_loop_alone(sitl_factory):
     time.sleep(2.5)
     flood_stats = sitl.loop_stats()[stats_before:]
     assert flood_stats, sitl.log()[-2000:]
+    # On time on average; a single step may be late by a scheduling hiccup of a loaded
+    # machine (the attacker runs on the same two cores), but never by 5 steps or more.
     for s in flood_stats:
         print("loop under attack:", s)
         assert s["overruns"] == 0, s
-        assert s["late_max_us"] < 20_000, f"a control step ran {s['late_max_us']} us late: {s}"
-        assert 0.9 < s["speed"] < 1.1, s
+        assert s["late_avg_us"] < 1_000, f"steps ran {s['late_avg_us']} us late on average: {s}"
+        assert s["late_max_us"] < 50_000, f"a control step ran {s['late_max_us']} us late: {s}"
+        assert 0.95 < s["speed"] < 1.05, s
+    assert any(s["deferred"] > 0 for s in flood_stats), "the per-step input budget was exercised"
 
     # Still alive, still answering, and the bad-CRC ARM never armed it.
     assert sitl.proc.poll() is None
