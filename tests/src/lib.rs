@@ -9,3 +9,4 @@ pub mod harness;
 pub mod metrics;
 pub mod report;
 pub mod scenarios;
+pub mod scenarios_cruise;

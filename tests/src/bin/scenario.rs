@@ -18,6 +18,9 @@ fn main() {
             for n in NAMES {
                 println!("{n}");
             }
+            for n in pacflyer_tests::scenarios_cruise::NAMES {
+                println!("{n}");
+            }
         }
         Some("run") => {
             let Some(name) = args.get(1) else { usage() };
