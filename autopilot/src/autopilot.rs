@@ -94,6 +94,10 @@ impl<S: Storage> Autopilot<S> {
             self.vehicle.outer(now, &self.params);
         }
         if self.scheduler.take_due(Task::Medium, now) {
+            // GCS failsafe input (core-flight): the last ground-station heartbeat on any link.
+            if let Some(t) = self.gcs.last_gcs_heartbeat() {
+                self.vehicle.set_gcs_heartbeat(Some(t));
+            }
             self.vehicle.medium(now, &self.params);
         }
         if self.scheduler.take_due(Task::Slow, now) {

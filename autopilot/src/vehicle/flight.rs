@@ -310,6 +310,7 @@ impl Vehicle {
             self.enter_mode(FlightMode::QLand);
             self.events.push(Severity::Critical, "RC failsafe: QLAND");
         }
+        self.check_gcs_failsafe(now, p, flying);
         let needs_pos =
             matches!(self.mode, FlightMode::QLoiter | FlightMode::Guided | FlightMode::QRtl);
         if flying && needs_pos && !self.est.estimate().health.has(Health::HORIZ_POS) {
@@ -351,6 +352,32 @@ impl Vehicle {
             }
         } else {
             self.idle_s = 0.0;
+        }
+    }
+
+    /// GCS failsafe (FS_GCS_ENABL = 1): heartbeats of the ground station seen, then none for
+    /// FS_GCS_TIMEOUT while flying in a hover mode: QRTL with home and position, else QLAND.
+    fn check_gcs_failsafe(&mut self, now: Micros, p: &Params, flying: bool) {
+        let lost = p.get(P::FS_GCS_ENABL) >= 1.0
+            && self.gcs_heartbeat.is_some_and(|t| now.secs_since(t) >= p.get(P::FS_GCS_TIMEOUT));
+        if !lost {
+            self.gcs_failsafe = false;
+            return;
+        }
+        if self.gcs_failsafe || !flying || !self.mode.is_vtol() {
+            return;
+        }
+        self.gcs_failsafe = true;
+        if matches!(self.mode, FlightMode::QLand | FlightMode::QRtl) {
+            return;
+        }
+        let h = self.est.estimate().health;
+        if self.home.is_some() && h.has(Health::HORIZ_POS | Health::VERT_POS) {
+            self.enter_mode(FlightMode::QRtl);
+            self.events.push(Severity::Critical, "GCS failsafe: QRTL");
+        } else {
+            self.enter_mode(FlightMode::QLand);
+            self.events.push(Severity::Critical, "GCS failsafe: QLAND");
         }
     }
 

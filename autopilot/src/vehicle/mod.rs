@@ -97,6 +97,10 @@ pub struct Vehicle {
     idle_s: f32,
     /// Descent commanded in the last outer step (for the land detector).
     descending: bool,
+    /// Last ground-station heartbeat (any link), for the GCS failsafe.
+    gcs_heartbeat: Option<Micros>,
+    /// GCS failsafe already acted on the current loss.
+    gcs_failsafe: bool,
     /// Health bits already reported by `slow`.
     reported_health: u16,
     last_fast: Option<Micros>,
@@ -134,6 +138,8 @@ impl Vehicle {
             nav: NavStatus::default(),
             idle_s: 0.0,
             descending: false,
+            gcs_heartbeat: None,
+            gcs_failsafe: false,
             reported_health: 0,
             last_fast: None,
             last_outer: None,
@@ -220,6 +226,12 @@ impl Vehicle {
     /// Sensor input for the estimator (the `Autopilot` forwards `handle_*` here).
     pub fn sensors(&mut self) -> &mut Estimator {
         &mut self.est
+    }
+
+    /// The time of the last ground-station heartbeat (the `Autopilot` passes the GCS side's
+    /// value before each medium task). `None`: never seen, so no GCS failsafe (as ArduPilot).
+    pub fn set_gcs_heartbeat(&mut self, last: Option<Micros>) {
+        self.gcs_heartbeat = last;
     }
 
     pub(crate) fn outer_period_s(&self) -> f32 {

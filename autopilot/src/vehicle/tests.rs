@@ -166,3 +166,25 @@ fn rc_loss_in_the_air_lands() {
     assert_eq!(b.ap.vehicle().mode(), FlightMode::QLand);
     assert!(b.ap.vehicle().status().rc_failsafe);
 }
+
+#[test]
+fn gcs_heartbeat_loss_returns_home_when_enabled() {
+    let mut b = Bench::new();
+    b.rc = Some(1000);
+    b.run(3.0);
+    b.ap.params_mut().set(ParamId::FS_GCS_ENABL, 1.0).unwrap();
+    b.ap.vehicle_mut().request_mode(b.t, FlightMode::QLoiter).unwrap();
+    b.ap.vehicle_mut().request_arm(b.t, false).unwrap();
+    b.rc = Some(1900);
+    b.run(0.5);
+    b.rc = Some(1500);
+    // Home 100 m north, so QRTL has somewhere to go (at home it would land at once).
+    b.ap.vehicle_mut().set_home(b.t, 473_986_000, 85_456_000, 488.0);
+    let t0 = b.t;
+    // A heartbeat seen once (as the GCS side reports it), then silence.
+    b.ap.vehicle_mut().set_gcs_heartbeat(Some(t0));
+    b.run(4.0);
+    assert_eq!(b.ap.vehicle().mode(), FlightMode::QLoiter, "not before FS_GCS_TIMEOUT");
+    b.run(1.5);
+    assert_eq!(b.ap.vehicle().mode(), FlightMode::QRtl);
+}
