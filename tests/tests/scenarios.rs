@@ -45,3 +45,40 @@ fn flights_are_deterministic() {
     let b = run("hover-attitude", &Options::default()).to_json();
     assert_eq!(a, b);
 }
+
+/// The pilot flies away in QLOITER with the pitch stick, then QRTL brings the vehicle home
+/// (navigation frame) and lands it.
+#[test]
+fn pilot_flies_away_then_qrtl_lands_at_home() {
+    use pacflyer_autopilot::modes::FlightMode;
+    use pacflyer_autopilot::vehicle::LandedState;
+    use pacflyer_plant::SimConfig;
+    use pacflyer_tests::harness::{rc_input, Harness};
+
+    let mut h = Harness::new(SimConfig::default());
+    h.rc = Some(rc_input(1500, 1500, 1000, 1500));
+    assert!(h.run_until(30.0, |_| {}, |h| h.core.vehicle().status().prearm_ok));
+    let now = h.now();
+    h.core.vehicle_mut().request_mode(now, FlightMode::QLoiter).unwrap();
+    h.core.vehicle_mut().request_arm(now, false).unwrap();
+    let home = h.estimate().pos_ned_m;
+    // Climb stick up to about 15 m, then centre.
+    h.rc = Some(rc_input(1500, 1500, 1900, 1500));
+    assert!(h.run_until(30.0, |_| {}, |h| h.estimate().alt_rel_m > 15.0));
+    assert_eq!(h.core.vehicle().landed_state(), LandedState::InAir);
+    // Pitch stick forward (low PWM) for 8 s: flies north (heading 0).
+    h.rc = Some(rc_input(1500, 1100, 1500, 1500));
+    h.run_for(8.0, |_| {});
+    h.rc = Some(rc_input(1500, 1500, 1500, 1500));
+    h.run_for(3.0, |_| {});
+    let away = h.estimate().pos_ned_m - home;
+    assert!(away.x > 15.0, "flew north: {away:?}");
+    let now = h.now();
+    h.core.vehicle_mut().request_rtl(now).unwrap();
+    assert_eq!(h.core.vehicle().mode(), FlightMode::QRtl);
+    // Back, QLAND, touchdown, disarm (throttle centred: QLAND ignores it).
+    assert!(h.run_until(120.0, |_| {}, |h| !h.core.vehicle().armed()), "landed and disarmed");
+    let miss = h.estimate().pos_ned_m - home;
+    assert!((miss.x.powi(2) + miss.y.powi(2)).sqrt() < 2.0, "landed {miss:?} from home");
+    assert!(h.truth().on_ground);
+}
