@@ -4,7 +4,7 @@
 use crate::mavlink::FrameParser;
 use crate::time::Micros;
 
-use super::reply::ReplyQueue;
+use super::reply::{Peer, ReplyQueue};
 use super::streams::Schedule;
 
 /// Pacing of a PARAM_REQUEST_LIST answer: one PARAM_VALUE per this interval, with bursts of up
@@ -32,6 +32,8 @@ pub struct Link {
     pub(crate) last_gcs_heartbeat: Option<Micros>,
     /// Frames sent.
     pub(crate) tx_frames: u32,
+    /// A TIMESYNC request to answer: its `ts1` and sender (the newest one wins).
+    pub(crate) timesync: Option<(i64, Peer)>,
 }
 
 impl Default for Link {
@@ -53,6 +55,7 @@ impl Link {
             last_rx: None,
             last_gcs_heartbeat: None,
             tx_frames: 0,
+            timesync: None,
         }
     }
 

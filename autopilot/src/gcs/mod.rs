@@ -196,6 +196,10 @@ impl Gcs {
                 let c = commands::CommandIn::from_set_mode(m);
                 self.handle_command(now, link, from, &c, host);
             }
+            // TIMESYNC request (tc1 = 0): answered with our clock in ns (MAVSDK, MAVROS).
+            M::TIMESYNC(m) if m.tc1 == 0 && self.for_us(m.target_system, m.target_component) => {
+                self.links[link as usize].timesync = Some((m.ts1, from));
+            }
             M::SET_HOME_POSITION(m) if self.for_us(m.target_system, 0) => {
                 // Legacy form of DO_SET_HOME: no ACK exists; HOME_POSITION follows on success.
                 let pos = Position {
@@ -282,7 +286,7 @@ impl Gcs {
         let mut next = self.transfer.poll_at();
         let mut at = |t: Micros| next = Some(next.map_or(t, |n: Micros| n.min(t)));
         for l in &self.links {
-            if !l.queue.is_empty() {
+            if !l.queue.is_empty() || l.timesync.is_some() {
                 at(self.now);
             }
             if l.param_cursor.is_some() {
@@ -333,6 +337,9 @@ impl Gcs {
             if let Some(m) = self.render_reply(&r, host) {
                 return Some(m);
             }
+        }
+        if let Some((ts1, to)) = self.links[i].timesync.take() {
+            return Some(render::timesync(now, ts1, to));
         }
         let mut cursor = self.links[i].text_cursor;
         let text = self.texts.read(&mut cursor);

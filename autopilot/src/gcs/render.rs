@@ -334,6 +334,16 @@ pub fn stream(
     Some(m)
 }
 
+/// The answer to a TIMESYNC request: `tc1` = our clock in ns, `ts1` echoed.
+pub fn timesync(now: Micros, ts1: i64, to: Peer) -> MavMessage {
+    MavMessage::TIMESYNC(TIMESYNC_DATA {
+        tc1: now.0.saturating_mul(1000).min(i64::MAX as u64) as i64,
+        ts1,
+        target_system: to.system_id,
+        target_component: to.component_id,
+    })
+}
+
 pub fn statustext(severity: u8, text: &Text) -> MavMessage {
     MavMessage::STATUSTEXT(STATUSTEXT_DATA {
         severity,

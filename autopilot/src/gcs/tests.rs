@@ -980,3 +980,31 @@ fn set_home_position_message_sets_home() {
     let _ = st.run(20);
     assert_eq!(st.host.commands.len(), n);
 }
+
+#[test]
+fn timesync_requests_are_answered() {
+    let mut st = Station::new();
+    st.send(MavMessage::TIMESYNC(TIMESYNC_DATA {
+        tc1: 0,
+        ts1: 123_456_789,
+        target_system: 0,
+        target_component: 0,
+    }));
+    // A TIMESYNC answer (tc1 != 0) is not a request: ignored.
+    st.send(MavMessage::TIMESYNC(TIMESYNC_DATA {
+        tc1: 5,
+        ts1: 1,
+        target_system: 0,
+        target_component: 0,
+    }));
+    let now_ns = st.now.0 as i64 * 1000;
+    let out = st.answers(20);
+    let ts: Vec<_> = out
+        .iter()
+        .filter_map(|m| match m {
+            MavMessage::TIMESYNC(t) => Some((t.tc1, t.ts1, t.target_system)),
+            _ => None,
+        })
+        .collect();
+    assert_eq!(ts, vec![(now_ns, 123_456_789, 255)]);
+}
