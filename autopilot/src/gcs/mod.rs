@@ -71,6 +71,8 @@ pub struct Gcs {
     telemetry: Telemetry,
     /// A command changed the vehicle: refresh the snapshot at the next update.
     telemetry_stale: bool,
+    /// Main-loop load reported by the shell (SYS_STATUS `load`), 0.1 %.
+    load_permille: u16,
     now: Micros,
     system_id: u8,
     sysid_param: Option<usize>,
@@ -92,6 +94,7 @@ impl Gcs {
             mission,
             telemetry: Telemetry::initial(),
             telemetry_stale: true,
+            load_permille: 0,
             now: Micros::ZERO,
             system_id: DEFAULT_SYSTEM_ID,
             sysid_param,
@@ -122,6 +125,13 @@ impl Gcs {
     /// Counters of link `link` (`None` for a link number >= [`MAX_LINKS`]).
     pub fn link_stats(&self, link: LinkId) -> Option<LinkStats> {
         self.links.get(link as usize).map(Link::stats)
+    }
+
+    /// The main loop's load in 0.1 % (busy time / period x 1000), for SYS_STATUS `load`. Only
+    /// the shell can measure it (the core owns no clock): SITL and firmware call this once
+    /// per loop or per second; values above 1000 are clamped.
+    pub fn set_load_permille(&mut self, load: u16) {
+        self.load_permille = load.min(1000);
     }
 
     /// Queues a text for STATUSTEXT on every link.
@@ -276,6 +286,7 @@ impl Gcs {
         }
         if self.telemetry_stale || self.links.iter().any(|l| l.schedule.any_due(now)) {
             host.telemetry(now, &mut self.telemetry);
+            self.telemetry.load_permille = self.load_permille;
             self.telemetry_stale = false;
         }
     }

@@ -1008,3 +1008,14 @@ fn timesync_requests_are_answered() {
         .collect();
     assert_eq!(ts, vec![(now_ns, 123_456_789, 255)]);
 }
+
+#[test]
+fn sys_status_reports_the_shells_load() {
+    let mut st = Station::new();
+    st.gcs.set_load_permille(4321);
+    let out = st.run(1100);
+    assert!(out.iter().any(|m| matches!(m, MavMessage::SYS_STATUS(s) if s.load == 1000)));
+    st.gcs.set_load_permille(250);
+    let out = st.run(1100);
+    assert!(out.iter().any(|m| matches!(m, MavMessage::SYS_STATUS(s) if s.load == 250)));
+}
