@@ -24,12 +24,16 @@
 //! - [`mavlink`]: the MAVLink message set (subset of `common`) and framing.
 //! - [`gcs`]: the ground protocols (heartbeat, streams, parameters, commands, missions).
 //! - [`mission`]: the stored mission, its validation and transfer protocol.
+//! - [`flash`]: constants that stay in flash on the AVR (read with `lpm`).
 #![cfg_attr(not(feature = "std"), no_std)]
+// `lpm` in flash.rs: inline assembly on AVR is still a nightly feature (the AVR build is nightly).
+#![cfg_attr(target_arch = "avr", feature(asm_experimental_arch))]
 
 pub mod actuators;
 pub mod autopilot;
 pub mod control;
 pub mod estimation;
+pub mod flash;
 pub mod gcs;
 pub mod math;
 pub mod mavlink;

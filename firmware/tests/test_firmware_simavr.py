@@ -78,3 +78,15 @@ def test_no_function_reads_stack_arguments(built):
     assert not own, f"firmware functions read stack arguments: {own}"
     if names:
         pytest.xfail(f"core functions read stack arguments (requests-core.md item F4): {names}")
+
+
+def test_flash_table_reads_back_and_stays_out_of_sram(built):
+    """The core's flash::FlashTable (lpm) on the chip: flashcheck.rs puts a 1728-byte table in
+    .progmem.data; it must read back exactly and not be in .data (SRAM)."""
+    elf = built / "flashcheck.elf"
+    out = simavr_text(elf)
+    assert "rows=64" in out and "PASS" in out, out
+    syms = {name: (size, kind) for size, kind, name in size_report.symbols(elf)}
+    rows = [v for k, v in syms.items() if k.endswith("ROWS")]
+    assert rows and rows[0] == (1728, "t"), rows  # in .text (flash), not d/D
+    assert size_report.sections(elf).get(".data", 0) < 1728
