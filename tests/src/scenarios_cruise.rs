@@ -151,7 +151,8 @@ impl FwStack {
         let rate = e.rate_rad_s;
 
         // Cruise side (all states but MC): the thesis's PID with speed scaler.
-        let mut fw = FixedWingCommands { throttle: self.throttle, ..Default::default() };
+        let thr = self.throttle.min(self.trans.throttle_limit(p));
+        let mut fw = FixedWingCommands { throttle: thr, ..Default::default() };
         if self.trans.cruise_active() {
             if w >= 1.0 {
                 // The hover loops hold the attitude; no cruise integrator fights them.

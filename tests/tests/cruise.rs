@@ -34,7 +34,6 @@ fn cruise_bearing_turns_and_climbs_to_the_target() {
 }
 
 #[test]
-#[ignore = "misses: done in 6.7 s, but the pitch runs away (84 deg) when the hover loops fade out: 12.7 m altitude change, stall"]
 fn transition_forward_reaches_cruise() {
     let r = run("transition-forward");
     assert!(r.pass, "{:?}", r.failures);

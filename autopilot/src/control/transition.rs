@@ -125,6 +125,20 @@ impl Transition {
         hover_weight(p, &self.tilt_deg)
     }
 
+    /// Upper limit of the cruise throttle now: `Q_TRANS_THR_MAX` while the front rotors tilt
+    /// from `Q_TILT_MAX` to fully forward (their lift ahead of the CoG pitches the nose up as
+    /// the rear rotor fades out; the plant's transition test flies the same limit), else 1.
+    pub fn throttle_limit(&self, p: &Params) -> f32 {
+        let tilting = self.state == VtolState::TransitionToFw
+            && self.timer_s.is_some()
+            && self.tilt_deg < FRONT_TILT_RANGE_DEG - 1e-3;
+        if tilting {
+            p.get(P::Q_TRANS_THR_MAX)
+        } else {
+            1.0
+        }
+    }
+
     /// True while the cruise controller flies the surfaces (all states but MC).
     pub fn cruise_active(&self) -> bool {
         self.state != VtolState::Mc
@@ -294,7 +308,9 @@ mod tests {
         assert!((t.tilt_deg() - p.get(P::Q_TILT_MAX)).abs() < 1e-3, "{}", t.tilt_deg());
         assert_eq!(t.hover_weight(&p), 1.0);
         let v = p.get(P::AIRSPEED_MIN) + 0.5;
+        assert_eq!(t.throttle_limit(&p), 1.0);
         assert_eq!(run(&mut t, &p, v, 0.01), vec![TransitionEvent::AirspeedReached]);
+        assert_eq!(t.throttle_limit(&p), p.get(P::Q_TRANS_THR_MAX), "limited while tilting");
         let tilt_time = (90.0 - p.get(P::Q_TILT_MAX)) / p.get(P::Q_TILT_RATE_DN);
         let total = tilt_time.max(p.get(P::Q_TRANSITION_MS) / 1000.0);
         assert!(run(&mut t, &p, v, total - 0.1).is_empty());
@@ -303,6 +319,7 @@ mod tests {
         assert_eq!(t.state(), VtolState::Fw);
         assert_eq!(t.tilt_command(), 1.0);
         assert_eq!(t.hover_weight(&p), 0.0);
+        assert_eq!(t.throttle_limit(&p), 1.0);
     }
 
     #[test]
