@@ -40,8 +40,8 @@ fn main() -> ! {
         if ap.set_param(index, value).is_err() {
             finish(false, "in-range set refused");
         }
-        // `iter()` rather than indexing: works whether TABLE is an array or a flash table.
-        let Some(max) = TABLE.iter().nth(index).map(|d| d.max) else { finish(false, "no row") };
+        // `get` rather than indexing: works whether TABLE is an array or a flash table.
+        let Some(max) = TABLE.get(index).map(|d| d.max) else { finish(false, "no row") };
         if ap.set_param(index, max + 1.0 + max.abs()).is_ok() {
             finish(false, "out-of-range set accepted");
         }
@@ -66,7 +66,8 @@ fn probe() -> (usize, f32) {
             return (i, d.default + 0.25 * (d.max - d.default));
         }
     }
-    (0, TABLE.iter().next().map_or(0.0, |d| d.default))
+    // No such row: NaN is refused by the set, so the test reports the failure.
+    (0, f32::NAN)
 }
 
 fn finish(ok: bool, why: &str) -> ! {
