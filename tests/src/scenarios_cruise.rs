@@ -199,6 +199,14 @@ impl FwStack {
         let eul = e.attitude.to_euler();
         if self.brake_from_m_s > 0.0 {
             self.back_elapsed_s += dt;
+            if w == 0.0 {
+                // Gliding, rotors still forward: the brake ramp starts when the hover
+                // controller comes in, from the speed then.
+                let along =
+                    e.vel_ned_m_s.x * self.brake_dir[0] + e.vel_ned_m_s.y * self.brake_dir[1];
+                self.brake_from_m_s = along.max(0.1);
+                self.back_elapsed_s = 0.0;
+            }
         }
         let ni = NavInput {
             pos_ned_m: [e.pos_ned_m.x, e.pos_ned_m.y, e.pos_ned_m.z],
@@ -242,7 +250,7 @@ impl FwStack {
                         transition::brake_speed(p, &self.brake_from_m_s, &self.back_elapsed_s);
                     let along =
                         e.vel_ned_m_s.x * self.brake_dir[0] + e.vel_ned_m_s.y * self.brake_dir[1];
-                    (0.0, transition::brake_pitch(p, &along, &v_ref))
+                    (0.0, transition::brake_pitch(p, &along, &v_ref, &e.airspeed_m_s))
                 }
                 _ => (0.0, 0.0),
             };

@@ -40,7 +40,6 @@ fn transition_forward_reaches_cruise() {
 }
 
 #[test]
-#[ignore = "misses one target: altitude change 8.8 m > 5 (< 1 m/s in 8.9 s, attitude within 30 deg pass): the wing balloons while the hover loops pitch back"]
 fn transition_back_brakes_to_hover() {
     let r = run("transition-back");
     assert!(r.pass, "{:?}", r.failures);

@@ -79,11 +79,17 @@ pub fn brake_speed(p: &Params, start_m_s: &f32, elapsed_s: &f32) -> f32 {
 
 /// Back transition's brake as a hover pitch reference (rad, nose up positive): the wanted
 /// deceleration `Q_TRANS_DECEL` (while the speed target is still ramping) plus
-/// `Q_P_VELXY_P` times the speed error along the track, as `atan(a / g)`, within Q_ANGLE_MAX.
-pub fn brake_pitch(p: &Params, along_m_s: &f32, target_m_s: &f32) -> f32 {
+/// `Q_P_VELXY_P` times the speed error along the track, as `atan(a / g)`. Nose-up is limited
+/// to `Q_BCK_PIT_LIM` at AIRSPEED_MIN, scaled by `(AIRSPEED_MIN / V)^2` (the extra wing lift
+/// of a given nose-up goes as V^2: more at speed balloons, as ArduPlane's Q_BCK_PIT_LIM
+/// guards against), never beyond Q_ANGLE_MAX.
+pub fn brake_pitch(p: &Params, along_m_s: &f32, target_m_s: &f32, airspeed_m_s: &f32) -> f32 {
     let ramp = if *target_m_s > 0.0 { p.get(P::Q_TRANS_DECEL) } else { 0.0 };
     let a = ramp + p.get(P::Q_P_VELXY_P) * (*along_m_s - *target_m_s);
-    let max = p.get(P::Q_ANGLE_MAX) * crate::math::DEG_TO_RAD;
+    let vmin = p.get(P::AIRSPEED_MIN);
+    let v = airspeed_m_s.max(1.0);
+    let scale = (vmin * vmin) / (v * v);
+    let max = p.get(P::Q_ANGLE_MAX).min(p.get(P::Q_BCK_PIT_LIM) * scale) * crate::math::DEG_TO_RAD;
     crate::math::f::atan2f(a, crate::math::GRAVITY_M_S2).clamp(-max, max)
 }
 
@@ -371,11 +377,18 @@ mod tests {
     #[test]
     fn brake_pitch_is_nose_up_when_too_fast_and_bounded() {
         let p = Params::defaults();
-        assert!(brake_pitch(&p, &18.0, &18.0) > 0.1, "the ramp's deceleration");
-        assert_eq!(brake_pitch(&p, &0.0, &0.0), 0.0);
-        assert!(brake_pitch(&p, &-2.0, &0.0) < 0.0, "drifting back: nose down");
-        let max = p.get(P::Q_ANGLE_MAX) * crate::math::DEG_TO_RAD;
-        assert!((brake_pitch(&p, &50.0, &0.0) - max).abs() < 1e-6);
+        let vmin = p.get(P::AIRSPEED_MIN);
+        assert!(brake_pitch(&p, &vmin, &vmin, &vmin) > 0.1, "the ramp's deceleration");
+        assert_eq!(brake_pitch(&p, &0.0, &0.0, &0.0), 0.0);
+        assert!(brake_pitch(&p, &-2.0, &0.0, &2.0) < 0.0, "drifting back: nose down");
+        let max = p.get(P::Q_BCK_PIT_LIM) * crate::math::DEG_TO_RAD;
+        assert!((brake_pitch(&p, &50.0, &0.0, &vmin) - max).abs() < 1e-6);
+        // Twice the speed: a quarter of the nose-up.
+        let fast = brake_pitch(&p, &50.0, &0.0, &(2.0 * vmin));
+        assert!((fast - 0.25 * max).abs() < 1e-3, "{fast}");
+        // Slow: up to Q_ANGLE_MAX.
+        let slow = brake_pitch(&p, &50.0, &0.0, &1.0);
+        assert!((slow - p.get(P::Q_ANGLE_MAX) * crate::math::DEG_TO_RAD).abs() < 1e-6);
     }
 
     #[test]
