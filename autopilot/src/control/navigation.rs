@@ -26,7 +26,7 @@ const MIN_COURSE_SPEED_M_S: f32 = 3.0;
 /// Lowest speed used in the L1 length (assumed, as ArduPlane's floor of its L1 distance).
 const MIN_L1_SPEED_M_S: f32 = 5.0;
 /// sin of the largest L1 intercept angle (ArduPlane: 45 deg).
-const MAX_INTERCEPT_SIN: f32 = 0.7071;
+const MAX_INTERCEPT_SIN: f32 = core::f32::consts::FRAC_1_SQRT_2;
 
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Lateral {
