@@ -153,7 +153,7 @@ param_table! {
 
     // --- Cruise attitude (thesis §4.2.2; helper cruise): surface command (-1..1) per rad ---
     RLL2SRV_P: 1.2, 0.0, 10.0, "1/rad", "Roll angle error to aileron, times the speed scaler (ArduPlane name; tuned on the plant)";
-    RLL2SRV_I: 0.2, 0.0, 10.0, "1/(rad s)", "Roll integrator gain (not speed scaled, thesis §4.2.2)";
+    RLL2SRV_I: 0.05, 0.0, 10.0, "1/(rad s)", "Roll integrator gain (not speed scaled, thesis §4.2.2)";
     RLL2SRV_D: 0.25, 0.0, 5.0, "s/rad", "Roll rate damping on the gyro, times the speed scaler";
     RLL2SRV_IMAX: 0.2, 0.0, 1.0, "", "Roll integrator limit, aileron command";
     PTCH2SRV_P: 4.0, 0.0, 10.0, "1/rad", "Pitch angle error to elevator, times the speed scaler";
@@ -173,11 +173,11 @@ param_table! {
     ELEV_DN_DEG: 6.5, 1.0, 45.0, "deg", "Elevator travel down at command -1 (thesis table 3.2)";
 
     // --- Cruise navigation (thesis §4.2.2 bearing/altitude controller) ---
-    ROLL_LIMIT_DEG: 40.0, 5.0, 70.0, "deg", "Roll reference limit (ArduPlane ROLL_LIMIT_DEG, default 45)";
+    ROLL_LIMIT_DEG: 30.0, 5.0, 70.0, "deg", "Roll reference limit (ArduPlane ROLL_LIMIT_DEG, default 45)";
     PTCH_LIM_MAX_DEG: 20.0, 0.0, 45.0, "deg", "Pitch reference upper limit (ArduPlane)";
     PTCH_LIM_MIN_DEG: -15.0, -45.0, 0.0, "deg", "Pitch reference lower limit (ArduPlane)";
     PTCH_TRIM_DEG: 2.2, -10.0, 15.0, "deg", "Pitch of level flight at AIRSPEED_CRUISE (plant trim alpha at 20 m/s; ArduPlane)";
-    NAVL1_PERIOD: 15.0, 1.0, 60.0, "s", "L1 guidance period (ArduPlane, default 17; shorter for this small glider)";
+    NAVL1_PERIOD: 18.0, 1.0, 60.0, "s", "L1 guidance period (ArduPlane, default 17; 12-15 overshot the heading by 6-9 deg in cruise-bearing)";
     NAVL1_DAMPING: 0.85, 0.6, 1.0, "", "L1 guidance damping ratio (ArduPlane)";
     WP_RADIUS: 30.0, 1.0, 500.0, "m", "Waypoint acceptance radius (ArduPlane, default 90)";
     NAV_ALT_P: 0.5, 0.0, 5.0, "1/s", "Altitude error to climb-rate target (assumed)";

@@ -20,14 +20,12 @@ fn cruise_open_loop_is_aerodynamically_stable() {
 }
 
 #[test]
-#[ignore = "misses one target: roll overshoot 14.6 % > 10 % (regulation 0.9 s / 1.9 s, pitch overshoot 9.1 % pass)"]
 fn cruise_attitude_regulates_the_disturbances() {
     let r = run("cruise-attitude");
     assert!(r.pass, "{:?}", r.failures);
 }
 
 #[test]
-#[ignore = "misses one target: heading overshoot 9.4 deg > 5 (within 5 deg in 7.9 s, altitude in 7.2 s pass); the estimator's yaw is off by up to 5.8 deg in the 45 deg bank"]
 fn cruise_bearing_turns_and_climbs_to_the_target() {
     let r = run("cruise-bearing");
     assert!(r.pass, "{:?}", r.failures);
