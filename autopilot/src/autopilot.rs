@@ -87,10 +87,17 @@ impl<S: Storage> Autopilot<S> {
 
     /// Run the due tasks, fastest first (the outer loop then sees this step's attitude).
     pub fn update(&mut self, now: Micros) {
+        self.vehicle.set_mission_count(self.gcs.mission().count());
         if self.scheduler.take_due(Task::Fast, now) {
             self.vehicle.fast(now, &self.params);
         }
         if self.scheduler.take_due(Task::Outer, now) {
+            // AUTO (vehicle/auto.rs): the current mission item -> the hover hold point.
+            let mut src = crate::vehicle::auto::StoreSource {
+                store: self.gcs.mission(),
+                storage: &mut self.storage,
+            };
+            self.vehicle.auto_update(&self.params, &mut src);
             self.vehicle.outer(now, &self.params);
         }
         if self.scheduler.take_due(Task::Medium, now) {

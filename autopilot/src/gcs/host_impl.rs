@@ -139,8 +139,18 @@ impl<S: Storage> GcsHost for CoreHost<'_, S> {
             }
             VehicleCommand::Land => v.request_land(now).map_err(command_refusal),
             VehicleCommand::ReturnToLaunch => v.request_rtl(now).map_err(command_refusal),
-            VehicleCommand::MissionStart { .. } => {
+            VehicleCommand::MissionStart { first } => {
+                if first > 0 && !v.mission_set_current(first) {
+                    return Err(Refusal::new(result::DENIED));
+                }
                 v.request_mode(now, crate::modes::FlightMode::Auto).map_err(mode_refusal)
+            }
+            VehicleCommand::MissionSetCurrent { seq } => {
+                if v.mission_set_current(seq) {
+                    Ok(())
+                } else {
+                    Err(Refusal::new(result::DENIED))
+                }
             }
             VehicleCommand::SetHome(Some(p)) => {
                 v.set_home(now, p.lat_e7, p.lon_e7, p.alt_msl_m);
@@ -166,9 +176,9 @@ impl<S: Storage> GcsHost for CoreHost<'_, S> {
             VehicleCommand::Transition { to_fixed_wing: true } => {
                 Err(Refusal::with_text(result::UNSUPPORTED, &"Transition: hover only"))
             }
-            VehicleCommand::ChangeSpeed { .. }
-            | VehicleCommand::Reposition { .. }
-            | VehicleCommand::MissionSetCurrent { .. } => Err(Refusal::new(result::UNSUPPORTED)),
+            VehicleCommand::ChangeSpeed { .. } | VehicleCommand::Reposition { .. } => {
+                Err(Refusal::new(result::UNSUPPORTED))
+            }
         }
     }
 
@@ -247,7 +257,7 @@ impl<S: Storage> GcsHost for CoreHost<'_, S> {
                 alt_error_m: st.nav.alt_error_m,
                 xtrack_error_m: 0.0,
             },
-            mission_current: 0,
+            mission_current: self.vehicle.mission_current(),
             home: self.vehicle.home().map(|h| Position {
                 lat_e7: h.lat_e7,
                 lon_e7: h.lon_e7,
@@ -266,7 +276,12 @@ impl<S: Storage> GcsHost for CoreHost<'_, S> {
         self.storage
     }
 
+    fn poll_mission_reached(&mut self) -> Option<u16> {
+        self.vehicle.poll_mission_reached()
+    }
+
     fn mission_changed(&mut self, _now: Micros) {
-        // No mission executor in the vehicle yet: nothing re-reads the mission.
+        // The executor re-reads its current item (its count follows in Autopilot::update).
+        self.vehicle.mission_changed();
     }
 }

@@ -140,7 +140,11 @@ impl Vehicle {
                 self.descending = climb < -0.05;
                 self.nav.alt_error_m = self.hold_down_m - e.pos_ned_m.z;
             }
-            FlightMode::QLoiter | FlightMode::Guided | FlightMode::QLand | FlightMode::QRtl => {
+            FlightMode::QLoiter
+            | FlightMode::Guided
+            | FlightMode::QLand
+            | FlightMode::QRtl
+            | FlightMode::Auto => {
                 let h = self.horizontal_target(p, &sticks, &e, yaw_now);
                 let v = self.vertical_target(p, sticks.climb, e.pos_ned_m.z, alt_ok);
                 if let VerticalTarget::ClimbRate { up_m_s } = v {
@@ -167,7 +171,7 @@ impl Vehicle {
                 self.update_nav_status(&e, h);
             }
             // Cruise modes are refused by request_mode; treat as QLAND if ever here.
-            FlightMode::Manual | FlightMode::Stabilize | FlightMode::Auto | FlightMode::Rtl => {
+            FlightMode::Manual | FlightMode::Stabilize | FlightMode::Rtl => {
                 self.enter_mode(FlightMode::QLand);
             }
         }
@@ -204,7 +208,10 @@ impl Vehicle {
             }
         }
         match self.mode {
-            FlightMode::QLand => {
+            // AUTO's landing items descend as QLAND does (auto.rs).
+            FlightMode::QLand | FlightMode::Auto
+                if self.mode == FlightMode::QLand || self.auto.landing() =>
+            {
                 let above_home =
                     self.home.filter(|h| h.resolved).map_or(-down_m, |h| h.down_m - down_m);
                 let rate = if above_home > p.get(P::Q_LAND_FINAL_ALT) {
@@ -311,15 +318,18 @@ impl Vehicle {
             self.events.push(Severity::Critical, "RC failsafe: QLAND");
         }
         self.check_gcs_failsafe(now, p, flying);
-        let needs_pos =
-            matches!(self.mode, FlightMode::QLoiter | FlightMode::Guided | FlightMode::QRtl);
+        let needs_pos = matches!(
+            self.mode,
+            FlightMode::QLoiter | FlightMode::Guided | FlightMode::QRtl | FlightMode::Auto
+        );
         if flying && needs_pos && !self.est.estimate().health.has(Health::HORIZ_POS) {
             self.enter_mode(FlightMode::QLand);
             self.events.push(Severity::Critical, "Position lost: QLAND");
         }
 
         if flying && self.landed != LandedState::Takeoff {
-            if self.mode == FlightMode::QLand {
+            let auto_land = self.mode == FlightMode::Auto && self.auto.landing();
+            if self.mode == FlightMode::QLand || auto_land {
                 self.landed = LandedState::Landing;
             }
             let vd = self.est.estimate().vel_ned_m_s.z;
@@ -335,7 +345,7 @@ impl Vehicle {
                 self.landed = LandedState::OnGround;
                 self.reset_controllers();
                 self.events.push(Severity::Info, "Land complete");
-                if self.mode == FlightMode::QLand {
+                if self.mode == FlightMode::QLand || auto_land {
                     self.disarm("Disarming: landed");
                 }
             }

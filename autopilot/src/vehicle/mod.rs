@@ -6,6 +6,7 @@
 //! [`Autopilot`](crate::autopilot::Autopilot)) act on.
 
 pub mod arming;
+pub mod auto;
 pub mod events;
 mod flight;
 pub mod land_detect;
@@ -107,6 +108,8 @@ pub struct Vehicle {
     last_outer: Option<Micros>,
     last_medium: Option<Micros>,
     outer_period_s: f32,
+    /// AUTO's mission executor (auto.rs).
+    auto: auto::AutoState,
 }
 
 impl Vehicle {
@@ -145,6 +148,7 @@ impl Vehicle {
             last_outer: None,
             last_medium: None,
             outer_period_s: 1.0 / params.get(P::SCHED_OUTER_HZ),
+            auto: auto::AutoState::default(),
         }
     }
 
@@ -248,8 +252,21 @@ impl Vehicle {
         }
         let h = self.est.estimate().health;
         match mode {
-            FlightMode::Manual | FlightMode::Stabilize | FlightMode::Auto | FlightMode::Rtl => {
+            FlightMode::Manual | FlightMode::Stabilize | FlightMode::Rtl => {
                 return Err(ModeError::NotImplemented(mode));
+            }
+            // AUTO (auto.rs): hover mission flight needs position, home and a mission.
+            FlightMode::Auto => {
+                if !h.has(Health::HORIZ_POS | Health::VERT_POS) {
+                    return Err(ModeError::NeedsPosition);
+                }
+                if self.home.is_none() {
+                    return Err(ModeError::NeedsHome);
+                }
+                if self.auto.count < 2 {
+                    return Err(ModeError::NeedsMission);
+                }
+                self.auto.restart();
             }
             FlightMode::QLoiter | FlightMode::Guided => {
                 if !h.has(Health::HORIZ_POS | Health::VERT_POS) {
@@ -426,7 +443,10 @@ impl Vehicle {
 
     fn enter_mode(&mut self, mode: FlightMode) {
         let holds_point = |m: FlightMode| {
-            matches!(m, FlightMode::QLoiter | FlightMode::Guided | FlightMode::QLand)
+            matches!(
+                m,
+                FlightMode::QLoiter | FlightMode::Guided | FlightMode::QLand | FlightMode::Auto
+            )
         };
         // From one position-holding mode to another the held point stays (QLOITER -> QLAND
         // lands on the loiter point, not wherever the last gust left the vehicle).
@@ -473,7 +493,8 @@ impl Vehicle {
         if on(4) && !h.has(Health::MAG) {
             f |= PreArmFailures::COMPASS;
         }
-        let needs_pos = matches!(self.mode, FlightMode::QLoiter | FlightMode::Guided);
+        let needs_pos =
+            matches!(self.mode, FlightMode::QLoiter | FlightMode::Guided | FlightMode::Auto);
         if on(8) && (needs_pos || h.has(Health::GPS_PRESENT)) && !h.has(Health::GPS) {
             f |= PreArmFailures::GPS;
         }
@@ -482,7 +503,11 @@ impl Vehicle {
         }
         if !matches!(
             self.mode,
-            FlightMode::QStabilize | FlightMode::QHover | FlightMode::QLoiter | FlightMode::Guided
+            FlightMode::QStabilize
+                | FlightMode::QHover
+                | FlightMode::QLoiter
+                | FlightMode::Guided
+                | FlightMode::Auto
         ) {
             f |= PreArmFailures::MODE;
         }

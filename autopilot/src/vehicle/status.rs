@@ -86,6 +86,8 @@ pub enum ModeError {
     NeedsAltitude,
     /// The mode needs a home location.
     NeedsHome,
+    /// AUTO needs a stored mission (more than the home item).
+    NeedsMission,
 }
 
 impl core::fmt::Display for ModeError {
@@ -98,6 +100,7 @@ impl core::fmt::Display for ModeError {
             ModeError::NeedsPosition => f.write_str("Mode change failed: requires position"),
             ModeError::NeedsAltitude => f.write_str("Mode change failed: requires altitude"),
             ModeError::NeedsHome => f.write_str("Mode change failed: home not set"),
+            ModeError::NeedsMission => f.write_str("Mode change failed: no mission"),
         }
     }
 }

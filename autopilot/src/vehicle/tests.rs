@@ -102,10 +102,14 @@ fn throttle_and_mode_rules() {
     b.ap.vehicle_mut().request_mode(b.t, FlightMode::QLand).unwrap();
     let err = b.ap.vehicle_mut().request_arm(b.t, false).unwrap_err();
     assert_eq!(err, ArmError::PreArm(PreArmFailures(PreArmFailures::MODE)));
-    // Cruise modes are not flown yet.
+    // Cruise modes are not flown yet; AUTO needs a stored mission (auto.rs).
+    assert_eq!(
+        b.ap.vehicle_mut().request_mode(b.t, FlightMode::Rtl),
+        Err(ModeError::NotImplemented(FlightMode::Rtl))
+    );
     assert_eq!(
         b.ap.vehicle_mut().request_mode(b.t, FlightMode::Auto),
-        Err(ModeError::NotImplemented(FlightMode::Auto))
+        Err(ModeError::NeedsMission)
     );
     assert_eq!(b.ap.vehicle().mode(), FlightMode::QLand);
     b.ap.vehicle_mut().request_mode(b.t, FlightMode::QLoiter).unwrap();

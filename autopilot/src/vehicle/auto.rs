@@ -1,0 +1,522 @@
+//! AUTO: the mission executor. It reads one item at a time from the stored mission (item 0 is
+//! home, the mission starts at 1) and turns it into the hover hold point and height that the
+//! GUIDED/QLOITER position path of `flight.rs` flies.
+//!
+//! As PX4 does for a VTOL in multicopter state (and unlike ArduPlane, which flies AUTO legs
+//! fixed-wing), every NAV item is flown in hover; a transition to cruise would only happen on
+//! a DO_VTOL_TRANSITION item. This build's vehicle has no cruise flight path yet, so that item
+//! is answered as skipped with a STATUSTEXT. After the last item the vehicle holds at the last
+//! point (ArduPlane's end-of-mission loiter); a landing item ends the mission on the ground.
+//!
+//! State is kept small for the AVR (about 40 bytes): the current item's target, never a copy
+//! of the item, plus four DO_JUMP counters.
+
+use crate::math::f;
+
+use super::events::EventQueue;
+use super::{LandedState, Severity, Vehicle};
+use crate::estimation::Health;
+use crate::mission::MissionStore;
+use crate::mission_item::MissionItem;
+use crate::params::{ParamId as P, Params};
+use crate::storage::Storage;
+
+/// MAV_CMD numbers flown here (MAVLink common.xml).
+pub mod cmd {
+    pub const NAV_WAYPOINT: u16 = 16;
+    pub const NAV_LOITER_UNLIM: u16 = 17;
+    pub const NAV_LOITER_TIME: u16 = 19;
+    pub const NAV_RETURN_TO_LAUNCH: u16 = 20;
+    pub const NAV_LAND: u16 = 21;
+    pub const NAV_TAKEOFF: u16 = 22;
+    pub const NAV_VTOL_TAKEOFF: u16 = 84;
+    pub const NAV_VTOL_LAND: u16 = 85;
+    pub const DO_JUMP: u16 = 177;
+    pub const DO_CHANGE_SPEED: u16 = 178;
+    pub const DO_VTOL_TRANSITION: u16 = 3000;
+}
+
+/// Largest acceptance radius of a hover leg, m. WP_RADIUS (ArduPlane) is a fixed-wing turn
+/// radius (default 30 m); in hover the radius is capped like PX4's multicopter NAV_ACC_RAD
+/// (assumed 2 m, PX4 default).
+const HOVER_RADIUS_MAX_M: f32 = 2.0;
+/// Height error within which a point counts as reached, m (assumed: the hold band of
+/// the altitude loop, as TAKEOFF_DONE_BAND_M in flight.rs).
+const ALT_REACHED_M: f32 = 1.0;
+/// Items (DO commands, jumps) looked at per tick before giving up (a DO_JUMP loop without a
+/// NAV item would otherwise never end; ArduPilot bounds this the same way).
+const ITEMS_PER_TICK: u8 = 16;
+/// DO_JUMP counters kept at once (nesting depth; assumed enough for hand-written missions).
+const JUMP_SLOTS: usize = 4;
+
+/// Where the executor reads mission items from.
+pub trait MissionSource {
+    /// Items including home (item 0); 0 or 1: no mission.
+    fn count(&self) -> u16;
+    /// Item `seq`, `None` when unreadable.
+    fn item(&mut self, seq: u16) -> Option<MissionItem>;
+}
+
+/// The stored mission (the ground side's store over the core's storage).
+pub struct StoreSource<'a> {
+    pub store: &'a MissionStore,
+    pub storage: &'a mut dyn Storage,
+}
+
+impl MissionSource for StoreSource<'_> {
+    fn count(&self) -> u16 {
+        self.store.count()
+    }
+    fn item(&mut self, seq: u16) -> Option<MissionItem> {
+        self.store.read(self.storage, seq).ok()
+    }
+}
+
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Phase {
+    /// Load the current item at the next tick.
+    #[default]
+    Load,
+    /// Climbing to the take-off height.
+    Takeoff,
+    /// Flying to the target point.
+    Fly,
+    /// At the point, waiting `timer_s` (negative: forever).
+    Hold,
+    /// At the landing point: vertical descent (QLAND's), disarm on touchdown.
+    Land,
+    /// Mission over: hold the last point (or landed).
+    End,
+}
+
+/// What the next NAV item is (the result of sequencing through DO items).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Next {
+    Nav(MissionItem),
+    /// Past the last item.
+    End,
+    /// An item could not be read, or DO items without a NAV item exceeded the budget.
+    Invalid,
+}
+
+/// The executor's state.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct AutoState {
+    current: u16,
+    command: u16,
+    phase: Phase,
+    /// Target point, NED m from the origin.
+    north_m: f32,
+    east_m: f32,
+    down_m: f32,
+    radius_m: f32,
+    timer_s: f32,
+    /// DO_JUMP counters: (item seq, jumps left).
+    jumps: [(u16, i16); JUMP_SLOTS],
+    /// A reached item not yet polled by the ground side.
+    reached: Option<u16>,
+    /// Items in the stored mission (home included), from `Vehicle::set_mission_count`.
+    pub(super) count: u16,
+}
+
+impl AutoState {
+    /// The current item (MISSION_CURRENT).
+    pub fn current(&self) -> u16 {
+        self.current
+    }
+
+    pub fn phase(&self) -> Phase {
+        self.phase
+    }
+
+    /// True while the executor lands (the vertical target is QLAND's descent).
+    pub fn landing(&self) -> bool {
+        self.phase == Phase::Land
+    }
+
+    /// Start (again) from item `seq` (MISSION_SET_CURRENT; 0 means 1, as ArduPilot).
+    pub fn set_current(&mut self, seq: u16) {
+        self.current = seq.max(1);
+        self.phase = Phase::Load;
+    }
+
+    /// A fresh run of the mission: jump counters cleared; the current item stays (MISSION_START
+    /// and a mode change to AUTO resume where the mission was, as ArduPilot with MIS_RESTART 0).
+    pub fn restart(&mut self) {
+        self.current = self.current.max(1);
+        self.phase = Phase::Load;
+        self.jumps = [(0, 0); JUMP_SLOTS];
+    }
+
+    /// The stored mission changed: re-read the current item.
+    pub fn mission_changed(&mut self) {
+        if self.phase != Phase::End {
+            self.phase = Phase::Load;
+        }
+    }
+
+    pub fn poll_reached(&mut self) -> Option<u16> {
+        self.reached.take()
+    }
+
+    /// From `self.current`, run DO items until a NAV item (which becomes current) or the end.
+    pub fn sequence(&mut self, src: &mut dyn MissionSource, ev: &mut EventQueue) -> Next {
+        for _ in 0..ITEMS_PER_TICK {
+            if self.current >= src.count() {
+                return Next::End;
+            }
+            let Some(it) = src.item(self.current) else { return Next::Invalid };
+            match it.command {
+                cmd::DO_JUMP => self.jump(&it),
+                cmd::DO_CHANGE_SPEED => {
+                    // The hover speed limit is Q_LOIT_SPEED inside the position controller;
+                    // no per-mission limit exists there yet.
+                    ev.push(Severity::Warning, "Mission: DO_CHANGE_SPEED skipped (hover)");
+                    self.current += 1;
+                }
+                cmd::DO_VTOL_TRANSITION => {
+                    if it.param1 as i32 != 3 {
+                        ev.push(Severity::Warning, "Mission: transition skipped (hover only)");
+                    }
+                    self.current += 1;
+                }
+                _ => return Next::Nav(it),
+            }
+        }
+        Next::Invalid
+    }
+
+    /// DO_JUMP: param1 target item, param2 repeat count (-1 forever).
+    fn jump(&mut self, it: &MissionItem) {
+        let target = it.param1 as i32;
+        let repeat = it.param2 as i32;
+        let seq = it.seq;
+        if target < 1 || target as u16 == seq {
+            self.current += 1;
+            return;
+        }
+        if repeat < 0 {
+            self.current = target as u16;
+            return;
+        }
+        let slot = match self.jumps.iter().position(|&(s, _)| s == seq) {
+            Some(i) => i,
+            None => match self.jumps.iter().position(|&(s, _)| s == 0) {
+                Some(i) => {
+                    self.jumps[i] = (seq, repeat.min(i16::MAX as i32) as i16);
+                    i
+                }
+                // More nested jumps than slots: not repeated (logged by the caller's budget).
+                None => {
+                    self.current += 1;
+                    return;
+                }
+            },
+        };
+        if self.jumps[slot].1 > 0 {
+            self.jumps[slot].1 -= 1;
+            self.current = target as u16;
+        } else {
+            self.current += 1;
+        }
+    }
+
+    fn mark_reached(&mut self) {
+        self.reached = Some(self.current);
+    }
+}
+
+impl Vehicle {
+    pub fn mission_current(&self) -> u16 {
+        self.auto.current()
+    }
+
+    /// Start the mission at `seq` (MISSION_SET_CURRENT / DO_SET_MISSION_CURRENT).
+    pub fn mission_set_current(&mut self, seq: u16) -> bool {
+        if seq >= self.auto.count {
+            return false;
+        }
+        self.auto.set_current(seq);
+        true
+    }
+
+    /// The next reached mission item (MISSION_ITEM_REACHED).
+    pub fn poll_mission_reached(&mut self) -> Option<u16> {
+        self.auto.poll_reached()
+    }
+
+    /// Items in the stored mission, home included (the `Autopilot` passes it every tick).
+    pub fn set_mission_count(&mut self, count: u16) {
+        if count != self.auto.count {
+            self.auto.count = count;
+            self.auto.mission_changed();
+        }
+    }
+
+    /// The stored mission was replaced (same length or not): re-read the current item.
+    pub fn mission_changed(&mut self) {
+        self.auto.mission_changed();
+    }
+
+    pub fn auto_state(&self) -> &AutoState {
+        &self.auto
+    }
+
+    /// One AUTO step before the outer task: sequence items, set the hold point and height.
+    pub fn auto_update(&mut self, p: &Params, src: &mut dyn MissionSource) {
+        if self.mode != crate::modes::FlightMode::Auto {
+            return;
+        }
+        if !self.armed {
+            // Touchdown disarmed the vehicle (flight.rs `medium`): the landing item is done.
+            if self.auto.phase == Phase::Land {
+                self.auto.mark_reached();
+                self.auto.phase = Phase::End;
+                self.events.push(Severity::Info, "Mission complete: landed");
+            }
+            return;
+        }
+        let e = *self.est.estimate();
+        let dt = self.outer_period_s;
+        if self.auto.phase == Phase::Load {
+            self.auto_load(p, src);
+        }
+        let dn = self.auto.north_m - e.pos_ned_m.x;
+        let de = self.auto.east_m - e.pos_ned_m.y;
+        let dist_m = f::sqrtf(dn * dn + de * de);
+        let alt_err_m = (self.auto.down_m - e.pos_ned_m.z).abs();
+        match self.auto.phase {
+            Phase::Load | Phase::End => {}
+            Phase::Takeoff => {
+                if self.takeoff_down_m.is_none() && self.landed == LandedState::InAir {
+                    self.auto.mark_reached();
+                    self.auto_advance();
+                }
+            }
+            Phase::Fly => {
+                if dist_m < self.auto.radius_m && alt_err_m < ALT_REACHED_M {
+                    match self.auto.command {
+                        cmd::NAV_LAND | cmd::NAV_VTOL_LAND | cmd::NAV_RETURN_TO_LAUNCH => {
+                            self.auto.phase = Phase::Land;
+                            self.landed = LandedState::Landing;
+                            self.events.push(Severity::Info, "Mission: landing");
+                        }
+                        _ => {
+                            self.auto.mark_reached();
+                            self.auto.phase = Phase::Hold;
+                        }
+                    }
+                }
+            }
+            Phase::Hold => {
+                if self.auto.timer_s >= 0.0 {
+                    self.auto.timer_s -= dt;
+                    if self.auto.timer_s <= 0.0 {
+                        self.auto_advance();
+                    }
+                }
+            }
+            Phase::Land => {
+                // The descent, touchdown and disarm are QLAND's (flight.rs, `medium`).
+                if self.landed == LandedState::OnGround {
+                    self.auto.mark_reached();
+                    self.auto.phase = Phase::End;
+                    self.events.push(Severity::Info, "Mission complete: landed");
+                }
+            }
+        }
+    }
+
+    fn auto_advance(&mut self) {
+        self.auto.current += 1;
+        self.auto.phase = Phase::Load;
+    }
+
+    /// Read the current NAV item and aim at it.
+    fn auto_load(&mut self, p: &Params, src: &mut dyn MissionSource) {
+        let next = self.auto.sequence(src, &mut self.events);
+        let it = match next {
+            Next::Nav(it) => it,
+            Next::End | Next::Invalid => {
+                // Hold where we are (end-of-mission loiter), at the hold height.
+                self.auto.phase = Phase::End;
+                self.events.push(
+                    Severity::Info,
+                    if next == Next::End {
+                        "Mission complete: holding"
+                    } else {
+                        "Mission: bad item, holding"
+                    },
+                );
+                return;
+            }
+        };
+        let e = *self.est.estimate();
+        let home = self.home.filter(|h| h.resolved);
+        let home_down = home.map_or(e.pos_ned_m.z, |h| h.down_m);
+        // Lat/lon 0/0: here (ArduPilot's take-off/land without a position).
+        let (mut n, mut east) = (e.pos_ned_m.x, e.pos_ned_m.y);
+        if it.x != 0 || it.y != 0 {
+            if let Some(o) = self.est.origin() {
+                (n, east) = o.to_ne(it.x, it.y);
+            }
+        }
+        // Altitude: frames 0/5 (global AMSL) against the origin, everything else relative.
+        let down = match (it.frame, self.est.origin()) {
+            (0 | 5, Some(o)) => o.alt_msl_m - it.z,
+            _ => home_down - it.z,
+        };
+        let item_r = if it.param2 > 0.0 { it.param2 } else { p.get(P::WP_RADIUS) };
+        self.auto.radius_m = item_r.min(HOVER_RADIUS_MAX_M);
+        self.auto.command = it.command;
+        self.auto.timer_s = 0.0;
+        self.stick_h_active = false;
+        self.stick_v_active = false;
+        let hold_down = self.hold_down_m;
+        match it.command {
+            cmd::NAV_TAKEOFF | cmd::NAV_VTOL_TAKEOFF => {
+                self.auto.north_m = e.pos_ned_m.x;
+                self.auto.east_m = e.pos_ned_m.y;
+                self.auto.down_m = down;
+                if self.landed == LandedState::OnGround {
+                    self.takeoff_down_m = Some(down);
+                    self.landed = LandedState::Takeoff;
+                    self.reset_controllers();
+                    self.latch_hold();
+                    self.events.push(Severity::Info, "Takeoff started");
+                    self.auto.phase = Phase::Takeoff;
+                    return;
+                }
+                // Already flying: climb (or descend) to the height where we are.
+                self.auto.phase = Phase::Fly;
+            }
+            cmd::NAV_RETURN_TO_LAUNCH => {
+                let (hn, he) = home.map_or((n, east), |h| (h.north_m, h.east_m));
+                self.auto.north_m = hn;
+                self.auto.east_m = he;
+                self.auto.down_m = hold_down;
+                self.auto.phase = Phase::Fly;
+            }
+            cmd::NAV_LAND | cmd::NAV_VTOL_LAND => {
+                // Go to the point at the present height, then descend there.
+                self.auto.north_m = n;
+                self.auto.east_m = east;
+                self.auto.down_m = hold_down;
+                self.auto.phase = Phase::Fly;
+            }
+            _ => {
+                // NAV_WAYPOINT (param1 hold s), NAV_LOITER_TIME (param1 s), NAV_LOITER_UNLIM,
+                // and any other accepted NAV command: fly to the point and hold.
+                self.auto.north_m = n;
+                self.auto.east_m = east;
+                self.auto.down_m = down;
+                self.auto.timer_s = match it.command {
+                    cmd::NAV_LOITER_UNLIM => -1.0,
+                    _ => it.param1.max(0.0),
+                };
+                self.auto.phase = Phase::Fly;
+            }
+        }
+        if !e.health.has(Health::HORIZ_POS) {
+            self.auto.north_m = e.pos_ned_m.x;
+            self.auto.east_m = e.pos_ned_m.y;
+        }
+        self.hold_north_m = self.auto.north_m;
+        self.hold_east_m = self.auto.east_m;
+        self.hold_down_m = self.auto.down_m;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    struct Items(&'static [(u16, f32, f32)]);
+
+    impl MissionSource for Items {
+        fn count(&self) -> u16 {
+            self.0.len() as u16
+        }
+        fn item(&mut self, seq: u16) -> Option<MissionItem> {
+            let &(command, param1, param2) = self.0.get(seq as usize)?;
+            if command == 0 {
+                return None; // unreadable
+            }
+            Some(MissionItem { seq, command, param1, param2, ..Default::default() })
+        }
+    }
+
+    fn nav(st: &mut AutoState, src: &mut Items) -> Option<u16> {
+        let mut ev = EventQueue::new();
+        match st.sequence(src, &mut ev) {
+            Next::Nav(it) => Some(it.seq),
+            _ => None,
+        }
+    }
+
+    #[test]
+    fn advances_through_nav_items_to_the_end() {
+        let mut src = Items(&[(16, 0.0, 0.0), (84, 0.0, 0.0), (16, 0.0, 0.0), (85, 0.0, 0.0)]);
+        let mut st = AutoState::default();
+        st.restart();
+        assert_eq!(nav(&mut st, &mut src), Some(1));
+        st.current += 1;
+        assert_eq!(nav(&mut st, &mut src), Some(2));
+        st.current += 1;
+        assert_eq!(nav(&mut st, &mut src), Some(3));
+        st.current += 1;
+        let mut ev = EventQueue::new();
+        assert_eq!(st.sequence(&mut src, &mut ev), Next::End);
+    }
+
+    #[test]
+    fn do_jump_repeats_count_times() {
+        // 1 wp, 2 wp, 3 jump to 1 twice, 4 wp.
+        let mut src = Items(&[
+            (16, 0.0, 0.0),
+            (16, 0.0, 0.0),
+            (16, 0.0, 0.0),
+            (177, 1.0, 2.0),
+            (16, 0.0, 0.0),
+        ]);
+        let mut st = AutoState::default();
+        st.restart();
+        let mut flown = [0u16; 12];
+        let mut n = 0;
+        while let Some(s) = nav(&mut st, &mut src) {
+            flown[n] = s;
+            n += 1;
+            st.current = s + 1;
+            assert!(n < flown.len());
+        }
+        assert_eq!(&flown[..n], &[1, 2, 1, 2, 1, 2, 4]);
+    }
+
+    #[test]
+    fn jump_loop_without_nav_and_unreadable_items_are_invalid() {
+        let mut src = Items(&[(16, 0.0, 0.0), (177, 2.0, -1.0), (177, 1.0, -1.0)]);
+        let mut st = AutoState::default();
+        st.restart();
+        let mut ev = EventQueue::new();
+        assert_eq!(st.sequence(&mut src, &mut ev), Next::Invalid);
+        let mut bad = Items(&[(16, 0.0, 0.0), (0, 0.0, 0.0)]);
+        st.set_current(1);
+        assert_eq!(st.sequence(&mut bad, &mut ev), Next::Invalid);
+        // Empty mission (home only): straight to the end.
+        let mut empty = Items(&[(16, 0.0, 0.0)]);
+        st.set_current(0);
+        assert_eq!(st.current(), 1);
+        assert_eq!(st.sequence(&mut empty, &mut ev), Next::End);
+    }
+
+    #[test]
+    fn do_items_are_skipped_with_a_text() {
+        let mut src = Items(&[(16, 0.0, 0.0), (178, 1.0, 3.0), (3000, 4.0, 0.0), (16, 0.0, 0.0)]);
+        let mut st = AutoState::default();
+        st.restart();
+        let mut ev = EventQueue::new();
+        assert!(matches!(st.sequence(&mut src, &mut ev), Next::Nav(it) if it.seq == 3));
+        assert!(ev.pop().is_some());
+        assert!(ev.pop().is_some());
+    }
+}
