@@ -415,7 +415,10 @@ impl MissionRunner {
         if self.ends_landed() {
             if all_reached && landed {
                 self.finish(Outcome::Success);
-            } else if !t.armed {
+            } else if !t.armed && !all_reached {
+                // All reached and disarmed: wait for the landed state (EXTENDED_SYS_STATE can
+                // trail the disarmed HEARTBEAT); the time limit catches a vehicle that never
+                // reports on-ground.
                 self.finish(Outcome::Failed(format!(
                     "disarmed at item {}/{} before the mission ended",
                     t.mission_seq,

@@ -268,12 +268,8 @@ impl Vehicle {
             return;
         }
         if !self.armed {
-            // Touchdown disarmed the vehicle (flight.rs `medium`): the landing item is done.
-            if self.auto.phase == Phase::Land {
-                self.auto.mark_reached();
-                self.auto.phase = Phase::End;
-                self.events.push(Severity::Info, "Mission complete: landed");
-            }
+            // Disarmed while landing (touchdown, or the pilot): the landing item is done.
+            self.auto_touchdown();
             return;
         }
         let e = *self.est.estimate();
@@ -319,11 +315,18 @@ impl Vehicle {
             Phase::Land => {
                 // The descent, touchdown and disarm are QLAND's (flight.rs, `medium`).
                 if self.landed == LandedState::OnGround {
-                    self.auto.mark_reached();
-                    self.auto.phase = Phase::End;
-                    self.events.push(Severity::Info, "Mission complete: landed");
+                    self.auto_touchdown();
                 }
             }
+        }
+    }
+
+    /// Touchdown of a landing item (flight.rs `medium`, just before it disarms).
+    pub(super) fn auto_touchdown(&mut self) {
+        if self.auto.phase == Phase::Land {
+            self.auto.mark_reached();
+            self.auto.phase = Phase::End;
+            self.events.push(Severity::Info, "Mission complete: landed");
         }
     }
 

@@ -345,6 +345,10 @@ impl Vehicle {
                 self.landed = LandedState::OnGround;
                 self.reset_controllers();
                 self.events.push(Severity::Info, "Land complete");
+                if auto_land {
+                    // Before the disarm: MISSION_ITEM_REACHED precedes the disarmed heartbeat.
+                    self.auto_touchdown();
+                }
                 if self.mode == FlightMode::QLand || auto_land {
                     self.disarm("Disarming: landed");
                 }
