@@ -108,8 +108,6 @@ def test_mission_rejected_by_the_vehicle_exits_1(tmp_path):
     assert "mission FAILED: mission rejected" in r.stdout
 
 
-@pytest.mark.xfail(strict=True, reason="AUTO (the mission executor) is not in the core yet: "
-                   "the vehicle answers DO_SET_MODE AUTO with UNSUPPORTED")
 @pytest.mark.timeout(240)
 def test_mission_flies_unattended(tmp_path):
     tlog = tmp_path / "m.tlog"
