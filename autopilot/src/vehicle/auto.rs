@@ -8,8 +8,8 @@
 //! is answered as skipped with a STATUSTEXT. After the last item the vehicle holds at the last
 //! point (ArduPlane's end-of-mission loiter); a landing item ends the mission on the ground.
 //!
-//! State is kept small for the AVR (about 40 bytes): the current item's target, never a copy
-//! of the item, plus four DO_JUMP counters.
+//! State is kept small for the AVR (about 48 bytes): the current item's target, never a copy
+//! of the item, plus four DO_JUMP counters. Texts are short: on the AVR they sit in SRAM.
 
 use crate::math::f;
 
@@ -171,12 +171,12 @@ impl AutoState {
                 cmd::DO_CHANGE_SPEED => {
                     // The hover speed limit is Q_LOIT_SPEED inside the position controller;
                     // no per-mission limit exists there yet.
-                    ev.push(Severity::Warning, "Mission: DO_CHANGE_SPEED skipped (hover)");
+                    ev.push(Severity::Warning, "AUTO: speed item skipped");
                     self.current += 1;
                 }
                 cmd::DO_VTOL_TRANSITION => {
                     if it.param1 as i32 != 3 {
-                        ev.push(Severity::Warning, "Mission: transition skipped (hover only)");
+                        ev.push(Severity::Warning, "AUTO: transition skipped");
                     }
                     self.current += 1;
                 }
@@ -295,7 +295,7 @@ impl Vehicle {
                         cmd::NAV_LAND | cmd::NAV_VTOL_LAND | cmd::NAV_RETURN_TO_LAUNCH => {
                             self.auto.phase = Phase::Land;
                             self.landed = LandedState::Landing;
-                            self.events.push(Severity::Info, "Mission: landing");
+                            self.events.push(Severity::Info, "AUTO: landing");
                         }
                         _ => {
                             self.auto.mark_reached();
@@ -326,7 +326,7 @@ impl Vehicle {
         if self.auto.phase == Phase::Land {
             self.auto.mark_reached();
             self.auto.phase = Phase::End;
-            self.events.push(Severity::Info, "Mission complete: landed");
+            self.events.push(Severity::Info, "AUTO: mission done, landed");
         }
     }
 
@@ -346,9 +346,9 @@ impl Vehicle {
                 self.events.push(
                     Severity::Info,
                     if next == Next::End {
-                        "Mission complete: holding"
+                        "AUTO: mission done, holding"
                     } else {
-                        "Mission: bad item, holding"
+                        "AUTO: bad item, holding"
                     },
                 );
                 return;
