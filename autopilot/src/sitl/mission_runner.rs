@@ -14,9 +14,9 @@
 // ground stations still send and vehicles answer; the runner speaks both on purpose.
 #![allow(deprecated)]
 
+use crate::gcs::reply::Peer;
 use crate::mavlink::messages::{
-    MavMessage, COMMAND_LONG_DATA, HEARTBEAT_DATA, MISSION_COUNT_DATA, MISSION_ITEM_INT_DATA,
-    REQUEST_DATA_STREAM_DATA,
+    MavMessage, COMMAND_LONG_DATA, HEARTBEAT_DATA, MISSION_COUNT_DATA, REQUEST_DATA_STREAM_DATA,
 };
 use crate::mission_item::MissionItem;
 use crate::modes::FlightMode;
@@ -476,22 +476,7 @@ impl MissionRunner {
     }
 
     fn item_msg(&self, it: &MissionItem) -> MavMessage {
-        MavMessage::MISSION_ITEM_INT(MISSION_ITEM_INT_DATA {
-            param1: it.param1,
-            param2: it.param2,
-            param3: it.param3,
-            param4: it.param4,
-            x: it.x,
-            y: it.y,
-            z: it.z,
-            seq: it.seq,
-            command: it.command,
-            target_system: self.vehicle.0,
-            target_component: self.vehicle.1,
-            frame: it.frame,
-            current: it.current as u8,
-            autocontinue: it.autocontinue as u8,
-            mission_type: 0,
-        })
+        let to = Peer { system_id: self.vehicle.0, component_id: self.vehicle.1 };
+        crate::gcs::render::mission_item(it, to, true)
     }
 }
