@@ -7,17 +7,31 @@
 //!
 //! Add a parameter by adding one line to the `param_table!` invocation below.
 
+use crate::flash::{FlashTable, Name16};
 use crate::storage::{Storage, StorageError};
 
-/// One row of the table.
+/// One row of the table. Rows live in flash on the AVR ([`FlashTable`]): read them by value
+/// with [`def`], never by reference.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ParamDef {
-    pub name: &'static str,
+    /// At most 16 bytes (MAVLink `param_id`); `name.wire()` is the zero-padded `param_id`.
+    pub name: Name16,
     pub default: f32,
     pub min: f32,
     pub max: f32,
     /// SI-style unit symbol ("rad/s", "m", "deg", "" for dimensionless).
-    pub unit: &'static str,
+    pub unit: Name16,
+}
+
+/// Row `index` of the table (`ParamId as usize`, the MAVLink `param_index`), `None` past the end.
+#[inline]
+pub fn def(index: usize) -> Option<ParamDef> {
+    TABLE.get(index)
+}
+
+/// Every row in index order, by value.
+pub fn defs() -> impl Iterator<Item = ParamDef> {
+    TABLE.iter()
 }
 
 macro_rules! param_table {
@@ -31,10 +45,20 @@ macro_rules! param_table {
         /// Number of parameters.
         pub const COUNT: usize = [$(ParamId::$id),*].len();
 
-        /// The table, indexed by `ParamId as usize`.
-        pub static TABLE: [ParamDef; COUNT] = [
-            $(ParamDef { name: stringify!($id), default: $default, min: $min, max: $max, unit: $unit },)*
-        ];
+        /// The table, indexed by `ParamId as usize`; in flash on the AVR (it and its names
+        /// would take about 6 KB of the 8 KB SRAM there). Read it with [`def`] / [`defs`].
+        #[cfg_attr(target_arch = "avr", link_section = ".progmem.data")]
+        static TABLE: FlashTable<ParamDef, COUNT> = FlashTable::new([
+            $(ParamDef {
+                name: Name16::new(stringify!($id)),
+                default: $default,
+                min: $min,
+                max: $max,
+                unit: Name16::new($unit),
+            },)*
+        ]);
+        // A name over 16 bytes would be cut silently by `Name16::new`: refuse it at build time.
+        const _: () = { $(assert!(stringify!($id).len() <= 16, "parameter name over 16 bytes");)* };
 
         /// One-line descriptions (host builds only: on the AVR they would cost SRAM).
         #[cfg(feature = "std")]
@@ -209,6 +233,19 @@ param_table! {
     Q_TRANS_THR_MAX: 0.3, 0.0, 1.0, "", "Front throttle limit while the rotors tilt past Q_TILT_MAX (front lift ahead of the CoG pitches up; tuned: 0.45 gave 25 deg)";
     Q_BCK_PIT_LIM: 7.0, 0.0, 45.0, "deg", "Back transition: braking nose-up limit at AIRSPEED_MIN, scaled by (AIRSPEED_MIN/V)^2 (ArduPlane name)";
     Q_BACKTRANS_MS: 1000.0, 0.0, 30000.0, "ms", "Back transition: time after the rotors are up until MC (ArduPlane)";
+    // --- Fixed-wing modes (vehicle/cruise.rs) ---
+    ALT_HOLD_RTL: 100.0, -1.0, 1000.0, "m", "RTL altitude above home; -1 keeps the altitude RTL started at (ArduPlane, in cm there)";
+    WP_LOITER_RAD: 60.0, 20.0, 500.0, "m", "Fixed-wing loiter radius: GUIDED, end of mission, loiter items (ArduPlane)";
+    // --- Battery monitor and failsafe (battery.rs; ArduPilot AP_BattMonitor names) ---
+    BATT_CAPACITY: 5000.0, 0.0, 100000.0, "mAh", "Pack capacity for remaining % and the BATT_*_MAH reserves (airframe.md: 4S 5000 mAh, assumed)";
+    BATT_LOW_VOLT: 14.0, 0.0, 60.0, "V", "Low-battery failsafe below this for BATT_LOW_TIMER; 0 off (3.5 V per cell of the 4S pack, assumed)";
+    BATT_CRT_VOLT: 13.2, 0.0, 60.0, "V", "Critical-battery failsafe below this for BATT_LOW_TIMER; 0 off (3.3 V per cell: plant cell_empty_v)";
+    BATT_LOW_MAH: 0.0, 0.0, 100000.0, "mAh", "Low-battery failsafe when less than this is left of BATT_CAPACITY; 0 off (ArduPilot default)";
+    BATT_CRT_MAH: 0.0, 0.0, 100000.0, "mAh", "Critical-battery failsafe when less than this is left; 0 off (ArduPilot default)";
+    BATT_LOW_TIMER: 10.0, 0.0, 120.0, "s", "Voltage below BATT_LOW_VOLT / BATT_CRT_VOLT this long before the failsafe (ArduPilot default)";
+    BATT_FS_LOW_ACT: 1.0, 0.0, 6.0, "", "Low-battery action: 0 none, 1 RTL (QRTL in hover), 2 land, 4 QLAND, 6 loiter to QLAND (= QLAND); ArduPlane numbering";
+    BATT_FS_CRT_ACT: 4.0, 0.0, 6.0, "", "Critical-battery action, as BATT_FS_LOW_ACT (ArduPlane default 0: here QLAND, a VTOL can always land)";
+    BATT_ARM_VOLT: 0.0, 0.0, 60.0, "V", "No arming below this (and below BATT_LOW_VOLT); 0 off (ArduPilot default)";
 }
 
 /// Why a parameter could not be set.
@@ -245,7 +282,7 @@ impl Params {
     /// Every parameter at its default.
     pub fn defaults() -> Self {
         let mut values = [0.0; COUNT];
-        for (v, d) in values.iter_mut().zip(TABLE.iter()) {
+        for (v, d) in values.iter_mut().zip(defs()) {
             *v = d.default;
         }
         Self { values }
@@ -263,12 +300,12 @@ impl Params {
 
     /// Index of the parameter called `name` (exact match, as MAVLink compares names).
     pub fn find(name: &str) -> Option<usize> {
-        TABLE.iter().position(|d| d.name == name)
+        defs().position(|d| d.name.as_str() == name)
     }
 
     /// Set by index, bounds-checked. A rejected value leaves the stored value unchanged.
     pub fn set_index(&mut self, index: usize, value: f32) -> Result<(), ParamError> {
-        let def = TABLE.get(index).ok_or(ParamError::Unknown)?;
+        let def = def(index).ok_or(ParamError::Unknown)?;
         if !value.is_finite() || value < def.min || value > def.max {
             return Err(ParamError::OutOfRange { min: def.min, max: def.max });
         }
@@ -285,9 +322,9 @@ impl Params {
     pub fn save(&self, storage: &mut dyn Storage, offset: usize) -> Result<(), StorageError> {
         storage.write(offset, &MAGIC)?;
         storage.write(offset + 4, &(COUNT as u16).to_le_bytes())?;
-        for (i, def) in TABLE.iter().enumerate() {
+        for (i, def) in defs().enumerate() {
             let mut rec = [0u8; RECORD];
-            rec[..2].copy_from_slice(&name_hash(def.name).to_le_bytes());
+            rec[..2].copy_from_slice(&name_hash(def.name.as_str()).to_le_bytes());
             rec[2..].copy_from_slice(&self.values[i].to_le_bytes());
             storage.write(offset + HEADER + i * RECORD, &rec)?;
         }
@@ -326,10 +363,10 @@ impl Params {
             let hash = u16::from_le_bytes([rec[0], rec[1]]);
             let value = f32::from_le_bytes([rec[2], rec[3], rec[4], rec[5]]);
             // Same position first (the common case), then search.
-            let index = if TABLE.get(slot).is_some_and(|d| name_hash(d.name) == hash) {
+            let index = if def(slot).is_some_and(|d| name_hash(d.name.as_str()) == hash) {
                 Some(slot)
             } else {
-                TABLE.iter().position(|d| name_hash(d.name) == hash)
+                defs().position(|d| name_hash(d.name.as_str()) == hash)
             };
             if let Some(i) = index {
                 if params.set_index(i, value).is_ok() {
@@ -367,17 +404,15 @@ mod tests {
 
     #[test]
     fn table_is_well_formed() {
-        for (i, d) in TABLE.iter().enumerate() {
-            assert!(d.name.len() <= 16, "{} longer than 16 characters", d.name);
-            assert!(d.min <= d.default && d.default <= d.max, "{} default out of range", d.name);
-            for e in &TABLE[i + 1..] {
-                assert_ne!(
-                    name_hash(d.name),
-                    name_hash(e.name),
-                    "hash collision {} {}",
-                    d.name,
-                    e.name
-                );
+        assert_eq!(defs().count(), COUNT);
+        for (i, d) in defs().enumerate() {
+            let name = d.name.as_str();
+            assert_eq!(name, format!("{:?}", ParamId::ALL[i]), "row {i} is not its ParamId");
+            assert!(d.min <= d.default && d.default <= d.max, "{name} default out of range");
+            assert!(d.unit.as_str().len() < 16, "{name}: unit cut at 16 bytes");
+            for e in defs().skip(i + 1) {
+                let other = e.name.as_str();
+                assert_ne!(name_hash(name), name_hash(other), "hash collision {name} {other}");
             }
             assert!(!DESCRIPTIONS[i].is_empty());
         }

@@ -5,7 +5,7 @@ use pacflyer_autopilot::autopilot::Autopilot;
 use pacflyer_autopilot::mavlink::consts::{cmd, mission_result as mr, result};
 use pacflyer_autopilot::mavlink::frame::{serialize, FrameParser};
 use pacflyer_autopilot::mavlink::messages::*;
-use pacflyer_autopilot::params::{Params, COUNT, TABLE};
+use pacflyer_autopilot::params::{self, Params, COUNT};
 use pacflyer_autopilot::storage::RamStorage;
 use pacflyer_autopilot::time::Micros;
 
@@ -135,13 +135,13 @@ fn parameters_list_set_and_survive_restart() {
     assert_eq!(pv.len(), COUNT);
     // Set the last parameter to a value inside its range, not its default.
     let i = COUNT - 1;
-    let def = TABLE[i];
+    let def = params::def(i).unwrap();
     let value = if def.default < def.max { def.max } else { def.min };
     gs.send(MavMessage::PARAM_SET(PARAM_SET_DATA {
         param_value: value,
         target_system: 1,
         target_component: 1,
-        param_id: name16(def.name),
+        param_id: name16(def.name.as_str()),
         param_type: 9,
     }));
     let a = gs.run(30);
@@ -153,7 +153,7 @@ fn parameters_list_set_and_survive_restart() {
         param_index: -1,
         target_system: 1,
         target_component: 1,
-        param_id: name16(def.name),
+        param_id: name16(def.name.as_str()),
     }));
     let a = gs.run(30);
     assert!(a.iter().any(|m| matches!(m, MavMessage::PARAM_VALUE(p) if p.param_value == value)));

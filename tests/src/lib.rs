@@ -10,3 +10,4 @@ pub mod metrics;
 pub mod report;
 pub mod scenarios;
 pub mod scenarios_cruise;
+pub mod scenarios_vtol;

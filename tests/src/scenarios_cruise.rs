@@ -267,6 +267,7 @@ impl FwStack {
                 vel: e.vel_ned_m_s,
                 yaw_rad: eul.z,
                 dt_s: dt,
+                speed_max_m_s: 0.0,
             };
             let (a_up, _) = self.pos.vertical(p, &input, &self.limits);
             let tilt = self.trans.tilt_deg() * DEG_TO_RAD;

@@ -27,6 +27,8 @@ const MIN_COURSE_SPEED_M_S: f32 = 3.0;
 const MIN_L1_SPEED_M_S: f32 = 5.0;
 /// sin of the largest L1 intercept angle (ArduPlane: 45 deg).
 const MAX_INTERCEPT_SIN: f32 = core::f32::consts::FRAC_1_SQRT_2;
+/// Convergence gain of the loiter vector field (assumed 1: 45 deg inward one radius out).
+const LOITER_FIELD_K: f32 = 1.0;
 
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Lateral {
@@ -34,6 +36,9 @@ pub enum Lateral {
     Bearing { rad: f32 },
     /// Fly the leg from `from` to `to` (north, east metres in the estimator's frame).
     Leg { from_ne_m: [f32; 2], to_ne_m: [f32; 2] },
+    /// Circle `center_ne_m` clockwise at `radius_m` (ArduPlane's loiter direction for a
+    /// positive radius).
+    Loiter { center_ne_m: [f32; 2], radius_m: f32 },
 }
 
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -126,6 +131,21 @@ impl Navigator {
                 let nu2 = if gs > MIN_COURSE_SPEED_M_S { f::atan2f(v_right, v_along) } else { 0.0 };
                 let nu1 = f::asinf((-xt / l1).clamp(-MAX_INTERCEPT_SIN, MAX_INTERCEPT_SIN));
                 nu1 - nu2
+            }
+            Lateral::Loiter { center_ne_m, radius_m } => {
+                let (rn, re) = (s.pos_ned_m[0] - center_ne_m[0], s.pos_ned_m[1] - center_ne_m[1]);
+                let d = f::sqrtf(rn * rn + re * re);
+                let r = radius_m.max(1.0);
+                out.wp_dist_m = d;
+                out.target_bearing_rad = f::atan2f(-re, -rn);
+                out.xtrack_m = d - r;
+                out.reached = d < r + p.get(P::WP_RADIUS);
+                // Vector field (Nelson et al. 2007): the course is the clockwise tangent,
+                // turned inward by atan(k (d - r) / r): towards the centre far out, outward
+                // inside the circle.
+                let theta = f::atan2f(re, rn);
+                let want = theta + FRAC_PI_2 + f::atan2f(LOITER_FIELD_K * (d - r), r);
+                wrap_pi(want - course)
             }
         };
         let eta = eta.clamp(-FRAC_PI_2, FRAC_PI_2);
@@ -279,5 +299,29 @@ mod tests {
         assert!(n.update(&p, &leg, &s).reached);
         s.pos_ned_m = [520.0, 300.0, -200.0];
         assert!(n.update(&p, &leg, &s).reached);
+    }
+
+    #[test]
+    fn loiter_flies_the_clockwise_tangent_and_turns_in_from_outside() {
+        let p = Params::defaults();
+        let mut n = Navigator::new();
+        let lo = |r| NavTarget {
+            lateral: Lateral::Loiter { center_ne_m: [0.0, 0.0], radius_m: r },
+            down_m: -200.0,
+            airspeed_m_s: 20.0,
+        };
+        // On the circle north of the centre, flying east (clockwise): wings level.
+        let mut s = level(0.0, 20.0);
+        s.pos_ned_m = [60.0, 0.0, -200.0];
+        let o = n.update(&p, &lo(60.0), &s);
+        assert!(o.roll_rad.abs() < 0.02 && o.reached && o.xtrack_m.abs() < 1e-3, "{o:?}");
+        // Far north, flying east: turn right towards the centre (south).
+        s.pos_ned_m = [600.0, 0.0, -200.0];
+        let o = n.update(&p, &lo(60.0), &s);
+        assert!(o.roll_rad > 0.1 && !o.reached, "{o:?}");
+        // Flying west on the circle (anticlockwise): hard turn.
+        s = level(0.0, -20.0);
+        s.pos_ned_m = [60.0, 0.0, -200.0];
+        assert!(n.update(&p, &lo(60.0), &s).roll_rad.abs() > 0.3);
     }
 }

@@ -48,6 +48,8 @@ pub struct PositionInput {
     pub vel: Vec3,
     pub yaw_rad: f32,
     pub dt_s: f32,
+    /// Horizontal speed limit, m/s (DO_CHANGE_SPEED); 0: Q_LOIT_SPEED. Never above Q_LOIT_SPEED.
+    pub speed_max_m_s: f32,
 }
 
 /// Result for the attitude loop and the mixer.
@@ -149,9 +151,10 @@ impl PositionController {
         input: &PositionInput,
         mixer: &MixerLimits,
     ) -> PositionOutput {
-        let PositionInput { h, pos, vel, yaw_rad, dt_s, .. } = *input;
+        let PositionInput { h, pos, vel, yaw_rad, dt_s, speed_max_m_s, .. } = *input;
         let mass = p.get(P::AF_MASS);
-        let vmax = p.get(P::Q_LOIT_SPEED);
+        let loit = p.get(P::Q_LOIT_SPEED);
+        let vmax = if speed_max_m_s > 0.0 { speed_max_m_s.min(loit) } else { loit };
         // Horizontal velocity target.
         let (mut vt_n, mut vt_e) = match h {
             HorizontalTarget::Position { north_m, east_m } => {
@@ -246,7 +249,11 @@ mod tests {
             dt_s: f32,
             mixer: &MixerLimits,
         ) -> PositionOutput {
-            self.update(p, &PositionInput { h, v, pos, vel, yaw_rad, dt_s }, mixer)
+            self.update(
+                p,
+                &PositionInput { h, v, pos, vel, yaw_rad, dt_s, speed_max_m_s: 0.0 },
+                mixer,
+            )
         }
     }
 

@@ -77,6 +77,17 @@ pub fn brake_speed(p: &Params, start_m_s: &f32, elapsed_s: &f32) -> f32 {
     (*start_m_s - p.get(P::Q_TRANS_DECEL) * *elapsed_s).max(0.0)
 }
 
+/// Ground distance a back transition from `speed_m_s` needs until the hover loops hold
+/// (m): the glide while the rotors tilt from fully forward to `Q_TRANS_W1_DEG` (no hover
+/// braking yet), then the `Q_TRANS_DECEL` ramp. AUTO's VTOL landings and RTL start their back
+/// transition this far out (ArduPlane's stopping-distance approach).
+pub fn stopping_distance_m(p: &Params, speed_m_s: &f32) -> f32 {
+    let v = speed_m_s.max(0.0);
+    let glide_s =
+        (FRONT_TILT_RANGE_DEG - p.get(P::Q_TRANS_W1_DEG)).max(0.0) / p.get(P::Q_TILT_RATE_UP);
+    v * glide_s + v * v / (2.0 * p.get(P::Q_TRANS_DECEL))
+}
+
 /// Back transition's brake as a hover pitch reference (rad, nose up positive): the wanted
 /// deceleration `Q_TRANS_DECEL` (while the speed target is still ramping) plus
 /// `Q_P_VELXY_P` times the speed error along the track, as `atan(a / g)`. Nose-up is limited
@@ -155,6 +166,19 @@ impl Transition {
         if matches!(self.state, VtolState::Mc | VtolState::TransitionToMc | VtolState::Undefined) {
             self.enter(VtolState::TransitionToFw);
         }
+    }
+
+    /// MANUAL: fixed-wing at once, no assisted phase (ArduPlane: MANUAL has no VTOL assist);
+    /// the rotors still tilt forward at `Q_TILT_RATE_DN`, so the hover weight fades with them.
+    pub fn force_fw(&mut self) {
+        if self.state != VtolState::Fw {
+            self.enter(VtolState::Fw);
+        }
+    }
+
+    /// True in FW and while transitioning to it (the fixed-wing modes' guidance flies).
+    pub fn fw_or_to_fw(&self) -> bool {
+        matches!(self.state, VtolState::Fw | VtolState::TransitionToFw)
     }
 
     /// Start the back transition (from FW or an interrupted forward transition).
@@ -389,6 +413,31 @@ mod tests {
         // Slow: up to Q_ANGLE_MAX.
         let slow = brake_pitch(&p, &50.0, &0.0, &1.0);
         assert!((slow - p.get(P::Q_ANGLE_MAX) * crate::math::DEG_TO_RAD).abs() < 1e-6);
+    }
+
+    #[test]
+    fn manual_is_fixed_wing_at_once_and_tilts_at_the_rate() {
+        let p = Params::defaults();
+        let mut t = Transition::new();
+        t.force_fw();
+        assert_eq!(t.state(), VtolState::Fw);
+        assert!(t.fw_or_to_fw() && t.cruise_active());
+        assert_eq!(t.tilt_command(), 0.0, "no jump of the rotors");
+        let half = 45.0 / p.get(P::Q_TILT_RATE_DN);
+        assert!(run(&mut t, &p, 0.0, half).is_empty());
+        assert!((t.tilt_deg() - 45.0).abs() < 0.5, "{}", t.tilt_deg());
+        run(&mut t, &p, 0.0, half + 0.1);
+        assert_eq!(t.tilt_command(), 1.0);
+    }
+
+    #[test]
+    fn stopping_distance_is_glide_plus_braking() {
+        let p = Params::defaults();
+        assert_eq!(stopping_distance_m(&p, &0.0), 0.0);
+        let glide = (90.0 - p.get(P::Q_TRANS_W1_DEG)) / p.get(P::Q_TILT_RATE_UP);
+        let d = stopping_distance_m(&p, &20.0);
+        let want = 20.0 * glide + 400.0 / (2.0 * p.get(P::Q_TRANS_DECEL));
+        assert!((d - want).abs() < 1e-3 && d > 100.0, "{d}");
     }
 
     #[test]

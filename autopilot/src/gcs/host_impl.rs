@@ -10,7 +10,7 @@ use crate::params::{Params, COUNT};
 use crate::sensors::{GpsFixType, RcInput};
 use crate::storage::Storage;
 use crate::time::Micros;
-use crate::vehicle::{ArmError, CommandError, ModeError, Vehicle};
+use crate::vehicle::{ArmError, CommandError, Goto, ModeError, Vehicle};
 
 use super::host::{
     GcsHost, GpsRaw, NavOutput, Position, Refusal, SetParamError, Telemetry, VehicleCommand,
@@ -39,6 +39,18 @@ fn command_refusal(e: CommandError) -> Refusal {
         CommandError::Mode(m) => mode_refusal(m),
         CommandError::BadAltitude => Refusal::with_text(result::DENIED, &e),
         _ => Refusal::with_text(result::FAILED, &e),
+    }
+}
+
+/// DO_VTOL_TRANSITION / DO_REPOSITION: DENIED when not flying (disarmed, on the ground),
+/// TEMPORARILY_REJECTED while a transition runs, else as other commands.
+fn flight_refusal(e: CommandError) -> Refusal {
+    match e {
+        CommandError::NotArmed | CommandError::OnGround | CommandError::WrongMode => {
+            Refusal::with_text(result::DENIED, &e)
+        }
+        CommandError::InTransition => Refusal::with_text(result::TEMPORARILY_REJECTED, &e),
+        _ => command_refusal(e),
     }
 }
 
@@ -167,17 +179,15 @@ impl<S: Storage> GcsHost for CoreHost<'_, S> {
                 v.set_home(now, e.lat_e7, e.lon_e7, e.alt_msl_m);
                 Ok(())
             }
-            VehicleCommand::Transition { to_fixed_wing: false } => {
-                // This build flies hover only: already multicopter.
-                Ok(())
+            VehicleCommand::Transition { to_fixed_wing } => {
+                v.request_transition(now, to_fixed_wing).map_err(flight_refusal)
             }
-            // Not in this build's vehicle yet (no cruise flight, no executor, no guided goto):
-            // refused honestly rather than acknowledged and ignored.
-            VehicleCommand::Transition { to_fixed_wing: true } => {
-                Err(Refusal::with_text(result::UNSUPPORTED, &"Transition: hover only"))
+            VehicleCommand::ChangeSpeed { airspeed, speed_m_s } => {
+                v.request_speed(now, airspeed, speed_m_s).map_err(command_refusal)
             }
-            VehicleCommand::ChangeSpeed { .. } | VehicleCommand::Reposition { .. } => {
-                Err(Refusal::new(result::UNSUPPORTED))
+            VehicleCommand::Reposition { lat_e7, lon_e7, alt_m, alt_relative } => {
+                let g = Goto { lat_e7, lon_e7, alt_m, alt_relative };
+                v.request_goto(now, &g).map_err(flight_refusal)
             }
         }
     }
@@ -255,7 +265,7 @@ impl<S: Storage> GcsHost for CoreHost<'_, S> {
                 target_bearing_rad: st.nav.target_bearing_rad,
                 wp_dist_m: st.nav.wp_dist_m,
                 alt_error_m: st.nav.alt_error_m,
-                xtrack_error_m: 0.0,
+                xtrack_error_m: st.nav.xtrack_m,
             },
             mission_current: self.vehicle.mission_current(),
             home: self.vehicle.home().map(|h| Position {

@@ -12,7 +12,7 @@
 
 use crate::mavlink::consts::severity;
 use crate::mavlink::messages::{PARAM_REQUEST_READ_DATA, PARAM_SET_DATA};
-use crate::params::{Params, TABLE};
+use crate::params::{self, Params, COUNT};
 use crate::time::Micros;
 
 use super::host::{GcsHost, SetParamError};
@@ -35,7 +35,7 @@ fn find(id: &[u8; 16]) -> Option<usize> {
 impl Gcs {
     pub(super) fn handle_param_read(&mut self, link: LinkId, m: &PARAM_REQUEST_READ_DATA) {
         let index = if m.param_index >= 0 {
-            Some(m.param_index as usize).filter(|&i| i < TABLE.len())
+            Some(m.param_index as usize).filter(|&i| i < COUNT)
         } else {
             find(&m.param_id)
         };
@@ -55,7 +55,7 @@ impl Gcs {
     ) {
         // An unknown name gets no answer, as on ArduPilot.
         let Some(index) = find(&m.param_id) else { return };
-        let name = TABLE[index].name;
+        let Some(def) = params::def(index) else { return };
         match host.set_param(now, index, m.param_value) {
             Ok(()) => {
                 if Some(index) == self.sysid_param || Some(index) == self.mygcs_param {
@@ -68,7 +68,7 @@ impl Gcs {
                     SetParamError::Rejected(_) => " out of range",
                     SetParamError::NotSaved => " not saved",
                 };
-                let mut t = Text::new(name);
+                let mut t = Text::new(def.name.as_str());
                 let _ = core::fmt::Write::write_str(&mut t, why);
                 self.texts.push(severity::WARNING, t);
             }

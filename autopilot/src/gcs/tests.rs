@@ -5,7 +5,7 @@ use crate::mavlink::consts::{cmd, mission_result as mr, result};
 use crate::mavlink::frame::{FrameParser, Version};
 use crate::mavlink::messages::*;
 use crate::mission::MissionStore;
-use crate::params::{ParamError, ParamId, Params, COUNT, TABLE};
+use crate::params::{def, ParamError, ParamId, Params, COUNT};
 use crate::sensors::RcInput;
 use crate::storage::{RamStorage, Storage};
 use mavlink_core::types::CharArray;
@@ -291,8 +291,8 @@ fn param_list_streams_every_parameter_once() {
     for (i, p) in pv.iter().enumerate() {
         assert_eq!(p.param_index as usize, i);
         assert_eq!(p.param_count as usize, COUNT);
-        assert_eq!(p.param_id.to_str().unwrap(), TABLE[i].name);
-        assert_eq!(p.param_value, TABLE[i].default);
+        assert_eq!(p.param_id.to_str().unwrap(), def(i).unwrap().name.as_str());
+        assert_eq!(p.param_value, def(i).unwrap().default);
         assert_eq!(p.param_type, 9);
     }
 }
@@ -300,7 +300,8 @@ fn param_list_streams_every_parameter_once() {
 #[test]
 fn param_read_by_name_and_index() {
     let mut st = Station::new();
-    let name = TABLE[1].name;
+    let name = def(1).unwrap().name;
+    let name = name.as_str();
     st.send(MavMessage::PARAM_REQUEST_READ(PARAM_REQUEST_READ_DATA {
         param_index: -1,
         target_system: 1,
@@ -336,7 +337,8 @@ fn param_read_by_name_and_index() {
 fn param_set_accepts_persists_and_rejects() {
     let mut st = Station::new();
     let id = ParamId::SCHED_OUTER_HZ;
-    let name = TABLE[id as usize].name;
+    let name = def(id as usize).unwrap().name;
+    let name = name.as_str();
     let set = |st: &mut Station, v: f32| {
         st.send(MavMessage::PARAM_SET(PARAM_SET_DATA {
             param_value: v,
@@ -375,7 +377,7 @@ fn param_set_broadcasts_to_all_links() {
         param_value: 30.0,
         target_system: 1,
         target_component: 1,
-        param_id: name16(TABLE[1].name),
+        param_id: name16(def(1).unwrap().name.as_str()),
         param_type: 9,
     }));
     st.link = 2;
@@ -585,7 +587,7 @@ fn only_sysid_mygcs_heartbeats_count_and_sysid_follows_its_param() {
             param_value: v,
             target_system: 0,
             target_component: 0,
-            param_id: name16(TABLE[index].name),
+            param_id: name16(def(index).unwrap().name.as_str()),
             param_type: 9,
         }));
     };

@@ -2,11 +2,14 @@
 //! home, the mission starts at 1) and turns it into the hover hold point and height that the
 //! GUIDED/QLOITER position path of `flight.rs` flies.
 //!
-//! As PX4 does for a VTOL in multicopter state (and unlike ArduPlane, which flies AUTO legs
-//! fixed-wing), every NAV item is flown in hover; a transition to cruise would only happen on
-//! a DO_VTOL_TRANSITION item. This build's vehicle has no cruise flight path yet, so that item
-//! is answered as skipped with a STATUSTEXT. After the last item the vehicle holds at the last
-//! point (ArduPlane's end-of-mission loiter); a landing item ends the mission on the ground.
+//! NAV items are flown in the VTOL state the vehicle is in, as PX4 does: in hover through the
+//! position hold, in FW (after a DO_VTOL_TRANSITION item with param1 4) as fixed-wing legs
+//! from the previous item to this one (cruise.rs), passed within WP_RADIUS or when overflown;
+//! loiter items circle WP_LOITER_RAD. A VTOL landing (or RTL item) in FW starts the back
+//! transition one stopping distance before the point, hovers to it and descends (ArduPlane).
+//! DO_CHANGE_SPEED sets the airspeed (FW) or the hover speed limit. After the last item the
+//! vehicle holds at the last point (ArduPlane's end-of-mission loiter); a landing item ends
+//! the mission on the ground.
 //!
 //! State is kept small for the AVR (about 48 bytes): the current item's target, never a copy
 //! of the item, plus four DO_JUMP counters. Texts are short: on the AVR they sit in SRAM.
@@ -117,6 +120,10 @@ pub struct AutoState {
     reached: Option<u16>,
     /// Items in the stored mission (home included), from `Vehicle::set_mission_count`.
     pub(super) count: u16,
+    /// DO items met by `sequence`, applied by the vehicle when it loads the NAV item:
+    /// DO_VTOL_TRANSITION (true = to FW) and DO_CHANGE_SPEED (airspeed?, m/s).
+    transition: Option<bool>,
+    speed: Option<(bool, f32)>,
 }
 
 impl AutoState {
@@ -132,6 +139,16 @@ impl AutoState {
     /// True while the executor lands (the vertical target is QLAND's descent).
     pub fn landing(&self) -> bool {
         self.phase == Phase::Land
+    }
+
+    /// The current item's height, NED down m.
+    pub fn target_down_m(&self) -> f32 {
+        self.down_m
+    }
+
+    /// True while flying to the current item (in FW: a leg; otherwise a loiter circle).
+    pub fn flying_leg(&self) -> bool {
+        self.phase == Phase::Fly
     }
 
     /// Start (again) from item `seq` (MISSION_SET_CURRENT; 0 means 1, as ArduPilot).
@@ -169,14 +186,15 @@ impl AutoState {
             match it.command {
                 cmd::DO_JUMP => self.jump(&it),
                 cmd::DO_CHANGE_SPEED => {
-                    // The hover speed limit is Q_LOIT_SPEED inside the position controller;
-                    // no per-mission limit exists there yet.
-                    ev.push(Severity::Warning, "AUTO: speed item skipped");
+                    // param1 0: airspeed, else ground speed (validated at upload).
+                    self.speed = Some((it.param1 == 0.0, it.param2));
                     self.current += 1;
                 }
                 cmd::DO_VTOL_TRANSITION => {
-                    if it.param1 as i32 != 3 {
-                        ev.push(Severity::Warning, "AUTO: transition skipped");
+                    match it.param1 as i32 {
+                        4 => self.transition = Some(true),
+                        3 => self.transition = Some(false),
+                        _ => ev.push(Severity::Warning, "AUTO: bad transition"),
                     }
                     self.current += 1;
                 }
@@ -289,6 +307,9 @@ impl Vehicle {
                     self.auto_advance();
                 }
             }
+            Phase::Fly if self.trans.fw_or_to_fw() => self.auto_fly_fw(p, dist_m),
+            // Braking after a back transition: the hover checks start when it holds.
+            Phase::Fly if self.fw_flight() => {}
             Phase::Fly => {
                 if dist_m < self.auto.radius_m && alt_err_m < ALT_REACHED_M {
                     match self.auto.command {
@@ -330,6 +351,31 @@ impl Vehicle {
         }
     }
 
+    /// A NAV item in FW: legs are passed (no hold time, as ArduPlane), loiter items circle
+    /// their point, landings start the back transition one stopping distance out.
+    fn auto_fly_fw(&mut self, p: &Params, dist_m: f32) {
+        match self.auto.command {
+            cmd::NAV_LAND | cmd::NAV_VTOL_LAND | cmd::NAV_RETURN_TO_LAUNCH => {
+                let v = self.est.estimate().vel_ned_m_s;
+                let gs = f::sqrtf(v.x * v.x + v.y * v.y);
+                if dist_m < crate::control::transition::stopping_distance_m(p, &gs) {
+                    self.start_back();
+                    // Hover to the point at the height the back transition holds.
+                    self.auto.down_m = self.hold_down_m;
+                }
+            }
+            _ if self.fw.reached => {
+                self.fw.reached = false;
+                self.auto.mark_reached();
+                match self.auto.command {
+                    cmd::NAV_LOITER_TIME | cmd::NAV_LOITER_UNLIM => self.auto.phase = Phase::Hold,
+                    _ => self.auto_advance(),
+                }
+            }
+            _ => {}
+        }
+    }
+
     fn auto_advance(&mut self) {
         self.auto.current += 1;
         self.auto.phase = Phase::Load;
@@ -338,6 +384,18 @@ impl Vehicle {
     /// Read the current NAV item and aim at it.
     fn auto_load(&mut self, p: &Params, src: &mut dyn MissionSource) {
         let next = self.auto.sequence(src, &mut self.events);
+        if let Some((airspeed, v)) = self.auto.speed.take() {
+            let _ = self.request_speed(crate::time::Micros::ZERO, airspeed, v);
+        }
+        if let Some(to_fw) = self.auto.transition.take() {
+            let flying = self.armed && self.landed == LandedState::InAir;
+            match (to_fw, flying) {
+                (true, true) => self.start_forward(),
+                (false, true) => self.start_back(),
+                // On the ground or climbing: the take-off item comes first.
+                _ => self.events.push(Severity::Warning, "AUTO: bad transition"),
+            }
+        }
         let it = match next {
             Next::Nav(it) => it,
             Next::End | Next::Invalid => {
@@ -371,6 +429,13 @@ impl Vehicle {
         };
         let item_r = if it.param2 > 0.0 { it.param2 } else { p.get(P::WP_RADIUS) };
         self.auto.radius_m = item_r.min(HOVER_RADIUS_MAX_M);
+        // A FW leg starts at the previous item's point (in hover: here).
+        self.fw.leg_from = if self.trans.fw_or_to_fw() {
+            [self.auto.north_m, self.auto.east_m]
+        } else {
+            [e.pos_ned_m.x, e.pos_ned_m.y]
+        };
+        self.fw.reached = false;
         self.auto.command = it.command;
         self.auto.timer_s = 0.0;
         self.stick_h_active = false;
@@ -513,13 +578,19 @@ mod tests {
     }
 
     #[test]
-    fn do_items_are_skipped_with_a_text() {
+    fn do_items_are_taken_for_the_vehicle() {
         let mut src = Items(&[(16, 0.0, 0.0), (178, 1.0, 3.0), (3000, 4.0, 0.0), (16, 0.0, 0.0)]);
         let mut st = AutoState::default();
         st.restart();
         let mut ev = EventQueue::new();
         assert!(matches!(st.sequence(&mut src, &mut ev), Next::Nav(it) if it.seq == 3));
-        assert!(ev.pop().is_some());
+        assert!(ev.pop().is_none(), "both understood");
+        assert_eq!(st.speed, Some((false, 3.0)));
+        assert_eq!(st.transition, Some(true));
+        // A transition state other than 3/4 is reported.
+        let mut bad = Items(&[(16, 0.0, 0.0), (3000, 1.0, 0.0), (16, 0.0, 0.0)]);
+        st.set_current(1);
+        assert!(matches!(st.sequence(&mut bad, &mut ev), Next::Nav(it) if it.seq == 2));
         assert!(ev.pop().is_some());
     }
 }

@@ -58,6 +58,10 @@ impl Vehicle {
             self.outputs.0[REAR_MOTOR] = idle;
             return;
         }
+        if self.trans.state() != crate::vehicle::VtolState::Mc || self.trans.tilt_deg() > 0.0 {
+            self.fast_fw(now, p, dt);
+            return;
+        }
         let e = self.est.estimate();
         let torque =
             self.att_ctl.update(p, e.attitude, e.rate_rad_s, &self.att_target, dt, &self.limits);
@@ -110,6 +114,10 @@ impl Vehicle {
             self.reset_controllers();
             self.latch_hold();
         }
+        if self.fw_flight() {
+            self.outer_fw(p, &sticks, dt);
+            return;
+        }
 
         let hover_n = Self::hover_thrust_n(p);
         let angle_max = p.get(P::Q_ANGLE_MAX) * DEG_TO_RAD;
@@ -133,6 +141,7 @@ impl Vehicle {
                     vel: e.vel_ned_m_s,
                     yaw_rad: yaw_now,
                     dt_s: dt,
+                    speed_max_m_s: self.hover_speed_limit(),
                 };
                 let (a_up, climb) = self.pos_ctl.vertical(p, &input, &self.limits);
                 let tilt_cos = (f::cosf(roll) * f::cosf(pitch)).max(0.7);
@@ -157,6 +166,7 @@ impl Vehicle {
                     vel: e.vel_ned_m_s,
                     yaw_rad: yaw_now,
                     dt_s: dt,
+                    speed_max_m_s: self.hover_speed_limit(),
                 };
                 if pos_ok {
                     let out = self.pos_ctl.update(p, &input, &self.limits);
@@ -170,7 +180,8 @@ impl Vehicle {
                 }
                 self.update_nav_status(&e, h);
             }
-            // Cruise modes are refused by request_mode; treat as QLAND if ever here.
+            // Fixed-wing modes fly in outer_fw; here only when on the ground or after a
+            // transition fell back to hover: land.
             FlightMode::Manual | FlightMode::Stabilize | FlightMode::Rtl => {
                 self.enter_mode(FlightMode::QLand);
             }
@@ -313,14 +324,20 @@ impl Vehicle {
         if self.rc.short_failsafe && !was_short {
             self.events.push(Severity::Warning, "RC failsafe");
         }
-        if long_edge && flying && self.mode.is_vtol() && self.mode != FlightMode::QLand {
+        if long_edge && flying && self.fw_failsafe_rtl() {
+            self.failsafe_rtl("RC failsafe: RTL");
+        } else if long_edge && flying && self.mode.is_vtol() && self.mode != FlightMode::QLand {
             self.enter_mode(FlightMode::QLand);
             self.events.push(Severity::Critical, "RC failsafe: QLAND");
         }
         self.check_gcs_failsafe(now, p, flying);
         let needs_pos = matches!(
             self.mode,
-            FlightMode::QLoiter | FlightMode::Guided | FlightMode::QRtl | FlightMode::Auto
+            FlightMode::QLoiter
+                | FlightMode::Guided
+                | FlightMode::QRtl
+                | FlightMode::Auto
+                | FlightMode::Rtl
         );
         if flying && needs_pos && !self.est.estimate().health.has(Health::HORIZ_POS) {
             self.enter_mode(FlightMode::QLand);
@@ -378,7 +395,15 @@ impl Vehicle {
             self.gcs_failsafe = false;
             return;
         }
-        if self.gcs_failsafe || !flying || !self.mode.is_vtol() {
+        if self.gcs_failsafe || !flying {
+            return;
+        }
+        if self.fw_failsafe_rtl() {
+            self.gcs_failsafe = true;
+            self.failsafe_rtl("GCS failsafe: RTL");
+            return;
+        }
+        if !self.mode.is_vtol() {
             return;
         }
         self.gcs_failsafe = true;
@@ -392,6 +417,28 @@ impl Vehicle {
         } else {
             self.enter_mode(FlightMode::QLand);
             self.events.push(Severity::Critical, "GCS failsafe: QLAND");
+        }
+    }
+
+    /// RC / GCS loss in a fixed-wing mode (or GUIDED in FW) returns home (ArduPlane
+    /// FS_LONG_ACTN / FS_GCS: RTL); AUTO continues its mission as ArduPlane's default does.
+    fn fw_failsafe_rtl(&self) -> bool {
+        match self.mode {
+            FlightMode::Manual | FlightMode::Stabilize => true,
+            FlightMode::Guided => self.trans.fw_or_to_fw(),
+            _ => false,
+        }
+    }
+
+    /// RTL with home and position, else QLAND (back transition first).
+    fn failsafe_rtl(&mut self, text: &'static str) {
+        let h = self.est.estimate().health;
+        if self.home.is_some() && h.has(Health::HORIZ_POS | Health::VERT_POS) {
+            self.enter_mode(FlightMode::Rtl);
+            self.events.push(Severity::Critical, text);
+        } else {
+            self.enter_mode(FlightMode::QLand);
+            self.events.push(Severity::Critical, "Failsafe: QLAND");
         }
     }
 

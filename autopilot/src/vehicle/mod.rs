@@ -7,8 +7,10 @@
 
 pub mod arming;
 pub mod auto;
+pub mod cruise;
 pub mod events;
 mod flight;
+mod fw_commands;
 pub mod land_detect;
 pub mod rc;
 pub mod status;
@@ -17,14 +19,18 @@ mod tests;
 
 pub use arming::{ArmError, PreArmFailures};
 pub use events::{Severity, VehicleEvent};
+pub use fw_commands::Goto;
 pub use status::{
     BatteryStatus, CommandError, Home, LandedState, ModeError, NavStatus, VehicleStatus, VtolState,
 };
 
 use crate::actuators::ActuatorCommands;
 use crate::control::attitude::{AttitudeController, AttitudeTarget};
+use crate::control::cruise::CruiseAttitude;
 use crate::control::mixer::{MixerGeometry, MixerLimits};
+use crate::control::navigation::Navigator;
 use crate::control::position::PositionController;
+use crate::control::transition::Transition;
 use crate::estimation::{Estimator, Health, NavEstimate};
 use crate::modes::FlightMode;
 use crate::params::{ParamId as P, Params};
@@ -43,6 +49,11 @@ const TAKEOFF_ALT_MIN_M: f32 = 0.5;
 struct RequestConfig {
     arming_check: u16,
     fs_short_s: f32,
+    alt_hold_rtl_m: f32,
+    loiter_rad_m: f32,
+    /// Home closer than this in hover: RTL is flown as QRTL (two stopping distances at
+    /// AIRSPEED_CRUISE: a transition there would overfly home), m.
+    rtl_trans_m: f32,
 }
 
 impl RequestConfig {
@@ -50,6 +61,10 @@ impl RequestConfig {
         RequestConfig {
             arming_check: p.get(P::ARMING_CHECK) as u16,
             fs_short_s: p.get(P::FS_SHORT_TIMEOUT),
+            alt_hold_rtl_m: p.get(P::ALT_HOLD_RTL),
+            loiter_rad_m: p.get(P::WP_LOITER_RAD),
+            rtl_trans_m: 2.0
+                * crate::control::transition::stopping_distance_m(p, &p.get(P::AIRSPEED_CRUISE)),
         }
     }
 }
@@ -110,6 +125,11 @@ pub struct Vehicle {
     outer_period_s: f32,
     /// AUTO's mission executor (auto.rs).
     auto: auto::AutoState,
+    /// Fixed-wing side (cruise.rs): cruise attitude PIDs, navigator, transition, references.
+    cruise: CruiseAttitude,
+    navr: Navigator,
+    trans: Transition,
+    fw: cruise::FwState,
 }
 
 impl Vehicle {
@@ -149,6 +169,10 @@ impl Vehicle {
             last_medium: None,
             outer_period_s: 1.0 / params.get(P::SCHED_OUTER_HZ),
             auto: auto::AutoState::default(),
+            cruise: CruiseAttitude::new(),
+            navr: Navigator::new(),
+            trans: Transition::new(),
+            fw: cruise::FwState::default(),
         }
     }
 
@@ -210,7 +234,7 @@ impl Vehicle {
             mode: self.mode,
             armed: self.armed,
             landed: self.landed,
-            vtol: VtolState::Mc,
+            vtol: self.trans.state(),
             prearm_ok: fails.is_empty(),
             prearm_failures: fails,
             health: self.est.estimate().health,
@@ -244,16 +268,39 @@ impl Vehicle {
 
     // ----- requests -----
 
-    /// Change mode. Cruise modes and AUTO are not flown by this build yet and are refused.
-    pub fn request_mode(&mut self, now: Micros, mode: FlightMode) -> Result<(), ModeError> {
+    /// Change mode. A fixed-wing mode chosen in hover starts the forward transition, a Q mode
+    /// chosen in FW the back transition (cruise.rs); fixed-wing modes need to be flying.
+    pub fn request_mode(&mut self, now: Micros, mut mode: FlightMode) -> Result<(), ModeError> {
         let _ = now;
         if mode == self.mode {
             return Ok(());
         }
         let h = self.est.estimate().health;
+        let on_ground_armed = self.armed && self.landed == LandedState::OnGround;
         match mode {
-            FlightMode::Manual | FlightMode::Stabilize | FlightMode::Rtl => {
-                return Err(ModeError::NotImplemented(mode));
+            FlightMode::Manual | FlightMode::Stabilize => {
+                if on_ground_armed {
+                    return Err(ModeError::OnGround);
+                }
+            }
+            FlightMode::Rtl => {
+                if !h.has(Health::HORIZ_POS | Health::VERT_POS) {
+                    return Err(ModeError::NeedsPosition);
+                }
+                if self.home.is_none() {
+                    return Err(ModeError::NeedsHome);
+                }
+                if on_ground_armed {
+                    return Err(ModeError::OnGround);
+                }
+                // In hover near home a transition would overfly it: QRTL (ArduPlane's
+                // Q_RTL_MODE 1 lands vertically anyway).
+                if !self.trans.fw_or_to_fw() && self.home_within_rtl_transition() {
+                    mode = FlightMode::QRtl;
+                    if mode == self.mode {
+                        return Ok(());
+                    }
+                }
             }
             // AUTO (auto.rs): hover mission flight needs position, home and a mission.
             FlightMode::Auto => {
@@ -363,9 +410,10 @@ impl Vehicle {
         self.request_mode(now, FlightMode::QLand).map_err(CommandError::Mode)
     }
 
-    /// Return to launch: in hover, QRTL (fly home, then land).
+    /// Return to launch: in FW, RTL (fly home, back transition, land); in hover, QRTL.
     pub fn request_rtl(&mut self, now: Micros) -> Result<(), CommandError> {
-        self.request_mode(now, FlightMode::QRtl).map_err(CommandError::Mode)
+        let m = if self.trans.fw_or_to_fw() { FlightMode::Rtl } else { FlightMode::QRtl };
+        self.request_mode(now, m).map_err(CommandError::Mode)
     }
 
     /// Set home (GCS `DO_SET_HOME`). Always inlined: 22 bytes of arguments would cross the
@@ -437,6 +485,8 @@ impl Vehicle {
         self.landed = LandedState::OnGround;
         self.takeoff_down_m = None;
         self.outputs = ActuatorCommands::SAFE;
+        self.trans = Transition::new();
+        self.fw.reset();
         self.reset_controllers();
         self.events.push(Severity::Info, text);
     }
@@ -466,6 +516,7 @@ impl Vehicle {
             }
         }
         self.events.push(Severity::Info, mode_text(mode));
+        self.transition_for_mode(mode);
     }
 
     /// The pre-arm checks now (ARMING_CHECK selects the sensor checks; the mode, throttle and

@@ -55,6 +55,8 @@ pub struct NavStatus {
     pub wp_dist_m: f32,
     /// Target altitude minus current altitude, m.
     pub alt_error_m: f32,
+    /// Cross-track error of a fixed-wing leg, m (right positive; 0 in hover).
+    pub xtrack_m: f32,
 }
 
 /// A snapshot for SYS_STATUS, HEARTBEAT, EXTENDED_SYS_STATE, VFR_HUD and friends.
@@ -88,6 +90,8 @@ pub enum ModeError {
     NeedsHome,
     /// AUTO needs a stored mission (more than the home item).
     NeedsMission,
+    /// A fixed-wing mode was asked for while armed on the ground (VTOL take-off first).
+    OnGround,
 }
 
 impl core::fmt::Display for ModeError {
@@ -101,6 +105,7 @@ impl core::fmt::Display for ModeError {
             ModeError::NeedsAltitude => f.write_str("Mode change failed: requires altitude"),
             ModeError::NeedsHome => f.write_str("Mode change failed: home not set"),
             ModeError::NeedsMission => f.write_str("Mode change failed: no mission"),
+            ModeError::OnGround => f.write_str("Mode change failed: on ground"),
         }
     }
 }
@@ -115,6 +120,10 @@ pub enum CommandError {
     AlreadyFlying,
     /// Altitude out of range (0.5 .. 500 m).
     BadAltitude,
+    /// A transition or reposition needs to be flying.
+    OnGround,
+    /// A transition is in progress.
+    InTransition,
     Mode(ModeError),
 }
 
@@ -125,6 +134,8 @@ impl core::fmt::Display for CommandError {
             CommandError::WrongMode => f.write_str("Command refused: wrong mode"),
             CommandError::AlreadyFlying => f.write_str("Command refused: already flying"),
             CommandError::BadAltitude => f.write_str("Command refused: bad altitude"),
+            CommandError::OnGround => f.write_str("Command refused: on ground"),
+            CommandError::InTransition => f.write_str("Command refused: in transition"),
             CommandError::Mode(e) => e.fmt(f),
         }
     }

@@ -8,7 +8,7 @@ use crate::params::ParamId;
 use crate::sensors::{BaroSample, GpsFix, GpsFixType, ImuSample, MagSample, RcInput};
 use crate::storage::RamStorage;
 use crate::time::Micros;
-use crate::vehicle::{ArmError, CommandError, LandedState, ModeError, PreArmFailures};
+use crate::vehicle::{ArmError, CommandError, LandedState, ModeError, PreArmFailures, VtolState};
 
 type Ap = Autopilot<RamStorage<2048>>;
 
@@ -102,18 +102,32 @@ fn throttle_and_mode_rules() {
     b.ap.vehicle_mut().request_mode(b.t, FlightMode::QLand).unwrap();
     let err = b.ap.vehicle_mut().request_arm(b.t, false).unwrap_err();
     assert_eq!(err, ArmError::PreArm(PreArmFailures(PreArmFailures::MODE)));
-    // Cruise modes are not flown yet; AUTO needs a stored mission (auto.rs).
-    assert_eq!(
-        b.ap.vehicle_mut().request_mode(b.t, FlightMode::Rtl),
-        Err(ModeError::NotImplemented(FlightMode::Rtl))
-    );
+    // AUTO needs a stored mission (auto.rs).
     assert_eq!(
         b.ap.vehicle_mut().request_mode(b.t, FlightMode::Auto),
         Err(ModeError::NeedsMission)
     );
     assert_eq!(b.ap.vehicle().mode(), FlightMode::QLand);
+    // Disarmed, a fixed-wing mode may be selected (no transition), but not armed in.
+    b.ap.vehicle_mut().request_mode(b.t, FlightMode::Stabilize).unwrap();
+    assert_eq!(b.ap.vehicle().vtol_state(), VtolState::Mc);
+    let err = b.ap.vehicle_mut().request_arm(b.t, false).unwrap_err();
+    assert_eq!(err, ArmError::PreArm(PreArmFailures(PreArmFailures::MODE)));
     b.ap.vehicle_mut().request_mode(b.t, FlightMode::QLoiter).unwrap();
     assert!(b.ap.vehicle_mut().request_arm(b.t, false).is_ok());
+    // Armed on the ground: no fixed-wing mode, no transition, no reposition.
+    assert_eq!(
+        b.ap.vehicle_mut().request_mode(b.t, FlightMode::Stabilize),
+        Err(ModeError::OnGround)
+    );
+    assert_eq!(b.ap.vehicle_mut().request_mode(b.t, FlightMode::Rtl), Err(ModeError::OnGround));
+    assert_eq!(b.ap.vehicle_mut().request_transition(b.t, true), Err(CommandError::OnGround));
+    assert_eq!(b.ap.vehicle().mode(), FlightMode::QLoiter);
+    assert_eq!(b.ap.vehicle().status().vtol, VtolState::Mc);
+    // DO_CHANGE_SPEED is taken in any state (it applies when its flight state comes).
+    assert!(b.ap.vehicle_mut().request_speed(b.t, true, 18.0).is_ok());
+    b.ap.vehicle_mut().request_disarm(b.t, false).unwrap();
+    assert_eq!(b.ap.vehicle_mut().request_transition(b.t, false), Err(CommandError::NotArmed));
 }
 
 #[test]
@@ -191,4 +205,20 @@ fn gcs_heartbeat_loss_returns_home_when_enabled() {
     assert_eq!(b.ap.vehicle().mode(), FlightMode::QLoiter, "not before FS_GCS_TIMEOUT");
     b.run(1.5);
     assert_eq!(b.ap.vehicle().mode(), FlightMode::QRtl);
+}
+
+#[test]
+fn fixed_wing_state_stays_small() {
+    // SRAM budget of the cruise side in `Vehicle` (AVR: 8 KB in all; firmware notes).
+    use crate::control::{cruise::CruiseAttitude, navigation::Navigator, transition::Transition};
+    let fw = core::mem::size_of::<crate::vehicle::cruise::FwState>()
+        + core::mem::size_of::<Transition>()
+        + core::mem::size_of::<CruiseAttitude>()
+        + core::mem::size_of::<Navigator>();
+    println!(
+        "fixed-wing state {fw} B, Vehicle {} B, AutoState {} B",
+        core::mem::size_of::<crate::vehicle::Vehicle>(),
+        core::mem::size_of::<crate::vehicle::auto::AutoState>()
+    );
+    assert!(fw <= 140, "{fw} B");
 }

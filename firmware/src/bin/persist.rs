@@ -10,7 +10,7 @@
 #![no_main]
 
 use pacflyer_autopilot::autopilot::Autopilot;
-use pacflyer_autopilot::params::{COUNT, TABLE};
+use pacflyer_autopilot::params::{self, COUNT};
 use pacflyer_firmware::{clock, eeprom::Eeprom, text, usart0, watchdog};
 
 #[avr_device::entry]
@@ -40,8 +40,7 @@ fn main() -> ! {
         if ap.set_param(index, value).is_err() {
             finish(false, "in-range set refused");
         }
-        // `get` rather than indexing: works whether TABLE is an array or a flash table.
-        let Some(max) = TABLE.get(index).map(|d| d.max) else { finish(false, "no row") };
+        let Some(max) = params::def(index).map(|d| d.max) else { finish(false, "no row") };
         if ap.set_param(index, max + 1.0 + max.abs()).is_ok() {
             finish(false, "out-of-range set accepted");
         }
@@ -61,7 +60,7 @@ fn main() -> ! {
 
 /// The parameter to change (the first with room above its default) and its new value.
 fn probe() -> (usize, f32) {
-    for (i, d) in TABLE.iter().enumerate() {
+    for (i, d) in params::defs().enumerate() {
         if d.max > d.default {
             return (i, d.default + 0.25 * (d.max - d.default));
         }

@@ -1,0 +1,371 @@
+//! Whole VTOL flights of the vehicle (not a test stack): the core's own modes, transitions and
+//! AUTO fly the plant from the ground with full sensor noise (fixed seed), judged on the
+//! plant's truth.
+//!
+//! - `vtol-stabilize`: QLOITER take-off to 40 m, STABILIZE (forward transition, cruise on the
+//!   level sticks), QLOITER (back transition, brake), QLAND.
+//! - `vtol-mission`: the AUTO survey of gcs-scripts/missions/vtol-survey.plan: VTOL take-off,
+//!   DO_VTOL_TRANSITION to FW, four fixed-wing waypoints 300-400 m apart, NAV_VTOL_LAND home.
+//! - `vtol-rtl`: take-off, GUIDED forward transition, cruise away 400 m (DO_REPOSITION), RTL:
+//!   home at ALT_HOLD_RTL, back transition, vertical landing.
+
+use crate::harness::{truth_pos, Harness};
+use crate::report::Report;
+use pacflyer_autopilot::autopilot::{Autopilot, MISSION_OFFSET};
+use pacflyer_autopilot::mission::{MissionItem, MissionStore};
+use pacflyer_autopilot::modes::FlightMode;
+use pacflyer_autopilot::time::Micros;
+use pacflyer_autopilot::vehicle::{Goto, LandedState, VtolState};
+use pacflyer_plant::{GeoOrigin, SimConfig};
+
+pub const NAMES: [&str; 3] = ["vtol-stabilize", "vtol-mission", "vtol-rtl"];
+
+/// Stall speed of the plant, m/s (plant/MODEL.md).
+pub const STALL_M_S: f64 = 13.0;
+
+pub fn run(name: &str, seed: Option<u64>) -> Option<Report> {
+    let seed = seed.unwrap_or(1);
+    Some(match name {
+        "vtol-stabilize" => vtol_stabilize(seed),
+        "vtol-mission" => vtol_mission(seed),
+        "vtol-rtl" => vtol_rtl(seed),
+        _ => return None,
+    })
+}
+
+/// A flight with the texts and VTOL-state edges timed, and truth figures collected.
+pub struct Flight {
+    pub h: Harness,
+    pub texts: Vec<(f64, &'static str)>,
+    pub vtol: Vec<(f64, VtolState)>,
+    /// Lowest truth altitude (m above the start) during each transition, and overall.
+    pub trans_min_alt_m: Vec<(VtolState, f64, f64)>,
+    trace: bool,
+}
+
+impl Flight {
+    pub fn new(seed: u64) -> Flight {
+        Self::with_harness(Harness::new(SimConfig { seed, ..SimConfig::default() }))
+    }
+
+    pub fn with_harness(h: Harness) -> Flight {
+        Flight {
+            h,
+            texts: Vec::new(),
+            vtol: vec![(0.0, VtolState::Mc)],
+            trans_min_alt_m: Vec::new(),
+            trace: std::env::var_os("PACFLYER_TRACE").is_some(),
+        }
+    }
+
+    pub fn alt_m(&self) -> f64 {
+        -self.h.truth().position_ned_m[2]
+    }
+
+    fn step(&mut self) {
+        self.h.step();
+        let t = self.h.time_s();
+        for s in self.h.drain_events(self.trace) {
+            self.texts.push((t, s));
+        }
+        let st = self.h.core.vehicle().vtol_state();
+        let alt = self.alt_m();
+        if self.vtol.last().map(|v| v.1) != Some(st) {
+            self.vtol.push((t, st));
+            if matches!(st, VtolState::TransitionToFw | VtolState::TransitionToMc) {
+                self.trans_min_alt_m.push((st, alt, alt));
+            }
+        }
+        if matches!(st, VtolState::TransitionToFw | VtolState::TransitionToMc) {
+            if let Some(last) = self.trans_min_alt_m.last_mut() {
+                last.2 = last.2.min(alt);
+            }
+        }
+        if self.trace && self.h.sim.time_us() % 1_000_000 == 0 {
+            let tr = self.h.truth();
+            let v = self.h.core.vehicle();
+            let o = self.h.core.actuators().0;
+            eprintln!(
+                "t {t:6.1} {:?} {:?} V {:5.1} ned {:7.1} {:7.1} {:6.1} rpy {:5.1} {:5.1} {:6.1} out {:.2} {:.2} {:.2} {:.2} a {:.2} e {:.2} r {:.2} wp {:.0}",
+                v.mode(), v.vtol_state(), tr.airspeed_m_s, tr.position_ned_m[0],
+                tr.position_ned_m[1], -tr.position_ned_m[2], tr.euler_rad[0].to_degrees(),
+                tr.euler_rad[1].to_degrees(), tr.euler_rad[2].to_degrees(), o[0], o[1], o[2],
+                o[4], o[5], o[6], o[7], v.status().nav.wp_dist_m
+            );
+        }
+    }
+
+    /// Step until `done` (true) or `timeout_s` (false), calling `each` after every step.
+    pub fn until(
+        &mut self,
+        timeout_s: f64,
+        mut each: impl FnMut(&Flight),
+        mut done: impl FnMut(&Flight) -> bool,
+    ) -> bool {
+        let end = self.h.time_s() + timeout_s;
+        while self.h.time_s() < end {
+            self.step();
+            each(self);
+            if done(self) {
+                return true;
+            }
+        }
+        false
+    }
+
+    pub fn fly(&mut self, secs: f64, each: impl FnMut(&Flight)) {
+        self.until(secs, each, |_| false);
+    }
+
+    /// Time of the first `text` at or after `from_s`.
+    pub fn text_at(&self, text: &str, from_s: f64) -> Option<f64> {
+        self.texts.iter().find(|(t, s)| *t >= from_s && *s == text).map(|e| e.0)
+    }
+
+    /// Duration of the first `from -> to` VTOL-state pair after `after_s`.
+    pub fn state_duration(&self, from: VtolState, to: VtolState, after_s: f64) -> Option<f64> {
+        let i = self.vtol.iter().position(|v| v.0 >= after_s && v.1 == from)?;
+        let j = self.vtol[i..].iter().position(|v| v.1 == to)? + i;
+        Some(self.vtol[j].0 - self.vtol[i].0)
+    }
+
+    /// Converged, then the vehicle in `mode`, armed and climbing to `alt_m`; true when the
+    /// take-off completed.
+    pub fn take_off(&mut self, mode: FlightMode, alt_m: f32) -> bool {
+        if !self.until(30.0, |_| {}, |f| f.h.core.vehicle().status().prearm_ok) {
+            return false;
+        }
+        let now = self.h.now();
+        let v = self.h.core.vehicle_mut();
+        if v.request_mode(now, mode).is_err() || v.request_arm(now, false).is_err() {
+            return false;
+        }
+        if v.request_takeoff(now, alt_m).is_err() {
+            return false;
+        }
+        self.until(60.0, |_| {}, |f| f.h.core.vehicle().landed_state() == LandedState::InAir)
+    }
+
+    /// Land in QLAND (from where it is); true when disarmed on the ground.
+    pub fn land(&mut self, timeout_s: f64) -> bool {
+        self.until(timeout_s, |_| {}, |f| !f.h.core.vehicle().armed())
+    }
+
+    pub fn mode(&mut self, m: FlightMode) -> bool {
+        let now = self.h.now();
+        self.h.core.vehicle_mut().request_mode(now, m).is_ok()
+    }
+
+    pub fn horizontal_m(&self, ne: (f64, f64)) -> f64 {
+        let p = truth_pos(&self.h.truth());
+        (p.x as f64 - ne.0).hypot(p.y as f64 - ne.1)
+    }
+
+    /// Set the transition figures: durations, altitude lost below the start of each.
+    fn report_transitions(&self, r: &mut Report) {
+        if let Some(d) = self.state_duration(VtolState::TransitionToFw, VtolState::Fw, 0.0) {
+            r.at_most("forward_transition_s", d, 15.0);
+        } else {
+            r.require("forward transition done", false);
+        }
+        if let Some(d) = self.state_duration(VtolState::TransitionToMc, VtolState::Mc, 0.0) {
+            r.at_most("back_transition_s", d, 10.0);
+        } else {
+            r.require("back transition done", false);
+        }
+        let loss = |want: VtolState| {
+            self.trans_min_alt_m
+                .iter()
+                .filter(|e| e.0 == want)
+                .map(|e| e.1 - e.2)
+                .fold(f64::NAN, f64::max)
+        };
+        r.at_most("forward_alt_loss_m", loss(VtolState::TransitionToFw), 5.0);
+        r.at_most("back_alt_loss_m", loss(VtolState::TransitionToMc), 5.0);
+    }
+}
+
+/// Landing error on truth, and the part the controller owns: the estimate's distance from the
+/// point (the rest is the GPS/estimator error after minutes of flight).
+fn landing_errors(r: &mut Report, f: &Flight, truth_ne: (f64, f64), point: (f64, f64)) {
+    let e = f.h.estimate();
+    let origin = f.h.sim.config().origin;
+    let est = ne_of(&origin, e.lat_e7 as f64 * 1e-7, e.lon_e7 as f64 * 1e-7);
+    let target = ne_of(&origin, point.0, point.1);
+    r.at_most("landing_error_m", f.horizontal_m(truth_ne), 5.0);
+    r.at_most("landing_error_estimate_m", (est.0 - target.0).hypot(est.1 - target.1), 1.5);
+}
+
+/// A lower bound as a figure of merit.
+fn at_least(r: &mut Report, name: &str, value: f64, limit: f64) {
+    r.set(name, value);
+    r.require(&format!("{name} >= {limit}"), value >= limit);
+}
+
+/// North/east (m) of a lat/lon in the plant's frame (the origin's local tangent plane).
+pub fn ne_of(origin: &GeoOrigin, lat: f64, lon: f64) -> (f64, f64) {
+    let n = (lat - origin.lat_deg).to_radians() * 6_378_137.0;
+    let e = (lon - origin.lon_deg).to_radians() * 6_378_137.0 * origin.lat_deg.to_radians().cos();
+    (n, e)
+}
+
+/// vtol-stabilize: QLOITER take-off to 40 m, STABILIZE with centred sticks (no RC: level
+/// wings, half throttle) for 30 s, QLOITER (back transition), QLAND.
+pub fn vtol_stabilize(seed: u64) -> Report {
+    let mut r = Report::new("vtol-stabilize");
+    let mut f = Flight::new(seed);
+    r.require("took off", f.take_off(FlightMode::QLoiter, 40.0));
+    f.fly(3.0, |_| {});
+    let alt0 = f.alt_m();
+    r.require("STABILIZE accepted", f.mode(FlightMode::Stabilize));
+    let t0 = f.h.time_s();
+    let in_fw = f.until(30.0, |_| {}, |f| f.h.core.vehicle().vtol_state() == VtolState::Fw);
+    r.require("in FW", in_fw);
+    let (mut v_min, mut alt_min) = (f64::MAX, f64::MAX);
+    f.fly(30.0, |f| {
+        let t = f.h.truth();
+        v_min = v_min.min(t.airspeed_m_s);
+        alt_min = alt_min.min(-t.position_ned_m[2]);
+    });
+    r.set("fw_transition_s", f.h.time_s() - t0 - 30.0);
+    at_least(&mut r, "cruise_min_airspeed_m_s", v_min, STALL_M_S);
+    r.set("cruise_min_alt_m", alt_min);
+    r.set("cruise_alt_change_m", alt_min - alt0);
+    r.require("QLOITER accepted", f.mode(FlightMode::QLoiter));
+    let t1 = f.h.time_s();
+    let slow = f.until(
+        40.0,
+        |_| {},
+        |f| {
+            let v = f.h.truth().velocity_ned_m_s;
+            f.h.core.vehicle().vtol_state() == VtolState::Mc && v[0].hypot(v[1]) < 1.0
+        },
+    );
+    r.require("stopped in hover", slow);
+    r.set("stop_s", f.h.time_s() - t1);
+    f.fly(5.0, |_| {});
+    r.require("QLAND accepted", f.mode(FlightMode::QLand));
+    r.require("landed and disarmed", f.land(90.0));
+    r.require("on the ground", f.h.truth().on_ground);
+    f.report_transitions(&mut r);
+    r
+}
+
+/// The AUTO survey (gcs-scripts/missions/vtol-survey.plan), home first: (command, lat, lon,
+/// alt above home, param1).
+/// A 350 m x 650 m box north-east-south-west of home at 50 m.
+pub const SURVEY: [(u16, f64, f64, f32, f32); 8] = [
+    (16, 47.3977, 8.5456, 0.0, 0.0),
+    (84, 47.3977, 8.5456, 40.0, 0.0),
+    (3000, 0.0, 0.0, 0.0, 4.0),
+    (16, 47.4008476, 8.5456, 50.0, 0.0),
+    (16, 47.4008476, 8.550245, 50.0, 0.0),
+    (16, 47.3950021, 8.550245, 50.0, 0.0),
+    (16, 47.3950021, 8.5456, 50.0, 0.0),
+    (85, 47.3977, 8.5456, 0.0, 0.0),
+];
+
+fn storage_with(items: &[(u16, f64, f64, f32, f32)]) -> crate::harness::CoreStorage {
+    let mut storage = crate::harness::CoreStorage::new();
+    let mut store = MissionStore::load(&mut storage, MISSION_OFFSET);
+    let slots = store.begin_write(&mut storage, items.len() as u16).expect("space");
+    for (seq, &(command, lat, lon, alt, p1)) in items.iter().enumerate() {
+        let item = MissionItem {
+            seq: seq as u16,
+            frame: if seq == 0 { 0 } else { 3 },
+            command,
+            autocontinue: true,
+            param1: p1,
+            x: (lat * 1e7).round() as i32,
+            y: (lon * 1e7).round() as i32,
+            z: alt,
+            ..Default::default()
+        };
+        store.write_item(&mut storage, &slots, seq as u16, &item).unwrap();
+    }
+    store.commit(&mut storage, slots).unwrap();
+    storage
+}
+
+/// vtol-mission: the survey in AUTO, unattended, from arming to the disarm on the ground.
+pub fn vtol_mission(seed: u64) -> Report {
+    let mut r = Report::new("vtol-mission");
+    let mut h = Harness::new(SimConfig { seed, ..SimConfig::default() });
+    h.core = Autopilot::new(storage_with(&SURVEY), Micros(h.sim.time_us()));
+    let origin = h.sim.config().origin;
+    let mut f = Flight::with_harness(h);
+    r.require("converged", f.until(30.0, |_| {}, |f| f.h.core.vehicle().status().prearm_ok));
+    let now = f.h.now();
+    let v = f.h.core.vehicle_mut();
+    r.require("armed", v.request_mode(now, FlightMode::Guided).is_ok());
+    r.require("armed", v.request_arm(now, false).is_ok());
+    r.require("AUTO", v.request_mode(now, FlightMode::Auto).is_ok());
+    let t0 = f.h.time_s();
+    let wps: Vec<(f64, f64)> = SURVEY[3..7].iter().map(|w| ne_of(&origin, w.1, w.2)).collect();
+    let mut closest = vec![f64::MAX; wps.len()];
+    let mut order = Vec::new();
+    let mut v_min_fw = f64::MAX;
+    let done = f.until(
+        600.0,
+        |f| {
+            let p = truth_pos(&f.h.truth());
+            for (c, w) in closest.iter_mut().zip(&wps) {
+                *c = c.min((p.x as f64 - w.0).hypot(p.y as f64 - w.1));
+            }
+            let cur = f.h.core.vehicle().mission_current();
+            if order.last() != Some(&cur) {
+                order.push(cur);
+            }
+            if f.h.core.vehicle().vtol_state() == VtolState::Fw {
+                v_min_fw = v_min_fw.min(f.h.truth().airspeed_m_s);
+            }
+        },
+        |f| !f.h.core.vehicle().armed(),
+    );
+    r.require("mission ended disarmed", done);
+    r.set("mission_s", f.h.time_s() - t0);
+    order.retain(|&s| SURVEY[s as usize].0 != 3000);
+    r.require("items flown in order", order == vec![1, 3, 4, 5, 6, 7]);
+    let radius = f.h.core.params().get(pacflyer_autopilot::params::ParamId::WP_RADIUS) as f64;
+    for (i, c) in closest.iter().enumerate() {
+        // Passed within WP_RADIUS by the estimate (or overflown): truth adds its error.
+        r.at_most(&format!("wp{}_pass_m", i + 1), *c, radius + 10.0);
+    }
+    at_least(&mut r, "fw_min_airspeed_m_s", v_min_fw, STALL_M_S);
+    let home = ne_of(&origin, SURVEY[7].1, SURVEY[7].2);
+    landing_errors(&mut r, &f, home, (SURVEY[7].1, SURVEY[7].2));
+    r.require("on the ground", f.h.truth().on_ground);
+    f.report_transitions(&mut r);
+    r
+}
+
+/// vtol-rtl: GUIDED take-off to 40 m, DO_VTOL_TRANSITION to FW, DO_REPOSITION 400 m north
+/// at 60 m, then RTL from cruise: home at ALT_HOLD_RTL, back transition, land.
+pub fn vtol_rtl(seed: u64) -> Report {
+    let mut r = Report::new("vtol-rtl");
+    let mut f = Flight::new(seed);
+    let origin = f.h.sim.config().origin;
+    r.require("took off", f.take_off(FlightMode::Guided, 40.0));
+    let now = f.h.now();
+    r.require("transition accepted", f.h.core.vehicle_mut().request_transition(now, true).is_ok());
+    let far = Goto { lat_e7: 474_013_000, lon_e7: 85_456_000, alt_m: 60.0, alt_relative: true };
+    r.require("in FW", f.until(30.0, |_| {}, |f| f.h.core.vehicle().vtol_state() == VtolState::Fw));
+    let now = f.h.now();
+    r.require("reposition accepted", f.h.core.vehicle_mut().request_goto(now, &far).is_ok());
+    let far_ne = ne_of(&origin, 47.4013, 8.5456);
+    r.require("out there", f.until(90.0, |_| {}, |f| f.horizontal_m(far_ne) < 150.0));
+    let now = f.h.now();
+    r.require("RTL accepted", f.h.core.vehicle_mut().request_rtl(now).is_ok());
+    r.require("RTL in FW", f.h.core.vehicle().mode() == FlightMode::Rtl);
+    let home = ne_of(&origin, 47.3977, 8.5456);
+    let mut alt_max: f64 = 0.0;
+    r.require(
+        "landed",
+        f.until(240.0, |f| alt_max = alt_max.max(f.alt_m()), |f| !f.h.core.vehicle().armed()),
+    );
+    r.set("rtl_max_alt_m", alt_max);
+    landing_errors(&mut r, &f, home, (47.3977, 8.5456));
+    r.require("on the ground", f.h.truth().on_ground);
+    f.report_transitions(&mut r);
+    r
+}

@@ -1,0 +1,29 @@
+//! Whole VTOL flights of the vehicle's own modes against the plant (tests/src/scenarios_vtol.rs):
+//! take-off, transitions, fixed-wing cruise in STABILIZE / AUTO / RTL, landing.
+
+use pacflyer_tests::report::Report;
+use pacflyer_tests::scenarios_vtol;
+
+fn run(name: &str) -> Report {
+    let r = scenarios_vtol::run(name, None).expect("known scenario");
+    println!("{}", r.to_json());
+    r
+}
+
+#[test]
+fn qloiter_takeoff_stabilize_cruise_back_transition_qland() {
+    let r = run("vtol-stabilize");
+    assert!(r.pass, "{:?}", r.failures);
+}
+
+#[test]
+fn auto_vtol_survey_mission() {
+    let r = run("vtol-mission");
+    assert!(r.pass, "{:?}", r.failures);
+}
+
+#[test]
+fn rtl_from_cruise_lands_at_home() {
+    let r = run("vtol-rtl");
+    assert!(r.pass, "{:?}", r.failures);
+}
