@@ -13,13 +13,16 @@
 //! frame. Vehicle texts then go out as STATUSTEXT (do not also drain `poll_event`).
 
 use crate::actuators::ActuatorCommands;
+use crate::battery::BatteryMonitor;
 use crate::gcs::host_impl::CoreHost;
 use crate::gcs::{Gcs, LinkId};
 use crate::mavlink::{Header, MavMessage};
 use crate::mission::MissionStore;
 use crate::params::{ParamError, Params};
 use crate::scheduler::{Scheduler, Task};
-use crate::sensors::{AirspeedSample, BaroSample, GpsFix, ImuSample, MagSample, RcInput};
+use crate::sensors::{
+    AirspeedSample, BaroSample, BatterySample, GpsFix, ImuSample, MagSample, RcInput,
+};
 use crate::storage::{Storage, StorageError};
 use crate::time::Micros;
 use crate::vehicle::Vehicle;
@@ -47,6 +50,8 @@ pub struct Autopilot<S: Storage> {
     loaded_params: usize,
     /// The MAVLink ground side (gcs-core).
     gcs: Gcs,
+    /// Battery monitor and failsafe (ground).
+    battery: BatteryMonitor,
 }
 
 impl<S: Storage> Autopilot<S> {
@@ -57,7 +62,8 @@ impl<S: Storage> Autopilot<S> {
         let vehicle = Vehicle::new(&params);
         let scheduler = Scheduler::new(&params, now);
         let gcs = Gcs::new(&params, MissionStore::load(&mut storage, MISSION_OFFSET));
-        Autopilot { storage, params, vehicle, scheduler, loaded_params, gcs }
+        let battery = BatteryMonitor::new();
+        Autopilot { storage, params, vehicle, scheduler, loaded_params, gcs, battery }
     }
 
     pub fn handle_imu(&mut self, now: Micros, s: &ImuSample) {
@@ -85,6 +91,16 @@ impl<S: Storage> Autopilot<S> {
         self.vehicle.handle_rc(now, rc, &self.params);
     }
 
+    /// A battery-monitor sample (power module; SITL: the plant's BATTERY_STATUS).
+    pub fn handle_battery(&mut self, now: Micros, s: &BatterySample) {
+        self.battery.handle_sample(now, s);
+    }
+
+    /// The battery monitor (consumed charge, failsafe level).
+    pub fn battery(&self) -> &BatteryMonitor {
+        &self.battery
+    }
+
     /// Run the due tasks, fastest first (the outer loop then sees this step's attitude).
     pub fn update(&mut self, now: Micros) {
         self.vehicle.set_mission_count(self.gcs.mission().count());
@@ -106,6 +122,12 @@ impl<S: Storage> Autopilot<S> {
                 self.vehicle.set_gcs_heartbeat(Some(t));
             }
             self.vehicle.medium(now, &self.params);
+            // Battery failsafe (ground): announce a new level, then its action.
+            if let Some(level) = self.battery.update(now, &self.params, self.vehicle.armed()) {
+                let text = self.battery.failsafe_text(level);
+                self.gcs.send_text_display(crate::mavlink::consts::severity::WARNING, &text);
+                crate::battery::act(&mut self.vehicle, now, &self.params, level);
+            }
         }
         if self.scheduler.take_due(Task::Slow, now) {
             self.scheduler.refresh(&self.params);
@@ -123,6 +145,7 @@ impl<S: Storage> Autopilot<S> {
             storage: &mut self.storage,
             loaded_params: &mut self.loaded_params,
             params_offset: PARAMS_OFFSET,
+            battery: &self.battery,
         };
         (&mut self.gcs, host)
     }

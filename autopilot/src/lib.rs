@@ -19,6 +19,7 @@
 //! - [`control`]: PID, hover attitude cascade, decoupling mixer, hover position control.
 //! - [`vehicle`]: the flight state machine (modes, arming, landing, failsafes).
 //! - [`scheduler`]: the 100/50/10/1 Hz task table.
+//! - [`battery`]: battery monitor (consumed charge, remaining) and the low-battery failsafe.
 //! - [`autopilot`]: the top-level [`Autopilot`](autopilot::Autopilot) a shell drives.
 //! - `sitl` (feature `sitl`): the tokio SITL shell around the core (host only).
 //! - [`mavlink`]: the MAVLink message set (subset of `common`) and framing.
@@ -31,6 +32,7 @@
 
 pub mod actuators;
 pub mod autopilot;
+pub mod battery;
 pub mod control;
 pub mod estimation;
 pub mod flash;

@@ -60,3 +60,18 @@ pub struct RcInput {
     pub channels_us: [u16; 16],
     pub count: u8,
 }
+
+/// Cells a [`BatterySample`] can carry (6S packs; BATTERY_STATUS has room for 10).
+pub const BATTERY_MAX_CELLS: usize = 6;
+
+/// One battery-monitor sample (on the board: the power module's voltage divider and current
+/// sensor; in SITL: the plant's `BATTERY_STATUS`).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct BatterySample {
+    /// Pack voltage at the terminals, V.
+    pub voltage_v: f32,
+    /// Current drawn from the pack, A (`None`: the monitor measures voltage only).
+    pub current_a: Option<f32>,
+    /// Cell voltages in mV where the monitor measures them (0 = not measured).
+    pub cells_mv: [u16; BATTERY_MAX_CELLS],
+}

@@ -99,6 +99,7 @@ impl Drop for Plant {
 #[derive(Debug, Clone, PartialEq)]
 struct Reply {
     gps: Option<HIL_GPS_DATA>,
+    battery: Option<mavlink::dialects::common::BATTERY_STATUS_DATA>,
     state: HIL_STATE_QUATERNION_DATA,
     sensor: HIL_SENSOR_DATA,
 }
@@ -137,16 +138,17 @@ impl Client {
     /// Read until the HIL_SENSOR that closes a step.
     fn recv_reply(&self) -> Reply {
         let mut rx = [0u8; 2048];
-        let (mut gps, mut state) = (None, None);
+        let (mut gps, mut state, mut battery) = (None, None, None);
         loop {
             let n = self.sock.recv(&mut rx).expect("plant replies");
             for (_, m) in decode_datagram(&rx[..n]).messages {
                 match m {
                     MavMessage::HIL_GPS(g) => gps = Some(g),
                     MavMessage::HIL_STATE_QUATERNION(s) => state = Some(s),
+                    MavMessage::BATTERY_STATUS(b) => battery = Some(b),
                     MavMessage::HIL_SENSOR(sensor) => {
                         let state = state.expect("HIL_STATE_QUATERNION before HIL_SENSOR");
-                        return Reply { gps, state, sensor };
+                        return Reply { gps, battery, state, sensor };
                     }
                     other => panic!("unexpected message {other:?}"),
                 }
@@ -207,12 +209,14 @@ fn full_throttle_lifts_off_and_messages_have_their_rates() {
     let mut c = Client::new(plant.addr);
     let ground = c.step(&[0.0; 8]);
     let mut gps_steps = Vec::new();
+    let mut batteries = Vec::new();
     let mut replies = Vec::new();
     for i in 0..300 {
         let r = c.step(&[1.0, 1.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0]);
         if r.gps.is_some() {
             gps_steps.push(i);
         }
+        batteries.extend(r.battery.clone());
         replies.push(r);
     }
     // Open loop, nobody keeps it level for long: judge the lift-off at 1.5 s.
@@ -225,6 +229,14 @@ fn full_throttle_lifts_off_and_messages_have_their_rates() {
     // GPS at its own rate (airframe: 5 Hz): about 15 fixes in 3 s, not one per step.
     let n = gps_steps.len();
     assert!((10..=20).contains(&n), "{n} GPS fixes in 300 steps");
+    // BATTERY_STATUS every 100 ms: 30 in 3 s; 4 cells (airframe 4S) sagging under full
+    // throttle below the full 4.2 V, drawing current.
+    assert_eq!(batteries.len(), 30, "BATTERY_STATUS in 300 steps");
+    let b = batteries.last().unwrap();
+    assert_eq!(b.voltages[4], u16::MAX);
+    assert!((3000..4200).contains(&b.voltages[0]), "cell {} mV", b.voltages[0]);
+    assert!(b.current_battery > 1000, "full throttle draws {} cA", b.current_battery);
+    assert!(ground.battery.is_some(), "the first step carries one");
     // IMU bits on every HIL_SENSOR.
     assert_eq!(last.sensor.fields_updated.bits() & 0x3f, 0x3f);
     assert!(plant.signal("-INT").success(), "SIGINT is a clean exit");

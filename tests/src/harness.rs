@@ -97,45 +97,14 @@ impl Harness {
     pub fn step_with(&mut self, cmd: &[f32; 8]) {
         let out = self.sim.step(cmd, self.step_s);
         let now = self.now();
-        let c = &mut self.core;
-        c.handle_imu(
-            now,
-            &ImuSample {
-                accel_m_s2: out.imu.accel_m_s2.map(|v| v as f32),
-                gyro_rad_s: out.imu.gyro_rad_s.map(|v| v as f32),
-            },
-        );
-        if let Some(b) = out.baro {
-            c.handle_baro(
-                now,
-                &BaroSample {
-                    pressure_pa: b.pressure_pa as f32,
-                    temperature_c: b.temperature_c as f32,
-                },
-            );
-        }
-        if let Some(m) = out.mag {
-            c.handle_mag(now, &MagSample { field_gauss: m.field_gauss.map(|v| v as f32) });
-        }
-        if let Some(a) = out.airspeed {
-            c.handle_airspeed(
-                now,
-                &AirspeedSample {
-                    diff_pressure_pa: a.diff_pressure_pa as f32,
-                    temperature_c: a.temperature_c as f32,
-                },
-            );
-        }
-        if let Some(g) = out.gps {
-            c.handle_gps(now, &gps_fix(&g));
-        }
-        if let Some(rc) = self.rc {
-            if now.0 >= self.next_rc_us {
-                c.handle_rc(now, &rc);
+        let rc = match self.rc {
+            Some(rc) if now.0 >= self.next_rc_us => {
                 self.next_rc_us = now.0 + RC_PERIOD_US;
+                Some(rc)
             }
-        }
-        c.update(now);
+            _ => None,
+        };
+        feed_core(&mut self.core, now, &out, rc.as_ref());
         self.last = out;
     }
 
@@ -191,6 +160,48 @@ impl Harness {
         }
         v
     }
+}
+
+/// Hand one plant step's sensor outputs to the core at `now` and run its due tasks: everything
+/// the core does per step, in one non-inlined function so a profiler (`tests/bench/loop_cost.sh`,
+/// callgrind `--toggle-collect`) can count the core's cost apart from the plant's.
+#[inline(never)]
+pub fn feed_core(c: &mut Core, now: Micros, out: &StepOutput, rc: Option<&RcInput>) {
+    c.handle_imu(
+        now,
+        &ImuSample {
+            accel_m_s2: out.imu.accel_m_s2.map(|v| v as f32),
+            gyro_rad_s: out.imu.gyro_rad_s.map(|v| v as f32),
+        },
+    );
+    if let Some(b) = out.baro {
+        c.handle_baro(
+            now,
+            &BaroSample {
+                pressure_pa: b.pressure_pa as f32,
+                temperature_c: b.temperature_c as f32,
+            },
+        );
+    }
+    if let Some(m) = out.mag {
+        c.handle_mag(now, &MagSample { field_gauss: m.field_gauss.map(|v| v as f32) });
+    }
+    if let Some(a) = out.airspeed {
+        c.handle_airspeed(
+            now,
+            &AirspeedSample {
+                diff_pressure_pa: a.diff_pressure_pa as f32,
+                temperature_c: a.temperature_c as f32,
+            },
+        );
+    }
+    if let Some(g) = out.gps {
+        c.handle_gps(now, &gps_fix(&g));
+    }
+    if let Some(rc) = rc {
+        c.handle_rc(now, rc);
+    }
+    c.update(now);
 }
 
 /// Truth attitude as the core's quaternion type.

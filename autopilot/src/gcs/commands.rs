@@ -270,6 +270,14 @@ impl Gcs {
                 if matches!(vc, VehicleCommand::MissionStart { .. }) && self.transfer.busy() {
                     return (result::TEMPORARILY_REJECTED, None);
                 }
+                if let VehicleCommand::Arm { force: false } = vc {
+                    if let Err(refusal) = host.arm_check(now) {
+                        if let Some(t) = refusal.text {
+                            self.texts.push(crate::mavlink::consts::severity::CRITICAL, t);
+                        }
+                        return (refusal.result, None);
+                    }
+                }
                 if let VehicleCommand::MissionSetCurrent { seq } = vc {
                     if seq >= crate::mission::transfer::reported_count(&self.mission) {
                         return (result::DENIED, None);

@@ -5,6 +5,7 @@
 //! (`host_impl.rs`), and which unit tests implement with a small fake. Everything crossing the
 //! seam is a plain value in MAVLink units.
 
+use crate::battery::BatteryReport;
 use crate::modes::FlightMode;
 use crate::params::{ParamError, Params};
 use crate::sensors::RcInput;
@@ -152,8 +153,8 @@ pub struct Telemetry {
     pub sensors_health: u32,
     /// Main-loop load in 0.1 % (SYS_STATUS `load`).
     pub load_permille: u16,
-    /// Battery voltage, current, remaining percent (`None`: no monitor).
-    pub battery: Option<(f32, f32, i8)>,
+    /// Battery monitor state (`None`: no monitor).
+    pub battery: Option<BatteryReport>,
     /// `MAV_LANDED_STATE` and `MAV_VTOL_STATE`.
     pub landed_state: u8,
     pub vtol_state: u8,
@@ -233,6 +234,11 @@ pub trait GcsHost {
     fn set_param(&mut self, now: Micros, index: usize, value: f32) -> Result<(), SetParamError>;
     /// Carry out a ground command; `Err` says which COMMAND_ACK result and why.
     fn command(&mut self, now: Micros, cmd: VehicleCommand) -> Result<(), Refusal>;
+    /// Checks outside the vehicle's own pre-arm checks (the battery monitor) before a
+    /// non-forced arm; `Err` is the COMMAND_ACK result and the "PreArm: ..." text.
+    fn arm_check(&mut self, _now: Micros) -> Result<(), Refusal> {
+        Ok(())
+    }
     /// Pilot input from RC_CHANNELS_OVERRIDE / MANUAL_CONTROL.
     fn handle_rc(&mut self, now: Micros, rc: &RcInput);
     /// A snapshot for the telemetry streams, written into `out` (an out-parameter: on the AVR

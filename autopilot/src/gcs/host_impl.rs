@@ -24,6 +24,8 @@ pub struct CoreHost<'a, S: Storage> {
     /// `Autopilot::loaded_params`: 0 until a full parameter block exists in storage.
     pub loaded_params: &'a mut usize,
     pub params_offset: usize,
+    /// The battery monitor (SYS_STATUS, BATTERY_STATUS, the battery arming check).
+    pub battery: &'a crate::battery::BatteryMonitor,
 }
 
 fn mode_refusal(e: ModeError) -> Refusal {
@@ -63,7 +65,7 @@ fn arm_refusal(e: ArmError) -> Refusal {
 }
 
 impl<S: Storage> CoreHost<'_, S> {
-    fn sensor_bits(&self) -> (u32, u32, u32) {
+    fn sensor_bits(&self, now: Micros) -> (u32, u32, u32) {
         let st = self.vehicle.status();
         let h = st.health;
         let mut present = sensor::AHRS
@@ -105,11 +107,14 @@ impl<S: Storage> CoreHost<'_, S> {
                 health |= sensor::RC_RECEIVER;
             }
         }
-        if st.battery.is_some() {
+        // ArduPilot: present with a monitor, healthy while it reads and no failsafe is latched.
+        if let Some(b) = self.battery.report(now, self.params) {
             present |= sensor::BATTERY;
-            health |= sensor::BATTERY;
+            if b.healthy && b.failsafe == crate::battery::Level::None {
+                health |= sensor::BATTERY;
+            }
         }
-        if st.prearm_ok {
+        if st.prearm_ok && self.battery.arm_check(now, self.params).is_ok() {
             health |= sensor::PREARM_CHECK;
         }
         // GEOFENCE healthy = not breached, also without a fence (ArduPilot; MAVProxy otherwise
@@ -192,15 +197,22 @@ impl<S: Storage> GcsHost for CoreHost<'_, S> {
         }
     }
 
+    fn arm_check(&mut self, now: Micros) -> Result<(), Refusal> {
+        self.battery.arm_check(now, self.params).map_err(|b| Refusal {
+            result: result::FAILED,
+            text: Some(super::text::Text::new(b.text())),
+        })
+    }
+
     fn handle_rc(&mut self, now: Micros, rc: &RcInput) {
         self.vehicle.handle_rc(now, rc, self.params);
     }
 
-    fn telemetry(&self, _now: Micros, out: &mut Telemetry) {
+    fn telemetry(&self, now: Micros, out: &mut Telemetry) {
         let st = self.vehicle.status();
         let e = self.vehicle.estimate();
         let g = self.vehicle.estimator().gps_status();
-        let (present, enabled, health) = self.sensor_bits();
+        let (present, enabled, health) = self.sensor_bits(now);
         let system_status = if !e.health.has(Health::ATTITUDE) && !st.armed {
             mav_state::BOOT
         } else if st.armed && st.rc_failsafe {
@@ -255,7 +267,7 @@ impl<S: Storage> GcsHost for CoreHost<'_, S> {
             sensors_enabled: enabled,
             sensors_health: health,
             load_permille: 0,
-            battery: st.battery.map(|b| (b.voltage_v, b.current_a, b.remaining_pct)),
+            battery: self.battery.report(now, self.params),
             landed_state: st.landed as u8,
             vtol_state: st.vtol as u8,
             nav: NavOutput {

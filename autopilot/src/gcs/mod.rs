@@ -139,6 +139,11 @@ impl Gcs {
         self.texts.push(severity, Text::new(text));
     }
 
+    /// Queues a formatted text (cut to 50 characters) for STATUSTEXT on every link.
+    pub fn send_text_display(&mut self, severity: u8, text: &dyn core::fmt::Display) {
+        self.texts.push(severity, Text::display(text));
+    }
+
     /// Feeds bytes received on `link` (any chunking; garbage is skipped and counted) and
     /// handles every complete message. Bytes for a link >= [`MAX_LINKS`] are ignored.
     pub fn handle_link_bytes<H: GcsHost>(

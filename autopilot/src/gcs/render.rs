@@ -6,8 +6,9 @@
 
 use mavlink_core::types::CharArray;
 
+use crate::battery::{BatteryReport, Level};
 use crate::mavlink::consts::{
-    capability, frame, mav_autopilot, mav_type, mode_flag, MAV_BATTERY_FUNCTION_ALL,
+    capability, charge_state, frame, mav_autopilot, mav_type, mode_flag, MAV_BATTERY_FUNCTION_ALL,
     MAV_BATTERY_TYPE_LIPO, MAV_PARAM_TYPE_REAL32,
 };
 use crate::mavlink::messages::*;
@@ -114,8 +115,9 @@ pub fn stream(
     let m = match s {
         Stream::Heartbeat => heartbeat(t),
         Stream::SysStatus => {
-            let (mv, ca, pct) = match t.battery {
-                Some((v, a, p)) => (u16s(v * 1000.0), i16s(a * 100.0), p),
+            // UINT16_MAX / -1: not measured (MAVLink).
+            let (mv, ca, pct) = match &t.battery {
+                Some(b) => (u16s(b.voltage_v * 1000.0), centiamps(b.current_a), percent(b)),
                 None => (u16::MAX, -1, -1),
             };
             MavMessage::SYS_STATUS(SYS_STATUS_DATA {
@@ -288,27 +290,7 @@ pub fn stream(
                 rssi: u8::MAX,
             })
         }
-        Stream::BatteryStatus => {
-            let (v, a, pct) = t.battery?;
-            let mut voltages = [u16::MAX; 10];
-            voltages[0] = u16s(v * 1000.0).min(u16::MAX - 1);
-            MavMessage::BATTERY_STATUS(BATTERY_STATUS_DATA {
-                current_consumed: -1,
-                energy_consumed: -1,
-                temperature: i16::MAX,
-                voltages,
-                current_battery: i16s(a * 100.0),
-                battery_function: MAV_BATTERY_FUNCTION_ALL,
-                mavtype: MAV_BATTERY_TYPE_LIPO,
-                battery_remaining: pct,
-                id: 0,
-                time_remaining: 0,
-                charge_state: 0,
-                voltages_ext: [0; 4],
-                mode: 0,
-                fault_bitmask: 0,
-            })
-        }
+        Stream::BatteryStatus => battery_status(t.battery.as_ref()?),
         Stream::SystemTime => MavMessage::SYSTEM_TIME(SYSTEM_TIME_DATA {
             // No GPS time in the sensor set: 0 means "unknown" to ground stations.
             time_unix_usec: 0,
@@ -332,6 +314,63 @@ pub fn stream(
         }
     };
     Some(m)
+}
+
+/// Current in cA, -1 when not measured.
+fn centiamps(a: Option<f32>) -> i16 {
+    a.map_or(-1, |a| i16s(a * 100.0))
+}
+
+fn percent(b: &BatteryReport) -> i8 {
+    b.remaining_pct.map_or(-1, |p| p.min(100) as i8)
+}
+
+/// BATTERY_STATUS as ArduPilot sends it: measured cells in `voltages` (UINT16_MAX beyond
+/// them); without cell readings the pack voltage in cell 0, split over the next cells when it
+/// exceeds 65.534 V; consumed charge and energy integrated by the monitor.
+fn battery_status(b: &BatteryReport) -> MavMessage {
+    let mut voltages = [u16::MAX; 10];
+    if b.cells_mv.iter().any(|&c| c != 0) {
+        for (v, &c) in voltages.iter_mut().zip(b.cells_mv.iter()) {
+            if c != 0 {
+                *v = c.min(u16::MAX - 1);
+            }
+        }
+    } else {
+        let mut mv = (b.voltage_v * 1000.0) as u32;
+        for v in voltages.iter_mut() {
+            let part = mv.min(u16::MAX as u32 - 1);
+            *v = part as u16;
+            mv -= part;
+            if mv == 0 {
+                break;
+            }
+        }
+    }
+    let charge_state = match (b.failsafe, b.healthy) {
+        (Level::Critical, _) => charge_state::CRITICAL,
+        (Level::Low, _) => charge_state::LOW,
+        (Level::None, false) => charge_state::UNHEALTHY,
+        (Level::None, true) => charge_state::OK,
+    };
+    let measured = b.current_a.is_some();
+    MavMessage::BATTERY_STATUS(BATTERY_STATUS_DATA {
+        current_consumed: if measured { i32s(b.consumed_mah) } else { -1 },
+        // hJ = Wh x 36.
+        energy_consumed: if measured { i32s(b.consumed_wh * 36.0) } else { -1 },
+        temperature: i16::MAX,
+        voltages,
+        current_battery: centiamps(b.current_a),
+        battery_function: MAV_BATTERY_FUNCTION_ALL,
+        mavtype: MAV_BATTERY_TYPE_LIPO,
+        battery_remaining: percent(b),
+        id: 0,
+        time_remaining: 0,
+        charge_state,
+        voltages_ext: [0; 4],
+        mode: 0,
+        fault_bitmask: 0,
+    })
 }
 
 /// The answer to a TIMESYNC request: `tc1` = our clock in ns, `ts1` echoed.

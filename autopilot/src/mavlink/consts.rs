@@ -199,3 +199,11 @@ pub mod gps_fix {
 /// `MAV_BATTERY_FUNCTION_ALL` / `MAV_BATTERY_TYPE_LIPO`.
 pub const MAV_BATTERY_FUNCTION_ALL: u8 = 1;
 pub const MAV_BATTERY_TYPE_LIPO: u8 = 1;
+
+/// `MAV_BATTERY_CHARGE_STATE` (ArduPilot `get_mavlink_charge_state`).
+pub mod charge_state {
+    pub const OK: u8 = 1;
+    pub const LOW: u8 = 2;
+    pub const CRITICAL: u8 = 3;
+    pub const UNHEALTHY: u8 = 6;
+}

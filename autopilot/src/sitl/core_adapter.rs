@@ -6,7 +6,7 @@ use crate::gcs::{LinkId, COMPONENT_ID, MAX_LINKS};
 
 /// MAVLink MAV_PARAM_TYPE_REAL32.
 const MAV_PARAM_TYPE_REAL32: u8 = 9;
-use crate::sensors::{GpsFix, RcInput};
+use crate::sensors::{BatterySample, GpsFix, RcInput};
 use crate::time::Micros;
 
 use super::core_if::SitlCore;
@@ -55,6 +55,10 @@ impl SitlCore for CoreAdapter {
 
     fn handle_rc(&mut self, now: Micros, rc: &RcInput) {
         self.ap.handle_rc(now, rc);
+    }
+
+    fn handle_battery(&mut self, now: Micros, s: &BatterySample) {
+        self.ap.handle_battery(now, s);
     }
 
     fn handle_link_bytes(&mut self, now: Micros, link: usize, bytes: &[u8]) {

@@ -3,7 +3,7 @@
 //! [`crate::autopilot::Autopilot`], and the loop's own tests drive it with a scripted core.
 
 use crate::actuators::ActuatorCommands;
-use crate::sensors::{GpsFix, RcInput};
+use crate::sensors::{BatterySample, GpsFix, RcInput};
 use crate::time::Micros;
 
 use super::hil::SensorSet;
@@ -25,6 +25,7 @@ pub trait SitlCore {
     fn handle_sensors(&mut self, now: Micros, sensors: &SensorSet);
     fn handle_gps(&mut self, now: Micros, fix: &GpsFix);
     fn handle_rc(&mut self, now: Micros, rc: &RcInput);
+    fn handle_battery(&mut self, now: Micros, sample: &BatterySample);
     /// Raw bytes received on ground link `link` (any fragmentation).
     fn handle_link_bytes(&mut self, now: Micros, link: usize, bytes: &[u8]);
     /// Run whatever is due at `now`.

@@ -2,7 +2,7 @@
 //!
 //! plant -> autopilot: `HIL_SENSOR` (IMU, mag, baro, differential pressure), `HIL_GPS`,
 //! `HIL_STATE_QUATERNION` (ground truth: logs and tests only, never fed to the core),
-//! optional `HIL_RC_INPUTS_RAW`. autopilot -> plant: `HIL_ACTUATOR_CONTROLS`, `controls` in
+//! `BATTERY_STATUS` (the power module: cell voltages, current), optional `HIL_RC_INPUTS_RAW`. autopilot -> plant: `HIL_ACTUATOR_CONTROLS`, `controls` in
 //! the wire order of [`crate::actuators`], `flags` = LOCKSTEP in lockstep mode.
 //!
 //! Unit conversions (MAVLink common.xml): pressures hPa -> Pa, velocities cm/s -> m/s, GPS
@@ -18,7 +18,7 @@ use ::mavlink::{MavHeader, MavlinkVersion, Message};
 use super::framing::{common_crc_extra, Chunk, FrameSplitter, STX_V1};
 use crate::actuators::{ActuatorCommands, CHANNELS};
 use crate::sensors::{
-    AirspeedSample, BaroSample, GpsFix, GpsFixType, ImuSample, MagSample, RcInput,
+    AirspeedSample, BaroSample, BatterySample, GpsFix, GpsFixType, ImuSample, MagSample, RcInput,
 };
 
 /// One `HIL_SENSOR`: the samples it marks as updated (all of them if it marks none, as some
@@ -50,6 +50,7 @@ pub enum PlantMsg {
     Gps(GpsFix),
     Truth(Truth),
     Rc(RcInput),
+    Battery(BatterySample),
 }
 
 /// Decodes plant datagrams; counts what it could not use.
@@ -150,6 +151,9 @@ fn to_plant_msg(m: MavMessage) -> Option<(u64, PlantMsg)> {
                 true_airspeed_m_s: t.true_airspeed as f32 * 0.01,
             }),
         ),
+        // BATTERY_STATUS carries no time: it belongs to the step whose HIL_SENSOR follows,
+        // and the loop clamps time 0 to its clock.
+        MavMessage::BATTERY_STATUS(b) => (0, PlantMsg::Battery(battery_sample(&b))),
         MavMessage::HIL_RC_INPUTS_RAW(r) => {
             let ch = [
                 r.chan1_raw,
@@ -173,6 +177,22 @@ fn to_plant_msg(m: MavMessage) -> Option<(u64, PlantMsg)> {
         }
         _ => return None,
     })
+}
+
+/// BATTERY_STATUS (common.xml units: cell mV, UINT16_MAX = no cell; cA, -1 = not measured)
+/// as a monitor sample: the pack voltage is the sum of the cells.
+fn battery_sample(b: &::mavlink::dialects::common::BATTERY_STATUS_DATA) -> BatterySample {
+    let mut s = BatterySample::default();
+    let mut mv = 0u32;
+    for (i, &c) in b.voltages.iter().enumerate().filter(|(_, &c)| c != u16::MAX) {
+        mv += c as u32;
+        if let Some(slot) = s.cells_mv.get_mut(i) {
+            *slot = c;
+        }
+    }
+    s.voltage_v = mv as f32 * 1e-3;
+    s.current_a = (b.current_battery != -1).then_some(b.current_battery as f32 * 0.01);
+    s
 }
 
 /// Encodes `HIL_ACTUATOR_CONTROLS` with its own sequence counter.

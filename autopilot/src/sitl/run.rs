@@ -173,6 +173,7 @@ impl<C: SitlCore> Shell<C> {
                 }
                 PlantMsg::Gps(fix) => self.core.handle_gps(t, &fix),
                 PlantMsg::Rc(rc) => self.core.handle_rc(t, &rc),
+                PlantMsg::Battery(b) => self.core.handle_battery(t, &b),
                 PlantMsg::Truth(tr) => {
                     if let Some(prev) = self.truth {
                         self.path_m +=

@@ -16,7 +16,7 @@ use super::plant_child::PlantChild;
 use super::plant_link::PlantLink;
 use super::run::{End, Settings, Shell, Signals};
 use crate::actuators::ActuatorCommands;
-use crate::sensors::{GpsFix, RcInput};
+use crate::sensors::{BatterySample, GpsFix, RcInput};
 use crate::time::Micros;
 
 /// Echoes every ground chunk back on its link, prefixed with "ECHO"; records its inputs.
@@ -38,6 +38,7 @@ impl SitlCore for ScriptedCore {
     }
     fn handle_gps(&mut self, _: Micros, _: &GpsFix) {}
     fn handle_rc(&mut self, _: Micros, _: &RcInput) {}
+    fn handle_battery(&mut self, _: Micros, _: &BatterySample) {}
     fn handle_link_bytes(&mut self, now: Micros, link: usize, bytes: &[u8]) {
         self.link_bytes.push((now.0, link, bytes.to_vec()));
         let mut e = b"ECHO".to_vec();

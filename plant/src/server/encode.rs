@@ -5,9 +5,11 @@
 //! (the others repeat their last value, so a reader that ignores the bits still sees sane data).
 //! `HIL_GPS`: lat/lon degE7, alt mm MSL, eph/epv cm, vel/vn/ve/vd cm/s, cog cdeg.
 //! `HIL_STATE_QUATERNION`: ground truth; speeds cm/s, accelerations mG.
+//! `BATTERY_STATUS`: the power module's reading: cell voltages mV, current cA.
 
 use mavlink::dialects::common::{
-    HilSensorUpdatedFlags, HIL_GPS_DATA, HIL_SENSOR_DATA, HIL_STATE_QUATERNION_DATA,
+    HilSensorUpdatedFlags, MavBatteryFunction, MavBatteryType, BATTERY_STATUS_DATA, HIL_GPS_DATA,
+    HIL_SENSOR_DATA, HIL_STATE_QUATERNION_DATA,
 };
 
 use crate::airframe::EnvironmentParams;
@@ -119,6 +121,27 @@ pub fn gps(time_us: u64, g: &GpsOut) -> HIL_GPS_DATA {
     }
 }
 
+/// The battery monitor's reading of the pack: the terminal voltage split evenly over the
+/// `cells` (the model has no cell imbalance), the current drawn; the consumed charge and the
+/// remaining percent are left to the autopilot's monitor (-1: not measured).
+pub fn battery_status(t: &TruthState, cells: u32) -> BATTERY_STATUS_DATA {
+    let mut voltages = [u16::MAX; 10];
+    let n = (cells as usize).clamp(1, voltages.len());
+    let cell_mv = sat_u16(t.battery_voltage_v / n as f64 * 1000.0);
+    voltages[..n].fill(cell_mv);
+    BATTERY_STATUS_DATA {
+        current_consumed: -1,
+        energy_consumed: -1,
+        temperature: i16::MAX,
+        voltages,
+        current_battery: sat_i16(t.battery_current_a * 100.0),
+        battery_function: MavBatteryFunction::MAV_BATTERY_FUNCTION_ALL,
+        mavtype: MavBatteryType::MAV_BATTERY_TYPE_LIPO,
+        battery_remaining: -1,
+        ..BATTERY_STATUS_DATA::DEFAULT
+    }
+}
+
 pub fn state_quaternion(t: &TruthState, env: &EnvironmentParams) -> HIL_STATE_QUATERNION_DATA {
     let ias_m_s = t.airspeed_m_s * density_ratio(env, t.alt_msl_m).sqrt();
     let mg = |a: f64| sat_i16(a / G0_M_S2 * 1000.0);
@@ -202,6 +225,16 @@ mod tests {
         assert_eq!(cog_cdeg(1.0, -1e-9), 0, "359.99999.. wraps to 0");
         let still = gps(5, &GpsOut { vel_ned_m_s: [0.0; 3], eph_m: f64::NAN, ..g });
         assert_eq!((still.cog, still.eph), (u16::MAX, u16::MAX));
+    }
+
+    #[test]
+    fn battery_cells_and_current() {
+        let t =
+            TruthState { battery_voltage_v: 16.4, battery_current_a: 31.25, ..Default::default() };
+        let b = battery_status(&t, 4);
+        assert_eq!(&b.voltages[..5], &[4100, 4100, 4100, 4100, u16::MAX]);
+        assert_eq!(b.current_battery, 3125);
+        assert_eq!((b.current_consumed, b.battery_remaining), (-1, -1));
     }
 
     #[test]

@@ -9,7 +9,7 @@ use std::time::{Duration, Instant};
 use mavlink::dialects::common::{MavMessage, HIL_ACTUATOR_CONTROLS_DATA};
 
 use super::controls::{sanitize, CHANNELS};
-use super::encode::{gps, state_quaternion, SensorEncoder};
+use super::encode::{battery_status, gps, state_quaternion, SensorEncoder};
 use super::link::{Link, LinkStats};
 use super::options::Options;
 use super::truth_log::TruthLog;
@@ -22,6 +22,9 @@ const POLL: Duration = Duration::from_millis(100);
 const QUIET_AFTER: Duration = Duration::from_secs(3);
 /// Least wall time between two warnings about bad controls or overruns.
 const WARN_EVERY: Duration = Duration::from_secs(5);
+/// BATTERY_STATUS period, us: the power module read at 10 Hz (ArduPilot reads its battery
+/// monitors at 10 Hz).
+const BATTERY_PERIOD_US: u64 = 100_000;
 /// Realtime: further behind the wall clock than this and the plant stops catching up.
 const MAX_LAG: Duration = Duration::from_millis(500);
 
@@ -229,6 +232,13 @@ impl Server {
         }
         let env = &self.sim.airframe().environment;
         self.link.send(&MavMessage::HIL_STATE_QUATERNION(state_quaternion(&truth, env)));
+        // On the first step and whenever a battery period boundary was crossed.
+        let dt_us = (self.opts.dt_s() * 1e6) as u64;
+        if time_us <= dt_us || time_us / BATTERY_PERIOD_US != (time_us - dt_us) / BATTERY_PERIOD_US
+        {
+            let cells = self.sim.airframe().battery.cells;
+            self.link.send(&MavMessage::BATTERY_STATUS(battery_status(&truth, cells)));
+        }
         self.link.send(&MavMessage::HIL_SENSOR(self.sensors.sensor(time_us, &out)));
         if let Some(log) = &mut self.truth_log {
             if let Err(e) = log.row(&truth, &self.controls) {
