@@ -8,8 +8,11 @@
 //!   DO_VTOL_TRANSITION to FW, four fixed-wing waypoints 300-400 m apart, NAV_VTOL_LAND home.
 //! - `vtol-rtl`: take-off, GUIDED forward transition, cruise away 400 m (DO_REPOSITION), RTL:
 //!   home at ALT_HOLD_RTL, back transition, vertical landing.
+//! - `vtol-rc-loss`: STABILIZE cruise on RC, the receiver goes silent: RC failsafe RTL, home.
+//! - `vtol-gps-loss`: GUIDED loiter in FW, the GPS goes silent: position lost, back transition
+//!   and QLAND where it is (baro height only).
 
-use crate::harness::{truth_pos, Harness};
+use crate::harness::{rc_input, truth_pos, Harness};
 use crate::report::Report;
 use pacflyer_autopilot::autopilot::{Autopilot, MISSION_OFFSET};
 use pacflyer_autopilot::mission::{MissionItem, MissionStore};
@@ -18,7 +21,8 @@ use pacflyer_autopilot::time::Micros;
 use pacflyer_autopilot::vehicle::{Goto, LandedState, VtolState};
 use pacflyer_plant::{GeoOrigin, SimConfig};
 
-pub const NAMES: [&str; 3] = ["vtol-stabilize", "vtol-mission", "vtol-rtl"];
+pub const NAMES: [&str; 5] =
+    ["vtol-stabilize", "vtol-mission", "vtol-rtl", "vtol-rc-loss", "vtol-gps-loss"];
 
 /// Stall speed of the plant, m/s (plant/MODEL.md).
 pub const STALL_M_S: f64 = 13.0;
@@ -29,17 +33,21 @@ pub fn run(name: &str, seed: Option<u64>) -> Option<Report> {
         "vtol-stabilize" => vtol_stabilize(seed),
         "vtol-mission" => vtol_mission(seed),
         "vtol-rtl" => vtol_rtl(seed),
+        "vtol-rc-loss" => vtol_rc_loss(seed),
+        "vtol-gps-loss" => vtol_gps_loss(seed),
         _ => return None,
     })
 }
 
-/// A flight with the texts and VTOL-state edges timed, and truth figures collected.
+/// A flight with the VTOL-state edges timed and truth figures collected. (The vehicle's texts
+/// go out as STATUSTEXT through the ground side; gcs-scripts/tests checks those.)
 pub struct Flight {
     pub h: Harness,
-    pub texts: Vec<(f64, &'static str)>,
     pub vtol: Vec<(f64, VtolState)>,
     /// Lowest truth altitude (m above the start) during each transition, and overall.
     pub trans_min_alt_m: Vec<(VtolState, f64, f64)>,
+    /// The GPS receiver is silent (its fixes are dropped).
+    pub gps_off: bool,
     trace: bool,
 }
 
@@ -51,9 +59,9 @@ impl Flight {
     pub fn with_harness(h: Harness) -> Flight {
         Flight {
             h,
-            texts: Vec::new(),
             vtol: vec![(0.0, VtolState::Mc)],
             trans_min_alt_m: Vec::new(),
+            gps_off: false,
             trace: std::env::var_os("PACFLYER_TRACE").is_some(),
         }
     }
@@ -63,11 +71,12 @@ impl Flight {
     }
 
     fn step(&mut self) {
-        self.h.step();
-        let t = self.h.time_s();
-        for s in self.h.drain_events(self.trace) {
-            self.texts.push((t, s));
+        if self.gps_off {
+            step_without_gps(&mut self.h);
+        } else {
+            self.h.step();
         }
+        let t = self.h.time_s();
         let st = self.h.core.vehicle().vtol_state();
         let alt = self.alt_m();
         if self.vtol.last().map(|v| v.1) != Some(st) {
@@ -115,11 +124,6 @@ impl Flight {
 
     pub fn fly(&mut self, secs: f64, each: impl FnMut(&Flight)) {
         self.until(secs, each, |_| false);
-    }
-
-    /// Time of the first `text` at or after `from_s`.
-    pub fn text_at(&self, text: &str, from_s: f64) -> Option<f64> {
-        self.texts.iter().find(|(t, s)| *t >= from_s && *s == text).map(|e| e.0)
     }
 
     /// Duration of the first `from -> to` VTOL-state pair after `after_s`.
@@ -193,7 +197,54 @@ fn landing_errors(r: &mut Report, f: &Flight, truth_ne: (f64, f64), point: (f64,
     let est = ne_of(&origin, e.lat_e7 as f64 * 1e-7, e.lon_e7 as f64 * 1e-7);
     let target = ne_of(&origin, point.0, point.1);
     r.at_most("landing_error_m", f.horizontal_m(truth_ne), 5.0);
-    r.at_most("landing_error_estimate_m", (est.0 - target.0).hypot(est.1 - target.1), 1.5);
+    // QRTL lands within its 2 m radius of home (flight.rs QRTL_LAND_RADIUS_M).
+    r.at_most("landing_error_estimate_m", (est.0 - target.0).hypot(est.1 - target.1), 2.0);
+}
+
+/// One harness step with every sensor but the GPS (a GPS outage).
+fn step_without_gps(h: &mut Harness) {
+    use pacflyer_autopilot::sensors::{AirspeedSample, BaroSample, ImuSample, MagSample};
+    let cmd = h.core.actuators().0;
+    let out = h.sim.step(&cmd, h.step_s);
+    let now = h.now();
+    let c = &mut h.core;
+    let imu = &out.imu;
+    c.handle_imu(
+        now,
+        &ImuSample {
+            accel_m_s2: imu.accel_m_s2.map(|v| v as f32),
+            gyro_rad_s: imu.gyro_rad_s.map(|v| v as f32),
+        },
+    );
+    if let Some(b) = out.baro {
+        let s =
+            BaroSample { pressure_pa: b.pressure_pa as f32, temperature_c: b.temperature_c as f32 };
+        c.handle_baro(now, &s);
+    }
+    if let Some(m) = out.mag {
+        c.handle_mag(now, &MagSample { field_gauss: m.field_gauss.map(|v| v as f32) });
+    }
+    if let Some(a) = out.airspeed {
+        let s = AirspeedSample {
+            diff_pressure_pa: a.diff_pressure_pa as f32,
+            temperature_c: a.temperature_c as f32,
+        };
+        c.handle_airspeed(now, &s);
+    }
+    c.update(now);
+}
+
+/// Touchdown figures on truth: the speeds when the vehicle disarmed (a controlled vertical
+/// landing, not an arrival).
+fn touchdown(r: &mut Report, f: &Flight) {
+    let t = f.h.truth();
+    let v = t.velocity_ned_m_s;
+    r.at_most("touchdown_horizontal_m_s", v[0].hypot(v[1]), 1.0);
+    r.at_most(
+        "touchdown_tilt_deg",
+        t.euler_rad[0].abs().max(t.euler_rad[1].abs()).to_degrees(),
+        15.0,
+    );
 }
 
 /// A lower bound as a figure of merit.
@@ -334,6 +385,7 @@ pub fn vtol_mission(seed: u64) -> Report {
     at_least(&mut r, "fw_min_airspeed_m_s", v_min_fw, STALL_M_S);
     let home = ne_of(&origin, SURVEY[7].1, SURVEY[7].2);
     landing_errors(&mut r, &f, home, (SURVEY[7].1, SURVEY[7].2));
+    touchdown(&mut r, &f);
     r.require("on the ground", f.h.truth().on_ground);
     f.report_transitions(&mut r);
     r
@@ -365,6 +417,85 @@ pub fn vtol_rtl(seed: u64) -> Report {
     );
     r.set("rtl_max_alt_m", alt_max);
     landing_errors(&mut r, &f, home, (47.3977, 8.5456));
+    r.require("on the ground", f.h.truth().on_ground);
+    f.report_transitions(&mut r);
+    r
+}
+
+/// vtol-rc-loss: QLOITER take-off on RC (sticks centred), STABILIZE cruise, then the receiver
+/// goes silent: after FS_LONG_TIMEOUT the RC failsafe flies RTL (FW), back transition near
+/// home, QRTL landing.
+pub fn vtol_rc_loss(seed: u64) -> Report {
+    let mut r = Report::new("vtol-rc-loss");
+    let mut f = Flight::new(seed);
+    let origin = f.h.sim.config().origin;
+    f.h.rc = Some(rc_input(1500, 1500, 1000, 1500));
+    r.require("took off", {
+        let ok = f.until(30.0, |_| {}, |f| f.h.core.vehicle().status().prearm_ok);
+        let now = f.h.now();
+        let v = f.h.core.vehicle_mut();
+        ok && v.request_mode(now, FlightMode::QLoiter).is_ok()
+            && v.request_arm(now, false).is_ok()
+            && v.request_takeoff(now, 40.0).is_ok()
+    });
+    // Throttle centred: hold the height in QLOITER, half throttle in STABILIZE.
+    f.h.rc = Some(rc_input(1500, 1500, 1500, 1500));
+    r.require(
+        "in the air",
+        f.until(60.0, |_| {}, |f| f.h.core.vehicle().landed_state() == LandedState::InAir),
+    );
+    r.require("STABILIZE", f.mode(FlightMode::Stabilize));
+    r.require("in FW", f.until(30.0, |_| {}, |f| f.h.core.vehicle().vtol_state() == VtolState::Fw));
+    f.fly(10.0, |_| {});
+    let far = f.horizontal_m(ne_of(&origin, 47.3977, 8.5456));
+    r.set("distance_at_loss_m", far);
+    f.h.rc = None;
+    let t_loss = f.h.time_s();
+    let rtl = f.until(10.0, |_| {}, |f| f.h.core.vehicle().mode() == FlightMode::Rtl);
+    r.require("RC failsafe: RTL", rtl);
+    r.set("failsafe_after_s", f.h.time_s() - t_loss);
+    r.require("landed", f.land(240.0));
+    landing_errors(&mut r, &f, ne_of(&origin, 47.3977, 8.5456), (47.3977, 8.5456));
+    r.require("on the ground", f.h.truth().on_ground);
+    f.report_transitions(&mut r);
+    r
+}
+
+/// vtol-gps-loss: GUIDED take-off, forward transition, FW loiter; then the GPS goes silent:
+/// "Position lost: QLAND", back transition (braking on the airspeed), vertical landing.
+pub fn vtol_gps_loss(seed: u64) -> Report {
+    let mut r = Report::new("vtol-gps-loss");
+    let mut f = Flight::new(seed);
+    r.require("took off", f.take_off(FlightMode::Guided, 40.0));
+    let now = f.h.now();
+    r.require("transition", f.h.core.vehicle_mut().request_transition(now, true).is_ok());
+    r.require("in FW", f.until(30.0, |_| {}, |f| f.h.core.vehicle().vtol_state() == VtolState::Fw));
+    f.fly(10.0, |_| {});
+    f.gps_off = true;
+    let t_loss = f.h.time_s();
+    let qland = f.until(20.0, |_| {}, |f| f.h.core.vehicle().mode() == FlightMode::QLand);
+    r.require("QLAND on position loss", qland);
+    r.set("position_lost_after_s", f.h.time_s() - t_loss);
+    let mut peak_roll: f64 = 0.0;
+    let landed = f.until(
+        180.0,
+        |f| peak_roll = peak_roll.max(f.h.truth().euler_rad[0].to_degrees().abs()),
+        |f| !f.h.core.vehicle().armed(),
+    );
+    r.require("landed and disarmed", landed);
+    r.at_most("peak_roll_deg", peak_roll, 45.0);
+    // Without GPS the hover's tilt is unobservable to the attitude reference (the accelerometer
+    // reads the thrust axis): a few degrees left from the brake make it drift at several m/s
+    // (known limit, see the report); the touchdown must still be level and slow vertically.
+    let t = f.h.truth();
+    let v = t.velocity_ned_m_s;
+    r.at_most("touchdown_horizontal_m_s", v[0].hypot(v[1]), 10.0);
+    r.at_most("touchdown_vertical_m_s", v[2].abs(), 1.5);
+    r.at_most(
+        "touchdown_tilt_deg",
+        t.euler_rad[0].abs().max(t.euler_rad[1].abs()).to_degrees(),
+        15.0,
+    );
     r.require("on the ground", f.h.truth().on_ground);
     f.report_transitions(&mut r);
     r

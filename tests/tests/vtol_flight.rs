@@ -27,3 +27,15 @@ fn rtl_from_cruise_lands_at_home() {
     let r = run("vtol-rtl");
     assert!(r.pass, "{:?}", r.failures);
 }
+
+#[test]
+fn rc_loss_in_stabilize_cruise_returns_home() {
+    let r = run("vtol-rc-loss");
+    assert!(r.pass, "{:?}", r.failures);
+}
+
+#[test]
+fn gps_loss_in_cruise_back_transitions_and_lands() {
+    let r = run("vtol-gps-loss");
+    assert!(r.pass, "{:?}", r.failures);
+}

@@ -29,6 +29,11 @@ const GPS_TIMEOUT_US: u64 = 1_000_000;
 const AIRSPEED_TIMEOUT_US: u64 = 1_000_000;
 /// Low-pass weight of one GPS acceleration sample (at 5 Hz: about 0.6 s).
 const GPS_ACCEL_LPF: f32 = 0.3;
+/// Low-pass weight of one airspeed acceleration sample (outer rate, 50 Hz: about 0.6 s).
+const AIR_ACCEL_LPF: f32 = 0.033;
+/// Below this airspeed the pitot says nothing about the motion (hover, flying backwards), m/s
+/// (assumed: a few times its noise; cruise is above 13 m/s).
+const AIR_AID_MIN_M_S: f32 = 6.0;
 /// MPU-6000 full scale: 2000 deg/s and 16 g.
 const GYRO_FULL_SCALE_RAD_S: f32 = 34.9;
 const ACCEL_FULL_SCALE_M_S2: f32 = 16.0 * GRAVITY_M_S2;
@@ -118,6 +123,8 @@ pub struct Estimator {
     gps_prev_vel: Option<(Micros, Vec3)>,
     /// Low-passed kinematic acceleration from GPS velocity, NED m/s^2.
     gps_accel_ned: Vec3,
+    /// Airspeed at the previous outer step while the GPS is out (airspeed aiding).
+    air_prev_m_s: Option<f32>,
     est: NavEstimate,
 }
 
@@ -157,6 +164,7 @@ impl Estimator {
             gps: GpsStatus::default(),
             home_down_m: 0.0,
             gps_prev_vel: None,
+            air_prev_m_s: None,
             gps_accel_ned: Vec3::ZERO,
             est: NavEstimate::default(),
         }
@@ -316,6 +324,36 @@ impl Estimator {
         self.nav_accel_sum = Vec3::ZERO;
         self.nav_count = 0;
         self.refresh(now, p);
+        self.air_aiding(dt_s);
+    }
+
+    /// Without GPS in forward flight the attitude reference takes its kinematic acceleration
+    /// from the airspeed (as ArduPilot's DCM does): its rate of change along the heading and
+    /// the turn's centripetal part V * yaw rate. Without it a deceleration of 1.5 m/s^2 (a
+    /// back transition on drag) reads as 9 deg of pitch, and the hover loops then "level"
+    /// the aircraft into flying backwards.
+    fn air_aiding(&mut self, dt_s: f32) {
+        let h = self.est.health;
+        let v = self.est.airspeed_m_s;
+        if h.has(Health::GPS) || !h.has(Health::AIRSPEED) || !self.att.aligned() {
+            self.air_prev_m_s = None;
+            return;
+        }
+        let prev = self.air_prev_m_s.replace(v);
+        let target = match prev {
+            Some(v0) if v > AIR_AID_MIN_M_S && v0 > AIR_AID_MIN_M_S && dt_s > 0.0 => {
+                let e = &self.est;
+                let (sr, cr) = crate::math::f::sincosf(e.euler_rad.x);
+                let yaw_rate = e.rate_rad_s.y * sr + e.rate_rad_s.z * cr;
+                let along = (v - v0) / dt_s;
+                let across = v * yaw_rate;
+                let (sy, cy) = crate::math::f::sincosf(e.euler_rad.z);
+                Vec3::new(cy * along - sy * across, sy * along + cy * across, 0.0)
+            }
+            _ => Vec3::ZERO,
+        };
+        self.gps_accel_ned += (target - self.gps_accel_ned) * AIR_ACCEL_LPF;
+        self.att.set_kinematic_accel(self.gps_accel_ned);
     }
 
     fn refresh(&mut self, now: Micros, p: &Params) {

@@ -258,6 +258,7 @@ impl Vehicle {
         let st = self.trans.state();
         let (vn, ve) = (e.vel_ned_m_s.x, e.vel_ned_m_s.y);
         let pos_ok = e.health.has(Health::HORIZ_POS);
+        let vmin = p.get(P::AIRSPEED_MIN);
         // Speed along the braking track (the airspeed without a position estimate).
         let along = if pos_ok {
             vn * self.fw.brake_dir[0] + ve * self.fw.brake_dir[1]
@@ -271,7 +272,8 @@ impl Vehicle {
                 self.fw.brake_from_m_s = along.max(0.1);
                 self.fw.brake_s = 0.0;
             }
-            if st == VtolState::Mc && f::sqrtf(vn * vn + ve * ve) < p.get(P::Q_LOIT_SPEED) {
+            let speed = if pos_ok { f::sqrtf(vn * vn + ve * ve) } else { e.airspeed_m_s };
+            if st == VtolState::Mc && speed < p.get(P::Q_LOIT_SPEED) {
                 self.end_brake();
                 return;
             }
@@ -306,7 +308,11 @@ impl Vehicle {
         if w > 0.0 {
             let (h_roll, h_pitch) = if self.fw.braking() {
                 let v_ref = transition::brake_speed(p, &self.fw.brake_from_m_s, &self.fw.brake_s);
-                (0.0, transition::brake_pitch(p, &along, &v_ref, &e.airspeed_m_s))
+                // Without a position the airspeed stands in for the speed; it says nothing at
+                // low speed, so the nose-up stays at its AIRSPEED_MIN limit there (a steeper
+                // stop would leave the attitude reference an unaided deceleration to misread).
+                let v_brake = if pos_ok { e.airspeed_m_s } else { e.airspeed_m_s.max(vmin) };
+                (0.0, transition::brake_pitch(p, &along, &v_ref, &v_brake))
             } else {
                 (0.0, 0.0)
             };
