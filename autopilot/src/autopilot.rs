@@ -26,6 +26,8 @@ use crate::sensors::{
 use crate::storage::{Storage, StorageError};
 use crate::time::Micros;
 use crate::vehicle::Vehicle;
+use core::mem::MaybeUninit;
+use core::ptr::addr_of_mut;
 
 /// Where the parameter block lives in storage.
 pub const PARAMS_OFFSET: usize = 0;
@@ -56,14 +58,45 @@ pub struct Autopilot<S: Storage> {
 
 impl<S: Storage> Autopilot<S> {
     /// Load the parameters from `storage` (defaults for empty storage) and start the clock.
-    pub fn new(mut storage: S, now: Micros) -> Self {
-        // Unreadable storage: the defaults (and nothing loaded).
-        let (params, loaded_params) = Params::load(&mut storage, PARAMS_OFFSET).unwrap_or_default();
-        let vehicle = Vehicle::new(&params);
-        let scheduler = Scheduler::new(&params, now);
-        let gcs = Gcs::new(&params, MissionStore::load(&mut storage, MISSION_OFFSET));
-        let battery = BatteryMonitor::new();
-        Autopilot { storage, params, vehicle, scheduler, loaded_params, gcs, battery }
+    pub fn new(storage: S, now: Micros) -> Self {
+        let mut ap = MaybeUninit::<Self>::uninit();
+        // SAFETY: `ap` is valid for writes and aligned; `init_in_place` initialises it fully.
+        unsafe {
+            Self::init_in_place(ap.as_mut_ptr(), storage, now);
+            ap.assume_init()
+        }
+    }
+
+    /// [`new`](Self::new) built directly in `slot`, one part at a time, each part out of line:
+    /// on the AVR `new` would assemble the whole 2.8 KB core in its own stack frame before the
+    /// copy to its static, the deepest stack use of the firmware (4.7 KB, more than is left).
+    ///
+    /// # Safety
+    /// `slot` is valid for writes of `Self` and aligned. Its old content is overwritten
+    /// without being dropped; afterwards it holds an initialised `Autopilot`.
+    pub unsafe fn init_in_place(slot: *mut Self, storage: S, now: Micros) {
+        // Field `$f` of `*slot` as `&mut MaybeUninit<_>` (valid while uninitialised).
+        macro_rules! field {
+            ($slot:ident . $f:ident) => {
+                &mut *addr_of_mut!((*$slot).$f).cast::<MaybeUninit<_>>()
+            };
+        }
+        // SAFETY: every field is written exactly once (the pattern in `_every_field_written`
+        // fails to compile when a field is added), and a field is only read after its write.
+        unsafe {
+            put(field!(slot.storage), || storage);
+            let storage = &mut *addr_of_mut!((*slot).storage);
+            // Unreadable storage: the defaults (and nothing loaded).
+            put(field!(slot.params), Params::defaults);
+            let params = &mut *addr_of_mut!((*slot).params);
+            let loaded_params = params.load_or_defaults(storage, PARAMS_OFFSET);
+            addr_of_mut!((*slot).loaded_params).write(loaded_params);
+            let params = &*params;
+            put(field!(slot.vehicle), || Vehicle::new(params));
+            put(field!(slot.scheduler), || Scheduler::new(params, now));
+            put(field!(slot.gcs), || Gcs::new(params, MissionStore::load(storage, MISSION_OFFSET)));
+            put(field!(slot.battery), BatteryMonitor::new);
+        }
     }
 
     pub fn handle_imu(&mut self, now: Micros, s: &ImuSample) {
@@ -249,6 +282,29 @@ impl<S: Storage> Autopilot<S> {
     }
 }
 
+/// Does not run: it stops compiling when `Autopilot` gets a field that `init_in_place` does
+/// not know, because that field would be left uninitialised.
+#[allow(dead_code)]
+fn _every_field_written<S: Storage>(ap: &Autopilot<S>) {
+    let Autopilot {
+        storage: _,
+        params: _,
+        vehicle: _,
+        scheduler: _,
+        loaded_params: _,
+        gcs: _,
+        battery: _,
+    } = ap;
+}
+
+/// `dst.write(make())` out of line, so that each part's temporaries take stack only while it
+/// is built (inlined, LLVM gives every part its own slot in one frame). `dst` is a `&mut`, which
+/// tells LLVM it aliases nothing, so it can build the part right there instead of on the stack.
+#[inline(never)]
+fn put<T>(dst: &mut MaybeUninit<T>, make: impl FnOnce() -> T) {
+    dst.write(make());
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -265,5 +321,25 @@ mod tests {
         let ap2 = Autopilot::new(storage, Micros(0));
         assert_eq!(ap2.params().get(ParamId::Q_A_RAT_RLL_P), 3.5);
         assert_eq!(ap2.loaded_params(), crate::params::COUNT);
+    }
+
+    #[test]
+    fn init_in_place_overwrites_a_dirty_slot_like_new() {
+        let mut ap = Autopilot::new(RamStorage::<2048>::new(), Micros(0));
+        ap.set_param(ParamId::SYSID_THISMAV as usize, 7.0).unwrap();
+        let bytes = ap.storage().bytes;
+        let mut slot = core::mem::MaybeUninit::<Autopilot<RamStorage<2048>>>::uninit();
+        // SAFETY: a valid, aligned slot; garbage first, as after a reset in a static.
+        let ap2 = unsafe {
+            slot.as_mut_ptr().cast::<u8>().write_bytes(0xA5, core::mem::size_of_val(&slot));
+            Autopilot::init_in_place(slot.as_mut_ptr(), RamStorage { bytes }, Micros(5));
+            slot.assume_init()
+        };
+        let fresh = Autopilot::new(RamStorage { bytes }, Micros(5));
+        assert_eq!(ap2.params(), fresh.params());
+        assert_eq!(ap2.loaded_params(), crate::params::COUNT);
+        assert_eq!(ap2.gcs().system_id(), 7);
+        assert_eq!(ap2.poll_at(), fresh.poll_at());
+        assert_eq!(ap2.vehicle().status(), fresh.vehicle().status());
     }
 }

@@ -136,8 +136,15 @@ impl Name16 {
     }
 
     pub fn as_str(&self) -> &str {
-        // Built from a `&str` cut at a character boundary, so always valid UTF-8.
-        core::str::from_utf8(&self.bytes[..self.len as usize]).unwrap_or("")
+        // SAFETY: only `new` builds a `Name16` (the fields are private; a copy read from flash
+        // is byte-exact), from a `&str` cut at a character boundary: valid UTF-8. Unchecked, so
+        // that the AVR build does not link `from_utf8` and its 256-byte table into SRAM.
+        unsafe { core::str::from_utf8_unchecked(self.as_bytes()) }
+    }
+
+    /// The name's bytes (no padding).
+    pub fn as_bytes(&self) -> &[u8] {
+        &self.bytes[..self.len as usize]
     }
 
     /// The 16 bytes MAVLink puts in `param_id` (zero padded).

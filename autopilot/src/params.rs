@@ -281,11 +281,15 @@ impl Default for Params {
 impl Params {
     /// Every parameter at its default.
     pub fn defaults() -> Self {
-        let mut values = [0.0; COUNT];
-        for (v, d) in values.iter_mut().zip(defs()) {
+        let mut p = Self { values: [0.0; COUNT] };
+        p.reset();
+        p
+    }
+
+    fn reset(&mut self) {
+        for (v, d) in self.values.iter_mut().zip(defs()) {
             *v = d.default;
         }
-        Self { values }
     }
 
     #[inline]
@@ -350,10 +354,30 @@ impl Params {
     /// value that is now out of range keeps the default. Returns how many values were loaded.
     pub fn load(storage: &mut dyn Storage, offset: usize) -> Result<(Self, usize), StorageError> {
         let mut params = Self::defaults();
+        let loaded = params.load_records(storage, offset)?;
+        Ok((params, loaded))
+    }
+
+    /// [`load`](Self::load) into `self`, for a core built in place (the AVR firmware's has no
+    /// stack to spare for a copy); unreadable storage leaves the defaults and gives 0.
+    pub fn load_or_defaults(&mut self, storage: &mut dyn Storage, offset: usize) -> usize {
+        self.reset();
+        self.load_records(storage, offset).unwrap_or_else(|_| {
+            self.reset();
+            0
+        })
+    }
+
+    /// The stored records over the current values (defaults expected); how many were taken.
+    fn load_records(
+        &mut self,
+        storage: &mut dyn Storage,
+        offset: usize,
+    ) -> Result<usize, StorageError> {
         let mut head = [0u8; HEADER];
         storage.read(offset, &mut head)?;
         if head[..4] != MAGIC {
-            return Ok((params, 0));
+            return Ok(0);
         }
         let stored = u16::from_le_bytes([head[4], head[5]]) as usize;
         let mut loaded = 0;
@@ -369,12 +393,12 @@ impl Params {
                 defs().position(|d| name_hash(d.name.as_str()) == hash)
             };
             if let Some(i) = index {
-                if params.set_index(i, value).is_ok() {
+                if self.set_index(i, value).is_ok() {
                     loaded += 1;
                 }
             }
         }
-        Ok((params, loaded))
+        Ok(loaded)
     }
 
     /// Bytes `save` writes.

@@ -24,10 +24,11 @@ static mut CORE: MaybeUninit<Core> = MaybeUninit::uninit();
 /// Only one call, and no other reference to the core may exist.
 #[inline(never)]
 pub unsafe fn start(storage: Eeprom, now: Micros) -> &'static mut Core {
-    // SAFETY: single call (caller's contract); the static is written once before use.
+    // SAFETY: single call (caller's contract); the static is written once before use. Built
+    // in place: `Autopilot::new` would first build the whole core on the stack.
     unsafe {
         let slot = addr_of_mut!(CORE).cast::<Core>();
-        slot.write(Autopilot::new(storage, now));
+        Autopilot::init_in_place(slot, storage, now);
         &mut *slot
     }
 }

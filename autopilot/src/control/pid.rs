@@ -31,6 +31,18 @@ pub struct Saturation {
     pub lower: bool,
 }
 
+/// The per-step inputs of [`Pid::step`].
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct PidInput {
+    /// Set-point, in the loop's input units.
+    pub target: f32,
+    pub measurement: f32,
+    /// Time since the previous step, s (> 0).
+    pub dt_s: f32,
+    /// What the downstream stage did with the previous output.
+    pub sat: Saturation,
+}
+
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Pid {
     integrator: f32,
@@ -46,6 +58,11 @@ impl Pid {
 
     /// One step. `target` and `measurement` in the loop's input units, `dt_s` > 0. Returns the
     /// unclamped output; `sat` says what the downstream stage did with the previous output.
+    ///
+    /// Always inlined over [`step`](Self::step): as an out-of-line call its 20 bytes of
+    /// arguments would pass partly on the stack, which the AVR backend miscompiles (the
+    /// saturation flags were read from the wrong bytes; firmware/README.md).
+    #[inline(always)]
     pub fn update(
         &mut self,
         g: &PidGains,
@@ -54,6 +71,12 @@ impl Pid {
         dt_s: f32,
         sat: Saturation,
     ) -> f32 {
+        self.step(g, &PidInput { target, measurement, dt_s, sat })
+    }
+
+    /// [`update`](Self::update) with its inputs in one struct.
+    pub fn step(&mut self, g: &PidGains, input: &PidInput) -> f32 {
+        let PidInput { target, measurement, dt_s, sat } = *input;
         let error = target - measurement;
         if self.primed && dt_s > 0.0 {
             // d(error)/dt with a constant target = -d(measurement)/dt.

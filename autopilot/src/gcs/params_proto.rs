@@ -12,7 +12,7 @@
 
 use crate::mavlink::consts::severity;
 use crate::mavlink::messages::{PARAM_REQUEST_READ_DATA, PARAM_SET_DATA};
-use crate::params::{self, Params, COUNT};
+use crate::params::{self, COUNT};
 use crate::time::Micros;
 
 use super::host::{GcsHost, SetParamError};
@@ -21,15 +21,11 @@ use super::reply::Reply;
 use super::text::Text;
 use super::Gcs;
 
-/// The name in a 16-byte `param_id` (up to the first NUL), if it is valid UTF-8.
-pub(crate) fn param_name(id: &[u8; 16]) -> Option<&str> {
-    let end = id.iter().position(|&b| b == 0).unwrap_or(16);
-    core::str::from_utf8(&id[..end]).ok()
-}
-
-/// Index of the parameter named in `id`.
+/// Index of the parameter named in the 16-byte `param_id` `id` (up to the first NUL).
+/// Compared as bytes: no UTF-8 check needed (a name in the table is ASCII), and none linked.
 fn find(id: &[u8; 16]) -> Option<usize> {
-    param_name(id).and_then(Params::find)
+    let end = id.iter().position(|&b| b == 0).unwrap_or(16);
+    params::defs().position(|d| d.name.as_bytes() == &id[..end])
 }
 
 impl Gcs {

@@ -37,8 +37,9 @@ impl Text {
     }
 
     pub fn as_str(&self) -> &str {
-        // Only whole UTF-8 characters are ever copied in.
-        core::str::from_utf8(&self.bytes[..self.len as usize]).unwrap_or("")
+        // SAFETY: the fields are private and `write_str` copies in only whole UTF-8 characters.
+        // Unchecked: `from_utf8` would put its 256-byte table into the AVR's SRAM.
+        unsafe { core::str::from_utf8_unchecked(&self.bytes[..self.len as usize]) }
     }
 
     /// The wire form: zero-padded to 50 bytes.

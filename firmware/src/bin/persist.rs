@@ -9,9 +9,8 @@
 #![no_std]
 #![no_main]
 
-use pacflyer_autopilot::autopilot::Autopilot;
 use pacflyer_autopilot::params::{self, COUNT};
-use pacflyer_firmware::{clock, eeprom::Eeprom, text, usart0, watchdog};
+use pacflyer_firmware::{clock, eeprom::Eeprom, shell, text, usart0, watchdog};
 
 #[avr_device::entry]
 fn main() -> ! {
@@ -26,7 +25,8 @@ fn main() -> ! {
     // SAFETY: drivers initialised.
     unsafe { avr_device::interrupt::enable() };
 
-    let mut ap = Autopilot::new(Eeprom::new(dp.EEPROM), clock::now());
+    // SAFETY: the only call. In its static, as the firmware's: no room for it on the stack.
+    let ap = unsafe { shell::start(Eeprom::new(dp.EEPROM), clock::now()) };
     let (index, value) = probe();
     text::put_u32("boot reset_flags=", u32::from(flags));
     text::put_u32(" loaded=", ap.loaded_params() as u32);
