@@ -8,6 +8,10 @@ pub enum FlightMode {
     Manual = 0,
     /// Roll and pitch held level by the cruise attitude controller (thesis Stabilize).
     Stabilize = 2,
+    /// Fly-by-wire A: the sticks set roll and pitch within ROLL_LIMIT_DEG / PTCH_LIM_*, the
+    /// pilot sets the throttle. This build's STABILIZE already flies these limited targets
+    /// (the thesis's Stabilize), so FBWA is the same law under ArduPlane's number.
+    Fbwa = 5,
     /// Fly the stored mission.
     Auto = 10,
     /// Return to launch (thesis: also the RC-loss action).
@@ -27,9 +31,10 @@ pub enum FlightMode {
 }
 
 impl FlightMode {
-    pub const ALL: [FlightMode; 10] = [
+    pub const ALL: [FlightMode; 11] = [
         FlightMode::Manual,
         FlightMode::Stabilize,
+        FlightMode::Fbwa,
         FlightMode::Auto,
         FlightMode::Rtl,
         FlightMode::Guided,
@@ -55,6 +60,7 @@ impl FlightMode {
         match self {
             FlightMode::Manual => "MANUAL",
             FlightMode::Stabilize => "STABILIZE",
+            FlightMode::Fbwa => "FBWA",
             FlightMode::Auto => "AUTO",
             FlightMode::Rtl => "RTL",
             FlightMode::Guided => "GUIDED",

@@ -3,12 +3,12 @@
 //! plant's truth.
 //!
 //! - `vtol-stabilize`: QLOITER take-off to 40 m, STABILIZE (forward transition, cruise on the
-//!   level sticks), QLOITER (back transition, brake), QLAND.
+//!   level sticks), MANUAL 3 s, STABILIZE, QLOITER (back transition, brake), QLAND.
 //! - `vtol-mission`: the AUTO survey of gcs-scripts/missions/vtol-survey.plan: VTOL take-off,
 //!   DO_VTOL_TRANSITION to FW, four fixed-wing waypoints 300-400 m apart, NAV_VTOL_LAND home.
 //! - `vtol-rtl`: take-off, GUIDED forward transition, cruise away 400 m (DO_REPOSITION), RTL:
 //!   home at ALT_HOLD_RTL, back transition, vertical landing.
-//! - `vtol-rc-loss`: STABILIZE cruise on RC, the receiver goes silent: RC failsafe RTL, home.
+//! - `vtol-rc-loss`: FBWA cruise on RC, the receiver goes silent: RC failsafe RTL, home.
 //! - `vtol-gps-loss`: GUIDED loiter in FW, the GPS goes silent: position lost, back transition
 //!   and QLAND where it is (baro height only).
 
@@ -282,6 +282,14 @@ pub fn vtol_stabilize(seed: u64) -> Report {
     at_least(&mut r, "cruise_min_airspeed_m_s", v_min, STALL_M_S);
     r.set("cruise_min_alt_m", alt_min);
     r.set("cruise_alt_change_m", alt_min - alt0);
+    // MANUAL for 3 s (centred sticks: surfaces neutral, half throttle), STABILIZE catches it.
+    r.require("MANUAL accepted", f.mode(FlightMode::Manual));
+    let mut manual_min_v = f64::MAX;
+    f.fly(3.0, |f| manual_min_v = manual_min_v.min(f.h.truth().airspeed_m_s));
+    at_least(&mut r, "manual_min_airspeed_m_s", manual_min_v, STALL_M_S);
+    r.require("still FW", f.h.core.vehicle().vtol_state() == VtolState::Fw);
+    r.require("STABILIZE again", f.mode(FlightMode::Stabilize));
+    f.fly(10.0, |_| {});
     r.require("QLOITER accepted", f.mode(FlightMode::QLoiter));
     let t1 = f.h.time_s();
     let slow = f.until(
@@ -422,7 +430,7 @@ pub fn vtol_rtl(seed: u64) -> Report {
     r
 }
 
-/// vtol-rc-loss: QLOITER take-off on RC (sticks centred), STABILIZE cruise, then the receiver
+/// vtol-rc-loss: QLOITER take-off on RC (sticks centred), FBWA cruise, then the receiver
 /// goes silent: after FS_LONG_TIMEOUT the RC failsafe flies RTL (FW), back transition near
 /// home, QRTL landing.
 pub fn vtol_rc_loss(seed: u64) -> Report {
@@ -444,7 +452,7 @@ pub fn vtol_rc_loss(seed: u64) -> Report {
         "in the air",
         f.until(60.0, |_| {}, |f| f.h.core.vehicle().landed_state() == LandedState::InAir),
     );
-    r.require("STABILIZE", f.mode(FlightMode::Stabilize));
+    r.require("FBWA", f.mode(FlightMode::Fbwa));
     r.require("in FW", f.until(30.0, |_| {}, |f| f.h.core.vehicle().vtol_state() == VtolState::Fw));
     f.fly(10.0, |_| {});
     let far = f.horizontal_m(ne_of(&origin, 47.3977, 8.5456));

@@ -29,7 +29,7 @@ fn rtl_from_cruise_lands_at_home() {
 }
 
 #[test]
-fn rc_loss_in_stabilize_cruise_returns_home() {
+fn rc_loss_in_fbwa_cruise_returns_home() {
     let r = run("vtol-rc-loss");
     assert!(r.pass, "{:?}", r.failures);
 }

@@ -31,7 +31,7 @@ pub fn base_mode(mode: FlightMode, armed: bool) -> u8 {
     use FlightMode as F;
     let flags = match mode {
         F::Manual => mode_flag::MANUAL_INPUT_ENABLED,
-        F::Stabilize | F::QStabilize | F::QHover | F::QLand => {
+        F::Stabilize | F::Fbwa | F::QStabilize | F::QHover | F::QLand => {
             mode_flag::MANUAL_INPUT_ENABLED | mode_flag::STABILIZE_ENABLED
         }
         F::Auto => {
@@ -424,43 +424,36 @@ pub fn home_item(
     }
 }
 
+/// MISSION_ITEM_INT / MISSION_ITEM `$ty` (the same field names) from item `$it` addressed to
+/// `$to`, with x/y given in the message's unit.
+macro_rules! item_msg {
+    ($ty:ident, $it:expr, $to:expr, $x:expr, $y:expr) => {
+        $ty {
+            param1: $it.param1,
+            param2: $it.param2,
+            param3: $it.param3,
+            param4: $it.param4,
+            x: $x,
+            y: $y,
+            z: $it.z,
+            seq: $it.seq,
+            command: $it.command,
+            target_system: $to.system_id,
+            target_component: $to.component_id,
+            frame: $it.frame,
+            current: $it.current as u8,
+            autocontinue: $it.autocontinue as u8,
+            mission_type: 0,
+        }
+    };
+}
+
 pub fn mission_item(it: &MissionItem, to: Peer, int: bool) -> MavMessage {
     if int {
-        MavMessage::MISSION_ITEM_INT(MISSION_ITEM_INT_DATA {
-            param1: it.param1,
-            param2: it.param2,
-            param3: it.param3,
-            param4: it.param4,
-            x: it.x,
-            y: it.y,
-            z: it.z,
-            seq: it.seq,
-            command: it.command,
-            target_system: to.system_id,
-            target_component: to.component_id,
-            frame: it.frame,
-            current: it.current as u8,
-            autocontinue: it.autocontinue as u8,
-            mission_type: 0,
-        })
+        MavMessage::MISSION_ITEM_INT(item_msg!(MISSION_ITEM_INT_DATA, it, to, it.x, it.y))
     } else {
-        MavMessage::MISSION_ITEM(MISSION_ITEM_DATA {
-            param1: it.param1,
-            param2: it.param2,
-            param3: it.param3,
-            param4: it.param4,
-            x: it.x as f32 * 1e-7,
-            y: it.y as f32 * 1e-7,
-            z: it.z,
-            seq: it.seq,
-            command: it.command,
-            target_system: to.system_id,
-            target_component: to.component_id,
-            frame: it.frame,
-            current: it.current as u8,
-            autocontinue: it.autocontinue as u8,
-            mission_type: 0,
-        })
+        let (x, y) = (it.x as f32 * 1e-7, it.y as f32 * 1e-7);
+        MavMessage::MISSION_ITEM(item_msg!(MISSION_ITEM_DATA, it, to, x, y))
     }
 }
 

@@ -136,7 +136,7 @@ impl Vehicle {
                 self.trans.force_fw();
                 self.fw.brake_from_m_s = 0.0;
             }
-            FlightMode::Stabilize => self.start_forward(),
+            FlightMode::Stabilize | FlightMode::Fbwa => self.start_forward(),
             FlightMode::Rtl => {
                 self.start_forward();
                 let e = self.est.estimate();
@@ -369,8 +369,8 @@ impl Vehicle {
     /// The fixed-wing references of the present mode: (roll, pitch); sets the throttle.
     fn fw_mode_refs(&mut self, p: &Params, s: &Sticks, ni: &NavInput) -> (f32, f32) {
         match self.mode {
-            FlightMode::Manual | FlightMode::Stabilize => {
-                // Keep the navigator's integrators fresh for a later guided mode.
+            FlightMode::Manual | FlightMode::Stabilize | FlightMode::Fbwa => {
+                // The pilot's attitude within the limits and the pilot's throttle (FBWA).
                 self.fw.throttle = s.throttle;
                 let pitch_lim = if s.pitch >= 0.0 {
                     p.get(P::PTCH_LIM_MAX_DEG)

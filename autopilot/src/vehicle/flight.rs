@@ -182,7 +182,7 @@ impl Vehicle {
             }
             // Fixed-wing modes fly in outer_fw; here only when on the ground or after a
             // transition fell back to hover: land.
-            FlightMode::Manual | FlightMode::Stabilize | FlightMode::Rtl => {
+            FlightMode::Manual | FlightMode::Stabilize | FlightMode::Fbwa | FlightMode::Rtl => {
                 self.enter_mode(FlightMode::QLand);
             }
         }
@@ -424,7 +424,7 @@ impl Vehicle {
     /// FS_LONG_ACTN / FS_GCS: RTL); AUTO continues its mission as ArduPlane's default does.
     fn fw_failsafe_rtl(&self) -> bool {
         match self.mode {
-            FlightMode::Manual | FlightMode::Stabilize => true,
+            FlightMode::Manual | FlightMode::Stabilize | FlightMode::Fbwa => true,
             FlightMode::Guided => self.trans.fw_or_to_fw(),
             _ => false,
         }

@@ -278,7 +278,7 @@ impl Vehicle {
         let h = self.est.estimate().health;
         let on_ground_armed = self.armed && self.landed == LandedState::OnGround;
         match mode {
-            FlightMode::Manual | FlightMode::Stabilize => {
+            FlightMode::Manual | FlightMode::Stabilize | FlightMode::Fbwa => {
                 if on_ground_armed {
                     return Err(ModeError::OnGround);
                 }
@@ -577,6 +577,7 @@ pub fn mode_text(mode: FlightMode) -> &'static str {
     match mode {
         FlightMode::Manual => "Mode MANUAL",
         FlightMode::Stabilize => "Mode STABILIZE",
+        FlightMode::Fbwa => "Mode FBWA",
         FlightMode::Auto => "Mode AUTO",
         FlightMode::Rtl => "Mode RTL",
         FlightMode::Guided => "Mode GUIDED",
