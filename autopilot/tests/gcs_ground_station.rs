@@ -54,19 +54,7 @@ impl Gs {
     }
 
     fn command(&mut self, command: u16, p: [f32; 7]) -> Vec<MavMessage> {
-        self.send(MavMessage::COMMAND_LONG(COMMAND_LONG_DATA {
-            param1: p[0],
-            param2: p[1],
-            param3: p[2],
-            param4: p[3],
-            param5: p[4],
-            param6: p[5],
-            param7: p[6],
-            command,
-            target_system: 1,
-            target_component: 1,
-            confirmation: 0,
-        }));
+        self.send(pacflyer_autopilot::mavlink::command_long((1, 1), command, &p));
         self.run(30)
     }
 

@@ -11,40 +11,35 @@ use super::link::LinkId;
 use super::reply::{Peer, Reply};
 use super::Gcs;
 
+/// A [`MissionItem`] from MISSION_ITEM_INT or the legacy MISSION_ITEM (the same field names),
+/// with x/y already in 1e-7 degrees.
+macro_rules! item_from {
+    ($m:expr, $x:expr, $y:expr) => {
+        MissionItem {
+            seq: $m.seq,
+            frame: $m.frame,
+            command: $m.command,
+            current: $m.current != 0,
+            autocontinue: $m.autocontinue != 0,
+            param1: $m.param1,
+            param2: $m.param2,
+            param3: $m.param3,
+            param4: $m.param4,
+            x: $x,
+            y: $y,
+            z: $m.z,
+        }
+    };
+}
+
 fn item_from_int(m: &MISSION_ITEM_INT_DATA) -> MissionItem {
-    MissionItem {
-        seq: m.seq,
-        frame: m.frame,
-        command: m.command,
-        current: m.current != 0,
-        autocontinue: m.autocontinue != 0,
-        param1: m.param1,
-        param2: m.param2,
-        param3: m.param3,
-        param4: m.param4,
-        x: m.x,
-        y: m.y,
-        z: m.z,
-    }
+    item_from!(m, m.x, m.y)
 }
 
 /// Legacy MISSION_ITEM: x/y in degrees as f32 (about 1 m resolution: why MISSION_ITEM_INT
 /// exists). Converted in f32 (f64 is unreliable on the AVR); saturating, NaN -> 0.
 fn item_from_float(m: &MISSION_ITEM_DATA) -> MissionItem {
-    MissionItem {
-        seq: m.seq,
-        frame: m.frame,
-        command: m.command,
-        current: m.current != 0,
-        autocontinue: m.autocontinue != 0,
-        param1: m.param1,
-        param2: m.param2,
-        param3: m.param3,
-        param4: m.param4,
-        x: (m.x * 1e7) as i32,
-        y: (m.y * 1e7) as i32,
-        z: m.z,
-    }
+    item_from!(m, (m.x * 1e7) as i32, (m.y * 1e7) as i32)
 }
 
 impl Gcs {

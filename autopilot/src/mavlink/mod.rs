@@ -32,3 +32,21 @@ pub use frame::{
     serialize, FrameParser, Header, ParserStats, Version, MAX_FRAME_LEN, MIN_SERIALIZE_BUF,
 };
 pub use messages::MavMessage;
+
+/// A COMMAND_LONG to (`target_system`, `target_component`) with params 1-7 (ground-station
+/// side: the SITL mission runner and the tests).
+pub fn command_long(target: (u8, u8), command: u16, p: &[f32; 7]) -> MavMessage {
+    MavMessage::COMMAND_LONG(messages::COMMAND_LONG_DATA {
+        param1: p[0],
+        param2: p[1],
+        param3: p[2],
+        param4: p[3],
+        param5: p[4],
+        param6: p[5],
+        param7: p[6],
+        command,
+        target_system: target.0,
+        target_component: target.1,
+        confirmation: 0,
+    })
+}

@@ -8,13 +8,8 @@ use crate::time::Micros;
 
 use super::hil::SensorSet;
 
-/// MAVLink `MAV_SEVERITY` values the shell uses in its own STATUSTEXTs.
-pub mod severity {
-    pub const CRITICAL: u8 = 2;
-    pub const ERROR: u8 = 3;
-    pub const WARNING: u8 = 4;
-    pub const INFO: u8 = 6;
-}
+/// MAVLink `MAV_SEVERITY` values for the shell's own STATUSTEXTs (the core's table).
+pub use crate::mavlink::consts::severity;
 
 /// The core as the SITL shell drives it. Call order per step: `handle_*` inputs (any order,
 /// non-decreasing `now`), then `update(now)`, then drain `poll_link_frame` for every link and

@@ -16,7 +16,7 @@
 
 use crate::gcs::reply::Peer;
 use crate::mavlink::messages::{
-    MavMessage, COMMAND_LONG_DATA, HEARTBEAT_DATA, MISSION_COUNT_DATA, REQUEST_DATA_STREAM_DATA,
+    MavMessage, HEARTBEAT_DATA, MISSION_COUNT_DATA, REQUEST_DATA_STREAM_DATA,
 };
 use crate::mission_item::MissionItem;
 use crate::modes::FlightMode;
@@ -460,19 +460,7 @@ impl MissionRunner {
     }
 
     fn command(&self, command: u16, p: [f32; 7]) -> MavMessage {
-        MavMessage::COMMAND_LONG(COMMAND_LONG_DATA {
-            param1: p[0],
-            param2: p[1],
-            param3: p[2],
-            param4: p[3],
-            param5: p[4],
-            param6: p[5],
-            param7: p[6],
-            command,
-            target_system: self.vehicle.0,
-            target_component: self.vehicle.1,
-            confirmation: 0,
-        })
+        crate::mavlink::command_long(self.vehicle, command, &p)
     }
 
     fn item_msg(&self, it: &MissionItem) -> MavMessage {
