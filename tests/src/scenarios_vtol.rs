@@ -5,12 +5,15 @@
 //! - `vtol-stabilize`: QLOITER take-off to 40 m, STABILIZE (forward transition, cruise on the
 //!   level sticks), MANUAL 3 s, STABILIZE, QLOITER (back transition, brake), QLAND.
 //! - `vtol-mission`: the AUTO survey of gcs-scripts/missions/vtol-survey.plan: VTOL take-off,
-//!   DO_VTOL_TRANSITION to FW, four fixed-wing waypoints 300-400 m apart, NAV_VTOL_LAND home.
+//!   DO_VTOL_TRANSITION to FW, DO_CHANGE_SPEED 17 m/s, four fixed-wing waypoints 350-650 m
+//!   apart, NAV_VTOL_LAND home.
 //! - `vtol-rtl`: take-off, GUIDED forward transition, cruise away 400 m (DO_REPOSITION), RTL:
 //!   home at ALT_HOLD_RTL, back transition, vertical landing.
 //! - `vtol-rc-loss`: FBWA cruise on RC, the receiver goes silent: RC failsafe RTL, home.
 //! - `vtol-gps-loss`: GUIDED loiter in FW, the GPS goes silent: position lost, back transition
 //!   and QLAND where it is (baro height only).
+//! - `vtol-trans-fail`: Q_TRANS_FAIL shorter than the acceleration takes: "Transition failed",
+//!   rotors back up, QLAND (ArduPlane Q_TRANS_FAIL_ACT 0).
 
 use crate::harness::{rc_input, truth_pos, Harness};
 use crate::report::Report;
@@ -18,11 +21,17 @@ use pacflyer_autopilot::autopilot::{Autopilot, MISSION_OFFSET};
 use pacflyer_autopilot::mission::{MissionItem, MissionStore};
 use pacflyer_autopilot::modes::FlightMode;
 use pacflyer_autopilot::time::Micros;
-use pacflyer_autopilot::vehicle::{Goto, LandedState, VtolState};
+use pacflyer_autopilot::vehicle::{CommandError, Goto, LandedState, VtolState};
 use pacflyer_plant::{GeoOrigin, SimConfig};
 
-pub const NAMES: [&str; 5] =
-    ["vtol-stabilize", "vtol-mission", "vtol-rtl", "vtol-rc-loss", "vtol-gps-loss"];
+pub const NAMES: [&str; 6] = [
+    "vtol-stabilize",
+    "vtol-mission",
+    "vtol-rtl",
+    "vtol-rc-loss",
+    "vtol-gps-loss",
+    "vtol-trans-fail",
+];
 
 /// Stall speed of the plant, m/s (plant/MODEL.md).
 pub const STALL_M_S: f64 = 13.0;
@@ -35,6 +44,7 @@ pub fn run(name: &str, seed: Option<u64>) -> Option<Report> {
         "vtol-rtl" => vtol_rtl(seed),
         "vtol-rc-loss" => vtol_rc_loss(seed),
         "vtol-gps-loss" => vtol_gps_loss(seed),
+        "vtol-trans-fail" => vtol_trans_fail(seed),
         _ => return None,
     })
 }
@@ -313,28 +323,33 @@ pub fn vtol_stabilize(seed: u64) -> Report {
 /// The AUTO survey (gcs-scripts/missions/vtol-survey.plan), home first: (command, lat, lon,
 /// alt above home, param1).
 /// A 350 m x 650 m box north-east-south-west of home at 50 m.
-pub const SURVEY: [(u16, f64, f64, f32, f32); 8] = [
-    (16, 47.3977, 8.5456, 0.0, 0.0),
-    (84, 47.3977, 8.5456, 40.0, 0.0),
-    (3000, 0.0, 0.0, 0.0, 4.0),
-    (16, 47.4008476, 8.5456, 50.0, 0.0),
-    (16, 47.4008476, 8.550245, 50.0, 0.0),
-    (16, 47.3950021, 8.550245, 50.0, 0.0),
-    (16, 47.3950021, 8.5456, 50.0, 0.0),
-    (85, 47.3977, 8.5456, 0.0, 0.0),
+pub const SURVEY: [(u16, f64, f64, f32, f32, f32); 9] = [
+    (16, 47.3977, 8.5456, 0.0, 0.0, 0.0),
+    (84, 47.3977, 8.5456, 40.0, 0.0, 0.0),
+    (3000, 0.0, 0.0, 0.0, 4.0, 0.0),
+    (178, 0.0, 0.0, 0.0, 0.0, SURVEY_AIRSPEED_M_S),
+    (16, 47.4008476, 8.5456, 50.0, 0.0, 0.0),
+    (16, 47.4008476, 8.550245, 50.0, 0.0, 0.0),
+    (16, 47.3950021, 8.550245, 50.0, 0.0, 0.0),
+    (16, 47.3950021, 8.5456, 50.0, 0.0, 0.0),
+    (85, 47.3977, 8.5456, 0.0, 0.0, 0.0),
 ];
 
-fn storage_with(items: &[(u16, f64, f64, f32, f32)]) -> crate::harness::CoreStorage {
+/// The survey's DO_CHANGE_SPEED airspeed, m/s.
+pub const SURVEY_AIRSPEED_M_S: f32 = 17.0;
+
+fn storage_with(items: &[(u16, f64, f64, f32, f32, f32)]) -> crate::harness::CoreStorage {
     let mut storage = crate::harness::CoreStorage::new();
     let mut store = MissionStore::load(&mut storage, MISSION_OFFSET);
     let slots = store.begin_write(&mut storage, items.len() as u16).expect("space");
-    for (seq, &(command, lat, lon, alt, p1)) in items.iter().enumerate() {
+    for (seq, &(command, lat, lon, alt, p1, p2)) in items.iter().enumerate() {
         let item = MissionItem {
             seq: seq as u16,
             frame: if seq == 0 { 0 } else { 3 },
             command,
             autocontinue: true,
             param1: p1,
+            param2: p2,
             x: (lat * 1e7).round() as i32,
             y: (lon * 1e7).round() as i32,
             z: alt,
@@ -360,10 +375,11 @@ pub fn vtol_mission(seed: u64) -> Report {
     r.require("armed", v.request_arm(now, false).is_ok());
     r.require("AUTO", v.request_mode(now, FlightMode::Auto).is_ok());
     let t0 = f.h.time_s();
-    let wps: Vec<(f64, f64)> = SURVEY[3..7].iter().map(|w| ne_of(&origin, w.1, w.2)).collect();
+    let wps: Vec<(f64, f64)> = SURVEY[4..8].iter().map(|w| ne_of(&origin, w.1, w.2)).collect();
     let mut closest = vec![f64::MAX; wps.len()];
     let mut order = Vec::new();
     let mut v_min_fw = f64::MAX;
+    let (mut v_sum, mut v_n) = (0.0, 0u32);
     let done = f.until(
         600.0,
         |f| {
@@ -377,22 +393,30 @@ pub fn vtol_mission(seed: u64) -> Report {
             }
             if f.h.core.vehicle().vtol_state() == VtolState::Fw {
                 v_min_fw = v_min_fw.min(f.h.truth().airspeed_m_s);
+                // Legs after the first waypoint: the speed has settled on DO_CHANGE_SPEED's.
+                if cur >= 5 {
+                    v_sum += f.h.estimate().airspeed_m_s as f64;
+                    v_n += 1;
+                }
             }
         },
         |f| !f.h.core.vehicle().armed(),
     );
     r.require("mission ended disarmed", done);
     r.set("mission_s", f.h.time_s() - t0);
-    order.retain(|&s| SURVEY[s as usize].0 != 3000);
-    r.require("items flown in order", order == vec![1, 3, 4, 5, 6, 7]);
+    order.retain(|&s| SURVEY[s as usize].0 < 100);
+    r.require("items flown in order", order == vec![1, 4, 5, 6, 7, 8]);
     let radius = f.h.core.params().get(pacflyer_autopilot::params::ParamId::WP_RADIUS) as f64;
     for (i, c) in closest.iter().enumerate() {
         // Passed within WP_RADIUS by the estimate (or overflown): truth adds its error.
         r.at_most(&format!("wp{}_pass_m", i + 1), *c, radius + 10.0);
     }
     at_least(&mut r, "fw_min_airspeed_m_s", v_min_fw, STALL_M_S);
-    let home = ne_of(&origin, SURVEY[7].1, SURVEY[7].2);
-    landing_errors(&mut r, &f, home, (SURVEY[7].1, SURVEY[7].2));
+    let v_mean = v_sum / v_n.max(1) as f64;
+    r.set("leg_mean_airspeed_m_s", v_mean);
+    r.at_most("leg_airspeed_error_m_s", (v_mean - SURVEY_AIRSPEED_M_S as f64).abs(), 1.0);
+    let home = ne_of(&origin, SURVEY[8].1, SURVEY[8].2);
+    landing_errors(&mut r, &f, home, (SURVEY[8].1, SURVEY[8].2));
     touchdown(&mut r, &f);
     r.require("on the ground", f.h.truth().on_ground);
     f.report_transitions(&mut r);
@@ -408,6 +432,8 @@ pub fn vtol_rtl(seed: u64) -> Report {
     r.require("took off", f.take_off(FlightMode::Guided, 40.0));
     let now = f.h.now();
     r.require("transition accepted", f.h.core.vehicle_mut().request_transition(now, true).is_ok());
+    let again = f.h.core.vehicle_mut().request_transition(now, false);
+    r.require("in transition: refused", again == Err(CommandError::InTransition));
     let far = Goto { lat_e7: 474_013_000, lon_e7: 85_456_000, alt_m: 60.0, alt_relative: true };
     r.require("in FW", f.until(30.0, |_| {}, |f| f.h.core.vehicle().vtol_state() == VtolState::Fw));
     let now = f.h.now();
@@ -506,5 +532,46 @@ pub fn vtol_gps_loss(seed: u64) -> Report {
     );
     r.require("on the ground", f.h.truth().on_ground);
     f.report_transitions(&mut r);
+    r
+}
+
+/// vtol-trans-fail: Q_TRANS_FAIL = 2 s (the airspeed needs about 4 s to reach AIRSPEED_MIN):
+/// STABILIZE from QLOITER, the transition times out, the rotors tilt back, QLAND lands.
+pub fn vtol_trans_fail(seed: u64) -> Report {
+    use pacflyer_autopilot::params::ParamId as P;
+    let mut r = Report::new("vtol-trans-fail");
+    let mut f = Flight::new(seed);
+    f.h.core.params_mut().set(P::Q_TRANS_FAIL, 2.0).expect("in range");
+    r.require("took off", f.take_off(FlightMode::QLoiter, 30.0));
+    let alt0 = f.alt_m();
+    r.require("STABILIZE", f.mode(FlightMode::Stabilize));
+    let t0 = f.h.time_s();
+    let failed = f.until(10.0, |_| {}, |f| f.h.core.vehicle().mode() == FlightMode::QLand);
+    r.require("QLAND after the failed transition", failed);
+    r.set("failed_after_s", f.h.time_s() - t0);
+    r.require("back in MC", f.h.core.vehicle().vtol_state() == VtolState::Mc);
+    r.require("never FW", f.vtol.iter().all(|v| v.1 != VtolState::Fw));
+    let mut tilt_up_at = None;
+    let mut peak_pitch: f64 = 0.0;
+    let landed = f.until(
+        90.0,
+        |f| {
+            if f.alt_m() > 10.0 {
+                peak_pitch = peak_pitch.max(f.h.truth().euler_rad[1].to_degrees().abs());
+            }
+            if tilt_up_at.is_none() && f.h.core.actuators().0[4] == 0.0 {
+                tilt_up_at = Some(f.h.time_s());
+            }
+        },
+        |f| !f.h.core.vehicle().armed(),
+    );
+    r.require("rotors back up", tilt_up_at.is_some());
+    r.require("landed and disarmed", landed);
+    touchdown(&mut r, &f);
+    r.set("alt_at_start_m", alt0);
+    // The QLAND descent starts at once: judged above 10 m, the climb-out of the failure.
+    r.set("peak_pitch_deg", peak_pitch);
+    r.require("controlled (pitch < 35 deg)", peak_pitch < 35.0);
+    r.require("on the ground", f.h.truth().on_ground);
     r
 }

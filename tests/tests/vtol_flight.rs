@@ -39,3 +39,9 @@ fn gps_loss_in_cruise_back_transitions_and_lands() {
     let r = run("vtol-gps-loss");
     assert!(r.pass, "{:?}", r.failures);
 }
+
+#[test]
+fn failed_forward_transition_lands() {
+    let r = run("vtol-trans-fail");
+    assert!(r.pass, "{:?}", r.failures);
+}
