@@ -37,7 +37,10 @@ pub fn run(name: &str, opts: &Options) -> Option<Report> {
         "hover-position" => hover_position(opts),
         "hover-takeoff-land" => hover_takeoff_land(opts),
         "mixer-error" => mixer_error(),
-        _ => return crate::scenarios_cruise::run(name, opts.seed),
+        _ => {
+            return crate::scenarios_cruise::run(name, opts.seed)
+                .or_else(|| crate::scenarios_vtol::run(name, opts.seed))
+        }
     })
 }
 

@@ -201,12 +201,20 @@ impl Flight {
 
 /// Landing error on truth, and the part the controller owns: the estimate's distance from the
 /// point (the rest is the GPS/estimator error after minutes of flight).
-fn landing_errors(r: &mut Report, f: &Flight, truth_ne: (f64, f64), point: (f64, f64)) {
+///
+/// `point`: the landing point as the core knows it (lat, lon deg): the mission's point, or
+/// `None` for the core's home (set where it armed, from the estimate then). Truth allows the
+/// plant's GPS error twice (at arming and at landing; 30 s correlated, a few metres each).
+fn landing_errors(r: &mut Report, f: &Flight, truth_ne: (f64, f64), point: Option<(f64, f64)>) {
     let e = f.h.estimate();
     let origin = f.h.sim.config().origin;
     let est = ne_of(&origin, e.lat_e7 as f64 * 1e-7, e.lon_e7 as f64 * 1e-7);
+    let point = point.unwrap_or_else(|| {
+        let h = f.h.core.vehicle().home().expect("home");
+        (h.lat_e7 as f64 * 1e-7, h.lon_e7 as f64 * 1e-7)
+    });
     let target = ne_of(&origin, point.0, point.1);
-    r.at_most("landing_error_m", f.horizontal_m(truth_ne), 5.0);
+    r.at_most("landing_error_m", f.horizontal_m(truth_ne), 8.0);
     // QRTL lands within its 2 m radius of home (flight.rs QRTL_LAND_RADIUS_M).
     r.at_most("landing_error_estimate_m", (est.0 - target.0).hypot(est.1 - target.1), 2.0);
 }
@@ -416,7 +424,7 @@ pub fn vtol_mission(seed: u64) -> Report {
     r.set("leg_mean_airspeed_m_s", v_mean);
     r.at_most("leg_airspeed_error_m_s", (v_mean - SURVEY_AIRSPEED_M_S as f64).abs(), 1.0);
     let home = ne_of(&origin, SURVEY[8].1, SURVEY[8].2);
-    landing_errors(&mut r, &f, home, (SURVEY[8].1, SURVEY[8].2));
+    landing_errors(&mut r, &f, home, Some((SURVEY[8].1, SURVEY[8].2)));
     touchdown(&mut r, &f);
     r.require("on the ground", f.h.truth().on_ground);
     f.report_transitions(&mut r);
@@ -450,7 +458,7 @@ pub fn vtol_rtl(seed: u64) -> Report {
         f.until(240.0, |f| alt_max = alt_max.max(f.alt_m()), |f| !f.h.core.vehicle().armed()),
     );
     r.set("rtl_max_alt_m", alt_max);
-    landing_errors(&mut r, &f, home, (47.3977, 8.5456));
+    landing_errors(&mut r, &f, home, None);
     r.require("on the ground", f.h.truth().on_ground);
     f.report_transitions(&mut r);
     r
@@ -489,7 +497,7 @@ pub fn vtol_rc_loss(seed: u64) -> Report {
     r.require("RC failsafe: RTL", rtl);
     r.set("failsafe_after_s", f.h.time_s() - t_loss);
     r.require("landed", f.land(240.0));
-    landing_errors(&mut r, &f, ne_of(&origin, 47.3977, 8.5456), (47.3977, 8.5456));
+    landing_errors(&mut r, &f, ne_of(&origin, 47.3977, 8.5456), None);
     r.require("on the ground", f.h.truth().on_ground);
     f.report_transitions(&mut r);
     r

@@ -21,6 +21,9 @@ fn main() {
             for n in pacflyer_tests::scenarios_cruise::NAMES {
                 println!("{n}");
             }
+            for n in pacflyer_tests::scenarios_vtol::NAMES {
+                println!("{n}");
+            }
         }
         Some("run") => {
             let Some(name) = args.get(1) else { usage() };
