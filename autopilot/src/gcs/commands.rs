@@ -171,6 +171,11 @@ pub fn decode(c: &CommandIn) -> Result<Action, u8> {
             if !c.position_valid || !valid_lat_lon(c.lat_e7, c.lon_e7) || !c.z.is_finite() {
                 return Err(result::DENIED);
             }
+            // COMMAND_INT: the altitude must be AMSL (a relative or terrain frame would need
+            // the old home or terrain data to resolve).
+            if !matches!(c.frame, None | Some(frame::GLOBAL) | Some(frame::GLOBAL_INT)) {
+                return Err(result::DENIED);
+            }
             let pos = Position { lat_e7: c.lat_e7, lon_e7: c.lon_e7, alt_msl_m: c.z };
             v(VehicleCommand::SetHome(Some(pos)))
         }
@@ -287,7 +292,6 @@ impl Gcs {
                     Ok(()) => {
                         let follow = match vc {
                             VehicleCommand::MissionSetCurrent { .. } => Some(Reply::MissionCurrent),
-                            VehicleCommand::SetHome(_) => Some(Reply::Stream(Stream::HomePosition)),
                             _ => None,
                         };
                         // The next HEARTBEAT/EXTENDED_SYS_STATE should show the change.

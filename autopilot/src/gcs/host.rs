@@ -153,6 +153,8 @@ pub struct Telemetry {
     pub sensors_health: u32,
     /// Main-loop load in 0.1 % (SYS_STATUS `load`).
     pub load_permille: u16,
+    /// Unix time at boot, us (SYSTEM_TIME; 0 = unknown).
+    pub unix_boot_us: u64,
     /// Battery monitor state (`None`: no monitor).
     pub battery: Option<BatteryReport>,
     /// `MAV_LANDED_STATE` and `MAV_VTOL_STATE`.
@@ -202,6 +204,7 @@ impl Telemetry {
             sensors_enabled: 0,
             sensors_health: 0,
             load_permille: 0,
+            unix_boot_us: 0,
             battery: None,
             landed_state: 0,
             vtol_state: 0,

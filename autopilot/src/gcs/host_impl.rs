@@ -267,6 +267,7 @@ impl<S: Storage> GcsHost for CoreHost<'_, S> {
             sensors_enabled: enabled,
             sensors_health: health,
             load_permille: 0,
+            unix_boot_us: 0,
             battery: self.battery.report(now, self.params),
             landed_state: st.landed as u8,
             vtol_state: st.vtol as u8,

@@ -73,6 +73,10 @@ pub struct Gcs {
     telemetry_stale: bool,
     /// Main-loop load reported by the shell (SYS_STATUS `load`), 0.1 %.
     load_permille: u16,
+    /// Unix time at boot from the shell, us (0 = unknown), and the board's unique id
+    /// (AUTOPILOT_VERSION `uid`, 0 = none).
+    unix_boot_us: u64,
+    uid: u64,
     now: Micros,
     system_id: u8,
     sysid_param: Option<usize>,
@@ -95,6 +99,8 @@ impl Gcs {
             telemetry: Telemetry::initial(),
             telemetry_stale: true,
             load_permille: 0,
+            unix_boot_us: 0,
+            uid: 0,
             now: Micros::ZERO,
             system_id: DEFAULT_SYSTEM_ID,
             sysid_param,
@@ -132,6 +138,17 @@ impl Gcs {
     /// per loop or per second; values above 1000 are clamped.
     pub fn set_load_permille(&mut self, load: u16) {
         self.load_permille = load.min(1000);
+    }
+
+    /// Unix time at boot (us), for SYSTEM_TIME: the shell knows the wall clock (SITL) or a
+    /// GPS time (board), the core does not.
+    pub fn set_unix_boot_us(&mut self, unix_us: u64) {
+        self.unix_boot_us = unix_us;
+    }
+
+    /// The unique id of this board for AUTOPILOT_VERSION `uid` (0: none, as without one).
+    pub fn set_uid(&mut self, uid: u64) {
+        self.uid = uid;
     }
 
     /// Queues a text for STATUSTEXT on every link.
@@ -224,10 +241,9 @@ impl Gcs {
                 };
                 let valid = (-900_000_000..=900_000_000).contains(&pos.lat_e7)
                     && (-1_800_000_000..=1_800_000_000).contains(&pos.lon_e7);
+                // HOME_POSITION follows on every link once the snapshot shows the new home.
                 if valid && host.command(now, VehicleCommand::SetHome(Some(pos))).is_ok() {
                     self.telemetry_stale = true;
-                    let q = &mut self.links[link as usize].queue;
-                    q.push(Reply::Stream(streams::Stream::HomePosition));
                 }
             }
             M::REQUEST_DATA_STREAM(m) if self.for_us(m.target_system, m.target_component) => {
@@ -290,9 +306,16 @@ impl Gcs {
             }
         }
         if self.telemetry_stale || self.links.iter().any(|l| l.schedule.any_due(now)) {
+            let home = self.telemetry.home;
             host.telemetry(now, &mut self.telemetry);
             self.telemetry.load_permille = self.load_permille;
+            self.telemetry.unix_boot_us = self.unix_boot_us;
             self.telemetry_stale = false;
+            // A new or moved home goes out at once on every link, as on ArduPilot (arming,
+            // DO_SET_HOME, SET_HOME_POSITION), not only with the 0.2 Hz stream.
+            if self.telemetry.home.is_some() && self.telemetry.home != home {
+                self.broadcast(Reply::Stream(streams::Stream::HomePosition));
+            }
         }
     }
 
@@ -403,7 +426,7 @@ impl Gcs {
             }
             Reply::Stream(s) => self.render_stream(s),
             Reply::MissionCurrent => self.render_stream(streams::Stream::MissionCurrent),
-            _ => render::reply(r, self.system_id),
+            _ => render::reply(r, self.uid),
         }
     }
 }

@@ -292,8 +292,8 @@ pub fn stream(
         }
         Stream::BatteryStatus => battery_status(t.battery.as_ref()?),
         Stream::SystemTime => MavMessage::SYSTEM_TIME(SYSTEM_TIME_DATA {
-            // No GPS time in the sensor set: 0 means "unknown" to ground stations.
-            time_unix_usec: 0,
+            // 0 means "unknown" to ground stations.
+            time_unix_usec: if t.unix_boot_us == 0 { 0 } else { t.unix_boot_us + now.0 },
             time_boot_ms: ms,
         }),
         Stream::HomePosition => {
@@ -457,8 +457,9 @@ pub fn mission_item(it: &MissionItem, to: Peer, int: bool) -> MavMessage {
     }
 }
 
-/// The protocol replies that need no state beyond the reply itself.
-pub fn reply(r: &Reply, system_id: u8) -> Option<MavMessage> {
+/// The protocol replies that need no state beyond the reply itself; `uid` for
+/// AUTOPILOT_VERSION.
+pub fn reply(r: &Reply, uid: u64) -> Option<MavMessage> {
     let m = match *r {
         Reply::CommandAck { to, command, result } => MavMessage::COMMAND_ACK(COMMAND_ACK_DATA {
             command,
@@ -511,7 +512,7 @@ pub fn reply(r: &Reply, system_id: u8) -> Option<MavMessage> {
         Reply::AutopilotVersion => MavMessage::AUTOPILOT_VERSION(AUTOPILOT_VERSION_DATA {
             capabilities: CAPABILITIES,
             flight_sw_version: flight_sw_version(),
-            uid: system_id as u64,
+            uid,
             middleware_sw_version: 0,
             os_sw_version: 0,
             board_version: 0,

@@ -1009,3 +1009,185 @@ fn sys_status_reports_the_shells_load() {
     let out = st.run(1100);
     assert!(out.iter().any(|m| matches!(m, MavMessage::SYS_STATUS(s) if s.load == 250)));
 }
+
+#[test]
+fn home_position_goes_to_every_link_when_home_changes() {
+    let mut st = Station::new();
+    let _ = st.run(50);
+    // Home appears (e.g. set by arming): every link gets HOME_POSITION at once, not in 5 s.
+    st.host.telemetry.home =
+        Some(Position { lat_e7: 473_977_420, lon_e7: 85_455_940, alt_msl_m: 488.0 });
+    let mut seen = [false; 2];
+    for (i, link) in [0u8, 1].into_iter().enumerate() {
+        st.link = link;
+        let out = st.run(if i == 0 { 300 } else { 0 });
+        seen[i] =
+            out.iter().any(|m| matches!(m, MavMessage::HOME_POSITION(h) if h.altitude == 488_000));
+    }
+    assert_eq!(seen, [true, true]);
+    // Unchanged: no repeat before the 0.2 Hz stream.
+    st.link = 0;
+    let out = st.run(1000);
+    assert!(!out.iter().any(|m| matches!(m, MavMessage::HOME_POSITION(_))));
+}
+
+#[test]
+fn system_time_carries_unix_time_once_the_shell_knows_it() {
+    let mut st = Station::new();
+    let sys_time = |st: &mut Station| {
+        st.run(5100).into_iter().find_map(|m| match m {
+            MavMessage::SYSTEM_TIME(t) => Some(t),
+            _ => None,
+        })
+    };
+    assert_eq!(sys_time(&mut st).unwrap().time_unix_usec, 0, "unknown");
+    st.gcs.set_unix_boot_us(1_765_000_000_000_000);
+    let t = sys_time(&mut st).unwrap();
+    assert_eq!(t.time_unix_usec, 1_765_000_000_000_000 + t.time_boot_ms as u64 * 1000);
+}
+
+#[test]
+fn autopilot_version_has_exactly_the_supported_capabilities() {
+    use crate::mavlink::consts::capability as c;
+    let mut st = Station::new();
+    st.gcs.set_uid(0x1234_5678_9abc);
+    let a = st.command(cmd::REQUEST_MESSAGE, [148.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]);
+    let v = a
+        .iter()
+        .find_map(|m| match m {
+            MavMessage::AUTOPILOT_VERSION(v) => Some(v.clone()),
+            _ => None,
+        })
+        .unwrap();
+    // What the core handles; not SET_ATTITUDE_TARGET (128), SET_POSITION_TARGET_* (256, 512),
+    // PARAM_UNION (16), FTP (32), MISSION_FENCE / MISSION_RALLY (fence and rally lists are
+    // refused): a ground station would try them.
+    assert_eq!(
+        v.capabilities,
+        c::MISSION_FLOAT | c::PARAM_FLOAT | c::MISSION_INT | c::COMMAND_INT | c::MAVLINK2
+    );
+    assert_eq!(v.uid, 0x1234_5678_9abc);
+    let want = (env!("CARGO_PKG_VERSION_MAJOR").parse::<u32>().unwrap() << 24)
+        | (env!("CARGO_PKG_VERSION_MINOR").parse::<u32>().unwrap() << 16)
+        | (env!("CARGO_PKG_VERSION_PATCH").parse::<u32>().unwrap() << 8);
+    assert_eq!(v.flight_sw_version, want, "major.minor.patch, type DEV");
+    // REQUEST_AUTOPILOT_CAPABILITIES needs param1 = 1.
+    let a = st.command(cmd::REQUEST_AUTOPILOT_CAPABILITIES, [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]);
+    assert_eq!(acks(&a), vec![(520, result::DENIED)]);
+}
+
+#[test]
+fn command_int_runs_the_same_commands_as_command_long() {
+    let mut st = Station::new();
+    let int = |command: u16, p: [f32; 4], frame: u8, x: i32, y: i32, z: f32| {
+        MavMessage::COMMAND_INT(COMMAND_INT_DATA {
+            param1: p[0],
+            param2: p[1],
+            param3: p[2],
+            param4: p[3],
+            x,
+            y,
+            z,
+            command,
+            target_system: 1,
+            target_component: 1,
+            frame,
+            ..COMMAND_INT_DATA::DEFAULT
+        })
+    };
+    use crate::mavlink::consts::frame as fr;
+    let cases: [(MavMessage, u16, u8); 6] = [
+        (
+            int(cmd::COMPONENT_ARM_DISARM, [1.0, 0.0, 0.0, 0.0], fr::MISSION, 0, 0, 0.0),
+            400,
+            result::ACCEPTED,
+        ),
+        (
+            int(cmd::COMPONENT_ARM_DISARM, [7.0, 0.0, 0.0, 0.0], fr::MISSION, 0, 0, 0.0),
+            400,
+            result::DENIED,
+        ),
+        (
+            int(cmd::DO_SET_MODE, [1.0, 19.0, 0.0, 0.0], fr::MISSION, 0, 0, 0.0),
+            176,
+            result::ACCEPTED,
+        ),
+        (
+            int(cmd::DO_SET_HOME, [0.0; 4], fr::GLOBAL_INT, 473_977_420, 85_455_940, 488.0),
+            179,
+            result::ACCEPTED,
+        ),
+        // A relative home altitude cannot be resolved: refused, not misread as AMSL.
+        (
+            int(
+                cmd::DO_SET_HOME,
+                [0.0; 4],
+                fr::GLOBAL_RELATIVE_ALT_INT,
+                473_977_420,
+                85_455_940,
+                5.0,
+            ),
+            179,
+            result::DENIED,
+        ),
+        (int(31_999, [0.0; 4], fr::MISSION, 0, 0, 0.0), 31_999, result::UNSUPPORTED),
+    ];
+    for (msg, command, want) in cases {
+        st.send(msg);
+        assert_eq!(acks(&st.answers(20)), vec![(command, want)], "command {command}");
+    }
+    assert_eq!(st.host.telemetry.mode, crate::modes::FlightMode::QLoiter);
+    assert_eq!(st.host.telemetry.home.unwrap().alt_msl_m, 488.0);
+}
+
+#[test]
+fn battery_state_in_sys_status_and_battery_status() {
+    use crate::battery::{BatteryReport, Level};
+    use crate::mavlink::consts::charge_state;
+    let mut st = Station::new();
+    let mut cells = [0u16; crate::sensors::BATTERY_MAX_CELLS];
+    cells[..4].copy_from_slice(&[4100, 4101, 4099, 4100]);
+    st.host.telemetry.battery = Some(BatteryReport {
+        voltage_v: 16.4,
+        current_a: Some(31.25),
+        consumed_mah: 1234.4,
+        consumed_wh: 20.0,
+        remaining_pct: Some(75),
+        cells_mv: cells,
+        healthy: true,
+        failsafe: Level::Low,
+    });
+    let out = st.run(1100);
+    let s = out.iter().rev().find_map(|m| match m {
+        MavMessage::SYS_STATUS(s) => Some(s.clone()),
+        _ => None,
+    });
+    let s = s.unwrap();
+    assert_eq!((s.voltage_battery, s.current_battery, s.battery_remaining), (16_400, 3125, 75));
+    let b = out.iter().rev().find_map(|m| match m {
+        MavMessage::BATTERY_STATUS(b) => Some(b.clone()),
+        _ => None,
+    });
+    let b = b.unwrap();
+    assert_eq!(&b.voltages[..5], &[4100, 4101, 4099, 4100, u16::MAX]);
+    assert_eq!((b.current_consumed, b.energy_consumed), (1234, 720));
+    assert_eq!((b.battery_remaining, b.charge_state), (75, charge_state::LOW));
+    // A monitor without cells or current: the pack voltage in cell 0, the rest unknown.
+    st.host.telemetry.battery = Some(BatteryReport {
+        voltage_v: 12.6,
+        current_a: None,
+        cells_mv: [0; crate::sensors::BATTERY_MAX_CELLS],
+        remaining_pct: None,
+        healthy: true,
+        failsafe: Level::None,
+        ..BatteryReport::default()
+    });
+    let b = st.run(1100).into_iter().rev().find_map(|m| match m {
+        MavMessage::BATTERY_STATUS(b) => Some(b),
+        _ => None,
+    });
+    let b = b.unwrap();
+    assert_eq!((b.voltages[0], b.voltages[1]), (12_600, u16::MAX));
+    assert_eq!((b.current_battery, b.current_consumed, b.battery_remaining), (-1, -1, -1));
+    assert_eq!(b.charge_state, charge_state::OK);
+}

@@ -19,14 +19,32 @@ pub struct CoreAdapter {
 
 impl CoreAdapter {
     pub fn new(storage: FileStorage, now: Micros) -> Self {
-        let ap = Autopilot::new(storage, now);
-        tracing::info!(loaded = ap.loaded_params(), "parameters loaded from storage");
+        let uid = uid_of(storage.path());
+        let mut ap = Autopilot::new(storage, now);
+        tracing::info!(loaded = ap.loaded_params(), uid, "parameters loaded from storage");
+        // SITL "hardware": the uid of the storage file (a restart keeps it, two vehicles
+        // differ); unix time at boot = now - core time, as ArduPilot's SITL GPS time.
+        ap.gcs_mut().set_uid(uid);
+        let unix_now_us = std::time::SystemTime::now()
+            .duration_since(std::time::UNIX_EPOCH)
+            .map_or(0, |d| d.as_micros() as u64);
+        ap.gcs_mut().set_unix_boot_us(unix_now_us.saturating_sub(now.0));
         Self { ap }
     }
 
     pub fn autopilot(&self) -> &Autopilot<FileStorage> {
         &self.ap
     }
+}
+
+/// FNV-1a of the storage file's absolute path (stable across builds, never 0).
+fn uid_of(path: &std::path::Path) -> u64 {
+    let abs = std::fs::canonicalize(path).unwrap_or_else(|_| path.to_path_buf());
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for b in abs.as_os_str().as_encoded_bytes() {
+        h = (h ^ *b as u64).wrapping_mul(0x0000_0100_0000_01b3);
+    }
+    h.max(1)
 }
 
 impl SitlCore for CoreAdapter {
@@ -123,6 +141,10 @@ impl SitlCore for CoreAdapter {
                 self.system_id()
             ))
         }
+    }
+
+    fn set_load_permille(&mut self, load: u16) {
+        self.ap.gcs_mut().set_load_permille(load);
     }
 
     fn send_statustext(&mut self, _now: Micros, severity: u8, text: &str) {

@@ -35,6 +35,8 @@ pub trait SitlCore {
     fn system_id(&self) -> u8;
     /// Change (and persist) the system id, through the parameter protocol.
     fn set_system_id(&mut self, now: Micros, id: u8) -> Result<(), String>;
+    /// The loop's load for SYS_STATUS `load`, 0.1 % (the core owns no clock to time itself).
+    fn set_load_permille(&mut self, load: u16);
     /// Queue a STATUSTEXT from the shell (e.g. "plant lost") on every link.
     fn send_statustext(&mut self, now: Micros, severity: u8, text: &str);
 }

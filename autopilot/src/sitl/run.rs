@@ -38,6 +38,8 @@ pub const LINK_BUDGET_TIME: Duration = Duration::from_millis(2);
 const MAX_LAG: Duration = Duration::from_millis(500);
 /// Without a plant, the core is updated at least this often (core time).
 const IDLE_TICK_US: u64 = 10_000;
+/// Weight of the newest step in the SYS_STATUS load average (about 10 steps, 0.1 s at 100 Hz).
+const LOAD_EWMA: f64 = 0.1;
 /// MAVLink ids of the internal mission runner (a ground station; MAV_COMP_ID_MISSIONPLANNER).
 const RUNNER_SYSID: u8 = 255;
 const RUNNER_COMPID: u8 = 190;
@@ -125,6 +127,8 @@ pub struct Shell<C: SitlCore> {
     plant_msgs: Vec<(u64, PlantMsg)>,
     budget: u32,
     budget_time: Duration,
+    /// Smoothed core time per step over the step's wall-clock share (SYS_STATUS `load`).
+    load: f64,
 }
 
 impl<C: SitlCore> Shell<C> {
@@ -150,6 +154,7 @@ impl<C: SitlCore> Shell<C> {
             plant_msgs: Vec::new(),
             budget: LINK_BUDGET_EVENTS,
             budget_time: LINK_BUDGET_TIME,
+            load: 0.0,
         }
     }
 
@@ -280,6 +285,22 @@ impl<C: SitlCore> Shell<C> {
         }
     }
 
+    /// SYS_STATUS `load`: the core's time for one step (update and flush; ground input is
+    /// budgeted separately) over the wall time the step may take at the speed-up (the
+    /// simulated step itself for `--speedup max`), smoothed.
+    fn report_load(&mut self, busy: Duration, step_us: u64) {
+        if step_us == 0 {
+            return;
+        }
+        let f = match self.settings.speedup {
+            Speedup::Factor(f) => f,
+            Speedup::Max => 1.0,
+        };
+        let share = busy.as_secs_f64() / (step_us as f64 * 1e-6 / f);
+        self.load += LOAD_EWMA * (share - self.load);
+        self.core.set_load_permille((self.load * 1000.0).clamp(0.0, 1000.0) as u16);
+    }
+
     fn mission_end(&self) -> Option<End> {
         self.runner.as_ref()?.mission.outcome().map(|o| End::Mission(o.clone()))
     }
@@ -303,6 +324,7 @@ impl<C: SitlCore> Shell<C> {
     ) -> End {
         let lockstep = true;
         let mut pace = (Instant::now(), self.now);
+        let mut prev_now = self.now;
         let mut next_stats = self.settings.stats_interval.map(|d| Instant::now() + d);
         let lost: String = 'steps: loop {
             if let Some(end) = self.mission_end() {
@@ -347,8 +369,11 @@ impl<C: SitlCore> Shell<C> {
                     }
                 }
             }
+            let (busy_from, step_from) = (Instant::now(), prev_now);
             self.core.update(self.now);
             self.flush();
+            self.report_load(busy_from.elapsed(), self.now.since(step_from));
+            prev_now = self.now;
             if let Speedup::Factor(f) = self.settings.speedup {
                 let target =
                     pace.0 + Duration::from_secs_f64(self.now.since(pace.1) as f64 * 1e-6 / f);

@@ -26,6 +26,7 @@ struct ScriptedCore {
     link_bytes: Vec<(u64, usize, Vec<u8>)>,
     queues: [Vec<Vec<u8>>; 2],
     updates: u64,
+    load: Option<u16>,
 }
 
 impl SitlCore for ScriptedCore {
@@ -39,6 +40,9 @@ impl SitlCore for ScriptedCore {
     fn handle_gps(&mut self, _: Micros, _: &GpsFix) {}
     fn handle_rc(&mut self, _: Micros, _: &RcInput) {}
     fn handle_battery(&mut self, _: Micros, _: &BatterySample) {}
+    fn set_load_permille(&mut self, load: u16) {
+        self.load = Some(load);
+    }
     fn handle_link_bytes(&mut self, now: Micros, link: usize, bytes: &[u8]) {
         self.link_bytes.push((now.0, link, bytes.to_vec()));
         let mut e = b"ECHO".to_vec();
@@ -146,6 +150,8 @@ async fn lockstep_links_and_plant_loss() {
         assert_eq!(*t, 1_000_000 + 10_000 * (i as u64 + 1), "the plant's time is the core's clock");
     }
     assert!(core.updates >= 100, "update runs every step and keeps running without the plant");
+    let load = core.load.expect("the loop reports its load for SYS_STATUS");
+    assert!(load <= 1000, "{load}");
     assert!(shell.now.0 >= 2_500_000, "time went on after the plant was lost");
     assert!(child.try_wait().is_some(), "the hung plant was killed");
     let got = gcs_task.await.unwrap();
