@@ -14,23 +14,30 @@
 //!   and QLAND where it is (baro height only).
 //! - `vtol-trans-fail`: Q_TRANS_FAIL shorter than the acceleration takes: "Transition failed",
 //!   rotors back up, QLAND (ArduPlane Q_TRANS_FAIL_ACT 0).
+//! - `vtol-gcs-loss`: a ground station on link 0 (HEARTBEAT at 1 Hz, STATUSTEXT read back),
+//!   GUIDED loiter in FW, the heartbeats stop: GCS failsafe RTL, home. Checks the transition
+//!   texts as the ground station sees them.
 
 use crate::harness::{rc_input, truth_pos, Harness};
 use crate::report::Report;
 use pacflyer_autopilot::autopilot::{Autopilot, MISSION_OFFSET};
+use pacflyer_autopilot::mavlink::consts::{mav_autopilot, mav_type};
+use pacflyer_autopilot::mavlink::frame::{serialize, FrameParser};
+use pacflyer_autopilot::mavlink::messages::{MavMessage, HEARTBEAT_DATA};
 use pacflyer_autopilot::mission::{MissionItem, MissionStore};
 use pacflyer_autopilot::modes::FlightMode;
 use pacflyer_autopilot::time::Micros;
 use pacflyer_autopilot::vehicle::{CommandError, Goto, LandedState, VtolState};
 use pacflyer_plant::{GeoOrigin, SimConfig};
 
-pub const NAMES: [&str; 6] = [
+pub const NAMES: [&str; 7] = [
     "vtol-stabilize",
     "vtol-mission",
     "vtol-rtl",
     "vtol-rc-loss",
     "vtol-gps-loss",
     "vtol-trans-fail",
+    "vtol-gcs-loss",
 ];
 
 /// Stall speed of the plant, m/s (plant/MODEL.md).
@@ -45,12 +52,52 @@ pub fn run(name: &str, seed: Option<u64>) -> Option<Report> {
         "vtol-rc-loss" => vtol_rc_loss(seed),
         "vtol-gps-loss" => vtol_gps_loss(seed),
         "vtol-trans-fail" => vtol_trans_fail(seed),
+        "vtol-gcs-loss" => vtol_gcs_loss(seed),
         _ => return None,
     })
 }
 
-/// A flight with the VTOL-state edges timed and truth figures collected. (The vehicle's texts
-/// go out as STATUSTEXT through the ground side; gcs-scripts/tests checks those.)
+/// A ground station on link 0 of the core: sends HEARTBEATs, reads the STATUSTEXTs.
+pub struct GcsLink {
+    /// Send a HEARTBEAT every second (false: the ground station is gone).
+    pub heartbeat: bool,
+    next_hb_us: u64,
+    seq: u8,
+    rx: FrameParser,
+    /// STATUSTEXTs received: (time s, text).
+    pub texts: Vec<(f64, String)>,
+}
+
+impl GcsLink {
+    fn step(&mut self, h: &mut Harness) {
+        let now = h.now();
+        if self.heartbeat && now.0 >= self.next_hb_us {
+            self.next_hb_us = now.0 + 1_000_000;
+            let hb = MavMessage::HEARTBEAT(HEARTBEAT_DATA {
+                mavtype: mav_type::GCS,
+                autopilot: mav_autopilot::INVALID,
+                ..HEARTBEAT_DATA::DEFAULT
+            });
+            let mut buf = [0u8; 300];
+            // System 255 = SYSID_MYGCS's default: the heartbeat the GCS failsafe watches.
+            let n = serialize(self.seq, 255, 190, &hb, &mut buf).expect("fits");
+            self.seq = self.seq.wrapping_add(1);
+            h.core.handle_link_bytes(now, 0, &buf[..n]);
+        }
+        let mut buf = [0u8; 300];
+        while let Some(n) = h.core.poll_link_bytes(0, &mut buf) {
+            let mut bytes = &buf[..n];
+            while let Some((_, m)) = self.rx.parse(&mut bytes) {
+                if let MavMessage::STATUSTEXT(t) = m {
+                    let text = t.text.to_str().unwrap_or("").to_string();
+                    self.texts.push((h.time_s(), text));
+                }
+            }
+        }
+    }
+}
+
+/// A flight with the VTOL-state edges timed and truth figures collected.
 pub struct Flight {
     pub h: Harness,
     pub vtol: Vec<(f64, VtolState)>,
@@ -58,6 +105,8 @@ pub struct Flight {
     pub trans_min_alt_m: Vec<(VtolState, f64, f64)>,
     /// The GPS receiver is silent (its fixes are dropped).
     pub gps_off: bool,
+    /// A ground station on link 0 (the vehicle's texts reach it as STATUSTEXT).
+    pub gcs: Option<GcsLink>,
     trace: bool,
 }
 
@@ -72,6 +121,7 @@ impl Flight {
             vtol: vec![(0.0, VtolState::Mc)],
             trans_min_alt_m: Vec::new(),
             gps_off: false,
+            gcs: None,
             trace: std::env::var_os("PACFLYER_TRACE").is_some(),
         }
     }
@@ -85,6 +135,9 @@ impl Flight {
             step_without_gps(&mut self.h);
         } else {
             self.h.step();
+        }
+        if let Some(g) = self.gcs.as_mut() {
+            g.step(&mut self.h);
         }
         let t = self.h.time_s();
         let st = self.h.core.vehicle().vtol_state();
@@ -581,5 +634,57 @@ pub fn vtol_trans_fail(seed: u64) -> Report {
     r.set("peak_pitch_deg", peak_pitch);
     r.require("controlled (pitch < 35 deg)", peak_pitch < 35.0);
     r.require("on the ground", f.h.truth().on_ground);
+    r
+}
+
+/// vtol-gcs-loss: FS_GCS_ENABL 1, a ground station's heartbeats on link 0; GUIDED take-off,
+/// DO_VTOL_TRANSITION to FW, loiter; the heartbeats stop: after FS_GCS_TIMEOUT the GCS failsafe
+/// flies RTL (FW), back transition near home, QRTL landing. The STATUSTEXTs the ground station
+/// received must tell each step.
+pub fn vtol_gcs_loss(seed: u64) -> Report {
+    use pacflyer_autopilot::params::ParamId as P;
+    let mut r = Report::new("vtol-gcs-loss");
+    let mut f = Flight::new(seed);
+    let origin = f.h.sim.config().origin;
+    f.h.core.params_mut().set(P::FS_GCS_ENABL, 1.0).expect("in range");
+    f.gcs = Some(GcsLink {
+        heartbeat: true,
+        next_hb_us: 0,
+        seq: 0,
+        rx: FrameParser::new(),
+        texts: Vec::new(),
+    });
+    r.require("took off", f.take_off(FlightMode::Guided, 40.0));
+    let now = f.h.now();
+    r.require("transition", f.h.core.vehicle_mut().request_transition(now, true).is_ok());
+    r.require("in FW", f.until(30.0, |_| {}, |f| f.h.core.vehicle().vtol_state() == VtolState::Fw));
+    f.fly(15.0, |_| {});
+    r.require("still GUIDED", f.h.core.vehicle().mode() == FlightMode::Guided);
+    if let Some(g) = f.gcs.as_mut() {
+        g.heartbeat = false;
+    }
+    let t_loss = f.h.time_s();
+    let rtl = f.until(10.0, |_| {}, |f| f.h.core.vehicle().mode() == FlightMode::Rtl);
+    r.require("GCS failsafe: RTL", rtl);
+    r.set("failsafe_after_s", f.h.time_s() - t_loss);
+    r.require("landed", f.land(240.0));
+    landing_errors(&mut r, &f, ne_of(&origin, 47.3977, 8.5456), None);
+    touchdown(&mut r, &f);
+    let texts: Vec<String> =
+        f.gcs.as_ref().map_or(Vec::new(), |g| g.texts.iter().map(|t| t.1.clone()).collect());
+    for want in [
+        "Transition started",
+        "Transition airspeed reached",
+        "Transition done",
+        "GCS failsafe: RTL",
+        "Mode RTL",
+        "Back transition started",
+        "Back transition done",
+        "Mode QRTL",
+        "Land complete",
+    ] {
+        r.require(&format!("STATUSTEXT {want:?}"), texts.iter().any(|t| t == want));
+    }
+    f.report_transitions(&mut r);
     r
 }

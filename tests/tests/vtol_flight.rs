@@ -45,3 +45,9 @@ fn failed_forward_transition_lands() {
     let r = run("vtol-trans-fail");
     assert!(r.pass, "{:?}", r.failures);
 }
+
+#[test]
+fn gcs_loss_in_fw_guided_returns_home_with_the_texts() {
+    let r = run("vtol-gcs-loss");
+    assert!(r.pass, "{:?}", r.failures);
+}
