@@ -165,6 +165,13 @@ impl AutoState {
         self.jumps = [(0, 0); JUMP_SLOTS];
     }
 
+    /// Make `ne_m` the previous item's point: a FW leg resumed in AUTO starts where the
+    /// vehicle is, not at a point of an earlier run.
+    pub(super) fn set_previous_point(&mut self, ne_m: [f32; 2]) {
+        self.north_m = ne_m[0];
+        self.east_m = ne_m[1];
+    }
+
     /// The stored mission changed: re-read the current item.
     pub fn mission_changed(&mut self) {
         if self.phase != Phase::End {

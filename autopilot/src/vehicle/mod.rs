@@ -314,6 +314,8 @@ impl Vehicle {
                     return Err(ModeError::NeedsMission);
                 }
                 self.auto.restart();
+                let p = self.est.estimate().pos_ned_m;
+                self.auto.set_previous_point([p.x, p.y]);
             }
             FlightMode::QLoiter | FlightMode::Guided => {
                 if !h.has(Health::HORIZ_POS | Health::VERT_POS) {
