@@ -147,7 +147,7 @@ impl Vehicle {
                 let tilt_cos = (f::cosf(roll) * f::cosf(pitch)).max(0.7);
                 self.thrust_n = p.get(P::AF_MASS) * (GRAVITY_M_S2 + a_up) / tilt_cos;
                 self.descending = climb < -0.05;
-                self.nav.alt_error_m = self.hold_down_m - e.pos_ned_m.z;
+                self.nav.alt_error_m = e.pos_ned_m.z - self.hold_down_m;
             }
             FlightMode::QLoiter
             | FlightMode::Guided
