@@ -1,6 +1,7 @@
 //! Mission messages from the ground, handed to the mission transfer state machine
 //! (`crate::mission::transfer`) and its answers queued on the link they came from.
 
+use crate::mavlink::consts::mission_type;
 use crate::mavlink::messages::{MavMessage, MISSION_ITEM_DATA, MISSION_ITEM_INT_DATA};
 use crate::mission::transfer::{Outcome, Request};
 use crate::mission_item::MissionItem;
@@ -55,6 +56,24 @@ impl Gcs {
         host: &mut H,
     ) {
         use MavMessage as M;
+        // A mission_type outside MAV_MISSION_TYPE is a malformed request: ignored, so no
+        // reply carries an invalid enum (strict decoders drop such frames).
+        let mtype = match msg {
+            M::MISSION_COUNT(m) => m.mission_type,
+            M::MISSION_ITEM_INT(m) => m.mission_type,
+            M::MISSION_ITEM(m) => m.mission_type,
+            M::MISSION_REQUEST_LIST(m) => m.mission_type,
+            M::MISSION_REQUEST_INT(m) => m.mission_type,
+            M::MISSION_REQUEST(m) => m.mission_type,
+            M::MISSION_CLEAR_ALL(m) => m.mission_type,
+            _ => mission_type::MISSION,
+        };
+        if !matches!(
+            mtype,
+            mission_type::MISSION | mission_type::FENCE | mission_type::RALLY | mission_type::ALL
+        ) {
+            return;
+        }
         let t = &mut self.transfer;
         let store = &mut self.mission;
         let out: Outcome = match msg {

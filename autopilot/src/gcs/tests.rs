@@ -1191,3 +1191,25 @@ fn battery_state_in_sys_status_and_battery_status() {
     assert_eq!((b.current_battery, b.current_consumed, b.battery_remaining), (-1, -1, -1));
     assert_eq!(b.charge_state, charge_state::OK);
 }
+
+#[test]
+fn invalid_mission_type_is_ignored_not_echoed() {
+    let mut st = Station::new();
+    for mission_type in [3u8, 77] {
+        st.send(MavMessage::MISSION_REQUEST_LIST(MISSION_REQUEST_LIST_DATA {
+            target_system: 1,
+            target_component: 1,
+            mission_type,
+        }));
+        assert!(st.answers(50).is_empty(), "no reply carries mission_type {mission_type}");
+    }
+    st.send(MavMessage::MISSION_REQUEST_LIST(MISSION_REQUEST_LIST_DATA {
+        target_system: 1,
+        target_component: 1,
+        mission_type: 2,
+    }));
+    let a = st.answers(50);
+    assert!(
+        matches!(a.as_slice(), [MavMessage::MISSION_COUNT(c)] if c.mission_type == 2 && c.count == 0)
+    );
+}
