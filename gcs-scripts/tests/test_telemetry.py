@@ -1,0 +1,73 @@
+"""The telemetry set of issue 4 from the real SITL, decoded by pymavlink: every message arrives
+with plausible content, HOME_POSITION follows a DO_SET_HOME at once, SYSTEM_TIME carries the
+unix time, SYS_STATUS the loop load, RC_CHANNELS follows RC_CHANNELS_OVERRIDE."""
+
+import time
+
+import pytest
+
+import gcslib
+from gcslib import mavlink
+
+STREAMED = ["HEARTBEAT", "SYS_STATUS", "ATTITUDE", "GLOBAL_POSITION_INT", "LOCAL_POSITION_NED",
+            "GPS_RAW_INT", "VFR_HUD", "EXTENDED_SYS_STATE", "SERVO_OUTPUT_RAW", "BATTERY_STATUS",
+            "NAV_CONTROLLER_OUTPUT", "MISSION_CURRENT", "SYSTEM_TIME"]
+
+
+def collect(m, types, wall_s):
+    """The last message of each type seen within ``wall_s``."""
+    got = {}
+    deadline = time.time() + wall_s
+    while time.time() < deadline and len(got) < len(types):
+        msg = m.recv_match(type=types, blocking=True, timeout=0.5)
+        if msg is not None and msg.get_srcSystem() == m.target_system:
+            got[msg.get_type()] = msg
+    return got
+
+
+@pytest.mark.timeout(90)
+def test_every_message_of_the_set_arrives_with_sane_content(sitl):
+    m = gcslib.connect(f"udpin:127.0.0.1:{sitl.udp}")
+    gcslib.request_streams(m, 10)
+    # A position first (the estimator converges in a few simulated seconds).
+    g = gcslib.wait_msg(m, "GLOBAL_POSITION_INT", 60)
+    got = collect(m, STREAMED, 20)
+    assert sorted(got) == sorted(STREAMED), set(STREAMED) - set(got)
+
+    assert got["HEARTBEAT"].autopilot == mavlink.MAV_AUTOPILOT_ARDUPILOTMEGA
+    assert got["GPS_RAW_INT"].fix_type >= 3 and got["GPS_RAW_INT"].satellites_visible > 0
+    assert abs(got["GPS_RAW_INT"].lat - g.lat) < 1000
+    assert abs(got["ATTITUDE"].roll) < 0.2 and abs(got["ATTITUDE"].pitch) < 0.2
+    assert got["EXTENDED_SYS_STATE"].landed_state == mavlink.MAV_LANDED_STATE_ON_GROUND
+    assert got["EXTENDED_SYS_STATE"].vtol_state == mavlink.MAV_VTOL_STATE_MC
+    assert got["SERVO_OUTPUT_RAW"].servo1_raw >= 900
+    s = got["SYS_STATUS"]
+    assert 0 < s.load < 1000, s.load
+    assert s.onboard_control_sensors_health & mavlink.MAV_SYS_STATUS_SENSOR_GPS
+    assert s.onboard_control_sensors_health & mavlink.MAV_SYS_STATUS_GEOFENCE
+    # Lockstep at 4x: the vehicle's unix time is wall time at start plus simulated time.
+    t = got["SYSTEM_TIME"]
+    assert abs(t.time_unix_usec * 1e-6 - time.time()) < 300, t.time_unix_usec
+    assert got["MISSION_CURRENT"].seq == 0
+
+    # HOME_POSITION: none before home; right after DO_SET_HOME (here), on this link.
+    r = gcslib.command(m, mavlink.MAV_CMD_DO_SET_HOME, [1])
+    assert r == mavlink.MAV_RESULT_ACCEPTED
+    h = gcslib.wait_msg(m, "HOME_POSITION", 2)
+    assert abs(h.latitude - g.lat) < 2000 and abs(h.longitude - g.lon) < 2000
+
+    # RC_CHANNELS once RC is seen; RSSI unknown (255) with override input.
+    m.mav.rc_channels_override_send(m.target_system, m.target_component,
+                                    1500, 1500, 1000, 1500, 1800, 0, 0, 0)
+    rc = gcslib.wait_msg(m, "RC_CHANNELS", 10, cond=lambda c: c.chan5_raw == 1800)
+    assert rc.chancount == 5 and rc.rssi == 255 and rc.chan3_raw == 1000
+
+    # AUTOPILOT_VERSION by request; GET_MESSAGE_INTERVAL answered by MESSAGE_INTERVAL.
+    assert gcslib.command(m, mavlink.MAV_CMD_REQUEST_AUTOPILOT_CAPABILITIES, [1]) == \
+        mavlink.MAV_RESULT_ACCEPTED
+    v = gcslib.wait_msg(m, "AUTOPILOT_VERSION", 5)
+    assert v.uid != 0 and v.flight_sw_version >> 24 == 0 and (v.flight_sw_version >> 16) & 255 == 1
+    assert gcslib.command(m, mavlink.MAV_CMD_GET_MESSAGE_INTERVAL,
+                          [mavlink.MAVLINK_MSG_ID_ATTITUDE]) == mavlink.MAV_RESULT_ACCEPTED
+    mi = gcslib.wait_msg(m, "MESSAGE_INTERVAL", 5)
+    assert (mi.message_id, mi.interval_us) == (mavlink.MAVLINK_MSG_ID_ATTITUDE, 100_000)
