@@ -1,6 +1,7 @@
 """The telemetry set of issue 4 from the real SITL, decoded by pymavlink: every message arrives
 with plausible content, HOME_POSITION follows a DO_SET_HOME at once, SYSTEM_TIME carries the
-unix time, SYS_STATUS the loop load, RC_CHANNELS follows RC_CHANNELS_OVERRIDE."""
+unix time, SYS_STATUS the loop load, RC_CHANNELS follows RC_CHANNELS_OVERRIDE and the loss of
+that input is detected."""
 
 import time
 
@@ -61,6 +62,13 @@ def test_every_message_of_the_set_arrives_with_sane_content(sitl):
                                     1500, 1500, 1000, 1500, 1800, 0, 0, 0)
     rc = gcslib.wait_msg(m, "RC_CHANNELS", 10, cond=lambda c: c.chan5_raw == 1800)
     assert rc.chancount == 5 and rc.rssi == 255 and rc.chan3_raw == 1000
+    # Loss of RC is detected: the override stops, the RC receiver turns unhealthy
+    # (FS_SHORT_TIMEOUT, 1.5 s simulated).
+    rc_bit = mavlink.MAV_SYS_STATUS_SENSOR_RC_RECEIVER
+    gcslib.wait_msg(m, "SYS_STATUS", 5, cond=lambda x: x.onboard_control_sensors_health & rc_bit)
+    lost = gcslib.wait_msg(m, "SYS_STATUS", 10,
+                           cond=lambda x: not x.onboard_control_sensors_health & rc_bit)
+    assert lost.onboard_control_sensors_present & rc_bit
 
     # AUTOPILOT_VERSION by request; GET_MESSAGE_INTERVAL answered by MESSAGE_INTERVAL.
     assert gcslib.command(m, mavlink.MAV_CMD_REQUEST_AUTOPILOT_CAPABILITIES, [1]) == \
