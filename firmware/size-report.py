@@ -233,9 +233,19 @@ def fits(elf):
     return room >= need, f"{static} B static SRAM leaves {room} B; the stack needs {need} B"
 
 
+def low_flash_end(elf):
+    """(end of the `lpm`-read constants, load address of .data's image): `.progmem*` (the
+    parameter table, `flash::FlashTable`) must end below 64 KB, which a 16-bit `lpm` reaches;
+    the .data image too, for QEMU (avr6-lowdata.x). `None` for a symbol not found."""
+    out = subprocess.run(["avr-nm", str(elf)], check=True, capture_output=True, text=True).stdout
+    addr = {p[2]: int(p[0], 16) for p in (l.split() for l in out.splitlines()) if len(p) == 3}
+    return addr.get("__ctors_start"), addr.get("__data_load_start")
+
+
 def report(elf):
     s = sections(elf)
-    text, data = s.get(".text", 0), s.get(".data", 0)
+    # .text_high: the code after .data's image (avr6-lowdata.x); absent in the default layout.
+    text, data = s.get(".text", 0) + s.get(".text_high", 0), s.get(".data", 0)
     bss = s.get(".bss", 0) + s.get(".noinit", 0)
     flash, sram = text + data, data + bss
     flash_avail = FLASH_BYTES - BOOTLOADER_BYTES
@@ -298,6 +308,15 @@ def report(elf):
     if flash > flash_avail:
         print("FAIL: flash does not fit")
         ok = False
+    progmem_end, data_image = low_flash_end(elf)
+    if progmem_end is not None:
+        print(f"flash constants (.progmem, read with lpm) end at {progmem_end:#x} (limit 0x10000)")
+        if progmem_end > 0x10000:
+            print("FAIL: .progmem reaches past 64 KB: lpm cannot read all of it")
+            ok = False
+    if data_image is not None and data_image + data > 0x10000:
+        print(f"note: .data's load image at {data_image:#x}, above 64 KB: QEMU 7.2 copies it wrong "
+              "(the main firmware links with avr6-lowdata.x)")
     if stack_room < MIN_STACK_BYTES:
         print(f"FAIL: less than {MIN_STACK_BYTES} B of SRAM left for the stack")
         ok = False

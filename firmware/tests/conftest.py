@@ -1,6 +1,6 @@
 """Shared fixtures of the firmware tests: the release build (once per session) and the size
-report's verdicts, so a test that needs the core to fit the 8 KB SRAM says so (xfail with the
-measured numbers) instead of failing in a confusing way; it runs for real once it fits."""
+report's verdict, so that a test needing the core to fit the 8 KB SRAM fails with the measured
+numbers (static SRAM, stack estimate) rather than with a board that hangs silently."""
 import importlib.util
 import pathlib
 import subprocess
@@ -30,11 +30,13 @@ def built():
 
 
 def require_fit(elf):
-    """xfail the calling test if the worst-case stack of `elf` does not fit its free SRAM
-    (size-report.py's call-graph estimate plus a margin)."""
+    """Fail the calling test if the worst-case stack of `elf` does not fit its free SRAM
+    (size-report.py's call-graph estimate plus a margin): the board would then overwrite its
+    statics or hang, and the test's own failure would not say why."""
     ok, why = size_report.fits(elf)
     if not ok:
-        pytest.xfail(
-            f"{elf.name} does not fit the 8 KB SRAM ({why}): the core's constants must move "
-            "to flash (notes/requests-core.md, item F5)"
+        pytest.fail(
+            f"{elf.name} does not fit the 8 KB SRAM ({why}); `firmware/size-report.py` lists "
+            "the largest statics and the deepest stack path",
+            pytrace=False,
         )

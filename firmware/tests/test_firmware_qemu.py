@@ -8,6 +8,7 @@ reset is tested in simavr (test_firmware_simavr.py), which emulates the EEPROM.
 Run: python3 -m pytest firmware/tests/test_firmware_qemu.py
 Needs qemu-system-avr and the AVR toolchain (tests/setup.sh). PACFLYER_FW_ELF overrides the ELF.
 """
+import math
 import os
 import pathlib
 import re
@@ -34,18 +35,26 @@ pytestmark = pytest.mark.skipif(
 )
 
 
+# Constants the table may use in its numeric columns (`core::f32::consts::PI`, ...).
+RUST_CONSTS = {"PI": math.pi, "FRAC_PI_2": math.pi / 2, "FRAC_PI_4": math.pi / 4, "TAU": math.tau}
+
+
+def rust_number(expr):
+    """Value of a numeric column of the table: a literal or a `core::f32::consts` constant."""
+    e = expr.strip().replace("core::f32::consts::", "").replace("_", "")
+    sign = -1.0 if e.startswith("-") else 1.0
+    e = e.lstrip("-")
+    return sign * (RUST_CONSTS[e] if e in RUST_CONSTS else float(e.removesuffix("f32")))
+
+
 def param_table():
     """(name, default, min, max) of every row of the core's param_table! (the source of truth
     the firmware's answers must match)."""
     text = PARAMS_RS.read_text()
     body = text[text.index("param_table! {") :]
     body = body[: body.index("\n}\n")]
-    rows = re.findall(
-        r"^\s*([A-Z][A-Z0-9_]*)\s*:\s*([-0-9.eE_+]+)\s*,\s*([-0-9.eE_+]+)\s*,\s*([-0-9.eE_+]+)\s*,",
-        body,
-        re.M,
-    )
-    return [(n, float(d), float(lo), float(hi)) for n, d, lo, hi in rows]
+    rows = re.findall(r"^\s*([A-Z][A-Z0-9_]*)\s*:\s*([^,]+),([^,]+),([^,]+),", body, re.M)
+    return [(n, rust_number(d), rust_number(lo), rust_number(hi)) for n, d, lo, hi in rows]
 
 
 @pytest.fixture(scope="session")

@@ -69,15 +69,12 @@ def test_firmware_shell_uses_little_sram(built):
 
 
 def test_no_function_reads_stack_arguments(built):
-    """Stack-passed arguments are miscompiled (test_toolchain_... below): none may be read.
-    The firmware's own functions must be clean; offenders in the core are tracked in
-    notes/requests-core.md (item F4)."""
+    """Stack-passed arguments are miscompiled (test_toolchain_... above): no function of the
+    firmware or the core may read any. Fix an offender by giving it at most 18 bytes of
+    arguments (a struct by reference, or `#[inline(always)]` over such a function)."""
     readers = size_report.stack_argument_readers(built / "pacflyer-firmware.elf")
     names = sorted(size_report.demangle(f) for f in readers)
-    own = [n for n in names if not n.startswith("pacflyer_autopilot")]
-    assert not own, f"firmware functions read stack arguments: {own}"
-    if names:
-        pytest.xfail(f"core functions read stack arguments (requests-core.md item F4): {names}")
+    assert not names, f"functions read stack-passed arguments (miscompiled on the board): {names}"
 
 
 def test_flash_table_reads_back_and_stays_out_of_sram(built):
