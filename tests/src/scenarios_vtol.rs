@@ -484,13 +484,32 @@ pub fn vtol_mission(seed: u64) -> Report {
     r
 }
 
-/// vtol-rtl: GUIDED take-off to 40 m, DO_VTOL_TRANSITION to FW, DO_REPOSITION 400 m north
-/// at 60 m, then RTL from cruise: home at ALT_HOLD_RTL, back transition, land.
+/// vtol-rtl: GUIDED take-off to 40 m, DO_REPOSITION in hover (30 m east, 45 m), DO_VTOL_TRANSITION
+/// to FW, DO_REPOSITION 400 m north at 60 m (FW loiter there), then RTL from cruise: home at
+/// ALT_HOLD_RTL, back transition, land.
 pub fn vtol_rtl(seed: u64) -> Report {
     let mut r = Report::new("vtol-rtl");
     let mut f = Flight::new(seed);
     let origin = f.h.sim.config().origin;
     r.require("took off", f.take_off(FlightMode::Guided, 40.0));
+    // DO_REPOSITION in hover: 30 m east (lon + 30 m / 75.35 km per deg at 47.4 deg), 45 m.
+    let east = Goto { lat_e7: 473_977_000, lon_e7: 85_459_981, alt_m: 45.0, alt_relative: true };
+    let now = f.h.now();
+    r.require("hover reposition accepted", f.h.core.vehicle_mut().request_goto(now, &east).is_ok());
+    let east_ne = ne_of(&origin, 47.3977, 8.5459981);
+    // Reached in the navigation frame: the estimate within 1 m of the point and its height.
+    let there = f.until(
+        40.0,
+        |_| {},
+        |f| {
+            let e = f.h.estimate();
+            let p = ne_of(&origin, e.lat_e7 as f64 * 1e-7, e.lon_e7 as f64 * 1e-7);
+            let d = (p.0 - east_ne.0).hypot(p.1 - east_ne.1);
+            d < 1.0 && (e.alt_rel_m as f64 - 45.0).abs() < 1.0
+        },
+    );
+    r.require("hover reposition reached (navigation frame)", there);
+    r.set("hover_reposition_truth_m", f.horizontal_m(east_ne));
     let now = f.h.now();
     r.require("transition accepted", f.h.core.vehicle_mut().request_transition(now, true).is_ok());
     let again = f.h.core.vehicle_mut().request_transition(now, false);
