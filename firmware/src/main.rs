@@ -25,6 +25,13 @@ fn main() -> ! {
 
     // SAFETY: the only call.
     let core = unsafe { shell::start(Eeprom::new(dp.EEPROM), clock::now()) };
+    run(core)
+}
+
+/// The main loop. Out of line so that the link's 267-byte frame buffer is on the stack only
+/// from here on, not under the core's construction as well (the boot's deeper stack path).
+#[inline(never)]
+fn run(core: &mut Core) -> ! {
     let mut link = UartLink::new();
     loop {
         iterate(core, &mut link);

@@ -188,7 +188,7 @@ pub fn stream(
             let v = t.vel_ned_m_s;
             MavMessage::VFR_HUD(VFR_HUD_DATA {
                 airspeed: t.airspeed_m_s,
-                groundspeed: libm::sqrtf(v[0] * v[0] + v[1] * v[1]),
+                groundspeed: crate::math::f::sqrtf(v[0] * v[0] + v[1] * v[1]),
                 alt: t.alt_msl_m,
                 climb: -v[2],
                 heading: i16s(heading_deg(t.euler_rad[2])),
