@@ -30,8 +30,15 @@ const MAG_STALE_US: u64 = 500_000;
 /// Accelerometer use band: |f|^2 within these fractions of g^2 (rejects manoeuvres, free fall).
 const ACC_BAND_LO: f32 = 0.64;
 const ACC_BAND_HI: f32 = 1.44;
-/// Tilt error (rad, filtered) under which the attitude counts as converged (about 3 deg).
+/// Tilt disagreement (rad, filtered) under which the attitude first counts as converged
+/// (about 3 deg: still on the ground, the accelerometer sees only gravity).
 const CONVERGED_RAD: f32 = 0.05;
+/// Once converged, the attitude stays healthy until the filtered disagreement passes this
+/// (0.5 rad, ArduPilot DCM's `healthy()` bound on its roll-pitch error). Manoeuvres in
+/// cruise (turn entries, the GPS-derived acceleration reference lagging by its latency) reach
+/// 10-20 deg for a moment without the estimate being wrong; a single threshold made the
+/// health bit, and the ground station's "attitude converged" text, flap in every turn.
+const UNHEALTHY_RAD: f32 = 0.5;
 
 /// One fast-loop step of IMU data: the mean of the samples since the last step.
 /// (Inputs travel in small structs by reference: the AVR backend mis-reads stack-passed
@@ -61,8 +68,11 @@ pub struct AttitudeFilter {
     yaw_err_at: Option<Micros>,
     aligned: bool,
     since_align_s: f32,
-    /// Low-passed tilt disagreement between accelerometer and estimate, rad.
+    /// Low-passed squared tilt disagreement between accelerometer and estimate (sin^2 of
+    /// the angle, ~rad^2).
     tilt_err_lp: f32,
+    /// Converged once, and not since disagreeing by more than `UNHEALTHY_RAD`.
+    healthy: bool,
     /// Earth-frame direction the accelerometer should read as "down": (g - a) / g.
     down_ref_ned: Vec3,
 }
@@ -78,6 +88,7 @@ impl AttitudeFilter {
             aligned: false,
             since_align_s: 0.0,
             tilt_err_lp: 1.0,
+            healthy: false,
             down_ref_ned: Vec3::new(0.0, 0.0, 1.0),
         }
     }
@@ -106,9 +117,10 @@ impl AttitudeFilter {
         self.aligned
     }
 
-    /// True once aligned, past the start-up boost's first seconds and agreeing with gravity.
+    /// True once aligned, past the start-up boost's first seconds and agreeing with gravity
+    /// within `CONVERGED_RAD`; from then on until the disagreement passes `UNHEALTHY_RAD`.
     pub fn converged(&self) -> bool {
-        self.aligned && self.since_align_s > 2.0 && self.tilt_err_lp < CONVERGED_RAD
+        self.healthy
     }
 
     /// Align from one accelerometer sample (roll, pitch) and optionally the magnetometer (yaw).
@@ -133,6 +145,7 @@ impl AttitudeFilter {
         self.aligned = true;
         self.since_align_s = 0.0;
         self.tilt_err_lp = 1.0;
+        self.healthy = false;
     }
 
     /// Heading error from one magnetometer sample (body frame, any units).
@@ -173,6 +186,11 @@ impl AttitudeFilter {
             let e_mag = e.norm_sq();
             // Filtered |e|^2 ~ sin^2(tilt error): cheap convergence monitor.
             self.tilt_err_lp += 0.02 * (e_mag - self.tilt_err_lp);
+            self.healthy = if self.healthy {
+                self.tilt_err_lp < UNHEALTHY_RAD * UNHEALTHY_RAD
+            } else {
+                self.since_align_s > 2.0 && self.tilt_err_lp < CONVERGED_RAD * CONVERGED_RAD
+            };
         }
         if let Some(at) = self.yaw_err_at {
             if now.since(at) < MAG_STALE_US {
@@ -232,5 +250,39 @@ mod tests {
         assert!(err < 1.0 * DEG_TO_RAD, "attitude error {} deg", err / DEG_TO_RAD);
         assert!((f.gyro_bias() - bias).norm() < 0.003, "bias {:?}", f.gyro_bias());
         assert!(f.converged());
+    }
+
+    /// Feed `secs` of stationary readings as if the vehicle were at `truth`.
+    fn feed(f: &mut AttitudeFilter, t: &mut Micros, truth: Quat, secs: u32, g: &AttitudeGains) {
+        let (a, _) = readings(truth);
+        for _ in 0..secs * 100 {
+            *t = t.plus_us(10_000);
+            f.update(*t, &ImuStep { gyro_rad_s: Vec3::ZERO, accel_m_s2: a, dt_s: 0.01 }, g);
+        }
+    }
+
+    #[test]
+    fn health_has_hysteresis_so_manoeuvres_do_not_flap_it() {
+        let level = Quat::IDENTITY;
+        let mut f = AttitudeFilter::new();
+        let mut t = Micros(0);
+        f.set_attitude(Quat::from_euler(8.0 * DEG_TO_RAD, 0.0, 0.0));
+        // No correction: the disagreement stays what the readings say.
+        let frozen = AttitudeGains { kp_tilt: 0.0, kp_yaw: 0.0, ki_bias: 0.0 };
+        feed(&mut f, &mut t, level, 5, &frozen);
+        assert!(!f.converged(), "8 deg off is not converged (3 deg bound)");
+        feed(&mut f, &mut t, level, 20, &G);
+        assert!(f.converged(), "converges with the tilt gain on");
+        // A 15 deg disagreement (a turn entry with a lagging reference) keeps it healthy.
+        let banked = Quat::from_euler(15.0 * DEG_TO_RAD, 0.0, 0.0);
+        feed(&mut f, &mut t, banked, 3, &frozen);
+        assert!(f.converged(), "15 deg for 3 s must not clear the health bit");
+        // 40 deg held (a wrong estimate) clears it; agreement again brings it back.
+        let far = Quat::from_euler(40.0 * DEG_TO_RAD, 0.0, 0.0);
+        feed(&mut f, &mut t, far, 3, &frozen);
+        assert!(!f.converged(), "40 deg off for 3 s is unhealthy");
+        let now_estimated = f.attitude();
+        feed(&mut f, &mut t, now_estimated, 3, &frozen);
+        assert!(f.converged(), "healthy again once the readings agree within 3 deg");
     }
 }
