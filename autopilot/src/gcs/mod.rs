@@ -62,6 +62,14 @@ pub const DEFAULT_SYSTEM_ID: u8 = 1;
 /// MAVProxy, QGroundControl, pymavlink; MAVSDK uses 245).
 pub const DEFAULT_MY_GCS: u8 = 255;
 
+/// SYSID_THISMAV and SYSID_MYGCS (rows `sysid`, `mygcs`), defaults when absent or out of range.
+fn system_ids(params: &Params, sysid: Option<usize>, mygcs: Option<usize>) -> (u8, u8) {
+    let id = |i: Option<usize>| {
+        i.and_then(|i| params.get_index(i)).filter(|v| (1.0..=255.0).contains(v)).map(|v| v as u8)
+    };
+    (id(sysid).unwrap_or(DEFAULT_SYSTEM_ID), id(mygcs).unwrap_or(DEFAULT_MY_GCS))
+}
+
 /// The MAVLink ground interface of the core.
 pub struct Gcs {
     links: [Link; MAX_LINKS],
@@ -91,7 +99,8 @@ impl Gcs {
     pub fn new(params: &Params, mission: MissionStore) -> Self {
         let sysid_param = Params::find("SYSID_THISMAV");
         let mygcs_param = Params::find("SYSID_MYGCS");
-        let mut g = Gcs {
+        let (system_id, my_gcs) = system_ids(params, sysid_param, mygcs_param);
+        Gcs {
             links: core::array::from_fn(|_| Link::new()),
             texts: TextRing::new(),
             transfer: MissionTransfer::new(),
@@ -102,13 +111,11 @@ impl Gcs {
             unix_boot_us: 0,
             uid: 0,
             now: Micros::ZERO,
-            system_id: DEFAULT_SYSTEM_ID,
+            system_id,
             sysid_param,
-            my_gcs: DEFAULT_MY_GCS,
+            my_gcs,
             mygcs_param,
-        };
-        g.refresh_system_id(params);
-        g
+        }
     }
 
     /// Our MAVLink system id (SYSID_THISMAV).
@@ -272,13 +279,7 @@ impl Gcs {
 
     /// Re-reads SYSID_THISMAV and SYSID_MYGCS (at start and after a PARAM_SET of either).
     fn refresh_system_id(&mut self, params: &Params) {
-        let id = |i: Option<usize>| {
-            i.and_then(|i| params.get_index(i))
-                .filter(|v| (1.0..=255.0).contains(v))
-                .map(|v| v as u8)
-        };
-        self.system_id = id(self.sysid_param).unwrap_or(DEFAULT_SYSTEM_ID);
-        self.my_gcs = id(self.mygcs_param).unwrap_or(DEFAULT_MY_GCS);
+        (self.system_id, self.my_gcs) = system_ids(params, self.sysid_param, self.mygcs_param);
     }
 
     /// Once per core update: drains vehicle texts and reached items, runs the mission
