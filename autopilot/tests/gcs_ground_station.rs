@@ -211,3 +211,69 @@ fn mission_survives_restart() {
         .unwrap();
     assert_eq!((got.x, got.y, got.z, got.command), (items[3].x, items[3].y, 20.0, 16));
 }
+
+/// The battery path inside the core: samples through `Autopilot::handle_battery`, the
+/// failsafe in the medium task while armed, its text, the CRITICAL state, and the ground view.
+#[test]
+fn battery_samples_failsafe_and_reports() {
+    use pacflyer_autopilot::mavlink::consts::{mav_state, sensor};
+    use pacflyer_autopilot::sensors::{BatterySample, BATTERY_MAX_CELLS};
+    let mut gs = Gs::new(Store::new());
+    let i = Params::find("BATT_LOW_VOLT").unwrap();
+    gs.ap.set_param(Params::find("BATT_LOW_TIMER").unwrap(), 1.0).unwrap();
+    let mut sample =
+        BatterySample { voltage_v: 16.0, current_a: Some(20.0), cells_mv: [0; BATTERY_MAX_CELLS] };
+    sample.cells_mv[..4].fill(4000);
+    let feed = |gs: &mut Gs, ms: u64| {
+        let mut out = Vec::new();
+        for _ in 0..ms / 100 {
+            gs.ap.handle_battery(gs.now, &sample);
+            out.extend(gs.run(100));
+        }
+        out
+    };
+    let out = feed(&mut gs, 1200);
+    let ss = out.iter().rev().find_map(|m| match m {
+        MavMessage::SYS_STATUS(s) => Some(s.clone()),
+        _ => None,
+    });
+    let ss = ss.unwrap();
+    assert_ne!(ss.onboard_control_sensors_health & sensor::BATTERY, 0);
+    assert_eq!((ss.voltage_battery, ss.current_battery), (16_000, 2000));
+    // Armed (forced: no sensors here), the pack "below" BATT_LOW_VOLT: after the 1 s timer the
+    // failsafe fires once.
+    let a = gs.command(cmd::COMPONENT_ARM_DISARM, [1.0, 21196.0, 0.0, 0.0, 0.0, 0.0, 0.0]);
+    assert!(a
+        .iter()
+        .any(|m| matches!(m, MavMessage::COMMAND_ACK(c) if c.result == result::ACCEPTED)));
+    gs.ap.set_param(i, 16.5).unwrap();
+    let out = feed(&mut gs, 2500);
+    let texts: Vec<String> = out
+        .iter()
+        .filter_map(|m| match m {
+            MavMessage::STATUSTEXT(t) => Some(t.text.to_str().unwrap().to_string()),
+            _ => None,
+        })
+        .collect();
+    let low: Vec<_> =
+        texts.iter().filter(|t| t.starts_with("Battery 1 is low 16.00V used ")).collect();
+    assert_eq!(low.len(), 1, "{texts:?}");
+    let hb = out.iter().rev().find_map(|m| match m {
+        MavMessage::HEARTBEAT(h) => Some(h.clone()),
+        _ => None,
+    });
+    assert_eq!(hb.unwrap().system_status, mav_state::CRITICAL);
+    let b = out.iter().rev().find_map(|m| match m {
+        MavMessage::BATTERY_STATUS(b) => Some(b.clone()),
+        _ => None,
+    });
+    let b = b.unwrap();
+    assert_eq!(b.charge_state, 2, "MAV_BATTERY_CHARGE_STATE_LOW");
+    // 20 A for about 3.7 s: about 20 mAh.
+    assert!((15..=25).contains(&b.current_consumed), "{}", b.current_consumed);
+    // Disarmed, the latched failsafe refuses arming.
+    let _ = gs.command(cmd::COMPONENT_ARM_DISARM, [0.0, 21196.0, 0.0, 0.0, 0.0, 0.0, 0.0]);
+    let a = gs.command(cmd::COMPONENT_ARM_DISARM, [1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]);
+    assert!(a.iter().any(|m| matches!(m, MavMessage::STATUSTEXT(t)
+        if t.text.to_str().unwrap() == "PreArm: Battery failsafe")));
+}

@@ -213,9 +213,14 @@ impl<S: Storage> GcsHost for CoreHost<'_, S> {
         let e = self.vehicle.estimate();
         let g = self.vehicle.estimator().gps_status();
         let (present, enabled, health) = self.sensor_bits(now);
+        let battery_failsafe = self
+            .battery
+            .report(now, self.params)
+            .is_some_and(|b| b.failsafe != crate::battery::Level::None);
         let system_status = if !e.health.has(Health::ATTITUDE) && !st.armed {
             mav_state::BOOT
-        } else if st.armed && st.rc_failsafe {
+        } else if st.armed && (st.rc_failsafe || battery_failsafe) {
+            // A failsafe acts (ArduPilot: CRITICAL while armed in any failsafe).
             mav_state::CRITICAL
         } else if st.armed {
             mav_state::ACTIVE
@@ -259,8 +264,8 @@ impl<S: Storage> GcsHost for CoreHost<'_, S> {
                 alt_msl_mm: raw.alt_msl_mm,
                 h_acc_m: raw.h_acc_m,
                 v_acc_m: raw.v_acc_m,
-                ground_speed_m_s: libm::sqrtf(vn * vn + ve * ve),
-                course_rad: libm::atan2f(ve, vn),
+                ground_speed_m_s: crate::math::f::sqrtf(vn * vn + ve * ve),
+                course_rad: crate::math::f::atan2f(ve, vn),
                 satellites: raw.satellites,
             },
             sensors_present: present,
