@@ -62,6 +62,10 @@ def test_battery_reported_arming_check_and_low_battery_failsafe(sitl):
     r = gcslib.command(m, mavlink.MAV_CMD_NAV_VTOL_TAKEOFF, [0, 0, 0, math.nan, 0, 0, 10])
     assert r == mavlink.MAV_RESULT_ACCEPTED
     gcslib.wait_msg(m, "GLOBAL_POSITION_INT", 60, cond=lambda g: g.relative_alt > 8_000)
+    # Hovering: NAV_CONTROLLER_OUTPUT's desired heading is the held heading.
+    hud = gcslib.wait_msg(m, "VFR_HUD", 5)
+    nav = gcslib.wait_msg(m, "NAV_CONTROLLER_OUTPUT", 5)
+    assert abs((nav.nav_bearing - hud.heading + 180) % 360 - 180) < 10, (nav.nav_bearing, hud.heading)
     gcslib.param_set(m, "BATT_LOW_VOLT", 17.5)
     t = wait_text(m, r"^Battery 1 is low \d+\.\d\dV used \d+ mAh$", 30)
     assert t.severity == mavlink.MAV_SEVERITY_WARNING

@@ -45,13 +45,16 @@ fn command_refusal(e: CommandError) -> Refusal {
 }
 
 /// DO_VTOL_TRANSITION / DO_REPOSITION: DENIED when not flying (disarmed, on the ground),
-/// TEMPORARILY_REJECTED while a transition runs, else as other commands.
+/// TEMPORARILY_REJECTED while a transition runs or the attitude estimate is unhealthy, else as
+/// other commands.
 fn flight_refusal(e: CommandError) -> Refusal {
     match e {
         CommandError::NotArmed | CommandError::OnGround | CommandError::WrongMode => {
             Refusal::with_text(result::DENIED, &e)
         }
-        CommandError::InTransition => Refusal::with_text(result::TEMPORARILY_REJECTED, &e),
+        CommandError::InTransition | CommandError::NoAttitude => {
+            Refusal::with_text(result::TEMPORARILY_REJECTED, &e)
+        }
         _ => command_refusal(e),
     }
 }
@@ -279,7 +282,13 @@ impl<S: Storage> GcsHost for CoreHost<'_, S> {
             nav: NavOutput {
                 nav_roll_rad: st.nav.nav_roll_rad,
                 nav_pitch_rad: st.nav.nav_pitch_rad,
-                nav_bearing_rad: st.nav.target_bearing_rad,
+                // Desired heading: in hover the attitude target's yaw (ArduPlane's VTOL view
+                // sends the attitude target), in cruise the bearing the navigator steers to.
+                nav_bearing_rad: if st.vtol == crate::vehicle::VtolState::Mc {
+                    self.vehicle.attitude_target().attitude.yaw()
+                } else {
+                    st.nav.target_bearing_rad
+                },
                 target_bearing_rad: st.nav.target_bearing_rad,
                 wp_dist_m: st.nav.wp_dist_m,
                 alt_error_m: st.nav.alt_error_m,
