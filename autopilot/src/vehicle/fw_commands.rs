@@ -43,7 +43,7 @@ impl Vehicle {
             (VtolState::Mc | VtolState::Undefined, false) => Ok(()),
             (_, true) => {
                 if !self.est.estimate().health.has(Health::ATTITUDE) {
-                    return Err(CommandError::Mode(ModeError::NeedsAltitude));
+                    return Err(CommandError::NoAttitude);
                 }
                 match self.mode {
                     FlightMode::Auto => self.start_forward(),

@@ -124,6 +124,8 @@ pub enum CommandError {
     OnGround,
     /// A transition is in progress.
     InTransition,
+    /// The attitude estimate is not healthy (no transition on it).
+    NoAttitude,
     Mode(ModeError),
 }
 
@@ -136,6 +138,7 @@ impl core::fmt::Display for CommandError {
             CommandError::BadAltitude => f.write_str("Command refused: bad altitude"),
             CommandError::OnGround => f.write_str("Command refused: on ground"),
             CommandError::InTransition => f.write_str("Command refused: in transition"),
+            CommandError::NoAttitude => f.write_str("Command refused: no attitude"),
             CommandError::Mode(e) => e.fmt(f),
         }
     }
