@@ -282,7 +282,13 @@ impl<S: Storage> GcsHost for CoreHost<'_, S> {
             nav: NavOutput {
                 nav_roll_rad: st.nav.nav_roll_rad,
                 nav_pitch_rad: st.nav.nav_pitch_rad,
-                nav_bearing_rad: st.nav.target_bearing_rad,
+                // Desired heading: in hover the attitude target's yaw (ArduPlane's VTOL view
+                // sends the attitude target), in cruise the bearing the navigator steers to.
+                nav_bearing_rad: if st.vtol == crate::vehicle::VtolState::Mc {
+                    self.vehicle.attitude_target().attitude.yaw()
+                } else {
+                    st.nav.target_bearing_rad
+                },
                 target_bearing_rad: st.nav.target_bearing_rad,
                 wp_dist_m: st.nav.wp_dist_m,
                 alt_error_m: st.nav.alt_error_m,
