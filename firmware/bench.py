@@ -12,13 +12,20 @@ math routines the core uses (`libm` crate against avr-libc), and the stack's mea
 """
 import importlib.util
 import json
+import os
 import pathlib
 import re
 import subprocess
 import sys
 
 HERE = pathlib.Path(__file__).resolve().parent
-DEFAULT_ELF = HERE / "target/avr-none/release/bench.elf"
+ELF_NAME = "bench.elf"
+
+def release_dir():
+    """Where cargo puts the release ELFs: `$CARGO_TARGET_DIR` if set (as cargo does; CI may
+    set it), else `firmware/target`."""
+    base = os.environ.get("CARGO_TARGET_DIR")
+    return (pathlib.Path(base).resolve() if base else HERE / "target") / "avr-none" / "release"
 TIMEOUT_S = 60
 
 
@@ -84,7 +91,7 @@ def main():
         elf = pathlib.Path(args[0])
     else:
         subprocess.run(["cargo", "build", "--release", "--quiet", "--bin", "bench"], cwd=HERE, check=True)
-        elf = DEFAULT_ELF
+        elf = release_dir() / ELF_NAME
     if "--if-fits" in sys.argv:
         spec = importlib.util.spec_from_file_location("size_report", HERE / "size-report.py")
         size_report = importlib.util.module_from_spec(spec)

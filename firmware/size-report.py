@@ -9,6 +9,7 @@ the fast avr-libc float routines were linked rather than compiler_builtins' weak
 flags f64 routines. The stack's measured peak comes from bench.py. Exit 1 if something does
 not fit.
 """
+import os
 import pathlib
 import re
 import subprocess
@@ -20,7 +21,13 @@ SRAM_BYTES = 8 * 1024
 MIN_STACK_BYTES = 1024  # keep at least this much SRAM free for the stack (peak: bench.py)
 STACK_MARGIN_BYTES = 128  # on top of the call-graph estimate: indirect calls, rounding
 HERE = pathlib.Path(__file__).resolve().parent
-DEFAULT_ELF = HERE / "target/avr-none/release/pacflyer-firmware.elf"
+ELF_NAME = "pacflyer-firmware.elf"
+
+def release_dir():
+    """Where cargo puts the release ELFs: `$CARGO_TARGET_DIR` if set (as cargo does; CI may
+    set it), else `firmware/target`."""
+    base = os.environ.get("CARGO_TARGET_DIR")
+    return (pathlib.Path(base).resolve() if base else HERE / "target") / "avr-none" / "release"
 
 
 def sections(elf):
@@ -331,7 +338,7 @@ def main():
         elf = pathlib.Path(args[0])
     else:
         subprocess.run(["cargo", "build", "--release", "--quiet"], cwd=HERE, check=True)
-        elf = DEFAULT_ELF
+        elf = release_dir() / ELF_NAME
     ok = report(elf)
     sys.exit(0 if ok or "--report-only" in sys.argv else 1)
 

@@ -8,7 +8,6 @@ import subprocess
 import pytest
 
 FIRMWARE = pathlib.Path(__file__).resolve().parents[1]
-RELEASE = FIRMWARE / "target" / "avr-none" / "release"
 
 
 def load(name, file):
@@ -20,6 +19,7 @@ def load(name, file):
 
 size_report = load("size_report", "size-report.py")
 bench = load("bench", "bench.py")
+RELEASE = size_report.release_dir()
 
 
 @pytest.fixture(scope="session")
