@@ -452,6 +452,23 @@ mod tests {
     }
 
     #[test]
+    fn load_or_defaults_in_place() {
+        let mut s = RamStorage::<1024>::new();
+        let mut p = Params::defaults();
+        p.set(ParamId::SCHED_OUTER_HZ, 25.0).unwrap();
+        p.save(&mut s, 0).unwrap();
+        let mut q = Params::defaults();
+        q.set(ParamId::SCHED_FAST_HZ, 200.0).unwrap(); // not stored: must go back to default
+        assert_eq!(q.load_or_defaults(&mut s, 0), COUNT);
+        assert_eq!(q, p);
+        // A block cut off by the end of storage (read error): defaults, nothing loaded.
+        let mut short = RamStorage::<64>::new();
+        short.bytes.copy_from_slice(&s.bytes[..64]);
+        assert_eq!(q.load_or_defaults(&mut short, 0), 0);
+        assert_eq!(q, Params::defaults());
+    }
+
+    #[test]
     fn save_load_round_trip() {
         let mut s = RamStorage::<1024>::new();
         let (p, n) = Params::load(&mut s, 0).unwrap();
