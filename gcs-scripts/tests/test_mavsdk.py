@@ -1,5 +1,6 @@
 """MAVSDK-Python 4 (the ctypes API over libcmavsdk: ``mavsdk.asyncio``) against the real SITL on
-``udpin://0.0.0.0:14540``: connects, reports GPS and home ok and armable, arms, takes off, lands.
+``udpin://0.0.0.0:14540``: connects, reports GPS and home ok and armable, arms, takes off (the
+battery under load as MAVSDK reads it), lands.
 
 MAVSDK listens on 14540, where the SITL's second UDP output sends (as PX4 SITL's does)."""
 
@@ -44,6 +45,10 @@ async def fly(sitl):
         await act.takeoff()
         pos = await first(tel.subscribe_position(), lambda p: p.relative_altitude_m > 18.0, 120)
         assert pos.relative_altitude_m < 25.0
+        # The pack as MAVSDK reads BATTERY_STATUS: 4S under hover load, charge being used.
+        bat = await first(tel.subscribe_battery(), lambda b: b.capacity_consumed_ah > 0, 10)
+        assert 14.0 < bat.voltage_v < 16.8 and bat.current_battery_a > 5.0, vars(bat)
+        assert 90.0 <= bat.remaining_percent <= 100.0, vars(bat)
         await act.land()
         await first(tel.subscribe_landed_state(), lambda s: s == LandedState.ON_GROUND, 120)
         await first(tel.subscribe_armed(), lambda a: not a, 60)
