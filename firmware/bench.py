@@ -52,8 +52,8 @@ def summary(r):
         f"(budget {budget} cycles):",
     ]
     for key, what in (
-        ("odd", "fast (100 Hz) task only"),
-        ("even", "fast + outer (50 Hz) task, every 10th also the 10 Hz task"),
+        ("odd", "fast (100 Hz) task, every 10th also the 10 Hz task"),
+        ("even", "fast + outer (50 Hz) task, every 20th also a GPS fix"),
         ("all", "all iterations"),
     ):
         lines.append(

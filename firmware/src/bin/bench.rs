@@ -5,8 +5,9 @@
 //! and magnetometer at 50 Hz, GPS at 5 Hz, so the estimator takes its full path rather than
 //! the sensor-missing shortcut) and steps its clock by exactly one fast-loop period (10 ms)
 //! per iteration. Timer1 (clk/8) times each iteration (`handle_*` + `update`) to 8 cycles.
-//! Iterations alternate between "fast task only" and "fast + 50 Hz outer task"; every tenth
-//! adds the 10 Hz task. Prints `key=value` lines on USART0, then halts (simavr exits).
+//! Iterations alternate between "fast task" (every tenth with the 10 Hz task, which the
+//! scheduler staggers away from the outer task) and "fast + 50 Hz outer task" (every twentieth
+//! with a GPS fix). Prints `key=value` lines on USART0, then halts (simavr exits).
 #![no_std]
 #![no_main]
 
