@@ -228,10 +228,18 @@ def test_param_set_out_of_range_is_rejected(board):
     name, default, lo, hi, _ = pick_param(param_table())
     too_big = hi + max(1.0, abs(hi))
     board.mav.mav.param_set_send(*board.target, name.encode(), too_big, mav.MAV_PARAM_TYPE_REAL32)
-    # ArduPilot answers a refused PARAM_SET with the unchanged value (and a STATUSTEXT).
-    reply = board.recv("PARAM_VALUE", cond=lambda m: m.param_id == name)
+    # ArduPilot answers a refused PARAM_SET with the unchanged value and a STATUSTEXT.
+    got = {}
+    deadline = time.monotonic() + MSG_TIMEOUT_S
+    while len(got) < 2 and time.monotonic() < deadline:
+        m = board.mav.recv_match(type=["PARAM_VALUE", "STATUSTEXT"], blocking=True, timeout=0.2)
+        if m is not None and name in (getattr(m, "param_id", ""), getattr(m, "text", "").split(" ")[0]):
+            got[m.get_type()] = m
+    reply, text = got.get("PARAM_VALUE"), got.get("STATUSTEXT")
     assert reply is not None, "no answer to an out-of-range PARAM_SET"
     assert reply.param_value == pytest.approx(default, rel=1e-6)
+    assert text is not None, "no STATUSTEXT for the refused PARAM_SET"
+    assert text.text == f"{name} out of range" and text.severity == mav.MAV_SEVERITY_WARNING
     back = read_param(board, name)
     assert back is not None and back.param_value == pytest.approx(default, rel=1e-6)
     # An unknown name changes nothing and does not crash the board.
