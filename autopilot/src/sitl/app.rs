@@ -279,6 +279,9 @@ fn summarize<C: SitlCore>(shell: &Shell<C>, end: &End, sim_s: f64, wall_s: f64) 
             t.max_rel_alt_m,
             shell.path_m
         );
+        if let Some((mah, v)) = t.battery {
+            line += &format!("; battery {v:.2} V, used {mah} mAh");
+        }
     }
     tracing::info!(target: "summary", "{line}");
     if shell.runner.is_some() {

@@ -79,6 +79,8 @@ pub struct Telemetry {
     pub landed_state: u8,
     pub lat_e7: i32,
     pub lon_e7: i32,
+    /// Last BATTERY_STATUS: charge used (mAh, -1 unknown) and pack voltage (V).
+    pub battery: Option<(i32, f32)>,
 }
 
 /// One line for the log (the shell prints these with `tracing`).
@@ -268,6 +270,11 @@ impl MissionRunner {
             }
             MavMessage::NAV_CONTROLLER_OUTPUT(n) => self.telemetry.wp_dist_m = n.wp_dist,
             MavMessage::EXTENDED_SYS_STATE(e) => self.telemetry.landed_state = e.landed_state,
+            MavMessage::BATTERY_STATUS(b) => {
+                let mv: u32 =
+                    b.voltages.iter().filter(|&&c| c != u16::MAX).map(|&c| c as u32).sum();
+                self.telemetry.battery = Some((b.current_consumed, mv as f32 * 1e-3));
+            }
             MavMessage::STATUSTEXT(t) => {
                 let text = t.text.to_str().unwrap_or("<not UTF-8>").trim_end_matches('\0');
                 self.last_text = Some(text.to_string());
