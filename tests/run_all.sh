@@ -29,8 +29,11 @@ stage "firmware for the ArduPilot Mega 2.5 (ATmega2560): lint, build, size, cycl
 python3 -m pytest -q -rxX firmware/tests
 
 stage "SITL end-to-end: the real processes with pymavlink, MAVSDK 4 and MAVProxy"
-# The test profile (opt-level 2) reuses everything `cargo test` just compiled.
-cargo build --profile test --bin pacflyer-sitl
+# `cargo test --workspace` already built target/debug/pacflyer-sitl (test profile, opt-level 2)
+# for the autopilot's integration tests; `cargo build --bin` would compile the dependencies
+# again with another feature set (no dev-dependencies: 5 minutes on 2 cores). This is a no-op
+# check that the binary is current.
+cargo test --workspace --no-run -q
 PACFLYER_SITL="${CARGO_TARGET_DIR:-target}/debug/pacflyer-sitl" python3 -m pytest -q -rxX gcs-scripts/tests
 
 stage "all done"
