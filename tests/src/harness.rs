@@ -6,9 +6,10 @@
 //! then the core's due tasks run. The core never sees the truth; the harness reads it only to
 //! measure errors.
 
-use pacflyer_autopilot::autopilot::Autopilot;
+use pacflyer_autopilot::autopilot::{Autopilot, MISSION_OFFSET};
 use pacflyer_autopilot::estimation::NavEstimate;
 use pacflyer_autopilot::math::{Quat, Vec3};
+use pacflyer_autopilot::mission::{MissionItem, MissionStore};
 use pacflyer_autopilot::sensors::{
     AirspeedSample, BaroSample, GpsFix, GpsFixType, ImuSample, MagSample, RcInput,
 };
@@ -212,4 +213,41 @@ pub fn truth_quat(t: &TruthState) -> Quat {
 
 pub fn truth_pos(t: &TruthState) -> Vec3 {
     Vec3::new(t.position_ned_m[0] as f32, t.position_ned_m[1] as f32, t.position_ned_m[2] as f32)
+}
+
+/// One mission item as a ground station uploads it: `command` at (lat, lon) degrees and `alt_m`
+/// (frame 3, relative to home; item 0, home, in frame 0), params 1 and 2.
+pub fn mission_item(
+    seq: u16,
+    command: u16,
+    lat_lon_deg: (f64, f64),
+    alt_m: f32,
+    p1: f32,
+    p2: f32,
+) -> MissionItem {
+    MissionItem {
+        seq,
+        frame: if seq == 0 { 0 } else { 3 },
+        command,
+        autocontinue: true,
+        param1: p1,
+        param2: p2,
+        x: (lat_lon_deg.0 * 1e7).round() as i32,
+        y: (lat_lon_deg.1 * 1e7).round() as i32,
+        z: alt_m,
+        ..Default::default()
+    }
+}
+
+/// Storage holding `items` as the stored mission (what an upload leaves behind), for a core
+/// built with `Autopilot::new(storage_with_mission(..), ..)`.
+pub fn storage_with_mission(items: &[MissionItem]) -> CoreStorage {
+    let mut storage = CoreStorage::new();
+    let mut store = MissionStore::load(&mut storage, MISSION_OFFSET);
+    let slots = store.begin_write(&mut storage, items.len() as u16).expect("mission space");
+    for item in items {
+        store.write_item(&mut storage, &slots, item.seq, item).expect("mission item");
+    }
+    store.commit(&mut storage, slots).expect("mission commit");
+    storage
 }

@@ -2,12 +2,12 @@
 //! to 20 m, four waypoints of a ~40 m box at 20 m, VTOL land at the start) is written into the
 //! core's mission store, the vehicle arms, switches to AUTO and must fly it unattended.
 
-use pacflyer_autopilot::autopilot::{Autopilot, MISSION_OFFSET};
-use pacflyer_autopilot::mission::{MissionItem, MissionStore};
+use pacflyer_autopilot::autopilot::Autopilot;
+use pacflyer_autopilot::mission::MissionItem;
 use pacflyer_autopilot::modes::FlightMode;
 use pacflyer_autopilot::time::Micros;
 use pacflyer_plant::SimConfig;
-use pacflyer_tests::harness::{CoreStorage, Harness};
+use pacflyer_tests::harness::{mission_item, storage_with_mission, CoreStorage, Harness};
 
 /// The items of hover-box.plan (QGroundControl plan; frame 3 = relative altitude), home first.
 const BOX: [(u16, f64, f64, f32); 7] = [
@@ -23,25 +23,15 @@ const BOX: [(u16, f64, f64, f32); 7] = [
 const WP_RADIUS_M: f32 = 2.0;
 
 fn storage_with_box() -> CoreStorage {
-    let mut storage = CoreStorage::new();
-    let mut store = MissionStore::load(&mut storage, MISSION_OFFSET);
-    let slots = store.begin_write(&mut storage, BOX.len() as u16).expect("space");
-    for (seq, &(command, lat, lon, alt)) in BOX.iter().enumerate() {
-        let item = MissionItem {
-            seq: seq as u16,
-            frame: if seq == 0 { 0 } else { 3 },
-            command,
-            autocontinue: true,
-            param2: if command == 16 && seq > 0 { WP_RADIUS_M } else { 0.0 },
-            x: (lat * 1e7).round() as i32,
-            y: (lon * 1e7).round() as i32,
-            z: alt,
-            ..Default::default()
-        };
-        store.write_item(&mut storage, &slots, seq as u16, &item).unwrap();
-    }
-    store.commit(&mut storage, slots).unwrap();
-    storage
+    let items: Vec<MissionItem> = BOX
+        .iter()
+        .enumerate()
+        .map(|(seq, &(command, lat, lon, alt))| {
+            let radius = if command == 16 && seq > 0 { WP_RADIUS_M } else { 0.0 };
+            mission_item(seq as u16, command, (lat, lon), alt, 0.0, radius)
+        })
+        .collect();
+    storage_with_mission(&items)
 }
 
 #[test]

@@ -28,14 +28,17 @@ use crate::storage::Storage;
 pub mod cmd {
     pub const NAV_WAYPOINT: u16 = 16;
     pub const NAV_LOITER_UNLIM: u16 = 17;
+    pub const NAV_LOITER_TURNS: u16 = 18;
     pub const NAV_LOITER_TIME: u16 = 19;
     pub const NAV_RETURN_TO_LAUNCH: u16 = 20;
     pub const NAV_LAND: u16 = 21;
     pub const NAV_TAKEOFF: u16 = 22;
+    pub const NAV_LOITER_TO_ALT: u16 = 31;
     pub const NAV_VTOL_TAKEOFF: u16 = 84;
     pub const NAV_VTOL_LAND: u16 = 85;
     pub const DO_JUMP: u16 = 177;
     pub const DO_CHANGE_SPEED: u16 = 178;
+    pub const DO_SET_HOME: u16 = 179;
     pub const DO_VTOL_TRANSITION: u16 = 3000;
 }
 
@@ -51,6 +54,10 @@ const ALT_REACHED_M: f32 = 1.0;
 const ITEMS_PER_TICK: u8 = 16;
 /// DO_JUMP counters kept at once (nesting depth; assumed enough for hand-written missions).
 const JUMP_SLOTS: usize = 4;
+/// NAV_LOITER_TO_ALT in FW: circling ends within this of the item's height, m (assumed: the
+/// height band the cruise altitude loop holds in a steady circle, a few metres).
+const FW_ALT_REACHED_M: f32 = 5.0;
+const TWO_PI: f32 = 2.0 * core::f32::consts::PI;
 
 /// Where the executor reads mission items from.
 pub trait MissionSource {
@@ -84,7 +91,8 @@ pub enum Phase {
     Takeoff,
     /// Flying to the target point.
     Fly,
-    /// At the point, waiting `timer_s` (negative: forever).
+    /// At the point, waiting `timer_s` (negative: forever; NAV_LOITER_TURNS: radians of
+    /// turn left; NAV_LOITER_TO_ALT in FW: until the height is reached).
     Hold,
     /// At the landing point: vertical descent (QLAND's), disarm on touchdown.
     Land,
@@ -124,6 +132,8 @@ pub struct AutoState {
     /// DO_VTOL_TRANSITION (true = to FW) and DO_CHANGE_SPEED (airspeed?, m/s).
     transition: Option<bool>,
     speed: Option<(bool, f32)>,
+    /// DO_SET_HOME met by `sequence`: its item, re-read and applied at the NAV item's load.
+    set_home: Option<u16>,
 }
 
 impl AutoState {
@@ -195,6 +205,10 @@ impl AutoState {
                 cmd::DO_CHANGE_SPEED => {
                     // param1 0: airspeed, else ground speed (validated at upload).
                     self.speed = Some((it.param1 == 0.0, it.param2));
+                    self.current += 1;
+                }
+                cmd::DO_SET_HOME => {
+                    self.set_home = Some(it.seq);
                     self.current += 1;
                 }
                 cmd::DO_VTOL_TRANSITION => {
@@ -333,8 +347,29 @@ impl Vehicle {
                 }
             }
             Phase::Hold => {
-                if self.auto.timer_s >= 0.0 {
-                    self.auto.timer_s -= dt;
+                let fw = self.trans.fw_or_to_fw();
+                let spent = match self.auto.command {
+                    // FW: the heading turned, (q sin(roll) + r cos(roll)) / cos(pitch); hover
+                    // (no circle): the time the FW circle would take at AIRSPEED_CRUISE.
+                    cmd::NAV_LOITER_TURNS if fw => {
+                        let (r, w) = (e.euler_rad, e.rate_rad_s);
+                        let cos_pitch = f::cosf(r.y).max(0.1);
+                        let yaw_rate = (w.y * f::sinf(r.x) + w.z * f::cosf(r.x)) / cos_pitch;
+                        yaw_rate.abs() * dt
+                    }
+                    cmd::NAV_LOITER_TURNS => {
+                        p.get(P::AIRSPEED_CRUISE) / self.cfg.loiter_rad_m.max(1.0) * dt
+                    }
+                    cmd::NAV_LOITER_TO_ALT if fw => {
+                        if alt_err_m < FW_ALT_REACHED_M {
+                            self.auto_advance();
+                        }
+                        0.0
+                    }
+                    _ => dt,
+                };
+                if self.auto.timer_s >= 0.0 && self.auto.phase == Phase::Hold {
+                    self.auto.timer_s -= spent;
                     if self.auto.timer_s <= 0.0 {
                         self.auto_advance();
                     }
@@ -371,16 +406,52 @@ impl Vehicle {
                     self.auto.down_m = self.hold_down_m;
                 }
             }
+            // A loiter item starts circling once on its circle, within WP_RADIUS as a waypoint
+            // (ArduPlane's L1 "reached loiter target"); also when the previous item left the
+            // vehicle circling the same point (a zero-length leg never ends).
+            cmd::NAV_LOITER_TIME
+            | cmd::NAV_LOITER_UNLIM
+            | cmd::NAV_LOITER_TURNS
+            | cmd::NAV_LOITER_TO_ALT
+                if dist_m < self.cfg.loiter_rad_m + p.get(P::WP_RADIUS) =>
+            {
+                self.fw.reached = false;
+                self.auto.mark_reached();
+                self.auto.phase = Phase::Hold;
+            }
             _ if self.fw.reached => {
                 self.fw.reached = false;
                 self.auto.mark_reached();
                 match self.auto.command {
-                    cmd::NAV_LOITER_TIME | cmd::NAV_LOITER_UNLIM => self.auto.phase = Phase::Hold,
+                    cmd::NAV_LOITER_TIME
+                    | cmd::NAV_LOITER_UNLIM
+                    | cmd::NAV_LOITER_TURNS
+                    | cmd::NAV_LOITER_TO_ALT => self.auto.phase = Phase::Hold,
                     _ => self.auto_advance(),
                 }
             }
             _ => {}
         }
+    }
+
+    /// DO_SET_HOME (ArduPilot's mission semantics): param1 1, or lat/lon 0/0, = here; else
+    /// the item's point, its altitude AMSL in the global frames (0, 5) and above the present
+    /// home in the relative ones.
+    fn auto_set_home(&mut self, src: &mut dyn MissionSource, seq: u16) {
+        let Some(it) = src.item(seq) else { return };
+        if it.param1 == 1.0 || (it.x == 0 && it.y == 0) {
+            self.set_home_here();
+            if self.home.is_some_and(|h| h.resolved) {
+                self.events.push(Severity::Info, "Home set");
+            }
+            return;
+        }
+        let alt_msl_m = match (it.frame, self.home) {
+            (0 | 5, _) => it.z,
+            (_, Some(h)) => h.home.alt_msl_m + it.z,
+            (_, None) => self.est.estimate().alt_msl_m - self.est.estimate().alt_rel_m + it.z,
+        };
+        self.set_home_to(&super::Home { lat_e7: it.x, lon_e7: it.y, alt_msl_m });
     }
 
     fn auto_advance(&mut self) {
@@ -393,6 +464,9 @@ impl Vehicle {
         let next = self.auto.sequence(src, &mut self.events);
         if let Some((airspeed, v)) = self.auto.speed.take() {
             let _ = self.request_speed(crate::time::Micros::ZERO, airspeed, v);
+        }
+        if let Some(seq) = self.auto.set_home.take() {
+            self.auto_set_home(src, seq);
         }
         if let Some(to_fw) = self.auto.transition.take() {
             let flying = self.armed && self.landed == LandedState::InAir;
@@ -487,8 +561,16 @@ impl Vehicle {
                 self.auto.down_m = down;
                 self.auto.timer_s = match it.command {
                     cmd::NAV_LOITER_UNLIM => -1.0,
+                    // param1 turns (validated >= 0), counted in radians of heading.
+                    cmd::NAV_LOITER_TURNS => it.param1 * TWO_PI,
+                    // param1 is a heading flag, not a time: in FW the circle ends at the
+                    // height (Hold), in hover reaching the point at the height is the end.
+                    cmd::NAV_LOITER_TO_ALT => -1.0,
                     _ => it.param1.max(0.0),
                 };
+                if it.command == cmd::NAV_LOITER_TO_ALT && !self.trans.fw_or_to_fw() {
+                    self.auto.timer_s = 0.0;
+                }
                 self.auto.phase = Phase::Fly;
             }
         }
@@ -586,14 +668,21 @@ mod tests {
 
     #[test]
     fn do_items_are_taken_for_the_vehicle() {
-        let mut src = Items(&[(16, 0.0, 0.0), (178, 1.0, 3.0), (3000, 4.0, 0.0), (16, 0.0, 0.0)]);
+        let mut src = Items(&[
+            (16, 0.0, 0.0),
+            (178, 1.0, 3.0),
+            (3000, 4.0, 0.0),
+            (179, 1.0, 0.0),
+            (16, 0.0, 0.0),
+        ]);
         let mut st = AutoState::default();
         st.restart();
         let mut ev = EventQueue::new();
-        assert!(matches!(st.sequence(&mut src, &mut ev), Next::Nav(it) if it.seq == 3));
-        assert!(ev.pop().is_none(), "both understood");
+        assert!(matches!(st.sequence(&mut src, &mut ev), Next::Nav(it) if it.seq == 4));
+        assert!(ev.pop().is_none(), "all three understood");
         assert_eq!(st.speed, Some((false, 3.0)));
         assert_eq!(st.transition, Some(true));
+        assert_eq!(st.set_home, Some(3), "DO_SET_HOME is a DO item, not a waypoint");
         // A transition state other than 3/4 is reported.
         let mut bad = Items(&[(16, 0.0, 0.0), (3000, 1.0, 0.0), (16, 0.0, 0.0)]);
         st.set_current(1);
