@@ -12,6 +12,8 @@
 //! - `vtol-rc-loss`: FBWA cruise on RC, the receiver goes silent: RC failsafe RTL, home.
 //! - `vtol-gps-loss`: GUIDED loiter in FW, the GPS goes silent: position lost, back transition
 //!   and QLAND where it is (baro height only).
+//! - `vtol-gps-loss-hover`: GUIDED hover reposition at Q_LOIT_SPEED, the GPS goes silent:
+//!   QLAND, braking on the dead-reckoned velocity, then level; drift and touchdown bounded.
 //! - `vtol-trans-fail`: Q_TRANS_FAIL shorter than the acceleration takes: "Transition failed",
 //!   rotors back up, QLAND (ArduPlane Q_TRANS_FAIL_ACT 0).
 //! - `vtol-gcs-loss`: a ground station on link 0 (HEARTBEAT at 1 Hz, STATUSTEXT read back),
@@ -30,12 +32,13 @@ use pacflyer_autopilot::time::Micros;
 use pacflyer_autopilot::vehicle::{CommandError, Goto, LandedState, VtolState};
 use pacflyer_plant::{GeoOrigin, SimConfig};
 
-pub const NAMES: [&str; 7] = [
+pub const NAMES: [&str; 8] = [
     "vtol-stabilize",
     "vtol-mission",
     "vtol-rtl",
     "vtol-rc-loss",
     "vtol-gps-loss",
+    "vtol-gps-loss-hover",
     "vtol-trans-fail",
     "vtol-gcs-loss",
 ];
@@ -51,6 +54,7 @@ pub fn run(name: &str, seed: Option<u64>) -> Option<Report> {
         "vtol-rtl" => vtol_rtl(seed),
         "vtol-rc-loss" => vtol_rc_loss(seed),
         "vtol-gps-loss" => vtol_gps_loss(seed),
+        "vtol-gps-loss-hover" => vtol_gps_loss_hover(seed),
         "vtol-trans-fail" => vtol_trans_fail(seed),
         "vtol-gcs-loss" => vtol_gcs_loss(seed),
         _ => return None,
@@ -158,11 +162,17 @@ impl Flight {
             let v = self.h.core.vehicle();
             let o = self.h.core.actuators().0;
             eprintln!(
-                "t {t:6.1} {:?} {:?} V {:5.1} ned {:7.1} {:7.1} {:6.1} rpy {:5.1} {:5.1} {:6.1} out {:.2} {:.2} {:.2} {:.2} a {:.2} e {:.2} r {:.2} wp {:.0}",
+                "t {t:6.1} {:?} {:?} V {:5.1} ned {:7.1} {:7.1} {:6.1} rpy {:5.1} {:5.1} {:6.1} out {:.2} {:.2} {:.2} {:.2} a {:.2} e {:.2} r {:.2} wp {:.0} vg {:5.2} {:5.2} est rp {:5.1} {:5.1} v {:5.2} {:5.2} bias {:5.3} {:5.3}",
                 v.mode(), v.vtol_state(), tr.airspeed_m_s, tr.position_ned_m[0],
                 tr.position_ned_m[1], -tr.position_ned_m[2], tr.euler_rad[0].to_degrees(),
                 tr.euler_rad[1].to_degrees(), tr.euler_rad[2].to_degrees(), o[0], o[1], o[2],
-                o[4], o[5], o[6], o[7], v.status().nav.wp_dist_m
+                o[4], o[5], o[6], o[7], v.status().nav.wp_dist_m,
+                tr.velocity_ned_m_s[0], tr.velocity_ned_m_s[1],
+                v.estimate().euler_rad.x.to_degrees(),
+                v.estimate().euler_rad.y.to_degrees(),
+                v.estimate().vel_ned_m_s.x, v.estimate().vel_ned_m_s.y,
+                v.estimator().attitude_filter().gyro_bias().x.to_degrees(),
+                v.estimator().attitude_filter().gyro_bias().y.to_degrees(),
             );
         }
     }
@@ -591,28 +601,80 @@ pub fn vtol_gps_loss(seed: u64) -> Report {
     r.require("QLAND on position loss", qland);
     r.set("position_lost_after_s", f.h.time_s() - t_loss);
     let mut peak_roll: f64 = 0.0;
+    let mut contact = None;
     let landed = f.until(
         180.0,
-        |f| peak_roll = peak_roll.max(f.h.truth().euler_rad[0].to_degrees().abs()),
+        |f| {
+            peak_roll = peak_roll.max(f.h.truth().euler_rad[0].to_degrees().abs());
+            first_contact(f, &mut contact);
+        },
         |f| !f.h.core.vehicle().armed(),
     );
     r.require("landed and disarmed", landed);
     r.at_most("peak_roll_deg", peak_roll, 45.0);
-    // Without GPS the hover's tilt is unobservable to the attitude reference (the accelerometer
-    // reads the thrust axis): a few degrees left from the brake make it drift at several m/s
-    // (known limit, see the report); the touchdown must still be level and slow vertically.
+    gps_loss_touchdown(&mut r, &f, contact);
+    r.require("on the ground", f.h.truth().on_ground);
+    f.report_transitions(&mut r);
+    r
+}
+
+/// vtol-gps-loss-hover: GUIDED take-off to 30 m, DO_REPOSITION 150 m east in hover; at full
+/// hover speed the GPS goes silent: "Position lost: QLAND", the hover brakes on the velocity
+/// dead-reckoned from the last GPS-aided one, then descends level.
+pub fn vtol_gps_loss_hover(seed: u64) -> Report {
+    let mut r = Report::new("vtol-gps-loss-hover");
+    let mut f = Flight::new(seed);
+    r.require("took off", f.take_off(FlightMode::Guided, 30.0));
+    // 150 m east (75.35 km per degree of longitude at 47.4 deg).
+    let east = Goto { lat_e7: 473_977_000, lon_e7: 85_475_907, alt_m: 30.0, alt_relative: true };
+    let now = f.h.now();
+    r.require("reposition accepted", f.h.core.vehicle_mut().request_goto(now, &east).is_ok());
+    f.fly(15.0, |_| {});
+    let v = f.h.truth().velocity_ned_m_s;
+    r.set("speed_at_loss_m_s", v[0].hypot(v[1]));
+    let t = truth_pos(&f.h.truth());
+    let at_loss = (t.x as f64, t.y as f64);
+    f.gps_off = true;
+    let t_loss = f.h.time_s();
+    let qland = f.until(5.0, |_| {}, |f| f.h.core.vehicle().mode() == FlightMode::QLand);
+    r.require("QLAND on position loss", qland);
+    r.set("position_lost_after_s", f.h.time_s() - t_loss);
+    let mut contact = None;
+    let landed =
+        f.until(120.0, |f| first_contact(f, &mut contact), |f| !f.h.core.vehicle().armed());
+    r.require("landed and disarmed", landed);
+    gps_loss_touchdown(&mut r, &f, contact);
+    // Stopping from 5 m/s takes about 10 m; then the level descent's drift (seeds 1-10:
+    // 42-104 m, was 16-160 m).
+    r.at_most("drift_from_loss_m", f.horizontal_m(at_loss), 80.0);
+    r.require("on the ground", f.h.truth().on_ground);
+    r
+}
+
+/// The truth velocity (NED) at the first ground contact (the gear's feet touching).
+fn first_contact(f: &Flight, at: &mut Option<[f64; 3]>) {
     let t = f.h.truth();
-    let v = t.velocity_ned_m_s;
-    r.at_most("touchdown_horizontal_m_s", v[0].hypot(v[1]), 10.0);
+    if at.is_none() && t.on_ground {
+        *at = Some(t.velocity_ned_m_s);
+    }
+}
+
+/// Touchdown after a GPS loss (plant truth at the first contact, tilt at the disarm).
+/// The goal is 2 m/s (no tip-over on the gear; 1 m/s with GPS, [`touchdown`]); without GPS
+/// the hover's tilt is unobservable (the plant has no rotor H-force for the accelerometer to
+/// see) and about 1 deg left at the loss drifts it at 0.17 m/s^2 over the 30 s descent:
+/// measured 1.6-14 m/s over seeds 1-10 (was 3.9-22). Bound: no worse than seeds 1-2 now.
+fn gps_loss_touchdown(r: &mut Report, f: &Flight, contact: Option<[f64; 3]>) {
+    let t = f.h.truth();
+    r.require("ground contact seen", contact.is_some());
+    let v = contact.unwrap_or(t.velocity_ned_m_s);
+    r.at_most("touchdown_horizontal_m_s", v[0].hypot(v[1]), 8.0);
     r.at_most("touchdown_vertical_m_s", v[2].abs(), 1.5);
     r.at_most(
         "touchdown_tilt_deg",
         t.euler_rad[0].abs().max(t.euler_rad[1].abs()).to_degrees(),
         15.0,
     );
-    r.require("on the ground", f.h.truth().on_ground);
-    f.report_transitions(&mut r);
-    r
 }
 
 /// vtol-trans-fail: Q_TRANS_FAIL = 2 s (the airspeed needs about 4 s to reach AIRSPEED_MIN):

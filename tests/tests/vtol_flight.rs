@@ -34,10 +34,24 @@ fn rc_loss_in_fbwa_cruise_returns_home() {
     assert!(r.pass, "{:?}", r.failures);
 }
 
+/// Seeds 1 and 2 (about 1 s each in release); seeds 1-10 with their numbers: the
+/// `touchdown_horizontal_m_s` note in tests/src/scenarios_vtol.rs.
 #[test]
 fn gps_loss_in_cruise_back_transitions_and_lands() {
-    let r = run("vtol-gps-loss");
-    assert!(r.pass, "{:?}", r.failures);
+    for seed in [1, 2] {
+        let r = scenarios_vtol::run("vtol-gps-loss", Some(seed)).expect("known scenario");
+        println!("{}", r.to_json());
+        assert!(r.pass, "seed {seed}: {:?}", r.failures);
+    }
+}
+
+#[test]
+fn gps_loss_in_hover_brakes_and_lands() {
+    for seed in [1, 2] {
+        let r = scenarios_vtol::run("vtol-gps-loss-hover", Some(seed)).expect("known scenario");
+        println!("{}", r.to_json());
+        assert!(r.pass, "seed {seed}: {:?}", r.failures);
+    }
 }
 
 #[test]

@@ -39,6 +39,13 @@ const CONVERGED_RAD: f32 = 0.05;
 /// 10-20 deg for a moment without the estimate being wrong; a single threshold made the
 /// health bit, and the ground station's "attitude converged" text, flap in every turn.
 const UNHEALTHY_RAD: f32 = 0.5;
+/// The tilt correction still learns gyro bias only while the kinematic-acceleration
+/// reference is below this fraction of g (about 1 m/s^2). In fixed-wing turns the GPS
+/// reference (5 Hz differences, 0.15 s latency, low-passed) lags the rotating centripetal
+/// acceleration by ~0.6 s, a few degrees of reference error: learning from it left 0.6 deg/s
+/// of pitch bias after one loiter (true bias 0.1 deg/s RMS), which then tilts a gyro-held
+/// hover after a GPS loss by 5 deg in 10 s.
+const BIAS_REF_MAX: f32 = 0.1;
 
 /// One fast-loop step of IMU data: the mean of the samples since the last step.
 /// (Inputs travel in small structs by reference: the AVR backend mis-reads stack-passed
@@ -75,6 +82,10 @@ pub struct AttitudeFilter {
     healthy: bool,
     /// Earth-frame direction the accelerometer should read as "down": (g - a) / g.
     down_ref_ned: Vec3,
+    /// The reference is near plain gravity (`BIAS_REF_MAX`): the gyro bias may learn from it.
+    bias_learn: bool,
+    /// No tilt reference at all (dead reckoning without GPS): the tilt follows the gyros.
+    gyro_only: bool,
 }
 
 impl AttitudeFilter {
@@ -90,6 +101,8 @@ impl AttitudeFilter {
             tilt_err_lp: 1.0,
             healthy: false,
             down_ref_ned: Vec3::new(0.0, 0.0, 1.0),
+            bias_learn: true,
+            gyro_only: false,
         }
     }
 
@@ -99,6 +112,14 @@ impl AttitudeFilter {
         let k = 1.0 / GRAVITY_M_S2;
         self.down_ref_ned =
             Vec3::new(-accel_ned_m_s2.x * k, -accel_ned_m_s2.y * k, 1.0 - accel_ned_m_s2.z * k);
+        self.bias_learn = accel_ned_m_s2.norm_sq() * (k * k) < BIAS_REF_MAX * BIAS_REF_MAX;
+    }
+
+    /// Hold the tilt on the gyros alone (true) or use the accelerometer against the
+    /// kinematic-acceleration reference (false). A hover without GPS that is braking or
+    /// drifting reads the thrust axis as "down", not gravity (see the module notes).
+    pub fn set_gyro_only(&mut self, on: bool) {
+        self.gyro_only = on;
     }
 
     pub fn attitude(&self) -> Quat {
@@ -177,12 +198,14 @@ impl AttitudeFilter {
 
         let g2 = GRAVITY_M_S2 * GRAVITY_M_S2;
         let f2 = accel.norm_sq();
-        if f2 > ACC_BAND_LO * g2 && f2 < ACC_BAND_HI * g2 {
+        if !self.gyro_only && f2 > ACC_BAND_LO * g2 && f2 < ACC_BAND_HI * g2 {
             // Measured down = -f / g (a division-free normalisation, good inside the band).
             let d_meas = accel * (-1.0 / GRAVITY_M_S2);
             let e = d_meas.cross(d_ref);
             corr += e * (g.kp_tilt * boost);
-            bias_err += e;
+            if self.bias_learn {
+                bias_err += e;
+            }
             let e_mag = e.norm_sq();
             // Filtered |e|^2 ~ sin^2(tilt error): cheap convergence monitor.
             self.tilt_err_lp += 0.02 * (e_mag - self.tilt_err_lp);
@@ -284,5 +307,29 @@ mod tests {
         let now_estimated = f.attitude();
         feed(&mut f, &mut t, now_estimated, 3, &frozen);
         assert!(f.converged(), "healthy again once the readings agree within 3 deg");
+    }
+
+    #[test]
+    fn gyro_only_ignores_the_accelerometer_and_a_large_reference_stops_bias_learning() {
+        let mut f = AttitudeFilter::new();
+        let mut t = Micros(0);
+        f.set_attitude(Quat::IDENTITY);
+        feed(&mut f, &mut t, Quat::IDENTITY, 5, &G);
+        // Braking without GPS: the accelerometer reads a 10 deg pitch that is not gravity.
+        let brake = Quat::from_euler(0.0, 10.0 * DEG_TO_RAD, 0.0);
+        f.set_gyro_only(true);
+        feed(&mut f, &mut t, brake, 3, &G);
+        assert!(angle_between(f.attitude(), Quat::IDENTITY) < 1e-4, "held on the gyros");
+        f.set_gyro_only(false);
+        // A 2 m/s^2 reference (a fixed-wing turn) that disagrees: the tilt moves, the bias not.
+        f.set_kinematic_accel(Vec3::new(2.0, 0.0, 0.0));
+        let b0 = f.gyro_bias();
+        feed(&mut f, &mut t, brake, 3, &G);
+        assert!(angle_between(f.attitude(), Quat::IDENTITY) > 0.3 * DEG_TO_RAD);
+        assert!((f.gyro_bias() - b0).norm() < 1e-6, "bias {:?}", f.gyro_bias());
+        // Back to plain gravity: it learns again.
+        f.set_kinematic_accel(Vec3::ZERO);
+        feed(&mut f, &mut t, brake, 3, &G);
+        assert!((f.gyro_bias() - b0).norm() > 1e-4);
     }
 }

@@ -8,6 +8,7 @@
 pub mod airspeed;
 pub mod attitude;
 pub mod baro;
+pub mod dead_reckoning;
 pub mod kf3;
 pub mod position;
 
@@ -18,6 +19,7 @@ use crate::time::Micros;
 use airspeed::AirspeedEstimator;
 use attitude::{AttitudeFilter, AttitudeGains, ImuStep};
 use baro::BaroAltitude;
+use dead_reckoning::DeadReckoning;
 use kf3::ProcessNoise;
 use position::{GpsMeasurement, NavNoise, Origin, PositionFilter};
 
@@ -61,6 +63,9 @@ impl Health {
     pub const AIRSPEED_PRESENT: u16 = 1 << 11;
     pub const BARO_PRESENT: u16 = 1 << 12;
     pub const IMU_PRESENT: u16 = 1 << 13;
+    /// Horizontal velocity valid: with the GPS, or dead-reckoned for a few seconds after it
+    /// went (seeded from the airspeed, [`dead_reckoning`]).
+    pub const HORIZ_VEL: u16 = 1 << 14;
 
     #[inline]
     pub fn has(self, bits: u16) -> bool {
@@ -125,6 +130,10 @@ pub struct Estimator {
     gps_accel_ned: Vec3,
     /// Airspeed at the previous outer step while the GPS is out (airspeed aiding).
     air_prev_m_s: Option<f32>,
+    /// The tilt reference is the airspeed-derived one (no gyro-bias learning from it).
+    air_aided: bool,
+    /// Horizontal velocity while the GPS is out (published in `vel_ned_m_s` then).
+    dr: DeadReckoning,
     est: NavEstimate,
 }
 
@@ -165,6 +174,8 @@ impl Estimator {
             home_down_m: 0.0,
             gps_prev_vel: None,
             air_prev_m_s: None,
+            air_aided: false,
+            dr: DeadReckoning::new(),
             gps_accel_ned: Vec3::ZERO,
             est: NavEstimate::default(),
         }
@@ -304,7 +315,9 @@ impl Estimator {
         let gains = AttitudeGains {
             kp_tilt: p.get(P::AHRS_RP_P),
             kp_yaw: p.get(P::AHRS_YAW_P),
-            ki_bias: p.get(P::AHRS_GYRO_KI),
+            // The airspeed-derived reference misses sideslip and climb: a few degrees off at
+            // times, so the bias learnt with GPS is kept while it is in use.
+            ki_bias: if self.air_aided { 0.0 } else { p.get(P::AHRS_GYRO_KI) },
         };
         self.att.update(now, &ImuStep { gyro_rad_s: gyro, accel_m_s2: accel, dt_s }, &gains);
         self.nav_accel_sum += accel;
@@ -320,11 +333,34 @@ impl Estimator {
             let f_body = self.nav_accel_sum * (1.0 / self.nav_count as f32);
             let a_ned = self.att.attitude().rotate(f_body) + Vec3::new(0.0, 0.0, GRAVITY_M_S2);
             self.pos.predict(a_ned, dt_s, &noise(p));
+            self.dr.predict(a_ned, dt_s);
         }
         self.nav_accel_sum = Vec3::ZERO;
         self.nav_count = 0;
         self.refresh(now, p);
         self.air_aiding(dt_s);
+        self.publish_dead_reckoning();
+    }
+
+    /// Without GPS: the dead-reckoned horizontal velocity replaces the position filter's
+    /// (which integrates since the loss) while it is valid.
+    fn publish_dead_reckoning(&mut self) {
+        let h = &mut self.est.health;
+        if h.has(Health::GPS) {
+            if h.has(Health::HORIZ_POS) {
+                h.0 |= Health::HORIZ_VEL;
+                // Kept seeded: a loss in the hover starts from the last GPS-aided velocity.
+                let v = self.est.vel_ned_m_s;
+                self.dr.seed_ne(v.x, v.y);
+            } else {
+                self.dr.clear();
+            }
+        } else if self.dr.valid() {
+            let [vn, ve] = self.dr.vel_ne_m_s();
+            self.est.vel_ned_m_s.x = vn;
+            self.est.vel_ned_m_s.y = ve;
+            h.0 |= Health::HORIZ_VEL;
+        }
     }
 
     /// Without GPS in forward flight the attitude reference takes its kinematic acceleration
@@ -337,9 +373,12 @@ impl Estimator {
         let v = self.est.airspeed_m_s;
         if h.has(Health::GPS) || !h.has(Health::AIRSPEED) || !self.att.aligned() {
             self.air_prev_m_s = None;
+            self.air_aided = false;
+            self.att.set_gyro_only(false);
             return;
         }
         let prev = self.air_prev_m_s.replace(v);
+        self.air_aided = false;
         let target = match prev {
             Some(v0) if v > AIR_AID_MIN_M_S && v0 > AIR_AID_MIN_M_S && dt_s > 0.0 => {
                 let e = &self.est;
@@ -348,10 +387,22 @@ impl Estimator {
                 let along = (v - v0) / dt_s;
                 let across = v * yaw_rate;
                 let (sy, cy) = crate::math::f::sincosf(e.euler_rad.z);
+                self.dr.seed(v, cy, sy);
+                self.air_aided = true;
                 Vec3::new(cy * along - sy * across, sy * along + cy * across, 0.0)
+            }
+            // Dead reckoning after the airspeed: the tilt held on the gyros while the hover
+            // brakes (the reference is the measured acceleration itself, so the accelerometer
+            // corrects nothing); then the accelerometer as the gravity reference.
+            _ if self.dr.valid() => {
+                self.gps_accel_ned = Vec3::ZERO;
+                self.att.set_kinematic_accel(Vec3::ZERO);
+                self.att.set_gyro_only(true);
+                return;
             }
             _ => Vec3::ZERO,
         };
+        self.att.set_gyro_only(false);
         self.gps_accel_ned += (target - self.gps_accel_ned) * AIR_ACCEL_LPF;
         self.att.set_kinematic_accel(self.gps_accel_ned);
     }

@@ -173,6 +173,20 @@ impl Vehicle {
                     roll = out.roll_rad;
                     pitch = out.pitch_rad;
                     self.thrust_n = out.thrust_n;
+                } else if e.health.has(Health::HORIZ_VEL)
+                    && sticks.roll == 0.0
+                    && sticks.pitch == 0.0
+                {
+                    // No position, a dead-reckoned velocity for a few seconds (after a back
+                    // transition without GPS): brake to rest on it.
+                    let input = PositionInput {
+                        h: HorizontalTarget::Velocity { north_m_s: 0.0, east_m_s: 0.0 },
+                        ..input
+                    };
+                    let out = self.pos_ctl.update(p, &input, &self.limits);
+                    roll = out.roll_rad;
+                    pitch = out.pitch_rad;
+                    self.thrust_n = out.thrust_n;
                 } else {
                     // No position: level attitude (or the pilot's), altitude loop only.
                     let (a_up, _) = self.pos_ctl.vertical(p, &input, &self.limits);

@@ -1,0 +1,87 @@
+//! Horizontal velocity without GPS, for a few seconds: seeded from the airspeed along the
+//! heading while the pitot can be trusted (no wind known, so "ground" velocity is the air
+//! velocity), then integrated from the accelerometer rotated to NED.
+//!
+//! Why: after a back transition without GPS the brake ends at Q_LOIT_SPEED and the hover has
+//! no velocity to stop on; holding level let the aircraft coast on at 5 m/s (drag alone brakes
+//! it) and touch down at 7-12 m/s. With this velocity the hover loops brake to rest first.
+//! It is only trusted for `DR_MAX_S` after the last seed: the accelerometer bias (0.05 m/s^2,
+//! airframe.md) and a 0.5 deg tilt error (0.09 m/s^2) give about 1 m/s after 8 s.
+
+use crate::math::Vec3;
+
+/// How long the integrated velocity is trusted after the last airspeed seed, s (error budget
+/// above: 0.14 m/s^2 for 8 s is about 1 m/s; the brake from Q_LOIT_SPEED takes 3-5 s).
+pub const DR_MAX_S: f32 = 8.0;
+
+/// 12 bytes of state.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct DeadReckoning {
+    vel_ne_m_s: [f32; 2],
+    /// Seconds since the last seed; `DR_MAX_S` or more: not valid.
+    age_s: f32,
+}
+
+impl DeadReckoning {
+    pub const fn new() -> Self {
+        DeadReckoning { vel_ne_m_s: [0.0; 2], age_s: DR_MAX_S }
+    }
+
+    /// Seed from the airspeed along the heading (cos/sin of yaw).
+    pub fn seed(&mut self, airspeed_m_s: f32, cos_yaw: f32, sin_yaw: f32) {
+        self.seed_ne(airspeed_m_s * cos_yaw, airspeed_m_s * sin_yaw);
+    }
+
+    /// Seed from a known velocity (the GPS-aided estimate while it lasts).
+    pub fn seed_ne(&mut self, north_m_s: f32, east_m_s: f32) {
+        self.vel_ne_m_s = [north_m_s, east_m_s];
+        self.age_s = 0.0;
+    }
+
+    /// One outer step with the earth-frame kinematic acceleration (specific force rotated to
+    /// NED plus gravity).
+    pub fn predict(&mut self, accel_ned_m_s2: Vec3, dt_s: f32) {
+        if !self.valid() {
+            return;
+        }
+        self.vel_ne_m_s[0] += accel_ned_m_s2.x * dt_s;
+        self.vel_ne_m_s[1] += accel_ned_m_s2.y * dt_s;
+        self.age_s += dt_s;
+    }
+
+    /// Forget it (the GPS is back, or the attitude was reset).
+    pub fn clear(&mut self) {
+        self.age_s = DR_MAX_S;
+    }
+
+    pub fn valid(&self) -> bool {
+        self.age_s < DR_MAX_S
+    }
+
+    pub fn vel_ne_m_s(&self) -> [f32; 2] {
+        self.vel_ne_m_s
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn seeded_integrates_then_expires() {
+        let mut d = DeadReckoning::new();
+        assert!(!d.valid());
+        d.seed(5.0, 0.0, 1.0);
+        assert!(d.valid());
+        assert!((d.vel_ne_m_s()[1] - 5.0).abs() < 1e-6);
+        // Braking at 1 m/s^2 east for 2 s.
+        for _ in 0..100 {
+            d.predict(Vec3::new(0.0, -1.0, 0.0), 0.02);
+        }
+        assert!((d.vel_ne_m_s()[1] - 3.0).abs() < 1e-3);
+        for _ in 0..((DR_MAX_S - 2.0) / 0.02) as usize + 2 {
+            d.predict(Vec3::ZERO, 0.02);
+        }
+        assert!(!d.valid());
+    }
+}
