@@ -19,28 +19,11 @@ use crate::math::f;
 use super::events::EventQueue;
 use super::{LandedState, Severity, Vehicle};
 use crate::estimation::Health;
+use crate::mavlink::consts::cmd;
 use crate::mission::MissionStore;
 use crate::mission_item::MissionItem;
 use crate::params::{ParamId as P, Params};
 use crate::storage::Storage;
-
-/// MAV_CMD numbers flown here (MAVLink common.xml).
-pub mod cmd {
-    pub const NAV_WAYPOINT: u16 = 16;
-    pub const NAV_LOITER_UNLIM: u16 = 17;
-    pub const NAV_LOITER_TURNS: u16 = 18;
-    pub const NAV_LOITER_TIME: u16 = 19;
-    pub const NAV_RETURN_TO_LAUNCH: u16 = 20;
-    pub const NAV_LAND: u16 = 21;
-    pub const NAV_TAKEOFF: u16 = 22;
-    pub const NAV_LOITER_TO_ALT: u16 = 31;
-    pub const NAV_VTOL_TAKEOFF: u16 = 84;
-    pub const NAV_VTOL_LAND: u16 = 85;
-    pub const DO_JUMP: u16 = 177;
-    pub const DO_CHANGE_SPEED: u16 = 178;
-    pub const DO_SET_HOME: u16 = 179;
-    pub const DO_VTOL_TRANSITION: u16 = 3000;
-}
 
 /// Largest acceptance radius of a hover leg, m. WP_RADIUS (ArduPlane) is a fixed-wing turn
 /// radius (default 30 m); in hover the radius is capped like PX4's multicopter NAV_ACC_RAD
