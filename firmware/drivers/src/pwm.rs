@@ -1,0 +1,205 @@
+//! Actuator commands to pulse widths on the APM 2.5's eight outputs, and which actuator each
+//! output drives.
+//!
+//! Motors get Q_M_PWM_MIN..Q_M_PWM_MAX over throttle 0..1 and Q_M_PWM_MIN whenever the vehicle
+//! is disarmed, whatever the command. Servos get SERVOn_TRIM at 0 and SERVOn_MIN / SERVOn_MAX
+//! at -1 / +1 (each side scaled on its own, as ArduPilot does); a servo mounted the other way
+//! round is reversed by giving it MIN above MAX. The front tilt servo's command is 0..1
+//! (rotors up .. fully forward) and spans MIN..MAX. Commands are clamped to their range first
+//! (a NaN command reads as neutral), pulses to [`PULSE_MIN_US`]..=[`PULSE_MAX_US`] last.
+
+use pacflyer_autopilot::actuators::{
+    ActuatorCommands, AILERON, ELEVATOR, FRONT_LEFT_MOTOR, FRONT_RIGHT_MOTOR, FRONT_TILT,
+    REAR_MOTOR, REAR_TILT, RUDDER,
+};
+
+/// No pulse outside these, whatever the parameters say.
+pub const PULSE_MIN_US: u16 = 800;
+pub const PULSE_MAX_US: u16 = 2200;
+
+/// How an output turns its command into a pulse.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Drive {
+    /// An ESC: throttle 0..1, minimum when disarmed; 490 Hz.
+    Motor,
+    /// A servo commanded -1..1 around its trim; 50 Hz.
+    Servo,
+    /// A servo commanded 0..1 from MIN to MAX; 50 Hz.
+    ServoUnipolar,
+}
+
+/// One of the board's outputs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Output {
+    /// Index into [`ActuatorCommands`].
+    pub actuator: usize,
+    pub drive: Drive,
+}
+
+/// Outputs 1..8 in order (index 0 is OUT1). The motors sit together on OUT3-5 because those
+/// share Timer4, which alone runs at the ESC rate; the servos are on the 50 Hz timers (Timer1:
+/// OUT1-2, Timer3: OUT6-8). See BOARD.md.
+pub const OUTPUTS: [Output; 8] = [
+    Output { actuator: AILERON, drive: Drive::Servo },
+    Output { actuator: ELEVATOR, drive: Drive::Servo },
+    Output { actuator: FRONT_RIGHT_MOTOR, drive: Drive::Motor },
+    Output { actuator: FRONT_LEFT_MOTOR, drive: Drive::Motor },
+    Output { actuator: REAR_MOTOR, drive: Drive::Motor },
+    Output { actuator: RUDDER, drive: Drive::Servo },
+    Output { actuator: FRONT_TILT, drive: Drive::ServoUnipolar },
+    Output { actuator: REAR_TILT, drive: Drive::Servo },
+];
+
+/// A servo's pulse widths at -1 (or 0 for a unipolar servo), 0 and +1, us.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct ServoRange {
+    pub min_us: u16,
+    pub trim_us: u16,
+    pub max_us: u16,
+}
+
+/// Pulse ranges for all outputs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Ranges {
+    pub motor_min_us: u16,
+    pub motor_max_us: u16,
+    /// Per output (index 0 = OUT1); motor outputs ignore theirs.
+    pub servo: [ServoRange; 8],
+}
+
+fn clamp_or(v: f32, lo: f32, hi: f32, nan: f32) -> f32 {
+    if v.is_nan() {
+        nan
+    } else {
+        v.clamp(lo, hi)
+    }
+}
+
+fn pulse(us: f32) -> u16 {
+    let us = (us + 0.5) as i32;
+    us.clamp(i32::from(PULSE_MIN_US), i32::from(PULSE_MAX_US)) as u16
+}
+
+/// Servo pulse for a command in -1..1.
+pub fn servo_us(v: f32, r: ServoRange) -> u16 {
+    let v = clamp_or(v, -1.0, 1.0, 0.0);
+    let trim = f32::from(r.trim_us);
+    let side = if v >= 0.0 { f32::from(r.max_us) - trim } else { trim - f32::from(r.min_us) };
+    pulse(trim + v * side)
+}
+
+/// Servo pulse for a command in 0..1.
+pub fn servo_unipolar_us(v: f32, r: ServoRange) -> u16 {
+    let v = clamp_or(v, 0.0, 1.0, 0.0);
+    pulse(f32::from(r.min_us) + v * (f32::from(r.max_us) - f32::from(r.min_us)))
+}
+
+/// ESC pulse for a throttle in 0..1.
+pub fn motor_us(throttle: f32, armed: bool, min_us: u16, max_us: u16) -> u16 {
+    if !armed {
+        return pulse(f32::from(min_us));
+    }
+    let t = clamp_or(throttle, 0.0, 1.0, 0.0);
+    pulse(f32::from(min_us) + t * (f32::from(max_us) - f32::from(min_us)))
+}
+
+/// Pulse widths (us) for outputs 1..8.
+pub fn pulses_us(cmd: &ActuatorCommands, armed: bool, r: &Ranges) -> [u16; 8] {
+    core::array::from_fn(|i| {
+        let out = OUTPUTS[i];
+        let v = cmd.0[out.actuator];
+        match out.drive {
+            Drive::Motor => motor_us(v, armed, r.motor_min_us, r.motor_max_us),
+            Drive::Servo => servo_us(v, r.servo[i]),
+            Drive::ServoUnipolar => servo_unipolar_us(v, r.servo[i]),
+        }
+    })
+}
+
+/// The pulses that are safe with no command: motors at their minimum, servos at trim (the
+/// front tilt at MIN, rotors up). Used at boot and on a panic.
+pub fn safe_pulses_us(r: &Ranges) -> [u16; 8] {
+    pulses_us(&ActuatorCommands::SAFE, false, r)
+}
+
+/// Timer compare ticks (0.5 us) for a pulse width in us.
+pub fn ticks(us: u16) -> u16 {
+    us * 2
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use pacflyer_autopilot::actuators::CHANNELS;
+
+    const STD: ServoRange = ServoRange { min_us: 1100, trim_us: 1500, max_us: 1900 };
+
+    fn ranges() -> Ranges {
+        Ranges { motor_min_us: 1000, motor_max_us: 2000, servo: [STD; 8] }
+    }
+
+    #[test]
+    fn every_actuator_has_exactly_one_output() {
+        let mut seen = [0; CHANNELS];
+        for o in OUTPUTS {
+            seen[o.actuator] += 1;
+        }
+        assert_eq!(seen, [1; CHANNELS]);
+        let motors: usize = OUTPUTS[2..5].iter().filter(|o| o.drive == Drive::Motor).count();
+        assert_eq!(motors, 3, "the motors must share Timer4 (OUT3-5)");
+    }
+
+    #[test]
+    fn servo_sides_scale_separately_and_reverse_with_swapped_limits() {
+        let r = ServoRange { min_us: 1000, trim_us: 1400, max_us: 2000 };
+        assert_eq!(servo_us(0.0, r), 1400);
+        assert_eq!(servo_us(1.0, r), 2000);
+        assert_eq!(servo_us(-1.0, r), 1000);
+        assert_eq!(servo_us(0.5, r), 1700);
+        assert_eq!(servo_us(-0.5, r), 1200);
+        let rev = ServoRange { min_us: 2000, trim_us: 1500, max_us: 1000 };
+        assert_eq!(servo_us(1.0, rev), 1000);
+        assert_eq!(servo_us(-1.0, rev), 2000);
+    }
+
+    #[test]
+    fn commands_saturate_and_nan_is_neutral() {
+        assert_eq!(servo_us(3.0, STD), 1900);
+        assert_eq!(servo_us(-7.0, STD), 1100);
+        assert_eq!(servo_us(f32::NAN, STD), 1500);
+        assert_eq!(servo_unipolar_us(1.5, STD), 1900);
+        assert_eq!(servo_unipolar_us(f32::NAN, STD), 1100);
+        assert_eq!(motor_us(2.0, true, 1000, 2000), 2000);
+        assert_eq!(motor_us(f32::NAN, true, 1000, 2000), 1000);
+        // Parameters cannot push a pulse past the hard limits.
+        assert_eq!(motor_us(1.0, true, 1000, 2600), PULSE_MAX_US);
+    }
+
+    #[test]
+    fn motors_are_at_minimum_while_disarmed() {
+        let cmd = ActuatorCommands([0.8; CHANNELS]);
+        let p = pulses_us(&cmd, false, &ranges());
+        assert_eq!(&p[2..5], &[1000, 1000, 1000]);
+        let p = pulses_us(&cmd, true, &ranges());
+        assert_eq!(&p[2..5], &[1800, 1800, 1800]);
+        // Servos follow their command armed or not.
+        assert_eq!(p[0], 1820);
+    }
+
+    #[test]
+    fn the_channel_map_routes_each_command() {
+        let mut cmd = ActuatorCommands::SAFE;
+        cmd.0[AILERON] = 1.0;
+        cmd.0[ELEVATOR] = -1.0;
+        cmd.0[FRONT_RIGHT_MOTOR] = 0.1;
+        cmd.0[FRONT_LEFT_MOTOR] = 0.2;
+        cmd.0[REAR_MOTOR] = 0.3;
+        cmd.0[RUDDER] = 0.5;
+        cmd.0[FRONT_TILT] = 1.0;
+        cmd.0[REAR_TILT] = -0.5;
+        let p = pulses_us(&cmd, true, &ranges());
+        assert_eq!(p, [1900, 1100, 1100, 1200, 1300, 1700, 1900, 1300]);
+        assert_eq!(safe_pulses_us(&ranges()), [1500, 1500, 1000, 1000, 1000, 1500, 1100, 1500]);
+        assert_eq!(ticks(1500), 3000);
+    }
+}
