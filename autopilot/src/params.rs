@@ -246,6 +246,31 @@ param_table! {
     BATT_FS_LOW_ACT: 1.0, 0.0, 6.0, "", "Low-battery action: 0 none, 1 RTL (QRTL in hover), 2 land, 4 QLAND, 6 loiter to QLAND (= QLAND); ArduPlane numbering";
     BATT_FS_CRT_ACT: 4.0, 0.0, 6.0, "", "Critical-battery action, as BATT_FS_LOW_ACT (ArduPlane default 0: here QLAND, a VTOL can always land)";
     BATT_ARM_VOLT: 0.0, 0.0, 60.0, "V", "No arming below this (and below BATT_LOW_VOLT); 0 off (ArduPilot default)";
+    // --- Board outputs and analog inputs (the APM 2.5 firmware; firmware/BOARD.md). SITL and
+    // the harness take normalised actuator commands and SI samples and ignore these. Pulse
+    // defaults 1000/1500/2000 us: the pulses SERVO_OUTPUT_RAW reports (ActuatorCommands::pwm_us).
+    Q_M_PWM_MIN: 1000.0, 800.0, 2200.0, "us", "ESC pulse at zero throttle and whenever disarmed (ArduPlane)";
+    Q_M_PWM_MAX: 2000.0, 800.0, 2200.0, "us", "ESC pulse at full throttle (ArduPlane)";
+    SERVO1_MIN: 1000.0, 800.0, 2200.0, "us", "Aileron (OUT1) pulse at -1; above SERVO1_MAX reverses the servo (ArduPlane)";
+    SERVO1_TRIM: 1500.0, 800.0, 2200.0, "us", "Aileron (OUT1) pulse at 0 (ArduPlane)";
+    SERVO1_MAX: 2000.0, 800.0, 2200.0, "us", "Aileron (OUT1) pulse at +1 (ArduPlane)";
+    SERVO2_MIN: 1000.0, 800.0, 2200.0, "us", "Elevator (OUT2) pulse at -1; above SERVO2_MAX reverses the servo (ArduPlane)";
+    SERVO2_TRIM: 1500.0, 800.0, 2200.0, "us", "Elevator (OUT2) pulse at 0 (ArduPlane)";
+    SERVO2_MAX: 2000.0, 800.0, 2200.0, "us", "Elevator (OUT2) pulse at +1 (ArduPlane)";
+    SERVO6_MIN: 1000.0, 800.0, 2200.0, "us", "Rudder (OUT6) pulse at -1; above SERVO6_MAX reverses the servo (ArduPlane)";
+    SERVO6_TRIM: 1500.0, 800.0, 2200.0, "us", "Rudder (OUT6) pulse at 0 (ArduPlane)";
+    SERVO6_MAX: 2000.0, 800.0, 2200.0, "us", "Rudder (OUT6) pulse at +1 (ArduPlane)";
+    SERVO7_MIN: 1000.0, 800.0, 2200.0, "us", "Front tilt (OUT7) pulse with the rotors up; above SERVO7_MAX reverses (ArduPlane)";
+    SERVO7_MAX: 2000.0, 800.0, 2200.0, "us", "Front tilt (OUT7) pulse fully forward (ArduPlane)";
+    SERVO8_MIN: 1000.0, 800.0, 2200.0, "us", "Rear tilt (OUT8) pulse at -1; above SERVO8_MAX reverses the servo (ArduPlane)";
+    SERVO8_TRIM: 1500.0, 800.0, 2200.0, "us", "Rear tilt (OUT8) pulse at 0 (ArduPlane)";
+    SERVO8_MAX: 2000.0, 800.0, 2200.0, "us", "Rear tilt (OUT8) pulse at +1 (ArduPlane)";
+    ARSPD_TYPE: 2.0, 0.0, 2.0, "", "Airspeed sensor: 0 none, 2 analog on the A0 header (ArduPilot numbering)";
+    ARSPD_OFFSET: 2.5, 0.0, 5.0, "V", "Airspeed sensor output at zero airspeed, measured at each boot (ArduPilot ARSPD_OFFSET, volts here)";
+    BATT_MONITOR: 4.0, 0.0, 4.0, "", "Battery monitor: 0 none, 3 analog voltage, 4 analog voltage and current (power module; ArduPilot numbering)";
+    BATT_VOLT_MULT: 10.1, 0.0, 100.0, "", "Power module voltage divider ratio (3DR power module; ArduPilot)";
+    BATT_AMP_PERVLT: 17.0, 0.0, 200.0, "A/V", "Power module current per volt on its current pin (3DR power module; ArduPilot)";
+    BATT_AMP_OFFSET: 0.0, -1.0, 5.0, "V", "Power module current pin voltage at zero current (ArduPilot)";
 }
 
 /// Why a parameter could not be set.

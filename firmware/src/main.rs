@@ -1,61 +1,84 @@
-//! PacFlyer firmware for the ArduPilot Mega 2.5: the autopilot core on the ATmega2560, with
-//! its MAVLink side on USART0 (57600 baud 8N1, [`usart0::BAUD`]).
+//! PacFlyer firmware for the ArduPilot Mega 2.5: the autopilot core on the ATmega2560 with the
+//! board's sensors, RC input and outputs (BOARD.md), and its MAVLink side on USART0 (57600
+//! baud 8N1, [`usart0::BAUD`]).
 //!
-//! The main loop is the whole shell: bytes from the UART go into the core, `update(now)` runs
-//! the due tasks, frames the core wants to send go into the UART's transmit ring. There are no
-//! sensor drivers yet: the core runs without sensors and reports them missing (SYS_STATUS).
+//! The main loop: samples that arrived go into the core; when the core's next deadline has
+//! come, the IMU's samples since the last step, then `update(now)`, then the outputs; frames
+//! the core wants to send go into the UART's transmit ring; then sleep until the next
+//! deadline or interrupt.
 #![no_std]
 #![no_main]
 
+use pacflyer_firmware::board::{self, Board};
 use pacflyer_firmware::link::UartLink;
 use pacflyer_firmware::shell::{self, Core};
-use pacflyer_firmware::{clock, eeprom::Eeprom, usart0, watchdog};
+use pacflyer_firmware::{clock, eeprom::Eeprom, halt, mpu6000, usart0, watchdog};
 
 #[avr_device::entry]
 fn main() -> ! {
     // `take` cannot fail: this is its only call.
     let Some(dp) = avr_device::atmega2560::Peripherals::take() else { halt() };
+    let avr_device::atmega2560::Peripherals {
+        CPU, WDT, TC1, USART0, EEPROM, TC2, TC3, TC4, TC5, PORTB, PORTE, PORTF, PORTG, PORTH,
+        PORTL, SPI, EXINT, TWI, USART1, ADC, ..
+    } = dp;
     // After a watchdog reset the watchdog stays on; a bootloader may leave it on too.
-    watchdog::take_reset_flags(&dp.CPU);
-    watchdog::disable(&dp.WDT);
-    clock::init(&dp.TC1);
-    usart0::init(&dp.USART0);
+    watchdog::take_reset_flags(&CPU);
+    watchdog::disable(&WDT);
+    clock::init(&TC1);
+    usart0::init(&USART0);
     // SAFETY: the drivers' statics are initialised; their handlers may run from here on.
     unsafe { avr_device::interrupt::enable() };
 
     // SAFETY: the only call.
-    let core = unsafe { shell::start(Eeprom::new(dp.EEPROM), clock::now()) };
-    run(core)
+    let core = unsafe { shell::start(Eeprom::new(EEPROM), clock::now()) };
+    let parts = board::Peripherals {
+        tc2: TC2,
+        tc3: TC3,
+        tc4: TC4,
+        tc5: TC5,
+        portb: PORTB,
+        porte: PORTE,
+        portf: PORTF,
+        portg: PORTG,
+        porth: PORTH,
+        portl: PORTL,
+        spi: SPI,
+        exint: EXINT,
+        twi: TWI,
+        usart1: USART1,
+        adc: ADC,
+    };
+    let board = Board::start(parts, core, clock::now());
+    run(core, board)
 }
 
 /// The main loop. Out of line so that the link's 267-byte frame buffer is on the stack only
 /// from here on, not under the core's construction as well (the boot's deeper stack path).
 #[inline(never)]
-fn run(core: &mut Core) -> ! {
+fn run(core: &mut Core, mut board: Board) -> ! {
     let mut link = UartLink::new();
     loop {
-        iterate(core, &mut link);
+        iterate(core, &mut link, &mut board);
     }
 }
 
-/// One pass of the main loop: received bytes, due tasks, frames to send.
+/// One pass of the main loop: samples, received bytes, due tasks and outputs, frames to send,
+/// sleep.
 #[inline(never)]
-fn iterate(core: &mut Core, link: &mut UartLink) {
+fn iterate(core: &mut Core, link: &mut UartLink, board: &mut Board) {
     let now = clock::now();
+    board.poll_inputs(core, now);
     link.receive(|bytes| shell::receive(core, now, bytes));
-    shell::tasks(core, clock::now());
-    link.transmit(|buf| shell::next_frame(core, buf));
-}
-
-/// Stop for good (interrupts off, sleep): an unrecoverable fault.
-fn halt() -> ! {
-    avr_device::interrupt::disable();
-    loop {
-        avr_device::asm::sleep();
+    if now >= shell::next_deadline(core, now) {
+        if let Some(imu) = mpu6000::take() {
+            core.handle_imu(now, &imu);
+        }
+        shell::tasks(core, now);
+        board.after_update(core, now);
     }
-}
-
-#[panic_handler]
-fn panic(_: &core::panic::PanicInfo) -> ! {
-    halt()
+    link.transmit(|buf| shell::next_frame(core, buf));
+    // A frame still waiting for ring space needs no wake-up of its own: each byte the UART
+    // sends raises an interrupt, which ends the sleep.
+    board.idle.sleep_until(shell::next_deadline(core, clock::now()));
 }

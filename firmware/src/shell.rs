@@ -45,6 +45,15 @@ pub fn tasks(core: &mut Core, now: Micros) {
     core.update(now);
 }
 
+/// When the core next needs `update`. The core's `poll_at(&self) -> Micros` today; with
+/// `poll_at(now) -> Option<Micros>` this line becomes
+/// `core.poll_at(now).unwrap_or(Micros(now.0 + 10_000))`.
+#[inline]
+pub fn next_deadline(core: &Core, now: Micros) -> Micros {
+    let _ = now;
+    core.poll_at()
+}
+
 /// The next frame for the UART into `buf`, or `None`.
 #[inline(never)]
 pub fn next_frame(core: &mut Core, buf: &mut [u8]) -> Option<usize> {

@@ -121,6 +121,7 @@ fn kick_tx() {
 
 #[avr_device::interrupt(atmega2560)]
 fn USART0_RX() {
+    crate::idle::woke();
     let u = regs();
     let overrun = u.ucsr0a().read().bits() & DOR0 != 0;
     let byte = u.udr0().read().bits();
@@ -134,6 +135,7 @@ fn USART0_RX() {
 
 #[avr_device::interrupt(atmega2560)]
 fn USART0_UDRE() {
+    crate::idle::woke();
     let u = regs();
     match TX.pop() {
         Some(b) => {

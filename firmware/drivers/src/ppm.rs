@@ -37,15 +37,19 @@ pub enum Interval {
     Long,
 }
 
-/// Interval between two captures of a timer that counts `0..TIMER_PERIOD_TICKS`. `wrapped`:
-/// the timer passed its top since `prev` (its overflow flag); a capture not below `prev`
-/// with a wrap means a whole period or more went by.
-pub fn interval(prev: u16, now: u16, wrapped: bool) -> Interval {
-    match (wrapped, now >= prev) {
-        (false, true) => Interval::Ticks(now - prev),
-        (true, false) => Interval::Ticks(now + (TIMER_PERIOD_TICKS - prev)),
-        _ => Interval::Long,
+/// An interval longer than this (timed by the free-running clock, ticks) is silence: close
+/// to a whole capture-timer period, where the capture difference would become ambiguous.
+pub const LONG_TICKS: u64 = TIMER_PERIOD_TICKS as u64 - 1_000;
+
+/// Interval between two captures of a timer that counts `0..TIMER_PERIOD_TICKS`, given the
+/// coarse time between the two capture interrupts (`elapsed_ticks`, from the clock): the
+/// capture difference is exact while less than one timer period has passed.
+pub fn interval(prev: u16, now: u16, elapsed_ticks: u64) -> Interval {
+    if elapsed_ticks >= LONG_TICKS {
+        return Interval::Long;
     }
+    let d = if now >= prev { now - prev } else { now + (TIMER_PERIOD_TICKS - prev) };
+    Interval::Ticks(d)
 }
 
 /// Counters of what the decoder did with the pulse train.
@@ -133,37 +137,34 @@ mod tests {
     use super::*;
     use std::vec::Vec;
 
-    /// Rising-edge capture times of `frames` frames of `channels`, each frame `period_us` long,
-    /// starting at capture 1234, on a timer that wraps every 20 ms.
-    fn captures(channels: &[u16], frames: usize, period_us: u32) -> Vec<(u16, bool)> {
-        let mut t: u32 = 1234;
+    /// Rising-edge times (ticks since start) of `frames` frames of `channels`, each frame
+    /// `period_us` long, starting at tick 1234.
+    fn captures(channels: &[u16], frames: usize, period_us: u32) -> Vec<u64> {
+        let mut t: u64 = 1234;
         let mut out = Vec::new();
-        let mut last_period = t / u32::from(TIMER_PERIOD_TICKS);
         for _ in 0..frames {
             let start = t;
-            let mut edge = |t: u32| {
-                let period = t / u32::from(TIMER_PERIOD_TICKS);
-                out.push(((t % u32::from(TIMER_PERIOD_TICKS)) as u16, period != last_period));
-                last_period = period;
-            };
-            edge(t);
+            out.push(t);
             for &c in channels {
-                t += u32::from(c) * 2;
-                edge(t);
+                t += u64::from(c) * 2;
+                out.push(t);
             }
-            t = start + period_us * 2;
+            t = start + u64::from(period_us) * 2;
         }
         out
     }
 
-    fn run(d: &mut PpmDecoder, caps: &[(u16, bool)]) -> Vec<Frame> {
-        let mut prev = None;
+    /// Feed edges at `times` as the capture interrupt does: the capture register (the time
+    /// modulo the timer period) and the clock's coarse interval.
+    fn run(d: &mut PpmDecoder, times: &[u64]) -> Vec<Frame> {
+        let period = u64::from(TIMER_PERIOD_TICKS);
+        let mut prev: Option<u64> = None;
         let mut frames = Vec::new();
-        for &(c, wrapped) in caps {
+        for &t in times {
             if let Some(p) = prev {
-                frames.extend(d.edge(interval(p, c, wrapped)));
+                frames.extend(d.edge(interval((p % period) as u16, (t % period) as u16, t - p)));
             }
-            prev = Some(c);
+            prev = Some(t);
         }
         frames
     }
@@ -208,8 +209,7 @@ mod tests {
         let mut caps = captures(&STICKS, 6, 20_000);
         // An extra edge 150 us into channel 3 of the third frame: two short intervals.
         let i = 2 * 9 + 3;
-        let extra = (caps[i].0 + 300) % TIMER_PERIOD_TICKS;
-        caps.insert(i + 1, (extra, extra < caps[i].0));
+        caps.insert(i + 1, caps[i] + 300);
         let mut d = PpmDecoder::new();
         let frames = run(&mut d, &caps);
         assert_eq!(frames.len(), 4);
@@ -241,10 +241,29 @@ mod tests {
 
     #[test]
     fn interval_handles_the_timer_wrap_and_long_silence() {
-        assert_eq!(interval(100, 3100, false), Interval::Ticks(3000));
-        assert_eq!(interval(39_000, 2000, true), Interval::Ticks(3000));
-        assert_eq!(interval(100, 3100, true), Interval::Long);
-        assert_eq!(interval(3100, 100, false), Interval::Long);
+        assert_eq!(interval(100, 3100, 3000), Interval::Ticks(3000));
+        assert_eq!(interval(39_000, 2000, 3000), Interval::Ticks(3000));
+        // 43 000 ticks: the captures alone would say 3000.
+        assert_eq!(interval(39_000, 2000, 43_000), Interval::Long);
+        assert_eq!(interval(100, 3100, 83_000), Interval::Long);
+    }
+
+    #[test]
+    fn a_signal_cut_mid_frame_and_resumed_does_not_mix_frames() {
+        // Frames 0-2, then the signal stops after channel 3 of frame 3 and comes back with
+        // whole frames 21.5 ms later (the capture difference alone would read 1.5 ms).
+        let mut t = captures(&STICKS, 3, 20_000);
+        let cut = *t.last().unwrap() + 2 * 4766;
+        t.extend([cut, cut + 3000, cut + 6020, cut + 8220]);
+        let resume = *t.last().unwrap() + 43_000;
+        t.extend(captures(&STICKS, 3, 20_000).iter().map(|x| x - 1234 + resume));
+        let mut d = PpmDecoder::new();
+        let frames = run(&mut d, &t);
+        assert!(frames.iter().all(|f| f.channels_us == STICKS), "{frames:?}");
+        // Frames 1 and 2 before the cut; the cut frame is dropped; the silence counts as a
+        // frame gap, so all three resumed frames decode.
+        assert_eq!(frames.len(), 5);
+        assert_eq!(d.stats().rejected, 0);
     }
 
     #[test]

@@ -9,7 +9,7 @@
 #![no_main]
 
 use core::hint::black_box as bb;
-use pacflyer_firmware::{text, usart0};
+use pacflyer_firmware::{halt, text, usart0};
 
 /// 16 bytes travel in r25..r10, `e` in r9:r8, `f` and `g` on the stack.
 #[inline(never)]
@@ -43,17 +43,5 @@ fn main() -> ! {
     let ok = check((1, 2, 3, 4, 5, 0x66, 0x77)) & check((10, 20, 30, 40, 50, 0x12, 0x34));
     text::put(if ok { "PASS\n" } else { "FAIL\n" });
     usart0::flush();
-    halt()
-}
-
-fn halt() -> ! {
-    avr_device::interrupt::disable();
-    loop {
-        avr_device::asm::sleep();
-    }
-}
-
-#[panic_handler]
-fn panic(_: &core::panic::PanicInfo) -> ! {
     halt()
 }

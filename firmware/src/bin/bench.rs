@@ -14,7 +14,7 @@
 use pacflyer_autopilot::sensors::{BaroSample, GpsFix, GpsFixType, ImuSample, MagSample};
 use pacflyer_autopilot::time::Micros;
 use pacflyer_firmware::shell::{self, Core};
-use pacflyer_firmware::{clock, eeprom::Eeprom, stack, text, usart0};
+use pacflyer_firmware::{clock, eeprom::Eeprom, halt, stack, text, usart0};
 
 /// Fast-loop period at the default SCHED_FAST_HZ = 100 (thesis app. A).
 const FAST_PERIOD_US: u64 = 10_000;
@@ -184,19 +184,4 @@ impl Stats {
         text::put(name);
         text::put_u32("_max_cycles=", self.max);
     }
-}
-
-/// Interrupts off and sleep: simavr ends the simulation here.
-fn halt() -> ! {
-    avr_device::interrupt::disable();
-    loop {
-        avr_device::asm::sleep();
-    }
-}
-
-#[panic_handler]
-fn panic(_: &core::panic::PanicInfo) -> ! {
-    text::put("\npanic\n");
-    usart0::flush();
-    halt()
 }

@@ -7,7 +7,7 @@
 
 use core::hint::black_box;
 use pacflyer_autopilot::flash::{FlashTable, Name16};
-use pacflyer_firmware::{text, usart0};
+use pacflyer_firmware::{halt, text, usart0};
 
 #[derive(Clone, Copy)]
 struct Row {
@@ -50,17 +50,5 @@ fn main() -> ! {
     text::put_u32("rows=64 checksum=", sum);
     text::put(if ok { "\nPASS\n" } else { "\nFAIL\n" });
     usart0::flush();
-    halt()
-}
-
-fn halt() -> ! {
-    avr_device::interrupt::disable();
-    loop {
-        avr_device::asm::sleep();
-    }
-}
-
-#[panic_handler]
-fn panic(_: &core::panic::PanicInfo) -> ! {
     halt()
 }

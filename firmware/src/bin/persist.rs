@@ -10,7 +10,7 @@
 #![no_main]
 
 use pacflyer_autopilot::params::{self, COUNT};
-use pacflyer_firmware::{clock, eeprom::Eeprom, shell, text, usart0, watchdog};
+use pacflyer_firmware::{clock, eeprom::Eeprom, halt, shell, text, usart0, watchdog};
 
 #[avr_device::entry]
 fn main() -> ! {
@@ -79,16 +79,4 @@ fn finish(ok: bool, why: &str) -> ! {
     }
     usart0::flush();
     halt()
-}
-
-fn halt() -> ! {
-    avr_device::interrupt::disable();
-    loop {
-        avr_device::asm::sleep();
-    }
-}
-
-#[panic_handler]
-fn panic(_: &core::panic::PanicInfo) -> ! {
-    finish(false, "panic")
 }

@@ -1,0 +1,94 @@
+//! The ADC: airspeed sensor on ADC0 (PF0), power module current on ADC12 (PK4) and voltage on
+//! ADC13 (PK5), AVcc reference, 125 kHz ADC clock (104 us per conversion). One conversion at
+//! a time, started and collected by the main loop without waiting; a set of three every
+//! 100 ms. Scaling: `pacflyer_drivers::analog` with the ARSPD_* / BATT_* parameters.
+
+use avr_device::atmega2560::ADC;
+use pacflyer_autopilot::time::Micros;
+
+/// The channels in conversion order: airspeed, battery voltage, battery current.
+pub const CHANNELS: [u8; 3] = [0, 13, 12];
+const PERIOD_US: u64 = 100_000;
+/// A conversion that has not finished after this is taken as no ADC (QEMU has none).
+const TIMEOUT_US: u64 = 2_000;
+// ADMUX / ADCSRA / ADCSRB bits.
+const REFS0: u8 = 1 << 6;
+const ADEN: u8 = 1 << 7;
+const ADSC: u8 = 1 << 6;
+const ADPS_128: u8 = 0b111;
+const MUX5: u8 = 1 << 3;
+
+/// Counts (0..1023) of the three channels.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Reading {
+    pub airspeed: u16,
+    pub volt: u16,
+    pub curr: u16,
+}
+
+pub struct Analog {
+    next_set_at: Micros,
+    /// Index into `CHANNELS` of the conversion running, and when it started.
+    running: Option<(usize, Micros)>,
+    counts: [u16; 3],
+    /// The ADC did not answer: no readings.
+    pub absent: bool,
+}
+
+fn adc() -> &'static avr_device::atmega2560::adc::RegisterBlock {
+    // SAFETY: the ADC belongs to this module; only the main loop uses it.
+    unsafe { &*ADC::ptr() }
+}
+
+impl Analog {
+    pub fn init(adc: &ADC) -> Analog {
+        // Digital input buffers off on the analog pins (less noise, less current).
+        adc.didr0().write(|w| unsafe { w.bits(1 << 0) });
+        adc.didr2().write(|w| unsafe { w.bits((1 << 4) | (1 << 5)) });
+        adc.adcsra().write(|w| unsafe { w.bits(ADEN | ADPS_128) });
+        let absent = adc.adcsra().read().bits() & ADEN == 0;
+        Analog { next_set_at: Micros(0), running: None, counts: [0; 3], absent }
+    }
+
+    fn start(&mut self, i: usize, now: Micros) {
+        let ch = CHANNELS[i];
+        let a = adc();
+        a.admux().write(|w| unsafe { w.bits(REFS0 | (ch & 0x07)) });
+        a.adcsrb().write(|w| unsafe { w.bits(if ch >= 8 { MUX5 } else { 0 }) });
+        a.adcsra().write(|w| unsafe { w.bits(ADEN | ADSC | ADPS_128) });
+        self.running = Some((i, now));
+    }
+
+    /// Collect a finished conversion, start the next; the set of counts when complete.
+    pub fn poll(&mut self, now: Micros) -> Option<Reading> {
+        if self.absent {
+            return None;
+        }
+        match self.running {
+            None => {
+                if now >= self.next_set_at {
+                    self.next_set_at = Micros(now.0 + PERIOD_US);
+                    self.start(0, now);
+                }
+                None
+            }
+            Some((i, started)) => {
+                if adc().adcsra().read().bits() & ADSC != 0 {
+                    if now.0.saturating_sub(started.0) > TIMEOUT_US {
+                        self.absent = true;
+                        self.running = None;
+                    }
+                    return None;
+                }
+                self.counts[i] = adc().adc().read().bits() & 0x3FF;
+                if i + 1 < CHANNELS.len() {
+                    self.start(i + 1, now);
+                    return None;
+                }
+                self.running = None;
+                let [airspeed, volt, curr] = self.counts;
+                Some(Reading { airspeed, volt, curr })
+            }
+        }
+    }
+}

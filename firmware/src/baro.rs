@@ -1,0 +1,93 @@
+//! MS5611 on SPI0: reset and PROM at boot, then one conversion every fast-loop period (at
+//! least 9.04 ms apart), one temperature per four pressures; each pressure with the latest
+//! temperature is a compensated sample. PROM check and arithmetic: `pacflyer_drivers::ms5611`.
+
+use crate::delay;
+use crate::spi::{self, Device};
+use pacflyer_autopilot::sensors::BaroSample;
+use pacflyer_autopilot::time::Micros;
+use pacflyer_drivers::ms5611::{self, cmd, Calibration, Conversion, PromError, Schedule};
+
+/// Why the barometer gives no samples.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum BaroError {
+    Prom(PromError),
+    NoBus,
+}
+
+impl core::fmt::Display for BaroError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            BaroError::Prom(e) => e.fmt(f),
+            BaroError::NoBus => f.write_str("MS5611 missing: no SPI answer"),
+        }
+    }
+}
+
+pub struct Baro {
+    cal: Calibration,
+    schedule: Schedule,
+    /// The conversion running and when it was started.
+    running: Option<(Conversion, Micros)>,
+    d2: Option<u32>,
+    /// Conversions read as 0 (not finished, or a bus fault): skipped.
+    pub bad_reads: u16,
+}
+
+fn command(c: u8) -> Result<(), BaroError> {
+    spi::transaction(Device::Ms5611, &mut [c]).map_err(|_| BaroError::NoBus)
+}
+
+impl Baro {
+    /// Reset the part and read its PROM (SPI at the slow set-up clock).
+    pub fn init() -> Result<Baro, BaroError> {
+        if !spi::present() {
+            return Err(BaroError::NoBus);
+        }
+        command(cmd::RESET)?;
+        delay::ms(3);
+        let mut prom = [0u16; 8];
+        for (i, w) in prom.iter_mut().enumerate() {
+            let mut b = [cmd::PROM_READ + 2 * i as u8, 0, 0];
+            spi::transaction(Device::Ms5611, &mut b).map_err(|_| BaroError::NoBus)?;
+            *w = u16::from_be_bytes([b[1], b[2]]);
+        }
+        let cal = ms5611::calibration(&prom).map_err(BaroError::Prom)?;
+        Ok(Baro { cal, schedule: Schedule::new(), running: None, d2: None, bad_reads: 0 })
+    }
+
+    /// Read a finished conversion and start the next; a sample when the finished one was a
+    /// pressure and a temperature is known.
+    pub fn poll(&mut self, now: Micros) -> Option<BaroSample> {
+        let mut sample = None;
+        if let Some((conv, started)) = self.running {
+            if now.0.saturating_sub(started.0) < u64::from(ms5611::CONVERSION_US) {
+                return None;
+            }
+            let mut b = [cmd::ADC_READ, 0, 0, 0];
+            let raw = match spi::transaction(Device::Ms5611, &mut b) {
+                Ok(()) => u32::from_be_bytes([0, b[1], b[2], b[3]]),
+                Err(_) => 0,
+            };
+            if raw == 0 {
+                self.bad_reads = self.bad_reads.saturating_add(1);
+            } else {
+                match conv {
+                    Conversion::Temperature => self.d2 = Some(raw),
+                    Conversion::Pressure => {
+                        if let Some(d2) = self.d2 {
+                            let (p, t) = ms5611::compensate(&self.cal, raw, d2);
+                            sample = Some(ms5611::sample(p, t));
+                        }
+                    }
+                }
+            }
+        }
+        let next = self.schedule.advance();
+        self.running = match command(next.command()) {
+            Ok(()) => Some((next, now)),
+            Err(_) => None,
+        };
+        sample
+    }
+}

@@ -1,0 +1,215 @@
+//! Every driver of the APM 2.5, started at boot and polled by the main loop: samples go to the
+//! core's `handle_*` as they arrive, the outputs follow the core after each update, and a part
+//! that failed its check at boot is named in a STATUSTEXT (at boot and every 30 s while
+//! disarmed) besides the core's own pre-arm failure for the missing samples.
+
+use crate::analog::Analog;
+use crate::baro::{Baro, BaroError};
+use crate::compass::{Compass, CompassError};
+use crate::gps::Gps;
+use crate::idle::Idle;
+use crate::mpu6000::{self, MpuError};
+use crate::outputs::Outputs;
+use crate::shell::Core;
+use crate::{rc_in, spi, twi};
+use avr_device::atmega2560 as pac;
+use core::fmt::{self, Display};
+use pacflyer_autopilot::mavlink::consts::severity;
+use pacflyer_autopilot::params::ParamId as P;
+use pacflyer_autopilot::sensors::{AirspeedSample, BatterySample};
+use pacflyer_autopilot::time::Micros;
+use pacflyer_drivers::analog::{self as scale, Zero, ZeroCalibration};
+
+/// Fault texts again this often while disarmed (ArduPilot repeats pre-arm failures at 30 s).
+const FAULT_TEXT_US: u64 = 30_000_000;
+/// Airspeed zero: the mean of the first second of samples (10 at 10 Hz).
+const ZERO_SAMPLES: u16 = 10;
+/// ARSPD_TYPE for the analog sensor; BATT_MONITOR for voltage only and voltage + current.
+const ARSPD_ANALOG: f32 = 2.0;
+const BATT_VOLTAGE: f32 = 3.0;
+const BATT_VOLTAGE_CURRENT: f32 = 4.0;
+
+/// The peripherals the drivers own (the clock, USART0, EEPROM and watchdog are the shell's).
+pub struct Peripherals {
+    pub tc2: pac::TC2,
+    pub tc3: pac::TC3,
+    pub tc4: pac::TC4,
+    pub tc5: pac::TC5,
+    pub portb: pac::PORTB,
+    pub porte: pac::PORTE,
+    pub portf: pac::PORTF,
+    pub portg: pac::PORTG,
+    pub porth: pac::PORTH,
+    pub portl: pac::PORTL,
+    pub spi: pac::SPI,
+    pub exint: pac::EXINT,
+    pub twi: pac::TWI,
+    pub usart1: pac::USART1,
+    pub adc: pac::ADC,
+}
+
+pub struct Board {
+    imu: Result<(), MpuError>,
+    baro: Result<Baro, BaroError>,
+    compass: Result<Compass, CompassError>,
+    gps: Gps,
+    analog: Analog,
+    outputs: Outputs,
+    pub idle: Idle,
+    zero: ZeroCalibration,
+    /// The barometer's last temperature, for the airspeed sample.
+    temperature_c: f32,
+    fault_text_at: Micros,
+}
+
+/// "PreArm: " before a part's fault.
+struct PreArm<'a>(&'a dyn Display);
+
+impl Display for PreArm<'_> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "PreArm: {}", self.0)
+    }
+}
+
+impl Board {
+    /// Start every driver (the core is built already: the outputs take their pulse ranges
+    /// from its parameters). The sensors are set up at the slow SPI clock, in ArduPilot's
+    /// order (MPU-6000, then MS5611), then the bus goes fast and the IMU's interrupt starts.
+    #[inline(never)]
+    pub fn start(dp: Peripherals, core: &mut Core, now: Micros) -> Board {
+        let outputs = Outputs::init(&dp.tc3, &dp.tc4, &dp.portb, &dp.porth, &dp.porte, core.params());
+        spi::init(&dp.portb, &dp.portg, &dp.portf, &dp.spi);
+        let imu = mpu6000::init();
+        let baro = Baro::init();
+        spi::set_fast();
+        if imu.is_ok() {
+            mpu6000::start(&dp.exint);
+        }
+        twi::init(&dp.twi);
+        let compass = Compass::init();
+        let gps = Gps::init(&dp.usart1);
+        rc_in::init(&dp.tc5, &dp.portl);
+        let analog = Analog::init(&dp.adc);
+        let idle = Idle::new(&dp.tc2);
+        Board {
+            imu,
+            baro,
+            compass,
+            gps,
+            analog,
+            outputs,
+            idle,
+            zero: ZeroCalibration::new(),
+            temperature_c: 15.0,
+            fault_text_at: now,
+        }
+    }
+
+    /// The failed parts, each once.
+    fn each_fault(&self, mut f: impl FnMut(&dyn Display)) {
+        if let Err(e) = &self.imu {
+            f(e);
+        }
+        if let Err(e) = &self.baro {
+            f(e);
+        }
+        if let Err(e) = &self.compass {
+            f(e);
+        }
+    }
+
+    /// Samples that arrived since the last pass, to the core.
+    #[inline(never)]
+    pub fn poll_inputs(&mut self, core: &mut Core, now: Micros) {
+        if let Some(fix) = self.gps.poll(now) {
+            core.handle_gps(now, &fix);
+        }
+        if let Some(rc) = rc_in::take() {
+            core.handle_rc(now, &rc);
+        }
+        if let Ok(baro) = &mut self.baro {
+            if let Some(s) = baro.poll(now) {
+                self.temperature_c = s.temperature_c;
+                core.handle_baro(now, &s);
+            }
+        }
+        if let Ok(compass) = &mut self.compass {
+            if let Some(s) = compass.poll(now) {
+                core.handle_mag(now, &s);
+            }
+        }
+        if let Some(r) = self.analog.poll(now) {
+            self.analog_reading(core, now, r);
+        }
+    }
+
+    fn analog_reading(&mut self, core: &mut Core, now: Micros, r: crate::analog::Reading) {
+        let p = core.params();
+        if p.get(P::ARSPD_TYPE) == ARSPD_ANALOG {
+            let v = scale::volts(r.airspeed);
+            if !self.zero.done(ZERO_SAMPLES) {
+                match self.zero.add(v, ZERO_SAMPLES) {
+                    Zero::Pending => {}
+                    Zero::Found(offset) => {
+                        // Persisted like ArduPilot's calibration (EEPROM skips unchanged bytes).
+                        let _ = core.set_param(P::ARSPD_OFFSET as usize, offset);
+                        core.gcs_mut().send_text_display(severity::INFO, &ZeroText(offset, true));
+                    }
+                    Zero::Implausible(mean) => {
+                        core.gcs_mut().send_text_display(severity::WARNING, &ZeroText(mean, false));
+                    }
+                }
+            } else {
+                let s = AirspeedSample {
+                    diff_pressure_pa: scale::airspeed_pressure_pa(v, p.get(P::ARSPD_OFFSET)),
+                    temperature_c: self.temperature_c,
+                };
+                core.handle_airspeed(now, &s);
+            }
+        }
+        let p = core.params();
+        let monitor = p.get(P::BATT_MONITOR);
+        if monitor == BATT_VOLTAGE || monitor == BATT_VOLTAGE_CURRENT {
+            let mut s: BatterySample = scale::battery(
+                r.volt,
+                r.curr,
+                p.get(P::BATT_VOLT_MULT),
+                p.get(P::BATT_AMP_PERVLT),
+                p.get(P::BATT_AMP_OFFSET),
+            );
+            if monitor == BATT_VOLTAGE {
+                s.current_a = None;
+            }
+            core.handle_battery(now, &s);
+        }
+    }
+
+    /// After the core's update: the outputs, the load, the fault texts.
+    #[inline(never)]
+    pub fn after_update(&mut self, core: &mut Core, now: Micros) {
+        let armed = core.vehicle().armed();
+        self.outputs.update(&core.actuators(), armed, core.params());
+        if let Some(load) = self.idle.load_permille() {
+            core.gcs_mut().set_load_permille(load);
+        }
+        if !armed && now >= self.fault_text_at {
+            self.fault_text_at = Micros(now.0 + FAULT_TEXT_US);
+            let gcs = core.gcs_mut();
+            self.each_fault(|e| gcs.send_text_display(severity::CRITICAL, &PreArm(e)));
+        }
+    }
+}
+
+/// "Airspeed zero 2.49 V" or "Airspeed zero 3.90 V implausible, kept ARSPD_OFFSET".
+struct ZeroText(f32, bool);
+
+impl Display for ZeroText {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let cv = (self.0 * 100.0 + 0.5) as u32;
+        write!(f, "Airspeed zero {}.{:02} V", cv / 100, cv % 100)?;
+        if !self.1 {
+            f.write_str(" implausible, kept ARSPD_OFFSET")?;
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,65 @@
+//! HMC5883L on the TWI bus: ID check and continuous mode at boot, then six data registers every
+//! 20 ms (the part updates at 75 Hz). Register values and axes: BOARD.md and
+//! `pacflyer_drivers::hmc5883`.
+
+use crate::twi::{self, TwiError};
+use pacflyer_autopilot::sensors::MagSample;
+use pacflyer_autopilot::time::Micros;
+use pacflyer_drivers::hmc5883::{self as hmc, reg, ADDRESS};
+
+/// Read interval: 50 Hz.
+const PERIOD_US: u64 = 20_000;
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum CompassError {
+    Bus(TwiError),
+    WrongId([u8; 3]),
+}
+
+impl core::fmt::Display for CompassError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            CompassError::Bus(e) => write!(f, "HMC5883L missing: {e}"),
+            CompassError::WrongId(id) => {
+                write!(f, "HMC5883L missing: ID {:02x} {:02x} {:02x}, not H43", id[0], id[1], id[2])
+            }
+        }
+    }
+}
+
+pub struct Compass {
+    next_at: Micros,
+    /// Reads that failed or overflowed since boot.
+    pub bad_reads: u16,
+}
+
+impl Compass {
+    pub fn init() -> Result<Compass, CompassError> {
+        if !twi::present() {
+            return Err(CompassError::Bus(TwiError::Timeout));
+        }
+        let mut id = [0u8; 3];
+        twi::read_regs(ADDRESS, reg::ID_A, &mut id).map_err(CompassError::Bus)?;
+        if id != hmc::ID {
+            return Err(CompassError::WrongId(id));
+        }
+        for (r, v) in [(reg::CONFIG_A, hmc::CONFIG_A), (reg::CONFIG_B, hmc::CONFIG_B), (reg::MODE, hmc::MODE_CONTINUOUS)] {
+            twi::write_reg(ADDRESS, r, v).map_err(CompassError::Bus)?;
+        }
+        Ok(Compass { next_at: Micros(0), bad_reads: 0 })
+    }
+
+    /// A sample when one is due.
+    pub fn poll(&mut self, now: Micros) -> Option<MagSample> {
+        if now < self.next_at {
+            return None;
+        }
+        self.next_at = Micros(now.0 + PERIOD_US);
+        let mut d = [0u8; 6];
+        let s = twi::read_regs(ADDRESS, reg::DATA_X_MSB, &mut d).ok().and_then(|()| hmc::sample(&d));
+        if s.is_none() {
+            self.bad_reads = self.bad_reads.saturating_add(1);
+        }
+        s
+    }
+}

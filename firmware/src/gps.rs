@@ -1,0 +1,111 @@
+//! The u-blox receiver on USART1, 38400 baud 8N1 (as ArduPilot on the APM2).
+//!
+//! Receive: the USART1 receive interrupt feeds each byte to the UBX decoder
+//! (`pacflyer_drivers::ubx`), which keeps no buffer; a completed solution waits in a one-slot
+//! mailbox for the main loop. Transmit: the configuration frames (kept in flash) go out from
+//! the main loop, a byte whenever the data register is free, at boot and every 5 s until the
+//! first solution arrives (the receiver may boot later than the ATmega2560, or have been set
+//! to another rate). No transmit interrupt: USART1's vectors (36-38) would be misdelivered in
+//! QEMU, where the receive one never fires because nothing is connected.
+
+use crate::critical;
+use avr_device::atmega2560::USART1;
+use core::cell::UnsafeCell;
+use pacflyer_autopilot::flash::FlashTable;
+use pacflyer_autopilot::sensors::GpsFix;
+use pacflyer_autopilot::time::Micros;
+use pacflyer_drivers::ubx::{self, Solution, UbxDecoder, UbxStats};
+
+use crate::clock::CPU_HZ;
+
+/// U2X1 (divisor 8): 16 MHz / (8 x 52) = 38462 baud, +0.16 %.
+const UBRR: u16 = ((CPU_HZ + 4 * ubx::BAUD) / (8 * ubx::BAUD) - 1) as u16;
+const _: () = assert!(UBRR == 51);
+const U2X1: u8 = 1 << 1;
+const UDRE1: u8 = 1 << 5;
+const RXCIE1: u8 = 1 << 7;
+const RXEN1: u8 = 1 << 4;
+const TXEN1: u8 = 1 << 3;
+const MODE_8N1: u8 = 0b0000_0110;
+/// Resend the configuration this often while no solution has arrived.
+const RECONFIGURE_US: u64 = 5_000_000;
+
+#[cfg_attr(target_arch = "avr", link_section = ".progmem.data")]
+static CONFIG: FlashTable<u8, { ubx::CONFIG_LEN }> = FlashTable::new(ubx::CONFIG);
+
+struct Rx {
+    decoder: UbxDecoder,
+    mailbox: Option<Solution>,
+}
+struct RxCell(UnsafeCell<Rx>);
+// SAFETY: the receive handler owns the decoder; the main loop touches the mailbox and reads
+// the statistics with interrupts off.
+unsafe impl Sync for RxCell {}
+static RX: RxCell = RxCell(UnsafeCell::new(Rx { decoder: UbxDecoder::new(), mailbox: None }));
+
+/// The main loop's half: configuration transmit state.
+pub struct Gps {
+    /// Next byte of `CONFIG` to send; `CONFIG_LEN` when all is sent.
+    tx_next: u16,
+    sent_at: Option<Micros>,
+    /// A solution has arrived since boot: the receiver is configured.
+    heard: bool,
+}
+
+fn regs() -> &'static avr_device::atmega2560::usart1::RegisterBlock {
+    // SAFETY: USART1 belongs to this module: the handler reads UDR1, the main loop writes it.
+    unsafe { &*USART1::ptr() }
+}
+
+impl Gps {
+    pub fn init(usart: &USART1) -> Gps {
+        usart.ubrr1().write(|w| unsafe { w.bits(UBRR) });
+        usart.ucsr1a().write(|w| unsafe { w.bits(U2X1) });
+        usart.ucsr1c().write(|w| unsafe { w.bits(MODE_8N1) });
+        usart.ucsr1b().write(|w| unsafe { w.bits(RXCIE1 | RXEN1 | TXEN1) });
+        Gps { tx_next: 0, sent_at: None, heard: false }
+    }
+
+    /// Move configuration bytes to the UART while it has room; a new solution, if one came.
+    pub fn poll(&mut self, now: Micros) -> Option<GpsFix> {
+        let sol = critical::free(|_| {
+            // SAFETY: interrupts are off; see `RxCell`.
+            unsafe { (*RX.0.get()).mailbox.take() }
+        });
+        if sol.is_some() {
+            self.heard = true;
+        }
+        let due = match self.sent_at {
+            None => true,
+            Some(t) => !self.heard && now.0.saturating_sub(t.0) >= RECONFIGURE_US,
+        };
+        if due {
+            self.tx_next = 0;
+            self.sent_at = Some(now);
+        }
+        let u = regs();
+        while usize::from(self.tx_next) < ubx::CONFIG_LEN && u.ucsr1a().read().bits() & UDRE1 != 0 {
+            let b = CONFIG.get(usize::from(self.tx_next)).unwrap_or(0);
+            u.udr1().write(|w| unsafe { w.bits(b) });
+            self.tx_next += 1;
+        }
+        sol.map(|s| s.to_gps_fix())
+    }
+
+    /// What the decoder has seen.
+    pub fn stats(&self) -> UbxStats {
+        // SAFETY: interrupts are off; see `RxCell`.
+        critical::free(|_| unsafe { (*RX.0.get()).decoder.stats() })
+    }
+}
+
+#[avr_device::interrupt(atmega2560)]
+fn USART1_RX() {
+    crate::idle::woke();
+    let b = regs().udr1().read().bits();
+    // SAFETY: the only user of the decoder; interrupts are off in the handler.
+    let rx = unsafe { &mut *RX.0.get() };
+    if let Some(s) = rx.decoder.push(b) {
+        rx.mailbox = Some(s);
+    }
+}

@@ -1,0 +1,119 @@
+//! Sleeping until the core's next deadline, and the CPU load that leaves.
+//!
+//! The main loop calls [`sleep_until`] when it has nothing to do: Timer2 (8 bit, clk/1024,
+//! 64 us per tick, CTC) is set to interrupt at the deadline (or 16 ms on, at most), and the
+//! CPU sleeps in idle mode, where every interrupt wakes it: a received byte, a sensor's data
+//! ready, a PPM edge, the clock's compare edges, or the Timer2 alarm. The loop then looks at
+//! what arrived and sleeps again if it is still early.
+//!
+//! Load: the time from `sleep` to the interrupt that ends it is idle. Every interrupt handler
+//! calls [`woke`] first, which notes Timer1's count if the CPU was asleep; the loop adds that
+//! interval to a [`LoadMeter`] and reports the busy share (main loop and interrupts) once per
+//! second as SYS_STATUS `load`. A sleep is always shorter than Timer1's 20 ms period (OUT1's
+//! edges interrupt every period), so the interval is the difference of two counts.
+//!
+//! QEMU has no Timer2: there the loop wakes on the clock's compare edges and the UART only,
+//! so its deadlines can be late by up to 10 ms (QEMU is for behaviour, not timing).
+
+use crate::clock;
+use avr_device::atmega2560::{CPU, TC2};
+use core::cell::UnsafeCell;
+use core::sync::atomic::{AtomicBool, Ordering};
+use pacflyer_autopilot::time::Micros;
+use pacflyer_drivers::load::LoadMeter;
+
+/// Timer2 ticks are 64 us (clk/1024).
+const ALARM_US_PER_TICK: u32 = 64;
+// TCCR2A / TCCR2B / TIMSK2 / SMCR bits.
+const WGM21: u8 = 1 << 1;
+const CS2_1024: u8 = 0b111;
+const OCIE2A: u8 = 1 << 1;
+const OCF2A: u8 = 1 << 1;
+/// SMCR: sleep enable, idle mode (SM2:0 = 000): timers, UARTs, SPI, TWI and ADC keep running.
+const SE: u8 = 1 << 0;
+/// The load window: one second.
+const LOAD_WINDOW_TICKS: u32 = 2_000_000;
+
+/// The CPU is asleep (set just before `sleep`, cleared by the first interrupt).
+static ASLEEP: AtomicBool = AtomicBool::new(false);
+/// Timer1's count when the first interrupt after `sleep` began.
+static WOKE_AT: WakeCount = WakeCount(UnsafeCell::new(0));
+
+struct WakeCount(UnsafeCell<u16>);
+// SAFETY: written by an interrupt handler only while `ASLEEP` is set (the main loop is then
+// halted in `sleep`), read by the main loop after `ASLEEP` was cleared.
+unsafe impl Sync for WakeCount {}
+
+/// First thing in every interrupt handler: note the end of a sleep.
+#[inline(always)]
+pub fn woke() {
+    if ASLEEP.load(Ordering::Relaxed) {
+        // SAFETY: see `WakeCount`.
+        unsafe { *WOKE_AT.0.get() = clock::count() };
+        ASLEEP.store(false, Ordering::Relaxed);
+    }
+}
+
+/// The sleeping half of the main loop.
+pub struct Idle {
+    meter: LoadMeter,
+}
+
+impl Idle {
+    /// Timer2 as the wake-up alarm (stopped until the first sleep).
+    pub fn new(tc2: &TC2) -> Self {
+        tc2.tccr2b().write(|w| unsafe { w.bits(0) });
+        tc2.tccr2a().write(|w| unsafe { w.bits(WGM21) });
+        tc2.timsk2().write(|w| unsafe { w.bits(0) });
+        Idle { meter: LoadMeter::new(clock::ticks()) }
+    }
+
+    /// Sleep until `deadline` or the next interrupt, whichever comes first.
+    pub fn sleep_until(&mut self, deadline: Micros) {
+        let now = clock::now();
+        if deadline <= now {
+            return;
+        }
+        let wait_us = (deadline.0 - now.0).min(u64::from(u32::MAX)) as u32;
+        let alarm = (wait_us / ALARM_US_PER_TICK).clamp(1, 255) as u8;
+        // SAFETY: Timer2 and SMCR belong to this module.
+        let (tc2, cpu) = unsafe { (&*TC2::ptr(), &*CPU::ptr()) };
+        avr_device::interrupt::disable();
+        tc2.tccr2b().write(|w| unsafe { w.bits(0) });
+        tc2.tcnt2().write(|w| unsafe { w.bits(0) });
+        tc2.ocr2a().write(|w| unsafe { w.bits(alarm) });
+        tc2.tifr2().write(|w| unsafe { w.bits(OCF2A) });
+        tc2.timsk2().write(|w| unsafe { w.bits(OCIE2A) });
+        tc2.tccr2b().write(|w| unsafe { w.bits(CS2_1024) });
+        let slept_at = clock::count();
+        ASLEEP.store(true, Ordering::Relaxed);
+        cpu.smcr().write(|w| unsafe { w.bits(SE) });
+        // SAFETY: `sei` takes effect after the next instruction, so an interrupt that is
+        // already pending wakes the `sleep` at once instead of being taken before it.
+        unsafe {
+            core::arch::asm!("sei", "sleep", options(nostack));
+        }
+        cpu.smcr().write(|w| unsafe { w.bits(0) });
+        tc2.timsk2().write(|w| unsafe { w.bits(0) });
+        if !ASLEEP.load(Ordering::Relaxed) {
+            // SAFETY: `ASLEEP` is clear, so the handler that cleared it has written it.
+            let woke_at = unsafe { *WOKE_AT.0.get() };
+            let period = clock::PERIOD_TICKS;
+            let idle = if woke_at >= slept_at { woke_at - slept_at } else { woke_at + (period - slept_at) };
+            self.meter.add_idle(u32::from(idle));
+        } else {
+            // Woken by an interrupt without a handler (none are enabled): not counted.
+            ASLEEP.store(false, Ordering::Relaxed);
+        }
+    }
+
+    /// The load (0.1 %) of the last second, once per second.
+    pub fn load_permille(&mut self) -> Option<u16> {
+        self.meter.poll(clock::ticks(), LOAD_WINDOW_TICKS)
+    }
+}
+
+#[avr_device::interrupt(atmega2560)]
+fn TIMER2_COMPA() {
+    woke();
+}

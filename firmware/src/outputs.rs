@@ -1,0 +1,112 @@
+//! The eight PWM outputs (channel map and pulse scaling: `pacflyer_drivers::pwm`, BOARD.md).
+//!
+//! - OUT1, OUT2: Timer1's compare units (see `clock`), 50 Hz.
+//! - OUT3-5 (motors): Timer4 fast PWM mode 14, TOP = ICR4 = 4081: 490 Hz, ArduPilot's ESC rate
+//!   on the APM2 (2 MHz / 490).
+//! - OUT6-8 (servos): Timer3 fast PWM mode 14, TOP = ICR3 = 39999: 50 Hz.
+//!
+//! [`Outputs::init`] runs first at boot: the compare registers get the safe pulses (motors at
+//! Q_M_PWM_MIN, servos at trim) before the pins become outputs, so an ESC never sees anything
+//! but minimum throttle until the core commands otherwise. After a watchdog reset the pins are
+//! inputs (no pulses) until this runs again. [`panic_safe`] puts the motors at minimum before
+//! the firmware halts; the timers keep the pulses going with interrupts off.
+
+use crate::clock;
+use avr_device::atmega2560::{PORTB, PORTE, PORTH, TC3, TC4};
+use core::sync::atomic::{AtomicU16, Ordering};
+use pacflyer_autopilot::actuators::ActuatorCommands;
+use pacflyer_autopilot::params::{ParamId as P, Params};
+use pacflyer_drivers::pwm::{self, Ranges, ServoRange};
+
+/// 2 MHz / 490 Hz (ArduPilot's `_timer_period(490)`).
+const ESC_TOP: u16 = 4081;
+const SERVO_TOP: u16 = 39_999;
+/// Fast PWM, TOP = ICR (WGM = 1110): WGMn1 in TCCRnA, WGMn3 | WGMn2 in TCCRnB, clk/8.
+const TCCRA_WGM: u8 = 1 << 1;
+const TCCRB_WGM_CS: u8 = (1 << 4) | (1 << 3) | (1 << 1);
+/// COMnA/B/C = 10 (clear on match, set at BOTTOM).
+const TCCRA_COM_ALL: u8 = (0b10 << 6) | (0b10 << 4) | (0b10 << 2);
+// Pins: OUT1 PB6, OUT2 PB5; OUT3-5 PH5, PH4, PH3; OUT6-8 PE5, PE4, PE3.
+const PORTB_OUT: u8 = (1 << 6) | (1 << 5);
+const PORTH_OUT: u8 = (1 << 5) | (1 << 4) | (1 << 3);
+const PORTE_OUT: u8 = (1 << 5) | (1 << 4) | (1 << 3);
+
+/// Q_M_PWM_MIN in timer ticks, for the panic handler.
+static MOTOR_MIN_TICKS: AtomicU16 = AtomicU16::new(2000);
+
+/// The pulse ranges from the parameter table.
+pub fn ranges(p: &Params) -> Ranges {
+    let us = |id: P| p.get(id) as u16;
+    let servo = |min: P, trim: P, max: P| ServoRange { min_us: us(min), trim_us: us(trim), max_us: us(max) };
+    let unipolar = |min: P, max: P| ServoRange { min_us: us(min), trim_us: us(min), max_us: us(max) };
+    let none = ServoRange { min_us: 1500, trim_us: 1500, max_us: 1500 };
+    Ranges {
+        motor_min_us: us(P::Q_M_PWM_MIN),
+        motor_max_us: us(P::Q_M_PWM_MAX),
+        servo: [
+            servo(P::SERVO1_MIN, P::SERVO1_TRIM, P::SERVO1_MAX),
+            servo(P::SERVO2_MIN, P::SERVO2_TRIM, P::SERVO2_MAX),
+            none,
+            none,
+            none,
+            servo(P::SERVO6_MIN, P::SERVO6_TRIM, P::SERVO6_MAX),
+            unipolar(P::SERVO7_MIN, P::SERVO7_MAX),
+            servo(P::SERVO8_MIN, P::SERVO8_TRIM, P::SERVO8_MAX),
+        ],
+    }
+}
+
+pub struct Outputs;
+
+fn write(p: [u16; 8]) {
+    let t = p.map(pwm::ticks);
+    // SAFETY: Timers 3 and 4 belong to this module; only the main loop (and the panic handler,
+    // which never returns) writes them.
+    let (tc3, tc4) = unsafe { (&*TC3::ptr(), &*TC4::ptr()) };
+    clock::set_pulses(t[0], t[1]);
+    tc4.ocr4c().write(|w| unsafe { w.bits(t[2]) });
+    tc4.ocr4b().write(|w| unsafe { w.bits(t[3]) });
+    tc4.ocr4a().write(|w| unsafe { w.bits(t[4]) });
+    tc3.ocr3c().write(|w| unsafe { w.bits(t[5]) });
+    tc3.ocr3b().write(|w| unsafe { w.bits(t[6]) });
+    tc3.ocr3a().write(|w| unsafe { w.bits(t[7]) });
+}
+
+impl Outputs {
+    /// Start the timers with the safe pulses, then turn the pins into outputs.
+    pub fn init(tc3: &TC3, tc4: &TC4, portb: &PORTB, porth: &PORTH, porte: &PORTE, p: &Params) -> Outputs {
+        let r = ranges(p);
+        MOTOR_MIN_TICKS.store(pwm::ticks(r.motor_min_us.clamp(pwm::PULSE_MIN_US, pwm::PULSE_MAX_US)), Ordering::Relaxed);
+        tc4.icr4().write(|w| unsafe { w.bits(ESC_TOP) });
+        tc3.icr3().write(|w| unsafe { w.bits(SERVO_TOP) });
+        write(pwm::safe_pulses_us(&r));
+        tc4.tccr4a().write(|w| unsafe { w.bits(TCCRA_WGM | TCCRA_COM_ALL) });
+        tc4.tccr4b().write(|w| unsafe { w.bits(TCCRB_WGM_CS) });
+        tc3.tccr3a().write(|w| unsafe { w.bits(TCCRA_WGM | TCCRA_COM_ALL) });
+        tc3.tccr3b().write(|w| unsafe { w.bits(TCCRB_WGM_CS) });
+        portb.portb().modify(|r, w| unsafe { w.bits(r.bits() & !PORTB_OUT) });
+        porth.porth().modify(|r, w| unsafe { w.bits(r.bits() & !PORTH_OUT) });
+        porte.porte().modify(|r, w| unsafe { w.bits(r.bits() & !PORTE_OUT) });
+        portb.ddrb().modify(|r, w| unsafe { w.bits(r.bits() | PORTB_OUT) });
+        porth.ddrh().modify(|r, w| unsafe { w.bits(r.bits() | PORTH_OUT) });
+        porte.ddre().modify(|r, w| unsafe { w.bits(r.bits() | PORTE_OUT) });
+        Outputs
+    }
+
+    /// The core's commands to the pulses (motors at minimum unless `armed`).
+    pub fn update(&mut self, cmd: &ActuatorCommands, armed: bool, p: &Params) {
+        let r = ranges(p);
+        MOTOR_MIN_TICKS.store(pwm::ticks(r.motor_min_us.clamp(pwm::PULSE_MIN_US, pwm::PULSE_MAX_US)), Ordering::Relaxed);
+        write(pwm::pulses_us(cmd, armed, &r));
+    }
+}
+
+/// Motors to minimum throttle; for the panic handler (interrupts are off, nothing returns).
+pub fn panic_safe() {
+    let t = MOTOR_MIN_TICKS.load(Ordering::Relaxed);
+    // SAFETY: the firmware is stopping; nothing else writes these registers any more.
+    let tc4 = unsafe { &*TC4::ptr() };
+    tc4.ocr4a().write(|w| unsafe { w.bits(t) });
+    tc4.ocr4b().write(|w| unsafe { w.bits(t) });
+    tc4.ocr4c().write(|w| unsafe { w.bits(t) });
+}
