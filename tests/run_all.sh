@@ -30,7 +30,7 @@ python3 -m pytest -q -rxX firmware/tests
 
 stage "SITL end-to-end: the real processes with pymavlink, MAVSDK 4 and MAVProxy"
 # `cargo test --workspace` already built target/debug/pacflyer-sitl (test profile, opt-level 2)
-# for the autopilot's integration tests; `cargo build --bin` would compile the dependencies
+# for the pacflyer-sitl crate's process tests; `cargo build --bin` would compile the dependencies
 # again with another feature set (no dev-dependencies: 5 minutes on 2 cores). This is a no-op
 # check that the binary is current.
 cargo test --workspace --no-run -q

@@ -21,7 +21,6 @@
 //! - [`scheduler`]: the 100/50/10/1 Hz task table.
 //! - [`battery`]: battery monitor (consumed charge, remaining) and the low-battery failsafe.
 //! - [`autopilot`]: the top-level [`Autopilot`](autopilot::Autopilot) a shell drives.
-//! - `sitl` (feature `sitl`): the tokio SITL shell around the core (host only).
 //! - [`mavlink`]: the MAVLink message set (subset of `common`) and framing.
 //! - [`gcs`]: the ground protocols (heartbeat, streams, parameters, commands, missions).
 //! - [`mission`]: the stored mission, its validation and transfer protocol.
@@ -45,8 +44,6 @@ pub mod modes;
 pub mod params;
 pub mod scheduler;
 pub mod sensors;
-#[cfg(feature = "sitl")]
-pub mod sitl;
 pub mod storage;
 pub mod time;
 pub mod vehicle;

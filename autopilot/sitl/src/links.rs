@@ -5,7 +5,7 @@
 //!   once someone sends to us, reply to whoever spoke last (so a GCS on another port or host
 //!   that talks first is answered).
 //! - TCP server (ArduPilot SITL's SERIAL0 on 5760): several clients share one core link. Their
-//!   bytes reach the core in whole frames (see [`super::framing`]) so two clients' frames never
+//!   bytes reach the core in whole frames (see [`crate::framing`]) so two clients' frames never
 //!   interleave; everything the core sends on the link goes to every client.
 //!
 //! Sends never block the control loop: UDP uses `try_send_to`, TCP clients have a bounded
@@ -18,7 +18,7 @@ use tokio::io::{AsyncReadExt, AsyncWriteExt};
 use tokio::net::{TcpListener, UdpSocket};
 use tokio::sync::mpsc;
 
-use super::framing::{common_crc_extra, Chunk, FrameSplitter};
+use crate::framing::{common_crc_extra, Chunk, FrameSplitter};
 
 /// Where a link's bytes go.
 #[derive(Clone, Debug, PartialEq, Eq)]

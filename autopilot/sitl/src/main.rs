@@ -7,8 +7,8 @@
 use std::process::ExitCode;
 
 use clap::Parser;
-use pacflyer_autopilot::sitl::cli::{exit, Cli, Command};
-use pacflyer_autopilot::sitl::{app, core_adapter::CoreAdapter};
+use pacflyer_sitl::cli::{exit, Cli, Command};
+use pacflyer_sitl::{app, core_adapter::CoreAdapter};
 
 /// Options of the plant, parsed the way `pacflyer-plant` parses them.
 #[derive(Parser)]

@@ -1,4 +1,4 @@
-//! The SITL shell (feature `sitl`): the tokio process around the sans-IO core.
+//! `pacflyer-sitl`: the tokio SITL process around the sans-IO core (host only).
 //!
 //! It owns everything the core does not: the clock (the plant's simulation time, lockstep),
 //! the plant child process and its UDP link, the ground-link sockets, the storage file, the

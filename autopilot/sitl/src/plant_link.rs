@@ -10,8 +10,8 @@ use std::net::SocketAddr;
 
 use tokio::net::UdpSocket;
 
-use super::hil::{HilDecoder, HilEncoder, PlantMsg};
-use crate::actuators::ActuatorCommands;
+use crate::hil::{HilDecoder, HilEncoder, PlantMsg};
+use pacflyer_autopilot::actuators::ActuatorCommands;
 
 pub struct PlantLink {
     pub sock: UdpSocket,

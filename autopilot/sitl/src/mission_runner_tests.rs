@@ -1,10 +1,10 @@
 //! The mission runner against a scripted vehicle: the message sequence of a good flight, and
 //! each way a flight fails.
 
-use super::mission_runner::{MissionRunner, Outcome};
-use crate::mavlink::messages::*;
-use crate::mission_item::MissionItem;
-use crate::modes::FlightMode;
+use crate::mission_runner::{MissionRunner, Outcome};
+use pacflyer_autopilot::mavlink::messages::*;
+use pacflyer_autopilot::mission_item::MissionItem;
+use pacflyer_autopilot::modes::FlightMode;
 
 const S: u64 = 1_000_000;
 

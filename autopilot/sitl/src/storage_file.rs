@@ -9,7 +9,7 @@ use std::fs::{File, OpenOptions};
 use std::io::{self, Read, Seek, SeekFrom, Write};
 use std::path::{Path, PathBuf};
 
-use crate::storage::{Storage, StorageError};
+use pacflyer_autopilot::storage::{Storage, StorageError};
 
 /// Default image size: the ATmega2560's 4 KB EEPROM, so SITL has the board's limits.
 pub const DEFAULT_CAPACITY: usize = 4096;

@@ -8,16 +8,16 @@ use ::mavlink::dialects::common::{HilSensorUpdatedFlags, MavMessage, HIL_SENSOR_
 use ::mavlink::{MavHeader, MavlinkVersion};
 use tokio::net::UdpSocket;
 
-use super::cli::Speedup;
-use super::core_if::SitlCore;
-use super::hil::{parse_frame, SensorSet};
-use super::links::{self, LinkOut, LinkSpec};
-use super::plant_child::PlantChild;
-use super::plant_link::PlantLink;
-use super::run::{End, Settings, Shell, Signals};
-use crate::actuators::ActuatorCommands;
-use crate::sensors::{BatterySample, GpsFix, RcInput};
-use crate::time::Micros;
+use crate::cli::Speedup;
+use crate::core_if::SitlCore;
+use crate::hil::{parse_frame, SensorSet};
+use crate::links::{self, LinkOut, LinkSpec};
+use crate::plant_child::PlantChild;
+use crate::plant_link::PlantLink;
+use crate::run::{End, Settings, Shell, Signals};
+use pacflyer_autopilot::actuators::ActuatorCommands;
+use pacflyer_autopilot::sensors::{BatterySample, GpsFix, RcInput};
+use pacflyer_autopilot::time::Micros;
 
 /// Echoes every ground chunk back on its link, prefixed with "ECHO"; records its inputs.
 #[derive(Default)]

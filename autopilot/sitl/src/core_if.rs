@@ -1,15 +1,15 @@
-//! What the shell needs from the core, as a trait: the loop in [`super::run`] is written
-//! against it, [`super::core_adapter`] implements it for the real
-//! [`crate::autopilot::Autopilot`], and the loop's own tests drive it with a scripted core.
+//! What the shell needs from the core, as a trait: the loop in [`crate::run`] is written
+//! against it, [`crate::core_adapter`] implements it for the real
+//! [`pacflyer_autopilot::autopilot::Autopilot`], and the loop's own tests drive it with a scripted core.
 
-use crate::actuators::ActuatorCommands;
-use crate::sensors::{BatterySample, GpsFix, RcInput};
-use crate::time::Micros;
+use pacflyer_autopilot::actuators::ActuatorCommands;
+use pacflyer_autopilot::sensors::{BatterySample, GpsFix, RcInput};
+use pacflyer_autopilot::time::Micros;
 
-use super::hil::SensorSet;
+use crate::hil::SensorSet;
 
 /// MAVLink `MAV_SEVERITY` values for the shell's own STATUSTEXTs (the core's table).
-pub use crate::mavlink::consts::severity;
+pub use pacflyer_autopilot::mavlink::consts::severity;
 
 /// The core as the SITL shell drives it. Call order per step: `handle_*` inputs (any order,
 /// non-decreasing `now`), then `update(now)`, then drain `poll_link_frame` for every link and

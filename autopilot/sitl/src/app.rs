@@ -1,4 +1,4 @@
-//! Start-up and shut-down of the SITL process around [`super::run::Shell`]: storage, tlog,
+//! Start-up and shut-down of the SITL process around [`crate::run::Shell`]: storage, tlog,
 //! sockets, the plant child, the first plant answer, the mission, the summary.
 
 use std::ffi::OsString;
@@ -6,18 +6,18 @@ use std::net::SocketAddr;
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
-use super::cli::{exit, Cli, Speedup};
-use super::core_if::SitlCore;
-use super::links;
-use super::mission_file;
-use super::mission_runner::{MissionRunner, Outcome};
-use super::plant_child::PlantChild;
-use super::plant_link::{free_udp_port, PlantLink};
-use super::run::{End, Runner, Settings, Shell, Signals};
-use super::storage_file::{FileStorage, DEFAULT_CAPACITY};
-use super::tlog::TlogWriter;
-use crate::gcs::COMPONENT_ID;
-use crate::time::Micros;
+use crate::cli::{exit, Cli, Speedup};
+use crate::core_if::SitlCore;
+use crate::links;
+use crate::mission_file;
+use crate::mission_runner::{MissionRunner, Outcome};
+use crate::plant_child::PlantChild;
+use crate::plant_link::{free_udp_port, PlantLink};
+use crate::run::{End, Runner, Settings, Shell, Signals};
+use crate::storage_file::{FileStorage, DEFAULT_CAPACITY};
+use crate::tlog::TlogWriter;
+use pacflyer_autopilot::gcs::COMPONENT_ID;
+use pacflyer_autopilot::time::Micros;
 
 /// How long the plant may take to answer its first actuator message (it loads the airframe
 /// and trims first).
@@ -156,7 +156,7 @@ async fn fly<C, F>(
     plant: &mut PlantLink,
     child: &mut PlantChild,
     signals: &mut Signals,
-    mission: Option<Vec<crate::mission_item::MissionItem>>,
+    mission: Option<Vec<pacflyer_autopilot::mission_item::MissionItem>>,
     make_core: F,
 ) -> i32
 where
@@ -175,7 +175,7 @@ where
             tracing::error!("the plant exited at start-up ({st})");
             return exit::PLANT_FAILED;
         }
-        let safe = crate::actuators::ActuatorCommands::SAFE;
+        let safe = pacflyer_autopilot::actuators::ActuatorCommands::SAFE;
         if let Err(e) = plant.send_actuators(0, &safe, false, true).await {
             tracing::error!("cannot send to the plant: {e}");
             return exit::PLANT_FAILED;
@@ -190,7 +190,7 @@ where
         }
         if let Some(t) = msgs
             .iter()
-            .find_map(|(t, m)| matches!(m, super::hil::PlantMsg::Sensors(_)).then_some(*t))
+            .find_map(|(t, m)| matches!(m, crate::hil::PlantMsg::Sensors(_)).then_some(*t))
         {
             break t;
         }

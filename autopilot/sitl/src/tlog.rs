@@ -10,7 +10,7 @@ use std::io::{self, BufWriter, Write};
 use std::path::{Path, PathBuf};
 use std::time::{SystemTime, UNIX_EPOCH};
 
-use super::framing::{common_crc_extra, Chunk, FrameSplitter};
+use crate::framing::{common_crc_extra, Chunk, FrameSplitter};
 
 /// Records frames; inbound bytes go through a splitter per link so only whole, CRC-checked
 /// frames are written (a noise burst on a link never corrupts the log).

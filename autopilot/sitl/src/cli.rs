@@ -6,7 +6,7 @@ use std::path::PathBuf;
 
 use clap::{Parser, Subcommand};
 
-use super::links::LinkSpec;
+use crate::links::LinkSpec;
 
 /// Exit codes: what a script calling `pacflyer-sitl` can rely on.
 pub mod exit {
@@ -210,7 +210,7 @@ impl Cli {
 
 /// `YYYYmmdd-HHMMSS` in UTC, for log file names (no date crate for one line).
 pub fn utc_stamp() -> String {
-    let secs = super::tlog::unix_now_us() / 1_000_000;
+    let secs = crate::tlog::unix_now_us() / 1_000_000;
     let (days, rem) = ((secs / 86_400) as i64, secs % 86_400);
     // Civil from days (H. Hinnant's algorithm).
     let z = days + 719_468;

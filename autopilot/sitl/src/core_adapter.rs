@@ -1,17 +1,17 @@
 //! [`SitlCore`] for the real core, [`Autopilot`] over the storage file.
 
-use crate::actuators::ActuatorCommands;
-use crate::autopilot::Autopilot;
-use crate::gcs::{LinkId, COMPONENT_ID, MAX_LINKS};
+use pacflyer_autopilot::actuators::ActuatorCommands;
+use pacflyer_autopilot::autopilot::Autopilot;
+use pacflyer_autopilot::gcs::{LinkId, COMPONENT_ID, MAX_LINKS};
 
 /// MAVLink MAV_PARAM_TYPE_REAL32.
 const MAV_PARAM_TYPE_REAL32: u8 = 9;
-use crate::sensors::{BatterySample, GpsFix, RcInput};
-use crate::time::Micros;
+use pacflyer_autopilot::sensors::{BatterySample, GpsFix, RcInput};
+use pacflyer_autopilot::time::Micros;
 
-use super::core_if::SitlCore;
-use super::hil::SensorSet;
-use super::storage_file::FileStorage;
+use crate::core_if::SitlCore;
+use crate::hil::SensorSet;
+use crate::storage_file::FileStorage;
 
 pub struct CoreAdapter {
     ap: Autopilot<FileStorage>,
@@ -111,8 +111,8 @@ impl SitlCore for CoreAdapter {
     }
 
     fn set_system_id(&mut self, now: Micros, id: u8) -> Result<(), String> {
-        use crate::mavlink::frame::{Header, Version};
-        use crate::mavlink::messages::{MavMessage, PARAM_SET_DATA};
+        use pacflyer_autopilot::mavlink::frame::{Header, Version};
+        use pacflyer_autopilot::mavlink::messages::{MavMessage, PARAM_SET_DATA};
         if self.system_id() == id {
             return Ok(());
         }

@@ -4,7 +4,7 @@
 
 use std::fmt;
 
-use crate::mission_item::MissionItem;
+use pacflyer_autopilot::mission_item::MissionItem;
 
 /// `MAV_CMD_NAV_WAYPOINT`, the command of the home item.
 const CMD_NAV_WAYPOINT: u16 = 16;

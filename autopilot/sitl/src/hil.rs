@@ -3,7 +3,7 @@
 //! plant -> autopilot: `HIL_SENSOR` (IMU, mag, baro, differential pressure), `HIL_GPS`,
 //! `HIL_STATE_QUATERNION` (ground truth: logs and tests only, never fed to the core),
 //! `BATTERY_STATUS` (the power module: cell voltages, current), optional `HIL_RC_INPUTS_RAW`. autopilot -> plant: `HIL_ACTUATOR_CONTROLS`, `controls` in
-//! the wire order of [`crate::actuators`], `flags` = LOCKSTEP in lockstep mode.
+//! the wire order of [`pacflyer_autopilot::actuators`], `flags` = LOCKSTEP in lockstep mode.
 //!
 //! Unit conversions (MAVLink common.xml): pressures hPa -> Pa, velocities cm/s -> m/s, GPS
 //! `eph`/`epv` are taken as accuracy in cm (PX4's simulators use them so; common.xml calls them
@@ -15,9 +15,9 @@ use ::mavlink::dialects::common::{
 };
 use ::mavlink::{MavHeader, MavlinkVersion, Message};
 
-use super::framing::{common_crc_extra, Chunk, FrameSplitter, STX_V1};
-use crate::actuators::{ActuatorCommands, CHANNELS};
-use crate::sensors::{
+use crate::framing::{common_crc_extra, Chunk, FrameSplitter, STX_V1};
+use pacflyer_autopilot::actuators::{ActuatorCommands, CHANNELS};
+use pacflyer_autopilot::sensors::{
     AirspeedSample, BaroSample, BatterySample, GpsFix, GpsFixType, ImuSample, MagSample, RcInput,
 };
 
@@ -87,7 +87,7 @@ impl HilDecoder {
 pub fn parse_frame(f: &[u8]) -> Option<MavMessage> {
     let (version, hdr) =
         if f[0] == STX_V1 { (MavlinkVersion::V1, 6) } else { (MavlinkVersion::V2, 10) };
-    let id = super::framing::message_id(f)?;
+    let id = crate::framing::message_id(f)?;
     let len = *f.get(1)? as usize;
     MavMessage::parse(version, id, f.get(hdr..hdr + len)?).ok()
 }
@@ -298,7 +298,7 @@ mod tests {
     fn actuator_frame_round_trips() {
         let mut e = HilEncoder::new(1, 1);
         let mut cmds = ActuatorCommands::SAFE;
-        cmds.0[crate::actuators::FRONT_TILT] = 0.25;
+        cmds.0[pacflyer_autopilot::actuators::FRONT_TILT] = 0.25;
         let f = e.actuators(5_000, &cmds, true, true);
         let MavMessage::HIL_ACTUATOR_CONTROLS(a) = parse_frame(&f).unwrap() else { panic!() };
         assert_eq!(a.time_usec, 5_000);

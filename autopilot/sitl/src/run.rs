@@ -16,17 +16,17 @@ use tokio::signal::unix::{signal, Signal, SignalKind};
 use tokio::sync::mpsc;
 use tokio::time::sleep_until;
 
-use super::cli::{exit, Speedup};
-use super::core_if::{severity, SitlCore};
-use super::hil::{PlantMsg, Truth};
-use super::links::{Link, LinkEvent};
-use super::mission_runner::{Event, MissionRunner, Outcome};
-use super::plant_child::PlantChild;
-use super::plant_link::PlantLink;
-use super::stats::LoopStats;
-use super::tlog::TlogWriter;
-use crate::mavlink::frame::{self, FrameParser};
-use crate::time::Micros;
+use crate::cli::{exit, Speedup};
+use crate::core_if::{severity, SitlCore};
+use crate::hil::{PlantMsg, Truth};
+use crate::links::{Link, LinkEvent};
+use crate::mission_runner::{Event, MissionRunner, Outcome};
+use crate::plant_child::PlantChild;
+use crate::plant_link::PlantLink;
+use crate::stats::LoopStats;
+use crate::tlog::TlogWriter;
+use pacflyer_autopilot::mavlink::frame::{self, FrameParser};
+use pacflyer_autopilot::time::Micros;
 
 /// Ground-link datagrams/chunks handed to the core per control step (at 100 Hz: 6400/s per
 /// link set, far above any ground station's needs). Assumed.
@@ -215,7 +215,7 @@ impl<C: SitlCore> Shell<C> {
         let Some(l) = self.links.get_mut(link) else { return };
         if let Some(bytes) = l.on_event(ev) {
             self.stats.link_event(bytes.len());
-            let datagram = matches!(l.spec, super::links::LinkSpec::UdpOut(_));
+            let datagram = matches!(l.spec, crate::links::LinkSpec::UdpOut(_));
             if let Some(t) = &mut self.tlog {
                 if let Err(e) = t.record_inbound(self.now.0, link, &bytes, datagram) {
                     tracing::warn!(error = %e, "tlog write failed; logging stopped");
@@ -447,12 +447,12 @@ impl<C: SitlCore> Shell<C> {
 
 /// Log a STATUSTEXT the vehicle sends (at the log level of its severity).
 fn log_statustext(f: &[u8]) {
-    if super::framing::message_id(f) != Some(STATUSTEXT_ID) {
+    if crate::framing::message_id(f) != Some(STATUSTEXT_ID) {
         return;
     }
     let mut p = FrameParser::new();
     let mut rest = f;
-    if let Some((_, crate::mavlink::MavMessage::STATUSTEXT(t))) = p.parse(&mut rest) {
+    if let Some((_, pacflyer_autopilot::mavlink::MavMessage::STATUSTEXT(t))) = p.parse(&mut rest) {
         let text = t.text.to_str().unwrap_or("<not UTF-8>").trim_end_matches('\0');
         match t.severity {
             0..=3 => tracing::error!(target: "vehicle", "{text}"),

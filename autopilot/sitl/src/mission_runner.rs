@@ -14,28 +14,16 @@
 // ground stations still send and vehicles answer; the runner speaks both on purpose.
 #![allow(deprecated)]
 
-use crate::gcs::reply::Peer;
-use crate::mavlink::messages::{
+use pacflyer_autopilot::gcs::reply::Peer;
+use pacflyer_autopilot::mavlink::messages::{
     MavMessage, HEARTBEAT_DATA, MISSION_COUNT_DATA, REQUEST_DATA_STREAM_DATA,
 };
-use crate::mission_item::MissionItem;
-use crate::modes::FlightMode;
+use pacflyer_autopilot::mission_item::MissionItem;
+use pacflyer_autopilot::modes::FlightMode;
 
-const MAV_CMD_NAV_RETURN_TO_LAUNCH: u16 = 20;
-const MAV_CMD_NAV_LAND: u16 = 21;
-const MAV_CMD_NAV_VTOL_LAND: u16 = 85;
-const MAV_CMD_DO_SET_MODE: u16 = 176;
-const MAV_CMD_COMPONENT_ARM_DISARM: u16 = 400;
-const MAV_MISSION_ACCEPTED: u8 = 0;
-/// COMMAND_ACK results that no retry can change (the vehicle cannot or will not, ever).
-const MAV_RESULT_DENIED: u8 = 2;
-const MAV_RESULT_UNSUPPORTED: u8 = 3;
-const MAV_MODE_FLAG_SAFETY_ARMED: u8 = 128;
-const MAV_MODE_FLAG_CUSTOM_MODE_ENABLED: u8 = 1;
-const MAV_LANDED_STATE_ON_GROUND: u8 = 1;
-/// MAV_TYPE_GCS / MAV_AUTOPILOT_INVALID for our own HEARTBEAT.
-const MAV_TYPE_GCS: u8 = 6;
-const MAV_AUTOPILOT_INVALID: u8 = 8;
+use pacflyer_autopilot::mavlink::consts::{
+    cmd, landed_state, mav_autopilot, mav_type, mission_result, mode_flag, result,
+};
 
 /// Resend an unanswered request after this long (ArduPilot's GCS-side mission timeout is
 /// about 1 s; 2 s leaves room for a busy core). Assumed.
@@ -170,7 +158,7 @@ impl MissionRunner {
     fn ends_landed(&self) -> bool {
         matches!(
             self.items.last().map(|i| i.command),
-            Some(MAV_CMD_NAV_LAND | MAV_CMD_NAV_VTOL_LAND | MAV_CMD_NAV_RETURN_TO_LAUNCH)
+            Some(cmd::NAV_LAND | cmd::NAV_VTOL_LAND | cmd::NAV_RETURN_TO_LAUNCH)
         )
     }
 
@@ -197,10 +185,10 @@ impl MissionRunner {
     pub fn handle(&mut self, now_us: u64, msg: &MavMessage) {
         match msg {
             MavMessage::HEARTBEAT(h) => {
-                if h.mavtype == MAV_TYPE_GCS {
+                if h.mavtype == mav_type::GCS {
                     return;
                 }
-                let armed = h.base_mode & MAV_MODE_FLAG_SAFETY_ARMED != 0;
+                let armed = h.base_mode & mode_flag::SAFETY_ARMED != 0;
                 if self.telemetry.mode != Some(h.custom_mode) {
                     self.events.push(Event::Progress(format!("mode {}", mode_name(h.custom_mode))));
                 }
@@ -221,7 +209,7 @@ impl MissionRunner {
             }
             MavMessage::MISSION_REQUEST(r) if self.phase == Phase::Upload => self.send_item(r.seq),
             MavMessage::MISSION_ACK(a) if self.phase == Phase::Upload => {
-                if a.mavtype == MAV_MISSION_ACCEPTED {
+                if a.mavtype == mission_result::ACCEPTED {
                     self.events
                         .push(Event::Progress(format!("mission uploaded: {} items", self.total())));
                     self.enter(Phase::Arm, now_us);
@@ -234,8 +222,8 @@ impl MissionRunner {
             }
             MavMessage::COMMAND_ACK(a) => {
                 let ours = match self.phase {
-                    Phase::Arm => a.command == MAV_CMD_COMPONENT_ARM_DISARM,
-                    Phase::SetAuto => a.command == MAV_CMD_DO_SET_MODE,
+                    Phase::Arm => a.command == cmd::COMPONENT_ARM_DISARM,
+                    Phase::SetAuto => a.command == cmd::DO_SET_MODE,
                     _ => false,
                 };
                 if ours {
@@ -302,8 +290,8 @@ impl MissionRunner {
             self.next_heartbeat_us = now_us + 1_000_000;
             out.push(MavMessage::HEARTBEAT(HEARTBEAT_DATA {
                 custom_mode: 0,
-                mavtype: MAV_TYPE_GCS,
-                autopilot: MAV_AUTOPILOT_INVALID,
+                mavtype: mav_type::GCS,
+                autopilot: mav_autopilot::INVALID,
                 base_mode: 0,
                 system_status: 0,
                 mavlink_version: 3,
@@ -358,10 +346,12 @@ impl MissionRunner {
                     self.finish(Outcome::Failed(format!("arming refused ({why})")));
                 } else if due {
                     self.last_request_us = now_us;
-                    out.push(self.command(
-                        MAV_CMD_COMPONENT_ARM_DISARM,
-                        [1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
-                    ));
+                    out.push(
+                        self.command(
+                            cmd::COMPONENT_ARM_DISARM,
+                            [1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+                        ),
+                    );
                 }
             }
             Phase::SetAuto => {
@@ -377,8 +367,8 @@ impl MissionRunner {
                     self.last_request_us = now_us;
                     let mode = FlightMode::Auto.number() as f32;
                     out.push(self.command(
-                        MAV_CMD_DO_SET_MODE,
-                        [MAV_MODE_FLAG_CUSTOM_MODE_ENABLED as f32, mode, 0.0, 0.0, 0.0, 0.0, 0.0],
+                        cmd::DO_SET_MODE,
+                        [mode_flag::CUSTOM_MODE_ENABLED as f32, mode, 0.0, 0.0, 0.0, 0.0, 0.0],
                     ));
                 }
             }
@@ -402,7 +392,7 @@ impl MissionRunner {
 
     /// The last answer to our command can not change by retrying.
     fn final_refusal(&self) -> bool {
-        matches!(self.last_ack_result, Some(MAV_RESULT_DENIED | MAV_RESULT_UNSUPPORTED))
+        matches!(self.last_ack_result, Some(result::DENIED | result::UNSUPPORTED))
     }
 
     fn refusal_reason(&self) -> String {
@@ -417,8 +407,7 @@ impl MissionRunner {
     fn check_flight(&mut self, _now_us: u64) {
         let t = self.telemetry;
         let all_reached = t.reached.is_some_and(|r| r >= self.last_seq());
-        let landed =
-            !t.armed && (t.landed_state == MAV_LANDED_STATE_ON_GROUND || t.landed_state == 0);
+        let landed = !t.armed && (t.landed_state == landed_state::ON_GROUND || t.landed_state == 0);
         if self.ends_landed() {
             if all_reached && landed {
                 self.finish(Outcome::Success);
@@ -467,11 +456,11 @@ impl MissionRunner {
     }
 
     fn command(&self, command: u16, p: [f32; 7]) -> MavMessage {
-        crate::mavlink::command_long(self.vehicle, command, &p)
+        pacflyer_autopilot::mavlink::command_long(self.vehicle, command, &p)
     }
 
     fn item_msg(&self, it: &MissionItem) -> MavMessage {
         let to = Peer { system_id: self.vehicle.0, component_id: self.vehicle.1 };
-        crate::gcs::render::mission_item(it, to, true)
+        pacflyer_autopilot::gcs::render::mission_item(it, to, true)
     }
 }
