@@ -31,6 +31,7 @@ const BATT_VOLTAGE_CURRENT: f32 = 4.0;
 
 /// The peripherals the drivers own (the clock, USART0, EEPROM and watchdog are the shell's).
 pub struct Peripherals {
+    /// Timer2: the wake-up alarm; its absence (QEMU) also means no PWM modes (see `clock`).
     pub tc2: pac::TC2,
     pub tc3: pac::TC3,
     pub tc4: pac::TC4,
@@ -76,8 +77,9 @@ impl Board {
     /// from its parameters). The sensors are set up at the slow SPI clock, in ArduPilot's
     /// order (MPU-6000, then MS5611), then the bus goes fast and the IMU's interrupt starts.
     #[inline(never)]
-    pub fn start(dp: Peripherals, core: &mut Core, now: Micros) -> Board {
-        let outputs = Outputs::init(&dp.tc3, &dp.tc4, &dp.portb, &dp.porth, &dp.porte, core.params());
+    pub fn start(dp: Peripherals, core: &mut Core, now: Micros, timer1_pwm: bool) -> Board {
+        let ports = (&dp.portb, &dp.porth, &dp.porte);
+        let outputs = Outputs::init(&dp.tc3, &dp.tc4, ports, timer1_pwm, core.params());
         spi::init(&dp.portb, &dp.portg, &dp.portf, &dp.spi);
         let imu = mpu6000::init();
         let baro = Baro::init();
@@ -90,7 +92,7 @@ impl Board {
         let gps = Gps::init(&dp.usart1);
         rc_in::init(&dp.tc5, &dp.portl);
         let analog = Analog::init(&dp.adc);
-        let idle = Idle::new(&dp.tc2);
+        let idle = Idle::new(&dp.tc2, timer1_pwm);
         Board {
             imu,
             baro,

@@ -1,190 +1,142 @@
-//! Timer/Counter 1: the firmware's clock, and the pulses of outputs 1 and 2 (OC1B = PB6 = OUT1,
-//! OC1A = PB5 = OUT2).
+//! Microseconds since boot (the core's [`Micros`]) from Timer/Counter 1 at clk/8 (0.5 us per
+//! tick at 16 MHz), counting 0..=0xFFFF. Its overflow interrupt (every 65536 ticks = 32.768 ms)
+//! extends the count to 48 bits.
 //!
-//! Timer1 runs at clk/8 (0.5 us per tick) in CTC mode 12 with TOP = ICR1 = 39999: a 20 ms
-//! period, the servo frame. Each output's pulse is made by its compare unit in non-PWM mode:
-//! the pin is *set* by the compare match at its rising tick and *cleared* by the match at the
-//! rising tick plus the pulse width; the compare interrupt at each edge moves OCR1x to the next
-//! edge and switches COM1x between "set" and "clear". Both edges come from the timer hardware,
-//! so the width is exact whatever the interrupt latency (it only has to be below the pulse
-//! width, about 1 ms). OUT1's rising edge, once per period, is also the clock's tick: the
-//! clock is the count of those edges times 20 ms plus the time since the last one.
+//! Why Timer1: QEMU's mega2560 emulates only the 16-bit timers (1, 3, 4, 5), and QEMU 7.2
+//! delivers every interrupt of vector number 33 or higher to vector 33 (observed: TIMER5_OVF,
+//! vector 50, ran the TIMER3_COMPB slot), which leaves TIMER1_OVF (vector 20) as the one
+//! 16-bit overflow interrupt that works in both QEMU and on the board.
 //!
-//! Why this and not ArduPilot's fast PWM (mode 14) on Timer1: QEMU's mega2560 (the MAVLink
-//! tests) raises no interrupt in any PWM mode, and delivers every interrupt of vector 33 or
-//! higher to vector 33 (observed: TIMER5_OVF ran TIMER3_COMPB's slot), which leaves Timer1's
-//! compare vectors (17, 18) as the periodic interrupt that works in QEMU, simavr and on the
-//! chip alike. The TOP event itself is raised differently by each (ICF1 on the chip and in
-//! QEMU, TOV1 in simavr 1.6), so the clock does not use it. The two outputs' rising edges are
-//! 10 ms apart: QEMU serves one compare alarm at a time, and clearing a flag there clears all.
+//! On the APM 2.5 Timer1 also makes outputs 1 and 2 (OC1B = PB6 = OUT1, OC1A = PB5 = OUT2).
+//! With [`Mode::Outputs`] it runs fast PWM mode 14 with TOP = ICR1 = 0xFFFF: the same count and
+//! overflow as normal mode, so the clock is unchanged, and the compare units make the two
+//! servo pulses in hardware, one frame per overflow (32.768 ms, 30.5 Hz; ArduPilot ran them
+//! at 50 Hz with TOP = 39999, which would break the 16-bit clock). QEMU raises no interrupt in
+//! PWM modes, so there (a chip without Timer2, see `idle`) the timer stays in normal mode
+//! ([`Mode::ClockOnly`]) and outputs 1 and 2 make no pulses.
+//!
+//! Writes of OCR1A/OCR1B by the output driver are double-buffered by the hardware in mode 14
+//! (taken at TOP), so a pulse is never cut short; simavr, which re-times a timer on every OCR
+//! write in normal and CTC modes, also leaves a PWM timer's count alone.
 
 use avr_device::atmega2560::TC1;
 use core::cell::UnsafeCell;
-use core::sync::atomic::{AtomicBool, AtomicU8, Ordering};
+use core::sync::atomic::{AtomicU8, Ordering};
 use pacflyer_autopilot::time::Micros;
 
 /// CPU clock of the APM 2.5 (16 MHz crystal, airframe.md / board schematic).
 pub const CPU_HZ: u32 = 16_000_000;
-/// CPU cycles per [`ticks`] tick (the prescaler).
-pub const CYCLES_PER_TICK: u32 = 8;
-/// Timer ticks per period (TOP + 1): 20 ms.
-pub const PERIOD_TICKS: u16 = 40_000;
-/// OUT1's rising edge, ticks after TOP: the clock's tick.
-const RISE_1: u16 = 400;
-/// OUT2's rising edge, half a period later.
-const RISE_2: u16 = RISE_1 + PERIOD_TICKS / 2;
-/// Pulse width before the output driver sets one: 1500 us (a servo's centre).
-const DEFAULT_PULSE_TICKS: u16 = 3000;
-const _: () = assert!(CPU_HZ / CYCLES_PER_TICK == 2_000_000);
+/// Timer prescaler 8: 16 MHz / 8 = 2 ticks per microsecond, so ticks >> 1 are microseconds
+/// (a shift: a u64 division costs thousands of cycles on the AVR).
+const TICK_SHIFT: u32 = 1;
+const _: () = assert!(CPU_HZ / 8 == 1_000_000 << TICK_SHIFT);
+
+/// Timer overflows since `init`; written only by the overflow interrupt.
+static OVERFLOWS: Overflows = Overflows(UnsafeCell::new(0));
+/// Bumped by the overflow interrupt after each update of `OVERFLOWS`, so the main loop can read
+/// the 4-byte count without disabling interrupts (a sequence lock; see `now`).
+static SEQ: AtomicU8 = AtomicU8::new(0);
+
+struct Overflows(UnsafeCell<u32>);
+// SAFETY: one writer (the overflow ISR); readers detect a concurrent write through `SEQ`.
+unsafe impl Sync for Overflows {}
+
+/// How Timer1 runs besides the clock.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Mode {
+    /// Normal mode: the clock only (QEMU).
+    ClockOnly,
+    /// Fast PWM mode 14, TOP = ICR1 = 0xFFFF: the clock and the pulses of outputs 1 and 2
+    /// (non-inverting; the pins stay inputs until the output driver makes them outputs).
+    Outputs,
+}
 
 // TCCR1A / TCCR1B bits (datasheet section 17.11).
-const COM1A_SHIFT: u8 = 6;
-const COM1B_SHIFT: u8 = 4;
-/// COM1x in non-PWM mode: 10 clear on match, 11 set on match.
-const COM_CLEAR: u8 = 0b10;
-const COM_SET: u8 = 0b11;
+const COM1A1: u8 = 1 << 7;
+const COM1B1: u8 = 1 << 5;
+const WGM11: u8 = 1 << 1;
 const WGM13: u8 = 1 << 4;
 const WGM12: u8 = 1 << 3;
 const CS11: u8 = 1 << 1;
-const OCIE1A: u8 = 1 << 1;
-const OCIE1B: u8 = 1 << 2;
-const OCF1B: u8 = 1 << 2;
+/// 1500 us, a servo's centre, until the output driver sets the pulses.
+const CENTRE_TICKS: u16 = 3000;
 
-/// State the two compare interrupts own; the main loop reads it through the `SEQ` lock.
-struct Shared {
-    /// Rising edges of OUT1 since `init`.
-    periods: u32,
-    /// Pulse widths (ticks) the interrupts apply at the next rising edge: [OUT1, OUT2].
-    pulse: [u16; 2],
-}
-
-struct Cell(UnsafeCell<Shared>);
-// SAFETY: written by the compare interrupts (not nested) and, for `pulse`, by the main loop
-// with interrupts off; the main loop reads `periods` through the `SEQ` sequence lock.
-unsafe impl Sync for Cell {}
-
-static SHARED: Cell = Cell(UnsafeCell::new(Shared { periods: 0, pulse: [DEFAULT_PULSE_TICKS; 2] }));
-/// Bumped by every Timer1 compare interrupt: it also tells a reader of TCNT1 that the shared
-/// 16-bit TEMP register may have been used in between.
-static SEQ: AtomicU8 = AtomicU8::new(0);
-/// OUT1 / OUT2 are inside their pulse (the next match clears the pin).
-static HIGH_1: AtomicBool = AtomicBool::new(false);
-static HIGH_2: AtomicBool = AtomicBool::new(false);
-
-fn tc1() -> &'static avr_device::atmega2560::tc1::RegisterBlock {
-    // SAFETY: Timer1 belongs to this module after `init`; see `Cell` for the sharing rules.
-    unsafe { &*TC1::ptr() }
-}
-
-/// Start Timer1 (clock and output edges) with its compare interrupts. Interrupts must be
-/// enabled globally afterwards for the clock to run past 20 ms. The output pins stay inputs
-/// until the output driver makes them outputs.
-pub fn init(tc1: &TC1) {
+/// Start the timer (clk/8) and its overflow interrupt. Interrupts must be enabled globally
+/// afterwards for the clock to run past 32 ms.
+pub fn init(tc1: &TC1, mode: Mode) {
     tc1.tccr1b().write(|w| unsafe { w.bits(0) });
     tc1.tcnt1().write(|w| unsafe { w.bits(0) });
-    tc1.icr1().write(|w| unsafe { w.bits(PERIOD_TICKS - 1) });
-    tc1.ocr1b().write(|w| unsafe { w.bits(RISE_1) });
-    tc1.ocr1a().write(|w| unsafe { w.bits(RISE_2) });
-    tc1.tccr1a().write(|w| unsafe { w.bits((COM_SET << COM1A_SHIFT) | (COM_SET << COM1B_SHIFT)) });
-    clear_flags(tc1);
-    tc1.timsk1().write(|w| unsafe { w.bits(OCIE1A | OCIE1B) });
-    tc1.tccr1b().write(|w| unsafe { w.bits(WGM13 | WGM12 | CS11) });
+    let (a, b) = match mode {
+        Mode::ClockOnly => (0, CS11),
+        Mode::Outputs => {
+            tc1.icr1().write(|w| unsafe { w.bits(0xFFFF) });
+            tc1.ocr1a().write(|w| unsafe { w.bits(CENTRE_TICKS) });
+            tc1.ocr1b().write(|w| unsafe { w.bits(CENTRE_TICKS) });
+            (COM1A1 | COM1B1 | WGM11, WGM13 | WGM12 | CS11)
+        }
+    };
+    tc1.tccr1a().write(|w| unsafe { w.bits(a) });
+    clear_overflow_flag(tc1);
+    tc1.timsk1().write(|w| w.toie1().set_bit());
+    tc1.tccr1b().write(|w| unsafe { w.bits(b) });
 }
 
-/// Microseconds since [`init`]. Monotonic. Call with interrupts enabled or from an interrupt.
+/// Timer1's count now, for intervals shorter than one overflow period ([`PERIOD_TICKS`]).
+pub fn count() -> u16 {
+    // SAFETY: read-only register access. Only for interrupt handlers and with interrupts off:
+    // the 16-bit read uses the TEMP register that a handler's 16-bit access would overwrite.
+    unsafe { &*TC1::ptr() }.tcnt1().read().bits()
+}
+
+/// Ticks per overflow period of [`count`].
+pub const PERIOD_TICKS: u32 = 1 << 16;
+
+/// Microseconds since [`init`]. Monotonic. Call from the main loop (not from an interrupt).
+///
+/// Interrupts stay enabled: a loop that spends its idle time here must not hold the overflow
+/// interrupt off (QEMU 7.2 then drops most overflow interrupts and the clock runs slow).
 pub fn now() -> Micros {
-    Micros(ticks() >> 1)
+    Micros(ticks() >> TICK_SHIFT)
 }
 
-/// Timer ticks (0.5 us = 8 CPU cycles) since [`init`] (OUT1's first rising edge); for cycle
-/// measurements.
+/// CPU cycles per [`ticks`] tick (the prescaler).
+pub const CYCLES_PER_TICK: u32 = 8;
+
+/// Timer ticks (0.5 us = 8 CPU cycles) since [`init`]; for cycle measurements.
 pub fn ticks() -> u64 {
-    let tc1 = tc1();
+    // SAFETY: read-only register access; TC1 is owned by this module after `init`.
+    let tc1 = unsafe { &*TC1::ptr() };
     loop {
         let seq = SEQ.load(Ordering::Acquire);
-        // SAFETY: a torn read (an interrupt ran meanwhile) is discarded by the `SEQ` check.
-        let mut periods = unsafe { core::ptr::read_volatile(&(*SHARED.0.get()).periods) };
-        let high = HIGH_1.load(Ordering::Relaxed);
+        // SAFETY: a torn read (the ISR ran meanwhile) is discarded by the `SEQ` check below.
+        let mut overflows = unsafe { core::ptr::read_volatile(OVERFLOWS.0.get()) };
         let count = tc1.tcnt1().read().bits();
-        let flag = tc1.tifr1().read().bits() & OCF1B != 0;
+        let pending = tc1.tifr1().read().tov1().bit_is_set();
         if SEQ.load(Ordering::Acquire) != seq {
             continue;
         }
-        // The rising edge has happened but its interrupt has not run yet (interrupts off).
-        if flag && !high && count >= RISE_1 {
-            periods = periods.wrapping_add(1);
+        // The counter wrapped but the interrupt has not run yet: count that overflow if the
+        // value read is from after the wrap.
+        if pending && count < 0x8000 {
+            overflows = overflows.wrapping_add(1);
         }
-        let since = if count >= RISE_1 { count - RISE_1 } else { count + (PERIOD_TICKS - RISE_1) };
-        return u64::from(periods) * u64::from(PERIOD_TICKS) + u64::from(since);
+        return (u64::from(overflows) << 16) | u64::from(count);
     }
 }
 
-/// Timer1's count now (0..PERIOD_TICKS): for measuring short intervals inside an interrupt.
-pub fn count() -> u16 {
-    tc1().tcnt1().read().bits()
-}
-
-/// The pulse widths of OUT1 and OUT2, in ticks, from the next period on.
-pub fn set_pulses(out1_ticks: u16, out2_ticks: u16) {
-    crate::critical::free(|_| {
-        // SAFETY: interrupts are off; the compare interrupts are the only other users.
-        unsafe { (*SHARED.0.get()).pulse = [out1_ticks, out2_ticks] };
-    });
-}
-
-/// Clear the compare flags on the chip (write 1) and in QEMU (whose TIFR1 takes the written
-/// value as is and is not cleared when the vector runs); writing 0 is a no-op on the chip.
-fn clear_flags(tc1: &avr_device::atmega2560::tc1::RegisterBlock) {
-    tc1.tifr1().write(|w| unsafe { w.bits(0x2F) });
+/// Clear TOV1 on the chip (write 1) and in QEMU (whose TIFR1 takes the written value as is
+/// and is not cleared when the vector runs); writing 0 is a no-op on the chip.
+fn clear_overflow_flag(tc1: &TC1) {
+    tc1.tifr1().write(|w| w.tov1().set_bit());
     tc1.tifr1().write(|w| unsafe { w.bits(0) });
-}
-
-/// The next edge of one output after the match that raised its interrupt: (new OCR1x, COM1x,
-/// now high).
-fn next_edge(rise: u16, high: bool, pulse: u16) -> (u16, u8, bool) {
-    if high {
-        // The falling edge just happened: the next match sets the pin at the next rise.
-        (rise, COM_SET, false)
-    } else {
-        // The rising edge just happened: the next match clears the pin after the pulse.
-        (rise + pulse, COM_CLEAR, true)
-    }
-}
-
-fn set_com(tc1: &avr_device::atmega2560::tc1::RegisterBlock, shift: u8, com: u8) {
-    let a = tc1.tccr1a().read().bits() & !(0b11 << shift);
-    tc1.tccr1a().write(|w| unsafe { w.bits(a | (com << shift)) });
 }
 
 #[avr_device::interrupt(atmega2560)]
-fn TIMER1_COMPB() {
-    crate::idle::woke();
-    let tc1 = tc1();
-    tc1.tifr1().write(|w| unsafe { w.bits(0) });
-    // SAFETY: interrupts are off in the handler; see `Cell`.
-    let s = unsafe { &mut *SHARED.0.get() };
-    let high = HIGH_1.load(Ordering::Relaxed);
-    if !high {
-        s.periods = s.periods.wrapping_add(1);
-    }
-    let (ocr, com, now_high) = next_edge(RISE_1, high, s.pulse[0]);
-    tc1.ocr1b().write(|w| unsafe { w.bits(ocr) });
-    set_com(tc1, COM1B_SHIFT, com);
-    HIGH_1.store(now_high, Ordering::Relaxed);
-    SEQ.store(SEQ.load(Ordering::Relaxed).wrapping_add(1), Ordering::Release);
-}
-
-#[avr_device::interrupt(atmega2560)]
-fn TIMER1_COMPA() {
-    crate::idle::woke();
-    let tc1 = tc1();
-    tc1.tifr1().write(|w| unsafe { w.bits(0) });
-    // SAFETY: interrupts are off in the handler; see `Cell`.
-    let s = unsafe { &*SHARED.0.get() };
-    let high = HIGH_2.load(Ordering::Relaxed);
-    let (ocr, com, now_high) = next_edge(RISE_2, high, s.pulse[1]);
-    tc1.ocr1a().write(|w| unsafe { w.bits(ocr) });
-    set_com(tc1, COM1A_SHIFT, com);
-    HIGH_2.store(now_high, Ordering::Relaxed);
+fn TIMER1_OVF() {
+    // On the chip, entering the vector cleared TOV1 already; QEMU needs the explicit write.
+    // SAFETY: only the flag register is written; see `clear_overflow_flag`.
+    unsafe { &*TC1::ptr() }.tifr1().write(|w| unsafe { w.bits(0) });
+    // SAFETY: the only writer; interrupts are off inside the handler.
+    unsafe { *OVERFLOWS.0.get() = (*OVERFLOWS.0.get()).wrapping_add(1) };
     SEQ.store(SEQ.load(Ordering::Relaxed).wrapping_add(1), Ordering::Release);
 }

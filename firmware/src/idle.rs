@@ -9,11 +9,13 @@
 //! Load: the time from `sleep` to the interrupt that ends it is idle. Every interrupt handler
 //! calls [`woke`] first, which notes Timer1's count if the CPU was asleep; the loop adds that
 //! interval to a [`LoadMeter`] and reports the busy share (main loop and interrupts) once per
-//! second as SYS_STATUS `load`. A sleep is always shorter than Timer1's 20 ms period (OUT1's
-//! edges interrupt every period), so the interval is the difference of two counts.
+//! second as SYS_STATUS `load`. A sleep is always shorter than Timer1's 32.768 ms period (the
+//! alarm is at most 255 x 64 us = 16.3 ms away), so the interval is the difference of two
+//! counts.
 //!
-//! QEMU has no Timer2: there the loop wakes on the clock's compare edges and the UART only,
-//! so its deadlines can be late by up to 10 ms (QEMU is for behaviour, not timing).
+//! Without Timer2 (QEMU's mega2560 has none: [`alarm_present`] reads back what was written)
+//! nothing would end a sleep at the deadline (QEMU 7.2 did not even wake on the clock's
+//! overflow interrupt), so there the loop does not sleep and the load reads 100 %.
 
 use crate::clock;
 use avr_device::atmega2560::{CPU, TC2};
@@ -54,24 +56,34 @@ pub fn woke() {
     }
 }
 
+/// Whether Timer2 is there: its compare register keeps a written value (an absent one reads
+/// 0). Leaves the timer stopped.
+pub fn alarm_present(tc2: &TC2) -> bool {
+    tc2.tccr2b().write(|w| unsafe { w.bits(0) });
+    tc2.ocr2a().write(|w| unsafe { w.bits(0xA5) });
+    tc2.ocr2a().read().bits() == 0xA5
+}
+
 /// The sleeping half of the main loop.
 pub struct Idle {
     meter: LoadMeter,
+    /// Timer2 is there to end a sleep (see the module doc).
+    alarm: bool,
 }
 
 impl Idle {
-    /// Timer2 as the wake-up alarm (stopped until the first sleep).
-    pub fn new(tc2: &TC2) -> Self {
+    /// Timer2 as the wake-up alarm (stopped until the first sleep), if `alarm`.
+    pub fn new(tc2: &TC2, alarm: bool) -> Self {
         tc2.tccr2b().write(|w| unsafe { w.bits(0) });
         tc2.tccr2a().write(|w| unsafe { w.bits(WGM21) });
         tc2.timsk2().write(|w| unsafe { w.bits(0) });
-        Idle { meter: LoadMeter::new(clock::ticks()) }
+        Idle { meter: LoadMeter::new(clock::ticks()), alarm }
     }
 
     /// Sleep until `deadline` or the next interrupt, whichever comes first.
     pub fn sleep_until(&mut self, deadline: Micros) {
         let now = clock::now();
-        if deadline <= now {
+        if deadline <= now || !self.alarm {
             return;
         }
         let wait_us = (deadline.0 - now.0).min(u64::from(u32::MAX)) as u32;
@@ -98,9 +110,9 @@ impl Idle {
         if !ASLEEP.load(Ordering::Relaxed) {
             // SAFETY: `ASLEEP` is clear, so the handler that cleared it has written it.
             let woke_at = unsafe { *WOKE_AT.0.get() };
-            let period = clock::PERIOD_TICKS;
-            let idle = if woke_at >= slept_at { woke_at - slept_at } else { woke_at + (period - slept_at) };
-            self.meter.add_idle(u32::from(idle));
+            // Timer1 counts modulo 2^16 (`clock::PERIOD_TICKS`), so the wrapping difference is
+            // the interval.
+            self.meter.add_idle(u32::from(woke_at.wrapping_sub(slept_at)));
         } else {
             // Woken by an interrupt without a handler (none are enabled): not counted.
             ASLEEP.store(false, Ordering::Relaxed);

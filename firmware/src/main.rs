@@ -12,7 +12,7 @@
 use pacflyer_firmware::board::{self, Board};
 use pacflyer_firmware::link::UartLink;
 use pacflyer_firmware::shell::{self, Core};
-use pacflyer_firmware::{clock, eeprom::Eeprom, halt, mpu6000, usart0, watchdog};
+use pacflyer_firmware::{clock, eeprom::Eeprom, halt, idle, mpu6000, usart0, watchdog};
 
 #[avr_device::entry]
 fn main() -> ! {
@@ -25,7 +25,8 @@ fn main() -> ! {
     // After a watchdog reset the watchdog stays on; a bootloader may leave it on too.
     watchdog::take_reset_flags(&CPU);
     watchdog::disable(&WDT);
-    clock::init(&TC1);
+    let timer1_pwm = idle::alarm_present(&TC2);
+    clock::init(&TC1, if timer1_pwm { clock::Mode::Outputs } else { clock::Mode::ClockOnly });
     usart0::init(&USART0);
     // SAFETY: the drivers' statics are initialised; their handlers may run from here on.
     unsafe { avr_device::interrupt::enable() };
@@ -49,14 +50,15 @@ fn main() -> ! {
         usart1: USART1,
         adc: ADC,
     };
-    let board = Board::start(parts, core, clock::now());
-    run(core, board)
+    run(core, parts, timer1_pwm)
 }
 
-/// The main loop. Out of line so that the link's 267-byte frame buffer is on the stack only
-/// from here on, not under the core's construction as well (the boot's deeper stack path).
+/// The drivers' start and the main loop. Out of line so that the link's 267-byte frame buffer
+/// and the drivers' state are on the stack only from here on, not under the core's
+/// construction as well (the boot's deeper stack path).
 #[inline(never)]
-fn run(core: &mut Core, mut board: Board) -> ! {
+fn run(core: &mut Core, parts: board::Peripherals, timer1_pwm: bool) -> ! {
+    let mut board = Board::start(parts, core, clock::now(), timer1_pwm);
     let mut link = UartLink::new();
     loop {
         iterate(core, &mut link, &mut board);

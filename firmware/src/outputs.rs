@@ -1,6 +1,7 @@
 //! The eight PWM outputs (channel map and pulse scaling: `pacflyer_drivers::pwm`, BOARD.md).
 //!
-//! - OUT1, OUT2: Timer1's compare units (see `clock`), 50 Hz.
+//! - OUT1, OUT2: Timer1's compare units B and A in fast PWM mode 14 with TOP = 0xFFFF (Timer1
+//!   is also the clock, see `clock`): 30.5 Hz. None where Timer1 cannot run PWM (QEMU).
 //! - OUT3-5 (motors): Timer4 fast PWM mode 14, TOP = ICR4 = 4081: 490 Hz, ArduPilot's ESC rate
 //!   on the APM2 (2 MHz / 490).
 //! - OUT6-8 (servos): Timer3 fast PWM mode 14, TOP = ICR3 = 39999: 50 Hz.
@@ -11,8 +12,7 @@
 //! inputs (no pulses) until this runs again. [`panic_safe`] puts the motors at minimum before
 //! the firmware halts; the timers keep the pulses going with interrupts off.
 
-use crate::clock;
-use avr_device::atmega2560::{PORTB, PORTE, PORTH, TC3, TC4};
+use avr_device::atmega2560::{PORTB, PORTE, PORTH, TC1, TC3, TC4};
 use core::sync::atomic::{AtomicU16, Ordering};
 use pacflyer_autopilot::actuators::ActuatorCommands;
 use pacflyer_autopilot::params::{ParamId as P, Params};
@@ -60,10 +60,12 @@ pub struct Outputs;
 
 fn write(p: [u16; 8]) {
     let t = p.map(pwm::ticks);
-    // SAFETY: Timers 3 and 4 belong to this module; only the main loop (and the panic handler,
-    // which never returns) writes them.
-    let (tc3, tc4) = unsafe { (&*TC3::ptr(), &*TC4::ptr()) };
-    clock::set_pulses(t[0], t[1]);
+    // SAFETY: the compare registers of Timers 1, 3 and 4 belong to this module; only the main
+    // loop (and the panic handler, which never returns) writes them. Nothing else of Timer1
+    // (the clock) is touched, and no interrupt handler uses a 16-bit register of it.
+    let (tc1, tc3, tc4) = unsafe { (&*TC1::ptr(), &*TC3::ptr(), &*TC4::ptr()) };
+    tc1.ocr1b().write(|w| unsafe { w.bits(t[0]) });
+    tc1.ocr1a().write(|w| unsafe { w.bits(t[1]) });
     tc4.ocr4c().write(|w| unsafe { w.bits(t[2]) });
     tc4.ocr4b().write(|w| unsafe { w.bits(t[3]) });
     tc4.ocr4a().write(|w| unsafe { w.bits(t[4]) });
@@ -73,8 +75,17 @@ fn write(p: [u16; 8]) {
 }
 
 impl Outputs {
-    /// Start the timers with the safe pulses, then turn the pins into outputs.
-    pub fn init(tc3: &TC3, tc4: &TC4, portb: &PORTB, porth: &PORTH, porte: &PORTE, p: &Params) -> Outputs {
+    /// Start the timers with the safe pulses, then turn the pins into outputs (OUT1 and OUT2
+    /// only if `timer1_pwm`: Timer1 runs `clock::Mode::Outputs`).
+    pub fn init(
+        tc3: &TC3,
+        tc4: &TC4,
+        ports: (&PORTB, &PORTH, &PORTE),
+        timer1_pwm: bool,
+        p: &Params,
+    ) -> Outputs {
+        let (portb, porth, porte) = ports;
+        let portb_out = if timer1_pwm { PORTB_OUT } else { 0 };
         let r = ranges(p);
         MOTOR_MIN_TICKS.store(pwm::ticks(r.motor_min_us.clamp(pwm::PULSE_MIN_US, pwm::PULSE_MAX_US)), Ordering::Relaxed);
         tc4.icr4().write(|w| unsafe { w.bits(ESC_TOP) });
@@ -84,10 +95,10 @@ impl Outputs {
         tc4.tccr4b().write(|w| unsafe { w.bits(TCCRB_WGM_CS) });
         tc3.tccr3a().write(|w| unsafe { w.bits(TCCRA_WGM | TCCRA_COM_ALL) });
         tc3.tccr3b().write(|w| unsafe { w.bits(TCCRB_WGM_CS) });
-        portb.portb().modify(|r, w| unsafe { w.bits(r.bits() & !PORTB_OUT) });
+        portb.portb().modify(|r, w| unsafe { w.bits(r.bits() & !portb_out) });
         porth.porth().modify(|r, w| unsafe { w.bits(r.bits() & !PORTH_OUT) });
         porte.porte().modify(|r, w| unsafe { w.bits(r.bits() & !PORTE_OUT) });
-        portb.ddrb().modify(|r, w| unsafe { w.bits(r.bits() | PORTB_OUT) });
+        portb.ddrb().modify(|r, w| unsafe { w.bits(r.bits() | portb_out) });
         porth.ddrh().modify(|r, w| unsafe { w.bits(r.bits() | PORTH_OUT) });
         porte.ddre().modify(|r, w| unsafe { w.bits(r.bits() | PORTE_OUT) });
         Outputs

@@ -30,7 +30,7 @@ fn main() -> ! {
         Some(dp) => dp,
         None => halt(),
     };
-    clock::init(&dp.TC1);
+    clock::init(&dp.TC1, clock::Mode::ClockOnly);
     usart0::init(&dp.USART0);
     // SAFETY: drivers initialised.
     unsafe { avr_device::interrupt::enable() };

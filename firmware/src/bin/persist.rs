@@ -20,7 +20,7 @@ fn main() -> ! {
     };
     let flags = watchdog::take_reset_flags(&dp.CPU);
     watchdog::disable(&dp.WDT);
-    clock::init(&dp.TC1);
+    clock::init(&dp.TC1, clock::Mode::ClockOnly);
     usart0::init(&dp.USART0);
     // SAFETY: drivers initialised.
     unsafe { avr_device::interrupt::enable() };
