@@ -2,8 +2,8 @@
 //! least 9.04 ms apart), one temperature per four pressures; each pressure with the latest
 //! temperature is a compensated sample. PROM check and arithmetic: `pacflyer_drivers::ms5611`.
 
-use crate::delay;
 use crate::spi::{self, Device};
+use crate::{delay, flash_str};
 use pacflyer_autopilot::sensors::BaroSample;
 use pacflyer_autopilot::time::Micros;
 use pacflyer_drivers::ms5611::{self, cmd, Calibration, Conversion, PromError, Schedule};
@@ -18,8 +18,9 @@ pub enum BaroError {
 impl core::fmt::Display for BaroError {
     fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
         match self {
-            BaroError::Prom(e) => e.fmt(f),
-            BaroError::NoBus => f.write_str("MS5611 missing: no SPI answer"),
+            BaroError::Prom(PromError::Missing) => flash_str!("MS5611 missing").fmt(f),
+            BaroError::Prom(PromError::BadCrc { .. }) => flash_str!("MS5611 PROM CRC bad").fmt(f),
+            BaroError::NoBus => flash_str!("MS5611 missing: no SPI answer").fmt(f),
         }
     }
 }

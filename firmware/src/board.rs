@@ -13,7 +13,8 @@ use crate::outputs::Outputs;
 use crate::shell::Core;
 use crate::{rc_in, spi, twi};
 use avr_device::atmega2560 as pac;
-use core::fmt::{self, Display};
+use crate::flash_str;
+use core::fmt::{self, Display, Write};
 use pacflyer_autopilot::mavlink::consts::severity;
 use pacflyer_autopilot::params::ParamId as P;
 use pacflyer_autopilot::sensors::{AirspeedSample, BatterySample};
@@ -68,7 +69,8 @@ struct PreArm<'a>(&'a dyn Display);
 
 impl Display for PreArm<'_> {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "PreArm: {}", self.0)
+        flash_str!("PreArm: ").fmt(f)?;
+        self.0.fmt(f)
     }
 }
 
@@ -208,9 +210,15 @@ struct ZeroText(f32, bool);
 impl Display for ZeroText {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         let cv = (self.0 * 100.0 + 0.5) as u32;
-        write!(f, "Airspeed zero {}.{:02} V", cv / 100, cv % 100)?;
+        let digit = |n: u32| char::from(b'0' + (n % 10) as u8);
+        flash_str!("Airspeed zero ").fmt(f)?;
+        (cv / 100).fmt(f)?;
+        f.write_char('.')?;
+        f.write_char(digit(cv / 10))?;
+        f.write_char(digit(cv))?;
+        flash_str!(" V").fmt(f)?;
         if !self.1 {
-            f.write_str(" implausible, kept ARSPD_OFFSET")?;
+            flash_str!(" implausible, kept ARSPD_OFFSET").fmt(f)?;
         }
         Ok(())
     }

@@ -124,6 +124,12 @@ pub fn ticks() -> u64 {
     }
 }
 
+/// The low 32 bits of [`ticks`] (wraps every 35.8 minutes): for intervals measured in an
+/// interrupt handler, where the 64-bit arithmetic of [`ticks`] costs stack and time.
+pub fn ticks32() -> u32 {
+    ticks() as u32
+}
+
 /// Clear TOV1 on the chip (write 1) and in QEMU (whose TIFR1 takes the written value as is
 /// and is not cleared when the vector runs); writing 0 is a no-op on the chip.
 fn clear_overflow_flag(tc1: &TC1) {

@@ -2,7 +2,10 @@
 //! 20 ms (the part updates at 75 Hz). Register values and axes: BOARD.md and
 //! `pacflyer_drivers::hmc5883`.
 
+use crate::flash_str;
+use crate::ftext::Hex;
 use crate::twi::{self, TwiError};
+use core::fmt::Write;
 use pacflyer_autopilot::sensors::MagSample;
 use pacflyer_autopilot::time::Micros;
 use pacflyer_drivers::hmc5883::{self as hmc, reg, ADDRESS};
@@ -18,10 +21,19 @@ pub enum CompassError {
 
 impl core::fmt::Display for CompassError {
     fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
-        match self {
-            CompassError::Bus(e) => write!(f, "HMC5883L missing: {e}"),
+        match *self {
+            CompassError::Bus(TwiError::Timeout) => flash_str!("HMC5883L missing: I2C timeout").fmt(f),
+            CompassError::Bus(TwiError::Status(s)) => {
+                flash_str!("HMC5883L missing: I2C status ").fmt(f)?;
+                Hex(s).fmt(f)
+            }
             CompassError::WrongId(id) => {
-                write!(f, "HMC5883L missing: ID {:02x} {:02x} {:02x}, not H43", id[0], id[1], id[2])
+                flash_str!("HMC5883L wrong ID").fmt(f)?;
+                for b in id {
+                    f.write_char(' ')?;
+                    Hex(b).fmt(f)?;
+                }
+                flash_str!(", not H43").fmt(f)
             }
         }
     }

@@ -16,6 +16,7 @@
 //! - [`analog`]: airspeed sensor and power module on the ADC.
 //! - [`board`]: all of the above started at boot and polled by the main loop.
 //! - [`shell`]: the core in a static and the main loop's calls into it.
+//! - [`ftext`]: texts kept in flash.
 //! - [`delay`], [`stack`], [`text`], [`watchdog`]: small helpers.
 #![no_std]
 #![feature(abi_avr_interrupt)]
@@ -29,6 +30,7 @@ pub mod compass;
 pub mod critical;
 pub mod delay;
 pub mod eeprom;
+pub mod ftext;
 pub mod gps;
 pub mod idle;
 pub mod link;

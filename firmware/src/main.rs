@@ -73,14 +73,21 @@ fn iterate(core: &mut Core, link: &mut UartLink, board: &mut Board) {
     board.poll_inputs(core, now);
     link.receive(|bytes| shell::receive(core, now, bytes));
     if now >= shell::next_deadline(core, now) {
-        if let Some(imu) = mpu6000::take() {
-            core.handle_imu(now, &imu);
-        }
-        shell::tasks(core, now);
-        board.after_update(core, now);
+        step(core, board, now);
     }
     link.transmit(|buf| shell::next_frame(core, buf));
     // A frame still waiting for ring space needs no wake-up of its own: each byte the UART
     // sends raises an interrupt, which ends the sleep.
     board.idle.sleep_until(shell::next_deadline(core, clock::now()));
+}
+
+/// A deadline of the core has come: the IMU's samples since the last step, the due tasks, the
+/// outputs. Out of line so that its locals are not on the stack under the receive path.
+#[inline(never)]
+fn step(core: &mut Core, board: &mut Board, now: pacflyer_autopilot::time::Micros) {
+    if let Some(imu) = mpu6000::take() {
+        core.handle_imu(now, &imu);
+    }
+    shell::tasks(core, now);
+    board.after_update(core, now);
 }

@@ -2,8 +2,9 @@
 //! reads each sample (200 Hz) and sums it until the main loop takes the sum before a fast-loop
 //! step. Register values and axes: BOARD.md and `pacflyer_drivers::mpu6000`.
 
+use crate::ftext::Hex;
 use crate::spi::{self, Device};
-use crate::{critical, delay};
+use crate::{critical, delay, flash_str};
 use avr_device::atmega2560::EXINT;
 use core::cell::UnsafeCell;
 use pacflyer_autopilot::sensors::ImuSample;
@@ -22,13 +23,16 @@ pub enum MpuError {
 
 impl core::fmt::Display for MpuError {
     fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
-        match self {
-            MpuError::NoBus => f.write_str("MPU6000 missing: no SPI answer"),
+        match *self {
+            MpuError::NoBus => flash_str!("MPU6000 missing: no SPI answer").fmt(f),
             MpuError::NoWake { pwr_mgmt_1 } => {
-                write!(f, "MPU6000 missing: no wake-up (PWR_MGMT_1 {pwr_mgmt_1:#04x})")
+                flash_str!("MPU6000 missing: no wake-up, PWR_MGMT_1 ").fmt(f)?;
+                Hex(pwr_mgmt_1).fmt(f)
             }
             MpuError::WrongId { who_am_i } => {
-                write!(f, "MPU6000 missing: WHO_AM_I {who_am_i:#04x}, not 0x68")
+                flash_str!("MPU6000 wrong ID: WHO_AM_I ").fmt(f)?;
+                Hex(who_am_i).fmt(f)?;
+                flash_str!(", not 0x68").fmt(f)
             }
         }
     }
@@ -128,10 +132,11 @@ fn read_sample() {
     let mut b = [0u8; 16];
     b[0] = reg::INT_STATUS | reg::READ;
     if spi::exchange(Device::Mpu6000, &mut b).is_ok() {
-        let mut d = [0u8; 14];
-        d.copy_from_slice(&b[2..16]);
-        // SAFETY: called with interrupts off (handler, or `start`).
-        unsafe { (*SUM.0.get()).add(&d) };
+        // The 14 data bytes in place (no copy on the interrupt's stack).
+        if let Some(d) = b.last_chunk::<14>() {
+            // SAFETY: called with interrupts off (handler, or `start`).
+            unsafe { (*SUM.0.get()).add(d) };
+        }
     }
 }
 

@@ -28,7 +28,7 @@ const PL1_ICP5: u8 = 1 << 1;
 struct State {
     decoder: PpmDecoder,
     /// The previous edge: its capture and the clock then.
-    prev: Option<(u16, u64)>,
+    prev: Option<(u16, u32)>,
     mailbox: Option<Frame>,
 }
 struct Cell(UnsafeCell<State>);
@@ -69,7 +69,7 @@ fn TIMER5_CAPT() {
     crate::idle::woke();
     // SAFETY: Timer5 belongs to this module; interrupts are off in the handler.
     let capture = unsafe { &*TC5::ptr() }.icr5().read().bits();
-    let t = clock::ticks();
+    let t = clock::ticks32();
     // SAFETY: the only user of the decoder.
     let s = unsafe { &mut *STATE.0.get() };
     if let Some((prev, prev_t)) = s.prev {

@@ -4,20 +4,12 @@
 use avr_device::atmega2560::TWI;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+/// Why a TWI transfer failed (`compass` words it for the ground station).
 pub enum TwiError {
     /// A bus step did not complete (no TWI unit, or SCL held low).
     Timeout,
     /// The bus answered with an unexpected status (TWSR): no acknowledge from the address.
     Status(u8),
-}
-
-impl core::fmt::Display for TwiError {
-    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
-        match self {
-            TwiError::Timeout => f.write_str("I2C timeout"),
-            TwiError::Status(s) => write!(f, "I2C status {s:#04x}"),
-        }
-    }
 }
 
 // TWCR bits.

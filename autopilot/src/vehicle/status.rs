@@ -94,6 +94,11 @@ pub enum ModeError {
     OnGround,
 }
 
+fn mode_change_failed(f: &mut core::fmt::Formatter<'_>, why: &str) -> core::fmt::Result {
+    f.write_str("Mode change failed: ")?;
+    f.write_str(why)
+}
+
 impl core::fmt::Display for ModeError {
     fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
         match self {
@@ -101,11 +106,12 @@ impl core::fmt::Display for ModeError {
                 f.write_str("Mode not implemented: ")?;
                 f.write_str(m.name())
             }
-            ModeError::NeedsPosition => f.write_str("Mode change failed: requires position"),
-            ModeError::NeedsAltitude => f.write_str("Mode change failed: requires altitude"),
-            ModeError::NeedsHome => f.write_str("Mode change failed: home not set"),
-            ModeError::NeedsMission => f.write_str("Mode change failed: no mission"),
-            ModeError::OnGround => f.write_str("Mode change failed: on ground"),
+            // One copy of the prefix: on the AVR every text constant costs SRAM.
+            ModeError::NeedsPosition => mode_change_failed(f, "requires position"),
+            ModeError::NeedsAltitude => mode_change_failed(f, "requires altitude"),
+            ModeError::NeedsHome => mode_change_failed(f, "home not set"),
+            ModeError::NeedsMission => mode_change_failed(f, "no mission"),
+            ModeError::OnGround => mode_change_failed(f, "on ground"),
         }
     }
 }
@@ -131,15 +137,18 @@ pub enum CommandError {
 
 impl core::fmt::Display for CommandError {
     fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
-        match self {
-            CommandError::NotArmed => f.write_str("Command refused: not armed"),
-            CommandError::WrongMode => f.write_str("Command refused: wrong mode"),
-            CommandError::AlreadyFlying => f.write_str("Command refused: already flying"),
-            CommandError::BadAltitude => f.write_str("Command refused: bad altitude"),
-            CommandError::OnGround => f.write_str("Command refused: on ground"),
-            CommandError::InTransition => f.write_str("Command refused: in transition"),
-            CommandError::NoAttitude => f.write_str("Command refused: no attitude"),
-            CommandError::Mode(e) => e.fmt(f),
-        }
+        let why = match self {
+            CommandError::Mode(e) => return e.fmt(f),
+            CommandError::NotArmed => "not armed",
+            CommandError::WrongMode => "wrong mode",
+            CommandError::AlreadyFlying => "already flying",
+            CommandError::BadAltitude => "bad altitude",
+            CommandError::OnGround => "on ground",
+            CommandError::InTransition => "in transition",
+            CommandError::NoAttitude => "no attitude",
+        };
+        // One copy of the prefix, as in `ModeError`.
+        f.write_str("Command refused: ")?;
+        f.write_str(why)
     }
 }

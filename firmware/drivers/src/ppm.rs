@@ -39,12 +39,13 @@ pub enum Interval {
 
 /// An interval longer than this (timed by the free-running clock, ticks) is silence: close
 /// to a whole capture-timer period, where the capture difference would become ambiguous.
-pub const LONG_TICKS: u64 = TIMER_PERIOD_TICKS as u64 - 1_000;
+pub const LONG_TICKS: u32 = TIMER_PERIOD_TICKS as u32 - 1_000;
 
 /// Interval between two captures of a timer that counts `0..TIMER_PERIOD_TICKS`, given the
 /// coarse time between the two capture interrupts (`elapsed_ticks`, from the clock): the
-/// capture difference is exact while less than one timer period has passed.
-pub fn interval(prev: u16, now: u16, elapsed_ticks: u64) -> Interval {
+/// capture difference is exact while less than one timer period has passed. `elapsed_ticks`
+/// may be a wrapping 32-bit difference (cheap in an interrupt handler on the AVR).
+pub fn interval(prev: u16, now: u16, elapsed_ticks: u32) -> Interval {
     if elapsed_ticks >= LONG_TICKS {
         return Interval::Long;
     }
@@ -162,7 +163,8 @@ mod tests {
         let mut frames = Vec::new();
         for &t in times {
             if let Some(p) = prev {
-                frames.extend(d.edge(interval((p % period) as u16, (t % period) as u16, t - p)));
+                let elapsed = u32::try_from(t - p).unwrap_or(u32::MAX);
+                frames.extend(d.edge(interval((p % period) as u16, (t % period) as u16, elapsed)));
             }
             prev = Some(t);
         }
