@@ -1,8 +1,8 @@
 //! The u-blox receiver on USART1, 38400 baud 8N1 (as ArduPilot on the APM2).
 //!
 //! Receive: the USART1 receive interrupt feeds each byte to the UBX decoder
-//! (`pacflyer_drivers::ubx`), which keeps no buffer; a completed solution waits in a one-slot
-//! mailbox for the main loop. Transmit: the configuration frames (kept in flash) go out from
+//! (`pacflyer_drivers::ubx`), which keeps no frame buffer; a completed solution waits in the
+//! decoder until the main loop takes it (`UbxDecoder::take_solution`, no second copy). Transmit: the configuration frames (kept in flash) go out from
 //! the main loop, a byte whenever the data register is free, at boot and every 5 s until the
 //! first solution arrives (the receiver may boot later than the ATmega2560, or have been set
 //! to another rate). No transmit interrupt: USART1's vectors (36-38) would be misdelivered in
@@ -14,7 +14,7 @@ use core::cell::UnsafeCell;
 use pacflyer_autopilot::flash::FlashTable;
 use pacflyer_autopilot::sensors::GpsFix;
 use pacflyer_autopilot::time::Micros;
-use pacflyer_drivers::ubx::{self, Solution, UbxDecoder, UbxStats};
+use pacflyer_drivers::ubx::{self, UbxDecoder, UbxStats};
 
 use crate::clock::CPU_HZ;
 
@@ -33,15 +33,11 @@ const RECONFIGURE_US: u64 = 5_000_000;
 #[cfg_attr(target_arch = "avr", link_section = ".progmem.data")]
 static CONFIG: FlashTable<u8, { ubx::CONFIG_LEN }> = FlashTable::new(ubx::CONFIG);
 
-struct Rx {
-    decoder: UbxDecoder,
-    mailbox: Option<Solution>,
-}
-struct RxCell(UnsafeCell<Rx>);
-// SAFETY: the receive handler owns the decoder; the main loop touches the mailbox and reads
+struct RxCell(UnsafeCell<UbxDecoder>);
+// SAFETY: the receive handler feeds the decoder; the main loop takes the solution and reads
 // the statistics with interrupts off.
 unsafe impl Sync for RxCell {}
-static RX: RxCell = RxCell(UnsafeCell::new(Rx { decoder: UbxDecoder::new(), mailbox: None }));
+static RX: RxCell = RxCell(UnsafeCell::new(UbxDecoder::new()));
 
 /// The main loop's half: configuration transmit state.
 pub struct Gps {
@@ -70,7 +66,7 @@ impl Gps {
     pub fn poll(&mut self, now: Micros) -> Option<GpsFix> {
         let sol = critical::free(|_| {
             // SAFETY: interrupts are off; see `RxCell`.
-            unsafe { (*RX.0.get()).mailbox.take() }
+            unsafe { (*RX.0.get()).take_solution() }
         });
         if sol.is_some() {
             self.heard = true;
@@ -95,7 +91,7 @@ impl Gps {
     /// What the decoder has seen.
     pub fn stats(&self) -> UbxStats {
         // SAFETY: interrupts are off; see `RxCell`.
-        critical::free(|_| unsafe { (*RX.0.get()).decoder.stats() })
+        critical::free(|_| unsafe { (*RX.0.get()).stats() })
     }
 }
 
@@ -104,8 +100,6 @@ fn USART1_RX() {
     crate::idle::woke();
     let b = regs().udr1().read().bits();
     // SAFETY: the only user of the decoder; interrupts are off in the handler.
-    let rx = unsafe { &mut *RX.0.get() };
-    if let Some(s) = rx.decoder.push(b) {
-        rx.mailbox = Some(s);
-    }
+    // The solution it may return stays in the decoder for `Gps::poll`.
+    let _ = unsafe { &mut *RX.0.get() }.push(b);
 }

@@ -188,6 +188,9 @@ impl Gcs {
     }
 
     /// Handles one decoded message from `link` (tests and shells with their own framing).
+    /// Out of line: inlined into `handle_link_bytes`, its temporaries would sit on the stack
+    /// under the frame parser's as well (the AVR build's deepest path).
+    #[inline(never)]
     pub fn handle_message<H: GcsHost>(
         &mut self,
         now: Micros,

@@ -141,6 +141,9 @@ pub struct UbxDecoder {
     vel_itow: u32,
     sol_itow: u32,
     published_itow: u32,
+    /// `sol` is a published solution not yet [taken](UbxDecoder::take_solution) and not yet being
+    /// overwritten by a newer frame.
+    fresh: bool,
     stats: UbxStats,
 }
 
@@ -179,12 +182,25 @@ impl UbxDecoder {
             vel_itow: NONE,
             sol_itow: NONE,
             published_itow: NONE,
+            fresh: false,
             stats: UbxStats { frames: 0, bad_checksum: 0, garbage_bytes: 0 },
         }
     }
 
     pub fn stats(&self) -> UbxStats {
         self.stats
+    }
+
+    /// The last published solution, once, if no newer frame has begun to overwrite it: for a
+    /// receive interrupt that calls [`push`](UbxDecoder::push) and a main loop that takes the
+    /// solution later, without a second copy of it (a newer epoch's first frame ends the
+    /// chance to take the older one: never a mix of two epochs).
+    pub fn take_solution(&mut self) -> Option<Solution> {
+        if !self.fresh {
+            return None;
+        }
+        self.fresh = false;
+        Some(self.sol)
     }
 
     /// One received byte; a newly completed solution when this byte completed one.
@@ -296,6 +312,9 @@ impl UbxDecoder {
             }
             Kind::Other => {}
         }
+        if self.kind != Kind::Other {
+            self.fresh = false;
+        }
     }
 
     /// Payload byte `b` at `offset`; `self.word` holds the four bytes ending here.
@@ -365,6 +384,7 @@ impl UbxDecoder {
             }
             self.published_itow = t;
             self.sol.itow_ms = t;
+            self.fresh = true;
             return Some(self.sol);
         }
         None
@@ -562,6 +582,27 @@ mod tests {
         // The same epoch again (a repeated SOL) publishes nothing new; the next epoch does.
         assert!(feed(&mut d, &sol(345_600_200, 3, 1, 9)).is_empty());
         assert_eq!(feed(&mut d, &epoch(345_600_400)).len(), 1);
+    }
+
+    #[test]
+    fn take_solution_gives_the_published_solution_once_and_never_a_mix_of_epochs() {
+        let mut d = UbxDecoder::new();
+        assert_eq!(d.take_solution(), None);
+        let published = feed(&mut d, &epoch(2000));
+        assert_eq!(d.take_solution(), Some(published[0]));
+        assert_eq!(d.take_solution(), None);
+        // Published but not taken before the next epoch's first frame: that frame overwrites
+        // part of it, so it is no longer offered (even after a frame that fails its checksum).
+        feed(&mut d, &epoch(2200));
+        let mut next = posllh(2400, 9, 9, 9, 9, 9);
+        let n = next.len();
+        next[n - 1] ^= 0xFF;
+        feed(&mut d, &next);
+        assert_eq!(d.take_solution(), None);
+        // Other messages do not touch the solution.
+        feed(&mut d, &epoch(2600));
+        feed(&mut d, &CONFIG);
+        assert_eq!(d.take_solution().map(|s| s.itow_ms), Some(2600));
     }
 
     #[test]
