@@ -19,6 +19,10 @@ FLASH_BYTES = 256 * 1024  # ATmega2560
 BOOTLOADER_BYTES = 8 * 1024  # the APM 2.5's stk500v2 bootloader at the top of flash
 SRAM_BYTES = 8 * 1024
 MIN_STACK_BYTES = 1024  # keep at least this much SRAM free for the stack (peak: bench.py)
+# Budgets the firmware is held to (issue 9): flash <= 240 KB, and the static SRAM plus the
+# worst-case stack of the call graph <= 7 KB, which leaves >= 1 KB of the 8 KB spare.
+FLASH_BUDGET_BYTES = 240 * 1024
+SRAM_BUDGET_BYTES = 7 * 1024
 STACK_MARGIN_BYTES = 128  # on top of the call-graph estimate: indirect calls, rounding
 HERE = pathlib.Path(__file__).resolve().parent
 ELF_NAME = "pacflyer-firmware.elf"
@@ -302,6 +306,16 @@ def report(elf):
         print("  below: " + ", ".join(f"{p.split('::')[-1]} {d} B" for p, d in parts.items()))
     for n in notes:
         print(f"  note: {n}")
+    print(
+        f"budgets: flash {flash} B of {FLASH_BUDGET_BYTES}; static SRAM + worst stack "
+        f"{sram + peak} B of {SRAM_BUDGET_BYTES} ({SRAM_BYTES - sram - peak} B of the 8 KB spare)"
+    )
+    if flash > FLASH_BUDGET_BYTES:
+        print(f"FAIL: flash {flash} B is over the {FLASH_BUDGET_BYTES} B budget")
+        ok = False
+    if sram + peak > SRAM_BUDGET_BYTES:
+        print(f"FAIL: static SRAM + worst stack {sram + peak} B is over the {SRAM_BUDGET_BYTES} B budget")
+        ok = False
     if peak > stack_room:
         print(f"FAIL: the worst-case stack ({peak} B) does not fit the {stack_room} B left")
         ok = False

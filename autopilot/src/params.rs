@@ -478,7 +478,7 @@ mod tests {
 
     #[test]
     fn load_or_defaults_in_place() {
-        let mut s = RamStorage::<1024>::new();
+        let mut s = RamStorage::<{ crate::autopilot::PARAMS_RESERVED }>::new();
         let mut p = Params::defaults();
         p.set(ParamId::SCHED_OUTER_HZ, 25.0).unwrap();
         p.save(&mut s, 0).unwrap();
@@ -495,7 +495,7 @@ mod tests {
 
     #[test]
     fn save_load_round_trip() {
-        let mut s = RamStorage::<1024>::new();
+        let mut s = RamStorage::<{ crate::autopilot::PARAMS_RESERVED }>::new();
         let (p, n) = Params::load(&mut s, 0).unwrap();
         assert_eq!((p, n), (Params::defaults(), 0));
         let mut p = Params::defaults();
