@@ -6,6 +6,7 @@
 use crate::analog::Analog;
 use crate::baro::{Baro, BaroError};
 use crate::compass::{Compass, CompassError};
+use crate::flash_str;
 use crate::gps::Gps;
 use crate::idle::Idle;
 use crate::mpu6000::{self, MpuError};
@@ -13,7 +14,6 @@ use crate::outputs::Outputs;
 use crate::shell::Core;
 use crate::{rc_in, spi, twi};
 use avr_device::atmega2560 as pac;
-use crate::flash_str;
 use core::fmt::{self, Display, Write};
 use pacflyer_autopilot::mavlink::consts::severity;
 use pacflyer_autopilot::params::ParamId as P;

@@ -22,7 +22,9 @@ pub enum CompassError {
 impl core::fmt::Display for CompassError {
     fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
         match *self {
-            CompassError::Bus(TwiError::Timeout) => flash_str!("HMC5883L missing: I2C timeout").fmt(f),
+            CompassError::Bus(TwiError::Timeout) => {
+                flash_str!("HMC5883L missing: I2C timeout").fmt(f)
+            }
             CompassError::Bus(TwiError::Status(s)) => {
                 flash_str!("HMC5883L missing: I2C status ").fmt(f)?;
                 Hex(s).fmt(f)
@@ -55,7 +57,11 @@ impl Compass {
         if id != hmc::ID {
             return Err(CompassError::WrongId(id));
         }
-        for (r, v) in [(reg::CONFIG_A, hmc::CONFIG_A), (reg::CONFIG_B, hmc::CONFIG_B), (reg::MODE, hmc::MODE_CONTINUOUS)] {
+        for (r, v) in [
+            (reg::CONFIG_A, hmc::CONFIG_A),
+            (reg::CONFIG_B, hmc::CONFIG_B),
+            (reg::MODE, hmc::MODE_CONTINUOUS),
+        ] {
             twi::write_reg(ADDRESS, r, v).map_err(CompassError::Bus)?;
         }
         Ok(Compass { next_at: Micros(0), bad_reads: 0 })
@@ -68,7 +74,8 @@ impl Compass {
         }
         self.next_at = Micros(now.0 + PERIOD_US);
         let mut d = [0u8; 6];
-        let s = twi::read_regs(ADDRESS, reg::DATA_X_MSB, &mut d).ok().and_then(|()| hmc::sample(&d));
+        let s =
+            twi::read_regs(ADDRESS, reg::DATA_X_MSB, &mut d).ok().and_then(|()| hmc::sample(&d));
         if s.is_none() {
             self.bad_reads = self.bad_reads.saturating_add(1);
         }

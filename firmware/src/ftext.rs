@@ -37,8 +37,9 @@ macro_rules! flash_str {
     ($s:literal) => {{
         const S: &str = $s;
         #[cfg_attr(target_arch = "avr", link_section = ".progmem.data")]
-        static T: $crate::ftext::FlashStr<{ S.len() }> =
-            $crate::ftext::FlashStr(pacflyer_autopilot::flash::FlashTable::new($crate::ftext::bytes(S)));
+        static T: $crate::ftext::FlashStr<{ S.len() }> = $crate::ftext::FlashStr(
+            pacflyer_autopilot::flash::FlashTable::new($crate::ftext::bytes(S)),
+        );
         &T
     }};
 }

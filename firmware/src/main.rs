@@ -19,8 +19,27 @@ fn main() -> ! {
     // `take` cannot fail: this is its only call.
     let Some(dp) = avr_device::atmega2560::Peripherals::take() else { halt() };
     let avr_device::atmega2560::Peripherals {
-        CPU, WDT, TC1, USART0, EEPROM, TC2, TC3, TC4, TC5, PORTB, PORTE, PORTF, PORTG, PORTH,
-        PORTL, SPI, EXINT, TWI, USART1, ADC, ..
+        CPU,
+        WDT,
+        TC1,
+        USART0,
+        EEPROM,
+        TC2,
+        TC3,
+        TC4,
+        TC5,
+        PORTB,
+        PORTE,
+        PORTF,
+        PORTG,
+        PORTH,
+        PORTL,
+        SPI,
+        EXINT,
+        TWI,
+        USART1,
+        ADC,
+        ..
     } = dp;
     // After a watchdog reset the watchdog stays on; a bootloader may leave it on too.
     watchdog::take_reset_flags(&CPU);

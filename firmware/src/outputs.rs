@@ -37,8 +37,13 @@ static MOTOR_MIN_TICKS: AtomicU16 = AtomicU16::new(2000);
 /// The pulse ranges from the parameter table.
 pub fn ranges(p: &Params) -> Ranges {
     let us = |id: P| p.get(id) as u16;
-    let servo = |min: P, trim: P, max: P| ServoRange { min_us: us(min), trim_us: us(trim), max_us: us(max) };
-    let unipolar = |min: P, max: P| ServoRange { min_us: us(min), trim_us: us(min), max_us: us(max) };
+    let servo = |min: P, trim: P, max: P| ServoRange {
+        min_us: us(min),
+        trim_us: us(trim),
+        max_us: us(max),
+    };
+    let unipolar =
+        |min: P, max: P| ServoRange { min_us: us(min), trim_us: us(min), max_us: us(max) };
     let none = ServoRange { min_us: 1500, trim_us: 1500, max_us: 1500 };
     Ranges {
         motor_min_us: us(P::Q_M_PWM_MIN),
@@ -87,7 +92,10 @@ impl Outputs {
         let (portb, porth, porte) = ports;
         let portb_out = if timer1_pwm { PORTB_OUT } else { 0 };
         let r = ranges(p);
-        MOTOR_MIN_TICKS.store(pwm::ticks(r.motor_min_us.clamp(pwm::PULSE_MIN_US, pwm::PULSE_MAX_US)), Ordering::Relaxed);
+        MOTOR_MIN_TICKS.store(
+            pwm::ticks(r.motor_min_us.clamp(pwm::PULSE_MIN_US, pwm::PULSE_MAX_US)),
+            Ordering::Relaxed,
+        );
         tc4.icr4().write(|w| unsafe { w.bits(ESC_TOP) });
         tc3.icr3().write(|w| unsafe { w.bits(SERVO_TOP) });
         write(pwm::safe_pulses_us(&r));
@@ -107,7 +115,10 @@ impl Outputs {
     /// The core's commands to the pulses (motors at minimum unless `armed`).
     pub fn update(&mut self, cmd: &ActuatorCommands, armed: bool, p: &Params) {
         let r = ranges(p);
-        MOTOR_MIN_TICKS.store(pwm::ticks(r.motor_min_us.clamp(pwm::PULSE_MIN_US, pwm::PULSE_MAX_US)), Ordering::Relaxed);
+        MOTOR_MIN_TICKS.store(
+            pwm::ticks(r.motor_min_us.clamp(pwm::PULSE_MIN_US, pwm::PULSE_MAX_US)),
+            Ordering::Relaxed,
+        );
         write(pwm::pulses_us(cmd, armed, &r));
     }
 }

@@ -35,7 +35,8 @@ struct Cell(UnsafeCell<State>);
 // SAFETY: the capture handler owns the decoder; the main loop takes the mailbox and reads the
 // statistics with interrupts off.
 unsafe impl Sync for Cell {}
-static STATE: Cell = Cell(UnsafeCell::new(State { decoder: PpmDecoder::new(), prev: None, mailbox: None }));
+static STATE: Cell =
+    Cell(UnsafeCell::new(State { decoder: PpmDecoder::new(), prev: None, mailbox: None }));
 
 pub fn init(tc5: &TC5, portl: &PORTL) {
     portl.ddrl().modify(|r, w| unsafe { w.bits(r.bits() & !PL1_ICP5) });

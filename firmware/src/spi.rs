@@ -76,11 +76,15 @@ fn select(d: Device, on: bool) {
         match d {
             Device::Mpu6000 => {
                 let p = &*PORTB::ptr();
-                p.portb().modify(|r, w| w.bits(if on { r.bits() & !PB0_MPU_CS } else { r.bits() | PB0_MPU_CS }));
+                p.portb().modify(|r, w| {
+                    w.bits(if on { r.bits() & !PB0_MPU_CS } else { r.bits() | PB0_MPU_CS })
+                });
             }
             Device::Ms5611 => {
                 let p = &*PORTG::ptr();
-                p.portg().modify(|r, w| w.bits(if on { r.bits() & !PG1_BARO_CS } else { r.bits() | PG1_BARO_CS }));
+                p.portg().modify(|r, w| {
+                    w.bits(if on { r.bits() & !PG1_BARO_CS } else { r.bits() | PG1_BARO_CS })
+                });
             }
         }
     }

@@ -53,7 +53,11 @@ fn step(twcr: u8, expect: u8) -> Result<u8, TwiError> {
     for _ in 0..SPIN_LIMIT {
         if t.twcr().read().bits() & TWINT != 0 {
             let status = t.twsr().read().bits() & 0xF8;
-            return if status == expect { Ok(t.twdr().read().bits()) } else { Err(TwiError::Status(status)) };
+            return if status == expect {
+                Ok(t.twdr().read().bits())
+            } else {
+                Err(TwiError::Status(status))
+            };
         }
     }
     Err(TwiError::Timeout)

@@ -155,8 +155,8 @@ def test_heartbeat_identifies_as_arduplane_vtol(board):
 def test_sys_status_reports_missing_sensors(board):
     st = board.recv("SYS_STATUS")
     assert st is not None, "no SYS_STATUS"
-    # No sensor drivers on the board yet: the core must not claim healthy sensors, and the
-    # pre-arm check (which needs them) must not pass.
+    # QEMU's mega2560 has no SPI, TWI or ADC parts: the core must not claim healthy sensors,
+    # and the pre-arm check (which needs them) must not pass.
     for bit in (
         mav.MAV_SYS_STATUS_SENSOR_3D_GYRO,
         mav.MAV_SYS_STATUS_SENSOR_3D_ACCEL,
@@ -165,6 +165,29 @@ def test_sys_status_reports_missing_sensors(board):
     ):
         assert not st.onboard_control_sensors_health & bit, f"sensor bit {bit:#x} claims healthy"
     assert not st.onboard_control_sensors_health & mav.MAV_SYS_STATUS_PREARM_CHECK
+
+
+def test_missing_sensors_are_named_in_prearm_texts(firmware_elf):
+    """Each part that fails its check at boot (here all three: QEMU has no SPI or TWI device)
+    is named in a CRITICAL STATUSTEXT right after boot, the whole text (flash-kept, lpm-read)."""
+    require_fit(firmware_elf)
+    b = Board(firmware_elf)
+    try:
+        want = {
+            "PreArm: MPU6000 missing: no SPI answer",
+            "PreArm: MS5611 missing: no SPI answer",
+            "PreArm: HMC5883L missing: I2C timeout",
+        }
+        seen = set()
+        deadline = time.monotonic() + BOOT_TIMEOUT_S
+        while time.monotonic() < deadline and not want <= seen:
+            m = b.mav.recv_match(type="STATUSTEXT", blocking=True, timeout=0.2)
+            if m is not None:
+                assert m.severity == mav.MAV_SEVERITY_CRITICAL or m.text not in want
+                seen.add(m.text)
+        assert want <= seen, f"STATUSTEXTs seen: {sorted(seen)}"
+    finally:
+        b.close()
 
 
 def fetch_all_params(board, timeout=60.0):
