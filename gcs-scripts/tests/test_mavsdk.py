@@ -8,28 +8,14 @@ import asyncio
 
 import pytest
 
-MAVSDK_PORT = 14540
-
-
-async def first(gen, cond, timeout):
-    async def run():
-        async for x in gen:
-            if cond(x):
-                return x
-    return await asyncio.wait_for(run(), timeout)
-
+from clients import MAVSDK_PORT, first, mavsdk_system
 
 async def fly(sitl):
-    from mavsdk.asyncio import ComponentType, Configuration, Mavsdk
     from mavsdk.asyncio.plugins.action import ActionAsync
     from mavsdk.asyncio.plugins.telemetry import TelemetryAsync
     from mavsdk.plugins.telemetry import LandedState
 
-    cfg = Configuration.create_with_component_type(ComponentType.GROUND_STATION)
-    async with Mavsdk(cfg) as m:
-        await m.add_any_connection(f"udpin://0.0.0.0:{MAVSDK_PORT}")
-        system = await m.first_autopilot(timeout_s=30)
-        assert system is not None, "no autopilot seen on 14540"
+    async with mavsdk_system() as system:
         tel, act = TelemetryAsync(system), ActionAsync(system)
         health = await first(tel.subscribe_health(),
                              lambda h: h.is_global_position_ok and h.is_home_position_ok

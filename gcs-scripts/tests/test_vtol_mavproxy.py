@@ -9,11 +9,9 @@ modules), so the transition is ``long DO_VTOL_TRANSITION 4``, as its users type 
 Paced at 20x real time rather than lockstep-max: DISARM_DELAY (10 s simulated) must not run
 out between the ACK of the arming and MAVProxy's next command."""
 
-import shutil
-
 import pytest
 
-from test_mavproxy import _Collect, _kill
+from clients import mavproxy
 
 #: Simulated seconds per wall-clock second (see the module text).
 SPEEDUP = "20"
@@ -41,17 +39,8 @@ def states_become(child, want, wall_s=3.0):
 
 @pytest.mark.timeout(90)
 def test_mavproxy_vtol_modes_and_transitions(sitl_factory, tmp_path):
-    import pexpect
-
     sitl = sitl_factory(speedup=SPEEDUP).start()
-    exe = shutil.which("mavproxy.py")
-    assert exe, "mavproxy.py not installed (pip install -r gcs-scripts/requirements.txt)"
-    child = pexpect.spawn(exe, [f"--master=tcp:127.0.0.1:{sitl.tcp}", "--no-state",
-                                "--source-system=250", "--default-modules=mode,cmdlong,arm,misc"],
-                          cwd=str(tmp_path), encoding="utf-8", timeout=30)
-    log = []
-    child.logfile_read = _Collect(log)
-    try:
+    with mavproxy(sitl.tcp, tmp_path, "mode,cmdlong,arm,misc", timeout=30) as (child, log):
         child.expect(r"QSTABILIZE> ")
         child.expect(r"GPS lock")
         # On the ground, disarmed: the transition is refused with a reason.
@@ -103,8 +92,4 @@ def test_mavproxy_vtol_modes_and_transitions(sitl_factory, tmp_path):
         assert states_become(child, (3, 1)) == (3, 1), "MC, on the ground"
         text = "".join(log)
         assert "Unknown mode" not in text and "Transition failed" not in text, text[-2000:]
-    except (pexpect.TIMEOUT, pexpect.EOF) as e:
-        raise AssertionError(f"MAVProxy: {type(e).__name__}; output:\n{''.join(log)[-3000:]}")
-    finally:
-        _kill(child)
     assert sitl.proc.poll() is None

@@ -17,20 +17,12 @@ import asyncio
 
 import pytest
 
+from clients import MAVSDK_PORT, first, mavsdk_system
 from sitl import REPO
 
-MAVSDK_PORT = 14540
 #: Stall speed of the plant, m/s (plant/MODEL.md).
 STALL_M_S = 13.0
 SURVEY = REPO / "gcs-scripts" / "missions" / "vtol-survey.plan"
-
-
-async def first(gen, cond, timeout):
-    async def run():
-        async for x in gen:
-            if cond(x):
-                return x
-    return await asyncio.wait_for(run(), timeout)
 
 
 async def vtol_states_until(tel, final, timeout):
@@ -46,18 +38,6 @@ async def vtol_states_until(tel, final, timeout):
     return seen
 
 
-async def connect():
-    from mavsdk.asyncio import ComponentType, Configuration, Mavsdk
-
-    cfg = Configuration.create_with_component_type(ComponentType.GROUND_STATION)
-    m = Mavsdk(cfg)
-    await m.__aenter__()
-    await m.add_any_connection(f"udpin://0.0.0.0:{MAVSDK_PORT}")
-    system = await m.first_autopilot(timeout_s=30)
-    assert system is not None, "no autopilot seen on 14540"
-    return m, system
-
-
 async def ready(tel):
     from mavsdk.plugins.telemetry import VtolState
 
@@ -71,8 +51,7 @@ async def fly_transitions():
     from mavsdk.asyncio.plugins.telemetry import TelemetryAsync
     from mavsdk.plugins.telemetry import LandedState, VtolState
 
-    m, system = await connect()
-    try:
+    async with mavsdk_system() as system:
         tel, act = TelemetryAsync(system), ActionAsync(system)
         await ready(tel)
         await act.set_takeoff_altitude(30.0)
@@ -105,8 +84,6 @@ async def fly_transitions():
         await first(tel.subscribe_landed_state(), lambda s: s == LandedState.ON_GROUND, 120)
         await first(tel.subscribe_armed(), lambda a: not a, 60)
         assert await first(tel.subscribe_vtol_state(), lambda s: True, 10) == VtolState.MC
-    finally:
-        await m.__aexit__(None, None, None)
 
 
 async def fly_survey():
@@ -115,8 +92,7 @@ async def fly_survey():
     from mavsdk.asyncio.plugins.telemetry import TelemetryAsync
     from mavsdk.plugins.telemetry import FlightMode, VtolState
 
-    m, system = await connect()
-    try:
+    async with mavsdk_system() as system:
         tel, act, mis = TelemetryAsync(system), ActionAsync(system), MissionRawAsync(system)
         await ready(tel)
         plan = await mis.import_qgroundcontrol_mission(str(SURVEY))
@@ -146,8 +122,6 @@ async def fly_survey():
         assert await mis.is_mission_finished()
         pos = await first(tel.subscribe_position(), lambda p: True, 10)
         assert abs(pos.relative_altitude_m) < 1.5, vars(pos)
-    finally:
-        await m.__aexit__(None, None, None)
 
 
 @pytest.mark.timeout(90)
