@@ -12,19 +12,20 @@
 //! on a link, and after `update`, `poll_link_bytes(link, buf)` until `None`, sending each
 //! frame. Vehicle texts then go out as STATUSTEXT (do not also drain `poll_event`).
 
-use crate::actuators::ActuatorCommands;
 use crate::battery::BatteryMonitor;
+use crate::failsafe;
 use crate::gcs::host_impl::CoreHost;
 use crate::gcs::{Gcs, LinkId};
 use crate::mavlink::{Header, MavMessage};
-use crate::mission::MissionStore;
+use crate::mission::{Mission, MissionStore};
 use crate::params::{ParamError, Params};
 use crate::scheduler::{Scheduler, Task};
-use crate::sensors::{
+use crate::storage::{Storage, StorageError};
+use crate::types::actuators::ActuatorCommands;
+use crate::types::sensors::{
     AirspeedSample, BaroSample, BatterySample, GpsFix, ImuSample, MagSample, RcInput,
 };
-use crate::storage::{Storage, StorageError};
-use crate::time::Micros;
+use crate::types::time::Micros;
 use crate::vehicle::Vehicle;
 use core::mem::MaybeUninit;
 use core::ptr::addr_of_mut;
@@ -54,6 +55,8 @@ pub struct Autopilot<S: Storage> {
     gcs: Gcs,
     /// Battery monitor and failsafe (ground).
     battery: BatteryMonitor,
+    /// The stored mission: the ground side uploads it, AUTO flies it (each borrows it).
+    mission: MissionStore,
 }
 
 impl<S: Storage> Autopilot<S> {
@@ -94,7 +97,8 @@ impl<S: Storage> Autopilot<S> {
             let params = &*params;
             put(field!(slot.vehicle), || Vehicle::new(params));
             put(field!(slot.scheduler), || Scheduler::new(params, now));
-            put(field!(slot.gcs), || Gcs::new(params, MissionStore::load(storage, MISSION_OFFSET)));
+            put(field!(slot.mission), || MissionStore::load(storage, MISSION_OFFSET));
+            put(field!(slot.gcs), || Gcs::new(params));
             put(field!(slot.battery), BatteryMonitor::new);
         }
     }
@@ -136,16 +140,14 @@ impl<S: Storage> Autopilot<S> {
 
     /// Run the due tasks, fastest first (the outer loop then sees this step's attitude).
     pub fn update(&mut self, now: Micros) {
-        self.vehicle.set_mission_count(self.gcs.mission().count());
+        self.vehicle.set_battery_check(self.battery.arm_check(now, &self.params).err());
+        self.vehicle.set_mission_count(self.mission.count());
         if self.scheduler.take_due(Task::Fast, now) {
             self.vehicle.fast(now, &self.params);
         }
         if self.scheduler.take_due(Task::Outer, now) {
             // AUTO (vehicle/auto.rs): the current mission item -> the hover hold point.
-            let mut src = crate::vehicle::auto::StoreSource {
-                store: self.gcs.mission(),
-                storage: &mut self.storage,
-            };
+            let mut src = Mission { store: &mut self.mission, storage: &mut self.storage };
             self.vehicle.auto_update(&self.params, &mut src);
             self.vehicle.outer(now, &self.params);
         }
@@ -155,11 +157,13 @@ impl<S: Storage> Autopilot<S> {
                 self.vehicle.set_gcs_heartbeat(Some(t));
             }
             self.vehicle.medium(now, &self.params);
-            // Battery failsafe (ground): announce a new level, then its action.
+            // Battery failsafe: announce a new level, then its action.
             if let Some(level) = self.battery.update(now, &self.params, self.vehicle.armed()) {
                 let text = self.battery.failsafe_text(level);
                 self.gcs.send_text_display(crate::mavlink::consts::severity::WARNING, &text);
-                crate::battery::act(&mut self.vehicle, now, &self.params, level);
+                let situation = self.vehicle.failsafe_situation();
+                let action = failsafe::battery::on_level(level, &self.params, &situation);
+                self.vehicle.apply_failsafe(now, action);
             }
         }
         if self.scheduler.take_due(Task::Slow, now) {
@@ -176,6 +180,7 @@ impl<S: Storage> Autopilot<S> {
             vehicle: &mut self.vehicle,
             params: &mut self.params,
             storage: &mut self.storage,
+            mission: &mut self.mission,
             loaded_params: &mut self.loaded_params,
             params_offset: PARAMS_OFFSET,
             battery: &self.battery,
@@ -208,7 +213,12 @@ impl<S: Storage> Autopilot<S> {
         gcs.poll_message(link, &mut host)
     }
 
-    /// The ground side: link counters, GCS heartbeat time, the stored mission.
+    /// The stored mission.
+    pub fn mission(&self) -> &MissionStore {
+        &self.mission
+    }
+
+    /// The ground side: link counters, GCS heartbeat time.
     pub fn gcs(&self) -> &Gcs {
         &self.gcs
     }
@@ -294,6 +304,7 @@ fn _every_field_written<S: Storage>(ap: &Autopilot<S>) {
         loaded_params: _,
         gcs: _,
         battery: _,
+        mission: _,
     } = ap;
 }
 

@@ -1,18 +1,16 @@
 //! Battery monitor and low-battery failsafe, as ArduPilot's `AP_BattMonitor` (analog voltage
 //! and current): consumed charge and energy by integrating the current, remaining percent from
 //! BATT_CAPACITY, low / critical levels from voltage (held for BATT_LOW_TIMER) or consumed
-//! charge, a latched failsafe level that only rises, and the arming checks.
+//! charge, a latched failsafe level that only rises, and the battery's pre-arm check.
 //!
 //! The monitor counts as present once a sample has arrived (the in-process harness and a board
 //! without a power module feed none), unhealthy when samples stop for [`TIMEOUT_US`].
-//! Failsafes trigger only while armed, as in `AP_BattMonitor::check_failsafes`; the action is
-//! carried out by [`act`] through the vehicle's ordinary mode requests.
+//! Failsafes trigger only while armed, as in `AP_BattMonitor::check_failsafes`; what a new
+//! level does is decided in `crate::failsafe::battery`.
 
-use crate::modes::FlightMode;
 use crate::params::{ParamId as P, Params};
-use crate::sensors::{BatterySample, BATTERY_MAX_CELLS};
-use crate::time::Micros;
-use crate::vehicle::{LandedState, Vehicle};
+use crate::types::sensors::{BatterySample, BATTERY_MAX_CELLS};
+use crate::types::time::Micros;
 
 /// No sample for this long: unhealthy (ArduPilot `AP_BATT_MONITOR_TIMEOUT`, 5000 ms).
 pub const TIMEOUT_US: u64 = 5_000_000;
@@ -24,17 +22,6 @@ pub enum Level {
     None,
     Low,
     Critical,
-}
-
-/// BATT_FS_LOW_ACT / BATT_FS_CRT_ACT values (ArduPlane numbering).
-pub mod action {
-    pub const NONE: u8 = 0;
-    pub const RTL: u8 = 1;
-    pub const LAND: u8 = 2;
-    pub const TERMINATE: u8 = 3;
-    pub const QLAND: u8 = 4;
-    pub const PARACHUTE: u8 = 5;
-    pub const LOITER_TO_QLAND: u8 = 6;
 }
 
 /// What the ground side reports (SYS_STATUS, BATTERY_STATUS).
@@ -183,7 +170,8 @@ impl BatteryMonitor {
     }
 
     /// The failsafe check (medium task): while armed and healthy, a level above the latched
-    /// one is latched and returned (once); the caller announces it and calls [`act`].
+    /// one is latched and returned (once); the caller announces it and applies
+    /// `failsafe::battery::on_level`.
     pub fn update(&mut self, now: Micros, p: &Params, armed: bool) -> Option<Level> {
         if !self.healthy(now) {
             self.low_since = None;
@@ -242,42 +230,6 @@ impl core::fmt::Display for FailsafeText {
         let (v, cv) = (self.centivolts / 100, self.centivolts % 100);
         write!(f, "Battery 1 is {level} {v}.{}{}V used {} mAh", cv / 10, cv % 10, self.mah)
     }
-}
-
-/// Carries out failsafe `level`'s action (BATT_FS_LOW_ACT / BATT_FS_CRT_ACT) through the
-/// vehicle's mode requests, as ArduPlane's `handle_battery_failsafe`: nothing on the ground
-/// or while already landing; RTL flies home (QRTL in hover; RTL, else QRTL, in cruise),
-/// falling back to QLAND; LAND, QLAND and LOITER_TO_QLAND land vertically here (QLAND).
-/// TERMINATE and PARACHUTE are not fitted on this airframe: QLAND instead.
-pub fn act(vehicle: &mut Vehicle, now: Micros, p: &Params, level: Level) {
-    let act = match level {
-        Level::None => return,
-        Level::Low => p.get(P::BATT_FS_LOW_ACT) as u8,
-        Level::Critical => p.get(P::BATT_FS_CRT_ACT) as u8,
-    };
-    let mode = vehicle.mode();
-    let landing =
-        mode == FlightMode::QLand || (mode == FlightMode::Auto && vehicle.auto_state().landing());
-    if act == action::NONE
-        || !vehicle.armed()
-        || vehicle.landed_state() == LandedState::OnGround
-        || landing
-    {
-        return;
-    }
-    if act == action::RTL {
-        if mode == FlightMode::QRtl || mode == FlightMode::Rtl {
-            return;
-        }
-        let first = if mode.is_vtol() { FlightMode::QRtl } else { FlightMode::Rtl };
-        if vehicle.request_mode(now, first).is_ok()
-            || vehicle.request_mode(now, FlightMode::QRtl).is_ok()
-        {
-            return;
-        }
-    }
-    // QLAND is always accepted by the vehicle.
-    let _ = vehicle.request_mode(now, FlightMode::QLand);
 }
 
 #[cfg(test)]

@@ -30,23 +30,23 @@
 // `lpm` in flash.rs: inline assembly on AVR is still a nightly feature (the AVR build is nightly).
 #![cfg_attr(target_arch = "avr", feature(asm_experimental_arch))]
 
-pub mod actuators;
 pub mod autopilot;
 pub mod battery;
 pub mod control;
 pub mod estimation;
+pub mod failsafe;
 pub mod flash;
 pub mod gcs;
 pub mod math;
 pub mod mavlink;
 pub mod mission;
-pub mod mission_item;
-pub mod modes;
 pub mod params;
 pub mod scheduler;
-pub mod sensors;
 #[cfg(feature = "sitl")]
 pub mod sitl;
 pub mod storage;
-pub mod time;
+pub mod types;
 pub mod vehicle;
+
+// The value types at the crate root too, so a shell writes `pacflyer_autopilot::sensors::..`.
+pub use types::{actuators, mission_item, modes, sensors, time};

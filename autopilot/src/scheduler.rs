@@ -6,7 +6,7 @@
 //! behind (a stalled shell) restarts from `now` instead of running a burst of catch-up steps.
 
 use crate::params::{ParamId as P, Params};
-use crate::time::Micros;
+use crate::types::time::Micros;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 #[repr(u8)]

@@ -194,7 +194,7 @@ fn mission_survives_restart() {
     }
     assert!(done);
     let mut gs = gs.restart();
-    assert_eq!(gs.ap.gcs().mission().count(), 4);
+    assert_eq!(gs.ap.mission().count(), 4);
     gs.send(MavMessage::MISSION_REQUEST_INT(MISSION_REQUEST_INT_DATA {
         seq: 3,
         target_system: 1,

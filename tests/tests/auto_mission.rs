@@ -38,7 +38,7 @@ fn storage_with_box() -> CoreStorage {
 fn hover_box_mission_flies_and_lands_on_the_last_point() {
     let mut h = Harness::new(SimConfig::default());
     h.core = Autopilot::new(storage_with_box(), Micros(h.sim.time_us()));
-    assert_eq!(h.core.gcs().mission().count(), BOX.len() as u16);
+    assert_eq!(h.core.mission().count(), BOX.len() as u16);
     assert!(h.run_until(30.0, |_| {}, |h| h.core.vehicle().status().prearm_ok));
     let now = h.now();
     h.core.vehicle_mut().request_mode(now, FlightMode::Guided).unwrap();

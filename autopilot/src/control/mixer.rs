@@ -24,11 +24,11 @@
 //! flags set. The flags feed the rate and climb integrators (anti-windup).
 
 use super::pid::Saturation;
-use crate::actuators::{
-    ActuatorCommands, FRONT_LEFT_MOTOR, FRONT_RIGHT_MOTOR, REAR_MOTOR, REAR_TILT,
-};
 use crate::math::{Vec3, DEG_TO_RAD};
 use crate::params::{ParamId as P, Params};
+use crate::types::actuators::{
+    ActuatorCommands, FRONT_LEFT_MOTOR, FRONT_RIGHT_MOTOR, REAR_MOTOR, REAR_TILT,
+};
 
 /// Geometry and limits with the divisions done once (refreshed by the slow task).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]

@@ -15,13 +15,13 @@
 //! falling linearly to 0 at `Q_TRANS_W1_DEG` (40 deg); it scales the hover controller's
 //! rate targets and, in [`blend`], its share of the front motors, the rear motor and tilt.
 
-use crate::actuators::{
+use crate::control::cruise::SurfaceCommands;
+use crate::params::{ParamId as P, Params};
+use crate::types::actuators::{
     ActuatorCommands, AILERON, ELEVATOR, FRONT_LEFT_MOTOR, FRONT_RIGHT_MOTOR, FRONT_TILT,
     REAR_MOTOR, REAR_TILT, RUDDER,
 };
-use crate::control::cruise::SurfaceCommands;
-use crate::params::{ParamId as P, Params};
-use crate::vehicle::VtolState;
+use crate::types::VtolState;
 
 /// Full front tilt, deg (airframe.md: 0..90 deg, 0 = rotors up).
 const FRONT_TILT_RANGE_DEG: f32 = 90.0;
@@ -288,7 +288,7 @@ pub struct BlendInput {
 pub fn blend(hover: &ActuatorCommands, fw: &FixedWingCommands, b: &BlendInput) -> ActuatorCommands {
     let w = b.w.clamp(0.0, 1.0);
     let h = &hover.0;
-    let mut c = [0.0f32; crate::actuators::CHANNELS];
+    let mut c = [0.0f32; crate::types::actuators::CHANNELS];
     let thr = (1.0 - w) * fw.throttle;
     c[FRONT_RIGHT_MOTOR] = (w * h[FRONT_RIGHT_MOTOR] + thr).clamp(0.0, 1.0);
     c[FRONT_LEFT_MOTOR] = (w * h[FRONT_LEFT_MOTOR] + thr).clamp(0.0, 1.0);

@@ -19,7 +19,7 @@
 use crate::math::f;
 
 use crate::math::{wrap_pi, Quat, Vec3, GRAVITY_M_S2};
-use crate::time::Micros;
+use crate::types::time::Micros;
 
 /// Seconds after alignment with boosted gains (on the ground, before flight).
 const BOOST_S: f32 = 3.0;

@@ -14,8 +14,8 @@ pub mod position;
 
 use crate::math::{Quat, Vec3, GRAVITY_M_S2};
 use crate::params::{ParamId as P, Params};
-use crate::sensors::{AirspeedSample, BaroSample, GpsFix, GpsFixType, ImuSample, MagSample};
-use crate::time::Micros;
+use crate::types::sensors::{AirspeedSample, BaroSample, GpsFix, GpsFixType, ImuSample, MagSample};
+use crate::types::time::Micros;
 use airspeed::AirspeedEstimator;
 use attitude::{AttitudeFilter, AttitudeGains, ImuStep};
 use baro::BaroAltitude;

@@ -10,9 +10,9 @@ use crate::mavlink::messages::{
     COMMAND_INT_DATA, COMMAND_LONG_DATA, MANUAL_CONTROL_DATA, RC_CHANNELS_OVERRIDE_DATA,
     SET_MODE_DATA,
 };
-use crate::modes::FlightMode;
-use crate::sensors::RcInput;
-use crate::time::Micros;
+use crate::types::modes::FlightMode;
+use crate::types::sensors::RcInput;
+use crate::types::time::Micros;
 
 use super::host::{GcsHost, Position, VehicleCommand};
 use super::link::LinkId;
@@ -275,16 +275,8 @@ impl Gcs {
                 if matches!(vc, VehicleCommand::MissionStart { .. }) && self.transfer.busy() {
                     return (result::TEMPORARILY_REJECTED, None);
                 }
-                if let VehicleCommand::Arm { force: false } = vc {
-                    if let Err(refusal) = host.arm_check(now) {
-                        if let Some(t) = refusal.text {
-                            self.texts.push(crate::mavlink::consts::severity::CRITICAL, t);
-                        }
-                        return (refusal.result, None);
-                    }
-                }
                 if let VehicleCommand::MissionSetCurrent { seq } = vc {
-                    if seq >= crate::mission::transfer::reported_count(&self.mission) {
+                    if seq >= super::mission_transfer::reported_count(host.mission().store) {
                         return (result::DENIED, None);
                     }
                 }

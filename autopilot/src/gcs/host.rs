@@ -6,11 +6,11 @@
 //! seam is a plain value in MAVLink units.
 
 use crate::battery::BatteryReport;
-use crate::modes::FlightMode;
+use crate::mission::Mission;
 use crate::params::{ParamError, Params};
-use crate::sensors::RcInput;
-use crate::storage::Storage;
-use crate::time::Micros;
+use crate::types::modes::FlightMode;
+use crate::types::sensors::RcInput;
+use crate::types::time::Micros;
 
 use super::text::Text;
 
@@ -237,11 +237,6 @@ pub trait GcsHost {
     fn set_param(&mut self, now: Micros, index: usize, value: f32) -> Result<(), SetParamError>;
     /// Carry out a ground command; `Err` says which COMMAND_ACK result and why.
     fn command(&mut self, now: Micros, cmd: VehicleCommand) -> Result<(), Refusal>;
-    /// Checks outside the vehicle's own pre-arm checks (the battery monitor) before a
-    /// non-forced arm; `Err` is the COMMAND_ACK result and the "PreArm: ..." text.
-    fn arm_check(&mut self, _now: Micros) -> Result<(), Refusal> {
-        Ok(())
-    }
     /// Pilot input from RC_CHANNELS_OVERRIDE / MANUAL_CONTROL.
     fn handle_rc(&mut self, now: Micros, rc: &RcInput);
     /// A snapshot for the telemetry streams, written into `out` (an out-parameter: on the AVR
@@ -253,8 +248,8 @@ pub trait GcsHost {
     fn poll_mission_reached(&mut self) -> Option<u16> {
         None
     }
-    /// The store that holds the mission (after the parameter block).
-    fn storage(&mut self) -> &mut dyn Storage;
+    /// The stored mission, lent for the call (upload, download, MISSION_CURRENT's total).
+    fn mission(&mut self) -> Mission<'_>;
     /// The stored mission was replaced or cleared (the executor re-reads it).
     fn mission_changed(&mut self, now: Micros);
 }

@@ -6,10 +6,11 @@
 
 use crate::estimation::Health;
 use crate::mavlink::consts::{gps_fix, mav_state, result, sensor};
+use crate::mission::{Mission, MissionStore};
 use crate::params::{Params, COUNT};
-use crate::sensors::{GpsFixType, RcInput};
 use crate::storage::Storage;
-use crate::time::Micros;
+use crate::types::sensors::{GpsFixType, RcInput};
+use crate::types::time::Micros;
 use crate::vehicle::{ArmError, CommandError, Goto, ModeError, Vehicle};
 
 use super::host::{
@@ -21,6 +22,8 @@ pub struct CoreHost<'a, S: Storage> {
     pub vehicle: &'a mut Vehicle,
     pub params: &'a mut Params,
     pub storage: &'a mut S,
+    /// The stored mission (owned by the `Autopilot`, lent with the storage it lives in).
+    pub mission: &'a mut MissionStore,
     /// `Autopilot::loaded_params`: 0 until a full parameter block exists in storage.
     pub loaded_params: &'a mut usize,
     pub params_offset: usize,
@@ -117,7 +120,7 @@ impl<S: Storage> CoreHost<'_, S> {
                 health |= sensor::BATTERY;
             }
         }
-        if st.prearm_ok && self.battery.arm_check(now, self.params).is_ok() {
+        if st.prearm_ok {
             health |= sensor::PREARM_CHECK;
         }
         // GEOFENCE healthy = not breached, also without a fence (ArduPilot; MAVProxy otherwise
@@ -151,7 +154,11 @@ impl<S: Storage> GcsHost for CoreHost<'_, S> {
     fn command(&mut self, now: Micros, cmd: VehicleCommand) -> Result<(), Refusal> {
         let v = &mut *self.vehicle;
         match cmd {
-            VehicleCommand::Arm { force } => v.request_arm(now, force).map_err(arm_refusal),
+            VehicleCommand::Arm { force } => {
+                // The battery check at this instant, with the vehicle's own pre-arm checks.
+                v.set_battery_check(self.battery.arm_check(now, self.params).err());
+                v.request_arm(now, force).map_err(arm_refusal)
+            }
             VehicleCommand::Disarm { force } => v.request_disarm(now, force).map_err(arm_refusal),
             VehicleCommand::SetMode(m) => v.request_mode(now, m).map_err(mode_refusal),
             VehicleCommand::Takeoff { alt_m, .. } => {
@@ -163,7 +170,7 @@ impl<S: Storage> GcsHost for CoreHost<'_, S> {
                 if first > 0 && !v.mission_set_current(first) {
                     return Err(Refusal::new(result::DENIED));
                 }
-                v.request_mode(now, crate::modes::FlightMode::Auto).map_err(mode_refusal)
+                v.request_mode(now, crate::types::modes::FlightMode::Auto).map_err(mode_refusal)
             }
             VehicleCommand::MissionSetCurrent { seq } => {
                 if v.mission_set_current(seq) {
@@ -198,13 +205,6 @@ impl<S: Storage> GcsHost for CoreHost<'_, S> {
                 v.request_goto(now, &g).map_err(flight_refusal)
             }
         }
-    }
-
-    fn arm_check(&mut self, now: Micros) -> Result<(), Refusal> {
-        self.battery.arm_check(now, self.params).map_err(|b| Refusal {
-            result: result::FAILED,
-            text: Some(super::text::Text::new(b.text())),
-        })
     }
 
     fn handle_rc(&mut self, now: Micros, rc: &RcInput) {
@@ -309,8 +309,8 @@ impl<S: Storage> GcsHost for CoreHost<'_, S> {
         self.vehicle.poll_event().map(|e| (e.severity as u8, e.text))
     }
 
-    fn storage(&mut self) -> &mut dyn Storage {
-        self.storage
+    fn mission(&mut self) -> Mission<'_> {
+        Mission { store: self.mission, storage: self.storage }
     }
 
     fn poll_mission_reached(&mut self) -> Option<u16> {

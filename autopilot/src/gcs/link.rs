@@ -2,7 +2,7 @@
 //! reply queue, STATUSTEXT cursor and parameter-list cursor.
 
 use crate::mavlink::FrameParser;
-use crate::time::Micros;
+use crate::types::time::Micros;
 
 use super::reply::{Peer, ReplyQueue};
 use super::streams::Schedule;

@@ -1,11 +1,11 @@
 //! Mission messages from the ground, handed to the mission transfer state machine
-//! (`crate::mission::transfer`) and its answers queued on the link they came from.
+//! (`super::mission_transfer`) and its answers queued on the link they came from.
 
+use super::mission_transfer::{Outcome, Request};
 use crate::mavlink::consts::mission_type;
 use crate::mavlink::messages::{MavMessage, MISSION_ITEM_DATA, MISSION_ITEM_INT_DATA};
-use crate::mission::transfer::{Outcome, Request};
-use crate::mission_item::MissionItem;
-use crate::time::Micros;
+use crate::types::mission_item::MissionItem;
+use crate::types::time::Micros;
 
 use super::host::{GcsHost, VehicleCommand};
 use super::link::LinkId;
@@ -75,22 +75,23 @@ impl Gcs {
             return;
         }
         let t = &mut self.transfer;
-        let store = &mut self.mission;
+        let mission = host.mission();
+        let (store, storage) = (mission.store, mission.storage);
         let out: Outcome = match msg {
             M::MISSION_COUNT(m) if for_us(self.system_id, m.target_system, m.target_component) => {
-                let mut rq = Request { now, link, from, store, storage: host.storage() };
+                let mut rq = Request { now, link, from, store, storage };
                 t.handle_count(&mut rq, m.count, m.mission_type)
             }
             M::MISSION_ITEM_INT(m)
                 if for_us(self.system_id, m.target_system, m.target_component) =>
             {
                 let item = item_from_int(m);
-                let mut rq = Request { now, link, from, store, storage: host.storage() };
+                let mut rq = Request { now, link, from, store, storage };
                 t.handle_item(&mut rq, &item, m.mission_type, true)
             }
             M::MISSION_ITEM(m) if for_us(self.system_id, m.target_system, m.target_component) => {
                 let item = item_from_float(m);
-                let mut rq = Request { now, link, from, store, storage: host.storage() };
+                let mut rq = Request { now, link, from, store, storage };
                 t.handle_item(&mut rq, &item, m.mission_type, false)
             }
             M::MISSION_REQUEST_LIST(m)
@@ -111,13 +112,13 @@ impl Gcs {
             M::MISSION_CLEAR_ALL(m)
                 if for_us(self.system_id, m.target_system, m.target_component) =>
             {
-                t.handle_clear(from, m.mission_type, store, host.storage())
+                t.handle_clear(from, m.mission_type, store, storage)
             }
             M::MISSION_SET_CURRENT(m)
                 if for_us(self.system_id, m.target_system, m.target_component) =>
             {
                 // Legacy: answered with MISSION_CURRENT (no ACK exists for it).
-                let total = crate::mission::transfer::reported_count(&self.mission);
+                let total = super::mission_transfer::reported_count(store);
                 if m.seq < total
                     && host.command(now, VehicleCommand::MissionSetCurrent { seq: m.seq }).is_ok()
                 {

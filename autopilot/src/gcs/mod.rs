@@ -24,6 +24,7 @@ pub mod commands;
 pub mod host;
 pub mod host_impl;
 pub mod link;
+pub mod mission_transfer;
 mod missions;
 mod params_proto;
 pub mod render;
@@ -45,9 +46,9 @@ use crate::mavlink::consts::mav_type;
 use crate::mavlink::frame::{serialize, Header};
 use crate::mavlink::messages::MavMessage;
 use crate::mavlink::MIN_SERIALIZE_BUF;
-use crate::mission::{MissionStore, MissionTransfer};
 use crate::params::Params;
-use crate::time::Micros;
+use crate::types::time::Micros;
+use mission_transfer::MissionTransfer;
 use text::TextRing;
 
 /// Ground links: 4 on the host (SITL serves UDP 14550, UDP 14540 and TCP 5760), 1 on the
@@ -75,7 +76,6 @@ pub struct Gcs {
     links: [Link; MAX_LINKS],
     texts: TextRing,
     transfer: MissionTransfer,
-    mission: MissionStore,
     telemetry: Telemetry,
     /// A command changed the vehicle: refresh the snapshot at the next update.
     telemetry_stale: bool,
@@ -94,9 +94,9 @@ pub struct Gcs {
 }
 
 impl Gcs {
-    /// `mission` is the store loaded at start-up (`MissionStore::load(storage,
-    /// Params::storage_size())`); `params` gives SYSID_THISMAV.
-    pub fn new(params: &Params, mission: MissionStore) -> Self {
+    /// `params` gives SYSID_THISMAV and SYSID_MYGCS. The stored mission is not the ground
+    /// side's: the host lends it for each call ([`GcsHost::mission`]).
+    pub fn new(params: &Params) -> Self {
         let sysid_param = Params::find("SYSID_THISMAV");
         let mygcs_param = Params::find("SYSID_MYGCS");
         let (system_id, my_gcs) = system_ids(params, sysid_param, mygcs_param);
@@ -104,7 +104,6 @@ impl Gcs {
             links: core::array::from_fn(|_| Link::new()),
             texts: TextRing::new(),
             transfer: MissionTransfer::new(),
-            mission,
             telemetry: Telemetry::initial(),
             telemetry_stale: true,
             load_permille: 0,
@@ -121,11 +120,6 @@ impl Gcs {
     /// Our MAVLink system id (SYSID_THISMAV).
     pub fn system_id(&self) -> u8 {
         self.system_id
-    }
-
-    /// The stored mission (the executor reads its items with `MissionStore::read`).
-    pub fn mission(&self) -> &MissionStore {
-        &self.mission
     }
 
     /// When the last HEARTBEAT of the ground station SYSID_MYGCS (MAV_TYPE_GCS) arrived on any
@@ -392,7 +386,7 @@ impl Gcs {
             return Some(render::param_value(host.params(), index));
         }
         while let Some(s) = self.links[i].schedule.take_due(now) {
-            if let Some(m) = self.render_stream(s) {
+            if let Some(m) = self.render_stream(s, host) {
                 return Some(m);
             }
         }
@@ -406,11 +400,11 @@ impl Gcs {
         }
     }
 
-    fn render_stream(&self, s: streams::Stream) -> Option<MavMessage> {
+    fn render_stream<H: GcsHost>(&self, s: streams::Stream, host: &mut H) -> Option<MavMessage> {
         let errors: u32 = self.links.iter().map(|l| l.stats().rx_errors).sum();
         // MISSION_CURRENT.total excludes a home stored as item 0 (MAVLink spec: on the last
         // item, seq == total).
-        let total = crate::mission::transfer::reported_count(&self.mission) - 1;
+        let total = mission_transfer::reported_count(host.mission().store) - 1;
         render::stream(s, &self.telemetry, self.now, errors, total)
     }
 
@@ -418,15 +412,16 @@ impl Gcs {
         match *r {
             Reply::ParamValue { index } => Some(render::param_value(host.params(), index)),
             Reply::MissionItem { to, seq, int } => {
+                let m = host.mission();
                 let item = if seq == 0 {
-                    render::home_item(self.telemetry.home, &self.mission, host.storage())
+                    render::home_item(self.telemetry.home, m.store, m.storage)
                 } else {
-                    self.mission.read(host.storage(), seq).ok()?
+                    m.store.read(m.storage, seq).ok()?
                 };
                 Some(render::mission_item(&item, to, int))
             }
-            Reply::Stream(s) => self.render_stream(s),
-            Reply::MissionCurrent => self.render_stream(streams::Stream::MissionCurrent),
+            Reply::Stream(s) => self.render_stream(s, host),
+            Reply::MissionCurrent => self.render_stream(streams::Stream::MissionCurrent, host),
             _ => render::reply(r, self.uid),
         }
     }

@@ -13,7 +13,7 @@
 use crate::mavlink::consts::severity;
 use crate::mavlink::messages::{PARAM_REQUEST_READ_DATA, PARAM_SET_DATA};
 use crate::params::{self, COUNT};
-use crate::time::Micros;
+use crate::types::time::Micros;
 
 use super::host::{GcsHost, SetParamError};
 use super::link::LinkId;

@@ -13,11 +13,11 @@ use crate::mavlink::consts::{
 };
 use crate::mavlink::messages::*;
 use crate::mission::MissionStore;
-use crate::mission_item::MissionItem;
-use crate::modes::FlightMode;
 use crate::params::{self, Params, COUNT};
 use crate::storage::Storage;
-use crate::time::Micros;
+use crate::types::mission_item::MissionItem;
+use crate::types::modes::FlightMode;
+use crate::types::time::Micros;
 
 use super::host::{Position, Telemetry};
 use super::reply::{Peer, Reply};

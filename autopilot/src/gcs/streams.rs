@@ -7,7 +7,7 @@
 //! milliseconds: 6 bytes per slot, cheap on the AVR.
 
 use crate::mavlink::consts::data_stream as ds;
-use crate::time::Micros;
+use crate::types::time::Micros;
 
 /// The streamable messages, in the order they are sent when several are due at once.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

@@ -7,7 +7,7 @@ use crate::mavlink::messages::*;
 use crate::mission::MissionStore;
 use crate::params::{def, ParamError, ParamId, Params, COUNT};
 use crate::sensors::RcInput;
-use crate::storage::{RamStorage, Storage};
+use crate::storage::RamStorage;
 use mavlink_core::types::CharArray;
 
 pub(crate) struct FakeHost {
@@ -20,6 +20,7 @@ pub(crate) struct FakeHost {
     pub texts: Vec<(u8, &'static str)>,
     pub mission_changes: usize,
     pub saved: Vec<usize>,
+    pub mission: MissionStore,
 }
 
 impl FakeHost {
@@ -36,6 +37,7 @@ impl FakeHost {
             texts: Vec::new(),
             mission_changes: 0,
             saved: Vec::new(),
+            mission: MissionStore::load(&mut RamStorage::<4096>::new(), Params::storage_size()),
         }
     }
 }
@@ -79,8 +81,8 @@ impl GcsHost for FakeHost {
             Some(self.texts.remove(0))
         }
     }
-    fn storage(&mut self) -> &mut dyn Storage {
-        &mut self.storage
+    fn mission(&mut self) -> crate::mission::Mission<'_> {
+        crate::mission::Mission { store: &mut self.mission, storage: &mut self.storage }
     }
     fn mission_changed(&mut self, _now: Micros) {
         self.mission_changes += 1;
@@ -102,9 +104,9 @@ impl Station {
         let mut host = FakeHost::new();
         let params = host.params.clone();
         params.save(&mut host.storage, 0).unwrap();
-        let store = MissionStore::load(&mut host.storage, Params::storage_size());
+        host.mission = MissionStore::load(&mut host.storage, Params::storage_size());
         Station {
-            gcs: Gcs::new(&params, store),
+            gcs: Gcs::new(&params),
             host,
             now: Micros(1_000_000),
             seq: 0,
@@ -723,8 +725,8 @@ fn mission_upload_download_round_trip_and_restart() {
     let got = download(&mut st);
     assert_eq!((got[0].x, got[0].y, got[0].z), (1, 2, 400.0));
     // A restart: a new Gcs over the same storage has the same mission.
-    let store = MissionStore::load(&mut st.host.storage, Params::storage_size());
-    st.gcs = Gcs::new(&st.host.params, store);
+    st.host.mission = MissionStore::load(&mut st.host.storage, Params::storage_size());
+    st.gcs = Gcs::new(&st.host.params);
     let got = download(&mut st);
     assert_eq!(got.len(), 5);
     assert!(same_item(&got[4], &items[4]));
@@ -752,7 +754,7 @@ fn legacy_mission_item_upload_is_answered_with_legacy_requests() {
     }
     let a = st.answers(20);
     assert_eq!(mission_acks(&a), vec![mr::ACCEPTED]);
-    let item = st.gcs.mission().read(&mut st.host.storage, 2).unwrap();
+    let item = st.host.mission.read(&mut st.host.storage, 2).unwrap();
     assert!((item.x - 473_977_420).abs() < 100, "{}", item.x);
 }
 
@@ -770,7 +772,7 @@ fn mission_rerequest_then_timeout_keeps_old_mission() {
     assert!((6..=9).contains(&re.len()), "{re:?}");
     assert!(re.iter().all(|&s| s == 1));
     assert_eq!(mission_acks(&a), vec![mr::OPERATION_CANCELLED]);
-    assert_eq!(st.gcs.mission().count(), 3, "the old mission survives");
+    assert_eq!(st.host.mission.count(), 3, "the old mission survives");
     assert_eq!(st.host.mission_changes, 1);
 }
 
@@ -789,7 +791,7 @@ fn invalid_items_are_nacked_with_their_code() {
     let mut items = mission(3);
     items[2].z = 50_000.0;
     assert_eq!(upload(&mut st, &items), vec![mr::INVALID_PARAM7]);
-    let cap = st.gcs.mission().capacity();
+    let cap = st.host.mission.capacity();
     st.send(count_msg(cap + 1));
     assert_eq!(mission_acks(&st.answers(20)), vec![mr::NO_SPACE]);
     // Fence uploads are not supported.
@@ -801,7 +803,7 @@ fn invalid_items_are_nacked_with_their_code() {
         opaque_id: 0,
     }));
     assert_eq!(mission_acks(&st.answers(20)), vec![mr::UNSUPPORTED]);
-    assert_eq!(st.gcs.mission().count(), 0);
+    assert_eq!(st.host.mission.count(), 0);
     assert_eq!(st.host.mission_changes, 0);
 }
 
@@ -848,7 +850,7 @@ fn clear_set_current_and_bad_download_request() {
         mission_type: 0,
     }));
     assert_eq!(mission_acks(&st.answers(20)), vec![mr::ACCEPTED]);
-    assert_eq!(st.gcs.mission().count(), 0);
+    assert_eq!(st.host.mission.count(), 0);
     assert_eq!(download(&mut st).len(), 1, "home only");
 }
 

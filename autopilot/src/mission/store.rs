@@ -17,8 +17,8 @@
 //! abandoned upload leaves the old mission intact. Only when old and new together exceed the
 //! capacity is the old mission invalidated first.
 
-use crate::mission_item::MissionItem;
 use crate::storage::{Storage, StorageError};
+use crate::types::mission_item::MissionItem;
 
 /// Bytes per stored item.
 pub const ITEM_BYTES: usize = 32;

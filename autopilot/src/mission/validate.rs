@@ -4,7 +4,7 @@
 //! at upload (`MAV_MISSION_UNSUPPORTED`) rather than skipped in flight.
 
 use crate::mavlink::consts::{cmd, frame, mission_result as mr};
-use crate::mission_item::MissionItem;
+use crate::types::mission_item::MissionItem;
 
 /// Commands a mission may contain.
 pub const SUPPORTED_COMMANDS: [u16; 14] = [

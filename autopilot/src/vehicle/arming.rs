@@ -1,6 +1,8 @@
 //! Pre-arm checks and the arming errors. Each failing check has a fixed STATUSTEXT
 //! ("PreArm: ..."), as ArduPilot reports them.
 
+use crate::battery::ArmBlock;
+
 /// Bit set of failing pre-arm checks.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct PreArmFailures(pub u16);
@@ -16,8 +18,12 @@ impl PreArmFailures {
     pub const THROTTLE: u16 = 1 << 7;
     pub const MODE: u16 = 1 << 8;
     pub const RC_FAILSAFE: u16 = 1 << 9;
+    /// The battery monitor's check (`BatteryMonitor::arm_check`).
+    pub const BATTERY_UNHEALTHY: u16 = 1 << 10;
+    pub const BATTERY_LOW: u16 = 1 << 11;
+    pub const BATTERY_FAILSAFE: u16 = 1 << 12;
 
-    const TEXTS: [(u16, &'static str); 10] = [
+    const TEXTS: [(u16, &'static str); 13] = [
         (Self::GYRO, "PreArm: Gyros not healthy"),
         (Self::ACCEL, "PreArm: Accels not healthy"),
         (Self::AHRS, "PreArm: AHRS not converged"),
@@ -28,6 +34,9 @@ impl PreArmFailures {
         (Self::THROTTLE, "PreArm: Throttle not low"),
         (Self::MODE, "PreArm: Mode not armable"),
         (Self::RC_FAILSAFE, "PreArm: RC failsafe"),
+        (Self::BATTERY_UNHEALTHY, ArmBlock::Unhealthy.text()),
+        (Self::BATTERY_LOW, ArmBlock::LowVoltage.text()),
+        (Self::BATTERY_FAILSAFE, ArmBlock::Failsafe.text()),
     ];
 
     pub fn is_empty(self) -> bool {

@@ -20,10 +20,9 @@ use super::events::EventQueue;
 use super::{LandedState, Severity, Vehicle};
 use crate::estimation::Health;
 use crate::mavlink::consts::cmd;
-use crate::mission::MissionStore;
-use crate::mission_item::MissionItem;
+use crate::mission::MissionSource;
 use crate::params::{ParamId as P, Params};
-use crate::storage::Storage;
+use crate::types::mission_item::MissionItem;
 
 /// Largest acceptance radius of a hover leg, m. WP_RADIUS (ArduPlane) is a fixed-wing turn
 /// radius (default 30 m); in hover the radius is capped like PX4's multicopter NAV_ACC_RAD
@@ -41,29 +40,6 @@ const JUMP_SLOTS: usize = 4;
 /// height band the cruise altitude loop holds in a steady circle, a few metres).
 const FW_ALT_REACHED_M: f32 = 5.0;
 const TWO_PI: f32 = 2.0 * core::f32::consts::PI;
-
-/// Where the executor reads mission items from.
-pub trait MissionSource {
-    /// Items including home (item 0); 0 or 1: no mission.
-    fn count(&self) -> u16;
-    /// Item `seq`, `None` when unreadable.
-    fn item(&mut self, seq: u16) -> Option<MissionItem>;
-}
-
-/// The stored mission (the ground side's store over the core's storage).
-pub struct StoreSource<'a> {
-    pub store: &'a MissionStore,
-    pub storage: &'a mut dyn Storage,
-}
-
-impl MissionSource for StoreSource<'_> {
-    fn count(&self) -> u16 {
-        self.store.count()
-    }
-    fn item(&mut self, seq: u16) -> Option<MissionItem> {
-        self.store.read(self.storage, seq).ok()
-    }
-}
 
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum Phase {
@@ -286,7 +262,7 @@ impl Vehicle {
 
     /// One AUTO step before the outer task: sequence items, set the hold point and height.
     pub fn auto_update(&mut self, p: &Params, src: &mut dyn MissionSource) {
-        if self.mode != crate::modes::FlightMode::Auto {
+        if self.mode != crate::types::modes::FlightMode::Auto {
             return;
         }
         if !self.armed {
@@ -446,7 +422,7 @@ impl Vehicle {
     fn auto_load(&mut self, p: &Params, src: &mut dyn MissionSource) {
         let next = self.auto.sequence(src, &mut self.events);
         if let Some((airspeed, v)) = self.auto.speed.take() {
-            let _ = self.request_speed(crate::time::Micros::ZERO, airspeed, v);
+            let _ = self.request_speed(crate::types::time::Micros::ZERO, airspeed, v);
         }
         if let Some(seq) = self.auto.set_home.take() {
             self.auto_set_home(src, seq);

@@ -15,7 +15,6 @@
 //! back transition one stopping distance out, hover to the point and descend.
 
 use super::{Severity, Vehicle};
-use crate::actuators::{ActuatorCommands, AILERON, ELEVATOR, RUDDER};
 use crate::control::attitude::{AttitudeController, AttitudeTarget};
 use crate::control::cruise::{CruiseState, CruiseTarget};
 use crate::control::mixer;
@@ -24,9 +23,10 @@ use crate::control::position::{HorizontalTarget, PositionInput, VerticalTarget};
 use crate::control::transition::{self, blend, BlendInput, FixedWingCommands, TransitionEvent};
 use crate::estimation::{Health, NavEstimate};
 use crate::math::{f, Quat, Vec3, DEG_TO_RAD, GRAVITY_M_S2};
-use crate::modes::FlightMode;
 use crate::params::{ParamId as P, Params};
-use crate::time::Micros;
+use crate::types::actuators::{ActuatorCommands, AILERON, ELEVATOR, RUDDER};
+use crate::types::modes::FlightMode;
+use crate::types::time::Micros;
 use crate::vehicle::rc::Sticks;
 use crate::vehicle::VtolState;
 

@@ -8,15 +8,16 @@ use crate::math::f;
 
 use super::land_detect::LandInputs;
 use super::{LandedState, Severity, Vehicle};
-use crate::actuators::{ActuatorCommands, FRONT_LEFT_MOTOR, FRONT_RIGHT_MOTOR, REAR_MOTOR};
 use crate::control::attitude::AttitudeTarget;
 use crate::control::mixer::{self, MixerGeometry};
 use crate::control::position::{HorizontalTarget, PositionInput, VerticalTarget};
 use crate::estimation::Health;
+use crate::failsafe::{self, Action, Situation};
 use crate::math::{wrap_pi, Quat, Vec3, DEG_TO_RAD, GRAVITY_M_S2};
-use crate::modes::FlightMode;
 use crate::params::{ParamId as P, Params};
-use crate::time::Micros;
+use crate::types::actuators::{ActuatorCommands, FRONT_LEFT_MOTOR, FRONT_RIGHT_MOTOR, REAR_MOTOR};
+use crate::types::modes::FlightMode;
+use crate::types::time::Micros;
 
 /// Horizontal distance to home at which QRTL starts its landing, m (assumed).
 const QRTL_LAND_RADIUS_M: f32 = 2.0;
@@ -338,25 +339,14 @@ impl Vehicle {
         if self.rc.short_failsafe && !was_short {
             self.events.push(Severity::Warning, "RC failsafe");
         }
-        if long_edge && flying && self.fw_failsafe_rtl() {
-            self.failsafe_rtl("RC failsafe: RTL");
-        } else if long_edge && flying && self.mode.is_vtol() && self.mode != FlightMode::QLand {
-            self.enter_mode(FlightMode::QLand);
-            self.events.push(Severity::Critical, "RC failsafe: QLAND");
+        if long_edge {
+            let action = failsafe::rc::on_long_loss(&self.failsafe_situation());
+            self.apply_failsafe(now, action);
         }
-        self.check_gcs_failsafe(now, p, flying);
-        let needs_pos = matches!(
-            self.mode,
-            FlightMode::QLoiter
-                | FlightMode::Guided
-                | FlightMode::QRtl
-                | FlightMode::Auto
-                | FlightMode::Rtl
-        );
-        if flying && needs_pos && !self.est.estimate().health.has(Health::HORIZ_POS) {
-            self.enter_mode(FlightMode::QLand);
-            self.events.push(Severity::Critical, "Position lost: QLAND");
-        }
+        let gcs_lost = self.gcs_fs.check(now, self.gcs_heartbeat, p, &self.failsafe_situation());
+        self.apply_failsafe(now, gcs_lost);
+        let pos_lost = failsafe::position::check(&self.failsafe_situation());
+        self.apply_failsafe(now, pos_lost);
 
         if flying && self.landed != LandedState::Takeoff {
             let auto_land = self.mode == FlightMode::Auto && self.auto.landing();
@@ -400,59 +390,38 @@ impl Vehicle {
         }
     }
 
-    /// GCS failsafe (FS_GCS_ENABL = 1): heartbeats of the ground station seen, then none for
-    /// FS_GCS_TIMEOUT while flying in a hover mode: QRTL with home and position, else QLAND.
-    fn check_gcs_failsafe(&mut self, now: Micros, p: &Params, flying: bool) {
-        let lost = p.get(P::FS_GCS_ENABL) >= 1.0
-            && self.gcs_heartbeat.is_some_and(|t| now.secs_since(t) >= p.get(P::FS_GCS_TIMEOUT));
-        if !lost {
-            self.gcs_failsafe = false;
-            return;
-        }
-        if self.gcs_failsafe || !flying {
-            return;
-        }
-        if self.fw_failsafe_rtl() {
-            self.gcs_failsafe = true;
-            self.failsafe_rtl("GCS failsafe: RTL");
-            return;
-        }
-        if !self.mode.is_vtol() {
-            return;
-        }
-        self.gcs_failsafe = true;
-        if matches!(self.mode, FlightMode::QLand | FlightMode::QRtl) {
-            return;
-        }
-        let h = self.est.estimate().health;
-        if self.home.is_some() && h.has(Health::HORIZ_POS | Health::VERT_POS) {
-            self.enter_mode(FlightMode::QRtl);
-            self.events.push(Severity::Critical, "GCS failsafe: QRTL");
-        } else {
-            self.enter_mode(FlightMode::QLand);
-            self.events.push(Severity::Critical, "GCS failsafe: QLAND");
+    /// What the failsafes look at now.
+    pub fn failsafe_situation(&self) -> Situation {
+        Situation {
+            mode: self.mode,
+            flying: self.armed && self.landed != LandedState::OnGround,
+            fixed_wing: self.trans.fw_or_to_fw(),
+            home_set: self.home.is_some(),
+            health: self.est.estimate().health,
+            landing: self.mode == FlightMode::QLand
+                || (self.mode == FlightMode::Auto && self.auto.landing()),
         }
     }
 
-    /// RC / GCS loss in a fixed-wing mode (or GUIDED in FW) returns home (ArduPlane
-    /// FS_LONG_ACTN / FS_GCS: RTL); AUTO continues its mission as ArduPlane's default does.
-    fn fw_failsafe_rtl(&self) -> bool {
-        match self.mode {
-            FlightMode::Manual | FlightMode::Stabilize | FlightMode::Fbwa => true,
-            FlightMode::Guided => self.trans.fw_or_to_fw(),
-            _ => false,
-        }
-    }
-
-    /// RTL with home and position, else QLAND (back transition first).
-    fn failsafe_rtl(&mut self, text: &'static str) {
-        let h = self.est.estimate().health;
-        if self.home.is_some() && h.has(Health::HORIZ_POS | Health::VERT_POS) {
-            self.enter_mode(FlightMode::Rtl);
-            self.events.push(Severity::Critical, text);
-        } else {
-            self.enter_mode(FlightMode::QLand);
-            self.events.push(Severity::Critical, "Failsafe: QLAND");
+    /// Carry out a failsafe's action (see [`failsafe::Action`]).
+    pub fn apply_failsafe(&mut self, now: Micros, action: Option<Action>) {
+        match action {
+            None => {}
+            Some(Action::Switch { mode, text }) => {
+                self.enter_mode(mode);
+                self.events.push(Severity::Critical, text);
+            }
+            Some(Action::Return { first }) => {
+                if self.request_mode(now, first).is_err()
+                    && self.request_mode(now, FlightMode::QRtl).is_err()
+                {
+                    let _ = self.request_mode(now, FlightMode::QLand);
+                }
+            }
+            Some(Action::Land) => {
+                // Always accepted.
+                let _ = self.request_mode(now, FlightMode::QLand);
+            }
         }
     }
 

@@ -5,8 +5,8 @@ use super::cruise::has_nav;
 use super::{CommandError, LandedState, ModeError, Vehicle, VtolState};
 use crate::estimation::Health;
 use crate::math::f;
-use crate::modes::FlightMode;
-use crate::time::Micros;
+use crate::types::modes::FlightMode;
+use crate::types::time::Micros;
 
 /// DO_REPOSITION's point (bundled: AVR argument note).
 #[derive(Clone, Copy, Debug, PartialEq)]

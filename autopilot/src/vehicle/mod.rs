@@ -24,7 +24,7 @@ pub use status::{
     BatteryStatus, CommandError, Home, LandedState, ModeError, NavStatus, VehicleStatus, VtolState,
 };
 
-use crate::actuators::ActuatorCommands;
+use crate::battery::ArmBlock;
 use crate::control::attitude::{AttitudeController, AttitudeTarget};
 use crate::control::cruise::CruiseAttitude;
 use crate::control::mixer::{MixerGeometry, MixerLimits};
@@ -32,10 +32,12 @@ use crate::control::navigation::Navigator;
 use crate::control::position::PositionController;
 use crate::control::transition::Transition;
 use crate::estimation::{Estimator, Health, NavEstimate};
-use crate::modes::FlightMode;
+use crate::failsafe::gcs::GcsFailsafe;
 use crate::params::{ParamId as P, Params};
-use crate::sensors::RcInput;
-use crate::time::Micros;
+use crate::types::actuators::ActuatorCommands;
+use crate::types::modes::FlightMode;
+use crate::types::sensors::RcInput;
+use crate::types::time::Micros;
 use events::EventQueue;
 use land_detect::LandDetector;
 use rc::RcState;
@@ -116,7 +118,9 @@ pub struct Vehicle {
     /// Last ground-station heartbeat (any link), for the GCS failsafe.
     gcs_heartbeat: Option<Micros>,
     /// GCS failsafe already acted on the current loss.
-    gcs_failsafe: bool,
+    gcs_fs: GcsFailsafe,
+    /// The battery monitor's pre-arm verdict (`Autopilot` passes it before each use).
+    battery_block: Option<ArmBlock>,
     /// Health bits already reported by `slow`.
     reported_health: u16,
     last_fast: Option<Micros>,
@@ -162,7 +166,8 @@ impl Vehicle {
             idle_s: 0.0,
             descending: false,
             gcs_heartbeat: None,
-            gcs_failsafe: false,
+            gcs_fs: GcsFailsafe::default(),
+            battery_block: None,
             reported_health: 0,
             last_fast: None,
             last_outer: None,
@@ -260,6 +265,12 @@ impl Vehicle {
     /// value before each medium task). `None`: never seen, so no GCS failsafe (as ArduPilot).
     pub fn set_gcs_heartbeat(&mut self, last: Option<Micros>) {
         self.gcs_heartbeat = last;
+    }
+
+    /// The battery monitor's pre-arm check (`None`: passes, or no monitor). The `Autopilot`
+    /// passes it before each task run and each ground command.
+    pub fn set_battery_check(&mut self, block: Option<ArmBlock>) {
+        self.battery_block = block;
     }
 
     pub(crate) fn outer_period_s(&self) -> f32 {
@@ -521,8 +532,8 @@ impl Vehicle {
         self.transition_for_mode(mode);
     }
 
-    /// The pre-arm checks now (ARMING_CHECK selects the sensor checks; the mode, throttle and
-    /// RC-failsafe checks always apply).
+    /// The pre-arm checks now (ARMING_CHECK selects the sensor checks; the mode, throttle,
+    /// RC-failsafe and battery checks always apply).
     pub fn prearm_failures(&self, now: Micros) -> PreArmFailures {
         let h = self.est.estimate().health;
         let mask = self.cfg.arming_check;
@@ -570,6 +581,12 @@ impl Vehicle {
         } else if self.rc.seen() && !self.rc.throttle_low(now, self.cfg.fs_short_s) {
             f |= PreArmFailures::THROTTLE;
         }
+        f |= match self.battery_block {
+            None => 0,
+            Some(ArmBlock::Unhealthy) => PreArmFailures::BATTERY_UNHEALTHY,
+            Some(ArmBlock::LowVoltage) => PreArmFailures::BATTERY_LOW,
+            Some(ArmBlock::Failsafe) => PreArmFailures::BATTERY_FAILSAFE,
+        };
         PreArmFailures(f)
     }
 }

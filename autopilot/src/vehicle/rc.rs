@@ -3,8 +3,8 @@
 
 use crate::math::rc_to_unit;
 use crate::params::{ParamId as P, Params};
-use crate::sensors::RcInput;
-use crate::time::Micros;
+use crate::types::sensors::RcInput;
+use crate::types::time::Micros;
 
 /// Normalised sticks.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]

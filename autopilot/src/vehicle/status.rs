@@ -2,31 +2,8 @@
 
 use super::arming::PreArmFailures;
 use crate::estimation::Health;
-use crate::modes::FlightMode;
-
-/// MAVLink `MAV_LANDED_STATE` numbering.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-#[repr(u8)]
-pub enum LandedState {
-    #[default]
-    Undefined = 0,
-    OnGround = 1,
-    InAir = 2,
-    Takeoff = 3,
-    Landing = 4,
-}
-
-/// MAVLink `MAV_VTOL_STATE` numbering (EXTENDED_SYS_STATE).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-#[repr(u8)]
-pub enum VtolState {
-    #[default]
-    Undefined = 0,
-    TransitionToFw = 1,
-    TransitionToMc = 2,
-    Mc = 3,
-    Fw = 4,
-}
+use crate::types::modes::FlightMode;
+pub use crate::types::{LandedState, VtolState};
 
 /// The home location (ArduPilot: set on arming unless the GCS set it).
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -3,11 +3,11 @@
 
 use crate::autopilot::Autopilot;
 use crate::math::GRAVITY_M_S2;
-use crate::modes::FlightMode;
 use crate::params::ParamId;
-use crate::sensors::{BaroSample, GpsFix, GpsFixType, ImuSample, MagSample, RcInput};
 use crate::storage::RamStorage;
-use crate::time::Micros;
+use crate::types::modes::FlightMode;
+use crate::types::sensors::{BaroSample, GpsFix, GpsFixType, ImuSample, MagSample, RcInput};
+use crate::types::time::Micros;
 use crate::vehicle::{ArmError, CommandError, LandedState, ModeError, PreArmFailures, VtolState};
 
 type Ap = Autopilot<RamStorage<2048>>;

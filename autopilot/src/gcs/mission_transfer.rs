@@ -4,8 +4,8 @@
 //! MISSION_REQUEST_INT (MISSION_REQUEST once the station has answered with a legacy
 //! MISSION_ITEM), re-requests after [`REREQUEST_US`] of silence, gives up after
 //! [`UPLOAD_TIMEOUT_US`] and ends with MISSION_ACK. Items are validated as they arrive
-//! ([`super::validate`]); the first bad one ends the upload with its `MAV_MISSION_*` code.
-//! The stored mission changes only when the last item has arrived ([`super::store`]).
+//! (`crate::mission::validate`); the first bad one ends the upload with its `MAV_MISSION_*` code.
+//! The stored mission changes only when the last item has arrived (`crate::mission::store`).
 //! One upload at a time: a second station is answered MAV_MISSION_DENIED meanwhile.
 //!
 //! Download is stateless: MISSION_REQUEST_LIST is answered with MISSION_COUNT, and each
@@ -13,14 +13,14 @@
 //! is never below 1. Only `MAV_MISSION_TYPE_MISSION` is stored: fence and rally lists are
 //! reported empty and their uploads refused as unsupported.
 
-use crate::gcs::reply::{Peer, Reply};
+use super::reply::{Peer, Reply};
 use crate::mavlink::consts::{mission_result as mr, mission_type};
-use crate::mission_item::MissionItem;
 use crate::storage::Storage;
-use crate::time::Micros;
+use crate::types::mission_item::MissionItem;
+use crate::types::time::Micros;
 
-use super::store::{MissionStore, StoreError, WriteSlots};
-use super::validate::validate;
+use crate::mission::store::{MissionStore, StoreError, WriteSlots};
+use crate::mission::validate::validate;
 
 /// Re-request the expected item after this long without it (MAVLink mission protocol and
 /// ArduPilot: about 1 s).
