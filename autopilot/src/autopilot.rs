@@ -18,7 +18,8 @@ use crate::gcs::host_impl::CoreHost;
 use crate::gcs::{Gcs, LinkId};
 use crate::mavlink::{Header, MavMessage};
 use crate::mission::{Mission, MissionStore};
-use crate::params::{ParamError, Params};
+use crate::gcs::host::SetParamError;
+use crate::params::Params;
 use crate::scheduler::{Scheduler, Task};
 use crate::storage::{Storage, StorageError};
 use crate::types::actuators::ActuatorCommands;
@@ -26,7 +27,7 @@ use crate::types::sensors::{
     AirspeedSample, BaroSample, BatterySample, GpsFix, ImuSample, MagSample, RcInput,
 };
 use crate::types::time::Micros;
-use crate::vehicle::Vehicle;
+use crate::flight::Vehicle;
 use core::mem::MaybeUninit;
 use core::ptr::addr_of_mut;
 
@@ -227,10 +228,14 @@ impl<S: Storage> Autopilot<S> {
         &mut self.gcs
     }
 
-    /// The next deadline: call `update` at or after it.
-    pub fn poll_at(&self) -> Micros {
-        let ground = self.gcs.poll_at().unwrap_or(Micros(u64::MAX));
-        self.scheduler.poll_at().min(ground)
+    /// When `update` is next due: the earliest task or ground-side deadline, never before
+    /// `now` (an overdue one gives `now`), so a shell can sleep `at - now` without checks.
+    /// `None` would mean nothing is scheduled; the flight tasks always are, so a running
+    /// autopilot always answers `Some`.
+    pub fn poll_at(&self, now: Micros) -> Option<Micros> {
+        let tasks = self.scheduler.poll_at();
+        let next = self.gcs.poll_at().map_or(tasks, |ground| ground.min(tasks));
+        Some(next.max(now))
     }
 
     /// Actuator commands in wire order.
@@ -256,19 +261,10 @@ impl<S: Storage> Autopilot<S> {
         &mut self.params
     }
 
-    /// Set one parameter by index and persist it (PARAM_SET). Writes the whole block the first
-    /// time (empty storage), afterwards only the changed record.
-    pub fn set_param(&mut self, index: usize, value: f32) -> Result<(), ParamError> {
-        self.params.set_index(index, value)?;
-        let r = if self.loaded_params == 0 {
-            self.params.save(&mut self.storage, PARAMS_OFFSET)
-        } else {
-            self.params.save_one(&mut self.storage, PARAMS_OFFSET, index)
-        };
-        if r.is_ok() {
-            self.loaded_params = crate::params::COUNT;
-        }
-        Ok(())
+    /// Set one parameter by index and persist it, as PARAM_SET does.
+    /// `Err(NotSaved)`: the value is in force but will not survive a restart.
+    pub fn set_param(&mut self, index: usize, value: f32) -> Result<(), SetParamError> {
+        self.ground().1.set_and_save_param(index, value)
     }
 
     /// Persist every parameter.
@@ -335,6 +331,54 @@ mod tests {
     }
 
     #[test]
+    fn poll_at_is_the_next_task_deadline_and_never_in_the_past() {
+        let mut ap = Autopilot::new(RamStorage::<2048>::new(), Micros(0));
+        assert_eq!(ap.poll_at(Micros(0)), Some(Micros(0)));
+        ap.update(Micros(0));
+        let fast_us = (1.0e6 / ap.params().get(ParamId::SCHED_FAST_HZ)) as u64;
+        assert_eq!(ap.poll_at(Micros(0)), Some(Micros(fast_us)));
+        // Overdue: now.
+        assert_eq!(ap.poll_at(Micros(7 * fast_us)), Some(Micros(7 * fast_us)));
+        // Jumping from deadline to deadline: each update consumes what was due (no busy
+        // loop), and a second of flight takes the fast steps plus a few ground deadlines.
+        let mut now = Micros(0);
+        let mut wakeups = 0;
+        while now < Micros(1_000_000) {
+            now = ap.poll_at(now).unwrap();
+            ap.update(now);
+            assert!(ap.poll_at(now).unwrap() > now, "still due after update at {now:?}");
+            wakeups += 1;
+        }
+        assert!((100..=200).contains(&wakeups), "{wakeups} wake-ups in 1 s");
+    }
+
+    /// Storage whose writes fail (a worn EEPROM, a full disk).
+    struct ReadOnlyStorage(RamStorage<2048>);
+
+    impl Storage for ReadOnlyStorage {
+        fn capacity(&self) -> usize {
+            self.0.capacity()
+        }
+        fn read(&mut self, offset: usize, buf: &mut [u8]) -> Result<(), StorageError> {
+            self.0.read(offset, buf)
+        }
+        fn write(&mut self, _offset: usize, _data: &[u8]) -> Result<(), StorageError> {
+            Err(StorageError::Io)
+        }
+    }
+
+    #[test]
+    fn set_param_reports_a_failed_save_and_keeps_the_value() {
+        let mut ap = Autopilot::new(ReadOnlyStorage(RamStorage::new()), Micros(0));
+        let i = ParamId::Q_A_RAT_RLL_P as usize;
+        assert_eq!(ap.set_param(i, 3.5), Err(SetParamError::NotSaved));
+        assert_eq!(ap.params().get(ParamId::Q_A_RAT_RLL_P), 3.5);
+        assert_eq!(ap.loaded_params(), 0);
+        assert!(matches!(ap.set_param(i, -1.0), Err(SetParamError::Rejected(_))));
+        assert_eq!(ap.params().get(ParamId::Q_A_RAT_RLL_P), 3.5);
+    }
+
+    #[test]
     fn init_in_place_overwrites_a_dirty_slot_like_new() {
         let mut ap = Autopilot::new(RamStorage::<2048>::new(), Micros(0));
         ap.set_param(ParamId::SYSID_THISMAV as usize, 7.0).unwrap();
@@ -350,7 +394,7 @@ mod tests {
         assert_eq!(ap2.params(), fresh.params());
         assert_eq!(ap2.loaded_params(), crate::params::COUNT);
         assert_eq!(ap2.gcs().system_id(), 7);
-        assert_eq!(ap2.poll_at(), fresh.poll_at());
+        assert_eq!(ap2.poll_at(Micros(5)), fresh.poll_at(Micros(5)));
         assert_eq!(ap2.vehicle().status(), fresh.vehicle().status());
     }
 }

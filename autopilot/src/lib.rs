@@ -46,7 +46,7 @@ pub mod scheduler;
 pub mod sitl;
 pub mod storage;
 pub mod types;
-pub mod vehicle;
+pub mod flight;
 
 // The value types at the crate root too, so a shell writes `pacflyer_autopilot::sensors::..`.
 pub use types::{actuators, mission_item, modes, sensors, time};

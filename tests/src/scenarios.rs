@@ -9,7 +9,7 @@ use pacflyer_autopilot::control::mixer::{self, MixerGeometry};
 use pacflyer_autopilot::math::{Vec3, RAD_TO_DEG};
 use pacflyer_autopilot::modes::FlightMode;
 use pacflyer_autopilot::params::{ParamId, Params};
-use pacflyer_autopilot::vehicle::LandedState;
+use pacflyer_autopilot::flight::LandedState;
 use pacflyer_plant::geo::geodetic_to_ned;
 use pacflyer_plant::{Airframe, Disturbance, InitialState, SimConfig};
 use std::io::Write;

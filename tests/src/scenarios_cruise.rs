@@ -26,7 +26,7 @@ use pacflyer_autopilot::estimation::Health;
 use pacflyer_autopilot::math::{Quat, Vec3, DEG_TO_RAD, GRAVITY_M_S2};
 use pacflyer_autopilot::params::{ParamId as P, Params};
 use pacflyer_autopilot::sensors::AirspeedSample;
-use pacflyer_autopilot::vehicle::VtolState;
+use pacflyer_autopilot::flight::VtolState;
 use pacflyer_plant::{Disturbance, InitialState, SimConfig};
 
 pub const NAMES: [&str; 5] = [

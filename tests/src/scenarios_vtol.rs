@@ -29,7 +29,7 @@ use pacflyer_autopilot::mavlink::messages::{MavMessage, HEARTBEAT_DATA};
 use pacflyer_autopilot::mission::{MissionItem, MissionStore};
 use pacflyer_autopilot::modes::FlightMode;
 use pacflyer_autopilot::time::Micros;
-use pacflyer_autopilot::vehicle::{CommandError, Goto, LandedState, VtolState};
+use pacflyer_autopilot::flight::{CommandError, Goto, LandedState, VtolState};
 use pacflyer_plant::{GeoOrigin, SimConfig};
 
 pub const NAMES: [&str; 8] = [

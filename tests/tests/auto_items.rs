@@ -6,7 +6,7 @@ use pacflyer_autopilot::autopilot::Autopilot;
 use pacflyer_autopilot::modes::FlightMode;
 use pacflyer_autopilot::params::ParamId;
 use pacflyer_autopilot::time::Micros;
-use pacflyer_autopilot::vehicle::auto::Phase;
+use pacflyer_autopilot::flight::auto::Phase;
 use pacflyer_plant::SimConfig;
 use pacflyer_tests::harness::{mission_item, storage_with_mission, Harness};
 use std::f64::consts::PI;

@@ -51,7 +51,7 @@ fn flights_are_deterministic() {
 #[test]
 fn pilot_flies_away_then_qrtl_lands_at_home() {
     use pacflyer_autopilot::modes::FlightMode;
-    use pacflyer_autopilot::vehicle::LandedState;
+    use pacflyer_autopilot::flight::LandedState;
     use pacflyer_plant::SimConfig;
     use pacflyer_tests::harness::{rc_input, Harness};
 

@@ -96,6 +96,15 @@ pub enum SetParamError {
     NotSaved,
 }
 
+impl core::fmt::Display for SetParamError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            SetParamError::Rejected(e) => write!(f, "not set: {e}"),
+            SetParamError::NotSaved => f.write_str("set, but not saved to storage"),
+        }
+    }
+}
+
 /// Raw GPS receiver state (GPS_RAW_INT).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct GpsRaw {

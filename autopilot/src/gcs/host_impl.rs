@@ -11,7 +11,7 @@ use crate::params::{Params, COUNT};
 use crate::storage::Storage;
 use crate::types::sensors::{GpsFixType, RcInput};
 use crate::types::time::Micros;
-use crate::vehicle::{ArmError, CommandError, Goto, ModeError, Vehicle};
+use crate::flight::{ArmError, CommandError, Goto, ModeError, Vehicle};
 
 use super::host::{
     GcsHost, GpsRaw, NavOutput, Position, Refusal, SetParamError, Telemetry, VehicleCommand,
@@ -29,6 +29,26 @@ pub struct CoreHost<'a, S: Storage> {
     pub params_offset: usize,
     /// The battery monitor (SYS_STATUS, BATTERY_STATUS, the battery arming check).
     pub battery: &'a crate::battery::BatteryMonitor,
+}
+
+impl<S: Storage> CoreHost<'_, S> {
+    /// Set one parameter and persist it: the whole block the first time (empty storage, so
+    /// later single writes have a header), afterwards only the changed record.
+    pub fn set_and_save_param(&mut self, index: usize, value: f32) -> Result<(), SetParamError> {
+        self.params.set_index(index, value).map_err(SetParamError::Rejected)?;
+        let saved = if *self.loaded_params == 0 {
+            self.params.save(self.storage, self.params_offset)
+        } else {
+            self.params.save_one(self.storage, self.params_offset, index)
+        };
+        match saved {
+            Ok(()) => {
+                *self.loaded_params = COUNT;
+                Ok(())
+            }
+            Err(_) => Err(SetParamError::NotSaved),
+        }
+    }
 }
 
 fn mode_refusal(e: ModeError) -> Refusal {
@@ -135,20 +155,7 @@ impl<S: Storage> GcsHost for CoreHost<'_, S> {
     }
 
     fn set_param(&mut self, _now: Micros, index: usize, value: f32) -> Result<(), SetParamError> {
-        self.params.set_index(index, value).map_err(SetParamError::Rejected)?;
-        // Empty storage: write the whole block first, so later single writes have a header.
-        let saved = if *self.loaded_params == 0 {
-            self.params.save(self.storage, self.params_offset)
-        } else {
-            self.params.save_one(self.storage, self.params_offset, index)
-        };
-        match saved {
-            Ok(()) => {
-                *self.loaded_params = COUNT;
-                Ok(())
-            }
-            Err(_) => Err(SetParamError::NotSaved),
-        }
+        self.set_and_save_param(index, value)
     }
 
     fn command(&mut self, now: Micros, cmd: VehicleCommand) -> Result<(), Refusal> {
@@ -284,7 +291,7 @@ impl<S: Storage> GcsHost for CoreHost<'_, S> {
                 nav_pitch_rad: st.nav.nav_pitch_rad,
                 // Desired heading: in hover the attitude target's yaw (ArduPlane's VTOL view
                 // sends the attitude target), in cruise the bearing the navigator steers to.
-                nav_bearing_rad: if st.vtol == crate::vehicle::VtolState::Mc {
+                nav_bearing_rad: if st.vtol == crate::flight::VtolState::Mc {
                     self.vehicle.attitude_target().attitude.yaw()
                 } else {
                     st.nav.target_bearing_rad

@@ -75,6 +75,16 @@ pub enum ParseError {
     BadFrame,
 }
 
+impl core::fmt::Display for ParseError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.write_str(match self {
+            ParseError::Crc => "checksum mismatch",
+            ParseError::UnknownId => "unknown message id",
+            ParseError::BadFrame => "malformed frame",
+        })
+    }
+}
+
 /// Incremental frame parser for one link. 281 bytes of state.
 pub struct FrameParser {
     buf: [u8; MAX_FRAME_LEN],

@@ -50,6 +50,15 @@ pub enum StoreError {
     Storage(StorageError),
 }
 
+impl core::fmt::Display for StoreError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            StoreError::NoSpace => f.write_str("mission too large for storage"),
+            StoreError::Storage(e) => write!(f, "mission not stored: {e}"),
+        }
+    }
+}
+
 impl From<StorageError> for StoreError {
     fn from(e: StorageError) -> Self {
         StoreError::Storage(e)

@@ -1,36 +1,49 @@
-//! The flight state machine: mode, arming, landed state, home, failsafes, and the per-task
-//! flight code that turns pilot input and mode into controller targets and actuator commands.
+//! The flight state machine: mode, arming, landed state and home, the two control stacks it
+//! drives, and AUTO. Requests (`request_*`, from the ground side and the tests) answer at
+//! once and change targets; the scheduled tasks ([`tasks`]: `fast`, `outer`, `medium`,
+//! `slow`, called by [`Autopilot`](crate::autopilot::Autopilot)) act on them.
 //!
-//! Requests (`request_*`) come from the GCS code and the RC shell and answer at once; they
-//! change targets that the scheduled tasks (`fast`, `outer`, `medium`, `slow`, called by
-//! [`Autopilot`](crate::autopilot::Autopilot)) act on.
+//! Where each part lives:
+//! - this file: the [`Vehicle`], its mode changes, arming and pre-arm checks, take-off and
+//!   land requests;
+//! - [`home`]: home, set on arming or by the ground, resolved into the estimator's NED frame;
+//! - [`targets`]: the point, height and heading the modes steer to;
+//! - [`hover`]: the hover stack (attitude cascade, mixer, position control) and the hover
+//!   modes' guidance;
+//! - [`fixed_wing`]: the one fixed-wing stack (cruise attitude, navigator, transition) and
+//!   the fixed-wing modes' guidance;
+//! - [`blend`]: which of the two flies, and the blend of both during a transition;
+//! - [`auto`]: AUTO over a [`MissionSource`](crate::mission::MissionSource);
+//! - [`vtol_commands`]: DO_VTOL_TRANSITION, DO_CHANGE_SPEED, DO_REPOSITION;
+//! - [`tasks`]: the scheduled tasks, the land detector and the failsafe actions;
+//! - [`rc`], [`land_detect`], [`events`], [`arming`], [`status`]: pilot input, touchdown,
+//!   texts, pre-arm results and the reported values.
 
 pub mod arming;
 pub mod auto;
-pub mod cruise;
+pub mod blend;
 pub mod events;
-mod flight;
-mod fw_commands;
+pub mod fixed_wing;
+pub mod home;
+pub mod hover;
 pub mod land_detect;
 pub mod rc;
 pub mod status;
+pub mod targets;
+pub mod tasks;
 #[cfg(test)]
 mod tests;
+pub mod vtol_commands;
 
 pub use arming::{ArmError, PreArmFailures};
 pub use events::{Severity, VehicleEvent};
-pub use fw_commands::Goto;
+pub use vtol_commands::Goto;
 pub use status::{
     BatteryStatus, CommandError, Home, LandedState, ModeError, NavStatus, VehicleStatus, VtolState,
 };
 
 use crate::battery::ArmBlock;
-use crate::control::attitude::{AttitudeController, AttitudeTarget};
-use crate::control::cruise::CruiseAttitude;
-use crate::control::mixer::{MixerGeometry, MixerLimits};
-use crate::control::navigation::Navigator;
-use crate::control::position::PositionController;
-use crate::control::transition::Transition;
+use crate::control::attitude::AttitudeTarget;
 use crate::estimation::{Estimator, Health, NavEstimate};
 use crate::failsafe::gcs::GcsFailsafe;
 use crate::params::{ParamId as P, Params};
@@ -39,6 +52,10 @@ use crate::types::modes::FlightMode;
 use crate::types::sensors::RcInput;
 use crate::types::time::Micros;
 use events::EventQueue;
+use fixed_wing::FwStack;
+use home::HomeNed;
+use hover::HoverStack;
+use targets::Targets;
 use land_detect::LandDetector;
 use rc::RcState;
 
@@ -71,69 +88,48 @@ impl RequestConfig {
     }
 }
 
-/// Home in the estimator's NED frame.
-#[derive(Clone, Copy, Debug, PartialEq)]
-struct HomeNed {
-    home: Home,
-    north_m: f32,
-    east_m: f32,
-    down_m: f32,
-    /// NED coordinates resolved against the origin.
-    resolved: bool,
+/// When each task last ran, for its time step.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+struct TaskClock {
+    fast: Option<Micros>,
+    outer: Option<Micros>,
+    medium: Option<Micros>,
+    outer_period_s: f32,
+}
+
+/// What the failsafes need between tasks.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+struct FailsafeInputs {
+    /// Last ground-station heartbeat (any link), for the GCS failsafe.
+    gcs_heartbeat: Option<Micros>,
+    gcs: GcsFailsafe,
+    /// The battery monitor's pre-arm verdict (`Autopilot` passes it before each use).
+    battery_block: Option<ArmBlock>,
 }
 
 pub struct Vehicle {
     mode: FlightMode,
     armed: bool,
     landed: LandedState,
-    est: Estimator,
-    att_ctl: AttitudeController,
-    pos_ctl: PositionController,
-    geom: MixerGeometry,
-    limits: MixerLimits,
-    att_target: AttitudeTarget,
-    /// Collective thrust demand from the outer loop, N.
-    thrust_n: f32,
-    outputs: ActuatorCommands,
     home: Option<HomeNed>,
-    /// Latched horizontal hold point (NE, m) and height (NED down, m).
-    hold_north_m: f32,
-    hold_east_m: f32,
-    hold_down_m: f32,
-    /// True while the pilot's sticks drive velocity / climb (the hold is re-latched on release).
-    stick_h_active: bool,
-    stick_v_active: bool,
-    yaw_target_rad: f32,
-    /// Take-off altitude target (NED down, m) while a take-off is in progress.
-    takeoff_down_m: Option<f32>,
-    land_det: LandDetector,
+    estimator: Estimator,
+    hover: HoverStack,
+    fw: FwStack,
+    targets: Targets,
+    /// AUTO's mission executor.
+    auto: auto::AutoState,
     rc: RcState,
+    land_detector: LandDetector,
+    failsafes: FailsafeInputs,
     events: EventQueue,
     cfg: RequestConfig,
-    nav: NavStatus,
+    nav_status: NavStatus,
+    clock: TaskClock,
+    outputs: ActuatorCommands,
     /// Seconds armed on the ground with the throttle low (auto-disarm).
-    idle_s: f32,
-    /// Descent commanded in the last outer step (for the land detector).
-    descending: bool,
-    /// Last ground-station heartbeat (any link), for the GCS failsafe.
-    gcs_heartbeat: Option<Micros>,
-    /// GCS failsafe already acted on the current loss.
-    gcs_fs: GcsFailsafe,
-    /// The battery monitor's pre-arm verdict (`Autopilot` passes it before each use).
-    battery_block: Option<ArmBlock>,
+    disarm_idle_s: f32,
     /// Health bits already reported by `slow`.
     reported_health: u16,
-    last_fast: Option<Micros>,
-    last_outer: Option<Micros>,
-    last_medium: Option<Micros>,
-    outer_period_s: f32,
-    /// AUTO's mission executor (auto.rs).
-    auto: auto::AutoState,
-    /// Fixed-wing side (cruise.rs): cruise attitude PIDs, navigator, transition, references.
-    cruise: CruiseAttitude,
-    navr: Navigator,
-    trans: Transition,
-    fw: cruise::FwState,
 }
 
 impl Vehicle {
@@ -142,42 +138,25 @@ impl Vehicle {
             mode: FlightMode::QStabilize,
             armed: false,
             landed: LandedState::OnGround,
-            est: Estimator::new(),
-            att_ctl: AttitudeController::new(),
-            pos_ctl: PositionController::new(),
-            geom: MixerGeometry::from_params(params),
-            limits: MixerLimits::default(),
-            att_target: AttitudeTarget::default(),
-            thrust_n: 0.0,
-            outputs: ActuatorCommands::SAFE,
             home: None,
-            hold_north_m: 0.0,
-            hold_east_m: 0.0,
-            hold_down_m: 0.0,
-            stick_h_active: false,
-            stick_v_active: false,
-            yaw_target_rad: 0.0,
-            takeoff_down_m: None,
-            land_det: LandDetector::default(),
+            estimator: Estimator::new(),
+            hover: HoverStack::new(params),
+            fw: FwStack::new(),
+            targets: Targets::default(),
+            auto: auto::AutoState::default(),
             rc: RcState::default(),
+            land_detector: LandDetector::default(),
+            failsafes: FailsafeInputs::default(),
             events: EventQueue::new(),
             cfg: RequestConfig::from_params(params),
-            nav: NavStatus::default(),
-            idle_s: 0.0,
-            descending: false,
-            gcs_heartbeat: None,
-            gcs_fs: GcsFailsafe::default(),
-            battery_block: None,
+            nav_status: NavStatus::default(),
+            clock: TaskClock {
+                outer_period_s: 1.0 / params.get(P::SCHED_OUTER_HZ),
+                ..TaskClock::default()
+            },
+            outputs: ActuatorCommands::SAFE,
+            disarm_idle_s: 0.0,
             reported_health: 0,
-            last_fast: None,
-            last_outer: None,
-            last_medium: None,
-            outer_period_s: 1.0 / params.get(P::SCHED_OUTER_HZ),
-            auto: auto::AutoState::default(),
-            cruise: CruiseAttitude::new(),
-            navr: Navigator::new(),
-            trans: Transition::new(),
-            fw: cruise::FwState::default(),
         }
     }
 
@@ -192,25 +171,21 @@ impl Vehicle {
     }
 
     pub fn estimate(&self) -> &NavEstimate {
-        self.est.estimate()
+        self.estimator.estimate()
     }
 
     pub fn estimator(&self) -> &Estimator {
-        &self.est
+        &self.estimator
     }
 
     /// Mutable estimator (sensor input goes through `Autopilot::handle_*`; tests use this to
     /// force a start attitude).
     pub fn estimator_mut(&mut self) -> &mut Estimator {
-        &mut self.est
+        &mut self.estimator
     }
 
     pub fn actuators(&self) -> ActuatorCommands {
         self.outputs
-    }
-
-    pub fn home(&self) -> Option<Home> {
-        self.home.map(|h| h.home)
     }
 
     /// The last valid RC input, for RC_CHANNELS (gcs-core).
@@ -224,7 +199,7 @@ impl Vehicle {
 
     /// The attitude target of the last outer step.
     pub fn attitude_target(&self) -> &AttitudeTarget {
-        &self.att_target
+        &self.hover.att_target
     }
 
     pub fn poll_event(&mut self) -> Option<VehicleEvent> {
@@ -232,19 +207,19 @@ impl Vehicle {
     }
 
     pub fn status(&self) -> VehicleStatus {
-        let now = self.last_fast.unwrap_or(Micros::ZERO);
+        let now = self.clock.fast.unwrap_or(Micros::ZERO);
         let fails = self.prearm_failures(now);
         let c = &self.outputs.0;
         VehicleStatus {
             mode: self.mode,
             armed: self.armed,
             landed: self.landed,
-            vtol: self.trans.state(),
+            vtol: self.fw.transition.state(),
             prearm_ok: fails.is_empty(),
             prearm_failures: fails,
-            health: self.est.estimate().health,
+            health: self.estimator.estimate().health,
             battery: None,
-            nav: self.nav,
+            nav: self.nav_status,
             throttle: (c[0] + c[1] + c[2]) * (1.0 / 3.0),
             rc_failsafe: self.rc.short_failsafe,
         }
@@ -258,23 +233,23 @@ impl Vehicle {
 
     /// Sensor input for the estimator (the `Autopilot` forwards `handle_*` here).
     pub fn sensors(&mut self) -> &mut Estimator {
-        &mut self.est
+        &mut self.estimator
     }
 
     /// The time of the last ground-station heartbeat (the `Autopilot` passes the GCS side's
     /// value before each medium task). `None`: never seen, so no GCS failsafe (as ArduPilot).
     pub fn set_gcs_heartbeat(&mut self, last: Option<Micros>) {
-        self.gcs_heartbeat = last;
+        self.failsafes.gcs_heartbeat = last;
     }
 
     /// The battery monitor's pre-arm check (`None`: passes, or no monitor). The `Autopilot`
     /// passes it before each task run and each ground command.
     pub fn set_battery_check(&mut self, block: Option<ArmBlock>) {
-        self.battery_block = block;
+        self.failsafes.battery_block = block;
     }
 
     pub(crate) fn outer_period_s(&self) -> f32 {
-        self.outer_period_s
+        self.clock.outer_period_s
     }
 
     // ----- requests -----
@@ -286,7 +261,7 @@ impl Vehicle {
         if mode == self.mode {
             return Ok(());
         }
-        let h = self.est.estimate().health;
+        let h = self.estimator.estimate().health;
         let on_ground_armed = self.armed && self.landed == LandedState::OnGround;
         match mode {
             FlightMode::Manual | FlightMode::Stabilize | FlightMode::Fbwa => {
@@ -306,7 +281,7 @@ impl Vehicle {
                 }
                 // In hover near home a transition would overfly it: QRTL (ArduPlane's
                 // Q_RTL_MODE 1 lands vertically anyway).
-                if !self.trans.fw_or_to_fw() && self.home_within_rtl_transition() {
+                if !self.fw.transition.fw_or_to_fw() && self.home_within_rtl_transition() {
                     mode = FlightMode::QRtl;
                     if mode == self.mode {
                         return Ok(());
@@ -325,7 +300,7 @@ impl Vehicle {
                     return Err(ModeError::NeedsMission);
                 }
                 self.auto.restart();
-                let p = self.est.estimate().pos_ned_m;
+                let p = self.estimator.estimate().pos_ned_m;
                 self.auto.set_previous_point([p.x, p.y]);
             }
             FlightMode::QLoiter | FlightMode::Guided => {
@@ -369,8 +344,8 @@ impl Vehicle {
         }
         self.armed = true;
         self.landed = LandedState::OnGround;
-        self.idle_s = 0.0;
-        self.takeoff_down_m = None;
+        self.disarm_idle_s = 0.0;
+        self.targets.takeoff_down_m = None;
         self.reset_controllers();
         // ArduPilot sets home where it arms (unless the GCS set one).
         if self.home.is_none() {
@@ -410,7 +385,7 @@ impl Vehicle {
         }
         let home_down = self.home.filter(|h| h.resolved).map_or(0.0, |h| h.down_m);
         let down = home_down - alt_m;
-        self.takeoff_down_m = Some(down);
+        self.targets.takeoff_down_m = Some(down);
         self.landed = LandedState::Takeoff;
         self.reset_controllers();
         self.latch_hold();
@@ -425,81 +400,28 @@ impl Vehicle {
 
     /// Return to launch: in FW, RTL (fly home, back transition, land); in hover, QRTL.
     pub fn request_rtl(&mut self, now: Micros) -> Result<(), CommandError> {
-        let m = if self.trans.fw_or_to_fw() { FlightMode::Rtl } else { FlightMode::QRtl };
+        let m = if self.fw.transition.fw_or_to_fw() { FlightMode::Rtl } else { FlightMode::QRtl };
         self.request_mode(now, m).map_err(CommandError::Mode)
     }
 
-    /// Set home (GCS `DO_SET_HOME`). Always inlined: 22 bytes of arguments would cross the
-    /// AVR backend's 18-byte stack-argument bug (firmware notes).
-    #[inline(always)]
-    pub fn set_home(&mut self, now: Micros, lat_e7: i32, lon_e7: i32, alt_msl_m: f32) {
-        let _ = now;
-        self.set_home_to(&Home { lat_e7, lon_e7, alt_msl_m });
-    }
-
-    /// Set home from a [`Home`] value.
-    pub fn set_home_to(&mut self, home: &Home) {
-        self.home =
-            Some(HomeNed { home: *home, north_m: 0.0, east_m: 0.0, down_m: 0.0, resolved: false });
-        self.resolve_home();
-        self.events.push(Severity::Info, "Home set");
-    }
-
-    // ----- internals shared with flight.rs -----
-
-    fn set_home_here(&mut self) {
-        let e = *self.est.estimate();
-        if self.est.origin().is_some() && e.health.has(Health::HORIZ_POS) {
-            self.home = Some(HomeNed {
-                home: Home { lat_e7: e.lat_e7, lon_e7: e.lon_e7, alt_msl_m: e.alt_msl_m },
-                north_m: e.pos_ned_m.x,
-                east_m: e.pos_ned_m.y,
-                down_m: e.pos_ned_m.z,
-                resolved: true,
-            });
-            self.est.set_home_down(e.pos_ned_m.z);
-        }
-    }
-
-    fn resolve_home(&mut self) {
-        let Some(o) = self.est.origin().copied() else { return };
-        if let Some(h) = self.home.as_mut() {
-            if !h.resolved {
-                let (n, e) = o.to_ne(h.home.lat_e7, h.home.lon_e7);
-                h.north_m = n;
-                h.east_m = e;
-                h.down_m = o.alt_msl_m - h.home.alt_msl_m;
-                h.resolved = true;
-                self.est.set_home_down(h.down_m);
-            }
-        }
-    }
+    // ----- internals shared with the task and stack files -----
 
     /// Hold the current position, height and heading.
     fn latch_hold(&mut self) {
-        let e = self.est.estimate();
-        self.hold_north_m = e.pos_ned_m.x;
-        self.hold_east_m = e.pos_ned_m.y;
-        self.hold_down_m = e.pos_ned_m.z;
-        self.yaw_target_rad = e.euler_rad.z;
-        self.stick_h_active = false;
-        self.stick_v_active = false;
+        self.targets.latch(self.estimator.estimate());
     }
 
     fn reset_controllers(&mut self) {
-        self.att_ctl.reset();
-        self.pos_ctl.reset();
-        self.land_det.reset();
-        self.limits = MixerLimits::default();
+        self.hover.reset();
+        self.land_detector.reset();
     }
 
     fn disarm(&mut self, text: &'static str) {
         self.armed = false;
         self.landed = LandedState::OnGround;
-        self.takeoff_down_m = None;
+        self.targets.takeoff_down_m = None;
         self.outputs = ActuatorCommands::SAFE;
-        self.trans = Transition::new();
-        self.fw.reset();
+        self.fw.reset_on_disarm();
         self.reset_controllers();
         self.events.push(Severity::Info, text);
     }
@@ -513,17 +435,17 @@ impl Vehicle {
         };
         // From one position-holding mode to another the held point stays (QLOITER -> QLAND
         // lands on the loiter point, not wherever the last gust left the vehicle).
-        let keep = holds_point(self.mode) && holds_point(mode) && !self.stick_h_active;
-        let (n, e) = (self.hold_north_m, self.hold_east_m);
+        let keep = holds_point(self.mode) && holds_point(mode) && !self.targets.stick_h;
+        let (n, e) = (self.targets.north_m, self.targets.east_m);
         self.mode = mode;
         // Hold where we are; modes refine their targets in the next outer step.
         self.latch_hold();
         if keep {
-            self.hold_north_m = n;
-            self.hold_east_m = e;
+            self.targets.north_m = n;
+            self.targets.east_m = e;
         }
         if mode != FlightMode::Guided && mode != FlightMode::QLoiter && mode != FlightMode::QHover {
-            self.takeoff_down_m = None;
+            self.targets.takeoff_down_m = None;
             if self.landed == LandedState::Takeoff {
                 self.landed = LandedState::InAir;
             }
@@ -535,7 +457,7 @@ impl Vehicle {
     /// The pre-arm checks now (ARMING_CHECK selects the sensor checks; the mode, throttle,
     /// RC-failsafe and battery checks always apply).
     pub fn prearm_failures(&self, now: Micros) -> PreArmFailures {
-        let h = self.est.estimate().health;
+        let h = self.estimator.estimate().health;
         let mask = self.cfg.arming_check;
         let all = mask & 1 != 0;
         let on = |bit: u16| all || mask & bit != 0;
@@ -581,7 +503,7 @@ impl Vehicle {
         } else if self.rc.seen() && !self.rc.throttle_low(now, self.cfg.fs_short_s) {
             f |= PreArmFailures::THROTTLE;
         }
-        f |= match self.battery_block {
+        f |= match self.failsafes.battery_block {
             None => 0,
             Some(ArmBlock::Unhealthy) => PreArmFailures::BATTERY_UNHEALTHY,
             Some(ArmBlock::LowVoltage) => PreArmFailures::BATTERY_LOW,

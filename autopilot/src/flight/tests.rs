@@ -8,7 +8,7 @@ use crate::storage::RamStorage;
 use crate::types::modes::FlightMode;
 use crate::types::sensors::{BaroSample, GpsFix, GpsFixType, ImuSample, MagSample, RcInput};
 use crate::types::time::Micros;
-use crate::vehicle::{ArmError, CommandError, LandedState, ModeError, PreArmFailures, VtolState};
+use crate::flight::{ArmError, CommandError, LandedState, ModeError, PreArmFailures, VtolState};
 
 type Ap = Autopilot<RamStorage<2048>>;
 
@@ -210,15 +210,12 @@ fn gcs_heartbeat_loss_returns_home_when_enabled() {
 #[test]
 fn fixed_wing_state_stays_small() {
     // SRAM budget of the cruise side in `Vehicle` (AVR: 8 KB in all; firmware notes).
-    use crate::control::{cruise::CruiseAttitude, navigation::Navigator, transition::Transition};
-    let fw = core::mem::size_of::<crate::vehicle::cruise::FwState>()
-        + core::mem::size_of::<Transition>()
-        + core::mem::size_of::<CruiseAttitude>()
-        + core::mem::size_of::<Navigator>();
+    // FwStack holds the cruise attitude loops, the navigator and the transition.
+    let fw = core::mem::size_of::<crate::flight::fixed_wing::FwStack>();
     println!(
         "fixed-wing state {fw} B, Vehicle {} B, AutoState {} B",
-        core::mem::size_of::<crate::vehicle::Vehicle>(),
-        core::mem::size_of::<crate::vehicle::auto::AutoState>()
+        core::mem::size_of::<crate::flight::Vehicle>(),
+        core::mem::size_of::<crate::flight::auto::AutoState>()
     );
     assert!(fw <= 140, "{fw} B");
 }

@@ -1,7 +1,7 @@
 //! Ground-station commands of VTOL flight: DO_VTOL_TRANSITION, DO_CHANGE_SPEED and
 //! DO_REPOSITION (gcs/host_impl.rs maps the errors to COMMAND_ACK results).
 
-use super::cruise::has_nav;
+use super::fixed_wing::has_nav;
 use super::{CommandError, LandedState, ModeError, Vehicle, VtolState};
 use crate::estimation::Health;
 use crate::math::f;
@@ -35,21 +35,21 @@ impl Vehicle {
     /// another fixed-wing mode the back transition to QLOITER (QHOVER without position).
     pub fn request_transition(&mut self, now: Micros, to_fw: bool) -> Result<(), CommandError> {
         self.flying_check()?;
-        match (self.trans.state(), to_fw) {
+        match (self.fw.transition.state(), to_fw) {
             (VtolState::TransitionToFw | VtolState::TransitionToMc, _) => {
                 Err(CommandError::InTransition)
             }
             (VtolState::Fw, true) => Ok(()),
             (VtolState::Mc | VtolState::Undefined, false) => Ok(()),
             (_, true) => {
-                if !self.est.estimate().health.has(Health::ATTITUDE) {
+                if !self.estimator.estimate().health.has(Health::ATTITUDE) {
                     return Err(CommandError::NoAttitude);
                 }
                 match self.mode {
                     FlightMode::Auto => self.start_forward(),
                     FlightMode::QLand | FlightMode::QRtl => return Err(CommandError::WrongMode),
                     m => {
-                        if !has_nav(self.est.estimate()) {
+                        if !has_nav(self.estimator.estimate()) {
                             return Err(CommandError::Mode(ModeError::NeedsPosition));
                         }
                         if m != FlightMode::Guided {
@@ -67,7 +67,7 @@ impl Vehicle {
                 match self.mode {
                     FlightMode::Auto | FlightMode::Guided => self.start_back(),
                     _ => {
-                        let m = if has_nav(self.est.estimate()) {
+                        let m = if has_nav(self.estimator.estimate()) {
                             FlightMode::QLoiter
                         } else {
                             FlightMode::QHover
@@ -94,11 +94,7 @@ impl Vehicle {
         if !(speed_m_s.is_finite() && speed_m_s > 0.0) {
             return Ok(());
         }
-        if airspeed {
-            self.fw.airspeed_m_s = speed_m_s;
-        } else {
-            self.fw.hover_speed_m_s = speed_m_s;
-        }
+        self.fw.set_speed(airspeed, speed_m_s);
         Ok(())
     }
 
@@ -106,10 +102,10 @@ impl Vehicle {
     /// FW); switches to GUIDED first as ArduPlane and PX4 do.
     pub fn request_goto(&mut self, now: Micros, g: &Goto) -> Result<(), CommandError> {
         self.flying_check()?;
-        let Some(o) = self.est.origin().copied() else {
+        let Some(o) = self.estimator.origin().copied() else {
             return Err(CommandError::Mode(ModeError::NeedsPosition));
         };
-        if !has_nav(self.est.estimate()) {
+        if !has_nav(self.estimator.estimate()) {
             return Err(CommandError::Mode(ModeError::NeedsPosition));
         }
         if self.mode != FlightMode::Guided {
@@ -117,18 +113,18 @@ impl Vehicle {
         }
         let (n, e) = o.to_ne(g.lat_e7, g.lon_e7);
         let home_down = self.home.filter(|h| h.resolved).map_or(0.0, |h| h.down_m);
-        self.hold_north_m = n;
-        self.hold_east_m = e;
-        self.hold_down_m = if g.alt_relative { home_down - g.alt_m } else { o.alt_msl_m - g.alt_m };
-        self.stick_h_active = false;
-        self.stick_v_active = false;
+        self.targets.north_m = n;
+        self.targets.east_m = e;
+        self.targets.down_m = if g.alt_relative { home_down - g.alt_m } else { o.alt_msl_m - g.alt_m };
+        self.targets.stick_h = false;
+        self.targets.stick_v = false;
         Ok(())
     }
 
     /// Home within the distance where RTL in hover is flown as QRTL.
     pub(super) fn home_within_rtl_transition(&self) -> bool {
         let Some(h) = self.home.filter(|h| h.resolved) else { return true };
-        let e = self.est.estimate();
+        let e = self.estimator.estimate();
         let (dn, de) = (h.north_m - e.pos_ned_m.x, h.east_m - e.pos_ned_m.y);
         f::sqrtf(dn * dn + de * de) < self.cfg.rtl_trans_m
     }

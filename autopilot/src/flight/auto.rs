@@ -16,6 +16,7 @@
 
 use crate::math::f;
 
+use super::blend::Loops;
 use super::events::EventQueue;
 use super::{LandedState, Severity, Vehicle};
 use crate::estimation::Health;
@@ -270,8 +271,8 @@ impl Vehicle {
             self.auto_touchdown();
             return;
         }
-        let e = *self.est.estimate();
-        let dt = self.outer_period_s;
+        let e = *self.estimator.estimate();
+        let dt = self.clock.outer_period_s;
         if self.auto.phase == Phase::Load {
             self.auto_load(p, src);
         }
@@ -282,14 +283,14 @@ impl Vehicle {
         match self.auto.phase {
             Phase::Load | Phase::End => {}
             Phase::Takeoff => {
-                if self.takeoff_down_m.is_none() && self.landed == LandedState::InAir {
+                if self.targets.takeoff_down_m.is_none() && self.landed == LandedState::InAir {
                     self.auto.mark_reached();
                     self.auto_advance();
                 }
             }
-            Phase::Fly if self.trans.fw_or_to_fw() => self.auto_fly_fw(p, dist_m),
+            Phase::Fly if self.fw.transition.fw_or_to_fw() => self.auto_fly_fw(p, dist_m),
             // Braking after a back transition: the hover checks start when it holds.
-            Phase::Fly if self.fw_flight() => {}
+            Phase::Fly if self.fw.outer_loops() == Loops::Blended => {}
             Phase::Fly => {
                 if dist_m < self.auto.radius_m && alt_err_m < ALT_REACHED_M {
                     match self.auto.command {
@@ -306,7 +307,7 @@ impl Vehicle {
                 }
             }
             Phase::Hold => {
-                let fw = self.trans.fw_or_to_fw();
+                let fw = self.fw.transition.fw_or_to_fw();
                 let spent = match self.auto.command {
                     // FW: the heading turned, (q sin(roll) + r cos(roll)) / cos(pitch); hover
                     // (no circle): the time the FW circle would take at AIRSPEED_CRUISE.
@@ -357,12 +358,12 @@ impl Vehicle {
     fn auto_fly_fw(&mut self, p: &Params, dist_m: f32) {
         match self.auto.command {
             cmd::NAV_LAND | cmd::NAV_VTOL_LAND | cmd::NAV_RETURN_TO_LAUNCH => {
-                let v = self.est.estimate().vel_ned_m_s;
+                let v = self.estimator.estimate().vel_ned_m_s;
                 let gs = f::sqrtf(v.x * v.x + v.y * v.y);
                 if dist_m < crate::control::transition::stopping_distance_m(p, &gs) {
                     self.start_back();
                     // Hover to the point at the height the back transition holds.
-                    self.auto.down_m = self.hold_down_m;
+                    self.auto.down_m = self.targets.down_m;
                 }
             }
             // A loiter item starts circling once on its circle, within WP_RADIUS as a waypoint
@@ -408,7 +409,7 @@ impl Vehicle {
         let alt_msl_m = match (it.frame, self.home) {
             (0 | 5, _) => it.z,
             (_, Some(h)) => h.home.alt_msl_m + it.z,
-            (_, None) => self.est.estimate().alt_msl_m - self.est.estimate().alt_rel_m + it.z,
+            (_, None) => self.estimator.estimate().alt_msl_m - self.estimator.estimate().alt_rel_m + it.z,
         };
         self.set_home_to(&super::Home { lat_e7: it.x, lon_e7: it.y, alt_msl_m });
     }
@@ -452,25 +453,25 @@ impl Vehicle {
                 return;
             }
         };
-        let e = *self.est.estimate();
+        let e = *self.estimator.estimate();
         let home = self.home.filter(|h| h.resolved);
         let home_down = home.map_or(e.pos_ned_m.z, |h| h.down_m);
         // Lat/lon 0/0: here (ArduPilot's take-off/land without a position).
         let (mut n, mut east) = (e.pos_ned_m.x, e.pos_ned_m.y);
         if it.x != 0 || it.y != 0 {
-            if let Some(o) = self.est.origin() {
+            if let Some(o) = self.estimator.origin() {
                 (n, east) = o.to_ne(it.x, it.y);
             }
         }
         // Altitude: frames 0/5 (global AMSL) against the origin, everything else relative.
-        let down = match (it.frame, self.est.origin()) {
+        let down = match (it.frame, self.estimator.origin()) {
             (0 | 5, Some(o)) => o.alt_msl_m - it.z,
             _ => home_down - it.z,
         };
         let item_r = if it.param2 > 0.0 { it.param2 } else { p.get(P::WP_RADIUS) };
         self.auto.radius_m = item_r.min(HOVER_RADIUS_MAX_M);
         // A FW leg starts at the previous item's point (in hover: here).
-        self.fw.leg_from = if self.trans.fw_or_to_fw() {
+        self.fw.leg_from = if self.fw.transition.fw_or_to_fw() {
             [self.auto.north_m, self.auto.east_m]
         } else {
             [e.pos_ned_m.x, e.pos_ned_m.y]
@@ -478,16 +479,16 @@ impl Vehicle {
         self.fw.reached = false;
         self.auto.command = it.command;
         self.auto.timer_s = 0.0;
-        self.stick_h_active = false;
-        self.stick_v_active = false;
-        let hold_down = self.hold_down_m;
+        self.targets.stick_h = false;
+        self.targets.stick_v = false;
+        let hold_down = self.targets.down_m;
         match it.command {
             cmd::NAV_TAKEOFF | cmd::NAV_VTOL_TAKEOFF => {
                 self.auto.north_m = e.pos_ned_m.x;
                 self.auto.east_m = e.pos_ned_m.y;
                 self.auto.down_m = down;
                 if self.landed == LandedState::OnGround {
-                    self.takeoff_down_m = Some(down);
+                    self.targets.takeoff_down_m = Some(down);
                     self.landed = LandedState::Takeoff;
                     self.reset_controllers();
                     self.latch_hold();
@@ -527,7 +528,7 @@ impl Vehicle {
                     cmd::NAV_LOITER_TO_ALT => -1.0,
                     _ => it.param1.max(0.0),
                 };
-                if it.command == cmd::NAV_LOITER_TO_ALT && !self.trans.fw_or_to_fw() {
+                if it.command == cmd::NAV_LOITER_TO_ALT && !self.fw.transition.fw_or_to_fw() {
                     self.auto.timer_s = 0.0;
                 }
                 self.auto.phase = Phase::Fly;
@@ -537,9 +538,9 @@ impl Vehicle {
             self.auto.north_m = e.pos_ned_m.x;
             self.auto.east_m = e.pos_ned_m.y;
         }
-        self.hold_north_m = self.auto.north_m;
-        self.hold_east_m = self.auto.east_m;
-        self.hold_down_m = self.auto.down_m;
+        self.targets.north_m = self.auto.north_m;
+        self.targets.east_m = self.auto.east_m;
+        self.targets.down_m = self.auto.down_m;
     }
 }
 

@@ -1,0 +1,110 @@
+//! Which stack flies, decided here and nowhere else, and the blend of the two during a
+//! transition (thesis §5.2; the transition itself is `control::transition`).
+//!
+//! - Fast task: the hover cascade alone only in plain hover with the front rotors up; in any
+//!   other VTOL state (or with the rotors tilted) [`Vehicle::fast_blended`] runs the hover
+//!   cascade with its rate target scaled by the hover weight `w`, the cruise attitude PIDs on
+//!   the surfaces, and [`blend`] of the two by `w` and the front tilt.
+//! - Outer task: the hover modes' guidance in plain hover; in FW, a transition, or while
+//!   braking after a back transition, the fixed-wing guidance (`fixed_wing.rs`) with the hover
+//!   references blended in by `w`.
+
+use super::fixed_wing::FwStack;
+use super::{Severity, Vehicle};
+use crate::control::cruise::{CruiseState, CruiseTarget};
+use crate::control::transition::{blend, BlendInput, FixedWingCommands, TransitionEvent};
+use crate::params::{ParamId as P, Params};
+use crate::types::actuators::{ActuatorCommands, AILERON, ELEVATOR, RUDDER};
+use crate::types::modes::FlightMode;
+use crate::types::time::Micros;
+use crate::types::VtolState;
+
+/// Which loops a task step runs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Loops {
+    /// The hover stack alone.
+    Hover,
+    /// Both stacks (fixed-wing guidance, or a transition's blend).
+    Blended,
+}
+
+impl FwStack {
+    /// The fast task's loops.
+    pub fn fast_loops(&self) -> Loops {
+        if self.transition.state() != VtolState::Mc || self.transition.tilt_deg() > 0.0 {
+            Loops::Blended
+        } else {
+            Loops::Hover
+        }
+    }
+
+    /// The outer task's loops: fixed-wing guidance in FW or a transition, or braking after
+    /// one (until the hover modes can hold).
+    pub fn outer_loops(&self) -> Loops {
+        if self.transition.state() != VtolState::Mc || self.braking() {
+            Loops::Blended
+        } else {
+            Loops::Hover
+        }
+    }
+}
+
+impl Vehicle {
+    /// Fast step with both stacks: the transition stepped, the hover cascade at weight `w`,
+    /// the cruise loops on the surfaces, and the two blended by `w` and the front tilt.
+    pub(super) fn fast_blended(&mut self, now: Micros, p: &Params, dt: f32) {
+        let e = *self.estimator.estimate();
+        let ev = self.fw.transition.update(p, &e.airspeed_m_s, &dt);
+        if let Some(ev) = ev {
+            self.events.push(Severity::Info, ev.text());
+            match ev {
+                TransitionEvent::Done => {
+                    let thr = self.fw.throttle() - p.get(P::TRIM_THROTTLE);
+                    self.fw.navigator.set_throttle_integrator(p, &thr);
+                }
+                // Q_TRANS_FAIL_ACT 0 (ArduPlane): land where it is.
+                TransitionEvent::Failed => self.enter_mode(FlightMode::QLand),
+                _ => {}
+            }
+        }
+        let w = self.fw.transition.hover_weight(p);
+        let mut hover = ActuatorCommands::SAFE;
+        self.hover.fly_weighted(p, &e, dt, w, &mut hover);
+        let cruise = self.fw.transition.cruise_active();
+        let mut fw = FixedWingCommands {
+            throttle: self.fw.throttle().min(self.fw.transition.throttle_limit(p)),
+            ..Default::default()
+        };
+        if cruise && self.mode == FlightMode::Manual {
+            // MANUAL: sticks straight to the surfaces (thesis §4.2.1).
+            let s = self.rc.sticks(now, p);
+            fw.surfaces.aileron = s.roll;
+            fw.surfaces.elevator = s.pitch;
+            fw.surfaces.rudder = s.yaw;
+            self.fw.cruise.reset();
+        } else if cruise {
+            if w >= 1.0 {
+                // The hover loops hold the attitude; no cruise integrator fights them.
+                self.fw.cruise.reset();
+            }
+            let eul = e.euler_rad;
+            let cs = CruiseState {
+                roll_rad: eul.x,
+                pitch_rad: eul.y,
+                rate_rad_s: [e.rate_rad_s.x, e.rate_rad_s.y, e.rate_rad_s.z],
+                airspeed_m_s: e.airspeed_m_s,
+                dt_s: dt,
+            };
+            let (roll_rad, pitch_rad) = self.fw.refs_rad();
+            let ct = CruiseTarget { roll_rad, pitch_rad, rudder_ff: 0.0 };
+            fw.surfaces = self.fw.cruise.update(p, &cs, &ct);
+        }
+        let b = BlendInput { w, tilt: self.fw.transition.tilt_command(), cruise };
+        self.outputs = blend(&hover, &fw, &b);
+        if !cruise {
+            for ch in [AILERON, ELEVATOR, RUDDER] {
+                self.outputs.0[ch] = 0.0;
+            }
+        }
+    }
+}

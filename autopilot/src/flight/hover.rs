@@ -1,0 +1,329 @@
+//! The hover stack and the hover modes' guidance (thesis §3.2).
+//!
+//! [`HoverStack`]: the attitude cascade, the decoupling mixer and the position/altitude
+//! controller, with the attitude target and thrust the outer step leaves for the fast step.
+//! The `impl Vehicle` below turns each hover mode (QSTABILIZE, QHOVER, QLOITER, GUIDED,
+//! QLAND, QRTL, AUTO in hover) into the stack's horizontal and vertical targets.
+
+use super::rc::Sticks;
+use super::{LandedState, Severity, Vehicle};
+use crate::control::attitude::{AttitudeController, AttitudeTarget};
+use crate::control::mixer::{self, MixerGeometry, MixerLimits};
+use crate::control::position::{HorizontalTarget, PositionController, PositionInput, VerticalTarget};
+use crate::estimation::{Health, NavEstimate};
+use crate::math::{f, Quat, Vec3, DEG_TO_RAD, GRAVITY_M_S2};
+use crate::params::{ParamId as P, Params};
+use crate::types::actuators::ActuatorCommands;
+use crate::types::modes::FlightMode;
+
+/// Horizontal distance to home at which QRTL starts its landing, m (assumed).
+const QRTL_LAND_RADIUS_M: f32 = 2.0;
+/// Height band in which a take-off counts as complete, m (assumed).
+const TAKEOFF_DONE_BAND_M: f32 = 0.5;
+
+/// The hover control stack.
+pub struct HoverStack {
+    pub attitude: AttitudeController,
+    pub position: PositionController,
+    pub geom: MixerGeometry,
+    /// Which mixer outputs saturated in the last fast step (the integrators stop there).
+    pub limits: MixerLimits,
+    /// The attitude target of the last outer step.
+    pub att_target: AttitudeTarget,
+    /// Collective thrust demand from the outer step, N.
+    pub thrust_n: f32,
+    /// A descent was commanded in the last outer step (for the land detector).
+    pub descending: bool,
+}
+
+impl HoverStack {
+    pub fn new(p: &Params) -> Self {
+        HoverStack {
+            attitude: AttitudeController::new(),
+            position: PositionController::new(),
+            geom: MixerGeometry::from_params(p),
+            limits: MixerLimits::default(),
+            att_target: AttitudeTarget::default(),
+            thrust_n: 0.0,
+            descending: false,
+        }
+    }
+
+    /// Controller state cleared (arming, take-off, touchdown).
+    pub fn reset(&mut self) {
+        self.attitude.reset();
+        self.position.reset();
+        self.limits = MixerLimits::default();
+    }
+
+    /// One fast step in plain hover: attitude cascade and mixer into `out`.
+    pub fn fly(&mut self, p: &Params, e: &NavEstimate, dt: f32, out: &mut ActuatorCommands) {
+        let torque =
+            self.attitude.update(p, e.attitude, e.rate_rad_s, &self.att_target, dt, &self.limits);
+        let (forces, limits) = mixer::mix(&self.geom, self.thrust_n, torque);
+        self.limits = limits;
+        mixer::to_commands(&self.geom, &forces, out);
+    }
+
+    /// One fast step with the rate target scaled by the hover weight `w` (transitions): the
+    /// hover share of the commands into `out`, or nothing (and the cascade reset) at `w` 0.
+    pub fn fly_weighted(
+        &mut self,
+        p: &Params,
+        e: &NavEstimate,
+        dt: f32,
+        w: f32,
+        out: &mut ActuatorCommands,
+    ) {
+        if w > 0.0 {
+            let rt = AttitudeController::rate_target_for(p, e.attitude, &self.att_target) * w;
+            let torque = self.attitude.update_rates(p, rt, e.rate_rad_s, dt, &self.limits);
+            let (forces, limits) = mixer::mix(&self.geom, self.thrust_n, torque);
+            self.limits = limits;
+            mixer::to_commands(&self.geom, &forces, out);
+        } else {
+            self.attitude.reset();
+        }
+    }
+}
+
+impl Vehicle {
+    /// Hover thrust from the mass parameter, N.
+    pub(super) fn hover_thrust_n(p: &Params) -> f32 {
+        p.get(P::AF_MASS) * GRAVITY_M_S2
+    }
+
+    /// Outer step of the hover modes: targets of the mode -> attitude target and thrust.
+    pub(super) fn outer_hover(
+        &mut self,
+        p: &Params,
+        sticks: &Sticks,
+        e: &NavEstimate,
+        dt: f32,
+        yaw_rate: f32,
+    ) {
+        let e = *e;
+        let yaw_now = e.euler_rad.z;
+
+        let hover_n = Self::hover_thrust_n(p);
+        let angle_max = p.get(P::Q_ANGLE_MAX) * DEG_TO_RAD;
+        let pos_ok = e.health.has(Health::HORIZ_POS);
+        let alt_ok = e.health.has(Health::VERT_POS);
+        let mut roll = sticks.roll * angle_max;
+        let mut pitch = sticks.pitch * angle_max;
+        self.hover.descending = false;
+
+        match self.mode {
+            FlightMode::QStabilize => {
+                self.hover.thrust_n = throttle_curve(p, &self.hover.geom, sticks.throttle, hover_n);
+                self.hover.descending = sticks.throttle < 0.1;
+            }
+            FlightMode::QHover => {
+                let v = self.vertical_target(p, sticks.climb, e.pos_ned_m.z, alt_ok);
+                let input = PositionInput {
+                    h: HorizontalTarget::Velocity { north_m_s: 0.0, east_m_s: 0.0 },
+                    v,
+                    pos: e.pos_ned_m,
+                    vel: e.vel_ned_m_s,
+                    yaw_rad: yaw_now,
+                    dt_s: dt,
+                    speed_max_m_s: self.fw.hover_speed_limit(),
+                };
+                let (a_up, climb) = self.hover.position.vertical(p, &input, &self.hover.limits);
+                let tilt_cos = (f::cosf(roll) * f::cosf(pitch)).max(0.7);
+                self.hover.thrust_n = p.get(P::AF_MASS) * (GRAVITY_M_S2 + a_up) / tilt_cos;
+                self.hover.descending = climb < -0.05;
+                self.nav_status.alt_error_m = e.pos_ned_m.z - self.targets.down_m;
+            }
+            FlightMode::QLoiter
+            | FlightMode::Guided
+            | FlightMode::QLand
+            | FlightMode::QRtl
+            | FlightMode::Auto => {
+                let h = self.horizontal_target(p, sticks, &e, yaw_now);
+                let v = self.vertical_target(p, sticks.climb, e.pos_ned_m.z, alt_ok);
+                if let VerticalTarget::ClimbRate { up_m_s } = v {
+                    self.hover.descending = up_m_s < -0.05;
+                }
+                let input = PositionInput {
+                    h,
+                    v,
+                    pos: e.pos_ned_m,
+                    vel: e.vel_ned_m_s,
+                    yaw_rad: yaw_now,
+                    dt_s: dt,
+                    speed_max_m_s: self.fw.hover_speed_limit(),
+                };
+                if pos_ok {
+                    let out = self.hover.position.update(p, &input, &self.hover.limits);
+                    roll = out.roll_rad;
+                    pitch = out.pitch_rad;
+                    self.hover.thrust_n = out.thrust_n;
+                } else if e.health.has(Health::HORIZ_VEL)
+                    && sticks.roll == 0.0
+                    && sticks.pitch == 0.0
+                {
+                    // No position, a dead-reckoned velocity for a few seconds (after a back
+                    // transition without GPS): brake to rest on it.
+                    let input = PositionInput {
+                        h: HorizontalTarget::Velocity { north_m_s: 0.0, east_m_s: 0.0 },
+                        ..input
+                    };
+                    let out = self.hover.position.update(p, &input, &self.hover.limits);
+                    roll = out.roll_rad;
+                    pitch = out.pitch_rad;
+                    self.hover.thrust_n = out.thrust_n;
+                } else {
+                    // No position: level attitude (or the pilot's), altitude loop only.
+                    let (a_up, _) = self.hover.position.vertical(p, &input, &self.hover.limits);
+                    self.hover.thrust_n = p.get(P::AF_MASS) * (GRAVITY_M_S2 + a_up);
+                }
+                self.update_nav_status(&e, h);
+            }
+            // Fixed-wing modes fly in outer_fw; here only when on the ground or after a
+            // transition fell back to hover: land.
+            FlightMode::Manual | FlightMode::Stabilize | FlightMode::Fbwa | FlightMode::Rtl => {
+                self.enter_mode(FlightMode::QLand);
+            }
+        }
+        self.nav_status.nav_roll_rad = roll;
+        self.nav_status.nav_pitch_rad = pitch;
+        self.hover.att_target = AttitudeTarget {
+            attitude: Quat::from_euler(roll, pitch, self.targets.yaw_rad),
+            rate_ff_rad_s: Vec3::new(0.0, 0.0, yaw_rate),
+        };
+    }
+
+    /// The vertical target of the current mode; also completes a take-off.
+    fn vertical_target(
+        &mut self,
+        p: &Params,
+        climb_stick: f32,
+        down_m: f32,
+        alt_ok: bool,
+    ) -> VerticalTarget {
+        let up = p.get(P::Q_PILOT_SPD_UP);
+        let dn = p.get(P::Q_PILOT_SPD_DN);
+        if let Some(t) = self.targets.takeoff_down_m {
+            if (down_m - t).abs() < TAKEOFF_DONE_BAND_M {
+                self.targets.takeoff_down_m = None;
+                self.landed = LandedState::InAir;
+                self.targets.down_m = t;
+                self.events.push(Severity::Info, "Takeoff complete");
+            } else {
+                return VerticalTarget::Altitude {
+                    down_m: t,
+                    max_up_m_s: p.get(P::Q_WP_SPEED_UP),
+                    max_down_m_s: p.get(P::Q_WP_SPEED_DN),
+                };
+            }
+        }
+        match self.mode {
+            // AUTO's landing items descend as QLAND does (auto.rs).
+            FlightMode::QLand | FlightMode::Auto
+                if self.mode == FlightMode::QLand || self.auto.landing() =>
+            {
+                let above_home =
+                    self.home.filter(|h| h.resolved).map_or(-down_m, |h| h.down_m - down_m);
+                let rate = if above_home > p.get(P::Q_LAND_FINAL_ALT) {
+                    p.get(P::Q_WP_SPEED_DN)
+                } else {
+                    p.get(P::Q_LAND_SPEED)
+                };
+                VerticalTarget::ClimbRate { up_m_s: -rate }
+            }
+            _ if !alt_ok => VerticalTarget::ClimbRate {
+                up_m_s: climb_stick * if climb_stick > 0.0 { up } else { dn },
+            },
+            FlightMode::QHover | FlightMode::QLoiter if climb_stick != 0.0 => {
+                self.targets.stick_v = true;
+                VerticalTarget::ClimbRate {
+                    up_m_s: climb_stick * if climb_stick > 0.0 { up } else { dn },
+                }
+            }
+            _ => {
+                if self.targets.stick_v {
+                    self.targets.stick_v = false;
+                    self.targets.down_m = down_m;
+                }
+                VerticalTarget::Altitude {
+                    down_m: self.targets.down_m,
+                    max_up_m_s: up,
+                    max_down_m_s: dn,
+                }
+            }
+        }
+    }
+
+    /// The horizontal target of the position modes.
+    fn horizontal_target(
+        &mut self,
+        p: &Params,
+        sticks: &Sticks,
+        e: &NavEstimate,
+        yaw: f32,
+    ) -> HorizontalTarget {
+        match self.mode {
+            FlightMode::QLoiter if sticks.roll != 0.0 || sticks.pitch != 0.0 => {
+                self.targets.stick_h = true;
+                let v = p.get(P::Q_LOIT_SPEED);
+                // Stick forward (pitch negative) flies forward.
+                let fwd = -sticks.pitch * v;
+                let right = sticks.roll * v;
+                let (s, c) = f::sincosf(yaw);
+                HorizontalTarget::Velocity {
+                    north_m_s: c * fwd - s * right,
+                    east_m_s: s * fwd + c * right,
+                }
+            }
+            FlightMode::QRtl => {
+                let (hn, he) =
+                    self.home.filter(|h| h.resolved).map_or((0.0, 0.0), |h| (h.north_m, h.east_m));
+                let dn = hn - e.pos_ned_m.x;
+                let de = he - e.pos_ned_m.y;
+                if dn * dn + de * de < QRTL_LAND_RADIUS_M * QRTL_LAND_RADIUS_M {
+                    self.enter_mode(FlightMode::QLand);
+                    self.targets.north_m = hn;
+                    self.targets.east_m = he;
+                }
+                HorizontalTarget::Position { north_m: hn, east_m: he }
+            }
+            _ => {
+                if self.targets.stick_h {
+                    self.targets.stick_h = false;
+                    self.targets.north_m = e.pos_ned_m.x;
+                    self.targets.east_m = e.pos_ned_m.y;
+                }
+                HorizontalTarget::Position { north_m: self.targets.north_m, east_m: self.targets.east_m }
+            }
+        }
+    }
+
+    fn update_nav_status(&mut self, e: &NavEstimate, h: HorizontalTarget) {
+        if let HorizontalTarget::Position { north_m, east_m } = h {
+            let dn = north_m - e.pos_ned_m.x;
+            let de = east_m - e.pos_ned_m.y;
+            self.nav_status.wp_dist_m = f::sqrtf(dn * dn + de * de);
+            self.nav_status.target_bearing_rad = f::atan2f(de, dn);
+        } else {
+            self.nav_status.wp_dist_m = 0.0;
+        }
+        let target_down = self.targets.takeoff_down_m.unwrap_or(self.targets.down_m);
+        self.nav_status.alt_error_m = e.pos_ned_m.z - target_down;
+    }
+}
+
+/// QSTABILIZE throttle: stick 0..Q_THR_MID gives 0..hover thrust, the rest up to the total
+/// rotor limit (the shape of ArduPilot's throttle mid / hover learn, with a fixed hover).
+/// Always inlined: size-report.py found the out-of-line copy reading stack-passed arguments,
+/// which this AVR toolchain miscompiles (firmware notes F3/F4).
+#[inline(always)]
+fn throttle_curve(p: &Params, g: &MixerGeometry, stick: f32, hover_n: f32) -> f32 {
+    let mid = p.get(P::Q_THR_MID);
+    let max = 2.0 * g.f_max_front + g.f_max_rear;
+    if stick < mid {
+        hover_n * stick / mid
+    } else {
+        hover_n + (stick - mid) / (1.0 - mid) * (max - hover_n)
+    }
+}

@@ -1,0 +1,32 @@
+//! The point, height and heading the modes steer to. Mode changes latch them where the
+//! vehicle is; the modes' guidance (hover, fixed wing, AUTO, DO_REPOSITION) moves them.
+
+use crate::estimation::NavEstimate;
+
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Targets {
+    /// Horizontal hold point (NE, m from the origin) and height (NED down, m).
+    pub north_m: f32,
+    pub east_m: f32,
+    pub down_m: f32,
+    /// Heading target, rad.
+    pub yaw_rad: f32,
+    /// True while the pilot's sticks drive velocity / climb (the hold is re-latched on
+    /// release).
+    pub stick_h: bool,
+    pub stick_v: bool,
+    /// Take-off height (NED down, m) while a take-off is in progress.
+    pub takeoff_down_m: Option<f32>,
+}
+
+impl Targets {
+    /// Hold the current position, height and heading.
+    pub fn latch(&mut self, e: &NavEstimate) {
+        self.north_m = e.pos_ned_m.x;
+        self.east_m = e.pos_ned_m.y;
+        self.down_m = e.pos_ned_m.z;
+        self.yaw_rad = e.euler_rad.z;
+        self.stick_h = false;
+        self.stick_v = false;
+    }
+}

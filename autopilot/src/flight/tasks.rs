@@ -1,0 +1,221 @@
+//! The scheduled flight tasks of the vehicle (thesis app. A):
+//! - `fast` (100 Hz): attitude estimate, attitude cascade, mixer, actuator commands;
+//! - `outer` (50 Hz): position estimate, mode logic -> targets, position/altitude control;
+//! - `medium` (10 Hz): failsafes, land detector, auto-disarm, derived constants;
+//! - `slow` (1 Hz): housekeeping.
+
+
+use super::blend::Loops;
+use super::land_detect::LandInputs;
+use super::{LandedState, Severity, Vehicle};
+use crate::control::mixer::MixerGeometry;
+use crate::estimation::Health;
+use crate::failsafe::{self, Action, Situation};
+use crate::math::{wrap_pi, DEG_TO_RAD};
+use crate::params::{ParamId as P, Params};
+use crate::types::actuators::{ActuatorCommands, FRONT_LEFT_MOTOR, FRONT_RIGHT_MOTOR, REAR_MOTOR};
+use crate::types::modes::FlightMode;
+use crate::types::time::Micros;
+
+/// Largest heading lead of the yaw target over the estimate, rad (stops wind-up of the
+/// heading target when the yaw loop saturates; assumed 30 deg).
+const YAW_LEAD_MAX_RAD: f32 = 0.52;
+
+fn step_dt(now: Micros, last: &mut Option<Micros>, nominal_s: f32) -> f32 {
+    let dt = match *last {
+        Some(t) => now.secs_since(t),
+        None => nominal_s,
+    };
+    *last = Some(now);
+    dt.clamp(0.2 * nominal_s, 5.0 * nominal_s)
+}
+
+impl Vehicle {
+    /// Fast task: attitude estimate, then (armed and flying) the attitude cascade and mixer.
+    pub fn fast(&mut self, now: Micros, p: &Params) {
+        let dt = step_dt(now, &mut self.clock.fast, 1.0 / p.get(P::SCHED_FAST_HZ));
+        self.estimator.fast(now, dt, p);
+        if !self.armed {
+            self.outputs = ActuatorCommands::SAFE;
+            return;
+        }
+        if self.landed == LandedState::OnGround {
+            // Armed on the ground: props turning at idle, no control (ArduPilot's SPIN_ARM).
+            let idle = p.get(P::Q_M_SPIN_ARM);
+            self.outputs = ActuatorCommands::SAFE;
+            self.outputs.0[FRONT_RIGHT_MOTOR] = idle;
+            self.outputs.0[FRONT_LEFT_MOTOR] = idle;
+            self.outputs.0[REAR_MOTOR] = idle;
+            return;
+        }
+        match self.fw.fast_loops() {
+            Loops::Blended => self.fast_blended(now, p, dt),
+            Loops::Hover => self.hover.fly(p, self.estimator.estimate(), dt, &mut self.outputs),
+        }
+    }
+
+    /// Outer task: position estimate, mode logic, position and altitude control.
+    pub fn outer(&mut self, now: Micros, p: &Params) {
+        let dt = step_dt(now, &mut self.clock.outer, 1.0 / p.get(P::SCHED_OUTER_HZ));
+        self.estimator.outer(now, dt, p);
+        self.resolve_home();
+        if self.home.is_none() && self.estimator.estimate().health.has(Health::HORIZ_POS) {
+            self.set_home_here();
+        }
+        let e = *self.estimator.estimate();
+        let sticks = self.rc.sticks(now, p);
+        let yaw_now = e.euler_rad.z;
+        let yaw_rate = sticks.yaw * p.get(P::Q_A_RATE_Y_MAX) * DEG_TO_RAD;
+        if p.get(P::Q_A_ANG_YAW_P) > 0.0 {
+            let lead = wrap_pi(self.targets.yaw_rad + yaw_rate * dt - yaw_now);
+            self.targets.yaw_rad =
+                wrap_pi(yaw_now + lead.clamp(-YAW_LEAD_MAX_RAD, YAW_LEAD_MAX_RAD));
+        } else {
+            self.targets.yaw_rad = yaw_now;
+        }
+
+        if !self.armed {
+            self.latch_hold();
+            self.hover.thrust_n = 0.0;
+            self.hover.descending = false;
+            return;
+        }
+
+        if self.landed == LandedState::OnGround {
+            let pilot_takeoff = self.rc.healthy(now, p)
+                && match self.mode {
+                    FlightMode::QStabilize => sticks.throttle > 0.1,
+                    FlightMode::QHover | FlightMode::QLoiter => sticks.climb > 0.0,
+                    _ => false,
+                };
+            if !pilot_takeoff {
+                self.latch_hold();
+                self.hover.thrust_n = 0.0;
+                self.hover.descending = false;
+                return;
+            }
+            self.landed = LandedState::InAir;
+            self.reset_controllers();
+            self.latch_hold();
+        }
+        match self.fw.outer_loops() {
+            Loops::Blended => self.outer_fw(p, &sticks, dt),
+            Loops::Hover => self.outer_hover(p, &sticks, &e, dt, yaw_rate),
+        }
+    }
+
+    /// Medium task: derived constants, failsafes, land detector, auto-disarm.
+    pub fn medium(&mut self, now: Micros, p: &Params) {
+        let dt = step_dt(now, &mut self.clock.medium, 1.0 / p.get(P::SCHED_MED_HZ));
+        self.hover.geom = MixerGeometry::from_params(p);
+        self.cfg = super::RequestConfig::from_params(p);
+        self.clock.outer_period_s = 1.0 / p.get(P::SCHED_OUTER_HZ);
+        let was_short = self.rc.short_failsafe;
+        let long_edge = self.rc.check_failsafe(now, p);
+        let flying = self.armed && self.landed != LandedState::OnGround;
+        if self.rc.short_failsafe && !was_short {
+            self.events.push(Severity::Warning, "RC failsafe");
+        }
+        if long_edge {
+            let action = failsafe::rc::on_long_loss(&self.failsafe_situation());
+            self.apply_failsafe(now, action);
+        }
+        let gcs_lost = self.failsafes.gcs.check(now, self.failsafes.gcs_heartbeat, p, &self.failsafe_situation());
+        self.apply_failsafe(now, gcs_lost);
+        let pos_lost = failsafe::position::check(&self.failsafe_situation());
+        self.apply_failsafe(now, pos_lost);
+
+        if flying && self.landed != LandedState::Takeoff {
+            let auto_land = self.mode == FlightMode::Auto && self.auto.landing();
+            if self.mode == FlightMode::QLand || auto_land {
+                self.landed = LandedState::Landing;
+            }
+            let vd = self.estimator.estimate().vel_ned_m_s.z;
+            let hover = Self::hover_thrust_n(p);
+            let inputs = LandInputs {
+                descent_commanded: self.hover.descending,
+                vel_down_m_s: vd,
+                thrust_n: self.hover.thrust_n,
+                hover_thrust_n: hover,
+                dt_s: dt,
+            };
+            if self.land_detector.update(p, &inputs) {
+                self.landed = LandedState::OnGround;
+                self.reset_controllers();
+                self.events.push(Severity::Info, "Land complete");
+                if auto_land {
+                    // Before the disarm: MISSION_ITEM_REACHED precedes the disarmed heartbeat.
+                    self.auto_touchdown();
+                }
+                if self.mode == FlightMode::QLand || auto_land {
+                    self.disarm("Disarming: landed");
+                }
+            }
+        }
+
+        if self.armed
+            && self.landed == LandedState::OnGround
+            && self.rc.throttle_low(now, self.cfg.fs_short_s)
+        {
+            self.disarm_idle_s += dt;
+            let delay = p.get(P::DISARM_DELAY);
+            if delay > 0.0 && self.disarm_idle_s >= delay {
+                self.disarm("Auto disarmed");
+            }
+        } else {
+            self.disarm_idle_s = 0.0;
+        }
+    }
+
+    /// What the failsafes look at now.
+    pub fn failsafe_situation(&self) -> Situation {
+        Situation {
+            mode: self.mode,
+            flying: self.armed && self.landed != LandedState::OnGround,
+            fixed_wing: self.fw.transition.fw_or_to_fw(),
+            home_set: self.home.is_some(),
+            health: self.estimator.estimate().health,
+            landing: self.mode == FlightMode::QLand
+                || (self.mode == FlightMode::Auto && self.auto.landing()),
+        }
+    }
+
+    /// Carry out a failsafe's action (see [`failsafe::Action`]).
+    pub fn apply_failsafe(&mut self, now: Micros, action: Option<Action>) {
+        match action {
+            None => {}
+            Some(Action::Switch { mode, text }) => {
+                self.enter_mode(mode);
+                self.events.push(Severity::Critical, text);
+            }
+            Some(Action::Return { first }) => {
+                if self.request_mode(now, first).is_err()
+                    && self.request_mode(now, FlightMode::QRtl).is_err()
+                {
+                    let _ = self.request_mode(now, FlightMode::QLand);
+                }
+            }
+            Some(Action::Land) => {
+                // Always accepted.
+                let _ = self.request_mode(now, FlightMode::QLand);
+            }
+        }
+    }
+
+    /// Slow task: estimator milestones for the ground station (edges of the health bits).
+    pub fn slow(&mut self, _now: Micros, _p: &Params) {
+        let h = self.estimator.estimate().health.0;
+        let rose = h & !self.reported_health;
+        let fell = !h & self.reported_health;
+        if rose & Health::ATTITUDE != 0 {
+            self.events.push(Severity::Info, "AHRS: attitude converged");
+        }
+        if rose & Health::HORIZ_POS != 0 {
+            self.events.push(Severity::Info, "EKF: using GPS");
+        }
+        if fell & Health::GPS != 0 {
+            self.events.push(Severity::Warning, "GPS: fix lost");
+        }
+        self.reported_health = h;
+    }
+}
