@@ -3,22 +3,22 @@
 //!
 //! Call order for a shell (SITL, firmware, in-process harness), all with a monotonic `now`:
 //! 1. `handle_imu` / `handle_baro` / `handle_mag` / `handle_gps` / `handle_airspeed` /
-//!    `handle_rc` as inputs arrive (cheap: they store or sum samples);
-//! 2. `update(now)` at least as often as [`poll_at`](Autopilot::poll_at) asks; it runs every
+//!    `handle_rc` / `handle_battery` as inputs arrive (cheap: they store or sum samples), and
+//!    `handle_link_bytes(now, link, bytes)` with the bytes of a ground link as they arrive;
+//! 2. `update(now)` at the latest when [`poll_at`](Autopilot::poll_at) says; it runs every
 //!    task that is due, each a bounded amount of work;
-//! 3. `actuators()` for the outputs, `vehicle_mut().poll_event()` for texts.
-//!
-//! Ground links (gcs-core): `handle_link_bytes(now, link, bytes)` with bytes as they arrive
-//! on a link, and after `update`, `poll_link_bytes(link, buf)` until `None`, sending each
-//! frame. Vehicle texts then go out as STATUSTEXT (do not also drain `poll_event`).
+//! 3. `actuators()` for the outputs, and `poll_link_bytes(link, buf)` until `None`, sending
+//!    each frame (vehicle texts leave that way, as STATUSTEXT);
+//! 4. sleep until `poll_at(now)` or the next input.
 
 use crate::battery::BatteryMonitor;
 use crate::failsafe;
+use crate::flight::Vehicle;
+use crate::gcs::host::SetParamError;
 use crate::gcs::host_impl::CoreHost;
 use crate::gcs::{Gcs, LinkId};
 use crate::mavlink::{Header, MavMessage};
 use crate::mission::{Mission, MissionStore};
-use crate::gcs::host::SetParamError;
 use crate::params::Params;
 use crate::scheduler::{Scheduler, Task};
 use crate::storage::{Storage, StorageError};
@@ -27,7 +27,6 @@ use crate::types::sensors::{
     AirspeedSample, BaroSample, BatterySample, GpsFix, ImuSample, MagSample, RcInput,
 };
 use crate::types::time::Micros;
-use crate::flight::Vehicle;
 use core::mem::MaybeUninit;
 use core::ptr::addr_of_mut;
 
@@ -224,6 +223,29 @@ impl<S: Storage> Autopilot<S> {
         &self.gcs
     }
 
+    /// What only the shell can measure or knows, for the ground side: the main loop's load
+    /// in 0.1 % (SYS_STATUS `load`).
+    pub fn set_load_permille(&mut self, load: u16) {
+        self.gcs.set_load_permille(load);
+    }
+
+    /// Unix time at boot, us (SYSTEM_TIME): the wall clock (SITL) or GPS time (board).
+    pub fn set_unix_boot_us(&mut self, unix_us: u64) {
+        self.gcs.set_unix_boot_us(unix_us);
+    }
+
+    /// The board's unique id (AUTOPILOT_VERSION `uid`).
+    pub fn set_uid(&mut self, uid: u64) {
+        self.gcs.set_uid(uid);
+    }
+
+    /// A shell's own message (a driver fault, a dead plant) as STATUSTEXT on every link.
+    pub fn send_text(&mut self, severity: u8, text: &str) {
+        self.gcs.send_text(severity, text);
+    }
+
+    /// Direct access for tests; a shell uses the methods above.
+    #[cfg(any(test, feature = "test-support"))]
     pub fn gcs_mut(&mut self) -> &mut Gcs {
         &mut self.gcs
     }
@@ -247,6 +269,9 @@ impl<S: Storage> Autopilot<S> {
         &self.vehicle
     }
 
+    /// Direct access for tests and scenarios (requests without a ground station); the shells
+    /// go through `handle_*` and the ground side.
+    #[cfg(any(test, feature = "test-support"))]
     pub fn vehicle_mut(&mut self) -> &mut Vehicle {
         &mut self.vehicle
     }
@@ -257,6 +282,7 @@ impl<S: Storage> Autopilot<S> {
 
     /// Change parameters without persisting them (tests, scenarios). Derived constants follow
     /// within one medium-task period.
+    #[cfg(any(test, feature = "test-support"))]
     pub fn params_mut(&mut self) -> &mut Params {
         &mut self.params
     }
@@ -283,6 +309,7 @@ impl<S: Storage> Autopilot<S> {
         &self.storage
     }
 
+    #[cfg(any(test, feature = "test-support"))]
     pub fn storage_mut(&mut self) -> &mut S {
         &mut self.storage
     }
@@ -332,9 +359,17 @@ mod tests {
 
     #[test]
     fn poll_at_is_the_next_task_deadline_and_never_in_the_past() {
+        // A shell's step: update, then send whatever the ground side queued.
+        fn step(ap: &mut Autopilot<RamStorage<2048>>, now: Micros) {
+            ap.update(now);
+            let mut frame = [0u8; crate::mavlink::MIN_SERIALIZE_BUF];
+            for link in 0..crate::gcs::MAX_LINKS {
+                while ap.poll_link_bytes(link as LinkId, &mut frame).is_some() {}
+            }
+        }
         let mut ap = Autopilot::new(RamStorage::<2048>::new(), Micros(0));
         assert_eq!(ap.poll_at(Micros(0)), Some(Micros(0)));
-        ap.update(Micros(0));
+        step(&mut ap, Micros(0));
         let fast_us = (1.0e6 / ap.params().get(ParamId::SCHED_FAST_HZ)) as u64;
         assert_eq!(ap.poll_at(Micros(0)), Some(Micros(fast_us)));
         // Overdue: now.
@@ -345,7 +380,7 @@ mod tests {
         let mut wakeups = 0;
         while now < Micros(1_000_000) {
             now = ap.poll_at(now).unwrap();
-            ap.update(now);
+            step(&mut ap, now);
             assert!(ap.poll_at(now).unwrap() > now, "still due after update at {now:?}");
             wakeups += 1;
         }

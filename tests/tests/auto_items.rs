@@ -3,10 +3,10 @@
 //! NAV_LOITER_TURNS (counts turns: radians of heading in FW, the FW circle's time in hover).
 
 use pacflyer_autopilot::autopilot::Autopilot;
+use pacflyer_autopilot::flight::auto::Phase;
 use pacflyer_autopilot::modes::FlightMode;
 use pacflyer_autopilot::params::ParamId;
 use pacflyer_autopilot::time::Micros;
-use pacflyer_autopilot::flight::auto::Phase;
 use pacflyer_plant::SimConfig;
 use pacflyer_tests::harness::{mission_item, storage_with_mission, Harness};
 use std::f64::consts::PI;

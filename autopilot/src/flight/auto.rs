@@ -409,7 +409,9 @@ impl Vehicle {
         let alt_msl_m = match (it.frame, self.home) {
             (0 | 5, _) => it.z,
             (_, Some(h)) => h.home.alt_msl_m + it.z,
-            (_, None) => self.estimator.estimate().alt_msl_m - self.estimator.estimate().alt_rel_m + it.z,
+            (_, None) => {
+                self.estimator.estimate().alt_msl_m - self.estimator.estimate().alt_rel_m + it.z
+            }
         };
         self.set_home_to(&super::Home { lat_e7: it.x, lon_e7: it.y, alt_msl_m });
     }

@@ -18,16 +18,16 @@ use super::{Severity, Vehicle};
 use crate::control::attitude::AttitudeTarget;
 use crate::control::cruise::CruiseAttitude;
 use crate::control::navigation::Navigator;
-use crate::control::transition::Transition;
 use crate::control::navigation::{Lateral, NavInput, NavOutput, NavTarget};
 use crate::control::position::{HorizontalTarget, PositionInput, VerticalTarget};
+use crate::control::transition::Transition;
 use crate::control::transition::{self};
 use crate::estimation::{Health, NavEstimate};
+use crate::flight::rc::Sticks;
+use crate::flight::VtolState;
 use crate::math::{f, Quat, Vec3, DEG_TO_RAD, GRAVITY_M_S2};
 use crate::params::{ParamId as P, Params};
 use crate::types::modes::FlightMode;
-use crate::flight::rc::Sticks;
-use crate::flight::VtolState;
 
 /// Lowest cos(roll) cos(pitch) cos(tilt) the hover thrust is divided by (FwStack's 0.5: at
 /// larger angles the rotors cannot hold the height anyway).

@@ -9,7 +9,9 @@ use super::rc::Sticks;
 use super::{LandedState, Severity, Vehicle};
 use crate::control::attitude::{AttitudeController, AttitudeTarget};
 use crate::control::mixer::{self, MixerGeometry, MixerLimits};
-use crate::control::position::{HorizontalTarget, PositionController, PositionInput, VerticalTarget};
+use crate::control::position::{
+    HorizontalTarget, PositionController, PositionInput, VerticalTarget,
+};
 use crate::estimation::{Health, NavEstimate};
 use crate::math::{f, Quat, Vec3, DEG_TO_RAD, GRAVITY_M_S2};
 use crate::params::{ParamId as P, Params};
@@ -294,7 +296,10 @@ impl Vehicle {
                     self.targets.north_m = e.pos_ned_m.x;
                     self.targets.east_m = e.pos_ned_m.y;
                 }
-                HorizontalTarget::Position { north_m: self.targets.north_m, east_m: self.targets.east_m }
+                HorizontalTarget::Position {
+                    north_m: self.targets.north_m,
+                    east_m: self.targets.east_m,
+                }
             }
         }
     }

@@ -37,10 +37,10 @@ pub mod vtol_commands;
 
 pub use arming::{ArmError, PreArmFailures};
 pub use events::{Severity, VehicleEvent};
-pub use vtol_commands::Goto;
 pub use status::{
     BatteryStatus, CommandError, Home, LandedState, ModeError, NavStatus, VehicleStatus, VtolState,
 };
+pub use vtol_commands::Goto;
 
 use crate::battery::ArmBlock;
 use crate::control::attitude::AttitudeTarget;
@@ -55,9 +55,9 @@ use events::EventQueue;
 use fixed_wing::FwStack;
 use home::HomeNed;
 use hover::HoverStack;
-use targets::Targets;
 use land_detect::LandDetector;
 use rc::RcState;
+use targets::Targets;
 
 /// Highest take-off altitude accepted, m above home (assumed: well inside a VLOS flight).
 const TAKEOFF_ALT_MAX_M: f32 = 500.0;
@@ -180,6 +180,7 @@ impl Vehicle {
 
     /// Mutable estimator (sensor input goes through `Autopilot::handle_*`; tests use this to
     /// force a start attitude).
+    #[cfg(any(test, feature = "test-support"))]
     pub fn estimator_mut(&mut self) -> &mut Estimator {
         &mut self.estimator
     }

@@ -4,7 +4,6 @@
 //! - `medium` (10 Hz): failsafes, land detector, auto-disarm, derived constants;
 //! - `slow` (1 Hz): housekeeping.
 
-
 use super::blend::Loops;
 use super::land_detect::LandInputs;
 use super::{LandedState, Severity, Vehicle};
@@ -120,7 +119,12 @@ impl Vehicle {
             let action = failsafe::rc::on_long_loss(&self.failsafe_situation());
             self.apply_failsafe(now, action);
         }
-        let gcs_lost = self.failsafes.gcs.check(now, self.failsafes.gcs_heartbeat, p, &self.failsafe_situation());
+        let gcs_lost = self.failsafes.gcs.check(
+            now,
+            self.failsafes.gcs_heartbeat,
+            p,
+            &self.failsafe_situation(),
+        );
         self.apply_failsafe(now, gcs_lost);
         let pos_lost = failsafe::position::check(&self.failsafe_situation());
         self.apply_failsafe(now, pos_lost);
@@ -188,13 +192,14 @@ impl Vehicle {
                 self.enter_mode(mode);
                 self.events.push(Severity::Critical, text);
             }
-            Some(Action::Return { first }) => {
+            // The return mode if it is possible, else QRTL, else QLAND (always accepted).
+            Some(Action::Return { first })
                 if self.request_mode(now, first).is_err()
-                    && self.request_mode(now, FlightMode::QRtl).is_err()
-                {
-                    let _ = self.request_mode(now, FlightMode::QLand);
-                }
+                    && self.request_mode(now, FlightMode::QRtl).is_err() =>
+            {
+                let _ = self.request_mode(now, FlightMode::QLand);
             }
+            Some(Action::Return { .. }) => {}
             Some(Action::Land) => {
                 // Always accepted.
                 let _ = self.request_mode(now, FlightMode::QLand);

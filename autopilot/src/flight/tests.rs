@@ -2,13 +2,13 @@
 //! standing level on the ground.
 
 use crate::autopilot::Autopilot;
+use crate::flight::{ArmError, CommandError, LandedState, ModeError, PreArmFailures, VtolState};
 use crate::math::GRAVITY_M_S2;
 use crate::params::ParamId;
 use crate::storage::RamStorage;
 use crate::types::modes::FlightMode;
 use crate::types::sensors::{BaroSample, GpsFix, GpsFixType, ImuSample, MagSample, RcInput};
 use crate::types::time::Micros;
-use crate::flight::{ArmError, CommandError, LandedState, ModeError, PreArmFailures, VtolState};
 
 type Ap = Autopilot<RamStorage<2048>>;
 

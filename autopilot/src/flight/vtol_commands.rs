@@ -115,7 +115,8 @@ impl Vehicle {
         let home_down = self.home.filter(|h| h.resolved).map_or(0.0, |h| h.down_m);
         self.targets.north_m = n;
         self.targets.east_m = e;
-        self.targets.down_m = if g.alt_relative { home_down - g.alt_m } else { o.alt_msl_m - g.alt_m };
+        self.targets.down_m =
+            if g.alt_relative { home_down - g.alt_m } else { o.alt_msl_m - g.alt_m };
         self.targets.stick_h = false;
         self.targets.stick_v = false;
         Ok(())

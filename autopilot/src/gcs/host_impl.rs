@@ -5,13 +5,13 @@
 //! `CommandError` to `MAV_RESULT`, `Health` to `MAV_SYS_STATUS_SENSOR` bits.
 
 use crate::estimation::Health;
+use crate::flight::{ArmError, CommandError, Goto, ModeError, Vehicle};
 use crate::mavlink::consts::{gps_fix, mav_state, result, sensor};
 use crate::mission::{Mission, MissionStore};
 use crate::params::{Params, COUNT};
 use crate::storage::Storage;
 use crate::types::sensors::{GpsFixType, RcInput};
 use crate::types::time::Micros;
-use crate::flight::{ArmError, CommandError, Goto, ModeError, Vehicle};
 
 use super::host::{
     GcsHost, GpsRaw, NavOutput, Position, Refusal, SetParamError, Telemetry, VehicleCommand,

@@ -1,17 +1,17 @@
 //! [`SitlCore`] for the real core, [`Autopilot`] over the storage file.
 
-use crate::actuators::ActuatorCommands;
-use crate::autopilot::Autopilot;
-use crate::gcs::{LinkId, COMPONENT_ID, MAX_LINKS};
+use pacflyer_autopilot::actuators::ActuatorCommands;
+use pacflyer_autopilot::autopilot::Autopilot;
+use pacflyer_autopilot::gcs::{LinkId, COMPONENT_ID, MAX_LINKS};
 
 /// MAVLink MAV_PARAM_TYPE_REAL32.
 const MAV_PARAM_TYPE_REAL32: u8 = 9;
-use crate::sensors::{BatterySample, GpsFix, RcInput};
-use crate::time::Micros;
+use pacflyer_autopilot::sensors::{BatterySample, GpsFix, RcInput};
+use pacflyer_autopilot::time::Micros;
 
-use super::core_if::SitlCore;
-use super::hil::SensorSet;
-use super::storage_file::FileStorage;
+use crate::core_if::SitlCore;
+use crate::hil::SensorSet;
+use crate::storage_file::FileStorage;
 
 pub struct CoreAdapter {
     ap: Autopilot<FileStorage>,
@@ -24,11 +24,11 @@ impl CoreAdapter {
         tracing::info!(loaded = ap.loaded_params(), uid, "parameters loaded from storage");
         // SITL "hardware": the uid of the storage file (a restart keeps it, two vehicles
         // differ); unix time at boot = now - core time, as ArduPilot's SITL GPS time.
-        ap.gcs_mut().set_uid(uid);
+        ap.set_uid(uid);
         let unix_now_us = std::time::SystemTime::now()
             .duration_since(std::time::UNIX_EPOCH)
             .map_or(0, |d| d.as_micros() as u64);
-        ap.gcs_mut().set_unix_boot_us(unix_now_us.saturating_sub(now.0));
+        ap.set_unix_boot_us(unix_now_us.saturating_sub(now.0));
         Self { ap }
     }
 
@@ -90,8 +90,8 @@ impl SitlCore for CoreAdapter {
         self.ap.update(now);
     }
 
-    fn poll_at(&self) -> Option<Micros> {
-        Some(self.ap.poll_at())
+    fn poll_at(&self, now: Micros) -> Option<Micros> {
+        self.ap.poll_at(now)
     }
 
     fn actuators(&self) -> ActuatorCommands {
@@ -111,8 +111,8 @@ impl SitlCore for CoreAdapter {
     }
 
     fn set_system_id(&mut self, now: Micros, id: u8) -> Result<(), String> {
-        use crate::mavlink::frame::{Header, Version};
-        use crate::mavlink::messages::{MavMessage, PARAM_SET_DATA};
+        use pacflyer_autopilot::mavlink::frame::{Header, Version};
+        use pacflyer_autopilot::mavlink::messages::{MavMessage, PARAM_SET_DATA};
         if self.system_id() == id {
             return Ok(());
         }
@@ -144,10 +144,10 @@ impl SitlCore for CoreAdapter {
     }
 
     fn set_load_permille(&mut self, load: u16) {
-        self.ap.gcs_mut().set_load_permille(load);
+        self.ap.set_load_permille(load);
     }
 
     fn send_statustext(&mut self, _now: Micros, severity: u8, text: &str) {
-        self.ap.gcs_mut().send_text(severity, text);
+        self.ap.send_text(severity, text);
     }
 }
