@@ -424,7 +424,7 @@ impl<C: SitlCore> Shell<C> {
         loop {
             let next = self
                 .core
-                .poll_at()
+                .poll_at(self.now)
                 .map_or(IDLE_TICK_US, |t| t.since(self.now).clamp(1, IDLE_TICK_US));
             let wake =
                 tokio::time::Instant::now() + Duration::from_secs_f64(next as f64 * 1e-6 / factor);
