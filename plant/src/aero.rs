@@ -12,6 +12,7 @@
 //! Rate damping and the aileron/rudder/elevator moments come out of the geometry: every strip
 //! sees its own local air velocity v + w x r. Downwash at the tail: eps = k * CL_wing.
 
+use crate::aero_strips::{Flow, StripBlocks, StripConst};
 use crate::airframe::Airframe;
 use nalgebra::Vector3;
 
@@ -122,6 +123,10 @@ pub struct AeroLoads {
 pub struct Aero {
     sections: Vec<Section>,
     strips: Vec<Strip>,
+    /// The same strips for `loads`: those without downwash first (the wing among them), then
+    /// those that see the wing's downwash.
+    plain_strips: StripBlocks,
+    downwash_strips: StripBlocks,
     downwash_per_cl: f64,
     wing_area_m2: f64,
     fuselage_drag_area_m2: Vector3<f64>,
@@ -229,9 +234,38 @@ impl Aero {
             downwash: false,
         });
         let f = &af.fuselage;
+        let sections = vec![wing, htail, vtail];
+        let (mut plain_strips, mut downwash_strips) = (Vec::new(), Vec::new());
+        for s in &strips {
+            let delta_per_surface = match s.control {
+                Control::None => [0.0, 0.0, 0.0],
+                Control::Aileron(sign) => [sign, 0.0, 0.0],
+                Control::Elevator => [0.0, -1.0, 0.0],
+                Control::Rudder => [0.0, 0.0, 1.0],
+            };
+            let c = StripConst {
+                pos_m: s.pos_m,
+                chord_dir: s.chord_dir,
+                normal: s.normal,
+                span_dir: s.span_dir,
+                area_m2: s.area_m2,
+                chord_m: s.chord_m,
+                section: sections[s.section].clone(),
+                tau: s.tau,
+                is_wing: s.section == 0,
+                delta_per_surface,
+            };
+            if s.downwash {
+                downwash_strips.push(c);
+            } else {
+                plain_strips.push(c);
+            }
+        }
         Aero {
-            sections: vec![wing, htail, vtail],
+            sections,
             strips,
+            plain_strips: StripBlocks::new(&plain_strips, 0.0),
+            downwash_strips: StripBlocks::new(&downwash_strips, ht.downwash_per_cl),
             downwash_per_cl: ht.downwash_per_cl,
             wing_area_m2: w.area_m2(),
             fuselage_drag_area_m2: Vector3::new(
@@ -248,8 +282,49 @@ impl Aero {
     }
 
     /// Loads for the CoG's velocity relative to the air `v_air_body` (body axes), body rates,
-    /// surface deflections and air density.
+    /// surface deflections and air density: the strip sums of `aero_strips` (equal to
+    /// `loads_reference` to rounding; `tests::fast_loads_match_reference`).
     pub fn loads(
+        &self,
+        v_air_body: &Vector3<f64>,
+        rates_body: &Vector3<f64>,
+        surf: &Surfaces,
+        rho_kg_m3: f64,
+    ) -> AeroLoads {
+        if rho_kg_m3 <= 0.0 {
+            return AeroLoads::default();
+        }
+        let mut flow = Flow {
+            v_air_body_m_s: *v_air_body,
+            rates_body_rad_s: *rates_body,
+            surfaces_rad: [surf.aileron_rad, surf.elevator_rad, surf.rudder_rad],
+            rho_kg_m3,
+            cl_wing: 0.0,
+        };
+        let a = self.plain_strips.loads(&flow);
+        let cl_wing = if a.wing_area_m2 > 0.0 { a.cl_area_m2 / a.wing_area_m2 } else { 0.0 };
+        flow.cl_wing = cl_wing;
+        let b = self.downwash_strips.loads(&flow);
+        AeroLoads {
+            force_body_n: a.force_body_n
+                + b.force_body_n
+                + self.fuselage_drag_n(v_air_body, rho_kg_m3),
+            torque_body_nm: a.torque_body_nm + b.torque_body_nm,
+            cl_wing,
+        }
+    }
+
+    /// Fuselage, booms, gear, stopped props: quadratic drag per body axis at the CoG.
+    fn fuselage_drag_n(&self, v_air_body: &Vector3<f64>, rho_kg_m3: f64) -> Vector3<f64> {
+        let speed = v_air_body.norm();
+        -0.5 * rho_kg_m3 * speed * self.fuselage_drag_area_m2.component_mul(v_air_body)
+    }
+
+    /// `loads` written out strip by strip as the section model reads (atan2, the blend's
+    /// exponentials and the flat plate's sine and cosine per strip): the reference the fast
+    /// path is checked against, and the model of the reference simulation
+    /// (`SimConfig::reference_physics`).
+    pub fn loads_reference(
         &self,
         v_air_body: &Vector3<f64>,
         rates_body: &Vector3<f64>,
@@ -290,10 +365,7 @@ impl Aero {
             }
         }
         out.cl_wing = if wing_area > 0.0 { cl_area / wing_area } else { 0.0 };
-        // Fuselage, booms, gear, stopped props: quadratic drag per body axis at the CoG.
-        let speed = v_air_body.norm();
-        let fus = -0.5 * rho_kg_m3 * speed * self.fuselage_drag_area_m2.component_mul(v_air_body);
-        out.force_body_n += fus;
+        out.force_body_n += self.fuselage_drag_n(v_air_body, rho_kg_m3);
         out
     }
 
@@ -332,6 +404,36 @@ impl Aero {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::rng::Pcg32;
+
+    /// The fast strip sums against the reference over random flow states: every angle of
+    /// attack and sideslip, hover to fast cruise, tumbling rates, full surface travel.
+    #[test]
+    fn fast_loads_match_reference() {
+        let aero = Aero::new(&Airframe::pacflyer());
+        let mut rng = Pcg32::new(3, 9);
+        let mut sym = |scale: f64| scale * (2.0 * rng.uniform() - 1.0);
+        let mut worst = 0.0f64;
+        for i in 0..20_000 {
+            let speed = [0.3, 3.0, 12.0, 25.0][i % 4];
+            let v = Vector3::new(sym(1.0), sym(1.0), sym(1.0)).normalize() * speed;
+            let w = Vector3::new(sym(3.0), sym(3.0), sym(3.0));
+            let surf =
+                Surfaces { aileron_rad: sym(0.44), elevator_rad: sym(0.17), rudder_rad: sym(0.35) };
+            let a = aero.loads(&v, &w, &surf, 1.15);
+            let r = aero.loads_reference(&v, &w, &surf, 1.15);
+            // Relative to the dynamic-pressure scale of the state (forces ~ q S).
+            let q = 0.5 * 1.15 * (speed + 3.0 * w.norm()).powi(2) * aero.wing_area_m2();
+            let d = (a.force_body_n - r.force_body_n)
+                .norm()
+                .max((a.torque_body_nm - r.torque_body_nm).norm() / 1.2)
+                / q;
+            worst = worst.max(d).max((a.cl_wing - r.cl_wing).abs());
+        }
+        assert!(worst < 1e-12, "largest scaled difference {worst:e}");
+        let zero = aero.loads(&Vector3::zeros(), &Vector3::zeros(), &Surfaces::default(), 1.2);
+        assert_eq!(zero.force_body_n, Vector3::zeros());
+    }
 
     #[test]
     fn wing_section_cl_max_near_airframe_value() {

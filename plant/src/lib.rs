@@ -8,10 +8,12 @@
 #![allow(clippy::needless_range_loop)]
 
 pub mod aero;
+mod aero_strips;
 pub mod airframe;
 pub mod battery;
 pub mod config;
 pub mod environment;
+pub mod fastmath;
 pub mod geo;
 pub mod ground;
 pub mod model;

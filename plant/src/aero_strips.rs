@@ -1,0 +1,286 @@
+//! The strip loads of `Aero::loads` in the form the physics loop evaluates: the same section
+//! model and geometry as `Aero::loads_reference`, arranged so that nothing per strip depends
+//! on the state except what must, four strips at a time in vector registers.
+//!
+//! Per strip the body-axis chord and normal directions c, n, their moment arms r x c, r x n and
+//! the pitching-moment axis (span direction times chord) are fixed at load time. With
+//! u = c.(v + w x r) = c.v + (r x c).w and likewise for the normal component, the air speed in
+//! the section plane is sqrt(u^2 + w^2) and the angle of attack atan2(w, u): its sine and cosine
+//! are w/V and u/V, so the flat-plate terms need no trigonometry. The lift direction is
+//! (w c - u n)/V and the drag direction -(u c + w n)/V, so each strip adds two scalar forces
+//! along c and n and one moment along its span. `fastmath` supplies atan2 and exp.
+//!
+//! The strips sit in blocks of `LANES` (structure of arrays, unused lanes with zero area) and
+//! every step is written lane by lane without branches, so the compiler emits vector code; on
+//! CPUs with AVX2 the same code is compiled a second time for 256-bit registers and chosen at
+//! run time. Neither uses fused multiply-add, so both give bit-identical results.
+
+use crate::aero::Section;
+use crate::fastmath;
+use nalgebra::Vector3;
+use std::f64::consts::PI;
+
+/// Strips per block: four f64 lanes fill one AVX2 register.
+const LANES: usize = 4;
+type Lanes = [f64; LANES];
+
+/// Air speed in the section plane below which a strip carries no load (as the reference).
+const STILL_AIR_M_S: f64 = 1e-6;
+
+/// One strip's load-time constants (the input to `StripBlocks::new`).
+#[derive(Clone, Debug)]
+pub(crate) struct StripConst {
+    pub pos_m: Vector3<f64>,
+    pub chord_dir: Vector3<f64>,
+    pub normal: Vector3<f64>,
+    pub span_dir: Vector3<f64>,
+    pub area_m2: f64,
+    pub chord_m: f64,
+    pub section: Section,
+    /// Control-surface effectiveness.
+    pub tau: f64,
+    /// Counted in the wing's mean lift coefficient.
+    pub is_wing: bool,
+    /// Deflection per aileron, elevator and rudder angle.
+    pub delta_per_surface: [f64; 3],
+}
+
+/// `LANES` strips, field by field.
+#[derive(Clone, Debug, Default)]
+struct Block {
+    chord: [Lanes; 3],
+    normal: [Lanes; 3],
+    arm_chord: [Lanes; 3],
+    arm_normal: [Lanes; 3],
+    /// Span direction times chord length.
+    moment_axis_m: [Lanes; 3],
+    half_area_m2: Lanes,
+    wing_area_m2: Lanes,
+    delta_per_surface: [Lanes; 3],
+    cl0: Lanes,
+    lift_slope: Lanes,
+    lift_slope_tau: Lanes,
+    cd0: Lanes,
+    induced_k: Lanes,
+    cm0: Lanes,
+    alpha_stall: Lanes,
+    blend: Lanes,
+    cd90: Lanes,
+}
+
+impl Block {
+    fn set(&mut self, l: usize, s: &StripConst) {
+        let arm_chord = s.pos_m.cross(&s.chord_dir);
+        let arm_normal = s.pos_m.cross(&s.normal);
+        let moment_axis = s.span_dir * s.chord_m;
+        for k in 0..3 {
+            self.chord[k][l] = s.chord_dir[k];
+            self.normal[k][l] = s.normal[k];
+            self.arm_chord[k][l] = arm_chord[k];
+            self.arm_normal[k][l] = arm_normal[k];
+            self.moment_axis_m[k][l] = moment_axis[k];
+            self.delta_per_surface[k][l] = s.delta_per_surface[k];
+        }
+        self.half_area_m2[l] = 0.5 * s.area_m2;
+        self.wing_area_m2[l] = if s.is_wing { s.area_m2 } else { 0.0 };
+        let sec = &s.section;
+        self.cl0[l] = sec.cl0;
+        self.lift_slope[l] = sec.lift_slope_per_rad;
+        self.lift_slope_tau[l] = sec.lift_slope_per_rad * s.tau;
+        self.cd0[l] = sec.cd0;
+        self.induced_k[l] = sec.induced_k;
+        self.cm0[l] = sec.cm0;
+        self.alpha_stall[l] = sec.alpha_stall_rad;
+        self.blend[l] = sec.blend_per_rad;
+        self.cd90[l] = sec.cd90;
+    }
+}
+
+/// A set of strips in blocks, all seeing the same downwash.
+#[derive(Clone, Debug, Default)]
+pub(crate) struct StripBlocks {
+    blocks: Vec<Block>,
+    /// Flow angle taken off by the downwash per unit mean wing lift coefficient.
+    downwash_per_cl: f64,
+}
+
+/// Sums over a set of strips.
+#[derive(Clone, Copy, Debug, Default)]
+pub(crate) struct StripSums {
+    pub force_body_n: Vector3<f64>,
+    pub torque_body_nm: Vector3<f64>,
+    /// Sum of lift coefficient times area over the wing strips, and their area.
+    pub cl_area_m2: f64,
+    pub wing_area_m2: f64,
+}
+
+/// The flow state the strips see.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Flow {
+    pub v_air_body_m_s: Vector3<f64>,
+    pub rates_body_rad_s: Vector3<f64>,
+    /// Aileron, elevator, rudder.
+    pub surfaces_rad: [f64; 3],
+    pub rho_kg_m3: f64,
+    /// Mean wing lift coefficient (for the strips that see downwash).
+    pub cl_wing: f64,
+}
+
+impl StripBlocks {
+    pub fn new(strips: &[StripConst], downwash_per_cl: f64) -> StripBlocks {
+        let mut blocks = vec![Block::default(); strips.len().div_ceil(LANES)];
+        for (i, s) in strips.iter().enumerate() {
+            blocks[i / LANES].set(i % LANES, s);
+        }
+        StripBlocks { blocks, downwash_per_cl }
+    }
+
+    /// Loads of all strips in `flow`.
+    pub fn loads(&self, flow: &Flow) -> StripSums {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU has just been checked to support AVX2.
+            return unsafe { self.loads_avx2(flow) };
+        }
+        self.loads_portable(flow)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn loads_avx2(&self, flow: &Flow) -> StripSums {
+        self.loads_portable(flow)
+    }
+
+    #[inline(always)]
+    fn loads_portable(&self, flow: &Flow) -> StripSums {
+        let eps = self.downwash_per_cl * flow.cl_wing;
+        let (se, ce) = if eps == 0.0 { (0.0, 1.0) } else { eps.sin_cos() };
+        let downwash = Downwash { eps_rad: eps, sin: se, cos: ce };
+        let mut acc = Accumulators::default();
+        for b in &self.blocks {
+            let out = block_loads(b, flow, &downwash);
+            acc.add(b, &out);
+        }
+        acc.sums()
+    }
+}
+
+/// The downwash angle and its sine and cosine.
+struct Downwash {
+    eps_rad: f64,
+    sin: f64,
+    cos: f64,
+}
+
+/// Per-lane results of one block.
+#[derive(Default)]
+struct BlockOut {
+    f_chord_n: Lanes,
+    f_normal_n: Lanes,
+    moment_nm_per_m: Lanes,
+    cl_area_m2: Lanes,
+}
+
+/// Lane-wise partial sums (kept apart until the end so the adds stay in vector registers).
+#[derive(Default)]
+struct Accumulators {
+    force: [Lanes; 3],
+    torque: [Lanes; 3],
+    cl_area: Lanes,
+    wing_area: Lanes,
+}
+
+impl Accumulators {
+    #[inline(always)]
+    fn add(&mut self, b: &Block, o: &BlockOut) {
+        for k in 0..3 {
+            for l in 0..LANES {
+                self.force[k][l] +=
+                    b.chord[k][l] * o.f_chord_n[l] + b.normal[k][l] * o.f_normal_n[l];
+                self.torque[k][l] += b.arm_chord[k][l] * o.f_chord_n[l]
+                    + b.arm_normal[k][l] * o.f_normal_n[l]
+                    + b.moment_axis_m[k][l] * o.moment_nm_per_m[l];
+            }
+        }
+        for l in 0..LANES {
+            self.cl_area[l] += o.cl_area_m2[l];
+            self.wing_area[l] += b.wing_area_m2[l];
+        }
+    }
+
+    fn sums(&self) -> StripSums {
+        let total = |x: &Lanes| x.iter().sum::<f64>();
+        StripSums {
+            force_body_n: Vector3::new(
+                total(&self.force[0]),
+                total(&self.force[1]),
+                total(&self.force[2]),
+            ),
+            torque_body_nm: Vector3::new(
+                total(&self.torque[0]),
+                total(&self.torque[1]),
+                total(&self.torque[2]),
+            ),
+            cl_area_m2: total(&self.cl_area),
+            wing_area_m2: total(&self.wing_area),
+        }
+    }
+}
+
+/// The section model (`Section::coefficients`) and strip forces for one block.
+#[inline(always)]
+fn block_loads(b: &Block, f: &Flow, dw: &Downwash) -> BlockOut {
+    let v = f.v_air_body_m_s;
+    let w = f.rates_body_rad_s;
+    let [da, de, dr] = f.surfaces_rad;
+    let mut out = BlockOut::default();
+    for l in 0..LANES {
+        let u_raw = b.chord[0][l] * v.x
+            + b.chord[1][l] * v.y
+            + b.chord[2][l] * v.z
+            + (b.arm_chord[0][l] * w.x + b.arm_chord[1][l] * w.y + b.arm_chord[2][l] * w.z);
+        let wn_raw = b.normal[0][l] * v.x
+            + b.normal[1][l] * v.y
+            + b.normal[2][l] * v.z
+            + (b.arm_normal[0][l] * w.x + b.arm_normal[1][l] * w.y + b.arm_normal[2][l] * w.z);
+        let v2_raw = u_raw * u_raw + wn_raw * wn_raw;
+        // Still air (and unused lanes): a harmless stand-in flow, and no load.
+        let live = v2_raw >= STILL_AIR_M_S * STILL_AIR_M_S;
+        let u = if live { u_raw } else { 1.0 };
+        let wn = if live { wn_raw } else { 0.0 };
+        let v2 = if live { v2_raw } else { 1.0 };
+        let k = if live { f.rho_kg_m3 * b.half_area_m2[l] } else { 0.0 };
+        let speed = v2.sqrt();
+        let inv_speed = 1.0 / speed;
+        let delta = b.delta_per_surface[0][l] * da
+            + b.delta_per_surface[1][l] * de
+            + b.delta_per_surface[2][l] * dr;
+        // Angle of attack: the geometric flow angle less the downwash, wrapped to (-pi, pi];
+        // its sine and cosine by the angle-difference formulas.
+        let mut alpha = fastmath::atan2(wn, u) - dw.eps_rad;
+        alpha = if alpha > PI { alpha - 2.0 * PI } else { alpha };
+        alpha = if alpha <= -PI { alpha + 2.0 * PI } else { alpha };
+        let (sg, cg) = (wn * inv_speed, u * inv_speed);
+        let sa = sg * dw.cos - cg * dw.sin;
+        let ca = cg * dw.cos + sg * dw.sin;
+        // Beard & McLain blend (`Section::separation`).
+        let e1 = fastmath::exp(-b.blend[l] * (alpha - b.alpha_stall[l]));
+        let e2 = fastmath::exp(b.blend[l] * (alpha + b.alpha_stall[l]));
+        let sigma = ((1.0 + e1 + e2) / ((1.0 + e1) * (1.0 + e2))).clamp(0.0, 1.0);
+        let cl_att = b.cl0[l] + b.lift_slope[l] * alpha + b.lift_slope_tau[l] * delta;
+        let cd_att = b.cd0[l] + b.induced_k[l] * cl_att * cl_att;
+        let cl_fp = b.cd90[l] * sa * ca;
+        let cd_fp = b.cd0[l] + b.cd90[l] * sa * sa;
+        let cm_fp = -0.25 * (cl_fp * ca + cd_fp * sa);
+        let cl = (1.0 - sigma) * cl_att + sigma * cl_fp;
+        let cd = (1.0 - sigma) * cd_att + sigma * cd_fp;
+        let cm = (1.0 - sigma) * b.cm0[l] + sigma * cm_fp;
+        // q S / V times the in-plane components gives the forces along chord and normal.
+        let kv = k * speed;
+        out.f_chord_n[l] = kv * (cl * wn - cd * u);
+        out.f_normal_n[l] = -kv * (cl * u + cd * wn);
+        out.moment_nm_per_m[l] = k * v2 * cm;
+        out.cl_area_m2[l] = if live { cl * b.wing_area_m2[l] } else { 0.0 };
+    }
+    out
+}

@@ -1,0 +1,133 @@
+//! `atan2` and `exp` as short branch-free polynomials for the aerodynamic strip loop.
+//!
+//! libm's versions cost 60-180 instructions a call and are opaque to the vectoriser; called
+//! per wing strip per Runge-Kutta stage they were a third of the plant's time. These agree
+//! with libm to a few units in the last place (see the tests): the strip loads they feed
+//! match the reference implementation to rounding.
+
+use std::f64::consts::{FRAC_PI_2, FRAC_PI_4, PI};
+
+/// tan(pi/8), where the argument is folded.
+const TAN_PI_8: f64 = 0.414_213_562_373_095_03;
+
+/// atan(t)/t as a polynomial in z = t^2 on 0 <= t <= tan(pi/8): least-squares fit on 20000
+/// Chebyshev nodes (degree 9 in z), largest error of t * P(t^2) against atan 6.1e-16.
+const ATAN_POLY: [f64; 10] = [
+    0.999_999_999_999_998_6,
+    -0.333_333_333_332_235_97,
+    0.199_999_999_789_149_06,
+    -0.142_857_126_925_146_77,
+    0.111_110_497_571_423_58,
+    -0.090_895_449_095_614_95,
+    0.076_736_813_581_931_37,
+    -0.065_068_149_194_722_41,
+    0.050_273_236_064_681_12,
+    -0.025_349_372_691_207_79,
+];
+
+/// Four-quadrant arctangent of y/x in (-pi, pi]; 0 for (0, 0).
+#[inline(always)]
+pub fn atan2(y: f64, x: f64) -> f64 {
+    let (ax, ay) = (x.abs(), y.abs());
+    let (lo, hi) = if ay > ax { (ax, ay) } else { (ay, ax) };
+    // Above tan(pi/8) fold with atan(t) = pi/4 + atan((t-1)/(t+1)), t = lo/hi: one division.
+    let folded = lo > TAN_PI_8 * hi;
+    let num = if folded { lo - hi } else { lo };
+    let den = if folded { lo + hi } else { hi };
+    let u = if den > 0.0 { num / den } else { 0.0 };
+    let z = u * u;
+    let mut p = ATAN_POLY[9];
+    for c in ATAN_POLY[..9].iter().rev() {
+        p = p * z + c;
+    }
+    let mut r = u * p + if folded { FRAC_PI_4 } else { 0.0 };
+    if ay > ax {
+        r = FRAC_PI_2 - r;
+    }
+    if x < 0.0 {
+        r = PI - r;
+    }
+    if y < 0.0 {
+        -r
+    } else {
+        r
+    }
+}
+
+/// Largest |x| passed to the exponential: e^708 is just below f64::MAX.
+const EXP_LIMIT: f64 = 708.0;
+/// 1.5 * 2^52: x + ROUND_MAGIC - ROUND_MAGIC is x rounded to the nearest integer.
+const ROUND_MAGIC: f64 = 6_755_399_441_055_744.0;
+/// ln 2 split into a part exact in 32 bits and the remainder (Cody-Waite reduction).
+const LN2_HI: f64 = 0.693_147_180_369_123_8;
+const LN2_LO: f64 = 1.908_214_929_270_587_7e-10;
+
+/// 1/k! for k = 0..=12.
+const INV_FACTORIAL: [f64; 13] = {
+    let mut t = [1.0; 13];
+    let mut k = 1;
+    while k < 13 {
+        t[k] = t[k - 1] / k as f64;
+        k += 1;
+    }
+    t
+};
+
+/// e^x for |x| <= 708 (larger arguments are clamped): x = k ln 2 + r with |r| <= ln2 / 2,
+/// e^r from its Taylor series to r^12 (truncation below 2e-16), times 2^k built in the
+/// exponent bits.
+#[inline(always)]
+pub fn exp(x: f64) -> f64 {
+    let x = x.clamp(-EXP_LIMIT, EXP_LIMIT);
+    // Adding 1.5 * 2^52 rounds to an integer (no rounding instruction needed) and leaves k in
+    // the low mantissa bits.
+    let shifted = x * std::f64::consts::LOG2_E + ROUND_MAGIC;
+    let k = shifted - ROUND_MAGIC;
+    let r = (x - k * LN2_HI) - k * LN2_LO;
+    let mut e = INV_FACTORIAL[12];
+    for c in INV_FACTORIAL[..12].iter().rev() {
+        e = e * r + c;
+    }
+    // |k| <= 1022 here, so 2^k is a normal number built from its exponent bits.
+    let k_int = shifted.to_bits().wrapping_sub(ROUND_MAGIC.to_bits()) as i64;
+    e * f64::from_bits(((k_int + 1023) as u64) << 52)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn atan2_matches_libm_over_the_circle() {
+        let mut worst = 0.0f64;
+        for i in 0..200_000 {
+            let a = -PI + 2.0 * PI * (i as f64 + 0.37) / 200_000.0;
+            for r in [1e-3, 1.0, 37.0] {
+                let (y, x) = (r * a.sin(), r * a.cos());
+                worst = worst.max((atan2(y, x) - y.atan2(x)).abs());
+            }
+        }
+        assert!(worst < 2e-15, "largest difference {worst:e}");
+        assert_eq!(atan2(0.0, 0.0), 0.0);
+        assert_eq!(atan2(0.0, -1.0), PI);
+        assert_eq!(atan2(1.0, 0.0), FRAC_PI_2);
+        assert_eq!(atan2(-1.0, 0.0), -FRAC_PI_2);
+        assert!((atan2(1.0, 1.0) - FRAC_PI_4).abs() < 1e-16);
+    }
+
+    #[test]
+    fn exp_matches_libm() {
+        let mut worst = 0.0f64;
+        for i in 0..400_001 {
+            let x = -700.0 + 1400.0 * i as f64 / 400_000.0;
+            worst = worst.max(((exp(x) - x.exp()) / x.exp()).abs());
+        }
+        for i in 0..100_001 {
+            let x = -2.0 + 4.0 * i as f64 / 100_000.0;
+            worst = worst.max(((exp(x) - x.exp()) / x.exp()).abs());
+        }
+        assert!(worst < 1e-15, "largest relative difference {worst:e}");
+        assert_eq!(exp(0.0), 1.0);
+        assert!(exp(1000.0).is_finite() && exp(-1000.0) >= 0.0);
+    }
+}
