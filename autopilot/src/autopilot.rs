@@ -3,29 +3,30 @@
 //!
 //! Call order for a shell (SITL, firmware, in-process harness), all with a monotonic `now`:
 //! 1. `handle_imu` / `handle_baro` / `handle_mag` / `handle_gps` / `handle_airspeed` /
-//!    `handle_rc` as inputs arrive (cheap: they store or sum samples);
-//! 2. `update(now)` at least as often as [`poll_at`](Autopilot::poll_at) asks; it runs every
+//!    `handle_rc` / `handle_battery` as inputs arrive (cheap: they store or sum samples), and
+//!    `handle_link_bytes(now, link, bytes)` with the bytes of a ground link as they arrive;
+//! 2. `update(now)` at the latest when [`poll_at`](Autopilot::poll_at) says; it runs every
 //!    task that is due, each a bounded amount of work;
-//! 3. `actuators()` for the outputs, `vehicle_mut().poll_event()` for texts.
-//!
-//! Ground links (gcs-core): `handle_link_bytes(now, link, bytes)` with bytes as they arrive
-//! on a link, and after `update`, `poll_link_bytes(link, buf)` until `None`, sending each
-//! frame. Vehicle texts then go out as STATUSTEXT (do not also drain `poll_event`).
+//! 3. `actuators()` for the outputs, and `poll_link_bytes(link, buf)` until `None`, sending
+//!    each frame (vehicle texts leave that way, as STATUSTEXT);
+//! 4. sleep until `poll_at(now)` or the next input.
 
-use crate::actuators::ActuatorCommands;
 use crate::battery::BatteryMonitor;
+use crate::failsafe;
+use crate::flight::Vehicle;
+use crate::gcs::host::SetParamError;
 use crate::gcs::host_impl::CoreHost;
 use crate::gcs::{Gcs, LinkId};
 use crate::mavlink::{Header, MavMessage};
-use crate::mission::MissionStore;
-use crate::params::{ParamError, Params};
+use crate::mission::{Mission, MissionStore};
+use crate::params::Params;
 use crate::scheduler::{Scheduler, Task};
-use crate::sensors::{
+use crate::storage::{Storage, StorageError};
+use crate::types::actuators::ActuatorCommands;
+use crate::types::sensors::{
     AirspeedSample, BaroSample, BatterySample, GpsFix, ImuSample, MagSample, RcInput,
 };
-use crate::storage::{Storage, StorageError};
-use crate::time::Micros;
-use crate::vehicle::Vehicle;
+use crate::types::time::Micros;
 use core::mem::MaybeUninit;
 use core::ptr::addr_of_mut;
 
@@ -54,6 +55,8 @@ pub struct Autopilot<S: Storage> {
     gcs: Gcs,
     /// Battery monitor and failsafe (ground).
     battery: BatteryMonitor,
+    /// The stored mission: the ground side uploads it, AUTO flies it (each borrows it).
+    mission: MissionStore,
 }
 
 impl<S: Storage> Autopilot<S> {
@@ -94,7 +97,8 @@ impl<S: Storage> Autopilot<S> {
             let params = &*params;
             put(field!(slot.vehicle), || Vehicle::new(params));
             put(field!(slot.scheduler), || Scheduler::new(params, now));
-            put(field!(slot.gcs), || Gcs::new(params, MissionStore::load(storage, MISSION_OFFSET)));
+            put(field!(slot.mission), || MissionStore::load(storage, MISSION_OFFSET));
+            put(field!(slot.gcs), || Gcs::new(params));
             put(field!(slot.battery), BatteryMonitor::new);
         }
     }
@@ -136,16 +140,14 @@ impl<S: Storage> Autopilot<S> {
 
     /// Run the due tasks, fastest first (the outer loop then sees this step's attitude).
     pub fn update(&mut self, now: Micros) {
-        self.vehicle.set_mission_count(self.gcs.mission().count());
+        self.vehicle.set_battery_check(self.battery.arm_check(now, &self.params).err());
+        self.vehicle.set_mission_count(self.mission.count());
         if self.scheduler.take_due(Task::Fast, now) {
             self.vehicle.fast(now, &self.params);
         }
         if self.scheduler.take_due(Task::Outer, now) {
             // AUTO (vehicle/auto.rs): the current mission item -> the hover hold point.
-            let mut src = crate::vehicle::auto::StoreSource {
-                store: self.gcs.mission(),
-                storage: &mut self.storage,
-            };
+            let mut src = Mission { store: &mut self.mission, storage: &mut self.storage };
             self.vehicle.auto_update(&self.params, &mut src);
             self.vehicle.outer(now, &self.params);
         }
@@ -155,11 +157,13 @@ impl<S: Storage> Autopilot<S> {
                 self.vehicle.set_gcs_heartbeat(Some(t));
             }
             self.vehicle.medium(now, &self.params);
-            // Battery failsafe (ground): announce a new level, then its action.
+            // Battery failsafe: announce a new level, then its action.
             if let Some(level) = self.battery.update(now, &self.params, self.vehicle.armed()) {
                 let text = self.battery.failsafe_text(level);
                 self.gcs.send_text_display(crate::mavlink::consts::severity::WARNING, &text);
-                crate::battery::act(&mut self.vehicle, now, &self.params, level);
+                let situation = self.vehicle.failsafe_situation();
+                let action = failsafe::battery::on_level(level, &self.params, &situation);
+                self.vehicle.apply_failsafe(now, action);
             }
         }
         if self.scheduler.take_due(Task::Slow, now) {
@@ -176,6 +180,7 @@ impl<S: Storage> Autopilot<S> {
             vehicle: &mut self.vehicle,
             params: &mut self.params,
             storage: &mut self.storage,
+            mission: &mut self.mission,
             loaded_params: &mut self.loaded_params,
             params_offset: PARAMS_OFFSET,
             battery: &self.battery,
@@ -208,19 +213,51 @@ impl<S: Storage> Autopilot<S> {
         gcs.poll_message(link, &mut host)
     }
 
-    /// The ground side: link counters, GCS heartbeat time, the stored mission.
+    /// The stored mission.
+    pub fn mission(&self) -> &MissionStore {
+        &self.mission
+    }
+
+    /// The ground side: link counters, GCS heartbeat time.
     pub fn gcs(&self) -> &Gcs {
         &self.gcs
     }
 
+    /// What only the shell can measure or knows, for the ground side: the main loop's load
+    /// in 0.1 % (SYS_STATUS `load`).
+    pub fn set_load_permille(&mut self, load: u16) {
+        self.gcs.set_load_permille(load);
+    }
+
+    /// Unix time at boot, us (SYSTEM_TIME): the wall clock (SITL) or GPS time (board).
+    pub fn set_unix_boot_us(&mut self, unix_us: u64) {
+        self.gcs.set_unix_boot_us(unix_us);
+    }
+
+    /// The board's unique id (AUTOPILOT_VERSION `uid`).
+    pub fn set_uid(&mut self, uid: u64) {
+        self.gcs.set_uid(uid);
+    }
+
+    /// A shell's own message (a driver fault, a dead plant) as STATUSTEXT on every link.
+    pub fn send_text(&mut self, severity: u8, text: &str) {
+        self.gcs.send_text(severity, text);
+    }
+
+    /// Direct access for tests; a shell uses the methods above.
+    #[cfg(any(test, feature = "test-support"))]
     pub fn gcs_mut(&mut self) -> &mut Gcs {
         &mut self.gcs
     }
 
-    /// The next deadline: call `update` at or after it.
-    pub fn poll_at(&self) -> Micros {
-        let ground = self.gcs.poll_at().unwrap_or(Micros(u64::MAX));
-        self.scheduler.poll_at().min(ground)
+    /// When `update` is next due: the earliest task or ground-side deadline, never before
+    /// `now` (an overdue one gives `now`), so a shell can sleep `at - now` without checks.
+    /// `None` would mean nothing is scheduled; the flight tasks always are, so a running
+    /// autopilot always answers `Some`.
+    pub fn poll_at(&self, now: Micros) -> Option<Micros> {
+        let tasks = self.scheduler.poll_at();
+        let next = self.gcs.poll_at().map_or(tasks, |ground| ground.min(tasks));
+        Some(next.max(now))
     }
 
     /// Actuator commands in wire order.
@@ -232,6 +269,9 @@ impl<S: Storage> Autopilot<S> {
         &self.vehicle
     }
 
+    /// Direct access for tests and scenarios (requests without a ground station); the shells
+    /// go through `handle_*` and the ground side.
+    #[cfg(any(test, feature = "test-support"))]
     pub fn vehicle_mut(&mut self) -> &mut Vehicle {
         &mut self.vehicle
     }
@@ -242,23 +282,15 @@ impl<S: Storage> Autopilot<S> {
 
     /// Change parameters without persisting them (tests, scenarios). Derived constants follow
     /// within one medium-task period.
+    #[cfg(any(test, feature = "test-support"))]
     pub fn params_mut(&mut self) -> &mut Params {
         &mut self.params
     }
 
-    /// Set one parameter by index and persist it (PARAM_SET). Writes the whole block the first
-    /// time (empty storage), afterwards only the changed record.
-    pub fn set_param(&mut self, index: usize, value: f32) -> Result<(), ParamError> {
-        self.params.set_index(index, value)?;
-        let r = if self.loaded_params == 0 {
-            self.params.save(&mut self.storage, PARAMS_OFFSET)
-        } else {
-            self.params.save_one(&mut self.storage, PARAMS_OFFSET, index)
-        };
-        if r.is_ok() {
-            self.loaded_params = crate::params::COUNT;
-        }
-        Ok(())
+    /// Set one parameter by index and persist it, as PARAM_SET does.
+    /// `Err(NotSaved)`: the value is in force but will not survive a restart.
+    pub fn set_param(&mut self, index: usize, value: f32) -> Result<(), SetParamError> {
+        self.ground().1.set_and_save_param(index, value)
     }
 
     /// Persist every parameter.
@@ -277,6 +309,7 @@ impl<S: Storage> Autopilot<S> {
         &self.storage
     }
 
+    #[cfg(any(test, feature = "test-support"))]
     pub fn storage_mut(&mut self) -> &mut S {
         &mut self.storage
     }
@@ -294,6 +327,7 @@ fn _every_field_written<S: Storage>(ap: &Autopilot<S>) {
         loaded_params: _,
         gcs: _,
         battery: _,
+        mission: _,
     } = ap;
 }
 
@@ -324,6 +358,62 @@ mod tests {
     }
 
     #[test]
+    fn poll_at_is_the_next_task_deadline_and_never_in_the_past() {
+        // A shell's step: update, then send whatever the ground side queued.
+        fn step(ap: &mut Autopilot<RamStorage<2048>>, now: Micros) {
+            ap.update(now);
+            let mut frame = [0u8; crate::mavlink::MIN_SERIALIZE_BUF];
+            for link in 0..crate::gcs::MAX_LINKS {
+                while ap.poll_link_bytes(link as LinkId, &mut frame).is_some() {}
+            }
+        }
+        let mut ap = Autopilot::new(RamStorage::<2048>::new(), Micros(0));
+        assert_eq!(ap.poll_at(Micros(0)), Some(Micros(0)));
+        step(&mut ap, Micros(0));
+        let fast_us = (1.0e6 / ap.params().get(ParamId::SCHED_FAST_HZ)) as u64;
+        assert_eq!(ap.poll_at(Micros(0)), Some(Micros(fast_us)));
+        // Overdue: now.
+        assert_eq!(ap.poll_at(Micros(7 * fast_us)), Some(Micros(7 * fast_us)));
+        // Jumping from deadline to deadline: each update consumes what was due (no busy
+        // loop), and a second of flight takes the fast steps plus a few ground deadlines.
+        let mut now = Micros(0);
+        let mut wakeups = 0;
+        while now < Micros(1_000_000) {
+            now = ap.poll_at(now).unwrap();
+            step(&mut ap, now);
+            assert!(ap.poll_at(now).unwrap() > now, "still due after update at {now:?}");
+            wakeups += 1;
+        }
+        assert!((100..=200).contains(&wakeups), "{wakeups} wake-ups in 1 s");
+    }
+
+    /// Storage whose writes fail (a worn EEPROM, a full disk).
+    struct ReadOnlyStorage(RamStorage<2048>);
+
+    impl Storage for ReadOnlyStorage {
+        fn capacity(&self) -> usize {
+            self.0.capacity()
+        }
+        fn read(&mut self, offset: usize, buf: &mut [u8]) -> Result<(), StorageError> {
+            self.0.read(offset, buf)
+        }
+        fn write(&mut self, _offset: usize, _data: &[u8]) -> Result<(), StorageError> {
+            Err(StorageError::Io)
+        }
+    }
+
+    #[test]
+    fn set_param_reports_a_failed_save_and_keeps_the_value() {
+        let mut ap = Autopilot::new(ReadOnlyStorage(RamStorage::new()), Micros(0));
+        let i = ParamId::Q_A_RAT_RLL_P as usize;
+        assert_eq!(ap.set_param(i, 3.5), Err(SetParamError::NotSaved));
+        assert_eq!(ap.params().get(ParamId::Q_A_RAT_RLL_P), 3.5);
+        assert_eq!(ap.loaded_params(), 0);
+        assert!(matches!(ap.set_param(i, -1.0), Err(SetParamError::Rejected(_))));
+        assert_eq!(ap.params().get(ParamId::Q_A_RAT_RLL_P), 3.5);
+    }
+
+    #[test]
     fn init_in_place_overwrites_a_dirty_slot_like_new() {
         let mut ap = Autopilot::new(RamStorage::<2048>::new(), Micros(0));
         ap.set_param(ParamId::SYSID_THISMAV as usize, 7.0).unwrap();
@@ -339,7 +429,7 @@ mod tests {
         assert_eq!(ap2.params(), fresh.params());
         assert_eq!(ap2.loaded_params(), crate::params::COUNT);
         assert_eq!(ap2.gcs().system_id(), 7);
-        assert_eq!(ap2.poll_at(), fresh.poll_at());
+        assert_eq!(ap2.poll_at(Micros(5)), fresh.poll_at(Micros(5)));
         assert_eq!(ap2.vehicle().status(), fresh.vehicle().status());
     }
 }

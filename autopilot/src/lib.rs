@@ -7,43 +7,46 @@
 //! test harness are thin shells around it.
 //!
 //! Table of contents (data path first):
-//! - [`time`]: the core's clock type.
-//! - [`sensors`]: sensor sample types handed to the core.
-//! - [`actuators`]: the actuator output vector and its wire order.
+//! - [`types`]: the value types every layer shares: the clock ([`time`]), sensor samples
+//!   ([`sensors`]), actuator commands ([`actuators`]), flight modes ([`modes`]), the mission
+//!   item ([`mission_item`]) and the VTOL and landed states (re-exported at the crate root).
 //! - [`params`]: the one static parameter table and the parameter store.
 //! - [`storage`]: the persistence trait (file in SITL, EEPROM on the board, RAM in tests).
-//! - [`mission_item`]: one stored mission item (as `MISSION_ITEM_INT`).
-//! - [`modes`]: flight modes with ArduPlane numbering.
 //! - [`math`]: small f32 vectors and quaternions.
 //! - [`estimation`]: attitude, position, altitude, airspeed and sensor health from the sensors.
-//! - [`control`]: PID, hover attitude cascade, decoupling mixer, hover position control.
-//! - [`vehicle`]: the flight state machine (modes, arming, landing, failsafes).
+//! - [`control`]: the control laws: PID, hover attitude cascade, decoupling mixer, hover
+//!   position control, cruise attitude, navigator (L1, TECS-like altitude/speed), transition.
+//! - [`flight`]: the flight state machine (modes, arming, landed state, home), the hover and
+//!   fixed-wing stacks it drives, their blend, and AUTO.
+//! - [`failsafe`]: RC, GCS, position and battery failsafes as decisions the flight state
+//!   machine applies.
+//! - [`battery`]: battery monitor (consumed charge, remaining, levels).
 //! - [`scheduler`]: the 100/50/10/1 Hz task table.
-//! - [`battery`]: battery monitor (consumed charge, remaining) and the low-battery failsafe.
 //! - [`autopilot`]: the top-level [`Autopilot`](autopilot::Autopilot) a shell drives.
 //! - [`mavlink`]: the MAVLink message set (subset of `common`) and framing.
-//! - [`gcs`]: the ground protocols (heartbeat, streams, parameters, commands, missions).
-//! - [`mission`]: the stored mission, its validation and transfer protocol.
+//! - [`gcs`]: the ground protocols (heartbeat, streams, parameters, commands, mission
+//!   transfer).
+//! - [`mission`]: the stored mission and its validation.
 //! - [`flash`]: constants that stay in flash on the AVR (read with `lpm`).
 #![cfg_attr(not(feature = "std"), no_std)]
 // `lpm` in flash.rs: inline assembly on AVR is still a nightly feature (the AVR build is nightly).
 #![cfg_attr(target_arch = "avr", feature(asm_experimental_arch))]
 
-pub mod actuators;
 pub mod autopilot;
 pub mod battery;
 pub mod control;
 pub mod estimation;
+pub mod failsafe;
 pub mod flash;
+pub mod flight;
 pub mod gcs;
 pub mod math;
 pub mod mavlink;
 pub mod mission;
-pub mod mission_item;
-pub mod modes;
 pub mod params;
 pub mod scheduler;
-pub mod sensors;
 pub mod storage;
-pub mod time;
-pub mod vehicle;
+pub mod types;
+
+// The value types at the crate root too, so a shell writes `pacflyer_autopilot::sensors::..`.
+pub use types::{actuators, mission_item, modes, sensors, time};

@@ -24,11 +24,11 @@ impl CoreAdapter {
         tracing::info!(loaded = ap.loaded_params(), uid, "parameters loaded from storage");
         // SITL "hardware": the uid of the storage file (a restart keeps it, two vehicles
         // differ); unix time at boot = now - core time, as ArduPilot's SITL GPS time.
-        ap.gcs_mut().set_uid(uid);
+        ap.set_uid(uid);
         let unix_now_us = std::time::SystemTime::now()
             .duration_since(std::time::UNIX_EPOCH)
             .map_or(0, |d| d.as_micros() as u64);
-        ap.gcs_mut().set_unix_boot_us(unix_now_us.saturating_sub(now.0));
+        ap.set_unix_boot_us(unix_now_us.saturating_sub(now.0));
         Self { ap }
     }
 
@@ -90,8 +90,8 @@ impl SitlCore for CoreAdapter {
         self.ap.update(now);
     }
 
-    fn poll_at(&self) -> Option<Micros> {
-        Some(self.ap.poll_at())
+    fn poll_at(&self, now: Micros) -> Option<Micros> {
+        self.ap.poll_at(now)
     }
 
     fn actuators(&self) -> ActuatorCommands {
@@ -144,10 +144,10 @@ impl SitlCore for CoreAdapter {
     }
 
     fn set_load_permille(&mut self, load: u16) {
-        self.ap.gcs_mut().set_load_permille(load);
+        self.ap.set_load_permille(load);
     }
 
     fn send_statustext(&mut self, _now: Micros, severity: u8, text: &str) {
-        self.ap.gcs_mut().send_text(severity, text);
+        self.ap.send_text(severity, text);
     }
 }

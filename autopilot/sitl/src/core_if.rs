@@ -25,8 +25,8 @@ pub trait SitlCore {
     fn handle_link_bytes(&mut self, now: Micros, link: usize, bytes: &[u8]);
     /// Run whatever is due at `now`.
     fn update(&mut self, now: Micros);
-    /// The next instant `update` has work to do, if the core knows it.
-    fn poll_at(&self) -> Option<Micros>;
+    /// The next instant `update` has work to do (not before `now`), if the core knows it.
+    fn poll_at(&self, now: Micros) -> Option<Micros>;
     fn actuators(&self) -> ActuatorCommands;
     fn armed(&self) -> bool;
     /// Move the next frame queued for `link` into `buf`; its length, or `None` when empty.

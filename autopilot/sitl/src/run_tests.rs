@@ -52,7 +52,7 @@ impl SitlCore for ScriptedCore {
     fn update(&mut self, _: Micros) {
         self.updates += 1;
     }
-    fn poll_at(&self) -> Option<Micros> {
+    fn poll_at(&self, _: Micros) -> Option<Micros> {
         None
     }
     fn actuators(&self) -> ActuatorCommands {

@@ -5,12 +5,13 @@
 //! `CommandError` to `MAV_RESULT`, `Health` to `MAV_SYS_STATUS_SENSOR` bits.
 
 use crate::estimation::Health;
+use crate::flight::{ArmError, CommandError, Goto, ModeError, Vehicle};
 use crate::mavlink::consts::{gps_fix, mav_state, result, sensor};
+use crate::mission::{Mission, MissionStore};
 use crate::params::{Params, COUNT};
-use crate::sensors::{GpsFixType, RcInput};
 use crate::storage::Storage;
-use crate::time::Micros;
-use crate::vehicle::{ArmError, CommandError, Goto, ModeError, Vehicle};
+use crate::types::sensors::{GpsFixType, RcInput};
+use crate::types::time::Micros;
 
 use super::host::{
     GcsHost, GpsRaw, NavOutput, Position, Refusal, SetParamError, Telemetry, VehicleCommand,
@@ -21,11 +22,33 @@ pub struct CoreHost<'a, S: Storage> {
     pub vehicle: &'a mut Vehicle,
     pub params: &'a mut Params,
     pub storage: &'a mut S,
+    /// The stored mission (owned by the `Autopilot`, lent with the storage it lives in).
+    pub mission: &'a mut MissionStore,
     /// `Autopilot::loaded_params`: 0 until a full parameter block exists in storage.
     pub loaded_params: &'a mut usize,
     pub params_offset: usize,
     /// The battery monitor (SYS_STATUS, BATTERY_STATUS, the battery arming check).
     pub battery: &'a crate::battery::BatteryMonitor,
+}
+
+impl<S: Storage> CoreHost<'_, S> {
+    /// Set one parameter and persist it: the whole block the first time (empty storage, so
+    /// later single writes have a header), afterwards only the changed record.
+    pub fn set_and_save_param(&mut self, index: usize, value: f32) -> Result<(), SetParamError> {
+        self.params.set_index(index, value).map_err(SetParamError::Rejected)?;
+        let saved = if *self.loaded_params == 0 {
+            self.params.save(self.storage, self.params_offset)
+        } else {
+            self.params.save_one(self.storage, self.params_offset, index)
+        };
+        match saved {
+            Ok(()) => {
+                *self.loaded_params = COUNT;
+                Ok(())
+            }
+            Err(_) => Err(SetParamError::NotSaved),
+        }
+    }
 }
 
 fn mode_refusal(e: ModeError) -> Refusal {
@@ -117,7 +140,7 @@ impl<S: Storage> CoreHost<'_, S> {
                 health |= sensor::BATTERY;
             }
         }
-        if st.prearm_ok && self.battery.arm_check(now, self.params).is_ok() {
+        if st.prearm_ok {
             health |= sensor::PREARM_CHECK;
         }
         // GEOFENCE healthy = not breached, also without a fence (ArduPilot; MAVProxy otherwise
@@ -132,26 +155,17 @@ impl<S: Storage> GcsHost for CoreHost<'_, S> {
     }
 
     fn set_param(&mut self, _now: Micros, index: usize, value: f32) -> Result<(), SetParamError> {
-        self.params.set_index(index, value).map_err(SetParamError::Rejected)?;
-        // Empty storage: write the whole block first, so later single writes have a header.
-        let saved = if *self.loaded_params == 0 {
-            self.params.save(self.storage, self.params_offset)
-        } else {
-            self.params.save_one(self.storage, self.params_offset, index)
-        };
-        match saved {
-            Ok(()) => {
-                *self.loaded_params = COUNT;
-                Ok(())
-            }
-            Err(_) => Err(SetParamError::NotSaved),
-        }
+        self.set_and_save_param(index, value)
     }
 
     fn command(&mut self, now: Micros, cmd: VehicleCommand) -> Result<(), Refusal> {
         let v = &mut *self.vehicle;
         match cmd {
-            VehicleCommand::Arm { force } => v.request_arm(now, force).map_err(arm_refusal),
+            VehicleCommand::Arm { force } => {
+                // The battery check at this instant, with the vehicle's own pre-arm checks.
+                v.set_battery_check(self.battery.arm_check(now, self.params).err());
+                v.request_arm(now, force).map_err(arm_refusal)
+            }
             VehicleCommand::Disarm { force } => v.request_disarm(now, force).map_err(arm_refusal),
             VehicleCommand::SetMode(m) => v.request_mode(now, m).map_err(mode_refusal),
             VehicleCommand::Takeoff { alt_m, .. } => {
@@ -163,7 +177,7 @@ impl<S: Storage> GcsHost for CoreHost<'_, S> {
                 if first > 0 && !v.mission_set_current(first) {
                     return Err(Refusal::new(result::DENIED));
                 }
-                v.request_mode(now, crate::modes::FlightMode::Auto).map_err(mode_refusal)
+                v.request_mode(now, crate::types::modes::FlightMode::Auto).map_err(mode_refusal)
             }
             VehicleCommand::MissionSetCurrent { seq } => {
                 if v.mission_set_current(seq) {
@@ -198,13 +212,6 @@ impl<S: Storage> GcsHost for CoreHost<'_, S> {
                 v.request_goto(now, &g).map_err(flight_refusal)
             }
         }
-    }
-
-    fn arm_check(&mut self, now: Micros) -> Result<(), Refusal> {
-        self.battery.arm_check(now, self.params).map_err(|b| Refusal {
-            result: result::FAILED,
-            text: Some(super::text::Text::new(b.text())),
-        })
     }
 
     fn handle_rc(&mut self, now: Micros, rc: &RcInput) {
@@ -284,7 +291,7 @@ impl<S: Storage> GcsHost for CoreHost<'_, S> {
                 nav_pitch_rad: st.nav.nav_pitch_rad,
                 // Desired heading: in hover the attitude target's yaw (ArduPlane's VTOL view
                 // sends the attitude target), in cruise the bearing the navigator steers to.
-                nav_bearing_rad: if st.vtol == crate::vehicle::VtolState::Mc {
+                nav_bearing_rad: if st.vtol == crate::flight::VtolState::Mc {
                     self.vehicle.attitude_target().attitude.yaw()
                 } else {
                     st.nav.target_bearing_rad
@@ -309,8 +316,8 @@ impl<S: Storage> GcsHost for CoreHost<'_, S> {
         self.vehicle.poll_event().map(|e| (e.severity as u8, e.text))
     }
 
-    fn storage(&mut self) -> &mut dyn Storage {
-        self.storage
+    fn mission(&mut self) -> Mission<'_> {
+        Mission { store: self.mission, storage: self.storage }
     }
 
     fn poll_mission_reached(&mut self) -> Option<u16> {
