@@ -244,6 +244,12 @@ impl<S: Storage> Autopilot<S> {
         self.gcs.send_text(severity, text);
     }
 
+    /// [`send_text`](Self::send_text) of a formatted text (cut to 50 characters): for a shell
+    /// whose texts are not `&str` in RAM (the AVR firmware keeps its own in flash).
+    pub fn send_text_display(&mut self, severity: u8, text: &dyn core::fmt::Display) {
+        self.gcs.send_text_display(severity, text);
+    }
+
     /// Direct access for tests; a shell uses the methods above.
     #[cfg(any(test, feature = "test-support"))]
     pub fn gcs_mut(&mut self) -> &mut Gcs {

@@ -3,14 +3,15 @@
 //! a time, started and collected by the main loop without waiting; a set of three every
 //! 100 ms. Scaling: `pacflyer_drivers::analog` with the ARSPD_* / BATT_* parameters.
 
+use crate::clock::Stamp;
 use avr_device::atmega2560::ADC;
 use pacflyer_autopilot::time::Micros;
 
 /// The channels in conversion order: airspeed, battery voltage, battery current.
 pub const CHANNELS: [u8; 3] = [0, 13, 12];
-const PERIOD_US: u64 = 100_000;
+const PERIOD_US: u32 = 100_000;
 /// A conversion that has not finished after this is taken as no ADC (QEMU has none).
-const TIMEOUT_US: u64 = 2_000;
+const TIMEOUT_US: u32 = 2_000;
 // ADMUX / ADCSRA / ADCSRB bits.
 const REFS0: u8 = 1 << 6;
 const ADEN: u8 = 1 << 7;
@@ -27,9 +28,9 @@ pub struct Reading {
 }
 
 pub struct Analog {
-    next_set_at: Micros,
+    next_set_at: Stamp,
     /// Index into `CHANNELS` of the conversion running, and when it started.
-    running: Option<(usize, Micros)>,
+    running: Option<(u8, Stamp)>,
     counts: [u16; 3],
     /// The ADC did not answer: no readings.
     pub absent: bool,
@@ -47,16 +48,16 @@ impl Analog {
         adc.didr2().write(|w| unsafe { w.bits((1 << 4) | (1 << 5)) });
         adc.adcsra().write(|w| unsafe { w.bits(ADEN | ADPS_128) });
         let absent = adc.adcsra().read().bits() & ADEN == 0;
-        Analog { next_set_at: Micros(0), running: None, counts: [0; 3], absent }
+        Analog { next_set_at: Stamp::of(Micros(0)), running: None, counts: [0; 3], absent }
     }
 
-    fn start(&mut self, i: usize, now: Micros) {
-        let ch = CHANNELS[i];
+    fn start(&mut self, i: u8, now: Micros) {
+        let ch = CHANNELS[usize::from(i)];
         let a = adc();
         a.admux().write(|w| unsafe { w.bits(REFS0 | (ch & 0x07)) });
         a.adcsrb().write(|w| unsafe { w.bits(if ch >= 8 { MUX5 } else { 0 }) });
         a.adcsra().write(|w| unsafe { w.bits(ADEN | ADSC | ADPS_128) });
-        self.running = Some((i, now));
+        self.running = Some((i, Stamp::of(now)));
     }
 
     /// Collect a finished conversion, start the next; the set of counts when complete.
@@ -66,22 +67,22 @@ impl Analog {
         }
         match self.running {
             None => {
-                if now >= self.next_set_at {
-                    self.next_set_at = Micros(now.0 + PERIOD_US);
+                if self.next_set_at.reached(now) {
+                    self.next_set_at = Stamp::after(now, PERIOD_US);
                     self.start(0, now);
                 }
                 None
             }
             Some((i, started)) => {
                 if adc().adcsra().read().bits() & ADSC != 0 {
-                    if now.0.saturating_sub(started.0) > TIMEOUT_US {
+                    if started.since(now) > TIMEOUT_US {
                         self.absent = true;
                         self.running = None;
                     }
                     return None;
                 }
-                self.counts[i] = adc().adc().read().bits() & 0x3FF;
-                if i + 1 < CHANNELS.len() {
+                self.counts[usize::from(i)] = adc().adc().read().bits() & 0x3FF;
+                if usize::from(i) + 1 < CHANNELS.len() {
                     self.start(i + 1, now);
                     return None;
                 }

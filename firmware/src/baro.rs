@@ -2,6 +2,7 @@
 //! least 9.04 ms apart), one temperature per four pressures; each pressure with the latest
 //! temperature is a compensated sample. PROM check and arithmetic: `pacflyer_drivers::ms5611`.
 
+use crate::clock::Stamp;
 use crate::spi::{self, Device};
 use crate::{delay, flash_str};
 use pacflyer_autopilot::sensors::BaroSample;
@@ -29,7 +30,7 @@ pub struct Baro {
     cal: Calibration,
     schedule: Schedule,
     /// The conversion running and when it was started.
-    running: Option<(Conversion, Micros)>,
+    running: Option<(Conversion, Stamp)>,
     d2: Option<u32>,
     /// Conversions read as 0 (not finished, or a bus fault): skipped.
     pub bad_reads: u16,
@@ -62,7 +63,7 @@ impl Baro {
     pub fn poll(&mut self, now: Micros) -> Option<BaroSample> {
         let mut sample = None;
         if let Some((conv, started)) = self.running {
-            if now.0.saturating_sub(started.0) < u64::from(ms5611::CONVERSION_US) {
+            if started.since(now) < ms5611::CONVERSION_US {
                 return None;
             }
             let mut b = [cmd::ADC_READ, 0, 0, 0];
@@ -86,7 +87,7 @@ impl Baro {
         }
         let next = self.schedule.advance();
         self.running = match command(next.command()) {
-            Ok(()) => Some((next, now)),
+            Ok(()) => Some((next, Stamp::of(now))),
             Err(_) => None,
         };
         sample

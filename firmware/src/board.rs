@@ -157,10 +157,10 @@ impl Board {
                     Zero::Found(offset) => {
                         // Persisted like ArduPilot's calibration (EEPROM skips unchanged bytes).
                         let _ = core.set_param(P::ARSPD_OFFSET as usize, offset);
-                        core.gcs_mut().send_text_display(severity::INFO, &ZeroText(offset, true));
+                        core.send_text_display(severity::INFO, &ZeroText(offset, true));
                     }
                     Zero::Implausible(mean) => {
-                        core.gcs_mut().send_text_display(severity::WARNING, &ZeroText(mean, false));
+                        core.send_text_display(severity::WARNING, &ZeroText(mean, false));
                     }
                 }
             } else {
@@ -194,12 +194,11 @@ impl Board {
         let armed = core.vehicle().armed();
         self.outputs.update(&core.actuators(), armed, core.params());
         if let Some(load) = self.idle.load_permille() {
-            core.gcs_mut().set_load_permille(load);
+            core.set_load_permille(load);
         }
         if !armed && now >= self.fault_text_at {
             self.fault_text_at = Micros(now.0 + FAULT_TEXT_US);
-            let gcs = core.gcs_mut();
-            self.each_fault(|e| gcs.send_text_display(severity::CRITICAL, &PreArm(e)));
+            self.each_fault(|e| core.send_text_display(severity::CRITICAL, &PreArm(e)));
         }
     }
 }

@@ -130,6 +130,38 @@ pub fn ticks32() -> u32 {
     ticks() as u32
 }
 
+/// The low 32 bits of a [`Micros`], for the drivers' deadlines (4 bytes and 32-bit compares on
+/// the AVR instead of 8 and 64). Exact while the times compared are under 2^31 us (35 minutes)
+/// apart: for deadlines that are renewed every few periods.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Stamp(u32);
+
+impl Stamp {
+    pub fn of(t: Micros) -> Stamp {
+        Stamp(t.0 as u32)
+    }
+
+    /// `us` after `t`.
+    pub fn after(t: Micros, us: u32) -> Stamp {
+        Stamp((t.0 as u32).wrapping_add(us))
+    }
+
+    /// Microseconds from this stamp to `now` (0 if `now` is before it).
+    pub fn since(self, now: Micros) -> u32 {
+        let d = (now.0 as u32).wrapping_sub(self.0);
+        if d < 1 << 31 {
+            d
+        } else {
+            0
+        }
+    }
+
+    /// `now` is at or past this stamp.
+    pub fn reached(self, now: Micros) -> bool {
+        (now.0 as u32).wrapping_sub(self.0) < 1 << 31
+    }
+}
+
 /// Clear TOV1 on the chip (write 1) and in QEMU (whose TIFR1 takes the written value as is
 /// and is not cleared when the vector runs); writing 0 is a no-op on the chip.
 fn clear_overflow_flag(tc1: &TC1) {

@@ -2,6 +2,7 @@
 //! 20 ms (the part updates at 75 Hz). Register values and axes: BOARD.md and
 //! `pacflyer_drivers::hmc5883`.
 
+use crate::clock::Stamp;
 use crate::flash_str;
 use crate::ftext::Hex;
 use crate::twi::{self, TwiError};
@@ -11,7 +12,7 @@ use pacflyer_autopilot::time::Micros;
 use pacflyer_drivers::hmc5883::{self as hmc, reg, ADDRESS};
 
 /// Read interval: 50 Hz.
-const PERIOD_US: u64 = 20_000;
+const PERIOD_US: u32 = 20_000;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum CompassError {
@@ -42,7 +43,7 @@ impl core::fmt::Display for CompassError {
 }
 
 pub struct Compass {
-    next_at: Micros,
+    next_at: Stamp,
     /// Reads that failed or overflowed since boot.
     pub bad_reads: u16,
 }
@@ -64,15 +65,15 @@ impl Compass {
         ] {
             twi::write_reg(ADDRESS, r, v).map_err(CompassError::Bus)?;
         }
-        Ok(Compass { next_at: Micros(0), bad_reads: 0 })
+        Ok(Compass { next_at: Stamp::of(Micros(0)), bad_reads: 0 })
     }
 
     /// A sample when one is due.
     pub fn poll(&mut self, now: Micros) -> Option<MagSample> {
-        if now < self.next_at {
+        if !self.next_at.reached(now) {
             return None;
         }
-        self.next_at = Micros(now.0 + PERIOD_US);
+        self.next_at = Stamp::after(now, PERIOD_US);
         let mut d = [0u8; 6];
         let s =
             twi::read_regs(ADDRESS, reg::DATA_X_MSB, &mut d).ok().and_then(|()| hmc::sample(&d));

@@ -8,6 +8,7 @@
 //! to another rate). No transmit interrupt: USART1's vectors (36-38) would be misdelivered in
 //! QEMU, where the receive one never fires because nothing is connected.
 
+use crate::clock::Stamp;
 use crate::critical;
 use avr_device::atmega2560::USART1;
 use core::cell::UnsafeCell;
@@ -28,7 +29,7 @@ const RXEN1: u8 = 1 << 4;
 const TXEN1: u8 = 1 << 3;
 const MODE_8N1: u8 = 0b0000_0110;
 /// Resend the configuration this often while no solution has arrived.
-const RECONFIGURE_US: u64 = 5_000_000;
+const RECONFIGURE_US: u32 = 5_000_000;
 
 #[cfg_attr(target_arch = "avr", link_section = ".progmem.data")]
 static CONFIG: FlashTable<u8, { ubx::CONFIG_LEN }> = FlashTable::new(ubx::CONFIG);
@@ -43,7 +44,7 @@ static RX: RxCell = RxCell(UnsafeCell::new(UbxDecoder::new()));
 pub struct Gps {
     /// Next byte of `CONFIG` to send; `CONFIG_LEN` when all is sent.
     tx_next: u16,
-    sent_at: Option<Micros>,
+    sent_at: Option<Stamp>,
     /// A solution has arrived since boot: the receiver is configured.
     heard: bool,
 }
@@ -73,11 +74,11 @@ impl Gps {
         }
         let due = match self.sent_at {
             None => true,
-            Some(t) => !self.heard && now.0.saturating_sub(t.0) >= RECONFIGURE_US,
+            Some(t) => !self.heard && t.since(now) >= RECONFIGURE_US,
         };
         if due {
             self.tx_next = 0;
-            self.sent_at = Some(now);
+            self.sent_at = Some(Stamp::of(now));
         }
         let u = regs();
         while usize::from(self.tx_next) < ubx::CONFIG_LEN && u.ucsr1a().read().bits() & UDRE1 != 0 {

@@ -45,13 +45,11 @@ pub fn tasks(core: &mut Core, now: Micros) {
     core.update(now);
 }
 
-/// When the core next needs `update`. The core's `poll_at(&self) -> Micros` today; with
-/// `poll_at(now) -> Option<Micros>` this line becomes
-/// `core.poll_at(now).unwrap_or(Micros(now.0 + 10_000))`.
+/// When the core next needs `update` (never before `now`). The core always has a task
+/// scheduled; were it ever idle, the loop would look again after one fast-loop period.
 #[inline]
 pub fn next_deadline(core: &Core, now: Micros) -> Micros {
-    let _ = now;
-    core.poll_at()
+    core.poll_at(now).unwrap_or(Micros(now.0 + 10_000))
 }
 
 /// The next frame for the UART into `buf`, or `None`.
