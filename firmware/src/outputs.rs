@@ -63,8 +63,17 @@ pub fn ranges(p: &Params) -> Ranges {
 
 pub struct Outputs;
 
+/// The compare values (ticks) of outputs 1..8 for the core's commands: the arithmetic of
+/// [`Outputs::update`] without the register writes (bench.rs times it).
+pub fn compare_ticks(cmd: &ActuatorCommands, armed: bool, r: &Ranges) -> [u16; 8] {
+    pwm::pulses_us(cmd, armed, r).map(pwm::ticks)
+}
+
 fn write(p: [u16; 8]) {
-    let t = p.map(pwm::ticks);
+    write_ticks(p.map(pwm::ticks));
+}
+
+fn write_ticks(t: [u16; 8]) {
     // SAFETY: the compare registers of Timers 1, 3 and 4 belong to this module; only the main
     // loop (and the panic handler, which never returns) writes them. Nothing else of Timer1
     // (the clock) is touched, and no interrupt handler uses a 16-bit register of it.
@@ -119,7 +128,7 @@ impl Outputs {
             pwm::ticks(r.motor_min_us.clamp(pwm::PULSE_MIN_US, pwm::PULSE_MAX_US)),
             Ordering::Relaxed,
         );
-        write(pwm::pulses_us(cmd, armed, &r));
+        write_ticks(compare_ticks(cmd, armed, &r));
     }
 }
 

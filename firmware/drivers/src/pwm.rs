@@ -75,32 +75,37 @@ fn clamp_or(v: f32, lo: f32, hi: f32, nan: f32) -> f32 {
     }
 }
 
-fn pulse(us: f32) -> u16 {
-    let us = (us + 0.5) as i32;
+/// A command clamped to `lo..=hi` (NaN: `nan`) in Q15, 32768 = 1.0: one float multiply and
+/// conversion per output, the rest in integers (soft float costs about 100-500 cycles an
+/// operation on the AVR; this runs for all eight outputs every fast-loop step).
+fn q15(v: f32, lo: f32, hi: f32, nan: f32) -> i32 {
+    (clamp_or(v, lo, hi, nan) * 32768.0) as i32
+}
+
+/// `base_us + q * span_us` (q in Q15), rounded, within the hard pulse limits.
+fn scaled(base_us: u16, span_us: i32, q: i32) -> u16 {
+    // |q| <= 2^15 and |span| < 2^12: the product fits an i32.
+    let us = i32::from(base_us) + ((q * span_us + (1 << 14)) >> 15);
     us.clamp(i32::from(PULSE_MIN_US), i32::from(PULSE_MAX_US)) as u16
 }
 
 /// Servo pulse for a command in -1..1.
 pub fn servo_us(v: f32, r: ServoRange) -> u16 {
-    let v = clamp_or(v, -1.0, 1.0, 0.0);
-    let trim = f32::from(r.trim_us);
-    let side = if v >= 0.0 { f32::from(r.max_us) - trim } else { trim - f32::from(r.min_us) };
-    pulse(trim + v * side)
+    let q = q15(v, -1.0, 1.0, 0.0);
+    let (min, trim, max) = (i32::from(r.min_us), i32::from(r.trim_us), i32::from(r.max_us));
+    let side = if q >= 0 { max - trim } else { trim - min };
+    scaled(r.trim_us, side, q)
 }
 
 /// Servo pulse for a command in 0..1.
 pub fn servo_unipolar_us(v: f32, r: ServoRange) -> u16 {
-    let v = clamp_or(v, 0.0, 1.0, 0.0);
-    pulse(f32::from(r.min_us) + v * (f32::from(r.max_us) - f32::from(r.min_us)))
+    scaled(r.min_us, i32::from(r.max_us) - i32::from(r.min_us), q15(v, 0.0, 1.0, 0.0))
 }
 
 /// ESC pulse for a throttle in 0..1.
 pub fn motor_us(throttle: f32, armed: bool, min_us: u16, max_us: u16) -> u16 {
-    if !armed {
-        return pulse(f32::from(min_us));
-    }
-    let t = clamp_or(throttle, 0.0, 1.0, 0.0);
-    pulse(f32::from(min_us) + t * (f32::from(max_us) - f32::from(min_us)))
+    let q = if armed { q15(throttle, 0.0, 1.0, 0.0) } else { 0 };
+    scaled(min_us, i32::from(max_us) - i32::from(min_us), q)
 }
 
 /// Pulse widths (us) for outputs 1..8.
@@ -160,6 +165,22 @@ mod tests {
         let rev = ServoRange { min_us: 2000, trim_us: 1500, max_us: 1000 };
         assert_eq!(servo_us(1.0, rev), 1000);
         assert_eq!(servo_us(-1.0, rev), 2000);
+    }
+
+    #[test]
+    fn integer_scaling_matches_the_exact_pulse_within_a_microsecond() {
+        let r = ServoRange { min_us: 900, trim_us: 1520, max_us: 2100 };
+        for i in -1000..=1000 {
+            let v = i as f32 / 1000.0;
+            let trim = f32::from(r.trim_us);
+            let side =
+                if v >= 0.0 { f32::from(r.max_us) - trim } else { trim - f32::from(r.min_us) };
+            let exact = trim + v * side;
+            assert!((f32::from(servo_us(v, r)) - exact).abs() <= 1.0, "{v}: {}", servo_us(v, r));
+            let t = (v + 1.0) / 2.0;
+            let exact = 1000.0 + t * 1000.0;
+            assert!((f32::from(motor_us(t, true, 1000, 2000)) - exact).abs() <= 1.0, "{t}");
+        }
     }
 
     #[test]

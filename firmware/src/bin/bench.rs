@@ -14,7 +14,7 @@
 use pacflyer_autopilot::sensors::{BaroSample, GpsFix, GpsFixType, ImuSample, MagSample};
 use pacflyer_autopilot::time::Micros;
 use pacflyer_firmware::shell::{self, Core};
-use pacflyer_firmware::{clock, eeprom::Eeprom, halt, stack, text, usart0};
+use pacflyer_firmware::{clock, eeprom::Eeprom, halt, outputs, stack, text, usart0};
 
 /// Fast-loop period at the default SCHED_FAST_HZ = 100 (thesis app. A).
 const FAST_PERIOD_US: u64 = 10_000;
@@ -42,6 +42,12 @@ fn main() -> ! {
     // SAFETY: the only call.
     let ap = unsafe { shell::start(Eeprom::new(dp.EEPROM), Micros(0)) };
     let new_ticks = clock::ticks() - t_new;
+    // The board's output arithmetic after each step (pulse ranges from the parameters, the
+    // pulses, the compare values), armed, on the boot commands.
+    let t_out = clock::ticks();
+    let ranges = outputs::ranges(core::hint::black_box(ap.params()));
+    core::hint::black_box(outputs::compare_ticks(&ap.actuators(), true, &ranges));
+    let out_ticks = clock::ticks() - t_out;
 
     // Level and at rest, FRD body axes: the accelerometer reads -g on z.
     let imu = ImuSample { accel_m_s2: [0.0, 0.0, -9.806_65], gyro_rad_s: [0.0; 3] };
@@ -77,6 +83,7 @@ fn main() -> ! {
     text::put_u32("\nfast_period_us=", FAST_PERIOD_US as u32);
     text::put_u32("\niterations=", MEASURED);
     text::put_u32("\nnew_cycles=", new_ticks as u32 * clock::CYCLES_PER_TICK);
+    text::put_u32("\noutputs_cycles=", out_ticks as u32 * clock::CYCLES_PER_TICK);
     stats[1].print("odd");
     stats[0].print("even");
     all.print("all");
