@@ -253,6 +253,14 @@ def low_flash_end(elf):
     return addr.get("__ctors_start"), addr.get("__data_load_start")
 
 
+def flash_and_sram(elf):
+    """(flash bytes: .text + .text_high + .data, static SRAM bytes: .data + .bss + .noinit)."""
+    s = sections(elf)
+    data = s.get(".data", 0)
+    flash = s.get(".text", 0) + s.get(".text_high", 0) + data
+    return flash, data + s.get(".bss", 0) + s.get(".noinit", 0)
+
+
 def report(elf):
     s = sections(elf)
     # .text_high: the code after .data's image (avr6-lowdata.x); absent in the default layout.

@@ -68,6 +68,19 @@ def test_firmware_shell_uses_little_sram(built):
     assert 0 < own <= 600, f"{own} B of firmware statics"
 
 
+def test_firmware_fits_the_budgets(built):
+    """Flash <= 240 KB and static SRAM + the call graph's worst stack <= 7 KB (issue 9's
+    budgets, as size-report.py checks them), with every board driver linked in."""
+    elf = built / "pacflyer-firmware.elf"
+    flash, sram = size_report.flash_and_sram(elf)
+    main_depth, isr, path, _ = size_report.stack_estimate(elf)
+    assert flash <= size_report.FLASH_BUDGET_BYTES, f"flash {flash} B"
+    worst = sram + main_depth + isr
+    assert worst <= size_report.SRAM_BUDGET_BYTES, (
+        f"static {sram} B + stack {main_depth + isr} B = {worst} B; deepest: {' > '.join(path)}"
+    )
+
+
 def test_no_function_reads_stack_arguments(built):
     """Stack-passed arguments are miscompiled (test_toolchain_... above): no function of the
     firmware or the core may read any. Fix an offender by giving it at most 18 bytes of
