@@ -63,8 +63,11 @@ def summary(r):
         )
     lines.append(f"  average CPU load of the core: {pct(r['all_mean_cycles']):.1f} %")
     lines.append(f"Autopilot::new: {r['new_cycles']} cycles; Autopilot struct {r['autopilot_bytes']} B")
-    if "outputs_cycles" in r:
-        lines.append(f"board outputs (ranges, pulses, compare values) per step: {r['outputs_cycles']} cycles")
+    if "outputs_all_cycles" in r:
+        lines.append(
+            f"board outputs after a step: motors {r['outputs_motors_cycles']} cycles, "
+            f"motors and servos {r['outputs_all_cycles']} cycles"
+        )
     overhead = r["math_loop_overhead_cycles"]
     lines.append(f"math, cycles per call (loop overhead {overhead} subtracted):")
     for name, a, b in (

@@ -21,6 +21,10 @@ use pacflyer_autopilot::sensors::{AirspeedSample, BatterySample};
 use pacflyer_autopilot::time::Micros;
 use pacflyer_drivers::analog::{self as scale, Zero, ZeroCalibration};
 
+/// A step whose update took this long defers the servos' refresh to the next step: half the
+/// 10 ms period, between the fast-only steps (about 3-4 ms) and those with the outer task
+/// (6-8 ms; bench.py).
+const HEAVY_STEP_US: u32 = 5_000;
 /// Fault texts again this often while disarmed (ArduPilot repeats pre-arm failures at 30 s).
 const FAULT_TEXT_US: u64 = 30_000_000;
 /// Airspeed zero: the mean of the first second of samples (10 at 10 Hz).
@@ -62,6 +66,8 @@ pub struct Board {
     /// The barometer's last temperature, for the airspeed sample.
     temperature_c: f32,
     fault_text_at: Micros,
+    /// The last step left the servos as they were (it was heavy).
+    servos_deferred: bool,
 }
 
 /// "PreArm: " before a part's fault.
@@ -106,6 +112,7 @@ impl Board {
             zero: ZeroCalibration::new(),
             temperature_c: 15.0,
             fault_text_at: now,
+            servos_deferred: false,
         }
     }
 
@@ -188,11 +195,16 @@ impl Board {
         }
     }
 
-    /// After the core's update: the outputs, the load, the fault texts.
+    /// After the core's update, which took `busy_us`: the outputs, the load, the fault texts.
+    /// The servos are refreshed on every step that was not a heavy one, and at least every
+    /// second step (see `Outputs::update`): so the 4-9 k cycles of their arithmetic do not
+    /// add to the outer task's steps, the longest of the loop.
     #[inline(never)]
-    pub fn after_update(&mut self, core: &mut Core, now: Micros) {
+    pub fn after_update(&mut self, core: &mut Core, now: Micros, busy_us: u32) {
         let armed = core.vehicle().armed();
-        self.outputs.update(&core.actuators(), armed, core.params());
+        let servos = busy_us < HEAVY_STEP_US || self.servos_deferred;
+        self.servos_deferred = !servos;
+        self.outputs.update(&core.actuators(), armed, core.params(), servos);
         if let Some(load) = self.idle.load_permille() {
             core.set_load_permille(load);
         }

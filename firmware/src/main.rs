@@ -108,5 +108,6 @@ fn step(core: &mut Core, board: &mut Board, now: pacflyer_autopilot::time::Micro
         core.handle_imu(now, &imu);
     }
     shell::tasks(core, now);
-    board.after_update(core, now);
+    let busy_us = clock::Stamp::of(now).since(clock::now());
+    board.after_update(core, now, busy_us);
 }

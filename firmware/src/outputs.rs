@@ -44,7 +44,7 @@ pub fn ranges(p: &Params) -> Ranges {
     };
     let unipolar =
         |min: P, max: P| ServoRange { min_us: us(min), trim_us: us(min), max_us: us(max) };
-    let none = ServoRange { min_us: 1500, trim_us: 1500, max_us: 1500 };
+    let none = NO_SERVO;
     Ranges {
         motor_min_us: us(P::Q_M_PWM_MIN),
         motor_max_us: us(P::Q_M_PWM_MAX),
@@ -61,23 +61,30 @@ pub fn ranges(p: &Params) -> Ranges {
     }
 }
 
-pub struct Outputs;
+/// The range a motor output carries in [`Ranges`] (unused).
+const NO_SERVO: ServoRange = ServoRange { min_us: 1500, trim_us: 1500, max_us: 1500 };
 
-/// The compare values (ticks) of outputs 1..8 for the core's commands: the arithmetic of
-/// [`Outputs::update`] without the register writes (bench.rs times it).
-pub fn compare_ticks(cmd: &ActuatorCommands, armed: bool, r: &Ranges) -> [u16; 8] {
-    pwm::pulses_us(cmd, armed, r).map(pwm::ticks)
-}
+pub struct Outputs;
 
 fn write(p: [u16; 8]) {
     write_ticks(p.map(pwm::ticks));
 }
 
-fn write_ticks(t: [u16; 8]) {
+type Timers = (
+    &'static avr_device::atmega2560::tc1::RegisterBlock,
+    &'static avr_device::atmega2560::tc3::RegisterBlock,
+    &'static avr_device::atmega2560::tc4::RegisterBlock,
+);
+
+fn timers() -> Timers {
     // SAFETY: the compare registers of Timers 1, 3 and 4 belong to this module; only the main
     // loop (and the panic handler, which never returns) writes them. Nothing else of Timer1
     // (the clock) is touched, and no interrupt handler uses a 16-bit register of it.
-    let (tc1, tc3, tc4) = unsafe { (&*TC1::ptr(), &*TC3::ptr(), &*TC4::ptr()) };
+    unsafe { (&*TC1::ptr(), &*TC3::ptr(), &*TC4::ptr()) }
+}
+
+fn write_ticks(t: [u16; 8]) {
+    let (tc1, tc3, tc4) = timers();
     tc1.ocr1b().write(|w| unsafe { w.bits(t[0]) });
     tc1.ocr1a().write(|w| unsafe { w.bits(t[1]) });
     tc4.ocr4c().write(|w| unsafe { w.bits(t[2]) });
@@ -121,14 +128,34 @@ impl Outputs {
         Outputs
     }
 
-    /// The core's commands to the pulses (motors at minimum unless `armed`).
-    pub fn update(&mut self, cmd: &ActuatorCommands, armed: bool, p: &Params) {
-        let r = ranges(p);
-        MOTOR_MIN_TICKS.store(
-            pwm::ticks(r.motor_min_us.clamp(pwm::PULSE_MIN_US, pwm::PULSE_MAX_US)),
-            Ordering::Relaxed,
-        );
-        write_ticks(compare_ticks(cmd, armed, &r));
+    /// The core's commands to the pulses (motors at minimum unless `armed`): the motors
+    /// always, the servos if `servos`. The ESCs take a new pulse every 2 ms, so the motors
+    /// follow every fast-loop step; a servo frame is 20 or 32.8 ms, so the caller may refresh
+    /// the servos on every second step only (the pulse arithmetic costs about 1 000 cycles an
+    /// output and the ranges from the parameters 4 000, measured by bench.py).
+    pub fn update(&mut self, cmd: &ActuatorCommands, armed: bool, p: &Params, servos: bool) {
+        let min_us = p.get(P::Q_M_PWM_MIN) as u16;
+        let motors = Ranges {
+            motor_min_us: min_us,
+            motor_max_us: p.get(P::Q_M_PWM_MAX) as u16,
+            servo: [NO_SERVO; 8],
+        };
+        let min = pwm::ticks(min_us.clamp(pwm::PULSE_MIN_US, pwm::PULSE_MAX_US));
+        MOTOR_MIN_TICKS.store(min, Ordering::Relaxed);
+        let m = |i: usize| pwm::ticks(pwm::pulse_us(i, cmd, armed, &motors));
+        let (tc1, tc3, tc4) = timers();
+        tc4.ocr4c().write(|w| unsafe { w.bits(m(2)) });
+        tc4.ocr4b().write(|w| unsafe { w.bits(m(3)) });
+        tc4.ocr4a().write(|w| unsafe { w.bits(m(4)) });
+        if servos {
+            let r = ranges(p);
+            let s = |i: usize| pwm::ticks(pwm::pulse_us(i, cmd, armed, &r));
+            tc1.ocr1b().write(|w| unsafe { w.bits(s(0)) });
+            tc1.ocr1a().write(|w| unsafe { w.bits(s(1)) });
+            tc3.ocr3c().write(|w| unsafe { w.bits(s(5)) });
+            tc3.ocr3b().write(|w| unsafe { w.bits(s(6)) });
+            tc3.ocr3a().write(|w| unsafe { w.bits(s(7)) });
+        }
     }
 }
 

@@ -67,20 +67,15 @@ pub struct Ranges {
     pub servo: [ServoRange; 8],
 }
 
-fn clamp_or(v: f32, lo: f32, hi: f32, nan: f32) -> f32 {
-    if v.is_nan() {
-        nan
-    } else {
-        v.clamp(lo, hi)
-    }
+/// A command in Q15 (32768 = 1.0) clamped to `lo..=hi`; NaN reads as 0 (Rust's float to
+/// integer conversion saturates and maps NaN to 0). One float multiply and conversion per
+/// output, the rest in integers: soft float costs about 100-500 cycles an operation on the
+/// AVR, and this runs for the outputs every fast-loop step.
+fn q15(v: f32, lo: i32, hi: i32) -> i32 {
+    ((v * 32768.0) as i32).clamp(lo, hi)
 }
 
-/// A command clamped to `lo..=hi` (NaN: `nan`) in Q15, 32768 = 1.0: one float multiply and
-/// conversion per output, the rest in integers (soft float costs about 100-500 cycles an
-/// operation on the AVR; this runs for all eight outputs every fast-loop step).
-fn q15(v: f32, lo: f32, hi: f32, nan: f32) -> i32 {
-    (clamp_or(v, lo, hi, nan) * 32768.0) as i32
-}
+const Q_ONE: i32 = 1 << 15;
 
 /// `base_us + q * span_us` (q in Q15), rounded, within the hard pulse limits.
 fn scaled(base_us: u16, span_us: i32, q: i32) -> u16 {
@@ -91,7 +86,7 @@ fn scaled(base_us: u16, span_us: i32, q: i32) -> u16 {
 
 /// Servo pulse for a command in -1..1.
 pub fn servo_us(v: f32, r: ServoRange) -> u16 {
-    let q = q15(v, -1.0, 1.0, 0.0);
+    let q = q15(v, -Q_ONE, Q_ONE);
     let (min, trim, max) = (i32::from(r.min_us), i32::from(r.trim_us), i32::from(r.max_us));
     let side = if q >= 0 { max - trim } else { trim - min };
     scaled(r.trim_us, side, q)
@@ -99,27 +94,33 @@ pub fn servo_us(v: f32, r: ServoRange) -> u16 {
 
 /// Servo pulse for a command in 0..1.
 pub fn servo_unipolar_us(v: f32, r: ServoRange) -> u16 {
-    scaled(r.min_us, i32::from(r.max_us) - i32::from(r.min_us), q15(v, 0.0, 1.0, 0.0))
+    scaled(r.min_us, i32::from(r.max_us) - i32::from(r.min_us), q15(v, 0, Q_ONE))
 }
 
 /// ESC pulse for a throttle in 0..1.
 pub fn motor_us(throttle: f32, armed: bool, min_us: u16, max_us: u16) -> u16 {
-    let q = if armed { q15(throttle, 0.0, 1.0, 0.0) } else { 0 };
+    let q = if armed { q15(throttle, 0, Q_ONE) } else { 0 };
     scaled(min_us, i32::from(max_us) - i32::from(min_us), q)
+}
+
+/// Pulse width (us) of output `i` (0 = OUT1; below 8).
+pub fn pulse_us(i: usize, cmd: &ActuatorCommands, armed: bool, r: &Ranges) -> u16 {
+    let out = OUTPUTS[i];
+    let v = cmd.0[out.actuator];
+    match out.drive {
+        Drive::Motor => motor_us(v, armed, r.motor_min_us, r.motor_max_us),
+        Drive::Servo => servo_us(v, r.servo[i]),
+        Drive::ServoUnipolar => servo_unipolar_us(v, r.servo[i]),
+    }
 }
 
 /// Pulse widths (us) for outputs 1..8.
 pub fn pulses_us(cmd: &ActuatorCommands, armed: bool, r: &Ranges) -> [u16; 8] {
-    core::array::from_fn(|i| {
-        let out = OUTPUTS[i];
-        let v = cmd.0[out.actuator];
-        match out.drive {
-            Drive::Motor => motor_us(v, armed, r.motor_min_us, r.motor_max_us),
-            Drive::Servo => servo_us(v, r.servo[i]),
-            Drive::ServoUnipolar => servo_unipolar_us(v, r.servo[i]),
-        }
-    })
+    core::array::from_fn(|i| pulse_us(i, cmd, armed, r))
 }
+
+/// The outputs that drive ESCs (OUT3-5, Timer4).
+pub const MOTOR_OUTPUTS: core::ops::Range<usize> = 2..5;
 
 /// The pulses that are safe with no command: motors at their minimum, servos at trim (the
 /// front tilt at MIN, rotors up). Used at boot and on a panic.
@@ -150,8 +151,10 @@ mod tests {
             seen[o.actuator] += 1;
         }
         assert_eq!(seen, [1; CHANNELS]);
-        let motors: usize = OUTPUTS[2..5].iter().filter(|o| o.drive == Drive::Motor).count();
+        let motors: usize =
+            OUTPUTS[MOTOR_OUTPUTS].iter().filter(|o| o.drive == Drive::Motor).count();
         assert_eq!(motors, 3, "the motors must share Timer4 (OUT3-5)");
+        assert!(OUTPUTS.iter().filter(|o| o.drive == Drive::Motor).count() == 3);
     }
 
     #[test]

@@ -42,12 +42,16 @@ fn main() -> ! {
     // SAFETY: the only call.
     let ap = unsafe { shell::start(Eeprom::new(dp.EEPROM), Micros(0)) };
     let new_ticks = clock::ticks() - t_new;
-    // The board's output arithmetic after each step (pulse ranges from the parameters, the
-    // pulses, the compare values), armed, on the boot commands.
+    // The board's output update after a step (the timers are stopped here: the compare
+    // writes are only register writes), armed, on the boot commands: motors only, and motors
+    // and servos.
+    let mut out = outputs::Outputs;
+    let cmd = core::hint::black_box(ap.actuators());
     let t_out = clock::ticks();
-    let ranges = outputs::ranges(core::hint::black_box(ap.params()));
-    core::hint::black_box(outputs::compare_ticks(&ap.actuators(), true, &ranges));
-    let out_ticks = clock::ticks() - t_out;
+    out.update(&cmd, true, core::hint::black_box(ap.params()), false);
+    let t_mid = clock::ticks();
+    out.update(&cmd, true, core::hint::black_box(ap.params()), true);
+    let (motor_ticks, all_ticks) = (t_mid - t_out, clock::ticks() - t_mid);
 
     // Level and at rest, FRD body axes: the accelerometer reads -g on z.
     let imu = ImuSample { accel_m_s2: [0.0, 0.0, -9.806_65], gyro_rad_s: [0.0; 3] };
@@ -83,7 +87,8 @@ fn main() -> ! {
     text::put_u32("\nfast_period_us=", FAST_PERIOD_US as u32);
     text::put_u32("\niterations=", MEASURED);
     text::put_u32("\nnew_cycles=", new_ticks as u32 * clock::CYCLES_PER_TICK);
-    text::put_u32("\noutputs_cycles=", out_ticks as u32 * clock::CYCLES_PER_TICK);
+    text::put_u32("\noutputs_motors_cycles=", motor_ticks as u32 * clock::CYCLES_PER_TICK);
+    text::put_u32("\noutputs_all_cycles=", all_ticks as u32 * clock::CYCLES_PER_TICK);
     stats[1].print("odd");
     stats[0].print("even");
     all.print("all");
