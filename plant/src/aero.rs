@@ -35,6 +35,27 @@ pub fn lift_slope_per_rad(aspect_ratio: f64) -> f64 {
 }
 
 impl Section {
+    /// A symmetric tail surface: no camber, no pitching moment of its own, Oswald factor 0.8
+    /// (assumed: a plain low-aspect-ratio planform).
+    fn tail(
+        aspect_ratio: f64,
+        cd0: f64,
+        cd90: f64,
+        alpha_stall_deg: f64,
+        blend_per_rad: f64,
+    ) -> Section {
+        Section {
+            cl0: 0.0,
+            lift_slope_per_rad: lift_slope_per_rad(aspect_ratio),
+            cd0,
+            induced_k: 1.0 / (std::f64::consts::PI * 0.8 * aspect_ratio),
+            cm0: 0.0,
+            alpha_stall_rad: alpha_stall_deg.to_radians(),
+            blend_per_rad,
+            cd90,
+        }
+    }
+
     /// Blending weight of the flat-plate model (0 attached .. 1 fully separated).
     pub fn separation(&self, alpha: f64) -> f64 {
         let m = self.blend_per_rad;
@@ -148,27 +169,21 @@ impl Aero {
             cd90: w.cd90,
         };
         let ht = &af.htail;
-        let htail = Section {
-            cl0: 0.0,
-            lift_slope_per_rad: lift_slope_per_rad(ht.aspect_ratio),
-            cd0: ht.cd0,
-            induced_k: 1.0 / (std::f64::consts::PI * 0.8 * ht.aspect_ratio),
-            cm0: 0.0,
-            alpha_stall_rad: ht.alpha_stall_deg.to_radians(),
-            blend_per_rad: w.stall_blend_per_rad,
-            cd90: ht.cd90,
-        };
         let vt = &af.vtail;
-        let vtail = Section {
-            cl0: 0.0,
-            lift_slope_per_rad: lift_slope_per_rad(vt.aspect_ratio),
-            cd0: vt.cd0,
-            induced_k: 1.0 / (std::f64::consts::PI * 0.8 * vt.aspect_ratio),
-            cm0: 0.0,
-            alpha_stall_rad: vt.alpha_stall_deg.to_radians(),
-            blend_per_rad: w.stall_blend_per_rad,
-            cd90: vt.cd90,
-        };
+        let htail = Section::tail(
+            ht.aspect_ratio,
+            ht.cd0,
+            ht.cd90,
+            ht.alpha_stall_deg,
+            w.stall_blend_per_rad,
+        );
+        let vtail = Section::tail(
+            vt.aspect_ratio,
+            vt.cd0,
+            vt.cd90,
+            vt.alpha_stall_deg,
+            w.stall_blend_per_rad,
+        );
         let mut strips = Vec::new();
         let n = w.strips_per_side;
         let semi = 0.5 * w.span_m;

@@ -49,6 +49,24 @@ pub fn is_global_frame(frame: u8) -> bool {
 /// `MAV_FRAME_MISSION`: x/y are plain command parameters.
 const FRAME_MISSION: u8 = 2;
 
+/// An item from the seven parameters both formats list (param1-4, x/lat, y/lon, z/alt).
+fn item_of(seq: u16, frame: u8, command: u16, params: &[f64; 7]) -> MissionItem {
+    MissionItem {
+        seq,
+        frame,
+        command,
+        current: false,
+        autocontinue: true,
+        param1: params[0] as f32,
+        param2: params[1] as f32,
+        param3: params[2] as f32,
+        param4: params[3] as f32,
+        x: encode_xy(frame, params[4]),
+        y: encode_xy(frame, params[5]),
+        z: params[6] as f32,
+    }
+}
+
 /// Encode param5/param6 as `MISSION_ITEM_INT` x/y for `frame`.
 pub fn encode_xy(frame: u8, v: f64) -> i32 {
     if v.is_nan() {
@@ -125,20 +143,14 @@ pub fn parse_wpl(text: &str) -> Result<Vec<MissionItem>, MissionFileError> {
         if int(0, 65535.0)? as u16 != seq {
             return Err(syntax(at, format!("sequence {} out of order (expected {seq})", f[0])));
         }
-        items.push(MissionItem {
-            seq,
-            frame,
-            command: int(3, 65535.0)? as u16,
-            current: int(1, 1.0)? == 1.0,
-            autocontinue: int(11, 1.0)? == 1.0,
-            param1: num(4)? as f32,
-            param2: num(5)? as f32,
-            param3: num(6)? as f32,
-            param4: num(7)? as f32,
-            x: encode_xy(frame, num(8)?),
-            y: encode_xy(frame, num(9)?),
-            z: num(10)? as f32,
-        });
+        let mut params = [0.0; 7];
+        for (k, v) in params.iter_mut().enumerate() {
+            *v = num(4 + k)?;
+        }
+        let mut item = item_of(seq, frame, int(3, 65535.0)? as u16, &params);
+        item.current = int(1, 1.0)? == 1.0;
+        item.autocontinue = int(11, 1.0)? == 1.0;
+        items.push(item);
     }
     check_not_empty(items)
 }
@@ -227,20 +239,13 @@ pub fn parse_plan(text: &str) -> Result<Vec<MissionItem>, MissionFileError> {
         };
         let frame = get_u("frame", 255)? as u8;
         jump_ids.push(it.get("doJumpId").and_then(Value::as_u64));
-        items.push(MissionItem {
-            seq: items.len() as u16,
-            frame,
-            command: get_u("command", 65535)? as u16,
-            current: false,
-            autocontinue: it.get("autoContinue").and_then(Value::as_bool).unwrap_or(true),
-            param1: p(0)? as f32,
-            param2: p(1)? as f32,
-            param3: p(2)? as f32,
-            param4: p(3)? as f32,
-            x: encode_xy(frame, p(4)?),
-            y: encode_xy(frame, p(5)?),
-            z: p(6)? as f32,
-        });
+        let mut values = [0.0; 7];
+        for (k, v) in values.iter_mut().enumerate() {
+            *v = p(k)?;
+        }
+        let mut item = item_of(items.len() as u16, frame, get_u("command", 65535)? as u16, &values);
+        item.autocontinue = it.get("autoContinue").and_then(Value::as_bool).unwrap_or(true);
+        items.push(item);
     }
     for (k, it) in items.iter_mut().enumerate().skip(1) {
         if it.command == CMD_DO_JUMP {

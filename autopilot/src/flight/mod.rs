@@ -256,47 +256,46 @@ impl Vehicle {
     // ----- requests -----
 
     /// Change mode. A fixed-wing mode chosen in hover starts the forward transition, a Q mode
-    /// chosen in FW the back transition (cruise.rs); fixed-wing modes need to be flying.
+    /// chosen in FW the back transition (fixed_wing.rs); fixed-wing modes need to be flying.
     pub fn request_mode(&mut self, now: Micros, mut mode: FlightMode) -> Result<(), ModeError> {
         let _ = now;
         if mode == self.mode {
             return Ok(());
         }
         let h = self.estimator.estimate().health;
-        let on_ground_armed = self.armed && self.landed == LandedState::OnGround;
+        // What the mode needs: a position estimate, a home, to be flying (fixed-wing modes).
+        // QSTABILIZE and QLAND need nothing: the pilot's and the failsafes' way down.
+        let (needs_position, needs_home, needs_flying) = match mode {
+            FlightMode::Manual | FlightMode::Stabilize | FlightMode::Fbwa => (false, false, true),
+            FlightMode::Rtl => (true, true, true),
+            FlightMode::Auto | FlightMode::QRtl => (true, true, false),
+            FlightMode::QLoiter | FlightMode::Guided => (true, false, false),
+            FlightMode::QHover | FlightMode::QStabilize | FlightMode::QLand => {
+                (false, false, false)
+            }
+        };
+        if needs_position && !h.has(Health::HORIZ_POS | Health::VERT_POS) {
+            return Err(ModeError::NeedsPosition);
+        }
+        if needs_home && self.home.is_none() {
+            return Err(ModeError::NeedsHome);
+        }
+        if needs_flying && self.armed && self.landed == LandedState::OnGround {
+            return Err(ModeError::OnGround);
+        }
         match mode {
-            FlightMode::Manual | FlightMode::Stabilize | FlightMode::Fbwa => {
-                if on_ground_armed {
-                    return Err(ModeError::OnGround);
+            // In hover near home a transition would overfly it: QRTL (ArduPlane's Q_RTL_MODE 1
+            // lands vertically anyway).
+            FlightMode::Rtl
+                if !self.fw.transition.fw_or_to_fw() && self.home_within_rtl_transition() =>
+            {
+                mode = FlightMode::QRtl;
+                if mode == self.mode {
+                    return Ok(());
                 }
             }
-            FlightMode::Rtl => {
-                if !h.has(Health::HORIZ_POS | Health::VERT_POS) {
-                    return Err(ModeError::NeedsPosition);
-                }
-                if self.home.is_none() {
-                    return Err(ModeError::NeedsHome);
-                }
-                if on_ground_armed {
-                    return Err(ModeError::OnGround);
-                }
-                // In hover near home a transition would overfly it: QRTL (ArduPlane's
-                // Q_RTL_MODE 1 lands vertically anyway).
-                if !self.fw.transition.fw_or_to_fw() && self.home_within_rtl_transition() {
-                    mode = FlightMode::QRtl;
-                    if mode == self.mode {
-                        return Ok(());
-                    }
-                }
-            }
-            // AUTO (auto.rs): hover mission flight needs position, home and a mission.
+            // AUTO (auto.rs) needs a mission besides; it starts from the first item.
             FlightMode::Auto => {
-                if !h.has(Health::HORIZ_POS | Health::VERT_POS) {
-                    return Err(ModeError::NeedsPosition);
-                }
-                if self.home.is_none() {
-                    return Err(ModeError::NeedsHome);
-                }
                 if self.auto.count < 2 {
                     return Err(ModeError::NeedsMission);
                 }
@@ -304,26 +303,10 @@ impl Vehicle {
                 let p = self.estimator.estimate().pos_ned_m;
                 self.auto.set_previous_point([p.x, p.y]);
             }
-            FlightMode::QLoiter | FlightMode::Guided => {
-                if !h.has(Health::HORIZ_POS | Health::VERT_POS) {
-                    return Err(ModeError::NeedsPosition);
-                }
+            FlightMode::QHover if !h.has(Health::VERT_POS) => {
+                return Err(ModeError::NeedsAltitude);
             }
-            FlightMode::QRtl => {
-                if !h.has(Health::HORIZ_POS | Health::VERT_POS) {
-                    return Err(ModeError::NeedsPosition);
-                }
-                if self.home.is_none() {
-                    return Err(ModeError::NeedsHome);
-                }
-            }
-            FlightMode::QHover => {
-                if !h.has(Health::VERT_POS) {
-                    return Err(ModeError::NeedsAltitude);
-                }
-            }
-            // Always accepted: the pilot's and the failsafes' way down.
-            FlightMode::QStabilize | FlightMode::QLand => {}
+            _ => {}
         }
         self.enter_mode(mode);
         Ok(())
