@@ -104,24 +104,24 @@ impl<S: Storage> Autopilot<S> {
     }
 
     pub fn handle_imu(&mut self, now: Micros, s: &ImuSample) {
-        self.vehicle.sensors().handle_imu(now, s);
+        self.vehicle.estimator_input().handle_imu(now, s);
     }
 
     pub fn handle_baro(&mut self, now: Micros, s: &BaroSample) {
-        self.vehicle.sensors().handle_baro(now, s, &self.params);
+        self.vehicle.estimator_input().handle_baro(now, s, &self.params);
     }
 
     pub fn handle_mag(&mut self, now: Micros, s: &MagSample) {
-        self.vehicle.sensors().handle_mag(now, s, &self.params);
+        self.vehicle.estimator_input().handle_mag(now, s, &self.params);
     }
 
     pub fn handle_gps(&mut self, now: Micros, fix: &GpsFix) {
         let outer_s = self.vehicle.outer_period_s();
-        self.vehicle.sensors().handle_gps(now, fix, &self.params, outer_s);
+        self.vehicle.estimator_input().handle_gps(now, fix, &self.params, outer_s);
     }
 
     pub fn handle_airspeed(&mut self, now: Micros, s: &AirspeedSample) {
-        self.vehicle.sensors().handle_airspeed(now, s, &self.params);
+        self.vehicle.estimator_input().handle_airspeed(now, s, &self.params);
     }
 
     pub fn handle_rc(&mut self, now: Micros, rc: &RcInput) {

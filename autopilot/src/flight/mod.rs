@@ -232,8 +232,8 @@ impl Vehicle {
         self.rc.handle(now, rc, p);
     }
 
-    /// Sensor input for the estimator (the `Autopilot` forwards `handle_*` here).
-    pub fn sensors(&mut self) -> &mut Estimator {
+    /// The estimator, to hand it sensor samples (the `Autopilot`'s `handle_*` only).
+    pub(crate) fn estimator_input(&mut self) -> &mut Estimator {
         &mut self.estimator
     }
 
