@@ -1,18 +1,20 @@
 //! Texts for the ground station (STATUSTEXT): a small bounded queue of static strings, so the
 //! core never formats text (no float formatting on the AVR) and never allocates.
 
-/// MAVLink `MAV_SEVERITY` numbering.
+use crate::mavlink::consts::severity;
+
+/// A text's severity, numbered as MAVLink's `MAV_SEVERITY` (one table: `mavlink::consts`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
 #[repr(u8)]
 pub enum Severity {
-    Emergency = 0,
-    Alert = 1,
-    Critical = 2,
-    Error = 3,
-    Warning = 4,
-    Notice = 5,
-    Info = 6,
-    Debug = 7,
+    Emergency = severity::EMERGENCY,
+    Alert = severity::ALERT,
+    Critical = severity::CRITICAL,
+    Error = severity::ERROR,
+    Warning = severity::WARNING,
+    Notice = severity::NOTICE,
+    Info = severity::INFO,
+    Debug = severity::DEBUG,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
