@@ -12,7 +12,6 @@ math routines the core uses (`libm` crate against avr-libc), and the stack's mea
 """
 import importlib.util
 import json
-import os
 import pathlib
 import re
 import subprocess
@@ -21,11 +20,16 @@ import sys
 HERE = pathlib.Path(__file__).resolve().parent
 ELF_NAME = "bench.elf"
 
-def release_dir():
-    """Where cargo puts the release ELFs: `$CARGO_TARGET_DIR` if set (as cargo does; CI may
-    set it), else `firmware/target`."""
-    base = os.environ.get("CARGO_TARGET_DIR")
-    return (pathlib.Path(base).resolve() if base else HERE / "target") / "avr-none" / "release"
+
+def _size_report():
+    """size-report.py as a module (its name has a dash): the ELF paths and the fit check."""
+    spec = importlib.util.spec_from_file_location("size_report", HERE / "size-report.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+size_report = _size_report()
 TIMEOUT_S = 60
 
 
@@ -91,11 +95,8 @@ def main():
         elf = pathlib.Path(args[0])
     else:
         subprocess.run(["cargo", "build", "--release", "--quiet", "--bin", "bench"], cwd=HERE, check=True)
-        elf = release_dir() / ELF_NAME
+        elf = size_report.release_dir() / ELF_NAME
     if "--if-fits" in sys.argv:
-        spec = importlib.util.spec_from_file_location("size_report", HERE / "size-report.py")
-        size_report = importlib.util.module_from_spec(spec)
-        spec.loader.exec_module(size_report)
         ok, why = size_report.fits(elf)
         if not ok:
             print(f"bench not run: {elf.name} does not fit the 8 KB SRAM ({why})")
