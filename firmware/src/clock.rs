@@ -82,9 +82,12 @@ pub fn init(tc1: &TC1, mode: Mode) {
 }
 
 /// Timer1's count now, for intervals shorter than one overflow period ([`PERIOD_TICKS`]).
+///
+/// Timer1's 16-bit registers share one TEMP register between their two byte accesses, and
+/// interrupt handlers read TCNT1 (this, and [`ticks32`]): the main loop accesses TCNT1 and
+/// OCR1A/OCR1B only with interrupts off.
 pub fn count() -> u16 {
-    // SAFETY: read-only register access. Only for interrupt handlers and with interrupts off:
-    // the 16-bit read uses the TEMP register that a handler's 16-bit access would overwrite.
+    // SAFETY: read-only register access; called from handlers or with interrupts off.
     unsafe { &*TC1::ptr() }.tcnt1().read().bits()
 }
 
@@ -110,8 +113,11 @@ pub fn ticks() -> u64 {
         let seq = SEQ.load(Ordering::Acquire);
         // SAFETY: a torn read (the ISR ran meanwhile) is discarded by the `SEQ` check below.
         let mut overflows = unsafe { core::ptr::read_volatile(OVERFLOWS.0.get()) };
-        let count = tc1.tcnt1().read().bits();
-        let pending = tc1.tifr1().read().tov1().bit_is_set();
+        // With interrupts off: a handler that reads TCNT1 too (the PPM capture's `ticks32`)
+        // would overwrite Timer1's TEMP register between the two byte reads.
+        let (count, pending) = crate::critical::free(|_| {
+            (tc1.tcnt1().read().bits(), tc1.tifr1().read().tov1().bit_is_set())
+        });
         if SEQ.load(Ordering::Acquire) != seq {
             continue;
         }

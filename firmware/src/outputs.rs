@@ -83,10 +83,18 @@ fn timers() -> Timers {
     unsafe { (&*TC1::ptr(), &*TC3::ptr(), &*TC4::ptr()) }
 }
 
+/// OUT1 (OCR1B) and OUT2 (OCR1A) with interrupts off: handlers read TCNT1, which would
+/// change Timer1's shared TEMP register between the two byte writes (see `clock::count`).
+fn write_timer1(tc1: &avr_device::atmega2560::tc1::RegisterBlock, out1: u16, out2: u16) {
+    crate::critical::free(|_| {
+        tc1.ocr1b().write(|w| unsafe { w.bits(out1) });
+        tc1.ocr1a().write(|w| unsafe { w.bits(out2) });
+    });
+}
+
 fn write_ticks(t: [u16; 8]) {
     let (tc1, tc3, tc4) = timers();
-    tc1.ocr1b().write(|w| unsafe { w.bits(t[0]) });
-    tc1.ocr1a().write(|w| unsafe { w.bits(t[1]) });
+    write_timer1(tc1, t[0], t[1]);
     tc4.ocr4c().write(|w| unsafe { w.bits(t[2]) });
     tc4.ocr4b().write(|w| unsafe { w.bits(t[3]) });
     tc4.ocr4a().write(|w| unsafe { w.bits(t[4]) });
@@ -150,8 +158,7 @@ impl Outputs {
         if servos {
             let r = ranges(p);
             let s = |i: usize| pwm::ticks(pwm::pulse_us(i, cmd, armed, &r));
-            tc1.ocr1b().write(|w| unsafe { w.bits(s(0)) });
-            tc1.ocr1a().write(|w| unsafe { w.bits(s(1)) });
+            write_timer1(tc1, s(0), s(1));
             tc3.ocr3c().write(|w| unsafe { w.bits(s(5)) });
             tc3.ocr3b().write(|w| unsafe { w.bits(s(6)) });
             tc3.ocr3a().write(|w| unsafe { w.bits(s(7)) });
