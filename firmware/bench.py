@@ -67,6 +67,11 @@ def summary(r):
         )
     lines.append(f"  average CPU load of the core: {pct(r['all_mean_cycles']):.1f} %")
     lines.append(f"Autopilot::new: {r['new_cycles']} cycles; Autopilot struct {r['autopilot_bytes']} B")
+    if "idle_slept_us" in r:
+        lines.append(
+            f"idle: a sleep to a deadline 12 ms ahead lasted {r['idle_slept_us']} us; a loop busy "
+            f"half of each 10 ms reports load {r['idle_load_permille'] / 10:.1f} %"
+        )
     if "outputs_all_cycles" in r:
         lines.append(
             f"board outputs after a step: motors {r['outputs_motors_cycles']} cycles, "

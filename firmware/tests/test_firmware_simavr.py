@@ -49,6 +49,14 @@ def test_core_loop_fits_the_fast_period(built):
     assert r["stack_headroom_bytes"] > 256, bench.summary(r)
 
 
+def test_idle_sleeps_to_the_deadline_and_measures_the_load(built):
+    """The main loop's sleep ends at the core's deadline (Timer2's alarm, not a spin), and
+    SYS_STATUS's load is the busy share: bench.elf's idle check in simavr."""
+    r = bench.run(built / "bench.elf")
+    assert 12_000 <= r["idle_slept_us"] <= 12_300, bench.summary(r)
+    assert 450 <= r["idle_load_permille"] <= 600, bench.summary(r)
+
+
 @pytest.mark.xfail(
     strict=True,
     reason="rustc nightly's AVR backend reads stack-passed arguments one byte low on the "

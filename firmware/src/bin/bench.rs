@@ -14,7 +14,7 @@
 use pacflyer_autopilot::sensors::{BaroSample, GpsFix, GpsFixType, ImuSample, MagSample};
 use pacflyer_autopilot::time::Micros;
 use pacflyer_firmware::shell::{self, Core};
-use pacflyer_firmware::{clock, eeprom::Eeprom, halt, outputs, stack, text, usart0};
+use pacflyer_firmware::{clock, eeprom::Eeprom, halt, idle, outputs, stack, text, usart0};
 
 /// Fast-loop period at the default SCHED_FAST_HZ = 100 (thesis app. A).
 const FAST_PERIOD_US: u64 = 10_000;
@@ -35,6 +35,7 @@ fn main() -> ! {
     // SAFETY: drivers initialised.
     unsafe { avr_device::interrupt::enable() };
 
+    let (slept_us, load) = idle_check(&dp.TC2);
     // First, so a run that dies later (stack overflow) still tells the size.
     text::put_u32("autopilot_bytes=", core::mem::size_of::<Core>() as u32);
     text::put("\n");
@@ -93,11 +94,39 @@ fn main() -> ! {
     stats[0].print("even");
     all.print("all");
     math_costs();
+    text::put_u32("\nidle_slept_us=", slept_us);
+    text::put_u32("\nidle_load_permille=", u32::from(load));
     text::put_u32("\nstack_peak_bytes=", stack::peak_bytes() as u32);
     text::put_u32("\nstack_headroom_bytes=", stack::headroom_bytes() as u32);
     text::put("\ndone\n");
     usart0::flush();
     halt()
+}
+
+/// The main loop's idle half (`idle`), before any UART traffic: how long a sleep until a
+/// deadline 12 ms ahead lasts (woken as the main loop is: sleeping again until the deadline),
+/// and the load a loop that is busy 5 ms of every 10 ms reports for its first second.
+fn idle_check(tc2: &avr_device::atmega2560::TC2) -> (u32, u16) {
+    let mut idle = idle::Idle::new(tc2, idle::alarm_present(tc2));
+    let t0 = clock::now();
+    let deadline = Micros(t0.0 + 12_000);
+    while clock::now() < deadline {
+        idle.sleep_until(deadline);
+    }
+    let slept_us = (clock::now().0 - t0.0) as u32;
+    let start = clock::now();
+    let load = loop {
+        let s = clock::now();
+        while clock::now().0 - s.0 < 5_000 {}
+        idle.sleep_until(Micros(s.0 + 10_000));
+        if let Some(l) = idle.load_permille() {
+            break l;
+        }
+        if clock::now().0 - start.0 > 3_000_000 {
+            break u16::MAX;
+        }
+    };
+    (slept_us, load)
 }
 
 // avr-libc's float math (`double` is 32-bit on AVR), for comparison with the `libm` crate the
