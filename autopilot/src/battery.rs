@@ -8,7 +8,10 @@
 //! Failsafes trigger only while armed, as in `AP_BattMonitor::check_failsafes`; what a new
 //! level does is decided in `crate::failsafe::battery`.
 
+use crate::flash::{Decimal, FlashStr};
+use crate::flash_str;
 use crate::params::{ParamId as P, Params};
+use crate::texts;
 use crate::types::sensors::{BatterySample, BATTERY_MAX_CELLS};
 use crate::types::time::Micros;
 
@@ -48,11 +51,12 @@ pub enum ArmBlock {
 }
 
 impl ArmBlock {
-    pub const fn text(self) -> &'static str {
+    /// The pre-arm STATUSTEXT (ArduPilot's), kept in flash.
+    pub const fn text(self) -> FlashStr {
         match self {
-            ArmBlock::Unhealthy => "PreArm: Battery 1 unhealthy",
-            ArmBlock::LowVoltage => "PreArm: Battery 1 below minimum arming voltage",
-            ArmBlock::Failsafe => "PreArm: Battery failsafe",
+            ArmBlock::Unhealthy => flash_str!("PreArm: Battery 1 unhealthy"),
+            ArmBlock::LowVoltage => flash_str!("PreArm: Battery 1 below minimum arming voltage"),
+            ArmBlock::Failsafe => flash_str!("PreArm: Battery failsafe"),
         }
     }
 }
@@ -225,10 +229,20 @@ pub struct FailsafeText {
 }
 
 impl core::fmt::Display for FailsafeText {
+    /// Piece by piece: the texts are in flash, and `Decimal` needs no digit table in SRAM.
     fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
-        let level = if self.critical { "critical" } else { "low" };
-        let (v, cv) = (self.centivolts / 100, self.centivolts % 100);
-        write!(f, "Battery 1 is {level} {v}.{}{}V used {} mAh", cv / 10, cv % 10, self.mah)
+        use core::fmt::Write;
+        let digit = |n: u32| char::from(b'0' + (n % 10) as u8);
+        texts::BATTERY_IS.fmt(f)?;
+        if self.critical { texts::CRITICAL } else { texts::LOW }.fmt(f)?;
+        f.write_char(' ')?;
+        Decimal(self.centivolts / 100).fmt(f)?;
+        f.write_char('.')?;
+        f.write_char(digit(self.centivolts / 10))?;
+        f.write_char(digit(self.centivolts))?;
+        texts::VOLTS_USED.fmt(f)?;
+        Decimal(self.mah).fmt(f)?;
+        texts::MAH.fmt(f)
     }
 }
 

@@ -27,7 +27,8 @@
 //! - [`gcs`]: the ground protocols (heartbeat, streams, parameters, commands, mission
 //!   transfer).
 //! - [`mission`]: the stored mission and its validation.
-//! - [`flash`]: constants that stay in flash on the AVR (read with `lpm`).
+//! - [`flash`]: constants that stay in flash on the AVR (read with `lpm`); [`texts`]: the
+//!   ground-visible texts kept there.
 #![cfg_attr(not(feature = "std"), no_std)]
 // `lpm` in flash.rs: inline assembly on AVR is still a nightly feature (the AVR build is nightly).
 #![cfg_attr(target_arch = "avr", feature(asm_experimental_arch))]
@@ -46,6 +47,7 @@ pub mod mission;
 pub mod params;
 pub mod scheduler;
 pub mod storage;
+pub mod texts;
 pub mod types;
 
 // The value types at the crate root too, so a shell writes `pacflyer_autopilot::sensors::..`.

@@ -150,7 +150,7 @@ impl Harness {
     }
 
     /// Drain the core's status texts (printing them when `print`).
-    pub fn drain_events(&mut self, print: bool) -> Vec<&'static str> {
+    pub fn drain_events(&mut self, print: bool) -> Vec<pacflyer_autopilot::flash::FlashStr> {
         let mut v = Vec::new();
         let t = self.time_s();
         while let Some(e) = self.core.vehicle_mut().poll_event() {

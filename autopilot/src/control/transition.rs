@@ -16,6 +16,8 @@
 //! rate targets and, in [`blend`], its share of the front motors, the rear motor and tilt.
 
 use crate::control::cruise::SurfaceCommands;
+use crate::flash::FlashStr;
+use crate::flash_str;
 use crate::params::{ParamId as P, Params};
 use crate::types::actuators::{
     ActuatorCommands, AILERON, ELEVATOR, FRONT_LEFT_MOTOR, FRONT_RIGHT_MOTOR, FRONT_TILT,
@@ -37,13 +39,13 @@ pub enum TransitionEvent {
 }
 
 impl TransitionEvent {
-    /// ArduPlane's texts where it has one.
-    pub fn text(self) -> &'static str {
+    /// ArduPlane's texts where it has one (in flash).
+    pub fn text(self) -> FlashStr {
         match self {
-            TransitionEvent::AirspeedReached => "Transition airspeed reached",
-            TransitionEvent::Done => "Transition done",
-            TransitionEvent::Failed => "Transition failed",
-            TransitionEvent::BackDone => "Back transition done",
+            TransitionEvent::AirspeedReached => flash_str!("Transition airspeed reached"),
+            TransitionEvent::Done => flash_str!("Transition done"),
+            TransitionEvent::Failed => flash_str!("Transition failed"),
+            TransitionEvent::BackDone => flash_str!("Back transition done"),
         }
     }
 }
@@ -447,5 +449,18 @@ mod tests {
         assert_eq!(brake_speed(&p, &20.0, &0.0), 20.0);
         assert!((brake_speed(&p, &20.0, &1.0) - (20.0 - d)).abs() < 1e-5);
         assert_eq!(brake_speed(&p, &20.0, &100.0), 0.0);
+    }
+
+    #[test]
+    fn event_texts_are_arduplanes() {
+        let want = [
+            (TransitionEvent::AirspeedReached, "Transition airspeed reached"),
+            (TransitionEvent::Done, "Transition done"),
+            (TransitionEvent::Failed, "Transition failed"),
+            (TransitionEvent::BackDone, "Back transition done"),
+        ];
+        for (ev, text) in want {
+            assert_eq!(ev.text().to_string(), text);
+        }
     }
 }

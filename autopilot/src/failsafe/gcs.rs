@@ -4,6 +4,7 @@
 use super::{return_or_land, Action, Situation};
 use crate::estimation::Health;
 use crate::params::{ParamId as P, Params};
+use crate::texts;
 use crate::types::{FlightMode, Micros};
 
 /// Whether the current loss was already acted on.
@@ -34,7 +35,7 @@ impl GcsFailsafe {
         }
         if s.link_loss_returns() {
             self.acted = true;
-            return Some(return_or_land(s, "GCS failsafe: RTL"));
+            return Some(return_or_land(s, texts::GCS_FAILSAFE_RTL));
         }
         if !s.mode.is_vtol() {
             return None;
@@ -44,9 +45,9 @@ impl GcsFailsafe {
             return None;
         }
         Some(if s.home_set && s.health.has(Health::HORIZ_POS | Health::VERT_POS) {
-            Action::Switch { mode: FlightMode::QRtl, text: "GCS failsafe: QRTL" }
+            Action::Switch { mode: FlightMode::QRtl, text: texts::GCS_FAILSAFE_QRTL }
         } else {
-            Action::Switch { mode: FlightMode::QLand, text: "GCS failsafe: QLAND" }
+            Action::Switch { mode: FlightMode::QLand, text: texts::GCS_FAILSAFE_QLAND }
         })
     }
 }
@@ -68,7 +69,7 @@ mod tests {
         let late = Micros(1_000_000 + timeout_us);
         assert_eq!(
             fs.check(late, hb, &p, &s),
-            Some(Action::Switch { mode: FlightMode::QRtl, text: "GCS failsafe: QRTL" })
+            Some(Action::Switch { mode: FlightMode::QRtl, text: texts::GCS_FAILSAFE_QRTL })
         );
         assert_eq!(fs.check(late, hb, &p, &s), None, "once per loss");
         assert_eq!(fs.check(late, None, &p, &s), None, "never seen: no failsafe");

@@ -14,6 +14,8 @@ pub mod position;
 pub mod rc;
 
 use crate::estimation::Health;
+use crate::flash::FlashStr;
+use crate::texts;
 use crate::types::FlightMode;
 
 /// What every failsafe decision looks at, taken by the flight state machine just before it.
@@ -52,7 +54,7 @@ impl Situation {
 pub enum Action {
     /// Enter `mode` at once (the failsafe checked what the mode needs) and report `text` as
     /// CRITICAL.
-    Switch { mode: FlightMode, text: &'static str },
+    Switch { mode: FlightMode, text: FlashStr },
     /// Return home through the ordinary mode requests: `first`, else QRTL, else QLAND.
     Return { first: FlightMode },
     /// QLAND through the ordinary mode request (always accepted).
@@ -60,11 +62,11 @@ pub enum Action {
 }
 
 /// RTL with home and position, else QLAND (the back transition comes with the mode change).
-fn return_or_land(s: &Situation, text: &'static str) -> Action {
+fn return_or_land(s: &Situation, text: FlashStr) -> Action {
     if s.can_return() {
         Action::Switch { mode: FlightMode::Rtl, text }
     } else {
-        Action::Switch { mode: FlightMode::QLand, text: "Failsafe: QLAND" }
+        Action::Switch { mode: FlightMode::QLand, text: texts::FAILSAFE_QLAND }
     }
 }
 

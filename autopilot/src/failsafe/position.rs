@@ -3,6 +3,7 @@
 
 use super::{Action, Situation};
 use crate::estimation::Health;
+use crate::texts;
 use crate::types::FlightMode;
 
 /// The action while flying a position mode without a horizontal position.
@@ -16,7 +17,7 @@ pub fn check(s: &Situation) -> Option<Action> {
             | FlightMode::Rtl
     );
     if s.flying && needs_pos && !s.health.has(Health::HORIZ_POS) {
-        return Some(Action::Switch { mode: FlightMode::QLand, text: "Position lost: QLAND" });
+        return Some(Action::Switch { mode: FlightMode::QLand, text: texts::POSITION_LOST_QLAND });
     }
     None
 }

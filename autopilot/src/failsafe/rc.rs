@@ -2,6 +2,7 @@
 //! itself is `flight::rc`).
 
 use super::{return_or_land, Action, Situation};
+use crate::texts;
 use crate::types::FlightMode;
 
 /// The action at the long failsafe's rising edge: a fixed-wing mode returns home, a hover
@@ -11,10 +12,10 @@ pub fn on_long_loss(s: &Situation) -> Option<Action> {
         return None;
     }
     if s.link_loss_returns() {
-        return Some(return_or_land(s, "RC failsafe: RTL"));
+        return Some(return_or_land(s, texts::RC_FAILSAFE_RTL));
     }
     if s.mode.is_vtol() && s.mode != FlightMode::QLand {
-        return Some(Action::Switch { mode: FlightMode::QLand, text: "RC failsafe: QLAND" });
+        return Some(Action::Switch { mode: FlightMode::QLand, text: texts::RC_FAILSAFE_QLAND });
     }
     None
 }
@@ -29,7 +30,7 @@ mod tests {
         let fbwa = situation(FlightMode::Fbwa);
         assert_eq!(
             on_long_loss(&fbwa),
-            Some(Action::Switch { mode: FlightMode::Rtl, text: "RC failsafe: RTL" })
+            Some(Action::Switch { mode: FlightMode::Rtl, text: texts::RC_FAILSAFE_RTL })
         );
         let no_home = Situation { home_set: false, ..fbwa };
         assert!(matches!(

@@ -2,6 +2,9 @@
 //! ("PreArm: ..."), as ArduPilot reports them.
 
 use crate::battery::ArmBlock;
+use crate::flash::{FlashStr, FlashTable};
+use crate::flash_str;
+use crate::texts;
 
 /// Bit set of failing pre-arm checks.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -23,22 +26,6 @@ impl PreArmFailures {
     pub const BATTERY_LOW: u16 = 1 << 11;
     pub const BATTERY_FAILSAFE: u16 = 1 << 12;
 
-    const TEXTS: [(u16, &'static str); 13] = [
-        (Self::GYRO, "PreArm: Gyros not healthy"),
-        (Self::ACCEL, "PreArm: Accels not healthy"),
-        (Self::AHRS, "PreArm: AHRS not converged"),
-        (Self::BARO, "PreArm: Baro not healthy"),
-        (Self::COMPASS, "PreArm: Compass not healthy"),
-        (Self::GPS, "PreArm: GPS no 3D fix"),
-        (Self::POSITION, "PreArm: Position estimate not ready"),
-        (Self::THROTTLE, "PreArm: Throttle not low"),
-        (Self::MODE, "PreArm: Mode not armable"),
-        (Self::RC_FAILSAFE, "PreArm: RC failsafe"),
-        (Self::BATTERY_UNHEALTHY, ArmBlock::Unhealthy.text()),
-        (Self::BATTERY_LOW, ArmBlock::LowVoltage.text()),
-        (Self::BATTERY_FAILSAFE, ArmBlock::Failsafe.text()),
-    ];
-
     pub fn is_empty(self) -> bool {
         self.0 == 0
     }
@@ -48,10 +35,28 @@ impl PreArmFailures {
     }
 
     /// The STATUSTEXT of each failing check, in a fixed order.
-    pub fn texts(self) -> impl Iterator<Item = &'static str> {
-        Self::TEXTS.iter().filter(move |(b, _)| self.0 & b != 0).map(|(_, t)| *t)
+    pub fn texts(self) -> impl Iterator<Item = FlashStr> {
+        PREARM_TEXTS.iter().filter(move |(b, _)| self.0 & b != 0).map(|(_, t)| t)
     }
 }
+
+/// Each check's bit and text, in flash on the AVR (ArduPilot's words where it has the check).
+#[cfg_attr(target_arch = "avr", link_section = ".progmem.data")]
+static PREARM_TEXTS: FlashTable<(u16, FlashStr), 13> = FlashTable::new([
+    (PreArmFailures::GYRO, flash_str!("PreArm: Gyros not healthy")),
+    (PreArmFailures::ACCEL, flash_str!("PreArm: Accels not healthy")),
+    (PreArmFailures::AHRS, flash_str!("PreArm: AHRS not converged")),
+    (PreArmFailures::BARO, flash_str!("PreArm: Baro not healthy")),
+    (PreArmFailures::COMPASS, flash_str!("PreArm: Compass not healthy")),
+    (PreArmFailures::GPS, flash_str!("PreArm: GPS no 3D fix")),
+    (PreArmFailures::POSITION, flash_str!("PreArm: Position estimate not ready")),
+    (PreArmFailures::THROTTLE, flash_str!("PreArm: Throttle not low")),
+    (PreArmFailures::MODE, flash_str!("PreArm: Mode not armable")),
+    (PreArmFailures::RC_FAILSAFE, flash_str!("PreArm: RC failsafe")),
+    (PreArmFailures::BATTERY_UNHEALTHY, ArmBlock::Unhealthy.text()),
+    (PreArmFailures::BATTERY_LOW, ArmBlock::LowVoltage.text()),
+    (PreArmFailures::BATTERY_FAILSAFE, ArmBlock::Failsafe.text()),
+]);
 
 /// Why arming or disarming was refused.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -70,19 +75,19 @@ impl core::fmt::Display for ArmError {
                 let mut first = true;
                 for t in fails.texts() {
                     if first {
-                        f.write_str(t)?;
+                        t.fmt(f)?;
                         first = false;
                     } else {
-                        f.write_str(", ")?;
-                        f.write_str(&t["PreArm: ".len()..])?;
+                        texts::LIST_SEPARATOR.fmt(f)?;
+                        t.skip(texts::PREARM.len()).fmt(f)?;
                     }
                 }
                 if first {
-                    f.write_str("PreArm: checks failed")?;
+                    texts::PREARM_CHECKS_FAILED.fmt(f)?;
                 }
                 Ok(())
             }
-            ArmError::Flying => f.write_str("Disarm refused: flying (force to override)"),
+            ArmError::Flying => texts::DISARM_REFUSED_FLYING.fmt(f),
         }
     }
 }
@@ -95,8 +100,34 @@ mod tests {
     fn display_lists_every_failure_with_one_prefix() {
         let e = ArmError::PreArm(PreArmFailures(PreArmFailures::GYRO | PreArmFailures::THROTTLE));
         assert_eq!(e.to_string(), "PreArm: Gyros not healthy, Throttle not low");
-        for (_, t) in PreArmFailures::TEXTS {
-            assert!(t.starts_with("PreArm: ") && t.len() <= 50);
+        assert_eq!(ArmError::PreArm(PreArmFailures(0)).to_string(), "PreArm: checks failed");
+        assert_eq!(ArmError::Flying.to_string(), "Disarm refused: flying (force to override)");
+    }
+
+    #[test]
+    fn every_check_has_its_text() {
+        let want = [
+            "PreArm: Gyros not healthy",
+            "PreArm: Accels not healthy",
+            "PreArm: AHRS not converged",
+            "PreArm: Baro not healthy",
+            "PreArm: Compass not healthy",
+            "PreArm: GPS no 3D fix",
+            "PreArm: Position estimate not ready",
+            "PreArm: Throttle not low",
+            "PreArm: Mode not armable",
+            "PreArm: RC failsafe",
+            "PreArm: Battery 1 unhealthy",
+            "PreArm: Battery 1 below minimum arming voltage",
+            "PreArm: Battery failsafe",
+        ];
+        assert_eq!(PREARM_TEXTS.len(), want.len());
+        for (i, want) in want.into_iter().enumerate() {
+            let got: Vec<String> = PreArmFailures(1 << i).texts().map(|t| t.to_string()).collect();
+            assert_eq!(got, [want]);
+            assert!(want.starts_with("PreArm: ") && want.len() <= 50);
         }
+        let all = PreArmFailures((1 << want.len()) - 1).texts().count();
+        assert_eq!(all, want.len());
     }
 }

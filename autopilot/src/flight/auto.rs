@@ -23,6 +23,7 @@ use crate::estimation::Health;
 use crate::mavlink::consts::cmd;
 use crate::mission::MissionSource;
 use crate::params::{ParamId as P, Params};
+use crate::texts;
 use crate::types::mission_item::MissionItem;
 
 /// Largest acceptance radius of a hover leg, m. WP_RADIUS (ArduPlane) is a fixed-wing turn
@@ -175,7 +176,7 @@ impl AutoState {
                     match it.param1 as i32 {
                         4 => self.transition = Some(true),
                         3 => self.transition = Some(false),
-                        _ => ev.push(Severity::Warning, "AUTO: bad transition"),
+                        _ => ev.push(Severity::Warning, texts::AUTO_BAD_TRANSITION),
                     }
                     self.current += 1;
                 }
@@ -297,7 +298,7 @@ impl Vehicle {
                         cmd::NAV_LAND | cmd::NAV_VTOL_LAND | cmd::NAV_RETURN_TO_LAUNCH => {
                             self.auto.phase = Phase::Land;
                             self.landed = LandedState::Landing;
-                            self.events.push(Severity::Info, "AUTO: landing");
+                            self.events.push(Severity::Info, texts::AUTO_LANDING);
                         }
                         _ => {
                             self.auto.mark_reached();
@@ -349,7 +350,7 @@ impl Vehicle {
         if self.auto.phase == Phase::Land {
             self.auto.mark_reached();
             self.auto.phase = Phase::End;
-            self.events.push(Severity::Info, "AUTO: mission done, landed");
+            self.events.push(Severity::Info, texts::AUTO_DONE_LANDED);
         }
     }
 
@@ -402,7 +403,7 @@ impl Vehicle {
         if it.param1 == 1.0 || (it.x == 0 && it.y == 0) {
             self.set_home_here();
             if self.home.is_some_and(|h| h.resolved) {
-                self.events.push(Severity::Info, "Home set");
+                self.events.push(Severity::Info, texts::HOME_SET);
             }
             return;
         }
@@ -436,7 +437,7 @@ impl Vehicle {
                 (true, true) => self.start_forward(),
                 (false, true) => self.start_back(),
                 // On the ground or climbing: the take-off item comes first.
-                _ => self.events.push(Severity::Warning, "AUTO: bad transition"),
+                _ => self.events.push(Severity::Warning, texts::AUTO_BAD_TRANSITION),
             }
         }
         let it = match next {
@@ -446,11 +447,7 @@ impl Vehicle {
                 self.auto.phase = Phase::End;
                 self.events.push(
                     Severity::Info,
-                    if next == Next::End {
-                        "AUTO: mission done, holding"
-                    } else {
-                        "AUTO: bad item, holding"
-                    },
+                    if next == Next::End { texts::AUTO_DONE_HOLDING } else { texts::AUTO_BAD_ITEM },
                 );
                 return;
             }
@@ -494,7 +491,7 @@ impl Vehicle {
                     self.landed = LandedState::Takeoff;
                     self.reset_controllers();
                     self.latch_hold();
-                    self.events.push(Severity::Info, "Takeoff started");
+                    self.events.push(Severity::Info, texts::TAKEOFF_STARTED);
                     self.auto.phase = Phase::Takeoff;
                     return;
                 }

@@ -1,6 +1,8 @@
-//! Texts for the ground station (STATUSTEXT): a small bounded queue of static strings, so the
-//! core never formats text (no float formatting on the AVR) and never allocates.
+//! Texts for the ground station (STATUSTEXT): a small bounded queue of static texts in flash
+//! ([`FlashStr`], mostly from [`crate::texts`]), so the core never formats text (no float
+//! formatting on the AVR) and never allocates.
 
+use crate::flash::FlashStr;
 use crate::mavlink::consts::severity;
 
 /// A text's severity, numbered as MAVLink's `MAV_SEVERITY` (one table: `mavlink::consts`).
@@ -21,10 +23,10 @@ pub enum Severity {
 pub struct VehicleEvent {
     pub severity: Severity,
     /// At most 50 characters (one STATUSTEXT).
-    pub text: &'static str,
+    pub text: FlashStr,
 }
 
-/// Queue depth: enough for a burst (mode change + pre-arm failures); 5 bytes each on AVR.
+/// Queue depth: enough for a burst (mode change + pre-arm failures); 4 bytes each on AVR.
 pub const EVENT_QUEUE_LEN: usize = 8;
 
 /// FIFO; when full the oldest event is dropped (the newest says most about "now").
@@ -46,7 +48,7 @@ impl EventQueue {
         EventQueue { buf: [None; EVENT_QUEUE_LEN], head: 0, len: 0 }
     }
 
-    pub fn push(&mut self, severity: Severity, text: &'static str) {
+    pub fn push(&mut self, severity: Severity, text: FlashStr) {
         let ev = VehicleEvent { severity, text };
         let n = EVENT_QUEUE_LEN as u8;
         if self.len == n {
@@ -83,14 +85,26 @@ mod tests {
 
     #[test]
     fn fifo_drops_oldest_when_full() {
+        use crate::flash_str;
         let mut q = EventQueue::new();
-        const T: [&str; 10] = ["0", "1", "2", "3", "4", "5", "6", "7", "8", "9"];
-        for t in T {
+        let texts = [
+            flash_str!("0"),
+            flash_str!("1"),
+            flash_str!("2"),
+            flash_str!("3"),
+            flash_str!("4"),
+            flash_str!("5"),
+            flash_str!("6"),
+            flash_str!("7"),
+            flash_str!("8"),
+            flash_str!("9"),
+        ];
+        for t in texts {
             q.push(Severity::Info, t);
         }
         assert_eq!(q.len(), EVENT_QUEUE_LEN);
         assert_eq!(q.pop().unwrap().text, "2");
-        let mut last = "";
+        let mut last = FlashStr::EMPTY;
         while let Some(e) = q.pop() {
             last = e.text;
         }

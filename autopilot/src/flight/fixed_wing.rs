@@ -27,6 +27,7 @@ use crate::flight::rc::Sticks;
 use crate::flight::VtolState;
 use crate::math::{f, Quat, Vec3, DEG_TO_RAD, GRAVITY_M_S2};
 use crate::params::{ParamId as P, Params};
+use crate::texts;
 use crate::types::modes::FlightMode;
 
 /// Lowest cos(roll) cos(pitch) cos(tilt) the hover thrust is divided by (assumed: at
@@ -153,7 +154,7 @@ impl Vehicle {
         let e = self.estimator.estimate();
         self.targets.yaw_rad = e.euler_rad.z;
         self.fw.leg_from = [e.pos_ned_m.x, e.pos_ned_m.y];
-        self.events.push(Severity::Info, "Transition started");
+        self.events.push(Severity::Info, texts::TRANSITION_STARTED);
     }
 
     /// Start the back transition here: brake along the present track, hold this height.
@@ -170,7 +171,7 @@ impl Vehicle {
         self.fw.brake_s = 0.0;
         self.targets.down_m = e.pos_ned_m.z;
         self.targets.yaw_rad = e.euler_rad.z;
-        self.events.push(Severity::Info, "Back transition started");
+        self.events.push(Severity::Info, texts::BACK_TRANSITION_STARTED);
     }
 
     /// The transition a mode change asks for (called by `enter_mode`).

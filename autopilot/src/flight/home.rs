@@ -6,6 +6,7 @@ use super::events::Severity;
 use super::status::Home;
 use super::Vehicle;
 use crate::estimation::Health;
+use crate::texts;
 use crate::types::time::Micros;
 
 /// Home in the estimator's NED frame.
@@ -37,7 +38,7 @@ impl Vehicle {
         self.home =
             Some(HomeNed { home: *home, north_m: 0.0, east_m: 0.0, down_m: 0.0, resolved: false });
         self.resolve_home();
-        self.events.push(Severity::Info, "Home set");
+        self.events.push(Severity::Info, texts::HOME_SET);
     }
 
     pub(super) fn set_home_here(&mut self) {

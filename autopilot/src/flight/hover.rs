@@ -15,6 +15,7 @@ use crate::control::position::{
 use crate::estimation::{Health, NavEstimate};
 use crate::math::{f, Quat, Vec3, DEG_TO_RAD, GRAVITY_M_S2};
 use crate::params::{ParamId as P, Params};
+use crate::texts;
 use crate::types::actuators::ActuatorCommands;
 use crate::types::modes::FlightMode;
 
@@ -211,7 +212,7 @@ impl Vehicle {
                 self.targets.takeoff_down_m = None;
                 self.landed = LandedState::InAir;
                 self.targets.down_m = t;
-                self.events.push(Severity::Info, "Takeoff complete");
+                self.events.push(Severity::Info, texts::TAKEOFF_COMPLETE);
             } else {
                 return VerticalTarget::Altitude {
                     down_m: t,

@@ -46,7 +46,9 @@ use crate::battery::ArmBlock;
 use crate::control::attitude::AttitudeTarget;
 use crate::estimation::{Estimator, Health, NavEstimate};
 use crate::failsafe::gcs::GcsFailsafe;
+use crate::flash::FlashStr;
 use crate::params::{ParamId as P, Params};
+use crate::texts;
 use crate::types::actuators::ActuatorCommands;
 use crate::types::modes::FlightMode;
 use crate::types::sensors::RcInput;
@@ -335,7 +337,7 @@ impl Vehicle {
         if self.home.is_none() {
             self.set_home_here();
         }
-        self.events.push(Severity::Info, "Arming motors");
+        self.events.push(Severity::Info, texts::ARMING_MOTORS);
         Ok(())
     }
 
@@ -348,7 +350,7 @@ impl Vehicle {
         if !force && self.landed != LandedState::OnGround {
             return Err(ArmError::Flying);
         }
-        self.disarm("Disarming motors");
+        self.disarm(texts::DISARMING_MOTORS);
         Ok(())
     }
 
@@ -373,7 +375,7 @@ impl Vehicle {
         self.landed = LandedState::Takeoff;
         self.reset_controllers();
         self.latch_hold();
-        self.events.push(Severity::Info, "Takeoff started");
+        self.events.push(Severity::Info, texts::TAKEOFF_STARTED);
         Ok(())
     }
 
@@ -400,7 +402,7 @@ impl Vehicle {
         self.land_detector.reset();
     }
 
-    fn disarm(&mut self, text: &'static str) {
+    fn disarm(&mut self, text: FlashStr) {
         self.armed = false;
         self.landed = LandedState::OnGround;
         self.targets.takeoff_down_m = None;
@@ -434,7 +436,7 @@ impl Vehicle {
                 self.landed = LandedState::InAir;
             }
         }
-        self.events.push(Severity::Info, mode_text(mode));
+        self.events.push(Severity::Info, mode.change_text());
         self.transition_for_mode(mode);
     }
 
@@ -494,22 +496,5 @@ impl Vehicle {
             Some(ArmBlock::Failsafe) => PreArmFailures::BATTERY_FAILSAFE,
         };
         PreArmFailures(f)
-    }
-}
-
-/// STATUSTEXT for a mode change (static: no formatting in the core).
-pub fn mode_text(mode: FlightMode) -> &'static str {
-    match mode {
-        FlightMode::Manual => "Mode MANUAL",
-        FlightMode::Stabilize => "Mode STABILIZE",
-        FlightMode::Fbwa => "Mode FBWA",
-        FlightMode::Auto => "Mode AUTO",
-        FlightMode::Rtl => "Mode RTL",
-        FlightMode::Guided => "Mode GUIDED",
-        FlightMode::QStabilize => "Mode QSTABILIZE",
-        FlightMode::QHover => "Mode QHOVER",
-        FlightMode::QLoiter => "Mode QLOITER",
-        FlightMode::QLand => "Mode QLAND",
-        FlightMode::QRtl => "Mode QRTL",
     }
 }

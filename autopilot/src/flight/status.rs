@@ -2,8 +2,11 @@
 
 use super::arming::PreArmFailures;
 use crate::estimation::Health;
+use crate::flash::FlashStr;
+use crate::texts;
 use crate::types::modes::FlightMode;
 pub use crate::types::{LandedState, VtolState};
+use core::fmt::Display;
 
 /// The home location (ArduPilot: set on arming unless the GCS set it).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -71,24 +74,23 @@ pub enum ModeError {
     OnGround,
 }
 
-fn mode_change_failed(f: &mut core::fmt::Formatter<'_>, why: &str) -> core::fmt::Result {
-    f.write_str("Mode change failed: ")?;
-    f.write_str(why)
+fn mode_change_failed(f: &mut core::fmt::Formatter<'_>, why: FlashStr) -> core::fmt::Result {
+    texts::MODE_CHANGE_FAILED.fmt(f)?;
+    why.fmt(f)
 }
 
 impl core::fmt::Display for ModeError {
     fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
         match self {
             ModeError::NotImplemented(m) => {
-                f.write_str("Mode not implemented: ")?;
-                f.write_str(m.name())
+                texts::MODE_NOT_IMPLEMENTED.fmt(f)?;
+                m.name().fmt(f)
             }
-            // One copy of the prefix: on the AVR every text constant costs SRAM.
-            ModeError::NeedsPosition => mode_change_failed(f, "requires position"),
-            ModeError::NeedsAltitude => mode_change_failed(f, "requires altitude"),
-            ModeError::NeedsHome => mode_change_failed(f, "home not set"),
-            ModeError::NeedsMission => mode_change_failed(f, "no mission"),
-            ModeError::OnGround => mode_change_failed(f, "on ground"),
+            ModeError::NeedsPosition => mode_change_failed(f, texts::REQUIRES_POSITION),
+            ModeError::NeedsAltitude => mode_change_failed(f, texts::REQUIRES_ALTITUDE),
+            ModeError::NeedsHome => mode_change_failed(f, texts::HOME_NOT_SET),
+            ModeError::NeedsMission => mode_change_failed(f, texts::NO_MISSION),
+            ModeError::OnGround => mode_change_failed(f, texts::ON_GROUND),
         }
     }
 }
@@ -116,16 +118,49 @@ impl core::fmt::Display for CommandError {
     fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
         let why = match self {
             CommandError::Mode(e) => return e.fmt(f),
-            CommandError::NotArmed => "not armed",
-            CommandError::WrongMode => "wrong mode",
-            CommandError::AlreadyFlying => "already flying",
-            CommandError::BadAltitude => "bad altitude",
-            CommandError::OnGround => "on ground",
-            CommandError::InTransition => "in transition",
-            CommandError::NoAttitude => "no attitude",
+            CommandError::NotArmed => texts::NOT_ARMED,
+            CommandError::WrongMode => texts::WRONG_MODE,
+            CommandError::AlreadyFlying => texts::ALREADY_FLYING,
+            CommandError::BadAltitude => texts::BAD_ALTITUDE,
+            CommandError::OnGround => texts::ON_GROUND,
+            CommandError::InTransition => texts::IN_TRANSITION,
+            CommandError::NoAttitude => texts::NO_ATTITUDE,
         };
-        // One copy of the prefix, as in `ModeError`.
-        f.write_str("Command refused: ")?;
-        f.write_str(why)
+        texts::COMMAND_REFUSED.fmt(f)?;
+        why.fmt(f)
+    }
+}
+
+#[cfg(all(test, feature = "std"))]
+mod tests {
+    use super::*;
+
+    /// The refusal texts ground stations show, byte for byte.
+    #[test]
+    fn every_refusal_reads_as_before() {
+        let modes = [
+            (ModeError::NotImplemented(FlightMode::Fbwa), "Mode not implemented: FBWA"),
+            (ModeError::NeedsPosition, "Mode change failed: requires position"),
+            (ModeError::NeedsAltitude, "Mode change failed: requires altitude"),
+            (ModeError::NeedsHome, "Mode change failed: home not set"),
+            (ModeError::NeedsMission, "Mode change failed: no mission"),
+            (ModeError::OnGround, "Mode change failed: on ground"),
+        ];
+        for (e, want) in modes {
+            assert_eq!(e.to_string(), want);
+            assert_eq!(CommandError::Mode(e).to_string(), want);
+        }
+        let commands = [
+            (CommandError::NotArmed, "Command refused: not armed"),
+            (CommandError::WrongMode, "Command refused: wrong mode"),
+            (CommandError::AlreadyFlying, "Command refused: already flying"),
+            (CommandError::BadAltitude, "Command refused: bad altitude"),
+            (CommandError::OnGround, "Command refused: on ground"),
+            (CommandError::InTransition, "Command refused: in transition"),
+            (CommandError::NoAttitude, "Command refused: no attitude"),
+        ];
+        for (e, want) in commands {
+            assert_eq!(e.to_string(), want);
+        }
     }
 }

@@ -12,6 +12,7 @@ use crate::estimation::Health;
 use crate::failsafe::{self, Action, Situation};
 use crate::math::{wrap_pi, DEG_TO_RAD};
 use crate::params::{ParamId as P, Params};
+use crate::texts;
 use crate::types::actuators::{ActuatorCommands, FRONT_LEFT_MOTOR, FRONT_RIGHT_MOTOR, REAR_MOTOR};
 use crate::types::modes::FlightMode;
 use crate::types::time::Micros;
@@ -113,7 +114,7 @@ impl Vehicle {
         let long_edge = self.rc.check_failsafe(now, p);
         let flying = self.armed && self.landed != LandedState::OnGround;
         if self.rc.short_failsafe && !was_short {
-            self.events.push(Severity::Warning, "RC failsafe");
+            self.events.push(Severity::Warning, texts::RC_FAILSAFE);
         }
         if long_edge {
             let action = failsafe::rc::on_long_loss(&self.failsafe_situation());
@@ -146,13 +147,13 @@ impl Vehicle {
             if self.land_detector.update(p, &inputs) {
                 self.landed = LandedState::OnGround;
                 self.reset_controllers();
-                self.events.push(Severity::Info, "Land complete");
+                self.events.push(Severity::Info, texts::LAND_COMPLETE);
                 if auto_land {
                     // Before the disarm: MISSION_ITEM_REACHED precedes the disarmed heartbeat.
                     self.auto_touchdown();
                 }
                 if self.mode == FlightMode::QLand || auto_land {
-                    self.disarm("Disarming: landed");
+                    self.disarm(texts::DISARMING_LANDED);
                 }
             }
         }
@@ -164,7 +165,7 @@ impl Vehicle {
             self.disarm_idle_s += dt;
             let delay = p.get(P::DISARM_DELAY);
             if delay > 0.0 && self.disarm_idle_s >= delay {
-                self.disarm("Auto disarmed");
+                self.disarm(texts::AUTO_DISARMED);
             }
         } else {
             self.disarm_idle_s = 0.0;
@@ -213,13 +214,13 @@ impl Vehicle {
         let rose = h & !self.reported_health;
         let fell = !h & self.reported_health;
         if rose & Health::ATTITUDE != 0 {
-            self.events.push(Severity::Info, "AHRS: attitude converged");
+            self.events.push(Severity::Info, texts::AHRS_CONVERGED);
         }
         if rose & Health::HORIZ_POS != 0 {
-            self.events.push(Severity::Info, "EKF: using GPS");
+            self.events.push(Severity::Info, texts::EKF_USING_GPS);
         }
         if fell & Health::GPS != 0 {
-            self.events.push(Severity::Warning, "GPS: fix lost");
+            self.events.push(Severity::Warning, texts::GPS_FIX_LOST);
         }
         self.reported_health = h;
     }

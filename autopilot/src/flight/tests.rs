@@ -79,7 +79,7 @@ fn prearm_reports_every_missing_sensor_then_passes() {
     {
         assert!(f.has(bit), "{f:?} lacks {bit}");
     }
-    assert!(b.ap.vehicle_mut().poll_event().unwrap().text.starts_with("PreArm: "));
+    assert!(b.ap.vehicle_mut().poll_event().unwrap().text.to_string().starts_with("PreArm: "));
     b.run(4.0);
     assert!(b.ap.vehicle().status().prearm_ok, "{:?}", b.ap.vehicle().status().prearm_failures);
     assert!(b.ap.vehicle_mut().request_arm(b.t, false).is_ok());

@@ -6,6 +6,7 @@
 //! seam is a plain value in MAVLink units.
 
 use crate::battery::BatteryReport;
+use crate::flash::FlashStr;
 use crate::mission::Mission;
 use crate::params::{ParamError, Params};
 use crate::types::modes::FlightMode;
@@ -252,7 +253,7 @@ pub trait GcsHost {
     /// a returned 200-byte value costs another copy on the stack).
     fn telemetry(&self, now: Micros, out: &mut Telemetry);
     /// The next vehicle text for STATUSTEXT: (`MAV_SEVERITY`, text).
-    fn poll_text(&mut self) -> Option<(u8, &'static str)>;
+    fn poll_text(&mut self) -> Option<(u8, FlashStr)>;
     /// The next mission item the executor reached (MISSION_ITEM_REACHED).
     fn poll_mission_reached(&mut self) -> Option<u16> {
         None

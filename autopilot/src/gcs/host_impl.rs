@@ -5,11 +5,13 @@
 //! `CommandError` to `MAV_RESULT`, `Health` to `MAV_SYS_STATUS_SENSOR` bits.
 
 use crate::estimation::Health;
+use crate::flash::FlashStr;
 use crate::flight::{ArmError, CommandError, Goto, ModeError, Vehicle};
 use crate::mavlink::consts::{gps_fix, mav_state, result, sensor};
 use crate::mission::{Mission, MissionStore};
 use crate::params::{Params, COUNT};
 use crate::storage::Storage;
+use crate::texts;
 use crate::types::sensors::{GpsFixType, RcInput};
 use crate::types::time::Micros;
 
@@ -195,7 +197,7 @@ impl<S: Storage> GcsHost for CoreHost<'_, S> {
                 if !e.health.has(Health::HORIZ_POS | Health::VERT_POS) {
                     return Err(Refusal::with_text(
                         result::TEMPORARILY_REJECTED,
-                        &"Home: no position yet",
+                        &texts::HOME_NO_POSITION,
                     ));
                 }
                 v.set_home(now, e.lat_e7, e.lon_e7, e.alt_msl_m);
@@ -312,7 +314,7 @@ impl<S: Storage> GcsHost for CoreHost<'_, S> {
         };
     }
 
-    fn poll_text(&mut self) -> Option<(u8, &'static str)> {
+    fn poll_text(&mut self) -> Option<(u8, FlashStr)> {
         self.vehicle.poll_event().map(|e| (e.severity as u8, e.text))
     }
 

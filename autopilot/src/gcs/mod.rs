@@ -286,7 +286,7 @@ impl Gcs {
         // Bounded: a handful per update is all a queue of texts can hold.
         for _ in 0..8 {
             match host.poll_text() {
-                Some((sev, t)) => self.texts.push(sev, Text::new(t)),
+                Some((sev, t)) => self.texts.push(sev, Text::from_flash(t)),
                 None => break,
             }
         }

@@ -13,6 +13,7 @@
 use crate::mavlink::consts::severity;
 use crate::mavlink::messages::{PARAM_REQUEST_READ_DATA, PARAM_SET_DATA};
 use crate::params::{self, COUNT};
+use crate::texts;
 use crate::types::time::Micros;
 
 use super::host::{GcsHost, SetParamError};
@@ -61,11 +62,11 @@ impl Gcs {
             Err(e) => {
                 // No float formatting: on the AVR it would cost kilobytes of flash.
                 let why = match e {
-                    SetParamError::Rejected(_) => " out of range",
-                    SetParamError::NotSaved => " not saved",
+                    SetParamError::Rejected(_) => texts::PARAM_OUT_OF_RANGE,
+                    SetParamError::NotSaved => texts::PARAM_NOT_SAVED,
                 };
                 let mut t = Text::new(def.name.as_str());
-                let _ = core::fmt::Write::write_str(&mut t, why);
+                t.push_flash(why);
                 self.texts.push(severity::WARNING, t);
             }
         }

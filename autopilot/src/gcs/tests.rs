@@ -1,6 +1,7 @@
 //! Protocol tests against a fake host, on a virtual clock, through real MAVLink bytes.
 
 use super::*;
+use crate::flash::FlashStr;
 use crate::mavlink::consts::{cmd, mission_result as mr, result};
 use crate::mavlink::frame::{FrameParser, Version};
 use crate::mavlink::messages::*;
@@ -17,7 +18,7 @@ pub(crate) struct FakeHost {
     pub commands: Vec<VehicleCommand>,
     pub refuse: Option<Refusal>,
     pub rc: Vec<RcInput>,
-    pub texts: Vec<(u8, &'static str)>,
+    pub texts: Vec<(u8, FlashStr)>,
     pub mission_changes: usize,
     pub saved: Vec<usize>,
     pub mission: MissionStore,
@@ -74,7 +75,7 @@ impl GcsHost for FakeHost {
     fn telemetry(&self, _now: Micros, out: &mut Telemetry) {
         *out = self.telemetry;
     }
-    fn poll_text(&mut self) -> Option<(u8, &'static str)> {
+    fn poll_text(&mut self) -> Option<(u8, FlashStr)> {
         if self.texts.is_empty() {
             None
         } else {
@@ -592,7 +593,7 @@ fn only_sysid_mygcs_heartbeats_count_and_sysid_follows_its_param() {
 #[test]
 fn vehicle_texts_go_out_as_statustext_on_every_link() {
     let mut st = Station::new();
-    st.host.texts.push((4, "Transition airspeed reached"));
+    st.host.texts.push((4, crate::flash_str!("Transition airspeed reached")));
     let on0 = st.answers(20);
     st.link = 3;
     let on3 = st.answers(20);

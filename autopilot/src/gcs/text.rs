@@ -1,5 +1,6 @@
 //! STATUSTEXT: a fixed 50-character text and the small ring that fans texts out to every link.
 
+use crate::flash::FlashStr;
 use core::fmt::Write;
 
 /// STATUSTEXT `text` length.
@@ -27,6 +28,20 @@ impl Text {
         let mut t = Text::empty();
         let _ = t.write_str(s);
         t
+    }
+
+    /// A text kept in flash, truncated.
+    pub fn from_flash(s: FlashStr) -> Self {
+        let mut t = Text::empty();
+        t.push_flash(s);
+        t
+    }
+
+    /// Appends what fits of `s`, copied straight from flash (no `core::fmt` on the way).
+    pub fn push_flash(&mut self, s: FlashStr) {
+        let at = self.len as usize;
+        // ASCII (a `FlashStr` is), so any cut is at a character boundary.
+        self.len += s.copy_to(0, &mut self.bytes[at..]) as u8;
     }
 
     /// The `Display` of `value`, truncated.
@@ -122,6 +137,19 @@ mod tests {
         let t = Text::new(&long);
         assert_eq!(t.as_str().len(), 50);
         assert_eq!(Text::new("PreArm: GPS").as_str(), "PreArm: GPS");
+    }
+
+    #[test]
+    fn flash_texts_are_copied_and_truncated_at_50() {
+        use crate::flash_str;
+        let mut t = Text::new("Q_A_RAT_RLL_P");
+        t.push_flash(flash_str!(" out of range"));
+        assert_eq!(t.as_str(), "Q_A_RAT_RLL_P out of range");
+        let long = flash_str!("PreArm: Battery 1 below minimum arming voltage, and more");
+        assert_eq!(Text::from_flash(long).as_str(), &long.to_string()[..50]);
+        let mut full = Text::from_flash(long);
+        full.push_flash(flash_str!("x"));
+        assert_eq!(full.as_str().len(), 50);
     }
 
     #[test]

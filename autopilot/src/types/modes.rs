@@ -1,6 +1,9 @@
 //! Flight modes, numbered as ArduPlane numbers them (the HEARTBEAT `custom_mode`), so every
 //! ground station that knows ArduPlane shows the right names.
 
+use crate::flash::{FlashStr, FlashTable};
+use crate::flash_str;
+
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 #[repr(u8)]
 pub enum FlightMode {
@@ -52,24 +55,26 @@ impl FlightMode {
 
     /// Mode from an ArduPlane mode number; `None` for numbers this aircraft does not fly.
     pub fn from_number(n: u32) -> Option<FlightMode> {
-        Self::ALL.iter().copied().find(|m| m.number() == n)
+        MODES.iter().map(|row| row.mode).find(|m| m.number() == n)
     }
 
-    /// The name ArduPlane ground stations display.
-    pub const fn name(self) -> &'static str {
-        match self {
-            FlightMode::Manual => "MANUAL",
-            FlightMode::Stabilize => "STABILIZE",
-            FlightMode::Fbwa => "FBWA",
-            FlightMode::Auto => "AUTO",
-            FlightMode::Rtl => "RTL",
-            FlightMode::Guided => "GUIDED",
-            FlightMode::QStabilize => "QSTABILIZE",
-            FlightMode::QHover => "QHOVER",
-            FlightMode::QLoiter => "QLOITER",
-            FlightMode::QLand => "QLAND",
-            FlightMode::QRtl => "QRTL",
-        }
+    /// The name ArduPlane ground stations display ("QLOITER").
+    pub fn name(self) -> FlashStr {
+        self.row().name
+    }
+
+    /// The STATUSTEXT of a change to this mode ("Mode QLOITER", as ArduPlane).
+    pub fn change_text(self) -> FlashStr {
+        self.row().change_text
+    }
+
+    fn row(self) -> ModeRow {
+        // Every mode has a row (the test below), so the fallback is never used.
+        MODES.iter().find(|row| row.mode == self).unwrap_or(ModeRow {
+            mode: self,
+            name: FlashStr::EMPTY,
+            change_text: FlashStr::EMPTY,
+        })
     }
 
     /// True for the VTOL (hover) modes.
@@ -85,6 +90,35 @@ impl FlightMode {
     }
 }
 
+/// A mode's texts, a row of [`MODES`].
+#[derive(Clone, Copy)]
+struct ModeRow {
+    mode: FlightMode,
+    name: FlashStr,
+    change_text: FlashStr,
+}
+
+/// The texts of every mode, in flash on the AVR (a `match` over the modes would put its
+/// texts, and perhaps a lookup table of them, in SRAM).
+#[cfg_attr(target_arch = "avr", link_section = ".progmem.data")]
+static MODES: FlashTable<ModeRow, 11> = FlashTable::new([
+    row(FlightMode::Manual, flash_str!("MANUAL"), flash_str!("Mode MANUAL")),
+    row(FlightMode::Stabilize, flash_str!("STABILIZE"), flash_str!("Mode STABILIZE")),
+    row(FlightMode::Fbwa, flash_str!("FBWA"), flash_str!("Mode FBWA")),
+    row(FlightMode::Auto, flash_str!("AUTO"), flash_str!("Mode AUTO")),
+    row(FlightMode::Rtl, flash_str!("RTL"), flash_str!("Mode RTL")),
+    row(FlightMode::Guided, flash_str!("GUIDED"), flash_str!("Mode GUIDED")),
+    row(FlightMode::QStabilize, flash_str!("QSTABILIZE"), flash_str!("Mode QSTABILIZE")),
+    row(FlightMode::QHover, flash_str!("QHOVER"), flash_str!("Mode QHOVER")),
+    row(FlightMode::QLoiter, flash_str!("QLOITER"), flash_str!("Mode QLOITER")),
+    row(FlightMode::QLand, flash_str!("QLAND"), flash_str!("Mode QLAND")),
+    row(FlightMode::QRtl, flash_str!("QRTL"), flash_str!("Mode QRTL")),
+]);
+
+const fn row(mode: FlightMode, name: FlashStr, change_text: FlashStr) -> ModeRow {
+    ModeRow { mode, name, change_text }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -96,5 +130,27 @@ mod tests {
         }
         assert_eq!(FlightMode::QLoiter.number(), 19);
         assert_eq!(FlightMode::from_number(1), None); // CIRCLE is not flown
+    }
+
+    #[test]
+    fn every_mode_has_its_arduplane_name_and_change_text() {
+        let want = [
+            "MANUAL",
+            "STABILIZE",
+            "FBWA",
+            "AUTO",
+            "RTL",
+            "GUIDED",
+            "QSTABILIZE",
+            "QHOVER",
+            "QLOITER",
+            "QLAND",
+            "QRTL",
+        ];
+        assert_eq!(MODES.len(), FlightMode::ALL.len());
+        for (m, name) in FlightMode::ALL.into_iter().zip(want) {
+            assert_eq!(m.name().to_string(), name);
+            assert_eq!(m.change_text().to_string(), format!("Mode {name}"));
+        }
     }
 }

@@ -1,0 +1,157 @@
+//! The ground-visible texts of the core that are not rows of a table: STATUSTEXTs of the
+//! vehicle's events and failsafes, and the pieces of its refusal texts. They are
+//! [`FlashStr`]s, so on the AVR they stay in flash instead of costing their length in SRAM
+//! (see [`crate::flash`]). The tables keep their own texts: pre-arm checks
+//! (`flight::arming`), flight modes (`types::modes`), transition events (`control::transition`).
+//!
+//! Ground stations and the end-to-end tests match several of these, so they are ArduPilot's
+//! words where ArduPilot has them; the test below holds every one byte for byte.
+
+use crate::flash::FlashStr;
+use crate::flash_str;
+
+// Arming and disarming (flight/mod.rs, flight/tasks.rs).
+pub const ARMING_MOTORS: FlashStr = flash_str!("Arming motors");
+pub const DISARMING_MOTORS: FlashStr = flash_str!("Disarming motors");
+pub const DISARMING_LANDED: FlashStr = flash_str!("Disarming: landed");
+pub const AUTO_DISARMED: FlashStr = flash_str!("Auto disarmed");
+
+// Take-off and landing.
+pub const TAKEOFF_STARTED: FlashStr = flash_str!("Takeoff started");
+pub const TAKEOFF_COMPLETE: FlashStr = flash_str!("Takeoff complete");
+pub const LAND_COMPLETE: FlashStr = flash_str!("Land complete");
+pub const HOME_SET: FlashStr = flash_str!("Home set");
+
+// Transitions commanded by the vehicle (their progress: `control::transition`).
+pub const TRANSITION_STARTED: FlashStr = flash_str!("Transition started");
+pub const BACK_TRANSITION_STARTED: FlashStr = flash_str!("Back transition started");
+
+// Estimator milestones.
+pub const AHRS_CONVERGED: FlashStr = flash_str!("AHRS: attitude converged");
+pub const EKF_USING_GPS: FlashStr = flash_str!("EKF: using GPS");
+pub const GPS_FIX_LOST: FlashStr = flash_str!("GPS: fix lost");
+
+// AUTO.
+pub const AUTO_BAD_TRANSITION: FlashStr = flash_str!("AUTO: bad transition");
+pub const AUTO_LANDING: FlashStr = flash_str!("AUTO: landing");
+pub const AUTO_DONE_LANDED: FlashStr = flash_str!("AUTO: mission done, landed");
+pub const AUTO_DONE_HOLDING: FlashStr = flash_str!("AUTO: mission done, holding");
+pub const AUTO_BAD_ITEM: FlashStr = flash_str!("AUTO: bad item, holding");
+
+// Failsafes (the RC short failsafe's warning, then the actions of `failsafe`).
+pub const RC_FAILSAFE: FlashStr = flash_str!("RC failsafe");
+pub const RC_FAILSAFE_RTL: FlashStr = flash_str!("RC failsafe: RTL");
+pub const RC_FAILSAFE_QLAND: FlashStr = flash_str!("RC failsafe: QLAND");
+pub const GCS_FAILSAFE_RTL: FlashStr = flash_str!("GCS failsafe: RTL");
+pub const GCS_FAILSAFE_QRTL: FlashStr = flash_str!("GCS failsafe: QRTL");
+pub const GCS_FAILSAFE_QLAND: FlashStr = flash_str!("GCS failsafe: QLAND");
+pub const FAILSAFE_QLAND: FlashStr = flash_str!("Failsafe: QLAND");
+pub const POSITION_LOST_QLAND: FlashStr = flash_str!("Position lost: QLAND");
+
+// Refusals (`flight::status`, `flight::arming`, the ground side's own).
+pub const MODE_CHANGE_FAILED: FlashStr = flash_str!("Mode change failed: ");
+pub const MODE_NOT_IMPLEMENTED: FlashStr = flash_str!("Mode not implemented: ");
+pub const REQUIRES_POSITION: FlashStr = flash_str!("requires position");
+pub const REQUIRES_ALTITUDE: FlashStr = flash_str!("requires altitude");
+pub const HOME_NOT_SET: FlashStr = flash_str!("home not set");
+pub const NO_MISSION: FlashStr = flash_str!("no mission");
+pub const ON_GROUND: FlashStr = flash_str!("on ground");
+pub const COMMAND_REFUSED: FlashStr = flash_str!("Command refused: ");
+pub const NOT_ARMED: FlashStr = flash_str!("not armed");
+pub const WRONG_MODE: FlashStr = flash_str!("wrong mode");
+pub const ALREADY_FLYING: FlashStr = flash_str!("already flying");
+pub const BAD_ALTITUDE: FlashStr = flash_str!("bad altitude");
+pub const IN_TRANSITION: FlashStr = flash_str!("in transition");
+pub const NO_ATTITUDE: FlashStr = flash_str!("no attitude");
+pub const PREARM_CHECKS_FAILED: FlashStr = flash_str!("PreArm: checks failed");
+/// The prefix of every pre-arm text, and the separator of a combined one.
+pub const PREARM: FlashStr = flash_str!("PreArm: ");
+pub const LIST_SEPARATOR: FlashStr = flash_str!(", ");
+pub const DISARM_REFUSED_FLYING: FlashStr =
+    flash_str!("Disarm refused: flying (force to override)");
+pub const HOME_NO_POSITION: FlashStr = flash_str!("Home: no position yet");
+/// Appended to a parameter's name when a PARAM_SET fails.
+pub const PARAM_OUT_OF_RANGE: FlashStr = flash_str!(" out of range");
+pub const PARAM_NOT_SAVED: FlashStr = flash_str!(" not saved");
+
+// The battery failsafe's "Battery 1 is low 14.02V used 3012 mAh" (`battery`).
+pub const BATTERY_IS: FlashStr = flash_str!("Battery 1 is ");
+pub const CRITICAL: FlashStr = flash_str!("critical");
+pub const LOW: FlashStr = flash_str!("low");
+pub const VOLTS_USED: FlashStr = flash_str!("V used ");
+pub const MAH: FlashStr = flash_str!(" mAh");
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::gcs::text::TEXT_LEN;
+
+    /// Every text above with the words it had as a `&'static str` before it moved to flash.
+    const ALL: &[(FlashStr, &str)] = &[
+        (ARMING_MOTORS, "Arming motors"),
+        (DISARMING_MOTORS, "Disarming motors"),
+        (DISARMING_LANDED, "Disarming: landed"),
+        (AUTO_DISARMED, "Auto disarmed"),
+        (TAKEOFF_STARTED, "Takeoff started"),
+        (TAKEOFF_COMPLETE, "Takeoff complete"),
+        (LAND_COMPLETE, "Land complete"),
+        (HOME_SET, "Home set"),
+        (TRANSITION_STARTED, "Transition started"),
+        (BACK_TRANSITION_STARTED, "Back transition started"),
+        (AHRS_CONVERGED, "AHRS: attitude converged"),
+        (EKF_USING_GPS, "EKF: using GPS"),
+        (GPS_FIX_LOST, "GPS: fix lost"),
+        (AUTO_BAD_TRANSITION, "AUTO: bad transition"),
+        (AUTO_LANDING, "AUTO: landing"),
+        (AUTO_DONE_LANDED, "AUTO: mission done, landed"),
+        (AUTO_DONE_HOLDING, "AUTO: mission done, holding"),
+        (AUTO_BAD_ITEM, "AUTO: bad item, holding"),
+        (RC_FAILSAFE, "RC failsafe"),
+        (RC_FAILSAFE_RTL, "RC failsafe: RTL"),
+        (RC_FAILSAFE_QLAND, "RC failsafe: QLAND"),
+        (GCS_FAILSAFE_RTL, "GCS failsafe: RTL"),
+        (GCS_FAILSAFE_QRTL, "GCS failsafe: QRTL"),
+        (GCS_FAILSAFE_QLAND, "GCS failsafe: QLAND"),
+        (FAILSAFE_QLAND, "Failsafe: QLAND"),
+        (POSITION_LOST_QLAND, "Position lost: QLAND"),
+        (MODE_CHANGE_FAILED, "Mode change failed: "),
+        (MODE_NOT_IMPLEMENTED, "Mode not implemented: "),
+        (REQUIRES_POSITION, "requires position"),
+        (REQUIRES_ALTITUDE, "requires altitude"),
+        (HOME_NOT_SET, "home not set"),
+        (NO_MISSION, "no mission"),
+        (ON_GROUND, "on ground"),
+        (COMMAND_REFUSED, "Command refused: "),
+        (NOT_ARMED, "not armed"),
+        (WRONG_MODE, "wrong mode"),
+        (ALREADY_FLYING, "already flying"),
+        (BAD_ALTITUDE, "bad altitude"),
+        (IN_TRANSITION, "in transition"),
+        (NO_ATTITUDE, "no attitude"),
+        (PREARM_CHECKS_FAILED, "PreArm: checks failed"),
+        (PREARM, "PreArm: "),
+        (LIST_SEPARATOR, ", "),
+        (DISARM_REFUSED_FLYING, "Disarm refused: flying (force to override)"),
+        (HOME_NO_POSITION, "Home: no position yet"),
+        (PARAM_OUT_OF_RANGE, " out of range"),
+        (PARAM_NOT_SAVED, " not saved"),
+        (BATTERY_IS, "Battery 1 is "),
+        (CRITICAL, "critical"),
+        (LOW, "low"),
+        (VOLTS_USED, "V used "),
+        (MAH, " mAh"),
+    ];
+
+    #[test]
+    fn every_text_reads_back_exactly() {
+        for &(text, want) in ALL {
+            assert_eq!(text.to_string(), want);
+            assert_eq!(text, want);
+            assert_eq!(text.len(), want.len());
+            assert!(text.len() <= TEXT_LEN, "{want:?} does not fit one STATUSTEXT");
+            let mut copy = [0u8; TEXT_LEN];
+            let n = text.copy_to(0, &mut copy);
+            assert_eq!(&copy[..n], want.as_bytes());
+        }
+    }
+}
