@@ -6,6 +6,11 @@
 //! switch on serde derives in the no_std message types. Those cfgs are rewritten to the
 //! always-false `any()`. Its leading inner attributes (`#![allow(..)]`) cannot stand in an
 //! `include!`d file; they are dropped and `src/mavlink/mod.rs` carries the allows instead.
+//!
+//! It also appends `parse_out_of_line`, the generated `MavMessage::parse` with each message's
+//! decoding in a function of its own (`mavlink::frame::decode_one`): in the generated one all
+//! of them are inlined into one function whose stack frame holds the buffers of many at once
+//! (476 B on the AVR, the deepest stack path of the firmware).
 
 use std::path::PathBuf;
 
@@ -25,8 +30,50 @@ fn main() {
         for feature in ["serde", "arbitrary", "ts-rs"] {
             fixed = fixed.replace(&format!("feature = \"{feature}\""), "any()");
         }
-        std::fs::write(&binding.rust_module, strip_inner_attributes(&fixed)).unwrap();
+        let mut code = strip_inner_attributes(&fixed).to_string();
+        code.push_str(&parse_out_of_line(&code));
+        std::fs::write(&binding.rust_module, code).unwrap();
     }
+}
+
+/// `parse_out_of_line` and an `OneMessage` impl for every variant `NAME (NAME_DATA)` of the
+/// generated `MavMessage`.
+fn parse_out_of_line(code: &str) -> String {
+    let start = code.find("pub enum MavMessage {").expect("MavMessage in the generated code");
+    let body = &code[start..start + code[start..].find('}').expect("end of MavMessage")];
+    let mut names = Vec::new();
+    let mut rest = body;
+    while let Some(i) = rest.find("_DATA)") {
+        let head = &rest[..i];
+        let data = &head[head.rfind('(').expect("variant payload") + 1..].trim();
+        let variant = head[..head.rfind('(').unwrap()].trim_end();
+        let variant =
+            &variant[variant.rfind(|c: char| !c.is_alphanumeric() && c != '_').unwrap() + 1..];
+        assert_eq!(*data, variant, "variant {variant} carries {data}_DATA");
+        names.push(variant.to_string());
+        rest = &rest[i + "_DATA)".len()..];
+    }
+    assert!(!names.is_empty(), "no message variants found");
+    let mut out = String::from(
+        "\n/// `MavMessage::parse`, each message decoded out of line (build.rs).\n\
+         pub fn parse_out_of_line(version: MavlinkVersion, id: u32, payload: &[u8]) \
+         -> Result<MavMessage, ::mavlink_core::error::ParserError> {\n    match id {\n",
+    );
+    for n in &names {
+        out.push_str(&format!(
+            "        {n}_DATA::ID => crate::mavlink::frame::decode_one::<{n}_DATA>(version, payload),\n"
+        ));
+    }
+    out.push_str(
+        "        _ => Err(::mavlink_core::error::ParserError::UnknownMessage { id }),\n    }\n}\n",
+    );
+    for n in &names {
+        out.push_str(&format!(
+            "impl crate::mavlink::frame::OneMessage for {n}_DATA {{ \
+             fn into_message(self) -> MavMessage {{ MavMessage::{n}(self) }} }}\n"
+        ));
+    }
+    out
 }
 
 /// Removes the `#![...]` attributes at the start of the generated file (token-stream text:

@@ -3,8 +3,9 @@
 //! temperature is a compensated sample. PROM check and arithmetic: `pacflyer_drivers::ms5611`.
 
 use crate::clock::Stamp;
+use crate::delay;
 use crate::spi::{self, Device};
-use crate::{delay, flash_str};
+use pacflyer_autopilot::flash_str;
 use pacflyer_autopilot::sensors::BaroSample;
 use pacflyer_autopilot::time::Micros;
 use pacflyer_drivers::ms5611::{self, cmd, Calibration, Conversion, PromError, Schedule};

@@ -6,7 +6,6 @@
 use crate::analog::Analog;
 use crate::baro::{Baro, BaroError};
 use crate::compass::{Compass, CompassError};
-use crate::flash_str;
 use crate::gps::Gps;
 use crate::idle::Idle;
 use crate::mpu6000::{self, MpuError};
@@ -15,6 +14,8 @@ use crate::shell::Core;
 use crate::{rc_in, spi, twi};
 use avr_device::atmega2560 as pac;
 use core::fmt::{self, Display, Write};
+use pacflyer_autopilot::flash::Decimal;
+use pacflyer_autopilot::flash_str;
 use pacflyer_autopilot::mavlink::consts::severity;
 use pacflyer_autopilot::params::ParamId as P;
 use pacflyer_autopilot::sensors::{AirspeedSample, BatterySample};
@@ -75,7 +76,7 @@ struct PreArm<'a>(&'a dyn Display);
 
 impl Display for PreArm<'_> {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        flash_str!("PreArm: ").fmt(f)?;
+        pacflyer_autopilot::texts::PREARM.fmt(f)?;
         self.0.fmt(f)
     }
 }
@@ -223,7 +224,7 @@ impl Display for ZeroText {
         let cv = (self.0 * 100.0 + 0.5) as u32;
         let digit = |n: u32| char::from(b'0' + (n % 10) as u8);
         flash_str!("Airspeed zero ").fmt(f)?;
-        (cv / 100).fmt(f)?;
+        Decimal(cv / 100).fmt(f)?;
         f.write_char('.')?;
         f.write_char(digit(cv / 10))?;
         f.write_char(digit(cv))?;

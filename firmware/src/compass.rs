@@ -3,10 +3,10 @@
 //! `pacflyer_drivers::hmc5883`.
 
 use crate::clock::Stamp;
-use crate::flash_str;
 use crate::ftext::Hex;
 use crate::twi::{self, TwiError};
 use core::fmt::Write;
+use pacflyer_autopilot::flash_str;
 use pacflyer_autopilot::sensors::MagSample;
 use pacflyer_autopilot::time::Micros;
 use pacflyer_drivers::hmc5883::{self as hmc, reg, ADDRESS};

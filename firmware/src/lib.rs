@@ -16,7 +16,7 @@
 //! - [`analog`]: airspeed sensor and power module on the ADC.
 //! - [`board`]: all of the above started at boot and polled by the main loop.
 //! - [`shell`]: the core in a static and the main loop's calls into it.
-//! - [`ftext`]: texts kept in flash.
+//! - [`ftext`]: register values in texts (the texts themselves: the core's `flash_str!`).
 //! - [`delay`], [`stack`], [`text`], [`watchdog`]: small helpers.
 #![no_std]
 #![feature(abi_avr_interrupt)]

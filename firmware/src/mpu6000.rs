@@ -4,9 +4,10 @@
 
 use crate::ftext::Hex;
 use crate::spi::{self, Device};
-use crate::{critical, delay, flash_str};
+use crate::{critical, delay};
 use avr_device::atmega2560::EXINT;
 use core::cell::UnsafeCell;
+use pacflyer_autopilot::flash_str;
 use pacflyer_autopilot::sensors::ImuSample;
 use pacflyer_drivers::mpu6000::{self as mpu, reg, value, ImuSum};
 

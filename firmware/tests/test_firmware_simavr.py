@@ -103,7 +103,7 @@ def test_flash_table_reads_back_and_stays_out_of_sram(built):
     .progmem.data; it must read back exactly and not be in .data (SRAM)."""
     elf = built / "flashcheck.elf"
     out = simavr_text(elf)
-    assert "rows=64" in out and "PASS" in out, out
+    assert "rows=64" in out and "texts=4" in out and "PASS" in out, out
     syms = {name: (size, kind) for size, kind, name in size_report.symbols(elf)}
     rows = [v for k, v in syms.items() if k.endswith("ROWS")]
     assert rows and rows[0] == (1728, "t"), rows  # in .text (flash), not d/D

@@ -53,35 +53,45 @@ impl<S: Storage> CoreHost<'_, S> {
     }
 }
 
-fn mode_refusal(e: ModeError) -> Refusal {
-    let r = match e {
+fn mode_result(e: ModeError) -> u8 {
+    match e {
         ModeError::NotImplemented(_) => result::UNSUPPORTED,
         _ => result::FAILED,
-    };
-    Refusal::with_text(r, &e)
+    }
 }
 
-fn command_refusal(e: CommandError) -> Refusal {
+fn command_result(e: CommandError) -> u8 {
     match e {
-        CommandError::Mode(m) => mode_refusal(m),
-        CommandError::BadAltitude => Refusal::with_text(result::DENIED, &e),
-        _ => Refusal::with_text(result::FAILED, &e),
+        CommandError::Mode(m) => mode_result(m),
+        CommandError::BadAltitude => result::DENIED,
+        _ => result::FAILED,
     }
 }
 
 /// DO_VTOL_TRANSITION / DO_REPOSITION: DENIED when not flying (disarmed, on the ground),
 /// TEMPORARILY_REJECTED while a transition runs or the attitude estimate is unhealthy, else as
 /// other commands.
-fn flight_refusal(e: CommandError) -> Refusal {
+fn flight_result(e: CommandError) -> u8 {
     match e {
-        CommandError::NotArmed | CommandError::OnGround | CommandError::WrongMode => {
-            Refusal::with_text(result::DENIED, &e)
-        }
-        CommandError::InTransition | CommandError::NoAttitude => {
-            Refusal::with_text(result::TEMPORARILY_REJECTED, &e)
-        }
-        _ => command_refusal(e),
+        CommandError::NotArmed | CommandError::OnGround | CommandError::WrongMode => result::DENIED,
+        CommandError::InTransition | CommandError::NoAttitude => result::TEMPORARILY_REJECTED,
+        _ => command_result(e),
     }
+}
+
+// The refusals pick their result code first and format their text once, at the end: a
+// `Refusal` (with its 50-byte text) built in a helper and returned through another costs a
+// stack frame per level on the AVR's deepest path.
+fn mode_refusal(e: ModeError) -> Refusal {
+    Refusal::with_text(mode_result(e), &e)
+}
+
+fn command_refusal(e: CommandError) -> Refusal {
+    Refusal::with_text(command_result(e), &e)
+}
+
+fn flight_refusal(e: CommandError) -> Refusal {
+    Refusal::with_text(flight_result(e), &e)
 }
 
 fn arm_refusal(e: ArmError) -> Refusal {

@@ -17,9 +17,10 @@
 //! the bytes of a false candidate (garbage that happened to contain an STX) is still found.
 //! Signed v2 frames are accepted; the signature is not checked (signing is not set up).
 
-use mavlink_core::{MavlinkVersion, Message};
+use mavlink_core::error::ParserError;
+use mavlink_core::{MavlinkVersion, Message, MessageData};
 
-use super::messages::MavMessage;
+use super::messages::{parse_out_of_line, MavMessage};
 
 /// v1 start-of-frame marker.
 pub const STX_V1: u8 = 0xFE;
@@ -237,10 +238,10 @@ impl FrameParser {
         let crc = crc_frame(&buf[1..body_end], extra);
         if crc.to_le_bytes() != [buf[body_end], buf[body_end + 1]] {
             // `extra_crc` is 0 for ids outside the set; tell those apart for the counters.
-            let unknown = extra == 0 && MavMessage::parse(version, header.message_id, &[]).is_err();
+            let unknown = extra == 0 && parse_out_of_line(version, header.message_id, &[]).is_err();
             return Step::Drop(if unknown { ParseError::UnknownId } else { ParseError::Crc });
         }
-        match MavMessage::parse(version, header.message_id, &buf[header_len..body_end]) {
+        match parse_out_of_line(version, header.message_id, &buf[header_len..body_end]) {
             Ok(msg) => Step::Frame(header, msg, frame_len),
             Err(_) => Step::Drop(ParseError::BadFrame),
         }
@@ -253,6 +254,21 @@ impl FrameParser {
         self.buf.copy_within(n..len, 0);
         self.len = (len - n) as u16;
     }
+}
+
+/// A message payload type as its `MavMessage` variant (implemented by build.rs for each).
+pub trait OneMessage: MessageData {
+    fn into_message(self) -> MavMessage;
+}
+
+/// One message type's decoding, out of line, for `messages::parse_out_of_line`: its padding
+/// buffer and its value are on the stack only while it runs, not beside every other type's.
+#[inline(never)]
+pub fn decode_one<D: OneMessage>(
+    version: MavlinkVersion,
+    payload: &[u8],
+) -> Result<MavMessage, ParserError> {
+    D::deser(version, payload).map(D::into_message)
 }
 
 #[inline]
@@ -445,6 +461,31 @@ mod tests {
             assert!(MavMessage::default_message_from_id(id).is_some(), "message {id} missing");
             assert_eq!(MavMessage::extra_crc(id), extra, "CRC_EXTRA of message {id}");
         }
+    }
+
+    /// The out-of-line decoder the parser uses decodes every id exactly as the generated
+    /// `MavMessage::parse` (short, exact and over-long payloads, both versions; unknown ids
+    /// refused alike). Compared as `Debug` text, so that NaN fields compare equal.
+    #[test]
+    fn out_of_line_decoding_equals_the_generated_parse() {
+        let mut seed = 0x1234_5678u32;
+        let mut payload = [0u8; 255];
+        let mut known = 0;
+        for id in 0..1024u32 {
+            known += usize::from(MavMessage::default_message_from_id(id).is_some());
+            for len in [0, 3, 20, 40, 80, 255] {
+                for b in payload.iter_mut() {
+                    seed = seed.wrapping_mul(1_103_515_245).wrapping_add(12_345);
+                    *b = (seed >> 16) as u8;
+                }
+                for v in [MavlinkVersion::V1, MavlinkVersion::V2] {
+                    let ours = parse_out_of_line(v, id, &payload[..len]);
+                    let theirs = MavMessage::parse(v, id, &payload[..len]);
+                    assert_eq!(format!("{ours:?}"), format!("{theirs:?}"), "id {id}, {len} B");
+                }
+            }
+        }
+        assert_eq!(known, 46, "every message of the set was compared");
     }
 
     #[test]

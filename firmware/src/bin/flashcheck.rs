@@ -1,12 +1,18 @@
 //! Self-test of the core's `flash::Flash` on the chip, for simavr: a table in `.progmem.data`
 //! must read back exactly through `lpm`, and must not occupy SRAM (`.data`). Prints the rows'
 //! checksum against the one computed from the same values as immediates, and `PASS`/`FAIL`.
+//! Then the core's texts in flash (`flash::FlashStr`): a text copied out, one composed by its
+//! `Display`, and a table's, each against the same words as an ordinary string in SRAM.
 //! tests/test_firmware_simavr.py runs it and checks the ELF's sections.
 #![no_std]
 #![no_main]
 
 use core::hint::black_box;
 use pacflyer_autopilot::flash::{FlashTable, Name16};
+use pacflyer_autopilot::flight::{ArmError, PreArmFailures};
+use pacflyer_autopilot::gcs::Text;
+use pacflyer_autopilot::modes::FlightMode;
+use pacflyer_autopilot::texts;
 use pacflyer_firmware::{halt, text, usart0};
 
 #[derive(Clone, Copy)]
@@ -48,6 +54,25 @@ fn main() -> ! {
         sum = sum.wrapping_mul(31).wrapping_add(u32::from(r.id)).wrapping_add(r.max as u32);
     }
     text::put_u32("rows=64 checksum=", sum);
+    let fails = PreArmFailures(PreArmFailures::GYRO | PreArmFailures::THROTTLE);
+    let texts: [(Text, &str); 4] = [
+        (
+            Text::from_flash(black_box(texts::DISARM_REFUSED_FLYING)),
+            "Disarm refused: flying (force to override)",
+        ),
+        (
+            Text::display(black_box(&ArmError::PreArm(fails))),
+            "PreArm: Gyros not healthy, Throttle not low",
+        ),
+        (Text::from_flash(black_box(FlightMode::QLoiter).change_text()), "Mode QLOITER"),
+        (Text::display(&black_box(FlightMode::QStabilize).name()), "QSTABILIZE"),
+    ];
+    let mut same = 0;
+    for (got, want) in &texts {
+        same += u32::from(got.as_str() == *want);
+    }
+    ok &= same == texts.len() as u32;
+    text::put_u32("\ntexts=", same);
     text::put(if ok { "\nPASS\n" } else { "\nFAIL\n" });
     usart0::flush();
     halt()
