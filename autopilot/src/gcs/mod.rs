@@ -46,7 +46,7 @@ use crate::mavlink::consts::mav_type;
 use crate::mavlink::frame::{serialize, Header};
 use crate::mavlink::messages::MavMessage;
 use crate::mavlink::MIN_SERIALIZE_BUF;
-use crate::params::Params;
+use crate::params::{ParamId, Params};
 use crate::types::time::Micros;
 use mission_transfer::MissionTransfer;
 use text::TextRing;
@@ -97,8 +97,9 @@ impl Gcs {
     /// `params` gives SYSID_THISMAV and SYSID_MYGCS. The stored mission is not the ground
     /// side's: the host lends it for each call ([`GcsHost::mission`]).
     pub fn new(params: &Params) -> Self {
-        let sysid_param = Params::find("SYSID_THISMAV");
-        let mygcs_param = Params::find("SYSID_MYGCS");
+        // By id, not by name: the names would be string constants in the AVR's SRAM.
+        let sysid_param = Some(ParamId::SYSID_THISMAV as usize);
+        let mygcs_param = Some(ParamId::SYSID_MYGCS as usize);
         let (system_id, my_gcs) = system_ids(params, sysid_param, mygcs_param);
         Gcs {
             links: core::array::from_fn(|_| Link::new()),
