@@ -1,6 +1,6 @@
 //! Figures of merit and the estimator-versus-truth error of a flight.
 
-use crate::harness::{truth_pos, truth_quat, Harness};
+use pacflyer_testkit::harness::{truth_pos, truth_quat, Harness};
 use pacflyer_autopilot::estimation::Health;
 use pacflyer_autopilot::math::{Vec3, RAD_TO_DEG};
 use pacflyer_plant::geo::geodetic_to_ned;

@@ -1,8 +1,8 @@
-//! The hover scenarios of ../shared/design/scenarios.md, flown in process against the plant
+//! The hover scenarios of tests/SCENARIOS.md, flown in process against the plant
 //! with its full sensor noise (fixed seed): hover-attitude (thesis fig. 3.10), hover-position
 //! (fig. 3.11), hover-takeoff-land; and the mixer error analysis (thesis eq. 3.2.5-3.2.7).
 
-use crate::harness::{rc_input, truth_pos, Harness};
+use pacflyer_testkit::harness::{rc_input, truth_pos, Harness};
 use crate::metrics::{peak, recovery_time, EstimatorError};
 use crate::report::Report;
 use pacflyer_autopilot::control::mixer::{self, MixerGeometry};
@@ -42,6 +42,16 @@ pub fn run(name: &str, opts: &Options) -> Option<Report> {
                 .or_else(|| crate::scenarios_vtol::run(name, opts.seed))
         }
     })
+}
+
+/// Run scenario `name` (any of the runner's) with `seed`, print its JSON line, and fail the
+/// calling test with the failures unless it passed; the report for further checks.
+pub fn check(name: &str, seed: Option<u64>) -> Report {
+    let opts = Options { seed, ..Options::default() };
+    let r = run(name, &opts).unwrap_or_else(|| panic!("unknown scenario {name}"));
+    println!("{}", r.to_json());
+    assert!(r.pass, "{name} seed {seed:?}: {:?}", r.failures);
+    r
 }
 
 /// The thesis's disturbance pair (§3.3): 5 N m about x for 2 s, later 3 N m about y for 2 s.
@@ -127,7 +137,7 @@ impl Csv {
 
 /// Boot the core while the plant hovers open loop, then arm in QSTABILIZE at mid throttle
 /// (flying at once) and switch to `mode`.
-fn air_start(h: &mut Harness, mode: FlightMode, est: &mut EstimatorError) -> Result<(), String> {
+pub(crate) fn air_start(h: &mut Harness, mode: FlightMode, est: &mut EstimatorError) -> Result<(), String> {
     let hover = h.sim.hover_commands();
     while h.time_s() < 1.0 {
         h.step_with(&hover);
@@ -149,6 +159,24 @@ fn air_start(h: &mut Harness, mode: FlightMode, est: &mut EstimatorError) -> Res
     Ok(())
 }
 
+/// Hovering at 200 m, heading north, with the thesis's disturbances.
+fn hover_config(opts: &Options) -> SimConfig {
+    SimConfig {
+        seed: opts.seed.unwrap_or(1),
+        initial: InitialState::Air { altitude_m: 200.0, heading_deg: 0.0, airspeed_m_s: 0.0 },
+        disturbances: thesis_disturbances(),
+        ..SimConfig::default()
+    }
+}
+
+/// After each step: the estimator's error, the CSV row, the core's texts.
+fn record(h: &mut Harness, est: &mut EstimatorError, csv: &mut Csv, verbose: bool) {
+    est.sample(h);
+    let p = est.estimate_in_plant_frame(h);
+    csv.row(h, p);
+    h.drain_events(verbose);
+}
+
 fn finish_estimator(r: &mut Report, est: &EstimatorError) {
     r.set("att_err_rms_deg", est.attitude_deg.rms());
     r.set("att_err_max_deg", est.attitude_deg.max());
@@ -160,12 +188,7 @@ fn finish_estimator(r: &mut Report, est: &EstimatorError) {
 /// control), yaw as a rate only; the thesis's disturbance torques.
 pub fn hover_attitude(opts: &Options) -> Report {
     let mut r = Report::new("hover-attitude");
-    let config = SimConfig {
-        seed: opts.seed.unwrap_or(1),
-        initial: InitialState::Air { altitude_m: 200.0, heading_deg: 0.0, airspeed_m_s: 0.0 },
-        disturbances: thesis_disturbances(),
-        ..SimConfig::default()
-    };
+    let config = hover_config(opts);
     let origin = config.origin;
     let mut h = Harness::new(config);
     h.core.params_mut().set(ParamId::Q_A_ANG_YAW_P, 0.0).unwrap();
@@ -183,10 +206,7 @@ pub fn hover_attitude(opts: &Options) -> Report {
         let s = h.time_s();
         roll.push((s, t.euler_rad[0].to_degrees()));
         pitch.push((s, t.euler_rad[1].to_degrees()));
-        est.sample(h);
-        let p = est.estimate_in_plant_frame(h);
-        csv.row(h, p);
-        h.drain_events(verbose);
+        record(h, &mut est, &mut csv, verbose);
     });
     r.at_most("peak_roll_deg", peak(&roll, ROLL_PULSE.0, PITCH_PULSE.0), 15.0);
     r.at_most("peak_pitch_deg", peak(&pitch, PITCH_PULSE.0, 25.0), 15.0);
@@ -207,12 +227,7 @@ pub fn hover_attitude(opts: &Options) -> Report {
 /// drift, is reported beside it.
 pub fn hover_position(opts: &Options) -> Report {
     let mut r = Report::new("hover-position");
-    let config = SimConfig {
-        seed: opts.seed.unwrap_or(1),
-        initial: InitialState::Air { altitude_m: 200.0, heading_deg: 0.0, airspeed_m_s: 0.0 },
-        disturbances: thesis_disturbances(),
-        ..SimConfig::default()
-    };
+    let config = hover_config(opts);
     let origin = config.origin;
     let mut h = Harness::new(config);
     let mut est = EstimatorError::new(origin);
@@ -234,10 +249,7 @@ pub fn hover_position(opts: &Options) -> Report {
             let hp = *hold_truth.get_or_insert(tp);
             dev.push((s, (tp - hp).norm() as f64));
         }
-        est.sample(h);
-        let p = est.estimate_in_plant_frame(h);
-        csv.row(h, p);
-        h.drain_events(verbose);
+        record(h, &mut est, &mut csv, verbose);
     });
     r.set("settled_err_before_m", peak(&err, 3.0, ROLL_PULSE.0));
     let p1 = peak(&err, ROLL_PULSE.0, PITCH_PULSE.0);
@@ -287,10 +299,7 @@ pub fn hover_takeoff_land(opts: &Options) -> Report {
             let then = truth_hist[0].1;
             gps_err.set(Vec3::new(ned[0] as f32 - then.x, ned[1] as f32 - then.y, 0.0));
         }
-        est.sample(h);
-        let p = est.estimate_in_plant_frame(h);
-        csv.row(h, p);
-        h.drain_events(verbose);
+        record(h, &mut est, &mut csv, verbose);
     };
     let ready = h.run_until(30.0, &mut each, |h| h.core.vehicle().status().prearm_ok);
     r.set("prearm_ok_s", h.time_s());

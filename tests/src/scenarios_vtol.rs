@@ -20,17 +20,18 @@
 //!   GUIDED loiter in FW, the heartbeats stop: GCS failsafe RTL, home. Checks the transition
 //!   texts as the ground station sees them.
 
-use crate::harness::{rc_input, truth_pos, Harness};
+use pacflyer_testkit::harness::{rc_input, truth_pos, Harness};
 use crate::report::Report;
 use pacflyer_autopilot::autopilot::{Autopilot, MISSION_OFFSET};
 use pacflyer_autopilot::mavlink::consts::{mav_autopilot, mav_type};
-use pacflyer_autopilot::mavlink::frame::{serialize, FrameParser};
 use pacflyer_autopilot::mavlink::messages::{MavMessage, HEARTBEAT_DATA};
 use pacflyer_autopilot::mission::{MissionItem, MissionStore};
 use pacflyer_autopilot::modes::FlightMode;
 use pacflyer_autopilot::time::Micros;
 use pacflyer_autopilot::vehicle::{CommandError, Goto, LandedState, VtolState};
 use pacflyer_plant::{GeoOrigin, SimConfig};
+use pacflyer_testkit::station::independent;
+use pacflyer_testkit::GroundStation;
 
 pub const NAMES: [&str; 8] = [
     "vtol-stabilize",
@@ -43,7 +44,7 @@ pub const NAMES: [&str; 8] = [
     "vtol-gcs-loss",
 ];
 
-/// Stall speed of the plant, m/s (plant/MODEL.md).
+/// Stall speed of the plant, m/s (plant/MODEL.md: lowest attached-flow trimmed glide).
 pub const STALL_M_S: f64 = 13.0;
 
 pub fn run(name: &str, seed: Option<u64>) -> Option<Report> {
@@ -61,18 +62,29 @@ pub fn run(name: &str, seed: Option<u64>) -> Option<Report> {
     })
 }
 
-/// A ground station on link 0 of the core: sends HEARTBEATs, reads the STATUSTEXTs.
+/// A ground station on link 0 of the core (the test kit's): sends HEARTBEATs, reads the
+/// STATUSTEXTs (as the independent `mavlink` crate decodes them).
 pub struct GcsLink {
     /// Send a HEARTBEAT every second (false: the ground station is gone).
     pub heartbeat: bool,
     next_hb_us: u64,
-    seq: u8,
-    rx: FrameParser,
+    gs: GroundStation,
     /// STATUSTEXTs received: (time s, text).
     pub texts: Vec<(f64, String)>,
 }
 
+impl Default for GcsLink {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
 impl GcsLink {
+    /// System 255 = SYSID_MYGCS's default: the heartbeat the GCS failsafe watches.
+    pub fn new() -> Self {
+        GcsLink { heartbeat: true, next_hb_us: 0, gs: GroundStation::new(0), texts: Vec::new() }
+    }
+
     fn step(&mut self, h: &mut Harness) {
         let now = h.now();
         if self.heartbeat && now.0 >= self.next_hb_us {
@@ -82,20 +94,11 @@ impl GcsLink {
                 autopilot: mav_autopilot::INVALID,
                 ..HEARTBEAT_DATA::DEFAULT
             });
-            let mut buf = [0u8; 300];
-            // System 255 = SYSID_MYGCS's default: the heartbeat the GCS failsafe watches.
-            let n = serialize(self.seq, 255, 190, &hb, &mut buf).expect("fits");
-            self.seq = self.seq.wrapping_add(1);
-            h.core.handle_link_bytes(now, 0, &buf[..n]);
+            self.gs.send(&mut h.core, now, &hb);
         }
-        let mut buf = [0u8; 300];
-        while let Some(n) = h.core.poll_link_bytes(0, &mut buf) {
-            let mut bytes = &buf[..n];
-            while let Some((_, m)) = self.rx.parse(&mut bytes) {
-                if let MavMessage::STATUSTEXT(t) = m {
-                    let text = t.text.to_str().unwrap_or("").to_string();
-                    self.texts.push((h.time_s(), text));
-                }
+        for f in self.gs.drain(&mut h.core) {
+            if let Some(independent::MavMessage::STATUSTEXT(t)) = f.independent {
+                self.texts.push((h.time_s(), t.text.to_str().unwrap_or("").to_string()));
             }
         }
     }
@@ -107,8 +110,6 @@ pub struct Flight {
     pub vtol: Vec<(f64, VtolState)>,
     /// Lowest truth altitude (m above the start) during each transition, and overall.
     pub trans_min_alt_m: Vec<(VtolState, f64, f64)>,
-    /// The GPS receiver is silent (its fixes are dropped).
-    pub gps_off: bool,
     /// A ground station on link 0 (the vehicle's texts reach it as STATUSTEXT).
     pub gcs: Option<GcsLink>,
     trace: bool,
@@ -124,7 +125,6 @@ impl Flight {
             h,
             vtol: vec![(0.0, VtolState::Mc)],
             trans_min_alt_m: Vec::new(),
-            gps_off: false,
             gcs: None,
             trace: std::env::var_os("PACFLYER_TRACE").is_some(),
         }
@@ -135,11 +135,7 @@ impl Flight {
     }
 
     fn step(&mut self) {
-        if self.gps_off {
-            step_without_gps(&mut self.h);
-        } else {
-            self.h.step();
-        }
+        self.h.step();
         if let Some(g) = self.gcs.as_mut() {
             g.step(&mut self.h);
         }
@@ -282,39 +278,6 @@ fn landing_errors(r: &mut Report, f: &Flight, truth_ne: (f64, f64), point: Optio
     r.at_most("landing_error_estimate_m", (est.0 - target.0).hypot(est.1 - target.1), 2.0);
 }
 
-/// One harness step with every sensor but the GPS (a GPS outage).
-fn step_without_gps(h: &mut Harness) {
-    use pacflyer_autopilot::sensors::{AirspeedSample, BaroSample, ImuSample, MagSample};
-    let cmd = h.core.actuators().0;
-    let out = h.sim.step(&cmd, h.step_s);
-    let now = h.now();
-    let c = &mut h.core;
-    let imu = &out.imu;
-    c.handle_imu(
-        now,
-        &ImuSample {
-            accel_m_s2: imu.accel_m_s2.map(|v| v as f32),
-            gyro_rad_s: imu.gyro_rad_s.map(|v| v as f32),
-        },
-    );
-    if let Some(b) = out.baro {
-        let s =
-            BaroSample { pressure_pa: b.pressure_pa as f32, temperature_c: b.temperature_c as f32 };
-        c.handle_baro(now, &s);
-    }
-    if let Some(m) = out.mag {
-        c.handle_mag(now, &MagSample { field_gauss: m.field_gauss.map(|v| v as f32) });
-    }
-    if let Some(a) = out.airspeed {
-        let s = AirspeedSample {
-            diff_pressure_pa: a.diff_pressure_pa as f32,
-            temperature_c: a.temperature_c as f32,
-        };
-        c.handle_airspeed(now, &s);
-    }
-    c.update(now);
-}
-
 /// Touchdown figures on truth: the speeds when the vehicle disarmed (a controlled vertical
 /// landing, not an arrival).
 fn touchdown(r: &mut Report, f: &Flight) {
@@ -409,8 +372,8 @@ pub const SURVEY: [(u16, f64, f64, f32, f32, f32); 9] = [
 /// The survey's DO_CHANGE_SPEED airspeed, m/s.
 pub const SURVEY_AIRSPEED_M_S: f32 = 17.0;
 
-fn storage_with(items: &[(u16, f64, f64, f32, f32, f32)]) -> crate::harness::CoreStorage {
-    let mut storage = crate::harness::CoreStorage::new();
+fn storage_with(items: &[(u16, f64, f64, f32, f32, f32)]) -> pacflyer_testkit::harness::CoreStorage {
+    let mut storage = pacflyer_testkit::harness::CoreStorage::new();
     let mut store = MissionStore::load(&mut storage, MISSION_OFFSET);
     let slots = store.begin_write(&mut storage, items.len() as u16).expect("space");
     for (seq, &(command, lat, lon, alt, p1, p2)) in items.iter().enumerate() {
@@ -595,7 +558,7 @@ pub fn vtol_gps_loss(seed: u64) -> Report {
     r.require("transition", f.h.core.vehicle_mut().request_transition(now, true).is_ok());
     r.require("in FW", f.until(30.0, |_| {}, |f| f.h.core.vehicle().vtol_state() == VtolState::Fw));
     f.fly(10.0, |_| {});
-    f.gps_off = true;
+    f.h.gps_silent = true;
     let t_loss = f.h.time_s();
     let qland = f.until(20.0, |_| {}, |f| f.h.core.vehicle().mode() == FlightMode::QLand);
     r.require("QLAND on position loss", qland);
@@ -634,7 +597,7 @@ pub fn vtol_gps_loss_hover(seed: u64) -> Report {
     r.set("speed_at_loss_m_s", v[0].hypot(v[1]));
     let t = truth_pos(&f.h.truth());
     let at_loss = (t.x as f64, t.y as f64);
-    f.gps_off = true;
+    f.h.gps_silent = true;
     let t_loss = f.h.time_s();
     let qland = f.until(5.0, |_| {}, |f| f.h.core.vehicle().mode() == FlightMode::QLand);
     r.require("QLAND on position loss", qland);
@@ -728,13 +691,7 @@ pub fn vtol_gcs_loss(seed: u64) -> Report {
     let mut f = Flight::new(seed);
     let origin = f.h.sim.config().origin;
     f.h.core.params_mut().set(P::FS_GCS_ENABL, 1.0).expect("in range");
-    f.gcs = Some(GcsLink {
-        heartbeat: true,
-        next_hb_us: 0,
-        seq: 0,
-        rx: FrameParser::new(),
-        texts: Vec::new(),
-    });
+    f.gcs = Some(GcsLink::new());
     r.require("took off", f.take_off(FlightMode::Guided, 40.0));
     let now = f.h.now();
     r.require("transition", f.h.core.vehicle_mut().request_transition(now, true).is_ok());

@@ -8,7 +8,7 @@ use pacflyer_autopilot::params::ParamId;
 use pacflyer_autopilot::time::Micros;
 use pacflyer_autopilot::vehicle::auto::Phase;
 use pacflyer_plant::SimConfig;
-use pacflyer_tests::harness::{mission_item, storage_with_mission, Harness};
+use pacflyer_testkit::harness::{mission_item, storage_with_mission, Harness};
 use std::f64::consts::PI;
 
 /// Home of the plant's default origin (as the hover-box plan), degrees.

@@ -7,7 +7,7 @@ use pacflyer_autopilot::mission::MissionItem;
 use pacflyer_autopilot::modes::FlightMode;
 use pacflyer_autopilot::time::Micros;
 use pacflyer_plant::SimConfig;
-use pacflyer_tests::harness::{mission_item, storage_with_mission, CoreStorage, Harness};
+use pacflyer_testkit::harness::{mission_item, storage_with_mission, CoreStorage, Harness};
 
 /// The items of hover-box.plan (QGroundControl plan; frame 3 = relative altitude), home first.
 const BOX: [(u16, f64, f64, f32); 7] = [
@@ -59,7 +59,7 @@ fn hover_box_mission_flies_and_lands_on_the_last_point() {
         240.0,
         |h| {
             let t = h.truth();
-            let p = pacflyer_tests::harness::truth_pos(&t);
+            let p = pacflyer_testkit::harness::truth_pos(&t);
             for (i, c) in closest.iter_mut().enumerate().skip(2).take(4) {
                 let (n, e) = target_ne(BOX[i].1, BOX[i].2);
                 let d = ((p.x as f64 - n).powi(2) + (p.y as f64 - e).powi(2)).sqrt();
@@ -80,7 +80,7 @@ fn hover_box_mission_flies_and_lands_on_the_last_point() {
         assert!(*c < WP_RADIUS_M as f64 + 1.0, "waypoint {i}: closest {c:.2} m");
     }
     let t = h.truth();
-    let p = pacflyer_tests::harness::truth_pos(&t);
+    let p = pacflyer_testkit::harness::truth_pos(&t);
     let (n, e) = target_ne(BOX[6].1, BOX[6].2);
     let miss = ((p.x as f64 - n).powi(2) + (p.y as f64 - e).powi(2)).sqrt();
     assert!(miss < 1.5, "landed {miss:.2} m from the land point");

@@ -9,7 +9,7 @@
 use pacflyer_autopilot::modes::FlightMode;
 use pacflyer_autopilot::params::ParamId;
 use pacflyer_plant::SimConfig;
-use pacflyer_tests::harness::Harness;
+use pacflyer_testkit::harness::Harness;
 use std::time::Instant;
 
 fn main() {

@@ -57,6 +57,8 @@ pub struct Harness {
     pub step_s: f64,
     /// RC frames to send (None: no receiver at all).
     pub rc: Option<RcInput>,
+    /// The GPS receiver is silent (its fixes are dropped: a GPS outage).
+    pub gps_silent: bool,
     next_rc_us: u64,
     last: StepOutput,
 }
@@ -75,6 +77,7 @@ impl Harness {
             core,
             step_s: DEFAULT_STEP_S,
             rc: None,
+            gps_silent: false,
             next_rc_us: 0,
             last: StepOutput::default(),
         }
@@ -96,7 +99,10 @@ impl Harness {
 
     /// One plant step with the given commands (open-loop phases), the core still estimating.
     pub fn step_with(&mut self, cmd: &[f32; 8]) {
-        let out = self.sim.step(cmd, self.step_s);
+        let mut out = self.sim.step(cmd, self.step_s);
+        if self.gps_silent {
+            out.gps = None;
+        }
         let now = self.now();
         let rc = match self.rc {
             Some(rc) if now.0 >= self.next_rc_us => {

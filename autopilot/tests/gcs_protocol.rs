@@ -1,31 +1,39 @@
-//! Protocol tests against a fake host, on a virtual clock, through real MAVLink bytes.
+//! The ground side's protocols against a fake host, through the test kit's ground station
+//! (real MAVLink bytes, every reply also decoded by the `mavlink` crate, the virtual clock
+//! jumping to `Gcs::poll_at`).
 
-use super::*;
-use crate::mavlink::consts::{cmd, mission_result as mr, result};
-use crate::mavlink::frame::{FrameParser, Version};
-use crate::mavlink::messages::*;
-use crate::mission::MissionStore;
-use crate::params::{def, ParamError, ParamId, Params, COUNT};
-use crate::sensors::RcInput;
-use crate::storage::{RamStorage, Storage};
+// The legacy messages (MISSION_ITEM, REQUEST_DATA_STREAM, SET_HOME_POSITION...) are
+// deprecated in the XML but still sent by MAVProxy and older ground stations.
+#![allow(deprecated)]
+
 use mavlink_core::types::CharArray;
+use pacflyer_autopilot::gcs::*;
+use pacflyer_autopilot::mavlink::consts::{cmd, mission_result as mr, result};
+use pacflyer_autopilot::mavlink::messages::*;
+use pacflyer_autopilot::mission::MissionStore;
+use pacflyer_autopilot::modes::FlightMode;
+use pacflyer_autopilot::params::{def, ParamError, ParamId, Params, COUNT};
+use pacflyer_autopilot::sensors::RcInput;
+use pacflyer_autopilot::storage::{RamStorage, Storage};
+use pacflyer_autopilot::time::Micros;
+use pacflyer_testkit::station::{acks, LinkTarget, Station};
 
-pub(crate) struct FakeHost {
-    pub params: Params,
-    pub storage: RamStorage<4096>,
-    pub telemetry: Telemetry,
-    pub commands: Vec<VehicleCommand>,
-    pub refuse: Option<Refusal>,
-    pub rc: Vec<RcInput>,
-    pub texts: Vec<(u8, &'static str)>,
-    pub mission_changes: usize,
-    pub saved: Vec<usize>,
+struct FakeHost {
+    params: Params,
+    storage: RamStorage<4096>,
+    telemetry: Telemetry,
+    commands: Vec<VehicleCommand>,
+    refuse: Option<Refusal>,
+    rc: Vec<RcInput>,
+    texts: Vec<(u8, &'static str)>,
+    mission_changes: usize,
+    saved: Vec<usize>,
 }
 
 impl FakeHost {
-    pub fn new() -> Self {
+    fn new() -> Self {
         let mut t = Telemetry::initial();
-        t.system_status = crate::mavlink::consts::mav_state::STANDBY;
+        t.system_status = pacflyer_autopilot::mavlink::consts::mav_state::STANDBY;
         FakeHost {
             params: Params::defaults(),
             storage: RamStorage::new(),
@@ -87,85 +95,39 @@ impl GcsHost for FakeHost {
     }
 }
 
-/// A scripted ground station: system 255, component 190 (MAVProxy's ids), speaking bytes.
-pub(crate) struct Station {
-    pub gcs: Gcs,
-    pub host: FakeHost,
-    pub now: Micros,
-    seq: u8,
-    parser: FrameParser,
-    pub link: LinkId,
+/// The ground side alone: [`Gcs`] and the fake host it talks to.
+struct GroundSide {
+    gcs: Gcs,
+    host: FakeHost,
 }
 
-impl Station {
-    pub fn new() -> Self {
-        let mut host = FakeHost::new();
-        let params = host.params.clone();
-        params.save(&mut host.storage, 0).unwrap();
-        let store = MissionStore::load(&mut host.storage, Params::storage_size());
-        Station {
-            gcs: Gcs::new(&params, store),
-            host,
-            now: Micros(1_000_000),
-            seq: 0,
-            parser: FrameParser::new(),
-            link: 0,
-        }
+impl LinkTarget for GroundSide {
+    fn handle_link_bytes(&mut self, now: Micros, link: LinkId, bytes: &[u8]) {
+        self.gcs.handle_link_bytes(now, link, bytes, &mut self.host);
     }
-
-    /// Sends `msg` as bytes on the current link.
-    pub fn send(&mut self, msg: MavMessage) {
-        let mut buf = [0u8; 300];
-        let n = crate::mavlink::frame::serialize(self.seq, 255, 190, &msg, &mut buf).unwrap();
-        self.seq = self.seq.wrapping_add(1);
-        self.gcs.handle_link_bytes(self.now, self.link, &buf[..n], &mut self.host);
+    fn poll_link_bytes(&mut self, link: LinkId, out: &mut [u8]) -> Option<usize> {
+        self.gcs.poll_link_bytes(link, out, &mut self.host)
     }
-
-    /// Advances the clock by `ms` in 10 ms core updates, collecting everything sent on the
-    /// current link (decoded from the bytes).
-    pub fn run(&mut self, ms: u64) -> Vec<MavMessage> {
-        let mut out = Vec::new();
-        let end = self.now.plus_us(ms * 1000);
-        loop {
-            self.gcs.update(self.now, &mut self.host);
-            let mut buf = [0u8; 300];
-            while let Some(n) = self.gcs.poll_link_bytes(self.link, &mut buf, &mut self.host) {
-                let mut bytes = &buf[..n];
-                let (h, m) = self.parser.parse(&mut bytes).expect("own frame parses");
-                assert_eq!((h.system_id, h.component_id, h.version), (1, 1, Version::V2));
-                out.push(m);
-            }
-            if self.now >= end {
-                break;
-            }
-            self.now = self.now.plus_us(10_000);
-        }
-        out
+    fn update(&mut self, now: Micros) {
+        self.gcs.update(now, &mut self.host);
     }
-
-    /// Runs `ms` and returns the messages that are not periodic telemetry.
-    pub fn answers(&mut self, ms: u64) -> Vec<MavMessage> {
-        self.run(ms).into_iter().filter(|m| !is_stream(m)).collect()
+    fn poll_at(&self, _now: Micros) -> Option<Micros> {
+        self.gcs.poll_at()
     }
-
-    pub fn command(&mut self, command: u16, p: [f32; 7]) -> Vec<MavMessage> {
-        self.send(crate::mavlink::command_long((1, 1), command, &p));
-        self.run(20)
+    fn link_count(&self) -> usize {
+        MAX_LINKS
     }
 }
 
-pub(crate) fn is_stream(m: &MavMessage) -> bool {
-    let id = mavlink_core::Message::message_id(m);
-    streams::Stream::from_message_id(id).is_some()
-}
+type St = Station<GroundSide>;
 
-pub(crate) fn acks(msgs: &[MavMessage]) -> Vec<(u16, u8)> {
-    msgs.iter()
-        .filter_map(|m| match m {
-            MavMessage::COMMAND_ACK(a) => Some((a.command, a.result)),
-            _ => None,
-        })
-        .collect()
+/// The ground side with default parameters (saved, as the core boots) at t = 1 s.
+fn station() -> St {
+    let mut host = FakeHost::new();
+    let params = host.params.clone();
+    params.save(&mut host.storage, 0).unwrap();
+    let store = MissionStore::load(&mut host.storage, Params::storage_size());
+    Station::new(GroundSide { gcs: Gcs::new(&params, store), host }, Micros(1_000_000))
 }
 
 fn name16(s: &str) -> CharArray<16> {
@@ -178,7 +140,7 @@ fn name16(s: &str) -> CharArray<16> {
 
 #[test]
 fn heartbeat_identifies_as_arduplane_vtol() {
-    let mut st = Station::new();
+    let mut st = station();
     let msgs = st.run(3000);
     let hbs: Vec<_> = msgs
         .iter()
@@ -193,14 +155,13 @@ fn heartbeat_identifies_as_arduplane_vtol() {
     assert_eq!(h.custom_mode, FlightMode::QStabilize.number());
     assert_eq!(h.base_mode & 1, 1, "CUSTOM_MODE_ENABLED");
     assert_eq!(h.base_mode & 128, 0, "disarmed");
-    assert_eq!(h.system_status, crate::mavlink::consts::mav_state::STANDBY);
+    assert_eq!(h.system_status, pacflyer_autopilot::mavlink::consts::mav_state::STANDBY);
 }
 
-use crate::modes::FlightMode;
 
 #[test]
 fn request_data_stream_and_message_interval_change_rates() {
-    let mut st = Station::new();
+    let mut st = station();
     let count = |msgs: &[MavMessage], id: u32| {
         msgs.iter().filter(|m| mavlink_core::Message::message_id(*m) == id).count()
     };
@@ -210,7 +171,7 @@ fn request_data_stream_and_message_interval_change_rates() {
         req_message_rate: 10,
         target_system: 1,
         target_component: 1,
-        req_stream_id: crate::mavlink::consts::data_stream::EXTRA1,
+        req_stream_id: pacflyer_autopilot::mavlink::consts::data_stream::EXTRA1,
         start_stop: 1,
     }));
     let _ = st.run(10);
@@ -235,8 +196,8 @@ fn request_data_stream_and_message_interval_change_rates() {
 
 #[test]
 fn links_are_independent() {
-    let mut st = Station::new();
-    st.link = 1;
+    let mut st = station();
+    st.gs.link = 1;
     st.send(MavMessage::REQUEST_DATA_STREAM(REQUEST_DATA_STREAM_DATA {
         req_message_rate: 0,
         target_system: 1,
@@ -245,14 +206,14 @@ fn links_are_independent() {
         start_stop: 0,
     }));
     let on1 = st.run(2000);
-    st.link = 0;
+    st.gs.link = 0;
     let on0 = st.run(2000);
     let att = |v: &[MavMessage]| v.iter().filter(|m| matches!(m, MavMessage::ATTITUDE(_))).count();
     assert_eq!(att(&on1), 0);
     assert!(att(&on0) >= 8);
     // Separate sequence numbers: link 1 sent only heartbeats, link 0 much more.
-    let s0 = st.gcs.link_stats(0).unwrap().tx_frames;
-    let s1 = st.gcs.link_stats(1).unwrap().tx_frames;
+    let s0 = st.target.gcs.link_stats(0).unwrap().tx_frames;
+    let s1 = st.target.gcs.link_stats(1).unwrap().tx_frames;
     assert!(s0 > s1 && s1 >= 2, "{s0} {s1}");
 }
 
@@ -269,7 +230,7 @@ fn param_values(msgs: &[MavMessage]) -> Vec<PARAM_VALUE_DATA> {
 
 #[test]
 fn param_list_streams_every_parameter_once() {
-    let mut st = Station::new();
+    let mut st = station();
     st.send(MavMessage::PARAM_REQUEST_LIST(PARAM_REQUEST_LIST_DATA {
         target_system: 1,
         target_component: 1,
@@ -287,7 +248,7 @@ fn param_list_streams_every_parameter_once() {
 
 #[test]
 fn param_read_by_name_and_index() {
-    let mut st = Station::new();
+    let mut st = station();
     let name = def(1).unwrap().name;
     let name = name.as_str();
     st.send(MavMessage::PARAM_REQUEST_READ(PARAM_REQUEST_READ_DATA {
@@ -323,11 +284,11 @@ fn param_read_by_name_and_index() {
 
 #[test]
 fn param_set_accepts_persists_and_rejects() {
-    let mut st = Station::new();
+    let mut st = station();
     let id = ParamId::SCHED_OUTER_HZ;
     let name = def(id as usize).unwrap().name;
     let name = name.as_str();
-    let set = |st: &mut Station, v: f32| {
+    let set = |st: &mut St, v: f32| {
         st.send(MavMessage::PARAM_SET(PARAM_SET_DATA {
             param_value: v,
             target_system: 1,
@@ -341,26 +302,26 @@ fn param_set_accepts_persists_and_rejects() {
     let pv = param_values(&a);
     assert_eq!(pv.len(), 1);
     assert_eq!(pv[0].param_value, 25.0);
-    assert_eq!(st.host.params.get(id), 25.0);
+    assert_eq!(st.target.host.params.get(id), 25.0);
     // Persisted: a reload of the storage sees it.
-    let (loaded, _) = Params::load(&mut st.host.storage, 0).unwrap();
+    let (loaded, _) = Params::load(&mut st.target.host.storage, 0).unwrap();
     assert_eq!(loaded.get(id), 25.0);
     // Out of range: unchanged value reported, plus a STATUSTEXT.
     let a = set(&mut st, 1e9);
     let pv = param_values(&a);
     assert_eq!(pv.len(), 1);
     assert_eq!(pv[0].param_value, 25.0);
-    assert_eq!(st.host.params.get(id), 25.0);
+    assert_eq!(st.target.host.params.get(id), 25.0);
     assert!(a.iter().any(|m| matches!(m, MavMessage::STATUSTEXT(t)
         if t.text.to_str().unwrap().contains("out of range"))));
     let a = set(&mut st, f32::NAN);
     assert_eq!(param_values(&a)[0].param_value, 25.0);
-    assert!(matches!(st.host.params.set(id, f32::NAN), Err(ParamError::OutOfRange { .. })));
+    assert!(matches!(st.target.host.params.set(id, f32::NAN), Err(ParamError::OutOfRange { .. })));
 }
 
 #[test]
 fn param_set_broadcasts_to_all_links() {
-    let mut st = Station::new();
+    let mut st = station();
     st.send(MavMessage::PARAM_SET(PARAM_SET_DATA {
         param_value: 30.0,
         target_system: 1,
@@ -368,14 +329,14 @@ fn param_set_broadcasts_to_all_links() {
         param_id: name16(def(1).unwrap().name.as_str()),
         param_type: 9,
     }));
-    st.link = 2;
+    st.gs.link = 2;
     let other = st.answers(20);
     assert_eq!(param_values(&other).len(), 1);
 }
 
 #[test]
 fn messages_for_other_systems_are_ignored() {
-    let mut st = Station::new();
+    let mut st = station();
     st.send(MavMessage::PARAM_REQUEST_LIST(PARAM_REQUEST_LIST_DATA {
         target_system: 7,
         target_component: 1,
@@ -388,37 +349,37 @@ fn messages_for_other_systems_are_ignored() {
         ..COMMAND_LONG_DATA::DEFAULT
     }));
     assert!(st.answers(500).is_empty());
-    assert!(st.host.commands.is_empty());
+    assert!(st.target.host.commands.is_empty());
 }
 
 // ---------------------------------------------------------------- commands
 
 #[test]
 fn command_acks_carry_the_right_result() {
-    let mut st = Station::new();
+    let mut st = station();
     let z = [0.0f32; 7];
     let arm = [1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0];
     assert_eq!(acks(&st.command(cmd::COMPONENT_ARM_DISARM, arm)), vec![(400, result::ACCEPTED)]);
-    assert_eq!(st.host.commands.last(), Some(&VehicleCommand::Arm { force: false }));
+    assert_eq!(st.target.host.commands.last(), Some(&VehicleCommand::Arm { force: false }));
     let force = [0.0, 21196.0, 0.0, 0.0, 0.0, 0.0, 0.0];
     assert_eq!(acks(&st.command(cmd::COMPONENT_ARM_DISARM, force)), vec![(400, result::ACCEPTED)]);
-    assert_eq!(st.host.commands.last(), Some(&VehicleCommand::Disarm { force: true }));
+    assert_eq!(st.target.host.commands.last(), Some(&VehicleCommand::Disarm { force: true }));
     // Out-of-range parameter: DENIED without reaching the vehicle.
-    let n = st.host.commands.len();
+    let n = st.target.host.commands.len();
     let bad = [2.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0];
     assert_eq!(acks(&st.command(cmd::COMPONENT_ARM_DISARM, bad)), vec![(400, result::DENIED)]);
-    assert_eq!(st.host.commands.len(), n);
+    assert_eq!(st.target.host.commands.len(), n);
     // Modes: known -> accepted, unknown number -> UNSUPPORTED, no custom flag -> DENIED.
     let mode = |m: f32| [1.0, m, 0.0, 0.0, 0.0, 0.0, 0.0];
     assert_eq!(acks(&st.command(cmd::DO_SET_MODE, mode(19.0))), vec![(176, result::ACCEPTED)]);
-    assert_eq!(st.host.telemetry.mode, FlightMode::QLoiter);
+    assert_eq!(st.target.host.telemetry.mode, FlightMode::QLoiter);
     assert_eq!(acks(&st.command(cmd::DO_SET_MODE, mode(1.0))), vec![(176, result::UNSUPPORTED)]);
     let no_flag = [0.0, 19.0, 0.0, 0.0, 0.0, 0.0, 0.0];
     assert_eq!(acks(&st.command(cmd::DO_SET_MODE, no_flag)), vec![(176, result::DENIED)]);
     // Take-off needs a positive altitude.
     let to = |alt: f32| [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, alt];
     assert_eq!(acks(&st.command(cmd::NAV_VTOL_TAKEOFF, to(20.0))), vec![(84, result::ACCEPTED)]);
-    assert_eq!(st.host.commands.last(), Some(&VehicleCommand::Takeoff { alt_m: 20.0, vtol: true }));
+    assert_eq!(st.target.host.commands.last(), Some(&VehicleCommand::Takeoff { alt_m: 20.0, vtol: true }));
     assert_eq!(acks(&st.command(cmd::NAV_TAKEOFF, to(-5.0))), vec![(22, result::DENIED)]);
     assert_eq!(acks(&st.command(cmd::NAV_TAKEOFF, to(f32::NAN))), vec![(22, result::DENIED)]);
     assert_eq!(acks(&st.command(cmd::NAV_VTOL_LAND, z)), vec![(85, result::ACCEPTED)]);
@@ -447,20 +408,20 @@ fn command_acks_carry_the_right_result() {
 
 #[test]
 fn vehicle_refusal_is_reported_with_its_text() {
-    let mut st = Station::new();
-    st.host.refuse = Some(Refusal::with_text(result::FAILED, &"PreArm: GPS not healthy"));
+    let mut st = station();
+    st.target.host.refuse = Some(Refusal::with_text(result::FAILED, &"PreArm: GPS not healthy"));
     let a = st.command(cmd::COMPONENT_ARM_DISARM, [1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]);
     assert_eq!(acks(&a), vec![(400, result::FAILED)]);
     assert!(a.iter().any(|m| matches!(m, MavMessage::STATUSTEXT(t)
         if t.text.to_str().unwrap() == "PreArm: GPS not healthy")));
-    st.host.refuse = Some(Refusal::new(result::TEMPORARILY_REJECTED));
+    st.target.host.refuse = Some(Refusal::new(result::TEMPORARILY_REJECTED));
     let a = st.command(cmd::NAV_TAKEOFF, [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 10.0]);
     assert_eq!(acks(&a), vec![(22, result::TEMPORARILY_REJECTED)]);
 }
 
 #[test]
 fn autopilot_version_and_request_message() {
-    let mut st = Station::new();
+    let mut st = station();
     let a = st.command(cmd::REQUEST_AUTOPILOT_CAPABILITIES, [1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]);
     assert_eq!(acks(&a), vec![(520, result::ACCEPTED)]);
     let caps = a
@@ -486,7 +447,7 @@ fn autopilot_version_and_request_message() {
 
 #[test]
 fn command_int_reposition_uses_its_frame() {
-    let mut st = Station::new();
+    let mut st = station();
     st.send(MavMessage::COMMAND_INT(COMMAND_INT_DATA {
         param1: -1.0,
         x: 473_977_420,
@@ -495,12 +456,12 @@ fn command_int_reposition_uses_its_frame() {
         command: cmd::DO_REPOSITION,
         target_system: 1,
         target_component: 1,
-        frame: crate::mavlink::consts::frame::GLOBAL_INT,
+        frame: pacflyer_autopilot::mavlink::consts::frame::GLOBAL_INT,
         ..COMMAND_INT_DATA::DEFAULT
     }));
     assert_eq!(acks(&st.answers(20)), vec![(192, result::ACCEPTED)]);
     assert_eq!(
-        st.host.commands.last(),
+        st.target.host.commands.last(),
         Some(&VehicleCommand::Reposition {
             lat_e7: 473_977_420,
             lon_e7: 85_455_940,
@@ -512,7 +473,7 @@ fn command_int_reposition_uses_its_frame() {
 
 #[test]
 fn rc_override_and_manual_control_reach_the_vehicle() {
-    let mut st = Station::new();
+    let mut st = station();
     st.send(MavMessage::RC_CHANNELS_OVERRIDE(RC_CHANNELS_OVERRIDE_DATA {
         chan1_raw: 1600,
         chan2_raw: 1400,
@@ -524,7 +485,7 @@ fn rc_override_and_manual_control_reach_the_vehicle() {
         target_component: 1,
         ..RC_CHANNELS_OVERRIDE_DATA::DEFAULT
     }));
-    let rc = st.host.rc.last().copied().unwrap();
+    let rc = st.target.host.rc.last().copied().unwrap();
     assert_eq!(&rc.channels_us[..6], &[1600, 1400, 1100, 1500, 0, 1900]);
     assert_eq!(rc.count, 6);
     st.send(MavMessage::MANUAL_CONTROL(MANUAL_CONTROL_DATA {
@@ -535,7 +496,7 @@ fn rc_override_and_manual_control_reach_the_vehicle() {
         target: 1,
         ..MANUAL_CONTROL_DATA::DEFAULT
     }));
-    let rc = st.host.rc.last().copied().unwrap();
+    let rc = st.target.host.rc.last().copied().unwrap();
     assert_eq!(&rc.channels_us[..4], &[1000, 1000, 1500, 1500]);
     // RC_CHANNELS reports what arrived.
     let msgs = st.run(1100);
@@ -545,32 +506,32 @@ fn rc_override_and_manual_control_reach_the_vehicle() {
 
 #[test]
 fn gcs_heartbeat_time_is_recorded() {
-    let mut st = Station::new();
-    assert_eq!(st.gcs.last_gcs_heartbeat(), None);
+    let mut st = station();
+    assert_eq!(st.target.gcs.last_gcs_heartbeat(), None);
     st.now = Micros(5_000_000);
     st.send(MavMessage::HEARTBEAT(HEARTBEAT_DATA {
-        mavtype: crate::mavlink::consts::mav_type::GCS,
-        autopilot: crate::mavlink::consts::mav_autopilot::INVALID,
+        mavtype: pacflyer_autopilot::mavlink::consts::mav_type::GCS,
+        autopilot: pacflyer_autopilot::mavlink::consts::mav_autopilot::INVALID,
         ..HEARTBEAT_DATA::DEFAULT
     }));
-    assert_eq!(st.gcs.last_gcs_heartbeat(), Some(Micros(5_000_000)));
+    assert_eq!(st.target.gcs.last_gcs_heartbeat(), Some(Micros(5_000_000)));
 }
 
 #[test]
 fn only_sysid_mygcs_heartbeats_count_and_sysid_follows_its_param() {
     let Some(mygcs) = Params::find("SYSID_MYGCS") else { return };
     let Some(thismav) = Params::find("SYSID_THISMAV") else { return };
-    let mut st = Station::new();
+    let mut st = station();
     // MAVSDK's heartbeat (system 245) does not feed the GCS failsafe by default.
     let hb = MavMessage::HEARTBEAT(HEARTBEAT_DATA {
-        mavtype: crate::mavlink::consts::mav_type::GCS,
+        mavtype: pacflyer_autopilot::mavlink::consts::mav_type::GCS,
         ..HEARTBEAT_DATA::DEFAULT
     });
     let mut buf = [0u8; 300];
-    let n = crate::mavlink::frame::serialize(0, 245, 190, &hb, &mut buf).unwrap();
-    st.gcs.handle_link_bytes(st.now, 0, &buf[..n], &mut st.host);
-    assert_eq!(st.gcs.last_gcs_heartbeat(), None);
-    let set = |st: &mut Station, index: usize, v: f32| {
+    let n = pacflyer_autopilot::mavlink::frame::serialize(0, 245, 190, &hb, &mut buf).unwrap();
+    st.send_bytes(&buf[..n]);
+    assert_eq!(st.target.gcs.last_gcs_heartbeat(), None);
+    let set = |st: &mut St, index: usize, v: f32| {
         st.send(MavMessage::PARAM_SET(PARAM_SET_DATA {
             param_value: v,
             target_system: 0,
@@ -580,19 +541,19 @@ fn only_sysid_mygcs_heartbeats_count_and_sysid_follows_its_param() {
         }));
     };
     set(&mut st, mygcs, 245.0);
-    st.gcs.handle_link_bytes(st.now, 0, &buf[..n], &mut st.host);
-    assert_eq!(st.gcs.last_gcs_heartbeat(), Some(st.now));
+    st.send_bytes(&buf[..n]);
+    assert_eq!(st.target.gcs.last_gcs_heartbeat(), Some(st.now));
     // SYSID_THISMAV 7: frames go out as system 7 and requests to system 1 are ignored.
     set(&mut st, thismav, 7.0);
-    assert_eq!(st.gcs.system_id(), 7);
+    assert_eq!(st.target.gcs.system_id(), 7);
 }
 
 #[test]
 fn vehicle_texts_go_out_as_statustext_on_every_link() {
-    let mut st = Station::new();
-    st.host.texts.push((4, "Transition airspeed reached"));
+    let mut st = station();
+    st.target.host.texts.push((4, "Transition airspeed reached"));
     let on0 = st.answers(20);
-    st.link = 3;
+    st.gs.link = 3;
     let on3 = st.answers(20);
     for msgs in [on0, on3] {
         assert!(msgs.iter().any(|m| matches!(m, MavMessage::STATUSTEXT(t)
@@ -615,7 +576,7 @@ fn wp(seq: u16, lat_e7: i32) -> MISSION_ITEM_INT_DATA {
         command: cmd::NAV_WAYPOINT,
         target_system: 1,
         target_component: 1,
-        frame: crate::mavlink::consts::frame::GLOBAL_RELATIVE_ALT_INT,
+        frame: pacflyer_autopilot::mavlink::consts::frame::GLOBAL_RELATIVE_ALT_INT,
         current: 0,
         autocontinue: 1,
         mission_type: 0,
@@ -656,7 +617,7 @@ fn requested(msgs: &[MavMessage]) -> Vec<u16> {
 }
 
 /// Uploads `items` answering each request; returns the final MISSION_ACK result.
-fn upload(st: &mut Station, items: &[MISSION_ITEM_INT_DATA]) -> Vec<u8> {
+fn upload(st: &mut St, items: &[MISSION_ITEM_INT_DATA]) -> Vec<u8> {
     st.send(count_msg(items.len() as u16));
     let mut acks = Vec::new();
     for _ in 0..=items.len() {
@@ -670,7 +631,7 @@ fn upload(st: &mut Station, items: &[MISSION_ITEM_INT_DATA]) -> Vec<u8> {
     acks
 }
 
-fn download(st: &mut Station) -> Vec<MISSION_ITEM_INT_DATA> {
+fn download(st: &mut St) -> Vec<MISSION_ITEM_INT_DATA> {
     st.send(MavMessage::MISSION_REQUEST_LIST(MISSION_REQUEST_LIST_DATA {
         target_system: 1,
         target_component: 1,
@@ -709,22 +670,22 @@ fn same_item(a: &MISSION_ITEM_INT_DATA, b: &MISSION_ITEM_INT_DATA) -> bool {
 
 #[test]
 fn mission_upload_download_round_trip_and_restart() {
-    let mut st = Station::new();
+    let mut st = station();
     let items = mission(5);
     assert_eq!(upload(&mut st, &items), vec![mr::ACCEPTED]);
-    assert_eq!(st.host.mission_changes, 1);
+    assert_eq!(st.target.host.mission_changes, 1);
     let got = download(&mut st);
     assert_eq!(got.len(), 5);
     for (a, b) in got.iter().zip(&items).skip(1) {
         assert!(same_item(a, b), "{a:?} != {b:?}");
     }
     // Item 0 is home once the vehicle has one.
-    st.host.telemetry.home = Some(Position { lat_e7: 1, lon_e7: 2, alt_msl_m: 400.0 });
+    st.target.host.telemetry.home = Some(Position { lat_e7: 1, lon_e7: 2, alt_msl_m: 400.0 });
     let got = download(&mut st);
     assert_eq!((got[0].x, got[0].y, got[0].z), (1, 2, 400.0));
     // A restart: a new Gcs over the same storage has the same mission.
-    let store = MissionStore::load(&mut st.host.storage, Params::storage_size());
-    st.gcs = Gcs::new(&st.host.params, store);
+    let store = MissionStore::load(&mut st.target.host.storage, Params::storage_size());
+    st.target.gcs = Gcs::new(&st.target.host.params, store);
     let got = download(&mut st);
     assert_eq!(got.len(), 5);
     assert!(same_item(&got[4], &items[4]));
@@ -732,7 +693,7 @@ fn mission_upload_download_round_trip_and_restart() {
 
 #[test]
 fn legacy_mission_item_upload_is_answered_with_legacy_requests() {
-    let mut st = Station::new();
+    let mut st = station();
     st.send(count_msg(3));
     for seq in 0..3u16 {
         let a = st.answers(20);
@@ -752,13 +713,13 @@ fn legacy_mission_item_upload_is_answered_with_legacy_requests() {
     }
     let a = st.answers(20);
     assert_eq!(mission_acks(&a), vec![mr::ACCEPTED]);
-    let item = st.gcs.mission().read(&mut st.host.storage, 2).unwrap();
+    let item = st.target.gcs.mission().read(&mut st.target.host.storage, 2).unwrap();
     assert!((item.x - 473_977_420).abs() < 100, "{}", item.x);
 }
 
 #[test]
 fn mission_rerequest_then_timeout_keeps_old_mission() {
-    let mut st = Station::new();
+    let mut st = station();
     assert_eq!(upload(&mut st, &mission(3)), vec![mr::ACCEPTED]);
     st.send(count_msg(4));
     let first = st.answers(20);
@@ -770,13 +731,13 @@ fn mission_rerequest_then_timeout_keeps_old_mission() {
     assert!((6..=9).contains(&re.len()), "{re:?}");
     assert!(re.iter().all(|&s| s == 1));
     assert_eq!(mission_acks(&a), vec![mr::OPERATION_CANCELLED]);
-    assert_eq!(st.gcs.mission().count(), 3, "the old mission survives");
-    assert_eq!(st.host.mission_changes, 1);
+    assert_eq!(st.target.gcs.mission().count(), 3, "the old mission survives");
+    assert_eq!(st.target.host.mission_changes, 1);
 }
 
 #[test]
 fn invalid_items_are_nacked_with_their_code() {
-    let mut st = Station::new();
+    let mut st = station();
     let mut items = mission(3);
     items[2].command = 31_000;
     assert_eq!(upload(&mut st, &items), vec![mr::UNSUPPORTED]);
@@ -789,7 +750,7 @@ fn invalid_items_are_nacked_with_their_code() {
     let mut items = mission(3);
     items[2].z = 50_000.0;
     assert_eq!(upload(&mut st, &items), vec![mr::INVALID_PARAM7]);
-    let cap = st.gcs.mission().capacity();
+    let cap = st.target.gcs.mission().capacity();
     st.send(count_msg(cap + 1));
     assert_eq!(mission_acks(&st.answers(20)), vec![mr::NO_SPACE]);
     // Fence uploads are not supported.
@@ -801,22 +762,22 @@ fn invalid_items_are_nacked_with_their_code() {
         opaque_id: 0,
     }));
     assert_eq!(mission_acks(&st.answers(20)), vec![mr::UNSUPPORTED]);
-    assert_eq!(st.gcs.mission().count(), 0);
-    assert_eq!(st.host.mission_changes, 0);
+    assert_eq!(st.target.gcs.mission().count(), 0);
+    assert_eq!(st.target.host.mission_changes, 0);
 }
 
 #[test]
 fn out_of_order_items_are_rerequested_and_second_uploader_denied() {
-    let mut st = Station::new();
+    let mut st = station();
     st.send(count_msg(3));
     let _ = st.answers(20);
     st.send(MavMessage::MISSION_ITEM_INT(wp(2, 1)));
     assert_eq!(requested(&st.answers(20)), vec![0]);
     // Another station on another link is denied while this upload runs.
-    st.link = 1;
+    st.gs.link = 1;
     st.send(count_msg(2));
     assert_eq!(mission_acks(&st.answers(20)), vec![mr::DENIED]);
-    st.link = 0;
+    st.gs.link = 0;
     let items = mission(3);
     for it in &items {
         st.send(MavMessage::MISSION_ITEM_INT(it.clone()));
@@ -826,7 +787,7 @@ fn out_of_order_items_are_rerequested_and_second_uploader_denied() {
 
 #[test]
 fn clear_set_current_and_bad_download_request() {
-    let mut st = Station::new();
+    let mut st = station();
     assert_eq!(upload(&mut st, &mission(4)), vec![mr::ACCEPTED]);
     let a = st.command(224, [2.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]);
     assert_eq!(acks(&a), vec![(224, result::ACCEPTED)]);
@@ -848,7 +809,7 @@ fn clear_set_current_and_bad_download_request() {
         mission_type: 0,
     }));
     assert_eq!(mission_acks(&st.answers(20)), vec![mr::ACCEPTED]);
-    assert_eq!(st.gcs.mission().count(), 0);
+    assert_eq!(st.target.gcs.mission().count(), 0);
     assert_eq!(download(&mut st).len(), 1, "home only");
 }
 
@@ -874,7 +835,7 @@ fn memory_budget() {
 
 #[test]
 fn mavlink1_requests_are_answered() {
-    let mut st = Station::new();
+    let mut st = station();
     let mut buf = [0u8; 300];
     let req = MavMessage::PARAM_REQUEST_READ(PARAM_REQUEST_READ_DATA {
         param_index: 0,
@@ -882,26 +843,26 @@ fn mavlink1_requests_are_answered() {
         target_component: 1,
         param_id: name16(""),
     });
-    let n = crate::mavlink::frame::serialize_v1(0, 255, 190, &req, &mut buf).unwrap();
+    let n = pacflyer_autopilot::mavlink::frame::serialize_v1(0, 255, 190, &req, &mut buf).unwrap();
     assert_eq!(buf[0], 0xFE);
-    st.gcs.handle_link_bytes(st.now, 0, &buf[..n], &mut st.host);
+    st.send_bytes(&buf[..n]);
     assert_eq!(param_values(&st.answers(20)).len(), 1);
 }
 
 #[test]
 fn poll_at_names_the_next_deadline() {
-    let mut st = Station::new();
+    let mut st = station();
     let _ = st.run(1500);
     // poll_at covers every link: drain the others too.
-    let drain = |st: &mut Station| {
+    let drain = |st: &mut St| {
         let mut buf = [0u8; 300];
         for l in 0..MAX_LINKS as u8 {
-            while st.gcs.poll_link_bytes(l, &mut buf, &mut st.host).is_some() {}
+            while st.target.gcs.poll_link_bytes(l, &mut buf, &mut st.target.host).is_some() {}
         }
     };
     drain(&mut st);
     // Nothing queued: the next stream (at most a 250 ms interval away) is the deadline.
-    let at = st.gcs.poll_at().unwrap();
+    let at = st.target.gcs.poll_at().unwrap();
     assert!(at > st.now && at <= st.now.plus_us(250_000), "{at:?} vs {:?}", st.now);
     // A queued reply is due at once.
     st.send(MavMessage::PARAM_REQUEST_READ(PARAM_REQUEST_READ_DATA {
@@ -910,7 +871,7 @@ fn poll_at_names_the_next_deadline() {
         target_component: 1,
         param_id: name16(""),
     }));
-    assert_eq!(st.gcs.poll_at(), Some(st.now));
+    assert_eq!(st.target.gcs.poll_at(), Some(st.now));
     // Every stream off (HEARTBEAT refuses to go off: it stays at 1 Hz) and an upload running:
     // the deadline is at most the 1 s re-request away.
     let a = st.command(cmd::SET_MESSAGE_INTERVAL, [0.0, -1.0, 0.0, 0.0, 0.0, 0.0, 0.0]);
@@ -923,7 +884,7 @@ fn poll_at_names_the_next_deadline() {
         start_stop: 0,
     }));
     for l in 1..MAX_LINKS as u8 {
-        st.link = l;
+        st.gs.link = l;
         st.send(MavMessage::REQUEST_DATA_STREAM(REQUEST_DATA_STREAM_DATA {
             req_message_rate: 0,
             target_system: 1,
@@ -932,17 +893,17 @@ fn poll_at_names_the_next_deadline() {
             start_stop: 0,
         }));
     }
-    st.link = 0;
+    st.gs.link = 0;
     st.send(count_msg(3));
     let _ = st.run(10);
     drain(&mut st);
-    let at = st.gcs.poll_at().unwrap();
+    let at = st.target.gcs.poll_at().unwrap();
     assert!(at <= st.now.plus_us(1_000_000), "{at:?}");
 }
 
 #[test]
 fn set_home_position_message_sets_home() {
-    let mut st = Station::new();
+    let mut st = station();
     st.send(MavMessage::SET_HOME_POSITION(SET_HOME_POSITION_DATA {
         latitude: 473_977_420,
         longitude: 85_455_940,
@@ -953,7 +914,7 @@ fn set_home_position_message_sets_home() {
     let out = st.run(20);
     assert!(out.iter().any(|m| matches!(m, MavMessage::HOME_POSITION(h) if h.altitude == 488_000)));
     assert_eq!(
-        st.host.commands.last(),
+        st.target.host.commands.last(),
         Some(&VehicleCommand::SetHome(Some(Position {
             lat_e7: 473_977_420,
             lon_e7: 85_455_940,
@@ -966,14 +927,14 @@ fn set_home_position_message_sets_home() {
         target_system: 1,
         ..SET_HOME_POSITION_DATA::DEFAULT
     }));
-    let n = st.host.commands.len();
+    let n = st.target.host.commands.len();
     let _ = st.run(20);
-    assert_eq!(st.host.commands.len(), n);
+    assert_eq!(st.target.host.commands.len(), n);
 }
 
 #[test]
 fn timesync_requests_are_answered() {
-    let mut st = Station::new();
+    let mut st = station();
     st.send(MavMessage::TIMESYNC(TIMESYNC_DATA {
         tc1: 0,
         ts1: 123_456_789,
@@ -1001,56 +962,56 @@ fn timesync_requests_are_answered() {
 
 #[test]
 fn sys_status_reports_the_shells_load() {
-    let mut st = Station::new();
-    st.gcs.set_load_permille(4321);
+    let mut st = station();
+    st.target.gcs.set_load_permille(4321);
     let out = st.run(1100);
     assert!(out.iter().any(|m| matches!(m, MavMessage::SYS_STATUS(s) if s.load == 1000)));
-    st.gcs.set_load_permille(250);
+    st.target.gcs.set_load_permille(250);
     let out = st.run(1100);
     assert!(out.iter().any(|m| matches!(m, MavMessage::SYS_STATUS(s) if s.load == 250)));
 }
 
 #[test]
 fn home_position_goes_to_every_link_when_home_changes() {
-    let mut st = Station::new();
+    let mut st = station();
     let _ = st.run(50);
     // Home appears (e.g. set by arming): every link gets HOME_POSITION at once, not in 5 s.
-    st.host.telemetry.home =
+    st.target.host.telemetry.home =
         Some(Position { lat_e7: 473_977_420, lon_e7: 85_455_940, alt_msl_m: 488.0 });
     let mut seen = [false; 2];
     for (i, link) in [0u8, 1].into_iter().enumerate() {
-        st.link = link;
+        st.gs.link = link;
         let out = st.run(if i == 0 { 300 } else { 0 });
         seen[i] =
             out.iter().any(|m| matches!(m, MavMessage::HOME_POSITION(h) if h.altitude == 488_000));
     }
     assert_eq!(seen, [true, true]);
     // Unchanged: no repeat before the 0.2 Hz stream.
-    st.link = 0;
+    st.gs.link = 0;
     let out = st.run(1000);
     assert!(!out.iter().any(|m| matches!(m, MavMessage::HOME_POSITION(_))));
 }
 
 #[test]
 fn system_time_carries_unix_time_once_the_shell_knows_it() {
-    let mut st = Station::new();
-    let sys_time = |st: &mut Station| {
+    let mut st = station();
+    let sys_time = |st: &mut St| {
         st.run(5100).into_iter().find_map(|m| match m {
             MavMessage::SYSTEM_TIME(t) => Some(t),
             _ => None,
         })
     };
     assert_eq!(sys_time(&mut st).unwrap().time_unix_usec, 0, "unknown");
-    st.gcs.set_unix_boot_us(1_765_000_000_000_000);
+    st.target.gcs.set_unix_boot_us(1_765_000_000_000_000);
     let t = sys_time(&mut st).unwrap();
     assert_eq!(t.time_unix_usec, 1_765_000_000_000_000 + t.time_boot_ms as u64 * 1000);
 }
 
 #[test]
 fn autopilot_version_has_exactly_the_supported_capabilities() {
-    use crate::mavlink::consts::capability as c;
-    let mut st = Station::new();
-    st.gcs.set_uid(0x1234_5678_9abc);
+    use pacflyer_autopilot::mavlink::consts::capability as c;
+    let mut st = station();
+    st.target.gcs.set_uid(0x1234_5678_9abc);
     let a = st.command(cmd::REQUEST_MESSAGE, [148.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]);
     let v = a
         .iter()
@@ -1078,7 +1039,7 @@ fn autopilot_version_has_exactly_the_supported_capabilities() {
 
 #[test]
 fn command_int_runs_the_same_commands_as_command_long() {
-    let mut st = Station::new();
+    let mut st = station();
     let int = |command: u16, p: [f32; 4], frame: u8, x: i32, y: i32, z: f32| {
         MavMessage::COMMAND_INT(COMMAND_INT_DATA {
             param1: p[0],
@@ -1095,7 +1056,7 @@ fn command_int_runs_the_same_commands_as_command_long() {
             ..COMMAND_INT_DATA::DEFAULT
         })
     };
-    use crate::mavlink::consts::frame as fr;
+    use pacflyer_autopilot::mavlink::consts::frame as fr;
     let cases: [(MavMessage, u16, u8); 6] = [
         (
             int(cmd::COMPONENT_ARM_DISARM, [1.0, 0.0, 0.0, 0.0], fr::MISSION, 0, 0, 0.0),
@@ -1136,18 +1097,18 @@ fn command_int_runs_the_same_commands_as_command_long() {
         st.send(msg);
         assert_eq!(acks(&st.answers(20)), vec![(command, want)], "command {command}");
     }
-    assert_eq!(st.host.telemetry.mode, crate::modes::FlightMode::QLoiter);
-    assert_eq!(st.host.telemetry.home.unwrap().alt_msl_m, 488.0);
+    assert_eq!(st.target.host.telemetry.mode, pacflyer_autopilot::modes::FlightMode::QLoiter);
+    assert_eq!(st.target.host.telemetry.home.unwrap().alt_msl_m, 488.0);
 }
 
 #[test]
 fn battery_state_in_sys_status_and_battery_status() {
-    use crate::battery::{BatteryReport, Level};
-    use crate::mavlink::consts::charge_state;
-    let mut st = Station::new();
-    let mut cells = [0u16; crate::sensors::BATTERY_MAX_CELLS];
+    use pacflyer_autopilot::battery::{BatteryReport, Level};
+    use pacflyer_autopilot::mavlink::consts::charge_state;
+    let mut st = station();
+    let mut cells = [0u16; pacflyer_autopilot::sensors::BATTERY_MAX_CELLS];
     cells[..4].copy_from_slice(&[4100, 4101, 4099, 4100]);
-    st.host.telemetry.battery = Some(BatteryReport {
+    st.target.host.telemetry.battery = Some(BatteryReport {
         voltage_v: 16.4,
         current_a: Some(31.25),
         consumed_mah: 1234.4,
@@ -1173,10 +1134,10 @@ fn battery_state_in_sys_status_and_battery_status() {
     assert_eq!((b.current_consumed, b.energy_consumed), (1234, 720));
     assert_eq!((b.battery_remaining, b.charge_state), (75, charge_state::LOW));
     // A monitor without cells or current: the pack voltage in cell 0, the rest unknown.
-    st.host.telemetry.battery = Some(BatteryReport {
+    st.target.host.telemetry.battery = Some(BatteryReport {
         voltage_v: 12.6,
         current_a: None,
-        cells_mv: [0; crate::sensors::BATTERY_MAX_CELLS],
+        cells_mv: [0; pacflyer_autopilot::sensors::BATTERY_MAX_CELLS],
         remaining_pct: None,
         healthy: true,
         failsafe: Level::None,
@@ -1194,7 +1155,7 @@ fn battery_state_in_sys_status_and_battery_status() {
 
 #[test]
 fn invalid_mission_type_is_ignored_not_echoed() {
-    let mut st = Station::new();
+    let mut st = station();
     for mission_type in [3u8, 77] {
         st.send(MavMessage::MISSION_REQUEST_LIST(MISSION_REQUEST_LIST_DATA {
             target_system: 1,

@@ -1,0 +1,23 @@
+//! The PacFlyer test kit: one way for every test to drive the core.
+//!
+//! - [`station`]: a byte-level ground station (MAVLink frames in and out of a core link,
+//!   every reply also decoded by the independent `mavlink` crate) on a virtual clock that
+//!   jumps to the core's next deadline.
+//! - [`harness`] (feature `plant`, on by default): the in-process flight harness, the core
+//!   flying the plant library, deterministic and as fast as the CPU allows.
+//!
+//! Why a crate of its own (tests/kit): the core's tests, the scenarios (pacflyer-tests) and
+//! the SITL shell's tests all need it, and each of those crates depends on the core. Inside
+//! the core it could not use the independent `mavlink` crate or the plant without making
+//! them the core's dependencies; inside pacflyer-tests the core could not use it without
+//! pulling the plant and the scenarios into the core's dev-dependencies. The core takes the
+//! kit as a dev-dependency with `default-features = false` (station only, no plant). That
+//! dev-dependency is a cycle cargo allows for integration tests only (they link the same core
+//! library the kit does), so the core's ground-side tests that use the station live in
+//! autopilot/tests/ and use its public API.
+
+#[cfg(feature = "plant")]
+pub mod harness;
+pub mod station;
+
+pub use station::{Frame, GroundStation, LinkTarget, Station};
