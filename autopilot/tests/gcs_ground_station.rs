@@ -187,7 +187,7 @@ fn mission_survives_restart() {
     }
     assert!(done);
     let mut gs = restart(gs);
-    assert_eq!(gs.target.gcs().mission().count(), 4);
+    assert_eq!(gs.target.mission().count(), 4);
     gs.send(MavMessage::MISSION_REQUEST_INT(MISSION_REQUEST_INT_DATA {
         seq: 3,
         target_system: 1,

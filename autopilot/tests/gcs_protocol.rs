@@ -14,7 +14,7 @@ use pacflyer_autopilot::mission::MissionStore;
 use pacflyer_autopilot::modes::FlightMode;
 use pacflyer_autopilot::params::{def, ParamError, ParamId, Params, COUNT};
 use pacflyer_autopilot::sensors::RcInput;
-use pacflyer_autopilot::storage::{RamStorage, Storage};
+use pacflyer_autopilot::storage::RamStorage;
 use pacflyer_autopilot::time::Micros;
 use pacflyer_testkit::station::{acks, LinkTarget, Station};
 
@@ -28,6 +28,7 @@ struct FakeHost {
     texts: Vec<(u8, &'static str)>,
     mission_changes: usize,
     saved: Vec<usize>,
+    mission: MissionStore,
 }
 
 impl FakeHost {
@@ -44,6 +45,7 @@ impl FakeHost {
             texts: Vec::new(),
             mission_changes: 0,
             saved: Vec::new(),
+            mission: MissionStore::load(&mut RamStorage::<4096>::new(), Params::storage_size()),
         }
     }
 }
@@ -87,8 +89,8 @@ impl GcsHost for FakeHost {
             Some(self.texts.remove(0))
         }
     }
-    fn storage(&mut self) -> &mut dyn Storage {
-        &mut self.storage
+    fn mission(&mut self) -> pacflyer_autopilot::mission::Mission<'_> {
+        pacflyer_autopilot::mission::Mission { store: &mut self.mission, storage: &mut self.storage }
     }
     fn mission_changed(&mut self, _now: Micros) {
         self.mission_changes += 1;
@@ -126,8 +128,8 @@ fn station() -> St {
     let mut host = FakeHost::new();
     let params = host.params.clone();
     params.save(&mut host.storage, 0).unwrap();
-    let store = MissionStore::load(&mut host.storage, Params::storage_size());
-    Station::new(GroundSide { gcs: Gcs::new(&params, store), host }, Micros(1_000_000))
+    host.mission = MissionStore::load(&mut host.storage, Params::storage_size());
+    Station::new(GroundSide { gcs: Gcs::new(&params), host }, Micros(1_000_000))
 }
 
 fn name16(s: &str) -> CharArray<16> {
@@ -684,8 +686,8 @@ fn mission_upload_download_round_trip_and_restart() {
     let got = download(&mut st);
     assert_eq!((got[0].x, got[0].y, got[0].z), (1, 2, 400.0));
     // A restart: a new Gcs over the same storage has the same mission.
-    let store = MissionStore::load(&mut st.target.host.storage, Params::storage_size());
-    st.target.gcs = Gcs::new(&st.target.host.params, store);
+    st.target.host.mission = MissionStore::load(&mut st.target.host.storage, Params::storage_size());
+    st.target.gcs = Gcs::new(&st.target.host.params);
     let got = download(&mut st);
     assert_eq!(got.len(), 5);
     assert!(same_item(&got[4], &items[4]));
@@ -713,7 +715,7 @@ fn legacy_mission_item_upload_is_answered_with_legacy_requests() {
     }
     let a = st.answers(20);
     assert_eq!(mission_acks(&a), vec![mr::ACCEPTED]);
-    let item = st.target.gcs.mission().read(&mut st.target.host.storage, 2).unwrap();
+    let item = st.target.host.mission.read(&mut st.target.host.storage, 2).unwrap();
     assert!((item.x - 473_977_420).abs() < 100, "{}", item.x);
 }
 
@@ -731,7 +733,7 @@ fn mission_rerequest_then_timeout_keeps_old_mission() {
     assert!((6..=9).contains(&re.len()), "{re:?}");
     assert!(re.iter().all(|&s| s == 1));
     assert_eq!(mission_acks(&a), vec![mr::OPERATION_CANCELLED]);
-    assert_eq!(st.target.gcs.mission().count(), 3, "the old mission survives");
+    assert_eq!(st.target.host.mission.count(), 3, "the old mission survives");
     assert_eq!(st.target.host.mission_changes, 1);
 }
 
@@ -750,7 +752,7 @@ fn invalid_items_are_nacked_with_their_code() {
     let mut items = mission(3);
     items[2].z = 50_000.0;
     assert_eq!(upload(&mut st, &items), vec![mr::INVALID_PARAM7]);
-    let cap = st.target.gcs.mission().capacity();
+    let cap = st.target.host.mission.capacity();
     st.send(count_msg(cap + 1));
     assert_eq!(mission_acks(&st.answers(20)), vec![mr::NO_SPACE]);
     // Fence uploads are not supported.
@@ -762,7 +764,7 @@ fn invalid_items_are_nacked_with_their_code() {
         opaque_id: 0,
     }));
     assert_eq!(mission_acks(&st.answers(20)), vec![mr::UNSUPPORTED]);
-    assert_eq!(st.target.gcs.mission().count(), 0);
+    assert_eq!(st.target.host.mission.count(), 0);
     assert_eq!(st.target.host.mission_changes, 0);
 }
 
@@ -809,7 +811,7 @@ fn clear_set_current_and_bad_download_request() {
         mission_type: 0,
     }));
     assert_eq!(mission_acks(&st.answers(20)), vec![mr::ACCEPTED]);
-    assert_eq!(st.target.gcs.mission().count(), 0);
+    assert_eq!(st.target.host.mission.count(), 0);
     assert_eq!(download(&mut st).len(), 1, "home only");
 }
 

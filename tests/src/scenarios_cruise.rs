@@ -23,7 +23,7 @@ use pacflyer_autopilot::estimation::{Health, NavEstimate};
 use pacflyer_autopilot::modes::FlightMode;
 use pacflyer_autopilot::params::ParamId as P;
 use pacflyer_autopilot::sensors::{AirspeedSample, RcInput};
-use pacflyer_autopilot::vehicle::{Goto, LandedState, VtolState};
+use pacflyer_autopilot::flight::{Goto, LandedState, VtolState};
 use pacflyer_plant::{Disturbance, InitialState, SimConfig};
 use pacflyer_testkit::harness::{rc_input, Harness};
 

@@ -57,8 +57,8 @@ impl<S: Storage> LinkTarget for Autopilot<S> {
     fn update(&mut self, now: Micros) {
         Autopilot::update(self, now);
     }
-    fn poll_at(&self, _now: Micros) -> Option<Micros> {
-        Some(Autopilot::poll_at(self))
+    fn poll_at(&self, now: Micros) -> Option<Micros> {
+        Autopilot::poll_at(self, now)
     }
     fn link_count(&self) -> usize {
         pacflyer_autopilot::gcs::MAX_LINKS
