@@ -234,7 +234,9 @@ fn battery_samples_failsafe_and_reports() {
         _ => None,
     });
     let ss = ss.unwrap();
-    assert!(ss.onboard_control_sensors_health.contains(ind::MavSysStatusSensor::MAV_SYS_STATUS_SENSOR_BATTERY));
+    assert!(ss
+        .onboard_control_sensors_health
+        .contains(ind::MavSysStatusSensor::MAV_SYS_STATUS_SENSOR_BATTERY));
     assert_eq!((ss.voltage_battery, ss.current_battery), (16_000, 2000));
     // Armed (forced: no sensors here), the pack "below" BATT_LOW_VOLT: after the 1 s timer the
     // failsafe fires once.

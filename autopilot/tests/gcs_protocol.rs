@@ -90,7 +90,10 @@ impl GcsHost for FakeHost {
         }
     }
     fn mission(&mut self) -> pacflyer_autopilot::mission::Mission<'_> {
-        pacflyer_autopilot::mission::Mission { store: &mut self.mission, storage: &mut self.storage }
+        pacflyer_autopilot::mission::Mission {
+            store: &mut self.mission,
+            storage: &mut self.storage,
+        }
     }
     fn mission_changed(&mut self, _now: Micros) {
         self.mission_changes += 1;
@@ -159,7 +162,6 @@ fn heartbeat_identifies_as_arduplane_vtol() {
     assert_eq!(h.base_mode & 128, 0, "disarmed");
     assert_eq!(h.system_status, pacflyer_autopilot::mavlink::consts::mav_state::STANDBY);
 }
-
 
 #[test]
 fn request_data_stream_and_message_interval_change_rates() {
@@ -381,7 +383,10 @@ fn command_acks_carry_the_right_result() {
     // Take-off needs a positive altitude.
     let to = |alt: f32| [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, alt];
     assert_eq!(acks(&st.command(cmd::NAV_VTOL_TAKEOFF, to(20.0))), vec![(84, result::ACCEPTED)]);
-    assert_eq!(st.target.host.commands.last(), Some(&VehicleCommand::Takeoff { alt_m: 20.0, vtol: true }));
+    assert_eq!(
+        st.target.host.commands.last(),
+        Some(&VehicleCommand::Takeoff { alt_m: 20.0, vtol: true })
+    );
     assert_eq!(acks(&st.command(cmd::NAV_TAKEOFF, to(-5.0))), vec![(22, result::DENIED)]);
     assert_eq!(acks(&st.command(cmd::NAV_TAKEOFF, to(f32::NAN))), vec![(22, result::DENIED)]);
     assert_eq!(acks(&st.command(cmd::NAV_VTOL_LAND, z)), vec![(85, result::ACCEPTED)]);
@@ -686,7 +691,8 @@ fn mission_upload_download_round_trip_and_restart() {
     let got = download(&mut st);
     assert_eq!((got[0].x, got[0].y, got[0].z), (1, 2, 400.0));
     // A restart: a new Gcs over the same storage has the same mission.
-    st.target.host.mission = MissionStore::load(&mut st.target.host.storage, Params::storage_size());
+    st.target.host.mission =
+        MissionStore::load(&mut st.target.host.storage, Params::storage_size());
     st.target.gcs = Gcs::new(&st.target.host.params);
     let got = download(&mut st);
     assert_eq!(got.len(), 5);

@@ -1,10 +1,10 @@
 //! Figures of merit and the estimator-versus-truth error of a flight.
 
-use pacflyer_testkit::harness::{truth_pos, truth_quat, Harness};
 use pacflyer_autopilot::estimation::Health;
 use pacflyer_autopilot::math::{Vec3, RAD_TO_DEG};
 use pacflyer_plant::geo::geodetic_to_ned;
 use pacflyer_plant::GeoOrigin;
+use pacflyer_testkit::harness::{truth_pos, truth_quat, Harness};
 
 /// Root mean square accumulator.
 #[derive(Clone, Copy, Debug, Default)]

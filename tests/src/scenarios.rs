@@ -2,7 +2,6 @@
 //! with its full sensor noise (fixed seed): hover-attitude (thesis fig. 3.10), hover-position
 //! (fig. 3.11), hover-takeoff-land; and the mixer error analysis (thesis eq. 3.2.5-3.2.7).
 
-use pacflyer_testkit::harness::{rc_input, truth_pos, Harness};
 use crate::metrics::{peak, recovery_time, EstimatorError};
 use crate::report::Report;
 use pacflyer_autopilot::control::mixer::{self, MixerGeometry};
@@ -12,6 +11,7 @@ use pacflyer_autopilot::modes::FlightMode;
 use pacflyer_autopilot::params::{ParamId, Params};
 use pacflyer_plant::geo::geodetic_to_ned;
 use pacflyer_plant::{Airframe, Disturbance, InitialState, SimConfig};
+use pacflyer_testkit::harness::{rc_input, truth_pos, Harness};
 use std::io::Write;
 
 pub const NAMES: [&str; 4] =
@@ -137,7 +137,11 @@ impl Csv {
 
 /// Boot the core while the plant hovers open loop, then arm in QSTABILIZE at mid throttle
 /// (flying at once) and switch to `mode`.
-pub(crate) fn air_start(h: &mut Harness, mode: FlightMode, est: &mut EstimatorError) -> Result<(), String> {
+pub(crate) fn air_start(
+    h: &mut Harness,
+    mode: FlightMode,
+    est: &mut EstimatorError,
+) -> Result<(), String> {
     let hover = h.sim.hover_commands();
     while h.time_s() < 1.0 {
         h.step_with(&hover);

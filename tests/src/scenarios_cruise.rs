@@ -16,16 +16,16 @@
 
 use crate::metrics::EstimatorError;
 use crate::report::Report;
-use crate::scenarios_vtol::{Flight, GcsLink, STALL_M_S};
+use crate::scenarios_vtol::{Flight, STALL_M_S};
 use pacflyer_autopilot::actuators::{AILERON, ELEVATOR, FRONT_RIGHT_MOTOR, FRONT_TILT, RUDDER};
 use pacflyer_autopilot::control::transition::hover_weight;
 use pacflyer_autopilot::estimation::{Health, NavEstimate};
+use pacflyer_autopilot::flight::{Goto, LandedState, VtolState};
 use pacflyer_autopilot::modes::FlightMode;
 use pacflyer_autopilot::params::ParamId as P;
 use pacflyer_autopilot::sensors::{AirspeedSample, RcInput};
-use pacflyer_autopilot::flight::{Goto, LandedState, VtolState};
 use pacflyer_plant::{Disturbance, InitialState, SimConfig};
-use pacflyer_testkit::harness::{rc_input, Harness};
+use pacflyer_testkit::harness::{rc_input, GcsLink, Harness};
 
 pub const NAMES: [&str; 5] = [
     "cruise-open-loop",
@@ -111,7 +111,11 @@ fn ground_calibrate_pitot(h: &mut Harness) {
 
 /// Air start in level cruise at `alt_m` (see the module docs), ending in MANUAL with the
 /// sticks at the plant's trim; returns those sticks.
-fn cruise_air_start(f: &mut Flight, alt_m: f64, est: &mut EstimatorError) -> Result<RcInput, String> {
+fn cruise_air_start(
+    f: &mut Flight,
+    alt_m: f64,
+    est: &mut EstimatorError,
+) -> Result<RcInput, String> {
     let h = &mut f.h;
     ground_calibrate_pitot(h);
     let cmd = trim_commands(h, 20.0, alt_m);
@@ -552,7 +556,10 @@ pub fn transition_back(seed: u64) -> Report {
     let alt0 = f.alt_m();
     let t0 = f.h.time_s();
     let now = f.h.now();
-    r.require("back transition accepted", f.h.core.vehicle_mut().request_transition(now, false).is_ok());
+    r.require(
+        "back transition accepted",
+        f.h.core.vehicle_mut().request_transition(now, false).is_ok(),
+    );
     let mut alt_dev: f64 = 0.0;
     let (mut peak_roll, mut peak_pitch): (f64, f64) = (0.0, 0.0);
     let mut slow_at: Option<f64> = None;

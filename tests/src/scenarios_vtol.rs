@@ -20,18 +20,14 @@
 //!   GUIDED loiter in FW, the heartbeats stop: GCS failsafe RTL, home. Checks the transition
 //!   texts as the ground station sees them.
 
-use pacflyer_testkit::harness::{rc_input, truth_pos, Harness};
 use crate::report::Report;
 use pacflyer_autopilot::autopilot::{Autopilot, MISSION_OFFSET};
 use pacflyer_autopilot::flight::{CommandError, Goto, LandedState, VtolState};
-use pacflyer_autopilot::mavlink::consts::{mav_autopilot, mav_type};
-use pacflyer_autopilot::mavlink::messages::{MavMessage, HEARTBEAT_DATA};
 use pacflyer_autopilot::mission::{MissionItem, MissionStore};
 use pacflyer_autopilot::modes::FlightMode;
 use pacflyer_autopilot::time::Micros;
 use pacflyer_plant::{GeoOrigin, SimConfig};
-use pacflyer_testkit::station::independent;
-use pacflyer_testkit::GroundStation;
+use pacflyer_testkit::harness::{rc_input, truth_pos, GcsLink, Harness};
 
 pub const NAMES: [&str; 8] = [
     "vtol-stabilize",
@@ -60,48 +56,6 @@ pub fn run(name: &str, seed: Option<u64>) -> Option<Report> {
         "vtol-gcs-loss" => vtol_gcs_loss(seed),
         _ => return None,
     })
-}
-
-/// A ground station on link 0 of the core (the test kit's): sends HEARTBEATs, reads the
-/// STATUSTEXTs (as the independent `mavlink` crate decodes them).
-pub struct GcsLink {
-    /// Send a HEARTBEAT every second (false: the ground station is gone).
-    pub heartbeat: bool,
-    next_hb_us: u64,
-    gs: GroundStation,
-    /// STATUSTEXTs received: (time s, text).
-    pub texts: Vec<(f64, String)>,
-}
-
-impl Default for GcsLink {
-    fn default() -> Self {
-        Self::new()
-    }
-}
-
-impl GcsLink {
-    /// System 255 = SYSID_MYGCS's default: the heartbeat the GCS failsafe watches.
-    pub fn new() -> Self {
-        GcsLink { heartbeat: true, next_hb_us: 0, gs: GroundStation::new(0), texts: Vec::new() }
-    }
-
-    fn step(&mut self, h: &mut Harness) {
-        let now = h.now();
-        if self.heartbeat && now.0 >= self.next_hb_us {
-            self.next_hb_us = now.0 + 1_000_000;
-            let hb = MavMessage::HEARTBEAT(HEARTBEAT_DATA {
-                mavtype: mav_type::GCS,
-                autopilot: mav_autopilot::INVALID,
-                ..HEARTBEAT_DATA::DEFAULT
-            });
-            self.gs.send(&mut h.core, now, &hb);
-        }
-        for f in self.gs.drain(&mut h.core) {
-            if let Some(independent::MavMessage::STATUSTEXT(t)) = f.independent {
-                self.texts.push((h.time_s(), t.text.to_str().unwrap_or("").to_string()));
-            }
-        }
-    }
 }
 
 /// A flight with the VTOL-state edges timed and truth figures collected.
@@ -372,7 +326,9 @@ pub const SURVEY: [(u16, f64, f64, f32, f32, f32); 9] = [
 /// The survey's DO_CHANGE_SPEED airspeed, m/s.
 pub const SURVEY_AIRSPEED_M_S: f32 = 17.0;
 
-fn storage_with(items: &[(u16, f64, f64, f32, f32, f32)]) -> pacflyer_testkit::harness::CoreStorage {
+fn storage_with(
+    items: &[(u16, f64, f64, f32, f32, f32)],
+) -> pacflyer_testkit::harness::CoreStorage {
     let mut storage = pacflyer_testkit::harness::CoreStorage::new();
     let mut store = MissionStore::load(&mut storage, MISSION_OFFSET);
     let slots = store.begin_write(&mut storage, items.len() as u16).expect("space");

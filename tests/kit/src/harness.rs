@@ -6,9 +6,12 @@
 //! then the core's due tasks run. The core never sees the truth; the harness reads it only to
 //! measure errors.
 
+use crate::station::{independent, GroundStation};
 use pacflyer_autopilot::autopilot::{Autopilot, MISSION_OFFSET};
 use pacflyer_autopilot::estimation::NavEstimate;
 use pacflyer_autopilot::math::{Quat, Vec3};
+use pacflyer_autopilot::mavlink::consts::{mav_autopilot, mav_type};
+use pacflyer_autopilot::mavlink::messages::{MavMessage, HEARTBEAT_DATA};
 use pacflyer_autopilot::mission::{MissionItem, MissionStore};
 use pacflyer_autopilot::sensors::{
     AirspeedSample, BaroSample, GpsFix, GpsFixType, ImuSample, MagSample, RcInput,
@@ -256,4 +259,49 @@ pub fn storage_with_mission(items: &[MissionItem]) -> CoreStorage {
     }
     store.commit(&mut storage, slots).expect("mission commit");
     storage
+}
+
+/// The kit's ground station on a flight's clock (the plant's time: the harness steps, this
+/// follows): on link 0, sends a HEARTBEAT every second as a ground station does (the GCS
+/// failsafe watches it), reads the STATUSTEXTs (as the independent `mavlink` crate decodes
+/// them).
+pub struct GcsLink {
+    /// Send a HEARTBEAT every second (false: the ground station is gone).
+    pub heartbeat: bool,
+    next_hb_us: u64,
+    gs: GroundStation,
+    /// STATUSTEXTs received: (time s, text).
+    pub texts: Vec<(f64, String)>,
+}
+
+impl Default for GcsLink {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl GcsLink {
+    /// System 255 = SYSID_MYGCS's default: the heartbeat the GCS failsafe watches.
+    pub fn new() -> Self {
+        GcsLink { heartbeat: true, next_hb_us: 0, gs: GroundStation::new(0), texts: Vec::new() }
+    }
+
+    /// Call after each harness step: the heartbeat when due, then every frame the core sent.
+    pub fn step(&mut self, h: &mut Harness) {
+        let now = h.now();
+        if self.heartbeat && now.0 >= self.next_hb_us {
+            self.next_hb_us = now.0 + 1_000_000;
+            let hb = MavMessage::HEARTBEAT(HEARTBEAT_DATA {
+                mavtype: mav_type::GCS,
+                autopilot: mav_autopilot::INVALID,
+                ..HEARTBEAT_DATA::DEFAULT
+            });
+            self.gs.send(&mut h.core, now, &hb);
+        }
+        for f in self.gs.drain(&mut h.core) {
+            if let Some(independent::MavMessage::STATUSTEXT(t)) = f.independent {
+                self.texts.push((h.time_s(), t.text.to_str().unwrap_or("").to_string()));
+            }
+        }
+    }
 }

@@ -133,7 +133,11 @@ impl GroundStation {
     }
 
     /// The same for another link of the target.
-    pub fn drain_link<T: LinkTarget + ?Sized>(&mut self, target: &mut T, link: LinkId) -> Vec<Frame> {
+    pub fn drain_link<T: LinkTarget + ?Sized>(
+        &mut self,
+        target: &mut T,
+        link: LinkId,
+    ) -> Vec<Frame> {
         let mut out = Vec::new();
         let mut buf = [0u8; MIN_SERIALIZE_BUF];
         while let Some(n) = target.poll_link_bytes(link, &mut buf) {
@@ -151,8 +155,8 @@ impl GroundStation {
             .unwrap_or_else(|| panic!("the core's parser rejects its own frame {bytes:02x?}"));
         assert!(rest.is_empty(), "one poll wrote more than one frame: {bytes:02x?}");
         use mavlink::error::{MessageReadError, ParserError};
-        let decoded = mavlink::MavlinkReader::new(bytes)
-            .read_any_message::<independent::MavMessage>();
+        let decoded =
+            mavlink::MavlinkReader::new(bytes).read_any_message::<independent::MavMessage>();
         let (ih, independent) = match decoded {
             Ok((ih, m)) => (ih, Some(m)),
             // A field value outside the dialect's enum (COMMAND_ACK of a command the dialect
