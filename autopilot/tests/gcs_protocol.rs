@@ -1182,3 +1182,17 @@ fn invalid_mission_type_is_ignored_not_echoed() {
         matches!(a.as_slice(), [MavMessage::MISSION_COUNT(c)] if c.mission_type == 2 && c.count == 0)
     );
 }
+
+/// The station's clock jumps to the ground side's next deadline: an idle link costs one
+/// update per stream message due, not one per fixed step, and every heartbeat still comes.
+#[test]
+fn station_clock_jumps_to_the_deadlines() {
+    let mut st = station();
+    let msgs = st.run(10_000);
+    let heartbeats = msgs.iter().filter(|m| matches!(m, MavMessage::HEARTBEAT(_))).count();
+    assert_eq!(heartbeats, 11, "1 Hz over 10 s, first at t=0");
+    let messages = msgs.len() as u64;
+    assert!(st.updates <= messages + 1, "{} updates for {messages} messages", st.updates);
+    // A 10 ms step would be 1000 updates; the streams' deadlines are about 40.
+    assert!(st.updates < 100, "{} updates", st.updates);
+}

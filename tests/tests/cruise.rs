@@ -10,14 +10,14 @@ fn cruise_open_loop_is_aerodynamically_stable() {
     assert!(zeta > 0.0 && zeta < 1.0, "damping ratio {zeta}");
 }
 
-/// Fails on the shipped vehicle (seeds 1-3): FBWA holds the pitch with the pilot's fixed
-/// throttle, and after the 2 N m pitch pulse the speed sags and the pitch dips 1.8 deg below
-/// its level value, back within 1 deg only after 6.4-7.0 s (target 3 s; overshoot 23-25 %,
-/// target 10 %). Level flight already needs elevator -0.64 of -1 (issue 10: no nose-down
-/// authority), the pulse saturates it. The test copy of the stack this scenario used to fly
-/// held the speed by throttle and met the targets; run `scenario run cruise-attitude`.
+/// Fails on the vehicle (seed 1: pitch back within 1 deg after 7.0 s, overshoot 24.5 %; the
+/// targets stay 3 s and 10 %): FBWA keeps the pilot's fixed throttle, so the pitch pulse becomes
+/// a speed swing, and the speed-scheduled elevator feed-forward turns the swing into a pitch
+/// dip. The test-only stack this scenario used to fly held the speed by throttle (1.88 s,
+/// 9.3 %). Measurements and what to fix: autopilot/OPEN-WORK.md, "cruise-attitude". Run it with
+/// `cargo test -p pacflyer-tests --test cruise -- --ignored`.
 #[test]
-#[ignore = "the shipped FBWA misses the pitch targets (issue 10): see the doc comment"]
+#[ignore = "FBWA misses the pitch targets: autopilot/OPEN-WORK.md, cruise-attitude"]
 fn cruise_attitude_regulates_the_disturbances() {
     check("cruise-attitude", None);
 }

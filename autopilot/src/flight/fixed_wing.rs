@@ -1,7 +1,7 @@
 //! Fixed-wing flight of the vehicle: the transitions (control::transition) inside the fast and
 //! outer tasks, and the fixed-wing modes' guidance (MANUAL, STABILIZE, RTL, GUIDED and AUTO in
-//! FW). The integration is the one of the test-only `FwStack` (tests/src/scenarios_cruise.rs)
-//! that the cruise and transition scenarios tuned:
+//! FW). The cruise and transition scenarios (tests/src/scenarios_cruise.rs) fly this
+//! integration:
 //! - fast: hover cascade with its rate target scaled by the hover weight `w`, cruise attitude
 //!   PIDs on the surfaces, [`blend`] of the two by `w` and the front tilt;
 //! - outer: navigator (L1, altitude, airspeed) references blended with the hover references
@@ -29,8 +29,8 @@ use crate::math::{f, Quat, Vec3, DEG_TO_RAD, GRAVITY_M_S2};
 use crate::params::{ParamId as P, Params};
 use crate::types::modes::FlightMode;
 
-/// Lowest cos(roll) cos(pitch) cos(tilt) the hover thrust is divided by (FwStack's 0.5: at
-/// larger angles the rotors cannot hold the height anyway).
+/// Lowest cos(roll) cos(pitch) cos(tilt) the hover thrust is divided by (assumed: at larger
+/// angles the rotors cannot hold the height anyway).
 const THRUST_COS_MIN: f32 = 0.5;
 
 /// The fixed-wing stack: cruise attitude loops, navigator, transition, and the references
