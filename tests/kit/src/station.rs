@@ -179,8 +179,8 @@ impl GroundStation {
             assert_eq!(m.message_id(), header.message_id, "message id of {bytes:02x?}");
         }
         assert_eq!(
-            (ih.system_id as u32, ih.component_id as u32, ih.sequence as u32),
-            (header.system_id as u32, header.component_id as u32, header.sequence as u32),
+            (ih.system_id, ih.component_id, ih.sequence),
+            (u32::from(header.system_id), header.component_id, header.sequence),
             "the two decoders disagree on the header of {bytes:02x?}"
         );
         Frame { header, msg, independent }
