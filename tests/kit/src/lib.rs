@@ -4,7 +4,14 @@
 //!   every reply also decoded by the independent `mavlink` crate) on a virtual clock that
 //!   jumps to the core's next deadline.
 //! - [`harness`] (feature `plant`, on by default): the in-process flight harness, the core
-//!   flying the plant library, deterministic and as fast as the CPU allows.
+//!   flying the plant library, deterministic and as fast as the CPU allows; on a flight the
+//!   plant's steps are the clock, and [`harness::GcsLink`] is the station that follows it
+//!   (heartbeats, texts).
+//!
+//! Users: the core's ground-side integration tests (autopilot/tests/gcs_protocol.rs against
+//! the ground side alone, gcs_ground_station.rs against the whole `Autopilot`), the scenarios
+//! and flight tests (tests/), and the SITL's mission runner flown against the core in process
+//! (autopilot/sitl/tests/mission_runner_core.rs).
 //!
 //! Why a crate of its own (tests/kit): the core's tests, the scenarios (pacflyer-tests) and
 //! the SITL shell's tests all need it, and each of those crates depends on the core. Inside
