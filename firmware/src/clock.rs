@@ -1,13 +1,23 @@
-//! Microseconds since boot (the core's [`Micros`]) from Timer/Counter 1, free-running at clk/8
-//! (0.5 us per tick at 16 MHz). Its overflow interrupt (every 65536 ticks = 32.768 ms) extends
-//! the count to 48 bits.
+//! Microseconds since boot (the core's [`Micros`]) from Timer/Counter 1 at clk/8 (0.5 us per
+//! tick at 16 MHz), counting 0..=0xFFFF. Its overflow interrupt (every 65536 ticks = 32.768 ms)
+//! extends the count to 48 bits.
 //!
 //! Why Timer1: QEMU's mega2560 emulates only the 16-bit timers (1, 3, 4, 5), and QEMU 7.2
 //! delivers every interrupt of vector number 33 or higher to vector 33 (observed: TIMER5_OVF,
 //! vector 50, ran the TIMER3_COMPB slot), which leaves TIMER1_OVF (vector 20) as the one
-//! 16-bit overflow interrupt that works in both QEMU and on the board. On the APM 2.5 Timer1
-//! also drives PWM outputs 1-2 (OC1A/OC1B, ArduPilot's AP_HAL_AVR); a PWM driver will have to
-//! move the clock to Timer5 (vector 50, fine on hardware) or share Timer1's period.
+//! 16-bit overflow interrupt that works in both QEMU and on the board.
+//!
+//! On the APM 2.5 Timer1 also makes outputs 1 and 2 (OC1B = PB6 = OUT1, OC1A = PB5 = OUT2).
+//! With [`Mode::Outputs`] it runs fast PWM mode 14 with TOP = ICR1 = 0xFFFF: the same count and
+//! overflow as normal mode, so the clock is unchanged, and the compare units make the two
+//! servo pulses in hardware, one frame per overflow (32.768 ms, 30.5 Hz; ArduPilot ran them
+//! at 50 Hz with TOP = 39999, which would break the 16-bit clock). QEMU raises no interrupt in
+//! PWM modes, so there (a chip without Timer2, see `idle`) the timer stays in normal mode
+//! ([`Mode::ClockOnly`]) and outputs 1 and 2 make no pulses.
+//!
+//! Writes of OCR1A/OCR1B by the output driver are double-buffered by the hardware in mode 14
+//! (taken at TOP), so a pulse is never cut short; simavr, which re-times a timer on every OCR
+//! write in normal and CTC modes, also leaves a PWM timer's count alone.
 
 use avr_device::atmega2560::TC1;
 use core::cell::UnsafeCell;
@@ -31,15 +41,58 @@ struct Overflows(UnsafeCell<u32>);
 // SAFETY: one writer (the overflow ISR); readers detect a concurrent write through `SEQ`.
 unsafe impl Sync for Overflows {}
 
-/// Start the timer (normal mode, clk/8) and its overflow interrupt. Interrupts must be
-/// enabled globally afterwards for the clock to run past 32 ms.
-pub fn init(tc1: &TC1) {
-    tc1.tccr1a().write(|w| unsafe { w.bits(0) });
+/// How Timer1 runs besides the clock.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Mode {
+    /// Normal mode: the clock only (QEMU).
+    ClockOnly,
+    /// Fast PWM mode 14, TOP = ICR1 = 0xFFFF: the clock and the pulses of outputs 1 and 2
+    /// (non-inverting; the pins stay inputs until the output driver makes them outputs).
+    Outputs,
+}
+
+// TCCR1A / TCCR1B bits (datasheet section 17.11).
+const COM1A1: u8 = 1 << 7;
+const COM1B1: u8 = 1 << 5;
+const WGM11: u8 = 1 << 1;
+const WGM13: u8 = 1 << 4;
+const WGM12: u8 = 1 << 3;
+const CS11: u8 = 1 << 1;
+/// 1500 us, a servo's centre, until the output driver sets the pulses.
+const CENTRE_TICKS: u16 = 3000;
+
+/// Start the timer (clk/8) and its overflow interrupt. Interrupts must be enabled globally
+/// afterwards for the clock to run past 32 ms.
+pub fn init(tc1: &TC1, mode: Mode) {
+    tc1.tccr1b().write(|w| unsafe { w.bits(0) });
     tc1.tcnt1().write(|w| unsafe { w.bits(0) });
+    let (a, b) = match mode {
+        Mode::ClockOnly => (0, CS11),
+        Mode::Outputs => {
+            tc1.icr1().write(|w| unsafe { w.bits(0xFFFF) });
+            tc1.ocr1a().write(|w| unsafe { w.bits(CENTRE_TICKS) });
+            tc1.ocr1b().write(|w| unsafe { w.bits(CENTRE_TICKS) });
+            (COM1A1 | COM1B1 | WGM11, WGM13 | WGM12 | CS11)
+        }
+    };
+    tc1.tccr1a().write(|w| unsafe { w.bits(a) });
     clear_overflow_flag(tc1);
     tc1.timsk1().write(|w| w.toie1().set_bit());
-    tc1.tccr1b().write(|w| w.cs1().prescale_8());
+    tc1.tccr1b().write(|w| unsafe { w.bits(b) });
 }
+
+/// Timer1's count now, for intervals shorter than one overflow period ([`PERIOD_TICKS`]).
+///
+/// Timer1's 16-bit registers share one TEMP register between their two byte accesses, and
+/// interrupt handlers read TCNT1 (this, and [`ticks32`]): the main loop accesses TCNT1 and
+/// OCR1A/OCR1B only with interrupts off.
+pub fn count() -> u16 {
+    // SAFETY: read-only register access; called from handlers or with interrupts off.
+    unsafe { &*TC1::ptr() }.tcnt1().read().bits()
+}
+
+/// Ticks per overflow period of [`count`].
+pub const PERIOD_TICKS: u32 = 1 << 16;
 
 /// Microseconds since [`init`]. Monotonic. Call from the main loop (not from an interrupt).
 ///
@@ -60,8 +113,11 @@ pub fn ticks() -> u64 {
         let seq = SEQ.load(Ordering::Acquire);
         // SAFETY: a torn read (the ISR ran meanwhile) is discarded by the `SEQ` check below.
         let mut overflows = unsafe { core::ptr::read_volatile(OVERFLOWS.0.get()) };
-        let count = tc1.tcnt1().read().bits();
-        let pending = tc1.tifr1().read().tov1().bit_is_set();
+        // With interrupts off: a handler that reads TCNT1 too (the PPM capture's `ticks32`)
+        // would overwrite Timer1's TEMP register between the two byte reads.
+        let (count, pending) = crate::critical::free(|_| {
+            (tc1.tcnt1().read().bits(), tc1.tifr1().read().tov1().bit_is_set())
+        });
         if SEQ.load(Ordering::Acquire) != seq {
             continue;
         }
@@ -71,6 +127,44 @@ pub fn ticks() -> u64 {
             overflows = overflows.wrapping_add(1);
         }
         return (u64::from(overflows) << 16) | u64::from(count);
+    }
+}
+
+/// The low 32 bits of [`ticks`] (wraps every 35.8 minutes): for intervals measured in an
+/// interrupt handler, where the 64-bit arithmetic of [`ticks`] costs stack and time.
+pub fn ticks32() -> u32 {
+    ticks() as u32
+}
+
+/// The low 32 bits of a [`Micros`], for the drivers' deadlines (4 bytes and 32-bit compares on
+/// the AVR instead of 8 and 64). Exact while the times compared are under 2^31 us (35 minutes)
+/// apart: for deadlines that are renewed every few periods.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Stamp(u32);
+
+impl Stamp {
+    pub fn of(t: Micros) -> Stamp {
+        Stamp(t.0 as u32)
+    }
+
+    /// `us` after `t`.
+    pub fn after(t: Micros, us: u32) -> Stamp {
+        Stamp((t.0 as u32).wrapping_add(us))
+    }
+
+    /// Microseconds from this stamp to `now` (0 if `now` is before it).
+    pub fn since(self, now: Micros) -> u32 {
+        let d = (now.0 as u32).wrapping_sub(self.0);
+        if d < 1 << 31 {
+            d
+        } else {
+            0
+        }
+    }
+
+    /// `now` is at or past this stamp.
+    pub fn reached(self, now: Micros) -> bool {
+        (now.0 as u32).wrapping_sub(self.0) < 1 << 31
     }
 }
 

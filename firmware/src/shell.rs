@@ -45,6 +45,13 @@ pub fn tasks(core: &mut Core, now: Micros) {
     core.update(now);
 }
 
+/// When the core next needs `update` (never before `now`). The core always has a task
+/// scheduled; were it ever idle, the loop would look again after one fast-loop period.
+#[inline]
+pub fn next_deadline(core: &Core, now: Micros) -> Micros {
+    core.poll_at(now).unwrap_or(Micros(now.0 + 10_000))
+}
+
 /// The next frame for the UART into `buf`, or `None`.
 #[inline(never)]
 pub fn next_frame(core: &mut Core, buf: &mut [u8]) -> Option<usize> {

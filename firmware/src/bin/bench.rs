@@ -14,7 +14,7 @@
 use pacflyer_autopilot::sensors::{BaroSample, GpsFix, GpsFixType, ImuSample, MagSample};
 use pacflyer_autopilot::time::Micros;
 use pacflyer_firmware::shell::{self, Core};
-use pacflyer_firmware::{clock, eeprom::Eeprom, stack, text, usart0};
+use pacflyer_firmware::{clock, eeprom::Eeprom, halt, idle, outputs, stack, text, usart0};
 
 /// Fast-loop period at the default SCHED_FAST_HZ = 100 (thesis app. A).
 const FAST_PERIOD_US: u64 = 10_000;
@@ -30,11 +30,12 @@ fn main() -> ! {
         Some(dp) => dp,
         None => halt(),
     };
-    clock::init(&dp.TC1);
+    clock::init(&dp.TC1, clock::Mode::ClockOnly);
     usart0::init(&dp.USART0);
     // SAFETY: drivers initialised.
     unsafe { avr_device::interrupt::enable() };
 
+    let (slept_us, load) = idle_check(&dp.TC2);
     // First, so a run that dies later (stack overflow) still tells the size.
     text::put_u32("autopilot_bytes=", core::mem::size_of::<Core>() as u32);
     text::put("\n");
@@ -42,6 +43,16 @@ fn main() -> ! {
     // SAFETY: the only call.
     let ap = unsafe { shell::start(Eeprom::new(dp.EEPROM), Micros(0)) };
     let new_ticks = clock::ticks() - t_new;
+    // The board's output update after a step (the timers are stopped here: the compare
+    // writes are only register writes), armed, on the boot commands: motors only, and motors
+    // and servos.
+    let mut out = outputs::Outputs;
+    let cmd = core::hint::black_box(ap.actuators());
+    let t_out = clock::ticks();
+    out.update(&cmd, true, core::hint::black_box(ap.params()), false);
+    let t_mid = clock::ticks();
+    out.update(&cmd, true, core::hint::black_box(ap.params()), true);
+    let (motor_ticks, all_ticks) = (t_mid - t_out, clock::ticks() - t_mid);
 
     // Level and at rest, FRD body axes: the accelerometer reads -g on z.
     let imu = ImuSample { accel_m_s2: [0.0, 0.0, -9.806_65], gyro_rad_s: [0.0; 3] };
@@ -77,15 +88,45 @@ fn main() -> ! {
     text::put_u32("\nfast_period_us=", FAST_PERIOD_US as u32);
     text::put_u32("\niterations=", MEASURED);
     text::put_u32("\nnew_cycles=", new_ticks as u32 * clock::CYCLES_PER_TICK);
+    text::put_u32("\noutputs_motors_cycles=", motor_ticks as u32 * clock::CYCLES_PER_TICK);
+    text::put_u32("\noutputs_all_cycles=", all_ticks as u32 * clock::CYCLES_PER_TICK);
     stats[1].print("odd");
     stats[0].print("even");
     all.print("all");
     math_costs();
+    text::put_u32("\nidle_slept_us=", slept_us);
+    text::put_u32("\nidle_load_permille=", u32::from(load));
     text::put_u32("\nstack_peak_bytes=", stack::peak_bytes() as u32);
     text::put_u32("\nstack_headroom_bytes=", stack::headroom_bytes() as u32);
     text::put("\ndone\n");
     usart0::flush();
     halt()
+}
+
+/// The main loop's idle half (`idle`), before any UART traffic: how long a sleep until a
+/// deadline 12 ms ahead lasts (woken as the main loop is: sleeping again until the deadline),
+/// and the load a loop that is busy 5 ms of every 10 ms reports for its first second.
+fn idle_check(tc2: &avr_device::atmega2560::TC2) -> (u32, u16) {
+    let mut idle = idle::Idle::new(tc2, idle::alarm_present(tc2));
+    let t0 = clock::now();
+    let deadline = Micros(t0.0 + 12_000);
+    while clock::now() < deadline {
+        idle.sleep_until(deadline);
+    }
+    let slept_us = (clock::now().0 - t0.0) as u32;
+    let start = clock::now();
+    let load = loop {
+        let s = clock::now();
+        while clock::now().0 - s.0 < 5_000 {}
+        idle.sleep_until(Micros(s.0 + 10_000));
+        if let Some(l) = idle.load_permille() {
+            break l;
+        }
+        if clock::now().0 - start.0 > 3_000_000 {
+            break u16::MAX;
+        }
+    };
+    (slept_us, load)
 }
 
 // avr-libc's float math (`double` is 32-bit on AVR), for comparison with the `libm` crate the
@@ -184,19 +225,4 @@ impl Stats {
         text::put(name);
         text::put_u32("_max_cycles=", self.max);
     }
-}
-
-/// Interrupts off and sleep: simavr ends the simulation here.
-fn halt() -> ! {
-    avr_device::interrupt::disable();
-    loop {
-        avr_device::asm::sleep();
-    }
-}
-
-#[panic_handler]
-fn panic(_: &core::panic::PanicInfo) -> ! {
-    text::put("\npanic\n");
-    usart0::flush();
-    halt()
 }
