@@ -79,13 +79,13 @@ param_table! {
     SCHED_MED_HZ: 10.0, 1.0, 50.0, "Hz", "Medium task rate: pre-arm checks, land detector, failsafes (thesis app. A)";
     SCHED_SLOW_HZ: 1.0, 0.1, 10.0, "Hz", "Slow task rate: derived-constant refresh, housekeeping (thesis app. A)";
 
-    // --- Airframe (airframe.md) used by the hover feed-forward and the mixer ---
+    // --- Airframe (docs/airframe.md) used by the hover feed-forward and the mixer ---
     AF_MASS: 5.035, 1.0, 20.0, "kg", "Take-off mass for the hover thrust feed-forward (thesis eq. 3.1.8)";
-    MIX_ARM_F: 0.342, 0.05, 2.0, "m", "Front rotors' arm ahead of the CoG, L_f = 0.240 L_b / (2 * 0.379) (airframe.md rounds to 0.34)";
-    MIX_ARM_B: 1.08, 0.1, 3.0, "m", "Rear rotor's arm behind the CoG, L_b (airframe.md, derived)";
-    MIX_ARM_S: 0.45, 0.05, 2.0, "m", "Front rotors' lateral arm, L_s (airframe.md, assumed)";
-    MIX_K_F: 0.016, 0.0, 0.1, "m", "Front rotor drag torque per thrust d/b, k_front (thesis eq. 3.2.2; airframe.md)";
-    MIX_K_R: 0.012, 0.0, 0.1, "m", "Rear rotor drag torque per thrust d/b, k_rear (thesis eq. 3.2.2; airframe.md)";
+    MIX_ARM_F: 0.342, 0.05, 2.0, "m", "Front rotors' arm ahead of the CoG, L_f = 0.240 L_b / (2 * 0.379) (docs/airframe.md, derived)";
+    MIX_ARM_B: 1.08, 0.1, 3.0, "m", "Rear rotor's arm behind the CoG, L_b (docs/airframe.md, derived)";
+    MIX_ARM_S: 0.45, 0.05, 2.0, "m", "Front rotors' lateral arm, L_s (docs/airframe.md, assumed)";
+    MIX_K_F: 0.016, 0.0, 0.1, "m", "Front rotor drag torque per thrust d/b, k_front (thesis eq. 3.2.2; docs/airframe.md)";
+    MIX_K_R: 0.012, 0.0, 0.1, "m", "Rear rotor drag torque per thrust d/b, k_rear (thesis eq. 3.2.2; docs/airframe.md)";
 
     // --- Identified actuator maps y = A*cmd + B (thesis §3.1.1), inverted by the mixer ---
     MOT_FR_A: 26.625, 1.0, 100.0, "N", "Front-right thrust per unit throttle (pacflyer-plant identify: bench 14.8 V, cmd 0.1-1)";
@@ -188,7 +188,7 @@ param_table! {
     YAW2SRV_RLL: 1.0, 0.0, 3.0, "", "Turn coordination: share of g tan(roll)/V in the yaw-rate target (ArduPlane)";
     YAW2SRV_INT: 0.2, 0.0, 5.0, "1/rad", "Yaw-rate error integrator gain (ArduPlane)";
     YAW2SRV_IMAX: 0.2, 0.0, 1.0, "", "Yaw integrator limit, rudder command";
-    SCALING_SPEED: 20.0, 5.0, 50.0, "m/s", "Speed scaler numerator k: sigma = k/|v_x| (thesis §4.2.2; ArduPlane SCALING_SPEED; cruise speed, airframe.md)";
+    SCALING_SPEED: 20.0, 5.0, 50.0, "m/s", "Speed scaler numerator k: sigma = k/|v_x| (thesis §4.2.2; ArduPlane SCALING_SPEED; cruise speed, docs/airframe.md)";
     SCALER_MIN: 0.5, 0.1, 1.0, "", "Lower bound of the speed scaler (ArduPlane's fixed 0.5)";
     SCALER_MAX: 2.0, 1.0, 5.0, "", "Upper bound of the speed scaler (ArduPlane's fixed 2.0)";
     TRIM_ELEV_DEG: -14.8, -30.0, 30.0, "deg", "Elevator trim delta = A + B/V^2: A (fit of the plant's level trims 14-22 m/s)";
@@ -212,7 +212,7 @@ param_table! {
     TECS_SINK_MAX: 4.0, 0.5, 20.0, "m/s", "Sink-rate target limit (ArduPlane name, no TECS)";
     AIRSPEED_MIN: 14.0, 5.0, 50.0, "m/s", "Lowest cruise airspeed; forward transition ends its low-tilt phase here (stall 13 m/s, plant MODEL.md)";
     AIRSPEED_MAX: 22.0, 5.0, 60.0, "m/s", "Highest cruise airspeed (elevator trim limit about 22 m/s, plant MODEL.md)";
-    AIRSPEED_CRUISE: 20.0, 5.0, 50.0, "m/s", "Cruise airspeed target (airframe.md)";
+    AIRSPEED_CRUISE: 20.0, 5.0, 50.0, "m/s", "Cruise airspeed target (docs/airframe.md)";
     TRIM_THROTTLE: 0.45, 0.0, 1.0, "", "Front-motor throttle of level flight at AIRSPEED_CRUISE (plant trim 3.8 N, ArduPlane uses %)";
     THR_MIN: 0.0, 0.0, 1.0, "", "Cruise throttle lower limit";
     THR_MAX: 1.0, 0.0, 1.0, "", "Cruise throttle upper limit";
@@ -225,7 +225,7 @@ param_table! {
     Q_TRANSITION_MS: 2000.0, 0.0, 30000.0, "ms", "Forward transition: time after the airspeed is reached until done (ArduPlane, default 5000)";
     Q_TRANS_FAIL: 20.0, 0.0, 120.0, "s", "Forward transition without airspeed this long: back to hover (ArduPlane; 0 = never)";
     Q_TILT_MAX: 20.0, 5.0, 60.0, "deg", "Front tilt until the airspeed is reached (thesis §5.2; ArduPlane Q_TILT_MAX)";
-    Q_TILT_RATE_DN: 40.0, 5.0, 180.0, "deg/s", "Front tilt rate forward (ArduPlane; servo 45 deg/s, airframe.md)";
+    Q_TILT_RATE_DN: 40.0, 5.0, 180.0, "deg/s", "Front tilt rate forward (ArduPlane; servo 45 deg/s, docs/airframe.md)";
     Q_TILT_RATE_UP: 40.0, 5.0, 180.0, "deg/s", "Front tilt rate up (ArduPlane)";
     Q_TRANS_W0_DEG: 20.0, 0.0, 90.0, "deg", "Hover weighting: w = 1 below this front tilt (thesis §5.2)";
     Q_TRANS_W1_DEG: 40.0, 1.0, 90.0, "deg", "Hover weighting: w = 0 above this front tilt (thesis §5.2)";
@@ -237,7 +237,7 @@ param_table! {
     ALT_HOLD_RTL: 100.0, -1.0, 1000.0, "m", "RTL altitude above home; -1 keeps the altitude RTL started at (ArduPlane, in cm there)";
     WP_LOITER_RAD: 60.0, 20.0, 500.0, "m", "Fixed-wing loiter radius: GUIDED, end of mission, loiter items (ArduPlane)";
     // --- Battery monitor and failsafe (battery.rs; ArduPilot AP_BattMonitor names) ---
-    BATT_CAPACITY: 5000.0, 0.0, 100000.0, "mAh", "Pack capacity for remaining % and the BATT_*_MAH reserves (airframe.md: 4S 5000 mAh, assumed)";
+    BATT_CAPACITY: 5000.0, 0.0, 100000.0, "mAh", "Pack capacity for remaining % and the BATT_*_MAH reserves (docs/airframe.md: 4S 5000 mAh, assumed)";
     BATT_LOW_VOLT: 14.0, 0.0, 60.0, "V", "Low-battery failsafe below this for BATT_LOW_TIMER; 0 off (3.5 V per cell of the 4S pack, assumed)";
     BATT_CRT_VOLT: 13.2, 0.0, 60.0, "V", "Critical-battery failsafe below this for BATT_LOW_TIMER; 0 off (3.3 V per cell: plant cell_empty_v)";
     BATT_LOW_MAH: 0.0, 0.0, 100000.0, "mAh", "Low-battery failsafe when less than this is left of BATT_CAPACITY; 0 off (ArduPilot default)";

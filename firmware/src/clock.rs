@@ -14,7 +14,7 @@ use core::cell::UnsafeCell;
 use core::sync::atomic::{AtomicU8, Ordering};
 use pacflyer_autopilot::time::Micros;
 
-/// CPU clock of the APM 2.5 (16 MHz crystal, airframe.md / board schematic).
+/// CPU clock of the APM 2.5 (16 MHz crystal: docs/platform.md, the APM 2.5 board).
 pub const CPU_HZ: u32 = 16_000_000;
 /// Timer prescaler 8: 16 MHz / 8 = 2 ticks per microsecond, so ticks >> 1 are microseconds
 /// (a shift: a u64 division costs thousands of cycles on the AVR).

@@ -1,7 +1,7 @@
 //! USART0 driver: interrupt-driven receive and transmit rings, 8N1.
 //!
 //! On the APM 2.5, USART0 is the USB port and, through a multiplexer, the telemetry port
-//! (platform-notes.md). [`BAUD`] is 57600, the rate of the usual SiK telemetry radios; the
+//! (docs/platform.md). [`BAUD`] is 57600, the rate of the usual SiK telemetry radios; the
 //! 16 MHz clock gives 57142 baud with U2X (-0.8 %), well inside the receivers' tolerance
 //! (115200 would be 117647, +2.1 %).
 //!

@@ -98,7 +98,7 @@ struct Strip {
     downwash: bool,
 }
 
-/// Surface deflections in the actuator sign convention of `autopilot/src/actuators.rs`:
+/// Surface deflections in the actuator sign convention of `autopilot/src/types/actuators.rs`:
 /// aileron positive = right trailing edge up; elevator positive = trailing edge up;
 /// rudder positive = trailing edge right.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]

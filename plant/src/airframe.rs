@@ -1,7 +1,7 @@
 //! The airframe description: every number the plant uses, loaded from TOML.
 //!
 //! The default file `airframes/pacflyer.toml` carries a `# source:` comment on every value
-//! (thesis section, airframe.md, or *assumed*). Field names carry their units.
+//! (thesis section, docs/airframe.md, or *assumed*). Field names carry their units.
 
 use serde::{Deserialize, Serialize};
 
@@ -26,7 +26,7 @@ impl MassProperties {
     }
 }
 
-/// Rotor placement about the CoG (airframe.md "Hover geometry").
+/// Rotor placement about the CoG (docs/airframe.md "Hover geometry").
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
 pub struct Geometry {
     /// Front rotors' longitudinal arm ahead of the CoG.

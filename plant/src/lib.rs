@@ -1,7 +1,7 @@
 //! Simulated PacFlyer: the 6-DoF flight dynamics library (no I/O inside).
 //!
 //! `Simulation` steps the aircraft with the actuator commands in the wire order of
-//! `autopilot/src/actuators.rs`; the building blocks live in modules with one job each.
+//! `autopilot/src/types/actuators.rs`; the building blocks live in modules with one job each.
 //! Conventions: body FRD, earth NED, quaternions w,x,y,z body -> NED. See `plant/MODEL.md`.
 
 // Per-rotor / per-axis loops index several parallel arrays at once; iterators obscure that.

@@ -27,7 +27,7 @@ pub struct TruthState {
     pub front_tilt_rad: f64,
     pub rear_tilt_rad: f64,
     pub thrust_n: [f64; 3],
-    /// Aileron, elevator, rudder angles, signs as in autopilot/src/actuators.rs.
+    /// Aileron, elevator, rudder angles, signs as in autopilot/src/types/actuators.rs.
     pub surfaces_rad: [f64; 3],
     /// Current drawn from the battery (ESC power balance).
     pub battery_current_a: f64,

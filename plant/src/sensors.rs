@@ -1,4 +1,4 @@
-//! Sensor models (airframe.md "Sensors"): IMU every step, barometer, magnetometer and airspeed
+//! Sensor models (docs/airframe.md "Sensors"): IMU every step, barometer, magnetometer and airspeed
 //! at their rates, GPS at 5 Hz with latency and a correlated position error.
 //!
 //! Noise figures come from `[sensors]` in the airframe file. Biases are drawn once per seed.

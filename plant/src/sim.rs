@@ -21,7 +21,7 @@ pub use crate::outputs::{AirspeedOut, BaroOut, GpsOut, ImuOut, MagOut, StepOutpu
 pub use crate::trim::{hover_equilibrium, hover_yaw_balance_tilt_rad};
 use nalgebra::{UnitQuaternion, Vector3};
 
-/// Wire channel ranges (autopilot/src/actuators.rs) and the value a NaN is replaced with.
+/// Wire channel ranges (autopilot/src/types/actuators.rs) and the value a NaN is replaced with.
 const CHANNEL_RANGE: [(f64, f64); 8] = [
     (0.0, 1.0),
     (0.0, 1.0),

@@ -1,4 +1,4 @@
-//! The thesis's hover mixer (airframe.md, eq. 3.2.3) with a plain PD attitude/altitude loop on
+//! The thesis's hover mixer (docs/airframe.md, eq. 3.2.3) with a plain PD attitude/altitude loop on
 //! ground truth holds the plant in hover, rejects a roll disturbance and follows a yaw step. This checks that the
 //! plant's sign conventions (rotation directions, rear tilt -> yaw) match the mixer.
 

@@ -14,7 +14,7 @@ fn ideal(initial: InitialState) -> SimConfig {
 const AIR_START: InitialState =
     InitialState::Air { altitude_m: 300.0, heading_deg: 0.0, airspeed_m_s: 17.0 };
 
-/// Trimmed glide at 17 m/s: the trim's glide ratio is within 10 % of the airframe.md polar
+/// Trimmed glide at 17 m/s: the trim's glide ratio is within 10 % of the docs/airframe.md polar
 /// CL / (CD0 + CL^2 / (pi e AR)); flying it for 8 s holds airspeed within 0.3 m/s and the sink
 /// rate within 5 % of the trim.
 #[test]
@@ -78,7 +78,7 @@ fn neutral_elevator_glide_speed() {
     assert!((15.0..=18.0).contains(&lo) && t.glide_ratio > 14.0, "{lo} m/s, L/D {}", t.glide_ratio);
 }
 
-/// Stall near 13 m/s: the lowest trimmable glide on the attached-flow branch (airframe.md:
+/// Stall near 13 m/s: the lowest trimmable glide on the attached-flow branch (docs/airframe.md:
 /// CL_max 1.2, about 12.5 m/s for the wing alone; tail download adds a little).
 #[test]
 fn stall_speed_near_13_m_s() {
@@ -320,7 +320,7 @@ fn gps_latency_in_flight() {
     assert!(checked >= 3);
 }
 
-/// Control and stability signs in trimmed flight at 18 m/s, as `autopilot/src/actuators.rs`
+/// Control and stability signs in trimmed flight at 18 m/s, as `autopilot/src/types/actuators.rs`
 /// documents them: +aileron rolls right, +elevator pitches up, +rudder yaws right, +rear tilt
 /// yaws right in hover; roll rate is damped; sideslip is weathervane-stable.
 #[test]

@@ -45,7 +45,7 @@ fn free_fall_matches_closed_form() {
     }
 }
 
-/// Thesis table 2.1 split (37.9/37.9/24 %) of the weight with the airframe.md arms: the rotors
+/// Thesis table 2.1 split (37.9/37.9/24 %) of the weight with the docs/airframe.md arms: the rotors
 /// carry the weight with zero pitch and roll moment about the CoG (1e-6 N m).
 #[test]
 fn hover_split_has_zero_pitch_and_roll_moment() {
@@ -234,7 +234,7 @@ fn eq_3_1_4_torques_for_given_forces() {
     assert!((m[0] - kf * (10.0 - 8.0)).abs() < 1e-12, "drag torques now act in roll");
 }
 
-/// The thesis's small-angle mixer (airframe.md matrix) against the exact model: within 2 % of
+/// The thesis's small-angle mixer (docs/airframe.md matrix) against the exact model: within 2 % of
 /// the larger torque components at alpha = 5 deg (the error analysis of eq. 3.2.5-3.2.7).
 #[test]
 fn small_angle_mixer_error_is_small_at_small_tilt() {

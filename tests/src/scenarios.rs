@@ -1,4 +1,4 @@
-//! The hover scenarios of ../shared/design/scenarios.md, flown in process against the plant
+//! The hover scenarios of docs/scenarios.md, flown in process against the plant
 //! with its full sensor noise (fixed seed): hover-attitude (thesis fig. 3.10), hover-position
 //! (fig. 3.11), hover-takeoff-land; and the mixer error analysis (thesis eq. 3.2.5-3.2.7).
 

@@ -1,4 +1,4 @@
-//! The cruise and transition scenarios of ../shared/design/scenarios.md (thesis figs. 4.6-4.8,
+//! The cruise and transition scenarios of docs/scenarios.md (thesis figs. 4.6-4.8,
 //! 5.4, 5.5), flown in process against the plant with full sensor noise (fixed seed).
 //!
 //! The core's estimator runs from the plant's sensors inside `Autopilot` (disarmed, so the

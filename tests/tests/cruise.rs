@@ -1,4 +1,4 @@
-//! In-process cruise and transition flights (../shared/design/scenarios.md, thesis figs.
+//! In-process cruise and transition flights (docs/scenarios.md, thesis figs.
 //! 4.6-4.8, 5.4, 5.5): the cruise laws and the transition on the core's estimator must meet
 //! the targets.
 

@@ -1,5 +1,5 @@
 //! In-process flights: the core flies the plant library through the hover scenarios and must
-//! meet the targets of ../shared/design/scenarios.md (a few seconds each at opt-level 2).
+//! meet the targets of docs/scenarios.md (a few seconds each at opt-level 2).
 
 use pacflyer_tests::scenarios::{self, Options};
 

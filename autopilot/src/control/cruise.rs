@@ -131,7 +131,7 @@ pub fn elevator_trim(p: &Params, airspeed_m_s: &f32) -> f32 {
     elevator_deg_to_command(p, deg)
 }
 
-/// The elevator's asymmetric travel (airframe.md: +10 deg up = +1, -6.5 deg down = -1).
+/// The elevator's asymmetric travel (docs/airframe.md: +10 deg up = +1, -6.5 deg down = -1).
 pub fn elevator_deg_to_command(p: &Params, deg: f32) -> f32 {
     if deg >= 0.0 {
         deg / p.get(P::ELEV_UP_DEG)

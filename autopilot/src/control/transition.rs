@@ -1,5 +1,5 @@
 //! Hover <-> cruise transitions (thesis §5.2, figs. 5.2/5.3) in ArduPlane's tilt-rotor shape
-//! (platform-notes.md): the transition is a state, not a mode, reported as
+//! (docs/platform.md): the transition is a state, not a mode, reported as
 //! EXTENDED_SYS_STATE.vtol_state (MC, TRANSITION_TO_FW, FW, TRANSITION_TO_MC).
 //!
 //! Forward: the front rotors tilt to `Q_TILT_MAX` (the thesis's 20 deg) with the hover and the
@@ -23,7 +23,7 @@ use crate::types::actuators::{
 };
 use crate::types::VtolState;
 
-/// Full front tilt, deg (airframe.md: 0..90 deg, 0 = rotors up).
+/// Full front tilt, deg (docs/airframe.md: 0..90 deg, 0 = rotors up).
 const FRONT_TILT_RANGE_DEG: f32 = 90.0;
 
 /// What happened in a step (the vehicle turns these into STATUSTEXT).

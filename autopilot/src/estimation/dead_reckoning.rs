@@ -6,7 +6,7 @@
 //! no velocity to stop on; holding level let the aircraft coast on at 5 m/s (drag alone brakes
 //! it) and touch down at 7-12 m/s. With this velocity the hover loops brake to rest first.
 //! It is only trusted for `DR_MAX_S` after the last seed: the accelerometer bias (0.05 m/s^2,
-//! airframe.md) and a 0.5 deg tilt error (0.09 m/s^2) give about 1 m/s after 8 s.
+//! the plant's assumed 1 sigma, plant/airframes/pacflyer.toml) and a 0.5 deg tilt error (0.09 m/s^2) give about 1 m/s after 8 s.
 
 use crate::math::Vec3;
 

@@ -1,7 +1,7 @@
 //! A three-vector of `f32`: positions, velocities, rates, forces (frame given by the name).
 //!
 //! Our own type rather than nalgebra: a handful of operations, each one an obvious count of
-//! float operations (the AVR budget is counted in them, see platform-notes.md).
+//! float operations (the AVR budget is counted in them, see docs/platform.md).
 
 use super::f;
 

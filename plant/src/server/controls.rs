@@ -1,6 +1,6 @@
 //! Checking the actuator vector that arrives in `HIL_ACTUATOR_CONTROLS.controls`.
 //!
-//! The order and ranges are the wire contract of `autopilot/src/actuators.rs` (also in
+//! The order and ranges are the wire contract of `autopilot/src/types/actuators.rs` (also in
 //! `plant/README.md`, "Wire contract"): 0 front-right, 1 front-left, 2 rear motor (0..1);
 //! 3 rear tilt (-1..1); 4 front tilt (0..1); 5 aileron, 6 elevator, 7 rudder (-1..1).
 //! Indices 8..15 are unused and ignored.

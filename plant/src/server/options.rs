@@ -75,7 +75,7 @@ pub struct Options {
         allow_negative_numbers = true
     )]
     pub heading_deg: f64,
-    /// With --start air: airspeed, m/s (20 = cruise, airframe.md; 0 = hover)
+    /// With --start air: airspeed, m/s (20 = cruise, docs/airframe.md; 0 = hover)
     #[arg(long = "airspeed", value_name = "M_S", default_value_t = 20.0)]
     pub airspeed_m_s: f64,
     /// Ideal sensors: no noise, no bias
