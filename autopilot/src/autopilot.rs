@@ -146,7 +146,7 @@ impl<S: Storage> Autopilot<S> {
             self.vehicle.fast(now, &self.params);
         }
         if self.scheduler.take_due(Task::Outer, now) {
-            // AUTO (vehicle/auto.rs): the current mission item -> the hover hold point.
+            // AUTO (flight/auto.rs): the current mission item -> the hover hold point.
             let mut src = Mission { store: &mut self.mission, storage: &mut self.storage };
             self.vehicle.auto_update(&self.params, &mut src);
             self.vehicle.outer(now, &self.params);

@@ -233,7 +233,7 @@ param_table! {
     Q_TRANS_THR_MAX: 0.3, 0.0, 1.0, "", "Front throttle limit while the rotors tilt past Q_TILT_MAX (front lift ahead of the CoG pitches up; tuned: 0.45 gave 25 deg)";
     Q_BCK_PIT_LIM: 7.0, 0.0, 45.0, "deg", "Back transition: braking nose-up limit at AIRSPEED_MIN, scaled by (AIRSPEED_MIN/V)^2 (ArduPlane name)";
     Q_BACKTRANS_MS: 1000.0, 0.0, 30000.0, "ms", "Back transition: time after the rotors are up until MC (ArduPlane)";
-    // --- Fixed-wing modes (vehicle/cruise.rs) ---
+    // --- Fixed-wing modes (flight/fixed_wing.rs) ---
     ALT_HOLD_RTL: 100.0, -1.0, 1000.0, "m", "RTL altitude above home; -1 keeps the altitude RTL started at (ArduPlane, in cm there)";
     WP_LOITER_RAD: 60.0, 20.0, 500.0, "m", "Fixed-wing loiter radius: GUIDED, end of mission, loiter items (ArduPlane)";
     // --- Battery monitor and failsafe (battery.rs; ArduPilot AP_BattMonitor names) ---

@@ -7,7 +7,7 @@
 //! amount of work per input byte. Every byte either becomes part of a returned frame or is
 //! counted in [`ParserStats`]. [`serialize`] never panics either: it returns `None` when
 //! `out` is shorter than [`MIN_SERIALIZE_BUF`]. `proptest` tests in this file and
-//! `autopilot/tests/link_fuzz.rs` hold the code to this.
+//! `autopilot/tests/gcs_fuzz.rs` hold the code to this.
 //!
 //! # Resynchronisation
 //!

@@ -5,7 +5,7 @@
 //! PARAM_SET path, which persists it), check an out-of-range value is refused, then reset the
 //! chip through the watchdog. Boot 2: a new core loads every parameter from the EEPROM and
 //! the changed value must be there. Prints `key=value` lines and `PASS` or `FAIL`, then halts.
-//! gcs-scripts/tests/test_firmware_simavr.py runs it.
+//! firmware/tests/test_firmware_simavr.py runs it.
 #![no_std]
 #![no_main]
 
