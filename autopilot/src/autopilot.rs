@@ -34,7 +34,7 @@ use core::ptr::addr_of_mut;
 pub const PARAMS_OFFSET: usize = 0;
 
 /// Bytes reserved for the parameter block (6 + 6 per parameter: room for 255 parameters), so
-/// a table that grows does not move the mission (gcs-core). The mission follows it.
+/// a table that grows does not move the stored mission. The mission follows it.
 pub const PARAMS_RESERVED: usize = 1536;
 /// Where the mission lives in storage: after the parameter block and its headroom.
 pub const MISSION_OFFSET: usize = PARAMS_OFFSET
@@ -51,7 +51,7 @@ pub struct Autopilot<S: Storage> {
     scheduler: Scheduler,
     /// Parameters loaded from storage at start (0: empty or foreign storage, defaults used).
     loaded_params: usize,
-    /// The MAVLink ground side (gcs-core).
+    /// The MAVLink ground side: links, streams and the ground protocols.
     gcs: Gcs,
     /// Battery monitor and failsafe (ground).
     battery: BatteryMonitor,
@@ -152,7 +152,7 @@ impl<S: Storage> Autopilot<S> {
             self.vehicle.outer(now, &self.params);
         }
         if self.scheduler.take_due(Task::Medium, now) {
-            // GCS failsafe input (core-flight): the last ground-station heartbeat on any link.
+            // GCS failsafe input: the last ground-station heartbeat on any link.
             if let Some(t) = self.gcs.last_gcs_heartbeat() {
                 self.vehicle.set_gcs_heartbeat(Some(t));
             }
@@ -174,7 +174,8 @@ impl<S: Storage> Autopilot<S> {
         gcs.update(now, &mut host);
     }
 
-    /// The ground side and the core pieces it works on, borrowed apart (gcs-core).
+    /// The ground side and the core pieces it works on, borrowed apart so each handler can
+    /// change the vehicle, parameters and mission while the ground side holds its own state.
     fn ground(&mut self) -> (&mut Gcs, CoreHost<'_, S>) {
         let host = CoreHost {
             vehicle: &mut self.vehicle,

@@ -169,13 +169,13 @@ param_table! {
     FS_SHORT_TIMEOUT: 1.5, 0.1, 100.0, "s", "RC lost this long: failsafe warning (ArduPlane)";
     FS_LONG_TIMEOUT: 5.0, 1.0, 300.0, "s", "RC lost this long: failsafe action, QLAND in hover modes (ArduPlane)";
     THR_FS_VALUE: 950.0, 800.0, 1100.0, "us", "Throttle pulse below this means the receiver signals RC loss (ArduPlane)";
-    // --- Ground link (requested by gcs-core) ---
+    // --- Ground link ---
     SYSID_THISMAV: 1.0, 1.0, 255.0, "", "MAVLink system id of this vehicle (ArduPilot)";
     SYSID_MYGCS: 255.0, 1.0, 255.0, "", "System id of the ground station whose heartbeat the GCS failsafe watches (ArduPilot)";
     FS_GCS_ENABL: 0.0, 0.0, 1.0, "", "GCS heartbeat loss failsafe: 0 off, 1 on (ArduPlane)";
     FS_GCS_TIMEOUT: 5.0, 1.0, 120.0, "s", "No GCS heartbeat this long: GCS failsafe (ArduPlane)";
 
-    // --- Cruise attitude (thesis §4.2.2; helper cruise): surface command (-1..1) per rad ---
+    // --- Cruise attitude (thesis §4.2.2): surface command (-1..1) per rad ---
     RLL2SRV_P: 1.2, 0.0, 10.0, "1/rad", "Roll angle error to aileron, times the speed scaler (ArduPlane name; tuned on the plant)";
     RLL2SRV_I: 0.05, 0.0, 10.0, "1/(rad s)", "Roll integrator gain (not speed scaled, thesis §4.2.2)";
     RLL2SRV_D: 0.25, 0.0, 5.0, "s/rad", "Roll rate damping on the gyro, times the speed scaler";

@@ -645,7 +645,7 @@ pub fn vtol_gps_loss_hover(seed: u64) -> Report {
     r.require("landed and disarmed", landed);
     gps_loss_touchdown(&mut r, &f, contact);
     // Stopping from 5 m/s takes about 10 m; then the level descent's drift (seeds 1-10:
-    // 42-104 m, was 16-160 m).
+    // 42-104 m).
     r.at_most("drift_from_loss_m", f.horizontal_m(at_loss), 80.0);
     r.require("on the ground", f.h.truth().on_ground);
     r
@@ -663,7 +663,7 @@ fn first_contact(f: &Flight, at: &mut Option<[f64; 3]>) {
 /// The goal is 2 m/s (no tip-over on the gear; 1 m/s with GPS, [`touchdown`]); without GPS
 /// the hover's tilt is unobservable (the plant has no rotor H-force for the accelerometer to
 /// see) and about 1 deg left at the loss drifts it at 0.17 m/s^2 over the 30 s descent:
-/// measured 1.6-14 m/s over seeds 1-10 (was 3.9-22). Bound: no worse than seeds 1-2 now.
+/// measured 1.6-14 m/s over seeds 1-10. Bound: no worse than seeds 1-2.
 fn gps_loss_touchdown(r: &mut Report, f: &Flight, contact: Option<[f64; 3]>) {
     let t = f.h.truth();
     r.require("ground contact seen", contact.is_some());

@@ -14,7 +14,8 @@
 //!
 //! Anti-windup: the integrator is bounded (`*_IMAX`, surface-command units) and frozen while
 //! the surface is pinned at its travel limit in the direction the error pushes.
-//! All arguments of the public functions are references (AVR argument note, requests F3/F4).
+//! All arguments of the public functions are references: the AVR backend misreads arguments
+//! passed on the stack (firmware/README.md, Known problems).
 //! Cost: about 60 float operations per step, one division, no trigonometry except the
 //! coordination term's `tan` (a 3-term series, 0.7 % low at the 40 deg bank limit).
 

@@ -5,7 +5,7 @@ pub mod attitude;
 pub mod mixer;
 pub mod pid;
 pub mod position;
-// Cruise side and transitions (helper cruise): thesis §4.2, §5.2.
+// Cruise side and transitions: thesis §4.2, §5.2.
 pub mod cruise;
 pub mod navigation;
 pub mod transition;

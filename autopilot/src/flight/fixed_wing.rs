@@ -1,7 +1,6 @@
 //! Fixed-wing flight of the vehicle: the transitions (control::transition) inside the fast and
 //! outer tasks, and the fixed-wing modes' guidance (MANUAL, STABILIZE, RTL, GUIDED and AUTO in
-//! FW). The integration is the one of the test-only `FwStack` (tests/src/scenarios_cruise.rs)
-//! that the cruise and transition scenarios tuned:
+//! FW). The integration, with the gains the cruise and transition scenarios were tuned on:
 //! - fast: hover cascade with its rate target scaled by the hover weight `w`, cruise attitude
 //!   PIDs on the surfaces, [`blend`] of the two by `w` and the front tilt;
 //! - outer: navigator (L1, altitude, airspeed) references blended with the hover references

@@ -321,7 +321,7 @@ impl Vehicle {
 /// QSTABILIZE throttle: stick 0..Q_THR_MID gives 0..hover thrust, the rest up to the total
 /// rotor limit (the shape of ArduPilot's throttle mid / hover learn, with a fixed hover).
 /// Always inlined: size-report.py found the out-of-line copy reading stack-passed arguments,
-/// which this AVR toolchain miscompiles (firmware notes F3/F4).
+/// which this AVR toolchain miscompiles (firmware/README.md, Known problems).
 #[inline(always)]
 fn throttle_curve(p: &Params, g: &MixerGeometry, stick: f32, hover_n: f32) -> f32 {
     let mid = p.get(P::Q_THR_MID);

@@ -189,7 +189,7 @@ impl Vehicle {
         self.outputs
     }
 
-    /// The last valid RC input, for RC_CHANNELS (gcs-core).
+    /// The last valid RC input, for the RC_CHANNELS telemetry.
     pub fn rc_input(&self) -> Option<RcInput> {
         self.rc.last_input()
     }

@@ -39,7 +39,7 @@ impl RcState {
         }
     }
 
-    /// The last valid RC input (gcs-core: RC_CHANNELS telemetry).
+    /// The last valid RC input (for the RC_CHANNELS telemetry).
     pub fn last_input(&self) -> Option<RcInput> {
         self.last_valid_at.map(|_| self.last)
     }

@@ -1,6 +1,6 @@
 //! Scalar math functions for the core: avr-libc's hand-written float routines on the AVR
 //! (5-20x faster than the `libm` crate there, which computes its f32 kernels in f64: measured
-//! by the firmware helper in simavr, e.g. sqrtf 491 vs 6887 cycles, sinf 1744 vs 36055), the
+//! in simavr with firmware/bench.py, e.g. sqrtf 491 vs 6887 cycles, sinf 1744 vs 36055), the
 //! `libm` crate everywhere else. On AVR `double` is 32 bits, so the C functions take `f32`;
 //! the firmware links avr-libc's libm.a.
 
