@@ -278,7 +278,7 @@ fn landing_errors(r: &mut Report, f: &Flight, truth_ne: (f64, f64), point: Optio
     });
     let target = ne_of(&origin, point.0, point.1);
     r.at_most("landing_error_m", f.horizontal_m(truth_ne), 8.0);
-    // QRTL lands within its 2 m radius of home (flight.rs QRTL_LAND_RADIUS_M).
+    // QRTL lands within its 2 m radius of home (QRTL_LAND_RADIUS_M in autopilot/src/flight/hover.rs).
     r.at_most("landing_error_estimate_m", (est.0 - target.0).hypot(est.1 - target.1), 2.0);
 }
 

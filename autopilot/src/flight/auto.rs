@@ -1,10 +1,10 @@
 //! AUTO: the mission executor. It reads one item at a time from the stored mission (item 0 is
 //! home, the mission starts at 1) and turns it into the hover hold point and height that the
-//! GUIDED/QLOITER position path of `flight.rs` flies.
+//! GUIDED/QLOITER position path of `hover.rs` flies.
 //!
 //! NAV items are flown in the VTOL state the vehicle is in, as PX4 does: in hover through the
 //! position hold, in FW (after a DO_VTOL_TRANSITION item with param1 4) as fixed-wing legs
-//! from the previous item to this one (cruise.rs), passed within WP_RADIUS or when overflown;
+//! from the previous item to this one (fixed_wing.rs), passed within WP_RADIUS or when overflown;
 //! loiter items circle WP_LOITER_RAD. A VTOL landing (or RTL item) in FW starts the back
 //! transition one stopping distance before the point, hovers to it and descends (ArduPlane).
 //! DO_CHANGE_SPEED sets the airspeed (FW) or the hover speed limit. After the last item the
@@ -30,7 +30,7 @@ use crate::types::mission_item::MissionItem;
 /// (assumed 2 m, PX4 default).
 const HOVER_RADIUS_MAX_M: f32 = 2.0;
 /// Height error within which a point counts as reached, m (assumed: the hold band of
-/// the altitude loop, as TAKEOFF_DONE_BAND_M in flight.rs).
+/// the altitude loop, as TAKEOFF_DONE_BAND_M in hover.rs).
 const ALT_REACHED_M: f32 = 1.0;
 /// Items (DO commands, jumps) looked at per tick before giving up (a DO_JUMP loop without a
 /// NAV item would otherwise never end; ArduPilot bounds this the same way).
@@ -336,7 +336,7 @@ impl Vehicle {
                 }
             }
             Phase::Land => {
-                // The descent, touchdown and disarm are QLAND's (flight.rs, `medium`).
+                // The descent, touchdown and disarm are QLAND's (tasks.rs, `medium`).
                 if self.landed == LandedState::OnGround {
                     self.auto_touchdown();
                 }
@@ -344,7 +344,7 @@ impl Vehicle {
         }
     }
 
-    /// Touchdown of a landing item (flight.rs `medium`, just before it disarms).
+    /// Touchdown of a landing item (tasks.rs `medium`, just before it disarms).
     pub(super) fn auto_touchdown(&mut self) {
         if self.auto.phase == Phase::Land {
             self.auto.mark_reached();

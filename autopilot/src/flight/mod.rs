@@ -256,7 +256,7 @@ impl Vehicle {
     // ----- requests -----
 
     /// Change mode. A fixed-wing mode chosen in hover starts the forward transition, a Q mode
-    /// chosen in FW the back transition (cruise.rs); fixed-wing modes need to be flying.
+    /// chosen in FW the back transition (fixed_wing.rs); fixed-wing modes need to be flying.
     pub fn request_mode(&mut self, now: Micros, mut mode: FlightMode) -> Result<(), ModeError> {
         let _ = now;
         if mode == self.mode {
