@@ -11,7 +11,8 @@ Scans the tracked text files (docs, comments, TOML, scripts) for
   autopilot/README.md both resolve);
 - bare file names (`hover.rs`): some tracked file must have that name.
 
-Exit status 1 with one line per broken citation. Runs in well under a second.
+Exit status 1 with one line per broken citation (and on a failed self-test of the checker).
+Runs in well under a second of CPU.
 """
 import os
 import re
@@ -108,9 +109,26 @@ def check(rel_file, text, names):
     return errors
 
 
+def self_test(names):
+    """The checker itself must be able to fail: known-bad lines are reported, good ones not."""
+    bad = {
+        "autopilot/src/lib.rs": "//! see " + "../sha" + "red/design/x.md and `flight/nowhere.rs`",
+        "README.md": "[gone](docs/nowhere.md) and `autopilot/src/vehicle/`",
+    }
+    good = {
+        "autopilot/src/lib.rs": "//! see `flight/hover.rs`, docs/airframe.md and lib.rs",
+        "README.md": "[airframe](docs/airframe.md), `autopilot/src/flight/`, `src/flight/`",
+    }
+    for f, line in bad.items():
+        assert len(check(f, line, names)) == 2, (f, check(f, line, names))
+    for f, line in good.items():
+        assert check(f, line, names) == [], (f, check(f, line, names))
+
+
 def main():
     files = tracked_files()
     names = {os.path.basename(f) for f in files}
+    self_test(names)
     errors = []
     for f in files:
         if f == SELF or f.endswith(SKIP_SUFFIX):

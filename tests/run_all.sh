@@ -11,7 +11,7 @@ stage "setup"
 bash tests/setup.sh
 
 stage "format and lint"
-# Every path cited in docs and comments exists in this clone (well under a second).
+# Every path cited in docs and comments exists in this clone (about a second).
 python3 tests/check_doc_paths.py
 cargo fmt --all -- --check
 cargo clippy --workspace --all-targets -- -D warnings
