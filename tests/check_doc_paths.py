@@ -112,15 +112,19 @@ def check(rel_file, text, names):
 def self_test(names):
     """The checker itself must be able to fail: known-bad lines are reported, good ones not."""
     bad = {
-        "autopilot/src/lib.rs": "//! see " + "../sha" + "red/design/x.md and `flight/nowhere.rs`",
-        "README.md": "[gone](docs/nowhere.md) and `autopilot/src/vehicle/`",
+        "autopilot/src/lib.rs": ("//! see " + "../sha" + "red/design/x.md and `flight/nowhere.rs`",
+                                 ["outside the repository", "flight/nowhere.rs"]),
+        "README.md": ("[gone](docs/nowhere.md) and `autopilot/src/vehicle/`",
+                      ["broken link (docs/nowhere.md)", "autopilot/src/vehicle/"]),
     }
     good = {
         "autopilot/src/lib.rs": "//! see `flight/hover.rs`, docs/airframe.md and lib.rs",
-        "README.md": "[airframe](docs/airframe.md), `autopilot/src/flight/`, `src/flight/`",
+        "README.md": "[airframe](docs/airframe.md), `autopilot/src/flight/`",
+        "autopilot/README.md": "`src/flight/`, `flight/hover.rs`, [up](../README.md)",
     }
-    for f, line in bad.items():
-        assert len(check(f, line, names)) == 2, (f, check(f, line, names))
+    for f, (line, wanted) in bad.items():
+        found = check(f, line, names)
+        assert all(any(w in e for e in found) for w in wanted), (f, found)
     for f, line in good.items():
         assert check(f, line, names) == [], (f, check(f, line, names))
 
