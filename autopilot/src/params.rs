@@ -71,8 +71,8 @@ macro_rules! param_table {
 }
 
 // Sources: "thesis" = Verling & Zilly 2013; "ArduPlane" = the ArduPlane parameter of the same
-// name (default copied where the meaning is the same); otherwise tuned on the plant (see the
-// scenario notes).
+// name (default copied where the meaning is the same); otherwise tuned on the plant in the
+// scenarios (docs/scenarios.md; measured results in autopilot/README.md).
 param_table! {
     SCHED_FAST_HZ: 100.0, 50.0, 400.0, "Hz", "Fast loop rate: estimation, inner loops, mixer, outputs (thesis app. A)";
     SCHED_OUTER_HZ: 50.0, 10.0, 200.0, "Hz", "Outer loop rate: position and navigation (thesis ch. 6)";

@@ -1,4 +1,4 @@
-//! Closed-form physics checks of the plant (issue 2 "Must show"), each with its tolerance.
+//! Closed-form physics checks of the plant, each with its tolerance.
 
 use nalgebra::{SVector, UnitQuaternion, Vector3};
 use pacflyer_plant::motor::Motor;
