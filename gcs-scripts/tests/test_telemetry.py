@@ -1,7 +1,7 @@
-"""The telemetry ground stations read (docs/platform.md) from the real SITL, decoded by
-pymavlink: every message arrives with plausible content, HOME_POSITION follows a DO_SET_HOME at once, SYSTEM_TIME carries the
-unix time, SYS_STATUS the loop load, RC_CHANNELS follows RC_CHANNELS_OVERRIDE and the loss of
-that input is detected."""
+"""The telemetry ground stations read (docs/platform.md) from the real SITL, decoded by pymavlink:
+every message arrives with plausible content, HOME_POSITION follows a DO_SET_HOME at once,
+SYSTEM_TIME carries the unix time, SYS_STATUS the loop load, RC_CHANNELS follows
+RC_CHANNELS_OVERRIDE and the loss of that input is detected."""
 
 import time
 
