@@ -1,5 +1,5 @@
 //! Position and velocity (NED, metres from the origin) from the accelerometer (rotated to the
-//! earth frame), GPS position and velocity, and barometric altitude: [`kf3`](super::kf3)
+//! earth frame), GPS position and velocity, and barometric altitude: [`kf3`]
 //! filters for north/east (shared covariance) and down.
 //!
 //! GPS latency (GPS_DELAY_MS, about 0.1-0.2 s): the filter keeps a short history of its own

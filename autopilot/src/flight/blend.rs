@@ -2,7 +2,7 @@
 //! transition (thesis §5.2; the transition itself is `control::transition`).
 //!
 //! - Fast task: the hover cascade alone only in plain hover with the front rotors up; in any
-//!   other VTOL state (or with the rotors tilted) [`Vehicle::fast_blended`] runs the hover
+//!   other VTOL state (or with the rotors tilted) `Vehicle::fast_blended` runs the hover
 //!   cascade with its rate target scaled by the hover weight `w`, the cruise attitude PIDs on
 //!   the surfaces, and [`blend`] of the two by `w` and the front tilt.
 //! - Outer task: the hover modes' guidance in plain hover; in FW, a transition, or while

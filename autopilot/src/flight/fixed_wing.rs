@@ -2,7 +2,7 @@
 //! outer tasks, and the fixed-wing modes' guidance (MANUAL, STABILIZE, RTL, GUIDED and AUTO in
 //! FW). The integration, with the gains the cruise and transition scenarios were tuned on:
 //! - fast: hover cascade with its rate target scaled by the hover weight `w`, cruise attitude
-//!   PIDs on the surfaces, [`blend`] of the two by `w` and the front tilt;
+//!   PIDs on the surfaces, [`transition::blend`] of the two by `w` and the front tilt;
 //! - outer: navigator (L1, altitude, airspeed) references blended with the hover references
 //!   (level while accelerating, [`transition::brake_pitch`] while braking) by `w`; the hover
 //!   thrust from the vertical loop over cos(roll) cos(pitch) cos(front tilt).
