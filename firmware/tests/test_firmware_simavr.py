@@ -49,6 +49,14 @@ def test_core_loop_fits_the_fast_period(built):
     assert r["stack_headroom_bytes"] > 256, bench.summary(r)
 
 
+def test_idle_sleeps_to_the_deadline_and_measures_the_load(built):
+    """The main loop's sleep ends at the core's deadline (Timer2's alarm, not a spin), and
+    SYS_STATUS's load is the busy share: bench.elf's idle check in simavr."""
+    r = bench.run(built / "bench.elf")
+    assert 12_000 <= r["idle_slept_us"] <= 12_300, bench.summary(r)
+    assert 450 <= r["idle_load_permille"] <= 600, bench.summary(r)
+
+
 @pytest.mark.xfail(
     strict=True,
     reason="rustc nightly's AVR backend reads stack-passed arguments one byte low on the "
@@ -66,6 +74,19 @@ def test_firmware_shell_uses_little_sram(built):
     own = sum(n for n, kind, name in syms if kind in "bBdD" and name.startswith("pacflyer_firmware")
               and not name.startswith("pacflyer_firmware::shell::CORE"))
     assert 0 < own <= 600, f"{own} B of firmware statics"
+
+
+def test_firmware_fits_the_budgets(built):
+    """Flash <= 240 KB and static SRAM + the call graph's worst stack <= 7 KB (issue 9's
+    budgets, as size-report.py checks them), with every board driver linked in."""
+    elf = built / "pacflyer-firmware.elf"
+    flash, sram = size_report.flash_and_sram(elf)
+    main_depth, isr, path, _ = size_report.stack_estimate(elf)
+    assert flash <= size_report.FLASH_BUDGET_BYTES, f"flash {flash} B"
+    worst = sram + main_depth + isr
+    assert worst <= size_report.SRAM_BUDGET_BYTES, (
+        f"static {sram} B + stack {main_depth + isr} B = {worst} B; deepest: {' > '.join(path)}"
+    )
 
 
 def test_no_function_reads_stack_arguments(built):
