@@ -19,7 +19,7 @@ FLASH_BYTES = 256 * 1024  # ATmega2560
 BOOTLOADER_BYTES = 8 * 1024  # the APM 2.5's stk500v2 bootloader at the top of flash
 SRAM_BYTES = 8 * 1024
 MIN_STACK_BYTES = 1024  # keep at least this much SRAM free for the stack (peak: bench.py)
-# Budgets the firmware is held to (issue 9): flash <= 240 KB, and the static SRAM plus the
+# Budgets the firmware is held to: flash <= 240 KB, and the static SRAM plus the
 # worst-case stack of the call graph <= 7 KB, which leaves >= 1 KB of the 8 KB spare.
 FLASH_BUDGET_BYTES = 240 * 1024
 SRAM_BUDGET_BYTES = 7 * 1024

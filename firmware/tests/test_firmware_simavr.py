@@ -77,8 +77,8 @@ def test_firmware_shell_uses_little_sram(built):
 
 
 def test_firmware_fits_the_budgets(built):
-    """Flash <= 240 KB and static SRAM + the call graph's worst stack <= 7 KB (issue 9's
-    budgets, as size-report.py checks them), with every board driver linked in."""
+    """Flash <= 240 KB and static SRAM + the call graph's worst stack <= 7 KB (the budgets
+    size-report.py checks), with every board driver linked in."""
     elf = built / "pacflyer-firmware.elf"
     flash, sram = size_report.flash_and_sram(elf)
     main_depth, isr, path, _ = size_report.stack_estimate(elf)
