@@ -1,5 +1,5 @@
-//! The cruise and transition scenarios (thesis figs. 4.6-4.8, 5.4, 5.5), flown in process
-//! against the plant with full sensor noise (fixed seed).
+//! The cruise and transition scenarios of docs/scenarios.md (thesis figs. 4.6-4.8,
+//! 5.4, 5.5), flown in process against the plant with full sensor noise (fixed seed).
 //!
 //! The vehicle flies them as SITL and the firmware do: `Autopilot` with its own modes and
 //! transitions, modes and commands through its request API, sticks through RC input,

@@ -1,5 +1,5 @@
-//! In-process cruise and transition flights of the vehicle (tests/src/scenarios_cruise.rs,
-//! thesis figs. 4.6-4.8, 5.4, 5.5) must meet their targets.
+//! In-process cruise and transition flights of the vehicle (docs/scenarios.md, thesis figs.
+//! 4.6-4.8, 5.4, 5.5) must meet their targets.
 
 use pacflyer_tests::scenarios::check;
 

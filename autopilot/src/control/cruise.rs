@@ -14,7 +14,8 @@
 //!
 //! Anti-windup: the integrator is bounded (`*_IMAX`, surface-command units) and frozen while
 //! the surface is pinned at its travel limit in the direction the error pushes.
-//! All arguments of the public functions are references (AVR argument note, requests F3/F4).
+//! All arguments of the public functions are references: the AVR backend misreads arguments
+//! passed on the stack (firmware/README.md, Known problems).
 //! Cost: about 60 float operations per step, one division, no trigonometry except the
 //! coordination term's `tan` (a 3-term series, 0.7 % low at the 40 deg bank limit).
 
@@ -131,7 +132,7 @@ pub fn elevator_trim(p: &Params, airspeed_m_s: &f32) -> f32 {
     elevator_deg_to_command(p, deg)
 }
 
-/// The elevator's asymmetric travel (airframe.md: +10 deg up = +1, -6.5 deg down = -1).
+/// The elevator's asymmetric travel (docs/airframe.md: +10 deg up = +1, -6.5 deg down = -1).
 pub fn elevator_deg_to_command(p: &Params, deg: f32) -> f32 {
     if deg >= 0.0 {
         deg / p.get(P::ELEV_UP_DEG)
