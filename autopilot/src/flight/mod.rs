@@ -29,6 +29,7 @@ pub mod hover;
 pub mod land_detect;
 pub mod rc;
 pub mod status;
+pub mod stick_arming;
 pub mod targets;
 pub mod tasks;
 #[cfg(test)]
@@ -57,6 +58,7 @@ use home::HomeNed;
 use hover::HoverStack;
 use land_detect::LandDetector;
 use rc::RcState;
+use stick_arming::StickArming;
 use targets::Targets;
 
 /// Highest take-off altitude accepted, m above home (assumed: well inside a VLOS flight).
@@ -119,6 +121,7 @@ pub struct Vehicle {
     /// AUTO's mission executor.
     auto: auto::AutoState,
     rc: RcState,
+    stick_arming: StickArming,
     land_detector: LandDetector,
     failsafes: FailsafeInputs,
     events: EventQueue,
@@ -145,6 +148,7 @@ impl Vehicle {
             targets: Targets::default(),
             auto: auto::AutoState::default(),
             rc: RcState::default(),
+            stick_arming: StickArming::default(),
             land_detector: LandDetector::default(),
             failsafes: FailsafeInputs::default(),
             events: EventQueue::new(),

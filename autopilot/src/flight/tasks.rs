@@ -6,6 +6,7 @@
 
 use super::blend::Loops;
 use super::land_detect::LandInputs;
+use super::stick_arming::{StickInput, StickRequest};
 use super::{LandedState, Severity, Vehicle};
 use crate::control::mixer::MixerGeometry;
 use crate::estimation::Health;
@@ -128,6 +129,7 @@ impl Vehicle {
         self.apply_failsafe(now, gcs_lost);
         let pos_lost = failsafe::position::check(&self.failsafe_situation());
         self.apply_failsafe(now, pos_lost);
+        self.stick_arming_tick(now, p);
 
         if flying && self.landed != LandedState::Takeoff {
             let auto_land = self.mode == FlightMode::Auto && self.auto.landing();
@@ -181,6 +183,29 @@ impl Vehicle {
             health: self.estimator.estimate().health,
             landing: self.mode == FlightMode::QLand
                 || (self.mode == FlightMode::Auto && self.auto.landing()),
+        }
+    }
+
+    /// Rudder-stick arming and disarming (ARMING_RUDDER), in the modes where the throttle stick
+    /// is the pilot's (ArduPlane allows it only there): not in AUTO or GUIDED.
+    fn stick_arming_tick(&mut self, now: Micros, p: &Params) {
+        let pilot_throttle =
+            matches!(self.mode, FlightMode::QStabilize | FlightMode::QHover | FlightMode::QLoiter);
+        let input = StickInput {
+            rc_healthy: pilot_throttle && self.rc.healthy(now, p),
+            throttle_low: self.rc.throttle_low(now, self.cfg.fs_short_s),
+            yaw: self.rc.sticks(now, p).yaw,
+            mode: p.get(P::ARMING_RUDDER),
+        };
+        match self.stick_arming.update(&input) {
+            // Refusals report themselves (the pre-arm texts; disarm only on the ground).
+            Some(StickRequest::Arm) if !self.armed => {
+                let _ = self.request_arm(now, false);
+            }
+            Some(StickRequest::Disarm) if self.armed => {
+                let _ = self.request_disarm(now, false);
+            }
+            _ => {}
         }
     }
 

@@ -17,6 +17,8 @@ struct Bench {
     t: Micros,
     gps: bool,
     rc: Option<u16>,
+    /// Yaw (rudder) stick pulse, us.
+    yaw_us: u16,
 }
 
 impl Bench {
@@ -26,6 +28,7 @@ impl Bench {
             t: Micros(0),
             gps: true,
             rc: None,
+            yaw_us: 1500,
         }
     }
 
@@ -46,6 +49,7 @@ impl Bench {
                 if let Some(thr) = self.rc {
                     let mut rc = RcInput { channels_us: [1500; 16], count: 8 };
                     rc.channels_us[2] = thr;
+                    rc.channels_us[3] = self.yaw_us;
                     ap.handle_rc(t, &rc);
                 }
             }
@@ -218,4 +222,43 @@ fn fixed_wing_state_stays_small() {
         core::mem::size_of::<crate::flight::auto::AutoState>()
     );
     assert!(fw <= 140, "{fw} B");
+}
+
+#[test]
+fn rudder_stick_arms_and_disarms_as_arduplane() {
+    let mut b = Bench::new();
+    // No auto-disarm: an armed vehicle staying armed then means the gesture did nothing.
+    b.ap.params_mut().set(ParamId::DISARM_DELAY, 0.0).unwrap();
+    b.rc = Some(1000);
+    b.run(12.0); // sensors healthy, attitude converged
+    assert!(!b.ap.vehicle().armed());
+    // Full right rudder, throttle down: armed after the 3 s hold, not before.
+    b.yaw_us = 2000;
+    b.run(2.5);
+    assert!(!b.ap.vehicle().armed(), "armed before the hold time");
+    b.run(1.0);
+    assert!(b.ap.vehicle().armed());
+    // Full left: ARMING_RUDDER 1 (the default) does not disarm.
+    b.yaw_us = 1000;
+    b.run(4.0);
+    assert!(b.ap.vehicle().armed(), "arm-only must not disarm");
+    b.ap.params_mut().set(ParamId::ARMING_RUDDER, 2.0).unwrap();
+    b.yaw_us = 1500;
+    b.run(0.5);
+    b.yaw_us = 1000;
+    b.run(3.5);
+    assert!(!b.ap.vehicle().armed(), "ARMING_RUDDER 2 disarms on the ground");
+    // Throttle up: the gesture is ignored.
+    b.rc = Some(1300);
+    b.yaw_us = 2000;
+    b.run(4.0);
+    assert!(!b.ap.vehicle().armed());
+    // Not in AUTO or GUIDED (the throttle is not the pilot's there).
+    b.rc = Some(1000);
+    b.ap.vehicle_mut().request_mode(b.t, FlightMode::Guided).unwrap();
+    b.yaw_us = 1500;
+    b.run(0.5);
+    b.yaw_us = 2000;
+    b.run(4.0);
+    assert!(!b.ap.vehicle().armed());
 }
