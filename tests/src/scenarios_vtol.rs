@@ -20,17 +20,14 @@
 //!   GUIDED loiter in FW, the heartbeats stop: GCS failsafe RTL, home. Checks the transition
 //!   texts as the ground station sees them.
 
-use crate::harness::{rc_input, truth_pos, Harness};
 use crate::report::Report;
 use pacflyer_autopilot::autopilot::{Autopilot, MISSION_OFFSET};
 use pacflyer_autopilot::flight::{CommandError, Goto, LandedState, VtolState};
-use pacflyer_autopilot::mavlink::consts::{mav_autopilot, mav_type};
-use pacflyer_autopilot::mavlink::frame::{serialize, FrameParser};
-use pacflyer_autopilot::mavlink::messages::{MavMessage, HEARTBEAT_DATA};
 use pacflyer_autopilot::mission::{MissionItem, MissionStore};
 use pacflyer_autopilot::modes::FlightMode;
 use pacflyer_autopilot::time::Micros;
 use pacflyer_plant::{GeoOrigin, SimConfig};
+use pacflyer_testkit::harness::{rc_input, truth_pos, GcsLink, Harness};
 
 pub const NAMES: [&str; 8] = [
     "vtol-stabilize",
@@ -43,7 +40,7 @@ pub const NAMES: [&str; 8] = [
     "vtol-gcs-loss",
 ];
 
-/// Stall speed of the plant, m/s (plant/MODEL.md).
+/// Stall speed of the plant, m/s (plant/MODEL.md: lowest attached-flow trimmed glide).
 pub const STALL_M_S: f64 = 13.0;
 
 pub fn run(name: &str, seed: Option<u64>) -> Option<Report> {
@@ -61,54 +58,12 @@ pub fn run(name: &str, seed: Option<u64>) -> Option<Report> {
     })
 }
 
-/// A ground station on link 0 of the core: sends HEARTBEATs, reads the STATUSTEXTs.
-pub struct GcsLink {
-    /// Send a HEARTBEAT every second (false: the ground station is gone).
-    pub heartbeat: bool,
-    next_hb_us: u64,
-    seq: u8,
-    rx: FrameParser,
-    /// STATUSTEXTs received: (time s, text).
-    pub texts: Vec<(f64, String)>,
-}
-
-impl GcsLink {
-    fn step(&mut self, h: &mut Harness) {
-        let now = h.now();
-        if self.heartbeat && now.0 >= self.next_hb_us {
-            self.next_hb_us = now.0 + 1_000_000;
-            let hb = MavMessage::HEARTBEAT(HEARTBEAT_DATA {
-                mavtype: mav_type::GCS,
-                autopilot: mav_autopilot::INVALID,
-                ..HEARTBEAT_DATA::DEFAULT
-            });
-            let mut buf = [0u8; 300];
-            // System 255 = SYSID_MYGCS's default: the heartbeat the GCS failsafe watches.
-            let n = serialize(self.seq, 255, 190, &hb, &mut buf).expect("fits");
-            self.seq = self.seq.wrapping_add(1);
-            h.core.handle_link_bytes(now, 0, &buf[..n]);
-        }
-        let mut buf = [0u8; 300];
-        while let Some(n) = h.core.poll_link_bytes(0, &mut buf) {
-            let mut bytes = &buf[..n];
-            while let Some((_, m)) = self.rx.parse(&mut bytes) {
-                if let MavMessage::STATUSTEXT(t) = m {
-                    let text = t.text.to_str().unwrap_or("").to_string();
-                    self.texts.push((h.time_s(), text));
-                }
-            }
-        }
-    }
-}
-
 /// A flight with the VTOL-state edges timed and truth figures collected.
 pub struct Flight {
     pub h: Harness,
     pub vtol: Vec<(f64, VtolState)>,
     /// Lowest truth altitude (m above the start) during each transition, and overall.
     pub trans_min_alt_m: Vec<(VtolState, f64, f64)>,
-    /// The GPS receiver is silent (its fixes are dropped).
-    pub gps_off: bool,
     /// A ground station on link 0 (the vehicle's texts reach it as STATUSTEXT).
     pub gcs: Option<GcsLink>,
     trace: bool,
@@ -124,7 +79,6 @@ impl Flight {
             h,
             vtol: vec![(0.0, VtolState::Mc)],
             trans_min_alt_m: Vec::new(),
-            gps_off: false,
             gcs: None,
             trace: std::env::var_os("PACFLYER_TRACE").is_some(),
         }
@@ -135,11 +89,7 @@ impl Flight {
     }
 
     fn step(&mut self) {
-        if self.gps_off {
-            step_without_gps(&mut self.h);
-        } else {
-            self.h.step();
-        }
+        self.h.step();
         if let Some(g) = self.gcs.as_mut() {
             g.step(&mut self.h);
         }
@@ -278,41 +228,8 @@ fn landing_errors(r: &mut Report, f: &Flight, truth_ne: (f64, f64), point: Optio
     });
     let target = ne_of(&origin, point.0, point.1);
     r.at_most("landing_error_m", f.horizontal_m(truth_ne), 8.0);
-    // QRTL lands within its 2 m radius of home (flight.rs QRTL_LAND_RADIUS_M).
+    // QRTL lands within its 2 m radius of home (QRTL_LAND_RADIUS_M in autopilot/src/flight/hover.rs).
     r.at_most("landing_error_estimate_m", (est.0 - target.0).hypot(est.1 - target.1), 2.0);
-}
-
-/// One harness step with every sensor but the GPS (a GPS outage).
-fn step_without_gps(h: &mut Harness) {
-    use pacflyer_autopilot::sensors::{AirspeedSample, BaroSample, ImuSample, MagSample};
-    let cmd = h.core.actuators().0;
-    let out = h.sim.step(&cmd, h.step_s);
-    let now = h.now();
-    let c = &mut h.core;
-    let imu = &out.imu;
-    c.handle_imu(
-        now,
-        &ImuSample {
-            accel_m_s2: imu.accel_m_s2.map(|v| v as f32),
-            gyro_rad_s: imu.gyro_rad_s.map(|v| v as f32),
-        },
-    );
-    if let Some(b) = out.baro {
-        let s =
-            BaroSample { pressure_pa: b.pressure_pa as f32, temperature_c: b.temperature_c as f32 };
-        c.handle_baro(now, &s);
-    }
-    if let Some(m) = out.mag {
-        c.handle_mag(now, &MagSample { field_gauss: m.field_gauss.map(|v| v as f32) });
-    }
-    if let Some(a) = out.airspeed {
-        let s = AirspeedSample {
-            diff_pressure_pa: a.diff_pressure_pa as f32,
-            temperature_c: a.temperature_c as f32,
-        };
-        c.handle_airspeed(now, &s);
-    }
-    c.update(now);
 }
 
 /// Touchdown figures on truth: the speeds when the vehicle disarmed (a controlled vertical
@@ -409,8 +326,10 @@ pub const SURVEY: [(u16, f64, f64, f32, f32, f32); 9] = [
 /// The survey's DO_CHANGE_SPEED airspeed, m/s.
 pub const SURVEY_AIRSPEED_M_S: f32 = 17.0;
 
-fn storage_with(items: &[(u16, f64, f64, f32, f32, f32)]) -> crate::harness::CoreStorage {
-    let mut storage = crate::harness::CoreStorage::new();
+fn storage_with(
+    items: &[(u16, f64, f64, f32, f32, f32)],
+) -> pacflyer_testkit::harness::CoreStorage {
+    let mut storage = pacflyer_testkit::harness::CoreStorage::new();
     let mut store = MissionStore::load(&mut storage, MISSION_OFFSET);
     let slots = store.begin_write(&mut storage, items.len() as u16).expect("space");
     for (seq, &(command, lat, lon, alt, p1, p2)) in items.iter().enumerate() {
@@ -595,7 +514,7 @@ pub fn vtol_gps_loss(seed: u64) -> Report {
     r.require("transition", f.h.core.vehicle_mut().request_transition(now, true).is_ok());
     r.require("in FW", f.until(30.0, |_| {}, |f| f.h.core.vehicle().vtol_state() == VtolState::Fw));
     f.fly(10.0, |_| {});
-    f.gps_off = true;
+    f.h.gps_silent = true;
     let t_loss = f.h.time_s();
     let qland = f.until(20.0, |_| {}, |f| f.h.core.vehicle().mode() == FlightMode::QLand);
     r.require("QLAND on position loss", qland);
@@ -634,7 +553,7 @@ pub fn vtol_gps_loss_hover(seed: u64) -> Report {
     r.set("speed_at_loss_m_s", v[0].hypot(v[1]));
     let t = truth_pos(&f.h.truth());
     let at_loss = (t.x as f64, t.y as f64);
-    f.gps_off = true;
+    f.h.gps_silent = true;
     let t_loss = f.h.time_s();
     let qland = f.until(5.0, |_| {}, |f| f.h.core.vehicle().mode() == FlightMode::QLand);
     r.require("QLAND on position loss", qland);
@@ -645,7 +564,7 @@ pub fn vtol_gps_loss_hover(seed: u64) -> Report {
     r.require("landed and disarmed", landed);
     gps_loss_touchdown(&mut r, &f, contact);
     // Stopping from 5 m/s takes about 10 m; then the level descent's drift (seeds 1-10:
-    // 42-104 m, was 16-160 m).
+    // 42-104 m).
     r.at_most("drift_from_loss_m", f.horizontal_m(at_loss), 80.0);
     r.require("on the ground", f.h.truth().on_ground);
     r
@@ -663,7 +582,7 @@ fn first_contact(f: &Flight, at: &mut Option<[f64; 3]>) {
 /// The goal is 2 m/s (no tip-over on the gear; 1 m/s with GPS, [`touchdown`]); without GPS
 /// the hover's tilt is unobservable (the plant has no rotor H-force for the accelerometer to
 /// see) and about 1 deg left at the loss drifts it at 0.17 m/s^2 over the 30 s descent:
-/// measured 1.6-14 m/s over seeds 1-10 (was 3.9-22). Bound: no worse than seeds 1-2 now.
+/// measured 1.6-14 m/s over seeds 1-10. Bound: no worse than seeds 1-2.
 fn gps_loss_touchdown(r: &mut Report, f: &Flight, contact: Option<[f64; 3]>) {
     let t = f.h.truth();
     r.require("ground contact seen", contact.is_some());
@@ -728,13 +647,7 @@ pub fn vtol_gcs_loss(seed: u64) -> Report {
     let mut f = Flight::new(seed);
     let origin = f.h.sim.config().origin;
     f.h.core.params_mut().set(P::FS_GCS_ENABL, 1.0).expect("in range");
-    f.gcs = Some(GcsLink {
-        heartbeat: true,
-        next_hb_us: 0,
-        seq: 0,
-        rx: FrameParser::new(),
-        texts: Vec::new(),
-    });
+    f.gcs = Some(GcsLink::new());
     r.require("took off", f.take_off(FlightMode::Guided, 40.0));
     let now = f.h.now();
     r.require("transition", f.h.core.vehicle_mut().request_transition(now, true).is_ok());

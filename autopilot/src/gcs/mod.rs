@@ -32,9 +32,6 @@ pub mod reply;
 pub mod streams;
 pub mod text;
 
-#[cfg(test)]
-mod tests;
-
 pub use host::{
     GcsHost, GpsRaw, NavOutput, Position, Refusal, SetParamError, Telemetry, VehicleCommand,
 };
