@@ -257,14 +257,14 @@ impl FrameParser {
 }
 
 /// A message payload type as its `MavMessage` variant (implemented by build.rs for each).
-pub trait OneMessage: MessageData {
+pub(crate) trait OneMessage: MessageData {
     fn into_message(self) -> MavMessage;
 }
 
 /// One message type's decoding, out of line, for `messages::parse_out_of_line`: its padding
 /// buffer and its value are on the stack only while it runs, not beside every other type's.
 #[inline(never)]
-pub fn decode_one<D: OneMessage>(
+pub(crate) fn decode_one<D: OneMessage>(
     version: MavlinkVersion,
     payload: &[u8],
 ) -> Result<MavMessage, ParserError> {
