@@ -5,6 +5,8 @@ need_apt=()
 command -v avr-gcc >/dev/null || need_apt+=(gcc-avr avr-libc binutils-avr)
 command -v qemu-system-avr >/dev/null || need_apt+=(qemu-system-misc)
 command -v simavr >/dev/null || need_apt+=(simavr)
+# The board simulator (firmware/boardsim) links simavr's library.
+[ -f /usr/include/simavr/sim_avr.h ] || need_apt+=(libsimavr-dev)
 if [ ${#need_apt[@]} -gt 0 ]; then
     export DEBIAN_FRONTEND=noninteractive
     apt-get update -qq

@@ -1,0 +1,380 @@
+/*
+ * The C side of pacflyer-boardsim: everything that needs simavr's struct fields or macros.
+ *
+ * It loads the ELF into an ATmega2560, replaces two of simavr 1.6's peripheral timings that
+ * are not the chip's (the SPI master takes 100 us per byte whatever the clock; the idle CPU
+ * sleeps in wall-clock time), forwards the bus and pin events to the Rust models through
+ * `bs_hooks`, and counts the cycles the CPU is awake (the load the firmware's own loop
+ * causes, interrupts included).
+ *
+ * No simulator state is ever written into the firmware's memory: the hooks act on the
+ * peripheral registers and pins only, as the board's chips would.
+ */
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "sim_avr.h"
+#include "sim_core.h"
+#include "sim_cycle_timers.h"
+#include "sim_elf.h" /* elf_firmware_t: what avr_load_firmware takes */
+#include "sim_io.h"
+#include "sim_irq.h"
+#include "avr_adc.h"
+#include "avr_eeprom.h"
+#include "avr_ioport.h"
+#include "avr_spi.h"
+#include "avr_twi.h"
+#include "avr_uart.h"
+
+typedef struct bs_hooks {
+	void *ctx;
+	/* One SPI byte exchanged at the end of its transfer: MOSI in, MISO returned. */
+	uint8_t (*spi_exchange)(void *ctx, uint8_t mosi);
+	/* One TWI bus event (simavr's message: START/STOP/WRITE/READ with address and data).
+	 * Returns 0 (no answer), 0x100 | 1 (ACK), or 0x200 | data (a byte read). */
+	uint32_t (*twi_event)(void *ctx, uint8_t msg, uint8_t addr, uint8_t data);
+	/* A byte the firmware sent on USART `uart`. */
+	void (*uart_out)(void *ctx, uint8_t uart, uint8_t byte);
+	/* A watched pin changed level; `id` is what `bs_watch_pin` was given. */
+	void (*pin)(void *ctx, uint32_t id, uint32_t level);
+} bs_hooks;
+
+typedef struct bs_awake {
+	uint64_t awake_cycles;   /* cycles not sleeping, since the last reset */
+	uint64_t max_span;       /* longest run of awake cycles that ended since the last reset */
+	uint64_t spans;          /* awake runs that ended (sleep entries) */
+} bs_awake;
+
+typedef struct bs_board {
+	avr_t *avr;
+	bs_hooks hooks;
+	avr_spi_t *spi;
+	uint8_t spi_mosi;
+	avr_irq_t *twi_in;
+	uint8_t uart_room[4]; /* the USART's receive FIFO takes bytes (simavr's XON/XOFF) */
+	bs_awake awake;
+	uint64_t span_start;
+	int sleeping;
+} bs_board;
+
+typedef struct bs_uart_tag {
+	bs_board *b;
+	uint8_t uart;
+} bs_uart_tag;
+
+typedef struct bs_pin_tag {
+	bs_board *b;
+	uint32_t id;
+} bs_pin_tag;
+
+static void bs_nosleep(avr_t *avr, avr_cycle_count_t how_long)
+{
+	(void)avr;
+	(void)how_long;
+}
+
+/* ---- SPI master with the chip's timing: 8 SCK periods per byte ---- */
+
+static uint32_t spi_cycles_per_byte(bs_board *b)
+{
+	avr_t *avr = b->avr;
+	static const uint32_t div[4] = {4, 16, 64, 128};
+	uint8_t spcr = avr->data[b->spi->r_spcr];
+	uint8_t spsr = avr->data[b->spi->r_spsr];
+	uint32_t d = div[spcr & 3];
+	if (spsr & 1) /* SPI2X */
+		d /= 2;
+	return 8 * d;
+}
+
+static avr_cycle_count_t spi_done(avr_t *avr, avr_cycle_count_t when, void *param)
+{
+	bs_board *b = param;
+	(void)when;
+	uint8_t miso = b->hooks.spi_exchange(b->hooks.ctx, b->spi_mosi);
+	b->spi->input_data_register = miso;
+	avr_raise_interrupt(avr, &b->spi->spi); /* SPIF, and the interrupt if SPIE */
+	return 0;
+}
+
+static void spi_write(avr_t *avr, avr_io_addr_t addr, uint8_t v, void *param)
+{
+	bs_board *b = param;
+	avr_regbit_clear(avr, b->spi->spi.raised);
+	avr_core_watch_write(avr, addr, v);
+	if (!avr_regbit_get(avr, b->spi->spe) || !avr_regbit_get(avr, b->spi->mstr))
+		return;
+	b->spi_mosi = v;
+	avr_cycle_timer_register(avr, spi_cycles_per_byte(b), spi_done, b);
+}
+
+static uint8_t spi_read(avr_t *avr, avr_io_addr_t addr, void *param)
+{
+	bs_board *b = param;
+	(void)addr;
+	uint8_t v = b->spi->input_data_register;
+	/* Reading SPDR after SPSR clears SPIF (the datasheet's sequence; simavr's does too). */
+	avr_regbit_clear(avr, b->spi->spi.raised);
+	return v;
+}
+
+/* ---- TWI slave side ---- */
+
+static void twi_hook(struct avr_irq_t *irq, uint32_t value, void *param)
+{
+	bs_board *b = param;
+	(void)irq;
+	avr_twi_msg_irq_t m;
+	m.u.v = value;
+	uint32_t r = b->hooks.twi_event(b->hooks.ctx, m.u.twi.msg, m.u.twi.addr, m.u.twi.data);
+	if (r & 0x100)
+		avr_raise_irq(b->twi_in, avr_twi_irq_msg(TWI_COND_ACK, m.u.twi.addr, 1));
+	if (r & 0x200)
+		avr_raise_irq(b->twi_in, avr_twi_irq_msg(TWI_COND_READ, m.u.twi.addr, r & 0xFF));
+}
+
+/* ---- UARTs ---- */
+
+static void uart_out_hook(struct avr_irq_t *irq, uint32_t value, void *param)
+{
+	bs_uart_tag *t = param;
+	(void)irq;
+	t->b->hooks.uart_out(t->b->hooks.ctx, t->uart, (uint8_t)value);
+}
+
+static void uart_xon_hook(struct avr_irq_t *irq, uint32_t value, void *param)
+{
+	bs_uart_tag *t = param;
+	(void)irq;
+	if (value)
+		t->b->uart_room[t->uart] = 1;
+}
+
+static void uart_xoff_hook(struct avr_irq_t *irq, uint32_t value, void *param)
+{
+	bs_uart_tag *t = param;
+	(void)irq;
+	if (value)
+		t->b->uart_room[t->uart] = 0;
+}
+
+static void pin_hook(struct avr_irq_t *irq, uint32_t value, void *param)
+{
+	bs_pin_tag *t = param;
+	(void)irq;
+	t->b->hooks.pin(t->b->hooks.ctx, t->id, value & 1);
+}
+
+/* ---- public ---- */
+
+/*
+ * A fresh ATmega2560 with `flash` (the image avrdude would write, from address 0) and the
+ * EEPROM contents `eeprom` (may be empty).
+ */
+bs_board *bs_open(const uint8_t *flash, uint32_t flash_len, const uint8_t *eeprom, uint32_t ee_len,
+		  uint32_t freq_hz, const bs_hooks *hooks, char *err, size_t errlen)
+{
+	elf_firmware_t f;
+	memset(&f, 0, sizeof f);
+	strcpy(f.mmcu, "atmega2560");
+	f.flash = malloc(flash_len ? flash_len : 1);
+	memcpy(f.flash, flash, flash_len);
+	f.flashsize = flash_len;
+	if (ee_len) {
+		f.eeprom = malloc(ee_len);
+		memcpy(f.eeprom, eeprom, ee_len);
+		f.eesize = ee_len;
+	}
+	avr_t *avr = avr_make_mcu_by_name("atmega2560");
+	if (!avr) {
+		snprintf(err, errlen, "simavr has no atmega2560 core");
+		return NULL;
+	}
+	if (avr_init(avr) != 0) {
+		snprintf(err, errlen, "avr_init failed");
+		return NULL;
+	}
+	f.frequency = freq_hz;
+	avr_load_firmware(avr, &f);
+	avr->frequency = freq_hz;
+	/* The APM 2.5 runs the ATmega2560 and its ADC reference from 5 V. */
+	avr->vcc = avr->avcc = avr->aref = 5000;
+	avr->sleep = bs_nosleep;
+	avr->log = LOG_ERROR;
+
+	bs_board *b = calloc(1, sizeof *b);
+	b->avr = avr;
+	b->hooks = *hooks;
+
+	/* simavr's SPI module is the handler of SPDR; keep its state, replace its timing. */
+	avr_io_addr_t spdr = 0x4E; /* SPDR's data-space address on the ATmega2560 */
+	avr_io_addr_t a = AVR_DATA_TO_IO(spdr);
+	b->spi = (avr_spi_t *)avr->io[a].w.param;
+	if (!b->spi || b->spi->r_spdr != spdr) {
+		snprintf(err, errlen, "simavr's SPI module is not where expected");
+		free(b);
+		return NULL;
+	}
+	avr->io[a].w.c = spi_write;
+	avr->io[a].w.param = b;
+	avr->io[a].r.c = spi_read;
+	avr->io[a].r.param = b;
+
+	b->twi_in = avr_io_getirq(avr, AVR_IOCTL_TWI_GETIRQ(0), TWI_IRQ_INPUT);
+	avr_irq_register_notify(avr_io_getirq(avr, AVR_IOCTL_TWI_GETIRQ(0), TWI_IRQ_OUTPUT),
+				twi_hook, b);
+
+	for (int u = 0; u < 4; u++) {
+		char name = '0' + u;
+		uint32_t flags = 0;
+		avr_ioctl(avr, AVR_IOCTL_UART_GET_FLAGS(name), &flags);
+		/* No console echo, and no wall-clock nap when the firmware polls an empty UART. */
+		flags &= ~(AVR_UART_FLAG_STDIO | AVR_UART_FLAG_POLL_SLEEP);
+		avr_ioctl(avr, AVR_IOCTL_UART_SET_FLAGS(name), &flags);
+		bs_uart_tag *t = calloc(1, sizeof *t);
+		t->b = b;
+		t->uart = u;
+		avr_irq_register_notify(avr_io_getirq(avr, AVR_IOCTL_UART_GETIRQ(name), UART_IRQ_OUTPUT),
+					uart_out_hook, t);
+		avr_irq_register_notify(avr_io_getirq(avr, AVR_IOCTL_UART_GETIRQ(name), UART_IRQ_OUT_XON),
+					uart_xon_hook, t);
+		avr_irq_register_notify(avr_io_getirq(avr, AVR_IOCTL_UART_GETIRQ(name), UART_IRQ_OUT_XOFF),
+					uart_xoff_hook, t);
+	}
+	b->sleeping = avr->state == cpu_Sleeping;
+	b->span_start = avr->cycle;
+	return b;
+}
+
+avr_t *bs_avr(bs_board *b) { return b->avr; }
+uint64_t bs_cycle(bs_board *b) { return b->avr->cycle; }
+int bs_state(bs_board *b) { return b->avr->state; }
+
+/* Watch pin `pin` of port `port` ('A'..'L'); level changes go to hooks.pin with `id`. */
+int bs_watch_pin(bs_board *b, char port, uint8_t pin, uint32_t id)
+{
+	avr_irq_t *irq = avr_io_getirq(b->avr, AVR_IOCTL_IOPORT_GETIRQ(port), pin);
+	if (!irq)
+		return -1;
+	bs_pin_tag *t = calloc(1, sizeof *t);
+	t->b = b;
+	t->id = id;
+	avr_irq_register_notify(irq, pin_hook, t);
+	return 0;
+}
+
+/* Drive pin `pin` of port `port` from outside (an input the board's chips feed). */
+int bs_drive_pin(bs_board *b, char port, uint8_t pin, uint32_t level)
+{
+	avr_irq_t *irq = avr_io_getirq(b->avr, AVR_IOCTL_IOPORT_GETIRQ(port), pin);
+	if (!irq)
+		return -1;
+	avr_raise_irq(irq, level);
+	return 0;
+}
+
+/* The level a pin of `port` has (PORT bit for outputs, PIN for inputs, as the chip sees it). */
+int bs_pin_output(bs_board *b, char port, uint8_t pin)
+{
+	avr_ioport_state_t st;
+	if (avr_ioctl(b->avr, AVR_IOCTL_IOPORT_GETSTATE(port), &st) < 0)
+		return -1;
+	return (st.port >> pin) & 1;
+}
+
+/*
+ * Bytes into USART `uart`'s receiver while its FIFO has room (simavr then delivers them at
+ * the configured baud); returns how many were taken. Nothing is taken before the firmware
+ * enables the receiver.
+ */
+int bs_uart_push(bs_board *b, uint8_t uart, const uint8_t *bytes, int n)
+{
+	avr_irq_t *irq = avr_io_getirq(b->avr, AVR_IOCTL_UART_GETIRQ('0' + uart), UART_IRQ_INPUT);
+	int i = 0;
+	while (i < n && b->uart_room[uart & 3])
+		avr_raise_irq(irq, bytes[i++]);
+	return i;
+}
+
+/* USART `uart`'s baud divisor and double-speed bit as the firmware set them. */
+uint32_t bs_uart_ubrr(bs_board *b, uint8_t uart, int *u2x)
+{
+	static const avr_io_addr_t ucsra[4] = {0xC0, 0xC8, 0xD0, 0x130};
+	avr_t *avr = b->avr;
+	avr_io_addr_t base = ucsra[uart & 3];
+	*u2x = (avr->data[base] >> 1) & 1;
+	return avr->data[base + 4] | ((uint32_t)(avr->data[base + 5] & 0x0F) << 8);
+}
+
+/* Millivolts on ADC input `channel` (0..15). */
+void bs_adc_in(bs_board *b, uint8_t channel, uint32_t millivolts)
+{
+	avr_raise_irq(avr_io_getirq(b->avr, AVR_IOCTL_ADC_GETIRQ, channel), millivolts);
+}
+
+int bs_eeprom(bs_board *b, uint8_t *buf, uint32_t len, int write)
+{
+	avr_eeprom_desc_t d = {.ee = buf, .offset = 0, .size = len};
+	if (write)
+		return avr_ioctl(b->avr, AVR_IOCTL_EEPROM_SET, &d);
+	if (avr_ioctl(b->avr, AVR_IOCTL_EEPROM_GET, &d) < 0)
+		return -1;
+	memcpy(buf, d.ee, len);
+	return 0;
+}
+
+static avr_cycle_count_t bs_wake(avr_t *avr, avr_cycle_count_t when, void *param)
+{
+	(void)avr;
+	(void)when;
+	(void)param;
+	return 0;
+}
+
+/*
+ * Run until `target` cycles (or the firmware stops or crashes): returns the CPU state.
+ * A timer at `target` ends a sleep exactly there, so that every step is the same number
+ * of cycles whatever the firmware does.
+ */
+int bs_run_until(bs_board *b, uint64_t target)
+{
+	avr_t *avr = b->avr;
+	if (avr->cycle < target)
+		avr_cycle_timer_register(avr, target - avr->cycle, bs_wake, b);
+	while (avr->cycle < target) {
+		uint64_t before = avr->cycle;
+		int was_sleeping = b->sleeping;
+		int st = avr_run(avr);
+		int now_sleeping = st == cpu_Sleeping;
+		if (!was_sleeping)
+			b->awake.awake_cycles += avr->cycle - before;
+		if (!was_sleeping && now_sleeping) {
+			uint64_t span = avr->cycle - b->span_start;
+			if (span > b->awake.max_span)
+				b->awake.max_span = span;
+			b->awake.spans++;
+		} else if (was_sleeping && !now_sleeping) {
+			b->span_start = avr->cycle;
+		}
+		b->sleeping = now_sleeping;
+		if (st == cpu_Done || st == cpu_Crashed)
+			return st;
+	}
+	return avr->state;
+}
+
+/* The awake counters since the last call, then zeroed. */
+void bs_take_awake(bs_board *b, bs_awake *out)
+{
+	*out = b->awake;
+	memset(&b->awake, 0, sizeof b->awake);
+}
+
+/* A callback `cycles` from now; `fn` returns the absolute cycle of its next call, or 0. */
+void bs_timer(bs_board *b, uint64_t cycles, avr_cycle_count_t (*fn)(avr_t *, avr_cycle_count_t, void *),
+	      void *param)
+{
+	avr_cycle_timer_register(b->avr, cycles, fn, param);
+}

@@ -1,0 +1,164 @@
+"""The release firmware ELF in the board simulator (`pacflyer-boardsim`), talked to with
+pymavlink over the simulated telemetry port (USART0 as a TCP server), with the plant running.
+
+Run: python3 -m pytest firmware/tests/test_boardsim.py (needs libsimavr-dev: tests/setup.sh).
+PACFLYER_BOARDSIM overrides the simulator binary, PACFLYER_FW_ELF the firmware.
+"""
+import os
+import pathlib
+import shutil
+import socket
+import subprocess
+import time
+
+import pytest
+from conftest import require_fit
+from pymavlink import mavutil
+from test_firmware_qemu import fetch_all_params, param_table, pick_param, read_param
+
+REPO = pathlib.Path(__file__).resolve().parents[2]
+mav = mavutil.mavlink
+
+pytestmark = pytest.mark.skipif(
+    not pathlib.Path("/usr/include/simavr/sim_avr.h").exists(),
+    reason="libsimavr-dev missing: run tests/setup.sh",
+)
+
+
+def free_port(kind=socket.SOCK_STREAM):
+    with socket.socket(socket.AF_INET, kind) as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+@pytest.fixture(scope="session")
+def boardsim_exe():
+    """The simulator binary: built as `cargo test` builds it (test profile, target/debug)."""
+    env = os.environ.get("PACFLYER_BOARDSIM")
+    if env:
+        return pathlib.Path(env)
+    subprocess.run(
+        ["cargo", "test", "-p", "pacflyer-boardsim", "--no-run", "-q"], cwd=REPO, check=True, timeout=1800
+    )
+    target = pathlib.Path(os.environ.get("CARGO_TARGET_DIR", REPO / "target"))
+    return target / "debug" / "pacflyer-boardsim"
+
+
+@pytest.fixture(scope="session")
+def firmware_elf(built):
+    env_elf = os.environ.get("PACFLYER_FW_ELF")
+    return pathlib.Path(env_elf) if env_elf else built / "pacflyer-firmware.elf"
+
+
+class BoardSim:
+    """One pacflyer-boardsim process (and its plant child) and a pymavlink link to USART0."""
+
+    def __init__(self, exe, elf, tmp, *extra, wipe=True):
+        self.tcp = free_port()
+        self.rc = free_port(socket.SOCK_DGRAM)
+        self.log = open(tmp / "boardsim.log", "w+b")
+        self.proc = subprocess.Popen(
+            [str(exe), "--elf", str(elf), "--tcp", f"127.0.0.1:{self.tcp}",
+             "--rc-udp", f"127.0.0.1:{self.rc}", "--state-dir", str(tmp), "--no-tlog",
+             "--stats-interval", "0", *(["--wipe"] if wipe else []), *extra],
+            stdin=subprocess.DEVNULL, stdout=self.log, stderr=subprocess.STDOUT, start_new_session=True,
+        )
+        deadline = time.monotonic() + 30
+        self.mav = None
+        while self.mav is None:
+            if self.proc.poll() is not None or time.monotonic() > deadline:
+                raise RuntimeError(f"boardsim did not open its TCP port:\n{self.output()}")
+            try:
+                socket.create_connection(("127.0.0.1", self.tcp), timeout=1).close()
+                self.mav = mavutil.mavlink_connection(
+                    f"tcp:127.0.0.1:{self.tcp}", source_system=255, source_component=190
+                )
+            except OSError:
+                time.sleep(0.2)
+
+    def output(self):
+        self.log.flush()
+        self.log.seek(0)
+        return self.log.read().decode("utf-8", "replace")
+
+    def recv(self, mtype, timeout=20.0, cond=None):
+        deadline = time.monotonic() + timeout
+        while time.monotonic() < deadline:
+            m = self.mav.recv_match(type=mtype, blocking=True, timeout=0.2)
+            if m is not None and (cond is None or cond(m)):
+                return m
+        return None
+
+    def close(self):
+        if self.mav is not None:
+            self.mav.close()
+        if self.proc.poll() is None:
+            self.proc.terminate()
+            try:
+                self.proc.wait(timeout=10)
+            except subprocess.TimeoutExpired:
+                self.proc.kill()
+                self.proc.wait(timeout=5)
+
+
+@pytest.fixture
+def boardsim(boardsim_exe, firmware_elf, tmp_path):
+    require_fit(firmware_elf)
+    b = BoardSim(boardsim_exe, firmware_elf, tmp_path)
+    try:
+        hb = b.recv("HEARTBEAT", cond=lambda m: m.get_srcComponent() == 1)
+        assert hb is not None, f"no HEARTBEAT from the firmware:\n{b.output()}"
+        b.target = (hb.get_srcSystem(), hb.get_srcComponent())
+        yield b
+    finally:
+        b.close()
+
+
+def test_heartbeat_through_the_simulated_telemetry_port(boardsim):
+    hb = boardsim.recv("HEARTBEAT", cond=lambda m: m.get_srcComponent() == 1)
+    assert hb is not None
+    assert hb.autopilot == mav.MAV_AUTOPILOT_ARDUPILOTMEGA
+    assert boardsim.target == (1, 1)
+    assert not hb.base_mode & mav.MAV_MODE_FLAG_SAFETY_ARMED
+    # Paced at 1x (or slower, on a busy machine), the firmware's 1 Hz heartbeat cannot come
+    # faster than once a wall-clock second.
+    t0 = time.monotonic()
+    for _ in range(3):
+        assert boardsim.recv("HEARTBEAT", cond=lambda m: m.get_srcComponent() == 1) is not None
+    assert time.monotonic() - t0 > 1.5
+
+
+def test_param_list_through_the_simulated_telemetry_port(boardsim):
+    table = param_table()
+    count, values = fetch_all_params(boardsim, timeout=120.0)
+    assert count == len(table), f"param_count {count}, table has {len(table)}"
+    assert sorted(values) == list(range(count)), f"missing: {set(range(count)) - set(values)}"
+    for index, (name, default, _, _) in enumerate(table):
+        got_name, got_value, _ = values[index]
+        assert got_name == name
+        assert got_value == pytest.approx(default, rel=1e-6, abs=1e-6), name
+
+
+def test_parameter_set_survives_a_restart_in_the_eeprom_file(boardsim_exe, firmware_elf, tmp_path):
+    """PARAM_SET over the port lands in the simulated EEPROM; the EEPROM file keeps it for the
+    next run, as a real board keeps it over a power cycle."""
+    name, default, _, _, new = pick_param(param_table())
+    b = BoardSim(boardsim_exe, firmware_elf, tmp_path)
+    try:
+        assert b.recv("HEARTBEAT", cond=lambda m: m.get_srcComponent() == 1) is not None, b.output()
+        b.target = (1, 1)
+        b.mav.mav.param_set_send(1, 1, name.encode(), new, mav.MAV_PARAM_TYPE_REAL32)
+        ack = b.recv("PARAM_VALUE", cond=lambda m: m.param_id == name)
+        assert ack is not None and ack.param_value == pytest.approx(new, rel=1e-6), b.output()
+        time.sleep(3.0)  # the EEPROM image is written through every simulated second
+    finally:
+        b.close()
+    b = BoardSim(boardsim_exe, firmware_elf, tmp_path, wipe=False)
+    try:
+        assert b.recv("HEARTBEAT", cond=lambda m: m.get_srcComponent() == 1) is not None, b.output()
+        b.target = (1, 1)
+        got = read_param(b, name)
+        assert got is not None, b.output()
+        assert got.param_value == pytest.approx(new, rel=1e-6) != pytest.approx(default)
+    finally:
+        b.close()
