@@ -198,7 +198,12 @@ impl Ms5611 {
     fn command(&mut self, now_us: u64, c: u8) {
         self.cmd = Cmd::Done;
         if self.converting.is_some() && c != 0x1E {
+            // The chip is busy; an ADC read then shifts out zeros.
             self.busy_commands += 1;
+            if c == 0x00 {
+                self.out = 0;
+                self.cmd = Cmd::Adc(0);
+            }
             return;
         }
         match c {

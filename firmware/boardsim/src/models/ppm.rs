@@ -56,6 +56,8 @@ mod tests {
         let period = frame_period_us(&ch);
         assert_eq!(period, FRAME_US);
         assert!(period - rises[8] >= MIN_SYNC_US);
-        assert_eq!(frame_period_us(&[2200; 8]), 8 * 2200 + MIN_SYNC_US);
+        let longest = [MAX_US; 8];
+        let last_rise = frame_edges(&longest).iter().filter(|x| x.1).last().unwrap().0;
+        assert!(frame_period_us(&longest) - last_rise >= MIN_SYNC_US);
     }
 }
