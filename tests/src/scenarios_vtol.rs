@@ -23,13 +23,13 @@
 use crate::harness::{rc_input, truth_pos, Harness};
 use crate::report::Report;
 use pacflyer_autopilot::autopilot::{Autopilot, MISSION_OFFSET};
+use pacflyer_autopilot::flight::{CommandError, Goto, LandedState, VtolState};
 use pacflyer_autopilot::mavlink::consts::{mav_autopilot, mav_type};
 use pacflyer_autopilot::mavlink::frame::{serialize, FrameParser};
 use pacflyer_autopilot::mavlink::messages::{MavMessage, HEARTBEAT_DATA};
 use pacflyer_autopilot::mission::{MissionItem, MissionStore};
 use pacflyer_autopilot::modes::FlightMode;
 use pacflyer_autopilot::time::Micros;
-use pacflyer_autopilot::vehicle::{CommandError, Goto, LandedState, VtolState};
 use pacflyer_plant::{GeoOrigin, SimConfig};
 
 pub const NAMES: [&str; 8] = [

@@ -17,8 +17,8 @@
 //! abandoned upload leaves the old mission intact. Only when old and new together exceed the
 //! capacity is the old mission invalidated first.
 
-use crate::mission_item::MissionItem;
 use crate::storage::{Storage, StorageError};
+use crate::types::mission_item::MissionItem;
 
 /// Bytes per stored item.
 pub const ITEM_BYTES: usize = 32;
@@ -48,6 +48,15 @@ pub enum StoreError {
     /// More items than the storage holds.
     NoSpace,
     Storage(StorageError),
+}
+
+impl core::fmt::Display for StoreError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            StoreError::NoSpace => f.write_str("mission too large for storage"),
+            StoreError::Storage(e) => write!(f, "mission not stored: {e}"),
+        }
+    }
 }
 
 impl From<StorageError> for StoreError {

@@ -7,7 +7,7 @@ use std::net::SocketAddr;
 use std::path::PathBuf;
 
 use clap::{Parser, Subcommand};
-use pacflyer_autopilot::sitl::cli::Cli as ShellCli;
+use pacflyer_sitl::cli::Cli as ShellCli;
 
 /// The release firmware this source tree builds (`cd firmware && cargo build --release`).
 pub const DEFAULT_ELF: &str =
@@ -167,7 +167,7 @@ impl BoardCli {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use pacflyer_autopilot::sitl::links::LinkSpec;
+    use pacflyer_sitl::links::LinkSpec;
 
     #[test]
     fn defaults_and_the_shell_command_line() {

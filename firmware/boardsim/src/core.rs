@@ -19,14 +19,12 @@ use pacflyer_autopilot::actuators::ActuatorCommands;
 use pacflyer_autopilot::gcs::text::Text;
 use pacflyer_autopilot::mavlink::frame;
 use pacflyer_autopilot::sensors::{BatterySample, GpsFix, RcInput};
-use pacflyer_autopilot::sitl::core_if::SitlCore;
-use pacflyer_autopilot::sitl::framing::{
-    common_crc_extra, message_id, Chunk, FrameSplitter, STX_V1,
-};
-use pacflyer_autopilot::sitl::hil::SensorSet;
-use pacflyer_autopilot::sitl::storage_file::FileStorage;
 use pacflyer_autopilot::storage::Storage;
 use pacflyer_autopilot::time::Micros;
+use pacflyer_sitl::core_if::SitlCore;
+use pacflyer_sitl::framing::{common_crc_extra, message_id, Chunk, FrameSplitter, STX_V1};
+use pacflyer_sitl::hil::SensorSet;
+use pacflyer_sitl::storage_file::FileStorage;
 
 use crate::board::Board;
 use crate::chip::{ChipError, Mcu, CYCLES_PER_US};
@@ -345,7 +343,7 @@ impl SitlCore for BoardCore {
         }
     }
 
-    fn poll_at(&self) -> Option<Micros> {
+    fn poll_at(&self, _now: Micros) -> Option<Micros> {
         None
     }
 

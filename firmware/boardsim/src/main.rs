@@ -3,12 +3,12 @@
 use std::process::ExitCode;
 
 use clap::Parser;
-use pacflyer_autopilot::sitl::app;
-use pacflyer_autopilot::sitl::cli::exit;
 use pacflyer_boardsim::board::Board;
 use pacflyer_boardsim::chip::{Mcu, CPU_HZ, CYCLES_PER_US};
 use pacflyer_boardsim::cli::{BoardCli, Command};
 use pacflyer_boardsim::core::{BoardCore, BoardReport, RcUdp, ReportHandle};
+use pacflyer_sitl::app;
+use pacflyer_sitl::cli::exit;
 
 /// Options of the plant, parsed the way `pacflyer-plant` parses them.
 #[derive(Parser)]

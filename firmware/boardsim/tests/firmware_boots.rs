@@ -6,10 +6,10 @@
 
 use std::path::PathBuf;
 
-use pacflyer_autopilot::sitl::framing::{common_crc_extra, message_id, Chunk, FrameSplitter};
 use pacflyer_boardsim::board::Board;
 use pacflyer_boardsim::chip::{Mcu, CYCLES_PER_US};
 use pacflyer_boardsim::cli::DEFAULT_ELF;
+use pacflyer_sitl::framing::{common_crc_extra, message_id, Chunk, FrameSplitter};
 
 fn elf() -> PathBuf {
     let p = std::env::var_os("PACFLYER_FW_ELF")

@@ -7,7 +7,7 @@ use std::collections::VecDeque;
 
 use pacflyer_autopilot::actuators::{ActuatorCommands, CHANNELS};
 use pacflyer_autopilot::sensors::{BatterySample, GpsFix};
-use pacflyer_autopilot::sitl::hil::SensorSet;
+use pacflyer_sitl::hil::SensorSet;
 
 use crate::chip::{twi_cond, Chip, Peripherals, TwiEvent, TwiReply, CYCLES_PER_US};
 use crate::models::analog;

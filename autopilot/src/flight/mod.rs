@@ -1,0 +1,515 @@
+//! The flight state machine: mode, arming, landed state and home, the two control stacks it
+//! drives, and AUTO. Requests (`request_*`, from the ground side and the tests) answer at
+//! once and change targets; the scheduled tasks ([`tasks`]: `fast`, `outer`, `medium`,
+//! `slow`, called by [`Autopilot`](crate::autopilot::Autopilot)) act on them.
+//!
+//! Where each part lives:
+//! - this file: the [`Vehicle`], its mode changes, arming and pre-arm checks, take-off and
+//!   land requests;
+//! - [`home`]: home, set on arming or by the ground, resolved into the estimator's NED frame;
+//! - [`targets`]: the point, height and heading the modes steer to;
+//! - [`hover`]: the hover stack (attitude cascade, mixer, position control) and the hover
+//!   modes' guidance;
+//! - [`fixed_wing`]: the one fixed-wing stack (cruise attitude, navigator, transition) and
+//!   the fixed-wing modes' guidance;
+//! - [`blend`]: which of the two flies, and the blend of both during a transition;
+//! - [`auto`]: AUTO over a [`MissionSource`](crate::mission::MissionSource);
+//! - [`vtol_commands`]: DO_VTOL_TRANSITION, DO_CHANGE_SPEED, DO_REPOSITION;
+//! - [`tasks`]: the scheduled tasks, the land detector and the failsafe actions;
+//! - [`rc`], [`land_detect`], [`events`], [`arming`], [`status`]: pilot input, touchdown,
+//!   texts, pre-arm results and the reported values.
+
+pub mod arming;
+pub mod auto;
+pub mod blend;
+pub mod events;
+pub mod fixed_wing;
+pub mod home;
+pub mod hover;
+pub mod land_detect;
+pub mod rc;
+pub mod status;
+pub mod targets;
+pub mod tasks;
+#[cfg(test)]
+mod tests;
+pub mod vtol_commands;
+
+pub use arming::{ArmError, PreArmFailures};
+pub use events::{Severity, VehicleEvent};
+pub use status::{
+    BatteryStatus, CommandError, Home, LandedState, ModeError, NavStatus, VehicleStatus, VtolState,
+};
+pub use vtol_commands::Goto;
+
+use crate::battery::ArmBlock;
+use crate::control::attitude::AttitudeTarget;
+use crate::estimation::{Estimator, Health, NavEstimate};
+use crate::failsafe::gcs::GcsFailsafe;
+use crate::params::{ParamId as P, Params};
+use crate::types::actuators::ActuatorCommands;
+use crate::types::modes::FlightMode;
+use crate::types::sensors::RcInput;
+use crate::types::time::Micros;
+use events::EventQueue;
+use fixed_wing::FwStack;
+use home::HomeNed;
+use hover::HoverStack;
+use land_detect::LandDetector;
+use rc::RcState;
+use targets::Targets;
+
+/// Highest take-off altitude accepted, m above home (assumed: well inside a VLOS flight).
+const TAKEOFF_ALT_MAX_M: f32 = 500.0;
+const TAKEOFF_ALT_MIN_M: f32 = 0.5;
+
+/// Parameters the request methods need between scheduled tasks (refreshed by `medium`).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+struct RequestConfig {
+    arming_check: u16,
+    fs_short_s: f32,
+    alt_hold_rtl_m: f32,
+    loiter_rad_m: f32,
+    /// Home closer than this in hover: RTL is flown as QRTL (two stopping distances at
+    /// AIRSPEED_CRUISE: a transition there would overfly home), m.
+    rtl_trans_m: f32,
+}
+
+impl RequestConfig {
+    fn from_params(p: &Params) -> Self {
+        RequestConfig {
+            arming_check: p.get(P::ARMING_CHECK) as u16,
+            fs_short_s: p.get(P::FS_SHORT_TIMEOUT),
+            alt_hold_rtl_m: p.get(P::ALT_HOLD_RTL),
+            loiter_rad_m: p.get(P::WP_LOITER_RAD),
+            rtl_trans_m: 2.0
+                * crate::control::transition::stopping_distance_m(p, &p.get(P::AIRSPEED_CRUISE)),
+        }
+    }
+}
+
+/// When each task last ran, for its time step.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+struct TaskClock {
+    fast: Option<Micros>,
+    outer: Option<Micros>,
+    medium: Option<Micros>,
+    outer_period_s: f32,
+}
+
+/// What the failsafes need between tasks.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+struct FailsafeInputs {
+    /// Last ground-station heartbeat (any link), for the GCS failsafe.
+    gcs_heartbeat: Option<Micros>,
+    gcs: GcsFailsafe,
+    /// The battery monitor's pre-arm verdict (`Autopilot` passes it before each use).
+    battery_block: Option<ArmBlock>,
+}
+
+pub struct Vehicle {
+    mode: FlightMode,
+    armed: bool,
+    landed: LandedState,
+    home: Option<HomeNed>,
+    estimator: Estimator,
+    hover: HoverStack,
+    fw: FwStack,
+    targets: Targets,
+    /// AUTO's mission executor.
+    auto: auto::AutoState,
+    rc: RcState,
+    land_detector: LandDetector,
+    failsafes: FailsafeInputs,
+    events: EventQueue,
+    cfg: RequestConfig,
+    nav_status: NavStatus,
+    clock: TaskClock,
+    outputs: ActuatorCommands,
+    /// Seconds armed on the ground with the throttle low (auto-disarm).
+    disarm_idle_s: f32,
+    /// Health bits already reported by `slow`.
+    reported_health: u16,
+}
+
+impl Vehicle {
+    pub fn new(params: &Params) -> Self {
+        Vehicle {
+            mode: FlightMode::QStabilize,
+            armed: false,
+            landed: LandedState::OnGround,
+            home: None,
+            estimator: Estimator::new(),
+            hover: HoverStack::new(params),
+            fw: FwStack::new(),
+            targets: Targets::default(),
+            auto: auto::AutoState::default(),
+            rc: RcState::default(),
+            land_detector: LandDetector::default(),
+            failsafes: FailsafeInputs::default(),
+            events: EventQueue::new(),
+            cfg: RequestConfig::from_params(params),
+            nav_status: NavStatus::default(),
+            clock: TaskClock {
+                outer_period_s: 1.0 / params.get(P::SCHED_OUTER_HZ),
+                ..TaskClock::default()
+            },
+            outputs: ActuatorCommands::SAFE,
+            disarm_idle_s: 0.0,
+            reported_health: 0,
+        }
+    }
+
+    // ----- getters -----
+
+    pub fn mode(&self) -> FlightMode {
+        self.mode
+    }
+
+    pub fn armed(&self) -> bool {
+        self.armed
+    }
+
+    pub fn estimate(&self) -> &NavEstimate {
+        self.estimator.estimate()
+    }
+
+    pub fn estimator(&self) -> &Estimator {
+        &self.estimator
+    }
+
+    /// Mutable estimator (sensor input goes through `Autopilot::handle_*`; tests use this to
+    /// force a start attitude).
+    #[cfg(any(test, feature = "test-support"))]
+    pub fn estimator_mut(&mut self) -> &mut Estimator {
+        &mut self.estimator
+    }
+
+    pub fn actuators(&self) -> ActuatorCommands {
+        self.outputs
+    }
+
+    /// The last valid RC input, for RC_CHANNELS (gcs-core).
+    pub fn rc_input(&self) -> Option<RcInput> {
+        self.rc.last_input()
+    }
+
+    pub fn landed_state(&self) -> LandedState {
+        self.landed
+    }
+
+    /// The attitude target of the last outer step.
+    pub fn attitude_target(&self) -> &AttitudeTarget {
+        &self.hover.att_target
+    }
+
+    pub fn poll_event(&mut self) -> Option<VehicleEvent> {
+        self.events.pop()
+    }
+
+    pub fn status(&self) -> VehicleStatus {
+        let now = self.clock.fast.unwrap_or(Micros::ZERO);
+        let fails = self.prearm_failures(now);
+        let c = &self.outputs.0;
+        VehicleStatus {
+            mode: self.mode,
+            armed: self.armed,
+            landed: self.landed,
+            vtol: self.fw.transition.state(),
+            prearm_ok: fails.is_empty(),
+            prearm_failures: fails,
+            health: self.estimator.estimate().health,
+            battery: None,
+            nav: self.nav_status,
+            throttle: (c[0] + c[1] + c[2]) * (1.0 / 3.0),
+            rc_failsafe: self.rc.short_failsafe,
+        }
+    }
+
+    // ----- inputs -----
+
+    pub fn handle_rc(&mut self, now: Micros, rc: &RcInput, p: &Params) {
+        self.rc.handle(now, rc, p);
+    }
+
+    /// The estimator, to hand it sensor samples (the `Autopilot`'s `handle_*` only).
+    pub(crate) fn estimator_input(&mut self) -> &mut Estimator {
+        &mut self.estimator
+    }
+
+    /// The time of the last ground-station heartbeat (the `Autopilot` passes the GCS side's
+    /// value before each medium task). `None`: never seen, so no GCS failsafe (as ArduPilot).
+    pub fn set_gcs_heartbeat(&mut self, last: Option<Micros>) {
+        self.failsafes.gcs_heartbeat = last;
+    }
+
+    /// The battery monitor's pre-arm check (`None`: passes, or no monitor). The `Autopilot`
+    /// passes it before each task run and each ground command.
+    pub fn set_battery_check(&mut self, block: Option<ArmBlock>) {
+        self.failsafes.battery_block = block;
+    }
+
+    pub(crate) fn outer_period_s(&self) -> f32 {
+        self.clock.outer_period_s
+    }
+
+    // ----- requests -----
+
+    /// Change mode. A fixed-wing mode chosen in hover starts the forward transition, a Q mode
+    /// chosen in FW the back transition (fixed_wing.rs); fixed-wing modes need to be flying.
+    pub fn request_mode(&mut self, now: Micros, mut mode: FlightMode) -> Result<(), ModeError> {
+        let _ = now;
+        if mode == self.mode {
+            return Ok(());
+        }
+        let h = self.estimator.estimate().health;
+        // What the mode needs: a position estimate, a home, to be flying (fixed-wing modes).
+        // QSTABILIZE and QLAND need nothing: the pilot's and the failsafes' way down.
+        let (needs_position, needs_home, needs_flying) = match mode {
+            FlightMode::Manual | FlightMode::Stabilize | FlightMode::Fbwa => (false, false, true),
+            FlightMode::Rtl => (true, true, true),
+            FlightMode::Auto | FlightMode::QRtl => (true, true, false),
+            FlightMode::QLoiter | FlightMode::Guided => (true, false, false),
+            FlightMode::QHover | FlightMode::QStabilize | FlightMode::QLand => {
+                (false, false, false)
+            }
+        };
+        if needs_position && !h.has(Health::HORIZ_POS | Health::VERT_POS) {
+            return Err(ModeError::NeedsPosition);
+        }
+        if needs_home && self.home.is_none() {
+            return Err(ModeError::NeedsHome);
+        }
+        if needs_flying && self.armed && self.landed == LandedState::OnGround {
+            return Err(ModeError::OnGround);
+        }
+        match mode {
+            // In hover near home a transition would overfly it: QRTL (ArduPlane's Q_RTL_MODE 1
+            // lands vertically anyway).
+            FlightMode::Rtl
+                if !self.fw.transition.fw_or_to_fw() && self.home_within_rtl_transition() =>
+            {
+                mode = FlightMode::QRtl;
+                if mode == self.mode {
+                    return Ok(());
+                }
+            }
+            // AUTO (auto.rs) needs a mission besides; it starts from the first item.
+            FlightMode::Auto => {
+                if self.auto.count < 2 {
+                    return Err(ModeError::NeedsMission);
+                }
+                self.auto.restart();
+                let p = self.estimator.estimate().pos_ned_m;
+                self.auto.set_previous_point([p.x, p.y]);
+            }
+            FlightMode::QHover if !h.has(Health::VERT_POS) => {
+                return Err(ModeError::NeedsAltitude);
+            }
+            _ => {}
+        }
+        self.enter_mode(mode);
+        Ok(())
+    }
+
+    /// Arm. `force` skips the pre-arm checks (MAVLink param2 = 21196).
+    pub fn request_arm(&mut self, now: Micros, force: bool) -> Result<(), ArmError> {
+        if self.armed {
+            return Ok(());
+        }
+        if !force {
+            let fails = self.prearm_failures(now);
+            if !fails.is_empty() {
+                for t in fails.texts() {
+                    self.events.push(Severity::Critical, t);
+                }
+                return Err(ArmError::PreArm(fails));
+            }
+        }
+        self.armed = true;
+        self.landed = LandedState::OnGround;
+        self.disarm_idle_s = 0.0;
+        self.targets.takeoff_down_m = None;
+        self.reset_controllers();
+        // ArduPilot sets home where it arms (unless the GCS set one).
+        if self.home.is_none() {
+            self.set_home_here();
+        }
+        self.events.push(Severity::Info, "Arming motors");
+        Ok(())
+    }
+
+    /// Disarm. In the air only with `force`.
+    pub fn request_disarm(&mut self, now: Micros, force: bool) -> Result<(), ArmError> {
+        let _ = now;
+        if !self.armed {
+            return Ok(());
+        }
+        if !force && self.landed != LandedState::OnGround {
+            return Err(ArmError::Flying);
+        }
+        self.disarm("Disarming motors");
+        Ok(())
+    }
+
+    /// VTOL take-off to `alt_m` above home, then hold there (GUIDED, QLOITER or QHOVER).
+    pub fn request_takeoff(&mut self, now: Micros, alt_m: f32) -> Result<(), CommandError> {
+        let _ = now;
+        if !self.armed {
+            return Err(CommandError::NotArmed);
+        }
+        if !matches!(self.mode, FlightMode::Guided | FlightMode::QLoiter | FlightMode::QHover) {
+            return Err(CommandError::WrongMode);
+        }
+        if self.landed != LandedState::OnGround {
+            return Err(CommandError::AlreadyFlying);
+        }
+        if !(TAKEOFF_ALT_MIN_M..=TAKEOFF_ALT_MAX_M).contains(&alt_m) {
+            return Err(CommandError::BadAltitude);
+        }
+        let home_down = self.home.filter(|h| h.resolved).map_or(0.0, |h| h.down_m);
+        let down = home_down - alt_m;
+        self.targets.takeoff_down_m = Some(down);
+        self.landed = LandedState::Takeoff;
+        self.reset_controllers();
+        self.latch_hold();
+        self.events.push(Severity::Info, "Takeoff started");
+        Ok(())
+    }
+
+    /// Vertical landing where the vehicle is (QLAND).
+    pub fn request_land(&mut self, now: Micros) -> Result<(), CommandError> {
+        self.request_mode(now, FlightMode::QLand).map_err(CommandError::Mode)
+    }
+
+    /// Return to launch: in FW, RTL (fly home, back transition, land); in hover, QRTL.
+    pub fn request_rtl(&mut self, now: Micros) -> Result<(), CommandError> {
+        let m = if self.fw.transition.fw_or_to_fw() { FlightMode::Rtl } else { FlightMode::QRtl };
+        self.request_mode(now, m).map_err(CommandError::Mode)
+    }
+
+    // ----- internals shared with the task and stack files -----
+
+    /// Hold the current position, height and heading.
+    fn latch_hold(&mut self) {
+        self.targets.latch(self.estimator.estimate());
+    }
+
+    fn reset_controllers(&mut self) {
+        self.hover.reset();
+        self.land_detector.reset();
+    }
+
+    fn disarm(&mut self, text: &'static str) {
+        self.armed = false;
+        self.landed = LandedState::OnGround;
+        self.targets.takeoff_down_m = None;
+        self.outputs = ActuatorCommands::SAFE;
+        self.fw.reset_on_disarm();
+        self.reset_controllers();
+        self.events.push(Severity::Info, text);
+    }
+
+    fn enter_mode(&mut self, mode: FlightMode) {
+        let holds_point = |m: FlightMode| {
+            matches!(
+                m,
+                FlightMode::QLoiter | FlightMode::Guided | FlightMode::QLand | FlightMode::Auto
+            )
+        };
+        // From one position-holding mode to another the held point stays (QLOITER -> QLAND
+        // lands on the loiter point, not wherever the last gust left the vehicle).
+        let keep = holds_point(self.mode) && holds_point(mode) && !self.targets.stick_h;
+        let (n, e) = (self.targets.north_m, self.targets.east_m);
+        self.mode = mode;
+        // Hold where we are; modes refine their targets in the next outer step.
+        self.latch_hold();
+        if keep {
+            self.targets.north_m = n;
+            self.targets.east_m = e;
+        }
+        if mode != FlightMode::Guided && mode != FlightMode::QLoiter && mode != FlightMode::QHover {
+            self.targets.takeoff_down_m = None;
+            if self.landed == LandedState::Takeoff {
+                self.landed = LandedState::InAir;
+            }
+        }
+        self.events.push(Severity::Info, mode_text(mode));
+        self.transition_for_mode(mode);
+    }
+
+    /// The pre-arm checks now (ARMING_CHECK selects the sensor checks; the mode, throttle,
+    /// RC-failsafe and battery checks always apply).
+    pub fn prearm_failures(&self, now: Micros) -> PreArmFailures {
+        let h = self.estimator.estimate().health;
+        let mask = self.cfg.arming_check;
+        let all = mask & 1 != 0;
+        let on = |bit: u16| all || mask & bit != 0;
+        let mut f = 0u16;
+        if on(16) {
+            if !h.has(Health::GYRO) {
+                f |= PreArmFailures::GYRO;
+            }
+            if !h.has(Health::ACCEL) {
+                f |= PreArmFailures::ACCEL;
+            }
+            if !h.has(Health::ATTITUDE) {
+                f |= PreArmFailures::AHRS;
+            }
+        }
+        if on(2) && !h.has(Health::BARO | Health::VERT_POS) {
+            f |= PreArmFailures::BARO;
+        }
+        if on(4) && !h.has(Health::MAG) {
+            f |= PreArmFailures::COMPASS;
+        }
+        let needs_pos =
+            matches!(self.mode, FlightMode::QLoiter | FlightMode::Guided | FlightMode::Auto);
+        if on(8) && (needs_pos || h.has(Health::GPS_PRESENT)) && !h.has(Health::GPS) {
+            f |= PreArmFailures::GPS;
+        }
+        if needs_pos && !h.has(Health::HORIZ_POS | Health::VERT_POS) {
+            f |= PreArmFailures::POSITION;
+        }
+        if !matches!(
+            self.mode,
+            FlightMode::QStabilize
+                | FlightMode::QHover
+                | FlightMode::QLoiter
+                | FlightMode::Guided
+                | FlightMode::Auto
+        ) {
+            f |= PreArmFailures::MODE;
+        }
+        // The last RC seen decides (no RC at all: ground-station arming, throttle counts low).
+        if self.rc.seen() && self.rc.long_failsafe {
+            f |= PreArmFailures::RC_FAILSAFE;
+        } else if self.rc.seen() && !self.rc.throttle_low(now, self.cfg.fs_short_s) {
+            f |= PreArmFailures::THROTTLE;
+        }
+        f |= match self.failsafes.battery_block {
+            None => 0,
+            Some(ArmBlock::Unhealthy) => PreArmFailures::BATTERY_UNHEALTHY,
+            Some(ArmBlock::LowVoltage) => PreArmFailures::BATTERY_LOW,
+            Some(ArmBlock::Failsafe) => PreArmFailures::BATTERY_FAILSAFE,
+        };
+        PreArmFailures(f)
+    }
+}
+
+/// STATUSTEXT for a mode change (static: no formatting in the core).
+pub fn mode_text(mode: FlightMode) -> &'static str {
+    match mode {
+        FlightMode::Manual => "Mode MANUAL",
+        FlightMode::Stabilize => "Mode STABILIZE",
+        FlightMode::Fbwa => "Mode FBWA",
+        FlightMode::Auto => "Mode AUTO",
+        FlightMode::Rtl => "Mode RTL",
+        FlightMode::Guided => "Mode GUIDED",
+        FlightMode::QStabilize => "Mode QSTABILIZE",
+        FlightMode::QHover => "Mode QHOVER",
+        FlightMode::QLoiter => "Mode QLOITER",
+        FlightMode::QLand => "Mode QLAND",
+        FlightMode::QRtl => "Mode QRTL",
+    }
+}
