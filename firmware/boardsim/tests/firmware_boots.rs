@@ -38,5 +38,7 @@ fn boots_and_sends_heartbeats_on_usart0() {
     // 57600 baud is at most 5760 bytes/s; the firmware's streams use part of it.
     assert!(bytes.len() < 5760 * seconds as usize, "{} bytes", bytes.len());
     let a = mcu.take_awake();
-    assert!(a.awake_cycles > 0 && a.awake_cycles <= seconds * 16_000_000);
+    // The last instruction may end a few cycles past the target.
+    let ran = mcu.cycle();
+    assert!(a.awake_cycles > 0 && a.awake_cycles <= ran, "awake {} of {ran} cycles", a.awake_cycles);
 }
