@@ -14,7 +14,7 @@
 use pacflyer_autopilot::sensors::{BaroSample, GpsFix, GpsFixType, ImuSample, MagSample};
 use pacflyer_autopilot::time::Micros;
 use pacflyer_firmware::shell::{self, Core};
-use pacflyer_firmware::{clock, eeprom::Eeprom, stack, text, usart0};
+use pacflyer_firmware::{clock, eeprom::Eeprom, halt, outputs, stack, text, usart0};
 
 /// Fast-loop period at the default SCHED_FAST_HZ = 100 (thesis app. A).
 const FAST_PERIOD_US: u64 = 10_000;
@@ -30,7 +30,7 @@ fn main() -> ! {
         Some(dp) => dp,
         None => halt(),
     };
-    clock::init(&dp.TC1);
+    clock::init(&dp.TC1, clock::Mode::ClockOnly);
     usart0::init(&dp.USART0);
     // SAFETY: drivers initialised.
     unsafe { avr_device::interrupt::enable() };
@@ -42,6 +42,16 @@ fn main() -> ! {
     // SAFETY: the only call.
     let ap = unsafe { shell::start(Eeprom::new(dp.EEPROM), Micros(0)) };
     let new_ticks = clock::ticks() - t_new;
+    // The board's output update after a step (the timers are stopped here: the compare
+    // writes are only register writes), armed, on the boot commands: motors only, and motors
+    // and servos.
+    let mut out = outputs::Outputs;
+    let cmd = core::hint::black_box(ap.actuators());
+    let t_out = clock::ticks();
+    out.update(&cmd, true, core::hint::black_box(ap.params()), false);
+    let t_mid = clock::ticks();
+    out.update(&cmd, true, core::hint::black_box(ap.params()), true);
+    let (motor_ticks, all_ticks) = (t_mid - t_out, clock::ticks() - t_mid);
 
     // Level and at rest, FRD body axes: the accelerometer reads -g on z.
     let imu = ImuSample { accel_m_s2: [0.0, 0.0, -9.806_65], gyro_rad_s: [0.0; 3] };
@@ -77,6 +87,8 @@ fn main() -> ! {
     text::put_u32("\nfast_period_us=", FAST_PERIOD_US as u32);
     text::put_u32("\niterations=", MEASURED);
     text::put_u32("\nnew_cycles=", new_ticks as u32 * clock::CYCLES_PER_TICK);
+    text::put_u32("\noutputs_motors_cycles=", motor_ticks as u32 * clock::CYCLES_PER_TICK);
+    text::put_u32("\noutputs_all_cycles=", all_ticks as u32 * clock::CYCLES_PER_TICK);
     stats[1].print("odd");
     stats[0].print("even");
     all.print("all");
@@ -184,19 +196,4 @@ impl Stats {
         text::put(name);
         text::put_u32("_max_cycles=", self.max);
     }
-}
-
-/// Interrupts off and sleep: simavr ends the simulation here.
-fn halt() -> ! {
-    avr_device::interrupt::disable();
-    loop {
-        avr_device::asm::sleep();
-    }
-}
-
-#[panic_handler]
-fn panic(_: &core::panic::PanicInfo) -> ! {
-    text::put("\npanic\n");
-    usart0::flush();
-    halt()
 }
