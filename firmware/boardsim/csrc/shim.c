@@ -1,9 +1,10 @@
 /*
  * The C side of pacflyer-boardsim: everything that needs simavr's struct fields or macros.
  *
- * It loads the ELF into an ATmega2560, replaces two of simavr 1.6's peripheral timings that
- * are not the chip's (the SPI master takes 100 us per byte whatever the clock; the idle CPU
- * sleeps in wall-clock time), forwards the bus and pin events to the Rust models through
+ * It loads the ELF into an ATmega2560, replaces what of simavr 1.6's peripherals is not the
+ * chip's (the SPI master takes 100 us per byte whatever the clock; the TWI master reports
+ * wrong status codes and ignores the bit rate; the idle CPU sleeps in wall-clock time),
+ * forwards the bus and pin events to the Rust models through
  * `bs_hooks`, and counts the cycles the CPU is awake (the load the firmware's own loop
  * causes, interrupts included).
  *
@@ -52,7 +53,12 @@ typedef struct bs_board {
 	bs_hooks hooks;
 	avr_spi_t *spi;
 	uint8_t spi_mosi;
-	avr_irq_t *twi_in;
+	avr_twi_t *twi;
+	uint8_t twi_op;    /* the bus step running (TWOP_*) */
+	uint8_t twi_bus;   /* TWS_*: what the master holds the bus for */
+	uint8_t twi_addr;  /* the last address byte sent (7-bit address << 1 | read) */
+	uint8_t twi_read_ack;
+	uint8_t twi_start_after_stop;
 	uint8_t uart_room[4]; /* the USART's receive FIFO takes bytes (simavr's XON/XOFF) */
 	bs_awake awake;
 	uint64_t span_start;
@@ -120,19 +126,190 @@ static uint8_t spi_read(avr_t *avr, avr_io_addr_t addr, void *param)
 	return v;
 }
 
-/* ---- TWI slave side ---- */
+/* ---- TWI master with the chip's protocol and timing ---- */
 
-static void twi_hook(struct avr_irq_t *irq, uint32_t value, void *param)
+/*
+ * simavr 1.6's TWI master reports status 0x28 (data sent) instead of 0x18 (SLA+W acknowledged)
+ * when TWDR was written before the address is sent, which every driver does (datasheet
+ * ATmega2560 section 24.6), and it times the bus at 1 us per bit whatever TWBR says. So the
+ * board replaces it with the datasheet's master-mode state machine: TWCR, TWDR and TWSR are
+ * the chip's registers, TWINT (and the TWI interrupt) is simavr's vector, and every bus step
+ * takes its SCL periods at the clock TWBR and TWPS set. The board's slaves answer through
+ * `hooks.twi_event` (START with the address byte, WRITE, READ, STOP; simavr's message bits).
+ */
+
+#define TW_TWIE 0x01
+#define TW_TWEN 0x04
+#define TW_TWWC 0x08
+#define TW_TWSTO 0x10
+#define TW_TWSTA 0x20
+#define TW_TWEA 0x40
+#define TW_TWINT 0x80
+
+enum { TWS_IDLE, TWS_STARTED, TWS_MT, TWS_MR }; /* bus state of the master */
+enum { TWOP_NONE, TWOP_START, TWOP_SLA, TWOP_WRITE, TWOP_READ, TWOP_STOP };
+
+static uint32_t twi_scl_cycles(bs_board *b)
+{
+	avr_t *avr = b->avr;
+	static const uint32_t pre[4] = {1, 4, 16, 64};
+	uint32_t twbr = avr->data[b->twi->r_twbr];
+	return 16 + 2 * twbr * pre[avr->data[b->twi->r_twsr] & 3];
+}
+
+static void twi_status(bs_board *b, uint8_t status)
+{
+	avr_t *avr = b->avr;
+	avr->data[b->twi->r_twsr] = (status & 0xF8) | (avr->data[b->twi->r_twsr] & 3);
+}
+
+static uint32_t twi_slave(bs_board *b, uint8_t msg, uint8_t addr, uint8_t data)
+{
+	return b->hooks.twi_event(b->hooks.ctx, msg, addr, data);
+}
+
+/* The bus step that was started ends: status, data, TWINT. */
+static avr_cycle_count_t twi_step_done(avr_t *avr, avr_cycle_count_t when, void *param)
 {
 	bs_board *b = param;
-	(void)irq;
-	avr_twi_msg_irq_t m;
-	m.u.v = value;
-	uint32_t r = b->hooks.twi_event(b->hooks.ctx, m.u.twi.msg, m.u.twi.addr, m.u.twi.data);
-	if (r & 0x100)
-		avr_raise_irq(b->twi_in, avr_twi_irq_msg(TWI_COND_ACK, m.u.twi.addr, 1));
-	if (r & 0x200)
-		avr_raise_irq(b->twi_in, avr_twi_irq_msg(TWI_COND_READ, m.u.twi.addr, r & 0xFF));
+	(void)when;
+	uint8_t op = b->twi_op;
+	b->twi_op = TWOP_NONE;
+	uint8_t twdr = avr->data[b->twi->r_twdr];
+	switch (op) {
+	case TWOP_START:
+		twi_status(b, b->twi_bus == TWS_IDLE ? 0x08 : 0x10);
+		b->twi_bus = TWS_STARTED;
+		break;
+	case TWOP_SLA: {
+		int ack = (twi_slave(b, TWI_COND_START, twdr, 0) & 0x100) != 0;
+		b->twi_addr = twdr;
+		if (twdr & 1) {
+			b->twi_bus = TWS_MR;
+			twi_status(b, ack ? 0x40 : 0x48);
+		} else {
+			b->twi_bus = TWS_MT;
+			twi_status(b, ack ? 0x18 : 0x20);
+		}
+		break;
+	}
+	case TWOP_WRITE: {
+		int ack = (twi_slave(b, TWI_COND_WRITE, b->twi_addr, twdr) & 0x100) != 0;
+		twi_status(b, ack ? 0x28 : 0x30);
+		break;
+	}
+	case TWOP_READ: {
+		int master_ack = b->twi_read_ack;
+		uint32_t r = twi_slave(b, TWI_COND_READ | (master_ack ? TWI_COND_ACK : 0), b->twi_addr, 0);
+		/* Nobody drives SDA: the master reads the pull-ups. */
+		avr->data[b->twi->r_twdr] = (r & 0x200) ? (uint8_t)r : 0xFF;
+		twi_status(b, master_ack ? 0x50 : 0x58);
+		break;
+	}
+	case TWOP_STOP:
+		/* TWSTO clears when the STOP is on the bus; TWINT is not set (datasheet 24.9.2). */
+		avr->data[b->twi->r_twcr] &= ~TW_TWSTO;
+		twi_status(b, 0xF8);
+		if (b->twi_start_after_stop) {
+			b->twi_start_after_stop = 0;
+			b->twi_op = TWOP_START;
+			return avr->cycle + twi_scl_cycles(b);
+		}
+		return 0;
+	default:
+		return 0;
+	}
+	avr_raise_interrupt(avr, &b->twi->twi);
+	return 0;
+}
+
+/* TWINT low, and the interrupt no longer pending (simavr's TWI vector is "sticky": serving the
+ * interrupt leaves TWINT set, as on the chip, so clearing the vector leaves it too). */
+static void twi_clear_twint(bs_board *b)
+{
+	avr_clear_interrupt(b->avr, &b->twi->twi);
+	b->avr->data[b->twi->r_twcr] &= ~TW_TWINT;
+}
+
+static void twi_begin(bs_board *b, uint8_t op, uint32_t scl_periods)
+{
+	b->twi_op = op;
+	avr_cycle_timer_register(b->avr, scl_periods * twi_scl_cycles(b), twi_step_done, b);
+}
+
+static void twcr_write(avr_t *avr, avr_io_addr_t addr, uint8_t v, void *param)
+{
+	bs_board *b = param;
+	uint8_t old = avr->data[addr];
+	/* TWINT is cleared by writing one to it; writing zero leaves it; TWWC is read-only. */
+	uint8_t keep = old & (TW_TWINT | TW_TWWC);
+	avr->data[addr] = (v & ~(TW_TWINT | TW_TWWC)) | keep;
+	if (!(v & TW_TWEN)) {
+		/* Disabling the unit ends any transfer at once. */
+		avr_cycle_timer_cancel(avr, twi_step_done, b);
+		b->twi_op = TWOP_NONE;
+		b->twi_bus = TWS_IDLE;
+		avr->data[addr] &= ~(TW_TWSTO | TW_TWSTA);
+		twi_clear_twint(b);
+		twi_status(b, 0xF8);
+		return;
+	}
+	if (!(v & TW_TWINT) || b->twi_op != TWOP_NONE)
+		return; /* TWINT not cleared (or the bus is busy): no new bus step */
+	if (!(old & TW_TWINT) && b->twi_bus != TWS_IDLE)
+		return; /* a step is only started from a TWINT-set state, or on a free bus */
+	twi_clear_twint(b);
+	if (v & TW_TWSTO) {
+		if (b->twi_bus != TWS_IDLE)
+			twi_slave(b, TWI_COND_STOP, b->twi_addr, 0);
+		b->twi_bus = TWS_IDLE;
+		b->twi_start_after_stop = (v & TW_TWSTA) != 0;
+		twi_begin(b, TWOP_STOP, 1);
+		return;
+	}
+	if (v & TW_TWSTA) {
+		twi_begin(b, TWOP_START, 1);
+		return;
+	}
+	switch (b->twi_bus) {
+	case TWS_STARTED:
+		twi_begin(b, TWOP_SLA, 9);
+		break;
+	case TWS_MT:
+		twi_begin(b, TWOP_WRITE, 9);
+		break;
+	case TWS_MR:
+		b->twi_read_ack = (v & TW_TWEA) != 0;
+		twi_begin(b, TWOP_READ, 9);
+		break;
+	default:
+		break;
+	}
+}
+
+static void twdr_write(avr_t *avr, avr_io_addr_t addr, uint8_t v, void *param)
+{
+	bs_board *b = param;
+	/* Written while a step runs (TWINT low during a transfer): a write collision. */
+	if (b->twi_op != TWOP_NONE && !(avr->data[b->twi->r_twcr] & TW_TWINT)) {
+		avr->data[b->twi->r_twcr] |= TW_TWWC;
+		return;
+	}
+	avr->data[b->twi->r_twcr] &= ~TW_TWWC;
+	avr->data[addr] = v;
+}
+
+static uint8_t twdr_read(avr_t *avr, avr_io_addr_t addr, void *param)
+{
+	(void)param;
+	return avr->data[addr];
+}
+
+static void twsr_write(avr_t *avr, avr_io_addr_t addr, uint8_t v, void *param)
+{
+	(void)param;
+	/* Only the prescaler bits are writable. */
+	avr->data[addr] = (avr->data[addr] & 0xF8) | (v & 3);
 }
 
 /* ---- UARTs ---- */
@@ -222,9 +399,28 @@ bs_board *bs_open(const uint8_t *flash, uint32_t flash_len, const uint8_t *eepro
 	avr->io[a].r.c = spi_read;
 	avr->io[a].r.param = b;
 
-	b->twi_in = avr_io_getirq(avr, AVR_IOCTL_TWI_GETIRQ(0), TWI_IRQ_INPUT);
-	avr_irq_register_notify(avr_io_getirq(avr, AVR_IOCTL_TWI_GETIRQ(0), TWI_IRQ_OUTPUT),
-				twi_hook, b);
+	/* simavr's TWI module owns TWCR's handler: keep its registers and vector, replace the
+	 * state machine (see "TWI master" above). */
+	avr_io_addr_t twcr = 0xBC; /* TWCR's data-space address on the ATmega2560 */
+	avr_io_addr_t tc = AVR_DATA_TO_IO(twcr);
+	b->twi = (avr_twi_t *)avr->io[tc].w.param;
+	if (!b->twi || b->twi->r_twcr != twcr) {
+		snprintf(err, errlen, "simavr's TWI module is not where expected");
+		free(b);
+		return NULL;
+	}
+	avr->io[tc].w.c = twcr_write;
+	avr->io[tc].w.param = b;
+	avr_io_addr_t td = AVR_DATA_TO_IO(b->twi->r_twdr);
+	avr->io[td].w.c = twdr_write;
+	avr->io[td].w.param = b;
+	avr->io[td].r.c = twdr_read;
+	avr->io[td].r.param = b;
+	avr_io_addr_t ts = AVR_DATA_TO_IO(b->twi->r_twsr);
+	avr->io[ts].w.c = twsr_write;
+	avr->io[ts].w.param = b;
+	avr->data[b->twi->r_twsr] = 0xF8;
+	avr->data[b->twi->r_twdr] = 0xFF;
 
 	for (int u = 0; u < 4; u++) {
 		char name = '0' + u;

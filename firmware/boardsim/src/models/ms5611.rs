@@ -16,11 +16,11 @@ const SERIAL_WORD: u16 = 0x5A30;
 /// Maximum conversion time per OSR (256, 512, 1024, 2048, 4096), microseconds.
 pub const CONVERSION_US: [u64; 5] = [600, 1170, 2280, 4540, 9040];
 
-/// CRC-4 of the 8 PROM words as AN520 computes it (over the words with the CRC nibble,
-/// the low 4 bits of word 7, zeroed).
+/// CRC-4 of the 8 PROM words as AN520 computes it: over the 16 bytes, high byte first, with
+/// word 7's whole low byte (the CRC nibble and the 4 bits above it) taken as 0.
 pub fn crc4(prom: &[u16; 8]) -> u8 {
     let mut words = *prom;
-    words[7] &= 0xFFF0;
+    words[7] &= 0xFF00;
     let mut rem: u16 = 0;
     for cnt in 0..16 {
         let w = words[cnt >> 1];
@@ -249,6 +249,10 @@ mod tests {
         // AN520's example PROM (0x3132 ... 0x4500) has CRC 0xB.
         let prom = [0x3132, 0x3334, 0x3536, 0x3738, 0x3940, 0x4142, 0x4344, 0x4500];
         assert_eq!(crc4(&prom), 0x0B);
+        // Bits 4..7 of word 7 are outside the sum, as AN520's code zeroes the whole low byte.
+        let mut serial = prom;
+        serial[7] |= 0x30;
+        assert_eq!(crc4(&serial), 0x0B);
     }
 
     #[test]
