@@ -54,6 +54,9 @@ typedef struct bs_board {
 	avr_spi_t *spi;
 	uint8_t spi_mosi;
 	avr_twi_t *twi;
+	avr_adc_t *adc;
+	avr_io_read_t adcl_read_simavr;
+	uint16_t adc_mv[16]; /* the voltage on each ADC input, millivolts */
 	uint8_t twi_op;    /* the bus step running (TWOP_*) */
 	uint8_t twi_bus;   /* TWS_*: what the master holds the bus for */
 	uint8_t twi_addr;  /* the last address byte sent (7-bit address << 1 | read) */
@@ -312,6 +315,64 @@ static void twsr_write(avr_t *avr, avr_io_addr_t addr, uint8_t v, void *param)
 	avr->data[addr] = (avr->data[addr] & 0xF8) | (v & 3);
 }
 
+/* ---- ADC inputs 8-15 ---- */
+
+/*
+ * simavr 1.6 keeps the input voltages of ADC0..ADC7 only (`adc_values[8]`), yet its
+ * ATmega2560 mux table selects ADC8..ADC15 (MUX5) and reads them past that array, so a
+ * conversion of ADC12 or ADC13 (the power module) returns whatever memory follows, clipped to
+ * 1023. The board therefore keeps all 16 input voltages itself and answers the data-register
+ * reads of single-ended conversions of ADC8..ADC15 with simavr's own scaling of ADC0..ADC7
+ * (Vin x 1023 / Vref); every other mux mode (differential, bandgap, ground) is left to
+ * simavr.
+ */
+
+static uint8_t adcl_read(avr_t *avr, avr_io_addr_t addr, void *param)
+{
+	bs_board *b = param;
+	avr_adc_t *p = b->adc;
+	if (p->read_status)
+		return avr->data[addr];
+	uint8_t muxi = avr_regbit_get_array(avr, p->mux, ARRAY_SIZE(p->mux));
+	avr_adc_mux_t mux = p->muxmode[muxi];
+	if (mux.kind != ADC_MUX_SINGLE || mux.src < 8)
+		return b->adcl_read_simavr(avr, addr, p);
+	uint8_t refi = avr_regbit_get_array(avr, p->ref, ARRAY_SIZE(p->ref));
+	uint32_t ref = p->ref_values[refi];
+	uint32_t vref;
+	switch (ref) {
+	case ADC_VREF_VCC:
+		vref = avr->vcc;
+		break;
+	case ADC_VREF_AREF:
+		vref = avr->aref;
+		break;
+	case ADC_VREF_AVCC:
+		vref = avr->avcc;
+		break;
+	default:
+		vref = ref;
+	}
+	uint32_t reg = vref ? (uint32_t)b->adc_mv[mux.src & 15] * 0x3FF / vref : 0x3FF;
+	if (reg > 0x3FF)
+		reg = 0x3FF;
+	if (avr_regbit_get(avr, p->adlar))
+		reg <<= 6;
+	avr->data[p->r_adcl] = reg;
+	avr->data[p->r_adch] = reg >> 8;
+	p->read_status = 1;
+	return avr->data[addr];
+}
+
+static uint8_t adch_read(avr_t *avr, avr_io_addr_t addr, void *param)
+{
+	bs_board *b = param;
+	if (b->adc->read_status == 0)
+		adcl_read(avr, b->adc->r_adcl, b);
+	b->adc->read_status = 2;
+	return avr->data[addr];
+}
+
 /* ---- UARTs ---- */
 
 static void uart_out_hook(struct avr_irq_t *irq, uint32_t value, void *param)
@@ -422,6 +483,20 @@ bs_board *bs_open(const uint8_t *flash, uint32_t flash_len, const uint8_t *eepro
 	avr->data[b->twi->r_twsr] = 0xF8;
 	avr->data[b->twi->r_twdr] = 0xFF;
 
+	avr_io_addr_t adcsra = 0x7A; /* ADCSRA's data-space address on the ATmega2560 */
+	b->adc = (avr_adc_t *)avr->io[AVR_DATA_TO_IO(adcsra)].w.param;
+	if (!b->adc || b->adc->r_adcsra != adcsra) {
+		snprintf(err, errlen, "simavr's ADC module is not where expected");
+		free(b);
+		return NULL;
+	}
+	avr_io_addr_t al = AVR_DATA_TO_IO(b->adc->r_adcl), ah = AVR_DATA_TO_IO(b->adc->r_adch);
+	b->adcl_read_simavr = avr->io[al].r.c;
+	avr->io[al].r.c = adcl_read;
+	avr->io[al].r.param = b;
+	avr->io[ah].r.c = adch_read;
+	avr->io[ah].r.param = b;
+
 	for (int u = 0; u < 4; u++) {
 		char name = '0' + u;
 		uint32_t flags = 0;
@@ -507,7 +582,9 @@ uint32_t bs_uart_ubrr(bs_board *b, uint8_t uart, int *u2x)
 /* Millivolts on ADC input `channel` (0..15). */
 void bs_adc_in(bs_board *b, uint8_t channel, uint32_t millivolts)
 {
-	avr_raise_irq(avr_io_getirq(b->avr, AVR_IOCTL_ADC_GETIRQ, channel), millivolts);
+	b->adc_mv[channel & 15] = millivolts > 0xFFFF ? 0xFFFF : millivolts;
+	if (channel < 8)
+		avr_raise_irq(avr_io_getirq(b->avr, AVR_IOCTL_ADC_GETIRQ, channel), millivolts);
 }
 
 int bs_eeprom(bs_board *b, uint8_t *buf, uint32_t len, int write)

@@ -40,5 +40,76 @@ fn boots_and_sends_heartbeats_on_usart0() {
     let a = mcu.take_awake();
     // The last instruction may end a few cycles past the target.
     let ran = mcu.cycle();
-    assert!(a.awake_cycles > 0 && a.awake_cycles <= ran, "awake {} of {ran} cycles", a.awake_cycles);
+    assert!(
+        a.awake_cycles > 0 && a.awake_cycles <= ran,
+        "awake {} of {ran} cycles",
+        a.awake_cycles
+    );
+}
+
+/// The payload of a whole frame, zero-padded to `len` (MAVLink 2 trims trailing zeros).
+fn payload(f: &[u8], len: usize) -> Vec<u8> {
+    let start = if f[0] == 0xFD { 10 } else { 6 };
+    let mut p = f[start..start + f[1] as usize].to_vec();
+    p.resize(len.max(p.len()), 0);
+    p
+}
+
+/// The board at rest on a bench: the firmware finds every sensor, and the power module's
+/// voltage and current arrive scaled as the parameters say.
+#[test]
+fn every_sensor_is_found_and_the_power_module_is_read() {
+    use pacflyer_autopilot::sensors::{
+        AirspeedSample, BaroSample, BatterySample, ImuSample, MagSample,
+    };
+    use pacflyer_sitl::hil::SensorSet;
+    let mut mcu = Mcu::load(&elf(), Board::new()).expect("load");
+    let rest = SensorSet {
+        imu: Some(ImuSample { accel_m_s2: [0.0, 0.0, -9.81], gyro_rad_s: [0.0; 3] }),
+        mag: Some(MagSample { field_gauss: [0.21, 0.0, 0.43] }),
+        baro: Some(BaroSample { pressure_pa: 95_000.0, temperature_c: 20.0 }),
+        airspeed: Some(AirspeedSample { diff_pressure_pa: 0.0, temperature_c: 20.0 }),
+    };
+    let battery = BatterySample { voltage_v: 16.0, current_a: Some(5.0), ..Default::default() };
+    mcu.with(|b, chip| {
+        b.attach(chip);
+        b.set_sensors(chip, &rest);
+        b.set_battery(chip, &battery);
+    });
+    // The airspeed sensor's zero takes the first second of samples after the set-up.
+    let seconds = 4;
+    mcu.run_until(seconds * 1_000_000 * CYCLES_PER_US).expect("firmware runs");
+    let bytes = mcu.with(|b, _| std::mem::take(&mut b.telemetry_out));
+    let mut texts = Vec::new();
+    let mut status = None;
+    let mut split = FrameSplitter::new(common_crc_extra);
+    split.push(&bytes, &mut |c| {
+        if let Chunk::Frame(f) = c {
+            match message_id(f) {
+                Some(253) => {
+                    let p = payload(f, 51);
+                    let text: Vec<u8> = p[1..51].iter().copied().take_while(|&b| b != 0).collect();
+                    texts.push(String::from_utf8_lossy(&text).into_owned());
+                }
+                Some(1) => status = Some(payload(f, 31)),
+                _ => {}
+            }
+        }
+    });
+    for part in ["MPU6000", "MS5611", "HMC5883L"] {
+        assert!(!texts.iter().any(|t| t.contains(part)), "{part} reported: {texts:?}");
+    }
+    let s = status.expect("a SYS_STATUS");
+    let word = |o: usize| u32::from_le_bytes([s[o], s[o + 1], s[o + 2], s[o + 3]]);
+    let (present, health) = (word(0), word(8));
+    // MAV_SYS_STATUS_SENSOR 3D gyro, 3D accel, 3D mag, absolute pressure. (Differential
+    // pressure follows once the core's own airspeed calibration is through, after 4 s.)
+    let sensors = 0x01 | 0x02 | 0x04 | 0x08;
+    assert_eq!(present & sensors, sensors, "present {present:#x}; texts {texts:?}");
+    assert_eq!(health & sensors, sensors, "healthy {health:#x}; texts {texts:?}");
+    let mv = u16::from_le_bytes([s[14], s[15]]);
+    let ca = i16::from_le_bytes([s[16], s[17]]);
+    // 10-bit ADC at 5 V: one count is 49 mV of battery (x10.1) and 83 mA (x17 A/V).
+    assert!((15_900..=16_100).contains(&mv), "battery {mv} mV");
+    assert!((450..=550).contains(&ca), "current {ca} x 10 mA");
 }
