@@ -101,12 +101,18 @@ class BoardSim:
                 self.proc.wait(timeout=5)
 
 
+# The first HEARTBEAT, wall seconds: the simulator runs below real time (0.2-0.4x on two busy
+# cores), and the shell accepts a TCP client only after some 40 s of wall time when its loop
+# runs behind real time (firmware/README.md, known problems).
+FIRST_HEARTBEAT_S = 150.0
+
+
 @pytest.fixture
 def boardsim(boardsim_exe, firmware_elf, tmp_path):
     require_fit(firmware_elf)
     b = BoardSim(boardsim_exe, firmware_elf, tmp_path)
     try:
-        hb = b.recv("HEARTBEAT", cond=lambda m: m.get_srcComponent() == 1)
+        hb = b.recv("HEARTBEAT", timeout=FIRST_HEARTBEAT_S, cond=lambda m: m.get_srcComponent() == 1)
         assert hb is not None, f"no HEARTBEAT from the firmware:\n{b.output()}"
         b.target = (hb.get_srcSystem(), hb.get_srcComponent())
         yield b
@@ -145,7 +151,8 @@ def test_parameter_set_survives_a_restart_in_the_eeprom_file(boardsim_exe, firmw
     name, default, _, _, new = pick_param(param_table())
     b = BoardSim(boardsim_exe, firmware_elf, tmp_path)
     try:
-        assert b.recv("HEARTBEAT", cond=lambda m: m.get_srcComponent() == 1) is not None, b.output()
+        assert b.recv("HEARTBEAT", timeout=FIRST_HEARTBEAT_S,
+                      cond=lambda m: m.get_srcComponent() == 1) is not None, b.output()
         b.target = (1, 1)
         b.mav.mav.param_set_send(1, 1, name.encode(), new, mav.MAV_PARAM_TYPE_REAL32)
         ack = b.recv("PARAM_VALUE", cond=lambda m: m.param_id == name)
@@ -155,7 +162,8 @@ def test_parameter_set_survives_a_restart_in_the_eeprom_file(boardsim_exe, firmw
         b.close()
     b = BoardSim(boardsim_exe, firmware_elf, tmp_path, wipe=False)
     try:
-        assert b.recv("HEARTBEAT", cond=lambda m: m.get_srcComponent() == 1) is not None, b.output()
+        assert b.recv("HEARTBEAT", timeout=FIRST_HEARTBEAT_S,
+                      cond=lambda m: m.get_srcComponent() == 1) is not None, b.output()
         b.target = (1, 1)
         got = read_param(b, name)
         assert got is not None, b.output()
