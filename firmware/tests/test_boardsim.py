@@ -102,9 +102,8 @@ class BoardSim:
 
 
 # The first HEARTBEAT, wall seconds: the simulator runs below real time (0.2-0.4x on two busy
-# cores), and the shell accepts a TCP client only after some 40 s of wall time when its loop
-# runs behind real time (firmware/README.md, known problems).
-FIRST_HEARTBEAT_S = 150.0
+# cores) and the firmware's first one comes after its sensor set-up.
+FIRST_HEARTBEAT_S = 60.0
 
 
 @pytest.fixture
@@ -142,6 +141,10 @@ def test_param_list_through_the_simulated_telemetry_port(boardsim):
     for index, (name, default, _, _) in enumerate(table):
         got_name, got_value, _ = values[index]
         assert got_name == name
+        if name == "ARSPD_OFFSET":
+            # Measured at boot from the airspeed sensor's zero (2.5 V on the simulated ADC0).
+            assert got_value == pytest.approx(2.5, abs=2 * 5 / 1024), name
+            continue
         assert got_value == pytest.approx(default, rel=1e-6, abs=1e-6), name
 
 

@@ -369,6 +369,16 @@ impl<C: SitlCore> Shell<C> {
                     }
                 }
             }
+            // The select above prefers the plant, whose answer is often there before it is
+            // polled (a core slower than real time, or as fast as possible, never waits for
+            // it or for the wall clock): the link events that are ready are served here, in
+            // the same budget, or a ground station would never be heard.
+            while self.has_budget() {
+                match self.link_rx.try_recv() {
+                    Ok(ev) => self.budgeted_link_event(ev),
+                    Err(_) => break,
+                }
+            }
             let (busy_from, step_from) = (Instant::now(), prev_now);
             self.core.update(self.now);
             self.flush();
