@@ -14,6 +14,13 @@ stage "format and lint"
 cargo fmt --all -- --check
 cargo clippy --workspace --all-targets -- -D warnings
 
+stage "firmware for the ArduPilot Mega 2.5 (ATmega2560): lint, build, size, cycles, QEMU/simavr tests"
+(cd firmware && cargo fmt -- --check && cargo clippy --release --all-targets -- -D warnings \
+    && cargo build --release && ./size-report.py --report-only && ./bench.py --if-fits)
+# Before the cargo stage: the board simulator's tests (firmware/boardsim, in both) run the
+# release ELF built here.
+python3 -m pytest -q -rxX firmware/tests
+
 stage "unit, in-process flight and end-to-end tests (cargo)"
 cargo test --workspace 2>&1 | tee /tmp/pacflyer-cargo-test.log
 # One closing line for the CI reader: totals across all test binaries.
@@ -22,11 +29,6 @@ awk '/^test result:/ {p+=$4; f+=$6} END {printf "cargo tests: %d passed, %d fail
 stage "autopilot core for the ATmega2560 (avr-none)"
 (cd autopilot && RUSTFLAGS="-C target-cpu=atmega2560" cargo +nightly build --release --lib \
     --no-default-features --target avr-none -Z build-std=core)
-
-stage "firmware for the ArduPilot Mega 2.5 (ATmega2560): lint, build, size, cycles, QEMU/simavr tests"
-(cd firmware && cargo fmt -- --check && cargo clippy --release --all-targets -- -D warnings \
-    && cargo build --release && ./size-report.py --report-only && ./bench.py --if-fits)
-python3 -m pytest -q -rxX firmware/tests
 
 stage "SITL end-to-end: the real processes with pymavlink, MAVSDK 4 and MAVProxy"
 # `cargo test --workspace` already built target/debug/pacflyer-sitl (test profile, opt-level 2)

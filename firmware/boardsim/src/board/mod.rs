@@ -261,7 +261,7 @@ fn push_queue(chip: &Chip, uart: u8, q: &mut VecDeque<u8>) {
 impl Peripherals for Board {
     fn spi_exchange(&mut self, chip: &Chip, mosi: u8) -> u8 {
         self.stats.spi_bytes += 1;
-        let miso = match (self.mpu_cs_low, self.baro_cs_low) {
+        match (self.mpu_cs_low, self.baro_cs_low) {
             (true, false) => {
                 let m = self.mpu.exchange(mosi);
                 self.drive_mpu_int(chip);
@@ -277,8 +277,7 @@ impl Peripherals for Board {
                 self.stats.spi_both_selected += 1;
                 self.mpu.exchange(mosi) & self.baro.exchange(chip.micros(), mosi)
             }
-        };
-        miso
+        }
     }
 
     fn twi_event(&mut self, _chip: &Chip, ev: TwiEvent) -> TwiReply {

@@ -57,7 +57,7 @@ mod tests {
         assert_eq!(period, FRAME_US);
         assert!(period - rises[8] >= MIN_SYNC_US);
         let longest = [MAX_US; 8];
-        let last_rise = frame_edges(&longest).iter().filter(|x| x.1).last().unwrap().0;
+        let last_rise = frame_edges(&longest).iter().rfind(|x| x.1).unwrap().0;
         assert!(frame_period_us(&longest) - last_rise >= MIN_SYNC_US);
     }
 }
