@@ -27,6 +27,7 @@ pub mod mission_runner;
 mod mission_runner_tests;
 pub mod plant_child;
 pub mod plant_link;
+pub mod process;
 pub mod run;
 #[cfg(test)]
 mod run_tests;

@@ -9,43 +9,13 @@ use pacflyer_boardsim::cli::{BoardCli, Command};
 use pacflyer_boardsim::core::{BoardCore, BoardReport, RcUdp, ReportHandle};
 use pacflyer_sitl::app;
 use pacflyer_sitl::cli::exit;
-
-/// Options of the plant, parsed the way `pacflyer-plant` parses them.
-#[derive(Parser)]
-#[command(name = "pacflyer-boardsim plant")]
-struct PlantCli {
-    #[command(flatten)]
-    opts: pacflyer_plant::server::Options,
-}
-
-fn init_tracing() {
-    use tracing_subscriber::filter::{LevelFilter, Targets};
-    use tracing_subscriber::prelude::*;
-    let filter = std::env::var("RUST_LOG")
-        .ok()
-        .and_then(|s| s.parse::<Targets>().ok())
-        .unwrap_or_else(|| Targets::new().with_default(LevelFilter::INFO));
-    let ansi = std::env::var_os("NO_COLOR").is_none()
-        && std::io::IsTerminal::is_terminal(&std::io::stderr());
-    tracing_subscriber::registry()
-        .with(tracing_subscriber::fmt::layer().with_writer(std::io::stderr).with_ansi(ansi))
-        .with(filter)
-        .init();
-}
+use pacflyer_sitl::process::{init_tracing, run_plant};
 
 fn main() -> ExitCode {
     let cli = BoardCli::parse();
     init_tracing();
     if let Some(Command::Plant { args }) = &cli.command {
-        let argv = std::iter::once("pacflyer-boardsim plant".into()).chain(args.iter().cloned());
-        let plant = PlantCli::parse_from(argv);
-        return match pacflyer_plant::server::run(&plant.opts) {
-            Ok(_) => ExitCode::SUCCESS,
-            Err(e) => {
-                tracing::error!("plant: {e}");
-                ExitCode::FAILURE
-            }
-        };
+        return run_plant("pacflyer-boardsim", args);
     }
     let shell_cli = match cli.shell_cli() {
         Ok(c) => c,
