@@ -14,7 +14,7 @@ import time
 import pytest
 from conftest import require_fit
 from pymavlink import mavutil
-from test_firmware_qemu import fetch_all_params, param_table, pick_param, read_param
+from test_firmware_qemu import fetch_all_params, param_table, pick_param, read_param, recv_until
 
 REPO = pathlib.Path(__file__).resolve().parents[2]
 mav = mavutil.mavlink
@@ -82,12 +82,7 @@ class BoardSim:
         return self.log.read().decode("utf-8", "replace")
 
     def recv(self, mtype, timeout=20.0, cond=None):
-        deadline = time.monotonic() + timeout
-        while time.monotonic() < deadline:
-            m = self.mav.recv_match(type=mtype, blocking=True, timeout=0.2)
-            if m is not None and (cond is None or cond(m)):
-                return m
-        return None
+        return recv_until(self.mav, mtype, timeout, cond)
 
     def close(self):
         if self.mav is not None:

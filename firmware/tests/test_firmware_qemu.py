@@ -69,6 +69,15 @@ def free_port():
         return s.getsockname()[1]
 
 
+def recv_until(mav, mtype, timeout, cond=None):
+    """The first message of ``mtype`` (and ``cond``) within ``timeout`` seconds, or None."""
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        m = mav.recv_match(type=mtype, blocking=True, timeout=0.2)
+        if m is not None and (cond is None or cond(m)):
+            return m
+    return None
+
 class Board:
     """One qemu-system-avr process with the firmware, and a pymavlink connection to USART0."""
 
@@ -102,12 +111,7 @@ class Board:
         )
 
     def recv(self, mtype, timeout=MSG_TIMEOUT_S, cond=None):
-        deadline = time.monotonic() + timeout
-        while time.monotonic() < deadline:
-            m = self.mav.recv_match(type=mtype, blocking=True, timeout=0.2)
-            if m is not None and (cond is None or cond(m)):
-                return m
-        return None
+        return recv_until(self.mav, mtype, timeout, cond)
 
     def close(self):
         try:
