@@ -409,19 +409,11 @@ fn pvt(itow: u32, f: &GpsFix) -> Vec<u8> {
 
 /// UTC of a time of week in [`GPS_WEEK`] (leap seconds ignored: 18 s in that era).
 fn utc_of(itow_ms: u32) -> (u16, u8, u8, u8, u8, u8) {
-    // GPS epoch 1980-01-06; days since then to the civil date (H. Hinnant's algorithm).
+    // GPS epoch 1980-01-06.
     let secs = GPS_WEEK as i64 * 604_800 + (itow_ms / 1000) as i64 - 18;
     let days = secs.div_euclid(86_400) + 3_657; // 1970-01-01 to 1980-01-06
     let rem = secs.rem_euclid(86_400);
-    let z = days + 719_468;
-    let era = z.div_euclid(146_097);
-    let doe = z - era * 146_097;
-    let yoe = (doe - doe / 1460 + doe / 36_524 - doe / 146_096) / 365;
-    let doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
-    let mp = (5 * doy + 2) / 153;
-    let d = doy - (153 * mp + 2) / 5 + 1;
-    let m = if mp < 10 { mp + 3 } else { mp - 9 };
-    let y = yoe + era * 400 + i64::from(m <= 2);
+    let (y, m, d) = pacflyer_sitl::cli::civil_from_days(days);
     (y as u16, m as u8, d as u8, (rem / 3600) as u8, (rem % 3600 / 60) as u8, (rem % 60) as u8)
 }
 
