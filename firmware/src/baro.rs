@@ -2,12 +2,11 @@
 //! least 9.04 ms apart), one temperature per four pressures; each pressure with the latest
 //! temperature is a compensated sample. PROM check and arithmetic: `pacflyer_drivers::ms5611`.
 
-use crate::clock::Stamp;
+use crate::clock::{self, Stamp};
 use crate::delay;
 use crate::spi::{self, Device};
 use pacflyer_autopilot::flash_str;
 use pacflyer_autopilot::sensors::BaroSample;
-use pacflyer_autopilot::time::Micros;
 use pacflyer_drivers::ms5611::{self, cmd, Calibration, Conversion, PromError, Schedule};
 
 /// Why the barometer gives no samples.
@@ -61,10 +60,16 @@ impl Baro {
 
     /// Read a finished conversion and start the next; a sample when the finished one was a
     /// pressure and a temperature is known.
-    pub fn poll(&mut self, now: Micros) -> Option<BaroSample> {
+    ///
+    /// The conversion time is measured on the clock at the bus transactions themselves, not
+    /// at the start of the loop pass: the part is busy for up to 9.04 ms after its command, and a
+    /// command or read sent while it is busy is lost (the read gives 0, the next command is
+    /// ignored), so a read even a few microseconds early would make the part finish the old
+    /// conversion while the driver takes it for the new one (a temperature read as a pressure).
+    pub fn poll(&mut self) -> Option<BaroSample> {
         let mut sample = None;
         if let Some((conv, started)) = self.running {
-            if started.since(now) < ms5611::CONVERSION_US {
+            if started.since(clock::now()) < ms5611::CONVERSION_US {
                 return None;
             }
             let mut b = [cmd::ADC_READ, 0, 0, 0];
@@ -88,7 +93,8 @@ impl Baro {
         }
         let next = self.schedule.advance();
         self.running = match command(next.command()) {
-            Ok(()) => Some((next, Stamp::of(now))),
+            // Stamped after the command byte has gone out: the conversion starts then.
+            Ok(()) => Some((next, Stamp::of(clock::now()))),
             Err(_) => None,
         };
         sample

@@ -140,7 +140,7 @@ impl Board {
             core.handle_rc(now, &rc);
         }
         if let Ok(baro) = &mut self.baro {
-            if let Some(s) = baro.poll(now) {
+            if let Some(s) = baro.poll() {
                 self.temperature_c = s.temperature_c;
                 core.handle_baro(now, &s);
             }

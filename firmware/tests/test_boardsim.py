@@ -168,3 +168,33 @@ def test_parameter_set_survives_a_restart_in_the_eeprom_file(boardsim_exe, firmw
         assert got.param_value == pytest.approx(new, rel=1e-6) != pytest.approx(default)
     finally:
         b.close()
+
+
+def bus_faults(output):
+    """The simulator's bus-fault counters from its exit summary: name -> count."""
+    line = next((l for l in output.splitlines() if l.startswith("boardsim bus faults:")), None)
+    assert line is not None, f"no bus-fault summary:\n{output[-2000:]}"
+    return {k.strip(): int(v) for k, v in (p.rsplit(" ", 1) for p in line.split(":", 1)[1].split(","))}
+
+
+def test_vertical_estimate_holds_at_rest_and_the_drivers_keep_the_bus_timing(boardsim):
+    """On the ground at rest, the firmware's altitude and climb rate stay put (they come from
+    the MS5611 driver's conversions and the MPU-6000's samples through the core's filter), and
+    no driver talks to a chip while it is busy (the simulated MS5611 counts what a real one
+    would turn into zeros or a wrong result)."""
+    boardsim.mav.mav.request_data_stream_send(1, 1, mav.MAV_DATA_STREAM_POSITION, 4, 1)
+    first = boardsim.recv("LOCAL_POSITION_NED", timeout=120.0)
+    assert first is not None, boardsim.output()
+    worst_dz = worst_vz = 0.0
+    last = first
+    while last.time_boot_ms - first.time_boot_ms < 6000:
+        m = boardsim.recv("LOCAL_POSITION_NED", timeout=30.0)
+        assert m is not None, boardsim.output()
+        worst_dz = max(worst_dz, abs(m.z - first.z))
+        worst_vz = max(worst_vz, abs(m.vz))
+        last = m
+    # The plant's baro noise is decimetres; the filter's job is to hold well inside a metre.
+    assert worst_dz < 1.0 and worst_vz < 0.5, (worst_dz, worst_vz)
+    boardsim.close()
+    faults = bus_faults(boardsim.output())
+    assert all(v == 0 for v in faults.values()), faults

@@ -127,6 +127,19 @@ pub struct BoardReport {
     pub disarmed: LoadReport,
     pub armed: LoadReport,
     pub stopped: bool,
+    /// Bus misuse the chip models saw: each is a driver timing fault a real part would punish.
+    pub faults: BusFaults,
+}
+
+/// Transactions a real part would answer with zeros or a wrong result.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct BusFaults {
+    /// MS5611 commands while a conversion ran (ignored; an ADC read then gives 0).
+    pub baro_busy_commands: u64,
+    /// MS5611 ADC reads with no finished conversion.
+    pub baro_empty_reads: u64,
+    /// SPI bytes with both chip selects low.
+    pub spi_both_selected: u64,
 }
 
 pub type ReportHandle = std::rc::Rc<std::cell::Cell<BoardReport>>;
@@ -335,6 +348,11 @@ impl SitlCore for BoardCore {
         phase.add(self.mcu.cycle() - from, &a);
         r.sim_us = self.mcu.cycle() / CYCLES_PER_US;
         r.stopped = self.stopped.is_some();
+        r.faults = self.mcu.with(|b, _| BusFaults {
+            baro_busy_commands: b.baro.busy_commands,
+            baro_empty_reads: b.baro.empty_reads,
+            spi_both_selected: b.stats.spi_both_selected,
+        });
         self.report.set(r);
         self.take_telemetry();
         if rel_us >= self.next_save_us {

@@ -80,4 +80,10 @@ fn print_report(r: &BoardReport, wall_s: f64) {
             l.awake_spans
         );
     }
+    let f = &r.faults;
+    println!(
+        "boardsim bus faults: MS5611 commands while converting {}, MS5611 empty ADC reads {}, \
+         SPI bytes with both chips selected {}",
+        f.baro_busy_commands, f.baro_empty_reads, f.spi_both_selected
+    );
 }
