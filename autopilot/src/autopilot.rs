@@ -267,6 +267,15 @@ impl<S: Storage> Autopilot<S> {
         Some(next.max(now))
     }
 
+    /// When `update` is next due, leaving out replies that are queued for the links (those
+    /// need only `poll_link_bytes`): for a shell whose link is slower than the core's output,
+    /// which sends as the line frees and sleeps until this. Never before `now`.
+    pub fn update_at(&self, now: Micros) -> Micros {
+        let tasks = self.scheduler.poll_at();
+        let next = self.gcs.update_at().map_or(tasks, |ground| ground.min(tasks));
+        next.max(now)
+    }
+
     /// Actuator commands in wire order.
     pub fn actuators(&self) -> ActuatorCommands {
         self.vehicle.actuators()
@@ -392,6 +401,30 @@ mod tests {
             wakeups += 1;
         }
         assert!((100..=200).contains(&wakeups), "{wakeups} wake-ups in 1 s");
+    }
+
+    #[test]
+    fn update_at_leaves_out_replies_that_wait_for_the_line() {
+        let mut ap = Autopilot::new(RamStorage::<2048>::new(), Micros(0));
+        ap.update(Micros(0));
+        let mut frame = [0u8; crate::mavlink::MIN_SERIALIZE_BUF];
+        for link in 0..crate::gcs::MAX_LINKS {
+            while ap.poll_link_bytes(link as LinkId, &mut frame).is_some() {}
+        }
+        let next_update = ap.update_at(Micros(0));
+        assert!(next_update > Micros(0));
+        // A TIMESYNC request queues an answer: due at once for poll_link_bytes, no update.
+        let req = crate::mavlink::MavMessage::TIMESYNC(crate::mavlink::messages::TIMESYNC_DATA {
+            tc1: 0,
+            ts1: 42,
+            ..Default::default()
+        });
+        let n = crate::mavlink::serialize(0, 255, 190, &req, &mut frame).unwrap();
+        ap.handle_link_bytes(Micros(0), 0, &frame[..n]);
+        assert_eq!(ap.poll_at(Micros(0)), Some(Micros(0)));
+        assert_eq!(ap.update_at(Micros(0)), next_update);
+        assert!(ap.poll_link_bytes(0, &mut frame).is_some());
+        assert_eq!(ap.poll_at(Micros(0)), Some(next_update));
     }
 
     /// Storage whose writes fail (a worn EEPROM, a full disk).

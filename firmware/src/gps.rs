@@ -102,5 +102,8 @@ fn USART1_RX() {
     let b = regs().udr1().read().bits();
     // SAFETY: the only user of the decoder; interrupts are off in the handler.
     // The solution it may return stays in the decoder for `Gps::poll`.
-    let _ = unsafe { &mut *RX.0.get() }.push(b);
+    if unsafe { &mut *RX.0.get() }.push(b).is_some() {
+        // Taken at once, so that the core's GPS time is the solution's arrival.
+        crate::idle::work_arrived();
+    }
 }

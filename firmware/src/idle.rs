@@ -3,8 +3,12 @@
 //! The main loop calls [`sleep_until`] when it has nothing to do: Timer2 (8 bit, clk/1024,
 //! 64 us per tick, CTC) is set to interrupt at the deadline (or 16 ms on, at most), and the
 //! CPU sleeps in idle mode, where every interrupt wakes it: a received byte, a sensor's data
-//! ready, a PPM edge, the clock's compare edges, or the Timer2 alarm. The loop then looks at
-//! what arrived and sleeps again if it is still early.
+//! ready, a PPM edge, the clock's compare edges, or the Timer2 alarm. Most of those leave
+//! nothing the loop must handle before its next deadline (the IMU's samples are summed by
+//! its handler, an RC frame or a sent byte can wait for the next 10 ms step), so the CPU goes
+//! back to sleep at once; only a handler that calls [`work_arrived`] (the telemetry receive
+//! ring filling up, a GPS solution) ends the wait early. Without that, each of the 5760 sent
+//! bytes a second and each of the 1000 IMU samples ran a whole loop pass.
 //!
 //! Load: the time from `sleep` to the interrupt that ends it is idle. Every interrupt handler
 //! calls [`woke`] first, which notes Timer1's count if the CPU was asleep; the loop adds that
@@ -36,6 +40,8 @@ const SE: u8 = 1 << 0;
 /// The load window: one second.
 const LOAD_WINDOW_TICKS: u32 = 2_000_000;
 
+/// An interrupt handler left work for the main loop that should not wait for the deadline.
+static WORK: AtomicBool = AtomicBool::new(false);
 /// The CPU is asleep (set just before `sleep`, cleared by the first interrupt).
 static ASLEEP: AtomicBool = AtomicBool::new(false);
 /// Timer1's count when the first interrupt after `sleep` began.
@@ -54,6 +60,12 @@ pub fn woke() {
         unsafe { *WOKE_AT.0.get() = clock::count() };
         ASLEEP.store(false, Ordering::Relaxed);
     }
+}
+
+/// From an interrupt handler: the main loop has work before its next deadline.
+#[inline(always)]
+pub fn work_arrived() {
+    WORK.store(true, Ordering::Relaxed);
 }
 
 /// Whether Timer2 is there: its compare register keeps a written value (an absent one reads
@@ -80,17 +92,34 @@ impl Idle {
         Idle { meter: LoadMeter::new(clock::ticks()), alarm }
     }
 
-    /// Sleep until `deadline` or the next interrupt, whichever comes first.
+    /// Sleep until `deadline`, or until an interrupt handler calls [`work_arrived`].
     pub fn sleep_until(&mut self, deadline: Micros) {
-        let now = clock::now();
-        if deadline <= now || !self.alarm {
+        if !self.alarm {
             return;
+        }
+        while self.sleep_once(deadline) {}
+    }
+
+    /// One sleep, until `deadline` or the next interrupt; `false` when the loop must run
+    /// instead (the deadline has come, or work arrived).
+    fn sleep_once(&mut self, deadline: Micros) -> bool {
+        let now = clock::now();
+        if deadline <= now {
+            return false;
         }
         let wait_us = (deadline.0 - now.0).min(u64::from(u32::MAX)) as u32;
         let alarm = (wait_us / ALARM_US_PER_TICK).clamp(1, 255) as u8;
         // SAFETY: Timer2 and SMCR belong to this module.
         let (tc2, cpu) = unsafe { (&*TC2::ptr(), &*CPU::ptr()) };
         avr_device::interrupt::disable();
+        // Checked with interrupts off: a handler that sets it from here on is pending when
+        // `sei` runs, and its interrupt ends the `sleep` at once.
+        if WORK.load(Ordering::Relaxed) {
+            WORK.store(false, Ordering::Relaxed);
+            // SAFETY: interrupts were on when this was called (the main loop runs with them).
+            unsafe { avr_device::interrupt::enable() };
+            return false;
+        }
         tc2.tccr2b().write(|w| unsafe { w.bits(0) });
         tc2.tcnt2().write(|w| unsafe { w.bits(0) });
         tc2.ocr2a().write(|w| unsafe { w.bits(alarm) });
@@ -117,6 +146,7 @@ impl Idle {
             // Woken by an interrupt without a handler (none are enabled): not counted.
             ASLEEP.store(false, Ordering::Relaxed);
         }
+        true
     }
 
     /// The load (0.1 %) of the last second, once per second.

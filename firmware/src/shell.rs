@@ -45,11 +45,12 @@ pub fn tasks(core: &mut Core, now: Micros) {
     core.update(now);
 }
 
-/// When the core next needs `update` (never before `now`). The core always has a task
-/// scheduled; were it ever idle, the loop would look again after one fast-loop period.
+/// When the core next needs `update` (never before `now`). Replies queued for the UART are
+/// not a reason to wake: they go out as the transmit ring frees ([`crate::link`]), and the
+/// fast loop's 10 ms steps keep the 64-byte ring (11 ms of line time) from running dry.
 #[inline]
 pub fn next_deadline(core: &Core, now: Micros) -> Micros {
-    core.poll_at(now).unwrap_or(Micros(now.0 + 10_000))
+    core.update_at(now)
 }
 
 /// The next frame for the UART into `buf`, or `None`.

@@ -131,6 +131,10 @@ fn USART0_RX() {
     if !RX.push(byte) {
         note_drop();
     }
+    // Half full (11 ms of line time left): drain it now rather than at the next step.
+    if RX.len() >= RX_LEN / 2 {
+        crate::idle::work_arrived();
+    }
 }
 
 #[avr_device::interrupt(atmega2560)]

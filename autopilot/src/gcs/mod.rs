@@ -318,20 +318,33 @@ impl Gcs {
     /// The next instant at which [`update`](Self::update) or a poll has work (a stream or
     /// parameter due, or a mission re-request). Queued replies are due immediately.
     pub fn poll_at(&self) -> Option<Micros> {
+        if self.output_waiting() {
+            return Some(self.now);
+        }
+        self.update_at()
+    }
+
+    /// The next instant at which [`update`](Self::update) has work: a stream or parameter
+    /// due, or a mission re-request. Replies already queued need no update, only
+    /// [`poll_link_bytes`](Self::poll_link_bytes): a shell whose line is slower than the
+    /// replies (a 57600 baud UART) waits for the line, not for this.
+    pub fn update_at(&self) -> Option<Micros> {
         let mut next = self.transfer.poll_at();
         let mut at = |t: Micros| next = Some(next.map_or(t, |n: Micros| n.min(t)));
         for l in &self.links {
-            if !l.queue.is_empty() || l.timesync.is_some() {
-                at(self.now);
-            }
             if l.param_cursor.is_some() {
                 at(l.param_next);
             }
-            if let Some(ms) = l.schedule.ms_until_next(self.now) {
-                at(self.now.plus_us(ms as u64 * 1000));
+            if let Some(us) = l.schedule.us_until_next(self.now) {
+                at(self.now.plus_us(u64::from(us)));
             }
         }
         next
+    }
+
+    /// A reply or time-sync answer is queued on some link.
+    fn output_waiting(&self) -> bool {
+        self.links.iter().any(|l| !l.queue.is_empty() || l.timesync.is_some())
     }
 
     /// Writes the next frame for `link` into `out` and returns its length, or `None` when

@@ -4,7 +4,9 @@
 //! intervals of a whole ArduPilot stream group (ArduPlane's `SRn_*` groups, restricted to the
 //! messages this autopilot has), `SET_MESSAGE_INTERVAL` sets one. Intervals are kept in
 //! milliseconds as `u16` (0 = off; at most 65.5 s) and due times as wrapping `u32`
-//! milliseconds: 6 bytes per slot, cheap on the AVR.
+//! microseconds (the low half of [`Micros`]: no division on the AVR, where a 64-bit one costs
+//! about 1500 cycles, and the 71-minute wrap is far beyond the longest interval): 6 bytes per
+//! slot.
 
 use crate::mavlink::consts::data_stream as ds;
 use crate::types::time::Micros;
@@ -110,7 +112,8 @@ impl Stream {
 #[derive(Clone, Debug)]
 pub struct Schedule {
     interval_ms: [u16; STREAM_COUNT],
-    next_ms: [u32; STREAM_COUNT],
+    /// When each is next due, wrapping microseconds ([`wrapping_us`]).
+    next_us: [u32; STREAM_COUNT],
 }
 
 impl Default for Schedule {
@@ -125,7 +128,7 @@ impl Schedule {
         for s in Stream::ALL {
             interval_ms[s as usize] = s.default_interval_ms();
         }
-        Schedule { interval_ms, next_ms: [0; STREAM_COUNT] }
+        Schedule { interval_ms, next_us: [0; STREAM_COUNT] }
     }
 
     /// The interval of `s` in microseconds (`None` when off).
@@ -147,7 +150,7 @@ impl Schedule {
         };
         let ms = if s == Stream::Heartbeat && ms == 0 { 1000 } else { ms };
         self.interval_ms[s as usize] = ms;
-        self.next_ms[s as usize] = now.as_boot_ms();
+        self.next_us[s as usize] = wrapping_us(now);
     }
 
     /// `REQUEST_DATA_STREAM`: every message of `group` (or all groups for `ALL`) at `rate_hz`,
@@ -165,16 +168,17 @@ impl Schedule {
     /// The first stream due at `now`, in [`Stream::ALL`] order; marks it sent. A slot that has
     /// fallen behind by more than one interval skips ahead rather than bursting.
     pub fn take_due(&mut self, now: Micros) -> Option<Stream> {
-        let now_ms = now.as_boot_ms();
+        let now_us = wrapping_us(now);
         for s in Stream::ALL {
             let i = s as usize;
             let ms = self.interval_ms[i];
-            if ms == 0 || !reached(now_ms, self.next_ms[i]) {
+            if ms == 0 || !reached(now_us, self.next_us[i]) {
                 continue;
             }
-            let next = self.next_ms[i].wrapping_add(ms as u32);
-            self.next_ms[i] =
-                if reached(now_ms, next) { now_ms.wrapping_add(ms as u32) } else { next };
+            let interval_us = u32::from(ms) * 1000;
+            let next = self.next_us[i].wrapping_add(interval_us);
+            self.next_us[i] =
+                if reached(now_us, next) { now_us.wrapping_add(interval_us) } else { next };
             return Some(s);
         }
         None
@@ -182,30 +186,36 @@ impl Schedule {
 
     /// True if a stream is due at `now` (without taking it).
     pub fn any_due(&self, now: Micros) -> bool {
-        let now_ms = now.as_boot_ms();
-        (0..STREAM_COUNT).any(|i| self.interval_ms[i] != 0 && reached(now_ms, self.next_ms[i]))
+        let now_us = wrapping_us(now);
+        (0..STREAM_COUNT).any(|i| self.interval_ms[i] != 0 && reached(now_us, self.next_us[i]))
     }
 
-    /// Milliseconds until the next stream is due (0 if one is due now); `None` if all are off.
-    pub fn ms_until_next(&self, now: Micros) -> Option<u32> {
-        let now_ms = now.as_boot_ms();
+    /// Microseconds until the next stream is due (0 if one is due now); `None` if all are off.
+    pub fn us_until_next(&self, now: Micros) -> Option<u32> {
+        let now_us = wrapping_us(now);
         (0..STREAM_COUNT)
             .filter(|&i| self.interval_ms[i] != 0)
             .map(|i| {
-                if reached(now_ms, self.next_ms[i]) {
+                if reached(now_us, self.next_us[i]) {
                     0
                 } else {
-                    self.next_ms[i].wrapping_sub(now_ms)
+                    self.next_us[i].wrapping_sub(now_us)
                 }
             })
             .min()
     }
 }
 
-/// `now` is at or after `due` on the wrapping millisecond clock.
+/// The low 32 bits of `t`: the schedule's wrapping clock.
 #[inline]
-fn reached(now_ms: u32, due_ms: u32) -> bool {
-    now_ms.wrapping_sub(due_ms) < 0x8000_0000
+fn wrapping_us(t: Micros) -> u32 {
+    t.0 as u32
+}
+
+/// `now` is at or after `due` on the wrapping microsecond clock.
+#[inline]
+fn reached(now_us: u32, due_us: u32) -> bool {
+    now_us.wrapping_sub(due_us) < 0x8000_0000
 }
 
 #[cfg(test)]
@@ -251,6 +261,21 @@ mod tests {
             n += (x == Stream::Heartbeat) as usize;
         }
         assert_eq!(n, 1);
+    }
+
+    #[test]
+    fn rates_hold_across_the_wrap_of_the_microsecond_clock() {
+        // 2^32 us (71.6 min) after boot the schedule's clock wraps; heartbeats stay at 1 Hz.
+        let wrap_ms = (1u64 << 32) / 1000;
+        let mut s = Schedule::new();
+        // As if polled since boot: the slot's due time is the recent past.
+        s.set_interval_us(Micros((wrap_ms - 5_000) * 1000), Stream::Heartbeat, 0);
+        let _ = count_in(&mut s, Stream::Heartbeat, wrap_ms - 5_000, wrap_ms - 4_000);
+        assert_eq!(count_in(&mut s, Stream::Heartbeat, wrap_ms - 4_000, wrap_ms + 6_000), 10);
+        assert_eq!(
+            s.us_until_next(Micros((wrap_ms + 6_000) * 1000)).map(|us| us <= 1_000_000),
+            Some(true)
+        );
     }
 
     #[test]

@@ -66,6 +66,9 @@ typedef struct bs_board {
 	bs_awake awake;
 	uint64_t span_start;
 	int sleeping;
+	/* Awake cycles per flash word (the instruction's address), when profiling. */
+	uint32_t *profile;
+	uint32_t profile_words;
 } bs_board;
 
 typedef struct bs_uart_tag {
@@ -619,7 +622,10 @@ int bs_run_until(bs_board *b, uint64_t target)
 	while (avr->cycle < target) {
 		uint64_t before = avr->cycle;
 		int was_sleeping = b->sleeping;
+		avr_flashaddr_t pc = avr->pc;
 		int st = avr_run(avr);
+		if (b->profile && !was_sleeping && (pc >> 1) < b->profile_words)
+			b->profile[pc >> 1] += (uint32_t)(avr->cycle - before);
 		int now_sleeping = st == cpu_Sleeping;
 		if (!was_sleeping)
 			b->awake.awake_cycles += avr->cycle - before;
@@ -636,6 +642,30 @@ int bs_run_until(bs_board *b, uint64_t target)
 			return st;
 	}
 	return avr->state;
+}
+
+/*
+ * Start counting the awake cycles per instruction address (a flat profile of the firmware,
+ * interrupts included). Returns 0, or -1 without memory.
+ */
+int bs_profile_start(bs_board *b)
+{
+	if (b->profile)
+		return 0;
+	b->profile_words = (b->avr->flashend + 1) / 2;
+	b->profile = calloc(b->profile_words, sizeof *b->profile);
+	return b->profile ? 0 : -1;
+}
+
+/* Copy up to `n` per-word counters into `out`: the number copied (0 when not profiling). */
+uint32_t bs_profile_read(bs_board *b, uint32_t *out, uint32_t n)
+{
+	if (!b->profile)
+		return 0;
+	if (n > b->profile_words)
+		n = b->profile_words;
+	memcpy(out, b->profile, n * sizeof *out);
+	return n;
 }
 
 /* The awake counters since the last call, then zeroed. */

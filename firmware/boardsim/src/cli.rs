@@ -79,6 +79,11 @@ pub struct BoardCli {
     #[arg(long)]
     pub wipe: bool,
 
+    /// Write a flat profile of the firmware (awake cycles per instruction address) to FILE
+    /// at exit; `firmware/profile.py` names the functions.
+    #[arg(long, value_name = "FILE")]
+    pub profile: Option<PathBuf>,
+
     /// Telemetry log of every frame (default STATE_DIR/logs/<UTC time>.tlog).
     #[arg(long, value_name = "FILE")]
     pub tlog: Option<PathBuf>,

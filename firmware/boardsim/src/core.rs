@@ -162,6 +162,8 @@ pub struct BoardCore {
     stopped: Option<ChipError>,
     report: ReportHandle,
     seq: u8,
+    /// Where to write the flat profile at the end (the chip counts when this is set).
+    profile_out: Option<std::path::PathBuf>,
 }
 
 impl BoardCore {
@@ -195,7 +197,27 @@ impl BoardCore {
             stopped: None,
             report,
             seq: 0,
+            profile_out: None,
         }
+    }
+
+    /// Write the chip's profile (started with [`Mcu::start_profile`]) to `path` when the board
+    /// is dropped: one line `ADDRESS CYCLES` (hex byte address, decimal) per executed word,
+    /// for firmware/profile.py to put names on.
+    pub fn with_profile_out(mut self, path: std::path::PathBuf) -> Self {
+        self.profile_out = Some(path);
+        self
+    }
+
+    fn write_profile(&self, path: &std::path::Path) -> std::io::Result<()> {
+        use std::io::Write;
+        let mut f = std::io::BufWriter::new(std::fs::File::create(path)?);
+        for (word, &cycles) in self.mcu.profile().iter().enumerate() {
+            if cycles != 0 {
+                writeln!(f, "{:x} {cycles}", word * 2)?;
+            }
+        }
+        f.flush()
     }
 
     pub fn board(&self) -> &Board {
@@ -284,6 +306,11 @@ impl BoardCore {
 
 impl Drop for BoardCore {
     fn drop(&mut self) {
+        if let Some(path) = &self.profile_out {
+            if let Err(e) = self.write_profile(path) {
+                tracing::warn!(path = %path.display(), "profile not written: {e}");
+            }
+        }
         self.save_eeprom();
     }
 }

@@ -24,7 +24,7 @@ fn main() -> ExitCode {
             return ExitCode::from(exit::USAGE as u8);
         }
     };
-    let mcu = match Mcu::load(&cli.elf, Board::new()) {
+    let mut mcu = match Mcu::load(&cli.elf, Board::new()) {
         Ok(m) => m,
         Err(e) => {
             tracing::error!("{e} (build it: cd firmware && cargo build --release)");
@@ -50,8 +50,19 @@ fn main() -> ExitCode {
     let report = ReportHandle::default();
     let handle = report.clone();
     let wall = std::time::Instant::now();
+    let profile = cli.profile.clone();
+    if profile.is_some() {
+        if let Err(e) = mcu.start_profile() {
+            tracing::error!("{e}");
+            return ExitCode::from(exit::IO as u8);
+        }
+    }
     let code = rt.block_on(app::run(shell_cli, move |storage, now| {
-        BoardCore::new(mcu, storage, now, Some(rc), handle)
+        let core = BoardCore::new(mcu, storage, now, Some(rc), handle);
+        match profile {
+            Some(path) => core.with_profile_out(path),
+            None => core,
+        }
     }));
     print_report(&report.get(), wall.elapsed().as_secs_f64());
     ExitCode::from(code as u8)

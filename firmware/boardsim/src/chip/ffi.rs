@@ -58,5 +58,7 @@ extern "C" {
     pub fn bs_eeprom(b: *mut BsBoard, buf: *mut u8, len: u32, write: c_int) -> c_int;
     pub fn bs_run_until(b: *mut BsBoard, target: u64) -> c_int;
     pub fn bs_take_awake(b: *mut BsBoard, out: *mut BsAwake);
+    pub fn bs_profile_start(b: *mut BsBoard) -> c_int;
+    pub fn bs_profile_read(b: *mut BsBoard, out: *mut u32, n: u32) -> u32;
     pub fn bs_timer(b: *mut BsBoard, cycles: u64, f: TimerFn, param: *mut c_void);
 }

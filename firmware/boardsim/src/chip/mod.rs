@@ -24,6 +24,8 @@ pub const CYCLES_PER_US: u64 = (CPU_HZ / 1_000_000) as u64;
 pub const TIMER_IDS: usize = 16;
 /// Size of the ATmega2560's EEPROM.
 pub const EEPROM_BYTES: usize = 4096;
+/// The ATmega2560's flash (datasheet, 256 KB program memory).
+pub const FLASH_BYTES: usize = 256 * 1024;
 
 /// A TWI (I2C) bus event as simavr's master reports it.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -278,6 +280,26 @@ impl<P: Peripherals> Mcu<P> {
 
     pub fn cycle(&self) -> u64 {
         self.ctx.chip.cycle()
+    }
+
+    /// Count the awake cycles per instruction from here on (see [`Mcu::profile`]).
+    pub fn start_profile(&mut self) -> Result<(), ChipError> {
+        // SAFETY: `b` is the live board.
+        match unsafe { ffi::bs_profile_start(self.ctx.chip.b) } {
+            0 => Ok(()),
+            _ => Err(ChipError::Load("no memory for the profile".into())),
+        }
+    }
+
+    /// Awake cycles spent at each flash word address (byte address / 2) since
+    /// [`Mcu::start_profile`]; empty when not profiling.
+    pub fn profile(&self) -> Vec<u32> {
+        let mut out = vec![0u32; FLASH_BYTES / 2];
+        // SAFETY: `b` is live; `out` holds `out.len()` counters.
+        let n =
+            unsafe { ffi::bs_profile_read(self.ctx.chip.b, out.as_mut_ptr(), out.len() as u32) };
+        out.truncate(n as usize);
+        out
     }
 
     /// Run the firmware up to cycle `target`.
