@@ -3,12 +3,16 @@
 --profile` (every driver and interrupt running, the plant attached) and puts the function
 names from the ELF's symbol table on the awake cycles it counted per instruction.
 
-Usage: firmware/profile.py [--seconds S] [--top N] [--boardsim EXE] [--elf ELF] [-- ARGS...]
+Usage: firmware/profile.py [--seconds S] [--top N] [--tree NAME]... [--boardsim EXE] [--elf ELF]
+                           [-- ARGS...]
 ARGS go to the simulator (e.g. --mission FILE to profile a flight). Prints the functions with
-the largest share of the awake cycles, and the share of all cycles (the load) each costs.
+the largest share of the awake cycles spent in them (self) and in them with what they call
+(inclusive, from the simulator's shadow of the call stack), as shares of all cycles (the load);
+then, for each --tree NAME (a substring of a function name), its callers and callees.
 """
 import argparse
 import bisect
+import re
 import pathlib
 import subprocess
 import sys
@@ -34,25 +38,60 @@ def symbols(elf):
     return syms
 
 
+def readable(name):
+    """Rust v0 symbols as `path::to::item` (the identifiers only: enough to tell them apart;
+    avr-nm does not demangle v0)."""
+    if not name.startswith("_R"):
+        return name
+    idents = []
+    i, s = 2, name
+    while i < len(s):
+        m = re.match(r"(\d+)_?", s[i:])
+        if m:
+            n = int(m.group(1))
+            start = i + m.end()
+            ident = s[start:start + n]
+            if re.fullmatch(r"[A-Za-z_][A-Za-z0-9_]*", ident or "-"):
+                idents.append(ident)
+                i = start + n
+                continue
+        i += 1
+    return "::".join(idents) or name
+
+
 def attribute(profile_lines, syms):
-    """Cycles per function name from `ADDRESS CYCLES` lines."""
+    """Self cycles per function, and the call graph's edges (caller, callee) -> [cycles, calls],
+    from the simulator's profile lines."""
     addrs = [a for a, _ in syms]
-    per = {}
-    total = 0
-    for line in profile_lines:
-        a, c = line.split()
-        a, c = int(a, 16), int(c)
+
+    def name_of(a):
         i = bisect.bisect_right(addrs, a) - 1
-        name = syms[i][1] if i >= 0 else "?"
-        per[name] = per.get(name, 0) + c
-        total += c
-    return per, total
+        return readable(syms[i][1]) if i >= 0 else "?"
+
+    per, edges, total = {}, {}, 0
+    for line in profile_lines:
+        if line.startswith("#"):
+            continue
+        if line.startswith("call "):
+            _, caller, callee, c, n = line.split()
+            key = (name_of(int(caller, 16)) if caller != "0" else "(stack bottom)", name_of(int(callee, 16)))
+            e = edges.setdefault(key, [0, 0])
+            e[0] += int(c)
+            e[1] += int(n)
+            continue
+        a, c = line.split()
+        name = name_of(int(a, 16))
+        per[name] = per.get(name, 0) + int(c)
+        total += int(c)
+    return per, edges, total
 
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--seconds", type=float, default=20.0, help="simulated seconds (default 20)")
     ap.add_argument("--top", type=int, default=30)
+    ap.add_argument("--tree", action="append", default=[], metavar="NAME",
+                    help="show the callers and callees of the functions whose name contains NAME")
     ap.add_argument("--boardsim", default=str(REPO / "target/release/pacflyer-boardsim"))
     ap.add_argument("--elf", default=str(HERE / "target/avr-none/release/pacflyer-firmware.elf"))
     ap.add_argument("rest", nargs="*", help="more simulator arguments (after --)")
@@ -73,13 +112,30 @@ def main():
         if not prof.exists():
             print(run.stdout + run.stderr, file=sys.stderr)
             return 1
-        per, awake = attribute(prof.read_text().splitlines(), symbols(args.elf))
+        per, edges, awake = attribute(prof.read_text().splitlines(), symbols(args.elf))
     all_cycles = args.seconds * CPU_HZ
+    load = lambda c: 100 * c / all_cycles
     print("\n".join(summary))
-    print(f"\nawake {awake} cycles over {args.seconds:g} s: {100 * awake / all_cycles:.1f} % load\n")
-    print(f"{'% awake':>8} {'% load':>7}  function")
+    print(f"\nawake {awake} cycles over {args.seconds:g} s: {load(awake):.1f} % load\n")
+    print(f"{'% load':>7}  self")
     for name, c in sorted(per.items(), key=lambda kv: -kv[1])[: args.top]:
-        print(f"{100 * c / awake:8.2f} {100 * c / all_cycles:7.2f}  {name}")
+        print(f"{load(c):7.2f}  {name}")
+    inclusive = {}
+    for (caller, callee), (c, _) in edges.items():
+        if caller != callee:  # a recursive call is inside its caller's time already
+            inclusive[callee] = inclusive.get(callee, 0) + c
+    print(f"\n{'% load':>7}  inclusive (with what it calls)")
+    for name, c in sorted(inclusive.items(), key=lambda kv: -kv[1])[: args.top]:
+        print(f"{load(c):7.2f}  {name}")
+    for pat in args.tree:
+        for fn in sorted({n for pair in edges for n in pair if pat in n}):
+            print(f"\n{fn}: self {load(per.get(fn, 0)):.2f} %, inclusive {load(inclusive.get(fn, 0)):.2f} %")
+            callers = sorted(((c, n, k) for (k, f), (c, n) in edges.items() if f == fn), reverse=True)
+            for c, n, k in callers[:12]:
+                print(f"   <- {load(c):6.2f} % in {n:8d} calls from {k}")
+            callees = sorted(((c, n, f) for (k, f), (c, n) in edges.items() if k == fn), reverse=True)
+            for c, n, f in callees[:20]:
+                print(f"   -> {load(c):6.2f} % in {n:8d} calls to {f}")
     return 0
 
 

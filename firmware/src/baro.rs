@@ -1,13 +1,14 @@
 //! MS5611 on SPI0: reset and PROM at boot, then one conversion every fast-loop period (at
-//! least 9.04 ms apart), one temperature per four pressures; each pressure with the latest
-//! temperature is a compensated sample. PROM check and arithmetic: `pacflyer_drivers::ms5611`.
+//! least 9.04 ms apart), one temperature per four pressures; the mean of the four pressures
+//! with the temperature before them is one compensated sample (20 Hz). PROM check and
+//! arithmetic: `pacflyer_drivers::ms5611`.
 
 use crate::clock::{self, Stamp};
 use crate::delay;
 use crate::spi::{self, Device};
 use pacflyer_autopilot::flash_str;
 use pacflyer_autopilot::sensors::BaroSample;
-use pacflyer_drivers::ms5611::{self, cmd, Calibration, Conversion, PromError, Schedule};
+use pacflyer_drivers::ms5611::{self, cmd, Calibration, Conversion, PressureSum, PromError, Schedule};
 
 /// Why the barometer gives no samples.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -32,6 +33,8 @@ pub struct Baro {
     /// The conversion running and when it was started.
     running: Option<(Conversion, Stamp)>,
     d2: Option<u32>,
+    /// Pressures since the last temperature.
+    pressures: PressureSum,
     /// Conversions read as 0 (not finished, or a bus fault): skipped.
     pub bad_reads: u16,
 }
@@ -55,11 +58,11 @@ impl Baro {
             *w = u16::from_be_bytes([b[1], b[2]]);
         }
         let cal = ms5611::calibration(&prom).map_err(BaroError::Prom)?;
-        Ok(Baro { cal, schedule: Schedule::new(), running: None, d2: None, bad_reads: 0 })
+        Ok(Baro { cal, schedule: Schedule::new(), running: None, d2: None, pressures: PressureSum::new(), bad_reads: 0 })
     }
 
     /// Read a finished conversion and start the next; a sample when the finished one was a
-    /// pressure and a temperature is known.
+    /// temperature, pressures came before it and a temperature before them.
     ///
     /// The conversion time is measured on the clock at the bus transactions themselves, not
     /// at the start of the loop pass: the part is busy for up to 9.04 ms after its command, and a
@@ -81,13 +84,14 @@ impl Baro {
                 self.bad_reads = self.bad_reads.saturating_add(1);
             } else {
                 match conv {
-                    Conversion::Temperature => self.d2 = Some(raw),
-                    Conversion::Pressure => {
-                        if let Some(d2) = self.d2 {
-                            let (p, t) = ms5611::compensate(&self.cal, raw, d2);
+                    Conversion::Temperature => {
+                        if let (Some(d2), Some(d1)) = (self.d2, self.pressures.take()) {
+                            let (p, t) = ms5611::compensate(&self.cal, d1, d2);
                             sample = Some(ms5611::sample(p, t));
                         }
+                        self.d2 = Some(raw);
                     }
+                    Conversion::Pressure => self.pressures.add(raw),
                 }
             }
         }

@@ -69,7 +69,34 @@ typedef struct bs_board {
 	/* Awake cycles per flash word (the instruction's address), when profiling. */
 	uint32_t *profile;
 	uint32_t profile_words;
+	/* The call graph, when profiling: a shadow of the firmware's call stack. */
+	struct bs_frame *frames;
+	uint32_t depth;
+	uint64_t slept_cycles;
+	struct bs_edge *edges;
+	uint32_t edges_used;
+	uint32_t edges_lost;
 } bs_board;
+
+/* One call on the shadow stack: the function's entry (byte address), and when it began. */
+typedef struct bs_frame {
+	uint32_t func;
+	uint64_t start_cycle;
+	uint64_t start_slept;
+} bs_frame;
+
+/* Awake cycles spent in `callee` (and what it called) when called from `caller`. */
+typedef struct bs_edge {
+	uint32_t caller;
+	uint32_t callee;
+	uint64_t cycles;
+	uint64_t calls;
+} bs_edge;
+
+#define BS_MAX_DEPTH 256
+#define BS_EDGE_SLOTS 16384 /* a power of two */
+/* The ATmega2560's interrupt vector table: 57 vectors of 4 bytes. */
+#define BS_VECTORS_END (57 * 4)
 
 typedef struct bs_uart_tag {
 	bs_board *b;
@@ -609,6 +636,90 @@ static avr_cycle_count_t bs_wake(avr_t *avr, avr_cycle_count_t when, void *param
 	return 0;
 }
 
+static uint16_t flash_word(avr_t *avr, uint32_t byte_addr)
+{
+	return avr->flash[byte_addr] | (uint16_t)avr->flash[byte_addr + 1] << 8;
+}
+
+static void edge_add(bs_board *b, uint32_t caller, uint32_t callee, uint64_t cycles)
+{
+	uint32_t h = (caller * 2654435761u) ^ (callee * 40503u);
+	for (uint32_t i = 0; i < BS_EDGE_SLOTS; i++) {
+		bs_edge *e = &b->edges[(h + i) & (BS_EDGE_SLOTS - 1)];
+		if (e->calls == 0 && e->cycles == 0 && e->caller == 0 && e->callee == 0) {
+			e->caller = caller;
+			e->callee = callee;
+			b->edges_used++;
+		}
+		if (e->caller == caller && e->callee == callee) {
+			e->cycles += cycles;
+			e->calls++;
+			return;
+		}
+	}
+	b->edges_lost++;
+}
+
+static void frame_push(bs_board *b, uint32_t func)
+{
+	if (b->depth >= BS_MAX_DEPTH)
+		return;
+	bs_frame *f = &b->frames[b->depth++];
+	f->func = func;
+	f->start_cycle = b->avr->cycle;
+	f->start_slept = b->slept_cycles;
+}
+
+static void frame_pop(bs_board *b)
+{
+	if (b->depth == 0)
+		return;
+	bs_frame *f = &b->frames[--b->depth];
+	uint32_t caller = b->depth ? b->frames[b->depth - 1].func : 0;
+	uint64_t awake = (b->avr->cycle - f->start_cycle) - (b->slept_cycles - f->start_slept);
+	edge_add(b, caller, f->func, awake);
+}
+
+/*
+ * Follow the call stack over one avr_run: `pc0` executed, the stack pointer went from `sp0`
+ * to the current one. Calls push (their target from the opcode), RET/RETI pop, and a jump
+ * into the vector table with 3 bytes pushed is an interrupt (its frame named after the
+ * handler it jumps to next).
+ */
+static void call_graph_step(bs_board *b, uint32_t pc0, uint16_t sp0)
+{
+	avr_t *avr = b->avr;
+	uint16_t op = flash_word(avr, pc0);
+	uint32_t pc1 = avr->pc;
+	int pushed = (int)sp0 - (int)_avr_sp_get(avr);
+	if (b->depth && b->frames[b->depth - 1].func < BS_VECTORS_END && pc1 >= BS_VECTORS_END)
+		b->frames[b->depth - 1].func = pc1;
+	uint32_t target = UINT32_MAX;
+	if ((op & 0xFE0E) == 0x940E) {
+		uint32_t k = ((uint32_t)((op & 0x01F0) >> 3 | (op & 1)) << 16) | flash_word(avr, pc0 + 2);
+		target = k * 2;
+	} else if ((op & 0xF000) == 0xD000) {
+		int32_t k = op & 0x0FFF;
+		if (k & 0x0800)
+			k -= 0x1000;
+		target = pc0 + 2 + 2 * k;
+	} else if (op == 0x9509 || op == 0x9519) {
+		uint32_t z = avr->data[30] | (uint32_t)avr->data[31] << 8;
+		if (op == 0x9519)
+			z |= (uint32_t)avr->data[0x5C] << 16; /* EIND */
+		target = z * 2;
+	} else if (op == 0x9508 || op == 0x9518) {
+		frame_pop(b);
+		pushed += 3;
+	}
+	if (target != UINT32_MAX && pushed >= 3) {
+		frame_push(b, target);
+		pushed -= 3;
+	}
+	if (pc1 < BS_VECTORS_END && pc1 != 0 && pushed >= 3)
+		frame_push(b, pc1);
+}
+
 /*
  * Run until `target` cycles (or the firmware stops or crashes): returns the CPU state.
  * A timer at `target` ends a sleep exactly there, so that every step is the same number
@@ -623,9 +734,16 @@ int bs_run_until(bs_board *b, uint64_t target)
 		uint64_t before = avr->cycle;
 		int was_sleeping = b->sleeping;
 		avr_flashaddr_t pc = avr->pc;
+		uint16_t sp = b->frames ? _avr_sp_get(avr) : 0;
 		int st = avr_run(avr);
 		if (b->profile && !was_sleeping && (pc >> 1) < b->profile_words)
 			b->profile[pc >> 1] += (uint32_t)(avr->cycle - before);
+		if (b->frames) {
+			if (was_sleeping)
+				b->slept_cycles += avr->cycle - before;
+			else
+				call_graph_step(b, pc, sp);
+		}
 		int now_sleeping = st == cpu_Sleeping;
 		if (!was_sleeping)
 			b->awake.awake_cycles += avr->cycle - before;
@@ -654,7 +772,25 @@ int bs_profile_start(bs_board *b)
 		return 0;
 	b->profile_words = (b->avr->flashend + 1) / 2;
 	b->profile = calloc(b->profile_words, sizeof *b->profile);
-	return b->profile ? 0 : -1;
+	b->frames = calloc(BS_MAX_DEPTH, sizeof *b->frames);
+	b->edges = calloc(BS_EDGE_SLOTS, sizeof *b->edges);
+	return b->profile && b->frames && b->edges ? 0 : -1;
+}
+
+/*
+ * The call graph's edges into `out` (caller, callee, awake cycles, calls), at most `n`:
+ * the number copied. `lost` gets the calls not counted for want of slots.
+ */
+uint32_t bs_profile_edges(bs_board *b, bs_edge *out, uint32_t n, uint32_t *lost)
+{
+	uint32_t k = 0;
+	*lost = b->edges_lost;
+	if (!b->edges)
+		return 0;
+	for (uint32_t i = 0; i < BS_EDGE_SLOTS && k < n; i++)
+		if (b->edges[i].calls)
+			out[k++] = b->edges[i];
+	return k;
 }
 
 /* Copy up to `n` per-word counters into `out`: the number copied (0 when not profiling). */

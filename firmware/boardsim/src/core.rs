@@ -203,7 +203,8 @@ impl BoardCore {
 
     /// Write the chip's profile (started with [`Mcu::start_profile`]) to `path` when the board
     /// is dropped: one line `ADDRESS CYCLES` (hex byte address, decimal) per executed word,
-    /// for firmware/profile.py to put names on.
+    /// then the call graph as `call CALLER CALLEE CYCLES CALLS` lines (inclusive awake
+    /// cycles), for firmware/profile.py to put names on.
     pub fn with_profile_out(mut self, path: std::path::PathBuf) -> Self {
         self.profile_out = Some(path);
         self
@@ -216,6 +217,11 @@ impl BoardCore {
             if cycles != 0 {
                 writeln!(f, "{:x} {cycles}", word * 2)?;
             }
+        }
+        let (edges, lost) = self.mcu.call_graph();
+        writeln!(f, "# call graph: caller callee cycles calls; {lost} calls not counted")?;
+        for e in edges {
+            writeln!(f, "call {:x} {:x} {} {}", e.caller, e.callee, e.cycles, e.calls)?;
         }
         f.flush()
     }

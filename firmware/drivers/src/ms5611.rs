@@ -106,9 +106,8 @@ pub fn sample(pressure_pa: i32, temp_centi_c: i32) -> BaroSample {
 }
 
 /// Which conversion comes next: one temperature (D2) for every four pressures (D1), as
-/// ArduPilot's AVR driver did: pressure at 80 Hz, temperature at 20 Hz when one conversion
-/// runs per 10 ms. Temperature changes slowly; the pressure rate is what the altitude
-/// filter feeds on.
+/// ArduPilot's AVR driver did: with one conversion per 10 ms, pressure at 80 Hz and temperature
+/// at 20 Hz. Temperature changes slowly; the four pressures are averaged ([`PressureSum`]).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct Schedule {
     step: u8,
@@ -144,9 +143,67 @@ impl Schedule {
     }
 }
 
+/// Pressures (D1) summed between two temperature conversions, to be compensated once as
+/// their mean with the temperature they were taken at: one sample per temperature cycle
+/// (20 Hz) for a quarter of the integer compensation, the altitude's `powf` and the
+/// filter's update, and half the noise of a single conversion. As ArduPilot's AVR MS5611
+/// driver did, which summed conversions in its timer and averaged them when read.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct PressureSum {
+    sum: u32,
+    count: u8,
+}
+
+impl PressureSum {
+    pub const fn new() -> Self {
+        PressureSum { sum: 0, count: 0 }
+    }
+
+    /// One 24-bit D1. Beyond 255 conversions (no temperature for seconds: never on this
+    /// schedule) the oldest are dropped by starting over.
+    pub fn add(&mut self, d1: u32) {
+        if self.count == u8::MAX {
+            *self = PressureSum::new();
+        }
+        self.sum += d1 & 0x00FF_FFFF;
+        self.count += 1;
+    }
+
+    /// The mean D1 (rounded) since the last call, or `None` if there was none.
+    pub fn take(&mut self) -> Option<u32> {
+        let PressureSum { sum, count } = core::mem::take(self);
+        match count {
+            0 => None,
+            // The usual case, a shift; any other count (after a bad read) divides.
+            4 => Some((sum + 2) >> 2),
+            n => Some((sum + u32::from(n) / 2) / u32::from(n)),
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn pressure_sum_is_the_rounded_mean_of_what_came() {
+        let mut s = PressureSum::new();
+        assert_eq!(s.take(), None);
+        for d1 in [9_085_466, 9_085_467, 9_085_468, 9_085_470] {
+            s.add(d1);
+        }
+        assert_eq!(s.take(), Some(9_085_468)); // 36_341_871 / 4 = 9_085_467.75
+        assert_eq!(s.take(), None);
+        s.add(10);
+        s.add(13);
+        s.add(13);
+        assert_eq!(s.take(), Some(12));
+        // Full-scale 24-bit values: no overflow over the 255 kept.
+        for _ in 0..255 {
+            s.add(0x00FF_FFFF);
+        }
+        assert_eq!(s.take(), Some(0x00FF_FFFF));
+    }
 
     /// The datasheet's example (MS5611-01BA03, "Pressure and temperature calculation").
     const C: Calibration = Calibration([40127, 36924, 23317, 23282, 33464, 28312]);

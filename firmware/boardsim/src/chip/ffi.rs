@@ -33,6 +33,17 @@ pub struct BsAwake {
     pub spans: u64,
 }
 
+/// One call-graph edge of the profile: awake cycles in `callee` (inclusive) called from
+/// `caller` (byte addresses of the functions' entries; 0: the bottom of the stack).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default)]
+pub struct BsEdge {
+    pub caller: u32,
+    pub callee: u32,
+    pub cycles: u64,
+    pub calls: u64,
+}
+
 /// simavr's CPU states (`sim_avr.h`).
 pub const CPU_DONE: c_int = 6;
 pub const CPU_CRASHED: c_int = 7;
@@ -60,5 +71,6 @@ extern "C" {
     pub fn bs_take_awake(b: *mut BsBoard, out: *mut BsAwake);
     pub fn bs_profile_start(b: *mut BsBoard) -> c_int;
     pub fn bs_profile_read(b: *mut BsBoard, out: *mut u32, n: u32) -> u32;
+    pub fn bs_profile_edges(b: *mut BsBoard, out: *mut BsEdge, n: u32, lost: *mut u32) -> u32;
     pub fn bs_timer(b: *mut BsBoard, cycles: u64, f: TimerFn, param: *mut c_void);
 }

@@ -302,6 +302,20 @@ impl<P: Peripherals> Mcu<P> {
         out
     }
 
+    /// The call graph since [`Mcu::start_profile`]: its edges, and the calls not counted
+    /// because the edge table was full.
+    pub fn call_graph(&self) -> (Vec<ffi::BsEdge>, u32) {
+        const MAX_EDGES: usize = 16_384;
+        let mut out = vec![ffi::BsEdge::default(); MAX_EDGES];
+        let mut lost = 0u32;
+        // SAFETY: `b` is live; `out` holds `MAX_EDGES` edges.
+        let n = unsafe {
+            ffi::bs_profile_edges(self.ctx.chip.b, out.as_mut_ptr(), MAX_EDGES as u32, &mut lost)
+        };
+        out.truncate(n as usize);
+        (out, lost)
+    }
+
     /// Run the firmware up to cycle `target`.
     pub fn run_until(&mut self, target: u64) -> Result<(), ChipError> {
         let b = self.ctx.chip.b;
