@@ -293,9 +293,19 @@ impl core::fmt::Display for ParamError {
 }
 
 /// The live parameter values.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug)]
 pub struct Params {
     values: [f32; COUNT],
+    /// Counts the changes of any value (wrapping), so that a shell can keep what it derives
+    /// from parameters (the board's pulse ranges) and redo it only when this moves.
+    revision: u16,
+}
+
+/// Equal values are equal parameters, whatever their history.
+impl PartialEq for Params {
+    fn eq(&self, other: &Self) -> bool {
+        self.values == other.values
+    }
 }
 
 impl Default for Params {
@@ -307,7 +317,7 @@ impl Default for Params {
 impl Params {
     /// Every parameter at its default.
     pub fn defaults() -> Self {
-        let mut p = Self { values: [0.0; COUNT] };
+        let mut p = Self { values: [0.0; COUNT], revision: 0 };
         p.reset();
         p
     }
@@ -316,6 +326,13 @@ impl Params {
         for (v, d) in self.values.iter_mut().zip(defs()) {
             *v = d.default;
         }
+        self.revision = self.revision.wrapping_add(1);
+    }
+
+    /// Moves whenever a value may have changed (see the field).
+    #[inline]
+    pub fn revision(&self) -> u16 {
+        self.revision
     }
 
     #[inline]
@@ -339,7 +356,10 @@ impl Params {
         if !value.is_finite() || value < def.min || value > def.max {
             return Err(ParamError::OutOfRange { min: def.min, max: def.max });
         }
-        self.values[index] = value;
+        if self.values[index] != value {
+            self.values[index] = value;
+            self.revision = self.revision.wrapping_add(1);
+        }
         Ok(())
     }
 
@@ -466,6 +486,22 @@ mod tests {
             }
             assert!(!DESCRIPTIONS[i].is_empty());
         }
+    }
+
+    #[test]
+    fn revision_moves_with_every_change_and_only_then() {
+        let mut p = Params::defaults();
+        let r0 = p.revision();
+        let v = p.get(ParamId::SERVO1_TRIM);
+        p.set(ParamId::SERVO1_TRIM, v).unwrap();
+        assert_eq!(p.revision(), r0, "same value: no change");
+        assert!(p.set(ParamId::SERVO1_TRIM, f32::NAN).is_err());
+        assert_eq!(p.revision(), r0, "rejected: no change");
+        p.set(ParamId::SERVO1_TRIM, v + 10.0).unwrap();
+        assert_ne!(p.revision(), r0);
+        assert_ne!(p, Params::defaults());
+        p.set(ParamId::SERVO1_TRIM, v).unwrap();
+        assert_eq!(p, Params::defaults(), "equality is of the values");
     }
 
     #[test]

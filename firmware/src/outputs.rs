@@ -64,7 +64,13 @@ pub fn ranges(p: &Params) -> Ranges {
 /// The range a motor output carries in [`Ranges`] (unused).
 const NO_SERVO: ServoRange = ServoRange { min_us: 1500, trim_us: 1500, max_us: 1500 };
 
-pub struct Outputs;
+/// The outputs' pulse ranges, kept from the parameters they were made of: working them out
+/// (16 values, each a float-to-integer conversion) took more time than the pulses themselves.
+pub struct Outputs {
+    ranges: Ranges,
+    /// `Params::revision` the ranges were made at.
+    revision: u16,
+}
 
 fn write(p: [u16; 8]) {
     write_ticks(p.map(pwm::ticks));
@@ -133,7 +139,12 @@ impl Outputs {
         portb.ddrb().modify(|r, w| unsafe { w.bits(r.bits() | portb_out) });
         porth.ddrh().modify(|r, w| unsafe { w.bits(r.bits() | PORTH_OUT) });
         porte.ddre().modify(|r, w| unsafe { w.bits(r.bits() | PORTE_OUT) });
-        Outputs
+        Outputs::new(p)
+    }
+
+    /// The ranges of `p`, without touching the timers (the benchmark's outputs).
+    pub fn new(p: &Params) -> Outputs {
+        Outputs { ranges: ranges(p), revision: p.revision() }
     }
 
     /// The core's commands to the pulses (motors at minimum unless `armed`): the motors
@@ -142,26 +153,23 @@ impl Outputs {
     /// the servos on every second step only (the pulse arithmetic costs about 1 000 cycles an
     /// output and the ranges from the parameters 4 000, measured by bench.py).
     pub fn update(&mut self, cmd: &ActuatorCommands, armed: bool, p: &Params, servos: bool) {
-        let min_us = p.get(P::Q_M_PWM_MIN) as u16;
-        let motors = Ranges {
-            motor_min_us: min_us,
-            motor_max_us: p.get(P::Q_M_PWM_MAX) as u16,
-            servo: [NO_SERVO; 8],
-        };
-        let min = pwm::ticks(min_us.clamp(pwm::PULSE_MIN_US, pwm::PULSE_MAX_US));
-        MOTOR_MIN_TICKS.store(min, Ordering::Relaxed);
-        let m = |i: usize| pwm::ticks(pwm::pulse_us(i, cmd, armed, &motors));
+        if p.revision() != self.revision {
+            self.ranges = ranges(p);
+            self.revision = p.revision();
+            let min_us = self.ranges.motor_min_us.clamp(pwm::PULSE_MIN_US, pwm::PULSE_MAX_US);
+            MOTOR_MIN_TICKS.store(pwm::ticks(min_us), Ordering::Relaxed);
+        }
+        let r = &self.ranges;
+        let t = |i: usize| pwm::ticks(pwm::pulse_us(i, cmd, armed, r));
         let (tc1, tc3, tc4) = timers();
-        tc4.ocr4c().write(|w| unsafe { w.bits(m(2)) });
-        tc4.ocr4b().write(|w| unsafe { w.bits(m(3)) });
-        tc4.ocr4a().write(|w| unsafe { w.bits(m(4)) });
+        tc4.ocr4c().write(|w| unsafe { w.bits(t(2)) });
+        tc4.ocr4b().write(|w| unsafe { w.bits(t(3)) });
+        tc4.ocr4a().write(|w| unsafe { w.bits(t(4)) });
         if servos {
-            let r = ranges(p);
-            let s = |i: usize| pwm::ticks(pwm::pulse_us(i, cmd, armed, &r));
-            write_timer1(tc1, s(0), s(1));
-            tc3.ocr3c().write(|w| unsafe { w.bits(s(5)) });
-            tc3.ocr3b().write(|w| unsafe { w.bits(s(6)) });
-            tc3.ocr3a().write(|w| unsafe { w.bits(s(7)) });
+            write_timer1(tc1, t(0), t(1));
+            tc3.ocr3c().write(|w| unsafe { w.bits(t(5)) });
+            tc3.ocr3b().write(|w| unsafe { w.bits(t(6)) });
+            tc3.ocr3a().write(|w| unsafe { w.bits(t(7)) });
         }
     }
 }

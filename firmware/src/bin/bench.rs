@@ -46,7 +46,7 @@ fn main() -> ! {
     // The board's output update after a step (the timers are stopped here: the compare
     // writes are only register writes), armed, on the boot commands: motors only, and motors
     // and servos.
-    let mut out = outputs::Outputs;
+    let mut out = outputs::Outputs::new(ap.params());
     let cmd = core::hint::black_box(ap.actuators());
     let t_out = clock::ticks();
     out.update(&cmd, true, core::hint::black_box(ap.params()), false);
