@@ -140,7 +140,6 @@ impl<S: Storage> Autopilot<S> {
 
     /// Run the due tasks, fastest first (the outer loop then sees this step's attitude).
     pub fn update(&mut self, now: Micros) {
-        self.vehicle.set_battery_check(self.battery.arm_check(now, &self.params).err());
         self.vehicle.set_mission_count(self.mission.count());
         if self.scheduler.take_due(Task::Fast, now) {
             self.vehicle.fast(now, &self.params);
@@ -156,6 +155,9 @@ impl<S: Storage> Autopilot<S> {
             if let Some(t) = self.gcs.last_gcs_heartbeat() {
                 self.vehicle.set_gcs_heartbeat(Some(t));
             }
+            // Pre-arm input at the pre-arm checks' rate (the battery report is some hundred
+            // soft-float operations on the AVR: not for every update).
+            self.vehicle.set_battery_check(self.battery.arm_check(now, &self.params).err());
             self.vehicle.medium(now, &self.params);
             // Battery failsafe: announce a new level, then its action.
             if let Some(level) = self.battery.update(now, &self.params, self.vehicle.armed()) {
@@ -425,6 +427,16 @@ mod tests {
         assert_eq!(ap.update_at(Micros(0)), next_update);
         assert!(ap.poll_link_bytes(0, &mut frame).is_some());
         assert_eq!(ap.poll_at(Micros(0)), Some(next_update));
+        // A second later, updated every fast step but never polled (the line is full): the
+        // streams are due and wait for the line; the update is due at the next fast step.
+        let fast_us = (1.0e6 / ap.params().get(ParamId::SCHED_FAST_HZ)) as u64;
+        let mut now = Micros(0);
+        while now < Micros(1_000_000) {
+            now = now.plus_us(fast_us);
+            ap.update(now);
+        }
+        assert_eq!(ap.poll_at(now), Some(now), "streams are due");
+        assert_eq!(ap.update_at(now), now.plus_us(fast_us));
     }
 
     /// Storage whose writes fail (a worn EEPROM, a full disk).

@@ -263,6 +263,7 @@ impl Vehicle {
     }
 
     /// One AUTO step before the outer task: sequence items, set the hold point and height.
+    #[inline(never)] // its own frame in profiles and stack reports (firmware/profile.py)
     pub fn auto_update(&mut self, p: &Params, src: &mut dyn MissionSource) {
         if self.mode != crate::types::modes::FlightMode::Auto {
             return;

@@ -33,6 +33,7 @@ fn step_dt(now: Micros, last: &mut Option<Micros>, nominal_s: f32) -> f32 {
 
 impl Vehicle {
     /// Fast task: attitude estimate, then (armed and flying) the attitude cascade and mixer.
+    #[inline(never)] // its own frame in profiles and stack reports (firmware/profile.py)
     pub fn fast(&mut self, now: Micros, p: &Params) {
         let dt = step_dt(now, &mut self.clock.fast, 1.0 / p.get(P::SCHED_FAST_HZ));
         self.estimator.fast(now, dt, p);
@@ -56,6 +57,7 @@ impl Vehicle {
     }
 
     /// Outer task: position estimate, mode logic, position and altitude control.
+    #[inline(never)] // its own frame in profiles and stack reports (firmware/profile.py)
     pub fn outer(&mut self, now: Micros, p: &Params) {
         let dt = step_dt(now, &mut self.clock.outer, 1.0 / p.get(P::SCHED_OUTER_HZ));
         self.estimator.outer(now, dt, p);
@@ -106,6 +108,7 @@ impl Vehicle {
     }
 
     /// Medium task: derived constants, failsafes, land detector, auto-disarm.
+    #[inline(never)] // its own frame in profiles and stack reports (firmware/profile.py)
     pub fn medium(&mut self, now: Micros, p: &Params) {
         let dt = step_dt(now, &mut self.clock.medium, 1.0 / p.get(P::SCHED_MED_HZ));
         self.hover.geom = MixerGeometry::from_params(p);

@@ -279,6 +279,7 @@ impl Gcs {
 
     /// Once per core update: drains vehicle texts and reached items, runs the mission
     /// re-request/timeout timer and refreshes the telemetry snapshot when a stream is due.
+    #[inline(never)] // its own frame in profiles and stack reports (firmware/profile.py)
     pub fn update<H: GcsHost>(&mut self, now: Micros, host: &mut H) {
         self.now = self.now.max(now);
         // Bounded: a handful per update is all a queue of texts can hold.
@@ -316,7 +317,7 @@ impl Gcs {
     }
 
     /// The next instant at which [`update`](Self::update) or a poll has work (a stream or
-    /// parameter due, or a mission re-request). Queued replies are due immediately.
+    /// parameter due, or a mission re-request). Output already due is due immediately.
     pub fn poll_at(&self) -> Option<Micros> {
         if self.output_waiting() {
             return Some(self.now);
@@ -325,26 +326,33 @@ impl Gcs {
     }
 
     /// The next instant at which [`update`](Self::update) has work: a stream or parameter
-    /// due, or a mission re-request. Replies already queued need no update, only
-    /// [`poll_link_bytes`](Self::poll_link_bytes): a shell whose line is slower than the
-    /// replies (a 57600 baud UART) waits for the line, not for this.
+    /// falling due (so that the telemetry is fresh when it goes out), or a mission
+    /// re-request. Output already due (queued replies, a due stream or parameter) needs no
+    /// update, only [`poll_link_bytes`](Self::poll_link_bytes): a shell whose line is slower
+    /// than the output (a 57600 baud UART) sends as the line frees and sleeps until this.
     pub fn update_at(&self) -> Option<Micros> {
         let mut next = self.transfer.poll_at();
         let mut at = |t: Micros| next = Some(next.map_or(t, |n: Micros| n.min(t)));
         for l in &self.links {
-            if l.param_cursor.is_some() {
+            if l.param_cursor.is_some() && l.param_next > self.now {
                 at(l.param_next);
             }
-            if let Some(us) = l.schedule.us_until_next(self.now) {
+            if let Some(us) = l.schedule.us_until_next_due(self.now) {
                 at(self.now.plus_us(u64::from(us)));
             }
         }
         next
     }
 
-    /// A reply or time-sync answer is queued on some link.
+    /// Some link has output due: a reply, a time-sync answer, a parameter of a list or a
+    /// stream.
     fn output_waiting(&self) -> bool {
-        self.links.iter().any(|l| !l.queue.is_empty() || l.timesync.is_some())
+        self.links.iter().any(|l| {
+            !l.queue.is_empty()
+                || l.timesync.is_some()
+                || (l.param_cursor.is_some() && l.param_next <= self.now)
+                || l.schedule.any_due(self.now)
+        })
     }
 
     /// Writes the next frame for `link` into `out` and returns its length, or `None` when

@@ -190,18 +190,13 @@ impl Schedule {
         (0..STREAM_COUNT).any(|i| self.interval_ms[i] != 0 && reached(now_us, self.next_us[i]))
     }
 
-    /// Microseconds until the next stream is due (0 if one is due now); `None` if all are off.
-    pub fn us_until_next(&self, now: Micros) -> Option<u32> {
+    /// Microseconds until the next stream falls due, leaving out those already due (they
+    /// wait for the line, see [`any_due`](Self::any_due)); `None` if none is ahead.
+    pub fn us_until_next_due(&self, now: Micros) -> Option<u32> {
         let now_us = wrapping_us(now);
         (0..STREAM_COUNT)
-            .filter(|&i| self.interval_ms[i] != 0)
-            .map(|i| {
-                if reached(now_us, self.next_us[i]) {
-                    0
-                } else {
-                    self.next_us[i].wrapping_sub(now_us)
-                }
-            })
+            .filter(|&i| self.interval_ms[i] != 0 && !reached(now_us, self.next_us[i]))
+            .map(|i| self.next_us[i].wrapping_sub(now_us))
             .min()
     }
 }
@@ -273,7 +268,7 @@ mod tests {
         let _ = count_in(&mut s, Stream::Heartbeat, wrap_ms - 5_000, wrap_ms - 4_000);
         assert_eq!(count_in(&mut s, Stream::Heartbeat, wrap_ms - 4_000, wrap_ms + 6_000), 10);
         assert_eq!(
-            s.us_until_next(Micros((wrap_ms + 6_000) * 1000)).map(|us| us <= 1_000_000),
+            s.us_until_next_due(Micros((wrap_ms + 6_000) * 1000)).map(|us| us <= 1_000_000),
             Some(true)
         );
     }
