@@ -51,13 +51,10 @@ pub enum Mode {
     Outputs,
 }
 
-// TCCR1A / TCCR1B bits (datasheet section 17.11).
-const COM1A1: u8 = 1 << 7;
-const COM1B1: u8 = 1 << 5;
-const WGM11: u8 = 1 << 1;
-const WGM13: u8 = 1 << 4;
-const WGM12: u8 = 1 << 3;
-const CS11: u8 = 1 << 1;
+/// Fast PWM mode 14 is WGM13:10 = 0b1110 (datasheet section 17.11): WGM11:10 in TCCR1A,
+/// WGM13:12 in TCCR1B.
+const WGM1_MODE14_A: u8 = 0b10;
+const WGM1_MODE14_B: u8 = 0b11;
 /// 1500 us, a servo's centre, until the output driver sets the pulses.
 const CENTRE_TICKS: u16 = 3000;
 
@@ -66,19 +63,29 @@ const CENTRE_TICKS: u16 = 3000;
 pub fn init(tc1: &TC1, mode: Mode) {
     tc1.tccr1b().write(|w| unsafe { w.bits(0) });
     tc1.tcnt1().write(|w| unsafe { w.bits(0) });
-    let (a, b) = match mode {
-        Mode::ClockOnly => (0, CS11),
-        Mode::Outputs => {
-            tc1.icr1().write(|w| unsafe { w.bits(0xFFFF) });
-            tc1.ocr1a().write(|w| unsafe { w.bits(CENTRE_TICKS) });
-            tc1.ocr1b().write(|w| unsafe { w.bits(CENTRE_TICKS) });
-            (COM1A1 | COM1B1 | WGM11, WGM13 | WGM12 | CS11)
+    let outputs = mode == Mode::Outputs;
+    if outputs {
+        tc1.icr1().write(|w| unsafe { w.bits(0xFFFF) });
+        tc1.ocr1a().write(|w| unsafe { w.bits(CENTRE_TICKS) });
+        tc1.ocr1b().write(|w| unsafe { w.bits(CENTRE_TICKS) });
+    }
+    tc1.tccr1a().write(|w| {
+        if outputs {
+            w.com1a().match_clear().com1b().match_clear().wgm1().set(WGM1_MODE14_A)
+        } else {
+            w
         }
-    };
-    tc1.tccr1a().write(|w| unsafe { w.bits(a) });
+    });
     clear_overflow_flag(tc1);
     tc1.timsk1().write(|w| w.toie1().set_bit());
-    tc1.tccr1b().write(|w| unsafe { w.bits(b) });
+    tc1.tccr1b().write(|w| {
+        let w = w.cs1().prescale_8();
+        if outputs {
+            w.wgm1().set(WGM1_MODE14_B)
+        } else {
+            w
+        }
+    });
 }
 
 /// Timer1's count now, for intervals shorter than one overflow period ([`PERIOD_TICKS`]).

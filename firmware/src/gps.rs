@@ -22,12 +22,6 @@ use crate::clock::CPU_HZ;
 /// U2X1 (divisor 8): 16 MHz / (8 x 52) = 38462 baud, +0.16 %.
 const UBRR: u16 = ((CPU_HZ + 4 * ubx::BAUD) / (8 * ubx::BAUD) - 1) as u16;
 const _: () = assert!(UBRR == 51);
-const U2X1: u8 = 1 << 1;
-const UDRE1: u8 = 1 << 5;
-const RXCIE1: u8 = 1 << 7;
-const RXEN1: u8 = 1 << 4;
-const TXEN1: u8 = 1 << 3;
-const MODE_8N1: u8 = 0b0000_0110;
 /// Resend the configuration this often while no solution has arrived.
 const RECONFIGURE_US: u32 = 5_000_000;
 
@@ -57,9 +51,11 @@ fn regs() -> &'static avr_device::atmega2560::usart1::RegisterBlock {
 impl Gps {
     pub fn init(usart: &USART1) -> Gps {
         usart.ubrr1().write(|w| unsafe { w.bits(UBRR) });
-        usart.ucsr1a().write(|w| unsafe { w.bits(U2X1) });
-        usart.ucsr1c().write(|w| unsafe { w.bits(MODE_8N1) });
-        usart.ucsr1b().write(|w| unsafe { w.bits(RXCIE1 | RXEN1 | TXEN1) });
+        usart.ucsr1a().write(|w| w.u2x1().set_bit());
+        usart
+            .ucsr1c()
+            .write(|w| w.umsel1().usart_async().upm1().disabled().usbs1().stop1().ucsz1().chr8());
+        usart.ucsr1b().write(|w| w.rxcie1().set_bit().rxen1().set_bit().txen1().set_bit());
         Gps { tx_next: 0, sent_at: None, heard: false }
     }
 
@@ -81,7 +77,8 @@ impl Gps {
             self.sent_at = Some(Stamp::of(now));
         }
         let u = regs();
-        while usize::from(self.tx_next) < ubx::CONFIG_LEN && u.ucsr1a().read().bits() & UDRE1 != 0 {
+        while usize::from(self.tx_next) < ubx::CONFIG_LEN && u.ucsr1a().read().udre1().bit_is_set()
+        {
             let b = CONFIG.get(usize::from(self.tx_next)).unwrap_or(0);
             u.udr1().write(|w| unsafe { w.bits(b) });
             self.tx_next += 1;

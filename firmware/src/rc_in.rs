@@ -16,14 +16,9 @@ use core::cell::UnsafeCell;
 use pacflyer_autopilot::sensors::RcInput;
 use pacflyer_drivers::ppm::{self, Frame, PpmDecoder, PpmStats};
 
-// TCCR5A / TCCR5B / TIMSK5 / TIFR5 bits.
-const WGM51_50: u8 = 0b11;
-const WGM53_52: u8 = 0b11 << 3;
-const CS51: u8 = 1 << 1;
-const ICES5: u8 = 1 << 6;
-const ICIE5: u8 = 1 << 5;
-const ICF5: u8 = 1 << 5;
-const PL1_ICP5: u8 = 1 << 1;
+/// Fast PWM mode 15 is WGM53:50 = 0b1111 (datasheet section 17.11): WGM51:50 in TCCR5A,
+/// WGM53:52 in TCCR5B.
+const WGM5_MODE15_HALF: u8 = 0b11;
 
 struct State {
     decoder: PpmDecoder,
@@ -39,14 +34,17 @@ static STATE: Cell =
     Cell(UnsafeCell::new(State { decoder: PpmDecoder::new(), prev: None, mailbox: None }));
 
 pub fn init(tc5: &TC5, portl: &PORTL) {
-    portl.ddrl().modify(|r, w| unsafe { w.bits(r.bits() & !PL1_ICP5) });
+    // PL1 (ICP5) an input.
+    portl.ddrl().modify(|_, w| w.pl1().clear_bit());
     tc5.tccr5b().write(|w| unsafe { w.bits(0) });
-    tc5.tccr5a().write(|w| unsafe { w.bits(WGM51_50) });
+    tc5.tccr5a().write(|w| w.wgm5().set(WGM5_MODE15_HALF));
     tc5.ocr5a().write(|w| unsafe { w.bits(ppm::TIMER_PERIOD_TICKS - 1) });
     tc5.tcnt5().write(|w| unsafe { w.bits(0) });
-    tc5.tifr5().write(|w| unsafe { w.bits(ICF5) });
-    tc5.timsk5().write(|w| unsafe { w.bits(ICIE5) });
-    tc5.tccr5b().write(|w| unsafe { w.bits(ICES5 | WGM53_52 | CS51) });
+    // Writing the flag clears it.
+    tc5.tifr5().write(|w| w.icf5().set_bit());
+    tc5.timsk5().write(|w| w.icie5().set_bit());
+    // Capture on the rising edge, clk/8.
+    tc5.tccr5b().write(|w| w.ices5().set_bit().wgm5().set(WGM5_MODE15_HALF).cs5().prescale_8());
 }
 
 /// The last accepted frame since the previous call.

@@ -25,18 +25,6 @@ pub enum Device {
     Ms5611,
 }
 
-// Port bits.
-const PB0_MPU_CS: u8 = 1 << 0;
-const PB1_SCK: u8 = 1 << 1;
-const PB2_MOSI: u8 = 1 << 2;
-const PG1_BARO_CS: u8 = 1 << 1;
-const PF3_FLOW_CS: u8 = 1 << 3;
-// SPCR / SPSR bits.
-const SPE: u8 = 1 << 6;
-const MSTR: u8 = 1 << 4;
-const SPR1: u8 = 1 << 1;
-const SPI2X: u8 = 1 << 0;
-const SPIF: u8 = 1 << 7;
 /// Polls of SPIF per byte: a byte is 16 us at 500 kHz (256 cycles); a poll is about 5 cycles.
 const SPIN_LIMIT: u16 = 1000;
 
@@ -47,26 +35,30 @@ fn spi() -> &'static avr_device::atmega2560::spi::RegisterBlock {
 
 /// Chip selects high (the MPU-6000's first: the MS5611 does not start on an APM2 otherwise, as
 /// ArduPilot found), the optical-flow header's select high, SCK/MOSI outputs, master at 500 kHz.
+/// Pins: PB0 the MPU-6000's chip select, PB1 SCK, PB2 MOSI, PG1 the MS5611's chip select, PF3
+/// the optical-flow header's chip select (firmware/BOARD.md).
 pub fn init(portb: &PORTB, portg: &PORTG, portf: &PORTF, spi: &SPI) {
-    portb.portb().modify(|r, w| unsafe { w.bits(r.bits() | PB0_MPU_CS) });
-    portb.ddrb().modify(|r, w| unsafe { w.bits(r.bits() | PB0_MPU_CS | PB1_SCK | PB2_MOSI) });
-    portg.portg().modify(|r, w| unsafe { w.bits(r.bits() | PG1_BARO_CS) });
-    portg.ddrg().modify(|r, w| unsafe { w.bits(r.bits() | PG1_BARO_CS) });
-    portf.portf().modify(|r, w| unsafe { w.bits(r.bits() | PF3_FLOW_CS) });
-    portf.ddrf().modify(|r, w| unsafe { w.bits(r.bits() | PF3_FLOW_CS) });
-    spi.spcr().write(|w| unsafe { w.bits(SPE | MSTR | SPR1) });
-    spi.spsr().write(|w| unsafe { w.bits(SPI2X) });
+    portb.portb().modify(|_, w| w.pb0().set_bit());
+    portb.ddrb().modify(|_, w| w.pb0().set_bit().pb1().set_bit().pb2().set_bit());
+    portg.portg().modify(|_, w| w.pg1().set_bit());
+    portg.ddrg().modify(|_, w| w.pg1().set_bit());
+    portf.portf().modify(|_, w| w.pf3().set_bit());
+    portf.ddrf().modify(|_, w| w.pf3().set_bit());
+    // f/64 with SPI2X: 16 MHz / 32 = 500 kHz.
+    spi.spcr().write(|w| w.spe().set_bit().mstr().set_bit().spr().fosc_64_32());
+    spi.spsr().write(|w| w.spi2x().set_bit());
 }
 
 /// Switch to 8 MHz (f/2) once the parts are set up.
 pub fn set_fast() {
-    spi().spcr().write(|w| unsafe { w.bits(SPE | MSTR) });
-    spi().spsr().write(|w| unsafe { w.bits(SPI2X) });
+    spi().spcr().write(|w| w.spe().set_bit().mstr().set_bit().spr().fosc_4_2());
+    spi().spsr().write(|w| w.spi2x().set_bit());
 }
 
 /// Whether the SPI unit is there at all (its control register keeps what was written).
 pub fn present() -> bool {
-    spi().spcr().read().bits() & (SPE | MSTR) == SPE | MSTR
+    let r = spi().spcr().read();
+    r.spe().bit_is_set() && r.mstr().bit_is_set()
 }
 
 fn select(d: Device, on: bool) {
@@ -74,17 +66,12 @@ fn select(d: Device, on: bool) {
     // the only bus user (see the module doc).
     unsafe {
         match d {
+            // Active low.
             Device::Mpu6000 => {
-                let p = &*PORTB::ptr();
-                p.portb().modify(|r, w| {
-                    w.bits(if on { r.bits() & !PB0_MPU_CS } else { r.bits() | PB0_MPU_CS })
-                });
+                (*PORTB::ptr()).portb().modify(|_, w| w.pb0().bit(!on));
             }
             Device::Ms5611 => {
-                let p = &*PORTG::ptr();
-                p.portg().modify(|r, w| {
-                    w.bits(if on { r.bits() & !PG1_BARO_CS } else { r.bits() | PG1_BARO_CS })
-                });
+                (*PORTG::ptr()).portg().modify(|_, w| w.pg1().bit(!on));
             }
         }
     }
@@ -95,7 +82,7 @@ fn transfer(b: u8) -> Result<u8, SpiTimeout> {
     let spi = spi();
     spi.spdr().write(|w| unsafe { w.bits(b) });
     for _ in 0..SPIN_LIMIT {
-        if spi.spsr().read().bits() & SPIF != 0 {
+        if spi.spsr().read().spif().bit_is_set() {
             return Ok(spi.spdr().read().bits());
         }
     }

@@ -12,12 +12,6 @@ pub enum TwiError {
     Status(u8),
 }
 
-// TWCR bits.
-const TWINT: u8 = 1 << 7;
-const TWEA: u8 = 1 << 6;
-const TWSTA: u8 = 1 << 5;
-const TWSTO: u8 = 1 << 4;
-const TWEN: u8 = 1 << 2;
 // TWSR status codes (prescaler bits masked off), datasheet section 24.
 const START: u8 = 0x08;
 const REP_START: u8 = 0x10;
@@ -39,7 +33,7 @@ fn twi() -> &'static avr_device::atmega2560::twi::RegisterBlock {
 pub fn init(twi: &TWI) {
     twi.twsr().write(|w| unsafe { w.bits(0) });
     twi.twbr().write(|w| unsafe { w.bits(TWBR_400KHZ) });
-    twi.twcr().write(|w| unsafe { w.bits(TWEN) });
+    twi.twcr().write(|w| w.twen().set_bit());
 }
 
 /// Whether the TWI unit is there (its bit-rate register keeps what was written).
@@ -47,11 +41,30 @@ pub fn present() -> bool {
     twi().twbr().read().bits() == TWBR_400KHZ
 }
 
-fn step(twcr: u8, expect: u8) -> Result<u8, TwiError> {
+/// What a bus step does.
+#[derive(Clone, Copy)]
+enum Step {
+    /// A START or repeated START condition.
+    Start,
+    /// Receive a byte and acknowledge it.
+    ReceiveAck,
+    /// Send the byte in TWDR, or receive one without acknowledging it.
+    Byte,
+}
+
+fn step(what: Step, expect: u8) -> Result<u8, TwiError> {
     let t = twi();
-    t.twcr().write(|w| unsafe { w.bits(twcr | TWINT | TWEN) });
+    // Writing TWINT clears it, which starts the step; TWEN keeps the unit on.
+    t.twcr().write(|w| {
+        let w = w.twint().set_bit().twen().set_bit();
+        match what {
+            Step::Start => w.twsta().set_bit(),
+            Step::ReceiveAck => w.twea().set_bit(),
+            Step::Byte => w,
+        }
+    });
     for _ in 0..SPIN_LIMIT {
-        if t.twcr().read().bits() & TWINT != 0 {
+        if t.twcr().read().twint().bit_is_set() {
             let status = t.twsr().read().bits() & 0xF8;
             return if status == expect {
                 Ok(t.twdr().read().bits())
@@ -65,14 +78,14 @@ fn step(twcr: u8, expect: u8) -> Result<u8, TwiError> {
 
 fn send(b: u8, expect: u8) -> Result<(), TwiError> {
     twi().twdr().write(|w| unsafe { w.bits(b) });
-    step(0, expect).map(|_| ())
+    step(Step::Byte, expect).map(|_| ())
 }
 
 fn stop() {
     let t = twi();
-    t.twcr().write(|w| unsafe { w.bits(TWINT | TWEN | TWSTO) });
+    t.twcr().write(|w| w.twint().set_bit().twen().set_bit().twsto().set_bit());
     for _ in 0..SPIN_LIMIT {
-        if t.twcr().read().bits() & TWSTO == 0 {
+        if t.twcr().read().twsto().bit_is_clear() {
             return;
         }
     }
@@ -87,7 +100,7 @@ fn with_stop<T>(f: impl FnOnce() -> Result<T, TwiError>) -> Result<T, TwiError> 
 /// Write `value` to register `reg` of the part at 7-bit address `addr`.
 pub fn write_reg(addr: u8, reg: u8, value: u8) -> Result<(), TwiError> {
     with_stop(|| {
-        step(TWSTA, START)?;
+        step(Step::Start, START)?;
         send(addr << 1, SLA_W_ACK)?;
         send(reg, DATA_W_ACK)?;
         send(value, DATA_W_ACK)
@@ -97,14 +110,18 @@ pub fn write_reg(addr: u8, reg: u8, value: u8) -> Result<(), TwiError> {
 /// Read `buf.len()` registers from `reg` on (the part's pointer auto-increments).
 pub fn read_regs(addr: u8, reg: u8, buf: &mut [u8]) -> Result<(), TwiError> {
     with_stop(|| {
-        step(TWSTA, START)?;
+        step(Step::Start, START)?;
         send(addr << 1, SLA_W_ACK)?;
         send(reg, DATA_W_ACK)?;
-        step(TWSTA, REP_START)?;
+        step(Step::Start, REP_START)?;
         send((addr << 1) | 1, SLA_R_ACK)?;
         let n = buf.len();
         for (i, b) in buf.iter_mut().enumerate() {
-            *b = if i + 1 < n { step(TWEA, DATA_R_ACK)? } else { step(0, DATA_R_NACK)? };
+            *b = if i + 1 < n {
+                step(Step::ReceiveAck, DATA_R_ACK)?
+            } else {
+                step(Step::Byte, DATA_R_NACK)?
+            };
         }
         Ok(())
     })

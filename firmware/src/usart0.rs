@@ -30,22 +30,14 @@ static TX: Ring<TX_LEN> = Ring::new();
 /// Received bytes dropped because `RX` was full, or lost in hardware (data overrun), saturating.
 static RX_DROPPED: AtomicU8 = AtomicU8::new(0);
 
-// UCSR0A / UCSR0B / UCSR0C bits (ATmega2560 datasheet, section 22.10).
-const U2X0: u8 = 1 << 1;
-const DOR0: u8 = 1 << 3;
-const RXCIE0: u8 = 1 << 7;
-const UDRIE0: u8 = 1 << 5;
-const RXEN0: u8 = 1 << 4;
-const TXEN0: u8 = 1 << 3;
-/// Asynchronous, no parity, 1 stop bit, 8 data bits (UCSZ01:0 = 11).
-const MODE_8N1: u8 = 0b0000_0110;
-
 /// Configure USART0 for [`BAUD`] 8N1 with the receive interrupt on.
 pub fn init(usart: &USART0) {
     usart.ubrr0().write(|w| unsafe { w.bits(UBRR) });
-    usart.ucsr0a().write(|w| unsafe { w.bits(U2X0) });
-    usart.ucsr0c().write(|w| unsafe { w.bits(MODE_8N1) });
-    usart.ucsr0b().write(|w| unsafe { w.bits(RXCIE0 | RXEN0 | TXEN0) });
+    usart.ucsr0a().write(|w| w.u2x0().set_bit());
+    usart
+        .ucsr0c()
+        .write(|w| w.umsel0().usart_async().upm0().disabled().usbs0().stop1().ucsz0().chr8());
+    usart.ucsr0b().write(|w| w.rxcie0().set_bit().rxen0().set_bit().txen0().set_bit());
 }
 
 fn regs() -> &'static avr_device::atmega2560::usart0::RegisterBlock {
@@ -115,7 +107,7 @@ fn note_drop() {
 /// Enable the data-register-empty interrupt; it sends until `TX` is empty.
 fn kick_tx() {
     crate::critical::free(|_| {
-        regs().ucsr0b().modify(|r, w| unsafe { w.bits(r.bits() | UDRIE0) });
+        regs().ucsr0b().modify(|_, w| w.udrie0().set_bit());
     });
 }
 
@@ -123,7 +115,7 @@ fn kick_tx() {
 fn USART0_RX() {
     crate::idle::woke();
     let u = regs();
-    let overrun = u.ucsr0a().read().bits() & DOR0 != 0;
+    let overrun = u.ucsr0a().read().dor0().bit_is_set();
     let byte = u.udr0().read().bits();
     if overrun {
         note_drop();
@@ -142,7 +134,7 @@ fn USART0_UDRE() {
             u.udr0().write(|w| unsafe { w.bits(b) });
         }
         None => {
-            u.ucsr0b().modify(|r, w| unsafe { w.bits(r.bits() & !UDRIE0) });
+            u.ucsr0b().modify(|_, w| w.udrie0().clear_bit());
         }
     }
 }
