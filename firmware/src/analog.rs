@@ -12,12 +12,6 @@ pub const CHANNELS: [u8; 3] = [0, 13, 12];
 const PERIOD_US: u32 = 100_000;
 /// A conversion that has not finished after this is taken as no ADC (QEMU has none).
 const TIMEOUT_US: u32 = 2_000;
-// ADMUX / ADCSRA / ADCSRB bits.
-const REFS0: u8 = 1 << 6;
-const ADEN: u8 = 1 << 7;
-const ADSC: u8 = 1 << 6;
-const ADPS_128: u8 = 0b111;
-const MUX5: u8 = 1 << 3;
 
 /// Counts (0..1023) of the three channels.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -44,19 +38,21 @@ fn adc() -> &'static avr_device::atmega2560::adc::RegisterBlock {
 impl Analog {
     pub fn init(adc: &ADC) -> Analog {
         // Digital input buffers off on the analog pins (less noise, less current).
-        adc.didr0().write(|w| unsafe { w.bits(1 << 0) });
-        adc.didr2().write(|w| unsafe { w.bits((1 << 4) | (1 << 5)) });
-        adc.adcsra().write(|w| unsafe { w.bits(ADEN | ADPS_128) });
-        let absent = adc.adcsra().read().bits() & ADEN == 0;
+        adc.didr0().write(|w| w.adc0d().set_bit());
+        adc.didr2().write(|w| w.adc12d().set_bit().adc13d().set_bit());
+        // clk/128: 125 kHz, within the 50-200 kHz the datasheet asks for 10 bits.
+        adc.adcsra().write(|w| w.aden().set_bit().adps().prescaler_128());
+        let absent = adc.adcsra().read().aden().bit_is_clear();
         Analog { next_set_at: Stamp::of(Micros(0)), running: None, counts: [0; 3], absent }
     }
 
     fn start(&mut self, i: u8, now: Micros) {
         let ch = CHANNELS[usize::from(i)];
         let a = adc();
-        a.admux().write(|w| unsafe { w.bits(REFS0 | (ch & 0x07)) });
-        a.adcsrb().write(|w| unsafe { w.bits(if ch >= 8 { MUX5 } else { 0 }) });
-        a.adcsra().write(|w| unsafe { w.bits(ADEN | ADSC | ADPS_128) });
+        // AVCC reference; channels 8-15 are MUX5:0 = 1_0xxx.
+        a.admux().write(|w| w.refs().avcc().mux().set(ch & 0x07));
+        a.adcsrb().write(|w| w.mux5().bit(ch >= 8));
+        a.adcsra().write(|w| w.aden().set_bit().adsc().set_bit().adps().prescaler_128());
         self.running = Some((i, Stamp::of(now)));
     }
 
@@ -74,7 +70,7 @@ impl Analog {
                 None
             }
             Some((i, started)) => {
-                if adc().adcsra().read().bits() & ADSC != 0 {
+                if adc().adcsra().read().adsc().bit_is_set() {
                     if started.since(now) > TIMEOUT_US {
                         self.absent = true;
                         self.running = None;

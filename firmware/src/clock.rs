@@ -51,10 +51,10 @@ pub enum Mode {
     Outputs,
 }
 
-/// Fast PWM mode 14 is WGM13:10 = 0b1110 (datasheet section 17.11): WGM11:10 in TCCR1A,
-/// WGM13:12 in TCCR1B.
-const WGM1_MODE14_A: u8 = 0b10;
-const WGM1_MODE14_B: u8 = 0b11;
+/// Fast PWM mode 14 (TOP = ICRn) of the 16-bit timers is WGMn3:0 = 0b1110 (datasheet section
+/// 17.11): WGMn1:0 in TCCRnA, WGMn3:2 in TCCRnB.
+pub const WGM_MODE14_A: u8 = 0b10;
+pub const WGM_MODE14_B: u8 = 0b11;
 /// 1500 us, a servo's centre, until the output driver sets the pulses.
 const CENTRE_TICKS: u16 = 3000;
 
@@ -71,7 +71,7 @@ pub fn init(tc1: &TC1, mode: Mode) {
     }
     tc1.tccr1a().write(|w| {
         if outputs {
-            w.com1a().match_clear().com1b().match_clear().wgm1().set(WGM1_MODE14_A)
+            w.com1a().match_clear().com1b().match_clear().wgm1().set(WGM_MODE14_A)
         } else {
             w
         }
@@ -81,7 +81,7 @@ pub fn init(tc1: &TC1, mode: Mode) {
     tc1.tccr1b().write(|w| {
         let w = w.cs1().prescale_8();
         if outputs {
-            w.wgm1().set(WGM1_MODE14_B)
+            w.wgm1().set(WGM_MODE14_B)
         } else {
             w
         }

@@ -14,11 +14,6 @@ use pacflyer_autopilot::storage::{Storage, StorageError};
 /// EEPROM size of the ATmega2560.
 pub const CAPACITY: usize = 4096;
 
-// EECR bits.
-const EERE: u8 = 1 << 0;
-const EEPE: u8 = 1 << 1;
-const EEMPE: u8 = 1 << 2;
-
 pub struct Eeprom {
     regs: EEPROM,
 }
@@ -29,13 +24,13 @@ impl Eeprom {
     }
 
     fn wait_ready(&self) {
-        while self.regs.eecr().read().bits() & EEPE != 0 {}
+        while self.regs.eecr().read().eepe().bit_is_set() {}
     }
 
     fn read_byte(&self, addr: u16) -> u8 {
         self.wait_ready();
         self.regs.eear().write(|w| unsafe { w.bits(addr) });
-        self.regs.eecr().write(|w| unsafe { w.bits(EERE) });
+        self.regs.eecr().write(|w| w.eere().set_bit());
         self.regs.eedr().read().bits()
     }
 
@@ -46,8 +41,8 @@ impl Eeprom {
         // EEPE must be set within 4 cycles of EEMPE, so no interrupt may come between them.
         // EEPM1:0 = 00: erase and write in one operation.
         crate::critical::free(|_| {
-            self.regs.eecr().write(|w| unsafe { w.bits(EEMPE) });
-            self.regs.eecr().write(|w| unsafe { w.bits(EEMPE | EEPE) });
+            self.regs.eecr().write(|w| w.eempe().set_bit());
+            self.regs.eecr().write(|w| w.eempe().set_bit().eepe().set_bit());
         });
     }
 }

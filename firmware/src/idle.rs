@@ -26,13 +26,6 @@ use pacflyer_drivers::load::LoadMeter;
 
 /// Timer2 ticks are 64 us (clk/1024).
 const ALARM_US_PER_TICK: u32 = 64;
-// TCCR2A / TCCR2B / TIMSK2 / SMCR bits.
-const WGM21: u8 = 1 << 1;
-const CS2_1024: u8 = 0b111;
-const OCIE2A: u8 = 1 << 1;
-const OCF2A: u8 = 1 << 1;
-/// SMCR: sleep enable, idle mode (SM2:0 = 000): timers, UARTs, SPI, TWI and ADC keep running.
-const SE: u8 = 1 << 0;
 /// The load window: one second.
 const LOAD_WINDOW_TICKS: u32 = 2_000_000;
 
@@ -75,7 +68,7 @@ impl Idle {
     /// Timer2 as the wake-up alarm (stopped until the first sleep), if `alarm`.
     pub fn new(tc2: &TC2, alarm: bool) -> Self {
         tc2.tccr2b().write(|w| unsafe { w.bits(0) });
-        tc2.tccr2a().write(|w| unsafe { w.bits(WGM21) });
+        tc2.tccr2a().write(|w| w.wgm2().ctc());
         tc2.timsk2().write(|w| unsafe { w.bits(0) });
         Idle { meter: LoadMeter::new(clock::ticks()), alarm }
     }
@@ -94,12 +87,14 @@ impl Idle {
         tc2.tccr2b().write(|w| unsafe { w.bits(0) });
         tc2.tcnt2().write(|w| unsafe { w.bits(0) });
         tc2.ocr2a().write(|w| unsafe { w.bits(alarm) });
-        tc2.tifr2().write(|w| unsafe { w.bits(OCF2A) });
-        tc2.timsk2().write(|w| unsafe { w.bits(OCIE2A) });
-        tc2.tccr2b().write(|w| unsafe { w.bits(CS2_1024) });
+        // Writing the flag clears it.
+        tc2.tifr2().write(|w| w.ocf2a().set_bit());
+        tc2.timsk2().write(|w| w.ocie2a().set_bit());
+        tc2.tccr2b().write(|w| w.cs2().prescale_1024());
         let slept_at = clock::count();
         ASLEEP.store(true, Ordering::Relaxed);
-        cpu.smcr().write(|w| unsafe { w.bits(SE) });
+        // Idle mode: timers, UARTs, SPI, TWI and ADC keep running.
+        cpu.smcr().write(|w| w.sm().idle().se().set_bit());
         // SAFETY: `sei` takes effect after the next instruction, so an interrupt that is
         // already pending wakes the `sleep` at once instead of being taken before it.
         unsafe {

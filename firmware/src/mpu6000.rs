@@ -97,16 +97,18 @@ pub fn init() -> Result<(), MpuError> {
     Ok(())
 }
 
-// EICRB / EIMSK / EIFR bits for INT6.
-const ISC6_RISING: u8 = 0b11 << 4;
+/// ISC6 = 11: INT6 on the rising edge.
+const ISC6_RISING: u8 = 0b11;
+/// INT6 in EIMSK / EIFR, whose one field `int` / `intf` holds INT7:0.
 const INT6: u8 = 1 << 6;
 
 /// Enable the data-ready interrupt (INT6, rising edge). A sample already latched (the line is
 /// high) is read once so that the line falls and the next sample makes an edge.
 pub fn start(exint: &EXINT) {
-    exint.eicrb().modify(|r, w| unsafe { w.bits((r.bits() & !(0b11 << 4)) | ISC6_RISING) });
-    exint.eifr().write(|w| unsafe { w.bits(INT6) });
-    exint.eimsk().modify(|r, w| unsafe { w.bits(r.bits() | INT6) });
+    exint.eicrb().modify(|_, w| w.isc6().set(ISC6_RISING));
+    // Writing the flag clears it.
+    exint.eifr().write(|w| w.intf().set(INT6));
+    exint.eimsk().modify(|r, w| w.int().set(r.int().bits() | INT6));
     critical::free(|_| read_sample());
 }
 

@@ -12,6 +12,7 @@
 //! inputs (no pulses) until this runs again. [`panic_safe`] puts the motors at minimum before
 //! the firmware halts; the timers keep the pulses going with interrupts off.
 
+use crate::clock::{WGM_MODE14_A, WGM_MODE14_B};
 use avr_device::atmega2560::{PORTB, PORTE, PORTH, TC1, TC3, TC4};
 use core::sync::atomic::{AtomicU16, Ordering};
 use pacflyer_autopilot::actuators::ActuatorCommands;
@@ -21,15 +22,6 @@ use pacflyer_drivers::pwm::{self, Ranges, ServoRange};
 /// 2 MHz / 490 Hz (ArduPilot's `_timer_period(490)`).
 const ESC_TOP: u16 = 4081;
 const SERVO_TOP: u16 = 39_999;
-/// Fast PWM, TOP = ICR (WGM = 1110): WGMn1 in TCCRnA, WGMn3 | WGMn2 in TCCRnB, clk/8.
-const TCCRA_WGM: u8 = 1 << 1;
-const TCCRB_WGM_CS: u8 = (1 << 4) | (1 << 3) | (1 << 1);
-/// COMnA/B/C = 10 (clear on match, set at BOTTOM).
-const TCCRA_COM_ALL: u8 = (0b10 << 6) | (0b10 << 4) | (0b10 << 2);
-// Pins: OUT1 PB6, OUT2 PB5; OUT3-5 PH5, PH4, PH3; OUT6-8 PE5, PE4, PE3.
-const PORTB_OUT: u8 = (1 << 6) | (1 << 5);
-const PORTH_OUT: u8 = (1 << 5) | (1 << 4) | (1 << 3);
-const PORTE_OUT: u8 = (1 << 5) | (1 << 4) | (1 << 3);
 
 /// Q_M_PWM_MIN in timer ticks, for the panic handler.
 static MOTOR_MIN_TICKS: AtomicU16 = AtomicU16::new(2000);
@@ -114,7 +106,6 @@ impl Outputs {
         p: &Params,
     ) -> Outputs {
         let (portb, porth, porte) = ports;
-        let portb_out = if timer1_pwm { PORTB_OUT } else { 0 };
         let r = ranges(p);
         MOTOR_MIN_TICKS.store(
             pwm::ticks(r.motor_min_us.clamp(pwm::PULSE_MIN_US, pwm::PULSE_MAX_US)),
@@ -123,16 +114,30 @@ impl Outputs {
         tc4.icr4().write(|w| unsafe { w.bits(ESC_TOP) });
         tc3.icr3().write(|w| unsafe { w.bits(SERVO_TOP) });
         write(pwm::safe_pulses_us(&r));
-        tc4.tccr4a().write(|w| unsafe { w.bits(TCCRA_WGM | TCCRA_COM_ALL) });
-        tc4.tccr4b().write(|w| unsafe { w.bits(TCCRB_WGM_CS) });
-        tc3.tccr3a().write(|w| unsafe { w.bits(TCCRA_WGM | TCCRA_COM_ALL) });
-        tc3.tccr3b().write(|w| unsafe { w.bits(TCCRB_WGM_CS) });
-        portb.portb().modify(|r, w| unsafe { w.bits(r.bits() & !portb_out) });
-        porth.porth().modify(|r, w| unsafe { w.bits(r.bits() & !PORTH_OUT) });
-        porte.porte().modify(|r, w| unsafe { w.bits(r.bits() & !PORTE_OUT) });
-        portb.ddrb().modify(|r, w| unsafe { w.bits(r.bits() | portb_out) });
-        porth.ddrh().modify(|r, w| unsafe { w.bits(r.bits() | PORTH_OUT) });
-        porte.ddre().modify(|r, w| unsafe { w.bits(r.bits() | PORTE_OUT) });
+        // Fast PWM mode 14 (TOP = ICR), clk/8; all three channels clear on match, set at
+        // BOTTOM.
+        tc4.tccr4a().write(|w| {
+            let w = w.com4a().match_clear().com4b().match_clear().com4c().match_clear();
+            w.wgm4().set(WGM_MODE14_A)
+        });
+        tc4.tccr4b().write(|w| w.wgm4().set(WGM_MODE14_B).cs4().prescale_8());
+        tc3.tccr3a().write(|w| {
+            let w = w.com3a().match_clear().com3b().match_clear().com3c().match_clear();
+            w.wgm3().set(WGM_MODE14_A)
+        });
+        tc3.tccr3b().write(|w| w.wgm3().set(WGM_MODE14_B).cs3().prescale_8());
+        // Pins low, then outputs: OUT1 PB6, OUT2 PB5; OUT3-5 PH5, PH4, PH3; OUT6-8 PE5, PE4,
+        // PE3.
+        if timer1_pwm {
+            portb.portb().modify(|_, w| w.pb6().clear_bit().pb5().clear_bit());
+        }
+        porth.porth().modify(|_, w| w.ph5().clear_bit().ph4().clear_bit().ph3().clear_bit());
+        porte.porte().modify(|_, w| w.pe5().clear_bit().pe4().clear_bit().pe3().clear_bit());
+        if timer1_pwm {
+            portb.ddrb().modify(|_, w| w.pb6().set_bit().pb5().set_bit());
+        }
+        porth.ddrh().modify(|_, w| w.ph5().set_bit().ph4().set_bit().ph3().set_bit());
+        porte.ddre().modify(|_, w| w.pe5().set_bit().pe4().set_bit().pe3().set_bit());
         Outputs
     }
 

@@ -3,12 +3,10 @@
 
 use avr_device::atmega2560::{CPU, WDT};
 
-// WDTCSR and MCUSR bits (datasheet section 12.5).
-const WDCE: u8 = 1 << 4;
-const WDE: u8 = 1 << 3;
-const WDRF: u8 = 1 << 3;
-/// MCUSR bits: power-on, external, brown-out, watchdog, JTAG reset.
+/// The MCUSR flags as [`take_reset_flags`] returns them: bit 0 power-on, 1 external,
+/// 2 brown-out, 3 watchdog, 4 JTAG reset (datasheet section 12.5).
 const RESET_FLAGS: u8 = 0x1F;
+const WDRF: u8 = 1 << 3;
 
 /// Why the chip last reset: the MCUSR flags (bit 0 power-on, 1 external, 2 brown-out,
 /// 3 watchdog), read and cleared. Call first thing in `main`.
@@ -27,7 +25,7 @@ pub fn was_watchdog_reset(flags: u8) -> bool {
 pub fn disable(wdt: &WDT) {
     crate::critical::free(|_| {
         // Timed sequence: the new value within 4 cycles of setting WDCE.
-        wdt.wdtcsr().write(|w| unsafe { w.bits(WDCE | WDE) });
+        wdt.wdtcsr().write(|w| w.wdce().set_bit().wde().set_bit());
         wdt.wdtcsr().write(|w| unsafe { w.bits(0) });
     });
 }
@@ -35,8 +33,8 @@ pub fn disable(wdt: &WDT) {
 /// Reset the chip through the watchdog (shortest timeout, 16 ms). Never returns.
 pub fn reset(wdt: &WDT) -> ! {
     avr_device::interrupt::disable();
-    wdt.wdtcsr().write(|w| unsafe { w.bits(WDCE | WDE) });
-    wdt.wdtcsr().write(|w| unsafe { w.bits(WDE) });
+    wdt.wdtcsr().write(|w| w.wdce().set_bit().wde().set_bit());
+    wdt.wdtcsr().write(|w| w.wde().set_bit());
     loop {
         // Spin until the watchdog fires (not `sleep`: with interrupts off, simavr would end
         // the simulation there).
