@@ -41,7 +41,7 @@ where
         }
     };
     let cfg = cli.config();
-    let mission = match &cli.mission {
+    let mission = match &cli.flight.mission {
         None => None,
         Some(path) => match std::fs::read_to_string(path)
             .map_err(|e| e.to_string())
@@ -55,7 +55,7 @@ where
         },
     };
 
-    if cli.wipe {
+    if cli.flight.wipe {
         match std::fs::remove_file(&cfg.storage) {
             Ok(()) => tracing::info!(path = %cfg.storage.display(), "storage wiped"),
             Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
@@ -112,7 +112,7 @@ where
         },
     };
     args.extend(["--bind".into(), plant_addr.to_string().into()]);
-    args.extend(cli.plant_args.iter().cloned());
+    args.extend(cli.flight.plant_args.iter().cloned());
     let mut child = match PlantChild::spawn(&program, &args) {
         Ok(c) => c,
         Err(e) => {
@@ -217,8 +217,8 @@ where
         speedup,
         duration_us: duration_us.map(|d| first_t + d),
         plant_timeout: Duration::from_secs_f64(cli.plant_timeout.max(0.1)),
-        stats_interval: (cli.stats_interval > 0.0)
-            .then(|| Duration::from_secs_f64(cli.stats_interval)),
+        stats_interval: (cli.flight.stats_interval > 0.0)
+            .then(|| Duration::from_secs_f64(cli.flight.stats_interval)),
         vehicle_sysid: sysid,
     };
     let mut shell = Shell::new(core, ground, link_rx, Micros(first_t), settings);
@@ -236,8 +236,8 @@ where
         }
     }
     if let Some(items) = mission {
-        tracing::info!(items = items.len() - 1, path = %cli.mission.as_ref().unwrap().display(), "flying mission");
-        let timeout_us = (cli.mission_timeout.max(1.0) * 1e6) as u64;
+        tracing::info!(items = items.len() - 1, path = %cli.flight.mission.as_ref().unwrap().display(), "flying mission");
+        let timeout_us = (cli.flight.mission_timeout.max(1.0) * 1e6) as u64;
         shell.runner = Some(Runner::new(
             runner_link,
             MissionRunner::new(items, sysid, COMPONENT_ID, timeout_us),

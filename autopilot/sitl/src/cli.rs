@@ -4,7 +4,7 @@ use std::ffi::OsString;
 use std::net::SocketAddr;
 use std::path::PathBuf;
 
-use clap::{Parser, Subcommand};
+use clap::{Args, Parser, Subcommand};
 
 use crate::links::LinkSpec;
 
@@ -55,23 +55,8 @@ pub struct Cli {
     #[command(subcommand)]
     pub command: Option<Command>,
 
-    /// Fly this mission (QGC .plan or "QGC WPL 110") unattended, then exit with a summary.
-    #[arg(long, value_name = "FILE")]
-    pub mission: Option<PathBuf>,
-
-    /// Time limit of a --mission flight, in simulated seconds.
-    #[arg(long, default_value_t = 1800.0, value_name = "S")]
-    pub mission_timeout: f64,
-
-    /// Simulated seconds per wall-clock second. Default 1 (real time) for flying with a
-    /// ground station; "max" runs lockstep as fast as the CPU allows (the default with
-    /// --mission).
-    #[arg(long, value_name = "X|max")]
-    pub speedup: Option<Speedup>,
-
-    /// Stop after this many simulated seconds (0 = run until Ctrl-C).
-    #[arg(long, default_value_t = 0.0, value_name = "S")]
-    pub duration: f64,
+    #[command(flatten)]
+    pub flight: FlightArgs,
 
     /// MAVLink UDP outputs (replying to whoever talks to them). Repeatable; default
     /// 127.0.0.1:14550 (GCS) and 127.0.0.1:14540 (MAVSDK / offboard scripts).
@@ -92,13 +77,49 @@ pub struct Cli {
     #[arg(long, value_parser = clap::value_parser!(u8).range(1..))]
     pub sysid: Option<u8>,
 
-    /// Directory for the storage file and logs (default $XDG_STATE_HOME/pacflyer-sitl or
-    /// ~/.local/state/pacflyer-sitl).
+    /// Local UDP address of the plant link (0 = any free port).
+    #[arg(long, default_value = "127.0.0.1:0", value_name = "ADDR")]
+    pub hil_bind: SocketAddr,
+
+    /// Run this plant executable instead of our own `plant` subcommand.
+    #[arg(long, value_name = "PATH")]
+    pub plant_exe: Option<PathBuf>,
+
+    /// Seconds without an answer from the plant before it is declared lost.
+    #[arg(long, default_value_t = 2.0, value_name = "S")]
+    pub plant_timeout: f64,
+}
+
+/// The options of a flight that `pacflyer-sitl` and `pacflyer-boardsim` share: both fly it
+/// through [`crate::app::run`], so the flags mean the same in each. The defaults that name
+/// the program (state directory, storage file) take its name.
+#[derive(Args, Clone, Debug)]
+pub struct FlightArgs {
+    /// Fly this mission (QGC .plan or "QGC WPL 110") unattended, then exit with a summary.
+    #[arg(long, value_name = "FILE")]
+    pub mission: Option<PathBuf>,
+
+    /// Time limit of a --mission flight, in simulated seconds.
+    #[arg(long, default_value_t = 1800.0, value_name = "S")]
+    pub mission_timeout: f64,
+
+    /// Simulated seconds per wall-clock second. Default 1 (real time) for flying with a
+    /// ground station; "max" runs lockstep as fast as the CPU allows (the default with
+    /// --mission).
+    #[arg(long, value_name = "X|max")]
+    pub speedup: Option<Speedup>,
+
+    /// Stop after this many simulated seconds (0 = run until Ctrl-C).
+    #[arg(long, default_value_t = 0.0, value_name = "S")]
+    pub duration: f64,
+
+    /// Directory for the storage file and logs (default $XDG_STATE_HOME/PROGRAM or
+    /// ~/.local/state/PROGRAM, PROGRAM being pacflyer-sitl or pacflyer-boardsim).
     #[arg(long, value_name = "DIR")]
     pub state_dir: Option<PathBuf>,
 
     /// The "EEPROM" file: parameters and the mission survive restarts in it
-    /// (default STATE_DIR/pacflyer-sitl.eeprom).
+    /// (default STATE_DIR/PROGRAM.eeprom).
     #[arg(long, value_name = "FILE")]
     pub storage: Option<PathBuf>,
 
@@ -114,26 +135,40 @@ pub struct Cli {
     #[arg(long, conflicts_with = "tlog")]
     pub no_tlog: bool,
 
-    /// Local UDP address of the plant link (0 = any free port).
-    #[arg(long, default_value = "127.0.0.1:0", value_name = "ADDR")]
-    pub hil_bind: SocketAddr,
-
-    /// Run this plant executable instead of our own `plant` subcommand.
-    #[arg(long, value_name = "PATH")]
-    pub plant_exe: Option<PathBuf>,
-
     /// Extra argument for the plant process (repeatable), e.g. --plant-arg=--wind=3,0,0.
     #[arg(long = "plant-arg", value_name = "ARG", allow_hyphen_values = true)]
     pub plant_args: Vec<OsString>,
-
-    /// Seconds without an answer from the plant before it is declared lost.
-    #[arg(long, default_value_t = 2.0, value_name = "S")]
-    pub plant_timeout: f64,
 
     /// Interval of the loop statistics log line, wall-clock seconds (0 = off).
     #[arg(long, default_value_t = 10.0, value_name = "S")]
     pub stats_interval: f64,
 }
+
+impl FlightArgs {
+    /// `--state-dir`, else `program`'s directory under $XDG_STATE_HOME or ~/.local/state.
+    pub fn state_dir(&self, program: &str) -> PathBuf {
+        if let Some(d) = &self.state_dir {
+            return d.clone();
+        }
+        if let Some(x) = std::env::var_os("XDG_STATE_HOME").filter(|x| !x.is_empty()) {
+            return PathBuf::from(x).join(program);
+        }
+        match std::env::var_os("HOME") {
+            Some(h) => PathBuf::from(h).join(".local/state").join(program),
+            None => PathBuf::from(format!("{program}-state")),
+        }
+    }
+
+    /// `--storage`, else `program`.eeprom in [`FlightArgs::state_dir`].
+    pub fn storage(&self, program: &str) -> PathBuf {
+        self.storage
+            .clone()
+            .unwrap_or_else(|| self.state_dir(program).join(format!("{program}.eeprom")))
+    }
+}
+
+/// The name the defaults of [`FlightArgs`] take for `pacflyer-sitl`.
+const PROGRAM: &str = "pacflyer-sitl";
 
 #[derive(Subcommand, Debug)]
 pub enum Command {
@@ -156,19 +191,6 @@ pub struct Config {
 }
 
 impl Cli {
-    pub fn state_dir(&self) -> PathBuf {
-        if let Some(d) = &self.state_dir {
-            return d.clone();
-        }
-        if let Some(x) = std::env::var_os("XDG_STATE_HOME").filter(|x| !x.is_empty()) {
-            return PathBuf::from(x).join("pacflyer-sitl");
-        }
-        match std::env::var_os("HOME") {
-            Some(h) => PathBuf::from(h).join(".local/state/pacflyer-sitl"),
-            None => PathBuf::from("pacflyer-sitl-state"),
-        }
-    }
-
     pub fn config(&self) -> Config {
         let mut links = Vec::new();
         let udp: Vec<SocketAddr> = if self.udp_out.is_empty() && !self.no_default_links {
@@ -183,17 +205,18 @@ impl Cli {
         };
         links.extend(udp.into_iter().map(LinkSpec::UdpOut));
         links.extend(tcp.into_iter().map(LinkSpec::TcpServer));
-        let dir = self.state_dir();
-        let speedup = self.speedup.unwrap_or(if self.mission.is_some() {
+        let f = &self.flight;
+        let dir = f.state_dir(PROGRAM);
+        let speedup = f.speedup.unwrap_or(if f.mission.is_some() {
             Speedup::Max
         } else {
             Speedup::Factor(1.0)
         });
-        let tlog = if self.no_tlog {
+        let tlog = if f.no_tlog {
             None
         } else {
             Some(
-                self.tlog
+                f.tlog
                     .clone()
                     .unwrap_or_else(|| dir.join("logs").join(format!("{}.tlog", utc_stamp()))),
             )
@@ -201,9 +224,9 @@ impl Cli {
         Config {
             links,
             speedup,
-            storage: self.storage.clone().unwrap_or_else(|| dir.join("pacflyer-sitl.eeprom")),
+            storage: f.storage(PROGRAM),
             tlog,
-            duration_us: (self.duration > 0.0).then_some((self.duration * 1e6) as u64),
+            duration_us: (f.duration > 0.0).then_some((f.duration * 1e6) as u64),
         }
     }
 }
