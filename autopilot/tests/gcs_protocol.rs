@@ -143,19 +143,95 @@ fn name16(s: &str) -> CharArray<16> {
     CharArray::new(b)
 }
 
+/// The payloads of the `$variant` messages in `$msgs`, in order.
+macro_rules! all {
+    ($msgs:expr, $variant:ident) => {
+        $msgs
+            .iter()
+            .filter_map(|m| match m {
+                MavMessage::$variant(d) => Some(d.clone()),
+                _ => None,
+            })
+            .collect::<Vec<_>>()
+    };
+}
+
+// Requests a ground station sends to the vehicle (system 1, component 1).
+
+fn request_data_stream(stream_id: u8, rate_hz: u16, start: bool) -> MavMessage {
+    MavMessage::REQUEST_DATA_STREAM(REQUEST_DATA_STREAM_DATA {
+        req_message_rate: rate_hz,
+        target_system: 1,
+        target_component: 1,
+        req_stream_id: stream_id,
+        start_stop: u8::from(start),
+    })
+}
+
+fn param_request_list(target_system: u8) -> MavMessage {
+    MavMessage::PARAM_REQUEST_LIST(PARAM_REQUEST_LIST_DATA { target_system, target_component: 1 })
+}
+
+/// COMMAND_INT: `p` are param1-4; `x`, `y`, `z` in `frame`.
+fn command_int(command: u16, p: [f32; 4], frame: u8, x: i32, y: i32, z: f32) -> MavMessage {
+    MavMessage::COMMAND_INT(COMMAND_INT_DATA {
+        param1: p[0],
+        param2: p[1],
+        param3: p[2],
+        param4: p[3],
+        x,
+        y,
+        z,
+        command,
+        target_system: 1,
+        target_component: 1,
+        frame,
+        ..COMMAND_INT_DATA::DEFAULT
+    })
+}
+
+fn set_home_position(latitude: i32, longitude: i32, altitude_mm: i32) -> MavMessage {
+    MavMessage::SET_HOME_POSITION(SET_HOME_POSITION_DATA {
+        latitude,
+        longitude,
+        altitude: altitude_mm,
+        target_system: 1,
+        ..SET_HOME_POSITION_DATA::DEFAULT
+    })
+}
+
+/// TIMESYNC as sent to everyone: a request if `tc1` is 0.
+fn timesync(tc1: i64, ts1: i64) -> MavMessage {
+    MavMessage::TIMESYNC(TIMESYNC_DATA { tc1, ts1, target_system: 0, target_component: 0 })
+}
+
+/// PARAM_REQUEST_READ by `name` (index -1) or by `index` (name empty).
+fn param_request_read(name: &str, index: i16) -> MavMessage {
+    MavMessage::PARAM_REQUEST_READ(PARAM_REQUEST_READ_DATA {
+        param_index: index,
+        target_system: 1,
+        target_component: 1,
+        param_id: name16(name),
+    })
+}
+
+/// PARAM_SET of a REAL32 (type 9) parameter, to `target_system` (0: broadcast).
+fn param_set(target_system: u8, name: &str, value: f32) -> MavMessage {
+    MavMessage::PARAM_SET(PARAM_SET_DATA {
+        param_value: value,
+        target_system,
+        target_component: target_system,
+        param_id: name16(name),
+        param_type: 9,
+    })
+}
+
 // ---------------------------------------------------------------- heartbeat and streams
 
 #[test]
 fn heartbeat_identifies_as_arduplane_vtol() {
     let mut st = station();
-    let msgs = st.run(3000);
-    let hbs: Vec<_> = msgs
-        .iter()
-        .filter_map(|m| match m {
-            MavMessage::HEARTBEAT(h) => Some(h.clone()),
-            _ => None,
-        })
-        .collect();
+    let hbs = all!(st.run(3000), HEARTBEAT);
     assert_eq!(hbs.len(), 4, "1 Hz over 3 s, first at t=0");
     let h = &hbs[0];
     assert_eq!((h.mavtype, h.autopilot, h.mavlink_version), (21, 3, 3));
@@ -173,13 +249,11 @@ fn request_data_stream_and_message_interval_change_rates() {
     };
     let base = st.run(2000);
     assert_eq!(count(&base, 30), 9, "ATTITUDE default 4 Hz over 2 s (+1 at t=0)");
-    st.send(MavMessage::REQUEST_DATA_STREAM(REQUEST_DATA_STREAM_DATA {
-        req_message_rate: 10,
-        target_system: 1,
-        target_component: 1,
-        req_stream_id: pacflyer_autopilot::mavlink::consts::data_stream::EXTRA1,
-        start_stop: 1,
-    }));
+    st.send(request_data_stream(
+        pacflyer_autopilot::mavlink::consts::data_stream::EXTRA1,
+        10,
+        true,
+    ));
     let _ = st.run(10);
     assert_eq!(count(&st.run(1990), 30), 20);
     // SET_MESSAGE_INTERVAL ATTITUDE 50 Hz, GET_MESSAGE_INTERVAL answers 20000 us.
@@ -204,13 +278,7 @@ fn request_data_stream_and_message_interval_change_rates() {
 fn links_are_independent() {
     let mut st = station();
     st.gs.link = 1;
-    st.send(MavMessage::REQUEST_DATA_STREAM(REQUEST_DATA_STREAM_DATA {
-        req_message_rate: 0,
-        target_system: 1,
-        target_component: 1,
-        req_stream_id: 0,
-        start_stop: 0,
-    }));
+    st.send(request_data_stream(0, 0, false));
     let on1 = st.run(2000);
     st.gs.link = 0;
     let on0 = st.run(2000);
@@ -226,21 +294,13 @@ fn links_are_independent() {
 // ---------------------------------------------------------------- parameters
 
 fn param_values(msgs: &[MavMessage]) -> Vec<PARAM_VALUE_DATA> {
-    msgs.iter()
-        .filter_map(|m| match m {
-            MavMessage::PARAM_VALUE(p) => Some(p.clone()),
-            _ => None,
-        })
-        .collect()
+    all!(msgs, PARAM_VALUE)
 }
 
 #[test]
 fn param_list_streams_every_parameter_once() {
     let mut st = station();
-    st.send(MavMessage::PARAM_REQUEST_LIST(PARAM_REQUEST_LIST_DATA {
-        target_system: 1,
-        target_component: 1,
-    }));
+    st.send(param_request_list(1));
     let pv = param_values(&st.run(2000));
     assert_eq!(pv.len(), COUNT);
     for (i, p) in pv.iter().enumerate() {
@@ -257,31 +317,11 @@ fn param_read_by_name_and_index() {
     let mut st = station();
     let name = def(1).unwrap().name;
     let name = name.as_str();
-    st.send(MavMessage::PARAM_REQUEST_READ(PARAM_REQUEST_READ_DATA {
-        param_index: -1,
-        target_system: 1,
-        target_component: 1,
-        param_id: name16(name),
-    }));
-    st.send(MavMessage::PARAM_REQUEST_READ(PARAM_REQUEST_READ_DATA {
-        param_index: 0,
-        target_system: 1,
-        target_component: 1,
-        param_id: name16(""),
-    }));
+    st.send(param_request_read(name, -1));
+    st.send(param_request_read("", 0));
     // Unknown name and index: no answer.
-    st.send(MavMessage::PARAM_REQUEST_READ(PARAM_REQUEST_READ_DATA {
-        param_index: -1,
-        target_system: 1,
-        target_component: 1,
-        param_id: name16("NO_SUCH_PARAM"),
-    }));
-    st.send(MavMessage::PARAM_REQUEST_READ(PARAM_REQUEST_READ_DATA {
-        param_index: 30_000,
-        target_system: 1,
-        target_component: 1,
-        param_id: name16(""),
-    }));
+    st.send(param_request_read("NO_SUCH_PARAM", -1));
+    st.send(param_request_read("", 30_000));
     let pv = param_values(&st.answers(50));
     let got: Vec<_> = pv.iter().map(|p| p.param_index as usize).collect();
     assert_eq!(got, vec![1, 0]);
@@ -295,13 +335,7 @@ fn param_set_accepts_persists_and_rejects() {
     let name = def(id as usize).unwrap().name;
     let name = name.as_str();
     let set = |st: &mut St, v: f32| {
-        st.send(MavMessage::PARAM_SET(PARAM_SET_DATA {
-            param_value: v,
-            target_system: 1,
-            target_component: 1,
-            param_id: name16(name),
-            param_type: 9,
-        }));
+        st.send(param_set(1, name, v));
         st.answers(30)
     };
     let a = set(&mut st, 25.0);
@@ -328,13 +362,7 @@ fn param_set_accepts_persists_and_rejects() {
 #[test]
 fn param_set_broadcasts_to_all_links() {
     let mut st = station();
-    st.send(MavMessage::PARAM_SET(PARAM_SET_DATA {
-        param_value: 30.0,
-        target_system: 1,
-        target_component: 1,
-        param_id: name16(def(1).unwrap().name.as_str()),
-        param_type: 9,
-    }));
+    st.send(param_set(1, def(1).unwrap().name.as_str(), 30.0));
     st.gs.link = 2;
     let other = st.answers(20);
     assert_eq!(param_values(&other).len(), 1);
@@ -343,10 +371,7 @@ fn param_set_broadcasts_to_all_links() {
 #[test]
 fn messages_for_other_systems_are_ignored() {
     let mut st = station();
-    st.send(MavMessage::PARAM_REQUEST_LIST(PARAM_REQUEST_LIST_DATA {
-        target_system: 7,
-        target_component: 1,
-    }));
+    st.send(param_request_list(7));
     st.send(MavMessage::COMMAND_LONG(COMMAND_LONG_DATA {
         command: cmd::COMPONENT_ARM_DISARM,
         param1: 1.0,
@@ -433,13 +458,8 @@ fn autopilot_version_and_request_message() {
     let mut st = station();
     let a = st.command(cmd::REQUEST_AUTOPILOT_CAPABILITIES, [1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]);
     assert_eq!(acks(&a), vec![(520, result::ACCEPTED)]);
-    let caps = a
-        .iter()
-        .find_map(|m| match m {
-            MavMessage::AUTOPILOT_VERSION(v) => Some(v.capabilities),
-            _ => None,
-        })
-        .expect("AUTOPILOT_VERSION follows the ACK");
+    let caps =
+        all!(a, AUTOPILOT_VERSION).first().expect("AUTOPILOT_VERSION follows the ACK").capabilities;
     for bit in [1u64, 2, 4, 8, 8192] {
         assert_ne!(caps & bit, 0, "capability {bit}");
     }
@@ -457,17 +477,9 @@ fn autopilot_version_and_request_message() {
 #[test]
 fn command_int_reposition_uses_its_frame() {
     let mut st = station();
-    st.send(MavMessage::COMMAND_INT(COMMAND_INT_DATA {
-        param1: -1.0,
-        x: 473_977_420,
-        y: 85_455_940,
-        z: 30.0,
-        command: cmd::DO_REPOSITION,
-        target_system: 1,
-        target_component: 1,
-        frame: pacflyer_autopilot::mavlink::consts::frame::GLOBAL_INT,
-        ..COMMAND_INT_DATA::DEFAULT
-    }));
+    let frame = pacflyer_autopilot::mavlink::consts::frame::GLOBAL_INT;
+    let speed_default = [-1.0, 0.0, 0.0, 0.0];
+    st.send(command_int(cmd::DO_REPOSITION, speed_default, frame, 473_977_420, 85_455_940, 30.0));
     assert_eq!(acks(&st.answers(20)), vec![(192, result::ACCEPTED)]);
     assert_eq!(
         st.target.host.commands.last(),
@@ -541,13 +553,7 @@ fn only_sysid_mygcs_heartbeats_count_and_sysid_follows_its_param() {
     st.send_bytes(&buf[..n]);
     assert_eq!(st.target.gcs.last_gcs_heartbeat(), None);
     let set = |st: &mut St, index: usize, v: f32| {
-        st.send(MavMessage::PARAM_SET(PARAM_SET_DATA {
-            param_value: v,
-            target_system: 0,
-            target_component: 0,
-            param_id: name16(def(index).unwrap().name.as_str()),
-            param_type: 9,
-        }));
+        st.send(param_set(0, def(index).unwrap().name.as_str(), v));
     };
     set(&mut st, mygcs, 245.0);
     st.send_bytes(&buf[..n]);
@@ -596,23 +602,40 @@ fn mission(n: u16) -> Vec<MISSION_ITEM_INT_DATA> {
     (0..n).map(|i| wp(i, 473_977_420 + 1000 * i as i32)).collect()
 }
 
+/// MISSION_COUNT of a mission (`mission_type` 0) upload.
 fn count_msg(n: u16) -> MavMessage {
+    mission_count(n, 0)
+}
+
+fn mission_count(n: u16, mission_type: u8) -> MavMessage {
     MavMessage::MISSION_COUNT(MISSION_COUNT_DATA {
         count: n,
         target_system: 1,
         target_component: 1,
-        mission_type: 0,
+        mission_type,
         opaque_id: 0,
     })
 }
 
+fn mission_request_int(seq: u16) -> MavMessage {
+    MavMessage::MISSION_REQUEST_INT(MISSION_REQUEST_INT_DATA {
+        seq,
+        target_system: 1,
+        target_component: 1,
+        mission_type: 0,
+    })
+}
+
+fn mission_request_list(mission_type: u8) -> MavMessage {
+    MavMessage::MISSION_REQUEST_LIST(MISSION_REQUEST_LIST_DATA {
+        target_system: 1,
+        target_component: 1,
+        mission_type,
+    })
+}
+
 fn mission_acks(msgs: &[MavMessage]) -> Vec<u8> {
-    msgs.iter()
-        .filter_map(|m| match m {
-            MavMessage::MISSION_ACK(a) => Some(a.mavtype),
-            _ => None,
-        })
-        .collect()
+    all!(msgs, MISSION_ACK).iter().map(|a| a.mavtype).collect()
 }
 
 fn requested(msgs: &[MavMessage]) -> Vec<u16> {
@@ -641,32 +664,12 @@ fn upload(st: &mut St, items: &[MISSION_ITEM_INT_DATA]) -> Vec<u8> {
 }
 
 fn download(st: &mut St) -> Vec<MISSION_ITEM_INT_DATA> {
-    st.send(MavMessage::MISSION_REQUEST_LIST(MISSION_REQUEST_LIST_DATA {
-        target_system: 1,
-        target_component: 1,
-        mission_type: 0,
-    }));
-    let a = st.answers(20);
-    let n = a
-        .iter()
-        .find_map(|m| match m {
-            MavMessage::MISSION_COUNT(c) => Some(c.count),
-            _ => None,
-        })
-        .expect("MISSION_COUNT");
+    st.send(mission_request_list(0));
+    let n = all!(st.answers(20), MISSION_COUNT).first().expect("MISSION_COUNT").count;
     let mut items = Vec::new();
     for seq in 0..n {
-        st.send(MavMessage::MISSION_REQUEST_INT(MISSION_REQUEST_INT_DATA {
-            seq,
-            target_system: 1,
-            target_component: 1,
-            mission_type: 0,
-        }));
-        let a = st.answers(20);
-        items.extend(a.into_iter().filter_map(|m| match m {
-            MavMessage::MISSION_ITEM_INT(i) => Some(i),
-            _ => None,
-        }));
+        st.send(mission_request_int(seq));
+        items.extend(all!(st.answers(20), MISSION_ITEM_INT));
     }
     items
 }
@@ -764,13 +767,7 @@ fn invalid_items_are_nacked_with_their_code() {
     st.send(count_msg(cap + 1));
     assert_eq!(mission_acks(&st.answers(20)), vec![mr::NO_SPACE]);
     // Fence uploads are not supported.
-    st.send(MavMessage::MISSION_COUNT(MISSION_COUNT_DATA {
-        count: 3,
-        target_system: 1,
-        target_component: 1,
-        mission_type: 1,
-        opaque_id: 0,
-    }));
+    st.send(mission_count(3, 1));
     assert_eq!(mission_acks(&st.answers(20)), vec![mr::UNSUPPORTED]);
     assert_eq!(st.target.host.mission.count(), 0);
     assert_eq!(st.target.host.mission_changes, 0);
@@ -806,12 +803,7 @@ fn clear_set_current_and_bad_download_request() {
         .any(|m| matches!(m, MavMessage::MISSION_CURRENT(c) if c.seq == 2 && c.total == 3)));
     let a = st.command(224, [9.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]);
     assert_eq!(acks(&a), vec![(224, result::DENIED)]);
-    st.send(MavMessage::MISSION_REQUEST_INT(MISSION_REQUEST_INT_DATA {
-        seq: 7,
-        target_system: 1,
-        target_component: 1,
-        mission_type: 0,
-    }));
+    st.send(mission_request_int(7));
     assert_eq!(mission_acks(&st.answers(20)), vec![mr::INVALID_SEQUENCE]);
     st.send(MavMessage::MISSION_CLEAR_ALL(MISSION_CLEAR_ALL_DATA {
         target_system: 1,
@@ -847,12 +839,7 @@ fn memory_budget() {
 fn mavlink1_requests_are_answered() {
     let mut st = station();
     let mut buf = [0u8; 300];
-    let req = MavMessage::PARAM_REQUEST_READ(PARAM_REQUEST_READ_DATA {
-        param_index: 0,
-        target_system: 1,
-        target_component: 1,
-        param_id: name16(""),
-    });
+    let req = param_request_read("", 0);
     let n = pacflyer_autopilot::mavlink::frame::serialize_v1(0, 255, 190, &req, &mut buf).unwrap();
     assert_eq!(buf[0], 0xFE);
     st.send_bytes(&buf[..n]);
@@ -875,33 +862,16 @@ fn poll_at_names_the_next_deadline() {
     let at = st.target.gcs.poll_at().unwrap();
     assert!(at > st.now && at <= st.now.plus_us(250_000), "{at:?} vs {:?}", st.now);
     // A queued reply is due at once.
-    st.send(MavMessage::PARAM_REQUEST_READ(PARAM_REQUEST_READ_DATA {
-        param_index: 0,
-        target_system: 1,
-        target_component: 1,
-        param_id: name16(""),
-    }));
+    st.send(param_request_read("", 0));
     assert_eq!(st.target.gcs.poll_at(), Some(st.now));
     // Every stream off (HEARTBEAT refuses to go off: it stays at 1 Hz) and an upload running:
     // the deadline is at most the 1 s re-request away.
     let a = st.command(cmd::SET_MESSAGE_INTERVAL, [0.0, -1.0, 0.0, 0.0, 0.0, 0.0, 0.0]);
     assert_eq!(acks(&a), vec![(511, result::ACCEPTED)]);
-    st.send(MavMessage::REQUEST_DATA_STREAM(REQUEST_DATA_STREAM_DATA {
-        req_message_rate: 0,
-        target_system: 1,
-        target_component: 1,
-        req_stream_id: 0,
-        start_stop: 0,
-    }));
+    st.send(request_data_stream(0, 0, false));
     for l in 1..MAX_LINKS as u8 {
         st.gs.link = l;
-        st.send(MavMessage::REQUEST_DATA_STREAM(REQUEST_DATA_STREAM_DATA {
-            req_message_rate: 0,
-            target_system: 1,
-            target_component: 1,
-            req_stream_id: 0,
-            start_stop: 0,
-        }));
+        st.send(request_data_stream(0, 0, false));
     }
     st.gs.link = 0;
     st.send(count_msg(3));
@@ -914,13 +884,7 @@ fn poll_at_names_the_next_deadline() {
 #[test]
 fn set_home_position_message_sets_home() {
     let mut st = station();
-    st.send(MavMessage::SET_HOME_POSITION(SET_HOME_POSITION_DATA {
-        latitude: 473_977_420,
-        longitude: 85_455_940,
-        altitude: 488_000,
-        target_system: 1,
-        ..SET_HOME_POSITION_DATA::DEFAULT
-    }));
+    st.send(set_home_position(473_977_420, 85_455_940, 488_000));
     let out = st.run(20);
     assert!(out.iter().any(|m| matches!(m, MavMessage::HOME_POSITION(h) if h.altitude == 488_000)));
     assert_eq!(
@@ -932,11 +896,7 @@ fn set_home_position_message_sets_home() {
         })))
     );
     // Out of range: ignored.
-    st.send(MavMessage::SET_HOME_POSITION(SET_HOME_POSITION_DATA {
-        latitude: 999_999_999,
-        target_system: 1,
-        ..SET_HOME_POSITION_DATA::DEFAULT
-    }));
+    st.send(set_home_position(999_999_999, 0, 0));
     let n = st.target.host.commands.len();
     let _ = st.run(20);
     assert_eq!(st.target.host.commands.len(), n);
@@ -945,28 +905,12 @@ fn set_home_position_message_sets_home() {
 #[test]
 fn timesync_requests_are_answered() {
     let mut st = station();
-    st.send(MavMessage::TIMESYNC(TIMESYNC_DATA {
-        tc1: 0,
-        ts1: 123_456_789,
-        target_system: 0,
-        target_component: 0,
-    }));
+    st.send(timesync(0, 123_456_789));
     // A TIMESYNC answer (tc1 != 0) is not a request: ignored.
-    st.send(MavMessage::TIMESYNC(TIMESYNC_DATA {
-        tc1: 5,
-        ts1: 1,
-        target_system: 0,
-        target_component: 0,
-    }));
+    st.send(timesync(5, 1));
     let now_ns = st.now.0 as i64 * 1000;
     let out = st.answers(20);
-    let ts: Vec<_> = out
-        .iter()
-        .filter_map(|m| match m {
-            MavMessage::TIMESYNC(t) => Some((t.tc1, t.ts1, t.target_system)),
-            _ => None,
-        })
-        .collect();
+    let ts: Vec<_> = all!(out, TIMESYNC).iter().map(|t| (t.tc1, t.ts1, t.target_system)).collect();
     assert_eq!(ts, vec![(now_ns, 123_456_789, 255)]);
 }
 
@@ -1005,12 +949,7 @@ fn home_position_goes_to_every_link_when_home_changes() {
 #[test]
 fn system_time_carries_unix_time_once_the_shell_knows_it() {
     let mut st = station();
-    let sys_time = |st: &mut St| {
-        st.run(5100).into_iter().find_map(|m| match m {
-            MavMessage::SYSTEM_TIME(t) => Some(t),
-            _ => None,
-        })
-    };
+    let sys_time = |st: &mut St| all!(st.run(5100), SYSTEM_TIME).first().cloned();
     assert_eq!(sys_time(&mut st).unwrap().time_unix_usec, 0, "unknown");
     st.target.gcs.set_unix_boot_us(1_765_000_000_000_000);
     let t = sys_time(&mut st).unwrap();
@@ -1023,13 +962,7 @@ fn autopilot_version_has_exactly_the_supported_capabilities() {
     let mut st = station();
     st.target.gcs.set_uid(0x1234_5678_9abc);
     let a = st.command(cmd::REQUEST_MESSAGE, [148.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]);
-    let v = a
-        .iter()
-        .find_map(|m| match m {
-            MavMessage::AUTOPILOT_VERSION(v) => Some(v.clone()),
-            _ => None,
-        })
-        .unwrap();
+    let v = all!(a, AUTOPILOT_VERSION).first().cloned().unwrap();
     // What the core handles; not SET_ATTITUDE_TARGET (128), SET_POSITION_TARGET_* (256, 512),
     // PARAM_UNION (16), FTP (32), MISSION_FENCE / MISSION_RALLY (fence and rally lists are
     // refused): a ground station would try them.
@@ -1050,22 +983,7 @@ fn autopilot_version_has_exactly_the_supported_capabilities() {
 #[test]
 fn command_int_runs_the_same_commands_as_command_long() {
     let mut st = station();
-    let int = |command: u16, p: [f32; 4], frame: u8, x: i32, y: i32, z: f32| {
-        MavMessage::COMMAND_INT(COMMAND_INT_DATA {
-            param1: p[0],
-            param2: p[1],
-            param3: p[2],
-            param4: p[3],
-            x,
-            y,
-            z,
-            command,
-            target_system: 1,
-            target_component: 1,
-            frame,
-            ..COMMAND_INT_DATA::DEFAULT
-        })
-    };
+    let int = command_int;
     use pacflyer_autopilot::mavlink::consts::frame as fr;
     let cases: [(MavMessage, u16, u8); 6] = [
         (
@@ -1129,17 +1047,9 @@ fn battery_state_in_sys_status_and_battery_status() {
         failsafe: Level::Low,
     });
     let out = st.run(1100);
-    let s = out.iter().rev().find_map(|m| match m {
-        MavMessage::SYS_STATUS(s) => Some(s.clone()),
-        _ => None,
-    });
-    let s = s.unwrap();
+    let s = all!(out, SYS_STATUS).last().cloned().unwrap();
     assert_eq!((s.voltage_battery, s.current_battery, s.battery_remaining), (16_400, 3125, 75));
-    let b = out.iter().rev().find_map(|m| match m {
-        MavMessage::BATTERY_STATUS(b) => Some(b.clone()),
-        _ => None,
-    });
-    let b = b.unwrap();
+    let b = all!(out, BATTERY_STATUS).last().cloned().unwrap();
     assert_eq!(&b.voltages[..5], &[4100, 4101, 4099, 4100, u16::MAX]);
     assert_eq!((b.current_consumed, b.energy_consumed), (1234, 720));
     assert_eq!((b.battery_remaining, b.charge_state), (75, charge_state::LOW));
@@ -1153,11 +1063,7 @@ fn battery_state_in_sys_status_and_battery_status() {
         failsafe: Level::None,
         ..BatteryReport::default()
     });
-    let b = st.run(1100).into_iter().rev().find_map(|m| match m {
-        MavMessage::BATTERY_STATUS(b) => Some(b),
-        _ => None,
-    });
-    let b = b.unwrap();
+    let b = all!(st.run(1100), BATTERY_STATUS).last().cloned().unwrap();
     assert_eq!((b.voltages[0], b.voltages[1]), (12_600, u16::MAX));
     assert_eq!((b.current_battery, b.current_consumed, b.battery_remaining), (-1, -1, -1));
     assert_eq!(b.charge_state, charge_state::OK);
@@ -1167,18 +1073,10 @@ fn battery_state_in_sys_status_and_battery_status() {
 fn invalid_mission_type_is_ignored_not_echoed() {
     let mut st = station();
     for mission_type in [3u8, 77] {
-        st.send(MavMessage::MISSION_REQUEST_LIST(MISSION_REQUEST_LIST_DATA {
-            target_system: 1,
-            target_component: 1,
-            mission_type,
-        }));
+        st.send(mission_request_list(mission_type));
         assert!(st.answers(50).is_empty(), "no reply carries mission_type {mission_type}");
     }
-    st.send(MavMessage::MISSION_REQUEST_LIST(MISSION_REQUEST_LIST_DATA {
-        target_system: 1,
-        target_component: 1,
-        mission_type: 2,
-    }));
+    st.send(mission_request_list(2));
     let a = st.answers(50);
     assert!(
         matches!(a.as_slice(), [MavMessage::MISSION_COUNT(c)] if c.mission_type == 2 && c.count == 0)
