@@ -306,15 +306,8 @@ impl Aero {
         surf: &Surfaces,
         rho_kg_m3: f64,
     ) -> AeroLoads {
-        if rho_kg_m3 <= 0.0 {
+        let Some(mut flow) = Flow::new(v_air_body, rates_body, surf, rho_kg_m3) else {
             return AeroLoads::default();
-        }
-        let mut flow = Flow {
-            v_air_body_m_s: *v_air_body,
-            rates_body_rad_s: *rates_body,
-            surfaces_rad: [surf.aileron_rad, surf.elevator_rad, surf.rudder_rad],
-            rho_kg_m3,
-            cl_wing: 0.0,
         };
         let a = self.plain_strips.loads(&flow);
         let cl_wing = if a.wing_area_m2 > 0.0 { a.cl_area_m2 / a.wing_area_m2 } else { 0.0 };
@@ -336,30 +329,25 @@ impl Aero {
     }
 
     /// `loads` written out strip by strip as the section model reads (atan2, the blend's
-    /// exponentials and the flat plate's sine and cosine per strip): the reference the fast
-    /// path is checked against, and the model of the reference simulation
-    /// (`SimConfig::reference_physics`).
-    pub fn loads_reference(
-        &self,
-        v_air_body: &Vector3<f64>,
-        rates_body: &Vector3<f64>,
-        surf: &Surfaces,
-        rho_kg_m3: f64,
-    ) -> AeroLoads {
+    /// exponentials and the flat plate's sine and cosine per strip), for the flow of
+    /// `Flow::new`: the reference the fast path is checked against
+    /// (`tests::fast_loads_match_reference`). `flow.cl_wing` is not read: the strips' own sum
+    /// gives it.
+    pub(crate) fn loads_reference(&self, flow: &Flow) -> AeroLoads {
+        let (v_air_body, rates_body) = (&flow.v_air_body_m_s, &flow.rates_body_rad_s);
+        let [aileron_rad, elevator_rad, rudder_rad] = flow.surfaces_rad;
+        let rho_kg_m3 = flow.rho_kg_m3;
         let mut out = AeroLoads::default();
-        if rho_kg_m3 <= 0.0 {
-            return out;
-        }
         let mut cl_area = 0.0;
         let mut wing_area = 0.0;
         for s in &self.strips {
             let delta = match s.control {
                 Control::None => 0.0,
-                Control::Aileron(sign) => sign * surf.aileron_rad,
+                Control::Aileron(sign) => sign * aileron_rad,
                 // Trailing edge up = away from the (downward) normal.
-                Control::Elevator => -surf.elevator_rad,
+                Control::Elevator => -elevator_rad,
                 // Trailing edge right = towards the (+y) normal.
-                Control::Rudder => surf.rudder_rad,
+                Control::Rudder => rudder_rad,
             };
             let eps = if s.downwash && wing_area > 0.0 {
                 self.downwash_per_cl * cl_area / wing_area
@@ -436,7 +424,7 @@ mod tests {
             let surf =
                 Surfaces { aileron_rad: sym(0.44), elevator_rad: sym(0.17), rudder_rad: sym(0.35) };
             let a = aero.loads(&v, &w, &surf, 1.15);
-            let r = aero.loads_reference(&v, &w, &surf, 1.15);
+            let r = aero.loads_reference(&Flow::new(&v, &w, &surf, 1.15).unwrap());
             // Relative to the dynamic-pressure scale of the state (forces ~ q S).
             let q = 0.5 * 1.15 * (speed + 3.0 * w.norm()).powi(2) * aero.wing_area_m2();
             let d = (a.force_body_n - r.force_body_n)

@@ -15,7 +15,7 @@
 //! CPUs with AVX2 the same code is compiled a second time for 256-bit registers and chosen at
 //! run time. Neither uses fused multiply-add, so both give bit-identical results.
 
-use crate::aero::Section;
+use crate::aero::{Section, Surfaces};
 use crate::fastmath;
 use nalgebra::Vector3;
 use std::f64::consts::PI;
@@ -124,6 +124,26 @@ pub(crate) struct Flow {
     pub rho_kg_m3: f64,
     /// Mean wing lift coefficient (for the strips that see downwash).
     pub cl_wing: f64,
+}
+
+impl Flow {
+    /// The flow for the CoG's velocity relative to the air `v_air_body` (body axes), body
+    /// rates, surface deflections and air density, before the wing's lift is known
+    /// (`cl_wing` 0); None in a vacuum (no loads).
+    pub fn new(
+        v_air_body: &Vector3<f64>,
+        rates_body: &Vector3<f64>,
+        surf: &Surfaces,
+        rho_kg_m3: f64,
+    ) -> Option<Flow> {
+        (rho_kg_m3 > 0.0).then_some(Flow {
+            v_air_body_m_s: *v_air_body,
+            rates_body_rad_s: *rates_body,
+            surfaces_rad: [surf.aileron_rad, surf.elevator_rad, surf.rudder_rad],
+            rho_kg_m3,
+            cl_wing: 0.0,
+        })
+    }
 }
 
 impl StripBlocks {
