@@ -12,7 +12,8 @@
 //! Rate damping and the aileron/rudder/elevator moments come out of the geometry: every strip
 //! sees its own local air velocity v + w x r. Downwash at the tail: eps = k * CL_wing.
 
-use crate::aero_strips::{Flow, StripBlocks, StripConst};
+pub use crate::aero_strips::Flow;
+use crate::aero_strips::{StripBlocks, StripConst};
 use crate::airframe::Airframe;
 use nalgebra::Vector3;
 
@@ -333,7 +334,7 @@ impl Aero {
     /// `Flow::new`: the reference the fast path is checked against
     /// (`tests::fast_loads_match_reference`). `flow.cl_wing` is not read: the strips' own sum
     /// gives it.
-    pub(crate) fn loads_reference(&self, flow: &Flow) -> AeroLoads {
+    pub fn loads_reference(&self, flow: &Flow) -> AeroLoads {
         let (v_air_body, rates_body) = (&flow.v_air_body_m_s, &flow.rates_body_rad_s);
         let [aileron_rad, elevator_rad, rudder_rad] = flow.surfaces_rad;
         let rho_kg_m3 = flow.rho_kg_m3;

@@ -116,7 +116,7 @@ pub(crate) struct StripSums {
 
 /// The flow state the strips see.
 #[derive(Clone, Copy, Debug)]
-pub(crate) struct Flow {
+pub struct Flow {
     pub v_air_body_m_s: Vector3<f64>,
     pub rates_body_rad_s: Vector3<f64>,
     /// Aileron, elevator, rudder.
