@@ -5,7 +5,7 @@
 
 use mavlink_core::Message;
 use pacflyer_autopilot::autopilot::Autopilot;
-use pacflyer_autopilot::mavlink::frame::{crc_frame, serialize, FrameParser};
+use pacflyer_autopilot::mavlink::frame::{crc_frame, serialize, FrameParser, Version};
 use pacflyer_autopilot::mavlink::messages::*;
 use pacflyer_autopilot::storage::RamStorage;
 use pacflyer_autopilot::time::Micros;
@@ -148,7 +148,7 @@ proptest! {
             let mut buf = [0u8; 300];
             // A zero run first flushes whatever partial frame the link holds.
             ap.handle_link_bytes(now, l, &[0u8; 300]);
-            let n = serialize(1, 255, 190, &probe, &mut buf).unwrap();
+            let n = serialize(Version::V2, 1, 255, 190, &probe, &mut buf).unwrap();
             ap.handle_link_bytes(now, l, &buf[..n]);
             now = now.plus_us(1000);
             ap.update(now);
@@ -177,7 +177,7 @@ fn request_flood_is_bounded() {
         ..COMMAND_LONG_DATA::DEFAULT
     });
     let mut buf = [0u8; 300];
-    let n = serialize(0, 255, 190, &req, &mut buf).unwrap();
+    let n = serialize(Version::V2, 0, 255, 190, &req, &mut buf).unwrap();
     let mut many = Vec::new();
     for _ in 0..10_000 {
         many.extend_from_slice(&buf[..n]);

@@ -272,7 +272,14 @@ impl<C: SitlCore> Shell<C> {
         let mut frames = Vec::new();
         for msg in &out {
             let mut buf = [0u8; frame::MIN_SERIALIZE_BUF];
-            if let Some(n) = frame::serialize(r.seq, RUNNER_SYSID, RUNNER_COMPID, msg, &mut buf) {
+            if let Some(n) = frame::serialize(
+                frame::Version::V2,
+                r.seq,
+                RUNNER_SYSID,
+                RUNNER_COMPID,
+                msg,
+                &mut buf,
+            ) {
                 r.seq = r.seq.wrapping_add(1);
                 frames.push(buf[..n].to_vec());
             }

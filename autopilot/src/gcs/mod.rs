@@ -40,7 +40,7 @@ pub use reply::{Peer, Reply};
 pub use text::Text;
 
 use crate::mavlink::consts::mav_type;
-use crate::mavlink::frame::{serialize, Header};
+use crate::mavlink::frame::{serialize, Header, Version};
 use crate::mavlink::messages::MavMessage;
 use crate::mavlink::MIN_SERIALIZE_BUF;
 use crate::params::{ParamId, Params};
@@ -349,7 +349,7 @@ impl Gcs {
         let msg = self.next_message(link, host)?;
         let sysid = self.system_id;
         let l = &mut self.links[link as usize];
-        let n = serialize(l.tx_seq, sysid, COMPONENT_ID, &msg, out)?;
+        let n = serialize(Version::V2, l.tx_seq, sysid, COMPONENT_ID, &msg, out)?;
         l.tx_seq = l.tx_seq.wrapping_add(1);
         l.tx_frames = l.tx_frames.saturating_add(1);
         Some(n)

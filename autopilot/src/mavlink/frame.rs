@@ -295,43 +295,12 @@ pub fn crc_frame(bytes: &[u8], extra: u8) -> u16 {
     crc_accumulate(extra, crc)
 }
 
-/// Writes `msg` as an unsigned MAVLink v2 frame (payload trailing zeros truncated, as the
-/// standard requires) into `out`; returns its length, or `None` if `out` is shorter than
-/// [`MIN_SERIALIZE_BUF`].
+/// Writes `msg` as an unsigned MAVLink frame of `version` into `out`; returns its length. A v2
+/// frame's payload has its trailing zeros truncated, as the standard requires; a v1 frame
+/// carries the full payload without extensions. `None` if `out` is shorter than
+/// [`MIN_SERIALIZE_BUF`], or for v1 if the message id does not fit (> 255).
 pub fn serialize(
-    sequence: u8,
-    system_id: u8,
-    component_id: u8,
-    msg: &MavMessage,
-    out: &mut [u8],
-) -> Option<usize> {
-    if out.len() < MIN_SERIALIZE_BUF {
-        return None;
-    }
-    let id = msg.message_id();
-    let payload_len = msg.ser(MavlinkVersion::V2, &mut out[V2_HEADER_LEN..V2_HEADER_LEN + 255]);
-    let id_bytes = id.to_le_bytes();
-    out[..V2_HEADER_LEN].copy_from_slice(&[
-        STX_V2,
-        payload_len as u8,
-        0,
-        0,
-        sequence,
-        system_id,
-        component_id,
-        id_bytes[0],
-        id_bytes[1],
-        id_bytes[2],
-    ]);
-    let body_end = V2_HEADER_LEN + payload_len;
-    let crc = crc_frame(&out[1..body_end], MavMessage::extra_crc(id));
-    out[body_end..body_end + CRC_LEN].copy_from_slice(&crc.to_le_bytes());
-    Some(body_end + CRC_LEN)
-}
-
-/// Writes `msg` as a MAVLink v1 frame (full payload, no extensions). `None` if `out` is
-/// shorter than [`MIN_SERIALIZE_BUF`] or the message id does not fit v1 (> 255).
-pub fn serialize_v1(
+    version: Version,
     sequence: u8,
     system_id: u8,
     component_id: u8,
@@ -339,19 +308,40 @@ pub fn serialize_v1(
     out: &mut [u8],
 ) -> Option<usize> {
     let id = msg.message_id();
-    if out.len() < MIN_SERIALIZE_BUF || id > 255 {
+    if out.len() < MIN_SERIALIZE_BUF || (version == Version::V1 && id > 255) {
         return None;
     }
-    let payload_len = msg.ser(MavlinkVersion::V1, &mut out[V1_HEADER_LEN..V1_HEADER_LEN + 255]);
-    out[..V1_HEADER_LEN].copy_from_slice(&[
-        STX_V1,
-        payload_len as u8,
-        sequence,
-        system_id,
-        component_id,
-        id as u8,
-    ]);
-    let body_end = V1_HEADER_LEN + payload_len;
+    let (header_len, wire) = match version {
+        Version::V1 => (V1_HEADER_LEN, MavlinkVersion::V1),
+        Version::V2 => (V2_HEADER_LEN, MavlinkVersion::V2),
+    };
+    let payload_len = msg.ser(wire, &mut out[header_len..header_len + 255]);
+    let [id0, id1, id2, _] = id.to_le_bytes();
+    let len = payload_len as u8;
+    match version {
+        Version::V1 => out[..V1_HEADER_LEN].copy_from_slice(&[
+            STX_V1,
+            len,
+            sequence,
+            system_id,
+            component_id,
+            id0,
+        ]),
+        // Incompatibility and compatibility flags 0: unsigned.
+        Version::V2 => out[..V2_HEADER_LEN].copy_from_slice(&[
+            STX_V2,
+            len,
+            0,
+            0,
+            sequence,
+            system_id,
+            component_id,
+            id0,
+            id1,
+            id2,
+        ]),
+    }
+    let body_end = header_len + payload_len;
     let crc = crc_frame(&out[1..body_end], MavMessage::extra_crc(id));
     out[body_end..body_end + CRC_LEN].copy_from_slice(&crc.to_le_bytes());
     Some(body_end + CRC_LEN)
@@ -376,7 +366,7 @@ mod tests {
 
     fn frame(msg: &MavMessage, seq: u8) -> Vec<u8> {
         let mut out = [0u8; MAX_FRAME_LEN];
-        let n = serialize(seq, 1, 1, msg, &mut out).unwrap();
+        let n = serialize(Version::V2, seq, 1, 1, msg, &mut out).unwrap();
         out[..n].to_vec()
     }
 
@@ -495,7 +485,7 @@ mod tests {
             target_system: 1,
             target_component: 1,
         });
-        let n = serialize_v1(3, 255, 190, &msg, &mut out).unwrap();
+        let n = serialize(Version::V1, 3, 255, 190, &msg, &mut out).unwrap();
         let mut p = FrameParser::new();
         let got = parse_all(&mut p, &out[..n]);
         assert_eq!(
@@ -583,7 +573,7 @@ mod tests {
     #[test]
     fn short_buffer_is_none_not_panic() {
         let mut out = [0u8; 100];
-        assert_eq!(serialize(0, 1, 1, &heartbeat(), &mut out), None);
+        assert_eq!(serialize(Version::V2, 0, 1, 1, &heartbeat(), &mut out), None);
     }
 
     proptest! {

@@ -260,7 +260,14 @@ impl BoardCore {
     fn own_statustext(&mut self, severity: u8, text: &str) {
         let msg = pacflyer_autopilot::gcs::render::statustext(severity, &Text::new(text));
         let mut buf = [0u8; frame::MIN_SERIALIZE_BUF];
-        if let Some(n) = frame::serialize(self.seq, self.sysid, BOARDSIM_COMPID, &msg, &mut buf) {
+        if let Some(n) = frame::serialize(
+            frame::Version::V2,
+            self.seq,
+            self.sysid,
+            BOARDSIM_COMPID,
+            &msg,
+            &mut buf,
+        ) {
             self.seq = self.seq.wrapping_add(1);
             for q in &mut self.frames {
                 q.push_back(buf[..n].to_vec());
