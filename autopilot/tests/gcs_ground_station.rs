@@ -9,7 +9,7 @@ use pacflyer_autopilot::params::{self, Params, COUNT};
 use pacflyer_autopilot::storage::RamStorage;
 use pacflyer_autopilot::time::Micros;
 use pacflyer_testkit::station::independent as ind;
-use pacflyer_testkit::{Frame, Station};
+use pacflyer_testkit::{payloads, Frame, Station};
 
 type Store = RamStorage<4096>;
 type Gs = Station<Autopilot<Store>>;
@@ -44,11 +44,9 @@ fn acked(msgs: &[ind::MavMessage], command: u16, want: u8) -> bool {
 }
 
 fn texts(msgs: &[ind::MavMessage]) -> Vec<String> {
-    msgs.iter()
-        .filter_map(|m| match m {
-            ind::MavMessage::STATUSTEXT(t) => Some(t.text.to_str().unwrap_or("").to_string()),
-            _ => None,
-        })
+    payloads!(msgs, ind::MavMessage::STATUSTEXT)
+        .iter()
+        .map(|t| t.text.to_str().unwrap_or("").to_string())
         .collect()
 }
 
@@ -62,26 +60,14 @@ fn name16(s: &str) -> mavlink_core::types::CharArray<16> {
 fn heartbeat_sys_status_and_arm_refusal() {
     let mut gs = boot(Store::new());
     let msgs = ind(&gs.run_frames(2500));
-    let hb = msgs
-        .iter()
-        .find_map(|m| match m {
-            ind::MavMessage::HEARTBEAT(h) => Some(h.clone()),
-            _ => None,
-        })
-        .expect("heartbeat");
+    let hb = payloads!(msgs, ind::MavMessage::HEARTBEAT).first().cloned().expect("heartbeat");
     assert_eq!(
         (hb.mavtype, hb.autopilot),
         (ind::MavType::MAV_TYPE_VTOL_TILTROTOR, ind::MavAutopilot::MAV_AUTOPILOT_ARDUPILOTMEGA)
     );
     assert!(hb.base_mode.contains(ind::MavModeFlag::MAV_MODE_FLAG_CUSTOM_MODE_ENABLED));
     assert!(!hb.base_mode.contains(ind::MavModeFlag::MAV_MODE_FLAG_SAFETY_ARMED), "disarmed");
-    let ss = msgs
-        .iter()
-        .find_map(|m| match m {
-            ind::MavMessage::SYS_STATUS(s) => Some(s.clone()),
-            _ => None,
-        })
-        .expect("SYS_STATUS");
+    let ss = payloads!(msgs, ind::MavMessage::SYS_STATUS).first().cloned().expect("SYS_STATUS");
     let prearm = ind::MavSysStatusSensor::MAV_SYS_STATUS_PREARM_CHECK;
     assert!(ss.onboard_control_sensors_present.contains(prearm));
     assert!(!ss.onboard_control_sensors_health.contains(prearm), "no sensors: pre-arm fails");
@@ -104,13 +90,7 @@ fn parameters_list_set_and_survive_restart() {
         target_system: 1,
         target_component: 0,
     }));
-    let pv: Vec<_> = ind(&gs.run_frames(3000))
-        .into_iter()
-        .filter_map(|m| match m {
-            ind::MavMessage::PARAM_VALUE(p) => Some(p),
-            _ => None,
-        })
-        .collect();
+    let pv = payloads!(ind(&gs.run_frames(3000)), ind::MavMessage::PARAM_VALUE);
     assert_eq!(pv.len(), COUNT);
     assert!(pv.iter().all(|p| p.param_count as usize == COUNT));
     // Set the last parameter to a value inside its range, not its default.
@@ -194,13 +174,7 @@ fn mission_survives_restart() {
         target_component: 1,
         mission_type: 0,
     }));
-    let got = ind(&gs.run_frames(30))
-        .into_iter()
-        .find_map(|m| match m {
-            ind::MavMessage::MISSION_ITEM_INT(i) => Some(i),
-            _ => None,
-        })
-        .unwrap();
+    let got = payloads!(ind(&gs.run_frames(30)), ind::MavMessage::MISSION_ITEM_INT).remove(0);
     assert_eq!(
         (got.x, got.y, got.z, got.command as u16),
         (items[3].x, items[3].y, 20.0, cmd::NAV_WAYPOINT)
@@ -229,11 +203,7 @@ fn battery_samples_failsafe_and_reports() {
         out
     };
     let out = feed(&mut gs, 1200);
-    let ss = out.iter().rev().find_map(|m| match m {
-        ind::MavMessage::SYS_STATUS(s) => Some(s.clone()),
-        _ => None,
-    });
-    let ss = ss.unwrap();
+    let ss = payloads!(out, ind::MavMessage::SYS_STATUS).pop().unwrap();
     assert!(ss
         .onboard_control_sensors_health
         .contains(ind::MavSysStatusSensor::MAV_SYS_STATUS_SENSOR_BATTERY));
@@ -248,16 +218,9 @@ fn battery_samples_failsafe_and_reports() {
     let low: Vec<_> =
         said.iter().filter(|t| t.starts_with("Battery 1 is low 16.00V used ")).collect();
     assert_eq!(low.len(), 1, "{said:?}");
-    let hb = out.iter().rev().find_map(|m| match m {
-        ind::MavMessage::HEARTBEAT(h) => Some(h.clone()),
-        _ => None,
-    });
+    let hb = payloads!(out, ind::MavMessage::HEARTBEAT).pop();
     assert_eq!(hb.unwrap().system_status, ind::MavState::MAV_STATE_CRITICAL);
-    let b = out.iter().rev().find_map(|m| match m {
-        ind::MavMessage::BATTERY_STATUS(b) => Some(b.clone()),
-        _ => None,
-    });
-    let b = b.unwrap();
+    let b = payloads!(out, ind::MavMessage::BATTERY_STATUS).pop().unwrap();
     assert_eq!(b.charge_state, ind::MavBatteryChargeState::MAV_BATTERY_CHARGE_STATE_LOW);
     // 20 A for about 3.7 s: about 20 mAh.
     assert!((15..=25).contains(&b.current_consumed), "{}", b.current_consumed);

@@ -11,6 +11,7 @@ use pacflyer_autopilot::flash::FlashStr;
 use pacflyer_autopilot::flash_str;
 use pacflyer_autopilot::gcs::*;
 use pacflyer_autopilot::mavlink::consts::{cmd, mission_result as mr, result};
+use pacflyer_autopilot::mavlink::frame::{self, Version};
 use pacflyer_autopilot::mavlink::messages::*;
 use pacflyer_autopilot::mission::MissionStore;
 use pacflyer_autopilot::modes::FlightMode;
@@ -18,6 +19,7 @@ use pacflyer_autopilot::params::{def, ParamError, ParamId, Params, COUNT};
 use pacflyer_autopilot::sensors::RcInput;
 use pacflyer_autopilot::storage::RamStorage;
 use pacflyer_autopilot::time::Micros;
+use pacflyer_testkit::payloads;
 use pacflyer_testkit::station::{acks, LinkTarget, Station};
 
 struct FakeHost {
@@ -143,19 +145,6 @@ fn name16(s: &str) -> CharArray<16> {
     CharArray::new(b)
 }
 
-/// The payloads of the `$variant` messages in `$msgs`, in order.
-macro_rules! all {
-    ($msgs:expr, $variant:ident) => {
-        $msgs
-            .iter()
-            .filter_map(|m| match m {
-                MavMessage::$variant(d) => Some(d.clone()),
-                _ => None,
-            })
-            .collect::<Vec<_>>()
-    };
-}
-
 // Requests a ground station sends to the vehicle (system 1, component 1).
 
 fn request_data_stream(stream_id: u8, rate_hz: u16, start: bool) -> MavMessage {
@@ -231,7 +220,7 @@ fn param_set(target_system: u8, name: &str, value: f32) -> MavMessage {
 #[test]
 fn heartbeat_identifies_as_arduplane_vtol() {
     let mut st = station();
-    let hbs = all!(st.run(3000), HEARTBEAT);
+    let hbs = payloads!(st.run(3000), MavMessage::HEARTBEAT);
     assert_eq!(hbs.len(), 4, "1 Hz over 3 s, first at t=0");
     let h = &hbs[0];
     assert_eq!((h.mavtype, h.autopilot, h.mavlink_version), (21, 3, 3));
@@ -294,7 +283,7 @@ fn links_are_independent() {
 // ---------------------------------------------------------------- parameters
 
 fn param_values(msgs: &[MavMessage]) -> Vec<PARAM_VALUE_DATA> {
-    all!(msgs, PARAM_VALUE)
+    payloads!(msgs, MavMessage::PARAM_VALUE)
 }
 
 #[test]
@@ -458,8 +447,10 @@ fn autopilot_version_and_request_message() {
     let mut st = station();
     let a = st.command(cmd::REQUEST_AUTOPILOT_CAPABILITIES, [1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]);
     assert_eq!(acks(&a), vec![(520, result::ACCEPTED)]);
-    let caps =
-        all!(a, AUTOPILOT_VERSION).first().expect("AUTOPILOT_VERSION follows the ACK").capabilities;
+    let caps = payloads!(a, MavMessage::AUTOPILOT_VERSION)
+        .first()
+        .expect("AUTOPILOT_VERSION follows the ACK")
+        .capabilities;
     for bit in [1u64, 2, 4, 8, 8192] {
         assert_ne!(caps & bit, 0, "capability {bit}");
     }
@@ -549,7 +540,7 @@ fn only_sysid_mygcs_heartbeats_count_and_sysid_follows_its_param() {
         ..HEARTBEAT_DATA::DEFAULT
     });
     let mut buf = [0u8; 300];
-    let n = pacflyer_autopilot::mavlink::frame::serialize(0, 245, 190, &hb, &mut buf).unwrap();
+    let n = frame::serialize(Version::V2, 0, 245, 190, &hb, &mut buf).unwrap();
     st.send_bytes(&buf[..n]);
     assert_eq!(st.target.gcs.last_gcs_heartbeat(), None);
     let set = |st: &mut St, index: usize, v: f32| {
@@ -635,7 +626,7 @@ fn mission_request_list(mission_type: u8) -> MavMessage {
 }
 
 fn mission_acks(msgs: &[MavMessage]) -> Vec<u8> {
-    all!(msgs, MISSION_ACK).iter().map(|a| a.mavtype).collect()
+    payloads!(msgs, MavMessage::MISSION_ACK).iter().map(|a| a.mavtype).collect()
 }
 
 fn requested(msgs: &[MavMessage]) -> Vec<u16> {
@@ -665,11 +656,12 @@ fn upload(st: &mut St, items: &[MISSION_ITEM_INT_DATA]) -> Vec<u8> {
 
 fn download(st: &mut St) -> Vec<MISSION_ITEM_INT_DATA> {
     st.send(mission_request_list(0));
-    let n = all!(st.answers(20), MISSION_COUNT).first().expect("MISSION_COUNT").count;
+    let n =
+        payloads!(st.answers(20), MavMessage::MISSION_COUNT).first().expect("MISSION_COUNT").count;
     let mut items = Vec::new();
     for seq in 0..n {
         st.send(mission_request_int(seq));
-        items.extend(all!(st.answers(20), MISSION_ITEM_INT));
+        items.extend(payloads!(st.answers(20), MavMessage::MISSION_ITEM_INT));
     }
     items
 }
@@ -840,7 +832,7 @@ fn mavlink1_requests_are_answered() {
     let mut st = station();
     let mut buf = [0u8; 300];
     let req = param_request_read("", 0);
-    let n = pacflyer_autopilot::mavlink::frame::serialize_v1(0, 255, 190, &req, &mut buf).unwrap();
+    let n = frame::serialize(Version::V1, 0, 255, 190, &req, &mut buf).unwrap();
     assert_eq!(buf[0], 0xFE);
     st.send_bytes(&buf[..n]);
     assert_eq!(param_values(&st.answers(20)).len(), 1);
@@ -910,7 +902,10 @@ fn timesync_requests_are_answered() {
     st.send(timesync(5, 1));
     let now_ns = st.now.0 as i64 * 1000;
     let out = st.answers(20);
-    let ts: Vec<_> = all!(out, TIMESYNC).iter().map(|t| (t.tc1, t.ts1, t.target_system)).collect();
+    let ts: Vec<_> = payloads!(out, MavMessage::TIMESYNC)
+        .iter()
+        .map(|t| (t.tc1, t.ts1, t.target_system))
+        .collect();
     assert_eq!(ts, vec![(now_ns, 123_456_789, 255)]);
 }
 
@@ -949,7 +944,7 @@ fn home_position_goes_to_every_link_when_home_changes() {
 #[test]
 fn system_time_carries_unix_time_once_the_shell_knows_it() {
     let mut st = station();
-    let sys_time = |st: &mut St| all!(st.run(5100), SYSTEM_TIME).first().cloned();
+    let sys_time = |st: &mut St| payloads!(st.run(5100), MavMessage::SYSTEM_TIME).first().cloned();
     assert_eq!(sys_time(&mut st).unwrap().time_unix_usec, 0, "unknown");
     st.target.gcs.set_unix_boot_us(1_765_000_000_000_000);
     let t = sys_time(&mut st).unwrap();
@@ -962,7 +957,7 @@ fn autopilot_version_has_exactly_the_supported_capabilities() {
     let mut st = station();
     st.target.gcs.set_uid(0x1234_5678_9abc);
     let a = st.command(cmd::REQUEST_MESSAGE, [148.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]);
-    let v = all!(a, AUTOPILOT_VERSION).first().cloned().unwrap();
+    let v = payloads!(a, MavMessage::AUTOPILOT_VERSION).first().cloned().unwrap();
     // What the core handles; not SET_ATTITUDE_TARGET (128), SET_POSITION_TARGET_* (256, 512),
     // PARAM_UNION (16), FTP (32), MISSION_FENCE / MISSION_RALLY (fence and rally lists are
     // refused): a ground station would try them.
@@ -1047,9 +1042,9 @@ fn battery_state_in_sys_status_and_battery_status() {
         failsafe: Level::Low,
     });
     let out = st.run(1100);
-    let s = all!(out, SYS_STATUS).last().cloned().unwrap();
+    let s = payloads!(out, MavMessage::SYS_STATUS).last().cloned().unwrap();
     assert_eq!((s.voltage_battery, s.current_battery, s.battery_remaining), (16_400, 3125, 75));
-    let b = all!(out, BATTERY_STATUS).last().cloned().unwrap();
+    let b = payloads!(out, MavMessage::BATTERY_STATUS).last().cloned().unwrap();
     assert_eq!(&b.voltages[..5], &[4100, 4101, 4099, 4100, u16::MAX]);
     assert_eq!((b.current_consumed, b.energy_consumed), (1234, 720));
     assert_eq!((b.battery_remaining, b.charge_state), (75, charge_state::LOW));
@@ -1063,7 +1058,7 @@ fn battery_state_in_sys_status_and_battery_status() {
         failsafe: Level::None,
         ..BatteryReport::default()
     });
-    let b = all!(st.run(1100), BATTERY_STATUS).last().cloned().unwrap();
+    let b = payloads!(st.run(1100), MavMessage::BATTERY_STATUS).last().cloned().unwrap();
     assert_eq!((b.voltages[0], b.voltages[1]), (12_600, u16::MAX));
     assert_eq!((b.current_battery, b.current_consumed, b.battery_remaining), (-1, -1, -1));
     assert_eq!(b.charge_state, charge_state::OK);

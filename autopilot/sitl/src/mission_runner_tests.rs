@@ -5,6 +5,7 @@ use crate::mission_runner::{MissionRunner, Outcome};
 use pacflyer_autopilot::mavlink::messages::*;
 use pacflyer_autopilot::mission_item::MissionItem;
 use pacflyer_autopilot::modes::FlightMode;
+use pacflyer_testkit::payloads;
 
 const S: u64 = 1_000_000;
 
@@ -47,11 +48,9 @@ fn poll(r: &mut MissionRunner, now: u64) -> Vec<MavMessage> {
 }
 
 fn commands(out: &[MavMessage]) -> Vec<(u16, f32, f32)> {
-    out.iter()
-        .filter_map(|m| match m {
-            MavMessage::COMMAND_LONG(c) => Some((c.command, c.param1, c.param2)),
-            _ => None,
-        })
+    payloads!(out, MavMessage::COMMAND_LONG)
+        .iter()
+        .map(|c| (c.command, c.param1, c.param2))
         .collect()
 }
 
@@ -66,13 +65,7 @@ fn into_auto(r: &mut MissionRunner) -> u64 {
         t += 10_000;
         let req = mission_request_int(seq);
         r.handle(t, &req);
-        let sent: Vec<_> = poll(r, t)
-            .into_iter()
-            .filter_map(|m| match m {
-                MavMessage::MISSION_ITEM_INT(i) => Some(i),
-                _ => None,
-            })
-            .collect();
+        let sent = payloads!(poll(r, t), MavMessage::MISSION_ITEM_INT);
         assert_eq!(sent.len(), 1);
         assert_eq!((sent[0].seq, sent[0].command), (seq, items()[seq as usize].command));
         assert_eq!(

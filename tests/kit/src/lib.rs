@@ -23,6 +23,22 @@
 //! library the kit does), so the core's ground-side tests that use the station live in
 //! autopilot/tests/ and use its public API.
 
+/// The payloads of the messages of one kind in a slice of messages, in order:
+/// `payloads!(msgs, MavMessage::PARAM_VALUE)` is a `Vec<PARAM_VALUE_DATA>` (cloned). Works
+/// for the core's message enum and the independent `mavlink` crate's alike.
+#[macro_export]
+macro_rules! payloads {
+    ($msgs:expr, $variant:path) => {
+        $msgs
+            .iter()
+            .filter_map(|m| match m {
+                $variant(d) => Some(d.clone()),
+                _ => None,
+            })
+            .collect::<Vec<_>>()
+    };
+}
+
 #[cfg(feature = "plant")]
 pub mod harness;
 pub mod station;

@@ -20,7 +20,7 @@ pub use mavlink::dialects::common as independent;
 use mavlink::Message as _;
 use pacflyer_autopilot::autopilot::Autopilot;
 use pacflyer_autopilot::gcs::LinkId;
-use pacflyer_autopilot::mavlink::frame::{serialize, serialize_v1, FrameParser, Header, Version};
+use pacflyer_autopilot::mavlink::frame::{serialize, FrameParser, Header, Version};
 use pacflyer_autopilot::mavlink::messages::MavMessage;
 use pacflyer_autopilot::mavlink::MIN_SERIALIZE_BUF;
 use pacflyer_autopilot::storage::Storage;
@@ -105,18 +105,18 @@ impl GroundStation {
 
     /// `msg` as a v2 frame from this station.
     pub fn frame(&mut self, msg: &MavMessage) -> Vec<u8> {
-        let mut buf = [0u8; MIN_SERIALIZE_BUF];
-        let n = serialize(self.seq, self.system_id, self.component_id, msg, &mut buf)
-            .expect("buffer of MIN_SERIALIZE_BUF");
-        self.seq = self.seq.wrapping_add(1);
-        buf[..n].to_vec()
+        self.frame_as(Version::V2, msg)
     }
 
     /// `msg` as a v1 frame from this station.
     pub fn frame_v1(&mut self, msg: &MavMessage) -> Vec<u8> {
+        self.frame_as(Version::V1, msg)
+    }
+
+    fn frame_as(&mut self, version: Version, msg: &MavMessage) -> Vec<u8> {
         let mut buf = [0u8; MIN_SERIALIZE_BUF];
-        let n = serialize_v1(self.seq, self.system_id, self.component_id, msg, &mut buf)
-            .expect("a v1 message id");
+        let n = serialize(version, self.seq, self.system_id, self.component_id, msg, &mut buf)
+            .expect("a buffer of MIN_SERIALIZE_BUF and, for v1, a v1 message id");
         self.seq = self.seq.wrapping_add(1);
         buf[..n].to_vec()
     }
@@ -314,10 +314,5 @@ pub fn is_stream(m: &MavMessage) -> bool {
 
 /// The COMMAND_ACKs among `msgs`: (command, result).
 pub fn acks(msgs: &[MavMessage]) -> Vec<(u16, u8)> {
-    msgs.iter()
-        .filter_map(|m| match m {
-            MavMessage::COMMAND_ACK(a) => Some((a.command, a.result)),
-            _ => None,
-        })
-        .collect()
+    crate::payloads!(msgs, MavMessage::COMMAND_ACK).iter().map(|a| (a.command, a.result)).collect()
 }
