@@ -170,9 +170,10 @@ impl FlightArgs {
 /// The name the defaults of [`FlightArgs`] take for `pacflyer-sitl`.
 const PROGRAM: &str = "pacflyer-sitl";
 
+/// The subcommands of `pacflyer-sitl` and `pacflyer-boardsim`.
 #[derive(Subcommand, Debug)]
 pub enum Command {
-    /// Run the plant process (started by pacflyer-sitl itself; arguments go to the plant).
+    /// Run the plant process (started by the program itself; arguments go to the plant).
     #[command(hide = true, disable_help_flag = true)]
     Plant {
         #[arg(trailing_var_arg = true, allow_hyphen_values = true)]

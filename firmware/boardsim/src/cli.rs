@@ -6,7 +6,9 @@ use std::ffi::OsString;
 use std::net::SocketAddr;
 use std::path::PathBuf;
 
-use clap::{Parser, Subcommand};
+use clap::Parser;
+/// The same subcommand as `pacflyer-sitl`'s (the hidden `plant`).
+pub use pacflyer_sitl::cli::Command;
 use pacflyer_sitl::cli::{Cli as ShellCli, FlightArgs};
 
 /// The release firmware this source tree builds (`cd firmware && cargo build --release`).
@@ -51,16 +53,6 @@ pub struct BoardCli {
     /// Seconds without an answer from the plant before it is declared lost.
     #[arg(long, default_value_t = 5.0, value_name = "S")]
     pub plant_timeout: f64,
-}
-
-#[derive(Subcommand, Debug)]
-pub enum Command {
-    /// Run the plant process (started by pacflyer-boardsim itself).
-    #[command(hide = true, disable_help_flag = true)]
-    Plant {
-        #[arg(trailing_var_arg = true, allow_hyphen_values = true)]
-        args: Vec<OsString>,
-    },
 }
 
 /// The name the defaults of [`FlightArgs`] take for `pacflyer-boardsim`.
