@@ -80,6 +80,19 @@ def symbols(elf):
     return syms
 
 
+def frame_alloc(op, args, low):
+    """One instruction of a prologue's stack-frame allocation, Y = SP - size (`subi r28, lo`
+    then `sbci r29, hi`, or `sbiw r28, size`): the pending low byte, and the frame size if
+    this instruction completes it (else None)."""
+    if op == "subi" and args.startswith("r28,"):
+        return int(args.split(",")[1], 16), None
+    if op == "sbci" and args.startswith("r29,") and low is not None:
+        return low, (low | int(args.split(",")[1], 16) << 8) & 0xFFFF
+    if op == "sbiw" and args.startswith("r28,"):
+        return low, int(args.split(",")[1], 16)
+    return low, None
+
+
 def stack_argument_readers(elf):
     """Functions that read stack-passed arguments (Y-relative accesses above their own frame).
 
@@ -114,12 +127,9 @@ def stack_argument_readers(elf):
         while i < len(insns):  # the frame allocation, up to the write of SP
             _, op, args, _ = insns[i]
             i += 1
-            if op == "subi" and args.startswith("r28,"):
-                pending = int(args.split(",")[1], 16)
-            elif op == "sbci" and args.startswith("r29,") and pending is not None:
-                frame = (pending | int(args.split(",")[1], 16) << 8) & 0xFFFF
-            elif op == "sbiw" and args.startswith("r28,"):
-                frame = int(args.split(",")[1], 16)
+            pending, size = frame_alloc(op, args, pending)
+            if size is not None:
+                frame = size
             elif op == "out" and args == "0x3d,r28":
                 break
             elif op in ("ldd", "std") or op.startswith("br") or op in ("rjmp", "ret", "call"):
@@ -188,12 +198,9 @@ def stack_estimate(elf, parts=()):
         if i < len(ops) and ops[i] == ("in", "r28,0x3d"):
             lo = None
             for op, args in ops[i + 1 : i + 6]:
-                if op == "subi" and args.startswith("r28,"):
-                    lo = int(args.split(",")[1], 16)
-                elif op == "sbci" and args.startswith("r29,") and lo is not None:
-                    frame = (lo | int(args.split(",")[1], 16) << 8) & 0xFFFF
-                elif op == "sbiw" and args.startswith("r28,"):
-                    frame = int(args.split(",")[1], 16)
+                lo, size = frame_alloc(op, args, lo)
+                if size is not None:
+                    frame = size
         cost[name] = pushes + frame + 3
     notes, memo = set(), {}
 
