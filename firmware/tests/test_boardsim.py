@@ -12,9 +12,9 @@ import subprocess
 import time
 
 import pytest
-from conftest import require_fit
+from conftest import EmulatedBoard, booted, free_port, require_fit
 from pymavlink import mavutil
-from test_firmware_qemu import fetch_all_params, param_table, pick_param, read_param, recv_until
+from test_firmware_qemu import fetch_all_params, param_table, pick_param, read_param
 
 REPO = pathlib.Path(__file__).resolve().parents[2]
 mav = mavutil.mavlink
@@ -23,12 +23,6 @@ pytestmark = pytest.mark.skipif(
     not pathlib.Path("/usr/include/simavr/sim_avr.h").exists(),
     reason="libsimavr-dev missing: run tests/setup.sh",
 )
-
-
-def free_port(kind=socket.SOCK_STREAM):
-    with socket.socket(socket.AF_INET, kind) as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
 
 
 @pytest.fixture(scope="session")
@@ -44,14 +38,11 @@ def boardsim_exe():
     return target / "debug" / "pacflyer-boardsim"
 
 
-@pytest.fixture(scope="session")
-def firmware_elf(built):
-    env_elf = os.environ.get("PACFLYER_FW_ELF")
-    return pathlib.Path(env_elf) if env_elf else built / "pacflyer-firmware.elf"
-
-
-class BoardSim:
+class BoardSim(EmulatedBoard):
     """One pacflyer-boardsim process (and its plant child) and a pymavlink link to USART0."""
+
+    RECV_TIMEOUT_S = 20.0
+    STOP_TIMEOUT_S = 10.0
 
     def __init__(self, exe, elf, tmp, *extra, wipe=True):
         self.tcp = free_port()
@@ -64,15 +55,12 @@ class BoardSim:
             stdin=subprocess.DEVNULL, stdout=self.log, stderr=subprocess.STDOUT, start_new_session=True,
         )
         deadline = time.monotonic() + 30
-        self.mav = None
         while self.mav is None:
             if self.proc.poll() is not None or time.monotonic() > deadline:
                 raise RuntimeError(f"boardsim did not open its TCP port:\n{self.output()}")
             try:
                 socket.create_connection(("127.0.0.1", self.tcp), timeout=1).close()
-                self.mav = mavutil.mavlink_connection(
-                    f"tcp:127.0.0.1:{self.tcp}", source_system=255, source_component=190
-                )
+                self.connect(self.tcp)
             except OSError:
                 time.sleep(0.2)
 
@@ -81,41 +69,26 @@ class BoardSim:
         self.log.seek(0)
         return self.log.read().decode("utf-8", "replace")
 
-    def recv(self, mtype, timeout=20.0, cond=None):
-        return recv_until(self.mav, mtype, timeout, cond)
-
-    def close(self):
-        if self.mav is not None:
-            self.mav.close()
-        if self.proc.poll() is None:
-            self.proc.terminate()
-            try:
-                self.proc.wait(timeout=10)
-            except subprocess.TimeoutExpired:
-                self.proc.kill()
-                self.proc.wait(timeout=5)
-
 
 # The first HEARTBEAT, wall seconds: the simulator runs below real time (0.2-0.4x on two busy
 # cores) and the firmware's first one comes after its sensor set-up.
 FIRST_HEARTBEAT_S = 60.0
 
 
+def from_autopilot(m):
+    """The firmware's own messages (component 1)."""
+    return m.get_srcComponent() == 1
+
+
 @pytest.fixture
 def boardsim(boardsim_exe, firmware_elf, tmp_path):
     require_fit(firmware_elf)
-    b = BoardSim(boardsim_exe, firmware_elf, tmp_path)
-    try:
-        hb = b.recv("HEARTBEAT", timeout=FIRST_HEARTBEAT_S, cond=lambda m: m.get_srcComponent() == 1)
-        assert hb is not None, f"no HEARTBEAT from the firmware:\n{b.output()}"
-        b.target = (hb.get_srcSystem(), hb.get_srcComponent())
+    with booted(BoardSim(boardsim_exe, firmware_elf, tmp_path), FIRST_HEARTBEAT_S, from_autopilot) as b:
         yield b
-    finally:
-        b.close()
 
 
 def test_heartbeat_through_the_simulated_telemetry_port(boardsim):
-    hb = boardsim.recv("HEARTBEAT", cond=lambda m: m.get_srcComponent() == 1)
+    hb = boardsim.recv("HEARTBEAT", cond=from_autopilot)
     assert hb is not None
     assert hb.autopilot == mav.MAV_AUTOPILOT_ARDUPILOTMEGA
     assert boardsim.target == (1, 1)
@@ -124,7 +97,7 @@ def test_heartbeat_through_the_simulated_telemetry_port(boardsim):
     # faster than once a wall-clock second.
     t0 = time.monotonic()
     for _ in range(3):
-        assert boardsim.recv("HEARTBEAT", cond=lambda m: m.get_srcComponent() == 1) is not None
+        assert boardsim.recv("HEARTBEAT", cond=from_autopilot) is not None
     assert time.monotonic() - t0 > 1.5
 
 
@@ -147,24 +120,13 @@ def test_parameter_set_survives_a_restart_in_the_eeprom_file(boardsim_exe, firmw
     """PARAM_SET over the port lands in the simulated EEPROM; the EEPROM file keeps it for the
     next run, as a real board keeps it over a power cycle."""
     name, default, _, _, new = pick_param(param_table())
-    b = BoardSim(boardsim_exe, firmware_elf, tmp_path)
-    try:
-        assert b.recv("HEARTBEAT", timeout=FIRST_HEARTBEAT_S,
-                      cond=lambda m: m.get_srcComponent() == 1) is not None, b.output()
-        b.target = (1, 1)
-        b.mav.mav.param_set_send(1, 1, name.encode(), new, mav.MAV_PARAM_TYPE_REAL32)
+    with booted(BoardSim(boardsim_exe, firmware_elf, tmp_path), FIRST_HEARTBEAT_S, from_autopilot) as b:
+        b.mav.mav.param_set_send(*b.target, name.encode(), new, mav.MAV_PARAM_TYPE_REAL32)
         ack = b.recv("PARAM_VALUE", cond=lambda m: m.param_id == name)
         assert ack is not None and ack.param_value == pytest.approx(new, rel=1e-6), b.output()
         time.sleep(3.0)  # the EEPROM image is written through every simulated second
-    finally:
-        b.close()
-    b = BoardSim(boardsim_exe, firmware_elf, tmp_path, wipe=False)
-    try:
-        assert b.recv("HEARTBEAT", timeout=FIRST_HEARTBEAT_S,
-                      cond=lambda m: m.get_srcComponent() == 1) is not None, b.output()
-        b.target = (1, 1)
+    restarted = BoardSim(boardsim_exe, firmware_elf, tmp_path, wipe=False)
+    with booted(restarted, FIRST_HEARTBEAT_S, from_autopilot) as b:
         got = read_param(b, name)
         assert got is not None, b.output()
         assert got.param_value == pytest.approx(new, rel=1e-6) != pytest.approx(default)
-    finally:
-        b.close()

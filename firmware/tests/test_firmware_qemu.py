@@ -14,12 +14,11 @@ import pathlib
 import re
 import select
 import shutil
-import socket
 import subprocess
 import time
 
 import pytest
-from conftest import require_fit
+from conftest import EmulatedBoard, booted, free_port, require_fit
 from pymavlink import mavutil
 
 REPO = pathlib.Path(__file__).resolve().parents[2]
@@ -57,29 +56,10 @@ def param_table():
     return [(n, rust_number(d), rust_number(lo), rust_number(hi)) for n, d, lo, hi in rows]
 
 
-@pytest.fixture(scope="session")
-def firmware_elf(built):
-    env_elf = os.environ.get("PACFLYER_FW_ELF")
-    return pathlib.Path(env_elf) if env_elf else built / "pacflyer-firmware.elf"
-
-
-def free_port():
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
-
-
-def recv_until(mav, mtype, timeout, cond=None):
-    """The first message of ``mtype`` (and ``cond``) within ``timeout`` seconds, or None."""
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        m = mav.recv_match(type=mtype, blocking=True, timeout=0.2)
-        if m is not None and (cond is None or cond(m)):
-            return m
-    return None
-
-class Board:
+class Board(EmulatedBoard):
     """One qemu-system-avr process with the firmware, and a pymavlink connection to USART0."""
+
+    RECV_TIMEOUT_S = MSG_TIMEOUT_S
 
     def __init__(self, elf):
         self.port = free_port()
@@ -103,41 +83,16 @@ class Board:
             if ready:
                 said += os.read(self.proc.stderr.fileno(), 4096)
             if self.proc.poll() is not None or time.monotonic() > deadline:
-                self.mav = None
                 self.close()
                 raise RuntimeError(f"qemu did not start listening: {said!r}")
-        self.mav = mavutil.mavlink_connection(
-            f"tcp:127.0.0.1:{self.port}", source_system=255, source_component=190
-        )
-
-    def recv(self, mtype, timeout=MSG_TIMEOUT_S, cond=None):
-        return recv_until(self.mav, mtype, timeout, cond)
-
-    def close(self):
-        try:
-            if getattr(self, "mav", None) is not None:
-                self.mav.close()
-        finally:
-            if self.proc.poll() is None:
-                self.proc.terminate()
-                try:
-                    self.proc.wait(timeout=5)
-                except subprocess.TimeoutExpired:
-                    self.proc.kill()
-                    self.proc.wait(timeout=5)
+        self.connect(self.port)
 
 
 @pytest.fixture
 def board(firmware_elf):
     require_fit(firmware_elf)
-    b = Board(firmware_elf)
-    try:
-        hb = b.recv("HEARTBEAT", timeout=BOOT_TIMEOUT_S)
-        assert hb is not None, "no HEARTBEAT from the firmware"
-        b.target = (hb.get_srcSystem(), hb.get_srcComponent())
+    with booted(Board(firmware_elf), BOOT_TIMEOUT_S) as b:
         yield b
-    finally:
-        b.close()
 
 
 def test_heartbeat_identifies_as_arduplane_vtol(board):
