@@ -326,8 +326,10 @@ pub const fn bytes_of<const N: usize>(src: &[u8]) -> [u8; N] {
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Decimal(pub u32);
 
-impl core::fmt::Display for Decimal {
-    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+impl Decimal {
+    /// The ASCII digits: `digits[at..]` of the returned `(digits, at)` (for writers without
+    /// `core::fmt`, such as the firmware's reports).
+    pub fn digits(self) -> ([u8; 10], usize) {
         let mut digits = [0u8; 10];
         let mut at = digits.len();
         let mut v = self.0;
@@ -339,6 +341,13 @@ impl core::fmt::Display for Decimal {
                 break;
             }
         }
+        (digits, at)
+    }
+}
+
+impl core::fmt::Display for Decimal {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        let (digits, at) = self.digits();
         // SAFETY: ASCII digits.
         f.write_str(unsafe { core::str::from_utf8_unchecked(&digits[at..]) })
     }

@@ -1,22 +1,13 @@
 //! Minimal text output for reports (benchmark, self-test) on USART0, without `core::fmt`.
 
 use crate::usart0;
+use pacflyer_autopilot::flash::Decimal;
 
 /// Write `s` then `value` in decimal.
 pub fn put_u32(s: &str, value: u32) {
     usart0::write_all(s.as_bytes());
-    let mut digits = [0u8; 10];
-    let mut i = digits.len();
-    let mut v = value;
-    loop {
-        i -= 1;
-        digits[i] = b'0' + (v % 10) as u8;
-        v /= 10;
-        if v == 0 {
-            break;
-        }
-    }
-    usart0::write_all(&digits[i..]);
+    let (digits, at) = Decimal(value).digits();
+    usart0::write_all(&digits[at..]);
 }
 
 pub fn put(s: &str) {
