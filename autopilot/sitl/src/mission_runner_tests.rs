@@ -26,6 +26,20 @@ fn items() -> Vec<MissionItem> {
     v
 }
 
+/// A runner for the four-item mission of [`items`], to system 1, component 1, with a time
+/// limit of `limit_s` simulated seconds.
+fn runner(limit_s: u64) -> MissionRunner {
+    MissionRunner::new(items(), 1, 1, limit_s * S)
+}
+
+/// Why the flight failed; panics if it did not.
+fn failure(r: &MissionRunner) -> &str {
+    match r.outcome() {
+        Some(Outcome::Failed(why)) => why,
+        other => panic!("not a failure: {other:?}"),
+    }
+}
+
 fn heartbeat(mode: FlightMode, armed: bool) -> MavMessage {
     MavMessage::HEARTBEAT(HEARTBEAT_DATA {
         custom_mode: mode.number(),
@@ -97,7 +111,7 @@ fn mission_request_int(seq: u16) -> MavMessage {
 
 #[test]
 fn a_good_flight_succeeds_after_landing_and_disarm() {
-    let mut r = MissionRunner::new(items(), 1, 1, 600 * S);
+    let mut r = runner(600);
     let mut t = into_auto(&mut r);
     for seq in 1..=3 {
         t += 5 * S;
@@ -124,17 +138,17 @@ fn a_good_flight_succeeds_after_landing_and_disarm() {
 
 #[test]
 fn a_rejected_upload_fails_with_the_result() {
-    let mut r = MissionRunner::new(items(), 1, 1, 600 * S);
+    let mut r = runner(600);
     r.handle(S, &heartbeat(FlightMode::QStabilize, false));
     poll(&mut r, S);
     r.handle(S, &MavMessage::MISSION_ACK(MISSION_ACK_DATA { mavtype: 13, ..Default::default() }));
-    let Some(Outcome::Failed(why)) = r.outcome() else { panic!("{:?}", r.outcome()) };
+    let why = failure(&r);
     assert!(why.contains("13"), "{why}");
 }
 
 #[test]
 fn an_unanswered_upload_gives_up() {
-    let mut r = MissionRunner::new(items(), 1, 1, 600 * S);
+    let mut r = runner(600);
     r.handle(S, &heartbeat(FlightMode::QStabilize, false));
     let mut counts = 0;
     for k in 0..20 {
@@ -142,12 +156,12 @@ fn an_unanswered_upload_gives_up() {
         counts += out.iter().filter(|m| matches!(m, MavMessage::MISSION_COUNT(_))).count();
     }
     assert_eq!(counts, 5, "resent every 2 s, five times");
-    assert!(matches!(r.outcome(), Some(Outcome::Failed(w)) if w.contains("no answer")));
+    assert!(failure(&r).contains("no answer"));
 }
 
 #[test]
 fn an_unsupported_mode_fails_at_once_with_the_vehicle_text() {
-    let mut r = MissionRunner::new(items(), 1, 1, 600 * S);
+    let mut r = runner(600);
     r.handle(S, &heartbeat(FlightMode::QStabilize, false));
     poll(&mut r, S);
     r.handle(S, &MavMessage::MISSION_ACK(MISSION_ACK_DATA { mavtype: 0, ..Default::default() }));
@@ -163,13 +177,13 @@ fn an_unsupported_mode_fails_at_once_with_the_vehicle_text() {
     r.handle(S + 30_000, &MavMessage::STATUSTEXT(text));
     r.handle(S + 30_000, &ack(176, 3));
     poll(&mut r, S + 40_000);
-    let Some(Outcome::Failed(why)) = r.outcome() else { panic!("{:?}", r.outcome()) };
+    let why = failure(&r);
     assert!(why.contains("AUTO refused") && why.contains("Mode not implemented"), "{why}");
 }
 
 #[test]
 fn leaving_auto_mid_mission_is_a_failure() {
-    let mut r = MissionRunner::new(items(), 1, 1, 600 * S);
+    let mut r = runner(600);
     let t = into_auto(&mut r);
     r.handle(
         t,
@@ -177,13 +191,13 @@ fn leaving_auto_mid_mission_is_a_failure() {
     );
     r.handle(t, &heartbeat(FlightMode::QLand, true));
     poll(&mut r, t + 10_000);
-    let Some(Outcome::Failed(why)) = r.outcome() else { panic!("{:?}", r.outcome()) };
+    let why = failure(&r);
     assert!(why.contains("QLAND") && why.contains("2/3"), "{why}");
 }
 
 #[test]
 fn a_stuck_flight_times_out() {
-    let mut r = MissionRunner::new(items(), 1, 1, 60 * S);
+    let mut r = runner(60);
     let t = into_auto(&mut r);
     for k in 0..70 {
         poll(&mut r, t + k * S);
