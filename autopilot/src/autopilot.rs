@@ -421,7 +421,9 @@ mod tests {
             ts1: 42,
             ..Default::default()
         });
-        let n = crate::mavlink::serialize(0, 255, 190, &req, &mut frame).unwrap();
+        let n =
+            crate::mavlink::serialize(crate::mavlink::Version::V2, 0, 255, 190, &req, &mut frame)
+                .unwrap();
         ap.handle_link_bytes(Micros(0), 0, &frame[..n]);
         assert_eq!(ap.poll_at(Micros(0)), Some(Micros(0)));
         assert_eq!(ap.update_at(Micros(0)), next_update);

@@ -110,7 +110,11 @@ mod tests {
                 }
                 c
             };
-            let ft = [[f[0][0], f[1][0], f[2][0]], [f[0][1], f[1][1], f[2][1]], [f[0][2], f[1][2], f[2][2]]];
+            let ft = [
+                [f[0][0], f[1][0], f[2][0]],
+                [f[0][1], f[1][1], f[2][1]],
+                [f[0][2], f[1][2], f[2][2]],
+            ];
             let mut n = mul(&mul(&f, p), &ft);
             let qa = q.accel * q.accel;
             n[0][0] += qa * dt * dt * dt / 3.0;
@@ -128,7 +132,10 @@ mod tests {
             r = reference(&r, dt, &q);
             for i in 0..3 {
                 for j in 0..3 {
-                    assert!((p[i][j] - r[i][j]).abs() <= 1e-5 * (1.0 + r[i][j].abs()), "{i}{j}: {p:?} vs {r:?}");
+                    assert!(
+                        (p[i][j] - r[i][j]).abs() <= 1e-5 * (1.0 + r[i][j].abs()),
+                        "{i}{j}: {p:?} vs {r:?}"
+                    );
                     assert_eq!(p[i][j], p[j][i]);
                 }
             }

@@ -76,6 +76,8 @@ pub struct Gcs {
     telemetry: Telemetry,
     /// A command changed the vehicle: refresh the snapshot at the next update.
     telemetry_stale: bool,
+    /// When the snapshot was taken: it is fresh for every stream that fell due by then.
+    telemetry_at: Micros,
     /// Main-loop load reported by the shell (SYS_STATUS `load`), 0.1 %.
     load_permille: u16,
     /// Unix time at boot from the shell, us (0 = unknown), and the board's unique id
@@ -104,6 +106,7 @@ impl Gcs {
             transfer: MissionTransfer::new(),
             telemetry: Telemetry::initial(),
             telemetry_stale: true,
+            telemetry_at: Micros::ZERO,
             load_permille: 0,
             unix_boot_us: 0,
             uid: 0,
@@ -278,7 +281,7 @@ impl Gcs {
     }
 
     /// Once per core update: drains vehicle texts and reached items, runs the mission
-    /// re-request/timeout timer and refreshes the telemetry snapshot when a stream is due.
+    /// re-request/timeout timer and refreshes the telemetry snapshot when a stream falls due.
     #[inline(never)] // its own frame in profiles and stack reports (firmware/profile.py)
     pub fn update<H: GcsHost>(&mut self, now: Micros, host: &mut H) {
         self.now = self.now.max(now);
@@ -302,8 +305,12 @@ impl Gcs {
                 l.queue.push(reply);
             }
         }
-        if self.telemetry_stale || self.links.iter().any(|l| l.schedule.any_due(now)) {
+        // Refreshed when a stream falls due, not on every update while streams wait for a
+        // slow line (the board's UART): the snapshot costs about 8000 cycles on the AVR.
+        let since = self.telemetry_at;
+        if self.telemetry_stale || self.links.iter().any(|l| l.schedule.fell_due(since, now)) {
             let home = self.telemetry.home;
+            self.telemetry_at = now;
             host.telemetry(now, &mut self.telemetry);
             self.telemetry.load_permille = self.load_permille;
             self.telemetry.unix_boot_us = self.unix_boot_us;

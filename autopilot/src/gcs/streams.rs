@@ -190,6 +190,15 @@ impl Schedule {
         (0..STREAM_COUNT).any(|i| self.interval_ms[i] != 0 && reached(now_us, self.next_us[i]))
     }
 
+    /// True if a stream fell due after `after` and by `now`.
+    pub fn fell_due(&self, after: Micros, now: Micros) -> bool {
+        let (after_us, now_us) = (wrapping_us(after), wrapping_us(now));
+        (0..STREAM_COUNT).any(|i| {
+            let due = self.next_us[i];
+            self.interval_ms[i] != 0 && reached(now_us, due) && !reached(after_us, due)
+        })
+    }
+
     /// Microseconds until the next stream falls due, leaving out those already due (they
     /// wait for the line, see [`any_due`](Self::any_due)); `None` if none is ahead.
     pub fn us_until_next_due(&self, now: Micros) -> Option<u32> {
@@ -271,6 +280,19 @@ mod tests {
             s.us_until_next_due(Micros((wrap_ms + 6_000) * 1000)).map(|us| us <= 1_000_000),
             Some(true)
         );
+    }
+
+    #[test]
+    fn fell_due_counts_each_due_time_once() {
+        let mut s = Schedule::new();
+        s.set_group_rate(Micros(0), ds::ALL, 0, false); // heartbeat only, due at 0
+        assert!(!s.fell_due(Micros(0), Micros(0)), "due at 0 was seen at 0");
+        assert_eq!(s.take_due(Micros(0)), Some(Stream::Heartbeat));
+        assert!(!s.fell_due(Micros(0), Micros(999_999)));
+        assert!(s.fell_due(Micros(999_999), Micros(1_000_000)));
+        // Not sent (the line is full): still due, but seen already.
+        assert!(!s.fell_due(Micros(1_000_000), Micros(1_500_000)));
+        assert!(s.any_due(Micros(1_500_000)));
     }
 
     #[test]
