@@ -94,6 +94,7 @@ def main():
                     help="show the callers and callees of the functions whose name contains NAME")
     ap.add_argument("--boardsim", default=str(REPO / "target/release/pacflyer-boardsim"))
     ap.add_argument("--elf", default=str(HERE / "target/avr-none/release/pacflyer-firmware.elf"))
+    ap.add_argument("--save", metavar="FILE", help="keep the simulator's raw profile in FILE")
     ap.add_argument("rest", nargs="*", help="more simulator arguments (after --)")
     args = ap.parse_args()
     for p in (args.boardsim, args.elf):
@@ -112,7 +113,10 @@ def main():
         if not prof.exists():
             print(run.stdout + run.stderr, file=sys.stderr)
             return 1
-        per, edges, awake = attribute(prof.read_text().splitlines(), symbols(args.elf))
+        raw = prof.read_text()
+        if args.save:
+            pathlib.Path(args.save).write_text(raw)
+        per, edges, awake = attribute(raw.splitlines(), symbols(args.elf))
     all_cycles = args.seconds * CPU_HZ
     load = lambda c: 100 * c / all_cycles
     print("\n".join(summary))

@@ -8,7 +8,7 @@
 //! state is three floats (SRAM) and a `PARAM_SET` takes effect on the next step.
 //! Cost: about 16 float operations per call.
 
-use crate::math::lpf_alpha;
+use crate::math::lpf_rc_s;
 
 /// Gains and limits of one loop, as read from the parameter table.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -79,9 +79,13 @@ impl Pid {
         let PidInput { target, measurement, dt_s, sat } = *input;
         let error = target - measurement;
         if self.primed && dt_s > 0.0 {
-            // d(error)/dt with a constant target = -d(measurement)/dt.
-            let raw = -(measurement - self.last_measurement) / dt_s;
-            self.derivative += lpf_alpha(g.d_lpf_hz, dt_s) * (raw - self.derivative);
+            // d(error)/dt with a constant target = -d(measurement)/dt, low-passed:
+            // d += alpha (raw - d) with raw = -dm / dt and alpha = dt / (dt + rc) is
+            // d += (-dm - dt d) / (dt + rc): one division instead of three (about 450 cycles
+            // each in the AVR's soft float; this runs some 600 times a second). rc = 0 is the
+            // unfiltered derivative.
+            let dm = measurement - self.last_measurement;
+            self.derivative += (-dm - dt_s * self.derivative) / (dt_s + lpf_rc_s(g.d_lpf_hz));
         }
         self.last_measurement = measurement;
         self.primed = true;
@@ -117,6 +121,25 @@ impl Pid {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn filtered_derivative_is_the_low_pass_of_the_difference_quotient() {
+        // The one-division form against alpha (raw - d), with alpha from lpf_alpha.
+        let g = PidGains { kp: 0.0, ki: 0.0, kd: 1.0, i_max: 0.0, d_lpf_hz: 20.0 };
+        let (mut pid, mut d) = (Pid::new(), 0.0f32);
+        let dt = 0.01;
+        let mut last = 0.0f32;
+        for k in 0..200 {
+            let m = (k as f32 * 0.07).sin() * 3.0 + if k > 50 { 1.0 } else { 0.0 };
+            let out = pid.update(&g, 0.0, m, dt, Saturation::default());
+            if k > 0 {
+                let raw = -(m - last) / dt;
+                d += crate::math::lpf_alpha(g.d_lpf_hz, dt) * (raw - d);
+                assert!((out - d).abs() <= 1e-4 * (1.0 + d.abs()), "step {k}: {out} vs {d}");
+            }
+            last = m;
+        }
+    }
 
     const G: PidGains = PidGains { kp: 2.0, ki: 1.0, kd: 0.5, i_max: 0.3, d_lpf_hz: 0.0 };
     const FREE: Saturation = Saturation { upper: false, lower: false };

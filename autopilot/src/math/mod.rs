@@ -31,8 +31,18 @@ pub fn lpf_alpha(hz: f32, dt_s: f32) -> f32 {
     if hz <= 0.0 {
         return 1.0;
     }
-    let rc = 1.0 / (2.0 * core::f32::consts::PI * hz);
-    dt_s / (dt_s + rc)
+    dt_s / (dt_s + lpf_rc_s(hz))
+}
+
+/// Time constant RC = 1 / (2 pi f) of a first-order low-pass with cut-off `hz`; 0 (no
+/// filtering) for `hz` <= 0.
+#[inline]
+pub fn lpf_rc_s(hz: f32) -> f32 {
+    if hz <= 0.0 {
+        0.0
+    } else {
+        core::f32::consts::FRAC_1_PI * 0.5 / hz
+    }
 }
 
 /// Map an RC pulse (us) to -1..1 about `trim` with a centre dead zone (fraction of half range).

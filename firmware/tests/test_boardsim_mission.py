@@ -1,0 +1,76 @@
+"""The unchanged release firmware flies a whole mission on the simulated APM 2.5 (every driver
+and interrupt running, the plant attached): `firmware/boardsim-budgets.py`, which flies
+gcs-scripts/missions/hover-box.plan with `pacflyer-boardsim --mission` and measures the CPU,
+SRAM and flash budgets. One flight (about 75 simulated seconds, some minutes of wall time)
+serves every test here.
+
+Run: python3 -m pytest firmware/tests/test_boardsim_mission.py (needs libsimavr-dev:
+tests/setup.sh).
+"""
+import os
+import pathlib
+import re
+import subprocess
+import sys
+
+import pytest
+from conftest import FIRMWARE, require_fit
+from test_boardsim import boardsim_exe  # noqa: F401 (fixture)
+
+pytestmark = pytest.mark.skipif(
+    not pathlib.Path("/usr/include/simavr/sim_avr.h").exists(),
+    reason="libsimavr-dev missing: run tests/setup.sh",
+)
+
+# The budgets table: "name  measured  limit  ok|OVER BUDGET".
+ROW_RE = re.compile(r"^(?P<name>\S.*?)\s{2,}(?P<got>\S.*?)\s{2,}(?P<limit><=.*?|reported only)\s+(?P<verdict>ok|OVER BUDGET)$")
+SUMMARY_RE = re.compile(r"mission (?P<result>\w+); simulated (?P<sim>[\d.]+) s .*items reached (?P<got>\d+)/(?P<of>\d+); "
+                        r"max altitude (?P<alt>[\d.]+) m")
+
+
+@pytest.fixture(scope="module")
+def hover_box_flight(boardsim_exe, firmware_elf):  # noqa: F811 (fixture argument)
+    """The output of one budgets flight, and its table as name -> (measured, within budget)."""
+    require_fit(firmware_elf)
+    proc = subprocess.run(
+        [sys.executable, str(FIRMWARE / "boardsim-budgets.py"), "--boardsim", str(boardsim_exe),
+         "--elf", str(firmware_elf)],
+        capture_output=True, text=True, timeout=3000,
+    )
+    out = proc.stdout + proc.stderr
+    table = {}
+    for line in proc.stdout.splitlines():
+        m = ROW_RE.match(line.strip())
+        if m:
+            table[m["name"]] = (m["got"], m["verdict"] == "ok")
+    print(out)
+    return out, table
+
+
+def test_hover_box_mission_flies_to_the_landing_on_the_board(hover_box_flight):
+    out, table = hover_box_flight
+    m = SUMMARY_RE.search(out)
+    assert m is not None, out[-4000:]
+    assert m["result"] == "SUCCESS", out[-4000:]
+    assert m["got"] == m["of"] == "6", m.group(0)
+    # The plan flies its box at 20 m above home.
+    assert abs(float(m["alt"]) - 20.0) <= 1.0, m.group(0)
+    assert "the firmware STOPPED" not in out
+    assert re.search(r"bus faults: MS5611 commands while converting 0, MS5611 empty ADC reads 0, "
+                     r"SPI bytes with both chips selected 0", out), out[-2000:]
+
+
+def test_memory_budgets_with_every_driver(hover_box_flight):
+    _, table = hover_box_flight
+    for row in ("SRAM static + worst stack", "flash"):
+        assert row in table, table
+        assert table[row][1], f"{row}: {table[row][0]}"
+
+
+@pytest.mark.xfail(strict=True, reason="armed CPU load is about 94 % against the 60 % budget and "
+                   "the worst step is over 80 % of 10 ms: autopilot/OPEN-WORK.md (Firmware)")
+def test_cpu_budgets_in_flight(hover_box_flight):
+    _, table = hover_box_flight
+    for row in ("worst main-loop step (armed)", "average load (armed)"):
+        assert row in table, table
+        assert table[row][1], f"{row}: {table[row][0]}"
