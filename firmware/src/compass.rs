@@ -1,5 +1,5 @@
 //! HMC5883L on the TWI bus: ID check and continuous mode at boot, then six data registers every
-//! 20 ms (the part updates at 75 Hz). Register values and axes: BOARD.md and
+//! 100 ms (the part updates at 75 Hz). Register values and axes: BOARD.md and
 //! `pacflyer_drivers::hmc5883`.
 
 use crate::clock::Stamp;
@@ -11,8 +11,11 @@ use pacflyer_autopilot::sensors::MagSample;
 use pacflyer_autopilot::time::Micros;
 use pacflyer_drivers::hmc5883::{self as hmc, reg, ADDRESS};
 
-/// Read interval: 50 Hz.
-const PERIOD_US: u32 = 20_000;
+/// Read interval: 10 Hz, as the thesis's software and ArduPlane on the APM2 read the compass
+/// in their 10 Hz loop. The heading correction it feeds is slow (AHRS_YAW_P 0.3 /s) and holds
+/// the last error between reads; each read costs the bus transfer, a rotation and an atan2
+/// (about 1.5 % of the CPU at 50 Hz).
+const PERIOD_US: u32 = 100_000;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum CompassError {
