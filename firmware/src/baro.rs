@@ -8,7 +8,9 @@ use crate::delay;
 use crate::spi::{self, Device};
 use pacflyer_autopilot::flash_str;
 use pacflyer_autopilot::sensors::BaroSample;
-use pacflyer_drivers::ms5611::{self, cmd, Calibration, Conversion, PressureSum, PromError, Schedule};
+use pacflyer_drivers::ms5611::{
+    self, cmd, Calibration, Conversion, PressureSum, PromError, Schedule,
+};
 
 /// Why the barometer gives no samples.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -58,7 +60,14 @@ impl Baro {
             *w = u16::from_be_bytes([b[1], b[2]]);
         }
         let cal = ms5611::calibration(&prom).map_err(BaroError::Prom)?;
-        Ok(Baro { cal, schedule: Schedule::new(), running: None, d2: None, pressures: PressureSum::new(), bad_reads: 0 })
+        Ok(Baro {
+            cal,
+            schedule: Schedule::new(),
+            running: None,
+            d2: None,
+            pressures: PressureSum::new(),
+            bad_reads: 0,
+        })
     }
 
     /// Read a finished conversion and start the next; a sample when the finished one was a
