@@ -84,16 +84,16 @@ param_table! {
     MIX_ARM_F: 0.342, 0.05, 2.0, "m", "Front rotors' arm ahead of the CoG, L_f = 0.240 L_b / (2 * 0.379) (docs/airframe.md, derived)";
     MIX_ARM_B: 1.08, 0.1, 3.0, "m", "Rear rotor's arm behind the CoG, L_b (docs/airframe.md, derived)";
     MIX_ARM_S: 0.45, 0.05, 2.0, "m", "Front rotors' lateral arm, L_s (docs/airframe.md, assumed)";
-    MIX_K_F: 0.016, 0.0, 0.1, "m", "Front rotor drag torque per thrust d/b, k_front (thesis eq. 3.2.2; docs/airframe.md)";
-    MIX_K_R: 0.012, 0.0, 0.1, "m", "Rear rotor drag torque per thrust d/b, k_rear (thesis eq. 3.2.2; docs/airframe.md)";
+    MIX_K_F: 0.0226, 0.0, 0.1, "m", "Front rotor drag torque per thrust d/b, k_front (thesis eq. 3.2.2; derived from the figure of merit, docs/airframe.md)";
+    MIX_K_R: 0.0171, 0.0, 0.1, "m", "Rear rotor drag torque per thrust d/b, k_rear (thesis eq. 3.2.2; derived from the figure of merit, docs/airframe.md)";
 
     // --- Identified actuator maps y = A*cmd + B (thesis §3.1.1), inverted by the mixer ---
-    MOT_FR_A: 26.625, 1.0, 100.0, "N", "Front-right thrust per unit throttle (pacflyer-plant identify: bench 14.8 V, cmd 0.1-1)";
-    MOT_FR_B: 0.649, -50.0, 50.0, "N", "Front-right thrust at zero throttle (linear fit offset, identify)";
-    MOT_FL_A: 26.625, 1.0, 100.0, "N", "Front-left thrust per unit throttle (identify, as MOT_FR_A)";
-    MOT_FL_B: 0.649, -50.0, 50.0, "N", "Front-left thrust at zero throttle (linear fit offset, identify)";
-    MOT_RR_A: 16.838, 1.0, 100.0, "N", "Rear thrust per unit throttle (identify: bench 14.8 V, cmd 0.1-1)";
-    MOT_RR_B: 0.305, -50.0, 50.0, "N", "Rear thrust at zero throttle (linear fit offset, identify)";
+    MOT_FR_A: 25.564, 1.0, 100.0, "N", "Front-right thrust per unit throttle (pacflyer-plant identify: bench 14.8 V, cmd 0.1-1)";
+    MOT_FR_B: 1.255, -50.0, 50.0, "N", "Front-right thrust at zero throttle (linear fit offset, identify)";
+    MOT_FL_A: 25.564, 1.0, 100.0, "N", "Front-left thrust per unit throttle (identify, as MOT_FR_A)";
+    MOT_FL_B: 1.255, -50.0, 50.0, "N", "Front-left thrust at zero throttle (linear fit offset, identify)";
+    MOT_RR_A: 16.747, 1.0, 100.0, "N", "Rear thrust per unit throttle (identify: bench 14.8 V, cmd 0.1-1)";
+    MOT_RR_B: 0.442, -50.0, 50.0, "N", "Rear thrust at zero throttle (linear fit offset, identify)";
     MOT_F_MAX: 27.0, 1.0, 100.0, "N", "Front rotor thrust limit used by the mixer (thesis table 3.2)";
     MOT_R_MAX: 17.0, 1.0, 100.0, "N", "Rear rotor thrust limit used by the mixer (thesis table 3.2)";
     TILT_R_A: 15.0, -90.0, 90.0, "deg", "Rear tilt angle per unit command (identify; +-15 deg travel, thesis table 3.2; sign = servo direction)";

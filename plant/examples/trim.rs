@@ -1,10 +1,12 @@
-//! Prints the PacFlyer's trimmed glides, level-flight trims and stall speed from the plant model:
+//! Prints the PacFlyer's trimmed glides, level-flight trims, stall speed, and the hover and
+//! cruise power and endurance on the airframe's pack from the plant model:
 //! `cargo run -p pacflyer-plant --example trim`.
 
 use pacflyer_plant::environment::atmosphere;
 use pacflyer_plant::model::Model;
 use pacflyer_plant::motor::Motor;
-use pacflyer_plant::{trim, Airframe};
+use pacflyer_plant::rotor::ideal_hover_power_w;
+use pacflyer_plant::{trim, Airframe, InitialState, SimConfig, Simulation};
 
 fn main() {
     let af = Airframe::pacflyer();
@@ -50,16 +52,62 @@ fn main() {
         thrust[2],
         alpha.to_degrees()
     );
+    power_and_endurance(&af, &model, rho);
+}
+
+/// Hover (still air, 100 m above the 488 m origin) and level cruise electrical power, and the
+/// endurance they give on the whole pack capacity at its nominal voltage (no reserve).
+fn power_and_endurance(af: &Airframe, model: &Model, rho: f64) {
+    let sim = Simulation::new(
+        af.clone(),
+        SimConfig {
+            initial: InitialState::Air { altitude_m: 100.0, heading_deg: 0.0, airspeed_m_s: 0.0 },
+            sensor_noise: false,
+            ..SimConfig::default()
+        },
+    );
+    let (w, u) = (sim.hover_speeds_rad_s(), sim.hover_voltages_v());
     for v in [af.battery.full_v(), af.battery.nominal_v()] {
         let c: Vec<String> = (0..3)
-            .map(|i| {
-                let w = (thrust[i] / model.motors[i].b_n_s2).sqrt();
-                format!("{:.3}", model.motors[i].command_for_speed(w, v))
-            })
+            .map(|i| format!("{:.3}", model.motors[i].command_for_voltage(u[i], v)))
             .collect();
         println!("hover motor commands at {v:.1} V: {}", c.join(" / "));
     }
-    let front = Motor::new(&af.front_propulsion, &af.esc);
-    let tau = front.time_constant_s((thrust[0] / front.b_n_s2).sqrt());
-    println!("front motor time constant at hover: {:.1} ms", tau * 1e3);
+    let tau = model.motors[0].time_constant_s(w[0]);
+    println!("front motor time constant at hover: {:.1} ms (bench torque)", tau * 1e3);
+    let pack_v = af.battery.nominal_v();
+    let capacity_ah = af.battery.capacity_mah / 1000.0;
+    let endurance_min = |power_w: f64| capacity_ah / (power_w / pack_v) * 60.0;
+    let mut hover_w = 0.0;
+    for (i, name) in ["front right", "front left", "rear"].iter().enumerate() {
+        let rotor = &model.rotors[i];
+        let shaft = rotor.shaft_power_w(w[i], 0.0, 0.0, rho);
+        let thrust = rotor.thrust_n(w[i], 0.0, rho);
+        let current = model.motors[i].current_a(w[i], u[i]);
+        let electrical = current * u[i];
+        hover_w += electrical;
+        println!(
+            "hover {name:11}: thrust {thrust:5.2} N, {:5.0} rpm, shaft {shaft:5.1} W, FM {:.3}, motor {:.2} V {current:5.1} A = {electrical:5.1} W",
+            Motor::rpm(w[i]),
+            ideal_hover_power_w(thrust, rho, rotor.disc_area_m2) / shaft,
+            u[i],
+        );
+    }
+    println!(
+        "hover electrical power {hover_w:.0} W: {:.1} A from the {pack_v:.1} V pack, endurance {:.1} min on {:.0} mAh",
+        hover_w / pack_v,
+        endurance_min(hover_w),
+        af.battery.capacity_mah
+    );
+    for v in [15.0, 18.0, 20.0, 22.0] {
+        match trim::level(model, v, rho) {
+            Ok(t) => println!(
+                "cruise {v:4.1} m/s (true): thrust {:.2} N, front electrical power {:.0} W, endurance {:.1} min",
+                t.front_thrust_n,
+                t.front_electrical_power_w,
+                endurance_min(t.front_electrical_power_w)
+            ),
+            Err(e) => println!("cruise {v:4.1} m/s: {e}"),
+        }
+    }
 }

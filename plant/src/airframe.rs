@@ -55,10 +55,18 @@ pub struct PropulsionParams {
     pub kv_rpm_v: f64,
     pub ri_ohm: f64,
     pub i0_a: f64,
-    /// Thrust coefficient: T = b w^2 (w in rad/s).
+    /// Static thrust coefficient at `reference_density_kg_m3`: T = b w^2 (w in rad/s).
     pub b_n_s2: f64,
-    /// Drag torque per thrust d/b: tau = k_drag * T.
-    pub k_drag_m: f64,
+    /// Air density of the bench test that gave `b_n_s2` (thrust and torque scale with rho).
+    pub reference_density_kg_m3: f64,
+    /// Propeller diameter.
+    pub diameter_m: f64,
+    /// Static figure of merit: ideal power T^1.5 / sqrt(2 rho A) over shaft power in hover.
+    pub figure_of_merit: f64,
+    /// Induced power over the momentum-theory ideal, kappa (tip losses, non-uniform inflow).
+    pub induced_power_factor: f64,
+    /// In-plane (H) force per unit thrust and advance ratio: H = k_h T mu, mu = V_inplane / (w R).
+    pub h_force_coefficient: f64,
     pub inertia_kg_m2: f64,
     /// Speed cap enforced by the ESC (thesis table 3.2 saturation).
     pub max_rpm: f64,
@@ -66,6 +74,27 @@ pub struct PropulsionParams {
     pub zero_thrust_advance_m: f64,
     /// Spin sense of this assembly (for the front pair: the front-right rotor's).
     pub rotation: Rotation,
+}
+
+impl PropulsionParams {
+    /// Disc area pi D^2 / 4.
+    pub fn disc_area_m2(&self) -> f64 {
+        std::f64::consts::PI * self.diameter_m * self.diameter_m / 4.0
+    }
+
+    /// Static drag-torque coefficient d (tau = d w^2) at the reference density, from the figure
+    /// of merit: shaft power d w^3 = (b w^2)^1.5 / (FM sqrt(2 rho A)), so
+    /// d = b^1.5 / (FM sqrt(2 rho A)).
+    pub fn static_torque_coefficient_nm_s2(&self) -> f64 {
+        let ideal = (2.0 * self.reference_density_kg_m3 * self.disc_area_m2()).sqrt();
+        self.b_n_s2.powf(1.5) / (self.figure_of_merit * ideal)
+    }
+
+    /// Static drag torque per thrust d/b (thesis eq. 3.2.2's k_front / k_rear), in metres. It
+    /// does not depend on the density: thrust and torque both scale with rho.
+    pub fn k_drag_m(&self) -> f64 {
+        self.static_torque_coefficient_nm_s2() / self.b_n_s2
+    }
 }
 
 /// Electronic speed controller.

@@ -6,7 +6,7 @@ use crate::airframe::Airframe;
 use crate::ground::Ground;
 use crate::motor::Motor;
 use crate::rigid_body::{self, BodyState, MassModel, BODY_STATES};
-use crate::rotor;
+use crate::rotor::{self, Rotor, RotorLoads};
 use nalgebra::{SVector, Vector3};
 
 /// Rigid body (13) + motor speeds (3).
@@ -34,6 +34,8 @@ pub struct Aux {
     /// Non-gravitational force / mass, body axes.
     pub specific_force_body_m_s2: Vector3<f64>,
     pub thrust_n: [f64; 3],
+    /// Shaft power of each rotor.
+    pub shaft_power_w: [f64; 3],
     pub motor_current_a: [f64; 3],
     pub on_ground: bool,
     pub v_air_body_m_s: Vector3<f64>,
@@ -45,12 +47,11 @@ pub struct Aux {
 pub struct Model {
     pub mass: MassModel,
     pub motors: [Motor; 3],
+    pub rotors: [Rotor; 3],
     pub aero: Aero,
     pub ground: Ground,
     hubs_m: [Vector3<f64>; 3],
     signs: [f64; 3],
-    /// Zero-thrust advance per revolution of each propeller.
-    pub advance_m: [f64; 3],
     gravity_m_s2: f64,
 }
 
@@ -59,24 +60,36 @@ impl Model {
         let m = &af.mass;
         let front = Motor::new(&af.front_propulsion, &af.esc);
         let rear = Motor::new(&af.rear_propulsion, &af.esc);
+        let front_rotor = Rotor::new(&af.front_propulsion);
         Model {
             mass: MassModel::new(m.total_kg(), m.ixx_kg_m2, m.iyy_kg_m2, m.izz_kg_m2, m.ixz_kg_m2),
             motors: [front.clone(), front, rear],
+            rotors: [front_rotor.clone(), front_rotor, Rotor::new(&af.rear_propulsion)],
             aero: Aero::new(af),
             ground: Ground::new(&af.ground, af.mass.cog_m),
             hubs_m: rotor::hub_positions_m(af),
             signs: rotor::reaction_signs(af),
-            advance_m: [
-                af.front_propulsion.zero_thrust_advance_m,
-                af.front_propulsion.zero_thrust_advance_m,
-                af.rear_propulsion.zero_thrust_advance_m,
-            ],
             gravity_m_s2: af.environment.gravity_m_s2,
         }
     }
 
     pub fn gravity_m_s2(&self) -> f64 {
         self.gravity_m_s2
+    }
+
+    /// Loads of rotor `i` at speed `speed` with the body's air velocity `v_air_body` and rates
+    /// `rates` (the hub's own velocity `rates x r` adds to the inflow).
+    pub fn rotor_loads(
+        &self,
+        i: usize,
+        speed_rad_s: f64,
+        v_air_body_m_s: &Vector3<f64>,
+        rates_body_rad_s: &Vector3<f64>,
+        axis: &Vector3<f64>,
+        rho_kg_m3: f64,
+    ) -> RotorLoads {
+        let v_hub = v_air_body_m_s + rates_body_rad_s.cross(&self.hubs_m[i]);
+        self.rotors[i].loads(speed_rad_s, &v_hub, axis, rho_kg_m3)
     }
 
     /// dx/dt and the auxiliary outputs at state `x` under inputs `u`.
@@ -96,22 +109,19 @@ impl Model {
         for i in 0..3 {
             let motor = &self.motors[i];
             let speed = x[BODY_STATES + i].max(0.0);
-            let v_hub = v_air_body + w.cross(&self.hubs_m[i]);
-            let thrust = if u.rho_kg_m3 > 0.0 {
-                rotor::thrust_n(motor.b_n_s2, speed, v_hub.dot(&axes[i]), self.advance_m[i])
-            } else {
-                0.0
-            };
-            let load = motor.drag_torque_nm(speed);
+            let loads = self.rotor_loads(i, speed, &v_air_body, &w, &axes[i], u.rho_kg_m3);
+            let thrust = loads.thrust_n;
+            let load = loads.torque_nm;
             let acc = motor.acceleration_rad_s2(speed, u.applied_v[i], load);
             dmotor[i] = acc;
             // Body reacts to the motor torque J w' + load along the spin axis (-sign * axis).
             let reaction = motor.inertia_kg_m2 * acc + load;
-            let fi = axes[i] * thrust;
+            let fi = axes[i] * thrust + loads.h_force_body_n;
             force += fi;
             torque += self.hubs_m[i].cross(&fi) + axes[i] * (self.signs[i] * reaction);
             h_rotors += axes[i] * (-self.signs[i] * motor.inertia_kg_m2 * speed);
             aux.thrust_n[i] = thrust;
+            aux.shaft_power_w[i] = loads.shaft_power_w;
             aux.motor_current_a[i] = if speed > 0.0 || u.applied_v[i] > 0.0 {
                 motor.current_a(speed, u.applied_v[i])
             } else {

@@ -4,8 +4,12 @@
 //! k_tau = 1/kV (SI). The ESC applies U_a = cmd^exponent * V_batt * U_cap / V_cal, at most
 //! U_cap: U_cap is the voltage whose steady speed is the table 3.2 saturation (max_rpm), and
 //! V_cal the pack voltage at which the throttle end point was calibrated (full command =
-//! saturation at that voltage; more slope on a fuller pack, less thrust as the pack sags). The load is the propeller drag
-//! torque d w^2 = k_drag * b * w^2.
+//! saturation at that voltage if the pack can drive it; more slope on a fuller pack, less
+//! thrust as the pack sags), and never more than the pack voltage (an ESC only chops its
+//! supply). In flight the load is the
+//! rotor's shaft torque (`rotor::Rotor::loads`); the bench functions here use the static
+//! torque d w^2 at the bench density, d from the propeller's figure of merit
+//! (`PropulsionParams::static_torque_coefficient_nm_s2`).
 
 use crate::airframe::{EscParams, PropulsionParams};
 
@@ -21,7 +25,7 @@ pub struct Motor {
     pub ri_ohm: f64,
     pub i0_a: f64,
     pub b_n_s2: f64,
-    /// Drag torque coefficient d (N m s^2).
+    /// Static drag torque coefficient d (N m s^2) at the bench density.
     pub d_nm_s2: f64,
     pub inertia_kg_m2: f64,
     pub max_w_rad_s: f64,
@@ -39,7 +43,7 @@ impl Motor {
             ri_ohm: p.ri_ohm,
             i0_a: p.i0_a,
             b_n_s2: p.b_n_s2,
-            d_nm_s2: p.k_drag_m * p.b_n_s2,
+            d_nm_s2: p.static_torque_coefficient_nm_s2(),
             inertia_kg_m2: p.inertia_kg_m2,
             max_w_rad_s: p.max_rpm / RPM_PER_RAD_S,
             throttle_exponent: esc.throttle_exponent,
@@ -57,8 +61,8 @@ impl Motor {
     pub fn applied_voltage_v(&self, cmd: f64, v_batt: f64) -> f64 {
         let c = cmd.clamp(0.0, 1.0);
         let cap = self.cap_voltage_v();
-        (v_batt.max(0.0) * c.powf(self.throttle_exponent) * cap / self.calibration_voltage_v)
-            .min(cap)
+        let v = v_batt.max(0.0);
+        (v * c.powf(self.throttle_exponent) * cap / self.calibration_voltage_v).min(cap).min(v)
     }
 
     /// Winding current at speed `w` and applied voltage `u`, (U_a - w/kV)/Ri as eq. 3.1.3 has
@@ -107,20 +111,29 @@ impl Motor {
         (-b + (b * b - 4.0 * a * c).sqrt()) / (2.0 * a)
     }
 
-    /// Applied voltage that holds speed `w` steady at zero inflow.
+    /// Applied voltage that holds speed `w` steady at zero inflow (bench density).
     pub fn voltage_for_speed_v(&self, w_rad_s: f64) -> f64 {
-        w_rad_s / self.kv_rad_s_v
-            + self.ri_ohm * (self.i0_a + self.drag_torque_nm(w_rad_s) / self.k_tau_nm_a)
+        self.voltage_for_load_v(w_rad_s, self.drag_torque_nm(w_rad_s))
     }
 
-    /// Command that holds speed `w` steady at battery voltage `v_batt` (inverse of the ESC map).
+    /// Applied voltage that holds speed `w` steady against the load torque `load_nm`.
+    pub fn voltage_for_load_v(&self, w_rad_s: f64, load_nm: f64) -> f64 {
+        w_rad_s / self.kv_rad_s_v + self.ri_ohm * (self.i0_a + load_nm / self.k_tau_nm_a)
+    }
+
+    /// Command that holds speed `w` steady at battery voltage `v_batt` (inverse of the ESC map)
+    /// at zero inflow and the bench density.
     pub fn command_for_speed(&self, w_rad_s: f64, v_batt: f64) -> f64 {
         if w_rad_s <= 0.0 {
             return 0.0;
         }
-        let u = self.voltage_for_speed_v(w_rad_s);
+        self.command_for_voltage(self.voltage_for_speed_v(w_rad_s), v_batt)
+    }
+
+    /// Command whose applied voltage is `u_v` at battery voltage `v_batt` (1 if out of reach).
+    pub fn command_for_voltage(&self, u_v: f64, v_batt: f64) -> f64 {
         let full = v_batt * self.cap_voltage_v() / self.calibration_voltage_v;
-        (u / full).clamp(0.0, 1.0).powf(1.0 / self.throttle_exponent)
+        (u_v / full).clamp(0.0, 1.0).powf(1.0 / self.throttle_exponent)
     }
 
     /// Small-signal time constant of the speed loop around speed `w` (s):

@@ -131,6 +131,8 @@ impl Simulation {
                             elevator_rad: 0.0,
                             front_motor_rad_s: 0.0,
                             front_thrust_n: 0.0,
+                            front_motor_voltage_v: 0.0,
+                            front_electrical_power_w: 0.0,
                             glide_ratio: 0.0,
                         });
                     self.x[2] = -altitude_m;
@@ -146,18 +148,41 @@ impl Simulation {
             .density_kg_m3
     }
 
+    fn hover_density_kg_m3(&self) -> f64 {
+        let rho = self.air_density(-self.x[2]);
+        if rho > 0.0 {
+            rho
+        } else {
+            self.model.rotors[0].reference_density_kg_m3
+        }
+    }
+
     /// Rotor thrusts of the exact hover equilibrium (`hover_equilibrium`): the thesis's split
     /// (table 2.1) within 0.1 %, carrying the weight with zero torque.
     pub fn hover_thrusts_n(&self) -> [f64; 3] {
         hover_equilibrium(&self.airframe).0
     }
 
-    /// Motor speeds that give `hover_thrusts_n` in still air.
+    /// Motor speeds that give `hover_thrusts_n` in still air at the present altitude's density
+    /// (at the bench density in vacuum, where rotors give no thrust at any speed).
     pub fn hover_speeds_rad_s(&self) -> [f64; 3] {
         let t = self.hover_thrusts_n();
+        let rho = self.hover_density_kg_m3();
         let mut out = [0.0; 3];
         for i in 0..3 {
-            out[i] = (t[i] / self.model.motors[i].b_n_s2).sqrt();
+            out[i] = (t[i] / self.model.rotors[i].b_at(rho)).sqrt();
+        }
+        out
+    }
+
+    /// Voltages the ESCs apply to hold `hover_speeds_rad_s` against the rotor torques.
+    pub fn hover_voltages_v(&self) -> [f64; 3] {
+        let w = self.hover_speeds_rad_s();
+        let rho = self.hover_density_kg_m3();
+        let mut out = [0.0; 3];
+        for i in 0..3 {
+            let torque = self.model.rotors[i].shaft_power_w(w[i], 0.0, 0.0, rho) / w[i];
+            out[i] = self.model.motors[i].voltage_for_load_v(w[i], torque);
         }
         out
     }
@@ -165,11 +190,11 @@ impl Simulation {
     /// Wire commands that hold the hover split at the present battery voltage, with the rear
     /// tilt that cancels the net rotor drag torque in yaw (open-loop hover trim).
     pub fn hover_commands(&self) -> [f32; 8] {
-        let w = self.hover_speeds_rad_s();
+        let u = self.hover_voltages_v();
         let v = self.battery.voltage_v();
         let mut c = [0.0f32; 8];
         for i in 0..3 {
-            c[i] = self.model.motors[i].command_for_speed(w[i], v) as f32;
+            c[i] = self.model.motors[i].command_for_voltage(u[i], v) as f32;
         }
         let alpha = hover_yaw_balance_tilt_rad(&self.airframe);
         c[3] = self.tilts.rear.command_for_rad(alpha) as f32;
@@ -214,7 +239,7 @@ impl Simulation {
         let mut c = [0.0f32; 8];
         if t.front_motor_rad_s > 0.0 {
             let v = self.battery.voltage_v();
-            let cmd = self.model.motors[0].command_for_speed(t.front_motor_rad_s, v) as f32;
+            let cmd = self.model.motors[0].command_for_voltage(t.front_motor_voltage_v, v) as f32;
             c[0] = cmd;
             c[1] = cmd;
         }

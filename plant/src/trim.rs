@@ -10,6 +10,7 @@ use crate::aero::Surfaces;
 use crate::airframe::Airframe;
 use crate::model::{Inputs, Model, StateVec};
 use crate::rigid_body::{BodyState, BODY_STATES};
+use crate::rotor;
 use nalgebra::{Matrix3, UnitQuaternion, Vector3};
 
 /// A trimmed flight condition (heading north, still air).
@@ -26,6 +27,10 @@ pub struct Trim {
     pub front_motor_rad_s: f64,
     /// Total front thrust (0 in a glide).
     pub front_thrust_n: f64,
+    /// Voltage each front ESC applies to hold the motor speed against the rotor's torque.
+    pub front_motor_voltage_v: f64,
+    /// Electrical power of both front motors (winding current x applied voltage).
+    pub front_electrical_power_w: f64,
     /// Horizontal distance per height lost, -1/tan(gamma) (infinite in level flight).
     pub glide_ratio: f64,
 }
@@ -59,7 +64,15 @@ fn state_and_inputs(
     body.pack(&mut x);
     x[BODY_STATES] = motor;
     x[BODY_STATES + 1] = motor;
-    let uv = if motor > 0.0 { model.motors[0].voltage_for_speed_v(motor) } else { 0.0 };
+    let uv = if motor > 0.0 {
+        // The voltage that holds the motor speed against the rotor torque in this inflow.
+        let v_air_body = body.attitude().inverse() * body.vel_ned_m_s;
+        let axis = rotor::thrust_axes(std::f64::consts::FRAC_PI_2, 0.0)[0];
+        let load = model.rotor_loads(0, motor, &v_air_body, &Vector3::zeros(), &axis, rho);
+        model.motors[0].voltage_for_load_v(motor, load.torque_nm)
+    } else {
+        0.0
+    };
     let inputs = Inputs {
         applied_v: [uv, uv, 0.0],
         front_tilt_rad: std::f64::consts::FRAC_PI_2,
@@ -119,6 +132,7 @@ fn finish(model: &Model, kind: Kind, v: f64, z: Vector3<f64>, rho: f64) -> Trim 
     let (x, u) = state_and_inputs(model, kind, v, &z, rho);
     let aux = model.derivative(&x, &u).1;
     let thrust = aux.thrust_n[0] + aux.thrust_n[1];
+    let power = 2.0 * aux.motor_current_a[0] * u.applied_v[0];
     Trim {
         airspeed_m_s: v,
         alpha_rad: z[0],
@@ -127,6 +141,8 @@ fn finish(model: &Model, kind: Kind, v: f64, z: Vector3<f64>, rho: f64) -> Trim 
         elevator_rad: z[2],
         front_motor_rad_s: w,
         front_thrust_n: if kind == Kind::Glide { 0.0 } else { thrust },
+        front_motor_voltage_v: u.applied_v[0],
+        front_electrical_power_w: power,
         glide_ratio: if kind == Kind::Glide { -1.0 / gamma.tan() } else { f64::INFINITY },
     }
 }
@@ -143,7 +159,7 @@ fn glide_from(model: &Model, v: f64, rho: f64, guess: Vector3<f64>) -> Result<Tr
 /// Level flight at `airspeed_m_s` on the front rotors (tilted forward).
 pub fn level(model: &Model, airspeed_m_s: f64, rho: f64) -> Result<Trim, String> {
     // Start where the propeller's zero-thrust speed is 1.4 x the airspeed (positive thrust).
-    let advance = model.advance_m[0];
+    let advance = model.rotors[0].zero_thrust_advance_m;
     let w_guess = (0.7 * model.motors[0].max_w_rad_s)
         .max(1.4 * airspeed_m_s * 2.0 * std::f64::consts::PI / advance);
     solve(model, Kind::Level, airspeed_m_s, rho, Vector3::new(0.05, w_guess, 0.0))

@@ -15,7 +15,7 @@ struct Hover {
 impl Hover {
     fn new(af: &Airframe) -> Hover {
         let g = &af.geometry;
-        let (kf, kr) = (af.front_propulsion.k_drag_m, af.rear_propulsion.k_drag_m);
+        let (kf, kr) = (af.front_propulsion.k_drag_m(), af.rear_propulsion.k_drag_m());
         // Rows: total upward thrust, roll, pitch, yaw; columns: F_fr, F_fl, F_rear, F_rear*alpha.
         let a = Matrix4::new(
             1.0, 1.0, 1.0, 0.0, //

@@ -56,7 +56,7 @@ fn hover_split_has_zero_pitch_and_roll_moment() {
     assert!((f[2] + 0.998 * w).abs() < 1e-9, "Fz {} weight {w}", f[2]);
     assert!(m[0].abs() < 1e-9 && m[1].abs() < 1e-6, "moment {m:?}");
     // The rear rotor's drag torque alone is unbalanced in yaw: k_r * T_rear.
-    assert!((m[2] - af.rear_propulsion.k_drag_m * t[2]).abs() < 1e-9);
+    assert!((m[2] - af.rear_propulsion.k_drag_m() * t[2]).abs() < 1e-9);
 }
 
 /// In the full simulation, hovering at the exact rotor equilibrium (the split within 0.1 %,
@@ -144,7 +144,7 @@ fn motor_step_response_and_steady_state() {
         let w = Motor::rad_s(rpm);
         let u = v * 0.6f64.sqrt() * m.cap_voltage_v() / af.esc.calibration_voltage_v;
         // Closed form: torque balance I k_tau = I0 k_tau + d w^2 and Ohm's law U = w/kV + I Ri.
-        let i_expect = p.i0_a + p.k_drag_m * p.b_n_s2 * w * w * kv;
+        let i_expect = p.i0_a + p.static_torque_coefficient_nm_s2() * w * w * kv;
         assert!((current - i_expect).abs() < 1e-9, "current {current} vs {i_expect}");
         assert!(
             (u - (w / kv + current * p.ri_ohm)).abs() < 1e-9,
@@ -214,7 +214,7 @@ fn simulated_motor_reaches_bench_steady_state() {
 fn eq_3_1_4_torques_for_given_forces() {
     let af = Airframe::pacflyer();
     let g = &af.geometry;
-    let (kf, kr) = (af.front_propulsion.k_drag_m, af.rear_propulsion.k_drag_m);
+    let (kf, kr) = (af.front_propulsion.k_drag_m(), af.rear_propulsion.k_drag_m());
     let (ffr, ffl, fr, a): (f64, f64, f64, f64) = (20.0, 17.0, 12.0, 0.2);
     let (f, m) = rotor_forces_and_torques(&af, [ffr, ffl, fr], 0.0, a);
     let expect_f = [0.0, -fr * a.sin(), -ffr - ffl - fr * a.cos()];
@@ -240,11 +240,73 @@ fn eq_3_1_4_torques_for_given_forces() {
 fn small_angle_mixer_error_is_small_at_small_tilt() {
     let af = Airframe::pacflyer();
     let g = &af.geometry;
-    let (kf, kr) = (af.front_propulsion.k_drag_m, af.rear_propulsion.k_drag_m);
+    let (kf, kr) = (af.front_propulsion.k_drag_m(), af.rear_propulsion.k_drag_m());
     let (ffr, ffl, fr, a) = (19.0, 18.0, 12.0, 5f64.to_radians());
     let (_, m) = rotor_forces_and_torques(&af, [ffr, ffl, fr], 0.0, a);
     let mixer_ty = g.l_f_m * (ffr + ffl) - g.l_b_m * fr;
     let mixer_tz = -kf * ffr + kf * ffl + kr * fr + g.l_b_m * fr * a;
     assert!((m[1] - mixer_ty).abs() < 0.02 * (g.l_b_m * fr), "ty {} vs {mixer_ty}", m[1]);
     assert!((m[2] - mixer_tz).abs() < 0.02 * m[2].abs(), "tz {} vs {mixer_tz}", m[2]);
+}
+
+/// Rotor loads of the hovering aircraft through the model's own derivative (speeds of the exact
+/// hover equilibrium at 588 m MSL, still air) and the same state in air of 0.8 x that density.
+/// Returns the model's auxiliary outputs, the motor accelerations and the applied voltages.
+fn hover_rotor_aux(rho: f64) -> (pacflyer_plant::model::Aux, [f64; 3], [f64; 3]) {
+    use pacflyer_plant::model::{Inputs, StateVec};
+    use pacflyer_plant::rigid_body::BODY_STATES;
+    let af = Airframe::pacflyer();
+    let sim = Simulation::new(
+        af.clone(),
+        ideal(InitialState::Air { altitude_m: 100.0, heading_deg: 0.0, airspeed_m_s: 0.0 }),
+    );
+    let model = sim.model();
+    let w = sim.hover_speeds_rad_s();
+    let mut x = StateVec::zeros();
+    BodyState::at_rest(Vector3::new(0.0, 0.0, -100.0), UnitQuaternion::identity()).pack(&mut x);
+    for i in 0..3 {
+        x[BODY_STATES + i] = w[i];
+    }
+    let u = Inputs { applied_v: sim.hover_voltages_v(), rho_kg_m3: rho, ..Inputs::default() };
+    let (dx, aux) = model.derivative(&x, &u);
+    let acc = [dx[BODY_STATES], dx[BODY_STATES + 1], dx[BODY_STATES + 2]];
+    (aux, acc, u.applied_v)
+}
+
+/// Momentum theory bounds the rotors: in hover each one's figure of merit, momentum theory's
+/// ideal power T^1.5 / sqrt(2 rho A) over the model's shaft power, is at most 0.8 (the
+/// airframe's 0.70, docs/airframe.md); each motor's electrical power exceeds its shaft power.
+/// At 0.8 x the density and the same speeds, thrust and shaft power are 0.8 x (1e-9) and the
+/// figure of merit is unchanged.
+#[test]
+fn rotors_obey_momentum_theory_and_scale_with_density() {
+    use pacflyer_plant::environment::atmosphere;
+    use pacflyer_plant::rotor::ideal_hover_power_w;
+    let af = Airframe::pacflyer();
+    let rho = atmosphere(&af.environment, 488.0 + 100.0).density_kg_m3;
+    let (aux, motor_acc, volts) = hover_rotor_aux(rho);
+    let (thin, _, _) = hover_rotor_aux(0.8 * rho);
+    let (hover_t, _) = hover_equilibrium(&af);
+    let props = [&af.front_propulsion, &af.front_propulsion, &af.rear_propulsion];
+    let area = props.map(|p| std::f64::consts::PI * p.diameter_m * p.diameter_m / 4.0);
+    for i in 0..3 {
+        let t = aux.thrust_n[i];
+        let p = aux.shaft_power_w[i];
+        let fm = ideal_hover_power_w(t, rho, area[i]) / p;
+        let electrical = aux.motor_current_a[i] * volts[i];
+        println!(
+            "rotor {i}: thrust {t:.2} N, shaft {p:.1} W, electrical {electrical:.1} W, FM {fm:.3}"
+        );
+        assert!((t - hover_t[i]).abs() < 1e-6 * hover_t[i], "thrust {t} vs {}", hover_t[i]);
+        assert!(fm <= 0.8 && fm > 0.5, "figure of merit {fm}");
+        assert!((fm - props[i].figure_of_merit).abs() < 1e-9);
+        assert!(electrical > p, "electrical {electrical} W vs shaft {p} W");
+        assert!(motor_acc[i].abs() < 1e-6, "hover voltage holds the speed: {}", motor_acc[i]);
+        assert!((thin.thrust_n[i] / t - 0.8).abs() < 1e-9, "thrust ratio {}", thin.thrust_n[i] / t);
+        let pr = thin.shaft_power_w[i] / p;
+        assert!((pr - 0.8).abs() < 1e-9, "power ratio {pr}");
+        let fm_thin =
+            ideal_hover_power_w(thin.thrust_n[i], 0.8 * rho, area[i]) / thin.shaft_power_w[i];
+        assert!((fm_thin - fm).abs() < 1e-9, "figure of merit at 0.8 rho {fm_thin}");
+    }
 }
