@@ -80,7 +80,9 @@ param_table! {
     SCHED_SLOW_HZ: 1.0, 0.1, 10.0, "Hz", "Slow task rate: derived-constant refresh, housekeeping (thesis app. A)";
 
     // --- Airframe (docs/airframe.md) used by the hover feed-forward and the mixer ---
-    AF_MASS: 5.035, 1.0, 20.0, "kg", "Take-off mass for the hover thrust feed-forward (thesis eq. 3.1.8)";
+    AF_MASS: 5.035, 1.0, 20.0, "kg", "Take-off mass for the hover thrust feed-forward and the stall speed (thesis eq. 3.1.8)";
+    AF_WING_AREA: 0.432, 0.05, 5.0, "m2", "Wing area for the stall speed (docs/airframe.md)";
+    AF_CL_MAX: 1.15, 0.3, 3.0, "", "Trimmed aircraft's CL_max for the stall speed: the wing's 1.2 less the tail download (plant trim: stall 13.0 m/s true at 588 m, plant MODEL.md)";
     MIX_ARM_F: 0.342, 0.05, 2.0, "m", "Front rotors' arm ahead of the CoG, L_f = 0.240 L_b / (2 * 0.379) (docs/airframe.md, derived)";
     MIX_ARM_B: 1.08, 0.1, 3.0, "m", "Rear rotor's arm behind the CoG, L_b (docs/airframe.md, derived)";
     MIX_ARM_S: 0.45, 0.05, 2.0, "m", "Front rotors' lateral arm, L_s (docs/airframe.md, assumed)";
@@ -159,7 +161,7 @@ param_table! {
     GPS_DELAY_MS: 150.0, 0.0, 300.0, "ms", "GPS solution latency compensated by the position filter (ArduPilot GPS_DELAY_MS)";
     GPS_MIN_SATS: 6.0, 4.0, 20.0, "", "Satellites needed for a healthy GPS";
     GPS_MAX_HACC: 5.0, 0.5, 50.0, "m", "Horizontal accuracy needed for a healthy GPS";
-    ARSPD_RATIO: 1.9936, 0.5, 5.0, "m3/kg", "Airspeed^2 per differential pressure (2/rho; ArduPilot ARSPD_RATIO)";
+    ARSPD_RATIO: 1.6327, 0.5, 5.0, "m3/kg", "EAS^2 per differential pressure: 2 / 1.225 for a loss-free pitot (ArduPilot ARSPD_RATIO; its 1.9936 default absorbs a real pitot's losses)";
 
     // --- Arming, landing, failsafe ---
     ARMING_CHECK: 1.0, 0.0, 255.0, "", "Pre-arm checks: 0 none, 1 all, else bits 2 baro, 4 compass, 8 GPS, 16 IMU/AHRS, 64 RC";
@@ -189,11 +191,11 @@ param_table! {
     YAW2SRV_RLL: 1.0, 0.0, 3.0, "", "Turn coordination: share of g tan(roll)/V in the yaw-rate target (ArduPlane)";
     YAW2SRV_INT: 0.2, 0.0, 5.0, "1/rad", "Yaw-rate error integrator gain (ArduPlane)";
     YAW2SRV_IMAX: 0.2, 0.0, 1.0, "", "Yaw integrator limit, rudder command";
-    SCALING_SPEED: 20.0, 5.0, 50.0, "m/s", "Speed scaler numerator k: sigma = k/|v_x| (thesis §4.2.2; ArduPlane SCALING_SPEED; cruise speed, docs/airframe.md)";
+    SCALING_SPEED: 19.5, 5.0, 50.0, "m/s", "Speed scaler numerator k: sigma = k/|v_x|, EAS (thesis §4.2.2; ArduPlane SCALING_SPEED; AIRSPEED_CRUISE)";
     SCALER_MIN: 0.5, 0.1, 1.0, "", "Lower bound of the speed scaler (ArduPlane's fixed 0.5)";
     SCALER_MAX: 2.0, 1.0, 5.0, "", "Upper bound of the speed scaler (ArduPlane's fixed 2.0)";
-    TRIM_ELEV_DEG: -14.8, -30.0, 30.0, "deg", "Elevator trim delta = A + B/V^2: A (fit of the plant's level trims 14-22 m/s)";
-    TRIM_ELEV_V2: 4130.0, 0.0, 20000.0, "deg m2/s2", "Elevator trim delta = A + B/V^2: B (fit of the plant's level trims)";
+    TRIM_ELEV_DEG: -14.8, -30.0, 30.0, "deg", "Elevator trim delta = A + B/V^2: A (fit of the plant's level trims 14-22 m/s true at 588 m, in EAS)";
+    TRIM_ELEV_V2: 3857.0, 0.0, 20000.0, "deg m2/s2", "Elevator trim delta = A + B/V^2, V EAS: B (fit of the plant's level trims 14-22 m/s true at 588 m, in EAS)";
     ELEV_UP_DEG: 10.0, 1.0, 45.0, "deg", "Elevator travel up at command +1 (thesis table 3.2)";
     ELEV_DN_DEG: 6.5, 1.0, 45.0, "deg", "Elevator travel down at command -1 (thesis table 3.2)";
 
@@ -211,9 +213,9 @@ param_table! {
     NAV_VZ_IMAX: 0.1, 0.0, 0.5, "rad", "Climb-rate integrator limit";
     TECS_CLMB_MAX: 4.0, 0.5, 20.0, "m/s", "Climb-rate target limit (ArduPlane name, no TECS)";
     TECS_SINK_MAX: 4.0, 0.5, 20.0, "m/s", "Sink-rate target limit (ArduPlane name, no TECS)";
-    AIRSPEED_MIN: 14.0, 5.0, 50.0, "m/s", "Lowest cruise airspeed; forward transition ends its low-tilt phase here (stall 13 m/s, plant MODEL.md)";
-    AIRSPEED_MAX: 22.0, 5.0, 60.0, "m/s", "Highest cruise airspeed (elevator trim limit about 22 m/s, plant MODEL.md)";
-    AIRSPEED_CRUISE: 20.0, 5.0, 50.0, "m/s", "Cruise airspeed target (docs/airframe.md)";
+    AIRSPEED_MIN: 15.5, 5.0, 50.0, "m/s", "Lowest cruise airspeed (EAS); forward transition ends its low-tilt phase here; at least 1.2 x stall (control/envelope.rs: 12.7 m/s EAS; plant 13.0 m/s true = 12.6 EAS at 588 m)";
+    AIRSPEED_MAX: 21.0, 5.0, 60.0, "m/s", "Highest cruise airspeed (EAS; elevator trim limit about 22 m/s true = 21.4 EAS at 588 m, plant MODEL.md)";
+    AIRSPEED_CRUISE: 19.5, 5.0, 50.0, "m/s", "Cruise airspeed target (EAS; 20 m/s true at 588 m, docs/airframe.md)";
     TRIM_THROTTLE: 0.45, 0.0, 1.0, "", "Front-motor throttle of level flight at AIRSPEED_CRUISE (plant trim 3.8 N, ArduPlane uses %)";
     THR_MIN: 0.0, 0.0, 1.0, "", "Cruise throttle lower limit";
     THR_MAX: 1.0, 0.0, 1.0, "", "Cruise throttle upper limit";

@@ -259,11 +259,14 @@ mod tests {
 
     #[test]
     fn elevator_trim_matches_the_plant_level_trims() {
-        // plant trim example: 20 m/s -4.49 deg, 15 m/s +3.54 deg, 18 m/s -2.13 deg.
+        // plant trim example (true airspeed at 588 m MSL, rho 1.1573): 20 m/s -4.57 deg,
+        // 16 m/s +1.06 deg, 18 m/s -2.26 deg, 22 m/s -6.25 deg; the trim takes EAS (and holds
+        // below AIRSPEED_MIN, 15.5 m/s EAS = 15.95 true there).
         let p = Params::defaults();
-        for (v, deg) in [(20.0f32, -4.49f32), (15.0, 3.54), (18.0, -2.13), (22.0, -6.21)] {
+        let eas_per_tas = (1.1573f32 / 1.225).sqrt();
+        for (v, deg) in [(20.0f32, -4.57f32), (16.0, 1.06), (18.0, -2.26), (22.0, -6.25)] {
             let want = elevator_deg_to_command(&p, deg);
-            let got = elevator_trim(&p, &v);
+            let got = elevator_trim(&p, &(v * eas_per_tas));
             assert!((got - want).abs() < 0.05, "{v} m/s: {got} vs {want}");
         }
     }

@@ -7,5 +7,6 @@ pub mod pid;
 pub mod position;
 // Cruise side and transitions: thesis §4.2, §5.2.
 pub mod cruise;
+pub mod envelope;
 pub mod navigation;
 pub mod transition;

@@ -183,7 +183,8 @@ impl Navigator {
         out.pitch_rad = pitch.clamp(pmin, pmax);
 
         // Speed: PI on the airspeed error around the trim throttle, climb feed-forward.
-        let v_t = t.airspeed_m_s.clamp(p.get(P::AIRSPEED_MIN), p.get(P::AIRSPEED_MAX));
+        let v_min = crate::control::envelope::min_airspeed_m_s(p);
+        let v_t = t.airspeed_m_s.clamp(v_min, p.get(P::AIRSPEED_MAX).max(v_min));
         let e_v = v_t - s.airspeed_m_s;
         let di = p.get(P::THR_SPD_I) * e_v * s.dt_s;
         if !((di > 0.0 && self.thr_sat > 0) || (di < 0.0 && self.thr_sat < 0)) {

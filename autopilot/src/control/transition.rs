@@ -3,8 +3,9 @@
 //! EXTENDED_SYS_STATE.vtol_state (MC, TRANSITION_TO_FW, FW, TRANSITION_TO_MC).
 //!
 //! Forward: the front rotors tilt to `Q_TILT_MAX` (the thesis's 20 deg) with the hover and the
-//! cruise controllers both active until the airspeed reaches `AIRSPEED_MIN` ("Transition
-//! airspeed reached"); then they tilt fully forward at `Q_TILT_RATE_DN`, the hover controller
+//! cruise controllers both active until the equivalent airspeed reaches `AIRSPEED_MIN`, never
+//! below 1.2 x stall ([`crate::control::envelope`]; "Transition airspeed reached": lift goes
+//! with dynamic pressure, so the hand-off is an equivalent airspeed); then they tilt fully forward at `Q_TILT_RATE_DN`, the hover controller
 //! fades out by the thesis's weighting, and after `Q_TRANSITION_MS` the transition is done
 //! ("Transition done"). No airspeed within `Q_TRANS_FAIL` s: failed, back to hover.
 //! Back: the cruise throttle is cut, the rotors tilt up at `Q_TILT_RATE_UP`, the hover
@@ -202,7 +203,7 @@ impl Transition {
         (self.tilt_deg - target_deg).abs() < 1e-3
     }
 
-    /// One step with the estimated airspeed (m/s) over `dt_s`.
+    /// One step with the estimated equivalent airspeed (m/s) over `dt_s`.
     pub fn update(
         &mut self,
         p: &Params,
@@ -224,7 +225,7 @@ impl Transition {
             VtolState::TransitionToFw => match self.timer_s {
                 None => {
                     self.slew(p.get(P::Q_TILT_MAX), rate_dn, dt);
-                    if *airspeed_m_s >= p.get(P::AIRSPEED_MIN) {
+                    if *airspeed_m_s >= crate::control::envelope::min_airspeed_m_s(p) {
                         self.timer_s = Some(0.0);
                         Some(TransitionEvent::AirspeedReached)
                     } else if self.elapsed_s > p.get(P::Q_TRANS_FAIL)

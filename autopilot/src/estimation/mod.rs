@@ -90,7 +90,11 @@ pub struct NavEstimate {
     pub alt_msl_m: f32,
     /// Height above home (or above the origin before home is set), m.
     pub alt_rel_m: f32,
+    /// Equivalent airspeed (EAS, [`airspeed`]), m/s: what lift, stall and every airspeed
+    /// limit and target go by (ArduPilot's airspeed).
     pub airspeed_m_s: f32,
+    /// True airspeed, m/s: EAS times the EAS-to-TAS factor from the baro's air density.
+    pub tas_m_s: f32,
     pub health: Health,
 }
 
@@ -110,6 +114,8 @@ pub struct Estimator {
     pos: PositionFilter,
     baro: BaroAltitude,
     airspeed: AirspeedEstimator,
+    /// EAS-to-TAS factor sqrt(rho0 / rho) at the last baro sample (1 until the baro is calibrated).
+    eas2tas: f32,
     gyro_sum: Vec3,
     accel_sum: Vec3,
     imu_count: u16,
@@ -159,6 +165,7 @@ impl Estimator {
             pos: PositionFilter::new(),
             baro: BaroAltitude::new(),
             airspeed: AirspeedEstimator::new(),
+            eas2tas: 1.0,
             gyro_sum: Vec3::ZERO,
             accel_sum: Vec3::ZERO,
             imu_count: 0,
@@ -235,7 +242,8 @@ impl Estimator {
     }
 
     pub fn handle_baro(&mut self, now: Micros, s: &BaroSample, p: &Params) {
-        if let Some(alt) = self.baro.update(s.pressure_pa) {
+        if let Some(alt) = self.baro.update(s.pressure_pa, s.temperature_c) {
+            self.eas2tas = airspeed::eas_to_tas(s.pressure_pa, self.baro.air_temperature_k(alt));
             self.pos.handle_baro(alt, &noise(p));
             self.baro_at = Some(now);
         }
@@ -370,7 +378,7 @@ impl Estimator {
     /// the aircraft into flying backwards.
     fn air_aiding(&mut self, dt_s: f32) {
         let h = self.est.health;
-        let v = self.est.airspeed_m_s;
+        let v = self.est.tas_m_s;
         if h.has(Health::GPS) || !h.has(Health::AIRSPEED) || !self.att.aligned() {
             self.air_prev_m_s = None;
             self.air_aided = false;
@@ -420,7 +428,8 @@ impl Estimator {
             e.lon_e7 = lon;
             e.alt_msl_m = o.alt_msl_m - e.pos_ned_m.z;
         }
-        e.airspeed_m_s = self.airspeed.airspeed_m_s();
+        e.airspeed_m_s = self.airspeed.eas_m_s();
+        e.tas_m_s = e.airspeed_m_s * self.eas2tas;
 
         let recent = |at: Option<Micros>, timeout: u64| at.is_some_and(|t| now.since(t) < timeout);
         let mut h = 0u16;

@@ -241,12 +241,9 @@ impl Vehicle {
         let (vn, ve) = (e.vel_ned_m_s.x, e.vel_ned_m_s.y);
         let pos_ok = e.health.has(Health::HORIZ_POS);
         let vmin = p.get(P::AIRSPEED_MIN);
-        // Speed along the braking track (the airspeed without a position estimate).
-        let along = if pos_ok {
-            vn * self.fw.brake_dir[0] + ve * self.fw.brake_dir[1]
-        } else {
-            e.airspeed_m_s
-        };
+        // Speed along the braking track (the true airspeed without a position estimate).
+        let along =
+            if pos_ok { vn * self.fw.brake_dir[0] + ve * self.fw.brake_dir[1] } else { e.tas_m_s };
         if self.fw.braking() {
             self.fw.brake_s += dt;
             if w == 0.0 {
@@ -254,7 +251,7 @@ impl Vehicle {
                 self.fw.brake_from_m_s = along.max(0.1);
                 self.fw.brake_s = 0.0;
             }
-            let speed = if pos_ok { f::sqrtf(vn * vn + ve * ve) } else { e.airspeed_m_s };
+            let speed = if pos_ok { f::sqrtf(vn * vn + ve * ve) } else { e.tas_m_s };
             if st == VtolState::Mc && speed < p.get(P::Q_LOIT_SPEED) {
                 self.end_brake();
                 return;
@@ -276,7 +273,7 @@ impl Vehicle {
             let t = NavTarget {
                 lateral: Lateral::Bearing { rad: brg },
                 down_m: self.targets.down_m,
-                airspeed_m_s: p.get(P::AIRSPEED_MIN),
+                airspeed_m_s: crate::control::envelope::min_airspeed_m_s(p),
             };
             let o = self.fw.navigator.update(p, &t, &ni);
             self.fw.throttle = 0.0;
