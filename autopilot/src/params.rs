@@ -191,7 +191,7 @@ param_table! {
     YAW2SRV_RLL: 1.0, 0.0, 3.0, "", "Turn coordination: share of g tan(roll)/V in the yaw-rate target (ArduPlane)";
     YAW2SRV_INT: 0.2, 0.0, 5.0, "1/rad", "Yaw-rate error integrator gain (ArduPlane)";
     YAW2SRV_IMAX: 0.2, 0.0, 1.0, "", "Yaw integrator limit, rudder command";
-    SCALING_SPEED: 19.5, 5.0, 50.0, "m/s", "Speed scaler numerator k: sigma = k/|v_x|, EAS (thesis §4.2.2; ArduPlane SCALING_SPEED; AIRSPEED_CRUISE)";
+    SCALING_SPEED: 18.0, 5.0, 50.0, "m/s", "Speed scaler numerator k: sigma = k/|v_x|, EAS (thesis §4.2.2; ArduPlane SCALING_SPEED; AIRSPEED_CRUISE)";
     SCALER_MIN: 0.5, 0.1, 1.0, "", "Lower bound of the speed scaler (ArduPlane's fixed 0.5)";
     SCALER_MAX: 2.0, 1.0, 5.0, "", "Upper bound of the speed scaler (ArduPlane's fixed 2.0)";
     TRIM_ELEV_DEG: -14.8, -30.0, 30.0, "deg", "Elevator trim delta = A + B/V^2: A (fit of the plant's level trims 14-22 m/s true at 588 m, in EAS)";
@@ -203,7 +203,7 @@ param_table! {
     ROLL_LIMIT_DEG: 30.0, 5.0, 70.0, "deg", "Roll reference limit (ArduPlane ROLL_LIMIT_DEG, default 45)";
     PTCH_LIM_MAX_DEG: 20.0, 0.0, 45.0, "deg", "Pitch reference upper limit (ArduPlane)";
     PTCH_LIM_MIN_DEG: -15.0, -45.0, 0.0, "deg", "Pitch reference lower limit (ArduPlane)";
-    PTCH_TRIM_DEG: 2.2, -10.0, 15.0, "deg", "Pitch of level flight at AIRSPEED_CRUISE (plant trim alpha at 20 m/s; ArduPlane)";
+    PTCH_TRIM_DEG: 3.1, -10.0, 15.0, "deg", "Pitch of level flight at AIRSPEED_CRUISE (plant trim alpha at 18.5 m/s true, 588 m; ArduPlane)";
     NAVL1_PERIOD: 18.0, 1.0, 60.0, "s", "L1 guidance period (ArduPlane, default 17; 12-15 overshot the heading by 6-9 deg in cruise-bearing)";
     NAVL1_DAMPING: 0.85, 0.6, 1.0, "", "L1 guidance damping ratio (ArduPlane)";
     WP_RADIUS: 30.0, 1.0, 500.0, "m", "Waypoint acceptance radius (ArduPlane, default 90)";
@@ -215,8 +215,8 @@ param_table! {
     TECS_SINK_MAX: 4.0, 0.5, 20.0, "m/s", "Sink-rate target limit (ArduPlane name, no TECS)";
     AIRSPEED_MIN: 15.5, 5.0, 50.0, "m/s", "Lowest cruise airspeed (EAS); forward transition ends its low-tilt phase here; at least 1.2 x stall (control/envelope.rs: 12.7 m/s EAS; plant 13.0 m/s true = 12.6 EAS at 588 m)";
     AIRSPEED_MAX: 21.0, 5.0, 60.0, "m/s", "Highest cruise airspeed (EAS; elevator trim limit about 22 m/s true = 21.4 EAS at 588 m, plant MODEL.md)";
-    AIRSPEED_CRUISE: 19.5, 5.0, 50.0, "m/s", "Cruise airspeed target (EAS; 20 m/s true at 588 m, docs/airframe.md)";
-    TRIM_THROTTLE: 0.45, 0.0, 1.0, "", "Front-motor throttle of level flight at AIRSPEED_CRUISE (plant trim 3.8 N, ArduPlane uses %)";
+    AIRSPEED_CRUISE: 18.0, 5.0, 50.0, "m/s", "Cruise airspeed target (EAS; 18.5 m/s true at 588 m, the speed the FW tuning was done at; docs/airframe.md)";
+    TRIM_THROTTLE: 0.38, 0.0, 1.0, "", "Front-motor throttle of level flight at AIRSPEED_CRUISE (plant trim at 18.5 m/s true: 3.5 N, 0.377 at 14.8 V; ArduPlane uses %)";
     THR_MIN: 0.0, 0.0, 1.0, "", "Cruise throttle lower limit";
     THR_MAX: 1.0, 0.0, 1.0, "", "Cruise throttle upper limit";
     THR_SPD_P: 0.08, 0.0, 1.0, "s/m", "Airspeed error to throttle (assumed)";
@@ -234,7 +234,7 @@ param_table! {
     Q_TRANS_W1_DEG: 40.0, 1.0, 90.0, "deg", "Hover weighting: w = 0 above this front tilt (thesis §5.2)";
     Q_TRANS_DECEL: 2.0, 0.2, 10.0, "m/s2", "Back transition braking deceleration (ArduPlane)";
     Q_TRANS_THR_MAX: 0.3, 0.0, 1.0, "", "Front throttle limit while the rotors tilt past Q_TILT_MAX (front lift ahead of the CoG pitches up; tuned: 0.45 gave 25 deg)";
-    Q_BCK_PIT_LIM: 7.0, 0.0, 45.0, "deg", "Back transition: braking nose-up limit at AIRSPEED_MIN, scaled by (AIRSPEED_MIN/V)^2 (ArduPlane name)";
+    Q_BCK_PIT_LIM: 7.0, 0.0, 45.0, "deg", "Back transition: braking nose-up limit at the stall speed, scaled by (V_stall/V)^2, EAS (ArduPlane name; control/envelope.rs)";
     Q_BACKTRANS_MS: 1000.0, 0.0, 30000.0, "ms", "Back transition: time after the rotors are up until MC (ArduPlane)";
     // --- Fixed-wing modes (flight/fixed_wing.rs) ---
     ALT_HOLD_RTL: 100.0, -1.0, 1000.0, "m", "RTL altitude above home; -1 keeps the altitude RTL started at (ArduPlane, in cm there)";

@@ -99,11 +99,15 @@ fn power_and_endurance(af: &Airframe, model: &Model, rho: f64) {
         endurance_min(hover_w),
         af.battery.capacity_mah
     );
-    for v in [15.0, 18.0, 20.0, 22.0] {
+    for v in [15.0, 16.0, 18.0, 18.5, 20.0, 22.0] {
         match trim::level(model, v, rho) {
             Ok(t) => println!(
-                "cruise {v:4.1} m/s (true): thrust {:.2} N, front electrical power {:.0} W, endurance {:.1} min",
+                "cruise {v:4.1} m/s (true): alpha {:.2} deg, thrust {:.2} N, throttle {:.3} at {:.1} V / {:.3} at {pack_v:.1} V, front electrical power {:.0} W, endurance {:.1} min",
+                t.alpha_rad.to_degrees(),
                 t.front_thrust_n,
+                model.motors[0].command_for_voltage(t.front_motor_voltage_v, af.battery.full_v()),
+                af.battery.full_v(),
+                model.motors[0].command_for_voltage(t.front_motor_voltage_v, pack_v),
                 t.front_electrical_power_w,
                 endurance_min(t.front_electrical_power_w)
             ),

@@ -94,15 +94,16 @@ pub fn stopping_distance_m(p: &Params, speed_m_s: &f32) -> f32 {
 /// Back transition's brake as a hover pitch reference (rad, nose up positive): the wanted
 /// deceleration `Q_TRANS_DECEL` (while the speed target is still ramping) plus
 /// `Q_P_VELXY_P` times the speed error along the track, as `atan(a / g)`. Nose-up is limited
-/// to `Q_BCK_PIT_LIM` at AIRSPEED_MIN, scaled by `(AIRSPEED_MIN / V)^2` (the extra wing lift
+/// to `Q_BCK_PIT_LIM` at the stall speed ([`crate::control::envelope::stall_eas_m_s`]), scaled
+/// by `(V_stall / V)^2`, V the equivalent airspeed (the extra wing lift
 /// of a given nose-up goes as V^2: more at speed balloons, as ArduPlane's Q_BCK_PIT_LIM
 /// guards against), never beyond Q_ANGLE_MAX.
 pub fn brake_pitch(p: &Params, along_m_s: &f32, target_m_s: &f32, airspeed_m_s: &f32) -> f32 {
     let ramp = if *target_m_s > 0.0 { p.get(P::Q_TRANS_DECEL) } else { 0.0 };
     let a = ramp + p.get(P::Q_P_VELXY_P) * (*along_m_s - *target_m_s);
-    let vmin = p.get(P::AIRSPEED_MIN);
+    let v_stall = crate::control::envelope::stall_eas_m_s(p);
     let v = airspeed_m_s.max(1.0);
-    let scale = (vmin * vmin) / (v * v);
+    let scale = (v_stall * v_stall) / (v * v);
     let max = p.get(P::Q_ANGLE_MAX).min(p.get(P::Q_BCK_PIT_LIM) * scale) * crate::math::DEG_TO_RAD;
     crate::math::f::atan2f(a, crate::math::GRAVITY_M_S2).clamp(-max, max)
 }
@@ -404,7 +405,7 @@ mod tests {
     #[test]
     fn brake_pitch_is_nose_up_when_too_fast_and_bounded() {
         let p = Params::defaults();
-        let vmin = p.get(P::AIRSPEED_MIN);
+        let vmin = crate::control::envelope::stall_eas_m_s(&p);
         assert!(brake_pitch(&p, &vmin, &vmin, &vmin) > 0.1, "the ramp's deceleration");
         assert_eq!(brake_pitch(&p, &0.0, &0.0, &0.0), 0.0);
         assert!(brake_pitch(&p, &-2.0, &0.0, &2.0) < 0.0, "drifting back: nose down");

@@ -240,7 +240,7 @@ impl Vehicle {
         let st = self.fw.transition.state();
         let (vn, ve) = (e.vel_ned_m_s.x, e.vel_ned_m_s.y);
         let pos_ok = e.health.has(Health::HORIZ_POS);
-        let vmin = p.get(P::AIRSPEED_MIN);
+        let v_stall = crate::control::envelope::stall_eas_m_s(p);
         // Speed along the braking track (the true airspeed without a position estimate).
         let along =
             if pos_ok { vn * self.fw.brake_dir[0] + ve * self.fw.brake_dir[1] } else { e.tas_m_s };
@@ -288,9 +288,9 @@ impl Vehicle {
             let (h_roll, h_pitch) = if self.fw.braking() {
                 let v_ref = transition::brake_speed(p, &self.fw.brake_from_m_s, &self.fw.brake_s);
                 // Without a position the airspeed stands in for the speed; it says nothing at
-                // low speed, so the nose-up stays at its AIRSPEED_MIN limit there (a steeper
+                // low speed, so the nose-up stays at its stall-speed limit there (a steeper
                 // stop would leave the attitude reference an unaided deceleration to misread).
-                let v_brake = if pos_ok { e.airspeed_m_s } else { e.airspeed_m_s.max(vmin) };
+                let v_brake = if pos_ok { e.airspeed_m_s } else { e.airspeed_m_s.max(v_stall) };
                 (0.0, transition::brake_pitch(p, &along, &v_ref, &v_brake))
             } else {
                 (0.0, 0.0)
