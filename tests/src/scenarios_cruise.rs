@@ -512,11 +512,21 @@ pub fn transition_forward(seed: u64) -> Report {
     let mut max_pitch: f64 = 0.0;
     let mut done_at: Option<f64> = None;
     let mut t_end = t0 + 25.0;
+    // Issue 10's forward-transition figures: height lost below the start, and the longest run
+    // with the elevator at a travel limit (within 0.05 deg).
+    let elevator = f.h.sim.airframe().servos.elevator.clone();
+    let (mut alt_min, mut sat_run_s, mut sat_max_s) = (alt0, 0.0f64, 0.0f64);
     while f.h.time_s() < t_end {
         f.fly(0.01, |_| {});
         est.sample(&f.h);
         let t = f.h.truth();
         alt_dev = alt_dev.max((-t.position_ned_m[2] - alt0).abs());
+        alt_min = alt_min.min(-t.position_ned_m[2]);
+        let elev_deg = deg(t.surfaces_rad[1]);
+        let at_limit =
+            elev_deg <= elevator.deg_at_min + 0.05 || elev_deg >= elevator.deg_at_max - 0.05;
+        sat_run_s = if at_limit { sat_run_s + 0.01 } else { 0.0 };
+        sat_max_s = sat_max_s.max(sat_run_s);
         max_pitch = max_pitch.max(deg(t.euler_rad[1]).abs());
         if flown_hover_weight(&f.h) == 0.0 {
             margin = margin.min(t.airspeed_m_s - STALL_M_S);
@@ -535,6 +545,8 @@ pub fn transition_forward(seed: u64) -> Report {
     r.set("airspeed_reached_s", reached_at.map_or(f64::NAN, |t| t - t0));
     r.at_most("duration_s", done_at.map_or(f64::INFINITY, |t| t - t0), 12.0);
     r.at_most("alt_change_m", alt_dev, 3.0);
+    r.set("alt_loss_m", alt0 - alt_min);
+    r.set("elevator_saturated_max_s", sat_max_s);
     r.set("min_airspeed_margin_m_s", margin);
     r.require("no stall after hover off", margin > 0.0 && margin < f64::MAX);
     r.set("max_pitch_deg", max_pitch);
