@@ -373,6 +373,11 @@ pub fn cruise_open_loop(seed: u64) -> Report {
     );
     r.set("max_roll_deg", roll_max);
     r.set("final_airspeed_m_s", f.h.truth().airspeed_m_s);
+    // The core's true airspeed against the plant's (issue 10: it read 7 % high as EAS).
+    let tas = f.h.estimate().tas_m_s as f64;
+    r.set("estimated_tas_m_s", tas);
+    r.set("estimated_eas_m_s", f.h.estimate().airspeed_m_s as f64);
+    r.at_most("tas_error_pct", 100.0 * (tas / f.h.truth().airspeed_m_s - 1.0).abs(), 2.0);
     r.require("still flying (above 100 m)", f.alt_m() > 100.0);
     r.require("still MANUAL", f.h.core.vehicle().mode() == FlightMode::Manual);
     finish_estimator(&mut r, &est);
