@@ -233,7 +233,7 @@ param_table! {
     Q_TRANS_W0_DEG: 20.0, 0.0, 90.0, "deg", "Hover weighting: w = 1 below this front tilt (thesis §5.2)";
     Q_TRANS_W1_DEG: 40.0, 1.0, 90.0, "deg", "Hover weighting: w = 0 above this front tilt (thesis §5.2)";
     Q_TRANS_DECEL: 2.0, 0.2, 10.0, "m/s2", "Back transition braking deceleration (ArduPlane)";
-    Q_TRANS_THR_MAX: 0.3, 0.0, 1.0, "", "Front throttle limit while the rotors tilt past Q_TILT_MAX (front lift ahead of the CoG pitches up; tuned: 0.45 gave 25 deg)";
+    Q_TRANS_THR_MAX: 0.2, 0.0, 1.0, "", "Front throttle limit while the rotors tilt past Q_TILT_MAX (front lift ahead of the CoG pitches up; tuned: 0.3 held the elevator at full nose-down 1.1 s after the 16 m/s true hand-off, 0.2 never)";
     Q_BCK_PIT_LIM: 7.0, 0.0, 45.0, "deg", "Back transition: braking nose-up limit at the stall speed, scaled by (V_stall/V)^2, EAS (ArduPlane name; control/envelope.rs)";
     Q_BACKTRANS_MS: 1000.0, 0.0, 30000.0, "ms", "Back transition: time after the rotors are up until MC (ArduPlane)";
     // --- Fixed-wing modes (flight/fixed_wing.rs) ---
