@@ -584,9 +584,9 @@ fn first_contact(f: &Flight, at: &mut Option<[f64; 3]>) {
 /// and about 1 deg left at the loss drifts it at 0.17 m/s^2 over the 30 s descent:
 /// measured 1.6-14 m/s over seeds 1-10. Bound: no worse than seeds 1-2. With the EAS/TAS
 /// airspeed and the momentum-theory rotors (issue 10) seeds 1-10 give 2.7-9.1 m/s, three
-/// tip-overs (seeds 1, 4, 7; before: 2.2-5.4 m/s, seeds 5 and 7). In the tip-overs the pitot
-/// aiding comes back as the hover drift passes 6 m/s just above the ground, re-seeds the dead
-/// reckoning and the hover brakes at 18-20 deg of pitch into the touchdown.
+/// tip-overs (seeds 1, 4, 7; before: 2.2-5.4 m/s, seeds 5 and 7): an unseen drift of 4-9 m/s
+/// at the touchdown (seed 4), or the pitot aiding coming back as the drift passes 6 m/s just
+/// above the ground, so the hover brakes at about 20 deg of pitch into the touchdown (seed 1).
 fn gps_loss_touchdown(r: &mut Report, f: &Flight, contact: Option<[f64; 3]>) {
     let t = f.h.truth();
     r.require("ground contact seen", contact.is_some());
