@@ -50,6 +50,8 @@ pub struct PositionInput {
     pub dt_s: f32,
     /// Horizontal speed limit, m/s (DO_CHANGE_SPEED); 0: Q_LOIT_SPEED. Never above Q_LOIT_SPEED.
     pub speed_max_m_s: f32,
+    /// Tilt limit, rad (a landing's final phase); 0: Q_ANGLE_MAX. Never above Q_ANGLE_MAX.
+    pub tilt_max_rad: f32,
 }
 
 /// Result for the attitude loop and the mixer.
@@ -151,7 +153,7 @@ impl PositionController {
         input: &PositionInput,
         mixer: &MixerLimits,
     ) -> PositionOutput {
-        let PositionInput { h, pos, vel, yaw_rad, dt_s, speed_max_m_s, .. } = *input;
+        let PositionInput { h, pos, vel, yaw_rad, dt_s, speed_max_m_s, tilt_max_rad, .. } = *input;
         let mass = p.get(P::AF_MASS);
         let loit = p.get(P::Q_LOIT_SPEED);
         let vmax = if speed_max_m_s > 0.0 { speed_max_m_s.min(loit) } else { loit };
@@ -182,9 +184,9 @@ impl PositionController {
         let (a_up, climb_t) = self.vertical(p, input, mixer);
 
         // Horizontal limits: acceleration, then tilt for the vertical force this step needs.
-        let a_max = p
-            .get(P::Q_LOIT_ACC_MAX)
-            .min((GRAVITY_M_S2 + a_up) * f::tanf(p.get(P::Q_ANGLE_MAX) * DEG_TO_RAD));
+        let angle_max = p.get(P::Q_ANGLE_MAX) * DEG_TO_RAD;
+        let tilt_max = if tilt_max_rad > 0.0 { tilt_max_rad.min(angle_max) } else { angle_max };
+        let a_max = p.get(P::Q_LOIT_ACC_MAX).min((GRAVITY_M_S2 + a_up) * f::tanf(tilt_max));
         let ah = f::sqrtf(a_n * a_n + a_e * a_e);
         self.sat_n = Saturation::default();
         self.sat_e = Saturation::default();
@@ -251,7 +253,16 @@ mod tests {
         ) -> PositionOutput {
             self.update(
                 p,
-                &PositionInput { h, v, pos, vel, yaw_rad, dt_s, speed_max_m_s: 0.0 },
+                &PositionInput {
+                    h,
+                    v,
+                    pos,
+                    vel,
+                    yaw_rad,
+                    dt_s,
+                    speed_max_m_s: 0.0,
+                    tilt_max_rad: 0.0,
+                },
                 mixer,
             )
         }

@@ -309,6 +309,7 @@ impl Vehicle {
                 yaw_rad: e.euler_rad.z,
                 dt_s: dt,
                 speed_max_m_s: 0.0,
+                tilt_max_rad: 0.0,
             };
             let (a_up, _) = self.hover.position.vertical(p, &input, &self.hover.limits);
             let tilt = self.fw.transition.tilt_deg() * DEG_TO_RAD;

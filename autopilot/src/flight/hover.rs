@@ -23,6 +23,10 @@ use crate::types::modes::FlightMode;
 const QRTL_LAND_RADIUS_M: f32 = 2.0;
 /// Height band in which a take-off counts as complete, m (assumed).
 const TAKEOFF_DONE_BAND_M: f32 = 0.5;
+/// Tilt limit of a landing's final phase (below Q_LAND_FINAL_ALT), deg: ArduCopter's land
+/// controller limits the lean angle to 7 deg near the ground, so a late correction cannot
+/// put a leaning aircraft onto its gear (a foot catching while the vehicle slides and leans).
+const LAND_FINAL_TILT_MAX_DEG: f32 = 7.0;
 
 /// The hover control stack.
 pub struct HoverStack {
@@ -131,6 +135,7 @@ impl Vehicle {
                     yaw_rad: yaw_now,
                     dt_s: dt,
                     speed_max_m_s: self.fw.hover_speed_limit(),
+                    tilt_max_rad: 0.0,
                 };
                 let (a_up, climb) = self.hover.position.vertical(p, &input, &self.hover.limits);
                 let tilt_cos = (f::cosf(roll) * f::cosf(pitch)).max(0.7);
@@ -148,6 +153,11 @@ impl Vehicle {
                 if let VerticalTarget::ClimbRate { up_m_s } = v {
                     self.hover.descending = up_m_s < -0.05;
                 }
+                let tilt_max_rad = if self.land_final(p, e.pos_ned_m.z) {
+                    LAND_FINAL_TILT_MAX_DEG * DEG_TO_RAD
+                } else {
+                    0.0
+                };
                 let input = PositionInput {
                     h,
                     v,
@@ -156,6 +166,7 @@ impl Vehicle {
                     yaw_rad: yaw_now,
                     dt_s: dt,
                     speed_max_m_s: self.fw.hover_speed_limit(),
+                    tilt_max_rad,
                 };
                 if pos_ok {
                     let out = self.hover.position.update(p, &input, &self.hover.limits);
@@ -223,15 +234,11 @@ impl Vehicle {
         }
         match self.mode {
             // AUTO's landing items descend as QLAND does (auto.rs).
-            FlightMode::QLand | FlightMode::Auto
-                if self.mode == FlightMode::QLand || self.auto.landing() =>
-            {
-                let above_home =
-                    self.home.filter(|h| h.resolved).map_or(-down_m, |h| h.down_m - down_m);
-                let rate = if above_home > p.get(P::Q_LAND_FINAL_ALT) {
-                    p.get(P::Q_WP_SPEED_DN)
-                } else {
+            FlightMode::QLand | FlightMode::Auto if self.landing() => {
+                let rate = if self.land_final(p, down_m) {
                     p.get(P::Q_LAND_SPEED)
+                } else {
+                    p.get(P::Q_WP_SPEED_DN)
                 };
                 VerticalTarget::ClimbRate { up_m_s: -rate }
             }
@@ -256,6 +263,17 @@ impl Vehicle {
                 }
             }
         }
+    }
+
+    /// QLAND, or AUTO on a landing item: the vertical descent.
+    fn landing(&self) -> bool {
+        self.mode == FlightMode::QLand || (self.mode == FlightMode::Auto && self.auto.landing())
+    }
+
+    /// Landing and at or below Q_LAND_FINAL_ALT above home (above the origin before home is set).
+    fn land_final(&self, p: &Params, down_m: f32) -> bool {
+        let above_home = self.home.filter(|h| h.resolved).map_or(-down_m, |h| h.down_m - down_m);
+        self.landing() && above_home <= p.get(P::Q_LAND_FINAL_ALT)
     }
 
     /// The horizontal target of the position modes.
