@@ -302,6 +302,12 @@ impl Estimator {
             && self.gps.h_acc_m <= p.get(P::GPS_MAX_HACC)
     }
 
+    /// The GPS was seen and is not usable now (no velocity reference for the attitude).
+    fn gps_lost(&self) -> bool {
+        let h = self.est.health;
+        h.has(Health::GPS_PRESENT) && !h.has(Health::GPS)
+    }
+
     /// Fast-loop step: attitude from the IMU samples summed since the last step.
     pub fn fast(&mut self, now: Micros, dt_s: f32, p: &Params) {
         if self.imu_count == 0 {
@@ -324,8 +330,10 @@ impl Estimator {
             kp_tilt: p.get(P::AHRS_RP_P),
             kp_yaw: p.get(P::AHRS_YAW_P),
             // The airspeed-derived reference misses sideslip and climb: a few degrees off at
-            // times, so the bias learnt with GPS is kept while it is in use.
-            ki_bias: if self.air_aided { 0.0 } else { p.get(P::AHRS_GYRO_KI) },
+            // times, so the bias learnt with GPS is kept while it is in use. After a GPS loss
+            // without it the accelerometer reads the thrust direction, not gravity, whenever the
+            // hover accelerates: the integral would learn the tilt error as gyro bias.
+            ki_bias: if self.air_aided || self.gps_lost() { 0.0 } else { p.get(P::AHRS_GYRO_KI) },
         };
         self.att.update(now, &ImuStep { gyro_rad_s: gyro, accel_m_s2: accel, dt_s }, &gains);
         self.nav_accel_sum += accel;
