@@ -583,10 +583,11 @@ fn first_contact(f: &Flight, at: &mut Option<[f64; 3]>) {
 /// the hover's tilt is unobservable (the core has no rotor-drag model for the plant's H-force)
 /// and about 1 deg left at the loss drifts it at 0.17 m/s^2 over the 30 s descent:
 /// measured 1.6-14 m/s over seeds 1-10. Bound: no worse than seeds 1-2. With the EAS/TAS
-/// airspeed and the momentum-theory rotors (issue 10) seeds 1-10 give 2.7-9.1 m/s, three
-/// tip-overs (seeds 1, 4, 7; before: 2.2-5.4 m/s, seeds 5 and 7): an unseen drift of 4-9 m/s
-/// at the touchdown (seed 4), or the pitot aiding coming back as the drift passes 6 m/s just
-/// above the ground, so the hover brakes at about 20 deg of pitch into the touchdown (seed 1).
+/// airspeed and the momentum-theory rotors (issue 10) seeds 1-10 gave 2.7-9.1 m/s and three
+/// tip-overs (an unseen drift, or the pitot aiding coming back above 6 m/s just above the
+/// ground and the hover braking at 20 deg into the touchdown). With the gyro bias held after
+/// the loss and QLAND's final-phase tilt limit (7 deg): 1.8-5.7 m/s, none tipped (at most
+/// 9.5 deg at the disarm, seeds 1, 4, 7: sliding forward on the gear); docs/scenarios.md.
 fn gps_loss_touchdown(r: &mut Report, f: &Flight, contact: Option<[f64; 3]>) {
     let t = f.h.truth();
     r.require("ground contact seen", contact.is_some());

@@ -299,4 +299,29 @@ mod tests {
             c.update_with(&p, here, up, Vec3::ZERO, Vec3::ZERO, 0.0, 0.02, &MixerLimits::default());
         assert!((out.velocity_target_ned_m_s.z + 2.0).abs() < 1e-5);
     }
+
+    #[test]
+    fn a_tilt_limit_below_q_angle_max_holds() {
+        let p = Params::defaults();
+        let far = HorizontalTarget::Position { north_m: 1000.0, east_m: 0.0 };
+        let hold = VerticalTarget::Altitude { down_m: -10.0, max_up_m_s: 2.0, max_down_m_s: 1.0 };
+        let limit = 7.0 * DEG_TO_RAD;
+        let mut c = PositionController::new();
+        let mut out = PositionOutput::default();
+        for _ in 0..500 {
+            let input = PositionInput {
+                h: far,
+                v: hold,
+                pos: Vec3::new(0.0, 0.0, -10.0),
+                vel: Vec3::ZERO,
+                yaw_rad: 0.0,
+                dt_s: 0.02,
+                speed_max_m_s: 0.0,
+                tilt_max_rad: limit,
+            };
+            out = c.update(&p, &input, &MixerLimits::default());
+        }
+        assert!(out.pitch_rad < 0.0 && -out.pitch_rad <= limit + 1e-4, "{out:?}");
+        assert!(-out.pitch_rad > limit - 1e-3, "at the limit: {out:?}");
+    }
 }
