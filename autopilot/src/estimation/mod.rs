@@ -302,10 +302,11 @@ impl Estimator {
             && self.gps.h_acc_m <= p.get(P::GPS_MAX_HACC)
     }
 
-    /// The GPS was seen and is not usable now (no velocity reference for the attitude).
+    /// The GPS was in use (the origin is set from its first good fix) and is not usable now:
+    /// no velocity reference for the attitude. Before the first fix (on the ground, still)
+    /// the accelerometer is gravity and the bias is learnt as usual.
     fn gps_lost(&self) -> bool {
-        let h = self.est.health;
-        h.has(Health::GPS_PRESENT) && !h.has(Health::GPS)
+        self.pos.origin().is_some() && !self.est.health.has(Health::GPS)
     }
 
     /// Fast-loop step: attitude from the IMU samples summed since the last step.
