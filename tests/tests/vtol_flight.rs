@@ -48,3 +48,25 @@ fn failed_forward_transition_lands() {
 fn gcs_loss_in_fw_guided_returns_home_with_the_texts() {
     check("vtol-gcs-loss", None);
 }
+
+/// After a GPS loss in the hover the gyro bias learnt with GPS is kept: without a velocity
+/// reference the accelerometer reads the thrust direction while the hover accelerates, and the
+/// filter's integral would learn the tilt error as bias (autopilot/src/estimation/mod.rs).
+#[test]
+fn gyro_bias_is_held_after_a_gps_loss() {
+    use pacflyer_autopilot::modes::FlightMode;
+    use pacflyer_tests::scenarios_vtol::Flight;
+    let mut f = Flight::new(1);
+    assert!(f.take_off(FlightMode::Guided, 40.0), "took off");
+    f.fly(5.0, |_| {});
+    f.h.gps_silent = true;
+    // The GPS timeout (1 s), then the dead reckoning's gyro-only hold (8 s) has run out.
+    f.fly(10.0, |_| {});
+    let bias = |f: &Flight| f.h.core.vehicle().estimator().attitude_filter().gyro_bias();
+    let held = bias(&f);
+    // 12 s of QLAND's accelerometer-referenced descent (1.5 m/s from about 26 m).
+    f.fly(12.0, |_| {});
+    assert!(f.h.core.vehicle().armed() && f.alt_m() > 2.0, "still descending");
+    let d = bias(&f) - held;
+    assert!(d.x.abs() < 1e-7 && d.y.abs() < 1e-7, "bias moved by {d:?}");
+}
