@@ -80,20 +80,22 @@ param_table! {
     SCHED_SLOW_HZ: 1.0, 0.1, 10.0, "Hz", "Slow task rate: derived-constant refresh, housekeeping (thesis app. A)";
 
     // --- Airframe (docs/airframe.md) used by the hover feed-forward and the mixer ---
-    AF_MASS: 5.035, 1.0, 20.0, "kg", "Take-off mass for the hover thrust feed-forward (thesis eq. 3.1.8)";
+    AF_MASS: 5.035, 1.0, 20.0, "kg", "Take-off mass for the hover thrust feed-forward and the stall speed (thesis eq. 3.1.8)";
+    AF_WING_AREA: 0.432, 0.05, 5.0, "m2", "Wing area for the stall speed (docs/airframe.md)";
+    AF_CL_MAX: 1.15, 0.3, 3.0, "", "Trimmed aircraft's CL_max for the stall speed: the wing's 1.2 less the tail download (plant trim: stall 13.0 m/s true at 588 m, plant MODEL.md)";
     MIX_ARM_F: 0.342, 0.05, 2.0, "m", "Front rotors' arm ahead of the CoG, L_f = 0.240 L_b / (2 * 0.379) (docs/airframe.md, derived)";
     MIX_ARM_B: 1.08, 0.1, 3.0, "m", "Rear rotor's arm behind the CoG, L_b (docs/airframe.md, derived)";
     MIX_ARM_S: 0.45, 0.05, 2.0, "m", "Front rotors' lateral arm, L_s (docs/airframe.md, assumed)";
-    MIX_K_F: 0.016, 0.0, 0.1, "m", "Front rotor drag torque per thrust d/b, k_front (thesis eq. 3.2.2; docs/airframe.md)";
-    MIX_K_R: 0.012, 0.0, 0.1, "m", "Rear rotor drag torque per thrust d/b, k_rear (thesis eq. 3.2.2; docs/airframe.md)";
+    MIX_K_F: 0.0226, 0.0, 0.1, "m", "Front rotor drag torque per thrust d/b, k_front (thesis eq. 3.2.2; derived from the figure of merit, docs/airframe.md)";
+    MIX_K_R: 0.0171, 0.0, 0.1, "m", "Rear rotor drag torque per thrust d/b, k_rear (thesis eq. 3.2.2; derived from the figure of merit, docs/airframe.md)";
 
     // --- Identified actuator maps y = A*cmd + B (thesis §3.1.1), inverted by the mixer ---
-    MOT_FR_A: 26.625, 1.0, 100.0, "N", "Front-right thrust per unit throttle (pacflyer-plant identify: bench 14.8 V, cmd 0.1-1)";
-    MOT_FR_B: 0.649, -50.0, 50.0, "N", "Front-right thrust at zero throttle (linear fit offset, identify)";
-    MOT_FL_A: 26.625, 1.0, 100.0, "N", "Front-left thrust per unit throttle (identify, as MOT_FR_A)";
-    MOT_FL_B: 0.649, -50.0, 50.0, "N", "Front-left thrust at zero throttle (linear fit offset, identify)";
-    MOT_RR_A: 16.838, 1.0, 100.0, "N", "Rear thrust per unit throttle (identify: bench 14.8 V, cmd 0.1-1)";
-    MOT_RR_B: 0.305, -50.0, 50.0, "N", "Rear thrust at zero throttle (linear fit offset, identify)";
+    MOT_FR_A: 25.564, 1.0, 100.0, "N", "Front-right thrust per unit throttle (pacflyer-plant identify: bench 14.8 V, cmd 0.1-1)";
+    MOT_FR_B: 1.255, -50.0, 50.0, "N", "Front-right thrust at zero throttle (linear fit offset, identify)";
+    MOT_FL_A: 25.564, 1.0, 100.0, "N", "Front-left thrust per unit throttle (identify, as MOT_FR_A)";
+    MOT_FL_B: 1.255, -50.0, 50.0, "N", "Front-left thrust at zero throttle (linear fit offset, identify)";
+    MOT_RR_A: 16.747, 1.0, 100.0, "N", "Rear thrust per unit throttle (identify: bench 14.8 V, cmd 0.1-1)";
+    MOT_RR_B: 0.442, -50.0, 50.0, "N", "Rear thrust at zero throttle (linear fit offset, identify)";
     MOT_F_MAX: 27.0, 1.0, 100.0, "N", "Front rotor thrust limit used by the mixer (thesis table 3.2)";
     MOT_R_MAX: 17.0, 1.0, 100.0, "N", "Rear rotor thrust limit used by the mixer (thesis table 3.2)";
     TILT_R_A: 15.0, -90.0, 90.0, "deg", "Rear tilt angle per unit command (identify; +-15 deg travel, thesis table 3.2; sign = servo direction)";
@@ -159,7 +161,7 @@ param_table! {
     GPS_DELAY_MS: 150.0, 0.0, 300.0, "ms", "GPS solution latency compensated by the position filter (ArduPilot GPS_DELAY_MS)";
     GPS_MIN_SATS: 6.0, 4.0, 20.0, "", "Satellites needed for a healthy GPS";
     GPS_MAX_HACC: 5.0, 0.5, 50.0, "m", "Horizontal accuracy needed for a healthy GPS";
-    ARSPD_RATIO: 1.9936, 0.5, 5.0, "m3/kg", "Airspeed^2 per differential pressure (2/rho; ArduPilot ARSPD_RATIO)";
+    ARSPD_RATIO: 1.6327, 0.5, 5.0, "m3/kg", "EAS^2 per differential pressure: 2 / 1.225 for a loss-free pitot (ArduPilot ARSPD_RATIO; its 1.9936 default absorbs a real pitot's losses)";
 
     // --- Arming, landing, failsafe ---
     ARMING_CHECK: 1.0, 0.0, 255.0, "", "Pre-arm checks: 0 none, 1 all, else bits 2 baro, 4 compass, 8 GPS, 16 IMU/AHRS, 64 RC";
@@ -189,11 +191,11 @@ param_table! {
     YAW2SRV_RLL: 1.0, 0.0, 3.0, "", "Turn coordination: share of g tan(roll)/V in the yaw-rate target (ArduPlane)";
     YAW2SRV_INT: 0.2, 0.0, 5.0, "1/rad", "Yaw-rate error integrator gain (ArduPlane)";
     YAW2SRV_IMAX: 0.2, 0.0, 1.0, "", "Yaw integrator limit, rudder command";
-    SCALING_SPEED: 20.0, 5.0, 50.0, "m/s", "Speed scaler numerator k: sigma = k/|v_x| (thesis §4.2.2; ArduPlane SCALING_SPEED; cruise speed, docs/airframe.md)";
+    SCALING_SPEED: 18.0, 5.0, 50.0, "m/s", "Speed scaler numerator k: sigma = k/|v_x|, EAS (thesis §4.2.2; ArduPlane SCALING_SPEED; AIRSPEED_CRUISE)";
     SCALER_MIN: 0.5, 0.1, 1.0, "", "Lower bound of the speed scaler (ArduPlane's fixed 0.5)";
     SCALER_MAX: 2.0, 1.0, 5.0, "", "Upper bound of the speed scaler (ArduPlane's fixed 2.0)";
-    TRIM_ELEV_DEG: -14.8, -30.0, 30.0, "deg", "Elevator trim delta = A + B/V^2: A (fit of the plant's level trims 14-22 m/s)";
-    TRIM_ELEV_V2: 4130.0, 0.0, 20000.0, "deg m2/s2", "Elevator trim delta = A + B/V^2: B (fit of the plant's level trims)";
+    TRIM_ELEV_DEG: -14.8, -30.0, 30.0, "deg", "Elevator trim delta = A + B/V^2: A (fit of the plant's level trims 14-22 m/s true at 588 m, in EAS)";
+    TRIM_ELEV_V2: 3857.0, 0.0, 20000.0, "deg m2/s2", "Elevator trim delta = A + B/V^2, V EAS: B (fit of the plant's level trims 14-22 m/s true at 588 m, in EAS)";
     ELEV_UP_DEG: 10.0, 1.0, 45.0, "deg", "Elevator travel up at command +1 (thesis table 3.2)";
     ELEV_DN_DEG: 6.5, 1.0, 45.0, "deg", "Elevator travel down at command -1 (thesis table 3.2)";
 
@@ -201,7 +203,7 @@ param_table! {
     ROLL_LIMIT_DEG: 30.0, 5.0, 70.0, "deg", "Roll reference limit (ArduPlane ROLL_LIMIT_DEG, default 45)";
     PTCH_LIM_MAX_DEG: 20.0, 0.0, 45.0, "deg", "Pitch reference upper limit (ArduPlane)";
     PTCH_LIM_MIN_DEG: -15.0, -45.0, 0.0, "deg", "Pitch reference lower limit (ArduPlane)";
-    PTCH_TRIM_DEG: 2.2, -10.0, 15.0, "deg", "Pitch of level flight at AIRSPEED_CRUISE (plant trim alpha at 20 m/s; ArduPlane)";
+    PTCH_TRIM_DEG: 3.1, -10.0, 15.0, "deg", "Pitch of level flight at AIRSPEED_CRUISE (plant trim alpha at 18.5 m/s true, 588 m; ArduPlane)";
     NAVL1_PERIOD: 18.0, 1.0, 60.0, "s", "L1 guidance period (ArduPlane, default 17; 12-15 overshot the heading by 6-9 deg in cruise-bearing)";
     NAVL1_DAMPING: 0.85, 0.6, 1.0, "", "L1 guidance damping ratio (ArduPlane)";
     WP_RADIUS: 30.0, 1.0, 500.0, "m", "Waypoint acceptance radius (ArduPlane, default 90)";
@@ -211,10 +213,10 @@ param_table! {
     NAV_VZ_IMAX: 0.1, 0.0, 0.5, "rad", "Climb-rate integrator limit";
     TECS_CLMB_MAX: 4.0, 0.5, 20.0, "m/s", "Climb-rate target limit (ArduPlane name, no TECS)";
     TECS_SINK_MAX: 4.0, 0.5, 20.0, "m/s", "Sink-rate target limit (ArduPlane name, no TECS)";
-    AIRSPEED_MIN: 14.0, 5.0, 50.0, "m/s", "Lowest cruise airspeed; forward transition ends its low-tilt phase here (stall 13 m/s, plant MODEL.md)";
-    AIRSPEED_MAX: 22.0, 5.0, 60.0, "m/s", "Highest cruise airspeed (elevator trim limit about 22 m/s, plant MODEL.md)";
-    AIRSPEED_CRUISE: 20.0, 5.0, 50.0, "m/s", "Cruise airspeed target (docs/airframe.md)";
-    TRIM_THROTTLE: 0.45, 0.0, 1.0, "", "Front-motor throttle of level flight at AIRSPEED_CRUISE (plant trim 3.8 N, ArduPlane uses %)";
+    AIRSPEED_MIN: 15.5, 5.0, 50.0, "m/s", "Lowest cruise airspeed (EAS); forward transition ends its low-tilt phase here; at least 1.2 x stall (control/envelope.rs: 12.7 m/s EAS; plant 13.0 m/s true = 12.6 EAS at 588 m)";
+    AIRSPEED_MAX: 21.0, 5.0, 60.0, "m/s", "Highest cruise airspeed (EAS; elevator trim limit about 22 m/s true = 21.4 EAS at 588 m, plant MODEL.md)";
+    AIRSPEED_CRUISE: 18.0, 5.0, 50.0, "m/s", "Cruise airspeed target (EAS; 18.5 m/s true at 588 m, the speed the FW tuning was done at; docs/airframe.md)";
+    TRIM_THROTTLE: 0.38, 0.0, 1.0, "", "Front-motor throttle of level flight at AIRSPEED_CRUISE (plant trim at 18.5 m/s true: 3.5 N, 0.377 at 14.8 V; ArduPlane uses %)";
     THR_MIN: 0.0, 0.0, 1.0, "", "Cruise throttle lower limit";
     THR_MAX: 1.0, 0.0, 1.0, "", "Cruise throttle upper limit";
     THR_SPD_P: 0.08, 0.0, 1.0, "s/m", "Airspeed error to throttle (assumed)";
@@ -231,8 +233,8 @@ param_table! {
     Q_TRANS_W0_DEG: 20.0, 0.0, 90.0, "deg", "Hover weighting: w = 1 below this front tilt (thesis §5.2)";
     Q_TRANS_W1_DEG: 40.0, 1.0, 90.0, "deg", "Hover weighting: w = 0 above this front tilt (thesis §5.2)";
     Q_TRANS_DECEL: 2.0, 0.2, 10.0, "m/s2", "Back transition braking deceleration (ArduPlane)";
-    Q_TRANS_THR_MAX: 0.3, 0.0, 1.0, "", "Front throttle limit while the rotors tilt past Q_TILT_MAX (front lift ahead of the CoG pitches up; tuned: 0.45 gave 25 deg)";
-    Q_BCK_PIT_LIM: 7.0, 0.0, 45.0, "deg", "Back transition: braking nose-up limit at AIRSPEED_MIN, scaled by (AIRSPEED_MIN/V)^2 (ArduPlane name)";
+    Q_TRANS_THR_MAX: 0.2, 0.0, 1.0, "", "Front throttle limit while the rotors tilt past Q_TILT_MAX (front lift ahead of the CoG pitches up; tuned: 0.3 held the elevator at full nose-down 1.1 s after the 16 m/s true hand-off, 0.2 never)";
+    Q_BCK_PIT_LIM: 7.0, 0.0, 45.0, "deg", "Back transition: braking nose-up limit at the stall speed, scaled by (V_stall/V)^2, EAS (ArduPlane name; control/envelope.rs)";
     Q_BACKTRANS_MS: 1000.0, 0.0, 30000.0, "ms", "Back transition: time after the rotors are up until MC (ArduPlane)";
     // --- Fixed-wing modes (flight/fixed_wing.rs) ---
     ALT_HOLD_RTL: 100.0, -1.0, 1000.0, "m", "RTL altitude above home; -1 keeps the altitude RTL started at (ArduPlane, in cm there)";

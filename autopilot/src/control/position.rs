@@ -50,6 +50,8 @@ pub struct PositionInput {
     pub dt_s: f32,
     /// Horizontal speed limit, m/s (DO_CHANGE_SPEED); 0: Q_LOIT_SPEED. Never above Q_LOIT_SPEED.
     pub speed_max_m_s: f32,
+    /// Tilt limit, rad (a landing's final phase); 0: Q_ANGLE_MAX. Never above Q_ANGLE_MAX.
+    pub tilt_max_rad: f32,
 }
 
 /// Result for the attitude loop and the mixer.
@@ -151,7 +153,7 @@ impl PositionController {
         input: &PositionInput,
         mixer: &MixerLimits,
     ) -> PositionOutput {
-        let PositionInput { h, pos, vel, yaw_rad, dt_s, speed_max_m_s, .. } = *input;
+        let PositionInput { h, pos, vel, yaw_rad, dt_s, speed_max_m_s, tilt_max_rad, .. } = *input;
         let mass = p.get(P::AF_MASS);
         let loit = p.get(P::Q_LOIT_SPEED);
         let vmax = if speed_max_m_s > 0.0 { speed_max_m_s.min(loit) } else { loit };
@@ -182,9 +184,9 @@ impl PositionController {
         let (a_up, climb_t) = self.vertical(p, input, mixer);
 
         // Horizontal limits: acceleration, then tilt for the vertical force this step needs.
-        let a_max = p
-            .get(P::Q_LOIT_ACC_MAX)
-            .min((GRAVITY_M_S2 + a_up) * f::tanf(p.get(P::Q_ANGLE_MAX) * DEG_TO_RAD));
+        let angle_max = p.get(P::Q_ANGLE_MAX) * DEG_TO_RAD;
+        let tilt_max = if tilt_max_rad > 0.0 { tilt_max_rad.min(angle_max) } else { angle_max };
+        let a_max = p.get(P::Q_LOIT_ACC_MAX).min((GRAVITY_M_S2 + a_up) * f::tanf(tilt_max));
         let ah = f::sqrtf(a_n * a_n + a_e * a_e);
         self.sat_n = Saturation::default();
         self.sat_e = Saturation::default();
@@ -251,7 +253,16 @@ mod tests {
         ) -> PositionOutput {
             self.update(
                 p,
-                &PositionInput { h, v, pos, vel, yaw_rad, dt_s, speed_max_m_s: 0.0 },
+                &PositionInput {
+                    h,
+                    v,
+                    pos,
+                    vel,
+                    yaw_rad,
+                    dt_s,
+                    speed_max_m_s: 0.0,
+                    tilt_max_rad: 0.0,
+                },
                 mixer,
             )
         }
@@ -287,5 +298,30 @@ mod tests {
         let out =
             c.update_with(&p, here, up, Vec3::ZERO, Vec3::ZERO, 0.0, 0.02, &MixerLimits::default());
         assert!((out.velocity_target_ned_m_s.z + 2.0).abs() < 1e-5);
+    }
+
+    #[test]
+    fn a_tilt_limit_below_q_angle_max_holds() {
+        let p = Params::defaults();
+        let far = HorizontalTarget::Position { north_m: 1000.0, east_m: 0.0 };
+        let hold = VerticalTarget::Altitude { down_m: -10.0, max_up_m_s: 2.0, max_down_m_s: 1.0 };
+        let limit = 7.0 * DEG_TO_RAD;
+        let mut c = PositionController::new();
+        let mut out = PositionOutput::default();
+        for _ in 0..500 {
+            let input = PositionInput {
+                h: far,
+                v: hold,
+                pos: Vec3::new(0.0, 0.0, -10.0),
+                vel: Vec3::ZERO,
+                yaw_rad: 0.0,
+                dt_s: 0.02,
+                speed_max_m_s: 0.0,
+                tilt_max_rad: limit,
+            };
+            out = c.update(&p, &input, &MixerLimits::default());
+        }
+        assert!(out.pitch_rad < 0.0 && -out.pitch_rad <= limit + 1e-4, "{out:?}");
+        assert!(-out.pitch_rad > limit - 1e-3, "at the limit: {out:?}");
     }
 }

@@ -3,8 +3,9 @@
 //! EXTENDED_SYS_STATE.vtol_state (MC, TRANSITION_TO_FW, FW, TRANSITION_TO_MC).
 //!
 //! Forward: the front rotors tilt to `Q_TILT_MAX` (the thesis's 20 deg) with the hover and the
-//! cruise controllers both active until the airspeed reaches `AIRSPEED_MIN` ("Transition
-//! airspeed reached"); then they tilt fully forward at `Q_TILT_RATE_DN`, the hover controller
+//! cruise controllers both active until the equivalent airspeed reaches `AIRSPEED_MIN`, never
+//! below 1.2 x stall ([`crate::control::envelope`]; "Transition airspeed reached": lift goes
+//! with dynamic pressure, so the hand-off is an equivalent airspeed); then they tilt fully forward at `Q_TILT_RATE_DN`, the hover controller
 //! fades out by the thesis's weighting, and after `Q_TRANSITION_MS` the transition is done
 //! ("Transition done"). No airspeed within `Q_TRANS_FAIL` s: failed, back to hover.
 //! Back: the cruise throttle is cut, the rotors tilt up at `Q_TILT_RATE_UP`, the hover
@@ -93,15 +94,16 @@ pub fn stopping_distance_m(p: &Params, speed_m_s: &f32) -> f32 {
 /// Back transition's brake as a hover pitch reference (rad, nose up positive): the wanted
 /// deceleration `Q_TRANS_DECEL` (while the speed target is still ramping) plus
 /// `Q_P_VELXY_P` times the speed error along the track, as `atan(a / g)`. Nose-up is limited
-/// to `Q_BCK_PIT_LIM` at AIRSPEED_MIN, scaled by `(AIRSPEED_MIN / V)^2` (the extra wing lift
+/// to `Q_BCK_PIT_LIM` at the stall speed ([`crate::control::envelope::stall_eas_m_s`]), scaled
+/// by `(V_stall / V)^2`, V the equivalent airspeed (the extra wing lift
 /// of a given nose-up goes as V^2: more at speed balloons, as ArduPlane's Q_BCK_PIT_LIM
 /// guards against), never beyond Q_ANGLE_MAX.
 pub fn brake_pitch(p: &Params, along_m_s: &f32, target_m_s: &f32, airspeed_m_s: &f32) -> f32 {
     let ramp = if *target_m_s > 0.0 { p.get(P::Q_TRANS_DECEL) } else { 0.0 };
     let a = ramp + p.get(P::Q_P_VELXY_P) * (*along_m_s - *target_m_s);
-    let vmin = p.get(P::AIRSPEED_MIN);
+    let v_stall = crate::control::envelope::stall_eas_m_s(p);
     let v = airspeed_m_s.max(1.0);
-    let scale = (vmin * vmin) / (v * v);
+    let scale = (v_stall * v_stall) / (v * v);
     let max = p.get(P::Q_ANGLE_MAX).min(p.get(P::Q_BCK_PIT_LIM) * scale) * crate::math::DEG_TO_RAD;
     crate::math::f::atan2f(a, crate::math::GRAVITY_M_S2).clamp(-max, max)
 }
@@ -202,7 +204,7 @@ impl Transition {
         (self.tilt_deg - target_deg).abs() < 1e-3
     }
 
-    /// One step with the estimated airspeed (m/s) over `dt_s`.
+    /// One step with the estimated equivalent airspeed (m/s) over `dt_s`.
     pub fn update(
         &mut self,
         p: &Params,
@@ -224,7 +226,7 @@ impl Transition {
             VtolState::TransitionToFw => match self.timer_s {
                 None => {
                     self.slew(p.get(P::Q_TILT_MAX), rate_dn, dt);
-                    if *airspeed_m_s >= p.get(P::AIRSPEED_MIN) {
+                    if *airspeed_m_s >= crate::control::envelope::min_airspeed_m_s(p) {
                         self.timer_s = Some(0.0);
                         Some(TransitionEvent::AirspeedReached)
                     } else if self.elapsed_s > p.get(P::Q_TRANS_FAIL)
@@ -403,7 +405,7 @@ mod tests {
     #[test]
     fn brake_pitch_is_nose_up_when_too_fast_and_bounded() {
         let p = Params::defaults();
-        let vmin = p.get(P::AIRSPEED_MIN);
+        let vmin = crate::control::envelope::stall_eas_m_s(&p);
         assert!(brake_pitch(&p, &vmin, &vmin, &vmin) > 0.1, "the ramp's deceleration");
         assert_eq!(brake_pitch(&p, &0.0, &0.0, &0.0), 0.0);
         assert!(brake_pitch(&p, &-2.0, &0.0, &2.0) < 0.0, "drifting back: nose down");

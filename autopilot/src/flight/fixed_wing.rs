@@ -240,13 +240,10 @@ impl Vehicle {
         let st = self.fw.transition.state();
         let (vn, ve) = (e.vel_ned_m_s.x, e.vel_ned_m_s.y);
         let pos_ok = e.health.has(Health::HORIZ_POS);
-        let vmin = p.get(P::AIRSPEED_MIN);
-        // Speed along the braking track (the airspeed without a position estimate).
-        let along = if pos_ok {
-            vn * self.fw.brake_dir[0] + ve * self.fw.brake_dir[1]
-        } else {
-            e.airspeed_m_s
-        };
+        let v_stall = crate::control::envelope::stall_eas_m_s(p);
+        // Speed along the braking track (the true airspeed without a position estimate).
+        let along =
+            if pos_ok { vn * self.fw.brake_dir[0] + ve * self.fw.brake_dir[1] } else { e.tas_m_s };
         if self.fw.braking() {
             self.fw.brake_s += dt;
             if w == 0.0 {
@@ -254,7 +251,7 @@ impl Vehicle {
                 self.fw.brake_from_m_s = along.max(0.1);
                 self.fw.brake_s = 0.0;
             }
-            let speed = if pos_ok { f::sqrtf(vn * vn + ve * ve) } else { e.airspeed_m_s };
+            let speed = if pos_ok { f::sqrtf(vn * vn + ve * ve) } else { e.tas_m_s };
             if st == VtolState::Mc && speed < p.get(P::Q_LOIT_SPEED) {
                 self.end_brake();
                 return;
@@ -276,7 +273,7 @@ impl Vehicle {
             let t = NavTarget {
                 lateral: Lateral::Bearing { rad: brg },
                 down_m: self.targets.down_m,
-                airspeed_m_s: p.get(P::AIRSPEED_MIN),
+                airspeed_m_s: crate::control::envelope::min_airspeed_m_s(p),
             };
             let o = self.fw.navigator.update(p, &t, &ni);
             self.fw.throttle = 0.0;
@@ -291,9 +288,9 @@ impl Vehicle {
             let (h_roll, h_pitch) = if self.fw.braking() {
                 let v_ref = transition::brake_speed(p, &self.fw.brake_from_m_s, &self.fw.brake_s);
                 // Without a position the airspeed stands in for the speed; it says nothing at
-                // low speed, so the nose-up stays at its AIRSPEED_MIN limit there (a steeper
+                // low speed, so the nose-up stays at its stall-speed limit there (a steeper
                 // stop would leave the attitude reference an unaided deceleration to misread).
-                let v_brake = if pos_ok { e.airspeed_m_s } else { e.airspeed_m_s.max(vmin) };
+                let v_brake = if pos_ok { e.airspeed_m_s } else { e.airspeed_m_s.max(v_stall) };
                 (0.0, transition::brake_pitch(p, &along, &v_ref, &v_brake))
             } else {
                 (0.0, 0.0)
@@ -312,6 +309,7 @@ impl Vehicle {
                 yaw_rad: e.euler_rad.z,
                 dt_s: dt,
                 speed_max_m_s: 0.0,
+                tilt_max_rad: 0.0,
             };
             let (a_up, _) = self.hover.position.vertical(p, &input, &self.hover.limits);
             let tilt = self.fw.transition.tilt_deg() * DEG_TO_RAD;
