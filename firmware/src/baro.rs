@@ -5,8 +5,10 @@
 
 use crate::clock::{self, Stamp};
 use crate::delay;
+use crate::ftext::Describe;
 use crate::spi::{self, Device};
 use pacflyer_autopilot::flash_str;
+use pacflyer_autopilot::gcs::text::Text;
 use pacflyer_autopilot::sensors::BaroSample;
 use pacflyer_drivers::ms5611::{
     self, cmd, Calibration, Conversion, PressureSum, PromError, Schedule,
@@ -19,13 +21,13 @@ pub enum BaroError {
     NoBus,
 }
 
-impl core::fmt::Display for BaroError {
-    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
-        match self {
-            BaroError::Prom(PromError::Missing) => flash_str!("MS5611 missing").fmt(f),
-            BaroError::Prom(PromError::BadCrc { .. }) => flash_str!("MS5611 PROM CRC bad").fmt(f),
-            BaroError::NoBus => flash_str!("MS5611 missing: no SPI answer").fmt(f),
-        }
+impl Describe for BaroError {
+    fn describe(&self, t: &mut Text) {
+        t.push_flash(match self {
+            BaroError::Prom(PromError::Missing) => flash_str!("MS5611 missing"),
+            BaroError::Prom(PromError::BadCrc { .. }) => flash_str!("MS5611 PROM CRC bad"),
+            BaroError::NoBus => flash_str!("MS5611 missing: no SPI answer"),
+        })
     }
 }
 

@@ -6,6 +6,7 @@
 use crate::analog::Analog;
 use crate::baro::{Baro, BaroError};
 use crate::compass::{Compass, CompassError};
+use crate::ftext::Describe;
 use crate::gps::Gps;
 use crate::idle::Idle;
 use crate::mpu6000::{self, MpuError};
@@ -16,6 +17,7 @@ use avr_device::atmega2560 as pac;
 use core::fmt::{self, Display, Write};
 use pacflyer_autopilot::flash::Decimal;
 use pacflyer_autopilot::flash_str;
+use pacflyer_autopilot::gcs::text::Text;
 use pacflyer_autopilot::mavlink::consts::severity;
 use pacflyer_autopilot::params::ParamId as P;
 use pacflyer_autopilot::sensors::{AirspeedSample, BatterySample};
@@ -71,16 +73,6 @@ pub struct Board {
     servos_deferred: bool,
 }
 
-/// "PreArm: " before a part's fault.
-struct PreArm<'a>(&'a dyn Display);
-
-impl Display for PreArm<'_> {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        pacflyer_autopilot::texts::PREARM.fmt(f)?;
-        self.0.fmt(f)
-    }
-}
-
 impl Board {
     /// Start every driver (the core is built already: the outputs take their pulse ranges
     /// from its parameters). The sensors are set up at the slow SPI clock, in ArduPilot's
@@ -118,7 +110,7 @@ impl Board {
     }
 
     /// The failed parts, each once.
-    fn each_fault(&self, mut f: impl FnMut(&dyn Display)) {
+    fn each_fault(&self, mut f: impl FnMut(&dyn Describe)) {
         if let Err(e) = &self.imu {
             f(e);
         }
@@ -211,7 +203,11 @@ impl Board {
         }
         if !armed && now >= self.fault_text_at {
             self.fault_text_at = Micros(now.0 + FAULT_TEXT_US);
-            self.each_fault(|e| core.send_text_display(severity::CRITICAL, &PreArm(e)));
+            self.each_fault(|e| {
+                let mut t = Text::from_flash(pacflyer_autopilot::texts::PREARM);
+                e.describe(&mut t);
+                core.send_text(severity::CRITICAL, t.as_str());
+            });
         }
     }
 }

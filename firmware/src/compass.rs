@@ -3,9 +3,10 @@
 //! `pacflyer_drivers::hmc5883`.
 
 use crate::clock::Stamp;
-use crate::ftext::Hex;
+use crate::ftext::{push_hex, Describe};
 use crate::twi::{self, TwiError};
-use core::fmt::Write;
+use pacflyer_autopilot::gcs::text::Text;
+
 use pacflyer_autopilot::flash_str;
 use pacflyer_autopilot::sensors::MagSample;
 use pacflyer_autopilot::time::Micros;
@@ -23,23 +24,23 @@ pub enum CompassError {
     WrongId([u8; 3]),
 }
 
-impl core::fmt::Display for CompassError {
-    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+impl Describe for CompassError {
+    fn describe(&self, t: &mut Text) {
         match *self {
             CompassError::Bus(TwiError::Timeout) => {
-                flash_str!("HMC5883L missing: I2C timeout").fmt(f)
+                t.push_flash(flash_str!("HMC5883L missing: I2C timeout"))
             }
             CompassError::Bus(TwiError::Status(s)) => {
-                flash_str!("HMC5883L missing: I2C status ").fmt(f)?;
-                Hex(s).fmt(f)
+                t.push_flash(flash_str!("HMC5883L missing: I2C status "));
+                push_hex(t, s);
             }
             CompassError::WrongId(id) => {
-                flash_str!("HMC5883L wrong ID").fmt(f)?;
+                t.push_flash(flash_str!("HMC5883L wrong ID"));
                 for b in id {
-                    f.write_char(' ')?;
-                    Hex(b).fmt(f)?;
+                    t.push_flash(flash_str!(" "));
+                    push_hex(t, b);
                 }
-                flash_str!(", not H43").fmt(f)
+                t.push_flash(flash_str!(", not H43"));
             }
         }
     }

@@ -2,12 +2,13 @@
 //! reads each sample (200 Hz) and sums it until the main loop takes the sum before a fast-loop
 //! step. Register values and axes: BOARD.md and `pacflyer_drivers::mpu6000`.
 
-use crate::ftext::Hex;
+use crate::ftext::{push_hex, Describe};
 use crate::spi::{self, Device};
 use crate::{critical, delay};
 use avr_device::atmega2560::EXINT;
 use core::cell::UnsafeCell;
 use pacflyer_autopilot::flash_str;
+use pacflyer_autopilot::gcs::text::Text;
 use pacflyer_autopilot::sensors::ImuSample;
 use pacflyer_drivers::mpu6000::{self as mpu, reg, value, ImuSum};
 
@@ -22,18 +23,18 @@ pub enum MpuError {
     WrongId { who_am_i: u8 },
 }
 
-impl core::fmt::Display for MpuError {
-    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+impl Describe for MpuError {
+    fn describe(&self, t: &mut Text) {
         match *self {
-            MpuError::NoBus => flash_str!("MPU6000 missing: no SPI answer").fmt(f),
+            MpuError::NoBus => t.push_flash(flash_str!("MPU6000 missing: no SPI answer")),
             MpuError::NoWake { pwr_mgmt_1 } => {
-                flash_str!("MPU6000 missing: no wake-up, PWR_MGMT_1 ").fmt(f)?;
-                Hex(pwr_mgmt_1).fmt(f)
+                t.push_flash(flash_str!("MPU6000 missing: no wake-up, PWR_MGMT_1 "));
+                push_hex(t, pwr_mgmt_1);
             }
             MpuError::WrongId { who_am_i } => {
-                flash_str!("MPU6000 wrong ID: WHO_AM_I ").fmt(f)?;
-                Hex(who_am_i).fmt(f)?;
-                flash_str!(", not 0x68").fmt(f)
+                t.push_flash(flash_str!("MPU6000 wrong ID: WHO_AM_I "));
+                push_hex(t, who_am_i);
+                t.push_flash(flash_str!(", not 0x68"));
             }
         }
     }
