@@ -310,10 +310,12 @@ def mission_upload(m, items, timeout=30.0):
     raise GcsError("mission upload: no MISSION_ACK")
 
 
-def mission_download(m, timeout=30.0):
-    """MISSION_REQUEST_LIST, then every item by MISSION_REQUEST_INT (with re-requests)."""
+def mission_download(m, timeout=30.0, count_timeout=5.0):
+    """MISSION_REQUEST_LIST, then every item by MISSION_REQUEST_INT (with re-requests).
+    ``count_timeout``: how long to wait for the MISSION_COUNT (longer for a vehicle that runs
+    slower than real time, such as the board simulator)."""
     m.mav.mission_request_list_send(m.target_system, m.target_component, 0)
-    count = wait_msg(m, "MISSION_COUNT", 5).count
+    count = wait_msg(m, "MISSION_COUNT", count_timeout).count
     items = []
     deadline = time.time() + timeout
     for seq in range(count):
