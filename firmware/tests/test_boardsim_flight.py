@@ -282,7 +282,7 @@ def test_rudder_arming_throttle_climb_and_rc_loss_lands(flight, rc):
     assert f.mode() == QHOVER
     rc.sticks(throttle=1900)
     # Full-stick climb Q_PILOT_SPD_UP 2.5 m/s; 1900 us is 79 % of it, 2 m/s: 3 s to 6 m.
-    f.wait("climb to 6 m by throttle stick", lambda: f.rel_alt_m() > 6.0, 8.0)
+    climb_s = f.wait("climb to 6 m by throttle stick", lambda: f.rel_alt_m() > 6.0, 8.0)
     rc.sticks(throttle=1500)
     f.fly_for(1.5)  # the climb stops
     held = f.rel_alt_m()
@@ -298,9 +298,12 @@ def test_rudder_arming_throttle_climb_and_rc_loss_lands(flight, rc):
     # 0.2 s timeouts come before the core's clock starts on its own RC timeout: the core
     # counts from the last frame it got).
     f.wait("QLAND on RC loss", lambda: f.mode() == QLAND, 8.0)
+    qland_s = (f.t_ms - lost_at) * 1e-3
     assert any(t == "RC failsafe: QLAND" for _, t in f.texts), f.texts
-    assert (f.t_ms - lost_at) * 1e-3 >= 5.0, "failsafe action before FS_LONG_TIMEOUT"
+    assert qland_s >= 5.0, "failsafe action before FS_LONG_TIMEOUT"
     top = f.rel_alt_m()
     # QLAND from about 7 m: 1 m at 1.5 m/s, 6 m at 0.5 m/s, LAND_DET_TIME 1.5 s: about 15 s.
-    f.wait("landed and disarmed after RC loss", lambda: not f.armed(), 25.0)
+    land_s = f.wait("landed and disarmed after RC loss", lambda: not f.armed(), 25.0)
     assert abs(f.rel_alt_m()) < 1.0 and top > 5.0, (top, f.rel_alt_m())
+    print(f"armed {took:.1f} s after the rudder, 6 m in {climb_s:.1f} s, hold {worst['alt']:.2f} m, "
+          f"QLAND {qland_s:.1f} s after the transmitter went off, landed from {top:.1f} m in {land_s:.1f} s")
