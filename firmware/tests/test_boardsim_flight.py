@@ -216,7 +216,8 @@ def test_guided_takeoff_hold_and_land(flight):
     end = f.last["GLOBAL_POSITION_INT"]
     assert abs(f.rel_alt_m()) < 1.0, f.rel_alt_m()
     assert distance_m(start, end) < 3.0, distance_m(start, end)
-    assert any("Land" in t or "land" in t for _, t in f.texts), f.texts
+    said = [t for _, t in f.texts]
+    assert "Land complete" in said and "Disarming: landed" in said, said
     print(f"landed in {took:.1f} s, {distance_m(start, end):.2f} m from take-off; hover: {worst}")
 
 
@@ -305,5 +306,6 @@ def test_rudder_arming_throttle_climb_and_rc_loss_lands(flight, rc):
     # QLAND from about 7 m: 1 m at 1.5 m/s, 6 m at 0.5 m/s, LAND_DET_TIME 1.5 s: about 15 s.
     land_s = f.wait("landed and disarmed after RC loss", lambda: not f.armed(), 25.0)
     assert abs(f.rel_alt_m()) < 1.0 and top > 5.0, (top, f.rel_alt_m())
+    assert "Disarming: landed" in [t for _, t in f.texts], f.texts
     print(f"armed {took:.1f} s after the rudder, 6 m in {climb_s:.1f} s, hold {worst['alt']:.2f} m, "
           f"QLAND {qland_s:.1f} s after the transmitter went off, landed from {top:.1f} m in {land_s:.1f} s")
