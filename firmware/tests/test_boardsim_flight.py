@@ -72,6 +72,13 @@ class Flight:
                     self.texts.append((self.t_ms, msg.text))
             msg = self.m.recv_match(blocking=False)
 
+    def sync(self):
+        """Wait for the firmware's clock (the first message with a time_boot_ms)."""
+        wall_end = time.monotonic() + 30.0
+        while self.t_ms == 0:
+            assert time.monotonic() < wall_end, f"no time_boot_ms from the firmware\n{self.board.output()[-3000:]}"
+            self.pump()
+
     @property
     def t_s(self):
         return self.t_ms * 1e-3
@@ -91,6 +98,7 @@ class Flight:
         """Pump until ``cond()`` holds; fail if the firmware's clock passes ``within_s``
         simulated seconds from now first (the flight's bound). ``each`` is called after every
         pump (to record worst errors). Returns the simulated seconds it took."""
+        self.sync()
         t0 = self.t_ms
         wall_end = time.monotonic() + within_s / MIN_SPEED + 30.0
         while True:
@@ -108,6 +116,7 @@ class Flight:
 
     def fly_for(self, sim_s, each=None):
         """Follow the flight for ``sim_s`` simulated seconds."""
+        self.sync()
         end = self.t_ms + sim_s * 1000
         self.wait(f"{sim_s} s of flight", lambda: self.t_ms >= end, sim_s + 1.0, each)
 
@@ -171,7 +180,8 @@ def test_mission_upload_read_back_and_kept_in_the_eeprom(boardsim_exe, firmware_
         got = gcslib.mission_download(b.mav, timeout=120.0, count_timeout=30.0)
         # Item 0 is home (the vehicle's own, as on ArduPilot); the rest comes back as sent.
         assert [i.key() for i in got[1:]] == [i.key() for i in items[1:]]
-        time.sleep(3.0)  # the EEPROM image is written through every simulated second
+        # The simulator writes the EEPROM image through every simulated second.
+        Flight(b).fly_for(2.0)
     restarted = BoardSim(boardsim_exe, firmware_elf, tmp_path, wipe=False)
     with booted(restarted, FIRST_HEARTBEAT_S, from_autopilot) as b:
         b.mav.target_system, b.mav.target_component = b.target
