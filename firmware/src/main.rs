@@ -95,8 +95,8 @@ fn iterate(core: &mut Core, link: &mut UartLink, board: &mut Board) {
         step(core, board, now);
     }
     link.transmit(|buf| shell::next_frame(core, buf));
-    // A frame still waiting for ring space needs no wake-up of its own: each byte the UART
-    // sends raises an interrupt, which ends the sleep.
+    // A frame still waiting for ring space needs no wake-up of its own: the next step (at most
+    // 10 ms on) refills the 64-byte ring before its 11 ms of line time run out.
     board.idle.sleep_until(shell::next_deadline(core, clock::now()));
 }
 

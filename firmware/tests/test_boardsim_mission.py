@@ -7,7 +7,6 @@ serves every test here.
 Run: python3 -m pytest firmware/tests/test_boardsim_mission.py (needs libsimavr-dev:
 tests/setup.sh).
 """
-import os
 import pathlib
 import re
 import subprocess
@@ -48,7 +47,7 @@ def hover_box_flight(boardsim_exe, firmware_elf):  # noqa: F811 (fixture argumen
 
 
 def test_hover_box_mission_flies_to_the_landing_on_the_board(hover_box_flight):
-    out, table = hover_box_flight
+    out, _ = hover_box_flight
     m = SUMMARY_RE.search(out)
     assert m is not None, out[-4000:]
     assert m["result"] == "SUCCESS", out[-4000:]
