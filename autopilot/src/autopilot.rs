@@ -124,6 +124,8 @@ impl<S: Storage> Autopilot<S> {
         self.vehicle.estimator_input().handle_airspeed(now, s, &self.params);
     }
 
+    /// A receiver frame (the board's PPM decoder, the SITL's simulated receiver); a ground
+    /// station's overrides arrive through the ground link and are merged over it per channel.
     pub fn handle_rc(&mut self, now: Micros, rc: &RcInput) {
         self.vehicle.handle_rc(now, rc, &self.params);
     }

@@ -147,6 +147,14 @@ param_table! {
     Q_LAND_FINAL_ALT: 6.0, 0.5, 50.0, "m", "Height above home where QLAND slows to Q_LAND_SPEED";
     Q_THR_MID: 0.5, 0.2, 0.8, "", "Throttle stick that gives hover thrust in QSTABILIZE";
     RC_DEADZONE: 0.05, 0.0, 0.3, "", "Stick dead zone about centre, fraction of half travel";
+    RC_OVERRIDE_TIME: 3.0, -1.0, 120.0, "s", "A ground station's RC override lapses this long after it was last set: 0 ignores overrides, -1 never lapses (ArduPilot, default 3)";
+    FLTMODE_CH: 8.0, 0.0, 16.0, "", "RC channel of the flight-mode switch, 0 none (ArduPlane default 8)";
+    FLTMODE1: 11.0, 0.0, 25.0, "", "Mode of switch position 1 (up to 1230 us), ArduPlane number (ArduPlane default 11 RTL)";
+    FLTMODE2: 11.0, 0.0, 25.0, "", "Mode of switch position 2 (1231-1360 us) (ArduPlane default 11 RTL)";
+    FLTMODE3: 5.0, 0.0, 25.0, "", "Mode of switch position 3 (1361-1490 us) (ArduPlane default 5 FBWA)";
+    FLTMODE4: 5.0, 0.0, 25.0, "", "Mode of switch position 4 (1491-1620 us) (ArduPlane default 5 FBWA)";
+    FLTMODE5: 0.0, 0.0, 25.0, "", "Mode of switch position 5 (1621-1749 us) (ArduPlane default 0 MANUAL)";
+    FLTMODE6: 0.0, 0.0, 25.0, "", "Mode of switch position 6 (1750 us and up) (ArduPlane default 0 MANUAL)";
 
     // --- Estimation ---
     AHRS_RP_P: 0.3, 0.01, 5.0, "1/s", "Attitude filter: accelerometer correction gain (Mahony kp)";

@@ -16,7 +16,7 @@ use pacflyer_autopilot::mavlink::messages::*;
 use pacflyer_autopilot::mission::MissionStore;
 use pacflyer_autopilot::modes::FlightMode;
 use pacflyer_autopilot::params::{def, ParamError, ParamId, Params, COUNT};
-use pacflyer_autopilot::sensors::RcInput;
+use pacflyer_autopilot::sensors::{RcInput, RcOverride};
 use pacflyer_autopilot::storage::RamStorage;
 use pacflyer_autopilot::time::Micros;
 use pacflyer_testkit::payloads;
@@ -28,7 +28,7 @@ struct FakeHost {
     telemetry: Telemetry,
     commands: Vec<VehicleCommand>,
     refuse: Option<Refusal>,
-    rc: Vec<RcInput>,
+    rc: Vec<RcOverride>,
     texts: Vec<(u8, FlashStr)>,
     mission_changes: usize,
     saved: Vec<usize>,
@@ -79,9 +79,17 @@ impl GcsHost for FakeHost {
         self.commands.push(c);
         Ok(())
     }
-    fn handle_rc(&mut self, _now: Micros, rc: &RcInput) {
-        self.rc.push(*rc);
-        self.telemetry.rc = Some(*rc);
+    fn handle_rc_override(&mut self, _now: Micros, o: &RcOverride) {
+        self.rc.push(*o);
+        // The set channels as the RC input the telemetry reports (no receiver here).
+        let mut rc = RcInput::default();
+        for (i, &v) in o.channels_us.iter().enumerate() {
+            if v != RcOverride::KEEP && v != RcOverride::RELEASE {
+                rc.channels_us[i] = v;
+                rc.count = i as u8 + 1;
+            }
+        }
+        self.telemetry.rc = Some(rc);
     }
     fn telemetry(&self, _now: Micros, out: &mut Telemetry) {
         *out = self.telemetry;
@@ -485,35 +493,48 @@ fn command_int_reposition_uses_its_frame() {
 
 #[test]
 fn rc_override_and_manual_control_reach_the_vehicle() {
+    const K: u16 = RcOverride::KEEP;
+    const R: u16 = RcOverride::RELEASE;
     let mut st = station();
     st.send(MavMessage::RC_CHANNELS_OVERRIDE(RC_CHANNELS_OVERRIDE_DATA {
         chan1_raw: 1600,
         chan2_raw: 1400,
         chan3_raw: 1100,
-        chan4_raw: 1500,
+        chan4_raw: u16::MAX,
         chan5_raw: 0,
         chan6_raw: 1900,
+        chan7_raw: 0,
+        chan8_raw: 0,
+        chan9_raw: 0,
+        chan10_raw: u16::MAX - 1,
+        chan11_raw: 1200,
+        chan12_raw: u16::MAX,
         target_system: 1,
         target_component: 1,
         ..RC_CHANNELS_OVERRIDE_DATA::DEFAULT
     }));
-    let rc = st.target.host.rc.last().copied().unwrap();
-    assert_eq!(&rc.channels_us[..6], &[1600, 1400, 1100, 1500, 0, 1900]);
-    assert_eq!(rc.count, 6);
+    // Channels 1-8: 0 releases, UINT16_MAX keeps; 9-16: 0 and UINT16_MAX keep,
+    // UINT16_MAX-1 releases (common.xml).
+    let o = st.target.host.rc.last().copied().unwrap();
+    assert_eq!(&o.channels_us[..12], &[1600, 1400, 1100, K, R, 1900, R, R, K, R, 1200, K]);
+    assert_eq!(&o.channels_us[12..], &[K; 4]);
     st.send(MavMessage::MANUAL_CONTROL(MANUAL_CONTROL_DATA {
         x: 1000,
         y: -1000,
         z: 500,
-        r: 0,
+        r: i16::MAX,
         target: 1,
         ..MANUAL_CONTROL_DATA::DEFAULT
     }));
-    let rc = st.target.host.rc.last().copied().unwrap();
-    assert_eq!(&rc.channels_us[..4], &[1000, 1000, 1500, 1500]);
-    // RC_CHANNELS reports what arrived.
+    // x forward = pitch down = low pulse; z 0..1000 over the throttle's range; an unused
+    // axis (INT16_MAX) releases its channel; channels 5-16 untouched.
+    let o = st.target.host.rc.last().copied().unwrap();
+    assert_eq!(&o.channels_us[..4], &[1000, 1000, 1500, R]);
+    assert_eq!(&o.channels_us[4..], &[K; 12]);
+    // RC_CHANNELS reports what the vehicle says its input is.
     let msgs = st.run(1100);
     assert!(msgs.iter().any(|m| matches!(m, MavMessage::RC_CHANNELS(c)
-        if c.chancount == 4 && c.chan3_raw == 1500)));
+        if c.chancount == 3 && c.chan3_raw == 1500)));
 }
 
 #[test]

@@ -52,7 +52,7 @@ use crate::params::{ParamId as P, Params};
 use crate::texts;
 use crate::types::actuators::ActuatorCommands;
 use crate::types::modes::FlightMode;
-use crate::types::sensors::RcInput;
+use crate::types::sensors::{RcInput, RcOverride};
 use crate::types::time::Micros;
 use events::EventQueue;
 use fixed_wing::FwStack;
@@ -234,8 +234,29 @@ impl Vehicle {
 
     // ----- inputs -----
 
+    /// A receiver frame (the board's PPM, the SITL's simulated receiver).
     pub fn handle_rc(&mut self, now: Micros, rc: &RcInput, p: &Params) {
-        self.rc.handle(now, rc, p);
+        let moved = self.rc.handle(now, rc, p);
+        self.mode_switch_moved(now, moved, p);
+    }
+
+    /// A ground station's RC override (RC_CHANNELS_OVERRIDE, MANUAL_CONTROL).
+    pub fn handle_rc_override(&mut self, now: Micros, o: &RcOverride, p: &Params) {
+        let moved = self.rc.handle_override(now, o, p);
+        self.mode_switch_moved(now, moved, p);
+    }
+
+    /// The flight-mode switch moved to `position` (0-5): FLTMODE1-6's mode, through the
+    /// same checks as a ground station's request. A refused or unknown mode leaves the mode
+    /// as it is (the HEARTBEAT shows it).
+    fn mode_switch_moved(&mut self, now: Micros, position: Option<u8>, p: &Params) {
+        const FLTMODE: [P; 6] =
+            [P::FLTMODE1, P::FLTMODE2, P::FLTMODE3, P::FLTMODE4, P::FLTMODE5, P::FLTMODE6];
+        let Some(pos) = position else { return };
+        let number = p.get(FLTMODE[pos as usize % 6]) as u32;
+        if let Some(mode) = FlightMode::from_number(number) {
+            let _ = self.request_mode(now, mode);
+        }
     }
 
     /// The estimator, to hand it sensor samples (the `Autopilot`'s `handle_*` only).

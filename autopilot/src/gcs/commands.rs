@@ -11,7 +11,7 @@ use crate::mavlink::messages::{
     SET_MODE_DATA,
 };
 use crate::types::modes::FlightMode;
-use crate::types::sensors::RcInput;
+use crate::types::sensors::RcOverride;
 use crate::types::time::Micros;
 
 use super::host::{GcsHost, Position, VehicleCommand};
@@ -331,10 +331,10 @@ impl Gcs {
     }
 }
 
-/// RC_CHANNELS_OVERRIDE as RC input. 0 and UINT16_MAX mean "not overridden" (channels 1-8)
-/// or "ignore" (9-18); such channels are reported as 0 us, and `count` covers the channels
-/// up to the last overridden one.
-pub fn rc_from_override(m: &RC_CHANNELS_OVERRIDE_DATA) -> RcInput {
+/// RC_CHANNELS_OVERRIDE as an override, with common.xml's meanings, which differ between the
+/// two groups: channels 1-8 UINT16_MAX keep, 0 release; channels 9-18 0 and UINT16_MAX keep,
+/// UINT16_MAX-1 release. Channels 17 and 18 are not read (the core has 16).
+pub fn rc_from_override(m: &RC_CHANNELS_OVERRIDE_DATA) -> RcOverride {
     let raw = [
         m.chan1_raw,
         m.chan2_raw,
@@ -353,32 +353,38 @@ pub fn rc_from_override(m: &RC_CHANNELS_OVERRIDE_DATA) -> RcInput {
         m.chan15_raw,
         m.chan16_raw,
     ];
-    let mut rc = RcInput::default();
-    for (i, &v) in raw.iter().enumerate() {
-        if v != 0 && v != u16::MAX {
-            rc.channels_us[i] = v;
-            rc.count = i as u8 + 1;
-        }
+    let mut o = RcOverride::NONE;
+    for (i, (&v, slot)) in raw.iter().zip(o.channels_us.iter_mut()).enumerate() {
+        *slot = match (i < 8, v) {
+            (_, u16::MAX) => RcOverride::KEEP,
+            (true, 0) => RcOverride::RELEASE,
+            (false, 0) => RcOverride::KEEP,
+            (false, 0xFFFE) => RcOverride::RELEASE,
+            (_, v) => v,
+        };
     }
-    rc
+    o
 }
 
-/// MANUAL_CONTROL as RC input on ArduPilot's default mapping: x pitch (ch 2, forward =
-/// nose down = low pulse), y roll (ch 1), z throttle 0..1000 (ch 3), r yaw (ch 4); each axis
-/// -1000..1000 maps to 1000..2000 us. Out-of-range axes are clamped (INT16_MAX: axis unused,
-/// reported centred, throttle low).
-pub fn rc_from_manual(m: &MANUAL_CONTROL_DATA) -> RcInput {
-    let axis = |v: i16| -> u16 {
+/// MANUAL_CONTROL as an override of channels 1-4, as ArduPlane maps it
+/// (`GCS_MAVLINK_Plane::handle_manual_control_axes`): y roll (ch 1) and r yaw (ch 4) -1000..1000
+/// to 1000..2000 us, x pitch (ch 2) reversed (stick forward = nose down = low pulse), z throttle
+/// (ch 3) 0..1000 to 1000..2000 us; the pulse range is the fixed 1000..2000 us (no RCn_MIN/MAX).
+/// An axis at INT16_MAX (unused) releases its channel to the receiver, as ArduPilot's
+/// override value 0. Axes beyond their range are clamped to it (ArduPilot passes them on).
+pub fn rc_from_manual(m: &MANUAL_CONTROL_DATA) -> RcOverride {
+    // ArduPilot's `manual_override`: min + (max - min) * (value + offset) / scaler.
+    let axis = |v: i16, reversed: bool, offset: i32, scaler: i32, lowest: i32| -> u16 {
         if v == i16::MAX {
-            return 1500;
+            return RcOverride::RELEASE;
         }
-        (1500 + (v.clamp(-1000, 1000) as i32) / 2) as u16
+        let v = if reversed { -(v as i32) } else { v as i32 }.clamp(lowest, 1000);
+        (1000 + 1000 * (v + offset) / scaler) as u16
     };
-    let throttle = if m.z == i16::MAX { 1000 } else { 1000 + m.z.clamp(0, 1000) as u16 };
-    let mut rc = RcInput { count: 4, ..Default::default() };
-    rc.channels_us[0] = axis(m.y);
-    rc.channels_us[1] = 3000 - axis(m.x);
-    rc.channels_us[2] = throttle;
-    rc.channels_us[3] = axis(m.r);
-    rc
+    let mut o = RcOverride::NONE;
+    o.channels_us[0] = axis(m.y, false, 1000, 2000, -1000);
+    o.channels_us[1] = axis(m.x, true, 1000, 2000, -1000);
+    o.channels_us[2] = axis(m.z, false, 0, 1000, 0);
+    o.channels_us[3] = axis(m.r, false, 1000, 2000, -1000);
+    o
 }

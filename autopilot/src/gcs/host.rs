@@ -10,7 +10,7 @@ use crate::flash::FlashStr;
 use crate::mission::Mission;
 use crate::params::{ParamError, Params};
 use crate::types::modes::FlightMode;
-use crate::types::sensors::RcInput;
+use crate::types::sensors::{RcInput, RcOverride};
 use crate::types::time::Micros;
 
 use super::text::Text;
@@ -247,8 +247,8 @@ pub trait GcsHost {
     fn set_param(&mut self, now: Micros, index: usize, value: f32) -> Result<(), SetParamError>;
     /// Carry out a ground command; `Err` says which COMMAND_ACK result and why.
     fn command(&mut self, now: Micros, cmd: VehicleCommand) -> Result<(), Refusal>;
-    /// Pilot input from RC_CHANNELS_OVERRIDE / MANUAL_CONTROL.
-    fn handle_rc(&mut self, now: Micros, rc: &RcInput);
+    /// Pilot input from RC_CHANNELS_OVERRIDE / MANUAL_CONTROL, over the receiver's channels.
+    fn handle_rc_override(&mut self, now: Micros, o: &RcOverride);
     /// A snapshot for the telemetry streams, written into `out` (an out-parameter: on the AVR
     /// a returned 200-byte value costs another copy on the stack).
     fn telemetry(&self, now: Micros, out: &mut Telemetry);

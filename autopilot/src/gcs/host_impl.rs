@@ -12,7 +12,7 @@ use crate::mission::{Mission, MissionStore};
 use crate::params::{Params, COUNT};
 use crate::storage::Storage;
 use crate::texts;
-use crate::types::sensors::{GpsFixType, RcInput};
+use crate::types::sensors::{GpsFixType, RcOverride};
 use crate::types::time::Micros;
 
 use super::host::{
@@ -226,8 +226,8 @@ impl<S: Storage> GcsHost for CoreHost<'_, S> {
         }
     }
 
-    fn handle_rc(&mut self, now: Micros, rc: &RcInput) {
-        self.vehicle.handle_rc(now, rc, self.params);
+    fn handle_rc_override(&mut self, now: Micros, o: &RcOverride) {
+        self.vehicle.handle_rc_override(now, o, self.params);
     }
 
     fn telemetry(&self, now: Micros, out: &mut Telemetry) {

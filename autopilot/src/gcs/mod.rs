@@ -261,10 +261,10 @@ impl Gcs {
                 );
             }
             M::RC_CHANNELS_OVERRIDE(m) if self.for_us(m.target_system, m.target_component) => {
-                host.handle_rc(now, &commands::rc_from_override(m));
+                host.handle_rc_override(now, &commands::rc_from_override(m));
             }
             M::MANUAL_CONTROL(m) if self.for_us(m.target, 0) => {
-                host.handle_rc(now, &commands::rc_from_manual(m));
+                host.handle_rc_override(now, &commands::rc_from_manual(m));
             }
             _ => self.handle_mission_message(now, link, from, msg, host),
         }

@@ -61,6 +61,23 @@ pub struct RcInput {
     pub count: u8,
 }
 
+/// A ground station's RC override (RC_CHANNELS_OVERRIDE, MANUAL_CONTROL) with one meaning per
+/// channel, whatever the message's own encoding: a pulse width in microseconds, [`Self::RELEASE`]
+/// (the channel goes back to the receiver) or [`Self::KEEP`] (the channel's override, or its
+/// absence, stays as it is). Channels 17 and 18 of RC_CHANNELS_OVERRIDE have no slot: the
+/// core reads 16 channels, as [`RcInput`] carries.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct RcOverride {
+    pub channels_us: [u16; 16],
+}
+
+impl RcOverride {
+    pub const RELEASE: u16 = 0;
+    pub const KEEP: u16 = u16::MAX;
+    /// Every channel kept: a message that changes nothing.
+    pub const NONE: RcOverride = RcOverride { channels_us: [Self::KEEP; 16] };
+}
+
 /// Cells a [`BatterySample`] can carry (6S packs; BATTERY_STATUS has room for 10).
 pub const BATTERY_MAX_CELLS: usize = 6;
 
