@@ -222,6 +222,11 @@ where
         vehicle_sysid: sysid,
     };
     let mut shell = Shell::new(core, ground, link_rx, Micros(first_t), settings);
+    if cli.no_rc {
+        tracing::info!("no RC receiver (--no-rc): RC loss from boot");
+    } else {
+        shell.receiver = Some(crate::rc_receiver::SimReceiver::bind(cli.rc_udp));
+    }
     shell.push_plant_msgs(msgs);
     if let Some(path) = &tlog_path {
         match TlogWriter::create(path, n_links) {

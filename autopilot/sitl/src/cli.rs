@@ -85,6 +85,16 @@ pub struct Cli {
     #[arg(long, value_name = "PATH")]
     pub plant_exe: Option<PathBuf>,
 
+    /// UDP input of the simulated RC receiver (ArduPilot SITL's): datagrams of 8 or 16
+    /// little-endian u16 pulse widths in microseconds, 0 = channel unchanged.
+    #[arg(long, default_value = "127.0.0.1:5501", value_name = "ADDR")]
+    pub rc_udp: SocketAddr,
+
+    /// No RC receiver at all: RC loss from boot (ArduPilot's SIM_RC_FAIL 1); ground-station
+    /// overrides are then the only RC input.
+    #[arg(long)]
+    pub no_rc: bool,
+
     /// Seconds without an answer from the plant before it is declared lost.
     #[arg(long, default_value_t = 2.0, value_name = "S")]
     pub plant_timeout: f64,

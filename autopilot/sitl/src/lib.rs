@@ -11,6 +11,7 @@
 //! - [`app`]: start-up and shut-down; [`run`]: the control loop.
 //! - [`plant_child`], [`plant_link`], [`hil`]: the plant process and its messages.
 //! - [`links`], [`framing`]: ground-link sockets and frame boundaries.
+//! - [`rc_receiver`]: the simulated RC receiver and its UDP input.
 //! - [`tlog`], [`storage_file`], [`stats`]: logs, the "EEPROM" file, loop statistics.
 //! - [`mission_file`], [`mission_runner`]: `.plan` / `QGC WPL 110` files and the unattended flight.
 
@@ -28,6 +29,7 @@ mod mission_runner_tests;
 pub mod plant_child;
 pub mod plant_link;
 pub mod process;
+pub mod rc_receiver;
 pub mod run;
 #[cfg(test)]
 mod run_tests;

@@ -123,6 +123,8 @@ pub struct Shell<C: SitlCore> {
     pub truth: Option<Truth>,
     /// Horizontal distance flown according to the truth, metres.
     pub path_m: f64,
+    /// The simulated RC receiver (`None`: `--no-rc`, or a board whose RC is its own).
+    pub receiver: Option<crate::rc_receiver::SimReceiver>,
     frame_buf: Vec<u8>,
     plant_msgs: Vec<(u64, PlantMsg)>,
     budget: u32,
@@ -150,6 +152,7 @@ impl<C: SitlCore> Shell<C> {
             stats: LoopStats::new(now.0),
             truth: None,
             path_m: 0.0,
+            receiver: None,
             frame_buf: vec![0u8; frame::MIN_SERIALIZE_BUF.max(frame::MAX_FRAME_LEN)],
             plant_msgs: Vec::new(),
             budget: LINK_BUDGET_EVENTS,
@@ -174,6 +177,7 @@ impl<C: SitlCore> Shell<C> {
                 PlantMsg::Sensors(s) => {
                     self.now = t;
                     self.core.handle_sensors(t, &s);
+                    self.feed_receiver();
                     stepped = true;
                 }
                 PlantMsg::Gps(fix) => self.core.handle_gps(t, &fix),
@@ -189,6 +193,13 @@ impl<C: SitlCore> Shell<C> {
             }
         }
         stepped
+    }
+
+    /// The receiver's frame, when one is due.
+    fn feed_receiver(&mut self) {
+        if let Some(rc) = self.receiver.as_mut().and_then(|r| r.poll(self.now.0)) {
+            self.core.handle_rc(self.now, &rc);
+        }
     }
 
     fn has_budget(&self) -> bool {
@@ -453,6 +464,7 @@ impl<C: SitlCore> Shell<C> {
             }
             let t = sim0.plus_us((wall0.elapsed().as_secs_f64() * factor * 1e6) as u64);
             self.now = t.max(self.now);
+            self.feed_receiver();
             self.core.update(self.now);
             self.flush();
             if self.settings.duration_us.is_some_and(|d| self.now.0 >= d) {

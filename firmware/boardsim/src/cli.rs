@@ -68,7 +68,8 @@ impl BoardCli {
     /// state directory and storage file resolved under this program's name), the telemetry
     /// TCP servers as the only ground links, and the plant stepped at `--plant-rate`.
     pub fn shell_cli(&self) -> Result<ShellCli, clap::Error> {
-        let mut shell = ShellCli::try_parse_from([PROGRAM, "--no-default-links"])?;
+        // The board's RC is its own (the 32U2's PPM from --rc-udp), not the SITL's receiver.
+        let mut shell = ShellCli::try_parse_from([PROGRAM, "--no-default-links", "--no-rc"])?;
         let mut plant_args = vec![OsString::from(format!("--rate={}", self.plant_rate))];
         plant_args.extend(self.flight.plant_args.iter().cloned());
         shell.flight = FlightArgs {
