@@ -4,6 +4,7 @@ import os
 import re
 import signal
 import socket
+import struct
 import subprocess
 import time
 from pathlib import Path
@@ -47,13 +48,16 @@ class Sitl:
     and the mission."""
 
     def __init__(self, state_dir, speedup="4", udp=None, tcp=None, extra=(), mavsdk_port=None,
-                 tlog=True):
+                 tlog=True, rc=True):
         self.state_dir = Path(state_dir)
         self.state_dir.mkdir(parents=True, exist_ok=True)
         self.speedup = speedup
         self.udp = udp or free_port()
         self.tcp = tcp or free_port(socket.SOCK_STREAM)
         self.mavsdk_port = mavsdk_port
+        # The simulated receiver's UDP input on a free port (two SITLs cannot share 5501);
+        # rc=False: no receiver (--no-rc).
+        self.rc = free_port() if rc else None
         self.extra = list(extra)
         self.proc = None
         self.log_path = self.state_dir / "sitl.log"
@@ -67,7 +71,15 @@ class Sitl:
         a += ["--tlog", str(self.tlog)] if self.tlog else ["--no-tlog"]
         if self.mavsdk_port:
             a += ["--udp-out", f"127.0.0.1:{self.mavsdk_port}"]
+        a += ["--rc-udp", f"127.0.0.1:{self.rc}"] if self.rc else ["--no-rc"]
         return a + self.extra
+
+    def send_rc(self, channels_us):
+        """One datagram to the simulated receiver (ArduPilot SITL's format: 8 or 16
+        little-endian u16 pulse widths, 0 = channel unchanged); the receiver holds them."""
+        assert len(channels_us) in (8, 16)
+        with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as s:
+            s.sendto(struct.pack(f"<{len(channels_us)}H", *channels_us), ("127.0.0.1", self.rc))
 
     def start(self):
         assert self.proc is None or self.proc.poll() is not None, "already running"

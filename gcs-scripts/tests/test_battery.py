@@ -59,6 +59,8 @@ def test_battery_reported_arming_check_and_low_battery_failsafe(sitl):
     gcslib.param_set(m, "BATT_LOW_VOLT", 14.0)
     gcslib.param_set(m, "BATT_LOW_TIMER", 2.0)
     gcslib.arm(m)
+    # The throttle stick centred on the simulated receiver: QLOITER holds after the take-off.
+    sitl.send_rc([0, 0, 1500, 0, 0, 0, 0, 0])
     r = gcslib.command(m, mavlink.MAV_CMD_NAV_VTOL_TAKEOFF, [0, 0, 0, math.nan, 0, 0, 10])
     assert r == mavlink.MAV_RESULT_ACCEPTED
     gcslib.wait_msg(m, "GLOBAL_POSITION_INT", 60, cond=lambda g: g.relative_alt > 8_000)

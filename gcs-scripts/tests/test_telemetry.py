@@ -1,7 +1,7 @@
 """The telemetry ground stations read (docs/platform.md) from the real SITL, decoded by pymavlink:
 every message arrives with plausible content, HOME_POSITION follows a DO_SET_HOME at once,
-SYSTEM_TIME carries the unix time, SYS_STATUS the loop load, RC_CHANNELS follows
-RC_CHANNELS_OVERRIDE and the loss of that input is detected."""
+SYSTEM_TIME carries the unix time, SYS_STATUS the loop load, RC_CHANNELS shows the simulated
+receiver with RC_CHANNELS_OVERRIDE over it until the override lapses (RC loss: test_rc.py)."""
 
 import time
 
@@ -57,18 +57,19 @@ def test_every_message_of_the_set_arrives_with_sane_content(sitl):
     h = gcslib.wait_msg(m, "HOME_POSITION", 2)
     assert abs(h.latitude - g.lat) < 2000 and abs(h.longitude - g.lon) < 2000
 
-    # RC_CHANNELS once RC is seen; RSSI unknown (255) with override input.
+    # RC_CHANNELS from the simulated receiver (ArduPilot SITL's idle channels); RSSI unknown
+    # (255). An override of channel 5 shows over the receiver and lapses after
+    # RC_OVERRIDE_TIME (3 s simulated): the receiver's channel 5 again, and no RC loss.
+    rc = gcslib.wait_msg(m, "RC_CHANNELS", 10)
+    assert rc.chancount == 8 and rc.rssi == 255
+    assert (rc.chan3_raw, rc.chan5_raw, rc.chan8_raw) == (1000, 1800, 1800)
     m.mav.rc_channels_override_send(m.target_system, m.target_component,
-                                    1500, 1500, 1000, 1500, 1800, 0, 0, 0)
-    rc = gcslib.wait_msg(m, "RC_CHANNELS", 10, cond=lambda c: c.chan5_raw == 1800)
-    assert rc.chancount == 5 and rc.rssi == 255 and rc.chan3_raw == 1000
-    # Loss of RC is detected: the override stops, the RC receiver turns unhealthy
-    # (FS_SHORT_TIMEOUT, 1.5 s simulated).
+                                    0, 0, 0, 0, 1200, 0, 0, 0)
+    gcslib.wait_msg(m, "RC_CHANNELS", 10, cond=lambda c: c.chan5_raw == 1200)
+    gcslib.wait_msg(m, "RC_CHANNELS", 10, cond=lambda c: c.chan5_raw == 1800)
     rc_bit = mavlink.MAV_SYS_STATUS_SENSOR_RC_RECEIVER
-    gcslib.wait_msg(m, "SYS_STATUS", 5, cond=lambda x: x.onboard_control_sensors_health & rc_bit)
-    lost = gcslib.wait_msg(m, "SYS_STATUS", 10,
-                           cond=lambda x: not x.onboard_control_sensors_health & rc_bit)
-    assert lost.onboard_control_sensors_present & rc_bit
+    s = gcslib.wait_msg(m, "SYS_STATUS", 5)
+    assert s.onboard_control_sensors_health & rc_bit
 
     # AUTOPILOT_VERSION by request; GET_MESSAGE_INTERVAL answered by MESSAGE_INTERVAL.
     assert gcslib.command(m, mavlink.MAV_CMD_REQUEST_AUTOPILOT_CAPABILITIES, [1]) == \

@@ -40,7 +40,7 @@ def states_become(child, want, wall_s=3.0):
 @pytest.mark.timeout(90)
 def test_mavproxy_vtol_modes_and_transitions(sitl_factory, tmp_path):
     sitl = sitl_factory(speedup=SPEEDUP).start()
-    with mavproxy(sitl.tcp, tmp_path, "mode,cmdlong,arm,misc", timeout=30) as (child, log):
+    with mavproxy(sitl.tcp, tmp_path, "mode,cmdlong,arm,misc,rc", timeout=30) as (child, log):
         child.expect(r"QSTABILIZE> ")
         child.expect(r"GPS lock")
         # On the ground, disarmed: the transition is refused with a reason.
@@ -81,7 +81,9 @@ def test_mavproxy_vtol_modes_and_transitions(sitl_factory, tmp_path):
         child.sendline("mode RTL")
         child.expect(r"RTL> ")
         assert vtol_state(child)[0] == 4, "RTL from FW flies home in FW"
-        # A Q mode chosen in FW: the back transition, then QLOITER holds.
+        # A Q mode chosen in FW: the back transition, then QLOITER holds (the throttle stick
+        # centred first, as on ArduPilot: the receiver's idle throttle is low, a descent).
+        child.sendline("rc 3 1500")
         child.sendline("mode QLOITER")
         child.expect(r"QLOITER> ")
         child.expect(r"AP: Back transition done")
