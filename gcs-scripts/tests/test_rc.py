@@ -29,6 +29,18 @@ def rel_alt_m(m):
     return gcslib.wait_msg(m, "GLOBAL_POSITION_INT", 5).relative_alt * 1e-3
 
 
+def assert_holds(m, sim_s=5.0):
+    """The climb stops (vertical speed under 0.2 m/s), then the height stays within 1 m for
+    ``sim_s`` simulated seconds (timed by the messages' own boot time)."""
+    g = gcslib.wait_msg(m, "GLOBAL_POSITION_INT", 10, cond=lambda g: abs(g.vz) < 20)
+    start_m, start_ms = g.relative_alt * 1e-3, g.time_boot_ms
+    worst = 0.0
+    while g.time_boot_ms < start_ms + sim_s * 1e3:
+        g = gcslib.wait_msg(m, "GLOBAL_POSITION_INT", 5)
+        worst = max(worst, abs(g.relative_alt * 1e-3 - start_m))
+    assert worst < 1.0, (start_m, worst)
+
+
 def watch(sitl):
     m = gcslib.connect(f"udpin:127.0.0.1:{sitl.udp}")
     gcslib.request_streams(m, 10)
@@ -59,14 +71,7 @@ def test_mavproxy_rc_3_climbs_and_holds_in_qloiter(sitl_factory, tmp_path):
         while rel_alt_m(m) < 6.0:
             assert time.time() < deadline, "rc 3 1800 did not climb:\n" + "".join(log)[-2000:]
         child.sendline("rc 3 1500")
-        # The climb stops: over the next 5 simulated seconds the height stays put.
-        time.sleep(0.5)
-        start = rel_alt_m(m)
-        heights = []
-        end = time.time() + 0.5
-        while time.time() < end:
-            heights.append(rel_alt_m(m))
-        assert max(abs(h - start) for h in heights) < 1.0, (start, heights)
+        assert_holds(m)
         hb = gcslib.wait_msg(m, "HEARTBEAT", 5)
         assert gcslib.is_armed(hb) and hb.custom_mode == QLOITER
         # Channels 1, 2 and 4 are the receiver's centred sticks: no drift commanded.
