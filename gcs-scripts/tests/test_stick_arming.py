@@ -32,13 +32,11 @@ def hold(m, yaw_us, wall_s, throttle_us=1000):
 def armed_after_gesture(m, yaw_us, tries, throttle_us=1000):
     """Hold the gesture (at 4x, 1.5 s wall = 6 s simulated, twice the hold time), then release
     it (one attempt per hold); the armed state after each hold, until it changes."""
-    start = None
+    # The state before the first gesture (the first may already succeed).
+    start = gcslib.is_armed(hold(m, 1500, 0.3, throttle_us))
     for _ in range(tries):
-        hb = hold(m, yaw_us, 1.5, throttle_us)
-        armed = gcslib.is_armed(hb)
-        if start is None:
-            start = armed
-        elif armed != start:
+        armed = gcslib.is_armed(hold(m, yaw_us, 1.5, throttle_us))
+        if armed != start:
             return armed
         hold(m, 1500, 0.3, throttle_us)
     return gcslib.is_armed(hold(m, 1500, 0.3, throttle_us))
