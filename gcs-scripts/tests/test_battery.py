@@ -5,6 +5,7 @@ arming check refuses a pack below BATT_LOW_VOLT; in flight the low-battery fails
 
 import math
 import re
+import time
 
 import pytest
 
@@ -43,13 +44,17 @@ def test_battery_reported_arming_check_and_low_battery_failsafe(sitl):
     # A pack below the low-voltage level may not be armed.
     assert gcslib.param_set(m, "BATT_LOW_VOLT", 17.5) == pytest.approx(17.5)
     gcslib.set_mode(m, "QLOITER")
+    # Tried until the battery check answers (the AHRS may still be converging: at 4x its
+    # 3 simulated seconds pass in under a second of tries).
     texts = []
-    for _ in range(20):
+    deadline = time.time() + 20
+    while time.time() < deadline:
         r = gcslib.command(m, mavlink.MAV_CMD_COMPONENT_ARM_DISARM, [1, 0])
         t = gcslib.wait_msg(m, "STATUSTEXT", 5, cond=lambda x: x.text.startswith("PreArm"))
         texts.append(t.text)
         if "Battery" in t.text:
             break
+        time.sleep(0.1)
     assert r == mavlink.MAV_RESULT_FAILED
     assert "PreArm: Battery 1 below minimum arming voltage" in texts, texts
     s = gcslib.wait_msg(m, "SYS_STATUS", 10)
