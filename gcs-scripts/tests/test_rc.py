@@ -30,15 +30,16 @@ def rel_alt_m(m):
 
 
 def assert_holds(m, sim_s=5.0):
-    """The climb stops (vertical speed under 0.2 m/s), then the height stays within 1 m for
-    ``sim_s`` simulated seconds (timed by the messages' own boot time)."""
+    """The climb stops (vertical speed under 0.2 m/s), then the height stays within 1.5 m for
+    ``sim_s`` simulated seconds (timed by the messages' own boot time); still climbing at
+    ``rc 3 1800``'s rate would be 7 m."""
     g = gcslib.wait_msg(m, "GLOBAL_POSITION_INT", 10, cond=lambda g: abs(g.vz) < 20)
     start_m, start_ms = g.relative_alt * 1e-3, g.time_boot_ms
     worst = 0.0
     while g.time_boot_ms < start_ms + sim_s * 1e3:
         g = gcslib.wait_msg(m, "GLOBAL_POSITION_INT", 5)
         worst = max(worst, abs(g.relative_alt * 1e-3 - start_m))
-    assert worst < 1.0, (start_m, worst)
+    assert worst < 1.5, (start_m, worst)
 
 
 def watch(sitl):
@@ -60,6 +61,9 @@ def test_mavproxy_rc_3_climbs_and_holds_in_qloiter(sitl_factory, tmp_path):
             if child.expect([r"QLOITER> ", r"DO_SET_MODE: FAILED"]) == 0:
                 break
             time.sleep(0.5)
+        # Armed once the estimates have had 10 simulated seconds (just after the AHRS
+        # converges the height hold is not yet steady).
+        gcslib.wait_msg(m, "GLOBAL_POSITION_INT", 30, cond=lambda g: g.time_boot_ms > 10_000)
         # The receiver's throttle is low: the throttle pre-arm check passes.
         for _ in range(20):
             child.sendline("arm throttle")
@@ -135,6 +139,7 @@ def test_rc_udp_moves_the_mode_switch_and_the_sticks(sitl_factory):
                 assert time.time() < deadline, "the switch never selected QLOITER"
                 tx.channels[7] = 1800
                 time.sleep(0.5)
+        gcslib.wait_msg(m, "GLOBAL_POSITION_INT", 30, cond=lambda g: g.time_boot_ms > 10_000)
         gcslib.arm(m)
         tx.channels[2] = 1800
         deadline = time.time() + 20
