@@ -95,6 +95,8 @@ def main():
     ap.add_argument("--boardsim", default=str(REPO / "target/release/pacflyer-boardsim"))
     ap.add_argument("--elf", default=str(HERE / "target/avr-none/release/pacflyer-firmware.elf"))
     ap.add_argument("--save", metavar="FILE", help="keep the simulator's raw profile in FILE")
+    ap.add_argument("--load", metavar="FILE",
+                    help="analyse a profile kept with --save (same ELF and --seconds) instead of flying")
     ap.add_argument("rest", nargs="*", help="more simulator arguments (after --)")
     args = ap.parse_args()
     for p in (args.boardsim, args.elf):
@@ -102,6 +104,18 @@ def main():
             print(f"profile.py: {p} missing (cargo build --release -p pacflyer-boardsim; "
                   "cd firmware && cargo build --release)", file=sys.stderr)
             return 2
+    if args.load:
+        summary = []
+        per, edges, awake = attribute(pathlib.Path(args.load).read_text().splitlines(),
+                                      symbols(args.elf))
+    else:
+        summary, per, edges, awake = fly(args)
+    report(args, summary, per, edges, awake)
+    return 0
+
+
+def fly(args):
+    """Run the simulator with profiling on; its summary lines and the attributed profile."""
     with tempfile.TemporaryDirectory() as tmp:
         prof = pathlib.Path(tmp) / "profile.txt"
         cmd = [args.boardsim, "--elf", args.elf, "--tcp", "127.0.0.1:0", "--rc-udp", "127.0.0.1:0",
@@ -112,11 +126,14 @@ def main():
         summary = [l for l in run.stdout.splitlines() if l.startswith("boardsim")]
         if not prof.exists():
             print(run.stdout + run.stderr, file=sys.stderr)
-            return 1
+            sys.exit(1)
         raw = prof.read_text()
         if args.save:
             pathlib.Path(args.save).write_text(raw)
-        per, edges, awake = attribute(raw.splitlines(), symbols(args.elf))
+        return (summary, *attribute(raw.splitlines(), symbols(args.elf)))
+
+
+def report(args, summary, per, edges, awake):
     all_cycles = args.seconds * CPU_HZ
     load = lambda c: 100 * c / all_cycles
     print("\n".join(summary))
@@ -140,7 +157,6 @@ def main():
             callees = sorted(((c, n, f) for (k, f), (c, n) in edges.items() if k == fn), reverse=True)
             for c, n, f in callees[:20]:
                 print(f"   -> {load(c):6.2f} % in {n:8d} calls to {f}")
-    return 0
 
 
 if __name__ == "__main__":

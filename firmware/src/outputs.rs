@@ -62,6 +62,11 @@ pub struct Outputs {
     ranges: Ranges,
     /// `Params::revision` the ranges were made at.
     revision: u16,
+    /// The commands (bit patterns) and arming state the timers hold, per group; `None`
+    /// until written. The loop calls `update` after every core step, most of which leave the
+    /// commands as they were (disarmed: always): the pulses are recomputed only on a change.
+    motors_hold: Option<([u32; 8], bool)>,
+    servos_hold: Option<[u32; 8]>,
 }
 
 fn write(p: [u16; 8]) {
@@ -149,11 +154,11 @@ impl Outputs {
 
     /// The ranges of `p`, without touching the timers (the benchmark's outputs).
     pub fn new(p: &Params) -> Outputs {
-        Outputs { ranges: ranges(p), revision: p.revision() }
+        Outputs { ranges: ranges(p), revision: p.revision(), motors_hold: None, servos_hold: None }
     }
 
     /// The core's commands to the pulses (motors at minimum unless `armed`): the motors
-    /// always, the servos if `servos`. The ESCs take a new pulse every 2 ms, so the motors
+    /// always, the servos if `servos`, each group only when its commands changed. The ESCs take a new pulse every 2 ms, so the motors
     /// follow every fast-loop step; a servo frame is 20 or 32.8 ms, so the caller may refresh
     /// the servos on every second step only (the pulse arithmetic costs about 1 000 cycles an
     /// output and the ranges from the parameters 4 000, measured by bench.py).
@@ -163,14 +168,23 @@ impl Outputs {
             self.revision = p.revision();
             let min_us = self.ranges.motor_min_us.clamp(pwm::PULSE_MIN_US, pwm::PULSE_MAX_US);
             MOTOR_MIN_TICKS.store(pwm::ticks(min_us), Ordering::Relaxed);
+            self.motors_hold = None;
+            self.servos_hold = None;
         }
+        let bits = cmd.0.map(f32::to_bits);
+        let motors = self.motors_hold != Some((bits, armed));
+        let servos = servos && self.servos_hold != Some(bits);
         let r = &self.ranges;
         let t = |i: usize| pwm::ticks(pwm::pulse_us(i, cmd, armed, r));
         let (tc1, tc3, tc4) = timers();
-        tc4.ocr4c().write(|w| unsafe { w.bits(t(2)) });
-        tc4.ocr4b().write(|w| unsafe { w.bits(t(3)) });
-        tc4.ocr4a().write(|w| unsafe { w.bits(t(4)) });
+        if motors {
+            tc4.ocr4c().write(|w| unsafe { w.bits(t(2)) });
+            tc4.ocr4b().write(|w| unsafe { w.bits(t(3)) });
+            tc4.ocr4a().write(|w| unsafe { w.bits(t(4)) });
+            self.motors_hold = Some((bits, armed));
+        }
         if servos {
+            self.servos_hold = Some(bits);
             write_timer1(tc1, t(0), t(1));
             tc3.ocr3c().write(|w| unsafe { w.bits(t(5)) });
             tc3.ocr3b().write(|w| unsafe { w.bits(t(6)) });

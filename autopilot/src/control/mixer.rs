@@ -44,7 +44,9 @@ pub struct MixerGeometry {
     inv_l_s: f32,
     inv_l_fb: f32,
     inv_l_b: f32,
-    /// Reciprocals of dF_front_each/dFz and dF_rear/dFz at fixed torques.
+    /// dF_front_each/dFz and dF_rear/dFz at fixed torques, and their reciprocals.
+    slope_front: f32,
+    slope_rear: f32,
     inv_slope_front: f32,
     inv_slope_rear: f32,
     // Inverse actuator maps: cmd = (y - B) * inv_A.
@@ -75,6 +77,8 @@ impl MixerGeometry {
             inv_l_s: 1.0 / p.get(P::MIX_ARM_S),
             inv_l_fb,
             inv_l_b: 1.0 / l_b,
+            slope_front: 0.5 * l_b * inv_l_fb,
+            slope_rear: l_f * inv_l_fb,
             inv_slope_front: 2.0 * (l_f + l_b) / l_b,
             inv_slope_rear: (l_f + l_b) / l_f,
             fr_b: p.get(P::MOT_FR_B),
@@ -137,25 +141,40 @@ fn split(g: &MixerGeometry, front: f32, rear: f32, torque_nm: Vec3) -> RotorForc
     let diff = torque_nm.x * g.inv_l_s;
     let fr = 0.5 * (front - diff);
     let fl = 0.5 * (front + diff);
-    let tilt_force = (torque_nm.z + g.k_f * (fr - fl) - g.k_r * rear) * g.inv_l_b;
-    let alpha = if rear > 0.1 { tilt_force / rear } else { 0.0 };
+    let alpha = tilt_rad(g, diff, rear, torque_nm.z);
     RotorForces { front_right_n: fr, front_left_n: fl, rear_n: rear, rear_tilt_rad: alpha }
+}
+
+/// The rear tilt that balances yaw (eq. 3.2.3's last row) with the front pair split by
+/// `diff` = F_fl - F_fr and the rear force `rear_n`; 0 while the rear rotor is nearly off.
+fn tilt_rad(g: &MixerGeometry, diff: f32, rear_n: f32, yaw_torque_nm: f32) -> f32 {
+    let tilt_force = (yaw_torque_nm - g.k_f * diff - g.k_r * rear_n) * g.inv_l_b;
+    if rear_n > 0.1 {
+        tilt_force / rear_n
+    } else {
+        0.0
+    }
 }
 
 /// A^-1 with the saturation policy of the module docs.
 pub fn mix(g: &MixerGeometry, fz_n: f32, torque_nm: Vec3) -> (RotorForces, MixerLimits) {
     let mut lim = MixerLimits::default();
-    // Forces at Fz = 0 (the constant part of each affine function of Fz).
-    let f0 = inverse(g, 0.0, torque_nm);
+    // Each rotor force is affine in Fz at fixed torques: f = f0 + Fz / inv_slope, with f0 the
+    // forces at Fz = 0. Computing f0 once and the forces from it costs six multiplications
+    // where a second A^-1 would cost a dozen and a division.
+    let diff = torque_nm.x * g.inv_l_s;
+    let front0 = torque_nm.y * g.inv_l_fb;
+    let (fr0, fl0, rear0) = (0.5 * (front0 - diff), 0.5 * (front0 + diff), -front0);
     let (kf, kr) = (g.inv_slope_front, g.inv_slope_rear);
     // Feasible Fz interval from each rotor's [0, max] (multiplications only: the AVR divides
     // in about 550 cycles).
-    let lo = (-f0.front_right_n * kf).max(-f0.front_left_n * kf).max(-f0.rear_n * kr);
-    let hi = ((g.f_max_front - f0.front_right_n) * kf)
-        .min((g.f_max_front - f0.front_left_n) * kf)
-        .min((g.f_max_rear - f0.rear_n) * kr);
+    let lo = (-fr0 * kf).max(-fl0 * kf).max(-rear0 * kr);
+    let hi = ((g.f_max_front - fr0) * kf)
+        .min((g.f_max_front - fl0) * kf)
+        .min((g.f_max_rear - rear0) * kr);
     let mut fz = fz_n;
-    let mut out = if lo <= hi {
+    let feasible = lo <= hi;
+    if feasible {
         if fz > hi {
             fz = hi;
             lim.thrust.upper = true;
@@ -163,20 +182,26 @@ pub fn mix(g: &MixerGeometry, fz_n: f32, torque_nm: Vec3) -> (RotorForces, Mixer
             fz = lo;
             lim.thrust.lower = true;
         }
-        inverse(g, fz, torque_nm)
-    } else {
+    }
+    let (sf, sr) = (fz * g.slope_front, fz * g.slope_rear);
+    let mut out = RotorForces {
+        front_right_n: fr0 + sf,
+        front_left_n: fl0 + sf,
+        rear_n: rear0 + sr,
+        rear_tilt_rad: 0.0,
+    };
+    if !feasible {
         // Torques beyond authority: keep the thrust, clip rotors, tell roll and pitch loops.
-        let mut f = inverse(g, fz, torque_nm);
-        f.front_right_n = f.front_right_n.clamp(0.0, g.f_max_front);
-        f.front_left_n = f.front_left_n.clamp(0.0, g.f_max_front);
-        f.rear_n = f.rear_n.clamp(0.0, g.f_max_rear);
-        f.rear_tilt_rad =
-            split(g, f.front_right_n + f.front_left_n, f.rear_n, torque_nm).rear_tilt_rad;
+        out.front_right_n = out.front_right_n.clamp(0.0, g.f_max_front);
+        out.front_left_n = out.front_left_n.clamp(0.0, g.f_max_front);
+        out.rear_n = out.rear_n.clamp(0.0, g.f_max_rear);
         lim.thrust = Saturation { upper: true, lower: true };
         set_dir(&mut lim.roll, torque_nm.x);
         set_dir(&mut lim.pitch, torque_nm.y);
-        f
-    };
+    }
+    // The yaw balance with the front pair's wanted difference (the roll torque's), as in
+    // [`split`]; clipped front rotors do not change what the tilt must do for yaw.
+    out.rear_tilt_rad = tilt_rad(g, diff, out.rear_n, torque_nm.z);
     // Second-order tilt correction: vertical rear force F_r and lateral F_r a0 delivered by a
     // thrust F_r (1 + a0^2/2) at the angle atan(a0) ~ a0 (1 - a0^2/3).
     // (The series is monotonic only for |a0| < 1 rad; beyond, the limit below applies anyway.)
@@ -244,6 +269,23 @@ mod tests {
         assert!((f.front_right_n / fz - 0.379).abs() < 0.003, "{f:?}");
         assert!((f.rear_n / fz - 0.240).abs() < 0.005, "{f:?}");
         assert!(f.rear_tilt_rad.abs() < 0.05);
+    }
+
+    #[test]
+    fn unsaturated_mix_is_the_inverse_with_the_tilt_correction() {
+        // `mix` builds the forces from their value at zero thrust and their slopes; inside
+        // the limits that must be A^-1 itself, then the second-order tilt correction.
+        let g = geom();
+        for &(fz, t) in &[(49.4, Vec3::new(0.3, -0.2, 0.4)), (40.0, Vec3::new(-0.5, 0.6, -0.3))] {
+            let (m, lim) = mix(&g, fz, t);
+            assert_eq!(lim, MixerLimits::default());
+            let f = inverse(&g, fz, t);
+            let a = f.rear_tilt_rad;
+            assert!((m.front_right_n - f.front_right_n).abs() < 1e-4, "{m:?} {f:?}");
+            assert!((m.front_left_n - f.front_left_n).abs() < 1e-4);
+            assert!((m.rear_n - f.rear_n * (1.0 + 0.5 * a * a)).abs() < 1e-4);
+            assert!((m.rear_tilt_rad - a * (1.0 - a * a / 3.0)).abs() < 1e-5);
+        }
     }
 
     #[test]

@@ -6,7 +6,8 @@
 //!
 //! Gains are not stored here: they are read from the parameter table on every call, so the
 //! state is three floats (SRAM) and a `PARAM_SET` takes effect on the next step.
-//! Cost: about 16 float operations per call.
+//! Cost: about 16 float operations per call and no division in the steady state (the
+//! derivative filter's coefficient is kept while the step and the cut-off stay put).
 
 use crate::math::lpf_rc_s;
 
@@ -43,17 +44,50 @@ pub struct PidInput {
     pub sat: Saturation,
 }
 
+/// The step's share of the derivative filter, 1 / (dt + rc), for the step and cut-off it was
+/// computed at. Recomputed when the cut-off changes or the step moves by more than
+/// [`FILTER_DT_TOLERANCE`]: two divisions (about 500 cycles each in the AVR's soft float)
+/// on every call would be a tenth of the rate loops' cost.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+struct FilterCoefficient {
+    dt_s: f32,
+    hz: f32,
+    inv_dt_plus_rc: f32,
+}
+
+/// Relative change of the step that refreshes the filter coefficient. The scheduler's steps
+/// jitter by a few microseconds; within 1 % the filter's time constant is off by under 1 %,
+/// far inside the cut-off's own uncertainty.
+const FILTER_DT_TOLERANCE: f32 = 0.01;
+
+impl FilterCoefficient {
+    fn get(&mut self, dt_s: f32, hz: f32) -> f32 {
+        let stale = hz != self.hz || (dt_s - self.dt_s).abs() > FILTER_DT_TOLERANCE * self.dt_s;
+        if stale {
+            *self = FilterCoefficient { dt_s, hz, inv_dt_plus_rc: 1.0 / (dt_s + lpf_rc_s(hz)) };
+        }
+        self.inv_dt_plus_rc
+    }
+}
+
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Pid {
     integrator: f32,
     last_measurement: f32,
     derivative: f32,
     primed: bool,
+    filter: FilterCoefficient,
 }
 
 impl Pid {
     pub const fn new() -> Self {
-        Pid { integrator: 0.0, last_measurement: 0.0, derivative: 0.0, primed: false }
+        Pid {
+            integrator: 0.0,
+            last_measurement: 0.0,
+            derivative: 0.0,
+            primed: false,
+            filter: FilterCoefficient { dt_s: 0.0, hz: 0.0, inv_dt_plus_rc: 0.0 },
+        }
     }
 
     /// One step. `target` and `measurement` in the loop's input units, `dt_s` > 0. Returns the
@@ -81,11 +115,11 @@ impl Pid {
         if self.primed && dt_s > 0.0 {
             // d(error)/dt with a constant target = -d(measurement)/dt, low-passed:
             // d += alpha (raw - d) with raw = -dm / dt and alpha = dt / (dt + rc) is
-            // d += (-dm - dt d) / (dt + rc): one division instead of three (about 450 cycles
-            // each in the AVR's soft float; this runs some 600 times a second). rc = 0 is the
-            // unfiltered derivative.
+            // d += (-dm - dt d) / (dt + rc), with 1 / (dt + rc) kept between calls (see
+            // `FilterCoefficient`). rc = 0 is the unfiltered derivative.
             let dm = measurement - self.last_measurement;
-            self.derivative += (-dm - dt_s * self.derivative) / (dt_s + lpf_rc_s(g.d_lpf_hz));
+            let k = self.filter.get(dt_s, g.d_lpf_hz);
+            self.derivative += (-dm - dt_s * self.derivative) * k;
         }
         self.last_measurement = measurement;
         self.primed = true;
@@ -100,7 +134,7 @@ impl Pid {
 
     /// Forget the integrator and derivative history (mode change, on the ground).
     pub fn reset(&mut self) {
-        *self = Pid::new();
+        *self = Pid { filter: self.filter, ..Pid::new() };
     }
 
     /// Decay the integrator towards zero (on the ground, so it does not carry trim into flight).
@@ -139,6 +173,21 @@ mod tests {
             }
             last = m;
         }
+    }
+
+    #[test]
+    fn filter_coefficient_follows_the_step_and_the_cut_off() {
+        // Steps jittering inside the tolerance keep the coefficient; a new rate or cut-off
+        // refreshes it, so the derivative stays the low-pass of the difference quotient.
+        let mut f = FilterCoefficient::default();
+        let exact = |dt: f32, hz: f32| 1.0 / (dt + lpf_rc_s(hz));
+        assert_eq!(f.get(0.010, 20.0), exact(0.010, 20.0));
+        let kept = f.get(0.01005, 20.0);
+        assert_eq!(kept, exact(0.010, 20.0));
+        assert!((kept / exact(0.01005, 20.0) - 1.0).abs() < 0.01);
+        assert_eq!(f.get(0.020, 20.0), exact(0.020, 20.0));
+        assert_eq!(f.get(0.020, 5.0), exact(0.020, 5.0));
+        assert_eq!(f.get(0.020, 0.0), 1.0 / 0.020);
     }
 
     const G: PidGains = PidGains { kp: 2.0, ki: 1.0, kd: 0.5, i_max: 0.3, d_lpf_hz: 0.0 };

@@ -2,7 +2,8 @@
 //! frame), driven by the measured acceleration. North and east share one covariance (same
 //! models, same measurements), so the horizontal filter costs one covariance update for two
 //! axes. Measurements are scalar (no matrix inverse): about 25 float operations each; the
-//! prediction is about 31 and runs at the outer-loop rate.
+//! state prediction runs at the outer-loop rate, the covariance prediction (about 31) once
+//! before each measurement over the time since the last (`position.rs`).
 
 /// Symmetric 3x3 covariance stored in full for simple indexing (36 bytes).
 pub type Cov3 = [[f32; 3]; 3];
@@ -33,7 +34,7 @@ pub fn predict_state(x: &mut [f32; 3], a: f32, dt_s: f32) {
 /// Only the upper triangle is worked out (P stays symmetric) and F's zeros and ones are
 /// multiplied out by hand: 16 multiplications and 15 additions instead of about 36 and 30 for
 /// the two full matrix products, which on the AVR's soft float is the difference between
-/// about 9000 and 5000 cycles, twice per outer step. `tests::matches_the_matrix_products`
+/// about 9000 and 5000 cycles per call. `tests::matches_the_matrix_products`
 /// checks it against F P F^T + Q written out.
 pub fn predict_cov(p: &mut Cov3, dt_s: f32, q: &ProcessNoise) {
     let dt = dt_s;
@@ -95,6 +96,26 @@ pub fn initial_cov(pos_sigma: f32, vel_sigma: f32, bias_sigma: f32) -> Cov3 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn one_long_prediction_equals_many_short_ones() {
+        // The position filter advances its covariances once per measurement over the time
+        // since the last: ten 20 ms steps against one of 200 ms, from a converged-looking P.
+        let q = ProcessNoise { accel: 0.35, bias: 0.005 };
+        let start = [[0.8, 0.1, -0.01], [0.1, 0.05, -0.004], [-0.01, -0.004, 0.002]];
+        let (mut steps, mut once) = (start, start);
+        for _ in 0..10 {
+            predict_cov(&mut steps, 0.02, &q);
+        }
+        predict_cov(&mut once, 0.2, &q);
+        for i in 0..3 {
+            for j in 0..3 {
+                let scale = (steps[i][i] * steps[j][j]).sqrt();
+                let rel = (steps[i][j] - once[i][j]).abs() / scale;
+                assert!(rel < 1e-4, "P[{i}][{j}] {} vs {}", steps[i][j], once[i][j]);
+            }
+        }
+    }
 
     #[test]
     fn matches_the_matrix_products() {

@@ -105,6 +105,15 @@ pub struct PositionFilter {
     down: [f32; 3],
     p_h: Cov3,
     p_v: Cov3,
+    /// Prediction time not yet applied to `p_h` / `p_v`, s, and the process noise to apply
+    /// it with. The covariances are needed only by the measurement updates (GPS at 5 Hz, the
+    /// baro at 20 Hz), not at the 50 Hz prediction rate, so they are advanced once over the
+    /// whole interval just before each update. F(a) F(b) = F(a + b) for this model and the
+    /// white-acceleration part of Q sums exactly, so this equals stepping the covariance
+    /// (up to the bias walk's small cross terms); it saves two thirds of the filter's cost.
+    cov_due_h_s: f32,
+    cov_due_v_s: f32,
+    process: ProcessNoise,
     origin: Option<Origin>,
     horizontal_valid: bool,
     vertical_valid: bool,
@@ -127,6 +136,9 @@ impl PositionFilter {
             down: [0.0; 3],
             p_h: kf3::initial_cov(10.0, 2.0, 0.3),
             p_v: kf3::initial_cov(1.0, 1.0, 0.3),
+            cov_due_h_s: 0.0,
+            cov_due_v_s: 0.0,
+            process: ProcessNoise { accel: 0.0, bias: 0.0 },
             origin: None,
             horizontal_valid: false,
             vertical_valid: false,
@@ -162,7 +174,29 @@ impl PositionFilter {
 
     /// Horizontal position standard deviation, m.
     pub fn horizontal_sigma_m(&self) -> f32 {
-        f::sqrtf(self.p_h[0][0].max(0.0))
+        let mut p = self.p_h;
+        if self.cov_due_h_s > 0.0 {
+            kf3::predict_cov(&mut p, self.cov_due_h_s, &self.process);
+        }
+        f::sqrtf(p[0][0].max(0.0))
+    }
+
+    /// The horizontal covariance brought up to now (before a measurement uses it).
+    fn p_h_now(&mut self) -> &mut Cov3 {
+        if self.cov_due_h_s > 0.0 {
+            kf3::predict_cov(&mut self.p_h, self.cov_due_h_s, &self.process);
+            self.cov_due_h_s = 0.0;
+        }
+        &mut self.p_h
+    }
+
+    /// The vertical covariance brought up to now.
+    fn p_v_now(&mut self) -> &mut Cov3 {
+        if self.cov_due_v_s > 0.0 {
+            kf3::predict_cov(&mut self.p_v, self.cov_due_v_s, &self.process);
+            self.cov_due_v_s = 0.0;
+        }
+        &mut self.p_v
     }
 
     /// One prediction with the earth-frame kinematic acceleration (specific force rotated to
@@ -174,10 +208,11 @@ impl PositionFilter {
         if self.horizontal_valid {
             kf3::predict_state(&mut self.north, accel_ned.x, dt_s);
             kf3::predict_state(&mut self.east, accel_ned.y, dt_s);
-            kf3::predict_cov(&mut self.p_h, dt_s, &noise.process);
+            self.cov_due_h_s += dt_s;
         }
         kf3::predict_state(&mut self.down, accel_ned.z, dt_s);
-        kf3::predict_cov(&mut self.p_v, dt_s, &noise.process);
+        self.cov_due_v_s += dt_s;
+        self.process = noise.process;
 
         self.decimate += 1;
         if self.decimate >= HISTORY_DECIMATION {
@@ -224,6 +259,7 @@ impl PositionFilter {
             self.north = [n, vel_ned_m_s.x, 0.0];
             self.east = [e, vel_ned_m_s.y, 0.0];
             self.p_h = kf3::initial_cov(noise.gps_pos_m, noise.gps_vel_m_s, 0.3);
+            self.cov_due_h_s = 0.0;
             self.horizontal_valid = true;
             for s in self.history.iter_mut() {
                 *s = Snapshot {
@@ -235,15 +271,15 @@ impl PositionFilter {
             return;
         }
         let past = self.delayed(delay_s, outer_dt_s);
-        let k = kf3::gain_and_update(&mut self.p_h, POS, noise.gps_pos_m * noise.gps_pos_m);
+        let k = kf3::gain_and_update(self.p_h_now(), POS, noise.gps_pos_m * noise.gps_pos_m);
         kf3::apply(&mut self.north, &k, n - past.north[0]);
         kf3::apply(&mut self.east, &k, e - past.east[0]);
-        let k = kf3::gain_and_update(&mut self.p_h, VEL, noise.gps_vel_m_s * noise.gps_vel_m_s);
+        let k = kf3::gain_and_update(self.p_h_now(), VEL, noise.gps_vel_m_s * noise.gps_vel_m_s);
         kf3::apply(&mut self.north, &k, vel_ned_m_s.x - past.north[1]);
         kf3::apply(&mut self.east, &k, vel_ned_m_s.y - past.east[1]);
         if self.vertical_valid {
             let r = 4.0 * noise.gps_vel_m_s * noise.gps_vel_m_s;
-            let k = kf3::gain_and_update(&mut self.p_v, VEL, r);
+            let k = kf3::gain_and_update(self.p_v_now(), VEL, r);
             kf3::apply(&mut self.down, &k, vel_ned_m_s.z - past.vd);
         }
     }
@@ -256,7 +292,7 @@ impl PositionFilter {
             self.vertical_valid = true;
             return;
         }
-        let k = kf3::gain_and_update(&mut self.p_v, POS, noise.baro_m * noise.baro_m);
+        let k = kf3::gain_and_update(self.p_v_now(), POS, noise.baro_m * noise.baro_m);
         let innovation = meas_down - self.down[POS];
         kf3::apply(&mut self.down, &k, innovation);
     }

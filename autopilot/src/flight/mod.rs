@@ -99,6 +99,9 @@ struct TaskClock {
     outer: Option<Micros>,
     medium: Option<Micros>,
     outer_period_s: f32,
+    /// The parameter revision the derived constants (mixer geometry, request limits, outer
+    /// period) were computed at: they are recomputed only when a parameter changed.
+    derived_at: u16,
 }
 
 /// What the failsafes need between tasks.
@@ -158,6 +161,7 @@ impl Vehicle {
             nav_status: NavStatus::default(),
             clock: TaskClock {
                 outer_period_s: 1.0 / params.get(P::SCHED_OUTER_HZ),
+                derived_at: params.revision(),
                 ..TaskClock::default()
             },
             outputs: ActuatorCommands::SAFE,

@@ -111,9 +111,12 @@ impl Vehicle {
     #[inline(never)] // its own frame in profiles and stack reports (firmware/profile.py)
     pub fn medium(&mut self, now: Micros, p: &Params) {
         let dt = step_dt(now, &mut self.clock.medium, 1.0 / p.get(P::SCHED_MED_HZ));
-        self.hover.geom = MixerGeometry::from_params(p);
-        self.cfg = super::RequestConfig::from_params(p);
-        self.clock.outer_period_s = 1.0 / p.get(P::SCHED_OUTER_HZ);
+        if p.revision() != self.clock.derived_at {
+            self.hover.geom = MixerGeometry::from_params(p);
+            self.cfg = super::RequestConfig::from_params(p);
+            self.clock.outer_period_s = 1.0 / p.get(P::SCHED_OUTER_HZ);
+            self.clock.derived_at = p.revision();
+        }
         let was_short = self.rc.short_failsafe;
         let long_edge = self.rc.check_failsafe(now, p);
         let flying = self.armed && self.landed != LandedState::OnGround;

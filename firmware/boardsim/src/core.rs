@@ -98,15 +98,21 @@ pub struct LoadReport {
     pub awake_cycles: u64,
     /// Longest uninterrupted awake run, cycles.
     pub max_awake_span: u64,
+    /// Simulated time of the lockstep step that held the longest run, us (to find its cause
+    /// in a telemetry log or a profile).
+    pub max_awake_at_us: u64,
     pub awake_spans: u64,
 }
 
 impl LoadReport {
-    fn add(&mut self, cycles: u64, a: &crate::chip::ffi::BsAwake) {
+    fn add(&mut self, cycles: u64, a: &crate::chip::ffi::BsAwake, at_us: u64) {
         self.cycles += cycles;
         self.awake_cycles += a.awake_cycles;
         self.awake_spans += a.spans;
-        self.max_awake_span = self.max_awake_span.max(a.max_span);
+        if a.max_span > self.max_awake_span {
+            self.max_awake_span = a.max_span;
+            self.max_awake_at_us = at_us;
+        }
     }
 
     /// Average load, 0..1.
@@ -385,7 +391,7 @@ impl SitlCore for BoardCore {
         } else {
             &mut r.disarmed
         };
-        phase.add(self.mcu.cycle() - from, &a);
+        phase.add(self.mcu.cycle() - from, &a, rel_us);
         r.sim_us = self.mcu.cycle() / CYCLES_PER_US;
         r.stopped = self.stopped.is_some();
         r.faults = self.mcu.with(|b, _| BusFaults {

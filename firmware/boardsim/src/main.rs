@@ -82,12 +82,13 @@ fn print_report(r: &BoardReport, wall_s: f64) {
         }
         println!(
             "boardsim load {name}: {:.1} s, average {:.1} %, longest awake run {} cycles = {:.0} us \
-             = {:.1} % of the 10 ms period, {} runs",
+             = {:.1} % of the 10 ms period (at {:.2} s), {} runs",
             l.cycles as f64 / CPU_HZ as f64,
             100.0 * l.load(),
             l.max_awake_span,
             l.max_awake_span as f64 / CYCLES_PER_US as f64,
             l.max_awake_span as f64 / (CPU_HZ as f64 / 100.0) * 100.0,
+            l.max_awake_at_us as f64 * 1e-6,
             l.awake_spans
         );
     }
