@@ -9,7 +9,7 @@
 //! otherwise the heading target is held and the pilot's yaw rate moves it.
 
 use super::mixer::MixerLimits;
-use super::pid::{Pid, PidGains};
+use super::pid::{Pid, PidGains, StepTime};
 use crate::math::{Quat, Vec3, DEG_TO_RAD};
 use crate::params::{ParamId as P, Params};
 
@@ -116,11 +116,12 @@ impl AttitudeController {
         limits: &MixerLimits,
     ) -> Vec3 {
         let g = rate_gains(p);
+        let t = StepTime::new(dt_s);
         self.rate_target = rate_target;
         Vec3::new(
-            self.roll.update(&g[0], rate_target.x, rate_rad_s.x, dt_s, limits.roll),
-            self.pitch.update(&g[1], rate_target.y, rate_rad_s.y, dt_s, limits.pitch),
-            self.yaw.update(&g[2], rate_target.z, rate_rad_s.z, dt_s, limits.yaw),
+            self.roll.update(&g[0], rate_target.x, rate_rad_s.x, t, limits.roll),
+            self.pitch.update(&g[1], rate_target.y, rate_rad_s.y, t, limits.pitch),
+            self.yaw.update(&g[2], rate_target.z, rate_rad_s.z, t, limits.yaw),
         )
     }
 

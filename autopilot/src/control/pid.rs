@@ -38,35 +38,51 @@ pub struct PidInput {
     /// Set-point, in the loop's input units.
     pub target: f32,
     pub measurement: f32,
-    /// Time since the previous step, s (> 0).
-    pub dt_s: f32,
+    /// Time since the previous step (> 0).
+    pub t: StepTime,
     /// What the downstream stage did with the previous output.
     pub sat: Saturation,
 }
 
-/// The step's share of the derivative filter, 1 / (dt + rc), for the step and cut-off it was
-/// computed at. Recomputed when the cut-off changes or the step moves by more than
-/// [`FILTER_DT_TOLERANCE`]: two divisions (about 500 cycles each in the AVR's soft float)
-/// on every call would be a tenth of the rate loops' cost.
+/// A task step's length and its reciprocal: the one division a task makes for all its loops
+/// (a soft-float division costs about 500 cycles on the AVR, a multiplication 140). The
+/// default (zero) step makes a PID skip its derivative and integrator.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct StepTime {
+    pub dt_s: f32,
+    pub inv_dt_s: f32,
+}
+
+impl StepTime {
+    /// `dt_s` > 0.
+    pub fn new(dt_s: f32) -> Self {
+        StepTime { dt_s, inv_dt_s: 1.0 / dt_s }
+    }
+}
+
+/// The derivative filter's coefficient alpha = dt / (dt + rc), for the step and cut-off it
+/// was computed at. Recomputed when the cut-off changes or the step moves by more than
+/// [`FILTER_DT_TOLERANCE`], not on every call: the loop's steps jitter (they start when the
+/// main loop gets to them), and two divisions per call were a fifth of the rate loops' cost.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 struct FilterCoefficient {
     dt_s: f32,
     hz: f32,
-    inv_dt_plus_rc: f32,
+    alpha: f32,
 }
 
-/// Relative change of the step that refreshes the filter coefficient. The scheduler's steps
-/// jitter by a few microseconds; within 1 % the filter's time constant is off by under 1 %,
-/// far inside the cut-off's own uncertainty.
-const FILTER_DT_TOLERANCE: f32 = 0.01;
+/// Relative change of the step that refreshes the filter coefficient. Within 10 % of the
+/// step alpha is off by under 5 % (d alpha / alpha = rc / (dt + rc) d dt / dt), a cut-off
+/// 5 % off for that step: far inside the cut-off's own uncertainty.
+const FILTER_DT_TOLERANCE: f32 = 0.1;
 
 impl FilterCoefficient {
     fn get(&mut self, dt_s: f32, hz: f32) -> f32 {
         let stale = hz != self.hz || (dt_s - self.dt_s).abs() > FILTER_DT_TOLERANCE * self.dt_s;
         if stale {
-            *self = FilterCoefficient { dt_s, hz, inv_dt_plus_rc: 1.0 / (dt_s + lpf_rc_s(hz)) };
+            *self = FilterCoefficient { dt_s, hz, alpha: dt_s / (dt_s + lpf_rc_s(hz)) };
         }
-        self.inv_dt_plus_rc
+        self.alpha
     }
 }
 
@@ -86,11 +102,11 @@ impl Pid {
             last_measurement: 0.0,
             derivative: 0.0,
             primed: false,
-            filter: FilterCoefficient { dt_s: 0.0, hz: 0.0, inv_dt_plus_rc: 0.0 },
+            filter: FilterCoefficient { dt_s: 0.0, hz: 0.0, alpha: 0.0 },
         }
     }
 
-    /// One step. `target` and `measurement` in the loop's input units, `dt_s` > 0. Returns the
+    /// One step. `target` and `measurement` in the loop's input units. Returns the
     /// unclamped output; `sat` says what the downstream stage did with the previous output.
     ///
     /// Always inlined over [`step`](Self::step): as an out-of-line call its 20 bytes of
@@ -102,24 +118,24 @@ impl Pid {
         g: &PidGains,
         target: f32,
         measurement: f32,
-        dt_s: f32,
+        t: StepTime,
         sat: Saturation,
     ) -> f32 {
-        self.step(g, &PidInput { target, measurement, dt_s, sat })
+        self.step(g, &PidInput { target, measurement, t, sat })
     }
 
     /// [`update`](Self::update) with its inputs in one struct.
     pub fn step(&mut self, g: &PidGains, input: &PidInput) -> f32 {
-        let PidInput { target, measurement, dt_s, sat } = *input;
+        let PidInput { target, measurement, t, sat } = *input;
+        let dt_s = t.dt_s;
         let error = target - measurement;
         if self.primed && dt_s > 0.0 {
             // d(error)/dt with a constant target = -d(measurement)/dt, low-passed:
-            // d += alpha (raw - d) with raw = -dm / dt and alpha = dt / (dt + rc) is
-            // d += (-dm - dt d) / (dt + rc), with 1 / (dt + rc) kept between calls (see
-            // `FilterCoefficient`). rc = 0 is the unfiltered derivative.
-            let dm = measurement - self.last_measurement;
-            let k = self.filter.get(dt_s, g.d_lpf_hz);
-            self.derivative += (-dm - dt_s * self.derivative) * k;
+            // d += alpha (raw - d), alpha kept between calls (`FilterCoefficient`); rc = 0
+            // (alpha = 1) is the unfiltered derivative.
+            let raw = (self.last_measurement - measurement) * t.inv_dt_s;
+            let alpha = self.filter.get(dt_s, g.d_lpf_hz);
+            self.derivative += alpha * (raw - self.derivative);
         }
         self.last_measurement = measurement;
         self.primed = true;
@@ -165,7 +181,7 @@ mod tests {
         let mut last = 0.0f32;
         for k in 0..200 {
             let m = (k as f32 * 0.07).sin() * 3.0 + if k > 50 { 1.0 } else { 0.0 };
-            let out = pid.update(&g, 0.0, m, dt, Saturation::default());
+            let out = pid.update(&g, 0.0, m, StepTime::new(dt), Saturation::default());
             if k > 0 {
                 let raw = -(m - last) / dt;
                 d += crate::math::lpf_alpha(g.d_lpf_hz, dt) * (raw - d);
@@ -180,14 +196,14 @@ mod tests {
         // Steps jittering inside the tolerance keep the coefficient; a new rate or cut-off
         // refreshes it, so the derivative stays the low-pass of the difference quotient.
         let mut f = FilterCoefficient::default();
-        let exact = |dt: f32, hz: f32| 1.0 / (dt + lpf_rc_s(hz));
+        let exact = |dt: f32, hz: f32| crate::math::lpf_alpha(hz, dt);
         assert_eq!(f.get(0.010, 20.0), exact(0.010, 20.0));
-        let kept = f.get(0.01005, 20.0);
+        let kept = f.get(0.0109, 20.0);
         assert_eq!(kept, exact(0.010, 20.0));
-        assert!((kept / exact(0.01005, 20.0) - 1.0).abs() < 0.01);
+        assert!((kept / exact(0.0109, 20.0) - 1.0).abs() < 0.05);
         assert_eq!(f.get(0.020, 20.0), exact(0.020, 20.0));
         assert_eq!(f.get(0.020, 5.0), exact(0.020, 5.0));
-        assert_eq!(f.get(0.020, 0.0), 1.0 / 0.020);
+        assert_eq!(f.get(0.020, 0.0), 1.0);
     }
 
     const G: PidGains = PidGains { kp: 2.0, ki: 1.0, kd: 0.5, i_max: 0.3, d_lpf_hz: 0.0 };
@@ -197,12 +213,12 @@ mod tests {
     fn derivative_acts_on_measurement_not_setpoint() {
         let mut pid = Pid::new();
         let g = PidGains { ki: 0.0, ..G };
-        pid.update(&g, 0.0, 0.0, 0.01, FREE);
+        pid.update(&g, 0.0, 0.0, StepTime::new(0.01), FREE);
         // Set-point step: only P changes, no derivative kick.
-        let u = pid.update(&g, 1.0, 0.0, 0.01, FREE);
+        let u = pid.update(&g, 1.0, 0.0, StepTime::new(0.01), FREE);
         assert!((u - 2.0).abs() < 1e-6);
         // Measurement rising at 1/s: derivative opposes it.
-        let u = pid.update(&g, 1.0, 0.01, 0.01, FREE);
+        let u = pid.update(&g, 1.0, 0.01, StepTime::new(0.01), FREE);
         assert!((u - (2.0 * 0.99 - 0.5)).abs() < 1e-4, "{u}");
     }
 
@@ -210,8 +226,8 @@ mod tests {
     fn derivative_filter_smooths_a_spike() {
         let mut pid = Pid::new();
         let g = PidGains { kp: 0.0, ki: 0.0, kd: 1.0, i_max: 0.0, d_lpf_hz: 5.0 };
-        pid.update(&g, 0.0, 0.0, 0.01, FREE);
-        let u = pid.update(&g, 0.0, 0.01, 0.01, FREE);
+        pid.update(&g, 0.0, 0.0, StepTime::new(0.01), FREE);
+        let u = pid.update(&g, 0.0, 0.01, StepTime::new(0.01), FREE);
         // Unfiltered this would be -1.0; a 5 Hz filter at 100 Hz passes about a quarter.
         assert!(u < -0.1 && u > -0.4, "{u}");
     }
@@ -221,17 +237,17 @@ mod tests {
         let mut pid = Pid::new();
         let g = PidGains { kp: 0.0, kd: 0.0, ..G };
         for _ in 0..1000 {
-            pid.update(&g, 1.0, 0.0, 0.01, FREE);
+            pid.update(&g, 1.0, 0.0, StepTime::new(0.01), FREE);
         }
         assert!((pid.integrator() - 0.3).abs() < 1e-6, "i_max limits");
         pid.reset();
         for _ in 0..100 {
-            pid.update(&g, 1.0, 0.0, 0.01, Saturation { upper: true, lower: false });
+            pid.update(&g, 1.0, 0.0, StepTime::new(0.01), Saturation { upper: true, lower: false });
         }
         assert_eq!(pid.integrator(), 0.0, "no wind-up into the upper limit");
         // ... but it may unwind in the other direction.
         pid.set_integrator(0.2, g.i_max);
-        pid.update(&g, -1.0, 0.0, 0.01, Saturation { upper: true, lower: false });
+        pid.update(&g, -1.0, 0.0, StepTime::new(0.01), Saturation { upper: true, lower: false });
         assert!(pid.integrator() < 0.2);
     }
 }

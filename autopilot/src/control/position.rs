@@ -14,7 +14,7 @@
 use crate::math::f;
 
 use super::mixer::MixerLimits;
-use super::pid::{Pid, PidGains, Saturation};
+use super::pid::{Pid, PidGains, Saturation, StepTime};
 use crate::math::{Vec3, DEG_TO_RAD, GRAVITY_M_S2};
 use crate::params::{ParamId as P, Params};
 
@@ -93,6 +93,9 @@ pub struct PositionController {
     vel_up: Pid,
     sat_n: Saturation,
     sat_e: Saturation,
+    /// tan of the tilt limit, for the limit it was computed at (the limit changes with the
+    /// mode or a parameter, not every step; tan costs about 2500 cycles on the AVR).
+    tan_tilt: (f32, f32),
 }
 
 impl PositionController {
@@ -103,6 +106,7 @@ impl PositionController {
             vel_up: Pid::new(),
             sat_n: Saturation { upper: false, lower: false },
             sat_e: Saturation { upper: false, lower: false },
+            tan_tilt: (0.0, 0.0),
         }
     }
 
@@ -124,7 +128,17 @@ impl PositionController {
         input: &PositionInput,
         mixer: &MixerLimits,
     ) -> (f32, f32) {
-        let (down_m, vel_down_m_s, dt_s) = (input.pos.z, input.vel.z, input.dt_s);
+        self.vertical_at(p, input, mixer, StepTime::new(input.dt_s))
+    }
+
+    fn vertical_at(
+        &mut self,
+        p: &Params,
+        input: &PositionInput,
+        mixer: &MixerLimits,
+        t: StepTime,
+    ) -> (f32, f32) {
+        let (down_m, vel_down_m_s) = (input.pos.z, input.vel.z);
         let climb_t = match input.v {
             VerticalTarget::Altitude { down_m: target, max_up_m_s, max_down_m_s } => {
                 (p.get(P::Q_P_POSZ_P) * (down_m - target)).clamp(-max_down_m_s, max_up_m_s)
@@ -141,7 +155,7 @@ impl PositionController {
         // Never ask for less than 20 % of hover thrust (keeps attitude authority).
         let a_up = self
             .vel_up
-            .update(&gz, climb_t, -vel_down_m_s, dt_s, mixer.thrust)
+            .update(&gz, climb_t, -vel_down_m_s, t, mixer.thrust)
             .max(-0.8 * GRAVITY_M_S2);
         (a_up, climb_t)
     }
@@ -179,14 +193,18 @@ impl PositionController {
             i_max: p.get(P::Q_P_VELXY_IMAX),
             d_lpf_hz: VEL_D_LPF_HZ,
         };
-        let mut a_n = self.vel_n.update(&gxy, vt_n, vel.x, dt_s, self.sat_n);
-        let mut a_e = self.vel_e.update(&gxy, vt_e, vel.y, dt_s, self.sat_e);
-        let (a_up, climb_t) = self.vertical(p, input, mixer);
+        let t = StepTime::new(dt_s);
+        let mut a_n = self.vel_n.update(&gxy, vt_n, vel.x, t, self.sat_n);
+        let mut a_e = self.vel_e.update(&gxy, vt_e, vel.y, t, self.sat_e);
+        let (a_up, climb_t) = self.vertical_at(p, input, mixer, t);
 
         // Horizontal limits: acceleration, then tilt for the vertical force this step needs.
         let angle_max = p.get(P::Q_ANGLE_MAX) * DEG_TO_RAD;
         let tilt_max = if tilt_max_rad > 0.0 { tilt_max_rad.min(angle_max) } else { angle_max };
-        let a_max = p.get(P::Q_LOIT_ACC_MAX).min((GRAVITY_M_S2 + a_up) * f::tanf(tilt_max));
+        if self.tan_tilt.0 != tilt_max {
+            self.tan_tilt = (tilt_max, f::tanf(tilt_max));
+        }
+        let a_max = p.get(P::Q_LOIT_ACC_MAX).min((GRAVITY_M_S2 + a_up) * self.tan_tilt.1);
         let ah = f::sqrtf(a_n * a_n + a_e * a_e);
         self.sat_n = Saturation::default();
         self.sat_e = Saturation::default();

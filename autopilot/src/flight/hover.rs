@@ -41,6 +41,19 @@ pub struct HoverStack {
     pub thrust_n: f32,
     /// A descent was commanded in the last outer step (for the land detector).
     pub descending: bool,
+    /// Sine and cosine of half the heading target, for the yaw it was computed at: the
+    /// heading target stays put between pilot or mission yaw changes.
+    half_yaw: (f32, (f32, f32)),
+}
+
+impl HoverStack {
+    /// sin and cos of half of `yaw_rad`, recomputed only when the yaw changed.
+    fn half_yaw_sin_cos(&mut self, yaw_rad: f32) -> (f32, f32) {
+        if self.half_yaw.0 != yaw_rad {
+            self.half_yaw = (yaw_rad, f::sincosf(0.5 * yaw_rad));
+        }
+        self.half_yaw.1
+    }
 }
 
 impl HoverStack {
@@ -53,6 +66,7 @@ impl HoverStack {
             att_target: AttitudeTarget::default(),
             thrust_n: 0.0,
             descending: false,
+            half_yaw: (0.0, (0.0, 1.0)),
         }
     }
 
@@ -202,8 +216,9 @@ impl Vehicle {
         }
         self.nav_status.nav_roll_rad = roll;
         self.nav_status.nav_pitch_rad = pitch;
+        let half_yaw = self.hover.half_yaw_sin_cos(self.targets.yaw_rad);
         self.hover.att_target = AttitudeTarget {
-            attitude: Quat::from_euler(roll, pitch, self.targets.yaw_rad),
+            attitude: Quat::from_euler_half_yaw(roll, pitch, half_yaw),
             rate_ff_rad_s: Vec3::new(0.0, 0.0, yaw_rate),
         };
     }
