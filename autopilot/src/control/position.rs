@@ -76,9 +76,8 @@ pub fn thrust_vector_to_attitude(f_ned: Vec3, yaw_rad: f32) -> (f32, f32, f32) {
     }
     let (s, c) = f::sincosf(yaw_rad);
     // Body z axis wanted = -f / T, rotated into the heading frame.
-    let zx = -f_ned.x / t;
-    let zy = -f_ned.y / t;
-    let zz = -f_ned.z / t;
+    let k = -1.0 / t;
+    let (zx, zy, zz) = (f_ned.x * k, f_ned.y * k, f_ned.z * k);
     let hx = c * zx + s * zy;
     let hy = -s * zx + c * zy;
     let roll = f::asinf((-hy).clamp(-1.0, 1.0));

@@ -191,8 +191,7 @@ impl AttitudeFilter {
         }
         let boost = if self.since_align_s < BOOST_S { BOOST_GAIN } else { 1.0 };
         self.since_align_s += dt_s;
-        let d_est = self.q.earth_down_in_body();
-        let d_ref = self.q.rotate_inv(self.down_ref_ned);
+        let (d_ref, d_est) = self.q.to_body_with_down(self.down_ref_ned);
         let mut corr = Vec3::ZERO;
         let mut bias_err = Vec3::ZERO;
 

@@ -99,6 +99,23 @@ impl Quat {
         Vec3::new(2.0 * (x * z - w * y), 2.0 * (w * x + y * z), w * w - x * x - y * y + z * z)
     }
 
+    /// `(rotate_inv(v), earth_down_in_body())` from one rotation matrix: 18 multiplications
+    /// and 18 additions where the two separately take 36 and 30 (the attitude filter needs
+    /// both every fast step). Equal to them for a unit quaternion.
+    pub fn to_body_with_down(self, v: Vec3) -> (Vec3, Vec3) {
+        let Quat { w, x, y, z } = self;
+        let (x2, y2, z2) = (x + x, y + y, z + z);
+        let (xx, yy, zz) = (x * x2, y * y2, z * z2);
+        let (xy, xz, yz) = (x * y2, x * z2, y * z2);
+        let (wx, wy, wz) = (w * x2, w * y2, w * z2);
+        // Columns of the body-to-earth matrix R are the rows of R^T.
+        let c0 = Vec3::new(1.0 - (yy + zz), xy + wz, xz - wy);
+        let c1 = Vec3::new(xy - wz, 1.0 - (xx + zz), yz + wx);
+        let down = Vec3::new(xz - wy, yz + wx, 1.0 - (xx + yy));
+        let c2 = Vec3::new(xz + wy, yz - wx, down.z);
+        (Vec3::new(c0.dot(v), c1.dot(v), c2.dot(v)), down)
+    }
+
     /// The body z axis (down through the belly) in the earth frame (third matrix column).
     #[inline]
     pub fn body_z_in_earth(self) -> Vec3 {
@@ -110,8 +127,17 @@ impl Quat {
     /// rates a hovering aircraft sees; renormalised without a square root).
     pub fn integrate(self, rate_rad_s: Vec3, dt_s: f32) -> Self {
         let h = 0.5 * dt_s;
-        let d = self * Quat::new(0.0, rate_rad_s.x * h, rate_rad_s.y * h, rate_rad_s.z * h);
-        Quat::new(self.w + d.w, self.x + d.x, self.y + d.y, self.z + d.z).renormalized()
+        let (a, b, c) = (rate_rad_s.x * h, rate_rad_s.y * h, rate_rad_s.z * h);
+        let Quat { w, x, y, z } = self;
+        // self * (0, a, b, c): the Hamilton product with a pure quaternion (12 multiplications,
+        // not 16).
+        Quat::new(
+            w - (x * a + y * b + z * c),
+            x + (w * a + y * c - z * b),
+            y + (w * b - x * c + z * a),
+            z + (w * c + x * b - y * a),
+        )
+        .renormalized()
     }
 
     /// Normalise by one Newton step of 1/sqrt (no sqrt, no division): valid when the norm is
@@ -178,6 +204,9 @@ mod tests {
         let q = Quat::from_euler(0.2, -0.3, 1.0);
         assert!(close(q.earth_down_in_body(), q.rotate_inv(Vec3::new(0.0, 0.0, 1.0)), 1e-6));
         assert!(close(q.body_z_in_earth(), q.rotate(Vec3::new(0.0, 0.0, 1.0)), 1e-6));
+        let v = Vec3::new(0.3, -1.2, 0.9);
+        let (body, down) = q.to_body_with_down(v);
+        assert!(close(body, q.rotate_inv(v), 1e-6) && close(down, q.earth_down_in_body(), 1e-6));
     }
 
     #[test]
@@ -187,6 +216,14 @@ mod tests {
             q = q.integrate(Vec3::new(0.0, 0.0, 1.0), 0.01);
         }
         assert!((q.yaw() - 1.0).abs() < 1e-3);
+        // The same step as the full product with (0, rate dt / 2).
+        let q0 = Quat::from_euler(0.3, -0.2, 1.1);
+        let (w, dt) = (Vec3::new(0.7, -1.1, 0.4), 0.01);
+        let full = q0 * Quat::new(0.0, w.x * 0.5 * dt, w.y * 0.5 * dt, w.z * 0.5 * dt);
+        let want = Quat::new(q0.w + full.w, q0.x + full.x, q0.y + full.y, q0.z + full.z);
+        let got = q0.integrate(w, dt);
+        let k = 1.5 - 0.5 * (want.w * want.w + want.vec().norm_sq());
+        assert!((got.w - want.w * k).abs() < 1e-6 && close(got.vec(), want.vec() * k, 1e-6));
         let r = Quat::from_euler(0.1, 0.2, 0.3);
         let t = Quat::from_euler(0.1, 0.25, 0.3);
         let e = r.error_to(t);
