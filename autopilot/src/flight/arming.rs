@@ -25,6 +25,8 @@ impl PreArmFailures {
     pub const BATTERY_UNHEALTHY: u16 = 1 << 10;
     pub const BATTERY_LOW: u16 = 1 << 11;
     pub const BATTERY_FAILSAFE: u16 = 1 << 12;
+    /// A stick channel's RCn_MIN/TRIM/MAX are not in order (ARMING_CHECK bit 64, RC).
+    pub const RC_CALIBRATION: u16 = 1 << 13;
 
     pub fn is_empty(self) -> bool {
         self.0 == 0
@@ -42,7 +44,7 @@ impl PreArmFailures {
 
 /// Each check's bit and text, in flash on the AVR (ArduPilot's words where it has the check).
 #[cfg_attr(target_arch = "avr", link_section = ".progmem.data")]
-static PREARM_TEXTS: FlashTable<(u16, FlashStr), 13> = FlashTable::new([
+static PREARM_TEXTS: FlashTable<(u16, FlashStr), 14> = FlashTable::new([
     (PreArmFailures::GYRO, flash_str!("PreArm: Gyros not healthy")),
     (PreArmFailures::ACCEL, flash_str!("PreArm: Accels not healthy")),
     (PreArmFailures::AHRS, flash_str!("PreArm: AHRS not converged")),
@@ -56,6 +58,10 @@ static PREARM_TEXTS: FlashTable<(u16, FlashStr), 13> = FlashTable::new([
     (PreArmFailures::BATTERY_UNHEALTHY, ArmBlock::Unhealthy.text()),
     (PreArmFailures::BATTERY_LOW, ArmBlock::LowVoltage.text()),
     (PreArmFailures::BATTERY_FAILSAFE, ArmBlock::Failsafe.text()),
+    (
+        PreArmFailures::RC_CALIBRATION,
+        flash_str!("PreArm: RC not calibrated (RCn_MIN < TRIM < MAX)"),
+    ),
 ]);
 
 /// Why arming or disarming was refused.
@@ -120,6 +126,7 @@ mod tests {
             "PreArm: Battery 1 unhealthy",
             "PreArm: Battery 1 below minimum arming voltage",
             "PreArm: Battery failsafe",
+            "PreArm: RC not calibrated (RCn_MIN < TRIM < MAX)",
         ];
         assert_eq!(PREARM_TEXTS.len(), want.len());
         for (i, want) in want.into_iter().enumerate() {

@@ -28,6 +28,7 @@ pub mod home;
 pub mod hover;
 pub mod land_detect;
 pub mod rc;
+pub mod rc_map;
 pub mod status;
 pub mod stick_arming;
 pub mod targets;
@@ -77,6 +78,8 @@ struct RequestConfig {
     /// Home closer than this in hover: RTL is flown as QRTL (two stopping distances at
     /// AIRSPEED_CRUISE: a transition there would overfly home), m.
     rtl_trans_m: f32,
+    throttle: rc_map::ThrottleStick,
+    rc_calibrated: bool,
 }
 
 impl RequestConfig {
@@ -88,6 +91,8 @@ impl RequestConfig {
             loiter_rad_m: p.get(P::WP_LOITER_RAD),
             rtl_trans_m: 2.0
                 * crate::control::transition::stopping_distance_m(p, &p.get(P::AIRSPEED_CRUISE)),
+            throttle: rc_map::ThrottleStick::of(p),
+            rc_calibrated: rc_map::sticks_calibrated(p),
         }
     }
 }
@@ -502,6 +507,9 @@ impl Vehicle {
         if needs_pos && !h.has(Health::HORIZ_POS | Health::VERT_POS) {
             f |= PreArmFailures::POSITION;
         }
+        if on(64) && !self.cfg.rc_calibrated {
+            f |= PreArmFailures::RC_CALIBRATION;
+        }
         if !matches!(
             self.mode,
             FlightMode::QStabilize
@@ -515,7 +523,9 @@ impl Vehicle {
         // The last RC seen decides (no RC at all: ground-station arming, throttle counts low).
         if self.rc.seen() && self.rc.long_failsafe {
             f |= PreArmFailures::RC_FAILSAFE;
-        } else if self.rc.seen() && !self.rc.throttle_low(now, self.cfg.fs_short_s) {
+        } else if self.rc.seen()
+            && !self.rc.throttle_low(now, self.cfg.fs_short_s, &self.cfg.throttle)
+        {
             f |= PreArmFailures::THROTTLE;
         }
         f |= match self.failsafes.battery_block {

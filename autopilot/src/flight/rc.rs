@@ -1,6 +1,7 @@
-//! Pilot input from RC channels (ArduPilot mapping: 1 roll, 2 pitch, 3 throttle, 4 yaw), the
-//! ground station's overrides on top of the receiver, the flight-mode switch and RC loss
-//! detection. Without any RC the sticks read neutral and the throttle centre (hold).
+//! Pilot input from RC channels (which channel is which stick and its pulse range:
+//! [`super::rc_map`]), the ground station's overrides on top of the receiver, the flight-mode
+//! switch and RC loss detection. Without any RC the sticks read neutral and the throttle
+//! centre (hold).
 //!
 //! Two sources, merged per channel as ArduPilot's `RC_Channels` does: the receiver (the board's
 //! PPM frames, the SITL's simulated receiver) and overrides (RC_CHANNELS_OVERRIDE and
@@ -8,9 +9,10 @@
 //! override while one is set and younger than RC_OVERRIDE_TIME, else the receiver's last valid
 //! frame if that is younger than FS_SHORT_TIMEOUT. Each arriving frame or override message
 //! forms the merged frame; it counts as valid RC (what the failsafe timers and the sticks
-//! use) when channels 1-4 all have a value and the throttle is not below THR_FS_VALUE.
+//! use) when the four stick channels all have a value and the throttle channel is not below
+//! THR_FS_VALUE.
 
-use crate::math::rc_to_unit;
+use super::rc_map::{ChannelCal, RcMap, ThrottleStick};
 use crate::params::{ParamId as P, Params};
 use crate::types::sensors::{RcInput, RcOverride};
 use crate::types::time::Micros;
@@ -32,6 +34,9 @@ pub struct Sticks {
 
 /// Channels the core reads (as [`RcInput`]).
 const CHANNELS: usize = 16;
+
+/// Throttle stick position below which it counts as low (1100 us on a 1000-2000 us radio).
+const THROTTLE_LOW: f32 = 0.1;
 
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct RcState {
@@ -55,7 +60,8 @@ impl RcState {
     /// whose throttle is below THR_FS_VALUE is the receiver's own failsafe signal: the
     /// receiver's channels are not used from then on.
     pub fn handle(&mut self, now: Micros, rc: &RcInput, p: &Params) -> Option<u8> {
-        if rc.count >= 4 && rc.channels_us[2] as f32 >= p.get(P::THR_FS_VALUE) {
+        let thr = RcMap::of(p).throttle;
+        if rc.count >= 4 && rc.channels_us[thr] as f32 >= p.get(P::THR_FS_VALUE) {
             self.receiver = *rc;
             self.receiver_at = Some(now);
         } else {
@@ -104,8 +110,10 @@ impl RcState {
                 m.count = m.count.max(i as u8 + 1);
             }
         }
-        let sticks_set = m.count >= 4 && m.channels_us[..4].iter().all(|&c| c != 0);
-        if !sticks_set || (m.channels_us[2] as f32) < p.get(P::THR_FS_VALUE) {
+        let map = RcMap::of(p);
+        let sticks_set =
+            map.sticks().iter().all(|&i| i < m.count as usize && m.channels_us[i] != 0);
+        if !sticks_set || (m.channels_us[map.throttle] as f32) < p.get(P::THR_FS_VALUE) {
             return None;
         }
         let resumed = !self.healthy(now, p);
@@ -155,20 +163,24 @@ impl RcState {
             return Sticks { throttle: 0.5, ..Sticks::default() };
         }
         let dz = p.get(P::RC_DEADZONE);
+        let map = RcMap::of(p);
         let c = &self.last.channels_us;
-        let throttle = ((c[2] as f32 - 1000.0) / 1000.0).clamp(0.0, 1.0);
+        let thr = ChannelCal::of(p, map.throttle);
+        let stick = |i: usize| ChannelCal::of(p, i).bipolar(c[i], dz);
         Sticks {
-            roll: rc_to_unit(c[0], dz),
-            pitch: rc_to_unit(c[1], dz),
-            throttle,
-            yaw: rc_to_unit(c[3], dz),
-            climb: rc_to_unit(c[2], dz),
+            roll: stick(map.roll),
+            pitch: stick(map.pitch),
+            throttle: thr.unipolar(c[map.throttle]),
+            yaw: stick(map.yaw),
+            climb: thr.centred(c[map.throttle], dz),
         }
     }
 
-    /// Throttle stick at the bottom (pre-arm, auto-disarm), or no healthy RC at all.
-    pub fn throttle_low(&self, now: Micros, fs_short_s: f32) -> bool {
-        !self.healthy_within(now, fs_short_s) || self.last.channels_us[2] < 1100
+    /// Throttle stick in the bottom tenth of its range (pre-arm, auto-disarm), or no healthy
+    /// RC at all.
+    pub fn throttle_low(&self, now: Micros, fs_short_s: f32, t: &ThrottleStick) -> bool {
+        !self.healthy_within(now, fs_short_s)
+            || t.cal.unipolar(self.last.channels_us[t.channel]) < THROTTLE_LOW
     }
 }
 
@@ -371,6 +383,32 @@ mod tests {
     }
 
     #[test]
+    fn sticks_follow_rcmap_and_the_radio_calibration() {
+        // Roll and pitch swapped, a 1100-1900 us radio, throttle reversed.
+        let mut p = Params::defaults();
+        for (id, v) in [
+            (P::RCMAP_ROLL, 2.0),
+            (P::RCMAP_PITCH, 1.0),
+            (P::RC1_MIN, 1100.0),
+            (P::RC1_MAX, 1900.0),
+            (P::RC2_MIN, 1100.0),
+            (P::RC2_MAX, 1900.0),
+            (P::RC3_MIN, 1100.0),
+            (P::RC3_MAX, 1900.0),
+            (P::RC3_REVERSED, 1.0),
+        ] {
+            p.set(id, v).unwrap();
+        }
+        let mut s = RcState::default();
+        s.handle(Micros(0), &rc([1900, 1300, 1900, 1500]), &p);
+        let st = s.sticks(Micros(10), &p);
+        assert_eq!(st.pitch, 1.0, "channel 1 is pitch now");
+        assert!((st.roll + (0.5 - 0.05) / 0.95).abs() < 1e-5, "channel 2 is roll: {}", st.roll);
+        assert_eq!(st.throttle, 0.0, "reversed: the high pulse is the low end");
+        assert!(s.throttle_low(Micros(10), 1.5, &ThrottleStick::of(&p)));
+    }
+
+    #[test]
     fn sticks_failsafe_and_neutral_without_rc() {
         let p = Params::defaults();
         let mut s = RcState::default();
@@ -378,7 +416,7 @@ mod tests {
         s.handle(Micros(0), &rc([2000, 1000, 1000, 1500]), &p);
         let st = s.sticks(Micros(10), &p);
         assert_eq!((st.roll, st.pitch, st.throttle, st.climb), (1.0, -1.0, 0.0, -1.0));
-        assert!(s.throttle_low(Micros(10), 1.5));
+        assert!(s.throttle_low(Micros(10), 1.5, &ThrottleStick::of(&p)));
         // Receiver failsafe value is ignored, then the link times out.
         s.handle(Micros(100_000), &rc([1500, 1500, 900, 1500]), &p);
         assert!(!s.check_failsafe(Micros(1_000_000), &p));

@@ -168,7 +168,7 @@ impl Vehicle {
 
         if self.armed
             && self.landed == LandedState::OnGround
-            && self.rc.throttle_low(now, self.cfg.fs_short_s)
+            && self.rc.throttle_low(now, self.cfg.fs_short_s, &self.cfg.throttle)
         {
             self.disarm_idle_s += dt;
             let delay = p.get(P::DISARM_DELAY);
@@ -200,7 +200,7 @@ impl Vehicle {
             matches!(self.mode, FlightMode::QStabilize | FlightMode::QHover | FlightMode::QLoiter);
         let input = StickInput {
             rc_healthy: pilot_throttle && self.rc.healthy(now, p),
-            throttle_low: self.rc.throttle_low(now, self.cfg.fs_short_s),
+            throttle_low: self.rc.throttle_low(now, self.cfg.fs_short_s, &self.cfg.throttle),
             yaw: self.rc.sticks(now, p).yaw,
             mode: p.get(P::ARMING_RUDDER),
         };

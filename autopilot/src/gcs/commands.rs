@@ -5,11 +5,13 @@
 //! have; DENIED for parameters out of range; FAILED / TEMPORARILY_REJECTED as the vehicle
 //! decides (e.g. pre-arm checks failing, with the reason as STATUSTEXT).
 
+use crate::flight::rc_map::{ChannelCal, RcMap};
 use crate::mavlink::consts::{cmd, frame, mode_flag, result};
 use crate::mavlink::messages::{
     COMMAND_INT_DATA, COMMAND_LONG_DATA, MANUAL_CONTROL_DATA, RC_CHANNELS_OVERRIDE_DATA,
     SET_MODE_DATA,
 };
+use crate::params::Params;
 use crate::types::modes::FlightMode;
 use crate::types::sensors::RcOverride;
 use crate::types::time::Micros;
@@ -366,25 +368,27 @@ pub fn rc_from_override(m: &RC_CHANNELS_OVERRIDE_DATA) -> RcOverride {
     o
 }
 
-/// MANUAL_CONTROL as an override of channels 1-4, as ArduPlane maps it
-/// (`GCS_MAVLINK_Plane::handle_manual_control_axes`): y roll (ch 1) and r yaw (ch 4) -1000..1000
-/// to 1000..2000 us, x pitch (ch 2) reversed (stick forward = nose down = low pulse), z throttle
-/// (ch 3) 0..1000 to 1000..2000 us; the pulse range is the fixed 1000..2000 us (no RCn_MIN/MAX).
-/// An axis at INT16_MAX (unused) releases its channel to the receiver, as ArduPilot's
-/// override value 0. Axes beyond their range are clamped to it (ArduPilot passes them on).
-pub fn rc_from_manual(m: &MANUAL_CONTROL_DATA) -> RcOverride {
+/// MANUAL_CONTROL as an override of the stick channels (RCMAP_*), as ArduPlane maps it
+/// (`GCS_MAVLINK_Plane::handle_manual_control_axes`): y roll and r yaw -1000..1000 and z
+/// throttle 0..1000 over each channel's RCn_MIN..RCn_MAX, x pitch reversed (stick forward =
+/// nose down = low pulse). An axis at INT16_MAX (unused) releases its channel to the
+/// receiver, as ArduPilot's override value 0. Axes beyond their range are clamped to it
+/// (ArduPilot passes them on).
+pub fn rc_from_manual(m: &MANUAL_CONTROL_DATA, p: &Params) -> RcOverride {
+    let map = RcMap::of(p);
     // ArduPilot's `manual_override`: min + (max - min) * (value + offset) / scaler.
-    let axis = |v: i16, reversed: bool, offset: i32, scaler: i32, lowest: i32| -> u16 {
+    let axis = |v: i16, reversed: bool, ch: usize, offset: i32, scaler: i32, lowest: i32| {
         if v == i16::MAX {
             return RcOverride::RELEASE;
         }
         let v = if reversed { -(v as i32) } else { v as i32 }.clamp(lowest, 1000);
-        (1000 + 1000 * (v + offset) / scaler) as u16
+        let c = ChannelCal::of(p, ch);
+        (c.min_us + (c.max_us - c.min_us) * (v + offset) as f32 / scaler as f32 + 0.5) as u16
     };
     let mut o = RcOverride::NONE;
-    o.channels_us[0] = axis(m.y, false, 1000, 2000, -1000);
-    o.channels_us[1] = axis(m.x, true, 1000, 2000, -1000);
-    o.channels_us[2] = axis(m.z, false, 0, 1000, 0);
-    o.channels_us[3] = axis(m.r, false, 1000, 2000, -1000);
+    o.channels_us[map.roll] = axis(m.y, false, map.roll, 1000, 2000, -1000);
+    o.channels_us[map.pitch] = axis(m.x, true, map.pitch, 1000, 2000, -1000);
+    o.channels_us[map.throttle] = axis(m.z, false, map.throttle, 0, 1000, 0);
+    o.channels_us[map.yaw] = axis(m.r, false, map.yaw, 1000, 2000, -1000);
     o
 }

@@ -264,7 +264,8 @@ impl Gcs {
                 host.handle_rc_override(now, &commands::rc_from_override(m));
             }
             M::MANUAL_CONTROL(m) if self.for_us(m.target, 0) => {
-                host.handle_rc_override(now, &commands::rc_from_manual(m));
+                let o = commands::rc_from_manual(m, host.params());
+                host.handle_rc_override(now, &o);
             }
             _ => self.handle_mission_message(now, link, from, msg, host),
         }

@@ -45,28 +45,12 @@ pub fn lpf_rc_s(hz: f32) -> f32 {
     }
 }
 
-/// Map an RC pulse (us) to -1..1 about `trim` with a centre dead zone (fraction of half range).
-pub fn rc_to_unit(us: u16, dead_zone: f32) -> f32 {
-    let v = ((us as f32 - 1500.0) / 500.0).clamp(-1.0, 1.0);
-    if v.abs() <= dead_zone {
-        0.0
-    } else if v > 0.0 {
-        (v - dead_zone) / (1.0 - dead_zone)
-    } else {
-        (v + dead_zone) / (1.0 - dead_zone)
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
 
     #[test]
-    fn wrap_and_rc_map() {
+    fn wrap() {
         assert!((wrap_pi(3.0 * core::f32::consts::PI) - core::f32::consts::PI).abs() < 1e-5);
-        assert_eq!(rc_to_unit(1500, 0.05), 0.0);
-        assert_eq!(rc_to_unit(2000, 0.05), 1.0);
-        assert_eq!(rc_to_unit(900, 0.05), -1.0);
-        assert!(rc_to_unit(1520, 0.05) == 0.0 && rc_to_unit(1600, 0.05) > 0.1);
     }
 }
