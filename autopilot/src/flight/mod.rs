@@ -78,6 +78,8 @@ struct RequestConfig {
     /// Home closer than this in hover: RTL is flown as QRTL (two stopping distances at
     /// AIRSPEED_CRUISE: a transition there would overfly home), m.
     rtl_trans_m: f32,
+    /// The throttle channel and the stick calibration check, set by [`Self::refresh_rc`]
+    /// (until the first medium step: a throttle that reads high, so no arming yet).
     throttle: rc_map::ThrottleStick,
     rc_calibrated: bool,
 }
@@ -91,9 +93,16 @@ impl RequestConfig {
             loiter_rad_m: p.get(P::WP_LOITER_RAD),
             rtl_trans_m: 2.0
                 * crate::control::transition::stopping_distance_m(p, &p.get(P::AIRSPEED_CRUISE)),
-            throttle: rc_map::ThrottleStick::of(p),
-            rc_calibrated: rc_map::sticks_calibrated(p),
+            throttle: rc_map::ThrottleStick::default(),
+            rc_calibrated: false,
         }
+    }
+
+    /// The RC part. Kept out of [`Self::from_params`]: computed there, it made the compiler
+    /// build the whole `Vehicle` in a 2 KB stack frame at boot instead of in place.
+    fn refresh_rc(&mut self, p: &Params) {
+        self.throttle = rc_map::ThrottleStick::of(p);
+        self.rc_calibrated = rc_map::sticks_calibrated(p);
     }
 }
 
@@ -166,7 +175,8 @@ impl Vehicle {
             nav_status: NavStatus::default(),
             clock: TaskClock {
                 outer_period_s: 1.0 / params.get(P::SCHED_OUTER_HZ),
-                derived_at: params.revision(),
+                // Not yet: the first medium step computes the RC part of `cfg`.
+                derived_at: params.revision().wrapping_sub(1),
                 ..TaskClock::default()
             },
             outputs: ActuatorCommands::SAFE,

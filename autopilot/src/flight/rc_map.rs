@@ -39,9 +39,12 @@ pub struct ChannelCal {
 
 impl ChannelCal {
     /// Channel `index` (0 = channel 1; below [`CALIBRATED_CHANNELS`]).
+    #[inline(always)]
     pub fn of(p: &Params, index: usize) -> Self {
         let base = P::RC1_MIN as usize + index.min(CALIBRATED_CHANNELS - 1) * PER_CHANNEL;
-        let get = |k: usize| p.get(P::ALL[base + k]);
+        // By index, not through `ParamId::ALL`: indexing that array at run time would put a
+        // copy of it in SRAM on the AVR.
+        let get = |k: usize| p.get_index(base + k).unwrap_or(0.0);
         ChannelCal { min_us: get(0), max_us: get(1), trim_us: get(2), reversed: get(3) >= 0.5 }
     }
 
@@ -110,6 +113,7 @@ pub struct RcMap {
 }
 
 impl RcMap {
+    #[inline(always)]
     pub fn of(p: &Params) -> Self {
         let ch = |id: P| (p.get(id) as usize).clamp(1, CALIBRATED_CHANNELS) - 1;
         RcMap {
@@ -135,6 +139,7 @@ pub struct ThrottleStick {
 }
 
 impl ThrottleStick {
+    #[inline(always)]
     pub fn of(p: &Params) -> Self {
         let channel = RcMap::of(p).throttle;
         ThrottleStick { channel, cal: ChannelCal::of(p, channel) }

@@ -114,6 +114,7 @@ impl Vehicle {
         if p.revision() != self.clock.derived_at {
             self.hover.geom = MixerGeometry::from_params(p);
             self.cfg = super::RequestConfig::from_params(p);
+            self.cfg.refresh_rc(p);
             self.clock.outer_period_s = 1.0 / p.get(P::SCHED_OUTER_HZ);
             self.clock.derived_at = p.revision();
         }
