@@ -1,5 +1,6 @@
 //! Generates the MAVLink payload types of the PacFlyer subset dialect (mavlink/pacflyer.xml)
-//! with mavlink-bindgen into `$OUT_DIR/pacflyer.rs`.
+//! with mavlink-bindgen into `$OUT_DIR/pacflyer.rs` (FILE_TRANSFER_PROTOCOL only with the `ftp`
+//! feature).
 //!
 //! The generated code tests `feature = "serde"` / `"arbitrary"` / `"ts-rs"` of the crate it is
 //! included in; this crate has a `serde` feature of its own (the SITL shell), which must not
@@ -21,6 +22,20 @@ fn main() {
     println!("cargo:rerun-if-changed={}", xml.display());
     println!("cargo:rerun-if-changed=build.rs");
     std::fs::create_dir_all(&out).unwrap();
+    // Without the `ftp` feature FILE_TRANSFER_PROTOCOL is left out of the set: its 251-byte
+    // payload would make every `MavMessage` on the AVR's stack that large.
+    let xml = if std::env::var_os("CARGO_FEATURE_FTP").is_some() {
+        xml
+    } else {
+        let text = std::fs::read_to_string(&xml).unwrap();
+        let start = text.find("<message id=\"110\"").expect("FILE_TRANSFER_PROTOCOL in the XML");
+        let end = start + text[start..].find("</message>").unwrap() + "</message>".len();
+        let dir = PathBuf::from(std::env::var("OUT_DIR").unwrap()).join("xml");
+        std::fs::create_dir_all(&dir).unwrap();
+        let filtered = dir.join("pacflyer.xml");
+        std::fs::write(&filtered, format!("{}{}", &text[..start], &text[end..])).unwrap();
+        filtered
+    };
     let result =
         mavlink_bindgen::generate(mavlink_bindgen::XmlDefinitions::Files(vec![&xml]), &out)
             .unwrap_or_else(|e| panic!("mavlink-bindgen on {}: {e}", xml.display()));

@@ -10,6 +10,9 @@
 //!    the telemetry snapshot when a stream is due;
 //! 3. [`Gcs::poll_link_bytes`] per link until it returns `None`: each call writes one frame.
 //!
+//! With the `ftp` feature it also serves MAVLink FTP (`ftp.rs`: the `@PARAM/param.pck`
+//! parameter file, `param_pck.rs`).
+//!
 //! # No-panic contract
 //!
 //! No byte sequence on any link, no message content and no call order can make these
@@ -21,11 +24,15 @@
 #![allow(deprecated)]
 
 pub mod commands;
+#[cfg(feature = "ftp")]
+pub mod ftp;
 pub mod host;
 pub mod host_impl;
 pub mod link;
 pub mod mission_transfer;
 mod missions;
+#[cfg(feature = "ftp")]
+pub mod param_pck;
 mod params_proto;
 pub mod render;
 pub mod reply;
@@ -90,6 +97,9 @@ pub struct Gcs {
     /// SYSID_MYGCS: the ground station whose heartbeats the GCS failsafe counts.
     my_gcs: u8,
     mygcs_param: Option<usize>,
+    /// MAVLink FTP: the parameter file (`ftp` feature).
+    #[cfg(feature = "ftp")]
+    ftp: ftp::FtpServer,
 }
 
 impl Gcs {
@@ -115,7 +125,16 @@ impl Gcs {
             sysid_param,
             my_gcs,
             mygcs_param,
+            #[cfg(feature = "ftp")]
+            ftp: ftp::FtpServer::new(),
         }
+    }
+
+    /// The line rate of `link` in bytes/s (a UART's baud / 10), for pacing FTP bursts as
+    /// ArduPilot does on links without flow control; 0 (the default): not paced (UDP, TCP).
+    #[cfg(feature = "ftp")]
+    pub fn set_link_bandwidth(&mut self, link: LinkId, bytes_per_s: u32) {
+        self.ftp.set_link_bandwidth(link, bytes_per_s);
     }
 
     /// Our MAVLink system id (SYSID_THISMAV).
@@ -266,6 +285,10 @@ impl Gcs {
             M::MANUAL_CONTROL(m) if self.for_us(m.target, 0) => {
                 host.handle_rc_override(now, &commands::rc_from_manual(m));
             }
+            #[cfg(feature = "ftp")]
+            M::FILE_TRANSFER_PROTOCOL(m) if self.for_us(m.target_system, m.target_component) => {
+                self.ftp.handle(now, link, from, m, host.params());
+            }
             _ => self.handle_mission_message(now, link, from, msg, host),
         }
     }
@@ -348,12 +371,20 @@ impl Gcs {
                 at(self.now.plus_us(u64::from(us)));
             }
         }
+        #[cfg(feature = "ftp")]
+        if let Some(t) = self.ftp.next_burst_at().filter(|&t| t > self.now) {
+            at(t);
+        }
         next
     }
 
     /// Some link has output due: a reply, a time-sync answer, a parameter of a list or a
     /// stream.
     fn output_waiting(&self) -> bool {
+        #[cfg(feature = "ftp")]
+        if self.ftp.has_output(self.now) {
+            return true;
+        }
         self.links.iter().any(|l| {
             !l.queue.is_empty()
                 || l.timesync.is_some()
@@ -409,6 +440,10 @@ impl Gcs {
         self.links[i].text_cursor = cursor;
         if let Some((sev, t)) = text {
             return Some(render::statustext(sev, &t));
+        }
+        #[cfg(feature = "ftp")]
+        if let Some(m) = self.ftp.poll(now, link, host.params()) {
+            return Some(MavMessage::FILE_TRANSFER_PROTOCOL(m));
         }
         let count = crate::params::COUNT;
         if let Some(index) = self.links[i].take_param(now, count) {

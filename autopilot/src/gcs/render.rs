@@ -63,12 +63,14 @@ const fn flight_sw_version() -> u32 {
 }
 
 /// AUTOPILOT_VERSION capability bits: float and int missions, float parameters, COMMAND_INT,
-/// MAVLink 2 (what MAVSDK checks before it uses MISSION_ITEM_INT).
+/// MAVLink 2 (what MAVSDK checks before it uses MISSION_ITEM_INT), and FTP in builds that
+/// serve it (the `ftp` feature; QGroundControl downloads the parameters by FTP only then).
 pub const CAPABILITIES: u64 = capability::MISSION_FLOAT
     | capability::PARAM_FLOAT
     | capability::MISSION_INT
     | capability::COMMAND_INT
-    | capability::MAVLINK2;
+    | capability::MAVLINK2
+    | if cfg!(feature = "ftp") { capability::FTP } else { 0 };
 
 /// Saturating f32 -> i16 / u16 / i32 (NaN -> 0).
 fn i16s(v: f32) -> i16 {

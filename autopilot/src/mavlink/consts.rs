@@ -172,6 +172,7 @@ pub mod capability {
     pub const PARAM_FLOAT: u64 = 2;
     pub const MISSION_INT: u64 = 4;
     pub const COMMAND_INT: u64 = 8;
+    pub const FTP: u64 = 32;
     pub const MAVLINK2: u64 = 8192;
 }
 
