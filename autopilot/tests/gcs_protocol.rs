@@ -979,12 +979,13 @@ fn autopilot_version_has_exactly_the_supported_capabilities() {
     st.target.gcs.set_uid(0x1234_5678_9abc);
     let a = st.command(cmd::REQUEST_MESSAGE, [148.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]);
     let v = payloads!(a, MavMessage::AUTOPILOT_VERSION).first().cloned().unwrap();
-    // What the core handles; not SET_ATTITUDE_TARGET (128), SET_POSITION_TARGET_* (256, 512),
-    // PARAM_UNION (16), FTP (32), MISSION_FENCE / MISSION_RALLY (fence and rally lists are
-    // refused): a ground station would try them.
+    // What the core handles, FTP (32) in this build (the `ftp` feature); not
+    // SET_ATTITUDE_TARGET (128), SET_POSITION_TARGET_* (256, 512), PARAM_UNION (16),
+    // MISSION_FENCE / MISSION_RALLY (fence and rally lists are refused): a ground station
+    // would try them.
     assert_eq!(
         v.capabilities,
-        c::MISSION_FLOAT | c::PARAM_FLOAT | c::MISSION_INT | c::COMMAND_INT | c::MAVLINK2
+        c::MISSION_FLOAT | c::PARAM_FLOAT | c::MISSION_INT | c::COMMAND_INT | c::MAVLINK2 | c::FTP
     );
     assert_eq!(v.uid, 0x1234_5678_9abc);
     let want = (env!("CARGO_PKG_VERSION_MAJOR").parse::<u32>().unwrap() << 24)
@@ -1111,4 +1112,255 @@ fn station_clock_jumps_to_the_deadlines() {
     assert!(st.updates <= messages + 1, "{} updates for {messages} messages", st.updates);
     // A 10 ms step would be 1000 updates; the streams' deadlines are about 40.
     assert!(st.updates < 100, "{} updates", st.updates);
+}
+
+// --- MAVLink FTP (gcs/ftp.rs) ---
+
+use pacflyer_autopilot::gcs::ftp::{err, op, DATA_LEN};
+use pacflyer_autopilot::gcs::param_pck;
+
+/// An FTP request from the ground station (system 255) to us.
+fn ftp(seq: u16, session: u8, opcode: u8, size: u8, offset: u32, data: &[u8]) -> MavMessage {
+    let mut payload = [0u8; 251];
+    payload[..2].copy_from_slice(&seq.to_le_bytes());
+    payload[2] = session;
+    payload[3] = opcode;
+    payload[4] = size;
+    payload[8..12].copy_from_slice(&offset.to_le_bytes());
+    payload[12..12 + data.len()].copy_from_slice(data);
+    MavMessage::FILE_TRANSFER_PROTOCOL(FILE_TRANSFER_PROTOCOL_DATA {
+        target_network: 0,
+        target_system: 1,
+        target_component: 1,
+        payload,
+    })
+}
+
+fn ftp_name(seq: u16, session: u8, opcode: u8, name: &str) -> MavMessage {
+    ftp(seq, session, opcode, name.len() as u8, 0, name.as_bytes())
+}
+
+/// A reply's header and data.
+#[derive(Debug, Clone, PartialEq)]
+struct FtpReply {
+    seq: u16,
+    session: u8,
+    opcode: u8,
+    req_opcode: u8,
+    burst_complete: bool,
+    offset: u32,
+    data: Vec<u8>,
+}
+
+fn ftp_replies(msgs: &[MavMessage]) -> Vec<FtpReply> {
+    payloads!(msgs, MavMessage::FILE_TRANSFER_PROTOCOL)
+        .iter()
+        .map(|m| {
+            assert_eq!((m.target_system, m.target_component), (255, 190), "addressed to us");
+            let p = &m.payload;
+            let size = p[4] as usize;
+            assert!(size <= DATA_LEN);
+            FtpReply {
+                seq: u16::from_le_bytes([p[0], p[1]]),
+                session: p[2],
+                opcode: p[3],
+                req_opcode: p[5],
+                burst_complete: p[6] != 0,
+                offset: u32::from_le_bytes([p[8], p[9], p[10], p[11]]),
+                data: p[12..12 + size].to_vec(),
+            }
+        })
+        .collect()
+}
+
+/// Sends `msg`, runs 50 ms, and returns the one FTP reply.
+fn ftp_one(st: &mut St, msg: MavMessage) -> FtpReply {
+    st.send(msg);
+    let r = ftp_replies(&st.run(50));
+    assert_eq!(r.len(), 1, "{r:?}");
+    r[0].clone()
+}
+
+fn nak(code: u8) -> (u8, Vec<u8>) {
+    (op::NAK, vec![code])
+}
+
+/// Decodes a param.pck as MAVProxy's param_ftp.py does: (name, value, default).
+fn decode_pck(data: &[u8]) -> (u16, usize, Vec<(String, f32, Option<f32>)>) {
+    let magic = u16::from_le_bytes([data[0], data[1]]);
+    let total = u16::from_le_bytes([data[4], data[5]]) as usize;
+    let with_defaults = magic == param_pck::MAGIC_WITH_DEFAULTS;
+    let (mut d, mut last, mut out) = (&data[6..], Vec::new(), Vec::new());
+    loop {
+        while d.first() == Some(&0) {
+            d = &d[1..];
+        }
+        if d.is_empty() {
+            break;
+        }
+        let has_default = with_defaults && d[0] & 0x10 != 0;
+        let name_len = (d[1] >> 4) as usize + 1;
+        let mut name: Vec<u8> = last[..(d[1] & 0x0f) as usize].to_vec();
+        name.extend_from_slice(&d[2..2 + name_len]);
+        let v = 2 + name_len;
+        let value = f32::from_le_bytes(d[v..v + 4].try_into().unwrap());
+        let default = has_default.then(|| f32::from_le_bytes(d[v + 4..v + 8].try_into().unwrap()));
+        d = &d[v + if has_default { 8 } else { 4 }..];
+        last = name.clone();
+        out.push((String::from_utf8(name).unwrap(), value, default));
+    }
+    (magic, total, out)
+}
+
+#[test]
+fn ftp_param_file_by_burst_read_equals_the_parameter_table() {
+    let mut st = station();
+    st.target.host.params.set(ParamId::Q_A_RAT_PIT_P, 9.5).unwrap();
+    // MAVProxy's default parameter fetch: a random session, open, one burst, terminate.
+    let open = ftp_one(&mut st, ftp_name(0, 77, op::OPEN_FILE_RO, "@PARAM/param.pck?withdefaults=1"));
+    assert_eq!((open.seq, open.session, open.opcode, open.req_opcode), (1, 77, op::ACK, op::OPEN_FILE_RO));
+    let size = u32::from_le_bytes(open.data[..4].try_into().unwrap());
+    st.send(ftp(1, 77, op::BURST_READ_FILE, DATA_LEN as u8, 0, &[]));
+    let burst = ftp_replies(&st.run(100));
+    let (last, packets) = burst.split_last().unwrap();
+    // Packets count on from the request's seq_number, at consecutive offsets.
+    let mut file = Vec::new();
+    for (i, p) in packets.iter().enumerate() {
+        assert_eq!((p.seq, p.opcode, p.req_opcode), (2 + i as u16, op::ACK, op::BURST_READ_FILE));
+        assert_eq!(p.offset as usize, file.len());
+        assert_eq!(p.burst_complete, i == packets.len() - 1, "only the short last packet ends it");
+        file.extend_from_slice(&p.data);
+    }
+    assert!(packets.last().unwrap().data.len() < DATA_LEN);
+    assert_eq!((last.opcode, last.data.clone()), nak(err::EOF));
+    assert_eq!(last.offset as usize, file.len(), "EOF NAK at the end offset");
+    assert_eq!(file.len() as u32, size, "the open's size is the file's");
+    let (magic, total, entries) = decode_pck(&file);
+    assert_eq!((magic, total, entries.len()), (param_pck::MAGIC_WITH_DEFAULTS, COUNT, COUNT));
+    for (i, (name, value, default)) in entries.iter().enumerate() {
+        assert_eq!(name, def(i).unwrap().name.as_str());
+        assert_eq!(*value, st.target.host.params.get_index(i).unwrap(), "{name}");
+        assert_eq!(*default, Some(def(i).unwrap().default));
+    }
+    // A lost packet re-read by ReadFile gives the same bytes.
+    let r = ftp_one(&mut st, ftp(30, 77, op::READ_FILE, DATA_LEN as u8, DATA_LEN as u32, &[]));
+    assert_eq!((r.seq, r.opcode, r.offset), (31, op::ACK, DATA_LEN as u32));
+    assert_eq!(r.data, file[DATA_LEN..2 * DATA_LEN]);
+    let eof = ftp_one(&mut st, ftp(31, 77, op::READ_FILE, DATA_LEN as u8, size, &[]));
+    assert_eq!((eof.opcode, eof.data), nak(err::EOF));
+    // The CRC is ArduPilot's crc_crc32 of the bytes a client gets.
+    let crc = ftp_one(&mut st, ftp_name(32, 77, op::CALC_FILE_CRC32, "@PARAM/param.pck?withdefaults=1"));
+    assert_eq!(crc.data, param_pck::crc32(0, &file).to_le_bytes());
+    let t = ftp_one(&mut st, ftp(33, 77, op::TERMINATE_SESSION, 0, 0, &[]));
+    assert_eq!((t.seq, t.opcode), (34, op::ACK));
+    let r = ftp_one(&mut st, ftp(34, 77, op::READ_FILE, 10, 0, &[]));
+    assert_eq!((r.opcode, r.data), nak(err::INVALID_SESSION), "closed");
+}
+
+#[test]
+fn ftp_lists_the_root_and_the_parameter_directory() {
+    let mut st = station();
+    let root = ftp_one(&mut st, ftp_name(0, 1, op::LIST_DIRECTORY, "/"));
+    assert_eq!((root.opcode, root.data.clone()), (op::ACK, b"D@PARAM\0".to_vec()));
+    let more = ftp_one(&mut st, ftp(1, 1, op::LIST_DIRECTORY, 1, 1, b"/"));
+    assert_eq!((more.opcode, more.data), nak(err::EOF), "one entry");
+    let dir = ftp_one(&mut st, ftp_name(2, 1, op::LIST_DIRECTORY, "@PARAM/"));
+    let len = param_pck::len(Default::default(), DATA_LEN as u32);
+    assert_eq!(dir.data, format!("Fparam.pck\t{len}\0").into_bytes());
+    let sys = ftp_one(&mut st, ftp_name(3, 1, op::LIST_DIRECTORY, "@SYS"));
+    assert_eq!((sys.opcode, sys.data), nak(err::FILE_NOT_FOUND), "no @SYS files yet");
+}
+
+#[test]
+fn ftp_refuses_with_the_right_naks() {
+    let mut st = station();
+    let cases: Vec<(MavMessage, (u8, Vec<u8>))> = vec![
+        (ftp(0, 3, op::READ_FILE, 10, 0, &[]), nak(err::INVALID_SESSION)),
+        (ftp(0, 3, op::BURST_READ_FILE, 10, 0, &[]), nak(err::INVALID_SESSION)),
+        (ftp_name(0, 3, op::OPEN_FILE_RO, "@PARAM/nothing"), nak(err::FILE_NOT_FOUND)),
+        (ftp_name(0, 3, op::OPEN_FILE_RO, "@PARAM"), nak(err::FILE_NOT_FOUND)),
+        (ftp_name(0, 3, op::OPEN_FILE_RO, "@PARAM/param.pck?withdefaults=7"), (op::NAK, vec![err::FAIL_ERRNO, 22])),
+        (ftp(0, 3, op::OPEN_FILE_RO, 0, 0, &[]), nak(err::INVALID_DATA_SIZE)),
+        (ftp(0, 3, op::OPEN_FILE_RO, 240, 0, &[]), nak(err::INVALID_DATA_SIZE)),
+        (ftp(0, 3, op::OPEN_FILE_RO, 4, 0, b"ab\0c"), nak(err::INVALID_DATA_SIZE)),
+        (ftp_name(0, 3, op::CREATE_FILE, "x.txt"), nak(err::FILE_PROTECTED)),
+        (ftp(0, 3, op::WRITE_FILE, 3, 0, b"abc"), nak(err::FILE_PROTECTED)),
+        (ftp_name(0, 3, op::REMOVE_FILE, "@PARAM/param.pck"), nak(err::FILE_PROTECTED)),
+        (ftp_name(0, 3, op::CREATE_DIRECTORY, "logs"), nak(err::FILE_PROTECTED)),
+        (ftp(0, 3, 16, 1, 0, b"/"), nak(err::UNKNOWN_COMMAND)),
+        (ftp(0, 3, 200, 0, 0, &[]), nak(err::UNKNOWN_COMMAND)),
+    ];
+    for (i, (msg, (opcode, data))) in cases.into_iter().enumerate() {
+        let seq = 100 + i as u16;
+        let msg = match msg {
+            MavMessage::FILE_TRANSFER_PROTOCOL(mut m) => {
+                m.payload[..2].copy_from_slice(&seq.to_le_bytes());
+                MavMessage::FILE_TRANSFER_PROTOCOL(m)
+            }
+            m => m,
+        };
+        let r = ftp_one(&mut st, msg);
+        assert_eq!((r.seq, r.opcode, r.data), (seq + 1, opcode, data), "case {i}");
+    }
+    // Replies to us are not answered; requests for another system neither.
+    st.send(ftp(0, 3, op::ACK, 0, 0, &[]));
+    let mut other = ftp(0, 3, op::NONE, 0, 0, &[]);
+    if let MavMessage::FILE_TRANSFER_PROTOCOL(m) = &mut other {
+        m.target_system = 9;
+    }
+    st.send(other);
+    assert!(ftp_replies(&st.run(50)).is_empty());
+}
+
+#[test]
+fn ftp_sessions_are_bounded_and_a_lost_open_ack_is_resent() {
+    use pacflyer_autopilot::gcs::ftp::SESSIONS;
+    let mut st = station();
+    let name = "@PARAM/param.pck";
+    for s in 0..SESSIONS as u8 {
+        assert_eq!(ftp_one(&mut st, ftp_name(5, s, op::OPEN_FILE_RO, name)).opcode, op::ACK);
+    }
+    let full = ftp_one(&mut st, ftp_name(5, 200, op::OPEN_FILE_RO, name));
+    assert_eq!((full.opcode, full.data), nak(err::NO_SESSIONS_AVAILABLE));
+    // The same open again (its ACK lost): ACKed; a second file on a session: refused.
+    assert_eq!(ftp_one(&mut st, ftp_name(5, 0, op::OPEN_FILE_RO, name)).opcode, op::ACK);
+    let again = ftp_one(&mut st, ftp_name(6, 0, op::OPEN_FILE_RO, name));
+    assert_eq!((again.opcode, again.data), nak(err::FAIL));
+    // After 3 s idle a session may be taken over (ArduPilot); a reset frees all of a client's.
+    st.run(3100);
+    assert_eq!(ftp_one(&mut st, ftp_name(5, 200, op::OPEN_FILE_RO, name)).opcode, op::ACK);
+    assert_eq!(ftp_one(&mut st, ftp(0, 0, op::RESET_SESSIONS, 0, 0, &[])).opcode, op::ACK);
+    for s in 0..SESSIONS as u8 {
+        assert_eq!(ftp_one(&mut st, ftp_name(9, 100 + s, op::OPEN_FILE_RO, name)).opcode, op::ACK);
+    }
+}
+
+#[test]
+fn ftp_burst_is_paced_on_a_slow_link_and_streams_go_on() {
+    let mut st = station();
+    st.target.gcs.set_link_bandwidth(0, 5760); // 57600 baud
+    st.send(request_data_stream(0, 4, true));
+    st.run(10);
+    ftp_one(&mut st, ftp_name(0, 5, op::OPEN_FILE_RO, "@PARAM/param.pck"));
+    st.send(ftp(1, 5, op::BURST_READ_FILE, DATA_LEN as u8, 0, &[]));
+    let start = st.now;
+    let mut times = Vec::new();
+    let mut streams = 0;
+    for _ in 0..400 {
+        let frames = st.run_frames(10);
+        for f in &frames {
+            match &f.msg {
+                MavMessage::FILE_TRANSFER_PROTOCOL(_) => times.push(st.now.since(start)),
+                m if pacflyer_testkit::station::is_stream(m) => streams += 1,
+                _ => {}
+            }
+        }
+    }
+    assert!(times.len() > 3, "{times:?}");
+    // One 266-byte packet per three packet times: 3 * 266 / 5760 s = 139 ms apart (the EOF
+    // NAK follows the short last packet sooner: it waits three times that packet's length).
+    for w in times[..times.len() - 1].windows(2) {
+        assert!(w[1] - w[0] >= 130_000, "{times:?}");
+    }
+    assert!(streams > 20, "telemetry between the packets: {streams}");
 }

@@ -88,10 +88,11 @@ pub const HEADER_LEN: usize = 12;
 pub const DATA_LEN: usize = 239;
 /// Sessions open at once (ArduPilot serves 5; MAVProxy runs one per transfer, and its
 /// parameter download needs one).
-pub const SESSIONS: usize = 4;
+/// On the board 2: a session left open by an aborted transfer then blocks no new one.
+pub const SESSIONS: usize = if cfg!(feature = "std") { 4 } else { 2 };
 /// Replies waiting to be polled (a client waits for each answer before the next request,
 /// except bursts, which are not queued here; more clients or links need more).
-pub const PENDING: usize = 8;
+pub const PENDING: usize = if cfg!(feature = "std") { 8 } else { 2 };
 /// A session idle this long may be taken over by a new open when all are in use (ArduPilot).
 const SESSION_REUSE_US: u64 = 3_000_000;
 /// A session idle this long is closed (ArduPilot).
@@ -216,6 +217,13 @@ impl Default for FtpServer {
     }
 }
 
+/// Who sent a request, and when (one argument: see `param_pck::EntryArgs`).
+struct Client {
+    now: Micros,
+    link: LinkId,
+    peer: Peer,
+}
+
 /// Request header fields.
 struct Request<'a> {
     seq: u16,
@@ -331,7 +339,10 @@ impl FtpServer {
             },
             op::OPEN_FILE_RO => match name_of(r.size, r.data).map(resolve) {
                 None => nak(err::INVALID_DATA_SIZE),
-                Some(Path::ParamPck(Some(opts))) => self.open(now, link, from, &r, opts, session),
+                Some(Path::ParamPck(Some(opts))) => {
+                    let c = Client { now, link, peer: from };
+                    self.open(&c, &r, &opts, session.map(|i| i as u8))
+                }
                 Some(Path::ParamPck(None)) => reply(Body::Nak(err::FAIL_ERRNO, EINVAL)),
                 Some(_) => nak(err::FILE_NOT_FOUND),
             },
@@ -380,15 +391,16 @@ impl FtpServer {
         self.push(p);
     }
 
+    /// OpenFileRO of `param.pck` with `opts`; `session`: the sender's session slot, if open.
     fn open(
         &mut self,
-        now: Micros,
-        link: LinkId,
-        from: Peer,
+        c: &Client,
         r: &Request<'_>,
-        opts: PckOptions,
-        session: Option<usize>,
+        opts: &PckOptions,
+        session: Option<u8>,
     ) -> Pending {
+        let (now, link, from, opts) = (c.now, c.link, c.peer, *opts);
+        let session = session.map(usize::from);
         let mut reply = Pending {
             link,
             to: from,

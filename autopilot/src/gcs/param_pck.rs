@@ -88,20 +88,26 @@ fn decimal(s: &[u8]) -> Option<u32> {
     s.iter().try_fold(0u32, |acc, &b| b.is_ascii_digit().then(|| acc * 10 + (b - b'0') as u32))
 }
 
-/// Packs the entry of parameter `def` (`value`) at data offset `data_ofs` (bytes after the
-/// header) into `out`; returns its length including padding. `prev` is the previous entry's name.
-fn pack_entry(
-    name: &Name16,
-    prev: Option<&Name16>,
+/// One entry to pack (a struct: on the AVR more than 18 bytes of arguments go on the stack,
+/// which this toolchain miscompiles).
+struct EntryArgs {
+    name: Name16,
+    /// The previous entry's name.
+    prev: Option<Name16>,
     value: f32,
     default: f32,
     with_defaults: bool,
+    /// Where the entry starts, bytes after the header.
     data_ofs: u32,
     block: u32,
-    out: &mut [u8; MAX_ENTRY_LEN],
-) -> usize {
-    let name = name.as_bytes();
-    let prev = prev.map_or(&[][..], Name16::as_bytes);
+}
+
+/// Packs one entry into `out`; returns its length including padding.
+fn pack_entry(a: &EntryArgs, out: &mut [u8; MAX_ENTRY_LEN]) -> usize {
+    let (with_defaults, data_ofs, block) = (a.with_defaults, a.data_ofs, a.block);
+    let (value, default) = (a.value, a.default);
+    let name = a.name.as_bytes();
+    let prev = a.prev.as_ref().map_or(&[][..], Name16::as_bytes);
     let mut common = name.iter().zip(prev).take_while(|(a, b)| a == b).count().min(15);
     if common == name.len() {
         // Never an empty tail (name_len is stored minus one).
@@ -171,16 +177,16 @@ fn walk(
     for i in first..first + n {
         let Some(d) = params::def(i) else { break };
         let value = params.and_then(|p| p.get_index(i)).unwrap_or(d.default);
-        let len = pack_entry(
-            &d.name,
-            prev.as_ref(),
+        let args = EntryArgs {
+            name: d.name,
+            prev,
             value,
-            d.default,
-            opts.with_defaults,
-            pos - HEADER_LEN,
+            default: d.default,
+            with_defaults: opts.with_defaults,
+            data_ofs: pos - HEADER_LEN,
             block,
-            &mut entry,
-        );
+        };
+        let len = pack_entry(&args, &mut entry);
         let more = f(&entry[..len], pos);
         pos += len as u32;
         prev = Some(d.name);
