@@ -12,10 +12,10 @@ use pacflyer_autopilot::time::Micros;
 use proptest::prelude::*;
 
 /// Every message id of the PacFlyer set.
-const IDS: [u32; 46] = [
+const IDS: [u32; 47] = [
     0, 1, 2, 11, 20, 21, 22, 23, 24, 30, 32, 33, 36, 39, 40, 41, 42, 43, 44, 45, 46, 47, 51, 62,
-    65, 66, 69, 70, 73, 74, 75, 76, 77, 92, 93, 107, 111, 113, 115, 147, 148, 242, 243, 244, 245,
-    253,
+    65, 66, 69, 70, 73, 74, 75, 76, 77, 92, 93, 107, 110, 111, 113, 115, 147, 148, 242, 243, 244,
+    245, 253,
 ];
 
 /// A v2 frame of message `id` with `payload`, correct CRC, from system 255.
