@@ -48,8 +48,7 @@ def test_pymavlink_ftp_lists_reads_and_checks_the_parameter_file(sitl, tmp_path)
     by_protocol = gcslib.param_list(m)
     ftp = mavftp.MAVFTP(m, m.target_system, m.target_component)
 
-    ret = ftp.cmd_list(["@PARAM"])
-    ret = ftp.process_ftp_reply("ListDirectory", timeout=10)
+    ret = ftp.cmd_list(["@PARAM"])  # waits for the replies itself
     assert ret.error_code == 0, ret
     entries = {e.name: e for e in ftp.list_result}
     assert set(entries) == {"param.pck"}, entries
