@@ -1185,8 +1185,11 @@ fn nak(code: u8) -> (u8, Vec<u8>) {
     (op::NAK, vec![code])
 }
 
+/// A decoded entry: name, value, default.
+type Entry = (String, f32, Option<f32>);
+
 /// Decodes a param.pck as MAVProxy's param_ftp.py does: (name, value, default).
-fn decode_pck(data: &[u8]) -> (u16, usize, Vec<(String, f32, Option<f32>)>) {
+fn decode_pck(data: &[u8]) -> (u16, usize, Vec<Entry>) {
     let magic = u16::from_le_bytes([data[0], data[1]]);
     let total = u16::from_le_bytes([data[4], data[5]]) as usize;
     let with_defaults = magic == param_pck::MAGIC_WITH_DEFAULTS;
@@ -1217,8 +1220,12 @@ fn ftp_param_file_by_burst_read_equals_the_parameter_table() {
     let mut st = station();
     st.target.host.params.set(ParamId::Q_A_RAT_PIT_P, 9.5).unwrap();
     // MAVProxy's default parameter fetch: a random session, open, one burst, terminate.
-    let open = ftp_one(&mut st, ftp_name(0, 77, op::OPEN_FILE_RO, "@PARAM/param.pck?withdefaults=1"));
-    assert_eq!((open.seq, open.session, open.opcode, open.req_opcode), (1, 77, op::ACK, op::OPEN_FILE_RO));
+    let open =
+        ftp_one(&mut st, ftp_name(0, 77, op::OPEN_FILE_RO, "@PARAM/param.pck?withdefaults=1"));
+    assert_eq!(
+        (open.seq, open.session, open.opcode, open.req_opcode),
+        (1, 77, op::ACK, op::OPEN_FILE_RO)
+    );
     let size = u32::from_le_bytes(open.data[..4].try_into().unwrap());
     st.send(ftp(1, 77, op::BURST_READ_FILE, DATA_LEN as u8, 0, &[]));
     let burst = ftp_replies(&st.run(100));
@@ -1249,7 +1256,8 @@ fn ftp_param_file_by_burst_read_equals_the_parameter_table() {
     let eof = ftp_one(&mut st, ftp(31, 77, op::READ_FILE, DATA_LEN as u8, size, &[]));
     assert_eq!((eof.opcode, eof.data), nak(err::EOF));
     // The CRC is ArduPilot's crc_crc32 of the bytes a client gets.
-    let crc = ftp_one(&mut st, ftp_name(32, 77, op::CALC_FILE_CRC32, "@PARAM/param.pck?withdefaults=1"));
+    let crc =
+        ftp_one(&mut st, ftp_name(32, 77, op::CALC_FILE_CRC32, "@PARAM/param.pck?withdefaults=1"));
     assert_eq!(crc.data, param_pck::crc32(0, &file).to_le_bytes());
     let t = ftp_one(&mut st, ftp(33, 77, op::TERMINATE_SESSION, 0, 0, &[]));
     assert_eq!((t.seq, t.opcode), (34, op::ACK));
@@ -1279,7 +1287,10 @@ fn ftp_refuses_with_the_right_naks() {
         (ftp(0, 3, op::BURST_READ_FILE, 10, 0, &[]), nak(err::INVALID_SESSION)),
         (ftp_name(0, 3, op::OPEN_FILE_RO, "@PARAM/nothing"), nak(err::FILE_NOT_FOUND)),
         (ftp_name(0, 3, op::OPEN_FILE_RO, "@PARAM"), nak(err::FILE_NOT_FOUND)),
-        (ftp_name(0, 3, op::OPEN_FILE_RO, "@PARAM/param.pck?withdefaults=7"), (op::NAK, vec![err::FAIL_ERRNO, 22])),
+        (
+            ftp_name(0, 3, op::OPEN_FILE_RO, "@PARAM/param.pck?withdefaults=7"),
+            (op::NAK, vec![err::FAIL_ERRNO, 22]),
+        ),
         (ftp(0, 3, op::OPEN_FILE_RO, 0, 0, &[]), nak(err::INVALID_DATA_SIZE)),
         (ftp(0, 3, op::OPEN_FILE_RO, 240, 0, &[]), nak(err::INVALID_DATA_SIZE)),
         (ftp(0, 3, op::OPEN_FILE_RO, 4, 0, b"ab\0c"), nak(err::INVALID_DATA_SIZE)),

@@ -159,8 +159,16 @@ enum Body {
     /// NAK with an error code and, for FailErrno, the errno.
     Nak(u8, u8),
     /// File bytes of a ReadFile.
-    Read { opts: PckOptions, block: u8, offset: u32, size: u8 },
-    List { dir: Dir, offset: u32 },
+    Read {
+        opts: PckOptions,
+        block: u8,
+        offset: u32,
+        size: u8,
+    },
+    List {
+        dir: Dir,
+        offset: u32,
+    },
 }
 
 /// A queued reply.
@@ -419,9 +427,10 @@ impl FtpServer {
             reply.body = Body::Nak(err::FAIL, 0);
             return reply;
         }
-        let free = self.sessions.iter().position(|s| {
-            s.is_none_or(|s| now.since(s.last_active) >= SESSION_EXPIRE_US)
-        });
+        let free = self
+            .sessions
+            .iter()
+            .position(|s| s.is_none_or(|s| now.since(s.last_active) >= SESSION_EXPIRE_US));
         let idle = || {
             (0..SESSIONS)
                 .filter_map(|i| self.sessions[i].map(|s| (i, now.since(s.last_active))))
@@ -612,4 +621,99 @@ fn list(dir: Dir, offset: u32, out: &mut [u8]) -> usize {
         }
     }
     n
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    const NAMES: [&[u8]; 6] = [
+        b"@PARAM/param.pck",
+        b"@PARAM/param.pck?withdefaults=1&start=5&count=3",
+        b"/",
+        b"@PARAM/",
+        b"@SYS",
+        b"@PARAM/param.pck?count=",
+    ];
+
+    fn request(
+        opcode: u8,
+        session: u8,
+        size: u8,
+        offset: u32,
+        data: &[u8],
+    ) -> FILE_TRANSFER_PROTOCOL_DATA {
+        let mut payload = [0u8; 251];
+        payload[2] = session;
+        payload[3] = opcode;
+        payload[4] = size;
+        payload[8..12].copy_from_slice(&offset.to_le_bytes());
+        let n = data.len().min(DATA_LEN);
+        payload[HEADER_LEN..HEADER_LEN + n].copy_from_slice(&data[..n]);
+        FILE_TRANSFER_PROTOCOL_DATA {
+            target_network: 0,
+            target_system: 1,
+            target_component: 1,
+            payload,
+        }
+    }
+
+    proptest! {
+        /// Arbitrary requests (opcodes, sizes, offsets, sessions, names or random bytes) on
+        /// two links, polled at arbitrary times: no panic, every reply well formed, memory
+        /// bounded, and every burst ends.
+        #[test]
+        fn random_requests_get_well_formed_replies(
+            reqs in proptest::collection::vec(
+                (
+                    prop_oneof![0u8..20, Just(op::ACK), Just(op::NAK), any::<u8>()],
+                    0u8..4,
+                    any::<u8>(),
+                    prop_oneof![0u32..4000, any::<u32>()],
+                    prop_oneof![
+                        (0..NAMES.len()).prop_map(|i| NAMES[i].to_vec()),
+                        proptest::collection::vec(any::<u8>(), 0..251),
+                    ],
+                    0u8..2,
+                    0u64..5_000_000,
+                    any::<bool>(),
+                ),
+                1..60,
+            )
+        ) {
+            let params = Params::defaults();
+            let mut s = FtpServer::new();
+            s.set_link_bandwidth(1, 5760);
+            let mut now = Micros(1_000_000);
+            for (opcode, session, size, offset, data, link, dt, named) in reqs {
+                let size = if named && !data.is_empty() { data.len().min(255) as u8 } else { size };
+                now = now.plus_us(dt);
+                let from = Peer { system_id: 255, component_id: 190 };
+                s.handle(now, link, from, &request(opcode, session, size, offset, &data), &params);
+                for _ in 0..3000 {
+                    let Some(m) = s.poll(now, link, &params) else { break };
+                    let p = &m.payload;
+                    prop_assert!(p[3] == op::ACK || p[3] == op::NAK);
+                    prop_assert!(p[4] as usize <= DATA_LEN);
+                    if p[3] == op::NAK {
+                        prop_assert!(p[4] == 1 || p[4] == 2);
+                        prop_assert!(p[HEADER_LEN] != 0);
+                    }
+                    prop_assert_eq!((m.target_system, m.target_component), (255, 190));
+                }
+                prop_assert!(s.sessions.iter().flatten().count() <= SESSIONS);
+            }
+            // Every burst runs out: at most 2000 packets, paced ones by time.
+            for _ in 0..5000 {
+                now = now.plus_us(200_000);
+                let a = s.poll(now, 0, &params).is_some();
+                let b = s.poll(now, 1, &params).is_some();
+                if !a && !b && s.next_burst_at().is_none() {
+                    break;
+                }
+            }
+            prop_assert!(s.next_burst_at().is_none());
+        }
+    }
 }

@@ -242,8 +242,11 @@ mod tests {
     use super::*;
     use crate::params::ParamId;
 
+    /// A decoded entry: name, value, default.
+    type Entry = (String, f32, Option<f32>);
+
     /// An independent decoder following MAVProxy's `param_ftp.py`: (name, value, default).
-    fn decode(data: &[u8]) -> (u16, u16, u16, Vec<(String, f32, Option<f32>)>) {
+    fn decode(data: &[u8]) -> (u16, u16, u16, Vec<Entry>) {
         let magic = u16::from_le_bytes([data[0], data[1]]);
         let num = u16::from_le_bytes([data[2], data[3]]);
         let total = u16::from_le_bytes([data[4], data[5]]);
@@ -267,7 +270,8 @@ mod tests {
             name.extend_from_slice(&d[2..2 + name_len]);
             let v = 2 + name_len;
             let value = f32::from_le_bytes(d[v..v + 4].try_into().unwrap());
-            let default = has_default.then(|| f32::from_le_bytes(d[v + 4..v + 8].try_into().unwrap()));
+            let default =
+                has_default.then(|| f32::from_le_bytes(d[v + 4..v + 8].try_into().unwrap()));
             d = &d[v + 4 + if has_default { 4 } else { 0 }..];
             last = name.clone();
             out.push((String::from_utf8(name).unwrap(), value, default));
@@ -364,7 +368,8 @@ mod tests {
         assert_eq!(PckOptions::parse(b""), Some(PckOptions::default()));
         let o = PckOptions::parse(b"?withdefaults=1&start=3&count=2").unwrap();
         assert_eq!(o, PckOptions { with_defaults: true, start: 3, count: 2 });
-        for bad in [&b"?withdefaults=2"[..], b"?x=1", b"?start=", b"withdefaults=1", b"?start=99999"]
+        for bad in
+            [&b"?withdefaults=2"[..], b"?x=1", b"?start=", b"withdefaults=1", b"?start=99999"]
         {
             assert_eq!(PckOptions::parse(bad), None, "{}", String::from_utf8_lossy(bad));
         }
@@ -373,7 +378,10 @@ mod tests {
         let (_, num, total, entries) = decode(&file);
         assert_eq!((num, total as usize), (2, COUNT));
         let names: Vec<_> = entries.iter().map(|e| e.0.clone()).collect();
-        assert_eq!(names, [params::def(3).unwrap().name.as_str(), params::def(4).unwrap().name.as_str()]);
+        assert_eq!(
+            names,
+            [params::def(3).unwrap().name.as_str(), params::def(4).unwrap().name.as_str()]
+        );
     }
 
     #[test]

@@ -35,7 +35,11 @@ impl Quat {
     /// [`from_euler`](Self::from_euler) with sin and cos of half the yaw given: a caller whose
     /// yaw changes less often than its roll and pitch keeps them (two trig calls, about
     /// 3700 cycles on the AVR).
-    pub fn from_euler_half_yaw(roll_rad: f32, pitch_rad: f32, half_yaw_sin_cos: (f32, f32)) -> Self {
+    pub fn from_euler_half_yaw(
+        roll_rad: f32,
+        pitch_rad: f32,
+        half_yaw_sin_cos: (f32, f32),
+    ) -> Self {
         let (sr, cr) = f::sincosf(0.5 * roll_rad);
         let (sp, cp) = f::sincosf(0.5 * pitch_rad);
         let (sy, cy) = half_yaw_sin_cos;

@@ -99,6 +99,9 @@ impl Default for FrameParser {
     }
 }
 
+// No heap to box the message in; the step is consumed at once (FILE_TRANSFER_PROTOCOL's
+// 251-byte payload makes the message the large variant with the `ftp` feature).
+#[allow(clippy::large_enum_variant)]
 enum Step {
     /// A whole frame of this length starts at `buf[0]`.
     Frame(Header, MavMessage, usize),
