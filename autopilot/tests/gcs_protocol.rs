@@ -844,7 +844,9 @@ fn memory_budget() {
     );
     // On the host the reply queue is 48 deep; on the AVR 8 (about 40 x 12 B less).
     assert!(link < 1100, "{link}");
-    assert!(msg <= 128, "{msg}");
+    // FILE_TRANSFER_PROTOCOL (251-byte payload; the `ftp` feature, left out of the AVR build)
+    // is the one large message; without it every message fits 128 bytes.
+    assert!(msg <= if cfg!(feature = "ftp") { 264 } else { 128 }, "{msg}");
     assert!(size_of::<Reply>() <= 12);
 }
 
