@@ -1190,7 +1190,7 @@ fn nak(code: u8) -> (u8, Vec<u8>) {
 /// A decoded entry: name, value, default.
 type Entry = (String, f32, Option<f32>);
 
-/// Decodes a param.pck as MAVProxy's param_ftp.py does: (name, value, default).
+/// Decodes a param.pck as MAVProxy's param_ftp module does: (name, value, default).
 fn decode_pck(data: &[u8]) -> (u16, usize, Vec<Entry>) {
     let magic = u16::from_le_bytes([data[0], data[1]]);
     let total = u16::from_le_bytes([data[4], data[5]]) as usize;

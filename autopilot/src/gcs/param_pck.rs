@@ -1,7 +1,7 @@
 //! `@PARAM/param.pck`: the parameter table as ArduPilot's packed parameter file, generated on
 //! the fly from the one table (no copy of the file in RAM), for MAVLink FTP (`ftp.rs`).
 //!
-//! The format (ArduPilot `AP_Filesystem_Param`, parsed by MAVProxy's `param_ftp.py` and by
+//! The format (ArduPilot `AP_Filesystem_Param`, parsed by MAVProxy's `param_ftp` module and by
 //! QGroundControl; all little endian):
 //!
 //! - header: `u16` magic 0x671b (0x671c when the file carries defaults), `u16` number of
@@ -245,7 +245,7 @@ mod tests {
     /// A decoded entry: name, value, default.
     type Entry = (String, f32, Option<f32>);
 
-    /// An independent decoder following MAVProxy's `param_ftp.py`: (name, value, default).
+    /// An independent decoder following MAVProxy's `param_ftp` module: (name, value, default).
     fn decode(data: &[u8]) -> (u16, u16, u16, Vec<Entry>) {
         let magic = u16::from_le_bytes([data[0], data[1]]);
         let num = u16::from_le_bytes([data[2], data[3]]);
