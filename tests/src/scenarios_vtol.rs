@@ -7,6 +7,10 @@
 //! - `vtol-mission`: the AUTO survey of gcs-scripts/missions/vtol-survey.plan: VTOL take-off,
 //!   DO_VTOL_TRANSITION to FW, DO_CHANGE_SPEED 17 m/s, four fixed-wing waypoints 350-650 m
 //!   apart, NAV_VTOL_LAND home.
+//! - `vtol-auto-leg`: a QuadPlane mission as QGroundControl plans it, without any
+//!   DO_VTOL_TRANSITION: NAV_VTOL_TAKEOFF to 40 m, one NAV_WAYPOINT 1.5 km north at 50 m,
+//!   NAV_VTOL_LAND home. ArduPlane flies the waypoint on the wing (automatic forward transition)
+//!   and the landing in hover (back transition one stopping distance out); so must the core.
 //! - `vtol-rtl`: take-off, GUIDED forward transition, cruise away 400 m (DO_REPOSITION), RTL:
 //!   home at ALT_HOLD_RTL, back transition, vertical landing.
 //! - `vtol-rc-loss`: FBWA cruise on RC, the receiver goes silent: RC failsafe RTL, home.
@@ -29,9 +33,10 @@ use pacflyer_autopilot::time::Micros;
 use pacflyer_plant::{GeoOrigin, SimConfig};
 use pacflyer_testkit::harness::{rc_input, truth_pos, GcsLink, Harness};
 
-pub const NAMES: [&str; 8] = [
+pub const NAMES: [&str; 9] = [
     "vtol-stabilize",
     "vtol-mission",
+    "vtol-auto-leg",
     "vtol-rtl",
     "vtol-rc-loss",
     "vtol-gps-loss",
@@ -48,6 +53,7 @@ pub fn run(name: &str, seed: Option<u64>) -> Option<Report> {
     Some(match name {
         "vtol-stabilize" => vtol_stabilize(seed),
         "vtol-mission" => vtol_mission(seed),
+        "vtol-auto-leg" => vtol_auto_leg(seed),
         "vtol-rtl" => vtol_rtl(seed),
         "vtol-rc-loss" => vtol_rc_loss(seed),
         "vtol-gps-loss" => vtol_gps_loss(seed),
@@ -408,6 +414,104 @@ pub fn vtol_mission(seed: u64) -> Report {
     let home = ne_of(&origin, SURVEY[8].1, SURVEY[8].2);
     landing_errors(&mut r, &f, home, Some((SURVEY[8].1, SURVEY[8].2)));
     touchdown(&mut r, &f);
+    r.require("on the ground", f.h.truth().on_ground);
+    f.report_transitions(&mut r);
+    r
+}
+
+/// vtol-auto-leg's mission, home first: (command, lat, lon, alt above home, param1, param2).
+/// The waypoint is 1500 m north of home (0.013475 deg of latitude on the 6378137 m sphere the
+/// core's origin uses).
+pub const AUTO_LEG: [(u16, f64, f64, f32, f32, f32); 4] = [
+    (16, 47.3977, 8.5456, 0.0, 0.0, 0.0),
+    (84, 47.3977, 8.5456, 40.0, 0.0, 0.0),
+    (16, 47.411175, 8.5456, 50.0, 0.0, 0.0),
+    (85, 47.3977, 8.5456, 0.0, 0.0, 0.0),
+];
+
+/// vtol-auto-leg: the leg is flown in FW at AIRSPEED_CRUISE, the landing in hover.
+pub fn vtol_auto_leg(seed: u64) -> Report {
+    let mut r = Report::new("vtol-auto-leg");
+    let mut h = Harness::new(SimConfig { seed, ..SimConfig::default() });
+    h.core = Autopilot::new(storage_with(&AUTO_LEG), Micros(h.sim.time_us()));
+    let origin = h.sim.config().origin;
+    let cruise_m_s =
+        h.core.params().get(pacflyer_autopilot::params::ParamId::AIRSPEED_CRUISE) as f64;
+    let mut f = Flight::with_harness(h);
+    r.require("converged", f.until(30.0, |_| {}, |f| f.h.core.vehicle().status().prearm_ok));
+    let now = f.h.now();
+    let v = f.h.core.vehicle_mut();
+    r.require("armed", v.request_mode(now, FlightMode::Guided).is_ok());
+    r.require("armed", v.request_arm(now, false).is_ok());
+    r.require("AUTO", v.request_mode(now, FlightMode::Auto).is_ok());
+    let t0 = f.h.time_s();
+    let wp = ne_of(&origin, AUTO_LEG[2].1, AUTO_LEG[2].2);
+    let mut closest = f64::MAX;
+    let mut state_at_closest = VtolState::Mc;
+    let mut order = Vec::new();
+    // On the waypoint's item: seconds in each VTOL state, and the airspeed (estimate, EAS as
+    // AIRSPEED_CRUISE) once in FW and 300 m along the leg (the speed has settled after the
+    // transition's climb to the leg's height).
+    let (mut leg_mc_s, mut leg_fw_s) = (0.0, 0.0);
+    let (mut v_sum, mut v_n, mut v_min_fw) = (0.0, 0u32, f64::MAX);
+    // On the landing item, below 10 m above home: the highest ground speed and the VTOL state.
+    let (mut low_gs_max, mut low_fw) = (0.0f64, false);
+    let dt = f.h.step_s;
+    let done = f.until(
+        600.0,
+        |f| {
+            let t = f.h.truth();
+            let p = truth_pos(&t);
+            let d = (p.x as f64 - wp.0).hypot(p.y as f64 - wp.1);
+            let st = f.h.core.vehicle().vtol_state();
+            let cur = f.h.core.vehicle().mission_current();
+            if cur == 2 && d < closest {
+                closest = d;
+                state_at_closest = st;
+            }
+            if order.last() != Some(&cur) {
+                order.push(cur);
+            }
+            if cur == 2 {
+                match st {
+                    VtolState::Mc => leg_mc_s += dt,
+                    VtolState::Fw => {
+                        leg_fw_s += dt;
+                        v_min_fw = v_min_fw.min(t.airspeed_m_s);
+                        if p.x > 300.0 {
+                            v_sum += f.h.estimate().airspeed_m_s as f64;
+                            v_n += 1;
+                        }
+                    }
+                    _ => {}
+                }
+            }
+            if cur == 3 && f.alt_m() < 10.0 {
+                low_gs_max = low_gs_max.max(t.velocity_ned_m_s[0].hypot(t.velocity_ned_m_s[1]));
+                low_fw |= st != VtolState::Mc;
+            }
+        },
+        |f| !f.h.core.vehicle().armed(),
+    );
+    r.require("mission ended disarmed", done);
+    r.set("mission_s", f.h.time_s() - t0);
+    r.require("items flown in order", order == vec![1, 2, 3]);
+    // ArduPlane: no hover leg; the transition starts as the waypoint loads.
+    r.at_most("leg_hover_s", leg_mc_s, 1.0);
+    at_least(&mut r, "leg_fw_s", leg_fw_s, 60.0);
+    r.require("over the waypoint in FW", state_at_closest == VtolState::Fw);
+    let radius = f.h.core.params().get(pacflyer_autopilot::params::ParamId::WP_RADIUS) as f64;
+    r.at_most("wp_pass_m", closest, radius + 10.0);
+    at_least(&mut r, "fw_min_airspeed_m_s", v_min_fw, STALL_M_S);
+    let v_mean = v_sum / v_n.max(1) as f64;
+    r.set("leg_mean_airspeed_m_s", v_mean);
+    r.at_most("leg_airspeed_error_m_s", (v_mean - cruise_m_s).abs(), 1.0);
+    r.require("landing descent in hover", !low_fw);
+    r.at_most("landing_low_ground_speed_m_s", low_gs_max, 2.0);
+    let home = ne_of(&origin, AUTO_LEG[3].1, AUTO_LEG[3].2);
+    landing_errors(&mut r, &f, home, Some((AUTO_LEG[3].1, AUTO_LEG[3].2)));
+    touchdown(&mut r, &f);
+    r.require("landed in hover", f.h.core.vehicle().vtol_state() == VtolState::Mc);
     r.require("on the ground", f.h.truth().on_ground);
     f.report_transitions(&mut r);
     r

@@ -63,6 +63,7 @@ fn hover_set_home_loiter_to_alt_and_turns_then_rtl_to_the_new_home() {
     let new_home = north_of_home(30.0);
     let mut h = start(&[
         (16, HOME, 0.0, 0.0),
+        (3000, (0.0, 0.0), 0.0, 3.0), // DO_VTOL_TRANSITION to MC: the items fly in hover
         (84, HOME, 20.0, 0.0),
         (179, new_home, 0.0, 0.0),  // DO_SET_HOME at the item's point
         (31, HOME, 30.0, 0.0),      // NAV_LOITER_TO_ALT 30 m
@@ -75,16 +76,16 @@ fn hover_set_home_loiter_to_alt_and_turns_then_rtl_to_the_new_home() {
     let home = h.core.vehicle().home().expect("home");
     assert_eq!(home.lat_e7, (new_home.0 * 1e7).round() as i32, "home moved by DO_SET_HOME");
 
-    // Items: DO items are not current, so LOITER_TO_ALT is current after the take-off (3),
-    // then LOITER_TURNS (4), then RTL (5). LOITER_TO_ALT: over when at 30 m (hover: no hold).
-    let (t_alt, alt) = log.first(4, Phase::Load).expect("item 4 started");
+    // Items: DO items are not current, so LOITER_TO_ALT is current after the take-off (4),
+    // then LOITER_TURNS (5), then RTL (6). LOITER_TO_ALT: over when at 30 m (hover: no hold).
+    let (t_alt, alt) = log.first(5, Phase::Load).expect("item 5 started");
     assert!((alt - 30.0).abs() < 1.2, "LOITER_TO_ALT ended at {alt:.1} m");
     // LOITER_TURNS in hover: the time one FW circle takes at AIRSPEED_CRUISE.
     let p = h.core.params();
     let circle_s =
         2.0 * PI * p.get(ParamId::WP_LOITER_RAD) as f64 / p.get(ParamId::AIRSPEED_CRUISE) as f64;
-    let (t_hold, _) = log.first(4, Phase::Hold).expect("item 4 held");
-    let (t_next, _) = log.first(5, Phase::Load).expect("item 5 started");
+    let (t_hold, _) = log.first(5, Phase::Hold).expect("item 5 held");
+    let (t_next, _) = log.first(6, Phase::Load).expect("item 6 started");
     let held = t_next - t_hold;
     assert!((held - circle_s).abs() < 0.5, "held {held:.1} s for 1 turn, want {circle_s:.1} s");
     assert!(t_hold > t_alt);

@@ -14,6 +14,11 @@ fn auto_vtol_survey_mission() {
 }
 
 #[test]
+fn auto_waypoint_after_vtol_takeoff_is_flown_on_the_wing() {
+    check("vtol-auto-leg", None);
+}
+
+#[test]
 fn rtl_from_cruise_lands_at_home() {
     check("vtol-rtl", None);
 }

@@ -1,12 +1,18 @@
 //! AUTO: the mission executor. It reads one item at a time from the stored mission (item 0 is
 //! home, the mission starts at 1) and turns it into the hover hold point and height that the
-//! GUIDED/QLOITER position path of `hover.rs` flies.
+//! GUIDED/QLOITER position path of `hover.rs` flies, or into a fixed-wing leg (fixed_wing.rs).
 //!
-//! NAV items are flown in the VTOL state the vehicle is in, as PX4 does: in hover through the
-//! position hold, in FW (after a DO_VTOL_TRANSITION item with param1 4) as fixed-wing legs
-//! from the previous item to this one (fixed_wing.rs), passed within WP_RADIUS or when overflown;
-//! loiter items circle WP_LOITER_RAD. A VTOL landing (or RTL item) in FW starts the back
-//! transition one stopping distance before the point, hovers to it and descends (ArduPlane).
+//! Which stack flies an item is ArduPlane QuadPlane's rule (`QuadPlane::in_vtol_auto`): the
+//! VTOL items (NAV_VTOL_TAKEOFF, NAV_VTOL_LAND, and NAV_TAKEOFF / NAV_LAND, which a QuadPlane
+//! without Q_OPTIONS bits 1/2 flies as VTOL take-off and landing) in hover; every other NAV item
+//! on the wing, so a waypoint after the take-off starts the forward transition by itself and is
+//! flown as a fixed-wing leg from the previous item, passed within WP_RADIUS or when overflown;
+//! loiter items circle WP_LOITER_RAD. DO_VTOL_TRANSITION with param1 3 (MC) puts the mission in
+//! "VTOL mode" (ArduPlane's `auto_state.vtol_mode`): the NAV items after it are flown in hover
+//! until a DO_VTOL_TRANSITION with param1 4 (FW); entering AUTO leaves VTOL mode, as ArduPlane
+//! with Q_ENABLE 1. A VTOL landing (or an RTL item) in FW starts the back transition one
+//! stopping distance before the point, hovers to it and descends (ArduPlane without the
+//! approach stage, Q_OPTIONS bit 16). An RTL item is flown in the VTOL state the vehicle is in.
 //! DO_CHANGE_SPEED sets the airspeed (FW) or the hover speed limit. After the last item the
 //! vehicle holds at the last point (ArduPlane's end-of-mission loiter); a landing item ends
 //! the mission on the ground.
@@ -95,6 +101,9 @@ pub struct AutoState {
     speed: Option<(bool, f32)>,
     /// DO_SET_HOME met by `sequence`: its item, re-read and applied at the NAV item's load.
     set_home: Option<u16>,
+    /// ArduPlane's VTOL mode of a mission (DO_VTOL_TRANSITION 3 sets it, 4 clears it): NAV
+    /// items are flown in hover.
+    vtol_mode: bool,
 }
 
 impl AutoState {
@@ -134,6 +143,12 @@ impl AutoState {
         self.current = self.current.max(1);
         self.phase = Phase::Load;
         self.jumps = [(0, 0); JUMP_SLOTS];
+        self.vtol_mode = false;
+    }
+
+    /// True while the mission's NAV items are flown in hover (DO_VTOL_TRANSITION 3).
+    pub fn vtol_mode(&self) -> bool {
+        self.vtol_mode
     }
 
     /// Make `ne_m` the previous item's point: a FW leg resumed in AUTO starts where the
@@ -432,13 +447,16 @@ impl Vehicle {
         if let Some(seq) = self.auto.set_home.take() {
             self.auto_set_home(src, seq);
         }
+        let flying = self.armed && self.landed == LandedState::InAir;
         if let Some(to_fw) = self.auto.transition.take() {
-            let flying = self.armed && self.landed == LandedState::InAir;
+            // ArduPlane: the item sets the mission's VTOL mode; flying, the transition starts
+            // now (before the next NAV item is loaded), on the ground it applies to the items
+            // after the take-off.
+            self.auto.vtol_mode = !to_fw;
             match (to_fw, flying) {
                 (true, true) => self.start_forward(),
                 (false, true) => self.start_back(),
-                // On the ground or climbing: the take-off item comes first.
-                _ => self.events.push(Severity::Warning, texts::AUTO_BAD_TRANSITION),
+                _ => {}
             }
         }
         let it = match next {
@@ -515,7 +533,14 @@ impl Vehicle {
             }
             _ => {
                 // NAV_WAYPOINT (param1 hold s), NAV_LOITER_TIME (param1 s), NAV_LOITER_UNLIM,
-                // and any other accepted NAV command: fly to the point and hold.
+                // and any other accepted NAV command: fly to the point and hold; on the wing
+                // unless the mission is in VTOL mode (ArduPlane's in_vtol_auto).
+                if flying && self.auto.vtol_mode {
+                    self.start_back();
+                } else if flying && !self.fw.transition.fw_or_to_fw() {
+                    // The leg starts where the transition starts (start_forward sets leg_from).
+                    self.start_forward();
+                }
                 self.auto.north_m = n;
                 self.auto.east_m = east;
                 self.auto.down_m = down;
