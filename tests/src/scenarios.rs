@@ -14,8 +14,13 @@ use pacflyer_plant::{Airframe, Disturbance, InitialState, SimConfig};
 use pacflyer_testkit::harness::{rc_input, truth_pos, Harness};
 use std::io::Write;
 
-pub const NAMES: [&str; 4] =
-    ["hover-attitude", "hover-position", "hover-takeoff-land", "mixer-error"];
+pub const NAMES: [&str; 5] = [
+    "hover-attitude",
+    "hover-position",
+    "hover-takeoff-land",
+    "qloiter-release",
+    "mixer-error",
+];
 
 /// Options common to all scenarios.
 #[derive(Clone, Debug, Default)]
@@ -36,6 +41,7 @@ pub fn run(name: &str, opts: &Options) -> Option<Report> {
         "hover-attitude" => hover_attitude(opts),
         "hover-position" => hover_position(opts),
         "hover-takeoff-land" => hover_takeoff_land(opts),
+        "qloiter-release" => qloiter_release(opts),
         "mixer-error" => mixer_error(),
         _ => {
             return crate::scenarios_cruise::run(name, opts.seed)
@@ -269,6 +275,81 @@ pub fn hover_position(opts: &Options) -> Report {
     );
     finish_estimator(&mut r, &est);
     r
+}
+
+/// qloiter-release: QLOITER at 200 m without disturbances, the pitch stick full forward for 8 s
+/// (Q_LOIT_SPEED north), then released. ArduPlane's QLOITER (ArduCopter's AC_Loiter) brakes
+/// to a stop and holds where it stopped; it must not fly back to the release point. Judged in
+/// the navigation frame (the estimate the controller steers), along the release velocity.
+pub fn qloiter_release(opts: &Options) -> Report {
+    let mut r = Report::new("qloiter-release");
+    let config = SimConfig {
+        seed: opts.seed.unwrap_or(1),
+        initial: InitialState::Air { altitude_m: 200.0, heading_deg: 0.0, airspeed_m_s: 0.0 },
+        ..SimConfig::default()
+    };
+    let origin = config.origin;
+    let mut h = Harness::new(config);
+    let mut est = EstimatorError::new(origin);
+    if let Err(e) = air_start(&mut h, FlightMode::QLoiter, &mut est) {
+        r.require(&format!("start: {e}"), false);
+        return r;
+    }
+    h.run_for(5.0, |_| {});
+    h.rc = Some(rc_input(1500, 1000, 1500, 1500));
+    h.run_for(8.0, |_| {});
+    h.rc = Some(rc_input(1500, 1500, 1500, 1500));
+    // The RC frame in flight: the release is the first outer step that sees centred sticks.
+    let e = *h.estimate();
+    let (p0, v0) = (e.pos_ned_m, e.vel_ned_m_s);
+    let speed0 = (v0.x as f64).hypot(v0.y as f64);
+    let dir = (v0.x as f64 / speed0.max(0.1), v0.y as f64 / speed0.max(0.1));
+    let t0 = h.time_s();
+    // Distance along the release direction (estimate), its furthest point and the least after it.
+    let (mut far_m, mut back_m, mut t_stop) = (f64::MIN, 0.0f64, f64::NAN);
+    let mut side_max_m = 0.0f64;
+    h.run_for(20.0, |h| {
+        let p = h.estimate().pos_ned_m - p0;
+        let along = p.x as f64 * dir.0 + p.y as f64 * dir.1;
+        let side = (p.y as f64 * dir.0 - p.x as f64 * dir.1).abs();
+        side_max_m = side_max_m.max(side);
+        if along > far_m {
+            far_m = along;
+            t_stop = h.time_s() - t0;
+        }
+        back_m = back_m.max(far_m - along);
+    });
+    let a_max = h.core.params().get(ParamId::Q_LOIT_ACC_MAX) as f64;
+    at_least(&mut r, "release_speed_m_s", speed0, 4.0);
+    r.set("stop_s", t_stop);
+    // Braking at Q_LOIT_ACC_MAX would take v^2 / (2 a); the ramp brakes at 0.8 of it
+    // (BRAKE_ACC_SHARE in autopilot/src/flight/hover.rs) and the loops lag it by about 0.5 s.
+    let ideal_m = speed0 * speed0 / (2.0 * a_max);
+    r.set("stop_distance_at_acc_max_m", ideal_m);
+    r.require("stop_distance_m >= stop_distance_at_acc_max_m", far_m >= ideal_m);
+    r.at_most("stop_distance_m", far_m, ideal_m / 0.8 + speed0 * 0.5);
+    // The estimate's own noise (GPS, a few dm) is in the peak; the settled position (mean of
+    // the next 5 s) is what the controller holds.
+    r.set("flown_back_peak_m", back_m);
+    r.at_most("sideways_m", side_max_m, 0.5);
+    let (mut along_sum, mut n) = (0.0, 0u32);
+    h.run_for(5.0, |h| {
+        let p = h.estimate().pos_ned_m - p0;
+        along_sum += p.x as f64 * dir.0 + p.y as f64 * dir.1;
+        n += 1;
+    });
+    r.at_most("flown_back_m", far_m - along_sum / n.max(1) as f64, 0.5);
+    r.require(
+        "still armed and in QLOITER",
+        h.core.vehicle().armed() && h.core.vehicle().mode() == FlightMode::QLoiter,
+    );
+    r
+}
+
+/// A lower bound as a figure of merit.
+fn at_least(r: &mut Report, name: &str, value: f64, limit: f64) {
+    r.set(name, value);
+    r.require(&format!("{name} >= {limit:.2}"), value >= limit);
 }
 
 /// hover-takeoff-land: on the ground, no RC (ground-station style): wait for the pre-arm

@@ -22,6 +22,14 @@ fn takeoff_hold_and_land_in_qloiter() {
     assert!(r.get("hold_alt_err_max_m").unwrap() < 1.0);
 }
 
+/// Seeds 1-3: the stop after a stick release is ArduCopter's loiter brake, no flying back.
+#[test]
+fn qloiter_brakes_to_a_stop_after_a_stick_release() {
+    for seed in [1, 2, 3] {
+        check("qloiter-release", Some(seed));
+    }
+}
+
 #[test]
 fn mixer_error_analysis_within_bounds() {
     let r = check("mixer-error", None);

@@ -27,6 +27,14 @@ const TAKEOFF_DONE_BAND_M: f32 = 0.5;
 /// controller limits the lean angle to 7 deg near the ground, so a late correction cannot
 /// put a leaning aircraft onto its gear (a foot catching while the vehicle slides and leans).
 const LAND_FINAL_TILT_MAX_DEG: f32 = 7.0;
+/// QLOITER's braking after a stick release: the share of Q_LOIT_ACC_MAX the velocity target
+/// falls at (assumed: headroom under the position controller's acceleration clamp lets the
+/// velocity loop follow the ramp instead of lagging it and overshooting; ArduCopter brakes at
+/// LOIT_BRK_ACCEL 2.5 m/s2 under LOIT_ACC_MAX 5 m/s2, a share of 0.5).
+const BRAKE_ACC_SHARE: f32 = 0.8;
+/// Ground speed below which the braking vehicle counts as stopped and the hold point is
+/// latched, m/s (assumed: what is left then carries it v^2 / (2 Q_LOIT_ACC_MAX) = 1.5 cm on).
+const BRAKE_STOPPED_M_S: f32 = 0.3;
 
 /// The hover control stack.
 pub struct HoverStack {
@@ -302,6 +310,7 @@ impl Vehicle {
         match self.mode {
             FlightMode::QLoiter if sticks.roll != 0.0 || sticks.pitch != 0.0 => {
                 self.targets.stick_h = true;
+                self.targets.brake_ne_m_s = None;
                 let v = p.get(P::Q_LOIT_SPEED);
                 // Stick forward (pitch negative) flies forward.
                 let fwd = -sticks.pitch * v;
@@ -324,9 +333,39 @@ impl Vehicle {
                 }
                 HorizontalTarget::Position { north_m: hn, east_m: he }
             }
+            // Sticks released: brake to a stop on a velocity target that falls at
+            // Q_LOIT_ACC_MAX x BRAKE_ACC_SHARE, then hold where the vehicle stopped (ArduPlane's
+            // QLOITER is ArduCopter's AC_Loiter: it never flies back to the release point).
+            FlightMode::QLoiter if self.targets.stick_h => {
+                let [mut vn, mut ve] = self.targets.brake_ne_m_s.unwrap_or([
+                    e.vel_ned_m_s.x,
+                    e.vel_ned_m_s.y,
+                ]);
+                let v = f::sqrtf(vn * vn + ve * ve);
+                let dv = p.get(P::Q_LOIT_ACC_MAX) * BRAKE_ACC_SHARE * self.clock.outer_period_s;
+                if v > dv {
+                    let k = (v - dv) / v;
+                    vn *= k;
+                    ve *= k;
+                } else {
+                    (vn, ve) = (0.0, 0.0);
+                }
+                let (un, ue) = (e.vel_ned_m_s.x, e.vel_ned_m_s.y);
+                if v > dv || un * un + ue * ue > BRAKE_STOPPED_M_S * BRAKE_STOPPED_M_S {
+                    self.targets.brake_ne_m_s = Some([vn, ve]);
+                    HorizontalTarget::Velocity { north_m_s: vn, east_m_s: ve }
+                } else {
+                    self.targets.stick_h = false;
+                    self.targets.brake_ne_m_s = None;
+                    self.targets.north_m = e.pos_ned_m.x;
+                    self.targets.east_m = e.pos_ned_m.y;
+                    HorizontalTarget::Position { north_m: e.pos_ned_m.x, east_m: e.pos_ned_m.y }
+                }
+            }
             _ => {
                 if self.targets.stick_h {
                     self.targets.stick_h = false;
+                    self.targets.brake_ne_m_s = None;
                     self.targets.north_m = e.pos_ned_m.x;
                     self.targets.east_m = e.pos_ned_m.y;
                 }

@@ -15,6 +15,9 @@ pub struct Targets {
     /// release).
     pub stick_h: bool,
     pub stick_v: bool,
+    /// QLOITER after a stick release: the braking velocity target (NE, m/s), ramped down to
+    /// zero; the hold point is latched where the vehicle then stops (ArduCopter's AC_Loiter).
+    pub brake_ne_m_s: Option<[f32; 2]>,
     /// Take-off height (NED down, m) while a take-off is in progress.
     pub takeoff_down_m: Option<f32>,
 }
@@ -28,5 +31,6 @@ impl Targets {
         self.yaw_rad = e.euler_rad.z;
         self.stick_h = false;
         self.stick_v = false;
+        self.brake_ne_m_s = None;
     }
 }
