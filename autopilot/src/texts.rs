@@ -55,6 +55,8 @@ pub const REQUIRES_POSITION: FlashStr = flash_str!("requires position");
 pub const REQUIRES_ALTITUDE: FlashStr = flash_str!("requires altitude");
 pub const HOME_NOT_SET: FlashStr = flash_str!("home not set");
 pub const NO_MISSION: FlashStr = flash_str!("no mission");
+pub const MISSION_TOO_BIG: FlashStr = flash_str!("Mission too big: max ");
+pub const ITEMS: FlashStr = flash_str!(" items");
 pub const ON_GROUND: FlashStr = flash_str!("on ground");
 pub const COMMAND_REFUSED: FlashStr = flash_str!("Command refused: ");
 pub const NOT_ARMED: FlashStr = flash_str!("not armed");
@@ -120,6 +122,8 @@ mod tests {
         (REQUIRES_ALTITUDE, "requires altitude"),
         (HOME_NOT_SET, "home not set"),
         (NO_MISSION, "no mission"),
+        (MISSION_TOO_BIG, "Mission too big: max "),
+        (ITEMS, " items"),
         (ON_GROUND, "on ground"),
         (COMMAND_REFUSED, "Command refused: "),
         (NOT_ARMED, "not armed"),

@@ -11,8 +11,12 @@ use std::path::{Path, PathBuf};
 
 use pacflyer_autopilot::storage::{Storage, StorageError};
 
-/// Default image size: the ATmega2560's 4 KB EEPROM, so SITL has the board's limits.
-pub const DEFAULT_CAPACITY: usize = 4096;
+/// Default image size: 32 KB, ArduPilot SITL's storage (HAL_STORAGE_SIZE 32768 in its SITL
+/// board header), so a ground station's survey fits as it does on ArduPilot's SITL: about
+/// 990 mission items of 32 bytes after the parameters (ArduPlane holds 724 on a 16 KB board).
+/// The board's 4 KB EEPROM holds 79; it states that limit itself when an upload is too big.
+/// The layout does not depend on the size, so a 4 KB image of an older SITL loads as it was.
+pub const DEFAULT_CAPACITY: usize = 32 * 1024;
 
 pub struct FileStorage {
     file: File,

@@ -2,7 +2,7 @@
 //! (`super::mission_transfer`) and its answers queued on the link they came from.
 
 use super::mission_transfer::{Outcome, Request};
-use crate::mavlink::consts::mission_type;
+use crate::mavlink::consts::{mission_result as mr, mission_type, severity};
 use crate::mavlink::messages::{MavMessage, MISSION_ITEM_DATA, MISSION_ITEM_INT_DATA};
 use crate::types::mission_item::MissionItem;
 use crate::types::time::Micros;
@@ -10,6 +10,7 @@ use crate::types::time::Micros;
 use super::host::{GcsHost, VehicleCommand};
 use super::link::LinkId;
 use super::reply::{Peer, Reply};
+use super::text::Text;
 use super::Gcs;
 
 /// A [`MissionItem`] from MISSION_ITEM_INT or the legacy MISSION_ITEM (the same field names),
@@ -41,6 +42,18 @@ fn item_from_int(m: &MISSION_ITEM_INT_DATA) -> MissionItem {
 /// exists). Converted in f32 (f64 is unreliable on the AVR); saturating, NaN -> 0.
 fn item_from_float(m: &MISSION_ITEM_DATA) -> MissionItem {
     item_from!(m, (m.x * 1e7) as i32, (m.y * 1e7) as i32)
+}
+
+/// "Mission too big: max N items" (N: slots of this storage, home included), built without
+/// `core::fmt` (the AVR build keeps its digit tables in SRAM).
+fn limit_text(capacity: u16) -> Text {
+    let mut t = Text::from_flash(crate::texts::MISSION_TOO_BIG);
+    let (digits, at) = crate::flash::Decimal(capacity as u32).digits();
+    for &d in &digits[at..] {
+        t.push_ascii(d);
+    }
+    t.push_flash(crate::texts::ITEMS);
+    t
 }
 
 impl Gcs {
@@ -80,7 +93,13 @@ impl Gcs {
         let out: Outcome = match msg {
             M::MISSION_COUNT(m) if for_us(self.system_id, m.target_system, m.target_component) => {
                 let mut rq = Request { now, link, from, store, storage };
-                t.handle_count(&mut rq, m.count, m.mission_type)
+                let out = t.handle_count(&mut rq, m.count, m.mission_type);
+                if matches!(out.reply, Some(Reply::MissionAck { result: mr::NO_SPACE, .. })) {
+                    // NO_SPACE alone does not say how many would fit; the ground station shows
+                    // this text (ArduPilot's "Only N items are supported" in spirit).
+                    self.texts.push(severity::WARNING, limit_text(store.capacity()));
+                }
+                out
             }
             M::MISSION_ITEM_INT(m)
                 if for_us(self.system_id, m.target_system, m.target_component) =>

@@ -44,6 +44,14 @@ impl Text {
         self.len += s.copy_to(0, &mut self.bytes[at..]) as u8;
     }
 
+    /// Appends one ASCII byte if it fits (digits written without `core::fmt`).
+    pub fn push_ascii(&mut self, b: u8) {
+        if b.is_ascii() && (self.len as usize) < TEXT_LEN {
+            self.bytes[self.len as usize] = b;
+            self.len += 1;
+        }
+    }
+
     /// The `Display` of `value`, truncated.
     pub fn display(value: &dyn core::fmt::Display) -> Self {
         let mut t = Text::empty();
