@@ -761,6 +761,17 @@ fn mission_rerequest_then_timeout_keeps_old_mission() {
     assert_eq!(st.target.host.mission_changes, 1);
 }
 
+/// The board's 4 KB EEPROM after the parameter block: the limit its NO_SPACE text states
+/// (the SITL's 32 KB image holds 975: gcs-scripts/tests/test_mission_size.py).
+#[test]
+fn board_storage_holds_79_items() {
+    let store = MissionStore::load(
+        &mut RamStorage::<4096>::new(),
+        pacflyer_autopilot::autopilot::MISSION_OFFSET,
+    );
+    assert_eq!(store.capacity(), 79);
+}
+
 #[test]
 fn invalid_items_are_nacked_with_their_code() {
     let mut st = station();
@@ -778,7 +789,15 @@ fn invalid_items_are_nacked_with_their_code() {
     assert_eq!(upload(&mut st, &items), vec![mr::INVALID_PARAM7]);
     let cap = st.target.host.mission.capacity();
     st.send(count_msg(cap + 1));
-    assert_eq!(mission_acks(&st.answers(20)), vec![mr::NO_SPACE]);
+    let a = st.answers(20);
+    assert_eq!(mission_acks(&a), vec![mr::NO_SPACE]);
+    // The refusal says how many items this storage holds.
+    let want = format!("Mission too big: max {cap} items");
+    assert!(
+        a.iter().any(|m| matches!(m, MavMessage::STATUSTEXT(t)
+            if t.text.to_str().unwrap() == want)),
+        "{want:?} not in {a:?}"
+    );
     // Fence uploads are not supported.
     st.send(mission_count(3, 1));
     assert_eq!(mission_acks(&st.answers(20)), vec![mr::UNSUPPORTED]);

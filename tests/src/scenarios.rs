@@ -14,13 +14,8 @@ use pacflyer_plant::{Airframe, Disturbance, InitialState, SimConfig};
 use pacflyer_testkit::harness::{rc_input, truth_pos, Harness};
 use std::io::Write;
 
-pub const NAMES: [&str; 5] = [
-    "hover-attitude",
-    "hover-position",
-    "hover-takeoff-land",
-    "qloiter-release",
-    "mixer-error",
-];
+pub const NAMES: [&str; 5] =
+    ["hover-attitude", "hover-position", "hover-takeoff-land", "qloiter-release", "mixer-error"];
 
 /// Options common to all scenarios.
 #[derive(Clone, Debug, Default)]

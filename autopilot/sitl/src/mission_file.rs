@@ -364,11 +364,13 @@ mod tests {
         let parsed: Vec<_> = files.iter().map(|f| parse(f).unwrap()).collect();
         // The .plan and the WPL file of the box are the same mission.
         let (plan, wpl) = (&parsed[0], &parsed[1]);
-        assert_eq!(plan.len(), 7);
+        assert_eq!(plan.len(), 8);
         for (a, b) in plan.iter().zip(wpl.iter()).skip(1) {
             assert_eq!((a.command, a.frame, a.x, a.y, a.z), (b.command, b.frame, b.x, b.y, b.z));
         }
-        assert_eq!(parsed[3][2].command, 19, "loiter time");
-        assert_eq!(parsed[3][2].param1, 300.0, "5 minutes");
+        // Home, DO_VTOL_TRANSITION to MC (the items fly in hover), take-off, loiter.
+        assert_eq!((parsed[3][1].command, parsed[3][1].param1), (3000, 3.0), "VTOL mode");
+        assert_eq!(parsed[3][3].command, 19, "loiter time");
+        assert_eq!(parsed[3][3].param1, 300.0, "5 minutes");
     }
 }

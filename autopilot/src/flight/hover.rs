@@ -337,10 +337,8 @@ impl Vehicle {
             // Q_LOIT_ACC_MAX x BRAKE_ACC_SHARE, then hold where the vehicle stopped (ArduPlane's
             // QLOITER is ArduCopter's AC_Loiter: it never flies back to the release point).
             FlightMode::QLoiter if self.targets.stick_h => {
-                let [mut vn, mut ve] = self.targets.brake_ne_m_s.unwrap_or([
-                    e.vel_ned_m_s.x,
-                    e.vel_ned_m_s.y,
-                ]);
+                let [mut vn, mut ve] =
+                    self.targets.brake_ne_m_s.unwrap_or([e.vel_ned_m_s.x, e.vel_ned_m_s.y]);
                 let v = f::sqrtf(vn * vn + ve * ve);
                 let dv = p.get(P::Q_LOIT_ACC_MAX) * BRAKE_ACC_SHARE * self.clock.outer_period_s;
                 if v > dv {
