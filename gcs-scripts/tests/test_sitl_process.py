@@ -119,11 +119,11 @@ def test_mission_flies_unattended(tmp_path):
     log = r.stderr
     assert r.returncode == 0, log[-4000:]
     assert "mission SUCCESS" in r.stdout
-    assert "items reached 3/3" in r.stdout
+    assert "items reached 4/4" in r.stdout
     used = re.search(r"battery (\d+\.\d\d) V, used (\d+) mAh", r.stdout)
     assert used and 14.0 < float(used.group(1)) < 16.8 and int(used.group(2)) > 0, r.stdout
     # Progress lines: mode, item n/N, altitude, distance.
-    assert "mode AUTO" in log and "item 2/3" in log and " alt " in log and " dist " in log
+    assert "mode AUTO" in log and "item 3/4" in log and " alt " in log and " dist " in log
     assert "MISSION_ITEM_INT" in mavlogdump(tlog, "MISSION_ITEM_INT")
 
 
