@@ -51,7 +51,7 @@ def test_hover_box_mission_flies_to_the_landing_on_the_board(hover_box_flight):
     m = SUMMARY_RE.search(out)
     assert m is not None, out[-4000:]
     assert m["result"] == "SUCCESS", out[-4000:]
-    assert m["got"] == m["of"] == "6", m.group(0)
+    assert m["got"] == m["of"] == "7", m.group(0)
     # The plan flies its box at 20 m above home.
     assert abs(float(m["alt"]) - 20.0) <= 1.0, m.group(0)
     assert "the firmware STOPPED" not in out
