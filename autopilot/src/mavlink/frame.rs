@@ -478,7 +478,9 @@ mod tests {
                 }
             }
         }
-        assert_eq!(known, 46, "every message of the set was compared");
+        // FILE_TRANSFER_PROTOCOL is in the set only with the `ftp` feature (build.rs).
+        let set = if cfg!(feature = "ftp") { 47 } else { 46 };
+        assert_eq!(known, set, "every message of the set was compared");
     }
 
     #[test]
