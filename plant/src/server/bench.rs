@@ -29,6 +29,9 @@ pub struct BenchOptions {
     /// Step rate, Hz
     #[arg(long = "rate", value_name = "HZ", default_value_t = 100.0)]
     pub rate_hz: f64,
+    /// Only the in-process figure (no UDP lockstep run)
+    #[arg(long)]
+    pub in_process_only: bool,
 }
 
 /// One measurement.
@@ -157,7 +160,6 @@ pub fn run(opts: &BenchOptions) -> Result<String, String> {
         return Err("--seconds and --rate must be > 0".into());
     }
     let a = in_process(opts);
-    let b = udp_lockstep(opts)?;
     let line = |name: &str, f: &Figure| {
         let cpu = match f.cpu_s {
             Some(c) => format!(" {c:>7.3} s CPU {:>8.1} x realtime per CPU s", f.sim_s / c),
@@ -171,12 +173,16 @@ pub fn run(opts: &BenchOptions) -> Result<String, String> {
             f.realtime_factor()
         )
     };
+    let udp = if opts.in_process_only {
+        String::new()
+    } else {
+        line("UDP lockstep", &udp_lockstep(opts)?)
+    };
     Ok(format!(
-        "plant benchmark at {} Hz, {} simulated s each\n{}{}",
+        "plant benchmark at {} Hz, {} simulated s each\n{}{udp}",
         opts.rate_hz,
         opts.seconds,
         line("in process (step)", &a),
-        line("UDP lockstep", &b)
     ))
 }
 
@@ -186,7 +192,7 @@ mod tests {
 
     #[test]
     fn smoke_run_counts_steps_and_time() {
-        let opts = BenchOptions { seconds: 0.5, rate_hz: 100.0 };
+        let opts = BenchOptions { seconds: 0.5, rate_hz: 100.0, in_process_only: false };
         let a = in_process(&opts);
         assert_eq!(a.steps, 50);
         assert!((a.sim_s - 0.5).abs() < 1e-9);

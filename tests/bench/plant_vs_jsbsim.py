@@ -1,0 +1,154 @@
+#!/usr/bin/env python3
+"""Plant speed beside JSBSim's, measured in one run: physics steps per CPU second of
+`pacflyer-plant bench --rate 1000` (in process, RK4 at 1 kHz, one `Simulation::step` per
+physics step with the sensor outputs) and of JSBSim 1.3 from PyPI at dt 1 ms (`FGFDMExec.run()`
+from Python, one call per step) flying its F450 quadcopter (hovering, 4 motors running) and
+the c172x (cruise at 100 kt, 4000 ft). Prints steps/s of each and the plant's ratio to each.
+
+    python3 tests/bench/plant_vs_jsbsim.py [--seconds 30] [--rounds 3]
+
+The script creates a virtual environment (default target/bench-venv) and installs the pinned
+JSBSim wheel into it, builds the plant in release mode, then alternates the measurements
+`--rounds` times and keeps each one's best round: on a shared machine other processes only
+ever slow a run down, so the fastest of a few is the closest to the program's own cost. CPU
+time (not wall time) is the base of the figures; the load average before and after is printed
+with them. Not a test: the figures depend on the machine."""
+
+import argparse
+import json
+import os
+import re
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[2]
+JSBSIM_REQUIREMENT = "jsbsim==1.3.3"
+DT_S = 0.001
+
+# The JSBSim side runs in the venv's interpreter: this script calls itself with --jsbsim.
+JSBSIM_CASES = {
+    # model: (initial AGL ft, initial true airspeed kt, throttle)
+    # F450: the throttle of JSBSim's own F450 hover script (scripts/Test_F450_Launch.xml)
+    # with its stability augmentation engaged.
+    "F450": (300.0, 0.0, 0.49),
+    "c172x": (4000.0, 100.0, 0.8),
+}
+
+
+def jsbsim_steps_per_cpu_s(model, seconds):
+    import jsbsim
+
+    agl_ft, vt_kts, throttle = JSBSIM_CASES[model]
+    # JSBSim prints loader warnings on stderr (C++ side): keep them out of the report.
+    saved = os.dup(2)
+    with open(os.devnull, "w") as null:
+        os.dup2(null.fileno(), 2)
+        try:
+            fdm = jsbsim.FGFDMExec(None)
+            fdm.set_debug_level(0)
+            fdm.load_model(model)
+        finally:
+            os.dup2(saved, 2)
+            os.close(saved)
+    fdm.set_dt(DT_S)
+    fdm["ic/h-agl-ft"] = agl_ft
+    fdm["ic/vt-kts"] = vt_kts
+    fdm["ic/psi-true-deg"] = 0.0
+    fdm.run_ic()
+    fdm["propulsion/set-running"] = -1
+    if model == "F450":
+        fdm["fcs/ScasEngage"] = 1
+    for i in range(4):
+        fdm[f"fcs/throttle-cmd-norm[{i}]"] = throttle
+    n = int(round(seconds / DT_S))
+    run = fdm.run
+    c0 = time.process_time()
+    for _ in range(n):
+        run()
+    cpu_s = time.process_time() - c0
+    return {
+        "steps": n,
+        "cpu_s": cpu_s,
+        "steps_per_cpu_s": n / cpu_s,
+        "sim_s": fdm.get_sim_time(),
+        "agl_ft_at_end": fdm["position/h-agl-ft"],
+    }
+
+
+def venv_python(venv):
+    py = venv / "bin" / "python"
+    if not py.exists():
+        subprocess.run([sys.executable, "-m", "venv", str(venv)], check=True)
+    have = subprocess.run([str(py), "-c", "import jsbsim; print(jsbsim.__version__)"],
+                          capture_output=True, text=True)
+    if have.returncode != 0 or have.stdout.strip() != JSBSIM_REQUIREMENT.split("==")[1]:
+        subprocess.run([str(py), "-m", "pip", "install", "-q", JSBSIM_REQUIREMENT], check=True)
+    return py
+
+
+def plant_binary():
+    subprocess.run(["cargo", "build", "--release", "-q", "-p", "pacflyer-plant"], cwd=ROOT, check=True)
+    target = Path(os.environ.get("CARGO_TARGET_DIR", ROOT / "target"))
+    return target / "release" / "pacflyer-plant"
+
+
+def plant_steps_per_cpu_s(binary, seconds):
+    # The kernel's thread CPU clock is good to scheduler ticks: runs of a few tenths of a second
+    # at least.
+    out = subprocess.run([str(binary), "bench", "--rate", "1000", "--seconds", str(seconds),
+                          "--in-process-only"],
+                         capture_output=True, text=True, check=True).stdout
+    line = next(l for l in out.splitlines() if l.startswith("in process"))
+    m = re.search(r"(\d+) steps\s+([\d.]+) s wall\s+(\d+) steps/s.*?([\d.]+) s CPU", line)
+    if not m:
+        raise SystemExit(f"unexpected bench output: {line!r}")
+    steps, wall_s, _, cpu_s = int(m[1]), float(m[2]), m[3], float(m[4])
+    return {"steps": steps, "cpu_s": cpu_s, "steps_per_cpu_s": steps / cpu_s, "wall_s": wall_s}
+
+
+def main():
+    if len(sys.argv) == 4 and sys.argv[1] == "--jsbsim":
+        print(json.dumps(jsbsim_steps_per_cpu_s(sys.argv[2], float(sys.argv[3]))))
+        return
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--seconds", type=float, default=30.0, help="simulated seconds per measurement")
+    ap.add_argument("--plant-seconds", type=float, default=300.0,
+                    help="simulated seconds per plant measurement (it is the faster one)")
+    ap.add_argument("--rounds", type=int, default=3, help="alternating rounds; the best of each is kept")
+    ap.add_argument("--venv", type=Path, default=ROOT / "target" / "bench-venv")
+    a = ap.parse_args()
+    py = venv_python(a.venv)
+    binary = plant_binary()
+    load0 = os.getloadavg()
+    best = {}
+    for _ in range(a.rounds):
+        runs = {"pacflyer-plant": plant_steps_per_cpu_s(binary, a.plant_seconds)}
+        for model in JSBSIM_CASES:
+            out = subprocess.run([str(py), __file__, "--jsbsim", model, str(a.seconds)],
+                                 capture_output=True, text=True, check=True).stdout
+            runs[f"JSBSim {model}"] = json.loads(out.strip().splitlines()[-1])
+        for k, v in runs.items():
+            if k not in best or v["steps_per_cpu_s"] > best[k]["steps_per_cpu_s"]:
+                best[k] = v
+    load1 = os.getloadavg()
+    plant = best["pacflyer-plant"]["steps_per_cpu_s"]
+    print(f"dt 1 ms, {a.plant_seconds:g} simulated s per plant run, {a.seconds:g} per JSBSim run, best of {a.rounds} rounds, "
+          f"{os.cpu_count()} CPUs, load average {load0[0]:.2f} before, {load1[0]:.2f} after")
+    for k, v in best.items():
+        ratio = "" if k == "pacflyer-plant" else f"   plant / this = {plant / v['steps_per_cpu_s']:.2f}"
+        print(f"{k:<16} {v['steps_per_cpu_s']:>10.0f} steps per CPU s{ratio}")
+    print(json.dumps({
+        "plant_steps_per_cpu_s": round(plant),
+        "jsbsim_f450_steps_per_cpu_s": round(best["JSBSim F450"]["steps_per_cpu_s"]),
+        "jsbsim_c172x_steps_per_cpu_s": round(best["JSBSim c172x"]["steps_per_cpu_s"]),
+        "plant_over_f450": round(plant / best["JSBSim F450"]["steps_per_cpu_s"], 2),
+        "plant_over_c172x": round(plant / best["JSBSim c172x"]["steps_per_cpu_s"], 2),
+        "load_average_before": load0[0],
+        "load_average_after": load1[0],
+    }))
+
+
+if __name__ == "__main__":
+    main()
