@@ -14,6 +14,9 @@ pub struct Ground {
     params: GroundParams,
     /// Contact points relative to the CoG, body axes.
     points_m: Vec<Vector3<f64>>,
+    /// Largest distance of a contact point from the CoG: above this height no attitude
+    /// brings a point to the ground.
+    reach_m: f64,
 }
 
 /// Contact loads in body axes about the CoG.
@@ -27,8 +30,10 @@ pub struct ContactLoads {
 impl Ground {
     pub fn new(params: &GroundParams, cog_m: [f64; 3]) -> Ground {
         let cog = Vector3::from(cog_m);
-        let points_m = params.contacts_m.iter().map(|p| Vector3::from(*p) - cog).collect();
-        Ground { params: params.clone(), points_m }
+        let points_m: Vec<Vector3<f64>> =
+            params.contacts_m.iter().map(|p| Vector3::from(*p) - cog).collect();
+        let reach_m = points_m.iter().map(|r| r.norm()).fold(0.0, f64::max);
+        Ground { params: params.clone(), points_m, reach_m }
     }
 
     /// Contact points relative to the CoG (body axes).
@@ -45,6 +50,9 @@ impl Ground {
     ) -> ContactLoads {
         let p = &self.params;
         let mut out = ContactLoads::default();
+        if pos_ned_m.z + self.reach_m < 0.0 {
+            return out;
+        }
         for r in &self.points_m {
             let r_ned = attitude * r;
             let depth = pos_ned_m.z + r_ned.z;

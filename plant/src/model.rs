@@ -26,6 +26,12 @@ pub struct Inputs {
     pub ext_force_body_n: Vector3<f64>,
     pub ext_torque_body_nm: Vector3<f64>,
     pub rho_kg_m3: f64,
+    /// `rotor::thrust_axes` of the two tilts when the caller has them (the simulation computes
+    /// them once per physics step, not once per integration stage); None: from the tilts.
+    pub thrust_axes_body: Option<[Vector3<f64>; 3]>,
+    /// Each rotor's induced velocity at a nearby state, where the Glauert iteration starts
+    /// (`Rotor::loads_from`); 0: from the hover value.
+    pub induced_guess_m_s: [f64; 3],
 }
 
 /// Quantities computed along with the derivative.
@@ -41,6 +47,7 @@ pub struct Aux {
     pub v_air_body_m_s: Vector3<f64>,
     pub cl_wing: f64,
     pub torque_body_nm: Vector3<f64>,
+    pub induced_velocity_m_s: [f64; 3],
 }
 
 #[derive(Clone, Debug)]
@@ -87,9 +94,10 @@ impl Model {
         rates_body_rad_s: &Vector3<f64>,
         axis: &Vector3<f64>,
         rho_kg_m3: f64,
+        induced_guess_m_s: f64,
     ) -> RotorLoads {
         let v_hub = v_air_body_m_s + rates_body_rad_s.cross(&self.hubs_m[i]);
-        self.rotors[i].loads(speed_rad_s, &v_hub, axis, rho_kg_m3)
+        self.rotors[i].loads_from(speed_rad_s, &v_hub, axis, rho_kg_m3, induced_guess_m_s)
     }
 
     /// dx/dt and the auxiliary outputs at state `x` under inputs `u`.
@@ -102,14 +110,24 @@ impl Model {
         let mut force = aero.force_body_n + u.ext_force_body_n;
         let mut torque = aero.torque_body_nm + u.ext_torque_body_nm;
 
-        let axes = rotor::thrust_axes(u.front_tilt_rad, u.rear_tilt_rad);
+        let axes = u
+            .thrust_axes_body
+            .unwrap_or_else(|| rotor::thrust_axes(u.front_tilt_rad, u.rear_tilt_rad));
         let mut dmotor = [0.0; 3];
         let mut aux = Aux { v_air_body_m_s: v_air_body, cl_wing: aero.cl_wing, ..Aux::default() };
         let mut h_rotors = Vector3::zeros();
         for i in 0..3 {
             let motor = &self.motors[i];
             let speed = x[BODY_STATES + i].max(0.0);
-            let loads = self.rotor_loads(i, speed, &v_air_body, &w, &axes[i], u.rho_kg_m3);
+            let loads = self.rotor_loads(
+                i,
+                speed,
+                &v_air_body,
+                &w,
+                &axes[i],
+                u.rho_kg_m3,
+                u.induced_guess_m_s[i],
+            );
             let thrust = loads.thrust_n;
             let load = loads.torque_nm;
             let acc = motor.acceleration_rad_s2(speed, u.applied_v[i], load);
@@ -122,6 +140,7 @@ impl Model {
             h_rotors += axes[i] * (-self.signs[i] * motor.inertia_kg_m2 * speed);
             aux.thrust_n[i] = thrust;
             aux.shaft_power_w[i] = loads.shaft_power_w;
+            aux.induced_velocity_m_s[i] = loads.induced_velocity_m_s;
             aux.motor_current_a[i] = if speed > 0.0 || u.applied_v[i] > 0.0 {
                 motor.current_a(speed, u.applied_v[i])
             } else {

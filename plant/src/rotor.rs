@@ -34,9 +34,16 @@ const MAX_INFLOW_FACTOR: f64 = 1.3;
 /// Edgewise growth of profile power, P0 (1 + K mu^2) (Leishman 2006, see module docs).
 const PROFILE_POWER_MU2: f64 = 4.65;
 
-/// Newton iterations of Glauert's induced-velocity equation (converges to 1e-9 relative
-/// from the hover value in under 5 for any inflow the vehicle meets).
+/// Newton iterations of Glauert's induced-velocity equation from the hover value (converges to
+/// 1e-9 relative in under 5 for any inflow the vehicle meets).
 const INDUCED_ITERATIONS: usize = 6;
+
+/// Most Newton iterations from a warm start (the solution of a nearby flow state).
+const WARM_INDUCED_ITERATIONS: usize = 8;
+
+/// A warm-started Newton iteration stops after a correction below this fraction of the hover
+/// induced velocity: Newton's error after it is of the order of its square (below 1e-16).
+const WARM_INDUCED_STEP_TOLERANCE: f64 = 1e-8;
 
 /// One fixed-pitch propeller's aerodynamics (module docs).
 #[derive(Clone, Debug)]
@@ -60,6 +67,8 @@ pub struct RotorLoads {
     pub torque_nm: f64,
     pub shaft_power_w: f64,
     pub h_force_body_n: Vector3<f64>,
+    /// Glauert's induced velocity (a warm start for the next evaluation).
+    pub induced_velocity_m_s: f64,
 }
 
 /// Momentum theory's ideal (minimum) power to hold thrust `thrust_n` at rest: T^1.5 / sqrt(2 rho A).
@@ -112,15 +121,40 @@ impl Rotor {
         if thrust_n <= 0.0 || rho_kg_m3 <= 0.0 {
             return 0.0;
         }
+        self.induced_velocity_from_m_s(thrust_n, v_axial_m_s, v_inplane_m_s, rho_kg_m3, 0.0)
+    }
+
+    /// `induced_velocity_m_s` by Newton iteration from `guess_m_s` (the solution at a nearby
+    /// flow state, e.g. the previous integration stage) when it is positive: the same root to
+    /// 1e-9 relative, usually in two iterations instead of six.
+    pub fn induced_velocity_from_m_s(
+        &self,
+        thrust_n: f64,
+        v_axial_m_s: f64,
+        v_inplane_m_s: f64,
+        rho_kg_m3: f64,
+        guess_m_s: f64,
+    ) -> f64 {
+        if thrust_n <= 0.0 || rho_kg_m3 <= 0.0 {
+            return 0.0;
+        }
         let vh2 = thrust_n / (2.0 * rho_kg_m3 * self.disc_area_m2);
+        let vh = vh2.sqrt();
         let va = v_axial_m_s.max(0.0);
-        let mut vi = vh2.sqrt();
-        for _ in 0..INDUCED_ITERATIONS {
+        let warm = guess_m_s > 0.0;
+        let mut vi = if warm { guess_m_s } else { vh };
+        let iterations = if warm { WARM_INDUCED_ITERATIONS } else { INDUCED_ITERATIONS };
+        for _ in 0..iterations {
             // f(vi) = vi sqrt(Vp^2 + (Va + vi)^2) - vh^2
             let s = (v_inplane_m_s * v_inplane_m_s + (va + vi) * (va + vi)).sqrt();
             let f = vi * s - vh2;
             let df = s + vi * (va + vi) / s;
-            vi = (vi - f / df).max(0.0);
+            let next = (vi - f / df).max(0.0);
+            let step = (next - vi).abs();
+            vi = next;
+            if warm && step <= WARM_INDUCED_STEP_TOLERANCE * vh {
+                break;
+            }
         }
         vi
     }
@@ -138,9 +172,22 @@ impl Rotor {
         }
         let t = self.thrust_n(w_rad_s, v_axial_m_s, rho_kg_m3);
         let vi = self.induced_velocity_m_s(t, v_axial_m_s, v_inplane_m_s, rho_kg_m3);
+        self.power_for_w(w_rad_s, t, vi, v_axial_m_s, v_inplane_m_s, rho_kg_m3)
+    }
+
+    /// Shaft power from thrust `t` and induced velocity `vi` (module docs).
+    fn power_for_w(
+        &self,
+        w_rad_s: f64,
+        t: f64,
+        vi: f64,
+        v_axial_m_s: f64,
+        v_inplane_m_s: f64,
+        rho_kg_m3: f64,
+    ) -> f64 {
         let mu = v_inplane_m_s / (w_rad_s * self.radius_m);
         let profile = self.profile_power_w_s3 * rho_kg_m3 / self.reference_density_kg_m3
-            * w_rad_s.powi(3)
+            * (w_rad_s * w_rad_s * w_rad_s)
             * (1.0 + PROFILE_POWER_MU2 * mu * mu);
         self.induced_power_factor * t * (v_axial_m_s.max(0.0) + vi) + profile
     }
@@ -154,6 +201,19 @@ impl Rotor {
         axis: &Vector3<f64>,
         rho_kg_m3: f64,
     ) -> RotorLoads {
+        self.loads_from(w_rad_s, v_hub_body_m_s, axis, rho_kg_m3, 0.0)
+    }
+
+    /// `loads` with the induced-velocity iteration started from `induced_guess_m_s`
+    /// (`induced_velocity_from_m_s`; 0 for none).
+    pub fn loads_from(
+        &self,
+        w_rad_s: f64,
+        v_hub_body_m_s: &Vector3<f64>,
+        axis: &Vector3<f64>,
+        rho_kg_m3: f64,
+        induced_guess_m_s: f64,
+    ) -> RotorLoads {
         if w_rad_s <= 0.0 || rho_kg_m3 <= 0.0 {
             return RotorLoads::default();
         }
@@ -161,7 +221,9 @@ impl Rotor {
         let v_inplane = v_hub_body_m_s - axis * v_axial;
         let v_ip = v_inplane.norm();
         let thrust = self.thrust_n(w_rad_s, v_axial, rho_kg_m3);
-        let power = self.shaft_power_w(w_rad_s, v_axial, v_ip, rho_kg_m3);
+        let vi =
+            self.induced_velocity_from_m_s(thrust, v_axial, v_ip, rho_kg_m3, induced_guess_m_s);
+        let power = self.power_for_w(w_rad_s, thrust, vi, v_axial, v_ip, rho_kg_m3);
         let h = v_inplane
             * (-self.h_force_coefficient * self.b_at(rho_kg_m3) * w_rad_s / self.radius_m);
         RotorLoads {
@@ -169,6 +231,7 @@ impl Rotor {
             torque_nm: power / w_rad_s,
             shaft_power_w: power,
             h_force_body_n: h,
+            induced_velocity_m_s: vi,
         }
     }
 

@@ -11,6 +11,7 @@ use crate::environment::{atmosphere, disturbance_at, Gusts};
 use crate::geo::ned_to_geodetic;
 use crate::model::{Aux, Inputs, Model, StateVec};
 use crate::rigid_body::{euler_rad, BodyState, BODY_STATES};
+use crate::rotor::thrust_axes;
 use crate::sensors::{SensorTruth, Sensors};
 use crate::servo::Servo;
 use crate::tilt::Tilts;
@@ -294,9 +295,12 @@ impl Simulation {
             ext_force_body_n: f_ext,
             ext_torque_body_nm: m_ext,
             rho_kg_m3: self.air_density(-body.pos_ned_m.z),
+            thrust_axes_body: Some(thrust_axes(self.tilts.front_rad(), self.tilts.rear_rad())),
+            induced_guess_m_s: self.aux.induced_velocity_m_s,
         };
         let m = &self.model;
         let (k1, aux) = m.derivative(&self.x, &inputs);
+        let inputs = Inputs { induced_guess_m_s: aux.induced_velocity_m_s, ..inputs };
         let k2 = m.derivative(&(self.x + k1 * (h / 2.0)), &inputs).0;
         let k3 = m.derivative(&(self.x + k2 * (h / 2.0)), &inputs).0;
         let k4 = m.derivative(&(self.x + k3 * h), &inputs).0;

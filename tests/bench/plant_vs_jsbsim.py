@@ -1,9 +1,10 @@
 #!/usr/bin/env python3
 """Plant speed beside JSBSim's, measured in one run: physics steps per CPU second of
-`pacflyer-plant bench --rate 1000` (in process, RK4 at 1 kHz, one `Simulation::step` per
-physics step with the sensor outputs) and of JSBSim 1.3 from PyPI at dt 1 ms (`FGFDMExec.run()`
+`pacflyer-plant bench --rate 1000` (in process, 1 kHz physics, one `Simulation::step` per
+physics step with the sensor outputs; hovering and cruising) and of JSBSim 1.3 from PyPI at dt 1 ms (`FGFDMExec.run()`
 from Python, one call per step) flying its F450 quadcopter (hovering, 4 motors running) and
-the c172x (cruise at 100 kt, 4000 ft). Prints steps/s of each and the plant's ratio to each.
+the c172x (cruise at 100 kt, 4000 ft). Prints steps/s of each and the ratios: the plant's
+hover to the F450's, its cruise to the c172x's.
 
     python3 tests/bench/plant_vs_jsbsim.py [--seconds 30] [--rounds 3]
 
@@ -100,12 +101,16 @@ def plant_steps_per_cpu_s(binary, seconds):
     out = subprocess.run([str(binary), "bench", "--rate", "1000", "--seconds", str(seconds),
                           "--in-process-only"],
                          capture_output=True, text=True, check=True).stdout
-    line = next(l for l in out.splitlines() if l.startswith("in process"))
-    m = re.search(r"(\d+) steps\s+([\d.]+) s wall\s+(\d+) steps/s.*?([\d.]+) s CPU", line)
-    if not m:
-        raise SystemExit(f"unexpected bench output: {line!r}")
-    steps, wall_s, _, cpu_s = int(m[1]), float(m[2]), m[3], float(m[4])
-    return {"steps": steps, "cpu_s": cpu_s, "steps_per_cpu_s": steps / cpu_s, "wall_s": wall_s}
+    figures = {}
+    for line in out.splitlines():
+        m = re.match(r"in process, (\w+)\s+(\d+) steps\s+([\d.]+) s wall.*?([\d.]+) s CPU", line)
+        if m:
+            steps, cpu_s = int(m[2]), float(m[4])
+            figures[m[1]] = {"steps": steps, "cpu_s": cpu_s, "steps_per_cpu_s": steps / cpu_s,
+                             "wall_s": float(m[3])}
+    if not {"hover", "cruise"} <= figures.keys():
+        raise SystemExit(f"unexpected bench output:\n{out}")
+    return figures
 
 
 def main():
@@ -124,7 +129,8 @@ def main():
     load0 = os.getloadavg()
     best = {}
     for _ in range(a.rounds):
-        runs = {"pacflyer-plant": plant_steps_per_cpu_s(binary, a.plant_seconds)}
+        plant = plant_steps_per_cpu_s(binary, a.plant_seconds)
+        runs = {"plant hover": plant["hover"], "plant cruise": plant["cruise"]}
         for model in JSBSIM_CASES:
             out = subprocess.run([str(py), __file__, "--jsbsim", model, str(a.seconds)],
                                  capture_output=True, text=True, check=True).stdout
@@ -133,18 +139,24 @@ def main():
             if k not in best or v["steps_per_cpu_s"] > best[k]["steps_per_cpu_s"]:
                 best[k] = v
     load1 = os.getloadavg()
-    plant = best["pacflyer-plant"]["steps_per_cpu_s"]
+    hover = best["plant hover"]["steps_per_cpu_s"]
+    cruise = best["plant cruise"]["steps_per_cpu_s"]
+    f450 = best["JSBSim F450"]["steps_per_cpu_s"]
+    c172 = best["JSBSim c172x"]["steps_per_cpu_s"]
     print(f"dt 1 ms, {a.plant_seconds:g} simulated s per plant run, {a.seconds:g} per JSBSim run, best of {a.rounds} rounds, "
           f"{os.cpu_count()} CPUs, load average {load0[0]:.2f} before, {load1[0]:.2f} after")
     for k, v in best.items():
-        ratio = "" if k == "pacflyer-plant" else f"   plant / this = {plant / v['steps_per_cpu_s']:.2f}"
-        print(f"{k:<16} {v['steps_per_cpu_s']:>10.0f} steps per CPU s{ratio}")
+        print(f"{k:<16} {v['steps_per_cpu_s']:>10.0f} steps per CPU s")
+    print(f"plant hover / JSBSim F450 (both hovering)   {hover / f450:.2f}")
+    print(f"plant cruise / JSBSim c172x (both cruising) {cruise / c172:.2f}")
+    print(f"plant cruise / JSBSim F450                  {cruise / f450:.2f}")
     print(json.dumps({
-        "plant_steps_per_cpu_s": round(plant),
-        "jsbsim_f450_steps_per_cpu_s": round(best["JSBSim F450"]["steps_per_cpu_s"]),
-        "jsbsim_c172x_steps_per_cpu_s": round(best["JSBSim c172x"]["steps_per_cpu_s"]),
-        "plant_over_f450": round(plant / best["JSBSim F450"]["steps_per_cpu_s"], 2),
-        "plant_over_c172x": round(plant / best["JSBSim c172x"]["steps_per_cpu_s"], 2),
+        "plant_hover_steps_per_cpu_s": round(hover),
+        "plant_cruise_steps_per_cpu_s": round(cruise),
+        "jsbsim_f450_steps_per_cpu_s": round(f450),
+        "jsbsim_c172x_steps_per_cpu_s": round(c172),
+        "plant_hover_over_f450": round(hover / f450, 2),
+        "plant_cruise_over_c172x": round(cruise / c172, 2),
         "load_average_before": load0[0],
         "load_average_after": load1[0],
     }))

@@ -15,7 +15,8 @@ use mavlink::MavHeader;
 
 use super::link::{decode_datagram, encode_frame};
 use super::{Options, Server};
-use crate::{Airframe, SimConfig, Simulation};
+use crate::environment::atmosphere;
+use crate::{trim, Airframe, InitialState, SimConfig, Simulation};
 
 /// Mid-range motor commands that keep the motor and aerodynamic models busy; the exact values
 /// do not matter for speed.
@@ -71,19 +72,79 @@ fn steps_for(opts: &BenchOptions) -> u64 {
     (opts.seconds * opts.rate_hz).round().max(1.0) as u64
 }
 
-/// `Simulation::step` alone.
-pub fn in_process(opts: &BenchOptions) -> Figure {
+/// What the aircraft does while `in_process` times it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum Flight {
+    /// Hovering 50 m up at the open-loop hover commands (`Simulation::hover_commands`),
+    /// placed back at the hover every `HOVER_SEGMENT_S` (open loop it drifts off within
+    /// seconds): all rotors loaded, every strip in the rotors' slow inflow.
+    Hover,
+    /// Level cruise at `CRUISE_AIRSPEED_M_S` true, 100 m up, trimmed (`trim::level`, a stable
+    /// glider): front rotors forward in axial inflow, rear rotor stopped.
+    Cruise,
+    /// At rest on the gear with `BENCH_CONTROLS` (motors running, open loop).
+    Ground,
+}
+
+/// Simulated seconds of one open-loop hover before it is placed back at the hover.
+const HOVER_SEGMENT_S: f64 = 2.0;
+/// The fixed-wing loops' cruise speed (docs/airframe.md: 18.5 m/s true at 588 m).
+const CRUISE_AIRSPEED_M_S: f64 = 18.5;
+
+fn flight_config(flight: Flight) -> SimConfig {
+    let initial = match flight {
+        Flight::Hover => InitialState::Air { altitude_m: 50.0, heading_deg: 0.0, airspeed_m_s: 0.0 },
+        Flight::Cruise => InitialState::Air {
+            altitude_m: 100.0,
+            heading_deg: 0.0,
+            airspeed_m_s: CRUISE_AIRSPEED_M_S,
+        },
+        Flight::Ground => InitialState::Ground { heading_deg: 0.0 },
+    };
+    SimConfig { initial, ..SimConfig::default() }
+}
+
+/// A simulation flying `flight` and the commands that hold it.
+fn flight_start(flight: Flight) -> (Simulation, [f32; 8]) {
+    let sim = Simulation::new(Airframe::pacflyer(), flight_config(flight));
+    let controls = match flight {
+        Flight::Hover => sim.hover_commands(),
+        Flight::Cruise => {
+            let alt_msl_m = sim.config().origin.alt_msl_m + 100.0;
+            let rho = atmosphere(&sim.airframe().environment, alt_msl_m).density_kg_m3;
+            let t = trim::level(sim.model(), CRUISE_AIRSPEED_M_S, rho)
+                .expect("the airframe trims in level flight at its cruise speed");
+            sim.trim_commands(&t)
+        }
+        Flight::Ground => BENCH_CONTROLS,
+    };
+    (sim, controls)
+}
+
+/// `Simulation::step` alone, flying `flight` (placing the hover back costs one
+/// `Simulation::new` per `HOVER_SEGMENT_S`, included).
+pub fn in_process(opts: &BenchOptions, flight: Flight) -> Figure {
     let dt_s = 1.0 / opts.rate_hz;
-    let mut sim = Simulation::new(Airframe::pacflyer(), SimConfig::default());
     let n = steps_for(opts);
+    let segment = match flight {
+        Flight::Hover => ((HOVER_SEGMENT_S * opts.rate_hz).round() as u64).max(1),
+        _ => u64::MAX,
+    };
+    let (mut sim, mut controls) = flight_start(flight);
+    let mut sim_s = 0.0;
     let c0 = thread_cpu_s();
     let t0 = Instant::now();
-    for _ in 0..n {
-        std::hint::black_box(sim.step(&BENCH_CONTROLS, dt_s));
+    for i in 0..n {
+        if i > 0 && i % segment == 0 {
+            sim_s += sim.time_us() as f64 * 1e-6;
+            (sim, controls) = flight_start(flight);
+        }
+        std::hint::black_box(sim.step(&controls, dt_s));
     }
     let wall_s = t0.elapsed().as_secs_f64();
     let cpu_s = delta(c0, thread_cpu_s());
-    Figure { steps: n, wall_s, sim_s: sim.time_us() as f64 * 1e-6, cpu_s }
+    sim_s += sim.time_us() as f64 * 1e-6;
+    Figure { steps: n, wall_s, sim_s, cpu_s }
 }
 
 /// Send one HIL_ACTUATOR_CONTROLS and wait for the step's HIL_SENSOR; returns its time_usec.
@@ -159,14 +220,16 @@ pub fn run(opts: &BenchOptions) -> Result<String, String> {
     {
         return Err("--seconds and --rate must be > 0".into());
     }
-    let a = in_process(opts);
+    let hover = in_process(opts, Flight::Hover);
+    let cruise = in_process(opts, Flight::Cruise);
+    let ground = in_process(opts, Flight::Ground);
     let line = |name: &str, f: &Figure| {
         let cpu = match f.cpu_s {
             Some(c) => format!(" {c:>7.3} s CPU {:>8.1} x realtime per CPU s", f.sim_s / c),
             None => String::new(),
         };
         format!(
-            "{name:<18} {:>7} steps {:>7.3} s wall {:>8.0} steps/s {:>7.1} x realtime{cpu}\n",
+            "{name:<20} {:>7} steps {:>7.3} s wall {:>8.0} steps/s {:>7.1} x realtime{cpu}\n",
             f.steps,
             f.wall_s,
             f.steps_per_s(),
@@ -179,10 +242,12 @@ pub fn run(opts: &BenchOptions) -> Result<String, String> {
         line("UDP lockstep", &udp_lockstep(opts)?)
     };
     Ok(format!(
-        "plant benchmark at {} Hz, {} simulated s each\n{}{udp}",
+        "plant benchmark at {} Hz, {} simulated s each\n{}{}{}{udp}",
         opts.rate_hz,
         opts.seconds,
-        line("in process (step)", &a),
+        line("in process, hover", &hover),
+        line("in process, cruise", &cruise),
+        line("in process, ground", &ground),
     ))
 }
 
@@ -193,9 +258,15 @@ mod tests {
     #[test]
     fn smoke_run_counts_steps_and_time() {
         let opts = BenchOptions { seconds: 0.5, rate_hz: 100.0, in_process_only: false };
-        let a = in_process(&opts);
+        let a = in_process(&opts, Flight::Ground);
         assert_eq!(a.steps, 50);
         assert!((a.sim_s - 0.5).abs() < 1e-9);
+        let long = BenchOptions { seconds: 5.0, ..opts.clone() };
+        for flight in [Flight::Hover, Flight::Cruise] {
+            let f = in_process(&long, flight);
+            assert_eq!(f.steps, 500);
+            assert!((f.sim_s - 5.0).abs() < 1e-9, "{flight:?}: {f:?}");
+        }
         let b = udp_lockstep(&opts).unwrap();
         assert_eq!(b.steps, 50);
         assert!((b.sim_s - 0.5).abs() < 1e-9, "last HIL_SENSOR at {} s", b.sim_s);
