@@ -145,10 +145,10 @@ pub struct AeroLoads {
 pub struct Aero {
     sections: Vec<Section>,
     strips: Vec<Strip>,
-    /// The same strips for `loads`: those without downwash first (the wing among them), then
-    /// those that see the wing's downwash.
-    plain_strips: StripBlocks,
-    downwash_strips: StripBlocks,
+    /// The same strips for `loads`: the wing's first, then the tails (the horizontal one sees
+    /// the wing's downwash).
+    wing_strips: StripBlocks,
+    tail_strips: StripBlocks,
     downwash_per_cl: f64,
     wing_area_m2: f64,
     fuselage_drag_area_m2: Vector3<f64>,
@@ -251,7 +251,7 @@ impl Aero {
         });
         let f = &af.fuselage;
         let sections = vec![wing, htail, vtail];
-        let (mut plain_strips, mut downwash_strips) = (Vec::new(), Vec::new());
+        let (mut wing_strips, mut tail_strips) = (Vec::new(), Vec::new());
         for s in &strips {
             let delta_per_surface = match s.control {
                 Control::None => [0.0, 0.0, 0.0],
@@ -270,18 +270,21 @@ impl Aero {
                 tau: s.tau,
                 is_wing: s.section == 0,
                 delta_per_surface,
+                downwash: s.downwash,
             };
-            if s.downwash {
-                downwash_strips.push(c);
+            // The wing's lift sets the downwash: its strips go first, the tails after it
+            // (together, in one block).
+            if s.section == 0 {
+                wing_strips.push(c);
             } else {
-                plain_strips.push(c);
+                tail_strips.push(c);
             }
         }
         Aero {
             sections,
             strips,
-            plain_strips: StripBlocks::new(&plain_strips, 0.0),
-            downwash_strips: StripBlocks::new(&downwash_strips, ht.downwash_per_cl),
+            wing_strips: StripBlocks::new(&wing_strips, 0.0),
+            tail_strips: StripBlocks::new(&tail_strips, ht.downwash_per_cl),
             downwash_per_cl: ht.downwash_per_cl,
             wing_area_m2: w.area_m2(),
             fuselage_drag_area_m2: Vector3::new(
@@ -310,10 +313,10 @@ impl Aero {
         let Some(mut flow) = Flow::new(v_air_body, rates_body, surf, rho_kg_m3) else {
             return AeroLoads::default();
         };
-        let a = self.plain_strips.loads(&flow);
+        let a = self.wing_strips.loads(&flow);
         let cl_wing = if a.wing_area_m2 > 0.0 { a.cl_area_m2 / a.wing_area_m2 } else { 0.0 };
         flow.cl_wing = cl_wing;
-        let b = self.downwash_strips.loads(&flow);
+        let b = self.tail_strips.loads(&flow);
         AeroLoads {
             force_body_n: a.force_body_n
                 + b.force_body_n

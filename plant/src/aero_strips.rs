@@ -27,6 +27,10 @@ type Lanes = [f64; LANES];
 /// Air speed in the section plane below which a strip carries no load (as the reference).
 const STILL_AIR_M_S: f64 = 1e-6;
 
+/// Largest exponent of the stall blend's exponentials: e^300 squared stays finite, and
+/// beyond it the blend is 0 or 1 to far below rounding.
+const BLEND_EXP_MAX: f64 = 300.0;
+
 /// One strip's load-time constants (the input to `StripBlocks::new`).
 #[derive(Clone, Debug)]
 pub(crate) struct StripConst {
@@ -43,6 +47,8 @@ pub(crate) struct StripConst {
     pub is_wing: bool,
     /// Deflection per aileron, elevator and rudder angle.
     pub delta_per_surface: [f64; 3],
+    /// Sees the wing's downwash (the horizontal tail).
+    pub downwash: bool,
 }
 
 /// `LANES` strips, field by field.
@@ -65,7 +71,12 @@ struct Block {
     cm0: Lanes,
     alpha_stall: Lanes,
     blend: Lanes,
+    /// e^(2 m alpha_stall), m the blend rate: the blend's two exponentials are e^(m (alpha +
+    /// alpha_stall)) and this over it.
+    blend_exp_span: Lanes,
     cd90: Lanes,
+    /// 1 for strips that see the wing's downwash, 0 for the others.
+    downwash: Lanes,
 }
 
 impl Block {
@@ -92,11 +103,14 @@ impl Block {
         self.cm0[l] = sec.cm0;
         self.alpha_stall[l] = sec.alpha_stall_rad;
         self.blend[l] = sec.blend_per_rad;
+        self.blend_exp_span[l] =
+            (2.0 * sec.blend_per_rad * sec.alpha_stall_rad).clamp(-BLEND_EXP_MAX, BLEND_EXP_MAX).exp();
         self.cd90[l] = sec.cd90;
+        self.downwash[l] = if s.downwash { 1.0 } else { 0.0 };
     }
 }
 
-/// A set of strips in blocks, all seeing the same downwash.
+/// A set of strips in blocks; those marked `downwash` see the same downwash.
 #[derive(Clone, Debug, Default)]
 pub(crate) struct StripBlocks {
     blocks: Vec<Block>,
@@ -277,16 +291,20 @@ fn block_loads(b: &Block, f: &Flow, dw: &Downwash) -> BlockOut {
             + b.delta_per_surface[2][l] * dr;
         // Angle of attack: the geometric flow angle less the downwash, wrapped to (-pi, pi];
         // its sine and cosine by the angle-difference formulas.
-        let mut alpha = fastmath::atan2(wn, u) - dw.eps_rad;
+        let d = b.downwash[l];
+        let (eps, se, ce) = (d * dw.eps_rad, d * dw.sin, d * dw.cos + (1.0 - d));
+        let mut alpha = fastmath::atan2(wn, u) - eps;
         alpha = if alpha > PI { alpha - 2.0 * PI } else { alpha };
         alpha = if alpha <= -PI { alpha + 2.0 * PI } else { alpha };
         let (sg, cg) = (wn * inv_speed, u * inv_speed);
-        let sa = sg * dw.cos - cg * dw.sin;
-        let ca = cg * dw.cos + sg * dw.sin;
-        // Beard & McLain blend (`Section::separation`).
-        let e1 = fastmath::exp(-b.blend[l] * (alpha - b.alpha_stall[l]));
-        let e2 = fastmath::exp(b.blend[l] * (alpha + b.alpha_stall[l]));
-        let sigma = ((1.0 + e1 + e2) / ((1.0 + e1) * (1.0 + e2))).clamp(0.0, 1.0);
+        let sa = sg * ce - cg * se;
+        let ca = cg * ce + sg * se;
+        // Beard & McLain blend (`Section::separation`): with e1 = E / e2 (E the span term)
+        // (1 + e1 + e2) / ((1 + e1)(1 + e2)) = (e2 + E + e2^2) / ((e2 + E)(1 + e2)).
+        let x2 = (b.blend[l] * (alpha + b.alpha_stall[l])).clamp(-BLEND_EXP_MAX, BLEND_EXP_MAX);
+        let e2 = fastmath::exp(x2);
+        let big_e = b.blend_exp_span[l];
+        let sigma = ((e2 + big_e + e2 * e2) / ((e2 + big_e) * (1.0 + e2))).clamp(0.0, 1.0);
         let cl_att = b.cl0[l] + b.lift_slope[l] * alpha + b.lift_slope_tau[l] * delta;
         let cd_att = b.cd0[l] + b.induced_k[l] * cl_att * cl_att;
         let cl_fp = b.cd90[l] * sa * ca;

@@ -25,6 +25,44 @@ const ATAN_POLY: [f64; 10] = [
     -0.025_349_372_691_207_79,
 ];
 
+/// c[0] + c[1] x + ... + c[9] x^9 by Estrin's scheme: the terms pair up in independent
+/// multiply-adds, so the chain of dependent operations is four deep instead of Horner's nine
+/// (the strip loop is bound by that latency, not by the operation count).
+#[inline(always)]
+fn estrin10(c: &[f64; 10], x: f64) -> f64 {
+    let x2 = x * x;
+    let x4 = x2 * x2;
+    let x8 = x4 * x4;
+    let p01 = c[0] + c[1] * x;
+    let p23 = c[2] + c[3] * x;
+    let p45 = c[4] + c[5] * x;
+    let p67 = c[6] + c[7] * x;
+    let p89 = c[8] + c[9] * x;
+    let p03 = p01 + p23 * x2;
+    let p47 = p45 + p67 * x2;
+    (p03 + p47 * x4) + p89 * x8
+}
+
+/// c[0] + ... + c[12] x^12 by Estrin's scheme (see `estrin10`).
+#[inline(always)]
+fn estrin13(c: &[f64; 13], x: f64) -> f64 {
+    let x2 = x * x;
+    let x4 = x2 * x2;
+    let x8 = x4 * x4;
+    let p01 = c[0] + c[1] * x;
+    let p23 = c[2] + c[3] * x;
+    let p45 = c[4] + c[5] * x;
+    let p67 = c[6] + c[7] * x;
+    let p89 = c[8] + c[9] * x;
+    let p1011 = c[10] + c[11] * x;
+    let p03 = p01 + p23 * x2;
+    let p47 = p45 + p67 * x2;
+    let p811 = p89 + p1011 * x2;
+    let p07 = p03 + p47 * x4;
+    let p812 = p811 + c[12] * x4;
+    p07 + p812 * x8
+}
+
 /// Four-quadrant arctangent of y/x in (-pi, pi]; 0 for (0, 0).
 #[inline(always)]
 pub fn atan2(y: f64, x: f64) -> f64 {
@@ -36,10 +74,7 @@ pub fn atan2(y: f64, x: f64) -> f64 {
     let den = if folded { lo + hi } else { hi };
     let u = if den > 0.0 { num / den } else { 0.0 };
     let z = u * u;
-    let mut p = ATAN_POLY[9];
-    for c in ATAN_POLY[..9].iter().rev() {
-        p = p * z + c;
-    }
+    let p = estrin10(&ATAN_POLY, z);
     let mut r = u * p + if folded { FRAC_PI_4 } else { 0.0 };
     if ay > ax {
         r = FRAC_PI_2 - r;
@@ -84,10 +119,7 @@ pub fn exp(x: f64) -> f64 {
     let shifted = x * std::f64::consts::LOG2_E + ROUND_MAGIC;
     let k = shifted - ROUND_MAGIC;
     let r = (x - k * LN2_HI) - k * LN2_LO;
-    let mut e = INV_FACTORIAL[12];
-    for c in INV_FACTORIAL[..12].iter().rev() {
-        e = e * r + c;
-    }
+    let e = estrin13(&INV_FACTORIAL, r);
     // |k| <= 1022 here, so 2^k is a normal number built from its exponent bits.
     let k_int = shifted.to_bits().wrapping_sub(ROUND_MAGIC.to_bits()) as i64;
     e * f64::from_bits(((k_int + 1023) as u64) << 52)
