@@ -54,11 +54,24 @@ pub struct Disturbance {
     pub force_body_n: [f64; 3],
 }
 
+/// How `Simulation` integrates the equations of motion over one physics step.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Integrator {
+    /// Classical Runge-Kutta, four model evaluations per step (fourth order): the reference.
+    Rk4,
+    /// Heun's method (explicit trapezoid), two evaluations per step (second order). At the
+    /// default 1 kHz its trajectories stay within the bounds of `plant/tests/accuracy.rs` of
+    /// the 10 kHz RK4 reference.
+    #[default]
+    Heun,
+}
+
 /// Everything about a run that is not the airframe.
 #[derive(Clone, Debug, PartialEq)]
 pub struct SimConfig {
     pub seed: u64,
     pub physics_rate_hz: f64,
+    pub integrator: Integrator,
     pub origin: GeoOrigin,
     pub initial: InitialState,
     pub wind: Wind,
@@ -73,6 +86,7 @@ impl Default for SimConfig {
         SimConfig {
             seed: 1,
             physics_rate_hz: 1000.0,
+            integrator: Integrator::default(),
             origin: GeoOrigin::default(),
             initial: InitialState::default(),
             wind: Wind::default(),

@@ -32,8 +32,8 @@ pub mod server;
 
 pub use airframe::Airframe;
 pub use sim::{
-    AirspeedOut, BaroOut, Disturbance, GeoOrigin, GpsOut, ImuOut, InitialState, MagOut, SimConfig,
-    Simulation, StepOutput, TruthState, Turbulence, Wind,
+    AirspeedOut, BaroOut, Disturbance, GeoOrigin, GpsOut, ImuOut, InitialState, Integrator, MagOut,
+    SimConfig, Simulation, StepOutput, TruthState, Turbulence, Wind,
 };
 
 /// Body-frame force and torque about the CoG of the three rotors, exact for any tilt (the

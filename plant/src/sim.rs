@@ -1,4 +1,5 @@
-//! The simulation: configuration, state stepping (RK4 at `physics_rate_hz`) and sensor outputs.
+//! The simulation: configuration, state stepping (`Integrator` at `physics_rate_hz`) and sensor
+//! outputs.
 //!
 //! One `step` holds the eight wire-order commands for a whole number of physics steps. Servo
 //! and tilt positions, battery voltage, wind and gusts are updated between physics steps and
@@ -17,7 +18,9 @@ use crate::servo::Servo;
 use crate::tilt::Tilts;
 use crate::trim::{self, Trim};
 
-pub use crate::config::{Disturbance, GeoOrigin, InitialState, SimConfig, Turbulence, Wind};
+pub use crate::config::{
+    Disturbance, GeoOrigin, InitialState, Integrator, SimConfig, Turbulence, Wind,
+};
 pub use crate::outputs::{AirspeedOut, BaroOut, GpsOut, ImuOut, MagOut, StepOutput, TruthState};
 pub use crate::trim::{hover_equilibrium, hover_yaw_balance_tilt_rad};
 use nalgebra::{UnitQuaternion, Vector3};
@@ -301,10 +304,18 @@ impl Simulation {
         let m = &self.model;
         let (k1, aux) = m.derivative(&self.x, &inputs);
         let inputs = Inputs { induced_guess_m_s: aux.induced_velocity_m_s, ..inputs };
-        let k2 = m.derivative(&(self.x + k1 * (h / 2.0)), &inputs).0;
-        let k3 = m.derivative(&(self.x + k2 * (h / 2.0)), &inputs).0;
-        let k4 = m.derivative(&(self.x + k3 * h), &inputs).0;
-        self.x += (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (h / 6.0);
+        match self.config.integrator {
+            Integrator::Rk4 => {
+                let k2 = m.derivative(&(self.x + k1 * (h / 2.0)), &inputs).0;
+                let k3 = m.derivative(&(self.x + k2 * (h / 2.0)), &inputs).0;
+                let k4 = m.derivative(&(self.x + k3 * h), &inputs).0;
+                self.x += (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (h / 6.0);
+            }
+            Integrator::Heun => {
+                let k2 = m.derivative(&(self.x + k1 * h), &inputs).0;
+                self.x += (k1 + k2) * (h / 2.0);
+            }
+        }
         let mut b = BodyState::unpack(&self.x);
         b.normalize();
         b.pack(&mut self.x);

@@ -6,7 +6,9 @@ use std::path::{Path, PathBuf};
 use clap::{Args, ValueEnum};
 use serde::Deserialize;
 
-use crate::{Airframe, Disturbance, GeoOrigin, InitialState, SimConfig, Turbulence, Wind};
+use crate::{
+    Airframe, Disturbance, GeoOrigin, InitialState, Integrator, SimConfig, Turbulence, Wind,
+};
 
 /// Where the flight starts.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
@@ -277,6 +279,7 @@ impl Options {
         Ok(SimConfig {
             seed: self.seed,
             physics_rate_hz,
+            integrator: Integrator::default(),
             origin,
             initial,
             wind: Wind { steady_ned_m_s: self.wind },
