@@ -103,8 +103,9 @@ impl Block {
         self.cm0[l] = sec.cm0;
         self.alpha_stall[l] = sec.alpha_stall_rad;
         self.blend[l] = sec.blend_per_rad;
-        self.blend_exp_span[l] =
-            (2.0 * sec.blend_per_rad * sec.alpha_stall_rad).clamp(-BLEND_EXP_MAX, BLEND_EXP_MAX).exp();
+        self.blend_exp_span[l] = (2.0 * sec.blend_per_rad * sec.alpha_stall_rad)
+            .clamp(-BLEND_EXP_MAX, BLEND_EXP_MAX)
+            .exp();
         self.cd90[l] = sec.cd90;
         self.downwash[l] = if s.downwash { 1.0 } else { 0.0 };
     }
@@ -188,7 +189,7 @@ impl StripBlocks {
     #[inline(always)]
     fn loads_portable(&self, flow: &Flow) -> StripSums {
         let eps = self.downwash_per_cl * flow.cl_wing;
-        let (se, ce) = if eps == 0.0 { (0.0, 1.0) } else { eps.sin_cos() };
+        let (se, ce) = if eps == 0.0 { (0.0, 1.0) } else { fastmath::sin_cos(eps) };
         let downwash = Downwash { eps_rad: eps, sin: se, cos: ce };
         let mut acc = Accumulators::default();
         for b in &self.blocks {

@@ -1,4 +1,5 @@
-//! `atan2` and `exp` as short branch-free polynomials for the aerodynamic strip loop.
+//! `atan2` and `exp` as short branch-free polynomials for the aerodynamic strip loop, and a
+//! `sin_cos` for small angles.
 //!
 //! libm's versions cost 60-180 instructions a call and are opaque to the vectoriser; called
 //! per wing strip per Runge-Kutta stage they were a third of the plant's time. These agree
@@ -89,6 +90,47 @@ pub fn atan2(y: f64, x: f64) -> f64 {
     }
 }
 
+/// Below this |x| `sin_cos` uses its Taylor polynomials (the last term left out is below
+/// 1e-17 there).
+const SIN_COS_POLY_MAX: f64 = 0.5;
+
+/// (-1)^k / (2k+1)! and (-1)^k / (2k)! for k = 0..=8.
+const SIN_TAYLOR: [f64; 9] = taylor_alternating(1);
+const COS_TAYLOR: [f64; 9] = taylor_alternating(0);
+
+const fn taylor_alternating(first_power: usize) -> [f64; 9] {
+    let mut t = [0.0; 9];
+    let mut k = 0;
+    while k < 9 {
+        let n = 2 * k + first_power;
+        let mut f = 1.0;
+        let mut i = 2;
+        while i <= n {
+            f *= i as f64;
+            i += 1;
+        }
+        t[k] = if k % 2 == 0 { 1.0 / f } else { -1.0 / f };
+        k += 1;
+    }
+    t
+}
+
+/// (sin x, cos x): Taylor polynomials for |x| <= 0.5 (the downwash angle, where libm's call
+/// costs more than the series), libm beyond.
+#[inline]
+pub fn sin_cos(x: f64) -> (f64, f64) {
+    if x.abs() > SIN_COS_POLY_MAX {
+        return x.sin_cos();
+    }
+    let z = x * x;
+    let (mut s, mut c) = (SIN_TAYLOR[8], COS_TAYLOR[8]);
+    for k in (0..8).rev() {
+        s = s * z + SIN_TAYLOR[k];
+        c = c * z + COS_TAYLOR[k];
+    }
+    (x * s, c)
+}
+
 /// Largest |x| passed to the exponential: e^708 is just below f64::MAX.
 const EXP_LIMIT: f64 = 708.0;
 /// 1.5 * 2^52: x + ROUND_MAGIC - ROUND_MAGIC is x rounded to the nearest integer.
@@ -145,6 +187,19 @@ mod tests {
         assert_eq!(atan2(1.0, 0.0), FRAC_PI_2);
         assert_eq!(atan2(-1.0, 0.0), -FRAC_PI_2);
         assert!((atan2(1.0, 1.0) - FRAC_PI_4).abs() < 1e-16);
+    }
+
+    #[test]
+    fn sin_cos_matches_libm() {
+        let mut worst = 0.0f64;
+        for i in 0..200_001 {
+            let x = -0.6 + 1.2 * i as f64 / 200_000.0;
+            let (s, c) = sin_cos(x);
+            worst = worst.max((s - x.sin()).abs()).max((c - x.cos()).abs());
+        }
+        assert!(worst < 3e-16, "largest difference {worst:e}");
+        assert_eq!(sin_cos(0.0), (0.0, 1.0));
+        assert_eq!(sin_cos(2.0), 2.0f64.sin_cos());
     }
 
     #[test]

@@ -59,10 +59,20 @@ impl Motor {
 
     /// Voltage the ESC applies to the motor for command `cmd` (0..1) at battery voltage `v_batt`.
     pub fn applied_voltage_v(&self, cmd: f64, v_batt: f64) -> f64 {
-        let c = cmd.clamp(0.0, 1.0);
+        self.applied_voltage_for_shape_v(self.throttle_shape(cmd), v_batt)
+    }
+
+    /// The ESC's throttle curve, cmd^exponent for the command clamped to 0..1.
+    pub fn throttle_shape(&self, cmd: f64) -> f64 {
+        cmd.clamp(0.0, 1.0).powf(self.throttle_exponent)
+    }
+
+    /// `applied_voltage_v` from the command's `throttle_shape` (the simulation keeps that
+    /// while the command stays the same, the power function being the costly part).
+    pub fn applied_voltage_for_shape_v(&self, shape: f64, v_batt: f64) -> f64 {
         let cap = self.cap_voltage_v();
         let v = v_batt.max(0.0);
-        (v * c.powf(self.throttle_exponent) * cap / self.calibration_voltage_v).min(cap).min(v)
+        (v * shape * cap / self.calibration_voltage_v).min(cap).min(v)
     }
 
     /// Winding current at speed `w` and applied voltage `u`, (U_a - w/kV)/Ri as eq. 3.1.3 has

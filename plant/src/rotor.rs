@@ -146,10 +146,11 @@ impl Rotor {
         let iterations = if warm { WARM_INDUCED_ITERATIONS } else { INDUCED_ITERATIONS };
         for _ in 0..iterations {
             // f(vi) = vi sqrt(Vp^2 + (Va + vi)^2) - vh^2
-            let s = (v_inplane_m_s * v_inplane_m_s + (va + vi) * (va + vi)).sqrt();
+            // f' = s + vi (Va + vi) / s, so f / f' = f s / (s^2 + vi (Va + vi)).
+            let s2 = v_inplane_m_s * v_inplane_m_s + (va + vi) * (va + vi);
+            let s = s2.sqrt();
             let f = vi * s - vh2;
-            let df = s + vi * (va + vi) / s;
-            let next = (vi - f / df).max(0.0);
+            let next = (vi - f * s / (s2 + vi * (va + vi))).max(0.0);
             let step = (next - vi).abs();
             vi = next;
             if warm && step <= WARM_INDUCED_STEP_TOLERANCE * vh {
@@ -220,15 +221,25 @@ impl Rotor {
         let v_axial = v_hub_body_m_s.dot(axis);
         let v_inplane = v_hub_body_m_s - axis * v_axial;
         let v_ip = v_inplane.norm();
-        let thrust = self.thrust_n(w_rad_s, v_axial, rho_kg_m3);
+        // `thrust_n`, `power_for_w` and the H force written out with one division by the
+        // speed instead of four.
+        let inv_w = 1.0 / w_rad_s;
+        let b = self.b_at(rho_kg_m3);
+        let factor = (1.0
+            - v_axial * (2.0 * std::f64::consts::PI) * inv_w / self.zero_thrust_advance_m)
+            .clamp(0.0, MAX_INFLOW_FACTOR);
+        let thrust = b * w_rad_s * w_rad_s * factor;
         let vi =
             self.induced_velocity_from_m_s(thrust, v_axial, v_ip, rho_kg_m3, induced_guess_m_s);
-        let power = self.power_for_w(w_rad_s, thrust, vi, v_axial, v_ip, rho_kg_m3);
-        let h = v_inplane
-            * (-self.h_force_coefficient * self.b_at(rho_kg_m3) * w_rad_s / self.radius_m);
+        let mu = v_ip * inv_w / self.radius_m;
+        let profile = self.profile_power_w_s3 * rho_kg_m3 / self.reference_density_kg_m3
+            * (w_rad_s * w_rad_s * w_rad_s)
+            * (1.0 + PROFILE_POWER_MU2 * mu * mu);
+        let power = self.induced_power_factor * thrust * (v_axial.max(0.0) + vi) + profile;
+        let h = v_inplane * (-self.h_force_coefficient * b * w_rad_s / self.radius_m);
         RotorLoads {
             thrust_n: thrust,
-            torque_nm: power / w_rad_s,
+            torque_nm: power * inv_w,
             shaft_power_w: power,
             h_force_body_n: h,
             induced_velocity_m_s: vi,

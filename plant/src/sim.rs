@@ -62,6 +62,10 @@ pub struct Simulation {
     bad_controls: u64,
     aux: Aux,
     applied_v: [f64; 3],
+    /// (motor command, its throttle shape) of the last physics step, per motor.
+    throttle_shapes: [(f64, f64); 3],
+    /// (front tilt, rear tilt, their thrust axes) of the last physics step.
+    thrust_axes: (f64, f64, [Vector3<f64>; 3]),
 }
 
 impl Simulation {
@@ -92,6 +96,8 @@ impl Simulation {
             bad_controls: 0,
             aux: Aux::default(),
             applied_v: [0.0; 3],
+            throttle_shapes: [(0.0, 0.0); 3],
+            thrust_axes: (0.0, 0.0, thrust_axes(0.0, 0.0)),
             airframe,
             config,
         };
@@ -279,7 +285,16 @@ impl Simulation {
         self.rudder.update(c[7], h);
         let v_batt = self.battery.voltage_v();
         for i in 0..3 {
-            self.applied_v[i] = self.model.motors[i].applied_voltage_v(c[i], v_batt);
+            let motor = &self.model.motors[i];
+            if self.throttle_shapes[i].0 != c[i] {
+                self.throttle_shapes[i] = (c[i], motor.throttle_shape(c[i]));
+            }
+            self.applied_v[i] =
+                motor.applied_voltage_for_shape_v(self.throttle_shapes[i].1, v_batt);
+        }
+        let (front, rear) = (self.tilts.front_rad(), self.tilts.rear_rad());
+        if (self.thrust_axes.0, self.thrust_axes.1) != (front, rear) {
+            self.thrust_axes = (front, rear, thrust_axes(front, rear));
         }
         let body = BodyState::unpack(&self.x);
         let q = body.attitude();
@@ -298,7 +313,7 @@ impl Simulation {
             ext_force_body_n: f_ext,
             ext_torque_body_nm: m_ext,
             rho_kg_m3: self.air_density(-body.pos_ned_m.z),
-            thrust_axes_body: Some(thrust_axes(self.tilts.front_rad(), self.tilts.rear_rad())),
+            thrust_axes_body: Some(self.thrust_axes.2),
             induced_guess_m_s: self.aux.induced_velocity_m_s,
         };
         let m = &self.model;

@@ -113,8 +113,7 @@ fn difference(a: &([f64; 3], [f64; 3], bool), b: &([f64; 3], [f64; 3], bool)) ->
     let da = (0..3)
         .map(|i| {
             let d = a.1[i] - b.1[i];
-            (d + std::f64::consts::PI).rem_euclid(2.0 * std::f64::consts::PI)
-                - std::f64::consts::PI
+            (d + std::f64::consts::PI).rem_euclid(2.0 * std::f64::consts::PI) - std::f64::consts::PI
         })
         .map(f64::abs)
         .fold(0.0, f64::max);

@@ -93,7 +93,9 @@ const CRUISE_AIRSPEED_M_S: f64 = 18.5;
 
 fn flight_config(flight: Flight) -> SimConfig {
     let initial = match flight {
-        Flight::Hover => InitialState::Air { altitude_m: 50.0, heading_deg: 0.0, airspeed_m_s: 0.0 },
+        Flight::Hover => {
+            InitialState::Air { altitude_m: 50.0, heading_deg: 0.0, airspeed_m_s: 0.0 }
+        }
         Flight::Cruise => InitialState::Air {
             altitude_m: 100.0,
             heading_deg: 0.0,

@@ -19,6 +19,16 @@ use pacflyer_autopilot::sensors::{
 use pacflyer_autopilot::storage::RamStorage;
 use pacflyer_autopilot::time::Micros;
 use pacflyer_plant::{Airframe, GpsOut, SimConfig, Simulation, StepOutput, TruthState};
+use std::sync::atomic::{AtomicU64, Ordering};
+
+/// Simulated microseconds all harnesses of this process have stepped (the scenario runner's
+/// speed figure: simulated seconds per wall second).
+static SIMULATED_US: AtomicU64 = AtomicU64::new(0);
+
+/// Simulated seconds stepped by every harness in this process so far.
+pub fn simulated_s_total() -> f64 {
+    SIMULATED_US.load(Ordering::Relaxed) as f64 * 1e-6
+}
 
 /// EEPROM-sized parameter storage (the ATmega2560 has 4 KB).
 pub type CoreStorage = RamStorage<4096>;
@@ -102,7 +112,9 @@ impl Harness {
 
     /// One plant step with the given commands (open-loop phases), the core still estimating.
     pub fn step_with(&mut self, cmd: &[f32; 8]) {
+        let before_us = self.sim.time_us();
         let mut out = self.sim.step(cmd, self.step_s);
+        SIMULATED_US.fetch_add(self.sim.time_us() - before_us, Ordering::Relaxed);
         if self.gps_silent {
             out.gps = None;
         }

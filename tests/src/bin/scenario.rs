@@ -4,6 +4,8 @@
 //! The last line of output is one JSON object with the figures of merit and "pass"; the exit
 //! status is 0 on pass, 1 on fail, 2 on bad usage.
 
+use pacflyer_plant::server::bench::thread_cpu_s;
+use pacflyer_testkit::harness;
 use pacflyer_tests::scenarios::{self, Options, NAMES};
 
 fn usage() -> ! {
@@ -54,7 +56,8 @@ fn main() {
                 i += 1;
             }
             let started = std::time::Instant::now();
-            let Some(report) = scenarios::run(name, &opts) else {
+            let cpu0 = thread_cpu_s();
+            let Some(mut report) = scenarios::run(name, &opts) else {
                 eprintln!("unknown scenario {name}; try `scenario list`");
                 std::process::exit(2);
             };
@@ -64,7 +67,18 @@ fn main() {
             for f in &report.failures {
                 println!("FAILED: {f}");
             }
-            println!("{:>24} = {:.2}", "wall_time_s", started.elapsed().as_secs_f64());
+            // Speed: every harness step of the run (simulated) against the wall clock and
+            // this thread's CPU time (the scenarios run on the calling thread).
+            let wall_s = started.elapsed().as_secs_f64();
+            let sim_s = harness::simulated_s_total();
+            report.set("simulated_s", sim_s);
+            report.set("wall_s", wall_s);
+            report.set("sim_s_per_wall_s", sim_s / wall_s);
+            if let (Some(a), Some(b)) = (cpu0, thread_cpu_s()) {
+                report.set("sim_s_per_cpu_s", sim_s / (b - a));
+            }
+            println!("{:>24} = {:.2}", "wall_time_s", wall_s);
+            println!("{:>24} = {:.1}", "sim_s_per_wall_s", sim_s / wall_s);
             println!("{}", report.to_json());
             std::process::exit(if report.pass { 0 } else { 1 });
         }
