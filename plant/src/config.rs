@@ -60,8 +60,9 @@ pub enum Integrator {
     /// Classical Runge-Kutta, four model evaluations per step (fourth order): the reference.
     Rk4,
     /// Heun's method (explicit trapezoid), two evaluations per step (second order). At the
-    /// default 1 kHz its trajectories stay within the bounds of `plant/tests/accuracy.rs` of
-    /// the 10 kHz RK4 reference.
+    /// default 500 Hz its trajectories stay within the bounds of `plant/tests/accuracy.rs` of
+    /// the 10 kHz RK4 reference (the hold of servo, tilt and battery states over a physics
+    /// step, not the integrator's order, sets the error: RK4 is no closer at the same rate).
     #[default]
     Heun,
 }
@@ -85,7 +86,7 @@ impl Default for SimConfig {
     fn default() -> Self {
         SimConfig {
             seed: 1,
-            physics_rate_hz: 1000.0,
+            physics_rate_hz: 500.0,
             integrator: Integrator::default(),
             origin: GeoOrigin::default(),
             initial: InitialState::default(),

@@ -18,11 +18,36 @@ fn radii_m(lat_deg: f64) -> (f64, f64) {
 
 /// (lat_deg, lon_deg, alt_msl_m) of a NED position.
 pub fn ned_to_geodetic(origin: &GeoOrigin, ned_m: [f64; 3]) -> (f64, f64, f64) {
-    let (rm, rn) = radii_m(origin.lat_deg);
-    let lat = origin.lat_deg + (ned_m[0] / (rm + origin.alt_msl_m)).to_degrees();
-    let coslat = origin.lat_deg.to_radians().cos();
-    let lon = origin.lon_deg + (ned_m[1] / ((rn + origin.alt_msl_m) * coslat)).to_degrees();
-    (lat, lon, origin.alt_msl_m - ned_m[2])
+    LocalFrame::new(origin).to_geodetic(ned_m)
+}
+
+/// `ned_to_geodetic` with the origin's radii worked out once (the truth output converts
+/// every step).
+#[derive(Clone, Copy, Debug)]
+pub struct LocalFrame {
+    origin: GeoOrigin,
+    north_radius_m: f64,
+    east_radius_m: f64,
+}
+
+impl LocalFrame {
+    pub fn new(origin: &GeoOrigin) -> LocalFrame {
+        let (rm, rn) = radii_m(origin.lat_deg);
+        let coslat = origin.lat_deg.to_radians().cos();
+        LocalFrame {
+            origin: *origin,
+            north_radius_m: rm + origin.alt_msl_m,
+            east_radius_m: (rn + origin.alt_msl_m) * coslat,
+        }
+    }
+
+    /// (lat_deg, lon_deg, alt_msl_m) of a NED position.
+    pub fn to_geodetic(&self, ned_m: [f64; 3]) -> (f64, f64, f64) {
+        let o = &self.origin;
+        let lat = o.lat_deg + (ned_m[0] / self.north_radius_m).to_degrees();
+        let lon = o.lon_deg + (ned_m[1] / self.east_radius_m).to_degrees();
+        (lat, lon, o.alt_msl_m - ned_m[2])
+    }
 }
 
 /// NED position of a geodetic point.

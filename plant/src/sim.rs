@@ -9,9 +9,10 @@ use crate::aero::Surfaces;
 use crate::airframe::Airframe;
 use crate::battery::Battery;
 use crate::environment::{atmosphere, disturbance_at, Gusts};
-use crate::geo::ned_to_geodetic;
+use crate::fastmath;
+use crate::geo::LocalFrame;
 use crate::model::{Aux, Inputs, Model, StateVec};
-use crate::rigid_body::{euler_rad, BodyState, BODY_STATES};
+use crate::rigid_body::{BodyState, BODY_STATES};
 use crate::rotor::thrust_axes;
 use crate::sensors::{SensorTruth, Sensors};
 use crate::servo::Servo;
@@ -24,6 +25,7 @@ pub use crate::config::{
 pub use crate::outputs::{AirspeedOut, BaroOut, GpsOut, ImuOut, MagOut, StepOutput, TruthState};
 pub use crate::trim::{hover_equilibrium, hover_yaw_balance_tilt_rad};
 use nalgebra::{UnitQuaternion, Vector3};
+use std::cell::Cell;
 
 /// Wire channel ranges (autopilot/src/types/actuators.rs) and the value a NaN is replaced with.
 const CHANNEL_RANGE: [(f64, f64); 8] = [
@@ -44,6 +46,17 @@ const GROUND_SETTLE_S: f64 = 2.0;
 pub const MIN_PHYSICS_RATE_HZ: f64 = 500.0;
 /// Below this initial airspeed an air start hovers instead of flying trimmed.
 const HOVER_START_MAX_AIRSPEED_M_S: f64 = 0.5;
+
+/// ZYX Euler angles (roll, pitch, yaw) of a body -> NED rotation, as `rigid_body::euler_rad`
+/// (to 1e-15 rad away from pitch +-90 deg) with the polynomial atan2: `truth` is read every
+/// step by in-process flights.
+fn euler_fast_rad(q: &UnitQuaternion<f64>) -> [f64; 3] {
+    let (w, x, y, z) = (q.w, q.i, q.j, q.k);
+    let roll = fastmath::atan2(2.0 * (w * x + y * z), 1.0 - 2.0 * (x * x + y * y));
+    let pitch = (2.0 * (w * y - z * x)).clamp(-1.0, 1.0).asin();
+    let yaw = fastmath::atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z));
+    [roll, pitch, yaw]
+}
 
 /// The simulated aircraft.
 pub struct Simulation {
@@ -66,6 +79,13 @@ pub struct Simulation {
     throttle_shapes: [(f64, f64); 3],
     /// (front tilt, rear tilt, their thrust axes) of the last physics step.
     thrust_axes: (f64, f64, [Vector3<f64>; 3]),
+    frame: LocalFrame,
+    /// `truth()` of the present state once worked out (in-process flights read it several
+    /// times a step); emptied by everything that changes the state.
+    truth_cache: Cell<Option<TruthState>>,
+    /// The physics step in whole microseconds when it is one (the clock then needs no
+    /// floating-point rounding, which is a library call on baseline x86-64).
+    us_per_physics_step: Option<u64>,
 }
 
 impl Simulation {
@@ -98,6 +118,12 @@ impl Simulation {
             applied_v: [0.0; 3],
             throttle_shapes: [(0.0, 0.0); 3],
             thrust_axes: (0.0, 0.0, thrust_axes(0.0, 0.0)),
+            frame: LocalFrame::new(&config.origin),
+            truth_cache: Cell::new(None),
+            us_per_physics_step: {
+                let us = 1e6 / config.physics_rate_hz;
+                (us.fract() == 0.0 && us >= 1.0).then_some(us as u64)
+            },
             airframe,
             config,
         };
@@ -106,6 +132,7 @@ impl Simulation {
     }
 
     fn place_initial(&mut self) {
+        self.truth_cache.set(None);
         let wind = Vector3::from(self.config.wind.steady_ned_m_s);
         match self.config.initial {
             InitialState::Ground { heading_deg } => {
@@ -219,6 +246,7 @@ impl Simulation {
     }
 
     fn set_trim_heading(&mut self, t: &Trim, yaw: f64, wind: Vector3<f64>) {
+        self.truth_cache.set(None);
         let q = UnitQuaternion::from_euler_angles(0.0, t.pitch_rad, yaw);
         let v_air = UnitQuaternion::from_euler_angles(0.0, 0.0, yaw)
             * Vector3::new(
@@ -278,6 +306,7 @@ impl Simulation {
 
     /// One physics step with sanitised commands; returns the step's specific force and rates.
     fn physics_step(&mut self, c: &[f64; 8], t_s: f64) -> (Vector3<f64>, Vector3<f64>) {
+        self.truth_cache.set(None);
         let h = self.physics_dt_s();
         self.tilts.update(c[4], c[3], h);
         self.aileron.update(c[5], h);
@@ -380,13 +409,25 @@ impl Simulation {
 
     /// Simulated time since the start (microseconds).
     pub fn time_us(&self) -> u64 {
-        (self.physics_steps as f64 * 1e6 / self.config.physics_rate_hz).round() as u64
+        match self.us_per_physics_step {
+            Some(us) => self.physics_steps * us,
+            None => (self.physics_steps as f64 * 1e6 / self.config.physics_rate_hz).round() as u64,
+        }
     }
 
     pub fn truth(&self) -> TruthState {
+        if let Some(t) = self.truth_cache.get() {
+            return t;
+        }
+        let t = self.compute_truth();
+        self.truth_cache.set(Some(t));
+        t
+    }
+
+    fn compute_truth(&self) -> TruthState {
         let b = BodyState::unpack(&self.x);
         let q = b.attitude();
-        let (lat, lon, alt) = ned_to_geodetic(&self.config.origin, b.pos_ned_m.into());
+        let (lat, lon, alt) = self.frame.to_geodetic(b.pos_ned_m.into());
         let va = self.aux.v_air_body_m_s;
         let mut rpm = [0.0; 3];
         for (i, r) in rpm.iter_mut().enumerate() {
@@ -397,14 +438,14 @@ impl Simulation {
             position_ned_m: b.pos_ned_m.into(),
             velocity_ned_m_s: b.vel_ned_m_s.into(),
             attitude_quat: [q.w, q.i, q.j, q.k],
-            euler_rad: euler_rad(&q),
+            euler_rad: euler_fast_rad(&q),
             rates_body_rad_s: b.rates_body_rad_s.into(),
             accel_body_m_s2: self.aux.specific_force_body_m_s2.into(),
             lat_deg: lat,
             lon_deg: lon,
             alt_msl_m: alt,
             airspeed_m_s: va.norm(),
-            alpha_rad: va.z.atan2(va.x),
+            alpha_rad: fastmath::atan2(va.z, va.x),
             on_ground: self.aux.on_ground,
             motor_rpm: rpm,
             motor_current_a: self.aux.motor_current_a,
@@ -475,5 +516,31 @@ impl Simulation {
         };
         let (dx, _) = self.model.derivative(&self.x, &inputs);
         (Vector3::new(dx[3], dx[4], dx[5]), Vector3::new(dx[10], dx[11], dx[12]))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::rigid_body::euler_rad;
+    use crate::rng::Pcg32;
+
+    #[test]
+    fn fast_euler_angles_match_nalgebra_away_from_gimbal_lock() {
+        let mut rng = Pcg32::new(5, 1);
+        let mut worst = 0.0f64;
+        for _ in 0..20_000 {
+            let mut a = || std::f64::consts::PI * (2.0 * rng.uniform() - 1.0);
+            let (roll, pitch, yaw) = (a(), 0.95 * a() / 2.0, a());
+            let q = UnitQuaternion::from_euler_angles(roll, pitch, yaw);
+            let (f, r) = (euler_fast_rad(&q), euler_rad(&q));
+            for i in 0..3 {
+                let d = (f[i] - r[i] + std::f64::consts::PI)
+                    .rem_euclid(2.0 * std::f64::consts::PI)
+                    - std::f64::consts::PI;
+                worst = worst.max(d.abs());
+            }
+        }
+        assert!(worst < 1e-13, "largest difference {worst:e} rad");
     }
 }

@@ -1,4 +1,4 @@
-//! Accuracy of the integration the plant runs by default (Heun's method at 1 kHz,
+//! Accuracy of the integration the plant runs by default (Heun's method at 500 Hz,
 //! `Integrator::Heun`) against a converged reference: the same model by classical RK4 at
 //! 10 kHz. Three open-loop segments of 30 s, no noise, no wind: a hover at the open-loop hover
 //! commands (unstable: it drifts off and tumbles slowly, as the real aircraft would), a
@@ -6,19 +6,19 @@
 //! with an elevator and an aileron doublet).
 //!
 //! The stated bound, after 30 s: position within 5 cm, attitude (largest Euler angle
-//! difference) within 0.2 deg of the reference. Measured when this test was written: 1.1 cm
-//! and 0.036 deg (hover), 0.6 cm and 0.002 deg (transition), 0.9 cm and 0.002 deg (cruise).
+//! difference) within 0.2 deg of the reference. Measured when this test was written, at the
+//! default 500 Hz: 2.3 cm and 0.074 deg (hover), 1.2 cm and 0.005 deg (transition), 2.1 cm and
+//! 0.005 deg (cruise); at 1 kHz about half of that.
 //! The error is first order in the physics step whatever the integrator: servo, tilt and
-//! battery states are held over each physics step, so RK4 at 1 kHz is no closer to the
-//! reference than Heun at 1 kHz (they differ by a tenth of their distance to it or less);
-//! the test checks that too, and that halving the step halves the error (the reference is
-//! converged). The closed-loop counterpart (the autopilot flying) is
+//! battery states are held over each physics step, so RK4 is no closer to the reference than
+//! Heun at the same rate (they differ by a tenth of their distance to it or less); the test
+//! checks that too, and that halving the step halves the error (the reference is converged). The closed-loop counterpart (the autopilot flying) is
 //! `tests/tests/plant_accuracy.rs`.
 
 use pacflyer_plant::environment::atmosphere;
 use pacflyer_plant::{trim, Airframe, InitialState, Integrator, SimConfig, Simulation};
 
-/// The harness's step (tests/kit): two physics steps at the default rate.
+/// The harness's step (tests/kit): one physics step at the default rate.
 const STEP_S: f64 = 0.002;
 const SEGMENT_S: f64 = 30.0;
 const CRUISE_M_S: f64 = 18.5;
@@ -123,28 +123,28 @@ fn difference(a: &([f64; 3], [f64; 3], bool), b: &([f64; 3], [f64; 3], bool)) ->
 /// The checks for one segment.
 fn check(segment: Segment) {
     let default = SimConfig::default();
-    assert_eq!((default.integrator, default.physics_rate_hz), (Integrator::Heun, 1000.0));
+    assert_eq!((default.integrator, default.physics_rate_hz), (Integrator::Heun, 500.0));
     let reference = fly(segment, Integrator::Rk4, 10_000.0);
-    let fast = fly(segment, Integrator::Heun, 1000.0);
-    let rk4 = fly(segment, Integrator::Rk4, 1000.0);
-    let fine = fly(segment, Integrator::Heun, 2000.0);
+    let fast = fly(segment, Integrator::Heun, 500.0);
+    let rk4 = fly(segment, Integrator::Rk4, 500.0);
+    let fine = fly(segment, Integrator::Heun, 1000.0);
     let (dp, da) = difference(&fast, &reference);
     let (dp_rk4, da_rk4) = difference(&rk4, &reference);
     let (dp_fine, _) = difference(&fine, &reference);
     let (dp_pair, _) = difference(&fast, &rk4);
     println!(
-        "{segment:?}: Heun 1 kHz {dp:.2e} m {da:.2e} deg, RK4 1 kHz {dp_rk4:.2e} m \
-         {da_rk4:.2e} deg, Heun 2 kHz {dp_fine:.2e} m; Heun vs RK4 at 1 kHz {dp_pair:.2e} m; \
+        "{segment:?}: Heun 500 Hz {dp:.2e} m {da:.2e} deg, RK4 500 Hz {dp_rk4:.2e} m \
+         {da_rk4:.2e} deg, Heun 1 kHz {dp_fine:.2e} m; Heun vs RK4 at 500 Hz {dp_pair:.2e} m; \
          reference ends at {:?}",
         reference.0
     );
     assert!(reference.2 && fast.2, "{segment:?}: the segment must stay in the air");
     assert!(dp < POSITION_BOUND_M, "{segment:?}: position {dp} m off the reference");
     assert!(da < ATTITUDE_BOUND_DEG, "{segment:?}: attitude {da} deg off the reference");
-    // The integrator is not what limits the accuracy at 1 kHz ...
+    // The integrator is not what limits the accuracy ...
     assert!(dp_pair < 0.2 * dp_rk4, "{segment:?}: Heun and RK4 differ by {dp_pair} m");
     // ... the physics step is: half the step, about half the error.
-    assert!(dp_fine < 0.7 * dp, "{segment:?}: 2 kHz {dp_fine} m vs 1 kHz {dp} m");
+    assert!(dp_fine < 0.7 * dp, "{segment:?}: 1 kHz {dp_fine} m vs 500 Hz {dp} m");
 }
 
 #[test]

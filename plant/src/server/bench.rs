@@ -16,6 +16,7 @@ use mavlink::MavHeader;
 use super::link::{decode_datagram, encode_frame};
 use super::{Options, Server};
 use crate::environment::atmosphere;
+use crate::sim::MIN_PHYSICS_RATE_HZ;
 use crate::{trim, Airframe, InitialState, SimConfig, Simulation};
 
 /// Mid-range motor commands that keep the motor and aerodynamic models busy; the exact values
@@ -91,7 +92,15 @@ const HOVER_SEGMENT_S: f64 = 2.0;
 /// The fixed-wing loops' cruise speed (docs/airframe.md: 18.5 m/s true at 588 m).
 const CRUISE_AIRSPEED_M_S: f64 = 18.5;
 
-fn flight_config(flight: Flight) -> SimConfig {
+/// The configuration for `flight` with one physics step per bench step (`--rate 1000`: the
+/// physics at 1 kHz, as JSBSim is compared at dt 1 ms), or the default physics rate if the
+/// bench rate is below the slowest one accepted.
+fn flight_config(flight: Flight, rate_hz: f64) -> SimConfig {
+    let physics_rate_hz = if rate_hz >= MIN_PHYSICS_RATE_HZ {
+        rate_hz
+    } else {
+        SimConfig::default().physics_rate_hz
+    };
     let initial = match flight {
         Flight::Hover => {
             InitialState::Air { altitude_m: 50.0, heading_deg: 0.0, airspeed_m_s: 0.0 }
@@ -103,12 +112,12 @@ fn flight_config(flight: Flight) -> SimConfig {
         },
         Flight::Ground => InitialState::Ground { heading_deg: 0.0 },
     };
-    SimConfig { initial, ..SimConfig::default() }
+    SimConfig { initial, physics_rate_hz, ..SimConfig::default() }
 }
 
 /// A simulation flying `flight` and the commands that hold it.
-fn flight_start(flight: Flight) -> (Simulation, [f32; 8]) {
-    let sim = Simulation::new(Airframe::pacflyer(), flight_config(flight));
+fn flight_start(flight: Flight, rate_hz: f64) -> (Simulation, [f32; 8]) {
+    let sim = Simulation::new(Airframe::pacflyer(), flight_config(flight, rate_hz));
     let controls = match flight {
         Flight::Hover => sim.hover_commands(),
         Flight::Cruise => {
@@ -132,14 +141,14 @@ pub fn in_process(opts: &BenchOptions, flight: Flight) -> Figure {
         Flight::Hover => ((HOVER_SEGMENT_S * opts.rate_hz).round() as u64).max(1),
         _ => u64::MAX,
     };
-    let (mut sim, mut controls) = flight_start(flight);
+    let (mut sim, mut controls) = flight_start(flight, opts.rate_hz);
     let mut sim_s = 0.0;
     let c0 = thread_cpu_s();
     let t0 = Instant::now();
     for i in 0..n {
         if i > 0 && i % segment == 0 {
             sim_s += sim.time_us() as f64 * 1e-6;
-            (sim, controls) = flight_start(flight);
+            (sim, controls) = flight_start(flight, opts.rate_hz);
         }
         std::hint::black_box(sim.step(&controls, dt_s));
     }
