@@ -535,8 +535,7 @@ mod tests {
             let q = UnitQuaternion::from_euler_angles(roll, pitch, yaw);
             let (f, r) = (euler_fast_rad(&q), euler_rad(&q));
             for i in 0..3 {
-                let d = (f[i] - r[i] + std::f64::consts::PI)
-                    .rem_euclid(2.0 * std::f64::consts::PI)
+                let d = (f[i] - r[i] + std::f64::consts::PI).rem_euclid(2.0 * std::f64::consts::PI)
                     - std::f64::consts::PI;
                 worst = worst.max(d.abs());
             }

@@ -7,8 +7,8 @@
 //!
 //! The stated bound, after 30 s: position within 5 cm, attitude (largest Euler angle
 //! difference) within 0.2 deg of the reference. Measured when this test was written, at the
-//! default 500 Hz: 2.3 cm and 0.074 deg (hover), 1.2 cm and 0.005 deg (transition), 2.1 cm and
-//! 0.005 deg (cruise); at 1 kHz about half of that.
+//! default 500 Hz: 2.3 cm and 0.074 deg (hover), 1.4 cm and 0.005 deg (transition), 2.8 cm and
+//! 0.016 deg (cruise); at 1 kHz a half to a third of that.
 //! The error is first order in the physics step whatever the integrator: servo, tilt and
 //! battery states are held over each physics step, so RK4 is no closer to the reference than
 //! Heun at the same rate (they differ by a tenth of their distance to it or less); the test

@@ -96,11 +96,8 @@ const CRUISE_AIRSPEED_M_S: f64 = 18.5;
 /// physics at 1 kHz, as JSBSim is compared at dt 1 ms), or the default physics rate if the
 /// bench rate is below the slowest one accepted.
 fn flight_config(flight: Flight, rate_hz: f64) -> SimConfig {
-    let physics_rate_hz = if rate_hz >= MIN_PHYSICS_RATE_HZ {
-        rate_hz
-    } else {
-        SimConfig::default().physics_rate_hz
-    };
+    let physics_rate_hz =
+        if rate_hz >= MIN_PHYSICS_RATE_HZ { rate_hz } else { SimConfig::default().physics_rate_hz };
     let initial = match flight {
         Flight::Hover => {
             InitialState::Air { altitude_m: 50.0, heading_deg: 0.0, airspeed_m_s: 0.0 }
