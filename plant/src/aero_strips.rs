@@ -192,7 +192,16 @@ impl StripBlocks {
         let (se, ce) = if eps == 0.0 { (0.0, 1.0) } else { fastmath::sin_cos(eps) };
         let downwash = Downwash { eps_rad: eps, sin: se, cos: ce };
         let mut acc = Accumulators::default();
-        for b in &self.blocks {
+        // Two blocks per iteration: their dependency chains are independent, and side by
+        // side in the instruction stream the CPU overlaps them (the loop is latency bound).
+        let mut pairs = self.blocks.chunks_exact(2);
+        for pair in &mut pairs {
+            let out0 = block_loads(&pair[0], flow, &downwash);
+            let out1 = block_loads(&pair[1], flow, &downwash);
+            acc.add(&pair[0], &out0);
+            acc.add(&pair[1], &out1);
+        }
+        for b in pairs.remainder() {
             let out = block_loads(b, flow, &downwash);
             acc.add(b, &out);
         }

@@ -29,6 +29,47 @@ pub fn atmosphere(p: &EnvironmentParams, alt_msl_m: f64) -> Air {
     }
 }
 
+/// Largest altitude step over which `DensityTrack` extrapolates before it recomputes.
+const DENSITY_TRACK_SPAN_M: f64 = 1.0;
+
+/// `atmosphere`'s density along a trajectory without its power function every physics step:
+/// the second-order Taylor expansion about the last altitude where it was worked out, redone
+/// after a metre of climb or descent. With rho ~ (T/T0)^n, n = g/(R L) - 1 (4.26 in the ISA
+/// troposphere), the first term left out is n (n-1) (n-2) / 6 (L dh / T)^3 of the density:
+/// below 1e-13 within the metre.
+#[derive(Clone, Copy, Debug)]
+pub struct DensityTrack {
+    alt_msl_m: f64,
+    density_kg_m3: f64,
+    /// d rho / dh / rho and d2 rho / dh2 / (2 rho) at `alt_msl_m`.
+    slope_per_m: f64,
+    curvature_per_m2: f64,
+}
+
+impl DensityTrack {
+    pub fn new(p: &EnvironmentParams, alt_msl_m: f64) -> DensityTrack {
+        let air = atmosphere(p, alt_msl_m);
+        let n = p.gravity_m_s2 / (R_AIR * p.lapse_rate_k_m) - 1.0;
+        let l_over_t = p.lapse_rate_k_m / air.temperature_k;
+        DensityTrack {
+            alt_msl_m,
+            density_kg_m3: air.density_kg_m3,
+            slope_per_m: -n * l_over_t,
+            curvature_per_m2: 0.5 * n * (n - 1.0) * l_over_t * l_over_t,
+        }
+    }
+
+    /// Density at `alt_msl_m` (re-centred there when it is more than a metre away).
+    pub fn density_kg_m3(&mut self, p: &EnvironmentParams, alt_msl_m: f64) -> f64 {
+        let dh = alt_msl_m - self.alt_msl_m;
+        if !(dh.abs() <= DENSITY_TRACK_SPAN_M) {
+            *self = DensityTrack::new(p, alt_msl_m);
+            return self.density_kg_m3;
+        }
+        self.density_kg_m3 * (1.0 + dh * (self.slope_per_m + dh * self.curvature_per_m2))
+    }
+}
+
 /// Pressure altitude (ISA inverse) of a static pressure.
 pub fn pressure_altitude_m(p: &EnvironmentParams, pressure_pa: f64) -> f64 {
     let exponent = R_AIR * p.lapse_rate_k_m / p.gravity_m_s2;
@@ -105,6 +146,22 @@ mod tests {
         let a1 = atmosphere(&p, 1000.0);
         assert!((a1.pressure_pa - 89874.6).abs() < 5.0);
         assert!((pressure_altitude_m(&p, a1.pressure_pa) - 1000.0).abs() < 1e-6);
+    }
+
+    #[test]
+    fn density_track_follows_the_isa() {
+        let p = Airframe::pacflyer().environment;
+        let mut track = DensityTrack::new(&p, 488.0);
+        let mut worst = 0.0f64;
+        for i in 0..20_000 {
+            // A climb and descent of 500 m in 5 mm steps, then a jump.
+            let alt = 488.0 + 500.0 * (std::f64::consts::PI * i as f64 / 20_000.0).sin();
+            let exact = atmosphere(&p, alt).density_kg_m3;
+            worst = worst.max((track.density_kg_m3(&p, alt) - exact).abs() / exact);
+        }
+        assert!(worst < 1e-12, "largest relative difference {worst:e}");
+        let exact = atmosphere(&p, 3000.0).density_kg_m3;
+        assert_eq!(track.density_kg_m3(&p, 3000.0), exact);
     }
 
     #[test]

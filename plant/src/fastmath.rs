@@ -131,6 +131,30 @@ pub fn sin_cos(x: f64) -> (f64, f64) {
     (x * s, c)
 }
 
+/// (sin, cos) of the angle `turns` * 2 pi for 0 <= turns <= 1 (Box-Muller's angle): reduced
+/// to the nearest quarter turn, where |x| <= pi/4 and the series are exact to rounding; within
+/// a few units in the last place of libm.
+#[inline]
+pub fn sin_cos_turns(turns: f64) -> (f64, f64) {
+    let t = 4.0 * turns.clamp(0.0, 1.0);
+    // Truncation is a plain instruction; rounding is a library call on baseline x86-64.
+    let q = (t + 0.5) as i64;
+    let x = (t - q as f64) * FRAC_PI_2;
+    let z = x * x;
+    let (mut s, mut c) = (SIN_TAYLOR[8], COS_TAYLOR[8]);
+    for k in (0..8).rev() {
+        s = s * z + SIN_TAYLOR[k];
+        c = c * z + COS_TAYLOR[k];
+    }
+    let s = x * s;
+    match q & 3 {
+        0 => (s, c),
+        1 => (c, -s),
+        2 => (-s, -c),
+        _ => (-c, s),
+    }
+}
+
 /// Largest |x| passed to the exponential: e^708 is just below f64::MAX.
 const EXP_LIMIT: f64 = 708.0;
 /// 1.5 * 2^52: x + ROUND_MAGIC - ROUND_MAGIC is x rounded to the nearest integer.
@@ -200,6 +224,18 @@ mod tests {
         assert!(worst < 3e-16, "largest difference {worst:e}");
         assert_eq!(sin_cos(0.0), (0.0, 1.0));
         assert_eq!(sin_cos(2.0), 2.0f64.sin_cos());
+    }
+
+    #[test]
+    fn sin_cos_turns_matches_libm() {
+        let mut worst = 0.0f64;
+        for i in 0..=400_000 {
+            let u = i as f64 / 400_000.0;
+            let (s, c) = sin_cos_turns(u);
+            let (ls, lc) = (2.0 * PI * u).sin_cos();
+            worst = worst.max((s - ls).abs()).max((c - lc).abs());
+        }
+        assert!(worst < 1e-15, "largest difference {worst:e}");
     }
 
     #[test]

@@ -44,7 +44,9 @@ impl Pcg32 {
         let u1 = (1.0 - self.uniform()).max(f64::MIN_POSITIVE);
         let u2 = self.uniform();
         let r = (-2.0 * u1.ln()).sqrt();
-        let (s, c) = (2.0 * std::f64::consts::PI * u2).sin_cos();
+        // sin and cos of 2 pi u2 (libm's to a few units in the last place, at a third of the
+        // cost: the IMU draws six normals a step).
+        let (s, c) = crate::fastmath::sin_cos_turns(u2);
         self.spare_normal = Some(r * s);
         r * c
     }

@@ -8,7 +8,7 @@
 use crate::aero::Surfaces;
 use crate::airframe::Airframe;
 use crate::battery::Battery;
-use crate::environment::{atmosphere, disturbance_at, Gusts};
+use crate::environment::{atmosphere, disturbance_at, DensityTrack, Gusts};
 use crate::fastmath;
 use crate::geo::LocalFrame;
 use crate::model::{Aux, Inputs, Model, StateVec};
@@ -86,6 +86,8 @@ pub struct Simulation {
     /// The physics step in whole microseconds when it is one (the clock then needs no
     /// floating-point rounding, which is a library call on baseline x86-64).
     us_per_physics_step: Option<u64>,
+    /// The air density along the trajectory, for the physics steps.
+    density: DensityTrack,
 }
 
 impl Simulation {
@@ -120,6 +122,7 @@ impl Simulation {
             thrust_axes: (0.0, 0.0, thrust_axes(0.0, 0.0)),
             frame: LocalFrame::new(&config.origin),
             truth_cache: Cell::new(None),
+            density: DensityTrack::new(&airframe.environment, config.origin.alt_msl_m),
             us_per_physics_step: {
                 let us = 1e6 / config.physics_rate_hz;
                 (us.fract() == 0.0 && us >= 1.0).then_some(us as u64)
@@ -341,7 +344,10 @@ impl Simulation {
             wind_ned_m_s: wind,
             ext_force_body_n: f_ext,
             ext_torque_body_nm: m_ext,
-            rho_kg_m3: self.air_density(-body.pos_ned_m.z),
+            rho_kg_m3: {
+                let alt_msl_m = self.config.origin.alt_msl_m - body.pos_ned_m.z;
+                self.density.density_kg_m3(&self.airframe.environment, alt_msl_m)
+            },
             thrust_axes_body: Some(self.thrust_axes.2),
             induced_guess_m_s: self.aux.induced_velocity_m_s,
         };
