@@ -62,7 +62,7 @@ impl DensityTrack {
     /// Density at `alt_msl_m` (re-centred there when it is more than a metre away).
     pub fn density_kg_m3(&mut self, p: &EnvironmentParams, alt_msl_m: f64) -> f64 {
         let dh = alt_msl_m - self.alt_msl_m;
-        if !(dh.abs() <= DENSITY_TRACK_SPAN_M) {
+        if dh.is_nan() || dh.abs() > DENSITY_TRACK_SPAN_M {
             *self = DensityTrack::new(p, alt_msl_m);
             return self.density_kg_m3;
         }

@@ -94,10 +94,9 @@ impl Model {
         rates_body_rad_s: &Vector3<f64>,
         axis: &Vector3<f64>,
         rho_kg_m3: f64,
-        induced_guess_m_s: f64,
     ) -> RotorLoads {
         let v_hub = v_air_body_m_s + rates_body_rad_s.cross(&self.hubs_m[i]);
-        self.rotors[i].loads_from(speed_rad_s, &v_hub, axis, rho_kg_m3, induced_guess_m_s)
+        self.rotors[i].loads(speed_rad_s, &v_hub, axis, rho_kg_m3)
     }
 
     /// dx/dt and the auxiliary outputs at state `x` under inputs `u`.
@@ -119,11 +118,11 @@ impl Model {
         for i in 0..3 {
             let motor = &self.motors[i];
             let speed = x[BODY_STATES + i].max(0.0);
-            let loads = self.rotor_loads(
-                i,
+            // `rotor_loads` with the Glauert iteration's warm start.
+            let v_hub = v_air_body + w.cross(&self.hubs_m[i]);
+            let loads = self.rotors[i].loads_from(
                 speed,
-                &v_air_body,
-                &w,
+                &v_hub,
                 &axes[i],
                 u.rho_kg_m3,
                 u.induced_guess_m_s[i],

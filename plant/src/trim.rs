@@ -68,7 +68,7 @@ fn state_and_inputs(
         // The voltage that holds the motor speed against the rotor torque in this inflow.
         let v_air_body = body.attitude().inverse() * body.vel_ned_m_s;
         let axis = rotor::thrust_axes(std::f64::consts::FRAC_PI_2, 0.0)[0];
-        let load = model.rotor_loads(0, motor, &v_air_body, &Vector3::zeros(), &axis, rho, 0.0);
+        let load = model.rotor_loads(0, motor, &v_air_body, &Vector3::zeros(), &axis, rho);
         model.motors[0].voltage_for_load_v(motor, load.torque_nm)
     } else {
         0.0
