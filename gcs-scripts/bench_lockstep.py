@@ -7,11 +7,18 @@ The SITL runs with ``--speedup max``; the script arms in GUIDED, takes off to 20
 (NAV_VTOL_TAKEOFF), hovers for 300 s of simulated time and lands, timing the hover phase
 against the vehicle's clock (SYSTEM_TIME.time_boot_ms).
 
+In the same run it measures the limit: bare UDP loopback ping-pong of HIL-sized datagrams
+(`pacflyer-plant bench --udp-ping`, before and after the flight, the faster kept), one round
+trip per 100 Hz lockstep step; it prints both figures and their ratio.
+
     cargo build --release --bin pacflyer-sitl
     python3 gcs-scripts/bench_lockstep.py [--hover-s 300]"""
 
 import argparse
 import math
+import os
+import re
+import subprocess
 import sys
 import tempfile
 import time
@@ -24,10 +31,23 @@ from gcslib import mavlink  # noqa: E402
 from sitl import Sitl  # noqa: E402
 
 
+ROOT = HERE.parent
+
+
+def udp_limit_x():
+    """Lockstep speed-up the UDP loopback allows at 100 Hz steps (`bench --udp-ping`)."""
+    target = Path(os.environ.get("CARGO_TARGET_DIR", ROOT / "target"))
+    out = subprocess.run([str(target / "release" / "pacflyer-plant"), "bench", "--udp-ping",
+                          "--seconds", "100"], capture_output=True, text=True, check=True).stdout
+    return float(re.search(r"([\d.]+) x realtime", out)[1])
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--hover-s", type=float, default=300.0, help="simulated hover time")
     a = ap.parse_args()
+    subprocess.run(["cargo", "build", "--release", "-q", "-p", "pacflyer-plant"], cwd=ROOT, check=True)
+    limit_before = udp_limit_x()
     with tempfile.TemporaryDirectory() as d:
         s = Sitl(d, speedup="max", tlog=False).start()
         try:
@@ -50,8 +70,12 @@ def main():
             gcslib.wait_msg(m, "HEARTBEAT", 120, cond=lambda h: not gcslib.is_armed(h))
         finally:
             s.stop()
-    print(f"lockstep hover: {sim_s:.0f} s simulated in {wall_s:.1f} s wall = {sim_s / wall_s:.1f}x "
+    limit = max(limit_before, udp_limit_x())
+    speed = sim_s / wall_s
+    print(f"lockstep hover: {sim_s:.0f} s simulated in {wall_s:.1f} s wall = {speed:.1f}x "
           f"real time (altitude held within {worst:.2f} m of 20 m); landed and disarmed")
+    print(f"UDP loopback limit (one round trip per 10 ms step): {limit:.0f}x real time; "
+          f"lockstep / limit = {speed / limit:.2f}; load average {os.getloadavg()[0]:.2f}")
 
 
 if __name__ == "__main__":

@@ -34,6 +34,45 @@ pub struct BenchOptions {
     /// Only the in-process figure (no UDP lockstep run)
     #[arg(long)]
     pub in_process_only: bool,
+    /// Only the UDP loopback limit: bare ping-pong of HIL-sized datagrams between two threads
+    /// (no plant), as microseconds per round trip and the lockstep speed-up it allows at the
+    /// step rate
+    #[arg(long, conflicts_with = "in_process_only")]
+    pub udp_ping: bool,
+}
+
+/// Bytes per ping-pong datagram: about a HIL_SENSOR frame.
+const PING_DATAGRAM_BYTES: usize = 120;
+
+/// Round trips of `PING_DATAGRAM_BYTES` between two loopback sockets in two threads, one
+/// datagram each way per round trip (the least a lockstep exchange needs): (round trips, wall
+/// s).
+pub fn udp_ping(round_trips: u64) -> Result<(u64, f64), String> {
+    let echo = UdpSocket::bind("127.0.0.1:0").map_err(|e| e.to_string())?;
+    let client = UdpSocket::bind("127.0.0.1:0").map_err(|e| e.to_string())?;
+    let timeout = Some(Duration::from_secs(5));
+    echo.set_read_timeout(timeout).map_err(|e| e.to_string())?;
+    client.set_read_timeout(timeout).map_err(|e| e.to_string())?;
+    client.connect(echo.local_addr().map_err(|e| e.to_string())?).map_err(|e| e.to_string())?;
+    std::thread::scope(|scope| {
+        scope.spawn(|| {
+            let mut buf = [0u8; 2048];
+            for _ in 0..round_trips {
+                let Ok((n, from)) = echo.recv_from(&mut buf) else { return };
+                if echo.send_to(&buf[..n], from).is_err() {
+                    return;
+                }
+            }
+        });
+        let out = [0x55u8; PING_DATAGRAM_BYTES];
+        let mut buf = [0u8; 2048];
+        let t0 = Instant::now();
+        for i in 0..round_trips {
+            client.send(&out).map_err(|e| format!("ping {i}: {e}"))?;
+            client.recv(&mut buf).map_err(|e| format!("pong {i}: {e}"))?;
+        }
+        Ok((round_trips, t0.elapsed().as_secs_f64()))
+    })
 }
 
 /// One measurement.
@@ -228,6 +267,18 @@ pub fn run(opts: &BenchOptions) -> Result<String, String> {
     {
         return Err("--seconds and --rate must be > 0".into());
     }
+    if opts.udp_ping {
+        let (n, wall_s) = udp_ping(steps_for(opts))?;
+        let rtt_s = wall_s / n as f64;
+        return Ok(format!(
+            "UDP loopback ping-pong, {PING_DATAGRAM_BYTES}-byte datagrams: {n} round trips {:.3} s \
+             wall {:.2} us per round trip; lockstep limit at {} Hz steps {:.0} x realtime\n",
+            wall_s,
+            rtt_s * 1e6,
+            opts.rate_hz,
+            1.0 / (rtt_s * opts.rate_hz)
+        ));
+    }
     let hover = in_process(opts, Flight::Hover);
     let cruise = in_process(opts, Flight::Cruise);
     let ground = in_process(opts, Flight::Ground);
@@ -265,7 +316,8 @@ mod tests {
 
     #[test]
     fn smoke_run_counts_steps_and_time() {
-        let opts = BenchOptions { seconds: 0.5, rate_hz: 100.0, in_process_only: false };
+        let opts =
+            BenchOptions { seconds: 0.5, rate_hz: 100.0, in_process_only: false, udp_ping: false };
         let a = in_process(&opts, Flight::Ground);
         assert_eq!(a.steps, 50);
         assert!((a.sim_s - 0.5).abs() < 1e-9);
@@ -279,6 +331,7 @@ mod tests {
         assert_eq!(b.steps, 50);
         assert!((b.sim_s - 0.5).abs() < 1e-9, "last HIL_SENSOR at {} s", b.sim_s);
         assert!(b.realtime_factor() > 0.0);
+        assert_eq!(udp_ping(20).unwrap().0, 20);
         if let (Some(ca), Some(cb)) = (a.cpu_s, b.cpu_s) {
             // The kernel updates the figure at scheduler ticks (ms): only bounds for 2 ms runs.
             assert!(ca >= 0.0 && cb >= 0.0 && ca <= a.wall_s + 0.02, "{a:?} {b:?}");
