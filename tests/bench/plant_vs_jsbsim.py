@@ -31,7 +31,7 @@ DT_S = 0.001
 # The JSBSim side runs in the venv's interpreter: this script calls itself with --jsbsim.
 JSBSIM_CASES = {
     # model: (initial AGL ft, initial true airspeed kt, throttle)
-    # F450: the throttle of JSBSim's own F450 hover script (scripts/Test_F450_Launch.xml)
+    # F450: the hover throttle of the F450 test script that ships with JSBSim (Test_F450_Launch)
     # with its stability augmentation engaged.
     "F450": (300.0, 0.0, 0.49),
     "c172x": (4000.0, 100.0, 0.8),

@@ -34,7 +34,8 @@ pub fn simulated_s_total() -> f64 {
 pub type CoreStorage = RamStorage<4096>;
 pub type Core = Autopilot<CoreStorage>;
 
-/// Default harness step: 2 ms (500 Hz IMU samples, two 1 kHz physics steps each).
+/// Default harness step: 2 ms (500 Hz IMU samples, one physics step at the plant's default
+/// 500 Hz).
 pub const DEFAULT_STEP_S: f64 = 0.002;
 /// RC frames are sent at 50 Hz (a PPM receiver's frame rate).
 const RC_PERIOD_US: u64 = 20_000;
