@@ -139,10 +139,11 @@ impl Rotor {
             return 0.0;
         }
         let vh2 = thrust_n / (2.0 * rho_kg_m3 * self.disc_area_m2);
-        let vh = vh2.sqrt();
         let va = v_axial_m_s.max(0.0);
         let warm = guess_m_s > 0.0;
-        let mut vi = if warm { guess_m_s } else { vh };
+        let mut vi = if warm { guess_m_s } else { vh2.sqrt() };
+        // The stopping test on squares: |step| <= tol vh without vh's square root.
+        let stop_step2 = WARM_INDUCED_STEP_TOLERANCE * WARM_INDUCED_STEP_TOLERANCE * vh2;
         let iterations = if warm { WARM_INDUCED_ITERATIONS } else { INDUCED_ITERATIONS };
         for _ in 0..iterations {
             // f(vi) = vi sqrt(Vp^2 + (Va + vi)^2) - vh^2
@@ -151,9 +152,9 @@ impl Rotor {
             let s = s2.sqrt();
             let f = vi * s - vh2;
             let next = (vi - f * s / (s2 + vi * (va + vi))).max(0.0);
-            let step = (next - vi).abs();
+            let step = next - vi;
             vi = next;
-            if warm && step <= WARM_INDUCED_STEP_TOLERANCE * vh {
+            if warm && step * step <= stop_step2 {
                 break;
             }
         }

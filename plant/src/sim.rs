@@ -330,7 +330,11 @@ impl Simulation {
         }
         let body = BodyState::unpack(&self.x);
         let q = body.attitude();
-        let wind = Vector3::from(self.config.wind.steady_ned_m_s) + q * self.gusts.body_m_s();
+        let steady = Vector3::from(self.config.wind.steady_ned_m_s);
+        let wind = match self.config.turbulence {
+            Some(_) => steady + q * self.gusts.body_m_s(),
+            None => steady,
+        };
         let (f_ext, m_ext) = disturbance_at(&self.config.disturbances, t_s);
         let inputs = Inputs {
             applied_v: self.applied_v,
