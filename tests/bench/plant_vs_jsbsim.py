@@ -2,8 +2,8 @@
 """Plant speed beside JSBSim's, measured in one run: physics steps per CPU second of
 `pacflyer-plant bench --rate 1000` (in process, 1 kHz physics, one `Simulation::step` per
 physics step with the sensor outputs; hovering and cruising) and of JSBSim 1.3 from PyPI at dt 1 ms (`FGFDMExec.run()`
-from Python, one call per step) flying its F450 quadcopter (hovering, 4 motors running) and
-the c172x (cruise at 100 kt, 4000 ft). Prints steps/s of each and the ratios: the plant's
+from Python, one call per step) flying its F450 quadcopter (hovering at 300 ft on its stability
+augmentation and a throttle altitude hold) and the c172x (trimmed by JSBSim at 100 kt, 4000 ft). Prints steps/s of each and the ratios: the plant's
 hover to the F450's, its cruise to the c172x's.
 
     python3 tests/bench/plant_vs_jsbsim.py [--seconds 30] [--rounds 3]
@@ -30,51 +30,75 @@ DT_S = 0.001
 
 # The JSBSim side runs in the venv's interpreter: this script calls itself with --jsbsim.
 JSBSIM_CASES = {
-    # model: (initial AGL ft, initial true airspeed kt, throttle)
-    # F450: the hover throttle of the F450 test script that ships with JSBSim (Test_F450_Launch)
-    # with its stability augmentation engaged.
-    "F450": (300.0, 0.0, 0.49),
-    "c172x": (4000.0, 100.0, 0.8),
+    # model: (initial AGL ft, initial true airspeed kt)
+    "F450": (300.0, 0.0),
+    "c172x": (4000.0, 100.0),
 }
+# The F450 hovers on its stability augmentation (as in the F450 test script that ships with
+# JSBSim) with an altitude hold on the throttle, updated every HOLD_STEPS steps so the Python
+# side costs nothing measurable: hover throttle and gains found by trial (it holds within a
+# few ft of 300 ft).
+HOLD_STEPS = 50
+F450_HOVER_THROTTLE = 0.415
+F450_THROTTLE_PER_FT = 0.002
+F450_THROTTLE_PER_FPS = 0.01
+# The c172x flies JSBSim's own full trim at 100 kt (throttle about 0.75, level).
+C172X_THROTTLE_GUESS = 0.8
 
 
 def jsbsim_steps_per_cpu_s(model, seconds):
     import jsbsim
 
-    agl_ft, vt_kts, throttle = JSBSIM_CASES[model]
-    # JSBSim prints loader warnings on stderr (C++ side): keep them out of the report.
-    saved = os.dup(2)
+    agl_ft, vt_kts = JSBSIM_CASES[model]
+    # JSBSim prints loader warnings and a banner (C++ side): keep them out of the report.
+    saved = [os.dup(1), os.dup(2)]
     with open(os.devnull, "w") as null:
+        os.dup2(null.fileno(), 1)
         os.dup2(null.fileno(), 2)
         try:
             fdm = jsbsim.FGFDMExec(None)
             fdm.set_debug_level(0)
             fdm.load_model(model)
+            fdm.set_dt(DT_S)
+            fdm["ic/h-agl-ft"] = agl_ft
+            fdm["ic/vt-kts"] = vt_kts
+            fdm["ic/psi-true-deg"] = 0.0
+            fdm.run_ic()
+            fdm["propulsion/set-running"] = -1
+            if model == "F450":
+                fdm["fcs/ScasEngage"] = 1
+                throttle = F450_HOVER_THROTTLE
+            else:
+                throttle = C172X_THROTTLE_GUESS
+            for i in range(4):
+                fdm[f"fcs/throttle-cmd-norm[{i}]"] = throttle
+            if model == "c172x":
+                fdm["simulation/do_simple_trim"] = 1
         finally:
-            os.dup2(saved, 2)
-            os.close(saved)
-    fdm.set_dt(DT_S)
-    fdm["ic/h-agl-ft"] = agl_ft
-    fdm["ic/vt-kts"] = vt_kts
-    fdm["ic/psi-true-deg"] = 0.0
-    fdm.run_ic()
-    fdm["propulsion/set-running"] = -1
-    if model == "F450":
-        fdm["fcs/ScasEngage"] = 1
-    for i in range(4):
-        fdm[f"fcs/throttle-cmd-norm[{i}]"] = throttle
-    n = int(round(seconds / DT_S))
+            for fd, s in zip((1, 2), saved):
+                os.dup2(s, fd)
+                os.close(s)
+    blocks = int(round(seconds / DT_S / HOLD_STEPS))
     run = fdm.run
     c0 = time.process_time()
-    for _ in range(n):
-        run()
+    for _ in range(blocks):
+        for _ in range(HOLD_STEPS):
+            run()
+        if model == "F450":
+            h, hdot = fdm["position/h-agl-ft"], fdm["velocities/h-dot-fps"]
+            th = F450_HOVER_THROTTLE + F450_THROTTLE_PER_FT * (agl_ft - h) - F450_THROTTLE_PER_FPS * hdot
+            th = min(max(th, 0.0), 1.0)
+            for i in range(4):
+                fdm[f"fcs/throttle-cmd-norm[{i}]"] = th
     cpu_s = time.process_time() - c0
+    n = blocks * HOLD_STEPS
     return {
         "steps": n,
         "cpu_s": cpu_s,
         "steps_per_cpu_s": n / cpu_s,
         "sim_s": fdm.get_sim_time(),
         "agl_ft_at_end": fdm["position/h-agl-ft"],
+        "kt_at_end": fdm["velocities/vt-fps"] / 1.6878,
     }
 
 
@@ -146,7 +170,9 @@ def main():
     print(f"dt 1 ms, {a.plant_seconds:g} simulated s per plant run, {a.seconds:g} per JSBSim run, best of {a.rounds} rounds, "
           f"{os.cpu_count()} CPUs, load average {load0[0]:.2f} before, {load1[0]:.2f} after")
     for k, v in best.items():
-        print(f"{k:<16} {v['steps_per_cpu_s']:>10.0f} steps per CPU s")
+        where = (f"   (at the end: {v['agl_ft_at_end']:.0f} ft AGL, {v['kt_at_end']:.0f} kt)"
+                 if "agl_ft_at_end" in v else "")
+        print(f"{k:<16} {v['steps_per_cpu_s']:>10.0f} steps per CPU s{where}")
     print(f"plant hover / JSBSim F450 (both hovering)   {hover / f450:.2f}")
     print(f"plant cruise / JSBSim c172x (both cruising) {cruise / c172:.2f}")
     print(f"plant cruise / JSBSim F450                  {cruise / f450:.2f}")
