@@ -29,7 +29,8 @@ pub struct Options {
     /// in realtime mode the plant steps at this rate on the wall clock times --speedup
     #[arg(long = "rate", value_name = "HZ", default_value_t = 100.0)]
     pub rate_hz: f64,
-    /// Internal integration rate; must be a whole multiple of --rate [default: the library's, 1000]
+    /// Internal integration rate; must be a whole multiple of --rate [default: the smallest
+    /// multiple of --rate at or above the library's 500]
     #[arg(long = "physics-rate", value_name = "HZ")]
     pub physics_rate_hz: Option<f64>,
     /// Seed of every random source (sensor noise, turbulence): same seed, same flight
@@ -220,10 +221,12 @@ impl Options {
     /// Check the numbers and build the library's configuration (reads the disturbance script).
     pub fn sim_config(&self) -> Result<SimConfig, String> {
         let defaults = SimConfig::default();
-        let physics_rate_hz = self.physics_rate_hz.unwrap_or(defaults.physics_rate_hz);
         if !(self.rate_hz.is_finite() && self.rate_hz > 0.0) {
             return Err(format!("--rate must be > 0, got {}", self.rate_hz));
         }
+        let physics_rate_hz = self.physics_rate_hz.unwrap_or_else(|| {
+            self.rate_hz * (defaults.physics_rate_hz / self.rate_hz).ceil().max(1.0)
+        });
         if !(physics_rate_hz.is_finite() && physics_rate_hz >= self.rate_hz) {
             return Err(format!(
                 "--physics-rate {physics_rate_hz} must be >= --rate {}",
@@ -367,7 +370,14 @@ mod tests {
         assert_eq!(parse(&["--turbulence", "2"]).unwrap().turbulence.unwrap().scale_m, 100.0);
         let bad = |a: &[&str]| parse(a).unwrap().sim_config().is_err();
         assert!(bad(&["--rate", "0"]));
-        assert!(bad(&["--rate", "300"]), "1000 Hz physics is not a multiple of 300 Hz");
+        assert!(
+            bad(&["--rate", "300", "--physics-rate", "500"]),
+            "500 Hz is not a multiple of 300 Hz"
+        );
+        let physics = |a: &[&str]| parse(a).unwrap().sim_config().unwrap().physics_rate_hz;
+        assert_eq!(physics(&["--rate", "300"]), 600.0, "the default: the next multiple of --rate");
+        assert_eq!(physics(&["--rate", "1000"]), 1000.0);
+        assert_eq!(physics(&[]), 500.0);
         assert!(bad(&["--physics-rate", "50"]));
         assert!(bad(&["--realtime", "--speedup", "0"]));
         assert!(bad(&["--start", "air", "--altitude", "0"]));
