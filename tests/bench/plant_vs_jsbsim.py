@@ -156,8 +156,11 @@ def main():
         plant = plant_steps_per_cpu_s(binary, a.plant_seconds)
         runs = {"plant hover": plant["hover"], "plant cruise": plant["cruise"]}
         for model in JSBSIM_CASES:
+            # In the venv's directory: JSBSim's c172x writes its output CSV to the working
+            # directory.
             out = subprocess.run([str(py), __file__, "--jsbsim", model, str(a.seconds)],
-                                 capture_output=True, text=True, check=True).stdout
+                                 capture_output=True, text=True, check=True,
+                                 cwd=a.venv).stdout
             runs[f"JSBSim {model}"] = json.loads(out.strip().splitlines()[-1])
         for k, v in runs.items():
             if k not in best or v["steps_per_cpu_s"] > best[k]["steps_per_cpu_s"]:
