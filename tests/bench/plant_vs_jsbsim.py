@@ -158,7 +158,7 @@ def main():
         for model in JSBSIM_CASES:
             # In the venv's directory: JSBSim's c172x writes its output CSV to the working
             # directory.
-            out = subprocess.run([str(py), __file__, "--jsbsim", model, str(a.seconds)],
+            out = subprocess.run([str(py), os.path.abspath(__file__), "--jsbsim", model, str(a.seconds)],
                                  capture_output=True, text=True, check=True,
                                  cwd=a.venv).stdout
             runs[f"JSBSim {model}"] = json.loads(out.strip().splitlines()[-1])
