@@ -197,7 +197,9 @@ impl Board {
         let armed = core.vehicle().armed();
         let servos = busy_us < HEAVY_STEP_US || self.servos_deferred;
         self.servos_deferred = !servos;
-        self.outputs.update(&core.actuators(), armed, core.params(), servos);
+        // Motors follow their commands while armed or in a motor test (DO_MOTOR_TEST).
+        let live = core.vehicle().motors_live();
+        self.outputs.update(&core.actuators(), live, core.params(), servos);
         if let Some(load) = self.idle.load_permille() {
             core.set_load_permille(load);
         }

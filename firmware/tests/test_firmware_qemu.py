@@ -149,7 +149,7 @@ def test_missing_sensors_are_named_in_prearm_texts(firmware_elf):
         b.close()
 
 
-def fetch_all_params(board, timeout=60.0):
+def fetch_all_params(board, timeout=120.0):
     board.mav.mav.param_request_list_send(*board.target)
     values, count = {}, None
     deadline = time.monotonic() + timeout

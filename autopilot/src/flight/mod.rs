@@ -27,6 +27,7 @@ pub mod fixed_wing;
 pub mod home;
 pub mod hover;
 pub mod land_detect;
+pub mod motor_test;
 pub mod rc;
 pub mod rc_map;
 pub mod status;
@@ -148,6 +149,8 @@ pub struct Vehicle {
     nav_status: NavStatus,
     clock: TaskClock,
     outputs: ActuatorCommands,
+    /// DO_MOTOR_TEST while disarmed.
+    motor_test: Option<motor_test::MotorTest>,
     /// Seconds armed on the ground with the throttle low (auto-disarm).
     disarm_idle_s: f32,
     /// Health bits already reported by `slow`.
@@ -180,6 +183,7 @@ impl Vehicle {
                 ..TaskClock::default()
             },
             outputs: ActuatorCommands::SAFE,
+            motor_test: None,
             disarm_idle_s: 0.0,
             reported_health: 0,
         }
@@ -189,6 +193,23 @@ impl Vehicle {
 
     pub fn mode(&self) -> FlightMode {
         self.mode
+    }
+
+    /// The motors may turn: armed, or a motor test running. The shells drive the motor
+    /// outputs from the commands only then (at their minimum otherwise).
+    pub fn motors_live(&self) -> bool {
+        self.armed || self.motor_test.is_some()
+    }
+
+    /// Start DO_MOTOR_TEST (see [`motor_test`]); replaces a running one.
+    pub fn request_motor_test(
+        &mut self,
+        now: Micros,
+        r: &motor_test::MotorTestRequest,
+        p: &Params,
+    ) -> Result<(), motor_test::MotorTestError> {
+        self.motor_test = Some(motor_test::MotorTest::start(now, r, self.armed, p)?);
+        Ok(())
     }
 
     pub fn armed(&self) -> bool {
@@ -373,6 +394,7 @@ impl Vehicle {
             }
         }
         self.armed = true;
+        self.motor_test = None;
         self.landed = LandedState::OnGround;
         self.disarm_idle_s = 0.0;
         self.targets.takeoff_down_m = None;

@@ -39,6 +39,12 @@ impl Vehicle {
         self.estimator.fast(now, dt, p);
         if !self.armed {
             self.outputs = ActuatorCommands::SAFE;
+            if let Some(t) = &mut self.motor_test {
+                let stick = self.rc.sticks(now, p).throttle;
+                if !t.apply(now, stick, &mut self.outputs) {
+                    self.motor_test = None;
+                }
+            }
             return;
         }
         if self.landed == LandedState::OnGround {

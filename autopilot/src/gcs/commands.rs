@@ -5,6 +5,7 @@
 //! have; DENIED for parameters out of range; FAILED / TEMPORARILY_REJECTED as the vehicle
 //! decides (e.g. pre-arm checks failing, with the reason as STATUSTEXT).
 
+use crate::flight::motor_test::MotorTestRequest;
 use crate::flight::rc_map::{ChannelCal, RcMap};
 use crate::mavlink::consts::{cmd, frame, mode_flag, result};
 use crate::mavlink::messages::{
@@ -215,6 +216,13 @@ pub fn decode(c: &CommandIn) -> Result<Action, u8> {
                 alt_relative: relative,
             })
         }
+        cmd::DO_MOTOR_TEST => v(VehicleCommand::MotorTest(MotorTestRequest {
+            seq: p1,
+            throttle_type: p2,
+            value: c.params[2],
+            timeout_s: c.params[3],
+            count: c.p5,
+        })),
         cmd::SET_MESSAGE_INTERVAL => {
             let stream = message_id(p1).and_then(Stream::from_message_id).ok_or(result::DENIED)?;
             if !p2.is_finite() || p2 < -1.0 {

@@ -52,6 +52,8 @@ pub enum VehicleCommand {
         airspeed: bool,
         speed_m_s: f32,
     },
+    /// DO_MOTOR_TEST: spin hover motors while disarmed.
+    MotorTest(crate::flight::motor_test::MotorTestRequest),
     /// DO_REPOSITION: go to and hold (GUIDED). `alt_m` above home if `alt_relative`, else AMSL.
     Reposition {
         lat_e7: i32,

@@ -219,6 +219,9 @@ impl<S: Storage> GcsHost for CoreHost<'_, S> {
             VehicleCommand::ChangeSpeed { airspeed, speed_m_s } => {
                 v.request_speed(now, airspeed, speed_m_s).map_err(command_refusal)
             }
+            VehicleCommand::MotorTest(r) => v
+                .request_motor_test(now, &r, self.params)
+                .map_err(|e| Refusal::with_text(result::FAILED, &e)),
             VehicleCommand::Reposition { lat_e7, lon_e7, alt_m, alt_relative } => {
                 let g = Goto { lat_e7, lon_e7, alt_m, alt_relative };
                 v.request_goto(now, &g).map_err(flight_refusal)

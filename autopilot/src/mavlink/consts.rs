@@ -77,6 +77,7 @@ pub mod cmd {
     pub const DO_SET_HOME: u16 = 179;
     pub const DO_LAND_START: u16 = 189;
     pub const DO_REPOSITION: u16 = 192;
+    pub const DO_MOTOR_TEST: u16 = 209;
     pub const MISSION_START: u16 = 300;
     pub const COMPONENT_ARM_DISARM: u16 = 400;
     pub const GET_HOME_POSITION: u16 = 410;
