@@ -1,4 +1,5 @@
-//! `atan2` and `exp` as short branch-free polynomials for the aerodynamic strip loop.
+//! `atan2` and `exp` as short branch-free polynomials for the aerodynamic strip loop, and a
+//! `sin_cos` for small angles.
 //!
 //! libm's versions cost 60-180 instructions a call and are opaque to the vectoriser; called
 //! per wing strip per Runge-Kutta stage they were a third of the plant's time. These agree
@@ -25,6 +26,44 @@ const ATAN_POLY: [f64; 10] = [
     -0.025_349_372_691_207_79,
 ];
 
+/// c[0] + c[1] x + ... + c[9] x^9 by Estrin's scheme: the terms pair up in independent
+/// multiply-adds, so the chain of dependent operations is four deep instead of Horner's nine
+/// (the strip loop is bound by that latency, not by the operation count).
+#[inline(always)]
+fn estrin10(c: &[f64; 10], x: f64) -> f64 {
+    let x2 = x * x;
+    let x4 = x2 * x2;
+    let x8 = x4 * x4;
+    let p01 = c[0] + c[1] * x;
+    let p23 = c[2] + c[3] * x;
+    let p45 = c[4] + c[5] * x;
+    let p67 = c[6] + c[7] * x;
+    let p89 = c[8] + c[9] * x;
+    let p03 = p01 + p23 * x2;
+    let p47 = p45 + p67 * x2;
+    (p03 + p47 * x4) + p89 * x8
+}
+
+/// c[0] + ... + c[12] x^12 by Estrin's scheme (see `estrin10`).
+#[inline(always)]
+fn estrin13(c: &[f64; 13], x: f64) -> f64 {
+    let x2 = x * x;
+    let x4 = x2 * x2;
+    let x8 = x4 * x4;
+    let p01 = c[0] + c[1] * x;
+    let p23 = c[2] + c[3] * x;
+    let p45 = c[4] + c[5] * x;
+    let p67 = c[6] + c[7] * x;
+    let p89 = c[8] + c[9] * x;
+    let p1011 = c[10] + c[11] * x;
+    let p03 = p01 + p23 * x2;
+    let p47 = p45 + p67 * x2;
+    let p811 = p89 + p1011 * x2;
+    let p07 = p03 + p47 * x4;
+    let p812 = p811 + c[12] * x4;
+    p07 + p812 * x8
+}
+
 /// Four-quadrant arctangent of y/x in (-pi, pi]; 0 for (0, 0).
 #[inline(always)]
 pub fn atan2(y: f64, x: f64) -> f64 {
@@ -36,10 +75,7 @@ pub fn atan2(y: f64, x: f64) -> f64 {
     let den = if folded { lo + hi } else { hi };
     let u = if den > 0.0 { num / den } else { 0.0 };
     let z = u * u;
-    let mut p = ATAN_POLY[9];
-    for c in ATAN_POLY[..9].iter().rev() {
-        p = p * z + c;
-    }
+    let p = estrin10(&ATAN_POLY, z);
     let mut r = u * p + if folded { FRAC_PI_4 } else { 0.0 };
     if ay > ax {
         r = FRAC_PI_2 - r;
@@ -51,6 +87,71 @@ pub fn atan2(y: f64, x: f64) -> f64 {
         -r
     } else {
         r
+    }
+}
+
+/// Below this |x| `sin_cos` uses its Taylor polynomials (the last term left out is below
+/// 1e-17 there).
+const SIN_COS_POLY_MAX: f64 = 0.5;
+
+/// (-1)^k / (2k+1)! and (-1)^k / (2k)! for k = 0..=8.
+const SIN_TAYLOR: [f64; 9] = taylor_alternating(1);
+const COS_TAYLOR: [f64; 9] = taylor_alternating(0);
+
+const fn taylor_alternating(first_power: usize) -> [f64; 9] {
+    let mut t = [0.0; 9];
+    let mut k = 0;
+    while k < 9 {
+        let n = 2 * k + first_power;
+        let mut f = 1.0;
+        let mut i = 2;
+        while i <= n {
+            f *= i as f64;
+            i += 1;
+        }
+        t[k] = if k % 2 == 0 { 1.0 / f } else { -1.0 / f };
+        k += 1;
+    }
+    t
+}
+
+/// (sin x, cos x): Taylor polynomials for |x| <= 0.5 (the downwash angle, where libm's call
+/// costs more than the series), libm beyond.
+#[inline]
+pub fn sin_cos(x: f64) -> (f64, f64) {
+    if x.abs() > SIN_COS_POLY_MAX {
+        return x.sin_cos();
+    }
+    let z = x * x;
+    let (mut s, mut c) = (SIN_TAYLOR[8], COS_TAYLOR[8]);
+    for k in (0..8).rev() {
+        s = s * z + SIN_TAYLOR[k];
+        c = c * z + COS_TAYLOR[k];
+    }
+    (x * s, c)
+}
+
+/// (sin, cos) of the angle `turns` * 2 pi for 0 <= turns <= 1 (Box-Muller's angle): reduced
+/// to the nearest quarter turn, where |x| <= pi/4 and the series are exact to rounding; within
+/// a few units in the last place of libm.
+#[inline]
+pub fn sin_cos_turns(turns: f64) -> (f64, f64) {
+    let t = 4.0 * turns.clamp(0.0, 1.0);
+    // Truncation is a plain instruction; rounding is a library call on baseline x86-64.
+    let q = (t + 0.5) as i64;
+    let x = (t - q as f64) * FRAC_PI_2;
+    let z = x * x;
+    let (mut s, mut c) = (SIN_TAYLOR[8], COS_TAYLOR[8]);
+    for k in (0..8).rev() {
+        s = s * z + SIN_TAYLOR[k];
+        c = c * z + COS_TAYLOR[k];
+    }
+    let s = x * s;
+    match q & 3 {
+        0 => (s, c),
+        1 => (c, -s),
+        2 => (-s, -c),
+        _ => (-c, s),
     }
 }
 
@@ -84,10 +185,7 @@ pub fn exp(x: f64) -> f64 {
     let shifted = x * std::f64::consts::LOG2_E + ROUND_MAGIC;
     let k = shifted - ROUND_MAGIC;
     let r = (x - k * LN2_HI) - k * LN2_LO;
-    let mut e = INV_FACTORIAL[12];
-    for c in INV_FACTORIAL[..12].iter().rev() {
-        e = e * r + c;
-    }
+    let e = estrin13(&INV_FACTORIAL, r);
     // |k| <= 1022 here, so 2^k is a normal number built from its exponent bits.
     let k_int = shifted.to_bits().wrapping_sub(ROUND_MAGIC.to_bits()) as i64;
     e * f64::from_bits(((k_int + 1023) as u64) << 52)
@@ -113,6 +211,31 @@ mod tests {
         assert_eq!(atan2(1.0, 0.0), FRAC_PI_2);
         assert_eq!(atan2(-1.0, 0.0), -FRAC_PI_2);
         assert!((atan2(1.0, 1.0) - FRAC_PI_4).abs() < 1e-16);
+    }
+
+    #[test]
+    fn sin_cos_matches_libm() {
+        let mut worst = 0.0f64;
+        for i in 0..200_001 {
+            let x = -0.6 + 1.2 * i as f64 / 200_000.0;
+            let (s, c) = sin_cos(x);
+            worst = worst.max((s - x.sin()).abs()).max((c - x.cos()).abs());
+        }
+        assert!(worst < 3e-16, "largest difference {worst:e}");
+        assert_eq!(sin_cos(0.0), (0.0, 1.0));
+        assert_eq!(sin_cos(2.0), 2.0f64.sin_cos());
+    }
+
+    #[test]
+    fn sin_cos_turns_matches_libm() {
+        let mut worst = 0.0f64;
+        for i in 0..=400_000 {
+            let u = i as f64 / 400_000.0;
+            let (s, c) = sin_cos_turns(u);
+            let (ls, lc) = (2.0 * PI * u).sin_cos();
+            worst = worst.max((s - ls).abs()).max((c - lc).abs());
+        }
+        assert!(worst < 1e-15, "largest difference {worst:e}");
     }
 
     #[test]

@@ -1,4 +1,5 @@
-//! The simulation: configuration, state stepping (RK4 at `physics_rate_hz`) and sensor outputs.
+//! The simulation: configuration, state stepping (`Integrator` at `physics_rate_hz`) and sensor
+//! outputs.
 //!
 //! One `step` holds the eight wire-order commands for a whole number of physics steps. Servo
 //! and tilt positions, battery voltage, wind and gusts are updated between physics steps and
@@ -7,19 +8,24 @@
 use crate::aero::Surfaces;
 use crate::airframe::Airframe;
 use crate::battery::Battery;
-use crate::environment::{atmosphere, disturbance_at, Gusts};
-use crate::geo::ned_to_geodetic;
+use crate::environment::{atmosphere, disturbance_at, DensityTrack, Gusts};
+use crate::fastmath;
+use crate::geo::LocalFrame;
 use crate::model::{Aux, Inputs, Model, StateVec};
-use crate::rigid_body::{euler_rad, BodyState, BODY_STATES};
+use crate::rigid_body::{BodyState, BODY_STATES};
+use crate::rotor::thrust_axes;
 use crate::sensors::{SensorTruth, Sensors};
 use crate::servo::Servo;
 use crate::tilt::Tilts;
 use crate::trim::{self, Trim};
 
-pub use crate::config::{Disturbance, GeoOrigin, InitialState, SimConfig, Turbulence, Wind};
+pub use crate::config::{
+    Disturbance, GeoOrigin, InitialState, Integrator, SimConfig, Turbulence, Wind,
+};
 pub use crate::outputs::{AirspeedOut, BaroOut, GpsOut, ImuOut, MagOut, StepOutput, TruthState};
 pub use crate::trim::{hover_equilibrium, hover_yaw_balance_tilt_rad};
 use nalgebra::{UnitQuaternion, Vector3};
+use std::cell::Cell;
 
 /// Wire channel ranges (autopilot/src/types/actuators.rs) and the value a NaN is replaced with.
 const CHANNEL_RANGE: [(f64, f64); 8] = [
@@ -41,6 +47,17 @@ pub const MIN_PHYSICS_RATE_HZ: f64 = 500.0;
 /// Below this initial airspeed an air start hovers instead of flying trimmed.
 const HOVER_START_MAX_AIRSPEED_M_S: f64 = 0.5;
 
+/// ZYX Euler angles (roll, pitch, yaw) of a body -> NED rotation, as `rigid_body::euler_rad`
+/// (to 1e-15 rad away from pitch +-90 deg) with the polynomial atan2: `truth` is read every
+/// step by in-process flights.
+fn euler_fast_rad(q: &UnitQuaternion<f64>) -> [f64; 3] {
+    let (w, x, y, z) = (q.w, q.i, q.j, q.k);
+    let roll = fastmath::atan2(2.0 * (w * x + y * z), 1.0 - 2.0 * (x * x + y * y));
+    let pitch = (2.0 * (w * y - z * x)).clamp(-1.0, 1.0).asin();
+    let yaw = fastmath::atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z));
+    [roll, pitch, yaw]
+}
+
 /// The simulated aircraft.
 pub struct Simulation {
     airframe: Airframe,
@@ -58,6 +75,19 @@ pub struct Simulation {
     bad_controls: u64,
     aux: Aux,
     applied_v: [f64; 3],
+    /// (motor command, its throttle shape) of the last physics step, per motor.
+    throttle_shapes: [(f64, f64); 3],
+    /// (front tilt, rear tilt, their thrust axes) of the last physics step.
+    thrust_axes: (f64, f64, [Vector3<f64>; 3]),
+    frame: LocalFrame,
+    /// `truth()` of the present state once worked out (in-process flights read it several
+    /// times a step); emptied by everything that changes the state.
+    truth_cache: Cell<Option<TruthState>>,
+    /// The physics step in whole microseconds when it is one (the clock then needs no
+    /// floating-point rounding, which is a library call on baseline x86-64).
+    us_per_physics_step: Option<u64>,
+    /// The air density along the trajectory, for the physics steps.
+    density: DensityTrack,
 }
 
 impl Simulation {
@@ -88,6 +118,15 @@ impl Simulation {
             bad_controls: 0,
             aux: Aux::default(),
             applied_v: [0.0; 3],
+            throttle_shapes: [(0.0, 0.0); 3],
+            thrust_axes: (0.0, 0.0, thrust_axes(0.0, 0.0)),
+            frame: LocalFrame::new(&config.origin),
+            truth_cache: Cell::new(None),
+            density: DensityTrack::new(&airframe.environment, config.origin.alt_msl_m),
+            us_per_physics_step: {
+                let us = 1e6 / config.physics_rate_hz;
+                (us.fract() == 0.0 && us >= 1.0).then_some(us as u64)
+            },
             airframe,
             config,
         };
@@ -96,6 +135,7 @@ impl Simulation {
     }
 
     fn place_initial(&mut self) {
+        self.truth_cache.set(None);
         let wind = Vector3::from(self.config.wind.steady_ned_m_s);
         match self.config.initial {
             InitialState::Ground { heading_deg } => {
@@ -209,6 +249,7 @@ impl Simulation {
     }
 
     fn set_trim_heading(&mut self, t: &Trim, yaw: f64, wind: Vector3<f64>) {
+        self.truth_cache.set(None);
         let q = UnitQuaternion::from_euler_angles(0.0, t.pitch_rad, yaw);
         let v_air = UnitQuaternion::from_euler_angles(0.0, 0.0, yaw)
             * Vector3::new(
@@ -268,6 +309,7 @@ impl Simulation {
 
     /// One physics step with sanitised commands; returns the step's specific force and rates.
     fn physics_step(&mut self, c: &[f64; 8], t_s: f64) -> (Vector3<f64>, Vector3<f64>) {
+        self.truth_cache.set(None);
         let h = self.physics_dt_s();
         self.tilts.update(c[4], c[3], h);
         self.aileron.update(c[5], h);
@@ -275,11 +317,24 @@ impl Simulation {
         self.rudder.update(c[7], h);
         let v_batt = self.battery.voltage_v();
         for i in 0..3 {
-            self.applied_v[i] = self.model.motors[i].applied_voltage_v(c[i], v_batt);
+            let motor = &self.model.motors[i];
+            if self.throttle_shapes[i].0 != c[i] {
+                self.throttle_shapes[i] = (c[i], motor.throttle_shape(c[i]));
+            }
+            self.applied_v[i] =
+                motor.applied_voltage_for_shape_v(self.throttle_shapes[i].1, v_batt);
+        }
+        let (front, rear) = (self.tilts.front_rad(), self.tilts.rear_rad());
+        if (self.thrust_axes.0, self.thrust_axes.1) != (front, rear) {
+            self.thrust_axes = (front, rear, thrust_axes(front, rear));
         }
         let body = BodyState::unpack(&self.x);
         let q = body.attitude();
-        let wind = Vector3::from(self.config.wind.steady_ned_m_s) + q * self.gusts.body_m_s();
+        let steady = Vector3::from(self.config.wind.steady_ned_m_s);
+        let wind = match self.config.turbulence {
+            Some(_) => steady + q * self.gusts.body_m_s(),
+            None => steady,
+        };
         let (f_ext, m_ext) = disturbance_at(&self.config.disturbances, t_s);
         let inputs = Inputs {
             applied_v: self.applied_v,
@@ -293,14 +348,28 @@ impl Simulation {
             wind_ned_m_s: wind,
             ext_force_body_n: f_ext,
             ext_torque_body_nm: m_ext,
-            rho_kg_m3: self.air_density(-body.pos_ned_m.z),
+            rho_kg_m3: {
+                let alt_msl_m = self.config.origin.alt_msl_m - body.pos_ned_m.z;
+                self.density.density_kg_m3(&self.airframe.environment, alt_msl_m)
+            },
+            thrust_axes_body: Some(self.thrust_axes.2),
+            induced_guess_m_s: self.aux.induced_velocity_m_s,
         };
         let m = &self.model;
         let (k1, aux) = m.derivative(&self.x, &inputs);
-        let k2 = m.derivative(&(self.x + k1 * (h / 2.0)), &inputs).0;
-        let k3 = m.derivative(&(self.x + k2 * (h / 2.0)), &inputs).0;
-        let k4 = m.derivative(&(self.x + k3 * h), &inputs).0;
-        self.x += (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (h / 6.0);
+        let inputs = Inputs { induced_guess_m_s: aux.induced_velocity_m_s, ..inputs };
+        match self.config.integrator {
+            Integrator::Rk4 => {
+                let k2 = m.derivative(&(self.x + k1 * (h / 2.0)), &inputs).0;
+                let k3 = m.derivative(&(self.x + k2 * (h / 2.0)), &inputs).0;
+                let k4 = m.derivative(&(self.x + k3 * h), &inputs).0;
+                self.x += (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (h / 6.0);
+            }
+            Integrator::Heun => {
+                let k2 = m.derivative(&(self.x + k1 * h), &inputs).0;
+                self.x += (k1 + k2) * (h / 2.0);
+            }
+        }
         let mut b = BodyState::unpack(&self.x);
         b.normalize();
         b.pack(&mut self.x);
@@ -350,13 +419,25 @@ impl Simulation {
 
     /// Simulated time since the start (microseconds).
     pub fn time_us(&self) -> u64 {
-        (self.physics_steps as f64 * 1e6 / self.config.physics_rate_hz).round() as u64
+        match self.us_per_physics_step {
+            Some(us) => self.physics_steps * us,
+            None => (self.physics_steps as f64 * 1e6 / self.config.physics_rate_hz).round() as u64,
+        }
     }
 
     pub fn truth(&self) -> TruthState {
+        if let Some(t) = self.truth_cache.get() {
+            return t;
+        }
+        let t = self.compute_truth();
+        self.truth_cache.set(Some(t));
+        t
+    }
+
+    fn compute_truth(&self) -> TruthState {
         let b = BodyState::unpack(&self.x);
         let q = b.attitude();
-        let (lat, lon, alt) = ned_to_geodetic(&self.config.origin, b.pos_ned_m.into());
+        let (lat, lon, alt) = self.frame.to_geodetic(b.pos_ned_m.into());
         let va = self.aux.v_air_body_m_s;
         let mut rpm = [0.0; 3];
         for (i, r) in rpm.iter_mut().enumerate() {
@@ -367,14 +448,14 @@ impl Simulation {
             position_ned_m: b.pos_ned_m.into(),
             velocity_ned_m_s: b.vel_ned_m_s.into(),
             attitude_quat: [q.w, q.i, q.j, q.k],
-            euler_rad: euler_rad(&q),
+            euler_rad: euler_fast_rad(&q),
             rates_body_rad_s: b.rates_body_rad_s.into(),
             accel_body_m_s2: self.aux.specific_force_body_m_s2.into(),
             lat_deg: lat,
             lon_deg: lon,
             alt_msl_m: alt,
             airspeed_m_s: va.norm(),
-            alpha_rad: va.z.atan2(va.x),
+            alpha_rad: fastmath::atan2(va.z, va.x),
             on_ground: self.aux.on_ground,
             motor_rpm: rpm,
             motor_current_a: self.aux.motor_current_a,
@@ -445,5 +526,30 @@ impl Simulation {
         };
         let (dx, _) = self.model.derivative(&self.x, &inputs);
         (Vector3::new(dx[3], dx[4], dx[5]), Vector3::new(dx[10], dx[11], dx[12]))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::rigid_body::euler_rad;
+    use crate::rng::Pcg32;
+
+    #[test]
+    fn fast_euler_angles_match_nalgebra_away_from_gimbal_lock() {
+        let mut rng = Pcg32::new(5, 1);
+        let mut worst = 0.0f64;
+        for _ in 0..20_000 {
+            let mut a = || std::f64::consts::PI * (2.0 * rng.uniform() - 1.0);
+            let (roll, pitch, yaw) = (a(), 0.95 * a() / 2.0, a());
+            let q = UnitQuaternion::from_euler_angles(roll, pitch, yaw);
+            let (f, r) = (euler_fast_rad(&q), euler_rad(&q));
+            for i in 0..3 {
+                let d = (f[i] - r[i] + std::f64::consts::PI).rem_euclid(2.0 * std::f64::consts::PI)
+                    - std::f64::consts::PI;
+                worst = worst.max(d.abs());
+            }
+        }
+        assert!(worst < 1e-13, "largest difference {worst:e} rad");
     }
 }
