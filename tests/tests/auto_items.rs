@@ -1,9 +1,12 @@
 //! AUTO's less common mission items, flown in process against the plant: DO_SET_HOME (RTL then
 //! lands at the new home), NAV_LOITER_TO_ALT (ends at the height, not after a time) and
-//! NAV_LOITER_TURNS (counts turns: radians of heading in FW, the FW circle's time in hover).
+//! NAV_LOITER_TURNS (counts turns: radians of heading in FW, the FW circle's time in hover),
+//! and ArduPlane's VTOL mode of a mission (DO_VTOL_TRANSITION 3 in flight: the items after it
+//! in hover).
 
 use pacflyer_autopilot::autopilot::Autopilot;
 use pacflyer_autopilot::flight::auto::Phase;
+use pacflyer_autopilot::flight::VtolState;
 use pacflyer_autopilot::modes::FlightMode;
 use pacflyer_autopilot::params::ParamId;
 use pacflyer_autopilot::time::Micros;
@@ -139,4 +142,49 @@ fn fw_loiter_to_alt_ends_at_the_height_and_loiter_turns_counts_a_turn() {
     let turns = turned_rad / (2.0 * PI);
     assert!((turns - 1.0).abs() < 0.1, "LOITER_TURNS 1 circled {turns:.2} turns");
     assert!(h.truth().on_ground);
+}
+
+#[test]
+fn a_waypoint_flies_on_the_wing_until_do_vtol_transition_3_puts_the_mission_in_vtol_mode() {
+    let far = north_of_home(400.0);
+    let near = north_of_home(430.0);
+    let mut h = start(&[
+        (16, HOME, 0.0, 0.0),
+        (84, HOME, 40.0, 0.0),        // NAV_VTOL_TAKEOFF
+        (16, far, 40.0, 0.0),         // NAV_WAYPOINT: on the wing (automatic transition)
+        (3000, (0.0, 0.0), 0.0, 3.0), // DO_VTOL_TRANSITION to MC: VTOL mode from here
+        (16, near, 40.0, 0.0),        // NAV_WAYPOINT: in hover
+        (85, near, 0.0, 0.0),         // NAV_VTOL_LAND there
+    ]);
+    let mut log = Log { changes: Vec::new() };
+    // VTOL states seen while each item is current.
+    let mut states: Vec<(u16, VtolState)> = Vec::new();
+    let done = h.run_until(
+        400.0,
+        |h| {
+            log.sample(h);
+            let v = h.core.vehicle();
+            let now = (v.mission_current(), v.vtol_state());
+            if !states.contains(&now) {
+                states.push(now);
+            }
+        },
+        |h| !h.core.vehicle().armed(),
+    );
+    assert!(done, "mission ended disarmed: {:?}", log.changes);
+    assert!(states.contains(&(2, VtolState::Fw)), "the first waypoint in FW: {states:?}");
+    // Item 4 starts in the back transition (DO_VTOL_TRANSITION 3) and is reached in hover.
+    assert!(log.first(4, Phase::Hold).is_some(), "hover waypoint reached: {:?}", log.changes);
+    assert!(
+        states.contains(&(4, VtolState::Mc)) && !states.contains(&(4, VtolState::Fw)),
+        "the second waypoint in hover: {states:?}"
+    );
+    assert!(
+        !states.contains(&(5, VtolState::Fw)) && !states.contains(&(5, VtolState::TransitionToFw)),
+        "the landing in hover: {states:?}"
+    );
+    assert!(h.truth().on_ground);
+    // Landed at the hover waypoint (navigation frame, 430 m north).
+    let e = h.estimate().pos_ned_m;
+    assert!(((e.x as f64 - 430.0).powi(2) + (e.y as f64).powi(2)).sqrt() < 2.0, "landed at {e:?}");
 }
