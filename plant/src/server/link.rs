@@ -87,7 +87,7 @@ impl Link {
             sequence: 0,
             timeout: None,
             rx: vec![0; MAX_DATAGRAM],
-            tx: Vec::with_capacity(300),
+            tx: Vec::with_capacity(512),
             stats: LinkStats::default(),
         })
     }
@@ -164,20 +164,34 @@ impl Link {
         Ok(true)
     }
 
-    /// Send `msg` to the peer (nothing happens before there is one).
-    pub fn send(&mut self, msg: &MavMessage) {
-        let Some(peer) = self.peer else { return };
+    /// Append `msg` as one frame to the datagram [`Link::flush`] sends (nothing is queued
+    /// before there is a peer).
+    pub fn queue(&mut self, msg: &MavMessage) {
+        if self.peer.is_none() {
+            return;
+        }
         let header = MavHeader {
             system_id: PLANT_SYSTEM_ID.into(),
             component_id: PLANT_COMPONENT_ID,
             sequence: self.sequence,
         };
         self.sequence = self.sequence.wrapping_add(1);
-        encode_frame(&mut self.tx, header, msg);
+        // Writing into a Vec cannot fail; it appends.
+        let _ = mavlink::write_v2_msg(&mut self.tx, header, msg);
+    }
+
+    /// Send the queued frames to the peer as one datagram: one system call and one wake-up
+    /// of the autopilot per step instead of one per message.
+    pub fn flush(&mut self) {
+        let Some(peer) = self.peer else { return };
+        if self.tx.is_empty() {
+            return;
+        }
         if let Err(e) = self.socket.send_to(&self.tx, peer) {
             self.stats.send_errors += 1;
             tracing::debug!(%peer, error = %e, "send failed");
         }
+        self.tx.clear();
     }
 }
 

@@ -220,26 +220,28 @@ impl Server {
         self.controls = controls;
     }
 
-    /// One step with the current command; replies HIL_GPS (when new), HIL_STATE_QUATERNION and
-    /// last HIL_SENSOR, so a client that has HIL_SENSOR has everything of that step.
+    /// One step with the current command; replies in one datagram HIL_GPS (when new),
+    /// HIL_STATE_QUATERNION, BATTERY_STATUS (at 10 Hz) and last HIL_SENSOR, so a client that
+    /// has HIL_SENSOR has everything of that step.
     fn step_and_reply(&mut self) -> Result<(), ServerError> {
         let out = self.sim.step(&self.controls, self.opts.dt_s());
         let time_us = self.sim.time_us();
         let truth = self.sim.truth();
         self.summary.steps += 1;
         if let Some(g) = &out.gps {
-            self.link.send(&MavMessage::HIL_GPS(gps(time_us, g)));
+            self.link.queue(&MavMessage::HIL_GPS(gps(time_us, g)));
         }
         let env = &self.sim.airframe().environment;
-        self.link.send(&MavMessage::HIL_STATE_QUATERNION(state_quaternion(&truth, env)));
+        self.link.queue(&MavMessage::HIL_STATE_QUATERNION(state_quaternion(&truth, env)));
         // On the first step and whenever a battery period boundary was crossed.
         let dt_us = (self.opts.dt_s() * 1e6) as u64;
         if time_us <= dt_us || time_us / BATTERY_PERIOD_US != (time_us - dt_us) / BATTERY_PERIOD_US
         {
             let cells = self.sim.airframe().battery.cells;
-            self.link.send(&MavMessage::BATTERY_STATUS(battery_status(&truth, cells)));
+            self.link.queue(&MavMessage::BATTERY_STATUS(battery_status(&truth, cells)));
         }
-        self.link.send(&MavMessage::HIL_SENSOR(self.sensors.sensor(time_us, &out)));
+        self.link.queue(&MavMessage::HIL_SENSOR(self.sensors.sensor(time_us, &out)));
+        self.link.flush();
         if let Some(log) = &mut self.truth_log {
             if let Err(e) = log.row(&truth, &self.controls) {
                 let path = self.opts.truth_log.clone().unwrap_or_default();
