@@ -93,8 +93,7 @@ where
     };
     let plant_addr = SocketAddr::from(([127, 0, 0, 1], plant_port));
     let mut plant =
-        match PlantLink::bind(cli.hil_bind, plant_addr, cli.sysid.unwrap_or(1), COMPONENT_ID).await
-        {
+        match PlantLink::bind(cli.hil_bind, plant_addr, cli.sysid.unwrap_or(1), COMPONENT_ID) {
             Ok(p) => p,
             Err(e) => {
                 tracing::error!(addr = %cli.hil_bind, "cannot bind the plant link: {e}");
@@ -176,15 +175,19 @@ where
             return exit::PLANT_FAILED;
         }
         let safe = pacflyer_autopilot::actuators::ActuatorCommands::SAFE;
-        if let Err(e) = plant.send_actuators(0, &safe, false, true).await {
+        if let Err(e) = plant.send_actuators(0, &safe, false, true) {
             tracing::error!("cannot send to the plant: {e}");
             return exit::PLANT_FAILED;
         }
-        let got = tokio::select! {
-            code = signals.recv() => return code,
-            got = tokio::time::timeout(PLANT_HELLO_INTERVAL, plant.recv(&mut msgs)) => got,
-        };
-        if let Ok(Err(e)) = got {
+        // Blocking (the plant socket is the loop's, not the runtime's): the signal and link
+        // tasks run meanwhile on the runtime's worker, or after the wait on a current-thread
+        // runtime.
+        let got = plant.recv_timeout(PLANT_HELLO_INTERVAL, &mut msgs);
+        tokio::task::yield_now().await;
+        if let Some(code) = signals.try_recv() {
+            return code;
+        }
+        if let Err(e) = got {
             tracing::error!("plant socket: {e}");
             return exit::PLANT_FAILED;
         }

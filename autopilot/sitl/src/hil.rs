@@ -205,14 +205,15 @@ impl HilEncoder {
         Self { header: MavHeader { system_id: system_id as u32, component_id, sequence: 0 } }
     }
 
-    /// One `HIL_ACTUATOR_CONTROLS` frame for core time `time_us`.
+    /// One `HIL_ACTUATOR_CONTROLS` frame for core time `time_us`, into `out` (cleared first).
     pub fn actuators(
         &mut self,
         time_us: u64,
         cmds: &ActuatorCommands,
         armed: bool,
         lockstep: bool,
-    ) -> Vec<u8> {
+        out: &mut Vec<u8>,
+    ) {
         let mut controls = [0.0f32; 16];
         controls[..CHANNELS].copy_from_slice(&cmds.0);
         let msg = MavMessage::HIL_ACTUATOR_CONTROLS(HIL_ACTUATOR_CONTROLS_DATA {
@@ -229,11 +230,10 @@ impl HilEncoder {
                 MavModeFlag::MAV_MODE_FLAG_HIL_ENABLED
             },
         });
-        let mut v = Vec::with_capacity(96);
+        out.clear();
         // Writing into a Vec cannot fail.
-        let _ = ::mavlink::write_versioned_msg(&mut v, MavlinkVersion::V2, self.header, &msg);
+        let _ = ::mavlink::write_versioned_msg(out, MavlinkVersion::V2, self.header, &msg);
         self.header.sequence = self.header.sequence.wrapping_add(1);
-        v
     }
 }
 
@@ -299,13 +299,15 @@ mod tests {
         let mut e = HilEncoder::new(1, 1);
         let mut cmds = ActuatorCommands::SAFE;
         cmds.0[pacflyer_autopilot::actuators::FRONT_TILT] = 0.25;
-        let f = e.actuators(5_000, &cmds, true, true);
+        let mut f = Vec::new();
+        e.actuators(5_000, &cmds, true, true, &mut f);
         let MavMessage::HIL_ACTUATOR_CONTROLS(a) = parse_frame(&f).unwrap() else { panic!() };
         assert_eq!(a.time_usec, 5_000);
         assert_eq!(a.controls[4], 0.25);
         assert!(a.flags.contains(HilActuatorControlsFlags::HIL_ACTUATOR_CONTROLS_FLAGS_LOCKSTEP));
         assert!(a.mode.contains(MavModeFlag::MAV_MODE_FLAG_SAFETY_ARMED));
-        let f2 = e.actuators(6_000, &cmds, false, false);
+        let mut f2 = Vec::new();
+        e.actuators(6_000, &cmds, false, false, &mut f2);
         assert_eq!(f2[4], 1, "sequence advances");
     }
 }

@@ -17,13 +17,17 @@ fn main() -> ExitCode {
     if let Some(Command::Plant { args }) = &cli.command {
         return run_plant("pacflyer-sitl", args);
     }
-    let rt = match tokio::runtime::Builder::new_current_thread().enable_all().build() {
-        Ok(rt) => rt,
-        Err(e) => {
-            eprintln!("pacflyer-sitl: cannot start the runtime: {e}");
-            return ExitCode::from(exit::IO as u8);
-        }
-    };
+    // One worker thread runs the ground-link and signal tasks; the control loop runs on this
+    // thread and waits for the plant in its blocking socket, so a lockstep step never passes
+    // through the task scheduler (see `run.rs`).
+    let rt =
+        match tokio::runtime::Builder::new_multi_thread().worker_threads(1).enable_all().build() {
+            Ok(rt) => rt,
+            Err(e) => {
+                eprintln!("pacflyer-sitl: cannot start the runtime: {e}");
+                return ExitCode::from(exit::IO as u8);
+            }
+        };
     let code = rt.block_on(app::run(cli, CoreAdapter::new));
     ExitCode::from(code as u8)
 }

@@ -6,75 +6,102 @@
 //! plant's `time_usec` after the step. That time is the autopilot's clock. A `HIL_SENSOR`
 //! marks a completed step.
 
-use std::net::SocketAddr;
-
-use tokio::net::UdpSocket;
+use std::io;
+use std::net::{SocketAddr, UdpSocket};
+use std::time::Duration;
 
 use crate::hil::{HilDecoder, HilEncoder, PlantMsg};
 use pacflyer_autopilot::actuators::ActuatorCommands;
 
+/// A blocking socket, not the runtime's: the control loop waits for the plant's answer in
+/// `recvfrom` itself, which costs two system calls per step (send, receive) where the
+/// runtime's readiness loop costs four (send, a receive that would block, `epoll_wait`,
+/// receive) and a pass through the task scheduler.
 pub struct PlantLink {
-    pub sock: UdpSocket,
+    sock: UdpSocket,
     /// Where the plant listens.
     pub peer: SocketAddr,
     decoder: HilDecoder,
     encoder: HilEncoder,
     buf: Vec<u8>,
+    tx: Vec<u8>,
+    /// The read timeout set on the socket (set again only when it changes: a system call).
+    timeout: Option<Duration>,
     /// Datagrams from other addresses than the plant (ignored).
     pub strangers: u64,
 }
 
 impl PlantLink {
-    pub async fn bind(
-        local: SocketAddr,
-        peer: SocketAddr,
-        sysid: u8,
-        compid: u8,
-    ) -> std::io::Result<Self> {
+    pub fn bind(local: SocketAddr, peer: SocketAddr, sysid: u8, compid: u8) -> io::Result<Self> {
         Ok(Self {
-            sock: UdpSocket::bind(local).await?,
+            sock: UdpSocket::bind(local)?,
             peer,
             decoder: HilDecoder::default(),
             encoder: HilEncoder::new(sysid, compid),
             buf: vec![0u8; 65_536],
+            tx: Vec::with_capacity(128),
+            timeout: None,
             strangers: 0,
         })
     }
 
-    pub fn local_addr(&self) -> std::io::Result<SocketAddr> {
+    pub fn local_addr(&self) -> io::Result<SocketAddr> {
         self.sock.local_addr()
     }
 
     /// Send the actuator answer for core time `time_us`.
-    pub async fn send_actuators(
+    pub fn send_actuators(
         &mut self,
         time_us: u64,
         cmds: &ActuatorCommands,
         armed: bool,
         lockstep: bool,
-    ) -> std::io::Result<()> {
-        let frame = self.encoder.actuators(time_us, cmds, armed, lockstep);
-        match self.sock.send_to(&frame, self.peer).await {
+    ) -> io::Result<()> {
+        self.encoder.actuators(time_us, cmds, armed, lockstep, &mut self.tx);
+        match self.sock.send_to(&self.tx, self.peer) {
             Ok(_) => Ok(()),
             // The plant is not listening (yet, or any more): the caller's timeout decides.
-            Err(e) if e.kind() == std::io::ErrorKind::ConnectionRefused => Ok(()),
+            Err(e) if e.kind() == io::ErrorKind::ConnectionRefused => Ok(()),
             Err(e) => Err(e),
         }
     }
 
-    /// Wait for one datagram from the plant and decode it into `out`. Cancel-safe.
-    pub async fn recv(&mut self, out: &mut Vec<(u64, PlantMsg)>) -> std::io::Result<()> {
+    /// Wait up to `timeout` (at least 1 ms) for one datagram from the plant and decode it
+    /// into `out`: true if one came, false if none did in time.
+    pub fn recv_timeout(
+        &mut self,
+        timeout: Duration,
+        out: &mut Vec<(u64, PlantMsg)>,
+    ) -> io::Result<bool> {
+        // A zero timeout would mean "for ever" to the OS.
+        let timeout = timeout.max(Duration::from_millis(1));
+        if self.timeout != Some(timeout) {
+            self.sock.set_read_timeout(Some(timeout))?;
+            self.timeout = Some(timeout);
+        }
         loop {
-            match self.sock.recv_from(&mut self.buf).await {
+            match self.sock.recv_from(&mut self.buf) {
                 Ok((n, from)) => {
                     if from != self.peer {
                         self.strangers += 1;
                         continue;
                     }
                     self.decoder.decode(&self.buf[..n], out);
-                    return Ok(());
+                    return Ok(true);
                 }
-                Err(e) if e.kind() == std::io::ErrorKind::ConnectionRefused => continue,
+                Err(e)
+                    if matches!(
+                        e.kind(),
+                        io::ErrorKind::WouldBlock
+                            | io::ErrorKind::TimedOut
+                            | io::ErrorKind::Interrupted
+                            // An ICMP port-unreachable from a send before the plant listened,
+                            // or after it went away: the caller's timeout decides.
+                            | io::ErrorKind::ConnectionRefused
+                    ) =>
+                {
+                    return Ok(false)
+                }
                 Err(e) => return Err(e),
             }
         }

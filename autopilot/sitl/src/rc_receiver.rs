@@ -88,14 +88,16 @@ impl SimReceiver {
         self.count = n;
     }
 
-    /// Take the datagrams that arrived; the frame due at `now_us`, if one is (50 Hz).
+    /// The frame due at `now_us`, if one is (50 Hz), with the datagrams that arrived before
+    /// it. The socket is read only when a frame is due: the channels reach the core only in
+    /// frames, and the control loop saves a system call on the steps between.
     pub fn poll(&mut self, now_us: u64) -> Option<RcInput> {
+        if now_us < self.next_frame_us {
+            return None;
+        }
         let mut buf = [0u8; 64];
         while let Some(Ok((n, _))) = self.sock.as_ref().map(|s| s.recv_from(&mut buf)) {
             self.apply(&buf[..n]);
-        }
-        if now_us < self.next_frame_us {
-            return None;
         }
         self.next_frame_us = now_us + FRAME_INTERVAL_US;
         Some(RcInput { channels_us: self.channels_us, count: self.count })
@@ -146,10 +148,15 @@ mod tests {
         )
         .unwrap();
         let deadline = std::time::Instant::now() + std::time::Duration::from_secs(2);
+        let mut now_us = 0;
+        let mut frame = None;
         while r.packets == 0 && std::time::Instant::now() < deadline {
-            r.poll(0);
+            frame = r.poll(now_us);
+            now_us += FRAME_INTERVAL_US;
             std::thread::sleep(std::time::Duration::from_millis(1));
         }
-        assert_eq!(r.poll(1_000_000).unwrap().channels_us[2], 1700);
+        assert_eq!(frame.unwrap().channels_us[2], 1700, "the frame carries the new datagram");
+        // Between frames the socket is not read and nothing is delivered.
+        assert!(r.poll(now_us - FRAME_INTERVAL_US + 1).is_none());
     }
 }

@@ -2,7 +2,11 @@
 //!
 //! Lockstep: send actuators -> wait for the plant's sensors (which carry the new time) ->
 //! feed the core -> `update` -> flush the core's frames to the links -> (realtime: sleep until
-//! the step's wall-clock deadline) -> repeat. Ground-link bytes are handed to the core as they
+//! the step's wall-clock deadline) -> repeat. The wait for the plant blocks in its socket
+//! (see [`crate::plant_link`]): at `--speedup max` the step rate is set by the system calls
+//! and wake-ups per step, and this way a step is one send, one receive and one wake-up. The
+//! ground-link tasks run beside it on the runtime's worker thread and hand their bytes over a
+//! channel that the loop drains between steps. Ground-link bytes are handed to the core as they
 //! arrive, at the current core time, but at most [`LINK_BUDGET_EVENTS`] datagrams/chunks and
 //! [`LINK_BUDGET_TIME`] of processing per step: a flood on a link waits in the socket buffer
 //! (and is dropped by the kernel) instead of stretching a control step.
@@ -12,8 +16,8 @@
 
 use std::time::{Duration, Instant};
 
-use tokio::signal::unix::{signal, Signal, SignalKind};
-use tokio::sync::mpsc;
+use tokio::signal::unix::{signal, SignalKind};
+use tokio::sync::{mpsc, watch};
 use tokio::time::sleep_until;
 
 use crate::cli::{exit, Speedup};
@@ -45,25 +49,61 @@ const RUNNER_SYSID: u8 = 255;
 const RUNNER_COMPID: u8 = 190;
 
 /// SIGINT and SIGTERM, caught from the very start of the process (a signal before the
-/// handlers exist would kill it without stopping the plant in order).
+/// handlers exist would kill it without stopping the plant in order). A task turns the first
+/// one into its exit code, which the control loop reads between steps without waiting.
 pub struct Signals {
-    int: Signal,
-    term: Signal,
+    code: watch::Receiver<i32>,
 }
 
 impl Signals {
+    /// Installs the handlers; must be called inside the runtime.
     pub fn install() -> std::io::Result<Self> {
-        Ok(Self { int: signal(SignalKind::interrupt())?, term: signal(SignalKind::terminate())? })
+        let (mut int, mut term) =
+            (signal(SignalKind::interrupt())?, signal(SignalKind::terminate())?);
+        let (tx, code) = watch::channel(0);
+        tokio::spawn(async move {
+            let code = tokio::select! {
+                _ = int.recv() => exit::SIGINT,
+                _ = term.recv() => exit::SIGTERM,
+            };
+            let _ = tx.send(code);
+        });
+        Ok(Self { code })
     }
 
-    /// Resolves at the next signal with the exit code it means. Cancel-safe.
+    /// Resolves once a signal has come, with the exit code it means. Cancel-safe.
     pub async fn recv(&mut self) -> i32 {
-        tokio::select! {
-            _ = self.int.recv() => exit::SIGINT,
-            _ = self.term.recv() => exit::SIGTERM,
+        match self.code.wait_for(|c| *c != 0).await {
+            Ok(c) => *c,
+            // The task ended without a signal (the runtime is going down): never resolves.
+            Err(_) => std::future::pending().await,
         }
     }
+
+    /// The exit code if a signal has come.
+    pub fn try_recv(&self) -> Option<i32> {
+        let c = *self.code.borrow();
+        (c != 0).then_some(c)
+    }
 }
+
+/// On a current-thread runtime (the board simulator's) the ground-link and signal tasks run
+/// only when the control loop yields, which it then does once per step; on the SITL's
+/// multi-thread runtime they run on a worker and the loop never passes through the scheduler.
+async fn let_tasks_run(current_thread: bool) {
+    if current_thread {
+        tokio::task::yield_now().await;
+    }
+}
+
+fn on_current_thread_runtime() -> bool {
+    tokio::runtime::Handle::try_current()
+        .is_ok_and(|h| h.runtime_flavor() == tokio::runtime::RuntimeFlavor::CurrentThread)
+}
+
+/// Longest blocking wait for the plant's answer before the loop looks at signals, the plant
+/// process and the ground links (a plant that answers never makes it wait this long).
+const PLANT_WAIT_SLICE: Duration = Duration::from_millis(20);
 
 /// Why the loop ended.
 #[derive(Debug)]
@@ -217,6 +257,16 @@ impl<C: SitlCore> Shell<C> {
         }
     }
 
+    /// The link events that are waiting, as far as this step's budget goes.
+    fn serve_links(&mut self) {
+        while self.has_budget() {
+            match self.link_rx.try_recv() {
+                Ok(ev) => self.budgeted_link_event(ev),
+                Err(_) => break,
+            }
+        }
+    }
+
     fn on_link_event(&mut self, ev: LinkEvent) {
         let link = match &ev {
             LinkEvent::Bytes { link, .. }
@@ -341,6 +391,8 @@ impl<C: SitlCore> Shell<C> {
         signals: &mut Signals,
     ) -> End {
         let lockstep = true;
+        let current_thread = on_current_thread_runtime();
+        let slice = PLANT_WAIT_SLICE.min(self.settings.plant_timeout);
         let mut pace = (Instant::now(), self.now);
         let mut prev_now = self.now;
         let mut next_stats = self.settings.stats_interval.map(|d| Instant::now() + d);
@@ -353,50 +405,47 @@ impl<C: SitlCore> Shell<C> {
             }
             let sent = Instant::now();
             let act = self.core.actuators();
-            if let Err(e) =
-                plant.send_actuators(self.now.0, &act, self.core.armed(), lockstep).await
-            {
+            if let Err(e) = plant.send_actuators(self.now.0, &act, self.core.armed(), lockstep) {
                 break 'steps format!("cannot send to the plant: {e}");
             }
-            let deadline = tokio::time::Instant::from_std(sent + self.settings.plant_timeout);
+            let deadline = sent + self.settings.plant_timeout;
             self.budget = LINK_BUDGET_EVENTS;
             self.budget_time = LINK_BUDGET_TIME;
-            // Wait for the step's sensors, serving the ground links meanwhile.
+            // Wait for the step's sensors in the socket itself; while the plant is silent,
+            // look at signals, the plant process and the ground links every slice.
             loop {
-                tokio::select! {
-                    biased;
-                    code = signals.recv() => return End::Signal(code),
-                    r = plant.recv(&mut self.plant_msgs) => {
-                        if let Err(e) = r {
-                            break 'steps format!("plant socket error: {e}");
-                        }
+                match plant.recv_timeout(slice, &mut self.plant_msgs) {
+                    Err(e) => break 'steps format!("plant socket error: {e}"),
+                    Ok(true) => {
                         if self.feed_plant() {
                             self.stats.step(sent.elapsed());
                             break;
                         }
                     }
-                    st = child.wait() => {
-                        break 'steps match st {
-                            Ok(s) => format!("plant process exited ({s})"),
-                            Err(e) => format!("plant process lost: {e}"),
-                        };
-                    }
-                    Some(ev) = self.link_rx.recv(), if self.has_budget() => self.budgeted_link_event(ev),
-                    _ = sleep_until(deadline) => {
-                        break 'steps format!("no answer from the plant for {:?}", self.settings.plant_timeout);
+                    Ok(false) => {
+                        let_tasks_run(current_thread).await;
+                        if let Some(code) = signals.try_recv() {
+                            return End::Signal(code);
+                        }
+                        if let Some(st) = child.try_wait() {
+                            break 'steps format!("plant process exited ({st})");
+                        }
+                        if Instant::now() >= deadline {
+                            break 'steps format!(
+                                "no answer from the plant for {:?}",
+                                self.settings.plant_timeout
+                            );
+                        }
+                        self.serve_links();
                     }
                 }
             }
-            // The select above prefers the plant, whose answer is often there before it is
-            // polled (a core slower than real time, or as fast as possible, never waits for
-            // it or for the wall clock): the link events that are ready are served here, in
-            // the same budget, or a ground station would never be heard.
-            while self.has_budget() {
-                match self.link_rx.try_recv() {
-                    Ok(ev) => self.budgeted_link_event(ev),
-                    Err(_) => break,
-                }
+            let_tasks_run(current_thread).await;
+            if let Some(code) = signals.try_recv() {
+                return End::Signal(code);
             }
+            // The link events that came during the step, in its budget.
+            self.serve_links();
             let (busy_from, step_from) = (Instant::now(), prev_now);
             self.core.update(self.now);
             self.flush();

@@ -102,7 +102,9 @@ async fn scripted_plant(sock: UdpSocket, steps: u32) {
     tokio::time::sleep(Duration::from_secs(30)).await;
 }
 
-#[tokio::test(flavor = "current_thread")]
+/// On the SITL's runtime (one worker for the tasks: here the scripted plant and ground
+/// station; the loop blocks the test's own thread while it waits for the plant).
+#[tokio::test(flavor = "multi_thread", worker_threads = 1)]
 async fn lockstep_links_and_plant_loss() {
     let plant_sock = UdpSocket::bind("127.0.0.1:0").await.unwrap();
     let plant_addr = plant_sock.local_addr().unwrap();
@@ -111,8 +113,7 @@ async fn lockstep_links_and_plant_loss() {
     let (ground, rx) = links::open(&[LinkSpec::UdpOut(gcs_addr)]).await.unwrap();
     let LinkOut::Udp { sock, .. } = &ground[0].out else { panic!() };
     let link_addr = sock.local_addr().unwrap();
-    let mut plant =
-        PlantLink::bind("127.0.0.1:0".parse().unwrap(), plant_addr, 1, 1).await.unwrap();
+    let mut plant = PlantLink::bind("127.0.0.1:0".parse().unwrap(), plant_addr, 1, 1).unwrap();
     // A stand-in child process: the loop must kill it when the plant stops answering.
     let mut child = PlantChild::spawn(&"sleep".into(), &["30".into()]).unwrap();
     let settings = Settings {
