@@ -1,18 +1,24 @@
 #!/usr/bin/env python3
-"""Benchmark: lockstep speed-up of a 5-minute hover through the real processes (autopilot +
+"""Benchmark: lockstep speed-up of a 4-minute hover through the real processes (autopilot +
 plant child over the UDP HIL link, a pymavlink ground station on UDP), in simulated seconds
 per wall second.
 
 The SITL runs with ``--speedup max``; the script arms in GUIDED, takes off to 20 m
-(NAV_VTOL_TAKEOFF), hovers for 300 s of simulated time and lands, timing the hover phase
-against the vehicle's clock (SYSTEM_TIME.time_boot_ms).
+(NAV_VTOL_TAKEOFF), hovers for 240 s of simulated time and lands, timing the hover phase
+against the vehicle's clock (GLOBAL_POSITION_INT.time_boot_ms).
+
+During the timed hover the script reads the vehicle's datagrams off its socket and decodes
+only GLOBAL_POSITION_INT: pymavlink decoding every telemetry message at 150-300x real time
+takes a quarter of a core, which on a small machine is taken from the two processes under
+test. The autopilot's telemetry (all streams at 2 Hz of simulated time) is sent as before.
 
 In the same run it measures the limit: bare UDP loopback ping-pong of HIL-sized datagrams
-(`pacflyer-plant bench --udp-ping`, before and after the flight, the faster kept), one round
-trip per 100 Hz lockstep step; it prints both figures and their ratio.
+(`pacflyer-plant bench --udp-ping`, before, between and after the flights), one round trip
+per 100 Hz lockstep step; it prints both figures, each the best of its rounds (on a shared
+machine the worst ones measure the other load), and their ratio.
 
     cargo build --release --bin pacflyer-sitl
-    python3 gcs-scripts/bench_lockstep.py [--hover-s 300]"""
+    python3 gcs-scripts/bench_lockstep.py [--hover-s 240] [--rounds 3]"""
 
 import argparse
 import math
@@ -42,12 +48,37 @@ def udp_limit_x():
     return float(re.search(r"([\d.]+) x realtime", out)[1])
 
 
-def main():
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--hover-s", type=float, default=300.0, help="simulated hover time")
-    a = ap.parse_args()
-    subprocess.run(["cargo", "build", "--release", "-q", "-p", "pacflyer-plant"], cwd=ROOT, check=True)
-    limit_before = udp_limit_x()
+GLOBAL_POSITION_INT_ID = 33
+
+
+def hover_positions(m, timeout_s):
+    """The vehicle's GLOBAL_POSITION_INT messages, read off the socket: only their frames are
+    decoded (pymavlink, CRC checked). Sends our HEARTBEAT once a wall second meanwhile."""
+    sock = m.port
+    sock.settimeout(timeout_s)
+    last_hb = 0.0
+    try:
+        while True:
+            if time.time() - last_hb > 1.0:
+                gcslib.send_heartbeat(m)
+                last_hb = time.time()
+            data, _ = sock.recvfrom(65535)
+            off = 0
+            # MAVLink 2 frames, whole, one or more per datagram.
+            while off + 12 <= len(data) and data[off] == 0xFD:
+                n = 12 + data[off + 1] + (13 if data[off + 2] & 1 else 0)
+                frame, off = data[off:off + n], off + n
+                if frame[7] | frame[8] << 8 | frame[9] << 16 != GLOBAL_POSITION_INT_ID:
+                    continue
+                msg = m.mav.decode(bytearray(frame))
+                if msg.get_srcSystem() == m.target_system:
+                    yield msg
+    finally:
+        sock.setblocking(False)  # pymavlink's own reads are non-blocking
+
+
+def flight(hover_s):
+    """One flight: (simulated s, wall s of the timed hover, worst altitude error m)."""
     with tempfile.TemporaryDirectory() as d:
         s = Sitl(d, speedup="max", tlog=False).start()
         try:
@@ -60,21 +91,40 @@ def main():
             g = gcslib.wait_msg(m, "GLOBAL_POSITION_INT", 120, cond=lambda g: g.relative_alt > 19_000)
             t0_sim, t0_wall = g.time_boot_ms, time.time()
             worst = 0.0
-            while True:
-                g = gcslib.wait_msg(m, "GLOBAL_POSITION_INT", 60)
+            for g in hover_positions(m, 60):
                 worst = max(worst, abs(g.relative_alt * 1e-3 - 20.0))
-                if g.time_boot_ms - t0_sim >= a.hover_s * 1000:
+                if g.time_boot_ms - t0_sim >= hover_s * 1000:
                     break
             sim_s, wall_s = (g.time_boot_ms - t0_sim) * 1e-3, time.time() - t0_wall
             gcslib.command(m, mavlink.MAV_CMD_NAV_VTOL_LAND)
             gcslib.wait_msg(m, "HEARTBEAT", 120, cond=lambda h: not gcslib.is_armed(h))
         finally:
             s.stop()
-    limit = max(limit_before, udp_limit_x())
+    return sim_s, wall_s, worst
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--hover-s", type=float, default=240.0,
+                    help="simulated hover time (the battery failsafe lands the vehicle after about 280 s)")
+    ap.add_argument("--rounds", type=int, default=3,
+                    help="flights; the fastest is kept, and the best of the limits measured before, "
+                         "between and after them")
+    a = ap.parse_args()
+    subprocess.run(["cargo", "build", "--release", "-q", "-p", "pacflyer-plant"], cwd=ROOT, check=True)
+    limits, flights = [udp_limit_x()], []
+    for _ in range(max(1, a.rounds)):
+        flights.append(flight(a.hover_s))
+        limits.append(udp_limit_x())
+    limit = max(limits)
+    sim_s, wall_s, worst = max(flights, key=lambda f: f[0] / f[1])
     speed = sim_s / wall_s
-    print(f"lockstep hover: {sim_s:.0f} s simulated in {wall_s:.1f} s wall = {speed:.1f}x "
-          f"real time (altitude held within {worst:.2f} m of 20 m); landed and disarmed")
-    print(f"UDP loopback limit (one round trip per 10 ms step): {limit:.0f}x real time; "
+    print(f"lockstep hover: {sim_s:.0f} s simulated in {wall_s:.2f} s wall = {speed:.1f}x "
+          f"real time (altitude held within {worst:.2f} m of 20 m); landed and disarmed; "
+          f"fastest of {len(flights)} flights "
+          f"({', '.join(f'{f[0] / f[1]:.0f}x' for f in flights)})")
+    print(f"UDP loopback limit (one round trip per 10 ms step): {limit:.0f}x real time "
+          f"(best of {', '.join(f'{x:.0f}x' for x in limits)}); "
           f"lockstep / limit = {speed / limit:.2f}; load average {os.getloadavg()[0]:.2f}")
 
 
