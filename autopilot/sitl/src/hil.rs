@@ -15,7 +15,7 @@ use ::mavlink::dialects::common::{
 };
 use ::mavlink::{MavHeader, MavlinkVersion, Message};
 
-use crate::framing::{common_crc_extra, Chunk, FrameSplitter, STX_V1};
+use crate::framing::{common_crc_extra, mavlink_crc, Chunk, FrameSplitter, STX_V1, STX_V2};
 use pacflyer_autopilot::actuators::{ActuatorCommands, CHANNELS};
 use pacflyer_autopilot::sensors::{
     AirspeedSample, BaroSample, BatterySample, GpsFix, GpsFixType, ImuSample, MagSample, RcInput,
@@ -230,9 +230,28 @@ impl HilEncoder {
                 MavModeFlag::MAV_MODE_FLAG_HIL_ENABLED
             },
         });
+        // The frame `mavlink::write_versioned_msg` writes, with the checksum computed here:
+        // the crate builds a CRC table on every call (a microsecond, once per step).
+        let mut payload = [0u8; 255];
+        let len = msg.ser(MavlinkVersion::V2, &mut payload);
+        let id = msg.message_id();
+        let h = &self.header;
         out.clear();
-        // Writing into a Vec cannot fail.
-        let _ = ::mavlink::write_versioned_msg(out, MavlinkVersion::V2, self.header, &msg);
+        out.extend_from_slice(&[
+            STX_V2,
+            len as u8,
+            0, // incompat flags
+            0, // compat flags
+            h.sequence,
+            h.system_id as u8,
+            h.component_id,
+            id as u8,
+            (id >> 8) as u8,
+            (id >> 16) as u8,
+        ]);
+        out.extend_from_slice(&payload[..len]);
+        let crc = mavlink_crc(&out[1..], MavMessage::extra_crc(id));
+        out.extend_from_slice(&crc.to_le_bytes());
         self.header.sequence = self.header.sequence.wrapping_add(1);
     }
 }
@@ -309,5 +328,17 @@ mod tests {
         let mut f2 = Vec::new();
         e.actuators(6_000, &cmds, false, false, &mut f2);
         assert_eq!(f2[4], 1, "sequence advances");
+        // Byte for byte what the mavlink crate writes, checksum included.
+        let MavMessage::HIL_ACTUATOR_CONTROLS(a2) = parse_frame(&f2).unwrap() else { panic!() };
+        let h = MavHeader { system_id: 1, component_id: 1, sequence: 1 };
+        let mut want = Vec::new();
+        ::mavlink::write_versioned_msg(
+            &mut want,
+            MavlinkVersion::V2,
+            h,
+            &MavMessage::HIL_ACTUATOR_CONTROLS(a2),
+        )
+        .unwrap();
+        assert_eq!(f2, want);
     }
 }

@@ -166,6 +166,12 @@ pub struct Shell<C: SitlCore> {
     /// The simulated RC receiver (`None`: `--no-rc`, or a board whose RC is its own).
     pub receiver: Option<crate::rc_receiver::SimReceiver>,
     frame_buf: Vec<u8>,
+    /// Frames of the last `update` waiting to go to their sockets, and (link, length) of each:
+    /// at `--speedup max` they are sent after the actuators, while the plant computes.
+    outbox: Vec<u8>,
+    outbox_frames: Vec<(usize, usize)>,
+    /// Queue frames in the outbox instead of sending them at once.
+    defer_sends: bool,
     plant_msgs: Vec<(u64, PlantMsg)>,
     budget: u32,
     budget_time: Duration,
@@ -194,6 +200,9 @@ impl<C: SitlCore> Shell<C> {
             path_m: 0.0,
             receiver: None,
             frame_buf: vec![0u8; frame::MIN_SERIALIZE_BUF.max(frame::MAX_FRAME_LEN)],
+            outbox: Vec::new(),
+            outbox_frames: Vec::new(),
+            defer_sends: false,
             plant_msgs: Vec::new(),
             budget: LINK_BUDGET_EVENTS,
             budget_time: LINK_BUDGET_TIME,
@@ -296,7 +305,12 @@ impl<C: SitlCore> Shell<C> {
             while let Some(len) = self.core.poll_link_frame(link, &mut self.frame_buf) {
                 let f = &self.frame_buf[..len];
                 if let Some(l) = self.links.get_mut(link) {
-                    l.send(f);
+                    if self.defer_sends {
+                        self.outbox.extend_from_slice(f);
+                        self.outbox_frames.push((link, len));
+                    } else {
+                        l.send(f);
+                    }
                 } else if Some(link) != runner_link {
                     continue; // a core link with no socket: nobody listens
                 }
@@ -318,6 +332,19 @@ impl<C: SitlCore> Shell<C> {
             }
         }
         self.poll_runner();
+    }
+
+    /// Send the frames the outbox holds, in order.
+    fn send_outbox(&mut self) {
+        let mut at = 0;
+        for &(link, len) in &self.outbox_frames {
+            if let Some(l) = self.links.get_mut(link) {
+                l.send(&self.outbox[at..at + len]);
+            }
+            at += len;
+        }
+        self.outbox.clear();
+        self.outbox_frames.clear();
     }
 
     fn poll_runner(&mut self) {
@@ -398,9 +425,11 @@ impl<C: SitlCore> Shell<C> {
         let mut next_stats = self.settings.stats_interval.map(|d| Instant::now() + d);
         let lost: String = 'steps: loop {
             if let Some(end) = self.mission_end() {
+                self.send_outbox();
                 return end;
             }
             if self.settings.duration_us.is_some_and(|d| self.now.0 >= d) {
+                self.send_outbox();
                 return End::Duration;
             }
             let sent = Instant::now();
@@ -408,6 +437,8 @@ impl<C: SitlCore> Shell<C> {
             if let Err(e) = plant.send_actuators(self.now.0, &act, self.core.armed(), lockstep) {
                 break 'steps format!("cannot send to the plant: {e}");
             }
+            // The last update's ground frames: their system calls overlap the plant's step.
+            self.send_outbox();
             let deadline = sent + self.settings.plant_timeout;
             self.budget = LINK_BUDGET_EVENTS;
             self.budget_time = LINK_BUDGET_TIME;
@@ -448,9 +479,16 @@ impl<C: SitlCore> Shell<C> {
             self.serve_links();
             let (busy_from, step_from) = (Instant::now(), prev_now);
             self.core.update(self.now);
+            // Everything but the sockets now (the tlog, the mission runner, which may end the
+            // flight here); the sends after the next actuator message, or before a paced wait.
+            self.defer_sends = true;
             self.flush();
+            self.defer_sends = false;
             self.report_load(busy_from.elapsed(), self.now.since(step_from));
             prev_now = self.now;
+            if self.settings.speedup != Speedup::Max {
+                self.send_outbox();
+            }
             if let Speedup::Factor(f) = self.settings.speedup {
                 let target =
                     pace.0 + Duration::from_secs_f64(self.now.since(pace.1) as f64 * 1e-6 / f);
@@ -481,6 +519,7 @@ impl<C: SitlCore> Shell<C> {
                 }
             }
         };
+        self.send_outbox();
         tracing::error!("{lost}; the autopilot keeps running without it");
         let _ = child.shutdown(Duration::from_secs(1)).await;
         self.core.send_statustext(self.now, severity::CRITICAL, "SITL: plant lost, no sensor data");

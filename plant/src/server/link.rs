@@ -8,8 +8,7 @@ use std::net::{SocketAddr, UdpSocket};
 use std::time::Duration;
 
 use mavlink::dialects::common::{MavMessage, HIL_ACTUATOR_CONTROLS_DATA};
-use mavlink::error::MessageReadError;
-use mavlink::{MavHeader, MavlinkReader, Message};
+use mavlink::{MavHeader, MavlinkVersion, Message};
 
 /// The plant's MAVLink system id: the same vehicle as the autopilot it simulates.
 pub const PLANT_SYSTEM_ID: u8 = 1;
@@ -45,17 +44,49 @@ pub struct Decoded {
 }
 
 /// Decode every MAVLink 1 or 2 frame in `bytes`; bytes that are not a CRC-valid frame of the
-/// common dialect are skipped (the decoder re-synchronises on the next start byte).
+/// common dialect are skipped (the decoder re-synchronises on the next start byte). The
+/// checksum is computed here, not by `mavlink::MavlinkReader` (see [`append_frame`]).
 pub fn decode_datagram(bytes: &[u8]) -> Decoded {
-    let mut reader = MavlinkReader::with_capacity(bytes.len(), bytes);
     let mut out = Decoded::default();
-    loop {
-        match reader.read_any_message::<MavMessage>() {
-            Ok(m) => out.messages.push(m),
-            Err(MessageReadError::Parse(_)) => out.parse_errors += 1,
-            // End of the datagram (a slice reader has no other I/O error).
-            Err(MessageReadError::Io(_)) => break,
+    let mut at = 0;
+    while at < bytes.len() {
+        let rest = &bytes[at..];
+        let (version, header_len) = match rest[0] {
+            0xFD => (MavlinkVersion::V2, 10),
+            0xFE => (MavlinkVersion::V1, 6),
+            _ => {
+                at += 1;
+                continue;
+            }
+        };
+        let Some(&len) = rest.get(1) else { break };
+        let len = len as usize;
+        let signed = version == MavlinkVersion::V2 && rest.get(2).is_some_and(|f| f & 0x01 != 0);
+        let frame_len = header_len + len + 2 + if signed { 13 } else { 0 };
+        if rest.len() < frame_len {
+            // Truncated, or a stray start byte: look for a frame after it.
+            at += 1;
+            continue;
         }
+        let (seq, sys, comp, id) = if version == MavlinkVersion::V2 {
+            (rest[4], rest[5], rest[6], u32::from_le_bytes([rest[7], rest[8], rest[9], 0]))
+        } else {
+            (rest[2], rest[3], rest[4], rest[5] as u32)
+        };
+        let crc_end = header_len + len;
+        let want = u16::from_le_bytes([rest[crc_end], rest[crc_end + 1]]);
+        if x25_crc(&rest[1..crc_end], MavMessage::extra_crc(id)) != want {
+            at += 1;
+            continue;
+        }
+        match MavMessage::parse(version, id, &rest[header_len..crc_end]) {
+            Ok(m) => {
+                let h = MavHeader { system_id: sys.into(), component_id: comp, sequence: seq };
+                out.messages.push((h, m));
+            }
+            Err(_) => out.parse_errors += 1,
+        }
+        at += frame_len;
     }
     out
 }
@@ -63,8 +94,45 @@ pub fn decode_datagram(bytes: &[u8]) -> Decoded {
 /// Serialize `msg` as one MAVLink 2 frame into `buf` (cleared first).
 pub fn encode_frame(buf: &mut Vec<u8>, header: MavHeader, msg: &MavMessage) {
     buf.clear();
-    // Writing into a Vec cannot fail.
-    let _ = mavlink::write_v2_msg(buf, header, msg);
+    append_frame(buf, header, msg);
+}
+
+/// Append `msg` as one MAVLink 2 frame to `buf`: the bytes `mavlink::write_v2_msg` writes
+/// (payload with its trailing zeros cut, no signature), with the checksum computed here:
+/// the crate's builds a CRC table on every call, which cost a microsecond per frame, a few
+/// per lockstep step.
+pub fn append_frame(buf: &mut Vec<u8>, header: MavHeader, msg: &MavMessage) {
+    let mut payload = [0u8; 255];
+    let len = msg.ser(MavlinkVersion::V2, &mut payload);
+    let id = msg.message_id();
+    let start = buf.len();
+    buf.extend_from_slice(&[
+        0xFD,
+        len as u8,
+        0, // incompat flags
+        0, // compat flags
+        header.sequence,
+        header.system_id as u8,
+        header.component_id,
+        id as u8,
+        (id >> 8) as u8,
+        (id >> 16) as u8,
+    ]);
+    buf.extend_from_slice(&payload[..len]);
+    let crc = x25_crc(&buf[start + 1..], MavMessage::extra_crc(id));
+    buf.extend_from_slice(&crc.to_le_bytes());
+}
+
+/// MAVLink's checksum (CRC-16/MCRF4XX, the reference `crc_accumulate`) over `data` and then
+/// the message's CRC extra byte.
+fn x25_crc(data: &[u8], extra: u8) -> u16 {
+    let mut crc: u16 = 0xFFFF;
+    for &b in data.iter().chain(core::iter::once(&extra)) {
+        let mut tmp = b ^ (crc & 0xFF) as u8;
+        tmp ^= tmp << 4;
+        crc = (crc >> 8) ^ ((tmp as u16) << 8) ^ ((tmp as u16) << 3) ^ ((tmp as u16) >> 4);
+    }
+    crc
 }
 
 /// The bound socket, the current peer and the counters.
@@ -176,8 +244,7 @@ impl Link {
             sequence: self.sequence,
         };
         self.sequence = self.sequence.wrapping_add(1);
-        // Writing into a Vec cannot fail; it appends.
-        let _ = mavlink::write_v2_msg(&mut self.tx, header, msg);
+        append_frame(&mut self.tx, header, msg);
     }
 
     /// Send the queued frames to the peer as one datagram: one system call and one wake-up
@@ -214,6 +281,28 @@ mod tests {
     }
 
     #[test]
+    fn frames_are_the_mavlink_crates_bytes() {
+        let mut sensor = mavlink::dialects::common::HIL_SENSOR_DATA::default();
+        sensor.time_usec = 123_456_789;
+        sensor.zacc = -9.81;
+        sensor.abs_pressure = 1013.25;
+        let msgs = [
+            controls(0.25),
+            controls(0.0), // all-zero payload tail: MAVLink 2 cuts it
+            MavMessage::HEARTBEAT(HEARTBEAT_DATA::default()),
+            MavMessage::HIL_SENSOR(sensor),
+        ];
+        for (i, m) in msgs.iter().enumerate() {
+            let h = MavHeader { system_id: 1, component_id: 200, sequence: 250 + i as u8 };
+            let mut want = Vec::new();
+            mavlink::write_v2_msg(&mut want, h, m).unwrap();
+            let mut got = vec![0xAA];
+            append_frame(&mut got, h, m);
+            assert_eq!(&got[1..], &want[..], "message {}", m.message_id());
+        }
+    }
+
+    #[test]
     fn several_frames_and_junk_in_one_datagram() {
         let mut bytes = vec![0x55, 0xfd, 0x01];
         bytes.extend(frame(&controls(0.25)));
@@ -223,6 +312,14 @@ mod tests {
         let d = decode_datagram(&bytes);
         let ids: Vec<u32> = d.messages.iter().map(|(_, m)| m.message_id()).collect();
         assert_eq!(ids, vec![93, 0, 93]);
+        assert_eq!(d.messages[0].0.sequence, 7);
+        // The same through the mavlink crate's reader.
+        let mut reader = mavlink::MavlinkReader::new(&bytes[..]);
+        let mut theirs = Vec::new();
+        while let Ok((h, m)) = reader.read_any_message::<MavMessage>() {
+            theirs.push((h, m));
+        }
+        assert_eq!(d.messages, theirs);
     }
 
     #[test]
