@@ -172,6 +172,8 @@ pub struct Shell<C: SitlCore> {
     outbox_frames: Vec<(usize, usize)>,
     /// Queue frames in the outbox instead of sending them at once.
     defer_sends: bool,
+    /// Wall time the outbox's sends took since the last load report (part of a step's work).
+    outbox_busy: Duration,
     plant_msgs: Vec<(u64, PlantMsg)>,
     budget: u32,
     budget_time: Duration,
@@ -203,6 +205,7 @@ impl<C: SitlCore> Shell<C> {
             outbox: Vec::new(),
             outbox_frames: Vec::new(),
             defer_sends: false,
+            outbox_busy: Duration::ZERO,
             plant_msgs: Vec::new(),
             budget: LINK_BUDGET_EVENTS,
             budget_time: LINK_BUDGET_TIME,
@@ -336,6 +339,10 @@ impl<C: SitlCore> Shell<C> {
 
     /// Send the frames the outbox holds, in order.
     fn send_outbox(&mut self) {
+        if self.outbox_frames.is_empty() {
+            return;
+        }
+        let t = Instant::now();
         let mut at = 0;
         for &(link, len) in &self.outbox_frames {
             if let Some(l) = self.links.get_mut(link) {
@@ -345,6 +352,7 @@ impl<C: SitlCore> Shell<C> {
         }
         self.outbox.clear();
         self.outbox_frames.clear();
+        self.outbox_busy += t.elapsed();
     }
 
     fn poll_runner(&mut self) {
@@ -484,11 +492,15 @@ impl<C: SitlCore> Shell<C> {
             self.defer_sends = true;
             self.flush();
             self.defer_sends = false;
-            self.report_load(busy_from.elapsed(), self.now.since(step_from));
-            prev_now = self.now;
+            let mut busy = busy_from.elapsed();
             if self.settings.speedup != Speedup::Max {
                 self.send_outbox();
             }
+            // The sends count as this step's work (at `max`, the last step's, which come out of
+            // the outbox after the actuator message).
+            busy += core::mem::take(&mut self.outbox_busy);
+            self.report_load(busy, self.now.since(step_from));
+            prev_now = self.now;
             if let Speedup::Factor(f) = self.settings.speedup {
                 let target =
                     pace.0 + Duration::from_secs_f64(self.now.since(pace.1) as f64 * 1e-6 / f);
