@@ -282,10 +282,12 @@ mod tests {
 
     #[test]
     fn frames_are_the_mavlink_crates_bytes() {
-        let mut sensor = mavlink::dialects::common::HIL_SENSOR_DATA::default();
-        sensor.time_usec = 123_456_789;
-        sensor.zacc = -9.81;
-        sensor.abs_pressure = 1013.25;
+        let sensor = mavlink::dialects::common::HIL_SENSOR_DATA {
+            time_usec: 123_456_789,
+            zacc: -9.81,
+            abs_pressure: 1013.25,
+            ..Default::default()
+        };
         let msgs = [
             controls(0.25),
             controls(0.0), // all-zero payload tail: MAVLink 2 cuts it
