@@ -7,7 +7,7 @@ The SITL runs with ``--speedup max``; the script arms in GUIDED, takes off to 20
 (NAV_VTOL_TAKEOFF), hovers for 240 s of simulated time and lands, timing the hover phase
 against the vehicle's clock (GLOBAL_POSITION_INT.time_boot_ms).
 
-During the timed hover the script reads the vehicle's datagrams off its socket and decodes
+From the take-off on, the script reads the vehicle's datagrams off its socket and decodes
 only GLOBAL_POSITION_INT: pymavlink decoding every telemetry message at 150-300x real time
 takes a quarter of a core, which on a small machine is taken from the two processes under
 test. The autopilot's telemetry (all streams at 2 Hz of simulated time) is sent as before.
@@ -88,14 +88,20 @@ def flight(hover_s):
             gcslib.arm(m)
             r = gcslib.command(m, mavlink.MAV_CMD_NAV_VTOL_TAKEOFF, [0, 0, 0, math.nan, math.nan, math.nan, 20])
             assert r == mavlink.MAV_RESULT_ACCEPTED, r
-            g = gcslib.wait_msg(m, "GLOBAL_POSITION_INT", 120, cond=lambda g: g.relative_alt > 19_000)
+            # Both ends of the timed hover through the same reader, which keeps up with the
+            # stream (pymavlink, falling behind it, would start the clock late).
+            positions = hover_positions(m, 60)
+            for g in positions:
+                if g.relative_alt > 19_000:
+                    break
             t0_sim, t0_wall = g.time_boot_ms, time.time()
             worst = 0.0
-            for g in hover_positions(m, 60):
+            for g in positions:
                 worst = max(worst, abs(g.relative_alt * 1e-3 - 20.0))
                 if g.time_boot_ms - t0_sim >= hover_s * 1000:
                     break
             sim_s, wall_s = (g.time_boot_ms - t0_sim) * 1e-3, time.time() - t0_wall
+            positions.close()
             gcslib.command(m, mavlink.MAV_CMD_NAV_VTOL_LAND)
             gcslib.wait_msg(m, "HEARTBEAT", 120, cond=lambda h: not gcslib.is_armed(h))
         finally:
