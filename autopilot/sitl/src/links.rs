@@ -14,8 +14,9 @@
 use std::net::SocketAddr;
 use std::sync::Arc;
 
-use tokio::io::{AsyncReadExt, AsyncWriteExt};
-use tokio::net::{TcpListener, UdpSocket};
+use tokio::io::unix::AsyncFd;
+use tokio::io::{AsyncReadExt, AsyncWriteExt, Interest};
+use tokio::net::TcpListener;
 use tokio::sync::mpsc;
 
 use crate::framing::{common_crc_extra, Chunk, FrameSplitter};
@@ -63,9 +64,15 @@ pub enum LinkEvent {
 /// Frames queued per TCP client before frames are dropped (about 1 s of full telemetry).
 const TCP_CLIENT_QUEUE: usize = 512;
 
+/// A ground UDP socket: received by its task, sent on by the control loop. Registered with the
+/// runtime for reading only: a socket registered for writing too (as `tokio::net::UdpSocket`
+/// is) wakes the runtime's worker each time a sent datagram leaves its buffer, thousands of
+/// times a second at `--speedup max`, on the CPU the plant needs.
+pub type GroundUdp = AsyncFd<std::net::UdpSocket>;
+
 /// The loop's handle on one link.
 pub enum LinkOut {
-    Udp { sock: Arc<UdpSocket>, dest: SocketAddr },
+    Udp { sock: Arc<GroundUdp>, dest: SocketAddr },
     Tcp { clients: Vec<(u64, mpsc::Sender<Vec<u8>>)> },
 }
 
@@ -87,7 +94,8 @@ impl Link {
     /// Send one frame; never blocks.
     pub fn send(&mut self, frame: &[u8]) {
         let ok = match &mut self.out {
-            LinkOut::Udp { sock, dest } => sock.try_send_to(frame, *dest).is_ok(),
+            // Non-blocking: a full socket buffer drops the frame.
+            LinkOut::Udp { sock, dest } => sock.get_ref().send_to(frame, *dest).is_ok(),
             LinkOut::Tcp { clients } => {
                 let mut all = true;
                 for (_, tx) in clients.iter() {
@@ -141,7 +149,12 @@ pub async fn open(specs: &[LinkSpec]) -> std::io::Result<(Vec<Link>, mpsc::Recei
             LinkSpec::UdpOut(dest) => {
                 let bind: SocketAddr =
                     if dest.is_ipv4() { "0.0.0.0:0" } else { "[::]:0" }.parse().unwrap();
-                let sock = Arc::new(UdpSocket::bind(bind).await?);
+                let std_sock = std::net::UdpSocket::bind(bind)?;
+                std_sock.set_nonblocking(true)?;
+                // SAFETY: the socket owns its descriptor, which stays open and the same
+                // for as long as the AsyncFd owns the socket.
+                let sock = unsafe { AsyncFd::register_with_interest(std_sock, Interest::READABLE) };
+                let sock = Arc::new(sock?);
                 tokio::spawn(udp_rx(i, sock.clone(), tx.clone()));
                 LinkOut::Udp { sock, dest: *dest }
             }
@@ -158,10 +171,18 @@ pub async fn open(specs: &[LinkSpec]) -> std::io::Result<(Vec<Link>, mpsc::Recei
     Ok((links, rx))
 }
 
-async fn udp_rx(link: usize, sock: Arc<UdpSocket>, tx: mpsc::Sender<LinkEvent>) {
+async fn udp_rx(link: usize, sock: Arc<GroundUdp>, tx: mpsc::Sender<LinkEvent>) {
     let mut buf = vec![0u8; 65_536];
     loop {
-        match sock.recv_from(&mut buf).await {
+        let got = match sock.readable().await {
+            Ok(mut ready) => match ready.try_io(|s| s.get_ref().recv_from(&mut buf)) {
+                Ok(r) => r,
+                // Not readable after all: wait again.
+                Err(_would_block) => continue,
+            },
+            Err(e) => Err(e),
+        };
+        match got {
             Ok((n, from)) => {
                 let ev = LinkEvent::Bytes { link, bytes: buf[..n].to_vec(), from };
                 if tx.send(ev).await.is_err() {

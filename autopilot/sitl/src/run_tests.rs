@@ -112,7 +112,7 @@ async fn lockstep_links_and_plant_loss() {
     let gcs_addr: SocketAddr = gcs.local_addr().unwrap();
     let (ground, rx) = links::open(&[LinkSpec::UdpOut(gcs_addr)]).await.unwrap();
     let LinkOut::Udp { sock, .. } = &ground[0].out else { panic!() };
-    let link_addr = sock.local_addr().unwrap();
+    let link_addr = sock.get_ref().local_addr().unwrap();
     let mut plant = PlantLink::bind("127.0.0.1:0".parse().unwrap(), plant_addr, 1, 1).unwrap();
     // A stand-in child process: the loop must kill it when the plant stops answering.
     let mut child = PlantChild::spawn(&"sleep".into(), &["30".into()]).unwrap();
