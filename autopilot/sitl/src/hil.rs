@@ -230,8 +230,8 @@ impl HilEncoder {
                 MavModeFlag::MAV_MODE_FLAG_HIL_ENABLED
             },
         });
-        // The frame `mavlink::write_versioned_msg` writes, with the checksum computed here:
-        // the crate builds a CRC table on every call (a microsecond, once per step).
+        // The frame `mavlink::write_versioned_msg` writes, with the checksum computed here,
+        // as the plant does (`plant/src/server/link.rs`, `append_frame`).
         let mut payload = [0u8; 255];
         let len = msg.ser(MavlinkVersion::V2, &mut payload);
         let id = msg.message_id();

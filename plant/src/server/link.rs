@@ -99,8 +99,8 @@ pub fn encode_frame(buf: &mut Vec<u8>, header: MavHeader, msg: &MavMessage) {
 
 /// Append `msg` as one MAVLink 2 frame to `buf`: the bytes `mavlink::write_v2_msg` writes
 /// (payload with its trailing zeros cut, no signature), with the checksum computed here:
-/// the crate's builds a CRC table on every call, which cost a microsecond per frame, a few
-/// per lockstep step.
+/// the crate's goes through crc_any's general-purpose digest, which was about 5 % of the
+/// plant process's time in a lockstep flight (perf, `--speedup max`).
 pub fn append_frame(buf: &mut Vec<u8>, header: MavHeader, msg: &MavMessage) {
     let mut payload = [0u8; 255];
     let len = msg.ser(MavlinkVersion::V2, &mut payload);
