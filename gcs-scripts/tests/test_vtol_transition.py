@@ -43,7 +43,7 @@ def vtol_states_until(m, final, timeout):
 
 @pytest.mark.timeout(120)
 def test_forward_and_back_transition_then_land(sitl_factory):
-    sitl = sitl_factory(speedup="max").start()
+    sitl = sitl_factory(speedup="50").start()
     m = connect(sitl)
     assert gcslib.wait_msg(m, "EXTENDED_SYS_STATE", 10).vtol_state == MC
     # Disarmed on the ground: refused, not ignored.

@@ -61,6 +61,10 @@ pub enum LinkEvent {
     },
 }
 
+/// Largest datagram the loop packs a step's frames into: whole frames only, and under an
+/// Ethernet MTU so a ground station on another host gets no IP fragments.
+pub const MAX_PACKED_DATAGRAM: usize = 1400;
+
 /// Frames queued per TCP client before frames are dropped (about 1 s of full telemetry).
 const TCP_CLIENT_QUEUE: usize = 512;
 
@@ -93,21 +97,26 @@ pub struct Link {
 impl Link {
     /// Send one frame; never blocks.
     pub fn send(&mut self, frame: &[u8]) {
+        self.send_frames(frame, 1);
+    }
+
+    /// Send `frames` whole frames in one datagram (UDP) or one write (TCP); never blocks.
+    pub fn send_frames(&mut self, bytes: &[u8], frames: u64) {
         let ok = match &mut self.out {
-            // Non-blocking: a full socket buffer drops the frame.
-            LinkOut::Udp { sock, dest } => sock.get_ref().send_to(frame, *dest).is_ok(),
+            // Non-blocking: a full socket buffer drops the datagram.
+            LinkOut::Udp { sock, dest } => sock.get_ref().send_to(bytes, *dest).is_ok(),
             LinkOut::Tcp { clients } => {
                 let mut all = true;
                 for (_, tx) in clients.iter() {
-                    all &= tx.try_send(frame.to_vec()).is_ok();
+                    all &= tx.try_send(bytes.to_vec()).is_ok();
                 }
                 all
             }
         };
         if ok {
-            self.counters.frames_out += 1;
+            self.counters.frames_out += frames;
         } else {
-            self.counters.frames_dropped += 1;
+            self.counters.frames_dropped += frames;
         }
     }
 

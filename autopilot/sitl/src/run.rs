@@ -337,18 +337,41 @@ impl<C: SitlCore> Shell<C> {
         self.poll_runner();
     }
 
-    /// Send the frames the outbox holds, in order.
+    /// Send the frames the outbox holds, in order per link, packed into as few datagrams as
+    /// [`crate::links::MAX_PACKED_DATAGRAM`] allows: at `--speedup max` a ground station
+    /// gets thousands of frames a second, and a datagram each would overflow its socket
+    /// buffer (the kernel counts a buffer's room in datagrams more than in bytes).
     fn send_outbox(&mut self) {
         if self.outbox_frames.is_empty() {
             return;
         }
         let t = Instant::now();
-        let mut at = 0;
-        for &(link, len) in &self.outbox_frames {
-            if let Some(l) = self.links.get_mut(link) {
-                l.send(&self.outbox[at..at + len]);
+        for (link, l) in self.links.iter_mut().enumerate() {
+            let (mut start, mut end, mut frames) = (0, 0, 0);
+            let mut at = 0;
+            for &(frame_link, len) in &self.outbox_frames {
+                let frame_at = at;
+                at += len;
+                if frame_link != link {
+                    continue;
+                }
+                // Frames of one link lie in order but not side by side: send the run so far
+                // when the next frame does not follow it or would make it too long.
+                if frames > 0
+                    && (frame_at != end || end - start + len > crate::links::MAX_PACKED_DATAGRAM)
+                {
+                    l.send_frames(&self.outbox[start..end], frames);
+                    frames = 0;
+                }
+                if frames == 0 {
+                    start = frame_at;
+                }
+                end = frame_at + len;
+                frames += 1;
             }
-            at += len;
+            if frames > 0 {
+                l.send_frames(&self.outbox[start..end], frames);
+            }
         }
         self.outbox.clear();
         self.outbox_frames.clear();
