@@ -8,8 +8,11 @@
 //!   bytes reach the core in whole frames (see [`crate::framing`]) so two clients' frames never
 //!   interleave; everything the core sends on the link goes to every client.
 //!
-//! Sends never block the control loop: UDP uses `try_send_to`, TCP clients have a bounded
-//! queue each, and a full queue drops frames (counted) like a saturated radio would.
+//! Sends never block the control loop: UDP sockets are non-blocking (a full buffer drops the
+//! datagram), TCP clients have a bounded queue each, and a full queue drops frames (counted)
+//! like a saturated radio would. The loop packs the frames of one step into datagrams of up
+//! to [`MAX_PACKED_DATAGRAM`] bytes, whole frames each (MAVLink over UDP allows several frames
+//! per datagram; pymavlink, MAVProxy and MAVSDK read them so in the end-to-end tests).
 
 use std::net::SocketAddr;
 use std::sync::Arc;

@@ -4,7 +4,8 @@
 //! the plant advances one step and answers with `HIL_SENSOR` (always), `HIL_GPS` (when a fix
 //! is due), `HIL_STATE_QUATERNION` and optionally `HIL_RC_INPUTS_RAW`, all stamped with the
 //! plant's `time_usec` after the step. That time is the autopilot's clock. A `HIL_SENSOR`
-//! marks a completed step.
+//! marks a completed step. The `pacflyer-plant` process sends a step's answer as one
+//! datagram; the decoder takes any number of frames per datagram.
 
 use std::io;
 use std::net::{SocketAddr, UdpSocket};
