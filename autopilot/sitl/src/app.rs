@@ -22,8 +22,13 @@ use pacflyer_autopilot::time::Micros;
 /// How long the plant may take to answer its first actuator message (it loads the airframe
 /// and trims first).
 const PLANT_START_TIMEOUT: Duration = Duration::from_secs(30);
-/// First-contact actuator messages are repeated at this interval until the plant answers.
-const PLANT_HELLO_INTERVAL: Duration = Duration::from_millis(100);
+/// A first-contact actuator message the plant was not listening for yet (the kernel says so)
+/// is repeated after this pause.
+const PLANT_HELLO_RETRY: Duration = Duration::from_millis(2);
+/// Without an answer (and without word that it was lost), the first-contact message is
+/// repeated at this interval. Long: a plant that answers both of two messages has stepped
+/// twice, and the loop would run one step behind it for the whole flight.
+const PLANT_HELLO_INTERVAL: Duration = Duration::from_secs(1);
 
 /// Run the SITL; returns the process exit code. `make_core` builds the core from the storage
 /// at the plant's first time stamp, and reports how many ground links it serves.
@@ -165,6 +170,7 @@ where
     // First contact: repeat a safe actuator message until the plant answers with sensors.
     let wall0 = Instant::now();
     let mut msgs = Vec::new();
+    let mut send_hello = true;
     let first_t = loop {
         if wall0.elapsed() > PLANT_START_TIMEOUT {
             tracing::error!("the plant did not answer within {PLANT_START_TIMEOUT:?}");
@@ -175,14 +181,22 @@ where
             return exit::PLANT_FAILED;
         }
         let safe = pacflyer_autopilot::actuators::ActuatorCommands::SAFE;
-        if let Err(e) = plant.send_actuators(0, &safe, false, true) {
-            tracing::error!("cannot send to the plant: {e}");
-            return exit::PLANT_FAILED;
+        if send_hello {
+            if let Err(e) = plant.send_actuators(0, &safe, false, true) {
+                tracing::error!("cannot send to the plant: {e}");
+                return exit::PLANT_FAILED;
+            }
         }
         // Blocking (the plant socket is the loop's, not the runtime's): the signal and link
         // tasks run meanwhile on the runtime's worker, or after the wait on a current-thread
         // runtime.
         let got = plant.recv_timeout(PLANT_HELLO_INTERVAL, &mut msgs);
+        // Lost (the plant is not listening yet): again after a pause. Unanswered: again only
+        // after the long wait.
+        send_hello = !matches!(got, Ok(true));
+        if plant.refused {
+            std::thread::sleep(PLANT_HELLO_RETRY);
+        }
         tokio::task::yield_now().await;
         if let Some(code) = signals.try_recv() {
             return code;

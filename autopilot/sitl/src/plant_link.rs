@@ -28,21 +28,26 @@ pub struct PlantLink {
     tx: Vec<u8>,
     /// The read timeout set on the socket (set again only when it changes: a system call).
     timeout: Option<Duration>,
-    /// Datagrams from other addresses than the plant (ignored).
-    pub strangers: u64,
+    /// The last wait ended in an ICMP port-unreachable: the plant is not (or no longer)
+    /// listening, so the last message was lost.
+    pub refused: bool,
 }
 
 impl PlantLink {
+    /// Bound to `local` and connected to the plant's `peer`: the kernel then drops datagrams
+    /// from anyone else and reports a send nobody received (see [`PlantLink::refused`]).
     pub fn bind(local: SocketAddr, peer: SocketAddr, sysid: u8, compid: u8) -> io::Result<Self> {
+        let sock = UdpSocket::bind(local)?;
+        sock.connect(peer)?;
         Ok(Self {
-            sock: UdpSocket::bind(local)?,
+            sock,
             peer,
             decoder: HilDecoder::default(),
             encoder: HilEncoder::new(sysid, compid),
             buf: vec![0u8; 65_536],
             tx: Vec::with_capacity(128),
             timeout: None,
-            strangers: 0,
+            refused: false,
         })
     }
 
@@ -59,7 +64,7 @@ impl PlantLink {
         lockstep: bool,
     ) -> io::Result<()> {
         self.encoder.actuators(time_us, cmds, armed, lockstep, &mut self.tx);
-        match self.sock.send_to(&self.tx, self.peer) {
+        match self.sock.send(&self.tx) {
             Ok(_) => Ok(()),
             // The plant is not listening (yet, or any more): the caller's timeout decides.
             Err(e) if e.kind() == io::ErrorKind::ConnectionRefused => Ok(()),
@@ -80,31 +85,27 @@ impl PlantLink {
             self.sock.set_read_timeout(Some(timeout))?;
             self.timeout = Some(timeout);
         }
-        loop {
-            match self.sock.recv_from(&mut self.buf) {
-                Ok((n, from)) => {
-                    if from != self.peer {
-                        self.strangers += 1;
-                        continue;
-                    }
-                    self.decoder.decode(&self.buf[..n], out);
-                    return Ok(true);
-                }
-                Err(e)
-                    if matches!(
-                        e.kind(),
-                        io::ErrorKind::WouldBlock
-                            | io::ErrorKind::TimedOut
-                            | io::ErrorKind::Interrupted
-                            // An ICMP port-unreachable from a send before the plant listened,
-                            // or after it went away: the caller's timeout decides.
-                            | io::ErrorKind::ConnectionRefused
-                    ) =>
-                {
-                    return Ok(false)
-                }
-                Err(e) => return Err(e),
+        self.refused = false;
+        match self.sock.recv(&mut self.buf) {
+            Ok(n) => {
+                self.decoder.decode(&self.buf[..n], out);
+                Ok(true)
             }
+            Err(e) if e.kind() == io::ErrorKind::ConnectionRefused => {
+                self.refused = true;
+                Ok(false)
+            }
+            Err(e)
+                if matches!(
+                    e.kind(),
+                    io::ErrorKind::WouldBlock
+                        | io::ErrorKind::TimedOut
+                        | io::ErrorKind::Interrupted
+                ) =>
+            {
+                Ok(false)
+            }
+            Err(e) => Err(e),
         }
     }
 
