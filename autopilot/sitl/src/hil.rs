@@ -15,7 +15,7 @@ use ::mavlink::dialects::common::{
 };
 use ::mavlink::{MavHeader, MavlinkVersion, Message};
 
-use crate::framing::{common_crc_extra, Chunk, FrameSplitter, STX_V1};
+use crate::framing::{common_crc_extra, mavlink_crc, Chunk, FrameSplitter, STX_V1, STX_V2};
 use pacflyer_autopilot::actuators::{ActuatorCommands, CHANNELS};
 use pacflyer_autopilot::sensors::{
     AirspeedSample, BaroSample, BatterySample, GpsFix, GpsFixType, ImuSample, MagSample, RcInput,
@@ -205,14 +205,15 @@ impl HilEncoder {
         Self { header: MavHeader { system_id: system_id as u32, component_id, sequence: 0 } }
     }
 
-    /// One `HIL_ACTUATOR_CONTROLS` frame for core time `time_us`.
+    /// One `HIL_ACTUATOR_CONTROLS` frame for core time `time_us`, into `out` (cleared first).
     pub fn actuators(
         &mut self,
         time_us: u64,
         cmds: &ActuatorCommands,
         armed: bool,
         lockstep: bool,
-    ) -> Vec<u8> {
+        out: &mut Vec<u8>,
+    ) {
         let mut controls = [0.0f32; 16];
         controls[..CHANNELS].copy_from_slice(&cmds.0);
         let msg = MavMessage::HIL_ACTUATOR_CONTROLS(HIL_ACTUATOR_CONTROLS_DATA {
@@ -229,11 +230,29 @@ impl HilEncoder {
                 MavModeFlag::MAV_MODE_FLAG_HIL_ENABLED
             },
         });
-        let mut v = Vec::with_capacity(96);
-        // Writing into a Vec cannot fail.
-        let _ = ::mavlink::write_versioned_msg(&mut v, MavlinkVersion::V2, self.header, &msg);
+        // The frame `mavlink::write_versioned_msg` writes, with the checksum computed here,
+        // as the plant does (`plant/src/server/link.rs`, `append_frame`).
+        let mut payload = [0u8; 255];
+        let len = msg.ser(MavlinkVersion::V2, &mut payload);
+        let id = msg.message_id();
+        let h = &self.header;
+        out.clear();
+        out.extend_from_slice(&[
+            STX_V2,
+            len as u8,
+            0, // incompat flags
+            0, // compat flags
+            h.sequence,
+            h.system_id as u8,
+            h.component_id,
+            id as u8,
+            (id >> 8) as u8,
+            (id >> 16) as u8,
+        ]);
+        out.extend_from_slice(&payload[..len]);
+        let crc = mavlink_crc(&out[1..], MavMessage::extra_crc(id));
+        out.extend_from_slice(&crc.to_le_bytes());
         self.header.sequence = self.header.sequence.wrapping_add(1);
-        v
     }
 }
 
@@ -299,13 +318,27 @@ mod tests {
         let mut e = HilEncoder::new(1, 1);
         let mut cmds = ActuatorCommands::SAFE;
         cmds.0[pacflyer_autopilot::actuators::FRONT_TILT] = 0.25;
-        let f = e.actuators(5_000, &cmds, true, true);
+        let mut f = Vec::new();
+        e.actuators(5_000, &cmds, true, true, &mut f);
         let MavMessage::HIL_ACTUATOR_CONTROLS(a) = parse_frame(&f).unwrap() else { panic!() };
         assert_eq!(a.time_usec, 5_000);
         assert_eq!(a.controls[4], 0.25);
         assert!(a.flags.contains(HilActuatorControlsFlags::HIL_ACTUATOR_CONTROLS_FLAGS_LOCKSTEP));
         assert!(a.mode.contains(MavModeFlag::MAV_MODE_FLAG_SAFETY_ARMED));
-        let f2 = e.actuators(6_000, &cmds, false, false);
+        let mut f2 = Vec::new();
+        e.actuators(6_000, &cmds, false, false, &mut f2);
         assert_eq!(f2[4], 1, "sequence advances");
+        // Byte for byte what the mavlink crate writes, checksum included.
+        let MavMessage::HIL_ACTUATOR_CONTROLS(a2) = parse_frame(&f2).unwrap() else { panic!() };
+        let h = MavHeader { system_id: 1, component_id: 1, sequence: 1 };
+        let mut want = Vec::new();
+        ::mavlink::write_versioned_msg(
+            &mut want,
+            MavlinkVersion::V2,
+            h,
+            &MavMessage::HIL_ACTUATOR_CONTROLS(a2),
+        )
+        .unwrap();
+        assert_eq!(f2, want);
     }
 }

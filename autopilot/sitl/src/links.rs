@@ -8,14 +8,18 @@
 //!   bytes reach the core in whole frames (see [`crate::framing`]) so two clients' frames never
 //!   interleave; everything the core sends on the link goes to every client.
 //!
-//! Sends never block the control loop: UDP uses `try_send_to`, TCP clients have a bounded
-//! queue each, and a full queue drops frames (counted) like a saturated radio would.
+//! Sends never block the control loop: UDP sockets are non-blocking (a full buffer drops the
+//! datagram), TCP clients have a bounded queue each, and a full queue drops frames (counted)
+//! like a saturated radio would. The loop packs the frames of one step into datagrams of up
+//! to [`MAX_PACKED_DATAGRAM`] bytes, whole frames each (MAVLink over UDP allows several frames
+//! per datagram; pymavlink, MAVProxy and MAVSDK read them so in the end-to-end tests).
 
 use std::net::SocketAddr;
 use std::sync::Arc;
 
-use tokio::io::{AsyncReadExt, AsyncWriteExt};
-use tokio::net::{TcpListener, UdpSocket};
+use tokio::io::unix::AsyncFd;
+use tokio::io::{AsyncReadExt, AsyncWriteExt, Interest};
+use tokio::net::TcpListener;
 use tokio::sync::mpsc;
 
 use crate::framing::{common_crc_extra, Chunk, FrameSplitter};
@@ -60,12 +64,22 @@ pub enum LinkEvent {
     },
 }
 
+/// Largest datagram the loop packs a step's frames into: whole frames only, and under an
+/// Ethernet MTU so a ground station on another host gets no IP fragments.
+pub const MAX_PACKED_DATAGRAM: usize = 1400;
+
 /// Frames queued per TCP client before frames are dropped (about 1 s of full telemetry).
 const TCP_CLIENT_QUEUE: usize = 512;
 
+/// A ground UDP socket: received by its task, sent on by the control loop. Registered with the
+/// runtime for reading only: a socket registered for writing too (as `tokio::net::UdpSocket`
+/// is) wakes the runtime's worker each time a sent datagram leaves its buffer, thousands of
+/// times a second at `--speedup max`, on the CPU the plant needs.
+pub type GroundUdp = AsyncFd<std::net::UdpSocket>;
+
 /// The loop's handle on one link.
 pub enum LinkOut {
-    Udp { sock: Arc<UdpSocket>, dest: SocketAddr },
+    Udp { sock: Arc<GroundUdp>, dest: SocketAddr },
     Tcp { clients: Vec<(u64, mpsc::Sender<Vec<u8>>)> },
 }
 
@@ -86,20 +100,26 @@ pub struct Link {
 impl Link {
     /// Send one frame; never blocks.
     pub fn send(&mut self, frame: &[u8]) {
+        self.send_frames(frame, 1);
+    }
+
+    /// Send `frames` whole frames in one datagram (UDP) or one write (TCP); never blocks.
+    pub fn send_frames(&mut self, bytes: &[u8], frames: u64) {
         let ok = match &mut self.out {
-            LinkOut::Udp { sock, dest } => sock.try_send_to(frame, *dest).is_ok(),
+            // Non-blocking: a full socket buffer drops the datagram.
+            LinkOut::Udp { sock, dest } => sock.get_ref().send_to(bytes, *dest).is_ok(),
             LinkOut::Tcp { clients } => {
                 let mut all = true;
                 for (_, tx) in clients.iter() {
-                    all &= tx.try_send(frame.to_vec()).is_ok();
+                    all &= tx.try_send(bytes.to_vec()).is_ok();
                 }
                 all
             }
         };
         if ok {
-            self.counters.frames_out += 1;
+            self.counters.frames_out += frames;
         } else {
-            self.counters.frames_dropped += 1;
+            self.counters.frames_dropped += frames;
         }
     }
 
@@ -141,7 +161,12 @@ pub async fn open(specs: &[LinkSpec]) -> std::io::Result<(Vec<Link>, mpsc::Recei
             LinkSpec::UdpOut(dest) => {
                 let bind: SocketAddr =
                     if dest.is_ipv4() { "0.0.0.0:0" } else { "[::]:0" }.parse().unwrap();
-                let sock = Arc::new(UdpSocket::bind(bind).await?);
+                let std_sock = std::net::UdpSocket::bind(bind)?;
+                std_sock.set_nonblocking(true)?;
+                // SAFETY: the socket owns its descriptor, which stays open and the same
+                // for as long as the AsyncFd owns the socket.
+                let sock = unsafe { AsyncFd::register_with_interest(std_sock, Interest::READABLE) };
+                let sock = Arc::new(sock?);
                 tokio::spawn(udp_rx(i, sock.clone(), tx.clone()));
                 LinkOut::Udp { sock, dest: *dest }
             }
@@ -158,10 +183,18 @@ pub async fn open(specs: &[LinkSpec]) -> std::io::Result<(Vec<Link>, mpsc::Recei
     Ok((links, rx))
 }
 
-async fn udp_rx(link: usize, sock: Arc<UdpSocket>, tx: mpsc::Sender<LinkEvent>) {
+async fn udp_rx(link: usize, sock: Arc<GroundUdp>, tx: mpsc::Sender<LinkEvent>) {
     let mut buf = vec![0u8; 65_536];
     loop {
-        match sock.recv_from(&mut buf).await {
+        let got = match sock.readable().await {
+            Ok(mut ready) => match ready.try_io(|s| s.get_ref().recv_from(&mut buf)) {
+                Ok(r) => r,
+                // Not readable after all: wait again.
+                Err(_would_block) => continue,
+            },
+            Err(e) => Err(e),
+        };
+        match got {
             Ok((n, from)) => {
                 let ev = LinkEvent::Bytes { link, bytes: buf[..n].to_vec(), from };
                 if tx.send(ev).await.is_err() {

@@ -4,79 +4,108 @@
 //! the plant advances one step and answers with `HIL_SENSOR` (always), `HIL_GPS` (when a fix
 //! is due), `HIL_STATE_QUATERNION` and optionally `HIL_RC_INPUTS_RAW`, all stamped with the
 //! plant's `time_usec` after the step. That time is the autopilot's clock. A `HIL_SENSOR`
-//! marks a completed step.
+//! marks a completed step. The `pacflyer-plant` process sends a step's answer as one
+//! datagram; the decoder takes any number of frames per datagram.
 
-use std::net::SocketAddr;
-
-use tokio::net::UdpSocket;
+use std::io;
+use std::net::{SocketAddr, UdpSocket};
+use std::time::Duration;
 
 use crate::hil::{HilDecoder, HilEncoder, PlantMsg};
 use pacflyer_autopilot::actuators::ActuatorCommands;
 
+/// A blocking socket, not the runtime's: the control loop waits for the plant's answer in
+/// `recvfrom` itself, which costs two system calls per step (send, receive) where the
+/// runtime's readiness loop costs four (send, a receive that would block, `epoll_wait`,
+/// receive) and a pass through the task scheduler.
 pub struct PlantLink {
-    pub sock: UdpSocket,
+    sock: UdpSocket,
     /// Where the plant listens.
     pub peer: SocketAddr,
     decoder: HilDecoder,
     encoder: HilEncoder,
     buf: Vec<u8>,
-    /// Datagrams from other addresses than the plant (ignored).
-    pub strangers: u64,
+    tx: Vec<u8>,
+    /// The read timeout set on the socket (set again only when it changes: a system call).
+    timeout: Option<Duration>,
+    /// The last wait ended in an ICMP port-unreachable: the plant is not (or no longer)
+    /// listening, so the last message was lost.
+    pub refused: bool,
 }
 
 impl PlantLink {
-    pub async fn bind(
-        local: SocketAddr,
-        peer: SocketAddr,
-        sysid: u8,
-        compid: u8,
-    ) -> std::io::Result<Self> {
+    /// Bound to `local` and connected to the plant's `peer`: the kernel then drops datagrams
+    /// from anyone else and reports a send nobody received (see [`PlantLink::refused`]).
+    pub fn bind(local: SocketAddr, peer: SocketAddr, sysid: u8, compid: u8) -> io::Result<Self> {
+        let sock = UdpSocket::bind(local)?;
+        sock.connect(peer)?;
         Ok(Self {
-            sock: UdpSocket::bind(local).await?,
+            sock,
             peer,
             decoder: HilDecoder::default(),
             encoder: HilEncoder::new(sysid, compid),
             buf: vec![0u8; 65_536],
-            strangers: 0,
+            tx: Vec::with_capacity(128),
+            timeout: None,
+            refused: false,
         })
     }
 
-    pub fn local_addr(&self) -> std::io::Result<SocketAddr> {
+    pub fn local_addr(&self) -> io::Result<SocketAddr> {
         self.sock.local_addr()
     }
 
     /// Send the actuator answer for core time `time_us`.
-    pub async fn send_actuators(
+    pub fn send_actuators(
         &mut self,
         time_us: u64,
         cmds: &ActuatorCommands,
         armed: bool,
         lockstep: bool,
-    ) -> std::io::Result<()> {
-        let frame = self.encoder.actuators(time_us, cmds, armed, lockstep);
-        match self.sock.send_to(&frame, self.peer).await {
+    ) -> io::Result<()> {
+        self.encoder.actuators(time_us, cmds, armed, lockstep, &mut self.tx);
+        match self.sock.send(&self.tx) {
             Ok(_) => Ok(()),
             // The plant is not listening (yet, or any more): the caller's timeout decides.
-            Err(e) if e.kind() == std::io::ErrorKind::ConnectionRefused => Ok(()),
+            Err(e) if e.kind() == io::ErrorKind::ConnectionRefused => Ok(()),
             Err(e) => Err(e),
         }
     }
 
-    /// Wait for one datagram from the plant and decode it into `out`. Cancel-safe.
-    pub async fn recv(&mut self, out: &mut Vec<(u64, PlantMsg)>) -> std::io::Result<()> {
-        loop {
-            match self.sock.recv_from(&mut self.buf).await {
-                Ok((n, from)) => {
-                    if from != self.peer {
-                        self.strangers += 1;
-                        continue;
-                    }
-                    self.decoder.decode(&self.buf[..n], out);
-                    return Ok(());
-                }
-                Err(e) if e.kind() == std::io::ErrorKind::ConnectionRefused => continue,
-                Err(e) => return Err(e),
+    /// Wait up to `timeout` (at least 1 ms) for one datagram from the plant and decode it
+    /// into `out`: true if one came, false if none did in time.
+    pub fn recv_timeout(
+        &mut self,
+        timeout: Duration,
+        out: &mut Vec<(u64, PlantMsg)>,
+    ) -> io::Result<bool> {
+        // A zero timeout would mean "for ever" to the OS.
+        let timeout = timeout.max(Duration::from_millis(1));
+        if self.timeout != Some(timeout) {
+            self.sock.set_read_timeout(Some(timeout))?;
+            self.timeout = Some(timeout);
+        }
+        self.refused = false;
+        match self.sock.recv(&mut self.buf) {
+            Ok(n) => {
+                self.decoder.decode(&self.buf[..n], out);
+                Ok(true)
             }
+            Err(e) if e.kind() == io::ErrorKind::ConnectionRefused => {
+                self.refused = true;
+                Ok(false)
+            }
+            Err(e)
+                if matches!(
+                    e.kind(),
+                    io::ErrorKind::WouldBlock
+                        | io::ErrorKind::TimedOut
+                        | io::ErrorKind::Interrupted
+                ) =>
+            {
+                Ok(false)
+            }
+            Err(e) => Err(e),
         }
     }
 

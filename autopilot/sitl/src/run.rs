@@ -2,7 +2,11 @@
 //!
 //! Lockstep: send actuators -> wait for the plant's sensors (which carry the new time) ->
 //! feed the core -> `update` -> flush the core's frames to the links -> (realtime: sleep until
-//! the step's wall-clock deadline) -> repeat. Ground-link bytes are handed to the core as they
+//! the step's wall-clock deadline) -> repeat. The wait for the plant blocks in its socket
+//! (see [`crate::plant_link`]): at `--speedup max` the step rate is set by the system calls
+//! and wake-ups per step, and this way a step is one send, one receive and one wake-up. The
+//! ground-link tasks run beside it on the runtime's worker thread and hand their bytes over a
+//! channel that the loop drains between steps. Ground-link bytes are handed to the core as they
 //! arrive, at the current core time, but at most [`LINK_BUDGET_EVENTS`] datagrams/chunks and
 //! [`LINK_BUDGET_TIME`] of processing per step: a flood on a link waits in the socket buffer
 //! (and is dropped by the kernel) instead of stretching a control step.
@@ -12,8 +16,8 @@
 
 use std::time::{Duration, Instant};
 
-use tokio::signal::unix::{signal, Signal, SignalKind};
-use tokio::sync::mpsc;
+use tokio::signal::unix::{signal, SignalKind};
+use tokio::sync::{mpsc, watch};
 use tokio::time::sleep_until;
 
 use crate::cli::{exit, Speedup};
@@ -45,25 +49,61 @@ const RUNNER_SYSID: u8 = 255;
 const RUNNER_COMPID: u8 = 190;
 
 /// SIGINT and SIGTERM, caught from the very start of the process (a signal before the
-/// handlers exist would kill it without stopping the plant in order).
+/// handlers exist would kill it without stopping the plant in order). A task turns the first
+/// one into its exit code, which the control loop reads between steps without waiting.
 pub struct Signals {
-    int: Signal,
-    term: Signal,
+    code: watch::Receiver<i32>,
 }
 
 impl Signals {
+    /// Installs the handlers; must be called inside the runtime.
     pub fn install() -> std::io::Result<Self> {
-        Ok(Self { int: signal(SignalKind::interrupt())?, term: signal(SignalKind::terminate())? })
+        let (mut int, mut term) =
+            (signal(SignalKind::interrupt())?, signal(SignalKind::terminate())?);
+        let (tx, code) = watch::channel(0);
+        tokio::spawn(async move {
+            let code = tokio::select! {
+                _ = int.recv() => exit::SIGINT,
+                _ = term.recv() => exit::SIGTERM,
+            };
+            let _ = tx.send(code);
+        });
+        Ok(Self { code })
     }
 
-    /// Resolves at the next signal with the exit code it means. Cancel-safe.
+    /// Resolves once a signal has come, with the exit code it means. Cancel-safe.
     pub async fn recv(&mut self) -> i32 {
-        tokio::select! {
-            _ = self.int.recv() => exit::SIGINT,
-            _ = self.term.recv() => exit::SIGTERM,
+        match self.code.wait_for(|c| *c != 0).await {
+            Ok(c) => *c,
+            // The task ended without a signal (the runtime is going down): never resolves.
+            Err(_) => std::future::pending().await,
         }
     }
+
+    /// The exit code if a signal has come.
+    pub fn try_recv(&self) -> Option<i32> {
+        let c = *self.code.borrow();
+        (c != 0).then_some(c)
+    }
 }
+
+/// On a current-thread runtime (the board simulator's) the ground-link and signal tasks run
+/// only when the control loop yields, which it then does once per step; on the SITL's
+/// multi-thread runtime they run on a worker and the loop never passes through the scheduler.
+async fn let_tasks_run(current_thread: bool) {
+    if current_thread {
+        tokio::task::yield_now().await;
+    }
+}
+
+fn on_current_thread_runtime() -> bool {
+    tokio::runtime::Handle::try_current()
+        .is_ok_and(|h| h.runtime_flavor() == tokio::runtime::RuntimeFlavor::CurrentThread)
+}
+
+/// Longest blocking wait for the plant's answer before the loop looks at signals, the plant
+/// process and the ground links (a plant that answers never makes it wait this long).
+const PLANT_WAIT_SLICE: Duration = Duration::from_millis(20);
 
 /// Why the loop ended.
 #[derive(Debug)]
@@ -126,6 +166,14 @@ pub struct Shell<C: SitlCore> {
     /// The simulated RC receiver (`None`: `--no-rc`, or a board whose RC is its own).
     pub receiver: Option<crate::rc_receiver::SimReceiver>,
     frame_buf: Vec<u8>,
+    /// Frames of the last `update` waiting to go to their sockets, and (link, length) of each:
+    /// at `--speedup max` they are sent after the actuators, while the plant computes.
+    outbox: Vec<u8>,
+    outbox_frames: Vec<(usize, usize)>,
+    /// Queue frames in the outbox instead of sending them at once.
+    defer_sends: bool,
+    /// Wall time the outbox's sends took since the last load report (part of a step's work).
+    outbox_busy: Duration,
     plant_msgs: Vec<(u64, PlantMsg)>,
     budget: u32,
     budget_time: Duration,
@@ -154,6 +202,10 @@ impl<C: SitlCore> Shell<C> {
             path_m: 0.0,
             receiver: None,
             frame_buf: vec![0u8; frame::MIN_SERIALIZE_BUF.max(frame::MAX_FRAME_LEN)],
+            outbox: Vec::new(),
+            outbox_frames: Vec::new(),
+            defer_sends: false,
+            outbox_busy: Duration::ZERO,
             plant_msgs: Vec::new(),
             budget: LINK_BUDGET_EVENTS,
             budget_time: LINK_BUDGET_TIME,
@@ -217,6 +269,16 @@ impl<C: SitlCore> Shell<C> {
         }
     }
 
+    /// The link events that are waiting, as far as this step's budget goes.
+    fn serve_links(&mut self) {
+        while self.has_budget() {
+            match self.link_rx.try_recv() {
+                Ok(ev) => self.budgeted_link_event(ev),
+                Err(_) => break,
+            }
+        }
+    }
+
     fn on_link_event(&mut self, ev: LinkEvent) {
         let link = match &ev {
             LinkEvent::Bytes { link, .. }
@@ -246,7 +308,12 @@ impl<C: SitlCore> Shell<C> {
             while let Some(len) = self.core.poll_link_frame(link, &mut self.frame_buf) {
                 let f = &self.frame_buf[..len];
                 if let Some(l) = self.links.get_mut(link) {
-                    l.send(f);
+                    if self.defer_sends {
+                        self.outbox.extend_from_slice(f);
+                        self.outbox_frames.push((link, len));
+                    } else {
+                        l.send(f);
+                    }
                 } else if Some(link) != runner_link {
                     continue; // a core link with no socket: nobody listens
                 }
@@ -268,6 +335,47 @@ impl<C: SitlCore> Shell<C> {
             }
         }
         self.poll_runner();
+    }
+
+    /// Send the frames the outbox holds, in order per link, packed into as few datagrams as
+    /// [`crate::links::MAX_PACKED_DATAGRAM`] allows: at `--speedup max` a ground station
+    /// gets thousands of frames a second, and a datagram each would overflow its socket
+    /// buffer (the kernel counts a buffer's room in datagrams more than in bytes).
+    fn send_outbox(&mut self) {
+        if self.outbox_frames.is_empty() {
+            return;
+        }
+        let t = Instant::now();
+        for (link, l) in self.links.iter_mut().enumerate() {
+            let (mut start, mut end, mut frames) = (0, 0, 0);
+            let mut at = 0;
+            for &(frame_link, len) in &self.outbox_frames {
+                let frame_at = at;
+                at += len;
+                if frame_link != link {
+                    continue;
+                }
+                // Frames of one link lie in order but not side by side: send the run so far
+                // when the next frame does not follow it or would make it too long.
+                if frames > 0
+                    && (frame_at != end || end - start + len > crate::links::MAX_PACKED_DATAGRAM)
+                {
+                    l.send_frames(&self.outbox[start..end], frames);
+                    frames = 0;
+                }
+                if frames == 0 {
+                    start = frame_at;
+                }
+                end = frame_at + len;
+                frames += 1;
+            }
+            if frames > 0 {
+                l.send_frames(&self.outbox[start..end], frames);
+            }
+        }
+        self.outbox.clear();
+        self.outbox_frames.clear();
+        self.outbox_busy += t.elapsed();
     }
 
     fn poll_runner(&mut self) {
@@ -341,66 +449,80 @@ impl<C: SitlCore> Shell<C> {
         signals: &mut Signals,
     ) -> End {
         let lockstep = true;
+        let current_thread = on_current_thread_runtime();
+        let slice = PLANT_WAIT_SLICE.min(self.settings.plant_timeout);
         let mut pace = (Instant::now(), self.now);
         let mut prev_now = self.now;
         let mut next_stats = self.settings.stats_interval.map(|d| Instant::now() + d);
         let lost: String = 'steps: loop {
             if let Some(end) = self.mission_end() {
+                self.send_outbox();
                 return end;
             }
             if self.settings.duration_us.is_some_and(|d| self.now.0 >= d) {
+                self.send_outbox();
                 return End::Duration;
             }
             let sent = Instant::now();
             let act = self.core.actuators();
-            if let Err(e) =
-                plant.send_actuators(self.now.0, &act, self.core.armed(), lockstep).await
-            {
+            if let Err(e) = plant.send_actuators(self.now.0, &act, self.core.armed(), lockstep) {
                 break 'steps format!("cannot send to the plant: {e}");
             }
-            let deadline = tokio::time::Instant::from_std(sent + self.settings.plant_timeout);
+            // The last update's ground frames: their system calls overlap the plant's step.
+            self.send_outbox();
+            let deadline = sent + self.settings.plant_timeout;
             self.budget = LINK_BUDGET_EVENTS;
             self.budget_time = LINK_BUDGET_TIME;
-            // Wait for the step's sensors, serving the ground links meanwhile.
+            // Wait for the step's sensors in the socket itself; while the plant is silent,
+            // look at signals, the plant process and the ground links every slice.
             loop {
-                tokio::select! {
-                    biased;
-                    code = signals.recv() => return End::Signal(code),
-                    r = plant.recv(&mut self.plant_msgs) => {
-                        if let Err(e) = r {
-                            break 'steps format!("plant socket error: {e}");
-                        }
+                match plant.recv_timeout(slice, &mut self.plant_msgs) {
+                    Err(e) => break 'steps format!("plant socket error: {e}"),
+                    Ok(true) => {
                         if self.feed_plant() {
                             self.stats.step(sent.elapsed());
                             break;
                         }
                     }
-                    st = child.wait() => {
-                        break 'steps match st {
-                            Ok(s) => format!("plant process exited ({s})"),
-                            Err(e) => format!("plant process lost: {e}"),
-                        };
-                    }
-                    Some(ev) = self.link_rx.recv(), if self.has_budget() => self.budgeted_link_event(ev),
-                    _ = sleep_until(deadline) => {
-                        break 'steps format!("no answer from the plant for {:?}", self.settings.plant_timeout);
+                    Ok(false) => {
+                        let_tasks_run(current_thread).await;
+                        if let Some(code) = signals.try_recv() {
+                            return End::Signal(code);
+                        }
+                        if let Some(st) = child.try_wait() {
+                            break 'steps format!("plant process exited ({st})");
+                        }
+                        if Instant::now() >= deadline {
+                            break 'steps format!(
+                                "no answer from the plant for {:?}",
+                                self.settings.plant_timeout
+                            );
+                        }
+                        self.serve_links();
                     }
                 }
             }
-            // The select above prefers the plant, whose answer is often there before it is
-            // polled (a core slower than real time, or as fast as possible, never waits for
-            // it or for the wall clock): the link events that are ready are served here, in
-            // the same budget, or a ground station would never be heard.
-            while self.has_budget() {
-                match self.link_rx.try_recv() {
-                    Ok(ev) => self.budgeted_link_event(ev),
-                    Err(_) => break,
-                }
+            let_tasks_run(current_thread).await;
+            if let Some(code) = signals.try_recv() {
+                return End::Signal(code);
             }
+            // The link events that came during the step, in its budget.
+            self.serve_links();
             let (busy_from, step_from) = (Instant::now(), prev_now);
             self.core.update(self.now);
+            // Everything but the sockets now (the tlog, the mission runner, which may end the
+            // flight here); the sends after the next actuator message, or before a paced wait.
+            self.defer_sends = true;
             self.flush();
-            self.report_load(busy_from.elapsed(), self.now.since(step_from));
+            self.defer_sends = false;
+            let mut busy = busy_from.elapsed();
+            if self.settings.speedup != Speedup::Max {
+                self.send_outbox();
+            }
+            // The sends count as this step's work (at `max`, the last step's, which come out of
+            // the outbox after the actuator message).
+            busy += core::mem::take(&mut self.outbox_busy);
+            self.report_load(busy, self.now.since(step_from));
             prev_now = self.now;
             if let Speedup::Factor(f) = self.settings.speedup {
                 let target =
@@ -432,6 +554,7 @@ impl<C: SitlCore> Shell<C> {
                 }
             }
         };
+        self.send_outbox();
         tracing::error!("{lost}; the autopilot keeps running without it");
         let _ = child.shutdown(Duration::from_secs(1)).await;
         self.core.send_statustext(self.now, severity::CRITICAL, "SITL: plant lost, no sensor data");
