@@ -41,16 +41,8 @@ pub fn common_crc_extra(id: u32) -> Option<u8> {
         .map(|_| ::mavlink::dialects::common::MavMessage::extra_crc(id))
 }
 
-/// X.25 / MCRF4XX CRC as MAVLink defines it, over `data` then `extra`.
-pub fn mavlink_crc(data: &[u8], extra: u8) -> u16 {
-    let mut crc: u16 = 0xFFFF;
-    for &b in data.iter().chain(core::iter::once(&extra)) {
-        let mut tmp = b ^ (crc & 0xFF) as u8;
-        tmp ^= tmp << 4;
-        crc = (crc >> 8) ^ ((tmp as u16) << 8) ^ ((tmp as u16) << 3) ^ ((tmp as u16) >> 4);
-    }
-    crc
-}
+/// X.25 / MCRF4XX CRC as MAVLink defines it, over `data` then `extra`: the core's.
+pub use pacflyer_autopilot::mavlink::frame::crc_frame as mavlink_crc;
 
 /// Message id of a whole frame (as cut by the splitter).
 pub fn message_id(frame: &[u8]) -> Option<u32> {
