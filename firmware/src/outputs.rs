@@ -62,11 +62,15 @@ pub struct Outputs {
     ranges: Ranges,
     /// `Params::revision` the ranges were made at.
     revision: u16,
-    /// The commands (bit patterns) and arming state the timers hold, per group; `None`
-    /// until written. The loop calls `update` after every core step, most of which leave the
-    /// commands as they were (disarmed: always): the pulses are recomputed only on a change.
+    /// The commands (bit patterns) and arming state `ticks` were computed from, per group;
+    /// `None` until computed. The loop calls `update` after every core step, most of which
+    /// leave the commands as they were (disarmed: always): the pulses are recomputed only on
+    /// a change. The registers are still written on every call, as before the cache: QEMU's
+    /// Timer1 in normal mode (the clock) stopped delivering its overflow interrupt, and so
+    /// froze the clock, once OCR1A/OCR1B were no longer written.
     motors_hold: Option<([u32; 8], bool)>,
     servos_hold: Option<[u32; 8]>,
+    ticks: [u16; 8],
 }
 
 fn write(p: [u16; 8]) {
@@ -154,7 +158,13 @@ impl Outputs {
 
     /// The ranges of `p`, without touching the timers (the benchmark's outputs).
     pub fn new(p: &Params) -> Outputs {
-        Outputs { ranges: ranges(p), revision: p.revision(), motors_hold: None, servos_hold: None }
+        Outputs {
+            ranges: ranges(p),
+            revision: p.revision(),
+            motors_hold: None,
+            servos_hold: None,
+            ticks: [0; 8],
+        }
     }
 
     /// The core's commands to the pulses (motors at minimum unless `armed`): the motors
@@ -172,23 +182,30 @@ impl Outputs {
             self.servos_hold = None;
         }
         let bits = cmd.0.map(f32::to_bits);
-        let motors = self.motors_hold != Some((bits, armed));
-        let servos = servos && self.servos_hold != Some(bits);
         let r = &self.ranges;
         let t = |i: usize| pwm::ticks(pwm::pulse_us(i, cmd, armed, r));
-        let (tc1, tc3, tc4) = timers();
-        if motors {
-            tc4.ocr4c().write(|w| unsafe { w.bits(t(2)) });
-            tc4.ocr4b().write(|w| unsafe { w.bits(t(3)) });
-            tc4.ocr4a().write(|w| unsafe { w.bits(t(4)) });
+        if self.motors_hold != Some((bits, armed)) {
+            for i in pwm::MOTOR_OUTPUTS {
+                self.ticks[i] = t(i);
+            }
             self.motors_hold = Some((bits, armed));
         }
-        if servos {
+        if servos && self.servos_hold != Some(bits) {
+            for i in (0..8).filter(|i| !pwm::MOTOR_OUTPUTS.contains(i)) {
+                self.ticks[i] = t(i);
+            }
             self.servos_hold = Some(bits);
-            write_timer1(tc1, t(0), t(1));
-            tc3.ocr3c().write(|w| unsafe { w.bits(t(5)) });
-            tc3.ocr3b().write(|w| unsafe { w.bits(t(6)) });
-            tc3.ocr3a().write(|w| unsafe { w.bits(t(7)) });
+        }
+        let k = &self.ticks;
+        let (tc1, tc3, tc4) = timers();
+        tc4.ocr4c().write(|w| unsafe { w.bits(k[2]) });
+        tc4.ocr4b().write(|w| unsafe { w.bits(k[3]) });
+        tc4.ocr4a().write(|w| unsafe { w.bits(k[4]) });
+        if servos {
+            write_timer1(tc1, k[0], k[1]);
+            tc3.ocr3c().write(|w| unsafe { w.bits(k[5]) });
+            tc3.ocr3b().write(|w| unsafe { w.bits(k[6]) });
+            tc3.ocr3a().write(|w| unsafe { w.bits(k[7]) });
         }
     }
 }
