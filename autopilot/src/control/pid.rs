@@ -9,7 +9,7 @@
 //! Cost: about 16 float operations per call and no division in the steady state (the
 //! derivative filter's coefficient is kept while the step and the cut-off stay put).
 
-use crate::math::lpf_rc_s;
+use crate::math::lpf_alpha;
 
 /// Gains and limits of one loop, as read from the parameter table.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -80,7 +80,7 @@ impl FilterCoefficient {
     fn get(&mut self, dt_s: f32, hz: f32) -> f32 {
         let stale = hz != self.hz || (dt_s - self.dt_s).abs() > FILTER_DT_TOLERANCE * self.dt_s;
         if stale {
-            *self = FilterCoefficient { dt_s, hz, alpha: dt_s / (dt_s + lpf_rc_s(hz)) };
+            *self = FilterCoefficient { dt_s, hz, alpha: lpf_alpha(hz, dt_s) };
         }
         self.alpha
     }
@@ -174,7 +174,7 @@ mod tests {
 
     #[test]
     fn filtered_derivative_is_the_low_pass_of_the_difference_quotient() {
-        // The one-division form against alpha (raw - d), with alpha from lpf_alpha.
+        // The PID's derivative against the low-pass of the difference quotient written out.
         let g = PidGains { kp: 0.0, ki: 0.0, kd: 1.0, i_max: 0.0, d_lpf_hz: 20.0 };
         let (mut pid, mut d) = (Pid::new(), 0.0f32);
         let dt = 0.01;
