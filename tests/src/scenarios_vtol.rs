@@ -179,6 +179,17 @@ impl Flight {
         self.until(60.0, |_| {}, |f| f.h.core.vehicle().landed_state() == LandedState::InAir)
     }
 
+    /// Converged, then armed in GUIDED and switched to AUTO (an unattended mission start),
+    /// each step a requirement of `r`.
+    pub fn start_auto(&mut self, r: &mut Report) {
+        r.require("converged", self.until(30.0, |_| {}, |f| f.h.core.vehicle().status().prearm_ok));
+        let now = self.h.now();
+        let v = self.h.core.vehicle_mut();
+        r.require("armed", v.request_mode(now, FlightMode::Guided).is_ok());
+        r.require("armed", v.request_arm(now, false).is_ok());
+        r.require("AUTO", v.request_mode(now, FlightMode::Auto).is_ok());
+    }
+
     /// Land in QLAND (from where it is); true when disarmed on the ground.
     pub fn land(&mut self, timeout_s: f64) -> bool {
         self.until(timeout_s, |_| {}, |f| !f.h.core.vehicle().armed())
@@ -364,12 +375,7 @@ pub fn vtol_mission(seed: u64) -> Report {
     h.core = Autopilot::new(storage_with(&SURVEY), Micros(h.sim.time_us()));
     let origin = h.sim.config().origin;
     let mut f = Flight::with_harness(h);
-    r.require("converged", f.until(30.0, |_| {}, |f| f.h.core.vehicle().status().prearm_ok));
-    let now = f.h.now();
-    let v = f.h.core.vehicle_mut();
-    r.require("armed", v.request_mode(now, FlightMode::Guided).is_ok());
-    r.require("armed", v.request_arm(now, false).is_ok());
-    r.require("AUTO", v.request_mode(now, FlightMode::Auto).is_ok());
+    f.start_auto(&mut r);
     let t0 = f.h.time_s();
     let wps: Vec<(f64, f64)> = SURVEY[4..8].iter().map(|w| ne_of(&origin, w.1, w.2)).collect();
     let mut closest = vec![f64::MAX; wps.len()];
@@ -438,12 +444,7 @@ pub fn vtol_auto_leg(seed: u64) -> Report {
     let cruise_m_s =
         h.core.params().get(pacflyer_autopilot::params::ParamId::AIRSPEED_CRUISE) as f64;
     let mut f = Flight::with_harness(h);
-    r.require("converged", f.until(30.0, |_| {}, |f| f.h.core.vehicle().status().prearm_ok));
-    let now = f.h.now();
-    let v = f.h.core.vehicle_mut();
-    r.require("armed", v.request_mode(now, FlightMode::Guided).is_ok());
-    r.require("armed", v.request_arm(now, false).is_ok());
-    r.require("AUTO", v.request_mode(now, FlightMode::Auto).is_ok());
+    f.start_auto(&mut r);
     let t0 = f.h.time_s();
     let wp = ne_of(&origin, AUTO_LEG[2].1, AUTO_LEG[2].2);
     let mut closest = f64::MAX;
