@@ -1,8 +1,9 @@
 #!/usr/bin/env python3
 """Cycle count of the core's loop on the ATmega2560, measured in simavr (cycle accurate).
 
-Usage: firmware/bench.py [--json] [--if-fits] [ELF]
-(builds the release firmware first unless ELF is given; --if-fits: say so and exit 0 instead of
+Usage: firmware/bench.py [--json] [--if-fits] [--features F] [ELF]
+(builds the release firmware first unless ELF is given, with the cargo features F if given:
+`--features signing` adds the cost of MAVLink 2 signing; --if-fits: say so and exit 0 instead of
 running a build whose worst-case stack does not fit the SRAM, see size-report.py)
 
 Runs src/bin/bench.rs under `simavr -m atmega2560 -f 16000000`, which times each loop iteration
@@ -92,6 +93,15 @@ def summary(r):
         f"  f32 mul {r['math_mul_cycles'] - overhead}, div {r['math_div_cycles'] - overhead} "
         "(avr-libc)"
     )
+    if "signing_parse_cycles" in r:
+        assert r["signing_ok"] == 1, "the signed frame did not parse or check"
+        lines.append(
+            f"MAVLink 2 signing: parsing a signed {r['signing_frame_bytes']}-byte COMMAND_LONG "
+            f"{r['signing_parse_cycles']} cycles, with its signature checked "
+            f"{r['signing_parse_checked_cycles']} (+"
+            f"{r['signing_parse_checked_cycles'] - r['signing_parse_cycles']}); one signature "
+            f"over a 267-byte frame {r['signing_signature_267_cycles']} cycles"
+        )
     lines.append(
         f"stack: peak {r['stack_peak_bytes']} B, "
         f"{r['stack_headroom_bytes']} B of SRAM never touched"
@@ -100,11 +110,18 @@ def summary(r):
 
 
 def main():
-    args = [a for a in sys.argv[1:] if a not in ("--json", "--if-fits")]
+    argv = sys.argv[1:]
+    features = []
+    if "--features" in argv:
+        i = argv.index("--features")
+        features = ["--features", argv[i + 1]]
+        del argv[i:i + 2]
+    args = [a for a in argv if a not in ("--json", "--if-fits")]
     if args:
         elf = pathlib.Path(args[0])
     else:
-        subprocess.run(["cargo", "build", "--release", "--quiet", "--bin", "bench"], cwd=HERE, check=True)
+        subprocess.run(["cargo", "build", "--release", "--quiet", "--bin", "bench", *features],
+                       cwd=HERE, check=True)
         elf = size_report.release_dir() / ELF_NAME
     if "--if-fits" in sys.argv:
         ok, why = size_report.fits(elf)

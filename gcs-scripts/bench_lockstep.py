@@ -21,7 +21,6 @@ machine the worst ones measure the other load), and their ratio.
     python3 gcs-scripts/bench_lockstep.py [--hover-s 240] [--rounds 3]"""
 
 import argparse
-import math
 import os
 import re
 import subprocess
@@ -86,7 +85,7 @@ def flight(hover_s):
             gcslib.request_streams(m, 2)
             gcslib.set_mode(m, "GUIDED")
             gcslib.arm(m)
-            r = gcslib.command(m, mavlink.MAV_CMD_NAV_VTOL_TAKEOFF, [0, 0, 0, math.nan, math.nan, math.nan, 20])
+            r = gcslib.vtol_takeoff(m, 20)
             assert r == mavlink.MAV_RESULT_ACCEPTED, r
             # Both ends of the timed hover through the same reader, which keeps up with the
             # stream (pymavlink, falling behind it, would start the clock late).

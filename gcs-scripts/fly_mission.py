@@ -1,5 +1,6 @@
 #!/usr/bin/env python3
 """Upload a mission (QGC .plan or QGC WPL 110), arm, fly it in AUTO, wait until it ends.
+A .plan's "geoFence" and "rallyPoints" are uploaded too (when it has any).
 
     python3 fly_mission.py missions/hover-box.plan                 # SITL on udp 14550
     python3 fly_mission.py --connect tcp:127.0.0.1:5760 missions/hover-box.waypoints
@@ -33,6 +34,15 @@ def main():
     if r != mavlink.MAV_MISSION_ACCEPTED:
         sys.exit(f"mission rejected: {gcslib.MAV_MISSION_RESULT.get(r, r)}")
     print(f"uploaded {len(items) - 1} items")
+    if a.mission.endswith(".plan"):
+        for name, kind, extra in (("fence", mavlink.MAV_MISSION_TYPE_FENCE, gcslib.load_plan_fence),
+                                  ("rally", mavlink.MAV_MISSION_TYPE_RALLY, gcslib.load_plan_rally)):
+            lst = extra(a.mission)
+            if lst:
+                r = gcslib.mission_upload(m, lst, mission_type=kind)
+                if r != mavlink.MAV_MISSION_ACCEPTED:
+                    sys.exit(f"{name} rejected: {gcslib.MAV_MISSION_RESULT.get(r, r)}")
+                print(f"uploaded {len(lst)} {name} items")
     for t in gcslib.arm(m):
         print("  ", t)
     gcslib.set_mode(m, "AUTO")

@@ -32,10 +32,13 @@ class GcsError(RuntimeError):
     """The vehicle did not answer, or refused."""
 
 
-def connect(url, timeout=30.0, sysid=1, source_system=GCS_SYSID):
-    """Open ``url`` and wait for the autopilot's HEARTBEAT (component 1 of ``sysid``)."""
+def connect(url, timeout=30.0, sysid=1, source_system=GCS_SYSID, signing_key=None):
+    """Open ``url`` and wait for the autopilot's HEARTBEAT (component 1 of ``sysid``).
+    With ``signing_key`` (32 bytes) every frame sent is MAVLink 2 signed with it."""
     m = mavutil.mavlink_connection(url, source_system=source_system,
                                    source_component=GCS_COMPID, autoreconnect=True)
+    if signing_key is not None:
+        m.setup_signing(signing_key, sign_outgoing=True)
     deadline = time.time() + timeout
     while time.time() < deadline:
         hb = m.recv_match(type="HEARTBEAT", blocking=True, timeout=0.5)
@@ -126,6 +129,13 @@ def set_mode(m, name, timeout=60.0):
             raise GcsError(f"mode {name} refused: result {r}")
         time.sleep(0.5)
     wait_msg(m, "HEARTBEAT", 10, cond=lambda h: h.custom_mode == num)
+
+
+def vtol_takeoff(m, alt_m):
+    """MAV_CMD_NAV_VTOL_TAKEOFF to ``alt_m`` above home, climbing where the vehicle stands
+    (latitude, longitude and yaw NaN); the COMMAND_ACK result."""
+    return command(m, mavlink.MAV_CMD_NAV_VTOL_TAKEOFF,
+                   [0, 0, 0, math.nan, math.nan, math.nan, alt_m])
 
 
 def is_armed(hb):
@@ -293,51 +303,100 @@ def _load_plan(plan):
     return items
 
 
-def mission_upload(m, items, timeout=30.0):
+def _list_item(seq, command, frame, lat, lon, z=0.0, param1=0.0):
+    return Item(seq=seq, frame=frame, command=command, current=0, autocontinue=1,
+                param1=float(param1), param2=0.0, param3=0.0, param4=0.0,
+                x=_xy(frame, lat), y=_xy(frame, lon), z=float(z))
+
+
+def load_plan_fence(path):
+    """The fence items (MAV_MISSION_TYPE_FENCE) of a QGroundControl ``.plan``'s "geoFence":
+    each polygon as its vertices (param1 = vertex count), each circle, then the breach return
+    point, as QGroundControl uploads them. Empty when the plan has no fence."""
+    with open(path) as f:
+        fence = json.load(f).get("geoFence", {})
+    items = []
+    frame = mavlink.MAV_FRAME_GLOBAL
+    for poly in fence.get("polygons", []):
+        cmd = (mavlink.MAV_CMD_NAV_FENCE_POLYGON_VERTEX_INCLUSION if poly.get("inclusion", True)
+               else mavlink.MAV_CMD_NAV_FENCE_POLYGON_VERTEX_EXCLUSION)
+        vertices = poly["polygon"]
+        for lat, lon in vertices:
+            items.append(_list_item(len(items), cmd, frame, lat, lon, param1=len(vertices)))
+    for c in fence.get("circles", []):
+        cmd = (mavlink.MAV_CMD_NAV_FENCE_CIRCLE_INCLUSION if c.get("inclusion", True)
+               else mavlink.MAV_CMD_NAV_FENCE_CIRCLE_EXCLUSION)
+        lat, lon = c["circle"]["center"]
+        items.append(_list_item(len(items), cmd, frame, lat, lon, param1=c["circle"]["radius"]))
+    ret = fence.get("breachReturn")
+    if ret:
+        items.append(_list_item(len(items), mavlink.MAV_CMD_NAV_FENCE_RETURN_POINT, frame,
+                                ret[0], ret[1], z=ret[2] if len(ret) > 2 else 0.0))
+    return items
+
+
+def load_plan_rally(path):
+    """The rally points (MAV_MISSION_TYPE_RALLY) of a ``.plan``'s "rallyPoints" (lat, lon,
+    altitude above home, as QGroundControl writes them)."""
+    with open(path) as f:
+        points = json.load(f).get("rallyPoints", {}).get("points", [])
+    frame = mavlink.MAV_FRAME_GLOBAL_RELATIVE_ALT
+    return [_list_item(i, mavlink.MAV_CMD_NAV_RALLY_POINT, frame, lat, lon, z=alt)
+            for i, (lat, lon, alt) in enumerate(points)]
+
+
+def mission_upload(m, items, timeout=30.0, mission_type=0):
     """MISSION_COUNT, answer each MISSION_REQUEST_INT / MISSION_REQUEST, return the ACK
-    type (MAV_MISSION_ACCEPTED = 0)."""
-    m.mav.mission_count_send(m.target_system, m.target_component, len(items), 0)
+    type (MAV_MISSION_ACCEPTED = 0). ``mission_type``: MAV_MISSION_TYPE (1 fence, 2 rally)."""
+    m.mav.mission_count_send(m.target_system, m.target_component, len(items), mission_type)
     deadline = time.time() + timeout
+    kinds = ["MISSION_REQUEST_INT", "MISSION_REQUEST", "MISSION_ACK"]
     while time.time() < deadline:
-        msg = wait_msg(m, ["MISSION_REQUEST_INT", "MISSION_REQUEST", "MISSION_ACK"],
-                       deadline - time.time())
+        msg = wait_msg(m, kinds, deadline - time.time(),
+                       cond=lambda r: r.mission_type == mission_type)
         if msg.get_type() == "MISSION_ACK":
             return msg.type
         it = items[msg.seq]
         m.mav.mission_item_int_send(m.target_system, m.target_component, it.seq, it.frame,
                                     it.command, it.current, it.autocontinue, it.param1,
-                                    it.param2, it.param3, it.param4, it.x, it.y, it.z, 0)
+                                    it.param2, it.param3, it.param4, it.x, it.y, it.z,
+                                    mission_type)
     raise GcsError("mission upload: no MISSION_ACK")
 
 
-def mission_download(m, timeout=30.0, count_timeout=5.0):
-    """MISSION_REQUEST_LIST, then every item by MISSION_REQUEST_INT (with re-requests).
-    ``count_timeout``: how long to wait for the MISSION_COUNT (longer for a vehicle that runs
-    slower than real time, such as the board simulator)."""
-    m.mav.mission_request_list_send(m.target_system, m.target_component, 0)
-    count = wait_msg(m, "MISSION_COUNT", count_timeout).count
+def mission_download(m, timeout=30.0, count_timeout=5.0, mission_type=0, item_timeout=1.0):
+    """MISSION_REQUEST_LIST, then every item by MISSION_REQUEST_INT (re-requested after
+    ``item_timeout`` s). ``count_timeout``: how long to wait for the MISSION_COUNT (longer for
+    a vehicle that runs slower than real time, such as the board simulator). ``mission_type``
+    as for upload."""
+    m.mav.mission_request_list_send(m.target_system, m.target_component, mission_type)
+    count = wait_msg(m, "MISSION_COUNT", count_timeout,
+                     cond=lambda c: c.mission_type == mission_type).count
     items = []
     deadline = time.time() + timeout
     for seq in range(count):
         while True:
             if time.time() > deadline:
                 raise GcsError(f"mission download stuck at item {seq}")
-            m.mav.mission_request_int_send(m.target_system, m.target_component, seq, 0)
+            m.mav.mission_request_int_send(m.target_system, m.target_component, seq,
+                                           mission_type)
             try:
-                w = wait_msg(m, "MISSION_ITEM_INT", 1.0, cond=lambda w: w.seq == seq)
+                w = wait_msg(m, "MISSION_ITEM_INT", item_timeout,
+                             cond=lambda w: w.seq == seq and w.mission_type == mission_type)
                 break
             except GcsError:
                 continue
         items.append(Item(seq=w.seq, frame=w.frame, command=w.command, current=w.current,
                           autocontinue=w.autocontinue, param1=w.param1, param2=w.param2,
                           param3=w.param3, param4=w.param4, x=w.x, y=w.y, z=w.z))
-    m.mav.mission_ack_send(m.target_system, m.target_component, mavlink.MAV_MISSION_ACCEPTED, 0)
+    m.mav.mission_ack_send(m.target_system, m.target_component, mavlink.MAV_MISSION_ACCEPTED,
+                           mission_type)
     return items
 
 
-def mission_clear(m):
-    m.mav.mission_clear_all_send(m.target_system, m.target_component, 0)
-    return wait_msg(m, "MISSION_ACK", 5).type
+def mission_clear(m, mission_type=0):
+    m.mav.mission_clear_all_send(m.target_system, m.target_component, mission_type)
+    return wait_msg(m, "MISSION_ACK", 5, cond=lambda a: a.mission_type == mission_type).type
 
 
 def distance_m(lat1_e7, lon1_e7, lat2_e7, lon2_e7):

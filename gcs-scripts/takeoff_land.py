@@ -4,7 +4,6 @@
     python3 takeoff_land.py --alt 20 --hold 10"""
 
 import argparse
-import math
 import sys
 import time
 
@@ -23,7 +22,7 @@ def main():
     gcslib.request_streams(m, 4)
     gcslib.set_mode(m, "GUIDED")
     gcslib.arm(m)
-    r = gcslib.command(m, mavlink.MAV_CMD_NAV_VTOL_TAKEOFF, [0, 0, 0, math.nan, math.nan, math.nan, a.alt])
+    r = gcslib.vtol_takeoff(m, a.alt)
     if r != mavlink.MAV_RESULT_ACCEPTED:
         sys.exit(f"take-off refused: result {r}")
     g = gcslib.wait_msg(m, "GLOBAL_POSITION_INT", 300, cond=lambda g: g.relative_alt > (a.alt - 1) * 1000)

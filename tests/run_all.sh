@@ -28,6 +28,14 @@ cargo test --workspace 2>&1 | tee /tmp/pacflyer-cargo-test.log
 # One closing line for the CI reader: totals across all test binaries.
 awk '/^test result:/ {p+=$4; f+=$6} END {printf "cargo tests: %d passed, %d failed\n", p, f}' /tmp/pacflyer-cargo-test.log
 
+stage "campaign on a real single-node Slurm cluster (slurm-wlm, munge on localhost)"
+# Sets the cluster up (tests/slurm/setup-cluster.sh), flies a 16-run campaign locally and as a
+# Slurm job array with one shard cancelled and resubmitted, and compares the merged runs
+# (15-17 s once the packages are installed). The scenario binary is the one `cargo test`
+# built above.
+PACFLYER_SCENARIO="${CARGO_TARGET_DIR:-target}/debug/scenario" python3 -m pytest -q -rxX tests/slurm
+bash tests/slurm/setup-cluster.sh stop
+
 stage "autopilot core for the ATmega2560 (avr-none)"
 (cd autopilot && RUSTFLAGS="-C target-cpu=atmega2560" cargo +nightly build --release --lib \
     --no-default-features --target avr-none -Z build-std=core)

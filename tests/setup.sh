@@ -7,6 +7,9 @@ command -v qemu-system-avr >/dev/null || need_apt+=(qemu-system-misc)
 command -v simavr >/dev/null || need_apt+=(simavr)
 # The board simulator (firmware/boardsim) links simavr's library.
 [ -f /usr/include/simavr/sim_avr.h ] || need_apt+=(libsimavr-dev)
+# The campaign test's single-node cluster (tests/slurm/setup-cluster.sh configures it).
+command -v slurmctld >/dev/null || need_apt+=(slurm-wlm)
+command -v munged >/dev/null || need_apt+=(munge)
 if [ ${#need_apt[@]} -gt 0 ]; then
     export DEBIAN_FRONTEND=noninteractive
     apt-get update -qq

@@ -13,11 +13,13 @@
 
 use crate::battery::BatteryMonitor;
 use crate::failsafe;
+use crate::fence::{self, Fence};
 use crate::flight::Vehicle;
 use crate::gcs::host::SetParamError;
 use crate::gcs::host_impl::CoreHost;
 use crate::gcs::{Gcs, LinkId};
 use crate::mavlink::{Header, MavMessage};
+use crate::mission::store::{ListKind, Region};
 use crate::mission::{Mission, MissionStore};
 use crate::params::Params;
 use crate::scheduler::{Scheduler, Task};
@@ -33,9 +35,18 @@ use core::ptr::addr_of_mut;
 /// Where the parameter block lives in storage.
 pub const PARAMS_OFFSET: usize = 0;
 
-/// Bytes reserved for the parameter block (6 + 6 per parameter: room for 255 parameters), so
-/// a table that grows does not move the stored mission. The mission follows it.
+/// Bytes reserved for the parameter block and, at its end, the signing block (6 + 6 per
+/// parameter: room for 239 parameters beside the signing block's 96 bytes), so a table that
+/// grows does not move the stored mission. The mission follows it.
 pub const PARAMS_RESERVED: usize = 1536;
+/// Where the signing key and timestamp live (`gcs/signing.rs`): the last bytes of the
+/// parameter block's headroom, so the mission stays where it was.
+pub const SIGNING_OFFSET: usize =
+    PARAMS_OFFSET + PARAMS_RESERVED - crate::gcs::signing::STORAGE_BYTES;
+const _: () = assert!(
+    Params::storage_size() <= SIGNING_OFFSET - PARAMS_OFFSET,
+    "the parameter block would overwrite the signing block"
+);
 /// Where the mission lives in storage: after the parameter block and its headroom.
 pub const MISSION_OFFSET: usize = PARAMS_OFFSET
     + if Params::storage_size() > PARAMS_RESERVED {
@@ -43,6 +54,36 @@ pub const MISSION_OFFSET: usize = PARAMS_OFFSET
     } else {
         PARAMS_RESERVED
     };
+
+/// Fence and rally items a storage of `capacity` bytes holds: the board's 4 KB EEPROM keeps
+/// room for a 10-vertex polygon, a circle and a return point, and 5 rally points, leaving 62
+/// mission items; a 32 KB SITL image holds 100 fence items and 20 rally points besides 855
+/// mission items (ArduPilot's SITL: about 700).
+pub const fn list_limits(capacity: usize) -> (usize, usize) {
+    if capacity >= 16 * 1024 {
+        (100, 20)
+    } else {
+        (12, 5)
+    }
+}
+
+/// Where list `kind` lives in a storage of `capacity` bytes: the mission after the parameter
+/// block, the fence and rally lists at the end of storage (so a larger storage image grows the
+/// mission).
+pub const fn region(kind: ListKind, capacity: usize) -> Region {
+    let (fence_items, rally_items) = list_limits(capacity);
+    let rally = Region::for_items(ListKind::Rally, 0, rally_items);
+    let fence = Region::for_items(ListKind::Fence, 0, fence_items);
+    let rally_at = capacity.saturating_sub(rally.len);
+    let fence_at = rally_at.saturating_sub(fence.len);
+    match kind {
+        ListKind::Mission => {
+            Region { kind, offset: MISSION_OFFSET, len: fence_at.saturating_sub(MISSION_OFFSET) }
+        }
+        ListKind::Fence => Region { offset: fence_at, ..fence },
+        ListKind::Rally => Region { offset: rally_at, ..rally },
+    }
+}
 
 pub struct Autopilot<S: Storage> {
     storage: S,
@@ -57,6 +98,11 @@ pub struct Autopilot<S: Storage> {
     battery: BatteryMonitor,
     /// The stored mission: the ground side uploads it, AUTO flies it (each borrows it).
     mission: MissionStore,
+    /// The stored fence and rally lists (the fence checks and RTL read them).
+    fence_list: MissionStore,
+    rally_list: MissionStore,
+    /// The geofence's enable and breach state.
+    fence: Fence,
 }
 
 impl<S: Storage> Autopilot<S> {
@@ -97,8 +143,14 @@ impl<S: Storage> Autopilot<S> {
             let params = &*params;
             put(field!(slot.vehicle), || Vehicle::new(params));
             put(field!(slot.scheduler), || Scheduler::new(params, now));
-            put(field!(slot.mission), || MissionStore::load(storage, MISSION_OFFSET));
+            let cap = storage.capacity();
+            let load = |storage: &mut S, kind| MissionStore::load(storage, region(kind, cap));
+            put(field!(slot.mission), || load(storage, ListKind::Mission));
+            put(field!(slot.fence_list), || load(storage, ListKind::Fence));
+            put(field!(slot.rally_list), || load(storage, ListKind::Rally));
+            put(field!(slot.fence), || Fence::new(params));
             put(field!(slot.gcs), || Gcs::new(params));
+            (*addr_of_mut!((*slot).gcs)).load_signing(now, storage, SIGNING_OFFSET);
             put(field!(slot.battery), BatteryMonitor::new);
         }
     }
@@ -169,6 +221,9 @@ impl<S: Storage> Autopilot<S> {
                 let action = failsafe::battery::on_level(level, &self.params, &situation);
                 self.vehicle.apply_failsafe(now, action);
             }
+            if self.fence.due(now) {
+                self.fence_check(now);
+            }
         }
         if self.scheduler.take_due(Task::Slow, now) {
             self.scheduler.refresh(&self.params);
@@ -176,6 +231,75 @@ impl<S: Storage> Autopilot<S> {
         }
         let (gcs, mut host) = self.ground();
         gcs.update(now, &mut host);
+    }
+
+    /// The geofence and rally check: the uploaded zones and rally points read from storage,
+    /// the breach state, its texts and the breach action, and RTL's rally point. Out of line: its locals stay off the update's stack frame.
+    #[inline(never)]
+    fn fence_check(&mut self, now: Micros) {
+        use crate::mavlink::consts::severity;
+        let at = self.vehicle.fence_position();
+        let zones = {
+            let mut list = Mission { store: &mut self.fence_list, storage: &mut self.storage };
+            fence::geometry::check(&mut list, at.as_ref().map(|a| &a.0), at.map(|a| a.1))
+        };
+        // The rally point RTL would fly to from here (RTL latches it when it starts).
+        let rally = match (at, self.vehicle.home_ne()) {
+            (Some((o, pos)), Some(home)) => {
+                let mut list = Mission { store: &mut self.rally_list, storage: &mut self.storage };
+                fence::rally::best(&mut list, &o, pos, home, &self.params)
+            }
+            _ => None,
+        };
+        self.vehicle.set_rally_point(rally);
+        let input = self.vehicle.fence_input(zones);
+        let d = self.fence.check(now, &self.params, &input);
+        self.vehicle.set_fence_check(self.fence.arm_check(input.has_position, &self.params));
+        if d.new_breaches != 0 && input.armed {
+            let mut t = crate::gcs::text::Text::from_flash(crate::texts::FENCE_BREACHED);
+            let names = [
+                (fence::kind::ALT_MAX, crate::texts::FENCE_MAX_ALT),
+                (fence::kind::ALT_MIN, crate::texts::FENCE_MIN_ALT),
+                (fence::kind::CIRCLE, crate::texts::FENCE_CIRCLE),
+                (fence::kind::POLYGON, crate::texts::FENCE_POLYGON),
+            ];
+            for (bit, name) in names {
+                if d.new_breaches & bit != 0 {
+                    t.push_ascii(b' ');
+                    t.push_flash(name);
+                }
+            }
+            self.gcs.send_composed_text(severity::CRITICAL, t);
+        }
+        if d.cleared && input.armed {
+            self.gcs.send_text_display(severity::NOTICE, &crate::texts::FENCE_CLEARED);
+        }
+        let applied = match d.action {
+            None => false,
+            Some(fence::Action::Rtl) => {
+                let rtl = failsafe::Action::Return { first: crate::types::FlightMode::Rtl };
+                self.vehicle.apply_failsafe(now, Some(rtl));
+                true
+            }
+            Some(fence::Action::Guided { lat_e7, lon_e7, alt_rel_m }) => {
+                let g =
+                    crate::flight::Goto { lat_e7, lon_e7, alt_m: alt_rel_m, alt_relative: true };
+                if self.vehicle.request_goto(now, &g).is_err() {
+                    // No GUIDED possible (no position): RTL's fallbacks.
+                    let rtl = failsafe::Action::Return { first: crate::types::FlightMode::Rtl };
+                    self.vehicle.apply_failsafe(now, Some(rtl));
+                }
+                true
+            }
+        };
+        if applied {
+            self.fence.action_taken(self.vehicle.mode());
+        }
+    }
+
+    /// The fence's state (FENCE_STATUS).
+    pub fn fence(&self) -> &Fence {
+        &self.fence
     }
 
     /// The ground side and the core pieces it works on, borrowed apart so each handler can
@@ -186,6 +310,9 @@ impl<S: Storage> Autopilot<S> {
             params: &mut self.params,
             storage: &mut self.storage,
             mission: &mut self.mission,
+            fence_list: &mut self.fence_list,
+            rally_list: &mut self.rally_list,
+            fence: &mut self.fence,
             loaded_params: &mut self.loaded_params,
             params_offset: PARAMS_OFFSET,
             battery: &self.battery,
@@ -216,6 +343,12 @@ impl<S: Storage> Autopilot<S> {
     pub fn poll_mavlink(&mut self, link: LinkId) -> Option<MavMessage> {
         let (gcs, mut host) = self.ground();
         gcs.poll_message(link, &mut host)
+    }
+
+    /// Marks ground link `link` as a link without MAVLink 2 signing (a trusted local port):
+    /// once a key is set it still accepts unsigned frames and sends unsigned ones.
+    pub fn set_link_unsigned(&mut self, link: LinkId, unsigned: bool) {
+        self.gcs.set_link_unsigned(link, unsigned);
     }
 
     /// The stored mission.
@@ -348,6 +481,9 @@ fn _every_field_written<S: Storage>(ap: &Autopilot<S>) {
         gcs: _,
         battery: _,
         mission: _,
+        fence_list: _,
+        rally_list: _,
+        fence: _,
     } = ap;
 }
 

@@ -20,13 +20,15 @@
 //!   fixed-wing stacks it drives, their blend, and AUTO.
 //! - [`failsafe`]: RC, GCS, position and battery failsafes as decisions the flight state
 //!   machine applies.
+//! - [`fence`]: the geofence: breach checks against altitude limits, the home circle and the
+//!   uploaded zones, and the breach action.
 //! - [`battery`]: battery monitor (consumed charge, remaining, levels).
 //! - [`scheduler`]: the 100/50/10/1 Hz task table.
 //! - [`autopilot`]: the top-level [`Autopilot`](autopilot::Autopilot) a shell drives.
 //! - [`mavlink`]: the MAVLink message set (subset of `common`) and framing.
 //! - [`gcs`]: the ground protocols (heartbeat, streams, parameters, commands, mission
 //!   transfer).
-//! - [`mission`]: the stored mission and its validation.
+//! - [`mission`]: the stored lists (mission, fence, rally points) and their validation.
 //! - [`flash`]: constants that stay in flash on the AVR (read with `lpm`); [`texts`]: the
 //!   ground-visible texts kept there.
 #![cfg_attr(not(feature = "std"), no_std)]
@@ -38,6 +40,7 @@ pub mod battery;
 pub mod control;
 pub mod estimation;
 pub mod failsafe;
+pub mod fence;
 pub mod flash;
 pub mod flight;
 pub mod gcs;

@@ -280,8 +280,11 @@ param_table! {
     Q_TRANS_THR_MAX: 0.2, 0.0, 1.0, "", "Front throttle limit while the rotors tilt past Q_TILT_MAX (front lift ahead of the CoG pitches up; tuned: 0.3 held the elevator at full nose-down 1.1 s after the 16 m/s true hand-off, 0.2 never)";
     Q_BCK_PIT_LIM: 7.0, 0.0, 45.0, "deg", "Back transition: braking nose-up limit at the stall speed, scaled by (V_stall/V)^2, EAS (ArduPlane name; control/envelope.rs)";
     Q_BACKTRANS_MS: 1000.0, 0.0, 30000.0, "ms", "Back transition: time after the rotors are up until MC (ArduPlane)";
+    Q_ASSIST_SPEED: 14.0, -1.0, 50.0, "m/s", "FW flight below this EAS for Q_ASSIST_DELAY: the rotors tilt up and help (ArduPlane); at least 1.1 x stall (flight/assist.rs: 14.0); <= 0 off";
+    Q_ASSIST_DELAY: 0.5, 0.0, 2.0, "s", "Airspeed below Q_ASSIST_SPEED this long before assistance starts (ArduPlane)";
     // --- Fixed-wing modes (flight/fixed_wing.rs) ---
     ALT_HOLD_RTL: 100.0, -1.0, 1000.0, "m", "RTL altitude above home; -1 keeps the altitude RTL started at (ArduPlane, in cm there)";
+    FBWB_CLIMB_RATE: 2.0, 0.5, 10.0, "m/s", "FBWB: climb or sink rate at full pitch stick (ArduPlane)";
     WP_LOITER_RAD: 60.0, 20.0, 500.0, "m", "Fixed-wing loiter radius: GUIDED, end of mission, loiter items (ArduPlane)";
     // --- Battery monitor and failsafe (battery.rs; ArduPilot AP_BattMonitor names) ---
     BATT_CAPACITY: 5000.0, 0.0, 100000.0, "mAh", "Pack capacity for remaining % and the BATT_*_MAH reserves (docs/airframe.md: 4S 5000 mAh, assumed)";
@@ -293,6 +296,19 @@ param_table! {
     BATT_FS_LOW_ACT: 1.0, 0.0, 6.0, "", "Low-battery action: 0 none, 1 RTL (QRTL in hover), 2 land, 4 QLAND, 6 loiter to QLAND (= QLAND); ArduPlane numbering";
     BATT_FS_CRT_ACT: 4.0, 0.0, 6.0, "", "Critical-battery action, as BATT_FS_LOW_ACT (ArduPlane default 0: here QLAND, a VTOL can always land)";
     BATT_ARM_VOLT: 0.0, 0.0, 60.0, "V", "No arming below this (and below BATT_LOW_VOLT); 0 off (ArduPilot default)";
+    // --- Geofence (fence/; ArduPilot AC_Fence names, numbering and defaults) ---
+    FENCE_ENABLE: 0.0, 0.0, 1.0, "", "Fence on (DO_FENCE_ENABLE switches it in flight without changing this) (ArduPilot)";
+    FENCE_TYPE: 4.0, 0.0, 15.0, "", "Fence types, bits: 1 max altitude, 2 circle around home, 4 uploaded polygons and circles, 8 min altitude (ArduPlane default 4)";
+    FENCE_ACTION: 1.0, 0.0, 6.0, "", "Breach action (ArduPlane numbering): 0 report only, 1 RTL (QRTL/QLAND where RTL cannot fly), 6 GUIDED to the return point; 2-5 report only";
+    FENCE_ALT_MAX: 100.0, 10.0, 1000.0, "m", "Ceiling above home (FENCE_TYPE bit 1) (ArduPilot)";
+    FENCE_ALT_MIN: -10.0, -100.0, 100.0, "m", "Floor above home (FENCE_TYPE bit 8); counts once FENCE_MARGIN above it since arming, never while landing (ArduPilot)";
+    FENCE_RADIUS: 300.0, 30.0, 10000.0, "m", "Circle around home (FENCE_TYPE bit 2) (ArduPilot)";
+    FENCE_MARGIN: 2.0, 1.0, 10.0, "m", "Distance kept from floor and ceiling by the GUIDED return altitude; the floor counts once this far above it (ArduPilot)";
+    FENCE_RET_ALT: 0.0, 0.0, 1000.0, "m", "GUIDED breach action's altitude above home; 0: half way between floor and ceiling (ArduPilot)";
+    // --- Rally points (fence/rally.rs; ArduPlane AP_Rally names and defaults) ---
+    RALLY_LIMIT_KM: 5.0, 0.0, 100.0, "km", "Every rally point farther than this: RTL goes home if home is nearer; 0 no limit (ArduPlane)";
+    RALLY_INCL_HOME: 0.0, 0.0, 1.0, "", "1: home counts as a rally point (RTL goes home when it is the nearest) (ArduPlane default 0)";
+    Q_RTL_MODE: 1.0, 0.0, 1.0, "", "RTL at its destination (home or rally point): 0 loiter on the wing, 1 back transition and land vertically (ArduPlane; its default is 0)";
     // --- Board outputs and analog inputs (the APM 2.5 firmware; firmware/BOARD.md). SITL and
     // the harness take normalised actuator commands and SI samples and ignore these. Pulse
     // defaults 1000/1500/2000 us: the pulses SERVO_OUTPUT_RAW reports (ActuatorCommands::pwm_us).

@@ -25,6 +25,11 @@ pub const HOME_SET: FlashStr = flash_str!("Home set");
 // Transitions commanded by the vehicle (their progress: `control::transition`).
 pub const TRANSITION_STARTED: FlashStr = flash_str!("Transition started");
 pub const BACK_TRANSITION_STARTED: FlashStr = flash_str!("Back transition started");
+pub const ASSIST_AIRSPEED_LOW: FlashStr = flash_str!("Assist: airspeed low");
+
+// The IMU failsafe (flight/tasks.rs).
+pub const IMU_LOST: FlashStr = flash_str!("IMU lost: motors off");
+pub const IMU_BACK: FlashStr = flash_str!("IMU back: control resumed");
 
 // Estimator milestones.
 pub const AHRS_CONVERGED: FlashStr = flash_str!("AHRS: attitude converged");
@@ -57,6 +62,24 @@ pub const HOME_NOT_SET: FlashStr = flash_str!("home not set");
 pub const NO_MISSION: FlashStr = flash_str!("no mission");
 pub const MISSION_TOO_BIG: FlashStr = flash_str!("Mission too big: max ");
 pub const ITEMS: FlashStr = flash_str!(" items");
+pub const FENCE_TOO_BIG: FlashStr = flash_str!("Fence too big: max ");
+pub const RALLY_TOO_BIG: FlashStr = flash_str!("Rally too big: max ");
+
+// Fence breaches (`fence`; composed in `autopilot`).
+pub const FENCE_BREACHED: FlashStr = flash_str!("Fence breached:");
+pub const FENCE_CLEARED: FlashStr = flash_str!("Fence breach cleared");
+pub const FENCE_MAX_ALT: FlashStr = flash_str!("max alt");
+pub const FENCE_MIN_ALT: FlashStr = flash_str!("min alt");
+pub const FENCE_CIRCLE: FlashStr = flash_str!("circle");
+pub const FENCE_POLYGON: FlashStr = flash_str!("polygon");
+
+// Fence and rally uploads refused (`mission::validate`).
+pub const FENCE_FEW_VERTICES: FlashStr = flash_str!("Fence: polygon needs 3 or more vertices");
+pub const FENCE_VERTEX_COUNT: FlashStr = flash_str!("Fence: polygon vertex count mismatch");
+pub const FENCE_POLYGON_CUT: FlashStr = flash_str!("Fence: polygon incomplete");
+pub const FENCE_BAD_RADIUS: FlashStr = flash_str!("Fence: circle radius must be > 0");
+pub const FENCE_TWO_RETURNS: FlashStr = flash_str!("Fence: more than one return point");
+pub const LIST_BAD_POSITION: FlashStr = flash_str!("Fence/rally: position out of range");
 pub const ON_GROUND: FlashStr = flash_str!("on ground");
 pub const COMMAND_REFUSED: FlashStr = flash_str!("Command refused: ");
 pub const NOT_ARMED: FlashStr = flash_str!("not armed");
@@ -83,6 +106,18 @@ pub const LOW: FlashStr = flash_str!("low");
 pub const VOLTS_USED: FlashStr = flash_str!("V used ");
 pub const MAH: FlashStr = flash_str!(" mAh");
 
+// MAVLink 2 signing (gcs/signing.rs).
+pub const SIGNING_ON: FlashStr = flash_str!("Signing: key set");
+pub const SIGNING_OFF: FlashStr = flash_str!("Signing: disabled");
+pub const SIGNING_NOT_SAVED: FlashStr = flash_str!("Signing: key not saved");
+pub const SIGNING_UNSUPPORTED: FlashStr = flash_str!("Signing: not in this build");
+pub const SIGNING_NOT_WHILE_ARMED: FlashStr = flash_str!("Signing: not changed while armed");
+pub const SIGNING_REJECTED: FlashStr = flash_str!("Signing: rejected ");
+pub const SIGNING_UNSIGNED: FlashStr = flash_str!(", unsigned ");
+pub const SIGNING_BAD: FlashStr = flash_str!(", bad sig ");
+pub const SIGNING_REPLAY: FlashStr = flash_str!(", old ts ");
+pub const SIGNING_FULL: FlashStr = flash_str!(", no slot ");
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -100,6 +135,9 @@ mod tests {
         (HOME_SET, "Home set"),
         (TRANSITION_STARTED, "Transition started"),
         (BACK_TRANSITION_STARTED, "Back transition started"),
+        (ASSIST_AIRSPEED_LOW, "Assist: airspeed low"),
+        (IMU_LOST, "IMU lost: motors off"),
+        (IMU_BACK, "IMU back: control resumed"),
         (AHRS_CONVERGED, "AHRS: attitude converged"),
         (EKF_USING_GPS, "EKF: using GPS"),
         (GPS_FIX_LOST, "GPS: fix lost"),
@@ -124,6 +162,30 @@ mod tests {
         (NO_MISSION, "no mission"),
         (MISSION_TOO_BIG, "Mission too big: max "),
         (ITEMS, " items"),
+        (FENCE_BREACHED, "Fence breached:"),
+        (FENCE_CLEARED, "Fence breach cleared"),
+        (FENCE_MAX_ALT, "max alt"),
+        (FENCE_MIN_ALT, "min alt"),
+        (FENCE_CIRCLE, "circle"),
+        (FENCE_POLYGON, "polygon"),
+        (FENCE_TOO_BIG, "Fence too big: max "),
+        (RALLY_TOO_BIG, "Rally too big: max "),
+        (FENCE_FEW_VERTICES, "Fence: polygon needs 3 or more vertices"),
+        (FENCE_VERTEX_COUNT, "Fence: polygon vertex count mismatch"),
+        (FENCE_POLYGON_CUT, "Fence: polygon incomplete"),
+        (FENCE_BAD_RADIUS, "Fence: circle radius must be > 0"),
+        (FENCE_TWO_RETURNS, "Fence: more than one return point"),
+        (LIST_BAD_POSITION, "Fence/rally: position out of range"),
+        (SIGNING_ON, "Signing: key set"),
+        (SIGNING_OFF, "Signing: disabled"),
+        (SIGNING_NOT_SAVED, "Signing: key not saved"),
+        (SIGNING_UNSUPPORTED, "Signing: not in this build"),
+        (SIGNING_NOT_WHILE_ARMED, "Signing: not changed while armed"),
+        (SIGNING_REJECTED, "Signing: rejected "),
+        (SIGNING_UNSIGNED, ", unsigned "),
+        (SIGNING_BAD, ", bad sig "),
+        (SIGNING_REPLAY, ", old ts "),
+        (SIGNING_FULL, ", no slot "),
         (ON_GROUND, "on ground"),
         (COMMAND_REFUSED, "Command refused: "),
         (NOT_ARMED, "not armed"),

@@ -13,6 +13,7 @@ use pacflyer_autopilot::gcs::*;
 use pacflyer_autopilot::mavlink::consts::{cmd, mission_result as mr, result};
 use pacflyer_autopilot::mavlink::frame::{self, Version};
 use pacflyer_autopilot::mavlink::messages::*;
+use pacflyer_autopilot::mission::store::ListKind;
 use pacflyer_autopilot::mission::MissionStore;
 use pacflyer_autopilot::modes::FlightMode;
 use pacflyer_autopilot::params::{def, ParamError, ParamId, Params, COUNT};
@@ -31,8 +32,17 @@ struct FakeHost {
     rc: Vec<RcOverride>,
     texts: Vec<(u8, FlashStr)>,
     mission_changes: usize,
+    /// Fence and rally lists changed (their `list_changed` calls).
+    list_changes: Vec<ListKind>,
     saved: Vec<usize>,
     mission: MissionStore,
+    fence: MissionStore,
+    rally: MissionStore,
+}
+
+/// List `kind` as the core lays it out in the fake's 4 KB storage.
+fn load_list(storage: &mut RamStorage<4096>, kind: ListKind) -> MissionStore {
+    MissionStore::load(storage, pacflyer_autopilot::autopilot::region(kind, 4096))
 }
 
 impl FakeHost {
@@ -48,8 +58,11 @@ impl FakeHost {
             rc: Vec::new(),
             texts: Vec::new(),
             mission_changes: 0,
+            list_changes: Vec::new(),
             saved: Vec::new(),
-            mission: MissionStore::load(&mut RamStorage::<4096>::new(), Params::storage_size()),
+            mission: load_list(&mut RamStorage::new(), ListKind::Mission),
+            fence: load_list(&mut RamStorage::new(), ListKind::Fence),
+            rally: load_list(&mut RamStorage::new(), ListKind::Rally),
         }
     }
 }
@@ -101,14 +114,34 @@ impl GcsHost for FakeHost {
             Some(self.texts.remove(0))
         }
     }
-    fn mission(&mut self) -> pacflyer_autopilot::mission::Mission<'_> {
-        pacflyer_autopilot::mission::Mission {
-            store: &mut self.mission,
-            storage: &mut self.storage,
+    fn list(&mut self, kind: ListKind) -> pacflyer_autopilot::mission::Mission<'_> {
+        let store = match kind {
+            ListKind::Mission => &mut self.mission,
+            ListKind::Fence => &mut self.fence,
+            ListKind::Rally => &mut self.rally,
+        };
+        pacflyer_autopilot::mission::Mission { store, storage: &mut self.storage }
+    }
+    fn list_changed(&mut self, _now: Micros, kind: ListKind) {
+        match kind {
+            ListKind::Mission => self.mission_changes += 1,
+            _ => self.list_changes.push(kind),
         }
     }
-    fn mission_changed(&mut self, _now: Micros) {
-        self.mission_changes += 1;
+    fn armed(&self) -> bool {
+        self.telemetry.armed
+    }
+    fn storage(&mut self) -> &mut dyn pacflyer_autopilot::storage::Storage {
+        &mut self.storage
+    }
+}
+
+impl FakeHost {
+    /// The lists as a restart finds them in storage.
+    fn reload(&mut self) {
+        self.mission = load_list(&mut self.storage, ListKind::Mission);
+        self.fence = load_list(&mut self.storage, ListKind::Fence);
+        self.rally = load_list(&mut self.storage, ListKind::Rally);
     }
 }
 
@@ -143,7 +176,7 @@ fn station() -> St {
     let mut host = FakeHost::new();
     let params = host.params.clone();
     params.save(&mut host.storage, 0).unwrap();
-    host.mission = MissionStore::load(&mut host.storage, Params::storage_size());
+    host.reload();
     Station::new(GroundSide { gcs: Gcs::new(&params), host }, Micros(1_000_000))
 }
 
@@ -401,7 +434,7 @@ fn command_acks_carry_the_right_result() {
     let mode = |m: f32| [1.0, m, 0.0, 0.0, 0.0, 0.0, 0.0];
     assert_eq!(acks(&st.command(cmd::DO_SET_MODE, mode(19.0))), vec![(176, result::ACCEPTED)]);
     assert_eq!(st.target.host.telemetry.mode, FlightMode::QLoiter);
-    assert_eq!(acks(&st.command(cmd::DO_SET_MODE, mode(1.0))), vec![(176, result::UNSUPPORTED)]);
+    assert_eq!(acks(&st.command(cmd::DO_SET_MODE, mode(3.0))), vec![(176, result::UNSUPPORTED)]);
     let no_flag = [0.0, 19.0, 0.0, 0.0, 0.0, 0.0, 0.0];
     assert_eq!(acks(&st.command(cmd::DO_SET_MODE, no_flag)), vec![(176, result::DENIED)]);
     // Take-off needs a positive altitude.
@@ -459,7 +492,7 @@ fn autopilot_version_and_request_message() {
         .first()
         .expect("AUTOPILOT_VERSION follows the ACK")
         .capabilities;
-    for bit in [1u64, 2, 4, 8, 8192] {
+    for bit in [1u64, 2, 4, 8, 8192, 16384, 32768] {
         assert_ne!(caps & bit, 0, "capability {bit}");
     }
     let a = st.command(cmd::REQUEST_MESSAGE, [148.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]);
@@ -709,8 +742,7 @@ fn mission_upload_download_round_trip_and_restart() {
     let got = download(&mut st);
     assert_eq!((got[0].x, got[0].y, got[0].z), (1, 2, 400.0));
     // A restart: a new Gcs over the same storage has the same mission.
-    st.target.host.mission =
-        MissionStore::load(&mut st.target.host.storage, Params::storage_size());
+    st.target.host.reload();
     st.target.gcs = Gcs::new(&st.target.host.params);
     let got = download(&mut st);
     assert_eq!(got.len(), 5);
@@ -761,15 +793,35 @@ fn mission_rerequest_then_timeout_keeps_old_mission() {
     assert_eq!(st.target.host.mission_changes, 1);
 }
 
-/// The board's 4 KB EEPROM after the parameter block: the limit its NO_SPACE text states
-/// (the SITL's 32 KB image holds 975: gcs-scripts/tests/test_mission_size.py).
+/// The board's 4 KB EEPROM after the parameter block and beside the fence and rally lists:
+/// the limits its NO_SPACE texts state (the SITL's 32 KB image holds 855 mission items, 100
+/// fence items and 20 rally points: gcs-scripts/tests/test_mission_size.py).
 #[test]
-fn board_storage_holds_79_items() {
-    let store = MissionStore::load(
-        &mut RamStorage::<4096>::new(),
-        pacflyer_autopilot::autopilot::MISSION_OFFSET,
-    );
-    assert_eq!(store.capacity(), 79);
+fn board_and_sitl_storage_limits() {
+    use pacflyer_autopilot::autopilot::region;
+    let cap = |kind, bytes| {
+        let mut s = RamStorage::<32768>::new();
+        let r = region(kind, bytes);
+        MissionStore::load(&mut s, r).capacity()
+    };
+    assert_eq!(cap(ListKind::Mission, 4096), 62);
+    assert_eq!(cap(ListKind::Fence, 4096), 12);
+    assert_eq!(cap(ListKind::Rally, 4096), 5);
+    assert_eq!(cap(ListKind::Mission, 32768), 855);
+    assert_eq!(cap(ListKind::Fence, 32768), 100);
+    assert_eq!(cap(ListKind::Rally, 32768), 20);
+    // The regions follow each other inside the storage without overlapping.
+    for bytes in [4096, 32768] {
+        let (m, f, r) = (
+            region(ListKind::Mission, bytes),
+            region(ListKind::Fence, bytes),
+            region(ListKind::Rally, bytes),
+        );
+        assert!(m.offset >= Params::storage_size());
+        assert_eq!(m.offset + m.len, f.offset);
+        assert_eq!(f.offset + f.len, r.offset);
+        assert_eq!(r.offset + r.len, bytes);
+    }
 }
 
 #[test]
@@ -798,9 +850,6 @@ fn invalid_items_are_nacked_with_their_code() {
             if t.text.to_str().unwrap() == want)),
         "{want:?} not in {a:?}"
     );
-    // Fence uploads are not supported.
-    st.send(mission_count(3, 1));
-    assert_eq!(mission_acks(&st.answers(20)), vec![mr::UNSUPPORTED]);
     assert_eq!(st.target.host.mission.count(), 0);
     assert_eq!(st.target.host.mission_changes, 0);
 }
@@ -1000,13 +1049,19 @@ fn autopilot_version_has_exactly_the_supported_capabilities() {
     st.target.gcs.set_uid(0x1234_5678_9abc);
     let a = st.command(cmd::REQUEST_MESSAGE, [148.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]);
     let v = payloads!(a, MavMessage::AUTOPILOT_VERSION).first().cloned().unwrap();
-    // What the core handles, FTP (32) in this build (the `ftp` feature); not
-    // SET_ATTITUDE_TARGET (128), SET_POSITION_TARGET_* (256, 512), PARAM_UNION (16),
-    // MISSION_FENCE / MISSION_RALLY (fence and rally lists are refused): a ground station
-    // would try them.
+    // What the core handles, FTP (32) in this build (the `ftp` feature), the fence and rally
+    // lists; not SET_ATTITUDE_TARGET (128), SET_POSITION_TARGET_* (256, 512), PARAM_UNION
+    // (16): a ground station would try them.
+    let lists = c::MISSION_FENCE | c::MISSION_RALLY;
     assert_eq!(
         v.capabilities,
-        c::MISSION_FLOAT | c::PARAM_FLOAT | c::MISSION_INT | c::COMMAND_INT | c::MAVLINK2 | c::FTP
+        c::MISSION_FLOAT
+            | c::PARAM_FLOAT
+            | c::MISSION_INT
+            | c::COMMAND_INT
+            | c::MAVLINK2
+            | c::FTP
+            | lists
     );
     assert_eq!(v.uid, 0x1234_5678_9abc);
     let want = (env!("CARGO_PKG_VERSION_MAJOR").parse::<u32>().unwrap() << 24)
@@ -1395,4 +1450,286 @@ fn ftp_burst_is_paced_on_a_slow_link_and_streams_go_on() {
         assert!(w[1] - w[0] >= 130_000, "{times:?}");
     }
     assert!(streams > 20, "telemetry between the packets: {streams}");
+}
+
+// ---------------------------------------------------------------- fence and rally lists
+
+const FENCE: u8 = pacflyer_autopilot::mavlink::consts::mission_type::FENCE;
+const RALLY: u8 = pacflyer_autopilot::mavlink::consts::mission_type::RALLY;
+
+fn list_item(
+    mission_type: u8,
+    seq: u16,
+    command: u16,
+    param1: f32,
+    lat_e7: i32,
+    z: f32,
+) -> MISSION_ITEM_INT_DATA {
+    MISSION_ITEM_INT_DATA {
+        param1,
+        param2: 0.0,
+        param4: 0.0,
+        command,
+        z,
+        mission_type,
+        frame: pacflyer_autopilot::mavlink::consts::frame::GLOBAL_INT,
+        ..wp(seq, lat_e7)
+    }
+}
+
+/// A return point, a square inclusion polygon and an exclusion circle.
+fn fence_list() -> Vec<MISSION_ITEM_INT_DATA> {
+    let v =
+        |seq, lat| list_item(FENCE, seq, cmd::NAV_FENCE_POLYGON_VERTEX_INCLUSION, 4.0, lat, 0.0);
+    vec![
+        list_item(FENCE, 0, cmd::NAV_FENCE_RETURN_POINT, 0.0, 473_977_420, 40.0),
+        v(1, 473_900_000),
+        v(2, 474_000_000),
+        v(3, 474_000_001),
+        v(4, 473_900_001),
+        list_item(FENCE, 5, cmd::NAV_FENCE_CIRCLE_EXCLUSION, 25.0, 473_950_000, 0.0),
+    ]
+}
+
+fn rally_list(n: u16) -> Vec<MISSION_ITEM_INT_DATA> {
+    (0..n)
+        .map(|i| {
+            list_item(
+                RALLY,
+                i,
+                cmd::NAV_RALLY_POINT,
+                0.0,
+                473_977_420 + 5000 * i as i32,
+                60.0 + i as f32,
+            )
+        })
+        .collect()
+}
+
+/// Uploads list `items` (their `mission_type`) answering each request: the MISSION_ACK
+/// results and every answer seen.
+fn upload_list(st: &mut St, items: &[MISSION_ITEM_INT_DATA]) -> (Vec<u8>, Vec<MavMessage>) {
+    let mtype = items[0].mission_type;
+    st.send(mission_count(items.len() as u16, mtype));
+    let (mut acks, mut all) = (Vec::new(), Vec::new());
+    for _ in 0..=items.len() {
+        let a = st.answers(20);
+        for m in &a {
+            match m {
+                MavMessage::MISSION_REQUEST_INT(r) => assert_eq!(r.mission_type, mtype),
+                MavMessage::MISSION_ACK(r) => assert_eq!(r.mission_type, mtype),
+                _ => {}
+            }
+        }
+        acks.extend(mission_acks(&a));
+        let next = requested(&a).last().copied();
+        all.extend(a);
+        match next {
+            Some(seq) => st.send(MavMessage::MISSION_ITEM_INT(items[seq as usize].clone())),
+            None => break,
+        }
+    }
+    (acks, all)
+}
+
+fn download_list(st: &mut St, mission_type: u8) -> Vec<MISSION_ITEM_INT_DATA> {
+    st.send(mission_request_list(mission_type));
+    let counts = payloads!(st.answers(20), MavMessage::MISSION_COUNT);
+    let c = counts.first().expect("MISSION_COUNT");
+    assert_eq!(c.mission_type, mission_type);
+    let mut items = Vec::new();
+    for seq in 0..c.count {
+        st.send(MavMessage::MISSION_REQUEST_INT(MISSION_REQUEST_INT_DATA {
+            seq,
+            target_system: 1,
+            target_component: 1,
+            mission_type,
+        }));
+        items.extend(payloads!(st.answers(20), MavMessage::MISSION_ITEM_INT));
+    }
+    items
+}
+
+fn same_list_item(a: &MISSION_ITEM_INT_DATA, b: &MISSION_ITEM_INT_DATA) -> bool {
+    (a.seq, a.command, a.frame, a.x, a.y, a.z, a.param1, a.mission_type, a.autocontinue)
+        == (b.seq, b.command, b.frame, b.x, b.y, b.z, b.param1, b.mission_type, b.autocontinue)
+}
+
+fn texts_of(msgs: &[MavMessage]) -> Vec<String> {
+    payloads!(msgs, MavMessage::STATUSTEXT)
+        .iter()
+        .map(|t| t.text.to_str().unwrap().to_string())
+        .collect()
+}
+
+#[test]
+fn fence_and_rally_round_trip_beside_the_mission_and_survive_a_restart() {
+    let mut st = station();
+    assert_eq!(upload(&mut st, &mission(4)), vec![mr::ACCEPTED]);
+    let fence = fence_list();
+    assert_eq!(upload_list(&mut st, &fence).0, vec![mr::ACCEPTED]);
+    let rally = rally_list(3);
+    assert_eq!(upload_list(&mut st, &rally).0, vec![mr::ACCEPTED]);
+    assert_eq!(st.target.host.list_changes, vec![ListKind::Fence, ListKind::Rally]);
+    assert_eq!(st.target.host.mission_changes, 1, "fence and rally uploads leave the mission");
+    for _ in 0..2 {
+        let got = download_list(&mut st, FENCE);
+        assert_eq!(got.len(), fence.len());
+        for (a, b) in got.iter().zip(&fence) {
+            assert!(same_list_item(a, b), "{a:?} != {b:?}");
+        }
+        let got = download_list(&mut st, RALLY);
+        assert_eq!(got.len(), 3);
+        for (a, b) in got.iter().zip(&rally) {
+            assert!(same_list_item(a, b), "{a:?} != {b:?}");
+        }
+        let m = download(&mut st);
+        assert_eq!(m.len(), 4);
+        assert!(same_item(&m[3], &mission(4)[3]));
+        // Again after a restart over the same storage.
+        st.target.host.reload();
+        st.target.gcs = Gcs::new(&st.target.host.params);
+    }
+    // A new mission leaves the fence and rally points.
+    assert_eq!(upload(&mut st, &mission(6)), vec![mr::ACCEPTED]);
+    assert_eq!(download_list(&mut st, FENCE).len(), fence.len());
+    assert_eq!(download_list(&mut st, RALLY).len(), 3);
+    // Out of range, and with a type of its own.
+    st.send(MavMessage::MISSION_REQUEST_INT(MISSION_REQUEST_INT_DATA {
+        seq: 3,
+        target_system: 1,
+        target_component: 1,
+        mission_type: RALLY,
+    }));
+    let a = payloads!(st.answers(20), MavMessage::MISSION_ACK);
+    assert_eq!((a[0].mavtype, a[0].mission_type), (mr::INVALID_SEQUENCE, RALLY));
+}
+
+#[test]
+fn bad_fence_is_refused_with_its_reason_and_the_old_fence_stays() {
+    let mut st = station();
+    let good = fence_list();
+    assert_eq!(upload_list(&mut st, &good).0, vec![mr::ACCEPTED]);
+    let v = |seq, n| {
+        list_item(
+            FENCE,
+            seq,
+            cmd::NAV_FENCE_POLYGON_VERTEX_EXCLUSION,
+            n,
+            473_950_000 + seq as i32,
+            0.0,
+        )
+    };
+    let cases: Vec<(Vec<MISSION_ITEM_INT_DATA>, u8, &str)> = vec![
+        (vec![v(0, 2.0), v(1, 2.0)], mr::INVALID_PARAM1, "Fence: polygon needs 3 or more vertices"),
+        (
+            vec![v(0, 3.0), v(1, 3.0), v(2, 4.0)],
+            mr::INVALID_PARAM1,
+            "Fence: polygon vertex count mismatch",
+        ),
+        (vec![v(0, 5.0), v(1, 5.0), v(2, 5.0)], mr::INVALID_PARAM1, "Fence: polygon incomplete"),
+        (
+            vec![list_item(FENCE, 0, cmd::NAV_FENCE_CIRCLE_INCLUSION, 0.0, 473_950_000, 0.0)],
+            mr::INVALID_PARAM1,
+            "Fence: circle radius must be > 0",
+        ),
+        (
+            vec![list_item(FENCE, 0, cmd::NAV_FENCE_CIRCLE_INCLUSION, 10.0, 910_000_000, 0.0)],
+            mr::INVALID_PARAM5_X,
+            "Fence/rally: position out of range",
+        ),
+    ];
+    for (items, result, text) in cases {
+        let (acks, all) = upload_list(&mut st, &items);
+        assert_eq!(acks, vec![result], "{text}");
+        assert!(texts_of(&all).iter().any(|t| t == text), "{text:?} not in {:?}", texts_of(&all));
+        let got = download_list(&mut st, FENCE);
+        assert_eq!(got.len(), good.len(), "the old fence stays");
+        assert!(got.iter().zip(&good).all(|(a, b)| same_list_item(a, b)));
+    }
+    // A mission item in a rally list, a rally point in the fence.
+    let mut wrong = rally_list(1);
+    wrong[0].command = cmd::NAV_WAYPOINT;
+    assert_eq!(upload_list(&mut st, &wrong).0, vec![mr::UNSUPPORTED]);
+    let mut wrong = rally_list(1);
+    wrong[0].mission_type = FENCE;
+    assert_eq!(upload_list(&mut st, &wrong).0, vec![mr::UNSUPPORTED]);
+    assert_eq!(st.target.host.list_changes, vec![ListKind::Fence]);
+}
+
+#[test]
+fn list_limits_are_stated_and_an_abandoned_fence_upload_keeps_the_old_one() {
+    let mut st = station();
+    let good = fence_list();
+    assert_eq!(upload_list(&mut st, &good).0, vec![mr::ACCEPTED]);
+    for (mtype, max, word) in [(FENCE, 12, "Fence"), (RALLY, 5, "Rally")] {
+        st.send(mission_count(max + 1, mtype));
+        let a = st.answers(20);
+        assert_eq!(mission_acks(&a), vec![mr::NO_SPACE]);
+        let want = format!("{word} too big: max {max} items");
+        assert!(texts_of(&a).contains(&want), "{want:?} not in {:?}", texts_of(&a));
+    }
+    // The largest fence the board holds, abandoned after half of it: the old one stays,
+    // also when the store would have to make room.
+    let v = |seq| {
+        list_item(
+            FENCE,
+            seq,
+            cmd::NAV_FENCE_POLYGON_VERTEX_INCLUSION,
+            12.0,
+            473_900_000 + seq as i32,
+            0.0,
+        )
+    };
+    let big: Vec<_> = (0..12).map(v).collect();
+    assert_eq!(upload_list(&mut st, &big).0, vec![mr::ACCEPTED]);
+    let other: Vec<_> = (0..12).map(|seq| MISSION_ITEM_INT_DATA { y: 1, ..v(seq) }).collect();
+    st.send(mission_count(12, FENCE));
+    for seq in 0..6 {
+        let a = st.answers(20);
+        assert_eq!(requested(&a), vec![seq]);
+        st.send(MavMessage::MISSION_ITEM_INT(other[seq as usize].clone()));
+    }
+    let a = st.answers(9000);
+    assert_eq!(mission_acks(&a), vec![mr::OPERATION_CANCELLED]);
+    assert_eq!(payloads!(a, MavMessage::MISSION_ACK)[0].mission_type, FENCE);
+    st.target.host.reload();
+    let got = download_list(&mut st, FENCE);
+    assert_eq!(got.len(), 12, "the old fence survives the abandoned upload and a restart");
+    assert!(got.iter().zip(&big).all(|(a, b)| same_list_item(a, b)));
+}
+
+#[test]
+fn clear_one_list_or_all() {
+    let mut st = station();
+    assert_eq!(upload(&mut st, &mission(3)), vec![mr::ACCEPTED]);
+    assert_eq!(upload_list(&mut st, &fence_list()).0, vec![mr::ACCEPTED]);
+    assert_eq!(upload_list(&mut st, &rally_list(2)).0, vec![mr::ACCEPTED]);
+    let clear = |mission_type| {
+        MavMessage::MISSION_CLEAR_ALL(MISSION_CLEAR_ALL_DATA {
+            target_system: 1,
+            target_component: 1,
+            mission_type,
+        })
+    };
+    st.send(clear(RALLY));
+    let a = payloads!(st.answers(20), MavMessage::MISSION_ACK);
+    assert_eq!((a[0].mavtype, a[0].mission_type), (mr::ACCEPTED, RALLY));
+    assert_eq!(download_list(&mut st, RALLY).len(), 0);
+    assert_eq!(download_list(&mut st, FENCE).len(), 6);
+    assert_eq!(download(&mut st).len(), 3);
+    // An empty upload (count 0) clears the fence too.
+    st.send(mission_count(0, FENCE));
+    assert_eq!(mission_acks(&st.answers(20)), vec![mr::ACCEPTED]);
+    assert_eq!(download_list(&mut st, FENCE).len(), 0);
+    assert_eq!(upload_list(&mut st, &fence_list()).0, vec![mr::ACCEPTED]);
+    st.send(clear(255));
+    let a = payloads!(st.answers(20), MavMessage::MISSION_ACK);
+    assert_eq!(a.len(), 1);
+    assert_eq!((a[0].mavtype, a[0].mission_type), (mr::ACCEPTED, 255));
+    assert_eq!(download_list(&mut st, FENCE).len(), 0);
+    assert_eq!(download(&mut st).len(), 1, "only home is left");
+    // An upload of type ALL is refused.
+    st.send(mission_count(2, 255));
+    assert_eq!(mission_acks(&st.answers(20)), vec![mr::UNSUPPORTED]);
 }

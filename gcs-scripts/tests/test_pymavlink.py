@@ -1,7 +1,6 @@
 """pymavlink against the real SITL: connect, parameters (list, set, persist over a restart),
 mission upload/download, arm, VTOL take-off to 20 m, hold, land, disarm."""
 
-import math
 import time
 
 import pytest
@@ -98,7 +97,7 @@ def test_arm_vtol_takeoff_hold_land_disarm(sitl):
     m = connect(sitl)
     gcslib.set_mode(m, "GUIDED")
     gcslib.arm(m)
-    r = gcslib.command(m, mavlink.MAV_CMD_NAV_VTOL_TAKEOFF, [0, 0, 0, math.nan, math.nan, math.nan, 20])
+    r = gcslib.vtol_takeoff(m, 20)
     assert r == mavlink.MAV_RESULT_ACCEPTED
     gcslib.wait_msg(m, "GLOBAL_POSITION_INT", 120, cond=lambda g: g.relative_alt > 19_000)
     start = gcslib.wait_msg(m, "GLOBAL_POSITION_INT", 5)

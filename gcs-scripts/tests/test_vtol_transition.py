@@ -3,7 +3,6 @@ arm, VTOL take-off, MAV_CMD_DO_VTOL_TRANSITION to fixed-wing (EXTENDED_SYS_STATE
 TRANSITION_TO_FW, then FW, at an airspeed above the stall), back to multicopter (TRANSITION_TO_MC,
 MC, braked to a hover), land and disarm."""
 
-import math
 
 import pytest
 
@@ -50,7 +49,7 @@ def test_forward_and_back_transition_then_land(sitl_factory):
     assert transition(m, FW) == mavlink.MAV_RESULT_DENIED
     gcslib.set_mode(m, "GUIDED")
     gcslib.arm(m)
-    r = gcslib.command(m, mavlink.MAV_CMD_NAV_VTOL_TAKEOFF, [0, 0, 0, math.nan, math.nan, math.nan, 30])
+    r = gcslib.vtol_takeoff(m, 30)
     assert r == mavlink.MAV_RESULT_ACCEPTED
     gcslib.wait_msg(m, "EXTENDED_SYS_STATE", 60,
                     cond=lambda e: e.landed_state == mavlink.MAV_LANDED_STATE_IN_AIR)

@@ -14,6 +14,8 @@ pub struct Battery {
     /// Remaining charge, 0..1.
     charge: f64,
     current_a: f64,
+    /// Energy delivered at the terminals since the start (J).
+    energy_used_j: f64,
 }
 
 impl Battery {
@@ -22,6 +24,7 @@ impl Battery {
             params: params.clone(),
             charge: params.initial_charge.clamp(0.0, 1.0),
             current_a: 0.0,
+            energy_used_j: 0.0,
         }
     }
 
@@ -46,6 +49,7 @@ impl Battery {
     /// Draw `current_a` for `dt_s`; the charge never goes below zero.
     pub fn draw(&mut self, current_a: f64, dt_s: f64) {
         self.current_a = current_a.max(0.0);
+        self.energy_used_j += self.voltage_v() * self.current_a * dt_s;
         let capacity_as = self.params.capacity_mah * 3.6;
         self.charge = (self.charge - self.current_a * dt_s / capacity_as).max(0.0);
     }
@@ -56,6 +60,12 @@ impl Battery {
 
     pub fn current_a(&self) -> f64 {
         self.current_a
+    }
+
+    /// Energy delivered at the terminals so far (Wh): the terminal voltage under each draw
+    /// times its current, summed over the draws.
+    pub fn energy_used_wh(&self) -> f64 {
+        self.energy_used_j / 3600.0
     }
 }
 
@@ -75,5 +85,10 @@ mod tests {
         }
         assert!((b.remaining() - (1.0 - 50.0 * 60.0 / 18000.0)).abs() < 1e-9);
         assert!((b.open_circuit_v() - b.voltage_v() - 1.0).abs() < 1e-9);
+        // 50 A for 60 s at the sagged terminal voltage: 15.8 V at the first draw, lower by the
+        // open-circuit drop over 1/6 of the charge on the plateau (4 x 0.5 V x (1/6) / 0.85 =
+        // 0.392 V) at the last; the energy lies between those two voltages times 50 A x 60 s.
+        let e = b.energy_used_wh();
+        assert!(e < 50.0 * 15.8 / 60.0 && e > 50.0 * (15.8 - 0.392) / 60.0, "{e}");
     }
 }

@@ -478,6 +478,11 @@ impl Simulation {
         self.bad_controls
     }
 
+    /// Energy drawn from the battery since the start (Wh, at its terminals).
+    pub fn energy_used_wh(&self) -> f64 {
+        self.battery.energy_used_wh()
+    }
+
     pub fn airframe(&self) -> &Airframe {
         &self.airframe
     }

@@ -1,14 +1,21 @@
 //! Scenarios and figures of merit: the autopilot core flying the plant library through the
 //! test kit's harness (`pacflyer_testkit::harness`).
 //!
+//! - [`campaign`], [`campaign_report`], [`slurm`]: Monte Carlo campaigns over scenarios and
+//!   axes, on all cores or as a Slurm job array, and their merged report.
 //! - [`metrics`]: estimator error against truth, peaks and recovery times.
 //! - [`report`]: figures of merit and the runner's one-line JSON.
 //! - [`scenarios`]: hover-attitude, hover-position, hover-takeoff-land, mixer-error.
 //! - [`scenarios_cruise`]: cruise and transition flights (thesis figs. 4.6-4.8, 5.4, 5.5).
 //! - [`scenarios_vtol`]: whole VTOL flights (take-off to landing, failsafes, AUTO).
+//! - [`scenarios_fence`]: geofence breaches in hover and cruise.
 
+pub mod campaign;
+pub mod campaign_report;
 pub mod metrics;
 pub mod report;
 pub mod scenarios;
 pub mod scenarios_cruise;
+pub mod scenarios_fence;
 pub mod scenarios_vtol;
+pub mod slurm;

@@ -35,6 +35,16 @@ impl Report {
         }
     }
 
+    /// Record `value` and check it against a lower bound.
+    pub fn at_least(&mut self, name: &str, value: f64, limit: f64) {
+        self.set(name, value);
+        // NaN fails too.
+        if value.is_nan() || value < limit {
+            self.pass = false;
+            self.failures.push(format!("{name} = {value:.3} < {limit}"));
+        }
+    }
+
     /// A condition that must hold.
     pub fn require(&mut self, what: &str, ok: bool) {
         if !ok {

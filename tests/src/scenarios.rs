@@ -31,6 +31,15 @@ pub struct Options {
     pub judge_truth: bool,
 }
 
+/// Every scenario [`run`] knows, in the runner's listing order.
+pub fn all_names() -> Vec<&'static str> {
+    let mut v: Vec<&str> = NAMES.to_vec();
+    v.extend(crate::scenarios_cruise::NAMES);
+    v.extend(crate::scenarios_vtol::NAMES);
+    v.extend(crate::scenarios_fence::NAMES);
+    v
+}
+
 pub fn run(name: &str, opts: &Options) -> Option<Report> {
     Some(match name {
         "hover-attitude" => hover_attitude(opts),
@@ -41,6 +50,7 @@ pub fn run(name: &str, opts: &Options) -> Option<Report> {
         _ => {
             return crate::scenarios_cruise::run(name, opts.seed)
                 .or_else(|| crate::scenarios_vtol::run(name, opts.seed))
+                .or_else(|| crate::scenarios_fence::run(name, opts.seed))
         }
     })
 }
@@ -215,6 +225,9 @@ pub fn hover_attitude(opts: &Options) -> Report {
     });
     r.at_most("peak_roll_deg", peak(&roll, ROLL_PULSE.0, PITCH_PULSE.0), 15.0);
     r.at_most("peak_pitch_deg", peak(&pitch, PITCH_PULSE.0, 25.0), 15.0);
+    // Both pulses' worst tilt in one figure (a campaign's attitude error).
+    let peak_roll = r.get("peak_roll_deg").unwrap_or(f64::NAN);
+    r.set("peak_attitude_deg", peak_roll.max(r.get("peak_pitch_deg").unwrap_or(f64::NAN)));
     r.at_most("recovery_roll_s", recovery_time(&roll, ROLL_PULSE.1, PITCH_PULSE.0, 2.0), 2.0);
     r.at_most("recovery_pitch_s", recovery_time(&pitch, PITCH_PULSE.1, 25.0, 2.0), 2.0);
     r.set("alt_change_m", (h.truth().position_ned_m[2] + 200.0).abs());
@@ -244,9 +257,14 @@ pub fn hover_position(opts: &Options) -> Report {
     let mut err = Vec::new();
     let mut dev = Vec::new();
     let mut hold_truth: Option<Vec3> = None;
+    let mut peak_att_deg = 0.0f64;
     let verbose = opts.verbose;
     h.run_for(29.0, |h| {
         let s = h.time_s();
+        if s >= ROLL_PULSE.0 {
+            let e = h.truth().euler_rad;
+            peak_att_deg = peak_att_deg.max(e[0].abs().max(e[1].abs()).to_degrees());
+        }
         let nav = h.core.vehicle().status().nav;
         err.push((s, (nav.wp_dist_m as f64).hypot(nav.alt_error_m as f64)));
         let tp = truth_pos(&h.truth());
@@ -264,6 +282,7 @@ pub fn hover_position(opts: &Options) -> Report {
     let rec2 = recovery_time(&err, PITCH_PULSE.1, 30.0, 0.5);
     r.at_most("recovery_s", rec1.max(rec2), 6.0);
     r.set("peak_pos_dev_truth_m", peak(&dev, ROLL_PULSE.0, 30.0));
+    r.set("peak_attitude_deg", peak_att_deg);
     r.require(
         "still armed and in QLOITER",
         h.core.vehicle().armed() && h.core.vehicle().mode() == FlightMode::QLoiter,
@@ -315,7 +334,7 @@ pub fn qloiter_release(opts: &Options) -> Report {
         back_m = back_m.max(far_m - along);
     });
     let a_max = h.core.params().get(ParamId::Q_LOIT_ACC_MAX) as f64;
-    at_least(&mut r, "release_speed_m_s", speed0, 4.0);
+    r.at_least("release_speed_m_s", speed0, 4.0);
     r.set("stop_s", t_stop);
     // Braking at Q_LOIT_ACC_MAX would take v^2 / (2 a); the ramp brakes at 0.8 of it
     // (BRAKE_ACC_SHARE in autopilot/src/flight/hover.rs) and the loops lag it by about 0.5 s.
@@ -339,12 +358,6 @@ pub fn qloiter_release(opts: &Options) -> Report {
         h.core.vehicle().armed() && h.core.vehicle().mode() == FlightMode::QLoiter,
     );
     r
-}
-
-/// A lower bound as a figure of merit.
-fn at_least(r: &mut Report, name: &str, value: f64, limit: f64) {
-    r.set(name, value);
-    r.require(&format!("{name} >= {limit:.2}"), value >= limit);
 }
 
 /// hover-takeoff-land: on the ground, no RC (ground-station style): wait for the pre-arm

@@ -27,10 +27,15 @@ use pacflyer_autopilot::sensors::{AirspeedSample, RcInput};
 use pacflyer_plant::{Disturbance, InitialState, SimConfig};
 use pacflyer_testkit::harness::{rc_input, GcsLink, Harness};
 
-pub const NAMES: [&str; 5] = [
+pub const NAMES: [&str; 10] = [
     "cruise-open-loop",
     "cruise-attitude",
     "cruise-bearing",
+    "cruise-assist",
+    "cruise-loiter",
+    "cruise-fbwb",
+    "cruise-course",
+    "cruise-circle",
     "transition-forward",
     "transition-back",
 ];
@@ -51,6 +56,11 @@ pub fn run(name: &str, seed: Option<u64>) -> Option<Report> {
         "cruise-open-loop" => cruise_open_loop(seed),
         "cruise-attitude" => cruise_attitude(seed),
         "cruise-bearing" => cruise_bearing(seed),
+        "cruise-assist" => cruise_assist(seed),
+        "cruise-loiter" => cruise_loiter(seed),
+        "cruise-fbwb" => cruise_fbwb(seed),
+        "cruise-course" => cruise_course(seed),
+        "cruise-circle" => cruise_circle(seed),
         "transition-forward" => transition_forward(seed),
         "transition-back" => transition_back(seed),
         _ => return None,
@@ -479,6 +489,359 @@ pub fn cruise_bearing(seed: u64) -> Report {
     r
 }
 
+/// Seconds LOITER gets to fly out from its centre onto the circle before the measurement
+/// (about a quarter turn to leave the centre and half a turn to settle at 18 m/s).
+const LOITER_JOIN_S: f64 = 30.0;
+/// Seconds of LOITER measured on the circle (about three turns of 60 m at 18 m/s).
+const LOITER_MEASURE_S: f64 = 60.0;
+
+/// cruise-loiter: GUIDED at 200 m on bearing 0 deg, then LOITER (ArduPlane's mode 12): the
+/// aircraft circles the point where the mode was entered at WP_LOITER_RAD, at the height it
+/// had. Judged on the truth about the truth's entry point: the radius error on the circle
+/// (after [`LOITER_JOIN_S`]), the height against the entry height, the turns flown.
+pub fn cruise_loiter(seed: u64) -> Report {
+    let mut r = Report::new("cruise-loiter");
+    let cfg = cruise_config(seed, 200.0, 0.0, vec![]);
+    let Some((mut f, mut est, _)) = start_cruise(&mut r, cfg, 200.0, None) else {
+        return r;
+    };
+    guided_leg(&mut r, &mut f, &mut est, 0.0, 200.0);
+    let entry = f.h.truth().position_ned_m;
+    let alt0 = f.alt_m();
+    r.require("LOITER accepted", f.mode(FlightMode::Loiter));
+    let radius = f.h.core.params().get(P::WP_LOITER_RAD) as f64;
+    let t0 = f.h.time_s();
+    let (mut rad_err, mut alt_err) = (Vec::new(), Vec::new());
+    let mut min_airspeed = f64::MAX;
+    let (mut swept, mut last_theta): (f64, Option<f64>) = (0.0, None);
+    f.fly(LOITER_JOIN_S + LOITER_MEASURE_S, |f| {
+        let t = f.h.truth();
+        let (n, e) = (t.position_ned_m[0] - entry[0], t.position_ned_m[1] - entry[1]);
+        min_airspeed = min_airspeed.min(t.airspeed_m_s);
+        alt_err.push(f.alt_m() - alt0);
+        est.sample(&f.h);
+        if f.h.time_s() < t0 + LOITER_JOIN_S {
+            return;
+        }
+        rad_err.push(n.hypot(e) - radius);
+        let theta = e.atan2(n);
+        if let Some(last) = last_theta {
+            swept += wrap_deg(deg(theta - last));
+        }
+        last_theta = Some(theta);
+    });
+    let rms = |v: &[f64]| (v.iter().map(|x| x * x).sum::<f64>() / v.len().max(1) as f64).sqrt();
+    let max_abs = |v: &[f64]| v.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    r.require("still LOITER", f.h.core.vehicle().mode() == FlightMode::Loiter);
+    r.at_most("radius_err_rms_m", rms(&rad_err), LOITER_RADIUS_RMS_M);
+    r.at_most("radius_err_max_m", max_abs(&rad_err), LOITER_RADIUS_MAX_M);
+    r.set("radius_err_mean_m", rad_err.iter().sum::<f64>() / rad_err.len().max(1) as f64);
+    r.at_most("alt_err_max_m", max_abs(&alt_err), LOITER_ALT_MAX_M);
+    r.set("alt_err_rms_m", rms(&alt_err));
+    // Clockwise (WP_LOITER_RAD positive, as ArduPlane) and at least two full turns.
+    r.at_least("turns_clockwise", swept / 360.0, 2.0);
+    r.set("min_airspeed_m_s", min_airspeed);
+    r.require("no stall", min_airspeed > STALL_M_S);
+    finish_estimator(&mut r, &est);
+    r
+}
+
+/// cruise-loiter's bounds: RMS and largest radius error on the circle, and the largest height
+/// error against the entry height, m (see docs/scenarios.md).
+const LOITER_RADIUS_RMS_M: f64 = 5.0;
+const LOITER_RADIUS_MAX_M: f64 = 10.0;
+const LOITER_ALT_MAX_M: f64 = 3.0;
+
+/// cruise-fbwb: FBWB (ArduPlane's mode 6) from cruise at 200 m, roll stick centred, throttle stick
+/// at its middle: sticks centred for 10 s (the entry) and 15 s more (height held), the pitch stick
+/// full back for 25 s (FBWB_CLIMB_RATE up), full forward for 25 s (down), centred for 25 s (the
+/// height where it was released held). Judged on the truth: the climb rate over the last 15 s of
+/// each stick phase, the height against the height at each release.
+pub fn cruise_fbwb(seed: u64) -> Report {
+    let mut r = Report::new("cruise-fbwb");
+    let cfg = cruise_config(seed, 200.0, 0.0, vec![]);
+    let Some((mut f, mut est, _)) = start_cruise(&mut r, cfg, 200.0, None) else {
+        return r;
+    };
+    f.fly(4.0, |f| est.sample(&f.h));
+    let stick = |pitch_us: u16| rc_input(1500, pitch_us, 1500, 1500);
+    f.h.rc = Some(stick(1500));
+    f.fly(0.1, |_| {});
+    r.require("FBWB accepted", f.mode(FlightMode::Fbwb));
+    let rate = f.h.core.params().get(P::FBWB_CLIMB_RATE) as f64;
+    let v_mid = {
+        let p = f.h.core.params();
+        0.5 * (p.get(P::AIRSPEED_MIN) + p.get(P::AIRSPEED_MAX)) as f64
+    };
+    let mut min_airspeed = f64::MAX;
+    // One phase: `secs` with the pitch stick at `pitch_us`; the mean climb rate (truth) over
+    // its last 15 s, the largest height change from its start after `settle_s`, and the mean
+    // airspeed (truth, EAS at this height is within 3 % of it) over the last 15 s.
+    let mut phase = |f: &mut Flight, pitch_us: u16, secs: f64, settle_s: f64| {
+        f.h.rc = Some(stick(pitch_us));
+        let (t0, alt0) = (f.h.time_s(), f.alt_m());
+        let (mut climbs, mut speeds, mut dev) = (Vec::new(), Vec::new(), 0.0f64);
+        f.fly(secs, |f| {
+            let t = f.h.truth();
+            min_airspeed = min_airspeed.min(t.airspeed_m_s);
+            est.sample(&f.h);
+            let el = f.h.time_s() - t0;
+            if el >= secs - 15.0 {
+                climbs.push(-t.velocity_ned_m_s[2]);
+                speeds.push(t.airspeed_m_s);
+            }
+            if el >= settle_s {
+                dev = dev.max((f.alt_m() - alt0).abs());
+            }
+        });
+        let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len().max(1) as f64;
+        (mean(&climbs), dev, mean(&speeds))
+    };
+    // The entry: from MANUAL's 20 m/s to the stick's 18.25 m/s; the navigator has no energy
+    // control, so the speed lost goes into height first (about 3.4 m). Reported, then held.
+    let (_, entry_dev, _) = phase(&mut f, 1500, 10.0, 0.0);
+    r.set("entry_alt_change_m", entry_dev);
+    let (_, hold0, v_hold) = phase(&mut f, 1500, 15.0, 0.0);
+    r.at_most("centred_alt_dev_m", hold0, FBWB_HOLD_M);
+    r.set("centred_airspeed_m_s", v_hold);
+    r.at_most("airspeed_err_m_s", (v_hold - v_mid).abs(), FBWB_AIRSPEED_M_S);
+    let (up, _, _) = phase(&mut f, 2000, 25.0, f64::INFINITY);
+    r.at_most("climb_rate_err_m_s", (up - rate).abs(), FBWB_RATE_M_S);
+    r.set("climb_rate_m_s", up);
+    let (down, _, _) = phase(&mut f, 1000, 25.0, f64::INFINITY);
+    r.at_most("sink_rate_err_m_s", (down + rate).abs(), FBWB_RATE_M_S);
+    r.set("sink_rate_m_s", down);
+    // After the release: the overshoot of the 2 m/s descent settles, then the height holds.
+    r.set("release_alt_m", f.alt_m());
+    let (_, hold, _) = phase(&mut f, 1500, 25.0, 10.0);
+    r.at_most("released_alt_dev_after_10s_m", hold, FBWB_HOLD_M);
+    r.set("min_airspeed_m_s", min_airspeed);
+    r.require("no stall", min_airspeed > STALL_M_S);
+    r.require("still FBWB", f.h.core.vehicle().mode() == FlightMode::Fbwb);
+    finish_estimator(&mut r, &est);
+    r
+}
+
+/// cruise-course: CRUISE (ArduPlane's mode 7) from cruise at 200 m, sticks centred, throttle
+/// at its middle: 20 s on the entry course, then the roll stick at 1750 us for 6 s (a turn
+/// right) and released: the ground course at the release is held. Judged on the truth's
+/// course (from its ground velocity) against the course when the stick was released, from
+/// [`COURSE_SETTLE_S`] after it; the height against the entry height.
+pub fn cruise_course(seed: u64) -> Report {
+    let mut r = Report::new("cruise-course");
+    let cfg = cruise_config(seed, 200.0, 0.0, vec![]);
+    let Some((mut f, mut est, _)) = start_cruise(&mut r, cfg, 200.0, None) else {
+        return r;
+    };
+    f.fly(4.0, |f| est.sample(&f.h));
+    f.h.rc = Some(rc_input(1500, 1500, 1500, 1500));
+    f.fly(0.1, |_| {});
+    r.require("CRUISE accepted", f.mode(FlightMode::Cruise));
+    let course = |f: &Flight| {
+        let v = f.h.truth().velocity_ned_m_s;
+        deg(v[1].atan2(v[0]))
+    };
+    let alt0 = f.alt_m();
+    let c_entry = course(&f);
+    let (mut entry_dev, mut alt_dev, mut min_airspeed) = (0.0f64, 0.0f64, f64::MAX);
+    f.fly(20.0, |f| {
+        entry_dev = entry_dev.max(wrap_deg(course(f) - c_entry).abs());
+        alt_dev = alt_dev.max((f.alt_m() - alt0).abs());
+        est.sample(&f.h);
+    });
+    r.at_most("entry_course_dev_deg", entry_dev, COURSE_HOLD_DEG);
+    f.h.rc = Some(rc_input(1750, 1500, 1500, 1500));
+    f.fly(6.0, |f| est.sample(&f.h));
+    f.h.rc = Some(rc_input(1500, 1500, 1500, 1500));
+    let c_release = course(&f);
+    r.at_least("turn_deg", wrap_deg(c_release - c_entry), 30.0);
+    let t0 = f.h.time_s();
+    let (mut dev, mut over) = (0.0f64, 0.0f64);
+    let mut last = 0.0;
+    f.fly(40.0, |f| {
+        let t = f.h.truth();
+        min_airspeed = min_airspeed.min(t.airspeed_m_s);
+        let d = wrap_deg(course(f) - c_release);
+        over = over.max(d);
+        if f.h.time_s() - t0 >= COURSE_SETTLE_S {
+            dev = dev.max(d.abs());
+        }
+        last = d;
+        alt_dev = alt_dev.max((f.alt_m() - alt0).abs());
+        est.sample(&f.h);
+    });
+    r.at_most("course_dev_deg", dev, COURSE_HOLD_DEG);
+    r.set("course_overshoot_deg", over);
+    r.set("final_course_err_deg", last);
+    r.at_most("alt_dev_m", alt_dev, COURSE_ALT_M);
+    r.set("min_airspeed_m_s", min_airspeed);
+    r.require("no stall", min_airspeed > STALL_M_S);
+    r.require("still CRUISE", f.h.core.vehicle().mode() == FlightMode::Cruise);
+    finish_estimator(&mut r, &est);
+    r
+}
+
+/// cruise-circle: CIRCLE (ArduPlane's mode 1) from GUIDED on 0 deg at 200 m: a constant right bank
+/// of ROLL_LIMIT_DEG / 3 at the entry height. Judged on the truth from [`CIRCLE_SETTLE_S`] after
+/// the entry for [`CIRCLE_MEASURE_S`]: the bank's mean against the target and its largest
+/// deviation, the height against the entry height, the turns flown.
+pub fn cruise_circle(seed: u64) -> Report {
+    let mut r = Report::new("cruise-circle");
+    let cfg = cruise_config(seed, 200.0, 0.0, vec![]);
+    let Some((mut f, mut est, _)) = start_cruise(&mut r, cfg, 200.0, None) else {
+        return r;
+    };
+    guided_leg(&mut r, &mut f, &mut est, 0.0, 200.0);
+    let alt0 = f.alt_m();
+    r.require("CIRCLE accepted", f.mode(FlightMode::Circle));
+    let bank = f.h.core.params().get(P::ROLL_LIMIT_DEG) as f64 / 3.0;
+    let t0 = f.h.time_s();
+    let (mut rolls, mut alt_dev, mut min_airspeed) = (Vec::new(), 0.0f64, f64::MAX);
+    let mut est_rolls = Vec::new();
+    let (mut swept, mut last_hdg): (f64, Option<f64>) = (0.0, None);
+    f.fly(CIRCLE_SETTLE_S + CIRCLE_MEASURE_S, |f| {
+        let t = f.h.truth();
+        min_airspeed = min_airspeed.min(t.airspeed_m_s);
+        alt_dev = alt_dev.max((f.alt_m() - alt0).abs());
+        est.sample(&f.h);
+        if f.h.time_s() - t0 < CIRCLE_SETTLE_S {
+            return;
+        }
+        rolls.push(deg(t.euler_rad[0]));
+        est_rolls.push(deg(f.h.estimate().euler_rad.x as f64));
+        let hdg = deg(t.velocity_ned_m_s[1].atan2(t.velocity_ned_m_s[0]));
+        if let Some(l) = last_hdg {
+            swept += wrap_deg(hdg - l);
+        }
+        last_hdg = Some(hdg);
+    });
+    let mean = rolls.iter().sum::<f64>() / rolls.len().max(1) as f64;
+    let dev = rolls.iter().fold(0.0f64, |m, x| m.max((x - mean).abs()));
+    r.at_most("bank_mean_err_deg", (mean - bank).abs(), CIRCLE_BANK_MEAN_DEG);
+    r.set("bank_mean_deg", mean);
+    // What the core flew: its own roll estimate (the truth's offset from it is the attitude
+    // estimate's error in the steady turn).
+    let est_mean = est_rolls.iter().sum::<f64>() / est_rolls.len().max(1) as f64;
+    r.at_most("bank_mean_est_err_deg", (est_mean - bank).abs(), CIRCLE_BANK_EST_DEG);
+    r.at_most("bank_dev_max_deg", dev, CIRCLE_BANK_DEV_DEG);
+    r.at_most("alt_dev_m", alt_dev, CIRCLE_ALT_M);
+    r.at_least("turns_clockwise", swept / 360.0, 1.0);
+    r.set("min_airspeed_m_s", min_airspeed);
+    r.require("no stall", min_airspeed > STALL_M_S);
+    r.require("still CIRCLE", f.h.core.vehicle().mode() == FlightMode::Circle);
+    finish_estimator(&mut r, &est);
+    r
+}
+
+/// cruise-circle's bounds: the seconds the bank has to settle after the entry and the seconds
+/// measured (a 10 deg turn at 18.5 m/s takes about 67 s); the mean bank (truth, and the
+/// core's estimate) against ROLL_LIMIT_DEG / 3 and the largest deviation from that mean, deg;
+/// the height, m.
+const CIRCLE_SETTLE_S: f64 = 10.0;
+const CIRCLE_MEASURE_S: f64 = 80.0;
+const CIRCLE_BANK_MEAN_DEG: f64 = 1.5;
+const CIRCLE_BANK_EST_DEG: f64 = 0.5;
+const CIRCLE_BANK_DEV_DEG: f64 = 2.0;
+const CIRCLE_ALT_M: f64 = 3.0;
+
+/// cruise-course's bounds: the largest course error once settled, deg; the seconds after the
+/// release it has to settle (the aircraft is still banked at the release); the height, m.
+const COURSE_HOLD_DEG: f64 = 3.0;
+const COURSE_SETTLE_S: f64 = 10.0;
+const COURSE_ALT_M: f64 = 5.0;
+
+/// cruise-fbwb's bounds: the mean climb/sink rate against FBWB_CLIMB_RATE, m/s; the height
+/// held with the stick centred, m; the airspeed against the throttle stick's, m/s.
+const FBWB_RATE_M_S: f64 = 0.3;
+const FBWB_HOLD_M: f64 = 2.0;
+const FBWB_AIRSPEED_M_S: f64 = 1.0;
+
+/// The plant wing's stall angle (plant/airframes/pacflyer.toml `alpha_stall_deg`; the CL peak
+/// is near 10.7 deg), deg.
+const WING_STALL_DEG: f64 = 13.0;
+
+/// What one glide towards the stall showed.
+struct Glide {
+    assist_at_s: Option<f64>,
+    min_airspeed_m_s: f64,
+    max_alpha_deg: f64,
+    alt_loss_m: f64,
+    back_in_fw: bool,
+}
+
+/// FBWA at the trim, then the throttle cut and the stick held at 0.7 nose up (about 16 deg of
+/// pitch) for 40 s, with Q-assist on (the defaults) or off (Q_ASSIST_SPEED -1).
+fn glide_towards_stall(r: &mut Report, seed: u64, assist: bool) -> Option<Glide> {
+    let cfg = cruise_config(seed, 200.0, 0.0, vec![]);
+    let (mut f, mut est, _) = start_cruise(r, cfg, 200.0, None)?;
+    if !f.mode(FlightMode::Fbwa) {
+        r.require("FBWA", false);
+        return None;
+    }
+    if !assist {
+        f.h.core.params_mut().set(P::Q_ASSIST_SPEED, -1.0).expect("in range");
+    }
+    f.gcs = Some(GcsLink::new());
+    let alt0 = f.alt_m();
+    let t0 = f.h.time_s();
+    f.h.rc = Some(rc_input(1500, 1850, 1000, 1500));
+    let mut g = Glide {
+        assist_at_s: None,
+        min_airspeed_m_s: f64::INFINITY,
+        max_alpha_deg: f64::NEG_INFINITY,
+        alt_loss_m: 0.0,
+        back_in_fw: false,
+    };
+    let mut left_fw = false;
+    f.fly(40.0, |f| {
+        let t = f.h.truth();
+        g.min_airspeed_m_s = g.min_airspeed_m_s.min(t.airspeed_m_s);
+        g.alt_loss_m = g.alt_loss_m.max(alt0 - f.alt_m());
+        // The wing's angle of attack while it flies on it (the rotors tilted less than
+        // half-way up: before assistance, and again after it).
+        if t.front_tilt_rad > 45f64.to_radians() {
+            g.max_alpha_deg = g.max_alpha_deg.max(deg(t.alpha_rad));
+        }
+        let st = f.h.core.vehicle().vtol_state();
+        left_fw |= st != VtolState::Fw;
+        g.back_in_fw |= left_fw && st == VtolState::Fw;
+        est.sample(&f.h);
+    });
+    g.assist_at_s = f
+        .gcs
+        .as_ref()
+        .and_then(|gl| gl.texts.iter().find(|t| t.1 == "Assist: airspeed low"))
+        .map(|t| t.0 - t0);
+    Some(g)
+}
+
+/// cruise-assist (ArduPlane Q_ASSIST_SPEED): in FBWA the pilot cuts the throttle and holds the
+/// nose up, so the airspeed bleeds off. With assistance the rotors tilt up before the wing
+/// stalls, hold the height and bring the airspeed back, and the flight returns to FW; the same
+/// glide without assistance (Q_ASSIST_SPEED -1) stalls, reported beside it.
+pub fn cruise_assist(seed: u64) -> Report {
+    let mut r = Report::new("cruise-assist");
+    let Some(on) = glide_towards_stall(&mut r, seed, true) else {
+        return r;
+    };
+    let Some(off) = glide_towards_stall(&mut r, seed, false) else {
+        return r;
+    };
+    r.require("assistance started", on.assist_at_s.is_some());
+    r.set("assist_at_s", on.assist_at_s.unwrap_or(f64::NAN));
+    // True airspeed: the zoom and the glide fly below the 1 g stall speed without stalling
+    // (the wing carries less than the weight), so the angle of attack is the stall figure.
+    r.set("min_airspeed_m_s", on.min_airspeed_m_s);
+    r.at_most("max_wing_alpha_deg", on.max_alpha_deg, WING_STALL_DEG);
+    // Assumed target: the 5 m band docs/scenarios.md gives a back transition.
+    r.at_most("alt_loss_m", on.alt_loss_m, 5.0);
+    r.require("back in FW after the airspeed came back", on.back_in_fw);
+    r.set("unassisted_min_airspeed_m_s", off.min_airspeed_m_s);
+    r.set("unassisted_max_wing_alpha_deg", off.max_alpha_deg);
+    r.set("unassisted_alt_loss_m", off.alt_loss_m);
+    r
+}
+
 /// transition-forward (fig. 5.4): QHOVER at 200 m (8 s), then DO_VTOL_TRANSITION to FW in
 /// GUIDED towards a point far ahead at the same height; duration to "Transition done",
 /// altitude band, airspeed margin over the stall once the hover controller is off.
@@ -561,8 +924,9 @@ pub fn transition_forward(seed: u64) -> Report {
 }
 
 /// transition-back (fig. 5.5): level cruise at 20 m/s in GUIDED (bearing 0 deg, 200 m), then
-/// DO_VTOL_TRANSITION to MC: the hover controller brakes to a stop where it is; time to
-/// < 1 m/s ground speed, altitude band, peak attitude.
+/// DO_VTOL_TRANSITION to MC: the hover controller brakes to a stop where it is; time to < 1 m/s
+/// ground speed, altitude within 3 m and true pitch within 25 deg (the transition envelope of
+/// docs/scenarios.md).
 pub fn transition_back(seed: u64) -> Report {
     let mut r = Report::new("transition-back");
     let cfg = cruise_config(seed, 200.0, 0.0, vec![]);
@@ -593,15 +957,16 @@ pub fn transition_back(seed: u64) -> Report {
         peak_pitch = peak_pitch.max(deg(t.euler_rad[1]).abs());
         est.sample(&f.h);
     });
+    // The thesis's figure 5.5 stops within its 30 s plot; the envelope's target is 12 s from
+    // 18 m/s (tests/tests/cruise.rs `transition_back_stops_within_12_s`, ignored until met:
+    // above the stall speed only the wing's drag brakes, autopilot/OPEN-WORK.md).
     r.at_most("time_to_1m_s_s", slow_at.map_or(f64::INFINITY, |t| t - t0), 15.0);
-    r.at_most("alt_change_m", alt_dev, 5.0);
+    r.at_most("alt_change_m", alt_dev, 3.0);
     r.set("peak_roll_deg", peak_roll);
-    r.set("peak_pitch_deg", peak_pitch);
+    r.at_most("peak_pitch_deg", peak_pitch, 25.0);
+    r.set("start_speed_m_s", speed.first().map_or(f64::NAN, |s| s.1));
     r.set("final_speed_m_s", speed.last().map_or(f64::NAN, |s| s.1));
-    r.require(
-        "stays controlled (roll < 30 deg, pitch < 45 deg)",
-        peak_roll < 30.0 && peak_pitch < 45.0,
-    );
+    r.require("stays level (roll < 30 deg)", peak_roll < 30.0);
     r.require("back in MC", f.h.core.vehicle().vtol_state() == VtolState::Mc);
     finish_estimator(&mut r, &est);
     r

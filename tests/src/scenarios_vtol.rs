@@ -25,15 +25,17 @@
 //!   texts as the ground station sees them.
 
 use crate::report::Report;
-use pacflyer_autopilot::autopilot::{Autopilot, MISSION_OFFSET};
+use pacflyer_autopilot::actuators::{FRONT_RIGHT_MOTOR, REAR_MOTOR};
+use pacflyer_autopilot::autopilot::{region, Autopilot};
 use pacflyer_autopilot::flight::{CommandError, Goto, LandedState, VtolState};
+use pacflyer_autopilot::mission::store::ListKind;
 use pacflyer_autopilot::mission::{MissionItem, MissionStore};
 use pacflyer_autopilot::modes::FlightMode;
 use pacflyer_autopilot::time::Micros;
 use pacflyer_plant::{GeoOrigin, SimConfig};
 use pacflyer_testkit::harness::{rc_input, truth_pos, GcsLink, Harness};
 
-pub const NAMES: [&str; 9] = [
+pub const NAMES: [&str; 10] = [
     "vtol-stabilize",
     "vtol-mission",
     "vtol-auto-leg",
@@ -43,6 +45,7 @@ pub const NAMES: [&str; 9] = [
     "vtol-gps-loss-hover",
     "vtol-trans-fail",
     "vtol-gcs-loss",
+    "vtol-imu-loss",
 ];
 
 /// Stall speed of the plant, m/s (plant/MODEL.md: lowest attached-flow trimmed glide).
@@ -60,6 +63,7 @@ pub fn run(name: &str, seed: Option<u64>) -> Option<Report> {
         "vtol-gps-loss-hover" => vtol_gps_loss_hover(seed),
         "vtol-trans-fail" => vtol_trans_fail(seed),
         "vtol-gcs-loss" => vtol_gcs_loss(seed),
+        "vtol-imu-loss" => vtol_imu_loss(seed),
         _ => return None,
     })
 }
@@ -206,7 +210,7 @@ impl Flight {
     }
 
     /// Set the transition figures: durations, altitude lost below the start of each.
-    fn report_transitions(&self, r: &mut Report) {
+    pub fn report_transitions(&self, r: &mut Report) {
         if let Some(d) = self.state_duration(VtolState::TransitionToFw, VtolState::Fw, 0.0) {
             r.at_most("forward_transition_s", d, 15.0);
         } else {
@@ -262,12 +266,6 @@ fn touchdown(r: &mut Report, f: &Flight) {
     );
 }
 
-/// A lower bound as a figure of merit.
-fn at_least(r: &mut Report, name: &str, value: f64, limit: f64) {
-    r.set(name, value);
-    r.require(&format!("{name} >= {limit}"), value >= limit);
-}
-
 /// North/east (m) of a lat/lon in the plant's frame (the origin's local tangent plane).
 pub fn ne_of(origin: &GeoOrigin, lat: f64, lon: f64) -> (f64, f64) {
     let n = (lat - origin.lat_deg).to_radians() * 6_378_137.0;
@@ -294,14 +292,14 @@ pub fn vtol_stabilize(seed: u64) -> Report {
         alt_min = alt_min.min(-t.position_ned_m[2]);
     });
     r.set("fw_transition_s", f.h.time_s() - t0 - 30.0);
-    at_least(&mut r, "cruise_min_airspeed_m_s", v_min, STALL_M_S);
+    r.at_least("cruise_min_airspeed_m_s", v_min, STALL_M_S);
     r.set("cruise_min_alt_m", alt_min);
     r.set("cruise_alt_change_m", alt_min - alt0);
     // MANUAL for 3 s (centred sticks: surfaces neutral, half throttle), STABILIZE catches it.
     r.require("MANUAL accepted", f.mode(FlightMode::Manual));
     let mut manual_min_v = f64::MAX;
     f.fly(3.0, |f| manual_min_v = manual_min_v.min(f.h.truth().airspeed_m_s));
-    at_least(&mut r, "manual_min_airspeed_m_s", manual_min_v, STALL_M_S);
+    r.at_least("manual_min_airspeed_m_s", manual_min_v, STALL_M_S);
     r.require("still FW", f.h.core.vehicle().vtol_state() == VtolState::Fw);
     r.require("STABILIZE again", f.mode(FlightMode::Stabilize));
     f.fly(10.0, |_| {});
@@ -347,7 +345,9 @@ fn storage_with(
     items: &[(u16, f64, f64, f32, f32, f32)],
 ) -> pacflyer_testkit::harness::CoreStorage {
     let mut storage = pacflyer_testkit::harness::CoreStorage::new();
-    let mut store = MissionStore::load(&mut storage, MISSION_OFFSET);
+    let mission_region =
+        region(ListKind::Mission, pacflyer_autopilot::storage::Storage::capacity(&storage));
+    let mut store = MissionStore::load(&mut storage, mission_region);
     let slots = store.begin_write(&mut storage, items.len() as u16).expect("space");
     for (seq, &(command, lat, lon, alt, p1, p2)) in items.iter().enumerate() {
         let item = MissionItem {
@@ -413,7 +413,7 @@ pub fn vtol_mission(seed: u64) -> Report {
         // Passed within WP_RADIUS by the estimate (or overflown): truth adds its error.
         r.at_most(&format!("wp{}_pass_m", i + 1), *c, radius + 10.0);
     }
-    at_least(&mut r, "fw_min_airspeed_m_s", v_min_fw, STALL_M_S);
+    r.at_least("fw_min_airspeed_m_s", v_min_fw, STALL_M_S);
     let v_mean = v_sum / v_n.max(1) as f64;
     r.set("leg_mean_airspeed_m_s", v_mean);
     r.at_most("leg_airspeed_error_m_s", (v_mean - SURVEY_AIRSPEED_M_S as f64).abs(), 1.0);
@@ -499,11 +499,11 @@ pub fn vtol_auto_leg(seed: u64) -> Report {
     r.require("items flown in order", order == vec![1, 2, 3]);
     // ArduPlane: no hover leg; the transition starts as the waypoint loads.
     r.at_most("leg_hover_s", leg_mc_s, 1.0);
-    at_least(&mut r, "leg_fw_s", leg_fw_s, 60.0);
+    r.at_least("leg_fw_s", leg_fw_s, 60.0);
     r.require("over the waypoint in FW", state_at_closest == VtolState::Fw);
     let radius = f.h.core.params().get(pacflyer_autopilot::params::ParamId::WP_RADIUS) as f64;
     r.at_most("wp_pass_m", closest, radius + 10.0);
-    at_least(&mut r, "fw_min_airspeed_m_s", v_min_fw, STALL_M_S);
+    r.at_least("fw_min_airspeed_m_s", v_min_fw, STALL_M_S);
     let v_mean = v_sum / v_n.max(1) as f64;
     r.set("leg_mean_airspeed_m_s", v_mean);
     r.at_most("leg_airspeed_error_m_s", (v_mean - cruise_m_s).abs(), 1.0);
@@ -672,6 +672,62 @@ pub fn vtol_gps_loss_hover(seed: u64) -> Report {
     // 42-104 m).
     r.at_most("drift_from_loss_m", f.horizontal_m(at_loss), 80.0);
     r.require("on the ground", f.h.truth().on_ground);
+    r
+}
+
+/// How long the IMU stays silent in vtol-imu-loss, s: a bus or sensor stall that ends.
+const IMU_STALL_S: f64 = 1.0;
+
+/// vtol-imu-loss: hovering in GUIDED at 60 m, the IMU goes silent for 1 s, then comes back.
+/// The core notices within its IMU_LOST_US (0.1 s), stops the motors with a CRITICAL text
+/// (no attitude to fly on), and when the samples return it flies again from cleared loops:
+/// back to a level hover at its target height, armed, in GUIDED.
+pub fn vtol_imu_loss(seed: u64) -> Report {
+    let mut r = Report::new("vtol-imu-loss");
+    let mut f = Flight::new(seed);
+    f.gcs = Some(GcsLink::new());
+    r.require("took off", f.take_off(FlightMode::Guided, 60.0));
+    f.fly(5.0, |_| {});
+    let alt0 = f.alt_m();
+    let t_loss = f.h.time_s();
+    f.h.imu_silent = true;
+    let mut motors_off_at = None;
+    f.fly(IMU_STALL_S, |f| {
+        let o = f.h.core.actuators().0;
+        if motors_off_at.is_none() && o[FRONT_RIGHT_MOTOR] == 0.0 && o[REAR_MOTOR] == 0.0 {
+            motors_off_at = Some(f.h.time_s());
+        }
+    });
+    f.h.imu_silent = false;
+    let t_back = f.h.time_s();
+    let (mut low, mut tilt_max): (f64, f64) = (f64::INFINITY, 0.0);
+    let mut held_at = None;
+    f.fly(20.0, |f| {
+        let t = f.h.truth();
+        low = low.min(f.alt_m());
+        tilt_max = tilt_max.max(t.euler_rad[0].abs().max(t.euler_rad[1].abs()).to_degrees());
+        let v = t.velocity_ned_m_s;
+        let still = v[0].hypot(v[1]) < 1.0 && v[2].abs() < 0.5;
+        if held_at.is_none() && still && (f.alt_m() - alt0).abs() < 2.0 {
+            held_at = Some(f.h.time_s());
+        }
+    });
+    let texts = f.gcs.as_ref().map(|g| g.texts.clone()).unwrap_or_default();
+    let said = |what: &str| texts.iter().find(|t| t.1 == what && t.0 >= t_loss).map(|t| t.0);
+    let lost_at = said("IMU lost: motors off");
+    r.require("IMU loss announced", lost_at.is_some());
+    // Noticed within IMU_LOST_US and one fast step.
+    r.at_most("noticed_after_s", lost_at.map_or(f64::INFINITY, |t| t - t_loss), 0.12);
+    r.at_most("motors_off_after_s", motors_off_at.map_or(f64::INFINITY, |t| t - t_loss), 0.12);
+    r.require("IMU return announced", said("IMU back: control resumed").is_some());
+    r.set("height_lost_m", alt0 - low);
+    r.require("never reached the ground", low > 10.0);
+    r.at_most("tilt_after_return_deg", tilt_max, 45.0);
+    r.at_most("hover_again_after_s", held_at.map_or(f64::INFINITY, |t| t - t_back), 15.0);
+    r.require(
+        "armed, in GUIDED",
+        f.h.core.vehicle().armed() && f.h.core.vehicle().mode() == FlightMode::Guided,
+    );
     r
 }
 

@@ -49,6 +49,15 @@ fn failed_forward_transition_lands() {
     check("vtol-trans-fail", None);
 }
 
+/// A 1 s IMU stall in hover, seeds 1-3: motors off within 0.12 s with the CRITICAL text,
+/// back to a level hover after it (seed 1: 8.6 m lost, hovering again after 6.0 s).
+#[test]
+fn imu_stall_in_hover_stops_the_motors_then_recovers() {
+    for seed in 1..=3 {
+        check("vtol-imu-loss", Some(seed));
+    }
+}
+
 #[test]
 fn gcs_loss_in_fw_guided_returns_home_with_the_texts() {
     check("vtol-gcs-loss", None);

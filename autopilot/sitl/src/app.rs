@@ -46,6 +46,10 @@ where
         }
     };
     let cfg = cli.config();
+    if let Some(a) = cli.unknown_unsigned_links().first() {
+        tracing::error!("--unsigned-link {a}: no ground link has that address");
+        return exit::USAGE;
+    }
     let mission = match &cli.flight.mission {
         None => None,
         Some(path) => match std::fs::read_to_string(path)
@@ -229,6 +233,21 @@ where
     if needed > n_links {
         tracing::error!("{needed} ground links configured (incl. the mission runner's), the core serves {n_links}");
         return exit::USAGE;
+    }
+    let unsigned = cli.config().unsigned;
+    for (i, _) in unsigned.iter().enumerate().filter(|(_, u)| **u) {
+        if !core.set_link_unsigned(i) {
+            tracing::error!(
+                link = i,
+                "--unsigned-link: this core cannot turn signing off on a link"
+            );
+            return exit::USAGE;
+        }
+        tracing::info!(link = i, "ground link without MAVLink 2 signing (--unsigned-link)");
+    }
+    // The mission runner is in this process: nothing on a network reaches its link.
+    if mission.is_some() && !core.set_link_unsigned(runner_link) {
+        tracing::warn!("the mission runner's link stays signed: a stored key would refuse it");
     }
     let settings = Settings {
         speedup,

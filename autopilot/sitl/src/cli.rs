@@ -71,6 +71,13 @@ pub struct Cli {
     #[arg(long)]
     pub no_default_links: bool,
 
+    /// A ground link without MAVLink 2 signing, given by its address as in --udp-out / --tcp
+    /// (e.g. 0.0.0.0:5760): once a signing key is set, that link still accepts unsigned
+    /// frames (SETUP_SIGNING among them) and sends unsigned ones, as ArduPilot's MAVn_OPTIONS
+    /// bit 0. For a port only local, trusted clients reach. Repeatable.
+    #[arg(long = "unsigned-link", value_name = "ADDR")]
+    pub unsigned_link: Vec<SocketAddr>,
+
     /// MAVLink system id of the vehicle: sets and stores the parameter SYSID_THISMAV, as a
     /// ground station would (without it, the stored SYSID_THISMAV stays, default 1). The
     /// component id is the core's, 1 (MAV_COMP_ID_AUTOPILOT1).
@@ -195,6 +202,8 @@ pub enum Command {
 #[derive(Clone, Debug)]
 pub struct Config {
     pub links: Vec<LinkSpec>,
+    /// Per entry of `links`: signing off on that link (`--unsigned-link`).
+    pub unsigned: Vec<bool>,
     pub speedup: Speedup,
     pub storage: PathBuf,
     pub tlog: Option<PathBuf>,
@@ -202,6 +211,20 @@ pub struct Config {
 }
 
 impl Cli {
+    /// The `--unsigned-link` addresses that name no ground link (a typo would otherwise leave
+    /// the port signed without a word).
+    pub fn unknown_unsigned_links(&self) -> Vec<SocketAddr> {
+        let cfg = self.config();
+        let known: Vec<SocketAddr> = cfg
+            .links
+            .iter()
+            .map(|l| match l {
+                LinkSpec::UdpOut(a) | LinkSpec::TcpServer(a) => *a,
+            })
+            .collect();
+        self.unsigned_link.iter().filter(|a| !known.contains(a)).copied().collect()
+    }
+
     pub fn config(&self) -> Config {
         let mut links = Vec::new();
         let udp: Vec<SocketAddr> = if self.udp_out.is_empty() && !self.no_default_links {
@@ -216,6 +239,12 @@ impl Cli {
         };
         links.extend(udp.into_iter().map(LinkSpec::UdpOut));
         links.extend(tcp.into_iter().map(LinkSpec::TcpServer));
+        let unsigned = links
+            .iter()
+            .map(|l| match l {
+                LinkSpec::UdpOut(a) | LinkSpec::TcpServer(a) => self.unsigned_link.contains(a),
+            })
+            .collect();
         let f = &self.flight;
         let dir = f.state_dir(PROGRAM);
         let speedup = f.speedup.unwrap_or(if f.mission.is_some() {
@@ -234,6 +263,7 @@ impl Cli {
         };
         Config {
             links,
+            unsigned,
             speedup,
             storage: f.storage(PROGRAM),
             tlog,
@@ -293,6 +323,16 @@ mod tests {
         assert_eq!(c.speedup, Speedup::Factor(1.0));
         assert_eq!(c.storage, PathBuf::from("/tmp/x/pacflyer-sitl.eeprom"));
         assert!(c.tlog.unwrap().starts_with("/tmp/x/logs"));
+    }
+
+    #[test]
+    fn unsigned_link_marks_the_link_of_that_address() {
+        let cli = Cli::parse_from(["pacflyer-sitl", "--unsigned-link", "0.0.0.0:5760"]);
+        assert_eq!(cli.config().unsigned, vec![false, false, true]);
+        assert!(cli.unknown_unsigned_links().is_empty());
+        let cli = Cli::parse_from(["pacflyer-sitl", "--unsigned-link", "127.0.0.1:5761"]);
+        assert_eq!(cli.config().unsigned, vec![false, false, false]);
+        assert_eq!(cli.unknown_unsigned_links(), vec!["127.0.0.1:5761".parse().unwrap()]);
     }
 
     #[test]

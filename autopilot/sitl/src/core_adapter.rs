@@ -150,4 +150,14 @@ impl SitlCore for CoreAdapter {
     fn send_statustext(&mut self, _now: Micros, severity: u8, text: &str) {
         self.ap.send_text(severity, text);
     }
+
+    fn set_link_unsigned(&mut self, link: usize) -> bool {
+        match LinkId::try_from(link) {
+            Ok(l) if link < MAX_LINKS => {
+                self.ap.set_link_unsigned(l, true);
+                true
+            }
+            _ => false,
+        }
+    }
 }

@@ -39,4 +39,9 @@ pub trait SitlCore {
     fn set_load_permille(&mut self, load: u16);
     /// Queue a STATUSTEXT from the shell (e.g. "plant lost") on every link.
     fn send_statustext(&mut self, now: Micros, severity: u8, text: &str);
+    /// Turn MAVLink 2 signing off on `link` (`--unsigned-link`, the mission runner's internal
+    /// link). False if this core cannot (the board simulator's firmware has no such setting).
+    fn set_link_unsigned(&mut self, _link: usize) -> bool {
+        false
+    }
 }

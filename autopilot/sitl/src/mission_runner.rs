@@ -461,6 +461,6 @@ impl MissionRunner {
 
     fn item_msg(&self, it: &MissionItem) -> MavMessage {
         let to = Peer { system_id: self.vehicle.0, component_id: self.vehicle.1 };
-        pacflyer_autopilot::gcs::render::mission_item(it, to, true)
+        pacflyer_autopilot::gcs::render::mission_item(it, to, true, 0)
     }
 }

@@ -12,10 +12,11 @@ use std::path::{Path, PathBuf};
 use pacflyer_autopilot::storage::{Storage, StorageError};
 
 /// Default image size: 32 KB, ArduPilot SITL's storage (HAL_STORAGE_SIZE 32768 in its SITL
-/// board header), so a ground station's survey fits as it does on ArduPilot's SITL: about
-/// 990 mission items of 32 bytes after the parameters (ArduPlane holds 724 on a 16 KB board).
-/// The board's 4 KB EEPROM holds 79; it states that limit itself when an upload is too big.
-/// The layout does not depend on the size, so a 4 KB image of an older SITL loads as it was.
+/// board header), so a ground station's survey fits as it does on ArduPilot's SITL: 855
+/// mission items of 32 bytes after the parameters (ArduPlane holds 724 on a 16 KB board),
+/// besides 100 fence items and 20 rally points at the end of the image
+/// (`pacflyer_autopilot::autopilot::region`). The board's 4 KB EEPROM holds 62, 12 and 5; it
+/// states those limits itself when an upload is too big.
 pub const DEFAULT_CAPACITY: usize = 32 * 1024;
 
 pub struct FileStorage {

@@ -41,6 +41,43 @@ pub enum Lateral {
     Loiter { center_ne_m: [f32; 2], radius_m: f32 },
 }
 
+/// The loiter radius flown: `radius_m`, or the smallest circle ROLL_LIMIT_DEG allows at
+/// `speed_m_s` if that is larger (ArduPlane's L1 loiter enlarges its radius the same way), m.
+pub fn loiter_radius_m(p: &Params, radius_m: f32, speed_m_s: f32) -> f32 {
+    let tan_max = f::tanf(p.get(P::ROLL_LIMIT_DEG) * DEG_TO_RAD).max(0.05);
+    radius_m.max(speed_m_s * speed_m_s / (GRAVITY_M_S2 * tan_max)).max(1.0)
+}
+
+/// Centripetal acceleration of a clockwise circle of `radius_m` at ground speed `gs_m_s`,
+/// faded out with the distance `d_m` from the circle (none at the centre or two radii out,
+/// where the vector field alone steers): without it the L1 term commands no turn on the
+/// circle, and the aircraft settles where its course error makes the turn, outside it. m/s^2.
+pub fn loiter_centripetal_m_s2(gs_m_s: f32, d_m: f32, radius_m: f32) -> f32 {
+    let fade = (1.0 - (d_m - radius_m).abs() / radius_m).clamp(0.0, 1.0);
+    fade * gs_m_s * gs_m_s / radius_m
+}
+
+/// The height target (NED down) that makes the climb-rate target (NAV_ALT_P times the height
+/// error, below) the pitch stick's: `stick` (-1..1, nose up positive) times FBWB_CLIMB_RATE
+/// above or below `down_now_m` (ArduPlane FBWB/CRUISE), m.
+pub fn stick_climb_down_m(p: &Params, down_now_m: f32, stick: f32) -> f32 {
+    let climb = stick.clamp(-1.0, 1.0) * p.get(P::FBWB_CLIMB_RATE);
+    down_now_m - climb / p.get(P::NAV_ALT_P).max(0.01)
+}
+
+/// CIRCLE's bank: a third of ROLL_LIMIT_DEG, to the right (ArduPlane's gentle failsafe
+/// circle, flown without a position), rad.
+pub fn circle_roll_rad(p: &Params) -> f32 {
+    p.get(P::ROLL_LIMIT_DEG) * DEG_TO_RAD * (1.0 / 3.0)
+}
+
+/// The airspeed the throttle stick (0..1) asks for in FBWB/CRUISE: AIRSPEED_MIN at the bottom,
+/// AIRSPEED_MAX at the top (ArduPlane with an airspeed sensor), m/s.
+pub fn stick_airspeed_m_s(p: &Params, throttle: f32) -> f32 {
+    let (lo, hi) = (p.get(P::AIRSPEED_MIN), p.get(P::AIRSPEED_MAX));
+    lo + throttle.clamp(0.0, 1.0) * (hi - lo).max(0.0)
+}
+
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct NavTarget {
     pub lateral: Lateral,
@@ -107,6 +144,8 @@ impl Navigator {
         let v = gs.max(MIN_L1_SPEED_M_S);
         let zeta = p.get(P::NAVL1_DAMPING);
         let l1 = zeta * p.get(P::NAVL1_PERIOD) * v * (1.0 / PI);
+        // Lateral acceleration flown on top of the L1 term (the loiter's centripetal part).
+        let mut a_ff = 0.0;
         // eta: angle from the velocity to the L1 reference direction, right positive.
         let eta = match t.lateral {
             Lateral::Bearing { rad } => {
@@ -135,7 +174,8 @@ impl Navigator {
             Lateral::Loiter { center_ne_m, radius_m } => {
                 let (rn, re) = (s.pos_ned_m[0] - center_ne_m[0], s.pos_ned_m[1] - center_ne_m[1]);
                 let d = f::sqrtf(rn * rn + re * re);
-                let r = radius_m.max(1.0);
+                let r = loiter_radius_m(p, radius_m, s.airspeed_m_s.max(t.airspeed_m_s));
+                a_ff = loiter_centripetal_m_s2(gs, d, r);
                 out.wp_dist_m = d;
                 out.target_bearing_rad = f::atan2f(-re, -rn);
                 out.xtrack_m = d - r;
@@ -149,7 +189,7 @@ impl Navigator {
             }
         };
         let eta = eta.clamp(-FRAC_PI_2, FRAC_PI_2);
-        let a_lat = 4.0 * zeta * zeta * v * v / l1 * f::sinf(eta);
+        let a_lat = 4.0 * zeta * zeta * v * v / l1 * f::sinf(eta) + a_ff;
         let roll_max = p.get(P::ROLL_LIMIT_DEG) * DEG_TO_RAD;
         out.roll_rad = f::atan2f(a_lat, GRAVITY_M_S2).clamp(-roll_max, roll_max);
 
@@ -311,11 +351,16 @@ mod tests {
             down_m: -200.0,
             airspeed_m_s: 20.0,
         };
-        // On the circle north of the centre, flying east (clockwise): wings level.
-        let mut s = level(0.0, 20.0);
+        // On the circle north of the centre, flying east (clockwise) at 15 m/s: the circle's
+        // own bank, atan(v^2 / (g r)) = 20.9 deg, to the right.
+        let mut s = level(0.0, 15.0);
+        s.airspeed_m_s = 15.0;
         s.pos_ned_m = [60.0, 0.0, -200.0];
-        let o = n.update(&p, &lo(60.0), &s);
-        assert!(o.roll_rad.abs() < 0.02 && o.reached && o.xtrack_m.abs() < 1e-3, "{o:?}");
+        let o = n.update(&p, &NavTarget { airspeed_m_s: 15.0, ..lo(60.0) }, &s);
+        let bank = f::atan2f(15.0 * 15.0, GRAVITY_M_S2 * 60.0);
+        assert!((o.roll_rad - bank).abs() < 0.01 && o.reached, "{o:?}");
+        assert!(o.xtrack_m.abs() < 1e-3, "{o:?}");
+        let mut s = level(0.0, 20.0);
         // Far north, flying east: turn right towards the centre (south).
         s.pos_ned_m = [600.0, 0.0, -200.0];
         let o = n.update(&p, &lo(60.0), &s);
@@ -324,5 +369,53 @@ mod tests {
         s = level(0.0, -20.0);
         s.pos_ned_m = [60.0, 0.0, -200.0];
         assert!(n.update(&p, &lo(60.0), &s).roll_rad.abs() > 0.3);
+    }
+
+    #[test]
+    fn pitch_stick_sets_the_climb_rate_target_and_throttle_the_airspeed() {
+        let p = Params::defaults();
+        let mut n = Navigator::new();
+        let climb_target = |n: &mut Navigator, stick: f32| {
+            let t = NavTarget {
+                lateral: Lateral::Bearing { rad: 0.0 },
+                down_m: stick_climb_down_m(&p, -200.0, stick),
+                airspeed_m_s: 18.0,
+            };
+            let mut s = level(18.0, 0.0);
+            s.pos_ned_m = [0.0, 0.0, -200.0];
+            let o = n.update(&p, &t, &s);
+            // The height error the navigator turns into its climb target.
+            o.alt_error_m * p.get(P::NAV_ALT_P)
+        };
+        // Full back: FBWB_CLIMB_RATE (2 m/s) up; half forward: 1 m/s down; centred: none.
+        assert!((climb_target(&mut n, 1.0) - 2.0).abs() < 1e-4);
+        assert!((climb_target(&mut n, -0.5) + 1.0).abs() < 1e-4);
+        assert_eq!(climb_target(&mut n, 0.0), 0.0);
+        assert!((climb_target(&mut n, 3.0) - 2.0).abs() < 1e-4, "stick clamped");
+        assert_eq!(stick_airspeed_m_s(&p, 0.0), p.get(P::AIRSPEED_MIN));
+        assert_eq!(stick_airspeed_m_s(&p, 1.0), p.get(P::AIRSPEED_MAX));
+        assert!((stick_airspeed_m_s(&p, 0.5) - 18.25).abs() < 1e-4);
+        // CIRCLE: ROLL_LIMIT_DEG 30 / 3.
+        assert!((circle_roll_rad(&p) - 10.0 * DEG_TO_RAD).abs() < 1e-6);
+    }
+
+    #[test]
+    fn loiter_radius_grows_to_what_the_bank_limit_allows() {
+        let p = Params::defaults();
+        // ROLL_LIMIT_DEG 30: 15 m/s turns on 39.7 m, so 60 m stands; 20 m/s needs 70.6 m.
+        assert_eq!(loiter_radius_m(&p, 60.0, 15.0), 60.0);
+        let r = loiter_radius_m(&p, 60.0, 20.0);
+        assert!((r - 70.6).abs() < 0.1, "{r}");
+        // A zero radius still makes a circle.
+        assert!(loiter_radius_m(&p, 0.0, 0.0) >= 1.0);
+    }
+
+    #[test]
+    fn loiter_centripetal_part_fades_away_from_the_circle() {
+        let full = 20.0 * 20.0 / 80.0;
+        assert!((loiter_centripetal_m_s2(20.0, 80.0, 80.0) - full).abs() < 1e-4);
+        assert!((loiter_centripetal_m_s2(20.0, 120.0, 80.0) - 0.5 * full).abs() < 1e-4);
+        assert_eq!(loiter_centripetal_m_s2(20.0, 0.0, 80.0), 0.0);
+        assert_eq!(loiter_centripetal_m_s2(20.0, 400.0, 80.0), 0.0);
     }
 }

@@ -10,7 +10,7 @@
 //! ("Transition done"). No airspeed within `Q_TRANS_FAIL` s: failed, back to hover.
 //! Back: the cruise throttle is cut, the rotors tilt up at `Q_TILT_RATE_UP`, the hover
 //! controller fades in by the same weighting (with a velocity target that brakes at
-//! `Q_TRANS_DECEL`, see [`brake_speed`]), done `Q_BACKTRANS_MS` after the rotors are up.
+//! `Q_TRANS_DECEL` from the speed it has, see [`brake_speed`]), done `Q_BACKTRANS_MS` after the rotors are up.
 //!
 //! Hover weighting (thesis §5.2): `w = 1` below `Q_TRANS_W0_DEG` (20 deg) of front tilt,
 //! falling linearly to 0 at `Q_TRANS_W1_DEG` (40 deg); it scales the hover controller's
@@ -74,10 +74,27 @@ pub fn hover_weight(p: &Params, tilt_deg: &f32) -> f32 {
     (1.0 - (*tilt_deg - w0) / (w1 - w0).max(1.0)).clamp(0.0, 1.0)
 }
 
-/// Back transition's brake: the horizontal speed target `elapsed_s` after it started at
-/// `start_m_s` (ArduPlane's Q_TRANS_DECEL), m/s.
-pub fn brake_speed(p: &Params, start_m_s: &f32, elapsed_s: &f32) -> f32 {
-    (*start_m_s - p.get(P::Q_TRANS_DECEL) * *elapsed_s).max(0.0)
+/// Time constant of the brake's last metres per second, s (assumed: about the hover attitude
+/// loop's settling time). Below `Q_TRANS_DECEL x STOP_TAU_S` the wanted deceleration fades
+/// with the speed target, so the nose comes level as the aircraft stops instead of
+/// overshooting into a drift backwards.
+const STOP_TAU_S: f32 = 1.0;
+
+/// The brake's wanted deceleration at speed target `target_m_s`, m/s2.
+fn brake_decel(p: &Params, target_m_s: f32) -> f32 {
+    p.get(P::Q_TRANS_DECEL).min(target_m_s.max(0.0) * (1.0 / STOP_TAU_S))
+}
+
+/// Back transition's brake: the next horizontal speed target, m/s. It falls at the brake's
+/// deceleration from `prev_m_s`, but never more than `Q_TRANS_DECEL / (2 Q_P_VELXY_P)` below
+/// the speed along the track now, so the deceleration asked for stays within 1.5 x
+/// `Q_TRANS_DECEL`. Above the stall speed the wing carries the weight and only its drag brakes
+/// (about 1 m/s2 here): a ramp tied to time alone runs ahead of the aircraft, and the speed
+/// error it leaves would ask for a steep nose-up the moment the wing unloads (ArduPlane's back
+/// transition likewise slows from the speed it has).
+pub fn brake_speed(p: &Params, prev_m_s: &f32, along_m_s: &f32, dt_s: &f32) -> f32 {
+    let lag = p.get(P::Q_TRANS_DECEL) / (2.0 * p.get(P::Q_P_VELXY_P).max(0.1));
+    (*prev_m_s - brake_decel(p, *prev_m_s) * *dt_s).max(*along_m_s - lag).max(0.0)
 }
 
 /// Ground distance a back transition from `speed_m_s` needs until the hover loops hold
@@ -92,19 +109,28 @@ pub fn stopping_distance_m(p: &Params, speed_m_s: &f32) -> f32 {
 }
 
 /// Back transition's brake as a hover pitch reference (rad, nose up positive): the wanted
-/// deceleration `Q_TRANS_DECEL` (while the speed target is still ramping) plus
+/// deceleration of the speed target's ramp ([`brake_speed`]) plus
 /// `Q_P_VELXY_P` times the speed error along the track, as `atan(a / g)`. Nose-up is limited
 /// to `Q_BCK_PIT_LIM` at the stall speed ([`crate::control::envelope::stall_eas_m_s`]), scaled
 /// by `(V_stall / V)^2`, V the equivalent airspeed (the extra wing lift
 /// of a given nose-up goes as V^2: more at speed balloons, as ArduPlane's Q_BCK_PIT_LIM
 /// guards against), never beyond Q_ANGLE_MAX.
 pub fn brake_pitch(p: &Params, along_m_s: &f32, target_m_s: &f32, airspeed_m_s: &f32) -> f32 {
-    let ramp = if *target_m_s > 0.0 { p.get(P::Q_TRANS_DECEL) } else { 0.0 };
-    let a = ramp + p.get(P::Q_P_VELXY_P) * (*along_m_s - *target_m_s);
+    let a = brake_decel(p, *target_m_s) + p.get(P::Q_P_VELXY_P) * (*along_m_s - *target_m_s);
     let v_stall = crate::control::envelope::stall_eas_m_s(p);
     let v = airspeed_m_s.max(1.0);
     let scale = (v_stall * v_stall) / (v * v);
     let max = p.get(P::Q_ANGLE_MAX).min(p.get(P::Q_BCK_PIT_LIM) * scale) * crate::math::DEG_TO_RAD;
+    crate::math::f::atan2f(a, crate::math::GRAVITY_M_S2).clamp(-max, max)
+}
+
+/// Back transition's brake across the track as a hover roll reference (rad, right wing down
+/// positive): `Q_P_VELXY_P` times the drift to the right `cross_m_s`, as `atan(a / g)`,
+/// within `Q_ANGLE_MAX`. Wings level while the speed is high (the hover weight blends it
+/// in); it holds the track in a cross-wind while the rotors stop the aircraft.
+pub fn brake_roll(p: &Params, cross_m_s: &f32) -> f32 {
+    let a = -p.get(P::Q_P_VELXY_P) * *cross_m_s;
+    let max = p.get(P::Q_ANGLE_MAX) * crate::math::DEG_TO_RAD;
     crate::math::f::atan2f(a, crate::math::GRAVITY_M_S2).clamp(-max, max)
 }
 
@@ -146,13 +172,16 @@ impl Transition {
         hover_weight(p, &self.tilt_deg)
     }
 
-    /// Upper limit of the cruise throttle now: `Q_TRANS_THR_MAX` while the front rotors tilt
-    /// from `Q_TILT_MAX` to fully forward (their lift ahead of the CoG pitches the nose up as
-    /// the rear rotor fades out; the plant's transition test flies the same limit), else 1.
+    /// Upper limit of the cruise throttle now: `Q_TRANS_THR_MAX` while the front rotors are
+    /// between `Q_TILT_MAX` and fully forward in a forward transition, tilting down after the
+    /// airspeed was reached or up in a Q-assist (their lift ahead of the CoG pitches the nose
+    /// up while the rear rotor is weak or not yet in; the plant's transition test flies the
+    /// same limit), else 1.
     pub fn throttle_limit(&self, p: &Params) -> f32 {
-        let tilting = self.state == VtolState::TransitionToFw
-            && self.timer_s.is_some()
+        let between = self.tilt_deg > p.get(P::Q_TILT_MAX) + 1e-3
             && self.tilt_deg < FRONT_TILT_RANGE_DEG - 1e-3;
+        let tilting =
+            self.state == VtolState::TransitionToFw && (self.timer_s.is_some() || between);
         if tilting {
             p.get(P::Q_TRANS_THR_MAX)
         } else {
@@ -168,6 +197,14 @@ impl Transition {
     /// Start the forward transition (from MC or an interrupted back transition).
     pub fn start_forward(&mut self) {
         if matches!(self.state, VtolState::Mc | VtolState::TransitionToMc | VtolState::Undefined) {
+            self.enter(VtolState::TransitionToFw);
+        }
+    }
+
+    /// Q-assist from FW: back to the assisted phase of the forward transition (the rotors
+    /// tilt up to `Q_TILT_MAX` and the hover loops help until the airspeed is reached again).
+    pub fn start_assist(&mut self) {
+        if self.state == VtolState::Fw {
             self.enter(VtolState::TransitionToFw);
         }
     }
@@ -357,6 +394,28 @@ mod tests {
     }
 
     #[test]
+    fn assist_tilts_back_to_the_assisted_phase_and_completes_with_the_airspeed() {
+        let p = Params::defaults();
+        let mut t = Transition::new();
+        t.start_assist();
+        assert_eq!(t.state(), VtolState::Mc, "only from FW");
+        let mut t = Transition::fixed_wing();
+        t.start_assist();
+        assert_eq!(t.state(), VtolState::TransitionToFw);
+        let slow = p.get(P::AIRSPEED_MIN) - 2.0;
+        run(&mut t, &p, slow, 0.5);
+        assert_eq!(t.throttle_limit(&p), p.get(P::Q_TRANS_THR_MAX), "limited while tilting up");
+        assert!(run(&mut t, &p, slow, 2.5).is_empty());
+        assert_eq!(t.throttle_limit(&p), 1.0, "at Q_TILT_MAX");
+        assert!((t.tilt_deg() - p.get(P::Q_TILT_MAX)).abs() < 1e-3, "{}", t.tilt_deg());
+        assert_eq!(t.hover_weight(&p), 1.0, "the hover loops help");
+        let fast = p.get(P::AIRSPEED_MIN) + 0.5;
+        let ev = run(&mut t, &p, fast, 5.0);
+        assert_eq!(ev, vec![TransitionEvent::AirspeedReached, TransitionEvent::Done]);
+        assert_eq!(t.state(), VtolState::Fw);
+    }
+
+    #[test]
     fn forward_fails_without_airspeed() {
         let p = Params::defaults();
         let mut t = Transition::new();
@@ -445,12 +504,33 @@ mod tests {
     }
 
     #[test]
-    fn brake_speed_ramps_down_to_zero() {
+    fn brake_roll_leans_against_the_drift() {
+        let p = Params::defaults();
+        assert_eq!(brake_roll(&p, &0.0), 0.0);
+        assert!(brake_roll(&p, &1.0) < 0.0, "drifting right: left wing down");
+        assert!(brake_roll(&p, &-1.0) > 0.0);
+        let max = p.get(P::Q_ANGLE_MAX) * crate::math::DEG_TO_RAD;
+        assert!((brake_roll(&p, &-100.0) - max).abs() < 1e-6);
+    }
+
+    #[test]
+    fn brake_speed_ramps_down_and_stays_near_the_aircraft() {
         let p = Params::defaults();
         let d = p.get(P::Q_TRANS_DECEL);
-        assert_eq!(brake_speed(&p, &20.0, &0.0), 20.0);
-        assert!((brake_speed(&p, &20.0, &1.0) - (20.0 - d)).abs() < 1e-5);
-        assert_eq!(brake_speed(&p, &20.0, &100.0), 0.0);
+        let lag = d / (2.0 * p.get(P::Q_P_VELXY_P));
+        let dt = 0.1;
+        // The aircraft keeps up: the target falls at the ramp rate.
+        assert!((brake_speed(&p, &20.0, &20.0, &dt) - (20.0 - d * dt)).abs() < 1e-5);
+        // The aircraft lags: the target waits `lag` below it.
+        let mut t = 20.0;
+        for _ in 0..100 {
+            t = brake_speed(&p, &t, &18.0, &dt);
+        }
+        assert!((t - (18.0 - lag)).abs() < 1e-5, "{t}");
+        // The last metres per second: the ramp fades with the target, never below zero.
+        let slow = brake_speed(&p, &0.5, &0.0, &dt);
+        assert!(slow < 0.5 && slow > 0.5 - d * dt, "{slow}");
+        assert_eq!(brake_speed(&p, &0.0, &0.0, &dt), 0.0);
     }
 
     #[test]

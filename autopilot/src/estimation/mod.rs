@@ -231,6 +231,11 @@ impl Estimator {
         self.imu_at = Some(now);
     }
 
+    /// Time since the last IMU sample, us; `None` before the first.
+    pub fn imu_age_us(&self, now: Micros) -> Option<u64> {
+        self.imu_at.map(|t| now.since(t))
+    }
+
     pub fn handle_mag(&mut self, now: Micros, s: &MagSample, p: &Params) {
         let m = Vec3::from_array(s.field_gauss);
         if !m.is_finite() || m.norm_sq() < 1e-6 {

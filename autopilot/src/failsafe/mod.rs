@@ -42,7 +42,13 @@ impl Situation {
     /// FS_LONG_ACTN / FS_GCS: RTL).
     fn link_loss_returns(&self) -> bool {
         match self.mode {
-            FlightMode::Manual | FlightMode::Stabilize | FlightMode::Fbwa => true,
+            FlightMode::Manual
+            | FlightMode::Stabilize
+            | FlightMode::Fbwa
+            | FlightMode::Fbwb
+            | FlightMode::Cruise
+            | FlightMode::Circle
+            | FlightMode::Loiter => true,
             FlightMode::Guided => self.fixed_wing,
             _ => false,
         }

@@ -15,6 +15,8 @@ pub fn check(s: &Situation) -> Option<Action> {
             | FlightMode::QRtl
             | FlightMode::Auto
             | FlightMode::Rtl
+            | FlightMode::Loiter
+            | FlightMode::Cruise
     );
     if s.flying && needs_pos && !s.health.has(Health::HORIZ_POS) {
         return Some(Action::Switch { mode: FlightMode::QLand, text: texts::POSITION_LOST_QLAND });

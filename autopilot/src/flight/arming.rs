@@ -27,6 +27,9 @@ impl PreArmFailures {
     pub const BATTERY_FAILSAFE: u16 = 1 << 12;
     /// A stick channel's RCn_MIN/TRIM/MAX are not in order (ARMING_CHECK bit 64, RC).
     pub const RC_CALIBRATION: u16 = 1 << 13;
+    /// Outside an enabled fence (`crate::fence`), or its horizontal fences without position.
+    pub const FENCE_OUTSIDE: u16 = 1 << 14;
+    pub const FENCE_NO_POSITION: u16 = 1 << 15;
 
     pub fn is_empty(self) -> bool {
         self.0 == 0
@@ -44,7 +47,7 @@ impl PreArmFailures {
 
 /// Each check's bit and text, in flash on the AVR (ArduPilot's words where it has the check).
 #[cfg_attr(target_arch = "avr", link_section = ".progmem.data")]
-static PREARM_TEXTS: FlashTable<(u16, FlashStr), 14> = FlashTable::new([
+static PREARM_TEXTS: FlashTable<(u16, FlashStr), 16> = FlashTable::new([
     (PreArmFailures::GYRO, flash_str!("PreArm: Gyros not healthy")),
     (PreArmFailures::ACCEL, flash_str!("PreArm: Accels not healthy")),
     (PreArmFailures::AHRS, flash_str!("PreArm: AHRS not converged")),
@@ -62,6 +65,8 @@ static PREARM_TEXTS: FlashTable<(u16, FlashStr), 14> = FlashTable::new([
         PreArmFailures::RC_CALIBRATION,
         flash_str!("PreArm: RC not calibrated (RCn_MIN < TRIM < MAX)"),
     ),
+    (PreArmFailures::FENCE_OUTSIDE, flash_str!("PreArm: Fence: vehicle outside fence")),
+    (PreArmFailures::FENCE_NO_POSITION, flash_str!("PreArm: Fence requires position")),
 ]);
 
 /// Why arming or disarming was refused.
@@ -127,6 +132,8 @@ mod tests {
             "PreArm: Battery 1 below minimum arming voltage",
             "PreArm: Battery failsafe",
             "PreArm: RC not calibrated (RCn_MIN < TRIM < MAX)",
+            "PreArm: Fence: vehicle outside fence",
+            "PreArm: Fence requires position",
         ];
         assert_eq!(PREARM_TEXTS.len(), want.len());
         for (i, want) in want.into_iter().enumerate() {
@@ -134,7 +141,7 @@ mod tests {
             assert_eq!(got, [want]);
             assert!(want.starts_with("PreArm: ") && want.len() <= 50);
         }
-        let all = PreArmFailures((1 << want.len()) - 1).texts().count();
+        let all = PreArmFailures(((1u32 << want.len()) - 1) as u16).texts().count();
         assert_eq!(all, want.len());
     }
 }

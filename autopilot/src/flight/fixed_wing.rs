@@ -14,10 +14,11 @@
 //! ALT_HOLD_RTL and lands vertically there (Q_RTL_MODE 1); VTOL landings in AUTO start their
 //! back transition one stopping distance out, hover to the point and descend.
 
+use super::assist::AssistMonitor;
 use super::{Severity, Vehicle};
 use crate::control::attitude::AttitudeTarget;
 use crate::control::cruise::CruiseAttitude;
-use crate::control::navigation::Navigator;
+use crate::control::navigation::{self, Navigator};
 use crate::control::navigation::{Lateral, NavInput, NavOutput, NavTarget};
 use crate::control::position::{HorizontalTarget, PositionInput, VerticalTarget};
 use crate::control::transition::Transition;
@@ -33,6 +34,10 @@ use crate::types::modes::FlightMode;
 /// Lowest cos(roll) cos(pitch) cos(tilt) the hover thrust is divided by (assumed: at
 /// larger angles the rotors cannot hold the height anyway).
 const THRUST_COS_MIN: f32 = 0.5;
+/// Ground speed below which a back transition's brake has stopped the aircraft and the hover
+/// modes hold where it is, m/s (assumed, as QLOITER's stop in hover.rs: what is left then
+/// carries it a few centimetres).
+const BRAKE_STOPPED_M_S: f32 = 0.3;
 
 /// The fixed-wing stack: cruise attitude loops, navigator, transition, and the references
 /// and speeds they fly to.
@@ -48,15 +53,20 @@ pub struct FwStack {
     /// parameter (AIRSPEED_CRUISE, Q_LOIT_SPEED).
     airspeed_m_s: f32,
     hover_speed_m_s: f32,
-    /// Back transition's brake: track direction and speed when the hover loops came in;
-    /// `brake_from_m_s > 0` while braking (also after MC until the hover modes can hold).
-    brake_from_m_s: f32,
+    /// Back transition's brake: the speed target along the track, m/s, `Some` while braking
+    /// (also after MC until the hover modes can hold), and the track's direction.
+    brake_target_m_s: Option<f32>,
     brake_dir: [f32; 2],
-    brake_s: f32,
     /// Start of the FW leg to the hold point (AUTO: the previous item, RTL: where it began).
     pub leg_from: [f32; 2],
     /// The leg's end was reached (navigator) in the last outer step.
     pub reached: bool,
+    /// RTL arrived with Q_RTL_MODE 0: loitering at its destination.
+    rtl_loiter: bool,
+    /// Q-assist's airspeed watch ([`super::assist`]), and whether the present forward
+    /// transition is an assist.
+    assist: AssistMonitor,
+    assisting: bool,
 }
 
 impl FwStack {
@@ -70,16 +80,18 @@ impl FwStack {
             throttle: 0.0,
             airspeed_m_s: 0.0,
             hover_speed_m_s: 0.0,
-            brake_from_m_s: 0.0,
+            brake_target_m_s: None,
             brake_dir: [0.0; 2],
-            brake_s: 0.0,
             leg_from: [0.0; 2],
             reached: false,
+            rtl_loiter: false,
+            assist: AssistMonitor::default(),
+            assisting: false,
         }
     }
 
     pub fn braking(&self) -> bool {
-        self.brake_from_m_s > 0.0
+        self.brake_target_m_s.is_some()
     }
 
     /// After a disarm: back in hover, references cleared; the DO_CHANGE_SPEED airspeed stays.
@@ -89,11 +101,13 @@ impl FwStack {
         self.pitch_ref_rad = 0.0;
         self.throttle = 0.0;
         self.hover_speed_m_s = 0.0;
-        self.brake_from_m_s = 0.0;
+        self.brake_target_m_s = None;
         self.brake_dir = [0.0; 2];
-        self.brake_s = 0.0;
         self.leg_from = [0.0; 2];
         self.reached = false;
+        self.rtl_loiter = false;
+        self.assist.reset();
+        self.assisting = false;
     }
 
     /// Airspeed target now, m/s.
@@ -148,13 +162,28 @@ impl Vehicle {
             return;
         }
         self.fw.transition.start_forward();
-        self.fw.brake_from_m_s = 0.0;
+        self.fw.brake_target_m_s = None;
         self.fw.navigator.reset();
         self.fw.cruise.reset();
         let e = self.estimator.estimate();
         self.targets.yaw_rad = e.euler_rad.z;
         self.fw.leg_from = [e.pos_ned_m.x, e.pos_ned_m.y];
         self.events.push(Severity::Info, texts::TRANSITION_STARTED);
+    }
+
+    /// Q-assist: the airspeed has stayed low in FW flight, so the rotors tilt up and help
+    /// (the forward transition's assisted phase, [`super::assist`]). The pilot's attitude
+    /// modes hold the height they are at; the navigating modes keep their own.
+    fn start_assist(&mut self) {
+        self.fw.transition.start_assist();
+        self.fw.assisting = true;
+        let e = self.estimator.estimate();
+        if matches!(self.mode, FlightMode::Stabilize | FlightMode::Fbwa) {
+            self.targets.down_m = e.pos_ned_m.z;
+        }
+        self.targets.yaw_rad = e.euler_rad.z;
+        self.hover.position.reset();
+        self.events.push(Severity::Warning, texts::ASSIST_AIRSPEED_LOW);
     }
 
     /// Start the back transition here: brake along the present track, hold this height.
@@ -166,9 +195,8 @@ impl Vehicle {
         let e = self.estimator.estimate();
         let (vn, ve) = (e.vel_ned_m_s.x, e.vel_ned_m_s.y);
         let gs = f::sqrtf(vn * vn + ve * ve).max(0.1);
-        self.fw.brake_from_m_s = gs;
+        self.fw.brake_target_m_s = Some(gs);
         self.fw.brake_dir = [vn / gs, ve / gs];
-        self.fw.brake_s = 0.0;
         self.targets.down_m = e.pos_ned_m.z;
         self.targets.yaw_rad = e.euler_rad.z;
         self.events.push(Severity::Info, texts::BACK_TRANSITION_STARTED);
@@ -184,18 +212,28 @@ impl Vehicle {
             m if m.is_vtol() => self.start_back(),
             FlightMode::Manual => {
                 self.fw.transition.force_fw();
-                self.fw.brake_from_m_s = 0.0;
+                self.fw.brake_target_m_s = None;
             }
             FlightMode::Stabilize | FlightMode::Fbwa => self.start_forward(),
+            // The centre and height are where the mode was entered (`enter_mode` latched
+            // them); the navigator's loiter circle flies out to WP_LOITER_RAD from there.
+            FlightMode::Loiter | FlightMode::Fbwb | FlightMode::Cruise | FlightMode::Circle => {
+                self.start_forward()
+            }
             FlightMode::Rtl => {
                 self.start_forward();
                 let e = self.estimator.estimate();
                 self.fw.leg_from = [e.pos_ned_m.x, e.pos_ned_m.y];
+                self.fw.rtl_loiter = false;
                 let home = self.home.filter(|h| h.resolved);
-                let alt = self.rtl_alt_m(self.estimator.estimate().pos_ned_m.z);
-                if let Some(h) = home {
-                    self.targets.north_m = h.north_m;
-                    self.targets.east_m = h.east_m;
+                // A rally point's own altitude, else ALT_HOLD_RTL (ArduPlane).
+                let alt = match self.return_to {
+                    Some(r) => r.alt_rel_m,
+                    None => self.rtl_alt_m(self.estimator.estimate().pos_ned_m.z),
+                };
+                if let (Some(h), Some((n, e))) = (home, self.return_ne(self.return_to)) {
+                    self.targets.north_m = n;
+                    self.targets.east_m = e;
                     self.targets.down_m = h.down_m - alt;
                 }
             }
@@ -244,19 +282,41 @@ impl Vehicle {
         // Speed along the braking track (the true airspeed without a position estimate).
         let along =
             if pos_ok { vn * self.fw.brake_dir[0] + ve * self.fw.brake_dir[1] } else { e.tas_m_s };
-        if self.fw.braking() {
-            self.fw.brake_s += dt;
-            if w == 0.0 {
-                // Gliding, rotors still forward: the ramp starts when the hover loops come in.
-                self.fw.brake_from_m_s = along.max(0.1);
-                self.fw.brake_s = 0.0;
-            }
-            let speed = if pos_ok { f::sqrtf(vn * vn + ve * ve) } else { e.tas_m_s };
-            if st == VtolState::Mc && speed < p.get(P::Q_LOIT_SPEED) {
+        if let Some(prev) = self.fw.brake_target_m_s {
+            // Gliding, rotors still forward: the ramp starts when the hover loops come in.
+            self.fw.brake_target_m_s = Some(if w == 0.0 {
+                along.max(0.1)
+            } else {
+                transition::brake_speed(p, &prev, &along, &dt)
+            });
+            // A hover mode flying to a point of its own (AUTO's item, QRTL's home) takes
+            // over at its speed limit. One holding where the vehicle is gets it stopped by
+            // the brake (a hold point latched at speed would be overshot and flown back to).
+            // Without a position the airspeed says nothing at low speed: the hover modes
+            // take over at their speed limit.
+            let has_point = matches!(self.mode, FlightMode::Auto | FlightMode::QRtl);
+            let (speed, stopped) = if pos_ok && !has_point {
+                (f::sqrtf(vn * vn + ve * ve), BRAKE_STOPPED_M_S)
+            } else if pos_ok {
+                (f::sqrtf(vn * vn + ve * ve), p.get(P::Q_LOIT_SPEED))
+            } else {
+                (e.tas_m_s, p.get(P::Q_LOIT_SPEED))
+            };
+            if st == VtolState::Mc && speed < stopped {
                 self.end_brake();
                 return;
             }
         }
+        // MANUAL has no VTOL assistance (ArduPlane).
+        let flying = self.armed && self.landed != super::LandedState::OnGround;
+        if st == VtolState::Fw && flying && self.mode != FlightMode::Manual {
+            if self.fw.assist.update(p, &e.airspeed_m_s, &dt) {
+                self.start_assist();
+            }
+        } else {
+            self.fw.assist.reset();
+        }
+        self.fw.assisting &= st == VtolState::TransitionToFw;
         if w == 0.0 {
             self.targets.yaw_rad = e.euler_rad.z;
         }
@@ -279,19 +339,33 @@ impl Vehicle {
             self.fw.throttle = 0.0;
             (o.roll_rad, o.pitch_rad)
         } else {
-            self.fw_mode_refs(p, sticks, &ni)
+            let (roll, pitch) = self.fw_mode_refs(p, sticks, &ni);
+            if self.fw.assisting {
+                // The wing is near its stall and the rotors need about 1.25 s of tilt before
+                // they help: no more nose-up than level flight's until then.
+                (roll, pitch.min(p.get(P::PTCH_TRIM_DEG) * DEG_TO_RAD))
+            } else {
+                (roll, pitch)
+            }
         };
         if st == VtolState::TransitionToFw && w >= 1.0 {
             self.fw.navigator.reset();
         }
         if w > 0.0 {
-            let (h_roll, h_pitch) = if self.fw.braking() {
-                let v_ref = transition::brake_speed(p, &self.fw.brake_from_m_s, &self.fw.brake_s);
+            let (h_roll, h_pitch) = if let Some(v_ref) = self.fw.brake_target_m_s {
                 // Without a position the airspeed stands in for the speed; it says nothing at
                 // low speed, so the nose-up stays at its stall-speed limit there (a steeper
                 // stop would leave the attitude reference an unaided deceleration to misread).
                 let v_brake = if pos_ok { e.airspeed_m_s } else { e.airspeed_m_s.max(v_stall) };
-                (0.0, transition::brake_pitch(p, &along, &v_ref, &v_brake))
+                let cross = if pos_ok {
+                    ve * self.fw.brake_dir[0] - vn * self.fw.brake_dir[1]
+                } else {
+                    0.0
+                };
+                (
+                    transition::brake_roll(p, &cross),
+                    transition::brake_pitch(p, &along, &v_ref, &v_brake),
+                )
             } else {
                 (0.0, 0.0)
             };
@@ -334,7 +408,7 @@ impl Vehicle {
     /// Braking over: the hover modes take over from where the vehicle is (AUTO keeps its
     /// item's point; QRTL flies to home by itself).
     fn end_brake(&mut self) {
-        self.fw.brake_from_m_s = 0.0;
+        self.fw.brake_target_m_s = None;
         let e = self.estimator.estimate();
         if self.mode == FlightMode::Auto {
             self.targets.down_m = self.auto.target_down_m();
@@ -349,6 +423,8 @@ impl Vehicle {
     /// The fixed-wing references of the present mode: (roll, pitch); sets the throttle.
     fn fw_mode_refs(&mut self, p: &Params, s: &Sticks, ni: &NavInput) -> (f32, f32) {
         match self.mode {
+            FlightMode::Fbwb | FlightMode::Cruise => self.fbwb_refs(p, s, ni),
+            FlightMode::Circle => self.circle_refs(p, ni),
             FlightMode::Manual | FlightMode::Stabilize | FlightMode::Fbwa => {
                 // The pilot's attitude within the limits and the pilot's throttle (FBWA).
                 self.fw.throttle = s.throttle;
@@ -377,8 +453,13 @@ impl Vehicle {
                     let [vn, ve, _] = ni.vel_ned_m_s;
                     let gs = f::sqrtf(vn * vn + ve * ve);
                     if o.wp_dist_m < transition::stopping_distance_m(p, &gs) {
-                        // Q_RTL_MODE 1: at home, a VTOL landing (QRTL after the brake).
-                        self.enter_mode(FlightMode::QRtl);
+                        if self.cfg.rtl_lands {
+                            // Q_RTL_MODE 1: there, a VTOL landing (QRTL after the brake).
+                            self.enter_mode(FlightMode::QRtl);
+                        } else {
+                            // Q_RTL_MODE 0: loiter there on the wing.
+                            self.fw.rtl_loiter = true;
+                        }
                     }
                 }
                 (o.roll_rad, o.pitch_rad)
@@ -391,12 +472,69 @@ impl Vehicle {
         let to = [self.targets.north_m, self.targets.east_m];
         let loiter = Lateral::Loiter { center_ne_m: to, radius_m: self.cfg.loiter_rad_m };
         match self.mode {
+            FlightMode::Rtl if self.fw.rtl_loiter => loiter,
             FlightMode::Rtl => Lateral::Leg { from_ne_m: self.fw.leg_from, to_ne_m: to },
             FlightMode::Auto if self.auto.flying_leg() => {
                 Lateral::Leg { from_ne_m: self.fw.leg_from, to_ne_m: to }
             }
             _ => loiter,
         }
+    }
+
+    /// FBWB and CRUISE: the pilot's roll (as FBWA; CRUISE with the roll stick centred: the
+    /// ground course locked at its release), the navigator's pitch and throttle to the height
+    /// the pitch stick moves at its climb rate ([`navigation::stick_climb_down_m`]; latched
+    /// where the aircraft is when the stick comes back to centre) and the throttle stick's
+    /// airspeed.
+    fn fbwb_refs(&mut self, p: &Params, s: &Sticks, ni: &NavInput) -> (f32, f32) {
+        let down_now = ni.pos_ned_m[2];
+        if s.pitch != 0.0 {
+            self.targets.down_m = navigation::stick_climb_down_m(p, down_now, s.pitch);
+            self.targets.stick_v = true;
+        } else if self.targets.stick_v {
+            self.targets.down_m = down_now;
+            self.targets.stick_v = false;
+        }
+        let [vn, ve, _] = ni.vel_ned_m_s;
+        let course_now = f::atan2f(ve, vn);
+        // CRUISE: the ground course at the roll stick's release is held while it stays
+        // centred; FBWB (and CRUISE with the stick out) flies the pilot's roll.
+        let lock = if self.mode == FlightMode::Cruise && s.roll == 0.0 {
+            Some(*self.targets.course_rad.get_or_insert(course_now))
+        } else {
+            self.targets.course_rad = None;
+            None
+        };
+        let t = NavTarget {
+            // Without a lock, the course flown now: the navigator's roll is not used.
+            lateral: Lateral::Bearing { rad: lock.unwrap_or(course_now) },
+            down_m: self.targets.down_m,
+            airspeed_m_s: navigation::stick_airspeed_m_s(p, s.throttle),
+        };
+        let o = self.fw.navigator.update(p, &t, ni);
+        self.fw.throttle = o.throttle;
+        self.nav_status.alt_error_m = o.alt_error_m;
+        self.nav_status.target_bearing_rad = o.target_bearing_rad;
+        let roll = match lock {
+            Some(_) => o.roll_rad,
+            None => s.roll * p.get(P::ROLL_LIMIT_DEG) * DEG_TO_RAD,
+        };
+        (roll, o.pitch_rad)
+    }
+
+    /// CIRCLE: bank right at [`navigation::circle_roll_rad`], the navigator's pitch and
+    /// throttle to the height latched at the entry, at AIRSPEED_CRUISE; no position used.
+    fn circle_refs(&mut self, p: &Params, ni: &NavInput) -> (f32, f32) {
+        let t = NavTarget {
+            // Only the navigator's pitch and throttle are used.
+            lateral: Lateral::Bearing { rad: ni.yaw_rad },
+            down_m: self.targets.down_m,
+            airspeed_m_s: self.fw.airspeed_target(p),
+        };
+        let o = self.fw.navigator.update(p, &t, ni);
+        self.fw.throttle = o.throttle;
+        self.nav_status.alt_error_m = o.alt_error_m;
+        (navigation::circle_roll_rad(p), o.pitch_rad)
     }
 
     fn nav_status_fw(&mut self, o: &NavOutput) {

@@ -25,6 +25,28 @@ impl Vehicle {
         self.home.map(|h| h.home)
     }
 
+    /// Home resolved in the NED frame: (north, east) m and its altitude AMSL, m.
+    pub fn home_ne(&self) -> Option<([f32; 2], f32)> {
+        self.home.filter(|h| h.resolved).map(|h| ([h.north_m, h.east_m], h.home.alt_msl_m))
+    }
+
+    /// The rally point RTL would choose now (`None`: home), from the `Autopilot`'s rally check.
+    pub fn set_rally_point(&mut self, rp: Option<crate::fence::rally::RallyPoint>) {
+        self.rally = rp;
+    }
+
+    /// Where RTL/QRTL returns to: the chosen rally point, else home (NE m); `None` without a
+    /// resolved home and rally point.
+    pub(super) fn return_ne(
+        &self,
+        rp: Option<crate::fence::rally::RallyPoint>,
+    ) -> Option<(f32, f32)> {
+        match rp {
+            Some(r) => Some((r.north_m, r.east_m)),
+            None => self.home.filter(|h| h.resolved).map(|h| (h.north_m, h.east_m)),
+        }
+    }
+
     /// Set home (GCS `DO_SET_HOME`). Always inlined: 22 bytes of arguments would cross the
     /// AVR backend's 18-byte stack-argument bug (firmware notes).
     #[inline(always)]

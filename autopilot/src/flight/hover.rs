@@ -218,7 +218,14 @@ impl Vehicle {
             }
             // Fixed-wing modes fly in outer_fw; here only when on the ground or after a
             // transition fell back to hover: land.
-            FlightMode::Manual | FlightMode::Stabilize | FlightMode::Fbwa | FlightMode::Rtl => {
+            FlightMode::Manual
+            | FlightMode::Stabilize
+            | FlightMode::Fbwa
+            | FlightMode::Fbwb
+            | FlightMode::Cruise
+            | FlightMode::Circle
+            | FlightMode::Rtl
+            | FlightMode::Loiter => {
                 self.enter_mode(FlightMode::QLand);
             }
         }
@@ -322,8 +329,8 @@ impl Vehicle {
                 }
             }
             FlightMode::QRtl => {
-                let (hn, he) =
-                    self.home.filter(|h| h.resolved).map_or((0.0, 0.0), |h| (h.north_m, h.east_m));
+                // The rally point chosen at entry, else home.
+                let (hn, he) = self.return_ne(self.return_to).unwrap_or((0.0, 0.0));
                 let dn = hn - e.pos_ned_m.x;
                 let de = he - e.pos_ned_m.y;
                 if dn * dn + de * de < QRTL_LAND_RADIUS_M * QRTL_LAND_RADIUS_M {

@@ -20,6 +20,7 @@
 //!   texts, pre-arm results and the reported values.
 
 pub mod arming;
+pub mod assist;
 pub mod auto;
 pub mod blend;
 pub mod events;
@@ -65,6 +66,8 @@ use rc::RcState;
 use stick_arming::StickArming;
 use targets::Targets;
 
+use crate::fence::rally::RallyPoint;
+
 /// Highest take-off altitude accepted, m above home (assumed: well inside a VLOS flight).
 const TAKEOFF_ALT_MAX_M: f32 = 500.0;
 const TAKEOFF_ALT_MIN_M: f32 = 0.5;
@@ -79,6 +82,10 @@ struct RequestConfig {
     /// Home closer than this in hover: RTL is flown as QRTL (two stopping distances at
     /// AIRSPEED_CRUISE: a transition there would overfly home), m.
     rtl_trans_m: f32,
+    /// Q_RTL_MODE: at the RTL destination, land vertically (true) or loiter on the wing. Set
+    /// by [`Self::refresh_rc`] with the RC part (from the first medium step; Q_RTL_MODE's
+    /// default until then).
+    rtl_lands: bool,
     /// The throttle channel and the stick calibration check, set by [`Self::refresh_rc`]
     /// (until the first medium step: a throttle that reads high, so no arming yet).
     throttle: rc_map::ThrottleStick,
@@ -94,14 +101,17 @@ impl RequestConfig {
             loiter_rad_m: p.get(P::WP_LOITER_RAD),
             rtl_trans_m: 2.0
                 * crate::control::transition::stopping_distance_m(p, &p.get(P::AIRSPEED_CRUISE)),
+            rtl_lands: true,
             throttle: rc_map::ThrottleStick::default(),
             rc_calibrated: false,
         }
     }
 
-    /// The RC part. Kept out of [`Self::from_params`]: computed there, it made the compiler
-    /// build the whole `Vehicle` in a 2 KB stack frame at boot instead of in place.
+    /// The RC part, and Q_RTL_MODE. Kept out of [`Self::from_params`]: computed there, they
+    /// made the compiler build the whole `Vehicle` in a 2 KB stack frame at boot instead of in
+    /// place (`firmware/size-report.py` shows it as `start`'s stack).
     fn refresh_rc(&mut self, p: &Params) {
+        self.rtl_lands = p.get(P::Q_RTL_MODE) != 0.0;
         self.throttle = rc_map::ThrottleStick::of(p);
         self.rc_calibrated = rc_map::sticks_calibrated(p);
     }
@@ -127,6 +137,8 @@ struct FailsafeInputs {
     gcs: GcsFailsafe,
     /// The battery monitor's pre-arm verdict (`Autopilot` passes it before each use).
     battery_block: Option<ArmBlock>,
+    /// The fence's pre-arm verdict (passed after each fence check).
+    fence_block: Option<crate::fence::ArmBlock>,
 }
 
 pub struct Vehicle {
@@ -134,6 +146,10 @@ pub struct Vehicle {
     armed: bool,
     landed: LandedState,
     home: Option<HomeNed>,
+    /// The rally point RTL would choose now (`None`: home); refreshed by the `Autopilot`.
+    rally: Option<RallyPoint>,
+    /// Where the RTL/QRTL being flown returns to (`None`: home), chosen when it began.
+    return_to: Option<RallyPoint>,
     estimator: Estimator,
     hover: HoverStack,
     fw: FwStack,
@@ -155,6 +171,8 @@ pub struct Vehicle {
     disarm_idle_s: f32,
     /// Health bits already reported by `slow`.
     reported_health: u16,
+    /// Armed and no IMU sample for [`tasks::IMU_LOST_US`]: the outputs are safe.
+    imu_lost: bool,
 }
 
 impl Vehicle {
@@ -164,6 +182,8 @@ impl Vehicle {
             armed: false,
             landed: LandedState::OnGround,
             home: None,
+            rally: None,
+            return_to: None,
             estimator: Estimator::new(),
             hover: HoverStack::new(params),
             fw: FwStack::new(),
@@ -186,6 +206,7 @@ impl Vehicle {
             motor_test: None,
             disarm_idle_s: 0.0,
             reported_health: 0,
+            imu_lost: false,
         }
     }
 
@@ -316,6 +337,11 @@ impl Vehicle {
         self.failsafes.battery_block = block;
     }
 
+    /// The fence's pre-arm check (`None`: passes or no fence), passed after each fence check.
+    pub fn set_fence_check(&mut self, block: Option<crate::fence::ArmBlock>) {
+        self.failsafes.fence_block = block;
+    }
+
     pub(crate) fn outer_period_s(&self) -> f32 {
         self.clock.outer_period_s
     }
@@ -335,6 +361,10 @@ impl Vehicle {
         let (needs_position, needs_home, needs_flying) = match mode {
             FlightMode::Manual | FlightMode::Stabilize | FlightMode::Fbwa => (false, false, true),
             FlightMode::Rtl => (true, true, true),
+            FlightMode::Loiter => (true, false, true),
+            FlightMode::Fbwb | FlightMode::Circle => (false, false, true),
+            // The course lock needs the ground velocity.
+            FlightMode::Cruise => (true, false, true),
             FlightMode::Auto | FlightMode::QRtl => (true, true, false),
             FlightMode::QLoiter | FlightMode::Guided => (true, false, false),
             FlightMode::QHover | FlightMode::QStabilize | FlightMode::QLand => {
@@ -370,7 +400,9 @@ impl Vehicle {
                 let p = self.estimator.estimate().pos_ned_m;
                 self.auto.set_previous_point([p.x, p.y]);
             }
-            FlightMode::QHover if !h.has(Health::VERT_POS) => {
+            FlightMode::QHover | FlightMode::Fbwb | FlightMode::Circle
+                if !h.has(Health::VERT_POS) =>
+            {
                 return Err(ModeError::NeedsAltitude);
             }
             _ => {}
@@ -488,6 +520,11 @@ impl Vehicle {
         // From one position-holding mode to another the held point stays (QLOITER -> QLAND
         // lands on the loiter point, not wherever the last gust left the vehicle).
         let keep = holds_point(self.mode) && holds_point(mode) && !self.targets.stick_h;
+        // RTL, and QRTL entered on its own, choose their destination now; QRTL after RTL
+        // lands where RTL went.
+        if mode == FlightMode::Rtl || (mode == FlightMode::QRtl && self.mode != FlightMode::Rtl) {
+            self.return_to = self.rally;
+        }
         let (n, e) = (self.targets.north_m, self.targets.east_m);
         self.mode = mode;
         // Hold where we are; modes refine their targets in the next outer step.
@@ -565,6 +602,11 @@ impl Vehicle {
             Some(ArmBlock::Unhealthy) => PreArmFailures::BATTERY_UNHEALTHY,
             Some(ArmBlock::LowVoltage) => PreArmFailures::BATTERY_LOW,
             Some(ArmBlock::Failsafe) => PreArmFailures::BATTERY_FAILSAFE,
+        };
+        f |= match self.failsafes.fence_block {
+            None => 0,
+            Some(crate::fence::ArmBlock::Outside) => PreArmFailures::FENCE_OUTSIDE,
+            Some(crate::fence::ArmBlock::NoPosition) => PreArmFailures::FENCE_NO_POSITION,
         };
         PreArmFailures(f)
     }

@@ -18,6 +18,8 @@ pub struct Targets {
     /// QLOITER after a stick release: the braking velocity target (NE, m/s), ramped down to
     /// zero; the hold point is latched where the vehicle then stops (ArduCopter's AC_Loiter).
     pub brake_ne_m_s: Option<[f32; 2]>,
+    /// CRUISE's locked ground course, rad (`None` while the roll stick is out of centre).
+    pub course_rad: Option<f32>,
     /// Take-off height (NED down, m) while a take-off is in progress.
     pub takeoff_down_m: Option<f32>,
 }
@@ -32,5 +34,6 @@ impl Targets {
         self.stick_h = false;
         self.stick_v = false;
         self.brake_ne_m_s = None;
+        self.course_rad = None;
     }
 }

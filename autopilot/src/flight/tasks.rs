@@ -14,13 +14,20 @@ use crate::failsafe::{self, Action, Situation};
 use crate::math::{wrap_pi, DEG_TO_RAD};
 use crate::params::{ParamId as P, Params};
 use crate::texts;
-use crate::types::actuators::{ActuatorCommands, FRONT_LEFT_MOTOR, FRONT_RIGHT_MOTOR, REAR_MOTOR};
+use crate::types::actuators::{
+    ActuatorCommands, FRONT_LEFT_MOTOR, FRONT_RIGHT_MOTOR, FRONT_TILT, REAR_MOTOR,
+};
 use crate::types::modes::FlightMode;
 use crate::types::time::Micros;
 
 /// Largest heading lead of the yaw target over the estimate, rad (stops wind-up of the
 /// heading target when the yaw loop saturates; assumed 30 deg).
 const YAW_LEAD_MAX_RAD: f32 = 0.52;
+
+/// Armed without an IMU sample this long: the IMU failsafe, us (assumed: twice the
+/// estimator's 50 ms gyro health timeout, ten fast steps; one late sample or a scheduling
+/// hiccup must not stop the motors).
+pub const IMU_LOST_US: u64 = 100_000;
 
 fn step_dt(now: Micros, last: &mut Option<Micros>, nominal_s: f32) -> f32 {
     let dt = match *last {
@@ -47,6 +54,9 @@ impl Vehicle {
             }
             return;
         }
+        if self.imu_failsafe(now) {
+            return;
+        }
         if self.landed == LandedState::OnGround {
             // Armed on the ground: props turning at idle, no control (ArduPilot's SPIN_ARM).
             let idle = p.get(P::Q_M_SPIN_ARM);
@@ -60,6 +70,33 @@ impl Vehicle {
             Loops::Blended => self.fast_blended(now, p, dt),
             Loops::Hover => self.hover.fly(p, self.estimator.estimate(), dt, &mut self.outputs),
         }
+    }
+
+    /// Armed, the IMU silent for [`IMU_LOST_US`]: no attitude to fly on, so the motors stop
+    /// and the surfaces centre (the front tilt stays where it is: a tilt servo slewing at
+    /// speed would add a moment nobody controls), as a real board's output failsafe does
+    /// when its flight computer stops; "IMU lost" (CRITICAL) once. When samples come back,
+    /// the control loops start from cleared integrators (what they summed over stale
+    /// estimates would kick the aircraft) and say so. True while lost.
+    fn imu_failsafe(&mut self, now: Micros) -> bool {
+        let lost = self.estimator.imu_age_us(now).is_some_and(|age| age > IMU_LOST_US);
+        if lost != self.imu_lost {
+            self.imu_lost = lost;
+            if lost {
+                self.events.push(Severity::Critical, texts::IMU_LOST);
+            } else {
+                self.hover.reset();
+                self.fw.cruise.reset();
+                self.fw.navigator.reset();
+                self.events.push(Severity::Warning, texts::IMU_BACK);
+            }
+        }
+        if lost {
+            let tilt = self.outputs.0[FRONT_TILT];
+            self.outputs = ActuatorCommands::SAFE;
+            self.outputs.0[FRONT_TILT] = tilt;
+        }
+        lost
     }
 
     /// Outer task: position estimate, mode logic, position and altitude control.
@@ -198,6 +235,37 @@ impl Vehicle {
             landing: self.mode == FlightMode::QLand
                 || (self.mode == FlightMode::Auto && self.auto.landing()),
         }
+    }
+
+    /// The fence check's view of the vehicle, with the uploaded `zones` already checked.
+    pub fn fence_input(&self, zones: crate::fence::Zones) -> crate::fence::Input {
+        let e = self.estimator.estimate();
+        let s = self.failsafe_situation();
+        let has_position = e.health.has(Health::HORIZ_POS);
+        let home = self.home.filter(|h| h.resolved);
+        let home_dist_m = home.filter(|_| has_position).map(|h| {
+            let (dn, de) = (e.pos_ned_m.x - h.north_m, e.pos_ned_m.y - h.east_m);
+            crate::math::f::sqrtf(dn * dn + de * de)
+        });
+        crate::fence::Input {
+            alt_rel_m: e.health.has(Health::VERT_POS).then_some(e.alt_rel_m),
+            home_dist_m,
+            zones,
+            home: self.home.map(|h| (h.home.lat_e7, h.home.lon_e7)),
+            has_position,
+            armed: self.armed,
+            flying: s.flying,
+            landing: s.landing,
+            mode: self.mode,
+        }
+    }
+
+    /// The fence check's position: NE from the estimator origin, m, with the origin
+    /// (`None` without a horizontal position estimate).
+    pub fn fence_position(&self) -> Option<(crate::estimation::position::Origin, [f32; 2])> {
+        let e = self.estimator.estimate();
+        let o = self.estimator.origin().copied()?;
+        e.health.has(Health::HORIZ_POS).then_some((o, [e.pos_ned_m.x, e.pos_ned_m.y]))
     }
 
     /// Rudder-stick arming and disarming (ARMING_RUDDER), in the modes where the throttle stick

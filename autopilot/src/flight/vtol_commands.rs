@@ -122,11 +122,12 @@ impl Vehicle {
         Ok(())
     }
 
-    /// Home within the distance where RTL in hover is flown as QRTL.
+    /// RTL's destination (the rally point it would choose, else home) within the distance
+    /// where RTL in hover is flown as QRTL.
     pub(super) fn home_within_rtl_transition(&self) -> bool {
-        let Some(h) = self.home.filter(|h| h.resolved) else { return true };
+        let Some((n, e0)) = self.return_ne(self.rally) else { return true };
         let e = self.estimator.estimate();
-        let (dn, de) = (h.north_m - e.pos_ned_m.x, h.east_m - e.pos_ned_m.y);
+        let (dn, de) = (n - e.pos_ned_m.x, e0 - e.pos_ned_m.y);
         f::sqrtf(dn * dn + de * de) < self.cfg.rtl_trans_m
     }
 }

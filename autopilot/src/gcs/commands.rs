@@ -182,6 +182,11 @@ pub fn decode(c: &CommandIn) -> Result<Action, u8> {
             let pos = Position { lat_e7: c.lat_e7, lon_e7: c.lon_e7, alt_msl_m: c.z };
             v(VehicleCommand::SetHome(Some(pos)))
         }
+        // param1: 0 off, 1 on, 2 the floor off (ArduPilot); anything else is refused.
+        cmd::DO_FENCE_ENABLE if p1 == 0.0 || p1 == 1.0 || p1 == 2.0 => {
+            v(VehicleCommand::FenceEnable { param1: p1 })
+        }
+        cmd::DO_FENCE_ENABLE => Err(result::DENIED),
         cmd::DO_VTOL_TRANSITION => match p1 as u8 {
             _ if p1 != 3.0 && p1 != 4.0 => Err(result::DENIED),
             state => v(VehicleCommand::Transition { to_fixed_wing: state == 4 }),

@@ -7,8 +7,10 @@
 
 use crate::battery::BatteryReport;
 use crate::flash::FlashStr;
+use crate::mission::store::ListKind;
 use crate::mission::Mission;
 use crate::params::{ParamError, Params};
+use crate::storage::Storage;
 use crate::types::modes::FlightMode;
 use crate::types::sensors::{RcInput, RcOverride};
 use crate::types::time::Micros;
@@ -54,6 +56,10 @@ pub enum VehicleCommand {
     },
     /// DO_MOTOR_TEST: spin hover motors while disarmed.
     MotorTest(crate::flight::motor_test::MotorTestRequest),
+    /// DO_FENCE_ENABLE: 0 off, 1 on, 2 the floor off (`param1` as sent).
+    FenceEnable {
+        param1: f32,
+    },
     /// DO_REPOSITION: go to and hold (GUIDED). `alt_m` above home if `alt_relative`, else AMSL.
     Reposition {
         lat_e7: i32,
@@ -180,6 +186,8 @@ pub struct Telemetry {
     pub servo_pwm_us: [u16; 8],
     /// Last RC input and its receive time (RC_CHANNELS).
     pub rc: Option<RcInput>,
+    /// The geofence (FENCE_STATUS; `None`: no fence support).
+    pub fence: Option<crate::fence::Status>,
 }
 
 impl Telemetry {
@@ -233,6 +241,7 @@ impl Telemetry {
             home: None,
             servo_pwm_us: [0; 8],
             rc: None,
+            fence: None,
         }
     }
 }
@@ -260,8 +269,18 @@ pub trait GcsHost {
     fn poll_mission_reached(&mut self) -> Option<u16> {
         None
     }
-    /// The stored mission, lent for the call (upload, download, MISSION_CURRENT's total).
-    fn mission(&mut self) -> Mission<'_>;
-    /// The stored mission was replaced or cleared (the executor re-reads it).
-    fn mission_changed(&mut self, now: Micros);
+    /// Stored list `kind` (mission, fence or rally points), lent for the call (upload,
+    /// download, MISSION_CURRENT's total).
+    fn list(&mut self, kind: ListKind) -> Mission<'_>;
+    /// The stored mission.
+    fn mission(&mut self) -> Mission<'_> {
+        self.list(ListKind::Mission)
+    }
+    /// Stored list `kind` was replaced or cleared (the executor or the fence re-reads it).
+    fn list_changed(&mut self, now: Micros, kind: ListKind);
+    /// The vehicle is armed (SETUP_SIGNING is refused then).
+    fn armed(&self) -> bool;
+    /// The vehicle's storage, for the ground side's own block (the signing key and timestamp
+    /// at the offset given to `Gcs::load_signing`).
+    fn storage(&mut self) -> &mut dyn Storage;
 }

@@ -8,6 +8,7 @@ use crate::estimation::Health;
 use crate::flash::FlashStr;
 use crate::flight::{ArmError, CommandError, Goto, ModeError, Vehicle};
 use crate::mavlink::consts::{gps_fix, mav_state, result, sensor};
+use crate::mission::store::ListKind;
 use crate::mission::{Mission, MissionStore};
 use crate::params::{Params, COUNT};
 use crate::storage::Storage;
@@ -26,6 +27,11 @@ pub struct CoreHost<'a, S: Storage> {
     pub storage: &'a mut S,
     /// The stored mission (owned by the `Autopilot`, lent with the storage it lives in).
     pub mission: &'a mut MissionStore,
+    /// The stored fence and rally lists (owned by the `Autopilot` as the mission is).
+    pub fence_list: &'a mut MissionStore,
+    pub rally_list: &'a mut MissionStore,
+    /// The geofence (DO_FENCE_ENABLE, FENCE_STATUS, SYS_STATUS).
+    pub fence: &'a mut crate::fence::Fence,
     /// `Autopilot::loaded_params`: 0 until a full parameter block exists in storage.
     pub loaded_params: &'a mut usize,
     pub params_offset: usize,
@@ -155,13 +161,30 @@ impl<S: Storage> CoreHost<'_, S> {
         if st.prearm_ok {
             health |= sensor::PREARM_CHECK;
         }
-        // GEOFENCE healthy = not breached, also without a fence (ArduPilot; MAVProxy otherwise
-        // announces "fence breach").
-        (present, present, (health & present) | sensor::GEOFENCE)
+        // GEOFENCE (ArduPilot): present with something to check, enabled while on, healthy
+        // unless breached, also without a fence (MAVProxy otherwise announces a breach).
+        let fs = self.fence.status();
+        let mut enabled = present;
+        if fs.present {
+            present |= sensor::GEOFENCE;
+            if fs.enabled {
+                enabled |= sensor::GEOFENCE;
+            }
+        }
+        let fence_ok = if fs.enabled && fs.breaches != 0 { 0 } else { sensor::GEOFENCE };
+        (present, enabled, (health & present) | fence_ok)
     }
 }
 
 impl<S: Storage> GcsHost for CoreHost<'_, S> {
+    fn armed(&self) -> bool {
+        self.vehicle.armed()
+    }
+
+    fn storage(&mut self) -> &mut dyn Storage {
+        self.storage
+    }
+
     fn params(&self) -> &Params {
         self.params
     }
@@ -222,6 +245,9 @@ impl<S: Storage> GcsHost for CoreHost<'_, S> {
             VehicleCommand::MotorTest(r) => v
                 .request_motor_test(now, &r, self.params)
                 .map_err(|e| Refusal::with_text(result::FAILED, &e)),
+            VehicleCommand::FenceEnable { param1 } => {
+                self.fence.handle_enable(param1).map_err(|_| Refusal::new(result::DENIED))
+            }
             VehicleCommand::Reposition { lat_e7, lon_e7, alt_m, alt_relative } => {
                 let g = Goto { lat_e7, lon_e7, alt_m, alt_relative };
                 v.request_goto(now, &g).map_err(flight_refusal)
@@ -324,6 +350,7 @@ impl<S: Storage> GcsHost for CoreHost<'_, S> {
             }),
             servo_pwm_us,
             rc: self.vehicle.rc_input(),
+            fence: Some(self.fence.status()),
         };
     }
 
@@ -331,16 +358,25 @@ impl<S: Storage> GcsHost for CoreHost<'_, S> {
         self.vehicle.poll_event().map(|e| (e.severity as u8, e.text))
     }
 
-    fn mission(&mut self) -> Mission<'_> {
-        Mission { store: self.mission, storage: self.storage }
+    fn list(&mut self, kind: ListKind) -> Mission<'_> {
+        let store = match kind {
+            ListKind::Mission => &mut *self.mission,
+            ListKind::Fence => &mut *self.fence_list,
+            ListKind::Rally => &mut *self.rally_list,
+        };
+        Mission { store, storage: self.storage }
     }
 
     fn poll_mission_reached(&mut self) -> Option<u16> {
         self.vehicle.poll_mission_reached()
     }
 
-    fn mission_changed(&mut self, _now: Micros) {
-        // The executor re-reads its current item (its count follows in Autopilot::update).
-        self.vehicle.mission_changed();
+    fn list_changed(&mut self, _now: Micros, kind: ListKind) {
+        match kind {
+            // The executor re-reads its current item (its count follows in Autopilot::update).
+            ListKind::Mission => self.vehicle.mission_changed(),
+            // The fence and RTL read their lists from storage at each check.
+            ListKind::Fence | ListKind::Rally => {}
+        }
     }
 }

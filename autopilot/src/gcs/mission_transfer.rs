@@ -9,18 +9,22 @@
 //! One upload at a time: a second station is answered MAV_MISSION_DENIED meanwhile.
 //!
 //! Download is stateless: MISSION_REQUEST_LIST is answered with MISSION_COUNT, and each
-//! MISSION_REQUEST(_INT) with the item. Item 0 is home (ArduPilot's convention), so the count
-//! is never below 1. Only `MAV_MISSION_TYPE_MISSION` is stored: fence and rally lists are
-//! reported empty and their uploads refused as unsupported.
+//! MISSION_REQUEST(_INT) with the item. In the mission, item 0 is home (ArduPilot's
+//! convention), so its count is never below 1; fence and rally lists count from their first
+//! item. The three lists (`mission_type` MISSION, FENCE, RALLY) each have their own store, so
+//! uploading one never touches another; MISSION_CLEAR_ALL with type ALL clears all three.
+//! A fence upload is checked as a whole while it arrives (`crate::mission::validate`), so a
+//! bad one ends with its error before the stored fence changes.
 
 use super::reply::{Peer, Reply};
-use crate::mavlink::consts::{mission_result as mr, mission_type};
+use crate::mavlink::consts::mission_result as mr;
 use crate::storage::Storage;
 use crate::types::mission_item::MissionItem;
 use crate::types::time::Micros;
 
-use crate::mission::store::{MissionStore, StoreError, WriteSlots};
-use crate::mission::validate::validate;
+use crate::flash::FlashStr;
+use crate::mission::store::{ListKind, MissionStore, StoreError, WriteSlots};
+use crate::mission::validate::{validate_list, ListCheck};
 
 /// Re-request the expected item after this long without it (MAVLink mission protocol and
 /// ArduPilot: about 1 s).
@@ -32,6 +36,8 @@ pub const UPLOAD_TIMEOUT_US: u64 = 8_000_000;
 struct Upload {
     link: u8,
     from: Peer,
+    kind: ListKind,
+    check: ListCheck,
     slots: WriteSlots,
     next: u16,
     /// Request with MISSION_REQUEST_INT (false after a legacy MISSION_ITEM arrived).
@@ -40,7 +46,8 @@ struct Upload {
     last_request: Micros,
 }
 
-/// Who sent a mission message, when, and where the mission lives. Passed by reference: on the
+/// Who sent a mission message, when, and where its list lives (the store of the message's
+/// `mission_type`). Passed by reference: on the
 /// AVR more than 18 bytes of arguments go on the stack, which this toolchain miscompiles
 /// (firmware/size-report.py checks for it).
 pub struct Request<'a> {
@@ -56,14 +63,20 @@ pub struct Request<'a> {
 pub struct Outcome {
     /// The answer, on the link the message came from.
     pub reply: Option<Reply>,
-    /// The stored mission was replaced or cleared.
-    pub changed: bool,
+    /// This stored list was replaced or cleared.
+    pub changed: Option<ListKind>,
+    /// Why an item was refused, for STATUSTEXT.
+    pub text: Option<FlashStr>,
 }
 
 impl Outcome {
     fn reply(r: Reply) -> Self {
-        Outcome { reply: Some(r), changed: false }
+        Outcome { reply: Some(r), changed: None, text: None }
     }
+}
+
+fn ack(to: Peer, result: u8, mission_type: u8) -> Outcome {
+    Outcome::reply(Reply::MissionAck { to, result, mission_type })
 }
 
 /// Upload state (at most one at a time).
@@ -86,11 +99,11 @@ impl MissionTransfer {
     pub fn handle_count(&mut self, rq: &mut Request, count: u16, mtype: u8) -> Outcome {
         let (now, link, from) = (rq.now, rq.link, rq.from);
         let (store, storage) = (&mut *rq.store, &mut *rq.storage);
-        let ack =
-            |result| Outcome::reply(Reply::MissionAck { to: from, result, mission_type: mtype });
-        if mtype != mission_type::MISSION {
+        let ack = |result| ack(from, result, mtype);
+        let Some(kind) = ListKind::from_mission_type(mtype) else {
             return ack(mr::UNSUPPORTED);
-        }
+        };
+        debug_assert_eq!(store.kind(), kind);
         if let Some(u) = &self.upload {
             if (u.link, u.from) != (link, from) {
                 return ack(mr::DENIED);
@@ -99,7 +112,7 @@ impl MissionTransfer {
         self.upload = None;
         if count == 0 {
             return match store.clear(storage) {
-                Ok(()) => Outcome { reply: ack(mr::ACCEPTED).reply, changed: true },
+                Ok(()) => Outcome { changed: Some(kind), ..ack(mr::ACCEPTED) },
                 Err(_) => ack(mr::ERROR),
             };
         }
@@ -111,13 +124,15 @@ impl MissionTransfer {
         self.upload = Some(Upload {
             link,
             from,
+            kind,
+            check: ListCheck::default(),
             slots,
             next: 0,
             int: true,
             last_progress: now,
             last_request: now,
         });
-        Outcome::reply(Reply::MissionRequest { to: from, seq: 0, int: true })
+        Outcome::reply(Reply::MissionRequest { to: from, seq: 0, int: true, mission_type: mtype })
     }
 
     /// MISSION_ITEM_INT (`int`) or MISSION_ITEM, already converted to a [`MissionItem`].
@@ -131,24 +146,35 @@ impl MissionTransfer {
         let (now, link, from) = (rq.now, rq.link, rq.from);
         let (store, storage) = (&mut *rq.store, &mut *rq.storage);
         let Some(mut u) = self.upload else { return Outcome::default() };
-        if (u.link, u.from) != (link, from) || mtype != mission_type::MISSION {
+        if (u.link, u.from) != (link, from) || mtype != u.kind.mission_type() {
             // Not part of this upload: ignored (the owner of the upload is not disturbed).
             return Outcome::default();
         }
+        debug_assert_eq!(store.kind(), u.kind);
         if !int {
             u.int = false;
         }
+        if item.seq < u.next {
+            // A duplicate of an item we have (the link doubled it, or the station answered a
+            // request twice): ignored. Answering it with a request would start a second
+            // request/item chain beside the first, and a link that duplicates datagrams would
+            // multiply the chains without end; our request for `next` is out, and the timer
+            // repeats it if it was lost. (ArduPilot answers INVALID_SEQUENCE, no request.)
+            self.upload = Some(u);
+            return Outcome::default();
+        }
+        let request =
+            |seq| Reply::MissionRequest { to: from, seq, int: u.int, mission_type: mtype };
         if item.seq != u.next {
-            // A duplicate or an item from the future: ask again for the one we need.
+            // An item from the future: our request was lost or overtaken; ask again.
             u.last_request = now;
             self.upload = Some(u);
-            return Outcome::reply(Reply::MissionRequest { to: from, seq: u.next, int: u.int });
+            return Outcome::reply(request(u.next));
         }
-        let ack =
-            |result| Outcome::reply(Reply::MissionAck { to: from, result, mission_type: mtype });
-        if let Err(code) = validate(item, u.slots.count) {
+        let ack = |result| ack(from, result, mtype);
+        if let Err(e) = validate_list(u.kind, item, u.slots.count, &mut u.check) {
             self.upload = None;
-            return ack(code);
+            return Outcome { text: e.text, ..ack(e.result) };
         }
         if store.write_item(storage, &u.slots, item.seq, item).is_err() {
             self.upload = None;
@@ -160,17 +186,17 @@ impl MissionTransfer {
         if u.next == u.slots.count {
             self.upload = None;
             return match store.commit(storage, u.slots) {
-                Ok(()) => Outcome { reply: ack(mr::ACCEPTED).reply, changed: true },
+                Ok(()) => Outcome { changed: Some(u.kind), ..ack(mr::ACCEPTED) },
                 Err(_) => ack(mr::ERROR),
             };
         }
         self.upload = Some(u);
-        Outcome::reply(Reply::MissionRequest { to: from, seq: u.next, int: u.int })
+        Outcome::reply(request(u.next))
     }
 
-    /// MISSION_REQUEST_LIST.
+    /// MISSION_REQUEST_LIST (`store`: the list of `mtype`).
     pub fn handle_request_list(&self, from: Peer, mtype: u8, store: &MissionStore) -> Outcome {
-        let count = if mtype == mission_type::MISSION { reported_count(store) } else { 0 };
+        let count = reported_count(store);
         Outcome::reply(Reply::MissionCount { to: from, count, mission_type: mtype })
     }
 
@@ -183,17 +209,14 @@ impl MissionTransfer {
         int: bool,
         store: &MissionStore,
     ) -> Outcome {
-        if mtype != mission_type::MISSION || seq >= reported_count(store) {
-            return Outcome::reply(Reply::MissionAck {
-                to: from,
-                result: mr::INVALID_SEQUENCE,
-                mission_type: mtype,
-            });
+        if seq >= reported_count(store) {
+            return ack(from, mr::INVALID_SEQUENCE, mtype);
         }
-        Outcome::reply(Reply::MissionItem { to: from, seq, int })
+        Outcome::reply(Reply::MissionItem { to: from, seq, int, mission_type: mtype })
     }
 
-    /// MISSION_CLEAR_ALL: also cancels an upload in progress.
+    /// MISSION_CLEAR_ALL of one list (`store`, of type `mtype`; the caller clears each list
+    /// for MAV_MISSION_TYPE_ALL): also cancels an upload of that list in progress.
     pub fn handle_clear(
         &mut self,
         from: Peer,
@@ -201,15 +224,12 @@ impl MissionTransfer {
         store: &mut MissionStore,
         storage: &mut dyn Storage,
     ) -> Outcome {
-        let ack =
-            |result| Outcome::reply(Reply::MissionAck { to: from, result, mission_type: mtype });
-        if mtype != mission_type::MISSION && mtype != mission_type::ALL {
-            return ack(mr::UNSUPPORTED);
+        if self.upload.is_some_and(|u| u.kind == store.kind()) {
+            self.upload = None;
         }
-        self.upload = None;
         match store.clear(storage) {
-            Ok(()) => Outcome { reply: ack(mr::ACCEPTED).reply, changed: true },
-            Err(_) => ack(mr::ERROR),
+            Ok(()) => Outcome { changed: Some(store.kind()), ..ack(from, mr::ACCEPTED, mtype) },
+            Err(_) => ack(from, mr::ERROR, mtype),
         }
     }
 
@@ -217,17 +237,15 @@ impl MissionTransfer {
     pub fn update(&mut self, now: Micros) -> Option<(u8, Reply)> {
         let u = self.upload.as_mut()?;
         if now.since(u.last_progress) >= UPLOAD_TIMEOUT_US {
-            let (link, to) = (u.link, u.from);
+            let (link, to, mission_type) = (u.link, u.from, u.kind.mission_type());
             self.upload = None;
             let result = mr::OPERATION_CANCELLED;
-            return Some((
-                link,
-                Reply::MissionAck { to, result, mission_type: mission_type::MISSION },
-            ));
+            return Some((link, Reply::MissionAck { to, result, mission_type }));
         }
         if now.since(u.last_request) >= REREQUEST_US {
             u.last_request = now;
-            return Some((u.link, Reply::MissionRequest { to: u.from, seq: u.next, int: u.int }));
+            let (to, seq, int, mission_type) = (u.from, u.next, u.int, u.kind.mission_type());
+            return Some((u.link, Reply::MissionRequest { to, seq, int, mission_type }));
         }
         None
     }
@@ -239,7 +257,10 @@ impl MissionTransfer {
     }
 }
 
-/// The count a ground station sees: at least 1, item 0 being home.
+/// The count a ground station sees: for the mission at least 1, item 0 being home.
 pub fn reported_count(store: &MissionStore) -> u16 {
-    store.count().max(1)
+    match store.kind() {
+        ListKind::Mission => store.count().max(1),
+        ListKind::Fence | ListKind::Rally => store.count(),
+    }
 }

@@ -4,6 +4,7 @@
 use super::mission_transfer::{Outcome, Request};
 use crate::mavlink::consts::{mission_result as mr, mission_type, severity};
 use crate::mavlink::messages::{MavMessage, MISSION_ITEM_DATA, MISSION_ITEM_INT_DATA};
+use crate::mission::store::ListKind;
 use crate::types::mission_item::MissionItem;
 use crate::types::time::Micros;
 
@@ -44,10 +45,16 @@ fn item_from_float(m: &MISSION_ITEM_DATA) -> MissionItem {
     item_from!(m, (m.x * 1e7) as i32, (m.y * 1e7) as i32)
 }
 
-/// "Mission too big: max N items" (N: slots of this storage, home included), built without
-/// `core::fmt` (the AVR build keeps its digit tables in SRAM).
-fn limit_text(capacity: u16) -> Text {
-    let mut t = Text::from_flash(crate::texts::MISSION_TOO_BIG);
+/// "Mission too big: max N items" (N: slots of this storage, home included; "Fence ..." and
+/// "Rally ..." for those lists), built without `core::fmt` (the AVR build keeps its digit
+/// tables in SRAM).
+fn limit_text(kind: ListKind, capacity: u16) -> Text {
+    let prefix = match kind {
+        ListKind::Mission => crate::texts::MISSION_TOO_BIG,
+        ListKind::Fence => crate::texts::FENCE_TOO_BIG,
+        ListKind::Rally => crate::texts::RALLY_TOO_BIG,
+    };
+    let mut t = Text::from_flash(prefix);
     let (digits, at) = crate::flash::Decimal(capacity as u32).digits();
     for &d in &digits[at..] {
         t.push_ascii(d);
@@ -88,7 +95,30 @@ impl Gcs {
             return;
         }
         let t = &mut self.transfer;
-        let mission = host.mission();
+        if let M::MISSION_CLEAR_ALL(m) = msg {
+            if mtype == mission_type::ALL
+                && for_us(self.system_id, m.target_system, m.target_component)
+            {
+                // Every list; one ACK, the first failure if any.
+                let mut result = mr::ACCEPTED;
+                for kind in [ListKind::Mission, ListKind::Fence, ListKind::Rally] {
+                    let list = host.list(kind);
+                    let out = t.handle_clear(from, mtype, list.store, list.storage);
+                    if let Some(Reply::MissionAck { result: r, .. }) = out.reply {
+                        if result == mr::ACCEPTED {
+                            result = r;
+                        }
+                    }
+                    host.list_changed(now, kind);
+                }
+                let ack = Reply::MissionAck { to: from, result, mission_type: mtype };
+                self.links[link as usize].queue.push(ack);
+                return;
+            }
+        }
+        // MISSION_COUNT of type ALL: refused below (handle_count); any store will do.
+        let kind = ListKind::from_mission_type(mtype).unwrap_or(ListKind::Mission);
+        let mission = host.list(kind);
         let (store, storage) = (mission.store, mission.storage);
         let out: Outcome = match msg {
             M::MISSION_COUNT(m) if for_us(self.system_id, m.target_system, m.target_component) => {
@@ -97,7 +127,7 @@ impl Gcs {
                 if matches!(out.reply, Some(Reply::MissionAck { result: mr::NO_SPACE, .. })) {
                     // NO_SPACE alone does not say how many would fit; the ground station shows
                     // this text (ArduPilot's "Only N items are supported" in spirit).
-                    self.texts.push(severity::WARNING, limit_text(store.capacity()));
+                    self.texts.push(severity::WARNING, limit_text(kind, store.capacity()));
                 }
                 out
             }
@@ -137,13 +167,13 @@ impl Gcs {
                 if for_us(self.system_id, m.target_system, m.target_component) =>
             {
                 // Legacy: answered with MISSION_CURRENT (no ACK exists for it).
-                let total = super::mission_transfer::reported_count(store);
+                let total = super::mission_transfer::reported_count(host.mission().store);
                 if m.seq < total
                     && host.command(now, VehicleCommand::MissionSetCurrent { seq: m.seq }).is_ok()
                 {
                     self.telemetry_stale = true;
                 }
-                Outcome { reply: Some(Reply::MissionCurrent), changed: false }
+                Outcome { reply: Some(Reply::MissionCurrent), ..Outcome::default() }
             }
             // MISSION_ACK ends a download (nothing to do); anything else is not for us.
             _ => Outcome::default(),
@@ -151,8 +181,11 @@ impl Gcs {
         if let Some(r) = out.reply {
             self.links[link as usize].queue.push(r);
         }
-        if out.changed {
-            host.mission_changed(now);
+        if let Some(text) = out.text {
+            self.texts.push(severity::WARNING, Text::from_flash(text));
+        }
+        if let Some(kind) = out.changed {
+            host.list_changed(now, kind);
         }
     }
 }

@@ -36,6 +36,7 @@ pub mod param_pck;
 mod params_proto;
 pub mod render;
 pub mod reply;
+pub mod signing;
 pub mod streams;
 pub mod text;
 
@@ -47,12 +48,19 @@ pub use reply::{Peer, Reply};
 pub use text::Text;
 
 use crate::mavlink::consts::mav_type;
+#[cfg(feature = "signing")]
+use crate::mavlink::frame::sign;
 use crate::mavlink::frame::{serialize, Header, Version};
 use crate::mavlink::messages::MavMessage;
 use crate::mavlink::MIN_SERIALIZE_BUF;
+use crate::mission::store::ListKind;
 use crate::params::{ParamId, Params};
+use crate::storage::Storage;
 use crate::types::time::Micros;
 use mission_transfer::MissionTransfer;
+#[cfg(feature = "signing")]
+use signing::Signing;
+use signing::SigningStats;
 use text::TextRing;
 
 /// Ground links: 4 on the host (SITL serves UDP 14550, UDP 14540 and TCP 5760), 1 on the
@@ -100,7 +108,19 @@ pub struct Gcs {
     /// MAVLink FTP: the parameter file (`ftp` feature).
     #[cfg(feature = "ftp")]
     ftp: ftp::FtpServer,
+    /// MAVLink 2 signing: key, timestamp, streams (`signing.rs`; `signing` feature).
+    #[cfg(feature = "signing")]
+    signing: Signing,
+    /// Rejected frames already reported in a STATUSTEXT, and when.
+    #[cfg(feature = "signing")]
+    reported_rejects: u32,
+    #[cfg(feature = "signing")]
+    report_at: Option<Micros>,
 }
+
+/// At most one STATUSTEXT about rejected frames per this interval (a flood of unsigned
+/// frames must not become a flood of texts).
+pub const REJECT_REPORT_INTERVAL_US: u64 = 10_000_000;
 
 impl Gcs {
     /// `params` gives SYSID_THISMAV and SYSID_MYGCS. The stored mission is not the ground
@@ -127,7 +147,49 @@ impl Gcs {
             mygcs_param,
             #[cfg(feature = "ftp")]
             ftp: ftp::FtpServer::new(),
+            #[cfg(feature = "signing")]
+            signing: Signing::new(),
+            #[cfg(feature = "signing")]
+            reported_rejects: 0,
+            #[cfg(feature = "signing")]
+            report_at: None,
         }
+    }
+
+    /// Loads the signing key and timestamp stored at `offset` (the core's storage layout);
+    /// without them, or without the `signing` feature, signing is off.
+    pub fn load_signing(&mut self, now: Micros, storage: &mut dyn Storage, offset: usize) {
+        #[cfg(feature = "signing")]
+        self.signing.load(now, storage, offset);
+        #[cfg(not(feature = "signing"))]
+        let _ = (now, storage, offset);
+    }
+
+    /// Marks `link` as a link without signing (a trusted local port, as ArduPilot's
+    /// `MAVn_OPTIONS` bit 0): once a key is set, it still accepts unsigned frames and sends
+    /// unsigned ones. Links >= [`MAX_LINKS`] are ignored.
+    pub fn set_link_unsigned(&mut self, link: LinkId, unsigned: bool) {
+        #[cfg(feature = "signing")]
+        if (link as usize) < MAX_LINKS {
+            self.signing.set_link_unsigned(link, unsigned);
+        }
+        #[cfg(not(feature = "signing"))]
+        let _ = (link, unsigned);
+    }
+
+    /// Signing on (a key is set), and its counters.
+    pub fn signing_enabled(&self) -> bool {
+        #[cfg(feature = "signing")]
+        return self.signing.enabled();
+        #[cfg(not(feature = "signing"))]
+        false
+    }
+
+    pub fn signing_stats(&self) -> SigningStats {
+        #[cfg(feature = "signing")]
+        return self.signing.stats();
+        #[cfg(not(feature = "signing"))]
+        SigningStats::default()
     }
 
     /// The line rate of `link` in bytes/s (a UART's baud / 10), for pacing FTP bursts as
@@ -177,6 +239,11 @@ impl Gcs {
         self.texts.push(severity, Text::new(text));
     }
 
+    /// Queues a composed text for STATUSTEXT on every link.
+    pub fn send_composed_text(&mut self, severity: u8, text: Text) {
+        self.texts.push(severity, text);
+    }
+
     /// Queues a formatted text (cut to 50 characters) for STATUSTEXT on every link.
     pub fn send_text_display(&mut self, severity: u8, text: &dyn core::fmt::Display) {
         self.texts.push(severity, Text::display(text));
@@ -196,12 +263,32 @@ impl Gcs {
             return;
         }
         // One frame at a time: the parser's borrow ends before the handler runs.
+        #[cfg(feature = "signing")]
+        while let Some((header, msg)) =
+            self.links[i].parser.parse_keyed(&mut bytes, self.signing.rx_key(link))
+        {
+            if header.system_id == self.system_id && header.component_id == COMPONENT_ID {
+                // Our own frames echoed back: no stream of theirs in the signing table.
+                continue;
+            }
+            let sig = self.links[i].parser.last_signature();
+            if self.signing.check(now, link, &header, sig).is_err() {
+                continue;
+            }
+            if self.signing.save_due() {
+                // A failure is counted; the next save retries after another interval.
+                let _ = self.signing.save_timestamp(host.storage());
+            }
+            self.handle_message(now, link, &header, &msg, host);
+        }
+        #[cfg(not(feature = "signing"))]
         while let Some((header, msg)) = self.links[i].parser.parse(&mut bytes) {
             self.handle_message(now, link, &header, &msg, host);
         }
     }
 
-    /// Handles one decoded message from `link` (tests and shells with their own framing).
+    /// Handles one decoded message from `link` (tests and shells with their own framing): a
+    /// trusted path, without the signing checks of [`handle_link_bytes`](Self::handle_link_bytes).
     /// Out of line: inlined into `handle_link_bytes`, its temporaries would sit on the stack
     /// under the frame parser's as well (the AVR build's deepest path).
     #[inline(never)]
@@ -290,7 +377,62 @@ impl Gcs {
             M::FILE_TRANSFER_PROTOCOL(m) if self.for_us(m.target_system, m.target_component) => {
                 self.ftp.handle(now, link, from, m, host.params());
             }
+            M::SETUP_SIGNING(m) if self.for_us(m.target_system, m.target_component) => {
+                self.handle_setup_signing(now, m, host);
+            }
             _ => self.handle_mission_message(now, link, from, msg, host),
+        }
+    }
+
+    /// SETUP_SIGNING that passed the signing checks: refused while armed (ArduPilot), else
+    /// stored and in force at once. No ACK exists; a STATUSTEXT says what happened.
+    #[inline(never)]
+    fn handle_setup_signing<H: GcsHost>(
+        &mut self,
+        now: Micros,
+        m: &crate::mavlink::messages::SETUP_SIGNING_DATA,
+        host: &mut H,
+    ) {
+        use crate::mavlink::consts::severity;
+        use crate::texts;
+        #[cfg(not(feature = "signing"))]
+        let (sev, text) = {
+            let _ = (now, m, &host);
+            (severity::ERROR, texts::SIGNING_UNSUPPORTED)
+        };
+        #[cfg(feature = "signing")]
+        let (sev, text) = if host.armed() {
+            (severity::WARNING, texts::SIGNING_NOT_WHILE_ARMED)
+        } else {
+            match self.signing.setup(now, &m.secret_key, m.initial_timestamp, host.storage()) {
+                Ok(signing::SetupOutcome::Enabled) => (severity::INFO, texts::SIGNING_ON),
+                Ok(signing::SetupOutcome::Disabled) => (severity::INFO, texts::SIGNING_OFF),
+                Err(_) => (severity::ERROR, texts::SIGNING_NOT_SAVED),
+            }
+        };
+        self.texts.push(sev, Text::from_flash(text));
+    }
+
+    /// Moves the signing timestamp on, saves it when due, and reports rejected frames (at
+    /// most once per [`REJECT_REPORT_INTERVAL_US`]).
+    #[cfg(feature = "signing")]
+    fn update_signing<H: GcsHost>(&mut self, now: Micros, host: &mut H) {
+        if !self.signing.enabled() {
+            return;
+        }
+        let unix = (self.unix_boot_us != 0).then(|| self.unix_boot_us.saturating_add(now.0));
+        self.signing.advance(now, unix);
+        if self.signing.save_due() {
+            let _ = self.signing.save_timestamp(host.storage());
+        }
+        let stats = self.signing.stats();
+        let rejected = stats.rejected();
+        let quiet = self.report_at.is_some_and(|t| now.0 < t.0 + REJECT_REPORT_INTERVAL_US);
+        if rejected > self.reported_rejects && !quiet {
+            let text = signing_text::Rejected { count: rejected - self.reported_rejects, stats };
+            self.texts.push(crate::mavlink::consts::severity::WARNING, Text::display(&text));
+            self.reported_rejects = rejected;
+            self.report_at = Some(now);
         }
     }
 
@@ -309,6 +451,8 @@ impl Gcs {
     #[inline(never)] // its own frame in profiles and stack reports (firmware/profile.py)
     pub fn update<H: GcsHost>(&mut self, now: Micros, host: &mut H) {
         self.now = self.now.max(now);
+        #[cfg(feature = "signing")]
+        self.update_signing(now, host);
         // Bounded: a handful per update is all a queue of texts can hold.
         for _ in 0..8 {
             match host.poll_text() {
@@ -409,7 +553,12 @@ impl Gcs {
         let msg = self.next_message(link, host)?;
         let sysid = self.system_id;
         let l = &mut self.links[link as usize];
-        let n = serialize(Version::V2, l.tx_seq, sysid, COMPONENT_ID, &msg, out)?;
+        #[allow(unused_mut)] // signed in place with the `signing` feature
+        let mut n = serialize(Version::V2, l.tx_seq, sysid, COMPONENT_ID, &msg, out)?;
+        #[cfg(feature = "signing")]
+        if let Some((key, ts)) = self.signing.tx_timestamp(self.now, link) {
+            n = sign(out, n, key, link, ts)?;
+        }
         l.tx_seq = l.tx_seq.wrapping_add(1);
         l.tx_frames = l.tx_frames.saturating_add(1);
         Some(n)
@@ -476,18 +625,53 @@ impl Gcs {
     fn render_reply<H: GcsHost>(&self, r: &Reply, host: &mut H) -> Option<MavMessage> {
         match *r {
             Reply::ParamValue { index } => Some(render::param_value(host.params(), index)),
-            Reply::MissionItem { to, seq, int } => {
-                let m = host.mission();
-                let item = if seq == 0 {
+            Reply::MissionItem { to, seq, int, mission_type } => {
+                let kind = ListKind::from_mission_type(mission_type)?;
+                let m = host.list(kind);
+                let item = if seq == 0 && kind == ListKind::Mission {
                     render::home_item(self.telemetry.home, m.store, m.storage)
                 } else {
                     m.store.read(m.storage, seq).ok()?
                 };
-                Some(render::mission_item(&item, to, int))
+                Some(render::mission_item(&item, to, int, mission_type))
             }
             Reply::Stream(s) => self.render_stream(s, host),
             Reply::MissionCurrent => self.render_stream(streams::Stream::MissionCurrent, host),
             _ => render::reply(r, self.uid),
+        }
+    }
+}
+
+/// The STATUSTEXT about rejected frames, from flash pieces (no `core::fmt` tables in SRAM).
+#[cfg(feature = "signing")]
+mod signing_text {
+    use super::signing::SigningStats;
+    use crate::flash::Decimal;
+    use crate::texts;
+
+    pub struct Rejected {
+        pub count: u32,
+        pub stats: SigningStats,
+    }
+
+    impl core::fmt::Display for Rejected {
+        fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+            let s = &self.stats;
+            texts::SIGNING_REJECTED.fmt(f)?;
+            Decimal(self.count).fmt(f)?;
+            // Totals by reason: unsigned, bad signature, replayed or stale, table full.
+            for (label, n) in [
+                (texts::SIGNING_UNSIGNED, s.unsigned),
+                (texts::SIGNING_BAD, s.bad_signature),
+                (texts::SIGNING_REPLAY, s.replay.saturating_add(s.stale)),
+                (texts::SIGNING_FULL, s.streams_full),
+            ] {
+                if n > 0 {
+                    label.fmt(f)?;
+                    Decimal(n).fmt(f)?;
+                }
+            }
+            Ok(())
         }
     }
 }

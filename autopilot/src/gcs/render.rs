@@ -31,13 +31,13 @@ pub fn base_mode(mode: FlightMode, armed: bool) -> u8 {
     use FlightMode as F;
     let flags = match mode {
         F::Manual => mode_flag::MANUAL_INPUT_ENABLED,
-        F::Stabilize | F::Fbwa | F::QStabilize | F::QHover | F::QLand => {
+        F::Stabilize | F::Fbwa | F::Fbwb | F::Cruise | F::QStabilize | F::QHover | F::QLand => {
             mode_flag::MANUAL_INPUT_ENABLED | mode_flag::STABILIZE_ENABLED
         }
         F::Auto => {
             mode_flag::AUTO_ENABLED | mode_flag::GUIDED_ENABLED | mode_flag::STABILIZE_ENABLED
         }
-        F::Rtl | F::Guided | F::QLoiter | F::QRtl => {
+        F::Rtl | F::Loiter | F::Circle | F::Guided | F::QLoiter | F::QRtl => {
             mode_flag::GUIDED_ENABLED | mode_flag::STABILIZE_ENABLED
         }
     };
@@ -70,6 +70,8 @@ pub const CAPABILITIES: u64 = capability::MISSION_FLOAT
     | capability::MISSION_INT
     | capability::COMMAND_INT
     | capability::MAVLINK2
+    | capability::MISSION_FENCE
+    | capability::MISSION_RALLY
     | if cfg!(feature = "ftp") { capability::FTP } else { 0 };
 
 /// Saturating f32 -> i16 / u16 / i32 (NaN -> 0).
@@ -105,7 +107,7 @@ pub fn heartbeat(t: &Telemetry) -> MavMessage {
 }
 
 /// A telemetry stream message; `None` when there is nothing to report (no RC seen, no
-/// battery monitor, no home).
+/// battery monitor, no home, no fence enabled).
 pub fn stream(
     s: Stream,
     t: &Telemetry,
@@ -298,6 +300,18 @@ pub fn stream(
             time_unix_usec: if t.unix_boot_us == 0 { 0 } else { t.unix_boot_us + now.0 },
             time_boot_ms: ms,
         }),
+        // ArduPilot sends it while a fence is enabled.
+        Stream::FenceStatus => {
+            let f = t.fence.filter(|f| f.enabled && f.present)?;
+            MavMessage::FENCE_STATUS(FENCE_STATUS_DATA {
+                breach_time: f.breach_time_ms,
+                breach_count: f.breach_count,
+                breach_status: (f.breaches != 0) as u8,
+                breach_type: f.breach_type,
+                // FENCE_MITIGATE: 1 none, 2 active.
+                breach_mitigation: if f.mitigating { 2 } else { 1 },
+            })
+        }
         Stream::HomePosition => {
             let h = t.home?;
             MavMessage::HOME_POSITION(HOME_POSITION_DATA {
@@ -429,7 +443,7 @@ pub fn home_item(
 /// MISSION_ITEM_INT / MISSION_ITEM `$ty` (the same field names) from item `$it` addressed to
 /// `$to`, with x/y given in the message's unit.
 macro_rules! item_msg {
-    ($ty:ident, $it:expr, $to:expr, $x:expr, $y:expr) => {
+    ($ty:ident, $it:expr, $to:expr, $x:expr, $y:expr, $mt:expr) => {
         $ty {
             param1: $it.param1,
             param2: $it.param2,
@@ -445,17 +459,19 @@ macro_rules! item_msg {
             frame: $it.frame,
             current: $it.current as u8,
             autocontinue: $it.autocontinue as u8,
-            mission_type: 0,
+            mission_type: $mt,
         }
     };
 }
 
-pub fn mission_item(it: &MissionItem, to: Peer, int: bool) -> MavMessage {
+/// Item `it` of list `mission_type` as MISSION_ITEM_INT (`int`) or MISSION_ITEM.
+pub fn mission_item(it: &MissionItem, to: Peer, int: bool, mission_type: u8) -> MavMessage {
+    let mt = mission_type;
     if int {
-        MavMessage::MISSION_ITEM_INT(item_msg!(MISSION_ITEM_INT_DATA, it, to, it.x, it.y))
+        MavMessage::MISSION_ITEM_INT(item_msg!(MISSION_ITEM_INT_DATA, it, to, it.x, it.y, mt))
     } else {
         let (x, y) = (it.x as f32 * 1e-7, it.y as f32 * 1e-7);
-        MavMessage::MISSION_ITEM(item_msg!(MISSION_ITEM_DATA, it, to, x, y))
+        MavMessage::MISSION_ITEM(item_msg!(MISSION_ITEM_DATA, it, to, x, y, mt))
     }
 }
 
@@ -489,20 +505,20 @@ pub fn reply(r: &Reply, uid: u64) -> Option<MavMessage> {
                 opaque_id: 0,
             })
         }
-        Reply::MissionRequest { to, seq, int: true } => {
+        Reply::MissionRequest { to, seq, int: true, mission_type } => {
             MavMessage::MISSION_REQUEST_INT(MISSION_REQUEST_INT_DATA {
                 seq,
                 target_system: to.system_id,
                 target_component: to.component_id,
-                mission_type: 0,
+                mission_type,
             })
         }
-        Reply::MissionRequest { to, seq, int: false } => {
+        Reply::MissionRequest { to, seq, int: false, mission_type } => {
             MavMessage::MISSION_REQUEST(MISSION_REQUEST_DATA {
                 seq,
                 target_system: to.system_id,
                 target_component: to.component_id,
-                mission_type: 0,
+                mission_type,
             })
         }
         Reply::MissionItemReached { seq } => {

@@ -34,11 +34,13 @@ pub enum Reply {
         to: Peer,
         seq: u16,
         int: bool,
+        mission_type: u8,
     },
     MissionRequest {
         to: Peer,
         seq: u16,
         int: bool,
+        mission_type: u8,
     },
     MissionCurrent,
     MissionItemReached {

@@ -30,9 +30,10 @@ pub enum Stream {
     BatteryStatus,
     SystemTime,
     HomePosition,
+    FenceStatus,
 }
 
-pub const STREAM_COUNT: usize = 15;
+pub const STREAM_COUNT: usize = 16;
 
 impl Stream {
     pub const ALL: [Stream; STREAM_COUNT] = [
@@ -51,6 +52,7 @@ impl Stream {
         Stream::BatteryStatus,
         Stream::SystemTime,
         Stream::HomePosition,
+        Stream::FenceStatus,
     ];
 
     /// The MAVLink message id.
@@ -71,6 +73,7 @@ impl Stream {
             Stream::BatteryStatus => 147,
             Stream::HomePosition => 242,
             Stream::ExtendedSysState => 245,
+            Stream::FenceStatus => 162,
         }
     }
 
@@ -87,7 +90,8 @@ impl Stream {
             | Stream::ExtendedSysState
             | Stream::GpsRawInt
             | Stream::NavControllerOutput
-            | Stream::MissionCurrent => Some(ds::EXTENDED_STATUS),
+            | Stream::MissionCurrent
+            | Stream::FenceStatus => Some(ds::EXTENDED_STATUS),
             Stream::GlobalPositionInt | Stream::LocalPositionNed => Some(ds::POSITION),
             Stream::ServoOutputRaw | Stream::RcChannels => Some(ds::RC_CHANNELS),
             Stream::Attitude => Some(ds::EXTRA1),

@@ -86,6 +86,15 @@ pub mod cmd {
     pub const REQUEST_MESSAGE: u16 = 512;
     pub const REQUEST_AUTOPILOT_CAPABILITIES: u16 = 520;
     pub const DO_VTOL_TRANSITION: u16 = 3000;
+    pub const DO_FENCE_ENABLE: u16 = 207;
+    /// Fence list items (MAV_MISSION_TYPE_FENCE).
+    pub const NAV_FENCE_RETURN_POINT: u16 = 5000;
+    pub const NAV_FENCE_POLYGON_VERTEX_INCLUSION: u16 = 5001;
+    pub const NAV_FENCE_POLYGON_VERTEX_EXCLUSION: u16 = 5002;
+    pub const NAV_FENCE_CIRCLE_INCLUSION: u16 = 5003;
+    pub const NAV_FENCE_CIRCLE_EXCLUSION: u16 = 5004;
+    /// The rally list's only item (MAV_MISSION_TYPE_RALLY).
+    pub const NAV_RALLY_POINT: u16 = 5100;
     /// COMPONENT_ARM_DISARM param2 that skips the pre-arm checks (ArduPilot convention).
     pub const ARM_FORCE_MAGIC: f32 = 21196.0;
 }
@@ -175,6 +184,8 @@ pub mod capability {
     pub const COMMAND_INT: u64 = 8;
     pub const FTP: u64 = 32;
     pub const MAVLINK2: u64 = 8192;
+    pub const MISSION_FENCE: u64 = 16384;
+    pub const MISSION_RALLY: u64 = 32768;
 }
 
 /// `MAV_DATA_STREAM` (REQUEST_DATA_STREAM `req_stream_id`), as ArduPilot groups them.

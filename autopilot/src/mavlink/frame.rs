@@ -15,12 +15,20 @@
 //! (bad CRC, unknown message id, unsupported incompatibility flag, undecodable payload), only
 //! its first byte is dropped and the search restarts right after it, so a real frame hidden in
 //! the bytes of a false candidate (garbage that happened to contain an STX) is still found.
-//! Signed v2 frames are accepted; the signature is not checked (signing is not set up).
+//!
+//! # Signing
+//!
+//! A signed v2 frame (incompatibility flag 0x01) is parsed like any other; with a key
+//! ([`FrameParser::parse_keyed`]) its signature is checked against it, and
+//! [`FrameParser::last_signature`] tells the caller what the frame's signature block said.
+//! Whether to act on the frame is the caller's decision (`gcs/signing.rs`). [`sign`] turns a
+//! serialized frame into a signed one.
 
 use mavlink_core::error::ParserError;
 use mavlink_core::{MavlinkVersion, Message, MessageData};
 
 use super::messages::{parse_out_of_line, MavMessage};
+use super::signing::{self, FrameSignature, SecretKey, IFLAG_SIGNED, SIGNATURE_BLOCK_LEN};
 
 /// v1 start-of-frame marker.
 pub const STX_V1: u8 = 0xFE;
@@ -29,12 +37,12 @@ pub const STX_V2: u8 = 0xFD;
 const V1_HEADER_LEN: usize = 6;
 const V2_HEADER_LEN: usize = 10;
 const CRC_LEN: usize = 2;
-const SIGNATURE_LEN: usize = 13;
-const IFLAG_SIGNED: u8 = 0x01;
+const SIGNATURE_LEN: usize = SIGNATURE_BLOCK_LEN;
 /// Largest frame on the wire: v2 header, 255 payload bytes, CRC, signature.
 pub const MAX_FRAME_LEN: usize = V2_HEADER_LEN + 255 + CRC_LEN + SIGNATURE_LEN;
-/// The smallest `out` buffer [`serialize`] accepts (an unsigned v2 frame of maximum payload).
-pub const MIN_SERIALIZE_BUF: usize = V2_HEADER_LEN + 255 + CRC_LEN;
+/// The smallest `out` buffer [`serialize`] accepts: a signed v2 frame of maximum payload, so
+/// that [`sign`] always has room for the signature block.
+pub const MIN_SERIALIZE_BUF: usize = MAX_FRAME_LEN;
 
 /// MAVLink protocol version of a frame.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -86,11 +94,13 @@ impl core::fmt::Display for ParseError {
     }
 }
 
-/// Incremental frame parser for one link. 281 bytes of state.
+/// Incremental frame parser for one link. 292 bytes of state.
 pub struct FrameParser {
     buf: [u8; MAX_FRAME_LEN],
     len: u16,
     stats: ParserStats,
+    /// The signature block of the frame `parse` returned last (`None`: it was unsigned).
+    signature: Option<FrameSignature>,
 }
 
 impl Default for FrameParser {
@@ -123,6 +133,7 @@ impl FrameParser {
                 bad_frames: 0,
                 bytes_skipped: 0,
             },
+            signature: None,
         }
     }
 
@@ -132,12 +143,28 @@ impl FrameParser {
 
     /// Consumes bytes from the front of `input` until a frame is complete and returns it;
     /// `None` once `input` is exhausted (a partial frame stays buffered for the next call).
-    /// Call in a loop: `while let Some((h, m)) = p.parse(&mut rest) { .. }`.
+    /// Call in a loop: `while let Some((h, m)) = p.parse(&mut rest) { .. }`. Signatures are
+    /// not checked ([`parse_keyed`](Self::parse_keyed) checks them).
+    pub fn parse(&mut self, input: &mut &[u8]) -> Option<(Header, MavMessage)> {
+        self.parse_keyed(input, None)
+    }
+
+    /// The signature block of the frame the last `parse` returned: `None` if it was unsigned,
+    /// else its link id, timestamp and whether the signature matched the key.
+    pub fn last_signature(&self) -> Option<FrameSignature> {
+        self.signature
+    }
+
+    /// [`parse`](Self::parse), checking the signature of a signed frame against `key`.
     ///
     /// Never inlined: its decode buffers then leave the stack before the caller handles the
     /// message (on the AVR, inlined, they sat under every handler: hundreds of bytes).
     #[inline(never)]
-    pub fn parse(&mut self, input: &mut &[u8]) -> Option<(Header, MavMessage)> {
+    pub fn parse_keyed(
+        &mut self,
+        input: &mut &[u8],
+        key: Option<&SecretKey>,
+    ) -> Option<(Header, MavMessage)> {
         loop {
             let len = self.len as usize;
             // Skip to the next start marker.
@@ -158,6 +185,7 @@ impl FrameParser {
             }
             match self.step() {
                 Step::Frame(header, msg, frame_len) => {
+                    self.signature = self.signature_of(key, frame_len);
                     self.consume(frame_len);
                     self.stats.frames = self.stats.frames.saturating_add(1);
                     return Some((header, msg));
@@ -248,6 +276,16 @@ impl FrameParser {
             Ok(msg) => Step::Frame(header, msg, frame_len),
             Err(_) => Step::Drop(ParseError::BadFrame),
         }
+    }
+
+    /// The signature block of the frame of `frame_len` bytes at `buf[0]`, checked with `key`.
+    fn signature_of(&self, key: Option<&SecretKey>, frame_len: usize) -> Option<FrameSignature> {
+        let buf = &self.buf[..frame_len];
+        if buf[0] != STX_V2 || buf[2] & IFLAG_SIGNED == 0 {
+            return None;
+        }
+        let (signed, block) = buf.split_at(frame_len - SIGNATURE_LEN);
+        Some(signing::check(key, signed, block.try_into().ok()?))
     }
 
     /// Drops the first `n` buffered bytes.
@@ -350,6 +388,36 @@ pub fn serialize(
     Some(body_end + CRC_LEN)
 }
 
+#[cfg(feature = "signing")]
+/// Signs the unsigned v2 frame `out[..len]` (as [`serialize`] wrote it): sets the signed flag,
+/// renews the CRC and appends the signature block of `link_id` and `timestamp_10us`. Returns
+/// the new length; `None` if `out[..len]` is not a v2 frame or `out` has no room for the block.
+pub fn sign(
+    out: &mut [u8],
+    len: usize,
+    key: &SecretKey,
+    link_id: u8,
+    timestamp_10us: u64,
+) -> Option<usize> {
+    if len < V2_HEADER_LEN + CRC_LEN
+        || out.len() < len + SIGNATURE_LEN
+        || out[0] != STX_V2
+        || len != V2_HEADER_LEN + out[1] as usize + CRC_LEN
+    {
+        return None;
+    }
+    out[2] |= IFLAG_SIGNED;
+    let id = u32::from_le_bytes([out[7], out[8], out[9], 0]);
+    let body_end = len - CRC_LEN;
+    let crc = crc_frame(&out[1..body_end], MavMessage::extra_crc(id));
+    out[body_end..len].copy_from_slice(&crc.to_le_bytes());
+    out[len] = link_id;
+    out[len + 1..len + 7].copy_from_slice(&timestamp_10us.to_le_bytes()[..6]);
+    let sig = signing::signature(key, &out[..len], link_id, timestamp_10us);
+    out[len + 7..len + SIGNATURE_LEN].copy_from_slice(&sig);
+    Some(len + SIGNATURE_LEN)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -402,7 +470,7 @@ mod tests {
     /// the subset's field lists are the standard ones.
     #[test]
     fn crc_extra_matches_pymavlink_common() {
-        const PYMAVLINK: [(u32, u8); 46] = [
+        const PYMAVLINK: [(u32, u8); 49] = [
             (0, 50),
             (1, 124),
             (2, 137),
@@ -439,16 +507,19 @@ mod tests {
             (92, 54),
             (93, 47),
             (107, 108),
+            (109, 185),
             (111, 34),
             (113, 124),
             (115, 4),
             (147, 154),
             (148, 178),
+            (162, 189),
             (242, 104),
             (243, 85),
             (244, 95),
             (245, 130),
             (253, 83),
+            (256, 71),
         ];
         for (id, extra) in PYMAVLINK {
             assert!(MavMessage::default_message_from_id(id).is_some(), "message {id} missing");
@@ -479,7 +550,7 @@ mod tests {
             }
         }
         // FILE_TRANSFER_PROTOCOL is in the set only with the `ftp` feature (build.rs).
-        let set = if cfg!(feature = "ftp") { 47 } else { 46 };
+        let set = if cfg!(feature = "ftp") { 50 } else { 49 };
         assert_eq!(known, set, "every message of the set was compared");
     }
 
@@ -575,6 +646,76 @@ mod tests {
         assert_eq!(got.len(), 1);
     }
 
+    /// A HEARTBEAT signed by pymavlink 2.4.50: `MAVLink(None, 1, 1)` with
+    /// the signing state of `mavutil`'s `setup_signing(bytes(range(32)),
+    /// initial_timestamp=123456789, link_id=7)` and `heartbeat_encode(21, 3, 129, 19, 4)` packed
+    /// with `seq` 7. Pins the
+    /// signature (key, header, payload, CRC, link id, timestamp) against the reference.
+    #[cfg(feature = "signing")]
+    const PYMAVLINK_SIGNED_HEARTBEAT: [u8; 34] = [
+        0xfd, 0x09, 0x01, 0x00, 0x07, 0x01, 0x01, 0x00, 0x00, 0x00, 0x13, 0x00, 0x00, 0x00, 0x15,
+        0x03, 0x81, 0x04, 0x03, 0x61, 0x54, 0x07, 0x15, 0xcd, 0x5b, 0x07, 0x00, 0x00, 0x75, 0xf1,
+        0xbb, 0x8f, 0x36, 0x76,
+    ];
+
+    #[cfg(feature = "signing")]
+    fn test_key() -> SecretKey {
+        core::array::from_fn(|i| i as u8)
+    }
+
+    #[cfg(feature = "signing")]
+    #[test]
+    fn signature_matches_pymavlink() {
+        let mut p = FrameParser::new();
+        let mut rest: &[u8] = &PYMAVLINK_SIGNED_HEARTBEAT;
+        let (h, m) = p.parse_keyed(&mut rest, Some(&test_key())).expect("frame");
+        assert_eq!((h.sequence, m), (7, heartbeat()));
+        let sig = p.last_signature().expect("signed");
+        assert_eq!(sig, FrameSignature { link_id: 7, timestamp_10us: 123_456_789, valid: true });
+        // And our signer writes the same bytes.
+        let mut out = [0u8; MAX_FRAME_LEN];
+        let n = serialize(Version::V2, 7, 1, 1, &heartbeat(), &mut out).unwrap();
+        let n = sign(&mut out, n, &test_key(), 7, 123_456_789).unwrap();
+        assert_eq!(out[..n], PYMAVLINK_SIGNED_HEARTBEAT);
+    }
+
+    #[cfg(feature = "signing")]
+    #[test]
+    fn wrong_key_or_changed_bytes_make_the_signature_invalid() {
+        let mut other = test_key();
+        other[31] ^= 1;
+        let mut p = FrameParser::new();
+        let mut rest: &[u8] = &PYMAVLINK_SIGNED_HEARTBEAT;
+        assert!(p.parse_keyed(&mut rest, Some(&other)).is_some());
+        assert!(!p.last_signature().unwrap().valid, "wrong key");
+        // A changed timestamp (the CRC does not cover the block, the signature does).
+        let mut bytes = PYMAVLINK_SIGNED_HEARTBEAT;
+        bytes[23] ^= 0x01;
+        let mut rest: &[u8] = &bytes;
+        assert!(p.parse_keyed(&mut rest, Some(&test_key())).is_some());
+        assert!(!p.last_signature().unwrap().valid, "changed timestamp");
+        // Without a key: parsed, reported as signed, not valid.
+        let mut rest: &[u8] = &PYMAVLINK_SIGNED_HEARTBEAT;
+        assert!(p.parse(&mut rest).is_some());
+        assert!(!p.last_signature().unwrap().valid);
+        // An unsigned frame after it reports no signature.
+        let f = frame(&heartbeat(), 3);
+        let mut rest: &[u8] = &f;
+        assert!(p.parse_keyed(&mut rest, Some(&test_key())).is_some());
+        assert_eq!(p.last_signature(), None);
+    }
+
+    #[cfg(feature = "signing")]
+    #[test]
+    fn sign_refuses_what_it_cannot_sign() {
+        let mut out = [0u8; MAX_FRAME_LEN];
+        let n = serialize(Version::V1, 0, 1, 1, &heartbeat(), &mut out).unwrap();
+        assert_eq!(sign(&mut out, n, &test_key(), 0, 1), None, "v1 frame");
+        let n = serialize(Version::V2, 0, 1, 1, &heartbeat(), &mut out).unwrap();
+        assert_eq!(sign(&mut out[..n + 12], n, &test_key(), 0, 1), None, "no room");
+        assert_eq!(sign(&mut out, n - 1, &test_key(), 0, 1), None, "wrong length");
+    }
+
     #[test]
     fn short_buffer_is_none_not_panic() {
         let mut out = [0u8; 100];
@@ -619,13 +760,19 @@ mod tests {
             prop_assert!(got.iter().any(|(h, _)| h.sequence == 2));
         }
 
-        /// Random bytes after an STX of each version never panic.
+        /// Random bytes after an STX of each version never panic, with or without a key to
+        /// check signatures against (the signed flag set or not).
         #[test]
-        fn random_candidates(v2 in any::<bool>(), body in proptest::collection::vec(any::<u8>(), 0..300)) {
+        fn random_candidates(v2 in any::<bool>(), keyed in any::<bool>(), body in proptest::collection::vec(any::<u8>(), 0..300)) {
             let mut bytes = vec![if v2 { STX_V2 } else { STX_V1 }];
             bytes.extend(body);
             let mut p = FrameParser::new();
-            let _ = parse_all(&mut p, &bytes);
+            let key = [3u8; 32];
+            let mut rest: &[u8] = &bytes;
+            while p.parse_keyed(&mut rest, keyed.then_some(&key)).is_some() {
+                // Without the `signing` feature nothing can match.
+                prop_assert!(cfg!(feature = "signing") || !p.last_signature().is_some_and(|s| s.valid));
+            }
         }
     }
 }

@@ -11,6 +11,7 @@
 
 pub mod consts;
 pub mod frame;
+pub mod signing;
 
 /// Generated payload types (`MavMessage` and one struct per message).
 #[allow(

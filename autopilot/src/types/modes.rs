@@ -9,16 +9,29 @@ use crate::flash_str;
 pub enum FlightMode {
     /// Sticks straight to the surfaces (cruise) / rotors (thesis §4.2.1 Manual).
     Manual = 0,
+    /// A gentle circle at a third of ROLL_LIMIT_DEG holding the height it was entered at;
+    /// needs no position (ArduPlane CIRCLE, its failsafe circle).
+    Circle = 1,
     /// Roll and pitch held level by the cruise attitude controller (thesis Stabilize).
     Stabilize = 2,
     /// Fly-by-wire A: the sticks set roll and pitch within ROLL_LIMIT_DEG / PTCH_LIM_*, the
     /// pilot sets the throttle. This build's STABILIZE already flies these limited targets
     /// (the thesis's Stabilize), so FBWA is the same law under ArduPlane's number.
     Fbwa = 5,
+    /// Fly-by-wire B: roll as FBWA; the pitch stick a climb or sink rate up to
+    /// FBWB_CLIMB_RATE, the height held with it centred; the throttle stick the airspeed
+    /// between AIRSPEED_MIN and AIRSPEED_MAX (ArduPlane with an airspeed sensor).
+    Fbwb = 6,
+    /// As FBWB, and with the roll stick centred the ground course it had when the stick was
+    /// released is held (ArduPlane CRUISE's heading lock).
+    Cruise = 7,
     /// Fly the stored mission.
     Auto = 10,
     /// Return to launch (thesis: also the RC-loss action).
     Rtl = 11,
+    /// Circle the point where the mode was entered at WP_LOITER_RAD, at the height it had
+    /// then, on the wing (ArduPlane LOITER; from hover the forward transition comes first).
+    Loiter = 12,
     /// Go to and hold a commanded point (MAVLink takeoff/reposition).
     Guided = 15,
     /// Hover, pilot controls attitude and throttle.
@@ -34,12 +47,16 @@ pub enum FlightMode {
 }
 
 impl FlightMode {
-    pub const ALL: [FlightMode; 11] = [
+    pub const ALL: [FlightMode; 15] = [
         FlightMode::Manual,
+        FlightMode::Circle,
         FlightMode::Stabilize,
         FlightMode::Fbwa,
+        FlightMode::Fbwb,
+        FlightMode::Cruise,
         FlightMode::Auto,
         FlightMode::Rtl,
+        FlightMode::Loiter,
         FlightMode::Guided,
         FlightMode::QStabilize,
         FlightMode::QHover,
@@ -101,12 +118,16 @@ struct ModeRow {
 /// The texts of every mode, in flash on the AVR (a `match` over the modes would put its
 /// texts, and perhaps a lookup table of them, in SRAM).
 #[cfg_attr(target_arch = "avr", link_section = ".progmem.data")]
-static MODES: FlashTable<ModeRow, 11> = FlashTable::new([
+static MODES: FlashTable<ModeRow, 15> = FlashTable::new([
     row(FlightMode::Manual, flash_str!("MANUAL"), flash_str!("Mode MANUAL")),
+    row(FlightMode::Circle, flash_str!("CIRCLE"), flash_str!("Mode CIRCLE")),
     row(FlightMode::Stabilize, flash_str!("STABILIZE"), flash_str!("Mode STABILIZE")),
     row(FlightMode::Fbwa, flash_str!("FBWA"), flash_str!("Mode FBWA")),
+    row(FlightMode::Fbwb, flash_str!("FBWB"), flash_str!("Mode FBWB")),
+    row(FlightMode::Cruise, flash_str!("CRUISE"), flash_str!("Mode CRUISE")),
     row(FlightMode::Auto, flash_str!("AUTO"), flash_str!("Mode AUTO")),
     row(FlightMode::Rtl, flash_str!("RTL"), flash_str!("Mode RTL")),
+    row(FlightMode::Loiter, flash_str!("LOITER"), flash_str!("Mode LOITER")),
     row(FlightMode::Guided, flash_str!("GUIDED"), flash_str!("Mode GUIDED")),
     row(FlightMode::QStabilize, flash_str!("QSTABILIZE"), flash_str!("Mode QSTABILIZE")),
     row(FlightMode::QHover, flash_str!("QHOVER"), flash_str!("Mode QHOVER")),
@@ -129,17 +150,25 @@ mod tests {
             assert_eq!(FlightMode::from_number(m.number()), Some(m));
         }
         assert_eq!(FlightMode::QLoiter.number(), 19);
-        assert_eq!(FlightMode::from_number(1), None); // CIRCLE is not flown
+        assert_eq!(FlightMode::Loiter.number(), 12);
+        assert_eq!(FlightMode::Fbwb.number(), 6);
+        assert_eq!(FlightMode::Cruise.number(), 7);
+        assert_eq!(FlightMode::Circle.number(), 1);
+        assert_eq!(FlightMode::from_number(3), None); // TRAINING is not flown
     }
 
     #[test]
     fn every_mode_has_its_arduplane_name_and_change_text() {
         let want = [
             "MANUAL",
+            "CIRCLE",
             "STABILIZE",
             "FBWA",
+            "FBWB",
+            "CRUISE",
             "AUTO",
             "RTL",
+            "LOITER",
             "GUIDED",
             "QSTABILIZE",
             "QHOVER",

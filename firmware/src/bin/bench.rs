@@ -94,6 +94,8 @@ fn main() -> ! {
     stats[0].print("even");
     all.print("all");
     math_costs();
+    #[cfg(feature = "signing")]
+    signing_costs();
     text::put_u32("\nidle_slept_us=", slept_us);
     text::put_u32("\nidle_load_permille=", u32::from(load));
     text::put_u32("\nstack_peak_bytes=", stack::peak_bytes() as u32);
@@ -169,6 +171,44 @@ fn math_costs() {
     time("avrlibc_asin", |x| unsafe { asin(x) });
     time("mul", |x| x * 1.0001);
     time("div", |x| 1.0 / x);
+}
+
+/// Cycles of MAVLink 2 signing: parsing a signed COMMAND_LONG (45 bytes of frame, two SHA-256
+/// blocks with the key) with and without checking its signature, and one signature over a
+/// frame of the largest payload (255 bytes, five blocks). Only with the `signing` feature.
+#[cfg(feature = "signing")]
+fn signing_costs() {
+    use pacflyer_autopilot::mavlink::frame::{self, FrameParser, Version};
+    use pacflyer_autopilot::mavlink::signing;
+    let key = [0x5a; 32];
+    let msg = pacflyer_autopilot::mavlink::command_long(
+        (1, 1),
+        400,
+        &[1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+    );
+    let mut buf = [0u8; frame::MAX_FRAME_LEN];
+    let Some(n) = frame::serialize(Version::V2, 0, 255, 190, &msg, &mut buf) else { return };
+    let Some(n) = frame::sign(&mut buf, n, &key, 0, 1_000_000) else { return };
+    let mut parser = FrameParser::new();
+    let mut time_parse = |k: Option<&signing::SecretKey>| {
+        let t0 = clock::ticks();
+        let mut rest: &[u8] = core::hint::black_box(&buf[..n]);
+        let ok = parser.parse_keyed(&mut rest, k).is_some()
+            && parser.last_signature().is_some_and(|s| s.valid == k.is_some());
+        let cycles = (clock::ticks() - t0) as u32 * clock::CYCLES_PER_TICK;
+        (cycles, ok)
+    };
+    let (plain, ok_plain) = time_parse(None);
+    let (checked, ok_checked) = time_parse(Some(&key));
+    let big = [0xa5u8; 267];
+    let t0 = clock::ticks();
+    core::hint::black_box(signing::signature(&key, core::hint::black_box(&big), 0, 1));
+    let big_cycles = (clock::ticks() - t0) as u32 * clock::CYCLES_PER_TICK;
+    text::put_u32("\nsigning_frame_bytes=", n as u32);
+    text::put_u32("\nsigning_parse_cycles=", plain);
+    text::put_u32("\nsigning_parse_checked_cycles=", checked);
+    text::put_u32("\nsigning_ok=", u32::from(ok_plain && ok_checked));
+    text::put_u32("\nsigning_signature_267_cycles=", big_cycles);
 }
 
 /// The synthetic sensor samples.

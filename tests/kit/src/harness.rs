@@ -7,27 +7,140 @@
 //! measure errors.
 
 use crate::station::{independent, GroundStation};
-use pacflyer_autopilot::autopilot::{Autopilot, MISSION_OFFSET};
+use pacflyer_autopilot::autopilot::{region, Autopilot};
 use pacflyer_autopilot::estimation::NavEstimate;
 use pacflyer_autopilot::math::{Quat, Vec3};
 use pacflyer_autopilot::mavlink::consts::{mav_autopilot, mav_type};
 use pacflyer_autopilot::mavlink::messages::{MavMessage, HEARTBEAT_DATA};
+use pacflyer_autopilot::mission::store::ListKind;
 use pacflyer_autopilot::mission::{MissionItem, MissionStore};
 use pacflyer_autopilot::sensors::{
     AirspeedSample, BaroSample, GpsFix, GpsFixType, ImuSample, MagSample, RcInput,
 };
-use pacflyer_autopilot::storage::RamStorage;
+use pacflyer_autopilot::storage::{RamStorage, Storage};
 use pacflyer_autopilot::time::Micros;
-use pacflyer_plant::{Airframe, GpsOut, SimConfig, Simulation, StepOutput, TruthState};
-use std::sync::atomic::{AtomicU64, Ordering};
+use pacflyer_plant::{
+    Airframe, Disturbance, GpsOut, SimConfig, Simulation, StepOutput, TruthState, Turbulence,
+};
+use std::cell::{Cell, RefCell};
 
-/// Simulated microseconds all harnesses of this process have stepped (the scenario runner's
-/// speed figure: simulated seconds per wall second).
-static SIMULATED_US: AtomicU64 = AtomicU64::new(0);
+thread_local! {
+    /// Simulated microseconds all harnesses of this thread have stepped (the scenario
+    /// runner's speed figure: simulated seconds per wall second). Per thread, so a campaign's
+    /// workers do not share one counter's cache line every step.
+    static SIMULATED_US: Cell<u64> = const { Cell::new(0) };
+}
 
-/// Simulated seconds stepped by every harness in this process so far.
+/// Simulated seconds stepped by every harness on this thread so far.
 pub fn simulated_s_total() -> f64 {
-    SIMULATED_US.load(Ordering::Relaxed) as f64 * 1e-6
+    SIMULATED_US.with(|c| c.get()) as f64 * 1e-6
+}
+
+/// Turbulence length scale for a `Variation`'s intensity (m): the plant process's default for
+/// `--turbulence I` (plant/src/server/options.rs).
+pub const VARIATION_TURBULENCE_SCALE_M: f64 = 100.0;
+
+/// A GPS outage: the receiver's fixes are dropped for `duration_s` from `start_s` (plant time).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct GpsOutage {
+    pub start_s: f64,
+    pub duration_s: f64,
+}
+
+/// How a campaign varies a scenario's flight, on top of what the scenario sets itself: every
+/// harness built on this thread while it is in force (`with_variation`) takes it, so each
+/// scenario is varied the same way without its own code knowing about campaigns.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Variation {
+    /// Steady horizontal wind (m/s), added to the scenario's own.
+    pub wind_speed_m_s: f64,
+    /// Where the wind blows from (deg, clockwise from north, as a weather report gives it).
+    pub wind_from_deg: f64,
+    /// Dryden turbulence RMS (m/s) at `VARIATION_TURBULENCE_SCALE_M`; 0 leaves the scenario's.
+    pub turbulence_m_s: f64,
+    /// Added to the airframe's mass (kg; the inertia is kept).
+    pub mass_delta_kg: f64,
+    /// CoG moved forward (x) and down (z) in body axes (m): the rotor hubs, wing, tail and gear
+    /// are then that much further from it the other way.
+    pub cog_offset_m: [f64; 2],
+    /// Battery charge at the start (0..1); None keeps the airframe file's.
+    pub battery_charge: Option<f64>,
+    /// Core parameters (index in the one table, value) set before the first step, after the
+    /// scenario's own settings: the campaign's value is the one flown.
+    pub params: Vec<(usize, f32)>,
+    /// Force/torque pulses added to the scenario's (plant time).
+    pub pulses: Vec<Disturbance>,
+    pub gps_outages: Vec<GpsOutage>,
+}
+
+impl Variation {
+    /// The steady wind as the air's velocity in NED (m/s): blowing *from* `wind_from_deg`.
+    pub fn wind_ned_m_s(&self) -> [f64; 3] {
+        let to = (self.wind_from_deg + 180.0).to_radians();
+        [self.wind_speed_m_s * to.cos(), self.wind_speed_m_s * to.sin(), 0.0]
+    }
+
+    fn apply(&self, af: &mut Airframe, config: &mut SimConfig) {
+        let w = self.wind_ned_m_s();
+        for (c, wi) in config.wind.steady_ned_m_s.iter_mut().zip(w) {
+            *c += wi;
+        }
+        if self.turbulence_m_s > 0.0 {
+            config.turbulence = Some(Turbulence {
+                intensity_m_s: self.turbulence_m_s,
+                scale_m: VARIATION_TURBULENCE_SCALE_M,
+            });
+        }
+        config.disturbances.extend_from_slice(&self.pulses);
+        af.mass.mass_kg += self.mass_delta_kg;
+        let [dx, dz] = self.cog_offset_m;
+        af.mass.cog_m[0] += dx;
+        af.mass.cog_m[2] += dz;
+        af.geometry.l_f_m -= dx;
+        af.geometry.l_b_m += dx;
+        af.geometry.rotor_dz_m -= dz;
+        if let Some(c) = self.battery_charge {
+            af.battery.initial_charge = c;
+        }
+    }
+
+    fn gps_out_at(&self, t_s: f64) -> bool {
+        self.gps_outages.iter().any(|o| t_s >= o.start_s && t_s < o.start_s + o.duration_s)
+    }
+}
+
+/// What every harness of one run measured, whatever the scenario reports: summed over the
+/// harnesses the run built (on this thread).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct RunStats {
+    pub simulated_s: f64,
+    /// Energy drawn from the battery (Wh).
+    pub energy_used_wh: f64,
+    /// Speed (m/s, truth, 3-D) at the last ground contact after being airborne, if any.
+    pub touchdown_speed_m_s: Option<f64>,
+    /// Its vertical part (m/s, down positive).
+    pub touchdown_sink_m_s: Option<f64>,
+}
+
+thread_local! {
+    static VARIATION: RefCell<Option<Variation>> = const { RefCell::new(None) };
+    static RUN_STATS: RefCell<RunStats> = RefCell::new(RunStats::default());
+}
+
+/// Run `f` with `v` applied to every harness it builds on this thread; the stats of those
+/// harnesses come back beside its result (taken when each harness is dropped).
+pub fn with_variation<T>(v: &Variation, f: impl FnOnce() -> T) -> (T, RunStats) {
+    struct Reset;
+    impl Drop for Reset {
+        fn drop(&mut self) {
+            VARIATION.with(|c| *c.borrow_mut() = None);
+        }
+    }
+    VARIATION.with(|c| *c.borrow_mut() = Some(v.clone()));
+    RUN_STATS.with(|s| *s.borrow_mut() = RunStats::default());
+    let _reset = Reset;
+    let out = f();
+    (out, RUN_STATS.with(|s| *s.borrow()))
 }
 
 /// EEPROM-sized parameter storage (the ATmega2560 has 4 KB).
@@ -73,8 +186,16 @@ pub struct Harness {
     pub rc: Option<RcInput>,
     /// The GPS receiver is silent (its fixes are dropped: a GPS outage).
     pub gps_silent: bool,
+    /// The IMU is silent (its samples are dropped: a dead sensor or bus).
+    pub imu_silent: bool,
     next_rc_us: u64,
     last: StepOutput,
+    /// The campaign's variation in force when this harness was built.
+    variation: Option<Variation>,
+    /// Parameters still to set at the first step (the variation's).
+    params_pending: bool,
+    was_airborne: bool,
+    touchdown: Option<(f64, f64)>,
 }
 
 impl Harness {
@@ -83,7 +204,11 @@ impl Harness {
         Self::with_airframe(Airframe::pacflyer(), config)
     }
 
-    pub fn with_airframe(airframe: Airframe, config: SimConfig) -> Harness {
+    pub fn with_airframe(mut airframe: Airframe, mut config: SimConfig) -> Harness {
+        let variation = VARIATION.with(|c| c.borrow().clone());
+        if let Some(v) = &variation {
+            v.apply(&mut airframe, &mut config);
+        }
         let sim = Simulation::new(airframe, config);
         let core = Autopilot::new(CoreStorage::new(), Micros(sim.time_us()));
         Harness {
@@ -92,8 +217,24 @@ impl Harness {
             step_s: DEFAULT_STEP_S,
             rc: None,
             gps_silent: false,
+            imu_silent: false,
             next_rc_us: 0,
             last: StepOutput::default(),
+            params_pending: variation.as_ref().is_some_and(|v| !v.params.is_empty()),
+            variation,
+            was_airborne: false,
+            touchdown: None,
+        }
+    }
+
+    /// The variation's parameters, after whatever the scenario set (or the core it swapped in).
+    fn apply_pending_params(&mut self) {
+        self.params_pending = false;
+        if let Some(v) = &self.variation {
+            for &(i, value) in &v.params {
+                // Checked against the table's range when the campaign was read.
+                let _ = self.core.params_mut().set_index(i, value);
+            }
         }
     }
 
@@ -113,9 +254,27 @@ impl Harness {
 
     /// One plant step with the given commands (open-loop phases), the core still estimating.
     pub fn step_with(&mut self, cmd: &[f32; 8]) {
+        if self.params_pending {
+            self.apply_pending_params();
+        }
         let before_us = self.sim.time_us();
         let mut out = self.sim.step(cmd, self.step_s);
-        SIMULATED_US.fetch_add(self.sim.time_us() - before_us, Ordering::Relaxed);
+        let stepped = self.sim.time_us() - before_us;
+        SIMULATED_US.with(|c| c.set(c.get() + stepped));
+        if let Some(v) = &self.variation {
+            if v.gps_out_at(self.time_s()) {
+                out.gps = None;
+            }
+            // Touchdown: the first step on the gear after flying (only in campaigns: it reads
+            // the truth every step).
+            let t = self.sim.truth();
+            if t.on_ground && self.was_airborne {
+                let vel = t.velocity_ned_m_s;
+                let speed = (vel[0] * vel[0] + vel[1] * vel[1] + vel[2] * vel[2]).sqrt();
+                self.touchdown = Some((speed, vel[2]));
+            }
+            self.was_airborne = !t.on_ground;
+        }
         if self.gps_silent {
             out.gps = None;
         }
@@ -127,7 +286,7 @@ impl Harness {
             }
             _ => None,
         };
-        feed_core(&mut self.core, now, &out, rc.as_ref());
+        feed_core(&mut self.core, now, &out, rc.as_ref(), !self.imu_silent);
         self.last = out;
     }
 
@@ -185,18 +344,41 @@ impl Harness {
     }
 }
 
+impl Drop for Harness {
+    fn drop(&mut self) {
+        if self.variation.is_none() {
+            return;
+        }
+        let energy = self.sim.energy_used_wh();
+        let sim_s = self.time_s();
+        let td = self.touchdown;
+        RUN_STATS.with(|s| {
+            let mut s = s.borrow_mut();
+            s.simulated_s += sim_s;
+            s.energy_used_wh += energy;
+            if let Some((speed, sink)) = td {
+                s.touchdown_speed_m_s = Some(speed);
+                s.touchdown_sink_m_s = Some(sink);
+            }
+        });
+    }
+}
+
 /// Hand one plant step's sensor outputs to the core at `now` and run its due tasks: everything
 /// the core does per step, in one non-inlined function so a profiler (`tests/bench/loop_cost.sh`,
-/// callgrind `--toggle-collect`) can count the core's cost apart from the plant's.
+/// callgrind `--toggle-collect`) can count the core's cost apart from the plant's. `imu`: the
+/// IMU sample is delivered.
 #[inline(never)]
-pub fn feed_core(c: &mut Core, now: Micros, out: &StepOutput, rc: Option<&RcInput>) {
-    c.handle_imu(
-        now,
-        &ImuSample {
-            accel_m_s2: out.imu.accel_m_s2.map(|v| v as f32),
-            gyro_rad_s: out.imu.gyro_rad_s.map(|v| v as f32),
-        },
-    );
+pub fn feed_core(c: &mut Core, now: Micros, out: &StepOutput, rc: Option<&RcInput>, imu: bool) {
+    if imu {
+        c.handle_imu(
+            now,
+            &ImuSample {
+                accel_m_s2: out.imu.accel_m_s2.map(|v| v as f32),
+                gyro_rad_s: out.imu.gyro_rad_s.map(|v| v as f32),
+            },
+        );
+    }
     if let Some(b) = out.baro {
         c.handle_baro(
             now,
@@ -265,7 +447,8 @@ pub fn mission_item(
 /// built with `Autopilot::new(storage_with_mission(..), ..)`.
 pub fn storage_with_mission(items: &[MissionItem]) -> CoreStorage {
     let mut storage = CoreStorage::new();
-    let mut store = MissionStore::load(&mut storage, MISSION_OFFSET);
+    let mission_region = region(ListKind::Mission, storage.capacity());
+    let mut store = MissionStore::load(&mut storage, mission_region);
     let slots = store.begin_write(&mut storage, items.len() as u16).expect("mission space");
     for item in items {
         store.write_item(&mut storage, &slots, item.seq, item).expect("mission item");

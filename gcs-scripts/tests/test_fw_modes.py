@@ -1,0 +1,195 @@
+"""ArduPlane's fixed-wing modes over MAVLink against the real SITL: from fixed-wing flight
+(VTOL take-off, forward transition in GUIDED) pymavlink switches by name, as MAVProxy's
+``mode LOITER`` does, and the HEARTBEAT and the flight show the mode."""
+
+import math
+
+import pytest
+
+import gcslib
+from gcslib import mavlink
+
+#: Stall speed of the plant, m/s (plant/MODEL.md).
+STALL_M_S = 13.0
+#: WP_LOITER_RAD's default, m (autopilot/src/params.rs).
+LOITER_RAD_M = 60.0
+
+
+def fly_fw(sitl_factory):
+    """A SITL flying fixed-wing in GUIDED at 40 m, and its connection."""
+    sitl = sitl_factory(speedup="50").start()
+    m = gcslib.connect(f"udpin:127.0.0.1:{sitl.udp}")
+    gcslib.request_streams(m, 10)
+    gcslib.set_mode(m, "GUIDED")
+    gcslib.arm(m)
+    r = gcslib.vtol_takeoff(m, 40)
+    assert r == mavlink.MAV_RESULT_ACCEPTED
+    # Take-off complete (within 0.5 m of the height): in the air, so the transition is allowed.
+    gcslib.wait_msg(m, "GLOBAL_POSITION_INT", 90, cond=lambda g: g.relative_alt > 39_000)
+    gcslib.wait_msg(m, "EXTENDED_SYS_STATE", 30,
+                    cond=lambda e: e.landed_state == mavlink.MAV_LANDED_STATE_IN_AIR)
+    r = gcslib.command(m, mavlink.MAV_CMD_DO_VTOL_TRANSITION, [mavlink.MAV_VTOL_STATE_FW])
+    assert r == mavlink.MAV_RESULT_ACCEPTED
+    gcslib.wait_msg(m, "EXTENDED_SYS_STATE", 60,
+                    cond=lambda e: e.vtol_state == mavlink.MAV_VTOL_STATE_FW)
+    # Settled on the wing.
+    gcslib.wait_msg(m, "VFR_HUD", 30, cond=lambda h: h.airspeed > STALL_M_S + 3)
+    return sitl, m
+
+
+def positions(m, secs):
+    """GLOBAL_POSITION_INT for ``secs`` of vehicle time: (t_s, lat_e7, lon_e7, rel_alt_m)."""
+    out = []
+    first = gcslib.wait_msg(m, "GLOBAL_POSITION_INT", 10)
+    while True:
+        g = gcslib.wait_msg(m, "GLOBAL_POSITION_INT", 10)
+        t = (g.time_boot_ms - first.time_boot_ms) / 1000.0
+        out.append((t, g.lat, g.lon, g.relative_alt / 1000.0))
+        if t >= secs:
+            return out
+
+
+def ne_m(lat0, lon0, lat, lon):
+    """North, east of (lat, lon) from (lat0, lon0), degE7, m (flat earth: a few hundred m)."""
+    r = 6_378_137.0
+    n = math.radians((lat - lat0) * 1e-7) * r
+    e = math.radians((lon - lon0) * 1e-7) * r * math.cos(math.radians(lat0 * 1e-7))
+    return n, e
+
+
+@pytest.mark.timeout(240)
+def test_loiter_circles_where_it_was_entered(sitl_factory):
+    _, m = fly_fw(sitl_factory)
+    entry = gcslib.wait_msg(m, "GLOBAL_POSITION_INT", 5)
+    gcslib.set_mode(m, "LOITER", timeout=10)
+    hb = gcslib.wait_msg(m, "HEARTBEAT", 5)
+    assert hb.custom_mode == 12 and gcslib.mode_name(m) == "LOITER", hb
+    assert hb.base_mode & mavlink.MAV_MODE_FLAG_GUIDED_ENABLED
+    # Out onto the circle, then three turns of 60 m at about 18 m/s.
+    positions(m, 30)
+    track = positions(m, 65)
+    ne = [ne_m(entry.lat, entry.lon, la, lo) for _, la, lo, _ in track]
+    # The circle's centre is the mean of whole turns of it: the entry point (the position a
+    # few tenths of a second of flight before the switch, at 18 m/s).
+    cn = sum(n for n, _ in ne) / len(ne)
+    ce = sum(e for _, e in ne) / len(ne)
+    assert math.hypot(cn, ce) < 15.0, (cn, ce)
+    radii = [math.hypot(n - cn, e - ce) for n, e in ne]
+    assert all(abs(r - LOITER_RAD_M) < 12.0 for r in radii), (min(radii), max(radii))
+    # Turned clockwise, at least twice round.
+    swept = 0.0
+    for (n0, e0), (n1, e1) in zip(ne, ne[1:]):
+        d = math.atan2(e1 - ce, n1 - cn) - math.atan2(e0 - ce, n0 - cn)
+        swept += math.degrees((d + math.pi) % (2 * math.pi) - math.pi)
+    assert swept > 2 * 360.0, swept
+    # The height it had when the mode was entered.
+    alt0 = entry.relative_alt / 1000.0
+    assert all(abs(a - alt0) < 4.0 for *_, a in track), (alt0, min(a for *_, a in track),
+                                                         max(a for *_, a in track))
+    # The navigator reports the distance to the loiter centre.
+    nav = gcslib.wait_msg(m, "NAV_CONTROLLER_OUTPUT", 5)
+    assert abs(nav.wp_dist - LOITER_RAD_M) < 12.0, nav
+    assert gcslib.wait_msg(m, "HEARTBEAT", 5).custom_mode == 12
+
+
+def climb_m_s(track):
+    """Mean climb rate over a GLOBAL_POSITION_INT track from ``positions``, m/s."""
+    (t0, *_, a0), (t1, *_, a1) = track[0], track[-1]
+    return (a1 - a0) / (t1 - t0)
+
+
+@pytest.mark.timeout(240)
+def test_fbwb_pitch_stick_is_a_climb_rate_and_centred_holds_the_height(sitl_factory):
+    sitl, m = fly_fw(sitl_factory)
+    # Roll, pitch and yaw centred, throttle at its middle (the airspeed between AIRSPEED_MIN
+    # and AIRSPEED_MAX); channels 5-8 as they are (8 is the mode switch).
+    sitl.send_rc([1500, 1500, 1500, 1500, 0, 0, 0, 0])
+    gcslib.set_mode(m, "FBWB", timeout=10)
+    hb = gcslib.wait_msg(m, "HEARTBEAT", 5)
+    assert hb.custom_mode == 6 and gcslib.mode_name(m) == "FBWB", hb
+    positions(m, 5)
+    held = positions(m, 15)
+    alt0 = held[0][3]
+    assert all(abs(a - alt0) < 3.0 for *_, a in held), (alt0, [a for *_, a in held])
+    # Full back: FBWB_CLIMB_RATE (2 m/s) once the climb is established.
+    sitl.send_rc([1500, 2000, 1500, 1500, 0, 0, 0, 0])
+    positions(m, 10)
+    up = climb_m_s(positions(m, 10))
+    assert abs(up - 2.0) < 0.4, up
+    # Full forward: 2 m/s down.
+    sitl.send_rc([1500, 1000, 1500, 1500, 0, 0, 0, 0])
+    positions(m, 10)
+    down = climb_m_s(positions(m, 10))
+    assert abs(down + 2.0) < 0.4, down
+    # Released: the height it had then, once the sink's overshoot has settled.
+    sitl.send_rc([1500, 1500, 1500, 1500, 0, 0, 0, 0])
+    release = gcslib.wait_msg(m, "GLOBAL_POSITION_INT", 5).relative_alt / 1000.0
+    positions(m, 12)
+    after = positions(m, 15)
+    assert all(abs(a - release) < 3.0 for *_, a in after), (release, [a for *_, a in after])
+    hud = gcslib.wait_msg(m, "VFR_HUD", 5)
+    assert hud.airspeed > STALL_M_S + 2, hud
+    assert gcslib.wait_msg(m, "HEARTBEAT", 5).custom_mode == 6
+
+
+def courses(m, secs):
+    """Ground courses (deg, from GLOBAL_POSITION_INT vx, vy) for ``secs`` of vehicle time."""
+    out = []
+    first = gcslib.wait_msg(m, "GLOBAL_POSITION_INT", 10)
+    while True:
+        g = gcslib.wait_msg(m, "GLOBAL_POSITION_INT", 10)
+        out.append(math.degrees(math.atan2(g.vy, g.vx)))
+        if (g.time_boot_ms - first.time_boot_ms) / 1000.0 >= secs:
+            return out
+
+
+def spread_deg(cs):
+    """Largest difference of the courses ``cs`` from their first, deg."""
+    return max(abs((c - cs[0] + 180.0) % 360.0 - 180.0) for c in cs)
+
+
+@pytest.mark.timeout(240)
+def test_cruise_holds_the_ground_course_with_the_roll_stick_centred(sitl_factory):
+    sitl, m = fly_fw(sitl_factory)
+    sitl.send_rc([1500, 1500, 1500, 1500, 0, 0, 0, 0])
+    gcslib.set_mode(m, "CRUISE", timeout=10)
+    hb = gcslib.wait_msg(m, "HEARTBEAT", 5)
+    assert hb.custom_mode == 7 and gcslib.mode_name(m) == "CRUISE", hb
+    # GUIDED was circling when the mode came: once CRUISE's lock has stopped the turn, a
+    # straight course.
+    courses(m, 15)
+    before = courses(m, 15)
+    assert spread_deg(before) < 3.0, before
+    # Half right stick for 6 s, released: the new course is held.
+    sitl.send_rc([1750, 1500, 1500, 1500, 0, 0, 0, 0])
+    courses(m, 6)
+    sitl.send_rc([1500, 1500, 1500, 1500, 0, 0, 0, 0])
+    courses(m, 10)
+    after = courses(m, 20)
+    assert spread_deg(after) < 3.0, after
+    turned = (after[0] - before[-1]) % 360.0
+    assert 20.0 < turned < 120.0, (before[-1], after[0])
+    assert gcslib.wait_msg(m, "HEARTBEAT", 5).custom_mode == 7
+
+
+@pytest.mark.timeout(240)
+def test_circle_banks_gently_and_holds_the_height(sitl_factory):
+    _, m = fly_fw(sitl_factory)
+    gcslib.set_mode(m, "CIRCLE", timeout=10)
+    hb = gcslib.wait_msg(m, "HEARTBEAT", 5)
+    assert hb.custom_mode == 1 and gcslib.mode_name(m) == "CIRCLE", hb
+    alt0 = gcslib.wait_msg(m, "GLOBAL_POSITION_INT", 5).relative_alt / 1000.0
+    positions(m, 10)
+    # ROLL_LIMIT_DEG (30) / 3, right; the height it had at the switch.
+    rolls = []
+    first = gcslib.wait_msg(m, "ATTITUDE", 5)
+    while True:
+        a = gcslib.wait_msg(m, "ATTITUDE", 5)
+        rolls.append(math.degrees(a.roll))
+        if (a.time_boot_ms - first.time_boot_ms) / 1000.0 >= 30:
+            break
+    mean = sum(rolls) / len(rolls)
+    assert abs(mean - 10.0) < 1.0 and max(abs(r - mean) for r in rolls) < 3.0, (mean, rolls)
+    track = positions(m, 30)
+    assert all(abs(a - alt0) < 4.0 for *_, a in track), (alt0, [a for *_, a in track])
+    assert gcslib.wait_msg(m, "HEARTBEAT", 5).custom_mode == 1
