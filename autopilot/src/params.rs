@@ -286,6 +286,9 @@ param_table! {
     ALT_HOLD_RTL: 100.0, -1.0, 1000.0, "m", "RTL altitude above home; -1 keeps the altitude RTL started at (ArduPlane, in cm there)";
     FBWB_CLIMB_RATE: 2.0, 0.5, 10.0, "m/s", "FBWB: climb or sink rate at full pitch stick (ArduPlane)";
     WP_LOITER_RAD: 60.0, 20.0, 500.0, "m", "Fixed-wing loiter radius: GUIDED, end of mission, loiter items (ArduPlane)";
+    ACRO_ROLL_RATE: 180.0, 10.0, 500.0, "deg/s", "ACRO: roll rate at full roll stick (ArduPlane default)";
+    ACRO_PITCH_RATE: 180.0, 10.0, 500.0, "deg/s", "ACRO: pitch rate at full pitch stick (ArduPlane default)";
+    TKOFF_ALT: 50.0, 5.0, 200.0, "m", "TAKEOFF: climb to this height above the take-off point, then loiter at it (ArduPlane default)";
     // --- Battery monitor and failsafe (battery.rs; ArduPilot AP_BattMonitor names) ---
     BATT_CAPACITY: 5000.0, 0.0, 100000.0, "mAh", "Pack capacity for remaining % and the BATT_*_MAH reserves (docs/airframe.md: 4S 5000 mAh, assumed)";
     BATT_LOW_VOLT: 14.0, 0.0, 60.0, "V", "Low-battery failsafe below this for BATT_LOW_TIMER; 0 off (3.5 V per cell of the 4S pack, assumed)";

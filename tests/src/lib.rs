@@ -9,6 +9,7 @@
 //! - [`scenarios_cruise`]: cruise and transition flights (thesis figs. 4.6-4.8, 5.4, 5.5).
 //! - [`scenarios_vtol`]: whole VTOL flights (take-off to landing, failsafes, AUTO).
 //! - [`scenarios_fence`]: geofence breaches in hover and cruise.
+//! - [`scenarios_modes`]: FBWA, STABILIZE and ACRO side by side; TAKEOFF.
 
 pub mod campaign;
 pub mod campaign_report;
@@ -17,5 +18,6 @@ pub mod report;
 pub mod scenarios;
 pub mod scenarios_cruise;
 pub mod scenarios_fence;
+pub mod scenarios_modes;
 pub mod scenarios_vtol;
 pub mod slurm;

@@ -37,6 +37,7 @@ pub fn all_names() -> Vec<&'static str> {
     v.extend(crate::scenarios_cruise::NAMES);
     v.extend(crate::scenarios_vtol::NAMES);
     v.extend(crate::scenarios_fence::NAMES);
+    v.extend(crate::scenarios_modes::NAMES);
     v
 }
 
@@ -51,6 +52,7 @@ pub fn run(name: &str, opts: &Options) -> Option<Report> {
             return crate::scenarios_cruise::run(name, opts.seed)
                 .or_else(|| crate::scenarios_vtol::run(name, opts.seed))
                 .or_else(|| crate::scenarios_fence::run(name, opts.seed))
+                .or_else(|| crate::scenarios_modes::run(name, opts.seed))
         }
     })
 }

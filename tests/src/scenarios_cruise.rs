@@ -151,7 +151,7 @@ fn cruise_air_start(
 
 /// A cruise flight from `cfg` (an air start at `alt_m`), its estimator error and the trim
 /// sticks; `None` after recording the failure in `r`.
-fn start_cruise(
+pub(crate) fn start_cruise(
     r: &mut Report,
     cfg: SimConfig,
     alt_m: f64,
@@ -217,7 +217,7 @@ fn guided_bearing(f: &mut Flight, bearing_deg: f64, alt_m: f64) -> bool {
     f.h.core.vehicle_mut().request_goto(now, &g).is_ok()
 }
 
-fn cruise_config(
+pub(crate) fn cruise_config(
     seed: u64,
     altitude_m: f64,
     heading_deg: f64,

@@ -75,6 +75,27 @@ fn cruise_circle_banks_at_a_third_of_the_roll_limit_and_holds_the_height() {
     }
 }
 
+/// FBWA, STABILIZE and ACRO on the same roll stick: FBWA banks to stick x ROLL_LIMIT_DEG
+/// within 2 deg, STABILIZE at least 5 deg further (the stick is surface), both level within
+/// 3 deg centred; ACRO rolls within 30 % of stick x ACRO_ROLL_RATE and holds the bank of the
+/// release within 3 deg (estimate) with the stick centred, seeds 1-5.
+#[test]
+fn cruise_stick_modes_differ_as_arduplane_s() {
+    for seed in 1..=5 {
+        check("cruise-stick-modes", Some(seed));
+    }
+}
+
+/// TAKEOFF from the ground: the vertical climb within 3 m of the take-off point, the forward
+/// transition at TKOFF_ALT within 1 m, the loiter TKOFF_DIST ahead within 15 m of
+/// WP_LOITER_RAD and 5 m of TKOFF_ALT, seeds 1-5.
+#[test]
+fn vtol_takeoff_mode_climbs_transitions_and_loiters_ahead() {
+    for seed in 1..=5 {
+        check("vtol-takeoff-mode", Some(seed));
+    }
+}
+
 #[test]
 fn transition_forward_reaches_cruise() {
     check("transition-forward", None);

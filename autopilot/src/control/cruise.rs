@@ -14,17 +14,28 @@
 //!
 //! Anti-windup: the integrator is bounded (`*_IMAX`, surface-command units) and frozen while
 //! the surface is pinned at its travel limit in the direction the error pushes.
+//! ACRO ([`CruiseAttitude::update_acro`]) flies body rates on the same PIDs: the rate error
+//! integrated into an angle error (roll; pitch with its stick out), the pitch of the stick's
+//! release held with it centred (ArduPlane ACRO with ACRO_LOCKING 1).
+//! STABILIZE adds the sticks to the surfaces with [`stick_mix`].
+//!
 //! All arguments of the public functions are references: the AVR backend misreads arguments
 //! passed on the stack (firmware/README.md, Known problems).
 //! Cost: about 60 float operations per step, one division, no trigonometry except the
 //! coordination term's `tan` (a 3-term series, 0.7 % low at the 40 deg bank limit).
 
-use crate::math::{DEG_TO_RAD, GRAVITY_M_S2};
+use crate::math::{f, DEG_TO_RAD, GRAVITY_M_S2};
 use crate::params::{ParamId as P, Params};
 
 /// Lowest airspeed used in the divisions (speed scaler, turn coordination), m/s (assumed:
 /// below it the surfaces have no authority anyway and the airspeed sensor is noise).
 const MIN_DIV_SPEED_M_S: f32 = 5.0;
+/// Largest angle error ACRO's rate error integrates to, rad (assumed: about 17 deg of lag
+/// behind the demanded rotation; a rate the airframe cannot reach does not wind it up further).
+const ACRO_ERR_MAX_RAD: f32 = 0.3;
+/// Pitch up to which ACRO's roll hold corrects for the turn's body roll rate, rad (40 deg:
+/// the `tan_small` range; steeper, the correction stays at its 40 deg value).
+const ACRO_EULER_PITCH_RAD: f32 = 0.698;
 
 /// Gains of one axis in surface-command units (the -1..1 wire range of actuators.rs).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -102,6 +113,26 @@ pub struct CruiseTarget {
     pub pitch_rad: f32,
     /// Pilot's rudder (-1..1), added to the coordination and damping output.
     pub rudder_ff: f32,
+    /// Hold the (roll, pitch) integrator: STABILIZE with that stick out (ArduPlane: the
+    /// stabiliser's levelling must not wind up against the pilot).
+    pub hold_i: [bool; 2],
+}
+
+/// ACRO's body-rate demand, rad/s (+ = roll right, nose up).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct RateTarget {
+    pub roll_rad_s: f32,
+    pub pitch_rad_s: f32,
+}
+
+/// ACRO's state between steps: the angle errors integrated from the rate errors, and the
+/// pitch held while the pitch stick is centred. Default (cleared) at each entry to ACRO.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct AcroState {
+    roll_err_rad: f32,
+    pitch_err_rad: f32,
+    roll_locked: bool,
+    pitch_lock_rad: Option<f32>,
 }
 
 /// Surface commands, -1..1 (actuators.rs signs: + = roll right, pitch up, yaw right).
@@ -120,6 +151,12 @@ pub struct CruiseAttitude {
 }
 
 /// Speed scaler (thesis §4.2.2): `SCALING_SPEED / v`, bounded.
+/// STABILIZE's direct stick mixing: the stabiliser's command fades out as the stick moves
+/// out and the stick is added, so full stick is full surface (ArduPlane `stick_mix_channel`).
+pub fn stick_mix(auto: &f32, stick: &f32) -> f32 {
+    (auto * (1.0 - stick.abs()) + stick).clamp(-1.0, 1.0)
+}
+
 pub fn speed_scaler(p: &Params, airspeed_m_s: &f32) -> f32 {
     let v = airspeed_m_s.abs().max(MIN_DIV_SPEED_M_S);
     (p.get(P::SCALING_SPEED) / v).clamp(p.get(P::SCALER_MIN), p.get(P::SCALER_MAX))
@@ -174,9 +211,14 @@ impl CruiseAttitude {
 
     /// One fast-loop step.
     pub fn update(&mut self, p: &Params, s: &CruiseState, t: &CruiseTarget) -> SurfaceCommands {
-        let g = gains(p);
+        let mut g = gains(p);
+        for (axis, hold) in g.iter_mut().zip(t.hold_i) {
+            if hold {
+                axis.ki = 0.0;
+            }
+        }
         let sigma = speed_scaler(p, &s.airspeed_m_s);
-        let [rp, rq, rr] = s.rate_rad_s;
+        let [rp, rq, _] = s.rate_rad_s;
         let roll_max = p.get(P::ROLL_LIMIT_DEG) * DEG_TO_RAD;
         let roll_t = t.roll_rad.clamp(-roll_max, roll_max);
         let aileron = self.roll.update(
@@ -203,22 +245,102 @@ impl CruiseAttitude {
                 dt_s: s.dt_s,
             },
         );
+        let rudder = self.rudder(p, s, &g[2], &sigma, &t.rudder_ff);
+        SurfaceCommands { aileron, elevator, rudder }
+    }
+
+    /// Yaw damper and turn coordination.
+    fn rudder(
+        &mut self,
+        p: &Params,
+        s: &CruiseState,
+        g: &AxisGains,
+        sigma: &f32,
+        rudder_ff: &f32,
+    ) -> f32 {
         // Coordinated turn: yaw rate g tan(phi) / V (about the vertical; in body axes
         // r = that times cos(phi), ignored: 1 - cos 40 deg = 23 % is absorbed by the damper).
         let v = s.airspeed_m_s.abs().max(MIN_DIV_SPEED_M_S);
         let r_coord = p.get(P::YAW2SRV_RLL) * GRAVITY_M_S2 * tan_small(s.roll_rad) / v;
-        let r_err = r_coord - rr;
+        let r_err = r_coord - s.rate_rad_s[2];
         let damp = p.get(P::YAW2SRV_DAMP);
-        let rudder = self.yaw.update(
-            &g[2],
+        self.yaw.update(
+            g,
             &AxisInput {
                 error: r_err,
                 rate: 0.0,
                 sigma: 1.0,
-                feed_forward: sigma * damp * r_err + t.rudder_ff,
+                feed_forward: sigma * damp * r_err + rudder_ff,
                 dt_s: s.dt_s,
             },
+        )
+    }
+
+    /// One fast-loop step of ACRO: roll and pitch rates `t` (a zero rate holds the attitude
+    /// it stopped at), the yaw as in [`CruiseAttitude::update`]. No angle limits.
+    pub fn update_acro(
+        &mut self,
+        p: &Params,
+        s: &CruiseState,
+        t: &RateTarget,
+        a: &mut AcroState,
+    ) -> SurfaceCommands {
+        let g = gains(p);
+        let sigma = speed_scaler(p, &s.airspeed_m_s);
+        let [rp, rq, _] = s.rate_rad_s;
+        let dt = s.dt_s;
+        // Roll: the stick's rate about the body axis; centred, the bank of the release held.
+        // The error restarts at the release so the lag of the stick's rotation is not flown
+        // on after it.
+        if t.roll_rad_s == 0.0 && !a.roll_locked {
+            a.roll_err_rad = 0.0;
+        }
+        a.roll_locked = t.roll_rad_s == 0.0;
+        let roll_rate = if a.roll_locked {
+            // The bank's own rate, p + tan(pitch) (q sin(roll) + r cos(roll)): a banked turn
+            // with its nose up has a body roll rate at constant bank (ArduPlane's body-frame
+            // lock drifts there). The pitch is clamped to 40 deg so the term stays bounded
+            // (and the series valid) towards the vertical.
+            let (sr, cr) = f::sincosf(s.roll_rad);
+            let tp = tan_small(s.pitch_rad.clamp(-ACRO_EULER_PITCH_RAD, ACRO_EULER_PITCH_RAD));
+            rp + tp * (rq * sr + s.rate_rad_s[2] * cr)
+        } else {
+            rp
+        };
+        a.roll_err_rad = (a.roll_err_rad + (t.roll_rad_s - roll_rate) * dt)
+            .clamp(-ACRO_ERR_MAX_RAD, ACRO_ERR_MAX_RAD);
+        let aileron = self.roll.update(
+            &g[0],
+            &AxisInput {
+                error: a.roll_err_rad,
+                rate: roll_rate - t.roll_rad_s,
+                sigma,
+                feed_forward: 0.0,
+                dt_s: dt,
+            },
         );
+        // Pitch: the Euler pitch of the release held (a banked turn keeps its nose up), a
+        // rate with the stick out.
+        let (error, rate) = if t.pitch_rad_s == 0.0 {
+            a.pitch_err_rad = 0.0;
+            (*a.pitch_lock_rad.get_or_insert(s.pitch_rad) - s.pitch_rad, rq)
+        } else {
+            a.pitch_lock_rad = None;
+            a.pitch_err_rad = (a.pitch_err_rad + (t.pitch_rad_s - rq) * dt)
+                .clamp(-ACRO_ERR_MAX_RAD, ACRO_ERR_MAX_RAD);
+            (a.pitch_err_rad, rq - t.pitch_rad_s)
+        };
+        let elevator = self.pitch.update(
+            &g[1],
+            &AxisInput {
+                error,
+                rate,
+                sigma,
+                feed_forward: elevator_trim(p, &s.airspeed_m_s),
+                dt_s: dt,
+            },
+        );
+        let rudder = self.rudder(p, s, &g[2], &sigma, &0.0);
         SurfaceCommands { aileron, elevator, rudder }
     }
 
@@ -326,6 +448,40 @@ mod tests {
         // And it unwinds the other way at once.
         a.update(&g, &AxisInput { error: -0.1, ..inp });
         assert!(a.integrator() < 0.2);
+    }
+
+    #[test]
+    fn stick_mix_fades_the_stabiliser_out_and_reaches_full_surface() {
+        assert_eq!(stick_mix(&0.4, &0.0), 0.4);
+        assert!((stick_mix(&0.4, &0.5) - 0.7).abs() < 1e-6);
+        assert_eq!(stick_mix(&-0.8, &1.0), 1.0);
+        assert_eq!(stick_mix(&0.8, &-1.0), -1.0);
+    }
+
+    #[test]
+    fn acro_holds_a_released_attitude_and_follows_a_rate() {
+        let p = Params::defaults();
+        let mut c = CruiseAttitude::new();
+        let mut a = AcroState::default();
+        let centred = RateTarget::default();
+        // Released banked at 0.5 rad and still: no aileron to level it (FBWA would roll back).
+        let u = c.update_acro(&p, &state(0.5, 0.05, 20.0), &centred, &mut a);
+        assert!(u.aileron.abs() < 1e-6, "{u:?}");
+        // Rolling on at 0.2 rad/s after the release: aileron against it.
+        let mut s = state(0.5, 0.05, 20.0);
+        s.rate_rad_s = [0.2, 0.0, 0.0];
+        let u = c.update_acro(&p, &s, &centred, &mut a);
+        assert!(u.aileron < -0.04, "{u:?}");
+        // The pitch of the release is held: nose dropping below it gives up elevator.
+        let trim = elevator_trim(&p, &20.0);
+        let u = c.update_acro(&p, &state(0.5, -0.05, 20.0), &centred, &mut a);
+        assert!(u.elevator > trim + 0.1, "{u:?}");
+        // Stick out: a rate demand, not an angle, with nothing rotating yet.
+        let mut c = CruiseAttitude::new();
+        let mut a = AcroState::default();
+        let t = RateTarget { roll_rad_s: 1.0, pitch_rad_s: -1.0 };
+        let u = c.update_acro(&p, &state(2.5, 0.0, 20.0), &t, &mut a);
+        assert!(u.aileron > 0.2 && u.elevator < trim - 0.2, "{u:?}");
     }
 
     #[test]

@@ -44,12 +44,14 @@ impl Situation {
         match self.mode {
             FlightMode::Manual
             | FlightMode::Stabilize
+            | FlightMode::Acro
             | FlightMode::Fbwa
             | FlightMode::Fbwb
             | FlightMode::Cruise
             | FlightMode::Circle
             | FlightMode::Loiter => true,
-            FlightMode::Guided => self.fixed_wing,
+            // TAKEOFF: in the climb as the hover modes, on the wing as LOITER.
+            FlightMode::Guided | FlightMode::Takeoff => self.fixed_wing,
             _ => false,
         }
     }

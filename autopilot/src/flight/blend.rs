@@ -11,8 +11,11 @@
 
 use super::fixed_wing::FwStack;
 use super::{Severity, Vehicle};
-use crate::control::cruise::{CruiseState, CruiseTarget};
+use crate::control::cruise::{stick_mix, CruiseState, CruiseTarget, RateTarget};
 use crate::control::transition::{blend, BlendInput, FixedWingCommands, TransitionEvent};
+use crate::estimation::NavEstimate;
+use crate::flight::rc::Sticks;
+use crate::math::DEG_TO_RAD;
 use crate::params::{ParamId as P, Params};
 use crate::types::actuators::{ActuatorCommands, AILERON, ELEVATOR, RUDDER};
 use crate::types::modes::FlightMode;
@@ -82,22 +85,32 @@ impl Vehicle {
             fw.surfaces.elevator = s.pitch;
             fw.surfaces.rudder = s.yaw;
             self.fw.cruise.reset();
+        } else if cruise && self.mode == FlightMode::Acro {
+            // ACRO: body rates from the sticks, the attitude held with them centred.
+            let s = self.rc.sticks(now, p);
+            let t = RateTarget {
+                roll_rad_s: s.roll * p.get(P::ACRO_ROLL_RATE) * DEG_TO_RAD,
+                pitch_rad_s: s.pitch * p.get(P::ACRO_PITCH_RATE) * DEG_TO_RAD,
+            };
+            let cs = cruise_state(&e, dt);
+            fw.surfaces = self.fw.cruise.update_acro(p, &cs, &t, &mut self.fw.acro);
         } else if cruise {
             if w >= 1.0 {
                 // The hover loops hold the attitude; no cruise integrator fights them.
                 self.fw.cruise.reset();
             }
-            let eul = e.euler_rad;
-            let cs = CruiseState {
-                roll_rad: eul.x,
-                pitch_rad: eul.y,
-                rate_rad_s: [e.rate_rad_s.x, e.rate_rad_s.y, e.rate_rad_s.z],
-                airspeed_m_s: e.airspeed_m_s,
-                dt_s: dt,
-            };
+            let cs = cruise_state(&e, dt);
             let (roll_rad, pitch_rad) = self.fw.refs_rad();
-            let ct = CruiseTarget { roll_rad, pitch_rad, rudder_ff: 0.0 };
+            let stab = self.mode == FlightMode::Stabilize;
+            let s = if stab { self.rc.sticks(now, p) } else { Sticks::default() };
+            let hold_i = [s.roll != 0.0, s.pitch != 0.0];
+            let ct = CruiseTarget { roll_rad, pitch_rad, rudder_ff: 0.0, hold_i };
             fw.surfaces = self.fw.cruise.update(p, &cs, &ct);
+            if stab {
+                // STABILIZE: the sticks on the surfaces, the levelling fading out.
+                fw.surfaces.aileron = stick_mix(&fw.surfaces.aileron, &s.roll);
+                fw.surfaces.elevator = stick_mix(&fw.surfaces.elevator, &s.pitch);
+            }
         }
         let b = BlendInput { w, tilt: self.fw.transition.tilt_command(), cruise };
         self.outputs = blend(&hover, &fw, &b);
@@ -106,5 +119,16 @@ impl Vehicle {
                 self.outputs.0[ch] = 0.0;
             }
         }
+    }
+}
+
+/// The cruise loops' view of the estimate.
+fn cruise_state(e: &NavEstimate, dt: f32) -> CruiseState {
+    CruiseState {
+        roll_rad: e.euler_rad.x,
+        pitch_rad: e.euler_rad.y,
+        rate_rad_s: [e.rate_rad_s.x, e.rate_rad_s.y, e.rate_rad_s.z],
+        airspeed_m_s: e.airspeed_m_s,
+        dt_s: dt,
     }
 }

@@ -63,6 +63,8 @@ pub struct FwStack {
     pub reached: bool,
     /// RTL arrived with Q_RTL_MODE 0: loitering at its destination.
     rtl_loiter: bool,
+    /// ACRO's rate-loop state (cleared at each entry).
+    pub acro: crate::control::cruise::AcroState,
     /// Q-assist's airspeed watch ([`super::assist`]), and whether the present forward
     /// transition is an assist.
     assist: AssistMonitor,
@@ -85,6 +87,7 @@ impl FwStack {
             leg_from: [0.0; 2],
             reached: false,
             rtl_loiter: false,
+            acro: Default::default(),
             assist: AssistMonitor::default(),
             assisting: false,
         }
@@ -210,9 +213,11 @@ impl Vehicle {
         }
         match mode {
             m if m.is_vtol() => self.start_back(),
-            FlightMode::Manual => {
+            // No VTOL help in MANUAL and ACRO (ArduPlane QuadPlane): the rotors tilt forward.
+            FlightMode::Manual | FlightMode::Acro => {
                 self.fw.transition.force_fw();
                 self.fw.brake_target_m_s = None;
+                self.fw.acro = Default::default();
             }
             FlightMode::Stabilize | FlightMode::Fbwa => self.start_forward(),
             // The centre and height are where the mode was entered (`enter_mode` latched
@@ -307,9 +312,10 @@ impl Vehicle {
                 return;
             }
         }
-        // MANUAL has no VTOL assistance (ArduPlane).
+        // MANUAL and ACRO have no VTOL assistance (ArduPlane).
         let flying = self.armed && self.landed != super::LandedState::OnGround;
-        if st == VtolState::Fw && flying && self.mode != FlightMode::Manual {
+        let manual = matches!(self.mode, FlightMode::Manual | FlightMode::Acro);
+        if st == VtolState::Fw && flying && !manual {
             if self.fw.assist.update(p, &e.airspeed_m_s, &dt) {
                 self.start_assist();
             }
@@ -425,8 +431,15 @@ impl Vehicle {
         match self.mode {
             FlightMode::Fbwb | FlightMode::Cruise => self.fbwb_refs(p, s, ni),
             FlightMode::Circle => self.circle_refs(p, ni),
-            FlightMode::Manual | FlightMode::Stabilize | FlightMode::Fbwa => {
-                // The pilot's attitude within the limits and the pilot's throttle (FBWA).
+            FlightMode::Stabilize => {
+                // Wings level at the trim pitch; the sticks are mixed onto the surfaces in
+                // the fast step (blend.rs), the throttle is the pilot's.
+                self.fw.throttle = s.throttle;
+                (0.0, p.get(P::PTCH_TRIM_DEG) * DEG_TO_RAD)
+            }
+            FlightMode::Manual | FlightMode::Acro | FlightMode::Fbwa => {
+                // The pilot's attitude within the limits and the pilot's throttle (FBWA; the
+                // references MANUAL and ACRO report, their surfaces are the sticks' own).
                 self.fw.throttle = s.throttle;
                 let pitch_lim = if s.pitch >= 0.0 {
                     p.get(P::PTCH_LIM_MAX_DEG)

@@ -169,7 +169,8 @@ impl Vehicle {
             | FlightMode::Guided
             | FlightMode::QLand
             | FlightMode::QRtl
-            | FlightMode::Auto => {
+            | FlightMode::Auto
+            | FlightMode::Takeoff => {
                 let h = self.horizontal_target(p, sticks, &e, yaw_now);
                 let v = self.vertical_target(p, sticks.climb, e.pos_ned_m.z, alt_ok);
                 if let VerticalTarget::ClimbRate { up_m_s } = v {
@@ -220,6 +221,7 @@ impl Vehicle {
             // transition fell back to hover: land.
             FlightMode::Manual
             | FlightMode::Stabilize
+            | FlightMode::Acro
             | FlightMode::Fbwa
             | FlightMode::Fbwb
             | FlightMode::Cruise

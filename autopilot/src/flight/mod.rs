@@ -33,6 +33,7 @@ pub mod rc;
 pub mod rc_map;
 pub mod status;
 pub mod stick_arming;
+pub mod takeoff;
 pub mod targets;
 pub mod tasks;
 #[cfg(test)]
@@ -79,6 +80,7 @@ struct RequestConfig {
     fs_short_s: f32,
     alt_hold_rtl_m: f32,
     loiter_rad_m: f32,
+    tkoff_alt_m: f32,
     /// Home closer than this in hover: RTL is flown as QRTL (two stopping distances at
     /// AIRSPEED_CRUISE: a transition there would overfly home), m.
     rtl_trans_m: f32,
@@ -99,6 +101,7 @@ impl RequestConfig {
             fs_short_s: p.get(P::FS_SHORT_TIMEOUT),
             alt_hold_rtl_m: p.get(P::ALT_HOLD_RTL),
             loiter_rad_m: p.get(P::WP_LOITER_RAD),
+            tkoff_alt_m: p.get(P::TKOFF_ALT),
             rtl_trans_m: 2.0
                 * crate::control::transition::stopping_distance_m(p, &p.get(P::AIRSPEED_CRUISE)),
             rtl_lands: true,
@@ -359,7 +362,11 @@ impl Vehicle {
         // What the mode needs: a position estimate, a home, to be flying (fixed-wing modes).
         // QSTABILIZE and QLAND need nothing: the pilot's and the failsafes' way down.
         let (needs_position, needs_home, needs_flying) = match mode {
-            FlightMode::Manual | FlightMode::Stabilize | FlightMode::Fbwa => (false, false, true),
+            FlightMode::Manual | FlightMode::Stabilize | FlightMode::Acro | FlightMode::Fbwa => {
+                (false, false, true)
+            }
+            // Armed or not, on the ground or flying (takeoff.rs).
+            FlightMode::Takeoff => (true, true, false),
             FlightMode::Rtl => (true, true, true),
             FlightMode::Loiter => (true, false, true),
             FlightMode::Fbwb | FlightMode::Circle => (false, false, true),
@@ -541,6 +548,9 @@ impl Vehicle {
         }
         self.events.push(Severity::Info, mode.change_text());
         self.transition_for_mode(mode);
+        if mode == FlightMode::Takeoff {
+            self.enter_takeoff();
+        }
     }
 
     /// The pre-arm checks now (ARMING_CHECK selects the sensor checks; the mode, throttle,
@@ -568,8 +578,10 @@ impl Vehicle {
         if on(4) && !h.has(Health::MAG) {
             f |= PreArmFailures::COMPASS;
         }
-        let needs_pos =
-            matches!(self.mode, FlightMode::QLoiter | FlightMode::Guided | FlightMode::Auto);
+        let needs_pos = matches!(
+            self.mode,
+            FlightMode::QLoiter | FlightMode::Guided | FlightMode::Auto | FlightMode::Takeoff
+        );
         if on(8) && (needs_pos || h.has(Health::GPS_PRESENT)) && !h.has(Health::GPS) {
             f |= PreArmFailures::GPS;
         }
@@ -586,6 +598,7 @@ impl Vehicle {
                 | FlightMode::QLoiter
                 | FlightMode::Guided
                 | FlightMode::Auto
+                | FlightMode::Takeoff
         ) {
             f |= PreArmFailures::MODE;
         }

@@ -22,6 +22,9 @@ pub struct Targets {
     pub course_rad: Option<f32>,
     /// Take-off height (NED down, m) while a take-off is in progress.
     pub takeoff_down_m: Option<f32>,
+    /// TAKEOFF before its transition: the loiter centre (NE, m) and height (down, m) the
+    /// vertical climb goes on to ([`super::takeoff`]); not moved by [`Targets::latch`].
+    pub takeoff_loiter: Option<[f32; 3]>,
 }
 
 impl Targets {

@@ -127,6 +127,9 @@ impl Vehicle {
             return;
         }
 
+        if self.mode == FlightMode::Takeoff {
+            self.takeoff_step();
+        }
         if self.landed == LandedState::OnGround {
             let pilot_takeoff = self.rc.healthy(now, p)
                 && match self.mode {

@@ -31,13 +31,18 @@ pub fn base_mode(mode: FlightMode, armed: bool) -> u8 {
     use FlightMode as F;
     let flags = match mode {
         F::Manual => mode_flag::MANUAL_INPUT_ENABLED,
-        F::Stabilize | F::Fbwa | F::Fbwb | F::Cruise | F::QStabilize | F::QHover | F::QLand => {
-            mode_flag::MANUAL_INPUT_ENABLED | mode_flag::STABILIZE_ENABLED
-        }
+        F::Stabilize
+        | F::Acro
+        | F::Fbwa
+        | F::Fbwb
+        | F::Cruise
+        | F::QStabilize
+        | F::QHover
+        | F::QLand => mode_flag::MANUAL_INPUT_ENABLED | mode_flag::STABILIZE_ENABLED,
         F::Auto => {
             mode_flag::AUTO_ENABLED | mode_flag::GUIDED_ENABLED | mode_flag::STABILIZE_ENABLED
         }
-        F::Rtl | F::Loiter | F::Circle | F::Guided | F::QLoiter | F::QRtl => {
+        F::Rtl | F::Loiter | F::Circle | F::Takeoff | F::Guided | F::QLoiter | F::QRtl => {
             mode_flag::GUIDED_ENABLED | mode_flag::STABILIZE_ENABLED
         }
     };

@@ -12,11 +12,16 @@ pub enum FlightMode {
     /// A gentle circle at a third of ROLL_LIMIT_DEG holding the height it was entered at;
     /// needs no position (ArduPlane CIRCLE, its failsafe circle).
     Circle = 1,
-    /// Roll and pitch held level by the cruise attitude controller (thesis Stabilize).
+    /// The sticks on the surfaces, the levelling of the cruise attitude controller added and
+    /// faded out as the stick moves out (ArduPlane STABILIZE's direct stick mixing): centred
+    /// sticks fly wings level, full stick is full surface; no bank or pitch limit.
     Stabilize = 2,
+    /// Body rates from the sticks (ACRO_ROLL_RATE, ACRO_PITCH_RATE at full stick); with a
+    /// stick centred the attitude of its release is held (ArduPlane ACRO with ACRO_LOCKING).
+    /// No VTOL help, as MANUAL (ArduPlane QuadPlane).
+    Acro = 4,
     /// Fly-by-wire A: the sticks set roll and pitch within ROLL_LIMIT_DEG / PTCH_LIM_*, the
-    /// pilot sets the throttle. This build's STABILIZE already flies these limited targets
-    /// (the thesis's Stabilize), so FBWA is the same law under ArduPlane's number.
+    /// pilot sets the throttle (the thesis's Stabilize law).
     Fbwa = 5,
     /// Fly-by-wire B: roll as FBWA; the pitch stick a climb or sink rate up to
     /// FBWB_CLIMB_RATE, the height held with it centred; the throttle stick the airspeed
@@ -32,6 +37,9 @@ pub enum FlightMode {
     /// Circle the point where the mode was entered at WP_LOITER_RAD, at the height it had
     /// then, on the wing (ArduPlane LOITER; from hover the forward transition comes first).
     Loiter = 12,
+    /// Vertical climb to TKOFF_ALT, forward transition, then loiter on the wing TKOFF_DIST
+    /// ahead at TKOFF_ALT (a QuadPlane's VTOL take-off, autopilot/README.md "TAKEOFF").
+    Takeoff = 13,
     /// Go to and hold a commanded point (MAVLink takeoff/reposition).
     Guided = 15,
     /// Hover, pilot controls attitude and throttle.
@@ -47,16 +55,18 @@ pub enum FlightMode {
 }
 
 impl FlightMode {
-    pub const ALL: [FlightMode; 15] = [
+    pub const ALL: [FlightMode; 17] = [
         FlightMode::Manual,
         FlightMode::Circle,
         FlightMode::Stabilize,
+        FlightMode::Acro,
         FlightMode::Fbwa,
         FlightMode::Fbwb,
         FlightMode::Cruise,
         FlightMode::Auto,
         FlightMode::Rtl,
         FlightMode::Loiter,
+        FlightMode::Takeoff,
         FlightMode::Guided,
         FlightMode::QStabilize,
         FlightMode::QHover,
@@ -118,16 +128,18 @@ struct ModeRow {
 /// The texts of every mode, in flash on the AVR (a `match` over the modes would put its
 /// texts, and perhaps a lookup table of them, in SRAM).
 #[cfg_attr(target_arch = "avr", link_section = ".progmem.data")]
-static MODES: FlashTable<ModeRow, 15> = FlashTable::new([
+static MODES: FlashTable<ModeRow, 17> = FlashTable::new([
     row(FlightMode::Manual, flash_str!("MANUAL"), flash_str!("Mode MANUAL")),
     row(FlightMode::Circle, flash_str!("CIRCLE"), flash_str!("Mode CIRCLE")),
     row(FlightMode::Stabilize, flash_str!("STABILIZE"), flash_str!("Mode STABILIZE")),
+    row(FlightMode::Acro, flash_str!("ACRO"), flash_str!("Mode ACRO")),
     row(FlightMode::Fbwa, flash_str!("FBWA"), flash_str!("Mode FBWA")),
     row(FlightMode::Fbwb, flash_str!("FBWB"), flash_str!("Mode FBWB")),
     row(FlightMode::Cruise, flash_str!("CRUISE"), flash_str!("Mode CRUISE")),
     row(FlightMode::Auto, flash_str!("AUTO"), flash_str!("Mode AUTO")),
     row(FlightMode::Rtl, flash_str!("RTL"), flash_str!("Mode RTL")),
     row(FlightMode::Loiter, flash_str!("LOITER"), flash_str!("Mode LOITER")),
+    row(FlightMode::Takeoff, flash_str!("TAKEOFF"), flash_str!("Mode TAKEOFF")),
     row(FlightMode::Guided, flash_str!("GUIDED"), flash_str!("Mode GUIDED")),
     row(FlightMode::QStabilize, flash_str!("QSTABILIZE"), flash_str!("Mode QSTABILIZE")),
     row(FlightMode::QHover, flash_str!("QHOVER"), flash_str!("Mode QHOVER")),
@@ -154,6 +166,8 @@ mod tests {
         assert_eq!(FlightMode::Fbwb.number(), 6);
         assert_eq!(FlightMode::Cruise.number(), 7);
         assert_eq!(FlightMode::Circle.number(), 1);
+        assert_eq!(FlightMode::Acro.number(), 4);
+        assert_eq!(FlightMode::Takeoff.number(), 13);
         assert_eq!(FlightMode::from_number(3), None); // TRAINING is not flown
     }
 
@@ -163,12 +177,14 @@ mod tests {
             "MANUAL",
             "CIRCLE",
             "STABILIZE",
+            "ACRO",
             "FBWA",
             "FBWB",
             "CRUISE",
             "AUTO",
             "RTL",
             "LOITER",
+            "TAKEOFF",
             "GUIDED",
             "QSTABILIZE",
             "QHOVER",
