@@ -24,7 +24,7 @@
 //! Cost: about 60 float operations per step, one division, no trigonometry except the
 //! coordination term's `tan` (a 3-term series, 0.7 % low at the 40 deg bank limit).
 
-use crate::math::{f, DEG_TO_RAD, GRAVITY_M_S2};
+use crate::math::{DEG_TO_RAD, GRAVITY_M_S2};
 use crate::params::{ParamId as P, Params};
 
 /// Lowest airspeed used in the divisions (speed scaler, turn coordination), m/s (assumed:
@@ -33,9 +33,6 @@ const MIN_DIV_SPEED_M_S: f32 = 5.0;
 /// Largest angle error ACRO's rate error integrates to, rad (assumed: about 17 deg of lag
 /// behind the demanded rotation; a rate the airframe cannot reach does not wind it up further).
 const ACRO_ERR_MAX_RAD: f32 = 0.3;
-/// Pitch up to which ACRO's roll hold corrects for the turn's body roll rate, rad (40 deg:
-/// the `tan_small` range; steeper, the correction stays at its 40 deg value).
-const ACRO_EULER_PITCH_RAD: f32 = 0.698;
 
 /// Gains of one axis in surface-command units (the -1..1 wire range of actuators.rs).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -184,7 +181,7 @@ fn tan_small(x: f32) -> f32 {
     x * (1.0 + x2 * (1.0 / 3.0 + x2 * (2.0 / 15.0)))
 }
 
-fn gains(p: &Params) -> [AxisGains; 3] {
+fn gains(p: &Params) -> [AxisGains; 2] {
     [
         AxisGains {
             kp: p.get(P::RLL2SRV_P),
@@ -198,10 +195,13 @@ fn gains(p: &Params) -> [AxisGains; 3] {
             kd: p.get(P::PTCH2SRV_D),
             i_max: p.get(P::PTCH2SRV_IMAX),
         },
-        // Yaw: a damper on the yaw-rate error against the coordinated-turn rate (ArduPlane's
-        // YAW2SRV_DAMP / YAW2SRV_INT); the "angle" error is that rate error.
-        AxisGains { kp: 0.0, ki: p.get(P::YAW2SRV_INT), kd: 0.0, i_max: p.get(P::YAW2SRV_IMAX) },
     ]
+}
+
+/// Yaw: a damper on the yaw-rate error against the coordinated-turn rate (ArduPlane's
+/// YAW2SRV_DAMP / YAW2SRV_INT); the "angle" error is that rate error.
+fn yaw_gains(p: &Params) -> AxisGains {
+    AxisGains { kp: 0.0, ki: p.get(P::YAW2SRV_INT), kd: 0.0, i_max: p.get(P::YAW2SRV_IMAX) }
 }
 
 impl CruiseAttitude {
@@ -245,19 +245,14 @@ impl CruiseAttitude {
                 dt_s: s.dt_s,
             },
         );
-        let rudder = self.rudder(p, s, &g[2], &sigma, &t.rudder_ff);
+        let rudder = self.rudder(p, s, &[sigma, t.rudder_ff]);
         SurfaceCommands { aileron, elevator, rudder }
     }
 
     /// Yaw damper and turn coordination.
-    fn rudder(
-        &mut self,
-        p: &Params,
-        s: &CruiseState,
-        g: &AxisGains,
-        sigma: &f32,
-        rudder_ff: &f32,
-    ) -> f32 {
+    /// `ff`: the speed scaler and the pilot's rudder (bundled: AVR argument note).
+    fn rudder(&mut self, p: &Params, s: &CruiseState, ff: &[f32; 2]) -> f32 {
+        let [sigma, rudder_ff] = *ff;
         // Coordinated turn: yaw rate g tan(phi) / V (about the vertical; in body axes
         // r = that times cos(phi), ignored: 1 - cos 40 deg = 23 % is absorbed by the damper).
         let v = s.airspeed_m_s.abs().max(MIN_DIV_SPEED_M_S);
@@ -265,7 +260,7 @@ impl CruiseAttitude {
         let r_err = r_coord - s.rate_rad_s[2];
         let damp = p.get(P::YAW2SRV_DAMP);
         self.yaw.update(
-            g,
+            &yaw_gains(p),
             &AxisInput {
                 error: r_err,
                 rate: 0.0,
@@ -289,31 +284,21 @@ impl CruiseAttitude {
         let sigma = speed_scaler(p, &s.airspeed_m_s);
         let [rp, rq, _] = s.rate_rad_s;
         let dt = s.dt_s;
-        // Roll: the stick's rate about the body axis; centred, the bank of the release held.
-        // The error restarts at the release so the lag of the stick's rotation is not flown
-        // on after it.
+        // Roll: the stick's rate about the body axis; centred, the body-axis angle of the
+        // release held (ArduPlane's lock: a turn with the nose up rolls it slowly, about
+        // 0.3 deg/s at 35 deg of bank and 3 deg of pitch). The error restarts at the release
+        // so the lag of the stick's rotation is not flown on after it.
         if t.roll_rad_s == 0.0 && !a.roll_locked {
             a.roll_err_rad = 0.0;
         }
         a.roll_locked = t.roll_rad_s == 0.0;
-        let roll_rate = if a.roll_locked {
-            // The bank's own rate, p + tan(pitch) (q sin(roll) + r cos(roll)): a banked turn
-            // with its nose up has a body roll rate at constant bank (ArduPlane's body-frame
-            // lock drifts there). The pitch is clamped to 40 deg so the term stays bounded
-            // (and the series valid) towards the vertical.
-            let (sr, cr) = f::sincosf(s.roll_rad);
-            let tp = tan_small(s.pitch_rad.clamp(-ACRO_EULER_PITCH_RAD, ACRO_EULER_PITCH_RAD));
-            rp + tp * (rq * sr + s.rate_rad_s[2] * cr)
-        } else {
-            rp
-        };
-        a.roll_err_rad = (a.roll_err_rad + (t.roll_rad_s - roll_rate) * dt)
-            .clamp(-ACRO_ERR_MAX_RAD, ACRO_ERR_MAX_RAD);
+        a.roll_err_rad =
+            (a.roll_err_rad + (t.roll_rad_s - rp) * dt).clamp(-ACRO_ERR_MAX_RAD, ACRO_ERR_MAX_RAD);
         let aileron = self.roll.update(
             &g[0],
             &AxisInput {
                 error: a.roll_err_rad,
-                rate: roll_rate - t.roll_rad_s,
+                rate: rp - t.roll_rad_s,
                 sigma,
                 feed_forward: 0.0,
                 dt_s: dt,
@@ -340,7 +325,7 @@ impl CruiseAttitude {
                 dt_s: dt,
             },
         );
-        let rudder = self.rudder(p, s, &g[2], &sigma, &0.0);
+        let rudder = self.rudder(p, s, &[sigma, 0.0]);
         SurfaceCommands { aileron, elevator, rudder }
     }
 
