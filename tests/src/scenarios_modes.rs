@@ -12,7 +12,7 @@ use pacflyer_autopilot::modes::FlightMode;
 use pacflyer_autopilot::params::ParamId as P;
 use pacflyer_testkit::harness::rc_input;
 
-pub const NAMES: [&str; 2] = ["cruise-stick-modes", "vtol-takeoff-mode"];
+pub const NAMES: [&str; 3] = ["cruise-stick-modes", "vtol-takeoff-mode", "cruise-takeoff-mode"];
 
 /// The roll stick of the attitude phases, us (a quarter of the way out past the dead zone).
 const ROLL_STICK_US: u16 = 1650;
@@ -41,6 +41,7 @@ pub fn run(name: &str, seed: Option<u64>) -> Option<Report> {
     Some(match name {
         "cruise-stick-modes" => cruise_stick_modes(seed),
         "vtol-takeoff-mode" => vtol_takeoff_mode(seed),
+        "cruise-takeoff-mode" => cruise_takeoff_mode(seed),
         _ => return None,
     })
 }
@@ -198,6 +199,53 @@ pub fn vtol_takeoff_mode(seed: u64) -> Report {
     r.at_most("loiter_radius_err_m", r_err, TKOFF_RADIUS_M);
     r.at_most("loiter_height_err_m", h_err, TKOFF_HEIGHT_M);
     r.at_least("loiter_min_airspeed_m_s", v_min, STALL_M_S);
+    r.require("still TAKEOFF", f.h.core.vehicle().mode() == FlightMode::Takeoff);
+    r
+}
+
+/// cruise-takeoff-mode: TAKEOFF entered on the wing at home's height (the air start arms at
+/// 200 m: home is there), below TKOFF_ALT (50 m): ArduPlane's rule, a climb to TKOFF_ALT above
+/// home on the loiter about the point TKOFF_DIST ahead along the ground course; judged over
+/// 30 s from 60 s after the entry, as vtol-takeoff-mode's loiter; the climb's lowest height
+/// against the entry's (the airspeed it fell to and whether Q-assist came reported).
+pub fn cruise_takeoff_mode(seed: u64) -> Report {
+    let mut r = Report::new("cruise-takeoff-mode");
+    let cfg = cruise_config(seed, 200.0, 0.0, vec![]);
+    let Some((mut f, _est, trim)) = start_cruise(&mut r, cfg, 200.0, None) else {
+        return r;
+    };
+    f.h.rc = Some(rc_input(1500, 1500, trim.channels_us[2], 1500));
+    f.fly(4.0, |_| {});
+    let t = f.h.truth();
+    let (n0, e0, alt0) = (t.position_ned_m[0], t.position_ned_m[1], f.alt_m());
+    let course = t.velocity_ned_m_s[1].atan2(t.velocity_ned_m_s[0]);
+    r.require("TAKEOFF accepted", f.mode(FlightMode::Takeoff));
+    r.require("still FW", f.h.core.vehicle().vtol_state() == VtolState::Fw);
+    let p = f.h.core.params();
+    let (alt, rad) = (p.get(P::TKOFF_ALT) as f64, p.get(P::WP_LOITER_RAD) as f64);
+    let centre = (n0 + TKOFF_DIST_M as f64 * course.cos(), e0 + TKOFF_DIST_M as f64 * course.sin());
+    // The climb: the navigator pitches up to its limit with no energy control, the airspeed
+    // falls under Q_ASSIST_SPEED and the rotors help (reported; autopilot/OPEN-WORK.md).
+    let (mut v_min, mut low) = (f64::MAX, f64::MAX);
+    let mut assisted = false;
+    f.fly(60.0, |f| {
+        v_min = v_min.min(f.h.truth().airspeed_m_s);
+        low = low.min(f.alt_m());
+        assisted |= f.h.core.vehicle().vtol_state() != VtolState::Fw;
+    });
+    r.set("climb_min_airspeed_m_s", v_min);
+    r.set("climb_assisted", if assisted { 1.0 } else { 0.0 });
+    r.at_least("climb_height_kept_m", low - alt0, -TKOFF_HEIGHT_M);
+    // Home is where the air start armed, at 200 m.
+    let (mut r_err, mut h_err, mut v_loiter): (f64, f64, f64) = (0.0, 0.0, f64::MAX);
+    f.fly(30.0, |f| {
+        r_err = r_err.max((f.horizontal_m(centre) - rad).abs());
+        h_err = h_err.max((f.alt_m() - 200.0 - alt).abs());
+        v_loiter = v_loiter.min(f.h.truth().airspeed_m_s);
+    });
+    r.at_most("loiter_radius_err_m", r_err, TKOFF_RADIUS_M);
+    r.at_most("loiter_height_err_m", h_err, TKOFF_HEIGHT_M);
+    r.at_least("loiter_min_airspeed_m_s", v_loiter, STALL_M_S);
     r.require("still TAKEOFF", f.h.core.vehicle().mode() == FlightMode::Takeoff);
     r
 }

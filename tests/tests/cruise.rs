@@ -96,6 +96,16 @@ fn vtol_takeoff_mode_climbs_transitions_and_loiters_ahead() {
     }
 }
 
+/// TAKEOFF entered on the wing below TKOFF_ALT: the loiter TKOFF_DIST ahead along the course
+/// within 15 m of WP_LOITER_RAD and 5 m of TKOFF_ALT above home, the climb never 5 m below
+/// the entry height, seeds 1-5.
+#[test]
+fn cruise_takeoff_mode_climbs_to_tkoff_alt_on_a_loiter_ahead() {
+    for seed in 1..=5 {
+        check("cruise-takeoff-mode", Some(seed));
+    }
+}
+
 #[test]
 fn transition_forward_reaches_cruise() {
     check("transition-forward", None);

@@ -263,14 +263,7 @@ impl Vehicle {
     /// present course is the clockwise tangent there, so the aircraft joins without a turn.
     pub(super) fn loiter_ahead(&mut self, ahead_m: f32) {
         let e = self.estimator.estimate();
-        let (vn, ve) = (e.vel_ned_m_s.x, e.vel_ned_m_s.y);
-        let gs = f::sqrtf(vn * vn + ve * ve);
-        let (un, ue) = if gs > 1.0 {
-            (vn / gs, ve / gs)
-        } else {
-            let (s, c) = f::sincosf(e.euler_rad.z);
-            (c, s)
-        };
+        let (un, ue) = track_dir(e);
         let r = self.cfg.loiter_rad_m;
         self.targets.north_m = e.pos_ned_m.x + un * ahead_m - ue * r;
         self.targets.east_m = e.pos_ned_m.y + ue * ahead_m + un * r;
@@ -555,6 +548,19 @@ impl Vehicle {
         self.nav_status.target_bearing_rad = o.target_bearing_rad;
         self.nav_status.alt_error_m = o.alt_error_m;
         self.nav_status.xtrack_m = o.xtrack_m;
+    }
+}
+
+/// Unit vector (north, east) of the ground track, or of the heading below 1 m/s (standing,
+/// hovering: the track is noise there).
+pub(super) fn track_dir(e: &NavEstimate) -> (f32, f32) {
+    let (vn, ve) = (e.vel_ned_m_s.x, e.vel_ned_m_s.y);
+    let gs = f::sqrtf(vn * vn + ve * ve);
+    if gs > 1.0 {
+        (vn / gs, ve / gs)
+    } else {
+        let (s, c) = f::sincosf(e.euler_rad.z);
+        (c, s)
     }
 }
 

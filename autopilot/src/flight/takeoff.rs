@@ -8,18 +8,15 @@
 //! Entered in the air: in hover, the climb (if below TKOFF_ALT above home) and the rest as
 //! from the ground; on the wing, ArduPlane's rule: at or above TKOFF_ALT above home it
 //! loiters where it is, below it climbs to TKOFF_ALT on a loiter TKOFF_DIST ahead along its
-//! course.
+//! course. The direction is the ground course, or the heading below 1 m/s (standing, or
+//! hovering on the point).
 
 use super::{LandedState, Severity, Vehicle};
-use crate::math::f;
 use crate::texts;
 
 /// TKOFF_DIST, m: ArduPlane's default, a constant here (the board's parameter block has no
 /// room for it).
 pub const TKOFF_DIST_M: f32 = 200.0;
-/// Ground speed above which the ground course, not the heading, gives the direction, m/s
-/// (ArduPlane's "already flying" test in TAKEOFF uses 3 m/s).
-const COURSE_MIN_M_S: f32 = 3.0;
 
 impl Vehicle {
     /// TAKEOFF entered (or armed in it on the ground): latch the loiter point and height
@@ -28,14 +25,7 @@ impl Vehicle {
         let e = *self.estimator.estimate();
         let home_down = self.home.filter(|h| h.resolved).map_or(e.pos_ned_m.z, |h| h.down_m);
         let alt = self.cfg.tkoff_alt_m;
-        let (vn, ve) = (e.vel_ned_m_s.x, e.vel_ned_m_s.y);
-        let gs = f::sqrtf(vn * vn + ve * ve);
-        let (un, ue) = if gs > COURSE_MIN_M_S {
-            (vn / gs, ve / gs)
-        } else {
-            let (s, c) = f::sincosf(e.euler_rad.z);
-            (c, s)
-        };
+        let (un, ue) = super::fixed_wing::track_dir(&e);
         let ahead = [e.pos_ned_m.x + un * TKOFF_DIST_M, e.pos_ned_m.y + ue * TKOFF_DIST_M];
         self.targets.takeoff_loiter = None;
         if self.fw.transition.fw_or_to_fw() {
