@@ -12,7 +12,8 @@ use pacflyer_autopilot::modes::FlightMode;
 use pacflyer_autopilot::params::ParamId as P;
 use pacflyer_testkit::harness::rc_input;
 
-pub const NAMES: [&str; 3] = ["cruise-stick-modes", "vtol-takeoff-mode", "cruise-takeoff-mode"];
+pub const NAMES: [&str; 4] =
+    ["cruise-stick-modes", "vtol-takeoff-mode", "vtol-takeoff-mode-air", "cruise-takeoff-mode"];
 
 /// The roll stick of the attitude phases, us (a quarter of the way out past the dead zone).
 const ROLL_STICK_US: u16 = 1650;
@@ -41,6 +42,7 @@ pub fn run(name: &str, seed: Option<u64>) -> Option<Report> {
     Some(match name {
         "cruise-stick-modes" => cruise_stick_modes(seed),
         "vtol-takeoff-mode" => vtol_takeoff_mode(seed),
+        "vtol-takeoff-mode-air" => vtol_takeoff_mode_air(seed),
         "cruise-takeoff-mode" => cruise_takeoff_mode(seed),
         _ => return None,
     })
@@ -160,16 +162,31 @@ pub fn cruise_stick_modes(seed: u64) -> Report {
 /// point TKOFF_DIST ahead of where it stood, along the heading it stood at: the radius and
 /// height over 30 s once on the circle against WP_LOITER_RAD and TKOFF_ALT.
 pub fn vtol_takeoff_mode(seed: u64) -> Report {
-    let mut r = Report::new("vtol-takeoff-mode");
+    takeoff_mode(Report::new("vtol-takeoff-mode"), seed, false)
+}
+
+/// vtol-takeoff-mode-air: as vtol-takeoff-mode, but TAKEOFF is chosen hovering at 10 m in
+/// QLOITER (a QLOITER take-off): the climb from there to TKOFF_ALT above home, the rest alike.
+pub fn vtol_takeoff_mode_air(seed: u64) -> Report {
+    takeoff_mode(Report::new("vtol-takeoff-mode-air"), seed, true)
+}
+
+fn takeoff_mode(mut r: Report, seed: u64, from_air: bool) -> Report {
     let mut f = Flight::new(seed);
     f.h.core.params_mut().set(P::TKOFF_ALT, 30.0).expect("in range");
     r.require("pre-arm", f.until(30.0, |_| {}, |f| f.h.core.vehicle().status().prearm_ok));
+    let ground = f.alt_m();
+    if from_air {
+        r.require("QLOITER take-off", f.take_off(FlightMode::QLoiter, 10.0));
+        f.fly(3.0, |_| {});
+    }
     let t = f.h.truth();
     let (n0, e0, yaw0) = (t.position_ned_m[0], t.position_ned_m[1], t.euler_rad[2]);
-    let ground = f.alt_m();
     r.require("TAKEOFF accepted", f.mode(FlightMode::Takeoff));
-    let now = f.h.now();
-    r.require("armed in TAKEOFF", f.h.core.vehicle_mut().request_arm(now, false).is_ok());
+    if !from_air {
+        let now = f.h.now();
+        r.require("armed in TAKEOFF", f.h.core.vehicle_mut().request_arm(now, false).is_ok());
+    }
     let mut drift: f64 = 0.0;
     let climbed = f.until(
         40.0,

@@ -96,6 +96,14 @@ fn vtol_takeoff_mode_climbs_transitions_and_loiters_ahead() {
     }
 }
 
+/// TAKEOFF chosen hovering at 10 m: as from the ground, the climb to TKOFF_ALT above home.
+#[test]
+fn vtol_takeoff_mode_from_a_hover_climbs_on_to_tkoff_alt() {
+    for seed in 1..=3 {
+        check("vtol-takeoff-mode-air", Some(seed));
+    }
+}
+
 /// TAKEOFF entered on the wing below TKOFF_ALT: the loiter TKOFF_DIST ahead along the course
 /// within 15 m of WP_LOITER_RAD and 5 m of TKOFF_ALT above home, the climb never 5 m below
 /// the entry height, seeds 1-5.
