@@ -125,6 +125,7 @@ fn throttle_and_mode_rules() {
         Err(ModeError::OnGround)
     );
     assert_eq!(b.ap.vehicle_mut().request_mode(b.t, FlightMode::Rtl), Err(ModeError::OnGround));
+    assert_eq!(b.ap.vehicle_mut().request_mode(b.t, FlightMode::Acro), Err(ModeError::OnGround));
     assert_eq!(b.ap.vehicle_mut().request_transition(b.t, true), Err(CommandError::OnGround));
     assert_eq!(b.ap.vehicle().mode(), FlightMode::QLoiter);
     assert_eq!(b.ap.vehicle().status().vtol, VtolState::Mc);
@@ -261,4 +262,27 @@ fn rudder_stick_arms_and_disarms_as_arduplane() {
     b.yaw_us = 2000;
     b.run(4.0);
     assert!(!b.ap.vehicle().armed());
+}
+
+#[test]
+fn takeoff_mode_is_armable_and_climbs_from_the_ground_on_arming() {
+    let mut b = Bench::new();
+    b.gps = false;
+    b.run(3.0);
+    // TAKEOFF needs a position (ArduPlane).
+    assert_eq!(
+        b.ap.vehicle_mut().request_mode(b.t, FlightMode::Takeoff),
+        Err(ModeError::NeedsPosition)
+    );
+    // With a position (and so a home): chosen disarmed, no climb yet; armed, the climb starts
+    // at the next outer step; still hover (the transition comes at TKOFF_ALT).
+    b.gps = true;
+    b.run(4.0);
+    b.ap.vehicle_mut().request_mode(b.t, FlightMode::Takeoff).unwrap();
+    b.run(0.1);
+    assert_eq!(b.ap.vehicle().landed_state(), LandedState::OnGround);
+    b.ap.vehicle_mut().request_arm(b.t, false).unwrap();
+    b.run(0.1);
+    assert_eq!(b.ap.vehicle().landed_state(), LandedState::Takeoff);
+    assert_eq!(b.ap.vehicle().vtol_state(), VtolState::Mc);
 }
