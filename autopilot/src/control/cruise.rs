@@ -115,11 +115,13 @@ pub struct CruiseTarget {
     pub hold_i: [bool; 2],
 }
 
-/// ACRO's body-rate demand, rad/s (+ = roll right, nose up).
+/// ACRO's body-rate demand, rad/s (+ = roll right, nose up), and the pilot's rudder.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct RateTarget {
     pub roll_rad_s: f32,
     pub pitch_rad_s: f32,
+    /// -1..1, added to the damper's rudder (ArduPlane's ACRO rudder is the pilot's).
+    pub rudder: f32,
 }
 
 /// ACRO's state between steps: the angle errors integrated from the rate errors, and the
@@ -272,7 +274,8 @@ impl CruiseAttitude {
     }
 
     /// One fast-loop step of ACRO: roll and pitch rates `t` (a zero rate holds the attitude
-    /// it stopped at), the yaw as in [`CruiseAttitude::update`]. No angle limits.
+    /// it stopped at), the yaw as in [`CruiseAttitude::update`] with the pilot's rudder added.
+    /// No angle limits.
     pub fn update_acro(
         &mut self,
         p: &Params,
@@ -325,7 +328,7 @@ impl CruiseAttitude {
                 dt_s: dt,
             },
         );
-        let rudder = self.rudder(p, s, &[sigma, 0.0]);
+        let rudder = self.rudder(p, s, &[sigma, t.rudder]);
         SurfaceCommands { aileron, elevator, rudder }
     }
 
@@ -464,7 +467,7 @@ mod tests {
         // Stick out: a rate demand, not an angle, with nothing rotating yet.
         let mut c = CruiseAttitude::new();
         let mut a = AcroState::default();
-        let t = RateTarget { roll_rad_s: 1.0, pitch_rad_s: -1.0 };
+        let t = RateTarget { roll_rad_s: 1.0, pitch_rad_s: -1.0, rudder: 0.0 };
         let u = c.update_acro(&p, &state(2.5, 0.0, 20.0), &t, &mut a);
         assert!(u.aileron > 0.2 && u.elevator < trim - 0.2, "{u:?}");
     }

@@ -91,6 +91,7 @@ impl Vehicle {
             let t = RateTarget {
                 roll_rad_s: s.roll * p.get(P::ACRO_ROLL_RATE) * DEG_TO_RAD,
                 pitch_rad_s: s.pitch * p.get(P::ACRO_PITCH_RATE) * DEG_TO_RAD,
+                rudder: s.yaw,
             };
             let cs = cruise_state(&e, dt);
             fw.surfaces = self.fw.cruise.update_acro(p, &cs, &t, &mut self.fw.acro);
