@@ -288,9 +288,9 @@ impl CruiseAttitude {
         let [rp, rq, _] = s.rate_rad_s;
         let dt = s.dt_s;
         // Roll: the stick's rate about the body axis; centred, the body-axis angle of the
-        // release held (ArduPlane's lock: a turn with the nose up rolls it slowly, about
-        // 0.3 deg/s at 35 deg of bank and 3 deg of pitch). The error restarts at the release
-        // so the lag of the stick's rotation is not flown on after it.
+        // release held (ArduPlane's lock: in a turn with the nose off the horizon the bank
+        // creeps at about the turn rate x sin(pitch)). The error restarts at the release so
+        // the lag of the stick's rotation is not flown on after it.
         if t.roll_rad_s == 0.0 && !a.roll_locked {
             a.roll_err_rad = 0.0;
         }
