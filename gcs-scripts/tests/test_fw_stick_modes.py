@@ -82,7 +82,7 @@ def test_fbwa_stabilize_and_acro_fly_the_roll_stick_as_arduplane(sitl_factory):
     rolls(m, 1)
     held = rolls(m, 4)
     assert abs(held[0]) > 15.0, held[0]
-    assert max(held) - min(held) < 3.0, (min(held), max(held))
+    assert max(held) - min(held) < 3.0, [round(r, 1) for r in held[::5]]
     # Back to level on the stick, FBWA again; still flying.
     sticks(sitl, 3000 - ROLL_US)
     rolls(m, 1)

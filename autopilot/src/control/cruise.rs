@@ -15,8 +15,9 @@
 //! Anti-windup: the integrator is bounded (`*_IMAX`, surface-command units) and frozen while
 //! the surface is pinned at its travel limit in the direction the error pushes.
 //! ACRO ([`CruiseAttitude::update_acro`]) flies body rates on the same PIDs: the rate error
-//! integrated into an angle error (roll; pitch with its stick out), the pitch of the stick's
-//! release held with it centred (ArduPlane ACRO with ACRO_LOCKING 1).
+//! integrated into an angle error (roll; pitch with its stick out), the bank and pitch of the
+//! stick's release held with it centred (ArduPlane ACRO with ACRO_LOCKING 1, the roll lock on
+//! the bank instead of the body axis).
 //! STABILIZE adds the sticks to the surfaces with [`stick_mix`].
 //!
 //! All arguments of the public functions are references: the AVR backend misreads arguments
@@ -24,7 +25,7 @@
 //! Cost: about 60 float operations per step, one division, no trigonometry except the
 //! coordination term's `tan` (a 3-term series, 0.7 % low at the 40 deg bank limit).
 
-use crate::math::{DEG_TO_RAD, GRAVITY_M_S2};
+use crate::math::{f, DEG_TO_RAD, GRAVITY_M_S2};
 use crate::params::{ParamId as P, Params};
 
 /// Lowest airspeed used in the divisions (speed scaler, turn coordination), m/s (assumed:
@@ -33,6 +34,9 @@ const MIN_DIV_SPEED_M_S: f32 = 5.0;
 /// Largest angle error ACRO's rate error integrates to, rad (assumed: about 17 deg of lag
 /// behind the demanded rotation; a rate the airframe cannot reach does not wind it up further).
 const ACRO_ERR_MAX_RAD: f32 = 0.3;
+/// Pitch up to which ACRO's roll hold corrects for the turn's body roll rate, rad (40 deg,
+/// the `tan_small` range; steeper, the correction stays at its 40 deg value).
+const ACRO_EULER_PITCH_RAD: f32 = 0.698;
 
 /// Gains of one axis in surface-command units (the -1..1 wire range of actuators.rs).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -287,21 +291,32 @@ impl CruiseAttitude {
         let sigma = speed_scaler(p, &s.airspeed_m_s);
         let [rp, rq, _] = s.rate_rad_s;
         let dt = s.dt_s;
-        // Roll: the stick's rate about the body axis; centred, the body-axis angle of the
-        // release held (ArduPlane's lock: in a turn with the nose off the horizon the bank
-        // creeps at about the turn rate x sin(pitch)). The error restarts at the release so
-        // the lag of the stick's rotation is not flown on after it.
+        // Roll: the stick's rate about the body axis; centred, the bank of the release held.
+        // The error restarts at the release so the lag of the stick's rotation is not flown
+        // on after it.
         if t.roll_rad_s == 0.0 && !a.roll_locked {
             a.roll_err_rad = 0.0;
         }
         a.roll_locked = t.roll_rad_s == 0.0;
-        a.roll_err_rad =
-            (a.roll_err_rad + (t.roll_rad_s - rp) * dt).clamp(-ACRO_ERR_MAX_RAD, ACRO_ERR_MAX_RAD);
+        let roll_rate = if a.roll_locked {
+            // The bank's own rate, p + tan(pitch) (q sin(roll) + r cos(roll)): in a turn with
+            // the nose off the horizon the body roll rate is not zero at a constant bank, so
+            // ArduPlane's body-axis lock lets the bank creep (about 1 deg/s, measured in
+            // test_fw_stick_modes.py). The pitch is clamped to the `tan_small` range so the
+            // term stays bounded towards the vertical.
+            let (sr, cr) = f::sincosf(s.roll_rad);
+            let tp = tan_small(s.pitch_rad.clamp(-ACRO_EULER_PITCH_RAD, ACRO_EULER_PITCH_RAD));
+            rp + tp * (rq * sr + s.rate_rad_s[2] * cr)
+        } else {
+            rp
+        };
+        a.roll_err_rad = (a.roll_err_rad + (t.roll_rad_s - roll_rate) * dt)
+            .clamp(-ACRO_ERR_MAX_RAD, ACRO_ERR_MAX_RAD);
         let aileron = self.roll.update(
             &g[0],
             &AxisInput {
                 error: a.roll_err_rad,
-                rate: rp - t.roll_rad_s,
+                rate: roll_rate - t.roll_rad_s,
                 sigma,
                 feed_forward: 0.0,
                 dt_s: dt,
