@@ -35,6 +35,8 @@ pub const IMU_BACK: FlashStr = flash_str!("IMU back: control resumed");
 pub const AHRS_CONVERGED: FlashStr = flash_str!("AHRS: attitude converged");
 pub const EKF_USING_GPS: FlashStr = flash_str!("EKF: using GPS");
 pub const GPS_FIX_LOST: FlashStr = flash_str!("GPS: fix lost");
+pub const AIRSPEED_FAILED: FlashStr = flash_str!("Airspeed sensor failed: using synthetic");
+pub const AIRSPEED_RECOVERED: FlashStr = flash_str!("Airspeed sensor recovered");
 
 // AUTO.
 pub const AUTO_BAD_TRANSITION: FlashStr = flash_str!("AUTO: bad transition");
@@ -141,6 +143,8 @@ mod tests {
         (AHRS_CONVERGED, "AHRS: attitude converged"),
         (EKF_USING_GPS, "EKF: using GPS"),
         (GPS_FIX_LOST, "GPS: fix lost"),
+        (AIRSPEED_FAILED, "Airspeed sensor failed: using synthetic"),
+        (AIRSPEED_RECOVERED, "Airspeed sensor recovered"),
         (AUTO_BAD_TRANSITION, "AUTO: bad transition"),
         (AUTO_LANDING, "AUTO: landing"),
         (AUTO_DONE_LANDED, "AUTO: mission done, landed"),

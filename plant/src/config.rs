@@ -1,5 +1,5 @@
 //! What a run is configured with (everything that is not the airframe): seed, rates, origin,
-//! initial state, wind, turbulence and scripted disturbances.
+//! initial state, wind, turbulence, scripted disturbances and sensor faults.
 
 /// Geodetic position of the NED origin (the take-off point, on the ground).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -54,6 +54,30 @@ pub struct Disturbance {
     pub force_body_n: [f64; 3],
 }
 
+/// What a scripted sensor fault does to its sensor while it lasts.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SensorFaultKind {
+    /// The pitot's ram port is blocked (ice, an insect, a cover left on) and its drain hole
+    /// vents the total-pressure line to static: the differential pressure falls to the sensor's
+    /// zero offset and noise, whatever the airspeed.
+    PitotBlocked,
+}
+
+/// A scripted sensor fault from `start_s` for `duration_s` (plant time).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SensorFault {
+    pub start_s: f64,
+    pub duration_s: f64,
+    pub kind: SensorFaultKind,
+}
+
+impl SensorFault {
+    pub fn active_at(&self, time_us: u64) -> bool {
+        let t_s = time_us as f64 * 1e-6;
+        t_s >= self.start_s && t_s < self.start_s + self.duration_s
+    }
+}
+
 /// How `Simulation` integrates the equations of motion over one physics step.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum Integrator {
@@ -78,6 +102,7 @@ pub struct SimConfig {
     pub wind: Wind,
     pub turbulence: Option<Turbulence>,
     pub disturbances: Vec<Disturbance>,
+    pub sensor_faults: Vec<SensorFault>,
     /// false gives ideal sensors (no noise, no bias) for tests.
     pub sensor_noise: bool,
 }
@@ -93,6 +118,7 @@ impl Default for SimConfig {
             wind: Wind::default(),
             turbulence: None,
             disturbances: Vec::new(),
+            sensor_faults: Vec::new(),
             sensor_noise: true,
         }
     }

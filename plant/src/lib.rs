@@ -27,13 +27,13 @@ pub mod servo;
 pub mod sim;
 pub mod tilt;
 pub mod trim;
-// The plant process (UDP, the only I/O); owned by the plant-process work.
+// The plant process (UDP, the only I/O).
 pub mod server;
 
 pub use airframe::Airframe;
 pub use sim::{
     AirspeedOut, BaroOut, Disturbance, GeoOrigin, GpsOut, ImuOut, InitialState, Integrator, MagOut,
-    SimConfig, Simulation, StepOutput, TruthState, Turbulence, Wind,
+    SensorFault, SensorFaultKind, SimConfig, Simulation, StepOutput, TruthState, Turbulence, Wind,
 };
 
 /// Body-frame force and torque about the CoG of the three rotors, exact for any tilt (the

@@ -5,7 +5,7 @@
 //! With `noise == false` every output is the ideal value (tests, identification).
 
 use crate::airframe::{EnvironmentParams, SensorParams};
-use crate::config::GeoOrigin;
+use crate::config::{GeoOrigin, SensorFault, SensorFaultKind};
 use crate::environment::{atmosphere, pressure_altitude_m};
 use crate::geo::ned_to_geodetic;
 use crate::outputs::{AirspeedOut, BaroOut, GpsOut, ImuOut, MagOut};
@@ -62,6 +62,7 @@ pub struct Sensors {
     gyro_bias: Vector3<f64>,
     accel_bias: Vector3<f64>,
     airspeed_offset_pa: f64,
+    faults: Vec<SensorFault>,
     gps_error_m: Vector3<f64>,
     baro: Schedule,
     mag: Schedule,
@@ -78,6 +79,7 @@ impl Sensors {
         origin: GeoOrigin,
         seed: u64,
         noise: bool,
+        faults: &[SensorFault],
     ) -> Sensors {
         let mut rng = Pcg32::new(seed, 0x7365_6e73);
         let (gyro_bias, accel_bias, offset, gps0) = if noise {
@@ -103,6 +105,7 @@ impl Sensors {
             gyro_bias,
             accel_bias,
             airspeed_offset_pa: offset,
+            faults: faults.to_vec(),
             gps_error_m: gps0,
             baro: Schedule::new(p.baro_rate_hz),
             mag: Schedule::new(p.mag_rate_hz),
@@ -122,6 +125,10 @@ impl Sensors {
 
     fn gauss3(&mut self, sigma: f64) -> Vector3<f64> {
         Vector3::new(self.gauss(sigma), self.gauss(sigma), self.gauss(sigma))
+    }
+
+    fn fault_active(&self, kind: SensorFaultKind, time_us: u64) -> bool {
+        self.faults.iter().any(|f| f.kind == kind && f.active_at(time_us))
     }
 
     /// IMU: gyro white noise 0.05 deg/s RMS + bias; accel density 400 ug/sqrt(Hz) over the
@@ -170,7 +177,8 @@ impl Sensors {
             // Pitot along body x: dynamic pressure of the axial component (real air density).
             let rho_true = air.pressure_pa / (287.053 * air.temperature_k);
             let u = t.v_air_body_m_s.x.max(0.0);
-            let q = 0.5 * rho_true * u * u
+            let blocked = self.fault_active(SensorFaultKind::PitotBlocked, t.time_us);
+            let q = if blocked { 0.0 } else { 0.5 * rho_true * u * u }
                 + self.airspeed_offset_pa
                 + self.gauss(self.p.airspeed_noise_pa);
             Some(AirspeedOut { diff_pressure_pa: q, temperature_c: temp_c })

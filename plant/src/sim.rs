@@ -20,7 +20,8 @@ use crate::tilt::Tilts;
 use crate::trim::{self, Trim};
 
 pub use crate::config::{
-    Disturbance, GeoOrigin, InitialState, Integrator, SimConfig, Turbulence, Wind,
+    Disturbance, GeoOrigin, InitialState, Integrator, SensorFault, SensorFaultKind, SimConfig,
+    Turbulence, Wind,
 };
 pub use crate::outputs::{AirspeedOut, BaroOut, GpsOut, ImuOut, MagOut, StepOutput, TruthState};
 pub use crate::trim::{hover_equilibrium, hover_yaw_balance_tilt_rad};
@@ -111,6 +112,7 @@ impl Simulation {
                 config.origin,
                 config.seed,
                 config.sensor_noise,
+                &config.sensor_faults,
             ),
             model,
             x: StateVec::zeros(),

@@ -24,10 +24,10 @@ use pacflyer_autopilot::flight::{Goto, LandedState, VtolState};
 use pacflyer_autopilot::modes::FlightMode;
 use pacflyer_autopilot::params::ParamId as P;
 use pacflyer_autopilot::sensors::{AirspeedSample, RcInput};
-use pacflyer_plant::{Disturbance, InitialState, SimConfig};
+use pacflyer_plant::{Disturbance, InitialState, SensorFault, SensorFaultKind, SimConfig, Wind};
 use pacflyer_testkit::harness::{rc_input, GcsLink, Harness};
 
-pub const NAMES: [&str; 10] = [
+pub const NAMES: [&str; 11] = [
     "cruise-open-loop",
     "cruise-attitude",
     "cruise-bearing",
@@ -36,6 +36,7 @@ pub const NAMES: [&str; 10] = [
     "cruise-fbwb",
     "cruise-course",
     "cruise-circle",
+    "cruise-airspeed-loss",
     "transition-forward",
     "transition-back",
 ];
@@ -61,6 +62,7 @@ pub fn run(name: &str, seed: Option<u64>) -> Option<Report> {
         "cruise-fbwb" => cruise_fbwb(seed),
         "cruise-course" => cruise_course(seed),
         "cruise-circle" => cruise_circle(seed),
+        "cruise-airspeed-loss" => cruise_airspeed_loss(seed),
         "transition-forward" => transition_forward(seed),
         "transition-back" => transition_back(seed),
         _ => return None,
@@ -485,6 +487,99 @@ pub fn cruise_bearing(seed: u64) -> Report {
     r.set("max_roll_deg", max_roll);
     r.set("min_airspeed_m_s", min_airspeed);
     r.require("no stall", min_airspeed > STALL_M_S);
+    finish_estimator(&mut r, &est);
+    r
+}
+
+/// cruise-airspeed-loss's script (plant time): the pitot blocks at `PITOT_BLOCKED_AT_S`
+/// (about 28 s into the GUIDED leg: the wind is learnt), the aircraft turns from north to
+/// east `PITOT_TURN_AFTER_S` later, and the pitot clears after `PITOT_BLOCKED_S`.
+const PITOT_BLOCKED_AT_S: f64 = 40.0;
+const PITOT_TURN_AFTER_S: f64 = 20.0;
+const PITOT_BLOCKED_S: f64 = 60.0;
+/// Its wind: 5 m/s from the west, across the first leg and along the second, m/s.
+const PITOT_WIND_EAST_M_S: f64 = 5.0;
+/// Its bounds. Detection: the consistency check's 4.4 s (autopilot/src/estimation/airspeed_check.rs,
+/// ArduPilot's probability filter) and the 1 Hz text; recovery: its 29 s and the text.
+/// Synthetic airspeed error against the truth's true airspeed while the pitot is out
+/// (assumed: the wind estimate's heading error and the turn's sideslip, about 1 m/s).
+/// Height: the seconds before detection fly on a pitot reading zero (the speed loop pitches
+/// down for speed, Q-assist may tilt the rotors up), assumed 10 m as a survey's margin.
+const PITOT_DETECT_S: f64 = 6.0;
+const PITOT_RECOVER_S: f64 = 35.0;
+const PITOT_SYNTHETIC_RMS_M_S: f64 = 1.0;
+const PITOT_SYNTHETIC_MAX_M_S: f64 = 2.5;
+const PITOT_HEIGHT_M: f64 = 10.0;
+
+/// cruise-airspeed-loss: GUIDED north at 200 m in a 5 m/s cross wind; the pitot's ram port
+/// blocks (the plant's fault script: it reads its zero), the core notices the pitot disagree
+/// with the ground velocity and the learnt wind, says so, clears the SYS_STATUS airspeed
+/// health and flies on the synthetic airspeed, through a 90 deg turn; when the pitot clears
+/// it is taken back. Judged on the truth.
+pub fn cruise_airspeed_loss(seed: u64) -> Report {
+    let mut r = Report::new("cruise-airspeed-loss");
+    let mut cfg = cruise_config(seed, 200.0, 0.0, vec![]);
+    cfg.wind = Wind { steady_ned_m_s: [0.0, PITOT_WIND_EAST_M_S, 0.0] };
+    cfg.sensor_faults = vec![SensorFault {
+        start_s: PITOT_BLOCKED_AT_S,
+        duration_s: PITOT_BLOCKED_S,
+        kind: SensorFaultKind::PitotBlocked,
+    }];
+    let Some((mut f, mut est, _)) = start_cruise(&mut r, cfg, 200.0, None) else {
+        return r;
+    };
+    f.gcs = Some(GcsLink::new());
+    guided_leg(&mut r, &mut f, &mut est, 0.0, 200.0);
+    f.fly(PITOT_BLOCKED_AT_S - f.h.time_s(), |f| est.sample(&f.h));
+    let [wn, we] = f.h.estimate().wind_ne_m_s;
+    r.set("wind_err_m_s", (wn as f64).hypot(we as f64 - PITOT_WIND_EAST_M_S));
+    let alt0 = f.alt_m();
+    let (mut min_airspeed, mut height_dev) = (f64::INFINITY, 0.0f64);
+    let mut synth_err = Vec::new();
+    let mut unhealthy_seen = false;
+    let blocked_end = PITOT_BLOCKED_AT_S + PITOT_BLOCKED_S;
+    let mut each = |f: &Flight| {
+        let t = f.h.truth();
+        min_airspeed = min_airspeed.min(t.airspeed_m_s);
+        height_dev = height_dev.max((f.alt_m() - alt0).abs());
+        let e = f.h.estimate();
+        if e.health.has(Health::AIRSPEED_SYNTHETIC) {
+            synth_err.push(e.tas_m_s as f64 - t.airspeed_m_s);
+            unhealthy_seen |= !e.health.has(Health::AIRSPEED);
+        }
+        est.sample(&f.h);
+    };
+    f.fly(PITOT_TURN_AFTER_S, &mut each);
+    r.require("turned east", guided_bearing(&mut f, 90.0, 200.0));
+    f.fly(blocked_end - f.h.time_s(), &mut each);
+    f.fly(PITOT_RECOVER_S + 5.0, |f| {
+        min_airspeed = min_airspeed.min(f.h.truth().airspeed_m_s);
+        est.sample(&f.h);
+    });
+    let texts = f.gcs.as_ref().map(|g| g.texts.clone()).unwrap_or_default();
+    let said = |what: &str, after: f64| {
+        texts.iter().find(|t| t.1 == what && t.0 >= after).map_or(f64::INFINITY, |t| t.0 - after)
+    };
+    r.at_most(
+        "detected_after_s",
+        said("Airspeed sensor failed: using synthetic", PITOT_BLOCKED_AT_S),
+        PITOT_DETECT_S,
+    );
+    r.require("SYS_STATUS airspeed unhealthy while out", unhealthy_seen);
+    r.at_most("recovered_after_s", said("Airspeed sensor recovered", blocked_end), PITOT_RECOVER_S);
+    let rms = (synth_err.iter().map(|x| x * x).sum::<f64>() / synth_err.len().max(1) as f64).sqrt();
+    let max = synth_err.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    r.at_most("synthetic_err_rms_m_s", rms, PITOT_SYNTHETIC_RMS_M_S);
+    r.at_most("synthetic_err_max_m_s", max, PITOT_SYNTHETIC_MAX_M_S);
+    r.at_most("height_dev_m", height_dev, PITOT_HEIGHT_M);
+    r.set("min_airspeed_m_s", min_airspeed);
+    r.require("no stall", min_airspeed > STALL_M_S);
+    let e = f.h.estimate();
+    r.require(
+        "pitot in use again",
+        e.health.has(Health::AIRSPEED) && !e.health.has(Health::AIRSPEED_SYNTHETIC),
+    );
+    r.require("still GUIDED", f.h.core.vehicle().mode() == FlightMode::Guided);
     finish_estimator(&mut r, &est);
     r
 }

@@ -75,6 +75,17 @@ fn cruise_circle_banks_at_a_third_of_the_roll_limit_and_holds_the_height() {
     }
 }
 
+/// A blocked pitot in cruise (5 m/s cross wind): noticed and announced within 6 s, SYS_STATUS
+/// airspeed unhealthy, the synthetic airspeed within 1 m/s RMS (2.5 m/s at most) of the true
+/// one through a 90 deg turn, the height within 10 m, no stall, the pitot back within 35 s of
+/// clearing, seeds 1-5.
+#[test]
+fn cruise_airspeed_loss_flies_on_the_synthetic_airspeed() {
+    for seed in 1..=5 {
+        check("cruise-airspeed-loss", Some(seed));
+    }
+}
+
 #[test]
 fn transition_forward_reaches_cruise() {
     check("transition-forward", None);

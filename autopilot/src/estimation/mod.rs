@@ -6,22 +6,26 @@
 //! angles, geodetic position for the GCS).
 
 pub mod airspeed;
+pub mod airspeed_check;
 pub mod attitude;
 pub mod baro;
 pub mod dead_reckoning;
 pub mod kf3;
 pub mod position;
+pub mod wind;
 
 use crate::math::{Quat, Vec3, GRAVITY_M_S2};
 use crate::params::{ParamId as P, Params};
 use crate::types::sensors::{AirspeedSample, BaroSample, GpsFix, GpsFixType, ImuSample, MagSample};
 use crate::types::time::Micros;
 use airspeed::AirspeedEstimator;
+use airspeed_check::AirspeedCheck;
 use attitude::{AttitudeFilter, AttitudeGains, ImuStep};
 use baro::BaroAltitude;
 use dead_reckoning::DeadReckoning;
 use kf3::ProcessNoise;
 use position::{GpsMeasurement, NavNoise, Origin, PositionFilter};
+use wind::WindEstimator;
 
 /// Sensor timeouts, us.
 const IMU_TIMEOUT_US: u64 = 50_000;
@@ -66,6 +70,9 @@ impl Health {
     /// Horizontal velocity valid: with the GPS, or dead-reckoned for a few seconds after it
     /// went (seeded from the airspeed, [`dead_reckoning`]).
     pub const HORIZ_VEL: u16 = 1 << 14;
+    /// The published airspeed is synthetic (GPS ground velocity minus the learnt wind): the
+    /// pitot failed its consistency check ([`airspeed_check`]) or is silent.
+    pub const AIRSPEED_SYNTHETIC: u16 = 1 << 15;
 
     #[inline]
     pub fn has(self, bits: u16) -> bool {
@@ -95,6 +102,9 @@ pub struct NavEstimate {
     pub airspeed_m_s: f32,
     /// True airspeed, m/s: EAS times the EAS-to-TAS factor from the baro's air density.
     pub tas_m_s: f32,
+    /// Horizontal wind (the air's velocity, north and east), m/s; zero until learnt in
+    /// forward flight ([`wind`]).
+    pub wind_ne_m_s: [f32; 2],
     pub health: Health,
 }
 
@@ -114,6 +124,8 @@ pub struct Estimator {
     pos: PositionFilter,
     baro: BaroAltitude,
     airspeed: AirspeedEstimator,
+    airspeed_check: AirspeedCheck,
+    wind: WindEstimator,
     /// EAS-to-TAS factor sqrt(rho0 / rho) at the last baro sample (1 until the baro is calibrated).
     eas2tas: f32,
     gyro_sum: Vec3,
@@ -165,6 +177,8 @@ impl Estimator {
             pos: PositionFilter::new(),
             baro: BaroAltitude::new(),
             airspeed: AirspeedEstimator::new(),
+            airspeed_check: AirspeedCheck::new(),
+            wind: WindEstimator::new(),
             eas2tas: 1.0,
             gyro_sum: Vec3::ZERO,
             accel_sum: Vec3::ZERO,
@@ -360,8 +374,43 @@ impl Estimator {
         self.nav_accel_sum = Vec3::ZERO;
         self.nav_count = 0;
         self.refresh(now, p);
+        self.check_airspeed(dt_s);
         self.air_aiding(dt_s);
         self.publish_dead_reckoning();
+    }
+
+    /// The pitot's consistency with the synthetic airspeed, 0..1 (1: agrees).
+    pub fn airspeed_health_probability(&self) -> f32 {
+        self.airspeed_check.probability()
+    }
+
+    /// With GPS: the pitot checked against the synthetic airspeed, the wind learnt while they
+    /// agree, and the synthetic airspeed published instead of the pitot's while it is failed
+    /// or silent (an aircraft without a pitot flies on it too, as ArduPlane does).
+    fn check_airspeed(&mut self, dt_s: f32) {
+        let e = &mut self.est;
+        let gps = e.health.has(Health::GPS | Health::HORIZ_POS);
+        let pitot_recent = e.health.has(Health::AIRSPEED);
+        if gps && pitot_recent {
+            let synthetic = self.wind.synthetic_tas_m_s(e.vel_ned_m_s);
+            if self.wind.valid() && e.tas_m_s.max(synthetic) >= wind::MIN_TAS_M_S {
+                self.airspeed_check.update(e.tas_m_s, synthetic, dt_s);
+            }
+            if self.airspeed_check.trusted() {
+                self.wind.learn(e.vel_ned_m_s, e.tas_m_s, e.euler_rad.z, dt_s);
+            }
+        }
+        // Without GPS there is nothing better than the pitot, failed or not (ArduPilot too
+        // takes a disabled airspeed sensor back as the GPS fall-back).
+        if gps && self.airspeed_check.failed() {
+            e.health.0 &= !Health::AIRSPEED;
+        }
+        e.wind_ne_m_s = self.wind.wind_ne_m_s();
+        if gps && !e.health.has(Health::AIRSPEED) {
+            e.tas_m_s = self.wind.synthetic_tas_m_s(e.vel_ned_m_s);
+            e.airspeed_m_s = e.tas_m_s / self.eas2tas;
+            e.health.0 |= Health::AIRSPEED_SYNTHETIC;
+        }
     }
 
     /// Without GPS: the dead-reckoned horizontal velocity replaces the position filter's

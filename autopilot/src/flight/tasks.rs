@@ -328,6 +328,16 @@ impl Vehicle {
         if fell & Health::GPS != 0 {
             self.events.push(Severity::Warning, texts::GPS_FIX_LOST);
         }
+        // The pitot failed or went silent with GPS there (not an aircraft without one).
+        if rose & Health::AIRSPEED_SYNTHETIC != 0 && h & Health::AIRSPEED_PRESENT != 0 {
+            self.events.push(Severity::Warning, texts::AIRSPEED_FAILED);
+        }
+        if fell & Health::AIRSPEED_SYNTHETIC != 0
+            && rose & Health::AIRSPEED != 0
+            && h & Health::GPS != 0
+        {
+            self.events.push(Severity::Info, texts::AIRSPEED_RECOVERED);
+        }
         self.reported_health = h;
     }
 }

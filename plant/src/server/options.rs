@@ -7,7 +7,8 @@ use clap::{Args, ValueEnum};
 use serde::Deserialize;
 
 use crate::{
-    Airframe, Disturbance, GeoOrigin, InitialState, Integrator, SimConfig, Turbulence, Wind,
+    Airframe, Disturbance, GeoOrigin, InitialState, Integrator, SensorFault, SensorFaultKind,
+    SimConfig, Turbulence, Wind,
 };
 
 /// Where the flight starts.
@@ -43,7 +44,8 @@ pub struct Options {
     #[arg(long, value_name = "INTENSITY[,SCALE]", value_parser = parse_turbulence)]
     pub turbulence: Option<Turbulence>,
     /// TOML file of scripted force/torque pulses: [[disturbance]] start_s, duration_s,
-    /// torque_body_nm = [x, y, z], force_body_n = [x, y, z]
+    /// torque_body_nm = [x, y, z], force_body_n = [x, y, z]; and sensor faults:
+    /// [[sensor_fault]] start_s, duration_s, kind = "pitot_blocked"
     #[arg(long = "disturbance-script", value_name = "FILE")]
     pub disturbance_script: Option<PathBuf>,
     /// UDP address to listen on; replies go to whoever sends HIL_ACTUATOR_CONTROLS
@@ -166,40 +168,71 @@ struct DisturbanceEntry {
     force_body_n: [f64; 3],
 }
 
+/// One `[[sensor_fault]]` entry of a disturbance script.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct SensorFaultEntry {
+    start_s: f64,
+    duration_s: f64,
+    kind: SensorFaultName,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(rename_all = "snake_case")]
+enum SensorFaultName {
+    PitotBlocked,
+}
+
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct DisturbanceScript {
     #[serde(default)]
     disturbance: Vec<DisturbanceEntry>,
+    #[serde(default)]
+    sensor_fault: Vec<SensorFaultEntry>,
+}
+
+/// What a disturbance script scripts: force/torque pulses and sensor faults.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Script {
+    pub disturbances: Vec<Disturbance>,
+    pub sensor_faults: Vec<SensorFault>,
+}
+
+fn check_times(what: &str, i: usize, start_s: f64, duration_s: f64) -> Result<(), String> {
+    if !(start_s.is_finite() && duration_s.is_finite() && start_s >= 0.0 && duration_s >= 0.0) {
+        return Err(format!("{what} {}: times must be >= 0 and finite", i + 1));
+    }
+    Ok(())
 }
 
 /// Parse a disturbance script (see `--disturbance-script`).
-pub fn parse_disturbance_script(text: &str) -> Result<Vec<Disturbance>, String> {
+pub fn parse_disturbance_script(text: &str) -> Result<Script, String> {
     let script: DisturbanceScript = toml::from_str(text).map_err(|e| e.to_string())?;
-    script
-        .disturbance
-        .into_iter()
-        .enumerate()
-        .map(|(i, d)| {
-            let all =
-                [d.start_s, d.duration_s].into_iter().chain(d.torque_body_nm).chain(d.force_body_n);
-            if all.into_iter().any(|x| !x.is_finite()) || d.start_s < 0.0 || d.duration_s < 0.0 {
-                return Err(format!(
-                    "disturbance {}: times must be >= 0 and all values finite",
-                    i + 1
-                ));
-            }
-            Ok(Disturbance {
-                start_s: d.start_s,
-                duration_s: d.duration_s,
-                torque_body_nm: d.torque_body_nm,
-                force_body_n: d.force_body_n,
-            })
-        })
-        .collect()
+    let mut out = Script::default();
+    for (i, d) in script.disturbance.into_iter().enumerate() {
+        check_times("disturbance", i, d.start_s, d.duration_s)?;
+        if d.torque_body_nm.iter().chain(&d.force_body_n).any(|x| !x.is_finite()) {
+            return Err(format!("disturbance {}: all values must be finite", i + 1));
+        }
+        out.disturbances.push(Disturbance {
+            start_s: d.start_s,
+            duration_s: d.duration_s,
+            torque_body_nm: d.torque_body_nm,
+            force_body_n: d.force_body_n,
+        });
+    }
+    for (i, f) in script.sensor_fault.into_iter().enumerate() {
+        check_times("sensor_fault", i, f.start_s, f.duration_s)?;
+        let kind = match f.kind {
+            SensorFaultName::PitotBlocked => SensorFaultKind::PitotBlocked,
+        };
+        out.sensor_faults.push(SensorFault { start_s: f.start_s, duration_s: f.duration_s, kind });
+    }
+    Ok(out)
 }
 
-fn load_disturbances(path: &Path) -> Result<Vec<Disturbance>, String> {
+fn load_disturbances(path: &Path) -> Result<Script, String> {
     let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
     parse_disturbance_script(&text).map_err(|e| format!("{}: {e}", path.display()))
 }
@@ -275,9 +308,9 @@ impl Options {
                 airspeed_m_s: self.airspeed_m_s,
             },
         };
-        let disturbances = match &self.disturbance_script {
+        let script = match &self.disturbance_script {
             Some(p) => load_disturbances(p)?,
-            None => Vec::new(),
+            None => Script::default(),
         };
         Ok(SimConfig {
             seed: self.seed,
@@ -287,7 +320,8 @@ impl Options {
             initial,
             wind: Wind { steady_ned_m_s: self.wind },
             turbulence: self.turbulence,
-            disturbances,
+            disturbances: script.disturbances,
+            sensor_faults: script.sensor_faults,
             sensor_noise: !self.no_noise,
         })
     }
@@ -390,7 +424,8 @@ mod tests {
             "[[disturbance]]\nstart_s = 5.0\nduration_s = 2.0\ntorque_body_nm = [5.0, 0.0, 0.0]\n\n\
              [[disturbance]]\nstart_s = 12.0\nduration_s = 2.0\nforce_body_n = [0.0, 3.0, 0.0]\n",
         )
-        .unwrap();
+        .unwrap()
+        .disturbances;
         assert_eq!(d.len(), 2);
         assert_eq!(d[0].torque_body_nm, [5.0, 0.0, 0.0]);
         assert_eq!(
@@ -403,6 +438,19 @@ mod tests {
         assert!(
             parse_disturbance_script("[[disturbance]]\nstart = 1.0\nduration_s = 1.0\n").is_err()
         );
-        assert!(parse_disturbance_script("").unwrap().is_empty());
+        assert_eq!(parse_disturbance_script("").unwrap(), Script::default());
+        let f = parse_disturbance_script(
+            "[[sensor_fault]]\nstart_s = 30.0\nduration_s = 1e9\nkind = \"pitot_blocked\"\n",
+        )
+        .unwrap()
+        .sensor_faults;
+        assert_eq!(
+            f,
+            [SensorFault { start_s: 30.0, duration_s: 1e9, kind: SensorFaultKind::PitotBlocked }]
+        );
+        assert!(parse_disturbance_script(
+            "[[sensor_fault]]\nstart_s = 1.0\nduration_s = 1.0\nkind = \"pitot_on_fire\"\n"
+        )
+        .is_err());
     }
 }
