@@ -15,9 +15,10 @@ STALL_M_S = 13.0
 LOITER_RAD_M = 60.0
 
 
-def fly_fw(sitl_factory):
-    """A SITL flying fixed-wing in GUIDED at 40 m, and its connection."""
-    sitl = sitl_factory(speedup="50").start()
+def fly_fw(sitl_factory, **sitl_kw):
+    """A SITL flying fixed-wing in GUIDED at 40 m, and its connection (``sitl_kw``: more
+    arguments for the SITL, e.g. ``extra``)."""
+    sitl = sitl_factory(speedup="50", **sitl_kw).start()
     m = gcslib.connect(f"udpin:127.0.0.1:{sitl.udp}")
     gcslib.request_streams(m, 10)
     gcslib.set_mode(m, "GUIDED")
