@@ -55,12 +55,28 @@ pub struct Disturbance {
 }
 
 /// What a scripted sensor fault does to its sensor while it lasts.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub enum SensorFaultKind {
     /// The pitot's ram port is blocked (ice, an insect, a cover left on) and its drain hole
     /// vents the total-pressure line to static: the differential pressure falls to the sensor's
     /// zero offset and noise, whatever the airspeed.
     PitotBlocked,
+    /// The IMU repeats its last sample (a hung bus returning stale registers).
+    ImuStuck,
+    /// The gyro bias steps by this much (body axes, rad/s): a shock or a temperature jump.
+    GyroBiasJump { rad_s: [f64; 3] },
+    /// The accelerometer bias steps by this much (body axes, m/s^2).
+    AccelBiasJump { m_s2: [f64; 3] },
+    /// Extra white noise on every IMU sample (1 sigma): a vibration burst, a loose mount.
+    ImuNoiseBurst { gyro_rad_s: f64, accel_m_s2: f64 },
+    /// The barometer repeats its last pressure (a static port blocked or a hung sensor).
+    BaroFreeze,
+    /// The barometer's pressure steps as if the height changed by `height_m` (a gust on the
+    /// static port, a sensor reset).
+    BaroJump { height_m: f64 },
+    /// A field added to the magnetometer's reading in body axes, gauss (current in a wire
+    /// near the compass, a magnet).
+    MagInterference { field_gauss: [f64; 3] },
 }
 
 /// A scripted sensor fault from `start_s` for `duration_s` (plant time).

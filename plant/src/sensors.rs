@@ -63,6 +63,9 @@ pub struct Sensors {
     accel_bias: Vector3<f64>,
     airspeed_offset_pa: f64,
     faults: Vec<SensorFault>,
+    /// The last outputs, for the faults that freeze a sensor.
+    last_imu: Option<ImuOut>,
+    last_pressure_pa: Option<f64>,
     gps_error_m: Vector3<f64>,
     baro: Schedule,
     mag: Schedule,
@@ -106,6 +109,8 @@ impl Sensors {
             accel_bias,
             airspeed_offset_pa: offset,
             faults: faults.to_vec(),
+            last_imu: None,
+            last_pressure_pa: None,
             gps_error_m: gps0,
             baro: Schedule::new(p.baro_rate_hz),
             mag: Schedule::new(p.mag_rate_hz),
@@ -127,8 +132,45 @@ impl Sensors {
         Vector3::new(self.gauss(sigma), self.gauss(sigma), self.gauss(sigma))
     }
 
+    /// The faults in force at `time_us`.
+    fn active(&self, time_us: u64) -> impl Iterator<Item = SensorFaultKind> + '_ {
+        self.faults.iter().filter(move |f| f.active_at(time_us)).map(|f| f.kind)
+    }
+
     fn fault_active(&self, kind: SensorFaultKind, time_us: u64) -> bool {
-        self.faults.iter().any(|f| f.kind == kind && f.active_at(time_us))
+        self.active(time_us).any(|k| k == kind)
+    }
+
+    /// The IMU sample with the faults in force applied (none: `imu` unchanged).
+    fn imu_faults(&mut self, imu: ImuOut, time_us: u64) -> ImuOut {
+        if self.faults.is_empty() {
+            return imu;
+        }
+        let (mut g, mut a) = (Vector3::from(imu.gyro_rad_s), Vector3::from(imu.accel_m_s2));
+        for i in 0..self.faults.len() {
+            let f = self.faults[i];
+            if !f.active_at(time_us) {
+                continue;
+            }
+            match f.kind {
+                SensorFaultKind::ImuStuck => {
+                    if let Some(last) = self.last_imu {
+                        return last;
+                    }
+                }
+                SensorFaultKind::GyroBiasJump { rad_s } => g += Vector3::from(rad_s),
+                SensorFaultKind::AccelBiasJump { m_s2 } => a += Vector3::from(m_s2),
+                // Drawn even with ideal sensors (`noise` false): the fault is the noise.
+                SensorFaultKind::ImuNoiseBurst { gyro_rad_s, accel_m_s2 } => {
+                    g += Vector3::from(self.rng.normal3(gyro_rad_s));
+                    a += Vector3::from(self.rng.normal3(accel_m_s2));
+                }
+                _ => {}
+            }
+        }
+        let out = ImuOut { accel_m_s2: a.into(), gyro_rad_s: g.into() };
+        self.last_imu = Some(out);
+        out
     }
 
     /// IMU: gyro white noise 0.05 deg/s RMS + bias; accel density 400 ug/sqrt(Hz) over the
@@ -150,6 +192,7 @@ impl Sensors {
         t: &SensorTruth,
     ) -> (ImuOut, Option<BaroOut>, Option<MagOut>, Option<AirspeedOut>, Option<GpsOut>) {
         let imu = self.imu(t);
+        let imu = self.imu_faults(imu, t.time_us);
         let alt_msl = self.origin.alt_msl_m - t.pos_ned_m.z;
         let air = atmosphere(&self.env, alt_msl);
         let temp_c = air.temperature_k - KELVIN_0C;
@@ -157,7 +200,19 @@ impl Sensors {
             // Noise specified in metres, applied as pressure through dp/dh = -rho g.
             let rho_true = air.pressure_pa / (287.053 * air.temperature_k);
             let dp = self.gauss(self.p.baro_noise_m) * rho_true * self.env.gravity_m_s2;
-            let pressure = air.pressure_pa - dp;
+            let mut pressure = air.pressure_pa - dp;
+            for k in self.active(t.time_us) {
+                match k {
+                    SensorFaultKind::BaroFreeze => {
+                        pressure = self.last_pressure_pa.unwrap_or(pressure);
+                    }
+                    SensorFaultKind::BaroJump { height_m } => {
+                        pressure -= height_m * rho_true * self.env.gravity_m_s2;
+                    }
+                    _ => {}
+                }
+            }
+            self.last_pressure_pa = Some(pressure);
             Some(BaroOut {
                 pressure_pa: pressure,
                 temperature_c: temp_c,
@@ -168,7 +223,12 @@ impl Sensors {
         };
         let mag = if self.mag.due(t.time_us) {
             let field = t.attitude.inverse() * Vector3::from(self.p.mag_field_ned_gauss);
-            let noisy = field + self.gauss3(self.p.mag_noise_gauss);
+            let mut noisy = field + self.gauss3(self.p.mag_noise_gauss);
+            for k in self.active(t.time_us) {
+                if let SensorFaultKind::MagInterference { field_gauss } = k {
+                    noisy += Vector3::from(field_gauss);
+                }
+            }
             Some(MagOut { field_gauss: noisy.into() })
         } else {
             None
@@ -214,5 +274,81 @@ impl Sensors {
             None
         };
         (imu, baro, mag, airspeed, gps)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::airframe::Airframe;
+
+    fn truth(time_us: u64) -> SensorTruth {
+        SensorTruth {
+            time_us,
+            accel_body_m_s2: Vector3::new(0.0, 0.0, -9.81),
+            gyro_body_rad_s: Vector3::new(0.01 * time_us as f64 * 1e-6, 0.0, 0.0),
+            pos_ned_m: Vector3::new(0.0, 0.0, -100.0 - 1e-6 * time_us as f64),
+            vel_ned_m_s: Vector3::zeros(),
+            attitude: UnitQuaternion::identity(),
+            v_air_body_m_s: Vector3::new(18.0, 0.0, 0.0),
+        }
+    }
+
+    /// Noise-free sensors with one fault from 1 s to 2 s: (before, during, after) of `read`,
+    /// each the last value seen in its second.
+    fn around<T: Copy>(
+        kind: SensorFaultKind,
+        mut read: impl FnMut(&mut Sensors, &SensorTruth) -> Option<T>,
+    ) -> [T; 3] {
+        let af = Airframe::pacflyer();
+        let fault = SensorFault { start_s: 1.0, duration_s: 1.0, kind };
+        let mut s =
+            Sensors::new(&af.sensors, &af.environment, GeoOrigin::default(), 1, false, &[fault]);
+        let mut seen = [None; 3];
+        for step in 0..3000 {
+            let t = truth(step * 1000);
+            if let Some(v) = read(&mut s, &t) {
+                seen[(step / 1000) as usize] = Some(v);
+            }
+        }
+        seen.map(|v| v.expect("a sample every second"))
+    }
+
+    #[test]
+    fn each_fault_acts_on_its_sensor_only_while_it_lasts() {
+        let dp = |s: &mut Sensors, t: &SensorTruth| s.sample(t).3.map(|a| a.diff_pressure_pa);
+        let [b, d, a] = around(SensorFaultKind::PitotBlocked, dp);
+        assert!(b > 150.0 && d.abs() < 1e-9 && a > 150.0, "{b} {d} {a}");
+
+        let gyro_x = |s: &mut Sensors, t: &SensorTruth| Some(s.sample(t).0.gyro_rad_s[0]);
+        let [b, d, a] = around(SensorFaultKind::ImuStuck, gyro_x);
+        // The truth's roll rate grows 0.01 rad/s per second: stuck at its value at 1 s.
+        assert!((b - 0.01).abs() < 1e-4 && (d - 0.01).abs() < 1e-4 && (a - 0.03).abs() < 1e-4);
+        let jump = SensorFaultKind::GyroBiasJump { rad_s: [0.5, 0.0, 0.0] };
+        let [_, d, a] = around(jump, gyro_x);
+        assert!((d - 0.52).abs() < 1e-4 && (a - 0.03).abs() < 1e-4, "{d} {a}");
+        let accel_z = |s: &mut Sensors, t: &SensorTruth| Some(s.sample(t).0.accel_m_s2[2]);
+        let [_, d, _] = around(SensorFaultKind::AccelBiasJump { m_s2: [0.0, 0.0, 1.0] }, accel_z);
+        assert!((d + 8.81).abs() < 1e-9, "{d}");
+
+        let alt = |s: &mut Sensors, t: &SensorTruth| s.sample(t).1.map(|b| b.pressure_alt_m);
+        let [b, d, a] = around(SensorFaultKind::BaroFreeze, alt);
+        // Climbing 1 m/s (truth): frozen at about the 1 s height while the truth went on.
+        assert!(d - b < 0.2 && a - b > 1.5, "{b} {d} {a}");
+        let [b, d, a] = around(SensorFaultKind::BaroJump { height_m: 20.0 }, alt);
+        assert!((d - b - 21.0).abs() < 0.3 && (a - b - 2.0).abs() < 0.3, "{b} {d} {a}");
+
+        let mag_x = |s: &mut Sensors, t: &SensorTruth| s.sample(t).2.map(|m| m.field_gauss[0]);
+        let added = SensorFaultKind::MagInterference { field_gauss: [0.3, 0.0, 0.0] };
+        let [b, d, a] = around(added, mag_x);
+        assert!((d - b - 0.3).abs() < 1e-9 && (a - b).abs() < 1e-9, "{b} {d} {a}");
+    }
+
+    #[test]
+    fn a_noise_burst_adds_noise_even_to_ideal_sensors() {
+        let burst = SensorFaultKind::ImuNoiseBurst { gyro_rad_s: 0.2, accel_m_s2: 2.0 };
+        let gyro_y = |s: &mut Sensors, t: &SensorTruth| Some(s.sample(t).0.gyro_rad_s[1]);
+        let [b, d, a] = around(burst, gyro_y);
+        assert!(b == 0.0 && a == 0.0 && d != 0.0, "{b} {d} {a}");
     }
 }

@@ -45,7 +45,10 @@ pub struct Options {
     pub turbulence: Option<Turbulence>,
     /// TOML file of scripted force/torque pulses: [[disturbance]] start_s, duration_s,
     /// torque_body_nm = [x, y, z], force_body_n = [x, y, z]; and sensor faults:
-    /// [[sensor_fault]] start_s, duration_s, kind = "pitot_blocked"
+    /// [[sensor_fault]] start_s, duration_s, kind = pitot_blocked | imu_stuck | baro_freeze |
+    /// gyro_bias_jump (gyro_deg_s = [x, y, z]) | accel_bias_jump (accel_m_s2 = [x, y, z]) |
+    /// imu_noise_burst (gyro_noise_deg_s, accel_noise_m_s2) | baro_jump (height_m) |
+    /// mag_interference (field_gauss = [x, y, z])
     #[arg(long = "disturbance-script", value_name = "FILE")]
     pub disturbance_script: Option<PathBuf>,
     /// UDP address to listen on; replies go to whoever sends HIL_ACTUATOR_CONTROLS
@@ -175,12 +178,85 @@ struct SensorFaultEntry {
     start_s: f64,
     duration_s: f64,
     kind: SensorFaultName,
+    /// gyro_bias_jump: the step, deg/s (body x, y, z).
+    gyro_deg_s: Option<[f64; 3]>,
+    /// accel_bias_jump: the step, m/s^2.
+    accel_m_s2: Option<[f64; 3]>,
+    /// imu_noise_burst: the added noise, 1 sigma.
+    gyro_noise_deg_s: Option<f64>,
+    accel_noise_m_s2: Option<f64>,
+    /// baro_jump: the apparent height step, m.
+    height_m: Option<f64>,
+    /// mag_interference: the added field, gauss (body x, y, z).
+    field_gauss: Option<[f64; 3]>,
 }
 
 #[derive(Debug, Deserialize)]
 #[serde(rename_all = "snake_case")]
 enum SensorFaultName {
     PitotBlocked,
+    ImuStuck,
+    GyroBiasJump,
+    AccelBiasJump,
+    ImuNoiseBurst,
+    BaroFreeze,
+    BaroJump,
+    MagInterference,
+}
+
+/// The fault an entry describes, with the value its kind needs (and no other).
+fn sensor_fault_kind(i: usize, f: &SensorFaultEntry) -> Result<SensorFaultKind, String> {
+    use SensorFaultName as N;
+    let given = [
+        ("gyro_deg_s", f.gyro_deg_s.is_some()),
+        ("accel_m_s2", f.accel_m_s2.is_some()),
+        ("gyro_noise_deg_s", f.gyro_noise_deg_s.is_some()),
+        ("accel_noise_m_s2", f.accel_noise_m_s2.is_some()),
+        ("height_m", f.height_m.is_some()),
+        ("field_gauss", f.field_gauss.is_some()),
+    ];
+    let needs: &[&str] = match f.kind {
+        N::GyroBiasJump => &["gyro_deg_s"],
+        N::AccelBiasJump => &["accel_m_s2"],
+        N::ImuNoiseBurst => &["gyro_noise_deg_s", "accel_noise_m_s2"],
+        N::BaroJump => &["height_m"],
+        N::MagInterference => &["field_gauss"],
+        N::PitotBlocked | N::ImuStuck | N::BaroFreeze => &[],
+    };
+    for (name, is) in given {
+        if is != needs.contains(&name) {
+            let what = if is { "does not take" } else { "needs" };
+            return Err(format!("sensor_fault {}: {:?} {what} {name}", i + 1, f.kind));
+        }
+    }
+    let values = f.gyro_deg_s.iter().chain(&f.accel_m_s2).chain(&f.field_gauss).flatten();
+    let scalars = [f.gyro_noise_deg_s, f.accel_noise_m_s2, f.height_m];
+    if values.chain(scalars.iter().flatten()).any(|x| !x.is_finite()) {
+        return Err(format!("sensor_fault {}: all values must be finite", i + 1));
+    }
+    if f.gyro_noise_deg_s.unwrap_or(0.0) < 0.0 || f.accel_noise_m_s2.unwrap_or(0.0) < 0.0 {
+        return Err(format!("sensor_fault {}: noise must be >= 0", i + 1));
+    }
+    let deg3 = |v: [f64; 3]| v.map(f64::to_radians);
+    Ok(match f.kind {
+        N::PitotBlocked => SensorFaultKind::PitotBlocked,
+        N::ImuStuck => SensorFaultKind::ImuStuck,
+        N::GyroBiasJump => {
+            SensorFaultKind::GyroBiasJump { rad_s: deg3(f.gyro_deg_s.unwrap_or_default()) }
+        }
+        N::AccelBiasJump => {
+            SensorFaultKind::AccelBiasJump { m_s2: f.accel_m_s2.unwrap_or_default() }
+        }
+        N::ImuNoiseBurst => SensorFaultKind::ImuNoiseBurst {
+            gyro_rad_s: f.gyro_noise_deg_s.unwrap_or(0.0).to_radians(),
+            accel_m_s2: f.accel_noise_m_s2.unwrap_or(0.0),
+        },
+        N::BaroFreeze => SensorFaultKind::BaroFreeze,
+        N::BaroJump => SensorFaultKind::BaroJump { height_m: f.height_m.unwrap_or(0.0) },
+        N::MagInterference => {
+            SensorFaultKind::MagInterference { field_gauss: f.field_gauss.unwrap_or_default() }
+        }
+    })
 }
 
 #[derive(Debug, Deserialize)]
@@ -224,9 +300,7 @@ pub fn parse_disturbance_script(text: &str) -> Result<Script, String> {
     }
     for (i, f) in script.sensor_fault.into_iter().enumerate() {
         check_times("sensor_fault", i, f.start_s, f.duration_s)?;
-        let kind = match f.kind {
-            SensorFaultName::PitotBlocked => SensorFaultKind::PitotBlocked,
-        };
+        let kind = sensor_fault_kind(i, &f)?;
         out.sensor_faults.push(SensorFault { start_s: f.start_s, duration_s: f.duration_s, kind });
     }
     Ok(out)
@@ -448,9 +522,30 @@ mod tests {
             f,
             [SensorFault { start_s: 30.0, duration_s: 1e9, kind: SensorFaultKind::PitotBlocked }]
         );
-        assert!(parse_disturbance_script(
-            "[[sensor_fault]]\nstart_s = 1.0\nduration_s = 1.0\nkind = \"pitot_on_fire\"\n"
+        let fault = |body: &str| {
+            parse_disturbance_script(&format!(
+                "[[sensor_fault]]\nstart_s = 1.0\nduration_s = 2.0\n{body}\n"
+            ))
+            .map(|s| s.sensor_faults[0].kind)
+        };
+        assert!(fault("kind = \"pitot_on_fire\"").is_err());
+        assert_eq!(
+            fault("kind = \"gyro_bias_jump\"\ngyro_deg_s = [0.0, 0.0, 180.0]"),
+            Ok(SensorFaultKind::GyroBiasJump { rad_s: [0.0, 0.0, std::f64::consts::PI] })
+        );
+        assert_eq!(
+            fault("kind = \"baro_jump\"\nheight_m = -20.0"),
+            Ok(SensorFaultKind::BaroJump { height_m: -20.0 })
+        );
+        assert_eq!(fault("kind = \"baro_freeze\""), Ok(SensorFaultKind::BaroFreeze));
+        let e = fault("kind = \"baro_jump\"").unwrap_err();
+        assert!(e.contains("needs height_m"), "{e}");
+        let e = fault("kind = \"imu_stuck\"\nheight_m = 3.0").unwrap_err();
+        assert!(e.contains("does not take height_m"), "{e}");
+        assert!(fault(
+            "kind = \"imu_noise_burst\"\ngyro_noise_deg_s = -1.0\naccel_noise_m_s2 = 1.0"
         )
         .is_err());
+        assert!(fault("kind = \"mag_interference\"\nfield_gauss = [0.1, 0.0]").is_err());
     }
 }
