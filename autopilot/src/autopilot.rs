@@ -103,6 +103,9 @@ pub struct Autopilot<S: Storage> {
     rally_list: MissionStore,
     /// The geofence's enable and breach state.
     fence: Fence,
+    /// Onboard logs (`logs` feature): what is due, into the storage's log store.
+    #[cfg(feature = "logs")]
+    logger: crate::log::Logger,
 }
 
 impl<S: Storage> Autopilot<S> {
@@ -152,19 +155,27 @@ impl<S: Storage> Autopilot<S> {
             put(field!(slot.gcs), || Gcs::new(params));
             (*addr_of_mut!((*slot).gcs)).load_signing(now, storage, SIGNING_OFFSET);
             put(field!(slot.battery), BatteryMonitor::new);
+            #[cfg(feature = "logs")]
+            put(field!(slot.logger), crate::log::Logger::new);
         }
     }
 
     pub fn handle_imu(&mut self, now: Micros, s: &ImuSample) {
         self.vehicle.estimator_input().handle_imu(now, s);
+        #[cfg(feature = "logs")]
+        self.logger.handle_imu(s);
     }
 
     pub fn handle_baro(&mut self, now: Micros, s: &BaroSample) {
         self.vehicle.estimator_input().handle_baro(now, s, &self.params);
+        #[cfg(feature = "logs")]
+        self.logger.handle_baro(s);
     }
 
     pub fn handle_mag(&mut self, now: Micros, s: &MagSample) {
         self.vehicle.estimator_input().handle_mag(now, s, &self.params);
+        #[cfg(feature = "logs")]
+        self.logger.handle_mag(s);
     }
 
     pub fn handle_gps(&mut self, now: Micros, fix: &GpsFix) {
@@ -174,6 +185,8 @@ impl<S: Storage> Autopilot<S> {
 
     pub fn handle_airspeed(&mut self, now: Micros, s: &AirspeedSample) {
         self.vehicle.estimator_input().handle_airspeed(now, s, &self.params);
+        #[cfg(feature = "logs")]
+        self.logger.handle_airspeed(s);
     }
 
     /// A receiver frame (the board's PPM decoder, the SITL's simulated receiver); a ground
@@ -231,6 +244,35 @@ impl<S: Storage> Autopilot<S> {
         }
         let (gcs, mut host) = self.ground();
         gcs.update(now, &mut host);
+        #[cfg(feature = "logs")]
+        self.log_update(now);
+    }
+
+    /// The onboard log's records due at `now` (after the ground side's update, so that this
+    /// update's texts are in its ring). Out of line: the telemetry snapshot stays off the
+    /// update's stack frame.
+    #[cfg(feature = "logs")]
+    #[inline(never)]
+    fn log_update(&mut self, now: Micros) {
+        use crate::gcs::GcsHost;
+        let armed = self.vehicle.armed();
+        if !self.logger.due(now, &self.params, armed, self.gcs.texts()) {
+            return;
+        }
+        let mut t = crate::gcs::Telemetry::initial();
+        self.ground().1.telemetry(now, &mut t);
+        let pids: [(u8, crate::log::PidLog); 0] = [];
+        if let Some(store) = self.storage.logs() {
+            self.logger.update(now, &self.params, &t, &pids, self.gcs.texts(), store);
+        }
+    }
+
+    /// Closes the open onboard log (a shell that ends: a LOG_DISARMED log has no other end).
+    #[cfg(feature = "logs")]
+    pub fn close_log(&mut self) {
+        if let Some(store) = self.storage.logs() {
+            self.logger.close(store);
+        }
     }
 
     /// The geofence and rally check: the uploaded zones and rally points read from storage,
@@ -484,6 +526,8 @@ fn _every_field_written<S: Storage>(ap: &Autopilot<S>) {
         fence_list: _,
         rally_list: _,
         fence: _,
+        #[cfg(feature = "logs")]
+            logger: _,
     } = ap;
 }
 

@@ -29,6 +29,7 @@
 //! - [`gcs`]: the ground protocols (heartbeat, streams, parameters, commands, mission
 //!   transfer).
 //! - [`mission`]: the stored lists (mission, fence, rally points) and their validation.
+//! - [`log`] (`logs` feature): onboard logs in ArduPilot's DataFlash format.
 //! - [`flash`]: constants that stay in flash on the AVR (read with `lpm`); [`texts`]: the
 //!   ground-visible texts kept there.
 #![cfg_attr(not(feature = "std"), no_std)]
@@ -44,6 +45,8 @@ pub mod fence;
 pub mod flash;
 pub mod flight;
 pub mod gcs;
+#[cfg(feature = "logs")]
+pub mod log;
 pub mod math;
 pub mod mavlink;
 pub mod mission;

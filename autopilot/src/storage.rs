@@ -15,6 +15,12 @@ pub trait Storage {
     fn flush(&mut self) -> Result<(), StorageError> {
         Ok(())
     }
+    /// The shell's store of onboard logs beside this storage (SITL: numbered files in its
+    /// state directory); `None` (the default): no logs, LOG_REQUEST_LIST answers none.
+    #[cfg(feature = "logs")]
+    fn logs(&mut self) -> Option<&mut dyn crate::log::LogStore> {
+        None
+    }
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

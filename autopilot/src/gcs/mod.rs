@@ -234,6 +234,11 @@ impl Gcs {
         self.uid = uid;
     }
 
+    /// The STATUSTEXT ring (the onboard log reads it with its own cursor).
+    pub fn texts(&self) -> &TextRing {
+        &self.texts
+    }
+
     /// Queues a text for STATUSTEXT on every link.
     pub fn send_text(&mut self, severity: u8, text: &str) {
         self.texts.push(severity, Text::new(text));
