@@ -261,6 +261,7 @@ impl<S: Storage> Autopilot<S> {
         }
         let mut t = crate::gcs::Telemetry::initial();
         self.ground().1.telemetry(now, &mut t);
+        t.unix_boot_us = self.gcs.unix_boot_us();
         let pids: [(u8, crate::log::PidLog); 0] = [];
         if let Some(store) = self.storage.logs() {
             self.logger.update(now, &self.params, &t, &pids, self.gcs.texts(), store);

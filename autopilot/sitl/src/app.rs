@@ -75,7 +75,7 @@ where
         }
     }
     let storage = match FileStorage::open(&cfg.storage, DEFAULT_CAPACITY) {
-        Ok(s) => s,
+        Ok(s) => s.with_logs(&cfg.logs_dir),
         Err(e) => {
             tracing::error!(path = %cfg.storage.display(), "cannot open storage: {e}");
             return exit::IO;

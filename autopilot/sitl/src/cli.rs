@@ -206,6 +206,8 @@ pub struct Config {
     pub unsigned: Vec<bool>,
     pub speedup: Speedup,
     pub storage: PathBuf,
+    /// Onboard DataFlash logs (STATE_DIR/logs, beside the .tlogs).
+    pub logs_dir: PathBuf,
     pub tlog: Option<PathBuf>,
     pub duration_us: Option<u64>,
 }
@@ -266,6 +268,7 @@ impl Cli {
             unsigned,
             speedup,
             storage: f.storage(PROGRAM),
+            logs_dir: dir.join("logs"),
             tlog,
             duration_us: (f.duration > 0.0).then_some((f.duration * 1e6) as u64),
         }

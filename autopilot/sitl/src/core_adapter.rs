@@ -37,6 +37,13 @@ impl CoreAdapter {
     }
 }
 
+/// The open onboard log ends with the process (a LOG_DISARMED log has no other end).
+impl Drop for CoreAdapter {
+    fn drop(&mut self) {
+        self.ap.close_log();
+    }
+}
+
 /// FNV-1a of the storage file's absolute path (stable across builds, never 0).
 fn uid_of(path: &std::path::Path) -> u64 {
     let abs = std::fs::canonicalize(path).unwrap_or_else(|_| path.to_path_buf());

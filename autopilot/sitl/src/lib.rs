@@ -22,6 +22,7 @@ pub mod core_if;
 pub mod framing;
 pub mod hil;
 pub mod links;
+pub mod log_dir;
 pub mod mission_file;
 pub mod mission_runner;
 #[cfg(test)]

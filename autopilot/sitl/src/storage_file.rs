@@ -9,7 +9,10 @@ use std::fs::{File, OpenOptions};
 use std::io::{self, Read, Seek, SeekFrom, Write};
 use std::path::{Path, PathBuf};
 
+use pacflyer_autopilot::log::LogStore;
 use pacflyer_autopilot::storage::{Storage, StorageError};
+
+use crate::log_dir::LogDir;
 
 /// Default image size: 32 KB, ArduPilot SITL's storage (HAL_STORAGE_SIZE 32768 in its SITL
 /// board header), so a ground station's survey fits as it does on ArduPilot's SITL: 855
@@ -23,6 +26,8 @@ pub struct FileStorage {
     file: File,
     path: PathBuf,
     image: Vec<u8>,
+    /// The onboard logs beside the image (`None`: the vehicle keeps none).
+    logs: Option<LogDir>,
 }
 
 impl FileStorage {
@@ -37,7 +42,13 @@ impl FileStorage {
         let mut image = Vec::with_capacity(capacity);
         (&mut file).take(capacity as u64).read_to_end(&mut image)?;
         image.resize(capacity, 0xFF);
-        Ok(Self { file, path: path.to_path_buf(), image })
+        Ok(Self { file, path: path.to_path_buf(), image, logs: None })
+    }
+
+    /// Keeps the onboard logs in `dir` (ArduPilot's layout: `00000001.BIN`, `LASTLOG.TXT`).
+    pub fn with_logs(mut self, dir: &Path) -> Self {
+        self.logs = Some(LogDir::new(dir));
+        self
     }
 
     pub fn path(&self) -> &Path {
@@ -72,6 +83,10 @@ impl Storage for FileStorage {
 
     fn flush(&mut self) -> Result<(), StorageError> {
         self.file.sync_data().map_err(|_| StorageError::Io)
+    }
+
+    fn logs(&mut self) -> Option<&mut dyn LogStore> {
+        self.logs.as_mut().map(|l| l as &mut dyn LogStore)
     }
 }
 

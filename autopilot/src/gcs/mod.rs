@@ -29,6 +29,8 @@ pub mod ftp;
 pub mod host;
 pub mod host_impl;
 pub mod link;
+#[cfg(feature = "logs")]
+pub mod logs;
 pub mod mission_transfer;
 mod missions;
 #[cfg(feature = "ftp")]
@@ -108,6 +110,9 @@ pub struct Gcs {
     /// MAVLink FTP: the parameter file (`ftp` feature).
     #[cfg(feature = "ftp")]
     ftp: ftp::FtpServer,
+    /// The MAVLink log protocol over the storage's log store (`logs` feature).
+    #[cfg(feature = "logs")]
+    logs: logs::LogServer,
     /// MAVLink 2 signing: key, timestamp, streams (`signing.rs`; `signing` feature).
     #[cfg(feature = "signing")]
     signing: Signing,
@@ -147,6 +152,8 @@ impl Gcs {
             mygcs_param,
             #[cfg(feature = "ftp")]
             ftp: ftp::FtpServer::new(),
+            #[cfg(feature = "logs")]
+            logs: logs::LogServer::new(),
             #[cfg(feature = "signing")]
             signing: Signing::new(),
             #[cfg(feature = "signing")]
@@ -227,6 +234,11 @@ impl Gcs {
     /// GPS time (board), the core does not.
     pub fn set_unix_boot_us(&mut self, unix_us: u64) {
         self.unix_boot_us = unix_us;
+    }
+
+    /// Unix time at boot (us) as the shell set it (0: unknown).
+    pub fn unix_boot_us(&self) -> u64 {
+        self.unix_boot_us
     }
 
     /// The unique id of this board for AUTOPILOT_VERSION `uid` (0: none, as without one).
@@ -382,6 +394,28 @@ impl Gcs {
             M::FILE_TRANSFER_PROTOCOL(m) if self.for_us(m.target_system, m.target_component) => {
                 self.ftp.handle(now, link, from, m, host.params());
             }
+            #[cfg(feature = "logs")]
+            M::LOG_REQUEST_LIST(m) if self.for_us(m.target_system, m.target_component) => {
+                if !host.armed() {
+                    self.logs.handle_list(link, m, host.storage().logs());
+                }
+            }
+            #[cfg(feature = "logs")]
+            M::LOG_REQUEST_DATA(m) if self.for_us(m.target_system, m.target_component) => {
+                if !host.armed() {
+                    self.logs.handle_data(link, m, host.storage().logs());
+                }
+            }
+            #[cfg(feature = "logs")]
+            M::LOG_ERASE(m) if self.for_us(m.target_system, m.target_component) => {
+                if !host.armed() {
+                    self.logs.handle_erase(host.storage().logs());
+                }
+            }
+            #[cfg(feature = "logs")]
+            M::LOG_REQUEST_END(m) if self.for_us(m.target_system, m.target_component) => {
+                self.logs.handle_end();
+            }
             M::SETUP_SIGNING(m) if self.for_us(m.target_system, m.target_component) => {
                 self.handle_setup_signing(now, m, host);
             }
@@ -458,6 +492,8 @@ impl Gcs {
         self.now = self.now.max(now);
         #[cfg(feature = "signing")]
         self.update_signing(now, host);
+        #[cfg(feature = "logs")]
+        self.logs.update();
         // Bounded: a handful per update is all a queue of texts can hold.
         for _ in 0..8 {
             match host.poll_text() {
@@ -535,6 +571,10 @@ impl Gcs {
         if self.ftp.has_output(self.now) {
             return true;
         }
+        #[cfg(feature = "logs")]
+        if self.logs.has_output() {
+            return true;
+        }
         self.links.iter().any(|l| {
             !l.queue.is_empty()
                 || l.timesync.is_some()
@@ -599,6 +639,10 @@ impl Gcs {
         #[cfg(feature = "ftp")]
         if let Some(m) = self.ftp.poll(now, link, host.params()) {
             return Some(MavMessage::FILE_TRANSFER_PROTOCOL(m));
+        }
+        #[cfg(feature = "logs")]
+        if let Some(m) = self.logs.poll(link, host.storage().logs()) {
+            return Some(m);
         }
         let count = crate::params::COUNT;
         if let Some(index) = self.links[i].take_param(now, count) {

@@ -268,6 +268,10 @@ impl Logger {
     }
 
     fn events(&mut self, now: Micros, t: &Telemetry, texts: &TextRing, sink: &mut dyn Sink) {
+        // Landed before disarmed, armed before taking off: the order they happen in.
+        if !t.armed {
+            self.landed_event(now, t, sink);
+        }
         if t.armed != self.last_armed {
             let id = if t.armed { event::ARMED } else { event::DISARMED };
             sink.write(r::ev(now, id).bytes());
@@ -280,6 +284,15 @@ impl Logger {
             sink.write(r::trn(now, t.vtol_state, self.last_vtol).bytes());
             self.last_vtol = t.vtol_state;
         }
+        self.landed_event(now, t, sink);
+        if let Some(cursor) = self.text_cursor.as_mut() {
+            while let Some((_, text)) = texts.read(cursor) {
+                sink.write(r::msg(now, text.as_str().as_bytes()).bytes());
+            }
+        }
+    }
+
+    fn landed_event(&mut self, now: Micros, t: &Telemetry, sink: &mut dyn Sink) {
         use crate::mavlink::consts::landed_state as ls;
         if t.landed_state != self.last_landed {
             if t.landed_state == ls::ON_GROUND {
@@ -288,11 +301,6 @@ impl Logger {
                 sink.write(r::ev(now, event::NOT_LANDED).bytes());
             }
             self.last_landed = t.landed_state;
-        }
-        if let Some(cursor) = self.text_cursor.as_mut() {
-            while let Some((_, text)) = texts.read(cursor) {
-                sink.write(r::msg(now, text.as_str().as_bytes()).bytes());
-            }
         }
     }
 
@@ -367,4 +375,4 @@ impl Logger {
 }
 
 #[cfg(test)]
-mod tests;
+pub(crate) mod tests;

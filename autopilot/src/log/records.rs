@@ -33,7 +33,7 @@ formats! {
     IMU = 2, "IMU", "QBffffff", "TimeUS,I,GyrX,GyrY,GyrZ,AccX,AccY,AccZ", "s#EEEooo", "F-------";
     BARO = 3, "BARO", "QBfff", "TimeUS,I,Alt,Press,Temp", "s#mPO", "F----";
     MAG = 4, "MAG", "QBfff", "TimeUS,I,MagX,MagY,MagZ", "s#GGG", "F-CCC";
-    GPS = 5, "GPS", "QBBBfLLffff", "TimeUS,I,Status,NSats,HAcc,Lat,Lng,Alt,Spd,GCrs,VZ", "s#--mDUmnhn", "F----GG----";
+    GPS = 5, "GPS", "QBBIHBfLLffff", "TimeUS,I,Status,GMS,GWk,NSats,HAcc,Lat,Lng,Alt,Spd,GCrs,VZ", "s#-s--mDUmnhn", "F--C---GG----";
     ARSP = 6, "ARSP", "QBfff", "TimeUS,I,Airspeed,DiffPress,Temp", "s#nPO", "F----";
     RCIN = 7, "RCIN", "QHHHHHHHH", "TimeUS,C1,C2,C3,C4,C5,C6,C7,C8", "sYYYYYYYY", "F--------";
     RCOU = 8, "RCOU", "QHHHHHHHH", "TimeUS,C1,C2,C3,C4,C5,C6,C7,C8", "sYYYYYYYY", "F--------";
@@ -164,11 +164,29 @@ pub fn mag(now: Micros, s: &MagSample) -> Record {
     r
 }
 
+/// GPS week and milliseconds of the week at Unix time `unix_us` (0, 0 when unknown): the
+/// GPS epoch is 1980-01-06, 315 964 800 s after Unix's, and GPS time runs 18 leap seconds
+/// ahead of UTC (since 2017).
+pub fn gps_week_ms(unix_us: u64) -> (u16, u32) {
+    const GPS_EPOCH_UNIX_S: u64 = 315_964_800;
+    const LEAP_S: u64 = 18;
+    const WEEK_MS: u64 = 604_800_000;
+    let Some(gps_ms) = (unix_us / 1000).checked_sub(GPS_EPOCH_UNIX_S * 1000) else {
+        return (0, 0);
+    };
+    let gps_ms = gps_ms + LEAP_S * 1000;
+    ((gps_ms / WEEK_MS) as u16, (gps_ms % WEEK_MS) as u32)
+}
+
+/// GPS; GMS and GWk (GPS time, from the shell's clock at boot) let a reader put the log on
+/// the wall clock.
 pub fn gps(now: Micros, t: &Telemetry) -> Record {
     let g = &t.gps;
+    let unix_us = if t.unix_boot_us == 0 { 0 } else { t.unix_boot_us + now.0 };
+    let (week, ms) = gps_week_ms(unix_us);
     let mut r = Record::new(GPS.id);
     // Status: the MAVLink fix type, as ArduPilot's GPS.Status (3 = 3D fix).
-    r.u64(now.0).u8(0).u8(g.fix_type).u8(g.satellites).f32(g.h_acc_m);
+    r.u64(now.0).u8(0).u8(g.fix_type).u32(ms).u16(week).u8(g.satellites).f32(g.h_acc_m);
     r.i32(g.lat_e7).i32(g.lon_e7).f32(g.alt_msl_mm as f32 / 1000.0);
     r.f32(g.ground_speed_m_s).f32(heading_deg(g.course_rad)).f32(t.vel_ned_m_s[2]);
     r

@@ -25,7 +25,8 @@ enum Value {
 }
 
 /// A decoded FMT: type -> (name, format, labels).
-type Formats = std::collections::BTreeMap<u8, (std::string::String, std::string::String, std::string::String)>;
+type Formats =
+    std::collections::BTreeMap<u8, (std::string::String, std::string::String, std::string::String)>;
 
 fn cstr(b: &[u8]) -> std::string::String {
     let end = b.iter().position(|&c| c == 0).unwrap_or(b.len());
@@ -128,6 +129,13 @@ fn header_and_a_record_round_trip() {
     assert!((yaw - 3.0f64.to_degrees()).abs() < 1e-3, "{yaw}");
     let (_, p) = recs.iter().find(|(n, _)| n == "PARM").unwrap();
     assert_eq!(p[1], Value::S(crate::params::def(0).unwrap().name.as_str().into()));
+}
+
+#[test]
+fn gps_time_of_a_known_instant() {
+    // 2024-01-01T00:00:00Z is GPS week 2295, Monday: 1 day + 18 s into the week.
+    assert_eq!(r::gps_week_ms(1_704_067_200_000_000), (2295, 86_418_000));
+    assert_eq!(r::gps_week_ms(0), (0, 0));
 }
 
 #[test]
@@ -279,12 +287,12 @@ proptest! {
         let f = parse_one(&r::GPS, &r::gps(Micros(now), &t));
         prop_assert_eq!(&f[0], &Value::U(now));
         prop_assert_eq!(&f[2], &Value::U(3));
-        prop_assert_eq!(&f[3], &Value::U(sats as u64));
-        prop_assert_eq!(&f[5], &Value::I(lat as i64));
-        prop_assert_eq!(&f[6], &Value::I(lon as i64));
-        let Value::F(alt) = f[7] else { panic!() };
+        prop_assert_eq!(&f[5], &Value::U(sats as u64));
+        prop_assert_eq!(&f[7], &Value::I(lat as i64));
+        prop_assert_eq!(&f[8], &Value::I(lon as i64));
+        let Value::F(alt) = f[9] else { panic!() };
         prop_assert!((alt - alt_mm as f64 / 1000.0).abs() < 1e-2);
-        prop_assert_eq!(&f[8], &Value::F(spd as f64));
+        prop_assert_eq!(&f[10], &Value::F(spd as f64));
     }
 
     #[test]

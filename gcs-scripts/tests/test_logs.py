@@ -1,0 +1,151 @@
+"""Onboard DataFlash logs against the real SITL + plant: a short hover (GUIDED take-off,
+QLOITER, QLAND until it disarms itself) leaves one .bin under the state directory's logs/
+(ArduPilot's 00000001.BIN and LASTLOG.TXT); pymavlink downloads it with the MAVLink log
+protocol (LOG_REQUEST_LIST / LOG_ENTRY, LOG_REQUEST_DATA / LOG_DATA, re-requesting what UDP
+lost) and reads it with DFReader, and MAVProxy's ``log list`` / ``log download`` fetches the
+same bytes; LOG_ERASE empties the list."""
+
+import statistics
+import time
+
+import pytest
+from pymavlink import DFReader
+
+import gcslib
+from clients import mavproxy
+from gcslib import mavlink
+
+#: Every record type the core writes with the default LOG_BITMASK (autopilot/src/log/).
+RECORDS = ["FMT", "FMTU", "UNIT", "MULT", "PARM", "MSG", "MODE", "EV", "TRN", "ATT", "IMU",
+           "BARO", "MAG", "GPS", "ARSP", "RCIN", "RCOU", "BAT", "CTUN", "NTUN", "QTUN"]
+CHUNK = 90
+
+
+def entries(m, timeout=5.0):
+    """LOG_REQUEST_LIST: {id: LOG_ENTRY} (empty for the protocol's one id-0 entry)."""
+    m.mav.log_request_list_send(m.target_system, m.target_component, 0, 0xFFFF)
+    got = {}
+    while True:
+        e = gcslib.wait_msg(m, "LOG_ENTRY", timeout)
+        if e.num_logs == 0:
+            return {}
+        got[e.id] = e
+        if len(got) == e.num_logs:
+            return got
+
+
+def download(m, log_id, size, timeout=30.0):
+    """LOG_REQUEST_DATA for the whole log, then for each gap UDP left: the log's bytes."""
+    chunks = {}
+    deadline = time.time() + timeout
+    m.mav.log_request_data_send(m.target_system, m.target_component, log_id, 0, 0xFFFFFFFF)
+    while time.time() < deadline:
+        d = m.recv_match(type="LOG_DATA", blocking=True, timeout=0.5)
+        if d is not None:
+            assert d.id == log_id
+            chunks[d.ofs] = bytes(d.data[:d.count])
+            continue
+        missing = [o for o in range(0, size, CHUNK) if o not in chunks]
+        if not missing:
+            break
+        m.mav.log_request_data_send(m.target_system, m.target_component, log_id,
+                                    missing[0], CHUNK * 20)
+    data = b"".join(chunks[o] for o in sorted(chunks))
+    assert len(data) == size, (len(data), size)
+    return data
+
+
+def read_log(path):
+    """{record name: [messages]} of a .bin, read with pymavlink's DFReader."""
+    log = DFReader.DFReader_binary(str(path), zero_time_base=True)
+    out = {}
+    while True:
+        msg = log.recv_msg()
+        if msg is None:
+            return out, log
+        out.setdefault(msg.get_type(), []).append(msg)
+
+
+@pytest.mark.timeout(120)
+def test_hover_log_downloads_and_reads(sitl_factory, tmp_path):
+    sitl = sitl_factory(speedup="20").start()
+    m = gcslib.connect(f"udpin:127.0.0.1:{sitl.udp}")
+    gcslib.request_streams(m, 4)
+    assert entries(m) == {}, "no log before the first arming (LOG_DISARMED 0)"
+    home = gcslib.wait_msg(m, "GLOBAL_POSITION_INT", 30)
+    gcslib.set_mode(m, "GUIDED")
+    gcslib.arm(m)
+    assert gcslib.vtol_takeoff(m, 10) == mavlink.MAV_RESULT_ACCEPTED
+    gcslib.wait_msg(m, "STATUSTEXT", 60, cond=lambda t: t.text == "Takeoff complete")
+    gcslib.set_mode(m, "QLOITER")
+    t0 = gcslib.wait_msg(m, "GLOBAL_POSITION_INT", 5).time_boot_ms
+    gcslib.wait_msg(m, "GLOBAL_POSITION_INT", 30, cond=lambda g: g.time_boot_ms > t0 + 5000)
+    gcslib.set_mode(m, "QLAND")
+    gcslib.wait_msg(m, "HEARTBEAT", 90, cond=lambda h: not gcslib.is_armed(h))
+
+    logs_dir = sitl.state_dir / "logs"
+    assert (logs_dir / "00000001.BIN").exists()
+    assert (logs_dir / "LASTLOG.TXT").read_text().strip() == "1"
+    listed = entries(m)
+    assert list(listed) == [1], listed
+    size = listed[1].size
+    assert size == (logs_dir / "00000001.BIN").stat().st_size and size > 10_000, size
+    assert listed[1].time_utc > 1_600_000_000
+    data = download(m, 1, size)
+    assert data == (logs_dir / "00000001.BIN").read_bytes()
+    path = tmp_path / "hover.bin"
+    path.write_bytes(data)
+
+    recs, log = read_log(path)
+    missing = [r for r in RECORDS if r not in recs]
+    assert not missing, f"missing {missing}; have {sorted(recs)}"
+    # The whole flight: from arming (GUIDED) to the landing's disarm.
+    modes = [r.ModeNum for r in recs["MODE"]]
+    assert modes == [15, 19, 20], modes  # GUIDED, QLOITER, QLAND (ArduPlane numbers)
+    assert [e.Id for e in recs["EV"]][0] == 10 and recs["EV"][-1].Id == 11, "armed ... disarmed"
+    assert any(msg.Message == "Takeoff complete" for msg in recs["MSG"])
+    assert recs["MSG"][0].Message.startswith("PacFlyer")
+    parms = {p.Name: p.Value for p in recs["PARM"]}
+    assert parms["LOG_BITMASK"] == 8887 and "Q_A_RAT_RLL_P" in parms, len(parms)
+    # Hover: level within a few degrees once up, GPS at home, altitude up to about 10 m.
+    att = recs["ATT"]
+    assert max(abs(a.Roll) for a in att) < 15 and max(abs(a.Pitch) for a in att) < 15
+    assert statistics.median(abs(a.Roll) for a in att) < 3
+    gps = recs["GPS"]
+    assert all(g.Status >= 3 for g in gps)
+    # GPS time from the SITL's wall clock: the log is placed in time, as ArduPilot's.
+    assert gps[0].GWk > 2000
+    boot = DFReader.DFReader_binary(str(path)).clock.timebase
+    assert abs(boot - time.time()) < 300, boot
+    far = max(gcslib.distance_m(home.lat, home.lon, int(g.Lat * 1e7), int(g.Lng * 1e7))
+              for g in gps)
+    assert far < 10, far
+    top = max(q.Alt for q in recs["QTUN"])
+    assert 9.0 < top < 12.0, top
+    assert max(b.Alt for b in recs["BARO"]) > 7.0
+    # Specific force: about -1 g down the body z axis in a hover (the plant's IMU).
+    assert abs(statistics.median(i.AccZ for i in recs["IMU"]) + 9.8) < 0.3
+    assert all(q.Trn == mavlink.MAV_VTOL_STATE_MC for q in recs["QTUN"])
+    assert all(1000 <= r.C3 <= 2000 for r in recs["RCOU"])
+    # Time goes forward; ATT at 25 Hz (LOG_BITMASK bit 0).
+    ts = [a.TimeUS for a in recs["ATT"]]
+    assert ts == sorted(ts)
+    rate = (len(ts) - 1) / ((ts[-1] - ts[0]) * 1e-6)
+    assert 24 < rate < 26, rate
+    # The units reached the reader (FMTU / UNIT / MULT).
+    assert log.formats[log.name_to_id["ATT"]].units is not None
+
+    # MAVProxy lists and downloads the same log over TCP, then erases every log.
+    out = tmp_path / "mavproxy.bin"
+    with mavproxy(sitl.tcp, tmp_path, "log") as (child, _):
+        child.expect(r"Received \d+ parameters|> ", timeout=30)
+        child.sendline("log list")
+        child.expect(rf"Log 1\s+numLogs 1 lastLog 1 size {size}")
+        child.sendline(f"log download 1 {out}")
+        child.expect(r"Finished downloading .* \((\d+) bytes", timeout=30)
+        assert int(child.match.group(1)) == size
+        child.sendline("log erase")
+        child.sendline("log list")
+        child.expect("No logs")
+    assert out.read_bytes() == data
+    assert not list(logs_dir.glob("*.BIN"))
