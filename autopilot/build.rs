@@ -1,6 +1,6 @@
 //! Generates the MAVLink payload types of the PacFlyer subset dialect (mavlink/pacflyer.xml)
 //! with mavlink-bindgen into `$OUT_DIR/pacflyer.rs` (FILE_TRANSFER_PROTOCOL only with the `ftp`
-//! feature).
+//! feature, the LOG_* messages only with `logs`).
 //!
 //! The generated code tests `feature = "serde"` / `"arbitrary"` / `"ts-rs"` of the crate it is
 //! included in; this crate has a `serde` feature of its own (the SITL shell), which must not
@@ -22,18 +22,30 @@ fn main() {
     println!("cargo:rerun-if-changed={}", xml.display());
     println!("cargo:rerun-if-changed=build.rs");
     std::fs::create_dir_all(&out).unwrap();
-    // Without the `ftp` feature FILE_TRANSFER_PROTOCOL is left out of the set: its 251-byte
-    // payload would make every `MavMessage` on the AVR's stack that large.
-    let xml = if std::env::var_os("CARGO_FEATURE_FTP").is_some() {
+    // Messages of a feature that is off are left out of the set: without `ftp`,
+    // FILE_TRANSFER_PROTOCOL (its 251-byte payload would make every `MavMessage` on the AVR's
+    // stack that large); without `logs`, the log protocol's (LOG_DATA: 97 bytes).
+    let mut left_out: Vec<u32> = Vec::new();
+    if std::env::var_os("CARGO_FEATURE_FTP").is_none() {
+        left_out.push(110);
+    }
+    if std::env::var_os("CARGO_FEATURE_LOGS").is_none() {
+        left_out.extend(117..=122);
+    }
+    let xml = if left_out.is_empty() {
         xml
     } else {
-        let text = std::fs::read_to_string(&xml).unwrap();
-        let start = text.find("<message id=\"110\"").expect("FILE_TRANSFER_PROTOCOL in the XML");
-        let end = start + text[start..].find("</message>").unwrap() + "</message>".len();
+        let mut text = std::fs::read_to_string(&xml).unwrap();
+        for id in left_out {
+            let tag = format!("<message id=\"{id}\"");
+            let start = text.find(&tag).unwrap_or_else(|| panic!("message {id} in the XML"));
+            let end = start + text[start..].find("</message>").unwrap() + "</message>".len();
+            text.replace_range(start..end, "");
+        }
         let dir = PathBuf::from(std::env::var("OUT_DIR").unwrap()).join("xml");
         std::fs::create_dir_all(&dir).unwrap();
         let filtered = dir.join("pacflyer.xml");
-        std::fs::write(&filtered, format!("{}{}", &text[..start], &text[end..])).unwrap();
+        std::fs::write(&filtered, text).unwrap();
         filtered
     };
     let result =

@@ -262,9 +262,13 @@ impl<S: Storage> Autopilot<S> {
         let mut t = crate::gcs::Telemetry::initial();
         self.ground().1.telemetry(now, &mut t);
         t.unix_boot_us = self.gcs.unix_boot_us();
-        let pids: [(u8, crate::log::PidLog); 0] = [];
+        // The hover rate loops run in MC and in the transitions (not on the wing alone).
+        let hovering = t.vtol_state != crate::mavlink::consts::vtol_state::FW;
+        let pids =
+            crate::log::hover_pids(&self.params, self.vehicle.hover_attitude(), t.rate_rad_s);
+        let pids = if hovering { &pids[..] } else { &[] };
         if let Some(store) = self.storage.logs() {
-            self.logger.update(now, &self.params, &t, &pids, self.gcs.texts(), store);
+            self.logger.update(now, &self.params, &t, pids, self.gcs.texts(), store);
         }
     }
 

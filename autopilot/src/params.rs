@@ -335,7 +335,7 @@ param_table! {
     BATT_AMP_PERVLT: 17.0, 0.0, 200.0, "A/V", "Power module current per volt on its current pin (3DR power module; ArduPilot)";
     BATT_AMP_OFFSET: 0.0, -1.0, 5.0, "V", "Power module current pin voltage at zero current (ArduPilot)";
     // --- Onboard logs (log/mod.rs; ArduPlane's bit numbers; the board has no log storage yet)
-    LOG_BITMASK: 8887.0, 0.0, 16777215.0, "", "Logged record groups, bits: 1 ATT 25 Hz, 2 ATT 10 Hz, 4 GPS, 16 CTUN/QTUN, 32 NTUN, 128 IMU/BARO/MAG/ARSP, 512 BAT, 4096 PID, 8192 RCIN/RCOU; 0 no log (ArduPlane numbering)";
+    LOG_BITMASK: 12983.0, 0.0, 16777215.0, "", "Logged record groups, bits: 1 ATT 25 Hz, 2 ATT 10 Hz, 4 GPS, 16 CTUN/QTUN, 32 NTUN, 128 IMU/BARO/MAG/ARSP, 512 BAT, 4096 PID, 8192 RCIN/RCOU; 0 no log (ArduPlane numbering)";
     LOG_DISARMED: 0.0, 0.0, 1.0, "", "1: log from boot, also while disarmed, one log per boot; 0: one log per arming (ArduPilot)";
 }
 

@@ -2,9 +2,10 @@
 QLOITER, QLAND until it disarms itself) leaves one .bin under the state directory's logs/
 (ArduPilot's 00000001.BIN and LASTLOG.TXT); pymavlink downloads it with the MAVLink log
 protocol (LOG_REQUEST_LIST / LOG_ENTRY, LOG_REQUEST_DATA / LOG_DATA, re-requesting what UDP
-lost) and reads it with DFReader, and MAVProxy's ``log list`` / ``log download`` fetches the
+lost), reads it with DFReader and plots it with plot_log.py, and MAVProxy's ``log list`` / ``log download`` fetches the
 same bytes; LOG_ERASE empties the list."""
 
+import math
 import statistics
 import time
 
@@ -12,12 +13,14 @@ import pytest
 from pymavlink import DFReader
 
 import gcslib
+import plot_log
 from clients import mavproxy
 from gcslib import mavlink
 
 #: Every record type the core writes with the default LOG_BITMASK (autopilot/src/log/).
 RECORDS = ["FMT", "FMTU", "UNIT", "MULT", "PARM", "MSG", "MODE", "EV", "TRN", "ATT", "IMU",
-           "BARO", "MAG", "GPS", "ARSP", "RCIN", "RCOU", "BAT", "CTUN", "NTUN", "QTUN"]
+           "BARO", "MAG", "GPS", "ARSP", "RCIN", "RCOU", "BAT", "CTUN", "NTUN", "QTUN",
+           "PIQR", "PIQP", "PIQY"]
 CHUNK = 90
 
 
@@ -106,7 +109,7 @@ def test_hover_log_downloads_and_reads(sitl_factory, tmp_path):
     assert any(msg.Message == "Takeoff complete" for msg in recs["MSG"])
     assert recs["MSG"][0].Message.startswith("PacFlyer")
     parms = {p.Name: p.Value for p in recs["PARM"]}
-    assert parms["LOG_BITMASK"] == 8887 and "Q_A_RAT_RLL_P" in parms, len(parms)
+    assert parms["LOG_BITMASK"] == 12983 and "Q_A_RAT_RLL_P" in parms, len(parms)
     # Hover: level within a few degrees once up, GPS at home, altitude up to about 10 m.
     att = recs["ATT"]
     assert max(abs(a.Roll) for a in att) < 15 and max(abs(a.Pitch) for a in att) < 15
@@ -132,8 +135,18 @@ def test_hover_log_downloads_and_reads(sitl_factory, tmp_path):
     assert ts == sorted(ts)
     rate = (len(ts) - 1) / ((ts[-1] - ts[0]) * 1e-6)
     assert 24 < rate < 26, rate
+    # The hover roll rate loop: its P term is Q_A_RAT_RLL_P times the rate error (rad/s) of
+    # the same record, and the measured rate follows the target.
+    piqr = recs["PIQR"]
+    kp = parms["Q_A_RAT_RLL_P"]
+    assert all(abs(p.P - kp * math.radians(p.Tar - p.Act)) < 1e-4 for p in piqr)
+    assert statistics.correlation([p.Tar for p in piqr], [p.Act for p in piqr]) > 0.3
     # The units reached the reader (FMTU / UNIT / MULT).
     assert log.formats[log.name_to_id["ATT"]].units is not None
+
+    # The MAVExplorer-style plot of it (gcs-scripts/plot_log.py).
+    png = plot_log.plot(path, tmp_path / "hover.png")
+    assert png.stat().st_size > 20_000
 
     # MAVProxy lists and downloads the same log over TCP, then erases every log.
     out = tmp_path / "mavproxy.bin"

@@ -132,6 +132,11 @@ impl AttitudeController {
         self.yaw.reset();
     }
 
+    /// The roll, pitch and yaw rate controllers (their terms for the PIQx log records).
+    pub fn rate_pids(&self) -> [&Pid; 3] {
+        [&self.roll, &self.pitch, &self.yaw]
+    }
+
     pub fn integrators(&self) -> Vec3 {
         Vec3::new(self.roll.integrator(), self.pitch.integrator(), self.yaw.integrator())
     }

@@ -162,6 +162,11 @@ impl Pid {
         self.integrator
     }
 
+    /// The filtered derivative of the error (of minus the measurement), per second.
+    pub fn derivative(&self) -> f32 {
+        self.derivative
+    }
+
     /// Preload the integrator (e.g. with a hover trim), clamped to `i_max`.
     pub fn set_integrator(&mut self, value: f32, i_max: f32) {
         self.integrator = value.clamp(-i_max, i_max);

@@ -237,6 +237,11 @@ impl Vehicle {
         self.armed
     }
 
+    /// The hover attitude controller (its rate loops' terms go to the onboard log).
+    pub fn hover_attitude(&self) -> &crate::control::attitude::AttitudeController {
+        &self.hover.attitude
+    }
+
     pub fn estimate(&self) -> &NavEstimate {
         self.estimator.estimate()
     }

@@ -20,7 +20,7 @@
 //! | 5   | 32    | NTUN at 10 Hz |
 //! | 7   | 128   | IMU at 25 Hz; BARO, MAG, ARSP at 10 Hz |
 //! | 9   | 512   | BAT at 5 Hz |
-//! | 12  | 4096  | PIDR/PIDP/PIDY (cruise) and PIQR/PIQP/PIQY (hover) at 10 Hz |
+//! | 12  | 4096  | PIQR/PIQP/PIQY (hover rate loops, while they run) at 10 Hz |
 //! | 13  | 8192  | RCIN and RCOU at 10 Hz |
 //!
 //! MODE, MSG, EV, TRN (the VTOL transition state) and PARM are written whenever they happen,
@@ -124,7 +124,7 @@ struct Samples {
     airspeed: Option<AirspeedSample>,
 }
 
-/// PID tuning values the shell's core hands over (PIDR..PIQY): target, actual, P, I, D, FF.
+/// One rate loop's values for a PIQx record: target and actual rate (rad/s), P, I, D, FF.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct PidLog {
     pub target: f32,
@@ -133,6 +133,35 @@ pub struct PidLog {
     pub i: f32,
     pub d: f32,
     pub ff: f32,
+}
+
+/// PIQR, PIQP, PIQY from the hover rate controllers: target and measured body rate, the P
+/// term from them and the rate gains, the integrator and the D term; FF 0 (the rate loops
+/// have no feed-forward). Units: rad/s for target and actual (the records say deg/s), the
+/// terms in the controller's output unit (N m of torque demand).
+pub fn hover_pids(
+    params: &Params,
+    ctrl: &crate::control::attitude::AttitudeController,
+    rate_rad_s: [f32; 3],
+) -> [(u8, PidLog); 3] {
+    let gains = crate::control::attitude::rate_gains(params);
+    let target = ctrl.rate_target();
+    let targets = [target.x, target.y, target.z];
+    let ids = [r::PIQR.id, r::PIQP.id, r::PIQY.id];
+    let pids = ctrl.rate_pids();
+    core::array::from_fn(|i| {
+        let g = &gains[i];
+        let (t, a) = (targets[i], rate_rad_s[i]);
+        let log = PidLog {
+            target: t,
+            actual: a,
+            p: g.kp * (t - a),
+            i: pids[i].integrator(),
+            d: g.kd * pids[i].derivative(),
+            ff: 0.0,
+        };
+        (ids[i], log)
+    })
 }
 
 /// Decides and encodes the records due; owns no I/O.

@@ -549,8 +549,9 @@ mod tests {
                 }
             }
         }
-        // FILE_TRANSFER_PROTOCOL is in the set only with the `ftp` feature (build.rs).
-        let set = if cfg!(feature = "ftp") { 50 } else { 49 };
+        // FILE_TRANSFER_PROTOCOL is in the set only with the `ftp` feature, the six LOG_*
+        // messages only with `logs` (build.rs).
+        let set = 49 + usize::from(cfg!(feature = "ftp")) + 6 * usize::from(cfg!(feature = "logs"));
         assert_eq!(known, set, "every message of the set was compared");
     }
 
