@@ -24,13 +24,14 @@ fn main() {
     std::fs::create_dir_all(&out).unwrap();
     // Messages of a feature that is off are left out of the set: without `ftp`,
     // FILE_TRANSFER_PROTOCOL (its 251-byte payload would make every `MavMessage` on the AVR's
-    // stack that large); without `logs`, the log protocol's (LOG_DATA: 97 bytes).
+    // stack that large); without `logs`, the log protocol's but LOG_REQUEST_LIST and LOG_ENTRY
+    // (a list is answered with none; LOG_DATA would take 97 bytes).
     let mut left_out: Vec<u32> = Vec::new();
     if std::env::var_os("CARGO_FEATURE_FTP").is_none() {
         left_out.push(110);
     }
     if std::env::var_os("CARGO_FEATURE_LOGS").is_none() {
-        left_out.extend(117..=122);
+        left_out.extend(119..=122);
     }
     let xml = if left_out.is_empty() {
         xml

@@ -1733,3 +1733,23 @@ fn clear_one_list_or_all() {
     st.send(mission_count(2, 255));
     assert_eq!(mission_acks(&st.answers(20)), vec![mr::UNSUPPORTED]);
 }
+
+/// A vehicle without logs (the fake's RAM storage has no log store; the board build has no
+/// log support at all) answers a log list with the protocol's one entry for none, as
+/// ArduPilot does, so MAVProxy says "No logs" instead of waiting.
+#[test]
+fn a_log_list_without_logs_is_one_empty_entry() {
+    let mut st = station();
+    st.send(MavMessage::LOG_REQUEST_LIST(LOG_REQUEST_LIST_DATA {
+        start: 0,
+        end: 0xFFFF,
+        target_system: 1,
+        target_component: 1,
+    }));
+    let out = st.answers(20);
+    let entries: Vec<_> = payloads!(out, MavMessage::LOG_ENTRY)
+        .iter()
+        .map(|e| (e.id, e.num_logs, e.last_log_num, e.size))
+        .collect();
+    assert_eq!(entries, vec![(0, 0, 0, 0)]);
+}

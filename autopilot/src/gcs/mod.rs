@@ -394,6 +394,10 @@ impl Gcs {
             M::FILE_TRANSFER_PROTOCOL(m) if self.for_us(m.target_system, m.target_component) => {
                 self.ftp.handle(now, link, from, m, host.params());
             }
+            #[cfg(not(feature = "logs"))]
+            M::LOG_REQUEST_LIST(m) if self.for_us(m.target_system, m.target_component) => {
+                self.links[link as usize].queue.push(Reply::NoLogs);
+            }
             #[cfg(feature = "logs")]
             M::LOG_REQUEST_LIST(m) if self.for_us(m.target_system, m.target_component) => {
                 if !host.armed() {

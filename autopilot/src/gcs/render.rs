@@ -479,6 +479,8 @@ pub fn mission_item(it: &MissionItem, to: Peer, int: bool, mission_type: u8) -> 
 /// AUTOPILOT_VERSION.
 pub fn reply(r: &Reply, uid: u64) -> Option<MavMessage> {
     let m = match *r {
+        #[cfg(not(feature = "logs"))]
+        Reply::NoLogs => MavMessage::LOG_ENTRY(Default::default()),
         Reply::CommandAck { to, command, result } => MavMessage::COMMAND_ACK(COMMAND_ACK_DATA {
             command,
             result,

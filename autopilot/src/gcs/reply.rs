@@ -53,6 +53,10 @@ pub enum Reply {
     AutopilotVersion,
     /// A one-shot of a stream message (REQUEST_MESSAGE).
     Stream(super::streams::Stream),
+    /// The answer to LOG_REQUEST_LIST of a build without onboard logs (the board): the one
+    /// LOG_ENTRY (id 0, num_logs 0) that means none.
+    #[cfg(not(feature = "logs"))]
+    NoLogs,
 }
 
 /// Queue depth per link (assumed: a ground station's start-up burst, e.g. MAVSDK's dozen

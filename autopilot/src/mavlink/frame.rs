@@ -549,9 +549,9 @@ mod tests {
                 }
             }
         }
-        // FILE_TRANSFER_PROTOCOL is in the set only with the `ftp` feature, the six LOG_*
-        // messages only with `logs` (build.rs).
-        let set = 49 + usize::from(cfg!(feature = "ftp")) + 6 * usize::from(cfg!(feature = "logs"));
+        // FILE_TRANSFER_PROTOCOL is in the set only with the `ftp` feature, LOG_REQUEST_DATA,
+        // LOG_DATA, LOG_ERASE and LOG_REQUEST_END only with `logs` (build.rs).
+        let set = 51 + usize::from(cfg!(feature = "ftp")) + 4 * usize::from(cfg!(feature = "logs"));
         assert_eq!(known, set, "every message of the set was compared");
     }
 
