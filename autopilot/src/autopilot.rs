@@ -255,6 +255,9 @@ impl<S: Storage> Autopilot<S> {
     #[inline(never)]
     fn log_update(&mut self, now: Micros) {
         use crate::gcs::GcsHost;
+        if self.storage.logs().is_none() {
+            return;
+        }
         let armed = self.vehicle.armed();
         if !self.logger.due(now, &self.params, armed, self.gcs.texts()) {
             return;

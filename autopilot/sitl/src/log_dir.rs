@@ -2,18 +2,24 @@
 //! `NNNNNNNN.BIN` per log (numbered on from the last, never reused until erased) and
 //! `LASTLOG.TXT` holding the number of the newest.
 //!
-//! Records are written straight to the file, unbuffered: a killed process leaves a log that
-//! ends at its last whole record (a `.bin` reader stops there).
+//! Records go through a 16 KB buffer (at `--speedup max` a hover writes about 2 MB/s of log:
+//! one write per record would be some 100 000 system calls a second), flushed when the log ends,
+//! before every read of the log protocol and when the process ends. A killed process (SIGKILL)
+//! loses at most that buffer; the log then ends at a record boundary or inside the last record,
+//! where a `.bin` reader stops.
 
 use std::fs::{self, File, OpenOptions};
-use std::io::{Read, Seek, SeekFrom, Write};
+use std::io::{BufWriter, Read, Seek, SeekFrom, Write};
 use std::path::{Path, PathBuf};
 
 use pacflyer_autopilot::log::{LogInfo, LogStore};
 
+/// Bytes buffered before a write to the file.
+const BUFFER_BYTES: usize = 16 * 1024;
+
 pub struct LogDir {
     dir: PathBuf,
-    open: Option<File>,
+    open: Option<BufWriter<File>>,
     /// Failed writes (the log is short from there); reported by the shell's statistics.
     pub write_errors: u32,
 }
@@ -61,6 +67,23 @@ impl LogDir {
     }
 }
 
+impl LogDir {
+    /// The open log's buffered records to the file (so that a read sees them).
+    fn flush_open(&mut self) {
+        if let Some(f) = self.open.as_mut() {
+            if f.flush().is_err() {
+                self.write_errors = self.write_errors.saturating_add(1);
+            }
+        }
+    }
+}
+
+impl Drop for LogDir {
+    fn drop(&mut self) {
+        self.end();
+    }
+}
+
 impl LogStore for LogDir {
     fn begin(&mut self) -> bool {
         self.end();
@@ -75,7 +98,7 @@ impl LogStore for LogDir {
         })();
         match opened {
             Ok(f) => {
-                self.open = Some(f);
+                self.open = Some(BufWriter::with_capacity(BUFFER_BYTES, f));
                 true
             }
             Err(e) => {
@@ -94,8 +117,11 @@ impl LogStore for LogDir {
     }
 
     fn end(&mut self) {
-        if let Some(f) = self.open.take() {
-            let _ = f.sync_data();
+        if let Some(mut f) = self.open.take() {
+            if f.flush().is_err() {
+                self.write_errors = self.write_errors.saturating_add(1);
+            }
+            let _ = f.get_ref().sync_data();
         }
     }
 
@@ -104,6 +130,7 @@ impl LogStore for LogDir {
     }
 
     fn info(&mut self, id: u16) -> Option<LogInfo> {
+        self.flush_open();
         let meta = fs::metadata(self.path_of(self.number_of(id)?)).ok()?;
         let time_utc = meta
             .modified()
@@ -114,6 +141,7 @@ impl LogStore for LogDir {
     }
 
     fn read(&mut self, id: u16, offset: u32, buf: &mut [u8]) -> usize {
+        self.flush_open();
         let Some(number) = self.number_of(id) else {
             return 0;
         };
@@ -158,6 +186,15 @@ mod tests {
             d.end();
         }
         assert_eq!(d.count(), 3);
+        // The open log reads back what was appended, buffered or not.
+        assert!(d.begin());
+        d.append(&[9; 10]);
+        assert_eq!(d.info(4).unwrap().size, 10);
+        let mut ten = [0u8; 10];
+        assert_eq!(d.read(4, 0, &mut ten), 10);
+        d.end();
+        fs::remove_file(dir.join("00000004.BIN")).unwrap();
+        fs::write(dir.join("LASTLOG.TXT"), "3\r\n").unwrap();
         assert!(dir.join("00000003.BIN").exists());
         assert_eq!(fs::read_to_string(dir.join("LASTLOG.TXT")).unwrap().trim(), "3");
         assert_eq!(d.info(2).unwrap().size, 100);
