@@ -226,9 +226,12 @@ impl Logger {
     /// Whether [`update`](Self::update) has anything to do at `now`: cheap, so that the
     /// caller builds the telemetry snapshot only when this says so.
     pub fn due(&self, now: Micros, params: &Params, armed: bool, texts: &TextRing) -> bool {
+        let bitmask = params.get(ParamId::LOG_BITMASK) as u32;
         if !self.active {
-            let bitmask = params.get(ParamId::LOG_BITMASK) as u32;
             return bitmask != 0 && (armed || params.get(ParamId::LOG_DISARMED) >= 0.5);
+        }
+        if bitmask == 0 {
+            return true;
         }
         armed != self.last_armed
             || self.next_due.iter().any(|&t| now >= t)
@@ -262,6 +265,11 @@ impl Logger {
                 self.last_landed = t.landed_state;
                 self.text_cursor = Some(texts.head());
             }
+        }
+        if self.active && bitmask == 0 {
+            // LOG_BITMASK set to 0 in flight: logging stops, as on ArduPilot.
+            store.end();
+            self.active = false;
         }
         if !self.active {
             self.last_armed = t.armed;

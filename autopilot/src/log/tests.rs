@@ -272,6 +272,37 @@ fn one_log_per_arming_with_events_modes_and_rates() {
     assert_eq!(count("IMU"), 0, "no IMU sample was given");
 }
 
+#[test]
+fn log_disarmed_is_one_log_from_boot_and_bitmask_zero_stops_it() {
+    let mut params = Params::defaults();
+    params.set(crate::params::ParamId::LOG_DISARMED, 1.0).unwrap();
+    let texts = TextRing::new();
+    let mut logs = RamLogs::default();
+    let mut lg = Logger::new();
+    let mut t = Telemetry::initial();
+    let mut now = Micros(0);
+    for armed in [false, true, false, true, false] {
+        t.armed = armed;
+        for _ in 0..100 {
+            now = now.plus_us(10_000);
+            if lg.due(now, &params, t.armed, &texts) {
+                lg.update(now, &params, &t, &[], &texts, &mut logs);
+            }
+        }
+    }
+    assert_eq!(logs.logs.len(), 1, "one log per boot");
+    assert!(logs.open);
+    let evs = parse(&logs.logs[0]).iter().filter(|(n, _)| n == "EV").count();
+    assert_eq!(evs, 4, "two armings, two disarms");
+    params.set(crate::params::ParamId::LOG_BITMASK, 0.0).unwrap();
+    now = now.plus_us(10_000);
+    assert!(lg.due(now, &params, t.armed, &texts));
+    lg.update(now, &params, &t, &[], &texts, &mut logs);
+    assert!(!logs.open && !lg.active());
+    now = now.plus_us(10_000);
+    assert!(!lg.due(now, &params, t.armed, &texts));
+}
+
 proptest! {
     #[test]
     fn gps_fields_round_trip(lat in -900_000_000i32..=900_000_000, lon in i32::MIN..=i32::MAX,
