@@ -525,6 +525,13 @@ mod tests {
             assert!(MavMessage::default_message_from_id(id).is_some(), "message {id} missing");
             assert_eq!(MavMessage::extra_crc(id), extra, "CRC_EXTRA of message {id}");
         }
+        // The log protocol's (LOG_REQUEST_LIST, LOG_ENTRY always; the rest with `logs`).
+        const LOGS: [(u32, u8); 6] =
+            [(117, 128), (118, 56), (119, 116), (120, 134), (121, 237), (122, 203)];
+        let n = if cfg!(feature = "logs") { 6 } else { 2 };
+        for (id, extra) in &LOGS[..n] {
+            assert_eq!(MavMessage::extra_crc(*id), *extra, "CRC_EXTRA of message {id}");
+        }
     }
 
     /// The out-of-line decoder the parser uses decodes every id exactly as the generated
