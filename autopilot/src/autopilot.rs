@@ -265,11 +265,18 @@ impl<S: Storage> Autopilot<S> {
         let mut t = crate::gcs::Telemetry::initial();
         self.ground().1.telemetry(now, &mut t);
         t.unix_boot_us = self.gcs.unix_boot_us();
-        // The hover rate loops run in MC and in the transitions (not on the wing alone).
-        let hovering = t.vtol_state != crate::mavlink::consts::vtol_state::FW;
-        let pids =
+        // The hover rate loops run in MC and in the transitions, the cruise loops on the wing
+        // and in the transitions.
+        use crate::mavlink::consts::vtol_state as vs;
+        let hover =
             crate::log::hover_pids(&self.params, self.vehicle.hover_attitude(), t.rate_rad_s);
-        let pids = if hovering { &pids[..] } else { &[] };
+        let cruise = crate::log::cruise_pids(self.vehicle.cruise_attitude());
+        let both = [hover[0], hover[1], hover[2], cruise[0], cruise[1], cruise[2]];
+        let pids: &[(u8, crate::log::PidLog)] = match t.vtol_state {
+            vs::MC => &hover,
+            vs::FW => &cruise,
+            _ => &both,
+        };
         if let Some(store) = self.storage.logs() {
             self.logger.update(now, &self.params, &t, pids, self.gcs.texts(), store);
         }

@@ -117,6 +117,9 @@ pub struct CruiseAttitude {
     roll: AxisPid,
     pitch: AxisPid,
     yaw: AxisPid,
+    /// The last step's terms per axis, for the PIDR/PIDP/PIDY log records (`logs` builds).
+    #[cfg(feature = "logs")]
+    terms: [crate::log::PidLog; 3],
 }
 
 /// Speed scaler (thesis §4.2.2): `SCALING_SPEED / v`, bounded.
@@ -169,7 +172,13 @@ fn gains(p: &Params) -> [AxisGains; 3] {
 
 impl CruiseAttitude {
     pub const fn new() -> Self {
-        CruiseAttitude { roll: AxisPid::new(), pitch: AxisPid::new(), yaw: AxisPid::new() }
+        CruiseAttitude {
+            roll: AxisPid::new(),
+            pitch: AxisPid::new(),
+            yaw: AxisPid::new(),
+            #[cfg(feature = "logs")]
+            terms: [crate::log::PidLog::ZERO; 3],
+        }
     }
 
     /// One fast-loop step.
@@ -219,12 +228,52 @@ impl CruiseAttitude {
                 dt_s: s.dt_s,
             },
         );
+        #[cfg(feature = "logs")]
+        {
+            use crate::log::PidLog;
+            // Roll and pitch: angle loops with rate damping (target and actual are angles);
+            // yaw: the damper on the coordinated-turn rate error, logged as its P term.
+            let angle =
+                |pid: &AxisPid, g: &AxisGains, target: f32, actual: f32, rate: f32, ff| PidLog {
+                    target,
+                    actual,
+                    p: sigma * g.kp * (target - actual),
+                    i: pid.integrator(),
+                    d: -sigma * g.kd * rate,
+                    ff,
+                };
+            self.terms = [
+                angle(&self.roll, &g[0], roll_t, s.roll_rad, rp, 0.0),
+                angle(
+                    &self.pitch,
+                    &g[1],
+                    pitch_t,
+                    s.pitch_rad,
+                    rq,
+                    elevator_trim(p, &s.airspeed_m_s),
+                ),
+                PidLog {
+                    target: r_coord,
+                    actual: rr,
+                    p: sigma * damp * r_err,
+                    i: self.yaw.integrator(),
+                    d: 0.0,
+                    ff: t.rudder_ff,
+                },
+            ];
+        }
         SurfaceCommands { aileron, elevator, rudder }
     }
 
     /// Clear the integrators (mode change, hover, disarm).
     pub fn reset(&mut self) {
         *self = Self::new();
+    }
+
+    /// The last step's roll, pitch and yaw terms (PIDR, PIDP, PIDY; surface-command units).
+    #[cfg(feature = "logs")]
+    pub fn terms(&self) -> &[crate::log::PidLog; 3] {
+        &self.terms
     }
 
     /// (roll, pitch, yaw) integrators, command units.

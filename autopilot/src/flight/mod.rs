@@ -242,6 +242,11 @@ impl Vehicle {
         &self.hover.attitude
     }
 
+    /// The cruise attitude loops (their terms go to the onboard log).
+    pub fn cruise_attitude(&self) -> &crate::control::cruise::CruiseAttitude {
+        &self.fw.cruise
+    }
+
     pub fn estimate(&self) -> &NavEstimate {
         self.estimator.estimate()
     }

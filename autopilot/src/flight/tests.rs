@@ -221,7 +221,10 @@ fn fixed_wing_state_stays_small() {
         core::mem::size_of::<crate::flight::Vehicle>(),
         core::mem::size_of::<crate::flight::auto::AutoState>()
     );
-    assert!(fw <= 140, "{fw} B");
+    // The PIDR/PIDP/PIDY terms kept for the onboard log: only in `logs` builds (not the AVR's).
+    let log_terms =
+        if cfg!(feature = "logs") { core::mem::size_of::<[crate::log::PidLog; 3]>() } else { 0 };
+    assert!(fw <= 140 + log_terms, "{fw} B");
 }
 
 #[test]

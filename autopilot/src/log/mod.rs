@@ -20,7 +20,7 @@
 //! | 5   | 32    | NTUN at 10 Hz |
 //! | 7   | 128   | IMU at 25 Hz; BARO, MAG, ARSP at 10 Hz |
 //! | 9   | 512   | BAT at 5 Hz |
-//! | 12  | 4096  | PIQR/PIQP/PIQY (hover rate loops, while they run) at 10 Hz |
+//! | 12  | 4096  | PIQR/PIQP/PIQY (hover rate loops) and PIDR/PIDP/PIDY (cruise attitude loops), each while it runs, at 10 Hz |
 //! | 13  | 8192  | RCIN and RCOU at 10 Hz |
 //!
 //! MODE, MSG, EV, TRN (the VTOL transition state) and PARM are written whenever they happen,
@@ -124,7 +124,7 @@ struct Samples {
     airspeed: Option<AirspeedSample>,
 }
 
-/// One rate loop's values for a PIQx record: target and actual rate (rad/s), P, I, D, FF.
+/// One loop's values for a PIDx/PIQx record: target and actual (rad or rad/s), P, I, D, FF.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct PidLog {
     pub target: f32,
@@ -133,6 +133,16 @@ pub struct PidLog {
     pub i: f32,
     pub d: f32,
     pub ff: f32,
+}
+
+impl PidLog {
+    pub const ZERO: PidLog = PidLog { target: 0.0, actual: 0.0, p: 0.0, i: 0.0, d: 0.0, ff: 0.0 };
+}
+
+/// PIDR, PIDP, PIDY from the cruise attitude loops' last step (`control/cruise.rs`).
+pub fn cruise_pids(ctrl: &crate::control::cruise::CruiseAttitude) -> [(u8, PidLog); 3] {
+    let t = ctrl.terms();
+    [(r::PIDR.id, t[0]), (r::PIDP.id, t[1]), (r::PIDY.id, t[2])]
 }
 
 /// PIQR, PIQP, PIQY from the hover rate controllers: target and measured body rate, the P

@@ -41,6 +41,9 @@ formats! {
     CTUN = 10, "CTUN", "Qffffff", "TimeUS,NavRoll,Roll,NavPitch,Pitch,ThO,As", "sdddd%n", "F------";
     NTUN = 11, "NTUN", "Qfffff", "TimeUS,Dist,TBrg,NavBrg,AltE,XT", "smddmm", "F-----";
     QTUN = 12, "QTUN", "QffffB", "TimeUS,ThO,DAlt,Alt,CRt,Trn", "s%mmn-", "F-----";
+    PIDR = 20, "PIDR", "Qffffff", "TimeUS,Tar,Act,P,I,D,FF", "sdd----", "F------";
+    PIDP = 21, "PIDP", "Qffffff", "TimeUS,Tar,Act,P,I,D,FF", "sdd----", "F------";
+    PIDY = 22, "PIDY", "Qffffff", "TimeUS,Tar,Act,P,I,D,FF", "skk----", "F------";
     PIQR = 23, "PIQR", "Qffffff", "TimeUS,Tar,Act,P,I,D,FF", "skk----", "F------";
     PIQP = 24, "PIQP", "Qffffff", "TimeUS,Tar,Act,P,I,D,FF", "skk----", "F------";
     PIQY = 25, "PIQY", "Qffffff", "TimeUS,Tar,Act,P,I,D,FF", "skk----", "F------";
@@ -243,7 +246,8 @@ pub fn qtun(now: Micros, t: &Telemetry) -> Record {
     r
 }
 
-/// One of PIQR/PIQP/PIQY (`id`); the rates written in deg/s.
+/// One of PIDR..PIQY (`id`); target and actual written in deg (PIDR, PIDP: angles) or
+/// deg/s (the rates).
 pub fn pid(id: u8, now: Micros, p: &PidLog) -> Record {
     let mut r = Record::new(id);
     r.u64(now.0).f32(deg(p.target)).f32(deg(p.actual)).f32(p.p).f32(p.i).f32(p.d).f32(p.ff);
