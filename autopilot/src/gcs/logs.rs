@@ -18,7 +18,8 @@ use crate::mavlink::messages::{
 };
 use crate::mavlink::MavMessage;
 
-/// LOG_DATA per core update (32 x 90 bytes at the SITL's 400 Hz update: about 1 MB/s).
+/// LOG_DATA per core update (32 x 90 bytes at the 100 Hz fast task, SCHED_FAST_HZ: about
+/// 290 KB/s of vehicle time, far above a 57600-baud radio).
 pub const BURST: u8 = 32;
 /// Bytes per LOG_DATA.
 pub const CHUNK: usize = 90;
