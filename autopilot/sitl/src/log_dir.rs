@@ -3,7 +3,7 @@
 //! `LASTLOG.TXT` holding the number of the newest.
 //!
 //! Records go through a 16 KB buffer (at `--speedup max`, about 180x, a flight writes about
-//! 1 MB/s of log: one write per record would be some 50 000 system calls a second), flushed when the log ends,
+//! 1 MB/s of log: one write per record would be some 30 000 system calls a second), flushed when the log ends,
 //! before every read of the log protocol and when the process ends. A killed process (SIGKILL)
 //! loses at most that buffer; the log then ends at a record boundary or inside the last record,
 //! where a `.bin` reader stops.
