@@ -37,6 +37,8 @@ pub const EKF_USING_GPS: FlashStr = flash_str!("EKF: using GPS");
 pub const GPS_FIX_LOST: FlashStr = flash_str!("GPS: fix lost");
 pub const AIRSPEED_FAILED: FlashStr = flash_str!("Airspeed sensor failed: using synthetic");
 pub const AIRSPEED_RECOVERED: FlashStr = flash_str!("Airspeed sensor recovered");
+pub const COMPASS_UNHEALTHY: FlashStr = flash_str!("Compass unhealthy");
+pub const COMPASS_HEALTHY: FlashStr = flash_str!("Compass healthy again");
 
 // AUTO.
 pub const AUTO_BAD_TRANSITION: FlashStr = flash_str!("AUTO: bad transition");
@@ -54,6 +56,7 @@ pub const GCS_FAILSAFE_QRTL: FlashStr = flash_str!("GCS failsafe: QRTL");
 pub const GCS_FAILSAFE_QLAND: FlashStr = flash_str!("GCS failsafe: QLAND");
 pub const FAILSAFE_QLAND: FlashStr = flash_str!("Failsafe: QLAND");
 pub const POSITION_LOST_QLAND: FlashStr = flash_str!("Position lost: QLAND");
+pub const COMPASS_LOST_QLAND: FlashStr = flash_str!("Compass lost: QLAND");
 
 // Refusals (`flight::status`, `flight::arming`, the ground side's own).
 pub const MODE_CHANGE_FAILED: FlashStr = flash_str!("Mode change failed: ");
@@ -145,6 +148,8 @@ mod tests {
         (GPS_FIX_LOST, "GPS: fix lost"),
         (AIRSPEED_FAILED, "Airspeed sensor failed: using synthetic"),
         (AIRSPEED_RECOVERED, "Airspeed sensor recovered"),
+        (COMPASS_UNHEALTHY, "Compass unhealthy"),
+        (COMPASS_HEALTHY, "Compass healthy again"),
         (AUTO_BAD_TRANSITION, "AUTO: bad transition"),
         (AUTO_LANDING, "AUTO: landing"),
         (AUTO_DONE_LANDED, "AUTO: mission done, landed"),
@@ -158,6 +163,7 @@ mod tests {
         (GCS_FAILSAFE_QLAND, "GCS failsafe: QLAND"),
         (FAILSAFE_QLAND, "Failsafe: QLAND"),
         (POSITION_LOST_QLAND, "Position lost: QLAND"),
+        (COMPASS_LOST_QLAND, "Compass lost: QLAND"),
         (MODE_CHANGE_FAILED, "Mode change failed: "),
         (MODE_NOT_IMPLEMENTED, "Mode not implemented: "),
         (REQUIRES_POSITION, "requires position"),

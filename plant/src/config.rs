@@ -74,6 +74,8 @@ pub enum SensorFaultKind {
     /// The barometer's pressure steps as if the height changed by `height_m` (a gust on the
     /// static port, a sensor reset).
     BaroJump { height_m: f64 },
+    /// The magnetometer stops answering (a broken I2C cable, a dead sensor).
+    MagSilent,
     /// A field added to the magnetometer's reading in body axes, gauss (current in a wire
     /// near the compass, a magnet).
     MagInterference { field_gauss: [f64; 3] },

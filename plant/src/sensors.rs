@@ -221,7 +221,8 @@ impl Sensors {
         } else {
             None
         };
-        let mag = if self.mag.due(t.time_us) {
+        let mag_silent = self.fault_active(SensorFaultKind::MagSilent, t.time_us);
+        let mag = if self.mag.due(t.time_us) && !mag_silent {
             let field = t.attitude.inverse() * Vector3::from(self.p.mag_field_ned_gauss);
             let mut noisy = field + self.gauss3(self.p.mag_noise_gauss);
             for k in self.active(t.time_us) {
@@ -342,6 +343,15 @@ mod tests {
         let added = SensorFaultKind::MagInterference { field_gauss: [0.3, 0.0, 0.0] };
         let [b, d, a] = around(added, mag_x);
         assert!((d - b - 0.3).abs() < 1e-9 && (a - b).abs() < 1e-9, "{b} {d} {a}");
+        // Samples per second: 50 before and after, none while silent.
+        let mut counts = [0; 3];
+        around(SensorFaultKind::MagSilent, |s, t| {
+            if s.sample(t).2.is_some() {
+                counts[(t.time_us / 1_000_000) as usize] += 1;
+            }
+            Some(())
+        });
+        assert_eq!(counts, [50, 0, 50]);
     }
 
     #[test]

@@ -27,7 +27,7 @@ use pacflyer_autopilot::sensors::{AirspeedSample, RcInput};
 use pacflyer_plant::{Disturbance, InitialState, SensorFault, SensorFaultKind, SimConfig, Wind};
 use pacflyer_testkit::harness::{rc_input, GcsLink, Harness};
 
-pub const NAMES: [&str; 11] = [
+pub const NAMES: [&str; 12] = [
     "cruise-open-loop",
     "cruise-attitude",
     "cruise-bearing",
@@ -37,6 +37,7 @@ pub const NAMES: [&str; 11] = [
     "cruise-course",
     "cruise-circle",
     "cruise-airspeed-loss",
+    "cruise-compass-loss",
     "transition-forward",
     "transition-back",
 ];
@@ -63,6 +64,7 @@ pub fn run(name: &str, seed: Option<u64>) -> Option<Report> {
         "cruise-course" => cruise_course(seed),
         "cruise-circle" => cruise_circle(seed),
         "cruise-airspeed-loss" => cruise_airspeed_loss(seed),
+        "cruise-compass-loss" => cruise_compass_loss(seed),
         "transition-forward" => transition_forward(seed),
         "transition-back" => transition_back(seed),
         _ => return None,
@@ -511,6 +513,83 @@ const PITOT_SYNTHETIC_RMS_M_S: f64 = 1.0;
 const PITOT_SYNTHETIC_MAX_M_S: f64 = 2.5;
 const PITOT_HEIGHT_M: f64 = 10.0;
 
+/// The sensor-fault scenarios' flight: GUIDED north at 200 m in the cross wind, a ground station
+/// listening, flown to the plant time at which `kind` starts (`PITOT_BLOCKED_AT_S`, for
+/// `PITOT_BLOCKED_S`).
+fn cruise_to_sensor_fault(
+    r: &mut Report,
+    seed: u64,
+    kind: SensorFaultKind,
+) -> Option<(Flight, EstimatorError)> {
+    let mut cfg = cruise_config(seed, 200.0, 0.0, vec![]);
+    cfg.wind = Wind { steady_ned_m_s: [0.0, PITOT_WIND_EAST_M_S, 0.0] };
+    cfg.sensor_faults =
+        vec![SensorFault { start_s: PITOT_BLOCKED_AT_S, duration_s: PITOT_BLOCKED_S, kind }];
+    let (mut f, mut est, _) = start_cruise(r, cfg, 200.0, None)?;
+    f.gcs = Some(GcsLink::new());
+    guided_leg(r, &mut f, &mut est, 0.0, 200.0);
+    f.fly(PITOT_BLOCKED_AT_S - f.h.time_s(), |f| est.sample(&f.h));
+    Some((f, est))
+}
+
+/// cruise-compass-loss's bounds: the heading estimate's error against the truth while the
+/// compass is silent, through the turn (assumed: sideslip in the turn and the wind's error
+/// give a few degrees; the hover's position loop after a back transition needs about 10), and
+/// the course error once settled on the new bearing, deg; the text within the 0.5 s health
+/// timeout and the 1 Hz report.
+const COMPASS_HEADING_ERR_DEG: f64 = 5.0;
+const COMPASS_COURSE_ERR_DEG: f64 = 5.0;
+const COMPASS_REPORT_S: f64 = 2.0;
+
+/// cruise-compass-loss: the same flight as cruise-airspeed-loss with the compass silent for
+/// the 60 s instead: the heading comes from the GPS course less the learnt wind, the turn is
+/// flown on it, and the compass is taken back when it answers again.
+pub fn cruise_compass_loss(seed: u64) -> Report {
+    let mut r = Report::new("cruise-compass-loss");
+    let Some((mut f, mut est)) = cruise_to_sensor_fault(&mut r, seed, SensorFaultKind::MagSilent)
+    else {
+        return r;
+    };
+    let alt0 = f.alt_m();
+    let blocked_end = PITOT_BLOCKED_AT_S + PITOT_BLOCKED_S;
+    let (mut heading_err, mut height_dev, mut min_airspeed) = (0.0f64, 0.0f64, f64::INFINITY);
+    let mut course_err = 0.0f64;
+    let mut unhealthy_seen = false;
+    let settle_at = PITOT_BLOCKED_AT_S + PITOT_TURN_AFTER_S + COURSE_SETTLE_S;
+    let mut each = |f: &Flight| {
+        let t = f.h.truth();
+        let e = wrap_deg(deg(f.h.estimate().euler_rad.z as f64 - t.euler_rad[2]));
+        heading_err = heading_err.max(e.abs());
+        unhealthy_seen |= !f.h.estimate().health.has(Health::MAG);
+        height_dev = height_dev.max((f.alt_m() - alt0).abs());
+        min_airspeed = min_airspeed.min(t.airspeed_m_s);
+        if f.h.time_s() >= settle_at {
+            let course = deg(t.velocity_ned_m_s[1].atan2(t.velocity_ned_m_s[0]));
+            course_err = course_err.max(wrap_deg(course - 90.0).abs());
+        }
+        est.sample(&f.h);
+    };
+    f.fly(PITOT_TURN_AFTER_S, &mut each);
+    r.require("turned east", guided_bearing(&mut f, 90.0, 200.0));
+    f.fly(blocked_end - f.h.time_s(), &mut each);
+    f.fly(10.0, |f| est.sample(&f.h));
+    let texts = f.gcs.as_ref().map(|g| g.texts.clone()).unwrap_or_default();
+    let said = |what: &str, after: f64| {
+        texts.iter().find(|t| t.1 == what && t.0 >= after).map_or(f64::INFINITY, |t| t.0 - after)
+    };
+    r.at_most("reported_after_s", said("Compass unhealthy", PITOT_BLOCKED_AT_S), COMPASS_REPORT_S);
+    r.require("SYS_STATUS compass unhealthy while out", unhealthy_seen);
+    r.at_most("back_after_s", said("Compass healthy again", blocked_end), COMPASS_REPORT_S);
+    r.at_most("heading_err_max_deg", heading_err, COMPASS_HEADING_ERR_DEG);
+    r.at_most("course_err_max_deg", course_err, COMPASS_COURSE_ERR_DEG);
+    r.at_most("height_dev_m", height_dev, PITOT_HEIGHT_M);
+    r.set("min_airspeed_m_s", min_airspeed);
+    r.require("no stall", min_airspeed > STALL_M_S);
+    r.require("still GUIDED", f.h.core.vehicle().mode() == FlightMode::Guided);
+    finish_estimator(&mut r, &est);
+    r
+}
+
 /// cruise-airspeed-loss: GUIDED north at 200 m in a 5 m/s cross wind; the pitot's ram port
 /// blocks (the plant's fault script: it reads its zero), the core notices the pitot disagree
 /// with the ground velocity and the learnt wind, says so, clears the SYS_STATUS airspeed
@@ -518,19 +597,11 @@ const PITOT_HEIGHT_M: f64 = 10.0;
 /// it is taken back. Judged on the truth.
 pub fn cruise_airspeed_loss(seed: u64) -> Report {
     let mut r = Report::new("cruise-airspeed-loss");
-    let mut cfg = cruise_config(seed, 200.0, 0.0, vec![]);
-    cfg.wind = Wind { steady_ned_m_s: [0.0, PITOT_WIND_EAST_M_S, 0.0] };
-    cfg.sensor_faults = vec![SensorFault {
-        start_s: PITOT_BLOCKED_AT_S,
-        duration_s: PITOT_BLOCKED_S,
-        kind: SensorFaultKind::PitotBlocked,
-    }];
-    let Some((mut f, mut est, _)) = start_cruise(&mut r, cfg, 200.0, None) else {
+    let Some((mut f, mut est)) =
+        cruise_to_sensor_fault(&mut r, seed, SensorFaultKind::PitotBlocked)
+    else {
         return r;
     };
-    f.gcs = Some(GcsLink::new());
-    guided_leg(&mut r, &mut f, &mut est, 0.0, 200.0);
-    f.fly(PITOT_BLOCKED_AT_S - f.h.time_s(), |f| est.sample(&f.h));
     let [wn, we] = f.h.estimate().wind_ne_m_s;
     r.set("wind_err_m_s", (wn as f64).hypot(we as f64 - PITOT_WIND_EAST_M_S));
     let alt0 = f.alt_m();

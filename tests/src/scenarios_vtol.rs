@@ -32,10 +32,10 @@ use pacflyer_autopilot::mission::store::ListKind;
 use pacflyer_autopilot::mission::{MissionItem, MissionStore};
 use pacflyer_autopilot::modes::FlightMode;
 use pacflyer_autopilot::time::Micros;
-use pacflyer_plant::{GeoOrigin, SimConfig};
+use pacflyer_plant::{GeoOrigin, SensorFault, SensorFaultKind, SimConfig};
 use pacflyer_testkit::harness::{rc_input, truth_pos, GcsLink, Harness};
 
-pub const NAMES: [&str; 10] = [
+pub const NAMES: [&str; 11] = [
     "vtol-stabilize",
     "vtol-mission",
     "vtol-auto-leg",
@@ -46,6 +46,7 @@ pub const NAMES: [&str; 10] = [
     "vtol-trans-fail",
     "vtol-gcs-loss",
     "vtol-imu-loss",
+    "vtol-compass-loss",
 ];
 
 /// Stall speed of the plant, m/s (plant/MODEL.md: lowest attached-flow trimmed glide).
@@ -64,6 +65,7 @@ pub fn run(name: &str, seed: Option<u64>) -> Option<Report> {
         "vtol-trans-fail" => vtol_trans_fail(seed),
         "vtol-gcs-loss" => vtol_gcs_loss(seed),
         "vtol-imu-loss" => vtol_imu_loss(seed),
+        "vtol-compass-loss" => vtol_compass_loss(seed),
         _ => return None,
     })
 }
@@ -672,6 +674,82 @@ pub fn vtol_gps_loss_hover(seed: u64) -> Report {
     // 42-104 m).
     r.at_most("drift_from_loss_m", f.horizontal_m(at_loss), 80.0);
     r.require("on the ground", f.h.truth().on_ground);
+    r
+}
+
+/// vtol-compass-loss's script: plant time at which a 0.3 gauss field (a wire carrying about
+/// 7.5 A 5 cm from the compass) adds itself to the compass's body x, for good; the take-off
+/// to 30 m is done well before.
+const COMPASS_INTERFERED_AT_S: f64 = 60.0;
+/// Its bounds: QLAND within the check's 0.5 s, the health timeout's 0.5 s and a medium step;
+/// the touchdown as with GPS (`touchdown`); the touchdown point within 1 m of that of the same
+/// flight (same seed: the same GPS error) with the compass working and QLAND asked for at the
+/// same moment (assumed: what a heading held on the gyros for the 30 s descent may add).
+const COMPASS_QLAND_S: f64 = 1.5;
+const COMPASS_LANDING_SHIFT_M: f64 = 1.0;
+
+/// One vtol-compass-loss flight: GUIDED at 30 m, then from `COMPASS_INTERFERED_AT_S` either
+/// the interference (the failsafe's QLAND) or, with `interfere` false, QLAND asked for by the
+/// ground `qland_after_s` later. Returns the flight landed (or timed out), the time QLAND
+/// came, and the north/east where it was then.
+fn compass_case(
+    r: &mut Report,
+    seed: u64,
+    interfere: bool,
+    qland_after_s: f64,
+) -> (Flight, Option<f64>, (f64, f64)) {
+    let fault = SensorFault {
+        start_s: COMPASS_INTERFERED_AT_S,
+        duration_s: f64::INFINITY,
+        kind: SensorFaultKind::MagInterference { field_gauss: [0.3, 0.0, 0.0] },
+    };
+    let faults = if interfere { vec![fault] } else { Vec::new() };
+    let cfg = SimConfig { seed, sensor_faults: faults, ..SimConfig::default() };
+    let mut f = Flight::with_harness(Harness::new(cfg));
+    f.gcs = Some(GcsLink::new());
+    r.require("took off", f.take_off(FlightMode::Guided, 30.0));
+    r.require("in the hover before the fault", f.h.time_s() < COMPASS_INTERFERED_AT_S - 10.0);
+    f.fly(COMPASS_INTERFERED_AT_S - f.h.time_s(), |_| {});
+    let t = truth_pos(&f.h.truth());
+    let at_loss = (t.x as f64, t.y as f64);
+    if !interfere {
+        f.fly(qland_after_s, |_| {});
+        r.require("QLAND accepted", f.mode(FlightMode::QLand));
+    }
+    let qland = f.until(5.0, |_| {}, |f| f.h.core.vehicle().mode() == FlightMode::QLand);
+    let qland_at = qland.then(|| f.h.time_s() - COMPASS_INTERFERED_AT_S);
+    let landed = f.until(120.0, |_| {}, |f| !f.h.core.vehicle().armed());
+    r.require("landed and disarmed", landed);
+    r.require("on the ground", f.h.truth().on_ground);
+    (f, qland_at, at_loss)
+}
+
+/// vtol-compass-loss: hovering in GUIDED at 30 m, the compass reads an interfering field: the
+/// core stops using it, says so and lands where it is (QLAND, "Compass lost: QLAND"), as
+/// close to where the same flight lands with a good compass as the gyro-held heading allows.
+pub fn vtol_compass_loss(seed: u64) -> Report {
+    let mut r = Report::new("vtol-compass-loss");
+    let (f, qland_at, at_loss) = compass_case(&mut r, seed, true, 0.0);
+    r.require("QLAND on compass loss", qland_at.is_some());
+    let qland_after_s = qland_at.unwrap_or(f64::INFINITY);
+    r.at_most("qland_after_s", qland_after_s, COMPASS_QLAND_S);
+    touchdown(&mut r, &f);
+    r.set("drift_from_loss_m", f.horizontal_m(at_loss));
+    let yaw_err = (f.h.estimate().euler_rad.z as f64 - f.h.truth().euler_rad[2]).to_degrees();
+    r.set("yaw_err_at_touchdown_deg", (yaw_err + 180.0).rem_euclid(360.0) - 180.0);
+    let texts = f.gcs.as_ref().map(|g| g.texts.clone()).unwrap_or_default();
+    let said = |what: &str| texts.iter().any(|t| t.1 == what && t.0 >= COMPASS_INTERFERED_AT_S);
+    r.require("\"Compass unhealthy\" said", said("Compass unhealthy"));
+    r.require("\"Compass lost: QLAND\" said", said("Compass lost: QLAND"));
+    if qland_after_s.is_finite() {
+        let (plain, _, _) = compass_case(&mut r, seed, false, qland_after_s);
+        let p = truth_pos(&plain.h.truth());
+        r.at_most(
+            "landing_shift_m",
+            f.horizontal_m((p.x as f64, p.y as f64)),
+            COMPASS_LANDING_SHIFT_M,
+        );
+    }
     r
 }
 

@@ -86,6 +86,18 @@ fn cruise_airspeed_loss_flies_on_the_synthetic_airspeed() {
     }
 }
 
+/// The compass silent for 60 s in cruise (5 m/s cross wind), seeds 1-5: reported within 2 s,
+/// SYS_STATUS compass unhealthy, the heading from the GPS course less the wind within 5 deg of
+/// the truth through a 90 deg turn, the new course held within 5 deg, the height within 10 m,
+/// no stall, the compass back within 2 s of answering (seeds 1-10: heading within 1.7-2.3 deg,
+/// course within 3.7-4.1 deg).
+#[test]
+fn cruise_compass_loss_holds_the_heading_on_the_gps_course() {
+    for seed in 1..=5 {
+        check("cruise-compass-loss", Some(seed));
+    }
+}
+
 #[test]
 fn transition_forward_reaches_cruise() {
     check("transition-forward", None);

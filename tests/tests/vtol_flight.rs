@@ -58,6 +58,16 @@ fn imu_stall_in_hover_stops_the_motors_then_recovers() {
     }
 }
 
+/// A compass interfered with in the hover, seeds 1-5: "Compass unhealthy" and QLAND within
+/// 1.5 s, landed upright at under 1 m/s, within 1 m of where the same flight lands with a
+/// good compass (seeds 1-10: 0.51 s, 0.3-3.9 mm).
+#[test]
+fn compass_loss_in_hover_lands_where_it_is() {
+    for seed in 1..=5 {
+        check("vtol-compass-loss", Some(seed));
+    }
+}
+
 #[test]
 fn gcs_loss_in_fw_guided_returns_home_with_the_texts() {
     check("vtol-gcs-loss", None);

@@ -183,6 +183,16 @@ impl AttitudeFilter {
         self.yaw_err_at = Some(now);
     }
 
+    /// Heading error from a heading measured another way (the GPS course in forward flight
+    /// when the compass is out), rad.
+    pub fn handle_heading(&mut self, now: Micros, yaw_rad: f32) {
+        if !self.aligned {
+            return;
+        }
+        self.yaw_err_rad = wrap_pi(self.q.to_euler().z - yaw_rad);
+        self.yaw_err_at = Some(now);
+    }
+
     /// One fast-loop step with the IMU average over the step.
     pub fn update(&mut self, now: Micros, s: &ImuStep, g: &AttitudeGains) {
         let (gyro, accel, dt_s) = (s.gyro_rad_s, s.accel_m_s2, s.dt_s);

@@ -11,6 +11,7 @@ pub mod attitude;
 pub mod baro;
 pub mod dead_reckoning;
 pub mod kf3;
+pub mod mag_check;
 pub mod position;
 pub mod wind;
 
@@ -24,6 +25,7 @@ use attitude::{AttitudeFilter, AttitudeGains, ImuStep};
 use baro::BaroAltitude;
 use dead_reckoning::DeadReckoning;
 use kf3::ProcessNoise;
+use mag_check::MagCheck;
 use position::{GpsMeasurement, NavNoise, Origin, PositionFilter};
 use wind::WindEstimator;
 
@@ -40,6 +42,9 @@ const AIR_ACCEL_LPF: f32 = 0.033;
 /// Below this airspeed the pitot says nothing about the motion (hover, flying backwards), m/s
 /// (assumed: a few times its noise; cruise is above 13 m/s).
 const AIR_AID_MIN_M_S: f32 = 6.0;
+/// Air speed over the ground's frame below which the course gives no heading, m/s (assumed:
+/// forward flight, under the 13 m/s stall; the hover's drift points anywhere).
+const COURSE_MIN_M_S: f32 = 10.0;
 /// MPU-6000 full scale: 2000 deg/s and 16 g.
 const GYRO_FULL_SCALE_RAD_S: f32 = 34.9;
 const ACCEL_FULL_SCALE_M_S2: f32 = 16.0 * GRAVITY_M_S2;
@@ -126,6 +131,7 @@ pub struct Estimator {
     airspeed: AirspeedEstimator,
     airspeed_check: AirspeedCheck,
     wind: WindEstimator,
+    mag_check: MagCheck,
     /// EAS-to-TAS factor sqrt(rho0 / rho) at the last baro sample (1 until the baro is calibrated).
     eas2tas: f32,
     gyro_sum: Vec3,
@@ -179,6 +185,7 @@ impl Estimator {
             airspeed: AirspeedEstimator::new(),
             airspeed_check: AirspeedCheck::new(),
             wind: WindEstimator::new(),
+            mag_check: MagCheck::new(),
             eas2tas: 1.0,
             gyro_sum: Vec3::ZERO,
             accel_sum: Vec3::ZERO,
@@ -253,6 +260,10 @@ impl Estimator {
     pub fn handle_mag(&mut self, now: Micros, s: &MagSample, p: &Params) {
         let m = Vec3::from_array(s.field_gauss);
         if !m.is_finite() || m.norm_sq() < 1e-6 {
+            return;
+        }
+        // An interfered sample neither steers the heading nor keeps the compass healthy.
+        if !self.mag_check.update(m.norm()) {
             return;
         }
         self.last_mag = Some(m);
@@ -375,6 +386,7 @@ impl Estimator {
         self.nav_count = 0;
         self.refresh(now, p);
         self.check_airspeed(dt_s);
+        self.course_heading(now);
         self.air_aiding(dt_s);
         self.publish_dead_reckoning();
     }
@@ -396,7 +408,9 @@ impl Estimator {
             if self.wind.valid() && e.tas_m_s.max(synthetic) >= wind::MIN_TAS_M_S {
                 self.airspeed_check.update(e.tas_m_s, synthetic, dt_s);
             }
-            if self.airspeed_check.trusted() {
+            // The wind is the ground velocity less the air velocity along the heading: only
+            // learnt while the compass gives the heading (else it would learn its own error).
+            if self.airspeed_check.trusted() && e.health.has(Health::MAG) {
                 self.wind.learn(e.vel_ned_m_s, e.tas_m_s, e.euler_rad.z, dt_s);
             }
         }
@@ -411,6 +425,23 @@ impl Estimator {
             e.airspeed_m_s = e.tas_m_s / self.eas2tas;
             e.health.0 |= Health::AIRSPEED_SYNTHETIC;
         }
+    }
+
+    /// The compass out (silent or interfered) in forward flight with GPS: the heading is the
+    /// direction of the air velocity, ground velocity less the wind learnt before (sideslip
+    /// taken as zero, as ArduPilot's DCM does with its GPS heading). Slower than
+    /// `COURSE_MIN_M_S` the course says nothing about the heading (hover: the gyros hold it).
+    fn course_heading(&mut self, now: Micros) {
+        let e = &self.est;
+        if e.health.has(Health::MAG) || !e.health.has(Health::GPS | Health::HORIZ_POS) {
+            return;
+        }
+        let [wn, we] = e.wind_ne_m_s;
+        let (n, east) = (e.vel_ned_m_s.x - wn, e.vel_ned_m_s.y - we);
+        if n * n + east * east < COURSE_MIN_M_S * COURSE_MIN_M_S {
+            return;
+        }
+        self.att.handle_heading(now, crate::math::f::atan2f(east, n));
     }
 
     /// Without GPS: the dead-reckoned horizontal velocity replaces the position filter's

@@ -1,5 +1,5 @@
 //! Failsafes. Each is a small decision over what it watches (RC link, ground-station
-//! heartbeats, the position estimate, the battery monitor) and the [`Situation`] the flight
+//! heartbeats, the position estimate, the compass, the battery monitor) and the [`Situation`] the flight
 //! state machine is in, returning an [`Action`]; none of them changes the vehicle. The flight
 //! state machine applies the action (`Flight::apply_failsafe`), so every mode change a
 //! failsafe causes goes through one place.
@@ -9,6 +9,7 @@
 //! (QRTL); AUTO continues its mission on RC or GCS loss, as ArduPlane's defaults do.
 
 pub mod battery;
+pub mod compass;
 pub mod gcs;
 pub mod position;
 pub mod rc;

@@ -180,6 +180,8 @@ impl Vehicle {
         self.apply_failsafe(now, gcs_lost);
         let pos_lost = failsafe::position::check(&self.failsafe_situation());
         self.apply_failsafe(now, pos_lost);
+        let compass_lost = failsafe::compass::check(&self.failsafe_situation());
+        self.apply_failsafe(now, compass_lost);
         self.stick_arming_tick(now, p);
 
         if flying && self.landed != LandedState::Takeoff {
@@ -327,6 +329,12 @@ impl Vehicle {
         }
         if fell & Health::GPS != 0 {
             self.events.push(Severity::Warning, texts::GPS_FIX_LOST);
+        }
+        if fell & Health::MAG != 0 {
+            self.events.push(Severity::Warning, texts::COMPASS_UNHEALTHY);
+        }
+        if rose & Health::MAG != 0 && self.reported_health & Health::MAG_PRESENT != 0 {
+            self.events.push(Severity::Info, texts::COMPASS_HEALTHY);
         }
         // The pitot failed or went silent with GPS there (not an aircraft without one).
         if rose & Health::AIRSPEED_SYNTHETIC != 0 && h & Health::AIRSPEED_PRESENT != 0 {

@@ -48,7 +48,7 @@ pub struct Options {
     /// [[sensor_fault]] start_s, duration_s, kind = pitot_blocked | imu_stuck | baro_freeze |
     /// gyro_bias_jump (gyro_deg_s = [x, y, z]) | accel_bias_jump (accel_m_s2 = [x, y, z]) |
     /// imu_noise_burst (gyro_noise_deg_s, accel_noise_m_s2) | baro_jump (height_m) |
-    /// mag_interference (field_gauss = [x, y, z])
+    /// mag_silent | mag_interference (field_gauss = [x, y, z])
     #[arg(long = "disturbance-script", value_name = "FILE")]
     pub disturbance_script: Option<PathBuf>,
     /// UDP address to listen on; replies go to whoever sends HIL_ACTUATOR_CONTROLS
@@ -201,6 +201,7 @@ enum SensorFaultName {
     ImuNoiseBurst,
     BaroFreeze,
     BaroJump,
+    MagSilent,
     MagInterference,
 }
 
@@ -221,7 +222,7 @@ fn sensor_fault_kind(i: usize, f: &SensorFaultEntry) -> Result<SensorFaultKind, 
         N::ImuNoiseBurst => &["gyro_noise_deg_s", "accel_noise_m_s2"],
         N::BaroJump => &["height_m"],
         N::MagInterference => &["field_gauss"],
-        N::PitotBlocked | N::ImuStuck | N::BaroFreeze => &[],
+        N::PitotBlocked | N::ImuStuck | N::BaroFreeze | N::MagSilent => &[],
     };
     for (name, is) in given {
         if is != needs.contains(&name) {
@@ -253,6 +254,7 @@ fn sensor_fault_kind(i: usize, f: &SensorFaultEntry) -> Result<SensorFaultKind, 
         },
         N::BaroFreeze => SensorFaultKind::BaroFreeze,
         N::BaroJump => SensorFaultKind::BaroJump { height_m: f.height_m.unwrap_or(0.0) },
+        N::MagSilent => SensorFaultKind::MagSilent,
         N::MagInterference => {
             SensorFaultKind::MagInterference { field_gauss: f.field_gauss.unwrap_or_default() }
         }
