@@ -151,6 +151,9 @@ pub struct CruiseAttitude {
     roll: AxisPid,
     pitch: AxisPid,
     yaw: AxisPid,
+    /// The last step's terms per axis, for the PIDR/PIDP/PIDY log records (`logs` builds).
+    #[cfg(feature = "logs")]
+    terms: [crate::log::PidLog; 3],
 }
 
 /// Speed scaler (thesis §4.2.2): `SCALING_SPEED / v`, bounded.
@@ -212,7 +215,13 @@ fn yaw_gains(p: &Params) -> AxisGains {
 
 impl CruiseAttitude {
     pub const fn new() -> Self {
-        CruiseAttitude { roll: AxisPid::new(), pitch: AxisPid::new(), yaw: AxisPid::new() }
+        CruiseAttitude {
+            roll: AxisPid::new(),
+            pitch: AxisPid::new(),
+            yaw: AxisPid::new(),
+            #[cfg(feature = "logs")]
+            terms: [crate::log::PidLog::ZERO; 3],
+        }
     }
 
     /// One fast-loop step.
@@ -252,6 +261,24 @@ impl CruiseAttitude {
             },
         );
         let rudder = self.rudder(p, s, &[sigma, t.rudder_ff]);
+        #[cfg(feature = "logs")]
+        {
+            use crate::log::PidLog;
+            // Roll and pitch: angle loops with rate damping (target and actual are angles);
+            // the yaw's terms come from `rudder`.
+            let angle =
+                |pid: &AxisPid, g: &AxisGains, target: f32, actual: f32, rate: f32, ff| PidLog {
+                    target,
+                    actual,
+                    p: sigma * g.kp * (target - actual),
+                    i: pid.integrator(),
+                    d: -sigma * g.kd * rate,
+                    ff,
+                };
+            self.terms[0] = angle(&self.roll, &g[0], roll_t, s.roll_rad, rp, 0.0);
+            let trim = elevator_trim(p, &s.airspeed_m_s);
+            self.terms[1] = angle(&self.pitch, &g[1], pitch_t, s.pitch_rad, rq, trim);
+        }
         SurfaceCommands { aileron, elevator, rudder }
     }
 
@@ -265,7 +292,7 @@ impl CruiseAttitude {
         let r_coord = p.get(P::YAW2SRV_RLL) * GRAVITY_M_S2 * tan_small(s.roll_rad) / v;
         let r_err = r_coord - s.rate_rad_s[2];
         let damp = p.get(P::YAW2SRV_DAMP);
-        self.yaw.update(
+        let rudder = self.yaw.update(
             &yaw_gains(p),
             &AxisInput {
                 error: r_err,
@@ -274,7 +301,20 @@ impl CruiseAttitude {
                 feed_forward: sigma * damp * r_err + rudder_ff,
                 dt_s: s.dt_s,
             },
-        )
+        );
+        // The damper on the coordinated-turn rate error, logged as its P term.
+        #[cfg(feature = "logs")]
+        {
+            self.terms[2] = crate::log::PidLog {
+                target: r_coord,
+                actual: s.rate_rad_s[2],
+                p: sigma * damp * r_err,
+                i: self.yaw.integrator(),
+                d: 0.0,
+                ff: rudder_ff,
+            };
+        }
+        rudder
     }
 
     /// One fast-loop step of ACRO: roll and pitch rates `t` (a zero rate holds the attitude
@@ -350,6 +390,12 @@ impl CruiseAttitude {
     /// Clear the integrators (mode change, hover, disarm).
     pub fn reset(&mut self) {
         *self = Self::new();
+    }
+
+    /// The last step's roll, pitch and yaw terms (PIDR, PIDP, PIDY; surface-command units).
+    #[cfg(feature = "logs")]
+    pub fn terms(&self) -> &[crate::log::PidLog; 3] {
+        &self.terms
     }
 
     /// (roll, pitch, yaw) integrators, command units.

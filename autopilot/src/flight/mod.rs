@@ -240,6 +240,16 @@ impl Vehicle {
         self.armed
     }
 
+    /// The hover attitude controller (its rate loops' terms go to the onboard log).
+    pub fn hover_attitude(&self) -> &crate::control::attitude::AttitudeController {
+        &self.hover.attitude
+    }
+
+    /// The cruise attitude loops (their terms go to the onboard log).
+    pub fn cruise_attitude(&self) -> &crate::control::cruise::CruiseAttitude {
+        &self.fw.cruise
+    }
+
     pub fn estimate(&self) -> &NavEstimate {
         self.estimator.estimate()
     }

@@ -525,6 +525,13 @@ mod tests {
             assert!(MavMessage::default_message_from_id(id).is_some(), "message {id} missing");
             assert_eq!(MavMessage::extra_crc(id), extra, "CRC_EXTRA of message {id}");
         }
+        // The log protocol's (LOG_REQUEST_LIST, LOG_ENTRY always; the rest with `logs`).
+        const LOGS: [(u32, u8); 6] =
+            [(117, 128), (118, 56), (119, 116), (120, 134), (121, 237), (122, 203)];
+        let n = if cfg!(feature = "logs") { 6 } else { 2 };
+        for (id, extra) in &LOGS[..n] {
+            assert_eq!(MavMessage::extra_crc(*id), *extra, "CRC_EXTRA of message {id}");
+        }
     }
 
     /// The out-of-line decoder the parser uses decodes every id exactly as the generated
@@ -549,8 +556,9 @@ mod tests {
                 }
             }
         }
-        // FILE_TRANSFER_PROTOCOL is in the set only with the `ftp` feature (build.rs).
-        let set = if cfg!(feature = "ftp") { 50 } else { 49 };
+        // FILE_TRANSFER_PROTOCOL is in the set only with the `ftp` feature, LOG_REQUEST_DATA,
+        // LOG_DATA, LOG_ERASE and LOG_REQUEST_END only with `logs` (build.rs).
+        let set = 51 + usize::from(cfg!(feature = "ftp")) + 4 * usize::from(cfg!(feature = "logs"));
         assert_eq!(known, set, "every message of the set was compared");
     }
 
