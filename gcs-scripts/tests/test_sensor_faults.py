@@ -8,9 +8,10 @@ import gcslib
 from gcslib import mavlink
 from test_fw_modes import STALL_M_S, fly_fw
 
-#: Plant time at which the pitot blocks, s: after fly_fw's take-off, transition and settling
-#: (about 45 s of flight).
-PITOT_BLOCKED_AT_S = 75.0
+#: Plant time at which the pitot blocks, s: well after fly_fw's take-off, transition and
+#: settling (about 45 s of flight, more when the machine is slow: the client's round trips
+#: cost simulated seconds at 50x).
+PITOT_BLOCKED_AT_S = 150.0
 #: The consistency check's 4.4 s, the 1 Hz text and the stream's period, s
 #: (autopilot/src/estimation/airspeed_check.rs).
 DETECT_S = 6.0
@@ -26,6 +27,8 @@ def test_blocked_pitot_in_cruise_flies_on_the_synthetic_airspeed(sitl_factory, t
     _, m = fly_fw(sitl_factory, extra=[f"--plant-arg=--disturbance-script={script}"])
     g = gcslib.wait_msg(m, "GLOBAL_POSITION_INT", 5)
     assert g.time_boot_ms < (PITOT_BLOCKED_AT_S - 5) * 1000, "not settled on the wing in time"
+    gcslib.wait_msg(m, "GLOBAL_POSITION_INT", 30,
+                    cond=lambda g: g.time_boot_ms > (PITOT_BLOCKED_AT_S - 3) * 1000)
     s = gcslib.wait_msg(m, "SYS_STATUS", 5)
     assert s.onboard_control_sensors_health & AIRSPEED, "pitot healthy before the fault"
 
