@@ -36,9 +36,10 @@ use core::ptr::addr_of_mut;
 pub const PARAMS_OFFSET: usize = 0;
 
 /// Bytes reserved for the parameter block and, at its end, the signing block (6 + 6 per
-/// parameter: room for 239 parameters beside the signing block's 96 bytes), so a table that
-/// grows does not move the stored mission. The mission follows it.
-pub const PARAMS_RESERVED: usize = 1536;
+/// parameter: room for 255 parameters beside the signing block's 96 bytes, as many as the
+/// one-byte `ParamId` can name), so a table that grows does not move the stored mission. The
+/// mission follows it.
+pub const PARAMS_RESERVED: usize = 1632;
 /// Where the signing key and timestamp live (`gcs/signing.rs`): the last bytes of the
 /// parameter block's headroom, so the mission stays where it was.
 pub const SIGNING_OFFSET: usize =
@@ -56,8 +57,8 @@ pub const MISSION_OFFSET: usize = PARAMS_OFFSET
     };
 
 /// Fence and rally items a storage of `capacity` bytes holds: the board's 4 KB EEPROM keeps
-/// room for a 10-vertex polygon, a circle and a return point, and 5 rally points, leaving 62
-/// mission items; a 32 KB SITL image holds 100 fence items and 20 rally points besides 855
+/// room for a 10-vertex polygon, a circle and a return point, and 5 rally points, leaving 59
+/// mission items; a 32 KB SITL image holds 100 fence items and 20 rally points besides 852
 /// mission items (ArduPilot's SITL: about 700).
 pub const fn list_limits(capacity: usize) -> (usize, usize) {
     if capacity >= 16 * 1024 {
