@@ -54,6 +54,37 @@ pub struct Disturbance {
     pub force_body_n: [f64; 3],
 }
 
+/// A thermal: a column of rising air at a fixed point, its vertical speed a Gaussian of the
+/// horizontal distance from its core, w = W0 exp(-(r/R)^2) (Wharington's thermal model, the
+/// shape ArduSoar's thermal estimator fits; plant/MODEL.md "Thermals"). Uniform in height
+/// from the ground up; it exists from `start_s` on (plant time).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Thermal {
+    /// Core position, north and east of the origin, m.
+    pub center_ne_m: [f64; 2],
+    /// Updraft at the core, m/s (up positive).
+    pub strength_m_s: f64,
+    /// Gaussian radius R, m: the updraft is W0/e there.
+    pub radius_m: f64,
+    pub start_s: f64,
+}
+
+impl Thermal {
+    /// Updraft at (north, east) at plant time `t_s`, m/s (up positive).
+    pub fn updraft_m_s(&self, north_m: f64, east_m: f64, t_s: f64) -> f64 {
+        if t_s < self.start_s || self.radius_m <= 0.0 {
+            return 0.0;
+        }
+        let (dn, de) = (north_m - self.center_ne_m[0], east_m - self.center_ne_m[1]);
+        self.strength_m_s * (-(dn * dn + de * de) / (self.radius_m * self.radius_m)).exp()
+    }
+}
+
+/// The sum of the thermals' updrafts at (north, east), m/s (up positive).
+pub fn updraft_m_s(thermals: &[Thermal], north_m: f64, east_m: f64, t_s: f64) -> f64 {
+    thermals.iter().map(|t| t.updraft_m_s(north_m, east_m, t_s)).sum()
+}
+
 /// What a scripted sensor fault does to its sensor while it lasts.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum SensorFaultKind {
@@ -121,6 +152,8 @@ pub struct SimConfig {
     pub turbulence: Option<Turbulence>,
     pub disturbances: Vec<Disturbance>,
     pub sensor_faults: Vec<SensorFault>,
+    /// Updrafts added to the wind at the aircraft's position.
+    pub thermals: Vec<Thermal>,
     /// false gives ideal sensors (no noise, no bias) for tests.
     pub sensor_noise: bool,
 }
@@ -137,7 +170,39 @@ impl Default for SimConfig {
             turbulence: None,
             disturbances: Vec::new(),
             sensor_faults: Vec::new(),
+            thermals: Vec::new(),
             sensor_noise: true,
         }
+    }
+}
+
+#[cfg(test)]
+mod thermal_tests {
+    use super::*;
+
+    #[test]
+    fn thermal_is_a_gaussian_of_the_distance_from_its_core() {
+        let t = Thermal {
+            center_ne_m: [100.0, -50.0],
+            strength_m_s: 3.0,
+            radius_m: 80.0,
+            start_s: 0.0,
+        };
+        assert!((t.updraft_m_s(100.0, -50.0, 1.0) - 3.0).abs() < 1e-12);
+        // At R: W0/e, in every direction.
+        let at_r = 3.0 / std::f64::consts::E;
+        assert!((t.updraft_m_s(180.0, -50.0, 1.0) - at_r).abs() < 1e-12);
+        assert!((t.updraft_m_s(100.0, 30.0, 1.0) - at_r).abs() < 1e-12);
+        assert!(t.updraft_m_s(100.0, 400.0, 1.0) < 1e-9);
+    }
+
+    #[test]
+    fn thermal_starts_at_its_time_and_thermals_add() {
+        let a =
+            Thermal { center_ne_m: [0.0, 0.0], strength_m_s: 2.0, radius_m: 50.0, start_s: 10.0 };
+        let b =
+            Thermal { center_ne_m: [0.0, 0.0], strength_m_s: 1.0, radius_m: 50.0, start_s: 0.0 };
+        assert_eq!(a.updraft_m_s(0.0, 0.0, 9.9), 0.0);
+        assert!((updraft_m_s(&[a, b], 0.0, 0.0, 10.0) - 3.0).abs() < 1e-12);
     }
 }

@@ -33,7 +33,8 @@ pub mod server;
 pub use airframe::Airframe;
 pub use sim::{
     AirspeedOut, BaroOut, Disturbance, GeoOrigin, GpsOut, ImuOut, InitialState, Integrator, MagOut,
-    SensorFault, SensorFaultKind, SimConfig, Simulation, StepOutput, TruthState, Turbulence, Wind,
+    SensorFault, SensorFaultKind, SimConfig, Simulation, StepOutput, Thermal, TruthState,
+    Turbulence, Wind,
 };
 
 /// Body-frame force and torque about the CoG of the three rotors, exact for any tilt (the

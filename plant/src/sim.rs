@@ -21,7 +21,7 @@ use crate::trim::{self, Trim};
 
 pub use crate::config::{
     Disturbance, GeoOrigin, InitialState, Integrator, SensorFault, SensorFaultKind, SimConfig,
-    Turbulence, Wind,
+    Thermal, Turbulence, Wind,
 };
 pub use crate::outputs::{AirspeedOut, BaroOut, GpsOut, ImuOut, MagOut, StepOutput, TruthState};
 pub use crate::trim::{hover_equilibrium, hover_yaw_balance_tilt_rad};
@@ -337,6 +337,14 @@ impl Simulation {
             Some(_) => steady + q * self.gusts.body_m_s(),
             None => steady,
         };
+        // Thermals: the air rises (NED: its down velocity is negative) where the aircraft is.
+        let up = crate::config::updraft_m_s(
+            &self.config.thermals,
+            body.pos_ned_m.x,
+            body.pos_ned_m.y,
+            t_s,
+        );
+        let wind = wind - Vector3::new(0.0, 0.0, up);
         let (f_ext, m_ext) = disturbance_at(&self.config.disturbances, t_s);
         let inputs = Inputs {
             applied_v: self.applied_v,

@@ -8,7 +8,7 @@ use serde::Deserialize;
 
 use crate::{
     Airframe, Disturbance, GeoOrigin, InitialState, Integrator, SensorFault, SensorFaultKind,
-    SimConfig, Turbulence, Wind,
+    SimConfig, Thermal, Turbulence, Wind,
 };
 
 /// Where the flight starts.
@@ -48,7 +48,8 @@ pub struct Options {
     /// [[sensor_fault]] start_s, duration_s, kind = pitot_blocked | imu_stuck | baro_freeze |
     /// gyro_bias_jump (gyro_deg_s = [x, y, z]) | accel_bias_jump (accel_m_s2 = [x, y, z]) |
     /// imu_noise_burst (gyro_noise_deg_s, accel_noise_m_s2) | baro_jump (height_m) |
-    /// mag_silent | mag_interference (field_gauss = [x, y, z])
+    /// mag_silent | mag_interference (field_gauss = [x, y, z]); and thermals (a Gaussian
+    /// updraft W0 exp(-(r/R)^2)): [[thermal]] north_m, east_m, strength_m_s, radius_m, start_s
     #[arg(long = "disturbance-script", value_name = "FILE")]
     pub disturbance_script: Option<PathBuf>,
     /// UDP address to listen on; replies go to whoever sends HIL_ACTUATOR_CONTROLS
@@ -268,6 +269,20 @@ struct DisturbanceScript {
     disturbance: Vec<DisturbanceEntry>,
     #[serde(default)]
     sensor_fault: Vec<SensorFaultEntry>,
+    #[serde(default)]
+    thermal: Vec<ThermalEntry>,
+}
+
+/// One `[[thermal]]` entry of a disturbance script (config::Thermal).
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ThermalEntry {
+    north_m: f64,
+    east_m: f64,
+    strength_m_s: f64,
+    radius_m: f64,
+    #[serde(default)]
+    start_s: f64,
 }
 
 /// What a disturbance script scripts: force/torque pulses and sensor faults.
@@ -275,6 +290,7 @@ struct DisturbanceScript {
 pub struct Script {
     pub disturbances: Vec<Disturbance>,
     pub sensor_faults: Vec<SensorFault>,
+    pub thermals: Vec<Thermal>,
 }
 
 fn check_times(what: &str, i: usize, start_s: f64, duration_s: f64) -> Result<(), String> {
@@ -304,6 +320,19 @@ pub fn parse_disturbance_script(text: &str) -> Result<Script, String> {
         check_times("sensor_fault", i, f.start_s, f.duration_s)?;
         let kind = sensor_fault_kind(i, &f)?;
         out.sensor_faults.push(SensorFault { start_s: f.start_s, duration_s: f.duration_s, kind });
+    }
+    for (i, t) in script.thermal.into_iter().enumerate() {
+        check_times("thermal", i, t.start_s, 0.0)?;
+        let v = [t.north_m, t.east_m, t.strength_m_s, t.radius_m];
+        if v.iter().any(|x| !x.is_finite()) || t.radius_m <= 0.0 {
+            return Err(format!("thermal {}: values must be finite, radius_m > 0", i + 1));
+        }
+        out.thermals.push(Thermal {
+            center_ne_m: [t.north_m, t.east_m],
+            strength_m_s: t.strength_m_s,
+            radius_m: t.radius_m,
+            start_s: t.start_s,
+        });
     }
     Ok(out)
 }
@@ -398,6 +427,7 @@ impl Options {
             turbulence: self.turbulence,
             disturbances: script.disturbances,
             sensor_faults: script.sensor_faults,
+            thermals: script.thermals,
             sensor_noise: !self.no_noise,
         })
     }
@@ -492,6 +522,27 @@ mod tests {
         assert!(bad(&["--realtime", "--speedup", "0"]));
         assert!(bad(&["--start", "air", "--altitude", "0"]));
         assert!(bad(&["--lat", "91"]));
+    }
+
+    #[test]
+    fn thermal_entries_parse_and_checks() {
+        let t = parse_disturbance_script(
+            "[[thermal]]\nnorth_m = 400.0\neast_m = -20.0\nstrength_m_s = 4.0\nradius_m = 100.0\n",
+        )
+        .unwrap()
+        .thermals;
+        assert_eq!(
+            t,
+            [Thermal {
+                center_ne_m: [400.0, -20.0],
+                strength_m_s: 4.0,
+                radius_m: 100.0,
+                start_s: 0.0
+            }]
+        );
+        let bad = "[[thermal]]\nnorth_m = 0.0\neast_m = 0.0\nstrength_m_s = 4.0\nradius_m = 0.0\n";
+        assert!(parse_disturbance_script(bad).is_err());
+        assert!(parse_disturbance_script("[[thermal]]\nnorth_m = 0.0\n").is_err());
     }
 
     #[test]
