@@ -289,6 +289,14 @@ param_table! {
     ACRO_ROLL_RATE: 180.0, 10.0, 500.0, "deg/s", "ACRO: roll rate at full roll stick (ArduPlane default)";
     ACRO_PITCH_RATE: 180.0, 10.0, 500.0, "deg/s", "ACRO: pitch rate at full pitch stick (ArduPlane default)";
     TKOFF_ALT: 50.0, 5.0, 200.0, "m", "TAKEOFF: climb to this height above the take-off point, then loiter at it (ArduPlane default)";
+    // --- Soaring (flight/soaring.rs; ArduPlane SOAR_* names and defaults) ---
+    SOAR_ENABLE: 0.0, 0.0, 1.0, "", "1: motor-off gliding in AUTO/FBWB/CRUISE/LOITER between SOAR_ALT_MIN and SOAR_ALT_CUTOFF/MAX, THERMAL in lift (ArduPlane)";
+    SOAR_VSPEED: 0.7, 0.0, 10.0, "m/s", "THERMAL starts when the filtered total-energy climb rate exceeds this (ArduPlane compares its netto rate)";
+    SOAR_ALT_MIN: 50.0, 0.0, 3000.0, "m", "Below this height above home the motor runs again and THERMAL ends (ArduPlane)";
+    SOAR_ALT_MAX: 350.0, 0.0, 3000.0, "m", "THERMAL ends above this height above home (ArduPlane)";
+    SOAR_ALT_CUTOFF: 250.0, 0.0, 3000.0, "m", "A motor climb stops above this height above home; gliding down to SOAR_ALT_MIN follows (ArduPlane)";
+    SOAR_MIN_THML_S: 20.0, 0.0, 600.0, "s", "THERMAL circles at least this long before the lift is judged gone (ArduPlane)";
+    SOAR_MIN_CRSE_S: 10.0, 0.0, 600.0, "s", "After THERMAL, no new thermal for this long (ArduPlane)";
     // --- Battery monitor and failsafe (battery.rs; ArduPilot AP_BattMonitor names) ---
     BATT_CAPACITY: 5000.0, 0.0, 100000.0, "mAh", "Pack capacity for remaining % and the BATT_*_MAH reserves (docs/airframe.md: 4S 5000 mAh, assumed)";
     BATT_LOW_VOLT: 14.0, 0.0, 60.0, "V", "Low-battery failsafe below this for BATT_LOW_TIMER; 0 off (3.5 V per cell of the 4S pack, assumed)";

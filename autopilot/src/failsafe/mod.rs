@@ -50,7 +50,8 @@ impl Situation {
             | FlightMode::Fbwb
             | FlightMode::Cruise
             | FlightMode::Circle
-            | FlightMode::Loiter => true,
+            | FlightMode::Loiter
+            | FlightMode::Thermal => true,
             // TAKEOFF: in the climb as the hover modes, on the wing as LOITER.
             FlightMode::Guided | FlightMode::Takeoff => self.fixed_wing,
             _ => false,

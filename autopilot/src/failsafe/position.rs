@@ -16,6 +16,7 @@ pub fn check(s: &Situation) -> Option<Action> {
             | FlightMode::Auto
             | FlightMode::Rtl
             | FlightMode::Loiter
+            | FlightMode::Thermal
             | FlightMode::Cruise
     );
     if s.flying && needs_pos && !s.health.has(Health::HORIZ_POS) {

@@ -222,9 +222,11 @@ impl Vehicle {
             FlightMode::Stabilize | FlightMode::Fbwa => self.start_forward(),
             // The centre and height are where the mode was entered (`enter_mode` latched
             // them); the navigator's loiter circle flies out to WP_LOITER_RAD from there.
-            FlightMode::Loiter | FlightMode::Fbwb | FlightMode::Cruise | FlightMode::Circle => {
-                self.start_forward()
-            }
+            FlightMode::Loiter
+            | FlightMode::Fbwb
+            | FlightMode::Cruise
+            | FlightMode::Circle
+            | FlightMode::Thermal => self.start_forward(),
             FlightMode::Rtl => {
                 self.start_forward();
                 let e = self.estimator.estimate();
@@ -326,6 +328,8 @@ impl Vehicle {
             airspeed_m_s: e.airspeed_m_s,
             dt_s: dt,
         };
+        let glide = self.soaring_step(p, &e, st == VtolState::Fw && flying && !manual, dt)
+            && !self.fw.braking();
         let (mut roll, mut pitch) = if self.fw.braking() {
             // Wings level along the braking track, height held, throttle off.
             let brg = f::atan2f(self.fw.brake_dir[1], self.fw.brake_dir[0]);
@@ -338,7 +342,17 @@ impl Vehicle {
             self.fw.throttle = 0.0;
             (o.roll_rad, o.pitch_rad)
         } else {
-            let (roll, pitch) = self.fw_mode_refs(p, sticks, &ni);
+            let (roll, mut pitch) = self.fw_mode_refs(p, sticks, &ni);
+            if glide {
+                // Soaring: the motor stopped, the pitch flies the airspeed.
+                let v = if self.mode == FlightMode::Thermal {
+                    super::soaring::Soaring::thermal_airspeed_m_s(p)
+                } else {
+                    self.fw.airspeed_target(p)
+                };
+                self.fw.throttle = 0.0;
+                pitch = self.glide_pitch_rad(p, &ni, v);
+            }
             if self.fw.assisting {
                 // The wing is near its stall and the rotors need about 1.25 s of tilt before
                 // they help: no more nose-up than level flight's until then.
@@ -347,6 +361,7 @@ impl Vehicle {
                 (roll, pitch)
             }
         };
+        self.set_gliding(glide);
         if st == VtolState::TransitionToFw && w >= 1.0 {
             self.fw.navigator.reset();
         }

@@ -227,7 +227,8 @@ impl Vehicle {
             | FlightMode::Cruise
             | FlightMode::Circle
             | FlightMode::Rtl
-            | FlightMode::Loiter => {
+            | FlightMode::Loiter
+            | FlightMode::Thermal => {
                 self.enter_mode(FlightMode::QLand);
             }
         }

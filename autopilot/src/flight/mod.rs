@@ -31,6 +31,7 @@ pub mod land_detect;
 pub mod motor_test;
 pub mod rc;
 pub mod rc_map;
+pub mod soaring;
 pub mod status;
 pub mod stick_arming;
 pub mod takeoff;
@@ -176,6 +177,8 @@ pub struct Vehicle {
     reported_health: u16,
     /// Armed and no IMU sample for [`tasks::IMU_LOST_US`]: the outputs are safe.
     imu_lost: bool,
+    /// Motor-off gliding and THERMAL ([`soaring`]).
+    soar: soaring::Soaring,
 }
 
 impl Vehicle {
@@ -210,6 +213,7 @@ impl Vehicle {
             disarm_idle_s: 0.0,
             reported_health: 0,
             imu_lost: false,
+            soar: soaring::Soaring::default(),
         }
     }
 
@@ -379,6 +383,8 @@ impl Vehicle {
             FlightMode::Takeoff => (true, true, false),
             FlightMode::Rtl => (true, true, true),
             FlightMode::Loiter => (true, false, true),
+            // Entered by the soaring logic (ArduPlane lets the pilot choose it too).
+            FlightMode::Thermal => (true, false, true),
             FlightMode::Fbwb | FlightMode::Circle => (false, false, true),
             // The course lock needs the ground velocity.
             FlightMode::Cruise => (true, false, true),
@@ -523,6 +529,7 @@ impl Vehicle {
         self.targets.takeoff_down_m = None;
         self.outputs = ActuatorCommands::SAFE;
         self.fw.reset_on_disarm();
+        self.soar = soaring::Soaring::default();
         self.reset_controllers();
         self.events.push(Severity::Info, text);
     }

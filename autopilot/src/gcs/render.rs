@@ -42,9 +42,14 @@ pub fn base_mode(mode: FlightMode, armed: bool) -> u8 {
         F::Auto => {
             mode_flag::AUTO_ENABLED | mode_flag::GUIDED_ENABLED | mode_flag::STABILIZE_ENABLED
         }
-        F::Rtl | F::Loiter | F::Circle | F::Takeoff | F::Guided | F::QLoiter | F::QRtl => {
-            mode_flag::GUIDED_ENABLED | mode_flag::STABILIZE_ENABLED
-        }
+        F::Rtl
+        | F::Loiter
+        | F::Circle
+        | F::Takeoff
+        | F::Guided
+        | F::QLoiter
+        | F::QRtl
+        | F::Thermal => mode_flag::GUIDED_ENABLED | mode_flag::STABILIZE_ENABLED,
     };
     let armed = if armed { mode_flag::SAFETY_ARMED } else { 0 };
     flags | mode_flag::CUSTOM_MODE_ENABLED | armed

@@ -52,10 +52,13 @@ pub enum FlightMode {
     QLand = 20,
     /// VTOL return to launch.
     QRtl = 21,
+    /// Motor off, circling in the lift found while soaring, the circle moved onto the
+    /// thermal's core (flight/soaring.rs; ArduPlane THERMAL, entered by the soaring logic).
+    Thermal = 24,
 }
 
 impl FlightMode {
-    pub const ALL: [FlightMode; 17] = [
+    pub const ALL: [FlightMode; 18] = [
         FlightMode::Manual,
         FlightMode::Circle,
         FlightMode::Stabilize,
@@ -73,6 +76,7 @@ impl FlightMode {
         FlightMode::QLoiter,
         FlightMode::QLand,
         FlightMode::QRtl,
+        FlightMode::Thermal,
     ];
 
     /// The ArduPlane mode number (HEARTBEAT `custom_mode`).
@@ -128,7 +132,7 @@ struct ModeRow {
 /// The texts of every mode, in flash on the AVR (a `match` over the modes would put its
 /// texts, and perhaps a lookup table of them, in SRAM).
 #[cfg_attr(target_arch = "avr", link_section = ".progmem.data")]
-static MODES: FlashTable<ModeRow, 17> = FlashTable::new([
+static MODES: FlashTable<ModeRow, 18> = FlashTable::new([
     row(FlightMode::Manual, flash_str!("MANUAL"), flash_str!("Mode MANUAL")),
     row(FlightMode::Circle, flash_str!("CIRCLE"), flash_str!("Mode CIRCLE")),
     row(FlightMode::Stabilize, flash_str!("STABILIZE"), flash_str!("Mode STABILIZE")),
@@ -146,6 +150,7 @@ static MODES: FlashTable<ModeRow, 17> = FlashTable::new([
     row(FlightMode::QLoiter, flash_str!("QLOITER"), flash_str!("Mode QLOITER")),
     row(FlightMode::QLand, flash_str!("QLAND"), flash_str!("Mode QLAND")),
     row(FlightMode::QRtl, flash_str!("QRTL"), flash_str!("Mode QRTL")),
+    row(FlightMode::Thermal, flash_str!("THERMAL"), flash_str!("Mode THERMAL")),
 ]);
 
 const fn row(mode: FlightMode, name: FlashStr, change_text: FlashStr) -> ModeRow {
@@ -168,6 +173,7 @@ mod tests {
         assert_eq!(FlightMode::Circle.number(), 1);
         assert_eq!(FlightMode::Acro.number(), 4);
         assert_eq!(FlightMode::Takeoff.number(), 13);
+        assert_eq!(FlightMode::Thermal.number(), 24);
         assert_eq!(FlightMode::from_number(3), None); // TRAINING is not flown
     }
 
@@ -191,6 +197,7 @@ mod tests {
             "QLOITER",
             "QLAND",
             "QRTL",
+            "THERMAL",
         ];
         assert_eq!(MODES.len(), FlightMode::ALL.len());
         for (m, name) in FlightMode::ALL.into_iter().zip(want) {

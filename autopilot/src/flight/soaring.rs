@@ -1,0 +1,280 @@
+//! Soaring, as ArduPlane's SOAR_* options fly it: with SOAR_ENABLE in AUTO, FBWB, CRUISE and
+//! LOITER on the wing the front motor is stopped (throttle 0, rotors forward) from above
+//! SOAR_ALT_CUTOFF (or from the start, if above SOAR_ALT_MIN then) until the height falls
+//! below SOAR_ALT_MIN; meanwhile the pitch flies the airspeed (a glide) instead of the height.
+//! A total-energy climb rate above SOAR_VSPEED starts THERMAL, which circles the lift and moves
+//! its circle onto the core; THERMAL ends above SOAR_ALT_MAX, below SOAR_ALT_MIN, or once the
+//! lift has gone after SOAR_MIN_THML_S, and the mode it came from resumes where it left off.
+//!
+//! Centring: ArduSoar fits a Gaussian thermal with an EKF. This is a smaller estimator with the
+//! same fixed point: over each full circle, the positions flown are averaged with the lift
+//! met there as weight, and the next circle is flown about that centroid. Circling off-centre,
+//! the side nearer the core has more lift, so the centroid lies towards the core; circling on
+//! it, the lift is the same all round and the centre stays (for a Gaussian of radius R flown
+//! at radius r, each circle cuts the offset to about 1 - r^2/R^2 of itself near the core).
+
+use super::Vehicle;
+use crate::control::navigation::NavInput;
+use crate::estimation::NavEstimate;
+use crate::math::{f, DEG_TO_RAD, GRAVITY_M_S2};
+use crate::params::{ParamId as P, Params};
+use crate::types::modes::FlightMode;
+
+/// Time constant of the energy-height filter before the derivative, s (assumed: it takes
+/// the airspeed noise out of the V^2/2g term).
+const ENERGY_TAU_S: f32 = 1.0;
+/// Time constant on the climb rate itself, s (assumed).
+const VARIO_TAU_S: f32 = 1.0;
+/// The trigger and lift-gone filter on top, s (assumed: a few seconds of lift, not a gust).
+const TRIGGER_TAU_S: f32 = 3.0;
+/// Delay of the centring reading behind the air it was measured in (the two filters), s.
+const VARIO_LAG_S: f32 = ENERGY_TAU_S + VARIO_TAU_S;
+/// Glide law: pitch per m/s of excess airspeed, rad (assumed, a third of the navigator's
+/// climb loop's stiffness), and its integral, rad/s per m/s.
+const GLIDE_P: f32 = 0.04;
+const GLIDE_I: f32 = 0.02;
+const GLIDE_I_MAX_RAD: f32 = 0.2;
+/// The glide's starting flight-path angle, rad: about -1/14 (plant L/D near 14 at
+/// AIRSPEED_CRUISE: 3.5 N trim thrust for 49.4 N weight; plant/MODEL.md).
+const GLIDE_ANGLE_RAD: f32 = -0.07;
+const TWO_PI: f32 = 2.0 * core::f32::consts::PI;
+
+/// Total-energy variometer: d/dt (h + V^2 / 2g) from the estimate's height and true
+/// airspeed, i.e. the climb rate with the trading of speed for height taken out (a glider
+/// pilot's compensated vario).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Vario {
+    energy_m: Option<f32>,
+    /// Climb rate for centring (about [`VARIO_LAG_S`] behind), m/s.
+    pub fast_m_s: f32,
+    /// Climb rate for the trigger and the lift-gone check, m/s.
+    pub slow_m_s: f32,
+}
+
+fn lp(dt: f32, tau: f32) -> f32 {
+    dt / (tau + dt)
+}
+
+impl Vario {
+    pub fn update(&mut self, height_m: f32, tas_m_s: f32, dt: f32) {
+        let h = height_m + tas_m_s * tas_m_s * (0.5 / GRAVITY_M_S2);
+        let prev = match self.energy_m {
+            Some(e) if dt > 0.0 => e,
+            _ => {
+                self.energy_m = Some(h);
+                return;
+            }
+        };
+        let now = prev + (h - prev) * lp(dt, ENERGY_TAU_S);
+        self.energy_m = Some(now);
+        self.fast_m_s += ((now - prev) / dt - self.fast_m_s) * lp(dt, VARIO_TAU_S);
+        self.slow_m_s += (self.fast_m_s - self.slow_m_s) * lp(dt, TRIGGER_TAU_S);
+    }
+}
+
+/// The soaring state of the vehicle.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Soaring {
+    pub vario: Vario,
+    /// Soaring is on and the vehicle in a mode it works in.
+    active: bool,
+    /// The front motor is stopped.
+    pub motor_cut: bool,
+    /// The last outer step flew the glide law.
+    gliding: bool,
+    glide_i: f32,
+    /// In THERMAL: time in it; else time since the last THERMAL ended, s.
+    timer_s: f32,
+    /// The mode and targets THERMAL resumes.
+    resume: Option<(FlightMode, [f32; 3], Option<f32>)>,
+    /// The circle's centre now (NE, m) and the present circle's lift-weighted sums.
+    centre_ne_m: [f32; 2],
+    sum_w: f32,
+    sum_ne: [f32; 2],
+    swept_rad: f32,
+    last_angle_rad: f32,
+}
+
+impl Soaring {
+    /// Airspeed flown in THERMAL, EAS m/s: halfway between AIRSPEED_MIN and AIRSPEED_CRUISE
+    /// (assumed: slower circles tighter in the lift; at AIRSPEED_MIN the 30 deg bank leaves
+    /// 14 % over the stall and Q-assist close).
+    pub fn thermal_airspeed_m_s(p: &Params) -> f32 {
+        0.5 * (p.get(P::AIRSPEED_MIN) + p.get(P::AIRSPEED_CRUISE))
+    }
+
+    /// The centroid circle's centre estimate (NE, m).
+    pub fn centre_ne_m(&self) -> [f32; 2] {
+        self.centre_ne_m
+    }
+
+    /// One circle's lift-weighted centroid; the next circle is flown about it.
+    fn centre_step(&mut self, e: &NavEstimate, dt: f32) {
+        let (v, pos) = (e.vel_ned_m_s, e.pos_ned_m);
+        // Where the air was that the vario reads now.
+        let n = pos.x - v.x * VARIO_LAG_S;
+        let east = pos.y - v.y * VARIO_LAG_S;
+        let angle = f::atan2f(east - self.centre_ne_m[1], n - self.centre_ne_m[0]);
+        let mut d = angle - self.last_angle_rad;
+        if d > core::f32::consts::PI {
+            d -= TWO_PI;
+        } else if d < -core::f32::consts::PI {
+            d += TWO_PI;
+        }
+        self.last_angle_rad = angle;
+        self.swept_rad += d.abs();
+        let w = self.vario.fast_m_s.max(0.0) * dt;
+        self.sum_w += w;
+        self.sum_ne[0] += w * n;
+        self.sum_ne[1] += w * east;
+        if self.swept_rad >= TWO_PI {
+            if self.sum_w > 0.0 {
+                self.centre_ne_m = [self.sum_ne[0] / self.sum_w, self.sum_ne[1] / self.sum_w];
+            }
+            self.sum_w = 0.0;
+            self.sum_ne = [0.0; 2];
+            self.swept_rad = 0.0;
+        }
+    }
+}
+
+impl Vehicle {
+    /// The soaring logic of one outer step in FW flight; true: fly the glide (motor off).
+    pub(super) fn soaring_step(&mut self, p: &Params, e: &NavEstimate, fw: bool, dt: f32) -> bool {
+        self.soar.vario.update(e.alt_rel_m, e.tas_m_s, dt);
+        self.soar.timer_s += dt;
+        let mode = self.mode;
+        let eligible = matches!(
+            mode,
+            FlightMode::Auto
+                | FlightMode::Fbwb
+                | FlightMode::Cruise
+                | FlightMode::Loiter
+                | FlightMode::Thermal
+        ) && fw
+            && super::fixed_wing::has_nav(e)
+            && (mode != FlightMode::Auto || self.auto.flying_leg());
+        if p.get(P::SOAR_ENABLE) < 0.5 || !eligible {
+            self.soar.active = false;
+            self.soar.motor_cut = false;
+            if mode == FlightMode::Thermal {
+                self.thermal_exit();
+            }
+            return false;
+        }
+        let alt = e.alt_rel_m;
+        if !self.soar.active {
+            self.soar.active = true;
+            self.soar.motor_cut = alt > p.get(P::SOAR_ALT_MIN);
+            self.soar.timer_s = p.get(P::SOAR_MIN_CRSE_S);
+        }
+        if self.soar.motor_cut && alt < p.get(P::SOAR_ALT_MIN) {
+            self.soar.motor_cut = false;
+        } else if !self.soar.motor_cut && alt > p.get(P::SOAR_ALT_CUTOFF) {
+            self.soar.motor_cut = true;
+        }
+        if mode == FlightMode::Thermal {
+            self.soar.centre_step(e, dt);
+            let [n, east] = self.soar.centre_ne_m;
+            self.targets.north_m = n;
+            self.targets.east_m = east;
+            let gone =
+                self.soar.timer_s > p.get(P::SOAR_MIN_THML_S) && self.soar.vario.slow_m_s < 0.0;
+            if !self.soar.motor_cut || alt > p.get(P::SOAR_ALT_MAX) || gone {
+                self.thermal_exit();
+            }
+        } else if self.soar.motor_cut
+            && self.soar.timer_s >= p.get(P::SOAR_MIN_CRSE_S)
+            && alt < p.get(P::SOAR_ALT_MAX)
+            && self.soar.vario.slow_m_s > p.get(P::SOAR_VSPEED)
+        {
+            self.thermal_enter(e);
+        }
+        self.soar.motor_cut
+    }
+
+    /// Lift found: circle it, first about a point one filter lag ahead on the track (the
+    /// trigger fires after the core's edge has been flown into).
+    fn thermal_enter(&mut self, e: &NavEstimate) {
+        let t = self.targets;
+        self.soar.resume = Some((self.mode, [t.north_m, t.east_m, t.down_m], t.course_rad));
+        self.enter_mode(FlightMode::Thermal);
+        let (un, ue) = super::fixed_wing::track_dir(e);
+        let ahead = e.tas_m_s * (VARIO_LAG_S + TRIGGER_TAU_S);
+        let c = [e.pos_ned_m.x + un * ahead, e.pos_ned_m.y + ue * ahead];
+        let s = &mut self.soar;
+        s.centre_ne_m = c;
+        s.last_angle_rad = f::atan2f(e.pos_ned_m.y - c[1], e.pos_ned_m.x - c[0]);
+        s.sum_w = 0.0;
+        s.sum_ne = [0.0; 2];
+        s.swept_rad = 0.0;
+        s.timer_s = 0.0;
+        self.targets.north_m = c[0];
+        self.targets.east_m = c[1];
+    }
+
+    /// THERMAL over: the mode it came from goes on (AUTO with its present item, from here).
+    fn thermal_exit(&mut self) {
+        let (mode, ned, course) = self.soar.resume.take().unwrap_or((
+            FlightMode::Loiter,
+            [self.targets.north_m, self.targets.east_m, self.targets.down_m],
+            None,
+        ));
+        self.soar.timer_s = 0.0;
+        self.enter_mode(mode);
+        let e = self.estimator.estimate();
+        self.fw.leg_from = [e.pos_ned_m.x, e.pos_ned_m.y];
+        // The height to hold once the motor runs: where it is now, or the resumed mode's.
+        let down = if self.soar.motor_cut { e.pos_ned_m.z } else { ned[2] };
+        self.targets.north_m = ned[0];
+        self.targets.east_m = ned[1];
+        self.targets.down_m = down;
+        self.targets.course_rad = course;
+    }
+
+    /// The glide law: throttle 0, the pitch holds `airspeed_m_s` (EAS); returns the pitch.
+    pub(super) fn glide_pitch_rad(&mut self, p: &Params, ni: &NavInput, airspeed_m_s: f32) -> f32 {
+        if !self.soar.gliding {
+            self.soar.glide_i = GLIDE_ANGLE_RAD;
+        }
+        let err = ni.airspeed_m_s - airspeed_m_s;
+        self.soar.glide_i =
+            (self.soar.glide_i + GLIDE_I * err * ni.dt_s).clamp(-GLIDE_I_MAX_RAD, GLIDE_I_MAX_RAD);
+        let pitch = p.get(P::PTCH_TRIM_DEG) * DEG_TO_RAD + self.soar.glide_i + GLIDE_P * err;
+        pitch
+            .clamp(p.get(P::PTCH_LIM_MIN_DEG) * DEG_TO_RAD, p.get(P::PTCH_LIM_MAX_DEG) * DEG_TO_RAD)
+    }
+
+    /// Mark whether this outer step glided; the navigator starts afresh when the motor
+    /// comes back (its integrators ran open-loop meanwhile).
+    pub(super) fn set_gliding(&mut self, gliding: bool) {
+        if self.soar.gliding && !gliding {
+            self.fw.navigator.reset();
+        }
+        self.soar.gliding = gliding;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn vario_reads_the_climb_and_ignores_speed_traded_for_height() {
+        let mut v = Vario::default();
+        let dt = 0.02;
+        // Climbing at 2 m/s at a steady speed.
+        for i in 0..1000 {
+            v.update(100.0 + 2.0 * i as f32 * dt, 18.0, dt);
+        }
+        assert!((v.fast_m_s - 2.0).abs() < 0.01 && (v.slow_m_s - 2.0).abs() < 0.05, "{v:?}");
+        // A zoom: speed traded for height at constant energy reads no climb.
+        let mut v = Vario::default();
+        let e0 = 100.0 + 20.0 * 20.0 / (2.0 * GRAVITY_M_S2);
+        for i in 0..1000 {
+            let speed = 20.0 - 4.0 * (i as f32 / 1000.0);
+            v.update(e0 - speed * speed / (2.0 * GRAVITY_M_S2), speed, dt);
+        }
+        assert!(v.fast_m_s.abs() < 0.01 && v.slow_m_s.abs() < 0.01, "{v:?}");
+    }
+}
