@@ -10,6 +10,7 @@
 //! - [`scenarios_vtol`]: whole VTOL flights (take-off to landing, failsafes, AUTO).
 //! - [`scenarios_fence`]: geofence breaches in hover and cruise.
 //! - [`scenarios_modes`]: FBWA, STABILIZE and ACRO side by side; TAKEOFF.
+//! - [`scenarios_soar`]: motor-off gliding, THERMAL in a thermal, the motor at SOAR_ALT_MIN.
 
 pub mod campaign;
 pub mod campaign_report;
@@ -19,5 +20,6 @@ pub mod scenarios;
 pub mod scenarios_cruise;
 pub mod scenarios_fence;
 pub mod scenarios_modes;
+pub mod scenarios_soar;
 pub mod scenarios_vtol;
 pub mod slurm;

@@ -189,3 +189,23 @@ fn transition_back_stops_within_12_s() {
         assert!(t <= 12.0, "seed {seed}: {t} s");
     }
 }
+
+/// Soaring: gliding north with the motor stopped, THERMAL (24) starts within 8 s of entering
+/// the thermal's radius, centres within 30 m of its core, climbs at least 1 m/s with the motor
+/// off (the core gives 4 m/s), leaves at SOAR_ALT_MAX (within the 5 m of the height estimate's
+/// error) and CRUISE resumes, seeds 1-5.
+#[test]
+fn soar_thermal_climbs_in_the_thermal_with_the_motor_off() {
+    for seed in 1..=5 {
+        check("soar-thermal", Some(seed));
+    }
+}
+
+/// Soaring without lift: the motor stops, the glide reaches SOAR_ALT_MIN, the motor comes back
+/// within 3 m of it and CRUISE holds that height within 5 m for 30 s, seeds 1-5.
+#[test]
+fn soar_glide_restarts_the_motor_at_soar_alt_min() {
+    for seed in 1..=5 {
+        check("soar-glide", Some(seed));
+    }
+}

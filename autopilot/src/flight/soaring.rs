@@ -29,10 +29,17 @@ const VARIO_TAU_S: f32 = 1.0;
 const TRIGGER_TAU_S: f32 = 3.0;
 /// Delay of the centring reading behind the air it was measured in (the two filters), s.
 const VARIO_LAG_S: f32 = ENERGY_TAU_S + VARIO_TAU_S;
-/// Glide law: pitch per m/s of excess airspeed, rad (assumed, a third of the navigator's
-/// climb loop's stiffness), and its integral, rad/s per m/s.
-const GLIDE_P: f32 = 0.04;
+/// Glide law: pitch per m/s of excess airspeed, rad, its integral, rad/s per m/s, and pitch
+/// per m/s^2 of airspeed rate, rad (the phugoid's damping: without it the glide swung by
+/// +-2.5 m/s at an 8 s period in soar-thermal); tuned on the plant.
+const GLIDE_P: f32 = 0.05;
 const GLIDE_I: f32 = 0.02;
+const GLIDE_D: f32 = 0.12;
+/// Time constant of the airspeed filter the rate is taken from, s (assumed).
+const GLIDE_RATE_TAU_S: f32 = 0.5;
+/// How fast the remembered strongest lift fades, m/s per s (assumed: a peak 10 s old counts
+/// 1 m/s less than a fresh one).
+const PEAK_FADE_M_S2: f32 = 0.1;
 const GLIDE_I_MAX_RAD: f32 = 0.2;
 /// The glide's starting flight-path angle, rad: about -1/14 (plant L/D near 14 at
 /// AIRSPEED_CRUISE: 3.5 N trim thrust for 49.4 N weight; plant/MODEL.md).
@@ -83,6 +90,11 @@ pub struct Soaring {
     /// The last outer step flew the glide law.
     gliding: bool,
     glide_i: f32,
+    glide_v_m_s: f32,
+    glide_dv_m_s2: f32,
+    /// Strongest lift met outside THERMAL (fading) and where (NE, m): THERMAL's first centre.
+    peak_m_s: f32,
+    peak_ne_m: [f32; 2],
     /// In THERMAL: time in it; else time since the last THERMAL ended, s.
     timer_s: f32,
     /// The mode and targets THERMAL resumes.
@@ -110,10 +122,7 @@ impl Soaring {
 
     /// One circle's lift-weighted centroid; the next circle is flown about it.
     fn centre_step(&mut self, e: &NavEstimate, dt: f32) {
-        let (v, pos) = (e.vel_ned_m_s, e.pos_ned_m);
-        // Where the air was that the vario reads now.
-        let n = pos.x - v.x * VARIO_LAG_S;
-        let east = pos.y - v.y * VARIO_LAG_S;
+        let [n, east] = lagged_ne_m(e);
         let angle = f::atan2f(east - self.centre_ne_m[1], n - self.centre_ne_m[0]);
         let mut d = angle - self.last_angle_rad;
         if d > core::f32::consts::PI {
@@ -138,7 +147,18 @@ impl Soaring {
     }
 }
 
+/// Where the air was that the vario reads now (NE, m).
+fn lagged_ne_m(e: &NavEstimate) -> [f32; 2] {
+    let (v, pos) = (e.vel_ned_m_s, e.pos_ned_m);
+    [pos.x - v.x * VARIO_LAG_S, pos.y - v.y * VARIO_LAG_S]
+}
+
 impl Vehicle {
+    /// The soaring state (vario, motor cut, THERMAL's centre).
+    pub fn soaring(&self) -> &Soaring {
+        &self.soar
+    }
+
     /// The soaring logic of one outer step in FW flight; true: fly the glide (motor off).
     pub(super) fn soaring_step(&mut self, p: &Params, e: &NavEstimate, fw: bool, dt: f32) -> bool {
         self.soar.vario.update(e.alt_rel_m, e.tas_m_s, dt);
@@ -170,6 +190,10 @@ impl Vehicle {
         }
         if self.soar.motor_cut && alt < p.get(P::SOAR_ALT_MIN) {
             self.soar.motor_cut = false;
+            // The pilot's height modes hold the height the motor came back at.
+            if matches!(mode, FlightMode::Fbwb | FlightMode::Cruise) {
+                self.targets.down_m = e.pos_ned_m.z;
+            }
         } else if !self.soar.motor_cut && alt > p.get(P::SOAR_ALT_CUTOFF) {
             self.soar.motor_cut = true;
         }
@@ -184,6 +208,15 @@ impl Vehicle {
                 self.thermal_exit();
             }
         } else if self.soar.motor_cut
+            && {
+                let s = &mut self.soar;
+                s.peak_m_s -= PEAK_FADE_M_S2 * dt;
+                if s.vario.fast_m_s > s.peak_m_s {
+                    s.peak_m_s = s.vario.fast_m_s;
+                    s.peak_ne_m = lagged_ne_m(e);
+                }
+                true
+            }
             && self.soar.timer_s >= p.get(P::SOAR_MIN_CRSE_S)
             && alt < p.get(P::SOAR_ALT_MAX)
             && self.soar.vario.slow_m_s > p.get(P::SOAR_VSPEED)
@@ -193,15 +226,13 @@ impl Vehicle {
         self.soar.motor_cut
     }
 
-    /// Lift found: circle it, first about a point one filter lag ahead on the track (the
-    /// trigger fires after the core's edge has been flown into).
+    /// Lift found: circle it, first about where the lift was strongest (the trigger's filter
+    /// fires seconds after that).
     fn thermal_enter(&mut self, e: &NavEstimate) {
         let t = self.targets;
         self.soar.resume = Some((self.mode, [t.north_m, t.east_m, t.down_m], t.course_rad));
         self.enter_mode(FlightMode::Thermal);
-        let (un, ue) = super::fixed_wing::track_dir(e);
-        let ahead = e.tas_m_s * (VARIO_LAG_S + TRIGGER_TAU_S);
-        let c = [e.pos_ned_m.x + un * ahead, e.pos_ned_m.y + ue * ahead];
+        let c = self.soar.peak_ne_m;
         let s = &mut self.soar;
         s.centre_ne_m = c;
         s.last_angle_rad = f::atan2f(e.pos_ned_m.y - c[1], e.pos_ned_m.x - c[0]);
@@ -234,13 +265,25 @@ impl Vehicle {
 
     /// The glide law: throttle 0, the pitch holds `airspeed_m_s` (EAS); returns the pitch.
     pub(super) fn glide_pitch_rad(&mut self, p: &Params, ni: &NavInput, airspeed_m_s: f32) -> f32 {
-        if !self.soar.gliding {
-            self.soar.glide_i = GLIDE_ANGLE_RAD;
+        let s = &mut self.soar;
+        let v = ni.airspeed_m_s;
+        if !s.gliding {
+            s.glide_i = GLIDE_ANGLE_RAD;
+            s.glide_v_m_s = v;
+            s.glide_dv_m_s2 = 0.0;
         }
-        let err = ni.airspeed_m_s - airspeed_m_s;
-        self.soar.glide_i =
-            (self.soar.glide_i + GLIDE_I * err * ni.dt_s).clamp(-GLIDE_I_MAX_RAD, GLIDE_I_MAX_RAD);
-        let pitch = p.get(P::PTCH_TRIM_DEG) * DEG_TO_RAD + self.soar.glide_i + GLIDE_P * err;
+        let dt = ni.dt_s;
+        if dt > 0.0 {
+            let v_f = s.glide_v_m_s + (v - s.glide_v_m_s) * lp(dt, GLIDE_RATE_TAU_S);
+            s.glide_dv_m_s2 = (v_f - s.glide_v_m_s) / dt;
+            s.glide_v_m_s = v_f;
+        }
+        let err = v - airspeed_m_s;
+        s.glide_i = (s.glide_i + GLIDE_I * err * dt).clamp(-GLIDE_I_MAX_RAD, GLIDE_I_MAX_RAD);
+        let pitch = p.get(P::PTCH_TRIM_DEG) * DEG_TO_RAD
+            + s.glide_i
+            + GLIDE_P * err
+            + GLIDE_D * s.glide_dv_m_s2;
         pitch
             .clamp(p.get(P::PTCH_LIM_MIN_DEG) * DEG_TO_RAD, p.get(P::PTCH_LIM_MAX_DEG) * DEG_TO_RAD)
     }
