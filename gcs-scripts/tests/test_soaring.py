@@ -9,9 +9,9 @@ import gcslib
 from gcslib import mavlink
 from test_fw_modes import fly_fw
 
-#: Plant time at which the thermal appears, s: after fly_fw's take-off and transition (about
-#: 45 s), so they fly in still air.
-THERMAL_AT_S = 100.0
+#: Plant time at which the thermal appears, s: after fly_fw's take-off, transition and
+#: settling (about 150 s of boot time, more on a slow machine), so they fly in still air.
+THERMAL_AT_S = 240.0
 #: A wide thermal round the take-off point: fly_fw's GUIDED loiter and the CRUISE leg after it
 #: stay within a few hundred metres, where it lifts by 1.5 m/s and more (3 exp(-(r/R)^2)).
 THERMAL = ('[[thermal]]\nnorth_m = 0.0\neast_m = 0.0\nstrength_m_s = 3.0\nradius_m = 400.0\n'
