@@ -7,18 +7,21 @@ use crate::report::Report;
 use crate::scenarios_cruise::{cruise_config, start_cruise};
 use crate::scenarios_vtol::{Flight, STALL_M_S};
 use pacflyer_autopilot::actuators::FRONT_RIGHT_MOTOR;
+use pacflyer_autopilot::autopilot::Autopilot;
 use pacflyer_autopilot::modes::FlightMode;
 use pacflyer_autopilot::params::ParamId as P;
-use pacflyer_plant::Thermal;
+use pacflyer_autopilot::time::Micros;
+use pacflyer_plant::{SimConfig, Thermal};
 use pacflyer_testkit::harness::rc_input;
 
-pub const NAMES: [&str; 2] = ["soar-thermal", "soar-glide"];
+pub const NAMES: [&str; 3] = ["soar-thermal", "soar-glide", "soar-auto"];
 
 pub fn run(name: &str, seed: Option<u64>) -> Option<Report> {
     let seed = seed.unwrap_or(1);
     Some(match name {
         "soar-thermal" => soar_thermal(seed),
         "soar-glide" => soar_glide(seed),
+        "soar-auto" => soar_auto(seed),
         _ => return None,
     })
 }
@@ -180,5 +183,68 @@ pub fn soar_glide(seed: u64) -> Report {
     r.require("still CRUISE", f.h.core.vehicle().mode() == FlightMode::Cruise);
     r.set("min_airspeed_m_s", min_airspeed);
     r.require("no stall", min_airspeed > STALL_M_S);
+    r
+}
+
+/// soar-auto's thermal: on vtol-auto-leg's 1.5 km leg north, 500 m out.
+const AUTO_THERMAL: Thermal =
+    Thermal { center_ne_m: [500.0, 0.0], strength_m_s: 4.0, radius_m: 100.0, start_s: 0.0 };
+/// soar-auto's SOAR_ALT_MIN, SOAR_ALT_CUTOFF and SOAR_ALT_MAX, m: the motor stops on the
+/// leg's climb to 50 m, THERMAL climbs to 90 m.
+const AUTO_SOAR_M: [f32; 3] = [10.0, 45.0, 90.0];
+
+/// soar-auto: vtol-auto-leg's mission (VTOL take-off to 40 m, a leg of 1.5 km north at 50 m,
+/// VTOL landing) with soaring on and [`AUTO_THERMAL`] on the leg: THERMAL from AUTO's leg,
+/// the motor off in it, the climb to SOAR_ALT_MAX, AUTO resumed on the same item, and the
+/// mission flown to its landing.
+pub fn soar_auto(seed: u64) -> Report {
+    let mut r = Report::new("soar-auto");
+    let cfg = SimConfig { seed, thermals: vec![AUTO_THERMAL], ..SimConfig::default() };
+    let mut h = pacflyer_testkit::harness::Harness::new(cfg);
+    h.core = Autopilot::new(
+        crate::scenarios_vtol::storage_with(&crate::scenarios_vtol::AUTO_LEG),
+        Micros(h.sim.time_us()),
+    );
+    for (id, v) in
+        [P::SOAR_ALT_MIN, P::SOAR_ALT_CUTOFF, P::SOAR_ALT_MAX].into_iter().zip(AUTO_SOAR_M)
+    {
+        h.core.params_mut().set(id, v).expect("in range");
+    }
+    h.core.params_mut().set(P::SOAR_ENABLE, 1.0).expect("in range");
+    let mut f = Flight::with_harness(h);
+    f.start_auto(&mut r);
+    let (mut t_in, mut alt_in, mut item_in) = (None, 0.0, 0u16);
+    let (mut t_out, mut alt_out, mut item_out) = (None, 0.0, 0u16);
+    let mut motor_max = 0.0f32;
+    let done = f.until(
+        900.0,
+        |f| {
+            let v = f.h.core.vehicle();
+            let thermal = v.mode() == FlightMode::Thermal;
+            if thermal {
+                motor_max = motor_max.max(front_motor(f));
+                if t_in.is_none() {
+                    (t_in, alt_in, item_in) = (Some(f.h.time_s()), f.alt_m(), v.mission_current());
+                }
+            } else if t_in.is_some() && t_out.is_none() {
+                // The item handed back to counts only if the mode is AUTO again.
+                let item =
+                    if v.mode() == FlightMode::Auto { v.mission_current() } else { u16::MAX };
+                (t_out, alt_out, item_out) = (Some(f.h.time_s()), f.alt_m(), item);
+            }
+        },
+        |f| !f.h.core.vehicle().armed(),
+    );
+    r.require("mission ended disarmed", done);
+    r.require("THERMAL entered from AUTO's leg", t_in.is_some() && item_in == 2);
+    let (Some(a), Some(b)) = (t_in, t_out) else {
+        return r;
+    };
+    r.require("AUTO resumed on the same item", item_out == 2);
+    r.at_most("thermal_front_motor_max", motor_max as f64, 0.0);
+    r.at_most("exit_alt_err_m", (alt_out - AUTO_SOAR_M[2] as f64).abs(), EXIT_ALT_M);
+    r.set("height_gained_m", alt_out - alt_in);
+    r.set("climb_rate_m_s", (alt_out - alt_in) / (b - a));
+    r.set("thermal_s", b - a);
     r
 }

@@ -343,7 +343,7 @@ pub const SURVEY: [(u16, f64, f64, f32, f32, f32); 9] = [
 /// The survey's DO_CHANGE_SPEED airspeed, m/s.
 pub const SURVEY_AIRSPEED_M_S: f32 = 17.0;
 
-fn storage_with(
+pub(crate) fn storage_with(
     items: &[(u16, f64, f64, f32, f32, f32)],
 ) -> pacflyer_testkit::harness::CoreStorage {
     let mut storage = pacflyer_testkit::harness::CoreStorage::new();

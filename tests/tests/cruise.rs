@@ -209,3 +209,13 @@ fn soar_glide_restarts_the_motor_at_soar_alt_min() {
         check("soar-glide", Some(seed));
     }
 }
+
+/// Soaring in AUTO: on vtol-auto-leg's FW leg the motor stops, a thermal on the leg is
+/// circled with the motor off up to SOAR_ALT_MAX (within 5 m), AUTO resumes on the same item
+/// and the mission ends landed and disarmed, seeds 1-5.
+#[test]
+fn soar_auto_thermals_on_the_leg_and_resumes_the_mission() {
+    for seed in 1..=5 {
+        check("soar-auto", Some(seed));
+    }
+}

@@ -44,6 +44,9 @@ const GLIDE_I_MAX_RAD: f32 = 0.2;
 /// The glide's starting flight-path angle, rad: about -1/14 (plant L/D near 14 at
 /// AIRSPEED_CRUISE: 3.5 N trim thrust for 49.4 N weight; plant/MODEL.md).
 const GLIDE_ANGLE_RAD: f32 = -0.07;
+/// The motor off this long before lift is looked for, s (assumed: the trigger filter's 3 s
+/// and more, so the motor's last acceleration does not read as lift).
+const MOTOR_SETTLE_S: f32 = 6.0;
 const TWO_PI: f32 = 2.0 * core::f32::consts::PI;
 
 /// Total-energy variometer: d/dt (h + V^2 / 2g) from the estimate's height and true
@@ -97,6 +100,8 @@ pub struct Soaring {
     peak_ne_m: [f32; 2],
     /// In THERMAL: time in it; else time since the last THERMAL ended, s.
     timer_s: f32,
+    /// Time since the motor stopped, s.
+    cut_s: f32,
     /// The mode and targets THERMAL resumes.
     resume: Option<(FlightMode, [f32; 3], Option<f32>)>,
     /// The circle's centre now (NE, m) and the present circle's lift-weighted sums.
@@ -164,6 +169,10 @@ impl Vehicle {
         self.soar.vario.update(e.alt_rel_m, e.tas_m_s, dt);
         self.soar.timer_s += dt;
         let mode = self.mode;
+        if mode != FlightMode::Thermal {
+            // Left by the pilot or a failsafe: nothing to resume.
+            self.soar.resume = None;
+        }
         let eligible = matches!(
             mode,
             FlightMode::Auto
@@ -197,6 +206,12 @@ impl Vehicle {
         } else if !self.soar.motor_cut && alt > p.get(P::SOAR_ALT_CUTOFF) {
             self.soar.motor_cut = true;
         }
+        self.soar.cut_s = if self.soar.motor_cut { self.soar.cut_s + dt } else { 0.0 };
+        if mode == FlightMode::Thermal && self.soar.resume.is_none() {
+            // Chosen by the ground station: circle from here, LOITER after it.
+            self.soar.peak_ne_m = [e.pos_ned_m.x, e.pos_ned_m.y];
+            self.thermal_enter(e);
+        }
         if mode == FlightMode::Thermal {
             self.soar.centre_step(e, dt);
             let [n, east] = self.soar.centre_ne_m;
@@ -218,6 +233,7 @@ impl Vehicle {
                 true
             }
             && self.soar.timer_s >= p.get(P::SOAR_MIN_CRSE_S)
+            && self.soar.cut_s >= MOTOR_SETTLE_S
             && alt < p.get(P::SOAR_ALT_MAX)
             && self.soar.vario.slow_m_s > p.get(P::SOAR_VSPEED)
         {
@@ -230,8 +246,11 @@ impl Vehicle {
     /// fires seconds after that).
     fn thermal_enter(&mut self, e: &NavEstimate) {
         let t = self.targets;
-        self.soar.resume = Some((self.mode, [t.north_m, t.east_m, t.down_m], t.course_rad));
-        self.enter_mode(FlightMode::Thermal);
+        let from = if self.mode == FlightMode::Thermal { FlightMode::Loiter } else { self.mode };
+        self.soar.resume = Some((from, [t.north_m, t.east_m, t.down_m], t.course_rad));
+        if self.mode != FlightMode::Thermal {
+            self.enter_mode(FlightMode::Thermal);
+        }
         let c = self.soar.peak_ne_m;
         let s = &mut self.soar;
         s.centre_ne_m = c;
@@ -246,14 +265,12 @@ impl Vehicle {
 
     /// THERMAL over: the mode it came from goes on (AUTO with its present item, from here).
     fn thermal_exit(&mut self) {
-        let (mode, ned, course) = self.soar.resume.take().unwrap_or((
-            FlightMode::Loiter,
-            [self.targets.north_m, self.targets.east_m, self.targets.down_m],
-            None,
-        ));
+        let e = *self.estimator.estimate();
+        let here = [e.pos_ned_m.x, e.pos_ned_m.y, e.pos_ned_m.z];
+        let (mode, ned, course) =
+            self.soar.resume.take().unwrap_or((FlightMode::Loiter, here, None));
         self.soar.timer_s = 0.0;
         self.enter_mode(mode);
-        let e = self.estimator.estimate();
         self.fw.leg_from = [e.pos_ned_m.x, e.pos_ned_m.y];
         // The height to hold once the motor runs: where it is now, or the resumed mode's.
         let down = if self.soar.motor_cut { e.pos_ned_m.z } else { ned[2] };
