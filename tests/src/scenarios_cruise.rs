@@ -573,10 +573,7 @@ pub fn cruise_compass_loss(seed: u64) -> Report {
     r.require("turned east", guided_bearing(&mut f, 90.0, 200.0));
     f.fly(blocked_end - f.h.time_s(), &mut each);
     f.fly(10.0, |f| est.sample(&f.h));
-    let texts = f.gcs.as_ref().map(|g| g.texts.clone()).unwrap_or_default();
-    let said = |what: &str, after: f64| {
-        texts.iter().find(|t| t.1 == what && t.0 >= after).map_or(f64::INFINITY, |t| t.0 - after)
-    };
+    let said = |what: &str, after: f64| f.said_after(what, after);
     r.at_most("reported_after_s", said("Compass unhealthy", PITOT_BLOCKED_AT_S), COMPASS_REPORT_S);
     r.require("SYS_STATUS compass unhealthy while out", unhealthy_seen);
     r.at_most("back_after_s", said("Compass healthy again", blocked_end), COMPASS_REPORT_S);
@@ -627,10 +624,7 @@ pub fn cruise_airspeed_loss(seed: u64) -> Report {
         min_airspeed = min_airspeed.min(f.h.truth().airspeed_m_s);
         est.sample(&f.h);
     });
-    let texts = f.gcs.as_ref().map(|g| g.texts.clone()).unwrap_or_default();
-    let said = |what: &str, after: f64| {
-        texts.iter().find(|t| t.1 == what && t.0 >= after).map_or(f64::INFINITY, |t| t.0 - after)
-    };
+    let said = |what: &str, after: f64| f.said_after(what, after);
     r.at_most(
         "detected_after_s",
         said("Airspeed sensor failed: using synthetic", PITOT_BLOCKED_AT_S),

@@ -206,6 +206,16 @@ impl Flight {
         self.h.core.vehicle_mut().request_mode(now, m).is_ok()
     }
 
+    /// Seconds from `after_s` to the first STATUSTEXT `text` at or after it (plant time);
+    /// infinite if it never came (or there is no ground station).
+    pub fn said_after(&self, text: &str, after_s: f64) -> f64 {
+        let texts = self.gcs.as_ref().map_or(&[][..], |g| &g.texts[..]);
+        texts
+            .iter()
+            .find(|t| t.1 == text && t.0 >= after_s)
+            .map_or(f64::INFINITY, |t| t.0 - after_s)
+    }
+
     pub fn horizontal_m(&self, ne: (f64, f64)) -> f64 {
         let p = truth_pos(&self.h.truth());
         (p.x as f64 - ne.0).hypot(p.y as f64 - ne.1)
@@ -737,8 +747,7 @@ pub fn vtol_compass_loss(seed: u64) -> Report {
     r.set("drift_from_loss_m", f.horizontal_m(at_loss));
     let yaw_err = (f.h.estimate().euler_rad.z as f64 - f.h.truth().euler_rad[2]).to_degrees();
     r.set("yaw_err_at_touchdown_deg", (yaw_err + 180.0).rem_euclid(360.0) - 180.0);
-    let texts = f.gcs.as_ref().map(|g| g.texts.clone()).unwrap_or_default();
-    let said = |what: &str| texts.iter().any(|t| t.1 == what && t.0 >= COMPASS_INTERFERED_AT_S);
+    let said = |what: &str| f.said_after(what, COMPASS_INTERFERED_AT_S).is_finite();
     r.require("\"Compass unhealthy\" said", said("Compass unhealthy"));
     r.require("\"Compass lost: QLAND\" said", said("Compass lost: QLAND"));
     if qland_after_s.is_finite() {
@@ -790,14 +799,15 @@ pub fn vtol_imu_loss(seed: u64) -> Report {
             held_at = Some(f.h.time_s());
         }
     });
-    let texts = f.gcs.as_ref().map(|g| g.texts.clone()).unwrap_or_default();
-    let said = |what: &str| texts.iter().find(|t| t.1 == what && t.0 >= t_loss).map(|t| t.0);
-    let lost_at = said("IMU lost: motors off");
-    r.require("IMU loss announced", lost_at.is_some());
+    let lost_after_s = f.said_after("IMU lost: motors off", t_loss);
+    r.require("IMU loss announced", lost_after_s.is_finite());
     // Noticed within IMU_LOST_US and one fast step.
-    r.at_most("noticed_after_s", lost_at.map_or(f64::INFINITY, |t| t - t_loss), 0.12);
+    r.at_most("noticed_after_s", lost_after_s, 0.12);
     r.at_most("motors_off_after_s", motors_off_at.map_or(f64::INFINITY, |t| t - t_loss), 0.12);
-    r.require("IMU return announced", said("IMU back: control resumed").is_some());
+    r.require(
+        "IMU return announced",
+        f.said_after("IMU back: control resumed", t_loss).is_finite(),
+    );
     r.set("height_lost_m", alt0 - low);
     r.require("never reached the ground", low > 10.0);
     r.at_most("tilt_after_return_deg", tilt_max, 45.0);
