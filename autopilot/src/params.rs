@@ -136,7 +136,7 @@ param_table! {
     Q_P_POSZ_P: 1.0, 0.0, 10.0, "1/s", "Altitude error to climb rate target";
     Q_P_VELZ_P: 4.0, 0.0, 20.0, "1/s", "Climb rate error to vertical acceleration";
     Q_P_VELZ_I: 2.0, 0.0, 20.0, "1/s2", "Climb rate integral (mass and thrust map errors)";
-    Q_P_VELZ_IMAX: 4.0, 0.0, 10.0, "m/s2", "Climb rate integrator limit";
+    Q_P_VELZ_IMAX: 8.0, 0.0, 10.0, "m/s2", "Climb rate integrator limit (0.8 g: in wind the rotors' translational lift and the wing carry part of the weight, and at 4 m/s2 a landing in 6 m/s of wind could not sink below 0.4 x hover thrust)";
     Q_LOIT_SPEED: 5.0, 0.5, 20.0, "m/s", "Horizontal speed limit and full-stick speed in QLOITER (ArduPlane cm/s)";
     Q_LOIT_ACC_MAX: 3.0, 0.5, 10.0, "m/s2", "Horizontal acceleration limit of the position controller";
     Q_PILOT_SPD_UP: 2.5, 0.2, 10.0, "m/s", "Full-stick climb rate (ArduPlane Q_PILOT_SPD_UP in cm/s)";

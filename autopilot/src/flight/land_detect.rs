@@ -1,19 +1,30 @@
 //! Touchdown detection for the hover modes: the controller asks to descend (or to hold while
 //! the throttle stick is down), yet the vehicle does not move vertically and the thrust demand
 //! is well below hover: the ground carries the weight. All three for LAND_DET_TIME (as
-//! ArduCopter's land detector, without a range finder).
+//! ArduCopter's land detector, without a range finder), and the height held within
+//! `HEIGHT_BAND_M` over that time (as ArduPlane's QuadPlane detector holds it).
+//!
+//! Why the height: in a strong wind the wing and the rotors' translational lift carry much
+//! of the weight, so the thrust demand is low in the air too, and a slow sink inside the speed
+//! threshold once disarmed a landing 1.2 m up (vtol-mission, 8 m/s from 180 deg with 1.5 m/s
+//! turbulence); 0.2 m/s of sink for the 1.5 s moves the height 0.3 m.
 
 use crate::params::{ParamId as P, Params};
 
 /// Thrust below this fraction of the hover thrust counts as "ground carries the weight"
 /// (assumed; ArduCopter uses a similar throttle-below-hover test).
 const THRUST_FRACTION: f32 = 0.8;
+/// Largest change of the estimated height over LAND_DET_TIME on the ground, m (assumed: the
+/// estimate's wander on the gear is a few centimetres; ArduPlane uses a band of this size).
+const HEIGHT_BAND_M: f32 = 0.15;
 
 /// What the detector looks at, each medium step.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct LandInputs {
     pub descent_commanded: bool,
     pub vel_down_m_s: f32,
+    /// The estimated height (NED down), m.
+    pub down_m: f32,
     pub thrust_n: f32,
     pub hover_thrust_n: f32,
     pub dt_s: f32,
@@ -22,6 +33,8 @@ pub struct LandInputs {
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct LandDetector {
     timer_s: f32,
+    /// The height when the conditions began to hold.
+    start_down_m: f32,
 }
 
 impl LandDetector {
@@ -31,9 +44,14 @@ impl LandDetector {
 
     /// One medium-rate step. Returns true when touchdown is confirmed.
     pub fn update(&mut self, p: &Params, s: &LandInputs) -> bool {
-        let LandInputs { descent_commanded, vel_down_m_s, thrust_n, hover_thrust_n, dt_s } = *s;
+        let LandInputs { descent_commanded, vel_down_m_s, down_m, thrust_n, hover_thrust_n, dt_s } =
+            *s;
         let still = vel_down_m_s.abs() < p.get(P::LAND_DET_VZ);
         let light = thrust_n < THRUST_FRACTION * hover_thrust_n;
+        if self.timer_s == 0.0 || (down_m - self.start_down_m).abs() > HEIGHT_BAND_M {
+            self.timer_s = 0.0;
+            self.start_down_m = down_m;
+        }
         if descent_commanded && still && light {
             self.timer_s += dt_s;
         } else {
@@ -55,6 +73,7 @@ mod tests {
         let inp = |vd: f32, thrust: f32| LandInputs {
             descent_commanded: true,
             vel_down_m_s: vd,
+            down_m: 0.0,
             thrust_n: thrust,
             hover_thrust_n: hover,
             dt_s: 0.1,
@@ -73,5 +92,26 @@ mod tests {
             assert!(!d.update(&p, &inp(0.0, 20.0)));
         }
         assert!(d.update(&p, &inp(0.05, 20.0)) || d.update(&p, &inp(0.0, 20.0)));
+    }
+
+    /// Floating down slowly on the wing with the thrust low: the speed is inside
+    /// LAND_DET_VZ, but the height moves out of the band and restarts the timer.
+    #[test]
+    fn a_slow_sink_is_not_a_touchdown() {
+        let p = Params::defaults();
+        let mut d = LandDetector::default();
+        let mut down = -1.5;
+        for _ in 0..200 {
+            down += 0.2 * 0.1;
+            let s = LandInputs {
+                descent_commanded: true,
+                vel_down_m_s: 0.2,
+                down_m: down,
+                thrust_n: 15.0,
+                hover_thrust_n: 49.4,
+                dt_s: 0.1,
+            };
+            assert!(!d.update(&p, &s), "at {down} m");
+        }
     }
 }

@@ -197,6 +197,7 @@ impl Vehicle {
             let inputs = LandInputs {
                 descent_commanded: self.hover.descending,
                 vel_down_m_s: vd,
+                down_m: self.estimator.estimate().pos_ned_m.z,
                 thrust_n: self.hover.thrust_n,
                 hover_thrust_n: hover,
                 dt_s: dt,
