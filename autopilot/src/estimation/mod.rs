@@ -132,6 +132,9 @@ pub struct Estimator {
     airspeed_check: AirspeedCheck,
     wind: WindEstimator,
     mag_check: MagCheck,
+    /// What the flight state machine says the vehicle flies on (`set_flight_phase`).
+    wing_borne: bool,
+    forward_flight: bool,
     /// EAS-to-TAS factor sqrt(rho0 / rho) at the last baro sample (1 until the baro is calibrated).
     eas2tas: f32,
     gyro_sum: Vec3,
@@ -186,6 +189,8 @@ impl Estimator {
             airspeed_check: AirspeedCheck::new(),
             wind: WindEstimator::new(),
             mag_check: MagCheck::new(),
+            wing_borne: false,
+            forward_flight: false,
             eas2tas: 1.0,
             gyro_sum: Vec3::ZERO,
             accel_sum: Vec3::ZERO,
@@ -391,26 +396,38 @@ impl Estimator {
         self.publish_dead_reckoning();
     }
 
+    /// What the vehicle flies on: `wing_borne` in fixed-wing flight (no sideslip: the air
+    /// velocity is along the heading, so the wind may be learnt), `forward_flight` in that or
+    /// a transition or Q-assist (flying forward: a learnt wind may judge the pitot, which a
+    /// failing pitot's assistance must not stop).
+    pub fn set_flight_phase(&mut self, wing_borne: bool, forward_flight: bool) {
+        self.wing_borne = wing_borne;
+        self.forward_flight = forward_flight;
+    }
+
     /// The pitot's consistency with the synthetic airspeed, 0..1 (1: agrees).
     pub fn airspeed_health_probability(&self) -> f32 {
         self.airspeed_check.probability()
     }
 
-    /// With GPS: the pitot checked against the synthetic airspeed, the wind learnt while they
-    /// agree, and the synthetic airspeed published instead of the pitot's while it is failed
-    /// or silent (an aircraft without a pitot flies on it too, as ArduPlane does).
+    /// With GPS: in forward flight the pitot checked against the synthetic airspeed, and on
+    /// the wing the wind learnt while they agree; in any flight the synthetic airspeed published instead of
+    /// the pitot's while it is failed or silent (an aircraft without a pitot flies on it too,
+    /// as ArduPlane does). In the hover the pitot sees the wind at any angle to the nose, so it
+    /// neither teaches the wind nor is judged there.
     fn check_airspeed(&mut self, dt_s: f32) {
         let e = &mut self.est;
         let gps = e.health.has(Health::GPS | Health::HORIZ_POS);
         let pitot_recent = e.health.has(Health::AIRSPEED);
-        if gps && pitot_recent {
+        if gps && pitot_recent && self.forward_flight {
             let synthetic = self.wind.synthetic_tas_m_s(e.vel_ned_m_s);
             if self.wind.valid() && e.tas_m_s.max(synthetic) >= wind::MIN_TAS_M_S {
                 self.airspeed_check.update(e.tas_m_s, synthetic, dt_s);
             }
             // The wind is the ground velocity less the air velocity along the heading: only
-            // learnt while the compass gives the heading (else it would learn its own error).
-            if self.airspeed_check.trusted() && e.health.has(Health::MAG) {
+            // learnt on the wing and while the compass gives the heading (else it would learn
+            // the sideslip or its own heading error).
+            if self.wing_borne && self.airspeed_check.trusted() && e.health.has(Health::MAG) {
                 self.wind.learn(e.vel_ned_m_s, e.tas_m_s, e.euler_rad.z, dt_s);
             }
         }

@@ -15,7 +15,8 @@ const TAU_S: f32 = 10.0;
 /// Below this true airspeed the aircraft is not in wing-borne flight and the pitot's reading
 /// along the heading says little (hover, transitions), m/s (assumed: under the 13 m/s stall).
 pub const MIN_TAS_M_S: f32 = 10.0;
-/// Learning time before the estimate is used, s (half a time constant: 40 % of the way).
+/// Learning time before the estimate is used, s (assumed: half a time constant of averaging
+/// after the first sample, long enough to average over a gust or two).
 const VALID_AFTER_S: f32 = 5.0;
 
 /// 16 bytes of state.
@@ -38,7 +39,9 @@ impl WindEstimator {
         let level = f::sqrtf((tas_m_s * tas_m_s - vel_ned_m_s.z * vel_ned_m_s.z).max(0.0));
         let (s, c) = f::sincosf(yaw_rad);
         let meas = [vel_ned_m_s.x - level * c, vel_ned_m_s.y - level * s];
-        let k = (dt_s / TAU_S).min(1.0);
+        // The first sample starts the filter where the wind is, so "valid" after
+        // `VALID_AFTER_S` means that long an average, not 40 % of the way up from zero.
+        let k = if self.learnt_s == 0.0 { 1.0 } else { (dt_s / TAU_S).min(1.0) };
         for (w, m) in self.wind_ne_m_s.iter_mut().zip(meas) {
             *w += k * (m - *w);
         }
@@ -83,6 +86,13 @@ mod tests {
         assert!(w.valid());
         let [wn, we] = w.wind_ne_m_s();
         assert!((wn + 5.0).abs() < 0.05 && we.abs() < 0.05, "{wn} {we}");
+        // Valid as soon as it says so: the first sample started it at the wind.
+        let mut fresh = WindEstimator::new();
+        for _ in 0..(VALID_AFTER_S / 0.02) as usize + 1 {
+            fresh.learn(Vec3::new(-5.0, 18.0, 0.0), 18.0, yaw, 0.02);
+        }
+        assert!(fresh.valid());
+        assert!((fresh.wind_ne_m_s()[0] + 5.0).abs() < 0.05, "{:?}", fresh.wind_ne_m_s());
         // Now flying north at 18 m/s air: ground (13, 0).
         let tas = w.synthetic_tas_m_s(Vec3::new(13.0, 0.0, 0.0));
         assert!((tas - 18.0).abs() < 0.05, "{tas}");

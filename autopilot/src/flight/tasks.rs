@@ -7,7 +7,7 @@
 use super::blend::Loops;
 use super::land_detect::LandInputs;
 use super::stick_arming::{StickInput, StickRequest};
-use super::{LandedState, Severity, Vehicle};
+use super::{LandedState, Severity, Vehicle, VtolState};
 use crate::control::mixer::MixerGeometry;
 use crate::estimation::Health;
 use crate::failsafe::{self, Action, Situation};
@@ -103,6 +103,10 @@ impl Vehicle {
     #[inline(never)] // its own frame in profiles and stack reports (firmware/profile.py)
     pub fn outer(&mut self, now: Micros, p: &Params) {
         let dt = step_dt(now, &mut self.clock.outer, 1.0 / p.get(P::SCHED_OUTER_HZ));
+        let flying = self.armed && self.landed != LandedState::OnGround;
+        let st = self.fw.transition.state();
+        self.estimator
+            .set_flight_phase(flying && st == VtolState::Fw, flying && st != VtolState::Mc);
         self.estimator.outer(now, dt, p);
         self.resolve_home();
         if self.home.is_none() && self.estimator.estimate().health.has(Health::HORIZ_POS) {
