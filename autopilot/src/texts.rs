@@ -57,6 +57,7 @@ pub const GCS_FAILSAFE_QLAND: FlashStr = flash_str!("GCS failsafe: QLAND");
 pub const FAILSAFE_QLAND: FlashStr = flash_str!("Failsafe: QLAND");
 pub const POSITION_LOST_QLAND: FlashStr = flash_str!("Position lost: QLAND");
 pub const COMPASS_LOST_QLAND: FlashStr = flash_str!("Compass lost: QLAND");
+pub const HOVER_LIMIT_QLAND: FlashStr = flash_str!("Hover at its thrust limit (wind?): QLAND");
 
 // Refusals (`flight::status`, `flight::arming`, the ground side's own).
 pub const MODE_CHANGE_FAILED: FlashStr = flash_str!("Mode change failed: ");
@@ -164,6 +165,7 @@ mod tests {
         (FAILSAFE_QLAND, "Failsafe: QLAND"),
         (POSITION_LOST_QLAND, "Position lost: QLAND"),
         (COMPASS_LOST_QLAND, "Compass lost: QLAND"),
+        (HOVER_LIMIT_QLAND, "Hover at its thrust limit (wind?): QLAND"),
         (MODE_CHANGE_FAILED, "Mode change failed: "),
         (MODE_NOT_IMPLEMENTED, "Mode not implemented: "),
         (REQUIRES_POSITION, "requires position"),

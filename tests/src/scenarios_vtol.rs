@@ -35,7 +35,7 @@ use pacflyer_autopilot::time::Micros;
 use pacflyer_plant::{GeoOrigin, SensorFault, SensorFaultKind, SimConfig};
 use pacflyer_testkit::harness::{rc_input, truth_pos, GcsLink, Harness};
 
-pub const NAMES: [&str; 11] = [
+pub const NAMES: [&str; 12] = [
     "vtol-stabilize",
     "vtol-mission",
     "vtol-auto-leg",
@@ -47,6 +47,7 @@ pub const NAMES: [&str; 11] = [
     "vtol-gcs-loss",
     "vtol-imu-loss",
     "vtol-compass-loss",
+    "vtol-wind-limit",
 ];
 
 /// Stall speed of the plant, m/s (plant/MODEL.md: lowest attached-flow trimmed glide).
@@ -66,6 +67,7 @@ pub fn run(name: &str, seed: Option<u64>) -> Option<Report> {
         "vtol-gcs-loss" => vtol_gcs_loss(seed),
         "vtol-imu-loss" => vtol_imu_loss(seed),
         "vtol-compass-loss" => vtol_compass_loss(seed),
+        "vtol-wind-limit" => vtol_wind_limit(seed),
         _ => return None,
     })
 }
@@ -761,6 +763,58 @@ pub fn vtol_compass_loss(seed: u64) -> Report {
             COMPASS_LANDING_SHIFT_M,
         );
     }
+    r
+}
+
+/// vtol-wind-limit's wind: 12 m/s from the east, across a take-off heading north: more than
+/// the hover can hold (autopilot/src/failsafe/hover_limit.rs).
+const WIND_LIMIT_WIND_M_S: f64 = 12.0;
+/// Its bounds: announced and landing within 100 s of the take-off command (the failsafe's
+/// 69 s of saturation and the climb before it), down within 40 m of the take-off point
+/// (assumed: the drift while it tried, against the 1.2 km the vehicle drifted in ten minutes
+/// without the failsafe), touchdown below 2 m/s and upright.
+const WIND_LIMIT_DECIDED_S: f64 = 100.0;
+const WIND_LIMIT_DRIFT_M: f64 = 40.0;
+
+/// vtol-wind-limit: GUIDED take-off to 40 m in a 12 m/s cross wind: the climb stalls with the
+/// motors saturated; the vehicle says so and lands where it is instead of drifting away.
+pub fn vtol_wind_limit(seed: u64) -> Report {
+    let mut r = Report::new("vtol-wind-limit");
+    let cfg = SimConfig {
+        seed,
+        wind: pacflyer_plant::Wind { steady_ned_m_s: [0.0, -WIND_LIMIT_WIND_M_S, 0.0] },
+        ..SimConfig::default()
+    };
+    let mut f = Flight::with_harness(Harness::new(cfg));
+    f.gcs = Some(GcsLink::new());
+    let prearm = f.until(30.0, |_| {}, |f| f.h.core.vehicle().status().prearm_ok);
+    r.require("pre-arm checks pass", prearm);
+    let (now, t0) = (f.h.now(), f.h.time_s());
+    let v = f.h.core.vehicle_mut();
+    // Not `take_off`: whether the climb reaches 40 m at all in this wind is not the question.
+    let started = v.request_mode(now, FlightMode::Guided).is_ok()
+        && v.request_arm(now, false).is_ok()
+        && v.request_takeoff(now, 40.0).is_ok();
+    r.require("take-off started", started);
+    let qland =
+        f.until(WIND_LIMIT_DECIDED_S, |_| {}, |f| f.h.core.vehicle().mode() == FlightMode::QLand);
+    r.require("QLAND at the hover's limit", qland);
+    let said = f.said_after("Hover at its thrust limit (wind?): QLAND", t0);
+    r.at_most("decided_after_s", said, WIND_LIMIT_DECIDED_S);
+    let mut contact = None;
+    let landed =
+        f.until(120.0, |f| first_contact(f, &mut contact), |f| !f.h.core.vehicle().armed());
+    r.require("landed and disarmed", landed);
+    r.require("on the ground", f.h.truth().on_ground);
+    r.at_most("drift_m", f.horizontal_m((0.0, 0.0)), WIND_LIMIT_DRIFT_M);
+    let v = contact.unwrap_or(f.h.truth().velocity_ned_m_s);
+    r.at_most("contact_speed_m_s", (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt(), 2.0);
+    let t = f.h.truth();
+    r.at_most(
+        "touchdown_tilt_deg",
+        t.euler_rad[0].abs().max(t.euler_rad[1].abs()).to_degrees(),
+        15.0,
+    );
     r
 }
 

@@ -68,6 +68,16 @@ fn compass_loss_in_hover_lands_where_it_is() {
     }
 }
 
+/// A take-off in a 12 m/s cross wind, more than the hover can hold, seeds 1-3: the motors
+/// saturate, the vehicle says so and lands where it is within 100 s, within 40 m of the
+/// take-off point, below 2 m/s (seeds 1-10: 68.9-69.0 s, 1.5-9.0 m, 0.52-0.92 m/s).
+#[test]
+fn wind_beyond_the_hover_lands_instead_of_drifting() {
+    for seed in 1..=3 {
+        check("vtol-wind-limit", Some(seed));
+    }
+}
+
 #[test]
 fn gcs_loss_in_fw_guided_returns_home_with_the_texts() {
     check("vtol-gcs-loss", None);

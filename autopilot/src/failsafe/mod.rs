@@ -11,6 +11,7 @@
 pub mod battery;
 pub mod compass;
 pub mod gcs;
+pub mod hover_limit;
 pub mod position;
 pub mod rc;
 

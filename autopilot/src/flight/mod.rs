@@ -138,6 +138,7 @@ struct FailsafeInputs {
     /// Last ground-station heartbeat (any link), for the GCS failsafe.
     gcs_heartbeat: Option<Micros>,
     gcs: GcsFailsafe,
+    hover_limit: crate::failsafe::hover_limit::HoverLimit,
     /// The battery monitor's pre-arm verdict (`Autopilot` passes it before each use).
     battery_block: Option<ArmBlock>,
     /// The fence's pre-arm verdict (passed after each fence check).

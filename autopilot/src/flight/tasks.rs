@@ -189,6 +189,11 @@ impl Vehicle {
         self.apply_failsafe(now, pos_lost);
         let compass_lost = failsafe::compass::check(&self.failsafe_situation());
         self.apply_failsafe(now, compass_lost);
+        let saturated = self.hover.limits.thrust.upper;
+        let situation = self.failsafe_situation();
+        let in_hover = self.fw.transition.state() == VtolState::Mc;
+        let at_limit = self.failsafes.hover_limit.check(saturated, in_hover, dt, &situation);
+        self.apply_failsafe(now, at_limit);
         self.stick_arming_tick(now, p);
 
         if flying && self.landed != LandedState::Takeoff {
