@@ -35,7 +35,7 @@ use pacflyer_autopilot::time::Micros;
 use pacflyer_plant::{GeoOrigin, SensorFault, SensorFaultKind, SimConfig};
 use pacflyer_testkit::harness::{rc_input, truth_pos, GcsLink, Harness};
 
-pub const NAMES: [&str; 11] = [
+pub const NAMES: [&str; 12] = [
     "vtol-stabilize",
     "vtol-mission",
     "vtol-auto-leg",
@@ -47,6 +47,7 @@ pub const NAMES: [&str; 11] = [
     "vtol-gcs-loss",
     "vtol-imu-loss",
     "vtol-compass-loss",
+    "vtol-wind-limit",
 ];
 
 /// Stall speed of the plant, m/s (plant/MODEL.md: lowest attached-flow trimmed glide).
@@ -66,6 +67,7 @@ pub fn run(name: &str, seed: Option<u64>) -> Option<Report> {
         "vtol-gcs-loss" => vtol_gcs_loss(seed),
         "vtol-imu-loss" => vtol_imu_loss(seed),
         "vtol-compass-loss" => vtol_compass_loss(seed),
+        "vtol-wind-limit" => vtol_wind_limit(seed),
         _ => return None,
     })
 }
@@ -124,7 +126,7 @@ impl Flight {
             let v = self.h.core.vehicle();
             let o = self.h.core.actuators().0;
             eprintln!(
-                "t {t:6.1} {:?} {:?} V {:5.1} ned {:7.1} {:7.1} {:6.1} rpy {:5.1} {:5.1} {:6.1} out {:.2} {:.2} {:.2} {:.2} a {:.2} e {:.2} r {:.2} wp {:.0} vg {:5.2} {:5.2} est rp {:5.1} {:5.1} v {:5.2} {:5.2} bias {:5.3} {:5.3}",
+                "t {t:6.1} {:?} {:?} V {:5.1} ned {:7.1} {:7.1} {:6.1} rpy {:5.1} {:5.1} {:6.1} out {:.2} {:.2} {:.2} {:.2} a {:.2} e {:.2} r {:.2} wp {:.0} vg {:5.2} {:5.2} est rp {:5.1} {:5.1} v {:5.2} {:5.2} bias {:5.3} {:5.3} eas {:5.1}{}",
                 v.mode(), v.vtol_state(), tr.airspeed_m_s, tr.position_ned_m[0],
                 tr.position_ned_m[1], -tr.position_ned_m[2], tr.euler_rad[0].to_degrees(),
                 tr.euler_rad[1].to_degrees(), tr.euler_rad[2].to_degrees(), o[0], o[1], o[2],
@@ -135,6 +137,8 @@ impl Flight {
                 v.estimate().vel_ned_m_s.x, v.estimate().vel_ned_m_s.y,
                 v.estimator().attitude_filter().gyro_bias().x.to_degrees(),
                 v.estimator().attitude_filter().gyro_bias().y.to_degrees(),
+                v.estimate().airspeed_m_s,
+                if v.estimate().health.has(pacflyer_autopilot::estimation::Health::AIRSPEED_SYNTHETIC) { " synthetic" } else { "" },
             );
         }
     }
@@ -204,6 +208,16 @@ impl Flight {
     pub fn mode(&mut self, m: FlightMode) -> bool {
         let now = self.h.now();
         self.h.core.vehicle_mut().request_mode(now, m).is_ok()
+    }
+
+    /// Seconds from `after_s` to the first STATUSTEXT `text` at or after it (plant time);
+    /// infinite if it never came (or there is no ground station).
+    pub fn said_after(&self, text: &str, after_s: f64) -> f64 {
+        let texts = self.gcs.as_ref().map_or(&[][..], |g| &g.texts[..]);
+        texts
+            .iter()
+            .find(|t| t.1 == text && t.0 >= after_s)
+            .map_or(f64::INFINITY, |t| t.0 - after_s)
     }
 
     pub fn horizontal_m(&self, ne: (f64, f64)) -> f64 {
@@ -737,8 +751,7 @@ pub fn vtol_compass_loss(seed: u64) -> Report {
     r.set("drift_from_loss_m", f.horizontal_m(at_loss));
     let yaw_err = (f.h.estimate().euler_rad.z as f64 - f.h.truth().euler_rad[2]).to_degrees();
     r.set("yaw_err_at_touchdown_deg", (yaw_err + 180.0).rem_euclid(360.0) - 180.0);
-    let texts = f.gcs.as_ref().map(|g| g.texts.clone()).unwrap_or_default();
-    let said = |what: &str| texts.iter().any(|t| t.1 == what && t.0 >= COMPASS_INTERFERED_AT_S);
+    let said = |what: &str| f.said_after(what, COMPASS_INTERFERED_AT_S).is_finite();
     r.require("\"Compass unhealthy\" said", said("Compass unhealthy"));
     r.require("\"Compass lost: QLAND\" said", said("Compass lost: QLAND"));
     if qland_after_s.is_finite() {
@@ -750,6 +763,58 @@ pub fn vtol_compass_loss(seed: u64) -> Report {
             COMPASS_LANDING_SHIFT_M,
         );
     }
+    r
+}
+
+/// vtol-wind-limit's wind: 12 m/s from the east, across a take-off heading north: more than
+/// the hover can hold (autopilot/src/failsafe/hover_limit.rs).
+const WIND_LIMIT_WIND_M_S: f64 = 12.0;
+/// Its bounds: announced and landing within 100 s of the take-off command (the failsafe's
+/// 69 s of saturation and the climb before it), down within 40 m of the take-off point
+/// (assumed: the drift while it tried, against the 1.2 km the vehicle drifted in ten minutes
+/// without the failsafe), touchdown below 2 m/s and upright.
+const WIND_LIMIT_DECIDED_S: f64 = 100.0;
+const WIND_LIMIT_DRIFT_M: f64 = 40.0;
+
+/// vtol-wind-limit: GUIDED take-off to 40 m in a 12 m/s cross wind: the climb stalls with the
+/// motors saturated; the vehicle says so and lands where it is instead of drifting away.
+pub fn vtol_wind_limit(seed: u64) -> Report {
+    let mut r = Report::new("vtol-wind-limit");
+    let cfg = SimConfig {
+        seed,
+        wind: pacflyer_plant::Wind { steady_ned_m_s: [0.0, -WIND_LIMIT_WIND_M_S, 0.0] },
+        ..SimConfig::default()
+    };
+    let mut f = Flight::with_harness(Harness::new(cfg));
+    f.gcs = Some(GcsLink::new());
+    let prearm = f.until(30.0, |_| {}, |f| f.h.core.vehicle().status().prearm_ok);
+    r.require("pre-arm checks pass", prearm);
+    let (now, t0) = (f.h.now(), f.h.time_s());
+    let v = f.h.core.vehicle_mut();
+    // Not `take_off`: whether the climb reaches 40 m at all in this wind is not the question.
+    let started = v.request_mode(now, FlightMode::Guided).is_ok()
+        && v.request_arm(now, false).is_ok()
+        && v.request_takeoff(now, 40.0).is_ok();
+    r.require("take-off started", started);
+    let qland =
+        f.until(WIND_LIMIT_DECIDED_S, |_| {}, |f| f.h.core.vehicle().mode() == FlightMode::QLand);
+    r.require("QLAND at the hover's limit", qland);
+    let said = f.said_after("Hover at its thrust limit (wind?): QLAND", t0);
+    r.at_most("decided_after_s", said, WIND_LIMIT_DECIDED_S);
+    let mut contact = None;
+    let landed =
+        f.until(120.0, |f| first_contact(f, &mut contact), |f| !f.h.core.vehicle().armed());
+    r.require("landed and disarmed", landed);
+    r.require("on the ground", f.h.truth().on_ground);
+    r.at_most("drift_m", f.horizontal_m((0.0, 0.0)), WIND_LIMIT_DRIFT_M);
+    let v = contact.unwrap_or(f.h.truth().velocity_ned_m_s);
+    r.at_most("contact_speed_m_s", (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt(), 2.0);
+    let t = f.h.truth();
+    r.at_most(
+        "touchdown_tilt_deg",
+        t.euler_rad[0].abs().max(t.euler_rad[1].abs()).to_degrees(),
+        15.0,
+    );
     r
 }
 
@@ -790,14 +855,15 @@ pub fn vtol_imu_loss(seed: u64) -> Report {
             held_at = Some(f.h.time_s());
         }
     });
-    let texts = f.gcs.as_ref().map(|g| g.texts.clone()).unwrap_or_default();
-    let said = |what: &str| texts.iter().find(|t| t.1 == what && t.0 >= t_loss).map(|t| t.0);
-    let lost_at = said("IMU lost: motors off");
-    r.require("IMU loss announced", lost_at.is_some());
+    let lost_after_s = f.said_after("IMU lost: motors off", t_loss);
+    r.require("IMU loss announced", lost_after_s.is_finite());
     // Noticed within IMU_LOST_US and one fast step.
-    r.at_most("noticed_after_s", lost_at.map_or(f64::INFINITY, |t| t - t_loss), 0.12);
+    r.at_most("noticed_after_s", lost_after_s, 0.12);
     r.at_most("motors_off_after_s", motors_off_at.map_or(f64::INFINITY, |t| t - t_loss), 0.12);
-    r.require("IMU return announced", said("IMU back: control resumed").is_some());
+    r.require(
+        "IMU return announced",
+        f.said_after("IMU back: control resumed", t_loss).is_finite(),
+    );
     r.set("height_lost_m", alt0 - low);
     r.require("never reached the ground", low > 10.0);
     r.at_most("tilt_after_return_deg", tilt_max, 45.0);
