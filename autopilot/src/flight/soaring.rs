@@ -330,7 +330,7 @@ mod tests {
         let mut s = Soaring::default();
         let mut theta = 0.0f32;
         let mut err_after = [0.0f32; 6];
-        for turn in 0..6 {
+        for err in err_after.iter_mut() {
             let mut t = 0.0;
             while t < 2.0 * core::f32::consts::PI / w {
                 let c = s.centre_ne_m;
@@ -348,7 +348,7 @@ mod tests {
                 t += dt;
             }
             let c = s.centre_ne_m;
-            err_after[turn] = f::sqrtf((c[0] - core[0]).powi(2) + (c[1] - core[1]).powi(2));
+            *err = f::sqrtf((c[0] - core[0]).powi(2) + (c[1] - core[1]).powi(2));
         }
         // 41 m off at the start: 10.9, 6.4, 3.7, 2.1 m after turns 1-4.
         assert!(err_after[0] < 12.0, "{err_after:?}");
