@@ -183,9 +183,14 @@ impl Vehicle {
         ) && fw
             && super::fixed_wing::has_nav(e)
             && (mode != FlightMode::Auto || self.auto.flying_leg());
-        if p.get(P::SOAR_ENABLE) < 0.5 || !eligible {
-            self.soar.active = false;
-            self.soar.motor_cut = false;
+        let enabled = p.get(P::SOAR_ENABLE) >= 0.5;
+        if !enabled || !eligible {
+            // Another mode or an AUTO item of its own flies the motor; the cut's hysteresis
+            // (SOAR_ALT_MIN .. SOAR_ALT_CUTOFF) is kept for the return, unless soaring is off.
+            if !enabled {
+                self.soar.active = false;
+                self.soar.motor_cut = false;
+            }
             if mode == FlightMode::Thermal {
                 self.thermal_exit();
             }
