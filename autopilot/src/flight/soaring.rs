@@ -165,6 +165,7 @@ impl Vehicle {
     }
 
     /// The soaring logic of one outer step in FW flight; true: fly the glide (motor off).
+    #[inline(never)] // smaller on the AVR than inlined into the outer task
     pub(super) fn soaring_step(&mut self, p: &Params, e: &NavEstimate, fw: bool, dt: f32) -> bool {
         self.soar.vario.update(e.alt_rel_m, e.tas_m_s, dt);
         self.soar.timer_s += dt;
