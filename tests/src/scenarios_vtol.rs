@@ -35,7 +35,7 @@ use pacflyer_autopilot::time::Micros;
 use pacflyer_plant::{GeoOrigin, SensorFault, SensorFaultKind, SimConfig};
 use pacflyer_testkit::harness::{rc_input, truth_pos, GcsLink, Harness};
 
-pub const NAMES: [&str; 11] = [
+pub const NAMES: [&str; 12] = [
     "vtol-stabilize",
     "vtol-mission",
     "vtol-auto-leg",
@@ -46,6 +46,7 @@ pub const NAMES: [&str; 11] = [
     "vtol-trans-fail",
     "vtol-gcs-loss",
     "vtol-imu-loss",
+    "vtol-imu-stuck",
     "vtol-compass-loss",
 ];
 
@@ -65,6 +66,7 @@ pub fn run(name: &str, seed: Option<u64>) -> Option<Report> {
         "vtol-trans-fail" => vtol_trans_fail(seed),
         "vtol-gcs-loss" => vtol_gcs_loss(seed),
         "vtol-imu-loss" => vtol_imu_loss(seed),
+        "vtol-imu-stuck" => vtol_imu_stuck(seed),
         "vtol-compass-loss" => vtol_compass_loss(seed),
         _ => return None,
     })
@@ -761,14 +763,42 @@ const IMU_STALL_S: f64 = 1.0;
 /// (no attitude to fly on), and when the samples return it flies again from cleared loops:
 /// back to a level hover at its target height, armed, in GUIDED.
 pub fn vtol_imu_loss(seed: u64) -> Report {
-    let mut r = Report::new("vtol-imu-loss");
-    let mut f = Flight::new(seed);
+    imu_outage("vtol-imu-loss", seed, false)
+}
+
+/// When the IMU of vtol-imu-stuck sticks, s (plant time; the take-off to 60 m takes about 40).
+const IMU_STUCK_AT_S: f64 = 60.0;
+
+/// vtol-imu-stuck: as vtol-imu-loss, but the IMU keeps sending its last sample unchanged for
+/// 1 s (the plant's imu_stuck fault): the core must see that repeated samples carry no
+/// information and take the same failsafe as for a silent IMU.
+pub fn vtol_imu_stuck(seed: u64) -> Report {
+    imu_outage("vtol-imu-stuck", seed, true)
+}
+
+fn imu_outage(name: &str, seed: u64, stuck: bool) -> Report {
+    let mut r = Report::new(name);
+    let faults = if stuck {
+        vec![SensorFault {
+            start_s: IMU_STUCK_AT_S,
+            duration_s: IMU_STALL_S,
+            kind: SensorFaultKind::ImuStuck,
+        }]
+    } else {
+        Vec::new()
+    };
+    let cfg = SimConfig { seed, sensor_faults: faults, ..SimConfig::default() };
+    let mut f = Flight::with_harness(Harness::new(cfg));
     f.gcs = Some(GcsLink::new());
     r.require("took off", f.take_off(FlightMode::Guided, 60.0));
     f.fly(5.0, |_| {});
+    if stuck {
+        r.require("in the hover before the fault", f.h.time_s() < IMU_STUCK_AT_S);
+        f.fly(IMU_STUCK_AT_S - f.h.time_s(), |_| {});
+    }
     let alt0 = f.alt_m();
     let t_loss = f.h.time_s();
-    f.h.imu_silent = true;
+    f.h.imu_silent = !stuck;
     let mut motors_off_at = None;
     f.fly(IMU_STALL_S, |f| {
         let o = f.h.core.actuators().0;

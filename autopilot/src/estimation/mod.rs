@@ -140,6 +140,7 @@ pub struct Estimator {
     nav_accel_sum: Vec3,
     nav_count: u16,
     last_accel: Vec3,
+    last_gyro: Vec3,
     last_mag: Option<Vec3>,
     imu_at: Option<Micros>,
     mag_at: Option<Micros>,
@@ -193,6 +194,7 @@ impl Estimator {
             nav_accel_sum: Vec3::ZERO,
             nav_count: 0,
             last_accel: Vec3::ZERO,
+            last_gyro: Vec3::ZERO,
             last_mag: None,
             imu_at: None,
             mag_at: None,
@@ -242,9 +244,13 @@ impl Estimator {
     pub fn handle_imu(&mut self, now: Micros, s: &ImuSample) {
         let g = Vec3::from_array(s.gyro_rad_s);
         let a = Vec3::from_array(s.accel_m_s2);
-        if !(g.is_finite() && a.is_finite()) {
+        // A real MPU-6000's noise (0.05 deg/s RMS, several LSB) never repeats all six axes
+        // exactly: a repeat is a stuck sensor or bus, handled as a silent IMU (the health
+        // bits fall after IMU_TIMEOUT_US, the IMU failsafe after its IMU_LOST_US).
+        if !(g.is_finite() && a.is_finite()) || (g == self.last_gyro && a == self.last_accel) {
             return;
         }
+        self.last_gyro = g;
         self.gyro_sum += g;
         self.accel_sum += a;
         self.imu_count = self.imu_count.saturating_add(1);
