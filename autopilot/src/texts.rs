@@ -39,6 +39,8 @@ pub const AIRSPEED_FAILED: FlashStr = flash_str!("Airspeed sensor failed: using 
 pub const AIRSPEED_RECOVERED: FlashStr = flash_str!("Airspeed sensor recovered");
 pub const COMPASS_UNHEALTHY: FlashStr = flash_str!("Compass unhealthy");
 pub const COMPASS_HEALTHY: FlashStr = flash_str!("Compass healthy again");
+pub const BARO_UNHEALTHY: FlashStr = flash_str!("Baro unhealthy: GPS altitude");
+pub const BARO_HEALTHY: FlashStr = flash_str!("Baro healthy again");
 
 // AUTO.
 pub const AUTO_BAD_TRANSITION: FlashStr = flash_str!("AUTO: bad transition");
@@ -150,6 +152,8 @@ mod tests {
         (AIRSPEED_RECOVERED, "Airspeed sensor recovered"),
         (COMPASS_UNHEALTHY, "Compass unhealthy"),
         (COMPASS_HEALTHY, "Compass healthy again"),
+        (BARO_UNHEALTHY, "Baro unhealthy: GPS altitude"),
+        (BARO_HEALTHY, "Baro healthy again"),
         (AUTO_BAD_TRANSITION, "AUTO: bad transition"),
         (AUTO_LANDING, "AUTO: landing"),
         (AUTO_DONE_LANDED, "AUTO: mission done, landed"),

@@ -10,6 +10,7 @@
 //! - [`scenarios_vtol`]: whole VTOL flights (take-off to landing, failsafes, AUTO).
 //! - [`scenarios_fence`]: geofence breaches in hover and cruise.
 //! - [`scenarios_modes`]: FBWA, STABILIZE and ACRO side by side; TAKEOFF.
+//! - [`scenarios_faults`]: sensor faults (baro jump and freeze) and their fallbacks.
 
 pub mod campaign;
 pub mod campaign_report;
@@ -17,6 +18,7 @@ pub mod metrics;
 pub mod report;
 pub mod scenarios;
 pub mod scenarios_cruise;
+pub mod scenarios_faults;
 pub mod scenarios_fence;
 pub mod scenarios_modes;
 pub mod scenarios_vtol;

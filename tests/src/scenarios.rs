@@ -38,6 +38,7 @@ pub fn all_names() -> Vec<&'static str> {
     v.extend(crate::scenarios_vtol::NAMES);
     v.extend(crate::scenarios_fence::NAMES);
     v.extend(crate::scenarios_modes::NAMES);
+    v.extend(crate::scenarios_faults::NAMES);
     v
 }
 
@@ -53,6 +54,7 @@ pub fn run(name: &str, opts: &Options) -> Option<Report> {
                 .or_else(|| crate::scenarios_vtol::run(name, opts.seed))
                 .or_else(|| crate::scenarios_fence::run(name, opts.seed))
                 .or_else(|| crate::scenarios_modes::run(name, opts.seed))
+                .or_else(|| crate::scenarios_faults::run(name, opts.seed))
         }
     })
 }

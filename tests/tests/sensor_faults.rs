@@ -13,3 +13,23 @@ fn stuck_imu_in_hover_is_handled_as_a_silent_one() {
         check("vtol-imu-stuck", Some(seed));
     }
 }
+
+/// The baro reading 20 m high for 20 s in the hover, seeds 1-5: unhealthy within 1.5 s, the
+/// height held on the GPS altitude within 7 m (the GPS's own drift), taken back within 6.5 s
+/// of the end (seeds 1-5: 1.03 s, 1.8-5.9 m, 5.03 s).
+#[test]
+fn baro_jump_in_hover_holds_the_height_on_the_gps() {
+    for seed in 1..=5 {
+        check("vtol-baro-jump", Some(seed));
+    }
+}
+
+/// The baro frozen for 40 s in the hover, sent 20 m up 2 s into it, seeds 1-5: unhealthy
+/// within 3 s of the climb's start, no more than 7 m past the new height, taken back within
+/// 6.5 s of the end (seeds 1-5: 2.03 s, overshoot -0.3-5.7 m, 5.03 s).
+#[test]
+fn baro_freeze_in_a_climb_switches_to_the_gps_altitude() {
+    for seed in 1..=5 {
+        check("vtol-baro-freeze", Some(seed));
+    }
+}

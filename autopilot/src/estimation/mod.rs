@@ -9,6 +9,7 @@ pub mod airspeed;
 pub mod airspeed_check;
 pub mod attitude;
 pub mod baro;
+pub mod baro_check;
 pub mod dead_reckoning;
 pub mod kf3;
 pub mod mag_check;
@@ -23,6 +24,7 @@ use airspeed::AirspeedEstimator;
 use airspeed_check::AirspeedCheck;
 use attitude::{AttitudeFilter, AttitudeGains, ImuStep};
 use baro::BaroAltitude;
+use baro_check::BaroCheck;
 use dead_reckoning::DeadReckoning;
 use kf3::ProcessNoise;
 use mag_check::MagCheck;
@@ -48,6 +50,12 @@ const COURSE_MIN_M_S: f32 = 10.0;
 /// MPU-6000 full scale: 2000 deg/s and 16 g.
 const GYRO_FULL_SCALE_RAD_S: f32 = 34.9;
 const ACCEL_FULL_SCALE_M_S2: f32 = 16.0 * GRAVITY_M_S2;
+/// Low-pass weight of one GPS fix for the GPS altitude's offset from the estimate while the
+/// baro is healthy (at 5 Hz: about 10 s, longer than the GPS noise, shorter than its drift).
+const GPS_HGT_OFFSET_LPF: f32 = 0.02;
+/// The GPS altitude's noise as a multiple of INAV_GPS_P_NSE (assumed: a receiver's vertical
+/// error is about twice its horizontal one).
+const GPS_HGT_NSE_FACTOR: f32 = 2.0;
 
 /// Health bits of [`NavEstimate::health`] (also mapped to SYS_STATUS sensor bits by the GCS).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -132,6 +140,10 @@ pub struct Estimator {
     airspeed_check: AirspeedCheck,
     wind: WindEstimator,
     mag_check: MagCheck,
+    baro_check: BaroCheck,
+    /// Estimated down position less the GPS one, m: the GPS altitude is fused with it while
+    /// the baro is out, so the switch does not step the height.
+    gps_height_offset_m: f32,
     /// EAS-to-TAS factor sqrt(rho0 / rho) at the last baro sample (1 until the baro is calibrated).
     eas2tas: f32,
     gyro_sum: Vec3,
@@ -141,6 +153,8 @@ pub struct Estimator {
     nav_count: u16,
     last_accel: Vec3,
     last_gyro: Vec3,
+    /// Two successive IMU samples have differed (the stuck check is armed).
+    imu_varied: bool,
     last_mag: Option<Vec3>,
     imu_at: Option<Micros>,
     mag_at: Option<Micros>,
@@ -187,6 +201,8 @@ impl Estimator {
             airspeed_check: AirspeedCheck::new(),
             wind: WindEstimator::new(),
             mag_check: MagCheck::new(),
+            baro_check: BaroCheck::new(),
+            gps_height_offset_m: 0.0,
             eas2tas: 1.0,
             gyro_sum: Vec3::ZERO,
             accel_sum: Vec3::ZERO,
@@ -195,6 +211,7 @@ impl Estimator {
             nav_count: 0,
             last_accel: Vec3::ZERO,
             last_gyro: Vec3::ZERO,
+            imu_varied: false,
             last_mag: None,
             imu_at: None,
             mag_at: None,
@@ -246,10 +263,14 @@ impl Estimator {
         let a = Vec3::from_array(s.accel_m_s2);
         // A real MPU-6000's noise (0.05 deg/s RMS, several LSB) never repeats all six axes
         // exactly: a repeat is a stuck sensor or bus, handled as a silent IMU (the health
-        // bits fall after IMU_TIMEOUT_US, the IMU failsafe after its IMU_LOST_US).
-        if !(g.is_finite() && a.is_finite()) || (g == self.last_gyro && a == self.last_accel) {
+        // bits fall after IMU_TIMEOUT_US, the IMU failsafe after its IMU_LOST_US). Only once
+        // the samples have been seen to vary: noise-free inputs (bench tests, a HIL simulator
+        // without sensor noise) repeat from the start.
+        let repeat = g == self.last_gyro && a == self.last_accel;
+        if !(g.is_finite() && a.is_finite()) || (repeat && self.imu_varied) {
             return;
         }
+        self.imu_varied |= !repeat && self.imu_at.is_some();
         self.last_gyro = g;
         self.gyro_sum += g;
         self.accel_sum += a;
@@ -280,7 +301,21 @@ impl Estimator {
     pub fn handle_baro(&mut self, now: Micros, s: &BaroSample, p: &Params) {
         if let Some(alt) = self.baro.update(s.pressure_pa, s.temperature_c) {
             self.eas2tas = airspeed::eas_to_tas(s.pressure_pa, self.baro.air_temperature_k(alt));
-            self.pos.handle_baro(alt, &noise(p));
+            let n = noise(p);
+            let (innovation, sigma) = self.pos.baro_innovation(alt, &n);
+            let mut gate = (baro_check::GATE_SIGMA * sigma).max(baro_check::GATE_MIN_M);
+            if self.baro_check.failed() {
+                // Held on the GPS altitude the estimate is only as good as it: a baro reading
+                // right again differs from it by the GPS's drift since the failure.
+                gate += 3.0 * p.get(P::INAV_GPS_P_NSE) * GPS_HGT_NSE_FACTOR;
+            }
+            let gps = self.est.health.has(Health::GPS);
+            let vd = if gps { self.gps.raw.vel_ned_m_s[2] } else { 0.0 };
+            let dt = self.baro_at.map_or(0.0, |t| now.secs_since(t).min(1.0));
+            // Without GPS the baro, failed or not, is the only height there is.
+            if self.baro_check.update(s.pressure_pa, innovation, gate, vd, dt) || !gps {
+                self.pos.handle_baro(alt, &n);
+            }
             self.baro_at = Some(now);
         }
     }
@@ -330,6 +365,17 @@ impl Estimator {
             delay_s: p.get(P::GPS_DELAY_MS) * 1e-3,
         };
         self.pos.handle_gps(&m, outer_dt_s, &noise(p));
+        if let Some(alt0) = self.pos.origin().map(|o| o.alt_msl_m) {
+            let gps_down = alt0 - m.alt_msl_m;
+            let off = &mut self.gps_height_offset_m;
+            if self.est.health.has(Health::BARO) {
+                *off += (self.pos.position_ned_m().z - gps_down - *off) * GPS_HGT_OFFSET_LPF;
+            } else {
+                // ArduPilot's EKF3 too takes the GPS height when the baro fails.
+                let sigma = p.get(P::INAV_GPS_P_NSE) * GPS_HGT_NSE_FACTOR;
+                self.pos.fuse_down(gps_down + *off, sigma);
+            }
+        }
     }
 
     fn gps_quality_ok(&self, p: &Params) -> bool {
@@ -556,11 +602,9 @@ impl Estimator {
         if self.baro_at.is_some() {
             h |= Health::BARO_PRESENT;
         }
-        if recent(self.baro_at, BARO_TIMEOUT_US) {
+        let baro_recent = recent(self.baro_at, BARO_TIMEOUT_US);
+        if baro_recent && !self.baro_check.failed() {
             h |= Health::BARO;
-            if self.pos.vertical_valid() {
-                h |= Health::VERT_POS;
-            }
         }
         if self.gps.last.is_some() {
             h |= Health::GPS_PRESENT;
@@ -570,6 +614,9 @@ impl Estimator {
             self.gps_prev_vel = None;
             self.gps_accel_ned = Vec3::ZERO;
             self.att.set_kinematic_accel(Vec3::ZERO);
+        }
+        if self.pos.vertical_valid() && (baro_recent || gps_ok) {
+            h |= Health::VERT_POS;
         }
         if gps_ok {
             h |= Health::GPS;

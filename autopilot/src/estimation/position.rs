@@ -286,14 +286,28 @@ impl PositionFilter {
 
     /// Barometric altitude above the baro's ground zero, m (up positive).
     pub fn handle_baro(&mut self, alt_m: f32, noise: &NavNoise) {
-        let meas_down = -alt_m;
         if !self.vertical_valid {
-            self.down = [meas_down, 0.0, 0.0];
+            self.down = [-alt_m, 0.0, 0.0];
             self.vertical_valid = true;
             return;
         }
-        let k = kf3::gain_and_update(self.p_v_now(), POS, noise.baro_m * noise.baro_m);
-        let innovation = meas_down - self.down[POS];
+        self.fuse_down(-alt_m, noise.baro_m);
+    }
+
+    /// A barometric altitude's innovation (measured less predicted, up positive) and its
+    /// standard deviation, m; zero before the vertical is initialised.
+    pub fn baro_innovation(&mut self, alt_m: f32, noise: &NavNoise) -> (f32, f32) {
+        if !self.vertical_valid {
+            return (0.0, 0.0);
+        }
+        let p = self.p_v_now()[POS][POS];
+        (alt_m + self.down[POS], f::sqrtf(p + noise.baro_m * noise.baro_m))
+    }
+
+    /// A down position measured another way (the GPS altitude while the baro is out), m.
+    pub fn fuse_down(&mut self, down_m: f32, sigma_m: f32) {
+        let k = kf3::gain_and_update(self.p_v_now(), POS, sigma_m * sigma_m);
+        let innovation = down_m - self.down[POS];
         kf3::apply(&mut self.down, &k, innovation);
     }
 }

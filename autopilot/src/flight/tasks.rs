@@ -339,6 +339,12 @@ impl Vehicle {
         if rose & Health::MAG != 0 && self.reported_health & Health::MAG_PRESENT != 0 {
             self.events.push(Severity::Info, texts::COMPASS_HEALTHY);
         }
+        if fell & Health::BARO != 0 {
+            self.events.push(Severity::Warning, texts::BARO_UNHEALTHY);
+        }
+        if rose & Health::BARO != 0 && self.reported_health & Health::BARO_PRESENT != 0 {
+            self.events.push(Severity::Info, texts::BARO_HEALTHY);
+        }
         // The pitot failed or went silent with GPS there (not an aircraft without one).
         if rose & Health::AIRSPEED_SYNTHETIC != 0 && h & Health::AIRSPEED_PRESENT != 0 {
             self.events.push(Severity::Warning, texts::AIRSPEED_FAILED);

@@ -1,0 +1,136 @@
+//! Sensor faults from the plant's fault script (plant/MODEL.md "Sensor faults") in the hover:
+//! each must be detected (a STATUSTEXT, the sensor's health bit, which SYS_STATUS reports) and
+//! met with the fallback ArduPilot takes. The IMU's stuck and silent cases are in
+//! [`crate::scenarios_vtol`] (vtol-imu-stuck, vtol-imu-loss).
+
+use crate::report::Report;
+use crate::scenarios_vtol::Flight;
+use pacflyer_autopilot::estimation::Health;
+use pacflyer_autopilot::flight::Goto;
+use pacflyer_autopilot::modes::FlightMode;
+use pacflyer_plant::{SensorFault, SensorFaultKind, SimConfig};
+use pacflyer_testkit::harness::{GcsLink, Harness};
+
+pub const NAMES: [&str; 2] = ["vtol-baro-jump", "vtol-baro-freeze"];
+
+pub fn run(name: &str, seed: Option<u64>) -> Option<Report> {
+    let seed = seed.unwrap_or(1);
+    Some(match name {
+        "vtol-baro-jump" => vtol_baro_jump(seed),
+        "vtol-baro-freeze" => vtol_baro_freeze(seed),
+        _ => return None,
+    })
+}
+
+/// When the fault starts, s (plant time; the take-off to 30 m takes about 30).
+const FAULT_AT_S: f64 = 60.0;
+/// The hover's height before the fault, m above the start.
+const HOVER_ALT_M: f32 = 30.0;
+/// Targets. Noticed: the check's 0.5 s of bad samples and the 1 Hz health report.
+const NOTICED_S: f64 = 1.5;
+/// Height held on the GPS altitude, m: the GPS altitude's own error is what is left. The
+/// plant's is 3.5 m (1 sigma) with a 30 s correlation time; the offset learnt before the fault
+/// removes what it was then, and over the fault's 20-40 s it changes by 3.5-4.3 m (1 sigma):
+/// the target is twice the smaller.
+const HEIGHT_ERR_M: f64 = 7.0;
+/// The baro taken back: 5 s of consistent samples and the 1 Hz report.
+const RECOVERED_S: f64 = 6.5;
+
+const BARO_TEXT: &str = "Baro unhealthy: GPS altitude";
+const BARO_BACK_TEXT: &str = "Baro healthy again";
+
+/// GUIDED at 30 m with a GCS link, flown up to `FAULT_AT_S`.
+fn hover_until_fault(r: &mut Report, seed: u64, kind: SensorFaultKind, dur_s: f64) -> Flight {
+    let fault = SensorFault { start_s: FAULT_AT_S, duration_s: dur_s, kind };
+    let cfg = SimConfig { seed, sensor_faults: vec![fault], ..SimConfig::default() };
+    let mut f = Flight::with_harness(Harness::new(cfg));
+    f.gcs = Some(GcsLink::new());
+    r.require("took off", f.take_off(FlightMode::Guided, HOVER_ALT_M));
+    r.require("in the hover before the fault", f.h.time_s() < FAULT_AT_S - 10.0);
+    f.fly(FAULT_AT_S - f.h.time_s(), |_| {});
+    f
+}
+
+/// The first time `what` was said at or after `after_s`.
+fn said(f: &Flight, what: &str, after_s: f64) -> Option<f64> {
+    let g = f.gcs.as_ref()?;
+    g.texts.iter().find(|t| t.1 == what && t.0 >= after_s).map(|t| t.0)
+}
+
+/// Baro unhealthy but a vertical solution (from the GPS): what SYS_STATUS then reports.
+fn baro_out(f: &Flight) -> bool {
+    let h = f.h.estimate().health;
+    !h.has(Health::BARO) && h.has(Health::BARO_PRESENT | Health::VERT_POS)
+}
+
+/// vtol-baro-jump: hovering in GUIDED at 30 m, the baro reads 20 m high for 20 s (a pressure
+/// step: a gust into the static port, a sensor glitch). The height innovation leaves its gate:
+/// the baro is declared unhealthy and the height held on the GPS altitude, and taken back when
+/// it agrees again. Without the check the hover would sink 20 m.
+pub fn vtol_baro_jump(seed: u64) -> Report {
+    let mut r = Report::new("vtol-baro-jump");
+    let dur = 20.0;
+    let kind = SensorFaultKind::BaroJump { height_m: 20.0 };
+    let mut f = hover_until_fault(&mut r, seed, kind, dur);
+    let alt0 = f.alt_m();
+    let mut err: f64 = 0.0;
+    let mut out_seen = false;
+    f.fly(dur + 15.0, |f| {
+        err = err.max((f.alt_m() - alt0).abs());
+        out_seen |= baro_out(f);
+    });
+    r.require("baro health bit cleared, vertical on the GPS", out_seen);
+    let noticed = said(&f, BARO_TEXT, FAULT_AT_S).map_or(f64::INFINITY, |t| t - FAULT_AT_S);
+    r.at_most("noticed_after_s", noticed, NOTICED_S);
+    r.at_most("height_err_m", err, HEIGHT_ERR_M);
+    let back = said(&f, BARO_BACK_TEXT, FAULT_AT_S + dur);
+    r.at_most(
+        "recovered_after_s",
+        back.map_or(f64::INFINITY, |t| t - FAULT_AT_S - dur),
+        RECOVERED_S,
+    );
+    r.require("baro healthy at the end", f.h.estimate().health.has(Health::BARO));
+    r.require("still in GUIDED", f.h.core.vehicle().mode() == FlightMode::Guided);
+    r
+}
+
+/// vtol-baro-freeze: hovering in GUIDED at 30 m, the baro repeats its last reading for 40 s
+/// (a stopped driver, a blocked static port); 2 s into it the vehicle is sent to 50 m. The GPS
+/// says it climbs while the pressure stays put: the baro is declared unhealthy, the climb ends
+/// at 50 m on the GPS altitude, and the baro is taken back once it reads again. Without the
+/// check the estimate would stay near 30 m while the aircraft climbed on.
+pub fn vtol_baro_freeze(seed: u64) -> Report {
+    let mut r = Report::new("vtol-baro-freeze");
+    let dur = 40.0;
+    let mut f = hover_until_fault(&mut r, seed, SensorFaultKind::BaroFreeze, dur);
+    let alt0 = f.alt_m();
+    f.fly(2.0, |_| {});
+    let e = *f.h.estimate();
+    let up =
+        Goto { lat_e7: e.lat_e7, lon_e7: e.lon_e7, alt_m: HOVER_ALT_M + 20.0, alt_relative: true };
+    let t_climb = f.h.time_s();
+    let now = f.h.now();
+    r.require("climb accepted", f.h.core.vehicle_mut().request_goto(now, &up).is_ok());
+    let mut high: f64 = 0.0;
+    let mut out_seen = false;
+    f.fly(FAULT_AT_S + dur - t_climb, |f| {
+        high = high.max(f.alt_m() - alt0);
+        out_seen |= baro_out(f);
+    });
+    r.require("baro health bit cleared, vertical on the GPS", out_seen);
+    // The climb at about 2 m/s: 2 m on the GPS, then the 0.5 s of bad samples.
+    let noticed = said(&f, BARO_TEXT, t_climb).map_or(f64::INFINITY, |t| t - t_climb);
+    r.at_most("noticed_after_climb_s", noticed, 3.0);
+    r.at_most("overshoot_m", high - 20.0, HEIGHT_ERR_M);
+    r.at_most("height_err_at_end_m", (f.alt_m() - alt0 - 20.0).abs(), HEIGHT_ERR_M);
+    f.fly(15.0, |_| {});
+    let back = said(&f, BARO_BACK_TEXT, FAULT_AT_S + dur);
+    r.at_most(
+        "recovered_after_s",
+        back.map_or(f64::INFINITY, |t| t - FAULT_AT_S - dur),
+        RECOVERED_S,
+    );
+    r.require("baro healthy at the end", f.h.estimate().health.has(Health::BARO));
+    r.at_most("height_err_after_m", (f.alt_m() - alt0 - 20.0).abs(), HEIGHT_ERR_M);
+    r
+}
