@@ -23,7 +23,7 @@ const FREEZE_CLIMB_M: f32 = 1.0;
 const BAD_TO_FAIL: u16 = 25;
 const GOOD_TO_RECOVER: u16 = 250;
 
-/// 14 bytes of state.
+/// 12 bytes of state.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct BaroCheck {
     last_pa: f32,
@@ -38,22 +38,15 @@ impl BaroCheck {
         BaroCheck { last_pa: 0.0, unchanged_climb_m: 0.0, run: 0, failed: false }
     }
 
-    /// One sample: its pressure, its innovation against the filter and the gate (m), the GPS
-    /// vertical speed (m/s, zero without GPS) and the time since the last sample (s). True if
-    /// the sample may be fused.
-    pub fn update(
-        &mut self,
-        pressure_pa: f32,
-        innovation_m: f32,
-        gate_m: f32,
-        gps_vd_m_s: f32,
-        dt_s: f32,
-    ) -> bool {
+    /// One sample: its pressure, whether its innovation against the filter is beyond the gate,
+    /// and the height change by the GPS vertical speed since the last sample (down, m; zero
+    /// without GPS). True if the sample may be fused. (Few, small arguments: the AVR backend
+    /// mis-reads stack-passed ones beyond 18 bytes.)
+    pub fn update(&mut self, pressure_pa: f32, outside_gate: bool, gps_climb_m: f32) -> bool {
         let repeat = pressure_pa == self.last_pa;
         self.last_pa = pressure_pa;
-        self.unchanged_climb_m =
-            if repeat { self.unchanged_climb_m + gps_vd_m_s * dt_s } else { 0.0 };
-        let bad = innovation_m.abs() > gate_m || self.unchanged_climb_m.abs() > FREEZE_CLIMB_M;
+        self.unchanged_climb_m = if repeat { self.unchanged_climb_m + gps_climb_m } else { 0.0 };
+        let bad = outside_gate || self.unchanged_climb_m.abs() > FREEZE_CLIMB_M;
         // A repeat within the gate is neither: a still aircraft may read the same pressure.
         let good = !bad && !repeat;
         let (counts, resets) = if self.failed { (good, bad) } else { (bad, good) };
@@ -86,7 +79,7 @@ mod tests {
         let mut pa = 95_000.0;
         let mut step = |c: &mut BaroCheck, innovation: f32| {
             pa += 0.7;
-            c.update(pa, innovation, GATE_MIN_M, 0.0, DT)
+            c.update(pa, innovation > GATE_MIN_M, 0.0)
         };
         for _ in 0..100 {
             assert!(step(&mut c, 0.3));
@@ -109,12 +102,12 @@ mod tests {
         let mut c = BaroCheck::new();
         // Still: the same pressure for a minute is no fault.
         for _ in 0..3000 {
-            assert!(c.update(95_000.0, 0.1, GATE_MIN_M, 0.0, DT));
+            assert!(c.update(95_000.0, false, 0.0));
         }
         assert!(!c.failed());
         // Climbing at 1.25 m/s on the same pressure: 1 m after 0.8 s, failed 0.5 s later.
         let failed_after = (1..=200).find(|_| {
-            c.update(95_000.0, 0.1, GATE_MIN_M, -1.25, DT);
+            c.update(95_000.0, false, -1.25 * DT);
             c.failed()
         });
         let n = failed_after.unwrap_or(0) - BAD_TO_FAIL as i32;
@@ -123,7 +116,7 @@ mod tests {
         let mut pa = 95_000.0;
         let back_after = (1..=400).find(|_| {
             pa -= 0.5;
-            c.update(pa, 0.1, GATE_MIN_M, -2.0, DT);
+            c.update(pa, false, -2.0 * DT);
             !c.failed()
         });
         assert_eq!(back_after, Some(GOOD_TO_RECOVER as i32));

@@ -313,7 +313,8 @@ impl Estimator {
             let vd = if gps { self.gps.raw.vel_ned_m_s[2] } else { 0.0 };
             let dt = self.baro_at.map_or(0.0, |t| now.secs_since(t).min(1.0));
             // Without GPS the baro, failed or not, is the only height there is.
-            if self.baro_check.update(s.pressure_pa, innovation, gate, vd, dt) || !gps {
+            let outside = innovation.abs() > gate;
+            if self.baro_check.update(s.pressure_pa, outside, vd * dt) || !gps {
                 self.pos.handle_baro(alt, &n);
             }
             self.baro_at = Some(now);
