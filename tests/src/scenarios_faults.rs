@@ -11,13 +11,14 @@ use pacflyer_autopilot::modes::FlightMode;
 use pacflyer_plant::{SensorFault, SensorFaultKind, SimConfig};
 use pacflyer_testkit::harness::{GcsLink, Harness};
 
-pub const NAMES: [&str; 2] = ["vtol-baro-jump", "vtol-baro-freeze"];
+pub const NAMES: [&str; 3] = ["vtol-baro-jump", "vtol-baro-freeze", "vtol-gyro-bias-jump"];
 
 pub fn run(name: &str, seed: Option<u64>) -> Option<Report> {
     let seed = seed.unwrap_or(1);
     Some(match name {
         "vtol-baro-jump" => vtol_baro_jump(seed),
         "vtol-baro-freeze" => vtol_baro_freeze(seed),
+        "vtol-gyro-bias-jump" => vtol_gyro_bias_jump(seed),
         _ => return None,
     })
 }
@@ -132,5 +133,39 @@ pub fn vtol_baro_freeze(seed: u64) -> Report {
     );
     r.require("baro healthy at the end", f.h.estimate().health.has(Health::BARO));
     r.at_most("height_err_after_m", (f.alt_m() - alt0 - 20.0).abs(), HEIGHT_ERR_M);
+    r
+}
+
+/// The roll estimate's error against the truth, deg.
+fn roll_err_deg(f: &Flight) -> f64 {
+    (f.h.estimate().euler_rad.x as f64 - f.h.truth().euler_rad[0]).to_degrees().abs()
+}
+
+/// vtol-gyro-bias-jump: hovering in GUIDED at 30 m, the roll gyro's bias steps by 3 deg/s
+/// (a knock, a temperature step). Not yet detected (autopilot/OPEN-WORK.md): this measures what
+/// the attitude filter's nominal gains make of it. Its steady roll error before the integral
+/// has learnt the step is bias / AHRS_RP_P = 10 deg: the bound.
+pub fn vtol_gyro_bias_jump(seed: u64) -> Report {
+    let mut r = Report::new("vtol-gyro-bias-jump");
+    let step = 3f64.to_radians();
+    let kind = SensorFaultKind::GyroBiasJump { rad_s: [step, 0.0, 0.0] };
+    let mut f = hover_until_fault(&mut r, seed, kind, f64::INFINITY);
+    let t0 = f.h.time_s();
+    let bias0 = f.h.core.vehicle().estimator().attitude_filter().gyro_bias().x as f64;
+    let (mut peak, mut learnt_at): (f64, Option<f64>) = (0.0, None);
+    let mut drift: f64 = 0.0;
+    let p0 = pacflyer_testkit::harness::truth_pos(&f.h.truth());
+    f.fly(60.0, |f| {
+        peak = peak.max(roll_err_deg(f));
+        let bias = f.h.core.vehicle().estimator().attitude_filter().gyro_bias().x as f64;
+        if learnt_at.is_none() && bias - bias0 > step * 2.0 / 3.0 {
+            learnt_at = Some(f.h.time_s() - t0);
+        }
+        drift = drift.max(f.horizontal_m((p0.x as f64, p0.y as f64)));
+    });
+    r.at_most("roll_err_peak_deg", peak, 10.0);
+    r.set("two_thirds_learnt_after_s", learnt_at.unwrap_or(f64::INFINITY));
+    r.set("drift_m", drift);
+    r.require("still in GUIDED", f.h.core.vehicle().mode() == FlightMode::Guided);
     r
 }

@@ -33,3 +33,13 @@ fn baro_freeze_in_a_climb_switches_to_the_gps_altitude() {
         check("vtol-baro-freeze", Some(seed));
     }
 }
+
+/// A 3 deg/s roll-gyro bias step in the hover, seeds 1-5: not detected yet; the roll error
+/// stays under the nominal filter's bias / kp = 10 deg (seeds 1-5: 7.6-8.3 deg, two thirds of
+/// the step learnt after 16.5-16.9 s).
+#[test]
+fn gyro_bias_step_in_hover_stays_within_the_filter_bound() {
+    for seed in 1..=5 {
+        check("vtol-gyro-bias-jump", Some(seed));
+    }
+}
