@@ -637,3 +637,39 @@ impl Estimator {
         e.health = Health(h);
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn sample(i: u32) -> ImuSample {
+        let n = (i % 7) as f32 * 1e-3;
+        ImuSample { accel_m_s2: [n, 0.0, -GRAVITY_M_S2], gyro_rad_s: [0.0, n, 0.0] }
+    }
+
+    #[test]
+    fn a_repeating_imu_counts_as_silent_once_it_has_varied() {
+        let mut e = Estimator::new();
+        // Noise-free input, the same from the start: used (a bench, a noise-free simulator).
+        let mut t = Micros(0);
+        for _ in 0..100 {
+            t = t.plus_us(2_500);
+            e.handle_imu(t, &sample(0));
+        }
+        assert_eq!(e.imu_age_us(t), Some(0));
+        // Varying, then stuck: the stuck samples do not refresh it.
+        for i in 0..100 {
+            t = t.plus_us(2_500);
+            e.handle_imu(t, &sample(i));
+        }
+        let last = t;
+        for _ in 0..40 {
+            t = t.plus_us(2_500);
+            e.handle_imu(t, &sample(99));
+        }
+        assert_eq!(e.imu_age_us(t), Some(t.since(last)));
+        t = t.plus_us(2_500);
+        e.handle_imu(t, &sample(5));
+        assert_eq!(e.imu_age_us(t), Some(0));
+    }
+}
