@@ -11,7 +11,8 @@ use pacflyer_autopilot::modes::FlightMode;
 use pacflyer_plant::{SensorFault, SensorFaultKind, SimConfig};
 use pacflyer_testkit::harness::{GcsLink, Harness};
 
-pub const NAMES: [&str; 3] = ["vtol-baro-jump", "vtol-baro-freeze", "vtol-gyro-bias-jump"];
+pub const NAMES: [&str; 4] =
+    ["vtol-baro-jump", "vtol-baro-freeze", "vtol-gyro-bias-jump", "vtol-imu-noise"];
 
 pub fn run(name: &str, seed: Option<u64>) -> Option<Report> {
     let seed = seed.unwrap_or(1);
@@ -19,6 +20,7 @@ pub fn run(name: &str, seed: Option<u64>) -> Option<Report> {
         "vtol-baro-jump" => vtol_baro_jump(seed),
         "vtol-baro-freeze" => vtol_baro_freeze(seed),
         "vtol-gyro-bias-jump" => vtol_gyro_bias_jump(seed),
+        "vtol-imu-noise" => vtol_imu_noise(seed),
         _ => return None,
     })
 }
@@ -166,6 +168,30 @@ pub fn vtol_gyro_bias_jump(seed: u64) -> Report {
     r.at_most("roll_err_peak_deg", peak, 10.0);
     r.set("two_thirds_learnt_after_s", learnt_at.unwrap_or(f64::INFINITY));
     r.set("drift_m", drift);
+    r.require("still in GUIDED", f.h.core.vehicle().mode() == FlightMode::Guided);
+    r
+}
+
+/// vtol-imu-noise: hovering in GUIDED at 30 m, 20 s of vibration on the IMU (plant fault
+/// `imu_noise_burst`: 30 m/s/s and 0.5 rad/s of white noise per sample on top of the sensor's
+/// own, a loose mount or a damaged propeller). Not detected yet (autopilot/OPEN-WORK.md): this
+/// measures how the hover holds through it.
+pub fn vtol_imu_noise(seed: u64) -> Report {
+    let mut r = Report::new("vtol-imu-noise");
+    let dur = 20.0;
+    let kind = SensorFaultKind::ImuNoiseBurst { gyro_rad_s: 0.5, accel_m_s2: 30.0 };
+    let mut f = hover_until_fault(&mut r, seed, kind, dur);
+    let alt0 = f.alt_m();
+    let p0 = pacflyer_testkit::harness::truth_pos(&f.h.truth());
+    let (mut dz, mut drift, mut tilt_err): (f64, f64, f64) = (0.0, 0.0, 0.0);
+    f.fly(dur + 10.0, |f| {
+        dz = dz.max((f.alt_m() - alt0).abs());
+        drift = drift.max(f.horizontal_m((p0.x as f64, p0.y as f64)));
+        tilt_err = tilt_err.max(roll_err_deg(f));
+    });
+    r.set("height_err_m", dz);
+    r.set("drift_m", drift);
+    r.set("roll_err_peak_deg", tilt_err);
     r.require("still in GUIDED", f.h.core.vehicle().mode() == FlightMode::Guided);
     r
 }
