@@ -7,7 +7,7 @@
 use super::blend::Loops;
 use super::land_detect::LandInputs;
 use super::stick_arming::{StickInput, StickRequest};
-use super::{LandedState, Severity, Vehicle};
+use super::{LandedState, Severity, Vehicle, VtolState};
 use crate::control::mixer::MixerGeometry;
 use crate::estimation::Health;
 use crate::failsafe::{self, Action, Situation};
@@ -103,6 +103,10 @@ impl Vehicle {
     #[inline(never)] // its own frame in profiles and stack reports (firmware/profile.py)
     pub fn outer(&mut self, now: Micros, p: &Params) {
         let dt = step_dt(now, &mut self.clock.outer, 1.0 / p.get(P::SCHED_OUTER_HZ));
+        let flying = self.armed && self.landed != LandedState::OnGround;
+        let st = self.fw.transition.state();
+        self.estimator
+            .set_flight_phase(flying && st == VtolState::Fw, flying && st != VtolState::Mc);
         self.estimator.outer(now, dt, p);
         self.resolve_home();
         if self.home.is_none() && self.estimator.estimate().health.has(Health::HORIZ_POS) {
@@ -185,6 +189,11 @@ impl Vehicle {
         self.apply_failsafe(now, pos_lost);
         let compass_lost = failsafe::compass::check(&self.failsafe_situation());
         self.apply_failsafe(now, compass_lost);
+        let saturated = self.hover.limits.thrust.upper;
+        let situation = self.failsafe_situation();
+        let in_hover = self.fw.transition.state() == VtolState::Mc;
+        let at_limit = self.failsafes.hover_limit.check(saturated, in_hover, dt, &situation);
+        self.apply_failsafe(now, at_limit);
         self.stick_arming_tick(now, p);
 
         if flying && self.landed != LandedState::Takeoff {
@@ -197,6 +206,7 @@ impl Vehicle {
             let inputs = LandInputs {
                 descent_commanded: self.hover.descending,
                 vel_down_m_s: vd,
+                down_m: self.estimator.estimate().pos_ned_m.z,
                 thrust_n: self.hover.thrust_n,
                 hover_thrust_n: hover,
                 dt_s: dt,
