@@ -4,7 +4,8 @@
 Usage: extract_subset.py DEFINITIONS_DIR > pacflyer.xml
 (DEFINITIONS_DIR = mavlink-0.21.0/mavlink/message_definitions/v1.0 in the cargo registry.)
 
-Each <message> is copied byte for byte from minimal.xml / common.xml, so the field list, and
+Each <message> is copied byte for byte from minimal.xml / common.xml (WIND from
+ardupilotmega.xml), so the field list, and
 with it CRC_EXTRA, is exactly the standard one. Only the `enum="..."` and `display="..."`
 attributes of fields are removed: they do not enter CRC_EXTRA, and without them the generated
 parser takes every numeric value as a plain integer. A subset of an enum would make
@@ -32,12 +33,15 @@ MESSAGES = [
     "STATUSTEXT", "SETUP_SIGNING", "RADIO_STATUS",
     "LOG_REQUEST_LIST", "LOG_ENTRY", "LOG_REQUEST_DATA", "LOG_DATA", "LOG_ERASE",
     "LOG_REQUEST_END",
+    "WIND",
 ]
 
 
 def main() -> None:
     defs = Path(sys.argv[1])
-    sources = [(defs / name).read_text() for name in ("minimal.xml", "standard.xml", "common.xml")]
+    # ardupilotmega.xml for WIND only: ArduPilot's ground stations show the wind from it.
+    names = ("minimal.xml", "standard.xml", "common.xml", "ardupilotmega.xml")
+    sources = [(defs / name).read_text() for name in names]
     found = {}
     for text in sources:
         for m in re.finditer(r'( *)<message id="(\d+)" name="([A-Z0-9_]+)">.*?</message>', text, re.S):

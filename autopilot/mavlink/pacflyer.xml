@@ -637,6 +637,12 @@
       <extensions/>
       <field type="uint8_t" name="breach_mitigation">Active action to prevent fence breach</field>
     </message>
+    <message id="168" name="WIND">
+      <description>Wind estimation.</description>
+      <field type="float" name="direction" units="deg">Wind direction (that wind is coming from).</field>
+      <field type="float" name="speed" units="m/s">Wind speed in ground plane.</field>
+      <field type="float" name="speed_z" units="m/s">Vertical wind speed.</field>
+    </message>
     <message id="242" name="HOME_POSITION">
       <description>
         Contains the home position.

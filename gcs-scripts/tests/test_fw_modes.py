@@ -194,3 +194,19 @@ def test_circle_banks_gently_and_holds_the_height(sitl_factory):
     track = positions(m, 30)
     assert all(abs(a - alt0) < 4.0 for *_, a in track), (alt0, [a for *_, a in track])
     assert gcslib.wait_msg(m, "HEARTBEAT", 5).custom_mode == 1
+
+
+@pytest.mark.timeout(240)
+def test_wind_is_learnt_on_the_wing_and_reported(sitl_factory):
+    """WIND (ArduPilot's message, EXTRA3 stream): 6 m/s from the east in the plant, learnt in
+    forward flight (autopilot/src/estimation/wind.rs) and reported as ArduPilot does: the
+    direction it comes from, its speed."""
+    _, m = fly_fw(sitl_factory, extra=["--plant-arg=--wind=0,-6,0"])
+    first = gcslib.wait_msg(m, "GLOBAL_POSITION_INT", 5)
+    # Its 5 s of learning and a few seconds of the low-pass.
+    gcslib.wait_msg(m, "GLOBAL_POSITION_INT", 30,
+                    cond=lambda g: g.time_boot_ms - first.time_boot_ms > 15_000)
+    w = gcslib.wait_msg(m, "WIND", 10)
+    assert abs(w.speed - 6.0) < 1.0, w
+    assert abs(((w.direction - 90.0) + 180.0) % 360.0 - 180.0) < 10.0, w
+    assert w.speed_z == 0.0

@@ -162,6 +162,8 @@ pub struct Telemetry {
     pub alt_msl_m: f32,
     pub alt_rel_m: f32,
     pub airspeed_m_s: f32,
+    /// The estimator's wind (the air's velocity, north and east), m/s (WIND).
+    pub wind_ne_m_s: [f32; 2],
     /// Mean motor command, 0..1.
     pub throttle: f32,
     pub gps: GpsRaw,
@@ -208,6 +210,7 @@ impl Telemetry {
             alt_msl_m: 0.0,
             alt_rel_m: 0.0,
             airspeed_m_s: 0.0,
+            wind_ne_m_s: [0.0; 2],
             throttle: 0.0,
             gps: GpsRaw {
                 fix_type: 0,

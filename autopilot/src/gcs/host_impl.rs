@@ -307,6 +307,7 @@ impl<S: Storage> GcsHost for CoreHost<'_, S> {
             alt_msl_m: e.alt_msl_m,
             alt_rel_m: e.alt_rel_m,
             airspeed_m_s: e.airspeed_m_s,
+            wind_ne_m_s: e.wind_ne_m_s,
             throttle: st.throttle,
             gps: GpsRaw {
                 fix_type,

@@ -305,6 +305,16 @@ pub fn stream(
             time_unix_usec: if t.unix_boot_us == 0 { 0 } else { t.unix_boot_us + now.0 },
             time_boot_ms: ms,
         }),
+        // ArduPilot's: where the wind comes from (-180..180 deg), its speed; the vertical
+        // wind is not estimated.
+        Stream::Wind => {
+            let [n, e] = t.wind_ne_m_s;
+            MavMessage::WIND(WIND_DATA {
+                direction: crate::math::f::atan2f(-e, -n) * crate::math::RAD_TO_DEG,
+                speed: crate::math::f::sqrtf(n * n + e * e),
+                speed_z: 0.0,
+            })
+        }
         // ArduPilot sends it while a fence is enabled.
         Stream::FenceStatus => {
             let f = t.fence.filter(|f| f.enabled && f.present)?;

@@ -31,9 +31,10 @@ pub enum Stream {
     SystemTime,
     HomePosition,
     FenceStatus,
+    Wind,
 }
 
-pub const STREAM_COUNT: usize = 16;
+pub const STREAM_COUNT: usize = 17;
 
 impl Stream {
     pub const ALL: [Stream; STREAM_COUNT] = [
@@ -53,6 +54,7 @@ impl Stream {
         Stream::SystemTime,
         Stream::HomePosition,
         Stream::FenceStatus,
+        Stream::Wind,
     ];
 
     /// The MAVLink message id.
@@ -74,6 +76,7 @@ impl Stream {
             Stream::HomePosition => 242,
             Stream::ExtendedSysState => 245,
             Stream::FenceStatus => 162,
+            Stream::Wind => 168,
         }
     }
 
@@ -96,7 +99,9 @@ impl Stream {
             Stream::ServoOutputRaw | Stream::RcChannels => Some(ds::RC_CHANNELS),
             Stream::Attitude => Some(ds::EXTRA1),
             Stream::VfrHud => Some(ds::EXTRA2),
-            Stream::BatteryStatus | Stream::SystemTime | Stream::HomePosition => Some(ds::EXTRA3),
+            Stream::BatteryStatus | Stream::SystemTime | Stream::HomePosition | Stream::Wind => {
+                Some(ds::EXTRA3)
+            }
         }
     }
 

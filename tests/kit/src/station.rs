@@ -15,8 +15,9 @@
 //! Flights on the plant drive the clock themselves (the plant's time): they use a
 //! [`GroundStation`] directly, `send` and `drain` at each step.
 
-/// The independent decoder's message set (the `mavlink` crate's common dialect).
-pub use mavlink::dialects::common as independent;
+/// The independent decoder's message set: the `mavlink` crate's ardupilotmega dialect (common
+/// and ArduPilot's own, WIND among them), as ArduPilot's ground stations decode.
+pub use mavlink::dialects::ardupilotmega as independent;
 use mavlink::Message as _;
 use pacflyer_autopilot::autopilot::Autopilot;
 use pacflyer_autopilot::gcs::LinkId;
