@@ -86,7 +86,9 @@ fn drain_and_check(ap: &mut Autopilot<RamStorage<4096>>) -> Result<usize, TestCa
             prop_assert!(rest.is_empty(), "exactly one frame per poll");
             prop_assert_eq!(h.message_id, m.message_id());
             let mut reader = mavlink::MavlinkReader::new(f);
-            match reader.read_message::<mavlink::dialects::ardupilotmega::MavMessage>(MavlinkVersion::V2) {
+            match reader
+                .read_message::<mavlink::dialects::ardupilotmega::MavMessage>(MavlinkVersion::V2)
+            {
                 Ok((hdr, theirs)) => {
                     prop_assert_eq!((hdr.system_id, hdr.component_id), (1, 1));
                     prop_assert_eq!(theirs.message_id(), m.message_id());
