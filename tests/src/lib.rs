@@ -11,6 +11,7 @@
 //! - [`scenarios_fence`]: geofence breaches in hover and cruise.
 //! - [`scenarios_modes`]: FBWA, STABILIZE and ACRO side by side; TAKEOFF.
 //! - [`scenarios_soar`]: motor-off gliding, THERMAL in a thermal, the motor at SOAR_ALT_MIN.
+//! - [`scenarios_faults`]: sensor faults (baro jump and freeze) and their fallbacks.
 
 pub mod campaign;
 pub mod campaign_report;
@@ -18,6 +19,7 @@ pub mod metrics;
 pub mod report;
 pub mod scenarios;
 pub mod scenarios_cruise;
+pub mod scenarios_faults;
 pub mod scenarios_fence;
 pub mod scenarios_modes;
 pub mod scenarios_soar;
