@@ -71,8 +71,9 @@ fn frame(msg: &MavMessage, seq: u8) -> Vec<u8> {
 }
 
 /// Drains every link; each frame must be read back by the `mavlink` crate as the message
-/// our parser sees, from system 1 component 1.
+/// our parser sees, from system SYSID_THISMAV (a PARAM_SET may have changed it) component 1.
 fn drain_and_check(ap: &mut Autopilot<RamStorage<4096>>) -> Result<usize, TestCaseError> {
+    let sysid = ap.gcs().system_id();
     let mut out = [0u8; MIN_SERIALIZE_BUF];
     let mut frames = 0;
     for link in 0..4u8 {
@@ -90,7 +91,10 @@ fn drain_and_check(ap: &mut Autopilot<RamStorage<4096>>) -> Result<usize, TestCa
                 .read_message::<mavlink::dialects::ardupilotmega::MavMessage>(MavlinkVersion::V2)
             {
                 Ok((hdr, theirs)) => {
-                    prop_assert_eq!((hdr.system_id, hdr.component_id), (1, 1));
+                    prop_assert_eq!(
+                        (u32::from(hdr.system_id), hdr.component_id),
+                        (u32::from(sysid), 1)
+                    );
                     prop_assert_eq!(theirs.message_id(), m.message_id());
                 }
                 // COMMAND_ACK echoes the command it answers, also one that is not in the

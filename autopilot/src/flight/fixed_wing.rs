@@ -342,7 +342,9 @@ impl Vehicle {
             self.fw.throttle = 0.0;
             (o.roll_rad, o.pitch_rad)
         } else {
+            #[cfg_attr(not(feature = "soaring"), allow(unused_mut))]
             let (roll, mut pitch) = self.fw_mode_refs(p, sticks, &ni);
+            #[cfg(feature = "soaring")]
             if glide {
                 // Soaring: the motor stopped, the pitch flies the airspeed.
                 let v = if self.mode == FlightMode::Thermal {
@@ -361,7 +363,10 @@ impl Vehicle {
                 (roll, pitch)
             }
         };
+        #[cfg(feature = "soaring")]
         self.set_gliding(glide);
+        #[cfg(not(feature = "soaring"))]
+        let _ = glide;
         if st == VtolState::TransitionToFw && w >= 1.0 {
             self.fw.navigator.reset();
         }
@@ -582,4 +587,12 @@ pub(super) fn track_dir(e: &NavEstimate) -> (f32, f32) {
 /// Is this estimate good enough for guided fixed-wing flight (position and height)?
 pub(super) fn has_nav(e: &NavEstimate) -> bool {
     e.health.has(Health::HORIZ_POS | Health::VERT_POS)
+}
+
+/// Without the `soaring` feature (the board): never a glide.
+#[cfg(not(feature = "soaring"))]
+impl Vehicle {
+    fn soaring_step(&mut self, _p: &Params, _e: &NavEstimate, _fw: bool, _dt: f32) -> bool {
+        false
+    }
 }

@@ -31,6 +31,7 @@ pub mod land_detect;
 pub mod motor_test;
 pub mod rc;
 pub mod rc_map;
+#[cfg(feature = "soaring")]
 pub mod soaring;
 pub mod status;
 pub mod stick_arming;
@@ -178,7 +179,8 @@ pub struct Vehicle {
     reported_health: u16,
     /// Armed and no IMU sample for [`tasks::IMU_LOST_US`]: the outputs are safe.
     imu_lost: bool,
-    /// Motor-off gliding and THERMAL ([`soaring`]).
+    /// Motor-off gliding and THERMAL (`soaring`, the `soaring` feature).
+    #[cfg(feature = "soaring")]
     soar: soaring::Soaring,
 }
 
@@ -214,6 +216,7 @@ impl Vehicle {
             disarm_idle_s: 0.0,
             reported_health: 0,
             imu_lost: false,
+            #[cfg(feature = "soaring")]
             soar: soaring::Soaring::default(),
         }
     }
@@ -373,6 +376,10 @@ impl Vehicle {
         if mode == self.mode {
             return Ok(());
         }
+        // The board leaves soaring out (flash); THERMAL is then not flown.
+        if cfg!(not(feature = "soaring")) && mode == FlightMode::Thermal {
+            return Err(ModeError::NotImplemented(mode));
+        }
         let h = self.estimator.estimate().health;
         // What the mode needs: a position estimate, a home, to be flying (fixed-wing modes).
         // QSTABILIZE and QLAND need nothing: the pilot's and the failsafes' way down.
@@ -530,7 +537,10 @@ impl Vehicle {
         self.targets.takeoff_down_m = None;
         self.outputs = ActuatorCommands::SAFE;
         self.fw.reset_on_disarm();
-        self.soar = soaring::Soaring::default();
+        #[cfg(feature = "soaring")]
+        {
+            self.soar = soaring::Soaring::default();
+        }
         self.reset_controllers();
         self.events.push(Severity::Info, text);
     }
