@@ -91,10 +91,7 @@ fn drain_and_check(ap: &mut Autopilot<RamStorage<4096>>) -> Result<usize, TestCa
                 .read_message::<mavlink::dialects::ardupilotmega::MavMessage>(MavlinkVersion::V2)
             {
                 Ok((hdr, theirs)) => {
-                    prop_assert_eq!(
-                        (u32::from(hdr.system_id), hdr.component_id),
-                        (u32::from(sysid), 1)
-                    );
+                    prop_assert_eq!((hdr.system_id, hdr.component_id), (u32::from(sysid), 1));
                     prop_assert_eq!(theirs.message_id(), m.message_id());
                 }
                 // COMMAND_ACK echoes the command it answers, also one that is not in the
