@@ -54,12 +54,6 @@ fn hover_until_fault(r: &mut Report, seed: u64, kind: SensorFaultKind, dur_s: f6
     f
 }
 
-/// The first time `what` was said at or after `after_s`.
-fn said(f: &Flight, what: &str, after_s: f64) -> Option<f64> {
-    let g = f.gcs.as_ref()?;
-    g.texts.iter().find(|t| t.1 == what && t.0 >= after_s).map(|t| t.0)
-}
-
 /// Baro unhealthy but a vertical solution (from the GPS): what SYS_STATUS then reports.
 fn baro_out(f: &Flight) -> bool {
     let h = f.h.estimate().health;
@@ -83,16 +77,10 @@ pub fn vtol_baro_jump(seed: u64) -> Report {
         out_seen |= baro_out(f);
     });
     r.require("baro health bit cleared, vertical on the GPS", out_seen);
-    let noticed = said(&f, BARO_TEXT, FAULT_AT_S).map_or(f64::INFINITY, |t| t - FAULT_AT_S);
+    let noticed = f.said_after(BARO_TEXT, FAULT_AT_S);
     r.at_most("noticed_after_s", noticed, NOTICED_S);
     r.at_most("height_err_m", err, HEIGHT_ERR_M);
-    let back = said(&f, BARO_BACK_TEXT, FAULT_AT_S + dur);
-    r.at_most(
-        "recovered_after_s",
-        back.map_or(f64::INFINITY, |t| t - FAULT_AT_S - dur),
-        RECOVERED_S,
-    );
-    r.require("baro healthy at the end", f.h.estimate().health.has(Health::BARO));
+    baro_recovered(&mut r, &f, FAULT_AT_S + dur);
     r.require("still in GUIDED", f.h.core.vehicle().mode() == FlightMode::Guided);
     r
 }
@@ -122,18 +110,12 @@ pub fn vtol_baro_freeze(seed: u64) -> Report {
     });
     r.require("baro health bit cleared, vertical on the GPS", out_seen);
     // The climb at about 2 m/s: 2 m on the GPS, then the 0.5 s of bad samples.
-    let noticed = said(&f, BARO_TEXT, t_climb).map_or(f64::INFINITY, |t| t - t_climb);
+    let noticed = f.said_after(BARO_TEXT, t_climb);
     r.at_most("noticed_after_climb_s", noticed, 3.0);
     r.at_most("overshoot_m", high - 20.0, HEIGHT_ERR_M);
     r.at_most("height_err_at_end_m", (f.alt_m() - alt0 - 20.0).abs(), HEIGHT_ERR_M);
     f.fly(15.0, |_| {});
-    let back = said(&f, BARO_BACK_TEXT, FAULT_AT_S + dur);
-    r.at_most(
-        "recovered_after_s",
-        back.map_or(f64::INFINITY, |t| t - FAULT_AT_S - dur),
-        RECOVERED_S,
-    );
-    r.require("baro healthy at the end", f.h.estimate().health.has(Health::BARO));
+    baro_recovered(&mut r, &f, FAULT_AT_S + dur);
     r.at_most("height_err_after_m", (f.alt_m() - alt0 - 20.0).abs(), HEIGHT_ERR_M);
     r
 }
@@ -194,4 +176,11 @@ pub fn vtol_imu_noise(seed: u64) -> Report {
     r.set("roll_err_peak_deg", tilt_err);
     r.require("still in GUIDED", f.h.core.vehicle().mode() == FlightMode::Guided);
     r
+}
+
+/// The baro taken back after the fault that ended at `end_s`: the text within RECOVERED_S,
+/// healthy at the end.
+fn baro_recovered(r: &mut Report, f: &Flight, end_s: f64) {
+    r.at_most("recovered_after_s", f.said_after(BARO_BACK_TEXT, end_s), RECOVERED_S);
+    r.require("baro healthy at the end", f.h.estimate().health.has(Health::BARO));
 }
