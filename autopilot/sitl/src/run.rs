@@ -424,7 +424,9 @@ impl<C: SitlCore> Shell<C> {
         };
         let share = busy.as_secs_f64() / (step_us as f64 * 1e-6 / f);
         self.load += LOAD_EWMA * (share - self.load);
-        self.core.set_load_permille((self.load * 1000.0).clamp(0.0, 1000.0) as u16);
+        // Rounded up: a loop that runs at all shows at least 0.1 % (a few microseconds of
+        // disarmed work in a 2.5 ms step at 4x truncated to 0 on an idle machine).
+        self.core.set_load_permille((self.load * 1000.0).ceil().clamp(0.0, 1000.0) as u16);
     }
 
     fn mission_end(&self) -> Option<End> {
