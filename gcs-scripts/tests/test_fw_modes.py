@@ -38,6 +38,15 @@ def fly_fw(sitl_factory, **sitl_kw):
     return sitl, m
 
 
+def switch_to(m, name, number):
+    """Switch by name as MAVProxy does; the HEARTBEAT then shows ArduPlane's ``number`` and
+    pymavlink names it ``name``. Returns that HEARTBEAT."""
+    gcslib.set_mode(m, name, timeout=10)
+    hb = gcslib.wait_msg(m, "HEARTBEAT", 5)
+    assert hb.custom_mode == number and gcslib.mode_name(m) == name, hb
+    return hb
+
+
 def positions(m, secs):
     """GLOBAL_POSITION_INT for ``secs`` of vehicle time: (t_s, lat_e7, lon_e7, rel_alt_m)."""
     out = []
@@ -62,9 +71,7 @@ def ne_m(lat0, lon0, lat, lon):
 def test_loiter_circles_where_it_was_entered(sitl_factory):
     _, m = fly_fw(sitl_factory)
     entry = gcslib.wait_msg(m, "GLOBAL_POSITION_INT", 5)
-    gcslib.set_mode(m, "LOITER", timeout=10)
-    hb = gcslib.wait_msg(m, "HEARTBEAT", 5)
-    assert hb.custom_mode == 12 and gcslib.mode_name(m) == "LOITER", hb
+    hb = switch_to(m, "LOITER", 12)
     assert hb.base_mode & mavlink.MAV_MODE_FLAG_GUIDED_ENABLED
     # Out onto the circle, then three turns of 60 m at about 18 m/s.
     positions(m, 30)
@@ -105,9 +112,7 @@ def test_fbwb_pitch_stick_is_a_climb_rate_and_centred_holds_the_height(sitl_fact
     # Roll, pitch and yaw centred, throttle at its middle (the airspeed between AIRSPEED_MIN
     # and AIRSPEED_MAX); channels 5-8 as they are (8 is the mode switch).
     sitl.send_rc([1500, 1500, 1500, 1500, 0, 0, 0, 0])
-    gcslib.set_mode(m, "FBWB", timeout=10)
-    hb = gcslib.wait_msg(m, "HEARTBEAT", 5)
-    assert hb.custom_mode == 6 and gcslib.mode_name(m) == "FBWB", hb
+    switch_to(m, "FBWB", 6)
     positions(m, 5)
     held = positions(m, 15)
     alt0 = held[0][3]
@@ -153,9 +158,7 @@ def spread_deg(cs):
 def test_cruise_holds_the_ground_course_with_the_roll_stick_centred(sitl_factory):
     sitl, m = fly_fw(sitl_factory)
     sitl.send_rc([1500, 1500, 1500, 1500, 0, 0, 0, 0])
-    gcslib.set_mode(m, "CRUISE", timeout=10)
-    hb = gcslib.wait_msg(m, "HEARTBEAT", 5)
-    assert hb.custom_mode == 7 and gcslib.mode_name(m) == "CRUISE", hb
+    switch_to(m, "CRUISE", 7)
     # GUIDED was circling when the mode came: once CRUISE's lock has stopped the turn, a
     # straight course.
     courses(m, 15)
@@ -176,9 +179,7 @@ def test_cruise_holds_the_ground_course_with_the_roll_stick_centred(sitl_factory
 @pytest.mark.timeout(240)
 def test_circle_banks_gently_and_holds_the_height(sitl_factory):
     _, m = fly_fw(sitl_factory)
-    gcslib.set_mode(m, "CIRCLE", timeout=10)
-    hb = gcslib.wait_msg(m, "HEARTBEAT", 5)
-    assert hb.custom_mode == 1 and gcslib.mode_name(m) == "CIRCLE", hb
+    switch_to(m, "CIRCLE", 1)
     alt0 = gcslib.wait_msg(m, "GLOBAL_POSITION_INT", 5).relative_alt / 1000.0
     positions(m, 10)
     # ROLL_LIMIT_DEG (30) / 3, right; the height it had at the switch.

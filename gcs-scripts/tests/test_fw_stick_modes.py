@@ -9,7 +9,7 @@ import pytest
 
 import gcslib
 from gcslib import mavlink
-from test_fw_modes import LOITER_RAD_M, STALL_M_S, fly_fw, ne_m
+from test_fw_modes import LOITER_RAD_M, STALL_M_S, fly_fw, ne_m, switch_to
 
 #: The roll stick of the attitude phases, us, and the core's stick value for it (RC_DEADZONE
 #: 0.05 taken out of the travel: autopilot/src/flight/rc.rs).
@@ -38,17 +38,11 @@ def sticks(sitl, roll_us):
     sitl.send_rc([roll_us, 1500, THROTTLE_US, 1500, 0, 0, 0, 0])
 
 
-def mode(m, name, number):
-    gcslib.set_mode(m, name, timeout=10)
-    hb = gcslib.wait_msg(m, "HEARTBEAT", 5)
-    assert hb.custom_mode == number and gcslib.mode_name(m) == name, hb
-
-
 @pytest.mark.timeout(240)
 def test_fbwa_stabilize_and_acro_fly_the_roll_stick_as_arduplane(sitl_factory):
     sitl, m = fly_fw(sitl_factory)
     sticks(sitl, 1500)
-    mode(m, "FBWA", 5)
+    switch_to(m, "FBWA", 5)
     rolls(m, 3)
     # FBWA: the stick is a bank angle, stick x ROLL_LIMIT_DEG (7.9 deg).
     sticks(sitl, ROLL_US)
@@ -60,7 +54,7 @@ def test_fbwa_stabilize_and_acro_fly_the_roll_stick_as_arduplane(sitl_factory):
     rolls(m, 6)
     assert abs(rolls(m, 1)[-1]) < 3.0
     # STABILIZE: the same stick is aileron; only the fading levelling holds the bank back.
-    mode(m, "STABILIZE", 2)
+    switch_to(m, "STABILIZE", 2)
     sticks(sitl, ROLL_US)
     rolls(m, 5)
     held = rolls(m, 2)
@@ -70,7 +64,7 @@ def test_fbwa_stabilize_and_acro_fly_the_roll_stick_as_arduplane(sitl_factory):
     rolls(m, 6)
     assert abs(rolls(m, 1)[-1]) < 3.0
     # ACRO: the stick rolls at stick x ACRO_ROLL_RATE; released, the bank stays.
-    mode(m, "ACRO", 4)
+    switch_to(m, "ACRO", 4)
     hb = gcslib.wait_msg(m, "HEARTBEAT", 5)
     assert hb.base_mode & mavlink.MAV_MODE_FLAG_MANUAL_INPUT_ENABLED
     before = rolls(m, 1)[-1]
@@ -87,7 +81,7 @@ def test_fbwa_stabilize_and_acro_fly_the_roll_stick_as_arduplane(sitl_factory):
     sticks(sitl, 3000 - ROLL_US)
     rolls(m, 1)
     sticks(sitl, 1500)
-    mode(m, "FBWA", 5)
+    switch_to(m, "FBWA", 5)
     rolls(m, 5)
     assert abs(rolls(m, 1)[-1]) < 3.0
     hud = gcslib.wait_msg(m, "VFR_HUD", 5)
