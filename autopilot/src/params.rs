@@ -280,8 +280,10 @@ param_table! {
     Q_TRANS_THR_MAX: 0.2, 0.0, 1.0, "", "Front throttle limit while the rotors tilt past Q_TILT_MAX (front lift ahead of the CoG pitches up; tuned: 0.3 held the elevator at full nose-down 1.1 s after the 16 m/s true hand-off, 0.2 never)";
     Q_BCK_PIT_LIM: 7.0, 0.0, 45.0, "deg", "Back transition: braking nose-up limit at the stall speed, scaled by (V_stall/V)^2, EAS (ArduPlane name; control/envelope.rs)";
     Q_BACKTRANS_MS: 1000.0, 0.0, 30000.0, "ms", "Back transition: time after the rotors are up until MC (ArduPlane)";
-    Q_ASSIST_SPEED: 14.0, -1.0, 50.0, "m/s", "FW flight below this EAS for Q_ASSIST_DELAY: the rotors tilt up and help (ArduPlane); at least 1.1 x stall (flight/assist.rs: 14.0); <= 0 off";
-    Q_ASSIST_DELAY: 0.5, 0.0, 2.0, "s", "Airspeed below Q_ASSIST_SPEED this long before assistance starts (ArduPlane)";
+    Q_ASSIST_SPEED: 14.0, -1.0, 50.0, "m/s", "FW flight below this EAS for Q_ASSIST_DELAY: the rotors tilt up and help (ArduPlane); at least 1.1 x stall (flight/assist.rs: 14.0); <= 0 turns every Q-assist trigger off";
+    Q_ASSIST_DELAY: 0.5, 0.0, 2.0, "s", "A Q-assist trigger holds this long before assistance starts; the angle and height ones clear after twice this (ArduPlane)";
+    Q_ASSIST_ANGLE: 30.0, 0.0, 90.0, "deg", "FW roll or pitch this far off its reference and over 5 deg past ROLL_LIMIT_DEG/PTCH_LIM_*: the rotors help (ArduPlane); 0 off";
+    Q_ASSIST_ALT: 0.0, 0.0, 500.0, "m", "FW flight below this height above home: the rotors help and lift the pilot's attitude modes 2 m above it (ArduPlane, no climb there); 0 off";
     // --- Fixed-wing modes (flight/fixed_wing.rs) ---
     ALT_HOLD_RTL: 100.0, -1.0, 1000.0, "m", "RTL altitude above home; -1 keeps the altitude RTL started at (ArduPlane, in cm there)";
     FBWB_CLIMB_RATE: 2.0, 0.5, 10.0, "m/s", "FBWB: climb or sink rate at full pitch stick (ArduPlane)";

@@ -26,6 +26,8 @@ pub const HOME_SET: FlashStr = flash_str!("Home set");
 pub const TRANSITION_STARTED: FlashStr = flash_str!("Transition started");
 pub const BACK_TRANSITION_STARTED: FlashStr = flash_str!("Back transition started");
 pub const ASSIST_AIRSPEED_LOW: FlashStr = flash_str!("Assist: airspeed low");
+pub const ASSIST_ANGLE: FlashStr = flash_str!("Angle assist");
+pub const ASSIST_ALT: FlashStr = flash_str!("Alt assist");
 
 // The IMU failsafe (flight/tasks.rs).
 pub const IMU_LOST: FlashStr = flash_str!("IMU lost: motors off");
@@ -144,6 +146,8 @@ mod tests {
         (TRANSITION_STARTED, "Transition started"),
         (BACK_TRANSITION_STARTED, "Back transition started"),
         (ASSIST_AIRSPEED_LOW, "Assist: airspeed low"),
+        (ASSIST_ANGLE, "Angle assist"),
+        (ASSIST_ALT, "Alt assist"),
         (IMU_LOST, "IMU lost: motors off"),
         (IMU_BACK, "IMU back: control resumed"),
         (AHRS_CONVERGED, "AHRS: attitude converged"),

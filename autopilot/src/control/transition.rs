@@ -60,6 +60,8 @@ pub struct Transition {
     elapsed_s: f32,
     /// Time since the airspeed was reached (forward) or the rotors were up (back), s.
     timer_s: Option<f32>,
+    /// Q-assist's hold ([`Transition::hold_assist`]); cleared by every change of state.
+    hold: bool,
 }
 
 impl Default for Transition {
@@ -136,7 +138,13 @@ pub fn brake_roll(p: &Params, cross_m_s: &f32) -> f32 {
 
 impl Transition {
     pub const fn new() -> Self {
-        Transition { state: VtolState::Mc, tilt_deg: 0.0, elapsed_s: 0.0, timer_s: None }
+        Transition {
+            state: VtolState::Mc,
+            tilt_deg: 0.0,
+            elapsed_s: 0.0,
+            timer_s: None,
+            hold: false,
+        }
     }
 
     /// Already flying as an aeroplane (an air start in cruise, a test).
@@ -146,6 +154,7 @@ impl Transition {
             tilt_deg: FRONT_TILT_RANGE_DEG,
             elapsed_s: 0.0,
             timer_s: None,
+            hold: false,
         }
     }
 
@@ -209,6 +218,17 @@ impl Transition {
         }
     }
 
+    /// Q-assist's angle or height trigger is active: the assisted phase of a forward
+    /// transition neither ends with the airspeed nor fails; one already tilting forward goes
+    /// back to it. Call each outer step (a change of state clears it).
+    pub fn hold_assist(&mut self, hold: bool) {
+        let tilting_fw = self.state == VtolState::TransitionToFw && self.timer_s.is_some();
+        if hold && tilting_fw {
+            self.timer_s = None;
+        }
+        self.hold = hold && self.state == VtolState::TransitionToFw;
+    }
+
     /// MANUAL: fixed-wing at once, no assisted phase (ArduPlane: MANUAL has no VTOL assist);
     /// the rotors still tilt forward at `Q_TILT_RATE_DN`, so the hover weight fades with them.
     pub fn force_fw(&mut self) {
@@ -233,6 +253,7 @@ impl Transition {
         self.state = s;
         self.elapsed_s = 0.0;
         self.timer_s = None;
+        self.hold = false;
     }
 
     fn slew(&mut self, target_deg: f32, rate_deg_s: f32, dt_s: f32) -> bool {
@@ -263,7 +284,10 @@ impl Transition {
             VtolState::TransitionToFw => match self.timer_s {
                 None => {
                     self.slew(p.get(P::Q_TILT_MAX), rate_dn, dt);
-                    if *airspeed_m_s >= crate::control::envelope::min_airspeed_m_s(p) {
+                    if self.hold {
+                        self.elapsed_s = 0.0;
+                        None
+                    } else if *airspeed_m_s >= crate::control::envelope::min_airspeed_m_s(p) {
                         self.timer_s = Some(0.0);
                         Some(TransitionEvent::AirspeedReached)
                     } else if self.elapsed_s > p.get(P::Q_TRANS_FAIL)
@@ -413,6 +437,32 @@ mod tests {
         let ev = run(&mut t, &p, fast, 5.0);
         assert_eq!(ev, vec![TransitionEvent::AirspeedReached, TransitionEvent::Done]);
         assert_eq!(t.state(), VtolState::Fw);
+    }
+
+    #[test]
+    fn a_held_assist_stays_assisted_at_speed_and_goes_back_from_tilting_forward() {
+        let p = Params::defaults();
+        let fast = p.get(P::AIRSPEED_MIN) + 5.0;
+        let mut t = Transition::fixed_wing();
+        t.start_assist();
+        for _ in 0..(p.get(P::Q_TRANS_FAIL) as usize + 5) * 100 {
+            t.hold_assist(true);
+            assert_eq!(t.update(&p, &fast, &0.01), None, "neither reached nor failed");
+        }
+        assert_eq!(t.hover_weight(&p), 1.0);
+        t.hold_assist(false);
+        assert_eq!(run(&mut t, &p, fast, 0.01), vec![TransitionEvent::AirspeedReached]);
+        run(&mut t, &p, fast, 0.5);
+        assert!(t.tilt_deg() > p.get(P::Q_TILT_MAX) + 5.0, "tilting forward");
+        t.hold_assist(true);
+        run(&mut t, &p, fast, 3.0);
+        assert!((t.tilt_deg() - p.get(P::Q_TILT_MAX)).abs() < 1e-3, "back up");
+        t.hold_assist(false);
+        let ev = run(&mut t, &p, fast, 5.0);
+        assert_eq!(ev, vec![TransitionEvent::AirspeedReached, TransitionEvent::Done]);
+        t.hold_assist(true);
+        assert!(run(&mut t, &p, fast, 1.0).is_empty());
+        assert_eq!(t.state(), VtolState::Fw, "no hold outside a forward transition");
     }
 
     #[test]

@@ -14,7 +14,7 @@
 //! ALT_HOLD_RTL and lands vertically there (Q_RTL_MODE 1); VTOL landings in AUTO start their
 //! back transition one stopping distance out, hover to the point and descend.
 
-use super::assist::AssistMonitor;
+use super::assist::{AssistInput, AssistMonitor, AssistTrigger};
 use super::{Severity, Vehicle};
 use crate::control::attitude::AttitudeTarget;
 use crate::control::cruise::CruiseAttitude;
@@ -38,6 +38,9 @@ const THRUST_COS_MIN: f32 = 0.5;
 /// modes hold where it is, m/s (assumed, as QLOITER's stop in hover.rs: what is left then
 /// carries it a few centimetres).
 const BRAKE_STOPPED_M_S: f32 = 0.3;
+/// How far above Q_ASSIST_ALT the height trigger's assistance lifts the pilot's attitude
+/// modes, m (assumed: clear of the altitude loop's overshoot, so the trigger clears).
+const ASSIST_ALT_CLIMB_M: f32 = 2.0;
 
 /// The fixed-wing stack: cruise attitude loops, navigator, transition, and the references
 /// and speeds they fly to.
@@ -174,19 +177,61 @@ impl Vehicle {
         self.events.push(Severity::Info, texts::TRANSITION_STARTED);
     }
 
-    /// Q-assist: the airspeed has stayed low in FW flight, so the rotors tilt up and help
-    /// (the forward transition's assisted phase, [`super::assist`]). The pilot's attitude
-    /// modes hold the height they are at; the navigating modes keep their own.
-    fn start_assist(&mut self) {
+    /// Q-assist: a trigger has held in FW flight, so the rotors tilt up and help (the forward
+    /// transition's assisted phase, [`super::assist`]). The pilot's attitude modes hold the
+    /// height they are at, after the height trigger ASSIST_ALT_CLIMB_M above Q_ASSIST_ALT
+    /// (the trigger holds the rotors while below it, so they lift the aircraft out of it);
+    /// the navigating modes keep their own.
+    fn start_assist(&mut self, p: &Params, why: AssistTrigger) {
         self.fw.transition.start_assist();
         self.fw.assisting = true;
         let e = self.estimator.estimate();
         if matches!(self.mode, FlightMode::Stabilize | FlightMode::Fbwa) {
             self.targets.down_m = e.pos_ned_m.z;
+            if let (AssistTrigger::Altitude, Some(h)) = (why, self.home.filter(|h| h.resolved)) {
+                let floor = h.down_m - p.get(P::Q_ASSIST_ALT) - ASSIST_ALT_CLIMB_M;
+                self.targets.down_m = self.targets.down_m.min(floor);
+            }
         }
         self.targets.yaw_rad = e.euler_rad.z;
         self.hover.position.reset();
-        self.events.push(Severity::Warning, texts::ASSIST_AIRSPEED_LOW);
+        let text = match why {
+            AssistTrigger::Airspeed => texts::ASSIST_AIRSPEED_LOW,
+            AssistTrigger::Angle => texts::ASSIST_ANGLE,
+            AssistTrigger::Altitude => texts::ASSIST_ALT,
+        };
+        self.events.push(Severity::Warning, text);
+    }
+
+    /// Q-assist's watch in one outer step: starts an assistance from FW, holds the assisted
+    /// phase while an angle or height trigger is active; `refs` are the mode's roll and pitch
+    /// references, rad.
+    fn assist_step(&mut self, p: &Params, e: &NavEstimate, refs: (f32, f32), dt: f32) {
+        let st = self.fw.transition.state();
+        // MANUAL and ACRO have no VTOL assistance (ArduPlane).
+        let flying = self.armed && self.landed != super::LandedState::OnGround;
+        let manual = matches!(self.mode, FlightMode::Manual | FlightMode::Acro);
+        let watched = st == VtolState::Fw || (st == VtolState::TransitionToFw && self.fw.assisting);
+        if !(watched && flying && !manual) {
+            self.fw.assist.reset();
+        } else {
+            let i = AssistInput {
+                airspeed_m_s: e.airspeed_m_s,
+                roll_rad: e.euler_rad.x,
+                pitch_rad: e.euler_rad.y,
+                roll_ref_rad: refs.0,
+                pitch_ref_rad: refs.1,
+                height_m: self.home.filter(|h| h.resolved).map(|h| h.down_m - e.pos_ned_m.z),
+                dt_s: dt,
+            };
+            if let Some(why) = self.fw.assist.update(p, &i) {
+                if st == VtolState::Fw {
+                    self.start_assist(p, why);
+                }
+            }
+        }
+        self.fw.transition.hold_assist(self.fw.assist.holding());
+        self.fw.assisting &= self.fw.transition.state() == VtolState::TransitionToFw;
     }
 
     /// Start the back transition here: brake along the present track, hold this height.
@@ -307,17 +352,8 @@ impl Vehicle {
                 return;
             }
         }
-        // MANUAL and ACRO have no VTOL assistance (ArduPlane).
         let flying = self.armed && self.landed != super::LandedState::OnGround;
         let manual = matches!(self.mode, FlightMode::Manual | FlightMode::Acro);
-        if st == VtolState::Fw && flying && !manual {
-            if self.fw.assist.update(p, &e.airspeed_m_s, &dt) {
-                self.start_assist();
-            }
-        } else {
-            self.fw.assist.reset();
-        }
-        self.fw.assisting &= st == VtolState::TransitionToFw;
         if w == 0.0 {
             self.targets.yaw_rad = e.euler_rad.z;
         }
@@ -340,10 +376,12 @@ impl Vehicle {
             };
             let o = self.fw.navigator.update(p, &t, &ni);
             self.fw.throttle = 0.0;
+            self.fw.assist.reset();
             (o.roll_rad, o.pitch_rad)
         } else {
             #[cfg_attr(not(feature = "soaring"), allow(unused_mut))]
             let (roll, mut pitch) = self.fw_mode_refs(p, sticks, &ni);
+            self.assist_step(p, &e, (roll, pitch), dt);
             #[cfg(feature = "soaring")]
             if glide {
                 // Soaring: the motor stopped, the pitch flies the airspeed.
