@@ -7,6 +7,7 @@
 //! - [`report`]: figures of merit and the runner's one-line JSON.
 //! - [`scenarios`]: hover-attitude, hover-position, hover-takeoff-land, mixer-error.
 //! - [`scenarios_cruise`]: cruise and transition flights (thesis figs. 4.6-4.8, 5.4, 5.5).
+//! - [`scenarios_assist`]: Q-assist's angle and height triggers in FBWA.
 //! - [`scenarios_vtol`]: whole VTOL flights (take-off to landing, failsafes, AUTO).
 //! - [`scenarios_fence`]: geofence breaches in hover and cruise.
 //! - [`scenarios_modes`]: FBWA, STABILIZE and ACRO side by side; TAKEOFF.
@@ -18,6 +19,7 @@ pub mod campaign_report;
 pub mod metrics;
 pub mod report;
 pub mod scenarios;
+pub mod scenarios_assist;
 pub mod scenarios_cruise;
 pub mod scenarios_faults;
 pub mod scenarios_fence;

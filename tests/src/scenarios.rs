@@ -35,6 +35,7 @@ pub struct Options {
 pub fn all_names() -> Vec<&'static str> {
     let mut v: Vec<&str> = NAMES.to_vec();
     v.extend(crate::scenarios_cruise::NAMES);
+    v.extend(crate::scenarios_assist::NAMES);
     v.extend(crate::scenarios_vtol::NAMES);
     v.extend(crate::scenarios_fence::NAMES);
     v.extend(crate::scenarios_modes::NAMES);
@@ -52,6 +53,7 @@ pub fn run(name: &str, opts: &Options) -> Option<Report> {
         "mixer-error" => mixer_error(),
         _ => {
             return crate::scenarios_cruise::run(name, opts.seed)
+                .or_else(|| crate::scenarios_assist::run(name, opts.seed))
                 .or_else(|| crate::scenarios_vtol::run(name, opts.seed))
                 .or_else(|| crate::scenarios_fence::run(name, opts.seed))
                 .or_else(|| crate::scenarios_modes::run(name, opts.seed))

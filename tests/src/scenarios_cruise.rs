@@ -208,7 +208,7 @@ fn point_along(f: &Flight, bearing_deg: f64, dist_m: f64, alt_m: f64) -> Goto {
 
 /// Sticks centred, the throttle stick where `trim` has it: FBWA's wings level at
 /// PTCH_TRIM_DEG at the trim throttle.
-fn centred(trim: &RcInput) -> RcInput {
+pub(crate) fn centred(trim: &RcInput) -> RcInput {
     let c = &trim.channels_us;
     rc_input(1500, 1500, c[2], 1500)
 }
@@ -235,7 +235,7 @@ pub(crate) fn cruise_config(
     }
 }
 
-fn pulse(start_s: f64, duration_s: f64, torque: [f64; 3]) -> Disturbance {
+pub(crate) fn pulse(start_s: f64, duration_s: f64, torque: [f64; 3]) -> Disturbance {
     Disturbance { start_s, duration_s, torque_body_nm: torque, force_body_n: [0.0; 3] }
 }
 

@@ -219,3 +219,32 @@ fn soar_auto_thermals_on_the_leg_and_resumes_the_mission() {
         check("soar-auto", Some(seed));
     }
 }
+
+/// Q_ASSIST_ANGLE: a roll torque past the ailerons' authority rolls the aircraft past the
+/// envelope; "Angle assist" within Q_ASSIST_DELAY and the estimate's lag (0.75 s), the roll
+/// back inside the envelope within 4 s of it with the torque still on, then FW again, seeds
+/// 1-5.
+#[test]
+fn cruise_assist_angle_brings_the_roll_back_inside_the_envelope() {
+    for seed in 1..=5 {
+        check("cruise-assist-angle", Some(seed));
+    }
+}
+
+/// Q_ASSIST_ALT: a descent in FBWA below it starts assistance, the rotors lift the aircraft
+/// back over it (never more than 10 m below it) and the flight ends in FW above it, seeds 1-5.
+#[test]
+fn cruise_assist_alt_lifts_the_aircraft_back_over_q_assist_alt() {
+    for seed in 1..=5 {
+        check("cruise-assist-alt", Some(seed));
+    }
+}
+
+/// Turns at ROLL_LIMIT_DEG and half-stick pitch manoeuvres with both triggers armed start no
+/// assistance and leave FW never, seeds 1-5.
+#[test]
+fn cruise_assist_quiet_does_not_fire_in_normal_flight() {
+    for seed in 1..=5 {
+        check("cruise-assist-quiet", Some(seed));
+    }
+}
