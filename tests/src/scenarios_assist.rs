@@ -130,7 +130,9 @@ fn fly_upset(r: &mut Report, seed: u64, assist: bool) -> Option<Upset> {
 /// its wings-level reference: "Angle assist", the rotors tilt up and help roll it back inside
 /// the envelope with the torque still on, and once the trigger has been clear for twice
 /// Q_ASSIST_DELAY the flight is back in FW. The same upset with Q_ASSIST_ANGLE 0 is reported
-/// beside it (the rotors' roll arm is short: autopilot/OPEN-WORK.md).
+/// beside it: the wing alone comes back as soon, diving, and loses 2-3 m less (the rotors'
+/// 0.45 m roll arm gives about a third of the ailerons' authority at 20 m/s, and the cruise
+/// throttle fades out as they come in: autopilot/OPEN-WORK.md).
 pub fn cruise_assist_angle(seed: u64) -> Report {
     let mut r = Report::new("cruise-assist-angle");
     let Some(on) = fly_upset(&mut r, seed, true) else {

@@ -185,13 +185,15 @@ impl Transition {
     /// between `Q_TILT_MAX` and fully forward in a forward transition, tilting down after the
     /// airspeed was reached or up in a Q-assist (their lift ahead of the CoG pitches the nose
     /// up while the rear rotor is weak or not yet in; the plant's transition test flies the
-    /// same limit), else 1.
+    /// same limit), else 1. Not while Q-assist holds ([`Transition::hold_assist`]): its
+    /// triggers fire at speed, where the elevator holds that pitch-up and the cut would cost
+    /// the height (cruise-assist-angle: 27 m lost with the cut, 20 m without).
     pub fn throttle_limit(&self, p: &Params) -> f32 {
         let between = self.tilt_deg > p.get(P::Q_TILT_MAX) + 1e-3
             && self.tilt_deg < FRONT_TILT_RANGE_DEG - 1e-3;
         let tilting =
             self.state == VtolState::TransitionToFw && (self.timer_s.is_some() || between);
-        if tilting {
+        if tilting && !self.hold {
             p.get(P::Q_TRANS_THR_MAX)
         } else {
             1.0
