@@ -11,6 +11,7 @@
 //! - [`scenarios_vtol`]: whole VTOL flights (take-off to landing, failsafes, AUTO).
 //! - [`scenarios_fence`]: geofence breaches in hover and cruise.
 //! - [`scenarios_modes`]: FBWA, STABILIZE and ACRO side by side; TAKEOFF.
+//! - [`scenarios_qacro`]: QACRO, rates from the sticks in the hover.
 //! - [`scenarios_soar`]: motor-off gliding, THERMAL in a thermal, the motor at SOAR_ALT_MIN.
 //! - [`scenarios_faults`]: sensor faults (baro jump and freeze) and their fallbacks.
 
@@ -24,6 +25,7 @@ pub mod scenarios_cruise;
 pub mod scenarios_faults;
 pub mod scenarios_fence;
 pub mod scenarios_modes;
+pub mod scenarios_qacro;
 pub mod scenarios_soar;
 pub mod scenarios_vtol;
 pub mod slurm;

@@ -39,6 +39,7 @@ pub fn all_names() -> Vec<&'static str> {
     v.extend(crate::scenarios_vtol::NAMES);
     v.extend(crate::scenarios_fence::NAMES);
     v.extend(crate::scenarios_modes::NAMES);
+    v.extend(crate::scenarios_qacro::NAMES);
     v.extend(crate::scenarios_soar::NAMES);
     v.extend(crate::scenarios_faults::NAMES);
     v
@@ -57,6 +58,7 @@ pub fn run(name: &str, opts: &Options) -> Option<Report> {
                 .or_else(|| crate::scenarios_vtol::run(name, opts.seed))
                 .or_else(|| crate::scenarios_fence::run(name, opts.seed))
                 .or_else(|| crate::scenarios_modes::run(name, opts.seed))
+                .or_else(|| crate::scenarios_qacro::run(name, opts.seed))
                 .or_else(|| crate::scenarios_soar::run(name, opts.seed))
                 .or_else(|| crate::scenarios_faults::run(name, opts.seed))
         }

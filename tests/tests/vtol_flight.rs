@@ -104,3 +104,13 @@ fn gyro_bias_is_held_after_a_gps_loss() {
     let d = bias(&f) - held;
     assert!(d.x.abs() < 1e-7 && d.y.abs() < 1e-7, "bias moved by {d:?}");
 }
+
+/// QACRO: roll and pitch inputs move the attitude by stick x Q_A_RATE_*_MAX x time within 10 %,
+/// the body rate within 40 % (the attitude filter's drag while banked), centred sticks hold
+/// roll and pitch (rate RMS 5 deg/s, 4 deg), QHOVER levels it after, seeds 1-5.
+#[test]
+fn vtol_qacro_flies_the_stick_rates_and_holds_with_them_centred() {
+    for seed in 1..=5 {
+        check("vtol-qacro", Some(seed));
+    }
+}

@@ -35,6 +35,13 @@ const BRAKE_ACC_SHARE: f32 = 0.8;
 /// Ground speed below which the braking vehicle counts as stopped and the hold point is
 /// latched, m/s (assumed: what is left then carries it v^2 / (2 Q_LOIT_ACC_MAX) = 1.5 cm on).
 const BRAKE_STOPPED_M_S: f32 = 0.3;
+/// QACRO's stick shaping time constant, s (ArduCopter's ATC_INPUT_TC default): a stick
+/// step becomes a rate the rate loops can follow, so the target does not run ahead and the
+/// aircraft overshoot catching up.
+const ACRO_INPUT_TC_S: f32 = 0.15;
+/// How far QACRO's attitude target may lead the estimate, rad (assumed: 30 deg, the hover
+/// tilt limit Q_ANGLE_MAX's default, is over 0.3 s of full rate).
+const ACRO_LEAD_MAX_RAD: f32 = 0.5;
 
 /// The hover control stack.
 pub struct HoverStack {
@@ -147,6 +154,14 @@ impl Vehicle {
                 self.hover.thrust_n = throttle_curve(p, &self.hover.geom, sticks.throttle, hover_n);
                 self.hover.descending = sticks.throttle < 0.1;
             }
+            FlightMode::QAcro => {
+                self.hover.thrust_n = throttle_curve(p, &self.hover.geom, sticks.throttle, hover_n);
+                self.hover.descending = sticks.throttle < 0.1;
+                self.hover.att_target = self.acro_target(p, sticks, &e, dt, yaw_rate);
+                self.nav_status.nav_roll_rad = e.euler_rad.x;
+                self.nav_status.nav_pitch_rad = e.euler_rad.y;
+                return;
+            }
             FlightMode::QHover => {
                 let v = self.vertical_target(p, sticks.climb, e.pos_ned_m.z, alt_ok);
                 let input = PositionInput {
@@ -239,6 +254,38 @@ impl Vehicle {
             attitude: Quat::from_euler_half_yaw(roll, pitch, half_yaw),
             rate_ff_rad_s: Vec3::new(0.0, 0.0, yaw_rate),
         };
+    }
+
+    /// QACRO's attitude target: the stick rates (full stick: Q_A_RATE_R_MAX, Q_A_RATE_P_MAX,
+    /// and `yaw_rate`) through a first-order lag of [`ACRO_INPUT_TC_S`] as the feed-forward,
+    /// and the attitude they move, integrated in the body frame; centred sticks leave it where it is, so the attitude loop holds it (ArduCopter's
+    /// ACRO without its trainer). The target never leads the estimate by more than
+    /// [`ACRO_LEAD_MAX_RAD`]: a rate the rotors cannot follow does not wind up an attitude
+    /// error that would fling the aircraft round once the stick is back.
+    fn acro_target(
+        &mut self,
+        p: &Params,
+        sticks: &Sticks,
+        e: &NavEstimate,
+        dt: f32,
+        yaw_rate: f32,
+    ) -> AttitudeTarget {
+        let stick = Vec3::new(
+            sticks.roll * p.get(P::Q_A_RATE_R_MAX) * DEG_TO_RAD,
+            sticks.pitch * p.get(P::Q_A_RATE_P_MAX) * DEG_TO_RAD,
+            yaw_rate,
+        );
+        let k = (dt * (1.0 / ACRO_INPUT_TC_S)).min(1.0);
+        let rates = self.targets.acro_rate + (stick - self.targets.acro_rate) * k;
+        self.targets.acro_rate = rates;
+        let mut q = self.targets.acro_att.integrate(rates, dt);
+        let lead = e.attitude.error_to(q);
+        let n = lead.norm();
+        if n > ACRO_LEAD_MAX_RAD {
+            q = e.attitude * Quat::from_axis_angle(lead * (1.0 / n), ACRO_LEAD_MAX_RAD);
+        }
+        self.targets.acro_att = q;
+        AttitudeTarget { attitude: q, rate_ff_rad_s: rates }
     }
 
     /// The vertical target of the current mode; also completes a take-off.

@@ -398,7 +398,7 @@ impl Vehicle {
             FlightMode::Cruise => (true, false, true),
             FlightMode::Auto | FlightMode::QRtl => (true, true, false),
             FlightMode::QLoiter | FlightMode::Guided => (true, false, false),
-            FlightMode::QHover | FlightMode::QStabilize | FlightMode::QLand => {
+            FlightMode::QHover | FlightMode::QStabilize | FlightMode::QLand | FlightMode::QAcro => {
                 (false, false, false)
             }
         };
@@ -624,6 +624,7 @@ impl Vehicle {
             FlightMode::QStabilize
                 | FlightMode::QHover
                 | FlightMode::QLoiter
+                | FlightMode::QAcro
                 | FlightMode::Guided
                 | FlightMode::Auto
                 | FlightMode::Takeoff

@@ -2,6 +2,7 @@
 //! vehicle is; the modes' guidance (hover, fixed wing, AUTO, DO_REPOSITION) moves them.
 
 use crate::estimation::NavEstimate;
+use crate::math::{Quat, Vec3};
 
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Targets {
@@ -25,6 +26,10 @@ pub struct Targets {
     /// TAKEOFF before its transition: the loiter centre (NE, m) and height (down, m) the
     /// vertical climb goes on to ([`super::takeoff`]); not moved by [`Targets::latch`].
     pub takeoff_loiter: Option<[f32; 3]>,
+    /// QACRO's attitude target, moved by the shaped stick rates (body, rad/s), held with them
+    /// centred.
+    pub acro_att: Quat,
+    pub acro_rate: Vec3,
 }
 
 impl Targets {
@@ -38,5 +43,7 @@ impl Targets {
         self.stick_v = false;
         self.brake_ne_m_s = None;
         self.course_rad = None;
+        self.acro_att = e.attitude;
+        self.acro_rate = Vec3::ZERO;
     }
 }

@@ -137,7 +137,7 @@ impl Vehicle {
         if self.landed == LandedState::OnGround {
             let pilot_takeoff = self.rc.healthy(now, p)
                 && match self.mode {
-                    FlightMode::QStabilize => sticks.throttle > 0.1,
+                    FlightMode::QStabilize | FlightMode::QAcro => sticks.throttle > 0.1,
                     FlightMode::QHover | FlightMode::QLoiter => sticks.climb > 0.0,
                     _ => false,
                 };

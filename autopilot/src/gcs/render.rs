@@ -30,7 +30,7 @@ const RAD_TO_DEG: f32 = 57.295_78;
 pub fn base_mode(mode: FlightMode, armed: bool) -> u8 {
     use FlightMode as F;
     let flags = match mode {
-        F::Manual => mode_flag::MANUAL_INPUT_ENABLED,
+        F::Manual | F::QAcro => mode_flag::MANUAL_INPUT_ENABLED,
         F::Stabilize
         | F::Acro
         | F::Fbwa

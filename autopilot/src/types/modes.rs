@@ -52,13 +52,17 @@ pub enum FlightMode {
     QLand = 20,
     /// VTOL return to launch.
     QRtl = 21,
+    /// Hover, body rates from the sticks (full stick: Q_A_RATE_R_MAX, Q_A_RATE_P_MAX,
+    /// Q_A_RATE_Y_MAX), the attitude held where a centred stick leaves it, the pilot's
+    /// throttle (ArduPlane QACRO; its Q_ACRO_*_RATE would be clipped to those limits).
+    QAcro = 23,
     /// Motor off, circling in the lift found while soaring, the circle moved onto the
     /// thermal's core (flight/soaring.rs; ArduPlane THERMAL, entered by the soaring logic).
     Thermal = 24,
 }
 
 impl FlightMode {
-    pub const ALL: [FlightMode; 18] = [
+    pub const ALL: [FlightMode; 19] = [
         FlightMode::Manual,
         FlightMode::Circle,
         FlightMode::Stabilize,
@@ -76,6 +80,7 @@ impl FlightMode {
         FlightMode::QLoiter,
         FlightMode::QLand,
         FlightMode::QRtl,
+        FlightMode::QAcro,
         FlightMode::Thermal,
     ];
 
@@ -117,6 +122,7 @@ impl FlightMode {
                 | FlightMode::QLoiter
                 | FlightMode::QLand
                 | FlightMode::QRtl
+                | FlightMode::QAcro
         )
     }
 }
@@ -132,7 +138,7 @@ struct ModeRow {
 /// The texts of every mode, in flash on the AVR (a `match` over the modes would put its
 /// texts, and perhaps a lookup table of them, in SRAM).
 #[cfg_attr(target_arch = "avr", link_section = ".progmem.data")]
-static MODES: FlashTable<ModeRow, 18> = FlashTable::new([
+static MODES: FlashTable<ModeRow, 19> = FlashTable::new([
     row(FlightMode::Manual, flash_str!("MANUAL"), flash_str!("Mode MANUAL")),
     row(FlightMode::Circle, flash_str!("CIRCLE"), flash_str!("Mode CIRCLE")),
     row(FlightMode::Stabilize, flash_str!("STABILIZE"), flash_str!("Mode STABILIZE")),
@@ -150,6 +156,7 @@ static MODES: FlashTable<ModeRow, 18> = FlashTable::new([
     row(FlightMode::QLoiter, flash_str!("QLOITER"), flash_str!("Mode QLOITER")),
     row(FlightMode::QLand, flash_str!("QLAND"), flash_str!("Mode QLAND")),
     row(FlightMode::QRtl, flash_str!("QRTL"), flash_str!("Mode QRTL")),
+    row(FlightMode::QAcro, flash_str!("QACRO"), flash_str!("Mode QACRO")),
     row(FlightMode::Thermal, flash_str!("THERMAL"), flash_str!("Mode THERMAL")),
 ]);
 
@@ -174,6 +181,7 @@ mod tests {
         assert_eq!(FlightMode::Acro.number(), 4);
         assert_eq!(FlightMode::Takeoff.number(), 13);
         assert_eq!(FlightMode::Thermal.number(), 24);
+        assert_eq!(FlightMode::QAcro.number(), 23);
         assert_eq!(FlightMode::from_number(3), None); // TRAINING is not flown
     }
 
@@ -197,6 +205,7 @@ mod tests {
             "QLOITER",
             "QLAND",
             "QRTL",
+            "QACRO",
             "THERMAL",
         ];
         assert_eq!(MODES.len(), FlightMode::ALL.len());
