@@ -51,12 +51,7 @@ fn deg(r: f64) -> f64 {
 
 /// FBWA with centred sticks after the cruise air start at `alt_m`, a ground station listening;
 /// the trim sticks' throttle.
-fn fbwa_cruise(
-    r: &mut Report,
-    seed: u64,
-    alt_m: f64,
-    upset: bool,
-) -> Option<(Flight, u16)> {
+fn fbwa_cruise(r: &mut Report, seed: u64, alt_m: f64, upset: bool) -> Option<(Flight, u16)> {
     let d = if upset {
         vec![pulse(UPSET_S, UPSET_S_LONG, [UPSET_TORQUE_NM, 0.0, 0.0])]
     } else {

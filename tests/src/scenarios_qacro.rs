@@ -173,7 +173,10 @@ pub fn vtol_qacro(seed: u64) -> Report {
     r.require("QHOVER accepted", f.mode(FlightMode::QHover));
     f.fly(10.0, |_| {});
     let e = f.h.truth().euler_rad;
-    r.at_most("qhover_tilt_deg", e[0].to_degrees().abs().max(e[1].to_degrees().abs()), QHOVER_LEVEL_DEG);
+    r.at_most(
+        "qhover_tilt_deg",
+        e[0].to_degrees().abs().max(e[1].to_degrees().abs()),
+        QHOVER_LEVEL_DEG,
+    );
     r
 }
-
