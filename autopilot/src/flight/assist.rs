@@ -59,41 +59,21 @@ pub struct AssistInput {
     pub dt_s: f32,
 }
 
-/// A trigger's delay and hold: active once true for Q_ASSIST_DELAY, cleared once false for
-/// twice that (ArduPlane's assistance hysteresis).
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-struct Hysteresis {
-    on_s: f32,
-    off_s: f32,
-    active: bool,
-}
+/// The angle and height triggers, indices of [`AssistMonitor`]'s hysteresis.
+const ANGLE: usize = 0;
+const ALT: usize = 1;
 
-impl Hysteresis {
-    /// True in the step it becomes active.
-    fn update(&mut self, trigger: bool, delay_s: f32, dt_s: f32) -> bool {
-        if trigger {
-            self.off_s = 0.0;
-            self.on_s += dt_s;
-            let starts = !self.active && self.on_s >= delay_s;
-            self.active |= starts;
-            starts
-        } else {
-            self.off_s += dt_s;
-            if !self.active || self.off_s >= 2.0 * delay_s {
-                *self = Hysteresis::default();
-            }
-            false
-        }
-    }
-}
-
-/// Watches fixed-wing flight; says when assistance starts and whether it must hold.
+/// Watches fixed-wing flight; says when assistance starts and whether it must hold. The angle
+/// and height triggers have ArduPlane's hysteresis: active once true for Q_ASSIST_DELAY,
+/// cleared once false for twice that (one timer each, counting the holding while inactive and
+/// the clearing while active; 16 B in all, in the cruise side's SRAM budget).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct AssistMonitor {
     /// Time the airspeed has been below the assist speed, s.
     low_s: f32,
-    angle: Hysteresis,
-    alt: Hysteresis,
+    timer_s: [f32; 2],
+    /// Bit `ANGLE`, bit `ALT`: that trigger is active.
+    active: u8,
 }
 
 impl AssistMonitor {
@@ -103,7 +83,29 @@ impl AssistMonitor {
 
     /// An angle or height trigger is active: the assisted phase must not end yet.
     pub fn holding(&self) -> bool {
-        self.angle.active || self.alt.active
+        self.active != 0
+    }
+
+    /// One step of trigger `k`'s hysteresis; true in the step it becomes active.
+    fn hysteresis(&mut self, k: usize, trigger: bool, delay_s: f32, dt_s: f32) -> bool {
+        let bit = 1u8 << k;
+        let active = self.active & bit != 0;
+        if trigger == active {
+            // Holding while active, or clear while inactive: nothing counts.
+            self.timer_s[k] = 0.0;
+            return false;
+        }
+        self.timer_s[k] += dt_s;
+        if !active && self.timer_s[k] >= delay_s {
+            self.active |= bit;
+            self.timer_s[k] = 0.0;
+            return true;
+        }
+        if active && self.timer_s[k] >= 2.0 * delay_s {
+            self.active &= !bit;
+            self.timer_s[k] = 0.0;
+        }
+        false
     }
 
     /// One outer step of fixed-wing flight that may be assisted (FW or assisted, armed,
@@ -132,11 +134,11 @@ impl AssistMonitor {
             || pitch < p.get(P::PTCH_LIM_MIN_DEG) - ENVELOPE_MARGIN_DEG;
         let off_ref = (roll - i.roll_ref_rad * RAD_TO_DEG).abs() >= angle_max
             || (pitch - i.pitch_ref_rad * RAD_TO_DEG).abs() >= angle_max;
-        let angle = self.angle.update(angle_max > 0.0 && outside && off_ref, delay, dt);
+        let angle = self.hysteresis(ANGLE, angle_max > 0.0 && outside && off_ref, delay, dt);
 
         let alt_min = p.get(P::Q_ASSIST_ALT);
         let low = matches!(i.height_m, Some(h) if h < alt_min);
-        let alt = self.alt.update(alt_min > 0.0 && low, delay, dt);
+        let alt = self.hysteresis(ALT, alt_min > 0.0 && low, delay, dt);
 
         if speed {
             Some(AssistTrigger::Airspeed)
