@@ -15,11 +15,12 @@ use ::mavlink::dialects::common::{
 };
 use ::mavlink::{MavHeader, MavlinkVersion, Message};
 
-use crate::framing::{common_crc_extra, mavlink_crc, Chunk, FrameSplitter, STX_V1, STX_V2};
+use crate::framing::{common_crc_extra, Chunk, FrameSplitter, STX_V1};
 use pacflyer_autopilot::actuators::{ActuatorCommands, CHANNELS};
 use pacflyer_autopilot::sensors::{
     AirspeedSample, BaroSample, BatterySample, GpsFix, GpsFixType, ImuSample, MagSample, RcInput,
 };
+use pacflyer_plant::server::link::encode_frame;
 
 /// One `HIL_SENSOR`: the samples it marks as updated (all of them if it marks none, as some
 /// simulators leave `fields_updated` zero).
@@ -230,28 +231,9 @@ impl HilEncoder {
                 MavModeFlag::MAV_MODE_FLAG_HIL_ENABLED
             },
         });
-        // The frame `mavlink::write_versioned_msg` writes, with the checksum computed here,
-        // as the plant does (`plant/src/server/link.rs`, `append_frame`).
-        let mut payload = [0u8; 255];
-        let len = msg.ser(MavlinkVersion::V2, &mut payload);
-        let id = msg.message_id();
-        let h = &self.header;
-        out.clear();
-        out.extend_from_slice(&[
-            STX_V2,
-            len as u8,
-            0, // incompat flags
-            0, // compat flags
-            h.sequence,
-            h.system_id as u8,
-            h.component_id,
-            id as u8,
-            (id >> 8) as u8,
-            (id >> 16) as u8,
-        ]);
-        out.extend_from_slice(&payload[..len]);
-        let crc = mavlink_crc(&out[1..], MavMessage::extra_crc(id));
-        out.extend_from_slice(&crc.to_le_bytes());
+        // The plant's encoder: the frame `mavlink::write_versioned_msg` writes, with a faster
+        // checksum.
+        encode_frame(out, self.header, &msg);
         self.header.sequence = self.header.sequence.wrapping_add(1);
     }
 }

@@ -13,6 +13,7 @@ use std::time::Duration;
 
 use crate::hil::{HilDecoder, HilEncoder, PlantMsg};
 use pacflyer_autopilot::actuators::ActuatorCommands;
+use pacflyer_plant::server::link::wait_ended_empty;
 
 /// A blocking socket, not the runtime's: the control loop waits for the plant's answer in
 /// `recvfrom` itself, which costs two system calls per step (send, receive) where the
@@ -95,16 +96,7 @@ impl PlantLink {
                 self.refused = true;
                 Ok(false)
             }
-            Err(e)
-                if matches!(
-                    e.kind(),
-                    io::ErrorKind::WouldBlock
-                        | io::ErrorKind::TimedOut
-                        | io::ErrorKind::Interrupted
-                ) =>
-            {
-                Ok(false)
-            }
+            Err(e) if wait_ended_empty(&e) => Ok(false),
             Err(e) => Err(e),
         }
     }

@@ -91,6 +91,15 @@ pub fn decode_datagram(bytes: &[u8]) -> Decoded {
     out
 }
 
+/// Whether a timed `recv` error only means that nothing came: the timeout expired (reported as
+/// `WouldBlock` or `TimedOut` depending on the platform) or a signal interrupted the wait.
+pub fn wait_ended_empty(e: &io::Error) -> bool {
+    matches!(
+        e.kind(),
+        io::ErrorKind::WouldBlock | io::ErrorKind::TimedOut | io::ErrorKind::Interrupted
+    )
+}
+
 /// Serialize `msg` as one MAVLink 2 frame into `buf` (cleared first).
 pub fn encode_frame(buf: &mut Vec<u8>, header: MavHeader, msg: &MavMessage) {
     buf.clear();
@@ -184,16 +193,7 @@ impl Link {
         }
         let (n, from) = match self.socket.recv_from(&mut self.rx) {
             Ok(r) => r,
-            Err(e)
-                if matches!(
-                    e.kind(),
-                    io::ErrorKind::WouldBlock
-                        | io::ErrorKind::TimedOut
-                        | io::ErrorKind::Interrupted
-                ) =>
-            {
-                return Ok(false)
-            }
+            Err(e) if wait_ended_empty(&e) => return Ok(false),
             // An ICMP port-unreachable from an earlier send to a peer that went away shows up
             // here on Linux; it is not a reason to stop.
             Err(e) if e.kind() == io::ErrorKind::ConnectionRefused => return Ok(false),
