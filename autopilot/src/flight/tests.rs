@@ -289,3 +289,20 @@ fn takeoff_mode_is_armable_and_climbs_from_the_ground_on_arming() {
     assert_eq!(b.ap.vehicle().landed_state(), LandedState::Takeoff);
     assert_eq!(b.ap.vehicle().vtol_state(), VtolState::Mc);
 }
+
+#[test]
+fn qacro_needs_nothing_is_armable_and_takes_off_on_the_throttle() {
+    let mut b = Bench::new();
+    b.gps = false;
+    b.rc = Some(1000);
+    b.run(4.0);
+    // No position: QACRO, like QSTABILIZE, needs only the attitude.
+    b.ap.vehicle_mut().request_mode(b.t, FlightMode::QAcro).unwrap();
+    assert!(b.ap.vehicle_mut().request_arm(b.t, false).is_ok(), "armable (ArduPlane)");
+    b.run(1.0);
+    assert_eq!(b.ap.vehicle().landed_state(), LandedState::OnGround, "throttle low: idle");
+    b.rc = Some(1600);
+    b.run(0.1);
+    assert_ne!(b.ap.vehicle().landed_state(), LandedState::OnGround, "the pilot's take-off");
+    assert_eq!(b.ap.vehicle().vtol_state(), VtolState::Mc);
+}
