@@ -39,8 +39,8 @@ const BRAKE_STOPPED_M_S: f32 = 0.3;
 /// step becomes a rate the rate loops can follow, so the target does not run ahead and the
 /// aircraft overshoot catching up.
 const ACRO_INPUT_TC_S: f32 = 0.15;
-/// How far QACRO's attitude target may lead the estimate, rad (assumed: 30 deg, the hover
-/// tilt limit Q_ANGLE_MAX's default, is over 0.3 s of full rate).
+/// How far QACRO's attitude target may lead the estimate, rad (assumed: about 29 deg, near
+/// Q_ANGLE_MAX's default and 0.3 s of full roll rate).
 const ACRO_LEAD_MAX_RAD: f32 = 0.5;
 
 /// The hover control stack.
@@ -258,10 +258,11 @@ impl Vehicle {
 
     /// QACRO's attitude target: the stick rates (full stick: Q_A_RATE_R_MAX, Q_A_RATE_P_MAX,
     /// and `yaw_rate`) through a first-order lag of [`ACRO_INPUT_TC_S`] as the feed-forward,
-    /// and the attitude they move, integrated in the body frame; centred sticks leave it where it is, so the attitude loop holds it (ArduCopter's
-    /// ACRO without its trainer). The target never leads the estimate by more than
-    /// [`ACRO_LEAD_MAX_RAD`]: a rate the rotors cannot follow does not wind up an attitude
-    /// error that would fling the aircraft round once the stick is back.
+    /// and the attitude they move, integrated in the body frame. Centred sticks leave it
+    /// where it is, so the attitude loop holds it (ArduCopter's ACRO without its trainer).
+    /// The target never leads the estimate by more than [`ACRO_LEAD_MAX_RAD`]: a rate the
+    /// rotors cannot follow does not wind up an attitude error that would fling the aircraft
+    /// round once the stick is back.
     fn acro_target(
         &mut self,
         p: &Params,
