@@ -35,18 +35,22 @@ use core::ptr::addr_of_mut;
 /// Where the parameter block lives in storage.
 pub const PARAMS_OFFSET: usize = 0;
 
-/// Bytes reserved for the parameter block and, at its end, the signing block (6 + 6 per
-/// parameter: room for 255 parameters beside the signing block's 96 bytes, as many as the
-/// one-byte `ParamId` can name), so a table that grows does not move the stored mission. The
-/// mission follows it.
+/// Bytes reserved for the parameter block and, at its end, the storage journal and the signing
+/// block (6 + 6 per parameter: room for 252 parameters beside the journal's 14 bytes and the
+/// signing block's 96), so a table that grows does not move the stored mission. The mission
+/// follows it.
 pub const PARAMS_RESERVED: usize = 1632;
 /// Where the signing key and timestamp live (`gcs/signing.rs`): the last bytes of the
 /// parameter block's headroom, so the mission stays where it was.
 pub const SIGNING_OFFSET: usize =
     PARAMS_OFFSET + PARAMS_RESERVED - crate::gcs::signing::STORAGE_BYTES;
+/// The journal that makes parameter and list-header writes all-or-nothing
+/// ([`crate::storage::write_atomic`]): just before the signing block, in the parameter
+/// block's headroom (which so holds 252 parameters).
+pub const JOURNAL_OFFSET: usize = SIGNING_OFFSET - crate::storage::JOURNAL_BYTES;
 const _: () = assert!(
-    Params::storage_size() <= SIGNING_OFFSET - PARAMS_OFFSET,
-    "the parameter block would overwrite the signing block"
+    Params::storage_size() <= JOURNAL_OFFSET - PARAMS_OFFSET,
+    "the parameter block would overwrite the storage journal"
 );
 /// Where the mission lives in storage: after the parameter block and its headroom.
 pub const MISSION_OFFSET: usize = PARAMS_OFFSET
@@ -139,6 +143,8 @@ impl<S: Storage> Autopilot<S> {
         unsafe {
             put(field!(slot.storage), || storage);
             let storage = &mut *addr_of_mut!((*slot).storage);
+            // A write cut short by the reset is finished (or dropped) before anything is read.
+            let _ = crate::storage::recover(storage);
             // Unreadable storage: the defaults (and nothing loaded).
             put(field!(slot.params), Params::defaults);
             let params = &mut *addr_of_mut!((*slot).params);

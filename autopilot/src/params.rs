@@ -8,7 +8,7 @@
 //! Add a parameter by adding one line to the `param_table!` invocation below.
 
 use crate::flash::{FlashTable, Name16};
-use crate::storage::{Storage, StorageError};
+use crate::storage::{write_atomic, Storage, StorageError};
 
 /// One row of the table. Rows live in flash on the AVR ([`FlashTable`]): read them by value
 /// with [`def`], never by reference.
@@ -445,20 +445,58 @@ impl Params {
 
     /// Save all values. Layout: `b"PFP1"`, `u16` count, then per parameter a `u16` hash of its
     /// name and the `f32` value (little endian), so a reordered table still loads by name.
+    ///
+    /// Crash-safe: over a stored block, each record that differs is replaced whole through the
+    /// storage journal (so every slot holds an old or a new record, and both give each
+    /// parameter its old or its new value), the header last. Without a block (new or foreign
+    /// storage) the records go first and the magic last, so a cut-short save leaves no block:
+    /// the defaults, which were the values before it.
     pub fn save(&self, storage: &mut dyn Storage, offset: usize) -> Result<(), StorageError> {
-        storage.write(offset, &MAGIC)?;
-        storage.write(offset + 4, &(COUNT as u16).to_le_bytes())?;
-        for (i, def) in defs().enumerate() {
-            let mut rec = [0u8; RECORD];
-            rec[..2].copy_from_slice(&name_hash(def.name.as_str()).to_le_bytes());
-            rec[2..].copy_from_slice(&self.values[i].to_le_bytes());
-            storage.write(offset + HEADER + i * RECORD, &rec)?;
+        let mut head = [0u8; HEADER];
+        storage.read(offset, &mut head)?;
+        let over_block = head[..4] == MAGIC;
+        for i in 0..COUNT {
+            let at = offset + HEADER + i * RECORD;
+            let rec = self.record(i);
+            if over_block {
+                let mut old = [0u8; RECORD];
+                storage.read(at, &mut old)?;
+                if old != rec {
+                    write_atomic(storage, at, &rec)?;
+                }
+            } else {
+                storage.write(at, &rec)?;
+            }
         }
+        let mut new_head = [0u8; HEADER];
+        new_head[..4].copy_from_slice(&MAGIC);
+        new_head[4..].copy_from_slice(&(COUNT as u16).to_le_bytes());
+        if over_block {
+            if head != new_head {
+                write_atomic(storage, offset, &new_head)?;
+            }
+            return Ok(());
+        }
+        // The count before the magic: a block is only ever seen with its final count.
+        storage.write(offset + 4, &new_head[4..])?;
+        storage.flush()?;
+        storage.write(offset, &MAGIC)?;
         storage.flush()
     }
 
-    /// Save one value (after a `PARAM_SET`) without rewriting the whole block. Requires a block
-    /// written by `save` at `offset` with the same table.
+    /// The stored record of parameter `i`: name hash and value.
+    fn record(&self, i: usize) -> [u8; RECORD] {
+        let mut rec = [0u8; RECORD];
+        if let Some(d) = def(i) {
+            rec[..2].copy_from_slice(&name_hash(d.name.as_str()).to_le_bytes());
+        }
+        rec[2..].copy_from_slice(&self.values[i].to_le_bytes());
+        rec
+    }
+
+    /// Save one value (after a `PARAM_SET`) without rewriting the whole block: its record,
+    /// whole, through the storage journal (old or new value after a cut, never a mix of their
+    /// bytes). Requires a block written by `save` at `offset` with the same table.
     pub fn save_one(
         &self,
         storage: &mut dyn Storage,
@@ -468,8 +506,7 @@ impl Params {
         if index >= COUNT {
             return Err(StorageError::OutOfRange);
         }
-        storage.write(offset + HEADER + index * RECORD + 2, &self.values[index].to_le_bytes())?;
-        storage.flush()
+        write_atomic(storage, offset + HEADER + index * RECORD, &self.record(index))
     }
 
     /// Load values saved by `save`. Empty or foreign storage gives the defaults; a stored

@@ -32,7 +32,7 @@ pub struct CoreHost<'a, S: Storage> {
     pub rally_list: &'a mut MissionStore,
     /// The geofence (DO_FENCE_ENABLE, FENCE_STATUS, SYS_STATUS).
     pub fence: &'a mut crate::fence::Fence,
-    /// `Autopilot::loaded_params`: 0 until a full parameter block exists in storage.
+    /// `Autopilot::loaded_params`: below `COUNT` until a full parameter block exists in storage.
     pub loaded_params: &'a mut usize,
     pub params_offset: usize,
     /// The battery monitor (SYS_STATUS, BATTERY_STATUS, the battery arming check).
@@ -40,11 +40,12 @@ pub struct CoreHost<'a, S: Storage> {
 }
 
 impl<S: Storage> CoreHost<'_, S> {
-    /// Set one parameter and persist it: the whole block the first time (empty storage, so
-    /// later single writes have a header), afterwards only the changed record.
+    /// Set one parameter and persist it: the whole block while storage does not hold every
+    /// parameter (empty storage, or a block of another table, whose slots need not match this
+    /// one's), afterwards only the changed record.
     pub fn set_and_save_param(&mut self, index: usize, value: f32) -> Result<(), SetParamError> {
         self.params.set_index(index, value).map_err(SetParamError::Rejected)?;
-        let saved = if *self.loaded_params == 0 {
+        let saved = if *self.loaded_params < COUNT {
             self.params.save(self.storage, self.params_offset)
         } else {
             self.params.save_one(self.storage, self.params_offset, index)

@@ -17,12 +17,14 @@
 //!
 //! An upload is written into slots that do not overlap the stored list whenever both fit
 //! (new lists go to the start or the end of the region) and only then committed by rewriting
-//! the 8-byte header, so a failed or abandoned upload leaves the old list intact. Fence and
+//! the 8-byte header (all-or-nothing, through the storage journal,
+//! [`crate::storage::write_atomic`]), so a failed, abandoned or cut-short upload leaves the old
+//! list intact. Fence and
 //! rally lists accept at most half their slots, so this always holds for them; a mission that
 //! does not fit beside the old one invalidates the old one first.
 
 use crate::mavlink::consts::cmd;
-use crate::storage::{Storage, StorageError};
+use crate::storage::{write_atomic, Storage, StorageError};
 use crate::types::mission_item::MissionItem;
 
 /// Bytes per stored mission item.
@@ -269,7 +271,9 @@ impl MissionStore {
         let m = self.kind.magic();
         let mut h = [m[0], m[1], LAYOUT_VERSION, c[0], c[1], f[0], f[1], 0];
         h[7] = h[..7].iter().fold(0xA5u8, |a, b| a ^ b);
-        storage.write(self.offset, &h)?;
+        // Through the journal: a header cut short would pair one list's count with another's
+        // first slot.
+        write_atomic(storage, self.offset, &h)?;
         self.count = count;
         self.first_slot = first;
         Ok(())
@@ -337,7 +341,8 @@ fn decode(b: &[u8], seq: u16) -> MissionItem {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::storage::RamStorage;
+    use crate::autopilot::{JOURNAL_OFFSET, MISSION_OFFSET as AT};
+    use crate::storage::{RamStorage, JOURNAL_BYTES};
 
     fn mission_at(offset: usize) -> Region {
         Region { kind: ListKind::Mission, offset, len: usize::MAX / 2 }
@@ -370,11 +375,11 @@ mod tests {
 
     #[test]
     fn round_trip_survives_reload() {
-        let mut s = RamStorage::<1024>::new();
-        let mut store = MissionStore::load(&mut s, mission_at(100));
+        let mut s = RamStorage::<{ AT + 1024 }>::new();
+        let mut store = MissionStore::load(&mut s, mission_at(AT + 100));
         assert_eq!((store.count(), store.capacity()), (0, (1024 - 108) / 32));
         upload(&mut store, &mut s, 5);
-        let again = MissionStore::load(&mut s, mission_at(100));
+        let again = MissionStore::load(&mut s, mission_at(AT + 100));
         assert_eq!(again.count(), 5);
         for i in 0..5 {
             let got = again.read(&mut s, i).unwrap();
@@ -388,21 +393,21 @@ mod tests {
 
     #[test]
     fn abandoned_upload_keeps_old_mission() {
-        let mut s = RamStorage::<1024>::new();
-        let mut store = MissionStore::load(&mut s, mission_at(0));
+        let mut s = RamStorage::<{ AT + 1024 }>::new();
+        let mut store = MissionStore::load(&mut s, mission_at(AT));
         upload(&mut store, &mut s, 4);
         let slots = store.begin_write(&mut s, 6).unwrap();
         store.write_item(&mut s, &slots, 0, &item(9)).unwrap();
         // Never committed: the old mission is intact, also after a restart.
-        let reloaded = MissionStore::load(&mut s, mission_at(0));
+        let reloaded = MissionStore::load(&mut s, mission_at(AT));
         assert_eq!(reloaded.count(), 4);
         assert_eq!(reloaded.read(&mut s, 3).unwrap().x, item(3).x);
     }
 
     #[test]
     fn no_space_and_overlap() {
-        let mut s = RamStorage::<{ 8 + 10 * 32 }>::new();
-        let mut store = MissionStore::load(&mut s, mission_at(0));
+        let mut s = RamStorage::<{ AT + 8 + 10 * 32 }>::new();
+        let mut store = MissionStore::load(&mut s, mission_at(AT));
         assert_eq!(store.capacity(), 10);
         assert_eq!(store.begin_write(&mut s, 11), Err(StoreError::NoSpace));
         upload(&mut store, &mut s, 6);
@@ -414,17 +419,17 @@ mod tests {
 
     #[test]
     fn damaged_header_is_empty() {
-        let mut s = RamStorage::<512>::new();
-        let mut store = MissionStore::load(&mut s, mission_at(0));
+        let mut s = RamStorage::<{ AT + 512 }>::new();
+        let mut store = MissionStore::load(&mut s, mission_at(AT));
         upload(&mut store, &mut s, 3);
-        s.bytes[3] ^= 1;
-        assert_eq!(MissionStore::load(&mut s, mission_at(0)).count(), 0);
+        s.bytes[AT + 3] ^= 1;
+        assert_eq!(MissionStore::load(&mut s, mission_at(AT)).count(), 0);
     }
 
     #[test]
     fn fence_list_is_compact_and_never_invalidated_by_an_upload() {
-        let mut s = RamStorage::<1024>::new();
-        let region = Region::for_items(ListKind::Fence, 200, 6);
+        let mut s = RamStorage::<{ AT + 1024 }>::new();
+        let region = Region::for_items(ListKind::Fence, AT + 200, 6);
         assert_eq!(region.len, 8 + 12 * 16);
         let mut store = MissionStore::load(&mut s, region);
         assert_eq!(store.capacity(), 6);
@@ -461,8 +466,13 @@ mod tests {
                 }
             }
         }
-        // Nothing outside the region was written.
-        assert!(s.bytes[..200].iter().chain(&s.bytes[200 + region.len..]).all(|&b| b == 0xFF));
+        // Nothing outside the region was written, but for the journal (erased again).
+        let journal = JOURNAL_OFFSET..JOURNAL_OFFSET + JOURNAL_BYTES;
+        assert_eq!(s.bytes[journal.end - 1], 0xFF);
+        let outside = (0..s.bytes.len()).filter(|i| !journal.contains(i));
+        assert!(outside
+            .filter(|&i| !(AT + 200..AT + 200 + region.len).contains(&i))
+            .all(|i| s.bytes[i] == 0xFF));
         // A mission header is not a fence header.
         assert_eq!(
             MissionStore::load(&mut s, Region { kind: ListKind::Rally, ..region }).count(),
