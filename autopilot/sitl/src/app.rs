@@ -75,7 +75,7 @@ where
         }
     }
     let storage = match FileStorage::open(&cfg.storage, DEFAULT_CAPACITY) {
-        Ok(s) => s.with_logs(&cfg.logs_dir),
+        Ok(s) => s.with_logs(&cfg.logs_dir).with_byte_write_us(cfg.storage_byte_us),
         Err(e) => {
             tracing::error!(path = %cfg.storage.display(), "cannot open storage: {e}");
             return exit::IO;

@@ -105,6 +105,13 @@ pub struct Cli {
     /// Seconds without an answer from the plant before it is declared lost.
     #[arg(long, default_value_t = 2.0, value_name = "S")]
     pub plant_timeout: f64,
+
+    /// Write the storage file one byte per write, pausing this many microseconds after each,
+    /// as the board's EEPROM programs a byte in about 3400 us (0: each write whole). For
+    /// crash tests: a process killed during a parameter save then stops inside a record, as
+    /// a board reset does.
+    #[arg(long, default_value_t = 0, value_name = "US")]
+    pub storage_byte_us: u32,
 }
 
 /// The options of a flight that `pacflyer-sitl` and `pacflyer-boardsim` share: both fly it
@@ -210,6 +217,8 @@ pub struct Config {
     pub logs_dir: PathBuf,
     pub tlog: Option<PathBuf>,
     pub duration_us: Option<u64>,
+    /// `--storage-byte-us`.
+    pub storage_byte_us: u32,
 }
 
 impl Cli {
@@ -271,6 +280,7 @@ impl Cli {
             logs_dir: dir.join("logs"),
             tlog,
             duration_us: (f.duration > 0.0).then_some((f.duration * 1e6) as u64),
+            storage_byte_us: self.storage_byte_us,
         }
     }
 }

@@ -28,6 +28,8 @@ pub struct FileStorage {
     image: Vec<u8>,
     /// The onboard logs beside the image (`None`: the vehicle keeps none).
     logs: Option<LogDir>,
+    /// Microseconds per byte when writing a byte at a time, as an EEPROM does (0: whole writes).
+    byte_write_us: u32,
 }
 
 impl FileStorage {
@@ -42,12 +44,21 @@ impl FileStorage {
         let mut image = Vec::with_capacity(capacity);
         (&mut file).take(capacity as u64).read_to_end(&mut image)?;
         image.resize(capacity, 0xFF);
-        Ok(Self { file, path: path.to_path_buf(), image, logs: None })
+        Ok(Self { file, path: path.to_path_buf(), image, logs: None, byte_write_us: 0 })
     }
 
     /// Keeps the onboard logs in `dir` (ArduPilot's layout: `00000001.BIN`, `LASTLOG.TXT`).
     pub fn with_logs(mut self, dir: &Path) -> Self {
         self.logs = Some(LogDir::new(dir));
+        self
+    }
+
+    /// Writes one byte per system call and waits `us` after each (0: each `write` is one
+    /// system call, which a killed process never leaves half done). With it a process killed
+    /// during a save leaves a record cut short, as a reset of the board's EEPROM does: the
+    /// core's storage journal must then restore the old or the new record at the restart.
+    pub fn with_byte_write_us(mut self, us: u32) -> Self {
+        self.byte_write_us = us;
         self
     }
 
@@ -76,7 +87,15 @@ impl Storage for FileStorage {
             let file_len = self.file.metadata()?.len() as usize;
             let from = offset.min(file_len);
             self.file.seek(SeekFrom::Start(from as u64))?;
-            self.file.write_all(&self.image[from..end])
+            if self.byte_write_us == 0 {
+                return self.file.write_all(&self.image[from..end]);
+            }
+            self.file.write_all(&self.image[from..offset])?;
+            for b in &self.image[offset..end] {
+                self.file.write_all(core::slice::from_ref(b))?;
+                std::thread::sleep(std::time::Duration::from_micros(self.byte_write_us.into()));
+            }
+            Ok(())
         })();
         io.map_err(|_| StorageError::Io)
     }
