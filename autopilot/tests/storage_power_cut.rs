@@ -126,6 +126,7 @@ fn at_every_cut(
             assert_eq!(values(&again), values(&back), "{what}: second restart");
         }
     }
+    println!("{} cut points ({n} bytes written, {} ways each)", (n + 1) * TEARS.len(), TEARS.len());
     n
 }
 
@@ -292,6 +293,10 @@ fn mission_upload_cut_everywhere(old_n: u16, new_n: u16, may_be_empty: bool, tea
             }
         }
     }
+    println!(
+        "{} cut points: {seen_old} old, {seen_new} new, {seen_empty} empty",
+        (full + 1) * tears.len()
+    );
     // Both outcomes occur: the cut points span the commit.
     assert!(seen_new > 0 && seen_old + seen_empty > 0, "{seen_old} {seen_new} {seen_empty}");
     assert_eq!(seen_empty > 0, may_be_empty);

@@ -2,6 +2,10 @@
 
 - persistence: firmware/src/bin/persist.rs sets a parameter through the core's PARAM_SET path,
   resets the chip by the watchdog, and checks the value loads back from the EEPROM;
+- power cuts: firmware/src/bin/powercut.rs resets the chip by the watchdog at 96 points of a
+  parameter save (the cut moving 1/96 of 1.25 times the save's time per trial, over the whole
+  save and past it), and checks after each reset that the value is the old or the new one,
+  never a mix, and that every other parameter kept its value;
 - timing: firmware/src/bin/bench.rs (firmware/bench.py) times the core's loop; every iteration
   must fit the 10 ms fast-loop period with room to spare, and the stack must not reach .bss.
 
@@ -33,6 +37,19 @@ def test_parameter_survives_a_watchdog_reset(built):
     assert int(flags1) & 1 and loaded1 == "0", "first boot: power-on, erased EEPROM"
     assert int(flags2) & 8 and loaded2 == count, "second boot: watchdog reset, all parameters loaded"
     assert "PASS" in out and "FAIL" not in out, out
+
+
+def test_parameter_save_cut_by_watchdog_resets_leaves_old_or_new_value(built):
+    require_fit(built / "powercut.elf")
+    out = simavr_text(built / "powercut.elf", timeout=240)
+    trials = re.findall(r"trial=(\d+) cut_us=(\d+) kept=(old|new)", out)
+    print("\n".join(" ".join(t) for t in trials))
+    print(re.findall(r"save_us=\d+|cuts=.*", out))
+    assert "PASS" in out and "FAIL" not in out, out[-3000:]
+    assert len(trials) == 96, out[-3000:]
+    kept = [k for _, _, k in trials]
+    # Early cuts keep the old value, cuts after the commit the new one: the save was spanned.
+    assert kept[0] == "old" and kept[-1] == "new", trials
 
 
 def test_core_loop_fits_the_fast_period(built):

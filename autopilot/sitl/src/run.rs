@@ -101,6 +101,8 @@ fn on_current_thread_runtime() -> bool {
         .is_ok_and(|h| h.runtime_flavor() == tokio::runtime::RuntimeFlavor::CurrentThread)
 }
 
+/// How long a lost plant is given to exit after SIGTERM before SIGKILL.
+const PLANT_LOST_GRACE: Duration = Duration::from_millis(20);
 /// Longest blocking wait for the plant's answer before the loop looks at signals, the plant
 /// process and the ground links (a plant that answers never makes it wait this long).
 const PLANT_WAIT_SLICE: Duration = Duration::from_millis(20);
@@ -558,9 +560,12 @@ impl<C: SitlCore> Shell<C> {
         };
         self.send_outbox();
         tracing::error!("{lost}; the autopilot keeps running without it");
-        let _ = child.shutdown(Duration::from_secs(1)).await;
+        // The ground hears of it first; a plant that stopped answering gets a short grace
+        // only (a hung process never handles SIGTERM), so the core's clock runs on soon and
+        // its own sensor failsafes act as they would on a board whose sensors died.
         self.core.send_statustext(self.now, severity::CRITICAL, "SITL: plant lost, no sensor data");
         self.flush();
+        let _ = child.shutdown(PLANT_LOST_GRACE).await;
         if self.runner.is_some() && self.mission_end().is_none() {
             return End::PlantLost;
         }
