@@ -62,6 +62,29 @@ impl FileStorage {
         self
     }
 
+    /// Puts `data` at `offset` of the image and replaces the file with the whole image at
+    /// once (a temporary file beside it, fsync, rename), so the file holds the image before or
+    /// after, whenever the process dies. For a shell that copies a whole memory in snapshots
+    /// (the board simulator's EEPROM), where the order of its writes is not the order the
+    /// firmware wrote the bytes in.
+    pub fn replace_range(&mut self, offset: usize, data: &[u8]) -> io::Result<()> {
+        let end = offset.checked_add(data.len()).filter(|&e| e <= self.image.len());
+        let end = end.ok_or_else(|| io::Error::new(io::ErrorKind::InvalidInput, "out of range"))?;
+        self.image[offset..end].copy_from_slice(data);
+        let mut tmp_name = self.path.as_os_str().to_owned();
+        tmp_name.push(".tmp");
+        let tmp = PathBuf::from(tmp_name);
+        let mut f = File::create(&tmp)?;
+        f.write_all(&self.image)?;
+        f.sync_all()?;
+        std::fs::rename(&tmp, &self.path)?;
+        if let Some(dir) = self.path.parent().filter(|d| !d.as_os_str().is_empty()) {
+            File::open(dir)?.sync_all()?;
+        }
+        self.file = OpenOptions::new().read(true).write(true).open(&self.path)?;
+        Ok(())
+    }
+
     pub fn path(&self) -> &Path {
         &self.path
     }
@@ -138,6 +161,44 @@ mod tests {
         assert_eq!(one, [7]);
         s.read(11, &mut one).unwrap();
         assert_eq!(one, [2]);
+        std::fs::remove_dir_all(dir).unwrap();
+    }
+
+    #[test]
+    fn replace_range_swaps_the_whole_file_and_writes_go_on() {
+        let dir = std::env::temp_dir().join(format!("pacflyer-storage-r-{}", std::process::id()));
+        let path = dir.join("e.eeprom");
+        let _ = std::fs::remove_file(&path);
+        let mut s = FileStorage::open(&path, 16).unwrap();
+        s.write(0, &[1]).unwrap();
+        s.replace_range(4, &[5, 6]).unwrap();
+        assert_eq!(std::fs::read(&path).unwrap(), {
+            let mut v = vec![0xFF; 16];
+            v[0] = 1;
+            v[4..6].copy_from_slice(&[5, 6]);
+            v
+        });
+        // The storage writes into the new file, not the replaced one.
+        s.write(15, &[7]).unwrap();
+        assert_eq!(std::fs::read(&path).unwrap()[15], 7);
+        assert!(s.replace_range(15, &[0, 0]).is_err());
+        assert!(!dir.join("e.eeprom.tmp").exists());
+        std::fs::remove_dir_all(dir).unwrap();
+    }
+
+    #[test]
+    fn byte_at_a_time_writes_the_same_file() {
+        let dir = std::env::temp_dir().join(format!("pacflyer-storage-b-{}", std::process::id()));
+        let path = dir.join("e.eeprom");
+        let _ = std::fs::remove_file(&path);
+        {
+            let mut s = FileStorage::open(&path, 64).unwrap().with_byte_write_us(1);
+            s.write(10, &[1, 2, 3]).unwrap();
+            s.write(0, &[9]).unwrap();
+        }
+        let bytes = std::fs::read(&path).unwrap();
+        assert_eq!(bytes.len(), 13, "the file ends after the last byte written");
+        assert_eq!((bytes[0], &bytes[9..]), (9, &[0xFF, 1, 2, 3][..]));
         std::fs::remove_dir_all(dir).unwrap();
     }
 }

@@ -284,22 +284,18 @@ impl BoardCore {
         }
     }
 
+    /// The EEPROM into the storage file when it changed: the whole image at once, so a kill
+    /// of this process leaves the file as the EEPROM was at one instant (a state a reset could
+    /// leave, which the core's storage journal recovers from), never the changed bytes half
+    /// copied in address order.
     fn save_eeprom(&mut self) {
         let now = self.mcu.eeprom();
-        let mut i = 0;
-        while i < now.len() {
-            if now[i] == self.saved_eeprom[i] {
-                i += 1;
-                continue;
-            }
-            let start = i;
-            while i < now.len() && now[i] != self.saved_eeprom[i] {
-                i += 1;
-            }
-            if let Err(e) = self.storage.write(start, &now[start..i]) {
-                tracing::warn!("EEPROM image not saved: {e:?}");
-                return;
-            }
+        if now == self.saved_eeprom {
+            return;
+        }
+        if let Err(e) = self.storage.replace_range(0, &now) {
+            tracing::warn!("EEPROM image not saved: {e}");
+            return;
         }
         self.saved_eeprom = now;
     }
