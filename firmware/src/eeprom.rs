@@ -3,7 +3,8 @@
 //! Byte access through EEAR/EEDR/EECR (datasheet section 8.6). A write skips bytes that already
 //! hold the value (each programmed byte costs about 3.4 ms and one of its ~100k erase cycles)
 //! and waits for completion, so a `write` is durable when it returns, as [`Storage`] requires.
-//! The wait blocks the main loop: a PARAM_SET that changes 4 bytes costs about 14 ms.
+//! The wait blocks the main loop: a PARAM_SET goes through the core's storage journal and
+//! changes 12-16 bytes, 41-54 ms.
 //!
 //! QEMU's mega2560 does not emulate the EEPROM (reads give 0, writes are lost): the core then
 //! finds no valid parameter block and uses the defaults. simavr emulates it.
