@@ -84,28 +84,52 @@ def test_plant_stall_of_1s_is_ridden_out_and_plant_death_stops_the_motors(sitl_f
     gcslib.wait_msg(m, "HEARTBEAT", 5)
     assert gcslib.mode_name(m) == "GUIDED"
 
-    # Now for good: the plant is declared lost, then the IMU failsafe.
+    # Now for good: the plant is declared lost, then the IMU failsafe. Its delay is taken in
+    # the vehicle's time (time_boot_ms), which stands still while the SITL waits for the plant
+    # and runs on once it has given up: from the last stamp before "plant lost" to the first
+    # one after "IMU lost" (an upper bound: one stream period more).
+    tail = positions(m, 0.2, texts)
     os.kill(plant, signal.SIGSTOP)
     stopped = time.monotonic()
-    lost = gcslib.wait_msg(m, "STATUSTEXT", 20, cond=lambda t: "plant lost" in t.text)
-    lost_at = time.monotonic()
-    imu = gcslib.wait_msg(m, "STATUSTEXT", 5, cond=lambda t: t.text == "IMU lost: motors off")
-    imu_at = time.monotonic()
+    # The last stamp read just before the stop (any later one, still on its way, replaces it).
+    seen = {"frozen": tail[-1][0], "lost": None, "imu": None, "after": None}
+
+    def note(msg):
+        if msg.get_type() == "STATUSTEXT":
+            if "plant lost" in msg.text and seen["lost"] is None:
+                seen["lost"] = (msg, time.monotonic())
+            elif msg.text == "IMU lost: motors off" and seen["lost"] is not None:
+                seen["imu"] = msg
+            return False
+        t = getattr(msg, "time_boot_ms", None)
+        if t is None:
+            return False
+        if seen["lost"] is None:
+            seen["frozen"] = max(seen["frozen"], t / 1000)
+        elif seen["imu"] is not None:
+            seen["after"] = t / 1000
+            return True
+        return False
+
+    gcslib.wait_msg(m, ["STATUSTEXT", "ATTITUDE", "GLOBAL_POSITION_INT"], 30, cond=note)
+    lost, lost_at = seen["lost"]
+    imu = seen["imu"]
     servo = gcslib.wait_msg(m, "SERVO_OUTPUT_RAW", 5)
+    delay = seen["after"] - seen["frozen"]
     # The SITL has ended the stalled plant (SIGKILL reaches a stopped process).
     for _ in range(50):
         if not pid_alive(plant):
             break
         time.sleep(0.1)
-    assert not pid_alive(plant), "the stalled plant was left behind"
     print(f"plant declared lost {lost_at - stopped:.2f} s (wall) after it stopped; IMU failsafe "
-          f"{(imu_at - lost_at) * SPEEDUP:.2f} s (vehicle) later; motors "
+          f"within {delay:.2f} s of vehicle time after the last sensor step; motors "
           f"{servo.servo1_raw} {servo.servo2_raw} {servo.servo3_raw} us")
+    assert not pid_alive(plant), "the stalled plant was left behind"
     assert lost.severity <= 2 and imu.severity <= 2
     # The plant timeout (2 s) plus a wait slice.
     assert lost_at - stopped < 3.0
-    # 0.1 s of vehicle time after the sensors stopped, plus the link's delivery.
-    assert (imu_at - lost_at) * SPEEDUP < 0.5
+    # IMU_LOST_US (0.1 s) plus a fast step, plus one 10 Hz stream period of the stamp taken.
+    assert delay <= 0.25
     assert (servo.servo1_raw, servo.servo2_raw, servo.servo3_raw) == (1000, 1000, 1000)
     assert sitl.proc.poll() is None, "the autopilot stays up"
     gcslib.wait_msg(m, "HEARTBEAT", 5)
