@@ -38,9 +38,11 @@ const BRAKE_STOPPED_M_S: f32 = 0.3;
 /// QACRO's stick shaping time constant, s (ArduCopter's ATC_INPUT_TC default): a stick
 /// step becomes a rate the rate loops can follow, so the target does not run ahead and the
 /// aircraft overshoot catching up.
+#[cfg(feature = "qacro")]
 const ACRO_INPUT_TC_S: f32 = 0.15;
 /// How far QACRO's attitude target may lead the estimate, rad (assumed: about 29 deg, near
 /// Q_ANGLE_MAX's default and 0.3 s of full roll rate).
+#[cfg(feature = "qacro")]
 const ACRO_LEAD_MAX_RAD: f32 = 0.5;
 
 /// The hover control stack.
@@ -154,6 +156,7 @@ impl Vehicle {
                 self.hover.thrust_n = throttle_curve(p, &self.hover.geom, sticks.throttle, hover_n);
                 self.hover.descending = sticks.throttle < 0.1;
             }
+            #[cfg(feature = "qacro")]
             FlightMode::QAcro => {
                 self.hover.thrust_n = throttle_curve(p, &self.hover.geom, sticks.throttle, hover_n);
                 self.hover.descending = sticks.throttle < 0.1;
@@ -233,7 +236,10 @@ impl Vehicle {
                 self.update_nav_status(&e, h);
             }
             // Fixed-wing modes fly in outer_fw; here only when on the ground or after a
-            // transition fell back to hover: land.
+            // transition fell back to hover: land (and QACRO left out of the build, which
+            // cannot be entered).
+            #[cfg(not(feature = "qacro"))]
+            FlightMode::QAcro => self.enter_mode(FlightMode::QLand),
             FlightMode::Manual
             | FlightMode::Stabilize
             | FlightMode::Acro
@@ -263,6 +269,7 @@ impl Vehicle {
     /// The target never leads the estimate by more than [`ACRO_LEAD_MAX_RAD`]: a rate the
     /// rotors cannot follow does not wind up an attitude error that would fling the aircraft
     /// round once the stick is back.
+    #[cfg(feature = "qacro")]
     fn acro_target(
         &mut self,
         p: &Params,

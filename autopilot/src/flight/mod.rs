@@ -380,6 +380,10 @@ impl Vehicle {
         if cfg!(not(feature = "soaring")) && mode == FlightMode::Thermal {
             return Err(ModeError::NotImplemented(mode));
         }
+        // A board build may leave QACRO out (the `qacro` feature).
+        if cfg!(not(feature = "qacro")) && mode == FlightMode::QAcro {
+            return Err(ModeError::NotImplemented(mode));
+        }
         let h = self.estimator.estimate().health;
         // What the mode needs: a position estimate, a home, to be flying (fixed-wing modes).
         // QSTABILIZE and QLAND need nothing: the pilot's and the failsafes' way down.

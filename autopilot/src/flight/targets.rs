@@ -2,6 +2,7 @@
 //! vehicle is; the modes' guidance (hover, fixed wing, AUTO, DO_REPOSITION) moves them.
 
 use crate::estimation::NavEstimate;
+#[cfg(feature = "qacro")]
 use crate::math::{Quat, Vec3};
 
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -28,7 +29,9 @@ pub struct Targets {
     pub takeoff_loiter: Option<[f32; 3]>,
     /// QACRO's attitude target, moved by the shaped stick rates (body, rad/s), held with them
     /// centred.
+    #[cfg(feature = "qacro")]
     pub acro_att: Quat,
+    #[cfg(feature = "qacro")]
     pub acro_rate: Vec3,
 }
 
@@ -43,7 +46,10 @@ impl Targets {
         self.stick_v = false;
         self.brake_ne_m_s = None;
         self.course_rad = None;
-        self.acro_att = e.attitude;
-        self.acro_rate = Vec3::ZERO;
+        #[cfg(feature = "qacro")]
+        {
+            self.acro_att = e.attitude;
+            self.acro_rate = Vec3::ZERO;
+        }
     }
 }

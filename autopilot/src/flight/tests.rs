@@ -290,6 +290,7 @@ fn takeoff_mode_is_armable_and_climbs_from_the_ground_on_arming() {
     assert_eq!(b.ap.vehicle().vtol_state(), VtolState::Mc);
 }
 
+#[cfg(feature = "qacro")]
 #[test]
 fn qacro_needs_nothing_is_armable_and_takes_off_on_the_throttle() {
     let mut b = Bench::new();
