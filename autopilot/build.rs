@@ -11,7 +11,8 @@
 //! It also appends `parse_out_of_line`, the generated `MavMessage::parse` with each message's
 //! decoding in a function of its own (`mavlink::frame::decode_one`): in the generated one all
 //! of them are inlined into one function whose stack frame holds the buffers of many at once
-//! (476 B on the AVR, the deepest stack path of the firmware).
+//! (476 B on the AVR, the deepest stack path of the firmware), and `EXTRA_CRCS`, each
+//! message's CRC_EXTRA in a table sorted by id.
 
 use std::path::PathBuf;
 
@@ -95,6 +96,26 @@ fn parse_out_of_line(code: &str) -> String {
     out.push_str(
         "        _ => Err(::mavlink_core::error::ParserError::UnknownMessage { id }),\n    }\n}\n",
     );
+    // CRC_EXTRA by message id as a table in flash, sorted by id for a binary search
+    // (`mavlink::frame::extra_crc`): the generated `MavMessage::extra_crc` is a `match`, which
+    // the AVR build turns into 1.7 KB of 32-bit compares.
+    out.push_str(&format!(
+        "\n/// (message id, CRC_EXTRA) of every message of the set, sorted by id.\n\
+         #[cfg_attr(target_arch = \"avr\", link_section = \".progmem.data\")]\n\
+         pub(crate) static EXTRA_CRCS: crate::flash::FlashTable<(u16, u8), {}> = \
+         crate::flash::FlashTable::new(crate::mavlink::frame::sorted_by_id([\n",
+        names.len()
+    ));
+    for n in &names {
+        out.push_str(&format!("    ({n}_DATA::ID as u16, {n}_DATA::EXTRA_CRC),\n"));
+    }
+    out.push_str("]));\nconst _: () = {\n");
+    for n in &names {
+        out.push_str(&format!(
+            "    assert!({n}_DATA::ID <= u16::MAX as u32, \"message id above 16 bits\");\n"
+        ));
+    }
+    out.push_str("};\n");
     for n in &names {
         out.push_str(&format!(
             "impl crate::mavlink::frame::OneMessage for {n}_DATA {{ \

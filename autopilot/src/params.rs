@@ -19,8 +19,6 @@ pub struct ParamDef {
     pub default: f32,
     pub min: f32,
     pub max: f32,
-    /// SI-style unit symbol ("rad/s", "m", "deg", "" for dimensionless).
-    pub unit: Name16,
 }
 
 /// Row `index` of the table (`ParamId as usize`, the MAVLink `param_index`), `None` past the end.
@@ -54,7 +52,6 @@ macro_rules! param_table {
                 default: $default,
                 min: $min,
                 max: $max,
-                unit: Name16::new($unit),
             },)*
         ]);
         // A name over 16 bytes would be cut silently by `Name16::new`: refuse it at build time.
@@ -63,6 +60,12 @@ macro_rules! param_table {
         /// One-line descriptions (host builds only: on the AVR they would cost SRAM).
         #[cfg(feature = "std")]
         pub static DESCRIPTIONS: [&str; COUNT] = [$($desc,)*];
+
+        /// SI-style unit symbols ("rad/s", "m", "deg", "" for dimensionless), by `ParamId`.
+        /// Host builds only: nothing on the board reads them, and as a 17-byte `Name16` per
+        /// row they were 4.2 KB of the table in flash.
+        #[cfg(feature = "std")]
+        pub static UNITS: [&str; COUNT] = [$($unit,)*];
 
         impl ParamId {
             pub const ALL: [ParamId; COUNT] = [$(ParamId::$id),*];
@@ -594,7 +597,7 @@ mod tests {
             let name = d.name.as_str();
             assert_eq!(name, format!("{:?}", ParamId::ALL[i]), "row {i} is not its ParamId");
             assert!(d.min <= d.default && d.default <= d.max, "{name} default out of range");
-            assert!(d.unit.as_str().len() < 16, "{name}: unit cut at 16 bytes");
+            assert!(UNITS[i].len() < 16, "{name}: unit over 15 bytes");
             for e in defs().skip(i + 1) {
                 let other = e.name.as_str();
                 assert_ne!(name_hash(name), name_hash(other), "hash collision {name} {other}");

@@ -256,7 +256,7 @@ impl Fence {
         let cleared = self.status.breaches != 0 && now_bits == 0;
         if new != 0 {
             self.status.breach_count = self.status.breach_count.saturating_add(1);
-            self.status.breach_time_ms = (now.0 / 1000) as u32;
+            self.status.breach_time_ms = now.as_boot_ms();
             self.status.breach_type = if new & kind::ALT_MIN != 0 {
                 breach_type::MINALT
             } else if new & kind::ALT_MAX != 0 {

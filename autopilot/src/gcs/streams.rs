@@ -154,8 +154,10 @@ impl Schedule {
         let ms = match interval_us {
             0 => s.default_interval_ms(),
             i if i < 0 => 0,
-            // At least 1 ms; beyond 65.5 s clamp.
-            i => (i / 1000).clamp(1, u16::MAX as i64) as u16,
+            // At least 1 ms; beyond 65.5 s clamp. A 32-bit division below the clamp: the AVR
+            // has no 64-bit divider but compiler_builtins' 2.8 KB one.
+            i if i >= u16::MAX as i64 * 1000 => u16::MAX,
+            i => (i as u32 / 1000).max(1) as u16,
         };
         let ms = if s == Stream::Heartbeat && ms == 0 { 1000 } else { ms };
         self.interval_ms[s as usize] = ms;

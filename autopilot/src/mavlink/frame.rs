@@ -265,7 +265,7 @@ impl FrameParser {
             )
         };
         let body_end = header_len + payload_len;
-        let extra = MavMessage::extra_crc(header.message_id);
+        let extra = extra_crc(header.message_id);
         let crc = crc_frame(&buf[1..body_end], extra);
         if crc.to_le_bytes() != [buf[body_end], buf[body_end + 1]] {
             // `extra_crc` is 0 for ids outside the set; tell those apart for the counters.
@@ -310,6 +310,49 @@ pub(crate) fn decode_one<D: OneMessage>(
     payload: &[u8],
 ) -> Result<MavMessage, ParserError> {
     D::deser(version, payload).map(D::into_message)
+}
+
+/// CRC_EXTRA of message `id`, 0 for an id outside the set (as `MavMessage::extra_crc`): a
+/// binary search of the table in flash that build.rs generates.
+pub fn extra_crc(id: u32) -> u8 {
+    let table = &super::messages::EXTRA_CRCS;
+    let (mut lo, mut hi) = (0, table.len());
+    while lo < hi {
+        let mid = (lo + hi) / 2;
+        let Some((key, extra)) = table.get(mid) else { break };
+        let key = u32::from(key);
+        if key == id {
+            return extra;
+        }
+        if key < id {
+            lo = mid + 1;
+        } else {
+            hi = mid;
+        }
+    }
+    0
+}
+
+/// `rows` sorted by their first element, for `EXTRA_CRCS` (a `const fn`: the table is built
+/// at compile time; ids are unique, a duplicate fails the build).
+pub(crate) const fn sorted_by_id<const N: usize>(mut rows: [(u16, u8); N]) -> [(u16, u8); N] {
+    let mut i = 1;
+    while i < N {
+        let mut j = i;
+        while j > 0 && rows[j - 1].0 > rows[j].0 {
+            let t = rows[j - 1];
+            rows[j - 1] = rows[j];
+            rows[j] = t;
+            j -= 1;
+        }
+        i += 1;
+    }
+    let mut k = 1;
+    while k < N {
+        assert!(rows[k - 1].0 < rows[k].0, "message id twice");
+        k += 1;
+    }
+    rows
 }
 
 #[inline]
@@ -383,7 +426,7 @@ pub fn serialize(
         ]),
     }
     let body_end = header_len + payload_len;
-    let crc = crc_frame(&out[1..body_end], MavMessage::extra_crc(id));
+    let crc = crc_frame(&out[1..body_end], extra_crc(id));
     out[body_end..body_end + CRC_LEN].copy_from_slice(&crc.to_le_bytes());
     Some(body_end + CRC_LEN)
 }
@@ -409,7 +452,7 @@ pub fn sign(
     out[2] |= IFLAG_SIGNED;
     let id = u32::from_le_bytes([out[7], out[8], out[9], 0]);
     let body_end = len - CRC_LEN;
-    let crc = crc_frame(&out[1..body_end], MavMessage::extra_crc(id));
+    let crc = crc_frame(&out[1..body_end], extra_crc(id));
     out[body_end..len].copy_from_slice(&crc.to_le_bytes());
     out[len] = link_id;
     out[len + 1..len + 7].copy_from_slice(&timestamp_10us.to_le_bytes()[..6]);
@@ -534,6 +577,16 @@ mod tests {
         for (id, extra) in &LOGS[..n] {
             assert_eq!(MavMessage::extra_crc(*id), *extra, "CRC_EXTRA of message {id}");
         }
+    }
+
+    /// The flash table's lookup the framing uses gives the generated `extra_crc` for every id
+    /// (0 outside the set, ids above 16 bits too).
+    #[test]
+    fn extra_crc_table_equals_the_generated_match() {
+        for id in (0..70_000u32).chain([1 << 24, u32::MAX]) {
+            assert_eq!(extra_crc(id), MavMessage::extra_crc(id), "message {id}");
+        }
+        assert!(extra_crc(0) != 0 && extra_crc(256) != 0, "HEARTBEAT and SETUP_SIGNING");
     }
 
     /// The out-of-line decoder the parser uses decodes every id exactly as the generated

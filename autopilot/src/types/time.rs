@@ -29,8 +29,42 @@ impl Micros {
     }
 
     /// Milliseconds since boot, as MAVLink's `time_boot_ms` (wraps after 49 days, as on the wire).
+    ///
+    /// `(self.0 / 1000) as u32`, computed with 32-bit divisions only: on the AVR a `u64`
+    /// division links compiler_builtins' 2.8 KB 64-bit divider and takes far longer.
+    /// x / 1000 = (x / 8) / 125, and the division by 125 is a long division in 16-bit digits
+    /// (each partial dividend is below 125 * 2^16, so each digit of the quotient fits 16 bits;
+    /// the digits above the low 32 bits are the ones `as u32` drops).
     #[inline]
     pub fn as_boot_ms(self) -> u32 {
-        (self.0 / 1000) as u32
+        let x = self.0 >> 3;
+        let high = ((x >> 32) as u32) % 125;
+        let mid = (high << 16) | ((x >> 16) as u32 & 0xFFFF);
+        let low = ((mid % 125) << 16) | (x as u32 & 0xFFFF);
+        ((mid / 125) << 16) | (low / 125)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Micros;
+
+    #[test]
+    fn boot_ms_is_the_truncated_division() {
+        let edges = [0, 1, 999, 1000, 1001, 7_999, 8_000, 124_999, 125_000, 1 << 32, (1 << 32) * 1000 - 1,
+            (1 << 32) * 1000, (1 << 35) + 12_345, u64::MAX - 1, u64::MAX];
+        for x in edges {
+            assert_eq!(Micros(x).as_boot_ms(), (x / 1000) as u32, "{x}");
+        }
+        // A deterministic spread over the whole range (xorshift).
+        let mut x = 0x9E37_79B9_7F4A_7C15u64;
+        for _ in 0..200_000 {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            for v in [x, x >> 20, x >> 40] {
+                assert_eq!(Micros(v).as_boot_ms(), (v / 1000) as u32, "{v}");
+            }
+        }
     }
 }
