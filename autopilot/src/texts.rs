@@ -41,6 +41,10 @@ pub const COMPASS_UNHEALTHY: FlashStr = flash_str!("Compass unhealthy");
 pub const COMPASS_HEALTHY: FlashStr = flash_str!("Compass healthy again");
 pub const BARO_UNHEALTHY: FlashStr = flash_str!("Baro unhealthy: GPS altitude");
 pub const BARO_HEALTHY: FlashStr = flash_str!("Baro healthy again");
+pub const VIBRATION_ON: FlashStr = flash_str!("Vibration compensation ON");
+pub const VIBRATION_OFF: FlashStr = flash_str!("Vibration compensation OFF");
+pub const GYRO_BIAS_JUMP: FlashStr = flash_str!("Gyro bias jump: re-learning");
+pub const GYRO_BIAS_LEARNT: FlashStr = flash_str!("Gyro bias re-learnt");
 
 // AUTO.
 pub const AUTO_BAD_TRANSITION: FlashStr = flash_str!("AUTO: bad transition");
@@ -155,6 +159,10 @@ mod tests {
         (COMPASS_HEALTHY, "Compass healthy again"),
         (BARO_UNHEALTHY, "Baro unhealthy: GPS altitude"),
         (BARO_HEALTHY, "Baro healthy again"),
+        (VIBRATION_ON, "Vibration compensation ON"),
+        (VIBRATION_OFF, "Vibration compensation OFF"),
+        (GYRO_BIAS_JUMP, "Gyro bias jump: re-learning"),
+        (GYRO_BIAS_LEARNT, "Gyro bias re-learnt"),
         (AUTO_BAD_TRANSITION, "AUTO: bad transition"),
         (AUTO_LANDING, "AUTO: landing"),
         (AUTO_DONE_LANDED, "AUTO: mission done, landed"),

@@ -71,6 +71,19 @@ pub fn check(name: &str, seed: Option<u64>) -> Report {
     r
 }
 
+/// A flight without IMU faults must not have set off the IMU fault checks: neither the
+/// vibration nor a gyro bias jump seen on any harness of this thread since the last call
+/// (`pacflyer_testkit::harness::take_health_seen`). Returns the largest correction the gyro
+/// check judged, rad (printed: the margin to its 3 deg threshold).
+pub fn assert_imu_checks_quiet(what: &str) -> f32 {
+    use pacflyer_autopilot::estimation::Health;
+    let (bits, peak) = pacflyer_testkit::harness::take_health_seen();
+    println!("{what}: gyro check's largest judged disagreement {:.2} deg", peak.to_degrees());
+    assert_eq!(bits & Health::VIBRATION, 0, "{what}: vibration reported without a fault");
+    assert_eq!(bits & Health::GYRO_RELEARN, 0, "{what}: gyro bias jump reported without a fault");
+    peak
+}
+
 /// The thesis's disturbance pair (§3.3): 5 N m about x for 2 s, later 3 N m about y for 2 s.
 const ROLL_PULSE: (f64, f64) = (5.0, 7.0);
 const PITCH_PULSE: (f64, f64) = (15.0, 17.0);

@@ -11,8 +11,13 @@ use pacflyer_autopilot::modes::FlightMode;
 use pacflyer_plant::{SensorFault, SensorFaultKind, SimConfig};
 use pacflyer_testkit::harness::{GcsLink, Harness};
 
-pub const NAMES: [&str; 4] =
-    ["vtol-baro-jump", "vtol-baro-freeze", "vtol-gyro-bias-jump", "vtol-imu-noise"];
+pub const NAMES: [&str; 5] = [
+    "vtol-baro-jump",
+    "vtol-baro-freeze",
+    "vtol-gyro-bias-jump",
+    "vtol-accel-bias-jump",
+    "vtol-imu-noise",
+];
 
 pub fn run(name: &str, seed: Option<u64>) -> Option<Report> {
     let seed = seed.unwrap_or(1);
@@ -20,6 +25,7 @@ pub fn run(name: &str, seed: Option<u64>) -> Option<Report> {
         "vtol-baro-jump" => vtol_baro_jump(seed),
         "vtol-baro-freeze" => vtol_baro_freeze(seed),
         "vtol-gyro-bias-jump" => vtol_gyro_bias_jump(seed),
+        "vtol-accel-bias-jump" => vtol_accel_bias_jump(seed),
         "vtol-imu-noise" => vtol_imu_noise(seed),
         _ => return None,
     })
@@ -125,10 +131,16 @@ fn roll_err_deg(f: &Flight) -> f64 {
     (f.h.estimate().euler_rad.x as f64 - f.h.truth().euler_rad[0]).to_degrees().abs()
 }
 
+const GYRO_JUMP_TEXT: &str = "Gyro bias jump: re-learning";
+const GYRO_LEARNT_TEXT: &str = "Gyro bias re-learnt";
+const VIBE_ON_TEXT: &str = "Vibration compensation ON";
+const VIBE_OFF_TEXT: &str = "Vibration compensation OFF";
+
 /// vtol-gyro-bias-jump: hovering in GUIDED at 30 m, the roll gyro's bias steps by 3 deg/s
-/// (a knock, a temperature step). Not yet detected (autopilot/OPEN-WORK.md): this measures what
-/// the attitude filter's nominal gains make of it. Its steady roll error before the integral
-/// has learnt the step is bias / AHRS_RP_P = 10 deg: the bound.
+/// (a knock, a temperature step). The steady hover's tilt correction shows it
+/// (`estimation/gyro_check.rs`): a text, the gyro reported unhealthy, and the attitude filter's
+/// gains raised until it is learnt. Without the check the nominal gains hold a roll error of
+/// up to bias / AHRS_RP_P = 10 deg and learn two thirds of the step in 16.5-16.9 s.
 pub fn vtol_gyro_bias_jump(seed: u64) -> Report {
     let mut r = Report::new("vtol-gyro-bias-jump");
     let step = 3f64.to_radians();
@@ -138,6 +150,7 @@ pub fn vtol_gyro_bias_jump(seed: u64) -> Report {
     let bias0 = f.h.core.vehicle().estimator().attitude_filter().gyro_bias().x as f64;
     let (mut peak, mut learnt_at): (f64, Option<f64>) = (0.0, None);
     let mut drift: f64 = 0.0;
+    let mut flagged = false;
     let p0 = pacflyer_testkit::harness::truth_pos(&f.h.truth());
     f.fly(60.0, |f| {
         peak = peak.max(roll_err_deg(f));
@@ -146,18 +159,66 @@ pub fn vtol_gyro_bias_jump(seed: u64) -> Report {
             learnt_at = Some(f.h.time_s() - t0);
         }
         drift = drift.max(f.horizontal_m((p0.x as f64, p0.y as f64)));
+        flagged |= f.h.estimate().health.has(Health::GYRO_RELEARN);
     });
-    r.at_most("roll_err_peak_deg", peak, 10.0);
-    r.set("two_thirds_learnt_after_s", learnt_at.unwrap_or(f64::INFINITY));
+    r.require("gyro re-learn bit set", flagged);
+    // Targets: said within 3.5 s (the 2 s low-pass and the 1 Hz text), the roll error held
+    // to 6 deg (the nominal 7.6-8.3), two thirds learnt in 6.5 s (the nominal 16.5-16.9).
+    r.at_most("detected_after_s", f.said_after(GYRO_JUMP_TEXT, t0), 3.5);
+    r.at_most("roll_err_peak_deg", peak, 6.0);
+    r.at_most("two_thirds_learnt_after_s", learnt_at.unwrap_or(f64::INFINITY), 6.5);
+    r.at_most("relearnt_after_s", f.said_after(GYRO_LEARNT_TEXT, t0), 25.0);
     r.set("drift_m", drift);
+    r.require("re-learning over", !f.h.estimate().health.has(Health::GYRO_RELEARN));
+    r.require("still in GUIDED", f.h.core.vehicle().mode() == FlightMode::Guided);
+    r
+}
+
+/// vtol-accel-bias-jump: hovering in GUIDED at 30 m, the accelerometer's bias steps by
+/// 0.5 m/s/s along body z and 0.3 along x (a knock on the mount). The position filter's
+/// accelerometer-bias states take it up against the baro and the GPS (`estimation/kf3.rs`);
+/// the attitude sees the x part as a 1.8 deg pitch, which the steady-hover gyro check must not
+/// take for a gyro bias.
+pub fn vtol_accel_bias_jump(seed: u64) -> Report {
+    let mut r = Report::new("vtol-accel-bias-jump");
+    let jump = [0.3, 0.0, 0.5];
+    let kind = SensorFaultKind::AccelBiasJump { m_s2: jump };
+    let mut f = hover_until_fault(&mut r, seed, kind, f64::INFINITY);
+    let t0 = f.h.time_s();
+    let alt0 = f.alt_m();
+    let p0 = pacflyer_testkit::harness::truth_pos(&f.h.truth());
+    let b0 = f.h.core.vehicle().estimator().position_filter().accel_bias_ned();
+    let (mut dz, mut drift, mut learnt_at): (f64, f64, Option<f64>) = (0.0, 0.0, None);
+    let mut flagged = false;
+    f.fly(60.0, |f| {
+        dz = dz.max((f.alt_m() - alt0).abs());
+        drift = drift.max(f.horizontal_m((p0.x as f64, p0.y as f64)));
+        let b = f.h.core.vehicle().estimator().position_filter().accel_bias_ned();
+        // Body z is down in the hover: the bias state (NED) takes the step on its down axis.
+        if learnt_at.is_none() && (b.z - b0.z) as f64 > jump[2] / 2.0 {
+            learnt_at = Some(f.h.time_s() - t0);
+        }
+        flagged |= f.h.estimate().health.has(Health::GYRO_RELEARN);
+    });
+    let b = f.h.core.vehicle().estimator().position_filter().accel_bias_ned();
+    r.set("down_bias_learnt_m_s2", (b.z - b0.z) as f64);
+    // Targets: the height within 1 m (the baro and the GPS hold it while the state learns),
+    // the drift within the GPS's own 7 m, the state half learnt within 45 s (its random walk,
+    // INAV_ABIAS_NSE, makes it slow).
+    r.at_most("half_learnt_after_s", learnt_at.unwrap_or(f64::INFINITY), 45.0);
+    r.at_most("height_err_m", dz, 1.0);
+    r.at_most("drift_m", drift, HEIGHT_ERR_M);
+    r.require("not taken for a gyro bias jump", !flagged);
     r.require("still in GUIDED", f.h.core.vehicle().mode() == FlightMode::Guided);
     r
 }
 
 /// vtol-imu-noise: hovering in GUIDED at 30 m, 20 s of vibration on the IMU (plant fault
 /// `imu_noise_burst`: 30 m/s/s and 0.5 rad/s of white noise per sample on top of the sensor's
-/// own, a loose mount or a damaged propeller). Not detected yet (autopilot/OPEN-WORK.md): this
-/// measures how the hover holds through it.
+/// own, a loose mount or a damaged propeller). The vibration level (`estimation/vibration.rs`,
+/// ArduPilot's VIBE) passes 30 m/s/s: a text, the accelerometer reported unhealthy, and the
+/// position filter's acceleration noise raised so the baro and the GPS carry the height.
+/// Without it (before the check): height off by 2.6-5.2 m, drift 7.9-32.8 m, seeds 1-5.
 pub fn vtol_imu_noise(seed: u64) -> Report {
     let mut r = Report::new("vtol-imu-noise");
     let dur = 20.0;
@@ -165,14 +226,30 @@ pub fn vtol_imu_noise(seed: u64) -> Report {
     let mut f = hover_until_fault(&mut r, seed, kind, dur);
     let alt0 = f.alt_m();
     let p0 = pacflyer_testkit::harness::truth_pos(&f.h.truth());
-    let (mut dz, mut drift, mut tilt_err): (f64, f64, f64) = (0.0, 0.0, 0.0);
+    let (mut dz, mut drift, mut tilt_err, mut vibe): (f64, f64, f64, f64) = (0.0, 0.0, 0.0, 0.0);
+    let mut flagged = false;
+    let est_off = f.h.estimate().alt_rel_m as f64 - alt0;
+    let mut est_err: f64 = 0.0;
     f.fly(dur + 10.0, |f| {
         dz = dz.max((f.alt_m() - alt0).abs());
+        est_err = est_err.max((f.h.estimate().alt_rel_m as f64 - f.alt_m() - est_off).abs());
         drift = drift.max(f.horizontal_m((p0.x as f64, p0.y as f64)));
         tilt_err = tilt_err.max(roll_err_deg(f));
+        let l = f.h.core.vehicle().estimator().vibration().level_m_s2();
+        vibe = vibe.max(l[0].max(l[1]).max(l[2]) as f64);
+        flagged |= f.h.estimate().health.has(Health::VIBRATION);
     });
-    r.set("height_err_m", dz);
-    r.set("drift_m", drift);
+    r.require("vibration bit set", flagged);
+    r.set("vibration_peak_m_s2", vibe);
+    // The 2 Hz smoothing and 1 s above the level, the 1 Hz text; off after 5 s under it.
+    r.at_most("noticed_after_s", f.said_after(VIBE_ON_TEXT, FAULT_AT_S), 2.5);
+    r.at_most("over_after_end_s", f.said_after(VIBE_OFF_TEXT, FAULT_AT_S + dur), 7.0);
+    // The height estimate stays within 0.3-0.4 m of the truth; what is left is the hover's
+    // control through the noise (autopilot/OPEN-WORK.md). Targets: no worse than before the
+    // check (5.2 m, 32.8 m over seeds 1-5).
+    r.at_most("height_err_m", dz, 5.2);
+    r.at_most("height_estimate_err_m", est_err, 1.0);
+    r.at_most("drift_m", drift, 32.8);
     r.set("roll_err_peak_deg", tilt_err);
     r.require("still in GUIDED", f.h.core.vehicle().mode() == FlightMode::Guided);
     r

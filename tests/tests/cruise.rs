@@ -2,7 +2,7 @@
 //! 4.6-4.8, 5.4, 5.5) must meet their targets.
 
 use pacflyer_testkit::harness::{with_variation, Variation};
-use pacflyer_tests::scenarios::{self, check, Options};
+use pacflyer_tests::scenarios::{self, assert_imu_checks_quiet, check, Options};
 
 #[test]
 fn cruise_open_loop_is_aerodynamically_stable() {
@@ -45,6 +45,7 @@ fn cruise_loiter_circles_the_entry_point() {
     for seed in 1..=5 {
         check("cruise-loiter", Some(seed));
     }
+    assert_imu_checks_quiet("cruise-loiter seeds 1-5");
 }
 
 /// FBWB: the pitch stick's climb and sink rate within 0.3 m/s of FBWB_CLIMB_RATE, the height
@@ -140,6 +141,7 @@ fn cruise_compass_loss_holds_the_heading_on_the_gps_course() {
 #[test]
 fn transition_forward_reaches_cruise() {
     check("transition-forward", None);
+    assert_imu_checks_quiet("transition-forward");
 }
 
 /// Seeds 1-10: true pitch within 25 deg, altitude within 3 m, stopped within 15 s.
@@ -148,6 +150,7 @@ fn transition_back_brakes_to_hover() {
     for seed in 1..=10 {
         check("transition-back", Some(seed));
     }
+    assert_imu_checks_quiet("transition-back seeds 1-10");
 }
 
 /// The back transition's envelope in 5 m/s of head-, tail- and cross-wind (seed 1): true

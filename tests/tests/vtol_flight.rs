@@ -1,16 +1,18 @@
 //! Whole VTOL flights of the vehicle's own modes against the plant (tests/src/scenarios_vtol.rs):
 //! take-off, transitions, fixed-wing cruise in STABILIZE / AUTO / RTL, landing.
 
-use pacflyer_tests::scenarios::check;
+use pacflyer_tests::scenarios::{assert_imu_checks_quiet, check};
 
 #[test]
 fn qloiter_takeoff_stabilize_cruise_back_transition_qland() {
     check("vtol-stabilize", None);
+    assert_imu_checks_quiet("vtol-stabilize");
 }
 
 #[test]
 fn auto_vtol_survey_mission() {
     check("vtol-mission", None);
+    assert_imu_checks_quiet("vtol-mission");
 }
 
 #[test]

@@ -86,6 +86,9 @@ pub struct AttitudeFilter {
     bias_learn: bool,
     /// No tilt reference at all (dead reckoning without GPS): the tilt follows the gyros.
     gyro_only: bool,
+    /// The last step's tilt correction (measured down x reference down, body frame), `None`
+    /// when the accelerometer was not used.
+    tilt_err: Option<Vec3>,
 }
 
 impl AttitudeFilter {
@@ -103,6 +106,7 @@ impl AttitudeFilter {
             down_ref_ned: Vec3::new(0.0, 0.0, 1.0),
             bias_learn: true,
             gyro_only: false,
+            tilt_err: None,
         }
     }
 
@@ -132,6 +136,23 @@ impl AttitudeFilter {
 
     pub fn gyro_bias(&self) -> Vec3 {
         self.gyro_bias
+    }
+
+    /// The last step's tilt correction (sine of the disagreement about each body axis), or
+    /// `None` if the accelerometer was outside its band or not used.
+    pub fn tilt_error(&self) -> Option<Vec3> {
+        self.tilt_err
+    }
+
+    /// The kinematic-acceleration reference is near plain gravity (`BIAS_REF_MAX`).
+    pub fn reference_near_gravity(&self) -> bool {
+        self.bias_learn
+    }
+
+    /// Move the gyro bias estimate by `delta`, rad/s (a bias jump seen by
+    /// [`super::gyro_check`]).
+    pub fn adjust_gyro_bias(&mut self, delta: Vec3) {
+        self.gyro_bias += delta;
     }
 
     pub fn aligned(&self) -> bool {
@@ -204,6 +225,7 @@ impl AttitudeFilter {
         let (d_ref, d_est) = self.q.to_body_with_down(self.down_ref_ned);
         let mut corr = Vec3::ZERO;
         let mut bias_err = Vec3::ZERO;
+        self.tilt_err = None;
 
         let g2 = GRAVITY_M_S2 * GRAVITY_M_S2;
         let f2 = accel.norm_sq();
@@ -211,6 +233,7 @@ impl AttitudeFilter {
             // Measured down = -f / g (a division-free normalisation, good inside the band).
             let d_meas = accel * (-1.0 / GRAVITY_M_S2);
             let e = d_meas.cross(d_ref);
+            self.tilt_err = Some(e);
             corr += e * (g.kp_tilt * boost);
             if self.bias_learn {
                 bias_err += e;

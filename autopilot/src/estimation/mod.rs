@@ -11,9 +11,11 @@ pub mod attitude;
 pub mod baro;
 pub mod baro_check;
 pub mod dead_reckoning;
+pub mod gyro_check;
 pub mod kf3;
 pub mod mag_check;
 pub mod position;
+pub mod vibration;
 pub mod wind;
 
 use crate::math::{Quat, Vec3, GRAVITY_M_S2};
@@ -26,9 +28,11 @@ use attitude::{AttitudeFilter, AttitudeGains, ImuStep};
 use baro::BaroAltitude;
 use baro_check::BaroCheck;
 use dead_reckoning::DeadReckoning;
+use gyro_check::GyroCheck;
 use kf3::ProcessNoise;
 use mag_check::MagCheck;
 use position::{GpsMeasurement, NavNoise, Origin, PositionFilter};
+use vibration::Vibration;
 use wind::WindEstimator;
 
 /// Sensor timeouts, us.
@@ -59,36 +63,42 @@ const GPS_HGT_NSE_FACTOR: f32 = 2.0;
 
 /// Health bits of [`NavEstimate::health`] (also mapped to SYS_STATUS sensor bits by the GCS).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub struct Health(pub u16);
+pub struct Health(pub u32);
 
 impl Health {
-    pub const GYRO: u16 = 1 << 0;
-    pub const ACCEL: u16 = 1 << 1;
-    pub const MAG: u16 = 1 << 2;
-    pub const BARO: u16 = 1 << 3;
-    pub const GPS: u16 = 1 << 4;
-    pub const AIRSPEED: u16 = 1 << 5;
+    pub const GYRO: u32 = 1 << 0;
+    pub const ACCEL: u32 = 1 << 1;
+    pub const MAG: u32 = 1 << 2;
+    pub const BARO: u32 = 1 << 3;
+    pub const GPS: u32 = 1 << 4;
+    pub const AIRSPEED: u32 = 1 << 5;
     /// Attitude aligned and agreeing with gravity.
-    pub const ATTITUDE: u16 = 1 << 6;
+    pub const ATTITUDE: u32 = 1 << 6;
     /// Horizontal position valid (origin set, GPS recent).
-    pub const HORIZ_POS: u16 = 1 << 7;
+    pub const HORIZ_POS: u32 = 1 << 7;
     /// Altitude valid (baro calibrated and recent).
-    pub const VERT_POS: u16 = 1 << 8;
+    pub const VERT_POS: u32 = 1 << 8;
     /// Sensor present at all (ever received).
-    pub const MAG_PRESENT: u16 = 1 << 9;
-    pub const GPS_PRESENT: u16 = 1 << 10;
-    pub const AIRSPEED_PRESENT: u16 = 1 << 11;
-    pub const BARO_PRESENT: u16 = 1 << 12;
-    pub const IMU_PRESENT: u16 = 1 << 13;
+    pub const MAG_PRESENT: u32 = 1 << 9;
+    pub const GPS_PRESENT: u32 = 1 << 10;
+    pub const AIRSPEED_PRESENT: u32 = 1 << 11;
+    pub const BARO_PRESENT: u32 = 1 << 12;
+    pub const IMU_PRESENT: u32 = 1 << 13;
     /// Horizontal velocity valid: with the GPS, or dead-reckoned for a few seconds after it
     /// went (seeded from the airspeed, [`dead_reckoning`]).
-    pub const HORIZ_VEL: u16 = 1 << 14;
+    pub const HORIZ_VEL: u32 = 1 << 14;
     /// The published airspeed is synthetic (GPS ground velocity minus the learnt wind): the
     /// pitot failed its consistency check ([`airspeed_check`]) or is silent.
-    pub const AIRSPEED_SYNTHETIC: u16 = 1 << 15;
+    pub const AIRSPEED_SYNTHETIC: u32 = 1 << 15;
+    /// The accelerometer vibrates above the problem level ([`vibration`]): the position filter
+    /// leans on the baro and the GPS (SYS_STATUS reports the accelerometer unhealthy).
+    pub const VIBRATION: u32 = 1 << 16;
+    /// A gyro bias jump is being re-learnt ([`gyro_check`]; SYS_STATUS reports the gyro
+    /// unhealthy meanwhile).
+    pub const GYRO_RELEARN: u32 = 1 << 17;
 
     #[inline]
-    pub fn has(self, bits: u16) -> bool {
+    pub fn has(self, bits: u32) -> bool {
         self.0 & bits == bits
     }
 }
@@ -141,6 +151,8 @@ pub struct Estimator {
     wind: WindEstimator,
     mag_check: MagCheck,
     baro_check: BaroCheck,
+    vibration: Vibration,
+    gyro_check: GyroCheck,
     /// Estimated down position less the GPS one, m: the GPS altitude is fused with it while
     /// the baro is out, so the switch does not step the height.
     gps_height_offset_m: f32,
@@ -205,6 +217,8 @@ impl Estimator {
             wind: WindEstimator::new(),
             mag_check: MagCheck::new(),
             baro_check: BaroCheck::new(),
+            vibration: Vibration::new(),
+            gyro_check: GyroCheck::new(),
             gps_height_offset_m: 0.0,
             wing_borne: false,
             forward_flight: false,
@@ -250,6 +264,14 @@ impl Estimator {
         &self.pos
     }
 
+    pub fn vibration(&self) -> &Vibration {
+        &self.vibration
+    }
+
+    pub fn gyro_check(&self) -> &GyroCheck {
+        &self.gyro_check
+    }
+
     pub fn origin(&self) -> Option<&Origin> {
         self.pos.origin()
     }
@@ -279,6 +301,7 @@ impl Estimator {
         self.last_gyro = g;
         self.gyro_sum += g;
         self.accel_sum += a;
+        self.vibration.add_sample(a);
         self.imu_count = self.imu_count.saturating_add(1);
         self.last_accel = a;
         self.imu_at = Some(now);
@@ -405,6 +428,8 @@ impl Estimator {
         let inv = 1.0 / self.imu_count as f32;
         let gyro = self.gyro_sum * inv;
         let accel = self.accel_sum * inv;
+        self.vibration.step(accel, self.imu_count, dt_s);
+        self.pos.set_accel_noise_floor(self.vibration.accel_noise_floor());
         self.gyro_sum = Vec3::ZERO;
         self.accel_sum = Vec3::ZERO;
         self.imu_count = 0;
@@ -424,6 +449,7 @@ impl Estimator {
             // hover accelerates: the integral would learn the tilt error as gyro bias.
             ki_bias: if self.air_aided || self.gps_lost() { 0.0 } else { p.get(P::AHRS_GYRO_KI) },
         };
+        let gains = self.check_gyro(gains, dt_s);
         self.att.update(now, &ImuStep { gyro_rad_s: gyro, accel_m_s2: accel, dt_s }, &gains);
         self.nav_accel_sum += accel;
         self.nav_count = self.nav_count.saturating_add(1);
@@ -596,7 +622,7 @@ impl Estimator {
         e.tas_m_s = e.airspeed_m_s * self.eas2tas;
 
         let recent = |at: Option<Micros>, timeout: u64| at.is_some_and(|t| now.since(t) < timeout);
-        let mut h = 0u16;
+        let mut h = 0u32;
         if self.imu_at.is_some() {
             h |= Health::IMU_PRESENT;
         }
@@ -650,6 +676,12 @@ impl Estimator {
         }
         if self.att.converged() && h & Health::GYRO != 0 {
             h |= Health::ATTITUDE;
+        }
+        if self.vibration.high() {
+            h |= Health::VIBRATION;
+        }
+        if self.gyro_check.relearning() {
+            h |= Health::GYRO_RELEARN;
         }
         e.health = Health(h);
     }

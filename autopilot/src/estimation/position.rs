@@ -114,6 +114,9 @@ pub struct PositionFilter {
     cov_due_h_s: f32,
     cov_due_v_s: f32,
     process: ProcessNoise,
+    /// Least acceleration process noise, m/s/s per sqrt(Hz): raised while the IMU vibrates
+    /// ([`super::vibration`]), 0 otherwise.
+    accel_noise_floor: f32,
     origin: Option<Origin>,
     horizontal_valid: bool,
     vertical_valid: bool,
@@ -139,6 +142,7 @@ impl PositionFilter {
             cov_due_h_s: 0.0,
             cov_due_v_s: 0.0,
             process: ProcessNoise { accel: 0.0, bias: 0.0 },
+            accel_noise_floor: 0.0,
             origin: None,
             horizontal_valid: false,
             vertical_valid: false,
@@ -199,6 +203,11 @@ impl PositionFilter {
         &mut self.p_v
     }
 
+    /// The least acceleration process noise from now on (0: the parameter's).
+    pub fn set_accel_noise_floor(&mut self, accel: f32) {
+        self.accel_noise_floor = accel;
+    }
+
     /// One prediction with the earth-frame kinematic acceleration (specific force rotated to
     /// NED, plus gravity), m/s^2.
     pub fn predict(&mut self, accel_ned: Vec3, dt_s: f32, noise: &NavNoise) {
@@ -213,6 +222,7 @@ impl PositionFilter {
         kf3::predict_state(&mut self.down, accel_ned.z, dt_s);
         self.cov_due_v_s += dt_s;
         self.process = noise.process;
+        self.process.accel = self.process.accel.max(self.accel_noise_floor);
 
         self.decimate += 1;
         if self.decimate >= HISTORY_DECIMATION {

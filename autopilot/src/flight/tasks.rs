@@ -355,6 +355,19 @@ impl Vehicle {
         if rose & Health::BARO != 0 && self.reported_health & Health::BARO_PRESENT != 0 {
             self.events.push(Severity::Info, texts::BARO_HEALTHY);
         }
+        // ArduCopter's words for its vibration-resistant height estimate.
+        if rose & Health::VIBRATION != 0 {
+            self.events.push(Severity::Warning, texts::VIBRATION_ON);
+        }
+        if fell & Health::VIBRATION != 0 {
+            self.events.push(Severity::Info, texts::VIBRATION_OFF);
+        }
+        if rose & Health::GYRO_RELEARN != 0 {
+            self.events.push(Severity::Warning, texts::GYRO_BIAS_JUMP);
+        }
+        if fell & Health::GYRO_RELEARN != 0 {
+            self.events.push(Severity::Info, texts::GYRO_BIAS_LEARNT);
+        }
         // The pitot failed or went silent with GPS there (not an aircraft without one).
         if rose & Health::AIRSPEED_SYNTHETIC != 0 && h & Health::AIRSPEED_PRESENT != 0 {
             self.events.push(Severity::Warning, texts::AIRSPEED_FAILED);

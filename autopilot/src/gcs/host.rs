@@ -164,6 +164,10 @@ pub struct Telemetry {
     pub airspeed_m_s: f32,
     /// The estimator's wind (the air's velocity, north and east), m/s (WIND).
     pub wind_ne_m_s: [f32; 2],
+    /// The accelerometer's vibration per body axis, m/s/s, and its clipped samples
+    /// (VIBRATION).
+    pub vibration_m_s2: [f32; 3],
+    pub clipping: u32,
     /// Mean motor command, 0..1.
     pub throttle: f32,
     pub gps: GpsRaw,
@@ -211,6 +215,8 @@ impl Telemetry {
             alt_rel_m: 0.0,
             airspeed_m_s: 0.0,
             wind_ne_m_s: [0.0; 2],
+            vibration_m_s2: [0.0; 3],
+            clipping: 0,
             throttle: 0.0,
             gps: GpsRaw {
                 fix_type: 0,

@@ -145,6 +145,14 @@ impl<S: Storage> CoreHost<'_, S> {
         if h.has(Health::ATTITUDE) {
             health |= sensor::AHRS;
         }
+        // A vibrating accelerometer, a gyro whose bias jumped: reported as ArduPilot reports
+        // a sensor its estimator distrusts.
+        if h.has(Health::VIBRATION) {
+            health &= !sensor::ACCEL_3D;
+        }
+        if h.has(Health::GYRO_RELEARN) {
+            health &= !sensor::GYRO_3D;
+        }
         if self.vehicle.rc_input().is_some() {
             present |= sensor::RC_RECEIVER;
             if !st.rc_failsafe {
@@ -308,6 +316,8 @@ impl<S: Storage> GcsHost for CoreHost<'_, S> {
             alt_rel_m: e.alt_rel_m,
             airspeed_m_s: e.airspeed_m_s,
             wind_ne_m_s: e.wind_ne_m_s,
+            vibration_m_s2: self.vehicle.estimator().vibration().level_m_s2(),
+            clipping: self.vehicle.estimator().vibration().clipping(),
             throttle: st.throttle,
             gps: GpsRaw {
                 fix_type,

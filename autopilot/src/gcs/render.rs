@@ -320,6 +320,19 @@ pub fn stream(
                 speed_z: 0.0,
             })
         }
+        // One accelerometer: the second and third clipping counters stay 0.
+        Stream::Vibration => {
+            let [x, y, z] = t.vibration_m_s2;
+            MavMessage::VIBRATION(VIBRATION_DATA {
+                time_usec: now.0,
+                vibration_x: x,
+                vibration_y: y,
+                vibration_z: z,
+                clipping_0: t.clipping,
+                clipping_1: 0,
+                clipping_2: 0,
+            })
+        }
         // ArduPilot sends it while a fence is enabled.
         Stream::FenceStatus => {
             let f = t.fence.filter(|f| f.enabled && f.present)?;

@@ -32,9 +32,10 @@ pub enum Stream {
     HomePosition,
     FenceStatus,
     Wind,
+    Vibration,
 }
 
-pub const STREAM_COUNT: usize = 17;
+pub const STREAM_COUNT: usize = 18;
 
 impl Stream {
     pub const ALL: [Stream; STREAM_COUNT] = [
@@ -55,6 +56,7 @@ impl Stream {
         Stream::HomePosition,
         Stream::FenceStatus,
         Stream::Wind,
+        Stream::Vibration,
     ];
 
     /// The MAVLink message id.
@@ -77,6 +79,7 @@ impl Stream {
             Stream::ExtendedSysState => 245,
             Stream::FenceStatus => 162,
             Stream::Wind => 168,
+            Stream::Vibration => 241,
         }
     }
 
@@ -99,9 +102,11 @@ impl Stream {
             Stream::ServoOutputRaw | Stream::RcChannels => Some(ds::RC_CHANNELS),
             Stream::Attitude => Some(ds::EXTRA1),
             Stream::VfrHud => Some(ds::EXTRA2),
-            Stream::BatteryStatus | Stream::SystemTime | Stream::HomePosition | Stream::Wind => {
-                Some(ds::EXTRA3)
-            }
+            Stream::BatteryStatus
+            | Stream::SystemTime
+            | Stream::HomePosition
+            | Stream::Wind
+            | Stream::Vibration => Some(ds::EXTRA3),
         }
     }
 

@@ -31,6 +31,19 @@ thread_local! {
     static SIMULATED_US: Cell<u64> = const { Cell::new(0) };
 }
 
+thread_local! {
+    /// Health bits any harness of this thread has seen since the last
+    /// [`take_health_seen`], and the gyro check's largest judged correction (rad): tests of
+    /// normal flights assert the IMU fault checks stayed quiet.
+    static HEALTH_SEEN: Cell<(u32, f32)> = const { Cell::new((0, 0.0)) };
+}
+
+/// The health bits (OR) every harness of this thread has seen, and the largest correction
+/// the gyro check judged (rad), since the last call; resets both.
+pub fn take_health_seen() -> (u32, f32) {
+    HEALTH_SEEN.with(|c| c.replace((0, 0.0)))
+}
+
 /// Simulated seconds stepped by every harness on this thread so far.
 pub fn simulated_s_total() -> f64 {
     SIMULATED_US.with(|c| c.get()) as f64 * 1e-6
@@ -288,6 +301,12 @@ impl Harness {
         };
         feed_core(&mut self.core, now, &out, rc.as_ref(), !self.imu_silent);
         self.last = out;
+        let est = self.core.vehicle().estimator();
+        let (bits, peak) = (est.estimate().health.0, est.gyro_check().peak_judged_rad());
+        HEALTH_SEEN.with(|c| {
+            let (b, p) = c.get();
+            c.set((b | bits, p.max(peak)));
+        });
     }
 
     /// The sensor outputs of the last step.
