@@ -59,3 +59,57 @@ def test_blocked_pitot_in_cruise_flies_on_the_synthetic_airspeed(sitl_factory, t
     assert gcslib.mode_name(m) == "GUIDED", hb
     e = gcslib.wait_msg(m, "EXTENDED_SYS_STATE", 5)
     assert e.vtol_state == mavlink.MAV_VTOL_STATE_FW
+
+
+#: Plant time at which the vibration burst starts, s: after the take-off to 30 m (about 30 s,
+#: more on a slow machine).
+VIBRATION_AT_S = 80.0
+VIBRATION_S = 20.0
+ACCEL = mavlink.MAV_SYS_STATUS_SENSOR_3D_ACCEL
+
+
+@pytest.mark.timeout(180)
+def test_vibration_burst_in_hover_is_reported_and_compensated(sitl_factory, tmp_path):
+    """30 m/s/s and 0.5 rad/s of IMU noise for 20 s in the hover: VIBRATION (EXTRA3) shows it,
+    "Vibration compensation ON" within 3.5 s (autopilot/src/estimation/vibration.rs: 1 s
+    above 25 m/s/s after the 2 Hz smoothing, the 1 Hz text, the stream's period), SYS_STATUS
+    reports the accelerometer unhealthy, the hover holds in GUIDED, and OFF within 8 s of the
+    end (5 s under the level)."""
+    script = tmp_path / "faults.toml"
+    script.write_text(
+        f'[[sensor_fault]]\nstart_s = {VIBRATION_AT_S}\nduration_s = {VIBRATION_S}\n'
+        'kind = "imu_noise_burst"\ngyro_noise_deg_s = 28.6\naccel_noise_m_s2 = 30.0\n')
+    sitl = sitl_factory(speedup="50",
+                        extra=[f"--plant-arg=--disturbance-script={script}"]).start()
+    m = gcslib.connect(f"udpin:127.0.0.1:{sitl.udp}")
+    gcslib.request_streams(m, 10)
+    gcslib.set_mode(m, "GUIDED")
+    gcslib.arm(m)
+    assert gcslib.vtol_takeoff(m, 30) == mavlink.MAV_RESULT_ACCEPTED
+    g = gcslib.wait_msg(m, "GLOBAL_POSITION_INT", 90, cond=lambda g: g.relative_alt > 29_000)
+    assert g.time_boot_ms < (VIBRATION_AT_S - 5) * 1000, "not hovering in time"
+    v = gcslib.wait_msg(m, "VIBRATION", 5)
+    assert max(v.vibration_x, v.vibration_y, v.vibration_z) < 5.0, v
+    s = gcslib.wait_msg(m, "SYS_STATUS", 5)
+    assert s.onboard_control_sensors_health & ACCEL, "accelerometer unhealthy before the fault"
+
+    t = gcslib.wait_msg(m, "STATUSTEXT", 60,
+                        cond=lambda t: t.text.startswith("Vibration compensation"))
+    assert t.text == "Vibration compensation ON" and t.severity == mavlink.MAV_SEVERITY_WARNING
+    g = gcslib.wait_msg(m, "GLOBAL_POSITION_INT", 5)
+    assert 0 < g.time_boot_ms / 1000.0 - VIBRATION_AT_S <= 3.5, g.time_boot_ms
+    v = gcslib.wait_msg(m, "VIBRATION", 5)
+    assert max(v.vibration_x, v.vibration_y, v.vibration_z) > 25.0, v
+    s = gcslib.wait_msg(m, "SYS_STATUS", 5)
+    assert s.onboard_control_sensors_present & ACCEL
+    assert not s.onboard_control_sensors_health & ACCEL, "accelerometer still reported healthy"
+
+    t = gcslib.wait_msg(m, "STATUSTEXT", 60,
+                        cond=lambda t: t.text.startswith("Vibration compensation"))
+    assert t.text == "Vibration compensation OFF", t
+    g = gcslib.wait_msg(m, "GLOBAL_POSITION_INT", 5)
+    assert g.time_boot_ms / 1000.0 - (VIBRATION_AT_S + VIBRATION_S) <= 8.0, g.time_boot_ms
+    assert g.relative_alt > 20_000, g
+    s = gcslib.wait_msg(m, "SYS_STATUS", 5)
+    assert s.onboard_control_sensors_health & ACCEL, "accelerometer not healthy again"
+    assert gcslib.mode_name(m) == "GUIDED"

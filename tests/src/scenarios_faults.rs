@@ -138,7 +138,7 @@ const VIBE_OFF_TEXT: &str = "Vibration compensation OFF";
 
 /// vtol-gyro-bias-jump: hovering in GUIDED at 30 m, the roll gyro's bias steps by 3 deg/s
 /// (a knock, a temperature step). The steady hover's tilt correction shows it
-/// (`estimation/gyro_check.rs`): a text, the gyro reported unhealthy, and the attitude filter's
+/// (`autopilot/src/estimation/gyro_check.rs`): a text, the gyro reported unhealthy, and the attitude filter's
 /// gains raised until it is learnt. Without the check the nominal gains hold a roll error of
 /// up to bias / AHRS_RP_P = 10 deg and learn two thirds of the step in 16.5-16.9 s.
 pub fn vtol_gyro_bias_jump(seed: u64) -> Report {
@@ -176,7 +176,7 @@ pub fn vtol_gyro_bias_jump(seed: u64) -> Report {
 
 /// vtol-accel-bias-jump: hovering in GUIDED at 30 m, the accelerometer's bias steps by
 /// 0.5 m/s/s along body z and 0.3 along x (a knock on the mount). The position filter's
-/// accelerometer-bias states take it up against the baro and the GPS (`estimation/kf3.rs`);
+/// accelerometer-bias states take it up against the baro and the GPS (`autopilot/src/estimation/kf3.rs`);
 /// the attitude sees the x part as a 1.8 deg pitch, which the steady-hover gyro check must not
 /// take for a gyro bias.
 pub fn vtol_accel_bias_jump(seed: u64) -> Report {
@@ -215,7 +215,7 @@ pub fn vtol_accel_bias_jump(seed: u64) -> Report {
 
 /// vtol-imu-noise: hovering in GUIDED at 30 m, 20 s of vibration on the IMU (plant fault
 /// `imu_noise_burst`: 30 m/s/s and 0.5 rad/s of white noise per sample on top of the sensor's
-/// own, a loose mount or a damaged propeller). The vibration level (`estimation/vibration.rs`,
+/// own, a loose mount or a damaged propeller). The vibration level (`autopilot/src/estimation/vibration.rs`,
 /// ArduPilot's VIBE) passes 30 m/s/s: a text, the accelerometer reported unhealthy, and the
 /// position filter's acceleration noise raised so the baro and the GPS carry the height.
 /// Without it (before the check): height off by 2.6-5.2 m, drift 7.9-32.8 m, seeds 1-5.

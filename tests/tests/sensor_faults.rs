@@ -36,7 +36,7 @@ fn baro_freeze_in_a_climb_switches_to_the_gps_altitude() {
 
 /// A 3 deg/s roll-gyro bias step in the hover, seeds 1-5: "Gyro bias jump: re-learning"
 /// within 3.5 s, the bias stepped by what the correction shows and the filter's gains doubled
-/// (estimation/gyro_check.rs); roll error at most 6 deg, two thirds learnt within 6.5 s
+/// (autopilot/src/estimation/gyro_check.rs); roll error at most 6 deg, two thirds learnt within 6.5 s
 /// (seeds 1-5: said after 3.03 s, 4.5-5.6 deg, 5.1-6.1 s; without the check 7.6-8.3 deg and
 /// 16.5-16.9 s).
 #[test]
@@ -58,7 +58,7 @@ fn accel_bias_step_in_hover_is_absorbed_by_the_position_filter() {
 }
 
 /// 20 s of 30 m/s/s and 0.5 rad/s IMU noise in the hover, seeds 1-5: "Vibration compensation
-/// ON" within 2.5 s and OFF within 7 s of its end (estimation/vibration.rs), the height
+/// ON" within 2.5 s and OFF within 7 s of its end (autopilot/src/estimation/vibration.rs), the height
 /// estimate within 1 m of the truth, the hover no worse than before the check (seeds 1-5:
 /// 2.03 s, 5.03-6.03 s, estimate 0.29-0.39 m off, height 2.9-4.7 m, drift 3.0-21.3 m; before:
 /// 2.6-5.2 m, 7.9-32.8 m).
