@@ -33,6 +33,10 @@ fn main() {
     if std::env::var_os("CARGO_FEATURE_LOGS").is_none() {
         left_out.extend(119..=122);
     }
+    // Without the IMU fault checks, VIBRATION (nothing to report).
+    if std::env::var_os("CARGO_FEATURE_IMU_CHECKS").is_none() {
+        left_out.push(241);
+    }
     let xml = if left_out.is_empty() {
         xml
     } else {

@@ -14,8 +14,12 @@
 //! loop's damping and makes it `BOOST` times faster) until the correction has been back under
 //! half the threshold for `SETTLED_S`.
 
+// Without `imu_checks` only the empty stand-ins below are used.
+#![cfg_attr(not(feature = "imu_checks"), allow(dead_code, unused_imports))]
+
 use super::attitude::AttitudeGains;
-use super::{Estimator, Health};
+use super::Estimator;
+use super::Health;
 use crate::math::Vec3;
 
 /// Time the hover must be steady before the correction is judged, s (assumed: the reference
@@ -50,6 +54,7 @@ const SETTLED_S: f32 = 3.0;
 /// being steady, which leaves the boost on only this long).
 const MAX_S: f32 = 20.0;
 
+#[cfg(feature = "imu_checks")]
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct GyroCheck {
     err_lp: Vec3,
@@ -73,6 +78,7 @@ pub struct GyroCheckInput {
     pub dt_s: f32,
 }
 
+#[cfg(feature = "imu_checks")]
 impl GyroCheck {
     pub const fn new() -> Self {
         GyroCheck {
@@ -154,6 +160,32 @@ impl GyroCheck {
     }
 }
 
+/// Without the `imu_checks` feature (the board): never judged, never re-learning.
+#[cfg(not(feature = "imu_checks"))]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct GyroCheck;
+
+#[cfg(not(feature = "imu_checks"))]
+impl GyroCheck {
+    pub const fn new() -> Self {
+        GyroCheck
+    }
+    pub fn relearning(&self) -> bool {
+        false
+    }
+    pub fn peak_judged_rad(&self) -> f32 {
+        0.0
+    }
+}
+
+#[cfg(not(feature = "imu_checks"))]
+impl Estimator {
+    pub(super) fn check_gyro(&mut self, gains: AttitudeGains, _dt_s: f32) -> AttitudeGains {
+        gains
+    }
+}
+
+#[cfg(feature = "imu_checks")]
 impl Estimator {
     /// The check's step before the attitude filter's (it judges the last step's
     /// correction); `gains` raised while re-learning.
@@ -186,7 +218,7 @@ impl Estimator {
     }
 }
 
-#[cfg(test)]
+#[cfg(all(test, feature = "imu_checks"))]
 mod tests {
     use super::*;
 

@@ -16,7 +16,11 @@
 //! and the position (ArduPilot's "Vibration compensation ON": its vertical estimate and
 //! controller stop trusting the accelerometer).
 
-use crate::math::{f, Vec3, GRAVITY_M_S2};
+// Without `imu_checks` only the empty stand-ins below are used.
+#![cfg_attr(not(feature = "imu_checks"), allow(dead_code, unused_imports))]
+
+use crate::math::Vec3;
+use crate::math::{f, GRAVITY_M_S2};
 
 /// ArduPilot's vibration floor and smoothing filters, Hz.
 const FLOOR_HZ: f32 = 5.0;
@@ -36,6 +40,7 @@ const CLIP_M_S2: f32 = 15.5 * GRAVITY_M_S2;
 /// (assumed: a real mount's vibration is not white, and clipped samples read short).
 const NOISE_MARGIN: f32 = 2.0;
 
+#[cfg(feature = "imu_checks")]
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Vibration {
     /// Squares of the samples since the last fast step, per axis.
@@ -53,6 +58,7 @@ pub struct Vibration {
     sample_dt_s: f32,
 }
 
+#[cfg(feature = "imu_checks")]
 impl Vibration {
     pub const fn new() -> Self {
         Vibration {
@@ -132,13 +138,40 @@ impl Vibration {
     }
 }
 
+/// Without the `imu_checks` feature (the board): nothing measured, never high.
+#[cfg(not(feature = "imu_checks"))]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Vibration;
+
+#[cfg(not(feature = "imu_checks"))]
+impl Vibration {
+    pub const fn new() -> Self {
+        Vibration
+    }
+    pub fn add_sample(&mut self, _a: Vec3) {}
+    pub fn step(&mut self, _mean: Vec3, _n: u16, _dt_s: f32) {}
+    pub fn level_m_s2(&self) -> [f32; 3] {
+        [0.0; 3]
+    }
+    pub fn clipping(&self) -> u32 {
+        0
+    }
+    pub fn high(&self) -> bool {
+        false
+    }
+    pub fn accel_noise_floor(&self) -> f32 {
+        0.0
+    }
+}
+
 /// Weight of one step of a first-order low-pass with corner `hz` stepped every `dt_s`.
+#[cfg(feature = "imu_checks")]
 fn lpf_weight(hz: f32, dt_s: f32) -> f32 {
     let rc = 1.0 / (2.0 * core::f32::consts::PI * hz);
     dt_s / (dt_s + rc)
 }
 
-#[cfg(test)]
+#[cfg(all(test, feature = "imu_checks"))]
 mod tests {
     use super::*;
 

@@ -356,6 +356,24 @@ impl Vehicle {
             self.events.push(Severity::Info, texts::BARO_HEALTHY);
         }
         // ArduCopter's words for its vibration-resistant height estimate.
+        #[cfg(feature = "imu_checks")]
+        self.imu_check_texts(rose, fell);
+        // The pitot failed or went silent with GPS there (not an aircraft without one).
+        if rose & Health::AIRSPEED_SYNTHETIC != 0 && h & Health::AIRSPEED_PRESENT != 0 {
+            self.events.push(Severity::Warning, texts::AIRSPEED_FAILED);
+        }
+        if fell & Health::AIRSPEED_SYNTHETIC != 0
+            && rose & Health::AIRSPEED != 0
+            && h & Health::GPS != 0
+        {
+            self.events.push(Severity::Info, texts::AIRSPEED_RECOVERED);
+        }
+        self.reported_health = h;
+    }
+
+    /// The IMU fault checks' edges (`slow`).
+    #[cfg(feature = "imu_checks")]
+    fn imu_check_texts(&mut self, rose: u32, fell: u32) {
         if rose & Health::VIBRATION != 0 {
             self.events.push(Severity::Warning, texts::VIBRATION_ON);
         }
@@ -368,16 +386,5 @@ impl Vehicle {
         if fell & Health::GYRO_RELEARN != 0 {
             self.events.push(Severity::Info, texts::GYRO_BIAS_LEARNT);
         }
-        // The pitot failed or went silent with GPS there (not an aircraft without one).
-        if rose & Health::AIRSPEED_SYNTHETIC != 0 && h & Health::AIRSPEED_PRESENT != 0 {
-            self.events.push(Severity::Warning, texts::AIRSPEED_FAILED);
-        }
-        if fell & Health::AIRSPEED_SYNTHETIC != 0
-            && rose & Health::AIRSPEED != 0
-            && h & Health::GPS != 0
-        {
-            self.events.push(Severity::Info, texts::AIRSPEED_RECOVERED);
-        }
-        self.reported_health = h;
     }
 }

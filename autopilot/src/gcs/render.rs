@@ -321,6 +321,9 @@ pub fn stream(
             })
         }
         // One accelerometer: the second and third clipping counters stay 0.
+        #[cfg(not(feature = "imu_checks"))]
+        Stream::Vibration => return None,
+        #[cfg(feature = "imu_checks")]
         Stream::Vibration => {
             let [x, y, z] = t.vibration_m_s2;
             MavMessage::VIBRATION(VIBRATION_DATA {

@@ -470,7 +470,7 @@ mod tests {
     /// the subset's field lists are the standard ones.
     #[test]
     fn crc_extra_matches_pymavlink_common() {
-        const PYMAVLINK: [(u32, u8); 51] = [
+        const PYMAVLINK: [(u32, u8); 50] = [
             (0, 50),
             (1, 124),
             (2, 137),
@@ -516,7 +516,6 @@ mod tests {
             (162, 189),
             // WIND (ardupilotmega.xml).
             (168, 1),
-            (241, 90),
             (242, 104),
             (243, 85),
             (244, 95),
@@ -524,6 +523,9 @@ mod tests {
             (253, 83),
             (256, 71),
         ];
+        // VIBRATION with the IMU fault checks.
+        #[cfg(feature = "imu_checks")]
+        assert_eq!(MavMessage::extra_crc(241), 90, "CRC_EXTRA of VIBRATION");
         for (id, extra) in PYMAVLINK {
             assert!(MavMessage::default_message_from_id(id).is_some(), "message {id} missing");
             assert_eq!(MavMessage::extra_crc(id), extra, "CRC_EXTRA of message {id}");
@@ -561,7 +563,10 @@ mod tests {
         }
         // FILE_TRANSFER_PROTOCOL is in the set only with the `ftp` feature, LOG_REQUEST_DATA,
         // LOG_DATA, LOG_ERASE and LOG_REQUEST_END only with `logs` (build.rs).
-        let set = 53 + usize::from(cfg!(feature = "ftp")) + 4 * usize::from(cfg!(feature = "logs"));
+        let set = 52
+            + usize::from(cfg!(feature = "imu_checks"))
+            + usize::from(cfg!(feature = "ftp"))
+            + 4 * usize::from(cfg!(feature = "logs"));
         assert_eq!(known, set, "every message of the set was compared");
     }
 
