@@ -36,9 +36,11 @@ const HIGH_S: f32 = 1.0;
 const CLEAR_S: f32 = 5.0;
 /// Clipping threshold, m/s/s (ArduPilot's: the MPU-6000 reads 16 g full scale).
 const CLIP_M_S2: f32 = 15.5 * GRAVITY_M_S2;
-/// The raised process noise as a multiple of what white vibration of the measured level adds
-/// (assumed: a real mount's vibration is not white, and clipped samples read short).
-const NOISE_MARGIN: f32 = 2.0;
+/// The raised process noise as a multiple of what white vibration of the measured level adds.
+/// Measured: 2 made the SITL's hover (one IMU sample per fast step there) sink to the ground
+/// through the scenario's burst, where 0 and 1 lose 15 m; 6 brought the in-process hover
+/// down on every seed; 1 and 2 fly the in-process scenario alike.
+const NOISE_MARGIN: f32 = 1.0;
 
 #[cfg(feature = "imu_checks")]
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
