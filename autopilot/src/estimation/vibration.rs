@@ -211,8 +211,8 @@ mod tests {
         assert!(!v.high(), "not yet");
         run(&mut v, 80.0, 1.0, &mut seed);
         assert!(v.high(), "level {:?}", v.level_m_s2());
-        // 46 m/s/s at 400 Hz, twice: 2 * 46 * sqrt(1/400) = 4.6.
-        assert!((v.accel_noise_floor() - 4.6).abs() < 0.8, "{}", v.accel_noise_floor());
+        // 46 m/s/s at 400 Hz: 46 * sqrt(1/400) = 2.3.
+        assert!((v.accel_noise_floor() - 2.3).abs() < 0.4, "{}", v.accel_noise_floor());
         // 80 m/s/s is under the clipping level; 16 g is not.
         assert_eq!(v.clipping(), 0);
         v.add_sample(Vec3::new(0.0, 0.0, -16.0 * GRAVITY_M_S2));
