@@ -2,6 +2,8 @@
 //! vehicle is; the modes' guidance (hover, fixed wing, AUTO, DO_REPOSITION) moves them.
 
 use crate::estimation::NavEstimate;
+#[cfg(feature = "qacro")]
+use crate::math::{Quat, Vec3};
 
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Targets {
@@ -25,6 +27,12 @@ pub struct Targets {
     /// TAKEOFF before its transition: the loiter centre (NE, m) and height (down, m) the
     /// vertical climb goes on to ([`super::takeoff`]); not moved by [`Targets::latch`].
     pub takeoff_loiter: Option<[f32; 3]>,
+    /// QACRO's attitude target, moved by the shaped stick rates (body, rad/s), held with them
+    /// centred.
+    #[cfg(feature = "qacro")]
+    pub acro_att: Quat,
+    #[cfg(feature = "qacro")]
+    pub acro_rate: Vec3,
 }
 
 impl Targets {
@@ -38,5 +46,10 @@ impl Targets {
         self.stick_v = false;
         self.brake_ne_m_s = None;
         self.course_rad = None;
+        #[cfg(feature = "qacro")]
+        {
+            self.acro_att = e.attitude;
+            self.acro_rate = Vec3::ZERO;
+        }
     }
 }
