@@ -225,7 +225,10 @@ impl AttitudeFilter {
         let (d_ref, d_est) = self.q.to_body_with_down(self.down_ref_ned);
         let mut corr = Vec3::ZERO;
         let mut bias_err = Vec3::ZERO;
-        self.tilt_err = None;
+        #[cfg(feature = "imu_checks")]
+        {
+            self.tilt_err = None;
+        }
 
         let g2 = GRAVITY_M_S2 * GRAVITY_M_S2;
         let f2 = accel.norm_sq();
@@ -233,7 +236,10 @@ impl AttitudeFilter {
             // Measured down = -f / g (a division-free normalisation, good inside the band).
             let d_meas = accel * (-1.0 / GRAVITY_M_S2);
             let e = d_meas.cross(d_ref);
-            self.tilt_err = Some(e);
+            #[cfg(feature = "imu_checks")]
+            {
+                self.tilt_err = Some(e);
+            }
             corr += e * (g.kp_tilt * boost);
             if self.bias_learn {
                 bias_err += e;

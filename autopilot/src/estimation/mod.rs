@@ -63,42 +63,52 @@ const GPS_HGT_NSE_FACTOR: f32 = 2.0;
 
 /// Health bits of [`NavEstimate::health`] (also mapped to SYS_STATUS sensor bits by the GCS).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub struct Health(pub u32);
+pub struct Health(pub HealthBits);
+
+/// The health bit set: 32 bits with the IMU fault checks (their two flags are bits 16 and
+/// 17), 16 without (the board: the wider type costs it about 1.9 KB of flash in every test
+/// of the bits).
+#[cfg(feature = "imu_checks")]
+pub type HealthBits = u32;
+#[cfg(not(feature = "imu_checks"))]
+pub type HealthBits = u16;
 
 impl Health {
-    pub const GYRO: u32 = 1 << 0;
-    pub const ACCEL: u32 = 1 << 1;
-    pub const MAG: u32 = 1 << 2;
-    pub const BARO: u32 = 1 << 3;
-    pub const GPS: u32 = 1 << 4;
-    pub const AIRSPEED: u32 = 1 << 5;
+    pub const GYRO: HealthBits = 1 << 0;
+    pub const ACCEL: HealthBits = 1 << 1;
+    pub const MAG: HealthBits = 1 << 2;
+    pub const BARO: HealthBits = 1 << 3;
+    pub const GPS: HealthBits = 1 << 4;
+    pub const AIRSPEED: HealthBits = 1 << 5;
     /// Attitude aligned and agreeing with gravity.
-    pub const ATTITUDE: u32 = 1 << 6;
+    pub const ATTITUDE: HealthBits = 1 << 6;
     /// Horizontal position valid (origin set, GPS recent).
-    pub const HORIZ_POS: u32 = 1 << 7;
+    pub const HORIZ_POS: HealthBits = 1 << 7;
     /// Altitude valid (baro calibrated and recent).
-    pub const VERT_POS: u32 = 1 << 8;
+    pub const VERT_POS: HealthBits = 1 << 8;
     /// Sensor present at all (ever received).
-    pub const MAG_PRESENT: u32 = 1 << 9;
-    pub const GPS_PRESENT: u32 = 1 << 10;
-    pub const AIRSPEED_PRESENT: u32 = 1 << 11;
-    pub const BARO_PRESENT: u32 = 1 << 12;
-    pub const IMU_PRESENT: u32 = 1 << 13;
+    pub const MAG_PRESENT: HealthBits = 1 << 9;
+    pub const GPS_PRESENT: HealthBits = 1 << 10;
+    pub const AIRSPEED_PRESENT: HealthBits = 1 << 11;
+    pub const BARO_PRESENT: HealthBits = 1 << 12;
+    pub const IMU_PRESENT: HealthBits = 1 << 13;
     /// Horizontal velocity valid: with the GPS, or dead-reckoned for a few seconds after it
     /// went (seeded from the airspeed, [`dead_reckoning`]).
-    pub const HORIZ_VEL: u32 = 1 << 14;
+    pub const HORIZ_VEL: HealthBits = 1 << 14;
     /// The published airspeed is synthetic (GPS ground velocity minus the learnt wind): the
     /// pitot failed its consistency check ([`airspeed_check`]) or is silent.
-    pub const AIRSPEED_SYNTHETIC: u32 = 1 << 15;
+    pub const AIRSPEED_SYNTHETIC: HealthBits = 1 << 15;
     /// The accelerometer vibrates above the problem level ([`vibration`]): the position filter
     /// leans on the baro and the GPS (SYS_STATUS reports the accelerometer unhealthy).
-    pub const VIBRATION: u32 = 1 << 16;
+    #[cfg(feature = "imu_checks")]
+    pub const VIBRATION: HealthBits = 1 << 16;
     /// A gyro bias jump is being re-learnt ([`gyro_check`]; SYS_STATUS reports the gyro
     /// unhealthy meanwhile).
-    pub const GYRO_RELEARN: u32 = 1 << 17;
+    #[cfg(feature = "imu_checks")]
+    pub const GYRO_RELEARN: HealthBits = 1 << 17;
 
     #[inline]
-    pub fn has(self, bits: u32) -> bool {
+    pub fn has(self, bits: HealthBits) -> bool {
         self.0 & bits == bits
     }
 }
@@ -622,7 +632,7 @@ impl Estimator {
         e.tas_m_s = e.airspeed_m_s * self.eas2tas;
 
         let recent = |at: Option<Micros>, timeout: u64| at.is_some_and(|t| now.since(t) < timeout);
-        let mut h = 0u32;
+        let mut h: HealthBits = 0;
         if self.imu_at.is_some() {
             h |= Health::IMU_PRESENT;
         }
@@ -677,9 +687,11 @@ impl Estimator {
         if self.att.converged() && h & Health::GYRO != 0 {
             h |= Health::ATTITUDE;
         }
+        #[cfg(feature = "imu_checks")]
         if self.vibration.high() {
             h |= Health::VIBRATION;
         }
+        #[cfg(feature = "imu_checks")]
         if self.gyro_check.relearning() {
             h |= Health::GYRO_RELEARN;
         }

@@ -205,7 +205,9 @@ impl PositionFilter {
 
     /// The least acceleration process noise from now on (0: the parameter's).
     pub fn set_accel_noise_floor(&mut self, accel: f32) {
-        self.accel_noise_floor = accel;
+        if cfg!(feature = "imu_checks") {
+            self.accel_noise_floor = accel;
+        }
     }
 
     /// One prediction with the earth-frame kinematic acceleration (specific force rotated to
@@ -222,7 +224,10 @@ impl PositionFilter {
         kf3::predict_state(&mut self.down, accel_ned.z, dt_s);
         self.cov_due_v_s += dt_s;
         self.process = noise.process;
-        self.process.accel = self.process.accel.max(self.accel_noise_floor);
+        #[cfg(feature = "imu_checks")]
+        {
+            self.process.accel = self.process.accel.max(self.accel_noise_floor);
+        }
 
         self.decimate += 1;
         if self.decimate >= HISTORY_DECIMATION {

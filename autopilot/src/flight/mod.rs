@@ -176,7 +176,7 @@ pub struct Vehicle {
     /// Seconds armed on the ground with the throttle low (auto-disarm).
     disarm_idle_s: f32,
     /// Health bits already reported by `slow`.
-    reported_health: u32,
+    reported_health: crate::estimation::HealthBits,
     /// Armed and no IMU sample for [`tasks::IMU_LOST_US`]: the outputs are safe.
     imu_lost: bool,
     /// Motor-off gliding and THERMAL (`soaring`, the `soaring` feature).

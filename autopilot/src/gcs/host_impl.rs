@@ -148,9 +148,11 @@ impl<S: Storage> CoreHost<'_, S> {
         }
         // A vibrating accelerometer, a gyro whose bias jumped: reported as ArduPilot reports
         // a sensor its estimator distrusts.
+        #[cfg(feature = "imu_checks")]
         if h.has(Health::VIBRATION) {
             health &= !sensor::ACCEL_3D;
         }
+        #[cfg(feature = "imu_checks")]
         if h.has(Health::GYRO_RELEARN) {
             health &= !sensor::GYRO_3D;
         }
