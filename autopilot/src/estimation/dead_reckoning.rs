@@ -7,6 +7,12 @@
 //! it) and touch down at 7-12 m/s. With this velocity the hover loops brake to rest first.
 //! It is only trusted for `DR_MAX_S` after the last seed: the accelerometer bias (0.05 m/s^2,
 //! the plant's assumed 1 sigma, plant/airframes/pacflyer.toml) and a 0.5 deg tilt error (0.09 m/s^2) give about 1 m/s after 8 s.
+//!
+//! In the hover a rotor-drag velocity ([`DeadReckoning::correct`], from the estimator's drag
+//! model) corrects it for as long as it lasts: a complementary filter, the accelerometer's
+//! integral for the fast part and the drag velocity for the slow one, with an integral term
+//! that learns the constant part of the acceleration error (a tilt error of the estimate, the
+//! residual accelerometer bias), so that it leaves no steady velocity error.
 
 use crate::math::Vec3;
 
@@ -14,17 +20,27 @@ use crate::math::Vec3;
 /// above: 0.14 m/s^2 for 8 s is about 1 m/s; the brake from Q_LOIT_SPEED takes 3-5 s).
 pub const DR_MAX_S: f32 = 8.0;
 
-/// 12 bytes of state.
+/// Gain of the drag velocity on the estimate, 1/s, and of its integral on the learnt
+/// acceleration error, 1/s^2 (assumed: a critically damped pair at about 0.3 rad/s, slower
+/// than the hover's velocity loop, so the drag velocity's noise, 0.7 m/s per outer step from
+/// the accelerometer's 0.02 m/s^2, averages to about 0.05 m/s).
+const DRAG_K: f32 = 0.6;
+const DRAG_KI: f32 = 0.09;
+
+/// 20 bytes of state.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct DeadReckoning {
     vel_ne_m_s: [f32; 2],
+    /// Earth-frame acceleration error learnt from the drag velocity, m/s^2 (added to the
+    /// prediction).
+    accel_corr_ne: [f32; 2],
     /// Seconds since the last seed; `DR_MAX_S` or more: not valid.
     age_s: f32,
 }
 
 impl DeadReckoning {
     pub const fn new() -> Self {
-        DeadReckoning { vel_ne_m_s: [0.0; 2], age_s: DR_MAX_S }
+        DeadReckoning { vel_ne_m_s: [0.0; 2], accel_corr_ne: [0.0; 2], age_s: DR_MAX_S }
     }
 
     /// Seed from the airspeed along the heading (cos/sin of yaw).
@@ -35,6 +51,22 @@ impl DeadReckoning {
     /// Seed from a known velocity (the GPS-aided estimate while it lasts).
     pub fn seed_ne(&mut self, north_m_s: f32, east_m_s: f32) {
         self.vel_ne_m_s = [north_m_s, east_m_s];
+        self.accel_corr_ne = [0.0; 2];
+        self.age_s = 0.0;
+    }
+
+    /// One outer step's correction toward a measured velocity (the rotor-drag one), which
+    /// keeps the estimate valid; seeds it when it was not.
+    pub fn correct(&mut self, meas_ne_m_s: [f32; 2], dt_s: f32) {
+        if !self.valid() {
+            self.seed_ne(meas_ne_m_s[0], meas_ne_m_s[1]);
+            return;
+        }
+        for i in 0..2 {
+            let e = meas_ne_m_s[i] - self.vel_ne_m_s[i];
+            self.vel_ne_m_s[i] += DRAG_K * e * dt_s;
+            self.accel_corr_ne[i] += DRAG_KI * e * dt_s;
+        }
         self.age_s = 0.0;
     }
 
@@ -44,8 +76,8 @@ impl DeadReckoning {
         if !self.valid() {
             return;
         }
-        self.vel_ne_m_s[0] += accel_ned_m_s2.x * dt_s;
-        self.vel_ne_m_s[1] += accel_ned_m_s2.y * dt_s;
+        self.vel_ne_m_s[0] += (accel_ned_m_s2.x + self.accel_corr_ne[0]) * dt_s;
+        self.vel_ne_m_s[1] += (accel_ned_m_s2.y + self.accel_corr_ne[1]) * dt_s;
         self.age_s += dt_s;
     }
 

@@ -47,6 +47,24 @@ const AIR_AID_MIN_M_S: f32 = 6.0;
 /// Air speed over the ground's frame below which the course gives no heading, m/s (assumed:
 /// forward flight, under the 13 m/s stall; the hover's drift points anywhere).
 const COURSE_MIN_M_S: f32 = 10.0;
+/// Hover rotor drag: the horizontal specific force along body x and y per m/s of air speed
+/// in the rotor plane, 1/s (the rotors' H-force, k_h T mu, over the mass; ArduPilot's
+/// EK3_DRAG_MCOEF). Measured on the plant (plant/src/rotor.rs, k_h 0.3; the GPS hover of
+/// `vtol-gps-loss-hover` at 0.1-0.4 m/s along x and 5 m/s along y): 0.033 along x; along y
+/// 0.058 at 5 m/s, the side area's quadratic drag on top. Without GPS the accelerometer's
+/// reading of it is the one velocity measurement the hover has, and it does not depend on
+/// the tilt estimate.
+const DRAG_MCOEF_1_S: f32 = 0.033;
+/// The side area's quadratic drag along body y, specific force per (m/s)^2, 1/m: measured as
+/// above, (0.058 - 0.033) / 5 m/s (the plant's 0.06 m^2 side area gives 0.007; ArduPilot's
+/// EK3_DRAG_BCOEF_Y is the same drag as a ballistic coefficient).
+const DRAG_QUAD_Y_1_M: f32 = 0.005;
+/// Time constant of the learnt zero-air-speed reading of the accelerometer along body x and y
+/// (its bias, the rear rotor's yaw tilt), s (assumed: the accelerometer noise, 0.02 m/s^2 per
+/// outer step, averages to under 1 mm/s^2 = 0.03 m/s of drag velocity).
+const DRAG_OFFSET_TAU_S: f32 = 5.0;
+/// Hover with GPS before the learnt reading is trusted, s (two time constants).
+const DRAG_LEARN_MIN_S: f32 = 10.0;
 /// MPU-6000 full scale: 2000 deg/s and 16 g.
 const GYRO_FULL_SCALE_RAD_S: f32 = 34.9;
 const ACCEL_FULL_SCALE_M_S2: f32 = 16.0 * GRAVITY_M_S2;
@@ -147,6 +165,14 @@ pub struct Estimator {
     /// What the flight state machine says the vehicle flies on (`set_flight_phase`).
     wing_borne: bool,
     forward_flight: bool,
+    /// Airborne on the rotors alone (the rotor-drag model holds).
+    hovering: bool,
+    /// Accelerometer along body x and y at zero air speed in the hover, m/s^2.
+    drag_offset: [f32; 2],
+    /// Seconds of GPS hover that taught `drag_offset` (up to `DRAG_LEARN_MIN_S`).
+    drag_learnt_s: f32,
+    /// The dead reckoning follows the rotor-drag velocity (no airspeed seeding then).
+    drag_aided: bool,
     /// EAS-to-TAS factor sqrt(rho0 / rho) at the last baro sample (1 until the baro is calibrated).
     eas2tas: f32,
     gyro_sum: Vec3,
@@ -208,6 +234,10 @@ impl Estimator {
             gps_height_offset_m: 0.0,
             wing_borne: false,
             forward_flight: false,
+            hovering: false,
+            drag_offset: [0.0; 2],
+            drag_learnt_s: 0.0,
+            drag_aided: false,
             eas2tas: 1.0,
             gyro_sum: Vec3::ZERO,
             accel_sum: Vec3::ZERO,
@@ -434,17 +464,20 @@ impl Estimator {
     /// Outer-loop step: position prediction with the mean specific force since the last step,
     /// then the derived outputs and health.
     pub fn outer(&mut self, now: Micros, dt_s: f32, p: &Params) {
+        let mut f_body = None;
         if self.nav_count > 0 && self.att.aligned() {
-            let f_body = self.nav_accel_sum * (1.0 / self.nav_count as f32);
-            let a_ned = self.att.attitude().rotate(f_body) + Vec3::new(0.0, 0.0, GRAVITY_M_S2);
+            let f = self.nav_accel_sum * (1.0 / self.nav_count as f32);
+            let a_ned = self.att.attitude().rotate(f) + Vec3::new(0.0, 0.0, GRAVITY_M_S2);
             self.pos.predict(a_ned, dt_s, &noise(p));
             self.dr.predict(a_ned, dt_s);
+            f_body = Some(f);
         }
         self.nav_accel_sum = Vec3::ZERO;
         self.nav_count = 0;
         self.refresh(now, p);
         self.check_airspeed(dt_s);
         self.course_heading(now);
+        self.drag_aiding(f_body, dt_s);
         self.air_aiding(dt_s);
         self.publish_dead_reckoning();
     }
@@ -453,9 +486,50 @@ impl Estimator {
     /// velocity is along the heading, so the wind may be learnt), `forward_flight` in that or
     /// a transition or Q-assist (flying forward: a learnt wind may judge the pitot, which a
     /// failing pitot's assistance must not stop).
-    pub fn set_flight_phase(&mut self, wing_borne: bool, forward_flight: bool) {
+    /// `hovering`: airborne with the rotors up (the rotor-drag velocity holds).
+    pub fn set_flight_phase(&mut self, wing_borne: bool, forward_flight: bool, hovering: bool) {
         self.wing_borne = wing_borne;
         self.forward_flight = forward_flight;
+        self.hovering = hovering;
+    }
+
+    /// The rotor-drag velocity (ArduPilot's EKF3 fuses the same when it has no GPS): in the
+    /// hover the accelerometer along body x and y reads the rotors' H-force, -DRAG_MCOEF_1_S
+    /// times the air velocity in the rotor plane, whatever the tilt. With GPS its
+    /// zero-air-speed reading is learnt (the air velocity taken as the GPS one: in a steady
+    /// wind the learnt reading takes the wind in, and the velocity after the loss is the
+    /// ground one while the heading holds); without GPS it corrects the dead reckoning, which
+    /// then stays valid for the whole descent.
+    fn drag_aiding(&mut self, f_body: Option<Vec3>, dt_s: f32) {
+        self.drag_aided = false;
+        let Some(f) = f_body else { return };
+        if !self.hovering {
+            return;
+        }
+        let h = self.est.health;
+        let q = self.att.attitude();
+        let off = &mut self.drag_offset;
+        if h.has(Health::GPS | Health::HORIZ_POS) {
+            let vb = q.rotate_inv(self.est.vel_ned_m_s);
+            let k = (dt_s / DRAG_OFFSET_TAU_S).min(1.0);
+            off[0] += (f.x + DRAG_MCOEF_1_S * vb.x - off[0]) * k;
+            let side = (DRAG_MCOEF_1_S + DRAG_QUAD_Y_1_M * vb.y.abs()) * vb.y;
+            off[1] += (f.y + side - off[1]) * k;
+            self.drag_learnt_s = (self.drag_learnt_s + dt_s).min(DRAG_LEARN_MIN_S);
+        } else if !h.has(Health::GPS) && self.drag_learnt_s >= DRAG_LEARN_MIN_S {
+            // The body's vertical air velocity from the estimate (the baro's sink rate seen
+            // through the tilt), the in-plane part from the drag.
+            let [vn, ve] = self.dr.vel_ne_m_s();
+            let vz = q.rotate_inv(Vec3::new(vn, ve, self.est.vel_ned_m_s.z)).z;
+            let vx = (off[0] - f.x) * (1.0 / DRAG_MCOEF_1_S);
+            // Side: DRAG_MCOEF |v| + DRAG_QUAD_Y |v|^2 = |f| solved for |v|.
+            let fy = off[1] - f.y;
+            let (m, c) = (DRAG_MCOEF_1_S, DRAG_QUAD_Y_1_M);
+            let vy = 2.0 * fy / (m + crate::math::f::sqrtf(m * m + 4.0 * c * fy.abs()));
+            let v = q.rotate(Vec3::new(vx, vy, vz));
+            self.dr.correct([v.x, v.y], dt_s);
+            self.drag_aided = true;
+        }
     }
 
     /// The pitot's consistency with the synthetic airspeed, 0..1 (1: agrees).
@@ -552,7 +626,9 @@ impl Estimator {
         let prev = self.air_prev_m_s.replace(v);
         self.air_aided = false;
         let target = match prev {
-            Some(v0) if v > AIR_AID_MIN_M_S && v0 > AIR_AID_MIN_M_S && dt_s > 0.0 => {
+            Some(v0)
+                if v > AIR_AID_MIN_M_S && v0 > AIR_AID_MIN_M_S && dt_s > 0.0 && !self.drag_aided =>
+            {
                 let e = &self.est;
                 let (sr, cr) = crate::math::f::sincosf(e.euler_rad.x);
                 let yaw_rate = e.rate_rad_s.y * sr + e.rate_rad_s.z * cr;

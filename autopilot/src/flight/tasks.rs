@@ -105,8 +105,11 @@ impl Vehicle {
         let dt = step_dt(now, &mut self.clock.outer, 1.0 / p.get(P::SCHED_OUTER_HZ));
         let flying = self.armed && self.landed != LandedState::OnGround;
         let st = self.fw.transition.state();
-        self.estimator
-            .set_flight_phase(flying && st == VtolState::Fw, flying && st != VtolState::Mc);
+        self.estimator.set_flight_phase(
+            flying && st == VtolState::Fw,
+            flying && st != VtolState::Mc,
+            flying && st == VtolState::Mc,
+        );
         self.estimator.outer(now, dt, p);
         self.resolve_home();
         if self.home.is_none() && self.estimator.estimate().health.has(Health::HORIZ_POS) {
