@@ -50,15 +50,19 @@ const COURSE_MIN_M_S: f32 = 10.0;
 /// Hover rotor drag: the horizontal specific force along body x and y per m/s of air speed
 /// in the rotor plane, 1/s (the rotors' H-force, k_h T mu, over the mass; ArduPilot's
 /// EK3_DRAG_MCOEF). Measured on the plant (plant/src/rotor.rs, k_h 0.3; the GPS hover of
-/// `vtol-gps-loss-hover` at 0.1-0.4 m/s along x and 5 m/s along y): 0.033 along x; along y
-/// 0.058 at 5 m/s, the side area's quadratic drag on top. Without GPS the accelerometer's
-/// reading of it is the one velocity measurement the hover has, and it does not depend on
-/// the tilt estimate.
+/// `vtol-gps-loss-hover` at 0.1-0.4 m/s along x and 5 m/s along y): 0.033 along x; along y,
+/// the rear rotor's side force taken out, 0.104 at 5 m/s, the side area's quadratic drag on
+/// top. Without GPS the accelerometer's reading of it is the one velocity measurement the
+/// hover has, and it does not depend on the tilt estimate.
 const DRAG_MCOEF_1_S: f32 = 0.033;
 /// The side area's quadratic drag along body y, specific force per (m/s)^2, 1/m: measured as
-/// above, (0.058 - 0.033) / 5 m/s (the plant's 0.06 m^2 side area gives 0.007; ArduPilot's
-/// EK3_DRAG_BCOEF_Y is the same drag as a ballistic coefficient).
-const DRAG_QUAD_Y_1_M: f32 = 0.005;
+/// above, (0.104 - 0.033) / 5 m/s (ArduPilot's EK3_DRAG_BCOEF_Y is the same drag as a
+/// ballistic coefficient).
+const DRAG_QUAD_Y_1_M: f32 = 0.014;
+/// Fastest hover in which the zero-speed reading is learnt, m/s (assumed: there the quadratic
+/// side drag is under half the linear one, so a model error of a fifth shifts the learnt
+/// reading by under 0.02 m/s^2).
+const DRAG_LEARN_MAX_M_S: f32 = 1.5;
 /// Time constant of the learnt zero-air-speed reading of the accelerometer along body x and y
 /// (its bias, the rear rotor's yaw tilt), s (assumed: the accelerometer noise, 0.02 m/s^2 per
 /// outer step, averages to under 1 mm/s^2 = 0.03 m/s of drag velocity).
@@ -173,6 +177,13 @@ pub struct Estimator {
     drag_learnt_s: f32,
     /// The dead reckoning follows the rotor-drag velocity (no airspeed seeding then).
     drag_aided: bool,
+    /// The rotors' commanded sideways force over the mass (the rear tilt's), m/s^2 along
+    /// body y, and its sum over the outer step: not drag.
+    rotor_side: f32,
+    rotor_side_sum: f32,
+    /// Its horizontal acceleration over the last outer step (NED), m/s^2: the attitude's
+    /// kinematic reference while drag-aided.
+    drag_accel_ne: [f32; 2],
     /// EAS-to-TAS factor sqrt(rho0 / rho) at the last baro sample (1 until the baro is calibrated).
     eas2tas: f32,
     gyro_sum: Vec3,
@@ -238,6 +249,9 @@ impl Estimator {
             drag_offset: [0.0; 2],
             drag_learnt_s: 0.0,
             drag_aided: false,
+            drag_accel_ne: [0.0; 2],
+            rotor_side: 0.0,
+            rotor_side_sum: 0.0,
             eas2tas: 1.0,
             gyro_sum: Vec3::ZERO,
             accel_sum: Vec3::ZERO,
@@ -456,6 +470,7 @@ impl Estimator {
         };
         self.att.update(now, &ImuStep { gyro_rad_s: gyro, accel_m_s2: accel, dt_s }, &gains);
         self.nav_accel_sum += accel;
+        self.rotor_side_sum += self.rotor_side;
         self.nav_count = self.nav_count.saturating_add(1);
         self.est.attitude = self.att.attitude();
         self.est.rate_rad_s = self.att.rate_rad_s();
@@ -465,19 +480,22 @@ impl Estimator {
     /// then the derived outputs and health.
     pub fn outer(&mut self, now: Micros, dt_s: f32, p: &Params) {
         let mut f_body = None;
+        let dr_before = self.dr.vel_ne_m_s();
         if self.nav_count > 0 && self.att.aligned() {
             let f = self.nav_accel_sum * (1.0 / self.nav_count as f32);
             let a_ned = self.att.attitude().rotate(f) + Vec3::new(0.0, 0.0, GRAVITY_M_S2);
             self.pos.predict(a_ned, dt_s, &noise(p));
             self.dr.predict(a_ned, dt_s);
-            f_body = Some(f);
+            let side = self.rotor_side_sum * (1.0 / self.nav_count as f32);
+            f_body = Some(Vec3::new(f.x, f.y - side, f.z));
         }
+        self.rotor_side_sum = 0.0;
         self.nav_accel_sum = Vec3::ZERO;
         self.nav_count = 0;
         self.refresh(now, p);
         self.check_airspeed(dt_s);
         self.course_heading(now);
-        self.drag_aiding(f_body, dt_s);
+        self.drag_aiding(f_body, dr_before, dt_s);
         self.air_aiding(dt_s);
         self.publish_dead_reckoning();
     }
@@ -486,6 +504,13 @@ impl Estimator {
     /// velocity is along the heading, so the wind may be learnt), `forward_flight` in that or
     /// a transition or Q-assist (flying forward: a learnt wind may judge the pitot, which a
     /// failing pitot's assistance must not stop).
+    /// The hover mixer's commanded sideways rotor force over the mass, m/s^2 along body y
+    /// (the rear tilt that balances yaw), after each fast step's mix: the drag velocity
+    /// takes it out of the accelerometer's reading. Left at 0 by any other loop.
+    pub fn set_rotor_side_accel(&mut self, accel_m_s2: f32) {
+        self.rotor_side = accel_m_s2;
+    }
+
     /// `hovering`: airborne with the rotors up (the rotor-drag velocity holds).
     pub fn set_flight_phase(&mut self, wing_borne: bool, forward_flight: bool, hovering: bool) {
         self.wing_borne = wing_borne;
@@ -500,7 +525,7 @@ impl Estimator {
     /// wind the learnt reading takes the wind in, and the velocity after the loss is the
     /// ground one while the heading holds); without GPS it corrects the dead reckoning, which
     /// then stays valid for the whole descent.
-    fn drag_aiding(&mut self, f_body: Option<Vec3>, dt_s: f32) {
+    fn drag_aiding(&mut self, f_body: Option<Vec3>, before: [f32; 2], dt_s: f32) {
         self.drag_aided = false;
         let Some(f) = f_body else { return };
         if !self.hovering {
@@ -511,6 +536,9 @@ impl Estimator {
         let off = &mut self.drag_offset;
         if h.has(Health::GPS | Health::HORIZ_POS) {
             let vb = q.rotate_inv(self.est.vel_ned_m_s);
+            if vb.x * vb.x + vb.y * vb.y > DRAG_LEARN_MAX_M_S * DRAG_LEARN_MAX_M_S {
+                return;
+            }
             let k = (dt_s / DRAG_OFFSET_TAU_S).min(1.0);
             off[0] += (f.x + DRAG_MCOEF_1_S * vb.x - off[0]) * k;
             let side = (DRAG_MCOEF_1_S + DRAG_QUAD_Y_1_M * vb.y.abs()) * vb.y;
@@ -527,7 +555,14 @@ impl Estimator {
             let (m, c) = (DRAG_MCOEF_1_S, DRAG_QUAD_Y_1_M);
             let vy = 2.0 * fy / (m + crate::math::f::sqrtf(m * m + 4.0 * c * fy.abs()));
             let v = q.rotate(Vec3::new(vx, vy, vz));
+            let was_valid = self.dr.valid();
             self.dr.correct([v.x, v.y], dt_s);
+            let [vn, ve] = self.dr.vel_ne_m_s();
+            self.drag_accel_ne = if was_valid && dt_s > 0.0 {
+                [(vn - before[0]) / dt_s, (ve - before[1]) / dt_s]
+            } else {
+                [0.0; 2]
+            };
             self.drag_aided = true;
         }
     }
@@ -639,6 +674,9 @@ impl Estimator {
                 self.air_aided = true;
                 Vec3::new(cy * along - sy * across, sy * along + cy * across, 0.0)
             }
+            // Drag-aided: the dead reckoning's acceleration is the reference (its velocity is
+            // measured, so the tilt error it learns reaches the attitude too).
+            _ if self.drag_aided => Vec3::new(self.drag_accel_ne[0], self.drag_accel_ne[1], 0.0),
             // Dead reckoning after the airspeed: the tilt held on the gyros while the hover
             // brakes (the reference is the measured acceleration itself, so the accelerometer
             // corrects nothing); then the accelerometer as the gravity reference.

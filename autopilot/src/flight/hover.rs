@@ -47,6 +47,8 @@ pub struct HoverStack {
     pub att_target: AttitudeTarget,
     /// Collective thrust demand from the outer step, N.
     pub thrust_n: f32,
+    /// The mixer's rotor forces and rear tilt of the last fast step.
+    pub forces: mixer::RotorForces,
     /// A descent was commanded in the last outer step (for the land detector).
     pub descending: bool,
     /// Sine and cosine of half the heading target, for the yaw it was computed at: the
@@ -73,6 +75,7 @@ impl HoverStack {
             limits: MixerLimits::default(),
             att_target: AttitudeTarget::default(),
             thrust_n: 0.0,
+            forces: mixer::RotorForces::default(),
             descending: false,
             half_yaw: (0.0, (0.0, 1.0)),
         }
@@ -91,7 +94,14 @@ impl HoverStack {
             self.attitude.update(p, e.attitude, e.rate_rad_s, &self.att_target, dt, &self.limits);
         let (forces, limits) = mixer::mix(&self.geom, self.thrust_n, torque);
         self.limits = limits;
+        self.forces = forces;
         mixer::to_commands(&self.geom, &forces, out);
+    }
+
+    /// The rear rotor's sideways force over the mass, m/s^2 along body y: the tilt that
+    /// balances yaw (positive alpha pushes toward -y; plant/src/rotor.rs `thrust_axes`).
+    pub fn rear_side_accel(&self, p: &Params) -> f32 {
+        -self.forces.rear_n * self.forces.rear_tilt_rad / p.get(P::AF_MASS)
     }
 
     /// One fast step with the rate target scaled by the hover weight `w` (transitions): the
