@@ -209,9 +209,11 @@ impl Vehicle {
                 } else if e.health.has(Health::HORIZ_VEL)
                     && sticks.roll == 0.0
                     && sticks.pitch == 0.0
+                    && !self.land_detector.maybe()
                 {
-                    // No position, a dead-reckoned velocity for a few seconds (after a back
-                    // transition without GPS): brake to rest on it.
+                    // No position, a dead-reckoned velocity (after a back transition without
+                    // GPS, or the rotor-drag one in the hover): brake to rest on it. Level once
+                    // the gear probably touches: its friction is no drag.
                     let input = PositionInput {
                         h: HorizontalTarget::Velocity { north_m_s: 0.0, east_m_s: 0.0 },
                         ..input

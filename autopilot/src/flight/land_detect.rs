@@ -17,6 +17,10 @@ const THRUST_FRACTION: f32 = 0.8;
 /// Largest change of the estimated height over LAND_DET_TIME on the ground, m (assumed: the
 /// estimate's wander on the gear is a few centimetres; ArduPlane uses a band of this size).
 const HEIGHT_BAND_M: f32 = 0.15;
+/// How long the conditions hold before a touchdown counts as likely, s (ArduCopter's
+/// land-complete-maybe trigger, 0.2 s): the gear may carry the weight, so the accelerometer's
+/// horizontal reading is the ground's friction, not the air's drag.
+const MAYBE_S: f32 = 0.2;
 
 /// What the detector looks at, each medium step.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -58,6 +62,11 @@ impl LandDetector {
             self.timer_s = 0.0;
         }
         self.timer_s >= p.get(P::LAND_DET_TIME)
+    }
+
+    /// The conditions have held for `MAYBE_S`: probably on the gear.
+    pub fn maybe(&self) -> bool {
+        self.timer_s >= MAYBE_S
     }
 }
 

@@ -114,7 +114,7 @@ impl Vehicle {
         self.estimator.set_flight_phase(
             flying && st == VtolState::Fw,
             flying && st != VtolState::Mc,
-            flying && st == VtolState::Mc,
+            flying && st == VtolState::Mc && !self.land_detector.maybe(),
         );
         self.estimator.outer(now, dt, p);
         self.resolve_home();
