@@ -61,6 +61,11 @@ pub struct MixerGeometry {
 }
 
 impl MixerGeometry {
+    /// The rear rotor's share of the collective thrust at fixed torques, l_f / (l_f + l_b).
+    pub fn rear_share(&self) -> f32 {
+        self.slope_rear
+    }
+
     pub fn from_params(p: &Params) -> Self {
         let l_f = p.get(P::MIX_ARM_F);
         let l_b = p.get(P::MIX_ARM_B);

@@ -26,6 +26,10 @@ pub const DR_MAX_S: f32 = 8.0;
 /// the accelerometer's 0.02 m/s^2, averages to about 0.05 m/s).
 const DRAG_K: f32 = 0.6;
 const DRAG_KI: f32 = 0.09;
+/// Fastest velocity at which the integral learns, m/s (assumed: in a brake from 5 m/s the
+/// drag model, fitted in the steady hover, is off by a few tenths of a m/s, and an
+/// acceleration error learnt then stays for the rest of the descent).
+const DRAG_KI_MAX_M_S: f32 = 1.5;
 
 /// 20 bytes of state.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -62,10 +66,12 @@ impl DeadReckoning {
             self.seed_ne(meas_ne_m_s[0], meas_ne_m_s[1]);
             return;
         }
+        let [n, e] = self.vel_ne_m_s;
+        let ki = if n * n + e * e < DRAG_KI_MAX_M_S * DRAG_KI_MAX_M_S { DRAG_KI } else { 0.0 };
         for i in 0..2 {
             let e = meas_ne_m_s[i] - self.vel_ne_m_s[i];
             self.vel_ne_m_s[i] += DRAG_K * e * dt_s;
-            self.accel_corr_ne[i] += DRAG_KI * e * dt_s;
+            self.accel_corr_ne[i] += ki * e * dt_s;
         }
         self.age_s = 0.0;
     }

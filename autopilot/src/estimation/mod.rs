@@ -59,6 +59,12 @@ const DRAG_MCOEF_1_S: f32 = 0.033;
 /// above, (0.104 - 0.033) / 5 m/s (ArduPilot's EK3_DRAG_BCOEF_Y is the same drag as a
 /// ballistic coefficient).
 const DRAG_QUAD_Y_1_M: f32 = 0.014;
+/// Forward specific force per m/s of body-down air speed (a climb or descent through the
+/// wing, set at an incidence), 1/s: measured on the plant as above, truth accelerometer
+/// less the drag along x: -0.0045 m/s^2 climbing at 2 m/s, -0.0003 hovering, +0.0024
+/// descending at 1.5 m/s. Left out, a reading learnt in the take-off's climb is 0.2 m/s off
+/// in QLAND's descent.
+const DRAG_XZ_1_S: f32 = 0.002;
 /// Fastest hover in which the zero-speed reading is learnt, m/s (assumed: there the quadratic
 /// side drag is under half the linear one, so a model error of a fifth shifts the learnt
 /// reading by under 0.02 m/s^2).
@@ -177,8 +183,13 @@ pub struct Estimator {
     drag_learnt_s: f32,
     /// The dead reckoning follows the rotor-drag velocity (no airspeed seeding then).
     drag_aided: bool,
-    /// The rotors' commanded sideways force over the mass (the rear tilt's), m/s^2 along
-    /// body y, and its sum over the outer step: not drag.
+    /// The hover has flown slower than `AIR_AID_MIN_M_S` through the air since it began:
+    /// after a back transition the drag model (linear, fitted below 5 m/s) waits for that,
+    /// the airspeed along the heading seeding the dead reckoning until then.
+    drag_slow: bool,
+    /// The rotors' commanded sideways force (the rear tilt's) per unit of collective thrust
+    /// along body y, and the sideways specific force it gives summed over the outer step
+    /// (m/s^2): not drag.
     rotor_side: f32,
     rotor_side_sum: f32,
     /// Its horizontal acceleration over the last outer step (NED), m/s^2: the attitude's
@@ -249,6 +260,7 @@ impl Estimator {
             drag_offset: [0.0; 2],
             drag_learnt_s: 0.0,
             drag_aided: false,
+            drag_slow: false,
             drag_accel_ne: [0.0; 2],
             rotor_side: 0.0,
             rotor_side_sum: 0.0,
@@ -279,6 +291,10 @@ impl Estimator {
 
     pub fn estimate(&self) -> &NavEstimate {
         &self.est
+    }
+
+    pub fn drag_debug(&self) -> ([f32; 2], f32) {
+        (self.drag_offset, self.rotor_side)
     }
 
     pub fn attitude_filter(&self) -> &AttitudeFilter {
@@ -470,7 +486,7 @@ impl Estimator {
         };
         self.att.update(now, &ImuStep { gyro_rad_s: gyro, accel_m_s2: accel, dt_s }, &gains);
         self.nav_accel_sum += accel;
-        self.rotor_side_sum += self.rotor_side;
+        self.rotor_side_sum -= self.rotor_side * accel.z;
         self.nav_count = self.nav_count.saturating_add(1);
         self.est.attitude = self.att.attitude();
         self.est.rate_rad_s = self.att.rate_rad_s();
@@ -504,11 +520,12 @@ impl Estimator {
     /// velocity is along the heading, so the wind may be learnt), `forward_flight` in that or
     /// a transition or Q-assist (flying forward: a learnt wind may judge the pitot, which a
     /// failing pitot's assistance must not stop).
-    /// The hover mixer's commanded sideways rotor force over the mass, m/s^2 along body y
-    /// (the rear tilt that balances yaw), after each fast step's mix: the drag velocity
-    /// takes it out of the accelerometer's reading. Left at 0 by any other loop.
-    pub fn set_rotor_side_accel(&mut self, accel_m_s2: f32) {
-        self.rotor_side = accel_m_s2;
+    /// The hover mixer's commanded sideways rotor force per unit of collective thrust along
+    /// body y (the rear tilt that balances yaw), after each fast step's mix: the drag
+    /// velocity takes it (times the accelerometer's thrust reading) out of the sideways
+    /// reading. Left at 0 by any other loop.
+    pub fn set_rotor_side(&mut self, per_thrust: f32) {
+        self.rotor_side = per_thrust;
     }
 
     /// `hovering`: airborne with the rotors up (the rotor-drag velocity holds).
@@ -527,11 +544,13 @@ impl Estimator {
     /// then stays valid for the whole descent.
     fn drag_aiding(&mut self, f_body: Option<Vec3>, before: [f32; 2], dt_s: f32) {
         self.drag_aided = false;
+        let h = self.est.health;
+        self.drag_slow = self.hovering
+            && (self.drag_slow || !h.has(Health::AIRSPEED) || self.est.tas_m_s < AIR_AID_MIN_M_S);
         let Some(f) = f_body else { return };
         if !self.hovering {
             return;
         }
-        let h = self.est.health;
         let q = self.att.attitude();
         let off = &mut self.drag_offset;
         if h.has(Health::GPS | Health::HORIZ_POS) {
@@ -540,16 +559,17 @@ impl Estimator {
                 return;
             }
             let k = (dt_s / DRAG_OFFSET_TAU_S).min(1.0);
-            off[0] += (f.x + DRAG_MCOEF_1_S * vb.x - off[0]) * k;
+            off[0] += (f.x + DRAG_MCOEF_1_S * vb.x - DRAG_XZ_1_S * vb.z - off[0]) * k;
             let side = (DRAG_MCOEF_1_S + DRAG_QUAD_Y_1_M * vb.y.abs()) * vb.y;
             off[1] += (f.y + side - off[1]) * k;
             self.drag_learnt_s = (self.drag_learnt_s + dt_s).min(DRAG_LEARN_MIN_S);
-        } else if !h.has(Health::GPS) && self.drag_learnt_s >= DRAG_LEARN_MIN_S {
+        } else if !h.has(Health::GPS) && self.drag_slow && self.drag_learnt_s >= DRAG_LEARN_MIN_S
+        {
             // The body's vertical air velocity from the estimate (the baro's sink rate seen
             // through the tilt), the in-plane part from the drag.
             let [vn, ve] = self.dr.vel_ne_m_s();
             let vz = q.rotate_inv(Vec3::new(vn, ve, self.est.vel_ned_m_s.z)).z;
-            let vx = (off[0] - f.x) * (1.0 / DRAG_MCOEF_1_S);
+            let vx = (off[0] + DRAG_XZ_1_S * vz - f.x) * (1.0 / DRAG_MCOEF_1_S);
             // Side: DRAG_MCOEF |v| + DRAG_QUAD_Y |v|^2 = |f| solved for |v|.
             let fy = off[1] - f.y;
             let (m, c) = (DRAG_MCOEF_1_S, DRAG_QUAD_Y_1_M);

@@ -98,10 +98,12 @@ impl HoverStack {
         mixer::to_commands(&self.geom, &forces, out);
     }
 
-    /// The rear rotor's sideways force over the mass, m/s^2 along body y: the tilt that
-    /// balances yaw (positive alpha pushes toward -y; plant/src/rotor.rs `thrust_axes`).
-    pub fn rear_side_accel(&self, p: &Params) -> f32 {
-        -self.forces.rear_n * self.forces.rear_tilt_rad / p.get(P::AF_MASS)
+    /// The rear rotor's sideways force per unit of collective thrust (body y): the tilt
+    /// that balances yaw (positive alpha pushes toward -y; plant/src/rotor.rs `thrust_axes`)
+    /// times the rear rotor's share of the thrust from the geometry. Not the mixer's rear
+    /// force: that goes through the motor's thrust map, 15 % under the plant's in the hover.
+    pub fn rear_side_per_thrust(&self) -> f32 {
+        -self.geom.rear_share() * self.forces.rear_tilt_rad
     }
 
     /// One fast step with the rate target scaled by the hover weight `w` (transitions): the

@@ -69,11 +69,11 @@ impl Vehicle {
         match self.fw.fast_loops() {
             Loops::Blended => {
                 self.fast_blended(now, p, dt);
-                self.estimator.set_rotor_side_accel(0.0);
+                self.estimator.set_rotor_side(0.0);
             }
             Loops::Hover => {
                 self.hover.fly(p, self.estimator.estimate(), dt, &mut self.outputs);
-                self.estimator.set_rotor_side_accel(self.hover.rear_side_accel(p));
+                self.estimator.set_rotor_side(self.hover.rear_side_per_thrust());
             }
         }
     }
