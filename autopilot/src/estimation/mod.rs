@@ -73,6 +73,9 @@ const DRAG_LEARN_MAX_M_S: f32 = 1.5;
 /// (its bias, the rear rotor's yaw tilt), s (assumed: the accelerometer noise, 0.02 m/s^2 per
 /// outer step, averages to under 1 mm/s^2 = 0.03 m/s of drag velocity).
 const DRAG_OFFSET_TAU_S: f32 = 5.0;
+/// Lowest height above home at which the reading is learnt, m (assumed: clear of the gear's
+/// contact and the ground effect of the spool-up and lift-off, which read up to 0.2 m/s^2).
+const DRAG_LEARN_MIN_ALT_M: f32 = 3.0;
 /// Hover with GPS before the learnt reading is trusted, s (two time constants).
 const DRAG_LEARN_MIN_S: f32 = 10.0;
 /// MPU-6000 full scale: 2000 deg/s and 16 g.
@@ -179,6 +182,9 @@ pub struct Estimator {
     hovering: bool,
     /// Accelerometer along body x and y at zero air speed in the hover, m/s^2.
     drag_offset: [f32; 2],
+    /// The heading `drag_offset` was learnt at (cos, sin, low-passed alike): in a steady wind
+    /// the reading holds the wind as the body saw it there.
+    drag_heading_cs: [f32; 2],
     /// Seconds of GPS hover that taught `drag_offset` (up to `DRAG_LEARN_MIN_S`).
     drag_learnt_s: f32,
     /// The dead reckoning follows the rotor-drag velocity (no airspeed seeding then).
@@ -258,6 +264,7 @@ impl Estimator {
             forward_flight: false,
             hovering: false,
             drag_offset: [0.0; 2],
+            drag_heading_cs: [1.0, 0.0],
             drag_learnt_s: 0.0,
             drag_aided: false,
             drag_slow: false,
@@ -291,10 +298,6 @@ impl Estimator {
 
     pub fn estimate(&self) -> &NavEstimate {
         &self.est
-    }
-
-    pub fn drag_debug(&self) -> ([f32; 2], f32) {
-        (self.drag_offset, self.rotor_side)
     }
 
     pub fn attitude_filter(&self) -> &AttitudeFilter {
@@ -528,6 +531,15 @@ impl Estimator {
         self.rotor_side = per_thrust;
     }
 
+    /// While the hover flies on the rotor-drag velocity: the heading its zero reading was
+    /// learnt at, rad. Held there, a steady wind reads as it did then, and the velocity is
+    /// the ground one; at another heading the wind seen sideways differs by
+    /// 2 w sin(change / 2) (5 m/s and a 40 deg weathervane in a GPS hover: 3.4 m/s).
+    pub fn drag_heading_rad(&self) -> Option<f32> {
+        let [c, s] = self.drag_heading_cs;
+        self.drag_aided.then(|| crate::math::f::atan2f(s, c))
+    }
+
     /// `hovering`: airborne with the rotors up (the rotor-drag velocity holds).
     pub fn set_flight_phase(&mut self, wing_borne: bool, forward_flight: bool, hovering: bool) {
         self.wing_borne = wing_borne;
@@ -555,13 +567,19 @@ impl Estimator {
         let off = &mut self.drag_offset;
         if h.has(Health::GPS | Health::HORIZ_POS) {
             let vb = q.rotate_inv(self.est.vel_ned_m_s);
-            if vb.x * vb.x + vb.y * vb.y > DRAG_LEARN_MAX_M_S * DRAG_LEARN_MAX_M_S {
+            if vb.x * vb.x + vb.y * vb.y > DRAG_LEARN_MAX_M_S * DRAG_LEARN_MAX_M_S
+                || self.est.alt_rel_m < DRAG_LEARN_MIN_ALT_M
+            {
                 return;
             }
             let k = (dt_s / DRAG_OFFSET_TAU_S).min(1.0);
             off[0] += (f.x + DRAG_MCOEF_1_S * vb.x - DRAG_XZ_1_S * vb.z - off[0]) * k;
             let side = (DRAG_MCOEF_1_S + DRAG_QUAD_Y_1_M * vb.y.abs()) * vb.y;
             off[1] += (f.y + side - off[1]) * k;
+            let (s, c) = crate::math::f::sincosf(self.est.euler_rad.z);
+            let hc = &mut self.drag_heading_cs;
+            hc[0] += (c - hc[0]) * k;
+            hc[1] += (s - hc[1]) * k;
             self.drag_learnt_s = (self.drag_learnt_s + dt_s).min(DRAG_LEARN_MIN_S);
         } else if !h.has(Health::GPS) && self.drag_slow && self.drag_learnt_s >= DRAG_LEARN_MIN_S
         {

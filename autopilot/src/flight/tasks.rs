@@ -132,6 +132,12 @@ impl Vehicle {
         } else {
             self.targets.yaw_rad = yaw_now;
         }
+        // Without GPS on the rotor-drag velocity: back to the heading its zero reading was
+        // learnt at (estimation/mod.rs `drag_heading_rad`), unless the pilot yaws.
+        if let Some(h) = self.estimator.drag_heading_rad().filter(|_| sticks.yaw == 0.0) {
+            let lead = wrap_pi(h - yaw_now).clamp(-YAW_LEAD_MAX_RAD, YAW_LEAD_MAX_RAD);
+            self.targets.yaw_rad = wrap_pi(yaw_now + lead);
+        }
 
         if !self.armed {
             self.latch_hold();
