@@ -17,7 +17,7 @@
 //! - `vtol-gps-loss`: GUIDED loiter in FW, the GPS goes silent: position lost, back transition
 //!   and QLAND where it is (baro height only).
 //! - `vtol-gps-loss-hover`: GUIDED hover reposition at Q_LOIT_SPEED, the GPS goes silent:
-//!   QLAND, braking on the dead-reckoned velocity, then level; drift and touchdown bounded.
+//!   QLAND, braking and descending on the rotor-drag velocity; drift and touchdown bounded.
 //! - `vtol-trans-fail`: Q_TRANS_FAIL shorter than the acceleration takes: "Transition failed",
 //!   rotors back up, QLAND (ArduPlane Q_TRANS_FAIL_ACT 0).
 //! - `vtol-gcs-loss`: a ground station on link 0 (HEARTBEAT at 1 Hz, STATUSTEXT read back),
@@ -643,26 +643,27 @@ pub fn vtol_gps_loss(seed: u64) -> Report {
     r.require("QLAND on position loss", qland);
     r.set("position_lost_after_s", f.h.time_s() - t_loss);
     let mut peak_roll: f64 = 0.0;
-    let mut contact = None;
+    let mut track = GpsLossTrack::default();
     let landed = f.until(
         180.0,
         |f| {
             peak_roll = peak_roll.max(f.h.truth().euler_rad[0].to_degrees().abs());
-            first_contact(f, &mut contact);
+            track.step(f);
         },
         |f| !f.h.core.vehicle().armed(),
     );
     r.require("landed and disarmed", landed);
     r.at_most("peak_roll_deg", peak_roll, 45.0);
-    gps_loss_touchdown(&mut r, &f, contact);
+    gps_loss_touchdown(&mut r, &f, &track);
     r.require("on the ground", f.h.truth().on_ground);
     f.report_transitions(&mut r);
     r
 }
 
 /// vtol-gps-loss-hover: GUIDED take-off to 30 m, DO_REPOSITION 150 m east in hover; at full
-/// hover speed the GPS goes silent: "Position lost: QLAND", the hover brakes on the velocity
-/// dead-reckoned from the last GPS-aided one, then descends level.
+/// hover speed the GPS goes silent: "Position lost: QLAND", the hover brakes from the last
+/// GPS-aided velocity on the dead reckoning the rotor-drag velocity corrects, and descends on
+/// it.
 pub fn vtol_gps_loss_hover(seed: u64) -> Report {
     let mut r = Report::new("vtol-gps-loss-hover");
     let mut f = Flight::new(seed);
@@ -681,14 +682,12 @@ pub fn vtol_gps_loss_hover(seed: u64) -> Report {
     let qland = f.until(5.0, |_| {}, |f| f.h.core.vehicle().mode() == FlightMode::QLand);
     r.require("QLAND on position loss", qland);
     r.set("position_lost_after_s", f.h.time_s() - t_loss);
-    let mut contact = None;
-    let landed =
-        f.until(120.0, |f| first_contact(f, &mut contact), |f| !f.h.core.vehicle().armed());
+    let mut track = GpsLossTrack::default();
+    let landed = f.until(120.0, |f| track.step(f), |f| !f.h.core.vehicle().armed());
     r.require("landed and disarmed", landed);
-    gps_loss_touchdown(&mut r, &f, contact);
-    // Stopping from 5 m/s takes about 10 m; then the level descent's drift (seeds 1-10:
-    // 42-104 m).
-    r.at_most("drift_from_loss_m", f.horizontal_m(at_loss), 80.0);
+    gps_loss_touchdown(&mut r, &f, &track);
+    // The brake from 5 m/s and the descent's drift after it (seeds 1-20: 3.1-10.1 m).
+    r.at_most("drift_from_loss_m", f.horizontal_m(at_loss), GPS_LOSS_HOVER_DRIFT_M);
     r.require("on the ground", f.h.truth().on_ground);
     r
 }
@@ -913,27 +912,70 @@ fn first_contact(f: &Flight, at: &mut Option<[f64; 3]>) {
     }
 }
 
-/// Touchdown after a GPS loss (plant truth at the first contact, tilt at the disarm).
-/// The goal is 2 m/s (no tip-over on the gear; 1 m/s with GPS, [`touchdown`]); without GPS
-/// the hover's tilt is unobservable (the core has no rotor-drag model for the plant's H-force)
-/// and about 1 deg left at the loss drifts it at 0.17 m/s^2 over the 30 s descent:
-/// measured 1.6-14 m/s over seeds 1-10. Bound: no worse than seeds 1-2. With the EAS/TAS
-/// airspeed and the momentum-theory rotors (issue 10) seeds 1-10 gave 2.7-9.1 m/s and three
-/// tip-overs (an unseen drift, or the pitot aiding coming back above 6 m/s just above the
-/// ground and the hover braking at 20 deg into the touchdown). With the gyro bias held after
-/// the loss and QLAND's final-phase tilt limit (7 deg): 1.8-5.7 m/s, none tipped (at most
-/// 9.5 deg at the disarm, seeds 1, 4, 7: sliding forward on the gear); docs/scenarios.md.
-fn gps_loss_touchdown(r: &mut Report, f: &Flight, contact: Option<[f64; 3]>) {
+/// The GPS-loss landings' targets (issue 11): touchdown at 2 m/s at most (truth, horizontal,
+/// first contact), upright (at the disarm; the vehicle rests on its gear at 1.9 deg), and
+/// the drift after the brake at most `GPS_LOSS_DRIFT_PER_MIN_M` per minute of descent. Without
+/// GPS the hover's velocity is the rotor-drag one (autopilot/src/estimation/mod.rs
+/// `drag_aiding`). Measured over seeds 1-20 (still air, as these scenarios fly): cruise
+/// 0.01-0.16 m/s, 0.3-1.9 deg, 1.2-4.9 m in the 32-35 s after the brake (2.2-9.1 m/min);
+/// hover 0.01-0.29 m/s, 1.4-1.9 deg, 0.3-7.3 m in 26-27 s (0.8-16.7 m/min), 3.1-10.1 m
+/// from the loss; docs/scenarios.md "GPS loss: rotor-drag velocity".
+const GPS_LOSS_TOUCHDOWN_M_S: f64 = 2.0;
+const GPS_LOSS_TILT_DEG: f64 = 5.0;
+const GPS_LOSS_DRIFT_PER_MIN_M: f64 = 20.0;
+/// vtol-gps-loss-hover: the whole way from the loss at 5 m/s to the touchdown, m.
+const GPS_LOSS_HOVER_DRIFT_M: f64 = 15.0;
+/// Truth ground speed below which the vehicle counts as stopped after the loss (the brake
+/// done), m/s (assumed).
+const GPS_LOSS_STOPPED_M_S: f64 = 0.5;
+
+/// What a GPS-loss landing is judged by: where and when the brake ended (truth speed under
+/// `GPS_LOSS_STOPPED_M_S` for the first time), and the first ground contact's velocity,
+/// position and time.
+#[derive(Default)]
+struct GpsLossTrack {
+    stopped: Option<(f64, (f64, f64))>,
+    contact: Option<([f64; 3], (f64, f64), f64)>,
+}
+
+impl GpsLossTrack {
+    fn step(&mut self, f: &Flight) {
+        let t = f.h.truth();
+        let p = truth_pos(&t);
+        let ne = (p.x as f64, p.y as f64);
+        let v = t.velocity_ned_m_s;
+        let airborne = f.h.core.vehicle().vtol_state() == VtolState::Mc && !t.on_ground;
+        if self.stopped.is_none() && airborne && v[0].hypot(v[1]) < GPS_LOSS_STOPPED_M_S {
+            self.stopped = Some((f.h.time_s(), ne));
+        }
+        if self.contact.is_none() && t.on_ground {
+            self.contact = Some((v, ne, f.h.time_s()));
+        }
+    }
+}
+
+/// Touchdown after a GPS loss against the targets above (plant truth at the first contact,
+/// tilt at the disarm), and the drift from the end of the brake to the contact per minute
+/// of that descent.
+fn gps_loss_touchdown(r: &mut Report, f: &Flight, track: &GpsLossTrack) {
     let t = f.h.truth();
-    r.require("ground contact seen", contact.is_some());
-    let v = contact.unwrap_or(t.velocity_ned_m_s);
-    r.at_most("touchdown_horizontal_m_s", v[0].hypot(v[1]), 8.0);
+    r.require("ground contact seen", track.contact.is_some());
+    r.require("stopped after the loss", track.stopped.is_some());
+    let (v, at, t_contact) = track.contact.unwrap_or((t.velocity_ned_m_s, (0.0, 0.0), 0.0));
+    r.at_most("touchdown_horizontal_m_s", v[0].hypot(v[1]), GPS_LOSS_TOUCHDOWN_M_S);
     r.at_most("touchdown_vertical_m_s", v[2].abs(), 1.5);
     r.at_most(
         "touchdown_tilt_deg",
         t.euler_rad[0].abs().max(t.euler_rad[1].abs()).to_degrees(),
-        15.0,
+        GPS_LOSS_TILT_DEG,
     );
+    if let Some((t_stop, ne)) = track.stopped {
+        let drift = (at.0 - ne.0).hypot(at.1 - ne.1);
+        let minutes = ((t_contact - t_stop) / 60.0).max(1.0 / 60.0);
+        r.set("descent_after_brake_s", t_contact - t_stop);
+        r.set("drift_after_brake_m", drift);
+        r.at_most("drift_per_min_m", drift / minutes, GPS_LOSS_DRIFT_PER_MIN_M);
+    }
 }
 
 /// vtol-trans-fail: Q_TRANS_FAIL = 2 s (the airspeed needs about 4 s to reach AIRSPEED_MIN):

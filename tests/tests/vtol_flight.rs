@@ -28,18 +28,21 @@ fn rc_loss_in_fbwa_cruise_returns_home() {
     check("vtol-rc-loss", None);
 }
 
-/// Seeds 1 and 2 (about 1 s each in release); seeds 1-10 with their numbers: the
-/// `touchdown_horizontal_m_s` note in tests/src/scenarios_vtol.rs.
+/// GPS loss: touchdown at 2 m/s at most, upright (5 deg), drifting at most 20 m per minute of
+/// descent after the brake, on the rotor-drag velocity; seeds 1-3 here (about 0.1 s each in
+/// release), seeds 1-20 with their figures at `GPS_LOSS_TOUCHDOWN_M_S` in
+/// tests/src/scenarios_vtol.rs (all meet the bounds).
 #[test]
 fn gps_loss_in_cruise_back_transitions_and_lands() {
-    for seed in [1, 2] {
+    for seed in 1..=3 {
         check("vtol-gps-loss", Some(seed));
     }
 }
 
+/// The same from a 5 m/s hover, and within 15 m of where the GPS went.
 #[test]
 fn gps_loss_in_hover_brakes_and_lands() {
-    for seed in [1, 2] {
+    for seed in 1..=3 {
         check("vtol-gps-loss-hover", Some(seed));
     }
 }
