@@ -122,4 +122,23 @@ mod tests {
         }
         assert!(!d.valid());
     }
+
+    #[test]
+    fn drag_corrections_learn_a_constant_acceleration_error_and_keep_it_valid() {
+        let mut d = DeadReckoning::new();
+        d.seed_ne(1.0, 0.0);
+        // At rest in truth (the drag reads 0), the accelerometer's NED reading 0.17 m/s^2 off
+        // (1 deg of tilt error): the integral learns it, the velocity error goes.
+        for _ in 0..(60.0 / 0.02) as usize {
+            d.predict(Vec3::new(0.17, -0.05, 0.0), 0.02);
+            d.correct([0.0, 0.0], 0.02);
+        }
+        assert!(d.valid());
+        let [n, e] = d.vel_ne_m_s();
+        assert!(n.abs() < 0.01 && e.abs() < 0.01, "{n} {e}");
+        // Invalid before: the first correction seeds it.
+        let mut d = DeadReckoning::new();
+        d.correct([2.0, -1.0], 0.02);
+        assert!(d.valid() && d.vel_ne_m_s() == [2.0, -1.0]);
+    }
 }
