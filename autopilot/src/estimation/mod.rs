@@ -112,7 +112,8 @@ impl Health {
     pub const BARO_PRESENT: u16 = 1 << 12;
     pub const IMU_PRESENT: u16 = 1 << 13;
     /// Horizontal velocity valid: with the GPS, or dead-reckoned for a few seconds after it
-    /// went (seeded from the airspeed, [`dead_reckoning`]).
+    /// went (seeded from the airspeed, [`dead_reckoning`]), or for as long as the hover's
+    /// rotor-drag velocity corrects it.
     pub const HORIZ_VEL: u16 = 1 << 14;
     /// The published airspeed is synthetic (GPS ground velocity minus the learnt wind): the
     /// pitot failed its consistency check ([`airspeed_check`]) or is silent.
@@ -519,10 +520,6 @@ impl Estimator {
         self.publish_dead_reckoning();
     }
 
-    /// What the vehicle flies on: `wing_borne` in fixed-wing flight (no sideslip: the air
-    /// velocity is along the heading, so the wind may be learnt), `forward_flight` in that or
-    /// a transition or Q-assist (flying forward: a learnt wind may judge the pitot, which a
-    /// failing pitot's assistance must not stop).
     /// The hover mixer's commanded sideways rotor force per unit of collective thrust along
     /// body y (the rear tilt that balances yaw), after each fast step's mix: the drag
     /// velocity takes it (times the accelerometer's thrust reading) out of the sideways
@@ -540,7 +537,11 @@ impl Estimator {
         self.drag_aided.then(|| crate::math::f::atan2f(s, c))
     }
 
-    /// `hovering`: airborne with the rotors up (the rotor-drag velocity holds).
+    /// What the vehicle flies on: `wing_borne` in fixed-wing flight (no sideslip: the air
+    /// velocity is along the heading, so the wind may be learnt), `forward_flight` in that or
+    /// a transition or Q-assist (flying forward: a learnt wind may judge the pitot, which a
+    /// failing pitot's assistance must not stop), `hovering` airborne with the rotors up and
+    /// not probably on the gear (the rotor-drag velocity holds).
     pub fn set_flight_phase(&mut self, wing_borne: bool, forward_flight: bool, hovering: bool) {
         self.wing_borne = wing_borne;
         self.forward_flight = forward_flight;
@@ -581,8 +582,7 @@ impl Estimator {
             hc[0] += (c - hc[0]) * k;
             hc[1] += (s - hc[1]) * k;
             self.drag_learnt_s = (self.drag_learnt_s + dt_s).min(DRAG_LEARN_MIN_S);
-        } else if !h.has(Health::GPS) && self.drag_slow && self.drag_learnt_s >= DRAG_LEARN_MIN_S
-        {
+        } else if !h.has(Health::GPS) && self.drag_slow && self.drag_learnt_s >= DRAG_LEARN_MIN_S {
             // The body's vertical air velocity from the estimate (the baro's sink rate seen
             // through the tilt), the in-plane part from the drag.
             let [vn, ve] = self.dr.vel_ne_m_s();
@@ -690,6 +690,17 @@ impl Estimator {
     fn air_aiding(&mut self, dt_s: f32) {
         let h = self.est.health;
         let v = self.est.tas_m_s;
+        if self.drag_aided {
+            // The drag-aided dead reckoning's acceleration is the reference (its velocity is
+            // measured, so the tilt error it learns reaches the attitude too), pitot or not.
+            self.air_prev_m_s = None;
+            self.air_aided = false;
+            self.att.set_gyro_only(false);
+            let target = Vec3::new(self.drag_accel_ne[0], self.drag_accel_ne[1], 0.0);
+            self.gps_accel_ned += (target - self.gps_accel_ned) * AIR_ACCEL_LPF;
+            self.att.set_kinematic_accel(self.gps_accel_ned);
+            return;
+        }
         if h.has(Health::GPS) || !h.has(Health::AIRSPEED) || !self.att.aligned() {
             self.air_prev_m_s = None;
             self.air_aided = false;
@@ -699,9 +710,7 @@ impl Estimator {
         let prev = self.air_prev_m_s.replace(v);
         self.air_aided = false;
         let target = match prev {
-            Some(v0)
-                if v > AIR_AID_MIN_M_S && v0 > AIR_AID_MIN_M_S && dt_s > 0.0 && !self.drag_aided =>
-            {
+            Some(v0) if v > AIR_AID_MIN_M_S && v0 > AIR_AID_MIN_M_S && dt_s > 0.0 => {
                 let e = &self.est;
                 let (sr, cr) = crate::math::f::sincosf(e.euler_rad.x);
                 let yaw_rate = e.rate_rad_s.y * sr + e.rate_rad_s.z * cr;
@@ -712,9 +721,6 @@ impl Estimator {
                 self.air_aided = true;
                 Vec3::new(cy * along - sy * across, sy * along + cy * across, 0.0)
             }
-            // Drag-aided: the dead reckoning's acceleration is the reference (its velocity is
-            // measured, so the tilt error it learns reaches the attitude too).
-            _ if self.drag_aided => Vec3::new(self.drag_accel_ne[0], self.drag_accel_ne[1], 0.0),
             // Dead reckoning after the airspeed: the tilt held on the gyros while the hover
             // brakes (the reference is the measured acceleration itself, so the accelerometer
             // corrects nothing); then the accelerometer as the gravity reference.
