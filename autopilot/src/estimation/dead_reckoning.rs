@@ -68,8 +68,8 @@ impl DeadReckoning {
         }
         let [n, e] = self.vel_ne_m_s;
         let ki = if n * n + e * e < DRAG_KI_MAX_M_S * DRAG_KI_MAX_M_S { DRAG_KI } else { 0.0 };
-        for i in 0..2 {
-            let e = meas_ne_m_s[i] - self.vel_ne_m_s[i];
+        for (i, m) in meas_ne_m_s.iter().enumerate() {
+            let e = m - self.vel_ne_m_s[i];
             self.vel_ne_m_s[i] += DRAG_K * e * dt_s;
             self.accel_corr_ne[i] += ki * e * dt_s;
         }
