@@ -490,7 +490,9 @@ impl Estimator {
         };
         self.att.update(now, &ImuStep { gyro_rad_s: gyro, accel_m_s2: accel, dt_s }, &gains);
         self.nav_accel_sum += accel;
-        self.rotor_side_sum -= self.rotor_side * accel.z;
+        if cfg!(feature = "gps-drag") {
+            self.rotor_side_sum -= self.rotor_side * accel.z;
+        }
         self.nav_count = self.nav_count.saturating_add(1);
         self.est.attitude = self.att.attitude();
         self.est.rate_rad_s = self.att.rate_rad_s();
@@ -506,8 +508,10 @@ impl Estimator {
             let a_ned = self.att.attitude().rotate(f) + Vec3::new(0.0, 0.0, GRAVITY_M_S2);
             self.pos.predict(a_ned, dt_s, &noise(p));
             self.dr.predict(a_ned, dt_s);
-            let side = self.rotor_side_sum * (1.0 / self.nav_count as f32);
-            f_body = Some(Vec3::new(f.x, f.y - side, f.z));
+            if cfg!(feature = "gps-drag") {
+                let side = self.rotor_side_sum * (1.0 / self.nav_count as f32);
+                f_body = Some(Vec3::new(f.x, f.y - side, f.z));
+            }
         }
         self.rotor_side_sum = 0.0;
         self.nav_accel_sum = Vec3::ZERO;
@@ -525,7 +529,9 @@ impl Estimator {
     /// velocity takes it (times the accelerometer's thrust reading) out of the sideways
     /// reading. Left at 0 by any other loop.
     pub fn set_rotor_side(&mut self, per_thrust: f32) {
-        self.rotor_side = per_thrust;
+        if cfg!(feature = "gps-drag") {
+            self.rotor_side = per_thrust;
+        }
     }
 
     /// While the hover flies on the rotor-drag velocity: the heading its zero reading was
@@ -534,7 +540,7 @@ impl Estimator {
     /// 2 w sin(change / 2) (5 m/s and a 40 deg weathervane in a GPS hover: 3.4 m/s).
     pub fn drag_heading_rad(&self) -> Option<f32> {
         let [c, s] = self.drag_heading_cs;
-        self.drag_aided.then(|| crate::math::f::atan2f(s, c))
+        (cfg!(feature = "gps-drag") && self.drag_aided).then(|| crate::math::f::atan2f(s, c))
     }
 
     /// What the vehicle flies on: `wing_borne` in fixed-wing flight (no sideslip: the air
@@ -557,6 +563,9 @@ impl Estimator {
     /// then stays valid for the whole descent.
     fn drag_aiding(&mut self, f_body: Option<Vec3>, before: [f32; 2], dt_s: f32) {
         self.drag_aided = false;
+        if !cfg!(feature = "gps-drag") {
+            return;
+        }
         let h = self.est.health;
         self.drag_slow = self.hovering
             && (self.drag_slow || !h.has(Health::AIRSPEED) || self.est.tas_m_s < AIR_AID_MIN_M_S);
@@ -690,7 +699,7 @@ impl Estimator {
     fn air_aiding(&mut self, dt_s: f32) {
         let h = self.est.health;
         let v = self.est.tas_m_s;
-        if self.drag_aided {
+        if cfg!(feature = "gps-drag") && self.drag_aided {
             // The drag-aided dead reckoning's acceleration is the reference (its velocity is
             // measured, so the tilt error it learns reaches the attitude too), pitot or not.
             self.air_prev_m_s = None;
