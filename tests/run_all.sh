@@ -28,6 +28,11 @@ cargo test --workspace 2>&1 | tee /tmp/pacflyer-cargo-test.log
 # One closing line for the CI reader: totals across all test binaries.
 awk '/^test result:/ {p+=$4; f+=$6} END {printf "cargo tests: %d passed, %d failed\n", p, f}' /tmp/pacflyer-cargo-test.log
 
+stage "coverage-guided fuzzing (libFuzzer on nightly): six targets, 20 s each"
+# fuzz/ci.sh: one build (about 1.5-3 min from clean), two targets at a time; the targets'
+# bodies and seeds are replayed on stable by the cargo stage above (fuzz/tests/replay.rs).
+bash fuzz/ci.sh 20
+
 stage "campaign on a real single-node Slurm cluster (slurm-wlm, munge on localhost)"
 # Sets the cluster up (tests/slurm/setup-cluster.sh), flies a 16-run campaign locally and as a
 # Slurm job array with one shard cancelled and resubmitted, and compares the merged runs

@@ -17,6 +17,8 @@ if [ ${#need_apt[@]} -gt 0 ]; then
 fi
 rustup component list --toolchain nightly --installed 2>/dev/null | grep -q '^rust-src' \
     || rustup component add rust-src --toolchain nightly
+# Coverage-guided fuzzing (fuzz/run.sh): cargo-fuzz, built from crates.io (about 1 min).
+command -v cargo-fuzz >/dev/null || cargo install cargo-fuzz --version 0.13.2 --locked
 rustup component list --installed | grep -q '^clippy' || rustup component add clippy
 rustup component list --installed | grep -q '^rustfmt' || rustup component add rustfmt
 python3 -m pip install -q --disable-pip-version-check -r gcs-scripts/requirements.txt
