@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Coverage-guided fuzzing with libFuzzer (cargo-fuzz on nightly; tests/setup.sh installs
-# cargo-fuzz). The targets' bodies are fuzz/src/TARGET.rs; README.md, "Fuzzing", says more.
+# cargo-fuzz). The targets' bodies are in fuzz/src/ (one file each); README.md, "Fuzzing",
+# says more.
 #
 #   fuzz/run.sh build                    build every target (once; `run` builds too)
 #   fuzz/run.sh TARGET SECONDS [OPTS]    fuzz TARGET for SECONDS, OPTS passed to libFuzzer

@@ -20,9 +20,12 @@ pub mod plant_controls;
 pub mod seeds;
 mod wire;
 
+/// A target's body.
+pub type Body = fn(&[u8]);
+
 /// Every target: name (the file name under `fuzz/libfuzzer/fuzz_targets/`, the corpus
 /// directory) and body.
-pub const TARGETS: [(&str, fn(&[u8])); 6] = [
+pub const TARGETS: [(&str, Body); 6] = [
     ("frame", frame::run),
     ("links", links::run),
     ("mission_upload", mission_upload::run),
@@ -32,7 +35,7 @@ pub const TARGETS: [(&str, fn(&[u8])); 6] = [
 ];
 
 /// The body of the target called `name`.
-pub fn target(name: &str) -> Option<fn(&[u8])> {
+pub fn target(name: &str) -> Option<Body> {
     TARGETS.iter().find(|(n, _)| *n == name).map(|(_, f)| *f)
 }
 

@@ -1,12 +1,12 @@
 //! The mission protocol's upload state machine (`autopilot/src/gcs/mission_transfer.rs`,
-//! `src/mission/store.rs`) through the ground links: MISSION_COUNT, items (in order, out of
+//! `autopilot/src/mission/store.rs`) through the ground links: MISSION_COUNT, items (in order, out of
 //! order, duplicated, legacy MISSION_ITEM, answers to the vehicle's own requests), clears,
 //! downloads and time steps, from three stations on four links, for the mission, fence and
 //! rally lists.
 //!
 //! Invariants: the stored mission is never partial. After every step it is the mission it
 //! was before, or empty after a clear, a MISSION_COUNT of 0 or a MISSION_COUNT that does not
-//! fit beside the old mission (the store empties it first, `src/mission/store.rs`), or
+//! fit beside the old mission (the store empties it first, `autopilot/src/mission/store.rs`), or
 //! exactly the list one station uploaded: as many items as its last MISSION_COUNT said, each
 //! one it sent with that sequence number since, the change made by its last item. A
 //! MISSION_ACK ACCEPTED for a mission upload comes with such a list. Every stored item passes

@@ -1,4 +1,4 @@
-//! The parameter protocol (`autopilot/src/gcs/params_proto.rs`, `src/params.rs`) through the
+//! The parameter protocol (`autopilot/src/gcs/params_proto.rs`, `autopilot/src/params.rs`) through the
 //! ground links: PARAM_SET of real names (aimed at us or not) and of arbitrary names, with
 //! values at and past the bounds, reads, list requests, time steps and restarts from the
 //! same storage.
