@@ -151,3 +151,45 @@ fn check_frame(data: &[u8], h: &Header, c: &[u8], sig: Option<&FrameSignature>) 
         assert!(!p.last_signature().expect("signed").valid, "valid without a key");
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use pacflyer_autopilot::mavlink::messages::HEARTBEAT_DATA;
+
+    fn heartbeat() -> Vec<u8> {
+        let msg =
+            MavMessage::HEARTBEAT(HEARTBEAT_DATA { custom_mode: 5, ..HEARTBEAT_DATA::DEFAULT });
+        let mut out = [0u8; MIN_SERIALIZE_BUF];
+        let n = serialize(Version::V2, 1, 255, 190, &msg, &mut out).unwrap();
+        out[..n].to_vec()
+    }
+
+    #[test]
+    fn a_frame_and_its_wire_bytes_pass() {
+        let f = heartbeat();
+        let h = Header {
+            version: Version::V2,
+            sequence: 1,
+            system_id: 255,
+            component_id: 190,
+            message_id: 0,
+        };
+        check_frame(&f, &h, &f, None);
+    }
+
+    #[test]
+    #[should_panic(expected = "not in the input")]
+    fn a_serializer_that_changed_a_field_is_caught() {
+        let h = Header {
+            version: Version::V2,
+            sequence: 1,
+            system_id: 255,
+            component_id: 190,
+            message_id: 0,
+        };
+        let other =
+            MavMessage::HEARTBEAT(HEARTBEAT_DATA { custom_mode: 6, ..HEARTBEAT_DATA::DEFAULT });
+        check_frame(&heartbeat(), &h, &serialized(&h, &other), None);
+    }
+}

@@ -355,3 +355,46 @@ fn check_transition(
         assert!(s.items[i].iter().any(|b| same(a, b)), "stored item {i} was never sent: {a:?}");
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn items(n: u16) -> Vec<MissionItem> {
+        (0..n).map(|seq| MissionItem { seq, command: 16, ..MissionItem::default() }).collect()
+    }
+
+    fn sent(n: u16) -> Sent {
+        Sent { count: n, items: items(n).into_iter().map(|i| vec![i]).collect() }
+    }
+
+    fn last_item(seq: u16) -> Option<MavMessage> {
+        Some(item_message(&items(seq + 1)[seq as usize], US, 0, false))
+    }
+
+    #[test]
+    fn a_complete_upload_passes() {
+        check_transition(&last_item(2), true, &items(3), Some(&sent(3)));
+    }
+
+    #[test]
+    #[should_panic(expected = "stored 2 items")]
+    fn a_partial_mission_is_caught() {
+        check_transition(&last_item(2), true, &items(2), Some(&sent(3)));
+    }
+
+    #[test]
+    #[should_panic(expected = "never sent")]
+    fn an_item_never_sent_is_caught() {
+        let mut after = items(3);
+        after[1].x = 5;
+        check_transition(&last_item(2), true, &after, Some(&sent(3)));
+    }
+
+    #[test]
+    #[should_panic(expected = "the mission changed by")]
+    fn a_change_by_another_message_is_caught() {
+        let list = MavMessage::MISSION_REQUEST_LIST(MISSION_REQUEST_LIST_DATA::DEFAULT);
+        check_transition(&Some(list), true, &items(3), Some(&sent(3)));
+    }
+}

@@ -26,8 +26,9 @@ fn replay(kind: &str) -> usize {
     n
 }
 
+/// The committed seeds are the generated ones, and they and every past failure pass.
 #[test]
-fn the_seed_corpus_passes_and_is_the_generated_one() {
+fn the_seed_corpus_and_every_past_failure_pass() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("corpus");
     for (name, _) in pacflyer_fuzz::TARGETS {
         let seeds = pacflyer_fuzz::seeds::seeds(name);
@@ -42,10 +43,6 @@ fn the_seed_corpus_passes_and_is_the_generated_one() {
         }
     }
     assert!(replay("corpus") >= 12);
-}
-
-#[test]
-fn every_input_that_once_failed_passes() {
     replay("regressions");
 }
 
