@@ -29,7 +29,8 @@ cargo test --workspace 2>&1 | tee /tmp/pacflyer-cargo-test.log
 awk '/^test result:/ {p+=$4; f+=$6} END {printf "cargo tests: %d passed, %d failed\n", p, f}' /tmp/pacflyer-cargo-test.log
 
 stage "coverage-guided fuzzing (libFuzzer on nightly): six targets, 20 s each"
-# fuzz/ci.sh: one build (about 1.5-3 min from clean), two targets at a time; the targets'
+# fuzz/ci.sh: one build (3 min from clean at load 4-5, up to 9 on a loaded machine), then
+# two targets at a time (67 s); the targets'
 # bodies and seeds are replayed on stable by the cargo stage above (fuzz/tests/replay.rs).
 bash fuzz/ci.sh 20
 
