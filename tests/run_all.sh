@@ -30,8 +30,8 @@ awk '/^test result:/ {p+=$4; f+=$6} END {printf "cargo tests: %d passed, %d fail
 
 stage "coverage-guided fuzzing (libFuzzer on nightly): six targets, 20 s each"
 # fuzz/ci.sh: one build (3 min from clean at load 4-5, up to 9 on a loaded machine), then
-# two targets at a time (67 s); the targets'
-# bodies and seeds are replayed on stable by the cargo stage above (fuzz/tests/replay.rs).
+# two targets at a time (67 s). The targets' bodies and seeds are replayed on stable by the
+# cargo stage above (fuzz/tests/replay.rs).
 bash fuzz/ci.sh 20
 
 stage "campaign on a real single-node Slurm cluster (slurm-wlm, munge on localhost)"
