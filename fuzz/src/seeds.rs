@@ -1,7 +1,7 @@
 //! The seed corpus, generated: real frames and operation lists that reach deep into each
 //! target (a whole mission upload, a signed link, parameter sets and a restart). Written to
 //! `fuzz/corpus/TARGET/` by `cargo run -p pacflyer-fuzz --bin fuzz-seeds`; the replay test
-//! checks that the committed files are these.
+//! runs both, the committed files and these.
 
 use mavlink_core::types::CharArray;
 use mavlink_core::{MavlinkVersion, Message};
