@@ -56,6 +56,8 @@ pub struct HoverStack {
     pub att_target: AttitudeTarget,
     /// Collective thrust demand from the outer step, N.
     pub thrust_n: f32,
+    /// The mixer's rotor forces and rear tilt of the last fast step.
+    pub forces: mixer::RotorForces,
     /// A descent was commanded in the last outer step (for the land detector).
     pub descending: bool,
     /// Sine and cosine of half the heading target, for the yaw it was computed at: the
@@ -82,6 +84,7 @@ impl HoverStack {
             limits: MixerLimits::default(),
             att_target: AttitudeTarget::default(),
             thrust_n: 0.0,
+            forces: mixer::RotorForces::default(),
             descending: false,
             half_yaw: (0.0, (0.0, 1.0)),
         }
@@ -100,7 +103,16 @@ impl HoverStack {
             self.attitude.update(p, e.attitude, e.rate_rad_s, &self.att_target, dt, &self.limits);
         let (forces, limits) = mixer::mix(&self.geom, self.thrust_n, torque);
         self.limits = limits;
+        self.forces = forces;
         mixer::to_commands(&self.geom, &forces, out);
+    }
+
+    /// The rear rotor's sideways force per unit of collective thrust (body y): the tilt
+    /// that balances yaw (positive alpha pushes toward -y; plant/src/rotor.rs `thrust_axes`)
+    /// times the rear rotor's share of the thrust from the geometry. Not the mixer's rear
+    /// force: that goes through the motor's thrust map, 15 % under the plant's in the hover.
+    pub fn rear_side_per_thrust(&self) -> f32 {
+        -self.geom.rear_share() * self.forces.rear_tilt_rad
     }
 
     /// One fast step with the rate target scaled by the hover weight `w` (transitions): the
@@ -217,9 +229,11 @@ impl Vehicle {
                 } else if e.health.has(Health::HORIZ_VEL)
                     && sticks.roll == 0.0
                     && sticks.pitch == 0.0
+                    && !self.land_detector.maybe()
                 {
-                    // No position, a dead-reckoned velocity for a few seconds (after a back
-                    // transition without GPS): brake to rest on it.
+                    // No position, a dead-reckoned velocity (after a back transition without
+                    // GPS, or the rotor-drag one in the hover): brake to rest on it. Level once
+                    // the gear probably touches: its friction is no drag.
                     let input = PositionInput {
                         h: HorizontalTarget::Velocity { north_m_s: 0.0, east_m_s: 0.0 },
                         ..input

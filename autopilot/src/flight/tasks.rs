@@ -67,8 +67,14 @@ impl Vehicle {
             return;
         }
         match self.fw.fast_loops() {
-            Loops::Blended => self.fast_blended(now, p, dt),
-            Loops::Hover => self.hover.fly(p, self.estimator.estimate(), dt, &mut self.outputs),
+            Loops::Blended => {
+                self.fast_blended(now, p, dt);
+                self.estimator.set_rotor_side(0.0);
+            }
+            Loops::Hover => {
+                self.hover.fly(p, self.estimator.estimate(), dt, &mut self.outputs);
+                self.estimator.set_rotor_side(self.hover.rear_side_per_thrust());
+            }
         }
     }
 
@@ -105,8 +111,11 @@ impl Vehicle {
         let dt = step_dt(now, &mut self.clock.outer, 1.0 / p.get(P::SCHED_OUTER_HZ));
         let flying = self.armed && self.landed != LandedState::OnGround;
         let st = self.fw.transition.state();
-        self.estimator
-            .set_flight_phase(flying && st == VtolState::Fw, flying && st != VtolState::Mc);
+        self.estimator.set_flight_phase(
+            flying && st == VtolState::Fw,
+            flying && st != VtolState::Mc,
+            flying && st == VtolState::Mc && !self.land_detector.maybe(),
+        );
         self.estimator.outer(now, dt, p);
         self.resolve_home();
         if self.home.is_none() && self.estimator.estimate().health.has(Health::HORIZ_POS) {
@@ -122,6 +131,12 @@ impl Vehicle {
                 wrap_pi(yaw_now + lead.clamp(-YAW_LEAD_MAX_RAD, YAW_LEAD_MAX_RAD));
         } else {
             self.targets.yaw_rad = yaw_now;
+        }
+        // Without GPS on the rotor-drag velocity: back to the heading its zero reading was
+        // learnt at (estimation/mod.rs `drag_heading_rad`), unless the pilot yaws.
+        if let Some(h) = self.estimator.drag_heading_rad().filter(|_| sticks.yaw == 0.0) {
+            let lead = wrap_pi(h - yaw_now).clamp(-YAW_LEAD_MAX_RAD, YAW_LEAD_MAX_RAD);
+            self.targets.yaw_rad = wrap_pi(yaw_now + lead);
         }
 
         if !self.armed {
