@@ -11,9 +11,11 @@ pub mod attitude;
 pub mod baro;
 pub mod baro_check;
 pub mod dead_reckoning;
+pub mod gyro_check;
 pub mod kf3;
 pub mod mag_check;
 pub mod position;
+pub mod vibration;
 pub mod wind;
 
 use crate::math::{Quat, Vec3, GRAVITY_M_S2};
@@ -26,9 +28,11 @@ use attitude::{AttitudeFilter, AttitudeGains, ImuStep};
 use baro::BaroAltitude;
 use baro_check::BaroCheck;
 use dead_reckoning::DeadReckoning;
+use gyro_check::GyroCheck;
 use kf3::ProcessNoise;
 use mag_check::MagCheck;
 use position::{GpsMeasurement, NavNoise, Origin, PositionFilter};
+use vibration::Vibration;
 use wind::WindEstimator;
 
 /// Sensor timeouts, us.
@@ -47,6 +51,37 @@ const AIR_AID_MIN_M_S: f32 = 6.0;
 /// Air speed over the ground's frame below which the course gives no heading, m/s (assumed:
 /// forward flight, under the 13 m/s stall; the hover's drift points anywhere).
 const COURSE_MIN_M_S: f32 = 10.0;
+/// Hover rotor drag: the horizontal specific force along body x and y per m/s of air speed
+/// in the rotor plane, 1/s (the rotors' H-force, k_h T mu, over the mass; ArduPilot's
+/// EK3_DRAG_MCOEF). Measured on the plant (plant/src/rotor.rs, k_h 0.3; the GPS hover of
+/// `vtol-gps-loss-hover` at 0.1-0.4 m/s along x and 5 m/s along y): 0.033 along x; along y,
+/// the rear rotor's side force taken out, 0.104 at 5 m/s, the side area's quadratic drag on
+/// top. Without GPS the accelerometer's reading of it is the one velocity measurement the
+/// hover has, and it does not depend on the tilt estimate.
+const DRAG_MCOEF_1_S: f32 = 0.033;
+/// The side area's quadratic drag along body y, specific force per (m/s)^2, 1/m: measured as
+/// above, (0.104 - 0.033) / 5 m/s (ArduPilot's EK3_DRAG_BCOEF_Y is the same drag as a
+/// ballistic coefficient).
+const DRAG_QUAD_Y_1_M: f32 = 0.014;
+/// Forward specific force per m/s of body-down air speed (a climb or descent through the
+/// wing, set at an incidence), 1/s: measured on the plant as above, truth accelerometer
+/// less the drag along x: -0.0045 m/s^2 climbing at 2 m/s, -0.0003 hovering, +0.0024
+/// descending at 1.5 m/s. Left out, a reading learnt in the take-off's climb is 0.2 m/s off
+/// in QLAND's descent.
+const DRAG_XZ_1_S: f32 = 0.002;
+/// Fastest hover in which the zero-speed reading is learnt, m/s (assumed: there the quadratic
+/// side drag is under half the linear one, so a model error of a fifth shifts the learnt
+/// reading by under 0.02 m/s^2).
+const DRAG_LEARN_MAX_M_S: f32 = 1.5;
+/// Time constant of the learnt zero-air-speed reading of the accelerometer along body x and y
+/// (its bias, the rear rotor's yaw tilt), s (assumed: the accelerometer noise, 0.02 m/s^2 per
+/// outer step, averages to under 1 mm/s^2 = 0.03 m/s of drag velocity).
+const DRAG_OFFSET_TAU_S: f32 = 5.0;
+/// Lowest height above home at which the reading is learnt, m (assumed: clear of the gear's
+/// contact and the ground effect of the spool-up and lift-off, which read up to 0.2 m/s^2).
+const DRAG_LEARN_MIN_ALT_M: f32 = 3.0;
+/// Hover with GPS before the learnt reading is trusted, s (two time constants).
+const DRAG_LEARN_MIN_S: f32 = 10.0;
 /// MPU-6000 full scale: 2000 deg/s and 16 g.
 const GYRO_FULL_SCALE_RAD_S: f32 = 34.9;
 const ACCEL_FULL_SCALE_M_S2: f32 = 16.0 * GRAVITY_M_S2;
@@ -59,36 +94,53 @@ const GPS_HGT_NSE_FACTOR: f32 = 2.0;
 
 /// Health bits of [`NavEstimate::health`] (also mapped to SYS_STATUS sensor bits by the GCS).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub struct Health(pub u16);
+pub struct Health(pub HealthBits);
+
+/// The health bit set: 32 bits with the IMU fault checks (their two flags are bits 16 and
+/// 17), 16 without (the board: the wider type costs it about 1.9 KB of flash in every test
+/// of the bits).
+#[cfg(feature = "imu_checks")]
+pub type HealthBits = u32;
+#[cfg(not(feature = "imu_checks"))]
+pub type HealthBits = u16;
 
 impl Health {
-    pub const GYRO: u16 = 1 << 0;
-    pub const ACCEL: u16 = 1 << 1;
-    pub const MAG: u16 = 1 << 2;
-    pub const BARO: u16 = 1 << 3;
-    pub const GPS: u16 = 1 << 4;
-    pub const AIRSPEED: u16 = 1 << 5;
+    pub const GYRO: HealthBits = 1 << 0;
+    pub const ACCEL: HealthBits = 1 << 1;
+    pub const MAG: HealthBits = 1 << 2;
+    pub const BARO: HealthBits = 1 << 3;
+    pub const GPS: HealthBits = 1 << 4;
+    pub const AIRSPEED: HealthBits = 1 << 5;
     /// Attitude aligned and agreeing with gravity.
-    pub const ATTITUDE: u16 = 1 << 6;
+    pub const ATTITUDE: HealthBits = 1 << 6;
     /// Horizontal position valid (origin set, GPS recent).
-    pub const HORIZ_POS: u16 = 1 << 7;
+    pub const HORIZ_POS: HealthBits = 1 << 7;
     /// Altitude valid (baro calibrated and recent).
-    pub const VERT_POS: u16 = 1 << 8;
+    pub const VERT_POS: HealthBits = 1 << 8;
     /// Sensor present at all (ever received).
-    pub const MAG_PRESENT: u16 = 1 << 9;
-    pub const GPS_PRESENT: u16 = 1 << 10;
-    pub const AIRSPEED_PRESENT: u16 = 1 << 11;
-    pub const BARO_PRESENT: u16 = 1 << 12;
-    pub const IMU_PRESENT: u16 = 1 << 13;
+    pub const MAG_PRESENT: HealthBits = 1 << 9;
+    pub const GPS_PRESENT: HealthBits = 1 << 10;
+    pub const AIRSPEED_PRESENT: HealthBits = 1 << 11;
+    pub const BARO_PRESENT: HealthBits = 1 << 12;
+    pub const IMU_PRESENT: HealthBits = 1 << 13;
     /// Horizontal velocity valid: with the GPS, or dead-reckoned for a few seconds after it
-    /// went (seeded from the airspeed, [`dead_reckoning`]).
-    pub const HORIZ_VEL: u16 = 1 << 14;
+    /// went (seeded from the airspeed, [`dead_reckoning`]), or for as long as the hover's
+    /// rotor-drag velocity corrects it.
+    pub const HORIZ_VEL: HealthBits = 1 << 14;
     /// The published airspeed is synthetic (GPS ground velocity minus the learnt wind): the
     /// pitot failed its consistency check ([`airspeed_check`]) or is silent.
-    pub const AIRSPEED_SYNTHETIC: u16 = 1 << 15;
+    pub const AIRSPEED_SYNTHETIC: HealthBits = 1 << 15;
+    /// The accelerometer vibrates above the problem level ([`vibration`]): the position filter
+    /// leans on the baro and the GPS (SYS_STATUS reports the accelerometer unhealthy).
+    #[cfg(feature = "imu_checks")]
+    pub const VIBRATION: HealthBits = 1 << 16;
+    /// A gyro bias jump is being re-learnt ([`gyro_check`]; SYS_STATUS reports the gyro
+    /// unhealthy meanwhile).
+    #[cfg(feature = "imu_checks")]
+    pub const GYRO_RELEARN: HealthBits = 1 << 17;
 
     #[inline]
-    pub fn has(self, bits: u16) -> bool {
+    pub fn has(self, bits: HealthBits) -> bool {
         self.0 & bits == bits
     }
 }
@@ -141,12 +193,37 @@ pub struct Estimator {
     wind: WindEstimator,
     mag_check: MagCheck,
     baro_check: BaroCheck,
+    vibration: Vibration,
+    gyro_check: GyroCheck,
     /// Estimated down position less the GPS one, m: the GPS altitude is fused with it while
     /// the baro is out, so the switch does not step the height.
     gps_height_offset_m: f32,
     /// What the flight state machine says the vehicle flies on (`set_flight_phase`).
     wing_borne: bool,
     forward_flight: bool,
+    /// Airborne on the rotors alone (the rotor-drag model holds).
+    hovering: bool,
+    /// Accelerometer along body x and y at zero air speed in the hover, m/s^2.
+    drag_offset: [f32; 2],
+    /// The heading `drag_offset` was learnt at (cos, sin, low-passed alike): in a steady wind
+    /// the reading holds the wind as the body saw it there.
+    drag_heading_cs: [f32; 2],
+    /// Seconds of GPS hover that taught `drag_offset` (up to `DRAG_LEARN_MIN_S`).
+    drag_learnt_s: f32,
+    /// The dead reckoning follows the rotor-drag velocity (no airspeed seeding then).
+    drag_aided: bool,
+    /// The hover has flown slower than `AIR_AID_MIN_M_S` through the air since it began:
+    /// after a back transition the drag model (linear, fitted below 5 m/s) waits for that,
+    /// the airspeed along the heading seeding the dead reckoning until then.
+    drag_slow: bool,
+    /// The rotors' commanded sideways force (the rear tilt's) per unit of collective thrust
+    /// along body y, and the sideways specific force it gives summed over the outer step
+    /// (m/s^2): not drag.
+    rotor_side: f32,
+    rotor_side_sum: f32,
+    /// Its horizontal acceleration over the last outer step (NED), m/s^2: the attitude's
+    /// kinematic reference while drag-aided.
+    drag_accel_ne: [f32; 2],
     /// EAS-to-TAS factor sqrt(rho0 / rho) at the last baro sample (1 until the baro is calibrated).
     eas2tas: f32,
     gyro_sum: Vec3,
@@ -205,9 +282,20 @@ impl Estimator {
             wind: WindEstimator::new(),
             mag_check: MagCheck::new(),
             baro_check: BaroCheck::new(),
+            vibration: Vibration::new(),
+            gyro_check: GyroCheck::new(),
             gps_height_offset_m: 0.0,
             wing_borne: false,
             forward_flight: false,
+            hovering: false,
+            drag_offset: [0.0; 2],
+            drag_heading_cs: [1.0, 0.0],
+            drag_learnt_s: 0.0,
+            drag_aided: false,
+            drag_slow: false,
+            drag_accel_ne: [0.0; 2],
+            rotor_side: 0.0,
+            rotor_side_sum: 0.0,
             eas2tas: 1.0,
             gyro_sum: Vec3::ZERO,
             accel_sum: Vec3::ZERO,
@@ -250,6 +338,14 @@ impl Estimator {
         &self.pos
     }
 
+    pub fn vibration(&self) -> &Vibration {
+        &self.vibration
+    }
+
+    pub fn gyro_check(&self) -> &GyroCheck {
+        &self.gyro_check
+    }
+
     pub fn origin(&self) -> Option<&Origin> {
         self.pos.origin()
     }
@@ -279,6 +375,7 @@ impl Estimator {
         self.last_gyro = g;
         self.gyro_sum += g;
         self.accel_sum += a;
+        self.vibration.add_sample(a);
         self.imu_count = self.imu_count.saturating_add(1);
         self.last_accel = a;
         self.imu_at = Some(now);
@@ -405,6 +502,8 @@ impl Estimator {
         let inv = 1.0 / self.imu_count as f32;
         let gyro = self.gyro_sum * inv;
         let accel = self.accel_sum * inv;
+        self.vibration.step(accel, self.imu_count, dt_s);
+        self.pos.set_accel_noise_floor(self.vibration.accel_noise_floor());
         self.gyro_sum = Vec3::ZERO;
         self.accel_sum = Vec3::ZERO;
         self.imu_count = 0;
@@ -424,8 +523,12 @@ impl Estimator {
             // hover accelerates: the integral would learn the tilt error as gyro bias.
             ki_bias: if self.air_aided || self.gps_lost() { 0.0 } else { p.get(P::AHRS_GYRO_KI) },
         };
+        let gains = self.check_gyro(gains, dt_s);
         self.att.update(now, &ImuStep { gyro_rad_s: gyro, accel_m_s2: accel, dt_s }, &gains);
         self.nav_accel_sum += accel;
+        if cfg!(feature = "gps-drag") {
+            self.rotor_side_sum -= self.rotor_side * accel.z;
+        }
         self.nav_count = self.nav_count.saturating_add(1);
         self.est.attitude = self.att.attitude();
         self.est.rate_rad_s = self.att.rate_rad_s();
@@ -434,28 +537,117 @@ impl Estimator {
     /// Outer-loop step: position prediction with the mean specific force since the last step,
     /// then the derived outputs and health.
     pub fn outer(&mut self, now: Micros, dt_s: f32, p: &Params) {
+        let mut f_body = None;
+        let dr_before = self.dr.vel_ne_m_s();
         if self.nav_count > 0 && self.att.aligned() {
-            let f_body = self.nav_accel_sum * (1.0 / self.nav_count as f32);
-            let a_ned = self.att.attitude().rotate(f_body) + Vec3::new(0.0, 0.0, GRAVITY_M_S2);
+            let f = self.nav_accel_sum * (1.0 / self.nav_count as f32);
+            let a_ned = self.att.attitude().rotate(f) + Vec3::new(0.0, 0.0, GRAVITY_M_S2);
             self.pos.predict(a_ned, dt_s, &noise(p));
             self.dr.predict(a_ned, dt_s);
+            if cfg!(feature = "gps-drag") {
+                let side = self.rotor_side_sum * (1.0 / self.nav_count as f32);
+                f_body = Some(Vec3::new(f.x, f.y - side, f.z));
+            }
         }
+        self.rotor_side_sum = 0.0;
         self.nav_accel_sum = Vec3::ZERO;
         self.nav_count = 0;
         self.refresh(now, p);
         self.check_airspeed(dt_s);
         self.course_heading(now);
+        self.drag_aiding(f_body, dr_before, dt_s);
         self.air_aiding(dt_s);
         self.publish_dead_reckoning();
+    }
+
+    /// The hover mixer's commanded sideways rotor force per unit of collective thrust along
+    /// body y (the rear tilt that balances yaw), after each fast step's mix: the drag
+    /// velocity takes it (times the accelerometer's thrust reading) out of the sideways
+    /// reading. Left at 0 by any other loop.
+    pub fn set_rotor_side(&mut self, per_thrust: f32) {
+        if cfg!(feature = "gps-drag") {
+            self.rotor_side = per_thrust;
+        }
+    }
+
+    /// While the hover flies on the rotor-drag velocity: the heading its zero reading was
+    /// learnt at, rad. Held there, a steady wind reads as it did then, and the velocity is
+    /// the ground one; at another heading the wind seen sideways differs by
+    /// 2 w sin(change / 2) (5 m/s and a 40 deg weathervane in a GPS hover: 3.4 m/s).
+    pub fn drag_heading_rad(&self) -> Option<f32> {
+        let [c, s] = self.drag_heading_cs;
+        (cfg!(feature = "gps-drag") && self.drag_aided).then(|| crate::math::f::atan2f(s, c))
     }
 
     /// What the vehicle flies on: `wing_borne` in fixed-wing flight (no sideslip: the air
     /// velocity is along the heading, so the wind may be learnt), `forward_flight` in that or
     /// a transition or Q-assist (flying forward: a learnt wind may judge the pitot, which a
-    /// failing pitot's assistance must not stop).
-    pub fn set_flight_phase(&mut self, wing_borne: bool, forward_flight: bool) {
+    /// failing pitot's assistance must not stop), `hovering` airborne with the rotors up and
+    /// not probably on the gear (the rotor-drag velocity holds).
+    pub fn set_flight_phase(&mut self, wing_borne: bool, forward_flight: bool, hovering: bool) {
         self.wing_borne = wing_borne;
         self.forward_flight = forward_flight;
+        self.hovering = hovering;
+    }
+
+    /// The rotor-drag velocity (ArduPilot's EKF3 fuses the same when it has no GPS): in the
+    /// hover the accelerometer along body x and y reads the rotors' H-force, -DRAG_MCOEF_1_S
+    /// times the air velocity in the rotor plane, whatever the tilt. With GPS its
+    /// zero-air-speed reading is learnt (the air velocity taken as the GPS one: in a steady
+    /// wind the learnt reading takes the wind in, and the velocity after the loss is the
+    /// ground one while the heading holds); without GPS it corrects the dead reckoning, which
+    /// then stays valid for the whole descent.
+    fn drag_aiding(&mut self, f_body: Option<Vec3>, before: [f32; 2], dt_s: f32) {
+        self.drag_aided = false;
+        if !cfg!(feature = "gps-drag") {
+            return;
+        }
+        let h = self.est.health;
+        self.drag_slow = self.hovering
+            && (self.drag_slow || !h.has(Health::AIRSPEED) || self.est.tas_m_s < AIR_AID_MIN_M_S);
+        let Some(f) = f_body else { return };
+        if !self.hovering {
+            return;
+        }
+        let q = self.att.attitude();
+        let off = &mut self.drag_offset;
+        if h.has(Health::GPS | Health::HORIZ_POS) {
+            let vb = q.rotate_inv(self.est.vel_ned_m_s);
+            if vb.x * vb.x + vb.y * vb.y > DRAG_LEARN_MAX_M_S * DRAG_LEARN_MAX_M_S
+                || self.est.alt_rel_m < DRAG_LEARN_MIN_ALT_M
+            {
+                return;
+            }
+            let k = (dt_s / DRAG_OFFSET_TAU_S).min(1.0);
+            off[0] += (f.x + DRAG_MCOEF_1_S * vb.x - DRAG_XZ_1_S * vb.z - off[0]) * k;
+            let side = (DRAG_MCOEF_1_S + DRAG_QUAD_Y_1_M * vb.y.abs()) * vb.y;
+            off[1] += (f.y + side - off[1]) * k;
+            let (s, c) = crate::math::f::sincosf(self.est.euler_rad.z);
+            let hc = &mut self.drag_heading_cs;
+            hc[0] += (c - hc[0]) * k;
+            hc[1] += (s - hc[1]) * k;
+            self.drag_learnt_s = (self.drag_learnt_s + dt_s).min(DRAG_LEARN_MIN_S);
+        } else if !h.has(Health::GPS) && self.drag_slow && self.drag_learnt_s >= DRAG_LEARN_MIN_S {
+            // The body's vertical air velocity from the estimate (the baro's sink rate seen
+            // through the tilt), the in-plane part from the drag.
+            let [vn, ve] = self.dr.vel_ne_m_s();
+            let vz = q.rotate_inv(Vec3::new(vn, ve, self.est.vel_ned_m_s.z)).z;
+            let vx = (off[0] + DRAG_XZ_1_S * vz - f.x) * (1.0 / DRAG_MCOEF_1_S);
+            // Side: DRAG_MCOEF |v| + DRAG_QUAD_Y |v|^2 = |f| solved for |v|.
+            let fy = off[1] - f.y;
+            let (m, c) = (DRAG_MCOEF_1_S, DRAG_QUAD_Y_1_M);
+            let vy = 2.0 * fy / (m + crate::math::f::sqrtf(m * m + 4.0 * c * fy.abs()));
+            let v = q.rotate(Vec3::new(vx, vy, vz));
+            let was_valid = self.dr.valid();
+            self.dr.correct([v.x, v.y], dt_s);
+            let [vn, ve] = self.dr.vel_ne_m_s();
+            self.drag_accel_ne = if was_valid && dt_s > 0.0 {
+                [(vn - before[0]) / dt_s, (ve - before[1]) / dt_s]
+            } else {
+                [0.0; 2]
+            };
+            self.drag_aided = true;
+        }
     }
 
     /// The pitot's consistency with the synthetic airspeed, 0..1 (1: agrees).
@@ -543,6 +735,17 @@ impl Estimator {
     fn air_aiding(&mut self, dt_s: f32) {
         let h = self.est.health;
         let v = self.est.tas_m_s;
+        if cfg!(feature = "gps-drag") && self.drag_aided {
+            // The drag-aided dead reckoning's acceleration is the reference (its velocity is
+            // measured, so the tilt error it learns reaches the attitude too), pitot or not.
+            self.air_prev_m_s = None;
+            self.air_aided = false;
+            self.att.set_gyro_only(false);
+            let target = Vec3::new(self.drag_accel_ne[0], self.drag_accel_ne[1], 0.0);
+            self.gps_accel_ned += (target - self.gps_accel_ned) * AIR_ACCEL_LPF;
+            self.att.set_kinematic_accel(self.gps_accel_ned);
+            return;
+        }
         if h.has(Health::GPS) || !h.has(Health::AIRSPEED) || !self.att.aligned() {
             self.air_prev_m_s = None;
             self.air_aided = false;
@@ -596,7 +799,7 @@ impl Estimator {
         e.tas_m_s = e.airspeed_m_s * self.eas2tas;
 
         let recent = |at: Option<Micros>, timeout: u64| at.is_some_and(|t| now.since(t) < timeout);
-        let mut h = 0u16;
+        let mut h: HealthBits = 0;
         if self.imu_at.is_some() {
             h |= Health::IMU_PRESENT;
         }
@@ -650,6 +853,14 @@ impl Estimator {
         }
         if self.att.converged() && h & Health::GYRO != 0 {
             h |= Health::ATTITUDE;
+        }
+        #[cfg(feature = "imu_checks")]
+        if self.vibration.high() {
+            h |= Health::VIBRATION;
+        }
+        #[cfg(feature = "imu_checks")]
+        if self.gyro_check.relearning() {
+            h |= Health::GYRO_RELEARN;
         }
         e.health = Health(h);
     }

@@ -566,6 +566,9 @@ mod tests {
             (253, 83),
             (256, 71),
         ];
+        // VIBRATION with the IMU fault checks.
+        #[cfg(feature = "imu_checks")]
+        assert_eq!(MavMessage::extra_crc(241), 90, "CRC_EXTRA of VIBRATION");
         for (id, extra) in PYMAVLINK {
             assert!(MavMessage::default_message_from_id(id).is_some(), "message {id} missing");
             assert_eq!(MavMessage::extra_crc(id), extra, "CRC_EXTRA of message {id}");
@@ -613,7 +616,10 @@ mod tests {
         }
         // FILE_TRANSFER_PROTOCOL is in the set only with the `ftp` feature, LOG_REQUEST_DATA,
         // LOG_DATA, LOG_ERASE and LOG_REQUEST_END only with `logs` (build.rs).
-        let set = 52 + usize::from(cfg!(feature = "ftp")) + 4 * usize::from(cfg!(feature = "logs"));
+        let set = 52
+            + usize::from(cfg!(feature = "imu_checks"))
+            + usize::from(cfg!(feature = "ftp"))
+            + 4 * usize::from(cfg!(feature = "logs"));
         assert_eq!(known, set, "every message of the set was compared");
     }
 
