@@ -5,7 +5,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 export CARGO_TERM_COLOR=never
 
-stage() { printf '\n===== %s =====\n' "$*"; }
+stage() { printf '\n===== %s (%s) =====\n' "$*" "$(date -u +%T)"; }
 
 stage "setup"
 bash tests/setup.sh
