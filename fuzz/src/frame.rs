@@ -165,29 +165,28 @@ mod tests {
         out[..n].to_vec()
     }
 
-    #[test]
-    fn a_frame_and_its_wire_bytes_pass() {
-        let f = heartbeat();
-        let h = Header {
+    /// The header `heartbeat()` is sent with.
+    fn heartbeat_header() -> Header {
+        Header {
             version: Version::V2,
             sequence: 1,
             system_id: 255,
             component_id: 190,
             message_id: 0,
-        };
+        }
+    }
+
+    #[test]
+    fn a_frame_and_its_wire_bytes_pass() {
+        let f = heartbeat();
+        let h = heartbeat_header();
         check_frame(&f, &h, &f, None);
     }
 
     #[test]
     #[should_panic(expected = "not in the input")]
     fn a_serializer_that_changed_a_field_is_caught() {
-        let h = Header {
-            version: Version::V2,
-            sequence: 1,
-            system_id: 255,
-            component_id: 190,
-            message_id: 0,
-        };
+        let h = heartbeat_header();
         let other =
             MavMessage::HEARTBEAT(HEARTBEAT_DATA { custom_mode: 6, ..HEARTBEAT_DATA::DEFAULT });
         check_frame(&heartbeat(), &h, &serialized(&h, &other), None);
