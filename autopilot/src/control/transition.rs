@@ -136,6 +136,29 @@ pub fn brake_roll(p: &Params, cross_m_s: &f32) -> f32 {
     crate::math::f::atan2f(a, crate::math::GRAVITY_M_S2).clamp(-max, max)
 }
 
+/// Nose-down of the forward transition's assisted phase per m/s of tail wind, rad, and its
+/// limit (assumed; tuned on vtol-mission in 4-8 m/s of tail wind, see
+/// [`forward_tail_wind_pitch`]).
+const TAIL_PITCH_RAD_PER_M_S: f32 = 0.75 * crate::math::DEG_TO_RAD;
+const TAIL_PITCH_MAX_RAD: f32 = 6.0 * crate::math::DEG_TO_RAD;
+
+/// Forward transition in a tail wind: the hover pitch reference (rad, nose up positive) while
+/// the rotors wait at `Q_TILT_MAX` for the airspeed. With the tilt fixed, the forward push is
+/// the rotors' thrust times sin(tilt), and that thrust falls as the wing takes the weight: in
+/// still air the hand-off comes at 15.5 m/s over the ground, but with a tail wind of 8 m/s it
+/// needs 23.5, and the last metres per second come at a few tenths of a m/s2 (vtol-mission from
+/// behind: 14-17 s against 8 s). A nose-down of `TAIL_PITCH_RAD_PER_M_S` per m/s of tail wind
+/// (the ground speed along the nose less the true airspeed, so 0 in still air and a head
+/// wind) tilts the whole thrust forward and unloads the wing, so the rotors push harder; it
+/// stays within `TAIL_PITCH_MAX_RAD`, small beside Q_ANGLE_MAX, so the hover loops keep their
+/// authority and the height. (ArduPlane lets the fixed-wing pitch demand through within a few
+/// degrees in a transition, Q_TRAN_PIT_MAX; this is the same order, asked for only in a
+/// tail wind.)
+pub fn forward_tail_wind_pitch(ground_along_m_s: &f32, tas_m_s: &f32) -> f32 {
+    let tail = (*ground_along_m_s - tas_m_s.max(0.0)).max(0.0);
+    -(tail * TAIL_PITCH_RAD_PER_M_S).min(TAIL_PITCH_MAX_RAD)
+}
+
 impl Transition {
     pub const fn new() -> Self {
         Transition {
@@ -198,6 +221,12 @@ impl Transition {
         } else {
             1.0
         }
+    }
+
+    /// In the forward transition's assisted phase: rotors at `Q_TILT_MAX`, waiting for the
+    /// airspeed.
+    pub fn waiting_for_airspeed(&self) -> bool {
+        self.state == VtolState::TransitionToFw && self.timer_s.is_none()
     }
 
     /// True while the cruise controller flies the surfaces (all states but MC).

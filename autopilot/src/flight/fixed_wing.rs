@@ -423,6 +423,10 @@ impl Vehicle {
                     transition::brake_roll(p, &cross),
                     transition::brake_pitch(p, &along, &v_ref, &v_brake),
                 )
+            } else if self.fw.transition.waiting_for_airspeed() && !self.fw.assisting && pos_ok {
+                let (s, c) = f::sincosf(e.euler_rad.z);
+                let along_nose = vn * c + ve * s;
+                (0.0, transition::forward_tail_wind_pitch(&along_nose, &e.tas_m_s))
             } else {
                 (0.0, 0.0)
             };
@@ -514,9 +518,14 @@ impl Vehicle {
                 self.fw.reached = o.reached;
                 self.nav_status_fw(&o);
                 if self.mode == FlightMode::Rtl && self.fw.transition.state() == VtolState::Fw {
+                    // The speed closing on home, not the ground speed: downwind and away
+                    // from home (the turn back at the start of an RTL in a strong wind) the
+                    // ground speed is high and says nothing about the brake ahead.
                     let [vn, ve, _] = ni.vel_ned_m_s;
-                    let gs = f::sqrtf(vn * vn + ve * ve);
-                    if o.wp_dist_m < transition::stopping_distance_m(p, &gs) {
+                    let (dn, de) = (self.targets.north_m - ni.pos_ned_m[0], self.targets.east_m - ni.pos_ned_m[1]);
+                    let d = f::sqrtf(dn * dn + de * de).max(1.0);
+                    let closing = ((vn * dn + ve * de) / d).max(0.0);
+                    if o.wp_dist_m < transition::stopping_distance_m(p, &closing) {
                         if self.cfg.rtl_lands {
                             // Q_RTL_MODE 1: there, a VTOL landing (QRTL after the brake).
                             self.enter_mode(FlightMode::QRtl);
