@@ -136,11 +136,14 @@ pub fn brake_roll(p: &Params, cross_m_s: &f32) -> f32 {
     crate::math::f::atan2f(a, crate::math::GRAVITY_M_S2).clamp(-max, max)
 }
 
-/// Nose-down of the forward transition's assisted phase per m/s of tail wind, rad, and its
-/// limit (assumed; tuned on vtol-mission in 4-8 m/s of tail wind, see
-/// [`forward_tail_wind_pitch`]).
-const TAIL_PITCH_RAD_PER_M_S: f32 = 0.75 * crate::math::DEG_TO_RAD;
+/// Nose-down of the forward transition's assisted phase per m/s of tail wind beyond
+/// `TAIL_DEADBAND_M_S`, rad, and its limit (assumed; tuned on vtol-mission in 4-8 m/s of tail
+/// wind, see [`forward_tail_wind_pitch`]). The dead band keeps still air as it was: while
+/// the aircraft accelerates the filtered true airspeed lags the ground speed by a metre per
+/// second or so.
+const TAIL_PITCH_RAD_PER_M_S: f32 = 1.0 * crate::math::DEG_TO_RAD;
 const TAIL_PITCH_MAX_RAD: f32 = 6.0 * crate::math::DEG_TO_RAD;
+const TAIL_DEADBAND_M_S: f32 = 2.0;
 
 /// Forward transition in a tail wind: the hover pitch reference (rad, nose up positive) while
 /// the rotors wait at `Q_TILT_MAX` for the airspeed. With the tilt fixed, the forward push is
@@ -155,7 +158,7 @@ const TAIL_PITCH_MAX_RAD: f32 = 6.0 * crate::math::DEG_TO_RAD;
 /// degrees in a transition, Q_TRAN_PIT_MAX; this is the same order, asked for only in a
 /// tail wind.)
 pub fn forward_tail_wind_pitch(ground_along_m_s: &f32, tas_m_s: &f32) -> f32 {
-    let tail = (*ground_along_m_s - tas_m_s.max(0.0)).max(0.0);
+    let tail = (*ground_along_m_s - tas_m_s.max(0.0) - TAIL_DEADBAND_M_S).max(0.0);
     -(tail * TAIL_PITCH_RAD_PER_M_S).min(TAIL_PITCH_MAX_RAD)
 }
 
@@ -612,6 +615,16 @@ mod tests {
         let slow = brake_speed(&p, &0.5, &0.0, &dt);
         assert!(slow < 0.5 && slow > 0.5 - d * dt, "{slow}");
         assert_eq!(brake_speed(&p, &0.0, &0.0, &dt), 0.0);
+    }
+
+    #[test]
+    fn tail_wind_pitch_is_nose_down_beyond_the_dead_band_and_bounded() {
+        let deg = |x: f32| x / crate::math::DEG_TO_RAD;
+        assert_eq!(forward_tail_wind_pitch(&10.0, &10.0), 0.0, "still air");
+        assert_eq!(forward_tail_wind_pitch(&5.0, &12.0), 0.0, "head wind");
+        assert_eq!(forward_tail_wind_pitch(&6.0, &4.5), 0.0, "lag of the airspeed");
+        assert!((deg(forward_tail_wind_pitch(&20.0, &14.0)) + 4.0).abs() < 1e-3);
+        assert!((deg(forward_tail_wind_pitch(&25.0, &0.0)) + 6.0).abs() < 1e-3);
     }
 
     #[test]
