@@ -66,6 +66,8 @@ pub const FAILSAFE_QLAND: FlashStr = flash_str!("Failsafe: QLAND");
 pub const POSITION_LOST_QLAND: FlashStr = flash_str!("Position lost: QLAND");
 pub const COMPASS_LOST_QLAND: FlashStr = flash_str!("Compass lost: QLAND");
 pub const HOVER_LIMIT_QLAND: FlashStr = flash_str!("Hover at its thrust limit (wind?): QLAND");
+pub const WIND_LIMIT_RTL: FlashStr = flash_str!("Wind over the limit: RTL");
+pub const WIND_NO_WAY_QLAND: FlashStr = flash_str!("Wind: no way home: QLAND");
 
 // Refusals (`flight::status`, `flight::arming`, the ground side's own).
 pub const MODE_CHANGE_FAILED: FlashStr = flash_str!("Mode change failed: ");
@@ -182,6 +184,8 @@ mod tests {
         (POSITION_LOST_QLAND, "Position lost: QLAND"),
         (COMPASS_LOST_QLAND, "Compass lost: QLAND"),
         (HOVER_LIMIT_QLAND, "Hover at its thrust limit (wind?): QLAND"),
+        (WIND_LIMIT_RTL, "Wind over the limit: RTL"),
+        (WIND_NO_WAY_QLAND, "Wind: no way home: QLAND"),
         (MODE_CHANGE_FAILED, "Mode change failed: "),
         (MODE_NOT_IMPLEMENTED, "Mode not implemented: "),
         (REQUIRES_POSITION, "requires position"),

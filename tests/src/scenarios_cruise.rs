@@ -27,7 +27,7 @@ use pacflyer_autopilot::sensors::{AirspeedSample, RcInput};
 use pacflyer_plant::{Disturbance, InitialState, SensorFault, SensorFaultKind, SimConfig, Wind};
 use pacflyer_testkit::harness::{rc_input, GcsLink, Harness};
 
-pub const NAMES: [&str; 12] = [
+pub const NAMES: [&str; 14] = [
     "cruise-open-loop",
     "cruise-attitude",
     "cruise-bearing",
@@ -40,6 +40,8 @@ pub const NAMES: [&str; 12] = [
     "cruise-compass-loss",
     "transition-forward",
     "transition-back",
+    "cruise-wind-limit",
+    "cruise-wind-quiet",
 ];
 
 /// Plant time at which the attitude scenarios' measurement starts: the air start (6 s) and
@@ -56,6 +58,8 @@ pub fn run(name: &str, seed: Option<u64>) -> Option<Report> {
     let seed = seed.unwrap_or(1);
     Some(match name {
         "cruise-open-loop" => cruise_open_loop(seed),
+        "cruise-wind-limit" => cruise_wind(seed, WIND_BEYOND_M_S),
+        "cruise-wind-quiet" => cruise_wind(seed, WIND_QUIET_M_S),
         "cruise-attitude" => cruise_attitude(seed),
         "cruise-bearing" => cruise_bearing(seed),
         "cruise-assist" => cruise_assist(seed),
@@ -1128,6 +1132,71 @@ pub fn transition_back(seed: u64) -> Report {
     r.set("final_speed_m_s", speed.last().map_or(f64::NAN, |s| s.1));
     r.require("stays level (roll < 30 deg)", peak_roll < 30.0);
     r.require("back in MC", f.h.core.vehicle().vtol_state() == VtolState::Mc);
+    finish_estimator(&mut r, &est);
+    r
+}
+
+/// cruise-wind-limit's wind: 14 m/s from the north, beyond the wing's limit (0.6 x
+/// AIRSPEED_CRUISE = 10.8 m/s, autopilot/src/failsafe/wind_limit.rs) but below the cruise
+/// airspeed, so the way home into it is still there (about 4.5 m/s over the ground).
+pub const WIND_BEYOND_M_S: f64 = 14.0;
+/// cruise-wind-quiet's: 8 m/s, the edge of the survey's envelope, where the limit stays silent.
+pub const WIND_QUIET_M_S: f64 = 8.0;
+/// Bounds: the learnt wind needs a few tens of seconds on a straight leg and the failsafe its
+/// 10 s hold: the RTL comes within 90 s of the start of the leg downwind (assumed: about 1 km
+/// downwind at 18 m/s); then the vehicle works back upwind at about 4.5 m/s and starts its VTOL
+/// landing (Q_RTL_MODE 1: QRTL after the back transition) within 240 s, at most 100 m from home
+/// (its stopping distance at the speed it closes at, plus the error of turning onto it).
+const WIND_DECIDED_S: f64 = 90.0;
+const WIND_HOME_S: f64 = 240.0;
+const WIND_HOME_M: f64 = 100.0;
+
+/// cruise-wind-limit / cruise-wind-quiet: air start at 200 m heading north into the wind, then
+/// GUIDED downwind (south, away from home) as a survey leg would. Beyond the limit the vehicle
+/// says "Wind over the limit: RTL", switches to RTL and works its way back upwind; at 8 m/s it
+/// flies the leg for the whole time in GUIDED without a word.
+pub fn cruise_wind(seed: u64, wind_m_s: f64) -> Report {
+    let beyond = wind_m_s > WIND_QUIET_M_S;
+    let mut r = Report::new(if beyond { "cruise-wind-limit" } else { "cruise-wind-quiet" });
+    let mut cfg = cruise_config(seed, 200.0, 0.0, vec![]);
+    cfg.wind = Wind { steady_ned_m_s: [-wind_m_s, 0.0, 0.0] };
+    let Some((mut f, mut est, _)) = start_cruise(&mut r, cfg, 200.0, None) else {
+        return r;
+    };
+    f.gcs = Some(GcsLink::new());
+    r.require("home set", f.h.core.vehicle().home().is_some());
+    // Home is where the core armed, a step ago (truth; the estimate's error is metres).
+    let p_arm = f.h.truth().position_ned_m;
+    let home_ne = (p_arm[0], p_arm[1]);
+    r.require("GUIDED downwind", guided_bearing(&mut f, 180.0, 200.0));
+    let t0 = f.h.time_s();
+    let rtl = f.until(
+        if beyond { WIND_DECIDED_S } else { 180.0 },
+        |f| est.sample(&f.h),
+        |f| f.h.core.vehicle().mode() != FlightMode::Guided,
+    );
+    let wind = f.h.estimate().wind_ne_m_s;
+    r.set("learnt_wind_m_s", (wind[0] as f64).hypot(wind[1] as f64));
+    let said = f.said_after("Wind over the limit: RTL", t0);
+    if !beyond {
+        r.require("still GUIDED, nothing said", !rtl && said.is_infinite());
+        finish_estimator(&mut r, &est);
+        return r;
+    }
+    r.require("RTL", f.h.core.vehicle().mode() == FlightMode::Rtl);
+    r.at_most("decided_after_s", said, WIND_DECIDED_S);
+    let p0 = f.h.truth().position_ned_m;
+    r.set("distance_at_rtl_m", (p0[0] - home_ne.0).hypot(p0[1] - home_ne.1));
+    let t1 = f.h.time_s();
+    let home = f.until(
+        WIND_HOME_S,
+        |f| est.sample(&f.h),
+        |f| f.h.core.vehicle().mode() != FlightMode::Rtl,
+    );
+    r.require("back home: QRTL", home && f.h.core.vehicle().mode() == FlightMode::QRtl);
+    r.set("return_s", f.h.time_s() - t1);
+    let p1 = f.h.truth().position_ned_m;
+    r.at_most("home_at_qrtl_m", (p1[0] - home_ne.0).hypot(p1[1] - home_ne.1), WIND_HOME_M);
     finish_estimator(&mut r, &est);
     r
 }

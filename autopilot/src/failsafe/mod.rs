@@ -1,5 +1,5 @@
 //! Failsafes. Each is a small decision over what it watches (RC link, ground-station
-//! heartbeats, the position estimate, the compass, the battery monitor) and the [`Situation`] the flight
+//! heartbeats, the position estimate, the compass, the battery monitor, the wind) and the [`Situation`] the flight
 //! state machine is in, returning an [`Action`]; none of them changes the vehicle. The flight
 //! state machine applies the action (`Flight::apply_failsafe`), so every mode change a
 //! failsafe causes goes through one place.
@@ -14,6 +14,7 @@ pub mod gcs;
 pub mod hover_limit;
 pub mod position;
 pub mod rc;
+pub mod wind_limit;
 
 use crate::estimation::Health;
 use crate::flash::FlashStr;
@@ -36,7 +37,7 @@ pub struct Situation {
 
 impl Situation {
     /// Position and height estimated, home known: a return home can be flown.
-    fn can_return(&self) -> bool {
+    pub(crate) fn can_return(&self) -> bool {
         self.home_set && self.health.has(Health::HORIZ_POS | Health::VERT_POS)
     }
 

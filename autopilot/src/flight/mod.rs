@@ -141,6 +141,7 @@ struct FailsafeInputs {
     gcs_heartbeat: Option<Micros>,
     gcs: GcsFailsafe,
     hover_limit: crate::failsafe::hover_limit::HoverLimit,
+    wind_limit: crate::failsafe::wind_limit::WindLimit,
     /// The battery monitor's pre-arm verdict (`Autopilot` passes it before each use).
     battery_block: Option<ArmBlock>,
     /// The fence's pre-arm verdict (passed after each fence check).

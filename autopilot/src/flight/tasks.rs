@@ -209,6 +209,18 @@ impl Vehicle {
         let in_hover = self.fw.transition.state() == VtolState::Mc;
         let at_limit = self.failsafes.hover_limit.check(saturated, in_hover, dt, &situation);
         self.apply_failsafe(now, at_limit);
+        let e = self.estimator.estimate();
+        let wind = failsafe::wind_limit::WindInput {
+            wind_ne_m_s: e.wind_ne_m_s,
+            to_home_ne_m: self
+                .return_ne(if self.mode == FlightMode::Rtl { self.return_to } else { self.rally })
+                .map(|(n, east)| [n - e.pos_ned_m.x, east - e.pos_ned_m.y]),
+            cruise_m_s: p.get(P::AIRSPEED_CRUISE),
+            dt_s: dt,
+        };
+        let situation = self.failsafe_situation();
+        let too_windy = self.failsafes.wind_limit.check(&wind, &situation);
+        self.apply_failsafe(now, too_windy);
         self.stick_arming_tick(now, p);
 
         if flying && self.landed != LandedState::Takeoff {
