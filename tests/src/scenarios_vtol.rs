@@ -410,7 +410,11 @@ pub struct MeanWindow {
 
 impl MeanWindow {
     pub fn new(n: usize) -> Self {
-        MeanWindow { buf: std::collections::VecDeque::with_capacity(n.max(1)), sum: 0.0, n: n.max(1) }
+        MeanWindow {
+            buf: std::collections::VecDeque::with_capacity(n.max(1)),
+            sum: 0.0,
+            n: n.max(1),
+        }
     }
 
     pub fn push(&mut self, x: f64) -> Option<f64> {

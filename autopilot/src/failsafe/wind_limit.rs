@@ -87,7 +87,8 @@ impl WindLimit {
         let speed = f::sqrtf(w[0] * w[0] + w[1] * w[1]);
         let watching = s.flying && s.fixed_wing && !s.landing;
         let returning = s.mode == FlightMode::Rtl;
-        let over = watching && (autonomous_fw(s) || returning) && speed > LIMIT_SHARE * i.cruise_m_s;
+        let over =
+            watching && (autonomous_fw(s) || returning) && speed > LIMIT_SHARE * i.cruise_m_s;
         let home_speed = i.to_home_ne_m.and_then(|d| {
             let dist = f::sqrtf(d[0] * d[0] + d[1] * d[1]);
             (dist > 1.0).then(|| ground_speed_along(i.cruise_m_s, w, [d[0] / dist, d[1] / dist]))
@@ -98,7 +99,10 @@ impl WindLimit {
         if self.no_way_s >= HOLD_S {
             self.no_way_s = 0.0;
             self.over_s = 0.0;
-            return Some(Action::Switch { mode: FlightMode::QLand, text: texts::WIND_NO_WAY_QLAND });
+            return Some(Action::Switch {
+                mode: FlightMode::QLand,
+                text: texts::WIND_NO_WAY_QLAND,
+            });
         }
         if self.over_s >= HOLD_S && !returning {
             self.over_s = 0.0;
@@ -163,7 +167,10 @@ mod tests {
         assert_eq!(run(&mut w, &i, &rtl, 600.0), None);
         // 17 m/s from home's side: 1 m/s good, under the floor: QLAND.
         let a = run(&mut w, &input(-17.0, 500.0), &rtl, HOLD_S + 0.5);
-        assert_eq!(a, Some(Action::Switch { mode: FlightMode::QLand, text: texts::WIND_NO_WAY_QLAND }));
+        assert_eq!(
+            a,
+            Some(Action::Switch { mode: FlightMode::QLand, text: texts::WIND_NO_WAY_QLAND })
+        );
     }
 
     #[test]

@@ -522,7 +522,10 @@ impl Vehicle {
                     // from home (the turn back at the start of an RTL in a strong wind) the
                     // ground speed is high and says nothing about the brake ahead.
                     let [vn, ve, _] = ni.vel_ned_m_s;
-                    let (dn, de) = (self.targets.north_m - ni.pos_ned_m[0], self.targets.east_m - ni.pos_ned_m[1]);
+                    let (dn, de) = (
+                        self.targets.north_m - ni.pos_ned_m[0],
+                        self.targets.east_m - ni.pos_ned_m[1],
+                    );
                     let d = f::sqrtf(dn * dn + de * de).max(1.0);
                     let closing = ((vn * dn + ve * de) / d).max(0.0);
                     if o.wp_dist_m < transition::stopping_distance_m(p, &closing) {
