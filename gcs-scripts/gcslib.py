@@ -138,6 +138,27 @@ def vtol_takeoff(m, alt_m):
                    [0, 0, 0, math.nan, math.nan, math.nan, alt_m])
 
 
+def guided_vtol_takeoff(m, alt_m):
+    """GUIDED, arm, and MAV_CMD_NAV_VTOL_TAKEOFF to ``alt_m``, which must be accepted (the
+    climb has begun when this returns)."""
+    set_mode(m, "GUIDED")
+    arm(m)
+    r = vtol_takeoff(m, alt_m)
+    assert r == mavlink.MAV_RESULT_ACCEPTED, r
+
+
+def messages_over(m, msg_type, secs, timeout=10.0):
+    """The ``msg_type`` messages for ``secs`` of vehicle time (their ``time_boot_ms``), from
+    the next one on."""
+    out = []
+    first = wait_msg(m, msg_type, timeout)
+    while True:
+        msg = wait_msg(m, msg_type, timeout)
+        out.append(msg)
+        if (msg.time_boot_ms - first.time_boot_ms) / 1000.0 >= secs:
+            return out
+
+
 def is_armed(hb):
     return bool(hb.base_mode & mavlink.MAV_MODE_FLAG_SAFETY_ARMED)
 

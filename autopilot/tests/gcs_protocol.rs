@@ -21,7 +21,7 @@ use pacflyer_autopilot::sensors::{RcInput, RcOverride};
 use pacflyer_autopilot::storage::RamStorage;
 use pacflyer_autopilot::time::Micros;
 use pacflyer_testkit::payloads;
-use pacflyer_testkit::station::{acks, LinkTarget, Station};
+use pacflyer_testkit::station::{acks, waypoint, LinkTarget, Station};
 
 struct FakeHost {
     params: Params,
@@ -624,23 +624,7 @@ fn vehicle_texts_go_out_as_statustext_on_every_link() {
 // ---------------------------------------------------------------- missions
 
 fn wp(seq: u16, lat_e7: i32) -> MISSION_ITEM_INT_DATA {
-    MISSION_ITEM_INT_DATA {
-        param1: 0.0,
-        param2: 2.0,
-        param3: 0.0,
-        param4: f32::NAN,
-        x: lat_e7,
-        y: 85_455_940,
-        z: 30.0 + seq as f32,
-        seq,
-        command: cmd::NAV_WAYPOINT,
-        target_system: 1,
-        target_component: 1,
-        frame: pacflyer_autopilot::mavlink::consts::frame::GLOBAL_RELATIVE_ALT_INT,
-        current: 0,
-        autocontinue: 1,
-        mission_type: 0,
-    }
+    waypoint(seq, lat_e7, 30.0 + seq as f32)
 }
 
 fn mission(n: u16) -> Vec<MISSION_ITEM_INT_DATA> {

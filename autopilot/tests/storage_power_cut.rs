@@ -10,7 +10,7 @@
 #![allow(deprecated)]
 
 use pacflyer_autopilot::autopilot::{region, Autopilot, JOURNAL_OFFSET};
-use pacflyer_autopilot::mavlink::consts::{cmd, mission_result as mr};
+use pacflyer_autopilot::mavlink::consts::mission_result as mr;
 use pacflyer_autopilot::mavlink::messages::*;
 use pacflyer_autopilot::mission::store::ListKind;
 use pacflyer_autopilot::mission::MissionStore;
@@ -18,7 +18,7 @@ use pacflyer_autopilot::params::{ParamId, COUNT};
 use pacflyer_autopilot::storage::{RamStorage, Storage, StorageError, JOURNAL_BYTES};
 use pacflyer_autopilot::time::Micros;
 use pacflyer_testkit::payloads;
-use pacflyer_testkit::station::Station;
+use pacflyer_testkit::station::{waypoint, Station};
 
 const CAP: usize = 4096;
 type Bytes = [u8; CAP];
@@ -196,29 +196,9 @@ fn a_save_over_an_older_table_cut_at_any_byte_leaves_old_or_new_values() {
     at_every_cut(start, |ap| ap.set_param(i, 0.5).is_ok(), old_or_new(&before, i, 0.5));
 }
 
-fn wp(seq: u16, lat_e7: i32, alt_m: f32) -> MISSION_ITEM_INT_DATA {
-    MISSION_ITEM_INT_DATA {
-        param1: 0.0,
-        param2: 2.0,
-        param3: 0.0,
-        param4: 0.0,
-        x: lat_e7,
-        y: 85_455_940,
-        z: alt_m,
-        seq,
-        command: cmd::NAV_WAYPOINT,
-        target_system: 1,
-        target_component: 1,
-        frame: pacflyer_autopilot::mavlink::consts::frame::GLOBAL_RELATIVE_ALT_INT,
-        current: 0,
-        autocontinue: 1,
-        mission_type: 0,
-    }
-}
-
 /// `n` waypoints, told apart from another mission's by `tag` in every item.
 fn mission(n: u16, tag: i32) -> Vec<MISSION_ITEM_INT_DATA> {
-    (0..n).map(|i| wp(i, 473_977_420 + 1000 * i as i32 + tag, 30.0 + tag as f32)).collect()
+    (0..n).map(|i| waypoint(i, 473_977_420 + 1000 * i as i32 + tag, 30.0 + tag as f32)).collect()
 }
 
 /// Uploads `items` over MAVLink as a ground station does; true when MISSION_ACK ACCEPTED came.

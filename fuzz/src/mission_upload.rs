@@ -47,6 +47,12 @@ pub mod op {
 
 /// Mission types the ops pick from: mission, fence, rally, all, and one that does not exist.
 pub const TYPES: [u8; 5] = [0, 1, 2, 255, 7];
+
+/// One of [`TYPES`], from the next byte.
+fn mission_type(ops: &mut Ops) -> u8 {
+    TYPES[ops.u8() as usize % TYPES.len()]
+}
+
 /// Commands the items pick from (an index past the table reads a raw u16).
 pub const COMMANDS: [u16; 12] = [16, 22, 21, 84, 85, 17, 19, 20, 177, 178, 3000, 5003];
 /// Frames the items pick from (past the table: the index itself).
@@ -204,7 +210,7 @@ pub fn upload(data: &[u8]) -> Vec<MissionItem> {
         match tag {
             op::COUNT => {
                 let count = ops.u8() as u16;
-                let mission_type = TYPES[ops.u8() as usize % TYPES.len()];
+                let mission_type = mission_type(&mut ops);
                 msg = Some(MavMessage::MISSION_COUNT(MISSION_COUNT_DATA {
                     count,
                     target_system: to.0,
@@ -215,7 +221,7 @@ pub fn upload(data: &[u8]) -> Vec<MissionItem> {
             }
             op::ITEM | op::ANSWER => {
                 let (s, mission_type) = if tag == op::ITEM {
-                    (ops.u8() as u16, TYPES[ops.u8() as usize % TYPES.len()])
+                    (ops.u8() as u16, mission_type(&mut ops))
                 } else {
                     let from = STATIONS[station];
                     let Some(&(l, s, t)) = requested.get(&from) else { continue };
@@ -226,24 +232,25 @@ pub fn upload(data: &[u8]) -> Vec<MissionItem> {
                 let it = item(&mut ops, s);
                 msg = Some(item_message(&it, to, mission_type, legacy));
             }
-            op::CLEAR => {
-                let mission_type = TYPES[ops.u8() as usize % TYPES.len()];
-                msg = Some(MavMessage::MISSION_CLEAR_ALL(MISSION_CLEAR_ALL_DATA {
-                    target_system: to.0,
-                    target_component: to.1,
-                    mission_type,
-                }));
-            }
-            op::REQUEST_LIST => {
-                let mission_type = TYPES[ops.u8() as usize % TYPES.len()];
-                msg = Some(MavMessage::MISSION_REQUEST_LIST(MISSION_REQUEST_LIST_DATA {
-                    target_system: to.0,
-                    target_component: to.1,
-                    mission_type,
-                }));
+            op::CLEAR | op::REQUEST_LIST => {
+                let (target_system, target_component) = to;
+                let mission_type = mission_type(&mut ops);
+                msg = Some(if tag == op::CLEAR {
+                    MavMessage::MISSION_CLEAR_ALL(MISSION_CLEAR_ALL_DATA {
+                        target_system,
+                        target_component,
+                        mission_type,
+                    })
+                } else {
+                    MavMessage::MISSION_REQUEST_LIST(MISSION_REQUEST_LIST_DATA {
+                        target_system,
+                        target_component,
+                        mission_type,
+                    })
+                });
             }
             op::REQUEST => {
-                let mission_type = TYPES[ops.u8() as usize % TYPES.len()];
+                let mission_type = mission_type(&mut ops);
                 msg = Some(MavMessage::MISSION_REQUEST_INT(MISSION_REQUEST_INT_DATA {
                     seq: ops.u8() as u16,
                     target_system: to.0,

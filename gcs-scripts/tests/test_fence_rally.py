@@ -193,10 +193,7 @@ def test_rtl_lands_at_the_nearest_rally_point(sitl_factory):
     rally = [item(0, mavlink.MAV_CMD_NAV_RALLY_POINT, 0, *at(200, 0), z=40, frame=rf),
              item(1, mavlink.MAV_CMD_NAV_RALLY_POINT, 0, *at(-2000, 0), z=60, frame=rf)]
     assert gcslib.mission_upload(m, rally, mission_type=RALLY) == mavlink.MAV_MISSION_ACCEPTED
-    gcslib.set_mode(m, "GUIDED")
-    gcslib.arm(m)
-    r = gcslib.vtol_takeoff(m, 30)
-    assert r == mavlink.MAV_RESULT_ACCEPTED
+    gcslib.guided_vtol_takeoff(m, 30)
     gcslib.wait_msg(m, "EXTENDED_SYS_STATE", 90,
                     cond=lambda e: e.landed_state == mavlink.MAV_LANDED_STATE_IN_AIR)
     lat, lon = at(0, -100)

@@ -21,10 +21,7 @@ def fly_fw(sitl_factory, **sitl_kw):
     sitl = sitl_factory(speedup="50", **sitl_kw).start()
     m = gcslib.connect(f"udpin:127.0.0.1:{sitl.udp}")
     gcslib.request_streams(m, 10)
-    gcslib.set_mode(m, "GUIDED")
-    gcslib.arm(m)
-    r = gcslib.vtol_takeoff(m, 40)
-    assert r == mavlink.MAV_RESULT_ACCEPTED
+    gcslib.guided_vtol_takeoff(m, 40)
     # Take-off complete (within 0.5 m of the height): in the air, so the transition is allowed.
     gcslib.wait_msg(m, "GLOBAL_POSITION_INT", 90, cond=lambda g: g.relative_alt > 39_000)
     gcslib.wait_msg(m, "EXTENDED_SYS_STATE", 30,
@@ -140,13 +137,8 @@ def test_fbwb_pitch_stick_is_a_climb_rate_and_centred_holds_the_height(sitl_fact
 
 def courses(m, secs):
     """Ground courses (deg, from GLOBAL_POSITION_INT vx, vy) for ``secs`` of vehicle time."""
-    out = []
-    first = gcslib.wait_msg(m, "GLOBAL_POSITION_INT", 10)
-    while True:
-        g = gcslib.wait_msg(m, "GLOBAL_POSITION_INT", 10)
-        out.append(math.degrees(math.atan2(g.vy, g.vx)))
-        if (g.time_boot_ms - first.time_boot_ms) / 1000.0 >= secs:
-            return out
+    return [math.degrees(math.atan2(g.vy, g.vx))
+            for g in gcslib.messages_over(m, "GLOBAL_POSITION_INT", secs)]
 
 
 def spread_deg(cs):
@@ -183,13 +175,7 @@ def test_circle_banks_gently_and_holds_the_height(sitl_factory):
     alt0 = gcslib.wait_msg(m, "GLOBAL_POSITION_INT", 5).relative_alt / 1000.0
     positions(m, 10)
     # ROLL_LIMIT_DEG (30) / 3, right; the height it had at the switch.
-    rolls = []
-    first = gcslib.wait_msg(m, "ATTITUDE", 5)
-    while True:
-        a = gcslib.wait_msg(m, "ATTITUDE", 5)
-        rolls.append(math.degrees(a.roll))
-        if (a.time_boot_ms - first.time_boot_ms) / 1000.0 >= 30:
-            break
+    rolls = [math.degrees(a.roll) for a in gcslib.messages_over(m, "ATTITUDE", 30, timeout=5)]
     mean = sum(rolls) / len(rolls)
     assert abs(mean - 10.0) < 1.0 and max(abs(r - mean) for r in rolls) < 3.0, (mean, rolls)
     track = positions(m, 30)

@@ -25,13 +25,7 @@ THROTTLE_US = 1600
 
 def rolls(m, secs):
     """ATTITUDE roll (deg) for ``secs`` of vehicle time."""
-    out = []
-    first = gcslib.wait_msg(m, "ATTITUDE", 10)
-    while True:
-        a = gcslib.wait_msg(m, "ATTITUDE", 10)
-        out.append(math.degrees(a.roll))
-        if (a.time_boot_ms - first.time_boot_ms) / 1000.0 >= secs:
-            return out
+    return [math.degrees(a.roll) for a in gcslib.messages_over(m, "ATTITUDE", secs)]
 
 
 def sticks(sitl, roll_us):

@@ -85,9 +85,7 @@ def test_flight_log_downloads_and_reads(sitl_factory, tmp_path):
     gcslib.request_streams(m, 4)
     assert entries(m) == {}, "no log before the first arming (LOG_DISARMED 0)"
     home = gcslib.wait_msg(m, "GLOBAL_POSITION_INT", 30)
-    gcslib.set_mode(m, "GUIDED")
-    gcslib.arm(m)
-    assert gcslib.vtol_takeoff(m, 30) == mavlink.MAV_RESULT_ACCEPTED
+    gcslib.guided_vtol_takeoff(m, 30)
     gcslib.wait_msg(m, "STATUSTEXT", 60, cond=lambda t: t.text == "Takeoff complete")
     gcslib.set_mode(m, "QLOITER")
     t0 = gcslib.wait_msg(m, "GLOBAL_POSITION_INT", 5).time_boot_ms

@@ -19,7 +19,6 @@ import pytest
 
 import gcslib
 from sitl import pid_alive
-from gcslib import mavlink
 
 SPEEDUP = 4
 
@@ -27,9 +26,7 @@ SPEEDUP = 4
 def hover(sitl):
     m = gcslib.connect(f"udpin:127.0.0.1:{sitl.udp}")
     gcslib.request_streams(m, 10)
-    gcslib.set_mode(m, "GUIDED")
-    gcslib.arm(m)
-    assert gcslib.vtol_takeoff(m, 20) == mavlink.MAV_RESULT_ACCEPTED
+    gcslib.guided_vtol_takeoff(m, 20)
     gcslib.wait_msg(m, "STATUSTEXT", 90, cond=lambda t: t.text == "Takeoff complete")
     return m
 

@@ -95,10 +95,7 @@ def rel_alt_m(m):
 @pytest.mark.timeout(240)
 def test_arm_vtol_takeoff_hold_land_disarm(sitl):
     m = connect(sitl)
-    gcslib.set_mode(m, "GUIDED")
-    gcslib.arm(m)
-    r = gcslib.vtol_takeoff(m, 20)
-    assert r == mavlink.MAV_RESULT_ACCEPTED
+    gcslib.guided_vtol_takeoff(m, 20)
     gcslib.wait_msg(m, "GLOBAL_POSITION_INT", 120, cond=lambda g: g.relative_alt > 19_000)
     start = gcslib.wait_msg(m, "GLOBAL_POSITION_INT", 5)
     # Hold: 10 s of simulated time within +-2 m of 20 m and 3 m of the point.

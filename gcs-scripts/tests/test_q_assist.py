@@ -21,10 +21,7 @@ CRUISE = [1500, 1500, 1700, 1500, 0, 0, 0, 0]
 def fly_to_fw(sitl):
     m = gcslib.connect(f"udpin:127.0.0.1:{sitl.udp}")
     gcslib.request_streams(m, 10)
-    gcslib.set_mode(m, "GUIDED")
-    gcslib.arm(m)
-    r = gcslib.vtol_takeoff(m, 60)
-    assert r == mavlink.MAV_RESULT_ACCEPTED
+    gcslib.guided_vtol_takeoff(m, 60)
     gcslib.wait_msg(m, "STATUSTEXT", 90, cond=lambda t: t.text == "Takeoff complete")
     assert gcslib.command(m, mavlink.MAV_CMD_DO_VTOL_TRANSITION, [FW]) == mavlink.MAV_RESULT_ACCEPTED
     gcslib.wait_msg(m, "EXTENDED_SYS_STATE", 60, cond=lambda e: e.vtol_state == FW)

@@ -32,13 +32,7 @@ HOLD_SPREAD_DEG = 4.0
 
 def attitudes(m, secs):
     """ATTITUDE messages for ``secs`` of vehicle time."""
-    out = []
-    first = gcslib.wait_msg(m, "ATTITUDE", 10)
-    while True:
-        a = gcslib.wait_msg(m, "ATTITUDE", 10)
-        out.append(a)
-        if (a.time_boot_ms - first.time_boot_ms) / 1000.0 >= secs:
-            return out
+    return gcslib.messages_over(m, "ATTITUDE", secs)
 
 
 def sticks(sitl, m, roll_us, throttle_us):

@@ -47,10 +47,7 @@ def test_forward_and_back_transition_then_land(sitl_factory):
     assert gcslib.wait_msg(m, "EXTENDED_SYS_STATE", 10).vtol_state == MC
     # Disarmed on the ground: refused, not ignored.
     assert transition(m, FW) == mavlink.MAV_RESULT_DENIED
-    gcslib.set_mode(m, "GUIDED")
-    gcslib.arm(m)
-    r = gcslib.vtol_takeoff(m, 30)
-    assert r == mavlink.MAV_RESULT_ACCEPTED
+    gcslib.guided_vtol_takeoff(m, 30)
     gcslib.wait_msg(m, "EXTENDED_SYS_STATE", 60,
                     cond=lambda e: e.landed_state == mavlink.MAV_LANDED_STATE_IN_AIR)
     gcslib.wait_msg(m, "GLOBAL_POSITION_INT", 60, cond=lambda g: g.relative_alt > 29_000)

@@ -44,15 +44,7 @@ impl Situation {
     /// FS_LONG_ACTN / FS_GCS: RTL).
     fn link_loss_returns(&self) -> bool {
         match self.mode {
-            FlightMode::Manual
-            | FlightMode::Stabilize
-            | FlightMode::Acro
-            | FlightMode::Fbwa
-            | FlightMode::Fbwb
-            | FlightMode::Cruise
-            | FlightMode::Circle
-            | FlightMode::Loiter
-            | FlightMode::Thermal => true,
+            m if m.is_wing_only() => true,
             // TAKEOFF: in the climb as the hover modes, on the wing as LOITER.
             FlightMode::Guided | FlightMode::Takeoff => self.fixed_wing,
             _ => false,

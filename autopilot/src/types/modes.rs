@@ -125,6 +125,23 @@ impl FlightMode {
                 | FlightMode::QAcro
         )
     }
+
+    /// True for the modes flown only on the wing, whatever the aircraft did before (RTL and
+    /// AUTO are not among them: they fly hover or wing as their items and Q_RTL_MODE say).
+    pub const fn is_wing_only(self) -> bool {
+        matches!(
+            self,
+            FlightMode::Manual
+                | FlightMode::Stabilize
+                | FlightMode::Acro
+                | FlightMode::Fbwa
+                | FlightMode::Fbwb
+                | FlightMode::Cruise
+                | FlightMode::Circle
+                | FlightMode::Loiter
+                | FlightMode::Thermal
+        )
+    }
 }
 
 /// A mode's texts, a row of [`MODES`].
@@ -183,6 +200,15 @@ mod tests {
         assert_eq!(FlightMode::Thermal.number(), 24);
         assert_eq!(FlightMode::QAcro.number(), 23);
         assert_eq!(FlightMode::from_number(3), None); // TRAINING is not flown
+    }
+
+    #[test]
+    fn wing_only_and_vtol_modes_are_apart_and_leave_the_mixed_ones() {
+        let mixed = [FlightMode::Auto, FlightMode::Rtl, FlightMode::Takeoff, FlightMode::Guided];
+        for m in FlightMode::ALL {
+            assert!(!(m.is_vtol() && m.is_wing_only()), "{m:?}");
+            assert_eq!(!m.is_vtol() && !m.is_wing_only(), mixed.contains(&m), "{m:?}");
+        }
     }
 
     #[test]

@@ -41,7 +41,5 @@ fn main() -> ! {
     // SAFETY: the UART driver is initialised.
     unsafe { avr_device::interrupt::enable() };
     let ok = check((1, 2, 3, 4, 5, 0x66, 0x77)) & check((10, 20, 30, 40, 50, 0x12, 0x34));
-    text::put(if ok { "PASS\n" } else { "FAIL\n" });
-    usart0::flush();
-    halt()
+    text::verdict(ok, "stack-passed arguments read wrongly")
 }

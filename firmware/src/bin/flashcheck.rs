@@ -73,7 +73,6 @@ fn main() -> ! {
     }
     ok &= same == texts.len() as u32;
     text::put_u32("\ntexts=", same);
-    text::put(if ok { "\nPASS\n" } else { "\nFAIL\n" });
-    usart0::flush();
-    halt()
+    text::put("\n");
+    text::verdict(ok, "flash reads differ from the immediates")
 }

@@ -35,27 +35,27 @@ fn main() -> ! {
 
     if !watchdog::was_watchdog_reset(flags) {
         if ap.loaded_params() != 0 {
-            finish(false, "EEPROM not erased at first boot");
+            text::verdict(false, "EEPROM not erased at first boot");
         }
         if ap.set_param(index, value).is_err() {
-            finish(false, "in-range set refused");
+            text::verdict(false, "in-range set refused");
         }
-        let Some(max) = params::def(index).map(|d| d.max) else { finish(false, "no row") };
+        let Some(max) = params::def(index).map(|d| d.max) else { text::verdict(false, "no row") };
         if ap.set_param(index, max + 1.0 + max.abs()).is_ok() {
-            finish(false, "out-of-range set accepted");
+            text::verdict(false, "out-of-range set accepted");
         }
         text::put("set, resetting\n");
         usart0::flush();
         watchdog::reset(&dp.WDT)
     }
     if ap.loaded_params() != COUNT {
-        finish(false, "parameters not loaded after reset");
+        text::verdict(false, "parameters not loaded after reset");
     }
     let got = ap.params().get_index(index).unwrap_or(f32::NAN);
     text::put_u32("param_index=", index as u32);
     text::put_u32(" value_x1000=", (got * 1000.0) as u32);
     text::put("\n");
-    finish(got == value, "value after reset differs")
+    text::verdict(got == value, "value after reset differs")
 }
 
 /// The parameter to change (the first with room above its default) and its new value.
@@ -69,14 +69,3 @@ fn probe() -> (usize, f32) {
     (0, f32::NAN)
 }
 
-fn finish(ok: bool, why: &str) -> ! {
-    if ok {
-        text::put("PASS\n");
-    } else {
-        text::put("FAIL ");
-        text::put(why);
-        text::put("\n");
-    }
-    usart0::flush();
-    halt()
-}

@@ -47,7 +47,7 @@ fn main() -> ! {
     let mut mine = Eeprom::new(unsafe { avr_device::atmega2560::Peripherals::steal() }.EEPROM);
     let mut st = [0u8; 16];
     if mine.read(STATE_AT, &mut st).is_err() {
-        finish(false, "state unreadable");
+        text::verdict(false, "state unreadable");
     }
     // SAFETY: the only call. In its static, as the firmware's: no room for it on the stack.
     let ap = unsafe { shell::start(Eeprom::new(dp.EEPROM), clock::now()) };
@@ -56,16 +56,16 @@ fn main() -> ! {
     let (mut trial, mut kept_old, mut kept_new, save_us);
     if st[0] != STATE_MAGIC {
         if ap.loaded_params() != 0 {
-            finish(false, "EEPROM not erased at first boot");
+            text::verdict(false, "EEPROM not erased at first boot");
         }
         if ap.save_params().is_err() {
-            finish(false, "first save failed");
+            text::verdict(false, "first save failed");
         }
         // The save the trials cut, timed whole once.
         let before = ap.params().get_index(index).unwrap_or(0.0);
         let t0 = clock::now().0;
         if ap.set_param(index, value_unlike(before, 200)).is_err() {
-            finish(false, "set refused");
+            text::verdict(false, "set refused");
         }
         save_us = (clock::now().0 - t0) as u32;
         text::put_u32("save_us=", save_us);
@@ -79,12 +79,12 @@ fn main() -> ! {
         let (was, set) = (f(&st[2..6]), f(&st[6..10]));
         (kept_old, kept_new) = (st[10], st[11]);
         if ap.loaded_params() != COUNT {
-            finish(false, "parameter block not whole after the reset");
+            text::verdict(false, "parameter block not whole after the reset");
         }
         for (i, d) in params::defs().enumerate() {
             let v = ap.params().get_index(i).unwrap_or(f32::NAN);
             if i != index && v != d.default {
-                finish(false, "another parameter changed");
+                text::verdict(false, "another parameter changed");
             }
         }
         let got = ap.params().get_index(index).unwrap_or(f32::NAN);
@@ -99,7 +99,7 @@ fn main() -> ! {
         } else {
             text::put_u32(" bits=", got.to_bits());
             text::put("\n");
-            finish(false, "neither the old nor the new value");
+            text::verdict(false, "neither the old nor the new value");
         }
         trial += 1;
         if trial == TRIALS {
@@ -107,7 +107,7 @@ fn main() -> ! {
             text::put_u32(" old=", u32::from(kept_old));
             text::put_u32(" new=", u32::from(kept_new));
             text::put("\n");
-            finish(kept_old > 0 && kept_new > 0, "the cut points missed the save");
+            text::verdict(kept_old > 0 && kept_new > 0, "the cut points missed the save");
         }
     }
     let old = ap.params().get_index(index).unwrap_or(0.0);
@@ -119,7 +119,7 @@ fn main() -> ! {
     (st[10], st[11]) = (kept_old, kept_new);
     st[12..16].copy_from_slice(&save_us.to_le_bytes());
     if mine.write(STATE_AT, &st).is_err() {
-        finish(false, "state not written");
+        text::verdict(false, "state not written");
     }
     usart0::flush();
 
@@ -165,14 +165,3 @@ fn arm_watchdog(wdt: &avr_device::atmega2560::WDT) {
     });
 }
 
-fn finish(ok: bool, why: &str) -> ! {
-    if ok {
-        text::put("PASS\n");
-    } else {
-        text::put("FAIL ");
-        text::put(why);
-        text::put("\n");
-    }
-    usart0::flush();
-    halt()
-}

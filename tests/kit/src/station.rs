@@ -21,8 +21,9 @@ pub use mavlink::dialects::ardupilotmega as independent;
 use mavlink::Message as _;
 use pacflyer_autopilot::autopilot::Autopilot;
 use pacflyer_autopilot::gcs::LinkId;
+use pacflyer_autopilot::mavlink::consts::{cmd, frame};
 use pacflyer_autopilot::mavlink::frame::{serialize, FrameParser, Header, Version};
-use pacflyer_autopilot::mavlink::messages::MavMessage;
+use pacflyer_autopilot::mavlink::messages::{MavMessage, MISSION_ITEM_INT_DATA};
 use pacflyer_autopilot::mavlink::MIN_SERIALIZE_BUF;
 use pacflyer_autopilot::storage::Storage;
 use pacflyer_autopilot::time::Micros;
@@ -316,4 +317,27 @@ pub fn is_stream(m: &MavMessage) -> bool {
 /// The COMMAND_ACKs among `msgs`: (command, result).
 pub fn acks(msgs: &[MavMessage]) -> Vec<(u16, u8)> {
     crate::payloads!(msgs, MavMessage::COMMAND_ACK).iter().map(|a| (a.command, a.result)).collect()
+}
+
+/// A NAV_WAYPOINT mission item at (`lat_e7`, 8.5455940 deg E), `alt_m` above home, with the
+/// other fields as a ground station sends them: 2 m acceptance radius, no yaw (NaN), to
+/// system 1 component 1.
+pub fn waypoint(seq: u16, lat_e7: i32, alt_m: f32) -> MISSION_ITEM_INT_DATA {
+    MISSION_ITEM_INT_DATA {
+        param1: 0.0,
+        param2: 2.0,
+        param3: 0.0,
+        param4: f32::NAN,
+        x: lat_e7,
+        y: 85_455_940,
+        z: alt_m,
+        seq,
+        command: cmd::NAV_WAYPOINT,
+        target_system: 1,
+        target_component: 1,
+        frame: frame::GLOBAL_RELATIVE_ALT_INT,
+        current: 0,
+        autocontinue: 1,
+        mission_type: 0,
+    }
 }
