@@ -82,7 +82,9 @@ pub struct Flight {
     pub trans_min_alt_m: Vec<(VtolState, f64, f64)>,
     /// A ground station on link 0 (the vehicle's texts reach it as STATUSTEXT).
     pub gcs: Option<GcsLink>,
-    trace: bool,
+    /// `PACFLYER_TRACE`: print the state every this many microseconds (0: never; the
+    /// variable's value is the rate in Hz, 1 when it is not a number).
+    trace_us: u64,
 }
 
 impl Flight {
@@ -96,7 +98,8 @@ impl Flight {
             vtol: vec![(0.0, VtolState::Mc)],
             trans_min_alt_m: Vec::new(),
             gcs: None,
-            trace: std::env::var_os("PACFLYER_TRACE").is_some(),
+            trace_us: std::env::var("PACFLYER_TRACE")
+                .map_or(0, |v| 1_000_000 / v.parse::<u64>().unwrap_or(1).clamp(1, 1000)),
         }
     }
 
@@ -123,12 +126,12 @@ impl Flight {
                 last.2 = last.2.min(alt);
             }
         }
-        if self.trace && self.h.sim.time_us() % 1_000_000 == 0 {
+        if self.trace_us > 0 && self.h.sim.time_us() % self.trace_us == 0 {
             let tr = self.h.truth();
             let v = self.h.core.vehicle();
             let o = self.h.core.actuators().0;
             eprintln!(
-                "t {t:6.1} {:?} {:?} V {:5.1} ned {:7.1} {:7.1} {:6.1} rpy {:5.1} {:5.1} {:6.1} out {:.2} {:.2} {:.2} {:.2} a {:.2} e {:.2} r {:.2} wp {:.0} vg {:5.2} {:5.2} est rp {:5.1} {:5.1} v {:5.2} {:5.2} bias {:5.3} {:5.3} eas {:5.1}{}",
+                "t {t:6.1} {:?} {:?} V {:5.1} ned {:7.1} {:7.1} {:6.1} rpy {:5.1} {:5.1} {:6.1} out {:.2} {:.2} {:.2} {:.2} a {:.2} e {:.2} r {:.2} wp {:.0} vg {:5.2} {:5.2} est rp {:5.1} {:5.1} v {:5.2} {:5.2} bias {:5.3} {:5.3} eas {:5.1} gnd {}{}",
                 v.mode(), v.vtol_state(), tr.airspeed_m_s, tr.position_ned_m[0],
                 tr.position_ned_m[1], -tr.position_ned_m[2], tr.euler_rad[0].to_degrees(),
                 tr.euler_rad[1].to_degrees(), tr.euler_rad[2].to_degrees(), o[0], o[1], o[2],
@@ -140,6 +143,7 @@ impl Flight {
                 v.estimator().attitude_filter().gyro_bias().x.to_degrees(),
                 v.estimator().attitude_filter().gyro_bias().y.to_degrees(),
                 v.estimate().airspeed_m_s,
+                u8::from(tr.on_ground),
                 if v.estimate().health.has(pacflyer_autopilot::estimation::Health::AIRSPEED_SYNTHETIC) { " synthetic" } else { "" },
             );
         }

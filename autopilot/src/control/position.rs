@@ -50,7 +50,10 @@ pub struct PositionInput {
     pub dt_s: f32,
     /// Horizontal speed limit, m/s (DO_CHANGE_SPEED); 0: Q_LOIT_SPEED. Never above Q_LOIT_SPEED.
     pub speed_max_m_s: f32,
-    /// Tilt limit, rad (a landing's final phase); 0: Q_ANGLE_MAX. Never above Q_ANGLE_MAX.
+    /// Tilt limit beyond the trim, rad (a landing's final phase); 0: Q_ANGLE_MAX alone. The
+    /// horizontal acceleration the velocity integrators hold (the steady wind's drag) comes on
+    /// top, so the limit curbs the corrections without letting the wind blow the aircraft
+    /// off the point. Never above Q_ANGLE_MAX.
     pub tilt_max_rad: f32,
 }
 
@@ -84,6 +87,10 @@ pub fn thrust_vector_to_attitude(f_ned: Vec3, yaw_rad: f32) -> (f32, f32, f32) {
     let pitch = f::atan2f(hx, zz);
     (roll, pitch, t)
 }
+
+/// The least thrust the vertical loop asks for, as a share of the hover thrust (assumed: the
+/// rotors keep some attitude authority).
+pub const MIN_THRUST_SHARE: f32 = 0.2;
 
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct PositionController {
@@ -151,11 +158,11 @@ impl PositionController {
             i_max: p.get(P::Q_P_VELZ_IMAX),
             d_lpf_hz: 0.0,
         };
-        // Never ask for less than 20 % of hover thrust (keeps attitude authority).
+        // Never ask for less than MIN_THRUST_SHARE of hover thrust (keeps attitude authority).
         let a_up = self
             .vel_up
             .update(&gz, climb_t, -vel_down_m_s, t, mixer.thrust)
-            .max(-0.8 * GRAVITY_M_S2);
+            .max((MIN_THRUST_SHARE - 1.0) * GRAVITY_M_S2);
         (a_up, climb_t)
     }
 
@@ -203,7 +210,14 @@ impl PositionController {
         if self.tan_tilt.0 != tilt_max {
             self.tan_tilt = (tilt_max, f::tanf(tilt_max));
         }
-        let a_max = p.get(P::Q_LOIT_ACC_MAX).min((GRAVITY_M_S2 + a_up) * self.tan_tilt.1);
+        let mut a_tilt = (GRAVITY_M_S2 + a_up) * self.tan_tilt.1;
+        if tilt_max < angle_max {
+            let (i_n, i_e) = (self.vel_n.integrator(), self.vel_e.integrator());
+            let trim = f::sqrtf(i_n * i_n + i_e * i_e);
+            // Never past Q_ANGLE_MAX: its angle in rad stands for its tan (under it, by 10 % at 30 deg).
+            a_tilt = (a_tilt + trim).min((GRAVITY_M_S2 + a_up) * angle_max);
+        }
+        let a_max = p.get(P::Q_LOIT_ACC_MAX).min(a_tilt);
         let ah = f::sqrtf(a_n * a_n + a_e * a_e);
         self.sat_n = Saturation::default();
         self.sat_e = Saturation::default();
@@ -338,7 +352,44 @@ mod tests {
             };
             out = c.update(&p, &input, &MixerLimits::default());
         }
-        assert!(out.pitch_rad < 0.0 && -out.pitch_rad <= limit + 1e-4, "{out:?}");
-        assert!(-out.pitch_rad > limit - 1e-3, "at the limit: {out:?}");
+        // The integrator stopped at the clamp after its first step: the limit plus that trim.
+        let trim = c.vel_n.integrator();
+        assert!(trim > 0.0 && trim < 0.1, "{trim}");
+        let bound = f::atan2f(f::tanf(limit) + trim / GRAVITY_M_S2, 1.0);
+        assert!(out.pitch_rad < 0.0 && -out.pitch_rad <= bound + 1e-4, "{out:?}");
+        assert!(-out.pitch_rad > bound - 1e-3, "at the limit: {out:?}");
+    }
+
+    /// A learnt steady wind (the velocity integrator) widens the final-phase limit by its
+    /// acceleration: the aircraft may lean into the wind by the trim plus the limit.
+    #[test]
+    fn the_tilt_limit_is_about_the_wind_trim() {
+        let p = Params::defaults();
+        let hold = VerticalTarget::Altitude { down_m: -10.0, max_up_m_s: 2.0, max_down_m_s: 1.0 };
+        let mut c = PositionController::new();
+        let mut input = PositionInput {
+            h: HorizontalTarget::Velocity { north_m_s: 0.0, east_m_s: 0.0 },
+            v: hold,
+            pos: Vec3::new(0.0, 0.0, -10.0),
+            vel: Vec3::new(-0.5, 0.0, 0.0),
+            yaw_rad: 0.0,
+            dt_s: 0.02,
+            speed_max_m_s: 0.0,
+            tilt_max_rad: 0.0,
+        };
+        // A wind from ahead holds the aircraft 0.5 m/s back: the integrator learns it.
+        for _ in 0..200 {
+            c.update(&p, &input, &MixerLimits::default());
+        }
+        let trim = c.vel_n.integrator();
+        assert!(trim > 0.4, "{trim}");
+        input.tilt_max_rad = 7.0 * DEG_TO_RAD;
+        input.h = HorizontalTarget::Position { north_m: 1000.0, east_m: 0.0 };
+        let out = c.update(&p, &input, &MixerLimits::default());
+        // This step still integrated (the clamp had not been reported yet).
+        let trim = c.vel_n.integrator();
+        let bound = f::atan2f(f::tanf(input.tilt_max_rad) + trim / GRAVITY_M_S2, 1.0);
+        assert!(-out.pitch_rad > input.tilt_max_rad + 0.5 * (bound - input.tilt_max_rad));
+        assert!(-out.pitch_rad <= bound + 1e-3, "{out:?}");
     }
 }

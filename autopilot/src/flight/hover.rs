@@ -267,6 +267,11 @@ impl Vehicle {
                 self.enter_mode(FlightMode::QLand);
             }
         }
+        if self.hover.descending {
+            // A likely touchdown: the thrust goes down to its floor (land_detect.rs).
+            self.hover.thrust_n =
+                self.hover.thrust_n.min(self.land_detector.thrust_ceiling_n(hover_n));
+        }
         self.nav_status.nav_roll_rad = roll;
         self.nav_status.nav_pitch_rad = pitch;
         let half_yaw = self.hover.half_yaw_sin_cos(self.targets.yaw_rad);

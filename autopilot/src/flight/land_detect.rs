@@ -4,11 +4,21 @@
 //! ArduCopter's land detector, without a range finder), and the height held within
 //! `HEIGHT_BAND_M` over that time (as ArduPlane's QuadPlane detector holds it).
 //!
+//! The thrust is then taken down to its floor (ArduCopter's and ArduPlane's detectors want
+//! the throttle at its lower limit): once the conditions have held for `MAYBE_S` the
+//! [`thrust_ceiling_n`](LandDetector::thrust_ceiling_n) falls from `THRUST_FRACTION` to
+//! `MIN_THRUST_SHARE` of hover over `RAMP_S`, and the touchdown is confirmed no earlier than
+//! `HOLD_S` after that. An aircraft the wing and a gust hold just above the gear at a low
+//! thrust sinks then and restarts the timer; one on its gear is pressed onto it, so the
+//! disarm comes with the weight on the ground (vtol-mission, 8 m/s from 270 deg with 1.5 m/s
+//! turbulence, seed 3, disarmed bouncing on a lightly loaded gear at 0.4 x hover thrust).
+//!
 //! Why the height: in a strong wind the wing and the rotors' translational lift carry much
 //! of the weight, so the thrust demand is low in the air too, and a slow sink inside the speed
 //! threshold once disarmed a landing 1.2 m up (vtol-mission, 8 m/s from 180 deg with 1.5 m/s
 //! turbulence); 0.2 m/s of sink for the 1.5 s moves the height 0.3 m.
 
+use crate::control::position::MIN_THRUST_SHARE;
 use crate::params::{ParamId as P, Params};
 
 /// Thrust below this fraction of the hover thrust counts as "ground carries the weight"
@@ -21,6 +31,13 @@ const HEIGHT_BAND_M: f32 = 0.15;
 /// land-complete-maybe trigger, 0.2 s): the gear may carry the weight, so the accelerometer's
 /// horizontal reading is the ground's friction, not the air's drag.
 const MAYBE_S: f32 = 0.2;
+/// How long the thrust ceiling takes from `THRUST_FRACTION` to `MIN_THRUST_SHARE` of hover,
+/// s (assumed: quick against the vertical loop's own wind-down, 1 m/s2 per s at
+/// Q_LAND_SPEED, slow enough not to drop the aircraft).
+const RAMP_S: f32 = 0.5;
+/// Least time at the floor before a touchdown is confirmed, s (assumed: several periods of
+/// a bounce on the gear's spring).
+const HOLD_S: f32 = 0.3;
 
 /// What the detector looks at, each medium step.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -61,7 +78,17 @@ impl LandDetector {
         } else {
             self.timer_s = 0.0;
         }
-        self.timer_s >= p.get(P::LAND_DET_TIME)
+        self.timer_s >= p.get(P::LAND_DET_TIME).max(MAYBE_S + RAMP_S + HOLD_S)
+    }
+
+    /// The most thrust a descent may ask for, N: unbounded in the air, falling to the floor
+    /// once a touchdown is likely.
+    pub fn thrust_ceiling_n(&self, hover_thrust_n: f32) -> f32 {
+        if !self.maybe() {
+            return f32::INFINITY;
+        }
+        let k = ((self.timer_s - MAYBE_S) * (1.0 / RAMP_S)).min(1.0);
+        hover_thrust_n * (THRUST_FRACTION + (MIN_THRUST_SHARE - THRUST_FRACTION) * k)
     }
 
     /// The conditions have held for `MAYBE_S`: probably on the gear.
