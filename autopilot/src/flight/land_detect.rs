@@ -13,6 +13,12 @@
 //! disarm comes with the weight on the ground (vtol-mission, 8 m/s from 270 deg with 1.5 m/s
 //! turbulence, seed 3, disarmed bouncing on a lightly loaded gear at 0.4 x hover thrust).
 //!
+//! With a position fix the horizontal speed must stay under `HORIZ_SPEED_M_S` too (ArduCopter
+//! asks for little motion): the gear's friction holds the aircraft against the wind, while in
+//! the air at the floor thrust the wing's drag and the gusts carry it off. Without that test a
+//! wing in 11 m/s of head wind held the aircraft level at the floor thrust 4.7 m up (the same
+//! mission from 315 deg, seed 1).
+//!
 //! Why the height: in a strong wind the wing and the rotors' translational lift carry much
 //! of the weight, so the thrust demand is low in the air too, and a slow sink inside the speed
 //! threshold once disarmed a landing 1.2 m up (vtol-mission, 8 m/s from 180 deg with 1.5 m/s
@@ -31,6 +37,9 @@ const HEIGHT_BAND_M: f32 = 0.15;
 /// land-complete-maybe trigger, 0.2 s): the gear may carry the weight, so the accelerometer's
 /// horizontal reading is the ground's friction, not the air's drag.
 const MAYBE_S: f32 = 0.2;
+/// Largest horizontal speed on the gear, m/s (assumed: the estimate's GPS noise on the gear
+/// reached 0.2 m/s in the gusty runs above; in the air it passed 0.6 within a second).
+const HORIZ_SPEED_M_S: f32 = 0.4;
 /// How long the thrust ceiling takes from `THRUST_FRACTION` to `MIN_THRUST_SHARE` of hover,
 /// s (assumed: quick against the vertical loop's own wind-down, 1 m/s2 per s at
 /// Q_LAND_SPEED, slow enough not to drop the aircraft).
@@ -44,6 +53,9 @@ const HOLD_S: f32 = 0.3;
 pub struct LandInputs {
     pub descent_commanded: bool,
     pub vel_down_m_s: f32,
+    /// The horizontal speed estimate, m/s; 0 without a position fix (the dead-reckoned
+    /// velocity is no sign of contact).
+    pub horiz_speed_m_s: f32,
     /// The estimated height (NED down), m.
     pub down_m: f32,
     pub thrust_n: f32,
@@ -65,9 +77,16 @@ impl LandDetector {
 
     /// One medium-rate step. Returns true when touchdown is confirmed.
     pub fn update(&mut self, p: &Params, s: &LandInputs) -> bool {
-        let LandInputs { descent_commanded, vel_down_m_s, down_m, thrust_n, hover_thrust_n, dt_s } =
-            *s;
-        let still = vel_down_m_s.abs() < p.get(P::LAND_DET_VZ);
+        let LandInputs {
+            descent_commanded,
+            vel_down_m_s,
+            horiz_speed_m_s,
+            down_m,
+            thrust_n,
+            hover_thrust_n,
+            dt_s,
+        } = *s;
+        let still = vel_down_m_s.abs() < p.get(P::LAND_DET_VZ) && horiz_speed_m_s < HORIZ_SPEED_M_S;
         let light = thrust_n < THRUST_FRACTION * hover_thrust_n;
         if self.timer_s == 0.0 || (down_m - self.start_down_m).abs() > HEIGHT_BAND_M {
             self.timer_s = 0.0;
@@ -109,6 +128,7 @@ mod tests {
         let inp = |vd: f32, thrust: f32| LandInputs {
             descent_commanded: true,
             vel_down_m_s: vd,
+            horiz_speed_m_s: 0.0,
             down_m: 0.0,
             thrust_n: thrust,
             hover_thrust_n: hover,
@@ -130,6 +150,69 @@ mod tests {
         assert!(d.update(&p, &inp(0.05, 20.0)) || d.update(&p, &inp(0.0, 20.0)));
     }
 
+    /// Once likely, the ceiling falls to the floor; confirmation waits for the floor, and a
+    /// sink at the lowered thrust (held in the air, not on the gear) restarts it all.
+    #[test]
+    fn the_thrust_goes_to_its_floor_before_the_touchdown_counts() {
+        let mut p = Params::defaults();
+        p.set(P::LAND_DET_TIME, 0.2).unwrap();
+        let hover: f32 = 49.4;
+        let mut d = LandDetector::default();
+        let step = |d: &mut LandDetector, vd: f32| {
+            let thrust = (0.5_f32 * hover).min(d.thrust_ceiling_n(hover));
+            let s = LandInputs {
+                descent_commanded: true,
+                vel_down_m_s: vd,
+                horiz_speed_m_s: 0.0,
+                down_m: 0.0,
+                thrust_n: thrust,
+                hover_thrust_n: hover,
+                dt_s: 0.01,
+            };
+            (d.update(&p, &s), thrust)
+        };
+        assert_eq!(d.thrust_ceiling_n(hover), f32::INFINITY);
+        let mut t = 0.0;
+        loop {
+            let (done, thrust) = step(&mut d, 0.0);
+            t += 0.01;
+            if done {
+                assert!(thrust <= MIN_THRUST_SHARE * hover + 1e-3, "{thrust}");
+                break;
+            }
+        }
+        // A short LAND_DET_TIME does not skip the ramp and the hold.
+        assert!(t >= MAYBE_S + RAMP_S + HOLD_S - 0.02, "{t}");
+        // Held up: the sink at the lowered thrust restarts the timer and lifts the ceiling.
+        let mut d = LandDetector::default();
+        for _ in 0..50 {
+            assert!(!step(&mut d, 0.0).0);
+        }
+        assert!(d.thrust_ceiling_n(hover) < THRUST_FRACTION * hover);
+        assert!(!step(&mut d, 0.6).0);
+        assert_eq!(d.thrust_ceiling_n(hover), f32::INFINITY);
+    }
+
+    /// Level on the wing at a low thrust but carried along by the wind: not on the gear.
+    #[test]
+    fn drifting_sideways_is_not_a_touchdown() {
+        let p = Params::defaults();
+        let mut d = LandDetector::default();
+        for i in 0..300 {
+            let s = LandInputs {
+                descent_commanded: true,
+                vel_down_m_s: 0.0,
+                // A gust every 0.5 s.
+                horiz_speed_m_s: if i % 50 < 5 { 0.6 } else { 0.1 },
+                down_m: -4.7,
+                thrust_n: 10.0,
+                hover_thrust_n: 49.4,
+                dt_s: 0.01,
+            };
+            assert!(!d.update(&p, &s), "at step {i}");
+        }
+    }
+
     /// Floating down slowly on the wing with the thrust low: the speed is inside
     /// LAND_DET_VZ, but the height moves out of the band and restarts the timer.
     #[test]
@@ -142,6 +225,7 @@ mod tests {
             let s = LandInputs {
                 descent_commanded: true,
                 vel_down_m_s: 0.2,
+                horiz_speed_m_s: 0.0,
                 down_m: down,
                 thrust_n: 15.0,
                 hover_thrust_n: 49.4,

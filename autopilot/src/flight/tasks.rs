@@ -11,7 +11,7 @@ use super::{LandedState, Severity, Vehicle, VtolState};
 use crate::control::mixer::MixerGeometry;
 use crate::estimation::Health;
 use crate::failsafe::{self, Action, Situation};
-use crate::math::{wrap_pi, DEG_TO_RAD};
+use crate::math::{f, wrap_pi, DEG_TO_RAD};
 use crate::params::{ParamId as P, Params};
 use crate::texts;
 use crate::types::actuators::{
@@ -228,11 +228,17 @@ impl Vehicle {
             if self.mode == FlightMode::QLand || auto_land {
                 self.landed = LandedState::Landing;
             }
-            let vd = self.estimator.estimate().vel_ned_m_s.z;
+            let e = self.estimator.estimate();
+            let v = e.vel_ned_m_s;
             let hover = Self::hover_thrust_n(p);
             let inputs = LandInputs {
                 descent_commanded: self.hover.descending,
-                vel_down_m_s: vd,
+                vel_down_m_s: v.z,
+                horiz_speed_m_s: if e.health.has(Health::HORIZ_POS) {
+                    f::sqrtf(v.x * v.x + v.y * v.y)
+                } else {
+                    0.0
+                },
                 down_m: self.estimator.estimate().pos_ned_m.z,
                 thrust_n: self.hover.thrust_n,
                 hover_thrust_n: hover,
