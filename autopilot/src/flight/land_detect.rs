@@ -4,10 +4,10 @@
 //! ArduCopter's land detector, without a range finder), and the height held within
 //! `HEIGHT_BAND_M` over that time (as ArduPlane's QuadPlane detector holds it).
 //!
-//! The thrust is then taken down to its floor (ArduCopter's and ArduPlane's detectors want
+//! The thrust is then taken down to a floor (ArduCopter's and ArduPlane's detectors want
 //! the throttle at its lower limit): once the conditions have held for `MAYBE_S` the
 //! [`thrust_ceiling_n`](LandDetector::thrust_ceiling_n) falls from `THRUST_FRACTION` to
-//! `MIN_THRUST_SHARE` of hover over `RAMP_S`, and the touchdown is confirmed no earlier than
+//! `FLOOR_SHARE` of hover over `RAMP_S`, and the touchdown is confirmed no earlier than
 //! `HOLD_S` after that. An aircraft the wing and a gust hold just above the gear at a low
 //! thrust sinks then and restarts the timer; one on its gear is pressed onto it, so the
 //! disarm comes with the weight on the ground (vtol-mission, 8 m/s from 270 deg with 1.5 m/s
@@ -24,7 +24,6 @@
 //! threshold once disarmed a landing 1.2 m up (vtol-mission, 8 m/s from 180 deg with 1.5 m/s
 //! turbulence); 0.2 m/s of sink for the 1.5 s moves the height 0.3 m.
 
-use crate::control::position::MIN_THRUST_SHARE;
 use crate::params::{ParamId as P, Params};
 
 /// Thrust below this fraction of the hover thrust counts as "ground carries the weight"
@@ -40,7 +39,12 @@ const MAYBE_S: f32 = 0.2;
 /// Largest horizontal speed on the gear, m/s (assumed: the estimate's GPS noise on the gear
 /// reached 0.2 m/s in the gusty runs above; in the air it passed 0.6 within a second).
 const HORIZ_SPEED_M_S: f32 = 0.4;
-/// How long the thrust ceiling takes from `THRUST_FRACTION` to `MIN_THRUST_SHARE` of hover,
+/// Where the thrust ceiling ends, a share of the hover thrust (assumed: the gear then
+/// carries at least half the weight, and the rotors keep the authority to hold the attitude
+/// against the wind's moments on the gear; at the vertical loop's floor, 0.2, a 6 m/s head
+/// wind pitched the aircraft 11.6 deg nose-down about its front gear).
+const FLOOR_SHARE: f32 = 0.5;
+/// How long the thrust ceiling takes from `THRUST_FRACTION` to `FLOOR_SHARE` of hover,
 /// s (assumed: quick against the vertical loop's own wind-down, 1 m/s2 per s at
 /// Q_LAND_SPEED, slow enough not to drop the aircraft).
 const RAMP_S: f32 = 0.5;
@@ -107,7 +111,7 @@ impl LandDetector {
             return f32::INFINITY;
         }
         let k = ((self.timer_s - MAYBE_S) * (1.0 / RAMP_S)).min(1.0);
-        hover_thrust_n * (THRUST_FRACTION + (MIN_THRUST_SHARE - THRUST_FRACTION) * k)
+        hover_thrust_n * (THRUST_FRACTION + (FLOOR_SHARE - THRUST_FRACTION) * k)
     }
 
     /// The conditions have held for `MAYBE_S`: probably on the gear.
@@ -177,7 +181,7 @@ mod tests {
             let (done, thrust) = step(&mut d, 0.0);
             t += 0.01;
             if done {
-                assert!(thrust <= MIN_THRUST_SHARE * hover + 1e-3, "{thrust}");
+                assert!(thrust <= FLOOR_SHARE * hover + 1e-3, "{thrust}");
                 break;
             }
         }
