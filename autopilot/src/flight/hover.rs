@@ -23,9 +23,11 @@ use crate::types::modes::FlightMode;
 const QRTL_LAND_RADIUS_M: f32 = 2.0;
 /// Height band in which a take-off counts as complete, m (assumed).
 const TAKEOFF_DONE_BAND_M: f32 = 0.5;
-/// Tilt limit of a landing's final phase (below Q_LAND_FINAL_ALT), deg: ArduCopter's land
-/// controller limits the lean angle to 7 deg near the ground, so a late correction cannot
-/// put a leaning aircraft onto its gear (a foot catching while the vehicle slides and leans).
+/// Tilt limit of a landing's final phase (below Q_LAND_FINAL_ALT), deg, beyond the lean the
+/// steady wind needs (the velocity integrators' trim, `PositionInput::tilt_max_rad`):
+/// ArduCopter's land controller limits the lean angle to 7 deg near the ground, so a late
+/// correction cannot put a leaning aircraft onto its gear (a foot catching while the vehicle
+/// slides and leans).
 const LAND_FINAL_TILT_MAX_DEG: f32 = 7.0;
 /// Time constant at which a landing forgets the wind trim once its touchdown is likely, s
 /// (assumed: gone within the land detector's ramp to its thrust floor; kept, it leaned the
