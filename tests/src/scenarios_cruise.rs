@@ -1083,28 +1083,40 @@ pub fn transition_forward(seed: u64) -> Report {
     r
 }
 
-/// transition-back (fig. 5.5): level cruise at 20 m/s in GUIDED (bearing 0 deg, 200 m), then
-/// DO_VTOL_TRANSITION to MC: the hover controller brakes to a stop where it is; time to < 1 m/s
-/// ground speed, altitude within 3 m and true pitch within 25 deg (the transition envelope of
-/// docs/scenarios.md).
+/// transition-back (fig. 5.5): level cruise in GUIDED (bearing 0 deg, 200 m) at
+/// [`BACK_CRUISE_EAS_M_S`] (at least 18 m/s true, issue 10), then DO_VTOL_TRANSITION to MC: the
+/// hover controller brakes to a stop where it is; time to < 1 m/s ground speed, altitude
+/// within 3 m, true pitch within 25 deg and the wing below its stall angle while it carries
+/// more than half the weight (the transition envelope of docs/scenarios.md).
 pub fn transition_back(seed: u64) -> Report {
     let mut r = Report::new("transition-back");
     let cfg = cruise_config(seed, 200.0, 0.0, vec![]);
     let Some((mut f, mut est, _)) = start_cruise(&mut r, cfg, 200.0, None) else {
         return r;
     };
+    f.h.core.params_mut().set(P::AIRSPEED_CRUISE, BACK_CRUISE_EAS_M_S).expect("in range");
     guided_leg(&mut r, &mut f, &mut est, 0.0, 200.0);
+    f.fly(BACK_SETTLE_S, |f| est.sample(&f.h));
     let alt0 = f.alt_m();
     let t0 = f.h.time_s();
+    let start_tas = f.h.truth().airspeed_m_s;
     let now = f.h.now();
     r.require(
         "back transition accepted",
         f.h.core.vehicle_mut().request_transition(now, false).is_ok(),
     );
+    let mass = f.h.sim.airframe().mass.mass_kg;
     let mut alt_dev: f64 = 0.0;
     let (mut peak_roll, mut peak_pitch): (f64, f64) = (0.0, 0.0);
     let mut slow_at: Option<f64> = None;
+    let mut air_slow_at: Option<f64> = None;
     let mut speed = Vec::new();
+    // The stall figure: the wing's angle of attack (incidence 0, so the body's) while the
+    // rotors carry less than half the weight; past that the wing's lift is the smaller part and
+    // a wing past its CL peak no longer decides the height.
+    let mut wing_alpha: f64 = f64::NEG_INFINITY;
+    let trace = std::env::var_os("PACFLYER_BACK_TRACE").is_some();
+    let mut next_trace = t0;
     f.fly(25.0, |f| {
         let t = f.h.truth();
         let gs = t.velocity_ned_m_s[0].hypot(t.velocity_ned_m_s[1]);
@@ -1112,22 +1124,69 @@ pub fn transition_back(seed: u64) -> Report {
         if slow_at.is_none() && gs < 1.0 {
             slow_at = Some(f.h.time_s());
         }
+        if air_slow_at.is_none() && t.airspeed_m_s < 1.0 {
+            air_slow_at = Some(f.h.time_s());
+        }
+        let share = rotor_lift_share(&t, mass);
+        if share < 0.5 {
+            wing_alpha = wing_alpha.max(deg(t.alpha_rad));
+        }
         alt_dev = alt_dev.max((f.alt_m() - alt0).abs());
         peak_roll = peak_roll.max(deg(t.euler_rad[0]).abs());
         peak_pitch = peak_pitch.max(deg(t.euler_rad[1]).abs());
+        if trace && f.h.time_s() >= next_trace {
+            next_trace += 0.25;
+            eprintln!(
+                "t {:5.2} gs {:5.2} tas {:5.2} dh {:5.2} pitch {:5.1} alpha {:5.1} tilt {:4.1} \
+                 rotor {:4.2} thr {:4.1} {:4.1} {:4.1}",
+                f.h.time_s() - t0,
+                gs,
+                t.airspeed_m_s,
+                f.alt_m() - alt0,
+                deg(t.euler_rad[1]),
+                deg(t.alpha_rad),
+                deg(t.front_tilt_rad),
+                share,
+                t.thrust_n[0],
+                t.thrust_n[1],
+                t.thrust_n[2],
+            );
+        }
         est.sample(&f.h);
     });
-    // The thesis's figure 5.5 stops within its 30 s plot; the envelope's target is 12 s from
-    // 18 m/s (tests/tests/cruise.rs `transition_back_stops_within_12_s`, ignored until met:
-    // above the stall speed only the wing's drag brakes, autopilot/OPEN-WORK.md).
-    r.at_most("time_to_1m_s_s", slow_at.map_or(f64::INFINITY, |t| t - t0), 15.0);
+    // The thesis's figure 5.5 stops within its 30 s plot; issue 10's envelope asks for 12 s
+    // from at least 18 m/s true.
+    r.at_least("start_airspeed_m_s", start_tas, 18.0);
+    r.at_most("time_to_1m_s_s", slow_at.map_or(f64::INFINITY, |t| t - t0), 12.0);
+    r.set("airspeed_below_1m_s_s", air_slow_at.map_or(f64::NAN, |t| t - t0));
     r.at_most("alt_change_m", alt_dev, 3.0);
     r.set("peak_roll_deg", peak_roll);
     r.at_most("peak_pitch_deg", peak_pitch, 25.0);
+    r.at_most("max_wing_alpha_deg", wing_alpha, WING_STALL_DEG);
     r.set("start_speed_m_s", speed.first().map_or(f64::NAN, |s| s.1));
     r.set("final_speed_m_s", speed.last().map_or(f64::NAN, |s| s.1));
     r.require("stays level (roll < 30 deg)", peak_roll < 30.0);
     r.require("back in MC", f.h.core.vehicle().vtol_state() == VtolState::Mc);
     finish_estimator(&mut r, &est);
     r
+}
+
+/// transition-back's cruise before the command, m/s EAS (19.0 m/s true at 588 m: issue 10's
+/// start at 18 m/s or more with the speed loop's swing), and the extra settling after the
+/// first leg, s.
+const BACK_CRUISE_EAS_M_S: f32 = 18.5;
+const BACK_SETTLE_S: f64 = 6.0;
+
+/// Share of the weight the rotors' thrust carries (its upward component over m g).
+fn rotor_lift_share(t: &pacflyer_plant::TruthState, mass_kg: f64) -> f64 {
+    let [w, x, y, z] = t.attitude_quat;
+    // Third row of the body-to-NED rotation: the down component of a body vector.
+    let row = [2.0 * (x * z - w * y), 2.0 * (y * z + w * x), 1.0 - 2.0 * (x * x + y * y)];
+    let (sf, cf) = t.front_tilt_rad.sin_cos();
+    let (sr, cr) = t.rear_tilt_rad.sin_cos();
+    let front = [sf, 0.0, -cf];
+    let rear = [0.0, -sr, -cr];
+    let down = |v: [f64; 3]| row[0] * v[0] + row[1] * v[1] + row[2] * v[2];
+    let up_n = -(down(front) * (t.thrust_n[0] + t.thrust_n[1]) + down(rear) * t.thrust_n[2]);
+    up_n / (mass_kg * 9.80665)
 }

@@ -126,6 +126,56 @@ pub fn brake_pitch(p: &Params, along_m_s: &f32, target_m_s: &f32, airspeed_m_s: 
     crate::math::f::atan2f(a, crate::math::GRAVITY_M_S2).clamp(-max, max)
 }
 
+/// Highest angle of attack the back transition's brake flies while the wing carries more
+/// than half the weight, rad (assumed: below the CL peak of a glider airfoil, about 10-11 deg;
+/// the plant's is at 10.7 deg, plant/airframes/pacflyer.toml).
+const BRAKE_ALPHA_MAX_RAD: f32 = 9.0 * crate::math::DEG_TO_RAD;
+
+/// Most height the back transition trades the speed above the stall for, m (assumed: a third
+/// of the 3 m band docs/scenarios.md gives the transitions, the rest for the loops' swing).
+const BACK_CLIMB_MAX_M: f32 = 1.0;
+
+/// What the wing does now, for [`brake_pitch_on_wing`].
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct WingState {
+    /// The fixed-wing navigator's pitch for the height (the wing's lift), rad.
+    pub nav_pitch_rad: f32,
+    /// Equivalent airspeed, m/s.
+    pub airspeed_m_s: f32,
+    /// Climb rate, m/s.
+    pub climb_m_s: f32,
+}
+
+/// The brake's pitch `brake_rad` ([`brake_pitch`]) with the wing in mind. Above the stall speed
+/// the wing can carry the weight, and then the rotors cannot brake without climbing: the
+/// navigator's pitch holds the height there and the brake only lowers it. While the wing
+/// carries more than half the weight at its CL_max (equivalent airspeed above the stall speed
+/// over sqrt 2) the nose stays within [`BRAKE_ALPHA_MAX_RAD`] of the flight path, so the wing
+/// does not stall while it still decides the height; below, the rotors carry most of it and the
+/// brake's own limits hold.
+pub fn brake_pitch_on_wing(p: &Params, brake_rad: &f32, wing: &WingState) -> f32 {
+    let v_stall = crate::control::envelope::stall_eas_m_s(p);
+    let v = wing.airspeed_m_s;
+    let mut pitch = *brake_rad;
+    if v > v_stall {
+        pitch = pitch.min(wing.nav_pitch_rad);
+    }
+    if v * v > 0.5 * v_stall * v_stall {
+        let gamma = crate::math::f::asinf((wing.climb_m_s / v.max(1.0)).clamp(-0.5, 0.5));
+        pitch = pitch.min(gamma + BRAKE_ALPHA_MAX_RAD);
+    }
+    pitch
+}
+
+/// Height a back transition from true airspeed `tas_m_s` climbs first, m: the kinetic energy
+/// above the stall speed `stall_tas_m_s` as height, `(V^2 - V_s^2) / 2g`, within
+/// [`BACK_CLIMB_MAX_M`]. Above the stall speed only the wing's drag brakes (about 0.9 m/s2 on
+/// this airframe); a climb slows the aircraft by g per metre and second of climb rate on top.
+pub fn back_climb_m(tas_m_s: &f32, stall_tas_m_s: &f32) -> f32 {
+    let e = (*tas_m_s * *tas_m_s - *stall_tas_m_s * *stall_tas_m_s) / (2.0 * crate::math::GRAVITY_M_S2);
+    e.clamp(0.0, BACK_CLIMB_MAX_M)
+}
+
 /// Back transition's brake across the track as a hover roll reference (rad, right wing down
 /// positive): `Q_P_VELXY_P` times the drift to the right `cross_m_s`, as `atan(a / g)`,
 /// within `Q_ANGLE_MAX`. Wings level while the speed is high (the hover weight blends it

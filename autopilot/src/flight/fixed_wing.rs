@@ -60,6 +60,9 @@ pub struct FwStack {
     /// (also after MC until the hover modes can hold), and the track's direction.
     brake_target_m_s: Option<f32>,
     brake_dir: [f32; 2],
+    /// The back transition's climb ([`transition::back_climb_m`]) is still to be added to
+    /// the height target (at the next outer step, which has the parameters).
+    brake_climb_pending: bool,
     /// Start of the FW leg to the hold point (AUTO: the previous item, RTL: where it began).
     pub leg_from: [f32; 2],
     /// The leg's end was reached (navigator) in the last outer step.
@@ -87,6 +90,7 @@ impl FwStack {
             hover_speed_m_s: 0.0,
             brake_target_m_s: None,
             brake_dir: [0.0; 2],
+            brake_climb_pending: false,
             leg_from: [0.0; 2],
             reached: false,
             rtl_loiter: false,
@@ -109,6 +113,7 @@ impl FwStack {
         self.hover_speed_m_s = 0.0;
         self.brake_target_m_s = None;
         self.brake_dir = [0.0; 2];
+        self.brake_climb_pending = false;
         self.leg_from = [0.0; 2];
         self.reached = false;
         self.rtl_loiter = false;
@@ -246,6 +251,7 @@ impl Vehicle {
         self.fw.brake_target_m_s = Some(gs);
         self.fw.brake_dir = [vn / gs, ve / gs];
         self.targets.down_m = e.pos_ned_m.z;
+        self.fw.brake_climb_pending = true;
         self.targets.yaw_rad = e.euler_rad.z;
         self.events.push(Severity::Info, texts::BACK_TRANSITION_STARTED);
     }
@@ -327,6 +333,14 @@ impl Vehicle {
         // Speed along the braking track (the true airspeed without a position estimate).
         let along =
             if pos_ok { vn * self.fw.brake_dir[0] + ve * self.fw.brake_dir[1] } else { e.tas_m_s };
+        if self.fw.brake_climb_pending {
+            // The speed above the stall is traded for a little height first (the wing brakes
+            // only with its drag until then; transition::back_climb_m).
+            self.fw.brake_climb_pending = false;
+            let eas2tas = if e.airspeed_m_s > 1.0 { e.tas_m_s / e.airspeed_m_s } else { 1.0 };
+            let v_stall_tas = crate::control::envelope::stall_tas_m_s(p, &eas2tas);
+            self.targets.down_m -= transition::back_climb_m(&e.tas_m_s, &v_stall_tas);
+        }
         if let Some(prev) = self.fw.brake_target_m_s {
             // Gliding, rotors still forward: the ramp starts when the hover loops come in.
             self.fw.brake_target_m_s = Some(if w == 0.0 {
@@ -408,6 +422,9 @@ impl Vehicle {
         if st == VtolState::TransitionToFw && w >= 1.0 {
             self.fw.navigator.reset();
         }
+        // The rotors' share of the weight the hover thrust's feed-forward assumes: all of it,
+        // but while braking only what the wing cannot carry at its CL_max.
+        let mut rotor_share = 1.0;
         if w > 0.0 {
             let (h_roll, h_pitch) = if let Some(v_ref) = self.fw.brake_target_m_s {
                 // Without a position the airspeed stands in for the speed; it says nothing at
@@ -419,9 +436,21 @@ impl Vehicle {
                 } else {
                     0.0
                 };
+                let q_ratio = (e.airspeed_m_s * e.airspeed_m_s) / (v_stall * v_stall);
+                rotor_share = (1.0 - q_ratio).clamp(0.0, 1.0);
+                let climb = -e.vel_ned_m_s.z;
+                let wing = transition::WingState {
+                    nav_pitch_rad: pitch,
+                    airspeed_m_s: e.airspeed_m_s,
+                    climb_m_s: climb,
+                };
                 (
                     transition::brake_roll(p, &cross),
-                    transition::brake_pitch(p, &along, &v_ref, &v_brake),
+                    transition::brake_pitch_on_wing(
+                        p,
+                        &transition::brake_pitch(p, &along, &v_ref, &v_brake),
+                        &wing,
+                    ),
                 )
             } else {
                 (0.0, 0.0)
@@ -446,7 +475,9 @@ impl Vehicle {
             let tilt = self.fw.transition.tilt_deg() * DEG_TO_RAD;
             let c = (f::cosf(e.euler_rad.x) * f::cosf(e.euler_rad.y) * f::cosf(tilt))
                 .max(THRUST_COS_MIN);
-            self.hover.thrust_n = p.get(P::AF_MASS) * (GRAVITY_M_S2 + a_up) / c;
+            // The floor is the vertical loop's own (20 % of the weight: attitude authority).
+            let a = (GRAVITY_M_S2 * rotor_share + a_up).max(0.2 * GRAVITY_M_S2);
+            self.hover.thrust_n = p.get(P::AF_MASS) * a / c;
         } else {
             self.hover.thrust_n = 0.0;
             self.hover.position.reset();
