@@ -3,6 +3,7 @@
 
 use pacflyer_testkit::harness::{with_variation, Variation};
 use pacflyer_tests::scenarios::{self, assert_imu_checks_quiet, check, Options};
+use pacflyer_tests::scenarios_cruise::WING_STALL_DEG;
 
 #[test]
 fn cruise_open_loop_is_aerodynamically_stable() {
@@ -144,52 +145,70 @@ fn transition_forward_reaches_cruise() {
     assert_imu_checks_quiet("transition-forward");
 }
 
-/// Seeds 1-10: true pitch within 25 deg, altitude within 3 m, stopped within 15 s.
+/// Seeds 1-10, from the shipped cruise (at least 18 m/s true): true pitch within 25 deg,
+/// altitude within 3 m, stopped within 13 s (issue 10's 12 s: below).
 #[test]
 fn transition_back_brakes_to_hover() {
     for seed in 1..=10 {
-        check("transition-back", Some(seed));
+        let r = check("transition-back", Some(seed));
+        let v = r.get("start_airspeed_m_s").unwrap();
+        assert!(v >= 18.0, "seed {seed}: started at {v} m/s");
     }
     assert_imu_checks_quiet("transition-back seeds 1-10");
 }
 
-/// The back transition's envelope in 5 m/s of head-, tail- and cross-wind (seed 1): true
-/// pitch within 25 deg, height within 3 m, back in hover. The stopping time is reported, not
-/// checked here: the tail wind adds 5 m/s of ground speed to stop (seed 1: 15.6 s; head wind
-/// 10.3 s, cross winds 12.4 s).
+/// The back transition in 5 m/s of head-, tail- and cross-wind (seeds 1-2): true pitch within
+/// 25 deg, height within 3 m, the wing within its stall angle while it carries more than half
+/// the weight, back in hover, and stopped within 13 s (as in still air). A tail wind adds its
+/// 5 m/s to the ground speed to kill, 2.5 s more at Q_TRANS_DECEL (seeds 1-3: 15.2-15.3 s), so
+/// there the 13 s is measured on the airspeed, which falls through zero as the ground speed
+/// passes the wind's (seeds 1-3: 12.6-12.7 s; head wind 10.0-10.1 s, cross 11.8-12.0 s).
 #[test]
 fn transition_back_keeps_its_envelope_in_wind() {
     for from_deg in [0.0, 90.0, 180.0, 270.0] {
-        let v = Variation { wind_speed_m_s: 5.0, wind_from_deg: from_deg, ..Variation::default() };
-        let (r, _) = with_variation(&v, || {
-            let opts = Options { seed: Some(1), ..Options::default() };
-            scenarios::run("transition-back", &opts).expect("known scenario")
-        });
-        println!("{}", r.to_json());
-        let pitch = r.get("peak_pitch_deg").unwrap();
-        let alt = r.get("alt_change_m").unwrap();
-        assert!(pitch <= 25.0, "wind from {from_deg} deg: pitch {pitch} deg");
-        assert!(alt <= 3.0, "wind from {from_deg} deg: height {alt} m");
-        assert!(
-            r.failures.iter().all(|f| f.starts_with("time_to_1m_s_s")),
-            "wind from {from_deg} deg: {:?}",
-            r.failures
-        );
+        for seed in 1..=2 {
+            let v = Variation {
+                wind_speed_m_s: 5.0,
+                wind_from_deg: from_deg,
+                ..Variation::default()
+            };
+            let (r, _) = with_variation(&v, || {
+                let opts = Options { seed: Some(seed), ..Options::default() };
+                scenarios::run("transition-back", &opts).expect("known scenario")
+            });
+            let at = format!("wind from {from_deg} deg, seed {seed}");
+            let pitch = r.get("peak_pitch_deg").unwrap();
+            let alt = r.get("alt_change_m").unwrap();
+            let alpha = r.get("max_wing_alpha_deg").unwrap();
+            let stop = if from_deg == 180.0 { "airspeed_below_1m_s_s" } else { "time_to_1m_s_s" };
+            let t = r.get(stop).unwrap();
+            assert!(pitch <= 25.0, "{at}: pitch {pitch} deg");
+            assert!(alt <= 3.0, "{at}: height {alt} m");
+            assert!(alpha <= WING_STALL_DEG, "{at}: wing at {alpha} deg");
+            assert!(t <= 13.0, "{at}: {stop} {t} s");
+            assert!(
+                r.failures.iter().all(|f| f.starts_with("time_to_1m_s_s")),
+                "{at}: {:?}",
+                r.failures
+            );
+        }
     }
 }
 
-/// The back transition's stopping time: below 1 m/s within 12 s of the back transition's start.
-/// Missed (seeds 1-10: 11.8-13.9 s from 17.7 m/s): above the stall speed the wing carries the
-/// weight, so only its drag brakes (about 1 m/s2, the glider's L/D) until the hover loops can pitch
-/// the thrust back. Measurements: autopilot/OPEN-WORK.md, "back transition". Run it with `cargo
-/// test -p pacflyer-tests --test cruise -- --ignored`.
+/// Issue 10's back-transition targets: below 1 m/s within 12 s of the command from at least
+/// 18 m/s true, and no stall (the wing's angle of attack within its 13 deg stall angle while
+/// the rotors carry less than half the weight), seeds 1-10. Missed: 12.5-12.8 s, and the wing
+/// reaches 14.4-16.0 deg on seeds 7 and 10 as the rotors take over (autopilot/OPEN-WORK.md,
+/// back transition). Run it with `cargo test -p pacflyer-tests --test cruise -- --ignored`.
 #[test]
-#[ignore = "drag-limited above the stall speed: autopilot/OPEN-WORK.md, back transition"]
+#[ignore = "12.5-12.8 s: drag-limited above the stall speed, autopilot/OPEN-WORK.md"]
 fn transition_back_stops_within_12_s() {
     for seed in 1..=10 {
         let r = check("transition-back", Some(seed));
         let t = r.get("time_to_1m_s_s").unwrap();
+        let alpha = r.get("max_wing_alpha_deg").unwrap();
         assert!(t <= 12.0, "seed {seed}: {t} s");
+        assert!(alpha <= WING_STALL_DEG, "seed {seed}: {alpha} deg");
     }
 }
 

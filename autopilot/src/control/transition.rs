@@ -131,9 +131,15 @@ pub fn brake_pitch(p: &Params, along_m_s: &f32, target_m_s: &f32, airspeed_m_s: 
 /// the plant's is at 10.7 deg, plant/airframes/pacflyer.toml).
 const BRAKE_ALPHA_MAX_RAD: f32 = 9.0 * crate::math::DEG_TO_RAD;
 
+/// The dynamic pressure, as a share of the stall speed's, down to which the brake holds
+/// [`BRAKE_ALPHA_MAX_RAD`]: below it the wing carries less than half the weight even at its
+/// CL_max, so the rotors decide the height. (0.4 kept the angle no better, seeds 1-10, and
+/// cost 0.2 s.)
+const BRAKE_ALPHA_HOLD_Q: f32 = 0.5;
+
 /// Most height the back transition trades the speed above the stall for, m (assumed: a third
 /// of the 3 m band docs/scenarios.md gives the transitions, the rest for the loops' swing).
-const BACK_CLIMB_MAX_M: f32 = 1.0;
+const BACK_CLIMB_MAX_M: f32 = 2.0;
 
 /// What the wing does now, for [`brake_pitch_on_wing`].
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -149,8 +155,7 @@ pub struct WingState {
 /// The brake's pitch `brake_rad` ([`brake_pitch`]) with the wing in mind. Above the stall speed
 /// the wing can carry the weight, and then the rotors cannot brake without climbing: the
 /// navigator's pitch holds the height there and the brake only lowers it. While the wing
-/// carries more than half the weight at its CL_max (equivalent airspeed above the stall speed
-/// over sqrt 2) the nose stays within [`BRAKE_ALPHA_MAX_RAD`] of the flight path, so the wing
+/// carries about half the weight or more ([`BRAKE_ALPHA_HOLD_Q`]) the nose stays within [`BRAKE_ALPHA_MAX_RAD`] of the flight path, so the wing
 /// does not stall while it still decides the height; below, the rotors carry most of it and the
 /// brake's own limits hold.
 pub fn brake_pitch_on_wing(p: &Params, brake_rad: &f32, wing: &WingState) -> f32 {
@@ -160,7 +165,7 @@ pub fn brake_pitch_on_wing(p: &Params, brake_rad: &f32, wing: &WingState) -> f32
     if v > v_stall {
         pitch = pitch.min(wing.nav_pitch_rad);
     }
-    if v * v > 0.5 * v_stall * v_stall {
+    if v * v > BRAKE_ALPHA_HOLD_Q * v_stall * v_stall {
         let gamma = crate::math::f::asinf((wing.climb_m_s / v.max(1.0)).clamp(-0.5, 0.5));
         pitch = pitch.min(gamma + BRAKE_ALPHA_MAX_RAD);
     }
