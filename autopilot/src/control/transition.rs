@@ -641,6 +641,38 @@ mod tests {
     }
 
     #[test]
+    fn brake_on_the_wing_holds_the_height_above_stall_and_the_alpha_while_it_carries_most() {
+        let p = Params::defaults();
+        let vs = crate::control::envelope::stall_eas_m_s(&p);
+        let deg = crate::math::DEG_TO_RAD;
+        let wing = |nav_deg: f32, v: f32, climb: f32| WingState {
+            nav_pitch_rad: nav_deg * deg,
+            airspeed_m_s: v,
+            climb_m_s: climb,
+        };
+        // Above the stall speed the navigator's pitch caps the brake's.
+        let fast = brake_pitch_on_wing(&p, &(6.0 * deg), &wing(3.0, 1.3 * vs, 0.0));
+        assert!((fast - 3.0 * deg).abs() < 1e-6, "{fast}");
+        // Below it the brake flies, within the angle of attack while the wing carries most.
+        let slow = brake_pitch_on_wing(&p, &(20.0 * deg), &wing(3.0, 0.9 * vs, 0.0));
+        assert!((slow - BRAKE_ALPHA_MAX_RAD).abs() < 1e-6, "{slow}");
+        // Sinking raises the angle of attack: the nose comes down by the flight path angle.
+        let sink = brake_pitch_on_wing(&p, &(20.0 * deg), &wing(3.0, 0.9 * vs, -1.0));
+        assert!(sink < slow - 0.05, "{sink}");
+        // Slow enough that the rotors carry most: the brake's own pitch.
+        let hover = brake_pitch_on_wing(&p, &(20.0 * deg), &wing(3.0, 0.6 * vs, 0.0));
+        assert!((hover - 20.0 * deg).abs() < 1e-6, "{hover}");
+    }
+
+    #[test]
+    fn back_climb_is_the_energy_above_stall_within_its_cap() {
+        assert_eq!(back_climb_m(&10.0, &13.0), 0.0);
+        let h = back_climb_m(&14.0, &13.0);
+        assert!((h - 27.0 / (2.0 * crate::math::GRAVITY_M_S2)).abs() < 1e-4, "{h}");
+        assert_eq!(back_climb_m(&18.5, &13.0), BACK_CLIMB_MAX_M);
+    }
+
+    #[test]
     fn event_texts_are_arduplanes() {
         let want = [
             (TransitionEvent::AirspeedReached, "Transition airspeed reached"),
