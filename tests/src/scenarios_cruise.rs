@@ -1137,15 +1137,14 @@ pub fn transition_back(seed: u64) -> Report {
     r.at_least("start_airspeed_m_s", start_tas, 18.0);
     // from at least 18 m/s true (tests/tests/cruise.rs `transition_back_stops_within_12_s`,
     // ignored: above the stall speed only the wing's drag brakes, autopilot/OPEN-WORK.md); the
-    // bound here keeps what is reached (seeds 1-10: 12.4-12.8 s).
-    r.at_most("time_to_1m_s_s", slow_at.map_or(f64::INFINITY, |t| t - t0), 13.0);
+    // bound here keeps what is reached (seeds 1-10: 12.8-13.2 s).
+    r.at_most("time_to_1m_s_s", slow_at.map_or(f64::INFINITY, |t| t - t0), 13.5);
     r.set("airspeed_below_1m_s_s", air_slow_at.map_or(f64::NAN, |t| t - t0));
     r.at_most("alt_change_m", alt_dev, 3.0);
     r.set("peak_roll_deg", peak_roll);
     r.at_most("peak_pitch_deg", peak_pitch, 25.0);
-    // Issue 10's "no stall" (WING_STALL_DEG): not yet held on every seed, checked with the
-    // 12 s in tests/tests/cruise.rs `transition_back_stops_within_12_s`.
-    r.set("max_wing_alpha_deg", wing_alpha);
+    // Issue 10's "no stall": the wing within its stall angle while it carries more than half.
+    r.at_most("max_wing_alpha_deg", wing_alpha, WING_STALL_DEG);
     r.set("start_speed_m_s", speed.first().map_or(f64::NAN, |s| s.1));
     r.set("final_speed_m_s", speed.last().map_or(f64::NAN, |s| s.1));
     r.require("stays level (roll < 30 deg)", peak_roll < 30.0);

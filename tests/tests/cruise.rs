@@ -146,7 +146,8 @@ fn transition_forward_reaches_cruise() {
 }
 
 /// Seeds 1-10, from the shipped cruise (at least 18 m/s true): true pitch within 25 deg,
-/// altitude within 3 m, stopped within 13 s (issue 10's 12 s: below).
+/// altitude within 3 m, the wing within its 13 deg stall angle while it carries more than half
+/// the weight, stopped within 13.5 s (issue 10's 12 s: below).
 #[test]
 fn transition_back_brakes_to_hover() {
     for seed in 1..=10 {
@@ -159,10 +160,10 @@ fn transition_back_brakes_to_hover() {
 
 /// The back transition in 5 m/s of head-, tail- and cross-wind (seeds 1-2): true pitch within
 /// 25 deg, height within 3 m, the wing within its stall angle while it carries more than half
-/// the weight, back in hover, and stopped within 13 s (as in still air). A tail wind adds its
-/// 5 m/s to the ground speed to kill, 2.5 s more at Q_TRANS_DECEL (seeds 1-3: 15.2-15.3 s), so
-/// there the 13 s is measured on the airspeed, which falls through zero as the ground speed
-/// passes the wind's (seeds 1-3: 12.6-12.7 s; head wind 10.0-10.1 s, cross 11.8-12.0 s).
+/// the weight, back in hover, and stopped within 13.5 s (as in still air). A tail wind adds its
+/// 5 m/s to the ground speed to kill, 2.5 s more at Q_TRANS_DECEL (seeds 1-10: 15.4-15.9 s),
+/// so there the time is measured on the airspeed, which falls through zero as the ground speed
+/// passes the wind's (seeds 1-10: 12.8-13.2 s; head wind 10.3-11.1 s, cross 12.0-12.3 s).
 #[test]
 fn transition_back_keeps_its_envelope_in_wind() {
     for from_deg in [0.0, 90.0, 180.0, 270.0] {
@@ -185,7 +186,7 @@ fn transition_back_keeps_its_envelope_in_wind() {
             assert!(pitch <= 25.0, "{at}: pitch {pitch} deg");
             assert!(alt <= 3.0, "{at}: height {alt} m");
             assert!(alpha <= WING_STALL_DEG, "{at}: wing at {alpha} deg");
-            assert!(t <= 13.0, "{at}: {stop} {t} s");
+            assert!(t <= 13.5, "{at}: {stop} {t} s");
             assert!(
                 r.failures.iter().all(|f| f.starts_with("time_to_1m_s_s")),
                 "{at}: {:?}",
@@ -195,13 +196,13 @@ fn transition_back_keeps_its_envelope_in_wind() {
     }
 }
 
-/// Issue 10's back-transition targets: below 1 m/s within 12 s of the command from at least
-/// 18 m/s true, and no stall (the wing's angle of attack within its 13 deg stall angle while
-/// the rotors carry less than half the weight), seeds 1-10. Missed: 12.5-12.8 s, and the wing
-/// reaches 14.4-16.0 deg on seeds 7 and 10 as the rotors take over (autopilot/OPEN-WORK.md,
-/// back transition). Run it with `cargo test -p pacflyer-tests --test cruise -- --ignored`.
+/// Issue 10's back-transition stopping time: below 1 m/s within 12 s of the command from at
+/// least 18 m/s true, the no-stall figure held too, seeds 1-10. Missed: 12.8-13.2 s (above
+/// the stall speed only the drag brakes, and down to half the weight on the wing its angle of
+/// attack limits the rotors' tilt back; autopilot/OPEN-WORK.md, back transition). Run it with
+/// `cargo test -p pacflyer-tests --test cruise -- --ignored`.
 #[test]
-#[ignore = "12.5-12.8 s: drag-limited above the stall speed, autopilot/OPEN-WORK.md"]
+#[ignore = "12.8-13.2 s: drag-limited above the stall speed, autopilot/OPEN-WORK.md"]
 fn transition_back_stops_within_12_s() {
     for seed in 1..=10 {
         let r = check("transition-back", Some(seed));

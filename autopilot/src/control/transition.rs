@@ -137,6 +137,10 @@ const BRAKE_ALPHA_MAX_RAD: f32 = 9.0 * crate::math::DEG_TO_RAD;
 /// cost 0.2 s.)
 const BRAKE_ALPHA_HOLD_Q: f32 = 0.5;
 
+/// Share of the weight the rotors carry below which the brake holds [`BRAKE_ALPHA_MAX_RAD`]
+/// even under [`BRAKE_ALPHA_HOLD_Q`] (assumed: a margin over half for the thrust's lag).
+const BRAKE_ALPHA_ROTORS: f32 = 0.6;
+
 /// Most height the back transition trades the speed above the stall for, m (assumed: a third
 /// of the 3 m band docs/scenarios.md gives the transitions, the rest for the loops' swing).
 const BACK_CLIMB_MAX_M: f32 = 2.0;
@@ -150,6 +154,8 @@ pub struct WingState {
     pub airspeed_m_s: f32,
     /// Climb rate, m/s.
     pub climb_m_s: f32,
+    /// Share of the weight the rotors' thrust carries (the last hover thrust command).
+    pub rotor_share: f32,
 }
 
 /// The brake's pitch `brake_rad` ([`brake_pitch`]) with the wing in mind. Above the stall speed
@@ -165,7 +171,7 @@ pub fn brake_pitch_on_wing(p: &Params, brake_rad: &f32, wing: &WingState) -> f32
     if v > v_stall {
         pitch = pitch.min(wing.nav_pitch_rad);
     }
-    if v * v > BRAKE_ALPHA_HOLD_Q * v_stall * v_stall {
+    if v * v > BRAKE_ALPHA_HOLD_Q * v_stall * v_stall || wing.rotor_share < BRAKE_ALPHA_ROTORS {
         let gamma = crate::math::f::asinf((wing.climb_m_s / v.max(1.0)).clamp(-0.5, 0.5));
         pitch = pitch.min(gamma + BRAKE_ALPHA_MAX_RAD);
     }
@@ -649,6 +655,7 @@ mod tests {
             nav_pitch_rad: nav_deg * deg,
             airspeed_m_s: v,
             climb_m_s: climb,
+            rotor_share: 0.9,
         };
         // Above the stall speed the navigator's pitch caps the brake's.
         let fast = brake_pitch_on_wing(&p, &(6.0 * deg), &wing(3.0, 1.3 * vs, 0.0));
