@@ -168,11 +168,8 @@ fn transition_back_brakes_to_hover() {
 fn transition_back_keeps_its_envelope_in_wind() {
     for from_deg in [0.0, 90.0, 180.0, 270.0] {
         for seed in 1..=2 {
-            let v = Variation {
-                wind_speed_m_s: 5.0,
-                wind_from_deg: from_deg,
-                ..Variation::default()
-            };
+            let v =
+                Variation { wind_speed_m_s: 5.0, wind_from_deg: from_deg, ..Variation::default() };
             let (r, _) = with_variation(&v, || {
                 let opts = Options { seed: Some(seed), ..Options::default() };
                 scenarios::run("transition-back", &opts).expect("known scenario")

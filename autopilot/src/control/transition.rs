@@ -183,7 +183,8 @@ pub fn brake_pitch_on_wing(p: &Params, brake_rad: &f32, wing: &WingState) -> f32
 /// [`BACK_CLIMB_MAX_M`]. Above the stall speed only the wing's drag brakes (about 0.9 m/s2 on
 /// this airframe); a climb slows the aircraft by g per metre and second of climb rate on top.
 pub fn back_climb_m(tas_m_s: &f32, stall_tas_m_s: &f32) -> f32 {
-    let e = (*tas_m_s * *tas_m_s - *stall_tas_m_s * *stall_tas_m_s) / (2.0 * crate::math::GRAVITY_M_S2);
+    let e =
+        (*tas_m_s * *tas_m_s - *stall_tas_m_s * *stall_tas_m_s) / (2.0 * crate::math::GRAVITY_M_S2);
     e.clamp(0.0, BACK_CLIMB_MAX_M)
 }
 
