@@ -518,17 +518,18 @@ impl Vehicle {
                 self.fw.reached = o.reached;
                 self.nav_status_fw(&o);
                 if self.mode == FlightMode::Rtl && self.fw.transition.state() == VtolState::Fw {
-                    // The speed closing on home, not the ground speed: downwind and away
-                    // from home (the turn back at the start of an RTL in a strong wind) the
-                    // ground speed is high and says nothing about the brake ahead.
+                    // Only while not flying away from home: downwind and away (the turn back
+                    // at the start of an RTL in a strong wind) the ground speed is high and
+                    // the stopping distance it gives says nothing about the brake ahead.
+                    // Circling home, the velocity is across the line to it and counts.
                     let [vn, ve, _] = ni.vel_ned_m_s;
+                    let gs = f::sqrtf(vn * vn + ve * ve);
                     let (dn, de) = (
                         self.targets.north_m - ni.pos_ned_m[0],
                         self.targets.east_m - ni.pos_ned_m[1],
                     );
-                    let d = f::sqrtf(dn * dn + de * de).max(1.0);
-                    let closing = ((vn * dn + ve * de) / d).max(0.0);
-                    if o.wp_dist_m < transition::stopping_distance_m(p, &closing) {
+                    let leaving = vn * dn + ve * de < 0.0;
+                    if !leaving && o.wp_dist_m < transition::stopping_distance_m(p, &gs) {
                         if self.cfg.rtl_lands {
                             // Q_RTL_MODE 1: there, a VTOL landing (QRTL after the brake).
                             self.enter_mode(FlightMode::QRtl);
