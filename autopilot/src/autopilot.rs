@@ -6,7 +6,8 @@
 //!    `handle_rc` / `handle_battery` as inputs arrive (cheap: they store or sum samples), and
 //!    `handle_link_bytes(now, link, bytes)` with the bytes of a ground link as they arrive;
 //! 2. `update(now)` at the latest when [`poll_at`](Autopilot::poll_at) says; it runs every
-//!    task that is due, each a bounded amount of work;
+//!    task that is due, each a bounded amount of work (or, for a shell whose actuators are
+//!    waited for, `update_actuators(now)`, send them, then `update_rest(now)`);
 //! 3. `actuators()` for the outputs, and `poll_link_bytes(link, buf)` until `None`, sending
 //!    each frame (vehicle texts leave that way, as STATUSTEXT);
 //! 4. sleep until `poll_at(now)` or the next input.
@@ -212,12 +213,36 @@ impl<S: Storage> Autopilot<S> {
         &self.battery
     }
 
-    /// Run the due tasks, fastest first (the outer loop then sees this step's attitude).
+    /// Run the due tasks, fastest first (the outer loop then sees this step's attitude):
+    /// [`update_actuators`](Self::update_actuators) then [`update_rest`](Self::update_rest).
     pub fn update(&mut self, now: Micros) {
+        self.update_actuators(now);
+        self.update_rest(now);
+    }
+
+    /// The first part of [`update`](Self::update): the fast task if it is due (attitude
+    /// estimate, rate loops, mixer), which is all the actuator commands of this step need.
+    /// Returns them. A shell whose actuators wait on it (the SITL's lockstep plant) sends
+    /// them now and calls [`update_rest`](Self::update_rest) with the same `now` while the
+    /// plant steps; the core computes the same as in `update`, in the same order. Only a
+    /// disarm in the rest (auto-disarm, a failsafe) sets the outputs safe after they left:
+    /// they then go out safe one step later, from the next fast task, as a board's outputs
+    /// written at the end of its fast loop would.
+    #[inline]
+    pub fn update_actuators(&mut self, now: Micros) -> ActuatorCommands {
         self.vehicle.set_mission_count(self.mission.count());
         if self.scheduler.take_due(Task::Fast, now) {
             self.vehicle.fast(now, &self.params);
         }
+        self.vehicle.actuators()
+    }
+
+    /// The rest of [`update`](Self::update), after
+    /// [`update_actuators`](Self::update_actuators) at the same `now`: the outer, medium and
+    /// slow tasks when due (navigation, mode logic, failsafes, mission), the ground side and
+    /// the onboard log.
+    #[inline]
+    pub fn update_rest(&mut self, now: Micros) {
         if self.scheduler.take_due(Task::Outer, now) {
             // AUTO (flight/auto.rs): the current mission item -> the hover hold point.
             let mut src = Mission { store: &mut self.mission, storage: &mut self.storage };

@@ -97,6 +97,14 @@ impl SitlCore for CoreAdapter {
         self.ap.update(now);
     }
 
+    fn update_actuators(&mut self, now: Micros) -> ActuatorCommands {
+        self.ap.update_actuators(now)
+    }
+
+    fn update_rest(&mut self, now: Micros) {
+        self.ap.update_rest(now);
+    }
+
     fn poll_at(&self, now: Micros) -> Option<Micros> {
         self.ap.poll_at(now)
     }

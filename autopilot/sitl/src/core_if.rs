@@ -12,8 +12,9 @@ use crate::hil::SensorSet;
 pub use pacflyer_autopilot::mavlink::consts::severity;
 
 /// The core as the SITL shell drives it. Call order per step: `handle_*` inputs (any order,
-/// non-decreasing `now`), then `update(now)`, then drain `poll_link_frame` for every link and
-/// read `actuators()`.
+/// non-decreasing `now`), then `update_actuators(now)` (the actuator commands, sent to the
+/// plant at once) and `update_rest(now)`, then drain `poll_link_frame` for every link.
+/// `update(now)` is both at once (the loop without a plant).
 pub trait SitlCore {
     /// Number of ground links the core serves (the shell maps sockets to `0..link_count()`).
     fn link_count(&self) -> usize;
@@ -25,6 +26,14 @@ pub trait SitlCore {
     fn handle_link_bytes(&mut self, now: Micros, link: usize, bytes: &[u8]);
     /// Run whatever is due at `now`.
     fn update(&mut self, now: Micros);
+    /// The part of `update(now)` the actuator commands depend on; returns them. A core that
+    /// cannot split its update runs all of it here.
+    fn update_actuators(&mut self, now: Micros) -> ActuatorCommands {
+        self.update(now);
+        self.actuators()
+    }
+    /// The rest of `update(now)`, after `update_actuators(now)`: while the plant steps.
+    fn update_rest(&mut self, _now: Micros) {}
     /// The next instant `update` has work to do (not before `now`), if the core knows it.
     fn poll_at(&self, now: Micros) -> Option<Micros>;
     fn actuators(&self) -> ActuatorCommands;

@@ -1,10 +1,14 @@
 //! The SITL control loop: plant steps, ground links, the mission runner, on one thread.
 //!
 //! Lockstep: send actuators -> wait for the plant's sensors (which carry the new time) ->
-//! feed the core -> `update` -> flush the core's frames to the links -> (realtime: sleep until
-//! the step's wall-clock deadline) -> repeat. The wait for the plant blocks in its socket
-//! (see [`crate::plant_link`]): at `--speedup max` the step rate is set by the system calls
-//! and wake-ups per step, and this way a step is one send, one receive and one wake-up. The
+//! feed the core -> `update_actuators` -> (at `--speedup max`: send them now) ->
+//! `update_rest` -> flush the core's frames to the links -> (realtime: sleep until the step's
+//! wall-clock deadline, then send the actuators) -> repeat. At `max` the plant so computes its
+//! step while the core finishes its own: a step's critical path is the round trip, the plant's
+//! step and the part of the core's update that the actuators need. The wait for the plant
+//! blocks in its socket (see [`crate::plant_link`]): at `--speedup max` the step rate is set
+//! by the system calls and wake-ups per step, and this way a step is one send, one receive
+//! and one wake-up. The
 //! ground-link tasks run beside it on the runtime's worker thread and hand their bytes over a
 //! channel that the loop drains between steps. Ground-link bytes are handed to the core as they
 //! arrive, at the current core time, but at most [`LINK_BUDGET_EVENTS`] datagrams/chunks and
@@ -458,21 +462,86 @@ impl<C: SitlCore> Shell<C> {
         let mut pace = (Instant::now(), self.now);
         let mut prev_now = self.now;
         let mut next_stats = self.settings.stats_interval.map(|d| Instant::now() + d);
+        let max = self.settings.speedup == Speedup::Max;
+        // The plant's first answer is in the core, but no update has run on it yet: the first
+        // message carries the commands the core starts with.
+        let mut stepped = false;
         let lost: String = 'steps: loop {
+            let (busy_from, step_from) = (Instant::now(), prev_now);
+            let act =
+                if stepped { self.core.update_actuators(self.now) } else { self.core.actuators() };
+            let armed = self.core.armed();
+            let mut busy = busy_from.elapsed();
+            let done = self.settings.duration_us.is_some_and(|d| self.now.0 >= d);
+            let mut sent = Instant::now();
+            // At `max` the commands go out at once: the plant steps while the core does the rest
+            // of its update and the shell its sends (paced, they go after the wait below).
+            if max && !done {
+                if let Err(e) = plant.send_actuators(self.now.0, &act, armed, lockstep) {
+                    break 'steps format!("cannot send to the plant: {e}");
+                }
+            }
+            if stepped {
+                let rest_from = Instant::now();
+                self.core.update_rest(self.now);
+                // Everything but the sockets now (the tlog, the mission runner, which may end
+                // the flight here); the sends below, after the actuator message.
+                self.defer_sends = true;
+                self.flush();
+                self.defer_sends = false;
+                busy += rest_from.elapsed();
+                if !max {
+                    self.send_outbox();
+                }
+                // The sends count as this step's work (at `max`, the last step's).
+                busy += core::mem::take(&mut self.outbox_busy);
+                self.report_load(busy, self.now.since(step_from));
+                prev_now = self.now;
+                if let Speedup::Factor(f) = self.settings.speedup {
+                    let target =
+                        pace.0 + Duration::from_secs_f64(self.now.since(pace.1) as f64 * 1e-6 / f);
+                    let wall = Instant::now();
+                    if wall > target {
+                        self.stats.lateness(wall - target);
+                        if wall - target > MAX_LAG {
+                            self.stats.overruns += 1;
+                            pace = (wall, self.now);
+                        }
+                    } else {
+                        self.stats.lateness(Duration::ZERO);
+                        let t = tokio::time::Instant::from_std(target);
+                        loop {
+                            tokio::select! {
+                                biased;
+                                code = signals.recv() => return End::Signal(code),
+                                Some(ev) = self.link_rx.recv(), if self.has_budget() => self.budgeted_link_event(ev),
+                                _ = sleep_until(t) => break,
+                            }
+                        }
+                    }
+                }
+                if let Some(t) = next_stats {
+                    if Instant::now() >= t {
+                        self.log_stats();
+                        next_stats = self.settings.stats_interval.map(|d| Instant::now() + d);
+                    }
+                }
+            }
             if let Some(end) = self.mission_end() {
                 self.send_outbox();
                 return end;
             }
-            if self.settings.duration_us.is_some_and(|d| self.now.0 >= d) {
+            if done {
                 self.send_outbox();
                 return End::Duration;
             }
-            let sent = Instant::now();
-            let act = self.core.actuators();
-            if let Err(e) = plant.send_actuators(self.now.0, &act, self.core.armed(), lockstep) {
-                break 'steps format!("cannot send to the plant: {e}");
+            if !max {
+                sent = Instant::now();
+                if let Err(e) = plant.send_actuators(self.now.0, &act, armed, lockstep) {
+                    break 'steps format!("cannot send to the plant: {e}");
+                }
             }
-            // The last update's ground frames: their system calls overlap the plant's step.
+            // The ground frames: at `max` their system calls overlap the plant's step.
             self.send_outbox();
             let deadline = sent + self.settings.plant_timeout;
             self.budget = LINK_BUDGET_EVENTS;
@@ -512,51 +581,7 @@ impl<C: SitlCore> Shell<C> {
             }
             // The link events that came during the step, in its budget.
             self.serve_links();
-            let (busy_from, step_from) = (Instant::now(), prev_now);
-            self.core.update(self.now);
-            // Everything but the sockets now (the tlog, the mission runner, which may end the
-            // flight here); the sends after the next actuator message, or before a paced wait.
-            self.defer_sends = true;
-            self.flush();
-            self.defer_sends = false;
-            let mut busy = busy_from.elapsed();
-            if self.settings.speedup != Speedup::Max {
-                self.send_outbox();
-            }
-            // The sends count as this step's work (at `max`, the last step's, which come out of
-            // the outbox after the actuator message).
-            busy += core::mem::take(&mut self.outbox_busy);
-            self.report_load(busy, self.now.since(step_from));
-            prev_now = self.now;
-            if let Speedup::Factor(f) = self.settings.speedup {
-                let target =
-                    pace.0 + Duration::from_secs_f64(self.now.since(pace.1) as f64 * 1e-6 / f);
-                let wall = Instant::now();
-                if wall > target {
-                    self.stats.lateness(wall - target);
-                    if wall - target > MAX_LAG {
-                        self.stats.overruns += 1;
-                        pace = (wall, self.now);
-                    }
-                } else {
-                    self.stats.lateness(Duration::ZERO);
-                    let t = tokio::time::Instant::from_std(target);
-                    loop {
-                        tokio::select! {
-                            biased;
-                            code = signals.recv() => return End::Signal(code),
-                            Some(ev) = self.link_rx.recv(), if self.has_budget() => self.budgeted_link_event(ev),
-                            _ = sleep_until(t) => break,
-                        }
-                    }
-                }
-            }
-            if let Some(t) = next_stats {
-                if Instant::now() >= t {
-                    self.log_stats();
-                    next_stats = self.settings.stats_interval.map(|d| Instant::now() + d);
-                }
-            }
+            stepped = true;
         };
         self.send_outbox();
         tracing::error!("{lost}; the autopilot keeps running without it");
