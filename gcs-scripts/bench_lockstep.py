@@ -18,7 +18,7 @@ per 100 Hz lockstep step; it prints both figures, each the best of its rounds (o
 machine the worst ones measure the other load), and their ratio.
 
     cargo build --release --bin pacflyer-sitl
-    python3 gcs-scripts/bench_lockstep.py [--hover-s 240] [--rounds 3]"""
+    python3 gcs-scripts/bench_lockstep.py [--hover-s 240] [--rounds 3] [--cpus 1]"""
 
 import argparse
 import os
@@ -115,7 +115,14 @@ def main():
     ap.add_argument("--rounds", type=int, default=3,
                     help="flights; the fastest is kept, and the best of the limits measured before, "
                          "between and after them")
+    ap.add_argument("--cpus", type=lambda t: {int(c) for c in t.split(",")}, default=None,
+                    help="run everything (the processes under test, the ground station and the "
+                         "limit's ping-pong) on these CPUs only, e.g. 1: on a machine shared with "
+                         "other work one CPU gives steadier figures, but no overlap of the two "
+                         "processes")
     a = ap.parse_args()
+    if a.cpus:
+        os.sched_setaffinity(0, a.cpus)  # inherited by every process started below
     subprocess.run(["cargo", "build", "--release", "-q", "-p", "pacflyer-plant"], cwd=ROOT, check=True)
     limits, flights = [udp_limit_x()], []
     for _ in range(max(1, a.rounds)):
@@ -130,7 +137,8 @@ def main():
           f"({', '.join(f'{f[0] / f[1]:.0f}x' for f in flights)})")
     print(f"UDP loopback limit (one round trip per 10 ms step): {limit:.0f}x real time "
           f"(best of {', '.join(f'{x:.0f}x' for x in limits)}); "
-          f"lockstep / limit = {speed / limit:.2f}; load average {os.getloadavg()[0]:.2f}")
+          f"lockstep / limit = {speed / limit:.2f}; load average {os.getloadavg()[0]:.2f}"
+          + (f"; on CPUs {','.join(map(str, sorted(a.cpus)))}" if a.cpus else ""))
 
 
 if __name__ == "__main__":

@@ -166,3 +166,134 @@ async fn lockstep_links_and_plant_loss() {
     assert!(pings[0].0 < 2_000_000, "PING1 arrived during the lockstep phase");
     assert!(pings[1].0 >= 2_000_000, "PING2 handled after the plant's last step");
 }
+
+/// A core whose update is split: `update_actuators` numbers its commands, `update_rest` then
+/// changes what `actuators()` would say (as a disarm in the outer tasks does).
+#[derive(Default)]
+struct SplitCore {
+    steps: u32,
+    /// (time of update_actuators, time of the update_rest after it).
+    calls: Vec<(u64, Option<u64>)>,
+}
+
+impl SplitCore {
+    fn numbered(n: u32) -> ActuatorCommands {
+        let mut c = ActuatorCommands::SAFE;
+        c.0[0] = n as f32 * 1e-3;
+        c
+    }
+}
+
+impl SitlCore for SplitCore {
+    fn link_count(&self) -> usize {
+        1
+    }
+    fn handle_sensors(&mut self, _: Micros, _: &SensorSet) {}
+    fn handle_gps(&mut self, _: Micros, _: &GpsFix) {}
+    fn handle_rc(&mut self, _: Micros, _: &RcInput) {}
+    fn handle_battery(&mut self, _: Micros, _: &BatterySample) {}
+    fn set_load_permille(&mut self, _: u16) {}
+    fn handle_link_bytes(&mut self, _: Micros, _: usize, _: &[u8]) {}
+    fn update(&mut self, _: Micros) {
+        panic!("the lockstep loop runs the update in its two parts");
+    }
+    fn update_actuators(&mut self, now: Micros) -> ActuatorCommands {
+        assert!(self.calls.last().is_none_or(|c| c.1.is_some()), "update_rest was skipped");
+        self.steps += 1;
+        self.calls.push((now.0, None));
+        Self::numbered(self.steps)
+    }
+    fn update_rest(&mut self, now: Micros) {
+        let last = self.calls.last_mut().expect("update_actuators first");
+        assert_eq!(last.1, None, "one update_rest per update_actuators");
+        last.1 = Some(now.0);
+    }
+    fn poll_at(&self, _: Micros) -> Option<Micros> {
+        None
+    }
+    fn actuators(&self) -> ActuatorCommands {
+        // What the rest left: never what the plant must get.
+        let mut c = ActuatorCommands::SAFE;
+        c.0[0] = if self.calls.last().is_some_and(|c| c.1.is_some()) { 0.9 } else { 0.0 };
+        c
+    }
+    fn armed(&self) -> bool {
+        false
+    }
+    fn poll_link_frame(&mut self, _: usize, _: &mut [u8]) -> Option<usize> {
+        None
+    }
+    fn system_id(&self) -> u8 {
+        1
+    }
+    fn set_system_id(&mut self, _: Micros, _: u8) -> Result<(), String> {
+        Ok(())
+    }
+    fn send_statustext(&mut self, _: Micros, _: u8, _: &str) {}
+}
+
+/// Answers every actuator message with a HIL_SENSOR 10 ms later; returns the first channel of
+/// each message it got.
+async fn recording_plant(sock: UdpSocket, steps: u32) -> Vec<f32> {
+    let mut buf = vec![0u8; 2048];
+    let mut got = Vec::new();
+    let mut t = 1_000_000u64;
+    for _ in 0..steps {
+        let (n, from) = sock.recv_from(&mut buf).await.unwrap();
+        let Some(MavMessage::HIL_ACTUATOR_CONTROLS(a)) = parse_frame(&buf[..n]) else {
+            panic!("not an actuator message")
+        };
+        got.push(a.controls[0]);
+        t += 10_000;
+        let msg = MavMessage::HIL_SENSOR(HIL_SENSOR_DATA {
+            time_usec: t,
+            fields_updated: HilSensorUpdatedFlags::HIL_SENSOR_UPDATED_XACC,
+            ..Default::default()
+        });
+        let mut f = Vec::new();
+        ::mavlink::write_versioned_msg(&mut f, MavlinkVersion::V2, MavHeader::default(), &msg)
+            .unwrap();
+        sock.send_to(&f, from).await.unwrap();
+    }
+    got
+}
+
+/// At `max` and paced alike, the plant gets the commands of `update_actuators` (not what the
+/// core's outputs are after `update_rest`), and every step runs both parts at the step's time;
+/// the last step (the duration reached) sends nothing, so the plant steps once per update.
+#[tokio::test(flavor = "multi_thread", worker_threads = 1)]
+async fn the_plant_gets_the_commands_of_the_first_part_of_the_update() {
+    for speedup in [Speedup::Max, Speedup::Factor(20.0)] {
+        let plant_sock = UdpSocket::bind("127.0.0.1:0").await.unwrap();
+        let plant_addr = plant_sock.local_addr().unwrap();
+        let (ground, rx) = links::open(&[]).await.unwrap();
+        let mut plant = PlantLink::bind("127.0.0.1:0".parse().unwrap(), plant_addr, 1, 1).unwrap();
+        let mut child = PlantChild::spawn(&"sleep".into(), &["30".into()]).unwrap();
+        let settings = Settings {
+            speedup,
+            // The first contact's step at 1.00 s, then 20 more.
+            duration_us: Some(1_000_000 + 200_000),
+            plant_timeout: Duration::from_secs(2),
+            stats_interval: None,
+            vehicle_sysid: 1,
+        };
+        let mut shell = Shell::new(SplitCore::default(), ground, rx, Micros(1_000_000), settings);
+        let plant_task = tokio::spawn(recording_plant(plant_sock, 20));
+        let mut signals = Signals::install().unwrap();
+        let end = shell.run(&mut plant, &mut child, &mut signals).await;
+        assert!(matches!(end, End::Duration), "{speedup:?}: {end:?}");
+        let _ = child.shutdown(Duration::from_millis(20)).await;
+        let got = plant_task.await.unwrap();
+        // The first message: the core's commands before any update (no rest has run).
+        assert_eq!(got[0], 0.0, "{speedup:?}");
+        for (i, c) in got.iter().enumerate().skip(1) {
+            assert_eq!(*c, SplitCore::numbered(i as u32).0[0], "{speedup:?}: message {i}");
+        }
+        let calls = &shell.core.calls;
+        assert_eq!(calls.len(), 20, "{speedup:?}");
+        for (i, (t, rest)) in calls.iter().enumerate() {
+            assert_eq!(*t, 1_000_000 + 10_000 * (i as u64 + 1), "{speedup:?}");
+            assert_eq!(*rest, Some(*t), "{speedup:?}: the rest at the step's time");
+        }
+    }
+}
