@@ -84,8 +84,14 @@ def flight(hover_s):
             m = gcslib.connect(f"udpin:127.0.0.1:{s.udp}")
             gcslib.request_streams(m, 2)
             gcslib.set_mode(m, "GUIDED")
-            gcslib.arm(m)
-            r = gcslib.vtol_takeoff(m, 20)
+            # At `max` the 10 s of DISARM_DELAY pass in some 40 ms of wall time: a ground
+            # station slowed by other load may send the take-off after the vehicle disarmed
+            # itself (refused, MAV_RESULT_FAILED), and then arms again.
+            for _ in range(3):
+                gcslib.arm(m)
+                r = gcslib.vtol_takeoff(m, 20)
+                if r == mavlink.MAV_RESULT_ACCEPTED:
+                    break
             assert r == mavlink.MAV_RESULT_ACCEPTED, r
             # Both ends of the timed hover through the same reader, which keeps up with the
             # stream (pymavlink, falling behind it, would start the clock late).
