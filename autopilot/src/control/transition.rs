@@ -160,10 +160,11 @@ pub struct WingState {
 
 /// The brake's pitch `brake_rad` ([`brake_pitch`]) with the wing in mind. Above the stall speed
 /// the wing can carry the weight, and then the rotors cannot brake without climbing: the
-/// navigator's pitch holds the height there and the brake only lowers it. While the wing
-/// carries about half the weight or more ([`BRAKE_ALPHA_HOLD_Q`]) the nose stays within [`BRAKE_ALPHA_MAX_RAD`] of the flight path, so the wing
-/// does not stall while it still decides the height; below, the rotors carry most of it and the
-/// brake's own limits hold.
+/// navigator's pitch holds the height there and the brake only lowers it. While the wing could
+/// carry half the weight or more ([`BRAKE_ALPHA_HOLD_Q`]), or the rotors carry less than
+/// [`BRAKE_ALPHA_ROTORS`] of it, the nose stays within [`BRAKE_ALPHA_MAX_RAD`] of the flight
+/// path, so the wing does not stall while it still decides the height; after that the rotors
+/// carry most of it and the brake's own limits hold.
 pub fn brake_pitch_on_wing(p: &Params, brake_rad: &f32, wing: &WingState) -> f32 {
     let v_stall = crate::control::envelope::stall_eas_m_s(p);
     let v = wing.airspeed_m_s;
