@@ -922,7 +922,7 @@ const FBWB_AIRSPEED_M_S: f64 = 1.0;
 
 /// The plant wing's stall angle (plant/airframes/pacflyer.toml `alpha_stall_deg`; the CL peak
 /// is near 10.7 deg), deg.
-const WING_STALL_DEG: f64 = 13.0;
+pub const WING_STALL_DEG: f64 = 13.0;
 
 /// What one glide towards the stall showed.
 struct Glide {
@@ -1087,10 +1087,11 @@ pub fn transition_forward(seed: u64) -> Report {
     r
 }
 
-/// transition-back (fig. 5.5): level cruise at 20 m/s in GUIDED (bearing 0 deg, 200 m), then
-/// DO_VTOL_TRANSITION to MC: the hover controller brakes to a stop where it is; time to < 1 m/s
-/// ground speed, altitude within 3 m and true pitch within 25 deg (the transition envelope of
-/// docs/scenarios.md).
+/// transition-back (fig. 5.5): level cruise in GUIDED (bearing 0 deg, 200 m) at
+/// AIRSPEED_CRUISE (at least 18 m/s true, issue 10), then DO_VTOL_TRANSITION to MC: the
+/// hover controller brakes to a stop where it is; time to < 1 m/s ground speed, altitude
+/// within 3 m, true pitch within 25 deg and the wing below its stall angle while it carries
+/// more than half the weight (the transition envelope of docs/scenarios.md).
 pub fn transition_back(seed: u64) -> Report {
     let mut r = Report::new("transition-back");
     let cfg = cruise_config(seed, 200.0, 0.0, vec![]);
@@ -1098,17 +1099,25 @@ pub fn transition_back(seed: u64) -> Report {
         return r;
     };
     guided_leg(&mut r, &mut f, &mut est, 0.0, 200.0);
+    f.fly(BACK_SETTLE_S, |f| est.sample(&f.h));
     let alt0 = f.alt_m();
     let t0 = f.h.time_s();
+    let start_tas = f.h.truth().airspeed_m_s;
     let now = f.h.now();
     r.require(
         "back transition accepted",
         f.h.core.vehicle_mut().request_transition(now, false).is_ok(),
     );
+    let mass = f.h.sim.airframe().mass.mass_kg;
     let mut alt_dev: f64 = 0.0;
     let (mut peak_roll, mut peak_pitch): (f64, f64) = (0.0, 0.0);
     let mut slow_at: Option<f64> = None;
+    let mut air_slow_at: Option<f64> = None;
     let mut speed = Vec::new();
+    // The stall figure: the wing's angle of attack (incidence 0, so the body's) while the
+    // rotors carry less than half the weight; past that the wing's lift is the smaller part and
+    // a wing past its CL peak no longer decides the height.
+    let mut wing_alpha: f64 = f64::NEG_INFINITY;
     f.fly(25.0, |f| {
         let t = f.h.truth();
         let gs = t.velocity_ned_m_s[0].hypot(t.velocity_ned_m_s[1]);
@@ -1116,24 +1125,55 @@ pub fn transition_back(seed: u64) -> Report {
         if slow_at.is_none() && gs < 1.0 {
             slow_at = Some(f.h.time_s());
         }
+        if air_slow_at.is_none() && t.airspeed_m_s < 1.0 {
+            air_slow_at = Some(f.h.time_s());
+        }
+        let share = rotor_lift_share(&t, mass);
+        if share < 0.5 {
+            wing_alpha = wing_alpha.max(deg(t.alpha_rad));
+        }
         alt_dev = alt_dev.max((f.alt_m() - alt0).abs());
         peak_roll = peak_roll.max(deg(t.euler_rad[0]).abs());
         peak_pitch = peak_pitch.max(deg(t.euler_rad[1]).abs());
         est.sample(&f.h);
     });
-    // The thesis's figure 5.5 stops within its 30 s plot; the envelope's target is 12 s from
-    // 18 m/s (tests/tests/cruise.rs `transition_back_stops_within_12_s`, ignored until met:
-    // above the stall speed only the wing's drag brakes, autopilot/OPEN-WORK.md).
-    r.at_most("time_to_1m_s_s", slow_at.map_or(f64::INFINITY, |t| t - t0), 15.0);
+    // The thesis's figure 5.5 stops within its 30 s plot; issue 10's envelope asks for 12 s
+    r.at_least("start_airspeed_m_s", start_tas, 18.0);
+    // from at least 18 m/s true (tests/tests/cruise.rs `transition_back_stops_within_12_s`,
+    // ignored: above the stall speed only the wing's drag brakes, autopilot/OPEN-WORK.md); the
+    // bound here keeps what is reached (seeds 1-10: 12.8-13.2 s).
+    r.at_most("time_to_1m_s_s", slow_at.map_or(f64::INFINITY, |t| t - t0), 13.5);
+    r.set("airspeed_below_1m_s_s", air_slow_at.map_or(f64::NAN, |t| t - t0));
     r.at_most("alt_change_m", alt_dev, 3.0);
     r.set("peak_roll_deg", peak_roll);
     r.at_most("peak_pitch_deg", peak_pitch, 25.0);
+    // Issue 10's "no stall": the wing within its stall angle while it carries more than half.
+    r.at_most("max_wing_alpha_deg", wing_alpha, WING_STALL_DEG);
     r.set("start_speed_m_s", speed.first().map_or(f64::NAN, |s| s.1));
     r.set("final_speed_m_s", speed.last().map_or(f64::NAN, |s| s.1));
     r.require("stays level (roll < 30 deg)", peak_roll < 30.0);
     r.require("back in MC", f.h.core.vehicle().vtol_state() == VtolState::Mc);
     finish_estimator(&mut r, &est);
     r
+}
+
+/// transition-back's settling after the first leg, s: the air start's 20 m/s settles on
+/// AIRSPEED_CRUISE (18 m/s EAS, 18.4-18.5 m/s true at 588 m), so the back transition starts
+/// at the shipped cruise speed, at least issue 10's 18 m/s.
+const BACK_SETTLE_S: f64 = 6.0;
+
+/// Share of the weight the rotors' thrust carries (its upward component over m g).
+fn rotor_lift_share(t: &pacflyer_plant::TruthState, mass_kg: f64) -> f64 {
+    let [w, x, y, z] = t.attitude_quat;
+    // Third row of the body-to-NED rotation: the down component of a body vector.
+    let row = [2.0 * (x * z - w * y), 2.0 * (y * z + w * x), 1.0 - 2.0 * (x * x + y * y)];
+    let (sf, cf) = t.front_tilt_rad.sin_cos();
+    let (sr, cr) = t.rear_tilt_rad.sin_cos();
+    let front = [sf, 0.0, -cf];
+    let rear = [0.0, -sr, -cr];
+    let down = |v: [f64; 3]| row[0] * v[0] + row[1] * v[1] + row[2] * v[2];
+    let up_n = -(down(front) * (t.thrust_n[0] + t.thrust_n[1]) + down(rear) * t.thrust_n[2]);
+    up_n / (mass_kg * 9.80665)
 }
 
 /// cruise-wind-limit's wind: 14 m/s from the north, beyond the wing's limit (0.6 x

@@ -126,6 +126,69 @@ pub fn brake_pitch(p: &Params, along_m_s: &f32, target_m_s: &f32, airspeed_m_s: 
     crate::math::f::atan2f(a, crate::math::GRAVITY_M_S2).clamp(-max, max)
 }
 
+/// Highest angle of attack the back transition's brake flies while the wing carries more
+/// than half the weight, rad (assumed: below the CL peak of a glider airfoil, about 10-11 deg;
+/// the plant's is at 10.7 deg, plant/airframes/pacflyer.toml).
+const BRAKE_ALPHA_MAX_RAD: f32 = 9.0 * crate::math::DEG_TO_RAD;
+
+/// The dynamic pressure, as a share of the stall speed's, down to which the brake holds
+/// [`BRAKE_ALPHA_MAX_RAD`]: below it the wing carries less than half the weight even at its
+/// CL_max, so the rotors decide the height. (0.4 kept the angle no better, seeds 1-10, and
+/// cost 0.2 s.)
+const BRAKE_ALPHA_HOLD_Q: f32 = 0.5;
+
+/// Share of the weight the rotors carry below which the brake holds [`BRAKE_ALPHA_MAX_RAD`]
+/// even under [`BRAKE_ALPHA_HOLD_Q`] (assumed: a margin over half for the thrust's lag).
+const BRAKE_ALPHA_ROTORS: f32 = 0.6;
+
+/// Most height the back transition trades the speed above the stall for, m (assumed: a third
+/// of the 3 m band docs/scenarios.md gives the transitions, the rest for the loops' swing).
+const BACK_CLIMB_MAX_M: f32 = 2.0;
+
+/// What the wing does now, for [`brake_pitch_on_wing`].
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct WingState {
+    /// The fixed-wing navigator's pitch for the height (the wing's lift), rad.
+    pub nav_pitch_rad: f32,
+    /// Equivalent airspeed, m/s.
+    pub airspeed_m_s: f32,
+    /// Climb rate, m/s.
+    pub climb_m_s: f32,
+    /// Share of the weight the rotors' thrust carries (the last hover thrust command).
+    pub rotor_share: f32,
+}
+
+/// The brake's pitch `brake_rad` ([`brake_pitch`]) with the wing in mind. Above the stall speed
+/// the wing can carry the weight, and then the rotors cannot brake without climbing: the
+/// navigator's pitch holds the height there and the brake only lowers it. While the wing could
+/// carry half the weight or more ([`BRAKE_ALPHA_HOLD_Q`]), or the rotors carry less than
+/// [`BRAKE_ALPHA_ROTORS`] of it, the nose stays within [`BRAKE_ALPHA_MAX_RAD`] of the flight
+/// path, so the wing does not stall while it still decides the height; after that the rotors
+/// carry most of it and the brake's own limits hold.
+pub fn brake_pitch_on_wing(p: &Params, brake_rad: &f32, wing: &WingState) -> f32 {
+    let v_stall = crate::control::envelope::stall_eas_m_s(p);
+    let v = wing.airspeed_m_s;
+    let mut pitch = *brake_rad;
+    if v > v_stall {
+        pitch = pitch.min(wing.nav_pitch_rad);
+    }
+    if v * v > BRAKE_ALPHA_HOLD_Q * v_stall * v_stall || wing.rotor_share < BRAKE_ALPHA_ROTORS {
+        let gamma = crate::math::f::asinf((wing.climb_m_s / v.max(1.0)).clamp(-0.5, 0.5));
+        pitch = pitch.min(gamma + BRAKE_ALPHA_MAX_RAD);
+    }
+    pitch
+}
+
+/// Height a back transition from true airspeed `tas_m_s` climbs first, m: the kinetic energy
+/// above the stall speed `stall_tas_m_s` as height, `(V^2 - V_s^2) / 2g`, within
+/// [`BACK_CLIMB_MAX_M`]. Above the stall speed only the wing's drag brakes (about 0.9 m/s2 on
+/// this airframe); a climb slows the aircraft by g per metre and second of climb rate on top.
+pub fn back_climb_m(tas_m_s: &f32, stall_tas_m_s: &f32) -> f32 {
+    let e =
+        (*tas_m_s * *tas_m_s - *stall_tas_m_s * *stall_tas_m_s) / (2.0 * crate::math::GRAVITY_M_S2);
+    e.clamp(0.0, BACK_CLIMB_MAX_M)
+}
+
 /// Back transition's brake across the track as a hover roll reference (rad, right wing down
 /// positive): `Q_P_VELXY_P` times the drift to the right `cross_m_s`, as `atan(a / g)`,
 /// within `Q_ANGLE_MAX`. Wings level while the speed is high (the hover weight blends it
@@ -615,6 +678,39 @@ mod tests {
         let slow = brake_speed(&p, &0.5, &0.0, &dt);
         assert!(slow < 0.5 && slow > 0.5 - d * dt, "{slow}");
         assert_eq!(brake_speed(&p, &0.0, &0.0, &dt), 0.0);
+    }
+
+    #[test]
+    fn brake_on_the_wing_holds_the_height_above_stall_and_the_alpha_while_it_carries_most() {
+        let p = Params::defaults();
+        let vs = crate::control::envelope::stall_eas_m_s(&p);
+        let deg = crate::math::DEG_TO_RAD;
+        let wing = |nav_deg: f32, v: f32, climb: f32| WingState {
+            nav_pitch_rad: nav_deg * deg,
+            airspeed_m_s: v,
+            climb_m_s: climb,
+            rotor_share: 0.9,
+        };
+        // Above the stall speed the navigator's pitch caps the brake's.
+        let fast = brake_pitch_on_wing(&p, &(6.0 * deg), &wing(3.0, 1.3 * vs, 0.0));
+        assert!((fast - 3.0 * deg).abs() < 1e-6, "{fast}");
+        // Below it the brake flies, within the angle of attack while the wing carries most.
+        let slow = brake_pitch_on_wing(&p, &(20.0 * deg), &wing(3.0, 0.9 * vs, 0.0));
+        assert!((slow - BRAKE_ALPHA_MAX_RAD).abs() < 1e-6, "{slow}");
+        // Sinking raises the angle of attack: the nose comes down by the flight path angle.
+        let sink = brake_pitch_on_wing(&p, &(20.0 * deg), &wing(3.0, 0.9 * vs, -1.0));
+        assert!(sink < slow - 0.05, "{sink}");
+        // Slow enough that the rotors carry most: the brake's own pitch.
+        let hover = brake_pitch_on_wing(&p, &(20.0 * deg), &wing(3.0, 0.6 * vs, 0.0));
+        assert!((hover - 20.0 * deg).abs() < 1e-6, "{hover}");
+    }
+
+    #[test]
+    fn back_climb_is_the_energy_above_stall_within_its_cap() {
+        assert_eq!(back_climb_m(&10.0, &13.0), 0.0);
+        let h = back_climb_m(&14.0, &13.0);
+        assert!((h - 27.0 / (2.0 * crate::math::GRAVITY_M_S2)).abs() < 1e-4, "{h}");
+        assert_eq!(back_climb_m(&18.5, &13.0), BACK_CLIMB_MAX_M);
     }
 
     #[test]
