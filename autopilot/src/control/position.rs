@@ -53,7 +53,7 @@ pub struct PositionInput {
     /// Tilt limit beyond the trim, rad (a landing's final phase); 0: Q_ANGLE_MAX alone. The
     /// horizontal acceleration the velocity integrators hold (the steady wind's drag) comes on
     /// top, so the limit curbs the corrections without letting the wind blow the aircraft
-    /// off the point. Never above Q_ANGLE_MAX.
+    /// off the point. The limit alone never goes above Q_ANGLE_MAX.
     pub tilt_max_rad: f32,
 }
 
@@ -220,10 +220,9 @@ impl PositionController {
         }
         let mut a_tilt = (GRAVITY_M_S2 + a_up) * self.tan_tilt.1;
         if tilt_max < angle_max {
+            // The trim is at most Q_P_VELXY_IMAX, the sum at most Q_LOIT_ACC_MAX (below).
             let (i_n, i_e) = (self.vel_n.integrator(), self.vel_e.integrator());
-            let trim = f::sqrtf(i_n * i_n + i_e * i_e);
-            // Never past Q_ANGLE_MAX: its angle in rad stands for its tan (under it, by 10 % at 30 deg).
-            a_tilt = (a_tilt + trim).min((GRAVITY_M_S2 + a_up) * angle_max);
+            a_tilt += f::sqrtf(i_n * i_n + i_e * i_e);
         }
         let a_max = p.get(P::Q_LOIT_ACC_MAX).min(a_tilt);
         let ah = f::sqrtf(a_n * a_n + a_e * a_e);

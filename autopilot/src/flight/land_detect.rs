@@ -57,9 +57,9 @@ const HOLD_S: f32 = 0.3;
 pub struct LandInputs {
     pub descent_commanded: bool,
     pub vel_down_m_s: f32,
-    /// The horizontal speed estimate, m/s; 0 without a position fix (the dead-reckoned
-    /// velocity is no sign of contact).
-    pub horiz_speed_m_s: f32,
+    /// The square of the horizontal speed estimate, m2/s2; 0 without a position fix (the
+    /// dead-reckoned velocity is no sign of contact).
+    pub horiz_speed_sq_m2_s2: f32,
     /// The estimated height (NED down), m.
     pub down_m: f32,
     pub thrust_n: f32,
@@ -84,13 +84,14 @@ impl LandDetector {
         let LandInputs {
             descent_commanded,
             vel_down_m_s,
-            horiz_speed_m_s,
+            horiz_speed_sq_m2_s2,
             down_m,
             thrust_n,
             hover_thrust_n,
             dt_s,
         } = *s;
-        let still = vel_down_m_s.abs() < p.get(P::LAND_DET_VZ) && horiz_speed_m_s < HORIZ_SPEED_M_S;
+        let still = vel_down_m_s.abs() < p.get(P::LAND_DET_VZ)
+            && horiz_speed_sq_m2_s2 < HORIZ_SPEED_M_S * HORIZ_SPEED_M_S;
         let light = thrust_n < THRUST_FRACTION * hover_thrust_n;
         if self.timer_s == 0.0 || (down_m - self.start_down_m).abs() > HEIGHT_BAND_M {
             self.timer_s = 0.0;
@@ -132,7 +133,7 @@ mod tests {
         let inp = |vd: f32, thrust: f32| LandInputs {
             descent_commanded: true,
             vel_down_m_s: vd,
-            horiz_speed_m_s: 0.0,
+            horiz_speed_sq_m2_s2: 0.0,
             down_m: 0.0,
             thrust_n: thrust,
             hover_thrust_n: hover,
@@ -167,7 +168,7 @@ mod tests {
             let s = LandInputs {
                 descent_commanded: true,
                 vel_down_m_s: vd,
-                horiz_speed_m_s: 0.0,
+                horiz_speed_sq_m2_s2: 0.0,
                 down_m: 0.0,
                 thrust_n: thrust,
                 hover_thrust_n: hover,
@@ -207,7 +208,7 @@ mod tests {
                 descent_commanded: true,
                 vel_down_m_s: 0.0,
                 // A gust every 0.5 s.
-                horiz_speed_m_s: if i % 50 < 5 { 0.6 } else { 0.1 },
+                horiz_speed_sq_m2_s2: if i % 50 < 5 { 0.36 } else { 0.01 },
                 down_m: -4.7,
                 thrust_n: 10.0,
                 hover_thrust_n: 49.4,
@@ -229,7 +230,7 @@ mod tests {
             let s = LandInputs {
                 descent_commanded: true,
                 vel_down_m_s: 0.2,
-                horiz_speed_m_s: 0.0,
+                horiz_speed_sq_m2_s2: 0.0,
                 down_m: down,
                 thrust_n: 15.0,
                 hover_thrust_n: 49.4,

@@ -11,7 +11,7 @@ use super::{LandedState, Severity, Vehicle, VtolState};
 use crate::control::mixer::MixerGeometry;
 use crate::estimation::Health;
 use crate::failsafe::{self, Action, Situation};
-use crate::math::{f, wrap_pi, DEG_TO_RAD};
+use crate::math::{wrap_pi, DEG_TO_RAD};
 use crate::params::{ParamId as P, Params};
 use crate::texts;
 use crate::types::actuators::{
@@ -234,8 +234,8 @@ impl Vehicle {
             let inputs = LandInputs {
                 descent_commanded: self.hover.descending,
                 vel_down_m_s: v.z,
-                horiz_speed_m_s: if e.health.has(Health::HORIZ_POS) {
-                    f::sqrtf(v.x * v.x + v.y * v.y)
+                horiz_speed_sq_m2_s2: if e.health.has(Health::HORIZ_POS) {
+                    v.x * v.x + v.y * v.y
                 } else {
                     0.0
                 },
