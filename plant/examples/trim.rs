@@ -1,4 +1,5 @@
-//! Prints the PacFlyer's trimmed glides, level-flight trims, stall speed, and the hover and
+//! Prints the PacFlyer's trimmed glides, level-flight trims, stall speed, the trim table
+//! (elevator, throttle, pitch against airspeed, 13-25 m/s), and the hover and
 //! cruise power and endurance on the airframe's pack from the plant model:
 //! `cargo run -p pacflyer-plant --example trim`.
 
@@ -52,7 +53,29 @@ fn main() {
         thrust[2],
         alpha.to_degrees()
     );
+    trim_table(&af, &model, rho);
     power_and_endurance(&af, &model, rho);
+}
+
+/// Elevator, throttle and pitch of level flight against true airspeed (the scenario report's
+/// trim table, `scenario report --out DIR`).
+fn trim_table(af: &Airframe, model: &Model, rho: f64) {
+    let pack_v = af.battery.nominal_v();
+    println!("level-flight trim at {pack_v:.1} V (pack nominal):");
+    println!("airspeed m/s | elevator deg | throttle | pitch deg | thrust N | front power W");
+    for (v, row) in trim::level_table(model, rho, pack_v, &trim::TABLE_SPEEDS_M_S) {
+        match row {
+            Ok(t) => println!(
+                "{v:12.1} | {:12.2} | {:8.3} | {:9.2} | {:8.2} | {:13.0}",
+                t.elevator_rad.to_degrees(),
+                t.throttle,
+                t.pitch_rad.to_degrees(),
+                t.front_thrust_n,
+                t.front_electrical_power_w
+            ),
+            Err(e) => println!("{v:12.1} | does not trim: {e}"),
+        }
+    }
 }
 
 /// Hover (still air, 100 m above the 488 m origin) and level cruise electrical power, and the

@@ -236,3 +236,47 @@ pub fn hover_equilibrium(af: &Airframe) -> ([f64; 3], f64) {
 pub fn hover_yaw_balance_tilt_rad(af: &Airframe) -> f64 {
     hover_equilibrium(af).1
 }
+
+/// One row of the level-flight trim table: what the wing and the front motors need at one
+/// true airspeed (still air, density `rho` of the table).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TrimRow {
+    pub airspeed_m_s: f64,
+    pub pitch_rad: f64,
+    /// Elevator angle, positive trailing edge up (the actuator convention).
+    pub elevator_rad: f64,
+    /// Front motor command (0..1) that holds the trim's motor voltage on a pack at `pack_v`.
+    pub throttle: f64,
+    pub front_thrust_n: f64,
+    pub front_electrical_power_w: f64,
+}
+
+/// The level-flight trim table: elevator, throttle and pitch at each of `speeds_m_s` (true
+/// airspeed) in air of density `rho`, the throttle for a pack at `pack_v`. A speed that does
+/// not trim comes back as its error.
+pub fn level_table(
+    model: &Model,
+    rho: f64,
+    pack_v: f64,
+    speeds_m_s: &[f64],
+) -> Vec<(f64, Result<TrimRow, String>)> {
+    speeds_m_s
+        .iter()
+        .map(|&v| {
+            let row = level(model, v, rho).map(|t| TrimRow {
+                airspeed_m_s: v,
+                pitch_rad: t.pitch_rad,
+                elevator_rad: t.elevator_rad,
+                throttle: model.motors[0].command_for_voltage(t.front_motor_voltage_v, pack_v),
+                front_thrust_n: t.front_thrust_n,
+                front_electrical_power_w: t.front_electrical_power_w,
+            });
+            (v, row)
+        })
+        .collect()
+}
+
+/// The speeds of the trim table the tools print: 13 to 25 m/s in 1 m/s steps (from about the
+/// stall speed to above the thesis's 20 m/s cruise).
+pub const TABLE_SPEEDS_M_S: [f64; 13] =
+    [13.0, 14.0, 15.0, 16.0, 17.0, 18.0, 19.0, 20.0, 21.0, 22.0, 23.0, 24.0, 25.0];

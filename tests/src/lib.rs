@@ -13,6 +13,8 @@
 //! - [`scenarios_modes`]: FBWA, STABILIZE and ACRO side by side; TAKEOFF.
 //! - [`scenarios_qacro`]: QACRO, rates from the sticks in the hover.
 //! - [`scenarios_soar`]: motor-off gliding, THERMAL in a thermal, the motor at SOAR_ALT_MIN.
+//! - [`thesis_report`]: `scenario report --out DIR`, every scenario over seeds 1-10 and the
+//!   thesis's figures drawn like-for-like.
 //! - [`scenarios_faults`]: sensor faults (baro jump and freeze) and their fallbacks.
 
 pub mod campaign;
@@ -29,3 +31,4 @@ pub mod scenarios_qacro;
 pub mod scenarios_soar;
 pub mod scenarios_vtol;
 pub mod slurm;
+pub mod thesis_report;

@@ -489,22 +489,23 @@ pub fn hover_takeoff_land(opts: &Options) -> Report {
     r
 }
 
-/// Thesis eq. 3.2.5-3.2.7 (figs. 3.7/3.8): map a grid of wanted (Fz, tx, ty, tz) through the
-/// mixer, apply the rotor forces and tilt to the plant's exact rotor model
-/// (`pacflyer_plant::rotor_forces_and_torques`), and compare with what was wanted. Done for the
-/// thesis's A^-1 (`mixer::inverse`) and for the mixer the core flies (`mixer::mix`, with the
-/// second-order tilt correction). Grid points outside the actuators' range are skipped.
-pub fn mixer_error() -> Report {
-    let mut r = Report::new("mixer-error");
+/// One point of the mixer error grid: the wanted (Fz, tx, ty, tz) and what the plant's exact
+/// rotor model makes of the thesis's A^-1 and of the core's mixer for it (N, N m).
+#[derive(Clone, Copy, Debug)]
+pub struct MixerPoint {
+    pub want: [f64; 4],
+    pub thesis: [f64; 4],
+    pub core: [f64; 4],
+}
+
+/// The grid of wanted (Fz, tx, ty, tz) over the hover envelope, mapped through the thesis's
+/// A^-1 (`mixer::inverse`) and the mixer the core flies (`mixer::mix`, with the second-order
+/// tilt correction), the rotor forces and tilt applied to the plant's exact rotor model
+/// (`pacflyer_plant::rotor_forces_and_torques`). Points outside the actuators' range are left
+/// out.
+pub fn mixer_grid() -> Vec<MixerPoint> {
     let af = Airframe::pacflyer();
     let g = MixerGeometry::from_params(&Params::defaults());
-    // [thesis, core] x [fz, tx, ty, tz]
-    let mut worst_rel = [[0.0f64; 4]; 2];
-    let mut worst_abs = [[0.0f64; 4]; 2];
-    let mut n = 0;
-    // Relative errors are taken where the reference is at least this large (the thesis's
-    // "sharp rises close to 0 N m" show in the absolute error instead).
-    let rel_floor = [1.0, 0.5, 0.5, 0.5];
     let exact = |f: &mixer::RotorForces| {
         let (force, torque) = pacflyer_plant::rotor_forces_and_torques(
             &af,
@@ -514,6 +515,7 @@ pub fn mixer_error() -> Report {
         );
         [-force[2], torque[0], torque[1], torque[2]]
     };
+    let mut points = Vec::new();
     for fz in [35.0f32, 42.0, 49.4, 56.0, 63.0] {
         for tx in [-6.0f32, -3.0, -1.0, 0.0, 1.0, 3.0, 6.0] {
             for ty in [-6.0f32, -3.0, -1.0, 0.0, 1.0, 3.0, 6.0] {
@@ -529,20 +531,40 @@ pub fn mixer_error() -> Report {
                         && f.rear_tilt_rad.abs() <= g.alpha_max_rad;
                     let (fc, lim) = mixer::mix(&g, fz, want);
                     let core_ok = lim == mixer::MixerLimits::default();
-                    if !(in_range && core_ok) {
-                        continue;
+                    if in_range && core_ok {
+                        points.push(MixerPoint {
+                            want: [fz as f64, tx as f64, ty as f64, tz as f64],
+                            thesis: exact(&f),
+                            core: exact(&fc),
+                        });
                     }
-                    n += 1;
-                    let reference = [fz as f64, tx as f64, ty as f64, tz as f64];
-                    for (k, got) in [exact(&f), exact(&fc)].iter().enumerate() {
-                        for i in 0..4 {
-                            let abs = (got[i] - reference[i]).abs();
-                            worst_abs[k][i] = worst_abs[k][i].max(abs);
-                            if reference[i].abs() >= rel_floor[i] {
-                                worst_rel[k][i] = worst_rel[k][i].max(abs / reference[i].abs());
-                            }
-                        }
-                    }
+                }
+            }
+        }
+    }
+    points
+}
+
+/// Relative errors are taken where the reference is at least this large (the thesis's "sharp
+/// rises close to 0 N m" show in the absolute error instead): Fz, tx, ty, tz.
+pub const MIXER_REL_FLOOR: [f64; 4] = [1.0, 0.5, 0.5, 0.5];
+
+/// Thesis eq. 3.2.5-3.2.7 (figs. 3.7/3.8): the worst errors over [`mixer_grid`] for the
+/// thesis's A^-1 and for the mixer the core flies.
+pub fn mixer_error() -> Report {
+    let mut r = Report::new("mixer-error");
+    // [thesis, core] x [fz, tx, ty, tz]
+    let mut worst_rel = [[0.0f64; 4]; 2];
+    let mut worst_abs = [[0.0f64; 4]; 2];
+    let points = mixer_grid();
+    let n = points.len();
+    for p in &points {
+        for (k, got) in [p.thesis, p.core].iter().enumerate() {
+            for i in 0..4 {
+                let abs = (got[i] - p.want[i]).abs();
+                worst_abs[k][i] = worst_abs[k][i].max(abs);
+                if p.want[i].abs() >= MIXER_REL_FLOOR[i] {
+                    worst_rel[k][i] = worst_rel[k][i].max(abs / p.want[i].abs());
                 }
             }
         }

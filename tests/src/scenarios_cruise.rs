@@ -52,6 +52,13 @@ const HOLD_S: f64 = 6.0;
 /// loiter circle round it (WP_LOITER_RAD) bends the course by well under a degree, m.
 const BEARING_POINT_M: f64 = 200_000.0;
 
+/// The trace mark (`Harness::mark`) where a thesis figure's time axis starts: the moment the
+/// thesis's simulation begins (the controllers off, the reposition, the transition command).
+pub const THESIS_T0: &str = "thesis-t0";
+/// The time span of the thesis's transition figures 5.4 and 5.5 (s): the transitions fly at
+/// least that long after their command.
+const THESIS_SPAN_S: f64 = 30.0;
+
 pub fn run(name: &str, seed: Option<u64>) -> Option<Report> {
     let seed = seed.unwrap_or(1);
     Some(match name {
@@ -355,6 +362,7 @@ pub fn cruise_open_loop(seed: u64) -> Report {
     let settle = OPEN_LOOP_MANUAL_S - f.h.time_s();
     f.fly(settle, |f| est.sample(&f.h));
     r.require("MANUAL", f.mode(FlightMode::Manual));
+    f.h.mark(THESIS_T0);
     f.h.rc = Some(trim);
     let measure_from = OPEN_LOOP_PULSE_S + 1.0;
     let end = measure_from + 59.0;
@@ -460,6 +468,7 @@ pub fn cruise_bearing(seed: u64) -> Report {
     };
     guided_leg(&mut r, &mut f, &mut est, 60.0, 180.0);
     let t0 = f.h.time_s();
+    f.h.mark(THESIS_T0);
     r.require("GUIDED on 0 deg at 200 m", guided_bearing(&mut f, 0.0, 200.0));
     let down_t = down_for_alt(&f.h, 200.0);
     let (mut hdg, mut alt) = (Vec::new(), Vec::new());
@@ -1028,6 +1037,7 @@ pub fn transition_forward(seed: u64) -> Report {
     let alt0 = f.alt_m();
     let e = *f.h.estimate();
     let t0 = f.h.time_s();
+    f.h.mark(THESIS_T0);
     let now = f.h.now();
     r.require("transition accepted", f.h.core.vehicle_mut().request_transition(now, true).is_ok());
     let ahead = Goto {
@@ -1039,7 +1049,7 @@ pub fn transition_forward(seed: u64) -> Report {
     let mut margin = f64::MAX;
     let mut max_pitch: f64 = 0.0;
     let mut done_at: Option<f64> = None;
-    let mut t_end = t0 + 25.0;
+    let mut t_end = t0 + THESIS_SPAN_S;
     // Issue 10's forward-transition figures: height lost below the start, and the longest run
     // with the elevator at a travel limit (within 0.05 deg).
     let elevator = f.h.sim.airframe().servos.elevator.clone();
@@ -1061,7 +1071,8 @@ pub fn transition_forward(seed: u64) -> Report {
         }
         if done_at.is_none() && f.h.core.vehicle().vtol_state() == VtolState::Fw {
             done_at = Some(f.h.time_s());
-            t_end = f.h.time_s() + 5.0;
+            // 5 s on the wing, and at least the thesis's 30 s figure (the report draws it).
+            t_end = (f.h.time_s() + 5.0).max(t0 + THESIS_SPAN_S);
         }
     }
     let reached_at = f
@@ -1096,6 +1107,7 @@ pub fn transition_back(seed: u64) -> Report {
     guided_leg(&mut r, &mut f, &mut est, 0.0, 200.0);
     let alt0 = f.alt_m();
     let t0 = f.h.time_s();
+    f.h.mark(THESIS_T0);
     let now = f.h.now();
     r.require(
         "back transition accepted",
@@ -1105,7 +1117,7 @@ pub fn transition_back(seed: u64) -> Report {
     let (mut peak_roll, mut peak_pitch): (f64, f64) = (0.0, 0.0);
     let mut slow_at: Option<f64> = None;
     let mut speed = Vec::new();
-    f.fly(25.0, |f| {
+    f.fly(THESIS_SPAN_S, |f| {
         let t = f.h.truth();
         let gs = t.velocity_ned_m_s[0].hypot(t.velocity_ned_m_s[1]);
         speed.push((f.h.time_s(), gs));

@@ -135,6 +135,79 @@ pub struct RunStats {
     pub touchdown_sink_m_s: Option<f64>,
 }
 
+/// One sample of a traced flight (`with_trace`): truth, the core's attitude estimate and its
+/// actuator commands, in the plant's NED frame and time.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct TraceRow {
+    /// Which harness of the run (0 = the first one built while tracing).
+    pub harness: u32,
+    pub t_s: f64,
+    /// Roll, pitch, yaw (deg, truth).
+    pub euler_deg: [f64; 3],
+    /// Roll, pitch, yaw (deg, the core's estimate).
+    pub est_euler_deg: [f64; 3],
+    /// Body rates p, q, r (deg/s, truth).
+    pub rates_deg_s: [f64; 3],
+    pub pos_ned_m: [f64; 3],
+    pub vel_ned_m_s: [f64; 3],
+    /// True airspeed (m/s).
+    pub airspeed_m_s: f64,
+    /// The scenario's disturbance torque in force now (N m, body axes).
+    pub disturbance_nm: [f64; 3],
+    /// The core's actuator commands.
+    pub actuators: [f32; 8],
+    /// The core's flight mode (ArduPlane's number).
+    pub mode: u32,
+}
+
+/// A traced run: rows every `every_s` of each harness's time, and the scenarios' marks
+/// (`Harness::mark`: harness, time s, name), e.g. where a thesis figure's time axis starts.
+#[derive(Clone, Debug, Default)]
+pub struct Trace {
+    pub every_s: f64,
+    pub rows: Vec<TraceRow>,
+    pub marks: Vec<(u32, f64, &'static str)>,
+    harnesses: u32,
+}
+
+impl Trace {
+    /// The first mark named `name`: (harness, time s).
+    pub fn mark(&self, name: &str) -> Option<(u32, f64)> {
+        self.marks.iter().find(|m| m.2 == name).map(|m| (m.0, m.1))
+    }
+
+    /// The rows of `harness` with `from_s <= t < to_s`.
+    pub fn window(&self, harness: u32, from_s: f64, to_s: f64) -> Vec<TraceRow> {
+        self.rows
+            .iter()
+            .filter(|r| r.harness == harness && r.t_s >= from_s - 1e-9 && r.t_s < to_s)
+            .copied()
+            .collect()
+    }
+}
+
+thread_local! {
+    static TRACE: RefCell<Option<Trace>> = const { RefCell::new(None) };
+}
+
+/// Run `f` with every harness it builds on this thread recording a [`TraceRow`] every
+/// `every_s` (plant time); the trace comes back beside its result. Off (the default), the
+/// harness records nothing and pays one thread-local read per step.
+pub fn with_trace<T>(every_s: f64, f: impl FnOnce() -> T) -> (T, Trace) {
+    struct Reset;
+    impl Drop for Reset {
+        fn drop(&mut self) {
+            TRACE.with(|c| *c.borrow_mut() = None);
+        }
+    }
+    TRACE.with(|c| *c.borrow_mut() = Some(Trace { every_s, ..Trace::default() }));
+    let reset = Reset;
+    let out = f();
+    let trace = TRACE.with(|c| c.borrow_mut().take()).unwrap_or_default();
+    drop(reset);
+    (out, trace)
+}
+
 thread_local! {
     static VARIATION: RefCell<Option<Variation>> = const { RefCell::new(None) };
     static RUN_STATS: RefCell<RunStats> = RefCell::new(RunStats::default());
@@ -209,6 +282,9 @@ pub struct Harness {
     params_pending: bool,
     was_airborne: bool,
     touchdown: Option<(f64, f64)>,
+    /// This harness's number in the trace in force when it was built (None: not traced).
+    trace_id: Option<u32>,
+    next_trace_us: u64,
 }
 
 impl Harness {
@@ -224,6 +300,12 @@ impl Harness {
         }
         let sim = Simulation::new(airframe, config);
         let core = Autopilot::new(CoreStorage::new(), Micros(sim.time_us()));
+        let trace_id = TRACE.with(|c| {
+            c.borrow_mut().as_mut().map(|t| {
+                t.harnesses += 1;
+                t.harnesses - 1
+            })
+        });
         Harness {
             sim,
             core,
@@ -237,6 +319,62 @@ impl Harness {
             variation,
             was_airborne: false,
             touchdown: None,
+            trace_id,
+            next_trace_us: 0,
+        }
+    }
+
+    /// Mark this moment in the trace in force (nothing when not traced): a report finds a
+    /// figure's time axis by it.
+    pub fn mark(&self, name: &'static str) {
+        if let Some(id) = self.trace_id {
+            let t = self.time_s();
+            TRACE.with(|c| {
+                if let Some(tr) = c.borrow_mut().as_mut() {
+                    tr.marks.push((id, t, name));
+                }
+            });
+        }
+    }
+
+    fn record_trace(&mut self, id: u32) {
+        let now_us = self.sim.time_us();
+        if now_us < self.next_trace_us {
+            return;
+        }
+        let t = self.sim.truth();
+        let e = self.core.vehicle().estimate();
+        let t_s = self.time_s();
+        let mut disturbance_nm = [0.0; 3];
+        for d in &self.sim.config().disturbances {
+            if t_s >= d.start_s && t_s < d.start_s + d.duration_s {
+                for (a, b) in disturbance_nm.iter_mut().zip(d.torque_body_nm) {
+                    *a += b;
+                }
+            }
+        }
+        let row = TraceRow {
+            harness: id,
+            t_s,
+            euler_deg: t.euler_rad.map(f64::to_degrees),
+            est_euler_deg: [e.euler_rad.x, e.euler_rad.y, e.euler_rad.z].map(|a| (a as f64).to_degrees()),
+            rates_deg_s: t.rates_body_rad_s.map(f64::to_degrees),
+            pos_ned_m: t.position_ned_m,
+            vel_ned_m_s: t.velocity_ned_m_s,
+            airspeed_m_s: t.airspeed_m_s,
+            disturbance_nm,
+            actuators: self.core.actuators().0,
+            mode: self.core.vehicle().mode().number(),
+        };
+        let every_us = TRACE.with(|c| {
+            let mut c = c.borrow_mut();
+            let tr = c.as_mut()?;
+            tr.rows.push(row);
+            Some((tr.every_s * 1e6).round() as u64)
+        });
+        match every_us {
+            Some(dt) => self.next_trace_us = now_us + dt.max(1),
+            None => self.trace_id = None,
         }
     }
 
@@ -301,6 +439,9 @@ impl Harness {
         };
         feed_core(&mut self.core, now, &out, rc.as_ref(), !self.imu_silent);
         self.last = out;
+        if let Some(id) = self.trace_id {
+            self.record_trace(id);
+        }
         let est = self.core.vehicle().estimator();
         let (bits, peak) = (est.estimate().health.0, est.gyro_check().peak_judged_rad());
         HEALTH_SEEN.with(|c| {

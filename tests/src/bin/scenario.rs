@@ -13,7 +13,12 @@
 //!   `--slurm [--shards N] [--cpus-per-task C] [--partition P] [--time LIMIT]`: every run of
 //!   the campaign file (tests/src/campaign.rs), resumed from DIR/runs.jsonl; exit 0 when every
 //!   run passed, 1 when some failed, 2 on bad usage or input, 3 when shards failed twice.
-//! - `scenario report DIR`: DIR/report.md and the figures from DIR/runs.jsonl.
+//! - `scenario report --out DIR [--seeds N] [--jobs N] [--quick] [--only NAME,...]`: the thesis
+//!   report: every scenario over seeds 1-N (10; `--quick`: 1) on all cores, DIR/report.md with
+//!   the thesis's figures drawn like-for-like (PNG) and the plant's trim table
+//!   (tests/src/thesis_report.rs).
+//! - `scenario report DIR`: a campaign's report, DIR/report.md and the figures from
+//!   DIR/runs.jsonl.
 
 use pacflyer_plant::server::bench::thread_cpu_s;
 use pacflyer_testkit::harness;
@@ -33,6 +38,7 @@ fn usage() -> ! {
          \x20      scenario campaign FILE --out DIR [--jobs N] [--shard I/N] [--no-report]\n\
          \x20      scenario campaign FILE --out DIR --slurm [--shards N] [--cpus-per-task C]\n\
          \x20           [--partition P] [--time LIMIT]\n\
+         \x20      scenario report --out DIR [--seeds N] [--jobs N] [--quick] [--only NAME,...]\n\
          \x20      scenario report DIR"
     );
     std::process::exit(2);
@@ -139,6 +145,43 @@ fn campaign_cmd(args: &[String]) -> ! {
     std::process::exit(if all_failed == 0 { 0 } else { 1 });
 }
 
+fn thesis_report_cmd(args: &[String]) -> ! {
+    let mut out: Option<PathBuf> = None;
+    let mut o = pacflyer_tests::thesis_report::ReportOptions {
+        seeds: 10,
+        jobs: std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1),
+        only: Vec::new(),
+    };
+    let mut i = 1;
+    while i < args.len() {
+        match args[i].as_str() {
+            "--out" => out = Some(value(args, &mut i).into()),
+            "--seeds" => o.seeds = number::<u64>(args, &mut i).max(1),
+            "--quick" => o.seeds = 1,
+            "--jobs" | "-j" => o.jobs = number::<usize>(args, &mut i).max(1),
+            "--only" => o.only = value(args, &mut i).split(',').map(str::to_string).collect(),
+            other => bad(&format!("report: unknown option `{other}`")),
+        }
+        i += 1;
+    }
+    let Some(out) = out else { bad("report: --out DIR is required") };
+    let started = std::time::Instant::now();
+    match pacflyer_tests::thesis_report::write(&out, &o) {
+        Ok(_) => {
+            eprintln!(
+                "report: {} ({:.0} s)",
+                out.join("report.md").display(),
+                started.elapsed().as_secs_f64()
+            );
+            std::process::exit(0);
+        }
+        Err(e) => {
+            eprintln!("scenario: {e}");
+            std::process::exit(2);
+        }
+    }
+}
+
 fn finish_report(out: &std::path::Path, report: bool) {
     if !report {
         return;
@@ -222,6 +265,7 @@ fn main() {
             std::process::exit(if report.pass { 0 } else { 1 });
         }
         Some("campaign") => campaign_cmd(&args),
+        Some("report") if args.iter().any(|a| a == "--out") => thesis_report_cmd(&args),
         Some("report") => {
             let Some(dir) = args.get(1) else { usage() };
             match pacflyer_tests::campaign_report::write_report(std::path::Path::new(dir)) {
