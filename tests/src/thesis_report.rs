@@ -159,6 +159,9 @@ const COMMON_FIGURES: [&str; 8] = [
     "touchdown_sink_m_s",
 ];
 
+/// What the report says when a flight ends before its figure's span does.
+pub const SHORT_FLIGHT: &str = "The flight ends";
+
 /// The trace's sample interval (s): fine enough for the thesis's 2 s pulses and rates.
 const TRACE_EVERY_S: f64 = 0.02;
 /// Figure size (pixels): small enough to commit, large enough to read.
@@ -167,7 +170,8 @@ const FIG_H: u32 = 600;
 
 fn register_font() {
     // DejaVu Sans compiled in (the `dejavu` crate), so drawing needs no system fonts.
-    let _ = plotters::style::register_font("sans-serif", FontStyle::Normal, dejavu::sans::regular());
+    let _ =
+        plotters::style::register_font("sans-serif", FontStyle::Normal, dejavu::sans::regular());
 }
 
 /// The campaign of every scenario that flies (all but mixer-error) over seeds 1..=seeds.
@@ -186,8 +190,11 @@ pub fn write(dir: &Path, o: &ReportOptions) -> Result<String, String> {
     register_font();
     let started = std::time::Instant::now();
     let all = scenarios::all_names();
-    let chosen: Vec<&str> =
-        all.iter().copied().filter(|n| o.only.is_empty() || o.only.iter().any(|m| m == n)).collect();
+    let chosen: Vec<&str> = all
+        .iter()
+        .copied()
+        .filter(|n| o.only.is_empty() || o.only.iter().any(|m| m == n))
+        .collect();
     for n in &o.only {
         if !all.contains(&n.as_str()) {
             return Err(format!("unknown scenario {n}"));
@@ -281,11 +288,18 @@ pub fn write(dir: &Path, o: &ReportOptions) -> Result<String, String> {
     );
     let _ = writeln!(md, "| scenario | thesis figure | figures | pass |\n|---|---|---|---|");
     for (name, recs) in &by_scenario {
-        let fig = THESES.iter().find(|t| t.scenario == name).map_or("beyond the thesis", |t| t.figure);
+        let fig =
+            THESES.iter().find(|t| t.scenario == name).map_or("beyond the thesis", |t| t.figure);
         let keys: Vec<String> = recs
             .first()
             .and_then(|r| r["metrics"].as_object())
-            .map(|m| m.keys().filter(|k| !COMMON_FIGURES.contains(&k.as_str())).take(4).cloned().collect())
+            .map(|m| {
+                m.keys()
+                    .filter(|k| !COMMON_FIGURES.contains(&k.as_str()))
+                    .take(4)
+                    .cloned()
+                    .collect()
+            })
             .unwrap_or_default();
         let keys: Vec<&str> = keys.iter().map(String::as_str).collect();
         let _ = writeln!(
@@ -383,11 +397,16 @@ fn plot_thesis(dir: &Path, t: &Thesis, file: &str) -> Result<String, String> {
         if pass { "passed" } else { "FAILED" }
     );
     draw_groups(&dir.join(file), &title, &rows, t0, t.span_s, t.groups)?;
-    Ok(format!(
+    let mut text = format!(
         "Time 0 is {} ({how}: plant time {t0:.2} s); {:.0} s as in the thesis's figure. Blue: \
          truth; red dashed: the core's estimate.",
         t.t0, t.span_s
-    ))
+    );
+    let last = rows.last().map_or(t0, |r| r.t_s);
+    if last < t0 + t.span_s - 2.0 * TRACE_EVERY_S {
+        let _ = write!(text, " {SHORT_FLIGHT} {:.1} s into the figure.", last - t0);
+    }
+    Ok(text)
 }
 
 fn window_start(trace: &Trace, t: &Thesis) -> (u32, f64, &'static str) {
@@ -436,7 +455,12 @@ fn group_panels(g: Group, rows: &[TraceRow], t0: f64) -> Vec<Panel> {
                 title: format!("Attitude {}", axes[i]),
                 y_label: "deg",
                 series: vec![
-                    Series { label: "truth", color: BLUE, dashed: false, points: line(&|r| r.euler_deg[i]) },
+                    Series {
+                        label: "truth",
+                        color: BLUE,
+                        dashed: false,
+                        points: line(&|r| r.euler_deg[i]),
+                    },
                     Series {
                         label: "estimate",
                         color: RED,
@@ -467,14 +491,25 @@ fn group_panels(g: Group, rows: &[TraceRow], t0: f64) -> Vec<Panel> {
             },
             Group::Position => {
                 let (title, f): (&str, Box<dyn Fn(&TraceRow) -> f64>) = match i {
-                    0 => ("Position north from the start", Box::new(move |r| r.pos_ned_m[0] - first.pos_ned_m[0])),
-                    1 => ("Position east from the start", Box::new(move |r| r.pos_ned_m[1] - first.pos_ned_m[1])),
+                    0 => (
+                        "Position north from the start",
+                        Box::new(move |r| r.pos_ned_m[0] - first.pos_ned_m[0]),
+                    ),
+                    1 => (
+                        "Position east from the start",
+                        Box::new(move |r| r.pos_ned_m[1] - first.pos_ned_m[1]),
+                    ),
                     _ => ("Height above the origin", Box::new(|r| -r.pos_ned_m[2])),
                 };
                 Panel {
                     title: title.into(),
                     y_label: "m",
-                    series: vec![Series { label: "truth", color: BLUE, dashed: false, points: line(&*f) }],
+                    series: vec![Series {
+                        label: "truth",
+                        color: BLUE,
+                        dashed: false,
+                        points: line(&*f),
+                    }],
                 }
             }
             Group::Velocity => Panel {
@@ -587,7 +622,10 @@ where
                 .map_err(err)?
                 .label(s.label);
         } else {
-            chart.draw_series(LineSeries::new(s.points.iter().copied(), style)).map_err(err)?.label(s.label);
+            chart
+                .draw_series(LineSeries::new(s.points.iter().copied(), style))
+                .map_err(err)?
+                .label(s.label);
         }
     }
     Ok(())
@@ -608,10 +646,14 @@ fn plot_mixer(dir: &Path) -> Result<(), String> {
                 Some(e)
             }
         };
-        let thesis: Vec<(f64, f64)> =
-            pts.iter().filter_map(|p| value(p.thesis[3], p.want[3]).map(|v| (p.want[3], v))).collect();
-        let core: Vec<(f64, f64)> =
-            pts.iter().filter_map(|p| value(p.core[3], p.want[3]).map(|v| (p.want[3], v))).collect();
+        let thesis: Vec<(f64, f64)> = pts
+            .iter()
+            .filter_map(|p| value(p.thesis[3], p.want[3]).map(|v| (p.want[3], v)))
+            .collect();
+        let core: Vec<(f64, f64)> = pts
+            .iter()
+            .filter_map(|p| value(p.core[3], p.want[3]).map(|v| (p.want[3], v)))
+            .collect();
         let hi = thesis.iter().chain(&core).map(|p| p.1).fold(0.0, f64::max) * 1.1 + 1e-3;
         let (title, y) = if rel {
             ("Fig. 3.7 like-for-like: relative error of the yaw torque tz", "relative error [%]")
@@ -702,14 +744,20 @@ fn trim_section(dir: &Path, md: &mut String) -> Result<(), String> {
     let path = dir.join("trim.png");
     let root = BitMapBackend::new(&path, (FIG_W, 320)).into_drawing_area();
     root.fill(&WHITE).map_err(err)?;
-    let root = root.titled("Level-flight trim against true airspeed", ("sans-serif", 18)).map_err(err)?;
+    let root =
+        root.titled("Level-flight trim against true airspeed", ("sans-serif", 18)).map_err(err)?;
     let areas = root.split_evenly((1, 3));
     let names = [("Elevator (+ TE up)", "deg"), ("Throttle", "0..1"), ("Pitch", "deg")];
     for (i, area) in areas.iter().enumerate() {
         let p = Panel {
             title: names[i].0.into(),
             y_label: names[i].1,
-            series: vec![Series { label: "trim", color: BLUE, dashed: false, points: pts[i].clone() }],
+            series: vec![Series {
+                label: "trim",
+                color: BLUE,
+                dashed: false,
+                points: pts[i].clone(),
+            }],
         };
         draw_panel(area, &p, (13.0, 25.0), "true airspeed [m/s]")?;
     }

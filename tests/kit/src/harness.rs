@@ -357,7 +357,8 @@ impl Harness {
             harness: id,
             t_s,
             euler_deg: t.euler_rad.map(f64::to_degrees),
-            est_euler_deg: [e.euler_rad.x, e.euler_rad.y, e.euler_rad.z].map(|a| (a as f64).to_degrees()),
+            est_euler_deg: [e.euler_rad.x, e.euler_rad.y, e.euler_rad.z]
+                .map(|a| (a as f64).to_degrees()),
             rates_deg_s: t.rates_body_rad_s.map(f64::to_degrees),
             pos_ned_m: t.position_ned_m,
             vel_ned_m_s: t.velocity_ned_m_s,
