@@ -364,6 +364,31 @@ mod tests {
         }
     }
 
+    /// Every aerodynamic number (wing, tails, fuselage) names the thesis, a derivation or a
+    /// reference, or says it is assumed and why: an "assumed" with at least a clause of reason.
+    #[test]
+    fn every_assumed_aerodynamic_number_says_why() {
+        let mut section = "";
+        for (i, line) in PACFLYER_TOML.lines().enumerate() {
+            let t = line.trim();
+            if t.starts_with('[') {
+                section = t;
+                continue;
+            }
+            let aero = ["[wing]", "[htail]", "[vtail]", "[fuselage]"].contains(&section);
+            let code = line.split('#').next().unwrap_or("");
+            if !aero || !code.contains('=') {
+                continue;
+            }
+            let source = line.split("# source:").nth(1).unwrap_or("").trim();
+            let ok = match source.split_once("assumed") {
+                Some((_, why)) => why.split_whitespace().count() >= 5,
+                None => ["thesis", "derived", "Hoerner"].iter().any(|s| source.contains(s)),
+            };
+            assert!(ok, "line {} ({section}): an assumed number without its reason: {line}", i + 1);
+        }
+    }
+
     #[test]
     fn bad_values_are_rejected() {
         let text = PACFLYER_TOML.replace("mass_kg = 5.035", "mass_kg = -1.0");
