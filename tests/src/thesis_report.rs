@@ -328,7 +328,11 @@ pub fn write(dir: &Path, o: &ReportOptions) -> Result<String, String> {
     if !failed.is_empty() {
         let _ = writeln!(md, "\n### Failed runs\n\n{}", failed.join("\n"));
     }
-    let _ = writeln!(md, "\nAll runs: [runs.jsonl](runs.jsonl), one JSON object per run.");
+    let _ = writeln!(
+        md,
+        "\nEvery run (figures, failures, replay command): `runs.jsonl` beside this file where \
+         the report was made (not kept in the committed copy)."
+    );
     let path = dir.join("report.md");
     std::fs::write(&path, &md).map_err(|e| format!("cannot write {}: {e}", path.display()))?;
     Ok(md)
