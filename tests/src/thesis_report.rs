@@ -717,20 +717,32 @@ fn trim_section(dir: &Path, md: &mut String) -> Result<(), String> {
         "## The plant's level-flight trim\n\nStill air at {alt_msl_m:.0} m MSL (rho {rho:.3} \
          kg/m^3), front rotors forward, rear motor off, the throttle for the pack at its \
          nominal {pack_v:.1} V (plant/src/trim.rs; `cargo run -p pacflyer-plant --example trim` \
-         prints the same table at 588 m).\n"
+         prints the same table at 588 m). The trim solver does not limit the elevator; a row \
+         beyond its travel (thesis table 3.2) is a speed the airframe cannot hold level.\n"
     );
     let _ = writeln!(
         md,
         "| true airspeed m/s | elevator deg (+ TE up) | throttle | pitch deg | front thrust N | front power W |\n|---|---|---|---|---|---|"
     );
+    let e = &af.servos.elevator;
+    let travel = |deg: f64| {
+        if deg > e.deg_at_max {
+            format!(" (beyond the {} deg up travel)", e.deg_at_max)
+        } else if deg < e.deg_at_min {
+            format!(" (beyond the {} deg down travel)", e.deg_at_min)
+        } else {
+            String::new()
+        }
+    };
     let mut pts: [Vec<(f64, f64)>; 3] = [Vec::new(), Vec::new(), Vec::new()];
     for (v, row) in &table {
         match row {
             Ok(t) => {
                 let _ = writeln!(
                     md,
-                    "| {v:.0} | {:.2} | {:.3} | {:.2} | {:.2} | {:.0} |",
+                    "| {v:.0} | {:.2}{} | {:.3} | {:.2} | {:.2} | {:.0} |",
                     t.elevator_rad.to_degrees(),
+                    travel(t.elevator_rad.to_degrees()),
                     t.throttle,
                     t.pitch_rad.to_degrees(),
                     t.front_thrust_n,
