@@ -62,7 +62,7 @@ struct Thesis {
     groups: &'static [Group],
     /// What time 0 of the figure is in the flight.
     t0: &'static str,
-    /// Why the project's flight differs from the thesis's on purpose, if it does.
+    /// How and why the project's flight differs from the thesis's, if it does.
     differs: &'static str,
 }
 
@@ -109,7 +109,7 @@ const THESES: [Thesis; 7] = [
         start: Start::BeforeDisturbance(1.0),
         groups: &[Group::Attitude, Group::Disturbance],
         t0: "1 s before the roll disturbance",
-        differs: "",
+        differs: "4 N m roll and 2 N m pitch for 1 s, 10 s apart, far smaller than the moments the thesis's figure plots (issue 10 item 5); the 15 s span then holds only the first 3 s after the pitch pulse",
     },
     Thesis {
         scenario: "cruise-bearing",
@@ -260,7 +260,7 @@ pub fn write(dir: &Path, o: &ReportOptions) -> Result<String, String> {
         let plotted = plot_thesis(dir, t, &file)?;
         let _ = writeln!(figs, "### Figure {}: `{}`\n", t.figure, t.scenario);
         if !t.differs.is_empty() {
-            let _ = writeln!(figs, "Differs from the thesis on purpose: {}.\n", t.differs);
+            let _ = writeln!(figs, "Differs from the thesis: {}.\n", t.differs);
         }
         let _ = writeln!(figs, "{plotted}\n\n![figure {}]({file})\n", t.figure);
     }
@@ -494,16 +494,18 @@ fn group_panels(g: Group, rows: &[TraceRow], t0: f64) -> Vec<Panel> {
                 }],
             },
             Group::Position => {
-                let (title, f): (&str, Box<dyn Fn(&TraceRow) -> f64>) = match i {
-                    0 => (
-                        "Position north from the start",
-                        Box::new(move |r| r.pos_ned_m[0] - first.pos_ned_m[0]),
-                    ),
-                    1 => (
-                        "Position east from the start",
-                        Box::new(move |r| r.pos_ned_m[1] - first.pos_ned_m[1]),
-                    ),
-                    _ => ("Height above the origin", Box::new(|r| -r.pos_ned_m[2])),
+                // North and east from the window's start, height above the origin.
+                let title = [
+                    "Position north from the start",
+                    "Position east from the start",
+                    "Height above the origin",
+                ][i];
+                let f = move |r: &TraceRow| {
+                    if i < 2 {
+                        r.pos_ned_m[i] - first.pos_ned_m[i]
+                    } else {
+                        -r.pos_ned_m[2]
+                    }
                 };
                 Panel {
                     title: title.into(),
@@ -512,7 +514,7 @@ fn group_panels(g: Group, rows: &[TraceRow], t0: f64) -> Vec<Panel> {
                         label: "truth",
                         color: BLUE,
                         dashed: false,
-                        points: line(&*f),
+                        points: line(&f),
                     }],
                 }
             }
