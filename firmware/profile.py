@@ -8,7 +8,8 @@ Usage: firmware/profile.py [--seconds S] [--top N] [--tree NAME]... [--boardsim 
 ARGS go to the simulator (e.g. --mission FILE to profile a flight). Prints the functions with
 the largest share of the awake cycles spent in them (self) and in them with what they call
 (inclusive, from the simulator's shadow of the call stack), as shares of all cycles (the load);
-then, for each --tree NAME (a substring of a function name), its callers and callees.
+then, for each --tree NAME (a substring of a function name), its callers and callees; with
+--longest, the calls in the longest awake run while armed (the worst main-loop step).
 """
 import argparse
 import bisect
@@ -69,8 +70,17 @@ def attribute(profile_lines, syms):
         return readable(syms[i][1]) if i >= 0 else "?"
 
     per, edges, total = {}, {}, 0
+    longest = {"start": 0, "span": 0, "calls": []}
     for line in profile_lines:
         if line.startswith("#"):
+            continue
+        if line.startswith("span "):
+            _, start, span = line.split()
+            longest["start"], longest["span"] = int(start), int(span)
+            continue
+        if line.startswith("run "):
+            _, end, depth, func, c = line.split()
+            longest["calls"].append((int(end), int(depth), name_of(int(func, 16)), int(c)))
             continue
         if line.startswith("call "):
             _, caller, callee, c, n = line.split()
@@ -83,6 +93,7 @@ def attribute(profile_lines, syms):
         name = name_of(int(a, 16))
         per[name] = per.get(name, 0) + int(c)
         total += int(c)
+    attribute.longest = longest
     return per, edges, total
 
 
@@ -97,6 +108,9 @@ def main():
     ap.add_argument("--save", metavar="FILE", help="keep the simulator's raw profile in FILE")
     ap.add_argument("--load", metavar="FILE",
                     help="analyse a profile kept with --save (same ELF and --seconds) instead of flying")
+    ap.add_argument("--longest", type=int, nargs="?", const=3, default=None, metavar="DEPTH",
+                    help="list the calls (DEPTH deep or less, default 3) in the longest armed "
+                         "awake run, as they returned")
     ap.add_argument("rest", nargs="*", help="more simulator arguments (after --)")
     args = ap.parse_args()
     for p in (args.boardsim, args.elf):
@@ -148,6 +162,15 @@ def report(args, summary, per, edges, awake):
     print(f"\n{'% load':>7}  inclusive (with what it calls)")
     for name, c in sorted(inclusive.items(), key=lambda kv: -kv[1])[: args.top]:
         print(f"{load(c):7.2f}  {name}")
+    run = getattr(attribute, "longest", None)
+    if args.longest is not None and run and run["span"]:
+        us = lambda c: c / (CPU_HZ / 1e6)
+        print(f"\nlongest armed awake run: {us(run['span']):.0f} us at {run['start'] / CPU_HZ:.3f} s "
+              f"(cycle {run['start']}); calls up to depth {args.longest} as they returned:")
+        print(f"{'end us':>8} {'took us':>8}  function")
+        for end, depth, name, c in run["calls"]:
+            if depth <= args.longest:
+                print(f"{us(end):8.0f} {us(c):8.0f}  {'  ' * depth}{name}")
     for pat in args.tree:
         for fn in sorted({n for pair in edges for n in pair if pat in n}):
             print(f"\n{fn}: self {load(per.get(fn, 0)):.2f} %, inclusive {load(inclusive.get(fn, 0)):.2f} %")

@@ -76,6 +76,15 @@ typedef struct bs_board {
 	struct bs_edge *edges;
 	uint32_t edges_used;
 	uint32_t edges_lost;
+	/* The calls that returned in the current awake run, and those of the longest run that
+	 * ended while `trace_on` was set (when profiling). */
+	struct bs_trace *trace_cur;
+	uint32_t trace_cur_n;
+	struct bs_trace *trace_best;
+	uint32_t trace_best_n;
+	uint64_t trace_best_span;
+	uint64_t trace_best_start;
+	int trace_on;
 } bs_board;
 
 /* One call on the shadow stack: the function's entry (byte address), and when it began. */
@@ -92,6 +101,18 @@ typedef struct bs_edge {
 	uint64_t cycles;
 	uint64_t calls;
 } bs_edge;
+
+/* One call that returned inside an awake run: when it returned (cycles since the run began),
+ * its depth on the shadow stack, the function, and its awake cycles with what it called. */
+typedef struct bs_trace {
+	uint32_t end_offset;
+	uint32_t depth;
+	uint32_t func;
+	uint32_t cycles;
+} bs_trace;
+
+#define BS_TRACE_DEPTH 7   /* calls this shallow are traced */
+#define BS_TRACE_CALLS 8192
 
 #define BS_MAX_DEPTH 256
 #define BS_EDGE_SLOTS 16384 /* a power of two */
@@ -678,6 +699,13 @@ static void frame_pop(bs_board *b)
 	uint32_t caller = b->depth ? b->frames[b->depth - 1].func : 0;
 	uint64_t awake = (b->avr->cycle - f->start_cycle) - (b->slept_cycles - f->start_slept);
 	edge_add(b, caller, f->func, awake);
+	if (b->depth < BS_TRACE_DEPTH && b->trace_cur_n < BS_TRACE_CALLS && !b->sleeping)
+		b->trace_cur[b->trace_cur_n++] = (bs_trace){
+			.end_offset = (uint32_t)(b->avr->cycle - b->span_start),
+			.depth = b->depth,
+			.func = f->func,
+			.cycles = (uint32_t)awake,
+		};
 }
 
 /*
@@ -752,8 +780,17 @@ int bs_run_until(bs_board *b, uint64_t target)
 			if (span > b->awake.max_span)
 				b->awake.max_span = span;
 			b->awake.spans++;
+			if (b->trace_cur && b->trace_on && span > b->trace_best_span) {
+				bs_trace *t = b->trace_best;
+				b->trace_best = b->trace_cur;
+				b->trace_cur = t;
+				b->trace_best_n = b->trace_cur_n;
+				b->trace_best_span = span;
+				b->trace_best_start = b->span_start;
+			}
 		} else if (was_sleeping && !now_sleeping) {
 			b->span_start = avr->cycle;
+			b->trace_cur_n = 0;
 		}
 		b->sleeping = now_sleeping;
 		if (st == cpu_Done || st == cpu_Crashed)
@@ -774,7 +811,32 @@ int bs_profile_start(bs_board *b)
 	b->profile = calloc(b->profile_words, sizeof *b->profile);
 	b->frames = calloc(BS_MAX_DEPTH, sizeof *b->frames);
 	b->edges = calloc(BS_EDGE_SLOTS, sizeof *b->edges);
-	return b->profile && b->frames && b->edges ? 0 : -1;
+	b->trace_cur = calloc(BS_TRACE_CALLS, sizeof *b->trace_cur);
+	b->trace_best = calloc(BS_TRACE_CALLS, sizeof *b->trace_best);
+	return b->profile && b->frames && b->edges && b->trace_cur && b->trace_best ? 0 : -1;
+}
+
+/* Keep the trace of the longest awake run among those that end while `on` (when profiling). */
+void bs_trace_select(bs_board *b, int on)
+{
+	b->trace_on = on;
+}
+
+/*
+ * The longest selected awake run: its start cycle and length into `start`/`span`, its calls
+ * (those BS_TRACE_DEPTH deep or less, in the order they returned) into `out`, at most `n`:
+ * the number copied.
+ */
+uint32_t bs_trace_read(bs_board *b, bs_trace *out, uint32_t n, uint64_t *start, uint64_t *span)
+{
+	*start = b->trace_best_start;
+	*span = b->trace_best_span;
+	if (!b->trace_best)
+		return 0;
+	if (n > b->trace_best_n)
+		n = b->trace_best_n;
+	memcpy(out, b->trace_best, n * sizeof *out);
+	return n;
 }
 
 /*

@@ -210,7 +210,8 @@ impl BoardCore {
     /// Write the chip's profile (started with [`Mcu::start_profile`]) to `path` when the board
     /// is dropped: one line `ADDRESS CYCLES` (hex byte address, decimal) per executed word,
     /// then the call graph as `call CALLER CALLEE CYCLES CALLS` lines (inclusive awake
-    /// cycles), for firmware/profile.py to put names on.
+    /// cycles), then the longest armed awake run (`span` and its `run` lines), for
+    /// firmware/profile.py to put names on.
     pub fn with_profile_out(mut self, path: std::path::PathBuf) -> Self {
         self.profile_out = Some(path);
         self
@@ -228,6 +229,16 @@ impl BoardCore {
         writeln!(f, "# call graph: caller callee cycles calls; {lost} calls not counted")?;
         for e in edges {
             writeln!(f, "call {:x} {:x} {} {}", e.caller, e.callee, e.cycles, e.calls)?;
+        }
+        let (start, span, calls) = self.mcu.longest_run();
+        writeln!(
+            f,
+            "# the longest armed awake run: span START_CYCLE CYCLES, then its calls as they \
+             returned: run END_OFFSET DEPTH FUNCTION CYCLES"
+        )?;
+        writeln!(f, "span {start} {span}")?;
+        for c in calls {
+            writeln!(f, "run {} {} {:x} {}", c.end_offset, c.depth, c.func, c.cycles)?;
         }
         f.flush()
     }
@@ -388,6 +399,8 @@ impl SitlCore for BoardCore {
             &mut r.disarmed
         };
         phase.add(self.mcu.cycle() - from, &a, rel_us);
+        // The runs that end in the next step count as armed if this one did.
+        self.mcu.trace_select(rel_us >= BOOT_US && self.armed);
         r.sim_us = self.mcu.cycle() / CYCLES_PER_US;
         r.stopped = self.stopped.is_some();
         r.faults = self.mcu.with(|b, _| BusFaults {

@@ -44,6 +44,19 @@ pub struct BsEdge {
     pub calls: u64,
 }
 
+/// One call that returned inside the longest traced awake run (`bs_trace` in shim.c).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default)]
+pub struct BsTrace {
+    /// Cycles from the run's start to the return.
+    pub end_offset: u32,
+    /// Depth on the shadow call stack (0: called from the stack bottom).
+    pub depth: u32,
+    pub func: u32,
+    /// Awake cycles in the call, with what it called.
+    pub cycles: u32,
+}
+
 /// simavr's CPU states (`sim_avr.h`).
 pub const CPU_DONE: c_int = 6;
 pub const CPU_CRASHED: c_int = 7;
@@ -72,5 +85,13 @@ extern "C" {
     pub fn bs_profile_start(b: *mut BsBoard) -> c_int;
     pub fn bs_profile_read(b: *mut BsBoard, out: *mut u32, n: u32) -> u32;
     pub fn bs_profile_edges(b: *mut BsBoard, out: *mut BsEdge, n: u32, lost: *mut u32) -> u32;
+    pub fn bs_trace_select(b: *mut BsBoard, on: c_int);
+    pub fn bs_trace_read(
+        b: *mut BsBoard,
+        out: *mut BsTrace,
+        n: u32,
+        start: *mut u64,
+        span: *mut u64,
+    ) -> u32;
     pub fn bs_timer(b: *mut BsBoard, cycles: u64, f: TimerFn, param: *mut c_void);
 }

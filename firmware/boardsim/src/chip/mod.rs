@@ -316,6 +316,33 @@ impl<P: Peripherals> Mcu<P> {
         (out, lost)
     }
 
+    /// Whether the awake runs that end from here on may become the traced longest run
+    /// (when profiling; see [`Mcu::longest_run`]).
+    pub fn trace_select(&mut self, on: bool) {
+        // SAFETY: `b` is live.
+        unsafe { ffi::bs_trace_select(self.ctx.chip.b, on.into()) };
+    }
+
+    /// The longest awake run selected by [`Mcu::trace_select`]: its start cycle, length, and
+    /// the shallow calls that returned in it, in order.
+    pub fn longest_run(&self) -> (u64, u64, Vec<ffi::BsTrace>) {
+        const MAX_CALLS: usize = 8192;
+        let mut out = vec![ffi::BsTrace::default(); MAX_CALLS];
+        let (mut start, mut span) = (0u64, 0u64);
+        // SAFETY: `b` is live; `out` holds `MAX_CALLS` entries.
+        let n = unsafe {
+            ffi::bs_trace_read(
+                self.ctx.chip.b,
+                out.as_mut_ptr(),
+                MAX_CALLS as u32,
+                &mut start,
+                &mut span,
+            )
+        };
+        out.truncate(n as usize);
+        (start, span, out)
+    }
+
     /// Run the firmware up to cycle `target`.
     pub fn run_until(&mut self, target: u64) -> Result<(), ChipError> {
         let b = self.ctx.chip.b;
