@@ -2,8 +2,6 @@
 //! (1 Hz) tasks on the core's clock, rates from SCHED_*_HZ. Like quinn-proto's timers: a fixed
 //! table of deadlines; the next wake-up is the minimum.
 //!
-//! The outer task runs off the fast task's phase, in an update of its own ([`OUTER_PHASE_PERCENT`]).
-//!
 //! Each task keeps a fixed cadence (deadline += period); a task that fell more than one period
 //! behind (a stalled shell) restarts from `now` instead of running a burst of catch-up steps.
 
@@ -21,11 +19,6 @@ pub enum Task {
 
 pub const TASKS: [Task; 4] = [Task::Fast, Task::Outer, Task::Medium, Task::Slow];
 
-/// Where in the fast period the outer task is due, per cent of the period after the fast
-/// task: the fast step's run (the task, the drivers, the outputs: about 4.5 ms on the board)
-/// ends before it, and its own run (about 5.5 ms) before the next fast step.
-pub const OUTER_PHASE_PERCENT: u32 = 40;
-
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Scheduler {
     next: [Micros; 4],
@@ -37,21 +30,15 @@ fn period_us(hz: f32) -> u64 {
 }
 
 impl Scheduler {
-    /// Tasks start staggered. The outer task is due [`OUTER_PHASE`] of a fast period after
-    /// the fast task, so that the two never run in one update: on the ATmega2560 the fast
-    /// task takes about 3.5 ms and the outer about 5 ms, together more than the 8 ms a main-loop
-    /// step may take (the CPU budget, firmware/README.md), and the fast task's outputs no
-    /// longer wait behind the outer task. The medium task starts one fast period later and the
-    /// slow one three, so that with the default rates they share a step only with the fast
-    /// task, never with the outer one.
+    /// Tasks start staggered: fast and outer at `now`, medium one fast period later, slow
+    /// three, so that with the default rates the medium and slow tasks never share a fast-loop
+    /// step with the outer task. On the ATmega2560 the step running outer + medium together was
+    /// the longest (about 90 % of the 10 ms period, firmware/bench.py); staggered, the longest
+    /// step is about two thirds of it.
     pub fn new(p: &Params, now: Micros) -> Self {
         let mut s = Scheduler { next: [now; 4], period_us: [0; 4] };
         s.refresh(p);
         let fast = s.period_us[Task::Fast as usize];
-        // In 32 bits (a period is at most 20 ms): a 64-bit division links compiler_builtins'
-        // 3 KB divider on the AVR.
-        let phase_us = (fast as u32 / 100) * OUTER_PHASE_PERCENT;
-        s.next[Task::Outer as usize] = now.plus_us(u64::from(phase_us));
         s.next[Task::Medium as usize] = now.plus_us(fast);
         s.next[Task::Slow as usize] = now.plus_us(3 * fast);
         s
@@ -109,23 +96,15 @@ mod tests {
         }
         assert_eq!(counts, [200, 100, 20, 2]);
         assert!(s.poll_at().0 >= 2_000_000);
-        // Staggered: the outer task is never due in an update with another task, whether
-        // the shell polls every millisecond (the board sleeps until each deadline) or at the
-        // SITL's 2.5 ms steps; the medium and slow tasks come with a fast step.
-        for poll_us in [1_000, 2_500] {
-            let mut s = Scheduler::new(&p, Micros(0));
-            let mut t = Micros(0);
-            let mut outer_runs = 0;
-            while t.0 < 2_000_000 {
-                let fast = s.take_due(Task::Fast, t);
-                let outer = s.take_due(Task::Outer, t);
-                let slower = s.take_due(Task::Medium, t) | s.take_due(Task::Slow, t);
-                assert!(!(outer && (fast || slower)), "outer with another task at {t:?}");
-                assert!(!slower || fast, "medium or slow without the fast task at {t:?}");
-                outer_runs += u32::from(outer);
-                t = t.plus_us(poll_us);
-            }
-            assert_eq!(outer_runs, 100);
+        // Staggered: neither the medium nor the slow task runs in a step with the outer task.
+        let mut s = Scheduler::new(&p, Micros(0));
+        let mut t = Micros(0);
+        while t.0 < 2_000_000 {
+            let outer = s.take_due(Task::Outer, t);
+            let slower = s.take_due(Task::Medium, t) | s.take_due(Task::Slow, t);
+            assert!(!(outer && slower), "outer and medium/slow together at {t:?}");
+            s.take_due(Task::Fast, t);
+            t = t.plus_us(10_000);
         }
         // A stalled shell: one run, no burst.
         assert!(s.take_due(Task::Fast, Micros(3_000_000)));
