@@ -12,7 +12,6 @@
 use pacflyer_firmware::board::{self, Board};
 use pacflyer_firmware::link::UartLink;
 use pacflyer_firmware::shell::{self, Core};
-use pacflyer_autopilot::time::Micros;
 use pacflyer_firmware::{clock, eeprom::Eeprom, halt, idle, mpu6000, usart0, watchdog};
 
 #[avr_device::entry]
@@ -80,42 +79,31 @@ fn main() -> ! {
 fn run(core: &mut Core, parts: board::Peripherals, timer1_pwm: bool) -> ! {
     let mut board = Board::start(parts, core, clock::now(), timer1_pwm);
     let mut link = UartLink::new();
-    let mut deadline = Micros(0);
     loop {
-        iterate(core, &mut link, &mut board, &mut deadline);
+        iterate(core, &mut link, &mut board);
     }
 }
 
 /// One pass of the main loop: samples, received bytes, due tasks and outputs, frames to send,
-/// sleep. `deadline` is the core's next deadline as the last pass left it: only received
-/// bytes (a stream or mission request) move it before this pass's step, and asking the core
-/// again costs about 1200 cycles (the ground side's stream schedule), once per pass saved.
+/// sleep.
 #[inline(never)]
-fn iterate(core: &mut Core, link: &mut UartLink, board: &mut Board, deadline: &mut Micros) {
+fn iterate(core: &mut Core, link: &mut UartLink, board: &mut Board) {
     let now = clock::now();
     board.poll_inputs(core, now);
-    let mut received = false;
-    link.receive(|bytes| {
-        received = true;
-        shell::receive(core, now, bytes);
-    });
-    if received {
-        *deadline = shell::next_deadline(core, now);
-    }
-    if now >= *deadline {
+    link.receive(|bytes| shell::receive(core, now, bytes));
+    if now >= shell::next_deadline(core, now) {
         step(core, board, now);
     }
     link.transmit(|buf| shell::next_frame(core, buf));
     // A frame still waiting for ring space needs no wake-up of its own: the next step (at most
     // 10 ms on) refills the 64-byte ring before its 11 ms of line time run out.
-    *deadline = shell::next_deadline(core, clock::now());
-    board.idle.sleep_until(*deadline);
+    board.idle.sleep_until(shell::next_deadline(core, clock::now()));
 }
 
 /// A deadline of the core has come: the IMU's samples since the last step, the due tasks, the
 /// outputs. Out of line so that its locals are not on the stack under the receive path.
 #[inline(never)]
-fn step(core: &mut Core, board: &mut Board, now: Micros) {
+fn step(core: &mut Core, board: &mut Board, now: pacflyer_autopilot::time::Micros) {
     if let Some(imu) = mpu6000::take() {
         core.handle_imu(now, &imu);
     }
