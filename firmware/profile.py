@@ -70,13 +70,14 @@ def attribute(profile_lines, syms):
         return readable(syms[i][1]) if i >= 0 else "?"
 
     per, edges, total = {}, {}, 0
-    longest = {"start": 0, "span": 0, "calls": []}
+    longest = {"start": 0, "span": 0, "lost": 0, "calls": []}
     for line in profile_lines:
         if line.startswith("#"):
             continue
         if line.startswith("span "):
-            _, start, span = line.split()
+            _, start, span, *lost = line.split()
             longest["start"], longest["span"] = int(start), int(span)
+            longest["lost"] = int(lost[0]) if lost else 0
             continue
         if line.startswith("run "):
             _, end, depth, func, c = line.split()
@@ -171,6 +172,8 @@ def report(args, summary, per, edges, awake):
         for end, depth, name, c in run["calls"]:
             if depth <= args.longest:
                 print(f"{us(end):8.0f} {us(c):8.0f}  {'  ' * depth}{name}")
+        if run["lost"]:
+            print(f"(the last {run['lost']} calls of the run did not fit in the simulator's trace)")
     for pat in args.tree:
         for fn in sorted({n for pair in edges for n in pair if pat in n}):
             print(f"\n{fn}: self {load(per.get(fn, 0)):.2f} %, inclusive {load(inclusive.get(fn, 0)):.2f} %")

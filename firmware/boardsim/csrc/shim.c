@@ -80,8 +80,10 @@ typedef struct bs_board {
 	 * ended while `trace_on` was set (when profiling). */
 	struct bs_trace *trace_cur;
 	uint32_t trace_cur_n;
+	uint32_t trace_cur_lost;
 	struct bs_trace *trace_best;
 	uint32_t trace_best_n;
+	uint32_t trace_best_lost;
 	uint64_t trace_best_span;
 	uint64_t trace_best_start;
 	int trace_on;
@@ -112,7 +114,7 @@ typedef struct bs_trace {
 } bs_trace;
 
 #define BS_TRACE_DEPTH 7   /* calls this shallow are traced */
-#define BS_TRACE_CALLS 8192
+#define BS_TRACE_CALLS 65536
 
 #define BS_MAX_DEPTH 256
 #define BS_EDGE_SLOTS 16384 /* a power of two */
@@ -699,7 +701,9 @@ static void frame_pop(bs_board *b)
 	uint32_t caller = b->depth ? b->frames[b->depth - 1].func : 0;
 	uint64_t awake = (b->avr->cycle - f->start_cycle) - (b->slept_cycles - f->start_slept);
 	edge_add(b, caller, f->func, awake);
-	if (b->depth < BS_TRACE_DEPTH && b->trace_cur_n < BS_TRACE_CALLS && !b->sleeping)
+	if (b->depth < BS_TRACE_DEPTH && b->trace_cur && b->trace_cur_n == BS_TRACE_CALLS)
+		b->trace_cur_lost++;
+	else if (b->depth < BS_TRACE_DEPTH && b->trace_cur)
 		b->trace_cur[b->trace_cur_n++] = (bs_trace){
 			.end_offset = (uint32_t)(b->avr->cycle - b->span_start),
 			.depth = b->depth,
@@ -785,12 +789,14 @@ int bs_run_until(bs_board *b, uint64_t target)
 				b->trace_best = b->trace_cur;
 				b->trace_cur = t;
 				b->trace_best_n = b->trace_cur_n;
+				b->trace_best_lost = b->trace_cur_lost;
 				b->trace_best_span = span;
 				b->trace_best_start = b->span_start;
 			}
 		} else if (was_sleeping && !now_sleeping) {
 			b->span_start = avr->cycle;
 			b->trace_cur_n = 0;
+			b->trace_cur_lost = 0;
 		}
 		b->sleeping = now_sleeping;
 		if (st == cpu_Done || st == cpu_Crashed)
@@ -825,12 +831,14 @@ void bs_trace_select(bs_board *b, int on)
 /*
  * The longest selected awake run: its start cycle and length into `start`/`span`, its calls
  * (those BS_TRACE_DEPTH deep or less, in the order they returned) into `out`, at most `n`:
- * the number copied.
+ * the number copied. `lost` gets the calls that did not fit in the trace (the last ones).
  */
-uint32_t bs_trace_read(bs_board *b, bs_trace *out, uint32_t n, uint64_t *start, uint64_t *span)
+uint32_t bs_trace_read(bs_board *b, bs_trace *out, uint32_t n, uint64_t *start, uint64_t *span,
+		       uint32_t *lost)
 {
 	*start = b->trace_best_start;
 	*span = b->trace_best_span;
+	*lost = b->trace_best_lost;
 	if (!b->trace_best)
 		return 0;
 	if (n > b->trace_best_n)

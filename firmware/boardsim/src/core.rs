@@ -230,13 +230,14 @@ impl BoardCore {
         for e in edges {
             writeln!(f, "call {:x} {:x} {} {}", e.caller, e.callee, e.cycles, e.calls)?;
         }
-        let (start, span, calls) = self.mcu.longest_run();
+        let (start, span, calls, lost) = self.mcu.longest_run();
         writeln!(
             f,
-            "# the longest armed awake run: span START_CYCLE CYCLES, then its calls as they \
-             returned: run END_OFFSET DEPTH FUNCTION CYCLES"
+            "# the longest armed awake run: span START_CYCLE CYCLES LOST (the calls at its end \
+             that did not fit), then its calls as they returned: run END_OFFSET DEPTH FUNCTION \
+             CYCLES"
         )?;
-        writeln!(f, "span {start} {span}")?;
+        writeln!(f, "span {start} {span} {lost}")?;
         for c in calls {
             writeln!(f, "run {} {} {:x} {}", c.end_offset, c.depth, c.func, c.cycles)?;
         }

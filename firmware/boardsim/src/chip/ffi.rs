@@ -92,6 +92,7 @@ extern "C" {
         n: u32,
         start: *mut u64,
         span: *mut u64,
+        lost: *mut u32,
     ) -> u32;
     pub fn bs_timer(b: *mut BsBoard, cycles: u64, f: TimerFn, param: *mut c_void);
 }

@@ -324,11 +324,11 @@ impl<P: Peripherals> Mcu<P> {
     }
 
     /// The longest awake run selected by [`Mcu::trace_select`]: its start cycle, length, and
-    /// the shallow calls that returned in it, in order.
-    pub fn longest_run(&self) -> (u64, u64, Vec<ffi::BsTrace>) {
-        const MAX_CALLS: usize = 8192;
+    /// the shallow calls that returned in it, in order, and how many more did not fit.
+    pub fn longest_run(&self) -> (u64, u64, Vec<ffi::BsTrace>, u32) {
+        const MAX_CALLS: usize = 65_536;
         let mut out = vec![ffi::BsTrace::default(); MAX_CALLS];
-        let (mut start, mut span) = (0u64, 0u64);
+        let (mut start, mut span, mut lost) = (0u64, 0u64, 0u32);
         // SAFETY: `b` is live; `out` holds `MAX_CALLS` entries.
         let n = unsafe {
             ffi::bs_trace_read(
@@ -337,10 +337,11 @@ impl<P: Peripherals> Mcu<P> {
                 MAX_CALLS as u32,
                 &mut start,
                 &mut span,
+                &mut lost,
             )
         };
         out.truncate(n as usize);
-        (start, span, out)
+        (start, span, out, lost)
     }
 
     /// Run the firmware up to cycle `target`.
