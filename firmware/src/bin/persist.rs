@@ -68,4 +68,3 @@ fn probe() -> (usize, f32) {
     // No such row: NaN is refused by the set, so the test reports the failure.
     (0, f32::NAN)
 }
-

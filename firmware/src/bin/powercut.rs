@@ -164,4 +164,3 @@ fn arm_watchdog(wdt: &avr_device::atmega2560::WDT) {
         wdt.wdtcsr().write(|w| unsafe { w.bits(0b0000_1010) });
     });
 }
-
