@@ -214,7 +214,7 @@ param_table! {
     ARMING_CHECK: 1.0, 0.0, 255.0, "", "Pre-arm checks: 0 none, 1 all, else bits 2 baro, 4 compass, 8 GPS, 16 IMU/AHRS, 64 RC";
     ARMING_RUDDER: 1.0, 0.0, 2.0, "", "Rudder-stick arming with the throttle low: 0 off, 1 arm (full right, 3 s), 2 also disarm on the ground (full left); ArduPlane default 1";
     DISARM_DELAY: 10.0, 0.0, 127.0, "s", "Auto-disarm after this long armed and landed with throttle low (0 = never)";
-    LAND_DET_TIME: 1.5, 0.2, 10.0, "s", "Touchdown: how long the landed conditions must hold";
+    LAND_DET_TIME: 1.5, 1.0, 10.0, "s", "Touchdown: how long the landed conditions must hold (at least the thrust's 0.7 s ramp to its floor and 0.3 s there)";
     LAND_DET_VZ: 0.3, 0.05, 2.0, "m/s", "Touchdown: vertical speed below this";
     FS_SHORT_TIMEOUT: 1.5, 0.1, 100.0, "s", "RC lost this long: failsafe warning (ArduPlane)";
     FS_LONG_TIMEOUT: 5.0, 1.0, 300.0, "s", "RC lost this long: failsafe action, QLAND in hover modes (ArduPlane)";

@@ -120,12 +120,12 @@ impl PositionController {
         *self = Self::new();
     }
 
-    /// Decay the horizontal velocity integrators (the learnt wind trim) by `factor`: on the
-    /// gear the friction holds the aircraft against the wind, and the trim would only lean it
-    /// over (ArduCopter softens its horizontal loop once a landing is likely, too).
-    pub fn soften_xy(&mut self, factor: f32) {
-        self.vel_n.relax_integrator(factor);
-        self.vel_e.relax_integrator(factor);
+    /// Forget the horizontal velocity integrators (the learnt wind trim): on the gear the
+    /// friction holds the aircraft against the wind, and the trim would only lean it over
+    /// (ArduCopter softens its horizontal loop once a landing is likely, too).
+    pub fn forget_xy_trim(&mut self) {
+        self.vel_n.reset();
+        self.vel_e.reset();
     }
 
     /// Vertical velocity integrator, m/s^2 (the learned hover-thrust error).

@@ -29,10 +29,6 @@ const TAKEOFF_DONE_BAND_M: f32 = 0.5;
 /// correction cannot put a leaning aircraft onto its gear (a foot catching while the vehicle
 /// slides and leans).
 const LAND_FINAL_TILT_MAX_DEG: f32 = 7.0;
-/// Time constant at which a landing forgets the wind trim once its touchdown is likely, s
-/// (assumed: gone within the land detector's ramp to its thrust floor; kept, it leaned the
-/// aircraft 11 deg on its gear in 6 m/s of wind).
-const SOFTEN_XY_TC_S: f32 = 0.2;
 /// QLOITER's braking after a stick release: the share of Q_LOIT_ACC_MAX the velocity target
 /// falls at (assumed: headroom under the position controller's acceleration clamp lets the
 /// velocity loop follow the ramp instead of lagging it and overshooting; ArduCopter brakes at
@@ -228,9 +224,6 @@ impl Vehicle {
                     tilt_max_rad,
                 };
                 if pos_ok {
-                    if tilt_max_rad > 0.0 && self.land_detector.maybe() {
-                        self.hover.position.soften_xy(1.0 - (dt * (1.0 / SOFTEN_XY_TC_S)).min(1.0));
-                    }
                     let out = self.hover.position.update(p, &input, &self.hover.limits);
                     roll = out.roll_rad;
                     pitch = out.pitch_rad;
@@ -276,10 +269,13 @@ impl Vehicle {
                 self.enter_mode(FlightMode::QLand);
             }
         }
-        if self.hover.descending {
-            // A likely touchdown: the thrust goes down to its floor (land_detect.rs).
+        if self.hover.descending && self.land_detector.maybe() {
+            // A likely touchdown: the thrust goes down to its floor (land_detect.rs), and the
+            // wind trim is forgotten (the gear's friction holds the aircraft now; kept, it
+            // leaned the aircraft 11 deg on its gear in 6 m/s of wind).
             self.hover.thrust_n =
                 self.hover.thrust_n.min(self.land_detector.thrust_ceiling_n(hover_n));
+            self.hover.position.forget_xy_trim();
         }
         self.nav_status.nav_roll_rad = roll;
         self.nav_status.nav_pitch_rad = pitch;

@@ -8,7 +8,7 @@
 //! the throttle at its lower limit): once the conditions have held for `MAYBE_S` the
 //! [`thrust_ceiling_n`](LandDetector::thrust_ceiling_n) falls from `THRUST_FRACTION` to
 //! `FLOOR_SHARE` of hover over `RAMP_S`, and the touchdown is confirmed no earlier than
-//! `HOLD_S` after that. An aircraft the wing and a gust hold just above the gear at a low
+//! `HOLD_S` after that (LAND_DET_TIME is at least 1 s). An aircraft the wing and a gust hold just above the gear at a low
 //! thrust sinks then and restarts the timer; one on its gear is pressed onto it, so the
 //! disarm comes with the weight on the ground (vtol-mission, 8 m/s from 270 deg with 1.5 m/s
 //! turbulence, seed 3, disarmed bouncing on a lightly loaded gear at 0.4 x hover thrust).
@@ -51,6 +51,8 @@ const RAMP_S: f32 = 0.5;
 /// Least time at the floor before a touchdown is confirmed, s (assumed: several periods of
 /// a bounce on the gear's spring).
 const HOLD_S: f32 = 0.3;
+// LAND_DET_TIME's least value (params.rs) covers the likely phase, the ramp and the hold.
+const _: () = assert!(MAYBE_S + RAMP_S + HOLD_S <= 1.0);
 
 /// What the detector looks at, each medium step.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -102,15 +104,13 @@ impl LandDetector {
         } else {
             self.timer_s = 0.0;
         }
-        self.timer_s >= p.get(P::LAND_DET_TIME).max(MAYBE_S + RAMP_S + HOLD_S)
+        // LAND_DET_TIME's least value, 1 s, covers MAYBE_S + RAMP_S + HOLD_S.
+        self.timer_s >= p.get(P::LAND_DET_TIME)
     }
 
-    /// The most thrust a descent may ask for, N: unbounded in the air, falling to the floor
-    /// once a touchdown is likely.
+    /// The most thrust a descent may ask for once a touchdown is likely
+    /// ([`maybe`](Self::maybe)), N: falling from `THRUST_FRACTION` of hover to the floor.
     pub fn thrust_ceiling_n(&self, hover_thrust_n: f32) -> f32 {
-        if !self.maybe() {
-            return f32::INFINITY;
-        }
         let k = ((self.timer_s - MAYBE_S) * (1.0 / RAMP_S)).min(1.0);
         hover_thrust_n * (THRUST_FRACTION + (FLOOR_SHARE - THRUST_FRACTION) * k)
     }
@@ -160,11 +160,12 @@ mod tests {
     #[test]
     fn the_thrust_goes_to_its_floor_before_the_touchdown_counts() {
         let mut p = Params::defaults();
-        p.set(P::LAND_DET_TIME, 0.2).unwrap();
+        p.set(P::LAND_DET_TIME, 1.0).unwrap();
         let hover: f32 = 49.4;
         let mut d = LandDetector::default();
         let step = |d: &mut LandDetector, vd: f32| {
-            let thrust = (0.5_f32 * hover).min(d.thrust_ceiling_n(hover));
+            let ceiling = if d.maybe() { d.thrust_ceiling_n(hover) } else { f32::INFINITY };
+            let thrust = (0.5_f32 * hover).min(ceiling);
             let s = LandInputs {
                 descent_commanded: true,
                 vel_down_m_s: vd,
@@ -176,7 +177,7 @@ mod tests {
             };
             (d.update(&p, &s), thrust)
         };
-        assert_eq!(d.thrust_ceiling_n(hover), f32::INFINITY);
+        assert!(!d.maybe());
         let mut t = 0.0;
         loop {
             let (done, thrust) = step(&mut d, 0.0);
@@ -186,7 +187,7 @@ mod tests {
                 break;
             }
         }
-        // A short LAND_DET_TIME does not skip the ramp and the hold.
+        // The shortest LAND_DET_TIME does not skip the ramp and the hold.
         assert!(t >= MAYBE_S + RAMP_S + HOLD_S - 0.02, "{t}");
         // Held up: the sink at the lowered thrust restarts the timer and lifts the ceiling.
         let mut d = LandDetector::default();
@@ -195,7 +196,7 @@ mod tests {
         }
         assert!(d.thrust_ceiling_n(hover) < THRUST_FRACTION * hover);
         assert!(!step(&mut d, 0.6).0);
-        assert_eq!(d.thrust_ceiling_n(hover), f32::INFINITY);
+        assert!(!d.maybe());
     }
 
     /// Level on the wing at a low thrust but carried along by the wind: not on the gear.
