@@ -62,7 +62,10 @@ def test_blocked_pitot_in_cruise_flies_on_the_synthetic_airspeed(sitl_factory, t
 
 
 #: Plant time at which the vibration burst starts, s: after the take-off to 30 m (about 30 s,
-#: more on a slow machine).
+#: more on a slow machine: each arming retry of a loaded ground station costs a second of wall
+#: time, 25 s of vehicle time at the test's speedup; at 50x one CI run reached 30 m only at
+#: 125 s). Later is not kinder: with the burst at 200 s the hover reaches the ground
+#: (autopilot/OPEN-WORK.md, "IMU noise bursts").
 VIBRATION_AT_S = 80.0
 VIBRATION_S = 20.0
 ACCEL = mavlink.MAV_SYS_STATUS_SENSOR_3D_ACCEL
@@ -80,7 +83,7 @@ def test_vibration_burst_in_hover_is_reported_and_compensated(sitl_factory, tmp_
     script.write_text(
         f'[[sensor_fault]]\nstart_s = {VIBRATION_AT_S}\nduration_s = {VIBRATION_S}\n'
         'kind = "imu_noise_burst"\ngyro_noise_deg_s = 28.6\naccel_noise_m_s2 = 30.0\n')
-    sitl = sitl_factory(speedup="50",
+    sitl = sitl_factory(speedup="25",
                         extra=[f"--plant-arg=--disturbance-script={script}"]).start()
     m = gcslib.connect(f"udpin:127.0.0.1:{sitl.udp}")
     gcslib.request_streams(m, 10)
