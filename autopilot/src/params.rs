@@ -73,12 +73,18 @@ macro_rules! param_table {
     };
 }
 
+/// SCHED_OUTER_HZ's default: 50 Hz on the host, 10 Hz on the ATmega2560. There the outer task
+/// is about 5 ms of soft-float arithmetic; at 50 Hz it alone took a quarter of the CPU and the
+/// loop never slept (firmware/README.md, "Where the CPU goes"). ArduCopter on the APM2 ran its
+/// GPS position loops at 10 Hz too.
+pub const SCHED_OUTER_HZ_DEFAULT: f32 = if cfg!(target_arch = "avr") { 10.0 } else { 50.0 };
+
 // Sources: "thesis" = Verling & Zilly 2013; "ArduPlane" = the ArduPlane parameter of the same
 // name (default copied where the meaning is the same); otherwise tuned on the plant in the
 // scenarios (docs/scenarios.md; measured results in autopilot/README.md).
 param_table! {
     SCHED_FAST_HZ: 100.0, 50.0, 400.0, "Hz", "Fast loop rate: estimation, inner loops, mixer, outputs (thesis app. A)";
-    SCHED_OUTER_HZ: 50.0, 10.0, 200.0, "Hz", "Outer loop rate: position and navigation (thesis ch. 6)";
+    SCHED_OUTER_HZ: SCHED_OUTER_HZ_DEFAULT, 10.0, 200.0, "Hz", "Outer loop rate: position and navigation (thesis ch. 6; 10 Hz on the ATmega2560)";
     SCHED_MED_HZ: 10.0, 1.0, 50.0, "Hz", "Medium task rate: pre-arm checks, land detector, failsafes (thesis app. A)";
     SCHED_SLOW_HZ: 1.0, 0.1, 10.0, "Hz", "Slow task rate: derived-constant refresh, housekeeping (thesis app. A)";
 

@@ -30,15 +30,17 @@ fn period_us(hz: f32) -> u64 {
 }
 
 impl Scheduler {
-    /// Tasks start staggered: fast and outer at `now`, medium one fast period later, slow
-    /// three, so that with the default rates the medium and slow tasks never share a fast-loop
-    /// step with the outer task. On the ATmega2560 the step running outer + medium together was
-    /// the longest (about 90 % of the 10 ms period, firmware/bench.py); staggered, the longest
-    /// step is about two thirds of it.
+    /// Tasks start staggered: fast at `now`, outer half a fast period later, medium one fast
+    /// period later, slow three, so that with the default rates the outer task never shares a
+    /// step with another task (medium and slow run in a fast step, which is short). On the
+    /// ATmega2560 a step running the fast and the outer task together was 9-10 ms, over the
+    /// worst-step budget of 8 ms (firmware/README.md, "Where the CPU goes"); apart, each fits
+    /// in the half period and the loop sleeps between them.
     pub fn new(p: &Params, now: Micros) -> Self {
         let mut s = Scheduler { next: [now; 4], period_us: [0; 4] };
         s.refresh(p);
         let fast = s.period_us[Task::Fast as usize];
+        s.next[Task::Outer as usize] = now.plus_us(fast / 2);
         s.next[Task::Medium as usize] = now.plus_us(fast);
         s.next[Task::Slow as usize] = now.plus_us(3 * fast);
         s
@@ -96,16 +98,20 @@ mod tests {
         }
         assert_eq!(counts, [200, 100, 20, 2]);
         assert!(s.poll_at().0 >= 2_000_000);
-        // Staggered: neither the medium nor the slow task runs in a step with the outer task.
+        // Staggered: no other task runs in a step with the outer task (polled at each
+        // deadline, every half fast period).
         let mut s = Scheduler::new(&p, Micros(0));
         let mut t = Micros(0);
+        let mut outer_steps = 0;
         while t.0 < 2_000_000 {
             let outer = s.take_due(Task::Outer, t);
-            let slower = s.take_due(Task::Medium, t) | s.take_due(Task::Slow, t);
-            assert!(!(outer && slower), "outer and medium/slow together at {t:?}");
-            s.take_due(Task::Fast, t);
-            t = t.plus_us(10_000);
+            let others =
+                s.take_due(Task::Fast, t) | s.take_due(Task::Medium, t) | s.take_due(Task::Slow, t);
+            assert!(!(outer && others), "the outer task and another together at {t:?}");
+            outer_steps += u32::from(outer);
+            t = t.plus_us(5_000);
         }
+        assert_eq!(outer_steps, 100);
         // A stalled shell: one run, no burst.
         assert!(s.take_due(Task::Fast, Micros(3_000_000)));
         assert!(!s.take_due(Task::Fast, Micros(3_000_000)));

@@ -62,14 +62,16 @@ pub struct Outputs {
     ranges: Ranges,
     /// `Params::revision` the ranges were made at.
     revision: u16,
-    /// The commands (bit patterns) and arming state `ticks` were computed from, per group;
-    /// `None` until computed. The loop calls `update` after every core step, most of which
-    /// leave the commands as they were (disarmed: always): the pulses are recomputed only on
-    /// a change. The registers are still written on every call, as before the cache: QEMU's
-    /// Timer1 in normal mode (the clock) stopped delivering its overflow interrupt, and so
-    /// froze the clock, once OCR1A/OCR1B were no longer written.
-    motors_hold: Option<([u32; 8], bool)>,
-    servos_hold: Option<[u32; 8]>,
+    /// The command (bit pattern) each output's `ticks` were computed from, `None` until
+    /// computed, and the arming state the motors' were. The loop calls `update` after every
+    /// core step, most of which leave the commands as they were (disarmed: always), and in
+    /// the hover a fast step moves the three motors and the rear tilt but not the other four
+    /// servos: each pulse is recomputed only when its own command changed. The registers are
+    /// still written on every call, as before the cache: QEMU's Timer1 in normal mode (the
+    /// clock) stopped delivering its overflow interrupt, and so froze the clock, once
+    /// OCR1A/OCR1B were no longer written.
+    held: [Option<u32>; 8],
+    held_armed: bool,
     ticks: [u16; 8],
 }
 
@@ -161,15 +163,15 @@ impl Outputs {
         Outputs {
             ranges: ranges(p),
             revision: p.revision(),
-            motors_hold: None,
-            servos_hold: None,
+            held: [None; 8],
+            held_armed: false,
             ticks: [0; 8],
         }
     }
 
     /// The core's commands to the pulses (motors at minimum unless `armed`): the motors
-    /// always, the servos if `servos`, each group only when its commands changed. The ESCs take a new pulse every 2 ms, so the motors
-    /// follow every fast-loop step; a servo frame is 20 or 32.8 ms, so the caller may refresh
+    /// always, the servos if `servos`, each output only when its own command changed. The
+    /// ESCs take a new pulse every 2 ms, so the motors follow every fast-loop step; a servo frame is 20 or 32.8 ms, so the caller may refresh
     /// the servos on every second step only (the pulse arithmetic costs about 1 000 cycles an
     /// output and the ranges from the parameters 4 000, measured by bench.py).
     pub fn update(&mut self, cmd: &ActuatorCommands, armed: bool, p: &Params, servos: bool) {
@@ -178,23 +180,17 @@ impl Outputs {
             self.revision = p.revision();
             let min_us = self.ranges.motor_min_us.clamp(pwm::PULSE_MIN_US, pwm::PULSE_MAX_US);
             MOTOR_MIN_TICKS.store(pwm::ticks(min_us), Ordering::Relaxed);
-            self.motors_hold = None;
-            self.servos_hold = None;
+            self.held = [None; 8];
         }
-        let bits = cmd.0.map(f32::to_bits);
-        let r = &self.ranges;
-        let t = |i: usize| pwm::ticks(pwm::pulse_us(i, cmd, armed, r));
-        if self.motors_hold != Some((bits, armed)) {
-            for i in pwm::MOTOR_OUTPUTS {
-                self.ticks[i] = t(i);
+        let arming_changed = self.held_armed != armed;
+        self.held_armed = armed;
+        for (i, out) in pwm::OUTPUTS.iter().enumerate() {
+            let motor = pwm::MOTOR_OUTPUTS.contains(&i);
+            let bits = cmd.0[out.actuator].to_bits();
+            if (motor || servos) && (self.held[i] != Some(bits) || (motor && arming_changed)) {
+                self.ticks[i] = pwm::ticks(pwm::pulse_us(i, cmd, armed, &self.ranges));
+                self.held[i] = Some(bits);
             }
-            self.motors_hold = Some((bits, armed));
-        }
-        if servos && self.servos_hold != Some(bits) {
-            for i in (0..8).filter(|i| !pwm::MOTOR_OUTPUTS.contains(i)) {
-                self.ticks[i] = t(i);
-            }
-            self.servos_hold = Some(bits);
         }
         let k = &self.ticks;
         let (tc1, tc3, tc4) = timers();

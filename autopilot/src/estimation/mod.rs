@@ -499,7 +499,15 @@ impl Estimator {
         if self.imu_count == 0 {
             return;
         }
-        let inv = 1.0 / self.imu_count as f32;
+        // The usual counts from a table (a division is about 500 cycles on the AVR); the
+        // same values as the division.
+        let inv = match self.imu_count {
+            1 => 1.0,
+            2 => 0.5,
+            3 => 1.0 / 3.0,
+            4 => 0.25,
+            n => 1.0 / n as f32,
+        };
         let gyro = self.gyro_sum * inv;
         let accel = self.accel_sum * inv;
         self.vibration.step(accel, self.imu_count, dt_s);

@@ -42,7 +42,11 @@ impl Vehicle {
     /// Fast task: attitude estimate, then (armed and flying) the attitude cascade and mixer.
     #[inline(never)] // its own frame in profiles and stack reports (firmware/profile.py)
     pub fn fast(&mut self, now: Micros, p: &Params) {
-        let dt = step_dt(now, &mut self.clock.fast, 1.0 / p.get(P::SCHED_FAST_HZ));
+        let hz = p.get(P::SCHED_FAST_HZ);
+        if self.clock.fast_period.0 != hz {
+            self.clock.fast_period = (hz, 1.0 / hz);
+        }
+        let dt = step_dt(now, &mut self.clock.fast, self.clock.fast_period.1);
         self.estimator.fast(now, dt, p);
         if !self.armed {
             self.outputs = ActuatorCommands::SAFE;
