@@ -247,7 +247,10 @@ impl<S: Storage> Autopilot<S> {
             // AUTO (flight/auto.rs): the current mission item -> the hover hold point.
             let mut src = Mission { store: &mut self.mission, storage: &mut self.storage };
             self.vehicle.auto_update(&self.params, &mut src);
-            self.vehicle.outer(now, &self.params);
+            self.vehicle.outer_estimate(now, &self.params);
+        }
+        if self.scheduler.take_due(Task::OuterControl, now) {
+            self.vehicle.outer_control(now, &self.params);
         }
         if self.scheduler.take_due(Task::Medium, now) {
             // GCS failsafe input: the last ground-station heartbeat on any link.
@@ -617,9 +620,8 @@ mod tests {
         let mut ap = Autopilot::new(RamStorage::<2048>::new(), Micros(0));
         assert_eq!(ap.poll_at(Micros(0)), Some(Micros(0)));
         step(&mut ap, Micros(0));
-        // The outer task is due half a fast period in (scheduler.rs: it never shares a step).
         let fast_us = (1.0e6 / ap.params().get(ParamId::SCHED_FAST_HZ)) as u64;
-        assert_eq!(ap.poll_at(Micros(0)), Some(Micros(fast_us / 2)));
+        assert_eq!(ap.poll_at(Micros(0)), Some(Micros(fast_us)));
         // Overdue: now.
         assert_eq!(ap.poll_at(Micros(7 * fast_us)), Some(Micros(7 * fast_us)));
         // Jumping from deadline to deadline: each update consumes what was due (no busy
@@ -668,9 +670,7 @@ mod tests {
             ap.update(now);
         }
         assert_eq!(ap.poll_at(now), Some(now), "streams are due");
-        // The next task: the outer one half a fast period on, or the fast one.
-        let next = ap.update_at(now);
-        assert!(next == now.plus_us(fast_us / 2) || next == now.plus_us(fast_us), "{next:?}");
+        assert_eq!(ap.update_at(now), now.plus_us(fast_us));
     }
 
     /// Storage whose writes fail (a worn EEPROM, a full disk).

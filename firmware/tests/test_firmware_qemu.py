@@ -36,6 +36,12 @@ pytestmark = pytest.mark.skipif(
 
 # Constants the table may use in its numeric columns (`core::f32::consts::PI`, ...).
 RUST_CONSTS = {"PI": math.pi, "FRAC_PI_2": math.pi / 2, "FRAC_PI_4": math.pi / 4, "TAU": math.tau}
+# Defaults that differ on the board: `pub const NAME: f32 = if cfg!(target_arch = "avr") { BOARD }
+# else { HOST };` in params.rs; the firmware answers the board's.
+BOARD_DEFAULT_RE = re.compile(
+    r'const (\w+): f32 = if cfg!\(target_arch = "avr"\) \{ ([-\d.]+) \} else \{ [-\d.]+ \};')
+RUST_CONSTS.update({name.replace("_", ""): float(board)
+                    for name, board in BOARD_DEFAULT_RE.findall(PARAMS_RS.read_text())})
 
 
 def rust_number(expr):

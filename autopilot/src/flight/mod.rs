@@ -132,6 +132,8 @@ struct TaskClock {
     outer: Option<Micros>,
     medium: Option<Micros>,
     outer_period_s: f32,
+    /// The outer step's length as `outer_estimate` measured it, for `outer_control`.
+    outer_dt_s: f32,
     /// The parameter revision the derived constants (mixer geometry, request limits, outer
     /// period) were computed at: they are recomputed only when a parameter changed.
     derived_at: u16,
@@ -211,6 +213,7 @@ impl Vehicle {
             nav_status: NavStatus::default(),
             clock: TaskClock {
                 outer_period_s: 1.0 / params.get(P::SCHED_OUTER_HZ),
+                outer_dt_s: 1.0 / params.get(P::SCHED_OUTER_HZ),
                 // Not yet: the first medium step computes the RC part of `cfg`.
                 derived_at: params.revision().wrapping_sub(1),
                 ..TaskClock::default()

@@ -109,10 +109,14 @@ impl Vehicle {
         lost
     }
 
-    /// Outer task: position estimate, mode logic, position and altitude control.
+    /// Outer task, its first half: the position estimate and home. The scheduler runs the
+    /// second half, [`outer_control`](Self::outer_control), one fast period later (each half
+    /// is about 3 ms on the ATmega2560, and one step of both with the fast task's 4 ms was
+    /// over the 8 ms worst-step budget).
     #[inline(never)] // its own frame in profiles and stack reports (firmware/profile.py)
-    pub fn outer(&mut self, now: Micros, p: &Params) {
+    pub fn outer_estimate(&mut self, now: Micros, p: &Params) {
         let dt = step_dt(now, &mut self.clock.outer, 1.0 / p.get(P::SCHED_OUTER_HZ));
+        self.clock.outer_dt_s = dt;
         let flying = self.armed && self.landed != LandedState::OnGround;
         let st = self.fw.transition.state();
         self.estimator.set_flight_phase(
@@ -125,6 +129,13 @@ impl Vehicle {
         if self.home.is_none() && self.estimator.estimate().health.has(Health::HORIZ_POS) {
             self.set_home_here();
         }
+    }
+
+    /// Outer task, its second half (after [`outer_estimate`](Self::outer_estimate), over the
+    /// same step): mode logic, position and altitude control.
+    #[inline(never)] // its own frame in profiles and stack reports (firmware/profile.py)
+    pub fn outer_control(&mut self, now: Micros, p: &Params) {
+        let dt = self.clock.outer_dt_s;
         let e = *self.estimator.estimate();
         let sticks = self.rc.sticks(now, p);
         let yaw_now = e.euler_rad.z;

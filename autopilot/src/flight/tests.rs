@@ -162,9 +162,7 @@ fn position_modes_need_gps_and_takeoff_needs_the_right_state() {
 #[test]
 fn auto_disarm_on_the_ground_and_idle_outputs() {
     let mut b = Bench::new();
-    // 3.1 s: the attitude filter converges at about 2.99 s, and the outer task publishes its
-    // health up to one outer period later.
-    b.run(3.1);
+    b.run(3.0);
     b.ap.params_mut().set(ParamId::DISARM_DELAY, 2.0).unwrap();
     b.ap.vehicle_mut().request_arm(b.t, false).unwrap();
     b.run(0.5);
@@ -179,7 +177,7 @@ fn auto_disarm_on_the_ground_and_idle_outputs() {
 fn rc_loss_in_the_air_lands() {
     let mut b = Bench::new();
     b.rc = Some(1000);
-    b.run(3.1);
+    b.run(3.0);
     b.ap.vehicle_mut().request_mode(b.t, FlightMode::QHover).unwrap();
     b.ap.vehicle_mut().request_arm(b.t, false).unwrap();
     // Climb stick: leaves the ground state.
@@ -196,7 +194,7 @@ fn rc_loss_in_the_air_lands() {
 fn gcs_heartbeat_loss_returns_home_when_enabled() {
     let mut b = Bench::new();
     b.rc = Some(1000);
-    b.run(3.1);
+    b.run(3.0);
     b.ap.params_mut().set(ParamId::FS_GCS_ENABL, 1.0).unwrap();
     b.ap.vehicle_mut().request_mode(b.t, FlightMode::QLoiter).unwrap();
     b.ap.vehicle_mut().request_arm(b.t, false).unwrap();

@@ -47,7 +47,10 @@ impl ActuatorCommands {
     pub fn pwm_us(&self, i: usize) -> u16 {
         let (lo, hi) = Self::range(i);
         let v = self.0[i].clamp(lo, hi);
-        let frac = (v - lo) / (hi - lo);
-        (1000.0 + 1000.0 * frac + 0.5) as u16
+        // 1000 / (hi - lo) us per unit: the spans are 1 and 2, so the factor is exact and the
+        // result the division's (a division is about 500 cycles on the AVR, and the
+        // telemetry snapshot converts all eight channels).
+        let us_per_unit = if hi - lo == 2.0 { 500.0 } else { 1000.0 };
+        (1000.0 + us_per_unit * (v - lo) + 0.5) as u16
     }
 }
