@@ -81,6 +81,14 @@ class Sitl:
         with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as s:
             s.sendto(struct.pack(f"<{len(channels_us)}H", *channels_us), ("127.0.0.1", self.rc))
 
+    def ground_station(self, rate_hz=10):
+        """A pymavlink connection on the vehicle's UDP port with every stream at ``rate_hz``."""
+        import gcslib
+
+        m = gcslib.connect(f"udpin:127.0.0.1:{self.udp}")
+        gcslib.request_streams(m, rate_hz)
+        return m
+
     def start(self):
         assert self.proc is None or self.proc.poll() is not None, "already running"
         self.starts += 1

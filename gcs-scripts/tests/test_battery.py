@@ -16,12 +16,6 @@ SENSOR_BATTERY = mavlink.MAV_SYS_STATUS_SENSOR_BATTERY
 QRTL, QLAND = 21, 20  # ArduPlane mode numbers
 
 
-def connect(sitl):
-    m = gcslib.connect(f"udpin:127.0.0.1:{sitl.udp}")
-    gcslib.request_streams(m, 10)
-    return m
-
-
 def wait_text(m, pattern, timeout):
     t = gcslib.wait_msg(m, "STATUSTEXT", timeout, cond=lambda s: re.search(pattern, s.text))
     return t
@@ -29,7 +23,7 @@ def wait_text(m, pattern, timeout):
 
 @pytest.mark.timeout(150)
 def test_battery_reported_arming_check_and_low_battery_failsafe(sitl):
-    m = connect(sitl)
+    m = sitl.ground_station(10)
     b = gcslib.wait_msg(m, "BATTERY_STATUS", 20)
     cells = [v for v in b.voltages if v != 65535]
     assert len(cells) == 4, b.voltages  # airframe: 4S

@@ -23,12 +23,6 @@ M_PER_DEG = (111_132.0, 75_355.0)
 GEOFENCE = mavlink.MAV_SYS_STATUS_GEOFENCE
 
 
-def connect(sitl):
-    m = gcslib.connect(f"udpin:127.0.0.1:{sitl.udp}")
-    gcslib.request_streams(m, 4)
-    return m
-
-
 def at(north_m, east_m):
     return HOME[0] + north_m / M_PER_DEG[0], HOME[1] + east_m / M_PER_DEG[1]
 
@@ -45,7 +39,7 @@ def keys(items):
 
 @pytest.mark.timeout(180)
 def test_pymavlink_and_mavproxy_fence_and_rally_round_trip(sitl, tmp_path):
-    m = connect(sitl)
+    m = sitl.ground_station(4)
     # pymavlink: a mission, a fence and rally points side by side.
     mission = gcslib.load_mission(REPO / "gcs-scripts" / "missions" / "hover-box.waypoints")
     assert gcslib.mission_upload(m, mission) == mavlink.MAV_MISSION_ACCEPTED
@@ -95,7 +89,7 @@ def test_pymavlink_and_mavproxy_fence_and_rally_round_trip(sitl, tmp_path):
         child.expect(r"5100 3 47\.39700\d* 8\.54690\d* 70\.0+ p1=0\.0")
         out = "".join(log)
         assert "Bad" not in out and "failed" not in out.lower(), out[-2000:]
-    m = connect(sitl)
+    m = sitl.ground_station(4)
     assert keys(gcslib.mission_download(m, mission_type=FENCE)) == keys(gcslib.load_mission(FENCE_FILE))
     assert keys(gcslib.mission_download(m, mission_type=RALLY)) == keys(gcslib.load_mission(RALLY_FILE))
 
@@ -128,7 +122,7 @@ def sys_status_fence(m):
 @pytest.mark.timeout(240)
 def test_prearm_refusal_and_breach_in_hover_takes_rtl(sitl_factory):
     sitl = sitl_factory(speedup="50").start()
-    m = connect(sitl)
+    m = sitl.ground_station(4)
     gcslib.set_message_interval(m, mavlink.MAVLINK_MSG_ID_FENCE_STATUS, 4)
     # No fence: GEOFENCE healthy, not present.
     assert sys_status_fence(m) == (False, False, True)
@@ -188,7 +182,7 @@ def test_rtl_lands_at_the_nearest_rally_point(sitl_factory):
     south: flown as QRTL (the rally point is near), it lands on the nearer rally point, not at
     home."""
     sitl = sitl_factory(speedup="50").start()
-    m = connect(sitl)
+    m = sitl.ground_station(4)
     rf = mavlink.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT
     rally = [item(0, mavlink.MAV_CMD_NAV_RALLY_POINT, 0, *at(200, 0), z=40, frame=rf),
              item(1, mavlink.MAV_CMD_NAV_RALLY_POINT, 0, *at(-2000, 0), z=60, frame=rf)]

@@ -19,8 +19,7 @@ def fly_fw(sitl_factory, **sitl_kw):
     """A SITL flying fixed-wing in GUIDED at 40 m, and its connection (``sitl_kw``: more
     arguments for the SITL, e.g. ``extra``)."""
     sitl = sitl_factory(speedup="50", **sitl_kw).start()
-    m = gcslib.connect(f"udpin:127.0.0.1:{sitl.udp}")
-    gcslib.request_streams(m, 10)
+    m = sitl.ground_station(10)
     gcslib.guided_vtol_takeoff(m, 40)
     # Take-off complete (within 0.5 m of the height): in the air, so the transition is allowed.
     gcslib.wait_msg(m, "GLOBAL_POSITION_INT", 90, cond=lambda g: g.relative_alt > 39_000)

@@ -85,8 +85,7 @@ def test_fbwa_stabilize_and_acro_fly_the_roll_stick_as_arduplane(sitl_factory):
 @pytest.mark.timeout(240)
 def test_takeoff_mode_climbs_transitions_and_loiters_ahead(sitl_factory):
     sitl = sitl_factory(speedup="50").start()
-    m = gcslib.connect(f"udpin:127.0.0.1:{sitl.udp}")
-    gcslib.request_streams(m, 10)
+    m = sitl.ground_station(10)
     gcslib.param_set(m, "TKOFF_ALT", 20.0)
     gcslib.set_mode(m, "TAKEOFF")
     assert gcslib.wait_msg(m, "HEARTBEAT", 5).custom_mode == 13

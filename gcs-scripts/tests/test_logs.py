@@ -81,8 +81,7 @@ def pidr_att(recs, pidr):
 @pytest.mark.timeout(120)
 def test_flight_log_downloads_and_reads(sitl_factory, tmp_path):
     sitl = sitl_factory(speedup="20").start()
-    m = gcslib.connect(f"udpin:127.0.0.1:{sitl.udp}")
-    gcslib.request_streams(m, 4)
+    m = sitl.ground_station(4)
     assert entries(m) == {}, "no log before the first arming (LOG_DISARMED 0)"
     home = gcslib.wait_msg(m, "GLOBAL_POSITION_INT", 30)
     gcslib.guided_vtol_takeoff(m, 30)

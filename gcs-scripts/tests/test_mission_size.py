@@ -12,12 +12,6 @@ from gcslib import Item, mavlink
 HOME = (47.3977, 8.5456)
 
 
-def connect(sitl):
-    m = gcslib.connect(f"udpin:127.0.0.1:{sitl.udp}")
-    gcslib.request_streams(m, 2)
-    return m
-
-
 def survey(count):
     """Home, VTOL take-off, a lawnmower of waypoints 20 m apart at 50 m, VTOL land:
     ``count`` items in all."""
@@ -40,7 +34,7 @@ def survey(count):
 
 @pytest.mark.timeout(120)
 def test_300_item_mission_round_trip_and_the_limit_is_stated(sitl):
-    m = connect(sitl)
+    m = sitl.ground_station(2)
     items = survey(300)
     assert gcslib.mission_upload(m, items) == mavlink.MAV_MISSION_ACCEPTED
     got = gcslib.mission_download(m, timeout=60.0)

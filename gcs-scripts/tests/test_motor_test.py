@@ -21,8 +21,7 @@ def motors(s):
 
 @pytest.mark.timeout(60)
 def test_motor_test_spins_one_motor_in_test_order_then_stops(sitl):
-    m = gcslib.connect(f"udpin:127.0.0.1:{sitl.udp}")
-    gcslib.request_streams(m, 10)
+    m = sitl.ground_station(10)
     gcslib.set_message_interval(m, SERVO_OUTPUT_RAW, 20)
     s = gcslib.wait_msg(m, "SERVO_OUTPUT_RAW", 10)
     assert max(motors(s)) <= 1000, motors(s)
@@ -47,8 +46,7 @@ def test_motor_test_spins_one_motor_in_test_order_then_stops(sitl):
 
 @pytest.mark.timeout(60)
 def test_motor_test_refusals_say_why(sitl):
-    m = gcslib.connect(f"udpin:127.0.0.1:{sitl.udp}")
-    gcslib.request_streams(m, 4)
+    m = sitl.ground_station(4)
     for params, text in [
         ([4, 0, 20, 2, 1], "Motor test: motor 1-3 only"),
         ([1, 0, 150, 2, 1], "Motor test: throttle out of range"),

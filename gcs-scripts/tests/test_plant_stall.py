@@ -24,8 +24,7 @@ SPEEDUP = 4
 
 
 def hover(sitl):
-    m = gcslib.connect(f"udpin:127.0.0.1:{sitl.udp}")
-    gcslib.request_streams(m, 10)
+    m = sitl.ground_station(10)
     gcslib.guided_vtol_takeoff(m, 20)
     gcslib.wait_msg(m, "STATUSTEXT", 90, cond=lambda t: t.text == "Takeoff complete")
     return m

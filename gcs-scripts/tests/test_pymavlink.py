@@ -13,15 +13,9 @@ MISSIONS = REPO / "gcs-scripts" / "missions"
 PLANE_TYPES = {mavlink.MAV_TYPE_FIXED_WING, mavlink.MAV_TYPE_VTOL_TILTROTOR}
 
 
-def connect(sitl):
-    m = gcslib.connect(f"udpin:127.0.0.1:{sitl.udp}")
-    gcslib.request_streams(m, 10)
-    return m
-
-
 @pytest.mark.timeout(60)
 def test_connect_identifies_as_arduplane(sitl):
-    m = connect(sitl)
+    m = sitl.ground_station(10)
     hb = gcslib.wait_msg(m, "HEARTBEAT", 5)
     assert hb.autopilot == mavlink.MAV_AUTOPILOT_ARDUPILOTMEGA
     assert hb.type in PLANE_TYPES
@@ -41,7 +35,7 @@ def test_connect_identifies_as_arduplane(sitl):
 
 @pytest.mark.timeout(60)
 def test_read_all_parameters(sitl):
-    m = connect(sitl)
+    m = sitl.ground_station(10)
     params = gcslib.param_list(m)
     assert len(params) >= 2
     assert "SCHED_FAST_HZ" in params and params["SCHED_FAST_HZ"] == 100.0
@@ -50,7 +44,7 @@ def test_read_all_parameters(sitl):
 
 @pytest.mark.timeout(120)
 def test_param_set_survives_restart_and_bad_values_are_refused(sitl):
-    m = connect(sitl)
+    m = sitl.ground_station(10)
     name = "SCHED_OUTER_HZ"
     old = gcslib.param_get(m, name)
     new = 40.0 if old != 40.0 else 60.0
@@ -61,7 +55,7 @@ def test_param_set_survives_restart_and_bad_values_are_refused(sitl):
     m.close()
     assert sitl.stop() == 130
     sitl.start()
-    m = connect(sitl)
+    m = sitl.ground_station(10)
     assert gcslib.param_get(m, name) == new, "the value was persisted to the storage file"
     # .parm round trip through the file format MAVProxy and Mission Planner use.
     path = sitl.state_dir / "saved.parm"
@@ -71,7 +65,7 @@ def test_param_set_survives_restart_and_bad_values_are_refused(sitl):
 
 @pytest.mark.timeout(120)
 def test_mission_upload_download_identical_and_persistent(sitl):
-    m = connect(sitl)
+    m = sitl.ground_station(10)
     items = gcslib.load_mission(MISSIONS / "hover-box.plan")
     assert gcslib.mission_upload(m, items) == mavlink.MAV_MISSION_ACCEPTED
     got = gcslib.mission_download(m)
@@ -81,7 +75,7 @@ def test_mission_upload_download_identical_and_persistent(sitl):
     m.close()
     sitl.stop()
     sitl.start()
-    m = connect(sitl)
+    m = sitl.ground_station(10)
     again = gcslib.mission_download(m)
     assert [i.key() for i in again[1:]] == [i.key() for i in items[1:]], "mission survives a restart"
     assert gcslib.mission_clear(m) == mavlink.MAV_MISSION_ACCEPTED
@@ -94,7 +88,7 @@ def rel_alt_m(m):
 
 @pytest.mark.timeout(240)
 def test_arm_vtol_takeoff_hold_land_disarm(sitl):
-    m = connect(sitl)
+    m = sitl.ground_station(10)
     gcslib.guided_vtol_takeoff(m, 20)
     gcslib.wait_msg(m, "GLOBAL_POSITION_INT", 120, cond=lambda g: g.relative_alt > 19_000)
     start = gcslib.wait_msg(m, "GLOBAL_POSITION_INT", 5)
@@ -129,7 +123,7 @@ def test_two_tcp_clients_and_udp_at_once(sitl):
     """Several ground stations: two on the TCP server, one on UDP, each answered."""
     a = gcslib.connect(f"tcp:127.0.0.1:{sitl.tcp}", source_system=250)
     b = gcslib.connect(f"tcp:127.0.0.1:{sitl.tcp}", source_system=251)
-    u = connect(sitl)
+    u = sitl.ground_station(10)
     for m in (a, b, u):
         assert gcslib.param_get(m, "SCHED_FAST_HZ") == 100.0
     for m in (a, b):

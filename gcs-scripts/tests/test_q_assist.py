@@ -19,8 +19,7 @@ CRUISE = [1500, 1500, 1700, 1500, 0, 0, 0, 0]
 
 
 def fly_to_fw(sitl):
-    m = gcslib.connect(f"udpin:127.0.0.1:{sitl.udp}")
-    gcslib.request_streams(m, 10)
+    m = sitl.ground_station(10)
     gcslib.guided_vtol_takeoff(m, 60)
     gcslib.wait_msg(m, "STATUSTEXT", 90, cond=lambda t: t.text == "Takeoff complete")
     assert gcslib.command(m, mavlink.MAV_CMD_DO_VTOL_TRANSITION, [FW]) == mavlink.MAV_RESULT_ACCEPTED

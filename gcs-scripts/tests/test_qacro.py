@@ -46,8 +46,7 @@ def sticks(sitl, m, roll_us, throttle_us):
 @pytest.mark.timeout(120)
 def test_qacro_arms_flies_the_roll_rate_and_holds_the_bank_centred(sitl_factory):
     sitl = sitl_factory(speedup="10").start()
-    m = gcslib.connect(f"udpin:127.0.0.1:{sitl.udp}")
-    gcslib.request_streams(m, 10)
+    m = sitl.ground_station(10)
     gcslib.set_message_interval(m, mavlink.MAVLINK_MSG_ID_ATTITUDE, 50)
     sticks(sitl, m, 1500, LOW_US)
     hb = switch_to(m, "QACRO", 23)

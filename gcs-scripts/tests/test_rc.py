@@ -44,8 +44,7 @@ def assert_holds(m, sim_s=5.0):
 
 
 def watch(sitl):
-    m = gcslib.connect(f"udpin:127.0.0.1:{sitl.udp}")
-    gcslib.request_streams(m, 10)
+    m = sitl.ground_station(10)
     return m
 
 

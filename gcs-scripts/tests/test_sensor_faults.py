@@ -85,8 +85,7 @@ def test_vibration_burst_in_hover_is_reported_and_compensated(sitl_factory, tmp_
         'kind = "imu_noise_burst"\ngyro_noise_deg_s = 28.6\naccel_noise_m_s2 = 30.0\n')
     sitl = sitl_factory(speedup="25",
                         extra=[f"--plant-arg=--disturbance-script={script}"]).start()
-    m = gcslib.connect(f"udpin:127.0.0.1:{sitl.udp}")
-    gcslib.request_streams(m, 10)
+    m = sitl.ground_station(10)
     gcslib.guided_vtol_takeoff(m, 30)
     g = gcslib.wait_msg(m, "GLOBAL_POSITION_INT", 90, cond=lambda g: g.relative_alt > 29_000)
     assert g.time_boot_ms < (VIBRATION_AT_S - 5) * 1000, "not hovering in time"

@@ -129,8 +129,7 @@ def test_mission_flies_unattended(tmp_path):
 
 @pytest.mark.timeout(120)
 def test_plant_death_is_reported_and_links_stay_up(sitl):
-    m = gcslib.connect(f"udpin:127.0.0.1:{sitl.udp}")
-    gcslib.request_streams(m, 4)
+    m = sitl.ground_station(4)
     plant = sitl.plant_pid()
     os.kill(plant, signal.SIGKILL)
     t = gcslib.wait_msg(m, "STATUSTEXT", 20, cond=lambda t: "plant lost" in t.text)

@@ -44,8 +44,7 @@ def armed_after_gesture(m, yaw_us, tries, throttle_us=1000):
 
 @pytest.mark.timeout(150)
 def test_rudder_arms_and_disarms(sitl):
-    m = gcslib.connect(f"udpin:127.0.0.1:{sitl.udp}")
-    gcslib.request_streams(m, 4)
+    m = sitl.ground_station(4)
     gcslib.wait_msg(m, "GLOBAL_POSITION_INT", 60)
     assert gcslib.mode_name(m) == "QSTABILIZE"
     # No auto-disarm: an armed vehicle staying armed then means the gesture did nothing.

@@ -28,8 +28,7 @@ def collect(m, types, wall_s):
 
 @pytest.mark.timeout(90)
 def test_every_message_of_the_set_arrives_with_sane_content(sitl):
-    m = gcslib.connect(f"udpin:127.0.0.1:{sitl.udp}")
-    gcslib.request_streams(m, 10)
+    m = sitl.ground_station(10)
     # A position first (the estimator converges in a few simulated seconds).
     g = gcslib.wait_msg(m, "GLOBAL_POSITION_INT", 60)
     got = collect(m, STREAMED, 20)

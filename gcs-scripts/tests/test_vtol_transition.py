@@ -17,12 +17,6 @@ TO_FW = mavlink.MAV_VTOL_STATE_TRANSITION_TO_FW
 TO_MC = mavlink.MAV_VTOL_STATE_TRANSITION_TO_MC
 
 
-def connect(sitl):
-    m = gcslib.connect(f"udpin:127.0.0.1:{sitl.udp}")
-    gcslib.request_streams(m, 10)
-    return m
-
-
 def transition(m, state):
     return gcslib.command(m, mavlink.MAV_CMD_DO_VTOL_TRANSITION, [state])
 
@@ -43,7 +37,7 @@ def vtol_states_until(m, final, timeout):
 @pytest.mark.timeout(120)
 def test_forward_and_back_transition_then_land(sitl_factory):
     sitl = sitl_factory(speedup="50").start()
-    m = connect(sitl)
+    m = sitl.ground_station(10)
     assert gcslib.wait_msg(m, "EXTENDED_SYS_STATE", 10).vtol_state == MC
     # Disarmed on the ground: refused, not ignored.
     assert transition(m, FW) == mavlink.MAV_RESULT_DENIED

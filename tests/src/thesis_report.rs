@@ -446,6 +446,19 @@ struct Panel {
     series: Vec<Series>,
 }
 
+impl Panel {
+    /// A panel with one solid blue line.
+    fn single(
+        title: String,
+        y_label: &'static str,
+        label: &'static str,
+        points: Vec<(f64, f64)>,
+    ) -> Panel {
+        let series = vec![Series { label, color: BLUE, dashed: false, points }];
+        Panel { title, y_label, series }
+    }
+}
+
 fn group_panels(g: Group, rows: &[TraceRow], t0: f64) -> Vec<Panel> {
     let first = rows.first().copied().unwrap_or_default();
     let line = |f: &dyn Fn(&TraceRow) -> f64| -> Vec<(f64, f64)> {
@@ -473,26 +486,18 @@ fn group_panels(g: Group, rows: &[TraceRow], t0: f64) -> Vec<Panel> {
                     },
                 ],
             },
-            Group::Disturbance => Panel {
-                title: format!("Disturbance torque {} (body)", xyz[i]),
-                y_label: "N m",
-                series: vec![Series {
-                    label: "torque",
-                    color: BLUE,
-                    dashed: false,
-                    points: line(&|r| r.disturbance_nm[i]),
-                }],
-            },
-            Group::Rates => Panel {
-                title: format!("Angular rate body {}", xyz[i]),
-                y_label: "deg/s",
-                series: vec![Series {
-                    label: "truth",
-                    color: BLUE,
-                    dashed: false,
-                    points: line(&|r| r.rates_deg_s[i]),
-                }],
-            },
+            Group::Disturbance => Panel::single(
+                format!("Disturbance torque {} (body)", xyz[i]),
+                "N m",
+                "torque",
+                line(&|r| r.disturbance_nm[i]),
+            ),
+            Group::Rates => Panel::single(
+                format!("Angular rate body {}", xyz[i]),
+                "deg/s",
+                "truth",
+                line(&|r| r.rates_deg_s[i]),
+            ),
             Group::Position => {
                 // North and east from the window's start, height above the origin.
                 let title = [
@@ -507,27 +512,14 @@ fn group_panels(g: Group, rows: &[TraceRow], t0: f64) -> Vec<Panel> {
                         -r.pos_ned_m[2]
                     }
                 };
-                Panel {
-                    title: title.into(),
-                    y_label: "m",
-                    series: vec![Series {
-                        label: "truth",
-                        color: BLUE,
-                        dashed: false,
-                        points: line(&f),
-                    }],
-                }
+                Panel::single(title.into(), "m", "truth", line(&f))
             }
-            Group::Velocity => Panel {
-                title: format!("Velocity {} (NED)", ["north", "east", "down"][i]),
-                y_label: "m/s",
-                series: vec![Series {
-                    label: "truth",
-                    color: BLUE,
-                    dashed: false,
-                    points: line(&|r| r.vel_ned_m_s[i]),
-                }],
-            },
+            Group::Velocity => Panel::single(
+                format!("Velocity {} (NED)", ["north", "east", "down"][i]),
+                "m/s",
+                "truth",
+                line(&|r| r.vel_ned_m_s[i]),
+            ),
         })
         .collect()
 }
@@ -767,16 +759,7 @@ fn trim_section(dir: &Path, md: &mut String) -> Result<(), String> {
     let areas = root.split_evenly((1, 3));
     let names = [("Elevator (+ TE up)", "deg"), ("Throttle", "0..1"), ("Pitch", "deg")];
     for (i, area) in areas.iter().enumerate() {
-        let p = Panel {
-            title: names[i].0.into(),
-            y_label: names[i].1,
-            series: vec![Series {
-                label: "trim",
-                color: BLUE,
-                dashed: false,
-                points: pts[i].clone(),
-            }],
-        };
+        let p = Panel::single(names[i].0.into(), names[i].1, "trim", pts[i].clone());
         draw_panel(area, &p, (13.0, 25.0), "true airspeed [m/s]")?;
     }
     root.present().map_err(err)?;
