@@ -275,10 +275,9 @@ impl<S: Storage> GcsHost for CoreHost<'_, S> {
         let e = self.vehicle.estimate();
         let g = self.vehicle.estimator().gps_status();
         let (present, enabled, health) = self.sensor_bits(now);
-        let battery_failsafe = self
-            .battery
-            .report(now, self.params)
-            .is_some_and(|b| b.failsafe != crate::battery::Level::None);
+        let battery = self.battery.report(now, self.params);
+        let battery_failsafe =
+            battery.as_ref().is_some_and(|b| b.failsafe != crate::battery::Level::None);
         let system_status = if !e.health.has(Health::ATTITUDE) && !st.armed {
             mav_state::BOOT
         } else if st.armed && (st.rc_failsafe || battery_failsafe) {
@@ -338,7 +337,7 @@ impl<S: Storage> GcsHost for CoreHost<'_, S> {
             sensors_health: health,
             load_permille: 0,
             unix_boot_us: 0,
-            battery: self.battery.report(now, self.params),
+            battery,
             landed_state: st.landed as u8,
             vtol_state: st.vtol as u8,
             nav: NavOutput {
