@@ -66,8 +66,8 @@ def test_memory_budgets_with_every_driver(hover_box_flight):
         assert table[row][1], f"{row}: {table[row][0]}"
 
 
-@pytest.mark.xfail(strict=True, reason="armed CPU load is about 87 % against the 60 % budget and "
-                   "the worst step is over 80 % of 10 ms: autopilot/OPEN-WORK.md (Firmware)")
+@pytest.mark.xfail(strict=True, reason="armed CPU load is about 67 % against the 60 % budget and "
+                   "the longest awake run about 29 ms against 8 ms: autopilot/OPEN-WORK.md (Firmware)")
 def test_cpu_budgets_in_flight(hover_box_flight):
     _, table = hover_box_flight
     for row in ("worst main-loop step (armed)", "average load (armed)"):
