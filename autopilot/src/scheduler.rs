@@ -83,7 +83,9 @@ impl Scheduler {
         self.period_us[t as usize]
     }
 
-    /// If `t` is due at `now`, advance its deadline and return true.
+    /// If `t` is due at `now`, advance its deadline and return true. Out of line: inlined
+    /// at its five callers it was about 1 KB of the AVR's flash.
+    #[inline(never)]
     pub fn take_due(&mut self, t: Task, now: Micros) -> bool {
         let i = t as usize;
         if now < self.next[i] {
