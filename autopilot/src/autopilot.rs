@@ -243,16 +243,18 @@ impl<S: Storage> Autopilot<S> {
     /// the onboard log.
     #[inline]
     pub fn update_rest(&mut self, now: Micros) {
-        if self.scheduler.take_due(Task::Outer, now) {
+        let due = self.scheduler.take_due_after_fast(now);
+        let is_due = |t: Task| due & (1 << t as u8) != 0;
+        if is_due(Task::Outer) {
             // AUTO (flight/auto.rs): the current mission item -> the hover hold point.
             let mut src = Mission { store: &mut self.mission, storage: &mut self.storage };
             self.vehicle.auto_update(&self.params, &mut src);
             self.vehicle.outer_estimate(now, &self.params);
         }
-        if self.scheduler.take_due(Task::OuterControl, now) {
+        if is_due(Task::OuterControl) {
             self.vehicle.outer_control(now, &self.params);
         }
-        if self.scheduler.take_due(Task::Medium, now) {
+        if is_due(Task::Medium) {
             // GCS failsafe input: the last ground-station heartbeat on any link.
             if let Some(t) = self.gcs.last_gcs_heartbeat() {
                 self.vehicle.set_gcs_heartbeat(Some(t));
@@ -273,7 +275,7 @@ impl<S: Storage> Autopilot<S> {
                 self.fence_check(now);
             }
         }
-        if self.scheduler.take_due(Task::Slow, now) {
+        if is_due(Task::Slow) {
             self.scheduler.refresh(&self.params);
             self.vehicle.slow(now, &self.params);
         }

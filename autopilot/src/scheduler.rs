@@ -83,9 +83,22 @@ impl Scheduler {
         self.period_us[t as usize]
     }
 
-    /// If `t` is due at `now`, advance its deadline and return true. Out of line: inlined
-    /// at its five callers it was about 1 KB of the AVR's flash.
+    /// The tasks other than the fast one that are due at `now` (bit `1 << task as u8`), each
+    /// deadline advanced, in the order outer, outer control, medium, slow. One out-of-line
+    /// call: `take_due` inlined at four callers was about 1.5 KB of the AVR's flash, and out
+    /// of line a call each cost 170 cycles there.
     #[inline(never)]
+    pub fn take_due_after_fast(&mut self, now: Micros) -> u8 {
+        let mut due = 0;
+        for t in [Task::Outer, Task::OuterControl, Task::Medium, Task::Slow] {
+            if self.take_due(t, now) {
+                due |= 1 << t as u8;
+            }
+        }
+        due
+    }
+
+    /// If `t` is due at `now`, advance its deadline and return true.
     pub fn take_due(&mut self, t: Task, now: Micros) -> bool {
         let i = t as usize;
         if now < self.next[i] {
