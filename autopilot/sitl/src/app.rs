@@ -120,6 +120,16 @@ where
         },
     };
     args.extend(["--bind".into(), plant_addr.to_string().into()]);
+    let busy_poll_us =
+        cli.busy_poll_us(cfg.speedup, std::thread::available_parallelism().map_or(1, |n| n.get()));
+    if busy_poll_us > 0 {
+        plant.set_busy_poll(Duration::from_micros(busy_poll_us.into()));
+        // Our own plant knows the option; another one is given it with --plant-arg.
+        if cli.plant_exe.is_none() {
+            args.push(format!("--busy-poll-us={busy_poll_us}").into());
+        }
+        tracing::info!(us = busy_poll_us, "plant link: busy poll before each wait");
+    }
     args.extend(cli.flight.plant_args.iter().cloned());
     let mut child = match PlantChild::spawn(&program, &args) {
         Ok(c) => c,
@@ -297,6 +307,10 @@ where
         tracing::info!(path = %t.path().display(), frames = t.frames(), "tlog written");
     }
     summarize(&shell, &end, sim_s, wall_s);
+    let bp = &plant.busy_poll;
+    if !bp.spin().is_zero() {
+        tracing::info!(in_time = bp.hits, missed = bp.misses, "plant link busy polls");
+    }
     end.exit_code()
 }
 

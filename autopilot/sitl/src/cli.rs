@@ -106,6 +106,15 @@ pub struct Cli {
     #[arg(long, default_value_t = 2.0, value_name = "S")]
     pub plant_timeout: f64,
 
+    /// At --speedup max: the autopilot and its own plant poll their sockets for up to this
+    /// many wall-clock microseconds before each blocking wait, so that a step wakes neither
+    /// process (0 = off). Pays on a machine with two CPUs free for the two processes (50:
+    /// about 3x the steps per second there); where other work competes for the CPUs it
+    /// costs 5-10 % (README, Benchmarks). Ignored with only one CPU to run on, where the
+    /// poll could only delay the other process.
+    #[arg(long, default_value_t = 0, value_name = "US")]
+    pub busy_poll_us: u32,
+
     /// Write the storage file one byte per write, pausing this many microseconds after each,
     /// as the board's EEPROM programs a byte in about 3400 us (0: each write whole). For
     /// crash tests: a process killed during a parameter save then stops inside a record, as
@@ -222,6 +231,16 @@ pub struct Config {
 }
 
 impl Cli {
+    /// The busy poll of the plant link in microseconds (see `--busy-poll-us`); `cpus` is how
+    /// many CPUs the process may run on.
+    pub fn busy_poll_us(&self, speedup: Speedup, cpus: usize) -> u32 {
+        if speedup == Speedup::Max && cpus >= 2 {
+            self.busy_poll_us
+        } else {
+            0
+        }
+    }
+
     /// The `--unsigned-link` addresses that name no ground link (a typo would otherwise leave
     /// the port signed without a word).
     pub fn unknown_unsigned_links(&self) -> Vec<SocketAddr> {

@@ -11,16 +11,17 @@
 
 use ::mavlink::dialects::common::{
     HilActuatorControlsFlags, HilSensorUpdatedFlags, MavMessage, MavModeFlag,
-    HIL_ACTUATOR_CONTROLS_DATA,
+    HIL_ACTUATOR_CONTROLS_DATA, HIL_GPS_DATA, HIL_RC_INPUTS_RAW_DATA, HIL_SENSOR_DATA,
+    HIL_STATE_QUATERNION_DATA,
 };
 use ::mavlink::{MavHeader, MavlinkVersion, Message};
 
-use crate::framing::{common_crc_extra, Chunk, FrameSplitter, STX_V1};
+use crate::framing::{common_crc_extra, Chunk, FrameSplitter, STX_V1, STX_V2};
 use pacflyer_autopilot::actuators::{ActuatorCommands, CHANNELS};
 use pacflyer_autopilot::sensors::{
     AirspeedSample, BaroSample, BatterySample, GpsFix, GpsFixType, ImuSample, MagSample, RcInput,
 };
-use pacflyer_plant::server::link::encode_frame;
+use pacflyer_plant::server::link::{append_data, x25_crc};
 
 /// One `HIL_SENSOR`: the samples it marks as updated (all of them if it marks none, as some
 /// simulators leave `fields_updated` zero).
@@ -70,6 +71,11 @@ impl Default for HilDecoder {
 impl HilDecoder {
     /// Decode one datagram into `(time_us, msg)` pairs, in order.
     pub fn decode(&mut self, datagram: &[u8], out: &mut Vec<(u64, PlantMsg)>) {
+        let start = out.len();
+        if decode_plant_datagram(datagram, out) {
+            return;
+        }
+        out.truncate(start);
         let mut rejected = 0;
         let mut take = |c: Chunk<'_>| match c {
             Chunk::Frame(f) => match parse_frame(f).and_then(to_plant_msg) {
@@ -84,6 +90,51 @@ impl HilDecoder {
     }
 }
 
+/// The datagram as the plant sends it: unsigned MAVLink 2 frames back to back, each a plant
+/// message with a good checksum. Decodes each frame by its message type directly (no frame
+/// search, no copy into the splitter's buffer, no dialect-wide `match`), the per-step cost the
+/// shell pays before the core can run; false for anything else, which the general path then
+/// decodes (and counts) from the start, so both give the same messages.
+fn decode_plant_datagram(d: &[u8], out: &mut Vec<(u64, PlantMsg)>) -> bool {
+    use ::mavlink::dialects::common::{
+        BATTERY_STATUS_DATA as Bat, HIL_GPS_DATA as Gps, HIL_RC_INPUTS_RAW_DATA as Rc,
+        HIL_SENSOR_DATA as Sensor, HIL_STATE_QUATERNION_DATA as State,
+    };
+    use ::mavlink::{MavlinkVersion::V2, MessageData};
+    let mut rest = d;
+    while !rest.is_empty() {
+        let Some(head) = rest.get(..10) else { return false };
+        let end = 10 + head[1] as usize;
+        if head[0] != STX_V2 || head[2] != 0 || rest.len() < end + 2 {
+            return false;
+        }
+        let id = u32::from_le_bytes([head[7], head[8], head[9], 0]);
+        let extra = match id {
+            Sensor::ID => Sensor::EXTRA_CRC,
+            Gps::ID => Gps::EXTRA_CRC,
+            State::ID => State::EXTRA_CRC,
+            Bat::ID => Bat::EXTRA_CRC,
+            Rc::ID => Rc::EXTRA_CRC,
+            _ => return false,
+        };
+        if x25_crc(&rest[1..end], extra) != u16::from_le_bytes([rest[end], rest[end + 1]]) {
+            return false;
+        }
+        let p = &rest[10..end];
+        let m = match id {
+            Sensor::ID => Sensor::deser(V2, p).map(|s| sensor_msg(&s)),
+            Gps::ID => Gps::deser(V2, p).map(|g| gps_msg(&g)),
+            State::ID => State::deser(V2, p).map(|t| truth_msg(&t)),
+            Bat::ID => Bat::deser(V2, p).map(|b| (0, PlantMsg::Battery(battery_sample(&b)))),
+            _ => Rc::deser(V2, p).map(|r| rc_msg(&r)),
+        };
+        let Ok(m) = m else { return false };
+        out.push(m);
+        rest = &rest[end + 2..];
+    }
+    true
+}
+
 /// Parse a whole, CRC-checked frame with the `common` dialect.
 pub fn parse_frame(f: &[u8]) -> Option<MavMessage> {
     let (version, hdr) =
@@ -95,89 +146,97 @@ pub fn parse_frame(f: &[u8]) -> Option<MavMessage> {
 
 fn to_plant_msg(m: MavMessage) -> Option<(u64, PlantMsg)> {
     Some(match m {
-        MavMessage::HIL_SENSOR(s) => {
-            let u = s.fields_updated;
-            let all = u.is_empty();
-            let has = |f: HilSensorUpdatedFlags| all || u.intersects(f);
-            use HilSensorUpdatedFlags as F;
-            let set = SensorSet {
-                imu: has(F::HIL_SENSOR_UPDATED_XACC | F::HIL_SENSOR_UPDATED_XGYRO).then_some(
-                    ImuSample {
-                        accel_m_s2: [s.xacc, s.yacc, s.zacc],
-                        gyro_rad_s: [s.xgyro, s.ygyro, s.zgyro],
-                    },
-                ),
-                mag: has(F::HIL_SENSOR_UPDATED_XMAG)
-                    .then_some(MagSample { field_gauss: [s.xmag, s.ymag, s.zmag] }),
-                baro: has(F::HIL_SENSOR_UPDATED_ABS_PRESSURE).then_some(BaroSample {
-                    pressure_pa: s.abs_pressure * 100.0,
-                    temperature_c: s.temperature,
-                }),
-                airspeed: has(F::HIL_SENSOR_UPDATED_DIFF_PRESSURE).then_some(AirspeedSample {
-                    diff_pressure_pa: s.diff_pressure * 100.0,
-                    temperature_c: s.temperature,
-                }),
-            };
-            (s.time_usec, PlantMsg::Sensors(set))
-        }
-        MavMessage::HIL_GPS(g) => {
-            let fix = match g.fix_type {
-                0 | 1 => GpsFixType::NoFix,
-                2 => GpsFixType::Fix2d,
-                _ => GpsFixType::Fix3d,
-            };
-            let acc = |cm: u16| if cm == u16::MAX { f32::INFINITY } else { cm as f32 * 0.01 };
-            (
-                g.time_usec,
-                PlantMsg::Gps(GpsFix {
-                    fix,
-                    lat_e7: g.lat,
-                    lon_e7: g.lon,
-                    alt_msl_mm: g.alt,
-                    vel_ned_m_s: [g.vn as f32 * 0.01, g.ve as f32 * 0.01, g.vd as f32 * 0.01],
-                    h_acc_m: acc(g.eph),
-                    v_acc_m: acc(g.epv),
-                    satellites: g.satellites_visible,
-                }),
-            )
-        }
-        MavMessage::HIL_STATE_QUATERNION(t) => (
-            t.time_usec,
-            PlantMsg::Truth(Truth {
-                q: t.attitude_quaternion,
-                lat_e7: t.lat,
-                lon_e7: t.lon,
-                alt_msl_m: t.alt as f32 * 1e-3,
-                vel_ned_m_s: [t.vx as f32 * 0.01, t.vy as f32 * 0.01, t.vz as f32 * 0.01],
-                true_airspeed_m_s: t.true_airspeed as f32 * 0.01,
-            }),
-        ),
+        MavMessage::HIL_SENSOR(s) => sensor_msg(&s),
+        MavMessage::HIL_GPS(g) => gps_msg(&g),
+        MavMessage::HIL_STATE_QUATERNION(t) => truth_msg(&t),
         // BATTERY_STATUS carries no time: it belongs to the step whose HIL_SENSOR follows,
         // and the loop clamps time 0 to its clock.
         MavMessage::BATTERY_STATUS(b) => (0, PlantMsg::Battery(battery_sample(&b))),
-        MavMessage::HIL_RC_INPUTS_RAW(r) => {
-            let ch = [
-                r.chan1_raw,
-                r.chan2_raw,
-                r.chan3_raw,
-                r.chan4_raw,
-                r.chan5_raw,
-                r.chan6_raw,
-                r.chan7_raw,
-                r.chan8_raw,
-                r.chan9_raw,
-                r.chan10_raw,
-                r.chan11_raw,
-                r.chan12_raw,
-            ];
-            let mut rc = RcInput::default();
-            rc.channels_us[..12].copy_from_slice(&ch);
-            // Trailing zero channels are absent (the message has no channel count).
-            rc.count = ch.iter().rposition(|&c| c != 0).map_or(0, |i| i as u8 + 1);
-            (r.time_usec, PlantMsg::Rc(rc))
-        }
+        MavMessage::HIL_RC_INPUTS_RAW(r) => rc_msg(&r),
         _ => return None,
     })
+}
+
+fn sensor_msg(s: &HIL_SENSOR_DATA) -> (u64, PlantMsg) {
+    let u = s.fields_updated;
+    let all = u.is_empty();
+    let has = |f: HilSensorUpdatedFlags| all || u.intersects(f);
+    use HilSensorUpdatedFlags as F;
+    let set = SensorSet {
+        imu: has(F::HIL_SENSOR_UPDATED_XACC | F::HIL_SENSOR_UPDATED_XGYRO).then_some(ImuSample {
+            accel_m_s2: [s.xacc, s.yacc, s.zacc],
+            gyro_rad_s: [s.xgyro, s.ygyro, s.zgyro],
+        }),
+        mag: has(F::HIL_SENSOR_UPDATED_XMAG)
+            .then_some(MagSample { field_gauss: [s.xmag, s.ymag, s.zmag] }),
+        baro: has(F::HIL_SENSOR_UPDATED_ABS_PRESSURE).then_some(BaroSample {
+            pressure_pa: s.abs_pressure * 100.0,
+            temperature_c: s.temperature,
+        }),
+        airspeed: has(F::HIL_SENSOR_UPDATED_DIFF_PRESSURE).then_some(AirspeedSample {
+            diff_pressure_pa: s.diff_pressure * 100.0,
+            temperature_c: s.temperature,
+        }),
+    };
+    (s.time_usec, PlantMsg::Sensors(set))
+}
+
+fn gps_msg(g: &HIL_GPS_DATA) -> (u64, PlantMsg) {
+    let fix = match g.fix_type {
+        0 | 1 => GpsFixType::NoFix,
+        2 => GpsFixType::Fix2d,
+        _ => GpsFixType::Fix3d,
+    };
+    let acc = |cm: u16| if cm == u16::MAX { f32::INFINITY } else { cm as f32 * 0.01 };
+    (
+        g.time_usec,
+        PlantMsg::Gps(GpsFix {
+            fix,
+            lat_e7: g.lat,
+            lon_e7: g.lon,
+            alt_msl_mm: g.alt,
+            vel_ned_m_s: [g.vn as f32 * 0.01, g.ve as f32 * 0.01, g.vd as f32 * 0.01],
+            h_acc_m: acc(g.eph),
+            v_acc_m: acc(g.epv),
+            satellites: g.satellites_visible,
+        }),
+    )
+}
+
+fn truth_msg(t: &HIL_STATE_QUATERNION_DATA) -> (u64, PlantMsg) {
+    (
+        t.time_usec,
+        PlantMsg::Truth(Truth {
+            q: t.attitude_quaternion,
+            lat_e7: t.lat,
+            lon_e7: t.lon,
+            alt_msl_m: t.alt as f32 * 1e-3,
+            vel_ned_m_s: [t.vx as f32 * 0.01, t.vy as f32 * 0.01, t.vz as f32 * 0.01],
+            true_airspeed_m_s: t.true_airspeed as f32 * 0.01,
+        }),
+    )
+}
+
+fn rc_msg(r: &HIL_RC_INPUTS_RAW_DATA) -> (u64, PlantMsg) {
+    let ch = [
+        r.chan1_raw,
+        r.chan2_raw,
+        r.chan3_raw,
+        r.chan4_raw,
+        r.chan5_raw,
+        r.chan6_raw,
+        r.chan7_raw,
+        r.chan8_raw,
+        r.chan9_raw,
+        r.chan10_raw,
+        r.chan11_raw,
+        r.chan12_raw,
+    ];
+    let mut rc = RcInput::default();
+    rc.channels_us[..12].copy_from_slice(&ch);
+    // Trailing zero channels are absent (the message has no channel count).
+    rc.count = ch.iter().rposition(|&c| c != 0).map_or(0, |i| i as u8 + 1);
+    (r.time_usec, PlantMsg::Rc(rc))
 }
 
 /// BATTERY_STATUS (common.xml units: cell mV, UINT16_MAX = no cell; cA, -1 = not measured)
@@ -217,7 +276,7 @@ impl HilEncoder {
     ) {
         let mut controls = [0.0f32; 16];
         controls[..CHANNELS].copy_from_slice(&cmds.0);
-        let msg = MavMessage::HIL_ACTUATOR_CONTROLS(HIL_ACTUATOR_CONTROLS_DATA {
+        let msg = HIL_ACTUATOR_CONTROLS_DATA {
             time_usec: time_us,
             flags: if lockstep {
                 HilActuatorControlsFlags::HIL_ACTUATOR_CONTROLS_FLAGS_LOCKSTEP
@@ -230,10 +289,11 @@ impl HilEncoder {
             } else {
                 MavModeFlag::MAV_MODE_FLAG_HIL_ENABLED
             },
-        });
+        };
         // The plant's encoder: the frame `mavlink::write_versioned_msg` writes, with a faster
         // checksum.
-        encode_frame(out, self.header, &msg);
+        out.clear();
+        append_data(out, self.header, &msg);
         self.header.sequence = self.header.sequence.wrapping_add(1);
     }
 }
@@ -241,7 +301,6 @@ impl HilEncoder {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use ::mavlink::dialects::common::{HIL_GPS_DATA, HIL_SENSOR_DATA};
 
     fn frame(msg: &MavMessage) -> Vec<u8> {
         let mut v = Vec::new();

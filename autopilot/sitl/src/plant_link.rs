@@ -13,7 +13,7 @@ use std::time::Duration;
 
 use crate::hil::{HilDecoder, HilEncoder, PlantMsg};
 use pacflyer_autopilot::actuators::ActuatorCommands;
-use pacflyer_plant::server::link::wait_ended_empty;
+use pacflyer_plant::server::link::{wait_ended_empty, BusyPoll};
 
 /// A blocking socket, not the runtime's: the control loop waits for the plant's answer in
 /// `recvfrom` itself, which costs two system calls per step (send, receive) where the
@@ -29,6 +29,8 @@ pub struct PlantLink {
     tx: Vec<u8>,
     /// The read timeout set on the socket (set again only when it changes: a system call).
     timeout: Option<Duration>,
+    /// Whether and how long a wait polls before it blocks.
+    pub busy_poll: BusyPoll,
     /// The last wait ended in an ICMP port-unreachable: the plant is not (or no longer)
     /// listening, so the last message was lost.
     pub refused: bool,
@@ -48,8 +50,14 @@ impl PlantLink {
             buf: vec![0u8; 65_536],
             tx: Vec::with_capacity(128),
             timeout: None,
+            busy_poll: BusyPoll::default(),
             refused: false,
         })
+    }
+
+    /// Poll for up to `spin` before the blocking waits (zero: never; see [`BusyPoll`]).
+    pub fn set_busy_poll(&mut self, spin: Duration) {
+        self.busy_poll = BusyPoll::new(spin);
     }
 
     pub fn local_addr(&self) -> io::Result<SocketAddr> {
@@ -87,6 +95,7 @@ impl PlantLink {
             self.timeout = Some(timeout);
         }
         self.refused = false;
+        self.busy_poll.before_wait(&self.sock);
         match self.sock.recv(&mut self.buf) {
             Ok(n) => {
                 self.decoder.decode(&self.buf[..n], out);

@@ -12,6 +12,10 @@
 //! frames, RC loss from boot (ArduPilot's SIM_RC_FAIL 1).
 
 use std::net::{SocketAddr, UdpSocket};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::mpsc::{sync_channel, Receiver, TrySendError};
+use std::sync::Arc;
+use std::time::Duration;
 
 use pacflyer_autopilot::sensors::RcInput;
 
@@ -36,7 +40,7 @@ pub fn parse_datagram(d: &[u8]) -> Option<([u16; 16], u8)> {
 }
 
 pub struct SimReceiver {
-    sock: Option<UdpSocket>,
+    input: Option<Input>,
     channels_us: [u16; 16],
     count: u8,
     next_frame_us: u64,
@@ -44,11 +48,56 @@ pub struct SimReceiver {
     pub bad_packets: u64,
 }
 
+/// Longest datagram kept whole (a longer one is cut to this and then counted as bad).
+const MAX_DATAGRAM: usize = 64;
+/// Datagrams the reader thread holds for the control loop; more are dropped, as the socket's
+/// buffer would drop them. Assumed: a source sends one datagram per frame or fewer.
+const QUEUE: usize = 64;
+/// How often the reader thread looks whether its receiver is gone.
+const READER_POLL: Duration = Duration::from_millis(100);
+
+/// The UDP input, read by a thread of its own: the control loop then takes the datagrams
+/// from a queue in memory, with no system call (a socket read that finds nothing costs about
+/// as much as the control loop's fast task, and at `--speedup max` it ran every other step).
+struct Input {
+    addr: Option<SocketAddr>,
+    rx: Receiver<([u8; MAX_DATAGRAM], usize)>,
+    stop: Arc<AtomicBool>,
+}
+
+impl Input {
+    fn start(sock: UdpSocket) -> std::io::Result<Self> {
+        let addr = sock.local_addr().ok();
+        sock.set_nonblocking(false)?;
+        sock.set_read_timeout(Some(READER_POLL))?;
+        let (tx, rx) = sync_channel(QUEUE);
+        let stop = Arc::new(AtomicBool::new(false));
+        let stopped = stop.clone();
+        std::thread::Builder::new().name("rc-receiver".into()).spawn(move || {
+            let mut buf = [0u8; MAX_DATAGRAM];
+            while !stopped.load(Ordering::Relaxed) {
+                if let Ok((n, _)) = sock.recv_from(&mut buf) {
+                    if let Err(TrySendError::Disconnected(_)) = tx.try_send((buf, n)) {
+                        return;
+                    }
+                }
+            }
+        })?;
+        Ok(Self { addr, rx, stop })
+    }
+}
+
+impl Drop for Input {
+    fn drop(&mut self) {
+        self.stop.store(true, Ordering::Relaxed);
+    }
+}
+
 impl SimReceiver {
     /// A receiver at its idle channels, taking datagrams on `addr`. A port that cannot be
     /// bound (another SITL has it) is logged; the receiver then stays at its idle channels.
     pub fn bind(addr: SocketAddr) -> Self {
-        let sock = UdpSocket::bind(addr).and_then(|s| s.set_nonblocking(true).map(|()| s));
+        let sock = UdpSocket::bind(addr);
         let sock = match sock {
             Ok(s) => {
                 tracing::info!(%addr, "RC receiver: UDP input (8 or 16 x u16 us)");
@@ -62,12 +111,20 @@ impl SimReceiver {
         Self::with_socket(sock)
     }
 
+    /// A receiver reading `sock` (blocking or not: its reader thread sets what it needs).
     pub fn with_socket(sock: Option<UdpSocket>) -> Self {
-        Self { sock, channels_us: IDLE_US, count: 8, next_frame_us: 0, packets: 0, bad_packets: 0 }
+        let input = sock.and_then(|s| match Input::start(s) {
+            Ok(i) => Some(i),
+            Err(e) => {
+                tracing::warn!("RC receiver: cannot start its reader ({e}); channels stay at their idle values");
+                None
+            }
+        });
+        Self { input, channels_us: IDLE_US, count: 8, next_frame_us: 0, packets: 0, bad_packets: 0 }
     }
 
     pub fn local_addr(&self) -> Option<SocketAddr> {
-        self.sock.as_ref().and_then(|s| s.local_addr().ok())
+        self.input.as_ref().and_then(|i| i.addr)
     }
 
     /// Apply one datagram: each non-zero pulse width replaces its channel.
@@ -89,14 +146,13 @@ impl SimReceiver {
     }
 
     /// The frame due at `now_us`, if one is (50 Hz), with the datagrams that arrived before
-    /// it. The socket is read only when a frame is due: the channels reach the core only in
-    /// frames, and the control loop saves a system call on the steps between.
+    /// it. The queue is read only when a frame is due: the channels reach the core only in
+    /// frames.
     pub fn poll(&mut self, now_us: u64) -> Option<RcInput> {
         if now_us < self.next_frame_us {
             return None;
         }
-        let mut buf = [0u8; 64];
-        while let Some(Ok((n, _))) = self.sock.as_ref().map(|s| s.recv_from(&mut buf)) {
+        while let Some(Ok((buf, n))) = self.input.as_ref().map(|i| i.rx.try_recv()) {
             self.apply(&buf[..n]);
         }
         self.next_frame_us = now_us + FRAME_INTERVAL_US;
@@ -139,7 +195,6 @@ mod tests {
     #[test]
     fn datagrams_arrive_over_udp() {
         let sock = UdpSocket::bind("127.0.0.1:0").unwrap();
-        sock.set_nonblocking(true).unwrap();
         let mut r = SimReceiver::with_socket(Some(sock));
         let tx = UdpSocket::bind("127.0.0.1:0").unwrap();
         tx.send_to(
@@ -156,7 +211,7 @@ mod tests {
             std::thread::sleep(std::time::Duration::from_millis(1));
         }
         assert_eq!(frame.unwrap().channels_us[2], 1700, "the frame carries the new datagram");
-        // Between frames the socket is not read and nothing is delivered.
+        // Between frames nothing is delivered.
         assert!(r.poll(now_us - FRAME_INTERVAL_US + 1).is_none());
     }
 }

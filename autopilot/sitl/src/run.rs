@@ -228,7 +228,9 @@ impl<C: SitlCore> Shell<C> {
     /// Feed decoded plant messages to the core; true if a step completed (a HIL_SENSOR came).
     fn feed_plant(&mut self) -> bool {
         let mut stepped = false;
-        for (t, m) in core::mem::take(&mut self.plant_msgs) {
+        // Drained, not taken: the buffer keeps its capacity (no allocation per step).
+        let mut msgs = core::mem::take(&mut self.plant_msgs);
+        for (t, m) in msgs.drain(..) {
             // The core's clock must never go backwards.
             let t = Micros(t.max(self.now.0));
             match m {
@@ -250,6 +252,7 @@ impl<C: SitlCore> Shell<C> {
                 }
             }
         }
+        self.plant_msgs = msgs;
         stepped
     }
 

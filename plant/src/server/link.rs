@@ -8,7 +8,7 @@ use std::net::{SocketAddr, UdpSocket};
 use std::time::Duration;
 
 use mavlink::dialects::common::{MavMessage, HIL_ACTUATOR_CONTROLS_DATA};
-use mavlink::{MavHeader, MavlinkVersion, Message};
+use mavlink::{MavHeader, MavlinkVersion, Message, MessageData};
 
 /// The plant's MAVLink system id: the same vehicle as the autopilot it simulates.
 pub const PLANT_SYSTEM_ID: u8 = 1;
@@ -100,6 +100,95 @@ pub fn wait_ended_empty(e: &io::Error) -> bool {
     )
 }
 
+/// Poll `sock` without sleeping until a datagram (or an error, such as a port-unreachable
+/// from an earlier send) waits in it, for at most `spin`: true if one does, and the next
+/// receive then returns at once. A process that sleeps in `recv` costs its peer's `send` a
+/// wake-up (on a VM an inter-processor interrupt, the largest part of a lockstep step's
+/// system time, perf) and itself a switch back in; one that polls costs neither, but keeps
+/// a CPU busy meanwhile, so this pays only where the two ends run on different CPUs.
+pub fn poll_readable(sock: &UdpSocket, spin: Duration) -> bool {
+    #[cfg(unix)]
+    {
+        use std::os::fd::AsRawFd;
+        let start = std::time::Instant::now();
+        let mut byte = 0u8;
+        loop {
+            // SAFETY: a one-byte buffer that outlives the call; the fd is `sock`'s, open.
+            let n = unsafe {
+                libc::recv(
+                    sock.as_raw_fd(),
+                    (&mut byte as *mut u8).cast(),
+                    1,
+                    libc::MSG_DONTWAIT | libc::MSG_PEEK,
+                )
+            };
+            if n >= 0 || io::Error::last_os_error().kind() != io::ErrorKind::WouldBlock {
+                return true;
+            }
+            if start.elapsed() >= spin {
+                return false;
+            }
+            std::hint::spin_loop();
+        }
+    }
+    #[cfg(not(unix))]
+    {
+        let _ = (sock, spin);
+        false
+    }
+}
+
+/// Longest run of waits [`BusyPoll`] skips after polls that found nothing in time (at the
+/// fastest some 30 ms of steps between two tries). Assumed.
+const BUSY_POLL_MAX_BACKOFF: u32 = 1024;
+
+/// When to [`poll_readable`] before a blocking wait: always while polls find the peer's
+/// datagram within `spin`; after one that does not (the peer was slow, or one of the two
+/// processes lost its CPU to other work: on a loaded machine polling only burns the CPU that
+/// the peer needs, and a process that sleeps is scheduled sooner), not for the next 1, 2, 4,
+/// ... waits, up to [`BUSY_POLL_MAX_BACKOFF`], then it tries again.
+#[derive(Clone, Debug, Default)]
+pub struct BusyPoll {
+    spin: Duration,
+    skip: u32,
+    backoff: u32,
+    /// Polls that found a datagram in time, and those that did not.
+    pub hits: u64,
+    pub misses: u64,
+}
+
+impl BusyPoll {
+    /// Polls of up to `spin` (zero: never poll).
+    pub fn new(spin: Duration) -> Self {
+        Self { spin, ..Self::default() }
+    }
+
+    pub fn spin(&self) -> Duration {
+        self.spin
+    }
+
+    /// Before a blocking wait on `sock`: poll it, if polling pays at the moment.
+    pub fn before_wait(&mut self, sock: &UdpSocket) {
+        if self.spin.is_zero() {
+            return;
+        }
+        if self.skip > 0 {
+            self.skip -= 1;
+            return;
+        }
+        let start = std::time::Instant::now();
+        // Ready, but after more than the spin: this process was descheduled while polling.
+        if poll_readable(sock, self.spin) && start.elapsed() <= self.spin {
+            self.hits += 1;
+            self.backoff = 0;
+        } else {
+            self.misses += 1;
+            self.backoff = (self.backoff * 2).clamp(1, BUSY_POLL_MAX_BACKOFF);
+            self.skip = self.backoff;
+        }
+    }
+}
+
 /// Serialize `msg` as one MAVLink 2 frame into `buf` (cleared first).
 pub fn encode_frame(buf: &mut Vec<u8>, header: MavHeader, msg: &MavMessage) {
     buf.clear();
@@ -111,13 +200,28 @@ pub fn encode_frame(buf: &mut Vec<u8>, header: MavHeader, msg: &MavMessage) {
 /// the crate's goes through crc_any's general-purpose digest, which was about 5 % of the
 /// plant process's time in a lockstep flight (perf, `--speedup max`).
 pub fn append_frame(buf: &mut Vec<u8>, header: MavHeader, msg: &MavMessage) {
-    let mut payload = [0u8; 255];
-    let len = msg.ser(MavlinkVersion::V2, &mut payload);
     let id = msg.message_id();
+    append_with(buf, header, id, MavMessage::extra_crc(id), |p| msg.ser(MavlinkVersion::V2, p));
+}
+
+/// [`append_frame`] for one message type, without the dialect's enum: what the plant's step
+/// sends (the enum's `ser` and `extra_crc` are a `match` over some 200 messages each).
+pub fn append_data<T: MessageData>(buf: &mut Vec<u8>, header: MavHeader, data: &T) {
+    append_with(buf, header, T::ID, T::EXTRA_CRC, |p| data.ser(MavlinkVersion::V2, p));
+}
+
+/// Header, the payload `ser` writes into the buffer's tail, checksum.
+fn append_with(
+    buf: &mut Vec<u8>,
+    header: MavHeader,
+    id: u32,
+    extra: u8,
+    ser: impl FnOnce(&mut [u8]) -> usize,
+) {
     let start = buf.len();
     buf.extend_from_slice(&[
         0xFD,
-        len as u8,
+        0, // payload length, below
         0, // incompat flags
         0, // compat flags
         header.sequence,
@@ -127,21 +231,61 @@ pub fn append_frame(buf: &mut Vec<u8>, header: MavHeader, msg: &MavMessage) {
         (id >> 8) as u8,
         (id >> 16) as u8,
     ]);
-    buf.extend_from_slice(&payload[..len]);
-    let crc = x25_crc(&buf[start + 1..], MavMessage::extra_crc(id));
+    // Serialized in place (the generated `ser` writes every byte it counts).
+    let body = start + 10;
+    buf.resize(body + 255, 0);
+    let len = ser(&mut buf[body..]);
+    buf.truncate(body + len);
+    buf[start + 1] = len as u8;
+    let crc = x25_crc(&buf[start + 1..], extra);
     buf.extend_from_slice(&crc.to_le_bytes());
 }
 
+/// CRC-16/MCRF4XX of every byte value, for [`x25_crc`]'s byte-at-a-time loop.
+const CRC_TABLE: [u16; 256] = {
+    let mut t = [0u16; 256];
+    let mut i = 0;
+    while i < 256 {
+        let mut crc = i as u16;
+        let mut bit = 0;
+        while bit < 8 {
+            crc = if crc & 1 != 0 { (crc >> 1) ^ 0x8408 } else { crc >> 1 };
+            bit += 1;
+        }
+        t[i] = crc;
+        i += 1;
+    }
+    t
+};
+
 /// MAVLink's checksum (CRC-16/MCRF4XX, the reference `crc_accumulate`) over `data` and then
-/// the message's CRC extra byte.
-fn x25_crc(data: &[u8], extra: u8) -> u16 {
+/// the message's CRC extra byte; by table, a third of the bitwise loop's time over the
+/// 200-odd bytes of a step's answer.
+pub fn x25_crc(data: &[u8], extra: u8) -> u16 {
     let mut crc: u16 = 0xFFFF;
     for &b in data.iter().chain(core::iter::once(&extra)) {
-        let mut tmp = b ^ (crc & 0xFF) as u8;
-        tmp ^= tmp << 4;
-        crc = (crc >> 8) ^ ((tmp as u16) << 8) ^ ((tmp as u16) << 3) ^ ((tmp as u16) >> 4);
+        crc = (crc >> 8) ^ CRC_TABLE[((crc ^ b as u16) & 0xFF) as usize];
     }
     crc
+}
+
+/// The one frame of a datagram that is exactly one unsigned MAVLink 2 `T` frame with a good
+/// checksum, decoded; `None` for anything else (which then goes through [`decode_datagram`]).
+/// Returns the header's sequence, system and component ids beside the message.
+pub fn decode_single<T: MessageData>(bytes: &[u8]) -> Option<(MavHeader, T)> {
+    let (&len, head) = (bytes.get(1)?, bytes.get(..10)?);
+    let crc_end = 10 + len as usize;
+    if head[0] != 0xFD
+        || head[2] != 0
+        || bytes.len() != crc_end + 2
+        || u32::from_le_bytes([head[7], head[8], head[9], 0]) != T::ID
+        || x25_crc(&bytes[1..crc_end], T::EXTRA_CRC)
+            != u16::from_le_bytes([bytes[crc_end], bytes[crc_end + 1]])
+    {
+        return None;
+    }
+    let msg = T::deser(MavlinkVersion::V2, &bytes[10..crc_end]).ok()?;
+    Some((MavHeader { system_id: head[5].into(), component_id: head[6], sequence: head[4] }, msg))
 }
 
 /// The bound socket, the current peer and the counters.
@@ -150,6 +294,8 @@ pub struct Link {
     peer: Option<SocketAddr>,
     sequence: u8,
     timeout: Option<Duration>,
+    /// Whether and how long [`Link::recv`] polls before it blocks.
+    pub busy_poll: BusyPoll,
     rx: Vec<u8>,
     tx: Vec<u8>,
     pub stats: LinkStats,
@@ -163,6 +309,7 @@ impl Link {
             peer: None,
             sequence: 0,
             timeout: None,
+            busy_poll: BusyPoll::default(),
             rx: vec![0; MAX_DATAGRAM],
             tx: Vec::with_capacity(512),
             stats: LinkStats::default(),
@@ -171,6 +318,12 @@ impl Link {
 
     pub fn local_addr(&self) -> io::Result<SocketAddr> {
         self.socket.local_addr()
+    }
+
+    /// Poll for up to `spin` before the blocking waits of [`Link::recv`] (zero: never; see
+    /// [`BusyPoll`]).
+    pub fn set_busy_poll(&mut self, spin: Duration) {
+        self.busy_poll = BusyPoll::new(spin);
     }
 
     /// The address replies go to, once anyone has sent actuator commands.
@@ -185,6 +338,9 @@ impl Link {
         timeout: Duration,
         out: &mut Vec<HIL_ACTUATOR_CONTROLS_DATA>,
     ) -> io::Result<bool> {
+        if self.peer.is_some() {
+            self.busy_poll.before_wait(&self.socket);
+        }
         // A zero timeout means "block for ever" to the OS; keep a small floor.
         let timeout = timeout.max(Duration::from_micros(100));
         if self.timeout != Some(timeout) {
@@ -200,6 +356,14 @@ impl Link {
             Err(e) => return Err(e),
         };
         self.stats.datagrams += 1;
+        // What the autopilot sends every step: one actuator frame, decoded without the generic
+        // path's frame search and allocation.
+        if let Some((_, data)) = decode_single::<HIL_ACTUATOR_CONTROLS_DATA>(&self.rx[..n]) {
+            self.stats.actuator_msgs += 1;
+            out.push(data);
+            self.follow(from);
+            return Ok(true);
+        }
         let decoded = decode_datagram(&self.rx[..n]);
         self.stats.parse_errors += u64::from(decoded.parse_errors);
         if decoded.messages.is_empty() {
@@ -219,32 +383,52 @@ impl Link {
                 }
             }
         }
-        if out.len() > before && self.peer != Some(from) {
-            match self.peer {
-                None => tracing::info!(peer = %from, "autopilot connected"),
-                Some(old) => {
-                    self.stats.peer_changes += 1;
-                    tracing::info!(old = %old, new = %from, "autopilot moved to a new address; following it");
-                }
-            }
-            self.peer = Some(from);
+        if out.len() > before {
+            self.follow(from);
         }
         Ok(true)
+    }
+
+    /// A valid actuator message came from `from`: replies go there from now on.
+    fn follow(&mut self, from: SocketAddr) {
+        if self.peer == Some(from) {
+            return;
+        }
+        match self.peer {
+            None => tracing::info!(peer = %from, "autopilot connected"),
+            Some(old) => {
+                self.stats.peer_changes += 1;
+                tracing::info!(old = %old, new = %from, "autopilot moved to a new address; following it");
+            }
+        }
+        self.peer = Some(from);
     }
 
     /// Append `msg` as one frame to the datagram [`Link::flush`] sends (nothing is queued
     /// before there is a peer).
     pub fn queue(&mut self, msg: &MavMessage) {
-        if self.peer.is_none() {
-            return;
+        if let Some(header) = self.next_header() {
+            append_frame(&mut self.tx, header, msg);
         }
+    }
+
+    /// [`Link::queue`] for one message type (the step's answer: no dialect-wide `match`).
+    pub fn queue_data<T: MessageData>(&mut self, data: &T) {
+        if let Some(header) = self.next_header() {
+            append_data(&mut self.tx, header, data);
+        }
+    }
+
+    /// The next frame's header; `None` while there is no peer.
+    fn next_header(&mut self) -> Option<MavHeader> {
+        self.peer?;
         let header = MavHeader {
             system_id: PLANT_SYSTEM_ID.into(),
             component_id: PLANT_COMPONENT_ID,
             sequence: self.sequence,
         };
         self.sequence = self.sequence.wrapping_add(1);
-        append_frame(&mut self.tx, header, msg);
+        Some(header)
     }
 
     /// Send the queued frames to the peer as one datagram: one system call and one wake-up

@@ -96,6 +96,12 @@ pub struct Options {
     /// Seconds (wall clock) between the periodic log summaries; 0 = none
     #[arg(long = "summary-interval", value_name = "S", default_value_t = 10.0)]
     pub summary_interval_s: f64,
+    /// Lockstep: after each answer, poll the socket without sleeping for up to this many
+    /// wall-clock microseconds before a blocking wait (0 = always block). The autopilot's
+    /// next message then finds the plant awake: no wake-up on either side. Costs a CPU
+    /// while it polls; only worth it where the autopilot runs on another CPU
+    #[arg(long = "busy-poll-us", value_name = "US", default_value_t = 0)]
+    pub busy_poll_us: u32,
 }
 
 impl Default for Options {
@@ -121,6 +127,7 @@ impl Default for Options {
             no_noise: false,
             truth_log: None,
             summary_interval_s: 10.0,
+            busy_poll_us: 0,
         }
     }
 }

@@ -6,7 +6,7 @@ use std::net::SocketAddr;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
-use mavlink::dialects::common::{MavMessage, HIL_ACTUATOR_CONTROLS_DATA};
+use mavlink::dialects::common::HIL_ACTUATOR_CONTROLS_DATA;
 
 use super::controls::{sanitize, CHANNELS};
 use super::encode::{battery_status, gps, state_quaternion, SensorEncoder};
@@ -25,6 +25,9 @@ const WARN_EVERY: Duration = Duration::from_secs(5);
 /// BATTERY_STATUS period, us: the power module read at 10 Hz (ArduPilot reads its battery
 /// monitors at 10 Hz).
 const BATTERY_PERIOD_US: u64 = 100_000;
+/// Lockstep: steps between two looks at the clock for the periodic summary (at the fastest,
+/// some 50 000 steps a second, a few milliseconds late; a wait that ends empty looks at once).
+const SUMMARY_CHECK_STEPS: u32 = 256;
 /// Realtime: further behind the wall clock than this and the plant stops catching up.
 const MAX_LAG: Duration = Duration::from_millis(500);
 
@@ -82,7 +85,10 @@ impl Server {
     pub fn new(opts: &Options) -> Result<Server, ServerError> {
         let airframe = opts.load_airframe().map_err(ServerError::Config)?;
         let config = opts.sim_config().map_err(ServerError::Config)?;
-        let link = Link::bind(opts.bind).map_err(|e| ServerError::Bind(opts.bind, e))?;
+        let mut link = Link::bind(opts.bind).map_err(|e| ServerError::Bind(opts.bind, e))?;
+        if !opts.realtime {
+            link.set_busy_poll(Duration::from_micros(opts.busy_poll_us.into()));
+        }
         let truth_log = match &opts.truth_log {
             Some(p) => Some(TruthLog::create(p).map_err(|e| ServerError::TruthLog(p.clone(), e))?),
             None => None,
@@ -130,14 +136,20 @@ impl Server {
 
     fn lockstep(&mut self, stop: &AtomicBool) -> Result<(), ServerError> {
         let mut inbox: Vec<HIL_ACTUATOR_CONTROLS_DATA> = Vec::new();
-        let mut last_rx = Instant::now();
+        // Since when nothing came; `None` while messages come. Read from the clock only when a
+        // wait ends empty, so a step costs no time query: a silence is then dated to within
+        // one `POLL` of its start.
+        let mut quiet_since: Option<Instant> = None;
         let mut quiet_logged = false;
         let mut next_summary = self.summary_deadline();
+        // Steps since the summary's clock was last looked at.
+        let mut unchecked = 0u32;
         while !stop.load(Ordering::Relaxed) {
             inbox.clear();
             self.link.recv(POLL, &mut inbox).map_err(ServerError::Socket)?;
             if inbox.is_empty() {
-                if !quiet_logged && self.link.peer().is_some() && last_rx.elapsed() >= QUIET_AFTER {
+                let since = *quiet_since.get_or_insert_with(Instant::now);
+                if !quiet_logged && self.link.peer().is_some() && since.elapsed() >= QUIET_AFTER {
                     tracing::info!(
                         peer = ?self.link.peer(),
                         sim_time_s = self.sim.time_us() as f64 * 1e-6,
@@ -145,18 +157,23 @@ impl Server {
                     );
                     quiet_logged = true;
                 }
+                unchecked = SUMMARY_CHECK_STEPS;
             } else {
                 if quiet_logged {
                     tracing::info!("actuator messages again; resuming");
                 }
-                last_rx = Instant::now();
+                quiet_since = None;
                 quiet_logged = false;
                 for msg in &inbox {
                     self.accept(msg);
                     self.step_and_reply()?;
                 }
+                unchecked += 1;
             }
-            self.maybe_summary(&mut next_summary);
+            if unchecked >= SUMMARY_CHECK_STEPS {
+                unchecked = 0;
+                self.maybe_summary(&mut next_summary);
+            }
         }
         Ok(())
     }
@@ -229,18 +246,18 @@ impl Server {
         let truth = self.sim.truth();
         self.summary.steps += 1;
         if let Some(g) = &out.gps {
-            self.link.queue(&MavMessage::HIL_GPS(gps(time_us, g)));
+            self.link.queue_data(&gps(time_us, g));
         }
         let env = &self.sim.airframe().environment;
-        self.link.queue(&MavMessage::HIL_STATE_QUATERNION(state_quaternion(&truth, env)));
+        self.link.queue_data(&state_quaternion(&truth, env));
         // On the first step and whenever a battery period boundary was crossed.
         let dt_us = (self.opts.dt_s() * 1e6) as u64;
         if time_us <= dt_us || time_us / BATTERY_PERIOD_US != (time_us - dt_us) / BATTERY_PERIOD_US
         {
             let cells = self.sim.airframe().battery.cells;
-            self.link.queue(&MavMessage::BATTERY_STATUS(battery_status(&truth, cells)));
+            self.link.queue_data(&battery_status(&truth, cells));
         }
-        self.link.queue(&MavMessage::HIL_SENSOR(self.sensors.sensor(time_us, &out)));
+        self.link.queue_data(&self.sensors.sensor(time_us, &out));
         self.link.flush();
         if let Some(log) = &mut self.truth_log {
             if let Err(e) = log.row(&truth, &self.controls) {
@@ -278,6 +295,8 @@ impl Server {
             bad_control_msgs = s.bad_control_msgs,
             peer_changes = s.link.peer_changes,
             overruns = s.overruns,
+            busy_polls_in_time = self.link.busy_poll.hits,
+            busy_polls_missed = self.link.busy_poll.misses,
             peer = ?self.link.peer(),
             "{what}"
         );
