@@ -76,6 +76,11 @@ impl HilDecoder {
             return;
         }
         out.truncate(start);
+        self.decode_general(datagram, out);
+    }
+
+    /// Any datagram: frames found by the splitter, parsed by the dialect.
+    fn decode_general(&mut self, datagram: &[u8], out: &mut Vec<(u64, PlantMsg)>) {
         let mut rejected = 0;
         let mut take = |c: Chunk<'_>| match c {
             Chunk::Frame(f) => match parse_frame(f).and_then(to_plant_msg) {
@@ -352,6 +357,81 @@ mod tests {
         assert!((fix.h_acc_m - 1.5).abs() < 1e-6);
         assert!((fix.vel_ned_m_s[0] - 1.2).abs() < 1e-6 && (fix.vel_ned_m_s[2] + 0.5).abs() < 1e-6);
         assert_eq!(d.rejected, 1);
+    }
+
+    #[test]
+    fn a_plant_datagram_decodes_by_type_as_the_general_path_does() {
+        use ::mavlink::dialects::common::{
+            BATTERY_STATUS_DATA, HIL_RC_INPUTS_RAW_DATA, HIL_STATE_QUATERNION_DATA,
+        };
+        use pacflyer_plant::server::link::append_frame;
+        let msgs = [
+            MavMessage::HIL_GPS(HIL_GPS_DATA {
+                time_usec: 10_000,
+                lat: 473_977_419,
+                lon: 85_455_943,
+                alt: 488_000,
+                eph: 120,
+                epv: u16::MAX,
+                vn: -30,
+                fix_type: 3,
+                satellites_visible: 9,
+                ..Default::default()
+            }),
+            MavMessage::HIL_STATE_QUATERNION(HIL_STATE_QUATERNION_DATA {
+                time_usec: 10_000,
+                attitude_quaternion: [1.0, 0.0, 0.01, 0.0],
+                alt: 508_000,
+                vz: -120,
+                true_airspeed: 310,
+                ..Default::default()
+            }),
+            MavMessage::BATTERY_STATUS(BATTERY_STATUS_DATA {
+                voltages: [4100, 4100, 4100, 4100, u16::MAX, 0, 0, 0, 0, 0],
+                current_battery: 2_550,
+                ..Default::default()
+            }),
+            MavMessage::HIL_RC_INPUTS_RAW(HIL_RC_INPUTS_RAW_DATA {
+                time_usec: 10_000,
+                chan1_raw: 1500,
+                chan3_raw: 1100,
+                chan8_raw: 1800,
+                ..Default::default()
+            }),
+            MavMessage::HIL_SENSOR(HIL_SENSOR_DATA {
+                time_usec: 10_000,
+                zacc: -9.8,
+                ygyro: 0.02,
+                abs_pressure: 954.6,
+                temperature: 12.0,
+                fields_updated: HilSensorUpdatedFlags::HIL_SENSOR_UPDATED_XACC
+                    | HilSensorUpdatedFlags::HIL_SENSOR_UPDATED_ABS_PRESSURE,
+                ..Default::default()
+            }),
+        ];
+        let mut datagram = Vec::new();
+        for (i, m) in msgs.iter().enumerate() {
+            let h = MavHeader { system_id: 1, component_id: 200, sequence: i as u8 };
+            append_frame(&mut datagram, h, m);
+        }
+        let (mut fast, mut general) = (Vec::new(), Vec::new());
+        assert!(decode_plant_datagram(&datagram, &mut fast));
+        let mut d = HilDecoder::default();
+        d.decode_general(&datagram, &mut general);
+        assert_eq!(fast.len(), 5);
+        assert_eq!(fast, general);
+        assert_eq!(d.rejected, 0);
+        // Anything else (here a bad checksum in the last frame) takes the general path, which
+        // keeps the good frames and counts the bad one as two pieces of junk (its start byte,
+        // then the rest, given up at the datagram's end).
+        let last = datagram.len() - 1;
+        datagram[last] ^= 1;
+        let mut out = Vec::new();
+        assert!(!decode_plant_datagram(&datagram, &mut out));
+        out.clear();
+        d.decode(&datagram, &mut out);
+        assert_eq!((out.len(), d.rejected), (4, 2));
+        assert_eq!(out[..], general[..4]);
     }
 
     #[test]

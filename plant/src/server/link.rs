@@ -489,6 +489,58 @@ mod tests {
     }
 
     #[test]
+    fn typed_frames_are_the_enums_and_a_lone_one_decodes_directly() {
+        let d = HIL_ACTUATOR_CONTROLS_DATA { time_usec: 42, ..Default::default() };
+        let h = MavHeader { system_id: 1, component_id: 1, sequence: 9 };
+        let (mut typed, mut general) = (Vec::new(), Vec::new());
+        append_data(&mut typed, h, &d);
+        append_frame(&mut general, h, &MavMessage::HIL_ACTUATOR_CONTROLS(d.clone()));
+        assert_eq!(typed, general);
+        let (got_h, got) = decode_single::<HIL_ACTUATOR_CONTROLS_DATA>(&typed).unwrap();
+        assert_eq!((got_h, got), (h, d));
+        // Two frames, a cut frame, a bad checksum or another type: the general decoder's.
+        let mut two = typed.clone();
+        two.extend_from_slice(&typed);
+        assert!(decode_single::<HIL_ACTUATOR_CONTROLS_DATA>(&two).is_none());
+        assert!(decode_single::<HIL_ACTUATOR_CONTROLS_DATA>(&typed[..typed.len() - 1]).is_none());
+        let mut bad = typed.clone();
+        bad[12] ^= 1;
+        assert!(decode_single::<HIL_ACTUATOR_CONTROLS_DATA>(&bad).is_none());
+        let hb = frame(&MavMessage::HEARTBEAT(HEARTBEAT_DATA::default()));
+        assert!(decode_single::<HIL_ACTUATOR_CONTROLS_DATA>(&hb).is_none());
+    }
+
+    #[test]
+    fn busy_poll_finds_a_waiting_datagram_and_backs_off_after_a_miss() {
+        let rx = UdpSocket::bind("127.0.0.1:0").unwrap();
+        let tx = UdpSocket::bind("127.0.0.1:0").unwrap();
+        let spin = Duration::from_millis(2);
+        assert!(!poll_readable(&rx, spin), "nothing sent");
+        tx.send_to(&[1, 2, 3], rx.local_addr().unwrap()).unwrap();
+        let t = std::time::Instant::now();
+        while !poll_readable(&rx, spin) {
+            assert!(t.elapsed() < Duration::from_secs(2), "the datagram never showed");
+        }
+        // Peeked, not taken: the receive that follows gets it.
+        let mut buf = [0u8; 8];
+        assert_eq!(rx.recv(&mut buf).unwrap(), 3);
+        let mut bp = BusyPoll::new(spin);
+        bp.before_wait(&rx); // a miss: the next wait does not poll, then two do not
+        assert_eq!((bp.hits, bp.misses, bp.skip), (0, 1, 1));
+        bp.before_wait(&rx);
+        assert_eq!(bp.misses, 1, "skipped");
+        bp.before_wait(&rx);
+        assert_eq!((bp.misses, bp.skip), (2, 2));
+        tx.send_to(&[4], rx.local_addr().unwrap()).unwrap();
+        std::thread::sleep(Duration::from_millis(20));
+        bp.before_wait(&rx);
+        bp.before_wait(&rx);
+        bp.before_wait(&rx);
+        assert_eq!((bp.hits, bp.misses, bp.backoff), (1, 2, 0), "a hit ends the back-off");
+        assert!(BusyPoll::default().spin().is_zero());
+    }
+
+    #[test]
     fn several_frames_and_junk_in_one_datagram() {
         let mut bytes = vec![0x55, 0xfd, 0x01];
         bytes.extend(frame(&controls(0.25)));
