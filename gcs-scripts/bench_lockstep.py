@@ -18,7 +18,7 @@ per 100 Hz lockstep step; it prints both figures, each the best of its rounds (o
 machine the worst ones measure the other load), and their ratio.
 
     cargo build --release --bin pacflyer-sitl
-    python3 gcs-scripts/bench_lockstep.py [--hover-s 240] [--rounds 3] [--cpus 1]"""
+    python3 gcs-scripts/bench_lockstep.py [--hover-s 240] [--rounds 3] [--cpus 1] [--busy-poll-us 50]"""
 
 import argparse
 import os
@@ -76,10 +76,11 @@ def hover_positions(m, timeout_s):
         sock.setblocking(False)  # pymavlink's own reads are non-blocking
 
 
-def flight(hover_s):
+def flight(hover_s, busy_poll_us=0):
     """One flight: (simulated s, wall s of the timed hover, worst altitude error m)."""
     with tempfile.TemporaryDirectory() as d:
-        s = Sitl(d, speedup="max", tlog=False).start()
+        s = Sitl(d, speedup="max", tlog=False,
+                 extra=[f"--busy-poll-us={busy_poll_us}"] if busy_poll_us else []).start()
         try:
             m = gcslib.connect(f"udpin:127.0.0.1:{s.udp}")
             gcslib.request_streams(m, 2)
@@ -126,13 +127,17 @@ def main():
                          "limit's ping-pong) on these CPUs only, e.g. 1: on a machine shared with "
                          "other work one CPU gives steadier figures, but no overlap of the two "
                          "processes")
+    ap.add_argument("--busy-poll-us", type=int, default=0,
+                    help="the SITL's --busy-poll-us (default 0, off): the two processes poll "
+                         "their sockets before each wait; the limit stays the blocking "
+                         "ping-pong")
     a = ap.parse_args()
     if a.cpus:
         os.sched_setaffinity(0, a.cpus)  # inherited by every process started below
     subprocess.run(["cargo", "build", "--release", "-q", "-p", "pacflyer-plant"], cwd=ROOT, check=True)
     limits, flights = [udp_limit_x()], []
     for _ in range(max(1, a.rounds)):
-        flights.append(flight(a.hover_s))
+        flights.append(flight(a.hover_s, a.busy_poll_us))
         limits.append(udp_limit_x())
     limit = max(limits)
     sim_s, wall_s, worst = max(flights, key=lambda f: f[0] / f[1])
@@ -144,7 +149,8 @@ def main():
     print(f"UDP loopback limit (one round trip per 10 ms step): {limit:.0f}x real time "
           f"(best of {', '.join(f'{x:.0f}x' for x in limits)}); "
           f"lockstep / limit = {speed / limit:.2f}; load average {os.getloadavg()[0]:.2f}"
-          + (f"; on CPUs {','.join(map(str, sorted(a.cpus)))}" if a.cpus else ""))
+          + (f"; on CPUs {','.join(map(str, sorted(a.cpus)))}" if a.cpus else "")
+          + (f"; --busy-poll-us {a.busy_poll_us}" if a.busy_poll_us else ""))
 
 
 if __name__ == "__main__":

@@ -108,10 +108,9 @@ pub struct Cli {
 
     /// At --speedup max: the autopilot and its own plant poll their sockets for up to this
     /// many wall-clock microseconds before each blocking wait, so that a step wakes neither
-    /// process (0 = off). Pays on a machine with two CPUs free for the two processes (50:
-    /// about 3x the steps per second there); where other work competes for the CPUs it
-    /// costs 5-10 % (README, Benchmarks). Ignored with only one CPU to run on, where the
-    /// poll could only delay the other process.
+    /// process (0 = off). Pays where two CPUs are free for the two processes; where other
+    /// work competes for the CPUs it costs 5-10 % (README, Benchmarks). Ignored with only one
+    /// CPU to run on, where the poll could only delay the other process.
     #[arg(long, default_value_t = 0, value_name = "US")]
     pub busy_poll_us: u32,
 
