@@ -8,11 +8,13 @@
 //! always-false `any()`. Its leading inner attributes (`#![allow(..)]`) cannot stand in an
 //! `include!`d file; they are dropped and `src/mavlink/mod.rs` carries the allows instead.
 //!
-//! It also appends `parse_out_of_line`, the generated `MavMessage::parse` with each message's
-//! decoding in a function of its own (`mavlink::frame::decode_one`): in the generated one all
-//! of them are inlined into one function whose stack frame holds the buffers of many at once
-//! (476 B on the AVR, the deepest stack path of the firmware), and `EXTRA_CRCS`, each
-//! message's CRC_EXTRA in a table sorted by id.
+//! It also appends the tables of the table-driven codec (`mavlink::frame::decode` and
+//! `encode`): per message (in `MavMessage` variant order, which `#[repr(u8)]` makes the tag)
+//! its id, CRC_EXTRA, lengths and fields, per field its place in the `MavMessage` bytes and
+//! its wire length, and the ids sorted for a binary search. The generated `deser` and `ser`
+//! of the 52 messages were one function each, 24 KB of the ATmega2560's flash; the shared
+//! codec is one loop over these tables. Char-array fields (`CharArray` keeps a length beside
+//! its bytes) go through two small generated matches, `set_chars` and `chars_of`.
 
 use std::path::PathBuf;
 
@@ -64,14 +66,18 @@ fn main() {
             fixed = fixed.replace(&format!("feature = \"{feature}\""), "any()");
         }
         let mut code = strip_inner_attributes(&fixed).to_string();
-        code.push_str(&parse_out_of_line(&code));
+        // The tag as one byte at the start (the codec writes and reads it; the generated
+        // code never depends on the representation).
+        let repr = "# [repr (u32)] pub enum MavMessage {";
+        assert!(code.contains(repr), "MavMessage is repr(u32) in the generated code");
+        code = code.replace(repr, "# [repr (u8)] pub enum MavMessage {");
+        code.push_str(&codec_tables(&code, &xml));
         std::fs::write(&binding.rust_module, code).unwrap();
     }
 }
 
-/// `parse_out_of_line` and an `OneMessage` impl for every variant `NAME (NAME_DATA)` of the
-/// generated `MavMessage`.
-fn parse_out_of_line(code: &str) -> String {
+/// The variant names of the generated `MavMessage`, in declaration order.
+fn variant_names(code: &str) -> Vec<String> {
     let start = code.find("pub enum MavMessage {").expect("MavMessage in the generated code");
     let body = &code[start..start + code[start..].find('}').expect("end of MavMessage")];
     let mut names = Vec::new();
@@ -87,46 +93,104 @@ fn parse_out_of_line(code: &str) -> String {
         rest = &rest[i + "_DATA)".len()..];
     }
     assert!(!names.is_empty(), "no message variants found");
-    let mut out = String::from(
-        "\n/// `MavMessage::parse`, each message decoded out of line (build.rs).\n\
-         pub fn parse_out_of_line(version: MavlinkVersion, id: u32, payload: &[u8]) \
-         -> Result<MavMessage, ::mavlink_core::error::ParserError> {\n    match id {\n",
-    );
+    assert!(names.len() <= 256, "the tag is one byte");
+    names
+}
+
+/// The codec's tables (`CODEC_MESSAGES`, `CODEC_FIELDS`, `CODEC_IDS`), checked at compile
+/// time against the generated types, and `set_chars` / `chars_of`.
+fn codec_tables(code: &str, xml: &std::path::Path) -> String {
+    use mavlink_bindgen::parser::{parse_profile, MavType};
+    let names = variant_names(code);
+    let mut parsed = std::collections::HashSet::new();
+    let profile = parse_profile(
+        xml.parent().unwrap(),
+        std::path::Path::new(xml.file_name().unwrap()),
+        &mut parsed,
+    )
+    .unwrap_or_else(|e| panic!("parsing {}: {e}", xml.display()));
+    let by_name: std::collections::HashMap<&str, _> =
+        profile.messages.values().map(|m| (m.name.as_str(), m)).collect();
+    let mut rows = String::new();
+    let mut fields = String::new();
+    let mut checks = String::new();
+    let mut set_chars = String::new();
+    let mut chars_of = String::new();
+    let mut n_fields = 0usize;
     for n in &names {
-        out.push_str(&format!(
-            "        {n}_DATA::ID => crate::mavlink::frame::decode_one::<{n}_DATA>(version, payload),\n"
+        let m = by_name.get(n.as_str()).unwrap_or_else(|| panic!("message {n} in the XML"));
+        let (mut wire, mut base_len, mut chars) = (0usize, 0usize, 0);
+        let first = n_fields;
+        for f in &m.fields {
+            let len = f.mavtype.size();
+            assert!(f.enumtype.is_none(), "{n}.{}: enum fields are not in the set", f.name);
+            if let MavType::CharArray(size) = f.mavtype {
+                chars += 1;
+                assert_eq!(chars, 1, "{n}: one char array per message");
+                fields.push_str(&format!("    crate::mavlink::frame::FieldRow::CHARS({len}),\n"));
+                set_chars.push_str(&format!(
+                    "        MavMessage::{n}(d) => d.{f} = CharArray::new(\
+                     crate::mavlink::frame::wire_array::<{size}>(payload, {wire})),\n",
+                    f = f.name
+                ));
+                chars_of.push_str(&format!("        MavMessage::{n}(d) => &d.{}[..],\n", f.name));
+            } else {
+                fields.push_str(&format!(
+                    "    crate::mavlink::frame::FieldRow::at::<{n}_DATA>(\
+                     ::core::mem::offset_of!({n}_DATA, {f}), {len}),\n",
+                    f = f.name
+                ));
+                checks.push_str(&format!(
+                    "    assert!(::core::mem::size_of::<{ty}>() == {len}, \"{n}.{f}\");\n",
+                    ty = f.mavtype.rust_type(),
+                    f = f.name
+                ));
+            }
+            wire += len;
+            if !f.is_extension {
+                base_len = wire;
+            }
+            n_fields += 1;
+        }
+        assert!(wire <= 255 && n_fields - first <= 255, "{n}: payload or field count");
+        rows.push_str(&format!(
+            "    crate::mavlink::frame::MessageRow {{ id: {n}_DATA::ID as u16, \
+             extra_crc: {n}_DATA::EXTRA_CRC, len: {wire}, base_len: {base_len}, \
+             first: {first}, fields: {count} }},\n",
+            count = n_fields - first
+        ));
+        checks.push_str(&format!(
+            "    assert!({n}_DATA::ID <= u16::MAX as u32, \"message id above 16 bits\");\n\
+             assert!({n}_DATA::ENCODED_LEN == {wire}, \"{n}: encoded length\");\n"
         ));
     }
-    out.push_str(
-        "        _ => Err(::mavlink_core::error::ParserError::UnknownMessage { id }),\n    }\n}\n",
-    );
-    // CRC_EXTRA by message id as a table in flash, sorted by id for a binary search
-    // (`mavlink::frame::extra_crc`): the generated `MavMessage::extra_crc` is a `match`, which
-    // the AVR build turns into 1.7 KB of 32-bit compares.
-    out.push_str(&format!(
-        "\n/// (message id, CRC_EXTRA) of every message of the set, sorted by id.\n\
+    let count = names.len();
+    let mut ids = String::new();
+    for (tag, n) in names.iter().enumerate() {
+        ids.push_str(&format!("    ({n}_DATA::ID as u16, {tag}),\n"));
+    }
+    format!(
+        "\n/// Each message of the set in `MavMessage` variant order (its tag), for the codec \
+         (`mavlink::frame`).\n\
          #[cfg_attr(target_arch = \"avr\", link_section = \".progmem.data\")]\n\
-         pub(crate) static EXTRA_CRCS: crate::flash::FlashTable<(u16, u8), {}> = \
-         crate::flash::FlashTable::new(crate::mavlink::frame::sorted_by_id([\n",
-        names.len()
-    ));
-    for n in &names {
-        out.push_str(&format!("    ({n}_DATA::ID as u16, {n}_DATA::EXTRA_CRC),\n"));
-    }
-    out.push_str("]));\nconst _: () = {\n");
-    for n in &names {
-        out.push_str(&format!(
-            "    assert!({n}_DATA::ID <= u16::MAX as u32, \"message id above 16 bits\");\n"
-        ));
-    }
-    out.push_str("};\n");
-    for n in &names {
-        out.push_str(&format!(
-            "impl crate::mavlink::frame::OneMessage for {n}_DATA {{ \
-             fn into_message(self) -> MavMessage {{ MavMessage::{n}(self) }} }}\n"
-        ));
-    }
-    out
+         pub(crate) static CODEC_MESSAGES: crate::flash::FlashTable<\
+         crate::mavlink::frame::MessageRow, {count}> = crate::flash::FlashTable::new([\n{rows}]);\n\
+         /// The fields of every message in wire order, each message's from `MessageRow::first`.\n\
+         #[cfg_attr(target_arch = \"avr\", link_section = \".progmem.data\")]\n\
+         pub(crate) static CODEC_FIELDS: crate::flash::FlashTable<\
+         crate::mavlink::frame::FieldRow, {n_fields}> = crate::flash::FlashTable::new([\n{fields}]);\n\
+         /// (message id, tag) of every message of the set, sorted by id.\n\
+         #[cfg_attr(target_arch = \"avr\", link_section = \".progmem.data\")]\n\
+         pub(crate) static CODEC_IDS: crate::flash::FlashTable<(u16, u8), {count}> = \
+         crate::flash::FlashTable::new(crate::mavlink::frame::sorted_by_id([\n{ids}]));\n\
+         const _: () = {{\n{checks}}};\n\
+         /// The char-array field of a decoded message from its payload (zero padded).\n\
+         pub(crate) fn set_chars(msg: &mut MavMessage, payload: &[u8]) {{\n    match msg {{\n\
+         {set_chars}        _ => {{}}\n    }}\n}}\n\
+         /// The bytes of a message's char-array field (none if it has no such field).\n\
+         pub(crate) fn chars_of(msg: &MavMessage) -> &[u8] {{\n    match msg {{\n\
+         {chars_of}        _ => &[],\n    }}\n}}\n"
+    )
 }
 
 /// Removes the `#![...]` attributes at the start of the generated file (token-stream text:
