@@ -156,7 +156,8 @@ fn codec_tables(code: &str, xml: &std::path::Path) -> String {
         rows.push_str(&format!(
             "    crate::mavlink::frame::MessageRow {{ id: {n}_DATA::ID as u16, \
              extra_crc: {n}_DATA::EXTRA_CRC, len: {wire}, base_len: {base_len}, \
-             first: {first}, fields: {count} }},\n",
+             first: {first}, fields: {count}, \
+             size: crate::mavlink::frame::MessageRow::size_of::<{n}_DATA>() }},\n",
             count = n_fields - first
         ));
         checks.push_str(&format!(
@@ -170,15 +171,22 @@ fn codec_tables(code: &str, xml: &std::path::Path) -> String {
         ids.push_str(&format!("    ({n}_DATA::ID as u16, {tag}),\n"));
     }
     format!(
-        "\n/// Each message of the set in `MavMessage` variant order (its tag), for the codec \
+        "\nconst RAW_MESSAGES: [crate::mavlink::frame::MessageRow; {count}] = [\n{rows}];\n\
+         const RAW_FIELDS: [crate::mavlink::frame::FieldRow; {n_fields}] = [\n{fields}];\n\
+         const RUNS: usize = crate::mavlink::frame::run_count(&RAW_MESSAGES, &RAW_FIELDS);\n\
+         const MERGED: ([crate::mavlink::frame::MessageRow; {count}], \
+         [crate::mavlink::frame::FieldRow; RUNS]) = \
+         crate::mavlink::frame::merge_runs(RAW_MESSAGES, &RAW_FIELDS);\n\
+         /// Each message of the set in `MavMessage` variant order (its tag), for the codec \
          (`mavlink::frame`).\n\
          #[cfg_attr(target_arch = \"avr\", link_section = \".progmem.data\")]\n\
          pub(crate) static CODEC_MESSAGES: crate::flash::FlashTable<\
-         crate::mavlink::frame::MessageRow, {count}> = crate::flash::FlashTable::new([\n{rows}]);\n\
-         /// The fields of every message in wire order, each message's from `MessageRow::first`.\n\
+         crate::mavlink::frame::MessageRow, {count}> = crate::flash::FlashTable::new(MERGED.0);\n\
+         /// The fields of every message in wire order, each message's from `MessageRow::first`, \
+         merged into runs that are contiguous on the wire and in memory.\n\
          #[cfg_attr(target_arch = \"avr\", link_section = \".progmem.data\")]\n\
          pub(crate) static CODEC_FIELDS: crate::flash::FlashTable<\
-         crate::mavlink::frame::FieldRow, {n_fields}> = crate::flash::FlashTable::new([\n{fields}]);\n\
+         crate::mavlink::frame::FieldRow, RUNS> = crate::flash::FlashTable::new(MERGED.1);\n\
          /// (message id, tag) of every message of the set, sorted by id.\n\
          #[cfg_attr(target_arch = \"avr\", link_section = \".progmem.data\")]\n\
          pub(crate) static CODEC_IDS: crate::flash::FlashTable<(u16, u8), {count}> = \

@@ -93,6 +93,13 @@ def summary(r):
         f"  f32 mul {r['math_mul_cycles'] - overhead}, div {r['math_div_cycles'] - overhead} "
         "(avr-libc)"
     )
+    if "mavlink_serialize_cycles" in r:
+        assert r["mavlink_ok"] == 1, "a serialized frame did not parse back to its message"
+        lines.append(
+            f"MAVLink 2 framing of {r['mavlink_messages']} messages ({r['mavlink_frame_bytes']} "
+            f"bytes of frames): serialize {r['mavlink_serialize_cycles']} cycles, parse "
+            f"{r['mavlink_parse_cycles']} cycles"
+        )
     if "signing_parse_cycles" in r:
         assert r["signing_ok"] == 1, "the signed frame did not parse or check"
         lines.append(

@@ -109,12 +109,11 @@ impl Default for FrameParser {
     }
 }
 
-// No heap to box the message in; the step is consumed at once (FILE_TRANSFER_PROTOCOL's
-// 251-byte payload makes the message the large variant with the `ftp` feature).
-#[allow(clippy::large_enum_variant)]
 enum Step {
-    /// A whole frame of this length starts at `buf[0]`.
-    Frame(Header, MavMessage, usize),
+    /// A whole frame of this length starts at `buf[0]`, a message of the set with this tag
+    /// and row whose payload is `buf[payload_at..]` (decoded by the caller, straight into
+    /// what it returns).
+    Frame { header: Header, tag: u8, row: MessageRow, payload_at: u8, frame_len: u16 },
     /// At least this many more bytes are needed.
     Need(usize),
     /// The candidate at `buf[0]` is not a frame.
@@ -184,7 +183,11 @@ impl FrameParser {
                 }
             }
             match self.step() {
-                Step::Frame(header, msg, frame_len) => {
+                Step::Frame { header, tag, row, payload_at, frame_len } => {
+                    let at = usize::from(payload_at);
+                    let payload = &self.buf[at..at + usize::from(self.buf[1])];
+                    let msg = decode_row(tag, row, payload);
+                    let frame_len = usize::from(frame_len);
                     self.signature = self.signature_of(key, frame_len);
                     self.consume(frame_len);
                     self.stats.frames = self.stats.frames.saturating_add(1);
@@ -266,8 +269,14 @@ impl FrameParser {
             let unknown = known.is_none();
             return Step::Drop(if unknown { ParseError::UnknownId } else { ParseError::Crc });
         }
-        match decode(header.message_id, &buf[header_len..body_end]) {
-            Some(msg) => Step::Frame(header, msg, frame_len),
+        match known {
+            Some((tag, row)) => Step::Frame {
+                header,
+                tag,
+                row,
+                payload_at: header_len as u8,
+                frame_len: frame_len as u16,
+            },
             None => Step::Drop(ParseError::BadFrame),
         }
     }
@@ -303,6 +312,18 @@ pub(crate) struct MessageRow {
     /// Its first row in `messages::CODEC_FIELDS`.
     pub first: u16,
     pub fields: u8,
+    /// The bytes of the `MavMessage` its variant covers (tag, padding and payload struct).
+    pub size: u8,
+}
+
+impl MessageRow {
+    /// `size` for the payload type `D`: in a `#[repr(u8)]` enum it follows the tag at
+    /// `align_of::<D>()` (as in [`FieldRow::at`]).
+    pub(crate) const fn size_of<D>() -> u8 {
+        let size = core::mem::align_of::<D>() + core::mem::size_of::<D>();
+        assert!(size <= core::mem::size_of::<MavMessage>() && size <= 255);
+        size as u8
+    }
 }
 
 /// One field of a message in wire order (`messages::CODEC_FIELDS`): its bytes at `at` in the
@@ -331,6 +352,67 @@ impl FieldRow {
         assert!(at <= 255 && len <= 255);
         FieldRow { at: at as u8, len: len as u8 }
     }
+}
+
+impl FieldRow {
+    /// Whether `next` continues this field in memory as it does on the wire.
+    const fn continued_by(&self, next: &FieldRow) -> bool {
+        self.at != 0 && next.at != 0 && next.at as usize == self.at as usize + self.len as usize
+    }
+}
+
+/// How many runs the fields of `messages` make when the fields that follow each other both
+/// on the wire and in the message's memory are merged (for [`merge_runs`]).
+pub(crate) const fn run_count<const N: usize, const M: usize>(
+    messages: &[MessageRow; N],
+    fields: &[FieldRow; M],
+) -> usize {
+    let (mut runs, mut m) = (0, 0);
+    while m < N {
+        let (first, count) = (messages[m].first as usize, messages[m].fields as usize);
+        let mut i = 0;
+        while i < count {
+            if i == 0 || !fields[first + i - 1].continued_by(&fields[first + i]) {
+                runs += 1;
+            }
+            i += 1;
+        }
+        m += 1;
+    }
+    runs
+}
+
+/// `messages` and `fields` with each message's fields merged into runs of bytes that are
+/// contiguous both on the wire and in memory (a message whose field order in memory is its
+/// wire order is one copy); `R` from [`run_count`]. At compile time, for the generated tables.
+pub(crate) const fn merge_runs<const N: usize, const M: usize, const R: usize>(
+    mut messages: [MessageRow; N],
+    fields: &[FieldRow; M],
+) -> ([MessageRow; N], [FieldRow; R]) {
+    let mut runs = [FieldRow { at: 0, len: 0 }; R];
+    let (mut r, mut m) = (0, 0);
+    while m < N {
+        let (first, count) = (messages[m].first as usize, messages[m].fields as usize);
+        let start = r;
+        let mut i = 0;
+        while i < count {
+            let f = fields[first + i];
+            if i > 0 && fields[first + i - 1].continued_by(&f) {
+                let len = runs[r - 1].len as usize + f.len as usize;
+                assert!(len <= 255);
+                runs[r - 1].len = len as u8;
+            } else {
+                runs[r] = f;
+                r += 1;
+            }
+            i += 1;
+        }
+        messages[m].first = start as u16;
+        messages[m].fields = (r - start) as u8;
+        m += 1;
+    }
+    assert!(r == R, "run count");
+    (messages, runs)
 }
 
 /// The tag of message `id` and its row, `None` outside the set: a binary search of the ids.
@@ -365,17 +447,26 @@ fn tag_of(msg: &MavMessage) -> u8 {
 ///
 /// Table driven: one loop copies each field's little-endian wire bytes into the message (on
 /// a little-endian machine they are its bytes in memory), instead of a decoder per message.
-#[cfg(target_endian = "little")]
-pub(crate) fn decode(id: u32, payload: &[u8]) -> Option<MavMessage> {
+#[cfg(all(test, target_endian = "little"))]
+fn decode(id: u32, payload: &[u8]) -> Option<MavMessage> {
     let (tag, row) = lookup(id)?;
-    let mut msg = core::mem::MaybeUninit::<MavMessage>::zeroed();
+    Some(decode_row(tag, row, payload))
+}
+
+/// [`decode`] of the message with `tag` and its `row`.
+#[cfg(target_endian = "little")]
+fn decode_row(tag: u8, row: MessageRow, payload: &[u8]) -> MavMessage {
+    let mut msg = core::mem::MaybeUninit::<MavMessage>::uninit();
     let base = msg.as_mut_ptr().cast::<u8>();
     // SAFETY: `tag` is a variant's tag (the generated tables number the variants in order);
-    // with all other bytes zero the message is that variant with every field 0 (integers,
-    // floats, and char arrays of no text). Each row's `at..at + len` is a field of that
-    // variant, inside the message (checked at compile time), of integer or float type or an
-    // array of them, for which any bytes are a valid value.
+    // with the bytes its variant covers zero (`row.size`, inside the message: checked at
+    // compile time) the message is that variant with every field 0 (integers, floats, and
+    // char arrays of no text); the bytes past them are no part of this variant (padding),
+    // so they may stay uninitialised. Each row's `at..at + len` is a field of that variant,
+    // inside the message (checked at compile time), of integer or float type or an array of
+    // them, for which any bytes are a valid value.
     let mut msg = unsafe {
+        core::ptr::write_bytes(base, 0, usize::from(row.size));
         base.write(tag);
         let mut wire = 0usize;
         for i in 0..usize::from(row.fields) {
@@ -396,22 +487,24 @@ pub(crate) fn decode(id: u32, payload: &[u8]) -> Option<MavMessage> {
         msg.assume_init()
     };
     super::messages::set_chars(&mut msg, payload);
-    Some(msg)
+    msg
+}
+
+#[cfg(all(test, target_endian = "big"))]
+fn decode(id: u32, payload: &[u8]) -> Option<MavMessage> {
+    MavMessage::parse(MavlinkVersion::V2, id, payload).ok()
 }
 
 #[cfg(target_endian = "big")]
-pub(crate) fn decode(id: u32, payload: &[u8]) -> Option<MavMessage> {
-    MavMessage::parse(MavlinkVersion::V2, id, payload).ok()
+fn decode_row(_tag: u8, row: MessageRow, payload: &[u8]) -> MavMessage {
+    MavMessage::parse(MavlinkVersion::V2, u32::from(row.id), payload).expect("an id of the set")
 }
 
 /// `msg`'s payload written into `out` (at least 255 bytes) as the generated `ser` writes it:
 /// MAVLink 1 without the extension fields, MAVLink 2 with them and its trailing zeros cut
 /// (one byte stays). Returns its length. Table driven, as [`decode`].
 #[cfg(target_endian = "little")]
-fn encode(msg: &MavMessage, version: Version, out: &mut [u8]) -> usize {
-    let Some(row) = super::messages::CODEC_MESSAGES.get(usize::from(tag_of(msg))) else {
-        return 0;
-    };
+fn encode(msg: &MavMessage, row: MessageRow, version: Version, out: &mut [u8]) -> usize {
     let end = usize::from(if version == Version::V1 { row.base_len } else { row.len });
     let base = (msg as *const MavMessage).cast::<u8>();
     let mut wire = 0usize;
@@ -419,14 +512,18 @@ fn encode(msg: &MavMessage, version: Version, out: &mut [u8]) -> usize {
         let Some(f) = super::messages::CODEC_FIELDS.get(usize::from(row.first) + i) else {
             break;
         };
-        let len = usize::from(f.len);
-        if wire + len > end || wire + len > out.len() {
+        // A run may reach into the extension fields, which MAVLink 1 leaves out.
+        let len = usize::from(f.len).min(end.saturating_sub(wire));
+        if len == 0 || wire + len > out.len() {
             break;
         }
         let dst = &mut out[wire..wire + len];
         if f.at == 0 {
             let chars = super::messages::chars_of(msg);
-            dst.copy_from_slice(&chars[..len.min(chars.len())]);
+            if chars.len() < len {
+                break;
+            }
+            dst.copy_from_slice(&chars[..len]);
         } else {
             // SAFETY: `at..at + len` is a field of `msg`'s variant (the row is its tag's),
             // inside the message: initialised bytes.
@@ -444,7 +541,7 @@ fn encode(msg: &MavMessage, version: Version, out: &mut [u8]) -> usize {
 }
 
 #[cfg(target_endian = "big")]
-fn encode(msg: &MavMessage, version: Version, out: &mut [u8]) -> usize {
+fn encode(msg: &MavMessage, _row: MessageRow, version: Version, out: &mut [u8]) -> usize {
     let wire = match version {
         Version::V1 => MavlinkVersion::V1,
         Version::V2 => MavlinkVersion::V2,
@@ -452,9 +549,23 @@ fn encode(msg: &MavMessage, version: Version, out: &mut [u8]) -> usize {
     msg.ser(wire, out)
 }
 
+/// The codec's row of `msg`.
+fn row_of(msg: &MavMessage) -> MessageRow {
+    // Every tag has its row (the generated tables list every variant).
+    super::messages::CODEC_MESSAGES.get(usize::from(tag_of(msg))).unwrap_or(MessageRow {
+        id: 0,
+        extra_crc: 0,
+        len: 0,
+        base_len: 0,
+        first: 0,
+        fields: 0,
+        size: 0,
+    })
+}
+
 /// The MAVLink id of `msg` (as the generated `message_id`, from the codec's table).
 pub fn message_id(msg: &MavMessage) -> u32 {
-    super::messages::CODEC_MESSAGES.get(usize::from(tag_of(msg))).map_or(0, |r| u32::from(r.id))
+    u32::from(row_of(msg).id)
 }
 
 /// `payload[at..at + N]`, zero padded past its end (a char-array field, for `set_chars`).
@@ -530,7 +641,8 @@ pub fn serialize(
     msg: &MavMessage,
     out: &mut [u8],
 ) -> Option<usize> {
-    let id = message_id(msg);
+    let row = row_of(msg);
+    let id = u32::from(row.id);
     if out.len() < MIN_SERIALIZE_BUF || (version == Version::V1 && id > 255) {
         return None;
     }
@@ -538,7 +650,7 @@ pub fn serialize(
         Version::V1 => V1_HEADER_LEN,
         Version::V2 => V2_HEADER_LEN,
     };
-    let payload_len = encode(msg, version, &mut out[header_len..header_len + 255]);
+    let payload_len = encode(msg, row, version, &mut out[header_len..header_len + 255]);
     let [id0, id1, id2, _] = id.to_le_bytes();
     let len = payload_len as u8;
     match version {
@@ -565,7 +677,7 @@ pub fn serialize(
         ]),
     }
     let body_end = header_len + payload_len;
-    let crc = crc_frame(&out[1..body_end], extra_crc(id));
+    let crc = crc_frame(&out[1..body_end], row.extra_crc);
     out[body_end..body_end + CRC_LEN].copy_from_slice(&crc.to_le_bytes());
     Some(body_end + CRC_LEN)
 }
@@ -753,12 +865,16 @@ mod tests {
                 for v in [MavlinkVersion::V1, MavlinkVersion::V2] {
                     let ours = decode(id, &payload[..len]);
                     let theirs = MavMessage::parse(v, id, &payload[..len]);
-                    assert_eq!(format!("{ours:?}"), format!("{:?}", theirs.ok()), "id {id}, {len} B");
+                    assert_eq!(
+                        format!("{ours:?}"),
+                        format!("{:?}", theirs.ok()),
+                        "id {id}, {len} B"
+                    );
                     let Some(msg) = ours else { continue };
                     assert_eq!(message_id(&msg), msg.message_id(), "id {id}");
                     let version = if v == MavlinkVersion::V1 { Version::V1 } else { Version::V2 };
                     let (mut a, mut b) = ([0u8; 255], [0xAAu8; 255]);
-                    let n = encode(&msg, version, &mut a);
+                    let n = encode(&msg, row_of(&msg), version, &mut a);
                     let m = msg.ser(v, &mut b);
                     assert_eq!(a[..n], b[..m], "id {id}, {len} B, {v:?}");
                 }
@@ -795,9 +911,11 @@ mod tests {
             crate::mavlink::command_long((1, 1), 400, &[1.0, 0.0, 0.0, 0.0, 0.0, 0.0, f32::NAN]),
         ];
         for msg in &msgs {
-            for (version, v) in [(Version::V1, MavlinkVersion::V1), (Version::V2, MavlinkVersion::V2)] {
+            for (version, v) in
+                [(Version::V1, MavlinkVersion::V1), (Version::V2, MavlinkVersion::V2)]
+            {
                 let (mut a, mut b) = ([0u8; 255], [0u8; 255]);
-                let n = encode(msg, version, &mut a);
+                let n = encode(msg, row_of(msg), version, &mut a);
                 let m = msg.ser(v, &mut b);
                 assert_eq!(a[..n], b[..m], "{msg:?} {v:?}");
             }

@@ -94,12 +94,15 @@ fn main() -> ! {
     stats[0].print("even");
     all.print("all");
     math_costs();
+    // The stack's peak before the framing measurement, whose buffers are the bench's own.
+    let (peak, headroom) = (stack::peak_bytes() as u32, stack::headroom_bytes() as u32);
+    mavlink_costs();
     #[cfg(feature = "signing")]
     signing_costs();
     text::put_u32("\nidle_slept_us=", slept_us);
     text::put_u32("\nidle_load_permille=", u32::from(load));
-    text::put_u32("\nstack_peak_bytes=", stack::peak_bytes() as u32);
-    text::put_u32("\nstack_headroom_bytes=", stack::headroom_bytes() as u32);
+    text::put_u32("\nstack_peak_bytes=", peak);
+    text::put_u32("\nstack_headroom_bytes=", headroom);
     text::put("\ndone\n");
     usart0::flush();
     halt()
@@ -171,6 +174,126 @@ fn math_costs() {
     time("avrlibc_asin", |x| unsafe { asin(x) });
     time("mul", |x| x * 1.0001);
     time("div", |x| 1.0 / x);
+}
+
+/// Cycles of the MAVLink framing: eight messages of the telemetry and the ground protocols
+/// (every field non-zero, a text and a parameter name) each serialized as MAVLink 2 and the
+/// frames parsed back, in sum; `mavlink_ok` says every frame came back as the message sent.
+#[inline(never)]
+fn mavlink_costs() {
+    use pacflyer_autopilot::mavlink::frame::{self, FrameParser, Version};
+    let mut buf = [0u8; frame::MAX_FRAME_LEN];
+    let mut parser = FrameParser::new();
+    let (mut ser_cycles, mut parse_cycles, mut ok, mut bytes) = (0u32, 0u32, true, 0u32);
+    for i in 0..SAMPLE_MESSAGES {
+        // One at a time: an array of all eight would be 0.5 KB of this frame.
+        let msg = &core::hint::black_box(sample_message(i));
+        let t0 = clock::ticks();
+        let n = frame::serialize(Version::V2, i, 1, 1, msg, &mut buf);
+        let t1 = clock::ticks();
+        let Some(n) = n else {
+            ok = false;
+            continue;
+        };
+        let mut rest: &[u8] = core::hint::black_box(&buf[..n]);
+        let got = parser.parse(&mut rest);
+        let t2 = clock::ticks();
+        ok &= got.is_some_and(|(_, m)| m == *msg);
+        ser_cycles += (t1 - t0) as u32 * clock::CYCLES_PER_TICK;
+        parse_cycles += (t2 - t1) as u32 * clock::CYCLES_PER_TICK;
+        bytes += n as u32;
+    }
+    text::put_u32("\nmavlink_messages=", u32::from(SAMPLE_MESSAGES));
+    text::put_u32("\nmavlink_frame_bytes=", bytes);
+    text::put_u32("\nmavlink_serialize_cycles=", ser_cycles);
+    text::put_u32("\nmavlink_parse_cycles=", parse_cycles);
+    text::put_u32("\nmavlink_ok=", u32::from(ok));
+}
+
+const SAMPLE_MESSAGES: u8 = 8;
+
+/// Message `i` of [`mavlink_costs`].
+#[inline(never)]
+fn sample_message(i: u8) -> pacflyer_autopilot::mavlink::MavMessage {
+    use pacflyer_autopilot::mavlink::messages::*;
+    match i {
+        0 =>         MavMessage::HEARTBEAT(HEARTBEAT_DATA {
+            custom_mode: 17,
+            mavtype: 21,
+            autopilot: 3,
+            base_mode: 129,
+            system_status: 4,
+            mavlink_version: 3,
+        }),
+        1 => MavMessage::SYS_STATUS(SYS_STATUS_DATA {
+            onboard_control_sensors_present: 0x0020_fc2f,
+            onboard_control_sensors_enabled: 0x0020_fc2f,
+            onboard_control_sensors_health: 0x0020_fc2f,
+            load: 864,
+            voltage_battery: 12_150,
+            current_battery: 1_520,
+            battery_remaining: 87,
+            ..SYS_STATUS_DATA::DEFAULT
+        }),
+        2 => MavMessage::ATTITUDE(ATTITUDE_DATA {
+            time_boot_ms: 123_456,
+            roll: 0.12,
+            pitch: -0.05,
+            yaw: 1.57,
+            rollspeed: 0.01,
+            pitchspeed: -0.02,
+            yawspeed: 0.03,
+        }),
+        3 => MavMessage::GLOBAL_POSITION_INT(GLOBAL_POSITION_INT_DATA {
+            time_boot_ms: 123_456,
+            lat: 473_977_420,
+            lon: 85_455_940,
+            alt: 508_000,
+            relative_alt: 20_000,
+            vx: 120,
+            vy: -40,
+            vz: 5,
+            hdg: 9_000,
+        }),
+        4 => MavMessage::VFR_HUD(VFR_HUD_DATA {
+            airspeed: 14.5,
+            groundspeed: 13.9,
+            alt: 508.0,
+            climb: 0.2,
+            heading: 90,
+            throttle: 42,
+        }),
+        5 => MavMessage::PARAM_VALUE(PARAM_VALUE_DATA {
+            param_value: 0.15,
+            param_count: 248,
+            param_index: 17,
+            param_id: "Q_A_RAT_RLL_P".into(),
+            param_type: 9,
+        }),
+        6 => MavMessage::STATUSTEXT(STATUSTEXT_DATA {
+            severity: 6,
+            text: "Mission: 3 WP reached, next 4".into(),
+            id: 0,
+            chunk_seq: 0,
+        }),
+        _ => MavMessage::MISSION_ITEM_INT(MISSION_ITEM_INT_DATA {
+            param1: 1.0,
+            param2: 2.0,
+            param3: 3.0,
+            param4: 4.0,
+            x: 473_977_420,
+            y: 85_455_940,
+            z: 30.0,
+            seq: 3,
+            command: 16,
+            target_system: 255,
+            target_component: 190,
+            frame: 6,
+            current: 1,
+            autocontinue: 1,
+            mission_type: 0,
+        }),
+    }
 }
 
 /// Cycles of MAVLink 2 signing: parsing a signed COMMAND_LONG (45 bytes of frame, two SHA-256
