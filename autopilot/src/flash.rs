@@ -118,11 +118,12 @@ unsafe fn read<T: Copy>(src: *const T) -> T {
 }
 
 /// A string of at most 16 bytes stored inline (MAVLink `param_id` length), so that it can sit
-/// in a [`Flash`] table; `as_str` of a copy from [`Flash::get`] gives the text.
+/// in a [`Flash`] table; `as_str` of a copy from [`Flash::get`] gives the text. Zero padded,
+/// without a length byte (one byte per parameter in the flash table): a name has no NUL, so
+/// it ends at the first zero.
 #[derive(Clone, Copy, PartialEq, Eq)]
 pub struct Name16 {
     bytes: [u8; 16],
-    len: u8,
 }
 
 impl Name16 {
@@ -136,10 +137,16 @@ impl Name16 {
         let mut bytes = [0u8; 16];
         let mut i = 0;
         while i < len {
+            assert!(src[i] != 0, "a name has no NUL");
             bytes[i] = src[i];
             i += 1;
         }
-        Name16 { bytes, len: len as u8 }
+        Name16 { bytes }
+    }
+
+    /// Its length: up to the first zero.
+    fn len(&self) -> usize {
+        self.bytes.iter().position(|&b| b == 0).unwrap_or(16)
     }
 
     pub fn as_str(&self) -> &str {
@@ -151,7 +158,7 @@ impl Name16 {
 
     /// The name's bytes (no padding).
     pub fn as_bytes(&self) -> &[u8] {
-        &self.bytes[..self.len as usize]
+        &self.bytes[..self.len()]
     }
 
     /// The 16 bytes MAVLink puts in `param_id` (zero padded).

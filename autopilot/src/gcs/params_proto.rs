@@ -23,10 +23,13 @@ use super::text::Text;
 use super::Gcs;
 
 /// Index of the parameter named in the 16-byte `param_id` `id` (up to the first NUL).
-/// Compared as bytes: no UTF-8 check needed (a name in the table is ASCII), and none linked.
+/// Compared as bytes: no UTF-8 check needed (a name in the table is ASCII), and none linked;
+/// in the zero-padded wire form, which a name in the table has (no length to find per row).
 fn find(id: &[u8; 16]) -> Option<usize> {
     let end = id.iter().position(|&b| b == 0).unwrap_or(16);
-    params::defs().position(|d| d.name.as_bytes() == &id[..end])
+    let mut key = [0u8; 16];
+    key[..end].copy_from_slice(&id[..end]);
+    params::defs().position(|d| d.name.wire() == key)
 }
 
 impl Gcs {
