@@ -217,7 +217,7 @@ const SAMPLE_MESSAGES: u8 = 8;
 fn sample_message(i: u8) -> pacflyer_autopilot::mavlink::MavMessage {
     use pacflyer_autopilot::mavlink::messages::*;
     match i {
-        0 =>         MavMessage::HEARTBEAT(HEARTBEAT_DATA {
+        0 => MavMessage::HEARTBEAT(HEARTBEAT_DATA {
             custom_mode: 17,
             mavtype: 21,
             autopilot: 3,
