@@ -27,7 +27,7 @@ const fn row(i: u16) -> Row {
     Row { name: Name16::new("FLASH_ROW_NAME_X"), min: -(i as f32), max: i as f32 * 2.5, id: i * 7 }
 }
 
-/// 64 rows x 27 B = 1728 B: large enough to see in `.data` if it landed there.
+/// 64 rows x 26 B = 1664 B: large enough to see in `.data` if it landed there.
 #[link_section = ".progmem.data"]
 static ROWS: FlashTable<Row, 64> = FlashTable::new({
     let mut t = [row(0); 64];
