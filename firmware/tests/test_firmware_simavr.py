@@ -117,10 +117,14 @@ def test_no_function_reads_stack_arguments(built):
 
 def test_flash_table_reads_back_and_stays_out_of_sram(built):
     """The core's flash::FlashTable (lpm) on the chip: flashcheck.rs puts a 1664-byte table in
-    .progmem.data; it must read back exactly and not be in .data (SRAM)."""
+    .progmem.data; it must read back exactly and not be in .data (SRAM). And the table-driven
+    MAVLink codec on the chip's memory layout decodes and encodes as the generated code."""
     elf = built / "flashcheck.elf"
     out = simavr_text(elf)
     assert "rows=64" in out and "texts=4" in out and "PASS" in out, out
+    # The MAVLink codec against the generated code: 52 messages of the board's set, each with
+    # a full and a short payload.
+    assert "codec_checked=104" in out and "codec_same=104" in out, out
     syms = {name: (size, kind) for size, kind, name in size_report.symbols(elf)}
     rows = [v for k, v in syms.items() if k.endswith("ROWS")]
     assert rows and rows[0] == (1664, "t"), rows  # in .text (flash), not d/D
