@@ -13,9 +13,15 @@
 //! sees its own local air velocity v + w x r. Downwash at the tail: eps = k * CL_wing.
 
 pub use crate::aero_strips::Flow;
-use crate::aero_strips::{StripBlocks, StripConst};
+use crate::aero_strips::{LaneIn, StripBlocks, StripConst};
 use crate::airframe::Airframe;
+use crate::prop_wash::RotorFlow;
 use nalgebra::Vector3;
+
+/// Most wing strips per side (the strip sums keep one weight per strip on the stack).
+pub const MAX_STRIPS_PER_SIDE: usize = 32;
+/// Blocks of four strips: the wing's strips at most, or the tails' two.
+const MAX_BLOCKS: usize = MAX_STRIPS_PER_SIDE / 2;
 
 /// Section model of one lifting surface.
 #[derive(Clone, Debug)]
@@ -152,6 +158,30 @@ pub struct Aero {
     downwash_per_cl: f64,
     wing_area_m2: f64,
     fuselage_drag_area_m2: Vector3<f64>,
+    /// Copies of the strips a rotor's slipstream can reach (`prop_wash`), the wing's and the
+    /// tails'; empty without prop wash.
+    wing_wash: WashSet,
+    tail_wash: WashSet,
+}
+
+/// One strip that a rotor's slipstream can reach: its copy carries the blown part.
+#[derive(Clone, Debug)]
+struct WashCopy {
+    rotor: usize,
+    /// The strip's index in `Aero::strips` and its block and lane in its `StripBlocks`.
+    strip: usize,
+    block: usize,
+    lane: usize,
+    pos_m: Vector3<f64>,
+    span_dir: Vector3<f64>,
+    span_len_m: f64,
+}
+
+/// The blown copies of some strips: `copies` holds `meta[i]` at block i / 4, lane i % 4.
+#[derive(Clone, Debug, Default)]
+struct WashSet {
+    copies: StripBlocks,
+    meta: Vec<WashCopy>,
 }
 
 impl Aero {
@@ -252,7 +282,16 @@ impl Aero {
         let f = &af.fuselage;
         let sections = vec![wing, htail, vtail];
         let (mut wing_strips, mut tail_strips) = (Vec::new(), Vec::new());
-        for s in &strips {
+        let (mut wing_copies, mut tail_copies) = (Vec::new(), Vec::new());
+        let (mut wing_meta, mut tail_meta) = (Vec::new(), Vec::new());
+        let hubs = crate::rotor::hub_positions_m(af);
+        let radii = [
+            0.5 * af.front_propulsion.diameter_m,
+            0.5 * af.front_propulsion.diameter_m,
+            0.5 * af.rear_propulsion.diameter_m,
+        ];
+        let blowing = [af.prop_wash.front, af.prop_wash.front, af.prop_wash.rear];
+        for (index, s) in strips.iter().enumerate() {
             let delta_per_surface = match s.control {
                 Control::None => [0.0, 0.0, 0.0],
                 Control::Aileron(sign) => [sign, 0.0, 0.0],
@@ -272,6 +311,31 @@ impl Aero {
                 delta_per_surface,
                 downwash: s.downwash,
             };
+            // A horizontal strip is a candidate for a rotor's slipstream when its span overlaps
+            // the rotor's disc seen along the span (the tube is never wider than the disc
+            // behind it; the fin, spanning vertically, is left out).
+            let span_len = if s.section == 0 { w.span_m / 2.0 / n as f64 } else { ht_span(ht) };
+            for r in 0..3 {
+                let offset = (hubs[r] - s.pos_m).dot(&s.span_dir);
+                let horizontal = s.span_dir.y.abs() > 0.9;
+                if blowing[r] && horizontal && offset.abs() < radii[r] + 0.5 * span_len {
+                    let (copies, meta, count) = if s.section == 0 {
+                        (&mut wing_copies, &mut wing_meta, wing_strips.len())
+                    } else {
+                        (&mut tail_copies, &mut tail_meta, tail_strips.len())
+                    };
+                    copies.push(c.clone());
+                    meta.push(WashCopy {
+                        rotor: r,
+                        strip: index,
+                        block: count / 4,
+                        lane: count % 4,
+                        pos_m: s.pos_m,
+                        span_dir: s.span_dir,
+                        span_len_m: span_len,
+                    });
+                }
+            }
             // The wing's lift sets the downwash: its strips go first, the tails after it
             // (together, in one block).
             if s.section == 0 {
@@ -280,6 +344,7 @@ impl Aero {
                 tail_strips.push(c);
             }
         }
+        assert!(wing_strips.len() <= 4 * MAX_BLOCKS && wing_copies.len() <= 4 * MAX_BLOCKS);
         Aero {
             sections,
             strips,
@@ -292,7 +357,17 @@ impl Aero {
                 f.drag_area_y_m2,
                 f.drag_area_z_m2,
             ),
+            wing_wash: WashSet { copies: StripBlocks::new(&wing_copies, 0.0), meta: wing_meta },
+            tail_wash: WashSet {
+                copies: StripBlocks::new(&tail_copies, ht.downwash_per_cl),
+                meta: tail_meta,
+            },
         }
+    }
+
+    /// Whether any rotor's slipstream can reach a strip (the airframe's `[prop_wash]`).
+    pub fn has_prop_wash(&self) -> bool {
+        !(self.wing_wash.meta.is_empty() && self.tail_wash.meta.is_empty())
     }
 
     /// The wing's section model (for checks such as CL_max).
@@ -310,13 +385,26 @@ impl Aero {
         surf: &Surfaces,
         rho_kg_m3: f64,
     ) -> AeroLoads {
+        self.loads_in_wash(v_air_body, rates_body, surf, rho_kg_m3, None)
+    }
+
+    /// `loads` with the slipstreams of the rotors in `rotors` (wire order) over the strips
+    /// they reach (`prop_wash`; equal to `loads_reference_in_wash` to rounding).
+    pub fn loads_in_wash(
+        &self,
+        v_air_body: &Vector3<f64>,
+        rates_body: &Vector3<f64>,
+        surf: &Surfaces,
+        rho_kg_m3: f64,
+        rotors: Option<&[RotorFlow; 3]>,
+    ) -> AeroLoads {
         let Some(mut flow) = Flow::new(v_air_body, rates_body, surf, rho_kg_m3) else {
             return AeroLoads::default();
         };
-        let a = self.wing_strips.loads(&flow);
+        let a = self.wing_wash.loads(&self.wing_strips, &flow, rotors);
         let cl_wing = if a.wing_area_m2 > 0.0 { a.cl_area_m2 / a.wing_area_m2 } else { 0.0 };
         flow.cl_wing = cl_wing;
-        let b = self.tail_strips.loads(&flow);
+        let b = self.tail_wash.loads(&self.tail_strips, &flow, rotors);
         AeroLoads {
             force_body_n: a.force_body_n
                 + b.force_body_n
@@ -338,13 +426,24 @@ impl Aero {
     /// (`tests::fast_loads_match_reference`). `flow.cl_wing` is not read: the strips' own sum
     /// gives it.
     pub fn loads_reference(&self, flow: &Flow) -> AeroLoads {
+        self.loads_reference_in_wash(flow, None)
+    }
+
+    /// `loads_reference` with the rotors' slipstreams of `loads_in_wash`, strip by strip: the
+    /// blown part of each strip (`RotorFlow::strip_wash`) at the slipstream's velocity, the rest
+    /// in the free stream.
+    pub fn loads_reference_in_wash(
+        &self,
+        flow: &Flow,
+        rotors: Option<&[RotorFlow; 3]>,
+    ) -> AeroLoads {
         let (v_air_body, rates_body) = (&flow.v_air_body_m_s, &flow.rates_body_rad_s);
         let [aileron_rad, elevator_rad, rudder_rad] = flow.surfaces_rad;
         let rho_kg_m3 = flow.rho_kg_m3;
         let mut out = AeroLoads::default();
         let mut cl_area = 0.0;
         let mut wing_area = 0.0;
-        for s in &self.strips {
+        for (index, s) in self.strips.iter().enumerate() {
             let delta = match s.control {
                 Control::None => 0.0,
                 Control::Aileron(sign) => sign * aileron_rad,
@@ -358,17 +457,31 @@ impl Aero {
             } else {
                 0.0
             };
-            if let Some((f, m, cl)) =
-                self.strip_loads(s, v_air_body, rates_body, delta, eps, rho_kg_m3)
-            {
-                out.force_body_n += f;
-                out.torque_body_nm += s.pos_m.cross(&f) + m;
-                if s.section == 0 {
-                    cl_area += cl * s.area_m2;
-                    wing_area += s.area_m2;
+            // (weight, added velocity) of the strip's parts: the free stream's first.
+            let mut parts = vec![(1.0, Vector3::zeros())];
+            if let Some(rotors) = rotors {
+                let metas = self.wing_wash.meta.iter().chain(self.tail_wash.meta.iter());
+                for m in metas.filter(|m| m.strip == index) {
+                    let (f, v) = rotors[m.rotor].strip_wash(&m.pos_m, &m.span_dir, m.span_len_m);
+                    if f > 0.0 {
+                        parts[0].0 = (parts[0].0 - f).max(0.0);
+                        parts.push((f, v));
+                    }
                 }
-            } else if s.section == 0 {
-                wing_area += s.area_m2;
+            }
+            for (weight, added) in parts {
+                let v = v_air_body + added;
+                if let Some((f, m, cl)) = self.strip_loads(s, &v, rates_body, delta, eps, rho_kg_m3)
+                {
+                    out.force_body_n += f * weight;
+                    out.torque_body_nm += (s.pos_m.cross(&f) + m) * weight;
+                    if s.section == 0 {
+                        cl_area += cl * s.area_m2 * weight;
+                    }
+                }
+                if s.section == 0 {
+                    wing_area += s.area_m2 * weight;
+                }
             }
         }
         out.cl_wing = if wing_area > 0.0 { cl_area / wing_area } else { 0.0 };
@@ -408,6 +521,54 @@ impl Aero {
     }
 }
 
+/// Span of the horizontal tail, sqrt(S AR).
+fn ht_span(ht: &crate::airframe::HTailParams) -> f64 {
+    (ht.area_m2 * ht.aspect_ratio).sqrt()
+}
+
+impl WashSet {
+    /// The sums of `strips` with the blown parts of the strips in this set moved to their
+    /// copies: each copy carries its blown fraction of the strip with the slipstream's
+    /// velocity, the strip itself the rest.
+    fn loads(
+        &self,
+        strips: &StripBlocks,
+        flow: &Flow,
+        rotors: Option<&[RotorFlow; 3]>,
+    ) -> crate::aero_strips::StripSums {
+        let (Some(rotors), false) = (rotors, self.meta.is_empty()) else {
+            return strips.loads(flow, None);
+        };
+        let mut dry = [LaneIn::DRY; MAX_BLOCKS];
+        let mut wet = [LaneIn { scale: [0.0; 4], vel_m_s: [[0.0; 4]; 3] }; MAX_BLOCKS];
+        let mut any = false;
+        for (i, m) in self.meta.iter().enumerate() {
+            let (f, v) = rotors[m.rotor].strip_wash(&m.pos_m, &m.span_dir, m.span_len_m);
+            if f > 0.0 {
+                any = true;
+                let d = &mut dry[m.block].scale[m.lane];
+                *d = (*d - f).max(0.0);
+                let w = &mut wet[i / 4];
+                w.scale[i % 4] = f;
+                for k in 0..3 {
+                    w.vel_m_s[k][i % 4] = v[k];
+                }
+            }
+        }
+        if !any {
+            return strips.loads(flow, None);
+        }
+        let a = strips.loads(flow, Some(&dry[..strips.len()]));
+        let b = self.copies.loads(flow, Some(&wet[..self.copies.len()]));
+        crate::aero_strips::StripSums {
+            force_body_n: a.force_body_n + b.force_body_n,
+            torque_body_nm: a.torque_body_nm + b.torque_body_nm,
+            cl_area_m2: a.cl_area_m2 + b.cl_area_m2,
+            wing_area_m2: a.wing_area_m2 + b.wing_area_m2,
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -440,6 +601,100 @@ mod tests {
         assert!(worst < 1e-12, "largest scaled difference {worst:e}");
         let zero = aero.loads(&Vector3::zeros(), &Vector3::zeros(), &Surfaces::default(), 1.2);
         assert_eq!(zero.force_body_n, Vector3::zeros());
+    }
+
+    /// The same with the front rotors' slipstreams over the wing (random tilts, induced
+    /// velocities and hub flows, so that strips are partly, wholly or not blown).
+    #[test]
+    fn fast_loads_in_wash_match_reference() {
+        let af = Airframe::pacflyer();
+        let aero = Aero::new(&af);
+        assert!(aero.has_prop_wash());
+        let hubs = crate::rotor::hub_positions_m(&af);
+        let mut rng = Pcg32::new(4, 2);
+        let mut sym = |scale: f64| scale * (2.0 * rng.uniform() - 1.0);
+        let (mut worst, mut blown) = (0.0f64, 0);
+        for i in 0..20_000 {
+            let speed = [0.3, 3.0, 12.0, 25.0][i % 4];
+            let v = Vector3::new(sym(1.0), sym(1.0), sym(1.0)).normalize() * speed;
+            let w = Vector3::new(sym(1.0), sym(1.0), sym(1.0));
+            let surf =
+                Surfaces { aileron_rad: sym(0.44), elevator_rad: sym(0.17), rudder_rad: sym(0.35) };
+            let tilt = 0.8 + sym(0.8);
+            let axes = crate::rotor::thrust_axes(tilt, sym(0.26));
+            let rotors = [0, 1, 2].map(|r| RotorFlow {
+                hub_m: hubs[r],
+                axis: axes[r],
+                v_hub_m_s: v + w.cross(&hubs[r]),
+                induced_velocity_m_s: 8.0 + sym(7.0),
+                radius_m: 0.5 * af.front_propulsion.diameter_m,
+            });
+            let a = aero.loads_in_wash(&v, &w, &surf, 1.15, Some(&rotors));
+            let flow = Flow::new(&v, &w, &surf, 1.15).unwrap();
+            let r = aero.loads_reference_in_wash(&flow, Some(&rotors));
+            let dry = aero.loads_reference(&flow);
+            if (r.force_body_n - dry.force_body_n).norm() > 1e-6 {
+                blown += 1;
+            }
+            let q = 0.5 * 1.15 * (speed + 20.0 + 3.0 * w.norm()).powi(2) * aero.wing_area_m2();
+            let d = (a.force_body_n - r.force_body_n)
+                .norm()
+                .max((a.torque_body_nm - r.torque_body_nm).norm() / 1.2)
+                / q;
+            worst = worst.max(d).max((a.cl_wing - r.cl_wing).abs());
+        }
+        assert!(worst < 1e-12, "largest scaled difference {worst:e}");
+        assert!(blown > 2000, "only {blown} of 20000 states blew on the wing");
+    }
+
+    /// At rest in still air with the front rotors forward at hover thrust, the wing's lift
+    /// is the blown strips' lift in the slipstream: each blown part of span at the slipstream's
+    /// speed v(s) (momentum theory), lift coefficient CL0 at zero angle of attack, and the
+    /// rest of the wing none.
+    #[test]
+    fn the_blown_wing_lifts_with_the_slipstream_dynamic_pressure() {
+        let af = Airframe::pacflyer();
+        let aero = Aero::new(&af);
+        let hubs = crate::rotor::hub_positions_m(&af);
+        let (rho, thrust) = (1.15, 18.75);
+        let radius = 0.5 * af.front_propulsion.diameter_m;
+        let area = std::f64::consts::PI * radius * radius;
+        let vi = (thrust / (2.0 * rho * area)).sqrt();
+        let axes = crate::rotor::thrust_axes(std::f64::consts::FRAC_PI_2, 0.0);
+        let rotors = [0, 1, 2].map(|r| RotorFlow {
+            hub_m: hubs[r],
+            axis: axes[r],
+            v_hub_m_s: Vector3::zeros(),
+            induced_velocity_m_s: if r < 2 { vi } else { 0.0 },
+            radius_m: radius,
+        });
+        let still = Vector3::zeros();
+        let none = Surfaces::default();
+        // In still air without the slipstream there is no load at all.
+        assert_eq!(aero.loads(&still, &still, &none, rho).force_body_n, Vector3::zeros());
+        let loads = aero.loads_in_wash(&still, &still, &none, rho, Some(&rotors));
+        // Expected: sum over the blown strips of f q(s) S CL0, with the wing's incidence 0
+        // and no dihedral's worth of difference (3 deg: cos 3 deg on the lift).
+        let mut lift = 0.0;
+        let mut blown_span = 0.0;
+        for m in &aero.wing_wash.meta {
+            let (f, v) = rotors[m.rotor].strip_wash(&m.pos_m, &m.span_dir, m.span_len_m);
+            let s = &aero.strips[m.strip];
+            let speed = v.norm();
+            // At the wing's station, v(s) from the vortex cylinder, between v_i and 2 v_i.
+            if f > 0.0 {
+                assert!(speed > 1.5 * vi && speed < 2.0 * vi, "{speed} {vi}");
+            }
+            let (cl, _, _) = aero.sections[0].coefficients(0.0, 0.0, 0.0);
+            lift += f * 0.5 * rho * speed * speed * s.area_m2 * cl * s.normal.z;
+            blown_span += f * m.span_len_m;
+        }
+        // Each slipstream covers about its contracted diameter of the span (both sides).
+        let tube = radius * (vi / (1.9 * vi)).sqrt();
+        assert!((blown_span - 2.0 * 2.0 * tube).abs() < 0.1 * blown_span, "{blown_span}");
+        assert!(lift > 1.0, "the blown wing lifts {lift} N");
+        let got = -loads.force_body_n.z;
+        assert!((got - lift).abs() < 0.01 * lift, "lift {got} N against {lift} N");
     }
 
     #[test]

@@ -170,43 +170,69 @@ impl StripBlocks {
         StripBlocks { blocks, downwash_per_cl }
     }
 
-    /// Loads of all strips in `flow`.
-    pub fn loads(&self, flow: &Flow) -> StripSums {
+    /// Number of blocks (of `LANES` strips, in the order given to `new`).
+    pub fn len(&self) -> usize {
+        self.blocks.len()
+    }
+
+    /// Loads of all strips in `flow`; `lanes`, when given, holds one `LaneIn` per block
+    /// (a weight and an added air velocity per strip: the prop wash).
+    pub fn loads(&self, flow: &Flow, lanes: Option<&[LaneIn]>) -> StripSums {
         #[cfg(target_arch = "x86_64")]
         if std::arch::is_x86_feature_detected!("avx2") {
             // SAFETY: the CPU has just been checked to support AVX2.
-            return unsafe { self.loads_avx2(flow) };
+            return unsafe { self.loads_avx2(flow, lanes) };
         }
-        self.loads_portable(flow)
+        self.loads_portable(flow, lanes)
     }
 
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
-    fn loads_avx2(&self, flow: &Flow) -> StripSums {
-        self.loads_portable(flow)
+    fn loads_avx2(&self, flow: &Flow, lanes: Option<&[LaneIn]>) -> StripSums {
+        self.loads_portable(flow, lanes)
     }
 
     #[inline(always)]
-    fn loads_portable(&self, flow: &Flow) -> StripSums {
+    fn loads_portable(&self, flow: &Flow, lanes: Option<&[LaneIn]>) -> StripSums {
         let eps = self.downwash_per_cl * flow.cl_wing;
         let (se, ce) = if eps == 0.0 { (0.0, 1.0) } else { fastmath::sin_cos(eps) };
         let downwash = Downwash { eps_rad: eps, sin: se, cos: ce };
         let mut acc = Accumulators::default();
+        let lane = |i: usize| lanes.map_or(&LaneIn::DRY, |l| &l[i]);
         // Two blocks per iteration: their dependency chains are independent, and side by
         // side in the instruction stream the CPU overlaps them (the loop is latency bound).
-        let mut pairs = self.blocks.chunks_exact(2);
-        for pair in &mut pairs {
-            let out0 = block_loads(&pair[0], flow, &downwash);
-            let out1 = block_loads(&pair[1], flow, &downwash);
-            acc.add(&pair[0], &out0);
-            acc.add(&pair[1], &out1);
+        let n = self.blocks.len();
+        let mut i = 0;
+        while i + 1 < n {
+            let (b0, b1) = (&self.blocks[i], &self.blocks[i + 1]);
+            let (l0, l1) = (lane(i), lane(i + 1));
+            let out0 = block_loads(b0, flow, &downwash, l0);
+            let out1 = block_loads(b1, flow, &downwash, l1);
+            acc.add(b0, &out0, l0);
+            acc.add(b1, &out1, l1);
+            i += 2;
         }
-        for b in pairs.remainder() {
-            let out = block_loads(b, flow, &downwash);
-            acc.add(b, &out);
+        if i < n {
+            let (b, l) = (&self.blocks[i], lane(i));
+            let out = block_loads(b, flow, &downwash, l);
+            acc.add(b, &out, l);
         }
         acc.sums()
     }
+}
+
+/// What one block's strips get on top of the common flow: a weight on each strip's load
+/// (the part of its span in or out of a rotor's slipstream) and an air velocity added to the
+/// strip's own (body axes; the strip's velocity relative to the air in the slipstream).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct LaneIn {
+    pub scale: Lanes,
+    pub vel_m_s: [Lanes; 3],
+}
+
+impl LaneIn {
+    /// Whole strips, no added velocity.
+    pub const DRY: LaneIn = LaneIn { scale: [1.0; LANES], vel_m_s: [[0.0; LANES]; 3] };
 }
 
 /// The downwash angle and its sine and cosine.
@@ -236,7 +262,7 @@ struct Accumulators {
 
 impl Accumulators {
     #[inline(always)]
-    fn add(&mut self, b: &Block, o: &BlockOut) {
+    fn add(&mut self, b: &Block, o: &BlockOut, lane: &LaneIn) {
         for k in 0..3 {
             for l in 0..LANES {
                 self.force[k][l] +=
@@ -248,7 +274,7 @@ impl Accumulators {
         }
         for l in 0..LANES {
             self.cl_area[l] += o.cl_area_m2[l];
-            self.wing_area[l] += b.wing_area_m2[l];
+            self.wing_area[l] += b.wing_area_m2[l] * lane.scale[l];
         }
     }
 
@@ -273,19 +299,21 @@ impl Accumulators {
 
 /// The section model (`Section::coefficients`) and strip forces for one block.
 #[inline(always)]
-fn block_loads(b: &Block, f: &Flow, dw: &Downwash) -> BlockOut {
+fn block_loads(b: &Block, f: &Flow, dw: &Downwash, lane: &LaneIn) -> BlockOut {
     let v = f.v_air_body_m_s;
     let w = f.rates_body_rad_s;
     let [da, de, dr] = f.surfaces_rad;
     let mut out = BlockOut::default();
+    let e = &lane.vel_m_s;
     for l in 0..LANES {
-        let u_raw = b.chord[0][l] * v.x
-            + b.chord[1][l] * v.y
-            + b.chord[2][l] * v.z
+        let (vx, vy, vz) = (v.x + e[0][l], v.y + e[1][l], v.z + e[2][l]);
+        let u_raw = b.chord[0][l] * vx
+            + b.chord[1][l] * vy
+            + b.chord[2][l] * vz
             + (b.arm_chord[0][l] * w.x + b.arm_chord[1][l] * w.y + b.arm_chord[2][l] * w.z);
-        let wn_raw = b.normal[0][l] * v.x
-            + b.normal[1][l] * v.y
-            + b.normal[2][l] * v.z
+        let wn_raw = b.normal[0][l] * vx
+            + b.normal[1][l] * vy
+            + b.normal[2][l] * vz
             + (b.arm_normal[0][l] * w.x + b.arm_normal[1][l] * w.y + b.arm_normal[2][l] * w.z);
         let v2_raw = u_raw * u_raw + wn_raw * wn_raw;
         // Still air (and unused lanes): a harmless stand-in flow, and no load.
@@ -293,7 +321,7 @@ fn block_loads(b: &Block, f: &Flow, dw: &Downwash) -> BlockOut {
         let u = if live { u_raw } else { 1.0 };
         let wn = if live { wn_raw } else { 0.0 };
         let v2 = if live { v2_raw } else { 1.0 };
-        let k = if live { f.rho_kg_m3 * b.half_area_m2[l] } else { 0.0 };
+        let k = if live { f.rho_kg_m3 * b.half_area_m2[l] * lane.scale[l] } else { 0.0 };
         let speed = v2.sqrt();
         let inv_speed = 1.0 / speed;
         let delta = b.delta_per_surface[0][l] * da
@@ -328,7 +356,7 @@ fn block_loads(b: &Block, f: &Flow, dw: &Downwash) -> BlockOut {
         out.f_chord_n[l] = kv * (cl * wn - cd * u);
         out.f_normal_n[l] = -kv * (cl * u + cd * wn);
         out.moment_nm_per_m[l] = k * v2 * cm;
-        out.cl_area_m2[l] = if live { cl * b.wing_area_m2[l] } else { 0.0 };
+        out.cl_area_m2[l] = if live { cl * b.wing_area_m2[l] * lane.scale[l] } else { 0.0 };
     }
     out
 }

@@ -246,6 +246,17 @@ pub struct SensorParams {
     pub gps_error_time_constant_s: f64,
     pub gps_velocity_sigma_m_s: f64,
     pub gps_satellites: u8,
+    /// Scale of the rotor vibration in the IMU (`vibration`): 1 the stated amplitudes, 0 off.
+    pub vibration_scale: f64,
+    /// Once-per-revolution accelerometer vibration of one rotor at its top speed (in the disc
+    /// plane; it grows with the speed squared).
+    pub vibration_1p_m_s2: f64,
+    /// Blade-pass accelerometer vibration of one rotor at its top speed (along its axis).
+    pub vibration_blade_pass_m_s2: f64,
+    /// Gyro vibration per unit accelerometer vibration (rad/s per m/s^2, i.e. seconds).
+    pub vibration_gyro_per_accel_s: f64,
+    /// Blades per propeller (the blade-pass tone is this many times the shaft frequency).
+    pub vibration_blades: u32,
 }
 
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
@@ -255,6 +266,15 @@ pub struct EnvironmentParams {
     pub sea_level_temperature_k: f64,
     pub lapse_rate_k_m: f64,
     pub air_density_scale: f64,
+}
+
+/// Which rotors' slipstreams blow over the lifting surfaces (`prop_wash`).
+#[derive(Clone, Debug, Default, Serialize, Deserialize, PartialEq)]
+pub struct PropWashParams {
+    /// The front rotors' slipstream over the wing and tail strips it reaches.
+    pub front: bool,
+    /// The rear rotor's slipstream over the tail.
+    pub rear: bool,
 }
 
 /// The whole airframe.
@@ -275,6 +295,9 @@ pub struct Airframe {
     pub ground: GroundParams,
     pub sensors: SensorParams,
     pub environment: EnvironmentParams,
+    /// Absent: no prop wash.
+    #[serde(default)]
+    pub prop_wash: PropWashParams,
 }
 
 /// The PacFlyer airframe file, compiled in.
@@ -332,8 +355,11 @@ impl Airframe {
         if m.ixx_kg_m2 * m.izz_kg_m2 <= m.ixz_kg_m2 * m.ixz_kg_m2 {
             return Err("airframe: inertia tensor is not positive definite".into());
         }
-        if self.wing.strips_per_side == 0 {
-            return Err("airframe: wing.strips_per_side must be at least 1".into());
+        if !(1..=crate::aero::MAX_STRIPS_PER_SIDE).contains(&self.wing.strips_per_side) {
+            return Err(format!(
+                "airframe: wing.strips_per_side must be 1 to {}",
+                crate::aero::MAX_STRIPS_PER_SIDE
+            ));
         }
         if self.ground.contacts_m.is_empty() {
             return Err("airframe: ground.contacts_m needs at least one contact".into());

@@ -18,6 +18,7 @@ pub mod geo;
 pub mod ground;
 pub mod model;
 pub mod motor;
+pub mod prop_wash;
 pub mod outputs;
 pub mod rigid_body;
 pub mod rng;
@@ -27,6 +28,7 @@ pub mod servo;
 pub mod sim;
 pub mod tilt;
 pub mod trim;
+pub mod vibration;
 // The plant process (UDP, the only I/O).
 pub mod server;
 

@@ -6,6 +6,7 @@ use crate::airframe::Airframe;
 use crate::ground::Ground;
 use crate::motor::Motor;
 use crate::rigid_body::{self, BodyState, MassModel, BODY_STATES};
+use crate::prop_wash::RotorFlow;
 use crate::rotor::{self, Rotor, RotorLoads};
 use nalgebra::{SVector, Vector3};
 
@@ -32,6 +33,9 @@ pub struct Inputs {
     /// Each rotor's induced velocity at a nearby state, where the Glauert iteration starts
     /// (`Rotor::loads_from`); 0: from the hover value.
     pub induced_guess_m_s: [f64; 3],
+    /// Time derivative of each thrust axis in body axes while the tilts move
+    /// (`rotor::thrust_axis_rates`): turning a spinning rotor's axis takes a gyroscopic torque.
+    pub thrust_axis_rates_body: [Vector3<f64>; 3],
 }
 
 /// Quantities computed along with the derivative.
@@ -84,6 +88,11 @@ impl Model {
         self.gravity_m_s2
     }
 
+    /// Each rotor's spin sense (`rotor::reaction_signs`).
+    pub fn reaction_signs(&self) -> [f64; 3] {
+        self.signs
+    }
+
     /// Loads of rotor `i` at speed `speed` with the body's air velocity `v_air_body` and rates
     /// `rates` (the hub's own velocity `rates x r` adds to the inflow).
     pub fn rotor_loads(
@@ -105,16 +114,15 @@ impl Model {
         let q = body.attitude();
         let w = body.rates_body_rad_s;
         let v_air_body = q.inverse() * (body.vel_ned_m_s - u.wind_ned_m_s);
-        let aero = self.aero.loads(&v_air_body, &w, &u.surfaces, u.rho_kg_m3);
-        let mut force = aero.force_body_n + u.ext_force_body_n;
-        let mut torque = aero.torque_body_nm + u.ext_torque_body_nm;
-
         let axes = u
             .thrust_axes_body
             .unwrap_or_else(|| rotor::thrust_axes(u.front_tilt_rad, u.rear_tilt_rad));
         let mut dmotor = [0.0; 3];
-        let mut aux = Aux { v_air_body_m_s: v_air_body, cl_wing: aero.cl_wing, ..Aux::default() };
+        let mut aux = Aux { v_air_body_m_s: v_air_body, ..Aux::default() };
         let mut h_rotors = Vector3::zeros();
+        let mut force = u.ext_force_body_n;
+        let mut torque = u.ext_torque_body_nm;
+        let mut flows = [RotorFlow::default(); 3];
         for i in 0..3 {
             let motor = &self.motors[i];
             let speed = x[BODY_STATES + i].max(0.0);
@@ -136,7 +144,17 @@ impl Model {
             let fi = axes[i] * thrust + loads.h_force_body_n;
             force += fi;
             torque += self.hubs_m[i].cross(&fi) + axes[i] * (self.signs[i] * reaction);
+            // The rotor's spin momentum h_i = -sign J w axis turned by the tilt: the body takes
+            // -J w d(-sign axis)/dt (the part of -dh_i/dt that the reaction above leaves).
+            torque += u.thrust_axis_rates_body[i] * (self.signs[i] * motor.inertia_kg_m2 * speed);
             h_rotors += axes[i] * (-self.signs[i] * motor.inertia_kg_m2 * speed);
+            flows[i] = RotorFlow {
+                hub_m: self.hubs_m[i],
+                axis: axes[i],
+                v_hub_m_s: v_hub,
+                induced_velocity_m_s: loads.induced_velocity_m_s,
+                radius_m: self.rotors[i].radius_m,
+            };
             aux.thrust_n[i] = thrust;
             aux.shaft_power_w[i] = loads.shaft_power_w;
             aux.induced_velocity_m_s[i] = loads.induced_velocity_m_s;
@@ -146,6 +164,11 @@ impl Model {
                 0.0
             };
         }
+        let wash = self.aero.has_prop_wash().then_some(&flows);
+        let aero = self.aero.loads_in_wash(&v_air_body, &w, &u.surfaces, u.rho_kg_m3, wash);
+        aux.cl_wing = aero.cl_wing;
+        force += aero.force_body_n;
+        torque += aero.torque_body_nm;
 
         let contact = self.ground.loads(&body.pos_ned_m, &body.vel_ned_m_s, &q, &w);
         force += contact.force_body_n;
@@ -168,5 +191,82 @@ impl Model {
             dx[BODY_STATES + i] = dmotor[i];
         }
         (dx, aux)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::UnitQuaternion;
+
+    /// In vacuum (no rotor or air loads) with the motors held at their speeds, the body's
+    /// angular acceleration is the rigid body's with the rotors' spin momentum h = sum -s J W n
+    /// (I w' = -w x (I w + h)) plus the torque of turning that momentum with the tilts,
+    /// -dh/dt = sum s J W dn/dt: the gyroscopic terms against first principles.
+    #[test]
+    fn gyroscopic_torque_of_the_spinning_rotors_for_body_and_tilt_rates() {
+        let mut af = Airframe::pacflyer();
+        af.environment.air_density_scale = 0.0;
+        let model = Model::new(&af);
+        let rates = Vector3::new(0.3, -0.2, 0.5);
+        let speeds = [500.0, 520.0, 700.0];
+        let (front, rear) = (0.7, 0.1);
+        let (front_rate, rear_rate) = (0.785, -5.2);
+        let body = BodyState {
+            pos_ned_m: Vector3::new(0.0, 0.0, -100.0),
+            vel_ned_m_s: Vector3::zeros(),
+            quat: *UnitQuaternion::identity().quaternion(),
+            rates_body_rad_s: rates,
+        };
+        let mut x = StateVec::zeros();
+        body.pack(&mut x);
+        let mut applied = [0.0; 3];
+        for i in 0..3 {
+            x[BODY_STATES + i] = speeds[i];
+            applied[i] = model.motors[i].voltage_for_load_v(speeds[i], 0.0);
+        }
+        let axes = rotor::thrust_axes(front, rear);
+        let axis_rates = rotor::thrust_axis_rates(front, rear, front_rate, rear_rate);
+        let u = Inputs {
+            applied_v: applied,
+            front_tilt_rad: front,
+            rear_tilt_rad: rear,
+            rho_kg_m3: 0.0,
+            thrust_axis_rates_body: axis_rates,
+            ..Inputs::default()
+        };
+        let (dx, _) = model.derivative(&x, &u);
+        let wdot = Vector3::new(dx[10], dx[11], dx[12]);
+        let signs = rotor::reaction_signs(&af);
+        let j = [
+            af.front_propulsion.inertia_kg_m2,
+            af.front_propulsion.inertia_kg_m2,
+            af.rear_propulsion.inertia_kg_m2,
+        ];
+        let (mut h, mut tilt_torque) = (Vector3::zeros(), Vector3::zeros());
+        for i in 0..3 {
+            h += axes[i] * (-signs[i] * j[i] * speeds[i]);
+            tilt_torque += axis_rates[i] * (signs[i] * j[i] * speeds[i]);
+            // The motors are held: no spin-up reaction.
+            assert!(dx[BODY_STATES + i].abs() < 1e-6, "motor {i} accelerates {}", dx[BODY_STATES + i]);
+        }
+        let i_body = model.mass.inertia;
+        let want = -rates.cross(&(i_body * rates + h)) + tilt_torque;
+        let got = i_body * wdot;
+        assert!((got - want).norm() < 1e-9, "{got} against {want}");
+        // The axis rates are the tilt derivatives of the axes (central difference).
+        let e = 1e-6;
+        let (p, m) = (rotor::thrust_axes(front + e, rear + e), rotor::thrust_axes(front - e, rear - e));
+        for i in 0..3 {
+            let rate = if i < 2 { front_rate } else { rear_rate };
+            let fd = (p[i] - m[i]) / (2.0 * e) * rate;
+            assert!((fd - axis_rates[i]).norm() < 1e-6, "axis {i}: {fd} against {}", axis_rates[i]);
+        }
+        // Tilting the counter-rotating front pair together: their gyroscopic torques cancel.
+        let pair = axis_rates[0] * (signs[0] * j[0] * 1.0) + axis_rates[1] * (signs[1] * j[1] * 1.0);
+        assert!(pair.norm() < 1e-15);
+        // The rear servo's full slew at the hover speed pitches with J W rate.
+        let kick = (axis_rates[2] * (signs[2] * j[2] * speeds[2])).norm();
+        assert!((kick - j[2] * speeds[2] * rear_rate.abs()).abs() < 1e-12);
     }
 }

@@ -279,6 +279,20 @@ pub fn thrust_axes(front_tilt_rad: f64, rear_tilt_rad: f64) -> [Vector3<f64>; 3]
     [front, front, Vector3::new(0.0, -sa, -ca)]
 }
 
+/// Time derivatives of `thrust_axes` when the front tilt turns at `front_rate` and the rear
+/// tilt at `rear_rate` (rad/s).
+pub fn thrust_axis_rates(
+    front_tilt_rad: f64,
+    rear_tilt_rad: f64,
+    front_rate_rad_s: f64,
+    rear_rate_rad_s: f64,
+) -> [Vector3<f64>; 3] {
+    let (st, ct) = front_tilt_rad.sin_cos();
+    let (sa, ca) = rear_tilt_rad.sin_cos();
+    let front = Vector3::new(ct, 0.0, st) * front_rate_rad_s;
+    [front, front, Vector3::new(0.0, -ca, sa) * rear_rate_rad_s]
+}
+
 /// Sign of each rotor's drag-torque reaction on the body along its thrust axis: +1 for a rotor
 /// spinning CW seen from above (its spin vector points down, against the thrust), -1 for CCW.
 /// The front-left rotor mirrors the front-right one.

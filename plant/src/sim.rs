@@ -13,11 +13,12 @@ use crate::fastmath;
 use crate::geo::LocalFrame;
 use crate::model::{Aux, Inputs, Model, StateVec};
 use crate::rigid_body::{BodyState, BODY_STATES};
-use crate::rotor::thrust_axes;
+use crate::rotor::{thrust_axes, thrust_axis_rates};
 use crate::sensors::{SensorTruth, Sensors};
 use crate::servo::Servo;
 use crate::tilt::Tilts;
 use crate::trim::{self, Trim};
+use crate::vibration::Vibration;
 
 pub use crate::config::{
     Disturbance, GeoOrigin, InitialState, Integrator, SensorFault, SensorFaultKind, SimConfig,
@@ -89,6 +90,8 @@ pub struct Simulation {
     us_per_physics_step: Option<u64>,
     /// The air density along the trajectory, for the physics steps.
     density: DensityTrack,
+    /// The rotors' vibration in the IMU (None: off, or ideal sensors).
+    vibration: Option<Vibration>,
 }
 
 impl Simulation {
@@ -125,6 +128,16 @@ impl Simulation {
             frame: LocalFrame::new(&config.origin),
             truth_cache: Cell::new(None),
             density: DensityTrack::new(&airframe.environment, config.origin.alt_msl_m),
+            vibration: if config.sensor_noise {
+                let rpm = [
+                    airframe.front_propulsion.max_rpm,
+                    airframe.front_propulsion.max_rpm,
+                    airframe.rear_propulsion.max_rpm,
+                ];
+                Vibration::new(&airframe.sensors, rpm.map(|r| r * std::f64::consts::TAU / 60.0))
+            } else {
+                None
+            },
             us_per_physics_step: {
                 let us = 1e6 / config.physics_rate_hz;
                 (us.fract() == 0.0 && us >= 1.0).then_some(us as u64)
@@ -313,6 +326,7 @@ impl Simulation {
     fn physics_step(&mut self, c: &[f64; 8], t_s: f64) -> (Vector3<f64>, Vector3<f64>) {
         self.truth_cache.set(None);
         let h = self.physics_dt_s();
+        let tilts_before = (self.tilts.front_rad(), self.tilts.rear_rad());
         self.tilts.update(c[4], c[3], h);
         self.aileron.update(c[5], h);
         self.elevator.update(c[6], h);
@@ -330,6 +344,13 @@ impl Simulation {
         if (self.thrust_axes.0, self.thrust_axes.1) != (front, rear) {
             self.thrust_axes = (front, rear, thrust_axes(front, rear));
         }
+        // The tilts move at a constant rate over the step (the servo's slew).
+        let axis_rates = if tilts_before != (front, rear) {
+            let (f_rate, r_rate) = ((front - tilts_before.0) / h, (rear - tilts_before.1) / h);
+            thrust_axis_rates(front, rear, f_rate, r_rate)
+        } else {
+            [Vector3::zeros(); 3]
+        };
         let body = BodyState::unpack(&self.x);
         let q = body.attitude();
         let steady = Vector3::from(self.config.wind.steady_ned_m_s);
@@ -364,6 +385,7 @@ impl Simulation {
             },
             thrust_axes_body: Some(self.thrust_axes.2),
             induced_guess_m_s: self.aux.induced_velocity_m_s,
+            thrust_axis_rates_body: axis_rates,
         };
         let m = &self.model;
         let (k1, aux) = m.derivative(&self.x, &inputs);
@@ -396,7 +418,15 @@ impl Simulation {
         self.gusts.update(h, aux.v_air_body_m_s.norm());
         self.aux = aux;
         self.physics_steps += 1;
-        (aux.specific_force_body_m_s2, b.rates_body_rad_s)
+        let (mut accel, mut gyro) = (aux.specific_force_body_m_s2, b.rates_body_rad_s);
+        if let Some(v) = &mut self.vibration {
+            let speeds = [self.x[BODY_STATES], self.x[BODY_STATES + 1], self.x[BODY_STATES + 2]];
+            let signs = self.model.reaction_signs();
+            let (va, vg) = v.advance(&speeds, &self.thrust_axes.2, &signs, h);
+            accel += va;
+            gyro += vg;
+        }
+        (accel, gyro)
     }
 
     /// Advance by `dt_s` (rounded to whole physics steps, at least one) holding `controls`
