@@ -692,9 +692,58 @@ mod tests {
         // Each slipstream covers about its contracted diameter of the span (both sides).
         let tube = radius * (vi / (1.9 * vi)).sqrt();
         assert!((blown_span - 2.0 * 2.0 * tube).abs() < 0.1 * blown_span, "{blown_span}");
+        println!("blown span {blown_span:.3} m, lift {lift:.2} N, v_i {vi:.2} m/s");
         assert!(lift > 1.0, "the blown wing lifts {lift} N");
+        // The tilt from which the slipstream reaches the wing at rest.
+        let onset = (0..=90)
+            .find(|deg| {
+                let axes = crate::rotor::thrust_axes((*deg as f64).to_radians(), 0.0);
+                let r = RotorFlow { axis: axes[0], ..rotors[0] };
+                aero.wing_wash.meta.iter().any(|m| {
+                    m.rotor == 0 && r.strip_wash(&m.pos_m, &m.span_dir, m.span_len_m).0 > 0.0
+                })
+            })
+            .unwrap();
+        println!("the slipstream reaches the wing from {onset} deg of tilt");
+        assert!((60..=80).contains(&onset), "{onset}");
         let got = -loads.force_body_n.z;
         assert!((got - lift).abs() < 0.01 * lift, "lift {got} N against {lift} N");
+    }
+
+    /// With `[prop_wash] rear` on, the hover's rear slipstream blows down on the horizontal
+    /// tail, which the assumed geometry puts inside the rear disc: the download that keeps
+    /// the switch off (docs/airframe.md).
+    #[test]
+    fn the_rear_slipstream_would_push_the_tail_down_in_the_hover() {
+        let mut af = Airframe::pacflyer();
+        af.prop_wash.rear = true;
+        let aero = Aero::new(&af);
+        let hubs = crate::rotor::hub_positions_m(&af);
+        let (rho, thrust) = (1.15, 11.87);
+        let radius = 0.5 * af.rear_propulsion.diameter_m;
+        let vi = (thrust / (2.0 * rho * std::f64::consts::PI * radius * radius)).sqrt();
+        let axes = crate::rotor::thrust_axes(0.0, 0.0);
+        let rotors = [0, 1, 2].map(|r| RotorFlow {
+            hub_m: hubs[r],
+            axis: axes[r],
+            v_hub_m_s: Vector3::zeros(),
+            induced_velocity_m_s: if r == 2 { vi } else { 0.0 },
+            radius_m: radius,
+        });
+        let still = Vector3::zeros();
+        let loads = aero.loads_in_wash(&still, &still, &Surfaces::default(), rho, Some(&rotors));
+        println!("tail force {:.2} N, pitch moment {:.2} N m", loads.force_body_n.z, loads.torque_body_nm.y);
+        assert!(loads.force_body_n.z > 1.0 && loads.torque_body_nm.y > 1.0);
+        // The front slipstreams (rotors up) miss the wing in the hover.
+        let front_radius = 0.5 * af.front_propulsion.diameter_m;
+        let front = [0, 1, 2].map(|r| RotorFlow {
+            induced_velocity_m_s: 9.0,
+            radius_m: front_radius,
+            ..rotors[r]
+        });
+        let front = [front[0], front[1], RotorFlow { induced_velocity_m_s: 0.0, ..front[2] }];
+        let l = aero.loads_in_wash(&still, &still, &Surfaces::default(), rho, Some(&front));
+        assert_eq!(l.force_body_n, Vector3::zeros());
     }
 
     #[test]
