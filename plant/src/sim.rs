@@ -134,7 +134,8 @@ impl Simulation {
                     airframe.front_propulsion.max_rpm,
                     airframe.rear_propulsion.max_rpm,
                 ];
-                Vibration::new(&airframe.sensors, rpm.map(|r| r * std::f64::consts::TAU / 60.0))
+                let w_max = rpm.map(|r| r * std::f64::consts::TAU / 60.0);
+                Vibration::new(&airframe.sensors, w_max, config.physics_rate_hz)
             } else {
                 None
             },

@@ -12,9 +12,13 @@
 //!   the imbalance's moment about the CoG gives the frame.
 //!
 //! The amplitudes are `[sensors]`'s `vibration_*` values (assumed, docs/airframe.md); the whole
-//! effect scales with `vibration_scale` (0 switches it off). The step means that the plant
-//! delivers average the physics-rate samples, so a sensor read at the step rate meets what that
-//! sampling makes of the rotor tones (mostly averaged away, partly aliased to low frequency).
+//! effect scales with `vibration_scale` (0 switches it off). The tones pass the IMU chip's own
+//! low-pass (the MPU-6000's DLPF at `imu_accel_bandwidth_hz`, modelled as a second-order
+//! Butterworth, bilinear at the physics rate; the data sheet gives only its bandwidth and
+//! delay), which the aircraft's motion, far below it, is taken to pass unchanged. The step
+//! means that the plant delivers average the physics-rate samples, so a sensor read at the
+//! step rate meets what that sampling makes of the rotor tones (mostly averaged away, partly
+//! aliased to low frequency).
 
 use crate::airframe::SensorParams;
 use nalgebra::Vector3;
@@ -29,12 +33,59 @@ pub struct Vibration {
     /// 1 / w_max^2 of each rotor.
     inv_max_speed2: [f64; 3],
     phase_rad: [f64; 3],
+    dlpf: [Biquad; 3],
+}
+
+/// A second-order Butterworth low-pass by the bilinear transform (prewarped at its corner),
+/// transposed direct form II.
+#[derive(Clone, Copy, Debug)]
+pub struct Biquad {
+    b0: f64,
+    a1: f64,
+    a2: f64,
+    z1: f64,
+    z2: f64,
+}
+
+impl Biquad {
+    pub fn low_pass(corner_hz: f64, rate_hz: f64) -> Biquad {
+        let k = (std::f64::consts::PI * (corner_hz / rate_hz).min(0.49)).tan();
+        let r2 = std::f64::consts::SQRT_2;
+        let norm = 1.0 / (1.0 + r2 * k + k * k);
+        Biquad {
+            b0: k * k * norm,
+            a1: 2.0 * (k * k - 1.0) * norm,
+            a2: (1.0 - r2 * k + k * k) * norm,
+            z1: 0.0,
+            z2: 0.0,
+        }
+    }
+
+    /// Its gain at `f_hz`: 1 / sqrt(1 + (tan(pi f / fs) / tan(pi fc / fs))^4).
+    pub fn gain(corner_hz: f64, rate_hz: f64, f_hz: f64) -> f64 {
+        let pi = std::f64::consts::PI;
+        let ratio = (pi * f_hz / rate_hz).tan() / (pi * (corner_hz / rate_hz).min(0.49)).tan();
+        1.0 / (1.0 + ratio.powi(4)).sqrt()
+    }
+
+    pub fn apply(&mut self, x: f64) -> f64 {
+        // b1 = 2 b0, b2 = b0.
+        let y = self.b0 * x + self.z1;
+        self.z1 = 2.0 * self.b0 * x - self.a1 * y + self.z2;
+        self.z2 = self.b0 * x - self.a2 * y;
+        y
+    }
 }
 
 impl Vibration {
     /// The vibration of `p` for rotors whose top speeds are `max_speed_rad_s`; None when
     /// `vibration_scale` is 0 (or not a positive number).
-    pub fn new(p: &SensorParams, max_speed_rad_s: [f64; 3]) -> Option<Vibration> {
+    /// The IMU's low-pass runs at `physics_rate_hz`.
+    pub fn new(
+        p: &SensorParams,
+        max_speed_rad_s: [f64; 3],
+        physics_rate_hz: f64,
+    ) -> Option<Vibration> {
         let scale = p.vibration_scale;
         if !(scale.is_finite() && scale > 0.0) {
             return None;
@@ -47,6 +98,7 @@ impl Vibration {
             inv_max_speed2: max_speed_rad_s.map(|w| 1.0 / (w * w)),
             // Distinct starting angles: the rotors are not phase-locked.
             phase_rad: [0.0, 2.1, 4.2],
+            dlpf: [Biquad::low_pass(p.imu_accel_bandwidth_hz, physics_rate_hz); 3],
         })
     }
 
@@ -68,6 +120,9 @@ impl Vibration {
                 continue;
             }
             accel += self.rotor_accel(i, w, &axes[i], signs[i]);
+        }
+        for k in 0..3 {
+            accel[k] = self.dlpf[k].apply(accel[k]);
         }
         (accel, accel * self.gyro_per_accel_rad_s_per_m_s2)
     }
@@ -123,12 +178,16 @@ mod tests {
     fn spectrum_peaks_at_the_rotor_frequencies_with_the_stated_amplitudes() {
         let p = Airframe::pacflyer().sensors;
         let w_max = 700.0;
-        let mut v = Vibration::new(&p, [w_max, w_max, w_max]).expect("vibration on");
+        let fs = 10_000.0;
+        let mut v = Vibration::new(&p, [w_max, w_max, w_max], fs).expect("vibration on");
         // 100 Hz shaft frequency: exactly 100 revolutions in the 1 s record.
         let w = std::f64::consts::TAU * 100.0;
-        let fs = 10_000.0;
         let axes = [Vector3::new(0.0, 0.0, -1.0); 3];
         let (mut x, mut y, mut z, mut gx) = (vec![], vec![], vec![], vec![]);
+        // 0.2 s for the low-pass to settle, then a 1 s record.
+        for _ in 0..2_000 {
+            v.advance(&[w, 0.0, 0.0], &axes, &[1.0, -1.0, -1.0], 1.0 / fs);
+        }
         for _ in 0..10_000 {
             let (a, g) = v.advance(&[w, 0.0, 0.0], &axes, &[1.0, -1.0, -1.0], 1.0 / fs);
             x.push(a.x);
@@ -137,9 +196,10 @@ mod tests {
             gx.push(g.x);
         }
         let s = (w / w_max).powi(2);
-        let a1 = p.vibration_scale * p.vibration_1p_m_s2 * s;
-        let abp = p.vibration_scale * p.vibration_blade_pass_m_s2 * s;
         let bp_hz = 100.0 * p.vibration_blades as f64;
+        let dlpf = |f: f64| Biquad::gain(p.imu_accel_bandwidth_hz, fs, f);
+        let a1 = p.vibration_scale * p.vibration_1p_m_s2 * s * dlpf(100.0);
+        let abp = p.vibration_scale * p.vibration_blade_pass_m_s2 * s * dlpf(bp_hz);
         for (name, got, want) in [
             ("x 1P", tone_amplitude(&x, 100.0, fs), a1),
             ("y 1P", tone_amplitude(&y, 100.0, fs), a1),
@@ -148,7 +208,7 @@ mod tests {
             ("x blade pass", tone_amplitude(&x, bp_hz, fs), 0.0),
             ("gyro x 1P", tone_amplitude(&gx, 100.0, fs), a1 * p.vibration_gyro_per_accel_s),
         ] {
-            assert!((got - want).abs() < 1e-6 * a1.max(1.0), "{name}: {got} against {want}");
+            assert!((got - want).abs() < 2e-3 * a1, "{name}: {got} against {want}");
         }
         // The peak of the x spectrum over 1-1000 Hz is the shaft frequency.
         let peak = (1..1000)
@@ -157,6 +217,8 @@ mod tests {
         assert_eq!(peak.0, 100);
         // Scale 0: no vibration.
         let off = SensorParams { vibration_scale: 0.0, ..p };
-        assert!(Vibration::new(&off, [w_max; 3]).is_none());
+        assert!(Vibration::new(&off, [w_max; 3], fs).is_none());
+        // The low-pass's gain at the corner is 1 / sqrt 2.
+        assert!((dlpf(p.imu_accel_bandwidth_hz) - 0.5f64.sqrt()).abs() < 1e-12);
     }
 }
