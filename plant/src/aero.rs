@@ -607,9 +607,11 @@ mod tests {
     /// velocities and hub flows, so that strips are partly, wholly or not blown).
     #[test]
     fn fast_loads_in_wash_match_reference() {
-        let af = Airframe::pacflyer();
+        let mut af = Airframe::pacflyer();
+        af.prop_wash.front = true;
         let aero = Aero::new(&af);
         assert!(aero.has_prop_wash());
+        assert!(!Aero::new(&Airframe::pacflyer()).has_prop_wash(), "the default is off");
         let hubs = crate::rotor::hub_positions_m(&af);
         let mut rng = Pcg32::new(4, 2);
         let mut sym = |scale: f64| scale * (2.0 * rng.uniform() - 1.0);
@@ -653,7 +655,8 @@ mod tests {
     /// rest of the wing none.
     #[test]
     fn the_blown_wing_lifts_with_the_slipstream_dynamic_pressure() {
-        let af = Airframe::pacflyer();
+        let mut af = Airframe::pacflyer();
+        af.prop_wash.front = true;
         let aero = Aero::new(&af);
         let hubs = crate::rotor::hub_positions_m(&af);
         let (rho, thrust) = (1.15, 18.75);
@@ -717,6 +720,7 @@ mod tests {
     fn the_rear_slipstream_would_push_the_tail_down_in_the_hover() {
         let mut af = Airframe::pacflyer();
         af.prop_wash.rear = true;
+        af.prop_wash.front = true;
         let aero = Aero::new(&af);
         let hubs = crate::rotor::hub_positions_m(&af);
         let (rho, thrust) = (1.15, 11.87);

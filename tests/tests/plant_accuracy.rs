@@ -6,7 +6,10 @@
 //! `plant/tests/accuracy.rs`.
 //!
 //! Every mode change happens at a fixed simulated time (not on an event), so both flights get
-//! the same commands from the ground side; what differs is only the integration.
+//! the same commands from the ground side; what differs is only the integration. The rotors'
+//! IMU vibration is switched off in both: it is sampled at the physics rate on purpose, so at
+//! 10 kHz the IMU's step mean of it differs from the 500 Hz one (a sensor input, not an
+//! integration error).
 //!
 //! The stated bound after each segment: position within 0.25 m, attitude (largest Euler angle
 //! difference) within 0.5 deg. Measured when this test was written (seed 3): 0.6 mm and
@@ -14,7 +17,7 @@
 //! and 0.004 deg after the cruise (1.2 km flown); `-- --nocapture` prints them.
 
 use pacflyer_autopilot::modes::FlightMode;
-use pacflyer_plant::{Integrator, SimConfig, TruthState};
+use pacflyer_plant::{Airframe, Integrator, SimConfig, TruthState};
 use pacflyer_testkit::harness::Harness;
 use pacflyer_tests::scenarios_vtol::Flight;
 
@@ -30,7 +33,9 @@ const END_S: f64 = CRUISE_FROM_S + 30.0;
 
 /// Truth at the end of the hover, the transition and the cruise segment.
 fn fly(config: SimConfig) -> [TruthState; 3] {
-    let mut f = Flight::with_harness(Harness::new(config));
+    let mut airframe = Airframe::pacflyer();
+    airframe.sensors.vibration_scale = 0.0;
+    let mut f = Flight::with_harness(Harness::with_airframe(airframe, config));
     let to = |f: &mut Flight, t_s: f64| {
         let left = t_s - f.h.time_s();
         f.fly(left, |_| {});
