@@ -736,7 +736,10 @@ mod tests {
         });
         let still = Vector3::zeros();
         let loads = aero.loads_in_wash(&still, &still, &Surfaces::default(), rho, Some(&rotors));
-        println!("tail force {:.2} N, pitch moment {:.2} N m", loads.force_body_n.z, loads.torque_body_nm.y);
+        println!(
+            "tail force {:.2} N, pitch moment {:.2} N m",
+            loads.force_body_n.z, loads.torque_body_nm.y
+        );
         assert!(loads.force_body_n.z > 1.0 && loads.torque_body_nm.y > 1.0);
         // The front slipstreams (rotors up) miss the wing in the hover.
         let front_radius = 0.5 * af.front_propulsion.diameter_m;

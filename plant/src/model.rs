@@ -5,8 +5,8 @@ use crate::aero::{Aero, Surfaces};
 use crate::airframe::Airframe;
 use crate::ground::Ground;
 use crate::motor::Motor;
-use crate::rigid_body::{self, BodyState, MassModel, BODY_STATES};
 use crate::prop_wash::RotorFlow;
+use crate::rigid_body::{self, BodyState, MassModel, BODY_STATES};
 use crate::rotor::{self, Rotor, RotorLoads};
 use nalgebra::{SVector, Vector3};
 
@@ -248,7 +248,11 @@ mod tests {
             h += axes[i] * (-signs[i] * j[i] * speeds[i]);
             tilt_torque += axis_rates[i] * (signs[i] * j[i] * speeds[i]);
             // The motors are held: no spin-up reaction.
-            assert!(dx[BODY_STATES + i].abs() < 1e-6, "motor {i} accelerates {}", dx[BODY_STATES + i]);
+            assert!(
+                dx[BODY_STATES + i].abs() < 1e-6,
+                "motor {i} accelerates {}",
+                dx[BODY_STATES + i]
+            );
         }
         let i_body = model.mass.inertia;
         let want = -rates.cross(&(i_body * rates + h)) + tilt_torque;
@@ -256,14 +260,16 @@ mod tests {
         assert!((got - want).norm() < 1e-9, "{got} against {want}");
         // The axis rates are the tilt derivatives of the axes (central difference).
         let e = 1e-6;
-        let (p, m) = (rotor::thrust_axes(front + e, rear + e), rotor::thrust_axes(front - e, rear - e));
+        let (p, m) =
+            (rotor::thrust_axes(front + e, rear + e), rotor::thrust_axes(front - e, rear - e));
         for i in 0..3 {
             let rate = if i < 2 { front_rate } else { rear_rate };
             let fd = (p[i] - m[i]) / (2.0 * e) * rate;
             assert!((fd - axis_rates[i]).norm() < 1e-6, "axis {i}: {fd} against {}", axis_rates[i]);
         }
         // Tilting the counter-rotating front pair together: their gyroscopic torques cancel.
-        let pair = axis_rates[0] * (signs[0] * j[0] * 1.0) + axis_rates[1] * (signs[1] * j[1] * 1.0);
+        let pair =
+            axis_rates[0] * (signs[0] * j[0] * 1.0) + axis_rates[1] * (signs[1] * j[1] * 1.0);
         assert!(pair.norm() < 1e-15);
         // The rear servo's full slew at the hover speed pitches with J W rate.
         let kick = (axis_rates[2] * (signs[2] * j[2] * speeds[2])).norm();

@@ -138,7 +138,9 @@ mod tests {
         assert!((far.induced_m_s - 2.0 * vi).abs() < 1e-5 * vi, "{far:?}");
         assert!((far.tube_radius_m - big_r / 2f64.sqrt()).abs() < 1e-5 * big_r);
         let disc = rotor.at(&Vector3::zeros(), &span).unwrap();
-        assert!((disc.induced_m_s - vi).abs() < 1e-12 && (disc.tube_radius_m - big_r).abs() < 1e-12);
+        assert!(
+            (disc.induced_m_s - vi).abs() < 1e-12 && (disc.tube_radius_m - big_r).abs() < 1e-12
+        );
         let s = 2.0 * big_r;
         let mid = rotor.at(&Vector3::new(-s, 0.0, 0.0), &span).unwrap();
         assert!((mid.induced_m_s - vi * (1.0 + 2.0 / 5f64.sqrt())).abs() < 1e-12);

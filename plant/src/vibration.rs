@@ -32,8 +32,11 @@ pub struct Vibration {
     blades: f64,
     /// 1 / w_max^2 of each rotor.
     inv_max_speed2: [f64; 3],
-    phase_rad: [f64; 3],
+    /// Shaft angles in turns, 0..1.
+    phase_turns: [f64; 3],
     dlpf: [Biquad; 3],
+    /// (axis, e1, e2) of each rotor's disc as last worked out.
+    discs: [(Vector3<f64>, Vector3<f64>, Vector3<f64>); 3],
 }
 
 /// A second-order Butterworth low-pass by the bilinear transform (prewarped at its corner),
@@ -97,7 +100,8 @@ impl Vibration {
             blades: p.vibration_blades as f64,
             inv_max_speed2: max_speed_rad_s.map(|w| 1.0 / (w * w)),
             // Distinct starting angles: the rotors are not phase-locked.
-            phase_rad: [0.0, 2.1, 4.2],
+            phase_turns: [0.0, 0.33, 0.67],
+            discs: [(Vector3::zeros(), Vector3::zeros(), Vector3::zeros()); 3],
             dlpf: [Biquad::low_pass(p.imu_accel_bandwidth_hz, physics_rate_hz); 3],
         })
     }
@@ -115,11 +119,15 @@ impl Vibration {
         let mut accel = Vector3::zeros();
         for i in 0..3 {
             let w = speeds_rad_s[i].max(0.0);
-            self.phase_rad[i] = (self.phase_rad[i] + w * dt_s) % std::f64::consts::TAU;
+            self.phase_turns[i] = (self.phase_turns[i] + w * dt_s / std::f64::consts::TAU).fract();
             if w == 0.0 {
                 continue;
             }
-            accel += self.rotor_accel(i, w, &axes[i], signs[i]);
+            if self.discs[i].0 != axes[i] {
+                let (e1, e2) = disc_axes(&axes[i]);
+                self.discs[i] = (axes[i], e1, e2);
+            }
+            accel += self.rotor_accel(i, w, signs[i]);
         }
         for k in 0..3 {
             accel[k] = self.dlpf[k].apply(accel[k]);
@@ -128,14 +136,19 @@ impl Vibration {
     }
 
     /// Rotor `i`'s accelerometer vibration at speed `w` and its present phase.
-    fn rotor_accel(&self, i: usize, w: f64, axis: &Vector3<f64>, sign: f64) -> Vector3<f64> {
-        let (e1, e2) = disc_axes(axis);
+    fn rotor_accel(&self, i: usize, w: f64, sign: f64) -> Vector3<f64> {
+        let (axis, e1, e2) = &self.discs[i];
         let s = w * w * self.inv_max_speed2[i];
-        let phi = self.phase_rad[i];
-        let (sp, cp) = phi.sin_cos();
+        let turns = self.phase_turns[i];
+        let (sp, cp) = crate::fastmath::sin_cos_turns(turns);
         // The shaft turns about -sign * axis = e1 x e2 * (-sign).
         let in_plane = (e1 * cp - e2 * (sign * sp)) * (self.accel_1p_m_s2 * s);
-        let axial = axis * (self.accel_blade_pass_m_s2 * s * (self.blades * phi).cos());
+        let blade = if self.blades == 2.0 {
+            cp * cp - sp * sp
+        } else {
+            crate::fastmath::sin_cos_turns((self.blades * turns).fract()).1
+        };
+        let axial = axis * (self.accel_blade_pass_m_s2 * s * blade);
         in_plane + axial
     }
 }
