@@ -189,7 +189,7 @@ mod tests {
     /// spectrum's peak is at the shaft frequency.
     #[test]
     fn spectrum_peaks_at_the_rotor_frequencies_with_the_stated_amplitudes() {
-        let p = Airframe::pacflyer().sensors;
+        let p = SensorParams { vibration_scale: 1.0, ..Airframe::pacflyer().sensors };
         let w_max = 700.0;
         let fs = 10_000.0;
         let mut v = Vibration::new(&p, [w_max, w_max, w_max], fs).expect("vibration on");
