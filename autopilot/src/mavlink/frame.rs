@@ -24,10 +24,10 @@
 //! Whether to act on the frame is the caller's decision (`gcs/signing.rs`). [`sign`] turns a
 //! serialized frame into a signed one.
 
-use mavlink_core::error::ParserError;
-use mavlink_core::{MavlinkVersion, Message, MessageData};
+#[cfg(target_endian = "big")]
+use mavlink_core::{MavlinkVersion, Message};
 
-use super::messages::{parse_out_of_line, MavMessage};
+use super::messages::MavMessage;
 use super::signing::{self, FrameSignature, SecretKey, IFLAG_SIGNED, SIGNATURE_BLOCK_LEN};
 
 /// v1 start-of-frame marker.
@@ -109,12 +109,11 @@ impl Default for FrameParser {
     }
 }
 
-// No heap to box the message in; the step is consumed at once (FILE_TRANSFER_PROTOCOL's
-// 251-byte payload makes the message the large variant with the `ftp` feature).
-#[allow(clippy::large_enum_variant)]
 enum Step {
-    /// A whole frame of this length starts at `buf[0]`.
-    Frame(Header, MavMessage, usize),
+    /// A whole frame of this length starts at `buf[0]`, a message of the set with this tag
+    /// and row whose payload is `buf[payload_at..]` (decoded by the caller, straight into
+    /// what it returns).
+    Frame { header: Header, tag: u8, row: MessageRow, payload_at: u8, frame_len: u16 },
     /// At least this many more bytes are needed.
     Need(usize),
     /// The candidate at `buf[0]` is not a frame.
@@ -184,7 +183,11 @@ impl FrameParser {
                 }
             }
             match self.step() {
-                Step::Frame(header, msg, frame_len) => {
+                Step::Frame { header, tag, row, payload_at, frame_len } => {
+                    let at = usize::from(payload_at);
+                    let payload = &self.buf[at..at + usize::from(self.buf[1])];
+                    let msg = decode_row(tag, row, payload);
+                    let frame_len = usize::from(frame_len);
                     self.signature = self.signature_of(key, frame_len);
                     self.consume(frame_len);
                     self.stats.frames = self.stats.frames.saturating_add(1);
@@ -240,41 +243,41 @@ impl FrameParser {
         if v2 && buf[2] & !IFLAG_SIGNED != 0 {
             return Step::Drop(ParseError::BadFrame);
         }
-        let (header, version) = if v2 {
-            let id = u32::from_le_bytes([buf[7], buf[8], buf[9], 0]);
-            (
-                Header {
-                    version: Version::V2,
-                    sequence: buf[4],
-                    system_id: buf[5],
-                    component_id: buf[6],
-                    message_id: id,
-                },
-                MavlinkVersion::V2,
-            )
+        let header = if v2 {
+            Header {
+                version: Version::V2,
+                sequence: buf[4],
+                system_id: buf[5],
+                component_id: buf[6],
+                message_id: u32::from_le_bytes([buf[7], buf[8], buf[9], 0]),
+            }
         } else {
-            (
-                Header {
-                    version: Version::V1,
-                    sequence: buf[2],
-                    system_id: buf[3],
-                    component_id: buf[4],
-                    message_id: buf[5] as u32,
-                },
-                MavlinkVersion::V1,
-            )
+            Header {
+                version: Version::V1,
+                sequence: buf[2],
+                system_id: buf[3],
+                component_id: buf[4],
+                message_id: buf[5] as u32,
+            }
         };
         let body_end = header_len + payload_len;
-        let extra = extra_crc(header.message_id);
+        let known = lookup(header.message_id);
+        // An id outside the set is checked with CRC_EXTRA 0 (as `MavMessage::extra_crc`).
+        let extra = known.map_or(0, |(_, row)| row.extra_crc);
         let crc = crc_frame(&buf[1..body_end], extra);
         if crc.to_le_bytes() != [buf[body_end], buf[body_end + 1]] {
-            // `extra_crc` is 0 for ids outside the set; tell those apart for the counters.
-            let unknown = extra == 0 && parse_out_of_line(version, header.message_id, &[]).is_err();
+            let unknown = known.is_none();
             return Step::Drop(if unknown { ParseError::UnknownId } else { ParseError::Crc });
         }
-        match parse_out_of_line(version, header.message_id, &buf[header_len..body_end]) {
-            Ok(msg) => Step::Frame(header, msg, frame_len),
-            Err(_) => Step::Drop(ParseError::BadFrame),
+        match known {
+            Some((tag, row)) => Step::Frame {
+                header,
+                tag,
+                row,
+                payload_at: header_len as u8,
+                frame_len: frame_len as u16,
+            },
+            None => Step::Drop(ParseError::BadFrame),
         }
     }
 
@@ -297,32 +300,131 @@ impl FrameParser {
     }
 }
 
-/// A message payload type as its `MavMessage` variant (implemented by build.rs for each).
-pub(crate) trait OneMessage: MessageData {
-    fn into_message(self) -> MavMessage;
+/// One message of the set for the codec (`messages::CODEC_MESSAGES`, generated by build.rs).
+#[derive(Clone, Copy)]
+pub(crate) struct MessageRow {
+    pub id: u16,
+    pub extra_crc: u8,
+    /// Payload length with the extension fields (MAVLink 2).
+    pub len: u8,
+    /// Payload length without them (MAVLink 1).
+    pub base_len: u8,
+    /// Its first row in `messages::CODEC_FIELDS`.
+    pub first: u16,
+    pub fields: u8,
+    /// The bytes of the `MavMessage` its variant covers (tag, padding and payload struct).
+    pub size: u8,
 }
 
-/// One message type's decoding, out of line, for `messages::parse_out_of_line`: its padding
-/// buffer and its value are on the stack only while it runs, not beside every other type's.
-#[inline(never)]
-pub(crate) fn decode_one<D: OneMessage>(
-    version: MavlinkVersion,
-    payload: &[u8],
-) -> Result<MavMessage, ParserError> {
-    D::deser(version, payload).map(D::into_message)
+impl MessageRow {
+    /// `size` for the payload type `D`: in a `#[repr(u8)]` enum it follows the tag at
+    /// `align_of::<D>()` (as in [`FieldRow::at`]).
+    pub(crate) const fn size_of<D>() -> u8 {
+        let size = core::mem::align_of::<D>() + core::mem::size_of::<D>();
+        assert!(size <= core::mem::size_of::<MavMessage>() && size <= 255);
+        size as u8
+    }
 }
 
-/// CRC_EXTRA of message `id`, 0 for an id outside the set (as `MavMessage::extra_crc`): a
-/// binary search of the table in flash that build.rs generates.
-pub fn extra_crc(id: u32) -> u8 {
-    let table = &super::messages::EXTRA_CRCS;
+/// One field of a message in wire order (`messages::CODEC_FIELDS`): its bytes at `at` in the
+/// `MavMessage` (tag at 0, so 0 means a char array, handled by `set_chars`/`chars_of`), `len`
+/// bytes on the wire.
+#[derive(Clone, Copy)]
+pub(crate) struct FieldRow {
+    at: u8,
+    len: u8,
+}
+
+impl FieldRow {
+    /// A char array of `len` bytes.
+    #[allow(non_snake_case)]
+    pub(crate) const fn CHARS(len: usize) -> Self {
+        assert!(len <= 255);
+        FieldRow { at: 0, len: len as u8 }
+    }
+
+    /// The field at `offset` in `D`, `len` bytes: in a `#[repr(u8)]` enum the payload `D`
+    /// follows the tag at `align_of::<D>()` (the variant is a `repr(C)` struct of the tag
+    /// and `D`).
+    pub(crate) const fn at<D>(offset: usize, len: usize) -> Self {
+        let at = core::mem::align_of::<D>() + offset;
+        assert!(at + len <= core::mem::size_of::<MavMessage>(), "field inside the message");
+        assert!(at <= 255 && len <= 255);
+        FieldRow { at: at as u8, len: len as u8 }
+    }
+}
+
+impl FieldRow {
+    /// Whether `next` continues this field in memory as it does on the wire.
+    const fn continued_by(&self, next: &FieldRow) -> bool {
+        self.at != 0 && next.at != 0 && next.at as usize == self.at as usize + self.len as usize
+    }
+}
+
+/// How many runs the fields of `messages` make when the fields that follow each other both
+/// on the wire and in the message's memory are merged (for [`merge_runs`]).
+pub(crate) const fn run_count<const N: usize, const M: usize>(
+    messages: &[MessageRow; N],
+    fields: &[FieldRow; M],
+) -> usize {
+    let (mut runs, mut m) = (0, 0);
+    while m < N {
+        let (first, count) = (messages[m].first as usize, messages[m].fields as usize);
+        let mut i = 0;
+        while i < count {
+            if i == 0 || !fields[first + i - 1].continued_by(&fields[first + i]) {
+                runs += 1;
+            }
+            i += 1;
+        }
+        m += 1;
+    }
+    runs
+}
+
+/// `messages` and `fields` with each message's fields merged into runs of bytes that are
+/// contiguous both on the wire and in memory (a message whose field order in memory is its
+/// wire order is one copy); `R` from [`run_count`]. At compile time, for the generated tables.
+pub(crate) const fn merge_runs<const N: usize, const M: usize, const R: usize>(
+    mut messages: [MessageRow; N],
+    fields: &[FieldRow; M],
+) -> ([MessageRow; N], [FieldRow; R]) {
+    let mut runs = [FieldRow { at: 0, len: 0 }; R];
+    let (mut r, mut m) = (0, 0);
+    while m < N {
+        let (first, count) = (messages[m].first as usize, messages[m].fields as usize);
+        let start = r;
+        let mut i = 0;
+        while i < count {
+            let f = fields[first + i];
+            if i > 0 && fields[first + i - 1].continued_by(&f) {
+                let len = runs[r - 1].len as usize + f.len as usize;
+                assert!(len <= 255);
+                runs[r - 1].len = len as u8;
+            } else {
+                runs[r] = f;
+                r += 1;
+            }
+            i += 1;
+        }
+        messages[m].first = start as u16;
+        messages[m].fields = (r - start) as u8;
+        m += 1;
+    }
+    assert!(r == R, "run count");
+    (messages, runs)
+}
+
+/// The tag of message `id` and its row, `None` outside the set: a binary search of the ids.
+fn lookup(id: u32) -> Option<(u8, MessageRow)> {
+    let table = &super::messages::CODEC_IDS;
     let (mut lo, mut hi) = (0, table.len());
     while lo < hi {
         let mid = (lo + hi) / 2;
-        let Some((key, extra)) = table.get(mid) else { break };
+        let (key, tag) = table.get(mid)?;
         let key = u32::from(key);
         if key == id {
-            return extra;
+            return Some((tag, super::messages::CODEC_MESSAGES.get(usize::from(tag))?));
         }
         if key < id {
             lo = mid + 1;
@@ -330,10 +432,158 @@ pub fn extra_crc(id: u32) -> u8 {
             hi = mid;
         }
     }
-    0
+    None
 }
 
-/// `rows` sorted by their first element, for `EXTRA_CRCS` (a `const fn`: the table is built
+/// The tag of `msg` (its first byte: `MavMessage` is `#[repr(u8)]`).
+fn tag_of(msg: &MavMessage) -> u8 {
+    // SAFETY: a `#[repr(u8)]` enum starts with its tag byte.
+    unsafe { *(msg as *const MavMessage).cast::<u8>() }
+}
+
+/// Message `id` decoded from `payload` as the generated `MavMessage::parse` decodes it (of
+/// either version, which does not change the decoding: a short payload is zero padded, bytes
+/// past the message's length are ignored); `None` for an id outside the set.
+///
+/// Table driven: one loop copies each field's little-endian wire bytes into the message (on
+/// a little-endian machine they are its bytes in memory), instead of a decoder per message.
+#[cfg(all(test, target_endian = "little"))]
+fn decode(id: u32, payload: &[u8]) -> Option<MavMessage> {
+    let (tag, row) = lookup(id)?;
+    Some(decode_row(tag, row, payload))
+}
+
+/// [`decode`] of the message with `tag` and its `row`.
+#[cfg(target_endian = "little")]
+fn decode_row(tag: u8, row: MessageRow, payload: &[u8]) -> MavMessage {
+    let mut msg = core::mem::MaybeUninit::<MavMessage>::uninit();
+    let base = msg.as_mut_ptr().cast::<u8>();
+    // SAFETY: `tag` is a variant's tag (the generated tables number the variants in order);
+    // with the bytes its variant covers zero (`row.size`, inside the message: checked at
+    // compile time) the message is that variant with every field 0 (integers, floats, and
+    // char arrays of no text); the bytes past them are no part of this variant (padding),
+    // so they may stay uninitialised. Each row's `at..at + len` is a field of that variant,
+    // inside the message (checked at compile time), of integer or float type or an array of
+    // them, for which any bytes are a valid value.
+    let mut msg = unsafe {
+        core::ptr::write_bytes(base, 0, usize::from(row.size));
+        base.write(tag);
+        let mut wire = 0usize;
+        for i in 0..usize::from(row.fields) {
+            let Some(f) = super::messages::CODEC_FIELDS.get(usize::from(row.first) + i) else {
+                break;
+            };
+            let len = usize::from(f.len);
+            if f.at != 0 && wire < payload.len() {
+                let n = len.min(payload.len() - wire);
+                core::ptr::copy_nonoverlapping(
+                    payload.as_ptr().add(wire),
+                    base.add(usize::from(f.at)),
+                    n,
+                );
+            }
+            wire += len;
+        }
+        msg.assume_init()
+    };
+    super::messages::set_chars(&mut msg, payload);
+    msg
+}
+
+#[cfg(all(test, target_endian = "big"))]
+fn decode(id: u32, payload: &[u8]) -> Option<MavMessage> {
+    MavMessage::parse(MavlinkVersion::V2, id, payload).ok()
+}
+
+#[cfg(target_endian = "big")]
+fn decode_row(_tag: u8, row: MessageRow, payload: &[u8]) -> MavMessage {
+    MavMessage::parse(MavlinkVersion::V2, u32::from(row.id), payload).expect("an id of the set")
+}
+
+/// `msg`'s payload written into `out` (at least 255 bytes) as the generated `ser` writes it:
+/// MAVLink 1 without the extension fields, MAVLink 2 with them and its trailing zeros cut
+/// (one byte stays). Returns its length. Table driven, as [`decode`].
+#[cfg(target_endian = "little")]
+fn encode(msg: &MavMessage, row: MessageRow, version: Version, out: &mut [u8]) -> usize {
+    let end = usize::from(if version == Version::V1 { row.base_len } else { row.len });
+    let base = (msg as *const MavMessage).cast::<u8>();
+    let mut wire = 0usize;
+    for i in 0..usize::from(row.fields) {
+        let Some(f) = super::messages::CODEC_FIELDS.get(usize::from(row.first) + i) else {
+            break;
+        };
+        // A run may reach into the extension fields, which MAVLink 1 leaves out.
+        let len = usize::from(f.len).min(end.saturating_sub(wire));
+        if len == 0 || wire + len > out.len() {
+            break;
+        }
+        let dst = &mut out[wire..wire + len];
+        if f.at == 0 {
+            let chars = super::messages::chars_of(msg);
+            if chars.len() < len {
+                break;
+            }
+            dst.copy_from_slice(&chars[..len]);
+        } else {
+            // SAFETY: `at..at + len` is a field of `msg`'s variant (the row is its tag's),
+            // inside the message: initialised bytes.
+            let src = unsafe { core::slice::from_raw_parts(base.add(usize::from(f.at)), len) };
+            dst.copy_from_slice(src);
+        }
+        wire += len;
+    }
+    if version == Version::V2 {
+        while wire > 1 && out[wire - 1] == 0 {
+            wire -= 1;
+        }
+    }
+    wire
+}
+
+#[cfg(target_endian = "big")]
+fn encode(msg: &MavMessage, _row: MessageRow, version: Version, out: &mut [u8]) -> usize {
+    let wire = match version {
+        Version::V1 => MavlinkVersion::V1,
+        Version::V2 => MavlinkVersion::V2,
+    };
+    msg.ser(wire, out)
+}
+
+/// The codec's row of `msg`.
+fn row_of(msg: &MavMessage) -> MessageRow {
+    // Every tag has its row (the generated tables list every variant).
+    super::messages::CODEC_MESSAGES.get(usize::from(tag_of(msg))).unwrap_or(MessageRow {
+        id: 0,
+        extra_crc: 0,
+        len: 0,
+        base_len: 0,
+        first: 0,
+        fields: 0,
+        size: 0,
+    })
+}
+
+/// The MAVLink id of `msg` (as the generated `message_id`, from the codec's table).
+pub fn message_id(msg: &MavMessage) -> u32 {
+    u32::from(row_of(msg).id)
+}
+
+/// `payload[at..at + N]`, zero padded past its end (a char-array field, for `set_chars`).
+pub(crate) fn wire_array<const N: usize>(payload: &[u8], at: usize) -> [u8; N] {
+    let mut out = [0u8; N];
+    if let Some(src) = payload.get(at..) {
+        let n = src.len().min(N);
+        out[..n].copy_from_slice(&src[..n]);
+    }
+    out
+}
+
+/// CRC_EXTRA of message `id`, 0 for an id outside the set (as `MavMessage::extra_crc`).
+pub fn extra_crc(id: u32) -> u8 {
+    lookup(id).map_or(0, |(_, row)| row.extra_crc)
+}
+
+/// `rows` sorted by their first element, for `CODEC_IDS` (a `const fn`: the table is built
 /// at compile time; ids are unique, a duplicate fails the build).
 pub(crate) const fn sorted_by_id<const N: usize>(mut rows: [(u16, u8); N]) -> [(u16, u8); N] {
     let mut i = 1;
@@ -391,15 +641,16 @@ pub fn serialize(
     msg: &MavMessage,
     out: &mut [u8],
 ) -> Option<usize> {
-    let id = msg.message_id();
+    let row = row_of(msg);
+    let id = u32::from(row.id);
     if out.len() < MIN_SERIALIZE_BUF || (version == Version::V1 && id > 255) {
         return None;
     }
-    let (header_len, wire) = match version {
-        Version::V1 => (V1_HEADER_LEN, MavlinkVersion::V1),
-        Version::V2 => (V2_HEADER_LEN, MavlinkVersion::V2),
+    let header_len = match version {
+        Version::V1 => V1_HEADER_LEN,
+        Version::V2 => V2_HEADER_LEN,
     };
-    let payload_len = msg.ser(wire, &mut out[header_len..header_len + 255]);
+    let payload_len = encode(msg, row, version, &mut out[header_len..header_len + 255]);
     let [id0, id1, id2, _] = id.to_le_bytes();
     let len = payload_len as u8;
     match version {
@@ -426,7 +677,7 @@ pub fn serialize(
         ]),
     }
     let body_end = header_len + payload_len;
-    let crc = crc_frame(&out[1..body_end], extra_crc(id));
+    let crc = crc_frame(&out[1..body_end], row.extra_crc);
     out[body_end..body_end + CRC_LEN].copy_from_slice(&crc.to_le_bytes());
     Some(body_end + CRC_LEN)
 }
@@ -465,6 +716,7 @@ pub fn sign(
 mod tests {
     use super::*;
     use crate::mavlink::messages::*;
+    use mavlink_core::{MavlinkVersion, Message};
     use proptest::prelude::*;
 
     fn heartbeat() -> MavMessage {
@@ -592,25 +844,39 @@ mod tests {
         assert!(extra_crc(0) != 0 && extra_crc(256) != 0, "HEARTBEAT and SETUP_SIGNING");
     }
 
-    /// The out-of-line decoder the parser uses decodes every id exactly as the generated
-    /// `MavMessage::parse` (short, exact and over-long payloads, both versions; unknown ids
-    /// refused alike). Compared as `Debug` text, so that NaN fields compare equal.
+    /// The table-driven codec decodes every id exactly as the generated `MavMessage::parse`
+    /// (short, exact and over-long payloads, both versions; ids outside the set refused
+    /// alike), encodes each decoded message exactly as the generated `ser` (both versions)
+    /// and gives its generated `message_id`. Decodings compared as `Debug` text, so that NaN
+    /// fields compare equal.
     #[test]
-    fn out_of_line_decoding_equals_the_generated_parse() {
+    fn table_codec_equals_the_generated_code() {
         let mut seed = 0x1234_5678u32;
         let mut payload = [0u8; 255];
         let mut known = 0;
         for id in 0..1024u32 {
             known += usize::from(MavMessage::default_message_from_id(id).is_some());
-            for len in [0, 3, 20, 40, 80, 255] {
-                for b in payload.iter_mut() {
+            for len in [0, 1, 3, 20, 40, 80, 255] {
+                for (i, b) in payload.iter_mut().enumerate() {
                     seed = seed.wrapping_mul(1_103_515_245).wrapping_add(12_345);
-                    *b = (seed >> 16) as u8;
+                    // Some zero bytes, so that truncation and empty texts occur.
+                    *b = if i % 7 == (seed as usize >> 8) % 7 { 0 } else { (seed >> 16) as u8 };
                 }
                 for v in [MavlinkVersion::V1, MavlinkVersion::V2] {
-                    let ours = parse_out_of_line(v, id, &payload[..len]);
+                    let ours = decode(id, &payload[..len]);
                     let theirs = MavMessage::parse(v, id, &payload[..len]);
-                    assert_eq!(format!("{ours:?}"), format!("{theirs:?}"), "id {id}, {len} B");
+                    assert_eq!(
+                        format!("{ours:?}"),
+                        format!("{:?}", theirs.ok()),
+                        "id {id}, {len} B"
+                    );
+                    let Some(msg) = ours else { continue };
+                    assert_eq!(message_id(&msg), msg.message_id(), "id {id}");
+                    let version = if v == MavlinkVersion::V1 { Version::V1 } else { Version::V2 };
+                    let (mut a, mut b) = ([0u8; 255], [0xAAu8; 255]);
+                    let n = encode(&msg, row_of(&msg), version, &mut a);
+                    let m = msg.ser(v, &mut b);
+                    assert_eq!(a[..n], b[..m], "id {id}, {len} B, {v:?}");
                 }
             }
         }
@@ -621,6 +887,39 @@ mod tests {
             + usize::from(cfg!(feature = "ftp"))
             + 4 * usize::from(cfg!(feature = "logs"));
         assert_eq!(known, set, "every message of the set was compared");
+    }
+
+    /// Messages built field by field (not decoded) encode as the generated `ser` writes them,
+    /// texts too: the char arrays' bytes come from the typed field.
+    #[test]
+    fn built_messages_encode_as_the_generated_ser() {
+        let msgs = [
+            heartbeat(),
+            MavMessage::STATUSTEXT(STATUSTEXT_DATA {
+                severity: 4,
+                text: "PreArm: hello".into(),
+                id: 7,
+                chunk_seq: 0,
+            }),
+            MavMessage::PARAM_VALUE(PARAM_VALUE_DATA {
+                param_value: -2.5,
+                param_count: 248,
+                param_index: 3,
+                param_id: "Q_ASSIST_SPEED".into(),
+                param_type: 9,
+            }),
+            crate::mavlink::command_long((1, 1), 400, &[1.0, 0.0, 0.0, 0.0, 0.0, 0.0, f32::NAN]),
+        ];
+        for msg in &msgs {
+            for (version, v) in
+                [(Version::V1, MavlinkVersion::V1), (Version::V2, MavlinkVersion::V2)]
+            {
+                let (mut a, mut b) = ([0u8; 255], [0u8; 255]);
+                let n = encode(msg, row_of(msg), version, &mut a);
+                let m = msg.ser(v, &mut b);
+                assert_eq!(a[..n], b[..m], "{msg:?} {v:?}");
+            }
+        }
     }
 
     #[test]
