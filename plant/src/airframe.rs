@@ -246,16 +246,22 @@ pub struct SensorParams {
     pub gps_error_time_constant_s: f64,
     pub gps_velocity_sigma_m_s: f64,
     pub gps_satellites: u8,
-    /// Scale of the rotor vibration in the IMU (`vibration`): 1 the stated amplitudes, 0 off.
+    /// Scale of the rotor vibration in the IMU (`vibration`): 1 the stated amplitudes, 0 off
+    /// (also when a file leaves the vibration fields out).
+    #[serde(default)]
     pub vibration_scale: f64,
     /// Once-per-revolution accelerometer vibration of one rotor at its top speed (in the disc
     /// plane; it grows with the speed squared).
+    #[serde(default)]
     pub vibration_1p_m_s2: f64,
     /// Blade-pass accelerometer vibration of one rotor at its top speed (along its axis).
+    #[serde(default)]
     pub vibration_blade_pass_m_s2: f64,
     /// Gyro vibration per unit accelerometer vibration (rad/s per m/s^2, i.e. seconds).
+    #[serde(default)]
     pub vibration_gyro_per_accel_s: f64,
     /// Blades per propeller (the blade-pass tone is this many times the shaft frequency).
+    #[serde(default)]
     pub vibration_blades: u32,
 }
 
