@@ -230,9 +230,9 @@ param_table! {
     RLL2SRV_I: 0.05, 0.0, 10.0, "1/(rad s)", "Roll integrator gain (not speed scaled, thesis §4.2.2)";
     RLL2SRV_D: 0.25, 0.0, 5.0, "s/rad", "Roll rate damping on the gyro, times the speed scaler";
     RLL2SRV_IMAX: 0.2, 0.0, 1.0, "", "Roll integrator limit, aileron command";
-    PTCH2SRV_P: 4.0, 0.0, 10.0, "1/rad", "Pitch angle error to elevator, times the speed scaler";
-    PTCH2SRV_I: 1.0, 0.0, 10.0, "1/(rad s)", "Pitch integrator gain (not speed scaled)";
-    PTCH2SRV_D: 0.8, 0.0, 5.0, "s/rad", "Pitch rate damping on the gyro, times the speed scaler";
+    PTCH2SRV_P: 10.0, 0.0, 20.0, "1/rad", "Pitch angle error to elevator, times the speed scaler (tuned on the plant: docs/scenarios.md, cruise-attitude)";
+    PTCH2SRV_I: 0.7, 0.0, 10.0, "1/(rad s)", "Pitch integrator gain (not speed scaled; tuned on the plant with PTCH2SRV_P)";
+    PTCH2SRV_D: 0.6, 0.0, 5.0, "s/rad", "Pitch rate damping on the gyro less a level turn's pitch rate, times the speed scaler";
     PTCH2SRV_IMAX: 0.4, 0.0, 1.0, "", "Pitch integrator limit, elevator command";
     YAW2SRV_DAMP: 0.5, 0.0, 5.0, "s/rad", "Rudder per rad/s of yaw-rate error against the coordinated-turn rate (ArduPlane)";
     YAW2SRV_RLL: 1.0, 0.0, 3.0, "", "Turn coordination: share of g tan(roll)/V in the yaw-rate target (ArduPlane)";
@@ -251,8 +251,8 @@ param_table! {
     PTCH_LIM_MAX_DEG: 20.0, 0.0, 45.0, "deg", "Pitch reference upper limit (ArduPlane)";
     PTCH_LIM_MIN_DEG: -15.0, -45.0, 0.0, "deg", "Pitch reference lower limit (ArduPlane)";
     PTCH_TRIM_DEG: 3.1, -10.0, 15.0, "deg", "Pitch of level flight at AIRSPEED_CRUISE (plant trim alpha at 18.5 m/s true, 588 m; ArduPlane)";
-    NAVL1_PERIOD: 18.0, 1.0, 60.0, "s", "L1 guidance period (ArduPlane, default 17; 12-15 overshot the heading by 6-9 deg in cruise-bearing)";
-    NAVL1_DAMPING: 0.85, 0.6, 1.0, "", "L1 guidance damping ratio (ArduPlane)";
+    NAVL1_PERIOD: 17.5, 1.0, 60.0, "s", "L1 guidance period (ArduPlane, default 17; with NAVL1_DAMPING set between cruise-bearing's heading overshoot and cruise-loiter's radius error)";
+    NAVL1_DAMPING: 0.8, 0.6, 1.0, "", "L1 guidance damping ratio (ArduPlane, default 0.75)";
     WP_RADIUS: 30.0, 1.0, 500.0, "m", "Waypoint acceptance radius (ArduPlane, default 90)";
     NAV_ALT_P: 0.5, 0.0, 5.0, "1/s", "Altitude error to climb-rate target (assumed)";
     NAV_VZ_P: 0.05, 0.0, 1.0, "rad s/m", "Climb-rate error to pitch reference (assumed)";

@@ -12,14 +12,10 @@ fn cruise_open_loop_is_aerodynamically_stable() {
     assert!(zeta > 0.0 && zeta < 1.0, "damping ratio {zeta}");
 }
 
-/// Fails on the vehicle (seed 1: pitch back within 1 deg after 7.0 s, overshoot 24.5 %; the
-/// targets stay 3 s and 10 %): FBWA keeps the pilot's fixed throttle, so the pitch pulse becomes
-/// a speed swing, and the speed-scheduled elevator feed-forward turns the swing into a pitch
-/// dip. The test-only stack this scenario used to fly held the speed by throttle (1.88 s,
-/// 9.3 %). Measurements and what to fix: autopilot/OPEN-WORK.md, "cruise-attitude". Run it with
-/// `cargo test -p pacflyer-tests --test cruise -- --ignored`.
+/// FBWA with centred sticks at the trim throttle (fig. 4.7): roll and pitch back within 1 deg
+/// in 3 s, overshoot at most 10 %. The pitch pulse becomes a speed swing at the pilot's fixed
+/// throttle; PTCH2SRV_P holds the attitude through it (docs/scenarios.md, cruise-attitude).
 #[test]
-#[ignore = "FBWA misses the pitch targets: autopilot/OPEN-WORK.md, cruise-attitude"]
 fn cruise_attitude_regulates_the_disturbances() {
     check("cruise-attitude", None);
 }

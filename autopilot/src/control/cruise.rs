@@ -190,6 +190,12 @@ fn tan_small(x: f32) -> f32 {
     x * (1.0 + x2 * (1.0 / 3.0 + x2 * (2.0 / 15.0)))
 }
 
+/// The coordinated turn's yaw rate about the vertical at this bank, g tan(phi) / V, rad/s.
+fn turn_rate(s: &CruiseState) -> f32 {
+    let v = s.airspeed_m_s.abs().max(MIN_DIV_SPEED_M_S);
+    GRAVITY_M_S2 * tan_small(s.roll_rad) / v
+}
+
 fn gains(p: &Params) -> [AxisGains; 2] {
     [
         AxisGains {
@@ -234,6 +240,12 @@ impl CruiseAttitude {
         }
         let sigma = speed_scaler(p, &s.airspeed_m_s);
         let [rp, rq, _] = s.rate_rad_s;
+        let turn = turn_rate(s);
+        // A level turn pitches the body up at turn x sin(phi) (ArduPlane's pitch controller
+        // feeds the same rate forward): damped as it stood, that rate is a steady nose-down
+        // command the P term must fight with a pitch error.
+        let x = s.roll_rad;
+        let rq = rq - turn * x * (1.0 - x * x * (1.0 / 6.0));
         let roll_max = p.get(P::ROLL_LIMIT_DEG) * DEG_TO_RAD;
         let roll_t = t.roll_rad.clamp(-roll_max, roll_max);
         let aileron = self.roll.update(
@@ -260,7 +272,7 @@ impl CruiseAttitude {
                 dt_s: s.dt_s,
             },
         );
-        let rudder = self.rudder(p, s, &[sigma, t.rudder_ff]);
+        let rudder = self.rudder(p, s, &[sigma, t.rudder_ff, turn]);
         #[cfg(feature = "logs")]
         {
             use crate::log::PidLog;
@@ -283,13 +295,13 @@ impl CruiseAttitude {
     }
 
     /// Yaw damper and turn coordination.
-    /// `ff`: the speed scaler and the pilot's rudder (bundled: AVR argument note).
-    fn rudder(&mut self, p: &Params, s: &CruiseState, ff: &[f32; 2]) -> f32 {
-        let [sigma, rudder_ff] = *ff;
+    /// `ff`: the speed scaler, the pilot's rudder and [`turn_rate`] (bundled: AVR argument
+    /// note).
+    fn rudder(&mut self, p: &Params, s: &CruiseState, ff: &[f32; 3]) -> f32 {
+        let [sigma, rudder_ff, turn] = *ff;
         // Coordinated turn: yaw rate g tan(phi) / V (about the vertical; in body axes
         // r = that times cos(phi), ignored: 1 - cos 40 deg = 23 % is absorbed by the damper).
-        let v = s.airspeed_m_s.abs().max(MIN_DIV_SPEED_M_S);
-        let r_coord = p.get(P::YAW2SRV_RLL) * GRAVITY_M_S2 * tan_small(s.roll_rad) / v;
+        let r_coord = p.get(P::YAW2SRV_RLL) * turn;
         let r_err = r_coord - s.rate_rad_s[2];
         let damp = p.get(P::YAW2SRV_DAMP);
         let rudder = self.yaw.update(
@@ -383,7 +395,7 @@ impl CruiseAttitude {
                 dt_s: dt,
             },
         );
-        let rudder = self.rudder(p, s, &[sigma, t.rudder]);
+        let rudder = self.rudder(p, s, &[sigma, t.rudder, turn_rate(s)]);
         SurfaceCommands { aileron, elevator, rudder }
     }
 
