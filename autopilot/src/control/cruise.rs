@@ -12,6 +12,15 @@
 //! 22 m/s (the tail must balance a lift coefficient that goes as 1/V^2); that feed-forward
 //! carries the speed-dependent trim so the integrator only learns the residual.
 //!
+//! Pitch damping in turns: the pitch D term acts on the body pitch rate less the rate of a
+//! level turn at the present bank, (g tan(phi) / V) sin(phi), as ArduPlane's pitch controller
+//! offsets its rate demand; damped whole, that rate is a steady nose-down command in every
+//! turn that the P term has to hold off with a pitch error.
+//! Gains (PTCH2SRV_*): the thesis gives none; they are tuned on the plant with cruise-attitude
+//! (fig. 4.7). At fixed throttle the pitch pulse turns into a speed and path swing the pitch
+//! loop has to hold the attitude through; PTCH2SRV_P 4 needed 7-8 s for that, 10 needs
+//! 1.3-1.5 s without overshoot (docs/scenarios.md, cruise-attitude).
+//!
 //! Anti-windup: the integrator is bounded (`*_IMAX`, surface-command units) and frozen while
 //! the surface is pinned at its travel limit in the direction the error pushes.
 //! ACRO ([`CruiseAttitude::update_acro`]) flies body rates on the same PIDs: the rate error
@@ -22,8 +31,9 @@
 //!
 //! All arguments of the public functions are references: the AVR backend misreads arguments
 //! passed on the stack (firmware/README.md, Known problems).
-//! Cost: about 60 float operations per step, one division, no trigonometry except the
-//! coordination term's `tan` (a 3-term series, 0.7 % low at the 40 deg bank limit).
+//! Cost: about 65 float operations per step, one division, no trigonometry except the turn
+//! terms' `tan` (a 3-term series, 0.7 % low at the 40 deg bank limit) and `sin` (2 terms,
+//! 0.2 % low there).
 
 use crate::math::{f, DEG_TO_RAD, GRAVITY_M_S2};
 use crate::params::{ParamId as P, Params};
@@ -474,6 +484,27 @@ mod tests {
             &CruiseTarget { roll_rad: 0.5, ..Default::default() },
         );
         assert!(u.rudder > 0.0 && u.aileron.abs() < 1e-6, "{u:?}");
+    }
+
+    #[test]
+    fn a_level_turns_pitch_rate_is_not_damped() {
+        // Banked 30 deg at the target pitch, pitching at the turn's own rate g tan(phi)
+        // sin(phi) / V: the elevator is the trim, as in level flight; the same rate wings
+        // level is damped (nose-down).
+        let p = Params::defaults();
+        let (phi, v) = (30.0 * DEG_TO_RAD, 20.0);
+        let q = GRAVITY_M_S2 * libm::tanf(phi) * libm::sinf(phi) / v;
+        let trim = elevator_trim(&p, &v);
+        let mut c = CruiseAttitude::new();
+        let mut s = state(phi, 0.0, v);
+        s.rate_rad_s = [0.0, q, 0.0];
+        let t = CruiseTarget { roll_rad: phi, ..Default::default() };
+        let u = c.update(&p, &s, &t);
+        assert!((u.elevator - trim).abs() < 0.01, "{u:?} trim {trim}");
+        c.reset();
+        s.roll_rad = 0.0;
+        let u = c.update(&p, &s, &CruiseTarget::default());
+        assert!(u.elevator < trim - 0.05, "{u:?} trim {trim}");
     }
 
     #[test]
