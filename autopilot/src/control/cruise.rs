@@ -13,9 +13,10 @@
 //! carries the speed-dependent trim so the integrator only learns the residual.
 //!
 //! Pitch damping in turns: the pitch D term acts on the body pitch rate less the rate of a
-//! level turn at the present bank, (g tan(phi) / V) sin(phi), as ArduPlane's pitch controller
-//! offsets its rate demand; damped whole, that rate is a steady nose-down command in every
-//! turn that the P term has to hold off with a pitch error.
+//! level turn at the bank, (g tan(phi) / V) sin(phi), as ArduPlane's pitch controller offsets
+//! its rate demand; damped whole, that rate is a steady nose-down command in every turn that
+//! the P term has to hold off with a pitch error. sin(phi) is taken as phi (5 % high at 30 deg
+//! of bank) and the rate is the previous step's, from the rudder's step (flash on the board).
 //! Gains (PTCH2SRV_*): the thesis gives none; they are tuned on the plant with cruise-attitude
 //! (fig. 4.7). At fixed throttle the pitch pulse turns into a speed and path swing the pitch
 //! loop has to hold the attitude through; PTCH2SRV_P 4 needed 7-8 s for that, 10 needs
@@ -31,9 +32,8 @@
 //!
 //! All arguments of the public functions are references: the AVR backend misreads arguments
 //! passed on the stack (firmware/README.md, Known problems).
-//! Cost: about 65 float operations per step, one division, no trigonometry except the turn
-//! terms' `tan` (a 3-term series, 0.7 % low at the 40 deg bank limit) and `sin` (2 terms,
-//! 0.2 % low there).
+//! Cost: about 62 float operations per step, one division, no trigonometry except the turn
+//! rate's `tan` (a 3-term series, 0.7 % low at the 40 deg bank limit).
 
 use crate::math::{f, DEG_TO_RAD, GRAVITY_M_S2};
 use crate::params::{ParamId as P, Params};
@@ -161,6 +161,9 @@ pub struct CruiseAttitude {
     roll: AxisPid,
     pitch: AxisPid,
     yaw: AxisPid,
+    /// A level turn's body pitch rate at the last step's bank, (g tan(phi) / V) phi, rad/s
+    /// (set by the rudder's step).
+    turn_pitch_rad_s: f32,
     /// The last step's terms per axis, for the PIDR/PIDP/PIDY log records (`logs` builds).
     #[cfg(feature = "logs")]
     terms: [crate::log::PidLog; 3],
@@ -200,12 +203,6 @@ fn tan_small(x: f32) -> f32 {
     x * (1.0 + x2 * (1.0 / 3.0 + x2 * (2.0 / 15.0)))
 }
 
-/// The coordinated turn's yaw rate about the vertical at this bank, g tan(phi) / V, rad/s.
-fn turn_rate(s: &CruiseState) -> f32 {
-    let v = s.airspeed_m_s.abs().max(MIN_DIV_SPEED_M_S);
-    GRAVITY_M_S2 * tan_small(s.roll_rad) / v
-}
-
 fn gains(p: &Params) -> [AxisGains; 2] {
     [
         AxisGains {
@@ -235,6 +232,7 @@ impl CruiseAttitude {
             roll: AxisPid::new(),
             pitch: AxisPid::new(),
             yaw: AxisPid::new(),
+            turn_pitch_rad_s: 0.0,
             #[cfg(feature = "logs")]
             terms: [crate::log::PidLog::ZERO; 3],
         }
@@ -250,12 +248,8 @@ impl CruiseAttitude {
         }
         let sigma = speed_scaler(p, &s.airspeed_m_s);
         let [rp, rq, _] = s.rate_rad_s;
-        let turn = turn_rate(s);
-        // A level turn pitches the body up at turn x sin(phi) (ArduPlane's pitch controller
-        // feeds the same rate forward): damped as it stood, that rate is a steady nose-down
-        // command the P term must fight with a pitch error.
-        let x = s.roll_rad;
-        let rq = rq - turn * x * (1.0 - x * x * (1.0 / 6.0));
+        // A level turn's pitch rate is not damped (module doc).
+        let rq = rq - self.turn_pitch_rad_s;
         let roll_max = p.get(P::ROLL_LIMIT_DEG) * DEG_TO_RAD;
         let roll_t = t.roll_rad.clamp(-roll_max, roll_max);
         let aileron = self.roll.update(
@@ -282,7 +276,7 @@ impl CruiseAttitude {
                 dt_s: s.dt_s,
             },
         );
-        let rudder = self.rudder(p, s, &[sigma, t.rudder_ff, turn]);
+        let rudder = self.rudder(p, s, &[sigma, t.rudder_ff]);
         #[cfg(feature = "logs")]
         {
             use crate::log::PidLog;
@@ -305,12 +299,15 @@ impl CruiseAttitude {
     }
 
     /// Yaw damper and turn coordination.
-    /// `ff`: the speed scaler, the pilot's rudder and [`turn_rate`] (bundled: AVR argument
-    /// note).
-    fn rudder(&mut self, p: &Params, s: &CruiseState, ff: &[f32; 3]) -> f32 {
-        let [sigma, rudder_ff, turn] = *ff;
+    /// `ff`: the speed scaler and the pilot's rudder (bundled: AVR argument note).
+    /// Sets `turn_pitch_rad_s`.
+    fn rudder(&mut self, p: &Params, s: &CruiseState, ff: &[f32; 2]) -> f32 {
+        let [sigma, rudder_ff] = *ff;
         // Coordinated turn: yaw rate g tan(phi) / V (about the vertical; in body axes
         // r = that times cos(phi), ignored: 1 - cos 40 deg = 23 % is absorbed by the damper).
+        let v = s.airspeed_m_s.abs().max(MIN_DIV_SPEED_M_S);
+        let turn = GRAVITY_M_S2 * tan_small(s.roll_rad) / v;
+        self.turn_pitch_rad_s = turn * s.roll_rad;
         let r_coord = p.get(P::YAW2SRV_RLL) * turn;
         let r_err = r_coord - s.rate_rad_s[2];
         let damp = p.get(P::YAW2SRV_DAMP);
@@ -405,7 +402,7 @@ impl CruiseAttitude {
                 dt_s: dt,
             },
         );
-        let rudder = self.rudder(p, s, &[sigma, t.rudder, turn_rate(s)]);
+        let rudder = self.rudder(p, s, &[sigma, t.rudder]);
         SurfaceCommands { aileron, elevator, rudder }
     }
 
@@ -489,8 +486,8 @@ mod tests {
     #[test]
     fn a_level_turns_pitch_rate_is_not_damped() {
         // Banked 30 deg at the target pitch, pitching at the turn's own rate g tan(phi)
-        // sin(phi) / V: the elevator is the trim, as in level flight; the same rate wings
-        // level is damped (nose-down).
+        // sin(phi) / V: the elevator is the trim within the sin(phi) ~ phi error, as in level
+        // flight; the same rate wings level is damped (nose-down).
         let p = Params::defaults();
         let (phi, v) = (30.0 * DEG_TO_RAD, 20.0);
         let q = GRAVITY_M_S2 * libm::tanf(phi) * libm::sinf(phi) / v;
@@ -499,6 +496,8 @@ mod tests {
         let mut s = state(phi, 0.0, v);
         s.rate_rad_s = [0.0, q, 0.0];
         let t = CruiseTarget { roll_rad: phi, ..Default::default() };
+        // The turn's rate comes from the step before (the rudder's).
+        c.update(&p, &s, &t);
         let u = c.update(&p, &s, &t);
         assert!((u.elevator - trim).abs() < 0.01, "{u:?} trim {trim}");
         c.reset();
