@@ -252,7 +252,7 @@ param_table! {
     PTCH_LIM_MIN_DEG: -15.0, -45.0, 0.0, "deg", "Pitch reference lower limit (ArduPlane)";
     PTCH_TRIM_DEG: 3.1, -10.0, 15.0, "deg", "Pitch of level flight at AIRSPEED_CRUISE (plant trim alpha at 18.5 m/s true, 588 m; ArduPlane)";
     NAVL1_PERIOD: 18.0, 1.0, 60.0, "s", "L1 guidance period (ArduPlane, default 17; 12-15 overshot the heading by 6-9 deg in cruise-bearing)";
-    NAVL1_DAMPING: 0.8, 0.6, 1.0, "", "L1 guidance damping ratio (ArduPlane, default 0.75; 0.85 overshot cruise-bearing's heading by over 5 deg once PTCH2SRV_P was raised)";
+    NAVL1_DAMPING: 0.82, 0.6, 1.0, "", "L1 guidance damping ratio (ArduPlane, default 0.75; 0.85 overshot cruise-bearing's heading by over 5 deg once PTCH2SRV_P was raised, 0.8 left the e2e wind test's estimate at its bound)";
     WP_RADIUS: 30.0, 1.0, 500.0, "m", "Waypoint acceptance radius (ArduPlane, default 90)";
     NAV_ALT_P: 0.5, 0.0, 5.0, "1/s", "Altitude error to climb-rate target (assumed)";
     NAV_VZ_P: 0.05, 0.0, 1.0, "rad s/m", "Climb-rate error to pitch reference (assumed)";
