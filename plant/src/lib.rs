@@ -19,6 +19,7 @@ pub mod ground;
 pub mod model;
 pub mod motor;
 pub mod outputs;
+pub mod prop_wash;
 pub mod rigid_body;
 pub mod rng;
 pub mod rotor;
@@ -27,6 +28,7 @@ pub mod servo;
 pub mod sim;
 pub mod tilt;
 pub mod trim;
+pub mod vibration;
 // The plant process (UDP, the only I/O).
 pub mod server;
 
