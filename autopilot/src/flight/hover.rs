@@ -384,8 +384,12 @@ impl Vehicle {
 
     /// Landing and at or below Q_LAND_FINAL_ALT above home (above the origin before home is set).
     fn land_final(&self, p: &Params, down_m: f32) -> bool {
-        let above_home = self.home.filter(|h| h.resolved).map_or(-down_m, |h| h.down_m - down_m);
-        self.landing() && above_home <= p.get(P::Q_LAND_FINAL_ALT)
+        self.landing() && self.above_home_m(down_m) <= p.get(P::Q_LAND_FINAL_ALT)
+    }
+
+    /// The estimated height above home (above the origin before home is set), m.
+    pub(super) fn above_home_m(&self, down_m: f32) -> f32 {
+        self.home.filter(|h| h.resolved).map_or(-down_m, |h| h.down_m - down_m)
     }
 
     /// The horizontal target of the position modes.

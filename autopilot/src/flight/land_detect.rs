@@ -51,6 +51,15 @@ const RAMP_S: f32 = 0.5;
 /// Least time at the floor before a touchdown is confirmed, s (assumed: several periods of
 /// a bounce on the gear's spring).
 const HOLD_S: f32 = 0.3;
+/// Largest difference between the estimated height and home's where the ground is taken to
+/// be home's height, m (assumed: the baro-led height estimate came back to within 0.05 m of
+/// home on the gear after the 270 s turbulence missions; a real baro drifts more, and a
+/// larger difference only makes the touchdown slower).
+const HOME_BAND_M: f32 = 1.0;
+/// LAND_DET_TIME is this many times longer away from home's height (assumed: at 8 m/s with
+/// 1.5 m/s RMS turbulence the aircraft held 2.6 m up within the conditions for 1.5 s, never
+/// for much longer; a landing on a hill waits 4.5 s more).
+const AWAY_TIME_FACTOR: f32 = 4.0;
 // LAND_DET_TIME's least value (params.rs) covers the likely phase, the ramp and the hold.
 const _: () = assert!(MAYBE_S + RAMP_S + HOLD_S <= 1.0);
 
@@ -64,6 +73,8 @@ pub struct LandInputs {
     pub horiz_speed_sq_m2_s2: f32,
     /// The estimated height (NED down), m.
     pub down_m: f32,
+    /// The estimated height above home (above the origin before home is set), m.
+    pub above_home_m: f32,
     pub thrust_n: f32,
     pub hover_thrust_n: f32,
     pub dt_s: f32,
@@ -88,6 +99,7 @@ impl LandDetector {
             vel_down_m_s,
             horiz_speed_sq_m2_s2,
             down_m,
+            above_home_m,
             thrust_n,
             hover_thrust_n,
             dt_s,
@@ -105,7 +117,8 @@ impl LandDetector {
             self.timer_s = 0.0;
         }
         // LAND_DET_TIME's least value, 1 s, covers MAYBE_S + RAMP_S + HOLD_S.
-        self.timer_s >= p.get(P::LAND_DET_TIME)
+        let away = above_home_m.abs() > HOME_BAND_M;
+        self.timer_s >= p.get(P::LAND_DET_TIME) * if away { AWAY_TIME_FACTOR } else { 1.0 }
     }
 
     /// The most thrust a descent may ask for once a touchdown is likely
@@ -134,6 +147,7 @@ mod tests {
             descent_commanded: true,
             vel_down_m_s: vd,
             horiz_speed_sq_m2_s2: 0.0,
+            above_home_m: 0.0,
             down_m: 0.0,
             thrust_n: thrust,
             hover_thrust_n: hover,
@@ -170,7 +184,8 @@ mod tests {
                 descent_commanded: true,
                 vel_down_m_s: vd,
                 horiz_speed_sq_m2_s2: 0.0,
-                down_m: 0.0,
+                above_home_m: 0.0,
+            down_m: 0.0,
                 thrust_n: thrust,
                 hover_thrust_n: hover,
                 dt_s: 0.01,
@@ -210,7 +225,8 @@ mod tests {
                 vel_down_m_s: 0.0,
                 // A gust every 0.5 s.
                 horiz_speed_sq_m2_s2: if i % 50 < 5 { 0.36 } else { 0.01 },
-                down_m: -4.7,
+                above_home_m: 0.0,
+            down_m: -4.7,
                 thrust_n: 10.0,
                 hover_thrust_n: 49.4,
                 dt_s: 0.01,
@@ -232,7 +248,8 @@ mod tests {
                 descent_commanded: true,
                 vel_down_m_s: 0.2,
                 horiz_speed_sq_m2_s2: 0.0,
-                down_m: down,
+                above_home_m: 0.0,
+            down_m: down,
                 thrust_n: 15.0,
                 hover_thrust_n: 49.4,
                 dt_s: 0.1,

@@ -254,7 +254,8 @@ impl Vehicle {
                 } else {
                     0.0
                 },
-                down_m: self.estimator.estimate().pos_ned_m.z,
+                down_m: e.pos_ned_m.z,
+                above_home_m: self.above_home_m(e.pos_ned_m.z),
                 thrust_n: self.hover.thrust_n,
                 hover_thrust_n: hover,
                 dt_s: dt,
