@@ -131,7 +131,7 @@ impl Flight {
             let v = self.h.core.vehicle();
             let o = self.h.core.actuators().0;
             eprintln!(
-                "t {t:6.1} {:?} {:?} V {:5.1} ned {:7.1} {:7.1} {:6.1} rpy {:5.1} {:5.1} {:6.1} out {:.2} {:.2} {:.2} {:.2} a {:.2} e {:.2} r {:.2} wp {:.0} vg {:5.2} {:5.2} est rp {:5.1} {:5.1} v {:5.2} {:5.2} bias {:5.3} {:5.3} eas {:5.1} gnd {}{}",
+                "t {t:6.1} {:?} {:?} V {:5.1} ned {:7.1} {:7.1} {:6.1} rpy {:5.1} {:5.1} {:6.1} out {:.2} {:.2} {:.2} {:.2} a {:.2} e {:.2} r {:.2} wp {:.0} vg {:5.2} {:5.2} est rp {:5.1} {:5.1} v {:5.2} {:5.2} bias {:5.3} {:5.3} eas {:5.1} est d {:5.2} vd {:5.2} gnd {}{}",
                 v.mode(), v.vtol_state(), tr.airspeed_m_s, tr.position_ned_m[0],
                 tr.position_ned_m[1], -tr.position_ned_m[2], tr.euler_rad[0].to_degrees(),
                 tr.euler_rad[1].to_degrees(), tr.euler_rad[2].to_degrees(), o[0], o[1], o[2],
@@ -143,6 +143,8 @@ impl Flight {
                 v.estimator().attitude_filter().gyro_bias().x.to_degrees(),
                 v.estimator().attitude_filter().gyro_bias().y.to_degrees(),
                 v.estimate().airspeed_m_s,
+                v.estimate().pos_ned_m.z,
+                v.estimate().vel_ned_m_s.z,
                 u8::from(tr.on_ground),
                 if v.estimate().health.has(pacflyer_autopilot::estimation::Health::AIRSPEED_SYNTHETIC) { " synthetic" } else { "" },
             );

@@ -5,16 +5,31 @@
 //! within 15 s, no altitude lost beyond 5 m, waypoints within WP_RADIUS + 10 m, the stall on a
 //! 1 s mean, landing within 8 m); about 1-2 s each.
 
+use pacflyer_autopilot::params::Params;
 use pacflyer_testkit::harness::Variation;
 use pacflyer_tests::campaign::fly;
 use pacflyer_tests::scenarios::{check, Options};
 
 fn survey(seed: u64, wind_m_s: f64, from_deg: f64, turbulence_m_s: f64) {
+    survey_with(seed, wind_m_s, from_deg, turbulence_m_s, &[]);
+}
+
+fn survey_with(
+    seed: u64,
+    wind_m_s: f64,
+    from_deg: f64,
+    turbulence_m_s: f64,
+    params: &[(&str, f32)],
+) {
     let opts = Options { seed: Some(seed), ..Options::default() };
     let v = Variation {
         wind_speed_m_s: wind_m_s,
         wind_from_deg: from_deg,
         turbulence_m_s,
+        params: params
+            .iter()
+            .map(|(name, x)| (Params::find(name).expect("a parameter"), *x))
+            .collect(),
         ..Variation::default()
     };
     let r = fly("vtol-mission", &opts, &v).expect("vtol-mission");
@@ -22,7 +37,7 @@ fn survey(seed: u64, wind_m_s: f64, from_deg: f64, turbulence_m_s: f64) {
     assert!(
         r.pass,
         "vtol-mission seed {seed} wind {wind_m_s} m/s from {from_deg} deg, turbulence \
-         {turbulence_m_s}: {:?}",
+         {turbulence_m_s}, {params:?}: {:?}",
         r.failures
     );
 }
@@ -43,6 +58,17 @@ fn survey_in_turbulence() {
     survey(3, 0.0, 0.0, 1.5);
     survey(1, 8.0, 0.0, 1.5);
     survey(2, 8.0, 135.0, 1.5);
+}
+
+/// The wing and the gusts held the aircraft 2.6-4.7 m up at a low thrust, level, slow and at
+/// a steady height for LAND_DET_TIME, and it disarmed there ("on the ground" failed; seed 2,
+/// 8 m/s from 135 deg, with the guidance's damping at 0.78, 0.80 or 0.85). Away from home's
+/// height the land detector now waits 4 x LAND_DET_TIME (autopilot/src/flight/land_detect.rs).
+#[test]
+fn gusts_holding_the_wing_up_are_no_touchdown() {
+    for damping in [0.78, 0.85] {
+        survey_with(2, 8.0, 135.0, 1.5, &[("NAVL1_DAMPING", damping)]);
+    }
 }
 
 /// 14 m/s, beyond 0.6 x AIRSPEED_CRUISE: "Wind over the limit: RTL" within 90 s of the leg

@@ -19,6 +19,15 @@
 //! wing in 11 m/s of head wind held the aircraft level at the floor thrust 4.7 m up (the same
 //! mission from 315 deg, seed 1).
 //!
+//! Away from home's height (more than `HOME_BAND_M` from it, or from the origin before home
+//! is set) the conditions must hold `AWAY_TIME_FACTOR` times LAND_DET_TIME: without a range
+//! finder the estimated height above home is the one hint of where the ground is, and a wing
+//! in gusty wind can carry all the weight. In vtol-mission, 8 m/s from 135 deg with 1.5 m/s
+//! turbulence (seed 2, NAVL1_DAMPING 0.78, 0.80 or 0.85), an updraft held the aircraft
+//! 2.6-4.7 m up at the floor thrust, level, under 0.4 m/s and within the height band for the
+//! 1.5 s, and it disarmed there; the estimate put it 2.6 m above home. A landing on ground
+//! higher or lower than home (a hill, a baro that drifted) is not refused, only slower.
+//!
 //! Why the height: in a strong wind the wing and the rotors' translational lift carry much
 //! of the weight, so the thrust demand is low in the air too, and a slow sink inside the speed
 //! threshold once disarmed a landing 1.2 m up (vtol-mission, 8 m/s from 180 deg with 1.5 m/s
@@ -232,6 +241,40 @@ mod tests {
                 dt_s: 0.01,
             };
             assert!(!d.update(&p, &s), "at step {i}");
+        }
+    }
+
+    /// Held on the wing above home's height, inside every other condition: confirmed only
+    /// after `AWAY_TIME_FACTOR` x LAND_DET_TIME (a landing on a hill), at home's height after
+    /// LAND_DET_TIME.
+    #[test]
+    fn away_from_home_height_the_touchdown_takes_longer() {
+        let p = Params::defaults();
+        let t = p.get(P::LAND_DET_TIME);
+        let steps_to_confirm = |above_home_m: f32| {
+            let mut d = LandDetector::default();
+            (1..100_000)
+                .find(|_| {
+                    let s = LandInputs {
+                        descent_commanded: true,
+                        vel_down_m_s: 0.0,
+                        horiz_speed_sq_m2_s2: 0.0,
+                        down_m: -above_home_m,
+                        above_home_m,
+                        thrust_n: 10.0,
+                        hover_thrust_n: 49.4,
+                        dt_s: 0.01,
+                    };
+                    d.update(&p, &s)
+                })
+                .unwrap() as f32
+                * 0.01
+        };
+        for h in [0.0, HOME_BAND_M - 0.1, -(HOME_BAND_M - 0.1)] {
+            assert!((steps_to_confirm(h) - t).abs() < 0.02, "{h} m");
+        }
+        for h in [2.6, -5.0, 20.0] {
+            assert!((steps_to_confirm(h) - AWAY_TIME_FACTOR * t).abs() < 0.02, "{h} m");
         }
     }
 
