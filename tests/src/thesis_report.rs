@@ -109,7 +109,7 @@ const THESES: [Thesis; 7] = [
         start: Start::BeforeDisturbance(1.0),
         groups: &[Group::Attitude, Group::Disturbance],
         t0: "1 s before the roll disturbance",
-        differs: "4 N m roll and 2 N m pitch for 1 s, 10 s apart, far smaller than the moments the thesis's figure plots (issue 10 item 5); the 15 s span then holds only the first 3 s after the pitch pulse",
+        differs: "4 N m roll and 2 N m pitch for 1 s, 10 s apart. The thesis's figure plots moments on axes to 200 N m (x) and 100 N m (y), beyond what this airframe's surfaces can answer at 20 m/s: full aileron gives about 28 N m of roll, full elevator about 4.5 N m of pitch (tail 0.045 m2 on a 1 m arm, lift slope 4.2 /rad at aspect ratio 4, 10 deg of elevator at 0.6 effectiveness, 230 Pa); pulses inside that authority test what the thesis's plot shows, the regulation. The 15 s span then holds only the first 3 s after the pitch pulse",
     },
     Thesis {
         scenario: "cruise-bearing",
