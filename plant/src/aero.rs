@@ -574,6 +574,14 @@ mod tests {
     use super::*;
     use crate::rng::Pcg32;
 
+    /// How far two evaluations of the loads differ, the force and the torque (over a 1.2 m
+    /// lever) against the dynamic-pressure force scale `q` of their state, and the wing's CL.
+    fn scaled_difference(a: &AeroLoads, r: &AeroLoads, q: f64) -> f64 {
+        let force = (a.force_body_n - r.force_body_n).norm();
+        let torque = (a.torque_body_nm - r.torque_body_nm).norm() / 1.2;
+        (force.max(torque) / q).max((a.cl_wing - r.cl_wing).abs())
+    }
+
     /// The fast strip sums against the reference over random flow states: every angle of
     /// attack and sideslip, hover to fast cruise, tumbling rates, full surface travel.
     #[test]
@@ -592,11 +600,7 @@ mod tests {
             let r = aero.loads_reference(&Flow::new(&v, &w, &surf, 1.15).unwrap());
             // Relative to the dynamic-pressure scale of the state (forces ~ q S).
             let q = 0.5 * 1.15 * (speed + 3.0 * w.norm()).powi(2) * aero.wing_area_m2();
-            let d = (a.force_body_n - r.force_body_n)
-                .norm()
-                .max((a.torque_body_nm - r.torque_body_nm).norm() / 1.2)
-                / q;
-            worst = worst.max(d).max((a.cl_wing - r.cl_wing).abs());
+            worst = worst.max(scaled_difference(&a, &r, q));
         }
         assert!(worst < 1e-12, "largest scaled difference {worst:e}");
         let zero = aero.loads(&Vector3::zeros(), &Vector3::zeros(), &Surfaces::default(), 1.2);
@@ -639,11 +643,7 @@ mod tests {
                 blown += 1;
             }
             let q = 0.5 * 1.15 * (speed + 20.0 + 3.0 * w.norm()).powi(2) * aero.wing_area_m2();
-            let d = (a.force_body_n - r.force_body_n)
-                .norm()
-                .max((a.torque_body_nm - r.torque_body_nm).norm() / 1.2)
-                / q;
-            worst = worst.max(d).max((a.cl_wing - r.cl_wing).abs());
+            worst = worst.max(scaled_difference(&a, &r, q));
         }
         assert!(worst < 1e-12, "largest scaled difference {worst:e}");
         assert!(blown > 2000, "only {blown} of 20000 states blew on the wing");
