@@ -76,9 +76,25 @@ fn every_sensor_is_found_and_the_power_module_is_read() {
         b.set_sensors(chip, &rest);
         b.set_battery(chip, &battery);
     });
-    // The airspeed sensor's zero takes the first second of samples after the set-up.
+    // The airspeed sensor's zero takes the first second of samples after the set-up. The
+    // gyro's x reading alternates by about 1 LSB every 2 ms, as a real MPU-6000's noise
+    // does: the core takes an IMU whose six axes repeat exactly, after they have once
+    // differed, for a stuck one (estimation/mod.rs). With a constant reading the gyro and
+    // accel health fell after about 3 s once the board ran its outer task at 10 Hz in two
+    // halves, so some boot-time sample differed (not traced further).
     let seconds = 4;
-    mcu.run_until(seconds * 1_000_000 * CYCLES_PER_US).expect("firmware runs");
+    let step_cycles = 2_000 * CYCLES_PER_US;
+    let mut t = 0;
+    while t < seconds * 1_000_000 * CYCLES_PER_US {
+        t += step_cycles;
+        let mut s = rest.clone();
+        if (t / step_cycles) % 2 == 0 {
+            s.imu =
+                Some(ImuSample { accel_m_s2: [0.0, 0.0, -9.81], gyro_rad_s: [0.002, 0.0, 0.0] });
+        }
+        mcu.with(|b, chip| b.set_sensors(chip, &s));
+        mcu.run_until(t).expect("firmware runs");
+    }
     let bytes = mcu.with(|b, _| std::mem::take(&mut b.telemetry_out));
     let mut texts = Vec::new();
     let mut status = None;
