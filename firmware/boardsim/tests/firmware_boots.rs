@@ -87,7 +87,7 @@ fn every_sensor_is_found_and_the_power_module_is_read() {
     let mut t = 0;
     while t < seconds * 1_000_000 * CYCLES_PER_US {
         t += step_cycles;
-        let mut s = rest.clone();
+        let mut s = rest;
         if (t / step_cycles) % 2 == 0 {
             s.imu =
                 Some(ImuSample { accel_m_s2: [0.0, 0.0, -9.81], gyro_rad_s: [0.002, 0.0, 0.0] });
