@@ -79,9 +79,9 @@ fn every_sensor_is_found_and_the_power_module_is_read() {
     // The airspeed sensor's zero takes the first second of samples after the set-up. The
     // gyro's x reading alternates by about 1 LSB every 2 ms, as a real MPU-6000's noise
     // does: the core takes an IMU whose six axes repeat exactly, after they have once
-    // differed, for a stuck one (autopilot/src/estimation/mod.rs). With a constant reading the gyro and
-    // accel health fell after about 3 s once the board ran its outer task at 10 Hz in two
-    // halves, so some boot-time sample differed (not traced further).
+    // differed, for a stuck one (autopilot/src/estimation/mod.rs). With a constant reading
+    // the gyro and accel health fell after about 3 s once the board ran its outer task at
+    // 10 Hz in two halves, so some boot-time sample differed (not traced further).
     let seconds = 4;
     let step_cycles = 2_000 * CYCLES_PER_US;
     let mut t = 0;
