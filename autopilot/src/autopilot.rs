@@ -279,10 +279,14 @@ impl<S: Storage> Autopilot<S> {
             self.scheduler.refresh(&self.params);
             self.vehicle.slow(now, &self.params);
         }
-        // On the board the telemetry snapshot waits for a step that runs no task
-        // (`Scheduler::quiet_at`): added to the fast task's or an outer half's step it kept
-        // neighbouring periods from sleeping (firmware/README.md, "Where the CPU goes").
-        let busy = due != 0 || self.scheduler.fast_ran_at(now);
+        // On the board the telemetry snapshot waits for a step that runs no task and has a
+        // quarter fast period before the next one (`Scheduler::quiet_at`): added to the fast
+        // task's or an outer half's step it kept neighbouring periods from sleeping
+        // (firmware/README.md, "Where the CPU goes").
+        let room_us = self.scheduler.poll_at().since(now);
+        let busy = due != 0
+            || self.scheduler.fast_ran_at(now)
+            || room_us < self.scheduler.period_us(Task::Fast) / 4;
         self.gcs.hold_snapshot(crate::scheduler::SPLIT_STEPS && busy);
         let (gcs, mut host) = self.ground();
         gcs.update(now, &mut host);

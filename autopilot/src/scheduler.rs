@@ -130,25 +130,31 @@ impl Scheduler {
     /// snapshot there ([`crate::gcs::Gcs::hold_snapshot`]), so that the snapshot (about 2 ms on
     /// the ATmega2560) never adds to a step of the fast task or of an outer half.
     pub fn quiet_at(&self, now: Micros) -> Micros {
-        let fast = self.period_us[Task::Fast as usize].max(1);
+        // In signed 32-bit microseconds from `now` (the deadlines are within a few periods of
+        // it): 64-bit arithmetic cost over a kilobyte of the AVR's flash here.
+        let from_now = |t: Micros| t.0.wrapping_sub(now.0) as i32;
+        let fast = self.period_us[Task::Fast as usize].clamp(2, 1 << 30) as i32;
         let half = fast / 2;
-        let mut t = Micros(self.next[Task::Fast as usize].0.saturating_sub(half));
-        if t < now {
-            t = t.plus_us(fast);
+        let mut t = from_now(self.next[Task::Fast as usize]) - half;
+        if t < 0 {
+            t += fast;
         }
-        if t < now {
+        if t < 0 {
             // A stalled shell: the fast task is overdue; the next period's middle.
-            t = now.plus_us(half);
+            t = half;
         }
         // An outer half within half a fast period of the slot would share its step (at most
         // two slots are taken: the estimate and the control half).
+        let (outer, control) = (
+            from_now(self.next[Task::Outer as usize]),
+            from_now(self.next[Task::OuterControl as usize]),
+        );
         for _ in 0..2 {
-            let near = |d: Micros| t.0.abs_diff(d.0) < half;
-            if near(self.next[Task::Outer as usize]) || near(self.next[Task::OuterControl as usize]) {
-                t = t.plus_us(fast);
+            if (t - outer).abs() < half || (t - control).abs() < half {
+                t += fast;
             }
         }
-        t
+        now.plus_us(t as u64)
     }
 
     /// The earliest deadline.

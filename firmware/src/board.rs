@@ -136,9 +136,9 @@ impl Board {
         }
     }
 
-    /// Samples that arrived since the last pass, to the core.
+    /// Samples that arrived since the last pass, to the core; the barometer's samples and
+    /// the GPS fixes are held for [`fuse_held`](Self::fuse_held).
     #[inline(never)]
-    /// The barometer's samples and the GPS fixes are held for [`fuse_held`](Self::fuse_held).
     pub fn poll_inputs(&mut self, core: &mut Core, now: Micros) {
         if let Some(fix) = self.gps.poll(now) {
             self.gps_held = Some((now, fix));
@@ -166,10 +166,10 @@ impl Board {
     /// (`room_us` until the core's next deadline) or they waited long enough. They go in at
     /// the time they are handed over: the core sees a receiver that much later, never a
     /// clock that runs back.
+    #[inline(never)] // its own frame in profiles (firmware/profile.py)
     pub fn fuse_held(&mut self, core: &mut Core, now: Micros, room_us: u64) {
-        let room = |held_at: Micros| {
-            room_us >= FUSE_ROOM_US || now.since(held_at) >= FUSE_WAIT_MAX_US
-        };
+        let room =
+            |held_at: Micros| room_us >= FUSE_ROOM_US || now.since(held_at) >= FUSE_WAIT_MAX_US;
         if let Some((t, fix)) = self.gps_held {
             if room(t) {
                 self.gps_held = None;

@@ -128,9 +128,10 @@ pub struct Gcs {
     report_at: Option<Micros>,
 }
 
-/// Longest wait of the streams for a held snapshot, us (assumed: a few fast periods; a
-/// stream a little late is invisible to a ground station, one that never goes out is not).
-pub const SNAPSHOT_HOLD_MAX_US: u64 = 30_000;
+/// Longest wait of the streams for a held snapshot, us (assumed: five fast periods, a fifth
+/// of the fastest default stream's interval; a stream a little late is invisible to a ground
+/// station, one that never goes out is not).
+pub const SNAPSHOT_HOLD_MAX_US: u64 = 50_000;
 
 /// At most one STATUSTEXT about rejected frames per this interval (a flood of unsigned
 /// frames must not become a flood of texts).
