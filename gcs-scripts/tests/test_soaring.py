@@ -16,8 +16,10 @@ THERMAL_AT_S = 240.0
 #: stay within a few hundred metres, where it lifts by 1.5 m/s and more (3 exp(-(r/R)^2)).
 THERMAL = ('[[thermal]]\nnorth_m = 0.0\neast_m = 0.0\nstrength_m_s = 3.0\nradius_m = 400.0\n'
            f'start_s = {THERMAL_AT_S}\n')
-#: SOAR_* for a 40 m flight: motor off above 20 m, THERMAL up to 70 m.
-PARAMS = {"SOAR_ALT_MIN": 20.0, "SOAR_ALT_CUTOFF": 30.0, "SOAR_ALT_MAX": 70.0,
+#: SOAR_* for a 40 m flight: motor off above 20 m, THERMAL up to 80 m. The glide in CRUISE
+#: already rises in the lift before THERMAL is triggered (by 10 m and more when the trigger is
+#: late), so SOAR_ALT_MAX leaves room for the 20 m the test wants climbed in THERMAL itself.
+PARAMS = {"SOAR_ALT_MIN": 20.0, "SOAR_ALT_CUTOFF": 30.0, "SOAR_ALT_MAX": 80.0,
           "SOAR_MIN_CRSE_S": 0.0, "SOAR_ENABLE": 1.0}
 THERMAL_MODE = 24
 CRUISE_MODE = 7
