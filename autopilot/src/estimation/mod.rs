@@ -329,11 +329,6 @@ impl Estimator {
         &self.att
     }
 
-    /// Mutable attitude filter (tests force a wrong start attitude).
-    pub fn attitude_filter_mut(&mut self) -> &mut AttitudeFilter {
-        &mut self.att
-    }
-
     pub fn position_filter(&self) -> &PositionFilter {
         &self.pos
     }

@@ -67,6 +67,18 @@ pub enum Reject {
     StreamsFull,
 }
 
+impl core::fmt::Display for Reject {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.write_str(match self {
+            Reject::Unsigned => "unsigned frame on a signed link",
+            Reject::BadSignature => "signature does not match the key",
+            Reject::Replay => "timestamp not newer than the stream's last",
+            Reject::Stale => "new stream more than a minute behind the vehicle's time",
+            Reject::StreamsFull => "new stream while the stream table is full",
+        })
+    }
+}
+
 /// Counters of the signing policy (for tests and the ground's STATUSTEXT).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct SigningStats {
