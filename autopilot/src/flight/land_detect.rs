@@ -147,21 +147,27 @@ impl LandDetector {
 mod tests {
     use super::*;
 
+    /// Still at home's height, descending commanded, at `thrust_n` of a 49.4 N hover: the
+    /// tests change what they are about.
+    fn still(thrust_n: f32, dt_s: f32) -> LandInputs {
+        LandInputs {
+            descent_commanded: true,
+            vel_down_m_s: 0.0,
+            horiz_speed_sq_m2_s2: 0.0,
+            above_home_m: 0.0,
+            down_m: 0.0,
+            thrust_n,
+            hover_thrust_n: 49.4,
+            dt_s,
+        }
+    }
+
     #[test]
     fn needs_all_conditions_for_the_whole_time() {
         let p = Params::defaults();
         let mut d = LandDetector::default();
         let hover = 49.4;
-        let inp = |vd: f32, thrust: f32| LandInputs {
-            descent_commanded: true,
-            vel_down_m_s: vd,
-            horiz_speed_sq_m2_s2: 0.0,
-            above_home_m: 0.0,
-            down_m: 0.0,
-            thrust_n: thrust,
-            hover_thrust_n: hover,
-            dt_s: 0.1,
-        };
+        let inp = |vd: f32, thrust: f32| LandInputs { vel_down_m_s: vd, ..still(thrust, 0.1) };
         // Descending normally: never.
         for _ in 0..100 {
             assert!(!d.update(&p, &inp(0.5, hover)));
@@ -189,16 +195,7 @@ mod tests {
         let step = |d: &mut LandDetector, vd: f32| {
             let ceiling = if d.maybe() { d.thrust_ceiling_n(hover) } else { f32::INFINITY };
             let thrust = (0.5_f32 * hover).min(ceiling);
-            let s = LandInputs {
-                descent_commanded: true,
-                vel_down_m_s: vd,
-                horiz_speed_sq_m2_s2: 0.0,
-                above_home_m: 0.0,
-                down_m: 0.0,
-                thrust_n: thrust,
-                hover_thrust_n: hover,
-                dt_s: 0.01,
-            };
+            let s = LandInputs { vel_down_m_s: vd, ..still(thrust, 0.01) };
             (d.update(&p, &s), thrust)
         };
         assert!(!d.maybe());
@@ -230,15 +227,10 @@ mod tests {
         let mut d = LandDetector::default();
         for i in 0..300 {
             let s = LandInputs {
-                descent_commanded: true,
-                vel_down_m_s: 0.0,
                 // A gust every 0.5 s.
                 horiz_speed_sq_m2_s2: if i % 50 < 5 { 0.36 } else { 0.01 },
-                above_home_m: 0.0,
                 down_m: -4.7,
-                thrust_n: 10.0,
-                hover_thrust_n: 49.4,
-                dt_s: 0.01,
+                ..still(10.0, 0.01)
             };
             assert!(!d.update(&p, &s), "at step {i}");
         }
@@ -255,16 +247,7 @@ mod tests {
             let mut d = LandDetector::default();
             (1..100_000)
                 .find(|_| {
-                    let s = LandInputs {
-                        descent_commanded: true,
-                        vel_down_m_s: 0.0,
-                        horiz_speed_sq_m2_s2: 0.0,
-                        down_m: -above_home_m,
-                        above_home_m,
-                        thrust_n: 10.0,
-                        hover_thrust_n: 49.4,
-                        dt_s: 0.01,
-                    };
+                    let s = LandInputs { down_m: -above_home_m, above_home_m, ..still(10.0, 0.01) };
                     d.update(&p, &s)
                 })
                 .unwrap() as f32
@@ -287,16 +270,7 @@ mod tests {
         let mut down = -1.5;
         for _ in 0..200 {
             down += 0.2 * 0.1;
-            let s = LandInputs {
-                descent_commanded: true,
-                vel_down_m_s: 0.2,
-                horiz_speed_sq_m2_s2: 0.0,
-                above_home_m: 0.0,
-                down_m: down,
-                thrust_n: 15.0,
-                hover_thrust_n: 49.4,
-                dt_s: 0.1,
-            };
+            let s = LandInputs { vel_down_m_s: 0.2, down_m: down, ..still(15.0, 0.1) };
             assert!(!d.update(&p, &s), "at {down} m");
         }
     }
