@@ -79,6 +79,19 @@ impl SitlCore for ScriptedCore {
     }
 }
 
+/// A plant's HIL_SENSOR frame at `time_usec` with only the vertical specific force set.
+fn sensor_frame(time_usec: u64, zacc: f32) -> Vec<u8> {
+    let msg = MavMessage::HIL_SENSOR(HIL_SENSOR_DATA {
+        time_usec,
+        zacc,
+        fields_updated: HilSensorUpdatedFlags::HIL_SENSOR_UPDATED_XACC,
+        ..Default::default()
+    });
+    let mut f = Vec::new();
+    ::mavlink::write_versioned_msg(&mut f, MavlinkVersion::V2, MavHeader::default(), &msg).unwrap();
+    f
+}
+
 /// Answers `steps` actuator messages with a HIL_SENSOR 10 ms later each, then goes silent.
 async fn scripted_plant(sock: UdpSocket, steps: u32) {
     let mut buf = vec![0u8; 2048];
@@ -87,16 +100,7 @@ async fn scripted_plant(sock: UdpSocket, steps: u32) {
         let (n, from) = sock.recv_from(&mut buf).await.unwrap();
         assert!(matches!(parse_frame(&buf[..n]), Some(MavMessage::HIL_ACTUATOR_CONTROLS(_))));
         t += 10_000;
-        let msg = MavMessage::HIL_SENSOR(HIL_SENSOR_DATA {
-            time_usec: t,
-            zacc: -9.81,
-            fields_updated: HilSensorUpdatedFlags::HIL_SENSOR_UPDATED_XACC,
-            ..Default::default()
-        });
-        let mut f = Vec::new();
-        ::mavlink::write_versioned_msg(&mut f, MavlinkVersion::V2, MavHeader::default(), &msg)
-            .unwrap();
-        sock.send_to(&f, from).await.unwrap();
+        sock.send_to(&sensor_frame(t, -9.81), from).await.unwrap();
     }
     // Keep the socket open but never answer again: a hung plant.
     tokio::time::sleep(Duration::from_secs(30)).await;
@@ -245,15 +249,7 @@ async fn recording_plant(sock: UdpSocket, steps: u32) -> Vec<f32> {
         };
         got.push(a.controls[0]);
         t += 10_000;
-        let msg = MavMessage::HIL_SENSOR(HIL_SENSOR_DATA {
-            time_usec: t,
-            fields_updated: HilSensorUpdatedFlags::HIL_SENSOR_UPDATED_XACC,
-            ..Default::default()
-        });
-        let mut f = Vec::new();
-        ::mavlink::write_versioned_msg(&mut f, MavlinkVersion::V2, MavHeader::default(), &msg)
-            .unwrap();
-        sock.send_to(&f, from).await.unwrap();
+        sock.send_to(&sensor_frame(t, 0.0), from).await.unwrap();
     }
     got
 }
