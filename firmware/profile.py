@@ -138,7 +138,8 @@ def fly(args):
                "--duration", str(args.seconds), "--stats-interval", "0", "--profile", str(prof),
                *args.rest]
         run = subprocess.run(cmd, capture_output=True, text=True)
-        summary = [l for l in run.stdout.splitlines() if l.startswith("boardsim")]
+        # The load lines and, with --mission, the mission's summary (its result and items).
+        summary = [l for l in run.stdout.splitlines() if l.startswith(("boardsim", "mission "))]
         if not prof.exists():
             print(run.stdout + run.stderr, file=sys.stderr)
             sys.exit(1)
