@@ -723,7 +723,7 @@ mod tests {
         // The scheduler's quiet step: half a fast period after the fast deadline, with no
         // outer half due there.
         let quiet = ap.scheduler.quiet_at(Micros(1));
-        assert_eq!(ap.update_at(Micros(1)), quiet.min(ap.scheduler.poll_at()));
+        assert_eq!(ap.update_at(Micros(1)), quiet.min(ap.scheduler.poll_at()).max(Micros(1)));
         let (gcs, mut host) = ap.ground();
         gcs.hold_snapshot(false);
         gcs.update(Micros(2_000), &mut host);

@@ -222,7 +222,10 @@ mod tests {
         assert_eq!(outer_steps, 100);
         // The quiet step (the board's telemetry snapshot): the middle of a fast period, not
         // the one of an outer half.
-        let mut q = Scheduler::with_steps(&p, Micros(0), true);
+        // With the board's 10 Hz outer rate (params::SCHED_OUTER_HZ_DEFAULT there).
+        let mut p10 = p.clone();
+        p10.set(P::SCHED_OUTER_HZ, 10.0).unwrap();
+        let mut q = Scheduler::with_steps(&p10, Micros(0), true);
         q.take_due(Task::Fast, Micros(0));
         assert_eq!(q.quiet_at(Micros(0)), Micros(25_000), "5 and 15 ms are the outer halves'");
         q.take_due(Task::Outer, Micros(5_000));
