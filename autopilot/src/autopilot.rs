@@ -279,15 +279,6 @@ impl<S: Storage> Autopilot<S> {
             self.scheduler.refresh(&self.params);
             self.vehicle.slow(now, &self.params);
         }
-        // On the board the telemetry snapshot waits for a step that runs no task and has a
-        // quarter fast period before the next one (`Scheduler::quiet_at`): added to the fast
-        // task's or an outer half's step it kept neighbouring periods from sleeping
-        // (firmware/README.md, "Where the CPU goes").
-        let room_us = self.scheduler.poll_at().since(now);
-        let busy = due != 0
-            || self.scheduler.fast_ran_at(now)
-            || room_us < self.scheduler.period_us(Task::Fast) / 4;
-        self.gcs.hold_snapshot(crate::scheduler::SPLIT_STEPS && busy);
         let (gcs, mut host) = self.ground();
         gcs.update(now, &mut host);
         #[cfg(feature = "logs")]
@@ -502,7 +493,7 @@ impl<S: Storage> Autopilot<S> {
     /// `None` would mean nothing is scheduled; the flight tasks always are, so a running
     /// autopilot always answers `Some`.
     pub fn poll_at(&self, now: Micros) -> Option<Micros> {
-        let tasks = self.task_deadline(now);
+        let tasks = self.scheduler.poll_at();
         let next = self.gcs.poll_at().map_or(tasks, |ground| ground.min(tasks));
         Some(next.max(now))
     }
@@ -511,20 +502,9 @@ impl<S: Storage> Autopilot<S> {
     /// need only `poll_link_bytes`): for a shell whose link is slower than the core's output,
     /// which sends as the line frees and sleeps until this. Never before `now`.
     pub fn update_at(&self, now: Micros) -> Micros {
-        let tasks = self.task_deadline(now);
+        let tasks = self.scheduler.poll_at();
         let next = self.gcs.update_at().map_or(tasks, |ground| ground.min(tasks));
         next.max(now)
-    }
-
-    /// The next task deadline, or the next step without a task when the telemetry snapshot
-    /// waits for one.
-    fn task_deadline(&self, now: Micros) -> Micros {
-        let tasks = self.scheduler.poll_at();
-        if self.gcs.snapshot_waiting() {
-            tasks.min(self.scheduler.quiet_at(now))
-        } else {
-            tasks
-        }
     }
 
     /// Actuator commands in wire order.
@@ -693,48 +673,6 @@ mod tests {
         }
         assert_eq!(ap.poll_at(now), Some(now), "streams are due");
         assert_eq!(ap.update_at(now), now.plus_us(fast_us));
-    }
-
-    #[test]
-    fn a_held_snapshot_keeps_the_streams_waiting_for_a_quiet_step() {
-        // The board's path (`scheduler::SPLIT_STEPS`), driven by hand on the host: streams
-        // that fall due in a held update wait, other output does not, and the next update
-        // that is not held refreshes the snapshot and lets them out; a hold never starves
-        // them past SNAPSHOT_HOLD_MAX_US.
-        let mut ap = Autopilot::new(RamStorage::<2048>::new(), Micros(0));
-        let mut frame = [0u8; crate::mavlink::MIN_SERIALIZE_BUF];
-        let mut drain = |ap: &mut Autopilot<RamStorage<2048>>| {
-            let mut n = 0;
-            while ap.poll_link_bytes(0, &mut frame).is_some() {
-                n += 1;
-            }
-            n
-        };
-        let held_update = |ap: &mut Autopilot<RamStorage<2048>>, now: Micros| {
-            let (gcs, mut host) = ap.ground();
-            gcs.hold_snapshot(true);
-            gcs.update(now, &mut host);
-        };
-        held_update(&mut ap, Micros(0));
-        assert!(ap.gcs.snapshot_waiting());
-        assert_eq!(drain(&mut ap), 0, "the streams wait for the snapshot");
-        ap.send_text(crate::mavlink::consts::severity::INFO, "t");
-        assert_eq!(drain(&mut ap), 1, "a text does not wait");
-        // The scheduler's quiet step: half a fast period after the fast deadline, with no
-        // outer half due there.
-        let quiet = ap.scheduler.quiet_at(Micros(1));
-        assert_eq!(ap.update_at(Micros(1)), quiet.min(ap.scheduler.poll_at()).max(Micros(1)));
-        let (gcs, mut host) = ap.ground();
-        gcs.hold_snapshot(false);
-        gcs.update(Micros(2_000), &mut host);
-        assert!(!ap.gcs.snapshot_waiting());
-        assert!(drain(&mut ap) > 3, "the due streams go out");
-        // Held for longer than the limit: refreshed anyway.
-        held_update(&mut ap, Micros(1_000_000));
-        assert!(ap.gcs.snapshot_waiting());
-        held_update(&mut ap, Micros(1_000_000 + crate::gcs::SNAPSHOT_HOLD_MAX_US));
-        assert!(!ap.gcs.snapshot_waiting());
-        assert!(drain(&mut ap) > 0);
     }
 
     /// Storage whose writes fail (a worn EEPROM, a full disk).

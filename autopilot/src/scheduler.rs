@@ -37,8 +37,6 @@ pub const SPLIT_STEPS: bool = cfg!(target_arch = "avr");
 pub struct Scheduler {
     next: [Micros; 5],
     period_us: [u64; 5],
-    /// When the fast task last ran.
-    fast_at: Micros,
 }
 
 fn period_us(hz: f32) -> u64 {
@@ -58,7 +56,7 @@ impl Scheduler {
     /// task and its control half one fast period after that, so neither shares a step with
     /// another task; without, both halves run in the fast task's step, estimate first.
     pub fn with_steps(p: &Params, now: Micros, split: bool) -> Self {
-        let mut s = Scheduler { next: [now; 5], period_us: [0; 5], fast_at: Micros(u64::MAX) };
+        let mut s = Scheduler { next: [now; 5], period_us: [0; 5] };
         s.refresh(p);
         let fast = s.period_us[Task::Fast as usize];
         if split {
@@ -114,47 +112,7 @@ impl Scheduler {
             next = next.plus_us(period);
         }
         self.next[i] = next;
-        if t == Task::Fast {
-            self.fast_at = now;
-        }
         true
-    }
-
-    /// True if the fast task ran at `now`.
-    pub fn fast_ran_at(&self, now: Micros) -> bool {
-        self.fast_at == now
-    }
-
-    /// The first instant from `now` on that is half a fast period after a fast deadline and
-    /// no outer half's deadline: a step that runs no task. The board refreshes its telemetry
-    /// snapshot there ([`crate::gcs::Gcs::hold_snapshot`]), so that the snapshot (about 2 ms on
-    /// the ATmega2560) never adds to a step of the fast task or of an outer half.
-    pub fn quiet_at(&self, now: Micros) -> Micros {
-        // In signed 32-bit microseconds from `now` (the deadlines are within a few periods of
-        // it): 64-bit arithmetic cost over a kilobyte of the AVR's flash here.
-        let from_now = |t: Micros| t.0.wrapping_sub(now.0) as i32;
-        let fast = self.period_us[Task::Fast as usize].clamp(2, 1 << 30) as i32;
-        let half = fast / 2;
-        let mut t = from_now(self.next[Task::Fast as usize]) - half;
-        if t < 0 {
-            t += fast;
-        }
-        if t < 0 {
-            // A stalled shell: the fast task is overdue; the next period's middle.
-            t = half;
-        }
-        // An outer half within half a fast period of the slot would share its step (at most
-        // two slots are taken: the estimate and the control half).
-        let (outer, control) = (
-            from_now(self.next[Task::Outer as usize]),
-            from_now(self.next[Task::OuterControl as usize]),
-        );
-        for _ in 0..2 {
-            if (t - outer).abs() < half || (t - control).abs() < half {
-                t += fast;
-            }
-        }
-        now.plus_us(t as u64)
     }
 
     /// The earliest deadline.
@@ -220,20 +178,6 @@ mod tests {
             t = t.plus_us(5_000);
         }
         assert_eq!(outer_steps, 100);
-        // The quiet step (the board's telemetry snapshot): the middle of a fast period, not
-        // the one of an outer half.
-        // With the board's 10 Hz outer rate (params::SCHED_OUTER_HZ_DEFAULT there).
-        let mut p10 = p.clone();
-        p10.set(P::SCHED_OUTER_HZ, 10.0).unwrap();
-        let mut q = Scheduler::with_steps(&p10, Micros(0), true);
-        q.take_due(Task::Fast, Micros(0));
-        assert_eq!(q.quiet_at(Micros(0)), Micros(25_000), "5 and 15 ms are the outer halves'");
-        q.take_due(Task::Outer, Micros(5_000));
-        assert_eq!(q.quiet_at(Micros(5_001)), Micros(25_000), "15 ms is the control half's");
-        q.take_due(Task::Fast, Micros(10_000));
-        q.take_due(Task::OuterControl, Micros(15_000));
-        assert_eq!(q.quiet_at(Micros(15_001)), Micros(25_000));
-        assert!(q.fast_ran_at(Micros(10_000)) && !q.fast_ran_at(Micros(15_000)));
         // A stalled shell: one run, no burst, and each task on its own phase afterwards.
         let stall = Micros(3_003_000);
         assert!(s.take_due(Task::Fast, stall));

@@ -20,7 +20,7 @@ use pacflyer_autopilot::flash_str;
 use pacflyer_autopilot::gcs::text::Text;
 use pacflyer_autopilot::mavlink::consts::severity;
 use pacflyer_autopilot::params::ParamId as P;
-use pacflyer_autopilot::sensors::{AirspeedSample, BaroSample, BatterySample, GpsFix};
+use pacflyer_autopilot::sensors::{AirspeedSample, BatterySample};
 use pacflyer_autopilot::time::Micros;
 use pacflyer_drivers::analog::{self as scale, Zero, ZeroCalibration};
 
@@ -28,14 +28,6 @@ use pacflyer_drivers::analog::{self as scale, Zero, ZeroCalibration};
 /// 10 ms period, between the fast-only steps (about 3-4 ms) and those with the outer task
 /// (6-8 ms; bench.py).
 const HEAVY_STEP_US: u32 = 5_000;
-/// A barometer sample or GPS fix goes to the core (its fusion: 1-3 ms) only in a pass with at
-/// least this long before the core's next deadline, so that it never runs into a step of the
-/// fast task or of an outer half (firmware/README.md, "Where the CPU goes"); as ArduPilot's
-/// AP_Scheduler runs a task only when the period has its time budget left.
-const FUSE_ROOM_US: u64 = 3_000;
-/// Longest a sample waits for such a pass (assumed: two fast periods; 20 ms more latency
-/// than the receiver's own is inside the GPS delay's and the baro filter's uncertainty).
-const FUSE_WAIT_MAX_US: u64 = 20_000;
 /// Fault texts again this often while disarmed (ArduPilot repeats pre-arm failures at 30 s).
 const FAULT_TEXT_US: u64 = 30_000_000;
 /// Airspeed zero: the mean of the first second of samples (10 at 10 Hz).
@@ -79,10 +71,6 @@ pub struct Board {
     fault_text_at: Micros,
     /// The last step left the servos as they were (it was heavy).
     servos_deferred: bool,
-    /// A fix and a barometer sample waiting for a pass with room ([`FUSE_ROOM_US`]), with
-    /// when they arrived.
-    gps_held: Option<(Micros, GpsFix)>,
-    baro_held: Option<(Micros, BaroSample)>,
 }
 
 impl Board {
@@ -118,8 +106,6 @@ impl Board {
             temperature_c: 15.0,
             fault_text_at: now,
             servos_deferred: false,
-            gps_held: None,
-            baro_held: None,
         }
     }
 
@@ -136,12 +122,11 @@ impl Board {
         }
     }
 
-    /// Samples that arrived since the last pass, to the core; the barometer's samples and
-    /// the GPS fixes are held for [`fuse_held`](Self::fuse_held).
+    /// Samples that arrived since the last pass, to the core.
     #[inline(never)]
     pub fn poll_inputs(&mut self, core: &mut Core, now: Micros) {
         if let Some(fix) = self.gps.poll(now) {
-            self.gps_held = Some((now, fix));
+            core.handle_gps(now, &fix);
         }
         if let Some(rc) = rc_in::take() {
             core.handle_rc(now, &rc);
@@ -149,7 +134,7 @@ impl Board {
         if let Ok(baro) = &mut self.baro {
             if let Some(s) = baro.poll() {
                 self.temperature_c = s.temperature_c;
-                self.baro_held = Some((now, s));
+                core.handle_baro(now, &s);
             }
         }
         if let Ok(compass) = &mut self.compass {
@@ -159,29 +144,6 @@ impl Board {
         }
         if let Some(r) = self.analog.poll(now) {
             self.analog_reading(core, now, r);
-        }
-    }
-
-    /// The held fix and barometer sample to the core if the pass has room for their fusion
-    /// (`room_us` until the core's next deadline) or they waited long enough. They go in at
-    /// the time they are handed over: the core sees a receiver that much later, never a
-    /// clock that runs back.
-    #[inline(never)] // its own frame in profiles (firmware/profile.py)
-    pub fn fuse_held(&mut self, core: &mut Core, now: Micros, room_us: u64) {
-        let room =
-            |held_at: Micros| room_us >= FUSE_ROOM_US || now.since(held_at) >= FUSE_WAIT_MAX_US;
-        if let Some((t, fix)) = self.gps_held {
-            if room(t) {
-                self.gps_held = None;
-                core.handle_gps(now, &fix);
-                return;
-            }
-        }
-        if let Some((t, s)) = self.baro_held {
-            if room(t) {
-                self.baro_held = None;
-                core.handle_baro(now, &s);
-            }
         }
     }
 

@@ -95,13 +95,9 @@ fn iterate(core: &mut Core, link: &mut UartLink, board: &mut Board) {
         step(core, board, now);
     }
     link.transmit(|buf| shell::next_frame(core, buf));
-    let now = clock::now();
-    let deadline = shell::next_deadline(core, now);
-    // A barometer sample's or GPS fix's fusion where it has room before that deadline.
-    board.fuse_held(core, now, deadline.0.saturating_sub(now.0));
     // A frame still waiting for ring space needs no wake-up of its own: the next step (at most
     // 10 ms on) refills the 64-byte ring before its 11 ms of line time run out.
-    board.idle.sleep_until(deadline);
+    board.idle.sleep_until(shell::next_deadline(core, clock::now()));
 }
 
 /// A deadline of the core has come: the IMU's samples since the last step, the due tasks, the

@@ -95,11 +95,6 @@ pub struct Gcs {
     telemetry_stale: bool,
     /// When the snapshot was taken: it is fresh for every stream that fell due by then.
     telemetry_at: Micros,
-    /// The shell's step is busy: a snapshot that falls due waits ([`Gcs::hold_snapshot`]).
-    snapshot_held: bool,
-    /// A stream fell due while the snapshot was held: the streams wait for the next
-    /// refresh, since when (`None`: not waiting).
-    snapshot_waiting: Option<Micros>,
     /// Main-loop load reported by the shell (SYS_STATUS `load`), 0.1 %.
     load_permille: u16,
     /// Unix time at boot from the shell, us (0 = unknown), and the board's unique id
@@ -128,11 +123,6 @@ pub struct Gcs {
     report_at: Option<Micros>,
 }
 
-/// Longest wait of the streams for a held snapshot, us (assumed: five fast periods, a fifth
-/// of the fastest default stream's interval; a stream a little late is invisible to a ground
-/// station, one that never goes out is not).
-pub const SNAPSHOT_HOLD_MAX_US: u64 = 50_000;
-
 /// At most one STATUSTEXT about rejected frames per this interval (a flood of unsigned
 /// frames must not become a flood of texts).
 pub const REJECT_REPORT_INTERVAL_US: u64 = 10_000_000;
@@ -152,8 +142,6 @@ impl Gcs {
             telemetry: Telemetry::initial(),
             telemetry_stale: true,
             telemetry_at: Micros::ZERO,
-            snapshot_held: false,
-            snapshot_waiting: None,
             load_permille: 0,
             unix_boot_us: 0,
             uid: 0,
@@ -533,16 +521,7 @@ impl Gcs {
         // Refreshed when a stream falls due, not on every update while streams wait for a
         // slow line (the board's UART): the snapshot costs about 8000 cycles on the AVR.
         let since = self.telemetry_at;
-        if self.telemetry_stale
-            || self.snapshot_waiting.is_some()
-            || self.links.iter().any(|l| l.schedule.fell_due(since, now))
-        {
-            let waited = self.snapshot_waiting.map_or(0, |t| now.since(t));
-            if self.snapshot_held && waited < SNAPSHOT_HOLD_MAX_US {
-                self.snapshot_waiting.get_or_insert(now);
-                return;
-            }
-            self.snapshot_waiting = None;
+        if self.telemetry_stale || self.links.iter().any(|l| l.schedule.fell_due(since, now)) {
             let home = self.telemetry.home;
             self.telemetry_at = now;
             host.telemetry(now, &mut self.telemetry);
@@ -555,20 +534,6 @@ impl Gcs {
                 self.broadcast(Reply::Stream(streams::Stream::HomePosition));
             }
         }
-    }
-
-    /// Whether the next [`update`](Self::update)s run in a busy step of the shell (the board:
-    /// a step of the fast task or of an outer half, `scheduler::SPLIT_STEPS`). While held, a
-    /// snapshot that falls due is not taken and the streams wait for it (other output does
-    /// not), until an update that is not held, or [`SNAPSHOT_HOLD_MAX_US`].
-    pub fn hold_snapshot(&mut self, held: bool) {
-        self.snapshot_held = held;
-    }
-
-    /// True while the streams wait for a held snapshot: the shell should run an update in a
-    /// step that is not busy.
-    pub fn snapshot_waiting(&self) -> bool {
-        self.snapshot_waiting.is_some()
     }
 
     /// The next instant at which [`update`](Self::update) or a poll has work (a stream or
@@ -686,9 +651,6 @@ impl Gcs {
         let count = crate::params::COUNT;
         if let Some(index) = self.links[i].take_param(now, count) {
             return Some(render::param_value(host.params(), index));
-        }
-        if self.snapshot_waiting.is_some() {
-            return None;
         }
         while let Some(s) = self.links[i].schedule.take_due(now) {
             if let Some(m) = self.render_stream(s, host) {
