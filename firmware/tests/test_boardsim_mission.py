@@ -66,7 +66,7 @@ def test_memory_budgets_with_every_driver(hover_box_flight):
         assert table[row][1], f"{row}: {table[row][0]}"
 
 
-@pytest.mark.xfail(strict=True, reason="armed CPU load is about 70 % against the 60 % budget and "
+@pytest.mark.xfail(strict=True, reason="armed CPU load is about 67 % against the 60 % budget and "
                    "the longest awake run about 29 ms against 8 ms: autopilot/OPEN-WORK.md (Firmware)")
 def test_cpu_budgets_in_flight(hover_box_flight):
     _, table = hover_box_flight
