@@ -66,6 +66,14 @@ impl MixerGeometry {
         self.slope_rear
     }
 
+    /// Rear motor command that balances the pitch moment of one unit of command on each of
+    /// the two front motors, rotors up: `2 L_f A_f = L_b A_r x`, A the thrust per unit
+    /// command of the linear actuator maps (the front pair's mean).
+    pub fn rear_balance_per_front(&self) -> f32 {
+        let a_front_pair = 1.0 / self.fr_inv_a + 1.0 / self.fl_inv_a;
+        a_front_pair * self.l_f * self.inv_l_b * self.rr_inv_a
+    }
+
     pub fn from_params(p: &Params) -> Self {
         let l_f = p.get(P::MIX_ARM_F);
         let l_b = p.get(P::MIX_ARM_B);

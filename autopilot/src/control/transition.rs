@@ -443,10 +443,23 @@ pub struct BlendInput {
     pub tilt: f32,
     /// The cruise controller flies the surfaces (otherwise they stay neutral).
     pub cruise: bool,
+    /// Rear motor command that balances the pitch moment of one unit of command on each front
+    /// motor with the front rotors up ([`MixerGeometry::rear_balance_per_front`]).
+    ///
+    /// [`MixerGeometry::rear_balance_per_front`]: crate::control::mixer::MixerGeometry::rear_balance_per_front
+    pub rear_per_front: f32,
 }
 
 /// The actuator vector of a VTOL state: hover motors and rear tilt weighted by `w`, the front
 /// motors shared `w` hover / `1 - w` cruise throttle, the surfaces from the cruise side.
+///
+/// The cruise share of the front motors lifts ahead of the CoG while the front rotors are not
+/// yet fully forward (by the cosine of the tilt), and nothing in the hover mix answers it: in
+/// a forward transition it pitched the nose up by more than the elevator's full nose-down
+/// moment at the hand-off speed (docs/scenarios.md, transition-forward). The rear motor
+/// therefore adds the command that balances that lift as if the rotors' thrust were their static one;
+/// at speed the front rotors lose thrust to the axial inflow, so this errs nose-down, where
+/// the elevator has more travel.
 pub fn blend(hover: &ActuatorCommands, fw: &FixedWingCommands, b: &BlendInput) -> ActuatorCommands {
     let w = b.w.clamp(0.0, 1.0);
     let h = &hover.0;
@@ -454,7 +467,10 @@ pub fn blend(hover: &ActuatorCommands, fw: &FixedWingCommands, b: &BlendInput) -
     let thr = (1.0 - w) * fw.throttle;
     c[FRONT_RIGHT_MOTOR] = (w * h[FRONT_RIGHT_MOTOR] + thr).clamp(0.0, 1.0);
     c[FRONT_LEFT_MOTOR] = (w * h[FRONT_LEFT_MOTOR] + thr).clamp(0.0, 1.0);
-    c[REAR_MOTOR] = (w * h[REAR_MOTOR]).clamp(0.0, 1.0);
+    let tilt = b.tilt.clamp(0.0, 1.0);
+    let up = crate::math::f::cosf(tilt * FRONT_TILT_RANGE_DEG * crate::math::DEG_TO_RAD).max(0.0);
+    let balance = b.rear_per_front * thr.max(0.0) * up;
+    c[REAR_MOTOR] = (w * h[REAR_MOTOR] + balance).clamp(0.0, 1.0);
     c[REAR_TILT] = (w * h[REAR_TILT]).clamp(-1.0, 1.0);
     c[FRONT_TILT] = b.tilt.clamp(0.0, 1.0);
     if b.cruise {
@@ -599,11 +615,11 @@ mod tests {
             surfaces: SurfaceCommands { aileron: 0.1, elevator: -0.2, rudder: 0.3 },
             throttle: 0.4,
         };
-        let c = blend(&hover, &fw, &BlendInput { w: 0.5, tilt: 0.3, cruise: true });
+        let c = blend(&hover, &fw, &BlendInput { w: 0.5, tilt: 0.3, cruise: true, rear_per_front: 0.0 });
         assert!((c.0[FRONT_RIGHT_MOTOR] - 0.5).abs() < 1e-6);
         assert!((c.0[REAR_MOTOR] - 0.3).abs() < 1e-6 && (c.0[REAR_TILT] + 0.05).abs() < 1e-6);
         assert_eq!((c.0[FRONT_TILT], c.0[ELEVATOR], c.0[RUDDER]), (0.3, -0.2, 0.3));
-        let c = blend(&hover, &fw, &BlendInput { w: 1.0, tilt: 0.0, cruise: false });
+        let c = blend(&hover, &fw, &BlendInput { w: 1.0, tilt: 0.0, cruise: false, rear_per_front: 0.0 });
         assert_eq!(c.0[AILERON], 0.0);
         assert_eq!(c.0[FRONT_LEFT_MOTOR], 0.6);
     }

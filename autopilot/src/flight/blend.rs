@@ -113,7 +113,12 @@ impl Vehicle {
                 fw.surfaces.elevator = stick_mix(&fw.surfaces.elevator, &s.pitch);
             }
         }
-        let b = BlendInput { w, tilt: self.fw.transition.tilt_command(), cruise };
+        let b = BlendInput {
+            w,
+            tilt: self.fw.transition.tilt_command(),
+            cruise,
+            rear_per_front: self.hover.geom.rear_balance_per_front(),
+        };
         self.outputs = blend(&hover, &fw, &b);
         if !cruise {
             for ch in [AILERON, ELEVATOR, RUDDER] {
