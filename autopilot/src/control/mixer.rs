@@ -259,6 +259,24 @@ mod tests {
     }
 
     #[test]
+    fn rear_balance_cancels_the_front_pairs_pitch_moment() {
+        let p = Params::defaults();
+        let g = geom();
+        let x = g.rear_balance_per_front();
+        // One unit more command on each front motor and x more on the rear: the thrust
+        // increments of the linear maps leave no pitch moment.
+        let f = RotorForces {
+            front_right_n: p.get(P::MOT_FR_A),
+            front_left_n: p.get(P::MOT_FL_A),
+            rear_n: x * p.get(P::MOT_RR_A),
+            rear_tilt_rad: 0.0,
+        };
+        let (_, t) = forward(&g, &f);
+        assert!(t.y.abs() < 1e-4, "{}", t.y);
+        assert!(x > 0.5 && x < 1.5, "{x}");
+    }
+
+    #[test]
     fn inverse_inverts_forward() {
         let g = geom();
         for &(fz, t) in &[

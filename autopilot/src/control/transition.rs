@@ -625,6 +625,25 @@ mod tests {
     }
 
     #[test]
+    fn blend_balances_the_front_cruise_share_with_the_rear_while_tilted() {
+        let mut hover = ActuatorCommands::SAFE;
+        hover.0[REAR_MOTOR] = 0.4;
+        let fw = FixedWingCommands { throttle: 0.2, ..Default::default() };
+        let k = 0.9;
+        let b = |w: f32, tilt: f32| BlendInput { w, tilt, cruise: true, rear_per_front: k };
+        // Half way through the fade at 30 deg: half the hover rear, plus the balance of the
+        // front's cruise share 0.5 * 0.2 by the cosine of the tilt.
+        let c = blend(&hover, &fw, &b(0.5, 30.0 / 90.0));
+        let want = 0.5 * 0.4 + k * 0.1 * (30.0f32).to_radians().cos();
+        assert!((c.0[REAR_MOTOR] - want).abs() < 1e-5, "{}", c.0[REAR_MOTOR]);
+        // Rotors forward: the front lifts nothing ahead, the rear stays off.
+        assert_eq!(blend(&hover, &fw, &b(0.0, 1.0)).0[REAR_MOTOR], 0.0);
+        // No cruise throttle, nothing to balance.
+        let idle = FixedWingCommands::default();
+        assert_eq!(blend(&hover, &idle, &b(0.0, 0.5)).0[REAR_MOTOR], 0.0);
+    }
+
+    #[test]
     fn brake_pitch_is_nose_up_when_too_fast_and_bounded() {
         let p = Params::defaults();
         let vmin = crate::control::envelope::stall_eas_m_s(&p);

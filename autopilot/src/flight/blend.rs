@@ -117,7 +117,13 @@ impl Vehicle {
             w,
             tilt: self.fw.transition.tilt_command(),
             cruise,
-            rear_per_front: self.hover.geom.rear_balance_per_front(),
+            // Only in a forward transition (or Q-assist's return to it): the VTOL motors are
+            // not the pilot's in MANUAL, which tilts the rotors forward from a hover at once.
+            rear_per_front: if self.fw.transition.state() == VtolState::TransitionToFw {
+                self.hover.geom.rear_balance_per_front()
+            } else {
+                0.0
+            },
         };
         self.outputs = blend(&hover, &fw, &b);
         if !cruise {
