@@ -1088,8 +1088,9 @@ pub fn transition_forward(seed: u64) -> Report {
     r.set("airspeed_reached_s", reached_at.map_or(f64::NAN, |t| t - t0));
     r.at_most("duration_s", done_at.map_or(f64::INFINITY, |t| t - t0), 12.0);
     r.at_most("alt_change_m", alt_dev, 3.0);
-    r.set("alt_loss_m", alt0 - alt_min);
-    r.set("elevator_saturated_max_s", sat_max_s);
+    // Issue 10 item 3's targets: at most 2 m lost, the elevator at a stop for at most 0.5 s.
+    r.at_most("alt_loss_m", alt0 - alt_min, 2.0);
+    r.at_most("elevator_saturated_max_s", sat_max_s, 0.5);
     r.set("min_airspeed_margin_m_s", margin);
     r.require("no stall after hover off", margin > 0.0 && margin < f64::MAX);
     r.set("max_pitch_deg", max_pitch);

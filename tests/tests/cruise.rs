@@ -141,6 +141,39 @@ fn transition_forward_reaches_cruise() {
     assert_imu_checks_quiet("transition-forward");
 }
 
+/// Issue 10's forward-transition envelope, seeds 1-10 in still air and seeds 1-2 in 5 m/s of
+/// head-, tail- and cross-wind (from 0, 180, 90 and 270 deg; the transition flies north): at
+/// most 2 m of height lost and the elevator at a stop for at most 0.5 s (seeds 1-10:
+/// 0-0.07 s still air, 0-0.19 s in the winds; heights 0.2-1.6 m). Every other check of the
+/// scenario must pass too, but for its 12 s duration, which seeds 3 and 9 miss (12.1-13.3 s:
+/// the airspeed comes late; autopilot/OPEN-WORK.md, forward transition).
+#[test]
+fn transition_forward_keeps_the_height_and_the_elevator_off_its_stop() {
+    let mut cases: Vec<(u64, Option<f64>)> = (1..=10).map(|s| (s, None)).collect();
+    for from_deg in [0.0, 180.0, 90.0, 270.0] {
+        cases.extend((1..=2).map(|s| (s, Some(from_deg))));
+    }
+    for (seed, from_deg) in cases {
+        let v = Variation {
+            wind_speed_m_s: if from_deg.is_some() { 5.0 } else { 0.0 },
+            wind_from_deg: from_deg.unwrap_or(0.0),
+            ..Variation::default()
+        };
+        let (r, _) = with_variation(&v, || {
+            let opts = Options { seed: Some(seed), ..Options::default() };
+            scenarios::run("transition-forward", &opts).expect("known scenario")
+        });
+        println!("{}", r.to_json());
+        let at = format!("seed {seed}, wind from {from_deg:?} deg");
+        let sat = r.get("elevator_saturated_max_s").unwrap();
+        let loss = r.get("alt_loss_m").unwrap();
+        assert!(sat <= 0.5, "{at}: elevator at its stop for {sat} s");
+        assert!(loss <= 2.0, "{at}: {loss} m lost");
+        assert!(r.failures.iter().all(|f| f.starts_with("duration_s")), "{at}: {:?}", r.failures);
+    }
+    assert_imu_checks_quiet("transition-forward seeds 1-10 and in wind");
+}
+
 /// Seeds 1-10, from the shipped cruise (at least 18 m/s true): true pitch within 25 deg,
 /// altitude within 3 m, the wing within its 13 deg stall angle while it carries more than half
 /// the weight, stopped within 13.5 s (issue 10's 12 s: below).
