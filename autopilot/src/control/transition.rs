@@ -615,11 +615,19 @@ mod tests {
             surfaces: SurfaceCommands { aileron: 0.1, elevator: -0.2, rudder: 0.3 },
             throttle: 0.4,
         };
-        let c = blend(&hover, &fw, &BlendInput { w: 0.5, tilt: 0.3, cruise: true, rear_per_front: 0.0 });
+        let c = blend(
+            &hover,
+            &fw,
+            &BlendInput { w: 0.5, tilt: 0.3, cruise: true, rear_per_front: 0.0 },
+        );
         assert!((c.0[FRONT_RIGHT_MOTOR] - 0.5).abs() < 1e-6);
         assert!((c.0[REAR_MOTOR] - 0.3).abs() < 1e-6 && (c.0[REAR_TILT] + 0.05).abs() < 1e-6);
         assert_eq!((c.0[FRONT_TILT], c.0[ELEVATOR], c.0[RUDDER]), (0.3, -0.2, 0.3));
-        let c = blend(&hover, &fw, &BlendInput { w: 1.0, tilt: 0.0, cruise: false, rear_per_front: 0.0 });
+        let c = blend(
+            &hover,
+            &fw,
+            &BlendInput { w: 1.0, tilt: 0.0, cruise: false, rear_per_front: 0.0 },
+        );
         assert_eq!(c.0[AILERON], 0.0);
         assert_eq!(c.0[FRONT_LEFT_MOTOR], 0.6);
     }
