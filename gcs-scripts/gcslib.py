@@ -131,6 +131,28 @@ def set_mode(m, name, timeout=60.0):
     wait_msg(m, "HEARTBEAT", 10, cond=lambda h: h.custom_mode == num)
 
 
+def set_mode_where(m, name, timeout=10.0):
+    """DO_SET_MODE ``name`` once; returns the GLOBAL_POSITION_INT the vehicle streamed last
+    before its accepting COMMAND_ACK: where the mode began, to within one stream period, however
+    far this ground station lags behind the vehicle (at ``--speedup 50`` a message read late
+    from the socket's backlog is seconds of flight old)."""
+    num = mode_number(m, name)
+    m.mav.command_long_send(m.target_system, m.target_component, mavlink.MAV_CMD_DO_SET_MODE,
+                            0, mavlink.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED, num, 0, 0, 0, 0, 0)
+    where = None
+    while True:
+        msg = wait_msg(m, ["GLOBAL_POSITION_INT", "COMMAND_ACK"], timeout)
+        if msg.get_type() == "GLOBAL_POSITION_INT":
+            where = msg
+        elif msg.command == mavlink.MAV_CMD_DO_SET_MODE:
+            if msg.result != mavlink.MAV_RESULT_ACCEPTED:
+                raise GcsError(f"mode {name} refused: result {msg.result}")
+            if where is None:
+                raise GcsError("no GLOBAL_POSITION_INT streamed before the mode's ACK")
+            wait_msg(m, "HEARTBEAT", 10, cond=lambda h: h.custom_mode == num)
+            return where
+
+
 def vtol_takeoff(m, alt_m):
     """MAV_CMD_NAV_VTOL_TAKEOFF to ``alt_m`` above home, climbing where the vehicle stands
     (latitude, longitude and yaw NaN); the COMMAND_ACK result."""
@@ -138,12 +160,20 @@ def vtol_takeoff(m, alt_m):
                    [0, 0, 0, math.nan, math.nan, math.nan, alt_m])
 
 
-def guided_vtol_takeoff(m, alt_m):
+def guided_vtol_takeoff(m, alt_m, attempts=3):
     """GUIDED, arm, and MAV_CMD_NAV_VTOL_TAKEOFF to ``alt_m``, which must be accepted (the
-    climb has begun when this returns)."""
+    climb has begun when this returns).
+
+    DISARM_DELAY (10 s) disarms an idle vehicle on the ground, which at ``--speedup 50`` is
+    0.2 s of wall time: a ground station slowed by a loaded machine can send the take-off
+    after it, and the take-off is then refused because the vehicle is disarmed. As a pilot
+    would, this arms again and repeats; a refusal while still armed is an error at once."""
     set_mode(m, "GUIDED")
-    arm(m)
-    r = vtol_takeoff(m, alt_m)
+    for _ in range(attempts):
+        arm(m)
+        r = vtol_takeoff(m, alt_m)
+        if r == mavlink.MAV_RESULT_ACCEPTED or is_armed(wait_msg(m, "HEARTBEAT", 5)):
+            break
     assert r == mavlink.MAV_RESULT_ACCEPTED, r
 
 

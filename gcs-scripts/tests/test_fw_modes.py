@@ -66,15 +66,16 @@ def ne_m(lat0, lon0, lat, lon):
 @pytest.mark.timeout(240)
 def test_loiter_circles_where_it_was_entered(sitl_factory):
     _, m = fly_fw(sitl_factory)
-    entry = gcslib.wait_msg(m, "GLOBAL_POSITION_INT", 5)
-    hb = switch_to(m, "LOITER", 12)
+    entry = gcslib.set_mode_where(m, "LOITER")
+    hb = gcslib.wait_msg(m, "HEARTBEAT", 5)
+    assert hb.custom_mode == 12 and gcslib.mode_name(m) == "LOITER", hb
     assert hb.base_mode & mavlink.MAV_MODE_FLAG_GUIDED_ENABLED
     # Out onto the circle, then three turns of 60 m at about 18 m/s.
     positions(m, 30)
     track = positions(m, 65)
     ne = [ne_m(entry.lat, entry.lon, la, lo) for _, la, lo, _ in track]
-    # The circle's centre is the mean of whole turns of it: the entry point (the position a
-    # few tenths of a second of flight before the switch, at 18 m/s).
+    # The circle's centre is the mean of whole turns of it: the entry point (the last position
+    # streamed before the switch, at most a stream period of flight before it, at 18 m/s).
     cn = sum(n for n, _ in ne) / len(ne)
     ce = sum(e for _, e in ne) / len(ne)
     assert math.hypot(cn, ce) < 15.0, (cn, ce)
