@@ -203,6 +203,19 @@ impl StripBlocks {
         // side in the instruction stream the CPU overlaps them (the loop is latency bound).
         let n = self.blocks.len();
         let mut i = 0;
+        // Three at a time where there are three (the wing of six strips a side): a block left
+        // over alone costs as long as a pair. The sums are taken in block order either way.
+        while i + 2 < n {
+            let (b0, b1, b2) = (&self.blocks[i], &self.blocks[i + 1], &self.blocks[i + 2]);
+            let (l0, l1, l2) = (lane(i), lane(i + 1), lane(i + 2));
+            let out0 = block_loads(b0, flow, &downwash, l0);
+            let out1 = block_loads(b1, flow, &downwash, l1);
+            let out2 = block_loads(b2, flow, &downwash, l2);
+            acc.add(b0, &out0, l0);
+            acc.add(b1, &out1, l1);
+            acc.add(b2, &out2, l2);
+            i += 3;
+        }
         while i + 1 < n {
             let (b0, b1) = (&self.blocks[i], &self.blocks[i + 1]);
             let (l0, l1) = (lane(i), lane(i + 1));

@@ -310,9 +310,15 @@ pub struct Airframe {
 pub const PACFLYER_TOML: &str = include_str!("../airframes/pacflyer.toml");
 
 impl Airframe {
-    /// The default PacFlyer airframe.
+    /// The default PacFlyer airframe (parsed once per process: campaigns and tests build
+    /// thousands of simulations, and the parse costs as much as a few thousand physics steps).
     pub fn pacflyer() -> Airframe {
-        Self::from_toml_str(PACFLYER_TOML).expect("built-in airframes/pacflyer.toml parses")
+        static PARSED: std::sync::OnceLock<Airframe> = std::sync::OnceLock::new();
+        PARSED
+            .get_or_init(|| {
+                Self::from_toml_str(PACFLYER_TOML).expect("built-in airframes/pacflyer.toml parses")
+            })
+            .clone()
     }
 
     /// Parse an airframe from TOML text, then check it for values the physics cannot use.

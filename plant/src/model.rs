@@ -122,6 +122,12 @@ impl Model {
         let mut h_rotors = Vector3::zeros();
         let mut force = u.ext_force_body_n;
         let mut torque = u.ext_torque_body_nm;
+        // Without slipstreams the aerodynamics do not depend on the rotors: worked out first,
+        // their long dependency chains overlap the rotors' in the CPU (added in the same order
+        // as with slipstreams, after the rotors).
+        let wash = self.aero.has_prop_wash();
+        let dry_aero = (!wash)
+            .then(|| self.aero.loads_in_wash(&v_air_body, &w, &u.surfaces, u.rho_kg_m3, None));
         let mut flows = [RotorFlow::default(); 3];
         for i in 0..3 {
             let motor = &self.motors[i];
@@ -148,13 +154,15 @@ impl Model {
             // -J w d(-sign axis)/dt (the part of -dh_i/dt that the reaction above leaves).
             torque += u.thrust_axis_rates_body[i] * (self.signs[i] * motor.inertia_kg_m2 * speed);
             h_rotors += axes[i] * (-self.signs[i] * motor.inertia_kg_m2 * speed);
-            flows[i] = RotorFlow {
-                hub_m: self.hubs_m[i],
-                axis: axes[i],
-                v_hub_m_s: v_hub,
-                induced_velocity_m_s: loads.induced_velocity_m_s,
-                radius_m: self.rotors[i].radius_m,
-            };
+            if wash {
+                flows[i] = RotorFlow {
+                    hub_m: self.hubs_m[i],
+                    axis: axes[i],
+                    v_hub_m_s: v_hub,
+                    induced_velocity_m_s: loads.induced_velocity_m_s,
+                    radius_m: self.rotors[i].radius_m,
+                };
+            }
             aux.thrust_n[i] = thrust;
             aux.shaft_power_w[i] = loads.shaft_power_w;
             aux.induced_velocity_m_s[i] = loads.induced_velocity_m_s;
@@ -164,8 +172,9 @@ impl Model {
                 0.0
             };
         }
-        let wash = self.aero.has_prop_wash().then_some(&flows);
-        let aero = self.aero.loads_in_wash(&v_air_body, &w, &u.surfaces, u.rho_kg_m3, wash);
+        let aero = dry_aero.unwrap_or_else(|| {
+            self.aero.loads_in_wash(&v_air_body, &w, &u.surfaces, u.rho_kg_m3, Some(&flows))
+        });
         aux.cl_wing = aero.cl_wing;
         force += aero.force_body_n;
         torque += aero.torque_body_nm;

@@ -193,10 +193,15 @@ impl Sensors {
     ) -> (ImuOut, Option<BaroOut>, Option<MagOut>, Option<AirspeedOut>, Option<GpsOut>) {
         let imu = self.imu(t);
         let imu = self.imu_faults(imu, t.time_us);
+        // The air at the aircraft only when a sensor that reads it is due (its pressure is a
+        // power function: at the IMU's rate it was a tenth of the sensors' cost).
         let alt_msl = self.origin.alt_msl_m - t.pos_ned_m.z;
-        let air = atmosphere(&self.env, alt_msl);
-        let temp_c = air.temperature_k - KELVIN_0C;
-        let baro = if self.baro.due(t.time_us) {
+        let baro_due = self.baro.due(t.time_us);
+        let mag_due = self.mag.due(t.time_us);
+        let airspeed_due = self.airspeed.due(t.time_us);
+        let air = (baro_due || airspeed_due).then(|| atmosphere(&self.env, alt_msl));
+        let temp_c = air.map_or(0.0, |a| a.temperature_k - KELVIN_0C);
+        let baro = if let (true, Some(air)) = (baro_due, air) {
             // Noise specified in metres, applied as pressure through dp/dh = -rho g.
             let rho_true = air.pressure_pa / (287.053 * air.temperature_k);
             let dp = self.gauss(self.p.baro_noise_m) * rho_true * self.env.gravity_m_s2;
@@ -222,7 +227,7 @@ impl Sensors {
             None
         };
         let mag_silent = self.fault_active(SensorFaultKind::MagSilent, t.time_us);
-        let mag = if self.mag.due(t.time_us) && !mag_silent {
+        let mag = if mag_due && !mag_silent {
             let field = t.attitude.inverse() * Vector3::from(self.p.mag_field_ned_gauss);
             let mut noisy = field + self.gauss3(self.p.mag_noise_gauss);
             for k in self.active(t.time_us) {
@@ -234,7 +239,7 @@ impl Sensors {
         } else {
             None
         };
-        let airspeed = if self.airspeed.due(t.time_us) {
+        let airspeed = if let (true, Some(air)) = (airspeed_due, air) {
             // Pitot along body x: dynamic pressure of the axial component (real air density).
             let rho_true = air.pressure_pa / (287.053 * air.temperature_k);
             let u = t.v_air_body_m_s.x.max(0.0);
