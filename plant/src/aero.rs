@@ -401,10 +401,14 @@ impl Aero {
         let Some(mut flow) = Flow::new(v_air_body, rates_body, surf, rho_kg_m3) else {
             return AeroLoads::default();
         };
-        let a = self.wing_wash.loads(&self.wing_strips, &flow, rotors);
-        let cl_wing = if a.wing_area_m2 > 0.0 { a.cl_area_m2 / a.wing_area_m2 } else { 0.0 };
-        flow.cl_wing = cl_wing;
-        let b = self.tail_wash.loads(&self.tail_strips, &flow, rotors);
+        let (a, b, cl_wing) = if rotors.is_none() || !self.has_prop_wash() {
+            self.wing_strips.loads_with_tail(&self.tail_strips, &flow)
+        } else {
+            let a = self.wing_wash.loads(&self.wing_strips, &flow, rotors);
+            let cl_wing = a.mean_cl();
+            flow.cl_wing = cl_wing;
+            (a, self.tail_wash.loads(&self.tail_strips, &flow, rotors), cl_wing)
+        };
         AeroLoads {
             force_body_n: a.force_body_n
                 + b.force_body_n

@@ -129,6 +129,21 @@ pub(crate) struct StripSums {
     pub wing_area_m2: f64,
 }
 
+impl StripSums {
+    /// The wing strips' mean lift coefficient (0 without wing area).
+    pub fn mean_cl(&self) -> f64 {
+        if self.wing_area_m2 > 0.0 {
+            self.cl_area_m2 / self.wing_area_m2
+        } else {
+            0.0
+        }
+    }
+}
+
+/// Tail blocks whose flow `StripBlocks::loads_with_tail` works out ahead (the horizontal and
+/// vertical tail fill one).
+const TAIL_BLOCKS: usize = 1;
+
 /// The flow state the strips see.
 #[derive(Clone, Copy, Debug)]
 pub struct Flow {
@@ -190,6 +205,54 @@ impl StripBlocks {
     #[target_feature(enable = "avx2")]
     fn loads_avx2(&self, flow: &Flow, lanes: Option<&[LaneIn]>) -> StripSums {
         self.loads_portable(flow, lanes)
+    }
+
+    /// `loads` of these strips (the wing: no downwash, no slipstream) and then of `tail` in
+    /// the downwash of their lift: (the wing's sums, the tail's sums, the wing's mean lift
+    /// coefficient). The same figures as the two calls one after the other, but the tail's
+    /// flow (everything but the downwash) is worked out before the wing's strips, so that its
+    /// dependency chains overlap theirs instead of running alone after them.
+    pub fn loads_with_tail(&self, tail: &StripBlocks, flow: &Flow) -> (StripSums, StripSums, f64) {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU has just been checked to support AVX2.
+            return unsafe { self.loads_with_tail_avx2(tail, flow) };
+        }
+        self.loads_with_tail_portable(tail, flow)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn loads_with_tail_avx2(&self, tail: &StripBlocks, flow: &Flow) -> (StripSums, StripSums, f64) {
+        self.loads_with_tail_portable(tail, flow)
+    }
+
+    #[inline(always)]
+    fn loads_with_tail_portable(
+        &self,
+        tail: &StripBlocks,
+        flow: &Flow,
+    ) -> (StripSums, StripSums, f64) {
+        let dry = &LaneIn::DRY;
+        let mut early = [BlockFlow::default(); TAIL_BLOCKS];
+        let n = tail.blocks.len().min(TAIL_BLOCKS);
+        for (g, b) in early.iter_mut().zip(&tail.blocks) {
+            *g = block_flow(b, flow, dry);
+        }
+        let wing = self.loads_portable(flow, None);
+        let cl_wing = wing.mean_cl();
+        let eps = tail.downwash_per_cl * cl_wing;
+        let (se, ce) = if eps == 0.0 { (0.0, 1.0) } else { fastmath::sin_cos(eps) };
+        let downwash = Downwash { eps_rad: eps, sin: se, cos: ce };
+        let mut acc = Accumulators::default();
+        // The sums in block order, as `loads_portable` takes them.
+        for (b, g) in tail.blocks.iter().zip(&early) {
+            acc.add(b, &block_coefficients(b, g, &downwash, dry), dry);
+        }
+        for b in &tail.blocks[n..] {
+            acc.add(b, &block_loads(b, flow, &downwash, dry), dry);
+        }
+        (wing, acc.sums(), cl_wing)
     }
 
     #[inline(always)]
@@ -310,13 +373,29 @@ impl Accumulators {
     }
 }
 
-/// The section model (`Section::coefficients`) and strip forces for one block.
+/// The parts of one block's strip loads that do not depend on the downwash: each strip's
+/// in-plane flow, its dynamic-pressure factor, deflection and geometric flow angle.
+#[derive(Clone, Copy, Default)]
+struct BlockFlow {
+    live: [bool; LANES],
+    u: Lanes,
+    wn: Lanes,
+    v2: Lanes,
+    k: Lanes,
+    speed: Lanes,
+    delta: Lanes,
+    gamma: Lanes,
+    sin_gamma: Lanes,
+    cos_gamma: Lanes,
+}
+
+/// `BlockFlow` of block `b` in flow `f`.
 #[inline(always)]
-fn block_loads(b: &Block, f: &Flow, dw: &Downwash, lane: &LaneIn) -> BlockOut {
+fn block_flow(b: &Block, f: &Flow, lane: &LaneIn) -> BlockFlow {
     let v = f.v_air_body_m_s;
     let w = f.rates_body_rad_s;
     let [da, de, dr] = f.surfaces_rad;
-    let mut out = BlockOut::default();
+    let mut out = BlockFlow::default();
     let e = &lane.vel_m_s;
     for l in 0..LANES {
         let (vx, vy, vz) = (v.x + e[0][l], v.y + e[1][l], v.z + e[2][l]);
@@ -334,20 +413,45 @@ fn block_loads(b: &Block, f: &Flow, dw: &Downwash, lane: &LaneIn) -> BlockOut {
         let u = if live { u_raw } else { 1.0 };
         let wn = if live { wn_raw } else { 0.0 };
         let v2 = if live { v2_raw } else { 1.0 };
-        let k = if live { f.rho_kg_m3 * b.half_area_m2[l] * lane.scale[l] } else { 0.0 };
+        out.live[l] = live;
+        out.u[l] = u;
+        out.wn[l] = wn;
+        out.v2[l] = v2;
+        out.k[l] = if live { f.rho_kg_m3 * b.half_area_m2[l] * lane.scale[l] } else { 0.0 };
         let speed = v2.sqrt();
         let inv_speed = 1.0 / speed;
-        let delta = b.delta_per_surface[0][l] * da
+        out.speed[l] = speed;
+        out.delta[l] = b.delta_per_surface[0][l] * da
             + b.delta_per_surface[1][l] * de
             + b.delta_per_surface[2][l] * dr;
+        out.gamma[l] = fastmath::atan2(wn, u);
+        out.sin_gamma[l] = wn * inv_speed;
+        out.cos_gamma[l] = u * inv_speed;
+    }
+    out
+}
+
+/// The section model (`Section::coefficients`) and strip forces for one block.
+#[inline(always)]
+fn block_loads(b: &Block, f: &Flow, dw: &Downwash, lane: &LaneIn) -> BlockOut {
+    block_coefficients(b, &block_flow(b, f, lane), dw, lane)
+}
+
+/// The section model and strip forces for one block from its `BlockFlow`.
+#[inline(always)]
+fn block_coefficients(b: &Block, g: &BlockFlow, dw: &Downwash, lane: &LaneIn) -> BlockOut {
+    let mut out = BlockOut::default();
+    for l in 0..LANES {
+        let (live, u, wn, v2, k, speed) = (g.live[l], g.u[l], g.wn[l], g.v2[l], g.k[l], g.speed[l]);
+        let delta = g.delta[l];
         // Angle of attack: the geometric flow angle less the downwash, wrapped to (-pi, pi];
         // its sine and cosine by the angle-difference formulas.
         let d = b.downwash[l];
         let (eps, se, ce) = (d * dw.eps_rad, d * dw.sin, d * dw.cos + (1.0 - d));
-        let mut alpha = fastmath::atan2(wn, u) - eps;
+        let mut alpha = g.gamma[l] - eps;
         alpha = if alpha > PI { alpha - 2.0 * PI } else { alpha };
         alpha = if alpha <= -PI { alpha + 2.0 * PI } else { alpha };
-        let (sg, cg) = (wn * inv_speed, u * inv_speed);
+        let (sg, cg) = (g.sin_gamma[l], g.cos_gamma[l]);
         let sa = sg * ce - cg * se;
         let ca = cg * ce + sg * se;
         // Beard & McLain blend (`Section::separation`): with e1 = E / e2 (E the span term)
