@@ -611,6 +611,35 @@ mod tests {
         assert_eq!(zero.force_body_n, Vector3::zeros());
     }
 
+    /// The wing and tail in one call (`StripBlocks::loads_with_tail`, the physics loop's path)
+    /// give the very figures of the two calls one after the other, the tail's downwash from
+    /// the wing's mean lift coefficient.
+    #[test]
+    fn wing_and_tail_in_one_call_match_the_two_calls_to_the_bit() {
+        let aero = Aero::new(&Airframe::pacflyer());
+        let mut rng = Pcg32::new(8, 5);
+        let mut sym = |scale: f64| scale * (2.0 * rng.uniform() - 1.0);
+        for i in 0..5_000 {
+            let speed = [0.0, 0.3, 3.0, 12.0, 25.0][i % 5];
+            let v = Vector3::new(sym(1.0), sym(1.0), sym(1.0)).normalize() * speed;
+            let w = Vector3::new(sym(3.0), sym(3.0), sym(3.0));
+            let surf =
+                Surfaces { aileron_rad: sym(0.44), elevator_rad: sym(0.17), rudder_rad: sym(0.35) };
+            let mut flow = Flow::new(&v, &w, &surf, 1.15).unwrap();
+            let (wing, tail, cl) = aero.wing_strips.loads_with_tail(&aero.tail_strips, &flow);
+            let a = aero.wing_strips.loads(&flow, None);
+            flow.cl_wing = a.mean_cl();
+            let b = aero.tail_strips.loads(&flow, None);
+            assert_eq!(cl, flow.cl_wing);
+            for (one, two) in [(wing, a), (tail, b)] {
+                assert_eq!(one.force_body_n, two.force_body_n, "state {i}");
+                assert_eq!(one.torque_body_nm, two.torque_body_nm, "state {i}");
+                assert_eq!(one.cl_area_m2, two.cl_area_m2);
+                assert_eq!(one.wing_area_m2, two.wing_area_m2);
+            }
+        }
+    }
+
     /// The same with the front rotors' slipstreams over the wing (random tilts, induced
     /// velocities and hub flows, so that strips are partly, wholly or not blown).
     #[test]
