@@ -194,7 +194,7 @@ impl Sensors {
         let imu = self.imu(t);
         let imu = self.imu_faults(imu, t.time_us);
         // The air at the aircraft only when a sensor that reads it is due (its pressure is a
-        // power function: at the IMU's rate it was a tenth of the sensors' cost).
+        // power function: at the IMU's rate it was a fifth of the sensors' cost).
         let alt_msl = self.origin.alt_msl_m - t.pos_ned_m.z;
         let baro_due = self.baro.due(t.time_us);
         let mag_due = self.mag.due(t.time_us);
