@@ -66,6 +66,14 @@ impl MixerGeometry {
         self.slope_rear
     }
 
+    /// Rear motor command that balances the pitch moment of one unit of command on each of
+    /// the two front motors, rotors up: `2 L_f A_f = L_b A_r x`, A the thrust per unit
+    /// command of the linear actuator maps (the front pair's mean).
+    pub fn rear_balance_per_front(&self) -> f32 {
+        let a_front_pair = 1.0 / self.fr_inv_a + 1.0 / self.fl_inv_a;
+        a_front_pair * self.l_f * self.inv_l_b * self.rr_inv_a
+    }
+
     pub fn from_params(p: &Params) -> Self {
         let l_f = p.get(P::MIX_ARM_F);
         let l_b = p.get(P::MIX_ARM_B);
@@ -248,6 +256,24 @@ mod tests {
 
     fn geom() -> MixerGeometry {
         MixerGeometry::from_params(&Params::defaults())
+    }
+
+    #[test]
+    fn rear_balance_cancels_the_front_pairs_pitch_moment() {
+        let p = Params::defaults();
+        let g = geom();
+        let x = g.rear_balance_per_front();
+        // One unit more command on each front motor and x more on the rear: the thrust
+        // increments of the linear maps leave no pitch moment.
+        let f = RotorForces {
+            front_right_n: p.get(P::MOT_FR_A),
+            front_left_n: p.get(P::MOT_FL_A),
+            rear_n: x * p.get(P::MOT_RR_A),
+            rear_tilt_rad: 0.0,
+        };
+        let (_, t) = forward(&g, &f);
+        assert!(t.y.abs() < 1e-4, "{}", t.y);
+        assert!(x > 0.5 && x < 1.5, "{x}");
     }
 
     #[test]
