@@ -139,7 +139,8 @@ def set_mode_where(m, name, timeout=10.0):
     num = mode_number(m, name)
     m.mav.command_long_send(m.target_system, m.target_component, mavlink.MAV_CMD_DO_SET_MODE,
                             0, mavlink.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED, num, 0, 0, 0, 0, 0)
-    where = None
+    # The last one read already, unless a backlog of later ones precedes the ACK.
+    where = m.messages.get("GLOBAL_POSITION_INT")
     while True:
         msg = wait_msg(m, ["GLOBAL_POSITION_INT", "COMMAND_ACK"], timeout)
         if msg.get_type() == "GLOBAL_POSITION_INT":
