@@ -79,6 +79,9 @@ macro_rules! param_table {
 /// GPS position loops at 10 Hz too.
 pub const SCHED_OUTER_HZ_DEFAULT: f32 = if cfg!(target_arch = "avr") { 10.0 } else { 50.0 };
 
+/// INS_GYRO_FILTER's default: ArduPilot's 20 Hz on Plane and Copter.
+pub const INS_GYRO_FILTER_DEFAULT: f32 = 20.0;
+
 // Sources: "thesis" = Verling & Zilly 2013; "ArduPlane" = the ArduPlane parameter of the same
 // name (default copied where the meaning is the same); otherwise tuned on the plant in the
 // scenarios (docs/scenarios.md; measured results in autopilot/README.md).
@@ -205,6 +208,7 @@ param_table! {
     AHRS_RP_P: 0.3, 0.01, 5.0, "1/s", "Attitude filter: accelerometer correction gain (Mahony kp)";
     AHRS_YAW_P: 0.3, 0.01, 5.0, "1/s", "Attitude filter: magnetometer heading correction gain";
     AHRS_GYRO_KI: 0.02, 0.0, 1.0, "1/s2", "Attitude filter: gyro bias estimation gain (Mahony ki)";
+    INS_GYRO_FILTER: INS_GYRO_FILTER_DEFAULT, 0.0, 200.0, "Hz", "Gyro low-pass cut-off for the rate loops, a 2nd-order Butterworth at the fast rate (ArduPilot INS_GYRO_FILTER, default 20); 0 off, at or above half SCHED_FAST_HZ off";
     COMPASS_DEC: 0.0647, -core::f32::consts::PI, core::f32::consts::PI, "rad", "Magnetic declination, field east of north (default: the plant's Zurich field 0.216 N, 0.014 E G)";
     INAV_ACC_NSE: 0.35, 0.01, 10.0, "m/s2", "Position filter: acceleration process noise";
     INAV_ABIAS_NSE: 0.005, 0.0, 1.0, "m/s3", "Position filter: accelerometer bias random walk";

@@ -18,6 +18,7 @@ pub mod position;
 pub mod vibration;
 pub mod wind;
 
+use crate::math::lowpass2::LowPass2;
 use crate::math::{Quat, Vec3, GRAVITY_M_S2};
 use crate::params::{ParamId as P, Params};
 use crate::types::sensors::{AirspeedSample, BaroSample, GpsFix, GpsFixType, ImuSample, MagSample};
@@ -195,6 +196,8 @@ pub struct Estimator {
     baro_check: BaroCheck,
     vibration: Vibration,
     gyro_check: GyroCheck,
+    /// The rate loops' gyro low-pass (INS_GYRO_FILTER), at the fast step's rate.
+    gyro_lpf: LowPass2,
     /// Estimated down position less the GPS one, m: the GPS altitude is fused with it while
     /// the baro is out, so the switch does not step the height.
     gps_height_offset_m: f32,
@@ -284,6 +287,7 @@ impl Estimator {
             baro_check: BaroCheck::new(),
             vibration: Vibration::new(),
             gyro_check: GyroCheck::new(),
+            gyro_lpf: LowPass2::new(),
             gps_height_offset_m: 0.0,
             wing_borne: false,
             forward_flight: false,
@@ -539,7 +543,12 @@ impl Estimator {
         }
         self.nav_count = self.nav_count.saturating_add(1);
         self.est.attitude = self.att.attitude();
-        self.est.rate_rad_s = self.att.rate_rad_s();
+        // The rate loops fly on the low-passed rate; the attitude integrates the unfiltered
+        // one (the step mean is already the angle increment over the step, and a lag there
+        // would be a lag of the attitude too). The filter runs at the nominal fast rate: the
+        // steps' jitter would otherwise move its coefficients.
+        self.gyro_lpf.configure(p.get(P::INS_GYRO_FILTER), p.get(P::SCHED_FAST_HZ));
+        self.est.rate_rad_s = self.gyro_lpf.apply(self.att.rate_rad_s());
     }
 
     /// Outer-loop step: position prediction with the mean specific force since the last step,

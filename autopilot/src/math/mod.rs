@@ -2,6 +2,7 @@
 //! FPU and no reliable f64); every function states or implies its float-operation count.
 
 pub mod f;
+pub mod lowpass2;
 pub mod quat;
 pub mod vec3;
 
