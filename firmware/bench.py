@@ -93,6 +93,12 @@ def summary(r):
         f"  f32 mul {r['math_mul_cycles'] - overhead}, div {r['math_div_cycles'] - overhead} "
         "(avr-libc)"
     )
+    if "gyro_filter_step_cycles" in r:
+        lines.append(
+            f"  gyro low-pass (INS_GYRO_FILTER, three axes): one step "
+            f"{r['gyro_filter_step_cycles'] - overhead}, its coefficient check "
+            f"{r['gyro_filter_configure_cycles'] - overhead}"
+        )
     if "mavlink_serialize_cycles" in r:
         assert r["mavlink_ok"] == 1, "a serialized frame did not parse back to its message"
         lines.append(

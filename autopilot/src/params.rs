@@ -79,8 +79,12 @@ macro_rules! param_table {
 /// GPS position loops at 10 Hz too.
 pub const SCHED_OUTER_HZ_DEFAULT: f32 = if cfg!(target_arch = "avr") { 10.0 } else { 50.0 };
 
-/// INS_GYRO_FILTER's default: ArduPilot's 20 Hz on Plane and Copter.
-pub const INS_GYRO_FILTER_DEFAULT: f32 = 20.0;
+/// INS_GYRO_FILTER's default: ArduPilot's 20 Hz on Plane and Copter on the host, off on the
+/// ATmega2560. There the fast task is already over its share of the CPU and the filter's step
+/// costs about 2 k cycles of soft float per fast step, 1.3 % of the CPU at 100 Hz
+/// (firmware/README.md, "Where the CPU goes"); the board's own 1 kHz IMU sum already averages
+/// what lies above 50 Hz.
+pub const INS_GYRO_FILTER_DEFAULT: f32 = if cfg!(target_arch = "avr") { 0.0 } else { 20.0 };
 
 // Sources: "thesis" = Verling & Zilly 2013; "ArduPlane" = the ArduPlane parameter of the same
 // name (default copied where the meaning is the same); otherwise tuned on the plant in the

@@ -174,6 +174,33 @@ fn math_costs() {
     time("avrlibc_asin", |x| unsafe { asin(x) });
     time("mul", |x| x * 1.0001);
     time("div", |x| 1.0 / x);
+    gyro_filter_cost();
+}
+
+/// Cycles of one step of the rate loops' gyro low-pass (`math::lowpass2`, three axes) at
+/// INS_GYRO_FILTER's 20 Hz and the 100 Hz fast rate, and of the check that finds its
+/// coefficients current; the loop overhead is the one printed above.
+#[inline(never)]
+fn gyro_filter_cost() {
+    use pacflyer_autopilot::math::{lowpass2::LowPass2, Vec3};
+    let mut lp = LowPass2::new();
+    lp.configure(20.0, 100.0);
+    let mut sink = Vec3::ZERO;
+    lp.apply(sink);
+    let t0 = clock::ticks();
+    for i in 0..16 {
+        let x = core::hint::black_box(0.1 + i as f32 * 0.05);
+        sink += lp.apply(Vec3::new(x, -x, 0.5 * x));
+    }
+    let step = (clock::ticks() - t0) as u32 * clock::CYCLES_PER_TICK / 16;
+    let t0 = clock::ticks();
+    for i in 0..16 {
+        lp.configure(core::hint::black_box(20.0), core::hint::black_box(100.0 + 0.0 * i as f32));
+    }
+    let configure = (clock::ticks() - t0) as u32 * clock::CYCLES_PER_TICK / 16;
+    core::hint::black_box(sink);
+    text::put_u32("\ngyro_filter_step_cycles=", step);
+    text::put_u32("\ngyro_filter_configure_cycles=", configure);
 }
 
 /// Cycles of the MAVLink framing: eight messages of the telemetry and the ground protocols
