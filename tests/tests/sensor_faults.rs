@@ -59,9 +59,10 @@ fn accel_bias_step_in_hover_is_absorbed_by_the_position_filter() {
 
 /// 20 s of 30 m/s/s and 0.5 rad/s IMU noise in the hover, seeds 1-5: "Vibration compensation
 /// ON" within 2.5 s and OFF within 7 s of its end (autopilot/src/estimation/vibration.rs), the height
-/// estimate within 1 m of the truth, the hover no worse than before the check (seeds 1-5:
-/// 2.03 s, 5.03-6.03 s, estimate 0.27-0.38 m off, height 3.2-4.9 m, drift 2.8-10.2 m; before:
-/// 2.6-5.2 m, 7.9-32.8 m).
+/// estimate within 1 m of the truth, the hover no worse than before the check (seeds 1-5,
+/// plant vibration on, INS_GYRO_FILTER 20 Hz: 2.03 s, 5.03-6.03 s, estimate 0.28-0.39 m off,
+/// height 2.4-2.8 m, drift 2.9-13.4 m; without the gyro low-pass seed 3 missed the height,
+/// 6.1 m; before the check: 2.6-5.2 m, 7.9-32.8 m).
 #[test]
 fn imu_noise_burst_in_hover_is_detected_and_the_height_held_on_the_baro() {
     for seed in 1..=5 {
