@@ -81,9 +81,9 @@ pub const SCHED_OUTER_HZ_DEFAULT: f32 = if cfg!(target_arch = "avr") { 10.0 } el
 
 /// INS_GYRO_FILTER's default: ArduPilot's 20 Hz on Plane and Copter on the host, off on the
 /// ATmega2560. There the fast task is already over its share of the CPU and the filter's step
-/// costs about 2 k cycles of soft float per fast step, 1.3 % of the CPU at 100 Hz
-/// (firmware/README.md, "Where the CPU goes"); the board's own 1 kHz IMU sum already averages
-/// what lies above 50 Hz.
+/// costs about 4 k cycles of soft float per fast step, 2.5 % of the CPU at 100 Hz
+/// (firmware/README.md, "Gyro low-pass"); the board's 1 kHz IMU sum over each step is a 10 ms
+/// average already.
 pub const INS_GYRO_FILTER_DEFAULT: f32 = if cfg!(target_arch = "avr") { 0.0 } else { 20.0 };
 
 // Sources: "thesis" = Verling & Zilly 2013; "ArduPlane" = the ArduPlane parameter of the same
