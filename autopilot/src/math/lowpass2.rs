@@ -33,7 +33,11 @@ impl Coefficients {
         let k2 = k * k;
         let r2k = core::f32::consts::SQRT_2 * k;
         let norm = 1.0 / (1.0 + r2k + k2);
-        Some(Coefficients { b0: k2 * norm, a1: 2.0 * (k2 - 1.0) * norm, a2: (1.0 - r2k + k2) * norm })
+        Some(Coefficients {
+            b0: k2 * norm,
+            a1: 2.0 * (k2 - 1.0) * norm,
+            a2: (1.0 - r2k + k2) * norm,
+        })
     }
 }
 
@@ -58,7 +62,14 @@ impl Default for LowPass2 {
 impl LowPass2 {
     /// Not configured: passes its input through until [`configure`](Self::configure).
     pub const fn new() -> Self {
-        LowPass2 { cutoff_hz: 0.0, rate_hz: 0.0, c: None, z1: Vec3::ZERO, z2: Vec3::ZERO, primed: false }
+        LowPass2 {
+            cutoff_hz: 0.0,
+            rate_hz: 0.0,
+            c: None,
+            z1: Vec3::ZERO,
+            z2: Vec3::ZERO,
+            primed: false,
+        }
     }
 
     /// Set the cut-off (0 = off) and the rate the filter is stepped at. Cheap when neither
@@ -132,7 +143,8 @@ mod tests {
             let y = lp.apply(Vec3::new(s, 2.0 * s, -0.5 * s));
             if k >= settle {
                 let a = w * k as f64;
-                for (i, (v, scale)) in [(y.x, 1.0), (y.y, 2.0), (y.z, -0.5)].into_iter().enumerate() {
+                for (i, (v, scale)) in [(y.x, 1.0), (y.y, 2.0), (y.z, -0.5)].into_iter().enumerate()
+                {
                     let v = v as f64 / scale;
                     sums[i].0 += v * a.sin();
                     sums[i].1 += v * a.cos();
@@ -160,18 +172,26 @@ mod tests {
             for _ in 0..(2.0 * fs) as usize {
                 y = lp.apply(Vec3::new(1.0, -3.0, 0.25));
             }
-            assert!((y.x - 1.0).abs() < 1e-5 && (y.y + 3.0).abs() < 3e-5 && (y.z - 0.25).abs() < 1e-5);
+            assert!(
+                (y.x - 1.0).abs() < 1e-5 && (y.y + 3.0).abs() < 3e-5 && (y.z - 0.25).abs() < 1e-5
+            );
             // 2 Hz, 5 Hz, the cut-off and 40 Hz: each a whole number of periods in 10 s.
             for f in [2.0, 5.0, fc as f64, 40.0] {
                 let want = analytic_gain(fc as f64, fs as f64, f);
                 for (axis, (gain, _)) in response(fc, fs, f).into_iter().enumerate() {
-                    assert!((gain - want).abs() < 2e-3, "{fc} Hz at {fs} Hz, {f} Hz axis {axis}: gain {gain}, analytic {want}");
+                    assert!(
+                        (gain - want).abs() < 2e-3,
+                        "{fc} Hz at {fs} Hz, {f} Hz axis {axis}: gain {gain}, analytic {want}"
+                    );
                 }
             }
             let (at_cutoff, phase) = response(fc, fs, fc as f64)[0];
             assert!((at_cutoff - 0.5f64.sqrt()).abs() < 2e-3, "gain at the cut-off {at_cutoff}");
             // A second-order Butterworth lags 90 deg at its corner (the bilinear map keeps it).
-            assert!((phase + std::f64::consts::FRAC_PI_2).abs() < 0.01, "phase at the cut-off {phase}");
+            assert!(
+                (phase + std::f64::consts::FRAC_PI_2).abs() < 0.01,
+                "phase at the cut-off {phase}"
+            );
         }
     }
 
