@@ -76,9 +76,10 @@ def test_vibration_burst_in_hover_is_reported_and_compensated(sitl_factory, tmp_
     """30 m/s/s and 0.5 rad/s of IMU noise for 20 s in the hover: VIBRATION (EXTRA3) shows it,
     "Vibration compensation ON" within 3.5 s (autopilot/src/estimation/vibration.rs: 1 s
     above 25 m/s/s after the 2 Hz smoothing, the 1 Hz text, the stream's period), SYS_STATUS
-    reports the accelerometer unhealthy, the hover stays above 10 m (it loses about 15 m of
-    its 30 here: autopilot/OPEN-WORK.md) in GUIDED, and OFF within 8 s of the end (5 s under
-    the level)."""
+    reports the accelerometer unhealthy, the hover stays above 10 m (with the plant's rotor
+    vibration and the rate loops' gyro low-pass it loses about 8 m of its 30 here, 15 m
+    without the low-pass: autopilot/OPEN-WORK.md) in GUIDED, and OFF within 8 s of the end
+    (5 s under the level)."""
     script = tmp_path / "faults.toml"
     script.write_text(
         f'[[sensor_fault]]\nstart_s = {VIBRATION_AT_S}\nduration_s = {VIBRATION_S}\n'
