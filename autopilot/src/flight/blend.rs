@@ -113,7 +113,18 @@ impl Vehicle {
                 fw.surfaces.elevator = stick_mix(&fw.surfaces.elevator, &s.pitch);
             }
         }
-        let b = BlendInput { w, tilt: self.fw.transition.tilt_command(), cruise };
+        let b = BlendInput {
+            w,
+            tilt: self.fw.transition.tilt_command(),
+            cruise,
+            // Only in a forward transition (or Q-assist's return to it): the VTOL motors are
+            // not the pilot's in MANUAL, which tilts the rotors forward from a hover at once.
+            rear_per_front: if self.fw.transition.state() == VtolState::TransitionToFw {
+                self.hover.geom.rear_balance_per_front()
+            } else {
+                0.0
+            },
+        };
         self.outputs = blend(&hover, &fw, &b);
         if !cruise {
             for ch in [AILERON, ELEVATOR, RUDDER] {
