@@ -144,6 +144,11 @@ impl AttitudeFilter {
         self.tilt_err
     }
 
+    /// The earth-frame direction the accelerometer is taken to read as "down", (g - a) / g.
+    pub fn down_reference(&self) -> Vec3 {
+        self.down_ref_ned
+    }
+
     /// The kinematic-acceleration reference is near plain gravity (`BIAS_REF_MAX`).
     pub fn reference_near_gravity(&self) -> bool {
         self.bias_learn

@@ -41,7 +41,9 @@ const MAG_TIMEOUT_US: u64 = 500_000;
 const BARO_TIMEOUT_US: u64 = 500_000;
 const GPS_TIMEOUT_US: u64 = 1_000_000;
 const AIRSPEED_TIMEOUT_US: u64 = 1_000_000;
-/// Low-pass weight of one GPS acceleration sample (at 5 Hz: about 0.6 s).
+/// Low-pass weight of one GPS acceleration sample (at 5 Hz: about 0.6 s). In forward flight
+/// it filters only what the turn model below leaves out (along-track and vertical
+/// acceleration, the model's own error), not the turn.
 const GPS_ACCEL_LPF: f32 = 0.3;
 /// Low-pass weight of one airspeed acceleration sample (outer rate, 50 Hz: about 0.6 s).
 const AIR_ACCEL_LPF: f32 = 0.033;
@@ -245,8 +247,18 @@ pub struct Estimator {
     home_down_m: f32,
     /// Previous GPS velocity and its time (for the kinematic acceleration).
     gps_prev_vel: Option<(Micros, Vec3)>,
-    /// Low-passed kinematic acceleration from GPS velocity, NED m/s^2.
+    /// Low-passed kinematic acceleration from GPS velocity, NED m/s^2; in forward flight less
+    /// the turn model's part (`turn_*`), which the reference then adds back undelayed.
     gps_accel_ned: Vec3,
+    /// The turn's centripetal acceleration now (forward flight: airspeed times the earth
+    /// frame yaw rate, across the heading), NE m/s^2; zero otherwise.
+    turn_accel_ne: [f32; 2],
+    /// Its sum over the outer steps since the last GPS fix, and their count.
+    turn_sum_ne: [f32; 2],
+    turn_count: u16,
+    /// Its mean over the interval between the two fixes before (the GPS's delayed difference
+    /// spans parts of both intervals).
+    turn_prev_ne: [f32; 2],
     /// Airspeed at the previous outer step while the GPS is out (airspeed aiding).
     air_prev_m_s: Option<f32>,
     /// The tilt reference is the airspeed-derived one (no gyro-bias learning from it).
@@ -317,6 +329,10 @@ impl Estimator {
             air_aided: false,
             dr: DeadReckoning::new(),
             gps_accel_ned: Vec3::ZERO,
+            turn_accel_ne: [0.0; 2],
+            turn_sum_ne: [0.0; 2],
+            turn_count: 0,
+            turn_prev_ne: [0.0; 2],
             est: NavEstimate::default(),
         }
     }
@@ -447,15 +463,28 @@ impl Estimator {
             return;
         }
         // Kinematic acceleration for the attitude filter's gravity reference: GPS velocity
-        // differences (noisy: 0.1 m/s over 0.2 s), low-passed with about 0.6 s at 5 Hz.
+        // differences (noisy: 0.1 m/s over 0.2 s), low-passed with about 0.6 s at 5 Hz. The
+        // difference of two delayed fixes is the mean acceleration over the interval one
+        // latency (GPS_DELAY_MS) back, so the turn model is taken out over that same interval:
+        // the remainder is what the model misses, and the lag of the GPS and of the low-pass
+        // falls on it alone, not on the turn.
+        let turn_mean = self.turn_interval_mean();
         if let Some((t, v)) = self.gps_prev_vel {
             let dt = now.secs_since(t);
             if dt > 0.05 && dt < 1.0 {
-                let a = (vel - v) * (1.0 / dt);
+                let inv_dt = 1.0 / dt;
+                // The delayed interval [t - L, now - L] overlaps the one before by L: the two
+                // interval means weighted so (linear in time, exactly the delayed mean).
+                let w = (p.get(P::GPS_DELAY_MS) * 1e-3 * inv_dt).min(1.0);
+                let [cn, ce] = turn_mean;
+                let [pn, pe] = self.turn_prev_ne;
+                let model = Vec3::new(pn + (cn - pn) * (1.0 - w), pe + (ce - pe) * (1.0 - w), 0.0);
+                let a = (vel - v) * inv_dt - model;
                 self.gps_accel_ned += (a - self.gps_accel_ned) * GPS_ACCEL_LPF;
-                self.att.set_kinematic_accel(self.gps_accel_ned);
+                self.set_turn_reference();
             }
         }
+        self.turn_prev_ne = turn_mean;
         self.gps_prev_vel = Some((now, vel));
         if !self.pos.vertical_valid() {
             return;
@@ -562,6 +591,7 @@ impl Estimator {
         self.nav_count = 0;
         self.refresh(now, p);
         self.check_airspeed(dt_s);
+        self.turn_model();
         self.course_heading(now);
         self.drag_aiding(f_body, dr_before, dt_s);
         self.air_aiding(dt_s);
@@ -712,6 +742,69 @@ impl Estimator {
             return;
         }
         self.att.handle_heading(now, crate::math::f::atan2f(east, n));
+    }
+
+    /// In forward flight with GPS: the turn's centripetal acceleration from the gyros and the
+    /// airspeed, known at once, where the GPS difference gives it about 0.6 s late (5 Hz
+    /// differences, 0.15 s latency, the low-pass its noise needs). In a 35 deg turn at 18 m/s
+    /// the acceleration (7 m/s^2) turns at 0.38 rad/s, so that lag alone puts the reference
+    /// about 13 deg of turn behind, a few degrees of tilt. ArduPilot's DCM, flying forward,
+    /// takes the centripetal part from the airspeed and the yaw rate in the same way. With no
+    /// sideslip the air velocity is along the heading and turns at the earth-frame yaw rate;
+    /// in a steady wind its change is the ground velocity's. Along-track and vertical
+    /// acceleration stay with the GPS (small in cruise; the pitch plane's path rate lags the
+    /// pitch rate, so V * pitch rate would be wrong in a pitch pulse). About 30 float
+    /// operations at the outer rate, no trigonometry or division; none in the fast step.
+    fn turn_model(&mut self) {
+        let e = &self.est;
+        let gps = e.health.has(Health::GPS) && self.gps_prev_vel.is_some();
+        let airspeed = e.health.0 & (Health::AIRSPEED | Health::AIRSPEED_SYNTHETIC) != 0;
+        self.turn_accel_ne = [0.0; 2];
+        if !gps {
+            self.turn_sum_ne = [0.0; 2];
+            self.turn_count = 0;
+            self.turn_prev_ne = [0.0; 2];
+            return;
+        }
+        if self.forward_flight && airspeed && e.tas_m_s > AIR_AID_MIN_M_S {
+            let Quat { w, x, y, z } = self.att.attitude();
+            let r = self.att.rate_rad_s();
+            let (x2, y2, z2) = (x + x, y + y, z + z);
+            let (xx, yy, zz) = (x * x2, y * y2, z * z2);
+            // The body rate's earth-vertical part (the rotation matrix's third row) and the
+            // heading's horizontal direction (its first column; its length cos(pitch) is
+            // the horizontal share of the airspeed).
+            let yaw_rate = (x * z2 - w * y2) * r.x + (y * z2 + w * x2) * r.y + (1.0 - xx - yy) * r.z;
+            let (hn, he) = (1.0 - yy - zz, x * y2 + w * z2);
+            let k = e.tas_m_s * yaw_rate;
+            self.turn_accel_ne = [-k * he, k * hn];
+        }
+        self.turn_sum_ne[0] += self.turn_accel_ne[0];
+        self.turn_sum_ne[1] += self.turn_accel_ne[1];
+        self.turn_count = self.turn_count.saturating_add(1);
+        self.set_turn_reference();
+    }
+
+    /// The turn model's mean since the last GPS fix (its value now if no outer step ran),
+    /// restarting the sum.
+    fn turn_interval_mean(&mut self) -> [f32; 2] {
+        let [sn, se] = self.turn_sum_ne;
+        let m = match self.turn_count {
+            0 => self.turn_accel_ne,
+            n => {
+                let k = 1.0 / n as f32;
+                [sn * k, se * k]
+            }
+        };
+        self.turn_sum_ne = [0.0; 2];
+        self.turn_count = 0;
+        m
+    }
+
+    /// The attitude's reference: the GPS part (what the turn model leaves) plus the turn now.
+    fn set_turn_reference(&mut self) {
+        let [tn, te] = self.turn_accel_ne;
+        self.att.set_kinematic_accel(self.gps_accel_ned + Vec3::new(tn, te, 0.0));
     }
 
     /// Without GPS: the dead-reckoned horizontal velocity replaces the position filter's
@@ -907,5 +1000,67 @@ mod tests {
         t = t.plus_us(2_500);
         e.handle_imu(t, &sample(5));
         assert_eq!(e.imu_age_us(t), Some(0));
+    }
+
+    /// A level 35 deg turn at 18 m/s entered at once, the GPS 0.15 s late at 5 Hz: the tilt
+    /// reference's horizontal acceleration against the truth's, largest error over the first
+    /// 3 s of the turn, m/s^2.
+    fn turn_entry_reference_error(forward_flight: bool) -> f32 {
+        let p = Params::defaults();
+        let mut e = Estimator::new();
+        let (v, bank) = (18.0f32, 35.0 * crate::math::DEG_TO_RAD);
+        let yaw_rate = GRAVITY_M_S2 * crate::math::f::tanf(bank) / v;
+        let (turn_at, latency) = (2.0f32, p.get(P::GPS_DELAY_MS) * 1e-3);
+        let heading = |t: f32| if t < turn_at { 0.0 } else { yaw_rate * (t - turn_at) };
+        let (sb, cb) = crate::math::f::sincosf(bank);
+        e.set_flight_phase(true, forward_flight, false);
+        let mut worst: f32 = 0.0;
+        for i in 1..=250u32 {
+            let t = i as f32 * 0.02;
+            let now = Micros(i as u64 * 20_000);
+            let turning = t >= turn_at;
+            let phi = if turning { bank } else { 0.0 };
+            // The truth's attitude and body rates (a coordinated level turn), the filter's
+            // gains at zero so it holds them.
+            let q = Quat::from_euler(phi, 0.0, heading(t));
+            let r = if turning { Vec3::new(0.0, yaw_rate * sb, yaw_rate * cb) } else { Vec3::ZERO };
+            let step = ImuStep { gyro_rad_s: r, accel_m_s2: Vec3::ZERO, dt_s: 0.02 };
+            let gains = AttitudeGains { kp_tilt: 0.0, kp_yaw: 0.0, ki_bias: 0.0 };
+            e.att.set_attitude(q);
+            e.att.update(now, &step, &gains);
+            e.att.set_attitude(q);
+            if i % 10 == 0 {
+                let (s, c) = crate::math::f::sincosf(heading(t - latency));
+                let fix = GpsFix {
+                    fix: GpsFixType::Fix3d,
+                    vel_ned_m_s: [v * c, v * s, 0.0],
+                    h_acc_m: 1.0,
+                    satellites: 12,
+                    ..GpsFix::default()
+                };
+                e.handle_gps(now, &fix, &p, 0.02);
+            }
+            e.est.health = Health(Health::GPS | Health::AIRSPEED);
+            e.est.tas_m_s = v;
+            e.turn_model();
+            if turning && t < turn_at + 3.0 {
+                let a = e.att.down_reference() * (-GRAVITY_M_S2);
+                let k = v * yaw_rate;
+                let (s, c) = crate::math::f::sincosf(heading(t));
+                let (en, ee) = (a.x + k * s, a.y - k * c);
+                worst = worst.max(crate::math::f::sqrtf(en * en + ee * ee));
+            }
+        }
+        worst
+    }
+
+    #[test]
+    fn the_turn_s_acceleration_is_in_the_reference_at_once_in_forward_flight() {
+        let (model, gps) = (turn_entry_reference_error(true), turn_entry_reference_error(false));
+        // The GPS alone lags the 6.9 m/s^2 of the turn by its latency, sampling and low-pass.
+        assert!(gps > 3.0, "GPS-only reference error {gps} m/s^2");
+        // With the turn model only its GPS correction's transient is left (the delayed
+        // interval means match the GPS's).
+        assert!(model < 0.3, "reference error with the turn model {model} m/s^2");
     }
 }
