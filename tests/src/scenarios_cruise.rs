@@ -431,7 +431,7 @@ pub fn cruise_attitude(seed: u64) -> Report {
     r.require("FBWA", f.mode(FlightMode::Fbwa));
     f.h.rc = Some(centred(&trim));
     let (mut roll, mut pitch) = (Vec::new(), Vec::new());
-    let mut pitch_ref_truth = 0.0;
+    let (mut pitch_ref_truth, mut roll_ref_truth) = (0.0, 0.0);
     let mut n_ref = 0;
     let end = PITCH_PULSE_S + 10.0;
     f.fly(end - f.h.time_s(), |f| {
@@ -441,6 +441,7 @@ pub fn cruise_attitude(seed: u64) -> Report {
         pitch.push((ts, deg(t.euler_rad[1])));
         if (ROLL_PULSE_S - 3.0..ROLL_PULSE_S).contains(&ts) {
             pitch_ref_truth += deg(t.euler_rad[1]);
+            roll_ref_truth += deg(t.euler_rad[0]);
             n_ref += 1;
         }
         est.sample(&f.h);
@@ -452,6 +453,15 @@ pub fn cruise_attitude(seed: u64) -> Report {
     r.set("peak_roll_deg", pk_r);
     r.at_most("regulate_roll_s", t_r, 3.0);
     r.at_most("overshoot_roll_pct", os_r, 10.0);
+    // Beside it, the roll about the roll held before the pulse (as the pitch is judged): the
+    // attitude estimate levels the wings to the accelerometer, whose bias (the plant's 0.05
+    // m/s^2, 1 sigma) tilts that trim by about 0.3 deg (1 sigma), which no attitude filter
+    // without another roll reference can see. Reported, not checked.
+    let rref = roll_ref_truth / n_ref.max(1) as f64;
+    let roll_dev: Vec<(f64, f64)> = roll.iter().map(|&(t, v)| (t, v - rref)).collect();
+    let (_, _, os_rt) = regulation(&roll_dev, ROLL_PULSE_S, PITCH_PULSE_S, ROLL_PULSE_S + 1.0, 1.0);
+    r.set("overshoot_roll_trim_pct", os_rt);
+    r.set("level_roll_truth_deg", rref);
     r.set("peak_pitch_deg", pk_p);
     r.at_most("regulate_pitch_s", t_p, 3.0);
     r.at_most("overshoot_pitch_pct", os_p, 10.0);

@@ -7,8 +7,9 @@
 //!   (`omega += kp * (d_meas x d_est)`), only while the specific force is near 1 g. A hovering
 //!   multicopter's accelerometer reads the thrust direction, not gravity, whenever it
 //!   accelerates horizontally, so the reference is aided (as ArduPilot's DCM does): the caller
-//!   supplies the kinematic acceleration from GPS velocity and the reference becomes the
-//!   direction of (g - a) instead of g.
+//!   supplies the kinematic acceleration (from GPS velocity; in forward flight the turn's
+//!   centripetal part from the airspeed and the yaw rate, see `Estimator::turn_model`) and the
+//!   reference becomes the direction of (g - a) instead of g.
 //! - Heading: each magnetometer sample gives the yaw error of the estimate (one atan2 at the
 //!   magnetometer rate); the fast loop applies it about the earth's vertical, so the mag never
 //!   tilts the attitude.
@@ -40,11 +41,11 @@ const CONVERGED_RAD: f32 = 0.05;
 /// health bit, and the ground station's "attitude converged" text, flap in every turn.
 const UNHEALTHY_RAD: f32 = 0.5;
 /// The tilt correction still learns gyro bias only while the kinematic-acceleration
-/// reference is below this fraction of g (about 1 m/s^2). In fixed-wing turns the GPS
-/// reference (5 Hz differences, 0.15 s latency, low-passed) lags the rotating centripetal
-/// acceleration by ~0.6 s, a few degrees of reference error: learning from it left 0.6 deg/s
-/// of pitch bias after one loiter (true bias 0.1 deg/s RMS), which then tilts a gyro-held
-/// hover after a GPS loss by 5 deg in 10 s.
+/// reference is below this fraction of g (about 1 m/s^2). A large reference carries the
+/// errors of its sources (the turn model's sideslip and airspeed error, the GPS part's lag in
+/// along-track and vertical acceleration): when the reference was the lagging GPS difference
+/// alone, learning from it in turns left 0.6 deg/s of pitch bias after one loiter (true bias
+/// 0.1 deg/s RMS), which then tilts a gyro-held hover after a GPS loss by 5 deg in 10 s.
 const BIAS_REF_MAX: f32 = 0.1;
 
 /// One fast-loop step of IMU data: the mean of the samples since the last step.

@@ -774,7 +774,8 @@ impl Estimator {
             // The body rate's earth-vertical part (the rotation matrix's third row) and the
             // heading's horizontal direction (its first column; its length cos(pitch) is
             // the horizontal share of the airspeed).
-            let yaw_rate = (x * z2 - w * y2) * r.x + (y * z2 + w * x2) * r.y + (1.0 - xx - yy) * r.z;
+            let yaw_rate =
+                (x * z2 - w * y2) * r.x + (y * z2 + w * x2) * r.y + (1.0 - xx - yy) * r.z;
             let (hn, he) = (1.0 - yy - zz, x * y2 + w * z2);
             let k = e.tas_m_s * yaw_rate;
             self.turn_accel_ne = [-k * he, k * hn];
@@ -1057,10 +1058,11 @@ mod tests {
     #[test]
     fn the_turn_s_acceleration_is_in_the_reference_at_once_in_forward_flight() {
         let (model, gps) = (turn_entry_reference_error(true), turn_entry_reference_error(false));
-        // The GPS alone lags the 6.9 m/s^2 of the turn by its latency, sampling and low-pass.
+        // The GPS alone lags the 6.9 m/s^2 of the turn by its latency, sampling and low-pass
+        // (6.9 m/s^2 at the entry).
         assert!(gps > 3.0, "GPS-only reference error {gps} m/s^2");
-        // With the turn model only its GPS correction's transient is left (the delayed
-        // interval means match the GPS's).
-        assert!(model < 0.3, "reference error with the turn model {model} m/s^2");
+        // With the turn model the GPS correction sees no step (the delayed interval means
+        // match the GPS's): within 1 deg of tilt, g tan(1 deg) (0.03 m/s^2 measured).
+        assert!(model < 0.17, "reference error with the turn model {model} m/s^2");
     }
 }
