@@ -38,6 +38,13 @@ const UPSET_S_LONG: f64 = 10.0;
 /// 1.75 s and need about as long again to roll it back with the torque still on).
 const ANGLE_TEXT_S: f64 = 0.75;
 const ANGLE_BACK_INSIDE_S: f64 = 4.0;
+/// How far past the envelope the true roll may sit and still count as back inside for that
+/// bound, deg: the trigger sees the estimate, whose roll in a held 35 deg bank is within
+/// about 0.5 deg of the truth (assumed 1 deg: the accelerometer's bias and the sideslip of
+/// an uncoordinated bank). Once the assistance has cleared, the torque still on holds the
+/// wing alone at the envelope's edge (seed 4: 35.3 deg true, 34.8-35.0 estimated, under the
+/// trigger for the rest of the torque).
+const ANGLE_EST_TOL_DEG: f64 = 1.0;
 
 /// The height trigger's setting in cruise-assist-alt, m above home (home on the ground).
 const ASSIST_ALT_M: f64 = 50.0;
@@ -71,8 +78,8 @@ fn fbwa_cruise(r: &mut Report, seed: u64, alt_m: f64, upset: bool) -> Option<(Fl
 struct Upset {
     peak_roll_deg: f64,
     alt_loss_m: f64,
-    /// Seconds the roll spent past the envelope (ROLL_LIMIT_DEG + 5 deg), in all and after
-    /// "Angle assist" (from its last entry past it to its last exit).
+    /// Seconds the roll spent past the envelope (ROLL_LIMIT_DEG + 5 deg) in all, and after
+    /// "Angle assist" until its last exit from `ANGLE_EST_TOL_DEG` past it.
     outside_s: f64,
     back_inside_s: f64,
     /// Seconds from the roll crossing the envelope to "Angle assist".
@@ -106,8 +113,10 @@ fn fly_upset(r: &mut Report, seed: u64, assist: bool) -> Option<Upset> {
         u.alt_loss_m = u.alt_loss_m.max(alt0 - f.alt_m());
         if roll > envelope {
             crossed_s.get_or_insert(t);
-            last_out_s = Some(t);
             u.outside_s += f.h.step_s;
+        }
+        if roll > envelope + ANGLE_EST_TOL_DEG {
+            last_out_s = Some(t);
         }
         let st = f.h.core.vehicle().vtol_state();
         left_fw |= st != VtolState::Fw;
@@ -115,7 +124,7 @@ fn fly_upset(r: &mut Report, seed: u64, assist: bool) -> Option<Upset> {
     });
     if let Some(c) = crossed_s {
         u.text_s = f.said_after("Angle assist", c);
-        u.back_inside_s = last_out_s.unwrap_or(c) - (c + u.text_s);
+        u.back_inside_s = (last_out_s.unwrap_or(c) - (c + u.text_s)).max(0.0);
     }
     Some(u)
 }
