@@ -36,13 +36,13 @@ fn cruise_assist_keeps_the_wing_flying() {
 }
 
 /// LOITER circles its entry point: radius error RMS within 5 m and at most 10 m on the circle,
-/// height within 3 m of the entry height, at least two clockwise turns, seeds 1-5.
+/// height within 3 m of the entry height, at least two clockwise turns, seeds 1-10.
 #[test]
 fn cruise_loiter_circles_the_entry_point() {
-    for seed in 1..=5 {
+    for seed in 1..=10 {
         check("cruise-loiter", Some(seed));
     }
-    assert_imu_checks_quiet("cruise-loiter seeds 1-5");
+    assert_imu_checks_quiet("cruise-loiter seeds 1-10");
 }
 
 /// FBWB: the pitch stick's climb and sink rate within 0.3 m/s of FBWB_CLIMB_RATE, the height
