@@ -748,7 +748,8 @@ impl Estimator {
     /// airspeed, known at once, where the GPS difference gives it about 0.6 s late (5 Hz
     /// differences, 0.15 s latency, the low-pass its noise needs). In a 35 deg turn at 18 m/s
     /// the acceleration (7 m/s^2) turns at 0.38 rad/s, so that lag alone puts the reference
-    /// about 13 deg of turn behind, a few degrees of tilt. ArduPilot's DCM, flying forward,
+    /// about 13 deg of turn behind: 1.6 m/s^2 of reference error, several degrees of tilt
+    /// (cruise-loiter's attitude error was 4.8-6.3 deg RMS so). ArduPilot's DCM, flying forward,
     /// takes the centripetal part from the airspeed and the yaw rate in the same way. With no
     /// sideslip the air velocity is along the heading and turns at the earth-frame yaw rate;
     /// in a steady wind its change is the ground velocity's. Along-track and vertical
