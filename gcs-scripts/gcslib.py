@@ -417,13 +417,21 @@ def mission_upload(m, items, timeout=30.0, mission_type=0):
 
 
 def mission_download(m, timeout=30.0, count_timeout=5.0, mission_type=0, item_timeout=1.0):
-    """MISSION_REQUEST_LIST, then every item by MISSION_REQUEST_INT (re-requested after
-    ``item_timeout`` s). ``count_timeout``: how long to wait for the MISSION_COUNT (longer for
-    a vehicle that runs slower than real time, such as the board simulator). ``mission_type``
-    as for upload."""
-    m.mav.mission_request_list_send(m.target_system, m.target_component, mission_type)
-    count = wait_msg(m, "MISSION_COUNT", count_timeout,
-                     cond=lambda c: c.mission_type == mission_type).count
+    """MISSION_REQUEST_LIST, then every item by MISSION_REQUEST_INT; each request is sent
+    again after ``item_timeout`` s without its answer, as ground stations do on a lossy link.
+    ``count_timeout``: how long to wait for the MISSION_COUNT (longer for a vehicle that runs
+    slower than real time, such as the board simulator). ``mission_type`` as for upload."""
+    count_deadline = time.time() + count_timeout
+    while True:
+        m.mav.mission_request_list_send(m.target_system, m.target_component, mission_type)
+        left = count_deadline - time.time()
+        try:
+            count = wait_msg(m, "MISSION_COUNT", max(min(item_timeout, left), 0.01),
+                             cond=lambda c: c.mission_type == mission_type).count
+            break
+        except GcsError:
+            if time.time() >= count_deadline:
+                raise GcsError(f"no MISSION_COUNT in {count_timeout} s") from None
     items = []
     deadline = time.time() + timeout
     for seq in range(count):

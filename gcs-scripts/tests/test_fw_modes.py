@@ -194,16 +194,21 @@ def test_wind_is_learnt_on_the_wing_and_reported(sitl_factory):
     gcslib.wait_msg(m, "GLOBAL_POSITION_INT", 30,
                     cond=lambda g: g.time_boot_ms - first.time_boot_ms > 15_000)
     # Then a whole turn of GUIDED's loiter (about 27 s): the reading changes with the heading.
-    winds = gcslib.messages_over(m, "WIND", 30)
+    # (WIND has no timestamp: the positions streamed beside it give the vehicle's time.)
+    start, winds = None, []
+    while True:
+        msg = gcslib.wait_msg(m, ["WIND", "GLOBAL_POSITION_INT"], 10)
+        if msg.get_type() == "WIND":
+            winds.append(msg)
+        elif start is None:
+            start = msg.time_boot_ms
+        elif msg.time_boot_ms - start >= 30_000:
+            break
+    assert len(winds) > 30, len(winds)
     speeds = [w.speed for w in winds]
     dirs = [((w.direction - 90.0) + 180.0) % 360.0 - 180.0 for w in winds]
     assert all(w.speed_z == 0.0 for w in winds)
-    assert all(abs(d) < 15.0 for d in dirs), (min(dirs), max(dirs))
-    assert all(abs(v - 6.0) < 1.5 for v in speeds), (min(speeds), max(speeds))
-    # The target: within 1 m/s and 10 deg all round the turn. Today the reading swings by
-    # about 0.7 m/s and 10 deg with the heading and averages 0.45 m/s low (OPEN-WORK, "Wind
-    # estimate in a loiter"), so a single reading at a fixed time passed or failed by the
-    # phase of the turn.
-    if not (all(abs(v - 6.0) < 1.0 for v in speeds) and all(abs(d) < 10.0 for d in dirs)):
-        pytest.xfail(f"wind reading {min(speeds):.2f}-{max(speeds):.2f} m/s, "
-                     f"{min(dirs):.1f}-{max(dirs):.1f} deg off over a loiter turn")
+    # Within 1 m/s and 10 deg all round the turn (a single reading at a fixed time would pass
+    # or fail by the turn's phase where the reading swings with the heading).
+    assert all(abs(v - 6.0) < 1.0 for v in speeds), (min(speeds), max(speeds))
+    assert all(abs(d) < 10.0 for d in dirs), (min(dirs), max(dirs))
