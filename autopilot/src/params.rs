@@ -451,6 +451,10 @@ impl Params {
         if !value.is_finite() || value < def.min || value > def.max {
             return Err(ParamError::OutOfRange { min: def.min, max: def.max });
         }
+        // -0.0 is stored as 0.0: the two compare equal, so a -0.0 loaded over a default of 0.0
+        // would be dropped by the comparison below and a restart would not give back the bits
+        // that were set (found by the param_set fuzz target).
+        let value = if value == 0.0 { 0.0 } else { value };
         if self.values[index] != value {
             self.values[index] = value;
             self.revision = self.revision.wrapping_add(1);
@@ -603,6 +607,20 @@ fn name_hash(name: &str) -> u16 {
 mod tests {
     use super::*;
     use crate::storage::RamStorage;
+
+    /// A parameter set to -0.0 reads back, and survives a restart, as the same bits.
+    #[test]
+    fn negative_zero_is_kept_as_zero() {
+        let i = defs().position(|d| d.default == 0.0 && d.max > 0.0).expect("a zero default");
+        let mut p = Params::defaults();
+        p.set_index(i, 5.0).unwrap();
+        p.set_index(i, -0.0).unwrap();
+        assert_eq!(p.get_index(i).unwrap().to_bits(), 0.0f32.to_bits());
+        let mut storage = RamStorage::<{ crate::autopilot::PARAMS_RESERVED }>::new();
+        p.save(&mut storage, 0).unwrap();
+        let (q, _) = Params::load(&mut storage, 0).unwrap();
+        assert_eq!(q.get_index(i).unwrap().to_bits(), p.get_index(i).unwrap().to_bits());
+    }
 
     #[test]
     fn table_is_well_formed() {
