@@ -82,21 +82,43 @@ pub fn hover_weight(p: &Params, tilt_deg: &f32) -> f32 {
 /// overshooting into a drift backwards.
 const STOP_TAU_S: f32 = 1.0;
 
-/// The brake's wanted deceleration at speed target `target_m_s`, m/s2.
-fn brake_decel(p: &Params, target_m_s: f32) -> f32 {
-    p.get(P::Q_TRANS_DECEL).min(target_m_s.max(0.0) * (1.0 / STOP_TAU_S))
+/// Most deceleration the brake asks for when it is behind its plan, as a multiple of
+/// `Q_TRANS_DECEL` (assumed: 1.8 x 2 m/s2 is atan(3.6 / g) = 20 deg of nose-up, which leaves
+/// the 25 deg transition envelope of docs/scenarios.md 5 deg for the attitude loop's swing and
+/// the estimate's lag while it decelerates).
+const CATCH_UP_MAX: f32 = 1.8;
+
+/// The brake's deceleration while it follows its plan, m/s2: `Q_TRANS_DECEL`, or, when the
+/// aircraft at `speed_m_s` is `left_m` short of the stopping point planned at the start
+/// ([`stopping_distance_m`]), the constant deceleration that still stops it there,
+/// `v^2 / 2d`, within [`CATCH_UP_MAX`] x `Q_TRANS_DECEL`. ArduPlane's QuadPlane likewise
+/// brakes to its stopping point with the deceleration the distance left needs. Above the
+/// stall speed the wing's drag alone brakes (about 0.9 m/s2 here) and the wing's angle of
+/// attack limits the brake until it carries less than half the weight, so the aircraft falls
+/// behind the plan; this is where it catches up.
+pub fn plan_decel(p: &Params, speed_m_s: &f32, left_m: &f32) -> f32 {
+    let d = p.get(P::Q_TRANS_DECEL);
+    (*speed_m_s * *speed_m_s / (2.0 * left_m.max(1.0))).clamp(d, CATCH_UP_MAX * d)
+}
+
+/// The brake's wanted deceleration at speed target `target_m_s`, m/s2: `decel_m_s2` (from
+/// [`plan_decel`]), scaled down in proportion to the target over its last
+/// `Q_TRANS_DECEL x STOP_TAU_S` metres per second.
+fn brake_decel(p: &Params, target_m_s: f32, decel_m_s2: f32) -> f32 {
+    let end = p.get(P::Q_TRANS_DECEL) * STOP_TAU_S;
+    decel_m_s2 * (target_m_s.max(0.0) / end).min(1.0)
 }
 
 /// Back transition's brake: the next horizontal speed target, m/s. It falls at the brake's
-/// deceleration from `prev_m_s`, but never more than `Q_TRANS_DECEL / (2 Q_P_VELXY_P)` below
-/// the speed along the track now, so the deceleration asked for stays within 1.5 x
-/// `Q_TRANS_DECEL`. Above the stall speed the wing carries the weight and only its drag brakes
-/// (about 1 m/s2 here): a ramp tied to time alone runs ahead of the aircraft, and the speed
-/// error it leaves would ask for a steep nose-up the moment the wing unloads (ArduPlane's back
-/// transition likewise slows from the speed it has).
-pub fn brake_speed(p: &Params, prev_m_s: &f32, along_m_s: &f32, dt_s: &f32) -> f32 {
+/// deceleration `decel_m_s2` ([`plan_decel`]) from `prev_m_s`, but never more than
+/// `Q_TRANS_DECEL / (2 Q_P_VELXY_P)` below the speed along the track now. Above the stall
+/// speed the wing carries the weight and only its drag brakes (about 1 m/s2 here): a ramp
+/// tied to time alone runs ahead of the aircraft, and the speed error it leaves would ask for
+/// a steep nose-up the moment the wing unloads (ArduPlane's back transition likewise slows
+/// from the speed it has).
+pub fn brake_speed(p: &Params, prev_m_s: &f32, along_m_s: &f32, decel_m_s2: &f32, dt_s: &f32) -> f32 {
     let lag = p.get(P::Q_TRANS_DECEL) / (2.0 * p.get(P::Q_P_VELXY_P).max(0.1));
-    (*prev_m_s - brake_decel(p, *prev_m_s) * *dt_s).max(*along_m_s - lag).max(0.0)
+    (*prev_m_s - brake_decel(p, *prev_m_s, *decel_m_s2) * *dt_s).max(*along_m_s - lag).max(0.0)
 }
 
 /// Ground distance a back transition from `speed_m_s` needs until the hover loops hold
@@ -117,8 +139,17 @@ pub fn stopping_distance_m(p: &Params, speed_m_s: &f32) -> f32 {
 /// by `(V_stall / V)^2`, V the equivalent airspeed (the extra wing lift
 /// of a given nose-up goes as V^2: more at speed balloons, as ArduPlane's Q_BCK_PIT_LIM
 /// guards against), never beyond Q_ANGLE_MAX.
-pub fn brake_pitch(p: &Params, along_m_s: &f32, target_m_s: &f32, airspeed_m_s: &f32) -> f32 {
-    let a = brake_decel(p, *target_m_s) + p.get(P::Q_P_VELXY_P) * (*along_m_s - *target_m_s);
+pub fn brake_pitch(
+    p: &Params,
+    along_m_s: &f32,
+    target_m_s: &f32,
+    airspeed_m_s: &f32,
+    decel_m_s2: &f32,
+) -> f32 {
+    let d = p.get(P::Q_TRANS_DECEL);
+    let a = (brake_decel(p, *target_m_s, *decel_m_s2)
+        + p.get(P::Q_P_VELXY_P) * (*along_m_s - *target_m_s))
+        .min((1.5 * d).max(CATCH_UP_MAX * d));
     let v_stall = crate::control::envelope::stall_eas_m_s(p);
     let v = airspeed_m_s.max(1.0);
     let scale = (v_stall * v_stall) / (v * v);

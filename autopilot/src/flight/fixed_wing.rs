@@ -63,6 +63,10 @@ pub struct FwStack {
     /// The back transition's climb ([`transition::back_climb_m`]) is still to be added to
     /// the height target (at the next outer step, which has the parameters).
     brake_climb_pending: bool,
+    /// Distance along the track to the stopping point planned at the back transition's
+    /// start ([`transition::stopping_distance_m`]), m; the brake catches up with it
+    /// ([`transition::plan_decel`]).
+    brake_left_m: f32,
     /// Start of the FW leg to the hold point (AUTO: the previous item, RTL: where it began).
     pub leg_from: [f32; 2],
     /// The leg's end was reached (navigator) in the last outer step.
@@ -91,6 +95,7 @@ impl FwStack {
             brake_target_m_s: None,
             brake_dir: [0.0; 2],
             brake_climb_pending: false,
+            brake_left_m: 0.0,
             leg_from: [0.0; 2],
             reached: false,
             rtl_loiter: false,
@@ -114,6 +119,7 @@ impl FwStack {
         self.brake_target_m_s = None;
         self.brake_dir = [0.0; 2];
         self.brake_climb_pending = false;
+        self.brake_left_m = 0.0;
         self.leg_from = [0.0; 2];
         self.reached = false;
         self.rtl_loiter = false;
@@ -340,13 +346,17 @@ impl Vehicle {
             let eas2tas = if e.airspeed_m_s > 1.0 { e.tas_m_s / e.airspeed_m_s } else { 1.0 };
             let v_stall_tas = crate::control::envelope::stall_tas_m_s(p, &eas2tas);
             self.targets.down_m -= transition::back_climb_m(&e.tas_m_s, &v_stall_tas);
+            self.fw.brake_left_m = transition::stopping_distance_m(p, &along);
         }
+        let mut decel = p.get(P::Q_TRANS_DECEL);
         if let Some(prev) = self.fw.brake_target_m_s {
+            self.fw.brake_left_m -= along * dt;
+            decel = transition::plan_decel(p, &along, &self.fw.brake_left_m);
             // Gliding, rotors still forward: the ramp starts when the hover loops come in.
             self.fw.brake_target_m_s = Some(if w == 0.0 {
                 along.max(0.1)
             } else {
-                transition::brake_speed(p, &prev, &along, &dt)
+                transition::brake_speed(p, &prev, &along, &decel, &dt)
             });
             // A hover mode flying to a point of its own (AUTO's item, QRTL's home) takes
             // over at its speed limit. One holding where the vehicle is gets it stopped by
@@ -452,7 +462,7 @@ impl Vehicle {
                     transition::brake_roll(p, &cross),
                     transition::brake_pitch_on_wing(
                         p,
-                        &transition::brake_pitch(p, &along, &v_ref, &v_brake),
+                        &transition::brake_pitch(p, &along, &v_ref, &v_brake, &decel),
                         &wing,
                     ),
                 )
