@@ -168,9 +168,13 @@ const BRAKE_ALPHA_MAX_RAD: f32 = 9.0 * crate::math::DEG_TO_RAD;
 /// cost 0.2 s.)
 const BRAKE_ALPHA_HOLD_Q: f32 = 0.5;
 
-/// Share of the weight the rotors carry below which the brake holds [`BRAKE_ALPHA_MAX_RAD`]
-/// even under [`BRAKE_ALPHA_HOLD_Q`] (assumed: a margin over half for the thrust's lag).
-const BRAKE_ALPHA_ROTORS: f32 = 0.6;
+/// Share of the weight the rotors' thrust must carry before the brake lets the nose past
+/// [`BRAKE_ALPHA_MAX_RAD`] under [`BRAKE_ALPHA_HOLD_Q`], and the least it carries from then
+/// on (assumed: a margin over half for the thrust's lag). The floor keeps the rotors from
+/// handing the weight back to the wing while the nose comes up through the wing's CL peak
+/// (the vertical loop would, as the wing's extra lift climbs): that is where the wing would
+/// stall while it carried more than half.
+pub const BRAKE_ROTOR_SHARE: f32 = 0.6;
 
 /// Most height the back transition trades the speed above the stall for, m (assumed: a third
 /// of the 3 m band docs/scenarios.md gives the transitions, the rest for the loops' swing).
@@ -185,17 +189,26 @@ pub struct WingState {
     pub airspeed_m_s: f32,
     /// Climb rate, m/s.
     pub climb_m_s: f32,
-    /// Share of the weight the rotors' thrust carries (the last hover thrust command).
-    pub rotor_share: f32,
+    /// The rotors have taken the weight from the wing in this brake ([`rotors_take_over`]).
+    pub on_rotors: bool,
+}
+
+/// True when the rotors can take the weight from the wing: the equivalent airspeed is below
+/// [`BRAKE_ALPHA_HOLD_Q`] of the stall's dynamic pressure (the wing carries less than half
+/// even at its CL_max) and the last hover thrust carries [`BRAKE_ROTOR_SHARE`] of the weight.
+/// The caller latches it for the rest of the brake.
+pub fn rotors_take_over(p: &Params, airspeed_m_s: &f32, rotor_share: &f32) -> bool {
+    let v_stall = crate::control::envelope::stall_eas_m_s(p);
+    *airspeed_m_s * *airspeed_m_s <= BRAKE_ALPHA_HOLD_Q * v_stall * v_stall
+        && *rotor_share >= 0.5
 }
 
 /// The brake's pitch `brake_rad` ([`brake_pitch`]) with the wing in mind. Above the stall speed
 /// the wing can carry the weight, and then the rotors cannot brake without climbing: the
-/// navigator's pitch holds the height there and the brake only lowers it. While the wing could
-/// carry half the weight or more ([`BRAKE_ALPHA_HOLD_Q`]), or the rotors carry less than
-/// [`BRAKE_ALPHA_ROTORS`] of it, the nose stays within [`BRAKE_ALPHA_MAX_RAD`] of the flight
-/// path, so the wing does not stall while it still decides the height; after that the rotors
-/// carry most of it and the brake's own limits hold.
+/// navigator's pitch holds the height there and the brake only lowers it. Until the rotors
+/// have taken the weight ([`rotors_take_over`]) the nose stays within
+/// [`BRAKE_ALPHA_MAX_RAD`] of the flight path, so the wing does not stall while it still
+/// decides the height; after that the rotors carry most of it and the brake's own limits hold.
 pub fn brake_pitch_on_wing(p: &Params, brake_rad: &f32, wing: &WingState) -> f32 {
     let v_stall = crate::control::envelope::stall_eas_m_s(p);
     let v = wing.airspeed_m_s;
@@ -203,7 +216,7 @@ pub fn brake_pitch_on_wing(p: &Params, brake_rad: &f32, wing: &WingState) -> f32
     if v > v_stall {
         pitch = pitch.min(wing.nav_pitch_rad);
     }
-    if v * v > BRAKE_ALPHA_HOLD_Q * v_stall * v_stall || wing.rotor_share < BRAKE_ALPHA_ROTORS {
+    if !wing.on_rotors {
         let gamma = crate::math::f::asinf((wing.climb_m_s / v.max(1.0)).clamp(-0.5, 0.5));
         pitch = pitch.min(gamma + BRAKE_ALPHA_MAX_RAD);
     }

@@ -67,6 +67,9 @@ pub struct FwStack {
     /// start ([`transition::stopping_distance_m`]), m; the brake catches up with it
     /// ([`transition::plan_decel`]).
     brake_left_m: f32,
+    /// The rotors have taken the weight from the wing in this brake
+    /// ([`transition::rotors_take_over`]).
+    brake_on_rotors: bool,
     /// Start of the FW leg to the hold point (AUTO: the previous item, RTL: where it began).
     pub leg_from: [f32; 2],
     /// The leg's end was reached (navigator) in the last outer step.
@@ -96,6 +99,7 @@ impl FwStack {
             brake_dir: [0.0; 2],
             brake_climb_pending: false,
             brake_left_m: 0.0,
+            brake_on_rotors: false,
             leg_from: [0.0; 2],
             reached: false,
             rtl_loiter: false,
@@ -120,6 +124,7 @@ impl FwStack {
         self.brake_dir = [0.0; 2];
         self.brake_climb_pending = false;
         self.brake_left_m = 0.0;
+        self.brake_on_rotors = false;
         self.leg_from = [0.0; 2];
         self.reached = false;
         self.rtl_loiter = false;
@@ -347,6 +352,7 @@ impl Vehicle {
             let v_stall_tas = crate::control::envelope::stall_tas_m_s(p, &eas2tas);
             self.targets.down_m -= transition::back_climb_m(&e.tas_m_s, &v_stall_tas);
             self.fw.brake_left_m = transition::stopping_distance_m(p, &along);
+            self.fw.brake_on_rotors = false;
         }
         let mut decel = p.get(P::Q_TRANS_DECEL);
         if let Some(prev) = self.fw.brake_target_m_s {
@@ -435,6 +441,8 @@ impl Vehicle {
         // The rotors' share of the weight the hover thrust's feed-forward assumes: all of it,
         // but while braking only what the wing cannot carry at its CL_max.
         let mut rotor_share = 1.0;
+        // The vertical loop's floor, as a share of the weight (20 %: attitude authority).
+        let mut floor = 0.2;
         if w > 0.0 {
             let (h_roll, h_pitch) = if let Some(v_ref) = self.fw.brake_target_m_s {
                 // Without a position the airspeed stands in for the speed; it says nothing at
@@ -452,11 +460,16 @@ impl Vehicle {
                 // The share of the weight the last hover thrust carried.
                 let up = f::cosf(e.euler_rad.x) * f::cosf(e.euler_rad.y);
                 let lifted = self.hover.thrust_n * up / (p.get(P::AF_MASS) * GRAVITY_M_S2);
+                self.fw.brake_on_rotors |=
+                    transition::rotors_take_over(p, &e.airspeed_m_s, &lifted);
+                if self.fw.brake_on_rotors {
+                    floor = 0.5;
+                }
                 let wing = transition::WingState {
                     nav_pitch_rad: pitch,
                     airspeed_m_s: e.airspeed_m_s,
                     climb_m_s: climb,
-                    rotor_share: lifted,
+                    on_rotors: self.fw.brake_on_rotors,
                 };
                 (
                     transition::brake_roll(p, &cross),
@@ -493,8 +506,7 @@ impl Vehicle {
             let tilt = self.fw.transition.tilt_deg() * DEG_TO_RAD;
             let c = (f::cosf(e.euler_rad.x) * f::cosf(e.euler_rad.y) * f::cosf(tilt))
                 .max(THRUST_COS_MIN);
-            // The floor is the vertical loop's own (20 % of the weight: attitude authority).
-            let a = (GRAVITY_M_S2 * rotor_share + a_up).max(0.2 * GRAVITY_M_S2);
+            let a = (GRAVITY_M_S2 * rotor_share + a_up).max(floor * GRAVITY_M_S2);
             self.hover.thrust_n = p.get(P::AF_MASS) * a / c;
         } else {
             self.hover.thrust_n = 0.0;
