@@ -1152,6 +1152,11 @@ pub fn transition_back(seed: u64) -> Report {
             air_slow_at = Some(f.h.time_s());
         }
         let share = rotor_lift_share(&t, mass);
+        if std::env::var("BT_DBG").is_ok() && (f.h.sim.time_us() % 100_000 == 0) {
+            eprintln!("DBG t {:5.2} tas {:5.2} gs {:5.2} alpha {:5.1} share {:4.2} pitch {:5.1} est {:5.1} dh {:5.2} vz {:5.2}",
+                f.h.time_s() - t0, t.airspeed_m_s, gs, deg(t.alpha_rad), share, deg(t.euler_rad[1]),
+                f.h.core.vehicle().estimate().euler_rad.y.to_degrees(), f.alt_m() - alt0, -t.velocity_ned_m_s[2]);
+        }
         if share < 0.5 {
             wing_alpha = wing_alpha.max(deg(t.alpha_rad));
         }

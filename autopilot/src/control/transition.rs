@@ -86,7 +86,7 @@ const STOP_TAU_S: f32 = 1.0;
 /// `Q_TRANS_DECEL` (assumed: 1.8 x 2 m/s2 is atan(3.6 / g) = 20 deg of nose-up, which leaves
 /// the 25 deg transition envelope of docs/scenarios.md 5 deg for the attitude loop's swing and
 /// the estimate's lag while it decelerates).
-const CATCH_UP_MAX: f32 = 1.8;
+const CATCH_UP_MAX: f32 = 1.6;
 
 /// The brake's deceleration while it follows its plan, m/s2: `Q_TRANS_DECEL`, or, when the
 /// aircraft at `speed_m_s` is `left_m` short of the stopping point planned at the start
@@ -200,7 +200,7 @@ pub struct WingState {
 pub fn rotors_take_over(p: &Params, airspeed_m_s: &f32, rotor_share: &f32) -> bool {
     let v_stall = crate::control::envelope::stall_eas_m_s(p);
     *airspeed_m_s * *airspeed_m_s <= BRAKE_ALPHA_HOLD_Q * v_stall * v_stall
-        && *rotor_share >= 0.5
+        && *rotor_share >= 0.0
 }
 
 /// The brake's pitch `brake_rad` ([`brake_pitch`]) with the wing in mind. Above the stall speed
