@@ -164,17 +164,17 @@ const BRAKE_ALPHA_MAX_RAD: f32 = 9.0 * crate::math::DEG_TO_RAD;
 
 /// The dynamic pressure, as a share of the stall speed's, down to which the brake holds
 /// [`BRAKE_ALPHA_MAX_RAD`]: below it the wing carries less than half the weight even at its
-/// CL_max, so the rotors decide the height. (0.4 kept the angle no better, seeds 1-10, and
-/// cost 0.2 s.)
+/// CL_max, so the rotors take the weight ([`rotors_take_over`]). (0.4 kept the angle no
+/// better, seeds 1-10, and cost 0.2 s.)
 const BRAKE_ALPHA_HOLD_Q: f32 = 0.5;
 
-/// Share of the weight the rotors' thrust must carry before the brake lets the nose past
-/// [`BRAKE_ALPHA_MAX_RAD`] under [`BRAKE_ALPHA_HOLD_Q`], and the least it carries from then
-/// on (assumed: a margin over half for the thrust's lag). The floor keeps the rotors from
-/// handing the weight back to the wing while the nose comes up through the wing's CL peak
-/// (the vertical loop would, as the wing's extra lift climbs): that is where the wing would
-/// stall while it carried more than half.
-pub const BRAKE_ROTOR_SHARE: f32 = 0.6;
+/// Least share of the weight the hover thrust carries once the rotors have taken it from the
+/// wing ([`rotors_take_over`]): what the wing can no longer carry at that speed. Without it
+/// the vertical loop hands the weight back to the wing while the nose comes up through the
+/// wing's CL peak (the wing's extra lift there climbs), and the wing stalls while it carries
+/// more than half (14-16 deg of angle of attack on seeds 7 and 10). A higher floor climbs:
+/// 0.6 took the height 3.6-4.0 m up, seeds 1-10.
+pub const BRAKE_ROTOR_FLOOR: f32 = 0.5;
 
 /// Most height the back transition trades the speed above the stall for, m (assumed: a third
 /// of the 3 m band docs/scenarios.md gives the transitions, the rest for the loops' swing).
@@ -193,14 +193,12 @@ pub struct WingState {
     pub on_rotors: bool,
 }
 
-/// True when the rotors can take the weight from the wing: the equivalent airspeed is below
-/// [`BRAKE_ALPHA_HOLD_Q`] of the stall's dynamic pressure (the wing carries less than half
-/// even at its CL_max) and the last hover thrust carries [`BRAKE_ROTOR_SHARE`] of the weight.
-/// The caller latches it for the rest of the brake.
-pub fn rotors_take_over(p: &Params, airspeed_m_s: &f32, rotor_share: &f32) -> bool {
-    let v_stall = crate::control::envelope::stall_eas_m_s(p);
-    *airspeed_m_s * *airspeed_m_s <= BRAKE_ALPHA_HOLD_Q * v_stall * v_stall
-        && *rotor_share >= 0.0
+/// True when the rotors take the weight from the wing: the dynamic pressure, as a share
+/// `q_ratio` of the stall speed's, is below [`BRAKE_ALPHA_HOLD_Q`], so the wing carries less
+/// than half the weight even at its CL_max. The caller latches it for the rest of the brake
+/// and keeps the hover thrust at [`BRAKE_ROTOR_FLOOR`] or more from then on.
+pub fn rotors_take_over(q_ratio: &f32) -> bool {
+    *q_ratio <= BRAKE_ALPHA_HOLD_Q
 }
 
 /// The brake's pitch `brake_rad` ([`brake_pitch`]) with the wing in mind. Above the stall speed

@@ -457,13 +457,9 @@ impl Vehicle {
                 let q_ratio = (e.airspeed_m_s * e.airspeed_m_s) / (v_stall * v_stall);
                 rotor_share = (1.0 - q_ratio).clamp(0.0, 1.0);
                 let climb = -e.vel_ned_m_s.z;
-                // The share of the weight the last hover thrust carried.
-                let up = f::cosf(e.euler_rad.x) * f::cosf(e.euler_rad.y);
-                let lifted = self.hover.thrust_n * up / (p.get(P::AF_MASS) * GRAVITY_M_S2);
-                self.fw.brake_on_rotors |=
-                    transition::rotors_take_over(p, &e.airspeed_m_s, &lifted);
+                self.fw.brake_on_rotors |= transition::rotors_take_over(&q_ratio);
                 if self.fw.brake_on_rotors {
-                    floor = 0.5;
+                    floor = transition::BRAKE_ROTOR_FLOOR;
                 }
                 let wing = transition::WingState {
                     nav_pitch_rad: pitch,
