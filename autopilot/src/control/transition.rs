@@ -697,17 +697,26 @@ mod tests {
     fn brake_pitch_is_nose_up_when_too_fast_and_bounded() {
         let p = Params::defaults();
         let vmin = crate::control::envelope::stall_eas_m_s(&p);
-        assert!(brake_pitch(&p, &vmin, &vmin, &vmin) > 0.1, "the ramp's deceleration");
-        assert_eq!(brake_pitch(&p, &0.0, &0.0, &0.0), 0.0);
-        assert!(brake_pitch(&p, &-2.0, &0.0, &2.0) < 0.0, "drifting back: nose down");
+        let d = p.get(P::Q_TRANS_DECEL);
+        assert!(brake_pitch(&p, &vmin, &vmin, &vmin, &d) > 0.1, "the ramp's deceleration");
+        assert_eq!(brake_pitch(&p, &0.0, &0.0, &0.0, &d), 0.0);
+        assert!(brake_pitch(&p, &-2.0, &0.0, &2.0, &d) < 0.0, "drifting back: nose down");
         let max = p.get(P::Q_BCK_PIT_LIM) * crate::math::DEG_TO_RAD;
-        assert!((brake_pitch(&p, &50.0, &0.0, &vmin) - max).abs() < 1e-6);
+        assert!((brake_pitch(&p, &50.0, &0.0, &vmin, &d) - max).abs() < 1e-6);
         // Twice the speed: a quarter of the nose-up.
-        let fast = brake_pitch(&p, &50.0, &0.0, &(2.0 * vmin));
+        let fast = brake_pitch(&p, &50.0, &0.0, &(2.0 * vmin), &d);
         assert!((fast - 0.25 * max).abs() < 1e-3, "{fast}");
-        // Slow: up to Q_ANGLE_MAX.
-        let slow = brake_pitch(&p, &50.0, &0.0, &1.0);
-        assert!((slow - p.get(P::Q_ANGLE_MAX) * crate::math::DEG_TO_RAD).abs() < 1e-6);
+        // Slow: the deceleration asked for stays within CATCH_UP_MAX x Q_TRANS_DECEL, even
+        // with a large speed error (Q_ANGLE_MAX would allow more).
+        let slow = brake_pitch(&p, &50.0, &0.0, &1.0, &d);
+        let want = crate::math::f::atan2f(CATCH_UP_MAX * d, crate::math::GRAVITY_M_S2);
+        assert!((slow - want).abs() < 1e-6, "{slow}");
+        assert!(want < p.get(P::Q_ANGLE_MAX) * crate::math::DEG_TO_RAD);
+        // On the plan the ramp asks for Q_TRANS_DECEL; behind it, for the plan's more.
+        let on = brake_pitch(&p, &8.0, &8.0, &3.0, &d);
+        let behind = brake_pitch(&p, &8.0, &8.0, &3.0, &(1.5 * d));
+        assert!((on - crate::math::f::atan2f(d, crate::math::GRAVITY_M_S2)).abs() < 1e-6);
+        assert!((behind - crate::math::f::atan2f(1.5 * d, crate::math::GRAVITY_M_S2)).abs() < 1e-6);
     }
 
     #[test]
@@ -751,18 +760,23 @@ mod tests {
         let d = p.get(P::Q_TRANS_DECEL);
         let lag = d / (2.0 * p.get(P::Q_P_VELXY_P));
         let dt = 0.1;
-        // The aircraft keeps up: the target falls at the ramp rate.
-        assert!((brake_speed(&p, &20.0, &20.0, &dt) - (20.0 - d * dt)).abs() < 1e-5);
+        // The aircraft keeps up: the target falls at the ramp rate, the plan's when behind.
+        assert!((brake_speed(&p, &20.0, &20.0, &d, &dt) - (20.0 - d * dt)).abs() < 1e-5);
+        let more = 1.5 * d;
+        assert!((brake_speed(&p, &20.0, &20.0, &more, &dt) - (20.0 - more * dt)).abs() < 1e-5);
         // The aircraft lags: the target waits `lag` below it.
         let mut t = 20.0;
         for _ in 0..100 {
-            t = brake_speed(&p, &t, &18.0, &dt);
+            t = brake_speed(&p, &t, &18.0, &d, &dt);
         }
         assert!((t - (18.0 - lag)).abs() < 1e-5, "{t}");
-        // The last metres per second: the ramp fades with the target, never below zero.
-        let slow = brake_speed(&p, &0.5, &0.0, &dt);
+        // The last metres per second: the ramp fades with the target, never below zero, as
+        // fast in proportion when braking harder.
+        let slow = brake_speed(&p, &0.5, &0.0, &d, &dt);
         assert!(slow < 0.5 && slow > 0.5 - d * dt, "{slow}");
-        assert_eq!(brake_speed(&p, &0.0, &0.0, &dt), 0.0);
+        let faster = brake_speed(&p, &0.5, &0.0, &more, &dt);
+        assert!((0.5 - faster) > 1.4 * (0.5 - slow), "{faster}");
+        assert_eq!(brake_speed(&p, &0.0, &0.0, &d, &dt), 0.0);
     }
 
     #[test]
@@ -774,7 +788,7 @@ mod tests {
             nav_pitch_rad: nav_deg * deg,
             airspeed_m_s: v,
             climb_m_s: climb,
-            rotor_share: 0.9,
+            on_rotors: rotors_take_over(&((v * v) / (vs * vs))),
         };
         // Above the stall speed the navigator's pitch caps the brake's.
         let fast = brake_pitch_on_wing(&p, &(6.0 * deg), &wing(3.0, 1.3 * vs, 0.0));
@@ -785,9 +799,30 @@ mod tests {
         // Sinking raises the angle of attack: the nose comes down by the flight path angle.
         let sink = brake_pitch_on_wing(&p, &(20.0 * deg), &wing(3.0, 0.9 * vs, -1.0));
         assert!(sink < slow - 0.05, "{sink}");
-        // Slow enough that the rotors carry most: the brake's own pitch.
+        // Slow enough that the wing cannot carry half even at its CL_max: the rotors take
+        // the weight, and the brake's own pitch flies.
+        assert!(!rotors_take_over(&0.51) && rotors_take_over(&0.5));
         let hover = brake_pitch_on_wing(&p, &(20.0 * deg), &wing(3.0, 0.6 * vs, 0.0));
         assert!((hover - 20.0 * deg).abs() < 1e-6, "{hover}");
+    }
+
+    #[test]
+    fn plan_decel_catches_up_with_the_planned_stopping_point_within_its_cap() {
+        let p = Params::defaults();
+        let d = p.get(P::Q_TRANS_DECEL);
+        // On the plan: v^2 / 2d is the parameter's deceleration.
+        let v = 15.0;
+        let on = v * v / (2.0 * d);
+        assert!((plan_decel(&p, &v, &on) - d).abs() < 1e-5);
+        // Ahead of it: never softer than Q_TRANS_DECEL.
+        assert_eq!(plan_decel(&p, &v, &(2.0 * on)), d);
+        // Behind it: what still stops at the point...
+        let behind = plan_decel(&p, &v, &(0.8 * on));
+        assert!((behind - d / 0.8).abs() < 1e-4, "{behind}");
+        // ...within the cap, also past the point.
+        assert_eq!(plan_decel(&p, &v, &(0.1 * on)), CATCH_UP_MAX * d);
+        assert_eq!(plan_decel(&p, &v, &-20.0), CATCH_UP_MAX * d);
+        assert_eq!(plan_decel(&p, &0.0, &-20.0), d);
     }
 
     #[test]
