@@ -1152,11 +1152,6 @@ pub fn transition_back(seed: u64) -> Report {
             air_slow_at = Some(f.h.time_s());
         }
         let share = rotor_lift_share(&t, mass);
-        if std::env::var("BT_DBG").is_ok() && (f.h.sim.time_us() % 100_000 == 0) {
-            eprintln!("DBG t {:5.2} tas {:5.2} gs {:5.2} alpha {:5.1} share {:4.2} pitch {:5.1} est {:5.1} dh {:5.2} vz {:5.2}",
-                f.h.time_s() - t0, t.airspeed_m_s, gs, deg(t.alpha_rad), share, deg(t.euler_rad[1]),
-                f.h.core.vehicle().estimate().euler_rad.y.to_degrees(), f.alt_m() - alt0, -t.velocity_ned_m_s[2]);
-        }
         if share < 0.5 {
             wing_alpha = wing_alpha.max(deg(t.alpha_rad));
         }
@@ -1166,11 +1161,9 @@ pub fn transition_back(seed: u64) -> Report {
         est.sample(&f.h);
     });
     // The thesis's figure 5.5 stops within its 30 s plot; issue 10's envelope asks for 12 s
+    // from at least 18 m/s true (seeds 1-10: 11.2-11.7 s).
     r.at_least("start_airspeed_m_s", start_tas, 18.0);
-    // from at least 18 m/s true (tests/tests/cruise.rs `transition_back_stops_within_12_s`,
-    // ignored: above the stall speed only the wing's drag brakes, autopilot/OPEN-WORK.md); the
-    // bound here keeps what is reached (seeds 1-10: 12.8-13.2 s).
-    r.at_most("time_to_1m_s_s", slow_at.map_or(f64::INFINITY, |t| t - t0), 13.5);
+    r.at_most("time_to_1m_s_s", slow_at.map_or(f64::INFINITY, |t| t - t0), 12.0);
     r.set("airspeed_below_1m_s_s", air_slow_at.map_or(f64::NAN, |t| t - t0));
     r.at_most("alt_change_m", alt_dev, 3.0);
     r.set("peak_roll_deg", peak_roll);

@@ -174,25 +174,31 @@ fn transition_forward_keeps_the_height_and_the_elevator_off_its_stop() {
     assert_imu_checks_quiet("transition-forward seeds 1-10 and in wind");
 }
 
-/// Seeds 1-10, from the shipped cruise (at least 18 m/s true): true pitch within 25 deg,
-/// altitude within 3 m, the wing within its 13 deg stall angle while it carries more than half
-/// the weight, stopped within 13.5 s (issue 10's 12 s: below).
+/// Issue 10's back transition, seeds 1-10, from the shipped cruise (at least 18 m/s true):
+/// below 1 m/s within 12 s of the command (11.2-11.7 s), true pitch within 25 deg, altitude
+/// within 3 m, the wing within its 13 deg stall angle while it carries more than half the
+/// weight (the scenario's bounds, `check` fails on any of them).
 #[test]
-fn transition_back_brakes_to_hover() {
+fn transition_back_stops_within_12_s() {
     for seed in 1..=10 {
         let r = check("transition-back", Some(seed));
         let v = r.get("start_airspeed_m_s").unwrap();
+        let t = r.get("time_to_1m_s_s").unwrap();
+        let alpha = r.get("max_wing_alpha_deg").unwrap();
         assert!(v >= 18.0, "seed {seed}: started at {v} m/s");
+        assert!(t <= 12.0, "seed {seed}: {t} s");
+        assert!(alpha <= WING_STALL_DEG, "seed {seed}: {alpha} deg");
     }
     assert_imu_checks_quiet("transition-back seeds 1-10");
 }
 
 /// The back transition in 5 m/s of head-, tail- and cross-wind (seeds 1-2): true pitch within
 /// 25 deg, height within 3 m, the wing within its stall angle while it carries more than half
-/// the weight, back in hover, and stopped within 13.5 s (as in still air). A tail wind adds its
-/// 5 m/s to the ground speed to kill, 2.5 s more at Q_TRANS_DECEL (seeds 1-10: 15.4-15.9 s),
-/// so there the time is measured on the airspeed, which falls through zero as the ground speed
-/// passes the wind's (seeds 1-10: 12.8-13.2 s; head wind 10.3-11.1 s, cross 12.0-12.3 s).
+/// the weight, back in hover, and stopped within 12 s. A tail wind adds its 5 m/s to the
+/// ground speed to kill (23.4 m/s at the start; seeds 1-10 need 13.1-13.6 s to 1 m/s over the
+/// ground), so there the stop is judged on the airspeed, which falls through 1 m/s as the
+/// ground speed passes the wind's: the aircraft has stopped in the air (seeds 1-10:
+/// 11.1-11.3 s; on the ground speed, head wind 9.8-10.1 s, cross 10.7-11.0 s).
 #[test]
 fn transition_back_keeps_its_envelope_in_wind() {
     for from_deg in [0.0, 90.0, 180.0, 270.0] {
@@ -212,30 +218,14 @@ fn transition_back_keeps_its_envelope_in_wind() {
             assert!(pitch <= 25.0, "{at}: pitch {pitch} deg");
             assert!(alt <= 3.0, "{at}: height {alt} m");
             assert!(alpha <= WING_STALL_DEG, "{at}: wing at {alpha} deg");
-            assert!(t <= 13.5, "{at}: {stop} {t} s");
+            assert!(t <= 12.0, "{at}: {stop} {t} s");
+            let tail = from_deg == 180.0;
             assert!(
-                r.failures.iter().all(|f| f.starts_with("time_to_1m_s_s")),
+                r.failures.iter().all(|f| tail && f.starts_with("time_to_1m_s_s")),
                 "{at}: {:?}",
                 r.failures
             );
         }
-    }
-}
-
-/// Issue 10's back-transition stopping time: below 1 m/s within 12 s of the command from at
-/// least 18 m/s true, the no-stall figure held too, seeds 1-10. Missed: 12.8-13.2 s (above
-/// the stall speed only the drag brakes, and down to half the weight on the wing its angle of
-/// attack limits the rotors' tilt back; autopilot/OPEN-WORK.md, back transition). Run it with
-/// `cargo test -p pacflyer-tests --test cruise -- --ignored`.
-#[test]
-#[ignore = "12.8-13.2 s: drag-limited above the stall speed, autopilot/OPEN-WORK.md"]
-fn transition_back_stops_within_12_s() {
-    for seed in 1..=10 {
-        let r = check("transition-back", Some(seed));
-        let t = r.get("time_to_1m_s_s").unwrap();
-        let alpha = r.get("max_wing_alpha_deg").unwrap();
-        assert!(t <= 12.0, "seed {seed}: {t} s");
-        assert!(alpha <= WING_STALL_DEG, "seed {seed}: {alpha} deg");
     }
 }
 
