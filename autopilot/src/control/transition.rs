@@ -116,7 +116,13 @@ fn brake_decel(p: &Params, target_m_s: f32, decel_m_s2: f32) -> f32 {
 /// tied to time alone runs ahead of the aircraft, and the speed error it leaves would ask for
 /// a steep nose-up the moment the wing unloads (ArduPlane's back transition likewise slows
 /// from the speed it has).
-pub fn brake_speed(p: &Params, prev_m_s: &f32, along_m_s: &f32, decel_m_s2: &f32, dt_s: &f32) -> f32 {
+pub fn brake_speed(
+    p: &Params,
+    prev_m_s: &f32,
+    along_m_s: &f32,
+    decel_m_s2: &f32,
+    dt_s: &f32,
+) -> f32 {
     let lag = p.get(P::Q_TRANS_DECEL) / (2.0 * p.get(P::Q_P_VELXY_P).max(0.1));
     (*prev_m_s - brake_decel(p, *prev_m_s, *decel_m_s2) * *dt_s).max(*along_m_s - lag).max(0.0)
 }
