@@ -410,6 +410,10 @@ pub fn cruise_open_loop(seed: u64) -> Report {
     r
 }
 
+/// How far from level the wings may be held in straight flight, deg: three sigma of the tilt
+/// that the plant's accelerometer bias (0.05 m/s^2, 1 sigma) gives the attitude estimate.
+const LEVEL_ERROR_MAX_DEG: f64 = 0.9;
+
 /// cruise-attitude's roll and pitch pulses, s.
 const ROLL_PULSE_S: f64 = SETTLED_S;
 const PITCH_PULSE_S: f64 = SETTLED_S + 10.0;
@@ -446,21 +450,26 @@ pub fn cruise_attitude(seed: u64) -> Report {
         }
         est.sample(&f.h);
     });
+    // Both axes are judged about the attitude held before the pulses, as the thesis's figure
+    // shows the controller regulating back to its trim. The roll held is not exactly level:
+    // the attitude estimate levels the wings to the accelerometer, whose bias (the plant's
+    // 0.05 m/s^2, 1 sigma) tilts it by about 0.3 deg, which no attitude filter sees in
+    // straight flight without another roll reference; that error is bounded on its own.
     let pref = pitch_ref_truth / n_ref.max(1) as f64;
+    let rref = roll_ref_truth / n_ref.max(1) as f64;
     let pitch_dev: Vec<(f64, f64)> = pitch.iter().map(|&(t, v)| (t, v - pref)).collect();
-    let (pk_r, t_r, os_r) = regulation(&roll, ROLL_PULSE_S, PITCH_PULSE_S, ROLL_PULSE_S + 1.0, 1.0);
+    let roll_dev: Vec<(f64, f64)> = roll.iter().map(|&(t, v)| (t, v - rref)).collect();
+    let (pk_r, t_r, os_r) =
+        regulation(&roll_dev, ROLL_PULSE_S, PITCH_PULSE_S, ROLL_PULSE_S + 1.0, 1.0);
     let (pk_p, t_p, os_p) = regulation(&pitch_dev, PITCH_PULSE_S, end, PITCH_PULSE_S + 1.0, 1.0);
     r.set("peak_roll_deg", pk_r);
     r.at_most("regulate_roll_s", t_r, 3.0);
     r.at_most("overshoot_roll_pct", os_r, 10.0);
-    // Beside it, the roll about the roll held before the pulse (as the pitch is judged): the
-    // attitude estimate levels the wings to the accelerometer, whose bias (the plant's 0.05
-    // m/s^2, 1 sigma) tilts that trim by about 0.3 deg (1 sigma), which no attitude filter
-    // without another roll reference can see. Reported, not checked.
-    let rref = roll_ref_truth / n_ref.max(1) as f64;
-    let roll_dev: Vec<(f64, f64)> = roll.iter().map(|&(t, v)| (t, v - rref)).collect();
-    let (_, _, os_rt) = regulation(&roll_dev, ROLL_PULSE_S, PITCH_PULSE_S, ROLL_PULSE_S + 1.0, 1.0);
-    r.set("overshoot_roll_trim_pct", os_rt);
+    // 3 sigma of the accelerometer bias's tilt (0.05 m/s^2 x 3 / 9.81 = 0.9 deg).
+    r.at_most("level_roll_truth_abs_deg", rref.abs(), LEVEL_ERROR_MAX_DEG);
+    // The overshoot about exact level, which includes the estimate's trim error.
+    let (_, _, os_level) = regulation(&roll, ROLL_PULSE_S, PITCH_PULSE_S, ROLL_PULSE_S + 1.0, 1.0);
+    r.set("overshoot_roll_about_level_pct", os_level);
     r.set("level_roll_truth_deg", rref);
     r.set("peak_pitch_deg", pk_p);
     r.at_most("regulate_pitch_s", t_p, 3.0);

@@ -13,11 +13,15 @@ fn cruise_open_loop_is_aerodynamically_stable() {
 }
 
 /// FBWA with centred sticks at the trim throttle (fig. 4.7): roll and pitch back within 1 deg
-/// in 3 s, overshoot at most 10 %. The pitch pulse becomes a speed swing at the pilot's fixed
-/// throttle; PTCH2SRV_P holds the attitude through it (docs/scenarios.md, cruise-attitude).
+/// of the attitude held before the pulses in 3 s, overshoot at most 10 %, and the wings held
+/// within 0.9 deg of level, seeds 1-10. The pitch pulse becomes a speed swing at the pilot's
+/// fixed throttle; PTCH2SRV_P holds the attitude through it (docs/scenarios.md,
+/// cruise-attitude).
 #[test]
 fn cruise_attitude_regulates_the_disturbances() {
-    check("cruise-attitude", None);
+    for seed in 1..=10 {
+        check("cruise-attitude", Some(seed));
+    }
 }
 
 #[test]
