@@ -54,6 +54,12 @@ def test_hover_box_mission_flies_to_the_landing_on_the_board(hover_box_flight):
     assert m["got"] == m["of"] == "7", m.group(0)
     # The plan flies its box at 20 m above home.
     assert abs(float(m["alt"]) - 20.0) <= 1.0, m.group(0)
+    # On the plant's truth, as the SITL's summary (test_sitl_process.py): the height at each
+    # item reached and the landing against the land item's point.
+    alt_err = re.search(r"max altitude error (\d+\.\d) m at the items reached", out)
+    assert alt_err and float(alt_err.group(1)) <= 1.0, m.group(0)
+    landing = re.search(r"landing error (\d+\.\d) m", out)
+    assert landing and float(landing.group(1)) <= 3.0, m.group(0)
     assert "the firmware STOPPED" not in out
     assert re.search(r"bus faults: MS5611 commands while converting 0, MS5611 empty ADC reads 0, "
                      r"SPI bytes with both chips selected 0", out), out[-2000:]

@@ -122,6 +122,12 @@ def test_mission_flies_unattended(tmp_path):
     assert "items reached 4/4" in r.stdout
     used = re.search(r"battery (\d+\.\d\d) V, used (\d+) mAh", r.stdout)
     assert used and 14.0 < float(used.group(1)) < 16.8 and int(used.group(2)) > 0, r.stdout
+    # Judged on the plant's truth: the height at the take-off and loiter items, and where it
+    # came down against the land item's point (the GPS's own error is most of it).
+    alt_err = re.search(r"max altitude error (\d+\.\d) m at the items reached", r.stdout)
+    assert alt_err and float(alt_err.group(1)) <= 1.0, r.stdout
+    landing = re.search(r"landing error (\d+\.\d) m", r.stdout)
+    assert landing and float(landing.group(1)) <= 3.0, r.stdout
     # Progress lines: mode, item n/N, altitude, distance.
     assert "mode AUTO" in log and "item 3/4" in log and " alt " in log and " dist " in log
     assert "MISSION_ITEM_INT" in mavlogdump(tlog, "MISSION_ITEM_INT")

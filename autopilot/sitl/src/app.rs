@@ -334,6 +334,13 @@ fn summarize<C: SitlCore>(shell: &Shell<C>, end: &End, sim_s: f64, wall_s: f64) 
             t.max_rel_alt_m,
             shell.path_m
         );
+        if let Some(e) = r.score.max_alt_err_m {
+            line += &format!("; max altitude error {e:.1} m at the items reached (truth)");
+        }
+        if let Some(e) = shell.truth.and_then(|tr| r.score.landing_error_m(r.mission.items(), &tr))
+        {
+            line += &format!("; landing error {e:.1} m (truth)");
+        }
         if let Some((mah, v)) = t.battery {
             line += &format!("; battery {v:.2} V, used {mah} mAh");
         }

@@ -27,6 +27,7 @@ pub mod mission_file;
 pub mod mission_runner;
 #[cfg(test)]
 mod mission_runner_tests;
+pub mod mission_score;
 pub mod plant_child;
 pub mod plant_link;
 pub mod process;

@@ -139,6 +139,11 @@ impl MissionRunner {
         self.outcome.as_ref()
     }
 
+    /// The plan, item 0 = home.
+    pub fn items(&self) -> &[MissionItem] {
+        &self.items
+    }
+
     /// Items after home.
     pub fn total(&self) -> usize {
         self.items.len().saturating_sub(1)

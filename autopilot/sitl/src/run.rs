@@ -29,6 +29,7 @@ use crate::core_if::{severity, SitlCore};
 use crate::hil::{PlantMsg, Truth};
 use crate::links::{Link, LinkEvent};
 use crate::mission_runner::{Event, MissionRunner, Outcome};
+use crate::mission_score::MissionScore;
 use crate::plant_child::PlantChild;
 use crate::plant_link::PlantLink;
 use crate::stats::LoopStats;
@@ -138,13 +139,15 @@ impl End {
 pub struct Runner {
     pub link: usize,
     pub mission: MissionRunner,
+    /// The flight judged against its plan on the plant's truth.
+    pub score: MissionScore,
     parser: FrameParser,
     seq: u8,
 }
 
 impl Runner {
     pub fn new(link: usize, mission: MissionRunner) -> Self {
-        Self { link, mission, parser: FrameParser::new(), seq: 0 }
+        Self { link, mission, score: MissionScore::default(), parser: FrameParser::new(), seq: 0 }
     }
 }
 
@@ -249,6 +252,9 @@ impl<C: SitlCore> Shell<C> {
                             flat_distance_m(prev.lat_e7, prev.lon_e7, tr.lat_e7, tr.lon_e7);
                     }
                     self.truth = Some(tr);
+                    if let Some(r) = &mut self.runner {
+                        r.score.truth(&tr);
+                    }
                 }
             }
         }
@@ -338,6 +344,10 @@ impl<C: SitlCore> Shell<C> {
                     while let Some((h, msg)) = r.parser.parse(&mut rest) {
                         if h.system_id == self.settings.vehicle_sysid {
                             r.mission.handle(self.now.0, &msg);
+                            if let Some(t) = &self.truth {
+                                let reached = r.mission.telemetry.reached;
+                                r.score.reached(reached, r.mission.items(), t);
+                            }
                         }
                     }
                 }
