@@ -1,6 +1,6 @@
 //! Microseconds since boot (the core's [`Micros`]) from Timer/Counter 1 at clk/8 (0.5 us per
-//! tick at 16 MHz), counting 0..=0xFFFF. Its overflow interrupt (every 65536 ticks = 32.768 ms)
-//! extends the count to 48 bits.
+//! tick at 16 MHz), counting 0..=TOP. Its overflow interrupt (once per period: 20 ms with the
+//! outputs, 32.768 ms without) adds the period to a 64-bit base.
 //!
 //! Why Timer1: QEMU's mega2560 emulates only the 16-bit timers (1, 3, 4, 5), and QEMU 7.2
 //! delivers every interrupt of vector number 33 or higher to vector 33 (observed: TIMER5_OVF,
@@ -8,12 +8,12 @@
 //! 16-bit overflow interrupt that works in both QEMU and on the board.
 //!
 //! On the APM 2.5 Timer1 also makes outputs 1 and 2 (OC1B = PB6 = OUT1, OC1A = PB5 = OUT2).
-//! With [`Mode::Outputs`] it runs fast PWM mode 14 with TOP = ICR1 = 0xFFFF: the same count and
-//! overflow as normal mode, so the clock is unchanged, and the compare units make the two
-//! servo pulses in hardware, one frame per overflow (32.768 ms, 30.5 Hz; ArduPilot ran them
-//! at 50 Hz with TOP = 39999, which would break the 16-bit clock). QEMU raises no interrupt in
-//! PWM modes, so there (a chip without Timer2, see `idle`) the timer stays in normal mode
-//! ([`Mode::ClockOnly`]) and outputs 1 and 2 make no pulses.
+//! With [`Mode::Outputs`] it runs fast PWM mode 14 with TOP = ICR1 = 39999, as ArduPilot's APM2
+//! support did: the compare units make the two servo pulses in hardware, one frame per
+//! 40000 ticks (20 ms, 50 Hz, the rate servos are specified for), and the clock counts whole
+//! periods in its base. QEMU raises no interrupt in PWM modes, so there (a chip without
+//! Timer2, see `idle`) the timer stays in normal mode ([`Mode::ClockOnly`], TOP 0xFFFF) and
+//! outputs 1 and 2 make no pulses.
 //!
 //! Writes of OCR1A/OCR1B by the output driver are double-buffered by the hardware in mode 14
 //! (taken at TOP), so a pulse is never cut short; simavr, which re-times a timer on every OCR
@@ -31,15 +31,25 @@ pub const CPU_HZ: u32 = 16_000_000;
 const TICK_SHIFT: u32 = 1;
 const _: () = assert!(CPU_HZ / 8 == 1_000_000 << TICK_SHIFT);
 
-/// Timer overflows since `init`; written only by the overflow interrupt.
-static OVERFLOWS: Overflows = Overflows(UnsafeCell::new(0));
-/// Bumped by the overflow interrupt after each update of `OVERFLOWS`, so the main loop can read
-/// the 4-byte count without disabling interrupts (a sequence lock; see `now`).
+/// Ticks at the last overflow; written only by the overflow interrupt.
+static BASE: Base = Base(UnsafeCell::new(0));
+/// Bumped by the overflow interrupt after each update of `BASE`, so the main loop can read
+/// the 8-byte base without disabling interrupts (a sequence lock; see `now`).
 static SEQ: AtomicU8 = AtomicU8::new(0);
+/// Timer1's TOP: the count runs 0..=TOP, so a period is TOP + 1 ticks. Written once by
+/// `init`, before interrupts are enabled.
+static TOP: Top = Top(UnsafeCell::new(0xFFFF));
 
-struct Overflows(UnsafeCell<u32>);
+struct Base(UnsafeCell<u64>);
 // SAFETY: one writer (the overflow ISR); readers detect a concurrent write through `SEQ`.
-unsafe impl Sync for Overflows {}
+unsafe impl Sync for Base {}
+
+struct Top(UnsafeCell<u16>);
+// SAFETY: written by `init` only, while the overflow interrupt is not yet enabled.
+unsafe impl Sync for Top {}
+
+/// TOP of [`Mode::Outputs`]: 40000 ticks of 0.5 us, a 20 ms (50 Hz) servo frame.
+pub const OUTPUTS_TOP: u16 = 39_999;
 
 /// How Timer1 runs besides the clock.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -64,8 +74,10 @@ pub fn init(tc1: &TC1, mode: Mode) {
     tc1.tccr1b().write(|w| unsafe { w.bits(0) });
     tc1.tcnt1().write(|w| unsafe { w.bits(0) });
     let outputs = mode == Mode::Outputs;
+    // SAFETY: see `Top`: the overflow interrupt is enabled below.
+    unsafe { *TOP.0.get() = if outputs { OUTPUTS_TOP } else { 0xFFFF } };
     if outputs {
-        tc1.icr1().write(|w| unsafe { w.bits(0xFFFF) });
+        tc1.icr1().write(|w| unsafe { w.bits(OUTPUTS_TOP) });
         tc1.ocr1a().write(|w| unsafe { w.bits(CENTRE_TICKS) });
         tc1.ocr1b().write(|w| unsafe { w.bits(CENTRE_TICKS) });
     }
@@ -88,7 +100,7 @@ pub fn init(tc1: &TC1, mode: Mode) {
     });
 }
 
-/// Timer1's count now, for intervals shorter than one overflow period ([`PERIOD_TICKS`]).
+/// Timer1's count now, for intervals shorter than one overflow period ([`interval`]).
 ///
 /// Timer1's 16-bit registers share one TEMP register between their two byte accesses, and
 /// interrupt handlers read TCNT1 (this, and [`ticks32`]): the main loop accesses TCNT1 and
@@ -99,7 +111,20 @@ pub fn count() -> u16 {
 }
 
 /// Ticks per overflow period of [`count`].
-pub const PERIOD_TICKS: u32 = 1 << 16;
+pub fn period_ticks() -> u32 {
+    // SAFETY: see `Top`.
+    u32::from(unsafe { *TOP.0.get() }) + 1
+}
+
+/// Ticks from count `from` to count `to`, for intervals shorter than one period: the counts
+/// are modulo [`period_ticks`], not 2^16.
+pub fn interval(from: u16, to: u16) -> u32 {
+    if to >= from {
+        u32::from(to - from)
+    } else {
+        period_ticks() - u32::from(from) + u32::from(to)
+    }
+}
 
 /// Microseconds since [`init`]. Monotonic. Call from the main loop (not from an interrupt).
 ///
@@ -119,7 +144,7 @@ pub fn ticks() -> u64 {
     loop {
         let seq = SEQ.load(Ordering::Acquire);
         // SAFETY: a torn read (the ISR ran meanwhile) is discarded by the `SEQ` check below.
-        let mut overflows = unsafe { core::ptr::read_volatile(OVERFLOWS.0.get()) };
+        let mut base = unsafe { core::ptr::read_volatile(BASE.0.get()) };
         // With interrupts off: a handler that reads TCNT1 too (the PPM capture's `ticks32`)
         // would overwrite Timer1's TEMP register between the two byte reads.
         let (count, pending) = crate::critical::free(|_| {
@@ -128,12 +153,13 @@ pub fn ticks() -> u64 {
         if SEQ.load(Ordering::Acquire) != seq {
             continue;
         }
-        // The counter wrapped but the interrupt has not run yet: count that overflow if the
+        // The counter wrapped but the interrupt has not run yet: count that period if the
         // value read is from after the wrap.
-        if pending && count < 0x8000 {
-            overflows = overflows.wrapping_add(1);
+        let period = period_ticks();
+        if pending && u32::from(count) < period / 2 {
+            base += u64::from(period);
         }
-        return (u64::from(overflows) << 16) | u64::from(count);
+        return base + u64::from(count);
     }
 }
 
@@ -188,6 +214,6 @@ fn TIMER1_OVF() {
     // SAFETY: only the flag register is written; see `clear_overflow_flag`.
     unsafe { &*TC1::ptr() }.tifr1().write(|w| unsafe { w.bits(0) });
     // SAFETY: the only writer; interrupts are off inside the handler.
-    unsafe { *OVERFLOWS.0.get() = (*OVERFLOWS.0.get()).wrapping_add(1) };
+    unsafe { *BASE.0.get() += u64::from(period_ticks()) };
     SEQ.store(SEQ.load(Ordering::Relaxed).wrapping_add(1), Ordering::Release);
 }

@@ -13,9 +13,9 @@
 //! Load: the time from `sleep` to the interrupt that ends it is idle. Every interrupt handler
 //! calls [`woke`] first, which notes Timer1's count if the CPU was asleep; the loop adds that
 //! interval to a [`LoadMeter`] and reports the busy share (main loop and interrupts) once per
-//! second as SYS_STATUS `load`. A sleep is always shorter than Timer1's 32.768 ms period (the
+//! second as SYS_STATUS `load`. A sleep is always shorter than Timer1's period (20 ms; the
 //! alarm is at most 255 x 64 us = 16.3 ms away), so the interval is the difference of two
-//! counts.
+//! counts modulo the period.
 //!
 //! Without Timer2 (QEMU's mega2560 has none: [`alarm_present`] reads back what was written)
 //! nothing would end a sleep at the deadline (QEMU 7.2 did not even wake on the clock's
@@ -134,9 +134,7 @@ impl Idle {
         if !ASLEEP.load(Ordering::Relaxed) {
             // SAFETY: `ASLEEP` is clear, so the handler that cleared it has written it.
             let woke_at = unsafe { *WOKE_AT.0.get() };
-            // Timer1 counts modulo 2^16 (`clock::PERIOD_TICKS`), so the wrapping difference is
-            // the interval.
-            self.meter.add_idle(u32::from(woke_at.wrapping_sub(slept_at)));
+            self.meter.add_idle(clock::interval(slept_at, woke_at));
         } else {
             // Woken by an interrupt without a handler (none are enabled): not counted.
             ASLEEP.store(false, Ordering::Relaxed);

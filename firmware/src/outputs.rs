@@ -1,7 +1,7 @@
 //! The eight PWM outputs (channel map and pulse scaling: `pacflyer_drivers::pwm`, BOARD.md).
 //!
-//! - OUT1, OUT2: Timer1's compare units B and A in fast PWM mode 14 with TOP = 0xFFFF (Timer1
-//!   is also the clock, see `clock`): 30.5 Hz. None where Timer1 cannot run PWM (QEMU).
+//! - OUT1, OUT2: Timer1's compare units B and A in fast PWM mode 14 with TOP = 39999 (Timer1
+//!   is also the clock, see `clock`): 50 Hz. None where Timer1 cannot run PWM (QEMU).
 //! - OUT3-5 (motors): Timer4 fast PWM mode 14, TOP = ICR4 = 4081: 490 Hz, ArduPilot's ESC rate
 //!   on the APM2 (2 MHz / 490).
 //! - OUT6-8 (servos): Timer3 fast PWM mode 14, TOP = ICR3 = 39999: 50 Hz.

@@ -129,3 +129,20 @@ fn every_sensor_is_found_and_the_power_module_is_read() {
     assert!((15_900..=16_100).contains(&mv), "battery {mv} mV");
     assert!((450..=550).contains(&ca), "current {ca} x 10 mA");
 }
+
+/// Every output runs at the rate of the channel map (firmware/README.md): the three ESCs at
+/// 490 Hz, the five servos at 50 Hz, OUT1/OUT2 (Timer1, which is also the clock) included.
+#[test]
+fn outputs_run_at_the_channel_map_rates() {
+    let mut mcu = Mcu::load(&elf(), Board::new()).expect("load");
+    mcu.with(|b, chip| b.attach(chip));
+    mcu.run_until(2_000_000 * CYCLES_PER_US).expect("firmware runs");
+    let periods = mcu.with(|b, _| b.frame_periods_us());
+    let esc_us = 1e6 / 490.0;
+    for (i, p) in periods.iter().enumerate() {
+        let p = p.unwrap_or_else(|| panic!("OUT{} makes no pulses: {periods:?}", i + 1));
+        let want = if (2..=4).contains(&i) { esc_us } else { 20_000.0 };
+        // The timers' TOPs are whole ticks of 0.5 us: 40000 for 20 ms, 4081 ticks for 490 Hz.
+        assert!((p - want).abs() < 2.0, "OUT{}: frame {p:.1} us, want {want:.1}", i + 1);
+    }
+}

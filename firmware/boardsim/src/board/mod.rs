@@ -185,6 +185,14 @@ impl Board {
         std::array::from_fn(|i| self.outputs[i].width_us(now_cycle, CYCLES_PER_US))
     }
 
+    /// Time between the last two rising edges per output OUT1..OUT8 (us; `None`: fewer than
+    /// two pulses yet): the frame rate a servo or ESC is given.
+    pub fn frame_periods_us(&self) -> [Option<f64>; CHANNELS] {
+        std::array::from_fn(|i| {
+            self.outputs[i].period_cycles.map(|c| c as f64 / CYCLES_PER_US as f64)
+        })
+    }
+
     fn drive_mpu_int(&mut self, chip: &Chip) {
         let level = self.mpu.int_pin();
         if level != self.mpu_int_level {
