@@ -461,6 +461,14 @@ impl<S: Storage> Autopilot<S> {
         self.gcs.set_load_permille(load);
     }
 
+    /// The shell's own error counters, sent as SYS_STATUS `errors_count1..4` (MAVLink leaves
+    /// their meaning to the autopilot). The board's: GPS frames with a bad checksum, GPS
+    /// bytes outside any frame, RC (PPM) frames rejected, telemetry bytes lost to a full
+    /// receive ring (firmware/README.md, "Error counters").
+    pub fn set_error_counts(&mut self, counts: [u16; 4]) {
+        self.gcs.set_error_counts(counts);
+    }
+
     /// Unix time at boot, us (SYSTEM_TIME): the wall clock (SITL) or GPS time (board).
     pub fn set_unix_boot_us(&mut self, unix_us: u64) {
         self.gcs.set_unix_boot_us(unix_us);

@@ -202,6 +202,14 @@ impl Board {
         self.outputs.update(&core.actuators(), live, core.params(), servos);
         if let Some(load) = self.idle.load_permille() {
             core.set_load_permille(load);
+            // Once a second with the load: what the drivers dropped (README, "Error counters").
+            let gps = self.gps.stats();
+            core.set_error_counts([
+                gps.bad_checksum,
+                gps.garbage_bytes,
+                rc_in::stats().rejected,
+                u16::from(crate::usart0::rx_dropped()),
+            ]);
         }
         if !armed && now >= self.fault_text_at {
             self.fault_text_at = Micros(now.0 + FAULT_TEXT_US);

@@ -177,6 +177,9 @@ pub struct Telemetry {
     pub sensors_health: u32,
     /// Main-loop load in 0.1 % (SYS_STATUS `load`).
     pub load_permille: u16,
+    /// The shell's own error counters (SYS_STATUS `errors_count1..4`; see
+    /// `Autopilot::set_error_counts`).
+    pub error_counts: [u16; 4],
     /// Unix time at boot, us (SYSTEM_TIME; 0 = unknown).
     pub unix_boot_us: u64,
     /// Battery monitor state (`None`: no monitor).
@@ -233,6 +236,7 @@ impl Telemetry {
             sensors_enabled: 0,
             sensors_health: 0,
             load_permille: 0,
+            error_counts: [0; 4],
             unix_boot_us: 0,
             battery: None,
             landed_state: 0,

@@ -336,6 +336,7 @@ impl<S: Storage> GcsHost for CoreHost<'_, S> {
             sensors_enabled: enabled,
             sensors_health: health,
             load_permille: 0,
+            error_counts: [0; 4],
             unix_boot_us: 0,
             battery,
             landed_state: st.landed as u8,

@@ -97,6 +97,8 @@ pub struct Gcs {
     telemetry_at: Micros,
     /// Main-loop load reported by the shell (SYS_STATUS `load`), 0.1 %.
     load_permille: u16,
+    /// The shell's error counters (SYS_STATUS `errors_count1..4`).
+    error_counts: [u16; 4],
     /// Unix time at boot from the shell, us (0 = unknown), and the board's unique id
     /// (AUTOPILOT_VERSION `uid`, 0 = none).
     unix_boot_us: u64,
@@ -143,6 +145,7 @@ impl Gcs {
             telemetry_stale: true,
             telemetry_at: Micros::ZERO,
             load_permille: 0,
+            error_counts: [0; 4],
             unix_boot_us: 0,
             uid: 0,
             now: Micros::ZERO,
@@ -228,6 +231,11 @@ impl Gcs {
     /// per loop or per second; values above 1000 are clamped.
     pub fn set_load_permille(&mut self, load: u16) {
         self.load_permille = load.min(1000);
+    }
+
+    /// The shell's error counters for SYS_STATUS `errors_count1..4`.
+    pub fn set_error_counts(&mut self, counts: [u16; 4]) {
+        self.error_counts = counts;
     }
 
     /// Unix time at boot (us), for SYSTEM_TIME: the shell knows the wall clock (SITL) or a
@@ -526,6 +534,7 @@ impl Gcs {
             self.telemetry_at = now;
             host.telemetry(now, &mut self.telemetry);
             self.telemetry.load_permille = self.load_permille;
+            self.telemetry.error_counts = self.error_counts;
             self.telemetry.unix_boot_us = self.unix_boot_us;
             self.telemetry_stale = false;
             // A new or moved home goes out at once on every link, as on ArduPilot (arming,

@@ -146,3 +146,49 @@ fn outputs_run_at_the_channel_map_rates() {
         assert!((p - want).abs() < 2.0, "OUT{}: frame {p:.1} us, want {want:.1}", i + 1);
     }
 }
+
+/// The last SYS_STATUS payload (31 bytes) among the frames in `bytes`.
+fn last_sys_status(bytes: &[u8]) -> Option<Vec<u8>> {
+    let mut status = None;
+    let mut split = FrameSplitter::new(common_crc_extra);
+    split.push(bytes, &mut |c| {
+        if let Chunk::Frame(f) = c {
+            if message_id(f) == Some(1) {
+                status = Some(payload(f, 31));
+            }
+        }
+    });
+    status
+}
+
+/// SYS_STATUS `errors_count1..4` (GPS bad checksums, GPS garbage bytes, PPM frames
+/// rejected, telemetry bytes dropped).
+fn error_counts(s: &[u8]) -> [u16; 4] {
+    std::array::from_fn(|i| u16::from_le_bytes([s[22 + 2 * i], s[23 + 2 * i]]))
+}
+
+/// Text on the GPS line is dropped by the u-blox decoder, counted, and the count reaches the
+/// ground in SYS_STATUS `errors_count2` within about a second.
+#[test]
+fn gps_line_noise_is_counted_in_sys_status() {
+    let mut mcu = Mcu::load(&elf(), Board::new()).expect("load");
+    mcu.with(|b, chip| b.attach(chip));
+    let second = 1_000_000 * CYCLES_PER_US;
+    mcu.run_until(3 * second).expect("firmware runs");
+    let before = last_sys_status(&mcu.with(|b, _| std::mem::take(&mut b.telemetry_out)))
+        .map(|s| error_counts(&s))
+        .expect("a SYS_STATUS");
+    let noise = b"$GPTXT,01,01,02,ANTSTATUS=OK*3B\r\n$GPTXT,01,01,02,ANTSTATUS=OK*3B\r\n";
+    mcu.with(|b, _| b.gps_line_noise(noise));
+    mcu.run_until(6 * second).expect("firmware runs");
+    let after = last_sys_status(&mcu.with(|b, _| std::mem::take(&mut b.telemetry_out)))
+        .map(|s| error_counts(&s))
+        .expect("a SYS_STATUS");
+    let garbage = after[1] - before[1];
+    assert!(
+        garbage as usize >= noise.len(),
+        "{garbage} garbage bytes counted: {before:?} -> {after:?}"
+    );
+    // Nothing else went wrong: no checksum errors, no PPM frames (no receiver), no lost bytes.
+    assert_eq!([after[0], after[2], after[3]], [0, 0, 0], "{after:?}");
+}

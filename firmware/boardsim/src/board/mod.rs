@@ -159,6 +159,12 @@ impl Board {
         queue(&mut self.gps_tx, &out, &mut self.stats.uart_bytes_lost);
     }
 
+    /// Bytes that are no UBX frame on the GPS line (NMEA text, noise), sent after whatever
+    /// the receiver has queued.
+    pub fn gps_line_noise(&mut self, bytes: &[u8]) {
+        queue(&mut self.gps_tx, bytes, &mut self.stats.uart_bytes_lost);
+    }
+
     /// Bytes from a ground station for USART0.
     pub fn telemetry_in(&mut self, bytes: &[u8]) {
         queue(&mut self.telemetry_in, bytes, &mut self.stats.uart_bytes_lost);
