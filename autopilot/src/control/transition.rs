@@ -273,6 +273,26 @@ pub fn forward_tail_wind_pitch(ground_along_m_s: &f32, tas_m_s: &f32) -> f32 {
     -(tail * TAIL_PITCH_RAD_PER_M_S).min(TAIL_PITCH_MAX_RAD)
 }
 
+/// Nose-down of the forward transition's assisted phase at the hand-off airspeed, rad
+/// (assumed; the order of ArduPlane's Q_TRAN_PIT_MAX, 3 deg, which bounds the pitch the
+/// fixed-wing side may ask for in a transition; see [`forward_pitch`]).
+const FORWARD_PITCH_RAD: f32 = 2.0 * crate::math::DEG_TO_RAD;
+
+/// Forward transition: the hover pitch reference (rad, nose up positive) while the rotors
+/// wait at `Q_TILT_MAX` for the airspeed. As the airspeed builds, the cambered wing lifts at
+/// the hover's level attitude and the vertical loop takes the rotors' thrust back by as much,
+/// so the forward push, the thrust times sin(tilt), fades as the hand-off comes near (still
+/// air, seeds 3 and 9: 4.5 s from 13 to 16 m/s true). A nose-down growing with the dynamic
+/// pressure, `q_ratio` its share of the hand-off's, to [`FORWARD_PITCH_RAD`] at the hand-off
+/// keeps that lift off the wing, so the rotors keep their thrust, and tilts the thrust
+/// forward (seeds 1-10: 7.3-9.7 s to "Transition done" against 8.2-12.7 s level). In a
+/// tail wind [`forward_tail_wind_pitch`]'s nose-down applies instead where it is the larger
+/// (the sum lost up to 2.4 m of height in transition-forward with 5 m/s from behind).
+pub fn forward_pitch(q_ratio: &f32, ground_along_m_s: &f32, tas_m_s: &f32) -> f32 {
+    let unload = -FORWARD_PITCH_RAD * q_ratio.clamp(0.0, 1.0);
+    unload.min(forward_tail_wind_pitch(ground_along_m_s, tas_m_s))
+}
+
 impl Transition {
     pub const fn new() -> Self {
         Transition {
@@ -847,6 +867,19 @@ mod tests {
         assert_eq!(forward_tail_wind_pitch(&6.0, &4.5), 0.0, "lag of the airspeed");
         assert!((deg(forward_tail_wind_pitch(&20.0, &14.0)) + 4.0).abs() < 1e-3);
         assert!((deg(forward_tail_wind_pitch(&25.0, &0.0)) + 6.0).abs() < 1e-3);
+    }
+
+    #[test]
+    fn forward_pitch_unloads_the_wing_with_the_dynamic_pressure_and_keeps_the_tail_winds() {
+        let deg = |x: f32| x / crate::math::DEG_TO_RAD;
+        assert_eq!(forward_pitch(&0.0, &0.0, &0.0), 0.0, "no airspeed: level");
+        assert!((deg(forward_pitch(&0.5, &10.0, &10.0)) + 1.0).abs() < 1e-4);
+        assert!((deg(forward_pitch(&1.0, &16.0, &16.0)) + 2.0).abs() < 1e-4);
+        assert!((deg(forward_pitch(&3.0, &16.0, &16.0)) + 2.0).abs() < 1e-4, "bounded");
+        // A tail wind's nose-down where it is the larger, not added.
+        let tail = forward_tail_wind_pitch(&20.0, &14.0);
+        assert_eq!(forward_pitch(&0.8, &20.0, &14.0), tail);
+        assert!((deg(forward_pitch(&0.8, &14.0, &12.0)) + 1.6).abs() < 1e-4);
     }
 
     #[test]

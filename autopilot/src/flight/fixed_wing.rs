@@ -478,7 +478,8 @@ impl Vehicle {
             } else if self.fw.transition.waiting_for_airspeed() && !self.fw.assisting && pos_ok {
                 let (s, c) = f::sincosf(e.euler_rad.z);
                 let along_nose = vn * c + ve * s;
-                (0.0, transition::forward_tail_wind_pitch(&along_nose, &e.tas_m_s))
+                let v = e.airspeed_m_s / crate::control::envelope::min_airspeed_m_s(p);
+                (0.0, transition::forward_pitch(&(v * v), &along_nose, &e.tas_m_s))
             } else {
                 (0.0, 0.0)
             };
