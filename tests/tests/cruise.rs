@@ -147,10 +147,10 @@ fn transition_forward_reaches_cruise() {
 
 /// Issue 10's forward-transition envelope, seeds 1-10 in still air and seeds 1-2 in 5 m/s of
 /// head-, tail- and cross-wind (from 0, 180, 90 and 270 deg; the transition flies north): at
-/// most 2 m of height lost and the elevator at a stop for at most 0.5 s (seeds 1-10:
-/// 0-0.07 s still air, 0-0.19 s in the winds; heights 0.2-1.6 m). Every other check of the
-/// scenario must pass too, but for its 12 s duration, which seeds 3 and 9 miss (12.1-13.3 s:
-/// the airspeed comes late; autopilot/OPEN-WORK.md, forward transition).
+/// most 2 m of height lost and the elevator at a stop for at most 0.5 s (seeds 1-10: 0 s
+/// still air, 0-0.15 s in the winds; heights 0.19-1.57 m), and every other check of the
+/// scenario, its 12 s to "Transition done" included (7.3-9.7 s still air, 6.3-9.0 s in the
+/// winds).
 #[test]
 fn transition_forward_keeps_the_height_and_the_elevator_off_its_stop() {
     let mut cases: Vec<(u64, Option<f64>)> = (1..=10).map(|s| (s, None)).collect();
@@ -173,7 +173,7 @@ fn transition_forward_keeps_the_height_and_the_elevator_off_its_stop() {
         let loss = r.get("alt_loss_m").unwrap();
         assert!(sat <= 0.5, "{at}: elevator at its stop for {sat} s");
         assert!(loss <= 2.0, "{at}: {loss} m lost");
-        assert!(r.failures.iter().all(|f| f.starts_with("duration_s")), "{at}: {:?}", r.failures);
+        assert!(r.failures.is_empty(), "{at}: {:?}", r.failures);
     }
     assert_imu_checks_quiet("transition-forward seeds 1-10 and in wind");
 }
