@@ -32,6 +32,11 @@ pub struct Motor {
     pub throttle_exponent: f64,
     /// Pack voltage at which full command reaches the saturation speed.
     pub calibration_voltage_v: f64,
+    /// Derived in `new` (the speed dynamics multiply by them instead of dividing, once per
+    /// rotor and integration stage): 1 / kV, 1 / R_i, 1 / J.
+    inv_kv_v_s: f64,
+    inv_ri_s: f64,
+    inv_inertia: f64,
 }
 
 impl Motor {
@@ -48,6 +53,9 @@ impl Motor {
             max_w_rad_s: p.max_rpm / RPM_PER_RAD_S,
             throttle_exponent: esc.throttle_exponent,
             calibration_voltage_v: esc.calibration_voltage_v,
+            inv_kv_v_s: 1.0 / kv,
+            inv_ri_s: 1.0 / p.ri_ohm,
+            inv_inertia: 1.0 / p.inertia_kg_m2,
         }
     }
 
@@ -79,7 +87,7 @@ impl Motor {
     /// it. It goes negative when the command drops below the speed (the ESC's synchronous
     /// rectification brakes the propeller), so spin-down is as quick as spin-up.
     pub fn current_a(&self, w_rad_s: f64, u_v: f64) -> f64 {
-        (u_v - w_rad_s / self.kv_rad_s_v) / self.ri_ohm
+        (u_v - w_rad_s * self.inv_kv_v_s) * self.inv_ri_s
     }
 
     /// Eq. 3.1.3: rotor acceleration for speed `w`, applied voltage `u` and aerodynamic load
@@ -90,9 +98,9 @@ impl Motor {
         let drive = self.current_a(w_rad_s, u_v) * self.k_tau_nm_a;
         let friction = self.i0_a * self.k_tau_nm_a;
         if w_rad_s > 0.0 {
-            (drive - friction - load_nm) / self.inertia_kg_m2
+            (drive - friction - load_nm) * self.inv_inertia
         } else {
-            (drive - friction - load_nm).max(0.0) / self.inertia_kg_m2
+            (drive - friction - load_nm).max(0.0) * self.inv_inertia
         }
     }
 

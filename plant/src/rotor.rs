@@ -42,8 +42,10 @@ const INDUCED_ITERATIONS: usize = 6;
 const WARM_INDUCED_ITERATIONS: usize = 8;
 
 /// A warm-started Newton iteration stops after a correction below this fraction of the hover
-/// induced velocity: Newton's error after it is of the order of its square (below 1e-16).
-const WARM_INDUCED_STEP_TOLERANCE: f64 = 1e-8;
+/// induced velocity: Newton's error after it is of the order of its square relative to v_h
+/// (below 1e-9, the cold start's convergence above), so the step after it would change
+/// nothing that the flight or the power figures can show.
+const WARM_INDUCED_STEP_TOLERANCE: f64 = 3e-5;
 
 /// One fixed-pitch propeller's aerodynamics (module docs).
 #[derive(Clone, Debug)]
@@ -58,6 +60,14 @@ pub struct Rotor {
     /// Profile power over (rho / rho_ref) w^3, W s^3.
     pub profile_power_w_s3: f64,
     pub h_force_coefficient: f64,
+    /// Derived from the fields above in `new` (the loads' chain multiplies by them instead of
+    /// dividing): b / rho_ref, profile power / rho_ref, 1 / R, 2 pi / zero-thrust advance,
+    /// b / (rho_ref 2 A).
+    b_per_density: f64,
+    profile_per_density: f64,
+    inv_radius_m: f64,
+    two_pi_per_advance: f64,
+    vh2_per_w2: f64,
 }
 
 /// Thrust (along the thrust axis), shaft torque and in-plane force (body axes) of one rotor.
@@ -81,6 +91,9 @@ impl Rotor {
         let area = p.disc_area_m2();
         // Hover at the reference density: P = kappa P_ideal + P0 = P_ideal / FM.
         let ideal_per_w3 = p.b_n_s2.powf(1.5) / (2.0 * p.reference_density_kg_m3 * area).sqrt();
+        let profile_power_w_s3 =
+            (1.0 / p.figure_of_merit - p.induced_power_factor).max(0.0) * ideal_per_w3;
+        let b_per_density = p.b_n_s2 / p.reference_density_kg_m3;
         Rotor {
             b_n_s2: p.b_n_s2,
             reference_density_kg_m3: p.reference_density_kg_m3,
@@ -88,9 +101,13 @@ impl Rotor {
             radius_m: p.diameter_m / 2.0,
             zero_thrust_advance_m: p.zero_thrust_advance_m,
             induced_power_factor: p.induced_power_factor,
-            profile_power_w_s3: (1.0 / p.figure_of_merit - p.induced_power_factor).max(0.0)
-                * ideal_per_w3,
+            profile_power_w_s3,
             h_force_coefficient: p.h_force_coefficient,
+            b_per_density,
+            profile_per_density: profile_power_w_s3 / p.reference_density_kg_m3,
+            inv_radius_m: 2.0 / p.diameter_m,
+            two_pi_per_advance: 2.0 * std::f64::consts::PI / p.zero_thrust_advance_m,
+            vh2_per_w2: b_per_density / (2.0 * area),
         }
     }
 
@@ -139,6 +156,13 @@ impl Rotor {
             return 0.0;
         }
         let vh2 = thrust_n / (2.0 * rho_kg_m3 * self.disc_area_m2);
+        Self::glauert_m_s(vh2, v_axial_m_s, v_inplane_m_s, guess_m_s)
+    }
+
+    /// Glauert's induced velocity for the hover value's square `vh2` (m^2/s^2, > 0) by
+    /// Newton iteration, warm from `guess_m_s` when it is positive.
+    #[inline(always)]
+    fn glauert_m_s(vh2: f64, v_axial_m_s: f64, v_inplane_m_s: f64, guess_m_s: f64) -> f64 {
         let va = v_axial_m_s.max(0.0);
         let warm = guess_m_s > 0.0;
         let mut vi = if warm { guess_m_s } else { vh2.sqrt() };
@@ -222,22 +246,28 @@ impl Rotor {
         let v_axial = v_hub_body_m_s.dot(axis);
         let v_inplane = v_hub_body_m_s - axis * v_axial;
         let v_ip = v_inplane.norm();
-        // `thrust_n`, `power_for_w` and the H force written out with one division by the
-        // speed instead of four.
+        // `thrust_n`, `induced_velocity_m_s`, `power_for_w` and the H force written out with
+        // one division (by the speed) and the constants' reciprocals: this is the longest
+        // dependency chain of a physics step, and a division is several multiplications long.
         let inv_w = 1.0 / w_rad_s;
-        let b = self.b_at(rho_kg_m3);
-        let factor = (1.0
-            - v_axial * (2.0 * std::f64::consts::PI) * inv_w / self.zero_thrust_advance_m)
-            .clamp(0.0, MAX_INFLOW_FACTOR);
-        let thrust = b * w_rad_s * w_rad_s * factor;
-        let vi =
-            self.induced_velocity_from_m_s(thrust, v_axial, v_ip, rho_kg_m3, induced_guess_m_s);
-        let mu = v_ip * inv_w / self.radius_m;
-        let profile = self.profile_power_w_s3 * rho_kg_m3 / self.reference_density_kg_m3
+        let b = self.b_per_density * rho_kg_m3;
+        let factor = (1.0 - v_axial * inv_w * self.two_pi_per_advance).clamp(0.0, MAX_INFLOW_FACTOR);
+        let w2_factor = w_rad_s * w_rad_s * factor;
+        let thrust = b * w2_factor;
+        // v_h^2 = T / (2 rho A): the density cancels.
+        let vh2 = self.vh2_per_w2 * w2_factor;
+        let vi = if vh2 > 0.0 {
+            Self::glauert_m_s(vh2, v_axial, v_ip, induced_guess_m_s)
+        } else {
+            0.0
+        };
+        let mu = v_ip * inv_w * self.inv_radius_m;
+        let profile = self.profile_per_density
+            * rho_kg_m3
             * (w_rad_s * w_rad_s * w_rad_s)
             * (1.0 + PROFILE_POWER_MU2 * mu * mu);
         let power = self.induced_power_factor * thrust * (v_axial.max(0.0) + vi) + profile;
-        let h = v_inplane * (-self.h_force_coefficient * b * w_rad_s / self.radius_m);
+        let h = v_inplane * (-self.h_force_coefficient * b * w_rad_s * self.inv_radius_m);
         RotorLoads {
             thrust_n: thrust,
             torque_nm: power * inv_w,

@@ -210,8 +210,11 @@ fn hover_config(opts: &Options) -> SimConfig {
 /// After each step: the estimator's error, the CSV row, the core's texts.
 fn record(h: &mut Harness, est: &mut EstimatorError, csv: &mut Csv, verbose: bool) {
     est.sample(h);
-    let p = est.estimate_in_plant_frame(h);
-    csv.row(h, p);
+    // The estimate's geodetic conversion only for a CSV that takes it (every step otherwise).
+    if csv.out.is_some() {
+        let p = est.estimate_in_plant_frame(h);
+        csv.row(h, p);
+    }
     h.drain_events(verbose);
 }
 
