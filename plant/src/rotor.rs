@@ -45,7 +45,7 @@ const WARM_INDUCED_ITERATIONS: usize = 8;
 /// induced velocity: Newton's error after it is of the order of its square relative to v_h
 /// (below 1e-9, the cold start's convergence above), so the step after it would change
 /// nothing that the flight or the power figures can show.
-const WARM_INDUCED_STEP_TOLERANCE: f64 = 3e-5;
+const WARM_INDUCED_STEP_TOLERANCE: f64 = 1e-8;
 
 /// One fixed-pitch propeller's aerodynamics (module docs).
 #[derive(Clone, Debug)]
