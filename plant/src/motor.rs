@@ -35,7 +35,7 @@ pub struct Motor {
     /// Derived in `new` (the speed dynamics multiply by them instead of dividing, once per
     /// rotor and integration stage): 1 / kV, 1 / R_i, 1 / J.
     inv_kv_v_s: f64,
-    inv_ri_s: f64,
+    inv_ri: f64,
     inv_inertia: f64,
 }
 
@@ -54,7 +54,7 @@ impl Motor {
             throttle_exponent: esc.throttle_exponent,
             calibration_voltage_v: esc.calibration_voltage_v,
             inv_kv_v_s: 1.0 / kv,
-            inv_ri_s: 1.0 / p.ri_ohm,
+            inv_ri: 1.0 / p.ri_ohm,
             inv_inertia: 1.0 / p.inertia_kg_m2,
         }
     }
@@ -87,7 +87,7 @@ impl Motor {
     /// it. It goes negative when the command drops below the speed (the ESC's synchronous
     /// rectification brakes the propeller), so spin-down is as quick as spin-up.
     pub fn current_a(&self, w_rad_s: f64, u_v: f64) -> f64 {
-        (u_v - w_rad_s * self.inv_kv_v_s) * self.inv_ri_s
+        (u_v - w_rad_s * self.inv_kv_v_s) * self.inv_ri
     }
 
     /// Eq. 3.1.3: rotor acceleration for speed `w`, applied voltage `u` and aerodynamic load

@@ -42,9 +42,9 @@ const INDUCED_ITERATIONS: usize = 6;
 const WARM_INDUCED_ITERATIONS: usize = 8;
 
 /// A warm-started Newton iteration stops after a correction below this fraction of the hover
-/// induced velocity: Newton's error after it is of the order of its square relative to v_h
-/// (below 1e-9, the cold start's convergence above), so the step after it would change
-/// nothing that the flight or the power figures can show.
+/// induced velocity: Newton's error after it is of the order of its square (below 1e-16).
+/// 3e-5 (an error below 1e-9) saves the third iteration in most hover steps, 5 % of a hover
+/// scenario's CPU, but moves the seeded flights (autopilot/OPEN-WORK.md, "Simulation speed").
 const WARM_INDUCED_STEP_TOLERANCE: f64 = 1e-8;
 
 /// One fixed-pitch propeller's aerodynamics (module docs).
@@ -251,16 +251,14 @@ impl Rotor {
         // dependency chain of a physics step, and a division is several multiplications long.
         let inv_w = 1.0 / w_rad_s;
         let b = self.b_per_density * rho_kg_m3;
-        let factor = (1.0 - v_axial * inv_w * self.two_pi_per_advance).clamp(0.0, MAX_INFLOW_FACTOR);
+        let factor =
+            (1.0 - v_axial * inv_w * self.two_pi_per_advance).clamp(0.0, MAX_INFLOW_FACTOR);
         let w2_factor = w_rad_s * w_rad_s * factor;
         let thrust = b * w2_factor;
         // v_h^2 = T / (2 rho A): the density cancels.
         let vh2 = self.vh2_per_w2 * w2_factor;
-        let vi = if vh2 > 0.0 {
-            Self::glauert_m_s(vh2, v_axial, v_ip, induced_guess_m_s)
-        } else {
-            0.0
-        };
+        let vi =
+            if vh2 > 0.0 { Self::glauert_m_s(vh2, v_axial, v_ip, induced_guess_m_s) } else { 0.0 };
         let mu = v_ip * inv_w * self.inv_radius_m;
         let profile = self.profile_per_density
             * rho_kg_m3
