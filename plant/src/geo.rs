@@ -52,13 +52,40 @@ impl LocalFrame {
 
 /// NED position of a geodetic point.
 pub fn geodetic_to_ned(origin: &GeoOrigin, lat_deg: f64, lon_deg: f64, alt_msl_m: f64) -> [f64; 3] {
-    let (rm, rn) = radii_m(origin.lat_deg);
-    let coslat = origin.lat_deg.to_radians().cos();
-    [
-        (lat_deg - origin.lat_deg).to_radians() * (rm + origin.alt_msl_m),
-        (lon_deg - origin.lon_deg).to_radians() * (rn + origin.alt_msl_m) * coslat,
-        origin.alt_msl_m - alt_msl_m,
-    ]
+    NedFrame::new(origin).to_ned(lat_deg, lon_deg, alt_msl_m)
+}
+
+/// `geodetic_to_ned` with the origin's radii and cosine worked out once, for a caller that
+/// converts every step (the scenarios' estimator error); the same operations in the same
+/// order, so the same bits.
+#[derive(Clone, Copy, Debug)]
+pub struct NedFrame {
+    origin: GeoOrigin,
+    north_radius_m: f64,
+    prime_vertical_radius_m: f64,
+    coslat: f64,
+}
+
+impl NedFrame {
+    pub fn new(origin: &GeoOrigin) -> NedFrame {
+        let (rm, rn) = radii_m(origin.lat_deg);
+        NedFrame {
+            origin: *origin,
+            north_radius_m: rm + origin.alt_msl_m,
+            prime_vertical_radius_m: rn + origin.alt_msl_m,
+            coslat: origin.lat_deg.to_radians().cos(),
+        }
+    }
+
+    /// NED position of a geodetic point.
+    pub fn to_ned(&self, lat_deg: f64, lon_deg: f64, alt_msl_m: f64) -> [f64; 3] {
+        let o = &self.origin;
+        [
+            (lat_deg - o.lat_deg).to_radians() * self.north_radius_m,
+            (lon_deg - o.lon_deg).to_radians() * self.prime_vertical_radius_m * self.coslat,
+            o.alt_msl_m - alt_msl_m,
+        ]
+    }
 }
 
 #[cfg(test)]

@@ -2,7 +2,7 @@
 
 use pacflyer_autopilot::estimation::Health;
 use pacflyer_autopilot::math::{Vec3, RAD_TO_DEG};
-use pacflyer_plant::geo::geodetic_to_ned;
+use pacflyer_plant::geo::NedFrame;
 use pacflyer_plant::GeoOrigin;
 use pacflyer_testkit::harness::{truth_pos, truth_quat, Harness};
 
@@ -42,7 +42,7 @@ pub struct EstimatorError {
     pub attitude_deg: Rms,
     pub horizontal_m: Rms,
     pub vertical_m: Rms,
-    origin: GeoOrigin,
+    frame: NedFrame,
     truth_down0: Option<f64>,
     est_down0: Option<f64>,
 }
@@ -53,7 +53,7 @@ impl EstimatorError {
             attitude_deg: Rms::default(),
             horizontal_m: Rms::default(),
             vertical_m: Rms::default(),
-            origin,
+            frame: NedFrame::new(&origin),
             truth_down0: None,
             est_down0: None,
         }
@@ -85,12 +85,8 @@ impl EstimatorError {
     /// The estimated position expressed in the plant's NED frame (m).
     pub fn estimate_in_plant_frame(&self, h: &Harness) -> Vec3 {
         let e = h.estimate();
-        let ned = geodetic_to_ned(
-            &self.origin,
-            e.lat_e7 as f64 * 1e-7,
-            e.lon_e7 as f64 * 1e-7,
-            e.alt_msl_m as f64,
-        );
+        let ned =
+            self.frame.to_ned(e.lat_e7 as f64 * 1e-7, e.lon_e7 as f64 * 1e-7, e.alt_msl_m as f64);
         Vec3::new(ned[0] as f32, ned[1] as f32, ned[2] as f32)
     }
 }
