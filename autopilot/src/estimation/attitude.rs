@@ -16,6 +16,13 @@
 //! - Bias: both corrections feed an integrator that is the gyro bias estimate.
 //! - Start: aligned from the first accelerometer and magnetometer samples, then several times
 //!   the nominal gains for `BOOST_S` so a poor start converges quickly.
+//! - Rate: the gyro is integrated every fast step; the corrections are worked out every
+//!   `CORRECTION_PERIOD_S` (every 4th step at 100 Hz) from the accelerometer's mean over
+//!   those steps, and held as a rate until the next. Their loops are slow (AHRS_RP_P 0.3 1/s,
+//!   a 0.05 Hz corner), so 25 Hz changes nothing a flight can see, and the fast step on the
+//!   ATmega2560 saves about 40 of its soft-float multiplications in three steps of four
+//!   (firmware/README.md, "Where the CPU goes"). The quaternion is renormalised at the same
+//!   steps.
 
 use crate::math::f;
 
@@ -26,6 +33,10 @@ use crate::types::time::Micros;
 const BOOST_S: f32 = 3.0;
 /// Gain multiplier during the boost (assumed: converges a 30 deg error in about 2 s).
 const BOOST_GAIN: f32 = 5.0;
+/// The corrections are worked out once at least this much time has passed since the last
+/// (4 steps at 100 Hz with their jitter, 2 at 50 Hz), s. Gains stay per second: the
+/// correction is a rate applied at every step, the bias moves by the time since the last.
+const CORRECTION_PERIOD_S: f32 = 0.035;
 /// A magnetometer heading error older than this is no longer applied, us.
 const MAG_STALE_US: u64 = 500_000;
 /// Accelerometer use band: |f|^2 within these fractions of g^2 (rejects manoeuvres, free fall).
@@ -87,9 +98,16 @@ pub struct AttitudeFilter {
     bias_learn: bool,
     /// No tilt reference at all (dead reckoning without GPS): the tilt follows the gyros.
     gyro_only: bool,
-    /// The last step's tilt correction (measured down x reference down, body frame), `None`
+    /// The last correction's tilt error (measured down x reference down, body frame), `None`
     /// when the accelerometer was not used.
     tilt_err: Option<Vec3>,
+    /// The correction rate (tilt and heading, body frame, rad/s) worked out at the last
+    /// correction step, added to the gyro at every step until the next.
+    corr_rad_s: Vec3,
+    /// Accelerometer sum, step count and time since the last correction.
+    accel_sum: Vec3,
+    accel_steps: u8,
+    since_corr_s: f32,
 }
 
 impl AttitudeFilter {
@@ -108,6 +126,10 @@ impl AttitudeFilter {
             bias_learn: true,
             gyro_only: false,
             tilt_err: None,
+            corr_rad_s: Vec3::ZERO,
+            accel_sum: Vec3::ZERO,
+            accel_steps: 0,
+            since_corr_s: 0.0,
         }
     }
 
@@ -139,8 +161,9 @@ impl AttitudeFilter {
         self.gyro_bias
     }
 
-    /// The last step's tilt correction (sine of the disagreement about each body axis), or
-    /// `None` if the accelerometer was outside its band or not used.
+    /// The last correction's tilt error (sine of the disagreement about each body axis), or
+    /// `None` if the accelerometer was outside its band or not used. Held between the
+    /// correction steps (`CORRECTION_PERIOD_S`).
     pub fn tilt_error(&self) -> Option<Vec3> {
         self.tilt_err
     }
@@ -194,6 +217,10 @@ impl AttitudeFilter {
         self.since_align_s = 0.0;
         self.tilt_err_lp = 1.0;
         self.healthy = false;
+        self.corr_rad_s = Vec3::ZERO;
+        self.accel_sum = Vec3::ZERO;
+        self.accel_steps = 0;
+        self.since_corr_s = 0.0;
     }
 
     /// Heading error from one magnetometer sample (body frame, any units).
@@ -220,14 +247,42 @@ impl AttitudeFilter {
         self.yaw_err_at = Some(now);
     }
 
-    /// One fast-loop step with the IMU average over the step.
+    /// One fast-loop step with the IMU average over the step: the gyro integrated, and every
+    /// `CORRECTION_PERIOD_S` the corrections worked out anew.
     pub fn update(&mut self, now: Micros, s: &ImuStep, g: &AttitudeGains) {
-        let (gyro, accel, dt_s) = (s.gyro_rad_s, s.accel_m_s2, s.dt_s);
+        let (gyro, dt_s) = (s.gyro_rad_s, s.dt_s);
         if !self.aligned || dt_s <= 0.0 {
             return;
         }
-        let boost = if self.since_align_s < BOOST_S { BOOST_GAIN } else { 1.0 };
         self.since_align_s += dt_s;
+        self.accel_sum += s.accel_m_s2;
+        self.accel_steps = self.accel_steps.saturating_add(1);
+        self.since_corr_s += dt_s;
+        if self.since_corr_s >= CORRECTION_PERIOD_S {
+            self.q = self.q.renormalized();
+            self.correct(now, g);
+        }
+        self.rate = gyro - self.gyro_bias;
+        self.q = self.q.integrate_unnormalized(self.rate + self.corr_rad_s, dt_s);
+    }
+
+    /// The tilt and heading corrections from the accelerometer's mean since the last
+    /// correction and the latest heading error; the gyro bias moved by them over that time.
+    fn correct(&mut self, now: Micros, g: &AttitudeGains) {
+        let n = self.accel_steps;
+        let span_s = self.since_corr_s;
+        // The usual counts from a table (a division is about 500 cycles on the AVR).
+        let inv = match n {
+            1 => 1.0,
+            2 => 0.5,
+            4 => 0.25,
+            n => 1.0 / n as f32,
+        };
+        let accel = self.accel_sum * inv;
+        self.accel_sum = Vec3::ZERO;
+        self.accel_steps = 0;
+        self.since_corr_s = 0.0;
+        let boost = if self.since_align_s < BOOST_S { BOOST_GAIN } else { 1.0 };
         let (d_ref, d_est) = self.q.to_body_with_down(self.down_ref_ned);
         let mut corr = Vec3::ZERO;
         let mut bias_err = Vec3::ZERO;
@@ -251,8 +306,9 @@ impl AttitudeFilter {
                 bias_err += e;
             }
             let e_mag = e.norm_sq();
-            // Filtered |e|^2 ~ sin^2(tilt error): cheap convergence monitor.
-            self.tilt_err_lp += 0.02 * (e_mag - self.tilt_err_lp);
+            // Filtered |e|^2 ~ sin^2(tilt error): cheap convergence monitor, 0.02 a fast step.
+            let w = if n == 4 { 0.08 } else { 0.02 * n as f32 };
+            self.tilt_err_lp += w * (e_mag - self.tilt_err_lp);
             self.healthy = if self.healthy {
                 self.tilt_err_lp < UNHEALTHY_RAD * UNHEALTHY_RAD
             } else {
@@ -266,9 +322,8 @@ impl AttitudeFilter {
                 bias_err += e;
             }
         }
-        self.gyro_bias -= bias_err * (g.ki_bias * dt_s);
-        self.rate = gyro - self.gyro_bias;
-        self.q = self.q.integrate(self.rate + corr, dt_s);
+        self.gyro_bias -= bias_err * (g.ki_bias * span_s);
+        self.corr_rad_s = corr;
     }
 }
 

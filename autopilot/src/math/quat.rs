@@ -130,6 +130,13 @@ impl Quat {
     /// Integrate a body angular rate over `dt_s` (first order: exact enough at 100 Hz for the
     /// rates a hovering aircraft sees; renormalised without a square root).
     pub fn integrate(self, rate_rad_s: Vec3, dt_s: f32) -> Self {
+        self.integrate_unnormalized(rate_rad_s, dt_s).renormalized()
+    }
+
+    /// [`integrate`](Self::integrate) without the renormalisation: each step lengthens the
+    /// quaternion by a factor 1 + |rate dt / 2|^2 (2.5e-5 at 1 rad/s and 100 Hz), so a caller
+    /// that renormalises every few steps saves 9 of its 24 multiplications in the others.
+    pub fn integrate_unnormalized(self, rate_rad_s: Vec3, dt_s: f32) -> Self {
         let h = 0.5 * dt_s;
         let (a, b, c) = (rate_rad_s.x * h, rate_rad_s.y * h, rate_rad_s.z * h);
         let Quat { w, x, y, z } = self;
@@ -141,7 +148,6 @@ impl Quat {
             y + (w * b - x * c + z * a),
             z + (w * c + x * b - y * a),
         )
-        .renormalized()
     }
 
     /// Normalise by one Newton step of 1/sqrt (no sqrt, no division): valid when the norm is
