@@ -34,6 +34,39 @@ pub struct AttitudeController {
     pitch: Pid,
     yaw: Pid,
     rate_target: Vec3,
+    angle: AngleGains,
+}
+
+/// The angle loops' gains as the fast step uses them, worked out when the parameter table's
+/// revision changes (six soft-float multiplications a step fewer on the AVR): the P gains
+/// doubled, since the error is taken as half the rotation vector
+/// ([`Quat::half_error_to`]), and the rate limits in rad/s.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+struct AngleGains {
+    revision: Option<u16>,
+    kp_twice: Vec3,
+    max_rad_s: Vec3,
+}
+
+impl AngleGains {
+    fn refresh(&mut self, p: &Params) -> &Self {
+        if self.revision != Some(p.revision()) {
+            *self = AngleGains {
+                revision: Some(p.revision()),
+                kp_twice: Vec3::new(
+                    2.0 * p.get(P::Q_A_ANG_RLL_P),
+                    2.0 * p.get(P::Q_A_ANG_PIT_P),
+                    2.0 * p.get(P::Q_A_ANG_YAW_P),
+                ),
+                max_rad_s: Vec3::new(
+                    p.get(P::Q_A_RATE_R_MAX) * DEG_TO_RAD,
+                    p.get(P::Q_A_RATE_P_MAX) * DEG_TO_RAD,
+                    p.get(P::Q_A_RATE_Y_MAX) * DEG_TO_RAD,
+                ),
+            };
+        }
+        self
+    }
 }
 
 pub fn rate_gains(p: &Params) -> [PidGains; 3] {
@@ -69,6 +102,7 @@ impl AttitudeController {
             pitch: Pid::new(),
             yaw: Pid::new(),
             rate_target: Vec3::ZERO,
+            angle: AngleGains { revision: None, kp_twice: Vec3::ZERO, max_rad_s: Vec3::ZERO },
         }
     }
 
@@ -78,16 +112,15 @@ impl AttitudeController {
     }
 
     /// Angle P: body rate target from the attitude error, limited per axis.
-    pub fn rate_target_for(p: &Params, estimate: Quat, target: &AttitudeTarget) -> Vec3 {
-        let err = estimate.error_to(target.attitude);
-        let lim = |v: f32, max_deg: f32| {
-            let m = max_deg * DEG_TO_RAD;
-            v.clamp(-m, m)
-        };
+    pub fn rate_target_for(&mut self, p: &Params, estimate: Quat, target: &AttitudeTarget) -> Vec3 {
+        let g = self.angle.refresh(p);
+        let half_err = estimate.half_error_to(target.attitude);
+        let lim = |v: f32, m: f32| v.clamp(-m, m);
+        let ff = target.rate_ff_rad_s;
         Vec3::new(
-            lim(p.get(P::Q_A_ANG_RLL_P) * err.x + target.rate_ff_rad_s.x, p.get(P::Q_A_RATE_R_MAX)),
-            lim(p.get(P::Q_A_ANG_PIT_P) * err.y + target.rate_ff_rad_s.y, p.get(P::Q_A_RATE_P_MAX)),
-            lim(p.get(P::Q_A_ANG_YAW_P) * err.z + target.rate_ff_rad_s.z, p.get(P::Q_A_RATE_Y_MAX)),
+            lim(g.kp_twice.x * half_err.x + ff.x, g.max_rad_s.x),
+            lim(g.kp_twice.y * half_err.y + ff.y, g.max_rad_s.y),
+            lim(g.kp_twice.z * half_err.z + ff.z, g.max_rad_s.z),
         )
     }
 
@@ -102,7 +135,7 @@ impl AttitudeController {
         dt_s: f32,
         limits: &MixerLimits,
     ) -> Vec3 {
-        let rt = Self::rate_target_for(p, estimate, target);
+        let rt = self.rate_target_for(p, estimate, target);
         self.update_rates(p, rt, rate_rad_s, dt_s, limits)
     }
 
@@ -151,13 +184,13 @@ mod tests {
         let p = Params::defaults();
         let t =
             AttitudeTarget { attitude: Quat::from_euler(0.1, 0.0, 0.0), rate_ff_rad_s: Vec3::ZERO };
-        let rt = AttitudeController::rate_target_for(&p, Quat::IDENTITY, &t);
+        let rt = AttitudeController::new().rate_target_for(&p, Quat::IDENTITY, &t);
         assert!((rt.x - 0.1 * p.get(P::Q_A_ANG_RLL_P)).abs() < 1e-3 && rt.y.abs() < 1e-4);
         let t = AttitudeTarget {
             attitude: Quat::from_euler(0.0, -1.0, 0.0),
             rate_ff_rad_s: Vec3::ZERO,
         };
-        let rt = AttitudeController::rate_target_for(&p, Quat::IDENTITY, &t);
+        let rt = AttitudeController::new().rate_target_for(&p, Quat::IDENTITY, &t);
         assert!((rt.y + p.get(P::Q_A_RATE_P_MAX) * DEG_TO_RAD).abs() < 1e-5, "limited {rt:?}");
     }
 
@@ -169,7 +202,7 @@ mod tests {
             attitude: Quat::from_euler(0.0, 0.0, 1.0),
             rate_ff_rad_s: Vec3::new(0.0, 0.0, 0.2),
         };
-        let rt = AttitudeController::rate_target_for(&p, Quat::IDENTITY, &t);
+        let rt = AttitudeController::new().rate_target_for(&p, Quat::IDENTITY, &t);
         assert!((rt.z - 0.2).abs() < 1e-6);
     }
 }

@@ -177,14 +177,15 @@ pub fn mix(g: &MixerGeometry, fz_n: f32, torque_nm: Vec3) -> (RotorForces, Mixer
     // where a second A^-1 would cost a dozen and a division.
     let diff = torque_nm.x * g.inv_l_s;
     let front0 = torque_nm.y * g.inv_l_fb;
-    let (fr0, fl0, rear0) = (0.5 * (front0 - diff), 0.5 * (front0 + diff), -front0);
+    let (half_front, half_diff) = (0.5 * front0, 0.5 * diff);
+    let (fr0, fl0, rear0) = (half_front - half_diff, half_front + half_diff, -front0);
     let (kf, kr) = (g.inv_slope_front, g.inv_slope_rear);
     // Feasible Fz interval from each rotor's [0, max] (multiplications only: the AVR divides
-    // in about 550 cycles).
-    let lo = (-fr0 * kf).max(-fl0 * kf).max(-rear0 * kr);
-    let hi = ((g.f_max_front - fr0) * kf)
-        .min((g.f_max_front - fl0) * kf)
-        .min((g.f_max_rear - rear0) * kr);
+    // in about 550 cycles). Both slopes are positive, so of the front pair only the lower
+    // rotor bounds it below and only the higher above: two products a side, not three.
+    let (front_lo, front_hi) = (half_front - half_diff.abs(), half_front + half_diff.abs());
+    let lo = (-front_lo * kf).max(-rear0 * kr);
+    let hi = ((g.f_max_front - front_hi) * kf).min((g.f_max_rear - rear0) * kr);
     let mut fz = fz_n;
     let feasible = lo <= hi;
     if feasible {

@@ -66,7 +66,10 @@ impl StepTime {
 /// main loop gets to them), and two divisions per call were a fifth of the rate loops' cost.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 struct FilterCoefficient {
-    dt_s: f32,
+    /// The band of steps alpha still serves, s: two comparisons per call instead of a
+    /// subtraction and a multiplication (both soft float on the AVR).
+    dt_lo_s: f32,
+    dt_hi_s: f32,
     hz: f32,
     alpha: f32,
 }
@@ -78,9 +81,14 @@ const FILTER_DT_TOLERANCE: f32 = 0.1;
 
 impl FilterCoefficient {
     fn get(&mut self, dt_s: f32, hz: f32) -> f32 {
-        let stale = hz != self.hz || (dt_s - self.dt_s).abs() > FILTER_DT_TOLERANCE * self.dt_s;
+        let stale = hz != self.hz || !(dt_s >= self.dt_lo_s && dt_s <= self.dt_hi_s);
         if stale {
-            *self = FilterCoefficient { dt_s, hz, alpha: lpf_alpha(hz, dt_s) };
+            *self = FilterCoefficient {
+                dt_lo_s: dt_s * (1.0 - FILTER_DT_TOLERANCE),
+                dt_hi_s: dt_s * (1.0 + FILTER_DT_TOLERANCE),
+                hz,
+                alpha: lpf_alpha(hz, dt_s),
+            };
         }
         self.alpha
     }
@@ -102,7 +110,7 @@ impl Pid {
             last_measurement: 0.0,
             derivative: 0.0,
             primed: false,
-            filter: FilterCoefficient { dt_s: 0.0, hz: 0.0, alpha: 0.0 },
+            filter: FilterCoefficient { dt_lo_s: 0.0, dt_hi_s: 0.0, hz: 0.0, alpha: 0.0 },
         }
     }
 

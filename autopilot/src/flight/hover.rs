@@ -128,7 +128,7 @@ impl HoverStack {
         out: &mut ActuatorCommands,
     ) {
         if w > 0.0 {
-            let rt = AttitudeController::rate_target_for(p, e.attitude, &self.att_target) * w;
+            let rt = self.attitude.rate_target_for(p, e.attitude, &self.att_target) * w;
             let torque = self.attitude.update_rates(p, rt, e.rate_rad_s, dt, &self.limits);
             let (forces, limits) = mixer::mix(&self.geom, self.thrust_n, torque);
             self.limits = limits;

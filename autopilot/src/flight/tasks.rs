@@ -31,7 +31,9 @@ pub const IMU_LOST_US: u64 = 100_000;
 
 fn step_dt(now: Micros, last: &mut Option<Micros>, nominal_s: f32) -> f32 {
     let dt = match *last {
-        Some(t) => now.secs_since(t),
+        // Through u32 (71 minutes; the clamp below is far shorter): converting a u64 to
+        // float is several times the cost on the AVR.
+        Some(t) => now.since(t).min(u32::MAX as u64) as u32 as f32 * 1e-6,
         None => nominal_s,
     };
     *last = Some(now);

@@ -172,9 +172,20 @@ impl Quat {
     /// Small-angle rotation vector taking `self` to `target`, in the body frame of `self`:
     /// 2 * vec(self^-1 * target), sign chosen for the short way round (about 20 operations).
     pub fn error_to(self, target: Quat) -> Vec3 {
+        self.half_error_to(target) * 2.0
+    }
+
+    /// Half of [`error_to`](Self::error_to): the vector part of self^-1 * target, short way
+    /// round (a sign change, no multiplication: a caller with a gain folds the 2 into it).
+    #[inline]
+    pub fn half_error_to(self, target: Quat) -> Vec3 {
         let e = self.conj() * target;
-        let s = if e.w < 0.0 { -2.0 } else { 2.0 };
-        e.vec() * s
+        let v = e.vec();
+        if e.w < 0.0 {
+            -v
+        } else {
+            v
+        }
     }
 }
 
