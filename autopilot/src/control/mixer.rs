@@ -24,7 +24,7 @@
 //! flags set. The flags feed the rate and climb integrators (anti-windup).
 
 use super::pid::Saturation;
-use crate::math::{Vec3, DEG_TO_RAD};
+use crate::math::{mul_pow2, Vec3, DEG_TO_RAD};
 use crate::params::{ParamId as P, Params};
 use crate::types::actuators::{
     ActuatorCommands, FRONT_LEFT_MOTOR, FRONT_RIGHT_MOTOR, REAR_MOTOR, REAR_TILT,
@@ -177,7 +177,7 @@ pub fn mix(g: &MixerGeometry, fz_n: f32, torque_nm: Vec3) -> (RotorForces, Mixer
     // where a second A^-1 would cost a dozen and a division.
     let diff = torque_nm.x * g.inv_l_s;
     let front0 = torque_nm.y * g.inv_l_fb;
-    let (half_front, half_diff) = (0.5 * front0, 0.5 * diff);
+    let (half_front, half_diff) = (mul_pow2(front0, -1), mul_pow2(diff, -1));
     let (fr0, fl0, rear0) = (half_front - half_diff, half_front + half_diff, -front0);
     let (kf, kr) = (g.inv_slope_front, g.inv_slope_rear);
     // Feasible Fz interval from each rotor's [0, max] (multiplications only: the AVR divides

@@ -271,14 +271,7 @@ impl AttitudeFilter {
     fn correct(&mut self, now: Micros, g: &AttitudeGains) {
         let n = self.accel_steps;
         let span_s = self.since_corr_s;
-        // The usual counts from a table (a division is about 500 cycles on the AVR).
-        let inv = match n {
-            1 => 1.0,
-            2 => 0.5,
-            4 => 0.25,
-            n => 1.0 / n as f32,
-        };
-        let accel = self.accel_sum * inv;
+        let accel = self.accel_sum.mean_of(u16::from(n));
         self.accel_sum = Vec3::ZERO;
         self.accel_steps = 0;
         self.since_corr_s = 0.0;

@@ -527,17 +527,10 @@ impl Estimator {
         if self.imu_count == 0 {
             return;
         }
-        // The usual counts from a table (a division is about 500 cycles on the AVR); the
-        // same values as the division.
-        let inv = match self.imu_count {
-            1 => 1.0,
-            2 => 0.5,
-            3 => 1.0 / 3.0,
-            4 => 0.25,
-            n => 1.0 / n as f32,
-        };
-        let gyro = self.gyro_sum * inv;
-        let accel = self.accel_sum * inv;
+        // No division for the usual counts (about 500 cycles on the AVR), and for 2 and 4
+        // (the 200 Hz IMU, 100 Hz steps) no multiplication either: the same values.
+        let gyro = self.gyro_sum.mean_of(self.imu_count);
+        let accel = self.accel_sum.mean_of(self.imu_count);
         self.vibration.step(accel, self.imu_count, dt_s);
         self.pos.set_accel_noise_floor(self.vibration.accel_noise_floor());
         self.gyro_sum = Vec3::ZERO;

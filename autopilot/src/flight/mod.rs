@@ -126,9 +126,9 @@ impl RequestConfig {
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 struct TaskClock {
     fast: Option<Micros>,
-    /// SCHED_FAST_HZ and its reciprocal, the fast step's nominal length: a division is
-    /// about 500 cycles on the AVR, and the rate only changes with a parameter.
-    fast_period: (f32, f32),
+    /// SCHED_FAST_HZ, and the fast step's nominal length with its clamp (`step_dt`): a
+    /// division is about 500 cycles on the AVR, and the rate only changes with a parameter.
+    fast_period: (f32, tasks::StepBounds),
     outer: Option<Micros>,
     medium: Option<Micros>,
     outer_period_s: f32,

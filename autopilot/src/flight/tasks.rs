@@ -29,7 +29,26 @@ const YAW_LEAD_MAX_RAD: f32 = 0.52;
 /// hiccup must not stop the motors).
 pub const IMU_LOST_US: u64 = 100_000;
 
+/// A task's nominal step and the band its measured step is clamped to, s.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub(super) struct StepBounds {
+    nominal_s: f32,
+    min_s: f32,
+    max_s: f32,
+}
+
+impl StepBounds {
+    fn of(nominal_s: f32) -> Self {
+        StepBounds { nominal_s, min_s: 0.2 * nominal_s, max_s: 5.0 * nominal_s }
+    }
+}
+
 fn step_dt(now: Micros, last: &mut Option<Micros>, nominal_s: f32) -> f32 {
+    step_dt_within(now, last, &StepBounds::of(nominal_s))
+}
+
+fn step_dt_within(now: Micros, last: &mut Option<Micros>, b: &StepBounds) -> f32 {
+    let nominal_s = b.nominal_s;
     let dt = match *last {
         // Through u32 (71 minutes; the clamp below is far shorter): converting a u64 to
         // float is several times the cost on the AVR.
@@ -37,7 +56,7 @@ fn step_dt(now: Micros, last: &mut Option<Micros>, nominal_s: f32) -> f32 {
         None => nominal_s,
     };
     *last = Some(now);
-    dt.clamp(0.2 * nominal_s, 5.0 * nominal_s)
+    dt.clamp(b.min_s, b.max_s)
 }
 
 impl Vehicle {
@@ -46,9 +65,9 @@ impl Vehicle {
     pub fn fast(&mut self, now: Micros, p: &Params) {
         let hz = p.get(P::SCHED_FAST_HZ);
         if self.clock.fast_period.0 != hz {
-            self.clock.fast_period = (hz, 1.0 / hz);
+            self.clock.fast_period = (hz, StepBounds::of(1.0 / hz));
         }
-        let dt = step_dt(now, &mut self.clock.fast, self.clock.fast_period.1);
+        let dt = step_dt_within(now, &mut self.clock.fast, &self.clock.fast_period.1);
         self.estimator.fast(now, dt, p);
         if !self.armed {
             self.outputs = ActuatorCommands::SAFE;

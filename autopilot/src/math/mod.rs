@@ -27,6 +27,20 @@ pub fn wrap_pi(a: f32) -> f32 {
     a
 }
 
+/// `x * 2^k`, bit for bit: when `x` and the result are normal numbers, by moving the
+/// exponent field (an integer addition; a soft-float multiplication on the AVR is about 150
+/// cycles), otherwise by the multiplication. `k` within -126..=127.
+#[inline]
+pub fn mul_pow2(x: f32, k: i32) -> f32 {
+    let bits = x.to_bits();
+    let e = ((bits >> 23) & 0xff) as i32;
+    if e > 0 && e < 255 && e + k > 0 && e + k < 255 {
+        f32::from_bits(bits.wrapping_add((k << 23) as u32))
+    } else {
+        x * f32::from_bits(((127 + k) as u32) << 23)
+    }
+}
+
 /// First-order low-pass coefficient for cutoff `hz` at step `dt_s` (0 disables filtering: 1).
 pub fn lpf_alpha(hz: f32, dt_s: f32) -> f32 {
     if hz <= 0.0 {
@@ -49,6 +63,39 @@ pub fn lpf_rc_s(hz: f32) -> f32 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn mul_pow2_is_the_multiplication_bit_for_bit() {
+        let specials = [
+            0.0,
+            -0.0,
+            1.0,
+            -3.5,
+            f32::MIN_POSITIVE,
+            -f32::MIN_POSITIVE,
+            f32::MIN_POSITIVE * 0.25, // subnormal
+            f32::MAX,
+            -f32::MAX,
+            f32::INFINITY,
+            f32::NEG_INFINITY,
+            1.0e-37,
+            3.0e38,
+        ];
+        let mut x = 1.0e-38f32;
+        let mut values = specials.to_vec();
+        while x < 1.0e38 {
+            values.push(x);
+            values.push(-x * 1.37);
+            x *= 3.1;
+        }
+        for &v in &values {
+            for k in [-126, -20, -3, -2, -1, 1, 2, 5, 127] {
+                let want = v * f32::from_bits(((127 + k) as u32) << 23);
+                assert_eq!(mul_pow2(v, k).to_bits(), want.to_bits(), "{v:e} * 2^{k}");
+            }
+        }
+        assert!(mul_pow2(f32::NAN, -1).is_nan());
+    }
 
     #[test]
     fn wrap() {

@@ -137,7 +137,7 @@ impl Quat {
     /// quaternion by a factor 1 + |rate dt / 2|^2 (2.5e-5 at 1 rad/s and 100 Hz), so a caller
     /// that renormalises every few steps saves 9 of its 24 multiplications in the others.
     pub fn integrate_unnormalized(self, rate_rad_s: Vec3, dt_s: f32) -> Self {
-        let h = 0.5 * dt_s;
+        let h = super::mul_pow2(dt_s, -1);
         let (a, b, c) = (rate_rad_s.x * h, rate_rad_s.y * h, rate_rad_s.z * h);
         let Quat { w, x, y, z } = self;
         // self * (0, a, b, c): the Hamilton product with a pure quaternion (12 multiplications,
@@ -155,7 +155,7 @@ impl Quat {
     #[inline]
     pub fn renormalized(self) -> Self {
         let n2 = self.w * self.w + self.x * self.x + self.y * self.y + self.z * self.z;
-        let k = 1.5 - 0.5 * n2;
+        let k = 1.5 - super::mul_pow2(n2, -1);
         Quat::new(self.w * k, self.x * k, self.y * k, self.z * k)
     }
 

@@ -3,7 +3,7 @@
 //! Our own type rather than nalgebra: a handful of operations, each one an obvious count of
 //! float operations (the AVR budget is counted in them, see docs/platform.md).
 
-use super::f;
+use super::{f, mul_pow2};
 
 use core::ops::{Add, AddAssign, Mul, Neg, Sub, SubAssign};
 
@@ -98,6 +98,24 @@ impl SubAssign for Vec3 {
     #[inline]
     fn sub_assign(&mut self, o: Vec3) {
         *self = *self - o;
+    }
+}
+
+impl Vec3 {
+    /// This sum of `n` samples divided by `n`. The usual counts 2 and 4 move the exponents
+    /// (`mul_pow2`: bit for bit the multiplication, without its three soft-float
+    /// multiplications on the AVR); 3 and others multiply by the reciprocal.
+    #[inline]
+    pub fn mean_of(self, n: u16) -> Vec3 {
+        let pow2 =
+            |k: i32| Vec3::new(mul_pow2(self.x, k), mul_pow2(self.y, k), mul_pow2(self.z, k));
+        match n {
+            1 => self,
+            2 => pow2(-1),
+            4 => pow2(-2),
+            3 => self * (1.0 / 3.0),
+            n => self * (1.0 / n as f32),
+        }
     }
 }
 
