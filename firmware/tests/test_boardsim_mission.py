@@ -66,10 +66,18 @@ def test_memory_budgets_with_every_driver(hover_box_flight):
         assert table[row][1], f"{row}: {table[row][0]}"
 
 
-@pytest.mark.xfail(strict=True, reason="armed CPU load is about 67 % against the 60 % budget and "
-                   "the longest awake run about 29 ms against 8 ms: autopilot/OPEN-WORK.md (Firmware)")
-def test_cpu_budgets_in_flight(hover_box_flight):
+def test_cpu_load_in_flight_is_within_budget(hover_box_flight):
+    """Average load while armed (awake cycles / all, interrupts included) <= 60 %."""
     _, table = hover_box_flight
-    for row in ("worst main-loop step (armed)", "average load (armed)"):
-        assert row in table, table
-        assert table[row][1], f"{row}: {table[row][0]}"
+    row = "average load (armed)"
+    assert row in table, table
+    assert table[row][1], f"{row}: {table[row][0]}"
+
+
+@pytest.mark.xfail(strict=True, reason="the longest awake run while armed is about 27 ms against "
+                   "the 8 ms budget: autopilot/OPEN-WORK.md (Firmware)")
+def test_worst_main_loop_step_in_flight(hover_box_flight):
+    _, table = hover_box_flight
+    row = "worst main-loop step (armed)"
+    assert row in table, table
+    assert table[row][1], f"{row}: {table[row][0]}"
