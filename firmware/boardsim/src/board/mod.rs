@@ -159,6 +159,12 @@ impl Board {
         queue(&mut self.gps_tx, &out, &mut self.stats.uart_bytes_lost);
     }
 
+    /// Bytes that are no UBX frame on the GPS line (NMEA text, noise), sent after whatever
+    /// the receiver has queued.
+    pub fn gps_line_noise(&mut self, bytes: &[u8]) {
+        queue(&mut self.gps_tx, bytes, &mut self.stats.uart_bytes_lost);
+    }
+
     /// Bytes from a ground station for USART0.
     pub fn telemetry_in(&mut self, bytes: &[u8]) {
         queue(&mut self.telemetry_in, bytes, &mut self.stats.uart_bytes_lost);
@@ -183,6 +189,14 @@ impl Board {
     /// Last pulse widths per output OUT1..OUT8 (us; `None`: no signal).
     pub fn pulse_widths(&self, now_cycle: u64) -> [Option<f64>; CHANNELS] {
         std::array::from_fn(|i| self.outputs[i].width_us(now_cycle, CYCLES_PER_US))
+    }
+
+    /// Time between the last two rising edges per output OUT1..OUT8 (us; `None`: fewer than
+    /// two pulses yet): the frame rate a servo or ESC is given.
+    pub fn frame_periods_us(&self) -> [Option<f64>; CHANNELS] {
+        std::array::from_fn(|i| {
+            self.outputs[i].period_cycles.map(|c| c as f64 / CYCLES_PER_US as f64)
+        })
     }
 
     fn drive_mpu_int(&mut self, chip: &Chip) {
