@@ -37,8 +37,17 @@ pub fn mul_pow2(x: f32, k: i32) -> f32 {
     if e > 0 && e < 255 && e + k > 0 && e + k < 255 {
         f32::from_bits(bits.wrapping_add((k << 23) as u32))
     } else {
-        x * f32::from_bits(((127 + k) as u32) << 23)
+        mul_pow2_by_multiplying(x, k)
     }
+}
+
+/// The other cases of [`mul_pow2`]. Out of line: inlined, the compiler evaluated the
+/// multiplication on both paths and chose afterwards (a float multiplication is cheap on the
+/// machines it models, a library call on the AVR), which saved nothing.
+#[cold]
+#[inline(never)]
+fn mul_pow2_by_multiplying(x: f32, k: i32) -> f32 {
+    x * f32::from_bits(((127 + k) as u32) << 23)
 }
 
 /// First-order low-pass coefficient for cutoff `hz` at step `dt_s` (0 disables filtering: 1).
