@@ -80,7 +80,7 @@ def test_cpu_load_in_flight_is_within_budget(hover_box_flight):
     assert table[row][1], f"{row}: {table[row][0]}"
 
 
-@pytest.mark.xfail(strict=True, reason="the longest awake run while armed is about 27 ms against "
+@pytest.mark.xfail(strict=True, reason="the longest awake run while armed is about 26 ms against "
                    "the 8 ms budget: autopilot/OPEN-WORK.md (Firmware)")
 def test_worst_main_loop_step_in_flight(hover_box_flight):
     _, table = hover_box_flight
