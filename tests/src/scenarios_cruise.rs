@@ -1170,11 +1170,9 @@ pub fn transition_back(seed: u64) -> Report {
         est.sample(&f.h);
     });
     // The thesis's figure 5.5 stops within its 30 s plot; issue 10's envelope asks for 12 s
+    // from at least 18 m/s true (seeds 1-10: 11.2-11.7 s).
     r.at_least("start_airspeed_m_s", start_tas, 18.0);
-    // from at least 18 m/s true (tests/tests/cruise.rs `transition_back_stops_within_12_s`,
-    // ignored: above the stall speed only the wing's drag brakes, autopilot/OPEN-WORK.md); the
-    // bound here keeps what is reached (seeds 1-10: 12.8-13.2 s).
-    r.at_most("time_to_1m_s_s", slow_at.map_or(f64::INFINITY, |t| t - t0), 13.5);
+    r.at_most("time_to_1m_s_s", slow_at.map_or(f64::INFINITY, |t| t - t0), 12.0);
     r.set("airspeed_below_1m_s_s", air_slow_at.map_or(f64::NAN, |t| t - t0));
     r.at_most("alt_change_m", alt_dev, 3.0);
     r.set("peak_roll_deg", peak_roll);

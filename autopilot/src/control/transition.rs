@@ -82,21 +82,49 @@ pub fn hover_weight(p: &Params, tilt_deg: &f32) -> f32 {
 /// overshooting into a drift backwards.
 const STOP_TAU_S: f32 = 1.0;
 
-/// The brake's wanted deceleration at speed target `target_m_s`, m/s2.
-fn brake_decel(p: &Params, target_m_s: f32) -> f32 {
-    p.get(P::Q_TRANS_DECEL).min(target_m_s.max(0.0) * (1.0 / STOP_TAU_S))
+/// Most deceleration the brake asks for when it is behind its plan, as a multiple of
+/// `Q_TRANS_DECEL` (assumed: 1.8 x 2 m/s2 is atan(3.6 / g) = 20 deg of nose-up, which leaves
+/// the 25 deg transition envelope of docs/scenarios.md 5 deg for the attitude loop's swing and
+/// the estimate's lag while it decelerates).
+const CATCH_UP_MAX: f32 = 1.6;
+
+/// The brake's deceleration while it follows its plan, m/s2: `Q_TRANS_DECEL`, or, when the
+/// aircraft at `speed_m_s` is `left_m` short of the stopping point planned at the start
+/// ([`stopping_distance_m`]), the constant deceleration that still stops it there,
+/// `v^2 / 2d`, within [`CATCH_UP_MAX`] x `Q_TRANS_DECEL`. ArduPlane's QuadPlane likewise
+/// brakes to its stopping point with the deceleration the distance left needs. Above the
+/// stall speed the wing's drag alone brakes (about 0.9 m/s2 here) and the wing's angle of
+/// attack limits the brake until it carries less than half the weight, so the aircraft falls
+/// behind the plan; this is where it catches up.
+pub fn plan_decel(p: &Params, speed_m_s: &f32, left_m: &f32) -> f32 {
+    let d = p.get(P::Q_TRANS_DECEL);
+    (*speed_m_s * *speed_m_s / (2.0 * left_m.max(1.0))).clamp(d, CATCH_UP_MAX * d)
+}
+
+/// The brake's wanted deceleration at speed target `target_m_s`, m/s2: `decel_m_s2` (from
+/// [`plan_decel`]), scaled down in proportion to the target over its last
+/// `Q_TRANS_DECEL x STOP_TAU_S` metres per second.
+fn brake_decel(p: &Params, target_m_s: f32, decel_m_s2: f32) -> f32 {
+    let end = p.get(P::Q_TRANS_DECEL) * STOP_TAU_S;
+    decel_m_s2 * (target_m_s.max(0.0) / end).min(1.0)
 }
 
 /// Back transition's brake: the next horizontal speed target, m/s. It falls at the brake's
-/// deceleration from `prev_m_s`, but never more than `Q_TRANS_DECEL / (2 Q_P_VELXY_P)` below
-/// the speed along the track now, so the deceleration asked for stays within 1.5 x
-/// `Q_TRANS_DECEL`. Above the stall speed the wing carries the weight and only its drag brakes
-/// (about 1 m/s2 here): a ramp tied to time alone runs ahead of the aircraft, and the speed
-/// error it leaves would ask for a steep nose-up the moment the wing unloads (ArduPlane's back
-/// transition likewise slows from the speed it has).
-pub fn brake_speed(p: &Params, prev_m_s: &f32, along_m_s: &f32, dt_s: &f32) -> f32 {
+/// deceleration `decel_m_s2` ([`plan_decel`]) from `prev_m_s`, but never more than
+/// `Q_TRANS_DECEL / (2 Q_P_VELXY_P)` below the speed along the track now. Above the stall
+/// speed the wing carries the weight and only its drag brakes (about 1 m/s2 here): a ramp
+/// tied to time alone runs ahead of the aircraft, and the speed error it leaves would ask for
+/// a steep nose-up the moment the wing unloads (ArduPlane's back transition likewise slows
+/// from the speed it has).
+pub fn brake_speed(
+    p: &Params,
+    prev_m_s: &f32,
+    along_m_s: &f32,
+    decel_m_s2: &f32,
+    dt_s: &f32,
+) -> f32 {
     let lag = p.get(P::Q_TRANS_DECEL) / (2.0 * p.get(P::Q_P_VELXY_P).max(0.1));
-    (*prev_m_s - brake_decel(p, *prev_m_s) * *dt_s).max(*along_m_s - lag).max(0.0)
+    (*prev_m_s - brake_decel(p, *prev_m_s, *decel_m_s2) * *dt_s).max(*along_m_s - lag).max(0.0)
 }
 
 /// Ground distance a back transition from `speed_m_s` needs until the hover loops hold
@@ -117,8 +145,17 @@ pub fn stopping_distance_m(p: &Params, speed_m_s: &f32) -> f32 {
 /// by `(V_stall / V)^2`, V the equivalent airspeed (the extra wing lift
 /// of a given nose-up goes as V^2: more at speed balloons, as ArduPlane's Q_BCK_PIT_LIM
 /// guards against), never beyond Q_ANGLE_MAX.
-pub fn brake_pitch(p: &Params, along_m_s: &f32, target_m_s: &f32, airspeed_m_s: &f32) -> f32 {
-    let a = brake_decel(p, *target_m_s) + p.get(P::Q_P_VELXY_P) * (*along_m_s - *target_m_s);
+pub fn brake_pitch(
+    p: &Params,
+    along_m_s: &f32,
+    target_m_s: &f32,
+    airspeed_m_s: &f32,
+    decel_m_s2: &f32,
+) -> f32 {
+    let d = p.get(P::Q_TRANS_DECEL);
+    let a = (brake_decel(p, *target_m_s, *decel_m_s2)
+        + p.get(P::Q_P_VELXY_P) * (*along_m_s - *target_m_s))
+        .min((1.5 * d).max(CATCH_UP_MAX * d));
     let v_stall = crate::control::envelope::stall_eas_m_s(p);
     let v = airspeed_m_s.max(1.0);
     let scale = (v_stall * v_stall) / (v * v);
@@ -133,13 +170,17 @@ const BRAKE_ALPHA_MAX_RAD: f32 = 9.0 * crate::math::DEG_TO_RAD;
 
 /// The dynamic pressure, as a share of the stall speed's, down to which the brake holds
 /// [`BRAKE_ALPHA_MAX_RAD`]: below it the wing carries less than half the weight even at its
-/// CL_max, so the rotors decide the height. (0.4 kept the angle no better, seeds 1-10, and
-/// cost 0.2 s.)
+/// CL_max, so the rotors take the weight ([`rotors_take_over`]). (0.4 kept the angle no
+/// better, seeds 1-10, and cost 0.2 s.)
 const BRAKE_ALPHA_HOLD_Q: f32 = 0.5;
 
-/// Share of the weight the rotors carry below which the brake holds [`BRAKE_ALPHA_MAX_RAD`]
-/// even under [`BRAKE_ALPHA_HOLD_Q`] (assumed: a margin over half for the thrust's lag).
-const BRAKE_ALPHA_ROTORS: f32 = 0.6;
+/// Least share of the weight the hover thrust carries once the rotors have taken it from the
+/// wing ([`rotors_take_over`]): what the wing can no longer carry at that speed. Without it
+/// the vertical loop hands the weight back to the wing while the nose comes up through the
+/// wing's CL peak (the wing's extra lift there climbs), and the wing stalls while it carries
+/// more than half (14-16 deg of angle of attack on seeds 7 and 10). A higher floor climbs:
+/// 0.6 took the height 3.6-4.0 m up, seeds 1-10.
+pub const BRAKE_ROTOR_FLOOR: f32 = 0.5;
 
 /// Most height the back transition trades the speed above the stall for, m (assumed: a third
 /// of the 3 m band docs/scenarios.md gives the transitions, the rest for the loops' swing).
@@ -154,17 +195,24 @@ pub struct WingState {
     pub airspeed_m_s: f32,
     /// Climb rate, m/s.
     pub climb_m_s: f32,
-    /// Share of the weight the rotors' thrust carries (the last hover thrust command).
-    pub rotor_share: f32,
+    /// The rotors have taken the weight from the wing in this brake ([`rotors_take_over`]).
+    pub on_rotors: bool,
+}
+
+/// True when the rotors take the weight from the wing: the dynamic pressure, as a share
+/// `q_ratio` of the stall speed's, is below [`BRAKE_ALPHA_HOLD_Q`], so the wing carries less
+/// than half the weight even at its CL_max. The caller latches it for the rest of the brake
+/// and keeps the hover thrust at [`BRAKE_ROTOR_FLOOR`] or more from then on.
+pub fn rotors_take_over(q_ratio: &f32) -> bool {
+    *q_ratio <= BRAKE_ALPHA_HOLD_Q
 }
 
 /// The brake's pitch `brake_rad` ([`brake_pitch`]) with the wing in mind. Above the stall speed
 /// the wing can carry the weight, and then the rotors cannot brake without climbing: the
-/// navigator's pitch holds the height there and the brake only lowers it. While the wing could
-/// carry half the weight or more ([`BRAKE_ALPHA_HOLD_Q`]), or the rotors carry less than
-/// [`BRAKE_ALPHA_ROTORS`] of it, the nose stays within [`BRAKE_ALPHA_MAX_RAD`] of the flight
-/// path, so the wing does not stall while it still decides the height; after that the rotors
-/// carry most of it and the brake's own limits hold.
+/// navigator's pitch holds the height there and the brake only lowers it. Until the rotors
+/// have taken the weight ([`rotors_take_over`]) the nose stays within
+/// [`BRAKE_ALPHA_MAX_RAD`] of the flight path, so the wing does not stall while it still
+/// decides the height; after that the rotors carry most of it and the brake's own limits hold.
 pub fn brake_pitch_on_wing(p: &Params, brake_rad: &f32, wing: &WingState) -> f32 {
     let v_stall = crate::control::envelope::stall_eas_m_s(p);
     let v = wing.airspeed_m_s;
@@ -172,7 +220,7 @@ pub fn brake_pitch_on_wing(p: &Params, brake_rad: &f32, wing: &WingState) -> f32
     if v > v_stall {
         pitch = pitch.min(wing.nav_pitch_rad);
     }
-    if v * v > BRAKE_ALPHA_HOLD_Q * v_stall * v_stall || wing.rotor_share < BRAKE_ALPHA_ROTORS {
+    if !wing.on_rotors {
         let gamma = crate::math::f::asinf((wing.climb_m_s / v.max(1.0)).clamp(-0.5, 0.5));
         pitch = pitch.min(gamma + BRAKE_ALPHA_MAX_RAD);
     }
@@ -223,6 +271,26 @@ const TAIL_DEADBAND_M_S: f32 = 2.0;
 pub fn forward_tail_wind_pitch(ground_along_m_s: &f32, tas_m_s: &f32) -> f32 {
     let tail = (*ground_along_m_s - tas_m_s.max(0.0) - TAIL_DEADBAND_M_S).max(0.0);
     -(tail * TAIL_PITCH_RAD_PER_M_S).min(TAIL_PITCH_MAX_RAD)
+}
+
+/// Nose-down of the forward transition's assisted phase at the hand-off airspeed, rad
+/// (assumed; the order of ArduPlane's Q_TRAN_PIT_MAX, 3 deg, which bounds the pitch the
+/// fixed-wing side may ask for in a transition; see [`forward_pitch`]).
+const FORWARD_PITCH_RAD: f32 = 2.0 * crate::math::DEG_TO_RAD;
+
+/// Forward transition: the hover pitch reference (rad, nose up positive) while the rotors
+/// wait at `Q_TILT_MAX` for the airspeed. As the airspeed builds, the cambered wing lifts at
+/// the hover's level attitude and the vertical loop takes the rotors' thrust back by as much,
+/// so the forward push, the thrust times sin(tilt), fades as the hand-off comes near (still
+/// air, seeds 3 and 9: 4.5 s from 13 to 16 m/s true). A nose-down growing with the dynamic
+/// pressure, `q_ratio` its share of the hand-off's, to [`FORWARD_PITCH_RAD`] at the hand-off
+/// keeps that lift off the wing, so the rotors keep their thrust, and tilts the thrust
+/// forward (seeds 1-10: 7.3-9.7 s to "Transition done" against 8.2-12.7 s level). In a
+/// tail wind [`forward_tail_wind_pitch`]'s nose-down applies instead where it is the larger
+/// (the sum lost up to 2.4 m of height in transition-forward with 5 m/s from behind).
+pub fn forward_pitch(q_ratio: &f32, ground_along_m_s: &f32, tas_m_s: &f32) -> f32 {
+    let unload = -FORWARD_PITCH_RAD * q_ratio.clamp(0.0, 1.0);
+    unload.min(forward_tail_wind_pitch(ground_along_m_s, tas_m_s))
 }
 
 impl Transition {
@@ -655,17 +723,26 @@ mod tests {
     fn brake_pitch_is_nose_up_when_too_fast_and_bounded() {
         let p = Params::defaults();
         let vmin = crate::control::envelope::stall_eas_m_s(&p);
-        assert!(brake_pitch(&p, &vmin, &vmin, &vmin) > 0.1, "the ramp's deceleration");
-        assert_eq!(brake_pitch(&p, &0.0, &0.0, &0.0), 0.0);
-        assert!(brake_pitch(&p, &-2.0, &0.0, &2.0) < 0.0, "drifting back: nose down");
+        let d = p.get(P::Q_TRANS_DECEL);
+        assert!(brake_pitch(&p, &vmin, &vmin, &vmin, &d) > 0.1, "the ramp's deceleration");
+        assert_eq!(brake_pitch(&p, &0.0, &0.0, &0.0, &d), 0.0);
+        assert!(brake_pitch(&p, &-2.0, &0.0, &2.0, &d) < 0.0, "drifting back: nose down");
         let max = p.get(P::Q_BCK_PIT_LIM) * crate::math::DEG_TO_RAD;
-        assert!((brake_pitch(&p, &50.0, &0.0, &vmin) - max).abs() < 1e-6);
+        assert!((brake_pitch(&p, &50.0, &0.0, &vmin, &d) - max).abs() < 1e-6);
         // Twice the speed: a quarter of the nose-up.
-        let fast = brake_pitch(&p, &50.0, &0.0, &(2.0 * vmin));
+        let fast = brake_pitch(&p, &50.0, &0.0, &(2.0 * vmin), &d);
         assert!((fast - 0.25 * max).abs() < 1e-3, "{fast}");
-        // Slow: up to Q_ANGLE_MAX.
-        let slow = brake_pitch(&p, &50.0, &0.0, &1.0);
-        assert!((slow - p.get(P::Q_ANGLE_MAX) * crate::math::DEG_TO_RAD).abs() < 1e-6);
+        // Slow: the deceleration asked for stays within CATCH_UP_MAX x Q_TRANS_DECEL, even
+        // with a large speed error (Q_ANGLE_MAX would allow more).
+        let slow = brake_pitch(&p, &50.0, &0.0, &1.0, &d);
+        let want = crate::math::f::atan2f(CATCH_UP_MAX * d, crate::math::GRAVITY_M_S2);
+        assert!((slow - want).abs() < 1e-6, "{slow}");
+        assert!(want < p.get(P::Q_ANGLE_MAX) * crate::math::DEG_TO_RAD);
+        // On the plan the ramp asks for Q_TRANS_DECEL; behind it, for the plan's more.
+        let on = brake_pitch(&p, &8.0, &8.0, &3.0, &d);
+        let behind = brake_pitch(&p, &8.0, &8.0, &3.0, &(1.5 * d));
+        assert!((on - crate::math::f::atan2f(d, crate::math::GRAVITY_M_S2)).abs() < 1e-6);
+        assert!((behind - crate::math::f::atan2f(1.5 * d, crate::math::GRAVITY_M_S2)).abs() < 1e-6);
     }
 
     #[test]
@@ -709,18 +786,23 @@ mod tests {
         let d = p.get(P::Q_TRANS_DECEL);
         let lag = d / (2.0 * p.get(P::Q_P_VELXY_P));
         let dt = 0.1;
-        // The aircraft keeps up: the target falls at the ramp rate.
-        assert!((brake_speed(&p, &20.0, &20.0, &dt) - (20.0 - d * dt)).abs() < 1e-5);
+        // The aircraft keeps up: the target falls at the ramp rate, the plan's when behind.
+        assert!((brake_speed(&p, &20.0, &20.0, &d, &dt) - (20.0 - d * dt)).abs() < 1e-5);
+        let more = 1.5 * d;
+        assert!((brake_speed(&p, &20.0, &20.0, &more, &dt) - (20.0 - more * dt)).abs() < 1e-5);
         // The aircraft lags: the target waits `lag` below it.
         let mut t = 20.0;
         for _ in 0..100 {
-            t = brake_speed(&p, &t, &18.0, &dt);
+            t = brake_speed(&p, &t, &18.0, &d, &dt);
         }
         assert!((t - (18.0 - lag)).abs() < 1e-5, "{t}");
-        // The last metres per second: the ramp fades with the target, never below zero.
-        let slow = brake_speed(&p, &0.5, &0.0, &dt);
+        // The last metres per second: the ramp fades with the target, never below zero, as
+        // fast in proportion when braking harder.
+        let slow = brake_speed(&p, &0.5, &0.0, &d, &dt);
         assert!(slow < 0.5 && slow > 0.5 - d * dt, "{slow}");
-        assert_eq!(brake_speed(&p, &0.0, &0.0, &dt), 0.0);
+        let faster = brake_speed(&p, &0.5, &0.0, &more, &dt);
+        assert!((0.5 - faster) > 1.4 * (0.5 - slow), "{faster}");
+        assert_eq!(brake_speed(&p, &0.0, &0.0, &d, &dt), 0.0);
     }
 
     #[test]
@@ -732,7 +814,7 @@ mod tests {
             nav_pitch_rad: nav_deg * deg,
             airspeed_m_s: v,
             climb_m_s: climb,
-            rotor_share: 0.9,
+            on_rotors: rotors_take_over(&((v * v) / (vs * vs))),
         };
         // Above the stall speed the navigator's pitch caps the brake's.
         let fast = brake_pitch_on_wing(&p, &(6.0 * deg), &wing(3.0, 1.3 * vs, 0.0));
@@ -743,9 +825,30 @@ mod tests {
         // Sinking raises the angle of attack: the nose comes down by the flight path angle.
         let sink = brake_pitch_on_wing(&p, &(20.0 * deg), &wing(3.0, 0.9 * vs, -1.0));
         assert!(sink < slow - 0.05, "{sink}");
-        // Slow enough that the rotors carry most: the brake's own pitch.
+        // Slow enough that the wing cannot carry half even at its CL_max: the rotors take
+        // the weight, and the brake's own pitch flies.
+        assert!(!rotors_take_over(&0.51) && rotors_take_over(&0.5));
         let hover = brake_pitch_on_wing(&p, &(20.0 * deg), &wing(3.0, 0.6 * vs, 0.0));
         assert!((hover - 20.0 * deg).abs() < 1e-6, "{hover}");
+    }
+
+    #[test]
+    fn plan_decel_catches_up_with_the_planned_stopping_point_within_its_cap() {
+        let p = Params::defaults();
+        let d = p.get(P::Q_TRANS_DECEL);
+        // On the plan: v^2 / 2d is the parameter's deceleration.
+        let v = 15.0;
+        let on = v * v / (2.0 * d);
+        assert!((plan_decel(&p, &v, &on) - d).abs() < 1e-5);
+        // Ahead of it: never softer than Q_TRANS_DECEL.
+        assert_eq!(plan_decel(&p, &v, &(2.0 * on)), d);
+        // Behind it: what still stops at the point...
+        let behind = plan_decel(&p, &v, &(0.8 * on));
+        assert!((behind - d / 0.8).abs() < 1e-4, "{behind}");
+        // ...within the cap, also past the point.
+        assert_eq!(plan_decel(&p, &v, &(0.1 * on)), CATCH_UP_MAX * d);
+        assert_eq!(plan_decel(&p, &v, &-20.0), CATCH_UP_MAX * d);
+        assert_eq!(plan_decel(&p, &0.0, &-20.0), d);
     }
 
     #[test]
@@ -764,6 +867,19 @@ mod tests {
         assert_eq!(forward_tail_wind_pitch(&6.0, &4.5), 0.0, "lag of the airspeed");
         assert!((deg(forward_tail_wind_pitch(&20.0, &14.0)) + 4.0).abs() < 1e-3);
         assert!((deg(forward_tail_wind_pitch(&25.0, &0.0)) + 6.0).abs() < 1e-3);
+    }
+
+    #[test]
+    fn forward_pitch_unloads_the_wing_with_the_dynamic_pressure_and_keeps_the_tail_winds() {
+        let deg = |x: f32| x / crate::math::DEG_TO_RAD;
+        assert_eq!(forward_pitch(&0.0, &0.0, &0.0), 0.0, "no airspeed: level");
+        assert!((deg(forward_pitch(&0.5, &10.0, &10.0)) + 1.0).abs() < 1e-4);
+        assert!((deg(forward_pitch(&1.0, &16.0, &16.0)) + 2.0).abs() < 1e-4);
+        assert!((deg(forward_pitch(&3.0, &16.0, &16.0)) + 2.0).abs() < 1e-4, "bounded");
+        // A tail wind's nose-down where it is the larger, not added.
+        let tail = forward_tail_wind_pitch(&20.0, &14.0);
+        assert_eq!(forward_pitch(&0.8, &20.0, &14.0), tail);
+        assert!((deg(forward_pitch(&0.8, &14.0, &12.0)) + 1.6).abs() < 1e-4);
     }
 
     #[test]
