@@ -130,7 +130,14 @@ impl Quat {
     /// Integrate a body angular rate over `dt_s` (first order: exact enough at 100 Hz for the
     /// rates a hovering aircraft sees; renormalised without a square root).
     pub fn integrate(self, rate_rad_s: Vec3, dt_s: f32) -> Self {
-        let h = 0.5 * dt_s;
+        self.integrate_unnormalized(rate_rad_s, dt_s).renormalized()
+    }
+
+    /// [`integrate`](Self::integrate) without the renormalisation: each step lengthens the
+    /// quaternion by a factor 1 + |rate dt / 2|^2 (2.5e-5 at 1 rad/s and 100 Hz), so a caller
+    /// that renormalises every few steps saves 9 of its 24 multiplications in the others.
+    pub fn integrate_unnormalized(self, rate_rad_s: Vec3, dt_s: f32) -> Self {
+        let h = super::mul_pow2(dt_s, -1);
         let (a, b, c) = (rate_rad_s.x * h, rate_rad_s.y * h, rate_rad_s.z * h);
         let Quat { w, x, y, z } = self;
         // self * (0, a, b, c): the Hamilton product with a pure quaternion (12 multiplications,
@@ -141,7 +148,6 @@ impl Quat {
             y + (w * b - x * c + z * a),
             z + (w * c + x * b - y * a),
         )
-        .renormalized()
     }
 
     /// Normalise by one Newton step of 1/sqrt (no sqrt, no division): valid when the norm is
@@ -149,7 +155,7 @@ impl Quat {
     #[inline]
     pub fn renormalized(self) -> Self {
         let n2 = self.w * self.w + self.x * self.x + self.y * self.y + self.z * self.z;
-        let k = 1.5 - 0.5 * n2;
+        let k = 1.5 - super::mul_pow2(n2, -1);
         Quat::new(self.w * k, self.x * k, self.y * k, self.z * k)
     }
 
@@ -166,9 +172,20 @@ impl Quat {
     /// Small-angle rotation vector taking `self` to `target`, in the body frame of `self`:
     /// 2 * vec(self^-1 * target), sign chosen for the short way round (about 20 operations).
     pub fn error_to(self, target: Quat) -> Vec3 {
+        self.half_error_to(target) * 2.0
+    }
+
+    /// Half of [`error_to`](Self::error_to): the vector part of self^-1 * target, short way
+    /// round (a sign change, no multiplication: a caller with a gain folds the 2 into it).
+    #[inline]
+    pub fn half_error_to(self, target: Quat) -> Vec3 {
         let e = self.conj() * target;
-        let s = if e.w < 0.0 { -2.0 } else { 2.0 };
-        e.vec() * s
+        let v = e.vec();
+        if e.w < 0.0 {
+            -v
+        } else {
+            v
+        }
     }
 }
 
