@@ -215,8 +215,9 @@ fn gcs_heartbeat_loss_returns_home_when_enabled() {
 #[test]
 fn fixed_wing_state_stays_small() {
     // SRAM budget of the cruise side in `Vehicle` (AVR: 8 KB in all; firmware notes).
-    // FwStack holds the cruise attitude loops, the navigator and the transition (144 B: the
-    // level turn's pitch rate kept between the rudder's step and the pitch loop's is 4 B).
+    // FwStack holds the cruise attitude loops, the navigator and the transition (152 B: the
+    // level turn's pitch rate kept between the rudder's step and the pitch loop's is 4 B, the
+    // back transition's planned stopping distance and its rotors' take-over latch 8 B).
     let fw = core::mem::size_of::<crate::flight::fixed_wing::FwStack>();
     println!(
         "fixed-wing state {fw} B, Vehicle {} B, AutoState {} B",
@@ -226,7 +227,7 @@ fn fixed_wing_state_stays_small() {
     // The PIDR/PIDP/PIDY terms kept for the onboard log: only in `logs` builds (not the AVR's).
     let log_terms =
         if cfg!(feature = "logs") { core::mem::size_of::<[crate::log::PidLog; 3]>() } else { 0 };
-    assert!(fw <= 144 + log_terms, "{fw} B");
+    assert!(fw <= 152 + log_terms, "{fw} B");
 }
 
 #[test]
