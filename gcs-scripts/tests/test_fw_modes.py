@@ -156,8 +156,11 @@ def test_cruise_holds_the_ground_course_with_the_roll_stick_centred(sitl_factory
     courses(m, 15)
     before = courses(m, 15)
     assert spread_deg(before) < 3.0, before
-    # Half right stick for 6 s, released: the new course is held.
+    # Half right stick for 6 s, released: the new course is held. The 6 s count from the
+    # bank the stick gave (at 50x a loaded machine can leave older messages queued, and
+    # counting through them released the stick early: 13 deg turned once).
     sitl.send_rc([1750, 1500, 1500, 1500, 0, 0, 0, 0])
+    gcslib.wait_msg(m, "ATTITUDE", 10, cond=lambda a: a.roll > math.radians(10))
     courses(m, 6)
     sitl.send_rc([1500, 1500, 1500, 1500, 0, 0, 0, 0])
     courses(m, 10)
