@@ -648,10 +648,7 @@ mod tests {
         af.prop_wash.front = true;
         let aero = Aero::new(&af);
         assert!(aero.has_prop_wash());
-        assert!(Aero::new(&Airframe::pacflyer()).has_prop_wash(), "the front wash is the default");
-        let mut dry = Airframe::pacflyer();
-        (dry.prop_wash.front, dry.prop_wash.rear) = (false, false);
-        assert!(!Aero::new(&dry).has_prop_wash(), "both switches off: no wash");
+        assert!(!Aero::new(&Airframe::pacflyer()).has_prop_wash(), "the default is off");
         let hubs = crate::rotor::hub_positions_m(&af);
         let mut rng = Pcg32::new(4, 2);
         let mut sym = |scale: f64| scale * (2.0 * rng.uniform() - 1.0);
