@@ -237,6 +237,134 @@ impl<S: Storage> Autopilot<S> {
         self.vehicle.actuators()
     }
 
+    /// The board's loop (firmware/src/main.rs) runs [`update`](Self::update)'s work in
+    /// pieces, each call with a fresh `now`: [`update_fast`](Self::update_fast), then
+    /// [`update_task`](Self::update_task) until it returns false, then
+    /// [`update_ground`](Self::update_ground). Every piece after the fast task starts only if
+    /// its expected cost ([`crate::scheduler::cost_us`]) ends
+    /// [`ROOM_MARGIN_US`](crate::scheduler::ROOM_MARGIN_US) before the next fast deadline, as
+    /// ArduPilot's AP_Scheduler runs a task only if the time left before the next fast loop
+    /// covers the task's budget: so the work of a busy stretch waits for the next fast step
+    /// instead of running into it. The fast task is never held. The order and the arithmetic
+    /// are `update`'s; a held task runs later, and one held past its whole period skips that
+    /// step (as after a stall).
+    ///
+    /// The fast task if it is due; whether it ran.
+    pub fn update_fast(&mut self, now: Micros) -> bool {
+        self.vehicle.set_mission_count(self.mission.count());
+        let due = self.scheduler.take_due(Task::Fast, now);
+        if due {
+            self.vehicle.fast(now, &self.params);
+        }
+        due
+    }
+
+    /// One of the tasks after the fast one that is due at `now` and fits before the next fast
+    /// deadline (in `update_rest`'s order; the outer control half never before a held
+    /// estimate half); whether one ran.
+    pub fn update_task(&mut self, now: Micros) -> bool {
+        use crate::scheduler::cost_us as c;
+        let s = &self.scheduler;
+        let due = |t: Task| s.next_at(t) <= now;
+        let task = if due(Task::Outer) {
+            s.fits(now, c::OUTER_ESTIMATE).then_some(Task::Outer)
+        } else if due(Task::OuterControl) && s.fits(now, c::OUTER_CONTROL) {
+            Some(Task::OuterControl)
+        } else {
+            None
+        };
+        let task = task
+            .or_else(|| (due(Task::Medium) && s.fits(now, c::MEDIUM)).then_some(Task::Medium))
+            .or_else(|| (due(Task::Slow) && s.fits(now, c::SLOW)).then_some(Task::Slow));
+        let Some(task) = task else { return false };
+        self.scheduler.take_due(task, now);
+        self.run_task(task, now);
+        true
+    }
+
+    /// The ground side's update, unless it would take a telemetry snapshot that does not fit
+    /// before the next fast deadline (then the streams wait with it); whether it ran.
+    pub fn update_ground(&mut self, now: Micros) -> bool {
+        use crate::scheduler::cost_us as c;
+        if self.gcs.snapshot_due(now) && !self.scheduler.fits(now, c::SNAPSHOT) {
+            return false;
+        }
+        let (gcs, mut host) = self.ground();
+        gcs.update(now, &mut host);
+        #[cfg(feature = "logs")]
+        self.log_update(now);
+        true
+    }
+
+    /// Whether the shell's own deferrable work (a frame to render, a sample's fusion),
+    /// expected to take `cost_us`, may start at `now` on the board's loop (see
+    /// [`update_fast`](Self::update_fast)).
+    pub fn fits(&self, now: Micros, cost_us: u32) -> bool {
+        self.scheduler.fits(now, cost_us)
+    }
+
+    /// When the board's loop next has a piece to run (see
+    /// [`update_fast`](Self::update_fast)): the fast deadline, or before it a task or ground
+    /// deadline whose work fits there. Never before `now`.
+    pub fn update_pieces_at(&self, now: Micros) -> Micros {
+        use crate::scheduler::cost_us as c;
+        let s = &self.scheduler;
+        let mut at = s.next_at(Task::Fast);
+        for (t, cost) in [
+            (Task::Outer, c::OUTER_ESTIMATE),
+            (Task::OuterControl, c::OUTER_CONTROL),
+            (Task::Medium, c::MEDIUM),
+            (Task::Slow, c::SLOW),
+        ] {
+            at = at.min(s.wake_for(s.next_at(t), now, cost));
+        }
+        if let Some(ground) = self.gcs.update_at() {
+            at = at.min(s.wake_for(ground, now, c::SNAPSHOT));
+        }
+        at.max(now)
+    }
+
+    /// Task `t` (not the fast one), as `update_rest` runs it.
+    fn run_task(&mut self, t: Task, now: Micros) {
+        match t {
+            Task::Outer => {
+                let mut src = Mission { store: &mut self.mission, storage: &mut self.storage };
+                self.vehicle.auto_update(&self.params, &mut src);
+                self.vehicle.outer_estimate(now, &self.params);
+            }
+            Task::OuterControl => self.vehicle.outer_control(now, &self.params),
+            Task::Medium => self.medium(now),
+            Task::Slow => {
+                self.scheduler.refresh(&self.params);
+                self.vehicle.slow(now, &self.params);
+            }
+            Task::Fast => {}
+        }
+    }
+
+    /// The medium task with its inputs and the battery and fence checks.
+    fn medium(&mut self, now: Micros) {
+        // GCS failsafe input: the last ground-station heartbeat on any link.
+        if let Some(t) = self.gcs.last_gcs_heartbeat() {
+            self.vehicle.set_gcs_heartbeat(Some(t));
+        }
+        // Pre-arm input at the pre-arm checks' rate (the battery report is some hundred
+        // soft-float operations on the AVR: not for every update).
+        self.vehicle.set_battery_check(self.battery.arm_check(now, &self.params).err());
+        self.vehicle.medium(now, &self.params);
+        // Battery failsafe: announce a new level, then its action.
+        if let Some(level) = self.battery.update(now, &self.params, self.vehicle.armed()) {
+            let text = self.battery.failsafe_text(level);
+            self.gcs.send_text_display(crate::mavlink::consts::severity::WARNING, &text);
+            let situation = self.vehicle.failsafe_situation();
+            let action = failsafe::battery::on_level(level, &self.params, &situation);
+            self.vehicle.apply_failsafe(now, action);
+        }
+        if self.fence.due(now) {
+            self.fence_check(now);
+        }
+    }
+
     /// The rest of [`update`](Self::update), after
     /// [`update_actuators`](Self::update_actuators) at the same `now`: the outer, medium and
     /// slow tasks when due (navigation, mode logic, failsafes, mission), the ground side and
@@ -255,25 +383,7 @@ impl<S: Storage> Autopilot<S> {
             self.vehicle.outer_control(now, &self.params);
         }
         if is_due(Task::Medium) {
-            // GCS failsafe input: the last ground-station heartbeat on any link.
-            if let Some(t) = self.gcs.last_gcs_heartbeat() {
-                self.vehicle.set_gcs_heartbeat(Some(t));
-            }
-            // Pre-arm input at the pre-arm checks' rate (the battery report is some hundred
-            // soft-float operations on the AVR: not for every update).
-            self.vehicle.set_battery_check(self.battery.arm_check(now, &self.params).err());
-            self.vehicle.medium(now, &self.params);
-            // Battery failsafe: announce a new level, then its action.
-            if let Some(level) = self.battery.update(now, &self.params, self.vehicle.armed()) {
-                let text = self.battery.failsafe_text(level);
-                self.gcs.send_text_display(crate::mavlink::consts::severity::WARNING, &text);
-                let situation = self.vehicle.failsafe_situation();
-                let action = failsafe::battery::on_level(level, &self.params, &situation);
-                self.vehicle.apply_failsafe(now, action);
-            }
-            if self.fence.due(now) {
-                self.fence_check(now);
-            }
+            self.medium(now);
         }
         if is_due(Task::Slow) {
             self.scheduler.refresh(&self.params);

@@ -119,6 +119,65 @@ impl Scheduler {
     pub fn poll_at(&self) -> Micros {
         self.next.iter().copied().min().unwrap_or(Micros::ZERO)
     }
+
+    /// Task `t`'s next deadline (it is due from then on).
+    pub fn next_at(&self, t: Task) -> Micros {
+        self.next[t as usize]
+    }
+
+    /// Microseconds from `now` to the fast task's next deadline (0 once it is due).
+    pub fn room_us(&self, now: Micros) -> u64 {
+        self.next[Task::Fast as usize].0.saturating_sub(now.0)
+    }
+
+    /// Whether work expected to take `cost_us` may start at `now` on the board's loop: it ends
+    /// [`ROOM_MARGIN_US`] before the fast task's next deadline.
+    pub fn fits(&self, now: Micros, cost_us: u32) -> bool {
+        self.room_us(now) >= u64::from(cost_us) + ROOM_MARGIN_US
+    }
+
+    /// When the board's loop should next wake for work expected to take `cost_us` that is due
+    /// at `due` (a task's deadline, a stream's due time): then (or `now`, if that is later) if
+    /// the work fits there, else the fast deadline, after whose step the most room is left.
+    pub fn wake_for(&self, due: Micros, now: Micros, cost_us: u32) -> Micros {
+        let at = due.max(now);
+        if self.fits(at, cost_us) {
+            at
+        } else {
+            self.next[Task::Fast as usize]
+        }
+    }
+}
+
+/// The board's worst-step rule: deferrable work starts only if it is expected to end this long
+/// before the next fast deadline. The budget's 20 % of the 10 ms period (so that a loop step,
+/// which starts at a fast deadline, ends within 8 ms), plus 0.5 ms for the interrupts that
+/// fall into the work and for the cost figures' spread (below).
+pub const ROOM_MARGIN_US: u64 = 2_500;
+
+/// What each piece of deferrable work is expected to take on the ATmega2560, in microseconds:
+/// the longest seen in the board simulator's profile of the hover-box flight
+/// (`firmware/profile.py --seconds 80 --longest 4 -- --mission
+/// ../gcs-scripts/missions/hover-box.plan`, interrupts inside included; firmware/README.md
+/// "Where the CPU goes").
+pub mod cost_us {
+    /// `Vehicle::outer_estimate` with the mission step before it: 2.2-2.8 ms.
+    pub const OUTER_ESTIMATE: u32 = 2_800;
+    /// `Vehicle::outer_control`: 3.0-3.2 ms (position control 1.7-1.8).
+    pub const OUTER_CONTROL: u32 = 3_200;
+    /// The medium task with the battery report and the fence check: 0.65 ms.
+    pub const MEDIUM: u32 = 700;
+    /// The slow task: the rates re-read (five divisions) and the slow checks.
+    pub const SLOW: u32 = 700;
+    /// The ground side's update with the telemetry snapshot: 1.9-2.2 ms.
+    pub const SNAPSHOT: u32 = 2_200;
+    /// One telemetry frame rendered: 0.35-0.9 ms.
+    pub const FRAME: u32 = 900;
+    /// A barometer sample: the MS5611 compensation 0.36 ms, then the height (`pow`, 0.32) and
+    /// its fusion (`fuse_down` 0.39, a covariance prediction 0.38).
+    pub const BARO: u32 = 1_500;
+    /// A GPS fix's fusion: 1-3 ms (two covariance predictions and the gain).
+    pub const GPS: u32 = 3_000;
 }
 
 #[cfg(test)]

@@ -31,6 +31,13 @@ impl Describe for BaroError {
     }
 }
 
+/// One sample's conversions, not yet compensated.
+#[derive(Clone, Copy)]
+pub struct RawSample {
+    d1: u32,
+    d2: u32,
+}
+
 pub struct Baro {
     cal: Calibration,
     schedule: Schedule,
@@ -80,7 +87,10 @@ impl Baro {
     /// command or read sent while it is busy is lost (the read gives 0, the next command is
     /// ignored), so a read even a few microseconds early would make the part finish the old
     /// conversion while the driver takes it for the new one (a temperature read as a pressure).
-    pub fn poll(&mut self) -> Option<BaroSample> {
+    ///
+    /// The sample comes as its raw conversions (D1 mean, D2): [`compensate`](Self::compensate)
+    /// turns them into a sample when the main loop has room for it (0.36 ms of arithmetic).
+    pub fn poll(&mut self) -> Option<RawSample> {
         let mut sample = None;
         if let Some((conv, started)) = self.running {
             if started.since(clock::now()) < ms5611::CONVERSION_US {
@@ -97,8 +107,7 @@ impl Baro {
                 match conv {
                     Conversion::Temperature => {
                         if let (Some(d2), Some(d1)) = (self.d2, self.pressures.take()) {
-                            let (p, t) = ms5611::compensate(&self.cal, d1, d2);
-                            sample = Some(ms5611::sample(p, t));
+                            sample = Some(RawSample { d1, d2 });
                         }
                         self.d2 = Some(raw);
                     }
@@ -113,5 +122,11 @@ impl Baro {
             Err(_) => None,
         };
         sample
+    }
+
+    /// The compensated sample of `raw` (first- and second-order temperature compensation).
+    pub fn compensate(&self, raw: RawSample) -> BaroSample {
+        let (p, t) = ms5611::compensate(&self.cal, raw.d1, raw.d2);
+        ms5611::sample(p, t)
     }
 }

@@ -4,7 +4,7 @@
 //! disarmed) besides the core's own pre-arm failure for the missing samples.
 
 use crate::analog::Analog;
-use crate::baro::{Baro, BaroError};
+use crate::baro::{Baro, BaroError, RawSample};
 use crate::compass::{Compass, CompassError};
 use crate::ftext::Describe;
 use crate::gps::Gps;
@@ -12,7 +12,7 @@ use crate::idle::Idle;
 use crate::mpu6000::{self, MpuError};
 use crate::outputs::Outputs;
 use crate::shell::Core;
-use crate::{rc_in, spi, twi};
+use crate::{clock, rc_in, spi, twi};
 use avr_device::atmega2560 as pac;
 use core::fmt::{self, Display, Write};
 use pacflyer_autopilot::flash::Decimal;
@@ -20,7 +20,8 @@ use pacflyer_autopilot::flash_str;
 use pacflyer_autopilot::gcs::text::Text;
 use pacflyer_autopilot::mavlink::consts::severity;
 use pacflyer_autopilot::params::ParamId as P;
-use pacflyer_autopilot::sensors::{AirspeedSample, BatterySample};
+use pacflyer_autopilot::scheduler::cost_us;
+use pacflyer_autopilot::sensors::{AirspeedSample, BatterySample, GpsFix};
 use pacflyer_autopilot::time::Micros;
 use pacflyer_drivers::analog::{self as scale, Zero, ZeroCalibration};
 
@@ -71,6 +72,11 @@ pub struct Board {
     fault_text_at: Micros,
     /// The last step left the servos as they were (it was heavy).
     servos_deferred: bool,
+    /// A GPS fix and a barometer sample that arrived while the loop had no room for their
+    /// fusion (`Autopilot::fits`): handed to the core at the next pass with room, which the
+    /// step after the next fast task leaves. A newer one replaces a held one.
+    held_gps: Option<GpsFix>,
+    held_baro: Option<RawSample>,
 }
 
 impl Board {
@@ -106,6 +112,8 @@ impl Board {
             temperature_c: 15.0,
             fault_text_at: now,
             servos_deferred: false,
+            held_gps: None,
+            held_baro: None,
         }
     }
 
@@ -122,21 +130,22 @@ impl Board {
         }
     }
 
-    /// Samples that arrived since the last pass, to the core.
+    /// Samples that arrived since the last pass, to the core (a GPS fix and a barometer
+    /// sample only with room for their fusion, else they are held: [`Self::deliver_held`]).
     #[inline(never)]
     pub fn poll_inputs(&mut self, core: &mut Core, now: Micros) {
         if let Some(fix) = self.gps.poll(now) {
-            core.handle_gps(now, &fix);
+            self.held_gps = Some(fix);
         }
         if let Some(rc) = rc_in::take() {
             core.handle_rc(now, &rc);
         }
         if let Ok(baro) = &mut self.baro {
-            if let Some(s) = baro.poll() {
-                self.temperature_c = s.temperature_c;
-                core.handle_baro(now, &s);
+            if let Some(raw) = baro.poll() {
+                self.held_baro = Some(raw);
             }
         }
+        self.deliver_held(core, now);
         if let Ok(compass) = &mut self.compass {
             if let Some(s) = compass.poll(now) {
                 core.handle_mag(now, &s);
@@ -144,6 +153,27 @@ impl Board {
         }
         if let Some(r) = self.analog.poll(now) {
             self.analog_reading(core, now, r);
+        }
+    }
+
+    /// The held GPS fix and barometer sample, each if its fusion fits before the next fast
+    /// deadline (`pacflyer_autopilot::scheduler::cost_us`). The time given with each is when
+    /// it is fused: the core's estimate has moved on to then.
+    #[inline(never)]
+    pub fn deliver_held(&mut self, core: &mut Core, now: Micros) {
+        if self.held_gps.is_some() && core.fits(now, cost_us::GPS) {
+            if let Some(fix) = self.held_gps.take() {
+                core.handle_gps(now, &fix);
+            }
+        }
+        if let (Ok(baro), Some(raw)) = (&self.baro, self.held_baro) {
+            let now = clock::now();
+            if core.fits(now, cost_us::BARO) {
+                self.held_baro = None;
+                let s = baro.compensate(raw);
+                self.temperature_c = s.temperature_c;
+                core.handle_baro(now, &s);
+            }
         }
     }
 

@@ -96,18 +96,26 @@ fn iterate(core: &mut Core, link: &mut UartLink, board: &mut Board) {
     }
     link.transmit(|buf| shell::next_frame(core, buf));
     // A frame still waiting for ring space needs no wake-up of its own: the next step (at most
-    // 10 ms on) refills the 64-byte ring before its 11 ms of line time run out.
-    board.idle.sleep_until(shell::next_deadline(core, clock::now()));
+    // 10 ms on) refills the 64-byte ring before its 11 ms of line time run out. Held work
+    // (a piece that did not fit before the next fast deadline) waits for that deadline too.
+    board.idle.sleep_until(shell::wake_at(core, clock::now()));
 }
 
-/// A deadline of the core has come: the IMU's samples since the last step, the due tasks, the
-/// outputs. Out of line so that its locals are not on the stack under the receive path.
+/// A deadline of the core has come: the IMU's samples since the last step and the fast task
+/// with the outputs, then the pieces of work that fit before the next fast deadline in order
+/// of their worth to the flight (the other tasks, the held GPS and barometer samples, the
+/// ground side; frames follow in `iterate`). Out of line so that its locals are not on the
+/// stack under the receive path.
 #[inline(never)]
 fn step(core: &mut Core, board: &mut Board, now: pacflyer_autopilot::time::Micros) {
     if let Some(imu) = mpu6000::take() {
         core.handle_imu(now, &imu);
     }
-    shell::tasks(core, now);
-    let busy_us = clock::Stamp::of(now).since(clock::now());
-    board.after_update(core, now, busy_us);
+    if shell::fast(core, now) {
+        let busy_us = clock::Stamp::of(now).since(clock::now());
+        board.after_update(core, now, busy_us);
+    }
+    shell::rest(core);
+    board.deliver_held(core, clock::now());
+    shell::ground(core);
 }

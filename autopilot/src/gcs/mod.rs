@@ -528,8 +528,7 @@ impl Gcs {
         }
         // Refreshed when a stream falls due, not on every update while streams wait for a
         // slow line (the board's UART): the snapshot costs about 8000 cycles on the AVR.
-        let since = self.telemetry_at;
-        if self.telemetry_stale || self.links.iter().any(|l| l.schedule.fell_due(since, now)) {
+        if self.snapshot_due(now) {
             let home = self.telemetry.home;
             self.telemetry_at = now;
             host.telemetry(now, &mut self.telemetry);
@@ -543,6 +542,15 @@ impl Gcs {
                 self.broadcast(Reply::Stream(streams::Stream::HomePosition));
             }
         }
+    }
+
+    /// Whether [`update`](Self::update) at `now` takes a telemetry snapshot (a stream fell due
+    /// since the last one, or a command changed the vehicle): the board's loop holds the
+    /// update until the snapshot fits before its next fast step. Until then the streams that
+    /// fell due wait too, as they are taken at the last update's time.
+    pub fn snapshot_due(&self, now: Micros) -> bool {
+        let since = self.telemetry_at;
+        self.telemetry_stale || self.links.iter().any(|l| l.schedule.fell_due(since, now))
     }
 
     /// The next instant at which [`update`](Self::update) or a poll has work (a stream or
