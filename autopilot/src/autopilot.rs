@@ -286,11 +286,12 @@ impl<S: Storage> Autopilot<S> {
     /// before the next fast deadline (then the streams wait with it); whether it ran.
     pub fn update_ground(&mut self, now: Micros) -> bool {
         use crate::scheduler::cost_us as c;
-        if self.gcs.snapshot_due(now) && !self.scheduler.fits(now, c::SNAPSHOT) {
+        let snapshot = self.gcs.snapshot_due(now);
+        if snapshot && !self.scheduler.fits(now, c::SNAPSHOT) {
             return false;
         }
         let (gcs, mut host) = self.ground();
-        gcs.update(now, &mut host);
+        gcs.update_with(now, &mut host, snapshot);
         #[cfg(feature = "logs")]
         self.log_update(now);
         true
@@ -755,6 +756,72 @@ mod tests {
             wakeups += 1;
         }
         assert!((100..=200).contains(&wakeups), "{wakeups} wake-ups in 1 s");
+    }
+
+    #[test]
+    fn board_pieces_end_before_the_next_fast_step_and_keep_their_rates() {
+        use crate::scheduler::{cost_us as c, ROOM_MARGIN_US};
+        // The board's loop on a clock that each piece advances by its expected cost (the
+        // fast task with the outputs 3.8 ms, the longest seen on the board), with the
+        // board's rates and split outer task.
+        const FAST_US: u64 = 3_800;
+        let mut ap = Autopilot::new(RamStorage::<2048>::new(), Micros(0));
+        ap.set_param(ParamId::SCHED_OUTER_HZ as usize, 10.0).unwrap();
+        ap.scheduler = Scheduler::with_steps(&ap.params, Micros(0), true);
+        let mut counts = [0u32; 5];
+        let (mut now, mut wakeups, mut longest_run) = (Micros(0), 0u32, 0u64);
+        let mut counts_snapshots = 0u32;
+        while now < Micros(2_000_000) {
+            let start = now;
+            if ap.update_fast(now) {
+                counts[Task::Fast as usize] += 1;
+                now = now.plus_us(FAST_US);
+            }
+            let next_fast = ap.scheduler.next_at(Task::Fast);
+            loop {
+                let before = ap.scheduler;
+                if !ap.update_task(now) {
+                    break;
+                }
+                let t = [Task::Outer, Task::OuterControl, Task::Medium, Task::Slow]
+                    .into_iter()
+                    .find(|&t| before.next_at(t) != ap.scheduler.next_at(t))
+                    .unwrap();
+                counts[t as usize] += 1;
+                let cost = match t {
+                    Task::Outer => c::OUTER_ESTIMATE,
+                    Task::OuterControl => c::OUTER_CONTROL,
+                    Task::Medium => c::MEDIUM,
+                    _ => c::SLOW,
+                };
+                now = now.plus_us(u64::from(cost));
+                assert!(now.0 + ROOM_MARGIN_US <= next_fast.0, "{t:?} ran into the fast step");
+            }
+            let snapshot = ap.gcs.snapshot_due(now);
+            if ap.update_ground(now) && snapshot {
+                counts_snapshots += 1;
+                now = now.plus_us(u64::from(c::SNAPSHOT));
+                assert!(now.0 + ROOM_MARGIN_US <= next_fast.0, "the snapshot ran into it");
+            }
+            // Frames as the board's transmit path renders them: each only with room.
+            let mut frame = [0u8; crate::mavlink::MIN_SERIALIZE_BUF];
+            while ap.fits(now, c::FRAME) && ap.poll_link_bytes(0, &mut frame).is_some() {
+                now = now.plus_us(u64::from(c::FRAME));
+                assert!(now.0 + ROOM_MARGIN_US <= next_fast.0, "a frame ran into it");
+            }
+            longest_run = longest_run.max(now.0 - start.0);
+            let next = ap.update_pieces_at(now);
+            assert!(next > start, "woke at {start:?} for nothing");
+            now = next;
+            wakeups += 1;
+        }
+        // Nothing skipped: every task at its rate (outer halves 10 Hz, medium 10, slow 1).
+        assert_eq!(counts, [200, 20, 20, 2, 20]);
+        // A run is the fast step and what fits after it: within the 8 ms worst-step budget.
+        assert!(longest_run <= 10_000 - ROOM_MARGIN_US, "longest run {longest_run} us");
+        assert!(wakeups <= 2 * 200, "{wakeups} wake-ups in 2 s");
+        // The disarmed streams without a ground station: the heartbeat at 1 Hz at least.
+        assert!(counts_snapshots >= 2, "{counts_snapshots} snapshots in 2 s");
     }
 
     #[test]

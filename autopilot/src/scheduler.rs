@@ -176,6 +176,9 @@ pub mod cost_us {
     /// A barometer sample: the MS5611 compensation 0.36 ms, then the height (`pow`, 0.32) and
     /// its fusion (`fuse_down` 0.39, a covariance prediction 0.38).
     pub const BARO: u32 = 1_500;
+    /// A compass reading: the TWI transfer 0.24 ms, the heading (a rotation, `atan2`) and its
+    /// checks.
+    pub const MAG: u32 = 1_200;
     /// A GPS fix's fusion: 1-3 ms (two covariance predictions and the gain).
     pub const GPS: u32 = 3_000;
 }

@@ -146,19 +146,15 @@ impl Board {
             }
         }
         self.deliver_held(core, now);
-        if let Ok(compass) = &mut self.compass {
-            if let Some(s) = compass.poll(now) {
-                core.handle_mag(now, &s);
-            }
-        }
         if let Some(r) = self.analog.poll(now) {
             self.analog_reading(core, now, r);
         }
     }
 
     /// The held GPS fix and barometer sample, each if its fusion fits before the next fast
-    /// deadline (`pacflyer_autopilot::scheduler::cost_us`). The time given with each is when
-    /// it is fused: the core's estimate has moved on to then.
+    /// deadline (`pacflyer_autopilot::scheduler::cost_us`), then a compass reading if one is
+    /// due and fits (the HMC5883L keeps its last result until read). The time given with each
+    /// is when it is fused: the core's estimate has moved on to then.
     #[inline(never)]
     pub fn deliver_held(&mut self, core: &mut Core, now: Micros) {
         if self.held_gps.is_some() && core.fits(now, cost_us::GPS) {
@@ -173,6 +169,14 @@ impl Board {
                 let s = baro.compensate(raw);
                 self.temperature_c = s.temperature_c;
                 core.handle_baro(now, &s);
+            }
+        }
+        if let Ok(compass) = &mut self.compass {
+            let now = clock::now();
+            if compass.due(now) && core.fits(now, cost_us::MAG) {
+                if let Some(s) = compass.poll(now) {
+                    core.handle_mag(now, &s);
+                }
             }
         }
     }

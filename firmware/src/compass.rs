@@ -73,6 +73,11 @@ impl Compass {
     }
 
     /// A sample when one is due.
+    /// A reading is due (`poll` would read the part).
+    pub fn due(&self, now: Micros) -> bool {
+        self.next_at.reached(now)
+    }
+
     pub fn poll(&mut self, now: Micros) -> Option<MagSample> {
         if !self.next_at.reached(now) {
             return None;

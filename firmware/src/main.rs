@@ -12,6 +12,7 @@
 use pacflyer_firmware::board::{self, Board};
 use pacflyer_firmware::link::UartLink;
 use pacflyer_firmware::shell::{self, Core};
+use pacflyer_autopilot::time::Micros;
 use pacflyer_firmware::{clock, eeprom::Eeprom, halt, idle, mpu6000, usart0, watchdog};
 
 #[avr_device::entry]
@@ -79,26 +80,36 @@ fn main() -> ! {
 fn run(core: &mut Core, parts: board::Peripherals, timer1_pwm: bool) -> ! {
     let mut board = Board::start(parts, core, clock::now(), timer1_pwm);
     let mut link = UartLink::new();
+    let mut wake = Micros::ZERO;
     loop {
-        iterate(core, &mut link, &mut board);
+        iterate(core, &mut link, &mut board, &mut wake);
     }
 }
 
 /// One pass of the main loop: samples, received bytes, due tasks and outputs, frames to send,
 /// sleep.
 #[inline(never)]
-fn iterate(core: &mut Core, link: &mut UartLink, board: &mut Board) {
+///
+/// `wake` is when the last pass found the core's next piece of work (`shell::wake_at`): before
+/// it nothing of the core can run unless received bytes changed its plans (a command, a
+/// stream rate), so a pass woken earlier (a GPS solution) leaves the core's step out.
+fn iterate(core: &mut Core, link: &mut UartLink, board: &mut Board, wake: &mut Micros) {
     let now = clock::now();
     board.poll_inputs(core, now);
-    link.receive(|bytes| shell::receive(core, now, bytes));
-    if now >= shell::next_deadline(core, now) {
+    let mut received = false;
+    link.receive(|bytes| {
+        received = true;
+        shell::receive(core, now, bytes)
+    });
+    if received || now >= *wake {
         step(core, board, now);
     }
     link.transmit(|buf| shell::next_frame(core, buf));
     // A frame still waiting for ring space needs no wake-up of its own: the next step (at most
     // 10 ms on) refills the 64-byte ring before its 11 ms of line time run out. Held work
     // (a piece that did not fit before the next fast deadline) waits for that deadline too.
-    board.idle.sleep_until(shell::wake_at(core, clock::now()));
+    *wake = shell::wake_at(core, clock::now());
+    board.idle.sleep_until(*wake);
 }
 
 /// A deadline of the core has come: the IMU's samples since the last step and the fast task
@@ -107,7 +118,7 @@ fn iterate(core: &mut Core, link: &mut UartLink, board: &mut Board) {
 /// ground side; frames follow in `iterate`). Out of line so that its locals are not on the
 /// stack under the receive path.
 #[inline(never)]
-fn step(core: &mut Core, board: &mut Board, now: pacflyer_autopilot::time::Micros) {
+fn step(core: &mut Core, board: &mut Board, now: Micros) {
     if let Some(imu) = mpu6000::take() {
         core.handle_imu(now, &imu);
     }

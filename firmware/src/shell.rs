@@ -65,17 +65,10 @@ pub fn ground(core: &mut Core) {
     core.update_ground(clock::now());
 }
 
-/// When the core next has work due, held or not (never before `now`). Replies queued for the
-/// UART are not a reason to wake: they go out as the transmit ring frees ([`crate::link`]),
-/// and the fast loop's 10 ms steps keep the 64-byte ring (11 ms of line time) from running
-/// dry.
-#[inline]
-pub fn next_deadline(core: &Core, now: Micros) -> Micros {
-    core.update_at(now)
-}
-
 /// When the loop should wake next: the next fast deadline, or a deadline before it whose work
-/// fits there (`Autopilot::update_pieces_at`).
+/// fits there (`Autopilot::update_pieces_at`). Replies queued for the UART are not a reason to
+/// wake: they go out as the transmit ring frees ([`crate::link`]), and the fast loop's 10 ms
+/// steps keep the 64-byte ring (11 ms of line time) from running dry.
 #[inline(never)]
 pub fn wake_at(core: &Core, now: Micros) -> Micros {
     core.update_pieces_at(now)

@@ -501,6 +501,13 @@ impl Gcs {
     /// re-request/timeout timer and refreshes the telemetry snapshot when a stream falls due.
     #[inline(never)] // its own frame in profiles and stack reports (firmware/profile.py)
     pub fn update<H: GcsHost>(&mut self, now: Micros, host: &mut H) {
+        let snapshot = self.snapshot_due(now);
+        self.update_with(now, host, snapshot);
+    }
+
+    /// [`update`](Self::update) with [`snapshot_due`](Self::snapshot_due)'s answer at `now`
+    /// already known (the board's loop asks it first; on the AVR it costs about 1000 cycles).
+    pub fn update_with<H: GcsHost>(&mut self, now: Micros, host: &mut H, snapshot: bool) {
         self.now = self.now.max(now);
         #[cfg(feature = "signing")]
         self.update_signing(now, host);
@@ -528,7 +535,7 @@ impl Gcs {
         }
         // Refreshed when a stream falls due, not on every update while streams wait for a
         // slow line (the board's UART): the snapshot costs about 8000 cycles on the AVR.
-        if self.snapshot_due(now) {
+        if snapshot {
             let home = self.telemetry.home;
             self.telemetry_at = now;
             host.telemetry(now, &mut self.telemetry);
