@@ -266,16 +266,15 @@ impl<S: Storage> Autopilot<S> {
         use crate::scheduler::cost_us as c;
         let s = &self.scheduler;
         let due = |t: Task| s.next_at(t) <= now;
+        let go = |t: Task, cost: u32| due(t) && s.may_start(s.next_at(t), now, cost);
         let task = if due(Task::Outer) {
-            s.fits(now, c::OUTER_ESTIMATE).then_some(Task::Outer)
-        } else if due(Task::OuterControl) && s.fits(now, c::OUTER_CONTROL) {
-            Some(Task::OuterControl)
+            go(Task::Outer, c::OUTER_ESTIMATE).then_some(Task::Outer)
         } else {
-            None
+            go(Task::OuterControl, c::OUTER_CONTROL).then_some(Task::OuterControl)
         };
         let task = task
-            .or_else(|| (due(Task::Medium) && s.fits(now, c::MEDIUM)).then_some(Task::Medium))
-            .or_else(|| (due(Task::Slow) && s.fits(now, c::SLOW)).then_some(Task::Slow));
+            .or_else(|| go(Task::Medium, c::MEDIUM).then_some(Task::Medium))
+            .or_else(|| go(Task::Slow, c::SLOW).then_some(Task::Slow));
         let Some(task) = task else { return false };
         self.scheduler.take_due(task, now);
         self.run_task(task, now);
@@ -287,7 +286,7 @@ impl<S: Storage> Autopilot<S> {
     pub fn update_ground(&mut self, now: Micros) -> bool {
         use crate::scheduler::cost_us as c;
         let snapshot = self.gcs.snapshot_due(now);
-        if snapshot && !self.scheduler.fits(now, c::SNAPSHOT) {
+        if snapshot && !self.scheduler.snapshot_may_start(now, c::SNAPSHOT) {
             return false;
         }
         let (gcs, mut host) = self.ground();

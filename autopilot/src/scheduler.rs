@@ -37,6 +37,8 @@ pub const SPLIT_STEPS: bool = cfg!(target_arch = "avr");
 pub struct Scheduler {
     next: [Micros; 5],
     period_us: [u64; 5],
+    /// Since when the board's loop has held a due telemetry snapshot (`Autopilot::update_ground`).
+    snapshot_held: Option<Micros>,
 }
 
 fn period_us(hz: f32) -> u64 {
@@ -56,7 +58,7 @@ impl Scheduler {
     /// task and its control half one fast period after that, so neither shares a step with
     /// another task; without, both halves run in the fast task's step, estimate first.
     pub fn with_steps(p: &Params, now: Micros, split: bool) -> Self {
-        let mut s = Scheduler { next: [now; 5], period_us: [0; 5] };
+        let mut s = Scheduler { next: [now; 5], period_us: [0; 5], snapshot_held: None };
         s.refresh(p);
         let fast = s.period_us[Task::Fast as usize];
         if split {
@@ -136,6 +138,23 @@ impl Scheduler {
         self.room_us(now) >= u64::from(cost_us) + ROOM_MARGIN_US
     }
 
+    /// Whether work due at `due` and expected to take `cost_us` may start at `now`: it fits, or
+    /// it has been held [`MAX_HOLD_US`].
+    pub fn may_start(&self, due: Micros, now: Micros, cost_us: u32) -> bool {
+        self.fits(now, cost_us) || now.0 >= due.0 + MAX_HOLD_US
+    }
+
+    /// Whether a due telemetry snapshot may be taken at `now` ([`may_start`](Self::may_start),
+    /// held since the first call that found no room); a true answer ends the hold.
+    pub fn snapshot_may_start(&mut self, now: Micros, cost_us: u32) -> bool {
+        let since = *self.snapshot_held.get_or_insert(now);
+        let go = self.may_start(since, now, cost_us);
+        if go {
+            self.snapshot_held = None;
+        }
+        go
+    }
+
     /// When the board's loop should next wake for work expected to take `cost_us` that is due
     /// at `due` (a task's deadline, a stream's due time): then (or `now`, if that is later) if
     /// the work fits there, else the fast deadline, after whose step the most room is left.
@@ -144,16 +163,21 @@ impl Scheduler {
         if self.fits(at, cost_us) {
             at
         } else {
-            self.next[Task::Fast as usize]
+            self.next[Task::Fast as usize].min(Micros(due.0 + MAX_HOLD_US).max(now))
         }
     }
 }
 
 /// The board's worst-step rule: deferrable work starts only if it is expected to end this long
 /// before the next fast deadline. The budget's 20 % of the 10 ms period (so that a loop step,
-/// which starts at a fast deadline, ends within 8 ms), plus 0.5 ms for the interrupts that
-/// fall into the work and for the cost figures' spread (below).
-pub const ROOM_MARGIN_US: u64 = 2_500;
+/// which starts at a fast deadline, ends within 8 ms), plus 0.4 ms for the rest of the loop's
+/// pass after the last piece (the checks of what is held, the next wake-up time, the sleep's
+/// set-up: 0.3 ms in the profile) and 0.3 ms for the interrupts that fall into the work.
+pub const ROOM_MARGIN_US: u64 = 2_700;
+
+/// A task or telemetry snapshot held this long past its due time runs even without room, so
+/// that a phase in which it never fits (a longer fast step) slows it instead of stopping it.
+pub const MAX_HOLD_US: u64 = 50_000;
 
 /// What each piece of deferrable work is expected to take on the ATmega2560, in microseconds:
 /// the longest seen in the board simulator's profile of the hover-box flight
@@ -165,8 +189,9 @@ pub mod cost_us {
     pub const OUTER_ESTIMATE: u32 = 2_800;
     /// `Vehicle::outer_control`: 3.0-3.2 ms (position control 1.7-1.8).
     pub const OUTER_CONTROL: u32 = 3_200;
-    /// The medium task with the battery report and the fence check: 0.65 ms.
-    pub const MEDIUM: u32 = 700;
+    /// The medium task with the battery reports and the fence check: 1.0 ms (the task itself
+    /// 0.63, the fence check 0.15).
+    pub const MEDIUM: u32 = 1_000;
     /// The slow task: the rates re-read (five divisions) and the slow checks.
     pub const SLOW: u32 = 700;
     /// The ground side's update with the telemetry snapshot: 1.9-2.2 ms.
