@@ -281,12 +281,14 @@ impl<S: Storage> Autopilot<S> {
         true
     }
 
-    /// The ground side's update, unless it would take a telemetry snapshot that does not fit
-    /// before the next fast deadline (then the streams wait with it); whether it ran.
+    /// The ground side's update, if it fits before the next fast deadline: with a telemetry
+    /// snapshot (a stream fell due; the streams wait with it) or without (texts, mission
+    /// progress, transfer timeouts); whether it ran.
     pub fn update_ground(&mut self, now: Micros) -> bool {
         use crate::scheduler::cost_us as c;
         let snapshot = self.gcs.snapshot_due(now);
-        if snapshot && !self.scheduler.snapshot_may_start(now, c::SNAPSHOT) {
+        let cost = if snapshot { c::SNAPSHOT } else { c::GROUND };
+        if !self.scheduler.ground_may_start(now, cost) {
             return false;
         }
         let (gcs, mut host) = self.ground();

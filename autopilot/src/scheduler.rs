@@ -37,8 +37,8 @@ pub const SPLIT_STEPS: bool = cfg!(target_arch = "avr");
 pub struct Scheduler {
     next: [Micros; 5],
     period_us: [u64; 5],
-    /// Since when the board's loop has held a due telemetry snapshot (`Autopilot::update_ground`).
-    snapshot_held: Option<Micros>,
+    /// Since when the board's loop has held the ground side's update (`Autopilot::update_ground`).
+    ground_held: Option<Micros>,
 }
 
 fn period_us(hz: f32) -> u64 {
@@ -58,7 +58,7 @@ impl Scheduler {
     /// task and its control half one fast period after that, so neither shares a step with
     /// another task; without, both halves run in the fast task's step, estimate first.
     pub fn with_steps(p: &Params, now: Micros, split: bool) -> Self {
-        let mut s = Scheduler { next: [now; 5], period_us: [0; 5], snapshot_held: None };
+        let mut s = Scheduler { next: [now; 5], period_us: [0; 5], ground_held: None };
         s.refresh(p);
         let fast = s.period_us[Task::Fast as usize];
         if split {
@@ -141,16 +141,16 @@ impl Scheduler {
     /// Whether work due at `due` and expected to take `cost_us` may start at `now`: it fits, or
     /// it has been held [`MAX_HOLD_US`].
     pub fn may_start(&self, due: Micros, now: Micros, cost_us: u32) -> bool {
-        self.fits(now, cost_us) || now.0 >= due.0 + MAX_HOLD_US
+        self.fits(now, cost_us) || (now.0 >= due.0 + MAX_HOLD_US && held_too_long())
     }
 
-    /// Whether a due telemetry snapshot may be taken at `now` ([`may_start`](Self::may_start),
-    /// held since the first call that found no room); a true answer ends the hold.
-    pub fn snapshot_may_start(&mut self, now: Micros, cost_us: u32) -> bool {
-        let since = *self.snapshot_held.get_or_insert(now);
+    /// Whether the ground side's update may run at `now` ([`may_start`](Self::may_start), held
+    /// since the first call that found no room); a true answer ends the hold.
+    pub fn ground_may_start(&mut self, now: Micros, cost_us: u32) -> bool {
+        let since = *self.ground_held.get_or_insert(now);
         let go = self.may_start(since, now, cost_us);
         if go {
-            self.snapshot_held = None;
+            self.ground_held = None;
         }
         go
     }
@@ -166,6 +166,15 @@ impl Scheduler {
             self.next[Task::Fast as usize].min(Micros(due.0 + MAX_HOLD_US).max(now))
         }
     }
+}
+
+/// A piece of work starts without room after [`MAX_HOLD_US`]. Its own function, out of line and
+/// cold, so that the board simulator's profile counts these starts (`firmware/profile.py
+/// --tree held_too_long`).
+#[cold]
+#[inline(never)]
+fn held_too_long() -> bool {
+    core::hint::black_box(true)
 }
 
 /// The board's worst-step rule: deferrable work starts only if it is expected to end this long
@@ -185,8 +194,8 @@ pub const MAX_HOLD_US: u64 = 50_000;
 /// ../gcs-scripts/missions/hover-box.plan`, interrupts inside included; firmware/README.md
 /// "Where the CPU goes").
 pub mod cost_us {
-    /// `Vehicle::outer_estimate` with the mission step before it: 2.2-2.8 ms.
-    pub const OUTER_ESTIMATE: u32 = 2_800;
+    /// `Vehicle::outer_estimate` with the mission step before it: 2.0-2.9 ms.
+    pub const OUTER_ESTIMATE: u32 = 2_900;
     /// `Vehicle::outer_control`: 3.0-3.2 ms (position control 1.7-1.8).
     pub const OUTER_CONTROL: u32 = 3_200;
     /// The medium task with the battery reports and the fence check: 1.0 ms (the task itself
@@ -196,11 +205,16 @@ pub mod cost_us {
     pub const SLOW: u32 = 700;
     /// The ground side's update with the telemetry snapshot: 1.9-2.2 ms.
     pub const SNAPSHOT: u32 = 2_200;
+    /// The ground side's update without a snapshot: texts taken from the vehicle, mission
+    /// progress, transfer timeouts (0.4 ms when the disarm's texts come).
+    pub const GROUND: u32 = 400;
     /// One telemetry frame rendered: 0.35-0.9 ms.
     pub const FRAME: u32 = 900;
     /// A barometer sample: the MS5611 compensation 0.36 ms, then the height (`pow`, 0.32) and
     /// its fusion (`fuse_down` 0.39, a covariance prediction 0.38).
     pub const BARO: u32 = 1_500;
+    /// An analog reading (airspeed and power module) scaled and handed to the core: 0.37 ms.
+    pub const ANALOG: u32 = 400;
     /// A compass reading: the TWI transfer 0.24 ms, the heading (a rotation, `atan2`) and its
     /// checks.
     pub const MAG: u32 = 1_200;

@@ -77,6 +77,9 @@ pub struct Board {
     /// step after the next fast task leaves. A newer one replaces a held one.
     held_gps: Option<GpsFix>,
     held_baro: Option<RawSample>,
+    /// An airspeed and power-module reading, held the same way (0.37 ms of scaling and
+    /// checks in the core).
+    held_analog: Option<crate::analog::Reading>,
 }
 
 impl Board {
@@ -114,6 +117,7 @@ impl Board {
             servos_deferred: false,
             held_gps: None,
             held_baro: None,
+            held_analog: None,
         }
     }
 
@@ -145,14 +149,16 @@ impl Board {
                 self.held_baro = Some(raw);
             }
         }
-        self.deliver_held(core, now);
         if let Some(r) = self.analog.poll(now) {
-            self.analog_reading(core, now, r);
+            self.held_analog = Some(r);
         }
+        self.deliver_held(core, now);
+
     }
 
     /// The held GPS fix and barometer sample, each if its fusion fits before the next fast
-    /// deadline (`pacflyer_autopilot::scheduler::cost_us`), then a compass reading if one is
+    /// deadline (`pacflyer_autopilot::scheduler::cost_us`), then the analog reading, then a
+    /// compass reading if one is
     /// due and fits (the HMC5883L keeps its last result until read). The time given with each
     /// is when it is fused: the core's estimate has moved on to then.
     #[inline(never)]
@@ -169,6 +175,14 @@ impl Board {
                 let s = baro.compensate(raw);
                 self.temperature_c = s.temperature_c;
                 core.handle_baro(now, &s);
+            }
+        }
+        if self.held_analog.is_some() {
+            let now = clock::now();
+            if core.fits(now, cost_us::ANALOG) {
+                if let Some(r) = self.held_analog.take() {
+                    self.analog_reading(core, now, r);
+                }
             }
         }
         if let Ok(compass) = &mut self.compass {
