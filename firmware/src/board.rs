@@ -153,7 +153,6 @@ impl Board {
             self.held_analog = Some(r);
         }
         self.deliver_held(core, now);
-
     }
 
     /// The held GPS fix and barometer sample, each if its fusion fits before the next fast

@@ -9,10 +9,10 @@
 #![no_std]
 #![no_main]
 
+use pacflyer_autopilot::time::Micros;
 use pacflyer_firmware::board::{self, Board};
 use pacflyer_firmware::link::UartLink;
 use pacflyer_firmware::shell::{self, Core};
-use pacflyer_autopilot::time::Micros;
 use pacflyer_firmware::{clock, eeprom::Eeprom, halt, idle, mpu6000, usart0, watchdog};
 
 #[avr_device::entry]
