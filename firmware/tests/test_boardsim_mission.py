@@ -80,9 +80,9 @@ def test_cpu_load_in_flight_is_within_budget(hover_box_flight):
     assert table[row][1], f"{row}: {table[row][0]}"
 
 
-@pytest.mark.xfail(strict=True, reason="the longest awake run while armed is about 26 ms against "
-                   "the 8 ms budget: autopilot/OPEN-WORK.md (Firmware)")
 def test_worst_main_loop_step_in_flight(hover_box_flight):
+    """The longest awake run while armed (main loop and interrupts, no sleep between) <= 8 ms,
+    80 % of the 10 ms fast period."""
     _, table = hover_box_flight
     row = "worst main-loop step (armed)"
     assert row in table, table
