@@ -108,6 +108,9 @@ pub struct AttitudeFilter {
     accel_sum: Vec3,
     accel_steps: u8,
     since_corr_s: f32,
+    /// Converging again after an IMU gap (`restart_convergence`), for `BOOST_S`: the tilt
+    /// with the boost, the heading on the gyro alone.
+    regaining: bool,
 }
 
 impl AttitudeFilter {
@@ -130,6 +133,7 @@ impl AttitudeFilter {
             accel_sum: Vec3::ZERO,
             accel_steps: 0,
             since_corr_s: 0.0,
+            regaining: false,
         }
     }
 
@@ -223,6 +227,26 @@ impl AttitudeFilter {
         self.since_corr_s = 0.0;
     }
 
+    /// The IMU is back after a gap: the attitude was not integrated meanwhile and is off by
+    /// whatever the vehicle turned. Converge again with the start-up boost (`BOOST_GAIN` for
+    /// `BOOST_S`), from the held estimate: the accelerometer of a vehicle falling with its
+    /// motors off reads drag, not gravity, so it cannot align the tilt at once; the boosted
+    /// correction does it once the rotors carry the weight again. The compass is left out
+    /// meanwhile: its heading is worked out through the estimated tilt, and with the earth
+    /// field about 64 deg below the horizontal a 20 deg tilt error reads as tens of degrees
+    /// of heading error (vtol-imu-loss seed 6: the heading pulled 30 deg the wrong way); the
+    /// gyro holds the heading for those seconds.
+    pub fn restart_convergence(&mut self) {
+        if self.aligned {
+            self.since_align_s = 0.0;
+            self.regaining = true;
+            self.corr_rad_s = Vec3::ZERO;
+            self.accel_sum = Vec3::ZERO;
+            self.accel_steps = 0;
+            self.since_corr_s = 0.0;
+        }
+    }
+
     /// Heading error from one magnetometer sample (body frame, any units).
     pub fn handle_mag(&mut self, now: Micros, mag_body: Vec3, declination_rad: f32) {
         if !self.aligned {
@@ -284,7 +308,10 @@ impl AttitudeFilter {
             self.tilt_err = None;
         }
 
-        let g2 = GRAVITY_M_S2 * GRAVITY_M_S2;
+        let mut g2 = GRAVITY_M_S2 * GRAVITY_M_S2;
+        if self.regaining {
+            g2 *= self.down_ref_ned.norm_sq().max(1.0);
+        }
         let f2 = accel.norm_sq();
         if !self.gyro_only && f2 > ACC_BAND_LO * g2 && f2 < ACC_BAND_HI * g2 {
             // Measured down = -f / g (a division-free normalisation, good inside the band).
@@ -308,7 +335,9 @@ impl AttitudeFilter {
                 self.since_align_s > 2.0 && self.tilt_err_lp < CONVERGED_RAD * CONVERGED_RAD
             };
         }
-        if let Some(at) = self.yaw_err_at {
+        if self.regaining {
+            self.regaining = self.since_align_s < BOOST_S;
+        } else if let Some(at) = self.yaw_err_at {
             if now.since(at) < MAG_STALE_US {
                 let e = d_est * (-self.yaw_err_rad);
                 corr += e * (g.kp_yaw * boost);

@@ -396,6 +396,12 @@ impl Estimator {
         self.imu_at = Some(now);
     }
 
+    /// The IMU is back after the IMU failsafe (a gap the attitude did not integrate): the
+    /// attitude filter converges again with its start-up gains.
+    pub fn imu_returned(&mut self) {
+        self.att.restart_convergence();
+    }
+
     /// Time since the last IMU sample, us; `None` before the first.
     pub fn imu_age_us(&self, now: Micros) -> Option<u64> {
         self.imu_at.map(|t| now.since(t))

@@ -11,7 +11,7 @@ use super::{LandedState, Severity, Vehicle, VtolState};
 use crate::control::mixer::MixerGeometry;
 use crate::estimation::Health;
 use crate::failsafe::{self, Action, Situation};
-use crate::math::{wrap_pi, DEG_TO_RAD};
+use crate::math::{wrap_pi, DEG_TO_RAD, GRAVITY_M_S2};
 use crate::params::{ParamId as P, Params};
 use crate::texts;
 use crate::types::actuators::{
@@ -28,6 +28,11 @@ const YAW_LEAD_MAX_RAD: f32 = 0.52;
 /// estimator's 50 ms gyro health timeout, ten fast steps; one late sample or a scheduling
 /// hiccup must not stop the motors).
 pub const IMU_LOST_US: u64 = 100_000;
+
+/// After the IMU failsafe, for this long the hover's collective is held under
+/// `IMU_RECOVERY_THRUST_G` of the weight, s (assumed).
+const IMU_RECOVERY_S: f32 = 2.0;
+const IMU_RECOVERY_THRUST_G: f32 = 1.25;
 
 /// A task's nominal step and the band its measured step is clamped to, s.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -116,6 +121,8 @@ impl Vehicle {
             if lost {
                 self.events.push(Severity::Critical, texts::IMU_LOST);
             } else {
+                self.estimator.imu_returned();
+                self.imu_recovery_s = IMU_RECOVERY_S;
                 self.hover.reset();
                 self.fw.cruise.reset();
                 self.fw.navigator.reset();
@@ -205,6 +212,11 @@ impl Vehicle {
         match self.fw.outer_loops() {
             Loops::Blended => self.outer_fw(p, &sticks, dt),
             Loops::Hover => self.outer_hover(p, &sticks, &e, dt, yaw_rate),
+        }
+        if self.imu_recovery_s > 0.0 {
+            self.imu_recovery_s -= dt;
+            let cap = p.get(P::AF_MASS) * GRAVITY_M_S2 * IMU_RECOVERY_THRUST_G;
+            self.hover.thrust_n = self.hover.thrust_n.min(cap);
         }
     }
 
