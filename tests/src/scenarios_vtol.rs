@@ -885,10 +885,18 @@ pub fn vtol_wind_limit(seed: u64) -> Report {
 /// How long the IMU stays silent in vtol-imu-loss, s: a bus or sensor stall that ends.
 const IMU_STALL_S: f64 = 1.0;
 
+/// The largest tilt after the IMU's return, deg: the hover's own tilt limit (Q_ANGLE_MAX,
+/// 30 deg, what the position controller may ask for) and 5 deg for the estimate's error while
+/// it converges again (its GPS acceleration reference lags by about 0.8 s, and the tilt the
+/// vehicle carries in from the gap, 3-23 deg over seeds 1-40, has to be taken out first).
+const IMU_RECOVERY_TILT_DEG: f64 = 35.0;
+
 /// vtol-imu-loss: hovering in GUIDED at 60 m, the IMU goes silent for 1 s, then comes back.
 /// The core notices within its IMU_LOST_US (0.1 s), stops the motors with a CRITICAL text
-/// (no attitude to fly on), and when the samples return it flies again from cleared loops:
-/// back to a level hover at its target height, armed, in GUIDED.
+/// (no attitude to fly on), and when the samples return it flies again from cleared loops,
+/// the attitude converging again and the climb out held to 1.1 g for 3 s
+/// (autopilot/src/flight/tasks.rs `imu_failsafe`): back to a level hover at its target
+/// height, armed, in GUIDED.
 pub fn vtol_imu_loss(seed: u64) -> Report {
     imu_outage("vtol-imu-loss", seed, false)
 }
@@ -935,12 +943,17 @@ fn imu_outage(name: &str, seed: u64, stuck: bool) -> Report {
     });
     f.h.imu_silent = false;
     let t_back = f.h.time_s();
+    let tilt_deg = |f: &Flight| {
+        let t = f.h.truth();
+        t.euler_rad[0].abs().max(t.euler_rad[1].abs()).to_degrees()
+    };
+    r.set("tilt_at_return_deg", tilt_deg(&f));
     let (mut low, mut tilt_max): (f64, f64) = (f64::INFINITY, 0.0);
     let mut held_at = None;
     f.fly(20.0, |f| {
         let t = f.h.truth();
         low = low.min(f.alt_m());
-        tilt_max = tilt_max.max(t.euler_rad[0].abs().max(t.euler_rad[1].abs()).to_degrees());
+        tilt_max = tilt_max.max(tilt_deg(f));
         let v = t.velocity_ned_m_s;
         let still = v[0].hypot(v[1]) < 1.0 && v[2].abs() < 0.5;
         if held_at.is_none() && still && (f.alt_m() - alt0).abs() < 2.0 {
@@ -958,7 +971,7 @@ fn imu_outage(name: &str, seed: u64, stuck: bool) -> Report {
     );
     r.set("height_lost_m", alt0 - low);
     r.require("never reached the ground", low > 10.0);
-    r.at_most("tilt_after_return_deg", tilt_max, 45.0);
+    r.at_most("tilt_after_return_deg", tilt_max, IMU_RECOVERY_TILT_DEG);
     r.at_most("hover_again_after_s", held_at.map_or(f64::INFINITY, |t| t - t_back), 15.0);
     r.require(
         "armed, in GUIDED",

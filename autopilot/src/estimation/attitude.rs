@@ -16,6 +16,8 @@
 //! - Bias: both corrections feed an integrator that is the gyro bias estimate.
 //! - Start: aligned from the first accelerometer and magnetometer samples, then several times
 //!   the nominal gains for `BOOST_S` so a poor start converges quickly.
+//! - After an IMU gap (the IMU failsafe): `restart_convergence`, raised gains from the held
+//!   estimate, the heading on the gyro alone for those seconds.
 //! - Rate: the gyro is integrated every fast step; the corrections are worked out every
 //!   `CORRECTION_PERIOD_S` (every 4th step at 100 Hz) from the accelerometer's mean over
 //!   those steps, and held as a rate until the next. Their loops are slow (AHRS_RP_P 0.3 1/s,
@@ -42,6 +44,13 @@ const MAG_STALE_US: u64 = 500_000;
 /// Accelerometer use band: |f|^2 within these fractions of g^2 (rejects manoeuvres, free fall).
 const ACC_BAND_LO: f32 = 0.64;
 const ACC_BAND_HI: f32 = 1.44;
+/// The upper band while converging again after an IMU gap: the climb out of the fall reads
+/// up to 1.5 g (the rotors' full thrust for the airframe's weight).
+const REGAIN_BAND_HI: f32 = 2.25;
+/// Gain multiplier while converging again after an IMU gap, for `BOOST_S` (assumed; over
+/// vtol-imu-loss seeds 1-40: 1 left the hover again after up to 13.8 s, 2.5 after 8.4 s; the
+/// start-up's 5 follows the lagging GPS acceleration reference into errors of its own).
+const REGAIN_GAIN: f32 = 2.5;
 /// Tilt disagreement (rad, filtered) under which the attitude first counts as converged
 /// (about 3 deg: still on the ground, the accelerometer sees only gravity).
 const CONVERGED_RAD: f32 = 0.05;
@@ -228,10 +237,11 @@ impl AttitudeFilter {
     }
 
     /// The IMU is back after a gap: the attitude was not integrated meanwhile and is off by
-    /// whatever the vehicle turned. Converge again with the start-up boost (`BOOST_GAIN` for
-    /// `BOOST_S`), from the held estimate: the accelerometer of a vehicle falling with its
-    /// motors off reads drag, not gravity, so it cannot align the tilt at once; the boosted
-    /// correction does it once the rotors carry the weight again. The compass is left out
+    /// whatever the vehicle turned. Converge again, from the held estimate, with the gains
+    /// raised (`REGAIN_GAIN` for `BOOST_S`): the accelerometer of a vehicle falling with its
+    /// motors off reads drag, not gravity, so it cannot align the tilt at once; the raised
+    /// correction does it once the rotors carry the weight again, against a reference whose
+    /// vertical part comes from the measured magnitude (see `correct`). The compass is left out
     /// meanwhile: its heading is worked out through the estimated tilt, and with the earth
     /// field about 64 deg below the horizontal a 20 deg tilt error reads as tens of degrees
     /// of heading error (vtol-imu-loss seed 6: the heading pulled 30 deg the wrong way); the
@@ -299,8 +309,29 @@ impl AttitudeFilter {
         self.accel_sum = Vec3::ZERO;
         self.accel_steps = 0;
         self.since_corr_s = 0.0;
-        let boost = if self.since_align_s < BOOST_S { BOOST_GAIN } else { 1.0 };
-        let (d_ref, d_est) = self.q.to_body_with_down(self.down_ref_ned);
+        let boost = if self.since_align_s >= BOOST_S {
+            1.0
+        } else if self.regaining {
+            REGAIN_GAIN
+        } else {
+            BOOST_GAIN
+        };
+        let g2 = GRAVITY_M_S2 * GRAVITY_M_S2;
+        let f2 = accel.norm_sq();
+        let regaining = self.regaining;
+        let mut down_ref = self.down_ref_ned;
+        let mut band_hi = ACC_BAND_HI;
+        if regaining {
+            self.regaining = self.since_align_s < BOOST_S;
+            // Out of the fall the vertical part of the GPS-derived reference lags by most of
+            // a g (a reference of (0, 0, 0.2) with 1 m/s/s sideways reads as a 30 deg tilt),
+            // and the climb reads 1.1-1.5 g: the reference's vertical part is taken from the
+            // measured magnitude instead, its horizontal part from the GPS as usual.
+            let h2 = down_ref.x * down_ref.x + down_ref.y * down_ref.y;
+            down_ref.z = f::sqrtf((f2 * (1.0 / g2) - h2).max(0.0));
+            band_hi = REGAIN_BAND_HI;
+        }
+        let (d_ref, d_est) = self.q.to_body_with_down(down_ref);
         let mut corr = Vec3::ZERO;
         let mut bias_err = Vec3::ZERO;
         #[cfg(feature = "imu_checks")]
@@ -308,12 +339,7 @@ impl AttitudeFilter {
             self.tilt_err = None;
         }
 
-        let mut g2 = GRAVITY_M_S2 * GRAVITY_M_S2;
-        if self.regaining {
-            g2 *= self.down_ref_ned.norm_sq().max(1.0);
-        }
-        let f2 = accel.norm_sq();
-        if !self.gyro_only && f2 > ACC_BAND_LO * g2 && f2 < ACC_BAND_HI * g2 {
+        if !self.gyro_only && f2 > ACC_BAND_LO * g2 && f2 < band_hi * g2 {
             // Measured down = -f / g (a division-free normalisation, good inside the band).
             let d_meas = accel * (-1.0 / GRAVITY_M_S2);
             let e = d_meas.cross(d_ref);
@@ -335,8 +361,8 @@ impl AttitudeFilter {
                 self.since_align_s > 2.0 && self.tilt_err_lp < CONVERGED_RAD * CONVERGED_RAD
             };
         }
-        if self.regaining {
-            self.regaining = self.since_align_s < BOOST_S;
+        if regaining {
+            // The heading stays on the gyro (`restart_convergence`).
         } else if let Some(at) = self.yaw_err_at {
             if now.since(at) < MAG_STALE_US {
                 let e = d_est * (-self.yaw_err_rad);

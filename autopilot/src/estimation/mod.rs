@@ -397,7 +397,7 @@ impl Estimator {
     }
 
     /// The IMU is back after the IMU failsafe (a gap the attitude did not integrate): the
-    /// attitude filter converges again with its start-up gains.
+    /// attitude filter converges again (`AttitudeFilter::restart_convergence`).
     pub fn imu_returned(&mut self) {
         self.att.restart_convergence();
     }

@@ -30,9 +30,15 @@ const YAW_LEAD_MAX_RAD: f32 = 0.52;
 pub const IMU_LOST_US: u64 = 100_000;
 
 /// After the IMU failsafe, for this long the hover's collective is held under
-/// `IMU_RECOVERY_THRUST_G` of the weight, s (assumed).
-const IMU_RECOVERY_S: f32 = 2.0;
-const IMU_RECOVERY_THRUST_G: f32 = 1.25;
+/// `IMU_RECOVERY_THRUST_G` of the weight, s: the attitude filter's time to converge again
+/// (`AttitudeFilter::restart_convergence`, 3 s).
+const IMU_RECOVERY_S: f32 = 3.0;
+/// The collective's limit then, in units of the weight (assumed). A tilt error of the stale
+/// estimate pushes sideways with the thrust times its sine: near the weight the error costs
+/// g sin(err) of drift, not 1.5 g sin(err) at the rotors' full thrust, and the fall is still
+/// arrested at 1 m/s/s (vtol-imu-loss seeds 1-40: tilt at most 32.7 deg, 9.4-12.2 m lost;
+/// without the limit seed 2 tilted 46.8 deg).
+const IMU_RECOVERY_THRUST_G: f32 = 1.1;
 
 /// A task's nominal step and the band its measured step is clamped to, s.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -113,7 +119,9 @@ impl Vehicle {
     /// speed would add a moment nobody controls), as a real board's output failsafe does
     /// when its flight computer stops; "IMU lost" (CRITICAL) once. When samples come back,
     /// the control loops start from cleared integrators (what they summed over stale
-    /// estimates would kick the aircraft) and say so. True while lost.
+    /// estimates would kick the aircraft) and say so, the attitude converges again from its
+    /// stale value (`Estimator::imu_returned`), and the climb out of the fall is held under
+    /// `IMU_RECOVERY_THRUST_G` for `IMU_RECOVERY_S` (`outer_control`). True while lost.
     fn imu_failsafe(&mut self, now: Micros) -> bool {
         let lost = self.estimator.imu_age_us(now).is_some_and(|age| age > IMU_LOST_US);
         if lost != self.imu_lost {
@@ -213,6 +221,7 @@ impl Vehicle {
             Loops::Blended => self.outer_fw(p, &sticks, dt),
             Loops::Hover => self.outer_hover(p, &sticks, &e, dt, yaw_rate),
         }
+        // After the IMU failsafe: the climb out of the fall on a converging attitude.
         if self.imu_recovery_s > 0.0 {
             self.imu_recovery_s -= dt;
             let cap = p.get(P::AF_MASS) * GRAVITY_M_S2 * IMU_RECOVERY_THRUST_G;
