@@ -189,11 +189,12 @@ pub fn mix(g: &MixerGeometry, fz_n: f32, torque_nm: Vec3) -> (RotorForces, Mixer
     let mut fz = fz_n;
     let feasible = lo <= hi;
     if !feasible {
-        // No thrust delivers these torques. Kept as asked, a large demand (a climb out of a
-        // fall) would clip every rotor at its maximum and leave no torque at all; between
-        // the two bounds the clipping gives up torque on both sides alike, and what is left
-        // still turns the right way.
-        fz = mul_pow2(lo + hi, -1);
+        // No thrust delivers these torques (here hi < lo); the thrust is kept and the rotors
+        // clip below. Only a demand above `lo` is brought down to it: a climb out of a fall
+        // asks for several times the rotors' thrust, which would clip every rotor at its
+        // maximum and leave no torque at all; at `lo` the rotors the torque wants low are at
+        // zero and the others clip at their maximum, the most torque there is that way.
+        fz = fz.min(lo);
     } else if fz > hi {
         fz = hi;
         lim.thrust.upper = true;
