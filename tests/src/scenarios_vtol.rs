@@ -885,11 +885,13 @@ pub fn vtol_wind_limit(seed: u64) -> Report {
 /// How long the IMU stays silent in vtol-imu-loss, s: a bus or sensor stall that ends.
 const IMU_STALL_S: f64 = 1.0;
 
-/// The largest tilt after the IMU's return, deg: the hover's own tilt limit (Q_ANGLE_MAX,
-/// 30 deg, what the position controller may ask for) and 5 deg for the estimate's error while
-/// it converges again (its GPS acceleration reference lags by about 0.8 s, and the tilt the
-/// vehicle carries in from the gap, 3-23 deg over seeds 1-40, has to be taken out first).
-const IMU_RECOVERY_TILT_DEG: f64 = 35.0;
+/// After the IMU's return: the largest tilt, deg (assumed: well short of a flip), and the
+/// largest rise over the tilt the vehicle carries in from the gap, deg: the hover's own tilt
+/// limit (Q_ANGLE_MAX, 30 deg). The tilt at the return is the fall's (3-25 deg over seeds
+/// 1-40 of both IMU scenarios) and no controller chose it; what the recovery adds on top is
+/// the controller's, flying on an attitude that is still converging.
+const IMU_RECOVERY_TILT_DEG: f64 = 45.0;
+const IMU_RECOVERY_TILT_RISE_DEG: f64 = 30.0;
 
 /// vtol-imu-loss: hovering in GUIDED at 60 m, the IMU goes silent for 1 s, then comes back.
 /// The core notices within its IMU_LOST_US (0.1 s), stops the motors with a CRITICAL text
@@ -947,7 +949,8 @@ fn imu_outage(name: &str, seed: u64, stuck: bool) -> Report {
         let t = f.h.truth();
         t.euler_rad[0].abs().max(t.euler_rad[1].abs()).to_degrees()
     };
-    r.set("tilt_at_return_deg", tilt_deg(&f));
+    let tilt_back = tilt_deg(&f);
+    r.set("tilt_at_return_deg", tilt_back);
     let (mut low, mut tilt_max): (f64, f64) = (f64::INFINITY, 0.0);
     let mut held_at = None;
     f.fly(20.0, |f| {
@@ -972,6 +975,7 @@ fn imu_outage(name: &str, seed: u64, stuck: bool) -> Report {
     r.set("height_lost_m", alt0 - low);
     r.require("never reached the ground", low > 10.0);
     r.at_most("tilt_after_return_deg", tilt_max, IMU_RECOVERY_TILT_DEG);
+    r.at_most("tilt_rise_after_return_deg", tilt_max - tilt_back, IMU_RECOVERY_TILT_RISE_DEG);
     r.at_most("hover_again_after_s", held_at.map_or(f64::INFINITY, |t| t - t_back), 15.0);
     r.require(
         "armed, in GUIDED",

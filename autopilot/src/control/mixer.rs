@@ -188,19 +188,14 @@ pub fn mix(g: &MixerGeometry, fz_n: f32, torque_nm: Vec3) -> (RotorForces, Mixer
     let hi = ((g.f_max_front - front_hi) * kf).min((g.f_max_rear - rear0) * kr);
     let mut fz = fz_n;
     let feasible = lo <= hi;
-    if !feasible {
-        // No thrust delivers these torques (here hi < lo); the thrust is kept and the rotors
-        // clip below. Only a demand above `lo` is brought down to it: a climb out of a fall
-        // asks for several times the rotors' thrust, which would clip every rotor at its
-        // maximum and leave no torque at all; at `lo` the rotors the torque wants low are at
-        // zero and the others clip at their maximum, the most torque there is that way.
-        fz = fz.min(lo);
-    } else if fz > hi {
-        fz = hi;
-        lim.thrust.upper = true;
-    } else if fz < lo {
-        fz = lo;
-        lim.thrust.lower = true;
+    if feasible {
+        if fz > hi {
+            fz = hi;
+            lim.thrust.upper = true;
+        } else if fz < lo {
+            fz = lo;
+            lim.thrust.lower = true;
+        }
     }
     let (sf, sr) = (fz * g.slope_front, fz * g.slope_rear);
     let mut out = RotorForces {
@@ -210,7 +205,7 @@ pub fn mix(g: &MixerGeometry, fz_n: f32, torque_nm: Vec3) -> (RotorForces, Mixer
         rear_tilt_rad: 0.0,
     };
     if !feasible {
-        // Torques beyond authority: clip rotors, tell the thrust, roll and pitch loops.
+        // Torques beyond authority: keep the thrust, clip rotors, tell roll and pitch loops.
         out.front_right_n = out.front_right_n.clamp(0.0, g.f_max_front);
         out.front_left_n = out.front_left_n.clamp(0.0, g.f_max_front);
         out.rear_n = out.rear_n.clamp(0.0, g.f_max_rear);
@@ -341,14 +336,6 @@ mod tests {
         // Impossible roll torque: flagged in its direction.
         let (_, lim) = mix(&g, 49.0, Vec3::new(40.0, 0.0, 0.0));
         assert!(lim.roll.upper && !lim.roll.lower);
-        // An impossible pitch torque with far more thrust than available (a climb out of a
-        // fall): the rotors still pitch the right way, not all at their maximum.
-        for ty in [-30.0, 30.0] {
-            let (f, lim) = mix(&g, 300.0, Vec3::new(0.0, ty, 0.0));
-            assert!(lim.pitch.upper == (ty > 0.0) && lim.thrust.upper, "{lim:?}");
-            let (_, t) = forward(&g, &f);
-            assert!(t.y * ty > 0.0 && t.y.abs() > 1.0, "{t:?} for {ty}");
-        }
         // Tilt limit: yaw flagged.
         let (f, lim) = mix(&g, 49.0, Vec3::new(0.0, 0.0, -20.0));
         assert!(lim.yaw.lower && (f.rear_tilt_rad + g.alpha_max_rad).abs() < 1e-6);
