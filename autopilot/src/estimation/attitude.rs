@@ -457,6 +457,38 @@ mod tests {
     }
 
     #[test]
+    fn after_an_imu_gap_the_tilt_converges_again_in_the_climb_and_the_compass_waits() {
+        // Climbing out at 1.3 g, rolled 20 deg during a gap the filter did not see.
+        let truth = Quat::from_euler(20.0 * DEG_TO_RAD, 0.0, 0.0);
+        let (a, m) = readings(truth);
+        let climb = ImuStep { gyro_rad_s: Vec3::ZERO, accel_m_s2: a * 1.3, dt_s: 0.01 };
+        let run = |restart: bool| {
+            let mut f = AttitudeFilter::new();
+            let mut t = Micros(0);
+            f.set_attitude(Quat::IDENTITY);
+            feed(&mut f, &mut t, Quat::IDENTITY, 5, &G);
+            if restart {
+                f.restart_convergence();
+            }
+            let mut yaw_max: f32 = 0.0;
+            for _ in 0..250 {
+                t = t.plus_us(10_000);
+                f.handle_mag(t, m, 0.0);
+                f.update(t, &climb, &G);
+                yaw_max = yaw_max.max(f.attitude().to_euler().z.abs());
+            }
+            (angle_between(f.attitude(), truth), yaw_max)
+        };
+        let (err, yaw_max) = run(true);
+        assert!(err < 3.0 * DEG_TO_RAD, "regained to {} deg", err / DEG_TO_RAD);
+        // The heading through the wrong tilt would be pulled; it stays on the gyro.
+        assert!(yaw_max < 0.1 * DEG_TO_RAD, "heading moved {} deg", yaw_max / DEG_TO_RAD);
+        // Without the restart 1.3 g is outside the band: the error stays.
+        let (err, _) = run(false);
+        assert!(err > 15.0 * DEG_TO_RAD, "{} deg", err / DEG_TO_RAD);
+    }
+
+    #[test]
     fn gyro_only_ignores_the_accelerometer_and_a_large_reference_stops_bias_learning() {
         let mut f = AttitudeFilter::new();
         let mut t = Micros(0);
