@@ -7,7 +7,7 @@ use pacflyer_tests::scenarios::check;
 /// The IMU repeating its last sample for 1 s in the hover, seeds 1-10: handled as a silent
 /// IMU, motors off within 0.12 s with the CRITICAL text, a level hover again after it within
 /// 15 s, with the bounds of vtol-imu-loss on the tilt (seeds 1-10: 0.10 s, 9.8-11.3 m lost,
-/// at most 38.1 deg and 14.7 deg over the tilt at the return, hovering again after 7.2-8.9 s;
+/// at most 38.1 deg and 14.8 deg over the tilt at the return, hovering again after 7.2-8.9 s;
 /// seeds 4 and 7 needed 19.5 and 15.9 s before the attitude converged again after the gap).
 #[test]
 fn stuck_imu_in_hover_is_handled_as_a_silent_one() {

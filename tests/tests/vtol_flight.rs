@@ -57,7 +57,7 @@ fn failed_forward_transition_lands() {
 /// A 1 s IMU stall in hover, seeds 1-10: motors off within 0.12 s with the CRITICAL text,
 /// back to a level hover after it within 15 s, the tilt after the return at most 45 deg and
 /// at most 30 deg (the hover's tilt limit) above the tilt carried in from the gap (seeds
-/// 1-10: 9.4-11.5 m lost, 3.4-15.3 deg at the return, at most 32.5 deg and 17.2 deg more,
+/// 1-10: 9.4-11.5 m lost, 3.4-15.3 deg at the return, at most 32.6 deg and 17.2 deg more,
 /// hovering again after 7.1-8.0 s; seed 6 was lost, pitched to 87 deg, before the attitude
 /// converged again after the gap, autopilot/src/estimation/attitude.rs).
 #[test]

@@ -185,8 +185,9 @@ pub struct Vehicle {
     reported_health: crate::estimation::HealthBits,
     /// Armed and no IMU sample for [`tasks::IMU_LOST_US`]: the outputs are safe.
     imu_lost: bool,
-    /// Seconds left of the climb-out limit after the IMU came back (`tasks.rs`).
-    imu_recovery_s: f32,
+    /// Outer steps left of the climb-out limit after the IMU came back (`tasks.rs`; an
+    /// integer: the outer task tests it every step, a float compare costs more on the AVR).
+    imu_recovery_steps: u16,
     /// Motor-off gliding and THERMAL (`soaring`, the `soaring` feature).
     #[cfg(feature = "soaring")]
     soar: soaring::Soaring,
@@ -225,7 +226,7 @@ impl Vehicle {
             disarm_idle_s: 0.0,
             reported_health: 0,
             imu_lost: false,
-            imu_recovery_s: 0.0,
+            imu_recovery_steps: 0,
             #[cfg(feature = "soaring")]
             soar: soaring::Soaring::default(),
         }

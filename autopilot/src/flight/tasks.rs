@@ -130,7 +130,7 @@ impl Vehicle {
                 self.events.push(Severity::Critical, texts::IMU_LOST);
             } else {
                 self.estimator.imu_returned();
-                self.imu_recovery_s = IMU_RECOVERY_S;
+                self.imu_recovery_steps = (IMU_RECOVERY_S / self.clock.outer_period_s) as u16;
                 self.hover.reset();
                 self.fw.cruise.reset();
                 self.fw.navigator.reset();
@@ -222,8 +222,8 @@ impl Vehicle {
             Loops::Hover => self.outer_hover(p, &sticks, &e, dt, yaw_rate),
         }
         // After the IMU failsafe: the climb out of the fall on a converging attitude.
-        if self.imu_recovery_s > 0.0 {
-            self.imu_recovery_s -= dt;
+        if self.imu_recovery_steps > 0 {
+            self.imu_recovery_steps -= 1;
             let cap = p.get(P::AF_MASS) * GRAVITY_M_S2 * IMU_RECOVERY_THRUST_G;
             self.hover.thrust_n = self.hover.thrust_n.min(cap);
         }
