@@ -11,7 +11,7 @@ use super::{LandedState, Severity, Vehicle, VtolState};
 use crate::control::mixer::MixerGeometry;
 use crate::estimation::Health;
 use crate::failsafe::{self, Action, Situation};
-use crate::math::{wrap_pi, DEG_TO_RAD};
+use crate::math::{wrap_pi, DEG_TO_RAD, GRAVITY_M_S2};
 use crate::params::{ParamId as P, Params};
 use crate::texts;
 use crate::types::actuators::{
@@ -28,6 +28,17 @@ const YAW_LEAD_MAX_RAD: f32 = 0.52;
 /// estimator's 50 ms gyro health timeout, ten fast steps; one late sample or a scheduling
 /// hiccup must not stop the motors).
 pub const IMU_LOST_US: u64 = 100_000;
+
+/// After the IMU failsafe, for this long the hover's collective is held under
+/// `IMU_RECOVERY_THRUST_G` of the weight, s: the attitude filter's time to converge again
+/// (`AttitudeFilter::restart_convergence`, 3 s).
+const IMU_RECOVERY_S: f32 = 3.0;
+/// The collective's limit then, in units of the weight (assumed). A tilt error of the stale
+/// estimate pushes sideways with the thrust times its sine: near the weight the error costs
+/// g sin(err) of drift, not 1.5 g sin(err) at the rotors' full thrust, and the fall is still
+/// arrested at 1 m/s/s (vtol-imu-loss seeds 1-40: tilt at most 32.7 deg, 9.4-12.2 m lost;
+/// without the limit seed 2 tilted 46.8 deg).
+const IMU_RECOVERY_THRUST_G: f32 = 1.1;
 
 /// A task's nominal step and the band its measured step is clamped to, s.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -108,7 +119,9 @@ impl Vehicle {
     /// speed would add a moment nobody controls), as a real board's output failsafe does
     /// when its flight computer stops; "IMU lost" (CRITICAL) once. When samples come back,
     /// the control loops start from cleared integrators (what they summed over stale
-    /// estimates would kick the aircraft) and say so. True while lost.
+    /// estimates would kick the aircraft) and say so, the attitude converges again from its
+    /// stale value (`Estimator::imu_returned`), and the climb out of the fall is held under
+    /// `IMU_RECOVERY_THRUST_G` for `IMU_RECOVERY_S` (`outer_control`). True while lost.
     fn imu_failsafe(&mut self, now: Micros) -> bool {
         let lost = self.estimator.imu_age_us(now).is_some_and(|age| age > IMU_LOST_US);
         if lost != self.imu_lost {
@@ -116,6 +129,8 @@ impl Vehicle {
             if lost {
                 self.events.push(Severity::Critical, texts::IMU_LOST);
             } else {
+                self.estimator.imu_returned();
+                self.imu_recovery_steps = (IMU_RECOVERY_S / self.clock.outer_period_s) as u16;
                 self.hover.reset();
                 self.fw.cruise.reset();
                 self.fw.navigator.reset();
@@ -205,6 +220,12 @@ impl Vehicle {
         match self.fw.outer_loops() {
             Loops::Blended => self.outer_fw(p, &sticks, dt),
             Loops::Hover => self.outer_hover(p, &sticks, &e, dt, yaw_rate),
+        }
+        // After the IMU failsafe: the climb out of the fall on a converging attitude.
+        if self.imu_recovery_steps > 0 {
+            self.imu_recovery_steps -= 1;
+            let cap = p.get(P::AF_MASS) * GRAVITY_M_S2 * IMU_RECOVERY_THRUST_G;
+            self.hover.thrust_n = self.hover.thrust_n.min(cap);
         }
     }
 
