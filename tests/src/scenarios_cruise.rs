@@ -961,8 +961,11 @@ struct Glide {
     back_in_fw: bool,
 }
 
-/// FBWA at the trim, then the throttle cut and the stick held at 0.7 nose up (about 16 deg of
-/// pitch) for 40 s, with Q-assist on (the defaults) or off (Q_ASSIST_SPEED -1).
+/// FBWA at the trim, then the throttle cut and the stick held fully back (FBWA's pitch demand at
+/// PTCH_LIM_MAX_DEG, 20 deg) for 40 s, with Q-assist on (the defaults) or off (Q_ASSIST_SPEED
+/// -1). Full stick rather than part: with the front slipstream over the inboard wing the
+/// cruise trims at a lower angle of attack, and a 0.7 pull's unassisted glide peaked at
+/// 12.9 deg, just short of the stall it is there to show.
 fn glide_towards_stall(r: &mut Report, seed: u64, assist: bool) -> Option<Glide> {
     let cfg = cruise_config(seed, 200.0, 0.0, vec![]);
     let (mut f, mut est, _) = start_cruise(r, cfg, 200.0, None)?;
@@ -976,7 +979,7 @@ fn glide_towards_stall(r: &mut Report, seed: u64, assist: bool) -> Option<Glide>
     f.gcs = Some(GcsLink::new());
     let alt0 = f.alt_m();
     let t0 = f.h.time_s();
-    f.h.rc = Some(rc_input(1500, 1850, 1000, 1500));
+    f.h.rc = Some(rc_input(1500, 2000, 1000, 1500));
     let mut g = Glide {
         assist_at_s: None,
         min_airspeed_m_s: f64::INFINITY,
@@ -1008,7 +1011,7 @@ fn glide_towards_stall(r: &mut Report, seed: u64, assist: bool) -> Option<Glide>
 }
 
 /// cruise-assist (ArduPlane Q_ASSIST_SPEED): in FBWA the pilot cuts the throttle and holds the
-/// nose up, so the airspeed bleeds off. With assistance the rotors tilt up before the wing
+/// stick fully back, so the airspeed bleeds off. With assistance the rotors tilt up before the wing
 /// stalls, hold the height and bring the airspeed back, and the flight returns to FW; the same
 /// glide without assistance (Q_ASSIST_SPEED -1) stalls, reported beside it.
 pub fn cruise_assist(seed: u64) -> Report {
