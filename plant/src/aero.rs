@@ -648,9 +648,7 @@ mod tests {
         af.prop_wash.front = true;
         let aero = Aero::new(&af);
         assert!(aero.has_prop_wash());
-        let default = Airframe::pacflyer();
-        assert!(default.prop_wash.front, "the default airframe blows the wing");
-        assert!(Aero::new(&default).has_prop_wash());
+        assert!(!Aero::new(&Airframe::pacflyer()).has_prop_wash(), "the default is off");
         let hubs = crate::rotor::hub_positions_m(&af);
         let mut rng = Pcg32::new(4, 2);
         let mut sym = |scale: f64| scale * (2.0 * rng.uniform() - 1.0);
@@ -786,6 +784,51 @@ mod tests {
         let front = [front[0], front[1], RotorFlow { induced_velocity_m_s: 0.0, ..front[2] }];
         let l = aero.loads_in_wash(&still, &still, &Surfaces::default(), rho, Some(&front));
         assert_eq!(l.force_body_n, Vector3::zeros());
+    }
+
+    /// The rear rotor's hover download on the assumed tail (1.0 m behind the CoG) for a rear
+    /// pod that lifts the rotor above the tail (the tail `dz` below the disc, whose hub stays
+    /// in the CoG plane): a fifth of the rear thrust with the two in one plane, more the
+    /// higher the pod, as the slipstream speeds up below the disc (27.6 % at 5 cm, 31 % at 8
+    /// cm); none once the tail is clear of the disc (its quarter chord at 0.86 m: the trailing
+    /// edge at the disc's leading edge). Printed for docs/airframe.md.
+    #[test]
+    fn the_rear_download_grows_with_the_pod_height_and_vanishes_clear_of_the_disc() {
+        let download = |arm_m: f64, dz_m: f64| {
+            let mut af = Airframe::pacflyer();
+            af.prop_wash.rear = true;
+            af.htail.arm_m = arm_m;
+            af.htail.dz_m = dz_m;
+            let aero = Aero::new(&af);
+            let hubs = crate::rotor::hub_positions_m(&af);
+            let (rho, thrust) = (1.15, 11.87);
+            let radius = 0.5 * af.rear_propulsion.diameter_m;
+            let vi = (thrust / (2.0 * rho * std::f64::consts::PI * radius * radius)).sqrt();
+            let axes = crate::rotor::thrust_axes(0.0, 0.0);
+            let rotors = [0, 1, 2].map(|r| RotorFlow {
+                hub_m: hubs[r],
+                axis: axes[r],
+                v_hub_m_s: Vector3::zeros(),
+                induced_velocity_m_s: if r == 2 { vi } else { 0.0 },
+                radius_m: radius,
+            });
+            let still = Vector3::zeros();
+            let l = aero.loads_in_wash(&still, &still, &Surfaces::default(), rho, Some(&rotors));
+            l.force_body_n.z / thrust
+        };
+        let mut last = 0.0;
+        for dz in [0.0, 0.03, 0.05, 0.08, 0.12, 0.2] {
+            let share = download(1.0, dz);
+            println!(
+                "tail {dz:.2} m below the rear disc: download {:.1} % of the thrust",
+                100.0 * share
+            );
+            assert!(share > last, "the download grows with the pod height");
+            last = share;
+        }
+        assert!((0.19..0.20).contains(&download(1.0, 0.0)));
+        assert!(download(1.0, 0.05) > 0.27);
+        assert_eq!(download(0.86, 0.05), 0.0);
     }
 
     #[test]
