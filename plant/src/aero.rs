@@ -648,7 +648,9 @@ mod tests {
         af.prop_wash.front = true;
         let aero = Aero::new(&af);
         assert!(aero.has_prop_wash());
-        assert!(!Aero::new(&Airframe::pacflyer()).has_prop_wash(), "the default is off");
+        let default = Airframe::pacflyer();
+        assert!(default.prop_wash.front, "the default airframe blows the wing");
+        assert!(Aero::new(&default).has_prop_wash());
         let hubs = crate::rotor::hub_positions_m(&af);
         let mut rng = Pcg32::new(4, 2);
         let mut sym = |scale: f64| scale * (2.0 * rng.uniform() - 1.0);

@@ -2,8 +2,15 @@
 //! `pacflyer_plant::Integrator`): the autopilot core flies the same script against it and
 //! against the reference (the same model by RK4 at 10 kHz), same seed, same sensor noise, and
 //! the two flights' truths are compared after each 30 s segment: a QLOITER hover at 40 m, a
-//! STABILIZE forward transition and the cruise after it. The open-loop counterpart is
-//! `plant/tests/accuracy.rs`.
+//! STABILIZE forward transition and a GUIDED cruise after it towards one fixed point. The
+//! open-loop counterpart is `plant/tests/accuracy.rs`.
+//!
+//! The cruise holds a track rather than STABILIZE's free heading: the flights leave the
+//! transition with their headings 0.04 deg apart (seed 3, with the front rotors' slipstream
+//! over the wing; within the attitude bound), and an unheld heading turns that into 0.5 m
+//! across the track over the 650 m of cruise, which is the attitude difference carried
+//! forward, not an integration error of the cruise (Heun and RK4 at the same 10 kHz agree to
+//! 0.2 mm; the gap does not shrink with Heun's step: 0.71, 0.77, 0.52 m at 0.5, 1, 2 kHz).
 //!
 //! Every mode change happens at a fixed simulated time (not on an event), so both flights get
 //! the same commands from the ground side; what differs is only the integration. The rotors'
@@ -16,6 +23,7 @@
 //! 0.053 deg after the hover, 6.4 cm and 0.004 deg after the transition (520 m flown), 9.7 cm
 //! and 0.004 deg after the cruise (1.2 km flown); `-- --nocapture` prints them.
 
+use pacflyer_autopilot::flight::Goto;
 use pacflyer_autopilot::modes::FlightMode;
 use pacflyer_plant::{Airframe, Integrator, SimConfig, TruthState};
 use pacflyer_testkit::harness::Harness;
@@ -24,7 +32,7 @@ use pacflyer_tests::scenarios_vtol::Flight;
 const POSITION_BOUND_M: f64 = 0.25;
 const ATTITUDE_BOUND_DEG: f64 = 0.5;
 
-/// Simulated times of the script (s): arm and take off to 40 m; hover; STABILIZE; cruise.
+/// Simulated times of the script (s): arm and take off to 40 m; hover; STABILIZE; GUIDED cruise.
 const TAKEOFF_S: f64 = 20.0;
 const HOVER_FROM_S: f64 = 45.0;
 const TRANSITION_FROM_S: f64 = HOVER_FROM_S + 30.0;
@@ -53,6 +61,21 @@ fn fly(config: SimConfig) -> [TruthState; 3] {
     assert!(f.mode(FlightMode::Stabilize), "STABILIZE");
     to(&mut f, CRUISE_FROM_S);
     let transition = f.h.truth();
+    // The same point for both flights: 3 km north of the origin, 30 m west, 80 m up (where the
+    // transition leaves the aircraft heading).
+    let o = f.h.sim.config().origin;
+    let r_m = 6_378_137.0f64;
+    let ahead = Goto {
+        lat_e7: ((o.lat_deg + (3000.0 / r_m).to_degrees()) * 1e7).round() as i32,
+        lon_e7: ((o.lon_deg - (30.0 / (r_m * o.lat_deg.to_radians().cos())).to_degrees()) * 1e7)
+            .round() as i32,
+        alt_m: (o.alt_msl_m + 80.0) as f32,
+        alt_relative: false,
+    };
+    let now = f.h.now();
+    let v = f.h.core.vehicle_mut();
+    v.request_mode(now, FlightMode::Guided).expect("GUIDED");
+    v.request_goto(now, &ahead).expect("goto");
     to(&mut f, END_S);
     let cruise = f.h.truth();
     assert!(cruise.airspeed_m_s > 13.0, "cruising: {cruise:?}");
