@@ -401,9 +401,13 @@ fn plot_thesis(dir: &Path, t: &Thesis, file: &str) -> Result<String, String> {
         if pass { "passed" } else { "FAILED" }
     );
     draw_groups(&dir.join(file), &title, &rows, t0, t.span_s, t.groups)?;
+    let at = match how {
+        Some(how) => format!("{how}: plant time {t0:.2} s"),
+        None => format!("plant time {t0:.2} s"),
+    };
     let mut text = format!(
-        "Time 0 is {} ({how}: plant time {t0:.2} s); {:.0} s as in the thesis's figure. Blue: \
-         truth; red dashed: the core's estimate.",
+        "Time 0 is {} ({at}); {:.0} s as in the thesis's figure. Blue: truth; red dashed: the \
+         core's estimate.",
         t.t0, t.span_s
     );
     let last = rows.last().map_or(t0, |r| r.t_s);
@@ -413,21 +417,27 @@ fn plot_thesis(dir: &Path, t: &Thesis, file: &str) -> Result<String, String> {
     Ok(text)
 }
 
-fn window_start(trace: &Trace, t: &Thesis) -> (u32, f64, &'static str) {
+/// Where the figure's time 0 is: the harness, the plant time and how it was found (`None`
+/// when it is plant time 0 itself).
+fn window_start(trace: &Trace, t: &Thesis) -> (u32, f64, Option<&'static str>) {
     match t.start {
-        Start::Zero => (0, 0.0, "plant time"),
+        Start::Zero => (0, 0.0, None),
         Start::Mark => match trace.mark(THESIS_T0) {
-            Some((h, s)) => (h, s, "the scenario's mark"),
+            Some((h, s)) => (h, s, Some("the scenario's mark")),
             None => {
                 let end = trace.rows.last().map_or(0.0, |r| r.t_s);
-                (0, (end - t.span_s).max(0.0), "the span before the flight's end (no mark found)")
+                (
+                    0,
+                    (end - t.span_s).max(0.0),
+                    Some("the span before the flight's end (no mark found)"),
+                )
             }
         },
         Start::BeforeDisturbance(before_s) => {
             let first = trace.rows.iter().find(|r| r.disturbance_nm.iter().any(|d| *d != 0.0));
             match first {
-                Some(r) => (r.harness, (r.t_s - before_s).max(0.0), "from the disturbance"),
-                None => (0, 0.0, "no disturbance found: from the air start"),
+                Some(r) => (r.harness, (r.t_s - before_s).max(0.0), Some("from the disturbance")),
+                None => (0, 0.0, Some("no disturbance found: from the air start")),
             }
         }
     }
