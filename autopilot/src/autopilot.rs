@@ -573,6 +573,23 @@ impl<S: Storage> Autopilot<S> {
         self.gcs.set_load_permille(load);
     }
 
+    /// The pulses the shell's outputs carry, OUT1-8 in us (SERVO_OUTPUT_RAW, the log's RCOU):
+    /// the board's output driver's, or [`crate::outputs::pulses_us`] of the commands where
+    /// the shell has no outputs of its own (SITL, the harness).
+    pub fn set_output_pulses_us(&mut self, pulses_us: [u16; 8]) {
+        self.gcs.set_output_pulses_us(pulses_us);
+    }
+
+    /// [`set_output_pulses_us`](Self::set_output_pulses_us) with the pulses the board's
+    /// outputs would carry for the current commands: for a shell with no outputs of its own
+    /// (SITL, the harness). Call it after each update.
+    pub fn set_output_pulses_from_commands(&mut self) {
+        let ranges = crate::outputs::Ranges::from_params(&self.params);
+        let live = self.vehicle.motors_live();
+        let pulses = crate::outputs::pulses_us(&self.actuators(), live, &ranges);
+        self.gcs.set_output_pulses_us(pulses);
+    }
+
     /// The shell's own error counters, sent as SYS_STATUS `errors_count1..4` (MAVLink leaves
     /// their meaning to the autopilot). The board's: GPS frames with a bad checksum, GPS
     /// bytes outside any frame, RC (PPM) frames rejected, telemetry bytes lost to a full

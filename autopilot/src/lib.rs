@@ -50,6 +50,7 @@ pub mod log;
 pub mod math;
 pub mod mavlink;
 pub mod mission;
+pub mod outputs;
 pub mod params;
 pub mod scheduler;
 pub mod storage;

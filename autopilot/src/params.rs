@@ -340,8 +340,8 @@ param_table! {
     RALLY_INCL_HOME: 0.0, 0.0, 1.0, "", "1: home counts as a rally point (RTL goes home when it is the nearest) (ArduPlane default 0)";
     Q_RTL_MODE: 1.0, 0.0, 1.0, "", "RTL at its destination (home or rally point): 0 loiter on the wing, 1 back transition and land vertically (ArduPlane; its default is 0)";
     // --- Board outputs and analog inputs (the APM 2.5 firmware; firmware/BOARD.md). SITL and
-    // the harness take normalised actuator commands and SI samples and ignore these. Pulse
-    // defaults 1000/1500/2000 us: the pulses SERVO_OUTPUT_RAW reports (ActuatorCommands::pwm_us).
+    // the harness fly on normalised actuator commands and SI samples; they use the pulse
+    // ranges only for the OUT1-8 pulses they report (outputs.rs, SERVO_OUTPUT_RAW).
     Q_M_PWM_MIN: 1000.0, 800.0, 2200.0, "us", "ESC pulse at zero throttle and whenever disarmed (ArduPlane)";
     Q_M_PWM_MAX: 2000.0, 800.0, 2200.0, "us", "ESC pulse at full throttle (ArduPlane)";
     SERVO1_MIN: 1000.0, 800.0, 2200.0, "us", "Aileron (OUT1) pulse at -1; above SERVO1_MAX reverses the servo (ArduPlane)";

@@ -996,6 +996,33 @@ fn sys_status_reports_the_shells_load() {
 }
 
 #[test]
+fn servo_output_raw_carries_the_pulses_the_shell_drives() {
+    let mut st = station();
+    // OUT1-8 as the board's output driver reported them, not the core's actuator order.
+    let pulses = [1510, 1490, 1100, 1200, 1300, 1500, 1900, 1450];
+    st.target.gcs.set_output_pulses_us(pulses);
+    let a = st.command(cmd::SET_MESSAGE_INTERVAL, [36.0, 100_000.0, 0.0, 0.0, 0.0, 0.0, 0.0]);
+    assert_eq!(acks(&a), vec![(cmd::SET_MESSAGE_INTERVAL, result::ACCEPTED)]);
+    let out = st.run(500);
+    let got: Vec<[u16; 8]> = payloads!(out, MavMessage::SERVO_OUTPUT_RAW)
+        .iter()
+        .map(|s| {
+            [
+                s.servo1_raw,
+                s.servo2_raw,
+                s.servo3_raw,
+                s.servo4_raw,
+                s.servo5_raw,
+                s.servo6_raw,
+                s.servo7_raw,
+                s.servo8_raw,
+            ]
+        })
+        .collect();
+    assert!(!got.is_empty() && got.iter().all(|p| *p == pulses), "{got:?}");
+}
+
+#[test]
 fn home_position_goes_to_every_link_when_home_changes() {
     let mut st = station();
     let _ = st.run(50);

@@ -247,6 +247,7 @@ impl Board {
         // Motors follow their commands while armed or in a motor test (DO_MOTOR_TEST).
         let live = core.vehicle().motors_live();
         self.outputs.update(&core.actuators(), live, core.params(), servos);
+        core.set_output_pulses_us(self.outputs.pulses_us());
         if let Some(load) = self.idle.load_permille() {
             core.set_load_permille(load);
             // Once a second with the load: what the drivers dropped (README, "Error counters").

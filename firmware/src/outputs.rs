@@ -1,4 +1,4 @@
-//! The eight PWM outputs (channel map and pulse scaling: `pacflyer_drivers::pwm`, BOARD.md).
+//! The eight PWM outputs (channel map and pulse scaling: `pacflyer_autopilot::outputs`, BOARD.md).
 //!
 //! - OUT1, OUT2: Timer1's compare units B and A in fast PWM mode 14 with TOP = 39999 (Timer1
 //!   is also the clock, see `clock`): 50 Hz. None where Timer1 cannot run PWM (QEMU).
@@ -16,8 +16,8 @@ use crate::clock::{WGM_MODE14_A, WGM_MODE14_B};
 use avr_device::atmega2560::{PORTB, PORTE, PORTH, TC1, TC3, TC4};
 use core::sync::atomic::{AtomicU16, Ordering};
 use pacflyer_autopilot::actuators::ActuatorCommands;
-use pacflyer_autopilot::params::{ParamId as P, Params};
-use pacflyer_drivers::pwm::{self, Ranges, ServoRange};
+use pacflyer_autopilot::outputs::{self as pwm, Ranges};
+use pacflyer_autopilot::params::Params;
 
 /// 2 MHz / 490 Hz (ArduPilot's `_timer_period(490)`).
 const ESC_TOP: u16 = 4081;
@@ -26,35 +26,10 @@ const SERVO_TOP: u16 = 39_999;
 /// Q_M_PWM_MIN in timer ticks, for the panic handler.
 static MOTOR_MIN_TICKS: AtomicU16 = AtomicU16::new(2000);
 
-/// The pulse ranges from the parameter table.
-pub fn ranges(p: &Params) -> Ranges {
-    let us = |id: P| p.get(id) as u16;
-    let servo = |min: P, trim: P, max: P| ServoRange {
-        min_us: us(min),
-        trim_us: us(trim),
-        max_us: us(max),
-    };
-    let unipolar =
-        |min: P, max: P| ServoRange { min_us: us(min), trim_us: us(min), max_us: us(max) };
-    let none = NO_SERVO;
-    Ranges {
-        motor_min_us: us(P::Q_M_PWM_MIN),
-        motor_max_us: us(P::Q_M_PWM_MAX),
-        servo: [
-            servo(P::SERVO1_MIN, P::SERVO1_TRIM, P::SERVO1_MAX),
-            servo(P::SERVO2_MIN, P::SERVO2_TRIM, P::SERVO2_MAX),
-            none,
-            none,
-            none,
-            servo(P::SERVO6_MIN, P::SERVO6_TRIM, P::SERVO6_MAX),
-            unipolar(P::SERVO7_MIN, P::SERVO7_MAX),
-            servo(P::SERVO8_MIN, P::SERVO8_TRIM, P::SERVO8_MAX),
-        ],
-    }
+/// Timer compare ticks (0.5 us) for a pulse width in us.
+fn ticks(us: u16) -> u16 {
+    us * 2
 }
-
-/// The range a motor output carries in [`Ranges`] (unused).
-const NO_SERVO: ServoRange = ServoRange { min_us: 1500, trim_us: 1500, max_us: 1500 };
 
 /// The outputs' pulse ranges, kept from the parameters they were made of: working them out
 /// (16 values, each a float-to-integer conversion) took more time than the pulses themselves.
@@ -62,7 +37,7 @@ pub struct Outputs {
     ranges: Ranges,
     /// `Params::revision` the ranges were made at.
     revision: u16,
-    /// The command (bit pattern) each output's `ticks` were computed from, `None` until
+    /// The command (bit pattern) each output's `pulses_us` were computed from, `None` until
     /// computed, and the arming state the motors' were. The loop calls `update` after every
     /// core step, most of which leave the commands as they were (disarmed: always), and in
     /// the hover a fast step moves the three motors and the rear tilt but not the other four
@@ -72,11 +47,11 @@ pub struct Outputs {
     /// OCR1A/OCR1B were no longer written.
     held: [Option<u32>; 8],
     held_armed: bool,
-    ticks: [u16; 8],
+    pulses_us: [u16; 8],
 }
 
 fn write(p: [u16; 8]) {
-    write_ticks(p.map(pwm::ticks));
+    write_ticks(p.map(ticks));
 }
 
 type Timers = (
@@ -123,9 +98,9 @@ impl Outputs {
         p: &Params,
     ) -> Outputs {
         let (portb, porth, porte) = ports;
-        let r = ranges(p);
+        let r = Ranges::from_params(p);
         MOTOR_MIN_TICKS.store(
-            pwm::ticks(r.motor_min_us.clamp(pwm::PULSE_MIN_US, pwm::PULSE_MAX_US)),
+            ticks(r.motor_min_us.clamp(pwm::PULSE_MIN_US, pwm::PULSE_MAX_US)),
             Ordering::Relaxed,
         );
         tc4.icr4().write(|w| unsafe { w.bits(ESC_TOP) });
@@ -161,11 +136,11 @@ impl Outputs {
     /// The ranges of `p`, without touching the timers (the benchmark's outputs).
     pub fn new(p: &Params) -> Outputs {
         Outputs {
-            ranges: ranges(p),
+            ranges: Ranges::from_params(p),
             revision: p.revision(),
             held: [None; 8],
             held_armed: false,
-            ticks: [0; 8],
+            pulses_us: [0; 8],
         }
     }
 
@@ -176,10 +151,10 @@ impl Outputs {
     /// output and the ranges from the parameters 4 000, measured by bench.py).
     pub fn update(&mut self, cmd: &ActuatorCommands, armed: bool, p: &Params, servos: bool) {
         if p.revision() != self.revision {
-            self.ranges = ranges(p);
+            self.ranges = Ranges::from_params(p);
             self.revision = p.revision();
             let min_us = self.ranges.motor_min_us.clamp(pwm::PULSE_MIN_US, pwm::PULSE_MAX_US);
-            MOTOR_MIN_TICKS.store(pwm::ticks(min_us), Ordering::Relaxed);
+            MOTOR_MIN_TICKS.store(ticks(min_us), Ordering::Relaxed);
             self.held = [None; 8];
         }
         let arming_changed = self.held_armed != armed;
@@ -188,11 +163,11 @@ impl Outputs {
             let motor = pwm::MOTOR_OUTPUTS.contains(&i);
             let bits = cmd.0[out.actuator].to_bits();
             if (motor || servos) && (self.held[i] != Some(bits) || (motor && arming_changed)) {
-                self.ticks[i] = pwm::ticks(pwm::pulse_us(i, cmd, armed, &self.ranges));
+                self.pulses_us[i] = pwm::pulse_us(i, cmd, armed, &self.ranges);
                 self.held[i] = Some(bits);
             }
         }
-        let k = &self.ticks;
+        let k = self.pulses_us.map(ticks);
         let (tc1, tc3, tc4) = timers();
         tc4.ocr4c().write(|w| unsafe { w.bits(k[2]) });
         tc4.ocr4b().write(|w| unsafe { w.bits(k[3]) });
@@ -203,6 +178,11 @@ impl Outputs {
             tc3.ocr3b().write(|w| unsafe { w.bits(k[6]) });
             tc3.ocr3a().write(|w| unsafe { w.bits(k[7]) });
         }
+    }
+
+    /// The pulses OUT1-8 carry now, us (SERVO_OUTPUT_RAW).
+    pub fn pulses_us(&self) -> [u16; 8] {
+        self.pulses_us
     }
 }
 

@@ -110,7 +110,12 @@ def test_plant_stall_of_1s_is_ridden_out_and_plant_death_stops_the_motors(sitl_f
     gcslib.wait_msg(m, ["STATUSTEXT", "ATTITUDE", "GLOBAL_POSITION_INT"], 30, cond=note)
     lost, lost_at = seen["lost"]
     imu = seen["imu"]
-    servo = gcslib.wait_msg(m, "SERVO_OUTPUT_RAW", 5)
+    # SERVO_OUTPUT_RAW shows the pulses the shell last drove, so the one taken in the
+    # failsafe's own step may still carry the motors' last throttle: the motors must read
+    # minimum (OUT3-5, firmware/README.md "Channel map") within one stream period (1 Hz).
+    servo = gcslib.wait_msg(m, "SERVO_OUTPUT_RAW", 5, cond=lambda s: (
+        s.servo3_raw, s.servo4_raw, s.servo5_raw) == (1000, 1000, 1000))
+    motors_off_s = servo.time_usec * 1e-6 - seen["after"]
     delay = seen["after"] - seen["frozen"]
     # The SITL has ended the stalled plant (SIGKILL reaches a stopped process).
     for _ in range(50):
@@ -119,13 +124,13 @@ def test_plant_stall_of_1s_is_ridden_out_and_plant_death_stops_the_motors(sitl_f
         time.sleep(0.1)
     print(f"plant declared lost {lost_at - stopped:.2f} s (wall) after it stopped; IMU failsafe "
           f"within {delay:.2f} s of vehicle time after the last sensor step; motors "
-          f"{servo.servo1_raw} {servo.servo2_raw} {servo.servo3_raw} us")
+          f"{servo.servo3_raw} {servo.servo4_raw} {servo.servo5_raw} us {motors_off_s:.2f} s after")
     assert not pid_alive(plant), "the stalled plant was left behind"
     assert lost.severity <= 2 and imu.severity <= 2
     # The plant timeout (2 s) plus a wait slice.
     assert lost_at - stopped < 3.0
     # IMU_LOST_US (0.1 s) plus a fast step, plus one 10 Hz stream period of the stamp taken.
     assert delay <= 0.25
-    assert (servo.servo1_raw, servo.servo2_raw, servo.servo3_raw) == (1000, 1000, 1000)
+    assert motors_off_s <= 1.1, motors_off_s
     assert sitl.proc.poll() is None, "the autopilot stays up"
     gcslib.wait_msg(m, "HEARTBEAT", 5)

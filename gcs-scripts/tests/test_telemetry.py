@@ -40,7 +40,10 @@ def test_every_message_of_the_set_arrives_with_sane_content(sitl):
     assert abs(got["ATTITUDE"].roll) < 0.2 and abs(got["ATTITUDE"].pitch) < 0.2
     assert got["EXTENDED_SYS_STATE"].landed_state == mavlink.MAV_LANDED_STATE_ON_GROUND
     assert got["EXTENDED_SYS_STATE"].vtol_state == mavlink.MAV_VTOL_STATE_MC
-    assert got["SERVO_OUTPUT_RAW"].servo1_raw >= 900
+    # OUT1-8 as the board drives them: disarmed, the motors (OUT3-5) at Q_M_PWM_MIN.
+    o = got["SERVO_OUTPUT_RAW"]
+    assert (o.servo3_raw, o.servo4_raw, o.servo5_raw) == (1000, 1000, 1000), o
+    assert 1000 <= o.servo1_raw <= 2000 and 1000 <= o.servo2_raw <= 2000, o
     s = got["SYS_STATUS"]
     assert 0 < s.load < 1000, s.load
     assert s.onboard_control_sensors_health & mavlink.MAV_SYS_STATUS_SENSOR_GPS

@@ -95,10 +95,13 @@ impl SitlCore for CoreAdapter {
     fn update(&mut self, now: Micros) {
         // Vehicle events leave as STATUSTEXT through the ground side (the shell logs those).
         self.ap.update(now);
+        self.ap.set_output_pulses_from_commands();
     }
 
     fn update_actuators(&mut self, now: Micros) -> ActuatorCommands {
-        self.ap.update_actuators(now)
+        let commands = self.ap.update_actuators(now);
+        self.ap.set_output_pulses_from_commands();
+        commands
     }
 
     fn update_rest(&mut self, now: Micros) {

@@ -191,7 +191,7 @@ pub struct Telemetry {
     /// Current mission item (MISSION_CURRENT).
     pub mission_current: u16,
     pub home: Option<Position>,
-    /// Actuator outputs in microseconds, actuator wire order (SERVO_OUTPUT_RAW).
+    /// The pulses on OUT1-8, us, as the shell reported them (SERVO_OUTPUT_RAW, RCOU).
     pub servo_pwm_us: [u16; 8],
     /// Last RC input and its receive time (RC_CHANNELS).
     pub rc: Option<RcInput>,

@@ -296,11 +296,6 @@ impl<S: Storage> GcsHost for CoreHost<'_, S> {
         };
         let raw = &g.raw;
         let [vn, ve, _] = raw.vel_ned_m_s;
-        let actuators = self.vehicle.actuators();
-        let mut servo_pwm_us = [0u16; 8];
-        for (i, p) in servo_pwm_us.iter_mut().enumerate() {
-            *p = actuators.pwm_us(i);
-        }
         let v3 = |v: crate::math::Vec3| [v.x, v.y, v.z];
         *out = Telemetry {
             mode: st.mode,
@@ -362,7 +357,8 @@ impl<S: Storage> GcsHost for CoreHost<'_, S> {
                 lon_e7: h.lon_e7,
                 alt_msl_m: h.alt_msl_m,
             }),
-            servo_pwm_us,
+            // The shell's report, filled in by `Gcs` (`set_output_pulses_us`).
+            servo_pwm_us: [0; 8],
             rc: self.vehicle.rc_input(),
             fence: Some(self.fence.status()),
         };

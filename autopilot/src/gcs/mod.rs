@@ -99,6 +99,8 @@ pub struct Gcs {
     load_permille: u16,
     /// The shell's error counters (SYS_STATUS `errors_count1..4`).
     error_counts: [u16; 4],
+    /// The pulses on the shell's outputs OUT1-8, us (SERVO_OUTPUT_RAW), 0 until reported.
+    output_pulses_us: [u16; 8],
     /// Unix time at boot from the shell, us (0 = unknown), and the board's unique id
     /// (AUTOPILOT_VERSION `uid`, 0 = none).
     unix_boot_us: u64,
@@ -146,6 +148,7 @@ impl Gcs {
             telemetry_at: Micros::ZERO,
             load_permille: 0,
             error_counts: [0; 4],
+            output_pulses_us: [0; 8],
             unix_boot_us: 0,
             uid: 0,
             now: Micros::ZERO,
@@ -231,6 +234,11 @@ impl Gcs {
     /// per loop or per second; values above 1000 are clamped.
     pub fn set_load_permille(&mut self, load: u16) {
         self.load_permille = load.min(1000);
+    }
+
+    /// The pulses on the shell's outputs OUT1-8, us (SERVO_OUTPUT_RAW).
+    pub fn set_output_pulses_us(&mut self, pulses_us: [u16; 8]) {
+        self.output_pulses_us = pulses_us;
     }
 
     /// The shell's error counters for SYS_STATUS `errors_count1..4`.
@@ -541,6 +549,7 @@ impl Gcs {
             host.telemetry(now, &mut self.telemetry);
             self.telemetry.load_permille = self.load_permille;
             self.telemetry.error_counts = self.error_counts;
+            self.telemetry.servo_pwm_us = self.output_pulses_us;
             self.telemetry.unix_boot_us = self.unix_boot_us;
             self.telemetry_stale = false;
             // A new or moved home goes out at once on every link, as on ArduPilot (arming,

@@ -41,16 +41,4 @@ impl ActuatorCommands {
             _ => (-1.0, 1.0),
         }
     }
-
-    /// PWM pulse width (us) for channel `i`, as the board's outputs and `SERVO_OUTPUT_RAW`
-    /// report it: 1000..2000 for 0..1 channels, 1000..2000 centred at 1500 for -1..1 channels.
-    pub fn pwm_us(&self, i: usize) -> u16 {
-        let (lo, hi) = Self::range(i);
-        let v = self.0[i].clamp(lo, hi);
-        // 1000 / (hi - lo) us per unit: the spans are 1 and 2, so the factor is exact and the
-        // result the division's (a division is about 500 cycles on the AVR, and the
-        // telemetry snapshot converts all eight channels).
-        let us_per_unit = if hi - lo == 2.0 { 500.0 } else { 1000.0 };
-        (1000.0 + us_per_unit * (v - lo) + 0.5) as u16
-    }
 }

@@ -4,7 +4,9 @@
 //!
 //! Why a crate of its own and not the core: these are facts of this board's parts (an
 //! MS5611's PROM, a u-blox's frames, the 32U2's PPM stream, the servo rail), not of the
-//! autopilot; SITL and the in-process harness never see them. They produce the core's sample
+//! autopilot; SITL and the in-process harness never see them. The output channel map and the
+//! pulse widths are the exception: they live in the core (`pacflyer_autopilot::outputs`),
+//! because the ground station's SERVO_OUTPUT_RAW shows OUT1-8 from every shell. They produce the core's sample
 //! types ([`pacflyer_autopilot::sensors`]), so the core stays the only place that decides what
 //! a sample means.
 //!
@@ -12,7 +14,6 @@
 //!   receiver configuration sent at boot.
 //! - [`ms5611`]: PROM CRC-4 and the datasheet's first- and second-order compensation.
 //! - [`ppm`]: PPM-sum frame decoding with per-frame checks.
-//! - [`pwm`]: actuator commands to pulse widths, and the output channel map.
 //! - [`mpu6000`], [`hmc5883`]: raw registers to body-frame SI samples.
 //! - [`analog`]: ADC counts to airspeed pressure and battery voltage/current.
 //! - [`load`]: CPU load from idle time.
@@ -24,5 +25,4 @@ pub mod load;
 pub mod mpu6000;
 pub mod ms5611;
 pub mod ppm;
-pub mod pwm;
 pub mod ubx;

@@ -568,6 +568,7 @@ pub fn feed_core(c: &mut Core, now: Micros, out: &StepOutput, rc: Option<&RcInpu
         c.handle_rc(now, rc);
     }
     c.update(now);
+    c.set_output_pulses_from_commands();
 }
 
 /// Truth attitude as the core's quaternion type.

@@ -1,5 +1,7 @@
-//! Actuator commands to pulse widths on the APM 2.5's eight outputs, and which actuator each
-//! output drives.
+//! The APM 2.5's eight outputs: which actuator each drives, and the pulse width each gets
+//! for a command. The board's output driver sets these pulses; every shell reports the pulses
+//! it drives back to the core (`Autopilot::set_output_pulses_us`), so SERVO_OUTPUT_RAW and
+//! the log's RCOU show OUT1-8 as a ground station expects, after the SERVOn ranges.
 //!
 //! Motors get Q_M_PWM_MIN..Q_M_PWM_MAX over throttle 0..1 and Q_M_PWM_MIN whenever the vehicle
 //! is disarmed, whatever the command. Servos get SERVOn_TRIM at 0 and SERVOn_MIN / SERVOn_MAX
@@ -8,10 +10,11 @@
 //! (rotors up .. fully forward) and spans MIN..MAX. Commands are clamped to their range first
 //! (a NaN command reads as neutral), pulses to [`PULSE_MIN_US`]..=[`PULSE_MAX_US`] last.
 
-use pacflyer_autopilot::actuators::{
+use crate::actuators::{
     ActuatorCommands, AILERON, ELEVATOR, FRONT_LEFT_MOTOR, FRONT_RIGHT_MOTOR, FRONT_TILT,
     REAR_MOTOR, REAR_TILT, RUDDER,
 };
+use crate::params::{ParamId as P, Params};
 
 /// No pulse outside these, whatever the parameters say.
 pub const PULSE_MIN_US: u16 = 800;
@@ -65,6 +68,37 @@ pub struct Ranges {
     pub motor_max_us: u16,
     /// Per output (index 0 = OUT1); motor outputs ignore theirs.
     pub servo: [ServoRange; 8],
+}
+
+/// The range a motor output carries in [`Ranges`] (unused).
+const NO_SERVO: ServoRange = ServoRange { min_us: 1500, trim_us: 1500, max_us: 1500 };
+
+impl Ranges {
+    /// The pulse ranges the parameter table gives (Q_M_PWM_*, SERVOn_*).
+    pub fn from_params(p: &Params) -> Ranges {
+        let us = |id: P| p.get(id) as u16;
+        let servo = |min: P, trim: P, max: P| ServoRange {
+            min_us: us(min),
+            trim_us: us(trim),
+            max_us: us(max),
+        };
+        let unipolar =
+            |min: P, max: P| ServoRange { min_us: us(min), trim_us: us(min), max_us: us(max) };
+        Ranges {
+            motor_min_us: us(P::Q_M_PWM_MIN),
+            motor_max_us: us(P::Q_M_PWM_MAX),
+            servo: [
+                servo(P::SERVO1_MIN, P::SERVO1_TRIM, P::SERVO1_MAX),
+                servo(P::SERVO2_MIN, P::SERVO2_TRIM, P::SERVO2_MAX),
+                NO_SERVO,
+                NO_SERVO,
+                NO_SERVO,
+                servo(P::SERVO6_MIN, P::SERVO6_TRIM, P::SERVO6_MAX),
+                unipolar(P::SERVO7_MIN, P::SERVO7_MAX),
+                servo(P::SERVO8_MIN, P::SERVO8_TRIM, P::SERVO8_MAX),
+            ],
+        }
+    }
 }
 
 /// A command in Q15 (32768 = 1.0) clamped to `lo..=hi`; NaN reads as 0 (Rust's float to
@@ -128,15 +162,10 @@ pub fn safe_pulses_us(r: &Ranges) -> [u16; 8] {
     pulses_us(&ActuatorCommands::SAFE, false, r)
 }
 
-/// Timer compare ticks (0.5 us) for a pulse width in us.
-pub fn ticks(us: u16) -> u16 {
-    us * 2
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-    use pacflyer_autopilot::actuators::CHANNELS;
+    use crate::actuators::CHANNELS;
 
     const STD: ServoRange = ServoRange { min_us: 1100, trim_us: 1500, max_us: 1900 };
 
@@ -224,6 +253,5 @@ mod tests {
         let p = pulses_us(&cmd, true, &ranges());
         assert_eq!(p, [1900, 1100, 1100, 1200, 1300, 1700, 1900, 1300]);
         assert_eq!(safe_pulses_us(&ranges()), [1500, 1500, 1000, 1000, 1000, 1500, 1100, 1500]);
-        assert_eq!(ticks(1500), 3000);
     }
 }
