@@ -192,3 +192,35 @@ fn gps_line_noise_is_counted_in_sys_status() {
     // Nothing else went wrong: no checksum errors, no PPM frames (no receiver), no lost bytes.
     assert_eq!([after[0], after[2], after[3]], [0, 0, 0], "{after:?}");
 }
+
+/// SERVO_OUTPUT_RAW reports OUT1-8 as a servo sees them: each `servoN_raw` within a
+/// microsecond of the pulse width measured on OUTN's pin (disarmed: the motors on OUT3-5 at
+/// Q_M_PWM_MIN, the surfaces and the rear tilt at trim, the front tilt at SERVO7_MIN).
+#[test]
+fn servo_output_raw_is_the_pulses_on_the_pins() {
+    let mut mcu = Mcu::load(&elf(), Board::new()).expect("load");
+    mcu.with(|b, chip| b.attach(chip));
+    mcu.run_until(3_000_000 * CYCLES_PER_US).expect("firmware runs");
+    let bytes = mcu.with(|b, _| std::mem::take(&mut b.telemetry_out));
+    let now = mcu.cycle();
+    let widths = mcu.with(|b, _| b.pulse_widths(now));
+    let mut reported = None;
+    let mut split = FrameSplitter::new(common_crc_extra);
+    split.push(&bytes, &mut |c| {
+        if let Chunk::Frame(f) = c {
+            if message_id(f) == Some(36) {
+                // time_usec (4 B), then servo1..8_raw.
+                let p = payload(f, 21);
+                reported = Some(std::array::from_fn::<u16, 8, _>(|i| {
+                    u16::from_le_bytes([p[4 + 2 * i], p[5 + 2 * i]])
+                }));
+            }
+        }
+    });
+    let reported = reported.expect("a SERVO_OUTPUT_RAW within 3 s");
+    for (i, (r, w)) in reported.iter().zip(widths).enumerate() {
+        let w = w.unwrap_or_else(|| panic!("OUT{} makes no pulses", i + 1));
+        assert!((f64::from(*r) - w).abs() <= 1.0, "OUT{}: reported {r} us, pin {w:.1} us", i + 1);
+    }
+    assert_eq!(&reported[2..5], &[1000, 1000, 1000], "motors at Q_M_PWM_MIN: {reported:?}");
+}
