@@ -684,6 +684,41 @@ mod tests {
         assert!(blown > 2000, "only {blown} of 20000 states blew on the wing");
     }
 
+    /// The three rotors at rest (the hubs still) with the front tilt `tilt_rad`: those that
+    /// `blows` picks each give the momentum-theory slipstream of `thrust_n` through a disc of
+    /// `radius_m` in air of `rho`, the others none. Also that induced velocity, m/s.
+    fn rotors_at_rest(
+        af: &Airframe,
+        tilt_rad: f64,
+        radius_m: f64,
+        rho: f64,
+        thrust_n: f64,
+        blows: impl Fn(usize) -> bool,
+    ) -> ([RotorFlow; 3], f64) {
+        let hubs = crate::rotor::hub_positions_m(af);
+        let vi = (thrust_n / (2.0 * rho * std::f64::consts::PI * radius_m * radius_m)).sqrt();
+        let axes = crate::rotor::thrust_axes(tilt_rad, 0.0);
+        let rotors = [0, 1, 2].map(|r| RotorFlow {
+            hub_m: hubs[r],
+            axis: axes[r],
+            v_hub_m_s: Vector3::zeros(),
+            induced_velocity_m_s: if blows(r) { vi } else { 0.0 },
+            radius_m,
+        });
+        (rotors, vi)
+    }
+
+    /// The rear rotor's thrust in the hover, N.
+    const REAR_HOVER_THRUST_N: f64 = 11.87;
+
+    /// The hover's air density and rotors: the rear one alone blowing, at
+    /// `REAR_HOVER_THRUST_N`, the front ones up and still.
+    fn rear_hover_wash(af: &Airframe) -> (f64, [RotorFlow; 3]) {
+        let rho = 1.15;
+        let radius = 0.5 * af.rear_propulsion.diameter_m;
+        (rho, rotors_at_rest(af, 0.0, radius, rho, REAR_HOVER_THRUST_N, |r| r == 2).0)
+    }
+
     /// At rest in still air with the front rotors forward at hover thrust, the wing's lift
     /// is the blown strips' lift in the slipstream: each blown part of span at the slipstream's
     /// speed v(s) (momentum theory), lift coefficient CL0 at zero angle of attack, and the
@@ -693,19 +728,10 @@ mod tests {
         let mut af = Airframe::pacflyer();
         af.prop_wash.front = true;
         let aero = Aero::new(&af);
-        let hubs = crate::rotor::hub_positions_m(&af);
         let (rho, thrust) = (1.15, 18.75);
         let radius = 0.5 * af.front_propulsion.diameter_m;
-        let area = std::f64::consts::PI * radius * radius;
-        let vi = (thrust / (2.0 * rho * area)).sqrt();
-        let axes = crate::rotor::thrust_axes(std::f64::consts::FRAC_PI_2, 0.0);
-        let rotors = [0, 1, 2].map(|r| RotorFlow {
-            hub_m: hubs[r],
-            axis: axes[r],
-            v_hub_m_s: Vector3::zeros(),
-            induced_velocity_m_s: if r < 2 { vi } else { 0.0 },
-            radius_m: radius,
-        });
+        let tilt = std::f64::consts::FRAC_PI_2;
+        let (rotors, vi) = rotors_at_rest(&af, tilt, radius, rho, thrust, |r| r < 2);
         let still = Vector3::zeros();
         let none = Surfaces::default();
         // In still air without the slipstream there is no load at all.
@@ -757,18 +783,7 @@ mod tests {
         af.prop_wash.rear = true;
         af.prop_wash.front = true;
         let aero = Aero::new(&af);
-        let hubs = crate::rotor::hub_positions_m(&af);
-        let (rho, thrust) = (1.15, 11.87);
-        let radius = 0.5 * af.rear_propulsion.diameter_m;
-        let vi = (thrust / (2.0 * rho * std::f64::consts::PI * radius * radius)).sqrt();
-        let axes = crate::rotor::thrust_axes(0.0, 0.0);
-        let rotors = [0, 1, 2].map(|r| RotorFlow {
-            hub_m: hubs[r],
-            axis: axes[r],
-            v_hub_m_s: Vector3::zeros(),
-            induced_velocity_m_s: if r == 2 { vi } else { 0.0 },
-            radius_m: radius,
-        });
+        let (rho, rotors) = rear_hover_wash(&af);
         let still = Vector3::zeros();
         let loads = aero.loads_in_wash(&still, &still, &Surfaces::default(), rho, Some(&rotors));
         println!(
@@ -802,21 +817,10 @@ mod tests {
             af.htail.arm_m = arm_m;
             af.htail.dz_m = dz_m;
             let aero = Aero::new(&af);
-            let hubs = crate::rotor::hub_positions_m(&af);
-            let (rho, thrust) = (1.15, 11.87);
-            let radius = 0.5 * af.rear_propulsion.diameter_m;
-            let vi = (thrust / (2.0 * rho * std::f64::consts::PI * radius * radius)).sqrt();
-            let axes = crate::rotor::thrust_axes(0.0, 0.0);
-            let rotors = [0, 1, 2].map(|r| RotorFlow {
-                hub_m: hubs[r],
-                axis: axes[r],
-                v_hub_m_s: Vector3::zeros(),
-                induced_velocity_m_s: if r == 2 { vi } else { 0.0 },
-                radius_m: radius,
-            });
+            let (rho, rotors) = rear_hover_wash(&af);
             let still = Vector3::zeros();
             let l = aero.loads_in_wash(&still, &still, &Surfaces::default(), rho, Some(&rotors));
-            l.force_body_n.z / thrust
+            l.force_body_n.z / REAR_HOVER_THRUST_N
         };
         let mut last = 0.0;
         for dz in [0.0, 0.03, 0.05, 0.08, 0.12, 0.2] {

@@ -26,42 +26,41 @@ const ATAN_POLY: [f64; 10] = [
     -0.025_349_372_691_207_79,
 ];
 
-/// c[0] + c[1] x + ... + c[9] x^9 by Estrin's scheme: the terms pair up in independent
-/// multiply-adds, so the chain of dependent operations is four deep instead of Horner's nine
-/// (the strip loop is bound by that latency, not by the operation count).
+/// c[0] + c[1] x + ... + c[7] x^7 by Estrin's scheme, given x^2 and x^4: the terms pair up
+/// in independent multiply-adds, so the chain of dependent operations is three deep instead
+/// of Horner's seven (the strip loop is bound by that latency, not by the operation count).
+#[inline(always)]
+fn estrin8(c: &[f64], x: f64, x2: f64, x4: f64) -> f64 {
+    let p01 = c[0] + c[1] * x;
+    let p23 = c[2] + c[3] * x;
+    let p45 = c[4] + c[5] * x;
+    let p67 = c[6] + c[7] * x;
+    let p03 = p01 + p23 * x2;
+    let p47 = p45 + p67 * x2;
+    p03 + p47 * x4
+}
+
+/// c[0] + ... + c[9] x^9 by Estrin's scheme (see `estrin8`): four deep instead of nine.
 #[inline(always)]
 fn estrin10(c: &[f64; 10], x: f64) -> f64 {
     let x2 = x * x;
     let x4 = x2 * x2;
     let x8 = x4 * x4;
-    let p01 = c[0] + c[1] * x;
-    let p23 = c[2] + c[3] * x;
-    let p45 = c[4] + c[5] * x;
-    let p67 = c[6] + c[7] * x;
     let p89 = c[8] + c[9] * x;
-    let p03 = p01 + p23 * x2;
-    let p47 = p45 + p67 * x2;
-    (p03 + p47 * x4) + p89 * x8
+    estrin8(c, x, x2, x4) + p89 * x8
 }
 
-/// c[0] + ... + c[12] x^12 by Estrin's scheme (see `estrin10`).
+/// c[0] + ... + c[12] x^12 by Estrin's scheme (see `estrin8`).
 #[inline(always)]
 fn estrin13(c: &[f64; 13], x: f64) -> f64 {
     let x2 = x * x;
     let x4 = x2 * x2;
     let x8 = x4 * x4;
-    let p01 = c[0] + c[1] * x;
-    let p23 = c[2] + c[3] * x;
-    let p45 = c[4] + c[5] * x;
-    let p67 = c[6] + c[7] * x;
     let p89 = c[8] + c[9] * x;
     let p1011 = c[10] + c[11] * x;
-    let p03 = p01 + p23 * x2;
-    let p47 = p45 + p67 * x2;
     let p811 = p89 + p1011 * x2;
-    let p07 = p03 + p47 * x4;
     let p812 = p811 + c[12] * x4;
-    p07 + p812 * x8
+    estrin8(c, x, x2, x4) + p812 * x8
 }
 
 /// Four-quadrant arctangent of y/x in (-pi, pi]; 0 for (0, 0).
