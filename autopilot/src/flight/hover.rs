@@ -251,21 +251,12 @@ impl Vehicle {
                 }
                 self.update_nav_status(&e, h);
             }
-            // Fixed-wing modes fly in outer_fw; here only when on the ground or after a
-            // transition fell back to hover: land (and QACRO left out of the build, which
-            // cannot be entered).
-            #[cfg(not(feature = "qacro"))]
-            FlightMode::QAcro => self.enter_mode(FlightMode::QLand),
-            FlightMode::Manual
-            | FlightMode::Stabilize
-            | FlightMode::Acro
-            | FlightMode::Fbwa
-            | FlightMode::Fbwb
-            | FlightMode::Cruise
-            | FlightMode::Circle
-            | FlightMode::Rtl
-            | FlightMode::Loiter
-            | FlightMode::Thermal => {
+            // The wing's modes (`is_wing_only`, and RTL) fly in outer_fw; here only when on
+            // the ground or after a transition fell back to hover: land (and QACRO left out
+            // of the build, which cannot be entered).
+            mode => {
+                let left_out = cfg!(not(feature = "qacro")) && mode == FlightMode::QAcro;
+                debug_assert!(mode.is_wing_only() || mode == FlightMode::Rtl || left_out);
                 self.enter_mode(FlightMode::QLand);
             }
         }
