@@ -92,42 +92,33 @@ pub fn item(ops: &mut Ops, seq: u16) -> MissionItem {
 }
 
 fn item_message(it: &MissionItem, to: (u8, u8), mission_type: u8, legacy: bool) -> MavMessage {
+    // The two messages carry the same fields but for x and y's type.
+    macro_rules! item {
+        ($data:ident, $x:expr, $y:expr) => {
+            $data {
+                param1: it.param1,
+                param2: it.param2,
+                param3: it.param3,
+                param4: it.param4,
+                x: $x,
+                y: $y,
+                z: it.z,
+                seq: it.seq,
+                command: it.command,
+                target_system: to.0,
+                target_component: to.1,
+                frame: it.frame,
+                current: it.current as u8,
+                autocontinue: it.autocontinue as u8,
+                mission_type,
+            }
+        };
+    }
     if legacy {
-        MavMessage::MISSION_ITEM(MISSION_ITEM_DATA {
-            param1: it.param1,
-            param2: it.param2,
-            param3: it.param3,
-            param4: it.param4,
-            x: (it.x as f64 * 1e-7) as f32,
-            y: (it.y as f64 * 1e-7) as f32,
-            z: it.z,
-            seq: it.seq,
-            command: it.command,
-            target_system: to.0,
-            target_component: to.1,
-            frame: it.frame,
-            current: it.current as u8,
-            autocontinue: it.autocontinue as u8,
-            mission_type,
-        })
+        let deg = |e7: i32| (e7 as f64 * 1e-7) as f32;
+        MavMessage::MISSION_ITEM(item!(MISSION_ITEM_DATA, deg(it.x), deg(it.y)))
     } else {
-        MavMessage::MISSION_ITEM_INT(MISSION_ITEM_INT_DATA {
-            param1: it.param1,
-            param2: it.param2,
-            param3: it.param3,
-            param4: it.param4,
-            x: it.x,
-            y: it.y,
-            z: it.z,
-            seq: it.seq,
-            command: it.command,
-            target_system: to.0,
-            target_component: to.1,
-            frame: it.frame,
-            current: it.current as u8,
-            autocontinue: it.autocontinue as u8,
-            mission_type,
-        })
+        MavMessage::MISSION_ITEM_INT(item!(MISSION_ITEM_INT_DATA, it.x, it.y))
     }
 }
 
