@@ -68,16 +68,20 @@ def summary(r):
         )
     lines.append(f"  average CPU load of the core: {pct(r['all_mean_cycles']):.1f} %")
     lines.append(f"Autopilot::new: {r['new_cycles']} cycles; Autopilot struct {r['autopilot_bytes']} B")
-    if "idle_slept_us" in r:
-        lines.append(
-            f"idle: a sleep to a deadline 12 ms ahead lasted {r['idle_slept_us']} us; a loop busy "
-            f"half of each 10 ms reports load {r['idle_load_permille'] / 10:.1f} %"
-        )
-    if "outputs_all_cycles" in r:
-        lines.append(
-            f"board outputs after a step: motors {r['outputs_motors_cycles']} cycles, "
-            f"motors and servos {r['outputs_all_cycles']} cycles"
-        )
+
+    def optional(key, text, ok=None, failure=""):
+        """The line `text()` where this bench build measured `key`; `ok`: the key of its
+        self-check, `failure` what a failed one means."""
+        if key in r:
+            assert ok is None or r[ok] == 1, failure
+            lines.append(text())
+
+    optional("idle_slept_us", lambda: (
+        f"idle: a sleep to a deadline 12 ms ahead lasted {r['idle_slept_us']} us; a loop busy "
+        f"half of each 10 ms reports load {r['idle_load_permille'] / 10:.1f} %"))
+    optional("outputs_all_cycles", lambda: (
+        f"board outputs after a step: motors {r['outputs_motors_cycles']} cycles, "
+        f"motors and servos {r['outputs_all_cycles']} cycles"))
     overhead = r["math_loop_overhead_cycles"]
     lines.append(f"math, cycles per call (loop overhead {overhead} subtracted):")
     for name, a, b in (
@@ -93,28 +97,22 @@ def summary(r):
         f"  f32 mul {r['math_mul_cycles'] - overhead}, div {r['math_div_cycles'] - overhead} "
         "(avr-libc)"
     )
-    if "gyro_filter_step_cycles" in r:
-        lines.append(
-            f"  gyro low-pass (INS_GYRO_FILTER, three axes): one step "
-            f"{r['gyro_filter_step_cycles'] - overhead}, its coefficient check "
-            f"{r['gyro_filter_configure_cycles'] - overhead}"
-        )
-    if "mavlink_serialize_cycles" in r:
-        assert r["mavlink_ok"] == 1, "a serialized frame did not parse back to its message"
-        lines.append(
-            f"MAVLink 2 framing of {r['mavlink_messages']} messages ({r['mavlink_frame_bytes']} "
-            f"bytes of frames): serialize {r['mavlink_serialize_cycles']} cycles, parse "
-            f"{r['mavlink_parse_cycles']} cycles"
-        )
-    if "signing_parse_cycles" in r:
-        assert r["signing_ok"] == 1, "the signed frame did not parse or check"
-        lines.append(
-            f"MAVLink 2 signing: parsing a signed {r['signing_frame_bytes']}-byte COMMAND_LONG "
-            f"{r['signing_parse_cycles']} cycles, with its signature checked "
-            f"{r['signing_parse_checked_cycles']} (+"
-            f"{r['signing_parse_checked_cycles'] - r['signing_parse_cycles']}); one signature "
-            f"over a 267-byte frame {r['signing_signature_267_cycles']} cycles"
-        )
+    optional("gyro_filter_step_cycles", lambda: (
+        f"  gyro low-pass (INS_GYRO_FILTER, three axes): one step "
+        f"{r['gyro_filter_step_cycles'] - overhead}, its coefficient check "
+        f"{r['gyro_filter_configure_cycles'] - overhead}"))
+    optional("mavlink_serialize_cycles", lambda: (
+        f"MAVLink 2 framing of {r['mavlink_messages']} messages ({r['mavlink_frame_bytes']} "
+        f"bytes of frames): serialize {r['mavlink_serialize_cycles']} cycles, parse "
+        f"{r['mavlink_parse_cycles']} cycles"),
+        "mavlink_ok", "a serialized frame did not parse back to its message")
+    optional("signing_parse_cycles", lambda: (
+        f"MAVLink 2 signing: parsing a signed {r['signing_frame_bytes']}-byte COMMAND_LONG "
+        f"{r['signing_parse_cycles']} cycles, with its signature checked "
+        f"{r['signing_parse_checked_cycles']} (+"
+        f"{r['signing_parse_checked_cycles'] - r['signing_parse_cycles']}); one signature "
+        f"over a 267-byte frame {r['signing_signature_267_cycles']} cycles"),
+        "signing_ok", "the signed frame did not parse or check")
     lines.append(
         f"stack: peak {r['stack_peak_bytes']} B, "
         f"{r['stack_headroom_bytes']} B of SRAM never touched"
