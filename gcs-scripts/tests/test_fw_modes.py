@@ -43,6 +43,22 @@ def switch_to(m, name, number):
     return hb
 
 
+def sticks(roll_us=1500, pitch_us=1500):
+    """RC channels 1-8 with the roll and pitch sticks as given, yaw centred and the throttle at
+    its middle (the airspeed between AIRSPEED_MIN and AIRSPEED_MAX); channels 5-8 as they are
+    (0: not sent; 8 is the mode switch)."""
+    return [roll_us, pitch_us, 1500, 1500, 0, 0, 0, 0]
+
+
+def fly_fw_in(sitl_factory, name, number):
+    """``fly_fw`` with the sticks centred (``sticks()``), then switched to the mode ``name``
+    (``switch_to``)."""
+    sitl, m = fly_fw(sitl_factory)
+    sitl.send_rc(sticks())
+    switch_to(m, name, number)
+    return sitl, m
+
+
 def positions(m, secs):
     """GLOBAL_POSITION_INT for ``secs`` of vehicle time: (t_s, lat_e7, lon_e7, rel_alt_m)."""
     out = []
@@ -105,27 +121,23 @@ def climb_m_s(track):
 
 @pytest.mark.timeout(240)
 def test_fbwb_pitch_stick_is_a_climb_rate_and_centred_holds_the_height(sitl_factory):
-    sitl, m = fly_fw(sitl_factory)
-    # Roll, pitch and yaw centred, throttle at its middle (the airspeed between AIRSPEED_MIN
-    # and AIRSPEED_MAX); channels 5-8 as they are (8 is the mode switch).
-    sitl.send_rc([1500, 1500, 1500, 1500, 0, 0, 0, 0])
-    switch_to(m, "FBWB", 6)
+    sitl, m = fly_fw_in(sitl_factory, "FBWB", 6)
     positions(m, 5)
     held = positions(m, 15)
     alt0 = held[0][3]
     assert all(abs(a - alt0) < 3.0 for *_, a in held), (alt0, [a for *_, a in held])
     # Full back: FBWB_CLIMB_RATE (2 m/s) once the climb is established.
-    sitl.send_rc([1500, 2000, 1500, 1500, 0, 0, 0, 0])
+    sitl.send_rc(sticks(pitch_us=2000))
     positions(m, 10)
     up = climb_m_s(positions(m, 10))
     assert abs(up - 2.0) < 0.4, up
     # Full forward: 2 m/s down.
-    sitl.send_rc([1500, 1000, 1500, 1500, 0, 0, 0, 0])
+    sitl.send_rc(sticks(pitch_us=1000))
     positions(m, 10)
     down = climb_m_s(positions(m, 10))
     assert abs(down + 2.0) < 0.4, down
     # Released: the height it had then, once the sink's overshoot has settled.
-    sitl.send_rc([1500, 1500, 1500, 1500, 0, 0, 0, 0])
+    sitl.send_rc(sticks())
     release = gcslib.wait_msg(m, "GLOBAL_POSITION_INT", 5).relative_alt / 1000.0
     positions(m, 12)
     after = positions(m, 15)
@@ -148,9 +160,7 @@ def spread_deg(cs):
 
 @pytest.mark.timeout(240)
 def test_cruise_holds_the_ground_course_with_the_roll_stick_centred(sitl_factory):
-    sitl, m = fly_fw(sitl_factory)
-    sitl.send_rc([1500, 1500, 1500, 1500, 0, 0, 0, 0])
-    switch_to(m, "CRUISE", 7)
+    sitl, m = fly_fw_in(sitl_factory, "CRUISE", 7)
     # GUIDED was circling when the mode came: once CRUISE's lock has stopped the turn, a
     # straight course.
     courses(m, 15)
@@ -159,10 +169,10 @@ def test_cruise_holds_the_ground_course_with_the_roll_stick_centred(sitl_factory
     # Half right stick for 6 s, released: the new course is held. The 6 s count from the
     # bank the stick gave (at 50x a loaded machine can leave older messages queued, and
     # counting through them released the stick early: 13 deg turned once).
-    sitl.send_rc([1750, 1500, 1500, 1500, 0, 0, 0, 0])
+    sitl.send_rc(sticks(roll_us=1750))
     gcslib.wait_msg(m, "ATTITUDE", 10, cond=lambda a: a.roll > math.radians(10))
     courses(m, 6)
-    sitl.send_rc([1500, 1500, 1500, 1500, 0, 0, 0, 0])
+    sitl.send_rc(sticks())
     courses(m, 10)
     after = courses(m, 20)
     assert spread_deg(after) < 3.0, after
