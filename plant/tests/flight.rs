@@ -7,6 +7,16 @@ use pacflyer_plant::{
     trim, Airframe, Disturbance, InitialState, SimConfig, Simulation, Turbulence,
 };
 
+/// A roll torque of `nm` (body x) from `start_s` for `duration_s`, the only disturbance.
+fn roll_torque(start_s: f64, duration_s: f64, nm: f64) -> Vec<Disturbance> {
+    vec![Disturbance {
+        start_s,
+        duration_s,
+        torque_body_nm: [nm, 0.0, 0.0],
+        force_body_n: [0.0; 3],
+    }]
+}
+
 fn ideal(initial: InitialState) -> SimConfig {
     SimConfig { initial, sensor_noise: false, ..SimConfig::default() }
 }
@@ -249,12 +259,7 @@ fn bad_commands_are_clamped_and_counted() {
 fn scripted_disturbance_torque() {
     let mut cfg =
         ideal(InitialState::Air { altitude_m: 50.0, heading_deg: 0.0, airspeed_m_s: 0.0 });
-    cfg.disturbances = vec![Disturbance {
-        start_s: 0.2,
-        duration_s: 0.5,
-        torque_body_nm: [2.0, 0.0, 0.0],
-        force_body_n: [0.0; 3],
-    }];
+    cfg.disturbances = roll_torque(0.2, 0.5, 2.0);
     let mut sim = Simulation::new(Airframe::pacflyer(), cfg);
     for _ in 0..70 {
         sim.step(&sim.hover_commands(), 0.01);
@@ -364,12 +369,7 @@ fn roll_damping_and_weathervane() {
     let cmd = sim.trim_commands(&t);
     // A disturbance torque spins up roll, then the wing damps it.
     let mut c2 = cfg;
-    c2.disturbances = vec![Disturbance {
-        start_s: 0.0,
-        duration_s: 0.1,
-        torque_body_nm: [20.0, 0.0, 0.0],
-        force_body_n: [0.0; 3],
-    }];
+    c2.disturbances = roll_torque(0.0, 0.1, 20.0);
     let mut d = Simulation::new(Airframe::pacflyer(), c2);
     let mut peak: f64 = 0.0;
     for _ in 0..60 {
