@@ -94,6 +94,17 @@ pub const UNITS: &[(u8, &str)] = &[
 pub const MULTS: &[(u8, f64)] =
     &[(b'-', 0.0), (b'?', 1.0), (b'0', 1.0), (b'C', 1e-3), (b'F', 1e-6), (b'G', 1e-7)];
 
+/// `Record`'s writer of each named number type: the field's little-endian bytes.
+macro_rules! little_endian {
+    ($($t:ident),*) => {
+        $(
+            pub fn $t(&mut self, v: $t) -> &mut Self {
+                self.put(&v.to_le_bytes())
+            }
+        )*
+    };
+}
+
 /// A record being built: the header, then fields in format order.
 pub struct Record {
     buf: [u8; MAX_RECORD],
@@ -122,24 +133,7 @@ impl Record {
     pub fn u8(&mut self, v: u8) -> &mut Self {
         self.put(&[v])
     }
-    pub fn u16(&mut self, v: u16) -> &mut Self {
-        self.put(&v.to_le_bytes())
-    }
-    pub fn u32(&mut self, v: u32) -> &mut Self {
-        self.put(&v.to_le_bytes())
-    }
-    pub fn i32(&mut self, v: i32) -> &mut Self {
-        self.put(&v.to_le_bytes())
-    }
-    pub fn u64(&mut self, v: u64) -> &mut Self {
-        self.put(&v.to_le_bytes())
-    }
-    pub fn f32(&mut self, v: f32) -> &mut Self {
-        self.put(&v.to_le_bytes())
-    }
-    pub fn f64(&mut self, v: f64) -> &mut Self {
-        self.put(&v.to_le_bytes())
-    }
+    little_endian!(u16, u32, i32, u64, f32, f64);
     /// A char\[N\] field: `s` cut to `N` bytes, zero-padded.
     pub fn chars<const N: usize>(&mut self, s: &[u8]) -> &mut Self {
         let mut field = [0u8; N];

@@ -6,48 +6,32 @@
 
 #[cfg(target_arch = "avr")]
 mod imp {
-    extern "C" {
-        fn sqrt(x: f32) -> f32;
-        fn sin(x: f32) -> f32;
-        fn cos(x: f32) -> f32;
-        fn tan(x: f32) -> f32;
-        fn asin(x: f32) -> f32;
-        fn atan2(y: f32, x: f32) -> f32;
-        fn pow(x: f32, y: f32) -> f32;
-        fn round(x: f32) -> f32;
+    /// Each `name = c_name(args)`: the C function `c_name` of f32 arguments, declared, and
+    /// `name` calling it.
+    macro_rules! avr_libc {
+        ($($name:ident = $c:ident($($arg:ident),+);)*) => {
+            extern "C" {
+                $(fn $c($($arg: f32),+) -> f32;)*
+            }
+            $(
+                #[inline]
+                pub fn $name($($arg: f32),+) -> f32 {
+                    // SAFETY: a pure function of its arguments from avr-libc; no pointers, no
+                    // state.
+                    unsafe { $c($($arg),+) }
+                }
+            )*
+        };
     }
-    // SAFETY (all): pure functions of their arguments from avr-libc; no pointers, no state.
-    #[inline]
-    pub fn sqrtf(x: f32) -> f32 {
-        unsafe { sqrt(x) }
-    }
-    #[inline]
-    pub fn sinf(x: f32) -> f32 {
-        unsafe { sin(x) }
-    }
-    #[inline]
-    pub fn cosf(x: f32) -> f32 {
-        unsafe { cos(x) }
-    }
-    #[inline]
-    pub fn tanf(x: f32) -> f32 {
-        unsafe { tan(x) }
-    }
-    #[inline]
-    pub fn asinf(x: f32) -> f32 {
-        unsafe { asin(x) }
-    }
-    #[inline]
-    pub fn atan2f(y: f32, x: f32) -> f32 {
-        unsafe { atan2(y, x) }
-    }
-    #[inline]
-    pub fn powf(x: f32, y: f32) -> f32 {
-        unsafe { pow(x, y) }
-    }
-    #[inline]
-    pub fn roundf(x: f32) -> f32 {
-        unsafe { round(x) }
+    avr_libc! {
+        sqrtf = sqrt(x);
+        sinf = sin(x);
+        cosf = cos(x);
+        tanf = tan(x);
+        asinf = asin(x);
+        atan2f = atan2(y, x);
+        powf = pow(x, y);
+        roundf = round(x);
     }
     #[inline]
     pub fn sincosf(x: f32) -> (f32, f32) {
