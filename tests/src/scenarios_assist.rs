@@ -166,8 +166,7 @@ pub fn cruise_assist_alt(seed: u64) -> Report {
     let Some((mut f, throttle)) = fbwa_cruise(&mut r, seed, 80.0, false) else {
         return r;
     };
-    set_home_on_the_ground(&mut f);
-    f.h.core.params_mut().set(P::Q_ASSIST_ALT, ASSIST_ALT_M as f32).expect("in range");
+    arm_alt_assist(&mut f);
     f.fly(6.0, |_| {});
     f.h.rc = Some(rc_input(1500, 1300, 1000, 1500));
     let t0 = f.h.time_s();
@@ -204,9 +203,10 @@ pub fn cruise_assist_alt(seed: u64) -> Report {
     r
 }
 
-/// Home on the ground below the air start (the air start arms at its height, so home is
-/// there), at the plant's origin.
-fn set_home_on_the_ground(f: &mut Flight) {
+/// The height trigger armed: Q_ASSIST_ALT `ASSIST_ALT_M` above home, and home on the ground
+/// below the air start (the air start arms at its height, so home is there), at the plant's
+/// origin.
+fn arm_alt_assist(f: &mut Flight) {
     let o = f.h.sim.config().origin;
     let now = f.h.now();
     f.h.core.vehicle_mut().set_home(
@@ -215,6 +215,7 @@ fn set_home_on_the_ground(f: &mut Flight) {
         (o.lon_deg * 1e7).round() as i32,
         o.alt_msl_m as f32,
     );
+    f.h.core.params_mut().set(P::Q_ASSIST_ALT, ASSIST_ALT_M as f32).expect("in range");
 }
 
 /// cruise-assist-quiet: both triggers armed (Q_ASSIST_ALT 50 m, home on the ground), FBWA at
@@ -227,8 +228,7 @@ pub fn cruise_assist_quiet(seed: u64) -> Report {
     let Some((mut f, throttle)) = fbwa_cruise(&mut r, seed, 100.0, false) else {
         return r;
     };
-    set_home_on_the_ground(&mut f);
-    f.h.core.params_mut().set(P::Q_ASSIST_ALT, ASSIST_ALT_M as f32).expect("in range");
+    arm_alt_assist(&mut f);
     f.fly(4.0, |_| {});
     let t0 = f.h.time_s();
     let (mut roll_max, mut pitch_max, mut pitch_min, mut low) =

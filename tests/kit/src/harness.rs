@@ -525,41 +525,50 @@ impl Drop for Harness {
     }
 }
 
+/// A plant figure (f64) as the core's (f32).
+trait Narrow {
+    type Core;
+    fn narrow(self) -> Self::Core;
+}
+
+impl Narrow for f64 {
+    type Core = f32;
+    fn narrow(self) -> f32 {
+        self as f32
+    }
+}
+
+impl<const N: usize> Narrow for [f64; N] {
+    type Core = [f32; N];
+    fn narrow(self) -> [f32; N] {
+        self.map(|v| v as f32)
+    }
+}
+
 /// Hand one plant step's sensor outputs to the core at `now` and run its due tasks: everything
 /// the core does per step, in one non-inlined function so a profiler (`tests/bench/loop_cost.sh`,
 /// callgrind `--toggle-collect`) can count the core's cost apart from the plant's. `imu`: the
 /// IMU sample is delivered.
 #[inline(never)]
 pub fn feed_core(c: &mut Core, now: Micros, out: &StepOutput, rc: Option<&RcInput>, imu: bool) {
+    // The core's sample of a plant output: the same fields, each narrowed to f32.
+    macro_rules! narrowed {
+        ($sample:ident { $($field:ident),* } from $out:expr) => {
+            $sample { $($field: $out.$field.narrow()),* }
+        };
+    }
     if imu {
-        c.handle_imu(
-            now,
-            &ImuSample {
-                accel_m_s2: out.imu.accel_m_s2.map(|v| v as f32),
-                gyro_rad_s: out.imu.gyro_rad_s.map(|v| v as f32),
-            },
-        );
+        c.handle_imu(now, &narrowed!(ImuSample { accel_m_s2, gyro_rad_s } from out.imu));
     }
     if let Some(b) = out.baro {
-        c.handle_baro(
-            now,
-            &BaroSample {
-                pressure_pa: b.pressure_pa as f32,
-                temperature_c: b.temperature_c as f32,
-            },
-        );
+        c.handle_baro(now, &narrowed!(BaroSample { pressure_pa, temperature_c } from b));
     }
     if let Some(m) = out.mag {
-        c.handle_mag(now, &MagSample { field_gauss: m.field_gauss.map(|v| v as f32) });
+        c.handle_mag(now, &narrowed!(MagSample { field_gauss } from m));
     }
     if let Some(a) = out.airspeed {
-        c.handle_airspeed(
-            now,
-            &AirspeedSample {
-                diff_pressure_pa: a.diff_pressure_pa as f32,
-                temperature_c: a.temperature_c as f32,
-            },
-        );
+        let s = narrowed!(AirspeedSample { diff_pressure_pa, temperature_c } from a);
+        c.handle_airspeed(now, &s);
     }
     if let Some(g) = out.gps {
         c.handle_gps(now, &gps_fix(&g));
