@@ -301,17 +301,7 @@ impl UbxDecoder {
             (CLASS_NAV, nav::PVT, len::PVT) => Kind::Pvt,
             _ => Kind::Other,
         };
-        match self.kind {
-            Kind::PosLlh => self.pos_itow = NONE,
-            Kind::VelNed => self.vel_itow = NONE,
-            Kind::Sol => self.sol_itow = NONE,
-            Kind::Pvt => {
-                self.pos_itow = NONE;
-                self.vel_itow = NONE;
-                self.sol_itow = NONE;
-            }
-            Kind::Other => {}
-        }
+        self.stamp(NONE);
         if self.kind != Kind::Other {
             self.fresh = false;
         }
@@ -359,6 +349,22 @@ impl UbxDecoder {
         }
     }
 
+    /// The parts of the solution that a frame of `self.kind` carries are as of `itow` (`NONE`:
+    /// not yet).
+    fn stamp(&mut self, itow: u32) {
+        match self.kind {
+            Kind::PosLlh => self.pos_itow = itow,
+            Kind::VelNed => self.vel_itow = itow,
+            Kind::Sol => self.sol_itow = itow,
+            Kind::Pvt => {
+                self.pos_itow = itow;
+                self.vel_itow = itow;
+                self.sol_itow = itow;
+            }
+            Kind::Other => {}
+        }
+    }
+
     fn bad_frame(&mut self) {
         self.stats.bad_checksum = self.stats.bad_checksum.saturating_add(1);
         self.state = State::Sync1;
@@ -367,17 +373,10 @@ impl UbxDecoder {
     fn good_frame(&mut self) -> Option<Solution> {
         self.stats.frames = self.stats.frames.saturating_add(1);
         let t = self.frame_itow;
-        match self.kind {
-            Kind::Other => return None,
-            Kind::PosLlh => self.pos_itow = t,
-            Kind::VelNed => self.vel_itow = t,
-            Kind::Sol => self.sol_itow = t,
-            Kind::Pvt => {
-                self.pos_itow = t;
-                self.vel_itow = t;
-                self.sol_itow = t;
-            }
+        if self.kind == Kind::Other {
+            return None;
         }
+        self.stamp(t);
         if t != NONE && self.pos_itow == t && self.vel_itow == t && self.sol_itow == t {
             if self.published_itow == t {
                 return None;
