@@ -227,9 +227,14 @@ impl AttitudeFilter {
     pub fn set_attitude(&mut self, q: Quat) {
         self.q = q.normalized();
         self.aligned = true;
-        self.since_align_s = 0.0;
         self.tilt_err_lp = 1.0;
         self.healthy = false;
+        self.restart_correction();
+    }
+
+    /// The correction starts again from nothing, as just aligned.
+    fn restart_correction(&mut self) {
+        self.since_align_s = 0.0;
         self.corr_rad_s = Vec3::ZERO;
         self.accel_sum = Vec3::ZERO;
         self.accel_steps = 0;
@@ -248,12 +253,8 @@ impl AttitudeFilter {
     /// gyro holds the heading for those seconds.
     pub fn restart_convergence(&mut self) {
         if self.aligned {
-            self.since_align_s = 0.0;
             self.regaining = true;
-            self.corr_rad_s = Vec3::ZERO;
-            self.accel_sum = Vec3::ZERO;
-            self.accel_steps = 0;
-            self.since_corr_s = 0.0;
+            self.restart_correction();
         }
     }
 
