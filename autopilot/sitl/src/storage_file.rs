@@ -136,11 +136,19 @@ impl Storage for FileStorage {
 mod tests {
     use super::*;
 
-    #[test]
-    fn survives_reopen_and_reads_erased_elsewhere() {
-        let dir = std::env::temp_dir().join(format!("pacflyer-storage-{}", std::process::id()));
+    /// A storage file of its own for the test `tag` (this process's, none there yet) and its
+    /// folder.
+    fn fresh(tag: &str) -> (PathBuf, PathBuf) {
+        let dir =
+            std::env::temp_dir().join(format!("pacflyer-storage-{tag}-{}", std::process::id()));
         let path = dir.join("e.eeprom");
         let _ = std::fs::remove_file(&path);
+        (dir, path)
+    }
+
+    #[test]
+    fn survives_reopen_and_reads_erased_elsewhere() {
+        let (dir, path) = fresh("e");
         {
             let mut s = FileStorage::open(&path, 64).unwrap();
             assert_eq!(s.capacity(), 64);
@@ -166,9 +174,7 @@ mod tests {
 
     #[test]
     fn replace_range_swaps_the_whole_file_and_writes_go_on() {
-        let dir = std::env::temp_dir().join(format!("pacflyer-storage-r-{}", std::process::id()));
-        let path = dir.join("e.eeprom");
-        let _ = std::fs::remove_file(&path);
+        let (dir, path) = fresh("r");
         let mut s = FileStorage::open(&path, 16).unwrap();
         s.write(0, &[1]).unwrap();
         s.replace_range(4, &[5, 6]).unwrap();
@@ -188,9 +194,7 @@ mod tests {
 
     #[test]
     fn byte_at_a_time_writes_the_same_file() {
-        let dir = std::env::temp_dir().join(format!("pacflyer-storage-b-{}", std::process::id()));
-        let path = dir.join("e.eeprom");
-        let _ = std::fs::remove_file(&path);
+        let (dir, path) = fresh("b");
         {
             let mut s = FileStorage::open(&path, 64).unwrap().with_byte_write_us(1);
             s.write(10, &[1, 2, 3]).unwrap();
