@@ -169,6 +169,32 @@ fn returning(f: &Flight) -> bool {
 }
 
 /// Truth north/east of the vehicle, m from the plant's origin (home).
+fn in_rtl(f: &Flight) -> bool {
+    f.h.core.vehicle().mode() == FlightMode::Rtl
+}
+
+/// Flies on until the fence reports a breach, for at most `within_s`; `r` requires it, and
+/// that it came in the state `at.1` (named `at.0`).
+fn first_breach(r: &mut Report, f: &mut Flight, within_s: f64, at: (&str, VtolState)) {
+    let out = f.until(within_s, |_| {}, |f| f.h.core.fence().status().breaches != 0);
+    r.require("breached", out);
+    r.require(at.0, f.h.core.vehicle().vtol_state() == at.1);
+}
+
+/// Flies on until `taken` (the breach's action, named `what`), for at most 1 s; `r` requires
+/// it and reports the seconds it took (`action_after_s`).
+fn action_taken(r: &mut Report, f: &mut Flight, what: &str, taken: impl FnMut(&Flight) -> bool) {
+    let t_breach = f.h.time_s();
+    r.require(what, f.until(1.0, |_| {}, taken));
+    r.set("action_after_s", f.h.time_s() - t_breach);
+}
+
+/// `r` requires the one "Fence breached: polygon" text so far.
+fn one_breach_text(r: &mut Report, f: &Flight) {
+    let once = count_texts(f, "Fence breached: polygon") == 1;
+    r.require("STATUSTEXT Fence breached: polygon", once);
+}
+
 fn ne(f: &Flight) -> (f64, f64) {
     let p = truth_pos(&f.h.truth());
     (p.x as f64, p.y as f64)
@@ -185,20 +211,13 @@ pub fn fence_hover(seed: u64) -> Report {
     });
     // Out east in hover.
     r.require("reposition east", goto(&mut f, 0.0, 2.0 * half, 30.0));
-    let out = f.until(120.0, |_| {}, |f| f.h.core.fence().status().breaches != 0);
-    r.require("breached", out);
-    r.require("breach in hover", f.h.core.vehicle().vtol_state() == VtolState::Mc);
+    first_breach(&mut r, &mut f, 120.0, ("breach in hover", VtolState::Mc));
     // The check runs at 3 Hz on the estimate: the boundary within a check's travel at about
     // Q_LOIT_SPEED plus the GPS error.
     r.set("breach_east_m", ne(&f).1);
     r.at_most("breach_beyond_boundary_m", (ne(&f).1 - half).abs(), 8.0);
-    let t_breach = f.h.time_s();
-    r.require("RTL/QRTL taken", f.until(1.0, |_| {}, returning));
-    r.set("action_after_s", f.h.time_s() - t_breach);
-    r.require(
-        "STATUSTEXT Fence breached: polygon",
-        count_texts(&f, "Fence breached: polygon") == 1,
-    );
+    action_taken(&mut r, &mut f, "RTL/QRTL taken", returning);
+    one_breach_text(&mut r, &f);
     // The pilot takes over while still outside: the action is not taken again.
     r.require("pilot QLOITER", f.mode(FlightMode::QLoiter));
     let mut stayed = true;
@@ -243,19 +262,12 @@ pub fn fence_cruise(seed: u64) -> Report {
     r.require("transition", f.h.core.vehicle_mut().request_transition(now, true).is_ok());
     r.require("in FW", f.until(30.0, |_| {}, |f| f.h.core.vehicle().vtol_state() == VtolState::Fw));
     r.require("reposition north", goto(&mut f, 2500.0, 0.0, 60.0));
-    let out = f.until(240.0, |_| {}, |f| f.h.core.fence().status().breaches != 0);
-    r.require("breached", out);
-    r.require("breach on the wing", f.h.core.vehicle().vtol_state() == VtolState::Fw);
+    first_breach(&mut r, &mut f, 240.0, ("breach on the wing", VtolState::Fw));
     // A 3 Hz check at about 17 m/s (6 m) plus the GPS error.
     r.set("breach_north_m", ne(&f).0);
     r.at_most("breach_beyond_boundary_m", (ne(&f).0 - half).abs(), 15.0);
-    let t_breach = f.h.time_s();
-    r.require("RTL taken", f.until(1.0, |_| {}, |f| f.h.core.vehicle().mode() == FlightMode::Rtl));
-    r.set("action_after_s", f.h.time_s() - t_breach);
-    r.require(
-        "STATUSTEXT Fence breached: polygon",
-        count_texts(&f, "Fence breached: polygon") == 1,
-    );
+    action_taken(&mut r, &mut f, "RTL taken", in_rtl);
+    one_breach_text(&mut r, &f);
     // How far out the turn back takes it, and that it comes back in.
     let mut furthest: f64 = 0.0;
     let back_in = f.until(
@@ -283,18 +295,13 @@ pub fn fence_transition(seed: u64) -> Report {
     r.require("took off", f.take_off(FlightMode::Guided, 40.0));
     let now = f.h.now();
     r.require("transition", f.h.core.vehicle_mut().request_transition(now, true).is_ok());
-    let out = f.until(60.0, |_| {}, |f| f.h.core.fence().status().breaches != 0);
-    r.require("breached", out);
-    let st = f.h.core.vehicle().vtol_state();
-    r.require("breach during the forward transition", st == VtolState::TransitionToFw);
+    let during = ("breach during the forward transition", VtolState::TransitionToFw);
+    first_breach(&mut r, &mut f, 60.0, during);
     let (n, e) = ne(&f);
     r.set("breach_distance_m", n.abs().max(e.abs()));
     r.at_most("breach_beyond_boundary_m", (n.abs().max(e.abs()) - half).abs(), 10.0);
-    r.require("RTL taken", f.until(1.0, |_| {}, |f| f.h.core.vehicle().mode() == FlightMode::Rtl));
-    r.require(
-        "STATUSTEXT Fence breached: polygon",
-        count_texts(&f, "Fence breached: polygon") == 1,
-    );
+    r.require("RTL taken", f.until(1.0, |_| {}, in_rtl));
+    one_breach_text(&mut r, &f);
     r.require(
         "transition completes",
         f.until(30.0, |_| {}, |f| f.h.core.vehicle().vtol_state() == VtolState::Fw),
