@@ -135,9 +135,6 @@ impl Rotor {
         v_inplane_m_s: f64,
         rho_kg_m3: f64,
     ) -> f64 {
-        if thrust_n <= 0.0 || rho_kg_m3 <= 0.0 {
-            return 0.0;
-        }
         self.induced_velocity_from_m_s(thrust_n, v_axial_m_s, v_inplane_m_s, rho_kg_m3, 0.0)
     }
 
