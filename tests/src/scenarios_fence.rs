@@ -195,6 +195,15 @@ fn one_breach_text(r: &mut Report, f: &Flight) {
     r.require("STATUSTEXT Fence breached: polygon", once);
 }
 
+/// Lands, within `within_s`; `r` requires it, and the touchdown on the ground within 8 m of
+/// `at` (north, east of the origin, m: `landing_error_m`).
+fn landed_at(r: &mut Report, f: &mut Flight, within_s: f64, at: (f64, f64)) {
+    r.require("landed", f.land(within_s));
+    let (n, e) = ne(f);
+    r.at_most("landing_error_m", (n - at.0).hypot(e - at.1), 8.0);
+    r.require("on the ground", f.h.truth().on_ground);
+}
+
 fn ne(f: &Flight) -> (f64, f64) {
     let p = truth_pos(&f.h.truth());
     (p.x as f64, p.y as f64)
@@ -245,10 +254,7 @@ pub fn fence_hover(seed: u64) -> Report {
     let s = f.h.core.fence().status();
     r.require("FENCE_STATUS count 2, type boundary", s.breach_count == 2 && s.breach_type == 3);
     r.require("mitigating", s.mitigating);
-    r.require("landed", f.land(240.0));
-    let (n, e) = ne(&f);
-    r.at_most("landing_error_m", n.hypot(e), 8.0);
-    r.require("on the ground", f.h.truth().on_ground);
+    landed_at(&mut r, &mut f, 240.0, (0.0, 0.0));
     r
 }
 
@@ -278,11 +284,7 @@ pub fn fence_cruise(seed: u64) -> Report {
     r.require("back inside", back_in);
     // The turn back at the bank limit: about one WP_LOITER_RAD (60 m) out; at most 2.5 of it.
     r.at_most("furthest_beyond_boundary_m", furthest, 150.0);
-    r.require("landed", f.land(300.0));
-    let home = ne_of(&origin, HOME.0, HOME.1);
-    let (n, e) = ne(&f);
-    r.at_most("landing_error_m", (n - home.0).hypot(e - home.1), 8.0);
-    r.require("on the ground", f.h.truth().on_ground);
+    landed_at(&mut r, &mut f, 300.0, ne_of(&origin, HOME.0, HOME.1));
     r.require("one breach", f.h.core.fence().status().breach_count == 1);
     r
 }
@@ -306,11 +308,7 @@ pub fn fence_transition(seed: u64) -> Report {
         "transition completes",
         f.until(30.0, |_| {}, |f| f.h.core.vehicle().vtol_state() == VtolState::Fw),
     );
-    r.require("landed", f.land(300.0));
-    let home = ne_of(&origin, HOME.0, HOME.1);
-    let (n, e) = ne(&f);
-    r.at_most("landing_error_m", (n - home.0).hypot(e - home.1), 8.0);
-    r.require("on the ground", f.h.truth().on_ground);
+    landed_at(&mut r, &mut f, 300.0, ne_of(&origin, HOME.0, HOME.1));
     f.report_transitions(&mut r);
     r
 }
