@@ -149,6 +149,16 @@ fn fenced_flight_with(seed: u64, storage: CoreStorage) -> Flight {
     f
 }
 
+/// `fenced_flight` taken off in GUIDED to 40 m, its forward transition asked for; `r`
+/// requires both.
+fn fenced_transition(r: &mut Report, seed: u64, half_m: f64) -> Flight {
+    let mut f = fenced_flight(seed, half_m);
+    r.require("took off", f.take_off(FlightMode::Guided, 40.0));
+    let now = f.h.now();
+    r.require("transition", f.h.core.vehicle_mut().request_transition(now, true).is_ok());
+    f
+}
+
 fn texts(f: &Flight) -> Vec<(f64, String)> {
     f.gcs.as_ref().map_or(Vec::new(), |g| g.texts.clone())
 }
@@ -261,11 +271,7 @@ pub fn fence_hover(seed: u64) -> Report {
 pub fn fence_cruise(seed: u64) -> Report {
     let mut r = Report::new("fence-cruise");
     let half = 600.0;
-    let mut f = fenced_flight(seed, half);
-    let origin = f.h.sim.config().origin;
-    r.require("took off", f.take_off(FlightMode::Guided, 40.0));
-    let now = f.h.now();
-    r.require("transition", f.h.core.vehicle_mut().request_transition(now, true).is_ok());
+    let mut f = fenced_transition(&mut r, seed, half);
     r.require("in FW", f.until(30.0, |_| {}, |f| f.h.core.vehicle().vtol_state() == VtolState::Fw));
     r.require("reposition north", goto(&mut f, 2500.0, 0.0, 60.0));
     first_breach(&mut r, &mut f, 240.0, ("breach on the wing", VtolState::Fw));
@@ -284,7 +290,8 @@ pub fn fence_cruise(seed: u64) -> Report {
     r.require("back inside", back_in);
     // The turn back at the bank limit: about one WP_LOITER_RAD (60 m) out; at most 2.5 of it.
     r.at_most("furthest_beyond_boundary_m", furthest, 150.0);
-    landed_at(&mut r, &mut f, 300.0, ne_of(&origin, HOME.0, HOME.1));
+    let home = ne_of(&f.h.sim.config().origin, HOME.0, HOME.1);
+    landed_at(&mut r, &mut f, 300.0, home);
     r.require("one breach", f.h.core.fence().status().breach_count == 1);
     r
 }
@@ -292,11 +299,7 @@ pub fn fence_cruise(seed: u64) -> Report {
 pub fn fence_transition(seed: u64) -> Report {
     let mut r = Report::new("fence-transition");
     let half = 60.0;
-    let mut f = fenced_flight(seed, half);
-    let origin = f.h.sim.config().origin;
-    r.require("took off", f.take_off(FlightMode::Guided, 40.0));
-    let now = f.h.now();
-    r.require("transition", f.h.core.vehicle_mut().request_transition(now, true).is_ok());
+    let mut f = fenced_transition(&mut r, seed, half);
     let during = ("breach during the forward transition", VtolState::TransitionToFw);
     first_breach(&mut r, &mut f, 60.0, during);
     let (n, e) = ne(&f);
@@ -308,7 +311,8 @@ pub fn fence_transition(seed: u64) -> Report {
         "transition completes",
         f.until(30.0, |_| {}, |f| f.h.core.vehicle().vtol_state() == VtolState::Fw),
     );
-    landed_at(&mut r, &mut f, 300.0, ne_of(&origin, HOME.0, HOME.1));
+    let home = ne_of(&f.h.sim.config().origin, HOME.0, HOME.1);
+    landed_at(&mut r, &mut f, 300.0, home);
     f.report_transitions(&mut r);
     r
 }
