@@ -71,64 +71,55 @@ fn lat_lon_e7(north_m: f64, east_m: f64) -> (i32, i32) {
 /// Storage holding an inclusion square of side `2 * half_m` centred on home as the fence, and
 /// a return point at `ret` (north, east m) if given.
 fn storage_with_square(half_m: f64, ret: Option<(f64, f64)>) -> CoreStorage {
-    let mut storage = CoreStorage::new();
-    let r = region(ListKind::Fence, storage.capacity());
-    let mut store = MissionStore::load(&mut storage, r);
     let corners = [(-half_m, -half_m), (half_m, -half_m), (half_m, half_m), (-half_m, half_m)];
-    let count = 4 + ret.is_some() as u16;
-    let slots = store.begin_write(&mut storage, count).expect("fence space");
-    if let Some((n, e)) = ret {
-        let (x, y) = lat_lon_e7(n, e);
-        let item = MissionItem {
-            seq: 4,
-            frame: frame::GLOBAL_INT,
-            command: cmd::NAV_FENCE_RETURN_POINT,
-            autocontinue: true,
-            x,
-            y,
-            ..Default::default()
-        };
-        store.write_item(&mut storage, &slots, 4, &item).expect("return point");
-    }
-    for (seq, &(n, e)) in corners.iter().enumerate() {
-        let (x, y) = lat_lon_e7(n, e);
-        let item = MissionItem {
-            seq: seq as u16,
-            frame: frame::GLOBAL_INT,
-            command: cmd::NAV_FENCE_POLYGON_VERTEX_INCLUSION,
-            autocontinue: true,
-            param1: 4.0,
-            x,
-            y,
-            ..Default::default()
-        };
-        store.write_item(&mut storage, &slots, seq as u16, &item).expect("fence item");
-    }
-    store.commit(&mut storage, slots).expect("fence commit");
-    storage
+    let ret = ret.map(|ne| item_at(4, cmd::NAV_FENCE_RETURN_POINT, ne));
+    let vertices = corners.iter().enumerate().map(|(seq, &ne)| MissionItem {
+        param1: 4.0,
+        ..item_at(seq as u16, cmd::NAV_FENCE_POLYGON_VERTEX_INCLUSION, ne)
+    });
+    let items: Vec<MissionItem> = ret.into_iter().chain(vertices).collect();
+    storage_with(ListKind::Fence, &items)
 }
 
 /// Storage holding rally points at (north, east, height above home) m.
 fn storage_with_rally(points: &[(f64, f64, f32)]) -> CoreStorage {
-    let mut storage = CoreStorage::new();
-    let r = region(ListKind::Rally, storage.capacity());
-    let mut store = MissionStore::load(&mut storage, r);
-    let slots = store.begin_write(&mut storage, points.len() as u16).expect("rally space");
-    for (seq, &(n, e, alt)) in points.iter().enumerate() {
-        let (x, y) = lat_lon_e7(n, e);
-        let item = MissionItem {
-            seq: seq as u16,
+    let items: Vec<MissionItem> = points
+        .iter()
+        .enumerate()
+        .map(|(seq, &(n, e, alt))| MissionItem {
             frame: frame::GLOBAL_RELATIVE_ALT_INT,
-            command: cmd::NAV_RALLY_POINT,
-            autocontinue: true,
-            x,
-            y,
             z: alt,
-            ..Default::default()
-        };
-        store.write_item(&mut storage, &slots, seq as u16, &item).expect("rally item");
+            ..item_at(seq as u16, cmd::NAV_RALLY_POINT, (n, e))
+        })
+        .collect();
+    storage_with(ListKind::Rally, &items)
+}
+
+/// `command` as item `seq` at (north, east) m of home (frame GLOBAL_INT).
+fn item_at(seq: u16, command: u16, (n, e): (f64, f64)) -> MissionItem {
+    let (x, y) = lat_lon_e7(n, e);
+    MissionItem {
+        seq,
+        frame: frame::GLOBAL_INT,
+        command,
+        autocontinue: true,
+        x,
+        y,
+        ..Default::default()
     }
-    store.commit(&mut storage, slots).expect("rally commit");
+}
+
+/// Storage holding `items` as the list `kind`, each in the slot of its `seq` (written in the
+/// order given).
+fn storage_with(kind: ListKind, items: &[MissionItem]) -> CoreStorage {
+    let mut storage = CoreStorage::new();
+    let r = region(kind, storage.capacity());
+    let mut store = MissionStore::load(&mut storage, r);
+    let slots = store.begin_write(&mut storage, items.len() as u16).expect("list space");
+    for item in items {
+        store.write_item(&mut storage, &slots, item.seq, item).expect("list item");
+    }
+    store.commit(&mut storage, slots).expect("list commit");
     storage
 }
 
