@@ -26,6 +26,14 @@ const ATAN_POLY: [f64; 10] = [
     -0.025_349_372_691_207_79,
 ];
 
+/// x^2, x^4 and x^8, Estrin's scheme's powers.
+#[inline(always)]
+fn squares(x: f64) -> (f64, f64, f64) {
+    let x2 = x * x;
+    let x4 = x2 * x2;
+    (x2, x4, x4 * x4)
+}
+
 /// c[0] + c[1] x + ... + c[7] x^7 by Estrin's scheme, given x^2 and x^4: the terms pair up
 /// in independent multiply-adds, so the chain of dependent operations is three deep instead
 /// of Horner's seven (the strip loop is bound by that latency, not by the operation count).
@@ -43,9 +51,7 @@ fn estrin8(c: &[f64], x: f64, x2: f64, x4: f64) -> f64 {
 /// c[0] + ... + c[9] x^9 by Estrin's scheme (see `estrin8`): four deep instead of nine.
 #[inline(always)]
 fn estrin10(c: &[f64; 10], x: f64) -> f64 {
-    let x2 = x * x;
-    let x4 = x2 * x2;
-    let x8 = x4 * x4;
+    let (x2, x4, x8) = squares(x);
     let p89 = c[8] + c[9] * x;
     estrin8(c, x, x2, x4) + p89 * x8
 }
@@ -53,9 +59,7 @@ fn estrin10(c: &[f64; 10], x: f64) -> f64 {
 /// c[0] + ... + c[12] x^12 by Estrin's scheme (see `estrin8`).
 #[inline(always)]
 fn estrin13(c: &[f64; 13], x: f64) -> f64 {
-    let x2 = x * x;
-    let x4 = x2 * x2;
-    let x8 = x4 * x4;
+    let (x2, x4, x8) = squares(x);
     let p89 = c[8] + c[9] * x;
     let p1011 = c[10] + c[11] * x;
     let p811 = p89 + p1011 * x2;
