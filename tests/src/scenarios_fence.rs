@@ -71,64 +71,55 @@ fn lat_lon_e7(north_m: f64, east_m: f64) -> (i32, i32) {
 /// Storage holding an inclusion square of side `2 * half_m` centred on home as the fence, and
 /// a return point at `ret` (north, east m) if given.
 fn storage_with_square(half_m: f64, ret: Option<(f64, f64)>) -> CoreStorage {
-    let mut storage = CoreStorage::new();
-    let r = region(ListKind::Fence, storage.capacity());
-    let mut store = MissionStore::load(&mut storage, r);
     let corners = [(-half_m, -half_m), (half_m, -half_m), (half_m, half_m), (-half_m, half_m)];
-    let count = 4 + ret.is_some() as u16;
-    let slots = store.begin_write(&mut storage, count).expect("fence space");
-    if let Some((n, e)) = ret {
-        let (x, y) = lat_lon_e7(n, e);
-        let item = MissionItem {
-            seq: 4,
-            frame: frame::GLOBAL_INT,
-            command: cmd::NAV_FENCE_RETURN_POINT,
-            autocontinue: true,
-            x,
-            y,
-            ..Default::default()
-        };
-        store.write_item(&mut storage, &slots, 4, &item).expect("return point");
-    }
-    for (seq, &(n, e)) in corners.iter().enumerate() {
-        let (x, y) = lat_lon_e7(n, e);
-        let item = MissionItem {
-            seq: seq as u16,
-            frame: frame::GLOBAL_INT,
-            command: cmd::NAV_FENCE_POLYGON_VERTEX_INCLUSION,
-            autocontinue: true,
-            param1: 4.0,
-            x,
-            y,
-            ..Default::default()
-        };
-        store.write_item(&mut storage, &slots, seq as u16, &item).expect("fence item");
-    }
-    store.commit(&mut storage, slots).expect("fence commit");
-    storage
+    let ret = ret.map(|ne| item_at(4, cmd::NAV_FENCE_RETURN_POINT, ne));
+    let vertices = corners.iter().enumerate().map(|(seq, &ne)| MissionItem {
+        param1: 4.0,
+        ..item_at(seq as u16, cmd::NAV_FENCE_POLYGON_VERTEX_INCLUSION, ne)
+    });
+    let items: Vec<MissionItem> = ret.into_iter().chain(vertices).collect();
+    storage_with(ListKind::Fence, &items)
 }
 
 /// Storage holding rally points at (north, east, height above home) m.
 fn storage_with_rally(points: &[(f64, f64, f32)]) -> CoreStorage {
-    let mut storage = CoreStorage::new();
-    let r = region(ListKind::Rally, storage.capacity());
-    let mut store = MissionStore::load(&mut storage, r);
-    let slots = store.begin_write(&mut storage, points.len() as u16).expect("rally space");
-    for (seq, &(n, e, alt)) in points.iter().enumerate() {
-        let (x, y) = lat_lon_e7(n, e);
-        let item = MissionItem {
-            seq: seq as u16,
+    let items: Vec<MissionItem> = points
+        .iter()
+        .enumerate()
+        .map(|(seq, &(n, e, alt))| MissionItem {
             frame: frame::GLOBAL_RELATIVE_ALT_INT,
-            command: cmd::NAV_RALLY_POINT,
-            autocontinue: true,
-            x,
-            y,
             z: alt,
-            ..Default::default()
-        };
-        store.write_item(&mut storage, &slots, seq as u16, &item).expect("rally item");
+            ..item_at(seq as u16, cmd::NAV_RALLY_POINT, (n, e))
+        })
+        .collect();
+    storage_with(ListKind::Rally, &items)
+}
+
+/// `command` as item `seq` at (north, east) m of home (frame GLOBAL_INT).
+fn item_at(seq: u16, command: u16, (n, e): (f64, f64)) -> MissionItem {
+    let (x, y) = lat_lon_e7(n, e);
+    MissionItem {
+        seq,
+        frame: frame::GLOBAL_INT,
+        command,
+        autocontinue: true,
+        x,
+        y,
+        ..Default::default()
     }
-    store.commit(&mut storage, slots).expect("rally commit");
+}
+
+/// Storage holding `items` as the list `kind`, each in the slot of its `seq` (written in the
+/// order given).
+fn storage_with(kind: ListKind, items: &[MissionItem]) -> CoreStorage {
+    let mut storage = CoreStorage::new();
+    let r = region(kind, storage.capacity());
+    let mut store = MissionStore::load(&mut storage, r);
+    let slots = store.begin_write(&mut storage, items.len() as u16).expect("list space");
+    for item in items {
+        store.write_item(&mut storage, &slots, item.seq, item).expect("list item");
+    }
+    store.commit(&mut storage, slots).expect("list commit");
     storage
 }
 
@@ -146,6 +137,16 @@ fn fenced_flight_with(seed: u64, storage: CoreStorage) -> Flight {
     }
     let mut f = Flight::with_harness(h);
     f.gcs = Some(GcsLink::new());
+    f
+}
+
+/// `fenced_flight` taken off in GUIDED to 40 m, its forward transition asked for; `r`
+/// requires both.
+fn fenced_transition(r: &mut Report, seed: u64, half_m: f64) -> Flight {
+    let mut f = fenced_flight(seed, half_m);
+    r.require("took off", f.take_off(FlightMode::Guided, 40.0));
+    let now = f.h.now();
+    r.require("transition", f.h.core.vehicle_mut().request_transition(now, true).is_ok());
     f
 }
 
@@ -169,6 +170,41 @@ fn returning(f: &Flight) -> bool {
 }
 
 /// Truth north/east of the vehicle, m from the plant's origin (home).
+fn in_rtl(f: &Flight) -> bool {
+    f.h.core.vehicle().mode() == FlightMode::Rtl
+}
+
+/// Flies on until the fence reports a breach, for at most `within_s`; `r` requires it, and
+/// that it came in the state `at.1` (named `at.0`).
+fn first_breach(r: &mut Report, f: &mut Flight, within_s: f64, at: (&str, VtolState)) {
+    let out = f.until(within_s, |_| {}, |f| f.h.core.fence().status().breaches != 0);
+    r.require("breached", out);
+    r.require(at.0, f.h.core.vehicle().vtol_state() == at.1);
+}
+
+/// Flies on until `taken` (the breach's action, named `what`), for at most 1 s; `r` requires
+/// it and reports the seconds it took (`action_after_s`).
+fn action_taken(r: &mut Report, f: &mut Flight, what: &str, taken: impl FnMut(&Flight) -> bool) {
+    let t_breach = f.h.time_s();
+    r.require(what, f.until(1.0, |_| {}, taken));
+    r.set("action_after_s", f.h.time_s() - t_breach);
+}
+
+/// `r` requires the one "Fence breached: polygon" text so far.
+fn one_breach_text(r: &mut Report, f: &Flight) {
+    let once = count_texts(f, "Fence breached: polygon") == 1;
+    r.require("STATUSTEXT Fence breached: polygon", once);
+}
+
+/// Lands, within `within_s`; `r` requires it, and the touchdown on the ground within 8 m of
+/// `at` (north, east of the origin, m: `landing_error_m`).
+fn landed_at(r: &mut Report, f: &mut Flight, within_s: f64, at: (f64, f64)) {
+    r.require("landed", f.land(within_s));
+    let (n, e) = ne(f);
+    r.at_most("landing_error_m", (n - at.0).hypot(e - at.1), 8.0);
+    r.require("on the ground", f.h.truth().on_ground);
+}
+
 fn ne(f: &Flight) -> (f64, f64) {
     let p = truth_pos(&f.h.truth());
     (p.x as f64, p.y as f64)
@@ -185,20 +221,13 @@ pub fn fence_hover(seed: u64) -> Report {
     });
     // Out east in hover.
     r.require("reposition east", goto(&mut f, 0.0, 2.0 * half, 30.0));
-    let out = f.until(120.0, |_| {}, |f| f.h.core.fence().status().breaches != 0);
-    r.require("breached", out);
-    r.require("breach in hover", f.h.core.vehicle().vtol_state() == VtolState::Mc);
+    first_breach(&mut r, &mut f, 120.0, ("breach in hover", VtolState::Mc));
     // The check runs at 3 Hz on the estimate: the boundary within a check's travel at about
     // Q_LOIT_SPEED plus the GPS error.
     r.set("breach_east_m", ne(&f).1);
     r.at_most("breach_beyond_boundary_m", (ne(&f).1 - half).abs(), 8.0);
-    let t_breach = f.h.time_s();
-    r.require("RTL/QRTL taken", f.until(1.0, |_| {}, returning));
-    r.set("action_after_s", f.h.time_s() - t_breach);
-    r.require(
-        "STATUSTEXT Fence breached: polygon",
-        count_texts(&f, "Fence breached: polygon") == 1,
-    );
+    action_taken(&mut r, &mut f, "RTL/QRTL taken", returning);
+    one_breach_text(&mut r, &f);
     // The pilot takes over while still outside: the action is not taken again.
     r.require("pilot QLOITER", f.mode(FlightMode::QLoiter));
     let mut stayed = true;
@@ -226,36 +255,22 @@ pub fn fence_hover(seed: u64) -> Report {
     let s = f.h.core.fence().status();
     r.require("FENCE_STATUS count 2, type boundary", s.breach_count == 2 && s.breach_type == 3);
     r.require("mitigating", s.mitigating);
-    r.require("landed", f.land(240.0));
-    let (n, e) = ne(&f);
-    r.at_most("landing_error_m", n.hypot(e), 8.0);
-    r.require("on the ground", f.h.truth().on_ground);
+    landed_at(&mut r, &mut f, 240.0, (0.0, 0.0));
     r
 }
 
 pub fn fence_cruise(seed: u64) -> Report {
     let mut r = Report::new("fence-cruise");
     let half = 600.0;
-    let mut f = fenced_flight(seed, half);
-    let origin = f.h.sim.config().origin;
-    r.require("took off", f.take_off(FlightMode::Guided, 40.0));
-    let now = f.h.now();
-    r.require("transition", f.h.core.vehicle_mut().request_transition(now, true).is_ok());
+    let mut f = fenced_transition(&mut r, seed, half);
     r.require("in FW", f.until(30.0, |_| {}, |f| f.h.core.vehicle().vtol_state() == VtolState::Fw));
     r.require("reposition north", goto(&mut f, 2500.0, 0.0, 60.0));
-    let out = f.until(240.0, |_| {}, |f| f.h.core.fence().status().breaches != 0);
-    r.require("breached", out);
-    r.require("breach on the wing", f.h.core.vehicle().vtol_state() == VtolState::Fw);
+    first_breach(&mut r, &mut f, 240.0, ("breach on the wing", VtolState::Fw));
     // A 3 Hz check at about 17 m/s (6 m) plus the GPS error.
     r.set("breach_north_m", ne(&f).0);
     r.at_most("breach_beyond_boundary_m", (ne(&f).0 - half).abs(), 15.0);
-    let t_breach = f.h.time_s();
-    r.require("RTL taken", f.until(1.0, |_| {}, |f| f.h.core.vehicle().mode() == FlightMode::Rtl));
-    r.set("action_after_s", f.h.time_s() - t_breach);
-    r.require(
-        "STATUSTEXT Fence breached: polygon",
-        count_texts(&f, "Fence breached: polygon") == 1,
-    );
+    action_taken(&mut r, &mut f, "RTL taken", in_rtl);
+    one_breach_text(&mut r, &f);
     // How far out the turn back takes it, and that it comes back in.
     let mut furthest: f64 = 0.0;
     let back_in = f.until(
@@ -266,11 +281,8 @@ pub fn fence_cruise(seed: u64) -> Report {
     r.require("back inside", back_in);
     // The turn back at the bank limit: about one WP_LOITER_RAD (60 m) out; at most 2.5 of it.
     r.at_most("furthest_beyond_boundary_m", furthest, 150.0);
-    r.require("landed", f.land(300.0));
-    let home = ne_of(&origin, HOME.0, HOME.1);
-    let (n, e) = ne(&f);
-    r.at_most("landing_error_m", (n - home.0).hypot(e - home.1), 8.0);
-    r.require("on the ground", f.h.truth().on_ground);
+    let home = ne_of(&f.h.sim.config().origin, HOME.0, HOME.1);
+    landed_at(&mut r, &mut f, 300.0, home);
     r.require("one breach", f.h.core.fence().status().breach_count == 1);
     r
 }
@@ -278,32 +290,20 @@ pub fn fence_cruise(seed: u64) -> Report {
 pub fn fence_transition(seed: u64) -> Report {
     let mut r = Report::new("fence-transition");
     let half = 60.0;
-    let mut f = fenced_flight(seed, half);
-    let origin = f.h.sim.config().origin;
-    r.require("took off", f.take_off(FlightMode::Guided, 40.0));
-    let now = f.h.now();
-    r.require("transition", f.h.core.vehicle_mut().request_transition(now, true).is_ok());
-    let out = f.until(60.0, |_| {}, |f| f.h.core.fence().status().breaches != 0);
-    r.require("breached", out);
-    let st = f.h.core.vehicle().vtol_state();
-    r.require("breach during the forward transition", st == VtolState::TransitionToFw);
+    let mut f = fenced_transition(&mut r, seed, half);
+    let during = ("breach during the forward transition", VtolState::TransitionToFw);
+    first_breach(&mut r, &mut f, 60.0, during);
     let (n, e) = ne(&f);
     r.set("breach_distance_m", n.abs().max(e.abs()));
     r.at_most("breach_beyond_boundary_m", (n.abs().max(e.abs()) - half).abs(), 10.0);
-    r.require("RTL taken", f.until(1.0, |_| {}, |f| f.h.core.vehicle().mode() == FlightMode::Rtl));
-    r.require(
-        "STATUSTEXT Fence breached: polygon",
-        count_texts(&f, "Fence breached: polygon") == 1,
-    );
+    r.require("RTL taken", f.until(1.0, |_| {}, in_rtl));
+    one_breach_text(&mut r, &f);
     r.require(
         "transition completes",
         f.until(30.0, |_| {}, |f| f.h.core.vehicle().vtol_state() == VtolState::Fw),
     );
-    r.require("landed", f.land(300.0));
-    let home = ne_of(&origin, HOME.0, HOME.1);
-    let (n, e) = ne(&f);
-    r.at_most("landing_error_m", (n - home.0).hypot(e - home.1), 8.0);
-    r.require("on the ground", f.h.truth().on_ground);
+    let home = ne_of(&f.h.sim.config().origin, HOME.0, HOME.1);
+    landed_at(&mut r, &mut f, 300.0, home);
     f.report_transitions(&mut r);
     r
 }
