@@ -37,17 +37,19 @@ use core::ptr::addr_of_mut;
 pub const PARAMS_OFFSET: usize = 0;
 
 /// Bytes reserved for the parameter block and, at its end, the storage journal and the signing
-/// block (6 + 6 per parameter: room for 252 parameters beside the journal's 14 bytes and the
+/// block (6 + 6 per parameter: room for 260 parameters beside the journal's 14 bytes and the
 /// signing block's 96), so a table that grows does not move the stored mission. The mission
-/// follows it.
-pub const PARAMS_RESERVED: usize = 1632;
+/// follows it. It grew from 1632 for the calibration offsets (INS_ACCOFFS_*, COMPASS_OFS_*):
+/// storage written before keeps its parameters (found by name), its fence and rally lists (at
+/// the end of storage), but not its mission or signing key.
+pub const PARAMS_RESERVED: usize = 1680;
 /// Where the signing key and timestamp live (`gcs/signing.rs`): the last bytes of the
 /// parameter block's headroom, so the mission stays where it was.
 pub const SIGNING_OFFSET: usize =
     PARAMS_OFFSET + PARAMS_RESERVED - crate::gcs::signing::STORAGE_BYTES;
 /// The journal that makes parameter and list-header writes all-or-nothing
 /// ([`crate::storage::write_atomic`]): just before the signing block, in the parameter
-/// block's headroom (which so holds 252 parameters).
+/// block's headroom (which so holds 260 parameters).
 pub const JOURNAL_OFFSET: usize = SIGNING_OFFSET - crate::storage::JOURNAL_BYTES;
 const _: () = assert!(
     Params::storage_size() <= JOURNAL_OFFSET - PARAMS_OFFSET,
@@ -62,8 +64,8 @@ pub const MISSION_OFFSET: usize = PARAMS_OFFSET
     };
 
 /// Fence and rally items a storage of `capacity` bytes holds: the board's 4 KB EEPROM keeps
-/// room for a 10-vertex polygon, a circle and a return point, and 5 rally points, leaving 59
-/// mission items; a 32 KB SITL image holds 100 fence items and 20 rally points besides 852
+/// room for a 10-vertex polygon, a circle and a return point, and 5 rally points, leaving 57
+/// mission items; a 32 KB SITL image holds 100 fence items and 20 rally points besides 850
 /// mission items (ArduPilot's SITL: about 700).
 pub const fn list_limits(capacity: usize) -> (usize, usize) {
     if capacity >= 16 * 1024 {

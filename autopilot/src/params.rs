@@ -213,6 +213,12 @@ param_table! {
     AHRS_YAW_P: 0.3, 0.01, 5.0, "1/s", "Attitude filter: magnetometer heading correction gain";
     AHRS_GYRO_KI: 0.02, 0.0, 1.0, "1/s2", "Attitude filter: gyro bias estimation gain (Mahony ki)";
     INS_GYRO_FILTER: INS_GYRO_FILTER_DEFAULT, 0.0, 200.0, "Hz", "Gyro low-pass cut-off for the rate loops, a 2nd-order Butterworth at the fast rate (ArduPilot INS_GYRO_FILTER, default 20); 0 off, at or above half SCHED_FAST_HZ off";
+    INS_ACCOFFS_X: 0.0, -3.5, 3.5, "m/s2", "Accelerometer offset, body x, taken off every sample; set by the level accelerometer calibration (PREFLIGHT_CALIBRATION param5 4) (ArduPilot INS_ACCOFFS_X, same limit)";
+    INS_ACCOFFS_Y: 0.0, -3.5, 3.5, "m/s2", "Accelerometer offset, body y (ArduPilot INS_ACCOFFS_Y)";
+    INS_ACCOFFS_Z: 0.0, -3.5, 3.5, "m/s2", "Accelerometer offset, body z (ArduPilot INS_ACCOFFS_Z)";
+    COMPASS_OFS_X: 0.0, -400.0, 400.0, "mGauss", "Compass offset (hard iron), body x, taken off every sample; from a ground station's compass calibration (ArduPilot COMPASS_OFS_X, same range)";
+    COMPASS_OFS_Y: 0.0, -400.0, 400.0, "mGauss", "Compass offset, body y (ArduPilot COMPASS_OFS_Y)";
+    COMPASS_OFS_Z: 0.0, -400.0, 400.0, "mGauss", "Compass offset, body z (ArduPilot COMPASS_OFS_Z)";
     COMPASS_DEC: 0.0647, -core::f32::consts::PI, core::f32::consts::PI, "rad", "Magnetic declination, field east of north (default: the plant's Zurich field 0.216 N, 0.014 E G)";
     INAV_ACC_NSE: 0.35, 0.01, 10.0, "m/s2", "Position filter: acceleration process noise";
     INAV_ABIAS_NSE: 0.005, 0.0, 1.0, "m/s3", "Position filter: accelerometer bias random walk";

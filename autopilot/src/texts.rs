@@ -111,6 +111,11 @@ pub const LIST_SEPARATOR: FlashStr = flash_str!(", ");
 pub const DISARM_REFUSED_FLYING: FlashStr =
     flash_str!("Disarm refused: flying (force to override)");
 pub const HOME_NO_POSITION: FlashStr = flash_str!("Home: no position yet");
+// The accelerometer's level calibration (estimation/accel_cal.rs).
+pub const ACCEL_CAL_DONE: FlashStr = flash_str!("Accel calibration: offsets saved");
+pub const ACCEL_CAL_NOT_STILL: FlashStr = flash_str!("Accel calibration: hold level and still");
+pub const ACCEL_CAL_TOO_LARGE: FlashStr = flash_str!("Accel calibration: offsets too large");
+pub const ACCEL_CAL_ARMED: FlashStr = flash_str!("Accel calibration: disarm first");
 /// Appended to a parameter's name when a PARAM_SET fails.
 pub const PARAM_OUT_OF_RANGE: FlashStr = flash_str!(" out of range");
 pub const PARAM_NOT_SAVED: FlashStr = flash_str!(" not saved");
@@ -231,6 +236,10 @@ mod tests {
         (LIST_SEPARATOR, ", "),
         (DISARM_REFUSED_FLYING, "Disarm refused: flying (force to override)"),
         (HOME_NO_POSITION, "Home: no position yet"),
+        (ACCEL_CAL_DONE, "Accel calibration: offsets saved"),
+        (ACCEL_CAL_NOT_STILL, "Accel calibration: hold level and still"),
+        (ACCEL_CAL_TOO_LARGE, "Accel calibration: offsets too large"),
+        (ACCEL_CAL_ARMED, "Accel calibration: disarm first"),
         (PARAM_OUT_OF_RANGE, " out of range"),
         (PARAM_NOT_SAVED, " not saved"),
         (BATTERY_IS, "Battery 1 is "),

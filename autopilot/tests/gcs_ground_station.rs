@@ -229,3 +229,64 @@ fn battery_samples_failsafe_and_reports() {
     let a = command(&mut gs, cmd::COMPONENT_ARM_DISARM, [1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]);
     assert!(texts(&a).iter().any(|t| t == "PreArm: Battery failsafe"), "{:?}", texts(&a));
 }
+
+/// The one-position accelerometer calibration (PREFLIGHT_CALIBRATION param5 4): an IMU whose
+/// accelerometer reads (0.4, -0.3, 0.6) m/s^2 beyond gravity, level and still, gets those
+/// offsets as INS_ACCOFFS_* (saved: they survive a restart), and the attitude estimate then
+/// reads level where it read about 1.9 deg of roll and 2.5 of pitch. Refused while the board is
+/// moved, with the reason as STATUSTEXT; the other calibrations are UNSUPPORTED.
+#[test]
+fn level_accelerometer_calibration_finds_the_offsets_and_saves_them() {
+    use pacflyer_autopilot::sensors::{ImuSample, MagSample};
+    let mut gs = boot(Store::new());
+    let offsets = [0.4f32, -0.3, 0.6];
+    let g = pacflyer_autopilot::math::GRAVITY_M_S2;
+    // 1 kHz samples, a little noise so the core does not take the IMU for a stuck one.
+    let feed = |gs: &mut Gs, ms: u64, rate_x: f32| {
+        let mut out = Vec::new();
+        for k in 0..ms {
+            let now = gs.now;
+            let n = if k % 2 == 0 { 0.002 } else { -0.002 };
+            let accel_m_s2 = [offsets[0] + n, offsets[1], offsets[2] - g];
+            gs.target
+                .handle_imu(now, &ImuSample { accel_m_s2, gyro_rad_s: [rate_x + n, 0.0, 0.0] });
+            if k % 10 == 0 {
+                gs.target.handle_mag(now, &MagSample { field_gauss: [0.21, 0.0, 0.43] });
+            }
+            out.extend(ind(&gs.run_frames(1)));
+        }
+        out
+    };
+    let calibrate = [0.0, 0.0, 0.0, 0.0, 4.0, 0.0, 0.0];
+    let roll_pitch = |msgs: &[ind::MavMessage]| {
+        let a = payloads!(msgs, ind::MavMessage::ATTITUDE).pop().expect("ATTITUDE");
+        (a.roll.to_degrees(), a.pitch.to_degrees())
+    };
+    let before = roll_pitch(&feed(&mut gs, 4000, 0.0));
+    assert!(before.0.abs() > 1.5 && before.1.abs() > 2.0, "uncalibrated {before:?}");
+    let a = command(&mut gs, cmd::PREFLIGHT_CALIBRATION, calibrate);
+    assert!(acked(&a, cmd::PREFLIGHT_CALIBRATION, result::ACCEPTED), "{a:?}");
+    assert!(texts(&a).contains(&"Accel calibration: offsets saved".to_string()), "{a:?}");
+    let p = gs.target.params();
+    for (name, want) in ["INS_ACCOFFS_X", "INS_ACCOFFS_Y", "INS_ACCOFFS_Z"].iter().zip(offsets) {
+        let got = p.get_index(Params::find(name).unwrap()).unwrap();
+        assert!((got - want).abs() < 0.01, "{name} {got}");
+    }
+    let after = roll_pitch(&feed(&mut gs, 8000, 0.0));
+    assert!(after.0.abs() < 0.2 && after.1.abs() < 0.2, "calibrated {after:?}");
+    let gs = restart(gs);
+    let got = gs.target.params().get_index(Params::find("INS_ACCOFFS_Z").unwrap()).unwrap();
+    assert!((got - offsets[2]).abs() < 0.01, "after restart {got}");
+    // Still for 4 s, then turned (0.2 rad/s) for half a second: not still any more.
+    let mut gs = gs;
+    let _ = feed(&mut gs, 4000, 0.0);
+    let _ = feed(&mut gs, 500, 0.2);
+    let a = command(&mut gs, cmd::PREFLIGHT_CALIBRATION, calibrate);
+    assert!(acked(&a, cmd::PREFLIGHT_CALIBRATION, result::TEMPORARILY_REJECTED), "{a:?}");
+    assert!(texts(&a).contains(&"Accel calibration: hold level and still".to_string()));
+    // Gyro (param1) and the board-level form (param5 2) are not built.
+    for p in [[1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0], [0.0, 0.0, 0.0, 0.0, 2.0, 0.0, 0.0]] {
+        let a = command(&mut gs, cmd::PREFLIGHT_CALIBRATION, p);
+        assert!(acked(&a, cmd::PREFLIGHT_CALIBRATION, result::UNSUPPORTED), "{p:?}: {a:?}");
+    }
+}

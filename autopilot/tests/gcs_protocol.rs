@@ -778,7 +778,7 @@ fn mission_rerequest_then_timeout_keeps_old_mission() {
 }
 
 /// The board's 4 KB EEPROM after the parameter block and beside the fence and rally lists:
-/// the limits its NO_SPACE texts state (the SITL's 32 KB image holds 852 mission items, 100
+/// the limits its NO_SPACE texts state (the SITL's 32 KB image holds 850 mission items, 100
 /// fence items and 20 rally points: gcs-scripts/tests/test_mission_size.py).
 #[test]
 fn board_and_sitl_storage_limits() {
@@ -788,10 +788,10 @@ fn board_and_sitl_storage_limits() {
         let r = region(kind, bytes);
         MissionStore::load(&mut s, r).capacity()
     };
-    assert_eq!(cap(ListKind::Mission, 4096), 59);
+    assert_eq!(cap(ListKind::Mission, 4096), 57);
     assert_eq!(cap(ListKind::Fence, 4096), 12);
     assert_eq!(cap(ListKind::Rally, 4096), 5);
-    assert_eq!(cap(ListKind::Mission, 32768), 852);
+    assert_eq!(cap(ListKind::Mission, 32768), 850);
     assert_eq!(cap(ListKind::Fence, 32768), 100);
     assert_eq!(cap(ListKind::Rally, 32768), 20);
     // The regions follow each other inside the storage without overlapping.

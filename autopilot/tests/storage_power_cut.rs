@@ -289,7 +289,7 @@ fn a_mission_upload_cut_at_any_byte_leaves_the_old_or_the_new_mission() {
 
 #[test]
 fn a_mission_too_big_to_sit_beside_the_old_one_cut_at_any_byte_is_old_new_or_none() {
-    // 40 + 30 items exceed the board's 59 slots: the old mission is cleared before the upload
+    // 40 + 30 items exceed the board's 57 slots: the old mission is cleared before the upload
     // overwrites its slots, so a cut in between leaves no mission (never a mix of the two).
     mission_upload_cut_everywhere(40, 30, true, &[Tear::Clean, Tear::Inverted]);
 }

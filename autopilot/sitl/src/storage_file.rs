@@ -15,7 +15,7 @@ use pacflyer_autopilot::storage::{Storage, StorageError};
 use crate::log_dir::LogDir;
 
 /// Default image size: 32 KB, ArduPilot SITL's storage (HAL_STORAGE_SIZE 32768 in its SITL
-/// board header), so a ground station's survey fits as it does on ArduPilot's SITL: 852
+/// board header), so a ground station's survey fits as it does on ArduPilot's SITL: 850
 /// mission items of 32 bytes after the parameters (ArduPlane holds 724 on a 16 KB board),
 /// besides 100 fence items and 20 rally points at the end of the image
 /// (`pacflyer_autopilot::autopilot::region`). The board's 4 KB EEPROM holds 59, 12 and 5; it

@@ -5,6 +5,7 @@
 //! per fast-loop step (attitude); `outer` once per outer step (position prediction, Euler
 //! angles, geodetic position for the GCS).
 
+pub mod accel_cal;
 pub mod airspeed;
 pub mod airspeed_check;
 pub mod attitude;
@@ -234,6 +235,8 @@ pub struct Estimator {
     gyro_sum: Vec3,
     accel_sum: Vec3,
     imu_count: u16,
+    /// The raw specific force's mean at rest, for the accelerometer's level calibration.
+    rest_accel: accel_cal::RestAccel,
     nav_accel_sum: Vec3,
     nav_count: u16,
     last_accel: Vec3,
@@ -277,6 +280,11 @@ impl Default for Estimator {
     }
 }
 
+/// INS_ACCOFFS_*: what the accelerometer reads beyond the specific force, m/s^2.
+fn accel_offsets(p: &Params) -> Vec3 {
+    Vec3::new(p.get(P::INS_ACCOFFS_X), p.get(P::INS_ACCOFFS_Y), p.get(P::INS_ACCOFFS_Z))
+}
+
 fn noise(p: &Params) -> NavNoise {
     NavNoise {
         process: ProcessNoise { accel: p.get(P::INAV_ACC_NSE), bias: p.get(P::INAV_ABIAS_NSE) },
@@ -316,6 +324,7 @@ impl Estimator {
             gyro_sum: Vec3::ZERO,
             accel_sum: Vec3::ZERO,
             imu_count: 0,
+            rest_accel: accel_cal::RestAccel::new(),
             nav_accel_sum: Vec3::ZERO,
             nav_count: 0,
             last_accel: Vec3::ZERO,
@@ -402,13 +411,22 @@ impl Estimator {
         self.att.restart_convergence();
     }
 
+    /// The accelerometer offsets that make the last seconds at rest read level (the level
+    /// calibration, `accel_cal`).
+    pub fn level_accel_offsets(&self) -> Result<Vec3, accel_cal::AccelCalError> {
+        self.rest_accel.level_offsets()
+    }
+
     /// Time since the last IMU sample, us; `None` before the first.
     pub fn imu_age_us(&self, now: Micros) -> Option<u64> {
         self.imu_at.map(|t| now.since(t))
     }
 
     pub fn handle_mag(&mut self, now: Micros, s: &MagSample, p: &Params) {
-        let m = Vec3::from_array(s.field_gauss);
+        // COMPASS_OFS_* in mGauss, the samples in gauss.
+        let ofs =
+            Vec3::new(p.get(P::COMPASS_OFS_X), p.get(P::COMPASS_OFS_Y), p.get(P::COMPASS_OFS_Z));
+        let m = Vec3::from_array(s.field_gauss) - ofs * 1e-3;
         if !m.is_finite() || m.norm_sq() < 1e-6 {
             return;
         }
@@ -536,7 +554,8 @@ impl Estimator {
         // No division for the usual counts (about 500 cycles on the AVR), and for 2 and 4
         // (the 200 Hz IMU, 100 Hz steps) no multiplication either: the same values.
         let gyro = self.gyro_sum.mean_of(self.imu_count);
-        let accel = self.accel_sum.mean_of(self.imu_count);
+        // The offsets on the step mean, not on each sample: three subtractions a step.
+        let accel = self.accel_sum.mean_of(self.imu_count) - accel_offsets(p);
         self.vibration.step(accel, self.imu_count, dt_s);
         self.pos.set_accel_noise_floor(self.vibration.accel_noise_floor());
         self.gyro_sum = Vec3::ZERO;
@@ -581,6 +600,7 @@ impl Estimator {
         let dr_before = self.dr.vel_ne_m_s();
         if self.nav_count > 0 && self.att.aligned() {
             let f = self.nav_accel_sum * (1.0 / self.nav_count as f32);
+            self.rest_accel.update(f + accel_offsets(p), self.est.rate_rad_s, dt_s);
             let a_ned = self.att.attitude().rotate(f) + Vec3::new(0.0, 0.0, GRAVITY_M_S2);
             self.pos.predict(a_ned, dt_s, &noise(p));
             self.dr.predict(a_ned, dt_s);
@@ -979,6 +999,27 @@ mod tests {
     fn sample(i: u32) -> ImuSample {
         let n = (i % 7) as f32 * 1e-3;
         ImuSample { accel_m_s2: [n, 0.0, -GRAVITY_M_S2], gyro_rad_s: [0.0, n, 0.0] }
+    }
+
+    /// 100 mGauss of hard iron along body y turns the plant's field (0.21 N, 0.43 D gauss)
+    /// by 25 deg in the heading the attitude aligns to; COMPASS_OFS_Y = 100 takes it off.
+    #[test]
+    fn compass_offsets_are_taken_off_the_field() {
+        let aligned_yaw_deg = |ofs_y_mgauss: f32| {
+            let mut p = Params::defaults();
+            p.set(P::COMPASS_OFS_Y, ofs_y_mgauss).unwrap();
+            p.set(P::COMPASS_DEC, 0.0).unwrap();
+            let mut e = Estimator::new();
+            let now = Micros(10_000);
+            e.handle_mag(now, &MagSample { field_gauss: [0.21, 0.1, 0.43] }, &p);
+            e.handle_imu(now, &sample(1));
+            e.fast(now, 0.01, &p);
+            assert!(e.att.aligned());
+            e.att.attitude().yaw() * crate::math::RAD_TO_DEG
+        };
+        let (raw, corrected) = (aligned_yaw_deg(0.0), aligned_yaw_deg(100.0));
+        assert!(raw.abs() > 20.0, "{raw}");
+        assert!(corrected.abs() < 0.5, "{corrected}");
     }
 
     #[test]

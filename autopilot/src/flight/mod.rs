@@ -51,9 +51,11 @@ pub use vtol_commands::Goto;
 
 use crate::battery::ArmBlock;
 use crate::control::attitude::AttitudeTarget;
+use crate::estimation::accel_cal::AccelCalError;
 use crate::estimation::{Estimator, Health, NavEstimate};
 use crate::failsafe::gcs::GcsFailsafe;
 use crate::flash::FlashStr;
+use crate::math::Vec3;
 use crate::params::{ParamId as P, Params};
 use crate::texts;
 use crate::types::actuators::ActuatorCommands;
@@ -242,6 +244,21 @@ impl Vehicle {
     /// outputs from the commands only then (at their minimum otherwise).
     pub fn motors_live(&self) -> bool {
         self.armed || self.motor_test.is_some()
+    }
+
+    /// The accelerometer offsets of the level calibration (PREFLIGHT_CALIBRATION param5 4),
+    /// from the last seconds at rest; disarmed only. The caller stores them (INS_ACCOFFS_*)
+    /// and then [`report`](Self::report)s it.
+    pub fn calibrate_accel_level(&self) -> Result<Vec3, AccelCalError> {
+        if self.armed {
+            return Err(AccelCalError::Armed);
+        }
+        self.estimator.level_accel_offsets()
+    }
+
+    /// A ground-visible event of the caller's (INFO).
+    pub fn report(&mut self, text: FlashStr) {
+        self.events.push(Severity::Info, text);
     }
 
     /// Start DO_MOTOR_TEST (see [`motor_test`]); replaces a running one.

@@ -221,6 +221,18 @@ pub fn decode(c: &CommandIn) -> Result<Action, u8> {
                 alt_relative: relative,
             })
         }
+        // Only the one-position accelerometer calibration: gyro (param1), compass (2),
+        // baro (3), radio (4), the six-position and board-level forms of param5 and the
+        // rest are not built (the compass offsets come from the ground station's own
+        // calibration as COMPASS_OFS_*, as with ArduPilot on the APM 2.5).
+        cmd::PREFLIGHT_CALIBRATION => {
+            let only_accel = c.params == [0.0; 4] && c.p6 == 0.0 && c.z == 0.0;
+            if only_accel && c.p5 == cmd::CALIBRATION_ACCEL_SIMPLE {
+                v(VehicleCommand::CalibrateAccelLevel)
+            } else {
+                Err(result::UNSUPPORTED)
+            }
+        }
         cmd::DO_MOTOR_TEST => v(VehicleCommand::MotorTest(MotorTestRequest {
             seq: p1,
             throttle_type: p2,

@@ -54,6 +54,9 @@ pub enum VehicleCommand {
         airspeed: bool,
         speed_m_s: f32,
     },
+    /// PREFLIGHT_CALIBRATION param5 = 4: the accelerometer's offsets from the last seconds at
+    /// rest, the vehicle level (INS_ACCOFFS_*, `estimation::accel_cal`).
+    CalibrateAccelLevel,
     /// DO_MOTOR_TEST: spin hover motors while disarmed.
     MotorTest(crate::flight::motor_test::MotorTestRequest),
     /// DO_FENCE_ENABLE: 0 off, 1 on, 2 the floor off (`param1` as sent).

@@ -4,13 +4,14 @@
 //! This is the one place that maps vehicle results to MAVLink: `ModeError`/`ArmError`/
 //! `CommandError` to `MAV_RESULT`, `Health` to `MAV_SYS_STATUS_SENSOR` bits.
 
+use crate::estimation::accel_cal::AccelCalError;
 use crate::estimation::Health;
 use crate::flash::FlashStr;
 use crate::flight::{ArmError, CommandError, Goto, ModeError, Vehicle};
 use crate::mavlink::consts::{gps_fix, mav_state, result, sensor};
 use crate::mission::store::ListKind;
 use crate::mission::{Mission, MissionStore};
-use crate::params::{Params, COUNT};
+use crate::params::{ParamId as P, Params, COUNT};
 use crate::storage::Storage;
 use crate::texts;
 use crate::types::sensors::{GpsFixType, RcOverride};
@@ -256,6 +257,23 @@ impl<S: Storage> GcsHost for CoreHost<'_, S> {
             VehicleCommand::MotorTest(r) => v
                 .request_motor_test(now, &r, self.params)
                 .map_err(|e| Refusal::with_text(result::FAILED, &e)),
+            VehicleCommand::CalibrateAccelLevel => {
+                let o = v.calibrate_accel_level().map_err(|e| {
+                    let res = match e {
+                        AccelCalError::NotStill => result::TEMPORARILY_REJECTED,
+                        AccelCalError::TooLarge | AccelCalError::Armed => result::FAILED,
+                    };
+                    Refusal::with_text(res, &e)
+                })?;
+                for (id, value) in
+                    [(P::INS_ACCOFFS_X, o.x), (P::INS_ACCOFFS_Y, o.y), (P::INS_ACCOFFS_Z, o.z)]
+                {
+                    self.set_and_save_param(id as usize, value)
+                        .map_err(|_| Refusal::with_text(result::FAILED, &texts::PARAM_NOT_SAVED))?;
+                }
+                self.vehicle.report(texts::ACCEL_CAL_DONE);
+                Ok(())
+            }
             VehicleCommand::FenceEnable { param1 } => {
                 self.fence.handle_enable(param1).map_err(|_| Refusal::new(result::DENIED))
             }

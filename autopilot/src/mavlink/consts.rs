@@ -78,6 +78,10 @@ pub mod cmd {
     pub const DO_LAND_START: u16 = 189;
     pub const DO_REPOSITION: u16 = 192;
     pub const DO_MOTOR_TEST: u16 = 209;
+    pub const PREFLIGHT_CALIBRATION: u16 = 241;
+    /// PREFLIGHT_CALIBRATION param5 for the one-position ("simple") accelerometer
+    /// calibration (ArduPilot).
+    pub const CALIBRATION_ACCEL_SIMPLE: f32 = 4.0;
     pub const MISSION_START: u16 = 300;
     pub const COMPONENT_ARM_DISARM: u16 = 400;
     pub const GET_HOME_POSITION: u16 = 410;
