@@ -3,7 +3,7 @@
 //! gravity, (0, 0, -g) in the body frame, is its offset (INS_ACCOFFS_*). One position, so the
 //! scale errors stay (ArduPilot's six-position calibration also finds those; it is not built).
 //!
-//! The mean is kept all the time at the outer rate (a few operations per step) so that the
+//! The mean is kept while disarmed at the outer rate (a few operations per step) so that the
 //! command is answered at once from the last seconds at rest, instead of holding a reply open.
 
 use crate::math::{Vec3, GRAVITY_M_S2};
@@ -69,6 +69,11 @@ impl RestAccel {
             self.mean_m_s2 = raw_m_s2;
             self.still_s = f32::MIN_POSITIVE;
         }
+    }
+
+    /// Forget the mean (armed: not kept).
+    pub fn reset(&mut self) {
+        self.still_s = 0.0;
     }
 
     /// The offsets that make the mean read level, (0, 0, -g).

@@ -235,8 +235,10 @@ pub struct Estimator {
     gyro_sum: Vec3,
     accel_sum: Vec3,
     imu_count: u16,
-    /// The raw specific force's mean at rest, for the accelerometer's level calibration.
+    /// The raw specific force's mean at rest, for the accelerometer's level calibration,
+    /// kept only while disarmed (it costs the armed outer step nothing).
     rest_accel: accel_cal::RestAccel,
+    disarmed: bool,
     nav_accel_sum: Vec3,
     nav_count: u16,
     last_accel: Vec3,
@@ -325,6 +327,7 @@ impl Estimator {
             accel_sum: Vec3::ZERO,
             imu_count: 0,
             rest_accel: accel_cal::RestAccel::new(),
+            disarmed: true,
             nav_accel_sum: Vec3::ZERO,
             nav_count: 0,
             last_accel: Vec3::ZERO,
@@ -600,7 +603,11 @@ impl Estimator {
         let dr_before = self.dr.vel_ne_m_s();
         if self.nav_count > 0 && self.att.aligned() {
             let f = self.nav_accel_sum * (1.0 / self.nav_count as f32);
-            self.rest_accel.update(f + accel_offsets(p), self.est.rate_rad_s, dt_s);
+            if self.disarmed {
+                self.rest_accel.update(f + accel_offsets(p), self.est.rate_rad_s, dt_s);
+            } else {
+                self.rest_accel.reset();
+            }
             let a_ned = self.att.attitude().rotate(f) + Vec3::new(0.0, 0.0, GRAVITY_M_S2);
             self.pos.predict(a_ned, dt_s, &noise(p));
             self.dr.predict(a_ned, dt_s);
@@ -645,6 +652,11 @@ impl Estimator {
     /// a transition or Q-assist (flying forward: a learnt wind may judge the pitot, which a
     /// failing pitot's assistance must not stop), `hovering` airborne with the rotors up and
     /// not probably on the gear (the rotor-drag velocity holds).
+    /// Disarmed: the level calibration's mean at rest is kept (`level_accel_offsets`).
+    pub fn set_disarmed(&mut self, disarmed: bool) {
+        self.disarmed = disarmed;
+    }
+
     pub fn set_flight_phase(&mut self, wing_borne: bool, forward_flight: bool, hovering: bool) {
         self.wing_borne = wing_borne;
         self.forward_flight = forward_flight;

@@ -160,6 +160,7 @@ impl Vehicle {
             flying && st != VtolState::Mc,
             flying && st == VtolState::Mc && !self.land_detector.maybe(),
         );
+        self.estimator.set_disarmed(!self.armed);
         self.estimator.outer(now, dt, p);
         self.resolve_home();
         if self.home.is_none() && self.estimator.estimate().health.has(Health::HORIZ_POS) {
