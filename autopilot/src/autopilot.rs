@@ -305,6 +305,13 @@ impl<S: Storage> Autopilot<S> {
         self.scheduler.fits(now, cost_us)
     }
 
+    /// Whether the shell's deferrable work that has waited since `due` may start at `now`: it
+    /// fits ([`fits`](Self::fits)), or it has waited
+    /// [`MAX_HOLD_US`](crate::scheduler::MAX_HOLD_US), as a held task would.
+    pub fn may_start(&self, due: Micros, now: Micros, cost_us: u32) -> bool {
+        self.scheduler.may_start(due, now, cost_us)
+    }
+
     /// When the board's loop next has a piece to run (see
     /// [`update_fast`](Self::update_fast)): the fast deadline, or before it a task or ground
     /// deadline whose work fits there. Never before `now`.

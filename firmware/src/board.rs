@@ -74,12 +74,47 @@ pub struct Board {
     servos_deferred: bool,
     /// A GPS fix and a barometer sample that arrived while the loop had no room for their
     /// fusion (`Autopilot::fits`): handed to the core at the next pass with room, which the
-    /// step after the next fast task leaves. A newer one replaces a held one.
-    held_gps: Option<GpsFix>,
-    held_baro: Option<RawSample>,
+    /// step after the next fast task leaves, or at the first pass after
+    /// `scheduler::MAX_HOLD_US` (as the tasks: in the VTOL survey's transition the blended
+    /// fast step left no pass with the GPS fusion's room, the fix was never fused and the
+    /// estimate lost its position). A newer one replaces a held one; the hold counts from
+    /// the first one held.
+    held_gps: Held<GpsFix>,
+    held_baro: Held<RawSample>,
     /// An airspeed and power-module reading, held the same way (0.37 ms of scaling and
     /// checks in the core).
-    held_analog: Option<crate::analog::Reading>,
+    held_analog: Held<crate::analog::Reading>,
+}
+
+/// A sample waiting for room for its fusion, and since when one has waited.
+struct Held<T> {
+    item: Option<T>,
+    since: Micros,
+}
+
+impl<T> Held<T> {
+    const NONE: Held<T> = Held { item: None, since: Micros::ZERO };
+
+    fn put(&mut self, now: Micros, x: T) {
+        if self.item.is_none() {
+            self.since = now;
+        }
+        self.item = Some(x);
+    }
+
+    fn is_some(&self) -> bool {
+        self.item.is_some()
+    }
+
+    /// The held sample if its fusion, expected to take `cost_us`, may start at `now`
+    /// (`Autopilot::may_start`: it fits, or it has waited `MAX_HOLD_US`).
+    fn take_if(&mut self, core: &Core, now: Micros, cost_us: u32) -> Option<T> {
+        if self.item.is_some() && core.may_start(self.since, now, cost_us) {
+            self.item.take()
+        } else {
+            None
+        }
+    }
 }
 
 impl Board {
@@ -115,9 +150,9 @@ impl Board {
             temperature_c: 15.0,
             fault_text_at: now,
             servos_deferred: false,
-            held_gps: None,
-            held_baro: None,
-            held_analog: None,
+            held_gps: Held::NONE,
+            held_baro: Held::NONE,
+            held_analog: Held::NONE,
         }
     }
 
@@ -139,38 +174,35 @@ impl Board {
     #[inline(never)]
     pub fn poll_inputs(&mut self, core: &mut Core, now: Micros) {
         if let Some(fix) = self.gps.poll(now) {
-            self.held_gps = Some(fix);
+            self.held_gps.put(now, fix);
         }
         if let Some(rc) = rc_in::take() {
             core.handle_rc(now, &rc);
         }
         if let Ok(baro) = &mut self.baro {
             if let Some(raw) = baro.poll() {
-                self.held_baro = Some(raw);
+                self.held_baro.put(now, raw);
             }
         }
         if let Some(r) = self.analog.poll(now) {
-            self.held_analog = Some(r);
+            self.held_analog.put(now, r);
         }
         self.deliver_held(core, now);
     }
 
     /// The held GPS fix and barometer sample, each if its fusion fits before the next fast
     /// deadline (`pacflyer_autopilot::scheduler::cost_us`), then the analog reading, then a
-    /// compass reading if one is
-    /// due and fits (the HMC5883L keeps its last result until read). The time given with each
+    /// compass reading if one is due and fits (the HMC5883L keeps its last result until read);
+    /// each also after waiting `scheduler::MAX_HOLD_US` without room. The time given with each
     /// is when it is fused: the core's estimate has moved on to then.
     #[inline(never)]
     pub fn deliver_held(&mut self, core: &mut Core, now: Micros) {
-        if self.held_gps.is_some() && core.fits(now, cost_us::GPS) {
-            if let Some(fix) = self.held_gps.take() {
-                core.handle_gps(now, &fix);
-            }
+        if let Some(fix) = self.held_gps.take_if(core, now, cost_us::GPS) {
+            core.handle_gps(now, &fix);
         }
-        if let (Ok(baro), Some(raw)) = (&self.baro, self.held_baro) {
+        if let (Ok(baro), true) = (&self.baro, self.held_baro.is_some()) {
             let now = clock::now();
-            if core.fits(now, cost_us::BARO) {
-                self.held_baro = None;
+            if let Some(raw) = self.held_baro.take_if(core, now, cost_us::BARO) {
                 let s = baro.compensate(raw);
                 self.temperature_c = s.temperature_c;
                 core.handle_baro(now, &s);
@@ -178,15 +210,15 @@ impl Board {
         }
         if self.held_analog.is_some() {
             let now = clock::now();
-            if core.fits(now, cost_us::ANALOG) {
-                if let Some(r) = self.held_analog.take() {
-                    self.analog_reading(core, now, r);
-                }
+            if let Some(r) = self.held_analog.take_if(core, now, cost_us::ANALOG) {
+                self.analog_reading(core, now, r);
             }
         }
         if let Ok(compass) = &mut self.compass {
             let now = clock::now();
-            if compass.due(now) && core.fits(now, cost_us::MAG) {
+            // Due since `due_at`; held at most `MAX_HOLD_US` past it, as the samples above.
+            let due_at = Micros(now.0.saturating_sub(u64::from(compass.overdue_us(now))));
+            if compass.due(now) && core.may_start(due_at, now, cost_us::MAG) {
                 if let Some(s) = compass.poll(now) {
                     core.handle_mag(now, &s);
                 }

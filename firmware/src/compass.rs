@@ -78,6 +78,11 @@ impl Compass {
         self.next_at.reached(now)
     }
 
+    /// Microseconds since a reading fell due (0 before).
+    pub fn overdue_us(&self, now: Micros) -> u32 {
+        self.next_at.since(now)
+    }
+
     pub fn poll(&mut self, now: Micros) -> Option<MagSample> {
         if !self.next_at.reached(now) {
             return None;
