@@ -254,6 +254,9 @@ impl<S: Storage> Autopilot<S> {
         self.vehicle.set_mission_count(self.mission.count());
         let due = self.scheduler.take_due(Task::Fast, now);
         if due {
+            // The control half comes after this step: the cruise loops hold this one.
+            let light = self.scheduler.next_at(Task::OuterControl) <= now;
+            self.vehicle.set_light_fast_step(light);
             self.vehicle.fast(now, &self.params);
         }
         due

@@ -6,7 +6,12 @@ serves every test here.
 
 Run: python3 -m pytest firmware/tests/test_boardsim_mission.py (needs libsimavr-dev:
 tests/setup.sh).
+
+The VTOL survey (gcs-scripts/missions/vtol-survey.plan: transition, four cruise legs, back
+transition, landing; about 200 simulated seconds, 10-15 wall minutes) is flown only with
+PACFLYER_BOARDSIM_SURVEY=1 (not in CI's default run, whose time is limited).
 """
+import os
 import pathlib
 import re
 import subprocess
@@ -27,13 +32,16 @@ SUMMARY_RE = re.compile(r"mission (?P<result>\w+); simulated (?P<sim>[\d.]+) s .
                         r"max altitude (?P<alt>[\d.]+) m")
 
 
-@pytest.fixture(scope="module")
-def hover_box_flight(boardsim_exe, firmware_elf):  # noqa: F811 (fixture argument)
-    """The output of one budgets flight, and its table as name -> (measured, within budget)."""
+MISSIONS = FIRMWARE.parent / "gcs-scripts" / "missions"
+
+
+def budgets_flight(boardsim_exe, firmware_elf, mission):
+    """The output of one budgets flight of `mission`, and its table as name -> (measured,
+    within budget)."""
     require_fit(firmware_elf)
     proc = subprocess.run(
         [sys.executable, str(FIRMWARE / "boardsim-budgets.py"), "--boardsim", str(boardsim_exe),
-         "--elf", str(firmware_elf)],
+         "--elf", str(firmware_elf), "--mission", str(MISSIONS / mission)],
         capture_output=True, text=True, timeout=3000,
     )
     out = proc.stdout + proc.stderr
@@ -44,6 +52,18 @@ def hover_box_flight(boardsim_exe, firmware_elf):  # noqa: F811 (fixture argumen
             table[m["name"]] = (m["got"], m["verdict"] == "ok")
     print(out)
     return out, table
+
+
+@pytest.fixture(scope="module")
+def hover_box_flight(boardsim_exe, firmware_elf):  # noqa: F811 (fixture argument)
+    return budgets_flight(boardsim_exe, firmware_elf, "hover-box.plan")
+
+
+@pytest.fixture(scope="module")
+def survey_flight(boardsim_exe, firmware_elf):  # noqa: F811 (fixture argument)
+    if os.environ.get("PACFLYER_BOARDSIM_SURVEY") != "1":
+        pytest.skip("the VTOL survey takes 10-15 wall minutes: PACFLYER_BOARDSIM_SURVEY=1 flies it")
+    return budgets_flight(boardsim_exe, firmware_elf, "vtol-survey.plan")
 
 
 def test_hover_box_mission_flies_to_the_landing_on_the_board(hover_box_flight):
@@ -84,6 +104,35 @@ def test_worst_main_loop_step_in_flight(hover_box_flight):
     """The longest awake run while armed (main loop and interrupts, no sleep between) <= 8 ms,
     80 % of the 10 ms fast period."""
     _, table = hover_box_flight
+    row = "worst main-loop step (armed)"
+    assert row in table, table
+    assert table[row][1], f"{row}: {table[row][0]}"
+
+
+def test_vtol_survey_flies_to_the_landing_on_the_board(survey_flight):
+    """Transition, the cruise legs, the back transition and the landing: all 8 items (before
+    the held GPS fix had a hold limit, the transition's longer fast step left it no room, it was
+    never fused and the board landed at "Position lost")."""
+    out, _ = survey_flight
+    m = SUMMARY_RE.search(out)
+    assert m is not None, out[-4000:]
+    assert m["result"] == "SUCCESS", out[-4000:]
+    assert m["got"] == m["of"] == "8", m.group(0)
+    assert abs(float(m["alt"]) - 50.0) <= 3.0, m.group(0)
+    assert "the firmware STOPPED" not in out
+
+
+def test_vtol_survey_cpu_load_is_within_budget(survey_flight):
+    _, table = survey_flight
+    row = "average load (armed)"
+    assert row in table, table
+    assert table[row][1], f"{row}: {table[row][0]}"
+
+
+@pytest.mark.xfail(strict=True, reason="the fixed-wing outer control half (3.9-4.5 ms) after a fast "
+                   "step does not fit the 8 ms: firmware/README.md, 'The VTOL survey's budgets'")
+def test_vtol_survey_worst_main_loop_step(survey_flight):
+    _, table = survey_flight
     row = "worst main-loop step (armed)"
     assert row in table, table
     assert table[row][1], f"{row}: {table[row][0]}"

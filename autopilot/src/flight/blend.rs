@@ -9,7 +9,7 @@
 //!   braking after a back transition, the fixed-wing guidance (`fixed_wing.rs`) with the hover
 //!   references blended in by `w`.
 
-use super::fixed_wing::FwStack;
+use super::fixed_wing::{FwStack, CRUISE_HALF_RATE};
 use super::{Severity, Vehicle};
 use crate::control::cruise::{stick_mix, CruiseState, CruiseTarget, RateTarget};
 use crate::control::transition::{blend, BlendInput, FixedWingCommands, TransitionEvent};
@@ -96,22 +96,44 @@ impl Vehicle {
             let cs = cruise_state(&e, dt);
             fw.surfaces = self.fw.cruise.update_acro(p, &cs, &t, &mut self.fw.acro);
         } else if cruise {
-            if w >= 1.0 {
-                // The hover loops hold the attitude; no cruise integrator fights them.
-                self.fw.cruise.reset();
+            // At half rate (the board): hold the last surfaces at every second step, and at
+            // the step before the outer control half even after a held one (so the two
+            // share a light step from then on).
+            let fw_s = &self.fw;
+            let held = fw_s
+                .held_surfaces
+                .filter(|_| fw_s.held_steps == 0 || (fw_s.held_steps == 1 && fw_s.light_step));
+            if let Some(surfaces) = held {
+                fw.surfaces = surfaces;
+                self.fw.held_dt_s += dt;
+                self.fw.held_steps += 1;
+            } else {
+                if w >= 1.0 {
+                    // The hover loops hold the attitude; no cruise integrator fights them.
+                    self.fw.cruise.reset();
+                }
+                // On the host `held_dt_s` stays 0 and this is `dt`, bit for bit.
+                let cs = cruise_state(&e, self.fw.held_dt_s + dt);
+                let (roll_rad, pitch_rad) = self.fw.refs_rad();
+                let stab = self.mode == FlightMode::Stabilize;
+                let s = if stab { self.rc.sticks(now, p) } else { Sticks::default() };
+                let hold_i = [s.roll != 0.0, s.pitch != 0.0];
+                let ct = CruiseTarget { roll_rad, pitch_rad, rudder_ff: 0.0, hold_i };
+                fw.surfaces = self.fw.cruise.update(p, &cs, &ct);
+                if stab {
+                    // STABILIZE: the sticks on the surfaces, the levelling fading out.
+                    fw.surfaces.aileron = stick_mix(&fw.surfaces.aileron, &s.roll);
+                    fw.surfaces.elevator = stick_mix(&fw.surfaces.elevator, &s.pitch);
+                }
+                self.fw.held_surfaces = CRUISE_HALF_RATE.then_some(fw.surfaces);
+                self.fw.held_dt_s = 0.0;
+                self.fw.held_steps = 0;
             }
-            let cs = cruise_state(&e, dt);
-            let (roll_rad, pitch_rad) = self.fw.refs_rad();
-            let stab = self.mode == FlightMode::Stabilize;
-            let s = if stab { self.rc.sticks(now, p) } else { Sticks::default() };
-            let hold_i = [s.roll != 0.0, s.pitch != 0.0];
-            let ct = CruiseTarget { roll_rad, pitch_rad, rudder_ff: 0.0, hold_i };
-            fw.surfaces = self.fw.cruise.update(p, &cs, &ct);
-            if stab {
-                // STABILIZE: the sticks on the surfaces, the levelling fading out.
-                fw.surfaces.aileron = stick_mix(&fw.surfaces.aileron, &s.roll);
-                fw.surfaces.elevator = stick_mix(&fw.surfaces.elevator, &s.pitch);
-            }
+        }
+        if !(cruise && !matches!(self.mode, FlightMode::Manual | FlightMode::Acro)) {
+            self.fw.held_surfaces = None;
+            self.fw.held_dt_s = 0.0;
+            self.fw.held_steps = 0;
         }
         let b = BlendInput {
             w,

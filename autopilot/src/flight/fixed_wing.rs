@@ -17,7 +17,7 @@
 use super::assist::{AssistInput, AssistMonitor, AssistTrigger};
 use super::{Severity, Vehicle};
 use crate::control::attitude::AttitudeTarget;
-use crate::control::cruise::CruiseAttitude;
+use crate::control::cruise::{CruiseAttitude, SurfaceCommands};
 use crate::control::navigation::{self, Navigator};
 use crate::control::navigation::{Lateral, NavInput, NavOutput, NavTarget};
 use crate::control::position::{HorizontalTarget, PositionInput, VerticalTarget};
@@ -82,7 +82,23 @@ pub struct FwStack {
     /// transition is an assist.
     assist: AssistMonitor,
     assisting: bool,
+    /// The cruise attitude loops' surfaces while they run at every second fast step
+    /// ([`CRUISE_HALF_RATE`]): held for the step between, with the time since they ran and
+    /// the steps since (at most two).
+    pub(super) held_surfaces: Option<SurfaceCommands>,
+    pub(super) held_dt_s: f32,
+    pub(super) held_steps: u8,
+    /// The board's loop will run the outer task's control half after this fast step
+    /// (`Autopilot::update_fast`): a step that holds the surfaces, so that the two fit in
+    /// the worst-step budget together.
+    pub(super) light_step: bool,
 }
+
+/// On the ATmega2560 the cruise attitude loops (about 0.8 ms a step there) run at every
+/// second fast step, 50 Hz: the surfaces' servos (OUT1, OUT2, OUT6) take a pulse every 20 ms,
+/// so half of the 100 Hz results never reached them. The step between holds the surfaces,
+/// and the loops integrate over the time since they ran. On the host every step, as before.
+pub const CRUISE_HALF_RATE: bool = cfg!(target_arch = "avr");
 
 impl FwStack {
     pub fn new() -> Self {
@@ -106,6 +122,10 @@ impl FwStack {
             acro: Default::default(),
             assist: AssistMonitor::default(),
             assisting: false,
+            held_surfaces: None,
+            held_dt_s: 0.0,
+            held_steps: 0,
+            light_step: false,
         }
     }
 

@@ -71,6 +71,12 @@ fn step_dt_within(now: Micros, last: &mut Option<Micros>, b: &StepBounds) -> f32
 }
 
 impl Vehicle {
+    /// Whether the board's loop will run the outer control half after the next fast step
+    /// (see `fixed_wing::CRUISE_HALF_RATE`).
+    pub fn set_light_fast_step(&mut self, light: bool) {
+        self.fw.light_step = light;
+    }
+
     /// Fast task: attitude estimate, then (armed and flying) the attitude cascade and mixer.
     #[inline(never)] // its own frame in profiles and stack reports (firmware/profile.py)
     pub fn fast(&mut self, now: Micros, p: &Params) {
