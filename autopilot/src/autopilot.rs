@@ -331,7 +331,7 @@ impl<S: Storage> Autopilot<S> {
             at = at.min(s.wake_for(s.next_at(t), now, cost));
         }
         if let Some(ground) = self.gcs.update_at() {
-            at = at.min(s.wake_for(ground, now, c::SNAPSHOT));
+            at = at.min(s.ground_wake_for(ground, now, c::SNAPSHOT));
         }
         at.max(now)
     }

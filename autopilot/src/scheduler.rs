@@ -166,6 +166,21 @@ impl Scheduler {
             self.next[Task::Fast as usize].min(Micros(due.0 + MAX_HOLD_US).max(now))
         }
     }
+
+    /// [`wake_for`](Self::wake_for) for the ground side's update due at `due`, its hold counted
+    /// as [`ground_may_start`](Self::ground_may_start) counts it: from the first pass that
+    /// found no room. (Counted from `due`, a stream's due time long past while the update
+    /// was held from a later pass on, the loop woke at once and found no start: in the VTOL
+    /// survey's transition it ran passes of 0.6 ms without a sleep for 3.7 ms.)
+    pub fn ground_wake_for(&self, due: Micros, now: Micros, cost_us: u32) -> Micros {
+        let at = due.max(now);
+        if self.fits(at, cost_us) {
+            at
+        } else {
+            let since = self.ground_held.unwrap_or(due);
+            self.next[Task::Fast as usize].min(Micros(since.0 + MAX_HOLD_US).max(now))
+        }
+    }
 }
 
 /// A piece of work starts without room after [`MAX_HOLD_US`]. Its own function, out of line and
