@@ -217,7 +217,9 @@ fn fixed_wing_state_stays_small() {
     // SRAM budget of the cruise side in `Vehicle` (AVR: 8 KB in all; firmware notes).
     // FwStack holds the cruise attitude loops, the navigator and the transition (152 B: the
     // level turn's pitch rate kept between the rudder's step and the pitch loop's is 4 B, the
-    // back transition's planned stopping distance and its rotors' take-over latch 8 B).
+    // back transition's planned stopping distance and its rotors' take-over latch 8 B), 172 B
+    // with the surfaces held between the board's 50 Hz cruise steps (`CRUISE_HALF_RATE`:
+    // 19 B on the AVR, 20 B here with the padding).
     let fw = core::mem::size_of::<crate::flight::fixed_wing::FwStack>();
     println!(
         "fixed-wing state {fw} B, Vehicle {} B, AutoState {} B",
@@ -227,7 +229,7 @@ fn fixed_wing_state_stays_small() {
     // The PIDR/PIDP/PIDY terms kept for the onboard log: only in `logs` builds (not the AVR's).
     let log_terms =
         if cfg!(feature = "logs") { core::mem::size_of::<[crate::log::PidLog; 3]>() } else { 0 };
-    assert!(fw <= 152 + log_terms, "{fw} B");
+    assert!(fw <= 172 + log_terms, "{fw} B");
 }
 
 #[test]
