@@ -130,7 +130,7 @@ impl Vehicle {
                 self.fw.held_steps = 0;
             }
         }
-        if !(cruise && !matches!(self.mode, FlightMode::Manual | FlightMode::Acro)) {
+        if !cruise || matches!(self.mode, FlightMode::Manual | FlightMode::Acro) {
             self.fw.held_surfaces = None;
             self.fw.held_dt_s = 0.0;
             self.fw.held_steps = 0;
