@@ -256,6 +256,9 @@ impl<S: Storage> Autopilot<S> {
         self.vehicle.set_mission_count(self.mission.count());
         let due = self.scheduler.take_due(Task::Fast, now);
         if due {
+            // The control half comes after this step: the cruise loops hold this one.
+            let light = self.scheduler.next_at(Task::OuterControl) <= now;
+            self.vehicle.set_light_fast_step(light);
             self.vehicle.fast(now, &self.params);
         }
         due
@@ -307,6 +310,13 @@ impl<S: Storage> Autopilot<S> {
         self.scheduler.fits(now, cost_us)
     }
 
+    /// Whether the shell's deferrable work that has waited since `due` may start at `now`: it
+    /// fits ([`fits`](Self::fits)), or it has waited
+    /// [`MAX_HOLD_US`](crate::scheduler::MAX_HOLD_US), as a held task would.
+    pub fn may_start(&self, due: Micros, now: Micros, cost_us: u32) -> bool {
+        self.scheduler.may_start(due, now, cost_us)
+    }
+
     /// When the board's loop next has a piece to run (see
     /// [`update_fast`](Self::update_fast)): the fast deadline, or before it a task or ground
     /// deadline whose work fits there. Never before `now`.
@@ -323,7 +333,7 @@ impl<S: Storage> Autopilot<S> {
             at = at.min(s.wake_for(s.next_at(t), now, cost));
         }
         if let Some(ground) = self.gcs.update_at() {
-            at = at.min(s.wake_for(ground, now, c::SNAPSHOT));
+            at = at.min(s.ground_wake_for(ground, now, c::SNAPSHOT));
         }
         at.max(now)
     }
