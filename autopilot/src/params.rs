@@ -216,7 +216,7 @@ param_table! {
     INS_ACCOFFS_X: 0.0, -3.5, 3.5, "m/s2", "Accelerometer offset, body x, taken off every sample; set by the level accelerometer calibration (PREFLIGHT_CALIBRATION param5 4) (ArduPilot INS_ACCOFFS_X, same limit)";
     INS_ACCOFFS_Y: 0.0, -3.5, 3.5, "m/s2", "Accelerometer offset, body y (ArduPilot INS_ACCOFFS_Y)";
     INS_ACCOFFS_Z: 0.0, -3.5, 3.5, "m/s2", "Accelerometer offset, body z (ArduPilot INS_ACCOFFS_Z)";
-    COMPASS_OFS_X: 0.0, -400.0, 400.0, "mGauss", "Compass offset (hard iron), body x, taken off every sample; from a ground station's compass calibration (ArduPilot COMPASS_OFS_X, same range)";
+    COMPASS_OFS_X: 0.0, -400.0, 400.0, "mGauss", "Compass offset, body x, added to every sample (minus the hard iron); from a ground station's compass calibration (ArduPilot COMPASS_OFS_X, same sign and range)";
     COMPASS_OFS_Y: 0.0, -400.0, 400.0, "mGauss", "Compass offset, body y (ArduPilot COMPASS_OFS_Y)";
     COMPASS_OFS_Z: 0.0, -400.0, 400.0, "mGauss", "Compass offset, body z (ArduPilot COMPASS_OFS_Z)";
     COMPASS_DEC: 0.0647, -core::f32::consts::PI, core::f32::consts::PI, "rad", "Magnetic declination, field east of north (default: the plant's Zurich field 0.216 N, 0.014 E G)";

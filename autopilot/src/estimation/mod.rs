@@ -426,10 +426,11 @@ impl Estimator {
     }
 
     pub fn handle_mag(&mut self, now: Micros, s: &MagSample, p: &Params) {
-        // COMPASS_OFS_* in mGauss, the samples in gauss.
+        // COMPASS_OFS_* in mGauss, the samples in gauss. Added, as ArduPilot adds them, so
+        // offsets a ground station's compass calibration wrote for ArduPilot mean the same here.
         let ofs =
             Vec3::new(p.get(P::COMPASS_OFS_X), p.get(P::COMPASS_OFS_Y), p.get(P::COMPASS_OFS_Z));
-        let m = Vec3::from_array(s.field_gauss) - ofs * 1e-3;
+        let m = Vec3::from_array(s.field_gauss) + ofs * 1e-3;
         if !m.is_finite() || m.norm_sq() < 1e-6 {
             return;
         }
@@ -1014,9 +1015,9 @@ mod tests {
     }
 
     /// 100 mGauss of hard iron along body y turns the plant's field (0.21 N, 0.43 D gauss)
-    /// by 25 deg in the heading the attitude aligns to; COMPASS_OFS_Y = 100 takes it off.
+    /// by 25 deg in the heading the attitude aligns to; COMPASS_OFS_Y = -100 takes it off.
     #[test]
-    fn compass_offsets_are_taken_off_the_field() {
+    fn compass_offsets_are_added_to_the_field_as_ardupilot_adds_them() {
         let aligned_yaw_deg = |ofs_y_mgauss: f32| {
             let mut p = Params::defaults();
             p.set(P::COMPASS_OFS_Y, ofs_y_mgauss).unwrap();
@@ -1029,7 +1030,7 @@ mod tests {
             assert!(e.att.aligned());
             e.att.attitude().yaw() * crate::math::RAD_TO_DEG
         };
-        let (raw, corrected) = (aligned_yaw_deg(0.0), aligned_yaw_deg(100.0));
+        let (raw, corrected) = (aligned_yaw_deg(0.0), aligned_yaw_deg(-100.0));
         assert!(raw.abs() > 20.0, "{raw}");
         assert!(corrected.abs() < 0.5, "{corrected}");
     }
