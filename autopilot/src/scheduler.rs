@@ -276,7 +276,7 @@ mod tests {
         assert_eq!(counts, [200, 100, 20, 2, 100, 100]);
         assert!(s.poll_at().0 >= 2_000_000);
         // Unsplit (the host): neither the medium nor the slow task runs in a step with the
-        // outer task, and both outer halves run in one step.
+        // outer task, and its three pieces run in one step.
         let mut s = Scheduler::with_steps(&p, Micros(0), false);
         let mut t = Micros(0);
         while t.0 < 2_000_000 {

@@ -4,6 +4,7 @@ pymavlink over the simulated telemetry port (USART0 as a TCP server), with the p
 Run: python3 -m pytest firmware/tests/test_boardsim.py (needs libsimavr-dev: tests/setup.sh).
 PACFLYER_BOARDSIM overrides the simulator binary, PACFLYER_FW_ELF the firmware.
 """
+import math
 import os
 import pathlib
 import shutil
@@ -160,3 +161,48 @@ def test_vertical_estimate_holds_at_rest_and_the_drivers_keep_the_bus_timing(boa
     boardsim.close()
     faults = bus_faults(boardsim.output())
     assert all(v == 0 for v in faults.values()), faults
+
+
+def command(board, cmd, params, timeout=30.0):
+    """COMMAND_LONG to the firmware, its COMMAND_ACK's result (None without one)."""
+    board.mav.mav.command_long_send(*board.target, cmd, 0, *params)
+    ack = board.recv("COMMAND_ACK", timeout=timeout, cond=lambda m: m.command == cmd)
+    return None if ack is None else ack.result
+
+
+def test_level_accelerometer_calibration_on_the_board(boardsim):
+    """The ground station's one-position accelerometer calibration (PREFLIGHT_CALIBRATION
+    param5 = 4, Mission Planner's "Simple Accel Cal") on the firmware, at rest on the gear:
+    the offsets from the MPU-6000 driver's samples are saved as INS_ACCOFFS_X/Y/Z, and the
+    attitude then reads level."""
+    level = [0, 0, 0, 0, 4, 0, 0]
+    # The mean at rest wants 3 simulated seconds still since boot: asked until it has them.
+    deadline = time.monotonic() + 120.0
+    while True:
+        r = command(boardsim, mav.MAV_CMD_PREFLIGHT_CALIBRATION, level)
+        if r != mav.MAV_RESULT_TEMPORARILY_REJECTED or time.monotonic() > deadline:
+            break
+        time.sleep(1.0)
+    assert r == mav.MAV_RESULT_ACCEPTED, (r, boardsim.output()[-2000:])
+    offsets = []
+    for axis in "XYZ":
+        m = read_param(boardsim, f"INS_ACCOFFS_{axis}")
+        assert m is not None, axis
+        offsets.append(m.param_value)
+    # The plant's accelerometer bias and the stance on the gear: some offset, within the
+    # parameter's +-3.5 m/s/s.
+    assert any(o != 0.0 for o in offsets) and all(abs(o) < 3.5 for o in offsets), offsets
+    boardsim.mav.mav.request_data_stream_send(*boardsim.target, mav.MAV_DATA_STREAM_EXTRA1, 4, 1)
+    first = boardsim.recv("ATTITUDE", timeout=60.0)
+    assert first is not None
+    # The attitude filter converges on the corrected samples (its tilt correction is slow:
+    # 10 simulated seconds), then reads level within half a degree.
+    worst = 0.0
+    while True:
+        m = boardsim.recv("ATTITUDE", timeout=30.0)
+        assert m is not None
+        if m.time_boot_ms - first.time_boot_ms > 10_000:
+            worst = max(worst, abs(m.roll), abs(m.pitch))
+        if m.time_boot_ms - first.time_boot_ms > 12_000:
+            break
+    assert math.degrees(worst) < 0.5, (offsets, math.degrees(worst))

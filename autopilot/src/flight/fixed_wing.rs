@@ -382,7 +382,6 @@ impl Vehicle {
         let st = self.fw.transition.state();
         let (vn, ve) = (e.vel_ned_m_s.x, e.vel_ned_m_s.y);
         let pos_ok = e.health.has(Health::HORIZ_POS);
-        let v_stall = crate::control::envelope::stall_eas_m_s(p);
         // Speed along the braking track (the true airspeed without a position estimate).
         let along =
             if pos_ok { vn * self.fw.brake_dir[0] + ve * self.fw.brake_dir[1] } else { e.tas_m_s };
@@ -438,7 +437,7 @@ impl Vehicle {
         };
         let glide = self.soaring_step(p, &e, st == VtolState::Fw && flying && !manual, dt)
             && !self.fw.braking();
-        let (mut roll, mut pitch) = if self.fw.braking() {
+        let (roll, pitch) = if self.fw.braking() {
             // Wings level along the braking track, height held, throttle off.
             let brg = f::atan2f(self.fw.brake_dir[1], self.fw.brake_dir[0]);
             let t = NavTarget {
