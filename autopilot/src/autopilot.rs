@@ -265,8 +265,8 @@ impl<S: Storage> Autopilot<S> {
     }
 
     /// One of the tasks after the fast one that is due at `now` and fits before the next fast
-    /// deadline (in `update_rest`'s order; no piece of the outer task before a held earlier
-    /// one); whether one ran.
+    /// deadline (in `update_rest`'s order; the outer control half never before a held
+    /// estimate half); whether one ran.
     pub fn update_task(&mut self, now: Micros) -> bool {
         use crate::scheduler::cost_us as c;
         let s = &self.scheduler;
@@ -274,10 +274,8 @@ impl<S: Storage> Autopilot<S> {
         let go = |t: Task, cost: u32| due(t) && s.may_start(s.next_at(t), now, cost);
         let task = if due(Task::Outer) {
             go(Task::Outer, c::OUTER_ESTIMATE).then_some(Task::Outer)
-        } else if due(Task::OuterControl) {
-            go(Task::OuterControl, c::OUTER_CONTROL).then_some(Task::OuterControl)
         } else {
-            go(Task::OuterBlend, self.blend_cost_us()).then_some(Task::OuterBlend)
+            go(Task::OuterControl, c::OUTER_CONTROL).then_some(Task::OuterControl)
         };
         let task = task
             .or_else(|| go(Task::Medium, c::MEDIUM).then_some(Task::Medium))
@@ -329,7 +327,6 @@ impl<S: Storage> Autopilot<S> {
         for (t, cost) in [
             (Task::Outer, c::OUTER_ESTIMATE),
             (Task::OuterControl, c::OUTER_CONTROL),
-            (Task::OuterBlend, self.blend_cost_us()),
             (Task::Medium, c::MEDIUM),
             (Task::Slow, c::SLOW),
         ] {
@@ -341,17 +338,6 @@ impl<S: Storage> Autopilot<S> {
         at.max(now)
     }
 
-    /// What the outer task's blend is expected to take: little in hover, where it has nothing
-    /// to do.
-    fn blend_cost_us(&self) -> u32 {
-        use crate::scheduler::cost_us as c;
-        if self.vehicle.blend_pending() {
-            c::OUTER_BLEND
-        } else {
-            c::OUTER_BLEND_IDLE
-        }
-    }
-
     /// Task `t` (not the fast one), as `update_rest` runs it.
     fn run_task(&mut self, t: Task, now: Micros) {
         match t {
@@ -361,7 +347,6 @@ impl<S: Storage> Autopilot<S> {
                 self.vehicle.outer_estimate(now, &self.params);
             }
             Task::OuterControl => self.vehicle.outer_control(now, &self.params),
-            Task::OuterBlend => self.vehicle.outer_blend(&self.params),
             Task::Medium => self.medium(now),
             Task::Slow => {
                 self.scheduler.refresh(&self.params);
@@ -410,9 +395,6 @@ impl<S: Storage> Autopilot<S> {
         }
         if is_due(Task::OuterControl) {
             self.vehicle.outer_control(now, &self.params);
-        }
-        if is_due(Task::OuterBlend) {
-            self.vehicle.outer_blend(&self.params);
         }
         if is_due(Task::Medium) {
             self.medium(now);
@@ -816,7 +798,7 @@ mod tests {
         let mut ap = Autopilot::new(RamStorage::<2048>::new(), Micros(0));
         ap.set_param(ParamId::SCHED_OUTER_HZ as usize, 10.0).unwrap();
         ap.scheduler = Scheduler::with_steps(&ap.params, Micros(0), true);
-        let mut counts = [0u32; 6];
+        let mut counts = [0u32; 5];
         let (mut now, mut wakeups, mut longest_run) = (Micros(0), 0u32, 0u64);
         let mut counts_snapshots = 0u32;
         while now < Micros(2_000_000) {
@@ -831,16 +813,14 @@ mod tests {
                 if !ap.update_task(now) {
                     break;
                 }
-                let t = crate::scheduler::TASKS[1..]
-                    .iter()
-                    .copied()
+                let t = [Task::Outer, Task::OuterControl, Task::Medium, Task::Slow]
+                    .into_iter()
                     .find(|&t| before.next_at(t) != ap.scheduler.next_at(t))
                     .unwrap();
                 counts[t as usize] += 1;
                 let cost = match t {
                     Task::Outer => c::OUTER_ESTIMATE,
                     Task::OuterControl => c::OUTER_CONTROL,
-                    Task::OuterBlend => c::OUTER_BLEND_IDLE,
                     Task::Medium => c::MEDIUM,
                     _ => c::SLOW,
                 };
@@ -865,8 +845,8 @@ mod tests {
             now = next;
             wakeups += 1;
         }
-        // Nothing skipped: every task at its rate (outer pieces 10 Hz, medium 10, slow 1).
-        assert_eq!(counts, [200, 20, 20, 2, 20, 20]);
+        // Nothing skipped: every task at its rate (outer halves 10 Hz, medium 10, slow 1).
+        assert_eq!(counts, [200, 20, 20, 2, 20]);
         // A run is the fast step and what fits after it: within the 8 ms worst-step budget.
         assert!(longest_run <= 10_000 - ROOM_MARGIN_US, "longest run {longest_run} us");
         assert!(wakeups <= 2 * 200, "{wakeups} wake-ups in 2 s");

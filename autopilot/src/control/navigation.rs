@@ -13,8 +13,8 @@
 //!   `PTCH_LIM_*` limits (thesis: altitude error -> saturated pitch reference). No TECS.
 //! - Speed: PI on the airspeed error around `TRIM_THROTTLE`, with a climb feed-forward.
 //!
-//! Runs at the outer-loop rate: about 80 float operations, up to five atan2 (a loiter; three
-//! on a leg), two asin, a sin and three square roots (avr-libc on the AVR through `math::f`).
+//! Runs at the outer-loop rate: about 80 float operations, one atan2, one asin, one atan and a
+//! square root (avr-libc on the AVR through `math::f`).
 
 use crate::math::{f, wrap_pi, DEG_TO_RAD, GRAVITY_M_S2};
 use crate::params::{ParamId as P, Params};
@@ -140,9 +140,7 @@ impl Navigator {
         let mut out = NavOutput::default();
         let [vn, ve, vd] = s.vel_ned_m_s;
         let gs = f::sqrtf(vn * vn + ve * ve);
-        // The course over the ground; the leg needs only its angle to the leg (`nu2`), so the
-        // `atan2` (about 0.2 ms on the ATmega2560) is left to the modes that use it.
-        let course = || if gs > MIN_COURSE_SPEED_M_S { f::atan2f(ve, vn) } else { s.yaw_rad };
+        let course = if gs > MIN_COURSE_SPEED_M_S { f::atan2f(ve, vn) } else { s.yaw_rad };
         let v = gs.max(MIN_L1_SPEED_M_S);
         let zeta = p.get(P::NAVL1_DAMPING);
         let l1 = zeta * p.get(P::NAVL1_PERIOD) * v * (1.0 / PI);
@@ -152,7 +150,7 @@ impl Navigator {
         let eta = match t.lateral {
             Lateral::Bearing { rad } => {
                 out.target_bearing_rad = rad;
-                wrap_pi(rad - course())
+                wrap_pi(rad - course)
             }
             Lateral::Leg { from_ne_m, to_ne_m } => {
                 let (tn, te) = (to_ne_m[0] - from_ne_m[0], to_ne_m[1] - from_ne_m[1]);
@@ -187,7 +185,7 @@ impl Navigator {
                 // inside the circle.
                 let theta = f::atan2f(re, rn);
                 let want = theta + FRAC_PI_2 + f::atan2f(LOITER_FIELD_K * (d - r), r);
-                wrap_pi(want - course())
+                wrap_pi(want - course)
             }
         };
         let eta = eta.clamp(-FRAC_PI_2, FRAC_PI_2);

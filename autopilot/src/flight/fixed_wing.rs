@@ -92,24 +92,6 @@ pub struct FwStack {
     /// (`Autopilot::update_fast`): a step that holds the surfaces, so that the two fit in
     /// the worst-step budget together.
     pub(super) light_step: bool,
-    /// The guidance half's result, waiting for [`Vehicle::outer_blend`] (`None` once blended,
-    /// or when the guidance ended the brake or found the vehicle on the ground).
-    guidance: Option<FwGuidance>,
-}
-
-/// What the fixed-wing guidance ([`Vehicle::outer_fw`]) hands to the blend with the hover loops
-/// ([`Vehicle::outer_blend`]), which the board runs one fast period later.
-#[derive(Clone, Copy, Debug, PartialEq)]
-struct FwGuidance {
-    /// The wing's own attitude references, rad.
-    roll_rad: f32,
-    pitch_rad: f32,
-    /// The hover weight at the guidance's start.
-    w: f32,
-    /// Speed along the braking track (the true airspeed without a position), m/s.
-    along_m_s: f32,
-    /// The brake's deceleration, m/s/s.
-    decel_m_s2: f32,
 }
 
 /// On the ATmega2560 the cruise attitude loops (about 0.8 ms a step there) run at every
@@ -144,7 +126,6 @@ impl FwStack {
             held_dt_s: 0.0,
             held_steps: 0,
             light_step: false,
-            guidance: None,
         }
     }
 
@@ -372,16 +353,14 @@ impl Vehicle {
         self.targets.east_m = e.pos_ned_m.y + ue * ahead_m + un * r;
     }
 
-    /// Outer task while the fixed-wing side flies (see [`FwStack::outer_loops`]), its guidance
-    /// half: the brake's progress, the mode's wing references and throttle, Q-assist; the
-    /// blend with the hover loops follows in [`outer_blend`](Self::outer_blend).
+    /// Outer task while the fixed-wing side flies (see [`FwStack::outer_loops`]).
     pub(super) fn outer_fw(&mut self, p: &Params, sticks: &Sticks, dt: f32) {
-        self.fw.guidance = None;
         let e = *self.estimator.estimate();
         let w = self.fw.transition.hover_weight(p);
         let st = self.fw.transition.state();
         let (vn, ve) = (e.vel_ned_m_s.x, e.vel_ned_m_s.y);
         let pos_ok = e.health.has(Health::HORIZ_POS);
+        let v_stall = crate::control::envelope::stall_eas_m_s(p);
         // Speed along the braking track (the true airspeed without a position estimate).
         let along =
             if pos_ok { vn * self.fw.brake_dir[0] + ve * self.fw.brake_dir[1] } else { e.tas_m_s };
@@ -437,7 +416,7 @@ impl Vehicle {
         };
         let glide = self.soaring_step(p, &e, st == VtolState::Fw && flying && !manual, dt)
             && !self.fw.braking();
-        let (roll, pitch) = if self.fw.braking() {
+        let (mut roll, mut pitch) = if self.fw.braking() {
             // Wings level along the braking track, height held, throttle off.
             let brg = f::atan2f(self.fw.brake_dir[1], self.fw.brake_dir[0]);
             let t = NavTarget {
@@ -479,35 +458,6 @@ impl Vehicle {
         if st == VtolState::TransitionToFw && w >= 1.0 {
             self.fw.navigator.reset();
         }
-        self.fw.guidance = Some(FwGuidance {
-            roll_rad: roll,
-            pitch_rad: pitch,
-            w,
-            along_m_s: along,
-            decel_m_s2: decel,
-        });
-    }
-
-    /// Whether [`outer_blend`](Self::outer_blend) has a guidance result to blend.
-    pub fn blend_pending(&self) -> bool {
-        self.fw.guidance.is_some()
-    }
-
-    /// The outer task's last piece while the fixed-wing side flies, after
-    /// [`outer_fw`](Self::outer_fw) (in its step on the host, one fast period later on the
-    /// board, where the two together are longer than the room after a transition's fast
-    /// step): the guidance's references blended with the hover references by the hover
-    /// weight, the rotors' vertical loop, the attitude target. Nothing to do in hover.
-    #[inline(never)] // its own frame in profiles and stack reports (firmware/profile.py)
-    pub fn outer_blend(&mut self, p: &Params) {
-        let Some(g) = self.fw.guidance.take() else { return };
-        let FwGuidance { roll_rad: mut roll, pitch_rad: mut pitch, w, .. } = g;
-        let (along, decel) = (g.along_m_s, g.decel_m_s2);
-        let dt = self.clock.outer_dt_s;
-        let e = *self.estimator.estimate();
-        let (vn, ve) = (e.vel_ned_m_s.x, e.vel_ned_m_s.y);
-        let pos_ok = e.health.has(Health::HORIZ_POS);
-        let v_stall = crate::control::envelope::stall_eas_m_s(p);
         // The rotors' share of the weight the hover thrust's feed-forward assumes: all of it,
         // but while braking only what the wing cannot carry at its CL_max.
         let mut rotor_share = 1.0;
