@@ -224,3 +224,74 @@ fn servo_output_raw_is_the_pulses_on_the_pins() {
     }
     assert_eq!(&reported[2..5], &[1000, 1000, 1000], "motors at Q_M_PWM_MIN: {reported:?}");
 }
+
+/// A COMMAND_LONG from a ground station (system 255) to the firmware (1, 1), MAVLink 2.
+fn command_long(command: mavlink::dialects::common::MavCmd, params: [f32; 7]) -> Vec<u8> {
+    use mavlink::dialects::common::{MavMessage, COMMAND_LONG_DATA};
+    let msg = MavMessage::COMMAND_LONG(COMMAND_LONG_DATA {
+        param1: params[0],
+        param2: params[1],
+        param3: params[2],
+        param4: params[3],
+        param5: params[4],
+        param6: params[5],
+        param7: params[6],
+        command,
+        target_system: 1,
+        target_component: 1,
+        confirmation: 0,
+    });
+    let header = mavlink::MavHeader { system_id: 255, component_id: 190, sequence: 0 };
+    let mut frame = Vec::new();
+    mavlink::write_v2_msg(&mut frame, header, &msg).expect("a frame");
+    frame
+}
+
+/// The COMMAND_ACK results for `command` among the frames in `bytes`.
+fn acks(bytes: &[u8], command: u16) -> Vec<u8> {
+    let mut results = Vec::new();
+    let mut split = FrameSplitter::new(common_crc_extra);
+    split.push(bytes, &mut |c| {
+        if let Chunk::Frame(f) = c {
+            if message_id(f) == Some(77) {
+                // command (2 B), result (1 B).
+                let p = payload(f, 3);
+                if u16::from_le_bytes([p[0], p[1]]) == command {
+                    results.push(p[2]);
+                }
+            }
+        }
+    });
+    results
+}
+
+/// The first flight's motor check (firmware/README.md "First flight"), as a ground station
+/// sends it: MAV_CMD_DO_MOTOR_TEST for motor 2 in ArduPilot's test order (the rear one) at
+/// 20 % for 1 s. Measured on the pins: OUT5 (rear motor) at 20 % of Q_M_PWM_MIN..MAX, 1200 us,
+/// OUT3 and OUT4 at Q_M_PWM_MIN meanwhile, and all three at the minimum after the second.
+#[test]
+fn motor_test_spins_the_asked_motor_on_its_pin_and_stops() {
+    use mavlink::dialects::common::MavCmd;
+    let mut mcu = Mcu::load(&elf(), Board::new()).expect("load");
+    mcu.with(|b, chip| b.attach(chip));
+    let ms = 1_000 * CYCLES_PER_US;
+    mcu.run_until(3_000 * ms).expect("firmware runs");
+    let before = mcu.cycle();
+    let motors = |w: [Option<f64>; 8]| [w[2], w[3], w[4]].map(|p| p.expect("motor pulses"));
+    // A pin's pulse reads within a microsecond of the width the firmware set.
+    let idle = motors(mcu.with(|b, _| b.pulse_widths(before)));
+    assert!(idle.iter().all(|&p| (p - 1000.0).abs() <= 1.5), "disarmed: {idle:?}");
+    let frame = command_long(MavCmd::MAV_CMD_DO_MOTOR_TEST, [2.0, 0.0, 20.0, 1.0, 1.0, 0.0, 0.0]);
+    mcu.with(|b, _| b.telemetry_in(&frame));
+    mcu.run_until(3_500 * ms).expect("firmware runs");
+    let on = mcu.cycle();
+    let [fr, fl, rear] = motors(mcu.with(|b, _| b.pulse_widths(on)));
+    let out = mcu.with(|b, _| std::mem::take(&mut b.telemetry_out));
+    assert_eq!(acks(&out, MavCmd::MAV_CMD_DO_MOTOR_TEST as u16), [0], "one ACCEPTED");
+    assert!((rear - 1200.0).abs() <= 2.0, "rear motor (OUT5) {rear:.1} us");
+    assert!(fr <= 1001.5 && fl <= 1001.5, "front motors {fr:.1}, {fl:.1} us");
+    mcu.run_until(4_800 * ms).expect("firmware runs");
+    let off = mcu.cycle();
+    let after = motors(mcu.with(|b, _| b.pulse_widths(off)));
+    assert!(after.iter().all(|&p| p <= 1001.5), "after the test: {after:?}");
+}
