@@ -20,10 +20,8 @@ fn elf() -> PathBuf {
 
 #[test]
 fn boots_and_sends_heartbeats_on_usart0() {
-    let mut mcu = Mcu::load(&elf(), Board::new()).expect("load");
-    mcu.with(|b, chip| b.attach(chip));
     let seconds = 3;
-    mcu.run_until(seconds * 1_000_000 * CYCLES_PER_US).expect("firmware runs");
+    let mut mcu = board_after_ms(seconds * 1_000);
     let bytes = mcu.with(|b, _| std::mem::take(&mut b.telemetry_out));
     let mut ids = Vec::new();
     let mut split = FrameSplitter::new(common_crc_extra);
@@ -134,9 +132,7 @@ fn every_sensor_is_found_and_the_power_module_is_read() {
 /// 490 Hz, the five servos at 50 Hz, OUT1/OUT2 (Timer1, which is also the clock) included.
 #[test]
 fn outputs_run_at_the_channel_map_rates() {
-    let mut mcu = Mcu::load(&elf(), Board::new()).expect("load");
-    mcu.with(|b, chip| b.attach(chip));
-    mcu.run_until(2_000_000 * CYCLES_PER_US).expect("firmware runs");
+    let mut mcu = board_after_ms(2_000);
     let periods = mcu.with(|b, _| b.frame_periods_us());
     let esc_us = 1e6 / 490.0;
     for (i, p) in periods.iter().enumerate() {
@@ -171,10 +167,8 @@ fn error_counts(s: &[u8]) -> [u16; 4] {
 /// ground in SYS_STATUS `errors_count2` within about a second.
 #[test]
 fn gps_line_noise_is_counted_in_sys_status() {
-    let mut mcu = Mcu::load(&elf(), Board::new()).expect("load");
-    mcu.with(|b, chip| b.attach(chip));
+    let mut mcu = board_after_ms(3_000);
     let second = 1_000_000 * CYCLES_PER_US;
-    mcu.run_until(3 * second).expect("firmware runs");
     let before = last_sys_status(&mcu.with(|b, _| std::mem::take(&mut b.telemetry_out)))
         .map(|s| error_counts(&s))
         .expect("a SYS_STATUS");
@@ -198,9 +192,7 @@ fn gps_line_noise_is_counted_in_sys_status() {
 /// Q_M_PWM_MIN, the surfaces and the rear tilt at trim, the front tilt at SERVO7_MIN).
 #[test]
 fn servo_output_raw_is_the_pulses_on_the_pins() {
-    let mut mcu = Mcu::load(&elf(), Board::new()).expect("load");
-    mcu.with(|b, chip| b.attach(chip));
-    mcu.run_until(3_000_000 * CYCLES_PER_US).expect("firmware runs");
+    let mut mcu = board_after_ms(3_000);
     let bytes = mcu.with(|b, _| std::mem::take(&mut b.telemetry_out));
     let now = mcu.cycle();
     let widths = mcu.with(|b, _| b.pulse_widths(now));
@@ -223,6 +215,15 @@ fn servo_output_raw_is_the_pulses_on_the_pins() {
         assert!((f64::from(*r) - w).abs() <= 1.0, "OUT{}: reported {r} us, pin {w:.1} us", i + 1);
     }
     assert_eq!(&reported[2..5], &[1000, 1000, 1000], "motors at Q_M_PWM_MIN: {reported:?}");
+}
+
+/// The board on the bench (no plant: the models' resting values), its firmware run for its
+/// first `ms` milliseconds.
+fn board_after_ms(ms: u64) -> Mcu<Board> {
+    let mut mcu = Mcu::load(&elf(), Board::new()).expect("load");
+    mcu.with(|b, chip| b.attach(chip));
+    mcu.run_until(ms * 1_000 * CYCLES_PER_US).expect("firmware runs");
+    mcu
 }
 
 /// A COMMAND_LONG from a ground station (system 255) to the firmware (1, 1), MAVLink 2.
@@ -272,10 +273,8 @@ fn acks(bytes: &[u8], command: u16) -> Vec<u8> {
 #[test]
 fn motor_test_spins_the_asked_motor_on_its_pin_and_stops() {
     use mavlink::dialects::common::MavCmd;
-    let mut mcu = Mcu::load(&elf(), Board::new()).expect("load");
-    mcu.with(|b, chip| b.attach(chip));
+    let mut mcu = board_after_ms(3_000);
     let ms = 1_000 * CYCLES_PER_US;
-    mcu.run_until(3_000 * ms).expect("firmware runs");
     let before = mcu.cycle();
     let motors = |w: [Option<f64>; 8]| [w[2], w[3], w[4]].map(|p| p.expect("motor pulses"));
     // A pin's pulse reads within a microsecond of the width the firmware set.
