@@ -77,7 +77,21 @@ macro_rules! param_table {
 /// is about 5 ms of soft-float arithmetic; at 50 Hz it alone took a quarter of the CPU and the
 /// loop never slept (firmware/README.md, "Where the CPU goes"). ArduCopter on the APM2 ran its
 /// GPS position loops at 10 Hz too.
-pub const SCHED_OUTER_HZ_DEFAULT: f32 = if cfg!(target_arch = "avr") { 10.0 } else { 50.0 };
+pub const SCHED_OUTER_HZ_DEFAULT: f32 =
+    if cfg!(target_arch = "avr") { BOARD_OUTER_HZ } else { 50.0 };
+/// The ATmega2560's outer loop rate (SCHED_OUTER_HZ there), Hz.
+pub const BOARD_OUTER_HZ: f32 = 10.0;
+
+/// Q_P_VELXY_P's default: 2 1/s at the host's 50 Hz outer loop, 1 1/s on the ATmega2560's 10 Hz
+/// (`BOARD_VELXY_P`). Sampled at 10 Hz, 2 1/s leaves the hover's horizontal loop so little
+/// phase margin that the take-off climb rocks by up to 14 deg of roll and 22 deg of pitch
+/// against 4 at 50 Hz, and an AUTO forward transition started from it lost 14 m; 1 1/s flies
+/// as the 50 Hz loop does (`cargo run --release --bin scenario -- run vtol-mission --param
+/// SCHED_OUTER_HZ=10 [--param Q_P_VELXY_P=1]`; tests/tests/vtol_flight.rs flies the board's
+/// pair). The board simulator's survey showed the same rocking, 8-10 deg, before.
+pub const Q_P_VELXY_P_DEFAULT: f32 = if cfg!(target_arch = "avr") { BOARD_VELXY_P } else { 2.0 };
+/// The ATmega2560's horizontal velocity gain (Q_P_VELXY_P there), 1/s.
+pub const BOARD_VELXY_P: f32 = 1.0;
 
 /// INS_GYRO_FILTER's default: ArduPilot's 20 Hz on Plane and Copter on the host, off on the
 /// ATmega2560. There the fast task is already over its share of the CPU and the filter's step
@@ -145,7 +159,7 @@ param_table! {
 
     // --- Hover position (thesis §3.2.2): P on position -> PID on velocity -> thrust vector ---
     Q_P_POSXY_P: 1.0, 0.0, 10.0, "1/s", "Horizontal position error to velocity target";
-    Q_P_VELXY_P: 2.0, 0.0, 20.0, "1/s", "Horizontal velocity error to acceleration";
+    Q_P_VELXY_P: Q_P_VELXY_P_DEFAULT, 0.0, 20.0, "1/s", "Horizontal velocity error to acceleration (1 on the ATmega2560, whose outer loop runs at 10 Hz)";
     Q_P_VELXY_I: 0.5, 0.0, 20.0, "1/s2", "Horizontal velocity integral (wind, trim)";
     Q_P_VELXY_D: 0.0, 0.0, 5.0, "", "Horizontal velocity derivative on measurement";
     Q_P_VELXY_IMAX: 2.0, 0.0, 10.0, "m/s2", "Horizontal velocity integrator limit";

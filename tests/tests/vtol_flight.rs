@@ -1,7 +1,9 @@
 //! Whole VTOL flights of the vehicle's own modes against the plant (tests/src/scenarios_vtol.rs):
 //! take-off, transitions, fixed-wing cruise in STABILIZE / AUTO / RTL, landing.
 
-use pacflyer_tests::scenarios::{assert_imu_checks_quiet, check};
+use pacflyer_autopilot::params::{ParamId, BOARD_OUTER_HZ, BOARD_VELXY_P};
+use pacflyer_testkit::harness::{with_variation, Variation};
+use pacflyer_tests::scenarios::{self, assert_imu_checks_quiet, check, Options};
 
 #[test]
 fn qloiter_takeoff_stabilize_cruise_back_transition_qland() {
@@ -121,5 +123,26 @@ fn gyro_bias_is_held_after_a_gps_loss() {
 fn vtol_qacro_flies_the_stick_rates_and_holds_with_them_centred() {
     for seed in 1..=5 {
         check("vtol-qacro", Some(seed));
+    }
+}
+
+/// The ATmega2560's outer loop rate (10 Hz) with its horizontal velocity gain: the take-off,
+/// the position hold under the thesis's disturbances and the AUTO survey with its transitions
+/// pass as at the host's 50 Hz. With the host's gain (2 1/s) at 10 Hz the first two fail and
+/// the survey's forward transition loses 14 m (params.rs `Q_P_VELXY_P_DEFAULT`).
+#[test]
+fn the_boards_outer_rate_and_velocity_gain_fly_the_hover_and_the_survey() {
+    let board = Variation {
+        params: vec![
+            (ParamId::SCHED_OUTER_HZ as usize, BOARD_OUTER_HZ),
+            (ParamId::Q_P_VELXY_P as usize, BOARD_VELXY_P),
+        ],
+        ..Variation::default()
+    };
+    for name in ["hover-takeoff-land", "hover-position", "vtol-mission"] {
+        let (r, _) =
+            with_variation(&board, || scenarios::run(name, &Options::default()).expect("known"));
+        println!("{}", r.to_json());
+        assert!(r.pass, "{name} at the board's rates: {:?}", r.failures);
     }
 }
