@@ -9,7 +9,7 @@ running a build whose worst-case stack does not fit the SRAM, see size-report.py
 Runs src/bin/bench.rs under `simavr -m atmega2560 -f 16000000`, which times each loop iteration
 with Timer1 (clk/8, so to 8 cycles) and reports on USART0 (simavr prints it as text). Prints the
 cycles per iteration and their share of the 10 ms fast-loop budget at 16 MHz, the cost of the
-math routines the core uses (`libm` crate against avr-libc), and the stack's measured peak.
+avr-libc math routines the core uses, and the stack's measured peak.
 """
 import importlib.util
 import json
@@ -84,15 +84,9 @@ def summary(r):
         f"motors and servos {r['outputs_all_cycles']} cycles"))
     overhead = r["math_loop_overhead_cycles"]
     lines.append(f"math, cycles per call (loop overhead {overhead} subtracted):")
-    for name, a, b in (
-        ("sqrt", "libm_sqrtf", "avrlibc_sqrt"),
-        ("sin", "libm_sinf", "avrlibc_sin"),
-        ("atan2", "libm_atan2f", "avrlibc_atan2"),
-        ("asin", "libm_asinf", "avrlibc_asin"),
-    ):
-        ca = r[f"math_{a}_cycles"] - overhead
-        cb = r[f"math_{b}_cycles"] - overhead
-        lines.append(f"  {name:6s} libm crate {ca:6d}   avr-libc {cb:6d}")
+    # avr-libc's routines, which the core calls on the AVR (the libm crate's: docs/platform.md).
+    lines.append("  avr-libc " + ", ".join(
+        f"{name} {r[f'math_avrlibc_{name}_cycles'] - overhead}" for name in ("sqrt", "sin", "atan2", "asin")))
     lines.append(
         f"  f32 mul {r['math_mul_cycles'] - overhead}, div {r['math_div_cycles'] - overhead} "
         "(avr-libc)"

@@ -170,12 +170,34 @@ def command(board, cmd, params, timeout=30.0):
     return None if ack is None else ack.result
 
 
+def level_error_deg(board, from_ms, to_ms):
+    """max(|mean roll|, |mean pitch|) of the ATTITUDE between `from_ms` and `to_ms` of boot
+    time, deg: the attitude's offset from level, the ground's noise averaged out."""
+    rolls, pitches = [], []
+    while True:
+        m = board.recv("ATTITUDE", timeout=30.0)
+        assert m is not None, board.output()[-2000:]
+        if m.time_boot_ms >= to_ms:
+            break
+        if m.time_boot_ms >= from_ms:
+            rolls.append(m.roll)
+            pitches.append(m.pitch)
+    assert len(rolls) >= 4, rolls
+    return math.degrees(max(abs(sum(rolls) / len(rolls)), abs(sum(pitches) / len(pitches))))
+
+
 def test_level_accelerometer_calibration_on_the_board(boardsim):
     """The ground station's one-position accelerometer calibration (PREFLIGHT_CALIBRATION
     param5 = 4, Mission Planner's "Simple Accel Cal") on the firmware, at rest on the gear:
     the offsets from the MPU-6000 driver's samples are saved as INS_ACCOFFS_X/Y/Z, and the
-    attitude then reads level."""
+    attitude, which read the plant's accelerometer bias and the stance as a tilt before, then
+    reads level."""
     level = [0, 0, 0, 0, 4, 0, 0]
+    boardsim.mav.mav.request_data_stream_send(*boardsim.target, mav.MAV_DATA_STREAM_EXTRA1, 4, 1)
+    first = boardsim.recv("ATTITUDE", timeout=60.0)
+    assert first is not None
+    t0 = first.time_boot_ms
+    before = level_error_deg(boardsim, t0 + 1_000, t0 + 3_000)
     # The mean at rest wants 3 simulated seconds still since boot: asked until it has them.
     deadline = time.monotonic() + 120.0
     while True:
@@ -192,17 +214,11 @@ def test_level_accelerometer_calibration_on_the_board(boardsim):
     # The plant's accelerometer bias and the stance on the gear: some offset, within the
     # parameter's +-3.5 m/s/s.
     assert any(o != 0.0 for o in offsets) and all(abs(o) < 3.5 for o in offsets), offsets
-    boardsim.mav.mav.request_data_stream_send(*boardsim.target, mav.MAV_DATA_STREAM_EXTRA1, 4, 1)
-    first = boardsim.recv("ATTITUDE", timeout=60.0)
-    assert first is not None
-    # The attitude filter converges on the corrected samples (its tilt correction is slow:
-    # 10 simulated seconds), then reads level within half a degree.
-    worst = 0.0
-    while True:
-        m = boardsim.recv("ATTITUDE", timeout=30.0)
-        assert m is not None
-        if m.time_boot_ms - first.time_boot_ms > 10_000:
-            worst = max(worst, abs(m.roll), abs(m.pitch))
-        if m.time_boot_ms - first.time_boot_ms > 12_000:
-            break
-    assert math.degrees(worst) < 0.5, (offsets, math.degrees(worst))
+    # The attitude filter's tilt correction is slow (0.3 1/s): 15 simulated seconds, then the
+    # mean over 5.
+    now = boardsim.recv("ATTITUDE", timeout=30.0).time_boot_ms
+    after = level_error_deg(boardsim, now + 15_000, now + 20_000)
+    print(f"INS_ACCOFFS {offsets}; off level {before:.2f} deg before, {after:.2f} deg after")
+    # 2.4 deg before, 0.33 after here (the SITL's test: 0.18): what is left is not traced
+    # (autopilot/OPEN-WORK.md, Firmware (3)); first flight asks for about 1 deg.
+    assert after < 0.5 and after < before / 3, (offsets, before, after)

@@ -37,10 +37,13 @@ pytestmark = pytest.mark.skipif(
 # Constants the table may use in its numeric columns (`core::f32::consts::PI`, ...).
 RUST_CONSTS = {"PI": math.pi, "FRAC_PI_2": math.pi / 2, "FRAC_PI_4": math.pi / 4, "TAU": math.tau}
 # Defaults that differ on the board: `pub const NAME: f32 = if cfg!(target_arch = "avr") { BOARD }
-# else { HOST };` in params.rs; the firmware answers the board's.
+# else { HOST };` in params.rs, BOARD a number or a `pub const BOARD_...: f32 = NUMBER;` beside it;
+# the firmware answers the board's.
 BOARD_DEFAULT_RE = re.compile(
-    r'const (\w+): f32 = if cfg!\(target_arch = "avr"\) \{ ([-\d.]+) \} else \{ [-\d.]+ \};')
-RUST_CONSTS.update({name.replace("_", ""): float(board)
+    r'const (\w+): f32 =\s+if cfg!\(target_arch = "avr"\) \{ ([-\w.]+) \} else \{ [-\w.]+ \};')
+PLAIN_CONST_RE = re.compile(r'pub const (\w+): f32 = ([-\d.]+);')
+_PLAIN = dict(PLAIN_CONST_RE.findall(PARAMS_RS.read_text()))
+RUST_CONSTS.update({name.replace("_", ""): float(_PLAIN.get(board, board))
                     for name, board in BOARD_DEFAULT_RE.findall(PARAMS_RS.read_text())})
 
 

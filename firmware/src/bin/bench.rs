@@ -134,8 +134,10 @@ fn idle_check(tc2: &avr_device::atmega2560::TC2) -> (u32, u16) {
     (slept_us, load)
 }
 
-// avr-libc's float math (`double` is 32-bit on AVR), for comparison with the `libm` crate the
-// core uses.
+// avr-libc's float math (`double` is 32-bit on AVR), which the core calls on the AVR
+// (`math::f`). The `libm` crate's routines, 2-16x slower there, are left out: their tables
+// (256 B for `sqrtf` alone) put this binary over the SRAM budget (docs/platform.md has their
+// cycle counts).
 extern "C" {
     fn sqrt(x: f32) -> f32;
     fn sin(x: f32) -> f32;
@@ -143,7 +145,7 @@ extern "C" {
     fn asin(x: f32) -> f32;
 }
 
-/// Cycles of one call of each math routine the core uses, `libm` crate vs avr-libc.
+/// Cycles of one call of each avr-libc math routine the core uses.
 fn math_costs() {
     fn time(name: &str, f: impl Fn(f32) -> f32) -> u32 {
         let mut sink = 0.0;
@@ -164,13 +166,9 @@ fn math_costs() {
     // The loop, the argument and the sum cost the same for every routine: printed once.
     text::put_u32("\nmath_loop_overhead_cycles=", time("", |x| x));
     // Per call, including the loop overhead above.
-    time("libm_sqrtf", libm::sqrtf);
     time("avrlibc_sqrt", |x| unsafe { sqrt(x) });
-    time("libm_sinf", libm::sinf);
     time("avrlibc_sin", |x| unsafe { sin(x) });
-    time("libm_atan2f", |x| libm::atan2f(x, 0.7));
     time("avrlibc_atan2", |x| unsafe { atan2(x, 0.7) });
-    time("libm_asinf", libm::asinf);
     time("avrlibc_asin", |x| unsafe { asin(x) });
     time("mul", |x| x * 1.0001);
     time("div", |x| 1.0 / x);
