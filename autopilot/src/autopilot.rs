@@ -426,6 +426,8 @@ impl<S: Storage> Autopilot<S> {
         let mut t = crate::gcs::Telemetry::initial();
         self.ground().1.telemetry(now, &mut t);
         t.unix_boot_us = self.gcs.unix_boot_us();
+        // RCOU: the pulses the shell drives, as SERVO_OUTPUT_RAW (the host's snapshot has none).
+        t.servo_pwm_us = self.gcs.output_pulses_us();
         // The hover rate loops run in MC and in the transitions, the cruise loops on the wing
         // and in the transitions.
         use crate::mavlink::consts::vtol_state as vs;

@@ -241,6 +241,11 @@ impl Gcs {
         self.output_pulses_us = pulses_us;
     }
 
+    /// The shell's last output pulses OUT1-8 (what SERVO_OUTPUT_RAW and the log's RCOU carry), us.
+    pub fn output_pulses_us(&self) -> [u16; 8] {
+        self.output_pulses_us
+    }
+
     /// The shell's error counters for SYS_STATUS `errors_count1..4`.
     pub fn set_error_counts(&mut self, counts: [u16; 4]) {
         self.error_counts = counts;
