@@ -13,12 +13,16 @@
 //!   `PTCH_LIM_*` limits (thesis: altitude error -> saturated pitch reference). No TECS.
 //! - Speed: PI on the airspeed error around `TRIM_THROTTLE`, with a climb feed-forward.
 //!
-//! Runs at the outer-loop rate: about 80 float operations, one atan2, one asin, one atan and a
-//! square root (avr-libc on the AVR through `math::f`).
+//! Runs at the outer-loop rate. The angles between the velocity, the leg and the loiter's
+//! wanted course are worked with as sines and cosines from dot and cross products of the
+//! vectors: on a leg that is two square roots and the roll's `atan2` where the angles
+//! themselves would cost three `atan2`, an `asin` and a `sin` (about 10 000 cycles of the
+//! AVR's soft float, 0.6 ms). The bearing reported to the ground is kept as a direction
+//! ([`TargetBearing`]) and turned into an angle only when it is sent.
 
-use crate::math::{f, wrap_pi, DEG_TO_RAD, GRAVITY_M_S2};
+use crate::math::{f, DEG_TO_RAD, GRAVITY_M_S2};
 use crate::params::{ParamId as P, Params};
-use core::f32::consts::{FRAC_PI_2, PI};
+use core::f32::consts::PI;
 
 /// Below this ground speed the course is meaningless and the yaw estimate is used, m/s
 /// (assumed: GPS velocity noise is 0.1 m/s, cruise is above 13 m/s).
@@ -34,6 +38,8 @@ const LOITER_FIELD_K: f32 = 1.0;
 pub enum Lateral {
     /// Fly a course (rad from north).
     Bearing { rad: f32 },
+    /// Fly along a direction (north, east; unit length).
+    Direction { unit_ne: [f32; 2] },
     /// Fly the leg from `from` to `to` (north, east metres in the estimator's frame).
     Leg { from_ne_m: [f32; 2], to_ne_m: [f32; 2] },
     /// Circle `center_ne_m` clockwise at `radius_m` (ArduPlane's loiter direction for a
@@ -96,13 +102,37 @@ pub struct NavInput {
     pub dt_s: f32,
 }
 
+/// The bearing to the target as NAV_CONTROLLER_OUTPUT reports it: a course, or the direction
+/// (north, east; any length) whose angle is worked out only when it is read.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum TargetBearing {
+    Rad(f32),
+    Toward([f32; 2]),
+}
+
+impl TargetBearing {
+    /// Rad from north, in (-pi, pi].
+    pub fn rad(&self) -> f32 {
+        match *self {
+            TargetBearing::Rad(rad) => rad,
+            TargetBearing::Toward([n, e]) => f::atan2f(e, n),
+        }
+    }
+}
+
+impl Default for TargetBearing {
+    fn default() -> Self {
+        TargetBearing::Rad(0.0)
+    }
+}
+
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct NavOutput {
     pub roll_rad: f32,
     pub pitch_rad: f32,
     pub throttle: f32,
-    /// Bearing to the target (NAV_CONTROLLER_OUTPUT.target_bearing), rad.
-    pub target_bearing_rad: f32,
+    /// Bearing to the target (NAV_CONTROLLER_OUTPUT.target_bearing).
+    pub target_bearing: TargetBearing,
     /// Distance to the next waypoint, m (0 in bearing mode).
     pub wp_dist_m: f32,
     /// Cross-track error, m (right of the leg positive).
@@ -140,17 +170,30 @@ impl Navigator {
         let mut out = NavOutput::default();
         let [vn, ve, vd] = s.vel_ned_m_s;
         let gs = f::sqrtf(vn * vn + ve * ve);
-        let course = if gs > MIN_COURSE_SPEED_M_S { f::atan2f(ve, vn) } else { s.yaw_rad };
+        let moving = gs > MIN_COURSE_SPEED_M_S;
+        // The course as a unit vector (north, east); the yaw stands in when too slow for one.
+        let mut course = if moving {
+            [vn / gs, ve / gs]
+        } else {
+            let (s, c) = f::sincosf(s.yaw_rad);
+            [c, s]
+        };
         let v = gs.max(MIN_L1_SPEED_M_S);
         let zeta = p.get(P::NAVL1_DAMPING);
         let l1 = zeta * p.get(P::NAVL1_PERIOD) * v * (1.0 / PI);
         // Lateral acceleration flown on top of the L1 term (the loiter's centripetal part).
         let mut a_ff = 0.0;
-        // eta: angle from the velocity to the L1 reference direction, right positive.
-        let eta = match t.lateral {
+        // The L1 reference direction (unit, north and east), and which way to turn when it
+        // is behind (None: the shorter way).
+        let (want, behind) = match t.lateral {
             Lateral::Bearing { rad } => {
-                out.target_bearing_rad = rad;
-                wrap_pi(rad - course)
+                out.target_bearing = TargetBearing::Rad(rad);
+                let (s, c) = f::sincosf(rad);
+                ([c, s], None)
+            }
+            Lateral::Direction { unit_ne } => {
+                out.target_bearing = TargetBearing::Toward(unit_ne);
+                (unit_ne, None)
             }
             Lateral::Leg { from_ne_m, to_ne_m } => {
                 let (tn, te) = (to_ne_m[0] - from_ne_m[0], to_ne_m[1] - from_ne_m[1]);
@@ -162,14 +205,23 @@ impl Navigator {
                 let along = rn * un + re * ue;
                 let (dn, de) = (to_ne_m[0] - s.pos_ned_m[0], to_ne_m[1] - s.pos_ned_m[1]);
                 out.wp_dist_m = f::sqrtf(dn * dn + de * de);
-                out.target_bearing_rad = f::atan2f(de, dn);
+                out.target_bearing = TargetBearing::Toward([dn, de]);
                 out.xtrack_m = xt;
                 out.reached = out.wp_dist_m < p.get(P::WP_RADIUS) || along >= len;
-                let v_right = -vn * ue + ve * un;
-                let v_along = vn * un + ve * ue;
-                let nu2 = if gs > MIN_COURSE_SPEED_M_S { f::atan2f(v_right, v_along) } else { 0.0 };
-                let nu1 = f::asinf((-xt / l1).clamp(-MAX_INTERCEPT_SIN, MAX_INTERCEPT_SIN));
-                nu1 - nu2
+                // ArduPlane's L1: the leg turned by the intercept angle nu1 (at most 45 deg)
+                // back towards it; too slow for a course, the leg's own direction stands in.
+                let sin_nu1 = (-xt / l1).clamp(-MAX_INTERCEPT_SIN, MAX_INTERCEPT_SIN);
+                let cos_nu1 = f::sqrtf(1.0 - sin_nu1 * sin_nu1);
+                if !moving {
+                    course = [un, ue];
+                }
+                // Its eta = nu1 - nu2 is not wrapped: flying away from the leg, the turn is
+                // to the left when the velocity points right of the leg, and the other way.
+                let right_of_leg = -course[0] * ue + course[1] * un >= 0.0;
+                (
+                    [un * cos_nu1 - ue * sin_nu1, ue * cos_nu1 + un * sin_nu1],
+                    Some(if right_of_leg { -1.0 } else { 1.0 }),
+                )
             }
             Lateral::Loiter { center_ne_m, radius_m } => {
                 let (rn, re) = (s.pos_ned_m[0] - center_ne_m[0], s.pos_ned_m[1] - center_ne_m[1]);
@@ -177,19 +229,25 @@ impl Navigator {
                 let r = loiter_radius_m(p, radius_m, s.airspeed_m_s.max(t.airspeed_m_s));
                 a_ff = loiter_centripetal_m_s2(gs, d, r);
                 out.wp_dist_m = d;
-                out.target_bearing_rad = f::atan2f(-re, -rn);
+                out.target_bearing = TargetBearing::Toward([-rn, -re]);
                 out.xtrack_m = d - r;
                 out.reached = d < r + p.get(P::WP_RADIUS);
                 // Vector field (Nelson et al. 2007): the course is the clockwise tangent,
                 // turned inward by atan(k (d - r) / r): towards the centre far out, outward
-                // inside the circle.
-                let theta = f::atan2f(re, rn);
-                let want = theta + FRAC_PI_2 + f::atan2f(LOITER_FIELD_K * (d - r), r);
-                wrap_pi(want - course)
+                // inside the circle. At the centre any tangent will do: north's.
+                let (radial_n, radial_e) = if d > 1e-3 { (rn / d, re / d) } else { (1.0, 0.0) };
+                let (k, h) = (LOITER_FIELD_K * (d - r), r);
+                let l = f::sqrtf(k * k + h * h).max(1e-3);
+                let (cos_in, sin_in) = (h / l, k / l);
+                // The clockwise tangent (-radial_e, radial_n), turned right by the angle.
+                (
+                    [-radial_e * cos_in - radial_n * sin_in, radial_n * cos_in - radial_e * sin_in],
+                    None,
+                )
             }
         };
-        let eta = eta.clamp(-FRAC_PI_2, FRAC_PI_2);
-        let a_lat = 4.0 * zeta * zeta * v * v / l1 * f::sinf(eta) + a_ff;
+        let sin_eta = sin_towards(course, want, behind);
+        let a_lat = 4.0 * zeta * zeta * v * v / l1 * sin_eta + a_ff;
         let roll_max = p.get(P::ROLL_LIMIT_DEG) * DEG_TO_RAD;
         out.roll_rad = f::atan2f(a_lat, GRAVITY_M_S2).clamp(-roll_max, roll_max);
 
@@ -248,9 +306,24 @@ impl Navigator {
     }
 }
 
+/// sin of the angle from the unit direction `from` to the unit direction `to` (right, that is
+/// clockwise seen from above, positive), as the angle limited to +-90 deg gives it: when `to`
+/// is behind, `behind`, or by default the sign of the shorter turn.
+fn sin_towards(from: [f32; 2], to: [f32; 2], behind: Option<f32>) -> f32 {
+    let sin = from[0] * to[1] - from[1] * to[0];
+    let cos = from[0] * to[0] + from[1] * to[1];
+    if cos >= 0.0 {
+        sin
+    } else {
+        behind.unwrap_or(if sin >= 0.0 { 1.0 } else { -1.0 })
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::math::wrap_pi;
+    use core::f32::consts::FRAC_PI_2;
 
     fn level(vn: f32, ve: f32) -> NavInput {
         NavInput {
@@ -417,5 +490,82 @@ mod tests {
         assert!((loiter_centripetal_m_s2(20.0, 120.0, 80.0) - 0.5 * full).abs() < 1e-4);
         assert_eq!(loiter_centripetal_m_s2(20.0, 0.0, 80.0), 0.0);
         assert_eq!(loiter_centripetal_m_s2(20.0, 400.0, 80.0), 0.0);
+    }
+
+    /// The L1 law written with the angles themselves (atan2, asin, sin), as ArduPlane writes
+    /// it: the roll reference the vector form must give.
+    fn roll_from_angles(p: &Params, t: &NavTarget, s: &NavInput) -> f32 {
+        let [vn, ve, _] = s.vel_ned_m_s;
+        let gs = f::sqrtf(vn * vn + ve * ve);
+        let course = if gs > MIN_COURSE_SPEED_M_S { f::atan2f(ve, vn) } else { s.yaw_rad };
+        let v = gs.max(MIN_L1_SPEED_M_S);
+        let zeta = p.get(P::NAVL1_DAMPING);
+        let l1 = zeta * p.get(P::NAVL1_PERIOD) * v / PI;
+        let mut a_ff = 0.0;
+        let eta = match t.lateral {
+            Lateral::Bearing { rad } => wrap_pi(rad - course),
+            Lateral::Direction { unit_ne } => wrap_pi(f::atan2f(unit_ne[1], unit_ne[0]) - course),
+            Lateral::Leg { from_ne_m, to_ne_m } => {
+                let (tn, te) = (to_ne_m[0] - from_ne_m[0], to_ne_m[1] - from_ne_m[1]);
+                let len = f::sqrtf(tn * tn + te * te);
+                let (un, ue) = (tn / len, te / len);
+                let (rn, re) = (s.pos_ned_m[0] - from_ne_m[0], s.pos_ned_m[1] - from_ne_m[1]);
+                let xt = -rn * ue + re * un;
+                let nu2 = if gs > MIN_COURSE_SPEED_M_S {
+                    f::atan2f(-vn * ue + ve * un, vn * un + ve * ue)
+                } else {
+                    0.0
+                };
+                f::asinf((-xt / l1).clamp(-MAX_INTERCEPT_SIN, MAX_INTERCEPT_SIN)) - nu2
+            }
+            Lateral::Loiter { center_ne_m, radius_m } => {
+                let (rn, re) = (s.pos_ned_m[0] - center_ne_m[0], s.pos_ned_m[1] - center_ne_m[1]);
+                let d = f::sqrtf(rn * rn + re * re);
+                let r = loiter_radius_m(p, radius_m, s.airspeed_m_s.max(t.airspeed_m_s));
+                a_ff = loiter_centripetal_m_s2(gs, d, r);
+                let want = f::atan2f(re, rn) + FRAC_PI_2 + f::atan2f(LOITER_FIELD_K * (d - r), r);
+                wrap_pi(want - course)
+            }
+        };
+        let a = 4.0 * zeta * zeta * v * v / l1 * f::sinf(eta.clamp(-FRAC_PI_2, FRAC_PI_2)) + a_ff;
+        let roll_max = p.get(P::ROLL_LIMIT_DEG) * DEG_TO_RAD;
+        f::atan2f(a, GRAVITY_M_S2).clamp(-roll_max, roll_max)
+    }
+
+    #[test]
+    fn the_vector_form_flies_the_angles_of_the_l1_law() {
+        let p = Params::defaults();
+        let leg = Lateral::Leg { from_ne_m: [-50.0, 30.0], to_ne_m: [400.0, 120.0] };
+        let loiter = Lateral::Loiter { center_ne_m: [20.0, -10.0], radius_m: 60.0 };
+        let unit = |a: f32| [f::cosf(a), f::sinf(a)];
+        let dir = Lateral::Direction { unit_ne: unit(2.0) };
+        let mut worst = 0.0f32;
+        // Positions around the leg and the circle, velocities of every direction and of
+        // 1-25 m/s (below MIN_COURSE_SPEED_M_S the yaw stands in for the course).
+        for lateral in [leg, loiter, dir] {
+            for i in 0..12 {
+                for j in 0..12 {
+                    for k in 0..24 {
+                        let pos = [-200.0 + 40.0 * i as f32, -220.0 + 40.0 * j as f32, -100.0];
+                        let course = k as f32 * (2.0 * PI / 24.0) + 0.01;
+                        let speed = [1.0, 8.0, 15.0, 25.0][(i + j + k) % 4];
+                        let [cn, ce] = unit(course);
+                        let s = NavInput {
+                            pos_ned_m: pos,
+                            vel_ned_m_s: [speed * cn, speed * ce, 0.0],
+                            yaw_rad: course - 0.2,
+                            airspeed_m_s: 18.0,
+                            dt_s: 0.1,
+                        };
+                        let t = NavTarget { lateral, down_m: -100.0, airspeed_m_s: 18.0 };
+                        let got = Navigator::new().update(&p, &t, &s).roll_rad;
+                        let want = roll_from_angles(&p, &t, &s);
+                        worst = worst.max((got - want).abs());
+                    }
+                }
+            }
+        }
+        // Rounding only (f32 over angles of a few radians).
+        assert!(worst < 1e-4, "largest roll difference {worst} rad");
     }
 }

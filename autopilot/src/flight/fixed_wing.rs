@@ -418,9 +418,8 @@ impl Vehicle {
             && !self.fw.braking();
         let (mut roll, mut pitch) = if self.fw.braking() {
             // Wings level along the braking track, height held, throttle off.
-            let brg = f::atan2f(self.fw.brake_dir[1], self.fw.brake_dir[0]);
             let t = NavTarget {
-                lateral: Lateral::Bearing { rad: brg },
+                lateral: Lateral::Direction { unit_ne: self.fw.brake_dir },
                 down_m: self.targets.down_m,
                 airspeed_m_s: crate::control::envelope::min_airspeed_m_s(p),
             };
@@ -521,8 +520,8 @@ impl Vehicle {
             };
             let (a_up, _) = self.hover.position.vertical(p, &input, &self.hover.limits);
             let tilt = self.fw.transition.tilt_deg() * DEG_TO_RAD;
-            let c = (f::cosf(e.euler_rad.x) * f::cosf(e.euler_rad.y) * f::cosf(tilt))
-                .max(THRUST_COS_MIN);
+            // cos(roll) cos(pitch) is the body z axis's vertical part: no trig for it.
+            let c = (e.attitude.body_z_in_earth().z * f::cosf(tilt)).max(THRUST_COS_MIN);
             let a = (GRAVITY_M_S2 * rotor_share + a_up).max(floor * GRAVITY_M_S2);
             self.hover.thrust_n = p.get(P::AF_MASS) * a / c;
         } else {
@@ -665,7 +664,7 @@ impl Vehicle {
         let o = self.fw.navigator.update(p, &t, ni);
         self.fw.throttle = o.throttle;
         self.nav_status.alt_error_m = o.alt_error_m;
-        self.nav_status.target_bearing_rad = o.target_bearing_rad;
+        self.nav_status.target_bearing = o.target_bearing;
         let roll = match lock {
             Some(_) => o.roll_rad,
             None => s.roll * p.get(P::ROLL_LIMIT_DEG) * DEG_TO_RAD,
@@ -690,7 +689,7 @@ impl Vehicle {
 
     fn nav_status_fw(&mut self, o: &NavOutput) {
         self.nav_status.wp_dist_m = o.wp_dist_m;
-        self.nav_status.target_bearing_rad = o.target_bearing_rad;
+        self.nav_status.target_bearing = o.target_bearing;
         self.nav_status.alt_error_m = o.alt_error_m;
         self.nav_status.xtrack_m = o.xtrack_m;
     }

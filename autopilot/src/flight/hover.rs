@@ -9,6 +9,7 @@ use super::rc::Sticks;
 use super::{LandedState, Severity, Vehicle};
 use crate::control::attitude::{AttitudeController, AttitudeTarget};
 use crate::control::mixer::{self, MixerGeometry, MixerLimits};
+use crate::control::navigation::TargetBearing;
 use crate::control::position::{
     HorizontalTarget, PositionController, PositionInput, VerticalTarget,
 };
@@ -464,7 +465,7 @@ impl Vehicle {
             let dn = north_m - e.pos_ned_m.x;
             let de = east_m - e.pos_ned_m.y;
             self.nav_status.wp_dist_m = f::sqrtf(dn * dn + de * de);
-            self.nav_status.target_bearing_rad = f::atan2f(de, dn);
+            self.nav_status.target_bearing = TargetBearing::Toward([dn, de]);
         } else {
             self.nav_status.wp_dist_m = 0.0;
         }

@@ -1,6 +1,7 @@
 //! Value types the vehicle reports and the errors its requests return.
 
 use super::arming::PreArmFailures;
+use crate::control::navigation::TargetBearing;
 use crate::estimation::Health;
 use crate::flash::FlashStr;
 use crate::texts;
@@ -29,8 +30,8 @@ pub struct BatteryStatus {
 pub struct NavStatus {
     pub nav_roll_rad: f32,
     pub nav_pitch_rad: f32,
-    /// Bearing to the horizontal target, rad from north.
-    pub target_bearing_rad: f32,
+    /// Bearing to the horizontal target.
+    pub target_bearing: TargetBearing,
     /// Distance to the horizontal target, m.
     pub wp_dist_m: f32,
     /// Target altitude minus current altitude, m.

@@ -290,6 +290,8 @@ impl<S: Storage> GcsHost for CoreHost<'_, S> {
 
     fn telemetry(&self, now: Micros, out: &mut Telemetry) {
         let st = self.vehicle.status();
+        // The bearing's one angle, worked out at the stream's rate, not the outer loop's.
+        let target_bearing_rad = st.nav.target_bearing.rad();
         let e = self.vehicle.estimate();
         let g = self.vehicle.estimator().gps_status();
         let (present, enabled, health) = self.sensor_bits(now);
@@ -362,9 +364,9 @@ impl<S: Storage> GcsHost for CoreHost<'_, S> {
                 nav_bearing_rad: if st.vtol == crate::flight::VtolState::Mc {
                     self.vehicle.attitude_target().attitude.yaw()
                 } else {
-                    st.nav.target_bearing_rad
+                    target_bearing_rad
                 },
-                target_bearing_rad: st.nav.target_bearing_rad,
+                target_bearing_rad,
                 wp_dist_m: st.nav.wp_dist_m,
                 alt_error_m: st.nav.alt_error_m,
                 xtrack_error_m: st.nav.xtrack_m,

@@ -46,6 +46,16 @@ mod imp {
 
 pub use imp::*;
 
+/// sin and cos of an angle within +-90 deg, such as half a roll or pitch angle in a
+/// quaternion: there the cosine is not negative and follows from the sine, a square root (491
+/// cycles on the AVR) in place of `cos` (1744). Outside that range the cosine's sign is wrong.
+#[inline]
+pub fn sincos_within_quarter_turn(x: f32) -> (f32, f32) {
+    debug_assert!(x.abs() <= core::f32::consts::FRAC_PI_2 + 1e-3, "{x} rad");
+    let s = sinf(x);
+    (s, sqrtf((1.0 - s * s).max(0.0)))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -57,5 +67,17 @@ mod tests {
         assert!((s - sinf(0.5)).abs() < 1e-7 && (c - cosf(0.5)).abs() < 1e-7);
         assert!((atan2f(1.0, 1.0) - core::f32::consts::FRAC_PI_4).abs() < 1e-7);
         assert_eq!(roundf(2.5), 3.0);
+    }
+
+    #[test]
+    fn the_quarter_turn_cosine_is_the_cosine() {
+        for i in -100..=100 {
+            let x = i as f32 * (core::f32::consts::FRAC_PI_2 / 100.0);
+            let (s, c) = sincos_within_quarter_turn(x);
+            assert_eq!(s, sinf(x));
+            // Rounding of 1 - s^2, which grows as the cosine goes to 0.
+            let tol = if x.abs() < 1.5 { 1e-6 } else { 1e-3 };
+            assert!((c - cosf(x)).abs() < tol, "{x}: {c} vs {}", cosf(x));
+        }
     }
 }

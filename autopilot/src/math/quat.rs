@@ -27,21 +27,23 @@ impl Quat {
         Self { w, x, y, z }
     }
 
-    /// From ZYX Euler angles (6 trig calls: outer-loop rate only on the AVR).
+    /// From ZYX Euler angles (four trig calls and two square roots: outer-loop rate only on
+    /// the AVR).
     pub fn from_euler(roll_rad: f32, pitch_rad: f32, yaw_rad: f32) -> Self {
         Self::from_euler_half_yaw(roll_rad, pitch_rad, f::sincosf(0.5 * yaw_rad))
     }
 
     /// [`from_euler`](Self::from_euler) with sin and cos of half the yaw given: a caller whose
-    /// yaw changes less often than its roll and pitch keeps them (two trig calls, about
-    /// 3700 cycles on the AVR).
+    /// yaw changes less often than its roll and pitch keeps them (two `sin` and two square
+    /// roots, about 4500 cycles on the AVR).
     pub fn from_euler_half_yaw(
         roll_rad: f32,
         pitch_rad: f32,
         half_yaw_sin_cos: (f32, f32),
     ) -> Self {
-        let (sr, cr) = f::sincosf(0.5 * roll_rad);
-        let (sp, cp) = f::sincosf(0.5 * pitch_rad);
+        // Roll and pitch are within +-180 deg: their halves within a quarter turn.
+        let (sr, cr) = f::sincos_within_quarter_turn(0.5 * roll_rad);
+        let (sp, cp) = f::sincos_within_quarter_turn(0.5 * pitch_rad);
         let (sy, cy) = half_yaw_sin_cos;
         Quat::new(
             cr * cp * cy + sr * sp * sy,
