@@ -133,6 +133,19 @@ class Flight:
                     return ack.result
         pytest.fail(f"no COMMAND_ACK for command {cmd}\n{self.board.output()[-3000:]}")
 
+    def set_param(self, name, value):
+        """PARAM_SET, resent until the PARAM_VALUE that echoes it arrives with the value."""
+        for _ in range(5):
+            self.m.mav.param_set_send(*self.board.target, name.encode(), value, mav.MAV_PARAM_TYPE_REAL32)
+            deadline = time.monotonic() + 1.0 / MIN_SPEED
+            while time.monotonic() < deadline:
+                self.pump()
+                echo = self.last.pop("PARAM_VALUE", None)
+                if echo is not None and echo.param_id == name:
+                    assert echo.param_value == pytest.approx(value), (name, value, echo)
+                    return
+        pytest.fail(f"no PARAM_VALUE for {name}\n{self.board.output()[-3000:]}")
+
     def set_mode(self, number, within_s):
         """DO_SET_MODE until accepted (a mode needing the position estimate is refused until
         the estimator has it) and shown in the HEARTBEAT."""
@@ -232,17 +245,24 @@ def test_guided_takeoff_hold_and_land(flight):
 
 
 class RcTransmitter:
-    """The pilot's transmitter on the simulator's RC port: 8 channels (ArduPilot order:
-    roll, pitch, throttle, yaw, then 5-8) as little-endian u16 microseconds, every 20 ms of
-    wall time from a thread of its own (the simulator's receiver times out after 0.5 simulated
-    seconds without a packet), until ``off``."""
+    """The pilot's transmitter on the simulator's RC port: 8 channels as little-endian u16
+    microseconds, every 20 ms of wall time from a thread of its own (the simulator's receiver
+    times out after 0.5 simulated seconds without a packet), until ``off``. ``layout`` is the
+    radio as the pilot set it up: for each stick its channel (1-8), pulse range and whether
+    the transmitter reverses it; the sticks are given as ArduPilot reads them after its radio
+    calibration (1000 low or left, 1500 centre, 2000 high or right)."""
 
     PERIOD_S = 0.02
+    # ArduPilot's default order (roll, pitch, throttle, yaw on 1-4), 1000-2000 us.
+    DEFAULT = {"roll": (1, 1000, 2000, False), "pitch": (2, 1000, 2000, False),
+               "throttle": (3, 1000, 2000, False), "yaw": (4, 1000, 2000, False)}
 
-    def __init__(self, port):
+    def __init__(self, port, layout=None):
         self.addr = ("127.0.0.1", port)
+        self.layout = layout or self.DEFAULT
         self.sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
-        self.channels = [1500, 1500, 1000, 1500, 1500, 1500, 1500, 1500]
+        self.channels = [1500] * 8
+        self.sticks()
         self.on = True
         self.stopped = threading.Event()
         self.thread = threading.Thread(target=self.run, daemon=True)
@@ -253,8 +273,17 @@ class RcTransmitter:
             if self.on:
                 self.sock.sendto(struct.pack("<8H", *self.channels), self.addr)
 
+    def pulse_us(self, stick, value):
+        """The pulse the transmitter sends on ``stick``'s channel for a stick at ``value``."""
+        _, lo, hi, reversed_ = self.layout[stick]
+        x = (value - 1000) / 1000.0
+        if reversed_:
+            x = 1.0 - x
+        return round(lo + x * (hi - lo))
+
     def sticks(self, roll=1500, pitch=1500, throttle=1000, yaw=1500):
-        self.channels[:4] = [roll, pitch, throttle, yaw]
+        for stick, value in (("roll", roll), ("pitch", pitch), ("throttle", throttle), ("yaw", yaw)):
+            self.channels[self.layout[stick][0] - 1] = self.pulse_us(stick, value)
 
     def off(self):
         self.on = False
@@ -265,22 +294,35 @@ class RcTransmitter:
         self.sock.close()
 
 
+# A mode-1 radio (throttle on the right stick, channel 2; pitch on channel 3), its throttle
+# range 1100-1900 us as many transmitters give, and the rudder reversed in the transmitter:
+# nothing of ArduPilot's defaults, so the sticks read right only through the RCMAP_* and
+# RCn_* parameters the ground station's radio calibration writes.
+MODE1_LAYOUT = {"roll": (1, 1000, 2000, False), "pitch": (3, 1000, 2000, False),
+                "throttle": (2, 1100, 1900, False), "yaw": (4, 1000, 2000, True)}
+MODE1_CALIBRATION = {"RCMAP_PITCH": 3, "RCMAP_THROTTLE": 2,
+                     "RC2_MIN": 1100, "RC2_MAX": 1900, "RC2_TRIM": 1500, "RC4_REVERSED": 1}
+
+
 @pytest.fixture
 def rc(flight):
-    tx = RcTransmitter(flight.board.rc)
+    tx = RcTransmitter(flight.board.rc, MODE1_LAYOUT)
     yield tx
     tx.close()
 
 
 def test_rudder_arming_throttle_climb_and_rc_loss_lands(flight, rc):
-    """A pilot's flight on the RC input: QHOVER, rudder full right with the throttle down for
+    """A pilot's flight on the RC input, through a radio calibration of its own: QHOVER, rudder full right with the throttle down for
     3 s arms, throttle up climbs, centred holds; then the transmitter goes silent and the
     firmware does what the core does in SITL for RC loss in a hover mode
     (`autopilot/src/failsafe/rc.rs`): "RC failsafe" after FS_SHORT_TIMEOUT, QLAND after
-    FS_LONG_TIMEOUT, land and disarm."""
+    FS_LONG_TIMEOUT, land and disarm. The radio is not ArduPilot's default (``MODE1_LAYOUT``):
+    the ground station writes its calibration first, as after a radio calibration."""
     f = flight
+    for name, value in MODE1_CALIBRATION.items():
+        f.set_param(name, value)
     f.wait("RC_CHANNELS from the transmitter",
-           lambda: (c := f.last.get("RC_CHANNELS")) is not None and c.chan3_raw == 1000
+           lambda: (c := f.last.get("RC_CHANNELS")) is not None and c.chan2_raw == 1100
            and c.chan4_raw == 1500, 5.0)
     f.set_mode(QHOVER, READY_S)
     f.wait("pre-arm checks pass", f.prearm_ok, READY_S)
@@ -292,7 +334,8 @@ def test_rudder_arming_throttle_climb_and_rc_loss_lands(flight, rc):
     assert 2.8 <= took <= 4.5, took
     assert f.mode() == QHOVER
     rc.sticks(throttle=1900)
-    # Full-stick climb Q_PILOT_SPD_UP 2.5 m/s; 1900 us is 79 % of it, 2 m/s: 3 s to 6 m.
+    # Full-stick climb Q_PILOT_SPD_UP 2.5 m/s; the stick at 90 % of its travel (1820 us on
+    # this radio) is 79 % of it, 2 m/s: 3 s to 6 m.
     climb_s = f.wait("climb to 6 m by throttle stick", lambda: f.rel_alt_m() > 6.0, 8.0)
     rc.sticks(throttle=1500)
     f.fly_for(1.5)  # the climb stops
