@@ -33,7 +33,48 @@ pub fn stall_tas_m_s(p: &Params, eas2tas: &f32) -> f32 {
 /// The lowest airspeed any fixed-wing limit may use, equivalent airspeed, m/s: AIRSPEED_MIN,
 /// but never below [`STALL_MARGIN`] x the stall speed.
 pub fn min_airspeed_m_s(p: &Params) -> f32 {
-    p.get(P::AIRSPEED_MIN).max(STALL_MARGIN * stall_eas_m_s(p))
+    min_airspeed_above(p, stall_eas_m_s(p))
+}
+
+fn min_airspeed_above(p: &Params, stall_eas_m_s: f32) -> f32 {
+    p.get(P::AIRSPEED_MIN).max(STALL_MARGIN * stall_eas_m_s)
+}
+
+/// [`stall_eas_m_s`] and [`min_airspeed_m_s`] kept for the parameters they were worked out
+/// from, and worked out again only when a parameter changed ([`Params::revision`]): a
+/// division and a square root, 0.1 ms on the AVR, that a transition's outer step needed five
+/// times.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Envelope {
+    revision: Option<u16>,
+    stall_eas_m_s: f32,
+    min_airspeed_m_s: f32,
+}
+
+impl Envelope {
+    pub const fn new() -> Self {
+        Envelope { revision: None, stall_eas_m_s: 0.0, min_airspeed_m_s: 0.0 }
+    }
+
+    /// Brought up to date with `p`.
+    pub fn update(&mut self, p: &Params) -> Self {
+        if self.revision != Some(p.revision()) {
+            self.stall_eas_m_s = stall_eas_m_s(p);
+            self.min_airspeed_m_s = min_airspeed_above(p, self.stall_eas_m_s);
+            self.revision = Some(p.revision());
+        }
+        *self
+    }
+
+    /// Level-flight stall speed, equivalent airspeed, m/s ([`stall_eas_m_s`]).
+    pub fn stall_eas_m_s(&self) -> f32 {
+        self.stall_eas_m_s
+    }
+
+    /// The lowest fixed-wing airspeed, equivalent airspeed, m/s ([`min_airspeed_m_s`]).
+    pub fn min_airspeed_m_s(&self) -> f32 {
+        self.min_airspeed_m_s
+    }
 }
 
 #[cfg(test)]
@@ -60,5 +101,19 @@ mod tests {
         let mut low = Params::defaults();
         low.set(P::AIRSPEED_MIN, 10.0).unwrap();
         assert!((min_airspeed_m_s(&low) - STALL_MARGIN * stall_eas_m_s(&low)).abs() < 1e-6);
+    }
+
+    #[test]
+    fn the_envelope_follows_a_parameter_change() {
+        let mut p = Params::defaults();
+        let mut env = Envelope::new();
+        let e = env.update(&p);
+        assert_eq!(e.stall_eas_m_s(), stall_eas_m_s(&p));
+        assert_eq!(e.min_airspeed_m_s(), min_airspeed_m_s(&p));
+        p.set(P::AF_MASS, p.get(P::AF_MASS) * 1.5).unwrap();
+        let e = env.update(&p);
+        assert_eq!(e.stall_eas_m_s(), stall_eas_m_s(&p));
+        assert_eq!(e.min_airspeed_m_s(), min_airspeed_m_s(&p));
+        assert!(e.stall_eas_m_s() > stall_eas_m_s(&Params::defaults()));
     }
 }

@@ -100,6 +100,8 @@ pub struct NavInput {
     pub yaw_rad: f32,
     pub airspeed_m_s: f32,
     pub dt_s: f32,
+    /// The lowest airspeed target flown ([`crate::control::envelope::Envelope`]), m/s.
+    pub min_airspeed_m_s: f32,
 }
 
 /// The bearing to the target as NAV_CONTROLLER_OUTPUT reports it: a course, or the direction
@@ -281,7 +283,7 @@ impl Navigator {
         out.pitch_rad = pitch.clamp(pmin, pmax);
 
         // Speed: PI on the airspeed error around the trim throttle, climb feed-forward.
-        let v_min = crate::control::envelope::min_airspeed_m_s(p);
+        let v_min = s.min_airspeed_m_s;
         let v_t = t.airspeed_m_s.clamp(v_min, p.get(P::AIRSPEED_MAX).max(v_min));
         let e_v = v_t - s.airspeed_m_s;
         let di = p.get(P::THR_SPD_I) * e_v * s.dt_s;
@@ -332,6 +334,7 @@ mod tests {
             yaw_rad: f::atan2f(ve, vn),
             airspeed_m_s: 20.0,
             dt_s: 0.02,
+            min_airspeed_m_s: crate::control::envelope::min_airspeed_m_s(&Params::defaults()),
         }
     }
 
@@ -556,6 +559,7 @@ mod tests {
                             yaw_rad: course - 0.2,
                             airspeed_m_s: 18.0,
                             dt_s: 0.1,
+                            min_airspeed_m_s: crate::control::envelope::min_airspeed_m_s(&p),
                         };
                         let t = NavTarget { lateral, down_m: -100.0, airspeed_m_s: 18.0 };
                         let got = Navigator::new().update(&p, &t, &s).roll_rad;

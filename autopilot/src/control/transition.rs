@@ -151,14 +151,14 @@ pub fn brake_pitch(
     target_m_s: &f32,
     airspeed_m_s: &f32,
     decel_m_s2: &f32,
+    stall_eas_m_s: &f32,
 ) -> f32 {
     let d = p.get(P::Q_TRANS_DECEL);
     let a = (brake_decel(p, *target_m_s, *decel_m_s2)
         + p.get(P::Q_P_VELXY_P) * (*along_m_s - *target_m_s))
         .min((1.5 * d).max(CATCH_UP_MAX * d));
-    let v_stall = crate::control::envelope::stall_eas_m_s(p);
     let v = airspeed_m_s.max(1.0);
-    let scale = (v_stall * v_stall) / (v * v);
+    let scale = (*stall_eas_m_s * *stall_eas_m_s) / (v * v);
     let max = p.get(P::Q_ANGLE_MAX).min(p.get(P::Q_BCK_PIT_LIM) * scale) * crate::math::DEG_TO_RAD;
     crate::math::f::atan2f(a, crate::math::GRAVITY_M_S2).clamp(-max, max)
 }
@@ -197,6 +197,8 @@ pub struct WingState {
     pub climb_m_s: f32,
     /// The rotors have taken the weight from the wing in this brake ([`rotors_take_over`]).
     pub on_rotors: bool,
+    /// Level-flight stall speed, equivalent airspeed ([`crate::control::envelope`]), m/s.
+    pub stall_eas_m_s: f32,
 }
 
 /// True when the rotors take the weight from the wing: the dynamic pressure, as a share
@@ -213,8 +215,8 @@ pub fn rotors_take_over(q_ratio: &f32) -> bool {
 /// have taken the weight ([`rotors_take_over`]) the nose stays within
 /// [`BRAKE_ALPHA_MAX_RAD`] of the flight path, so the wing does not stall while it still
 /// decides the height; after that the rotors carry most of it and the brake's own limits hold.
-pub fn brake_pitch_on_wing(p: &Params, brake_rad: &f32, wing: &WingState) -> f32 {
-    let v_stall = crate::control::envelope::stall_eas_m_s(p);
+pub fn brake_pitch_on_wing(brake_rad: &f32, wing: &WingState) -> f32 {
+    let v_stall = wing.stall_eas_m_s;
     let v = wing.airspeed_m_s;
     let mut pitch = *brake_rad;
     if v > v_stall {
@@ -724,23 +726,23 @@ mod tests {
         let p = Params::defaults();
         let vmin = crate::control::envelope::stall_eas_m_s(&p);
         let d = p.get(P::Q_TRANS_DECEL);
-        assert!(brake_pitch(&p, &vmin, &vmin, &vmin, &d) > 0.1, "the ramp's deceleration");
-        assert_eq!(brake_pitch(&p, &0.0, &0.0, &0.0, &d), 0.0);
-        assert!(brake_pitch(&p, &-2.0, &0.0, &2.0, &d) < 0.0, "drifting back: nose down");
+        assert!(brake_pitch(&p, &vmin, &vmin, &vmin, &d, &vmin) > 0.1, "the ramp's deceleration");
+        assert_eq!(brake_pitch(&p, &0.0, &0.0, &0.0, &d, &vmin), 0.0);
+        assert!(brake_pitch(&p, &-2.0, &0.0, &2.0, &d, &vmin) < 0.0, "drifting back: nose down");
         let max = p.get(P::Q_BCK_PIT_LIM) * crate::math::DEG_TO_RAD;
-        assert!((brake_pitch(&p, &50.0, &0.0, &vmin, &d) - max).abs() < 1e-6);
+        assert!((brake_pitch(&p, &50.0, &0.0, &vmin, &d, &vmin) - max).abs() < 1e-6);
         // Twice the speed: a quarter of the nose-up.
-        let fast = brake_pitch(&p, &50.0, &0.0, &(2.0 * vmin), &d);
+        let fast = brake_pitch(&p, &50.0, &0.0, &(2.0 * vmin), &d, &vmin);
         assert!((fast - 0.25 * max).abs() < 1e-3, "{fast}");
         // Slow: the deceleration asked for stays within CATCH_UP_MAX x Q_TRANS_DECEL, even
         // with a large speed error (Q_ANGLE_MAX would allow more).
-        let slow = brake_pitch(&p, &50.0, &0.0, &1.0, &d);
+        let slow = brake_pitch(&p, &50.0, &0.0, &1.0, &d, &vmin);
         let want = crate::math::f::atan2f(CATCH_UP_MAX * d, crate::math::GRAVITY_M_S2);
         assert!((slow - want).abs() < 1e-6, "{slow}");
         assert!(want < p.get(P::Q_ANGLE_MAX) * crate::math::DEG_TO_RAD);
         // On the plan the ramp asks for Q_TRANS_DECEL; behind it, for the plan's more.
-        let on = brake_pitch(&p, &8.0, &8.0, &3.0, &d);
-        let behind = brake_pitch(&p, &8.0, &8.0, &3.0, &(1.5 * d));
+        let on = brake_pitch(&p, &8.0, &8.0, &3.0, &d, &vmin);
+        let behind = brake_pitch(&p, &8.0, &8.0, &3.0, &(1.5 * d), &vmin);
         assert!((on - crate::math::f::atan2f(d, crate::math::GRAVITY_M_S2)).abs() < 1e-6);
         assert!((behind - crate::math::f::atan2f(1.5 * d, crate::math::GRAVITY_M_S2)).abs() < 1e-6);
     }
@@ -815,20 +817,21 @@ mod tests {
             airspeed_m_s: v,
             climb_m_s: climb,
             on_rotors: rotors_take_over(&((v * v) / (vs * vs))),
+            stall_eas_m_s: vs,
         };
         // Above the stall speed the navigator's pitch caps the brake's.
-        let fast = brake_pitch_on_wing(&p, &(6.0 * deg), &wing(3.0, 1.3 * vs, 0.0));
+        let fast = brake_pitch_on_wing(&(6.0 * deg), &wing(3.0, 1.3 * vs, 0.0));
         assert!((fast - 3.0 * deg).abs() < 1e-6, "{fast}");
         // Below it the brake flies, within the angle of attack while the wing carries most.
-        let slow = brake_pitch_on_wing(&p, &(20.0 * deg), &wing(3.0, 0.9 * vs, 0.0));
+        let slow = brake_pitch_on_wing(&(20.0 * deg), &wing(3.0, 0.9 * vs, 0.0));
         assert!((slow - BRAKE_ALPHA_MAX_RAD).abs() < 1e-6, "{slow}");
         // Sinking raises the angle of attack: the nose comes down by the flight path angle.
-        let sink = brake_pitch_on_wing(&p, &(20.0 * deg), &wing(3.0, 0.9 * vs, -1.0));
+        let sink = brake_pitch_on_wing(&(20.0 * deg), &wing(3.0, 0.9 * vs, -1.0));
         assert!(sink < slow - 0.05, "{sink}");
         // Slow enough that the wing cannot carry half even at its CL_max: the rotors take
         // the weight, and the brake's own pitch flies.
         assert!(!rotors_take_over(&0.51) && rotors_take_over(&0.5));
-        let hover = brake_pitch_on_wing(&p, &(20.0 * deg), &wing(3.0, 0.6 * vs, 0.0));
+        let hover = brake_pitch_on_wing(&(20.0 * deg), &wing(3.0, 0.6 * vs, 0.0));
         assert!((hover - 20.0 * deg).abs() < 1e-6, "{hover}");
     }
 

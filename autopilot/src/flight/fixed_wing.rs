@@ -18,6 +18,7 @@ use super::assist::{AssistInput, AssistMonitor, AssistTrigger};
 use super::{Severity, Vehicle};
 use crate::control::attitude::AttitudeTarget;
 use crate::control::cruise::{CruiseAttitude, SurfaceCommands};
+use crate::control::envelope::Envelope;
 use crate::control::navigation::{self, Navigator};
 use crate::control::navigation::{Lateral, NavInput, NavOutput, NavTarget};
 use crate::control::position::{HorizontalTarget, PositionInput, VerticalTarget};
@@ -48,6 +49,8 @@ pub struct FwStack {
     pub cruise: CruiseAttitude,
     pub navigator: Navigator,
     pub transition: Transition,
+    /// The stall speed and the lowest airspeed, for the parameters as they are now.
+    envelope: Envelope,
     /// Cruise references and throttle from the last outer step.
     roll_ref_rad: f32,
     pitch_ref_rad: f32,
@@ -106,6 +109,7 @@ impl FwStack {
             cruise: CruiseAttitude::new(),
             navigator: Navigator::new(),
             transition: Transition::new(),
+            envelope: Envelope::new(),
             roll_ref_rad: 0.0,
             pitch_ref_rad: 0.0,
             throttle: 0.0,
@@ -360,7 +364,8 @@ impl Vehicle {
         let st = self.fw.transition.state();
         let (vn, ve) = (e.vel_ned_m_s.x, e.vel_ned_m_s.y);
         let pos_ok = e.health.has(Health::HORIZ_POS);
-        let v_stall = crate::control::envelope::stall_eas_m_s(p);
+        let env = self.fw.envelope.update(p);
+        let v_stall = env.stall_eas_m_s();
         // Speed along the braking track (the true airspeed without a position estimate).
         let along =
             if pos_ok { vn * self.fw.brake_dir[0] + ve * self.fw.brake_dir[1] } else { e.tas_m_s };
@@ -413,6 +418,7 @@ impl Vehicle {
             yaw_rad: e.euler_rad.z,
             airspeed_m_s: e.airspeed_m_s,
             dt_s: dt,
+            min_airspeed_m_s: env.min_airspeed_m_s(),
         };
         let glide = self.soaring_step(p, &e, st == VtolState::Fw && flying && !manual, dt)
             && !self.fw.braking();
@@ -421,7 +427,7 @@ impl Vehicle {
             let t = NavTarget {
                 lateral: Lateral::Direction { unit_ne: self.fw.brake_dir },
                 down_m: self.targets.down_m,
-                airspeed_m_s: crate::control::envelope::min_airspeed_m_s(p),
+                airspeed_m_s: env.min_airspeed_m_s(),
             };
             let o = self.fw.navigator.update(p, &t, &ni);
             self.fw.throttle = 0.0;
@@ -485,19 +491,19 @@ impl Vehicle {
                     airspeed_m_s: e.airspeed_m_s,
                     climb_m_s: climb,
                     on_rotors: self.fw.brake_on_rotors,
+                    stall_eas_m_s: v_stall,
                 };
                 (
                     transition::brake_roll(p, &cross),
                     transition::brake_pitch_on_wing(
-                        p,
-                        &transition::brake_pitch(p, &along, &v_ref, &v_brake, &decel),
+                        &transition::brake_pitch(p, &along, &v_ref, &v_brake, &decel, &v_stall),
                         &wing,
                     ),
                 )
             } else if self.fw.transition.waiting_for_airspeed() && !self.fw.assisting && pos_ok {
                 let (s, c) = f::sincosf(e.euler_rad.z);
                 let along_nose = vn * c + ve * s;
-                let v = e.airspeed_m_s / crate::control::envelope::min_airspeed_m_s(p);
+                let v = e.airspeed_m_s / env.min_airspeed_m_s();
                 (0.0, transition::forward_pitch(&(v * v), &along_nose, &e.tas_m_s))
             } else {
                 (0.0, 0.0)

@@ -219,7 +219,8 @@ fn fixed_wing_state_stays_small() {
     // level turn's pitch rate kept between the rudder's step and the pitch loop's is 4 B, the
     // back transition's planned stopping distance and its rotors' take-over latch 8 B), 172 B
     // with the surfaces held between the board's 50 Hz cruise steps (`CRUISE_HALF_RATE`:
-    // 19 B on the AVR, 20 B here with the padding).
+    // 19 B on the AVR, 20 B here with the padding), 184 B with the stall speed and the lowest
+    // airspeed kept for the parameters (`Envelope`, 12 B; 11 on the AVR).
     let fw = core::mem::size_of::<crate::flight::fixed_wing::FwStack>();
     println!(
         "fixed-wing state {fw} B, Vehicle {} B, AutoState {} B",
@@ -229,7 +230,7 @@ fn fixed_wing_state_stays_small() {
     // The PIDR/PIDP/PIDY terms kept for the onboard log: only in `logs` builds (not the AVR's).
     let log_terms =
         if cfg!(feature = "logs") { core::mem::size_of::<[crate::log::PidLog; 3]>() } else { 0 };
-    assert!(fw <= 172 + log_terms, "{fw} B");
+    assert!(fw <= 184 + log_terms, "{fw} B");
 }
 
 #[test]
