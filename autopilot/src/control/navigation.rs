@@ -173,13 +173,8 @@ impl Navigator {
         let [vn, ve, vd] = s.vel_ned_m_s;
         let gs = f::sqrtf(vn * vn + ve * ve);
         let moving = gs > MIN_COURSE_SPEED_M_S;
-        // The course as a unit vector (north, east); the yaw stands in when too slow for one.
-        let mut course = if moving {
-            [vn / gs, ve / gs]
-        } else {
-            let (s, c) = f::sincosf(s.yaw_rad);
-            [c, s]
-        };
+        // The course as a unit vector (north, east), if fast enough for one.
+        let mut course = moving.then(|| [vn / gs, ve / gs]);
         let v = gs.max(MIN_L1_SPEED_M_S);
         let zeta = p.get(P::NAVL1_DAMPING);
         let l1 = zeta * p.get(P::NAVL1_PERIOD) * v * (1.0 / PI);
@@ -214,12 +209,10 @@ impl Navigator {
                 // back towards it; too slow for a course, the leg's own direction stands in.
                 let sin_nu1 = (-xt / l1).clamp(-MAX_INTERCEPT_SIN, MAX_INTERCEPT_SIN);
                 let cos_nu1 = f::sqrtf(1.0 - sin_nu1 * sin_nu1);
-                if !moving {
-                    course = [un, ue];
-                }
+                let [cn, ce] = *course.get_or_insert([un, ue]);
                 // Its eta = nu1 - nu2 is not wrapped: flying away from the leg, the turn is
                 // to the left when the velocity points right of the leg, and the other way.
-                let right_of_leg = -course[0] * ue + course[1] * un >= 0.0;
+                let right_of_leg = -cn * ue + ce * un >= 0.0;
                 (
                     [un * cos_nu1 - ue * sin_nu1, ue * cos_nu1 + un * sin_nu1],
                     Some(if right_of_leg { -1.0 } else { 1.0 }),
@@ -248,6 +241,11 @@ impl Navigator {
                 )
             }
         };
+        // Too slow for a course: the yaw's direction stands in (on a leg, the leg's).
+        let course = course.unwrap_or_else(|| {
+            let (s, c) = f::sincosf(s.yaw_rad);
+            [c, s]
+        });
         let sin_eta = sin_towards(course, want, behind);
         let a_lat = 4.0 * zeta * zeta * v * v / l1 * sin_eta + a_ff;
         let roll_max = p.get(P::ROLL_LIMIT_DEG) * DEG_TO_RAD;

@@ -429,11 +429,13 @@ impl Transition {
         (self.tilt_deg - target_deg).abs() < 1e-3
     }
 
-    /// One step with the estimated equivalent airspeed (m/s) over `dt_s`.
+    /// One step with the estimated equivalent airspeed (m/s) over `dt_s`; the forward
+    /// transition hands over at `min_airspeed_m_s` ([`crate::control::envelope`]).
     pub fn update(
         &mut self,
         p: &Params,
         airspeed_m_s: &f32,
+        min_airspeed_m_s: &f32,
         dt_s: &f32,
     ) -> Option<TransitionEvent> {
         let dt = *dt_s;
@@ -454,7 +456,7 @@ impl Transition {
                     if self.hold {
                         self.elapsed_s = 0.0;
                         None
-                    } else if *airspeed_m_s >= crate::control::envelope::min_airspeed_m_s(p) {
+                    } else if *airspeed_m_s >= *min_airspeed_m_s {
                         self.timer_s = Some(0.0);
                         Some(TransitionEvent::AirspeedReached)
                     } else if self.elapsed_s > p.get(P::Q_TRANS_FAIL)
@@ -559,7 +561,7 @@ mod tests {
         let dt = 0.01;
         let mut ev = Vec::new();
         for _ in 0..(secs / dt) as usize {
-            if let Some(e) = t.update(p, &v, &dt) {
+            if let Some(e) = t.update(p, &v, &crate::control::envelope::min_airspeed_m_s(p), &dt) {
                 ev.push(e);
             }
         }
@@ -630,7 +632,8 @@ mod tests {
         t.start_assist();
         for _ in 0..(p.get(P::Q_TRANS_FAIL) as usize + 5) * 100 {
             t.hold_assist(true);
-            assert_eq!(t.update(&p, &fast, &0.01), None, "neither reached nor failed");
+            let v_min = crate::control::envelope::min_airspeed_m_s(&p);
+            assert_eq!(t.update(&p, &fast, &v_min, &0.01), None, "neither reached nor failed");
         }
         assert_eq!(t.hover_weight(&p), 1.0);
         t.hold_assist(false);

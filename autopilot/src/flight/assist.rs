@@ -18,7 +18,6 @@
 //! about 1.3 m/s of margin. Q_ASSIST_SPEED <= 0 turns all three off (ArduPlane: 0 fails its
 //! pre-arm check, -1 disables on purpose; here 0 is not refused, see autopilot/OPEN-WORK.md).
 
-use crate::control::envelope::stall_eas_m_s;
 use crate::math::RAD_TO_DEG;
 use crate::params::{ParamId as P, Params};
 
@@ -29,10 +28,11 @@ pub const ASSIST_STALL_MARGIN: f32 = 1.1;
 /// looks at its error, deg (ArduPlane's allowance).
 pub const ENVELOPE_MARGIN_DEG: f32 = 5.0;
 
-/// The assist speed in force, equivalent airspeed, m/s; `None` when assistance is off.
-pub fn assist_speed_m_s(p: &Params) -> Option<f32> {
+/// The assist speed in force for the stall speed `stall_eas_m_s`
+/// ([`crate::control::envelope`]), equivalent airspeed, m/s; `None` when assistance is off.
+pub fn assist_speed_m_s(p: &Params, stall_eas_m_s: f32) -> Option<f32> {
     let set = p.get(P::Q_ASSIST_SPEED);
-    (set > 0.0).then(|| set.max(ASSIST_STALL_MARGIN * stall_eas_m_s(p)))
+    (set > 0.0).then(|| set.max(ASSIST_STALL_MARGIN * stall_eas_m_s))
 }
 
 /// What started an assistance.
@@ -57,6 +57,8 @@ pub struct AssistInput {
     /// Height above home, m; `None` without a home.
     pub height_m: Option<f32>,
     pub dt_s: f32,
+    /// Level-flight stall speed, equivalent airspeed, m/s.
+    pub stall_eas_m_s: f32,
 }
 
 /// The angle and height triggers, indices of [`AssistMonitor`]'s hysteresis.
@@ -112,7 +114,7 @@ impl AssistMonitor {
     /// flying, a mode with VTOL assistance). `Some` once per trigger: when it has held for
     /// Q_ASSIST_DELAY (several in one step: the first of airspeed, angle, height).
     pub fn update(&mut self, p: &Params, i: &AssistInput) -> Option<AssistTrigger> {
-        let Some(v_assist) = assist_speed_m_s(p) else {
+        let Some(v_assist) = assist_speed_m_s(p, i.stall_eas_m_s) else {
             self.reset();
             return None;
         };
@@ -155,12 +157,19 @@ impl AssistMonitor {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::control::envelope::stall_eas_m_s;
     use crate::math::DEG_TO_RAD;
 
     const DT: f32 = 0.02;
 
     fn at_speed(v: f32) -> AssistInput {
-        AssistInput { airspeed_m_s: v, height_m: Some(100.0), dt_s: DT, ..Default::default() }
+        AssistInput {
+            airspeed_m_s: v,
+            height_m: Some(100.0),
+            dt_s: DT,
+            stall_eas_m_s: stall_eas_m_s(&Params::defaults()),
+            ..Default::default()
+        }
     }
 
     /// Steps over `secs`: how many starts of `which` there were.
@@ -178,20 +187,20 @@ mod tests {
     fn the_assist_speed_keeps_its_margin_over_the_stall() {
         let mut p = Params::defaults();
         let floor = ASSIST_STALL_MARGIN * stall_eas_m_s(&p);
-        let v = assist_speed_m_s(&p).expect("on by default");
+        let v = assist_speed_m_s(&p, stall_eas_m_s(&p)).expect("on by default");
         assert!(v >= floor && v < crate::control::envelope::min_airspeed_m_s(&p), "{v}");
         p.set(P::Q_ASSIST_SPEED, 5.0).unwrap();
-        assert_eq!(assist_speed_m_s(&p), Some(floor), "raised to the margin");
+        assert_eq!(assist_speed_m_s(&p, stall_eas_m_s(&p)), Some(floor), "raised to the margin");
         for off in [0.0, -1.0] {
             p.set(P::Q_ASSIST_SPEED, off).unwrap();
-            assert_eq!(assist_speed_m_s(&p), None);
+            assert_eq!(assist_speed_m_s(&p, stall_eas_m_s(&p)), None);
         }
     }
 
     #[test]
     fn starts_once_after_the_delay_and_rearms_when_the_speed_is_back() {
         let p = Params::defaults();
-        let v = assist_speed_m_s(&p).unwrap();
+        let v = assist_speed_m_s(&p, stall_eas_m_s(&p)).unwrap();
         let delay = p.get(P::Q_ASSIST_DELAY);
         let a = AssistTrigger::Airspeed;
         let mut m = AssistMonitor::default();

@@ -57,7 +57,8 @@ impl Vehicle {
     /// the cruise loops on the surfaces, and the two blended by `w` and the front tilt.
     pub(super) fn fast_blended(&mut self, now: Micros, p: &Params, dt: f32) {
         let e = *self.estimator.estimate();
-        let ev = self.fw.transition.update(p, &e.airspeed_m_s, &dt);
+        let v_min = self.fw.envelope.update(p).min_airspeed_m_s();
+        let ev = self.fw.transition.update(p, &e.airspeed_m_s, &v_min, &dt);
         if let Some(ev) = ev {
             self.events.push(Severity::Info, ev.text());
             match ev {

@@ -50,7 +50,7 @@ pub struct FwStack {
     pub navigator: Navigator,
     pub transition: Transition,
     /// The stall speed and the lowest airspeed, for the parameters as they are now.
-    envelope: Envelope,
+    pub(super) envelope: Envelope,
     /// Cruise references and throttle from the last outer step.
     roll_ref_rad: f32,
     pitch_ref_rad: f32,
@@ -263,6 +263,7 @@ impl Vehicle {
                 pitch_ref_rad: refs.1,
                 height_m: self.home.filter(|h| h.resolved).map(|h| h.down_m - e.pos_ned_m.z),
                 dt_s: dt,
+                stall_eas_m_s: self.fw.envelope.update(p).stall_eas_m_s(),
             };
             if let Some(why) = self.fw.assist.update(p, &i) {
                 if st == VtolState::Fw {
@@ -501,7 +502,7 @@ impl Vehicle {
                     ),
                 )
             } else if self.fw.transition.waiting_for_airspeed() && !self.fw.assisting && pos_ok {
-                let (s, c) = f::sincosf(e.euler_rad.z);
+                let [c, s] = e.attitude.heading_ne();
                 let along_nose = vn * c + ve * s;
                 let v = e.airspeed_m_s / env.min_airspeed_m_s();
                 (0.0, transition::forward_pitch(&(v * v), &along_nose, &e.tas_m_s))
@@ -709,7 +710,7 @@ pub(super) fn track_dir(e: &NavEstimate) -> (f32, f32) {
     if gs > 1.0 {
         (vn / gs, ve / gs)
     } else {
-        let (s, c) = f::sincosf(e.euler_rad.z);
+        let [c, s] = e.attitude.heading_ne();
         (c, s)
     }
 }

@@ -27,10 +27,12 @@ impl Quat {
         Self { w, x, y, z }
     }
 
-    /// From ZYX Euler angles (four trig calls and two square roots: outer-loop rate only on
-    /// the AVR).
+    /// From ZYX Euler angles (three `sin` and three square roots, about 7000 cycles on the
+    /// AVR: outer-loop rate only there).
     pub fn from_euler(roll_rad: f32, pitch_rad: f32, yaw_rad: f32) -> Self {
-        Self::from_euler_half_yaw(roll_rad, pitch_rad, f::sincosf(0.5 * yaw_rad))
+        // Half of the yaw within +-180 deg is within a quarter turn.
+        let half_yaw = f::sincos_within_quarter_turn(0.5 * super::wrap_pi(yaw_rad));
+        Self::from_euler_half_yaw(roll_rad, pitch_rad, half_yaw)
     }
 
     /// [`from_euler`](Self::from_euler) with sin and cos of half the yaw given: a caller whose
@@ -67,6 +69,21 @@ impl Quat {
         let pitch = f::asinf(sinp);
         let yaw = f::atan2f(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z));
         Vec3::new(roll, pitch, yaw)
+    }
+
+    /// The nose's direction over the ground (north, east), unit length: the direction of
+    /// [`yaw`](Self::yaw) from the body x axis's horizontal part, with a square root where
+    /// the yaw's sine and cosine would take two trig calls. North when the nose points
+    /// straight up or down (no heading).
+    pub fn heading_ne(self) -> [f32; 2] {
+        let Quat { w, x, y, z } = self;
+        let (n, e) = (1.0 - 2.0 * (y * y + z * z), 2.0 * (w * z + x * y));
+        let len = f::sqrtf(n * n + e * e);
+        if len > 1e-6 {
+            [n / len, e / len]
+        } else {
+            [1.0, 0.0]
+        }
     }
 
     /// Yaw alone (one atan2).
@@ -216,6 +233,22 @@ mod tests {
     fn euler_round_trip() {
         let e = Vec3::new(0.3, -0.4, 2.5);
         assert!(close(Quat::from_euler(e.x, e.y, e.z).to_euler(), e, 1e-5));
+    }
+
+    #[test]
+    fn the_heading_is_the_yaws_direction_at_any_roll_and_pitch() {
+        for (roll, pitch, yaw) in
+            [(0.0, 0.0, 0.0), (0.5, -0.3, 2.5), (-1.2, 1.3, -3.0), (3.0, 0.2, -1.0)]
+        {
+            let q = Quat::from_euler(roll, pitch, yaw);
+            let [n, e] = q.heading_ne();
+            let want = q.yaw();
+            assert!(
+                (n - f::cosf(want)).abs() < 1e-5 && (e - f::sinf(want)).abs() < 1e-5,
+                "{roll} {pitch} {yaw}"
+            );
+            assert!((want - yaw).abs() < 1e-4, "{want} vs {yaw}");
+        }
     }
 
     #[test]
