@@ -281,6 +281,7 @@ impl<S: Storage> Autopilot<S> {
             .or_else(|| go(Task::Medium, c::MEDIUM).then_some(Task::Medium))
             .or_else(|| go(Task::Slow, c::SLOW).then_some(Task::Slow));
         let Some(task) = task else { return false };
+        self.scheduler.started();
         self.scheduler.take_due(task, now);
         self.run_task(task, now);
         true
@@ -312,9 +313,15 @@ impl<S: Storage> Autopilot<S> {
 
     /// Whether the shell's deferrable work that has waited since `due` may start at `now`: it
     /// fits ([`fits`](Self::fits)), or it has waited
-    /// [`MAX_HOLD_US`](crate::scheduler::MAX_HOLD_US), as a held task would.
-    pub fn may_start(&self, due: Micros, now: Micros, cost_us: u32) -> bool {
-        self.scheduler.may_start(due, now, cost_us)
+    /// [`MAX_HOLD_US`](crate::scheduler::MAX_HOLD_US) and nothing has started since the fast
+    /// step, as a held task ([`crate::scheduler::Scheduler::may_start`]). A true answer counts
+    /// as the work's start.
+    pub fn may_start(&mut self, due: Micros, now: Micros, cost_us: u32) -> bool {
+        let go = self.scheduler.may_start(due, now, cost_us);
+        if go {
+            self.scheduler.started();
+        }
+        go
     }
 
     /// When the board's loop next has a piece to run (see

@@ -39,6 +39,9 @@ pub struct Scheduler {
     period_us: [u64; 5],
     /// Since when the board's loop has held the ground side's update (`Autopilot::update_ground`).
     ground_held: Option<Micros>,
+    /// No piece has started since the last fast step: a piece held past [`MAX_HOLD_US`] may
+    /// start without room now, and only now (see [`may_start`](Self::may_start)).
+    first_after_fast: bool,
 }
 
 fn period_us(hz: f32) -> u64 {
@@ -58,7 +61,12 @@ impl Scheduler {
     /// task and its control half one fast period after that, so neither shares a step with
     /// another task; without, both halves run in the fast task's step, estimate first.
     pub fn with_steps(p: &Params, now: Micros, split: bool) -> Self {
-        let mut s = Scheduler { next: [now; 5], period_us: [0; 5], ground_held: None };
+        let mut s = Scheduler {
+            next: [now; 5],
+            period_us: [0; 5],
+            ground_held: None,
+            first_after_fast: false,
+        };
         s.refresh(p);
         let fast = s.period_us[Task::Fast as usize];
         if split {
@@ -114,6 +122,9 @@ impl Scheduler {
             next = next.plus_us(period);
         }
         self.next[i] = next;
+        if t == Task::Fast {
+            self.first_after_fast = true;
+        }
         true
     }
 
@@ -139,9 +150,22 @@ impl Scheduler {
     }
 
     /// Whether work due at `due` and expected to take `cost_us` may start at `now`: it fits, or
-    /// it has been held [`MAX_HOLD_US`].
+    /// it has been held [`MAX_HOLD_US`] and nothing has started since the fast step. A held
+    /// piece so starts where the most room is, right after a fast step, and one a period:
+    /// started without room behind another piece, it made the longest steps (in the VTOL
+    /// survey's back transition the telemetry snapshot, held 50 ms, after the outer control
+    /// half: 9.1 ms). The caller that starts the work says so ([`started`](Self::started)).
     pub fn may_start(&self, due: Micros, now: Micros, cost_us: u32) -> bool {
-        self.fits(now, cost_us) || (now.0 >= due.0 + MAX_HOLD_US && held_too_long())
+        self.fits(now, cost_us) || (self.held_past_limit(due, now) && held_too_long())
+    }
+
+    fn held_past_limit(&self, due: Micros, now: Micros) -> bool {
+        self.first_after_fast && now.0 >= due.0 + MAX_HOLD_US
+    }
+
+    /// A piece of deferrable work starts at this pass (after [`may_start`](Self::may_start)).
+    pub fn started(&mut self) {
+        self.first_after_fast = false;
     }
 
     /// Whether the ground side's update may run at `now` ([`may_start`](Self::may_start), held
@@ -151,19 +175,33 @@ impl Scheduler {
         let go = self.may_start(since, now, cost_us);
         if go {
             self.ground_held = None;
+            self.started();
         }
         go
     }
 
     /// When the board's loop should next wake for work expected to take `cost_us` that is due
     /// at `due` (a task's deadline, a stream's due time): then (or `now`, if that is later) if
-    /// the work fits there, else the fast deadline, after whose step the most room is left.
+    /// the work fits there, else the fast deadline, after whose step the most room is left
+    /// (or the end of its hold, if that comes first in a period where nothing has started
+    /// since the fast step).
     pub fn wake_for(&self, due: Micros, now: Micros, cost_us: u32) -> Micros {
         let at = due.max(now);
         if self.fits(at, cost_us) {
             at
         } else {
-            self.next[Task::Fast as usize].min(Micros(due.0 + MAX_HOLD_US).max(now))
+            self.hold_ends_at(due, now)
+        }
+    }
+
+    /// The fast deadline, or the end of a hold since `since` if that comes first and a held
+    /// piece may still start in this period.
+    fn hold_ends_at(&self, since: Micros, now: Micros) -> Micros {
+        let fast = self.next[Task::Fast as usize];
+        if self.first_after_fast {
+            fast.min(Micros(since.0 + MAX_HOLD_US).max(now))
+        } else {
+            fast
         }
     }
 
@@ -177,8 +215,7 @@ impl Scheduler {
         if self.fits(at, cost_us) {
             at
         } else {
-            let since = self.ground_held.unwrap_or(due);
-            self.next[Task::Fast as usize].min(Micros(since.0 + MAX_HOLD_US).max(now))
+            self.hold_ends_at(self.ground_held.unwrap_or(due), now)
         }
     }
 }

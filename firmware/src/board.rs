@@ -108,7 +108,7 @@ impl<T> Held<T> {
 
     /// The held sample if its fusion, expected to take `cost_us`, may start at `now`
     /// (`Autopilot::may_start`: it fits, or it has waited `MAX_HOLD_US`).
-    fn take_if(&mut self, core: &Core, now: Micros, cost_us: u32) -> Option<T> {
+    fn take_if(&mut self, core: &mut Core, now: Micros, cost_us: u32) -> Option<T> {
         if self.item.is_some() && core.may_start(self.since, now, cost_us) {
             self.item.take()
         } else {
