@@ -115,7 +115,15 @@ pub const HOME_NO_POSITION: FlashStr = flash_str!("Home: no position yet");
 pub const ACCEL_CAL_DONE: FlashStr = flash_str!("Accel calibration: offsets saved");
 pub const ACCEL_CAL_NOT_STILL: FlashStr = flash_str!("Accel calibration: hold level and still");
 pub const ACCEL_CAL_TOO_LARGE: FlashStr = flash_str!("Accel calibration: offsets too large");
-pub const ACCEL_CAL_ARMED: FlashStr = flash_str!("Accel calibration: disarm first");
+pub const CAL_ARMED: FlashStr = flash_str!("Calibration: disarm first");
+// The gyro calibration and the board-level trim (estimation/accel_cal.rs).
+pub const GYRO_CAL_DONE: FlashStr = flash_str!("Gyro calibration: bias set");
+pub const GYRO_CAL_NOT_STILL: FlashStr = flash_str!("Gyro calibration: hold still");
+pub const GYRO_CAL_TOO_LARGE: FlashStr = flash_str!("Gyro calibration: bias too large");
+pub const TRIM_DONE: FlashStr = flash_str!("Trim: AHRS_TRIM saved");
+pub const TRIM_TOO_LARGE: FlashStr = flash_str!("Trim: over 10 deg, level the airframe");
+// The baro's ground calibration (estimation/baro.rs), ArduPilot's text.
+pub const BARO_CAL: FlashStr = flash_str!("Updating barometer calibration");
 /// Appended to a parameter's name when a PARAM_SET fails.
 pub const PARAM_OUT_OF_RANGE: FlashStr = flash_str!(" out of range");
 pub const PARAM_NOT_SAVED: FlashStr = flash_str!(" not saved");
@@ -239,7 +247,13 @@ mod tests {
         (ACCEL_CAL_DONE, "Accel calibration: offsets saved"),
         (ACCEL_CAL_NOT_STILL, "Accel calibration: hold level and still"),
         (ACCEL_CAL_TOO_LARGE, "Accel calibration: offsets too large"),
-        (ACCEL_CAL_ARMED, "Accel calibration: disarm first"),
+        (CAL_ARMED, "Calibration: disarm first"),
+        (GYRO_CAL_DONE, "Gyro calibration: bias set"),
+        (GYRO_CAL_NOT_STILL, "Gyro calibration: hold still"),
+        (GYRO_CAL_TOO_LARGE, "Gyro calibration: bias too large"),
+        (TRIM_DONE, "Trim: AHRS_TRIM saved"),
+        (TRIM_TOO_LARGE, "Trim: over 10 deg, level the airframe"),
+        (BARO_CAL, "Updating barometer calibration"),
         (PARAM_OUT_OF_RANGE, " out of range"),
         (PARAM_NOT_SAVED, " not saved"),
         (BATTERY_IS, "Battery 1 is "),

@@ -1,9 +1,10 @@
-"""The accelerometer's level calibration against the real SITL with pymavlink, sent as a
-ground station's one-position ("simple") accelerometer calibration sends it:
-MAV_CMD_PREFLIGHT_CALIBRATION with param5 = 4. On the ground, disarmed and still, the offsets
-are found and saved as INS_ACCOFFS_*, and the attitude then reads level whatever the plant's
-accelerometer bias and the stance on the gear; armed it is refused with its reason; the forms
-not built answer UNSUPPORTED."""
+"""The calibrations at rest against the real SITL with pymavlink, sent as a ground station
+sends them (MAV_CMD_PREFLIGHT_CALIBRATION): the accelerometer's one-position ("simple") level
+calibration, param5 = 4: on the ground, disarmed and still, the offsets are found and saved as
+INS_ACCOFFS_*, and the attitude then reads level whatever the plant's accelerometer bias and
+the stance on the gear; the gyro calibration (param1 = 1, MAVProxy's `gyrocal`), the baro's
+ground (param3 = 1, `calpress`) and the board-level trim (param5 = 2, `ahrstrim`); armed they
+are refused with their reason; the forms not built answer UNSUPPORTED."""
 
 import pytest
 
@@ -42,9 +43,63 @@ def test_level_accel_calibration_on_the_ground(sitl):
     gcslib.arm(m)
     r = gcslib.command(m, mavlink.MAV_CMD_PREFLIGHT_CALIBRATION, CALIBRATE_ACCEL_SIMPLE)
     assert r == mavlink.MAV_RESULT_FAILED
-    gcslib.wait_msg(m, "STATUSTEXT", 5, cond=lambda t: t.text == "Accel calibration: disarm first")
+    gcslib.wait_msg(m, "STATUSTEXT", 5, cond=lambda t: t.text == "Calibration: disarm first")
     gcslib.disarm(m)
-    # The gyro calibration (param1) and the board-level one (param5 = 2) are not built.
-    for params in ([1, 0, 0, 0, 0, 0, 0], [0, 0, 0, 0, 2, 0, 0]):
+    # The compass (param2) and radio (param4) calibrations are not built.
+    for params in ([0, 1, 0, 0, 0, 0, 0], [0, 0, 0, 1, 0, 0, 0]):
         r = gcslib.command(m, mavlink.MAV_CMD_PREFLIGHT_CALIBRATION, params)
         assert r == mavlink.MAV_RESULT_UNSUPPORTED, params
+
+
+def calibrate_when_still(m, params):
+    """PREFLIGHT_CALIBRATION, asked again while the vehicle has not been still for 3 s."""
+    for _ in range(20):
+        r = gcslib.command(m, mavlink.MAV_CMD_PREFLIGHT_CALIBRATION, params)
+        if r != mavlink.MAV_RESULT_TEMPORARILY_REJECTED:
+            return r
+        gcslib.messages_over(m, "ATTITUDE", 0.5)
+    return r
+
+
+def max_rate_deg_s(m, secs=1.0):
+    msgs = gcslib.messages_over(m, "ATTITUDE", secs)
+    return max(max(abs(a.rollspeed), abs(a.pitchspeed), abs(a.yawspeed)) for a in msgs) * 57.2958
+
+
+@pytest.mark.timeout(120)
+def test_gyro_baro_and_trim_calibrations_on_the_ground(sitl):
+    m = sitl.ground_station(10)
+    # The gyro: the plant's gyro bias (normal, 0.5 deg/s per axis) is the rest mean; the
+    # ATTITUDE rates, bias-corrected, read about zero at once.
+    before = max_rate_deg_s(m)
+    r = calibrate_when_still(m, [1, 0, 0, 0, 0, 0, 0])
+    assert r == mavlink.MAV_RESULT_ACCEPTED, r
+    after = max_rate_deg_s(m)
+    print(f"largest ATTITUDE rate at rest: {before:.3f} deg/s before, {after:.3f} after")
+    assert after < 0.1, after
+    # The baro's ground: the height above home reads 0 again (ArduPilot's text).
+    r = gcslib.command(m, mavlink.MAV_CMD_PREFLIGHT_CALIBRATION, [0, 0, 1, 0, 0, 0, 0])
+    assert r == mavlink.MAV_RESULT_ACCEPTED, r
+    gcslib.wait_msg(m, "STATUSTEXT", 5, cond=lambda t: t.text == "Updating barometer calibration")
+    gcslib.messages_over(m, "ATTITUDE", 3.0)
+    alts = [g.relative_alt / 1000 for g in gcslib.messages_over(m, "GLOBAL_POSITION_INT", 2.0)]
+    print(f"height above home after the baro calibration: {min(alts):.2f}..{max(alts):.2f} m")
+    assert all(abs(a) < 0.5 for a in alts), alts
+    # The board-level trim: AHRS_TRIM_X/Y from the attitude at rest (the plant's accelerometer
+    # bias and the stance on the gear, not yet taken off by INS_ACCOFFS), then level.
+    before = level_error_deg(m)
+    r = calibrate_when_still(m, [0, 0, 0, 0, 2, 0, 0])
+    assert r == mavlink.MAV_RESULT_ACCEPTED, r
+    trim = [gcslib.param_get(m, f"AHRS_TRIM_{a}") for a in "XY"]
+    print(f"AHRS_TRIM {trim} rad; level within {before:.2f} deg before")
+    assert any(t != 0.0 for t in trim) and all(abs(t) <= 0.1745 for t in trim), trim
+    err = level_error_deg(m)
+    print(f"roll/pitch after the trim: within {err:.2f} deg")
+    assert err < 0.3, err
+    # Armed: each refused with the reason, and the trim kept.
+    gcslib.arm(m)
+    for params in ([1, 0, 0, 0, 0, 0, 0], [0, 0, 1, 0, 0, 0, 0], [0, 0, 0, 0, 2, 0, 0]):
+        r = gcslib.command(m, mavlink.MAV_CMD_PREFLIGHT_CALIBRATION, params)
+        assert r == mavlink.MAV_RESULT_FAILED, params
+    gcslib.disarm(m)
+    assert [gcslib.param_get(m, f"AHRS_TRIM_{a}") for a in "XY"] == trim

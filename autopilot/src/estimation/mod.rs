@@ -239,6 +239,11 @@ pub struct Estimator {
     /// kept only while disarmed (it costs the armed outer step nothing).
     rest_accel: accel_cal::RestAccel,
     disarmed: bool,
+    /// The board-level trim (AHRS_TRIM_X/Y) as the rotation from the airframe to the board,
+    /// inverted: the published attitude is the board's times it. Read from the parameters
+    /// while disarmed only, so a trim set in flight takes effect at the next disarm instead of
+    /// stepping the attitude under the loops (and the armed step pays no trigonometry).
+    trim_inv: Quat,
     nav_accel_sum: Vec3,
     nav_count: u16,
     last_accel: Vec3,
@@ -280,6 +285,11 @@ impl Default for Estimator {
     fn default() -> Self {
         Self::new()
     }
+}
+
+/// AHRS_TRIM_X/Y: the rotation from the airframe to the board (two `sincosf`).
+fn trim(p: &Params) -> Quat {
+    Quat::from_euler_half_yaw(p.get(P::AHRS_TRIM_X), p.get(P::AHRS_TRIM_Y), (0.0, 1.0))
 }
 
 /// INS_ACCOFFS_*: what the accelerometer reads beyond the specific force, m/s^2.
@@ -328,6 +338,7 @@ impl Estimator {
             imu_count: 0,
             rest_accel: accel_cal::RestAccel::new(),
             disarmed: true,
+            trim_inv: Quat::IDENTITY,
             nav_accel_sum: Vec3::ZERO,
             nav_count: 0,
             last_accel: Vec3::ZERO,
@@ -418,6 +429,32 @@ impl Estimator {
     /// calibration, `accel_cal`).
     pub fn level_accel_offsets(&self) -> Result<Vec3, accel_cal::AccelCalError> {
         self.rest_accel.level_offsets()
+    }
+
+    /// The gyro calibration (PREFLIGHT_CALIBRATION param1 1): the gyro's mean over the last
+    /// seconds at rest becomes the attitude filter's bias estimate, which goes on learning
+    /// from there. Nothing is changed on a refusal.
+    pub fn calibrate_gyro(&mut self) -> Result<Vec3, accel_cal::AccelCalError> {
+        let b = self.rest_accel.gyro_bias()?;
+        self.att.adjust_gyro_bias(b - self.att.gyro_bias());
+        Ok(b)
+    }
+
+    /// The board-level trim (AHRS_TRIM_X, AHRS_TRIM_Y, rad) that makes the last seconds at
+    /// rest read level, from the accelerometer corrected by its calibration in force.
+    pub fn level_trim(&self, p: &Params) -> Result<(f32, f32), accel_cal::AccelCalError> {
+        if !self.rest_accel.settled() {
+            return Err(accel_cal::AccelCalError::NotStill);
+        }
+        accel_cal::level_trim(self.rest_accel.accel_mean() - accel_offsets(p))
+    }
+
+    /// The baro's ground calibration (PREFLIGHT_CALIBRATION param3 1): the ground pressure is
+    /// measured again from the next samples, so the height reads 0 here (ArduPilot's
+    /// `update_calibration`; the baro's drift since start-up goes). The position filter
+    /// follows the new zero through its baro fusion.
+    pub fn calibrate_baro(&mut self) {
+        self.baro.recalibrate();
     }
 
     /// Time since the last IMU sample, us; `None` before the first.
@@ -588,7 +625,14 @@ impl Estimator {
             self.rotor_side_sum -= self.rotor_side * accel.z;
         }
         self.nav_count = self.nav_count.saturating_add(1);
-        self.est.attitude = self.att.attitude();
+        // The trim, when there is one, as ArduPilot applies AHRS_TRIM: to the attitude only;
+        // the rates stay the board's (within the trim's 10 deg, the rate loops' axes barely
+        // differ). A quaternion product, 16 multiplications, only with a trim set.
+        self.est.attitude = if self.trim_inv.w < 1.0 {
+            self.att.attitude() * self.trim_inv
+        } else {
+            self.att.attitude()
+        };
         // The rate loops fly on the low-passed rate; the attitude integrates the unfiltered
         // one (the step mean is already the angle increment over the step, and a lag there
         // would be a lag of the attitude too). The filter runs at the nominal fast rate: the
@@ -605,7 +649,9 @@ impl Estimator {
         if self.nav_count > 0 && self.att.aligned() {
             let f = self.nav_accel_sum * (1.0 / self.nav_count as f32);
             if self.disarmed {
-                self.rest_accel.update(f + accel_offsets(p), self.est.rate_rad_s, dt_s);
+                let gyro = self.att.rate_rad_s() + self.att.gyro_bias();
+                self.rest_accel.update(f + accel_offsets(p), gyro, dt_s);
+                self.trim_inv = trim(p).conj();
             } else {
                 self.rest_accel.reset();
             }

@@ -256,6 +256,33 @@ impl Vehicle {
         self.estimator.level_accel_offsets()
     }
 
+    /// The gyro calibration (PREFLIGHT_CALIBRATION param1 1): the bias from the last seconds
+    /// at rest, set in the attitude filter at once; disarmed only.
+    pub fn calibrate_gyro(&mut self) -> Result<Vec3, AccelCalError> {
+        if self.armed {
+            return Err(AccelCalError::Armed);
+        }
+        self.estimator.calibrate_gyro()
+    }
+
+    /// The board-level trim (PREFLIGHT_CALIBRATION param5 2), AHRS_TRIM_X/Y in rad, from the
+    /// last seconds at rest; disarmed only. The caller stores it.
+    pub fn calibrate_trim(&self, params: &Params) -> Result<(f32, f32), AccelCalError> {
+        if self.armed {
+            return Err(AccelCalError::Armed);
+        }
+        self.estimator.level_trim(params)
+    }
+
+    /// The baro's ground calibration (PREFLIGHT_CALIBRATION param3 1); disarmed only.
+    pub fn calibrate_baro(&mut self) -> Result<(), AccelCalError> {
+        if self.armed {
+            return Err(AccelCalError::Armed);
+        }
+        self.estimator.calibrate_baro();
+        Ok(())
+    }
+
     /// A ground-visible event of the caller's (INFO).
     pub fn report(&mut self, text: FlashStr) {
         self.events.push(Severity::Info, text);

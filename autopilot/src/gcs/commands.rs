@@ -17,7 +17,7 @@ use crate::types::modes::FlightMode;
 use crate::types::sensors::RcOverride;
 use crate::types::time::Micros;
 
-use super::host::{GcsHost, Position, VehicleCommand};
+use super::host::{AccelCalibration, GcsHost, Position, VehicleCommand};
 use super::link::LinkId;
 use super::reply::{Peer, Reply};
 use super::streams::Stream;
@@ -221,17 +221,35 @@ pub fn decode(c: &CommandIn) -> Result<Action, u8> {
                 alt_relative: relative,
             })
         }
-        // Only the one-position accelerometer calibration: gyro (param1), compass (2),
-        // baro (3), radio (4), the six-position and board-level forms of param5 and the
-        // rest are not built (the compass offsets come from the ground station's own
-        // calibration as COMPASS_OFS_*, as with ArduPilot on the APM 2.5).
+        // The gyro (param1 1), the baro's ground (param3 1) and param5's level (4) and
+        // board-level trim (2), alone or together, as ArduPilot takes them; the compass (2),
+        // radio (4), param6 and param7 forms are not built (the compass offsets come from
+        // the ground station's own calibration as COMPASS_OFS_*, as with ArduPilot on the
+        // APM 2.5), and a command asking for one of them is refused whole.
         cmd::PREFLIGHT_CALIBRATION => {
-            let only_accel = c.params == [0.0; 4] && c.p6 == 0.0 && c.z == 0.0;
-            if only_accel && c.p5 == cmd::CALIBRATION_ACCEL_SIMPLE {
-                v(VehicleCommand::CalibrateAccelLevel)
+            let flag = |x: f32| {
+                if x == 0.0 || x == 1.0 {
+                    Ok(x == 1.0)
+                } else {
+                    Err(result::UNSUPPORTED)
+                }
+            };
+            let gyro = flag(p1)?;
+            let baro = flag(c.params[2])?;
+            let accel = if c.p5 == 0.0 {
+                AccelCalibration::None
+            } else if c.p5 == cmd::CALIBRATION_ACCEL_SIMPLE {
+                AccelCalibration::Level
+            } else if c.p5 == cmd::CALIBRATION_ACCEL_TRIM {
+                AccelCalibration::Trim
             } else {
-                Err(result::UNSUPPORTED)
+                return Err(result::UNSUPPORTED);
+            };
+            let others = p2 != 0.0 || c.params[3] != 0.0 || c.p6 != 0.0 || c.z != 0.0;
+            if others || !(gyro || baro || accel != AccelCalibration::None) {
+                return Err(result::UNSUPPORTED);
             }
+            v(VehicleCommand::Calibrate { gyro, baro, accel })
         }
         cmd::DO_MOTOR_TEST => v(VehicleCommand::MotorTest(MotorTestRequest {
             seq: p1,

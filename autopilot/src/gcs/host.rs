@@ -54,9 +54,15 @@ pub enum VehicleCommand {
         airspeed: bool,
         speed_m_s: f32,
     },
-    /// PREFLIGHT_CALIBRATION param5 = 4: the accelerometer's offsets from the last seconds at
-    /// rest, the vehicle level (INS_ACCOFFS_*, `estimation::accel_cal`).
-    CalibrateAccelLevel,
+    /// PREFLIGHT_CALIBRATION, one or more of its forms, carried out in this order.
+    Calibrate {
+        /// param1 = 1: the gyro's bias from the last seconds at rest.
+        gyro: bool,
+        /// param3 = 1: the baro's ground pressure measured again.
+        baro: bool,
+        /// param5.
+        accel: AccelCalibration,
+    },
     /// DO_MOTOR_TEST: spin hover motors while disarmed.
     MotorTest(crate::flight::motor_test::MotorTestRequest),
     /// DO_FENCE_ENABLE: 0 off, 1 on, 2 the floor off (`param1` as sent).
@@ -70,6 +76,17 @@ pub enum VehicleCommand {
         alt_m: f32,
         alt_relative: bool,
     },
+}
+
+/// PREFLIGHT_CALIBRATION's param5 forms (`estimation::accel_cal`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum AccelCalibration {
+    None,
+    /// param5 = 4: the accelerometer's offsets from the last seconds at rest, the vehicle
+    /// level (INS_ACCOFFS_*).
+    Level,
+    /// param5 = 2: the board-level trim from the attitude at rest (AHRS_TRIM_X/Y).
+    Trim,
 }
 
 /// A global position as MAVLink carries it.

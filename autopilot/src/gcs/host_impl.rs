@@ -18,8 +18,15 @@ use crate::types::sensors::{GpsFixType, RcOverride};
 use crate::types::time::Micros;
 
 use super::host::{
-    GcsHost, GpsRaw, NavOutput, Position, Refusal, SetParamError, Telemetry, VehicleCommand,
+    AccelCalibration, GcsHost, GpsRaw, NavOutput, Position, Refusal, SetParamError, Telemetry,
+    VehicleCommand,
 };
+
+/// A calibration refused: TEMPORARILY_REJECTED while not yet still, else FAILED.
+fn cal_refusal(e: AccelCalError) -> Refusal {
+    let res = if e.temporary() { result::TEMPORARILY_REJECTED } else { result::FAILED };
+    Refusal::with_text(res, &e)
+}
 
 /// The pieces of an `Autopilot` the ground side works on.
 pub struct CoreHost<'a, S: Storage> {
@@ -41,6 +48,16 @@ pub struct CoreHost<'a, S: Storage> {
 }
 
 impl<S: Storage> CoreHost<'_, S> {
+    /// Set and save a calibration's parameters; a write that fails is a FAILED refusal (the
+    /// values are in force, but lost at the next restart).
+    fn save_params(&mut self, values: &[(P, f32)]) -> Result<(), Refusal> {
+        for &(id, value) in values {
+            self.set_and_save_param(id as usize, value)
+                .map_err(|_| Refusal::with_text(result::FAILED, &texts::PARAM_NOT_SAVED))?;
+        }
+        Ok(())
+    }
+
     /// Set one parameter and persist it: the whole block while storage does not hold every
     /// parameter (empty storage, or a block of another table, whose slots need not match this
     /// one's), afterwards only the changed record.
@@ -257,22 +274,34 @@ impl<S: Storage> GcsHost for CoreHost<'_, S> {
             VehicleCommand::MotorTest(r) => v
                 .request_motor_test(now, &r, self.params)
                 .map_err(|e| Refusal::with_text(result::FAILED, &e)),
-            VehicleCommand::CalibrateAccelLevel => {
-                let o = v.calibrate_accel_level().map_err(|e| {
-                    let res = match e {
-                        AccelCalError::NotStill => result::TEMPORARILY_REJECTED,
-                        AccelCalError::TooLarge | AccelCalError::Armed => result::FAILED,
-                    };
-                    Refusal::with_text(res, &e)
-                })?;
-                for (id, value) in
-                    [(P::INS_ACCOFFS_X, o.x), (P::INS_ACCOFFS_Y, o.y), (P::INS_ACCOFFS_Z, o.z)]
-                {
-                    self.set_and_save_param(id as usize, value)
-                        .map_err(|_| Refusal::with_text(result::FAILED, &texts::PARAM_NOT_SAVED))?;
+            VehicleCommand::Calibrate { gyro, baro, accel } => {
+                if gyro {
+                    v.calibrate_gyro().map_err(cal_refusal)?;
+                    v.report(texts::GYRO_CAL_DONE);
                 }
-                self.vehicle.report(texts::ACCEL_CAL_DONE);
-                Ok(())
+                if baro {
+                    v.calibrate_baro().map_err(cal_refusal)?;
+                    v.report(texts::BARO_CAL);
+                }
+                match accel {
+                    AccelCalibration::None => Ok(()),
+                    AccelCalibration::Level => {
+                        let o = v.calibrate_accel_level().map_err(cal_refusal)?;
+                        self.save_params(&[
+                            (P::INS_ACCOFFS_X, o.x),
+                            (P::INS_ACCOFFS_Y, o.y),
+                            (P::INS_ACCOFFS_Z, o.z),
+                        ])?;
+                        self.vehicle.report(texts::ACCEL_CAL_DONE);
+                        Ok(())
+                    }
+                    AccelCalibration::Trim => {
+                        let (x, y) = v.calibrate_trim(self.params).map_err(cal_refusal)?;
+                        self.save_params(&[(P::AHRS_TRIM_X, x), (P::AHRS_TRIM_Y, y)])?;
+                        self.vehicle.report(texts::TRIM_DONE);
+                        Ok(())
+                    }
+                }
             }
             VehicleCommand::FenceEnable { param1 } => {
                 self.fence.handle_enable(param1).map_err(|_| Refusal::new(result::DENIED))
