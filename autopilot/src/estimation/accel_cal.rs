@@ -74,33 +74,35 @@ impl core::fmt::Display for AccelCalError {
 /// The raw specific force's and the raw gyro's means while the vehicle is still.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RestAccel {
-    mean_m_s2: Vec3,
-    gyro_mean_rad_s: Vec3,
+    /// Specific force x, y, z (m/s^2), then gyro x, y, z (rad/s): one array so that the
+    /// update is one loop (on the AVR each unrolled soft-float operation costs its call).
+    mean: [f32; 6],
     still_s: f32,
 }
 
 impl RestAccel {
     pub const fn new() -> Self {
-        RestAccel { mean_m_s2: Vec3::ZERO, gyro_mean_rad_s: Vec3::ZERO, still_s: 0.0 }
+        RestAccel { mean: [0.0; 6], still_s: 0.0 }
     }
 
     /// One outer step: the mean raw specific force over it (before the offsets are taken off)
     /// and the raw gyro (before the bias is taken off).
+    #[inline(never)]
     pub fn update(&mut self, raw_m_s2: Vec3, gyro_rad_s: Vec3, dt_s: f32) {
-        let still = self.still_s > 0.0
-            && (raw_m_s2 - self.mean_m_s2).norm_sq() < STILL_ACCEL_M_S2 * STILL_ACCEL_M_S2
-            && (gyro_rad_s - self.gyro_mean_rad_s).norm_sq() < STILL_RATE_RAD_S * STILL_RATE_RAD_S;
-        if still {
-            let k = (dt_s * (1.0 / MEAN_TAU_S)).min(1.0);
-            self.mean_m_s2 += (raw_m_s2 - self.mean_m_s2) * k;
-            self.gyro_mean_rad_s += (gyro_rad_s - self.gyro_mean_rad_s) * k;
-            self.still_s += dt_s;
-        } else {
-            // Moved (or the first step): start again from here.
-            self.mean_m_s2 = raw_m_s2;
-            self.gyro_mean_rad_s = gyro_rad_s;
-            self.still_s = f32::MIN_POSITIVE;
+        let x = [raw_m_s2.x, raw_m_s2.y, raw_m_s2.z, gyro_rad_s.x, gyro_rad_s.y, gyro_rad_s.z];
+        let mut dev = [0.0f32; 2];
+        for (i, (&x, &m)) in x.iter().zip(&self.mean).enumerate() {
+            dev[i / 3] += (x - m) * (x - m);
         }
+        let still = self.still_s > 0.0
+            && dev[0] < STILL_ACCEL_M_S2 * STILL_ACCEL_M_S2
+            && dev[1] < STILL_RATE_RAD_S * STILL_RATE_RAD_S;
+        let k = (dt_s * (1.0 / MEAN_TAU_S)).min(1.0);
+        for (m, &x) in self.mean.iter_mut().zip(&x) {
+            // Moved (or the first step): start again from here.
+            *m = if still { *m + (x - *m) * k } else { x };
+        }
+        self.still_s = if still { self.still_s + dt_s } else { f32::MIN_POSITIVE };
     }
 
     /// At rest for `STILL_FOR_S`: the means are settled.
@@ -110,7 +112,7 @@ impl RestAccel {
 
     /// The raw specific force's mean at rest, m/s^2 (`settled` first).
     pub fn accel_mean(&self) -> Vec3 {
-        self.mean_m_s2
+        Vec3::new(self.mean[0], self.mean[1], self.mean[2])
     }
 
     /// The gyro's bias: its mean at rest, rad/s.
@@ -118,7 +120,7 @@ impl RestAccel {
         if !self.settled() {
             return Err(AccelCalError::GyroNotStill);
         }
-        let b = self.gyro_mean_rad_s;
+        let b = Vec3::new(self.mean[3], self.mean[4], self.mean[5]);
         let within = |v: f32| v.abs() <= MAX_GYRO_BIAS_RAD_S;
         if within(b.x) && within(b.y) && within(b.z) {
             Ok(b)
@@ -137,7 +139,7 @@ impl RestAccel {
         if !self.settled() {
             return Err(AccelCalError::NotStill);
         }
-        let o = self.mean_m_s2 + Vec3::new(0.0, 0.0, GRAVITY_M_S2);
+        let o = self.accel_mean() + Vec3::new(0.0, 0.0, GRAVITY_M_S2);
         let within = |v: f32| v.abs() <= MAX_OFFSET_M_S2;
         if within(o.x) && within(o.y) && within(o.z) {
             Ok(o)

@@ -287,9 +287,13 @@ impl Default for Estimator {
     }
 }
 
-/// AHRS_TRIM_X/Y: the rotation from the airframe to the board (two `sincosf`).
-fn trim(p: &Params) -> Quat {
-    Quat::from_euler_half_yaw(p.get(P::AHRS_TRIM_X), p.get(P::AHRS_TRIM_Y), (0.0, 1.0))
+/// AHRS_TRIM_X/Y: the rotation from the airframe to the board, inverted. The pitch rotation
+/// times the roll one written out: `from_euler` with no yaw would multiply by its zeros.
+#[inline(never)]
+fn trim_inv(p: &Params) -> Quat {
+    let (sr, cr) = crate::math::f::sincosf(0.5 * p.get(P::AHRS_TRIM_X));
+    let (sp, cp) = crate::math::f::sincosf(0.5 * p.get(P::AHRS_TRIM_Y));
+    Quat::new(cp * cr, -cp * sr, -sp * cr, sp * sr)
 }
 
 /// INS_ACCOFFS_*: what the accelerometer reads beyond the specific force, m/s^2.
@@ -651,7 +655,7 @@ impl Estimator {
             if self.disarmed {
                 let gyro = self.att.rate_rad_s() + self.att.gyro_bias();
                 self.rest_accel.update(f + accel_offsets(p), gyro, dt_s);
-                self.trim_inv = trim(p).conj();
+                self.trim_inv = trim_inv(p);
             } else {
                 self.rest_accel.reset();
             }

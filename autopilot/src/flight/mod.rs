@@ -55,7 +55,6 @@ use crate::estimation::accel_cal::AccelCalError;
 use crate::estimation::{Estimator, Health, NavEstimate};
 use crate::failsafe::gcs::GcsFailsafe;
 use crate::flash::FlashStr;
-use crate::math::Vec3;
 use crate::params::{ParamId as P, Params};
 use crate::texts;
 use crate::types::actuators::ActuatorCommands;
@@ -246,41 +245,15 @@ impl Vehicle {
         self.armed || self.motor_test.is_some()
     }
 
-    /// The accelerometer offsets of the level calibration (PREFLIGHT_CALIBRATION param5 4),
-    /// from the last seconds at rest; disarmed only. The caller stores them (INS_ACCOFFS_*)
-    /// and then [`report`](Self::report)s it.
-    pub fn calibrate_accel_level(&self) -> Result<Vec3, AccelCalError> {
+    /// The estimator for a calibration (PREFLIGHT_CALIBRATION: `Estimator::calibrate_gyro`,
+    /// `level_accel_offsets`, `level_trim`, `calibrate_baro`), disarmed only: a calibration
+    /// changes the attitude and height estimates. The caller stores what it finds and then
+    /// [`report`](Self::report)s it.
+    pub fn calibration(&mut self) -> Result<&mut Estimator, AccelCalError> {
         if self.armed {
             return Err(AccelCalError::Armed);
         }
-        self.estimator.level_accel_offsets()
-    }
-
-    /// The gyro calibration (PREFLIGHT_CALIBRATION param1 1): the bias from the last seconds
-    /// at rest, set in the attitude filter at once; disarmed only.
-    pub fn calibrate_gyro(&mut self) -> Result<Vec3, AccelCalError> {
-        if self.armed {
-            return Err(AccelCalError::Armed);
-        }
-        self.estimator.calibrate_gyro()
-    }
-
-    /// The board-level trim (PREFLIGHT_CALIBRATION param5 2), AHRS_TRIM_X/Y in rad, from the
-    /// last seconds at rest; disarmed only. The caller stores it.
-    pub fn calibrate_trim(&self, params: &Params) -> Result<(f32, f32), AccelCalError> {
-        if self.armed {
-            return Err(AccelCalError::Armed);
-        }
-        self.estimator.level_trim(params)
-    }
-
-    /// The baro's ground calibration (PREFLIGHT_CALIBRATION param3 1); disarmed only.
-    pub fn calibrate_baro(&mut self) -> Result<(), AccelCalError> {
-        if self.armed {
-            return Err(AccelCalError::Armed);
-        }
-        self.estimator.calibrate_baro();
-        Ok(())
+        Ok(&mut self.estimator)
     }
 
     /// A ground-visible event of the caller's (INFO).

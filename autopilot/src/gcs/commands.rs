@@ -227,15 +227,8 @@ pub fn decode(c: &CommandIn) -> Result<Action, u8> {
         // the ground station's own calibration as COMPASS_OFS_*, as with ArduPilot on the
         // APM 2.5), and a command asking for one of them is refused whole.
         cmd::PREFLIGHT_CALIBRATION => {
-            let flag = |x: f32| {
-                if x == 0.0 || x == 1.0 {
-                    Ok(x == 1.0)
-                } else {
-                    Err(result::UNSUPPORTED)
-                }
-            };
-            let gyro = flag(p1)?;
-            let baro = flag(c.params[2])?;
+            let [_, _, p3, p4] = c.params;
+            let (gyro, baro) = (p1 == 1.0, p3 == 1.0);
             let accel = if c.p5 == 0.0 {
                 AccelCalibration::None
             } else if c.p5 == cmd::CALIBRATION_ACCEL_SIMPLE {
@@ -245,8 +238,12 @@ pub fn decode(c: &CommandIn) -> Result<Action, u8> {
             } else {
                 return Err(result::UNSUPPORTED);
             };
-            let others = p2 != 0.0 || c.params[3] != 0.0 || c.p6 != 0.0 || c.z != 0.0;
-            if others || !(gyro || baro || accel != AccelCalibration::None) {
+            let others = !(gyro || p1 == 0.0) || !(baro || p3 == 0.0) || p2 != 0.0 || p4 != 0.0;
+            if others
+                || c.p6 != 0.0
+                || c.z != 0.0
+                || !(gyro || baro || accel != AccelCalibration::None)
+            {
                 return Err(result::UNSUPPORTED);
             }
             v(VehicleCommand::Calibrate { gyro, baro, accel })

@@ -275,18 +275,21 @@ impl<S: Storage> GcsHost for CoreHost<'_, S> {
                 .request_motor_test(now, &r, self.params)
                 .map_err(|e| Refusal::with_text(result::FAILED, &e)),
             VehicleCommand::Calibrate { gyro, baro, accel } => {
+                let est = v.calibration().map_err(cal_refusal)?;
                 if gyro {
-                    v.calibrate_gyro().map_err(cal_refusal)?;
+                    est.calibrate_gyro().map_err(cal_refusal)?;
                     v.report(texts::GYRO_CAL_DONE);
                 }
+                let est = v.calibration().map_err(cal_refusal)?;
                 if baro {
-                    v.calibrate_baro().map_err(cal_refusal)?;
+                    est.calibrate_baro();
                     v.report(texts::BARO_CAL);
                 }
+                let est = v.calibration().map_err(cal_refusal)?;
                 match accel {
                     AccelCalibration::None => Ok(()),
                     AccelCalibration::Level => {
-                        let o = v.calibrate_accel_level().map_err(cal_refusal)?;
+                        let o = est.level_accel_offsets().map_err(cal_refusal)?;
                         self.save_params(&[
                             (P::INS_ACCOFFS_X, o.x),
                             (P::INS_ACCOFFS_Y, o.y),
@@ -296,7 +299,7 @@ impl<S: Storage> GcsHost for CoreHost<'_, S> {
                         Ok(())
                     }
                     AccelCalibration::Trim => {
-                        let (x, y) = v.calibrate_trim(self.params).map_err(cal_refusal)?;
+                        let (x, y) = est.level_trim(self.params).map_err(cal_refusal)?;
                         self.save_params(&[(P::AHRS_TRIM_X, x), (P::AHRS_TRIM_Y, y)])?;
                         self.vehicle.report(texts::TRIM_DONE);
                         Ok(())
