@@ -122,6 +122,21 @@ pub const GYRO_CAL_NOT_STILL: FlashStr = flash_str!("Gyro calibration: hold stil
 pub const GYRO_CAL_TOO_LARGE: FlashStr = flash_str!("Gyro calibration: bias too large");
 pub const TRIM_DONE: FlashStr = flash_str!("Trim: AHRS_TRIM saved");
 pub const TRIM_TOO_LARGE: FlashStr = flash_str!("Trim: over 10 deg, level the airframe");
+// The six-position accelerometer calibration (estimation/accel_six.rs): ArduPilot's prompts,
+// which ground stations (MAVProxy: "Place ") look for, and its result texts.
+pub const PLACE_VEHICLE: [FlashStr; 6] = [
+    flash_str!("Place vehicle level and press any key."),
+    flash_str!("Place vehicle on its LEFT side and press any key."),
+    flash_str!("Place vehicle on its RIGHT side and press any key."),
+    flash_str!("Place vehicle nose DOWN and press any key."),
+    flash_str!("Place vehicle nose UP and press any key."),
+    flash_str!("Place vehicle on its BACK and press any key."),
+];
+pub const ACCEL6_SUCCESS: FlashStr = flash_str!("Calibration successful");
+pub const ACCEL6_FAILED: FlashStr = flash_str!("Calibration FAILED");
+pub const ACCEL6_NOT_STILL: FlashStr = flash_str!("Accel calibration: position not held still");
+pub const ACCEL6_WRONG_POSITION: FlashStr = flash_str!("Accel calibration: not the position asked");
+pub const ACCEL6_BAD_FIT: FlashStr = flash_str!("Accel calibration: fit out of limits");
 // The baro's ground calibration (estimation/baro.rs), ArduPilot's text.
 pub const BARO_CAL: FlashStr = flash_str!("Updating barometer calibration");
 /// Appended to a parameter's name when a PARAM_SET fails.
@@ -254,6 +269,17 @@ mod tests {
         (TRIM_DONE, "Trim: AHRS_TRIM saved"),
         (TRIM_TOO_LARGE, "Trim: over 10 deg, level the airframe"),
         (BARO_CAL, "Updating barometer calibration"),
+        (PLACE_VEHICLE[0], "Place vehicle level and press any key."),
+        (PLACE_VEHICLE[1], "Place vehicle on its LEFT side and press any key."),
+        (PLACE_VEHICLE[2], "Place vehicle on its RIGHT side and press any key."),
+        (PLACE_VEHICLE[3], "Place vehicle nose DOWN and press any key."),
+        (PLACE_VEHICLE[4], "Place vehicle nose UP and press any key."),
+        (PLACE_VEHICLE[5], "Place vehicle on its BACK and press any key."),
+        (ACCEL6_SUCCESS, "Calibration successful"),
+        (ACCEL6_FAILED, "Calibration FAILED"),
+        (ACCEL6_NOT_STILL, "Accel calibration: position not held still"),
+        (ACCEL6_WRONG_POSITION, "Accel calibration: not the position asked"),
+        (ACCEL6_BAD_FIT, "Accel calibration: fit out of limits"),
         (PARAM_OUT_OF_RANGE, " out of range"),
         (PARAM_NOT_SAVED, " not saved"),
         (BATTERY_IS, "Battery 1 is "),

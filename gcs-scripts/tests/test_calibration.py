@@ -103,3 +103,95 @@ def test_gyro_baro_and_trim_calibrations_on_the_ground(sitl):
         assert r == mavlink.MAV_RESULT_FAILED, params
     gcslib.disarm(m)
     assert [gcslib.param_get(m, f"AHRS_TRIM_{a}") for a in "XY"] == trim
+
+
+# The six-position calibration: the plant holds the aircraft still in each position for
+# HOLD_S from FIRST_HOLD_S on (its fault script's `held`), with a known accelerometer scale
+# error and bias (and a little noise instead of the plant's random bias: `--no-noise`).
+FIRST_HOLD_S, HOLD_S = 15.0, 8.0
+POSES_DEG = [(0, 0), (-90, 0), (90, 0), (0, -90), (0, 90), (180, 0)]
+SCALE = (1.03, 0.97, 1.02)
+BIAS = (0.25, -0.3, 0.4)
+POS_SUCCESS, POS_FAILED = 16777215, 16777216
+ACCELCAL_VEHICLE_POS = 42429
+
+
+def six_position_script(path):
+    lines = [
+        "[[sensor_fault]]\nstart_s = 0\nduration_s = 1e6\nkind = \"accel_scale\"\n"
+        f"scale = {list(SCALE)}\n",
+        "[[sensor_fault]]\nstart_s = 0\nduration_s = 1e6\nkind = \"accel_bias_jump\"\n"
+        f"accel_m_s2 = {list(BIAS)}\n",
+        "[[sensor_fault]]\nstart_s = 0\nduration_s = 1e6\nkind = \"imu_noise_burst\"\n"
+        "gyro_noise_deg_s = 0.05\naccel_noise_m_s2 = 0.02\n",
+    ]
+    for k, (roll, pitch) in enumerate(POSES_DEG):
+        lines.append(
+            f"[[sensor_fault]]\nstart_s = {FIRST_HOLD_S + k * HOLD_S}\nduration_s = {HOLD_S}\n"
+            f"kind = \"held\"\nattitude_deg = [{roll}, {pitch}, 30]\n")
+    path.write_text("\n".join(lines))
+
+
+def next_of(m, prompts, types, cond=lambda x: True):
+    """The next message of `types` meeting `cond`, keeping every "Place vehicle" text seen."""
+    while True:
+        x = gcslib.wait_msg(m, types + ["STATUSTEXT"], 60)
+        if x.get_type() == "STATUSTEXT":
+            if x.text.startswith("Place vehicle"):
+                prompts.append(x.text)
+        elif cond(x):
+            return x
+
+
+@pytest.mark.timeout(240)
+@pytest.mark.parametrize("form", ["accelcal_vehicle_pos", "command_ack"])
+def test_six_position_accel_calibration(sitl_factory, tmp_path, form):
+    """The whole calibration as a ground station runs it, in both answer forms: Mission
+    Planner's and QGC's COMMAND_LONG ACCELCAL_VEHICLE_POS with the position, and MAVProxy's
+    `accelcal` COMMAND_ACK (command = the count, result 1). The vehicle asks for each position
+    with ACCELCAL_VEHICLE_POS every second (and, until the new form is heard, with ArduPilot's
+    "Place vehicle ... and press any key." text); INS_ACCOFFS_* come out as the plant's bias
+    and INS_ACCSCAL_* as the inverse of its scale error."""
+    script = tmp_path / "six.toml"
+    six_position_script(script)
+    sitl = sitl_factory(extra=["--plant-arg=--no-noise",
+                               f"--plant-arg=--disturbance-script={script}"]).start()
+    m = sitl.ground_station(10)
+    r = gcslib.command(m, mavlink.MAV_CMD_PREFLIGHT_CALIBRATION, [0, 0, 0, 0, 1, 0, 0])
+    assert r == mavlink.MAV_RESULT_ACCEPTED, r
+    prompts, answered = [], 0
+    while True:
+        msg = next_of(m, prompts, ["COMMAND_LONG"], lambda x: x.command == ACCELCAL_VEHICLE_POS)
+        pos = int(msg.param1)
+        if pos in (POS_SUCCESS, POS_FAILED) or pos <= answered:
+            if pos in (POS_SUCCESS, POS_FAILED):
+                break
+            continue
+        # Placed: wait for the plant's hold of this position, then answer.
+        start = FIRST_HOLD_S + (pos - 1) * HOLD_S
+        while next_of(m, prompts, ["ATTITUDE"]).time_boot_ms < (start + 1.0) * 1000:
+            pass
+        if form == "accelcal_vehicle_pos":
+            if pos == 1:
+                # Another position than the one asked for is refused.
+                r = gcslib.command(m, ACCELCAL_VEHICLE_POS, [2, 0, 0, 0, 0, 0, 0])
+                assert r == mavlink.MAV_RESULT_FAILED, r
+            r = gcslib.command(m, ACCELCAL_VEHICLE_POS, [pos, 0, 0, 0, 0, 0, 0])
+            assert r == mavlink.MAV_RESULT_ACCEPTED, (pos, r)
+        else:
+            m.mav.command_ack_send(pos, 1)
+        answered = pos
+    assert pos == POS_SUCCESS, pos
+    gcslib.wait_msg(m, "STATUSTEXT", 5, cond=lambda t: t.text == "Calibration successful")
+    print(f"prompts: {prompts}")
+    want_prompts = 1 if form == "accelcal_vehicle_pos" else 6
+    assert len(prompts) == want_prompts and prompts[0] == \
+        "Place vehicle level and press any key.", prompts
+    offs = [gcslib.param_get(m, f"INS_ACCOFFS_{a}") for a in "XYZ"]
+    scal = [gcslib.param_get(m, f"INS_ACCSCAL_{a}") for a in "XYZ"]
+    print(f"INS_ACCOFFS {offs} (plant bias {BIAS}); INS_ACCSCAL {scal} "
+          f"(1 / plant scale {[round(1 / k, 5) for k in SCALE]})")
+    for got, want in zip(offs, BIAS):
+        assert abs(got - want) < 0.02, (offs, BIAS)
+    for got, k in zip(scal, SCALE):
+        assert abs(got - 1 / k) < 0.002, (scal, SCALE)

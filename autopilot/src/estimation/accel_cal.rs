@@ -105,6 +105,11 @@ impl RestAccel {
         self.still_s = if still { self.still_s + dt_s } else { f32::MIN_POSITIVE };
     }
 
+    /// How long the vehicle has been still, s.
+    pub fn still_s(&self) -> f32 {
+        self.still_s
+    }
+
     /// At rest for `STILL_FOR_S`: the means are settled.
     pub fn settled(&self) -> bool {
         self.still_s >= STILL_FOR_S
@@ -134,12 +139,13 @@ impl RestAccel {
         self.still_s = 0.0;
     }
 
-    /// The offsets that make the mean read level, (0, 0, -g).
-    pub fn level_offsets(&self) -> Result<Vec3, AccelCalError> {
+    /// The offsets that make the mean read level, (0, 0, -g), with the z scale factor
+    /// `scale_z` in force (INS_ACCSCAL_Z).
+    pub fn level_offsets(&self, scale_z: f32) -> Result<Vec3, AccelCalError> {
         if !self.settled() {
             return Err(AccelCalError::NotStill);
         }
-        let o = self.accel_mean() + Vec3::new(0.0, 0.0, GRAVITY_M_S2);
+        let o = self.accel_mean() + Vec3::new(0.0, 0.0, GRAVITY_M_S2 / scale_z);
         let within = |v: f32| v.abs() <= MAX_OFFSET_M_S2;
         if within(o.x) && within(o.y) && within(o.z) {
             Ok(o)
@@ -185,7 +191,7 @@ mod tests {
         let mut r = RestAccel::new();
         let offsets = Vec3::new(0.3, -0.2, 0.5);
         run(&mut r, Vec3::new(0.0, 0.0, -GRAVITY_M_S2) + offsets, STILL_RATE, 4.0);
-        let got = r.level_offsets().unwrap();
+        let got = r.level_offsets(1.0).unwrap();
         assert!((got - offsets).norm() < 1e-4, "{got:?}");
     }
 
@@ -194,15 +200,15 @@ mod tests {
         let mut r = RestAccel::new();
         let level = Vec3::new(0.0, 0.0, -GRAVITY_M_S2);
         run(&mut r, level, STILL_RATE, 2.0);
-        assert_eq!(r.level_offsets(), Err(AccelCalError::NotStill));
+        assert_eq!(r.level_offsets(1.0), Err(AccelCalError::NotStill));
         run(&mut r, level, STILL_RATE, 1.5);
-        assert!(r.level_offsets().is_ok());
+        assert!(r.level_offsets(1.0).is_ok());
         // Picked up and turned: not still, and the wait starts again.
         run(&mut r, level, Vec3::new(0.3, 0.0, 0.0), 0.5);
-        assert_eq!(r.level_offsets(), Err(AccelCalError::NotStill));
+        assert_eq!(r.level_offsets(1.0), Err(AccelCalError::NotStill));
         run(&mut r, level + Vec3::new(1.0, 0.0, 0.0), STILL_RATE, 0.1);
         run(&mut r, level, STILL_RATE, 2.0);
-        assert_eq!(r.level_offsets(), Err(AccelCalError::NotStill));
+        assert_eq!(r.level_offsets(1.0), Err(AccelCalError::NotStill));
     }
 
     #[test]
@@ -240,6 +246,6 @@ mod tests {
         let a = 25f32.to_radians();
         let raw = Vec3::new(0.0, GRAVITY_M_S2 * a.sin(), -GRAVITY_M_S2 * a.cos());
         run(&mut r, raw, STILL_RATE, 4.0);
-        assert_eq!(r.level_offsets(), Err(AccelCalError::TooLarge));
+        assert_eq!(r.level_offsets(1.0), Err(AccelCalError::TooLarge));
     }
 }

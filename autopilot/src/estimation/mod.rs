@@ -6,6 +6,8 @@
 //! angles, geodetic position for the GCS).
 
 pub mod accel_cal;
+#[cfg(feature = "accel_cal6")]
+pub mod accel_six;
 pub mod airspeed;
 pub mod airspeed_check;
 pub mod attitude;
@@ -238,6 +240,9 @@ pub struct Estimator {
     /// The raw specific force's mean at rest, for the accelerometer's level calibration,
     /// kept only while disarmed (it costs the armed outer step nothing).
     rest_accel: accel_cal::RestAccel,
+    /// The six-position calibration, driven while disarmed.
+    #[cfg(feature = "accel_cal6")]
+    six: accel_six::SixPosition,
     disarmed: bool,
     /// The board-level trim (AHRS_TRIM_X/Y) as the rotation from the airframe to the board,
     /// inverted: the published attitude is the board's times it. Read from the parameters
@@ -296,6 +301,11 @@ fn trim_inv(p: &Params) -> Quat {
     Quat::new(cp * cr, -cp * sr, -sp * cr, sp * sr)
 }
 
+/// INS_ACCSCAL_*: the accelerometer's scale factors (corrected = (raw - offset) * scale).
+fn scales(p: &Params) -> Vec3 {
+    Vec3::new(p.get(P::INS_ACCSCAL_X), p.get(P::INS_ACCSCAL_Y), p.get(P::INS_ACCSCAL_Z))
+}
+
 /// INS_ACCOFFS_*: what the accelerometer reads beyond the specific force, m/s^2.
 fn accel_offsets(p: &Params) -> Vec3 {
     Vec3::new(p.get(P::INS_ACCOFFS_X), p.get(P::INS_ACCOFFS_Y), p.get(P::INS_ACCOFFS_Z))
@@ -341,6 +351,8 @@ impl Estimator {
             accel_sum: Vec3::ZERO,
             imu_count: 0,
             rest_accel: accel_cal::RestAccel::new(),
+            #[cfg(feature = "accel_cal6")]
+            six: accel_six::SixPosition::new(),
             disarmed: true,
             trim_inv: Quat::IDENTITY,
             nav_accel_sum: Vec3::ZERO,
@@ -431,8 +443,21 @@ impl Estimator {
 
     /// The accelerometer offsets that make the last seconds at rest read level (the level
     /// calibration, `accel_cal`).
-    pub fn level_accel_offsets(&self) -> Result<Vec3, accel_cal::AccelCalError> {
-        self.rest_accel.level_offsets()
+    pub fn level_accel_offsets(&self, p: &Params) -> Result<Vec3, accel_cal::AccelCalError> {
+        self.rest_accel.level_offsets(p.get(P::INS_ACCSCAL_Z))
+    }
+
+    /// The six-position calibration (`accel_six`): start it (again).
+    #[cfg(feature = "accel_cal6")]
+    pub fn start_six_position(&mut self) {
+        self.six.start();
+    }
+
+    /// The six-position calibration's state, for the ground's answers and the ground side's
+    /// polls.
+    #[cfg(feature = "accel_cal6")]
+    pub fn six_position(&mut self) -> &mut accel_six::SixPosition {
+        &mut self.six
     }
 
     /// The gyro calibration (PREFLIGHT_CALIBRATION param1 1): the gyro's mean over the last
@@ -450,7 +475,7 @@ impl Estimator {
         if !self.rest_accel.settled() {
             return Err(accel_cal::AccelCalError::NotStill);
         }
-        accel_cal::level_trim(self.rest_accel.accel_mean() - accel_offsets(p))
+        accel_cal::level_trim((self.rest_accel.accel_mean() - accel_offsets(p)).hadamard(scales(p)))
     }
 
     /// The baro's ground calibration (PREFLIGHT_CALIBRATION param3 1): the ground pressure is
@@ -600,7 +625,8 @@ impl Estimator {
         // (the 200 Hz IMU, 100 Hz steps) no multiplication either: the same values.
         let gyro = self.gyro_sum.mean_of(self.imu_count);
         // The offsets on the step mean, not on each sample: three subtractions a step.
-        let accel = self.accel_sum.mean_of(self.imu_count) - accel_offsets(p);
+        // The scale factors too: three multiplications a step (INS_ACCSCAL_*).
+        let accel = (self.accel_sum.mean_of(self.imu_count) - accel_offsets(p)).hadamard(scales(p));
         self.vibration.step(accel, self.imu_count, dt_s);
         self.pos.set_accel_noise_floor(self.vibration.accel_noise_floor());
         self.gyro_sum = Vec3::ZERO;
@@ -654,10 +680,16 @@ impl Estimator {
             let f = self.nav_accel_sum * (1.0 / self.nav_count as f32);
             if self.disarmed {
                 let gyro = self.att.rate_rad_s() + self.att.gyro_bias();
-                self.rest_accel.update(f + accel_offsets(p), gyro, dt_s);
+                let s = scales(p);
+                let raw = Vec3::new(f.x / s.x, f.y / s.y, f.z / s.z) + accel_offsets(p);
+                self.rest_accel.update(raw, gyro, dt_s);
+                #[cfg(feature = "accel_cal6")]
+                self.six.update(raw, self.rest_accel.still_s(), dt_s);
                 self.trim_inv = trim_inv(p);
             } else {
                 self.rest_accel.reset();
+                #[cfg(feature = "accel_cal6")]
+                self.six.armed();
             }
             let a_ned = self.att.attitude().rotate(f) + Vec3::new(0.0, 0.0, GRAVITY_M_S2);
             self.pos.predict(a_ned, dt_s, &noise(p));

@@ -256,6 +256,13 @@ impl Vehicle {
         Ok(&mut self.estimator)
     }
 
+    /// The six-position accelerometer calibration (the ground's answers and polls; started by
+    /// [`calibration`](Self::calibration)).
+    #[cfg(feature = "accel_cal6")]
+    pub fn six_position(&mut self) -> &mut crate::estimation::accel_six::SixPosition {
+        self.estimator.six_position()
+    }
+
     /// A ground-visible event of the caller's (INFO).
     pub fn report(&mut self, text: FlashStr) {
         self.events.push(Severity::Info, text);

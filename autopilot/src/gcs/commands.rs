@@ -119,6 +119,21 @@ fn message_id(p: f32) -> Option<u32> {
     ((0.0..16_777_216.0).contains(&p) && p == (p as u32) as f32).then_some(p as u32)
 }
 
+/// PREFLIGHT_CALIBRATION param5 = 1, the six-position calibration, where it is built.
+#[cfg(feature = "accel_cal6")]
+fn six_position(p5: f32) -> Result<AccelCalibration, u8> {
+    if p5 == cmd::CALIBRATION_ACCEL_SIX {
+        Ok(AccelCalibration::SixPosition)
+    } else {
+        Err(result::UNSUPPORTED)
+    }
+}
+
+#[cfg(not(feature = "accel_cal6"))]
+fn six_position(_: f32) -> Result<AccelCalibration, u8> {
+    Err(result::UNSUPPORTED)
+}
+
 /// Decodes and range-checks `c`; `Err` is the COMMAND_ACK result.
 pub fn decode(c: &CommandIn) -> Result<Action, u8> {
     let [p1, p2, _p3, _p4] = c.params;
@@ -236,7 +251,7 @@ pub fn decode(c: &CommandIn) -> Result<Action, u8> {
             } else if c.p5 == cmd::CALIBRATION_ACCEL_TRIM {
                 AccelCalibration::Trim
             } else {
-                return Err(result::UNSUPPORTED);
+                six_position(c.p5)?
             };
             let others = !(gyro || p1 == 0.0) || !(baro || p3 == 0.0) || p2 != 0.0 || p4 != 0.0;
             if others
@@ -248,6 +263,8 @@ pub fn decode(c: &CommandIn) -> Result<Action, u8> {
             }
             v(VehicleCommand::Calibrate { gyro, baro, accel })
         }
+        #[cfg(feature = "accel_cal6")]
+        cmd::ACCELCAL_VEHICLE_POS => v(VehicleCommand::AccelcalPlaced(Some(p1))),
         cmd::DO_MOTOR_TEST => v(VehicleCommand::MotorTest(MotorTestRequest {
             seq: p1,
             throttle_type: p2,

@@ -289,7 +289,7 @@ impl<S: Storage> GcsHost for CoreHost<'_, S> {
                 match accel {
                     AccelCalibration::None => Ok(()),
                     AccelCalibration::Level => {
-                        let o = est.level_accel_offsets().map_err(cal_refusal)?;
+                        let o = est.level_accel_offsets(self.params).map_err(cal_refusal)?;
                         self.save_params(&[
                             (P::INS_ACCOFFS_X, o.x),
                             (P::INS_ACCOFFS_Y, o.y),
@@ -304,6 +304,20 @@ impl<S: Storage> GcsHost for CoreHost<'_, S> {
                         self.vehicle.report(texts::TRIM_DONE);
                         Ok(())
                     }
+                    #[cfg(feature = "accel_cal6")]
+                    AccelCalibration::SixPosition => {
+                        est.start_six_position();
+                        Ok(())
+                    }
+                }
+            }
+            // Answered ACCEPTED if it is the position asked for, else FAILED (ArduPilot).
+            #[cfg(feature = "accel_cal6")]
+            VehicleCommand::AccelcalPlaced(pos) => {
+                if v.six_position().answer(pos) {
+                    Ok(())
+                } else {
+                    Err(Refusal::new(result::FAILED))
                 }
             }
             VehicleCommand::FenceEnable { param1 } => {
@@ -429,6 +443,44 @@ impl<S: Storage> GcsHost for CoreHost<'_, S> {
 
     fn poll_mission_reached(&mut self) -> Option<u16> {
         self.vehicle.poll_mission_reached()
+    }
+
+    #[cfg(feature = "accel_cal6")]
+    fn poll_accelcal(&mut self) -> Option<u32> {
+        use crate::estimation::accel_six::{SixEvent, POS_FAILED, POS_SUCCESS};
+        let event = self.vehicle.six_position().poll()?;
+        Some(match event {
+            SixEvent::Ask { pos, prompt } => {
+                if prompt {
+                    self.vehicle.report(texts::PLACE_VEHICLE[usize::from(pos - 1)]);
+                }
+                u32::from(pos)
+            }
+            SixEvent::Done { offsets: o, scales: s } => {
+                let saved = self.save_params(&[
+                    (P::INS_ACCOFFS_X, o.x),
+                    (P::INS_ACCOFFS_Y, o.y),
+                    (P::INS_ACCOFFS_Z, o.z),
+                    (P::INS_ACCSCAL_X, s.x),
+                    (P::INS_ACCSCAL_Y, s.y),
+                    (P::INS_ACCSCAL_Z, s.z),
+                ]);
+                if saved.is_ok() {
+                    self.vehicle.report(texts::ACCEL6_SUCCESS);
+                    POS_SUCCESS
+                } else {
+                    self.vehicle.six_position().not_saved();
+                    self.vehicle.report(texts::ACCEL6_FAILED);
+                    POS_FAILED
+                }
+            }
+            SixEvent::Failed(e) => {
+                self.vehicle.report(texts::ACCEL6_FAILED);
+                self.vehicle.report(e.text());
+                POS_FAILED
+            }
+            SixEvent::Result(pos) => pos,
+        })
     }
 
     fn list_changed(&mut self, _now: Micros, kind: ListKind) {
