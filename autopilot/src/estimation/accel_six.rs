@@ -331,7 +331,8 @@ pub fn fit(means: &[Vec3; POSITIONS]) -> Result<(Vec3, Vec3), SixError> {
     // Converged: every mean corrected has the length of gravity (within 0.1 %).
     for m in means {
         let c = (*m - offsets).hadamard(scales);
-        if !((c.norm() - g).abs() < 1e-3 * g) {
+        let fits = (c.norm() - g).abs() < 1e-3 * g; // false for NaN too
+        if !fits {
             return Err(SixError::BadFit);
         }
     }
@@ -349,14 +350,17 @@ pub fn fit(means: &[Vec3; POSITIONS]) -> Result<(Vec3, Vec3), SixError> {
 fn solve(a: &mut [[f32; 7]; 6]) -> Option<[f32; 6]> {
     for c in 0..6 {
         let p = (c..6).max_by(|&i, &j| a[i][c].abs().total_cmp(&a[j][c].abs()))?;
-        if !(a[p][c].abs() > 1e-9) {
+        let pivot = a[p][c].abs() > 1e-9; // false for NaN too
+        if !pivot {
             return None;
         }
         a.swap(c, p);
-        for r in c + 1..6 {
-            let k = a[r][c] / a[c][c];
-            for j in c..7 {
-                a[r][j] -= k * a[c][j];
+        let (top, below) = a.split_at_mut(c + 1);
+        let pivot_row = &top[c];
+        for row in below {
+            let k = row[c] / pivot_row[c];
+            for (x, &y) in row[c..].iter_mut().zip(&pivot_row[c..]) {
+                *x -= k * y;
             }
         }
     }
