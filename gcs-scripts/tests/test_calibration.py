@@ -195,3 +195,40 @@ def test_six_position_accel_calibration(sitl_factory, tmp_path, form):
         assert abs(got - want) < 0.02, (offs, BIAS)
     for got, k in zip(scal, SCALE):
         assert abs(got - 1 / k) < 0.002, (scal, SCALE)
+
+
+@pytest.mark.timeout(240)
+def test_six_position_accel_calibration_through_mavproxy_accelcal(sitl_factory, tmp_path):
+    """MAVProxy's own `accelcal` command, scripted with pexpect as a person at the keyboard
+    runs it: it starts the calibration, waits for each "Place vehicle ..." text, and on Enter
+    answers with COMMAND_ACK (command = the count, result 1). Enter is pressed once the plant
+    holds the asked position (its time read on a second link); "Calibration successful" comes
+    back and the stored INS_ACCOFFS/INS_ACCSCAL are the plant's."""
+    pytest.importorskip("MAVProxy")
+    pytest.importorskip("pexpect")
+    from clients import mavproxy
+
+    script = tmp_path / "six.toml"
+    six_position_script(script)
+    sitl = sitl_factory(extra=["--plant-arg=--no-noise",
+                               f"--plant-arg=--disturbance-script={script}"]).start()
+    m = sitl.ground_station(10)
+    names = ["level", "on its LEFT side", "on its RIGHT side", "nose DOWN", "nose UP",
+             "on its BACK"]
+    with mavproxy(sitl.tcp, tmp_path, "calibration,misc", timeout=90) as (child, log):
+        child.expect(r"> ")
+        child.sendline("accelcal")
+        for k, name in enumerate(names):
+            child.expect(f"Place vehicle {name} and press any key")
+            start = FIRST_HOLD_S + k * HOLD_S
+            while gcslib.wait_msg(m, "ATTITUDE", 5).time_boot_ms < (start + 1.0) * 1000:
+                pass
+            child.sendline("")
+        child.expect("Calibration successful")
+    offs = [gcslib.param_get(m, f"INS_ACCOFFS_{a}") for a in "XYZ"]
+    scal = [gcslib.param_get(m, f"INS_ACCSCAL_{a}") for a in "XYZ"]
+    print(f"through MAVProxy: INS_ACCOFFS {offs}; INS_ACCSCAL {scal}")
+    for got, want in zip(offs, BIAS):
+        assert abs(got - want) < 0.02, (offs, BIAS)
+    for got, k in zip(scal, SCALE):
+        assert abs(got - 1 / k) < 0.002, (scal, SCALE)
