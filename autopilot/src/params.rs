@@ -233,7 +233,7 @@ param_table! {
     INS_ACCOFFS_X: 0.0, -3.5, 3.5, "m/s2", "Accelerometer offset, body x, taken off every sample; set by the level accelerometer calibration (PREFLIGHT_CALIBRATION param5 4) (ArduPilot INS_ACCOFFS_X, same limit)";
     INS_ACCOFFS_Y: 0.0, -3.5, 3.5, "m/s2", "Accelerometer offset, body y (ArduPilot INS_ACCOFFS_Y)";
     INS_ACCOFFS_Z: 0.0, -3.5, 3.5, "m/s2", "Accelerometer offset, body z (ArduPilot INS_ACCOFFS_Z)";
-    INS_ACCSCAL_X: 1.0, 0.8, 1.2, "", "Accelerometer scale factor, body x: corrected = (raw - INS_ACCOFFS_X) * INS_ACCSCAL_X; set by the six-position calibration (PREFLIGHT_CALIBRATION param5 1, host builds) (ArduPilot INS_ACCSCAL_X, same limits)";
+    INS_ACCSCAL_X: 1.0, 0.8, 1.2, "", "Accelerometer scale factor, body x: corrected = (raw - INS_ACCOFFS_X) * INS_ACCSCAL_X; set by the six-position calibration (PREFLIGHT_CALIBRATION param5 1, host builds) (ArduPilot INS_ACCSCAL_X, same limits); a change while armed applies at disarm";
     INS_ACCSCAL_Y: 1.0, 0.8, 1.2, "", "Accelerometer scale factor, body y (ArduPilot INS_ACCSCAL_Y)";
     INS_ACCSCAL_Z: 1.0, 0.8, 1.2, "", "Accelerometer scale factor, body z (ArduPilot INS_ACCSCAL_Z)";
     COMPASS_OFS_X: 0.0, -400.0, 400.0, "mGauss", "Compass offset, body x, added to every sample (minus the hard iron); from a ground station's compass calibration (ArduPilot COMPASS_OFS_X, same sign and range)";

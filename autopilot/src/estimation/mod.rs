@@ -246,9 +246,12 @@ pub struct Estimator {
     disarmed: bool,
     /// The board-level trim (AHRS_TRIM_X/Y) as the rotation from the airframe to the board,
     /// inverted: the published attitude is the board's times it. Read from the parameters
-    /// while disarmed only, so a trim set in flight takes effect at the next disarm instead of
-    /// stepping the attitude under the loops (and the armed step pays no trigonometry).
+    /// while disarmed only, so a trim (or a scale factor, below) set in flight takes effect at
+    /// the next disarm instead of stepping the attitude under the loops (and the armed step
+    /// pays no trigonometry).
     trim_inv: Quat,
+    /// INS_ACCSCAL_* are not all 1, read with the trim (while disarmed).
+    accel_scaled: bool,
     nav_accel_sum: Vec3,
     nav_count: u16,
     last_accel: Vec3,
@@ -306,6 +309,14 @@ fn scales(p: &Params) -> Vec3 {
     Vec3::new(p.get(P::INS_ACCSCAL_X), p.get(P::INS_ACCSCAL_Y), p.get(P::INS_ACCSCAL_Z))
 }
 
+/// `a` times the scale factors `s`, per axis. Out of line so that the compiler cannot
+/// multiply ahead of the check that skips it (on the AVR an `fmul` is a call it would
+/// otherwise speculate: the three multiplications cost the unscaled step anyway).
+#[inline(never)]
+fn scaled(a: Vec3, s: Vec3) -> Vec3 {
+    a.hadamard(s)
+}
+
 /// INS_ACCOFFS_*: what the accelerometer reads beyond the specific force, m/s^2.
 fn accel_offsets(p: &Params) -> Vec3 {
     Vec3::new(p.get(P::INS_ACCOFFS_X), p.get(P::INS_ACCOFFS_Y), p.get(P::INS_ACCOFFS_Z))
@@ -355,6 +366,7 @@ impl Estimator {
             six: accel_six::SixPosition::new(),
             disarmed: true,
             trim_inv: Quat::IDENTITY,
+            accel_scaled: false,
             nav_accel_sum: Vec3::ZERO,
             nav_count: 0,
             last_accel: Vec3::ZERO,
@@ -625,8 +637,11 @@ impl Estimator {
         // (the 200 Hz IMU, 100 Hz steps) no multiplication either: the same values.
         let gyro = self.gyro_sum.mean_of(self.imu_count);
         // The offsets on the step mean, not on each sample: three subtractions a step.
-        // The scale factors too: three multiplications a step (INS_ACCSCAL_*).
-        let accel = (self.accel_sum.mean_of(self.imu_count) - accel_offsets(p)).hadamard(scales(p));
+        let accel = self.accel_sum.mean_of(self.imu_count) - accel_offsets(p);
+        // The scale factors (INS_ACCSCAL_*) only when set: at their default of 1 the step pays
+        // a flag's test instead of three soft-float multiplications (152 cycles each on the
+        // AVR).
+        let accel = if self.accel_scaled { scaled(accel, scales(p)) } else { accel };
         self.vibration.step(accel, self.imu_count, dt_s);
         self.pos.set_accel_noise_floor(self.vibration.accel_noise_floor());
         self.gyro_sum = Vec3::ZERO;
@@ -658,7 +673,7 @@ impl Estimator {
         // The trim, when there is one, as ArduPilot applies AHRS_TRIM: to the attitude only;
         // the rates stay the board's (within the trim's 10 deg, the rate loops' axes barely
         // differ). A quaternion product, 16 multiplications, only with a trim set.
-        self.est.attitude = if self.trim_inv.w < 1.0 {
+        self.est.attitude = if self.trim_inv.w.to_bits() != 1.0f32.to_bits() {
             self.att.attitude() * self.trim_inv
         } else {
             self.att.attitude()
@@ -686,6 +701,7 @@ impl Estimator {
                 #[cfg(feature = "accel_cal6")]
                 self.six.update(raw, self.rest_accel.still_s(), dt_s);
                 self.trim_inv = trim_inv(p);
+                self.accel_scaled = s != Vec3::new(1.0, 1.0, 1.0);
             } else {
                 self.rest_accel.reset();
                 #[cfg(feature = "accel_cal6")]
