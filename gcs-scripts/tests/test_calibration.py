@@ -105,6 +105,31 @@ def test_gyro_baro_and_trim_calibrations_on_the_ground(sitl):
     assert [gcslib.param_get(m, f"AHRS_TRIM_{a}") for a in "XY"] == trim
 
 
+@pytest.mark.timeout(120)
+def test_baro_ground_calibration_takes_out_a_drift(sitl_factory, tmp_path):
+    """The baro's ground calibration (PREFLIGHT_CALIBRATION param3 = 1, MAVProxy's
+    `calpress`): the plant's baro reads 2 m higher from 8 s on (weather, within the baro
+    check's gate), so the height above home on the ground drifts to about 2 m; after the
+    calibration it reads 0 again."""
+    script = tmp_path / "drift.toml"
+    script.write_text('[[sensor_fault]]\nstart_s = 8\nduration_s = 1e6\nkind = "baro_jump"\n'
+                      'height_m = 2.0\n')
+    sitl = sitl_factory(extra=[f"--plant-arg=--disturbance-script={script}"]).start()
+    m = sitl.ground_station(10)
+    gcslib.wait_msg(m, "ATTITUDE", 60, cond=lambda a: a.time_boot_ms > 20_000)
+    alts = [g.relative_alt / 1000 for g in gcslib.messages_over(m, "GLOBAL_POSITION_INT", 1.0)]
+    drifted = sum(alts) / len(alts)
+    r = gcslib.command(m, mavlink.MAV_CMD_PREFLIGHT_CALIBRATION, [0, 0, 1, 0, 0, 0, 0])
+    assert r == mavlink.MAV_RESULT_ACCEPTED, r
+    t = gcslib.wait_msg(m, "ATTITUDE", 5).time_boot_ms
+    gcslib.wait_msg(m, "ATTITUDE", 60, cond=lambda a: a.time_boot_ms > t + 10_000)
+    alts = [g.relative_alt / 1000 for g in gcslib.messages_over(m, "GLOBAL_POSITION_INT", 1.0)]
+    after = sum(alts) / len(alts)
+    print(f"height above home on the ground: {drifted:.2f} m drifted, {after:.2f} m 10 s "
+          f"after the baro calibration")
+    assert drifted > 1.5 and abs(after) < 0.3, (drifted, after)
+
+
 # The six-position calibration: the plant holds the aircraft still in each position for
 # HOLD_S from FIRST_HOLD_S on (its fault script's `held`), with a known accelerometer scale
 # error and bias (and a little noise instead of the plant's random bias: `--no-noise`).
