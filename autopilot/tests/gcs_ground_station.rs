@@ -366,3 +366,70 @@ fn gyro_calibration_and_board_level_trim() {
     }
     assert!((param(&gs, "AHRS_TRIM_X").unwrap() - roll).abs() < 0.002, "kept");
 }
+
+/// The six-position calibration (PREFLIGHT_CALIBRATION param5 1) as Mission Planner runs it,
+/// in MAVLink bytes: the vehicle asks for each position with COMMAND_LONG
+/// ACCELCAL_VEHICLE_POS, the ground station answers with the same command once the IMU reads
+/// the position (another position's answer is FAILED); the offsets and scale factors of an
+/// accelerometer with a bias and a scale error per axis come out as INS_ACCOFFS_* and
+/// INS_ACCSCAL_*, saved, with "Calibration successful" and ACCELCAL_VEHICLE_POS 16777215.
+#[test]
+fn six_position_accelerometer_calibration() {
+    use pacflyer_autopilot::math::{Quat, Vec3};
+    use pacflyer_autopilot::sensors::{ImuSample, MagSample};
+    let mut gs = boot(Store::new());
+    let g = pacflyer_autopilot::math::GRAVITY_M_S2;
+    let (bias, scale) = ([0.3f32, -0.2, 0.5], [1.02f32, 0.97, 1.03]);
+    let d90 = core::f32::consts::FRAC_PI_2;
+    let poses = [(0.0, 0.0), (-d90, 0.0), (d90, 0.0), (0.0, -d90), (0.0, d90), (2.0 * d90, 0.0)];
+    let feed = |gs: &mut Gs, ms: u64, pose: (f32, f32)| {
+        let f = Quat::from_euler(pose.0, pose.1, 0.0).rotate_inv(Vec3::new(0.0, 0.0, -g));
+        let mut out = Vec::new();
+        for k in 0..ms {
+            let now = gs.now;
+            let n = if k % 2 == 0 { 0.002 } else { -0.002 };
+            let f = f.to_array();
+            let accel_m_s2: [f32; 3] = core::array::from_fn(|i| f[i] * scale[i] + bias[i] + n);
+            gs.target.handle_imu(now, &ImuSample { accel_m_s2, gyro_rad_s: [n, 0.0, 0.0] });
+            if k % 10 == 0 {
+                gs.target.handle_mag(now, &MagSample { field_gauss: [0.21, 0.0, 0.43] });
+            }
+            out.extend(ind(&gs.run_frames(1)));
+        }
+        out
+    };
+    let asked = |msgs: &[ind::MavMessage]| -> Vec<u32> {
+        payloads!(msgs, ind::MavMessage::COMMAND_LONG)
+            .iter()
+            .filter(|c| c.command as u16 == cmd::ACCELCAL_VEHICLE_POS)
+            .map(|c| c.param1 as u32)
+            .collect()
+    };
+    let _ = feed(&mut gs, 3000, poses[0]);
+    let a = command(&mut gs, cmd::PREFLIGHT_CALIBRATION, [0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0]);
+    assert!(acked(&a, cmd::PREFLIGHT_CALIBRATION, result::ACCEPTED), "{a:?}");
+    let mut seen = a;
+    for (i, &pose) in poses.iter().enumerate() {
+        let pos = i as f32 + 1.0;
+        seen.extend(feed(&mut gs, 1500, pose));
+        assert!(asked(&seen).contains(&(i as u32 + 1)), "position {pos} asked: {:?}", asked(&seen));
+        let p = |x: f32| [x, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0];
+        let a = command(&mut gs, cmd::ACCELCAL_VEHICLE_POS, p(pos + 1.0));
+        assert!(acked(&a, cmd::ACCELCAL_VEHICLE_POS, result::FAILED), "{a:?}");
+        let a = command(&mut gs, cmd::ACCELCAL_VEHICLE_POS, p(pos));
+        assert!(acked(&a, cmd::ACCELCAL_VEHICLE_POS, result::ACCEPTED), "{a:?}");
+        seen = feed(&mut gs, 3500, pose);
+    }
+    seen.extend(feed(&mut gs, 1500, poses[0]));
+    assert!(texts(&seen).contains(&"Calibration successful".to_string()), "{:?}", texts(&seen));
+    assert!(asked(&seen).contains(&16_777_215), "{:?}", asked(&seen));
+    let param = |gs: &Gs, name: &str| gs.target.params().get_index(Params::find(name).unwrap());
+    for (i, axis) in ["X", "Y", "Z"].iter().enumerate() {
+        let o = param(&gs, &format!("INS_ACCOFFS_{axis}")).unwrap();
+        let s = param(&gs, &format!("INS_ACCSCAL_{axis}")).unwrap();
+        assert!((o - bias[i]).abs() < 0.005 && (s - 1.0 / scale[i]).abs() < 5e-4, "{axis} {o} {s}");
+    }
+    let gs = restart(gs);
+    let s = param(&gs, "INS_ACCSCAL_Z").unwrap();
+    assert!((s - 1.0 / scale[2]).abs() < 5e-4, "after restart {s}");
+}
