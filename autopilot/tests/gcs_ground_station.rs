@@ -372,7 +372,8 @@ fn gyro_calibration_and_board_level_trim() {
 /// ACCELCAL_VEHICLE_POS, the ground station answers with the same command once the IMU reads
 /// the position (another position's answer is FAILED); the offsets and scale factors of an
 /// accelerometer with a bias and a scale error per axis come out as INS_ACCOFFS_* and
-/// INS_ACCSCAL_*, saved, with "Calibration successful" and ACCELCAL_VEHICLE_POS 16777215.
+/// INS_ACCSCAL_*, saved, the level position's tilt as AHRS_TRIM_X/Y, with "Calibration
+/// successful" and ACCELCAL_VEHICLE_POS 16777215.
 #[test]
 fn six_position_accelerometer_calibration() {
     use pacflyer_autopilot::math::{Quat, Vec3};
@@ -381,7 +382,9 @@ fn six_position_accelerometer_calibration() {
     let g = pacflyer_autopilot::math::GRAVITY_M_S2;
     let (bias, scale) = ([0.3f32, -0.2, 0.5], [1.02f32, 0.97, 1.03]);
     let d90 = core::f32::consts::FRAC_PI_2;
-    let poses = [(0.0, 0.0), (-d90, 0.0), (d90, 0.0), (0.0, -d90), (0.0, d90), (2.0 * d90, 0.0)];
+    // Level as the airframe sits: the board 1.7 deg rolled, 1.1 deg pitched down.
+    let (roll, pitch) = (0.03f32, -0.02f32);
+    let poses = [(roll, pitch), (-d90, 0.0), (d90, 0.0), (0.0, -d90), (0.0, d90), (2.0 * d90, 0.0)];
     let feed = |gs: &mut Gs, ms: u64, pose: (f32, f32)| {
         let f = Quat::from_euler(pose.0, pose.1, 0.0).rotate_inv(Vec3::new(0.0, 0.0, -g));
         let mut out = Vec::new();
@@ -429,6 +432,9 @@ fn six_position_accelerometer_calibration() {
         let s = param(&gs, &format!("INS_ACCSCAL_{axis}")).unwrap();
         assert!((o - bias[i]).abs() < 0.005 && (s - 1.0 / scale[i]).abs() < 5e-4, "{axis} {o} {s}");
     }
+    // The level position's attitude is the trim, as with ArduPilot's INS_TRIM_OPTION 1.
+    let (tx, ty) = (param(&gs, "AHRS_TRIM_X").unwrap(), param(&gs, "AHRS_TRIM_Y").unwrap());
+    assert!((tx - roll).abs() < 1e-3 && (ty - pitch).abs() < 1e-3, "trim {tx} {ty}");
     let gs = restart(gs);
     let s = param(&gs, "INS_ACCSCAL_Z").unwrap();
     assert!((s - 1.0 / scale[2]).abs() < 5e-4, "after restart {s}");

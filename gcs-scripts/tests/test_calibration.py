@@ -220,6 +220,9 @@ def test_six_position_accel_calibration(sitl_factory, tmp_path, form):
         assert abs(got - want) < 0.02, (offs, BIAS)
     for got, k in zip(scal, SCALE):
         assert abs(got - 1 / k) < 0.002, (scal, SCALE)
+    # The level position (held exactly level) is the trim, as ArduPilot's INS_TRIM_OPTION 1.
+    trim = [gcslib.param_get(m, f"AHRS_TRIM_{a}") for a in "XY"]
+    assert all(abs(t) < 0.002 for t in trim), trim
 
 
 @pytest.mark.timeout(240)

@@ -9,7 +9,9 @@
 //! new form is seen, as ArduPilot does). The vehicle then waits until it is still, averages
 //! the raw specific force over `COLLECT_S`, checks it is the position asked for, and asks for
 //! the next. After the sixth it fits the offsets and scale factors (INS_ACCOFFS_*,
-//! INS_ACCSCAL_*: corrected = (raw - offset) * scale, ArduPilot's convention) and reports
+//! INS_ACCSCAL_*: corrected = (raw - offset) * scale, ArduPilot's convention), takes the
+//! board-level trim from the level position (AHRS_TRIM_X/Y, as ArduPilot's default
+//! INS_TRIM_OPTION 1 does; left as it was if over 10 deg, as there) and reports
 //! success or failure (ACCELCAL_VEHICLE_POS 16777215 / 16777216, "Calibration successful" /
 //! "Calibration FAILED"). A failure keeps the calibration in force.
 //!
@@ -20,7 +22,7 @@ use crate::flash::FlashStr;
 use crate::math::{Vec3, GRAVITY_M_S2};
 use crate::texts;
 
-use super::accel_cal::MAX_OFFSET_M_S2;
+use super::accel_cal::{level_trim, MAX_OFFSET_M_S2};
 
 /// ACCELCAL_VEHICLE_POS values for the result (ArduPilot's ACCELCAL_VEHICLE_POS_SUCCESS and
 /// _FAILED).
@@ -78,8 +80,9 @@ pub enum SixEvent {
     /// Ask for position `pos` (1-6) with ACCELCAL_VEHICLE_POS; `prompt`: and with the
     /// STATUSTEXT (the ground station has not answered in the new form yet).
     Ask { pos: u8, prompt: bool },
-    /// Done: store these (INS_ACCOFFS_*, INS_ACCSCAL_*) and report POS_SUCCESS.
-    Done { offsets: Vec3, scales: Vec3 },
+    /// Done: store these (INS_ACCOFFS_*, INS_ACCSCAL_*, and AHRS_TRIM_X/Y if `trim`) and
+    /// report POS_SUCCESS.
+    Done { offsets: Vec3, scales: Vec3, trim: Option<(f32, f32)> },
     /// Failed: report POS_FAILED and why.
     Failed(SixError),
     /// The result again (POS_SUCCESS or POS_FAILED), for a ground station that missed it.
@@ -249,7 +252,10 @@ impl SixPosition {
                 self.reports = RESULT_REPORTS - 1;
                 self.since_ask_s = 0.0;
                 Some(match outcome {
-                    Ok((offsets, scales)) => SixEvent::Done { offsets, scales },
+                    Ok((offsets, scales)) => {
+                        let level = (self.means[0] - offsets).hadamard(scales);
+                        SixEvent::Done { offsets, scales, trim: level_trim(level).ok() }
+                    }
                     Err(e) => SixEvent::Failed(e),
                 })
             }
@@ -461,7 +467,10 @@ mod tests {
             let want: &[u8] = if new_form { &[1] } else { &[1, 2, 3, 4, 5, 6] };
             assert_eq!(asks, want);
             let done = events.iter().find_map(|e| match e {
-                SixEvent::Done { offsets, scales } => Some((*offsets, *scales)),
+                SixEvent::Done { offsets, scales, trim: Some((x, y)) } => {
+                    assert!(x.abs() < 1e-4 && y.abs() < 1e-4, "level: no trim {x} {y}");
+                    Some((*offsets, *scales))
+                }
                 _ => None,
             });
             let (fo, fs) = done.expect("done");

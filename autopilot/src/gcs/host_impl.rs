@@ -456,8 +456,8 @@ impl<S: Storage> GcsHost for CoreHost<'_, S> {
                 }
                 u32::from(pos)
             }
-            SixEvent::Done { offsets: o, scales: s } => {
-                let saved = self.save_params(&[
+            SixEvent::Done { offsets: o, scales: s, trim } => {
+                let mut saved = self.save_params(&[
                     (P::INS_ACCOFFS_X, o.x),
                     (P::INS_ACCOFFS_Y, o.y),
                     (P::INS_ACCOFFS_Z, o.z),
@@ -465,6 +465,9 @@ impl<S: Storage> GcsHost for CoreHost<'_, S> {
                     (P::INS_ACCSCAL_Y, s.y),
                     (P::INS_ACCSCAL_Z, s.z),
                 ]);
+                if let (Ok(()), Some((x, y))) = (&saved, trim) {
+                    saved = self.save_params(&[(P::AHRS_TRIM_X, x), (P::AHRS_TRIM_Y, y)]);
+                }
                 if saved.is_ok() {
                     self.vehicle.report(texts::ACCEL6_SUCCESS);
                     POS_SUCCESS
