@@ -17,6 +17,24 @@
 //!   thesis's figures drawn like-for-like.
 //! - [`scenarios_faults`]: sensor faults (baro jump and freeze) and their fallbacks.
 
+/// One scenario module's table: each scenario's name, in the order `scenario list` shows
+/// them, with the call that flies it (`seed` is the run's seed, 1 when none is given). It
+/// declares the module's `NAMES` and `run(name, seed)`, so a scenario is named once and the
+/// list and the dispatch cannot drift apart.
+macro_rules! scenario_table {
+    (|$seed:ident| $($name:literal => $fly:expr,)+) => {
+        pub const NAMES: [&str; [$($name),+].len()] = [$($name),+];
+
+        pub fn run(name: &str, seed: Option<u64>) -> Option<$crate::report::Report> {
+            let $seed = seed.unwrap_or(1);
+            Some(match name {
+                $($name => $fly,)+
+                _ => return None,
+            })
+        }
+    };
+}
+
 pub mod campaign;
 pub mod campaign_report;
 pub mod metrics;

@@ -13,16 +13,11 @@ use pacflyer_autopilot::modes::FlightMode;
 use pacflyer_autopilot::params::ParamId as P;
 use pacflyer_testkit::harness::{rc_input, GcsLink};
 
-pub const NAMES: [&str; 3] = ["cruise-assist-angle", "cruise-assist-alt", "cruise-assist-quiet"];
-
-pub fn run(name: &str, seed: Option<u64>) -> Option<Report> {
-    let seed = seed.unwrap_or(1);
-    Some(match name {
-        "cruise-assist-angle" => cruise_assist_angle(seed),
-        "cruise-assist-alt" => cruise_assist_alt(seed),
-        "cruise-assist-quiet" => cruise_assist_quiet(seed),
-        _ => return None,
-    })
+scenario_table! {
+    |seed|
+    "cruise-assist-angle" => cruise_assist_angle(seed),
+    "cruise-assist-alt" => cruise_assist_alt(seed),
+    "cruise-assist-quiet" => cruise_assist_quiet(seed),
 }
 
 /// Plant time of the angle scenario's upset: the air start (6 s) and 14 s of FBWA to settle.

@@ -27,22 +27,23 @@ use pacflyer_autopilot::sensors::{AirspeedSample, RcInput};
 use pacflyer_plant::{Disturbance, InitialState, SensorFault, SensorFaultKind, SimConfig, Wind};
 use pacflyer_testkit::harness::{rc_input, GcsLink, Harness};
 
-pub const NAMES: [&str; 14] = [
-    "cruise-open-loop",
-    "cruise-attitude",
-    "cruise-bearing",
-    "cruise-assist",
-    "cruise-loiter",
-    "cruise-fbwb",
-    "cruise-course",
-    "cruise-circle",
-    "cruise-airspeed-loss",
-    "cruise-compass-loss",
-    "transition-forward",
-    "transition-back",
-    "cruise-wind-limit",
-    "cruise-wind-quiet",
-];
+scenario_table! {
+    |seed|
+    "cruise-open-loop" => cruise_open_loop(seed),
+    "cruise-attitude" => cruise_attitude(seed),
+    "cruise-bearing" => cruise_bearing(seed),
+    "cruise-assist" => cruise_assist(seed),
+    "cruise-loiter" => cruise_loiter(seed),
+    "cruise-fbwb" => cruise_fbwb(seed),
+    "cruise-course" => cruise_course(seed),
+    "cruise-circle" => cruise_circle(seed),
+    "cruise-airspeed-loss" => cruise_airspeed_loss(seed),
+    "cruise-compass-loss" => cruise_compass_loss(seed),
+    "transition-forward" => transition_forward(seed),
+    "transition-back" => transition_back(seed),
+    "cruise-wind-limit" => cruise_wind(seed, WIND_BEYOND_M_S),
+    "cruise-wind-quiet" => cruise_wind(seed, WIND_QUIET_M_S),
+}
 
 /// Plant time at which the attitude scenarios' measurement starts: the air start (6 s) and
 /// the attitude loops' settling after it (20 s: the pitch trim after the tilt swing).
@@ -60,27 +61,6 @@ pub const THESIS_T0: &str = "thesis-t0";
 /// The time span of the thesis's transition figures 5.4 and 5.5 (s): the transitions fly at
 /// least that long after their command.
 const THESIS_SPAN_S: f64 = 30.0;
-
-pub fn run(name: &str, seed: Option<u64>) -> Option<Report> {
-    let seed = seed.unwrap_or(1);
-    Some(match name {
-        "cruise-open-loop" => cruise_open_loop(seed),
-        "cruise-wind-limit" => cruise_wind(seed, WIND_BEYOND_M_S),
-        "cruise-wind-quiet" => cruise_wind(seed, WIND_QUIET_M_S),
-        "cruise-attitude" => cruise_attitude(seed),
-        "cruise-bearing" => cruise_bearing(seed),
-        "cruise-assist" => cruise_assist(seed),
-        "cruise-loiter" => cruise_loiter(seed),
-        "cruise-fbwb" => cruise_fbwb(seed),
-        "cruise-course" => cruise_course(seed),
-        "cruise-circle" => cruise_circle(seed),
-        "cruise-airspeed-loss" => cruise_airspeed_loss(seed),
-        "cruise-compass-loss" => cruise_compass_loss(seed),
-        "transition-forward" => transition_forward(seed),
-        "transition-back" => transition_back(seed),
-        _ => return None,
-    })
-}
 
 // ---------------------------------------------------------------- starting a flight
 

@@ -11,24 +11,13 @@ use pacflyer_autopilot::modes::FlightMode;
 use pacflyer_plant::{SensorFault, SensorFaultKind, SimConfig};
 use pacflyer_testkit::harness::{GcsLink, Harness};
 
-pub const NAMES: [&str; 5] = [
-    "vtol-baro-jump",
-    "vtol-baro-freeze",
-    "vtol-gyro-bias-jump",
-    "vtol-accel-bias-jump",
-    "vtol-imu-noise",
-];
-
-pub fn run(name: &str, seed: Option<u64>) -> Option<Report> {
-    let seed = seed.unwrap_or(1);
-    Some(match name {
-        "vtol-baro-jump" => vtol_baro_jump(seed),
-        "vtol-baro-freeze" => vtol_baro_freeze(seed),
-        "vtol-gyro-bias-jump" => vtol_gyro_bias_jump(seed),
-        "vtol-accel-bias-jump" => vtol_accel_bias_jump(seed),
-        "vtol-imu-noise" => vtol_imu_noise(seed),
-        _ => return None,
-    })
+scenario_table! {
+    |seed|
+    "vtol-baro-jump" => vtol_baro_jump(seed),
+    "vtol-baro-freeze" => vtol_baro_freeze(seed),
+    "vtol-gyro-bias-jump" => vtol_gyro_bias_jump(seed),
+    "vtol-accel-bias-jump" => vtol_accel_bias_jump(seed),
+    "vtol-imu-noise" => vtol_imu_noise(seed),
 }
 
 /// When the fault starts, s (plant time; the take-off to 30 m takes about 30).

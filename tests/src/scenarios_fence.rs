@@ -35,26 +35,14 @@ use pacflyer_autopilot::time::Micros;
 use pacflyer_plant::SimConfig;
 use pacflyer_testkit::harness::{truth_pos, CoreStorage, GcsLink, Harness};
 
-pub const NAMES: [&str; 6] = [
-    "fence-hover",
-    "fence-cruise",
-    "fence-transition",
-    "fence-guided",
-    "rally-rtl",
-    "rally-rtl-loiter",
-];
-
-pub fn run(name: &str, seed: Option<u64>) -> Option<Report> {
-    let seed = seed.unwrap_or(1);
-    Some(match name {
-        "fence-hover" => fence_hover(seed),
-        "fence-cruise" => fence_cruise(seed),
-        "fence-transition" => fence_transition(seed),
-        "fence-guided" => fence_guided(seed),
-        "rally-rtl" => rally_rtl(seed, true),
-        "rally-rtl-loiter" => rally_rtl(seed, false),
-        _ => return None,
-    })
+scenario_table! {
+    |seed|
+    "fence-hover" => fence_hover(seed),
+    "fence-cruise" => fence_cruise(seed),
+    "fence-transition" => fence_transition(seed),
+    "fence-guided" => fence_guided(seed),
+    "rally-rtl" => rally_rtl(seed, true),
+    "rally-rtl-loiter" => rally_rtl(seed, false),
 }
 
 /// Home of the plant (SimConfig's origin), deg.

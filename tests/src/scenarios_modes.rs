@@ -12,8 +12,13 @@ use pacflyer_autopilot::modes::FlightMode;
 use pacflyer_autopilot::params::ParamId as P;
 use pacflyer_testkit::harness::rc_input;
 
-pub const NAMES: [&str; 4] =
-    ["cruise-stick-modes", "vtol-takeoff-mode", "vtol-takeoff-mode-air", "cruise-takeoff-mode"];
+scenario_table! {
+    |seed|
+    "cruise-stick-modes" => cruise_stick_modes(seed),
+    "vtol-takeoff-mode" => vtol_takeoff_mode(seed),
+    "vtol-takeoff-mode-air" => vtol_takeoff_mode_air(seed),
+    "cruise-takeoff-mode" => cruise_takeoff_mode(seed),
+}
 
 /// The roll stick of the attitude phases, us (a quarter of the way out past the dead zone).
 const ROLL_STICK_US: u16 = 1650;
@@ -36,17 +41,6 @@ const TKOFF_DRIFT_M: f64 = 3.0;
 /// loiter scenario's bounds: cruise-loiter).
 const TKOFF_RADIUS_M: f64 = 15.0;
 const TKOFF_HEIGHT_M: f64 = 5.0;
-
-pub fn run(name: &str, seed: Option<u64>) -> Option<Report> {
-    let seed = seed.unwrap_or(1);
-    Some(match name {
-        "cruise-stick-modes" => cruise_stick_modes(seed),
-        "vtol-takeoff-mode" => vtol_takeoff_mode(seed),
-        "vtol-takeoff-mode-air" => vtol_takeoff_mode_air(seed),
-        "cruise-takeoff-mode" => cruise_takeoff_mode(seed),
-        _ => return None,
-    })
-}
 
 /// The stick value the core reads from `us` (RC_DEADZONE taken out of the travel).
 fn stick_of(f: &Flight, us: u16) -> f64 {

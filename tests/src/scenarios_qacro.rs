@@ -9,14 +9,9 @@ use pacflyer_autopilot::modes::FlightMode;
 use pacflyer_autopilot::params::ParamId as P;
 use pacflyer_testkit::harness::rc_input;
 
-pub const NAMES: [&str; 1] = ["vtol-qacro"];
-
-pub fn run(name: &str, seed: Option<u64>) -> Option<Report> {
-    let seed = seed.unwrap_or(1);
-    Some(match name {
-        "vtol-qacro" => vtol_qacro(seed),
-        _ => return None,
-    })
+scenario_table! {
+    |seed|
+    "vtol-qacro" => vtol_qacro(seed),
 }
 
 /// A stick deflection a quarter of the way out (past RC_DEADZONE), us either side of 1500.

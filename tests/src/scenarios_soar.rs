@@ -14,16 +14,11 @@ use pacflyer_autopilot::time::Micros;
 use pacflyer_plant::{SimConfig, Thermal};
 use pacflyer_testkit::harness::rc_input;
 
-pub const NAMES: [&str; 3] = ["soar-thermal", "soar-glide", "soar-auto"];
-
-pub fn run(name: &str, seed: Option<u64>) -> Option<Report> {
-    let seed = seed.unwrap_or(1);
-    Some(match name {
-        "soar-thermal" => soar_thermal(seed),
-        "soar-glide" => soar_glide(seed),
-        "soar-auto" => soar_auto(seed),
-        _ => return None,
-    })
+scenario_table! {
+    |seed|
+    "soar-thermal" => soar_thermal(seed),
+    "soar-glide" => soar_glide(seed),
+    "soar-auto" => soar_auto(seed),
 }
 
 /// The thermal of soar-thermal: 4 m/s at the core, Gaussian radius 100 m, 900 m north of the

@@ -35,44 +35,25 @@ use pacflyer_autopilot::time::Micros;
 use pacflyer_plant::{GeoOrigin, SensorFault, SensorFaultKind, SimConfig};
 use pacflyer_testkit::harness::{rc_input, truth_pos, GcsLink, Harness};
 
-pub const NAMES: [&str; 13] = [
-    "vtol-stabilize",
-    "vtol-mission",
-    "vtol-auto-leg",
-    "vtol-rtl",
-    "vtol-rc-loss",
-    "vtol-gps-loss",
-    "vtol-gps-loss-hover",
-    "vtol-trans-fail",
-    "vtol-gcs-loss",
-    "vtol-imu-loss",
-    "vtol-imu-stuck",
-    "vtol-compass-loss",
-    "vtol-wind-limit",
-];
+scenario_table! {
+    |seed|
+    "vtol-stabilize" => vtol_stabilize(seed),
+    "vtol-mission" => vtol_mission(seed),
+    "vtol-auto-leg" => vtol_auto_leg(seed),
+    "vtol-rtl" => vtol_rtl(seed),
+    "vtol-rc-loss" => vtol_rc_loss(seed),
+    "vtol-gps-loss" => vtol_gps_loss(seed),
+    "vtol-gps-loss-hover" => vtol_gps_loss_hover(seed),
+    "vtol-trans-fail" => vtol_trans_fail(seed),
+    "vtol-gcs-loss" => vtol_gcs_loss(seed),
+    "vtol-imu-loss" => vtol_imu_loss(seed),
+    "vtol-imu-stuck" => vtol_imu_stuck(seed),
+    "vtol-compass-loss" => vtol_compass_loss(seed),
+    "vtol-wind-limit" => vtol_wind_limit(seed),
+}
 
 /// Stall speed of the plant, m/s (plant/MODEL.md: lowest attached-flow trimmed glide).
 pub const STALL_M_S: f64 = 13.0;
-
-pub fn run(name: &str, seed: Option<u64>) -> Option<Report> {
-    let seed = seed.unwrap_or(1);
-    Some(match name {
-        "vtol-stabilize" => vtol_stabilize(seed),
-        "vtol-mission" => vtol_mission(seed),
-        "vtol-auto-leg" => vtol_auto_leg(seed),
-        "vtol-rtl" => vtol_rtl(seed),
-        "vtol-rc-loss" => vtol_rc_loss(seed),
-        "vtol-gps-loss" => vtol_gps_loss(seed),
-        "vtol-gps-loss-hover" => vtol_gps_loss_hover(seed),
-        "vtol-trans-fail" => vtol_trans_fail(seed),
-        "vtol-gcs-loss" => vtol_gcs_loss(seed),
-        "vtol-imu-loss" => vtol_imu_loss(seed),
-        "vtol-imu-stuck" => vtol_imu_stuck(seed),
-        "vtol-compass-loss" => vtol_compass_loss(seed),
-        "vtol-wind-limit" => vtol_wind_limit(seed),
-        _ => return None,
-    })
-}
 
 /// A flight with the VTOL-state edges timed and truth figures collected.
 pub struct Flight {
