@@ -49,6 +49,26 @@ def require_fit(elf):
         )
 
 
+# The board-simulator tests' `pytestmark`: pacflyer-boardsim links simavr.
+needs_simavr = pytest.mark.skipif(
+    not pathlib.Path("/usr/include/simavr/sim_avr.h").exists(),
+    reason="libsimavr-dev missing: run tests/setup.sh",
+)
+
+
+@pytest.fixture(scope="session")
+def boardsim_exe():
+    """The simulator binary: built as `cargo test` builds it (test profile, target/debug)."""
+    env = os.environ.get("PACFLYER_BOARDSIM")
+    if env:
+        return pathlib.Path(env)
+    subprocess.run(
+        ["cargo", "test", "-p", "pacflyer-boardsim", "--no-run", "-q"], cwd=FIRMWARE.parent, check=True, timeout=1800
+    )
+    target = pathlib.Path(os.environ.get("CARGO_TARGET_DIR", FIRMWARE.parent / "target"))
+    return target / "debug" / "pacflyer-boardsim"
+
+
 @pytest.fixture(scope="session")
 def firmware_elf(built):
     """The release firmware, or PACFLYER_FW_ELF."""

@@ -5,38 +5,18 @@ Run: python3 -m pytest firmware/tests/test_boardsim.py (needs libsimavr-dev: tes
 PACFLYER_BOARDSIM overrides the simulator binary, PACFLYER_FW_ELF the firmware.
 """
 import math
-import os
-import pathlib
-import shutil
 import socket
 import subprocess
 import time
 
 import pytest
-from conftest import EmulatedBoard, booted, free_port, require_fit
+from conftest import EmulatedBoard, booted, free_port, needs_simavr, require_fit
 from pymavlink import mavutil
 from test_firmware_qemu import fetch_all_params, param_table, pick_param, read_param
 
-REPO = pathlib.Path(__file__).resolve().parents[2]
 mav = mavutil.mavlink
 
-pytestmark = pytest.mark.skipif(
-    not pathlib.Path("/usr/include/simavr/sim_avr.h").exists(),
-    reason="libsimavr-dev missing: run tests/setup.sh",
-)
-
-
-@pytest.fixture(scope="session")
-def boardsim_exe():
-    """The simulator binary: built as `cargo test` builds it (test profile, target/debug)."""
-    env = os.environ.get("PACFLYER_BOARDSIM")
-    if env:
-        return pathlib.Path(env)
-    subprocess.run(
-        ["cargo", "test", "-p", "pacflyer-boardsim", "--no-run", "-q"], cwd=REPO, check=True, timeout=1800
-    )
-    target = pathlib.Path(os.environ.get("CARGO_TARGET_DIR", REPO / "target"))
-    return target / "debug" / "pacflyer-boardsim"
+pytestmark = needs_simavr
 
 
 class BoardSim(EmulatedBoard):

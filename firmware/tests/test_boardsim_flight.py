@@ -18,9 +18,9 @@ import threading
 import time
 
 import pytest
-from conftest import booted, require_fit
+from conftest import booted, needs_simavr, require_fit
 from pymavlink import mavutil
-from test_boardsim import FIRST_HEARTBEAT_S, BoardSim, boardsim_exe, from_autopilot  # noqa: F401
+from test_boardsim import FIRST_HEARTBEAT_S, BoardSim, from_autopilot
 
 REPO = pathlib.Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(REPO / "gcs-scripts"))
@@ -28,10 +28,7 @@ import gcslib  # noqa: E402
 
 mav = mavutil.mavlink
 
-pytestmark = pytest.mark.skipif(
-    not pathlib.Path("/usr/include/simavr/sim_avr.h").exists(),
-    reason="libsimavr-dev missing: run tests/setup.sh",
-)
+pytestmark = needs_simavr
 
 # The slowest simulator speed (simulated s per wall s) the waits allow for: 0.2-0.35x was
 # measured on two busy cores; below this a wait fails as "simulator too slow", not as a

@@ -12,19 +12,14 @@ transition, landing; about 200 simulated seconds, 10-15 wall minutes) is flown o
 PACFLYER_BOARDSIM_SURVEY=1 (not in CI's default run, whose time is limited).
 """
 import os
-import pathlib
 import re
 import subprocess
 import sys
 
 import pytest
-from conftest import FIRMWARE, require_fit
-from test_boardsim import boardsim_exe  # noqa: F401 (fixture)
+from conftest import FIRMWARE, needs_simavr, require_fit
 
-pytestmark = pytest.mark.skipif(
-    not pathlib.Path("/usr/include/simavr/sim_avr.h").exists(),
-    reason="libsimavr-dev missing: run tests/setup.sh",
-)
+pytestmark = needs_simavr
 
 # The budgets table: "name  measured  limit  ok|OVER BUDGET".
 ROW_RE = re.compile(r"^(?P<name>\S.*?)\s{2,}(?P<got>\S.*?)\s{2,}(?P<limit><=.*?|reported only)\s+(?P<verdict>ok|OVER BUDGET)$")
