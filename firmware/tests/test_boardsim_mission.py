@@ -49,6 +49,21 @@ def budgets_flight(boardsim_exe, firmware_elf, mission):
     return out, table
 
 
+def mission_succeeded(out, items):
+    """The flight's summary line, checked: the mission a SUCCESS with all `items` reached."""
+    m = SUMMARY_RE.search(out)
+    assert m is not None, out[-4000:]
+    assert m["result"] == "SUCCESS", out[-4000:]
+    assert m["got"] == m["of"] == str(items), m.group(0)
+    return m
+
+
+def within_budget(table, row):
+    """The budgets table has `row`, and it is within its budget."""
+    assert row in table, table
+    assert table[row][1], f"{row}: {table[row][0]}"
+
+
 @pytest.fixture(scope="module")
 def hover_box_flight(boardsim_exe, firmware_elf):  # noqa: F811 (fixture argument)
     return budgets_flight(boardsim_exe, firmware_elf, "hover-box.plan")
@@ -63,10 +78,7 @@ def survey_flight(boardsim_exe, firmware_elf):  # noqa: F811 (fixture argument)
 
 def test_hover_box_mission_flies_to_the_landing_on_the_board(hover_box_flight):
     out, _ = hover_box_flight
-    m = SUMMARY_RE.search(out)
-    assert m is not None, out[-4000:]
-    assert m["result"] == "SUCCESS", out[-4000:]
-    assert m["got"] == m["of"] == "7", m.group(0)
+    m = mission_succeeded(out, 7)
     # The plan flies its box at 20 m above home.
     assert abs(float(m["alt"]) - 20.0) <= 1.0, m.group(0)
     # On the plant's truth, as the SITL's summary (test_sitl_process.py): the height at each
@@ -83,25 +95,20 @@ def test_hover_box_mission_flies_to_the_landing_on_the_board(hover_box_flight):
 def test_memory_budgets_with_every_driver(hover_box_flight):
     _, table = hover_box_flight
     for row in ("SRAM static + worst stack", "flash"):
-        assert row in table, table
-        assert table[row][1], f"{row}: {table[row][0]}"
+        within_budget(table, row)
 
 
 def test_cpu_load_in_flight_is_within_budget(hover_box_flight):
     """Average load while armed (awake cycles / all, interrupts included) <= 60 %."""
     _, table = hover_box_flight
-    row = "average load (armed)"
-    assert row in table, table
-    assert table[row][1], f"{row}: {table[row][0]}"
+    within_budget(table, "average load (armed)")
 
 
 def test_worst_main_loop_step_in_flight(hover_box_flight):
     """The longest awake run while armed (main loop and interrupts, no sleep between) <= 8 ms,
     80 % of the 10 ms fast period."""
     _, table = hover_box_flight
-    row = "worst main-loop step (armed)"
-    assert row in table, table
-    assert table[row][1], f"{row}: {table[row][0]}"
+    within_budget(table, "worst main-loop step (armed)")
 
 
 def test_vtol_survey_flies_to_the_landing_on_the_board(survey_flight):
@@ -109,25 +116,18 @@ def test_vtol_survey_flies_to_the_landing_on_the_board(survey_flight):
     the held GPS fix had a hold limit, the transition's longer fast step left it no room, it was
     never fused and the board landed at "Position lost")."""
     out, _ = survey_flight
-    m = SUMMARY_RE.search(out)
-    assert m is not None, out[-4000:]
-    assert m["result"] == "SUCCESS", out[-4000:]
-    assert m["got"] == m["of"] == "8", m.group(0)
+    m = mission_succeeded(out, 8)
     assert abs(float(m["alt"]) - 50.0) <= 3.0, m.group(0)
     assert "the firmware STOPPED" not in out
 
 
 def test_vtol_survey_cpu_load_is_within_budget(survey_flight):
     _, table = survey_flight
-    row = "average load (armed)"
-    assert row in table, table
-    assert table[row][1], f"{row}: {table[row][0]}"
+    within_budget(table, "average load (armed)")
 
 
 @pytest.mark.xfail(strict=True, reason="the fixed-wing outer control half (3.9-4.5 ms) after a fast "
                    "step does not fit the 8 ms: firmware/README.md, 'The VTOL survey's budgets'")
 def test_vtol_survey_worst_main_loop_step(survey_flight):
     _, table = survey_flight
-    row = "worst main-loop step (armed)"
-    assert row in table, table
-    assert table[row][1], f"{row}: {table[row][0]}"
+    within_budget(table, "worst main-loop step (armed)")
