@@ -75,6 +75,13 @@ pub fn check(name: &str, seed: Option<u64>) -> Report {
     r
 }
 
+/// [`check`] for each of `seeds`: the scenario passes on every one.
+pub fn check_seeds(name: &str, seeds: impl IntoIterator<Item = u64>) {
+    for seed in seeds {
+        check(name, Some(seed));
+    }
+}
+
 /// A flight without IMU faults must not have set off the IMU fault checks: neither the
 /// vibration nor a gyro bias jump seen on any harness of this thread since the last call
 /// (`pacflyer_testkit::harness::take_health_seen`). Returns the largest correction the gyro

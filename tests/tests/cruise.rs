@@ -2,7 +2,7 @@
 //! 4.6-4.8, 5.4, 5.5) must meet their targets.
 
 use pacflyer_testkit::harness::{with_variation, Variation};
-use pacflyer_tests::scenarios::{self, assert_imu_checks_quiet, check, Options};
+use pacflyer_tests::scenarios::{self, assert_imu_checks_quiet, check, check_seeds, Options};
 use pacflyer_tests::scenarios_cruise::WING_STALL_DEG;
 
 #[test]
@@ -19,9 +19,7 @@ fn cruise_open_loop_is_aerodynamically_stable() {
 /// cruise-attitude).
 #[test]
 fn cruise_attitude_regulates_the_disturbances() {
-    for seed in 1..=10 {
-        check("cruise-attitude", Some(seed));
-    }
+    check_seeds("cruise-attitude", 1..=10);
 }
 
 #[test]
@@ -43,9 +41,7 @@ fn cruise_assist_keeps_the_wing_flying() {
 /// height within 3 m of the entry height, at least two clockwise turns, seeds 1-10.
 #[test]
 fn cruise_loiter_circles_the_entry_point() {
-    for seed in 1..=10 {
-        check("cruise-loiter", Some(seed));
-    }
+    check_seeds("cruise-loiter", 1..=10);
     assert_imu_checks_quiet("cruise-loiter seeds 1-10");
 }
 
@@ -54,27 +50,21 @@ fn cruise_loiter_circles_the_entry_point() {
 /// overshoot), the throttle stick's airspeed within 1 m/s, seeds 1-5.
 #[test]
 fn cruise_fbwb_climbs_at_the_stick_rate_and_holds_the_height_centred() {
-    for seed in 1..=5 {
-        check("cruise-fbwb", Some(seed));
-    }
+    check_seeds("cruise-fbwb", 1..=5);
 }
 
 /// CRUISE: the ground course at the roll stick's release held within 3 deg from 10 s after it
 /// (after a 47 deg turn), the entry course within 3 deg, the height within 5 m, seeds 1-5.
 #[test]
 fn cruise_course_holds_the_released_ground_course() {
-    for seed in 1..=5 {
-        check("cruise-course", Some(seed));
-    }
+    check_seeds("cruise-course", 1..=5);
 }
 
 /// CIRCLE: the bank within 1.5 deg of ROLL_LIMIT_DEG / 3 on the truth (0.5 deg on the core's
 /// estimate) and within 2 deg of its mean, the height within 3 m, a full turn, seeds 1-5.
 #[test]
 fn cruise_circle_banks_at_a_third_of_the_roll_limit_and_holds_the_height() {
-    for seed in 1..=5 {
-        check("cruise-circle", Some(seed));
-    }
+    check_seeds("cruise-circle", 1..=5);
 }
 
 /// FBWA, STABILIZE and ACRO on the same roll stick: FBWA banks to stick x ROLL_LIMIT_DEG
@@ -83,9 +73,7 @@ fn cruise_circle_banks_at_a_third_of_the_roll_limit_and_holds_the_height() {
 /// release within 3 deg (estimate) with the stick centred, seeds 1-5.
 #[test]
 fn cruise_stick_modes_differ_as_arduplane_s() {
-    for seed in 1..=5 {
-        check("cruise-stick-modes", Some(seed));
-    }
+    check_seeds("cruise-stick-modes", 1..=5);
 }
 
 /// TAKEOFF from the ground: the vertical climb within 3 m of the take-off point, the forward
@@ -93,17 +81,13 @@ fn cruise_stick_modes_differ_as_arduplane_s() {
 /// WP_LOITER_RAD and 5 m of TKOFF_ALT, seeds 1-5.
 #[test]
 fn vtol_takeoff_mode_climbs_transitions_and_loiters_ahead() {
-    for seed in 1..=5 {
-        check("vtol-takeoff-mode", Some(seed));
-    }
+    check_seeds("vtol-takeoff-mode", 1..=5);
 }
 
 /// TAKEOFF chosen hovering at 10 m: as from the ground, the climb to TKOFF_ALT above home.
 #[test]
 fn vtol_takeoff_mode_from_a_hover_climbs_on_to_tkoff_alt() {
-    for seed in 1..=3 {
-        check("vtol-takeoff-mode-air", Some(seed));
-    }
+    check_seeds("vtol-takeoff-mode-air", 1..=3);
 }
 
 /// TAKEOFF entered on the wing below TKOFF_ALT: the loiter TKOFF_DIST ahead along the course
@@ -111,9 +95,7 @@ fn vtol_takeoff_mode_from_a_hover_climbs_on_to_tkoff_alt() {
 /// the entry height, seeds 1-5.
 #[test]
 fn cruise_takeoff_mode_climbs_to_tkoff_alt_on_a_loiter_ahead() {
-    for seed in 1..=5 {
-        check("cruise-takeoff-mode", Some(seed));
-    }
+    check_seeds("cruise-takeoff-mode", 1..=5);
 }
 
 /// A blocked pitot in cruise (5 m/s cross wind): noticed and announced within 6 s, SYS_STATUS
@@ -122,9 +104,7 @@ fn cruise_takeoff_mode_climbs_to_tkoff_alt_on_a_loiter_ahead() {
 /// clearing, seeds 1-5.
 #[test]
 fn cruise_airspeed_loss_flies_on_the_synthetic_airspeed() {
-    for seed in 1..=5 {
-        check("cruise-airspeed-loss", Some(seed));
-    }
+    check_seeds("cruise-airspeed-loss", 1..=5);
 }
 
 /// The compass silent for 60 s in cruise (5 m/s cross wind), seeds 1-5: reported within 2 s,
@@ -134,9 +114,7 @@ fn cruise_airspeed_loss_flies_on_the_synthetic_airspeed() {
 /// course within 3.7-4.1 deg).
 #[test]
 fn cruise_compass_loss_holds_the_heading_on_the_gps_course() {
-    for seed in 1..=5 {
-        check("cruise-compass-loss", Some(seed));
-    }
+    check_seeds("cruise-compass-loss", 1..=5);
 }
 
 #[test]
@@ -239,18 +217,14 @@ fn transition_back_keeps_its_envelope_in_wind() {
 /// error) and CRUISE resumes, seeds 1-5.
 #[test]
 fn soar_thermal_climbs_in_the_thermal_with_the_motor_off() {
-    for seed in 1..=5 {
-        check("soar-thermal", Some(seed));
-    }
+    check_seeds("soar-thermal", 1..=5);
 }
 
 /// Soaring without lift: the motor stops, the glide reaches SOAR_ALT_MIN, the motor comes back
 /// within 3 m of it and CRUISE holds that height within 5 m for 30 s, seeds 1-5.
 #[test]
 fn soar_glide_restarts_the_motor_at_soar_alt_min() {
-    for seed in 1..=5 {
-        check("soar-glide", Some(seed));
-    }
+    check_seeds("soar-glide", 1..=5);
 }
 
 /// Soaring in AUTO: on vtol-auto-leg's FW leg the motor stops, a thermal on the leg is
@@ -258,9 +232,7 @@ fn soar_glide_restarts_the_motor_at_soar_alt_min() {
 /// and the mission ends landed and disarmed, seeds 1-5.
 #[test]
 fn soar_auto_thermals_on_the_leg_and_resumes_the_mission() {
-    for seed in 1..=5 {
-        check("soar-auto", Some(seed));
-    }
+    check_seeds("soar-auto", 1..=5);
 }
 
 /// Q_ASSIST_ANGLE: a roll torque past the ailerons' authority rolls the aircraft past the
@@ -269,25 +241,19 @@ fn soar_auto_thermals_on_the_leg_and_resumes_the_mission() {
 /// 1-5.
 #[test]
 fn cruise_assist_angle_brings_the_roll_back_inside_the_envelope() {
-    for seed in 1..=5 {
-        check("cruise-assist-angle", Some(seed));
-    }
+    check_seeds("cruise-assist-angle", 1..=5);
 }
 
 /// Q_ASSIST_ALT: a descent in FBWA below it starts assistance, the rotors lift the aircraft
 /// back over it (never more than 10 m below it) and the flight ends in FW above it, seeds 1-5.
 #[test]
 fn cruise_assist_alt_lifts_the_aircraft_back_over_q_assist_alt() {
-    for seed in 1..=5 {
-        check("cruise-assist-alt", Some(seed));
-    }
+    check_seeds("cruise-assist-alt", 1..=5);
 }
 
 /// Turns at ROLL_LIMIT_DEG and half-stick pitch manoeuvres with both triggers armed start no
 /// assistance and leave FW never, seeds 1-5.
 #[test]
 fn cruise_assist_quiet_does_not_fire_in_normal_flight() {
-    for seed in 1..=5 {
-        check("cruise-assist-quiet", Some(seed));
-    }
+    check_seeds("cruise-assist-quiet", 1..=5);
 }

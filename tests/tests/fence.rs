@@ -2,7 +2,7 @@
 //! action in hover and in cruise, the pilot's override, clearing and a new breach; RTL to the
 //! nearest rally point, landing there or loitering on the wing.
 
-use pacflyer_tests::scenarios::check;
+use pacflyer_tests::scenarios::{check, check_seeds};
 
 #[test]
 fn breach_in_hover_qrtl_pilot_override_clear_and_new_breach() {
@@ -16,9 +16,7 @@ fn breach_in_cruise_rtl_on_the_wing_and_home() {
 
 #[test]
 fn breach_during_the_forward_transition_takes_rtl() {
-    for seed in [1, 2] {
-        check("fence-transition", Some(seed));
-    }
+    check_seeds("fence-transition", [1, 2]);
 }
 
 #[test]

@@ -1,7 +1,7 @@
 //! In-process flights: the core flies the plant library through the hover scenarios and must
 //! meet the targets of docs/scenarios.md (a few seconds each at opt-level 2).
 
-use pacflyer_tests::scenarios::{self, check, Options};
+use pacflyer_tests::scenarios::{self, check, check_seeds, Options};
 
 #[test]
 fn hover_attitude_rejects_the_thesis_disturbances() {
@@ -25,9 +25,7 @@ fn takeoff_hold_and_land_in_qloiter() {
 /// Seeds 1-3: the stop after a stick release is ArduCopter's loiter brake, no flying back.
 #[test]
 fn qloiter_brakes_to_a_stop_after_a_stick_release() {
-    for seed in [1, 2, 3] {
-        check("qloiter-release", Some(seed));
-    }
+    check_seeds("qloiter-release", [1, 2, 3]);
 }
 
 #[test]

@@ -2,7 +2,7 @@
 //! to the ground station, and met with the fallback ArduPilot would take
 //! (tests/src/scenarios_vtol.rs, autopilot/README.md "Sensor faults").
 
-use pacflyer_tests::scenarios::check;
+use pacflyer_tests::scenarios::check_seeds;
 
 /// The IMU repeating its last sample for 1 s in the hover, seeds 1-10: handled as a silent
 /// IMU, motors off within 0.12 s with the CRITICAL text, a level hover again after it within
@@ -11,9 +11,7 @@ use pacflyer_tests::scenarios::check;
 /// seeds 4 and 7 needed 19.5 and 15.9 s before the attitude converged again after the gap).
 #[test]
 fn stuck_imu_in_hover_is_handled_as_a_silent_one() {
-    for seed in 1..=10 {
-        check("vtol-imu-stuck", Some(seed));
-    }
+    check_seeds("vtol-imu-stuck", 1..=10);
 }
 
 /// The baro reading 20 m high for 20 s in the hover, seeds 1-5: unhealthy within 1.5 s, the
@@ -21,9 +19,7 @@ fn stuck_imu_in_hover_is_handled_as_a_silent_one() {
 /// of the end (seeds 1-5: 1.03 s, 1.8-5.9 m, 5.03 s).
 #[test]
 fn baro_jump_in_hover_holds_the_height_on_the_gps() {
-    for seed in 1..=5 {
-        check("vtol-baro-jump", Some(seed));
-    }
+    check_seeds("vtol-baro-jump", 1..=5);
 }
 
 /// The baro frozen for 40 s in the hover, sent 20 m up 2 s into it, seeds 1-5: unhealthy
@@ -31,9 +27,7 @@ fn baro_jump_in_hover_holds_the_height_on_the_gps() {
 /// 6.5 s of the end (seeds 1-5: 2.03 s, overshoot -0.3-5.7 m, 5.03 s).
 #[test]
 fn baro_freeze_in_a_climb_switches_to_the_gps_altitude() {
-    for seed in 1..=5 {
-        check("vtol-baro-freeze", Some(seed));
-    }
+    check_seeds("vtol-baro-freeze", 1..=5);
 }
 
 /// A 3 deg/s roll-gyro bias step in the hover, seeds 1-5: "Gyro bias jump: re-learning"
@@ -43,9 +37,7 @@ fn baro_freeze_in_a_climb_switches_to_the_gps_altitude() {
 /// 16.5-16.9 s).
 #[test]
 fn gyro_bias_step_in_hover_is_detected_and_relearnt() {
-    for seed in 1..=5 {
-        check("vtol-gyro-bias-jump", Some(seed));
-    }
+    check_seeds("vtol-gyro-bias-jump", 1..=5);
 }
 
 /// A 0.5 m/s/s (body z) and 0.3 (x) accelerometer bias step in the hover, seeds 1-5: the
@@ -54,9 +46,7 @@ fn gyro_bias_step_in_hover_is_detected_and_relearnt() {
 /// half learnt after 39.6-40.6 s, drift 2.1-6.8 m).
 #[test]
 fn accel_bias_step_in_hover_is_absorbed_by_the_position_filter() {
-    for seed in 1..=5 {
-        check("vtol-accel-bias-jump", Some(seed));
-    }
+    check_seeds("vtol-accel-bias-jump", 1..=5);
 }
 
 /// 20 s of 30 m/s/s and 0.5 rad/s IMU noise in the hover, seeds 1-5: "Vibration compensation
@@ -67,7 +57,5 @@ fn accel_bias_step_in_hover_is_absorbed_by_the_position_filter() {
 /// 6.1 m; before the check: 2.6-5.2 m, 7.9-32.8 m).
 #[test]
 fn imu_noise_burst_in_hover_is_detected_and_the_height_held_on_the_baro() {
-    for seed in 1..=5 {
-        check("vtol-imu-noise", Some(seed));
-    }
+    check_seeds("vtol-imu-noise", 1..=5);
 }

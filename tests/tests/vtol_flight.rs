@@ -3,7 +3,7 @@
 
 use pacflyer_autopilot::params::{ParamId, BOARD_OUTER_HZ, BOARD_VELXY_P};
 use pacflyer_testkit::harness::{with_variation, Variation};
-use pacflyer_tests::scenarios::{self, assert_imu_checks_quiet, check, Options};
+use pacflyer_tests::scenarios::{self, assert_imu_checks_quiet, check, check_seeds, Options};
 
 #[test]
 fn qloiter_takeoff_stabilize_cruise_back_transition_qland() {
@@ -38,17 +38,13 @@ fn rc_loss_in_fbwa_cruise_returns_home() {
 /// tests/src/scenarios_vtol.rs (all meet the bounds).
 #[test]
 fn gps_loss_in_cruise_back_transitions_and_lands() {
-    for seed in 1..=3 {
-        check("vtol-gps-loss", Some(seed));
-    }
+    check_seeds("vtol-gps-loss", 1..=3);
 }
 
 /// The same from a 5 m/s hover, and within 15 m of where the GPS went.
 #[test]
 fn gps_loss_in_hover_brakes_and_lands() {
-    for seed in 1..=3 {
-        check("vtol-gps-loss-hover", Some(seed));
-    }
+    check_seeds("vtol-gps-loss-hover", 1..=3);
 }
 
 #[test]
@@ -64,9 +60,7 @@ fn failed_forward_transition_lands() {
 /// converged again after the gap, autopilot/src/estimation/attitude.rs).
 #[test]
 fn imu_stall_in_hover_stops_the_motors_then_recovers() {
-    for seed in 1..=10 {
-        check("vtol-imu-loss", Some(seed));
-    }
+    check_seeds("vtol-imu-loss", 1..=10);
 }
 
 /// A compass interfered with in the hover, seeds 1-5: "Compass unhealthy" and QLAND within
@@ -74,9 +68,7 @@ fn imu_stall_in_hover_stops_the_motors_then_recovers() {
 /// good compass (seeds 1-10: 0.51 s, 0.3-3.9 mm).
 #[test]
 fn compass_loss_in_hover_lands_where_it_is() {
-    for seed in 1..=5 {
-        check("vtol-compass-loss", Some(seed));
-    }
+    check_seeds("vtol-compass-loss", 1..=5);
 }
 
 /// A take-off in a 12 m/s cross wind, more than the hover can hold, seeds 1-3: the motors
@@ -84,9 +76,7 @@ fn compass_loss_in_hover_lands_where_it_is() {
 /// take-off point, below 2 m/s (seeds 1-10: 68.9-69.0 s, 1.5-9.0 m, 0.52-0.92 m/s).
 #[test]
 fn wind_beyond_the_hover_lands_instead_of_drifting() {
-    for seed in 1..=3 {
-        check("vtol-wind-limit", Some(seed));
-    }
+    check_seeds("vtol-wind-limit", 1..=3);
 }
 
 #[test]
@@ -121,9 +111,7 @@ fn gyro_bias_is_held_after_a_gps_loss() {
 /// roll and pitch (rate RMS 5 deg/s, 4 deg), QHOVER levels it after, seeds 1-5.
 #[test]
 fn vtol_qacro_flies_the_stick_rates_and_holds_with_them_centred() {
-    for seed in 1..=5 {
-        check("vtol-qacro", Some(seed));
-    }
+    check_seeds("vtol-qacro", 1..=5);
 }
 
 /// The ATmega2560's outer loop rate (10 Hz) with its horizontal velocity gain: the take-off,
