@@ -32,10 +32,12 @@ fn runner(limit_s: u64) -> MissionRunner {
     MissionRunner::new(items(), 1, 1, limit_s * S)
 }
 
-/// Why the flight failed; panics if it did not.
-fn failure(r: &MissionRunner) -> &str {
+/// The flight failed, and why it did says each of `fragments`.
+fn failure_says(r: &MissionRunner, fragments: &[&str]) {
     match r.outcome() {
-        Some(Outcome::Failed(why)) => why,
+        Some(Outcome::Failed(why)) => {
+            assert!(fragments.iter().all(|f| why.contains(f)), "{why}")
+        }
         other => panic!("not a failure: {other:?}"),
     }
 }
@@ -87,7 +89,7 @@ fn into_auto(r: &mut MissionRunner) -> u64 {
             (items()[seq as usize].x, items()[seq as usize].z, items()[seq as usize].frame)
         );
     }
-    r.handle(t, &MavMessage::MISSION_ACK(MISSION_ACK_DATA { mavtype: 0, ..Default::default() }));
+    r.handle(t, &mission_ack(0));
     t += 10_000;
     assert_eq!(commands(&poll(r, t)), vec![(400, 1.0, 0.0)], "arm");
     r.handle(t, &ack(400, 0));
@@ -104,6 +106,16 @@ fn into_auto(r: &mut MissionRunner) -> u64 {
     t
 }
 
+/// MISSION_ACK of an upload with `result` (MAV_MISSION_RESULT), as the vehicle sends it.
+fn mission_ack(result: u8) -> MavMessage {
+    MavMessage::MISSION_ACK(MISSION_ACK_DATA { mavtype: result, ..Default::default() })
+}
+
+/// MISSION_CURRENT as the vehicle sends it.
+fn mission_current(seq: u16) -> MavMessage {
+    MavMessage::MISSION_CURRENT(MISSION_CURRENT_DATA { seq, ..Default::default() })
+}
+
 /// MISSION_REQUEST_INT as the vehicle sends it.
 fn mission_request_int(seq: u16) -> MavMessage {
     MavMessage::MISSION_REQUEST_INT(MISSION_REQUEST_INT_DATA { seq, ..Default::default() })
@@ -115,10 +127,7 @@ fn a_good_flight_succeeds_after_landing_and_disarm() {
     let mut t = into_auto(&mut r);
     for seq in 1..=3 {
         t += 5 * S;
-        r.handle(
-            t,
-            &MavMessage::MISSION_CURRENT(MISSION_CURRENT_DATA { seq, ..Default::default() }),
-        );
+        r.handle(t, &mission_current(seq));
         r.handle(t, &MavMessage::MISSION_ITEM_REACHED(MISSION_ITEM_REACHED_DATA { seq }));
         poll(&mut r, t);
     }
@@ -141,9 +150,8 @@ fn a_rejected_upload_fails_with_the_result() {
     let mut r = runner(600);
     r.handle(S, &heartbeat(FlightMode::QStabilize, false));
     poll(&mut r, S);
-    r.handle(S, &MavMessage::MISSION_ACK(MISSION_ACK_DATA { mavtype: 13, ..Default::default() }));
-    let why = failure(&r);
-    assert!(why.contains("13"), "{why}");
+    r.handle(S, &mission_ack(13));
+    failure_says(&r, &["13"]);
 }
 
 #[test]
@@ -156,7 +164,7 @@ fn an_unanswered_upload_gives_up() {
         counts += out.iter().filter(|m| matches!(m, MavMessage::MISSION_COUNT(_))).count();
     }
     assert_eq!(counts, 5, "resent every 2 s, five times");
-    assert!(failure(&r).contains("no answer"));
+    failure_says(&r, &["no answer"]);
 }
 
 #[test]
@@ -164,7 +172,7 @@ fn an_unsupported_mode_fails_at_once_with_the_vehicle_text() {
     let mut r = runner(600);
     r.handle(S, &heartbeat(FlightMode::QStabilize, false));
     poll(&mut r, S);
-    r.handle(S, &MavMessage::MISSION_ACK(MISSION_ACK_DATA { mavtype: 0, ..Default::default() }));
+    r.handle(S, &mission_ack(0));
     poll(&mut r, S);
     r.handle(S, &heartbeat(FlightMode::QStabilize, true));
     poll(&mut r, S + 10_000);
@@ -177,22 +185,17 @@ fn an_unsupported_mode_fails_at_once_with_the_vehicle_text() {
     r.handle(S + 30_000, &MavMessage::STATUSTEXT(text));
     r.handle(S + 30_000, &ack(176, 3));
     poll(&mut r, S + 40_000);
-    let why = failure(&r);
-    assert!(why.contains("AUTO refused") && why.contains("Mode not implemented"), "{why}");
+    failure_says(&r, &["AUTO refused", "Mode not implemented"]);
 }
 
 #[test]
 fn leaving_auto_mid_mission_is_a_failure() {
     let mut r = runner(600);
     let t = into_auto(&mut r);
-    r.handle(
-        t,
-        &MavMessage::MISSION_CURRENT(MISSION_CURRENT_DATA { seq: 2, ..Default::default() }),
-    );
+    r.handle(t, &mission_current(2));
     r.handle(t, &heartbeat(FlightMode::QLand, true));
     poll(&mut r, t + 10_000);
-    let why = failure(&r);
-    assert!(why.contains("QLAND") && why.contains("2/3"), "{why}");
+    failure_says(&r, &["QLAND", "2/3"]);
 }
 
 #[test]
