@@ -23,17 +23,16 @@
 
 use crate::report::Report;
 use crate::scenarios_vtol::{ne_of, Flight};
-use pacflyer_autopilot::autopilot::{region, Autopilot};
+use pacflyer_autopilot::autopilot::Autopilot;
 use pacflyer_autopilot::flight::{Goto, VtolState};
 use pacflyer_autopilot::mavlink::consts::{cmd, frame};
 use pacflyer_autopilot::mission::store::ListKind;
-use pacflyer_autopilot::mission::{MissionItem, MissionStore};
+use pacflyer_autopilot::mission::MissionItem;
 use pacflyer_autopilot::modes::FlightMode;
 use pacflyer_autopilot::params::ParamId as P;
-use pacflyer_autopilot::storage::Storage;
 use pacflyer_autopilot::time::Micros;
 use pacflyer_plant::SimConfig;
-use pacflyer_testkit::harness::{truth_pos, CoreStorage, GcsLink, Harness};
+use pacflyer_testkit::harness::{storage_with_list, truth_pos, CoreStorage, GcsLink, Harness};
 
 scenario_table! {
     |seed|
@@ -66,7 +65,7 @@ fn storage_with_square(half_m: f64, ret: Option<(f64, f64)>) -> CoreStorage {
         ..item_at(seq as u16, cmd::NAV_FENCE_POLYGON_VERTEX_INCLUSION, ne)
     });
     let items: Vec<MissionItem> = ret.into_iter().chain(vertices).collect();
-    storage_with(ListKind::Fence, &items)
+    storage_with_list(ListKind::Fence, &items)
 }
 
 /// Storage holding rally points at (north, east, height above home) m.
@@ -80,7 +79,7 @@ fn storage_with_rally(points: &[(f64, f64, f32)]) -> CoreStorage {
             ..item_at(seq as u16, cmd::NAV_RALLY_POINT, (n, e))
         })
         .collect();
-    storage_with(ListKind::Rally, &items)
+    storage_with_list(ListKind::Rally, &items)
 }
 
 /// `command` as item `seq` at (north, east) m of home (frame GLOBAL_INT).
@@ -95,20 +94,6 @@ fn item_at(seq: u16, command: u16, (n, e): (f64, f64)) -> MissionItem {
         y,
         ..Default::default()
     }
-}
-
-/// Storage holding `items` as the list `kind`, each in the slot of its `seq` (written in the
-/// order given).
-fn storage_with(kind: ListKind, items: &[MissionItem]) -> CoreStorage {
-    let mut storage = CoreStorage::new();
-    let r = region(kind, storage.capacity());
-    let mut store = MissionStore::load(&mut storage, r);
-    let slots = store.begin_write(&mut storage, items.len() as u16).expect("list space");
-    for item in items {
-        store.write_item(&mut storage, &slots, item.seq, item).expect("list item");
-    }
-    store.commit(&mut storage, slots).expect("list commit");
-    storage
 }
 
 /// A flight over a fence square of `half_m`, FENCE_ENABLE 1, FENCE_TYPE 4 (the uploaded

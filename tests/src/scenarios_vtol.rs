@@ -26,14 +26,15 @@
 
 use crate::report::Report;
 use pacflyer_autopilot::actuators::{FRONT_RIGHT_MOTOR, REAR_MOTOR};
-use pacflyer_autopilot::autopilot::{region, Autopilot};
+use pacflyer_autopilot::autopilot::Autopilot;
 use pacflyer_autopilot::flight::{CommandError, Goto, LandedState, VtolState};
-use pacflyer_autopilot::mission::store::ListKind;
-use pacflyer_autopilot::mission::{MissionItem, MissionStore};
+use pacflyer_autopilot::mission::MissionItem;
 use pacflyer_autopilot::modes::FlightMode;
 use pacflyer_autopilot::time::Micros;
 use pacflyer_plant::{GeoOrigin, SensorFault, SensorFaultKind, SimConfig};
-use pacflyer_testkit::harness::{rc_input, truth_pos, GcsLink, Harness};
+use pacflyer_testkit::harness::{
+    mission_item, rc_input, storage_with_mission, truth_pos, CoreStorage, GcsLink, Harness,
+};
 
 scenario_table! {
     |seed|
@@ -346,31 +347,17 @@ pub const SURVEY: [(u16, f64, f64, f32, f32, f32); 9] = [
 /// The survey's DO_CHANGE_SPEED airspeed, m/s.
 pub const SURVEY_AIRSPEED_M_S: f32 = 17.0;
 
-pub(crate) fn storage_with(
-    items: &[(u16, f64, f64, f32, f32, f32)],
-) -> pacflyer_testkit::harness::CoreStorage {
-    let mut storage = pacflyer_testkit::harness::CoreStorage::new();
-    let mission_region =
-        region(ListKind::Mission, pacflyer_autopilot::storage::Storage::capacity(&storage));
-    let mut store = MissionStore::load(&mut storage, mission_region);
-    let slots = store.begin_write(&mut storage, items.len() as u16).expect("space");
-    for (seq, &(command, lat, lon, alt, p1, p2)) in items.iter().enumerate() {
-        let item = MissionItem {
-            seq: seq as u16,
-            frame: if seq == 0 { 0 } else { 3 },
-            command,
-            autocontinue: true,
-            param1: p1,
-            param2: p2,
-            x: (lat * 1e7).round() as i32,
-            y: (lon * 1e7).round() as i32,
-            z: alt,
-            ..Default::default()
-        };
-        store.write_item(&mut storage, &slots, seq as u16, &item).unwrap();
-    }
-    store.commit(&mut storage, slots).unwrap();
-    storage
+/// Storage holding `items` (command, lat, lon, alt above home, param1, param2) as the stored
+/// mission, item `seq` at index `seq`.
+pub(crate) fn storage_with(items: &[(u16, f64, f64, f32, f32, f32)]) -> CoreStorage {
+    let items: Vec<MissionItem> = items
+        .iter()
+        .enumerate()
+        .map(|(seq, &(command, lat, lon, alt, p1, p2))| {
+            mission_item(seq as u16, command, (lat, lon), alt, p1, p2)
+        })
+        .collect();
+    storage_with_mission(&items)
 }
 
 /// Window of the airspeed mean that vtol-mission judges against the stall, s. A gust changes

@@ -617,14 +617,20 @@ pub fn mission_item(
 /// Storage holding `items` as the stored mission (what an upload leaves behind), for a core
 /// built with `Autopilot::new(storage_with_mission(..), ..)`.
 pub fn storage_with_mission(items: &[MissionItem]) -> CoreStorage {
+    storage_with_list(ListKind::Mission, items)
+}
+
+/// Storage holding `items` as the list `kind` (mission, fence or rally), each in the slot of
+/// its `seq` (written in the order given).
+pub fn storage_with_list(kind: ListKind, items: &[MissionItem]) -> CoreStorage {
     let mut storage = CoreStorage::new();
-    let mission_region = region(ListKind::Mission, storage.capacity());
-    let mut store = MissionStore::load(&mut storage, mission_region);
-    let slots = store.begin_write(&mut storage, items.len() as u16).expect("mission space");
+    let list_region = region(kind, storage.capacity());
+    let mut store = MissionStore::load(&mut storage, list_region);
+    let slots = store.begin_write(&mut storage, items.len() as u16).expect("list space");
     for item in items {
-        store.write_item(&mut storage, &slots, item.seq, item).expect("mission item");
+        store.write_item(&mut storage, &slots, item.seq, item).expect("list item");
     }
-    store.commit(&mut storage, slots).expect("mission commit");
+    store.commit(&mut storage, slots).expect("list commit");
     storage
 }
 
