@@ -42,13 +42,6 @@ const TKOFF_DRIFT_M: f64 = 3.0;
 const TKOFF_RADIUS_M: f64 = 15.0;
 const TKOFF_HEIGHT_M: f64 = 5.0;
 
-/// The stick value the core reads from `us` (RC_DEADZONE taken out of the travel).
-fn stick_of(f: &Flight, us: u16) -> f64 {
-    let dz = f.h.core.params().get(P::RC_DEADZONE) as f64;
-    let v = (us as f64 - 1500.0) / 500.0;
-    v.signum() * ((v.abs() - dz) / (1.0 - dz)).max(0.0)
-}
-
 fn roll_deg(f: &Flight) -> f64 {
     f.h.truth().euler_rad[0].to_degrees()
 }
@@ -72,7 +65,7 @@ pub fn cruise_stick_modes(seed: u64) -> Report {
     };
     let thr = trim.channels_us[2];
     let stick = |roll_us: u16| rc_input(roll_us, 1500, thr, 1500);
-    let s = stick_of(&f, ROLL_STICK_US);
+    let s = f.stick_of(ROLL_STICK_US);
     let mut v_min = f64::MAX;
     let mut alt_min = f64::MAX;
     // `secs` with the roll stick at `us`: the mean bank over the last `tail_s`.

@@ -43,13 +43,6 @@ const HOLD_ATT_DEG: f64 = 4.0;
 /// and the position drift need, well inside Q_ANGLE_MAX).
 const QHOVER_LEVEL_DEG: f64 = 5.0;
 
-/// The stick value the core reads from `us` (RC_DEADZONE taken out of the travel).
-fn stick_of(f: &Flight, us: u16) -> f64 {
-    let dz = f.h.core.params().get(P::RC_DEADZONE) as f64;
-    let v = (us as f64 - 1500.0) / 500.0;
-    v.signum() * ((v.abs() - dz) / (1.0 - dz)).max(0.0)
-}
-
 /// What the holds showed: the worst roll and pitch body-rate RMS, deg/s, attitude drift in roll and pitch
 /// and in heading, deg, and the height band seen, m.
 #[derive(Default)]
@@ -128,7 +121,7 @@ pub fn vtol_qacro(seed: u64) -> Report {
         let mut ch = [1500u16; 3];
         ch[axis] = us;
         f.h.rc = Some(rc_input(ch[0], ch[1], throttle_us, ch[2]));
-        let want = stick_of(&f, us) * max_deg_s[axis];
+        let want = f.stick_of(us) * max_deg_s[axis];
         let est_deg = |f: &Flight| {
             let e = f.h.core.vehicle().estimate().euler_rad;
             [e.x, e.y, e.z][axis].to_degrees() as f64

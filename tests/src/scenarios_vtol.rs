@@ -200,6 +200,14 @@ impl Flight {
         self.h.core.vehicle_mut().request_mode(now, m).is_ok()
     }
 
+    /// The stick value the core reads from a channel at `us` (RC_DEADZONE taken out of the
+    /// travel).
+    pub fn stick_of(&self, us: u16) -> f64 {
+        let dz = self.h.core.params().get(pacflyer_autopilot::params::ParamId::RC_DEADZONE) as f64;
+        let v = (us as f64 - 1500.0) / 500.0;
+        v.signum() * ((v.abs() - dz) / (1.0 - dz)).max(0.0)
+    }
+
     /// Seconds from `after_s` to the first STATUSTEXT `text` at or after it (plant time);
     /// infinite if it never came (or there is no ground station).
     pub fn said_after(&self, text: &str, after_s: f64) -> f64 {
