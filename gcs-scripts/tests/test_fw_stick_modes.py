@@ -7,9 +7,9 @@ import math
 
 import pytest
 
+from fixed_wing import LOITER_RAD_M, STALL_M_S, fly_fw, ne_m, switch_to
 import gcslib
 from gcslib import mavlink
-from test_fw_modes import LOITER_RAD_M, STALL_M_S, fly_fw, ne_m, switch_to
 
 #: The roll stick of the attitude phases, us, and the core's stick value for it (RC_DEADZONE
 #: 0.05 taken out of the travel: autopilot/src/flight/rc.rs).

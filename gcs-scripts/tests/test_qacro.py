@@ -7,9 +7,9 @@ import math
 
 import pytest
 
+from fixed_wing import switch_to
 import gcslib
 from gcslib import mavlink
-from test_fw_modes import switch_to
 
 #: Roll stick, us, and the core's stick value for it (RC_DEADZONE 0.05 taken out of the
 #: travel: autopilot/src/flight/rc.rs); Q_A_RATE_R_MAX, deg/s (autopilot/src/params.rs).

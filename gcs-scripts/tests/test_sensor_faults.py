@@ -4,9 +4,9 @@ user would: STATUSTEXT, SYS_STATUS health bits, VFR_HUD."""
 
 import pytest
 
+from fixed_wing import STALL_M_S, fly_fw
 import gcslib
 from gcslib import mavlink
-from test_fw_modes import STALL_M_S, fly_fw
 
 #: Plant time at which the pitot blocks, s: well after fly_fw's take-off, transition and
 #: settling (about 45 s of flight, more when the machine is slow: the client's round trips

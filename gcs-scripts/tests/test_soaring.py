@@ -5,9 +5,9 @@ lift with the throttle at 0, and go back to CRUISE at SOAR_ALT_MAX."""
 
 import pytest
 
+from fixed_wing import fly_fw
 import gcslib
 from gcslib import mavlink
-from test_fw_modes import fly_fw
 
 #: Plant time at which the thermal appears, s: after fly_fw's take-off, transition and
 #: settling (about 150 s of boot time, more on a slow machine), so they fly in still air.
