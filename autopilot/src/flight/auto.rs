@@ -506,11 +506,7 @@ impl Vehicle {
                 self.auto.east_m = e.pos_ned_m.y;
                 self.auto.down_m = down;
                 if self.landed == LandedState::OnGround {
-                    self.targets.takeoff_down_m = Some(down);
-                    self.landed = LandedState::Takeoff;
-                    self.reset_controllers();
-                    self.latch_hold();
-                    self.events.push(Severity::Info, texts::TAKEOFF_STARTED);
+                    self.start_climb(down);
                     self.auto.phase = Phase::Takeoff;
                     return;
                 }

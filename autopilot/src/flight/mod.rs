@@ -531,13 +531,19 @@ impl Vehicle {
             return Err(CommandError::BadAltitude);
         }
         let home_down = self.home.filter(|h| h.resolved).map_or(0.0, |h| h.down_m);
-        let down = home_down - alt_m;
-        self.targets.takeoff_down_m = Some(down);
+        self.start_climb(home_down - alt_m);
+        Ok(())
+    }
+
+    /// On the ground, armed: start the vertical climb to `down_m` (the target height, NED
+    /// down) from the point held where it stands, with the controllers from rest. Every
+    /// take-off starts here: the command, AUTO's NAV_TAKEOFF and the TAKEOFF mode.
+    pub(super) fn start_climb(&mut self, down_m: f32) {
+        self.targets.takeoff_down_m = Some(down_m);
         self.landed = LandedState::Takeoff;
         self.reset_controllers();
         self.latch_hold();
         self.events.push(Severity::Info, texts::TAKEOFF_STARTED);
-        Ok(())
     }
 
     /// Vertical landing where the vehicle is (QLAND).

@@ -11,8 +11,7 @@
 //! course. The direction is the ground course, or the heading below 1 m/s (standing, or
 //! hovering on the point).
 
-use super::{LandedState, Severity, Vehicle};
-use crate::texts;
+use super::{LandedState, Vehicle};
 
 /// TKOFF_DIST, m: ArduPlane's default, a constant here (the board's parameter block has no
 /// room for it).
@@ -45,12 +44,10 @@ impl Vehicle {
         if !self.armed {
             return;
         }
-        self.targets.takeoff_down_m = Some(down);
         if on_ground {
-            self.landed = LandedState::Takeoff;
-            self.reset_controllers();
-            self.latch_hold();
-            self.events.push(Severity::Info, texts::TAKEOFF_STARTED);
+            self.start_climb(down);
+        } else {
+            self.targets.takeoff_down_m = Some(down);
         }
     }
 
