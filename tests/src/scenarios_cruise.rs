@@ -212,6 +212,15 @@ fn guided_bearing(f: &mut Flight, bearing_deg: f64, alt_m: f64) -> bool {
     f.h.core.vehicle_mut().request_goto(now, &g).is_ok()
 }
 
+/// [`start_cruise`] as most cruise scenarios start: the air start at 200 m heading north
+/// with no disturbances.
+pub(crate) fn start_cruise_north_200(
+    r: &mut Report,
+    seed: u64,
+) -> Option<(Flight, EstimatorError, RcInput)> {
+    start_cruise(r, cruise_config(seed, 200.0, 0.0, vec![]), 200.0, None)
+}
+
 pub(crate) fn cruise_config(
     seed: u64,
     altitude_m: f64,
@@ -673,8 +682,7 @@ const LOITER_MEASURE_S: f64 = 60.0;
 /// (after [`LOITER_JOIN_S`]), the height against the entry height, the turns flown.
 pub fn cruise_loiter(seed: u64) -> Report {
     let mut r = Report::new("cruise-loiter");
-    let cfg = cruise_config(seed, 200.0, 0.0, vec![]);
-    let Some((mut f, mut est, _)) = start_cruise(&mut r, cfg, 200.0, None) else {
+    let Some((mut f, mut est, _)) = start_cruise_north_200(&mut r, seed) else {
         return r;
     };
     guided_leg(&mut r, &mut f, &mut est, 0.0, 200.0);
@@ -731,8 +739,7 @@ const LOITER_ALT_MAX_M: f64 = 3.0;
 /// each stick phase, the height against the height at each release.
 pub fn cruise_fbwb(seed: u64) -> Report {
     let mut r = Report::new("cruise-fbwb");
-    let cfg = cruise_config(seed, 200.0, 0.0, vec![]);
-    let Some((mut f, mut est, _)) = start_cruise(&mut r, cfg, 200.0, None) else {
+    let Some((mut f, mut est, _)) = start_cruise_north_200(&mut r, seed) else {
         return r;
     };
     f.fly(4.0, |f| est.sample(&f.h));
@@ -801,8 +808,7 @@ pub fn cruise_fbwb(seed: u64) -> Report {
 /// [`COURSE_SETTLE_S`] after it; the height against the entry height.
 pub fn cruise_course(seed: u64) -> Report {
     let mut r = Report::new("cruise-course");
-    let cfg = cruise_config(seed, 200.0, 0.0, vec![]);
-    let Some((mut f, mut est, _)) = start_cruise(&mut r, cfg, 200.0, None) else {
+    let Some((mut f, mut est, _)) = start_cruise_north_200(&mut r, seed) else {
         return r;
     };
     f.fly(4.0, |f| est.sample(&f.h));
@@ -859,8 +865,7 @@ pub fn cruise_course(seed: u64) -> Report {
 /// deviation, the height against the entry height, the turns flown.
 pub fn cruise_circle(seed: u64) -> Report {
     let mut r = Report::new("cruise-circle");
-    let cfg = cruise_config(seed, 200.0, 0.0, vec![]);
-    let Some((mut f, mut est, _)) = start_cruise(&mut r, cfg, 200.0, None) else {
+    let Some((mut f, mut est, _)) = start_cruise_north_200(&mut r, seed) else {
         return r;
     };
     guided_leg(&mut r, &mut f, &mut est, 0.0, 200.0);
@@ -947,8 +952,7 @@ struct Glide {
 /// cruise trims at a lower angle of attack, and a 0.7 pull's unassisted glide peaked at
 /// 12.9 deg, just short of the stall it is there to show.
 fn glide_towards_stall(r: &mut Report, seed: u64, assist: bool) -> Option<Glide> {
-    let cfg = cruise_config(seed, 200.0, 0.0, vec![]);
-    let (mut f, mut est, _) = start_cruise(r, cfg, 200.0, None)?;
+    let (mut f, mut est, _) = start_cruise_north_200(r, seed)?;
     if !f.mode(FlightMode::Fbwa) {
         r.require("FBWA", false);
         return None;
@@ -1108,8 +1112,7 @@ pub fn transition_forward(seed: u64) -> Report {
 /// more than half the weight (the transition envelope of docs/scenarios.md).
 pub fn transition_back(seed: u64) -> Report {
     let mut r = Report::new("transition-back");
-    let cfg = cruise_config(seed, 200.0, 0.0, vec![]);
-    let Some((mut f, mut est, _)) = start_cruise(&mut r, cfg, 200.0, None) else {
+    let Some((mut f, mut est, _)) = start_cruise_north_200(&mut r, seed) else {
         return r;
     };
     guided_leg(&mut r, &mut f, &mut est, 0.0, 200.0);

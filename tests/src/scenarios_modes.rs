@@ -4,7 +4,7 @@
 //! the same roll stick; and TAKEOFF from the ground to its loiter. Judged on the plant's truth.
 
 use crate::report::Report;
-use crate::scenarios_cruise::{cruise_config, start_cruise};
+use crate::scenarios_cruise::start_cruise_north_200;
 use crate::scenarios_vtol::{Flight, STALL_M_S};
 use pacflyer_autopilot::flight::takeoff::TKOFF_DIST_M;
 use pacflyer_autopilot::flight::{LandedState, VtolState};
@@ -59,8 +59,7 @@ fn est_roll_deg(f: &Flight) -> f64 {
 /// for 1 s, centred 3 s, FBWA.
 pub fn cruise_stick_modes(seed: u64) -> Report {
     let mut r = Report::new("cruise-stick-modes");
-    let cfg = cruise_config(seed, 200.0, 0.0, vec![]);
-    let Some((mut f, _est, trim)) = start_cruise(&mut r, cfg, 200.0, None) else {
+    let Some((mut f, _est, trim)) = start_cruise_north_200(&mut r, seed) else {
         return r;
     };
     let thr = trim.channels_us[2];
@@ -214,8 +213,7 @@ fn takeoff_mode(mut r: Report, seed: u64, from_air: bool) -> Report {
 /// against the entry's (the airspeed it fell to and whether Q-assist came reported).
 pub fn cruise_takeoff_mode(seed: u64) -> Report {
     let mut r = Report::new("cruise-takeoff-mode");
-    let cfg = cruise_config(seed, 200.0, 0.0, vec![]);
-    let Some((mut f, _est, trim)) = start_cruise(&mut r, cfg, 200.0, None) else {
+    let Some((mut f, _est, trim)) = start_cruise_north_200(&mut r, seed) else {
         return r;
     };
     f.h.rc = Some(rc_input(1500, 1500, trim.channels_us[2], 1500));
