@@ -236,7 +236,7 @@ pub fn fence_cruise(seed: u64) -> Report {
     let mut r = Report::new("fence-cruise");
     let half = 600.0;
     let mut f = fenced_transition(&mut r, seed, half);
-    r.require("in FW", f.until(30.0, |_| {}, |f| f.h.core.vehicle().vtol_state() == VtolState::Fw));
+    r.require("in FW", f.until_vtol_state(VtolState::Fw, 30.0));
     r.require("reposition north", goto(&mut f, 2500.0, 0.0, 60.0));
     first_breach(&mut r, &mut f, 240.0, ("breach on the wing", VtolState::Fw));
     // A 3 Hz check at about 17 m/s (6 m) plus the GPS error.
@@ -271,10 +271,7 @@ pub fn fence_transition(seed: u64) -> Report {
     r.at_most("breach_beyond_boundary_m", (n.abs().max(e.abs()) - half).abs(), 10.0);
     r.require("RTL taken", f.until(1.0, |_| {}, in_rtl));
     one_breach_text(&mut r, &f);
-    r.require(
-        "transition completes",
-        f.until(30.0, |_| {}, |f| f.h.core.vehicle().vtol_state() == VtolState::Fw),
-    );
+    r.require("transition completes", f.until_vtol_state(VtolState::Fw, 30.0));
     let home = ne_of(&f.h.sim.config().origin, HOME.0, HOME.1);
     landed_at(&mut r, &mut f, 300.0, home);
     f.report_transitions(&mut r);
@@ -339,7 +336,7 @@ pub fn rally_rtl(seed: u64, lands: bool) -> Report {
     r.require("took off", f.take_off(FlightMode::Guided, 40.0));
     let now = f.h.now();
     r.require("transition", f.h.core.vehicle_mut().request_transition(now, true).is_ok());
-    r.require("in FW", f.until(30.0, |_| {}, |f| f.h.core.vehicle().vtol_state() == VtolState::Fw));
+    r.require("in FW", f.until_vtol_state(VtolState::Fw, 30.0));
     r.require("reposition", goto(&mut f, 1000.0, 1100.0, 70.0));
     let far = (1000.0, 1100.0);
     r.require(

@@ -187,7 +187,7 @@ fn takeoff_mode(mut r: Report, seed: u64, from_air: bool) -> Report {
     r.set("transition_at_s", f.h.time_s());
     r.at_most("climb_drift_m", drift, TKOFF_DRIFT_M);
     r.at_most("transition_height_err_m", (f.alt_m() - ground - 30.0).abs(), 1.0);
-    r.require("in FW", f.until(20.0, |_| {}, |f| f.h.core.vehicle().vtol_state() == VtolState::Fw));
+    r.require("in FW", f.until_vtol_state(VtolState::Fw, 20.0));
     r.require("in the air", f.h.core.vehicle().landed_state() == LandedState::InAir);
     let centre = (n0 + TKOFF_DIST_M as f64 * yaw0.cos(), e0 + TKOFF_DIST_M as f64 * yaw0.sin());
     let rad = f.h.core.params().get(P::WP_LOITER_RAD) as f64;

@@ -195,6 +195,16 @@ impl Flight {
         self.until(timeout_s, |_| {}, |f| !f.h.core.vehicle().armed())
     }
 
+    /// Fly until the VTOL state is `state`; false if it was not within `timeout_s`.
+    pub fn until_vtol_state(&mut self, state: VtolState, timeout_s: f64) -> bool {
+        self.until(timeout_s, |_| {}, |f| f.h.core.vehicle().vtol_state() == state)
+    }
+
+    /// Fly until the mode is `mode`; false if it was not within `timeout_s`.
+    pub fn until_mode(&mut self, mode: FlightMode, timeout_s: f64) -> bool {
+        self.until(timeout_s, |_| {}, |f| f.h.core.vehicle().mode() == mode)
+    }
+
     pub fn mode(&mut self, m: FlightMode) -> bool {
         let now = self.h.now();
         self.h.core.vehicle_mut().request_mode(now, m).is_ok()
@@ -297,7 +307,7 @@ pub fn vtol_stabilize(seed: u64) -> Report {
     let alt0 = f.alt_m();
     r.require("STABILIZE accepted", f.mode(FlightMode::Stabilize));
     let t0 = f.h.time_s();
-    let in_fw = f.until(30.0, |_| {}, |f| f.h.core.vehicle().vtol_state() == VtolState::Fw);
+    let in_fw = f.until_vtol_state(VtolState::Fw, 30.0);
     r.require("in FW", in_fw);
     let (mut v_min, mut alt_min) = (f64::MAX, f64::MAX);
     f.fly(30.0, |f| {
@@ -606,7 +616,7 @@ pub fn vtol_rtl(seed: u64) -> Report {
     let again = f.h.core.vehicle_mut().request_transition(now, false);
     r.require("in transition: refused", again == Err(CommandError::InTransition));
     let far = Goto { lat_e7: 474_013_000, lon_e7: 85_456_000, alt_m: 60.0, alt_relative: true };
-    r.require("in FW", f.until(30.0, |_| {}, |f| f.h.core.vehicle().vtol_state() == VtolState::Fw));
+    r.require("in FW", f.until_vtol_state(VtolState::Fw, 30.0));
     let now = f.h.now();
     r.require("reposition accepted", f.h.core.vehicle_mut().request_goto(now, &far).is_ok());
     let far_ne = ne_of(&origin, 47.4013, 8.5456);
@@ -650,13 +660,13 @@ pub fn vtol_rc_loss(seed: u64) -> Report {
         f.until(60.0, |_| {}, |f| f.h.core.vehicle().landed_state() == LandedState::InAir),
     );
     r.require("FBWA", f.mode(FlightMode::Fbwa));
-    r.require("in FW", f.until(30.0, |_| {}, |f| f.h.core.vehicle().vtol_state() == VtolState::Fw));
+    r.require("in FW", f.until_vtol_state(VtolState::Fw, 30.0));
     f.fly(10.0, |_| {});
     let far = f.horizontal_m(ne_of(&origin, 47.3977, 8.5456));
     r.set("distance_at_loss_m", far);
     f.h.rc = None;
     let t_loss = f.h.time_s();
-    let rtl = f.until(10.0, |_| {}, |f| f.h.core.vehicle().mode() == FlightMode::Rtl);
+    let rtl = f.until_mode(FlightMode::Rtl, 10.0);
     r.require("RC failsafe: RTL", rtl);
     r.set("failsafe_after_s", f.h.time_s() - t_loss);
     r.require("landed", f.land(240.0));
@@ -674,11 +684,11 @@ pub fn vtol_gps_loss(seed: u64) -> Report {
     r.require("took off", f.take_off(FlightMode::Guided, 40.0));
     let now = f.h.now();
     r.require("transition", f.h.core.vehicle_mut().request_transition(now, true).is_ok());
-    r.require("in FW", f.until(30.0, |_| {}, |f| f.h.core.vehicle().vtol_state() == VtolState::Fw));
+    r.require("in FW", f.until_vtol_state(VtolState::Fw, 30.0));
     f.fly(10.0, |_| {});
     f.h.gps_silent = true;
     let t_loss = f.h.time_s();
-    let qland = f.until(20.0, |_| {}, |f| f.h.core.vehicle().mode() == FlightMode::QLand);
+    let qland = f.until_mode(FlightMode::QLand, 20.0);
     r.require("QLAND on position loss", qland);
     r.set("position_lost_after_s", f.h.time_s() - t_loss);
     let mut peak_roll: f64 = 0.0;
@@ -718,7 +728,7 @@ pub fn vtol_gps_loss_hover(seed: u64) -> Report {
     let at_loss = (t.x as f64, t.y as f64);
     f.h.gps_silent = true;
     let t_loss = f.h.time_s();
-    let qland = f.until(5.0, |_| {}, |f| f.h.core.vehicle().mode() == FlightMode::QLand);
+    let qland = f.until_mode(FlightMode::QLand, 5.0);
     r.require("QLAND on position loss", qland);
     r.set("position_lost_after_s", f.h.time_s() - t_loss);
     let mut track = GpsLossTrack::default();
@@ -770,7 +780,7 @@ fn compass_case(
         f.fly(qland_after_s, |_| {});
         r.require("QLAND accepted", f.mode(FlightMode::QLand));
     }
-    let qland = f.until(5.0, |_| {}, |f| f.h.core.vehicle().mode() == FlightMode::QLand);
+    let qland = f.until_mode(FlightMode::QLand, 5.0);
     let qland_at = qland.then(|| f.h.time_s() - COMPASS_INTERFERED_AT_S);
     let landed = f.until(120.0, |_| {}, |f| !f.h.core.vehicle().armed());
     r.require("landed and disarmed", landed);
@@ -1045,7 +1055,7 @@ pub fn vtol_trans_fail(seed: u64) -> Report {
     let alt0 = f.alt_m();
     r.require("STABILIZE", f.mode(FlightMode::Stabilize));
     let t0 = f.h.time_s();
-    let failed = f.until(10.0, |_| {}, |f| f.h.core.vehicle().mode() == FlightMode::QLand);
+    let failed = f.until_mode(FlightMode::QLand, 10.0);
     r.require("QLAND after the failed transition", failed);
     r.set("failed_after_s", f.h.time_s() - t0);
     r.require("back in MC", f.h.core.vehicle().vtol_state() == VtolState::Mc);
@@ -1089,14 +1099,14 @@ pub fn vtol_gcs_loss(seed: u64) -> Report {
     r.require("took off", f.take_off(FlightMode::Guided, 40.0));
     let now = f.h.now();
     r.require("transition", f.h.core.vehicle_mut().request_transition(now, true).is_ok());
-    r.require("in FW", f.until(30.0, |_| {}, |f| f.h.core.vehicle().vtol_state() == VtolState::Fw));
+    r.require("in FW", f.until_vtol_state(VtolState::Fw, 30.0));
     f.fly(15.0, |_| {});
     r.require("still GUIDED", f.h.core.vehicle().mode() == FlightMode::Guided);
     if let Some(g) = f.gcs.as_mut() {
         g.heartbeat = false;
     }
     let t_loss = f.h.time_s();
-    let rtl = f.until(10.0, |_| {}, |f| f.h.core.vehicle().mode() == FlightMode::Rtl);
+    let rtl = f.until_mode(FlightMode::Rtl, 10.0);
     r.require("GCS failsafe: RTL", rtl);
     r.set("failsafe_after_s", f.h.time_s() - t_loss);
     r.require("landed", f.land(240.0));
