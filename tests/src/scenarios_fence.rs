@@ -117,9 +117,7 @@ fn fenced_flight_with(seed: u64, storage: CoreStorage) -> Flight {
 /// requires both.
 fn fenced_transition(r: &mut Report, seed: u64, half_m: f64) -> Flight {
     let mut f = fenced_flight(seed, half_m);
-    r.require("took off", f.take_off(FlightMode::Guided, 40.0));
-    let now = f.h.now();
-    r.require("transition", f.h.core.vehicle_mut().request_transition(now, true).is_ok());
+    f.take_off_and_transition(r);
     f
 }
 
@@ -333,9 +331,7 @@ pub fn rally_rtl(seed: u64, lands: bool) -> Report {
     h.core = Autopilot::new(storage, Micros(h.sim.time_us()));
     h.core.params_mut().set(P::Q_RTL_MODE, if lands { 1.0 } else { 0.0 }).expect("in range");
     let mut f = Flight::with_harness(h);
-    r.require("took off", f.take_off(FlightMode::Guided, 40.0));
-    let now = f.h.now();
-    r.require("transition", f.h.core.vehicle_mut().request_transition(now, true).is_ok());
+    f.take_off_and_transition(&mut r);
     r.require("in FW", f.until_vtol_state(VtolState::Fw, 30.0));
     r.require("reposition", goto(&mut f, 1000.0, 1100.0, 70.0));
     let far = (1000.0, 1100.0);

@@ -195,6 +195,13 @@ impl Flight {
         self.until(timeout_s, |_| {}, |f| !f.h.core.vehicle().armed())
     }
 
+    /// GUIDED take-off to 40 m, then the forward transition asked for: each required in `r`.
+    pub fn take_off_and_transition(&mut self, r: &mut Report) {
+        r.require("took off", self.take_off(FlightMode::Guided, 40.0));
+        let now = self.h.now();
+        r.require("transition", self.h.core.vehicle_mut().request_transition(now, true).is_ok());
+    }
+
     /// Fly until the VTOL state is `state`; false if it was not within `timeout_s`.
     pub fn until_vtol_state(&mut self, state: VtolState, timeout_s: f64) -> bool {
         self.until(timeout_s, |_| {}, |f| f.h.core.vehicle().vtol_state() == state)
@@ -681,9 +688,7 @@ pub fn vtol_rc_loss(seed: u64) -> Report {
 pub fn vtol_gps_loss(seed: u64) -> Report {
     let mut r = Report::new("vtol-gps-loss");
     let mut f = Flight::new(seed);
-    r.require("took off", f.take_off(FlightMode::Guided, 40.0));
-    let now = f.h.now();
-    r.require("transition", f.h.core.vehicle_mut().request_transition(now, true).is_ok());
+    f.take_off_and_transition(&mut r);
     r.require("in FW", f.until_vtol_state(VtolState::Fw, 30.0));
     f.fly(10.0, |_| {});
     f.h.gps_silent = true;
@@ -1096,9 +1101,7 @@ pub fn vtol_gcs_loss(seed: u64) -> Report {
     let origin = f.h.sim.config().origin;
     f.h.core.params_mut().set(P::FS_GCS_ENABL, 1.0).expect("in range");
     f.gcs = Some(GcsLink::new());
-    r.require("took off", f.take_off(FlightMode::Guided, 40.0));
-    let now = f.h.now();
-    r.require("transition", f.h.core.vehicle_mut().request_transition(now, true).is_ok());
+    f.take_off_and_transition(&mut r);
     r.require("in FW", f.until_vtol_state(VtolState::Fw, 30.0));
     f.fly(15.0, |_| {});
     r.require("still GUIDED", f.h.core.vehicle().mode() == FlightMode::Guided);
