@@ -851,8 +851,7 @@ pub fn vtol_wind_limit(seed: u64) -> Report {
         && v.request_arm(now, false).is_ok()
         && v.request_takeoff(now, 40.0).is_ok();
     r.require("take-off started", started);
-    let qland =
-        f.until(WIND_LIMIT_DECIDED_S, |_| {}, |f| f.h.core.vehicle().mode() == FlightMode::QLand);
+    let qland = f.until_mode(FlightMode::QLand, WIND_LIMIT_DECIDED_S);
     r.require("QLAND at the hover's limit", qland);
     let said = f.said_after("Hover at its thrust limit (wind?): QLAND", t0);
     r.at_most("decided_after_s", said, WIND_LIMIT_DECIDED_S);
