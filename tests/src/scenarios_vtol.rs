@@ -287,9 +287,14 @@ fn landing_errors(r: &mut Report, f: &Flight, truth_ne: (f64, f64), point: Optio
 /// Touchdown figures on truth: the speeds when the vehicle disarmed (a controlled vertical
 /// landing, not an arrival).
 fn touchdown(r: &mut Report, f: &Flight) {
-    let t = f.h.truth();
-    let v = t.velocity_ned_m_s;
+    let v = f.h.truth().velocity_ned_m_s;
     r.at_most("touchdown_horizontal_m_s", v[0].hypot(v[1]), 1.0);
+    touchdown_tilt(r, f);
+}
+
+/// The truth's tilt (the larger of roll and pitch) when the vehicle disarmed.
+fn touchdown_tilt(r: &mut Report, f: &Flight) {
+    let t = f.h.truth();
     r.at_most(
         "touchdown_tilt_deg",
         t.euler_rad[0].abs().max(t.euler_rad[1].abs()).to_degrees(),
@@ -863,12 +868,7 @@ pub fn vtol_wind_limit(seed: u64) -> Report {
     r.at_most("drift_m", f.horizontal_m((0.0, 0.0)), WIND_LIMIT_DRIFT_M);
     let v = contact.unwrap_or(f.h.truth().velocity_ned_m_s);
     r.at_most("contact_speed_m_s", (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt(), 2.0);
-    let t = f.h.truth();
-    r.at_most(
-        "touchdown_tilt_deg",
-        t.euler_rad[0].abs().max(t.euler_rad[1].abs()).to_degrees(),
-        15.0,
-    );
+    touchdown_tilt(&mut r, &f);
     r
 }
 
