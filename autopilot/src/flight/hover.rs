@@ -437,19 +437,13 @@ impl Vehicle {
                     self.targets.brake_ne_m_s = Some([vn, ve]);
                     HorizontalTarget::Velocity { north_m_s: vn, east_m_s: ve }
                 } else {
-                    self.targets.stick_h = false;
-                    self.targets.brake_ne_m_s = None;
-                    self.targets.north_m = e.pos_ned_m.x;
-                    self.targets.east_m = e.pos_ned_m.y;
+                    self.targets.latch_horizontal(e);
                     HorizontalTarget::Position { north_m: e.pos_ned_m.x, east_m: e.pos_ned_m.y }
                 }
             }
             _ => {
                 if self.targets.stick_h {
-                    self.targets.stick_h = false;
-                    self.targets.brake_ne_m_s = None;
-                    self.targets.north_m = e.pos_ned_m.x;
-                    self.targets.east_m = e.pos_ned_m.y;
+                    self.targets.latch_horizontal(e);
                 }
                 HorizontalTarget::Position {
                     north_m: self.targets.north_m,

@@ -38,18 +38,23 @@ pub struct Targets {
 impl Targets {
     /// Hold the current position, height and heading.
     pub fn latch(&mut self, e: &NavEstimate) {
-        self.north_m = e.pos_ned_m.x;
-        self.east_m = e.pos_ned_m.y;
+        self.latch_horizontal(e);
         self.down_m = e.pos_ned_m.z;
         self.yaw_rad = e.euler_rad.z;
-        self.stick_h = false;
         self.stick_v = false;
-        self.brake_ne_m_s = None;
         self.course_rad = None;
         #[cfg(feature = "qacro")]
         {
             self.acro_att = e.attitude;
             self.acro_rate = Vec3::ZERO;
         }
+    }
+
+    /// Hold the current horizontal position: the pilot's stick and any braking let go.
+    pub fn latch_horizontal(&mut self, e: &NavEstimate) {
+        self.north_m = e.pos_ned_m.x;
+        self.east_m = e.pos_ned_m.y;
+        self.stick_h = false;
+        self.brake_ne_m_s = None;
     }
 }
