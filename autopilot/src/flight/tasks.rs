@@ -120,6 +120,14 @@ impl Vehicle {
         }
     }
 
+    /// Disarmed, or armed on the ground without the pilot taking off: the hold follows the
+    /// vehicle where it stands and the rotors give no thrust.
+    fn rest_on_the_ground(&mut self) {
+        self.latch_hold();
+        self.hover.thrust_n = 0.0;
+        self.hover.descending = false;
+    }
+
     /// Armed, the IMU silent for [`IMU_LOST_US`]: no attitude to fly on, so the motors stop
     /// and the surfaces centre (the front tilt stays where it is: a tilt servo slewing at
     /// speed would add a moment nobody controls), as a real board's output failsafe does
@@ -198,9 +206,7 @@ impl Vehicle {
         }
 
         if !self.armed {
-            self.latch_hold();
-            self.hover.thrust_n = 0.0;
-            self.hover.descending = false;
+            self.rest_on_the_ground();
             return;
         }
 
@@ -215,9 +221,7 @@ impl Vehicle {
                     _ => false,
                 };
             if !pilot_takeoff {
-                self.latch_hold();
-                self.hover.thrust_n = 0.0;
-                self.hover.descending = false;
+                self.rest_on_the_ground();
                 return;
             }
             self.landed = LandedState::InAir;
