@@ -27,22 +27,23 @@ use pacflyer_autopilot::sensors::{AirspeedSample, RcInput};
 use pacflyer_plant::{Disturbance, InitialState, SensorFault, SensorFaultKind, SimConfig, Wind};
 use pacflyer_testkit::harness::{rc_input, GcsLink, Harness};
 
-pub const NAMES: [&str; 14] = [
-    "cruise-open-loop",
-    "cruise-attitude",
-    "cruise-bearing",
-    "cruise-assist",
-    "cruise-loiter",
-    "cruise-fbwb",
-    "cruise-course",
-    "cruise-circle",
-    "cruise-airspeed-loss",
-    "cruise-compass-loss",
-    "transition-forward",
-    "transition-back",
-    "cruise-wind-limit",
-    "cruise-wind-quiet",
-];
+scenario_table! {
+    |seed|
+    "cruise-open-loop" => cruise_open_loop(seed),
+    "cruise-attitude" => cruise_attitude(seed),
+    "cruise-bearing" => cruise_bearing(seed),
+    "cruise-assist" => cruise_assist(seed),
+    "cruise-loiter" => cruise_loiter(seed),
+    "cruise-fbwb" => cruise_fbwb(seed),
+    "cruise-course" => cruise_course(seed),
+    "cruise-circle" => cruise_circle(seed),
+    "cruise-airspeed-loss" => cruise_airspeed_loss(seed),
+    "cruise-compass-loss" => cruise_compass_loss(seed),
+    "transition-forward" => transition_forward(seed),
+    "transition-back" => transition_back(seed),
+    "cruise-wind-limit" => cruise_wind(seed, WIND_BEYOND_M_S),
+    "cruise-wind-quiet" => cruise_wind(seed, WIND_QUIET_M_S),
+}
 
 /// Plant time at which the attitude scenarios' measurement starts: the air start (6 s) and
 /// the attitude loops' settling after it (20 s: the pitch trim after the tilt swing).
@@ -60,27 +61,6 @@ pub const THESIS_T0: &str = "thesis-t0";
 /// The time span of the thesis's transition figures 5.4 and 5.5 (s): the transitions fly at
 /// least that long after their command.
 const THESIS_SPAN_S: f64 = 30.0;
-
-pub fn run(name: &str, seed: Option<u64>) -> Option<Report> {
-    let seed = seed.unwrap_or(1);
-    Some(match name {
-        "cruise-open-loop" => cruise_open_loop(seed),
-        "cruise-wind-limit" => cruise_wind(seed, WIND_BEYOND_M_S),
-        "cruise-wind-quiet" => cruise_wind(seed, WIND_QUIET_M_S),
-        "cruise-attitude" => cruise_attitude(seed),
-        "cruise-bearing" => cruise_bearing(seed),
-        "cruise-assist" => cruise_assist(seed),
-        "cruise-loiter" => cruise_loiter(seed),
-        "cruise-fbwb" => cruise_fbwb(seed),
-        "cruise-course" => cruise_course(seed),
-        "cruise-circle" => cruise_circle(seed),
-        "cruise-airspeed-loss" => cruise_airspeed_loss(seed),
-        "cruise-compass-loss" => cruise_compass_loss(seed),
-        "transition-forward" => transition_forward(seed),
-        "transition-back" => transition_back(seed),
-        _ => return None,
-    })
-}
 
 // ---------------------------------------------------------------- starting a flight
 
@@ -230,6 +210,15 @@ fn guided_bearing(f: &mut Flight, bearing_deg: f64, alt_m: f64) -> bool {
     let g = point_along(f, bearing_deg, BEARING_POINT_M, alt_m);
     let now = f.h.now();
     f.h.core.vehicle_mut().request_goto(now, &g).is_ok()
+}
+
+/// [`start_cruise`] as most cruise scenarios start: the air start at 200 m heading north
+/// with no disturbances.
+pub(crate) fn start_cruise_north_200(
+    r: &mut Report,
+    seed: u64,
+) -> Option<(Flight, EstimatorError, RcInput)> {
+    start_cruise(r, cruise_config(seed, 200.0, 0.0, vec![]), 200.0, None)
 }
 
 pub(crate) fn cruise_config(
@@ -693,8 +682,7 @@ const LOITER_MEASURE_S: f64 = 60.0;
 /// (after [`LOITER_JOIN_S`]), the height against the entry height, the turns flown.
 pub fn cruise_loiter(seed: u64) -> Report {
     let mut r = Report::new("cruise-loiter");
-    let cfg = cruise_config(seed, 200.0, 0.0, vec![]);
-    let Some((mut f, mut est, _)) = start_cruise(&mut r, cfg, 200.0, None) else {
+    let Some((mut f, mut est, _)) = start_cruise_north_200(&mut r, seed) else {
         return r;
     };
     guided_leg(&mut r, &mut f, &mut est, 0.0, 200.0);
@@ -751,8 +739,7 @@ const LOITER_ALT_MAX_M: f64 = 3.0;
 /// each stick phase, the height against the height at each release.
 pub fn cruise_fbwb(seed: u64) -> Report {
     let mut r = Report::new("cruise-fbwb");
-    let cfg = cruise_config(seed, 200.0, 0.0, vec![]);
-    let Some((mut f, mut est, _)) = start_cruise(&mut r, cfg, 200.0, None) else {
+    let Some((mut f, mut est, _)) = start_cruise_north_200(&mut r, seed) else {
         return r;
     };
     f.fly(4.0, |f| est.sample(&f.h));
@@ -821,8 +808,7 @@ pub fn cruise_fbwb(seed: u64) -> Report {
 /// [`COURSE_SETTLE_S`] after it; the height against the entry height.
 pub fn cruise_course(seed: u64) -> Report {
     let mut r = Report::new("cruise-course");
-    let cfg = cruise_config(seed, 200.0, 0.0, vec![]);
-    let Some((mut f, mut est, _)) = start_cruise(&mut r, cfg, 200.0, None) else {
+    let Some((mut f, mut est, _)) = start_cruise_north_200(&mut r, seed) else {
         return r;
     };
     f.fly(4.0, |f| est.sample(&f.h));
@@ -879,8 +865,7 @@ pub fn cruise_course(seed: u64) -> Report {
 /// deviation, the height against the entry height, the turns flown.
 pub fn cruise_circle(seed: u64) -> Report {
     let mut r = Report::new("cruise-circle");
-    let cfg = cruise_config(seed, 200.0, 0.0, vec![]);
-    let Some((mut f, mut est, _)) = start_cruise(&mut r, cfg, 200.0, None) else {
+    let Some((mut f, mut est, _)) = start_cruise_north_200(&mut r, seed) else {
         return r;
     };
     guided_leg(&mut r, &mut f, &mut est, 0.0, 200.0);
@@ -967,8 +952,7 @@ struct Glide {
 /// cruise trims at a lower angle of attack, and a 0.7 pull's unassisted glide peaked at
 /// 12.9 deg, just short of the stall it is there to show.
 fn glide_towards_stall(r: &mut Report, seed: u64, assist: bool) -> Option<Glide> {
-    let cfg = cruise_config(seed, 200.0, 0.0, vec![]);
-    let (mut f, mut est, _) = start_cruise(r, cfg, 200.0, None)?;
+    let (mut f, mut est, _) = start_cruise_north_200(r, seed)?;
     if !f.mode(FlightMode::Fbwa) {
         r.require("FBWA", false);
         return None;
@@ -1128,8 +1112,7 @@ pub fn transition_forward(seed: u64) -> Report {
 /// more than half the weight (the transition envelope of docs/scenarios.md).
 pub fn transition_back(seed: u64) -> Report {
     let mut r = Report::new("transition-back");
-    let cfg = cruise_config(seed, 200.0, 0.0, vec![]);
-    let Some((mut f, mut est, _)) = start_cruise(&mut r, cfg, 200.0, None) else {
+    let Some((mut f, mut est, _)) = start_cruise_north_200(&mut r, seed) else {
         return r;
     };
     guided_leg(&mut r, &mut f, &mut est, 0.0, 200.0);

@@ -23,38 +23,25 @@
 
 use crate::report::Report;
 use crate::scenarios_vtol::{ne_of, Flight};
-use pacflyer_autopilot::autopilot::{region, Autopilot};
+use pacflyer_autopilot::autopilot::Autopilot;
 use pacflyer_autopilot::flight::{Goto, VtolState};
 use pacflyer_autopilot::mavlink::consts::{cmd, frame};
 use pacflyer_autopilot::mission::store::ListKind;
-use pacflyer_autopilot::mission::{MissionItem, MissionStore};
+use pacflyer_autopilot::mission::MissionItem;
 use pacflyer_autopilot::modes::FlightMode;
 use pacflyer_autopilot::params::ParamId as P;
-use pacflyer_autopilot::storage::Storage;
 use pacflyer_autopilot::time::Micros;
 use pacflyer_plant::SimConfig;
-use pacflyer_testkit::harness::{truth_pos, CoreStorage, GcsLink, Harness};
+use pacflyer_testkit::harness::{storage_with_list, truth_pos, CoreStorage, GcsLink, Harness};
 
-pub const NAMES: [&str; 6] = [
-    "fence-hover",
-    "fence-cruise",
-    "fence-transition",
-    "fence-guided",
-    "rally-rtl",
-    "rally-rtl-loiter",
-];
-
-pub fn run(name: &str, seed: Option<u64>) -> Option<Report> {
-    let seed = seed.unwrap_or(1);
-    Some(match name {
-        "fence-hover" => fence_hover(seed),
-        "fence-cruise" => fence_cruise(seed),
-        "fence-transition" => fence_transition(seed),
-        "fence-guided" => fence_guided(seed),
-        "rally-rtl" => rally_rtl(seed, true),
-        "rally-rtl-loiter" => rally_rtl(seed, false),
-        _ => return None,
-    })
+scenario_table! {
+    |seed|
+    "fence-hover" => fence_hover(seed),
+    "fence-cruise" => fence_cruise(seed),
+    "fence-transition" => fence_transition(seed),
+    "fence-guided" => fence_guided(seed),
+    "rally-rtl" => rally_rtl(seed, true),
+    "rally-rtl-loiter" => rally_rtl(seed, false),
 }
 
 /// Home of the plant (SimConfig's origin), deg.
@@ -78,7 +65,7 @@ fn storage_with_square(half_m: f64, ret: Option<(f64, f64)>) -> CoreStorage {
         ..item_at(seq as u16, cmd::NAV_FENCE_POLYGON_VERTEX_INCLUSION, ne)
     });
     let items: Vec<MissionItem> = ret.into_iter().chain(vertices).collect();
-    storage_with(ListKind::Fence, &items)
+    storage_with_list(ListKind::Fence, &items)
 }
 
 /// Storage holding rally points at (north, east, height above home) m.
@@ -92,7 +79,7 @@ fn storage_with_rally(points: &[(f64, f64, f32)]) -> CoreStorage {
             ..item_at(seq as u16, cmd::NAV_RALLY_POINT, (n, e))
         })
         .collect();
-    storage_with(ListKind::Rally, &items)
+    storage_with_list(ListKind::Rally, &items)
 }
 
 /// `command` as item `seq` at (north, east) m of home (frame GLOBAL_INT).
@@ -107,20 +94,6 @@ fn item_at(seq: u16, command: u16, (n, e): (f64, f64)) -> MissionItem {
         y,
         ..Default::default()
     }
-}
-
-/// Storage holding `items` as the list `kind`, each in the slot of its `seq` (written in the
-/// order given).
-fn storage_with(kind: ListKind, items: &[MissionItem]) -> CoreStorage {
-    let mut storage = CoreStorage::new();
-    let r = region(kind, storage.capacity());
-    let mut store = MissionStore::load(&mut storage, r);
-    let slots = store.begin_write(&mut storage, items.len() as u16).expect("list space");
-    for item in items {
-        store.write_item(&mut storage, &slots, item.seq, item).expect("list item");
-    }
-    store.commit(&mut storage, slots).expect("list commit");
-    storage
 }
 
 /// A flight over a fence square of `half_m`, FENCE_ENABLE 1, FENCE_TYPE 4 (the uploaded
@@ -144,9 +117,7 @@ fn fenced_flight_with(seed: u64, storage: CoreStorage) -> Flight {
 /// requires both.
 fn fenced_transition(r: &mut Report, seed: u64, half_m: f64) -> Flight {
     let mut f = fenced_flight(seed, half_m);
-    r.require("took off", f.take_off(FlightMode::Guided, 40.0));
-    let now = f.h.now();
-    r.require("transition", f.h.core.vehicle_mut().request_transition(now, true).is_ok());
+    f.take_off_and_transition(r);
     f
 }
 
@@ -263,7 +234,7 @@ pub fn fence_cruise(seed: u64) -> Report {
     let mut r = Report::new("fence-cruise");
     let half = 600.0;
     let mut f = fenced_transition(&mut r, seed, half);
-    r.require("in FW", f.until(30.0, |_| {}, |f| f.h.core.vehicle().vtol_state() == VtolState::Fw));
+    r.require("in FW", f.until_vtol_state(VtolState::Fw, 30.0));
     r.require("reposition north", goto(&mut f, 2500.0, 0.0, 60.0));
     first_breach(&mut r, &mut f, 240.0, ("breach on the wing", VtolState::Fw));
     // A 3 Hz check at about 17 m/s (6 m) plus the GPS error.
@@ -298,10 +269,7 @@ pub fn fence_transition(seed: u64) -> Report {
     r.at_most("breach_beyond_boundary_m", (n.abs().max(e.abs()) - half).abs(), 10.0);
     r.require("RTL taken", f.until(1.0, |_| {}, in_rtl));
     one_breach_text(&mut r, &f);
-    r.require(
-        "transition completes",
-        f.until(30.0, |_| {}, |f| f.h.core.vehicle().vtol_state() == VtolState::Fw),
-    );
+    r.require("transition completes", f.until_vtol_state(VtolState::Fw, 30.0));
     let home = ne_of(&f.h.sim.config().origin, HOME.0, HOME.1);
     landed_at(&mut r, &mut f, 300.0, home);
     f.report_transitions(&mut r);
@@ -363,10 +331,8 @@ pub fn rally_rtl(seed: u64, lands: bool) -> Report {
     h.core = Autopilot::new(storage, Micros(h.sim.time_us()));
     h.core.params_mut().set(P::Q_RTL_MODE, if lands { 1.0 } else { 0.0 }).expect("in range");
     let mut f = Flight::with_harness(h);
-    r.require("took off", f.take_off(FlightMode::Guided, 40.0));
-    let now = f.h.now();
-    r.require("transition", f.h.core.vehicle_mut().request_transition(now, true).is_ok());
-    r.require("in FW", f.until(30.0, |_| {}, |f| f.h.core.vehicle().vtol_state() == VtolState::Fw));
+    f.take_off_and_transition(&mut r);
+    r.require("in FW", f.until_vtol_state(VtolState::Fw, 30.0));
     r.require("reposition", goto(&mut f, 1000.0, 1100.0, 70.0));
     let far = (1000.0, 1100.0);
     r.require(

@@ -4,7 +4,7 @@
 //! the same roll stick; and TAKEOFF from the ground to its loiter. Judged on the plant's truth.
 
 use crate::report::Report;
-use crate::scenarios_cruise::{cruise_config, start_cruise};
+use crate::scenarios_cruise::start_cruise_north_200;
 use crate::scenarios_vtol::{Flight, STALL_M_S};
 use pacflyer_autopilot::flight::takeoff::TKOFF_DIST_M;
 use pacflyer_autopilot::flight::{LandedState, VtolState};
@@ -12,8 +12,13 @@ use pacflyer_autopilot::modes::FlightMode;
 use pacflyer_autopilot::params::ParamId as P;
 use pacflyer_testkit::harness::rc_input;
 
-pub const NAMES: [&str; 4] =
-    ["cruise-stick-modes", "vtol-takeoff-mode", "vtol-takeoff-mode-air", "cruise-takeoff-mode"];
+scenario_table! {
+    |seed|
+    "cruise-stick-modes" => cruise_stick_modes(seed),
+    "vtol-takeoff-mode" => vtol_takeoff_mode(seed),
+    "vtol-takeoff-mode-air" => vtol_takeoff_mode_air(seed),
+    "cruise-takeoff-mode" => cruise_takeoff_mode(seed),
+}
 
 /// The roll stick of the attitude phases, us (a quarter of the way out past the dead zone).
 const ROLL_STICK_US: u16 = 1650;
@@ -37,24 +42,6 @@ const TKOFF_DRIFT_M: f64 = 3.0;
 const TKOFF_RADIUS_M: f64 = 15.0;
 const TKOFF_HEIGHT_M: f64 = 5.0;
 
-pub fn run(name: &str, seed: Option<u64>) -> Option<Report> {
-    let seed = seed.unwrap_or(1);
-    Some(match name {
-        "cruise-stick-modes" => cruise_stick_modes(seed),
-        "vtol-takeoff-mode" => vtol_takeoff_mode(seed),
-        "vtol-takeoff-mode-air" => vtol_takeoff_mode_air(seed),
-        "cruise-takeoff-mode" => cruise_takeoff_mode(seed),
-        _ => return None,
-    })
-}
-
-/// The stick value the core reads from `us` (RC_DEADZONE taken out of the travel).
-fn stick_of(f: &Flight, us: u16) -> f64 {
-    let dz = f.h.core.params().get(P::RC_DEADZONE) as f64;
-    let v = (us as f64 - 1500.0) / 500.0;
-    v.signum() * ((v.abs() - dz) / (1.0 - dz)).max(0.0)
-}
-
 fn roll_deg(f: &Flight) -> f64 {
     f.h.truth().euler_rad[0].to_degrees()
 }
@@ -72,13 +59,12 @@ fn est_roll_deg(f: &Flight) -> f64 {
 /// for 1 s, centred 3 s, FBWA.
 pub fn cruise_stick_modes(seed: u64) -> Report {
     let mut r = Report::new("cruise-stick-modes");
-    let cfg = cruise_config(seed, 200.0, 0.0, vec![]);
-    let Some((mut f, _est, trim)) = start_cruise(&mut r, cfg, 200.0, None) else {
+    let Some((mut f, _est, trim)) = start_cruise_north_200(&mut r, seed) else {
         return r;
     };
     let thr = trim.channels_us[2];
     let stick = |roll_us: u16| rc_input(roll_us, 1500, thr, 1500);
-    let s = stick_of(&f, ROLL_STICK_US);
+    let s = f.stick_of(ROLL_STICK_US);
     let mut v_min = f64::MAX;
     let mut alt_min = f64::MAX;
     // `secs` with the roll stick at `us`: the mean bank over the last `tail_s`.
@@ -201,7 +187,7 @@ fn takeoff_mode(mut r: Report, seed: u64, from_air: bool) -> Report {
     r.set("transition_at_s", f.h.time_s());
     r.at_most("climb_drift_m", drift, TKOFF_DRIFT_M);
     r.at_most("transition_height_err_m", (f.alt_m() - ground - 30.0).abs(), 1.0);
-    r.require("in FW", f.until(20.0, |_| {}, |f| f.h.core.vehicle().vtol_state() == VtolState::Fw));
+    r.require("in FW", f.until_vtol_state(VtolState::Fw, 20.0));
     r.require("in the air", f.h.core.vehicle().landed_state() == LandedState::InAir);
     let centre = (n0 + TKOFF_DIST_M as f64 * yaw0.cos(), e0 + TKOFF_DIST_M as f64 * yaw0.sin());
     let rad = f.h.core.params().get(P::WP_LOITER_RAD) as f64;
@@ -227,8 +213,7 @@ fn takeoff_mode(mut r: Report, seed: u64, from_air: bool) -> Report {
 /// against the entry's (the airspeed it fell to and whether Q-assist came reported).
 pub fn cruise_takeoff_mode(seed: u64) -> Report {
     let mut r = Report::new("cruise-takeoff-mode");
-    let cfg = cruise_config(seed, 200.0, 0.0, vec![]);
-    let Some((mut f, _est, trim)) = start_cruise(&mut r, cfg, 200.0, None) else {
+    let Some((mut f, _est, trim)) = start_cruise_north_200(&mut r, seed) else {
         return r;
     };
     f.h.rc = Some(rc_input(1500, 1500, trim.channels_us[2], 1500));

@@ -26,53 +26,35 @@
 
 use crate::report::Report;
 use pacflyer_autopilot::actuators::{FRONT_RIGHT_MOTOR, REAR_MOTOR};
-use pacflyer_autopilot::autopilot::{region, Autopilot};
+use pacflyer_autopilot::autopilot::Autopilot;
 use pacflyer_autopilot::flight::{CommandError, Goto, LandedState, VtolState};
-use pacflyer_autopilot::mission::store::ListKind;
-use pacflyer_autopilot::mission::{MissionItem, MissionStore};
+use pacflyer_autopilot::mission::MissionItem;
 use pacflyer_autopilot::modes::FlightMode;
 use pacflyer_autopilot::time::Micros;
 use pacflyer_plant::{GeoOrigin, SensorFault, SensorFaultKind, SimConfig};
-use pacflyer_testkit::harness::{rc_input, truth_pos, GcsLink, Harness};
+use pacflyer_testkit::harness::{
+    mission_item, rc_input, storage_with_mission, truth_pos, CoreStorage, GcsLink, Harness,
+};
 
-pub const NAMES: [&str; 13] = [
-    "vtol-stabilize",
-    "vtol-mission",
-    "vtol-auto-leg",
-    "vtol-rtl",
-    "vtol-rc-loss",
-    "vtol-gps-loss",
-    "vtol-gps-loss-hover",
-    "vtol-trans-fail",
-    "vtol-gcs-loss",
-    "vtol-imu-loss",
-    "vtol-imu-stuck",
-    "vtol-compass-loss",
-    "vtol-wind-limit",
-];
+scenario_table! {
+    |seed|
+    "vtol-stabilize" => vtol_stabilize(seed),
+    "vtol-mission" => vtol_mission(seed),
+    "vtol-auto-leg" => vtol_auto_leg(seed),
+    "vtol-rtl" => vtol_rtl(seed),
+    "vtol-rc-loss" => vtol_rc_loss(seed),
+    "vtol-gps-loss" => vtol_gps_loss(seed),
+    "vtol-gps-loss-hover" => vtol_gps_loss_hover(seed),
+    "vtol-trans-fail" => vtol_trans_fail(seed),
+    "vtol-gcs-loss" => vtol_gcs_loss(seed),
+    "vtol-imu-loss" => vtol_imu_loss(seed),
+    "vtol-imu-stuck" => vtol_imu_stuck(seed),
+    "vtol-compass-loss" => vtol_compass_loss(seed),
+    "vtol-wind-limit" => vtol_wind_limit(seed),
+}
 
 /// Stall speed of the plant, m/s (plant/MODEL.md: lowest attached-flow trimmed glide).
 pub const STALL_M_S: f64 = 13.0;
-
-pub fn run(name: &str, seed: Option<u64>) -> Option<Report> {
-    let seed = seed.unwrap_or(1);
-    Some(match name {
-        "vtol-stabilize" => vtol_stabilize(seed),
-        "vtol-mission" => vtol_mission(seed),
-        "vtol-auto-leg" => vtol_auto_leg(seed),
-        "vtol-rtl" => vtol_rtl(seed),
-        "vtol-rc-loss" => vtol_rc_loss(seed),
-        "vtol-gps-loss" => vtol_gps_loss(seed),
-        "vtol-gps-loss-hover" => vtol_gps_loss_hover(seed),
-        "vtol-trans-fail" => vtol_trans_fail(seed),
-        "vtol-gcs-loss" => vtol_gcs_loss(seed),
-        "vtol-imu-loss" => vtol_imu_loss(seed),
-        "vtol-imu-stuck" => vtol_imu_stuck(seed),
-        "vtol-compass-loss" => vtol_compass_loss(seed),
-        "vtol-wind-limit" => vtol_wind_limit(seed),
-        _ => return None,
-    })
-}
 
 /// A flight with the VTOL-state edges timed and truth figures collected.
 pub struct Flight {
@@ -213,9 +195,34 @@ impl Flight {
         self.until(timeout_s, |_| {}, |f| !f.h.core.vehicle().armed())
     }
 
+    /// GUIDED take-off to 40 m, then the forward transition asked for: each required in `r`.
+    pub fn take_off_and_transition(&mut self, r: &mut Report) {
+        r.require("took off", self.take_off(FlightMode::Guided, 40.0));
+        let now = self.h.now();
+        r.require("transition", self.h.core.vehicle_mut().request_transition(now, true).is_ok());
+    }
+
+    /// Fly until the VTOL state is `state`; false if it was not within `timeout_s`.
+    pub fn until_vtol_state(&mut self, state: VtolState, timeout_s: f64) -> bool {
+        self.until(timeout_s, |_| {}, |f| f.h.core.vehicle().vtol_state() == state)
+    }
+
+    /// Fly until the mode is `mode`; false if it was not within `timeout_s`.
+    pub fn until_mode(&mut self, mode: FlightMode, timeout_s: f64) -> bool {
+        self.until(timeout_s, |_| {}, |f| f.h.core.vehicle().mode() == mode)
+    }
+
     pub fn mode(&mut self, m: FlightMode) -> bool {
         let now = self.h.now();
         self.h.core.vehicle_mut().request_mode(now, m).is_ok()
+    }
+
+    /// The stick value the core reads from a channel at `us` (RC_DEADZONE taken out of the
+    /// travel).
+    pub fn stick_of(&self, us: u16) -> f64 {
+        let dz = self.h.core.params().get(pacflyer_autopilot::params::ParamId::RC_DEADZONE) as f64;
+        let v = (us as f64 - 1500.0) / 500.0;
+        v.signum() * ((v.abs() - dz) / (1.0 - dz)).max(0.0)
     }
 
     /// Seconds from `after_s` to the first STATUSTEXT `text` at or after it (plant time);
@@ -280,9 +287,14 @@ fn landing_errors(r: &mut Report, f: &Flight, truth_ne: (f64, f64), point: Optio
 /// Touchdown figures on truth: the speeds when the vehicle disarmed (a controlled vertical
 /// landing, not an arrival).
 fn touchdown(r: &mut Report, f: &Flight) {
-    let t = f.h.truth();
-    let v = t.velocity_ned_m_s;
+    let v = f.h.truth().velocity_ned_m_s;
     r.at_most("touchdown_horizontal_m_s", v[0].hypot(v[1]), 1.0);
+    touchdown_tilt(r, f);
+}
+
+/// The truth's tilt (the larger of roll and pitch) when the vehicle disarmed.
+fn touchdown_tilt(r: &mut Report, f: &Flight) {
+    let t = f.h.truth();
     r.at_most(
         "touchdown_tilt_deg",
         t.euler_rad[0].abs().max(t.euler_rad[1].abs()).to_degrees(),
@@ -307,7 +319,7 @@ pub fn vtol_stabilize(seed: u64) -> Report {
     let alt0 = f.alt_m();
     r.require("STABILIZE accepted", f.mode(FlightMode::Stabilize));
     let t0 = f.h.time_s();
-    let in_fw = f.until(30.0, |_| {}, |f| f.h.core.vehicle().vtol_state() == VtolState::Fw);
+    let in_fw = f.until_vtol_state(VtolState::Fw, 30.0);
     r.require("in FW", in_fw);
     let (mut v_min, mut alt_min) = (f64::MAX, f64::MAX);
     f.fly(30.0, |f| {
@@ -365,31 +377,17 @@ pub const SURVEY: [(u16, f64, f64, f32, f32, f32); 9] = [
 /// The survey's DO_CHANGE_SPEED airspeed, m/s.
 pub const SURVEY_AIRSPEED_M_S: f32 = 17.0;
 
-pub(crate) fn storage_with(
-    items: &[(u16, f64, f64, f32, f32, f32)],
-) -> pacflyer_testkit::harness::CoreStorage {
-    let mut storage = pacflyer_testkit::harness::CoreStorage::new();
-    let mission_region =
-        region(ListKind::Mission, pacflyer_autopilot::storage::Storage::capacity(&storage));
-    let mut store = MissionStore::load(&mut storage, mission_region);
-    let slots = store.begin_write(&mut storage, items.len() as u16).expect("space");
-    for (seq, &(command, lat, lon, alt, p1, p2)) in items.iter().enumerate() {
-        let item = MissionItem {
-            seq: seq as u16,
-            frame: if seq == 0 { 0 } else { 3 },
-            command,
-            autocontinue: true,
-            param1: p1,
-            param2: p2,
-            x: (lat * 1e7).round() as i32,
-            y: (lon * 1e7).round() as i32,
-            z: alt,
-            ..Default::default()
-        };
-        store.write_item(&mut storage, &slots, seq as u16, &item).unwrap();
-    }
-    store.commit(&mut storage, slots).unwrap();
-    storage
+/// Storage holding `items` (command, lat, lon, alt above home, param1, param2) as the stored
+/// mission, item `seq` at index `seq`.
+pub(crate) fn storage_with(items: &[(u16, f64, f64, f32, f32, f32)]) -> CoreStorage {
+    let items: Vec<MissionItem> = items
+        .iter()
+        .enumerate()
+        .map(|(seq, &(command, lat, lon, alt, p1, p2))| {
+            mission_item(seq as u16, command, (lat, lon), alt, p1, p2)
+        })
+        .collect();
+    storage_with_mission(&items)
 }
 
 /// Window of the airspeed mean that vtol-mission judges against the stall, s. A gust changes
@@ -630,7 +628,7 @@ pub fn vtol_rtl(seed: u64) -> Report {
     let again = f.h.core.vehicle_mut().request_transition(now, false);
     r.require("in transition: refused", again == Err(CommandError::InTransition));
     let far = Goto { lat_e7: 474_013_000, lon_e7: 85_456_000, alt_m: 60.0, alt_relative: true };
-    r.require("in FW", f.until(30.0, |_| {}, |f| f.h.core.vehicle().vtol_state() == VtolState::Fw));
+    r.require("in FW", f.until_vtol_state(VtolState::Fw, 30.0));
     let now = f.h.now();
     r.require("reposition accepted", f.h.core.vehicle_mut().request_goto(now, &far).is_ok());
     let far_ne = ne_of(&origin, 47.4013, 8.5456);
@@ -674,13 +672,13 @@ pub fn vtol_rc_loss(seed: u64) -> Report {
         f.until(60.0, |_| {}, |f| f.h.core.vehicle().landed_state() == LandedState::InAir),
     );
     r.require("FBWA", f.mode(FlightMode::Fbwa));
-    r.require("in FW", f.until(30.0, |_| {}, |f| f.h.core.vehicle().vtol_state() == VtolState::Fw));
+    r.require("in FW", f.until_vtol_state(VtolState::Fw, 30.0));
     f.fly(10.0, |_| {});
     let far = f.horizontal_m(ne_of(&origin, 47.3977, 8.5456));
     r.set("distance_at_loss_m", far);
     f.h.rc = None;
     let t_loss = f.h.time_s();
-    let rtl = f.until(10.0, |_| {}, |f| f.h.core.vehicle().mode() == FlightMode::Rtl);
+    let rtl = f.until_mode(FlightMode::Rtl, 10.0);
     r.require("RC failsafe: RTL", rtl);
     r.set("failsafe_after_s", f.h.time_s() - t_loss);
     r.require("landed", f.land(240.0));
@@ -695,14 +693,12 @@ pub fn vtol_rc_loss(seed: u64) -> Report {
 pub fn vtol_gps_loss(seed: u64) -> Report {
     let mut r = Report::new("vtol-gps-loss");
     let mut f = Flight::new(seed);
-    r.require("took off", f.take_off(FlightMode::Guided, 40.0));
-    let now = f.h.now();
-    r.require("transition", f.h.core.vehicle_mut().request_transition(now, true).is_ok());
-    r.require("in FW", f.until(30.0, |_| {}, |f| f.h.core.vehicle().vtol_state() == VtolState::Fw));
+    f.take_off_and_transition(&mut r);
+    r.require("in FW", f.until_vtol_state(VtolState::Fw, 30.0));
     f.fly(10.0, |_| {});
     f.h.gps_silent = true;
     let t_loss = f.h.time_s();
-    let qland = f.until(20.0, |_| {}, |f| f.h.core.vehicle().mode() == FlightMode::QLand);
+    let qland = f.until_mode(FlightMode::QLand, 20.0);
     r.require("QLAND on position loss", qland);
     r.set("position_lost_after_s", f.h.time_s() - t_loss);
     let mut peak_roll: f64 = 0.0;
@@ -742,7 +738,7 @@ pub fn vtol_gps_loss_hover(seed: u64) -> Report {
     let at_loss = (t.x as f64, t.y as f64);
     f.h.gps_silent = true;
     let t_loss = f.h.time_s();
-    let qland = f.until(5.0, |_| {}, |f| f.h.core.vehicle().mode() == FlightMode::QLand);
+    let qland = f.until_mode(FlightMode::QLand, 5.0);
     r.require("QLAND on position loss", qland);
     r.set("position_lost_after_s", f.h.time_s() - t_loss);
     let mut track = GpsLossTrack::default();
@@ -794,7 +790,7 @@ fn compass_case(
         f.fly(qland_after_s, |_| {});
         r.require("QLAND accepted", f.mode(FlightMode::QLand));
     }
-    let qland = f.until(5.0, |_| {}, |f| f.h.core.vehicle().mode() == FlightMode::QLand);
+    let qland = f.until_mode(FlightMode::QLand, 5.0);
     let qland_at = qland.then(|| f.h.time_s() - COMPASS_INTERFERED_AT_S);
     let landed = f.until(120.0, |_| {}, |f| !f.h.core.vehicle().armed());
     r.require("landed and disarmed", landed);
@@ -860,8 +856,7 @@ pub fn vtol_wind_limit(seed: u64) -> Report {
         && v.request_arm(now, false).is_ok()
         && v.request_takeoff(now, 40.0).is_ok();
     r.require("take-off started", started);
-    let qland =
-        f.until(WIND_LIMIT_DECIDED_S, |_| {}, |f| f.h.core.vehicle().mode() == FlightMode::QLand);
+    let qland = f.until_mode(FlightMode::QLand, WIND_LIMIT_DECIDED_S);
     r.require("QLAND at the hover's limit", qland);
     let said = f.said_after("Hover at its thrust limit (wind?): QLAND", t0);
     r.at_most("decided_after_s", said, WIND_LIMIT_DECIDED_S);
@@ -873,12 +868,7 @@ pub fn vtol_wind_limit(seed: u64) -> Report {
     r.at_most("drift_m", f.horizontal_m((0.0, 0.0)), WIND_LIMIT_DRIFT_M);
     let v = contact.unwrap_or(f.h.truth().velocity_ned_m_s);
     r.at_most("contact_speed_m_s", (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt(), 2.0);
-    let t = f.h.truth();
-    r.at_most(
-        "touchdown_tilt_deg",
-        t.euler_rad[0].abs().max(t.euler_rad[1].abs()).to_degrees(),
-        15.0,
-    );
+    touchdown_tilt(&mut r, &f);
     r
 }
 
@@ -1069,7 +1059,7 @@ pub fn vtol_trans_fail(seed: u64) -> Report {
     let alt0 = f.alt_m();
     r.require("STABILIZE", f.mode(FlightMode::Stabilize));
     let t0 = f.h.time_s();
-    let failed = f.until(10.0, |_| {}, |f| f.h.core.vehicle().mode() == FlightMode::QLand);
+    let failed = f.until_mode(FlightMode::QLand, 10.0);
     r.require("QLAND after the failed transition", failed);
     r.set("failed_after_s", f.h.time_s() - t0);
     r.require("back in MC", f.h.core.vehicle().vtol_state() == VtolState::Mc);
@@ -1110,17 +1100,15 @@ pub fn vtol_gcs_loss(seed: u64) -> Report {
     let origin = f.h.sim.config().origin;
     f.h.core.params_mut().set(P::FS_GCS_ENABL, 1.0).expect("in range");
     f.gcs = Some(GcsLink::new());
-    r.require("took off", f.take_off(FlightMode::Guided, 40.0));
-    let now = f.h.now();
-    r.require("transition", f.h.core.vehicle_mut().request_transition(now, true).is_ok());
-    r.require("in FW", f.until(30.0, |_| {}, |f| f.h.core.vehicle().vtol_state() == VtolState::Fw));
+    f.take_off_and_transition(&mut r);
+    r.require("in FW", f.until_vtol_state(VtolState::Fw, 30.0));
     f.fly(15.0, |_| {});
     r.require("still GUIDED", f.h.core.vehicle().mode() == FlightMode::Guided);
     if let Some(g) = f.gcs.as_mut() {
         g.heartbeat = false;
     }
     let t_loss = f.h.time_s();
-    let rtl = f.until(10.0, |_| {}, |f| f.h.core.vehicle().mode() == FlightMode::Rtl);
+    let rtl = f.until_mode(FlightMode::Rtl, 10.0);
     r.require("GCS failsafe: RTL", rtl);
     r.set("failsafe_after_s", f.h.time_s() - t_loss);
     r.require("landed", f.land(240.0));
