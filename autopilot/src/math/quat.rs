@@ -43,9 +43,10 @@ impl Quat {
         pitch_rad: f32,
         half_yaw_sin_cos: (f32, f32),
     ) -> Self {
-        // Roll and pitch are within +-180 deg: their halves within a quarter turn.
-        let (sr, cr) = f::sincos_within_quarter_turn(0.5 * roll_rad);
-        let (sp, cp) = f::sincos_within_quarter_turn(0.5 * pitch_rad);
+        // Roll and pitch within +-180 deg (two compares each when they are already), their
+        // halves within a quarter turn.
+        let (sr, cr) = f::sincos_within_quarter_turn(0.5 * super::wrap_pi(roll_rad));
+        let (sp, cp) = f::sincos_within_quarter_turn(0.5 * super::wrap_pi(pitch_rad));
         let (sy, cy) = half_yaw_sin_cos;
         Quat::new(
             cr * cp * cy + sr * sp * sy,
@@ -224,6 +225,7 @@ impl Mul for Quat {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use core::f32::consts::{FRAC_PI_2, PI};
 
     fn close(a: Vec3, b: Vec3, tol: f32) -> bool {
         (a - b).norm() < tol
@@ -233,6 +235,24 @@ mod tests {
     fn euler_round_trip() {
         let e = Vec3::new(0.3, -0.4, 2.5);
         assert!(close(Quat::from_euler(e.x, e.y, e.z).to_euler(), e, 1e-5));
+    }
+
+    #[test]
+    fn angles_beyond_half_a_turn_give_the_same_rotation() {
+        // The half angles' cosines come from their sines within a quarter turn: angles
+        // outside +-180 deg are wrapped first (a vehicle on its back is at roll 180 + a bit).
+        let by_rotations = |r: f32, p: f32, y: f32| {
+            let axis =
+                |x: f32, y: f32, z: f32, a: f32| Quat::from_axis_angle(Vec3::new(x, y, z), a);
+            axis(0.0, 0.0, 1.0, y) * axis(0.0, 1.0, 0.0, p) * axis(1.0, 0.0, 0.0, r)
+        };
+        let v = Vec3::new(0.3, -1.2, 0.9);
+        for (r, p, y) in
+            [(3.3, 0.2, 7.0), (-3.5, 1.9, -4.0), (PI, FRAC_PI_2, -PI), (0.1, -0.2, 0.3)]
+        {
+            let q = Quat::from_euler(r, p, y);
+            assert!(close(q.rotate(v), by_rotations(r, p, y).rotate(v), 1e-5), "{r} {p} {y}");
+        }
     }
 
     #[test]
