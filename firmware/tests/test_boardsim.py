@@ -150,34 +150,30 @@ def command(board, cmd, params, timeout=30.0):
     return None if ack is None else ack.result
 
 
-def level_error_deg(board, from_ms, to_ms):
-    """max(|mean roll|, |mean pitch|) of the ATTITUDE between `from_ms` and `to_ms` of boot
-    time, deg: the attitude's offset from level, the ground's noise averaged out."""
-    rolls, pitches = [], []
+def attitude_means(board, from_ms, to_ms, fields):
+    """The means of the ATTITUDE ``fields`` between `from_ms` and `to_ms` of boot time."""
+    rows = []
     while True:
         m = board.recv("ATTITUDE", timeout=30.0)
         assert m is not None, board.output()[-2000:]
         if m.time_boot_ms >= to_ms:
             break
         if m.time_boot_ms >= from_ms:
-            rolls.append(m.roll)
-            pitches.append(m.pitch)
-    assert len(rolls) >= 4, rolls
-    return math.degrees(max(abs(sum(rolls) / len(rolls)), abs(sum(pitches) / len(pitches))))
+            rows.append([getattr(m, f) for f in fields])
+    assert len(rows) >= 4, rows
+    return [sum(r[i] for r in rows) / len(rows) for i in range(len(fields))]
+
+
+def level_error_deg(board, from_ms, to_ms):
+    """max(|mean roll|, |mean pitch|) of the ATTITUDE between `from_ms` and `to_ms` of boot
+    time, deg: the attitude's offset from level, the ground's noise averaged out."""
+    return math.degrees(max(abs(x) for x in attitude_means(board, from_ms, to_ms, ("roll", "pitch"))))
 
 
 def mean_rate_deg_s(board, from_ms, to_ms):
     """The largest |mean| of the ATTITUDE body rates between `from_ms` and `to_ms`, deg/s."""
-    rates = []
-    while True:
-        m = board.recv("ATTITUDE", timeout=30.0)
-        assert m is not None, board.output()[-2000:]
-        if m.time_boot_ms >= to_ms:
-            break
-        if m.time_boot_ms >= from_ms:
-            rates.append((m.rollspeed, m.pitchspeed, m.yawspeed))
-    assert len(rates) >= 4, rates
-    return math.degrees(max(abs(sum(r[i] for r in rates) / len(rates)) for i in range(3)))
+    fields = ("rollspeed", "pitchspeed", "yawspeed")
+    return math.degrees(max(abs(x) for x in attitude_means(board, from_ms, to_ms, fields)))
 
 
 def calibrate_when_still(board, params):
