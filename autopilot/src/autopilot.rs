@@ -275,7 +275,7 @@ impl<S: Storage> Autopilot<S> {
         let task = if due(Task::Outer) {
             go(Task::Outer, c::OUTER_ESTIMATE).then_some(Task::Outer)
         } else {
-            go(Task::OuterControl, self.outer_control_cost_us()).then_some(Task::OuterControl)
+            go(Task::OuterControl, c::OUTER_CONTROL).then_some(Task::OuterControl)
         };
         let task = task
             .or_else(|| go(Task::Medium, c::MEDIUM).then_some(Task::Medium))
@@ -285,16 +285,6 @@ impl<S: Storage> Autopilot<S> {
         self.scheduler.take_due(task, now);
         self.run_task(task, now);
         true
-    }
-
-    /// What the outer control half's next step is expected to take on the board.
-    fn outer_control_cost_us(&self) -> u32 {
-        use crate::scheduler::cost_us as c;
-        if self.vehicle.outer_control_blended() {
-            c::OUTER_CONTROL_BLENDED
-        } else {
-            c::OUTER_CONTROL
-        }
     }
 
     /// The ground side's update, if it fits before the next fast deadline: with a telemetry
@@ -343,7 +333,7 @@ impl<S: Storage> Autopilot<S> {
         let mut at = s.next_at(Task::Fast);
         for (t, cost) in [
             (Task::Outer, c::OUTER_ESTIMATE),
-            (Task::OuterControl, self.outer_control_cost_us()),
+            (Task::OuterControl, c::OUTER_CONTROL),
             (Task::Medium, c::MEDIUM),
             (Task::Slow, c::SLOW),
         ] {

@@ -250,12 +250,6 @@ pub mod cost_us {
     pub const OUTER_ESTIMATE: u32 = 2_900;
     /// `Vehicle::outer_control`: 3.0-3.2 ms (position control 1.7-1.8).
     pub const OUTER_CONTROL: u32 = 3_200;
-    /// `Vehicle::outer_control` with the fixed-wing guidance and the hover references
-    /// blended in (FW, a transition, braking): 3.6-4.0 ms in the VTOL survey's transitions
-    /// (`firmware/profile.py --seconds 240 --longest 4 -- --mission
-    /// gcs-scripts/missions/vtol-survey.plan`; the navigator 1.1-1.8 ms of it). With the hover's
-    /// figure it was started with too little room and made the longest steps.
-    pub const OUTER_CONTROL_BLENDED: u32 = 4_000;
     /// The medium task with the battery reports and the fence check: 1.0 ms (the task itself
     /// 0.63, the fence check 0.15).
     pub const MEDIUM: u32 = 1_000;

@@ -77,13 +77,6 @@ impl Vehicle {
         self.fw.light_step = light;
     }
 
-    /// Whether the outer control half's next step flies the fixed-wing guidance with the hover
-    /// references blended in (FW, a transition, braking) rather than the hover modes alone:
-    /// it costs more on the board (`scheduler::cost_us::OUTER_CONTROL_BLENDED`).
-    pub fn outer_control_blended(&self) -> bool {
-        self.fw.outer_loops() == Loops::Blended
-    }
-
     /// Fast task: attitude estimate, then (armed and flying) the attitude cascade and mixer.
     #[inline(never)] // its own frame in profiles and stack reports (firmware/profile.py)
     pub fn fast(&mut self, now: Micros, p: &Params) {
