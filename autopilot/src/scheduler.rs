@@ -279,6 +279,37 @@ mod tests {
     use super::*;
 
     #[test]
+    fn a_piece_held_past_its_limit_starts_only_first_after_a_fast_step() {
+        let p = Params::defaults();
+        let mut s = Scheduler::new(&p, Micros(0));
+        // Just after a fast step at 100 ms, with 9 ms of room: a piece that needs more than
+        // that (9 ms + the margin) does not fit; held since 40 ms it is past its limit.
+        let fast_at = Micros(100_000);
+        while s.next_at(Task::Fast) <= fast_at {
+            s.take_due(Task::Fast, fast_at);
+        }
+        let now = Micros(101_000);
+        let (held_since, big) = (Micros(40_000), 9_000);
+        assert!(!s.fits(now, big));
+        assert!(s.may_start(held_since, now, big), "first after the fast step");
+        // The loop wakes for it now, not at the next fast deadline.
+        assert_eq!(s.wake_for(held_since, now, big), now);
+        // Once a piece has started in this period, a second held one waits for the next fast
+        // step, and the loop sleeps until then.
+        s.started();
+        assert!(!s.may_start(held_since, now, big));
+        assert_eq!(s.wake_for(held_since, now, big), s.next_at(Task::Fast));
+        // Work that fits starts as before.
+        assert!(s.may_start(held_since, now, 1_000));
+        // The next fast step opens the slot again.
+        let next = s.next_at(Task::Fast);
+        s.take_due(Task::Fast, next);
+        assert!(s.may_start(held_since, next.plus_us(3_000), big));
+        // Not yet past its limit: held.
+        assert!(!s.may_start(Micros(next.0 - 10_000), next.plus_us(3_000), big));
+    }
+
+    #[test]
     fn rates_follow_parameters_and_keep_cadence() {
         let p = Params::defaults();
         let mut s = Scheduler::new(&p, Micros(0));
