@@ -18,6 +18,22 @@
 //! tilt correction (thrust * (1 + a^2/2), angle * (1 - a^2/3): exact to O(a^4), five
 //! multiplications, no trigonometry); [`inverse`] stays the thesis's A^-1 for comparison.
 //!
+//! Beyond the thesis, too: the front rotors tilted forward by beta (a transition holds
+//! Q_TILT_MAX, then tilts on) lift by cos(beta) of their thrust, and their thrust difference
+//! then yaws as well as rolls: the lateral arm L_s turns the forward part of the thrust into
+//! yaw, and the drag torque, along the tilted axis, into roll. With D = F_fl - F_fr:
+//! ```text
+//! Fz = cos(beta) (F_fr + F_fl) + F_r
+//! ty = L_f cos(beta) (F_fr + F_fl) - L_b F_r
+//! tx = (L_s cos(beta) - k_f sin(beta)) D
+//! tz = (k_f cos(beta) + L_s sin(beta)) D + k_r F_r + L_b (F_r alpha)
+//! ```
+//! (plant/src/rotor.rs `forces_and_torques` with the hubs in the CoG's plane). At 20 deg the
+//! yaw of a difference is 7.7 times what the upright model gives (0.175 against 0.0226 N m
+//! per N); unmodelled, the rear tilt learnt it only from the yaw rate, and a roll held with
+//! the front pair could use all of the rear tilt's travel. [`FrontTilt`] keeps the factors
+//! for the current angle; upright they are the thesis's to the bit.
+//!
 //! Saturation, attitude before thrust: every rotor force is affine in Fz for fixed torques, so
 //! the feasible Fz is an interval; Fz is clamped into it (throttle limit flags). If the interval
 //! is empty the torques themselves cannot be met: rotors are clamped and the roll/pitch limit
@@ -30,7 +46,62 @@ use crate::types::actuators::{
     ActuatorCommands, FRONT_LEFT_MOTOR, FRONT_RIGHT_MOTOR, REAR_MOTOR, REAR_TILT,
 };
 
-/// Geometry and limits with the divisions done once (refreshed by the slow task).
+/// The front rotors' tilt from vertical (0 up) and the factors of the tilted model (module
+/// docs) that depend on it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FrontTilt {
+    cos: f32,
+    sin: f32,
+    /// cos, at least 0.1 (84 deg): beyond, the front rotors hardly lift, and the hover weight
+    /// is 0 there anyway.
+    lift_cos: f32,
+    inv_cos: f32,
+    /// 1 / (L_s cos - k_f sin): the thrust difference per N m of roll.
+    inv_roll_arm: f32,
+    /// k_f cos + L_s sin: the yaw per N of thrust difference.
+    yaw_per_diff_m: f32,
+}
+
+impl Default for FrontTilt {
+    fn default() -> Self {
+        FrontTilt {
+            cos: 1.0,
+            sin: 0.0,
+            lift_cos: 1.0,
+            inv_cos: 1.0,
+            inv_roll_arm: 0.0,
+            yaw_per_diff_m: 0.0,
+        }
+    }
+}
+
+impl FrontTilt {
+    /// Rotors up: the thesis's eq. 3.2.3.
+    fn up(inv_l_s: f32, k_f: f32) -> Self {
+        FrontTilt { inv_roll_arm: inv_l_s, yaw_per_diff_m: k_f, ..Default::default() }
+    }
+
+    /// At the tilt whose cosine and sine are given (0..90 deg: both at least 0).
+    fn tilted(l_s: f32, k_f: f32, cos: f32, sin: f32) -> Self {
+        let arm = l_s * cos - k_f * sin;
+        let lift_cos = cos.max(0.1);
+        FrontTilt {
+            cos,
+            sin,
+            lift_cos,
+            inv_cos: 1.0 / lift_cos,
+            inv_roll_arm: 1.0 / arm.max(0.1 * l_s),
+            yaw_per_diff_m: k_f * cos + l_s * sin,
+        }
+    }
+
+    pub fn cos(&self) -> f32 {
+        self.cos
+    }
+}
+
+/// Geometry and limits with the divisions done once (refreshed by the slow task), and the
+/// front rotors' current tilt ([`MixerGeometry::set_front_tilt`]).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct MixerGeometry {
     pub l_f: f32,
@@ -58,6 +129,7 @@ pub struct MixerGeometry {
     rr_inv_a: f32,
     tilt_b_rad: f32,
     tilt_inv_a: f32,
+    front: FrontTilt,
 }
 
 impl MixerGeometry {
@@ -74,20 +146,37 @@ impl MixerGeometry {
         a_front_pair * self.l_f * self.inv_l_b * self.rr_inv_a
     }
 
+    /// The front rotors at the tilt whose cosine and sine are given (0..90 deg from vertical);
+    /// the factors are worked out only when it changed (a division and a few products).
+    pub fn set_front_tilt(&mut self, cos: f32, sin: f32) {
+        if cos != self.front.cos || sin != self.front.sin {
+            self.front = if sin == 0.0 && cos == 1.0 {
+                FrontTilt::up(self.inv_l_s, self.k_f)
+            } else {
+                FrontTilt::tilted(self.l_s, self.k_f, cos, sin)
+            };
+        }
+    }
+
+    pub fn front_tilt(&self) -> &FrontTilt {
+        &self.front
+    }
+
     pub fn from_params(p: &Params) -> Self {
         let l_f = p.get(P::MIX_ARM_F);
         let l_b = p.get(P::MIX_ARM_B);
         let inv_l_fb = 1.0 / (l_f + l_b);
+        let (l_s, k_f) = (p.get(P::MIX_ARM_S), p.get(P::MIX_K_F));
         MixerGeometry {
             l_f,
             l_b,
-            l_s: p.get(P::MIX_ARM_S),
-            k_f: p.get(P::MIX_K_F),
+            l_s,
+            k_f,
             k_r: p.get(P::MIX_K_R),
             f_max_front: p.get(P::MOT_F_MAX),
             f_max_rear: p.get(P::MOT_R_MAX),
             alpha_max_rad: p.get(P::TILT_R_MAX) * DEG_TO_RAD,
-            inv_l_s: 1.0 / p.get(P::MIX_ARM_S),
+            inv_l_s: 1.0 / l_s,
             inv_l_fb,
             inv_l_b: 1.0 / l_b,
             slope_front: 0.5 * l_b * inv_l_fb,
@@ -110,6 +199,7 @@ impl MixerGeometry {
                     0.0
                 }
             },
+            front: FrontTilt::up(1.0 / l_s, k_f),
         }
     }
 }
@@ -132,12 +222,15 @@ pub struct MixerLimits {
     pub yaw: Saturation,
 }
 
-/// Eq. 3.2.3: the thrust and torques the linear model predicts for given rotor forces.
+/// Eq. 3.2.3 with the front tilt (module docs): the thrust and torques the linear model
+/// predicts for given rotor forces (its lift taken at 84 deg from there on: [`FrontTilt`]).
 pub fn forward(g: &MixerGeometry, f: &RotorForces) -> (f32, Vec3) {
-    let fz = f.front_right_n + f.front_left_n + f.rear_n;
-    let tx = g.l_s * (f.front_left_n - f.front_right_n);
-    let ty = g.l_f * (f.front_right_n + f.front_left_n) - g.l_b * f.rear_n;
-    let tz = g.k_f * (f.front_left_n - f.front_right_n)
+    let t = &g.front;
+    let (sum, diff) = (f.front_right_n + f.front_left_n, f.front_left_n - f.front_right_n);
+    let fz = t.lift_cos * sum + f.rear_n;
+    let tx = (g.l_s * t.cos - g.k_f * t.sin) * diff;
+    let ty = g.l_f * t.lift_cos * sum - g.l_b * f.rear_n;
+    let tz = (g.k_f * t.cos + g.l_s * t.sin) * diff
         + g.k_r * f.rear_n
         + g.l_b * f.rear_n * f.rear_tilt_rad;
     (fz, Vec3::new(tx, ty, tz))
@@ -145,13 +238,11 @@ pub fn forward(g: &MixerGeometry, f: &RotorForces) -> (f32, Vec3) {
 
 /// Eq. 3.2.4 without limits: the exact inverse of [`forward`].
 pub fn inverse(g: &MixerGeometry, fz_n: f32, torque_nm: Vec3) -> RotorForces {
-    let front = (torque_nm.y + g.l_b * fz_n) * g.inv_l_fb;
-    let rear = fz_n - front;
-    split(g, front, rear, torque_nm)
-}
-
-fn split(g: &MixerGeometry, front: f32, rear: f32, torque_nm: Vec3) -> RotorForces {
-    let diff = torque_nm.x * g.inv_l_s;
+    // The front pair's lift, from the pitch balance; its thrust is that over cos.
+    let front_lift = (torque_nm.y + g.l_b * fz_n) * g.inv_l_fb;
+    let rear = fz_n - front_lift;
+    let front = front_lift * g.front.inv_cos;
+    let diff = torque_nm.x * g.front.inv_roll_arm;
     let fr = 0.5 * (front - diff);
     let fl = 0.5 * (front + diff);
     let alpha = tilt_rad(g, diff, rear, torque_nm.z);
@@ -161,7 +252,7 @@ fn split(g: &MixerGeometry, front: f32, rear: f32, torque_nm: Vec3) -> RotorForc
 /// The rear tilt that balances yaw (eq. 3.2.3's last row) with the front pair split by
 /// `diff` = F_fl - F_fr and the rear force `rear_n`; 0 while the rear rotor is nearly off.
 fn tilt_rad(g: &MixerGeometry, diff: f32, rear_n: f32, yaw_torque_nm: f32) -> f32 {
-    let tilt_force = (yaw_torque_nm - g.k_f * diff - g.k_r * rear_n) * g.inv_l_b;
+    let tilt_force = (yaw_torque_nm - g.front.yaw_per_diff_m * diff - g.k_r * rear_n) * g.inv_l_b;
     if rear_n > 0.1 {
         tilt_force / rear_n
     } else {
@@ -175,11 +266,14 @@ pub fn mix(g: &MixerGeometry, fz_n: f32, torque_nm: Vec3) -> (RotorForces, Mixer
     // Each rotor force is affine in Fz at fixed torques: f = f0 + Fz / inv_slope, with f0 the
     // forces at Fz = 0. Computing f0 once and the forces from it costs six multiplications
     // where a second A^-1 would cost a dozen and a division.
-    let diff = torque_nm.x * g.inv_l_s;
+    // Tilted, the front pair's thrust is its lift over cos (module docs): f0 and the slope
+    // of the front rotors scale by 1 / cos, which is 1 to the bit with the rotors up.
+    let t = &g.front;
+    let diff = torque_nm.x * t.inv_roll_arm;
     let front0 = torque_nm.y * g.inv_l_fb;
-    let (half_front, half_diff) = (mul_pow2(front0, -1), mul_pow2(diff, -1));
+    let (half_front, half_diff) = (mul_pow2(front0 * t.inv_cos, -1), mul_pow2(diff, -1));
     let (fr0, fl0, rear0) = (half_front - half_diff, half_front + half_diff, -front0);
-    let (kf, kr) = (g.inv_slope_front, g.inv_slope_rear);
+    let (kf, kr) = (g.inv_slope_front * t.lift_cos, g.inv_slope_rear);
     // Feasible Fz interval from each rotor's [0, max] (multiplications only: the AVR divides
     // in about 550 cycles). Both slopes are positive, so of the front pair only the lower
     // rotor bounds it below and only the higher above: two products a side, not three.
@@ -197,7 +291,7 @@ pub fn mix(g: &MixerGeometry, fz_n: f32, torque_nm: Vec3) -> (RotorForces, Mixer
             lim.thrust.lower = true;
         }
     }
-    let (sf, sr) = (fz * g.slope_front, fz * g.slope_rear);
+    let (sf, sr) = (fz * (g.slope_front * t.inv_cos), fz * g.slope_rear);
     let mut out = RotorForces {
         front_right_n: fr0 + sf,
         front_left_n: fl0 + sf,
@@ -289,6 +383,58 @@ mod tests {
             let (fz2, t2) = forward(&g, &f);
             assert!((fz2 - fz).abs() < 1e-4 && (t2 - t).norm() < 1e-4, "{fz} {t:?} -> {f:?}");
         }
+    }
+
+    fn tilted(deg: f32) -> MixerGeometry {
+        let mut g = geom();
+        let (s, c) = crate::math::f::sincosf(deg * DEG_TO_RAD);
+        g.set_front_tilt(c, s);
+        g
+    }
+
+    #[test]
+    fn the_tilted_inverse_inverts_the_tilted_forward() {
+        for deg in [5.0, 20.0, 40.0, 80.0] {
+            let g = tilted(deg);
+            for t in [Vec3::new(2.0, -1.5, 1.0), Vec3::new(-3.0, 2.0, -2.5)] {
+                let f = inverse(&g, 45.0, t);
+                let (fz2, t2) = forward(&g, &f);
+                assert!((fz2 - 45.0).abs() < 1e-3 && (t2 - t).norm() < 1e-4, "{deg}: {t2:?}");
+            }
+        }
+    }
+
+    #[test]
+    fn tilted_the_front_pair_lifts_less_and_its_difference_yaws() {
+        let (up, g) = (geom(), tilted(20.0));
+        let c = (20.0 * DEG_TO_RAD).cos();
+        // The same lift and pitch need the front thrust over cos(20 deg).
+        let (f_up, f) = (inverse(&up, 45.0, Vec3::ZERO), inverse(&g, 45.0, Vec3::ZERO));
+        let sum = |f: &RotorForces| f.front_right_n + f.front_left_n;
+        assert!((sum(&f) * c - sum(&f_up)).abs() < 1e-4 && (f.rear_n - f_up.rear_n).abs() < 1e-4);
+        // A pure roll torque: the rear tilt now cancels the front pair's yaw, 7.7 times
+        // what the upright model would have it cancel.
+        let roll = Vec3::new(1.0, 0.0, 0.0);
+        let (d_up, d) = (inverse(&up, 45.0, roll), inverse(&g, 45.0, roll));
+        let yaw_up = up.k_f * (d_up.front_left_n - d_up.front_right_n);
+        let yaw = g.front.yaw_per_diff_m * (d.front_left_n - d.front_right_n);
+        assert!(yaw / yaw_up > 7.0 && yaw > 0.3, "{yaw} {yaw_up}");
+        let tilt_for = |g: &MixerGeometry, t: Vec3| inverse(g, 45.0, t).rear_tilt_rad;
+        let moved = tilt_for(&g, roll) - tilt_for(&g, Vec3::ZERO);
+        let want = -yaw / (g.l_b * f.rear_n);
+        assert!((moved - want).abs() < 1e-4, "{moved} {want}");
+        // `mix` agrees with the tilted inverse inside the limits.
+        let (m, lim) = mix(&g, 45.0, roll);
+        assert_eq!(lim, MixerLimits::default());
+        assert!((m.front_left_n - d.front_left_n).abs() < 1e-4);
+        assert!((m.front_right_n - d.front_right_n).abs() < 1e-4);
+    }
+
+    #[test]
+    fn rotors_up_the_tilted_model_is_the_thesis_to_the_bit() {
+        let mut g = tilted(20.0);
+        g.set_front_tilt(1.0, 0.0);
+        assert_eq!(g, geom());
     }
 
     #[test]

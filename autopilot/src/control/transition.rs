@@ -28,6 +28,8 @@ use crate::types::VtolState;
 
 /// Full front tilt, deg (docs/airframe.md: 0..90 deg, 0 = rotors up).
 const FRONT_TILT_RANGE_DEG: f32 = 90.0;
+/// The same in radians: the front tilt command times this is the angle from vertical.
+pub const FRONT_TILT_RANGE_RAD: f32 = core::f32::consts::FRAC_PI_2;
 
 /// What happened in a step (the vehicle turns these into STATUSTEXT).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -513,6 +515,8 @@ pub struct BlendInput {
     pub w: f32,
     /// Front tilt command, 0..1.
     pub tilt: f32,
+    /// The cosine of the front tilt from vertical (`tilt` times [`FRONT_TILT_RANGE_RAD`]).
+    pub tilt_cos: f32,
     /// The cruise controller flies the surfaces (otherwise they stay neutral).
     pub cruise: bool,
     /// Rear motor command that balances the pitch moment of one unit of command on each front
@@ -539,8 +543,7 @@ pub fn blend(hover: &ActuatorCommands, fw: &FixedWingCommands, b: &BlendInput) -
     let thr = (1.0 - w) * fw.throttle;
     c[FRONT_RIGHT_MOTOR] = (w * h[FRONT_RIGHT_MOTOR] + thr).clamp(0.0, 1.0);
     c[FRONT_LEFT_MOTOR] = (w * h[FRONT_LEFT_MOTOR] + thr).clamp(0.0, 1.0);
-    let tilt = b.tilt.clamp(0.0, 1.0);
-    let up = crate::math::f::cosf(tilt * FRONT_TILT_RANGE_DEG * crate::math::DEG_TO_RAD).max(0.0);
+    let up = b.tilt_cos.clamp(0.0, 1.0);
     let balance = b.rear_per_front * thr.max(0.0) * up;
     c[REAR_MOTOR] = (w * h[REAR_MOTOR] + balance).clamp(0.0, 1.0);
     c[REAR_TILT] = (w * h[REAR_TILT]).clamp(-1.0, 1.0);
@@ -556,6 +559,10 @@ pub fn blend(hover: &ActuatorCommands, fw: &FixedWingCommands, b: &BlendInput) -
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    fn tilt_cos(tilt: f32) -> f32 {
+        crate::math::f::cosf(tilt * FRONT_TILT_RANGE_RAD)
+    }
 
     fn run(t: &mut Transition, p: &Params, v: f32, secs: f32) -> Vec<TransitionEvent> {
         let dt = 0.01;
@@ -691,7 +698,13 @@ mod tests {
         let c = blend(
             &hover,
             &fw,
-            &BlendInput { w: 0.5, tilt: 0.3, cruise: true, rear_per_front: 0.0 },
+            &BlendInput {
+                w: 0.5,
+                tilt: 0.3,
+                tilt_cos: tilt_cos(0.3),
+                cruise: true,
+                rear_per_front: 0.0,
+            },
         );
         assert!((c.0[FRONT_RIGHT_MOTOR] - 0.5).abs() < 1e-6);
         assert!((c.0[REAR_MOTOR] - 0.3).abs() < 1e-6 && (c.0[REAR_TILT] + 0.05).abs() < 1e-6);
@@ -699,7 +712,7 @@ mod tests {
         let c = blend(
             &hover,
             &fw,
-            &BlendInput { w: 1.0, tilt: 0.0, cruise: false, rear_per_front: 0.0 },
+            &BlendInput { w: 1.0, tilt: 0.0, tilt_cos: 1.0, cruise: false, rear_per_front: 0.0 },
         );
         assert_eq!(c.0[AILERON], 0.0);
         assert_eq!(c.0[FRONT_LEFT_MOTOR], 0.6);
@@ -711,7 +724,13 @@ mod tests {
         hover.0[REAR_MOTOR] = 0.4;
         let fw = FixedWingCommands { throttle: 0.2, ..Default::default() };
         let k = 0.9;
-        let b = |w: f32, tilt: f32| BlendInput { w, tilt, cruise: true, rear_per_front: k };
+        let b = |w: f32, tilt: f32| BlendInput {
+            w,
+            tilt,
+            tilt_cos: tilt_cos(tilt),
+            cruise: true,
+            rear_per_front: k,
+        };
         // Half way through the fade at 30 deg: half the hover rear, plus the balance of the
         // front's cruise share 0.5 * 0.2 by the cosine of the tilt.
         let c = blend(&hover, &fw, &b(0.5, 30.0 / 90.0));

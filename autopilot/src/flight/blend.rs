@@ -12,10 +12,12 @@
 use super::fixed_wing::{FwStack, CRUISE_HALF_RATE};
 use super::{Severity, Vehicle};
 use crate::control::cruise::{stick_mix, CruiseState, CruiseTarget, RateTarget};
-use crate::control::transition::{blend, BlendInput, FixedWingCommands, TransitionEvent};
+use crate::control::transition::{
+    blend, BlendInput, FixedWingCommands, TransitionEvent, FRONT_TILT_RANGE_RAD,
+};
 use crate::estimation::NavEstimate;
 use crate::flight::rc::Sticks;
-use crate::math::DEG_TO_RAD;
+use crate::math::{f, DEG_TO_RAD};
 use crate::params::{ParamId as P, Params};
 use crate::types::actuators::{ActuatorCommands, AILERON, ELEVATOR, RUDDER};
 use crate::types::modes::FlightMode;
@@ -72,6 +74,10 @@ impl Vehicle {
             }
         }
         let w = self.fw.transition.hover_weight(p);
+        // The front rotors' tilt, for the blend's lift and the hover mixer's tilted model.
+        let tilt = self.fw.transition.tilt_command();
+        let (tilt_sin, tilt_cos) = f::sincos_within_quarter_turn(tilt * FRONT_TILT_RANGE_RAD);
+        self.hover.geom.set_front_tilt(tilt_cos, tilt_sin);
         let mut hover = ActuatorCommands::SAFE;
         self.hover.fly_weighted(p, &e, dt, w, &mut hover);
         let cruise = self.fw.transition.cruise_active();
@@ -138,7 +144,8 @@ impl Vehicle {
         }
         let b = BlendInput {
             w,
-            tilt: self.fw.transition.tilt_command(),
+            tilt,
+            tilt_cos,
             cruise,
             // Only in a forward transition (or Q-assist's return to it): the VTOL motors are
             // not the pilot's in MANUAL, which tilts the rotors forward from a hover at once.
