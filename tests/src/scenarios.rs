@@ -514,13 +514,24 @@ pub struct MixerPoint {
 /// (`pacflyer_plant::rotor_forces_and_torques`). Points outside the actuators' range are left
 /// out.
 pub fn mixer_grid() -> Vec<MixerPoint> {
+    mixer_grid_tilted(0.0, true)
+}
+
+/// [`mixer_grid`] with the front rotors tilted forward by `front_tilt_deg` in the plant, and
+/// the mixer told so (`told`) or flying the upright model as if they were up. The grid's Fz is
+/// the vertical force.
+pub fn mixer_grid_tilted(front_tilt_deg: f32, told: bool) -> Vec<MixerPoint> {
     let af = Airframe::pacflyer();
-    let g = MixerGeometry::from_params(&Params::defaults());
+    let mut g = MixerGeometry::from_params(&Params::defaults());
+    let tilt_rad = front_tilt_deg.to_radians();
+    if told {
+        g.set_front_tilt(tilt_rad.cos(), tilt_rad.sin());
+    }
     let exact = |f: &mixer::RotorForces| {
         let (force, torque) = pacflyer_plant::rotor_forces_and_torques(
             &af,
             [f.front_right_n as f64, f.front_left_n as f64, f.rear_n as f64],
-            0.0,
+            tilt_rad as f64,
             f.rear_tilt_rad as f64,
         );
         [-force[2], torque[0], torque[1], torque[2]]

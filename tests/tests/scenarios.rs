@@ -35,6 +35,34 @@ fn mixer_error_analysis_within_bounds() {
     assert!(r.get("thesis_worst_rel_ty").unwrap() > r.get("worst_rel_ty").unwrap());
 }
 
+/// The front rotors tilted as a forward transition holds them (Q_TILT_MAX 20 deg) and on to
+/// where the hover weight ends (40 deg): the mixer told the tilt delivers the torques and the
+/// vertical force the plant's exact rotor model makes of its forces within the upright
+/// mixer-error bounds (measured: 0.084 N m, 0.010 N at 20 deg); flying the upright model
+/// there, the yaw is off by 2.0 N m and the lift by 3.1 N at 20 deg.
+#[test]
+fn the_tilted_mixer_delivers_the_torques_of_the_exact_rotor_model() {
+    let worst = |pts: &[scenarios::MixerPoint]| {
+        let mut w = [0.0f64; 4];
+        for p in pts {
+            for (i, w) in w.iter_mut().enumerate() {
+                *w = w.max((p.core[i] - p.want[i]).abs());
+            }
+        }
+        w
+    };
+    for deg in [20.0, 30.0, 40.0] {
+        let told = scenarios::mixer_grid_tilted(deg, true);
+        assert!(told.len() > 300, "{deg} deg: {} points", told.len());
+        let w = worst(&told);
+        let torque = w[1..].iter().cloned().fold(0.0, f64::max);
+        assert!(torque <= 0.3, "{deg} deg: torque off by {torque} N m ({w:?})");
+        assert!(w[0] <= 0.1, "{deg} deg: vertical force off by {} N", w[0]);
+        let upright = worst(&scenarios::mixer_grid_tilted(deg, false));
+        assert!(upright[3] > 1.0, "{deg} deg: the upright model's yaw error {upright:?}");
+    }
+}
+
 #[test]
 fn flights_are_deterministic() {
     let run = || scenarios::run("hover-attitude", &Options::default()).unwrap().to_json();

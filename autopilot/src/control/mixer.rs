@@ -36,8 +36,8 @@
 //!
 //! Saturation, attitude before thrust: every rotor force is affine in Fz for fixed torques, so
 //! the feasible Fz is an interval; Fz is clamped into it (throttle limit flags). If the interval
-//! is empty the torques themselves cannot be met: rotors are clamped and the roll/pitch limit
-//! flags set. The flags feed the rate and climb integrators (anti-windup).
+//! is empty the torques themselves cannot be met: Fz goes half way between its bounds, the
+//! rotors are clamped and the roll/pitch limit flags set. The flags feed the rate and climb integrators (anti-windup).
 
 use super::pid::Saturation;
 use crate::math::{mul_pow2, Vec3, DEG_TO_RAD};
@@ -290,6 +290,12 @@ pub fn mix(g: &MixerGeometry, fz_n: f32, torque_nm: Vec3) -> (RotorForces, Mixer
             fz = lo;
             lim.thrust.lower = true;
         }
+    } else {
+        // No thrust meets the torques. Half way between the two bounds the rotor that bounds
+        // from above is as far over its maximum as the one that bounds from below is under 0:
+        // clipped, they still give the most of the torques. At the wanted thrust instead, a
+        // climb's (beyond both bounds) put every rotor at its maximum and left no torque.
+        fz = mul_pow2(lo + hi, -1);
     }
     let (sf, sr) = (fz * (g.slope_front * t.inv_cos), fz * g.slope_rear);
     let mut out = RotorForces {
@@ -299,7 +305,7 @@ pub fn mix(g: &MixerGeometry, fz_n: f32, torque_nm: Vec3) -> (RotorForces, Mixer
         rear_tilt_rad: 0.0,
     };
     if !feasible {
-        // Torques beyond authority: keep the thrust, clip rotors, tell roll and pitch loops.
+        // Torques beyond authority: clip the rotors, tell the roll and pitch loops.
         out.front_right_n = out.front_right_n.clamp(0.0, g.f_max_front);
         out.front_left_n = out.front_left_n.clamp(0.0, g.f_max_front);
         out.rear_n = out.rear_n.clamp(0.0, g.f_max_rear);
@@ -482,6 +488,13 @@ mod tests {
         // Impossible roll torque: flagged in its direction.
         let (_, lim) = mix(&g, 49.0, Vec3::new(40.0, 0.0, 0.0));
         assert!(lim.roll.upper && !lim.roll.lower);
+        // ... and still the most roll the rotors have, even with far more thrust wanted (a
+        // climb at full throttle): not every rotor at its maximum.
+        for fz in [49.0, 200.0, 0.0] {
+            let (f, _) = mix(&g, fz, Vec3::new(40.0, -5.0, 0.0));
+            let (_, t) = forward(&g, &f);
+            assert!(t.x >= 0.99 * g.l_s * g.f_max_front, "{fz} N: {f:?} gives {t:?}");
+        }
         // Tilt limit: yaw flagged.
         let (f, lim) = mix(&g, 49.0, Vec3::new(0.0, 0.0, -20.0));
         assert!(lim.yaw.lower && (f.rear_tilt_rad + g.alpha_max_rad).abs() < 1e-6);
