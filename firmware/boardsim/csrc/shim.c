@@ -26,6 +26,7 @@
 #include "avr_eeprom.h"
 #include "avr_ioport.h"
 #include "avr_spi.h"
+#include "avr_timer.h"
 #include "avr_twi.h"
 #include "avr_uart.h"
 
@@ -458,6 +459,54 @@ static void pin_hook(struct avr_irq_t *irq, uint32_t value, void *param)
 	t->b->hooks.pin(t->b->hooks.ctx, t->id, value & 1);
 }
 
+/*
+ * A timer's output pin, level as the chip drives it. With its COMnx bits set the compare
+ * unit owns the pin (datasheet: "the Output Compare overrides the normal port functionality
+ * of the I/O pin it is connected to"), and writes of the port register leave it alone. simavr
+ * instead drives such a pin from the port register at every write of it, so a
+ * read-modify-write of PORTB for the MPU-6000's chip select (PB0) cut the pulses on OC1A and
+ * OC1B short: OUT1/OUT2 measured 598 us for 1500. Here the pin's edges count only while the
+ * compare unit is off, and the compare unit's own waveform (its output IRQ) while it is on
+ * and the pin is an output.
+ */
+typedef struct bs_out_tag {
+	bs_board *b;
+	uint32_t id;
+	char port;
+	uint8_t bit;
+	uint16_t tccra;    /* data address of TCCRnA, whose COMnx bits connect the unit */
+	uint8_t com_shift; /* COMnx1:0's position in it */
+} bs_out_tag;
+
+static int out_compare_connected(bs_out_tag *t)
+{
+	return (t->b->avr->data[t->tccra] >> t->com_shift) & 3;
+}
+
+static int out_pin_is_output(bs_out_tag *t)
+{
+	avr_ioport_state_t st;
+	if (avr_ioctl(t->b->avr, AVR_IOCTL_IOPORT_GETSTATE(t->port), &st) != 0)
+		return 0;
+	return (st.ddr >> t->bit) & 1;
+}
+
+static void out_pin_hook(struct avr_irq_t *irq, uint32_t value, void *param)
+{
+	bs_out_tag *t = param;
+	(void)irq;
+	if (!out_compare_connected(t))
+		t->b->hooks.pin(t->b->hooks.ctx, t->id, value & 1);
+}
+
+static void out_compare_hook(struct avr_irq_t *irq, uint32_t value, void *param)
+{
+	bs_out_tag *t = param;
+	(void)irq;
+	if (out_compare_connected(t) && out_pin_is_output(t))
+		t->b->hooks.pin(t->b->hooks.ctx, t->id, value & 1);
+}
+
 /* ---- public ---- */
 
 /*
@@ -586,6 +635,31 @@ int bs_watch_pin(bs_board *b, char port, uint8_t pin, uint32_t id)
 	t->b = b;
 	t->id = id;
 	avr_irq_register_notify(irq, pin_hook, t);
+	return 0;
+}
+
+/*
+ * Watch output pin `pin` of port `port`, which compare unit `comp` (0 = A, 1 = B, 2 = C) of
+ * timer `timer` ('1'..'5') drives while its COMnx bits (at `com_shift` in TCCRnA, data
+ * address `tccra`) are set; level changes go to hooks.pin with `id` (see `bs_out_tag`).
+ */
+int bs_watch_output(bs_board *b, char port, uint8_t pin, char timer, uint8_t comp,
+		    uint16_t tccra, uint8_t com_shift, uint32_t id)
+{
+	avr_irq_t *pin_irq = avr_io_getirq(b->avr, AVR_IOCTL_IOPORT_GETIRQ(port), pin);
+	avr_irq_t *oc_irq =
+		avr_io_getirq(b->avr, AVR_IOCTL_TIMER_GETIRQ(timer), TIMER_IRQ_OUT_COMP + comp);
+	if (!pin_irq || !oc_irq)
+		return -1;
+	bs_out_tag *t = calloc(1, sizeof *t);
+	t->b = b;
+	t->id = id;
+	t->port = port;
+	t->bit = pin;
+	t->tccra = tccra;
+	t->com_shift = com_shift;
+	avr_irq_register_notify(pin_irq, out_pin_hook, t);
+	avr_irq_register_notify(oc_irq, out_compare_hook, t);
 	return 0;
 }
 

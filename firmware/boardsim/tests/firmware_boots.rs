@@ -143,6 +143,35 @@ fn outputs_run_at_the_channel_map_rates() {
     }
 }
 
+/// OUT1/OUT2 keep their pulse while the firmware writes PORTB around them (the MPU-6000's
+/// chip select is PB0): the compare unit owns a pin whose COMnx bits are set. The board is run
+/// in the plant's 2 ms steps, as a flight runs it; simavr's own pin model cut these pulses to
+/// 598 us (1100 us here) whenever a PORTB write fell inside one, so the aileron and elevator
+/// of every simulated flight sat at full deflection.
+#[test]
+fn timer1_outputs_keep_their_pulses_through_port_writes() {
+    let mut mcu = Mcu::load(&elf(), Board::new()).expect("load");
+    mcu.with(|b, chip| b.attach(chip));
+    let (mut lo, mut hi) = ([f64::MAX; 2], [0.0f64; 2]);
+    for step in 1..=1_500u64 {
+        mcu.run_until(step * 2_000 * CYCLES_PER_US).expect("firmware runs");
+        if step < 50 {
+            continue;
+        }
+        let now = mcu.cycle();
+        let w = mcu.with(|b, _| b.pulse_widths(now));
+        for i in 0..2 {
+            let w = w[i].unwrap_or_else(|| panic!("OUT{} makes no pulses at {step}", i + 1));
+            lo[i] = lo[i].min(w);
+            hi[i] = hi[i].max(w);
+        }
+    }
+    // Disarmed the surfaces sit at SERVOn_TRIM, 1500 us.
+    for i in 0..2 {
+        assert!(lo[i] >= 1499.0 && hi[i] <= 1501.0, "OUT{}: {} .. {} us", i + 1, lo[i], hi[i]);
+    }
+}
+
 /// The last SYS_STATUS payload (31 bytes) among the frames in `bytes`.
 fn last_sys_status(bytes: &[u8]) -> Option<Vec<u8>> {
     let mut status = None;

@@ -106,8 +106,8 @@ impl Board {
 
     /// Connect the board to the CPU (before the firmware runs).
     pub fn attach(&mut self, chip: &Chip) {
-        for (i, (pin, _, _)) in OUTPUTS.iter().enumerate() {
-            chip.watch_pin(pin.0, pin.1, i as u32);
+        for (i, (pin, unit, _, _)) in OUTPUTS.iter().enumerate() {
+            chip.watch_output((pin.0, pin.1), *unit, i as u32);
         }
         chip.watch_pin(MPU_CS.0, MPU_CS.1, PIN_MPU_CS);
         chip.watch_pin(BARO_CS.0, BARO_CS.1, PIN_BARO_CS);
@@ -178,7 +178,7 @@ impl Board {
     /// Commands as the servos and ESCs follow the pulses measured at `now_cycle`.
     pub fn actuators(&mut self, now_cycle: u64) -> ActuatorCommands {
         let mut c = ActuatorCommands::SAFE;
-        for (i, (_, act, rig)) in OUTPUTS.iter().enumerate() {
+        for (i, (_, _, act, rig)) in OUTPUTS.iter().enumerate() {
             let w = self.outputs[i].width_us(now_cycle, CYCLES_PER_US);
             c.0[*act] = rig.command(w, self.held.0[*act]);
         }

@@ -1,6 +1,7 @@
 //! How the APM 2.5 connects its chips to the ATmega2560, and how the PacFlyer is rigged to its
 //! outputs: the simulator's side of `firmware/BOARD.md` (keep the two in step).
 
+use crate::chip::CompareUnit;
 use pacflyer_autopilot::actuators;
 
 /// An ATmega2560 pin: port letter and bit.
@@ -34,18 +35,32 @@ pub enum Rig {
     TiltServo,
 }
 
-/// Output pins OUT1..OUT8 and the actuator (index into the core's and the plant's command
-/// order, `pacflyer_autopilot::actuators`) on each.
-pub const OUTPUTS: [(Pin, usize, Rig); 8] = [
-    (Pin('B', 6), actuators::AILERON, Rig::Servo),
-    (Pin('B', 5), actuators::ELEVATOR, Rig::Servo),
-    (Pin('H', 5), actuators::FRONT_RIGHT_MOTOR, Rig::Esc),
-    (Pin('H', 4), actuators::FRONT_LEFT_MOTOR, Rig::Esc),
-    (Pin('H', 3), actuators::REAR_MOTOR, Rig::Esc),
-    (Pin('E', 5), actuators::RUDDER, Rig::Servo),
-    (Pin('E', 4), actuators::FRONT_TILT, Rig::TiltServo),
-    (Pin('E', 3), actuators::REAR_TILT, Rig::Servo),
+/// Output pins OUT1..OUT8, the compare unit whose OCnx function each pin has, and the
+/// actuator (index into the core's and the plant's command order,
+/// `pacflyer_autopilot::actuators`) on each.
+pub const OUTPUTS: [(Pin, CompareUnit, usize, Rig); 8] = [
+    (Pin('B', 6), OC1B, actuators::AILERON, Rig::Servo),
+    (Pin('B', 5), OC1A, actuators::ELEVATOR, Rig::Servo),
+    (Pin('H', 5), OC4C, actuators::FRONT_RIGHT_MOTOR, Rig::Esc),
+    (Pin('H', 4), OC4B, actuators::FRONT_LEFT_MOTOR, Rig::Esc),
+    (Pin('H', 3), OC4A, actuators::REAR_MOTOR, Rig::Esc),
+    (Pin('E', 5), OC3C, actuators::RUDDER, Rig::Servo),
+    (Pin('E', 4), OC3B, actuators::FRONT_TILT, Rig::TiltServo),
+    (Pin('E', 3), OC3A, actuators::REAR_TILT, Rig::Servo),
 ];
+
+/// The ATmega2560's TCCRnA data addresses (datasheet, register summary).
+const TCCR1A: u16 = 0x80;
+const TCCR3A: u16 = 0x90;
+const TCCR4A: u16 = 0xA0;
+const OC1A: CompareUnit = CompareUnit { timer: '1', unit: 0, tccra: TCCR1A };
+const OC1B: CompareUnit = CompareUnit { timer: '1', unit: 1, tccra: TCCR1A };
+const OC3A: CompareUnit = CompareUnit { timer: '3', unit: 0, tccra: TCCR3A };
+const OC3B: CompareUnit = CompareUnit { timer: '3', unit: 1, tccra: TCCR3A };
+const OC3C: CompareUnit = CompareUnit { timer: '3', unit: 2, tccra: TCCR3A };
+const OC4A: CompareUnit = CompareUnit { timer: '4', unit: 0, tccra: TCCR4A };
+const OC4B: CompareUnit = CompareUnit { timer: '4', unit: 1, tccra: TCCR4A };
+const OC4C: CompareUnit = CompareUnit { timer: '4', unit: 2, tccra: TCCR4A };
 
 impl Rig {
     /// The command this actuator follows for a pulse of `width_us` (`None`: no signal).
@@ -77,7 +92,7 @@ mod tests {
 
     #[test]
     fn every_actuator_is_on_one_output() {
-        let mut seen: Vec<usize> = OUTPUTS.iter().map(|o| o.1).collect();
+        let mut seen: Vec<usize> = OUTPUTS.iter().map(|o| o.2).collect();
         seen.sort_unstable();
         assert_eq!(seen, (0..actuators::CHANNELS).collect::<Vec<_>>());
     }

@@ -75,6 +75,16 @@ extern "C" {
     pub fn bs_cycle(b: *mut BsBoard) -> u64;
     pub fn bs_state(b: *mut BsBoard) -> c_int;
     pub fn bs_watch_pin(b: *mut BsBoard, port: c_char, pin: u8, id: u32) -> c_int;
+    pub fn bs_watch_output(
+        b: *mut BsBoard,
+        port: c_char,
+        pin: u8,
+        timer: c_char,
+        comp: u8,
+        tccra: u16,
+        com_shift: u8,
+        id: u32,
+    ) -> c_int;
     pub fn bs_drive_pin(b: *mut BsBoard, port: c_char, pin: u8, level: u32) -> c_int;
     pub fn bs_uart_push(b: *mut BsBoard, uart: u8, bytes: *const u8, n: c_int) -> c_int;
     pub fn bs_uart_ubrr(b: *mut BsBoard, uart: u8, u2x: *mut c_int) -> u32;

@@ -97,6 +97,24 @@ struct TimerTag {
     id: usize,
 }
 
+/// A 16-bit timer's output compare unit (ATmega2560 datasheet, section 17).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct CompareUnit {
+    /// The timer, '1'..'5'.
+    pub timer: char,
+    /// 0 = A, 1 = B, 2 = C.
+    pub unit: u8,
+    /// Data address of the timer's TCCRnA (the register summary, datasheet section 34).
+    pub tccra: u16,
+}
+
+impl CompareUnit {
+    /// Where COMnx1:0 sit in TCCRnA: bits 7:6 for A, 5:4 for B, 3:2 for C.
+    pub fn com_shift(self) -> u8 {
+        6 - 2 * self.unit
+    }
+}
+
 /// The peripherals' handle on the CPU, valid during a callback or between runs.
 pub struct Chip {
     b: *mut ffi::BsBoard,
@@ -120,6 +138,26 @@ impl Chip {
         // SAFETY: see `cycle`.
         let r = unsafe { ffi::bs_watch_pin(self.b, port as c_char, pin, id) };
         assert_eq!(r, 0, "no port {port}");
+    }
+
+    /// Watch an output pin that a timer's compare unit drives: its level as the chip drives
+    /// it, the compare unit's waveform while the unit is connected (the port register then
+    /// has no say), the port's otherwise; edges arrive as `Peripherals::pin(id)`.
+    pub fn watch_output(&self, pin: (char, u8), unit: CompareUnit, id: u32) {
+        // SAFETY: see `cycle`.
+        let r = unsafe {
+            ffi::bs_watch_output(
+                self.b,
+                pin.0 as c_char,
+                pin.1,
+                unit.timer as c_char,
+                unit.unit,
+                unit.tccra,
+                unit.com_shift(),
+                id,
+            )
+        };
+        assert_eq!(r, 0, "no port {} or timer {}", pin.0, unit.timer);
     }
 
     /// Drive an input pin (a line the board's other chips drive into the CPU).
