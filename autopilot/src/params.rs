@@ -37,7 +37,8 @@ macro_rules! param_table {
         /// Typed handle of each parameter; the discriminant is the MAVLink `param_index`.
         #[allow(non_camel_case_types)]
         #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-        #[repr(u8)]
+        // u16: the table outgrew the 256 handles of a u8 (MAVLink's param_index is a u16).
+        #[repr(u16)]
         pub enum ParamId { $($id,)* }
 
         /// Number of parameters.
@@ -226,10 +227,15 @@ param_table! {
     AHRS_RP_P: 0.3, 0.01, 5.0, "1/s", "Attitude filter: accelerometer correction gain (Mahony kp)";
     AHRS_YAW_P: 0.3, 0.01, 5.0, "1/s", "Attitude filter: magnetometer heading correction gain";
     AHRS_GYRO_KI: 0.02, 0.0, 1.0, "1/s2", "Attitude filter: gyro bias estimation gain (Mahony ki)";
+    AHRS_TRIM_X: 0.0, -0.1745, 0.1745, "rad", "Board-level trim, roll: the board's roll when the airframe is level, taken off the published attitude; set by PREFLIGHT_CALIBRATION param5 2 (ArduPilot AHRS_TRIM_X, same limit); a change while armed applies at disarm";
+    AHRS_TRIM_Y: 0.0, -0.1745, 0.1745, "rad", "Board-level trim, pitch (ArduPilot AHRS_TRIM_Y)";
     INS_GYRO_FILTER: INS_GYRO_FILTER_DEFAULT, 0.0, 200.0, "Hz", "Gyro low-pass cut-off for the rate loops, a 2nd-order Butterworth at the fast rate (ArduPilot INS_GYRO_FILTER, default 20); 0 off, at or above half SCHED_FAST_HZ off";
     INS_ACCOFFS_X: 0.0, -3.5, 3.5, "m/s2", "Accelerometer offset, body x, taken off every sample; set by the level accelerometer calibration (PREFLIGHT_CALIBRATION param5 4) (ArduPilot INS_ACCOFFS_X, same limit)";
     INS_ACCOFFS_Y: 0.0, -3.5, 3.5, "m/s2", "Accelerometer offset, body y (ArduPilot INS_ACCOFFS_Y)";
     INS_ACCOFFS_Z: 0.0, -3.5, 3.5, "m/s2", "Accelerometer offset, body z (ArduPilot INS_ACCOFFS_Z)";
+    INS_ACCSCAL_X: 1.0, 0.8, 1.2, "", "Accelerometer scale factor, body x: corrected = (raw - INS_ACCOFFS_X) * INS_ACCSCAL_X; set by the six-position calibration (PREFLIGHT_CALIBRATION param5 1, host builds) (ArduPilot INS_ACCSCAL_X, same limits); a change while armed applies at disarm";
+    INS_ACCSCAL_Y: 1.0, 0.8, 1.2, "", "Accelerometer scale factor, body y (ArduPilot INS_ACCSCAL_Y)";
+    INS_ACCSCAL_Z: 1.0, 0.8, 1.2, "", "Accelerometer scale factor, body z (ArduPilot INS_ACCSCAL_Z)";
     COMPASS_OFS_X: 0.0, -400.0, 400.0, "mGauss", "Compass offset, body x, added to every sample (minus the hard iron); from a ground station's compass calibration (ArduPilot COMPASS_OFS_X, same sign and range)";
     COMPASS_OFS_Y: 0.0, -400.0, 400.0, "mGauss", "Compass offset, body y (ArduPilot COMPASS_OFS_Y)";
     COMPASS_OFS_Z: 0.0, -400.0, 400.0, "mGauss", "Compass offset, body z (ArduPilot COMPASS_OFS_Z)";

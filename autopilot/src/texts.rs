@@ -115,7 +115,30 @@ pub const HOME_NO_POSITION: FlashStr = flash_str!("Home: no position yet");
 pub const ACCEL_CAL_DONE: FlashStr = flash_str!("Accel calibration: offsets saved");
 pub const ACCEL_CAL_NOT_STILL: FlashStr = flash_str!("Accel calibration: hold level and still");
 pub const ACCEL_CAL_TOO_LARGE: FlashStr = flash_str!("Accel calibration: offsets too large");
-pub const ACCEL_CAL_ARMED: FlashStr = flash_str!("Accel calibration: disarm first");
+pub const CAL_ARMED: FlashStr = flash_str!("Calibration: disarm first");
+// The gyro calibration and the board-level trim (estimation/accel_cal.rs).
+pub const GYRO_CAL_DONE: FlashStr = flash_str!("Gyro calibration: bias set");
+pub const GYRO_CAL_NOT_STILL: FlashStr = flash_str!("Gyro calibration: hold still");
+pub const GYRO_CAL_TOO_LARGE: FlashStr = flash_str!("Gyro calibration: bias too large");
+pub const TRIM_DONE: FlashStr = flash_str!("Trim: AHRS_TRIM saved");
+pub const TRIM_TOO_LARGE: FlashStr = flash_str!("Trim: over 10 deg, level the airframe");
+// The six-position accelerometer calibration (estimation/accel_six.rs): ArduPilot's prompts,
+// which ground stations (MAVProxy: "Place ") look for, and its result texts.
+pub const PLACE_VEHICLE: [FlashStr; 6] = [
+    flash_str!("Place vehicle level and press any key."),
+    flash_str!("Place vehicle on its LEFT side and press any key."),
+    flash_str!("Place vehicle on its RIGHT side and press any key."),
+    flash_str!("Place vehicle nose DOWN and press any key."),
+    flash_str!("Place vehicle nose UP and press any key."),
+    flash_str!("Place vehicle on its BACK and press any key."),
+];
+pub const ACCEL6_SUCCESS: FlashStr = flash_str!("Calibration successful");
+pub const ACCEL6_FAILED: FlashStr = flash_str!("Calibration FAILED");
+pub const ACCEL6_NOT_STILL: FlashStr = flash_str!("Accel calibration: position not held still");
+pub const ACCEL6_WRONG_POSITION: FlashStr = flash_str!("Accel calibration: not the position asked");
+pub const ACCEL6_BAD_FIT: FlashStr = flash_str!("Accel calibration: fit out of limits");
+// The baro's ground calibration (estimation/baro.rs), ArduPilot's text.
+pub const BARO_CAL: FlashStr = flash_str!("Updating barometer calibration");
 /// Appended to a parameter's name when a PARAM_SET fails.
 pub const PARAM_OUT_OF_RANGE: FlashStr = flash_str!(" out of range");
 pub const PARAM_NOT_SAVED: FlashStr = flash_str!(" not saved");
@@ -239,7 +262,24 @@ mod tests {
         (ACCEL_CAL_DONE, "Accel calibration: offsets saved"),
         (ACCEL_CAL_NOT_STILL, "Accel calibration: hold level and still"),
         (ACCEL_CAL_TOO_LARGE, "Accel calibration: offsets too large"),
-        (ACCEL_CAL_ARMED, "Accel calibration: disarm first"),
+        (CAL_ARMED, "Calibration: disarm first"),
+        (GYRO_CAL_DONE, "Gyro calibration: bias set"),
+        (GYRO_CAL_NOT_STILL, "Gyro calibration: hold still"),
+        (GYRO_CAL_TOO_LARGE, "Gyro calibration: bias too large"),
+        (TRIM_DONE, "Trim: AHRS_TRIM saved"),
+        (TRIM_TOO_LARGE, "Trim: over 10 deg, level the airframe"),
+        (BARO_CAL, "Updating barometer calibration"),
+        (PLACE_VEHICLE[0], "Place vehicle level and press any key."),
+        (PLACE_VEHICLE[1], "Place vehicle on its LEFT side and press any key."),
+        (PLACE_VEHICLE[2], "Place vehicle on its RIGHT side and press any key."),
+        (PLACE_VEHICLE[3], "Place vehicle nose DOWN and press any key."),
+        (PLACE_VEHICLE[4], "Place vehicle nose UP and press any key."),
+        (PLACE_VEHICLE[5], "Place vehicle on its BACK and press any key."),
+        (ACCEL6_SUCCESS, "Calibration successful"),
+        (ACCEL6_FAILED, "Calibration FAILED"),
+        (ACCEL6_NOT_STILL, "Accel calibration: position not held still"),
+        (ACCEL6_WRONG_POSITION, "Accel calibration: not the position asked"),
+        (ACCEL6_BAD_FIT, "Accel calibration: fit out of limits"),
         (PARAM_OUT_OF_RANGE, " out of range"),
         (PARAM_NOT_SAVED, " not saved"),
         (BATTERY_IS, "Battery 1 is "),

@@ -284,9 +284,158 @@ fn level_accelerometer_calibration_finds_the_offsets_and_saves_them() {
     let a = command(&mut gs, cmd::PREFLIGHT_CALIBRATION, calibrate);
     assert!(acked(&a, cmd::PREFLIGHT_CALIBRATION, result::TEMPORARILY_REJECTED), "{a:?}");
     assert!(texts(&a).contains(&"Accel calibration: hold level and still".to_string()));
-    // Gyro (param1) and the board-level form (param5 2) are not built.
-    for p in [[1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0], [0.0, 0.0, 0.0, 0.0, 2.0, 0.0, 0.0]] {
+    // The compass (param2), radio (param4), temperature (param5 3) forms are not built, and
+    // a command that also asks for one of them is refused whole.
+    for p in [
+        [0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+        [0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0],
+        [0.0, 0.0, 0.0, 0.0, 3.0, 0.0, 0.0],
+        [1.0, 1.0, 1.0, 1.0, 0.0, 0.0, 0.0],
+        [0.0; 7],
+    ] {
         let a = command(&mut gs, cmd::PREFLIGHT_CALIBRATION, p);
         assert!(acked(&a, cmd::PREFLIGHT_CALIBRATION, result::UNSUPPORTED), "{p:?}: {a:?}");
     }
+}
+
+/// The gyro calibration (PREFLIGHT_CALIBRATION param1 1) and the board-level trim (param5 2)
+/// on a board mounted 3 deg rolled and 2 deg pitched in a level airframe whose gyro reads a
+/// bias of (0.02, -0.015, 0.03) rad/s: afterwards the ATTITUDE rates read zero at rest at once
+/// (the filter's own learning takes minutes), AHRS_TRIM_X/Y are the mounting angles (saved),
+/// and the attitude reads level; refused armed and while moved, with the old values kept.
+#[test]
+fn gyro_calibration_and_board_level_trim() {
+    use pacflyer_autopilot::sensors::{ImuSample, MagSample};
+    let mut gs = boot(Store::new());
+    let g = pacflyer_autopilot::math::GRAVITY_M_S2;
+    let (roll, pitch) = (3f32.to_radians(), 2f32.to_radians());
+    let bias = [0.02f32, -0.015, 0.03];
+    let feed = |gs: &mut Gs, ms: u64, turn: f32| {
+        let mut out = Vec::new();
+        for k in 0..ms {
+            let now = gs.now;
+            let n = if k % 2 == 0 { 0.002 } else { -0.002 };
+            let accel_m_s2 =
+                [g * pitch.sin() + n, -g * roll.sin() * pitch.cos(), -g * roll.cos() * pitch.cos()];
+            let gyro_rad_s = [bias[0] + n + turn, bias[1], bias[2]];
+            gs.target.handle_imu(now, &ImuSample { accel_m_s2, gyro_rad_s });
+            if k % 10 == 0 {
+                gs.target.handle_mag(now, &MagSample { field_gauss: [0.21, 0.0, 0.43] });
+            }
+            out.extend(ind(&gs.run_frames(1)));
+        }
+        out
+    };
+    let attitude = |msgs: &[ind::MavMessage]| {
+        payloads!(msgs, ind::MavMessage::ATTITUDE).pop().expect("ATTITUDE")
+    };
+    let param = |gs: &Gs, name: &str| gs.target.params().get_index(Params::find(name).unwrap());
+    let before = attitude(&feed(&mut gs, 4000, 0.0));
+    assert!(before.rollspeed.abs() > 0.01 && before.yawspeed.abs() > 0.01, "{before:?}");
+    let a = command(&mut gs, cmd::PREFLIGHT_CALIBRATION, [1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]);
+    assert!(acked(&a, cmd::PREFLIGHT_CALIBRATION, result::ACCEPTED), "{a:?}");
+    assert!(texts(&a).contains(&"Gyro calibration: bias set".to_string()), "{a:?}");
+    let after = attitude(&feed(&mut gs, 500, 0.0));
+    for r in [after.rollspeed, after.pitchspeed, after.yawspeed] {
+        assert!(r.abs() < 0.003, "rates after the gyro calibration {after:?}");
+    }
+    // The board's tilt reads as the attitude until trimmed.
+    let before = attitude(&feed(&mut gs, 3500, 0.0));
+    assert!((before.roll - roll).abs() < 0.01 && (before.pitch - pitch).abs() < 0.01);
+    let a = command(&mut gs, cmd::PREFLIGHT_CALIBRATION, [0.0, 0.0, 0.0, 0.0, 2.0, 0.0, 0.0]);
+    assert!(acked(&a, cmd::PREFLIGHT_CALIBRATION, result::ACCEPTED), "{a:?}");
+    assert!(texts(&a).contains(&"Trim: AHRS_TRIM saved".to_string()), "{a:?}");
+    let (tx, ty) = (param(&gs, "AHRS_TRIM_X").unwrap(), param(&gs, "AHRS_TRIM_Y").unwrap());
+    assert!((tx - roll).abs() < 0.002 && (ty - pitch).abs() < 0.002, "trim {tx} {ty}");
+    let after = attitude(&feed(&mut gs, 500, 0.0));
+    // Within the filter's own settling (the untrimmed attitude was within 0.01 of the tilt).
+    assert!(after.roll.abs() < 0.01 && after.pitch.abs() < 0.01, "trimmed {after:?}");
+    let gs = restart(gs);
+    assert!((param(&gs, "AHRS_TRIM_X").unwrap() - roll).abs() < 0.002, "after restart");
+    // Turned for half a second: both refused, the trim kept.
+    let mut gs = gs;
+    let _ = feed(&mut gs, 4000, 0.0);
+    let _ = feed(&mut gs, 500, 0.3);
+    for (p, text) in [
+        ([1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0], "Gyro calibration: hold still"),
+        ([0.0, 0.0, 0.0, 0.0, 2.0, 0.0, 0.0], "Accel calibration: hold level and still"),
+    ] {
+        let a = command(&mut gs, cmd::PREFLIGHT_CALIBRATION, p);
+        assert!(acked(&a, cmd::PREFLIGHT_CALIBRATION, result::TEMPORARILY_REJECTED), "{a:?}");
+        assert!(texts(&a).contains(&text.to_string()), "{a:?}");
+    }
+    assert!((param(&gs, "AHRS_TRIM_X").unwrap() - roll).abs() < 0.002, "kept");
+}
+
+/// The six-position calibration (PREFLIGHT_CALIBRATION param5 1) as Mission Planner runs it,
+/// in MAVLink bytes: the vehicle asks for each position with COMMAND_LONG
+/// ACCELCAL_VEHICLE_POS, the ground station answers with the same command once the IMU reads
+/// the position (another position's answer is FAILED); the offsets and scale factors of an
+/// accelerometer with a bias and a scale error per axis come out as INS_ACCOFFS_* and
+/// INS_ACCSCAL_*, saved, the level position's tilt as AHRS_TRIM_X/Y, with "Calibration
+/// successful" and ACCELCAL_VEHICLE_POS 16777215.
+#[test]
+fn six_position_accelerometer_calibration() {
+    use pacflyer_autopilot::math::{Quat, Vec3};
+    use pacflyer_autopilot::sensors::{ImuSample, MagSample};
+    let mut gs = boot(Store::new());
+    let g = pacflyer_autopilot::math::GRAVITY_M_S2;
+    let (bias, scale) = ([0.3f32, -0.2, 0.5], [1.02f32, 0.97, 1.03]);
+    let d90 = core::f32::consts::FRAC_PI_2;
+    // Level as the airframe sits: the board 1.7 deg rolled, 1.1 deg pitched down.
+    let (roll, pitch) = (0.03f32, -0.02f32);
+    let poses = [(roll, pitch), (-d90, 0.0), (d90, 0.0), (0.0, -d90), (0.0, d90), (2.0 * d90, 0.0)];
+    let feed = |gs: &mut Gs, ms: u64, pose: (f32, f32)| {
+        let f = Quat::from_euler(pose.0, pose.1, 0.0).rotate_inv(Vec3::new(0.0, 0.0, -g));
+        let mut out = Vec::new();
+        for k in 0..ms {
+            let now = gs.now;
+            let n = if k % 2 == 0 { 0.002 } else { -0.002 };
+            let f = f.to_array();
+            let accel_m_s2: [f32; 3] = core::array::from_fn(|i| f[i] * scale[i] + bias[i] + n);
+            gs.target.handle_imu(now, &ImuSample { accel_m_s2, gyro_rad_s: [n, 0.0, 0.0] });
+            if k % 10 == 0 {
+                gs.target.handle_mag(now, &MagSample { field_gauss: [0.21, 0.0, 0.43] });
+            }
+            out.extend(ind(&gs.run_frames(1)));
+        }
+        out
+    };
+    let asked = |msgs: &[ind::MavMessage]| -> Vec<u32> {
+        payloads!(msgs, ind::MavMessage::COMMAND_LONG)
+            .iter()
+            .filter(|c| c.command as u16 == cmd::ACCELCAL_VEHICLE_POS)
+            .map(|c| c.param1 as u32)
+            .collect()
+    };
+    let _ = feed(&mut gs, 3000, poses[0]);
+    let a = command(&mut gs, cmd::PREFLIGHT_CALIBRATION, [0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0]);
+    assert!(acked(&a, cmd::PREFLIGHT_CALIBRATION, result::ACCEPTED), "{a:?}");
+    let mut seen = a;
+    for (i, &pose) in poses.iter().enumerate() {
+        let pos = i as f32 + 1.0;
+        seen.extend(feed(&mut gs, 1500, pose));
+        assert!(asked(&seen).contains(&(i as u32 + 1)), "position {pos} asked: {:?}", asked(&seen));
+        let p = |x: f32| [x, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0];
+        let a = command(&mut gs, cmd::ACCELCAL_VEHICLE_POS, p(pos + 1.0));
+        assert!(acked(&a, cmd::ACCELCAL_VEHICLE_POS, result::FAILED), "{a:?}");
+        let a = command(&mut gs, cmd::ACCELCAL_VEHICLE_POS, p(pos));
+        assert!(acked(&a, cmd::ACCELCAL_VEHICLE_POS, result::ACCEPTED), "{a:?}");
+        seen = feed(&mut gs, 3500, pose);
+    }
+    seen.extend(feed(&mut gs, 1500, poses[0]));
+    assert!(texts(&seen).contains(&"Calibration successful".to_string()), "{:?}", texts(&seen));
+    assert!(asked(&seen).contains(&16_777_215), "{:?}", asked(&seen));
+    let param = |gs: &Gs, name: &str| gs.target.params().get_index(Params::find(name).unwrap());
+    for (i, axis) in ["X", "Y", "Z"].iter().enumerate() {
+        let o = param(&gs, &format!("INS_ACCOFFS_{axis}")).unwrap();
+        let s = param(&gs, &format!("INS_ACCSCAL_{axis}")).unwrap();
+        assert!((o - bias[i]).abs() < 0.005 && (s - 1.0 / scale[i]).abs() < 5e-4, "{axis} {o} {s}");
+    }
+    // The level position's attitude is the trim, as with ArduPilot's INS_TRIM_OPTION 1.
+    let (tx, ty) = (param(&gs, "AHRS_TRIM_X").unwrap(), param(&gs, "AHRS_TRIM_Y").unwrap());
+    assert!((tx - roll).abs() < 1e-3 && (ty - pitch).abs() < 1e-3, "trim {tx} {ty}");
+    let gs = restart(gs);
+    let s = param(&gs, "INS_ACCSCAL_Z").unwrap();
+    assert!((s - 1.0 / scale[2]).abs() < 5e-4, "after restart {s}");
 }

@@ -170,6 +170,56 @@ def level_error_deg(board, from_ms, to_ms):
     return math.degrees(max(abs(x) for x in attitude_means(board, from_ms, to_ms, ("roll", "pitch"))))
 
 
+def mean_rate_deg_s(board, from_ms, to_ms):
+    """The largest |mean| of the ATTITUDE body rates between `from_ms` and `to_ms`, deg/s."""
+    fields = ("rollspeed", "pitchspeed", "yawspeed")
+    return math.degrees(max(abs(x) for x in attitude_means(board, from_ms, to_ms, fields)))
+
+
+def calibrate_when_still(board, params):
+    """PREFLIGHT_CALIBRATION, asked again while the firmware has not 3 s at rest."""
+    deadline = time.monotonic() + 120.0
+    while True:
+        r = command(board, mav.MAV_CMD_PREFLIGHT_CALIBRATION, params)
+        if r != mav.MAV_RESULT_TEMPORARILY_REJECTED or time.monotonic() > deadline:
+            return r
+        time.sleep(1.0)
+
+
+def test_gyro_calibration_and_board_level_trim_on_the_board(boardsim):
+    """The gyro calibration (PREFLIGHT_CALIBRATION param1 = 1, MAVProxy's `gyrocal`) and the
+    board-level trim (param5 = 2, `ahrstrim`, QGroundControl's "Level Horizon") on the
+    firmware at rest on the gear: the ATTITUDE rates, which read what the attitude filter has
+    not yet learnt of the plant's gyro bias, read about zero after the first; AHRS_TRIM_X/Y are
+    saved by the second and the attitude, which read the plant's accelerometer bias and the
+    stance as a tilt, reads level at once (the trim is taken off the published attitude)."""
+    boardsim.mav.mav.request_data_stream_send(*boardsim.target, mav.MAV_DATA_STREAM_EXTRA1, 4, 1)
+    first = boardsim.recv("ATTITUDE", timeout=60.0)
+    assert first is not None
+    t0 = first.time_boot_ms
+    rate_before = mean_rate_deg_s(boardsim, t0 + 1_000, t0 + 3_000)
+    r = calibrate_when_still(boardsim, [1, 0, 0, 0, 0, 0, 0])
+    assert r == mav.MAV_RESULT_ACCEPTED, (r, boardsim.output()[-2000:])
+    now = boardsim.recv("ATTITUDE", timeout=30.0).time_boot_ms
+    rate_after = mean_rate_deg_s(boardsim, now + 500, now + 3_000)
+    level_before = level_error_deg(boardsim, now + 3_000, now + 5_000)
+    r = calibrate_when_still(boardsim, [0, 0, 0, 0, 2, 0, 0])
+    assert r == mav.MAV_RESULT_ACCEPTED, (r, boardsim.output()[-2000:])
+    trim = []
+    for axis in "XY":
+        m = read_param(boardsim, f"AHRS_TRIM_{axis}")
+        assert m is not None, axis
+        trim.append(m.param_value)
+    now = boardsim.recv("ATTITUDE", timeout=30.0).time_boot_ms
+    level_after = level_error_deg(boardsim, now + 1_000, now + 3_000)
+    print(f"body rates at rest {rate_before:.3f} deg/s before the gyro calibration, "
+          f"{rate_after:.3f} after; AHRS_TRIM {trim} rad; off level {level_before:.2f} deg "
+          f"before the trim, {level_after:.2f} after")
+    assert rate_after < 0.05, (rate_before, rate_after)
+    assert any(t != 0.0 for t in trim) and all(abs(t) <= 0.1745 for t in trim), trim
+    assert level_after < 0.5 and level_after < level_before / 3, (level_before, level_after)
+
+
 def test_level_accelerometer_calibration_on_the_board(boardsim):
     """The ground station's one-position accelerometer calibration (PREFLIGHT_CALIBRATION
     param5 = 4, Mission Planner's "Simple Accel Cal") on the firmware, at rest on the gear:

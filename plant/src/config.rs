@@ -110,6 +110,13 @@ pub enum SensorFaultKind {
     /// A field added to the magnetometer's reading in body axes, gauss (current in a wire
     /// near the compass, a magnet).
     MagInterference { field_gauss: [f64; 3] },
+    /// The accelerometer reads each body axis times this factor (a scale error, before its
+    /// bias and noise are added): what a six-position calibration finds.
+    AccelScale { scale: [f64; 3] },
+    /// The aircraft held still by hand in this attitude (roll, pitch, yaw, rad), as a
+    /// six-position accelerometer calibration asks: the IMU reads a body at rest there
+    /// (gravity's specific force, no rotation) whatever the simulated body does on its gear.
+    Held { attitude_rad: [f64; 3] },
 }
 
 /// A scripted sensor fault from `start_s` for `duration_s` (plant time).

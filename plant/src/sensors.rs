@@ -181,8 +181,23 @@ impl Sensors {
             * 1e-6
             * self.env.gravity_m_s2
             * self.p.imu_accel_bandwidth_hz.sqrt();
-        let g = t.gyro_body_rad_s + self.gyro_bias + self.gauss3(gyro_sigma);
-        let a = t.accel_body_m_s2 + self.accel_bias + self.gauss3(accel_sigma);
+        let (mut gyro, mut accel) = (t.gyro_body_rad_s, t.accel_body_m_s2);
+        // Held first (it replaces the body's motion), then the scale error on what is read.
+        for k in self.active(t.time_us) {
+            if let SensorFaultKind::Held { attitude_rad: [r, p, y] } = k {
+                let body_to_ned = UnitQuaternion::from_euler_angles(r, p, y);
+                let at_rest = Vector3::new(0.0, 0.0, -self.env.gravity_m_s2);
+                accel = body_to_ned.inverse_transform_vector(&at_rest);
+                gyro = Vector3::zeros();
+            }
+        }
+        for k in self.active(t.time_us) {
+            if let SensorFaultKind::AccelScale { scale } = k {
+                accel.component_mul_assign(&Vector3::from(scale));
+            }
+        }
+        let g = gyro + self.gyro_bias + self.gauss3(gyro_sigma);
+        let a = accel + self.accel_bias + self.gauss3(accel_sigma);
         ImuOut { accel_m_s2: a.into(), gyro_rad_s: g.into() }
     }
 
@@ -336,6 +351,15 @@ mod tests {
         let accel_z = |s: &mut Sensors, t: &SensorTruth| Some(s.sample(t).0.accel_m_s2[2]);
         let [_, d, _] = around(SensorFaultKind::AccelBiasJump { m_s2: [0.0, 0.0, 1.0] }, accel_z);
         assert!((d + 8.81).abs() < 1e-9, "{d}");
+        let [b, d, a] = around(SensorFaultKind::AccelScale { scale: [1.0, 1.0, 1.02] }, accel_z);
+        assert!((d - 1.02 * b).abs() < 1e-9 && (a - b).abs() < 1e-9, "{b} {d} {a}");
+        // Held nose up: the specific force along body x, no rotation, whatever the truth does.
+        let nose_up = SensorFaultKind::Held { attitude_rad: [0.0, 90f64.to_radians(), 0.3] };
+        let imu = |s: &mut Sensors, t: &SensorTruth| Some(s.sample(t).0);
+        let [_, d, a] = around(nose_up, imu);
+        let g = Airframe::pacflyer().environment.gravity_m_s2;
+        assert!((d.accel_m_s2[0] - g).abs() < 1e-9 && d.accel_m_s2[2].abs() < 1e-9, "{d:?}");
+        assert!(d.gyro_rad_s == [0.0; 3] && a.gyro_rad_s[0] > 0.02, "{d:?} {a:?}");
 
         let alt = |s: &mut Sensors, t: &SensorTruth| s.sample(t).1.map(|b| b.pressure_alt_m);
         let [b, d, a] = around(SensorFaultKind::BaroFreeze, alt);

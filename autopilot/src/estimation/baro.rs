@@ -25,6 +25,14 @@ impl BaroAltitude {
         BaroAltitude { ground_pa: 0.0, sum_pa: 0.0, ground_c: 0.0, sum_c: 0.0, count: 0 }
     }
 
+    /// Measure the ground pressure and temperature again from the next `CAL_SAMPLES` samples
+    /// (no altitude until then; the old ground is kept for the air temperature meanwhile).
+    pub fn recalibrate(&mut self) {
+        self.sum_pa = 0.0;
+        self.sum_c = 0.0;
+        self.count = 0;
+    }
+
     pub fn calibrated(&self) -> bool {
         self.count >= CAL_SAMPLES
     }

@@ -6,6 +6,8 @@
 //! angles, geodetic position for the GCS).
 
 pub mod accel_cal;
+#[cfg(feature = "accel_cal6")]
+pub mod accel_six;
 pub mod airspeed;
 pub mod airspeed_check;
 pub mod attitude;
@@ -238,7 +240,18 @@ pub struct Estimator {
     /// The raw specific force's mean at rest, for the accelerometer's level calibration,
     /// kept only while disarmed (it costs the armed outer step nothing).
     rest_accel: accel_cal::RestAccel,
+    /// The six-position calibration, driven while disarmed.
+    #[cfg(feature = "accel_cal6")]
+    six: accel_six::SixPosition,
     disarmed: bool,
+    /// The board-level trim (AHRS_TRIM_X/Y) as the rotation from the airframe to the board,
+    /// inverted: the published attitude is the board's times it. Read from the parameters
+    /// while disarmed only, so a trim (or a scale factor, below) set in flight takes effect at
+    /// the next disarm instead of stepping the attitude under the loops (and the armed step
+    /// pays no trigonometry).
+    trim_inv: Quat,
+    /// INS_ACCSCAL_* are not all 1, read with the trim (while disarmed).
+    accel_scaled: bool,
     nav_accel_sum: Vec3,
     nav_count: u16,
     last_accel: Vec3,
@@ -280,6 +293,28 @@ impl Default for Estimator {
     fn default() -> Self {
         Self::new()
     }
+}
+
+/// AHRS_TRIM_X/Y: the rotation from the airframe to the board, inverted. The pitch rotation
+/// times the roll one written out: `from_euler` with no yaw would multiply by its zeros.
+#[inline(never)]
+fn trim_inv(p: &Params) -> Quat {
+    let (sr, cr) = crate::math::f::sincosf(0.5 * p.get(P::AHRS_TRIM_X));
+    let (sp, cp) = crate::math::f::sincosf(0.5 * p.get(P::AHRS_TRIM_Y));
+    Quat::new(cp * cr, -cp * sr, -sp * cr, sp * sr)
+}
+
+/// INS_ACCSCAL_*: the accelerometer's scale factors (corrected = (raw - offset) * scale).
+fn scales(p: &Params) -> Vec3 {
+    Vec3::new(p.get(P::INS_ACCSCAL_X), p.get(P::INS_ACCSCAL_Y), p.get(P::INS_ACCSCAL_Z))
+}
+
+/// `a` times the scale factors `s`, per axis. Out of line so that the compiler cannot
+/// multiply ahead of the check that skips it (on the AVR an `fmul` is a call it would
+/// otherwise speculate: the three multiplications cost the unscaled step anyway).
+#[inline(never)]
+fn scaled(a: Vec3, s: Vec3) -> Vec3 {
+    a.hadamard(s)
 }
 
 /// INS_ACCOFFS_*: what the accelerometer reads beyond the specific force, m/s^2.
@@ -327,7 +362,11 @@ impl Estimator {
             accel_sum: Vec3::ZERO,
             imu_count: 0,
             rest_accel: accel_cal::RestAccel::new(),
+            #[cfg(feature = "accel_cal6")]
+            six: accel_six::SixPosition::new(),
             disarmed: true,
+            trim_inv: Quat::IDENTITY,
+            accel_scaled: false,
             nav_accel_sum: Vec3::ZERO,
             nav_count: 0,
             last_accel: Vec3::ZERO,
@@ -416,8 +455,47 @@ impl Estimator {
 
     /// The accelerometer offsets that make the last seconds at rest read level (the level
     /// calibration, `accel_cal`).
-    pub fn level_accel_offsets(&self) -> Result<Vec3, accel_cal::AccelCalError> {
-        self.rest_accel.level_offsets()
+    pub fn level_accel_offsets(&self, p: &Params) -> Result<Vec3, accel_cal::AccelCalError> {
+        self.rest_accel.level_offsets(p.get(P::INS_ACCSCAL_Z))
+    }
+
+    /// The six-position calibration (`accel_six`): start it (again).
+    #[cfg(feature = "accel_cal6")]
+    pub fn start_six_position(&mut self) {
+        self.six.start();
+    }
+
+    /// The six-position calibration's state, for the ground's answers and the ground side's
+    /// polls.
+    #[cfg(feature = "accel_cal6")]
+    pub fn six_position(&mut self) -> &mut accel_six::SixPosition {
+        &mut self.six
+    }
+
+    /// The gyro calibration (PREFLIGHT_CALIBRATION param1 1): the gyro's mean over the last
+    /// seconds at rest becomes the attitude filter's bias estimate, which goes on learning
+    /// from there. Nothing is changed on a refusal.
+    pub fn calibrate_gyro(&mut self) -> Result<Vec3, accel_cal::AccelCalError> {
+        let b = self.rest_accel.gyro_bias()?;
+        self.att.adjust_gyro_bias(b - self.att.gyro_bias());
+        Ok(b)
+    }
+
+    /// The board-level trim (AHRS_TRIM_X, AHRS_TRIM_Y, rad) that makes the last seconds at
+    /// rest read level, from the accelerometer corrected by its calibration in force.
+    pub fn level_trim(&self, p: &Params) -> Result<(f32, f32), accel_cal::AccelCalError> {
+        if !self.rest_accel.settled() {
+            return Err(accel_cal::AccelCalError::NotStill);
+        }
+        accel_cal::level_trim((self.rest_accel.accel_mean() - accel_offsets(p)).hadamard(scales(p)))
+    }
+
+    /// The baro's ground calibration (PREFLIGHT_CALIBRATION param3 1): the ground pressure is
+    /// measured again from the next samples, so the height reads 0 here (ArduPilot's
+    /// `update_calibration`; the baro's drift since start-up goes). The position filter
+    /// follows the new zero through its baro fusion.
+    pub fn calibrate_baro(&mut self) {
+        self.baro.recalibrate();
     }
 
     /// Time since the last IMU sample, us; `None` before the first.
@@ -560,6 +638,10 @@ impl Estimator {
         let gyro = self.gyro_sum.mean_of(self.imu_count);
         // The offsets on the step mean, not on each sample: three subtractions a step.
         let accel = self.accel_sum.mean_of(self.imu_count) - accel_offsets(p);
+        // The scale factors (INS_ACCSCAL_*) only when set: at their default of 1 the step pays
+        // a flag's test instead of three soft-float multiplications (152 cycles each on the
+        // AVR).
+        let accel = if self.accel_scaled { scaled(accel, scales(p)) } else { accel };
         self.vibration.step(accel, self.imu_count, dt_s);
         self.pos.set_accel_noise_floor(self.vibration.accel_noise_floor());
         self.gyro_sum = Vec3::ZERO;
@@ -588,7 +670,14 @@ impl Estimator {
             self.rotor_side_sum -= self.rotor_side * accel.z;
         }
         self.nav_count = self.nav_count.saturating_add(1);
-        self.est.attitude = self.att.attitude();
+        // The trim, when there is one, as ArduPilot applies AHRS_TRIM: to the attitude only;
+        // the rates stay the board's (within the trim's 10 deg, the rate loops' axes barely
+        // differ). A quaternion product, 16 multiplications, only with a trim set.
+        self.est.attitude = if self.trim_inv.w.to_bits() != 1.0f32.to_bits() {
+            self.att.attitude() * self.trim_inv
+        } else {
+            self.att.attitude()
+        };
         // The rate loops fly on the low-passed rate; the attitude integrates the unfiltered
         // one (the step mean is already the angle increment over the step, and a lag there
         // would be a lag of the attitude too). The filter runs at the nominal fast rate: the
@@ -605,9 +694,18 @@ impl Estimator {
         if self.nav_count > 0 && self.att.aligned() {
             let f = self.nav_accel_sum * (1.0 / self.nav_count as f32);
             if self.disarmed {
-                self.rest_accel.update(f + accel_offsets(p), self.est.rate_rad_s, dt_s);
+                let gyro = self.att.rate_rad_s() + self.att.gyro_bias();
+                let s = scales(p);
+                let raw = Vec3::new(f.x / s.x, f.y / s.y, f.z / s.z) + accel_offsets(p);
+                self.rest_accel.update(raw, gyro, dt_s);
+                #[cfg(feature = "accel_cal6")]
+                self.six.update(raw, self.rest_accel.still_s(), dt_s);
+                self.trim_inv = trim_inv(p);
+                self.accel_scaled = s != Vec3::new(1.0, 1.0, 1.0);
             } else {
                 self.rest_accel.reset();
+                #[cfg(feature = "accel_cal6")]
+                self.six.armed();
             }
             let a_ned = self.att.attitude().rotate(f) + Vec3::new(0.0, 0.0, GRAVITY_M_S2);
             self.pos.predict(a_ned, dt_s, &noise(p));

@@ -55,7 +55,6 @@ use crate::estimation::accel_cal::AccelCalError;
 use crate::estimation::{Estimator, Health, NavEstimate};
 use crate::failsafe::gcs::GcsFailsafe;
 use crate::flash::FlashStr;
-use crate::math::Vec3;
 use crate::params::{ParamId as P, Params};
 use crate::texts;
 use crate::types::actuators::ActuatorCommands;
@@ -246,14 +245,22 @@ impl Vehicle {
         self.armed || self.motor_test.is_some()
     }
 
-    /// The accelerometer offsets of the level calibration (PREFLIGHT_CALIBRATION param5 4),
-    /// from the last seconds at rest; disarmed only. The caller stores them (INS_ACCOFFS_*)
-    /// and then [`report`](Self::report)s it.
-    pub fn calibrate_accel_level(&self) -> Result<Vec3, AccelCalError> {
+    /// The estimator for a calibration (PREFLIGHT_CALIBRATION: `Estimator::calibrate_gyro`,
+    /// `level_accel_offsets`, `level_trim`, `calibrate_baro`), disarmed only: a calibration
+    /// changes the attitude and height estimates. The caller stores what it finds and then
+    /// [`report`](Self::report)s it.
+    pub fn calibration(&mut self) -> Result<&mut Estimator, AccelCalError> {
         if self.armed {
             return Err(AccelCalError::Armed);
         }
-        self.estimator.level_accel_offsets()
+        Ok(&mut self.estimator)
+    }
+
+    /// The six-position accelerometer calibration (the ground's answers and polls; started by
+    /// [`calibration`](Self::calibration)).
+    #[cfg(feature = "accel_cal6")]
+    pub fn six_position(&mut self) -> &mut crate::estimation::accel_six::SixPosition {
+        self.estimator.six_position()
     }
 
     /// A ground-visible event of the caller's (INFO).

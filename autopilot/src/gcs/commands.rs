@@ -17,7 +17,7 @@ use crate::types::modes::FlightMode;
 use crate::types::sensors::RcOverride;
 use crate::types::time::Micros;
 
-use super::host::{GcsHost, Position, VehicleCommand};
+use super::host::{AccelCalibration, GcsHost, Position, VehicleCommand};
 use super::link::LinkId;
 use super::reply::{Peer, Reply};
 use super::streams::Stream;
@@ -117,6 +117,21 @@ fn valid_lat_lon(lat_e7: i32, lon_e7: i32) -> bool {
 /// A message id from a float parameter (exact small integers only).
 fn message_id(p: f32) -> Option<u32> {
     ((0.0..16_777_216.0).contains(&p) && p == (p as u32) as f32).then_some(p as u32)
+}
+
+/// PREFLIGHT_CALIBRATION param5 = 1, the six-position calibration, where it is built.
+#[cfg(feature = "accel_cal6")]
+fn six_position(p5: f32) -> Result<AccelCalibration, u8> {
+    if p5 == cmd::CALIBRATION_ACCEL_SIX {
+        Ok(AccelCalibration::SixPosition)
+    } else {
+        Err(result::UNSUPPORTED)
+    }
+}
+
+#[cfg(not(feature = "accel_cal6"))]
+fn six_position(_: f32) -> Result<AccelCalibration, u8> {
+    Err(result::UNSUPPORTED)
 }
 
 /// Decodes and range-checks `c`; `Err` is the COMMAND_ACK result.
@@ -221,18 +236,35 @@ pub fn decode(c: &CommandIn) -> Result<Action, u8> {
                 alt_relative: relative,
             })
         }
-        // Only the one-position accelerometer calibration: gyro (param1), compass (2),
-        // baro (3), radio (4), the six-position and board-level forms of param5 and the
-        // rest are not built (the compass offsets come from the ground station's own
-        // calibration as COMPASS_OFS_*, as with ArduPilot on the APM 2.5).
+        // The gyro (param1 1), the baro's ground (param3 1) and param5's level (4) and
+        // board-level trim (2), alone or together, as ArduPilot takes them; the compass (2),
+        // radio (4), param6 and param7 forms are not built (the compass offsets come from
+        // the ground station's own calibration as COMPASS_OFS_*, as with ArduPilot on the
+        // APM 2.5), and a command asking for one of them is refused whole.
         cmd::PREFLIGHT_CALIBRATION => {
-            let only_accel = c.params == [0.0; 4] && c.p6 == 0.0 && c.z == 0.0;
-            if only_accel && c.p5 == cmd::CALIBRATION_ACCEL_SIMPLE {
-                v(VehicleCommand::CalibrateAccelLevel)
+            let [_, _, p3, p4] = c.params;
+            let (gyro, baro) = (p1 == 1.0, p3 == 1.0);
+            let accel = if c.p5 == 0.0 {
+                AccelCalibration::None
+            } else if c.p5 == cmd::CALIBRATION_ACCEL_SIMPLE {
+                AccelCalibration::Level
+            } else if c.p5 == cmd::CALIBRATION_ACCEL_TRIM {
+                AccelCalibration::Trim
             } else {
-                Err(result::UNSUPPORTED)
+                six_position(c.p5)?
+            };
+            let others = !(gyro || p1 == 0.0) || !(baro || p3 == 0.0) || p2 != 0.0 || p4 != 0.0;
+            if others
+                || c.p6 != 0.0
+                || c.z != 0.0
+                || !(gyro || baro || accel != AccelCalibration::None)
+            {
+                return Err(result::UNSUPPORTED);
             }
+            v(VehicleCommand::Calibrate { gyro, baro, accel })
         }
+        #[cfg(feature = "accel_cal6")]
+        cmd::ACCELCAL_VEHICLE_POS => v(VehicleCommand::AccelcalPlaced(Some(p1))),
         cmd::DO_MOTOR_TEST => v(VehicleCommand::MotorTest(MotorTestRequest {
             seq: p1,
             throttle_type: p2,

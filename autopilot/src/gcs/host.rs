@@ -54,9 +54,19 @@ pub enum VehicleCommand {
         airspeed: bool,
         speed_m_s: f32,
     },
-    /// PREFLIGHT_CALIBRATION param5 = 4: the accelerometer's offsets from the last seconds at
-    /// rest, the vehicle level (INS_ACCOFFS_*, `estimation::accel_cal`).
-    CalibrateAccelLevel,
+    /// PREFLIGHT_CALIBRATION, one or more of its forms, carried out in this order.
+    Calibrate {
+        /// param1 = 1: the gyro's bias from the last seconds at rest.
+        gyro: bool,
+        /// param3 = 1: the baro's ground pressure measured again.
+        baro: bool,
+        /// param5.
+        accel: AccelCalibration,
+    },
+    /// The ground station's answer that the vehicle is placed as the six-position calibration
+    /// asked: ACCELCAL_VEHICLE_POS's position, or `None` for the older COMMAND_ACK form.
+    #[cfg(feature = "accel_cal6")]
+    AccelcalPlaced(Option<f32>),
     /// DO_MOTOR_TEST: spin hover motors while disarmed.
     MotorTest(crate::flight::motor_test::MotorTestRequest),
     /// DO_FENCE_ENABLE: 0 off, 1 on, 2 the floor off (`param1` as sent).
@@ -70,6 +80,20 @@ pub enum VehicleCommand {
         alt_m: f32,
         alt_relative: bool,
     },
+}
+
+/// PREFLIGHT_CALIBRATION's param5 forms (`estimation::accel_cal`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum AccelCalibration {
+    None,
+    /// param5 = 4: the accelerometer's offsets from the last seconds at rest, the vehicle
+    /// level (INS_ACCOFFS_*).
+    Level,
+    /// param5 = 2: the board-level trim from the attitude at rest (AHRS_TRIM_X/Y).
+    Trim,
+    /// param5 = 1: the six-position calibration is started (INS_ACCOFFS_*, INS_ACCSCAL_*).
+    #[cfg(feature = "accel_cal6")]
+    SixPosition,
 }
 
 /// A global position as MAVLink carries it.
@@ -283,6 +307,12 @@ pub trait GcsHost {
     fn poll_text(&mut self) -> Option<(u8, FlashStr)>;
     /// The next mission item the executor reached (MISSION_ITEM_REACHED).
     fn poll_mission_reached(&mut self) -> Option<u16> {
+        None
+    }
+    /// The next ACCELCAL_VEHICLE_POS for the ground (the six-position calibration's request
+    /// for a position, or its result), having done what goes with it (its STATUSTEXT, the
+    /// result stored).
+    fn poll_accelcal(&mut self) -> Option<u32> {
         None
     }
     /// Stored list `kind` (mission, fence or rally points), lent for the call (upload,

@@ -18,8 +18,15 @@ use crate::types::sensors::{GpsFixType, RcOverride};
 use crate::types::time::Micros;
 
 use super::host::{
-    GcsHost, GpsRaw, NavOutput, Position, Refusal, SetParamError, Telemetry, VehicleCommand,
+    AccelCalibration, GcsHost, GpsRaw, NavOutput, Position, Refusal, SetParamError, Telemetry,
+    VehicleCommand,
 };
+
+/// A calibration refused: TEMPORARILY_REJECTED while not yet still, else FAILED.
+fn cal_refusal(e: AccelCalError) -> Refusal {
+    let res = if e.temporary() { result::TEMPORARILY_REJECTED } else { result::FAILED };
+    Refusal::with_text(res, &e)
+}
 
 /// The pieces of an `Autopilot` the ground side works on.
 pub struct CoreHost<'a, S: Storage> {
@@ -41,6 +48,16 @@ pub struct CoreHost<'a, S: Storage> {
 }
 
 impl<S: Storage> CoreHost<'_, S> {
+    /// Set and save a calibration's parameters; a write that fails is a FAILED refusal (the
+    /// values are in force, but lost at the next restart).
+    fn save_params(&mut self, values: &[(P, f32)]) -> Result<(), Refusal> {
+        for &(id, value) in values {
+            self.set_and_save_param(id as usize, value)
+                .map_err(|_| Refusal::with_text(result::FAILED, &texts::PARAM_NOT_SAVED))?;
+        }
+        Ok(())
+    }
+
     /// Set one parameter and persist it: the whole block while storage does not hold every
     /// parameter (empty storage, or a block of another table, whose slots need not match this
     /// one's), afterwards only the changed record.
@@ -257,22 +274,51 @@ impl<S: Storage> GcsHost for CoreHost<'_, S> {
             VehicleCommand::MotorTest(r) => v
                 .request_motor_test(now, &r, self.params)
                 .map_err(|e| Refusal::with_text(result::FAILED, &e)),
-            VehicleCommand::CalibrateAccelLevel => {
-                let o = v.calibrate_accel_level().map_err(|e| {
-                    let res = match e {
-                        AccelCalError::NotStill => result::TEMPORARILY_REJECTED,
-                        AccelCalError::TooLarge | AccelCalError::Armed => result::FAILED,
-                    };
-                    Refusal::with_text(res, &e)
-                })?;
-                for (id, value) in
-                    [(P::INS_ACCOFFS_X, o.x), (P::INS_ACCOFFS_Y, o.y), (P::INS_ACCOFFS_Z, o.z)]
-                {
-                    self.set_and_save_param(id as usize, value)
-                        .map_err(|_| Refusal::with_text(result::FAILED, &texts::PARAM_NOT_SAVED))?;
+            VehicleCommand::Calibrate { gyro, baro, accel } => {
+                let est = v.calibration().map_err(cal_refusal)?;
+                if gyro {
+                    est.calibrate_gyro().map_err(cal_refusal)?;
+                    v.report(texts::GYRO_CAL_DONE);
                 }
-                self.vehicle.report(texts::ACCEL_CAL_DONE);
-                Ok(())
+                let est = v.calibration().map_err(cal_refusal)?;
+                if baro {
+                    est.calibrate_baro();
+                    v.report(texts::BARO_CAL);
+                }
+                let est = v.calibration().map_err(cal_refusal)?;
+                match accel {
+                    AccelCalibration::None => Ok(()),
+                    AccelCalibration::Level => {
+                        let o = est.level_accel_offsets(self.params).map_err(cal_refusal)?;
+                        self.save_params(&[
+                            (P::INS_ACCOFFS_X, o.x),
+                            (P::INS_ACCOFFS_Y, o.y),
+                            (P::INS_ACCOFFS_Z, o.z),
+                        ])?;
+                        self.vehicle.report(texts::ACCEL_CAL_DONE);
+                        Ok(())
+                    }
+                    AccelCalibration::Trim => {
+                        let (x, y) = est.level_trim(self.params).map_err(cal_refusal)?;
+                        self.save_params(&[(P::AHRS_TRIM_X, x), (P::AHRS_TRIM_Y, y)])?;
+                        self.vehicle.report(texts::TRIM_DONE);
+                        Ok(())
+                    }
+                    #[cfg(feature = "accel_cal6")]
+                    AccelCalibration::SixPosition => {
+                        est.start_six_position();
+                        Ok(())
+                    }
+                }
+            }
+            // Answered ACCEPTED if it is the position asked for, else FAILED (ArduPilot).
+            #[cfg(feature = "accel_cal6")]
+            VehicleCommand::AccelcalPlaced(pos) => {
+                if v.six_position().answer(pos) {
+                    Ok(())
+                } else {
+                    Err(Refusal::new(result::FAILED))
+                }
             }
             VehicleCommand::FenceEnable { param1 } => {
                 self.fence.handle_enable(param1).map_err(|_| Refusal::new(result::DENIED))
@@ -399,6 +445,47 @@ impl<S: Storage> GcsHost for CoreHost<'_, S> {
 
     fn poll_mission_reached(&mut self) -> Option<u16> {
         self.vehicle.poll_mission_reached()
+    }
+
+    #[cfg(feature = "accel_cal6")]
+    fn poll_accelcal(&mut self) -> Option<u32> {
+        use crate::estimation::accel_six::{SixEvent, POS_FAILED, POS_SUCCESS};
+        let event = self.vehicle.six_position().poll()?;
+        Some(match event {
+            SixEvent::Ask { pos, prompt } => {
+                if prompt {
+                    self.vehicle.report(texts::PLACE_VEHICLE[usize::from(pos - 1)]);
+                }
+                u32::from(pos)
+            }
+            SixEvent::Done { offsets: o, scales: s, trim } => {
+                let mut saved = self.save_params(&[
+                    (P::INS_ACCOFFS_X, o.x),
+                    (P::INS_ACCOFFS_Y, o.y),
+                    (P::INS_ACCOFFS_Z, o.z),
+                    (P::INS_ACCSCAL_X, s.x),
+                    (P::INS_ACCSCAL_Y, s.y),
+                    (P::INS_ACCSCAL_Z, s.z),
+                ]);
+                if let (Ok(()), Some((x, y))) = (&saved, trim) {
+                    saved = self.save_params(&[(P::AHRS_TRIM_X, x), (P::AHRS_TRIM_Y, y)]);
+                }
+                if saved.is_ok() {
+                    self.vehicle.report(texts::ACCEL6_SUCCESS);
+                    POS_SUCCESS
+                } else {
+                    self.vehicle.six_position().not_saved();
+                    self.vehicle.report(texts::ACCEL6_FAILED);
+                    POS_FAILED
+                }
+            }
+            SixEvent::Failed(e) => {
+                self.vehicle.report(texts::ACCEL6_FAILED);
+                self.vehicle.report(e.text());
+                POS_FAILED
+            }
+            SixEvent::Result(pos) => pos,
+        })
     }
 
     fn list_changed(&mut self, _now: Micros, kind: ListKind) {

@@ -369,6 +369,15 @@ impl Gcs {
                 let c = commands::CommandIn::from_long(m);
                 self.handle_command(now, link, from, &c, host);
             }
+            // The six-position calibration's older answer (MAVProxy: command = the position,
+            // QGC: 0; result 1), taken while it waits, as ArduPilot does; no ACK to an ACK.
+            #[cfg(feature = "accel_cal6")]
+            M::COMMAND_ACK(m)
+                if m.command <= 6
+                    && m.result == crate::mavlink::consts::result::TEMPORARILY_REJECTED =>
+            {
+                let _ = host.command(now, VehicleCommand::AccelcalPlaced(None));
+            }
             M::COMMAND_INT(m) if self.for_us(m.target_system, m.target_component) => {
                 let c = commands::CommandIn::from_int(m);
                 self.handle_command(now, link, from, &c, host);
@@ -538,6 +547,10 @@ impl Gcs {
                 Some(seq) => self.broadcast(Reply::MissionItemReached { seq }),
                 None => break,
             }
+        }
+        #[cfg(feature = "accel_cal6")]
+        if let Some(pos) = host.poll_accelcal() {
+            self.broadcast(Reply::AccelcalPos { pos });
         }
         if let Some((link, reply)) = self.transfer.update(now) {
             // A timeout is a MISSION_ACK OPERATION_CANCELLED: no extra text (its bytes would

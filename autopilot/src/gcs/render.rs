@@ -562,6 +562,13 @@ pub fn reply(r: &Reply, uid: u64) -> Option<MavMessage> {
         Reply::MissionItemReached { seq } => {
             MavMessage::MISSION_ITEM_REACHED(MISSION_ITEM_REACHED_DATA { seq })
         }
+        // To every system on the link (target 0), as ArduPilot sends it.
+        #[cfg(feature = "accel_cal6")]
+        Reply::AccelcalPos { pos } => MavMessage::COMMAND_LONG(COMMAND_LONG_DATA {
+            command: crate::mavlink::consts::cmd::ACCELCAL_VEHICLE_POS,
+            param1: pos as f32,
+            ..Default::default()
+        }),
         Reply::MessageInterval { message_id, interval_us } => {
             MavMessage::MESSAGE_INTERVAL(MESSAGE_INTERVAL_DATA { interval_us, message_id })
         }

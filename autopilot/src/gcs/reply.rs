@@ -46,6 +46,11 @@ pub enum Reply {
     MissionItemReached {
         seq: u16,
     },
+    /// COMMAND_LONG ACCELCAL_VEHICLE_POS to the ground (the six-position calibration).
+    #[cfg(feature = "accel_cal6")]
+    AccelcalPos {
+        pos: u32,
+    },
     MessageInterval {
         message_id: u16,
         interval_us: i32,

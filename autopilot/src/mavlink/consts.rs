@@ -82,6 +82,13 @@ pub mod cmd {
     /// PREFLIGHT_CALIBRATION param5 for the one-position ("simple") accelerometer
     /// calibration (ArduPilot).
     pub const CALIBRATION_ACCEL_SIMPLE: f32 = 4.0;
+    /// PREFLIGHT_CALIBRATION param5 for the board-level trim (ArduPilot: AHRS_TRIM_X/Y).
+    pub const CALIBRATION_ACCEL_TRIM: f32 = 2.0;
+    /// PREFLIGHT_CALIBRATION param5 for the six-position accelerometer calibration.
+    pub const CALIBRATION_ACCEL_SIX: f32 = 1.0;
+    /// ArduPilot's MAV_CMD_ACCELCAL_VEHICLE_POS: the vehicle asks for a position, the ground
+    /// station answers that it is placed (param1 the position, 1-6).
+    pub const ACCELCAL_VEHICLE_POS: u16 = 42429;
     pub const MISSION_START: u16 = 300;
     pub const COMPONENT_ARM_DISARM: u16 = 400;
     pub const GET_HOME_POSITION: u16 = 410;

@@ -48,7 +48,9 @@ pub struct Options {
     /// [[sensor_fault]] start_s, duration_s, kind = pitot_blocked | imu_stuck | baro_freeze |
     /// gyro_bias_jump (gyro_deg_s = [x, y, z]) | accel_bias_jump (accel_m_s2 = [x, y, z]) |
     /// imu_noise_burst (gyro_noise_deg_s, accel_noise_m_s2) | baro_jump (height_m) |
-    /// mag_silent | mag_interference (field_gauss = [x, y, z]); and thermals (a Gaussian
+    /// mag_silent | mag_interference (field_gauss = [x, y, z]) | accel_scale (scale = [x, y, z])
+    /// | held (attitude_deg = [roll, pitch, yaw]: held still by hand, the IMU reads a body at
+    /// rest in that attitude; a six-position calibration); and thermals (a Gaussian
     /// updraft W0 exp(-(r/R)^2)): [[thermal]] north_m, east_m, strength_m_s, radius_m, start_s
     #[arg(long = "disturbance-script", value_name = "FILE")]
     pub disturbance_script: Option<PathBuf>,
@@ -197,6 +199,10 @@ struct SensorFaultEntry {
     height_m: Option<f64>,
     /// mag_interference: the added field, gauss (body x, y, z).
     field_gauss: Option<[f64; 3]>,
+    /// accel_scale: the factor per body axis.
+    scale: Option<[f64; 3]>,
+    /// held: roll, pitch, yaw, deg.
+    attitude_deg: Option<[f64; 3]>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -211,6 +217,8 @@ enum SensorFaultName {
     BaroJump,
     MagSilent,
     MagInterference,
+    AccelScale,
+    Held,
 }
 
 /// The fault an entry describes, with the value its kind needs (and no other).
@@ -223,6 +231,8 @@ fn sensor_fault_kind(i: usize, f: &SensorFaultEntry) -> Result<SensorFaultKind, 
         ("accel_noise_m_s2", f.accel_noise_m_s2.is_some()),
         ("height_m", f.height_m.is_some()),
         ("field_gauss", f.field_gauss.is_some()),
+        ("scale", f.scale.is_some()),
+        ("attitude_deg", f.attitude_deg.is_some()),
     ];
     let needs: &[&str] = match f.kind {
         N::GyroBiasJump => &["gyro_deg_s"],
@@ -230,6 +240,8 @@ fn sensor_fault_kind(i: usize, f: &SensorFaultEntry) -> Result<SensorFaultKind, 
         N::ImuNoiseBurst => &["gyro_noise_deg_s", "accel_noise_m_s2"],
         N::BaroJump => &["height_m"],
         N::MagInterference => &["field_gauss"],
+        N::AccelScale => &["scale"],
+        N::Held => &["attitude_deg"],
         N::PitotBlocked | N::ImuStuck | N::BaroFreeze | N::MagSilent => &[],
     };
     for (name, is) in given {
@@ -238,7 +250,8 @@ fn sensor_fault_kind(i: usize, f: &SensorFaultEntry) -> Result<SensorFaultKind, 
             return Err(format!("sensor_fault {}: {:?} {what} {name}", i + 1, f.kind));
         }
     }
-    let values = f.gyro_deg_s.iter().chain(&f.accel_m_s2).chain(&f.field_gauss).flatten();
+    let values = f.gyro_deg_s.iter().chain(&f.accel_m_s2).chain(&f.field_gauss);
+    let values = values.chain(&f.scale).chain(&f.attitude_deg).flatten();
     let scalars = [f.gyro_noise_deg_s, f.accel_noise_m_s2, f.height_m];
     if values.chain(scalars.iter().flatten()).any(|x| !x.is_finite()) {
         return Err(format!("sensor_fault {}: all values must be finite", i + 1));
@@ -266,6 +279,8 @@ fn sensor_fault_kind(i: usize, f: &SensorFaultEntry) -> Result<SensorFaultKind, 
         N::MagInterference => {
             SensorFaultKind::MagInterference { field_gauss: f.field_gauss.unwrap_or_default() }
         }
+        N::AccelScale => SensorFaultKind::AccelScale { scale: f.scale.unwrap_or([1.0; 3]) },
+        N::Held => SensorFaultKind::Held { attitude_rad: deg3(f.attitude_deg.unwrap_or_default()) },
     })
 }
 
