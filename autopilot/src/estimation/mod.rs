@@ -299,8 +299,15 @@ impl Default for Estimator {
 /// times the roll one written out: `from_euler` with no yaw would multiply by its zeros.
 #[inline(never)]
 fn trim_inv(p: &Params) -> Quat {
-    let (sr, cr) = crate::math::f::sincosf(0.5 * p.get(P::AHRS_TRIM_X));
-    let (sp, cp) = crate::math::f::sincosf(0.5 * p.get(P::AHRS_TRIM_Y));
+    let (x, y) = (p.get(P::AHRS_TRIM_X), p.get(P::AHRS_TRIM_Y));
+    // No trim is the identity to the bit, which the fast step tests for: avr-libc's cos(0)
+    // need not be exactly 1, and a product that is not needed costs the armed step 16
+    // soft-float multiplications.
+    if x == 0.0 && y == 0.0 {
+        return Quat::IDENTITY;
+    }
+    let (sr, cr) = crate::math::f::sincosf(0.5 * x);
+    let (sp, cp) = crate::math::f::sincosf(0.5 * y);
     Quat::new(cp * cr, -cp * sr, -sp * cr, sp * sr)
 }
 
