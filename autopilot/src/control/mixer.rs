@@ -36,8 +36,9 @@
 //!
 //! Saturation, attitude before thrust: every rotor force is affine in Fz for fixed torques, so
 //! the feasible Fz is an interval; Fz is clamped into it (throttle limit flags). If the interval
-//! is empty the torques themselves cannot be met: Fz goes half way between its bounds, the
-//! rotors are clamped and the roll/pitch limit flags set. The flags feed the rate and climb integrators (anti-windup).
+//! is empty the torques themselves cannot be met: a wanted Fz above both bounds comes down
+//! towards them by at most a tenth (the clipped rotors give the most torque between the
+//! bounds), the rotors are clamped and the roll/pitch limit flags set. The flags feed the rate and climb integrators (anti-windup).
 
 use super::pid::Saturation;
 use crate::math::{mul_pow2, Vec3, DEG_TO_RAD};
@@ -260,6 +261,12 @@ fn tilt_rad(g: &MixerGeometry, diff: f32, rear_n: f32, yaw_torque_nm: f32) -> f3
     }
 }
 
+/// The share of the wanted thrust the mixer gives up when the torques are beyond authority
+/// (as ArduCopter's throttle mix bounds its own trade). Tuned on the scenarios: the full trade
+/// (any thrust down to the bound) lost 4.7-9.4 m of height in vtol-imu-noise's burst of IMU
+/// noise (seeds 1-3; 2.4-3.2 m without it), 10 % loses 2.6-3.3 m.
+const THRUST_FOR_ATTITUDE: f32 = 0.1;
+
 /// A^-1 with the saturation policy of the module docs.
 pub fn mix(g: &MixerGeometry, fz_n: f32, torque_nm: Vec3) -> (RotorForces, MixerLimits) {
     let mut lim = MixerLimits::default();
@@ -290,12 +297,12 @@ pub fn mix(g: &MixerGeometry, fz_n: f32, torque_nm: Vec3) -> (RotorForces, Mixer
             fz = lo;
             lim.thrust.lower = true;
         }
-    } else {
-        // No thrust meets the torques. Half way between the two bounds the rotor that bounds
-        // from above is as far over its maximum as the one that bounds from below is under 0:
-        // clipped, they still give the most of the torques. At the wanted thrust instead, a
-        // climb's (beyond both bounds) put every rotor at its maximum and left no torque.
-        fz = mul_pow2(lo + hi, -1);
+    } else if fz > lo {
+        // No thrust meets the torques (`hi` < `lo`), and the wanted one is beyond both
+        // bounds, as in a climb at full throttle: there every rotor clips at its maximum and no
+        // torque is left. Down to `lo` the clipped rotors give the most torque there is; at
+        // most THRUST_FOR_ATTITUDE of the wanted thrust is given for it.
+        fz = lo.max(fz * (1.0 - THRUST_FOR_ATTITUDE));
     }
     let (sf, sr) = (fz * (g.slope_front * t.inv_cos), fz * g.slope_rear);
     let mut out = RotorForces {
@@ -488,13 +495,20 @@ mod tests {
         // Impossible roll torque: flagged in its direction.
         let (_, lim) = mix(&g, 49.0, Vec3::new(40.0, 0.0, 0.0));
         assert!(lim.roll.upper && !lim.roll.lower);
-        // ... and still the most roll the rotors have, even with far more thrust wanted (a
-        // climb at full throttle): not every rotor at its maximum.
-        for fz in [49.0, 200.0, 0.0] {
-            let (f, _) = mix(&g, fz, Vec3::new(40.0, -5.0, 0.0));
-            let (_, t) = forward(&g, &f);
-            assert!(t.x >= 0.99 * g.l_s * g.f_max_front, "{fz} N: {f:?} gives {t:?}");
+        // ... and still the most roll the rotors have, up to a tenth more thrust wanted than
+        // the most that torque leaves room for (a climb at full throttle): not every rotor at
+        // its maximum.
+        // Twice the roll the front pair has: beyond authority at any thrust. The most roll
+        // (one rotor at its maximum, the other off) needs Fz at most `lo`, where the lower
+        // rotor reaches 0.
+        let full = g.l_s * g.f_max_front;
+        let want = Vec3::new(2.0 * full, 0.0, 0.0);
+        let roll = |fz: f32| forward(&g, &mix(&g, fz, want).0).1.x;
+        let lo = g.f_max_front * g.inv_slope_front;
+        for fz in [0.0, 0.5 * lo, lo, 1.1 * lo - 0.5] {
+            assert!(roll(fz) >= 0.999 * full, "{} N m at {fz} N (lo {lo} N)", roll(fz));
         }
+        assert!(roll(1.3 * lo) < 0.9 * full, "beyond the tenth the thrust wins");
         // Tilt limit: yaw flagged.
         let (f, lim) = mix(&g, 49.0, Vec3::new(0.0, 0.0, -20.0));
         assert!(lim.yaw.lower && (f.rear_tilt_rad + g.alpha_max_rad).abs() < 1e-6);
