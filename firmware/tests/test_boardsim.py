@@ -12,7 +12,13 @@ import time
 import pytest
 from conftest import EmulatedBoard, booted, free_port, needs_simavr, require_fit
 from pymavlink import mavutil
-from test_firmware_qemu import fetch_all_params, param_table, pick_param, read_param
+from test_firmware_qemu import (
+    fetch_all_params,
+    param_table,
+    pick_param,
+    read_param,
+    read_param_values,
+)
 
 mav = mavutil.mavlink
 
@@ -205,11 +211,7 @@ def test_gyro_calibration_and_board_level_trim_on_the_board(boardsim):
     level_before = level_error_deg(boardsim, now + 3_000, now + 5_000)
     r = calibrate_when_still(boardsim, [0, 0, 0, 0, 2, 0, 0])
     assert r == mav.MAV_RESULT_ACCEPTED, (r, boardsim.output()[-2000:])
-    trim = []
-    for axis in "XY":
-        m = read_param(boardsim, f"AHRS_TRIM_{axis}")
-        assert m is not None, axis
-        trim.append(m.param_value)
+    trim = read_param_values(boardsim, ["AHRS_TRIM_X", "AHRS_TRIM_Y"])
     now = boardsim.recv("ATTITUDE", timeout=30.0).time_boot_ms
     level_after = level_error_deg(boardsim, now + 1_000, now + 3_000)
     print(f"body rates at rest {rate_before:.3f} deg/s before the gyro calibration, "
@@ -240,11 +242,7 @@ def test_level_accelerometer_calibration_on_the_board(boardsim):
             break
         time.sleep(1.0)
     assert r == mav.MAV_RESULT_ACCEPTED, (r, boardsim.output()[-2000:])
-    offsets = []
-    for axis in "XYZ":
-        m = read_param(boardsim, f"INS_ACCOFFS_{axis}")
-        assert m is not None, axis
-        offsets.append(m.param_value)
+    offsets = read_param_values(boardsim, [f"INS_ACCOFFS_{axis}" for axis in "XYZ"])
     # The plant's accelerometer bias and the stance on the gear: some offset, within the
     # parameter's +-3.5 m/s/s.
     assert any(o != 0.0 for o in offsets) and all(abs(o) < 3.5 for o in offsets), offsets

@@ -202,6 +202,16 @@ def read_param(board, name):
     return board.recv("PARAM_VALUE", cond=lambda m: m.param_id == name)
 
 
+def read_param_values(board, names):
+    """The values of the parameters `names`, read one by one; each must answer."""
+    values = []
+    for name in names:
+        m = read_param(board, name)
+        assert m is not None, name
+        values.append(m.param_value)
+    return values
+
+
 def test_param_set_changes_the_value_and_it_reads_back(board):
     name, default, lo, hi, new = pick_param(param_table())
     board.mav.mav.param_set_send(*board.target, name.encode(), new, mav.MAV_PARAM_TYPE_REAL32)
