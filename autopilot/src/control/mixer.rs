@@ -38,7 +38,8 @@
 //! the feasible Fz is an interval; Fz is clamped into it (throttle limit flags). If the interval
 //! is empty the torques themselves cannot be met: a wanted Fz above both bounds comes down
 //! towards them by at most a tenth (the clipped rotors give the most torque between the
-//! bounds), the rotors are clamped and the roll/pitch limit flags set. The flags feed the rate and climb integrators (anti-windup).
+//! bounds), the rotors are clamped and the roll/pitch limit flags set. The flags feed the rate
+//! and climb integrators (anti-windup).
 
 use super::pid::Saturation;
 use crate::math::{mul_pow2, Vec3, DEG_TO_RAD};
@@ -94,10 +95,6 @@ impl FrontTilt {
             inv_roll_arm: 1.0 / arm.max(0.1 * l_s),
             yaw_per_diff_m: k_f * cos + l_s * sin,
         }
-    }
-
-    pub fn cos(&self) -> f32 {
-        self.cos
     }
 }
 
@@ -157,10 +154,6 @@ impl MixerGeometry {
                 FrontTilt::tilted(self.l_s, self.k_f, cos, sin)
             };
         }
-    }
-
-    pub fn front_tilt(&self) -> &FrontTilt {
-        &self.front
     }
 
     pub fn from_params(p: &Params) -> Self {
