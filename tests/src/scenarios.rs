@@ -525,7 +525,7 @@ pub fn mixer_grid_tilted(front_tilt_deg: f32, told: bool) -> Vec<MixerPoint> {
     let mut g = MixerGeometry::from_params(&Params::defaults());
     let tilt_rad = front_tilt_deg.to_radians();
     if told {
-        g.set_front_tilt(tilt_rad.cos(), tilt_rad.sin());
+        g.set_front_tilt_rad(tilt_rad);
     }
     let exact = |f: &mixer::RotorForces| {
         let (force, torque) = pacflyer_plant::rotor_forces_and_torques(

@@ -42,7 +42,7 @@
 //! and climb integrators (anti-windup).
 
 use super::pid::Saturation;
-use crate::math::{mul_pow2, Vec3, DEG_TO_RAD};
+use crate::math::{f, mul_pow2, Vec3, DEG_TO_RAD};
 use crate::params::{ParamId as P, Params};
 use crate::types::actuators::{
     ActuatorCommands, FRONT_LEFT_MOTOR, FRONT_RIGHT_MOTOR, REAR_MOTOR, REAR_TILT,
@@ -52,6 +52,8 @@ use crate::types::actuators::{
 /// docs) that depend on it.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct FrontTilt {
+    /// The angle the factors were made for, rad (0 up, pi/2 forward).
+    angle_rad: f32,
     cos: f32,
     sin: f32,
     /// cos, at least 0.1 (84 deg): beyond, the front rotors hardly lift, and the hover weight
@@ -67,6 +69,7 @@ pub struct FrontTilt {
 impl Default for FrontTilt {
     fn default() -> Self {
         FrontTilt {
+            angle_rad: 0.0,
             cos: 1.0,
             sin: 0.0,
             lift_cos: 1.0,
@@ -83,11 +86,13 @@ impl FrontTilt {
         FrontTilt { inv_roll_arm: inv_l_s, yaw_per_diff_m: k_f, ..Default::default() }
     }
 
-    /// At the tilt whose cosine and sine are given (0..90 deg: both at least 0).
-    fn tilted(l_s: f32, k_f: f32, cos: f32, sin: f32) -> Self {
+    /// At `angle_rad` from vertical (0..pi/2: sine and cosine both at least 0).
+    fn tilted(l_s: f32, k_f: f32, angle_rad: f32) -> Self {
+        let (sin, cos) = f::sincos_within_quarter_turn(angle_rad);
         let arm = l_s * cos - k_f * sin;
         let lift_cos = cos.max(0.1);
         FrontTilt {
+            angle_rad,
             cos,
             sin,
             lift_cos,
@@ -144,16 +149,22 @@ impl MixerGeometry {
         a_front_pair * self.l_f * self.inv_l_b * self.rr_inv_a
     }
 
-    /// The front rotors at the tilt whose cosine and sine are given (0..90 deg from vertical);
-    /// the factors are worked out only when it changed (a division and a few products).
-    pub fn set_front_tilt(&mut self, cos: f32, sin: f32) {
-        if cos != self.front.cos || sin != self.front.sin {
-            self.front = if sin == 0.0 && cos == 1.0 {
+    /// The front rotors at `angle_rad` from vertical (0..pi/2). Its sine and cosine and the
+    /// factors are worked out only when it changed: the tilt moves only while it slews, and
+    /// on the wing it stays at pi/2 (about 2.2 k cycles a fast step on the AVR otherwise).
+    pub fn set_front_tilt_rad(&mut self, angle_rad: f32) {
+        if angle_rad != self.front.angle_rad {
+            self.front = if angle_rad == 0.0 {
                 FrontTilt::up(self.inv_l_s, self.k_f)
             } else {
-                FrontTilt::tilted(self.l_s, self.k_f, cos, sin)
+                FrontTilt::tilted(self.l_s, self.k_f, angle_rad)
             };
         }
+    }
+
+    /// The cosine of the front rotors' tilt set last ([`Self::set_front_tilt_rad`]).
+    pub fn front_tilt_cos(&self) -> f32 {
+        self.front.cos
     }
 
     pub fn from_params(p: &Params) -> Self {
@@ -393,8 +404,7 @@ mod tests {
 
     fn tilted(deg: f32) -> MixerGeometry {
         let mut g = geom();
-        let (s, c) = crate::math::f::sincosf(deg * DEG_TO_RAD);
-        g.set_front_tilt(c, s);
+        g.set_front_tilt_rad(deg * DEG_TO_RAD);
         g
     }
 
@@ -439,7 +449,7 @@ mod tests {
     #[test]
     fn rotors_up_the_tilted_model_is_the_thesis_to_the_bit() {
         let mut g = tilted(20.0);
-        g.set_front_tilt(1.0, 0.0);
+        g.set_front_tilt_rad(0.0);
         assert_eq!(g, geom());
     }
 

@@ -17,7 +17,7 @@ use crate::control::transition::{
 };
 use crate::estimation::NavEstimate;
 use crate::flight::rc::Sticks;
-use crate::math::{f, DEG_TO_RAD};
+use crate::math::DEG_TO_RAD;
 use crate::params::{ParamId as P, Params};
 use crate::types::actuators::{ActuatorCommands, AILERON, ELEVATOR, RUDDER};
 use crate::types::modes::FlightMode;
@@ -76,8 +76,8 @@ impl Vehicle {
         let w = self.fw.transition.hover_weight(p);
         // The front rotors' tilt, for the blend's lift and the hover mixer's tilted model.
         let tilt = self.fw.transition.tilt_command();
-        let (tilt_sin, tilt_cos) = f::sincos_within_quarter_turn(tilt * FRONT_TILT_RANGE_RAD);
-        self.hover.geom.set_front_tilt(tilt_cos, tilt_sin);
+        self.hover.geom.set_front_tilt_rad(tilt * FRONT_TILT_RANGE_RAD);
+        let tilt_cos = self.hover.geom.front_tilt_cos();
         let mut hover = ActuatorCommands::SAFE;
         self.hover.fly_weighted(p, &e, dt, w, &mut hover);
         let cruise = self.fw.transition.cruise_active();

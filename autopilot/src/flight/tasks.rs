@@ -114,7 +114,7 @@ impl Vehicle {
                 self.estimator.set_rotor_side(0.0);
             }
             Loops::Hover => {
-                self.hover.geom.set_front_tilt(1.0, 0.0);
+                self.hover.geom.set_front_tilt_rad(0.0);
                 self.hover.fly(p, self.estimator.estimate(), dt, &mut self.outputs);
                 self.estimator.set_rotor_side(self.hover.rear_side_per_thrust());
             }
