@@ -244,7 +244,11 @@ def test_six_position_accel_calibration_through_mavproxy_accelcal(sitl_factory, 
     names = ["level", "on its LEFT side", "on its RIGHT side", "nose DOWN", "nose UP",
              "on its BACK"]
     with mavproxy(sitl.tcp, tmp_path, "calibration,misc", timeout=90) as (child, log):
-        child.expect(r"> ")
+        # The mode prompt means MAVProxy has taken a HEARTBEAT and set its target system. Until
+        # then it prints the vehicle's STATUSTEXT but hands no message to its calibration module
+        # (sysid != target 0), so a "Place vehicle" text that came first was never armed for
+        # Enter: a race that lost once in CI under load.
+        child.expect(r"QSTABILIZE> ")
         child.sendline("accelcal")
         for k, name in enumerate(names):
             child.expect(f"Place vehicle {name} and press any key")
