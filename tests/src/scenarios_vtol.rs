@@ -514,6 +514,11 @@ pub const AUTO_LEG: [(u16, f64, f64, f32, f32, f32); 4] = [
     (85, 47.3977, 8.5456, 0.0, 0.0, 0.0),
 ];
 
+/// vtol-auto-leg's bound on the truth's pitch-rate rms on the straight leg, deg/s (still air,
+/// sensor noise only), and the same at the board's outer rate (`BOARD_OUTER_HZ`).
+const LEG_PITCH_RATE_RMS_DEG_S: f64 = 0.7;
+const LEG_PITCH_RATE_RMS_BOARD_DEG_S: f64 = 1.3;
+
 /// vtol-auto-leg: the leg is flown in FW at AIRSPEED_CRUISE, the landing in hover.
 pub fn vtol_auto_leg(seed: u64) -> Report {
     let mut r = Report::new("vtol-auto-leg");
@@ -534,6 +539,9 @@ pub fn vtol_auto_leg(seed: u64) -> Report {
     // transition's climb to the leg's height).
     let (mut leg_mc_s, mut leg_fw_s) = (0.0, 0.0);
     let (mut v_sum, mut v_n, mut v_min_fw) = (0.0, 0u32, f64::MAX);
+    // On the same stretch, short of the waypoint's turn: the truth's pitch rate and elevator,
+    // the straight leg's steadiness (sums and sums of squares).
+    let (mut q_sq, mut elev_sum, mut elev_sq) = (0.0, 0.0, 0.0);
     // On the landing item, below 10 m above home: the highest ground speed and the VTOL state.
     let (mut low_gs_max, mut low_fw) = (0.0f64, false);
     let dt = f.h.step_s;
@@ -558,9 +566,12 @@ pub fn vtol_auto_leg(seed: u64) -> Report {
                     VtolState::Fw => {
                         leg_fw_s += dt;
                         v_min_fw = v_min_fw.min(t.airspeed_m_s);
-                        if p.x > 300.0 {
+                        if p.x > 300.0 && p.x < 1300.0 {
                             v_sum += f.h.estimate().airspeed_m_s as f64;
                             v_n += 1;
+                            q_sq += t.rates_body_rad_s[1].to_degrees().powi(2);
+                            elev_sum += t.surfaces_rad[1].to_degrees();
+                            elev_sq += t.surfaces_rad[1].to_degrees().powi(2);
                         }
                     }
                     _ => {}
@@ -586,6 +597,18 @@ pub fn vtol_auto_leg(seed: u64) -> Report {
     let v_mean = v_sum / v_n.max(1) as f64;
     r.set("leg_mean_airspeed_m_s", v_mean);
     r.at_most("leg_airspeed_error_m_s", (v_mean - cruise_m_s).abs(), 1.0);
+    let n = v_n.max(1) as f64;
+    // The pitch's steadiness on the leg. With the baro taken at the sensor's noise on the wing,
+    // the climb-rate estimate fed that noise into the pitch reference: 0.9-1.1 deg/s here,
+    // 1.8-2.3 at the board's 10 Hz outer rate, where the reference moves in 100 ms steps
+    // (`estimation::BARO_NSE_WING_FACTOR`); 0.47-0.52 and 0.9-1.1 now.
+    let board_rate = f.h.core.params().get(pacflyer_autopilot::params::ParamId::SCHED_OUTER_HZ)
+        < pacflyer_autopilot::params::BOARD_OUTER_HZ + 1.0;
+    let q_rms_max =
+        if board_rate { LEG_PITCH_RATE_RMS_BOARD_DEG_S } else { LEG_PITCH_RATE_RMS_DEG_S };
+    r.at_most("leg_pitch_rate_rms_deg_s", (q_sq / n).sqrt(), q_rms_max);
+    let elev_mean = elev_sum / n;
+    r.set("leg_elevator_sd_deg", (elev_sq / n - elev_mean * elev_mean).max(0.0).sqrt());
     r.require("landing descent in hover", !low_fw);
     r.at_most("landing_low_ground_speed_m_s", low_gs_max, 2.0);
     let home = ne_of(&origin, AUTO_LEG[3].1, AUTO_LEG[3].2);

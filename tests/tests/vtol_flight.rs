@@ -127,7 +127,7 @@ fn the_boards_outer_rate_and_velocity_gain_fly_the_hover_and_the_survey() {
         ],
         ..Variation::default()
     };
-    for name in ["hover-takeoff-land", "hover-position", "vtol-mission"] {
+    for name in ["hover-takeoff-land", "hover-position", "vtol-mission", "vtol-auto-leg"] {
         let (r, _) =
             with_variation(&board, || scenarios::run(name, &Options::default()).expect("known"));
         println!("{}", r.to_json());

@@ -97,6 +97,15 @@ const GPS_HGT_OFFSET_LPF: f32 = 0.02;
 /// The GPS altitude's noise as a multiple of INAV_GPS_P_NSE (assumed: a receiver's vertical
 /// error is about twice its horizontal one).
 const GPS_HGT_NSE_FACTOR: f32 = 2.0;
+/// The baro's noise on the wing as a multiple of INAV_BARO_NSE (assumed). In wing-borne flight
+/// the static port sits in the airflow, and its error moves with the airspeed and the angle of
+/// attack (what ArduPilot's BARO1_WCF_* compensate); the climb-rate estimate then fed the
+/// sensor's noise into the cruise pitch through NAV_VZ_P (vtol-auto-leg's
+/// `leg_pitch_rate_rms_deg_s` 0.9-1.1 deg/s, 1.8-2.3 at the board's outer rate). Taken 3x
+/// noisier there (1 m at the default, half ArduPilot's EKF3 figure of 2 m, EK3_ALT_M_NSE):
+/// 0.46-0.50 and 0.9-1.1 deg/s. In the hover the figure stays the sensor's: 1 m there costs
+/// QACRO's attitude hold (vtol-qacro failed on seed 4 of 20) and some height hold.
+const BARO_NSE_WING_FACTOR: f32 = 3.0;
 
 /// Health bits of [`NavEstimate::health`] (also mapped to SYS_STATUS sensor bits by the GCS).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -531,7 +540,10 @@ impl Estimator {
     pub fn handle_baro(&mut self, now: Micros, s: &BaroSample, p: &Params) {
         if let Some(alt) = self.baro.update(s.pressure_pa, s.temperature_c) {
             self.eas2tas = airspeed::eas_to_tas(s.pressure_pa, self.baro.air_temperature_k(alt));
-            let n = noise(p);
+            let mut n = noise(p);
+            if self.wing_borne {
+                n.baro_m *= BARO_NSE_WING_FACTOR;
+            }
             let (innovation, sigma) = self.pos.baro_innovation(alt, &n);
             let mut gate = (baro_check::GATE_SIGMA * sigma).max(baro_check::GATE_MIN_M);
             if self.baro_check.failed() {
