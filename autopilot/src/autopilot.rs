@@ -265,17 +265,29 @@ impl<S: Storage> Autopilot<S> {
     }
 
     /// One of the tasks after the fast one that is due at `now` and fits before the next fast
-    /// deadline (in `update_rest`'s order; the outer control half never before a held
-    /// estimate half); whether one ran.
+    /// deadline (in `update_rest`'s order; no piece of the outer task before a held earlier
+    /// one); whether one ran.
     pub fn update_task(&mut self, now: Micros) -> bool {
         use crate::scheduler::cost_us as c;
+        let pending = self.vehicle.blend_pending();
+        let s = &mut self.scheduler;
+        if !pending && s.next_at(Task::Outer) > now && s.next_at(Task::OuterControl) > now {
+            // Nothing to blend (hover): the blend is not scheduled. Its deadline is passed
+            // over without a start and without a wake-up of its own (`update_pieces_at`
+            // leaves it out), so that a guidance result from the next control piece waits
+            // its fast period, as the split intends, instead of a stale deadline letting the
+            // blend run in the control piece's step.
+            s.take_due(Task::OuterBlend, now);
+        }
         let s = &self.scheduler;
         let due = |t: Task| s.next_at(t) <= now;
         let go = |t: Task, cost: u32| due(t) && s.may_start(s.next_at(t), now, cost);
         let task = if due(Task::Outer) {
             go(Task::Outer, c::OUTER_ESTIMATE).then_some(Task::Outer)
-        } else {
+        } else if due(Task::OuterControl) {
             go(Task::OuterControl, c::OUTER_CONTROL).then_some(Task::OuterControl)
+        } else {
+            go(Task::OuterBlend, c::OUTER_BLEND).then_some(Task::OuterBlend)
         };
         let task = task
             .or_else(|| go(Task::Medium, c::MEDIUM).then_some(Task::Medium))
@@ -339,6 +351,11 @@ impl<S: Storage> Autopilot<S> {
         ] {
             at = at.min(s.wake_for(s.next_at(t), now, cost));
         }
+        // The blend only with a guidance result to blend: in hover it wakes nothing.
+        if self.vehicle.blend_pending() {
+            let blend = Task::OuterBlend;
+            at = at.min(s.wake_for(s.next_at(blend), now, c::OUTER_BLEND));
+        }
         if let Some(ground) = self.gcs.update_at() {
             at = at.min(s.ground_wake_for(ground, now, c::SNAPSHOT));
         }
@@ -354,6 +371,7 @@ impl<S: Storage> Autopilot<S> {
                 self.vehicle.outer_estimate(now, &self.params);
             }
             Task::OuterControl => self.vehicle.outer_control(now, &self.params),
+            Task::OuterBlend => self.vehicle.outer_blend(&self.params),
             Task::Medium => self.medium(now),
             Task::Slow => {
                 self.scheduler.refresh(&self.params);
@@ -402,6 +420,9 @@ impl<S: Storage> Autopilot<S> {
         }
         if is_due(Task::OuterControl) {
             self.vehicle.outer_control(now, &self.params);
+        }
+        if is_due(Task::OuterBlend) {
+            self.vehicle.outer_blend(&self.params);
         }
         if is_due(Task::Medium) {
             self.medium(now);
@@ -807,7 +828,7 @@ mod tests {
         let mut ap = Autopilot::new(RamStorage::<2048>::new(), Micros(0));
         ap.set_param(ParamId::SCHED_OUTER_HZ as usize, 10.0).unwrap();
         ap.scheduler = Scheduler::with_steps(&ap.params, Micros(0), true);
-        let mut counts = [0u32; 5];
+        let mut counts = [0u32; 6];
         let (mut now, mut wakeups, mut longest_run) = (Micros(0), 0u32, 0u64);
         let mut counts_snapshots = 0u32;
         while now < Micros(2_000_000) {
@@ -822,14 +843,16 @@ mod tests {
                 if !ap.update_task(now) {
                     break;
                 }
-                let t = [Task::Outer, Task::OuterControl, Task::Medium, Task::Slow]
-                    .into_iter()
+                let t = crate::scheduler::TASKS[1..]
+                    .iter()
+                    .copied()
                     .find(|&t| before.next_at(t) != ap.scheduler.next_at(t))
                     .unwrap();
                 counts[t as usize] += 1;
                 let cost = match t {
                     Task::Outer => c::OUTER_ESTIMATE,
                     Task::OuterControl => c::OUTER_CONTROL,
+                    Task::OuterBlend => c::OUTER_BLEND,
                     Task::Medium => c::MEDIUM,
                     _ => c::SLOW,
                 };
@@ -854,13 +877,62 @@ mod tests {
             now = next;
             wakeups += 1;
         }
-        // Nothing skipped: every task at its rate (outer halves 10 Hz, medium 10, slow 1).
-        assert_eq!(counts, [200, 20, 20, 2, 20]);
+        // Nothing skipped: every task at its rate (outer estimate and control 10 Hz, medium
+        // 10, slow 1). The blend never: on the ground in hover the guidance leaves nothing to
+        // blend, and a blend with nothing pending is not scheduled (`update_task`), so it
+        // neither starts nor wakes the loop (`update_pieces_at`).
+        assert_eq!(counts, [200, 20, 20, 2, 20, 0]);
         // A run is the fast step and what fits after it: within the 8 ms worst-step budget.
         assert!(longest_run <= 10_000 - ROOM_MARGIN_US, "longest run {longest_run} us");
         assert!(wakeups <= 2 * 200, "{wakeups} wake-ups in 2 s");
         // The disarmed streams without a ground station: the heartbeat at 1 Hz at least.
         assert!(counts_snapshots >= 2, "{counts_snapshots} snapshots in 2 s");
+    }
+
+    #[test]
+    fn board_blend_runs_only_after_a_guidance_result_and_a_step_later() {
+        // The board's loop (split outer task, outer rate 10 Hz) on an idealized clock: in the
+        // first half second the guidance leaves nothing to blend (hover), in the second each
+        // control piece leaves a result, as in a transition.
+        let mut ap = Autopilot::new(RamStorage::<2048>::new(), Micros(0));
+        ap.set_param(ParamId::SCHED_OUTER_HZ as usize, 10.0).unwrap();
+        ap.scheduler = Scheduler::with_steps(&ap.params, Micros(0), true);
+        let period = ap.scheduler.period_us(Task::OuterControl);
+        let (mut controls, mut blends) = (std::vec::Vec::new(), std::vec::Vec::new());
+        let mut now = Micros(0);
+        while now < Micros(1_000_000) {
+            ap.update_fast(now);
+            loop {
+                let before = ap.scheduler.next_at(Task::OuterControl);
+                let pending = ap.vehicle.blend_pending();
+                if !ap.update_task(now) {
+                    break;
+                }
+                if pending && !ap.vehicle.blend_pending() {
+                    blends.push(now);
+                }
+                if before != ap.scheduler.next_at(Task::OuterControl) {
+                    controls.push(now);
+                    if now >= Micros(500_000) {
+                        ap.vehicle.leave_blend_pending();
+                    }
+                }
+            }
+            ap.update_ground(now);
+            let mut frame = [0u8; crate::mavlink::MIN_SERIALIZE_BUF];
+            while ap.poll_link_bytes(0, &mut frame).is_some() {}
+            let next = ap.update_pieces_at(now);
+            assert!(next > now, "woke at {now:?} for nothing");
+            now = next;
+        }
+        let late: std::vec::Vec<_> = controls.iter().filter(|&&t| t >= Micros(500_000)).collect();
+        assert_eq!(controls.len(), 10);
+        // No blend in hover; after each result exactly one, in a later step than the
+        // guidance's and before the next control piece.
+        assert_eq!(blends.len(), late.len(), "controls {controls:?} blends {blends:?}");
+        for (c, b) in late.iter().zip(&blends) {
+            assert!(**c < *b && b.0 < c.0 + period, "control at {c:?}, blend at {b:?}");
+        }
     }
 
     #[test]

@@ -1,7 +1,7 @@
-//! The task scheduler (thesis app. A): fast (100 Hz), outer (50 Hz; in two halves, the
-//! estimate and then the control, one fast period apart), medium (10 Hz) and slow (1 Hz)
-//! tasks on the core's clock, rates from SCHED_*_HZ. Like quinn-proto's timers: a fixed
-//! table of deadlines; the next wake-up is the minimum.
+//! The task scheduler (thesis app. A): fast (100 Hz), outer (50 Hz; on the board in three
+//! pieces, the estimate, the control and the fixed-wing blend, one fast period apart), medium
+//! (10 Hz) and slow (1 Hz) tasks on the core's clock, rates from SCHED_*_HZ. Like
+//! quinn-proto's timers: a fixed table of deadlines; the next wake-up is the minimum.
 //!
 //! Each task keeps a fixed cadence (deadline += period); a task that fell more than one period
 //! behind (a stalled shell) skips the steps it missed instead of running a burst of catch-up
@@ -18,25 +18,35 @@ pub enum Task {
     Outer = 1,
     Medium = 2,
     Slow = 3,
-    /// The outer task's second half (position control), at the outer rate.
+    /// The outer task's second piece (mode logic, position control, fixed-wing guidance), at
+    /// the outer rate.
     OuterControl = 4,
+    /// The outer task's third piece: the fixed-wing guidance blended with the hover loops
+    /// (`Vehicle::outer_blend`; nothing in hover), at the outer rate.
+    OuterBlend = 5,
 }
 
-pub const TASKS: [Task; 5] =
-    [Task::Fast, Task::Outer, Task::Medium, Task::Slow, Task::OuterControl];
+pub const TASKS: [Task; 6] =
+    [Task::Fast, Task::Outer, Task::Medium, Task::Slow, Task::OuterControl, Task::OuterBlend];
 
-/// Whether the outer task's two halves get steps of their own, apart from the fast task's:
+/// The tasks after the fast one, in the order a step runs them.
+const AFTER_FAST: [Task; 5] =
+    [Task::Outer, Task::OuterControl, Task::OuterBlend, Task::Medium, Task::Slow];
+
+/// Whether the outer task's pieces get steps of their own, apart from the fast task's:
 /// on the ATmega2560, where a step of the fast task (about 4 ms) and the whole outer task
 /// (about 5.5 ms) was over the 8 ms worst-step budget (firmware/README.md, "Where the CPU
-/// goes"). On the host all of it takes microseconds, and the in-process scenarios were tuned
-/// with the halves in the fast task's step: split there, the transition-back scenario's
-/// wing angle of attack went 0.12 deg past its 13 deg bound on one seed.
+/// goes"), and the fixed-wing control half (4.8 ms in a transition) did not fit after a
+/// transition's fast step either. On the host all of it takes microseconds, and the
+/// in-process scenarios were tuned with the pieces in the fast task's step: split there, the
+/// transition-back scenario's wing angle of attack went 0.12 deg past its 13 deg bound on one
+/// seed.
 pub const SPLIT_STEPS: bool = cfg!(target_arch = "avr");
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Scheduler {
-    next: [Micros; 5],
-    period_us: [u64; 5],
+    next: [Micros; 6],
+    period_us: [u64; 6],
     /// Since when the board's loop has held the ground side's update (`Autopilot::update_ground`).
     ground_held: Option<Micros>,
     /// No piece has started since the last fast step: a piece held past [`MAX_HOLD_US`] may
@@ -49,7 +59,7 @@ fn period_us(hz: f32) -> u64 {
 }
 
 impl Scheduler {
-    /// The tasks as the build runs them: on the ATmega2560 each outer half in a step of its
+    /// The tasks as the build runs them: on the ATmega2560 each outer piece in a step of its
     /// own ([`SPLIT_STEPS`]), on the host as before.
     pub fn new(p: &Params, now: Micros) -> Self {
         Self::with_steps(p, now, SPLIT_STEPS)
@@ -57,13 +67,14 @@ impl Scheduler {
 
     /// Tasks start staggered: medium one fast period after `now`, slow three, so that with
     /// the default rates neither shares a step with the outer task (they run in a fast step).
-    /// With `split`, the outer task's estimate half starts half a fast period after the fast
-    /// task and its control half one fast period after that, so neither shares a step with
-    /// another task; without, both halves run in the fast task's step, estimate first.
+    /// With `split`, the outer task's estimate piece starts half a fast period after the fast
+    /// task, its control piece one fast period after that and its blend one more, so that at
+    /// the board's outer rate (10 Hz) none shares a step with another task; without, all
+    /// three run in the fast task's step, in that order.
     pub fn with_steps(p: &Params, now: Micros, split: bool) -> Self {
         let mut s = Scheduler {
-            next: [now; 5],
-            period_us: [0; 5],
+            next: [now; 6],
+            period_us: [0; 6],
             ground_held: None,
             first_after_fast: false,
         };
@@ -72,6 +83,7 @@ impl Scheduler {
         if split {
             s.next[Task::Outer as usize] = now.plus_us(fast / 2);
             s.next[Task::OuterControl as usize] = now.plus_us(fast + fast / 2);
+            s.next[Task::OuterBlend as usize] = now.plus_us(2 * fast + fast / 2);
         }
         s.next[Task::Medium as usize] = now.plus_us(fast);
         s.next[Task::Slow as usize] = now.plus_us(3 * fast);
@@ -86,6 +98,7 @@ impl Scheduler {
             period_us(p.get(P::SCHED_MED_HZ)),
             period_us(p.get(P::SCHED_SLOW_HZ)),
             period_us(p.get(P::SCHED_OUTER_HZ)),
+            period_us(p.get(P::SCHED_OUTER_HZ)),
         ];
     }
 
@@ -94,13 +107,13 @@ impl Scheduler {
     }
 
     /// The tasks other than the fast one that are due at `now` (bit `1 << task as u8`), each
-    /// deadline advanced, in the order outer, outer control, medium, slow. One out-of-line
-    /// call: `take_due` inlined at four callers was about 1.5 KB of the AVR's flash, and out
-    /// of line a call each cost 170 cycles there.
+    /// deadline advanced, in the order outer, outer control, outer blend, medium, slow. One
+    /// out-of-line call: `take_due` inlined at four callers was about 1.5 KB of the AVR's
+    /// flash, and out of line a call each cost 170 cycles there.
     #[inline(never)]
     pub fn take_due_after_fast(&mut self, now: Micros) -> u8 {
         let mut due = 0;
-        for t in [Task::Outer, Task::OuterControl, Task::Medium, Task::Slow] {
+        for t in AFTER_FAST {
             if self.take_due(t, now) {
                 due |= 1 << t as u8;
             }
@@ -250,6 +263,9 @@ pub mod cost_us {
     pub const OUTER_ESTIMATE: u32 = 2_900;
     /// `Vehicle::outer_control`: 3.0-3.2 ms (position control 1.7-1.8).
     pub const OUTER_CONTROL: u32 = 3_200;
+    /// `Vehicle::outer_blend` after the fixed-wing guidance (the VTOL survey's profile:
+    /// firmware/README.md "The VTOL survey's budgets").
+    pub const OUTER_BLEND: u32 = 2_000;
     /// The medium task with the battery reports and the fence check: 1.0 ms (the task itself
     /// 0.63, the fence check 0.15).
     pub const MEDIUM: u32 = 1_000;
@@ -313,7 +329,7 @@ mod tests {
     fn rates_follow_parameters_and_keep_cadence() {
         let p = Params::defaults();
         let mut s = Scheduler::new(&p, Micros(0));
-        let mut counts = [0u32; 5];
+        let mut counts = [0u32; 6];
         let mut t = Micros(0);
         // Poll every 2.5 ms for 2 s (as the harness does).
         while t.0 < 2_000_000 {
@@ -324,7 +340,7 @@ mod tests {
             }
             t = t.plus_us(2_500);
         }
-        assert_eq!(counts, [200, 100, 20, 2, 100]);
+        assert_eq!(counts, [200, 100, 20, 2, 100, 100]);
         assert!(s.poll_at().0 >= 2_000_000);
         // Unsplit (the host): neither the medium nor the slow task runs in a step with the
         // outer task, and both outer halves run in one step.
@@ -333,40 +349,49 @@ mod tests {
         while t.0 < 2_000_000 {
             let outer = s.take_due(Task::Outer, t);
             assert_eq!(s.take_due(Task::OuterControl, t), outer, "at {t:?}");
+            assert_eq!(s.take_due(Task::OuterBlend, t), outer, "at {t:?}");
             let slower = s.take_due(Task::Medium, t) | s.take_due(Task::Slow, t);
             assert!(!(outer && slower), "outer and medium/slow together at {t:?}");
             s.take_due(Task::Fast, t);
             t = t.plus_us(10_000);
         }
-        // Split (the board): no other task runs in a step with either half of the outer task
-        // (polled at each deadline, every half fast period), and the control half follows its
-        // estimate half one fast period later.
-        let mut s = Scheduler::with_steps(&p, Micros(0), true);
+        // Split (the board, its outer rate): no other task runs in a step with a piece of the
+        // outer task (polled at each deadline, every half fast period), and each piece follows
+        // the one before one fast period later.
+        let mut board = Params::defaults();
+        board.set(P::SCHED_OUTER_HZ, 10.0).unwrap();
+        let mut s = Scheduler::with_steps(&board, Micros(0), true);
         let mut t = Micros(0);
         let mut outer_steps = 0;
-        let mut last_estimate = None;
+        let (mut last_estimate, mut last_control) = (None, None);
         while t.0 < 2_000_000 {
             let estimate = s.take_due(Task::Outer, t);
             let control = s.take_due(Task::OuterControl, t);
+            let blend = s.take_due(Task::OuterBlend, t);
             let others =
                 s.take_due(Task::Fast, t) | s.take_due(Task::Medium, t) | s.take_due(Task::Slow, t);
-            assert!(!((estimate || control) && others), "an outer half and another at {t:?}");
-            assert!(!(estimate && control), "both outer halves at {t:?}");
+            let pieces = u8::from(estimate) + u8::from(control) + u8::from(blend);
+            assert!(!(pieces > 0 && others), "an outer piece and another task at {t:?}");
+            assert!(pieces <= 1, "two outer pieces at {t:?}");
             if estimate {
                 last_estimate = Some(t);
             }
             if control {
                 assert_eq!(last_estimate.map(|e| t.0 - e.0), Some(10_000), "at {t:?}");
+                last_control = Some(t);
+            }
+            if blend {
+                assert_eq!(last_control.map(|c| t.0 - c.0), Some(10_000), "at {t:?}");
             }
             outer_steps += u32::from(estimate);
             t = t.plus_us(5_000);
         }
-        assert_eq!(outer_steps, 100);
+        assert_eq!(outer_steps, 20);
         // A stalled shell: one run, no burst, and each task on its own phase afterwards.
         let stall = Micros(3_003_000);
         assert!(s.take_due(Task::Fast, stall));
         assert!(!s.take_due(Task::Fast, stall));
-        for task in [Task::Outer, Task::OuterControl, Task::Medium, Task::Slow] {
+        for task in AFTER_FAST {
             assert!(s.take_due(task, stall), "{task:?}");
         }
         assert_eq!(s.poll_at(), Micros(3_005_000), "the outer half's phase");

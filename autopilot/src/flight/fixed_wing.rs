@@ -95,6 +95,27 @@ pub struct FwStack {
     /// (`Autopilot::update_fast`): a step that holds the surfaces, so that the two fit in
     /// the worst-step budget together.
     pub(super) light_step: bool,
+    /// The guidance half's result, waiting for [`Vehicle::outer_blend`] (`None` once blended,
+    /// or when the guidance ended the brake or found the vehicle on the ground).
+    guidance: Option<FwGuidance>,
+}
+
+/// What the fixed-wing guidance ([`Vehicle::outer_fw`]) hands to the blend with the hover loops
+/// ([`Vehicle::outer_blend`]), which the board runs one fast period later.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct FwGuidance {
+    /// The wing's own attitude references, rad.
+    roll_rad: f32,
+    pitch_rad: f32,
+    /// The hover weight at the guidance's start.
+    w: f32,
+    /// Speed along the braking track (the true airspeed without a position), m/s.
+    along_m_s: f32,
+    /// The brake's deceleration, m/s/s.
+    decel_m_s2: f32,
+    /// The rotors' thrust capped after the IMU failsafe: `outer_control` caps it after the
+    /// guidance, and the blend, which sets it anew, keeps that cap.
+    thrust_capped: bool,
 }
 
 /// On the ATmega2560 the cruise attitude loops (about 0.8 ms a step there) run at every
@@ -104,6 +125,14 @@ pub struct FwStack {
 pub const CRUISE_HALF_RATE: bool = cfg!(target_arch = "avr");
 
 impl FwStack {
+    /// The pending blend's thrust capped as the IMU failsafe's recovery caps it (nothing
+    /// pending: nothing to do).
+    pub(super) fn cap_blend_thrust(&mut self) {
+        if let Some(g) = &mut self.guidance {
+            g.thrust_capped = true;
+        }
+    }
+
     pub fn new() -> Self {
         FwStack {
             cruise: CruiseAttitude::new(),
@@ -130,6 +159,7 @@ impl FwStack {
             held_dt_s: 0.0,
             held_steps: 0,
             light_step: false,
+            guidance: None,
         }
     }
 
@@ -358,15 +388,17 @@ impl Vehicle {
         self.targets.east_m = e.pos_ned_m.y + ue * ahead_m + un * r;
     }
 
-    /// Outer task while the fixed-wing side flies (see [`FwStack::outer_loops`]).
+    /// Outer task while the fixed-wing side flies (see [`FwStack::outer_loops`]), its guidance
+    /// half: the brake's progress, the mode's wing references and throttle, Q-assist; the
+    /// blend with the hover loops follows in [`outer_blend`](Self::outer_blend).
     pub(super) fn outer_fw(&mut self, p: &Params, sticks: &Sticks, dt: f32) {
+        self.fw.guidance = None;
         let e = *self.estimator.estimate();
         let w = self.fw.transition.hover_weight(p);
         let st = self.fw.transition.state();
         let (vn, ve) = (e.vel_ned_m_s.x, e.vel_ned_m_s.y);
         let pos_ok = e.health.has(Health::HORIZ_POS);
         let env = self.fw.envelope.update(p);
-        let v_stall = env.stall_eas_m_s();
         // Speed along the braking track (the true airspeed without a position estimate).
         let along =
             if pos_ok { vn * self.fw.brake_dir[0] + ve * self.fw.brake_dir[1] } else { e.tas_m_s };
@@ -423,7 +455,7 @@ impl Vehicle {
         };
         let glide = self.soaring_step(p, &e, st == VtolState::Fw && flying && !manual, dt)
             && !self.fw.braking();
-        let (mut roll, mut pitch) = if self.fw.braking() {
+        let (roll, pitch) = if self.fw.braking() {
             // Wings level along the braking track, height held, throttle off.
             let t = NavTarget {
                 lateral: Lateral::Direction { unit_ne: self.fw.brake_dir },
@@ -464,6 +496,51 @@ impl Vehicle {
         if st == VtolState::TransitionToFw && w >= 1.0 {
             self.fw.navigator.reset();
         }
+        self.fw.guidance = Some(FwGuidance {
+            roll_rad: roll,
+            pitch_rad: pitch,
+            w,
+            along_m_s: along,
+            decel_m_s2: decel,
+            thrust_capped: false,
+        });
+    }
+
+    /// Whether [`outer_blend`](Self::outer_blend) has a guidance result to blend.
+    pub fn blend_pending(&self) -> bool {
+        self.fw.guidance.is_some()
+    }
+
+    /// A guidance result left to blend, as the fixed-wing guidance leaves one (tests of the
+    /// board's scheduling of the blend).
+    #[cfg(test)]
+    pub(crate) fn leave_blend_pending(&mut self) {
+        self.fw.guidance = Some(FwGuidance {
+            roll_rad: 0.0,
+            pitch_rad: 0.0,
+            w: 1.0,
+            along_m_s: 0.0,
+            decel_m_s2: 0.0,
+            thrust_capped: false,
+        });
+    }
+
+    /// The outer task's last piece while the fixed-wing side flies, after
+    /// [`outer_fw`](Self::outer_fw) (in its step on the host, one fast period later on the
+    /// board, where the two together are longer than the room after a transition's fast
+    /// step): the guidance's references blended with the hover references by the hover
+    /// weight, the rotors' vertical loop, the attitude target. Nothing to do in hover.
+    #[inline(never)] // its own frame in profiles and stack reports (firmware/profile.py)
+    pub fn outer_blend(&mut self, p: &Params) {
+        let Some(g) = self.fw.guidance.take() else { return };
+        let FwGuidance { roll_rad: mut roll, pitch_rad: mut pitch, w, .. } = g;
+        let (along, decel) = (g.along_m_s, g.decel_m_s2);
+        let dt = self.clock.outer_dt_s;
+        let e = *self.estimator.estimate();
+        let (vn, ve) = (e.vel_ned_m_s.x, e.vel_ned_m_s.y);
+        let pos_ok = e.health.has(Health::HORIZ_POS);
+        let env = self.fw.envelope.update(p);
+        let v_stall = env.stall_eas_m_s();
         // The rotors' share of the weight the hover thrust's feed-forward assumes: all of it,
         // but while braking only what the wing cannot carry at its CL_max.
         let mut rotor_share = 1.0;
@@ -534,6 +611,10 @@ impl Vehicle {
         } else {
             self.hover.thrust_n = 0.0;
             self.hover.position.reset();
+        }
+        if g.thrust_capped {
+            self.hover.thrust_n =
+                self.hover.thrust_n.min(super::tasks::imu_recovery_thrust_cap_n(p));
         }
         self.fw.roll_ref_rad = roll;
         self.fw.pitch_ref_rad = pitch;

@@ -40,6 +40,11 @@ const IMU_RECOVERY_S: f32 = 3.0;
 /// without the limit seed 2 tilted 46.8 deg).
 const IMU_RECOVERY_THRUST_G: f32 = 1.1;
 
+/// The rotors' thrust cap after the IMU failsafe, N (`IMU_RECOVERY_THRUST_G` of the weight).
+pub(super) fn imu_recovery_thrust_cap_n(p: &Params) -> f32 {
+    p.get(P::AF_MASS) * GRAVITY_M_S2 * IMU_RECOVERY_THRUST_G
+}
+
 /// A task's nominal step and the band its measured step is clamped to, s.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub(super) struct StepBounds {
@@ -236,8 +241,9 @@ impl Vehicle {
         // After the IMU failsafe: the climb out of the fall on a converging attitude.
         if self.imu_recovery_steps > 0 {
             self.imu_recovery_steps -= 1;
-            let cap = p.get(P::AF_MASS) * GRAVITY_M_S2 * IMU_RECOVERY_THRUST_G;
-            self.hover.thrust_n = self.hover.thrust_n.min(cap);
+            self.hover.thrust_n = self.hover.thrust_n.min(imu_recovery_thrust_cap_n(p));
+            // The blend, if one is pending, sets the thrust anew: capped there too.
+            self.fw.cap_blend_thrust();
         }
     }
 

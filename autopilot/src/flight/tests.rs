@@ -220,7 +220,9 @@ fn fixed_wing_state_stays_small() {
     // back transition's planned stopping distance and its rotors' take-over latch 8 B), 172 B
     // with the surfaces held between the board's 50 Hz cruise steps (`CRUISE_HALF_RATE`:
     // 19 B on the AVR, 20 B here with the padding), 184 B with the stall speed and the lowest
-    // airspeed kept for the parameters (`Envelope`, 12 B; 11 on the AVR).
+    // airspeed kept for the parameters (`Envelope`, 12 B; 11 on the AVR), 212 B with the
+    // guidance's result kept for the board's blend one fast period later (`FwGuidance`, 28 B;
+    // 22 on the AVR).
     let fw = core::mem::size_of::<crate::flight::fixed_wing::FwStack>();
     println!(
         "fixed-wing state {fw} B, Vehicle {} B, AutoState {} B",
@@ -230,7 +232,7 @@ fn fixed_wing_state_stays_small() {
     // The PIDR/PIDP/PIDY terms kept for the onboard log: only in `logs` builds (not the AVR's).
     let log_terms =
         if cfg!(feature = "logs") { core::mem::size_of::<[crate::log::PidLog; 3]>() } else { 0 };
-    assert!(fw <= 184 + log_terms, "{fw} B");
+    assert!(fw <= 212 + log_terms, "{fw} B");
 }
 
 #[test]
