@@ -188,9 +188,27 @@ impl<S: Storage> Autopilot<S> {
         self.logger.handle_mag(s);
     }
 
+    /// A GPS fix. On the board its down velocity is fused apart, by
+    /// [`fuse_gps_vertical`](Self::fuse_gps_vertical) in a step with room
+    /// (`scheduler::SPLIT_STEPS`); elsewhere here, right after the horizontal part.
     pub fn handle_gps(&mut self, now: Micros, fix: &GpsFix) {
         let outer_s = self.vehicle.outer_period_s();
-        self.vehicle.estimator_input().handle_gps(now, fix, &self.params, outer_s);
+        let estimator = self.vehicle.estimator_input();
+        estimator.handle_gps(now, fix, &self.params, outer_s);
+        if !crate::scheduler::SPLIT_STEPS {
+            estimator.fuse_gps_vertical(&self.params);
+        }
+    }
+
+    /// The down velocity of the last GPS fix fused (the board's second piece of
+    /// [`handle_gps`](Self::handle_gps)); whether one was waiting.
+    pub fn fuse_gps_vertical(&mut self) -> bool {
+        self.vehicle.estimator_input().fuse_gps_vertical(&self.params)
+    }
+
+    /// Whether a GPS fix's down velocity waits for [`fuse_gps_vertical`](Self::fuse_gps_vertical).
+    pub fn gps_vertical_pending(&self) -> bool {
+        self.vehicle.estimator().gps_vertical_pending()
     }
 
     pub fn handle_airspeed(&mut self, now: Micros, s: &AirspeedSample) {
@@ -357,7 +375,7 @@ impl<S: Storage> Autopilot<S> {
             at = at.min(s.wake_for(s.next_at(blend), now, c::OUTER_BLEND));
         }
         if let Some(ground) = self.gcs.update_at() {
-            at = at.min(s.ground_wake_for(ground, now, c::SNAPSHOT));
+            at = at.min(s.wake_for(ground, now, c::SNAPSHOT));
         }
         at.max(now)
     }

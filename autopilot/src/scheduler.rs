@@ -125,6 +125,11 @@ impl Scheduler {
     pub fn take_due(&mut self, t: Task, now: Micros) -> bool {
         let i = t as usize;
         if now < self.next[i] {
+            if t == Task::Fast {
+                // A pass of the board's loop without the fast step: a held piece waits for
+                // the next one, where the most room is.
+                self.first_after_fast = false;
+            }
             return false;
         }
         let period = self.period_us[i].max(1);
@@ -203,33 +208,16 @@ impl Scheduler {
         if self.fits(at, cost_us) {
             at
         } else {
-            self.hold_ends_at(due, now)
+            self.hold_ends_at()
         }
     }
 
-    /// The fast deadline, or the end of a hold since `since` if that comes first and a held
-    /// piece may still start in this period.
-    fn hold_ends_at(&self, since: Micros, now: Micros) -> Micros {
-        let fast = self.next[Task::Fast as usize];
-        if self.first_after_fast {
-            fast.min(Micros(since.0 + MAX_HOLD_US).max(now))
-        } else {
-            fast
-        }
-    }
-
-    /// [`wake_for`](Self::wake_for) for the ground side's update due at `due`, its hold counted
-    /// as [`ground_may_start`](Self::ground_may_start) counts it: from the first pass that
-    /// found no room. (Counted from `due`, a stream's due time long past while the update
-    /// was held from a later pass on, the loop woke at once and found no start: in the VTOL
-    /// survey's transition it ran passes of 0.6 ms without a sleep for 3.7 ms.)
-    pub fn ground_wake_for(&self, due: Micros, now: Micros, cost_us: u32) -> Micros {
-        let at = due.max(now);
-        if self.fits(at, cost_us) {
-            at
-        } else {
-            self.hold_ends_at(self.ground_held.unwrap_or(due), now)
-        }
+    /// Where a piece that does not fit waits for: the fast deadline. A held piece starts
+    /// without room only in the pass of a fast step ([`may_start`](Self::may_start)), never
+    /// at the end of its hold later in a period: started there behind a frame, the telemetry
+    /// snapshot made the VTOL survey's longest step (8.66 ms, in the back transition).
+    fn hold_ends_at(&self) -> Micros {
+        self.next[Task::Fast as usize]
     }
 }
 
@@ -265,7 +253,7 @@ pub mod cost_us {
     pub const OUTER_CONTROL: u32 = 3_200;
     /// `Vehicle::outer_blend` after the fixed-wing guidance (the VTOL survey's profile:
     /// firmware/README.md "The VTOL survey's budgets").
-    pub const OUTER_BLEND: u32 = 2_000;
+    pub const OUTER_BLEND: u32 = 2_500;
     /// The medium task with the battery reports and the fence check: 1.0 ms (the task itself
     /// 0.63, the fence check 0.15).
     pub const MEDIUM: u32 = 1_000;
@@ -286,8 +274,12 @@ pub mod cost_us {
     /// A compass reading: the TWI transfer 0.24 ms, the heading (a rotation, `atan2`) and its
     /// checks.
     pub const MAG: u32 = 1_200;
-    /// A GPS fix's fusion: 1-3 ms (two covariance predictions and the gain).
-    pub const GPS: u32 = 3_000;
+    /// A GPS fix's horizontal fusion (a covariance prediction, two gains, the attitude
+    /// filter's turn reference): 2.0-2.1 ms in the VTOL survey's profile.
+    pub const GPS: u32 = 2_300;
+    /// Its down velocity's fusion, apart (`Autopilot::fuse_gps_vertical`): a covariance
+    /// prediction (0.38 ms) and a gain (0.29).
+    pub const GPS_VERTICAL: u32 = 900;
 }
 
 #[cfg(test)]
@@ -308,8 +300,15 @@ mod tests {
         let (held_since, big) = (Micros(40_000), 9_000);
         assert!(!s.fits(now, big));
         assert!(s.may_start(held_since, now, big), "first after the fast step");
-        // The loop wakes for it now, not at the next fast deadline.
-        assert_eq!(s.wake_for(held_since, now, big), now);
+        // The loop does not wake for a held piece before the next fast deadline: a later pass
+        // of this period (one without the fast step) may not start it.
+        assert_eq!(s.wake_for(held_since, now, big), s.next_at(Task::Fast));
+        let mut later = s;
+        assert!(!later.take_due(Task::Fast, now.plus_us(2_000)));
+        assert!(
+            !later.may_start(held_since, now.plus_us(2_000), big),
+            "a pass without the fast step"
+        );
         // Once a piece has started in this period, a second held one waits for the next fast
         // step, and the loop sleeps until then.
         s.started();

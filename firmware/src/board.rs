@@ -80,6 +80,8 @@ pub struct Board {
     /// estimate lost its position). A newer one replaces a held one; the hold counts from
     /// the first one held.
     held_gps: Held<GpsFix>,
+    /// A fused fix's down velocity, fused apart (`Autopilot::fuse_gps_vertical`).
+    held_gps_vertical: Held<()>,
     held_baro: Held<RawSample>,
     /// An airspeed and power-module reading, held the same way (0.37 ms of scaling and
     /// checks in the core).
@@ -151,6 +153,7 @@ impl Board {
             fault_text_at: now,
             servos_deferred: false,
             held_gps: Held::NONE,
+            held_gps_vertical: Held::NONE,
             held_baro: Held::NONE,
             held_analog: Held::NONE,
         }
@@ -190,8 +193,9 @@ impl Board {
         self.deliver_held(core, now);
     }
 
-    /// The held GPS fix and barometer sample, each if its fusion fits before the next fast
-    /// deadline (`pacflyer_autopilot::scheduler::cost_us`), then the analog reading, then a
+    /// The held GPS fix (its horizontal part, then its down velocity as a piece of its own) and
+    /// barometer sample, each if its fusion fits before the next fast deadline
+    /// (`pacflyer_autopilot::scheduler::cost_us`), then the analog reading, then a
     /// compass reading if one is due and fits (the HMC5883L keeps its last result until read);
     /// each also after waiting `scheduler::MAX_HOLD_US` without room. The time given with each
     /// is when it is fused: the core's estimate has moved on to then.
@@ -199,6 +203,15 @@ impl Board {
     pub fn deliver_held(&mut self, core: &mut Core, now: Micros) {
         if let Some(fix) = self.held_gps.take_if(core, now, cost_us::GPS) {
             core.handle_gps(now, &fix);
+            if core.gps_vertical_pending() {
+                self.held_gps_vertical.put(now, ());
+            }
+        }
+        if self.held_gps_vertical.is_some() {
+            let now = clock::now();
+            if self.held_gps_vertical.take_if(core, now, cost_us::GPS_VERTICAL).is_some() {
+                core.fuse_gps_vertical();
+            }
         }
         if let (Ok(baro), true) = (&self.baro, self.held_baro.is_some()) {
             let now = clock::now();

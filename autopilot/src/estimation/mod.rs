@@ -634,6 +634,17 @@ impl Estimator {
         }
     }
 
+    /// The vertical part of the last GPS fix's fusion (`PositionFilter::fuse_gps_vertical`);
+    /// whether one was waiting.
+    pub fn fuse_gps_vertical(&mut self, p: &Params) -> bool {
+        self.pos.fuse_gps_vertical(&noise(p))
+    }
+
+    /// Whether a GPS fix's down velocity waits for [`fuse_gps_vertical`](Self::fuse_gps_vertical).
+    pub fn gps_vertical_pending(&self) -> bool {
+        self.pos.gps_vertical_pending()
+    }
+
     fn gps_quality_ok(&self, p: &Params) -> bool {
         self.gps.fix == GpsFixType::Fix3d
             && self.gps.satellites as f32 >= p.get(P::GPS_MIN_SATS)

@@ -120,6 +120,9 @@ pub struct PositionFilter {
     origin: Option<Origin>,
     horizontal_valid: bool,
     vertical_valid: bool,
+    /// The last GPS fix's down velocity less the estimate at the fix's time, m/s, waiting for
+    /// [`fuse_gps_vertical`](Self::fuse_gps_vertical).
+    gps_vd_innovation: Option<f32>,
     history: [Snapshot; HISTORY],
     head: u8,
     decimate: u8,
@@ -146,6 +149,7 @@ impl PositionFilter {
             origin: None,
             horizontal_valid: false,
             vertical_valid: false,
+            gps_vd_innovation: None,
             history: [Snapshot::default(); HISTORY],
             head: 0,
             decimate: 0,
@@ -256,7 +260,8 @@ impl PositionFilter {
         self.history[(self.head as usize + HISTORY - back) % HISTORY]
     }
 
-    /// A healthy 3-D fix: sets the origin on the first, else corrects the filter.
+    /// A healthy 3-D fix: sets the origin on the first, else corrects the horizontal filter
+    /// and leaves the down velocity for [`fuse_gps_vertical`](Self::fuse_gps_vertical).
     /// `outer_dt_s` is the prediction interval (to locate the delayed state).
     pub fn handle_gps(&mut self, m: &GpsMeasurement, outer_dt_s: f32, noise: &NavNoise) {
         let GpsMeasurement { lat_e7, lon_e7, alt_msl_m, vel_ned_m_s, delay_s } = *m;
@@ -292,11 +297,24 @@ impl PositionFilter {
         let k = kf3::gain_and_update(self.p_h_now(), VEL, noise.gps_vel_m_s * noise.gps_vel_m_s);
         kf3::apply(&mut self.north, &k, vel_ned_m_s.x - past.north[1]);
         kf3::apply(&mut self.east, &k, vel_ned_m_s.y - past.east[1]);
-        if self.vertical_valid {
-            let r = 4.0 * noise.gps_vel_m_s * noise.gps_vel_m_s;
-            let k = kf3::gain_and_update(self.p_v_now(), VEL, r);
-            kf3::apply(&mut self.down, &k, vel_ned_m_s.z - past.vd);
-        }
+        self.gps_vd_innovation = self.vertical_valid.then_some(vel_ned_m_s.z - past.vd);
+    }
+
+    /// The vertical part of the last fix's fusion: its down velocity, against the state at the
+    /// fix's time as the horizontal part. Its own call so that the board can run it in a later
+    /// step than [`handle_gps`](Self::handle_gps) (together they are longer than the room
+    /// after a transition's fast step); whether one was waiting.
+    pub fn fuse_gps_vertical(&mut self, noise: &NavNoise) -> bool {
+        let Some(innovation) = self.gps_vd_innovation.take() else { return false };
+        let r = 4.0 * noise.gps_vel_m_s * noise.gps_vel_m_s;
+        let k = kf3::gain_and_update(self.p_v_now(), VEL, r);
+        kf3::apply(&mut self.down, &k, innovation);
+        true
+    }
+
+    /// Whether a fix's down velocity waits for [`fuse_gps_vertical`](Self::fuse_gps_vertical).
+    pub fn gps_vertical_pending(&self) -> bool {
+        self.gps_vd_innovation.is_some()
     }
 
     /// Barometric altitude above the baro's ground zero, m (up positive).
@@ -375,5 +393,30 @@ mod tests {
         let expected = 5.0 * 999.0 * dt + 5.0 * delay;
         let err = f.position_ned_m().x - expected;
         assert!(err.abs() < 0.1, "lag error {err}");
+    }
+
+    #[test]
+    fn a_fixs_down_velocity_waits_for_its_own_fusion() {
+        let o = Origin::new(470_000_000, 80_000_000, 400.0);
+        let mut f = PositionFilter::new();
+        f.handle_baro(0.0, &NOISE);
+        let climbing = GpsMeasurement {
+            lat_e7: o.lat_e7,
+            lon_e7: o.lon_e7,
+            alt_msl_m: 400.0,
+            vel_ned_m_s: Vec3::new(0.0, 0.0, -1.0),
+            delay_s: 0.0,
+        };
+        // The first fix sets the origin and the horizontal state; the second is fused.
+        f.handle_gps(&climbing, 0.02, &NOISE);
+        f.handle_gps(&climbing, 0.02, &NOISE);
+        assert!(f.gps_vertical_pending());
+        assert_eq!(f.velocity_ned_m_s().z, 0.0, "the down velocity before its fusion");
+        // A step later (the board's next pass with room): fused against the fix's state.
+        f.predict(Vec3::ZERO, 0.02, &NOISE);
+        assert!(f.fuse_gps_vertical(&NOISE));
+        let vd = f.velocity_ned_m_s().z;
+        assert!(vd < -0.1 && vd > -1.0, "down velocity {vd} after a -1 m/s fix");
+        assert!(!f.gps_vertical_pending() && !f.fuse_gps_vertical(&NOISE), "fused once");
     }
 }
