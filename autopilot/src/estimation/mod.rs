@@ -104,7 +104,9 @@ const GPS_HGT_NSE_FACTOR: f32 = 2.0;
 /// `leg_pitch_rate_rms_deg_s` 0.9-1.1 deg/s, 1.8-2.3 at the board's outer rate). Taken 3x
 /// noisier there (1 m at the default, half ArduPilot's EKF3 figure of 2 m, EK3_ALT_M_NSE):
 /// 0.46-0.50 and 0.9-1.1 deg/s. In the hover the figure stays the sensor's: 1 m there costs
-/// QACRO's attitude hold (vtol-qacro failed on seed 4 of 20) and some height hold.
+/// QACRO's attitude hold (vtol-qacro failed on seed 4 of 20) and some height hold. The baro
+/// check's gate (`baro_check::GATE_SIGMA` times the innovation's sigma, at least
+/// `GATE_MIN_M`) widens with it on the wing, as the larger static-port error asks.
 const BARO_NSE_WING_FACTOR: f32 = 3.0;
 
 /// Health bits of [`NavEstimate::health`] (also mapped to SYS_STATUS sensor bits by the GCS).
