@@ -104,7 +104,7 @@ impl FrontTilt {
 }
 
 /// Geometry and limits with the divisions done once (refreshed by the slow task), and the
-/// front rotors' current tilt ([`MixerGeometry::set_front_tilt`]).
+/// front rotors' current tilt ([`MixerGeometry::set_front_tilt_rad`]).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct MixerGeometry {
     pub l_f: f32,
